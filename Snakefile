@@ -1,0 +1,22 @@
+# forcespace: from suspension simulations to force-space potentials and MD state diagrams.
+# Thin by design: configuration, validation, rule files, and the targets of `rule all`.
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config.yaml"
+
+
+validate(config, "workflow/schemas/config.schema.yaml")
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/rheology.smk"
+
+
+rule all:
+    input:
+        all_targets(),
+    default_target: True

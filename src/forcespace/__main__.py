@@ -1,0 +1,5 @@
+import sys
+
+from forcespace.cli import main
+
+sys.exit(main())

@@ -1,0 +1,171 @@
+"""netCDF data contracts (DESIGN.md "Data contracts"): write atomically, read with validation.
+
+Every file carries CF-1.10 style global attributes `title`, `forcespace_version`, `parameters`
+(JSON of every parameter that made it), `seed` and `history`, and a `units` attribute on every
+variable. Variable-length per-snapshot data uses the CF contiguous ragged array form: a count
+variable whose `sample_dimension` attribute names the flattened dimension.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from forcespace import __version__
+
+
+class ContractError(ValueError):
+    """A netCDF file (or the data meant for one) breaks its contract."""
+
+    def __init__(self, path, variable, message):
+        self.path, self.variable = str(path), variable
+        where = f"{self.path}: variable {variable!r}" if variable else self.path
+        super().__init__(f"{where}: {message}")
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str) -> dict:
+    """The global attributes every forcespace file carries."""
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return {
+        "Conventions": "CF-1.10",
+        "title": title,
+        "forcespace_version": __version__,
+        "parameters": json.dumps(_jsonable(dict(parameters)), sort_keys=True),
+        "seed": -1 if seed is None else int(seed),
+        "history": f"{stamp} {history}",
+    }
+
+
+def parameters_of(ds: xr.Dataset) -> dict:
+    """The `parameters` attribute decoded from JSON."""
+    return json.loads(ds.attrs.get("parameters", "{}"))
+
+
+def _jsonable(obj):
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, Path):
+        return str(obj)
+    return obj
+
+
+def check_writable(path) -> Path:
+    """Fail early, before any work, when `path` cannot be written."""
+    path = Path(path)
+    parent = path.parent if str(path.parent) else Path(".")
+    if path.exists() and path.is_dir():
+        raise ContractError(path, None, "output path is a directory")
+    if not parent.exists():
+        try:
+            parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise ContractError(path, None, f"cannot create output directory: {err}") from err
+    if not os.access(parent, os.W_OK):
+        raise ContractError(path, None, f"output directory {parent} is not writable")
+    return path
+
+
+def write_dataset(ds: xr.Dataset, path) -> Path:
+    """Write `ds` to netCDF4 at `path` atomically (temporary file in the same folder, rename).
+
+    Every data variable must carry a `units` attribute: a missing one is a contract error.
+    """
+    path = check_writable(path)
+    for name, var in ds.variables.items():
+        if "units" not in var.attrs and name not in ds.dims:
+            raise ContractError(path, name, "has no 'units' attribute")
+    for key in ("title", "forcespace_version", "parameters", "seed", "history"):
+        if key not in ds.attrs:
+            raise ContractError(path, None, f"global attribute {key!r} is missing")
+    encoding = {
+        name: {"zlib": True, "complevel": 1}
+        for name, var in ds.data_vars.items()
+        if var.dtype.kind in "fiu" and var.size > 1024
+    }
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+# --------------------------------------------------------------------------- ragged arrays
+
+
+def ragged_counts(blocks: Sequence[np.ndarray]) -> np.ndarray:
+    return np.array([len(b) for b in blocks], dtype=np.int64)
+
+
+def ragged_offsets(counts) -> np.ndarray:
+    """Start index of each block in the flattened dimension (length len(counts) + 1)."""
+    return np.concatenate([[0], np.cumsum(np.asarray(counts, dtype=np.int64))])
+
+
+def ragged_block(ds: xr.Dataset, count_var: str, k: int, names: Sequence[str]) -> dict:
+    """Arrays of block `k` of the ragged variables `names` counted by `count_var`."""
+    counts = ds[count_var].values
+    if not -len(counts) <= k < len(counts):
+        raise IndexError(f"block {k} out of range for {len(counts)} blocks")
+    offsets = ragged_offsets(counts)
+    k = k % len(counts)
+    sl = slice(int(offsets[k]), int(offsets[k + 1]))
+    return {name: ds[name].values[sl] for name in names}
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequence[str] = ()):
+    """Open a netCDF file and check that each `required` variable exists with the given dims.
+
+    Returns the loaded dataset (file closed). Raises ContractError naming the file and variable.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ContractError(path, None, "file does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as handle:
+            ds = handle.load()
+    except (OSError, ValueError) as err:
+        raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
+    for name, dims in dict(required).items():
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if dims is not None and tuple(ds[name].dims) != tuple(dims):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
+        if ds[name].dtype.kind == "f" and not np.all(np.isfinite(ds[name].values)):
+            raise ContractError(path, name, "contains non-finite values")
+    for key in attrs:
+        if key not in ds.attrs:
+            raise ContractError(path, None, f"global attribute {key!r} is missing")
+    return ds
+
+
+def check_ragged(ds: xr.Dataset, path, count_var: str, sample_dim: str) -> None:
+    counts = ds[count_var].values
+    if np.any(counts < 0):
+        raise ContractError(path, count_var, "has negative counts")
+    n = ds.sizes.get(sample_dim, 0)
+    if int(counts.sum()) != n:
+        raise ContractError(path, count_var, f"sums to {int(counts.sum())}, but {sample_dim} has {n}")

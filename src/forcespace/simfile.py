@@ -1,0 +1,182 @@
+"""The `sim.nc` contract (DESIGN.md): one state point of a suspension simulation.
+
+Written by the simulator and by the LF_DEM importer, read by every downstream stage.
+Conventions: x is the flow direction, y the gradient direction (LF_DEM's z); `separation` is the
+minimum-image vector from i to j (Lees-Edwards); every pair force is the force on i from j;
+`gap` is the surface gap h = |r_ij| - a_i - a_j (negative in contact), in a; `body_force` is the
+one-body drag on each particle, so that body_force_i + sum_j f_ij = 0.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import (
+    ContractError,
+    check_ragged,
+    global_attrs,
+    open_dataset,
+    ragged_block,
+)
+
+CONTRACT_VERSION = "sim-1"
+
+#: time series on `sample`: name -> (units, description)
+TIMESERIES = {
+    "strain": ("1", "cumulated shear strain"),
+    "time": ("1/gammadot0", "time"),
+    "shear_rate": ("gammadot0", "shear rate gammadot/gammadot0"),
+    "stress_xy": ("sigma0", "total shear stress"),
+    "stress_xy_hydro": ("sigma0", "hydrodynamic shear stress (solvent included)"),
+    "stress_xy_repulsive": ("sigma0", "repulsive shear stress"),
+    "stress_xy_contact": ("sigma0", "contact shear stress"),
+    "normal_stress_difference_1": ("sigma0", "N1 = sigma_xx - sigma_yy"),
+    "pressure": ("sigma0", "particle pressure -(sigma_xx + sigma_yy)/2"),
+    "viscosity": ("eta0", "relative viscosity eta_r"),
+    "frictional_fraction": ("1", "fraction of interactions in frictional contact"),
+    "max_overlap": ("a", "largest overlap -min(gap)"),
+}
+
+#: per-snapshot arrays: name -> (dims after `snapshot`, units)
+SNAPSHOT = {
+    "snapshot_strain": ((), "1"),
+    "box": (("xy",), "a"),
+    "lees_edwards_shift": ((), "a"),
+    "position": (("particle", "xy"), "a"),
+    "body_force": (("particle", "xy"), "F0"),
+}
+
+#: per-interaction (ragged) arrays: name -> (dims after `interaction`, units)
+INTERACTION = {
+    "pair_i": ((), "1"),
+    "pair_j": ((), "1"),
+    "separation": (("xy",), "a"),
+    "gap": ((), "a"),
+    "force_lubrication": (("xy",), "F0"),
+    "force_repulsive": (("xy",), "F0"),
+    "force_contact": (("xy",), "F0"),
+    "contact_state": ((), "1"),
+}
+
+CONTACT_STATE = {0: "none", 1: "sticking", 2: "sliding"}
+
+
+@dataclass
+class Snapshot:
+    """One configuration with its forces. Arrays in the units of the contract."""
+
+    strain: float
+    box: np.ndarray  # (2,) Lx, Ly
+    lees_edwards_shift: float
+    position: np.ndarray  # (N, 2)
+    body_force: np.ndarray  # (N, 2)
+    pair_i: np.ndarray  # (M,)
+    pair_j: np.ndarray  # (M,)
+    separation: np.ndarray  # (M, 2)
+    gap: np.ndarray  # (M,)
+    force_lubrication: np.ndarray  # (M, 2)
+    force_repulsive: np.ndarray  # (M, 2)
+    force_contact: np.ndarray  # (M, 2)
+    contact_state: np.ndarray  # (M,)
+
+    @property
+    def pair_force(self) -> np.ndarray:
+        """Total pairwise force on i from j (F0)."""
+        return self.force_lubrication + self.force_repulsive + self.force_contact
+
+    def force_balance_residual(self) -> np.ndarray:
+        """body_force + sum of pair forces on each particle, (N, 2); zero in balance."""
+        res = self.body_force.copy()
+        f = self.pair_force
+        np.add.at(res, self.pair_i, f)
+        np.add.at(res, self.pair_j, -f)
+        return res
+
+
+def build_sim_dataset(
+    timeseries: dict,
+    snapshots: list[Snapshot],
+    radius: np.ndarray,
+    attrs: dict,
+    parameters: dict,
+    seed: int | None,
+    history: str,
+    title: str = "forcespace suspension simulation",
+) -> xr.Dataset:
+    """Assemble a contract-conforming dataset. `attrs` must hold phi, sigma, N and jammed."""
+    for key in ("phi", "sigma", "N", "jammed"):
+        if key not in attrs:
+            raise ContractError("sim.nc", None, f"attribute {key!r} is missing")
+    data = {}
+    n_sample = len(timeseries["strain"])
+    for name, (units, long_name) in TIMESERIES.items():
+        values = np.asarray(timeseries[name], dtype=float)
+        if values.shape != (n_sample,):
+            raise ContractError("sim.nc", name, f"has shape {values.shape}, expected ({n_sample},)")
+        data[name] = xr.Variable(("sample",), values, {"units": units, "long_name": long_name})
+    data["radius"] = xr.Variable(("particle",), np.asarray(radius, float), {"units": "a"})
+    for name, (dims, units) in SNAPSHOT.items():
+        values = np.array([np.asarray(getattr(s, name.removeprefix("snapshot_")), float) for s in snapshots])
+        if not snapshots:
+            values = np.zeros((0,) + tuple({"xy": 2, "particle": len(radius)}[d] for d in dims))
+        data[name] = xr.Variable(("snapshot",) + dims, values, {"units": units})
+    counts = np.array([len(s.pair_i) for s in snapshots], dtype=np.int64)
+    data["interaction_count"] = xr.Variable(
+        ("snapshot",), counts, {"units": "1", "sample_dimension": "interaction"}
+    )
+    for name, (dims, units) in INTERACTION.items():
+        blocks = [np.asarray(getattr(s, name)) for s in snapshots]
+        dtype = np.int32 if name in ("pair_i", "pair_j", "contact_state") else float
+        shape = (0,) + (2,) * len(dims)
+        values = np.concatenate(blocks).astype(dtype) if blocks else np.zeros(shape, dtype)
+        extra = {"flag_values": [0, 1, 2], "flag_meanings": "none sticking sliding"} if name == "contact_state" else {}
+        data[name] = xr.Variable(("interaction",) + dims, values, {"units": units, **extra})
+    ds = xr.Dataset(data)
+    ds.attrs.update(global_attrs(title, parameters, seed, history))
+    ds.attrs["contract"] = CONTRACT_VERSION
+    for key, value in attrs.items():
+        ds.attrs[key] = int(value) if isinstance(value, (bool, np.bool_)) else value
+    return ds
+
+
+def read_sim(path) -> xr.Dataset:
+    """Open and validate a sim.nc; errors name the file and the variable."""
+    required = {name: ("sample",) for name in TIMESERIES}
+    required.update({name: ("snapshot",) + dims for name, (dims, _) in SNAPSHOT.items()})
+    required.update({name: ("interaction",) + dims for name, (dims, _) in INTERACTION.items()})
+    required["radius"] = ("particle",)
+    required["interaction_count"] = ("snapshot",)
+    # time series may hold NaN only where a run was flagged; forces never may
+    ds = open_dataset(path, {k: v for k, v in required.items() if k not in TIMESERIES}, attrs=("phi", "sigma", "N"))
+    for name in TIMESERIES:
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+    check_ragged(ds, path, "interaction_count", "interaction")
+    n = ds.sizes["particle"]
+    if int(ds.attrs["N"]) != n:
+        raise ContractError(path, "radius", f"has {n} particles but attribute N = {ds.attrs['N']}")
+    for name in ("pair_i", "pair_j"):
+        v = ds[name].values
+        if v.size and (v.min() < 0 or v.max() >= n):
+            raise ContractError(path, name, f"indices outside [0, {n})")
+    return ds
+
+
+def snapshot(ds: xr.Dataset, k: int) -> Snapshot:
+    """Snapshot `k` (negative counts from the end) of a sim dataset."""
+    names = list(INTERACTION)
+    block = ragged_block(ds, "interaction_count", k, names)
+    kw = {f.name: None for f in fields(Snapshot)}
+    kw.update(block)
+    kw["strain"] = float(ds["snapshot_strain"].values[k])
+    for name in ("box", "lees_edwards_shift", "position", "body_force"):
+        kw[name] = ds[name].values[k]
+    kw["lees_edwards_shift"] = float(kw["lees_edwards_shift"])
+    return Snapshot(**kw)
+
+
+def n_snapshots(ds: xr.Dataset) -> int:
+    return int(ds.sizes["snapshot"])
