@@ -8,15 +8,15 @@ rule simulate:
         "results/logs/simulate/phi{phi}_sigma{sigma}.log",
     benchmark:
         "results/benchmarks/simulate/phi{phi}_sigma{sigma}.tsv"
-    params:
-        sim=SIM,
-        checkpoint="results/checkpoints/phi{phi}_sigma{sigma}.ckpt.nc",
+    conda:
+        "../../envs/forcespace.yaml"
     threads: 1
     resources:
         mem_mb=SIM["mem_mb"],
         runtime=SIM["runtime_minutes"],
-    conda:
-        "../../envs/forcespace.yaml"
+    params:
+        sim=SIM,
+        checkpoint="results/checkpoints/phi{phi}_sigma{sigma}.ckpt.nc",
     script:
         "../scripts/simulate.py"
 

@@ -1,0 +1,66 @@
+"""Render the config schema as a Markdown table (the README's configuration reference).
+
+`python -m forcespace.configdoc` prints it; a test checks that the README holds exactly this text
+between the markers, so the documentation cannot drift from the schema.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import yaml
+
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+BEGIN, END = "<!-- config-reference:begin -->", "<!-- config-reference:end -->"
+
+
+def _type(spec: dict) -> str:
+    kind = spec.get("type", "")
+    if kind == "array":
+        item = spec.get("items", {})
+        return f"list of {item.get('type', 'any')}"
+    if "enum" in spec:
+        return " / ".join(json.dumps(v) for v in spec["enum"])
+    return str(kind)
+
+
+def _range(spec: dict) -> str:
+    spec = spec.get("items", spec) if spec.get("type") == "array" else spec
+    parts = []
+    for key, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
+        if key in spec:
+            parts.append(f"{sym} {spec[key]}")
+    return ", ".join(parts)
+
+
+def render(schema_path: Path = SCHEMA) -> str:
+    schema = yaml.safe_load(Path(schema_path).read_text())
+    lines = ["| key | type | range | default | description |", "|---|---|---|---|---|"]
+    for section, sec in schema["properties"].items():
+        lines.append(f"| **{section}** | | | | {sec.get('description', '')} |")
+        for key, spec in sec.get("properties", {}).items():
+            default = json.dumps(spec["default"]) if "default" in spec else ""
+            desc = " ".join(spec.get("description", "").split())
+            lines.append(f"| `{section}.{key}` | {_type(spec)} | {_range(spec)} | `{default}` | {desc} |")
+    return "\n".join(lines) + "\n"
+
+
+def readme_section(readme: Path) -> str:
+    text = Path(readme).read_text()
+    start, stop = text.index(BEGIN) + len(BEGIN), text.index(END)
+    return text[start:stop].strip("\n") + "\n"
+
+
+def update_readme(readme: Path) -> None:
+    text = Path(readme).read_text()
+    start, stop = text.index(BEGIN) + len(BEGIN), text.index(END)
+    Path(readme).write_text(text[:start] + "\n" + render() + text[stop:])
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "--update":
+        update_readme(Path(sys.argv[2] if len(sys.argv) > 2 else "README.md"))
+    else:
+        sys.stdout.write(render())

@@ -1,0 +1,14 @@
+# The paper's grid (Sec. II): N = 2000, phi 0.76-0.80, sigma/sigma0 0.5-100, long strains.
+# Sized for a cluster: snakemake --workflow-profile workflow/profiles/slurm --configfile sweeps/paper.yaml
+simulate:
+  phi: [0.76, 0.77, 0.78, 0.8]
+  sigma: [0.5, 1, 2, 5, 10, 20, 100]
+  n_particles: 2000
+  strain: 30.0
+  transient_strain: 5.0
+  snapshot_interval: 0.5
+  max_wall_minutes: 2800
+  mem_mb: 4000
+  runtime_minutes: 2880
+rheology:
+  transient_strain: 5.0
