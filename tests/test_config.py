@@ -41,7 +41,9 @@ def _merged(sweep):
     return config
 
 
-@pytest.mark.parametrize("sweep", [None, *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "sweeps").glob("*.yaml"))])
+@pytest.mark.parametrize(
+    "sweep", [None, *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "sweeps").glob("*.yaml"))]
+)
 def test_configs_validate(sweep):
     jsonschema.validate(_merged(sweep), _schema())
 

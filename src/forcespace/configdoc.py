@@ -29,7 +29,12 @@ def _type(spec: dict) -> str:
 def _range(spec: dict) -> str:
     spec = spec.get("items", spec) if spec.get("type") == "array" else spec
     parts = []
-    for key, sym in (("minimum", ">="), ("exclusiveMinimum", ">"), ("maximum", "<="), ("exclusiveMaximum", "<")):
+    for key, sym in (
+        ("minimum", ">="),
+        ("exclusiveMinimum", ">"),
+        ("maximum", "<="),
+        ("exclusiveMaximum", "<"),
+    ):
         if key in spec:
             parts.append(f"{sym} {spec[key]}")
     return ", ".join(parts)

@@ -132,7 +132,11 @@ def build_sim_dataset(
         dtype = np.int32 if name in ("pair_i", "pair_j", "contact_state") else float
         shape = (0,) + (2,) * len(dims)
         values = np.concatenate(blocks).astype(dtype) if blocks else np.zeros(shape, dtype)
-        extra = {"flag_values": [0, 1, 2], "flag_meanings": "none sticking sliding"} if name == "contact_state" else {}
+        extra = (
+            {"flag_values": [0, 1, 2], "flag_meanings": "none sticking sliding"}
+            if name == "contact_state"
+            else {}
+        )
         data[name] = xr.Variable(("interaction",) + dims, values, {"units": units, **extra})
     ds = xr.Dataset(data)
     ds.attrs.update(global_attrs(title, parameters, seed, history))
@@ -150,7 +154,9 @@ def read_sim(path) -> xr.Dataset:
     required["radius"] = ("particle",)
     required["interaction_count"] = ("snapshot",)
     # time series may hold NaN only where a run was flagged; forces never may
-    ds = open_dataset(path, {k: v for k, v in required.items() if k not in TIMESERIES}, attrs=("phi", "sigma", "N"))
+    ds = open_dataset(
+        path, {k: v for k, v in required.items() if k not in TIMESERIES}, attrs=("phi", "sigma", "N")
+    )
     for name in TIMESERIES:
         if name not in ds.variables:
             raise ContractError(path, name, "is missing")

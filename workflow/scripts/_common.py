@@ -13,8 +13,10 @@ def logged(snakemake):
     if log is None:
         yield
         return
-    with open(log, "a", buffering=1) as handle, contextlib.redirect_stdout(handle), contextlib.redirect_stderr(
-        handle
+    with (
+        open(log, "a", buffering=1) as handle,
+        contextlib.redirect_stdout(handle),
+        contextlib.redirect_stderr(handle),
     ):
         yield
 

@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# A real single-node SLURM cluster on localhost, for the scale-out test.
+#   cluster.sh install   Debian's slurmctld, slurmd, slurm-client, munge (needs root and apt)
+#   cluster.sh start     writes a minimal slurm.conf, starts munged, slurmctld and slurmd
+#   cluster.sh stop      stops the daemons this script started
+set -euo pipefail
+STATE=${SLURM_TEST_STATE:-/tmp/forcespace-slurm}
+CONF=/etc/slurm/slurm.conf
+
+install() {
+  command -v slurmctld >/dev/null && command -v slurmd >/dev/null && command -v munged >/dev/null && return 0
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq && apt-get install -y -qq slurmctld slurmd slurm-client munge >/dev/null
+}
+
+start() {
+  mkdir -p "$STATE"/{spool,slurmd,log} /etc/slurm /run/munge /var/log/munge /var/lib/munge /etc/munge
+  [ -s /etc/munge/munge.key ] || dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none
+  chown -R munge:munge /etc/munge /run/munge /var/log/munge /var/lib/munge 2>/dev/null || true
+  chmod 0400 /etc/munge/munge.key
+  pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged || /usr/sbin/munged --force
+  cpus=$(nproc)
+  mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024 ))
+  cat > "$CONF" <<CONFIG
+ClusterName=forcespace
+SlurmctldHost=localhost
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SwitchType=switch/none
+MpiDefault=none
+SchedulerType=sched/backfill
+SelectType=select/cons_tres
+SelectTypeParameters=CR_Core_Memory
+AccountingStorageType=accounting_storage/none
+JobAcctGatherType=jobacct_gather/none
+JobCompType=jobcomp/none
+MinJobAge=300
+ReturnToService=2
+StateSaveLocation=$STATE/spool
+SlurmdSpoolDir=$STATE/slurmd
+SlurmctldPidFile=$STATE/slurmctld.pid
+SlurmdPidFile=$STATE/slurmd.pid
+SlurmctldLogFile=$STATE/log/slurmctld.log
+SlurmdLogFile=$STATE/log/slurmd.log
+NodeName=localhost CPUs=$cpus RealMemory=$mem State=UNKNOWN
+PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
+CONFIG
+  slurmctld -f "$CONF"
+  slurmd -N localhost -f "$CONF"
+  for _ in $(seq 1 30); do
+    if scontrol ping 2>/dev/null | grep -q UP && sinfo -h -o %T 2>/dev/null | grep -qE "idle|mix"; then
+      echo "slurm: up"; return 0
+    fi
+    sleep 1
+  done
+  echo "slurm: did not come up" >&2; tail -n 20 "$STATE"/log/*.log >&2; return 1
+}
+
+stop() {
+  for pid in "$STATE"/slurmd.pid "$STATE"/slurmctld.pid; do
+    [ -f "$pid" ] && kill "$(cat "$pid")" 2>/dev/null || true
+  done
+  pkill -x slurmd 2>/dev/null || true
+  pkill -x slurmctld 2>/dev/null || true
+}
+
+"$@"
