@@ -1,0 +1,280 @@
+"""Effective force-space potential V*(h) = -ln g*(h) and its LJ well + Gaussian bump model.
+
+Model (PHYSICS.md "Coarse-graining and potentials"), heights h in h* = h / (F0 sigma_xy/sigma0):
+
+    V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))
+
+in units of the "thermal" scale of V* = -ln g* (dimensionless). The fit is a weighted
+least-squares fit (weights 1/V_err^2, errors taken as absolute), with parameter standard errors,
+covariance and reduced chi^2. `potential.nc` (the contract another stage reads for LAMMPS) holds
+g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform (`forcespace.fourier`).
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+import xarray as xr
+from scipy import optimize
+
+from forcespace.io import ContractError, global_attrs, open_dataset, write_dataset
+
+#: fit parameters in the order of `fit_parameters[parameter]`
+PARAMETERS = ("eps", "s", "A", "h0", "w")
+HSTAR = "F0*sigma_xy/sigma0"
+PARAMETER_UNITS = {"eps": "1", "s": HSTAR, "A": "1", "h0": HSTAR, "w": HSTAR}
+
+
+class FitError(ValueError):
+    """The model fit of one state point failed (message names the state point)."""
+
+
+# --------------------------------------------------------------------------- model
+
+
+def lj_gauss(h, eps, s, A, h0, w):
+    """V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); h, s, h0, w in h*."""
+    h = np.asarray(h, dtype=float)
+    x6 = (s / h) ** 6
+    return 4.0 * eps * (x6 * x6 - x6) + A * np.exp(-((h - h0) ** 2) / (2.0 * w * w))
+
+
+def lj_gauss_derivative(h, eps, s, A, h0, w):
+    """dV/dh of `lj_gauss` (the pair force is -dV/dh)."""
+    h = np.asarray(h, dtype=float)
+    x6 = (s / h) ** 6
+    gauss = np.exp(-((h - h0) ** 2) / (2.0 * w * w))
+    return 4.0 * eps * (-12.0 * x6 * x6 + 6.0 * x6) / h - A * (h - h0) / (w * w) * gauss
+
+
+def lj_gauss_jacobian(h, eps, s, A, h0, w):
+    """dV/dp for p = (eps, s, A, h0, w), shape (len(h), 5)."""
+    h = np.asarray(h, dtype=float)
+    x6 = (s / h) ** 6
+    gauss = np.exp(-((h - h0) ** 2) / (2.0 * w * w))
+    return np.stack(
+        [
+            4.0 * (x6 * x6 - x6),
+            4.0 * eps * (12.0 * x6 * x6 - 6.0 * x6) / s,
+            gauss,
+            A * gauss * (h - h0) / (w * w),
+            A * gauss * (h - h0) ** 2 / w**3,
+        ],
+        axis=-1,
+    )
+
+
+def scaled_curve(x, params) -> np.ndarray:
+    """The scaled fit V(x s) / eps against x = h / s (params in PARAMETERS order)."""
+    eps, s = params[0], params[1]
+    return lj_gauss(np.asarray(x, dtype=float) * s, *params) / eps
+
+
+def v_from_g(g, g_err):
+    """V* = -ln g* and its error g_err / g (first order); NaN where g <= 0."""
+    g = np.asarray(g, dtype=float)
+    g_err = np.asarray(g_err, dtype=float)
+    ok = g > 0
+    V = np.full(g.shape, np.nan)
+    V_err = np.full(g.shape, np.nan)
+    V[ok] = -np.log(g[ok])
+    V_err[ok] = g_err[ok] / g[ok]
+    return V, V_err
+
+
+# --------------------------------------------------------------------------- fit
+
+
+@dataclass
+class FitResult:
+    params: np.ndarray  # PARAMETERS order
+    errors: np.ndarray
+    covariance: np.ndarray
+    chi2_reduced: float
+    dof: int
+    h_min: float
+    h_max: float
+    n_points: int
+    extra: dict = field(default_factory=dict)
+
+    def as_dict(self) -> dict:
+        return {name: float(v) for name, v in zip(PARAMETERS, self.params, strict=True)}
+
+
+def fit_lj_gauss(h, V, V_err, p0, bounds, h_min: float, h_max: float, state: str = "") -> FitResult:
+    """Weighted least-squares fit of `lj_gauss` to V*(h) on h_min <= h <= h_max.
+
+    Points with non-finite V or non-positive V_err are left out. `p0` is the initial guess and
+    `bounds` = (lower, upper), both in PARAMETERS order. The covariance is (J^T W J)^-1 at the
+    optimum with the errors taken as absolute (so parameter errors follow from V_err alone; the
+    reduced chi^2 says whether those errors describe the scatter). A bump amplitude A compatible
+    with zero leaves h0 and w undetermined: their errors are then large, which is the answer,
+    not a failure. Raises FitError naming `state` when the optimiser does not converge.
+    """
+    h = np.asarray(h, dtype=float)
+    V = np.asarray(V, dtype=float)
+    V_err = np.asarray(V_err, dtype=float)
+    where = f" for state point {state}" if state else ""
+    sel = (h >= h_min) & (h <= h_max) & np.isfinite(V) & np.isfinite(V_err) & (V_err > 0)
+    n = int(sel.sum())
+    if n <= len(PARAMETERS):
+        raise FitError(
+            f"LJ + Gaussian fit{where}: only {n} usable points of V*(h) in [{h_min}, {h_max}] "
+            f"(need more than {len(PARAMETERS)})"
+        )
+    lower, upper = (np.asarray(b, dtype=float) for b in bounds)
+    p0 = np.clip(np.asarray(p0, dtype=float), lower, upper)
+    hs, Vs, es = h[sel], V[sel], V_err[sel]
+
+    def residual(p):
+        return (lj_gauss(hs, *p) - Vs) / es
+
+    def jac(p):
+        return lj_gauss_jacobian(hs, *p) / es[:, None]
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            res = optimize.least_squares(
+                residual, p0, jac=jac, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=2000
+            )
+    except (ValueError, FloatingPointError) as err:
+        raise FitError(f"LJ + Gaussian fit{where} failed: {err}") from err
+    if not res.success or not np.all(np.isfinite(res.x)):
+        raise FitError(
+            f"LJ + Gaussian fit{where} did not converge: {res.message} "
+            f"(after {res.nfev} evaluations, start {dict(zip(PARAMETERS, p0, strict=True))})"
+        )
+    J = jac(res.x)
+    # pseudo-inverse through the SVD, as scipy's curve_fit: undetermined directions get huge errors
+    _, sv, vt = np.linalg.svd(J, full_matrices=False)
+    keep = sv > np.finfo(float).eps * max(J.shape) * sv[0]
+    cov = (vt[keep].T / sv[keep] ** 2) @ vt[keep]
+    dof = n - len(PARAMETERS)
+    chi2 = float(np.sum(res.fun**2)) / dof
+    return FitResult(
+        params=res.x,
+        errors=np.sqrt(np.clip(np.diag(cov), 0, None)),
+        covariance=cov,
+        chi2_reduced=chi2,
+        dof=dof,
+        h_min=float(h_min),
+        h_max=float(h_max),
+        n_points=n,
+        extra={"active_bounds": [PARAMETERS[i] for i in np.flatnonzero(res.active_mask)]},
+    )
+
+
+# --------------------------------------------------------------------------- potential.nc
+
+MODEL = "V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))"
+
+
+def _var(dims, values, units, long_name, **attrs):
+    return (dims, np.asarray(values, dtype=float), {"units": units, "long_name": long_name, **attrs})
+
+
+def build_potential_dataset(
+    h,
+    g,
+    g_err,
+    g_raw,
+    g_raw_err,
+    fit: FitResult,
+    fourier: dict,
+    attrs: dict,
+    parameters: dict,
+    seed,
+    history: str,
+    pair_counts=None,
+    pair_counts_raw=None,
+) -> xr.Dataset:
+    """Assemble potential.nc. `fourier` holds q, V_q, V_q_err, lowq (FourierResult.as_dict())."""
+    V, V_err = v_from_g(g, g_err)
+    hv = {"units": HSTAR, "long_name": "height-vertex separation h*"}
+    inv, area = "1/(F0*sigma_xy/sigma0)", "(F0*sigma_xy/sigma0)^2"
+    coef = "(F0*sigma_xy/sigma0)^(2+power)"
+    f = fourier
+    data = {
+        "g": _var("h", g, "1", "g*(h) of the coarse-grained vertices"),
+        "g_err": _var("h", g_err, "1", "bootstrap (over snapshots) standard error of g"),
+        "V": _var("h", V, "1", "V*(h) = -ln g*(h)", comment="NaN where g = 0"),
+        "V_err": _var("h", V_err, "1", "standard error of V (g_err / g)", comment="NaN where g = 0"),
+        "g_raw": _var("h", g_raw, "1", "g*(h) of all height vertices (not coarse-grained)"),
+        "g_raw_err": _var("h", g_raw_err, "1", "bootstrap standard error of g_raw"),
+        "V_fit": _var("h", lj_gauss(h, *fit.params), "1", "fitted LJ + Gaussian V(h)"),
+        "fit_parameters": _var("parameter", fit.params, "mixed", MODEL, parameter_units=str(PARAMETER_UNITS)),
+        "fit_parameters_err": _var("parameter", fit.errors, "mixed", "standard errors of fit_parameters"),
+        "fit_covariance": _var(("parameter", "parameter_b"), fit.covariance, "mixed", "fit covariance"),
+        "V_q": _var("q", f["V_q"], area, "2D radial transform 2 pi int h V(h) J0(q h) dh of the fit"),
+        "V_q_err": _var("q", f["V_q_err"], area, "error of V_q propagated from the fit covariance"),
+        "lowq_coefficients": _var("power", f["lowq"], coef, "c0 + c2 q^2 + c4 q^4 fitted at low q"),
+        "lowq_coefficients_err": _var("power", f["lowq_err"], coef, "propagated from the fit covariance"),
+        "lowq_moments": _var("power", f["moments"], coef, "moment values 2 pi M1, -(pi/2) M3, (pi/32) M5"),
+        "lowq_stability": _var(("lowq_range", "power"), f["stability"], coef, "low-q fit, other q ranges"),
+        "lowq_range_q_max": _var("lowq_range", f["stability_q_max"], inv, "upper q of each low-q fit range"),
+        "q_min": _var((), f["q_min"], inv, "q at the minimum of V_q"),
+        "q_min_err": _var((), f["q_min_err"], inv, "error of q_min propagated from the fit covariance"),
+    }
+    if pair_counts is not None:
+        data["pair_count"] = (
+            "h",
+            np.asarray(pair_counts, np.int64),
+            {"units": "1", "long_name": "unordered pairs per bin, all snapshots"},
+        )
+    if pair_counts_raw is not None:
+        data["pair_count_raw"] = ("h", np.asarray(pair_counts_raw, np.int64), {"units": "1"})
+    ds = xr.Dataset(
+        data,
+        coords={
+            "h": ("h", np.asarray(h, float), hv),
+            "parameter": ("parameter", list(PARAMETERS), {"units": "1"}),
+            "parameter_b": ("parameter_b", list(PARAMETERS), {"units": "1"}),
+            "power": ("power", np.array([0, 2, 4]), {"units": "1"}),
+            "q": ("q", np.asarray(f["q"], float), {"units": inv, "long_name": "wave number q_h"}),
+        },
+    )
+    ds.attrs.update(global_attrs("forcespace effective force-space potential", parameters, seed, history))
+    ds.attrs.update(
+        fit_chi2_reduced=float(fit.chi2_reduced),
+        fit_dof=int(fit.dof),
+        fit_h_min=float(fit.h_min),
+        fit_h_max=float(fit.h_max),
+        fit_active_bounds=",".join(fit.extra.get("active_bounds", [])) or "none",
+        q_fit_max=float(fourier["q_fit_max"]),
+        q_min_found=int(fourier["q_min_found"]),
+        fourier_core=fourier["core"],
+        fourier_cut=float(fourier["cut"]),
+    )
+    for key, value in attrs.items():
+        ds.attrs[key] = value
+    return ds
+
+
+def write_potential(ds: xr.Dataset, path):
+    return write_dataset(ds, path)
+
+
+def read_potential(path) -> xr.Dataset:
+    """Open potential.nc and check the fit part of its contract (V may hold NaN where g = 0)."""
+    ds = open_dataset(
+        path,
+        {
+            "h": ("h",),
+            "g": ("h",),
+            "g_err": ("h",),
+            "fit_parameters": ("parameter",),
+            "fit_parameters_err": ("parameter",),
+            "fit_covariance": ("parameter", "parameter_b"),
+            "q": ("q",),
+            "V_q": ("q",),
+            "lowq_coefficients": ("power",),
+        },
+        attrs=("phi", "sigma", "l_bin", "fit_chi2_reduced", "fit_h_min", "fit_h_max"),
+    )
+    names = [str(p) for p in ds["parameter"].values]
+    if names != list(PARAMETERS):
+        raise ContractError(path, "parameter", f"is {names}, expected {list(PARAMETERS)}")
+    return ds
