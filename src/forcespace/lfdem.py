@@ -1,0 +1,585 @@
+"""Import an LF_DEM run (data_, par_, int_ and optionally st_ files) into a sim.nc.
+
+LF_DEM writes 2D runs in its x-z plane (y out of plane, Ly = 0, gradient z); here (x, y) = LF_DEM's
+(x, z). Its "repulsion units" are ours (lengths a, forces F0, stresses sigma0, rates gammadot0), so
+values are copied, not scaled. Positions, centred at 0 in LF_DEM, are shifted by half a box into
+[0, L). Pair forces become vectors on i from j: -(lubrication + contact + repulsive normal) n plus
+the tangential parts as written, n the unit normal from i to j. The files carry no body forces, so
+the one-body drag is recomputed from force balance, body_i = -sum_j f_ij; the drag from the par
+velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks (it differs on a few
+particles in contact: LF_DEM's int file omits part of the contact forces, see `drag_check`).
+Files may be plain or gzipped (detected by their magic bytes).
+"""
+
+from __future__ import annotations
+
+import builtins
+import gzip
+import json
+import re
+import shlex
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import ContractError, write_dataset
+from forcespace.simfile import Snapshot, build_sim_dataset
+
+#: LF_DEM contact states (0 none, 1 frictionless contact, 2 non-sliding, 3 sliding) -> ours
+#: (0 none, 1 sticking, 2 sliding). A frictionless contact sits on its (zero) Coulomb bound: sliding.
+CONTACT_STATE_MAP = np.array([0, 2, 1, 2], dtype=np.int32)
+
+# columns needed, by the start of their header description
+PAR_COLUMNS = {
+    "index": "particle index",
+    "radius": "radius",
+    "position": "position",
+    "velocity": "velocity",
+    "angular_velocity": "angular velocity",
+}
+INT_COLUMNS = {
+    "i": "particle 1 label",
+    "j": "particle 2 label",
+    "state": "contact state",
+    "normal": "normal vector",
+    "gap": "dimensionless gap",
+    "lub_normal": "normal part of the lubrication force",
+    "lub_tangential": "tangential part of the lubrication force",
+    "contact_normal": "norm of the normal part of the contact force",
+    "contact_tangential": "tangential part of the contact force",
+    "repulsive_normal": "norm of the normal repulsive force",
+}
+DATA_COLUMNS = {
+    "time": "time",
+    "strain": "cumulated shear strain",
+    "shear_rate": "shear rate",
+    "viscosity": "viscosity",
+    "viscosity_contact": "Viscosity(contact)",
+    "viscosity_dashpot": "Viscosity(dashpot)",
+    "viscosity_hydro": "Viscosity(hydro)",
+    "viscosity_repulsion": "Viscosity(repulsion)",
+    "n1_viscosity": "N1 viscosity",
+    "pressure": "particle pressure",
+    "min_gap": "min gap",
+    "contact_number": "contact number",
+    "frictional_contact_number": "frictional contact number",
+    "interaction_number": "number of interaction",
+    "kn": "kn",
+    "kt": "kt",
+    "kr": "kr",
+}
+ST_PARTS = ("total", "contact", "dashpot", "hydro", "repulsion")
+# LF_DEM tensor order (xx, xy, xz, yz, yy, zz) -> our (xx, xy, yy) = LF_DEM (xx, xz, zz)
+ST_COMPONENTS = {"xx": 0, "xy": 2, "yy": 5}
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+def read_lines(path) -> list[str]:
+    """Lines of a plain or gzipped text file (gzip detected by its magic bytes)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ContractError(path, None, "LF_DEM file does not exist")
+    with open(path, "rb") as handle:
+        magic = handle.read(2)
+    opener = gzip.open if magic == b"\x1f\x8b" else open
+    try:
+        with opener(path, "rt", encoding="ascii") as handle:
+            return handle.read().splitlines()
+    except (OSError, UnicodeDecodeError, EOFError) as err:
+        raise ContractError(path, None, f"cannot read as LF_DEM text ({err})") from err
+
+
+class LFDEMFile:
+    """One LF_DEM output file: header values, column map, and numeric blocks (one per snapshot).
+
+    `header` holds the `# key value` lines, `columns` maps each header description to its
+    0-based column slice, `blocks` is a list of (meta, rows, first_line) with `meta` from the
+    `# key : value` lines before each block (strain, shear disp, ...) and `rows` a float array.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.header: dict[str, str] = {}
+        self.columns: dict[str, slice] = {}
+        self.blocks: list[tuple[dict, np.ndarray, int]] = []
+        self._parse(read_lines(path))
+
+    def _parse(self, lines):
+        meta, rows, first = {}, [], 0
+        ncol = 0
+        for number, line in enumerate(lines, start=1):
+            text = line.strip()
+            if not text:
+                continue
+            if text.startswith("#"):
+                body = text[1:].strip()
+                col = re.match(r"^(\d+)(?:-(\d+))?:\s*(.*)$", body)
+                if col:
+                    lo = builtins.int(col.group(1))
+                    hi = builtins.int(col.group(2) or lo)
+                    self.columns[col.group(3).strip()] = slice(lo - 1, hi)
+                    ncol = max(ncol, hi)
+                elif ":" in body:  # per-snapshot meta line
+                    if rows:
+                        self._close(meta, rows, first, ncol)
+                        meta, rows = {}, []
+                    key, _, value = body.partition(":")
+                    meta[key.strip()] = self._number(value.strip(), number, key.strip())
+                else:
+                    key, _, value = body.partition(" ")
+                    self.header[key] = value.strip()
+                continue
+            if not rows:
+                first = number
+            rows.append((number, text.split()))
+        if rows:
+            self._close(meta, rows, first, ncol)
+        if not self.columns:
+            raise ContractError(self.path, None, "no column descriptions ('#1: ...') in the header")
+
+    def _number(self, token, line, field):
+        try:
+            return float(token)
+        except ValueError:
+            raise ContractError(self.path, field, f"line {line}: value {token!r} is not a number") from None
+
+    def _close(self, meta, rows, first, ncol):
+        for number, tokens in rows:
+            # data_ lines may carry trailing columns beyond the description (e.g. "28-30")
+            if len(tokens) < ncol:
+                raise ContractError(
+                    self.path, None, f"line {number}: has {len(tokens)} columns, header describes {ncol}"
+                )
+        try:
+            values = np.array([tokens[:ncol] for _, tokens in rows], dtype=float)
+        except ValueError:
+            names = {c: name for name, s in self.columns.items() for c in range(s.start, s.stop)}
+            for number, tokens in rows:
+                for c, token in enumerate(tokens[:ncol]):
+                    try:
+                        float(token)
+                    except ValueError:
+                        field = f"column {c + 1} ({names.get(c, '?')})"
+                        raise ContractError(
+                            self.path, field, f"line {number}: value {token!r} is not a number"
+                        ) from None
+            raise
+        if not np.all(np.isfinite(values)):
+            bad = np.argwhere(~np.isfinite(values))[0]
+            raise ContractError(
+                self.path, f"column {bad[1] + 1}", f"line {rows[bad[0]][0]}: non-finite value"
+            )
+        self.blocks.append((dict(meta), values, first))
+
+    def column(self, description: str) -> slice:
+        """Column slice of the header description starting with `description` (exact match first)."""
+        if description in self.columns:
+            return self.columns[description]
+        for name, s in self.columns.items():
+            if name.startswith(description):
+                return s
+        raise ContractError(self.path, description, "column is missing from the header")
+
+    def header_float(self, key: str) -> float:
+        if key not in self.header:
+            raise ContractError(self.path, key, f"header line '# {key} ...' is missing")
+        return self._number(self.header[key].split()[0], "header", key)
+
+    def meta(self, block: int, key: str) -> float:
+        meta, _, first = self.blocks[block]
+        if key not in meta:
+            raise ContractError(
+                self.path, key, f"snapshot starting at line {first}: '# {key} : ...' is missing"
+            )
+        return meta[key]
+
+
+def read_parameter_file(path) -> dict:
+    """LF_DEM parameter file (`key = value;`, C comments) as a dict of strings."""
+    text = "\n".join(read_lines(path))
+    text = re.sub(r"/\*.*?\*/", "", text, flags=re.S)
+    params = {}
+    for statement in text.split(";"):
+        statement = re.sub(r"(#|//).*", "", statement).strip()
+        if "=" in statement:
+            key, _, value = statement.partition("=")
+            params[key.strip()] = value.strip()
+    return params
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def lees_edwards_wrap(position, box, shift):
+    """Wrap positions into [0, Lx) x [0, Ly); crossing y moves x by the image shift."""
+    pos = np.array(position, dtype=float)
+    k = np.floor(pos[:, 1] / box[1])
+    pos[:, 1] -= k * box[1]
+    pos[:, 0] -= k * shift
+    pos[:, 0] -= np.floor(pos[:, 0] / box[0]) * box[0]
+    return pos
+
+
+def minimum_image(position, i, j, box, shift):
+    """Minimum-image vectors from i to j under Lees-Edwards (image above shifted by +shift in x)."""
+    d = position[j] - position[i]
+    k = np.round(d[:, 1] / box[1])
+    d[:, 0] -= k * shift
+    d[:, 1] -= k * box[1]
+    d[:, 0] -= np.round(d[:, 0] / box[0]) * box[0]
+    return d
+
+
+def lfdem_drag(radius, velocity, position_lfdem, shear_rate):
+    """One-body Stokes drag -a_i (U_i - U_inf(r_i)) in F0, U_inf = (gammadot z, 0) in LF_DEM's frame."""
+    rel = np.array(velocity, dtype=float)
+    rel[:, 0] -= shear_rate * position_lfdem[:, 1]
+    return -radius[:, None] * rel
+
+
+def drag_check(body_force, drag) -> dict:
+    """Regression of the recomputed body force on LF_DEM's drag: slope (with its standard error)
+    and correlation over all components."""
+    x, y = np.ravel(drag), np.ravel(body_force)
+    slope = float(x @ y / (x @ x))
+    resid = y - slope * x
+    slope_err = float(np.sqrt(resid @ resid / (len(x) - 1) / (x @ x)))
+    corr = float(np.corrcoef(x, y)[0, 1]) if np.std(x) > 0 and np.std(y) > 0 else float("nan")
+    return {"slope": slope, "slope_err": slope_err, "correlation": corr}
+
+
+# --------------------------------------------------------------------------- import
+
+
+def _snapshot(par: LFDEMFile, inter: LFDEMFile, k: int, n: int, box: np.ndarray):
+    meta_strain = par.meta(k, "cumulated strain")
+    _, rows, first = par.blocks[k]
+    if rows.shape[0] != n:
+        raise ContractError(
+            par.path, "np", f"snapshot starting at line {first} has {rows.shape[0]} particles, np = {n}"
+        )
+    index = rows[:, par.column(PAR_COLUMNS["index"]).start]
+    if not np.array_equal(index, np.arange(n)):
+        raise ContractError(
+            par.path, PAR_COLUMNS["index"], f"snapshot at line {first}: indices are not 0..{n - 1}"
+        )
+    radius = rows[:, par.column(PAR_COLUMNS["radius"]).start]
+    xyz = rows[:, par.column(PAR_COLUMNS["position"])]
+    vel = rows[:, par.column(PAR_COLUMNS["velocity"])]
+    if xyz.shape[1] != 3 or vel.shape[1] != 3:
+        raise ContractError(par.path, PAR_COLUMNS["position"], "expected three components (x, y, z)")
+    position_lfdem = xyz[:, [0, 2]]
+    velocity = vel[:, [0, 2]]
+    shift_header = par.meta(k, "shear disp")
+    shear_rate = par.meta(k, "shear rate")
+    shift = shift_header % box[0]
+    position = lees_edwards_wrap(position_lfdem + 0.5 * box, box, shift)
+
+    if abs(inter.meta(k, "cumulated strain") - meta_strain) > 1e-9 * max(1.0, abs(meta_strain)):
+        raise ContractError(
+            inter.path,
+            "cumulated strain",
+            f"snapshot {k} is at strain {inter.meta(k, 'cumulated strain')}, par file at {meta_strain}",
+        )
+    _, q, qfirst = inter.blocks[k]
+    c = {key: inter.column(desc) for key, desc in INT_COLUMNS.items()}
+    i = q[:, c["i"].start].astype(np.int64)
+    j = q[:, c["j"].start].astype(np.int64)
+    for name, idx in ((INT_COLUMNS["i"], i), (INT_COLUMNS["j"], j)):
+        if idx.size and (idx.min() < 0 or idx.max() >= n):
+            bad = np.argmax((idx < 0) | (idx >= n))
+            raise ContractError(inter.path, name, f"line {qfirst + bad}: label {idx[bad]} outside [0, {n})")
+    state = q[:, c["state"].start].astype(np.int64)
+    if state.size and (state.min() < 0 or state.max() > 3):
+        bad = np.argmax((state < 0) | (state > 3))
+        raise ContractError(
+            inter.path, INT_COLUMNS["state"], f"line {qfirst + bad}: state {state[bad]} not in 0..3"
+        )
+    normal = q[:, c["normal"]][:, [0, 2]]
+    normal /= np.linalg.norm(normal, axis=1)[:, None]  # printed to 6 digits
+    abar = 0.5 * (radius[i] + radius[j])
+    gap = q[:, c["gap"].start] * abar
+    f_lub = -q[:, c["lub_normal"].start, None] * normal + q[:, c["lub_tangential"]][:, [0, 2]]
+    f_con = -q[:, c["contact_normal"].start, None] * normal + q[:, c["contact_tangential"]][:, [0, 2]]
+    f_rep = -q[:, c["repulsive_normal"].start, None] * normal
+    f = f_lub + f_con + f_rep
+    body = np.zeros((n, 2))
+    np.add.at(body, i, -f)
+    np.add.at(body, j, f)
+    snap = Snapshot(
+        strain=meta_strain,
+        box=box.copy(),
+        lees_edwards_shift=float(shift),
+        position=position,
+        body_force=body,
+        pair_i=i,
+        pair_j=j,
+        separation=minimum_image(position, i, j, box, shift),
+        gap=gap,
+        force_lubrication=f_lub,
+        force_repulsive=f_rep,
+        force_contact=f_con,
+        contact_state=CONTACT_STATE_MAP[state],
+    )
+    extra = {
+        "radius": radius,
+        "velocity": velocity,
+        "angular_velocity": rows[:, par.column(PAR_COLUMNS["angular_velocity"])][:, 1],  # about y
+        "drag": lfdem_drag(radius, velocity, position_lfdem, shear_rate),
+        "shear_rate": shear_rate,
+        "shift_header": shift_header,
+        "repulsive_norm": q[:, c["repulsive_normal"].start],
+        "reduced_gap": q[:, c["gap"].start],
+        "lfdem_state": state,
+    }
+    return snap, extra
+
+
+def _timeseries(data: LFDEMFile, n: int):
+    if len(data.blocks) != 1:
+        raise ContractError(data.path, None, f"expected one table, found {len(data.blocks)}")
+    rows = data.blocks[0][1]
+    col = {key: rows[:, data.column(desc).start] for key, desc in DATA_COLUMNS.items()}
+    gd = col["shear_rate"]
+    n_frictional = col["frictional_contact_number"] * n / 2  # LF_DEM's numbers are per particle (2 Nc / N)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        frictional_fraction = np.where(
+            col["interaction_number"] > 0, n_frictional / col["interaction_number"], 0.0
+        )
+    ts = {
+        "strain": col["strain"],
+        "time": col["time"],
+        "shear_rate": gd,
+        "viscosity": col["viscosity"],
+        "stress_xy": col["viscosity"] * gd,
+        # LF_DEM's dashpot is the lubrication resistance at contact: hydrodynamic here
+        "stress_xy_hydro": (col["viscosity_hydro"] + col["viscosity_dashpot"]) * gd,
+        "stress_xy_repulsive": col["viscosity_repulsion"] * gd,
+        "stress_xy_contact": col["viscosity_contact"] * gd,
+        "normal_stress_difference_1": col["n1_viscosity"] * gd,
+        # LF_DEM's pressure is -(xx + yy + zz)/3 with the out-of-plane yy = 0
+        "pressure": 1.5 * col["pressure"],
+        "frictional_fraction": frictional_fraction,
+        # LF_DEM's min gap is reduced (2r/(a_i+a_j) - 2): overlap in a for a pair of small particles
+        "max_overlap": -col["min_gap"],
+    }
+    return ts, col
+
+
+def _stress_tensors(st: LFDEMFile, strain: np.ndarray) -> dict:
+    rows = st.blocks[0][1] if len(st.blocks) == 1 else None
+    if rows is None:
+        raise ContractError(st.path, None, f"expected one table, found {len(st.blocks)}")
+    st_strain = rows[:, st.column("cumulated strain").start]
+    if st_strain.shape != strain.shape or np.max(np.abs(st_strain - strain), initial=0) > 1e-9:
+        raise ContractError(st.path, "cumulated strain", "does not match the data file's strain column")
+    out = {}
+    for part in ST_PARTS:
+        s = st.column(f"{part} stress tensor")
+        if s.stop - s.start != 6:
+            raise ContractError(st.path, f"{part} stress tensor", "expected six components")
+        out[part] = rows[:, s][:, list(ST_COMPONENTS.values())]
+    return out
+
+
+def _infer_repulsive_length(snaps_extra) -> float:
+    """lambda from |F_R| = a_i a_j / (a_i + a_j) exp(-h / lambda), h the surface gap in a."""
+    values = []
+    for snap, ex in snaps_extra:
+        ai, aj = ex["radius"][snap.pair_i], ex["radius"][snap.pair_j]
+        amp = ai * aj / (ai + aj)
+        ok = (snap.gap > 0.01) & (ex["repulsive_norm"] > 1e-4 * amp)
+        values.append(-snap.gap[ok] / np.log(ex["repulsive_norm"][ok] / amp[ok]))
+    values = np.concatenate(values) if values else np.zeros(0)
+    return float(np.median(values)) if values.size else float("nan")
+
+
+def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noqa: A002 (file name "int_")
+    """Read LF_DEM's data_, par_, int_ (and optional st_ and parameter) files into a sim dataset.
+
+    Lengths in a, forces in F0, stresses in sigma0 (LF_DEM's repulsion units are ours). Raises
+    ContractError naming the file, field and line for missing columns, non-numeric values or
+    inconsistent particle counts.
+    """
+    inter_path = int
+    data_f, par_f, int_f = LFDEMFile(data), LFDEMFile(par), LFDEMFile(inter_path)
+    st_f = LFDEMFile(st) if st is not None else None
+    files = [f for f in (data_f, par_f, int_f, st_f) if f is not None]
+    n = builtins.int(par_f.header_float("np"))
+    for f in files:
+        for key, ref in (
+            ("np", n),
+            ("VF", par_f.header_float("VF")),
+            ("Lx", par_f.header_float("Lx")),
+            ("Lz", par_f.header_float("Lz")),
+        ):
+            if f.header_float(key) != ref:
+                raise ContractError(f.path, key, f"is {f.header[key]} but {par_f.path.name} says {ref}")
+    if par_f.header_float("Ly") != 0:
+        raise ContractError(
+            par_f.path, "Ly", f"is {par_f.header['Ly']}: only 2D (x-z plane) runs are supported"
+        )
+    if par_f.header.get("flow_type", "shear") != "shear":
+        raise ContractError(
+            par_f.path, "flow_type", f"is {par_f.header['flow_type']!r}, only 'shear' is supported"
+        )
+    box = np.array([par_f.header_float("Lx"), par_f.header_float("Lz")])
+    if len(par_f.blocks) != len(int_f.blocks):
+        raise ContractError(
+            int_f.path, None, f"has {len(int_f.blocks)} snapshots, {par_f.path.name} has {len(par_f.blocks)}"
+        )
+    if not par_f.blocks:
+        raise ContractError(par_f.path, None, "holds no snapshot")
+
+    pairs = [_snapshot(par_f, int_f, k, n, box) for k in range(len(par_f.blocks))]
+    radius = pairs[0][1]["radius"]
+    for k, (_, ex) in enumerate(pairs):
+        if not np.array_equal(ex["radius"], radius):
+            raise ContractError(par_f.path, "radius", f"changes between snapshot 0 and {k}")
+    ts, col = _timeseries(data_f, n)
+
+    params = read_parameter_file(parameters) if parameters is not None else {}
+    target = {par_f.meta(k, "target stress") for k in range(len(par_f.blocks))}
+    if len(target) != 1:
+        raise ContractError(par_f.path, "target stress", f"changes between snapshots: {sorted(target)}")
+    sigma = target.pop()
+    checks = [drag_check(s.body_force, ex["drag"]) for s, ex in pairs]
+    attrs = {
+        "phi": par_f.header_float("VF"),
+        "sigma": sigma,
+        "N": n,
+        "jammed": 0,
+        "source": "LF_DEM",
+        "lfdem_version": par_f.header.get("LF_DEM", "").removeprefix("version").strip(),
+        "lfdem_files": json.dumps(
+            {
+                k: str(v)
+                for k, v in dict(data=data, par=par, int=inter_path, st=st, parameters=parameters).items()
+                if v is not None
+            }
+        ),
+        "kn": float(col["kn"][0]),
+        "kt": float(col["kt"][0]),
+        "kr": float(col["kr"][0]),
+        "repulsive_length": float(params["repulsive_length"])
+        if "repulsive_length" in params
+        else _infer_repulsive_length(pairs),
+        "repulsion_amplitude": "LF_DEM: F0 a_i a_j / (a_i + a_j) exp(-h / lambda)",
+        "axes": "x = LF_DEM x (flow), y = LF_DEM z (gradient); LF_DEM y is out of plane",
+        "position_origin": "LF_DEM positions + box/2, wrapped into [0, L) under Lees-Edwards",
+        "contact_state_map": "LF_DEM 0 none -> 0; 1 frictionless contact -> 2 sliding (on its zero "
+        "Coulomb bound); 2 non-sliding -> 1 sticking; 3 sliding -> 2 sliding",
+        "stress_xy_hydro_note": "LF_DEM Viscosity(hydro) + Viscosity(dashpot), times the shear rate",
+        "pressure_note": "1.5 x LF_DEM particle pressure (its trace/3 includes the out-of-plane yy = 0)",
+        "frictional_fraction_note": "LF_DEM frictional contact number * N / 2 / number of interactions",
+        "max_overlap_note": "-(LF_DEM min reduced gap) in a: exact for two small particles, the surface "
+        "overlap of larger pairs is up to (a_i + a_j)/2 times it",
+        "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; LF_DEM's int file omits "
+        "part of the contact forces, so lfdem_drag differs from it on some contacts",
+        "drag_check_slope": np.array([c["slope"] for c in checks]),
+        "drag_check_slope_err": np.array([c["slope_err"] for c in checks]),
+        "drag_check_correlation": np.array([c["correlation"] for c in checks]),
+        "restart_note": "tangential spring stretches of contacts are not in LF_DEM files: a restart "
+        "starts them at zero",
+    }
+    for key, value in params.items():
+        attrs[f"lfdem_{key}"] = value
+    history = "forcespace import-lfdem " + " ".join(
+        shlex.quote(str(p)) for p in (data, par, inter_path, st, parameters) if p is not None
+    )
+    ds = build_sim_dataset(
+        ts,
+        [s for s, _ in pairs],
+        radius,
+        attrs,
+        parameters={
+            "phi": attrs["phi"],
+            "sigma": sigma,
+            "N": n,
+            "kn": attrs["kn"],
+            "kt": attrs["kt"],
+            "repulsive_length": attrs["repulsive_length"],
+            "lfdem": params,
+        },
+        seed=None,
+        history=history,
+        title="LF_DEM run imported by forcespace",
+    )
+    ds["lfdem_drag"] = xr.Variable(
+        ("snapshot", "particle", "xy"),
+        np.array([ex["drag"] for _, ex in pairs]),
+        {"units": "F0", "long_name": "one-body drag -a_i (U_i - U_inf(r_i)) from LF_DEM's velocities"},
+    )
+    ds["velocity"] = xr.Variable(
+        ("snapshot", "particle", "xy"),
+        np.array([ex["velocity"] for _, ex in pairs]),
+        {
+            "units": "a*gammadot0",
+            "long_name": "particle velocity (LF_DEM frame: U_inf = gammadot (y - Ly/2))",
+        },
+    )
+    ds["angular_velocity"] = xr.Variable(
+        ("snapshot", "particle"),
+        np.array([ex["angular_velocity"] for _, ex in pairs]),
+        {"units": "gammadot0", "long_name": "rotation rate about LF_DEM's y axis (out of plane)"},
+    )
+    ds["snapshot_shear_rate"] = xr.Variable(
+        ("snapshot",), np.array([ex["shear_rate"] for _, ex in pairs]), {"units": "gammadot0"}
+    )
+    ds["lfdem_contact_state"] = xr.Variable(
+        ("interaction",),
+        np.concatenate([ex["lfdem_state"] for _, ex in pairs]).astype(np.int32),
+        {
+            "units": "1",
+            "flag_values": [0, 1, 2, 3],
+            "flag_meanings": "none frictionless_contact non_sliding sliding",
+        },
+    )
+    if st_f is not None:
+        tensors = _stress_tensors(st_f, ts["strain"])
+        for part, values in tensors.items():
+            ds[f"lfdem_stress_{part}"] = xr.Variable(
+                ("sample", "tensor_component"),
+                values,
+                {
+                    "units": "sigma0",
+                    "long_name": f"LF_DEM {part} stress tensor (st_ file; includes the "
+                    "lubrication response to that force)",
+                },
+            )
+        ds = ds.assign_coords(tensor_component=("tensor_component", list(ST_COMPONENTS), {"units": "1"}))
+    return ds
+
+
+# --------------------------------------------------------------------------- command line
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("--data", required=True, help="LF_DEM data_*.dat (time series), plain or gzipped")
+    parser.add_argument("--par", required=True, help="LF_DEM par_*.dat (particle snapshots)")
+    parser.add_argument("--int", required=True, dest="interactions", help="LF_DEM int_*.dat (interactions)")
+    parser.add_argument("--st", default=None, help="LF_DEM st_*.dat (stress tensors), optional")
+    parser.add_argument(
+        "--parameters", default=None, help="LF_DEM parameter file, optional (stored as attrs)"
+    )
+    parser.add_argument("--out", required=True, help="output sim.nc")
+
+
+def run(args) -> int:
+    from forcespace.io import check_writable
+
+    check_writable(args.out)
+    ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters)
+    write_dataset(ds, args.out)
+    checks = ds.attrs["drag_check_slope"], ds.attrs["drag_check_correlation"]
+    print(
+        f"import-lfdem: {ds.sizes['snapshot']} snapshots, N = {ds.attrs['N']}, {ds.sizes['sample']} samples;"
+        f" drag check slope {np.round(checks[0], 3).tolist()} correlation {np.round(checks[1], 3).tolist()}"
+        f" -> {args.out}",
+        file=sys.stderr,
+    )
+    return 0
