@@ -1,0 +1,221 @@
+"""Coarse-grain height vertices: random sequential selection at a minimum periodic distance l_bin.
+
+Per snapshot (paper Sec. V): visit the vertices in a seeded random order and keep one when its
+periodic distance (all images of the tiling's lattice cell) to every vertex already kept is at
+least l_bin (h* units); everything else is dropped. A cell list with cells at least l_bin wide
+makes it O(n). Reads tiles.nc (contract of `forcespace.tiling`), writes coarse.nc.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numba
+import numpy as np
+import xarray as xr
+
+from forcespace.correlation import cell_grid, fractional
+from forcespace.io import (
+    ContractError,
+    check_ragged,
+    global_attrs,
+    open_dataset,
+    ragged_offsets,
+    write_dataset,
+)
+
+HSTAR = "F0*sigma_xy/sigma0"
+
+
+@numba.njit(cache=True)
+def _select(xy, frac, lattice, visit, l_bin, n0, n1, reach0, reach1):
+    head = -np.ones(n0 * n1, np.int64)
+    nxt = -np.ones(xy.shape[0], np.int64)
+    keep = np.zeros(xy.shape[0], np.bool_)
+    l2 = l_bin * l_bin
+    for i in visit:
+        c0 = min(int(frac[i, 0] * n0), n0 - 1)
+        c1 = min(int(frac[i, 1] * n1), n1 - 1)
+        free = True
+        for o0 in range(-reach0, reach0 + 1):
+            if not free:
+                break
+            u0 = c0 + o0
+            s0 = u0 // n0
+            for o1 in range(-reach1, reach1 + 1):
+                u1 = c1 + o1
+                s1 = u1 // n1
+                # the kept points of cell (u0, u1) unwrapped: the wrapped cell shifted by (s0, s1)
+                sx = s0 * lattice[0, 0] + s1 * lattice[1, 0]
+                sy = s0 * lattice[0, 1] + s1 * lattice[1, 1]
+                j = head[(u0 - s0 * n0) * n1 + (u1 - s1 * n1)]
+                while j >= 0:
+                    dx = xy[j, 0] + sx - xy[i, 0]
+                    dy = xy[j, 1] + sy - xy[i, 1]
+                    if dx * dx + dy * dy < l2:
+                        free = False
+                        break
+                    j = nxt[j]
+                if not free:
+                    break
+        if free:
+            keep[i] = True
+            cell = c0 * n1 + c1
+            nxt[i] = head[cell]
+            head[cell] = i
+    return keep
+
+
+def coarse_grain(points, lattice, l_bin: float, rng: np.random.Generator) -> np.ndarray:
+    """Indices (ascending) of the vertices kept by random sequential selection at distance l_bin.
+
+    points: (n, 2) heights (h*, any periodic copy); lattice: (2, 2) cell vectors as rows (h*).
+    """
+    if not l_bin > 0:
+        raise ValueError(f"l_bin must be > 0, got {l_bin}")
+    points = np.asarray(points, dtype=float)
+    if len(points) == 0:
+        return np.zeros(0, np.int64)
+    lattice = np.ascontiguousarray(lattice, dtype=float)
+    frac = fractional(points, lattice)
+    xy = np.ascontiguousarray(frac @ lattice)
+    n, reach = cell_grid(lattice, l_bin)
+    visit = rng.permutation(len(points)).astype(np.int64)
+    keep = _select(xy, frac, lattice, visit, float(l_bin), int(n[0]), int(n[1]), int(reach[0]), int(reach[1]))
+    return np.flatnonzero(keep)
+
+
+def snapshot_rng(seed: int, k: int) -> np.random.Generator:
+    """Independent stream per snapshot: the result of snapshot k does not depend on the others."""
+    return np.random.default_rng([int(seed), int(k)])
+
+
+# --------------------------------------------------------------------------- files
+
+
+def read_points(path, count_var: str = "vertex_count", sample_dim: str = "vertex"):
+    """(dataset, list of (n_k, 2) heights, (S, 2, 2) lattices) from tiles.nc or coarse.nc."""
+    ds = open_dataset(
+        path,
+        {
+            count_var: ("snapshot",),
+            "height": (sample_dim, "xy"),
+            "lattice": ("snapshot", "lattice_vector", "xy"),
+            "snapshot_strain": ("snapshot",),
+        },
+        attrs=("phi", "sigma"),
+    )
+    check_ragged(ds, path, count_var, sample_dim)
+    lattices = ds["lattice"].values.astype(float)
+    areas = np.abs(np.linalg.det(lattices)) if len(lattices) else np.zeros(0)
+    bad = np.flatnonzero(~(areas > 0))
+    if bad.size:
+        k = int(bad[0])
+        raise ContractError(path, "lattice", f"snapshot {k} has a degenerate cell {lattices[k].tolist()}")
+    offsets = ragged_offsets(ds[count_var].values)
+    height = ds["height"].values.astype(float)
+    points = [height[offsets[k] : offsets[k + 1]] for k in range(len(offsets) - 1)]
+    return ds, points, lattices
+
+
+def read_coarse(path):
+    ds, points, lattices = read_points(path, "point_count", "point")
+    if "l_bin" not in ds.attrs:
+        raise ContractError(path, None, "global attribute 'l_bin' is missing")
+    return ds, points, lattices
+
+
+def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, parameters, seed, history):
+    """coarse.nc: the kept heights per snapshot (ragged `point`) and their source indices."""
+    counts = np.array([len(k) for k in kept], dtype=np.int64)
+    height = (
+        np.concatenate([p[k] for p, k in zip(points, kept, strict=True)]) if len(kept) else np.zeros((0, 2))
+    )
+    source = np.concatenate(kept) if len(kept) else np.zeros(0, np.int64)
+    ds = xr.Dataset(
+        {
+            "point_count": (
+                "snapshot",
+                counts,
+                {
+                    "units": "1",
+                    "sample_dimension": "point",
+                    "long_name": "coarse-grained vertices per snapshot",
+                },
+            ),
+            "height": (
+                ("point", "xy"),
+                height.reshape(-1, 2),
+                {"units": HSTAR, "long_name": "height h* of the kept vertices (as in tiles.nc)"},
+            ),
+            "source_vertex": (
+                "point",
+                source.astype(np.int64),
+                {"units": "1", "long_name": "index of the kept vertex within its snapshot of tiles.nc"},
+            ),
+            "lattice": (
+                ("snapshot", "lattice_vector", "xy"),
+                np.asarray(lattices, float).reshape(-1, 2, 2),
+                {"units": HSTAR, "long_name": "periodic cell vectors of the tiling (rows)"},
+            ),
+            "snapshot_strain": ("snapshot", np.asarray(strains, float), {"units": "1"}),
+        }
+    )
+    ds.attrs.update(global_attrs("forcespace coarse-grained height vertices", parameters, seed, history))
+    ds.attrs.update({k: v for k, v in attrs.items()})
+    ds.attrs["l_bin"] = float(l_bin)
+    ds.attrs["l_bin_units"] = HSTAR
+    return ds
+
+
+# --------------------------------------------------------------------------- stage
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("tiles", help="tiles.nc of one state point (heights in h*)")
+    parser.add_argument(
+        "--l-bin", type=float, default=1.1, help="minimum distance between kept vertices (h*)"
+    )
+    parser.add_argument("--seed", type=int, default=1, help="seed of the random visiting order")
+    parser.add_argument("--out", required=True, help="coarse.nc to write")
+
+
+def run(args) -> int:
+    from forcespace.cli import UserError
+    from forcespace.io import check_writable
+
+    if not args.l_bin > 0:
+        raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")
+    check_writable(args.out)
+    ds, points, lattices = read_points(args.tiles)
+    t0 = time.perf_counter()
+    kept = [
+        coarse_grain(p, lat, args.l_bin, snapshot_rng(args.seed, k))
+        for k, (p, lat) in enumerate(zip(points, lattices, strict=True))
+    ]
+    elapsed = time.perf_counter() - t0
+    n_in = sum(len(p) for p in points)
+    n_out = sum(len(k) for k in kept)
+    print(
+        f"coarse-grain {args.tiles}: {len(points)} snapshots, {n_in} -> {n_out} vertices at l_bin = "
+        f"{args.l_bin} h*, {1e3 * elapsed / max(len(points), 1):.2f} ms per snapshot"
+    )
+    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N", "height_scale") if key in ds.attrs}
+    attrs["source"] = str(args.tiles)
+    attrs["kept_fraction"] = n_out / n_in if n_in else 0.0
+    params = {"l_bin": args.l_bin, "seed": args.seed, "tiles": str(args.tiles)}
+    out = build_coarse_dataset(
+        kept,
+        points,
+        lattices,
+        ds["snapshot_strain"].values,
+        args.l_bin,
+        attrs,
+        params,
+        args.seed,
+        f"python -m forcespace coarse-grain {args.tiles} --l-bin {args.l_bin} "
+        f"--seed {args.seed} --out {args.out}",
+    )
+    write_dataset(out, args.out)
+    return 0
