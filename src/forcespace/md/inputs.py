@@ -1,0 +1,265 @@
+"""Write a LAMMPS input (in.lmp) and pair table (pair.table) from a fitted potential.nc.
+
+The input runs with the stock `lmp` binary alone: `units lj`, `dimension 2`, a periodic box,
+random positions (seeded, then an energy minimisation removes close pairs), Maxwell-Boltzmann
+velocities at T_start, a linear anneal with `fix nvt` to the target T, a production run at T with
+dumps of positions, `fix enforce2d` throughout. Lengths are h*, energies those of V* (mass 1);
+temperatures are given in units of the well depth eps_well = -min V (so T* = 1 is kT = eps_well)
+and times in tau = s sqrt(m / eps_well), so every potential runs the same protocol.
+
+    lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from forcespace.cli import UserError
+from forcespace.io import ContractError, check_writable, open_dataset
+from forcespace.md.table import PARAMETERS, lj_gauss, tabulate, write_table
+
+TABLE_KEYWORD = "FORCESPACE"
+#: random insertion keeps centres this far apart (in s) before the minimisation
+OVERLAP = 0.8
+#: random sequential adsorption of disks jams at area fraction 0.547; stay well below it
+RSA_LIMIT = 0.45
+
+
+@dataclass
+class MDParameters:
+    """Every parameter of the LAMMPS input. Lengths in h*, T in eps_well, times in tau."""
+
+    box: tuple[float, float] = (100.0, 100.0)
+    n_particles: list[int] = field(default_factory=lambda: [1000])
+    temperatures: list[float] = field(default_factory=lambda: [0.5])
+    t_start: float = 2.0
+    anneal_rate: float = 0.02  # eps_well per tau
+    production_steps: int = 10000
+    timestep: float = 0.005  # tau
+    tdamp: float = 0.5  # tau
+    dump_interval: int = 1000
+    thermo_interval: int = 200
+    seed: int = 1
+    cutoff: float = 4.0  # h*
+    table_points: int = 4000
+    table_r_min: float = 0.6  # in s
+    table_spacing: str = "r"
+    skin: float = 0.3  # h*
+
+
+def read_potential(path) -> dict:
+    """The fit parameters (eps, s, A, h0, w) and attributes phi, sigma of a potential.nc."""
+    ds = open_dataset(path, required={"fit_parameters": ("parameter",)})
+    names = [str(p) for p in ds["parameter"].values]
+    missing = [p for p in PARAMETERS if p not in names]
+    if missing:
+        raise ContractError(path, "parameter", f"lacks fit parameters {missing} (has {names})")
+    params = {p: float(ds["fit_parameters"].sel(parameter=p)) for p in PARAMETERS}
+    for p in ("s", "w"):
+        if not params[p] > 0:
+            raise ContractError(path, "fit_parameters", f"{p} = {params[p]} must be > 0")
+    return {"params": params, "phi": ds.attrs.get("phi"), "sigma": ds.attrs.get("sigma"), "path": str(path)}
+
+
+def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
+    """Position and depth (-min V) of the deepest minimum of V in [r_lo, r_hi]."""
+    r = np.linspace(r_lo, r_hi, 20001)
+    v, _ = lj_gauss(r, **params)
+    k = int(np.argmin(v))
+    lo, hi = r[max(k - 1, 0)], r[min(k + 1, len(r) - 1)]
+    res = minimize_scalar(lambda x: float(lj_gauss(x, **params)[0]), bounds=(lo, hi), method="bounded",
+                          options={"xatol": 1e-12})
+    return float(res.x), float(-res.fun)
+
+
+def check_parameters(p: MDParameters, s: float) -> None:
+    """Refuse parameter sets LAMMPS would reject or that break the protocol (UserError)."""
+    lx, ly = p.box
+    if not (lx > 0 and ly > 0):
+        raise UserError(f"md box must be positive, got {p.box}")
+    if min(lx, ly) <= 2 * (p.cutoff + p.skin):
+        raise UserError(f"md box {p.box} must exceed twice cutoff + skin = {2 * (p.cutoff + p.skin):g} h*")
+    for t in p.temperatures:
+        if not 0 < t <= p.t_start:
+            raise UserError(f"md temperature {t} must lie in (0, t_start = {p.t_start}] (units of eps_well)")
+    for n in p.n_particles:
+        packing = n * math.pi * (OVERLAP * s / 2) ** 2 / (lx * ly)
+        if not (n >= 2 and packing < RSA_LIMIT):
+            raise UserError(
+                f"md n_particles {n}: random insertion at distance {OVERLAP}s = {OVERLAP * s:.3g} fills "
+                f"{packing:.2f} of the box (must be < {RSA_LIMIT})"
+            )
+    for name in ("anneal_rate", "timestep", "tdamp", "cutoff", "table_r_min"):
+        if not getattr(p, name) > 0:
+            raise UserError(f"md {name} must be > 0, got {getattr(p, name)}")
+    for name in ("production_steps", "dump_interval", "thermo_interval", "table_points"):
+        if not getattr(p, name) >= 1:
+            raise UserError(f"md {name} must be >= 1, got {getattr(p, name)}")
+    if p.production_steps % p.dump_interval:
+        raise UserError(f"md production_steps {p.production_steps} must be a multiple of dump_interval "
+                        f"{p.dump_interval}")
+
+
+def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
+    """Write `in.lmp` and `pair.table` into out_dir; returns both paths."""
+    pot = read_potential(potential_path)
+    params = pot["params"]
+    s = params["s"]
+    check_parameters(p, s)
+    r_min = p.table_r_min * s
+    if not r_min < p.cutoff:
+        raise UserError(f"md table_r_min * s = {r_min:g} must be below the cutoff {p.cutoff:g}")
+    r_well, depth = well(params, r_min, p.cutoff)
+    v_cut, f_cut = (float(a[0]) for a in lj_gauss(np.array([p.cutoff]), **params))
+    at_edge = r_well <= r_min * (1 + 1e-9) or r_well >= p.cutoff * (1 - 1e-9)
+    if not params["eps"] > 0 or not depth - max(v_cut, 0.0) > 0 or at_edge:
+        raise ContractError(
+            potential_path, "fit_parameters",
+            f"no attractive well: min V = {-depth:.4g} at h = {r_well:.4g} "
+            f"within [{r_min:.4g}, {p.cutoff:g}] "
+            f"({', '.join(f'{k}={v:.4g}' for k, v in params.items())})",
+        )  # fmt: skip
+    out_dir = Path(out_dir)
+    table_path = check_writable(out_dir / "pair.table")
+    in_path = check_writable(out_dir / "in.lmp")
+    r, e, f = tabulate(lambda x: lj_gauss(x, **params), r_min, p.cutoff, p.table_points, p.table_spacing)
+    tau = s * math.sqrt(1.0 / depth)
+    meta = {
+        "potential": pot["path"], "phi": pot["phi"], "sigma": pot["sigma"], "fit_parameters": params,
+        "eps_well": depth, "r_well": r_well, "tau": tau, "table_keyword": TABLE_KEYWORD,
+        "table_r_min": r_min, "overlap": OVERLAP * s, "energy_shift": v_cut,
+        "force_at_cutoff": f_cut, **asdict(p),
+    }  # fmt: skip
+    comments = (
+        f"forcespace pair table: LJ + Gauss fit of {pot['path']} (phi={pot['phi']}, sigma={pot['sigma']})\n"
+        f"V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); "
+        + ", ".join(f"{k}={v:.10g}" for k, v in params.items())
+        + f"\nlengths h*, energies V; cut at {p.cutoff:g} and shifted by -V(cutoff) = {-v_cut:.6g}; "
+        f"force at cutoff (not shifted) {f_cut:.6g}\n"
+        f"{p.table_points} points linear in {p.table_spacing}, r_min = {r_min:.6g}; well depth {depth:.6g} "
+        f"at r = {r_well:.6g}"
+    )
+    write_table(table_path, TABLE_KEYWORD, r, e, f, p.table_spacing, comments)
+    text = render_input(meta, p)
+    tmp = in_path.with_name(f".{in_path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(in_path)
+    return in_path, table_path
+
+
+def render_input(meta: dict, p: MDParameters) -> str:
+    lx, ly = p.box
+    return f"""\
+# forcespace lammps-input: NVT force-space MD with the effective potential of {meta['potential']}
+# Units lj: lengths h*, energies V* (mass 1); T_star and t_start in units of the well depth
+# eps_well = {meta['eps_well']:.10g}; times in tau = s sqrt(m/eps_well) = {meta['tau']:.10g}.
+# Run: lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
+# forcespace-parameters: {json.dumps(meta, sort_keys=True)}
+
+variable        N index {p.n_particles[0]}
+variable        T_star index {p.temperatures[0]:.10g}
+variable        seed index {p.seed}
+variable        table index pair.table
+variable        dump index traj.dump
+variable        eps_well equal {meta['eps_well']:.16g}
+variable        tau equal {meta['tau']:.16g}
+variable        T_hi equal {p.t_start:.10g}*v_eps_well
+variable        T_lo equal v_T_star*v_eps_well
+variable        anneal_steps equal round(({p.t_start:.10g}-v_T_star)/({p.anneal_rate:.10g}*{p.timestep:.10g}))
+variable        production_steps equal {p.production_steps}
+
+units           lj
+dimension       2
+atom_style      atomic
+boundary        p p p
+region          box block 0 {lx:.10g} 0 {ly:.10g} -0.5 0.5
+create_box      1 box
+mass            1 1.0
+pair_style      table linear {p.table_points}
+pair_coeff      1 1 ${{table}} {meta['table_keyword']} {p.cutoff:.10g}
+neighbor        {p.skin:.10g} bin
+neigh_modify    every 1 delay 0 check yes
+
+create_atoms    1 random ${{N}} ${{seed}} NULL overlap {meta['overlap']:.10g} maxtry 1000
+variable        placed equal count(all)
+if "${{placed}} != ${{N}}" then "print 'forcespace: ERROR: placed ${{placed}} of ${{N}} particles'" "quit 1"
+fix             flat all enforce2d
+minimize        1.0e-6 1.0e-8 1000 10000
+reset_timestep  0
+
+velocity        all create ${{T_hi}} $(v_seed+1) dist gaussian mom yes rot no
+timestep        $(v_tau*{p.timestep:.10g})
+thermo_style    custom step time temp pe ke etotal press
+thermo_modify   norm yes flush yes
+thermo          {p.thermo_interval}
+
+print           "forcespace: stage anneal ${{anneal_steps}} steps from ${{T_hi}} to ${{T_lo}}"
+fix             thermostat all nvt temp ${{T_hi}} ${{T_lo}} $(v_tau*{p.tdamp:.10g})
+run             ${{anneal_steps}}
+unfix           thermostat
+
+print           "forcespace: stage production ${{production_steps}} steps at ${{T_lo}}"
+fix             thermostat all nvt temp ${{T_lo}} ${{T_lo}} $(v_tau*{p.tdamp:.10g})
+dump            traj all custom {p.dump_interval} ${{dump}} id x y
+dump_modify     traj sort id format float %.10g
+run             ${{production_steps}}
+print           "forcespace: done"
+"""
+
+
+def read_input_parameters(path) -> dict:
+    """The `forcespace-parameters` JSON line of an in.lmp written by `build_inputs`."""
+    path = Path(path)
+    if not path.exists():
+        raise ContractError(path, None, "LAMMPS input does not exist")
+    for line in path.read_text().splitlines():
+        if line.startswith("# forcespace-parameters:"):
+            return json.loads(line.split(":", 1)[1])
+    raise ContractError(path, "forcespace-parameters", "header line is missing (not written by lammps-input)")
+
+
+# --------------------------------------------------------------------------- stage
+
+
+def add_arguments(parser) -> None:
+    d = MDParameters()
+    parser.add_argument("potential", help="potential.nc with fit_parameters (eps, s, A, h0, w)")
+    parser.add_argument("--out-dir", required=True, help="folder for in.lmp and pair.table")
+    parser.add_argument("--box", type=float, nargs=2, default=d.box, metavar=("LX", "LY"), help="box (h*)")
+    parser.add_argument("--n-particles", type=int, nargs="+", default=d.n_particles,
+                        help="particle numbers of the sweep (checked; the first is in.lmp's default N)")
+    parser.add_argument("--temperatures", type=float, nargs="+", default=d.temperatures,
+                        help="target temperatures in eps_well (checked; the first is the default T_star)")
+    parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
+    parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
+    parser.add_argument("--production-steps", type=int, default=d.production_steps, help="steps at T")
+    parser.add_argument("--timestep", type=float, default=d.timestep, help="time step (tau)")
+    parser.add_argument("--tdamp", type=float, default=d.tdamp, help="Nose-Hoover damping time (tau)")
+    parser.add_argument("--dump-interval", type=int, default=d.dump_interval, help="steps between frames")
+    parser.add_argument("--thermo-interval", type=int, default=d.thermo_interval, help="steps between thermo")
+    parser.add_argument("--seed", type=int, default=d.seed, help="seed of positions (velocities: seed + 1)")
+    parser.add_argument("--cutoff", type=float, default=d.cutoff, help="cut-and-shift radius (h*)")
+    parser.add_argument("--table-points", type=int, default=d.table_points, help="table points")
+    parser.add_argument("--table-r-min", type=float, default=d.table_r_min, help="inner radius (s)")
+    parser.add_argument("--table-spacing", choices=("r", "rsq"), default=d.table_spacing, help="file grid")
+    parser.add_argument("--skin", type=float, default=d.skin, help="neighbour-list skin (h*)")  # fmt: skip
+
+
+def run(args) -> int:
+    p = MDParameters(
+        box=tuple(args.box), n_particles=list(args.n_particles), temperatures=list(args.temperatures),
+        t_start=args.t_start, anneal_rate=args.anneal_rate, production_steps=args.production_steps,
+        timestep=args.timestep, tdamp=args.tdamp, dump_interval=args.dump_interval,
+        thermo_interval=args.thermo_interval, seed=args.seed, cutoff=args.cutoff,
+        table_points=args.table_points, table_r_min=args.table_r_min, table_spacing=args.table_spacing,
+        skin=args.skin,
+    )  # fmt: skip
+    in_path, table_path = build_inputs(args.potential, args.out_dir, p)
+    print(f"lammps-input: wrote {in_path} and {table_path}")
+    return 0
