@@ -121,8 +121,8 @@ def pair_histogram(points, lattice, r_max: float, n_bins: int) -> np.ndarray:
     lattice = np.ascontiguousarray(lattice, dtype=float)
     if not r_max > 0 or n_bins < 1:
         raise ValueError(f"need r_max > 0 and n_bins >= 1, got r_max={r_max}, n_bins={n_bins}")
+    n, reach = cell_grid(lattice, r_max)  # checks the cell first
     frac = fractional(points, lattice)
-    n, reach = cell_grid(lattice, r_max)
     # each cell pair must be visited once per image: with few cells the stencil wraps onto itself,
     # which is right (different images) as long as the unwrapped offsets are distinct, as here
     xy = np.ascontiguousarray(frac @ lattice)
