@@ -1,0 +1,471 @@
+"""Force tilings with body forces (PHYSICS.md "Force tiling", paper Sec. III).
+
+Per snapshot: the planar periodic network is the weighted (radical) Delaunay triangulation of the
+centres under Lees-Edwards; interacting pairs are its edges (pairs that are not are "unplaced",
+their force joins the body force and is reported). The pair forces are split,
+f_ij = f_bal_ij + (p_i - p_j) with L p = -b, L the unit-weight Laplacian of the placed pairs and
+b = -sum_j f_ij the body force they must balance (equal to the one-body drag to the solver
+tolerance of the input, reported), so f_bal is balanced at every particle to round-off.
+Heights live on the faces: crossing a directed edge i -> j (f_bal the force on i from j) from the
+face on its left to the face on its right adds f_bal, h_right - h_left = f_bal, no rotation (the
+tile of particle i is its force polygon). Faces joined by zero-force edges are one void, one height
+vertex. Going once along a box edge vector a_k raises the heights by the lattice vector
+Gamma_k = (1/A) sum_pairs ((a_k x d_ij)_z) f_bal_ij, d_ij the separation from i to j: the balanced
+virial stress times the box edges (with the Lees-Edwards tilt).
+
+Units: heights and lattice raw in F0; h* = h / (F0 sigma/sigma0) with sigma the imposed stress.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.sparse.linalg import spsolve
+
+from forcespace.delaunay import (
+    TriangulationError,
+    directed_edges,
+    fractional,
+    lees_edwards_cell,
+    periodic_weighted_delaunay,
+)
+from forcespace.io import ContractError
+
+#: an interaction's separation must match a network edge to this many box lengths (round-off)
+MATCH_TOL = 1e-6
+
+
+@dataclass
+class Tiling:
+    """The force tiling of one snapshot (forces F0, lengths a)."""
+
+    height: np.ndarray  # (V, 2) one height per void, F0
+    lattice: np.ndarray  # (2, 2) rows Gamma_1, Gamma_2 for box edges (Lx, 0), (shift, Ly), F0
+    lattice_virial: np.ndarray  # (2, 2) the same from the balanced virial stress
+    balanced_force: np.ndarray  # (M,) -> (M, 2) f_bal per interaction (0 where unplaced)
+    gradient: np.ndarray  # (N, 2) p, F0
+    placed: np.ndarray  # (M,) bool: interaction is a network edge
+    edge_pair: np.ndarray  # (E,) interaction index of each force edge of the tiling
+    edge_start: np.ndarray  # (E, 2) height of the face left of pair_i -> pair_j, F0
+    edge_vertex: np.ndarray  # (E, 2) void (vertex) left and right of the edge
+    void_of_face: np.ndarray  # (F,) void of each triangle
+    closure_residual: float  # max height mismatch over all dual cycles / mean |f_bal|
+    lattice_residual: float  # max |Gamma - Gamma_virial| / max |Gamma_virial|
+    balance_residual: float  # max |sum_j f_bal_ij| / mean |f_bal|
+    unplaced_force_fraction: float  # sum |f| over unplaced pairs / sum |f|
+    unrepresented_body_force_fraction: float  # sum |b| on particles without placed pairs / sum |b|
+    input_balance_residual: float  # max |b + sum_j f_ij| / mean |f| of the input
+    hidden_particles: int  # particles with no face in the weighted Delaunay triangulation
+
+
+def _scale(values):
+    s = float(np.mean(np.linalg.norm(values, axis=1))) if len(values) else 0.0
+    return s if s > 0 else 1.0
+
+
+def split_forces(n, pair_i, pair_j, force):
+    """Balanced part of pair forces on a network: f_bal = f - (p_i - p_j), L p = sum_j f_ij.
+
+    L is the unit-weight Laplacian of the pairs; one grounded sparse solve per component (the
+    components' blocks are solved together). Returns (f_bal (M, 2), p (N, 2)).
+    """
+    pair_i, pair_j = np.asarray(pair_i, np.int64), np.asarray(pair_j, np.int64)
+    force = np.asarray(force, float).reshape(-1, 2)
+    net = np.zeros((n, 2))
+    np.add.at(net, pair_i, force)
+    np.add.at(net, pair_j, -force)
+    p = np.zeros((n, 2))
+    if len(pair_i) == 0:
+        return force.copy(), p
+    ones = np.ones(len(pair_i))
+    adj = sp.coo_matrix((ones, (pair_i, pair_j)), shape=(n, n)).tocsr()
+    adj = adj + adj.T
+    lap = (sp.diags(np.asarray(adj.sum(axis=1)).ravel()) - adj).tocsr()
+    _, label = connected_components(adj, directed=False)
+    ground = np.zeros(n, dtype=bool)
+    _, first = np.unique(label, return_index=True)
+    ground[first] = True  # one node per component (isolated particles included) held at p = 0
+    free = np.flatnonzero(~ground)
+    if len(free):
+        sol = spsolve(lap[free][:, free].tocsc(), net[free])
+        p[free] = np.asarray(sol).reshape(-1, 2)
+    return force - (p[pair_i] - p[pair_j]), p
+
+
+def tile_snapshot(position, radius, box, shift, pair_i, pair_j, separation, force, body_force=None) -> Tiling:
+    """Force tiling of one snapshot; see the module docstring for conventions.
+
+    position (N, 2) a; radius (N,) a; box (Lx, Ly) a; shift the Lees-Edwards offset a;
+    pair_i, pair_j (M,); separation (M, 2) minimum-image vector i -> j, a; force (M, 2) on i
+    from j, F0; body_force (N, 2) F0 or None. Raises ContractError on inconsistent input and
+    TriangulationError when no planar periodic network can be built.
+    """
+    position = np.asarray(position, float)
+    n = len(position)
+    pair_i, pair_j = np.asarray(pair_i, np.int64), np.asarray(pair_j, np.int64)
+    separation = np.asarray(separation, float).reshape(-1, 2)
+    force = np.asarray(force, float).reshape(-1, 2)
+    m = len(pair_i)
+    if np.any(pair_i == pair_j):
+        raise ContractError("snapshot", "pair_i", "a particle interacts with itself")
+    cell_box = lees_edwards_cell(box, shift)
+    _check_distinct(position, cell_box)
+    tri = periodic_weighted_delaunay(position, cell_box, np.asarray(radius, float))
+    red, pos = tri.cell, tri.position
+
+    # match interactions to network edges: key (i, j, image of j relative to i in the reduced cell)
+    frac = fractional(separation - (pos[pair_j] - pos[pair_i]), red)
+    image = np.round(frac).astype(np.int64)
+    if m and np.abs(frac - image).max() > MATCH_TOL:
+        k = int(np.argmax(np.abs(frac - image).max(axis=1)))
+        raise ContractError(
+            "snapshot",
+            "separation",
+            f"interaction {k} ({pair_i[k]}, {pair_j[k]}): separation "
+            f"{separation[k].tolist()} is not a periodic image of the positions (Lees-Edwards shift?)",
+        )
+    pair_key = {}
+    for k, key in enumerate(
+        zip(pair_i.tolist(), pair_j.tolist(), image[:, 0].tolist(), image[:, 1].tolist(), strict=True)
+    ):
+        a, b, o0, o1 = key
+        canon = (a, b, o0, o1) if a < b else (b, a, -o0, -o1)
+        if canon in pair_key:
+            raise ContractError("snapshot", "pair_i", f"pair ({a}, {b}) is listed twice")
+        pair_key[canon] = k
+    start, end, eshift = directed_edges(tri)
+    n_face = len(tri.triangle)
+    edge_int = np.full((n_face, 3), -1, dtype=np.int64)  # interaction on each directed edge
+    edge_sign = np.zeros((n_face, 3))
+    twin = {}
+    for t in range(n_face):
+        for v in range(3):
+            a, b = int(start[t, v]), int(end[t, v])
+            o0, o1 = int(eshift[t, v, 0]), int(eshift[t, v, 1])
+            twin[(a, b, o0, o1)] = (t, v)
+            canon, sign = (
+                ((a, b, o0, o1), 1.0) if a < b or (a == b and (o0, o1) > (0, 0)) else ((b, a, -o0, -o1), -1.0)
+            )
+            k = pair_key.get(canon)
+            if k is not None:
+                edge_int[t, v] = k
+                edge_sign[t, v] = sign if pair_i[k] == canon[0] else -sign
+    placed = np.zeros(m, dtype=bool)
+    placed[edge_int[edge_int >= 0]] = True
+
+    f_bal = np.zeros((m, 2))
+    fb, grad = split_forces(n, pair_i[placed], pair_j[placed], force[placed])
+    f_bal[placed] = fb
+    abs_f = np.linalg.norm(force, axis=1)
+    unplaced = float(abs_f[~placed].sum() / abs_f.sum()) if abs_f.sum() > 0 else 0.0
+    has_pair = np.zeros(n, dtype=bool)
+    has_pair[pair_i[placed]] = has_pair[pair_j[placed]] = True
+    if body_force is not None:
+        body = np.asarray(body_force, float)
+        abs_b = np.linalg.norm(body, axis=1)
+        unrep = float(abs_b[~has_pair].sum() / abs_b.sum()) if abs_b.sum() > 0 else 0.0
+        res = body.copy()
+        np.add.at(res, pair_i, force)
+        np.add.at(res, pair_j, -force)
+        in_res = float(np.abs(res).max() / _scale(force)) if n else 0.0
+    else:
+        unrep, in_res = 0.0, float("nan")
+    bal = np.zeros((n, 2))
+    np.add.at(bal, pair_i, f_bal)
+    np.add.at(bal, pair_j, -f_bal)
+    scale = _scale(f_bal[placed])
+    balance_residual = float(np.abs(bal).max() / scale)
+
+    # heights: breadth-first over the faces; a face copy at image C has height H
+    jump = np.where(edge_int[..., None] >= 0, edge_sign[..., None] * f_bal[np.maximum(edge_int, 0)], 0.0)
+    nbr = np.zeros((n_face, 3), dtype=np.int64)
+    nbr_shift = np.zeros((n_face, 3, 2), dtype=np.int64)
+    offset = tri.offset
+    for t in range(n_face):
+        for v in range(3):
+            a, b = int(start[t, v]), int(end[t, v])
+            o = eshift[t, v]
+            u, w = twin[(b, a, -int(o[0]), -int(o[1]))]
+            nbr[t, v] = u
+            # u's frame sits where its vertex b (offset offset[u, w]) meets t's vertex b
+            nbr_shift[t, v] = offset[t, (v + 1) % 3] - offset[u, w]
+    big_h = np.full((n_face, 2), np.nan)
+    big_c = np.zeros((n_face, 2), dtype=np.int64)
+    tree = np.zeros((n_face, 3), dtype=bool)
+    big_h[0] = 0.0
+    queue = deque([0])
+    while queue:
+        t = queue.popleft()
+        for v in range(3):
+            u = nbr[t, v]
+            if np.isnan(big_h[u, 0]):
+                big_h[u] = big_h[t] + jump[t, v]
+                big_c[u] = big_c[t] + nbr_shift[t, v]
+                tree[t, v] = True
+                queue.append(u)
+    if np.isnan(big_h).any():
+        raise TriangulationError("the faces of the periodic network are not connected")
+    # every directed edge: H_t + jump = H_u + (C_t + shift - C_u) . Gamma_red
+    wind = big_c[:, None, :] + nbr_shift - big_c[nbr]
+    rhs = big_h[:, None, :] + jump - big_h[nbr]
+    wind, rhs = wind.reshape(-1, 2).astype(float), rhs.reshape(-1, 2)
+    gamma_red = np.linalg.lstsq(wind, rhs, rcond=None)[0] if np.any(wind) else np.zeros((2, 2))
+    closure = float(np.abs(wind @ gamma_red - rhs).max(initial=0.0) / scale)
+    lattice = np.linalg.solve(tri.unimodular.astype(float), gamma_red)
+    # the same lattice from the balanced virial: Gamma_k = (J a_k) . S / A, S = sum d (x) f_bal
+    area = abs(np.linalg.det(cell_box))
+    virial = separation[placed].T @ f_bal[placed] if placed.any() else np.zeros((2, 2))
+    normals = np.column_stack([-cell_box[:, 1], cell_box[:, 0]])
+    lattice_virial = normals @ virial / area
+    denom = np.abs(lattice_virial).max()
+    lattice_residual = (
+        float(np.abs(lattice - lattice_virial).max() / denom)
+        if denom > 0
+        else float(np.abs(lattice).max() / scale)
+    )
+    face_h = big_h - big_c @ gamma_red  # height of each face's central copy
+
+    # voids: faces joined across zero-force edges
+    zero = edge_int < 0
+    tt = np.repeat(np.arange(n_face), 3)[zero.ravel()]
+    uu = nbr[zero]
+    graph = sp.coo_matrix((np.ones(len(tt)), (tt, uu)), shape=(n_face, n_face))
+    n_void, void = connected_components(graph, directed=False)
+    _, rep = np.unique(void, return_index=True)
+    height = face_h[rep]
+
+    # force edges, once each, from the face on the left of pair_i -> pair_j
+    sel = (edge_int >= 0) & (edge_sign > 0)
+    t_idx, v_idx = np.nonzero(sel)
+    edge_pair = edge_int[t_idx, v_idx]
+    order = np.argsort(edge_pair, kind="stable")
+    t_idx, v_idx, edge_pair = t_idx[order], v_idx[order], edge_pair[order]
+    edge_vertex = np.column_stack([void[t_idx], void[nbr[t_idx, v_idx]]])
+    return Tiling(
+        height=height,
+        lattice=lattice,
+        lattice_virial=lattice_virial,
+        balanced_force=f_bal,
+        gradient=grad,
+        placed=placed,
+        edge_pair=edge_pair,
+        edge_start=face_h[t_idx],
+        edge_vertex=edge_vertex,
+        void_of_face=void,
+        closure_residual=closure,
+        lattice_residual=lattice_residual,
+        balance_residual=balance_residual,
+        unplaced_force_fraction=unplaced,
+        unrepresented_body_force_fraction=unrep,
+        input_balance_residual=in_res,
+        hidden_particles=int(tri.hidden.sum()),
+    )
+
+
+def _check_distinct(position, cell, tol=1e-9):
+    """Coincident centres leave no planar network: name them."""
+    from forcespace.delaunay import delaunay_edges, periodic_distance
+
+    if len(position) < 2:
+        return
+    i, j = delaunay_edges(position, cell)
+    d = periodic_distance(position[i], position[j], cell)
+    bad = np.flatnonzero(d < tol)
+    if len(bad):
+        k = bad[0]
+        raise ContractError(
+            "snapshot",
+            "position",
+            f"particles {i[k]} and {j[k]} coincide at {position[i[k]].tolist()} "
+            f"({len(bad)} coincident pairs): no planar network",
+        )
+
+
+# --------------------------------------------------------------------------- tiles.nc
+
+TILES_CONTRACT = "tiles-1"
+HEIGHT_CONVENTION = (
+    "h_right - h_left = f_bal across each directed edge i -> j (f_bal the balanced force on i from j, "
+    "no rotation); h* = h / (F0 sigma/sigma0); heights periodic, h ~ h + m lattice[0] + n lattice[1] "
+    "for the box edges (Lx, 0), (shift, Ly)"
+)
+
+
+def tile_sim(ds, max_unplaced_force_fraction=1.0, source="sim.nc"):
+    """Tilings of every snapshot of a sim dataset: (list of Tiling, list of Snapshot)."""
+    from forcespace.simfile import n_snapshots, snapshot
+
+    radius = ds["radius"].values
+    tilings, snaps = [], []
+    for k in range(n_snapshots(ds)):
+        snap = snapshot(ds, k)
+        try:
+            til = tile_snapshot(
+                snap.position,
+                radius,
+                snap.box,
+                snap.lees_edwards_shift,
+                snap.pair_i,
+                snap.pair_j,
+                snap.separation,
+                snap.pair_force,
+                snap.body_force,
+            )
+        except (ContractError, TriangulationError) as err:
+            raise ContractError(source, None, f"snapshot {k} (strain {snap.strain:g}): {err}") from err
+        if til.unplaced_force_fraction > max_unplaced_force_fraction:
+            raise ContractError(
+                source,
+                "force_lubrication",
+                f"snapshot {k}: fraction {til.unplaced_force_fraction:.3g} of the "
+                f"pair force is on pairs that are not edges of the planar network (limit "
+                f"{max_unplaced_force_fraction:g})",
+            )
+        tilings.append(til)
+        snaps.append(snap)
+    return tilings, snaps
+
+
+def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
+    """The tiles.nc dataset (contract in DESIGN.md and the module docstring)."""
+    import xarray as xr
+
+    from forcespace.io import global_attrs
+    from forcespace.units import height_scale
+
+    sigma = float(sim_attrs["sigma"])
+    scale = height_scale(sigma)
+    hstar = "F0*sigma_xy/sigma0"
+
+    def cat(blocks, shape, dtype=float):
+        return np.concatenate(blocks).astype(dtype) if blocks else np.zeros((0,) + shape, dtype)
+
+    per = {
+        "closure_residual": ("1", "max height mismatch around dual cycles / mean |f_bal|"),
+        "lattice_residual": ("1", "max |lattice - lattice from balanced virial| / max |virial lattice|"),
+        "balance_residual": ("1", "max |sum_j f_bal_ij| / mean |f_bal|"),
+        "unplaced_force_fraction": ("1", "sum |f| on interacting pairs that are not network edges / sum |f|"),
+        "unrepresented_body_force_fraction": (
+            "1",
+            "sum |body force| on particles without network pairs / sum",
+        ),
+        "input_balance_residual": ("1", "max |body_force + sum_j f_ij| / mean |f| of the input"),
+    }
+    data = {
+        "snapshot_strain": (("snapshot",), np.array([s.strain for s in snaps], float), {"units": "1"}),
+        "box": (("snapshot", "xy"), np.array([s.box for s in snaps], float).reshape(-1, 2), {"units": "a"}),
+        "lees_edwards_shift": (
+            ("snapshot",),
+            np.array([s.lees_edwards_shift for s in snaps], float),
+            {"units": "a"},
+        ),
+        "vertex_count": (
+            ("snapshot",),
+            np.array([len(t.height) for t in tilings], np.int64),
+            {"units": "1", "sample_dimension": "vertex", "long_name": "height vertices (voids) per snapshot"},
+        ),
+        "height_raw": (("vertex", "xy"), cat([t.height for t in tilings], (2,)), {"units": "F0"}),
+        "lattice_raw": (
+            ("snapshot", "lattice_vector", "xy"),
+            np.array([t.lattice for t in tilings]).reshape(-1, 2, 2),
+            {"units": "F0", "long_name": "height jump along box edges (Lx, 0) and (shift, Ly)"},
+        ),
+        "lattice_virial_raw": (
+            ("snapshot", "lattice_vector", "xy"),
+            np.array([t.lattice_virial for t in tilings]).reshape(-1, 2, 2),
+            {"units": "F0", "long_name": "balanced virial stress times the box edges"},
+        ),
+        "hidden_particles": (
+            ("snapshot",),
+            np.array([t.hidden_particles for t in tilings], np.int64),
+            {"units": "1"},
+        ),
+        "edge_count": (
+            ("snapshot",),
+            np.array([len(t.edge_pair) for t in tilings], np.int64),
+            {"units": "1", "sample_dimension": "edge", "long_name": "force edges of the tiling per snapshot"},
+        ),
+        "edge_pair": (
+            ("edge",),
+            cat([t.edge_pair for t in tilings], (), np.int64),
+            {"units": "1", "long_name": "interaction index within the snapshot"},
+        ),
+        "edge_vertex": (
+            ("edge", "side"),
+            cat([t.edge_vertex for t in tilings], (2,), np.int64),
+            {"units": "1", "long_name": "vertex (within the snapshot) left and right of pair_i -> pair_j"},
+        ),
+        "edge_start": (
+            ("edge", "xy"),
+            cat([t.edge_start / scale for t in tilings], (2,)),
+            {"units": hstar, "long_name": "height of the face left of pair_i -> pair_j"},
+        ),
+        "edge_vector": (
+            ("edge", "xy"),
+            cat([t.balanced_force[t.edge_pair] / scale for t in tilings], (2,)),
+            {"units": hstar, "long_name": "balanced force on pair_i from pair_j (tile edge)"},
+        ),
+    }
+    for name, (units, long_name) in per.items():
+        data[name] = (
+            ("snapshot",),
+            np.array([getattr(t, name) for t in tilings], float),
+            {"units": units, "long_name": long_name},
+        )
+    ds = xr.Dataset(data)
+    ds["height"] = (
+        ("vertex", "xy"),
+        ds["height_raw"].values / scale,
+        {"units": hstar, "long_name": "height vertex h*"},
+    )
+    ds["lattice"] = (
+        ("snapshot", "lattice_vector", "xy"),
+        ds["lattice_raw"].values / scale,
+        {"units": hstar, "long_name": "tiling lattice vectors h*"},
+    )
+    ds.attrs.update(global_attrs("forcespace force tilings", parameters, sim_attrs.get("seed"), history))
+    ds.attrs.update(
+        contract=TILES_CONTRACT,
+        phi=float(sim_attrs["phi"]),
+        sigma=sigma,
+        height_scale=scale,
+        N=int(sim_attrs["N"]),
+        height_convention=HEIGHT_CONVENTION,
+    )
+    return ds
+
+
+def read_tiles(path):
+    """Open and validate a tiles.nc; errors name the file and the variable."""
+    from forcespace.io import check_ragged, open_dataset
+
+    required = {
+        "vertex_count": ("snapshot",),
+        "height": ("vertex", "xy"),
+        "height_raw": ("vertex", "xy"),
+        "lattice": ("snapshot", "lattice_vector", "xy"),
+        "lattice_raw": ("snapshot", "lattice_vector", "xy"),
+        "snapshot_strain": ("snapshot",),
+        "closure_residual": ("snapshot",),
+        "lattice_residual": ("snapshot",),
+        "unplaced_force_fraction": ("snapshot",),
+    }
+    ds = open_dataset(path, required, attrs=("phi", "sigma", "height_scale", "N"))
+    check_ragged(ds, path, "vertex_count", "vertex")
+    if "edge_count" in ds:
+        check_ragged(ds, path, "edge_count", "edge")
+    return ds
+
+
+def tile_block(ds, k, raw=False):
+    """(heights (V, 2), lattice (2, 2)) of snapshot k of a tiles dataset, h* (F0 if raw)."""
+    from forcespace.io import ragged_block
+
+    name = "height_raw" if raw else "height"
+    heights = ragged_block(ds, "vertex_count", k, [name])[name]
+    lattice = ds["lattice_raw" if raw else "lattice"].values[k]
+    return heights, lattice

@@ -1,0 +1,51 @@
+"""Force tilings of every snapshot of a sim.nc (heights raw in F0 and h*, lattice, diagnostics).
+
+Writes tiles.nc (DESIGN.md): ragged height vertices per snapshot, the two lattice vectors, and the
+closure residual, the lattice against the balanced virial stress times the box edges, and the
+fraction of pair force on pairs that are not edges of the planar (weighted Delaunay) network.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+
+def add_arguments(parser):
+    parser.add_argument("sim", help="input sim.nc")
+    parser.add_argument("--out", required=True, help="output tiles.nc")
+    parser.add_argument(
+        "--max-unplaced-force-fraction",
+        type=float,
+        default=1.0,
+        help="fail when more than this fraction of the pair force (sum of |f|) lies on pairs that are "
+        "not network edges (default 1: never fail, only report)",
+    )
+
+
+def run(args) -> int:
+    from forcespace.cli import UserError
+    from forcespace.io import check_writable, write_dataset
+    from forcespace.simfile import read_sim
+    from forcespace.tiling import build_tiles_dataset, tile_sim
+
+    if not 0 <= args.max_unplaced_force_fraction <= 1:
+        raise UserError(
+            f"--max-unplaced-force-fraction must be in [0, 1], got {args.max_unplaced_force_fraction}"
+        )
+    check_writable(args.out)
+    ds = read_sim(args.sim)
+    t0 = time.perf_counter()
+    tilings, snaps = tile_sim(ds, args.max_unplaced_force_fraction, source=args.sim)
+    dt = time.perf_counter() - t0
+    params = {"sim": str(args.sim), "max_unplaced_force_fraction": args.max_unplaced_force_fraction}
+    out = build_tiles_dataset(
+        tilings, snaps, ds.attrs, params, "python -m forcespace tile " + " ".join(sys.argv[2:])
+    )
+    out.attrs["seconds_per_snapshot"] = dt / max(len(snaps), 1)
+    write_dataset(out, args.out)
+    for name in ("closure_residual", "lattice_residual", "unplaced_force_fraction"):
+        v = out[name].values
+        print(f"{name}: max {v.max(initial=0):.3g} over {len(v)} snapshots")
+    print(f"{len(snaps)} snapshots tiled in {dt:.2f} s -> {args.out}")
+    return 0
