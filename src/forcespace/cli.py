@@ -14,7 +14,9 @@ import sys
 STAGES = {
     "simulate": "forcespace.suspension.cli",
     "import-lfdem": "forcespace.lfdem",
-    "flowcurve": "forcespace.rheology_cli",
+    "flowcurve": "forcespace.rheology.cli_flowcurve",
+    "meanfield": "forcespace.rheology.cli_meanfield",
+    "shear-rate-pdf": "forcespace.rheology.cli_shear_rate_pdf",
     "tile": "forcespace.tiling_cli",
     "clusters": "forcespace.clustering_cli",
     "coarse-grain": "forcespace.coarse",

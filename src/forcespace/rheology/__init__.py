@@ -1,0 +1,1 @@
+"""Rheology: time averages with errors, flow curves, the mean-field model and strain-rate PDFs."""

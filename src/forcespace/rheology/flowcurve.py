@@ -1,0 +1,188 @@
+"""Flow curves: time averages of every run after its transient, collected into flowcurve.nc.
+
+One entry per state point (dimension `state`, sorted by phi then sigma): eta_r = (sigma/sigma0) /
+<gammadot/gammadot0> with the time average of the shear rate (stress control: the mean of the
+instantaneous viscosity would be biased by the fluctuations of 1/gammadot), N1, pressure, frictional
+fraction and the measured shear stress, each with a block-averaged standard error. One block length
+per run, the longest any of its averaged quantities needs, is stated with the autocorrelation time.
+
+Runs flagged `jammed`, with fewer than `min_blocks` blocks after the transient, or with non-finite
+samples are kept but flagged in `status` (a bit mask); the mean-field fit leaves them out.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import ContractError, global_attrs, open_dataset
+from forcespace.rheology.averages import (
+    block_average,
+    block_length_for,
+    integrated_autocorrelation_time,
+    time_weights,
+)
+from forcespace.simfile import read_sim
+
+#: time series averaged per run: name in sim.nc -> (units, long name)
+AVERAGED = {
+    "shear_rate": ("gammadot0", "time-averaged shear rate"),
+    "stress_xy": ("sigma0", "time-averaged measured shear stress"),
+    "normal_stress_difference_1": ("sigma0", "time-averaged first normal stress difference N1"),
+    "pressure": ("sigma0", "time-averaged particle pressure"),
+    "frictional_fraction": ("1", "time-averaged fraction of frictional contacts"),
+}
+
+STATUS_OK, STATUS_JAMMED, STATUS_FEW_SAMPLES, STATUS_NONFINITE = 0, 1, 2, 4
+STATUS_MEANINGS = "jammed too_few_samples non_finite_samples"
+
+
+def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> dict:
+    """Time series of one run after `transient_strain`, with the time weight of each sample."""
+    if not transient_strain >= 0:
+        raise ContractError(path, "strain", f"transient_strain must be >= 0, got {transient_strain}")
+    strain = ds["strain"].values
+    keep = strain > transient_strain
+    out = {name: ds[name].values[keep].astype(float) for name in AVERAGED}
+    out["strain"] = strain[keep]
+    out["time"] = ds["time"].values[keep].astype(float)
+    return out
+
+
+def state_point_averages(
+    ds: xr.Dataset,
+    transient_strain: float,
+    min_blocks: int = 5,
+    tau_factor: float = 5.0,
+    weighting: str = "time",
+    path="sim.nc",
+) -> dict:
+    """Averages with errors of one run; `status` flags runs the fit must not use.
+
+    `weighting` = "time" weights samples by their time interval (time averages), "sample" weights
+    them equally (strain averages when samples are equally spaced in strain).
+    """
+    if weighting not in ("time", "sample"):
+        raise ContractError(path, None, f"weighting must be 'time' or 'sample', got {weighting!r}")
+    phi, sigma = float(ds.attrs["phi"]), float(ds.attrs["sigma"])
+    if not (0 < phi < 1 and sigma > 0 and math.isfinite(sigma)):
+        raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
+    series = sampled_series(ds, transient_strain, path)
+    n = len(series["strain"])
+    status = STATUS_JAMMED if int(ds.attrs.get("jammed", 0)) else STATUS_OK
+    out = {"phi": phi, "sigma": sigma, "n_samples": n, "status": status}
+    out["sampled_strain"] = float(series["strain"][-1] - series["strain"][0]) if n > 1 else 0.0
+    finite = n > 0 and all(np.all(np.isfinite(series[k])) for k in (*AVERAGED, "time"))
+    nan_result = {name: math.nan for name in AVERAGED} | {f"{name}_err": math.nan for name in AVERAGED}
+    if not finite:
+        out["status"] |= STATUS_NONFINITE | (STATUS_FEW_SAMPLES if n < 2 * min_blocks else 0)
+        return out | nan_result | {"block_length": 0, "n_blocks": 0, "tau_int": math.nan, "block_strain": 0.0}
+    weights = time_weights(series["time"]) if weighting == "time" else np.ones(n)
+    if weights.sum() <= 0:  # all samples at one instant: nothing to weight by
+        weights = np.ones(n)
+    tau = max(integrated_autocorrelation_time(series[name]) for name in AVERAGED)
+    b = block_length_for(tau, tau_factor)
+    for name in AVERAGED:
+        avg = block_average(series[name], weights, block_length=b)
+        out[name], out[f"{name}_err"] = avg.mean, avg.err
+    nb = n // b
+    if nb < min_blocks:
+        out["status"] |= STATUS_FEW_SAMPLES
+    out.update(block_length=b, n_blocks=nb, tau_int=tau)
+    out["block_strain"] = out["sampled_strain"] * b / n if n else 0.0
+    return out
+
+
+def build_flowcurve_dataset(
+    sim_paths: Sequence,
+    transient_strain: float,
+    min_blocks: int = 5,
+    tau_factor: float = 5.0,
+    weighting: str = "time",
+    history: str = "forcespace flowcurve",
+) -> xr.Dataset:
+    """Collect every run of `sim_paths` into the flowcurve dataset (one entry per state point)."""
+    if not sim_paths:
+        raise ContractError("flowcurve.nc", None, "no sim.nc files given")
+    rows, sources = [], []
+    for path in sim_paths:
+        ds = read_sim(path)
+        rows.append(state_point_averages(ds, transient_strain, min_blocks, tau_factor, weighting, path))
+        sources.append(str(path))
+    order = sorted(range(len(rows)), key=lambda i: (rows[i]["phi"], rows[i]["sigma"]))
+    rows, sources = [rows[i] for i in order], [sources[i] for i in order]
+    seen = {}
+    for row, src in zip(rows, sources, strict=True):
+        key = (row["phi"], row["sigma"])
+        if key in seen:
+            raise ContractError(src, None, f"state point phi={key[0]}, sigma={key[1]} also in {seen[key]}")
+        seen[key] = src
+    col = {k: np.array([r[k] for r in rows]) for k in rows[0]}
+    dims = ("state",)
+    data = {
+        "phi": (dims, col["phi"], {"units": "1", "long_name": "area fraction"}),
+        "sigma": (dims, col["sigma"], {"units": "sigma0", "long_name": "imposed shear stress"}),
+    }
+    with np.errstate(divide="ignore", invalid="ignore"):
+        eta = col["sigma"] / col["shear_rate"]
+        eta_err = eta * col["shear_rate_err"] / col["shear_rate"]
+    data["viscosity"] = (dims, eta, {"units": "eta0", "long_name": "relative viscosity sigma/<gammadot>"})
+    data["viscosity_err"] = (dims, eta_err, {"units": "eta0", "long_name": "standard error of viscosity"})
+    for name, (units, long_name) in AVERAGED.items():
+        data[name] = (dims, col[name], {"units": units, "long_name": long_name})
+        data[f"{name}_err"] = (
+            dims,
+            col[f"{name}_err"],
+            {"units": units, "long_name": "block standard error"},
+        )
+    data["n_samples"] = (dims, col["n_samples"].astype(np.int64), {"units": "1", "long_name": "samples used"})
+    data["sampled_strain"] = (
+        dims,
+        col["sampled_strain"],
+        {"units": "1", "long_name": "strain averaged over"},
+    )
+    data["tau_int"] = (
+        dims,
+        col["tau_int"],
+        {"units": "sample", "long_name": "largest integrated autocorrelation time of the averaged series"},
+    )
+    data["block_length"] = (dims, col["block_length"].astype(np.int64), {"units": "sample"})
+    data["block_strain"] = (dims, col["block_strain"], {"units": "1", "long_name": "strain per block"})
+    data["n_blocks"] = (dims, col["n_blocks"].astype(np.int64), {"units": "1"})
+    data["jammed"] = (dims, (col["status"] & STATUS_JAMMED).astype(np.int8), {"units": "1"})
+    data["status"] = (
+        dims,
+        col["status"].astype(np.int32),
+        {"units": "1", "flag_masks": [1, 2, 4], "flag_meanings": STATUS_MEANINGS},
+    )
+    data["source"] = (dims, np.array(sources, dtype=object), {"units": "1", "long_name": "sim.nc file"})
+    parameters = {
+        "transient_strain": transient_strain,
+        "min_blocks": min_blocks,
+        "block_tau_factor": tau_factor,
+        "weighting": weighting,
+    }
+    out = xr.Dataset(data)
+    out.attrs.update(global_attrs("forcespace flow curves", parameters, None, history))
+    out.attrs["block_length_rule"] = (
+        f"block length = ceil({tau_factor} * tau_int) samples, tau_int from Sokal's window (c = 6), "
+        "error corrected for block-to-block correlation (exponential autocorrelation)"
+    )
+    out.attrs["averaging"] = f"{weighting}-weighted averages after strain {transient_strain}"
+    return out
+
+
+def read_flowcurve(path) -> xr.Dataset:
+    """Open and validate a flowcurve.nc; eta_r may be NaN only where `status` flags the point."""
+    required = {name: ("state",) for name in ("phi", "sigma", "status", "jammed", "n_samples")}
+    ds = open_dataset(Path(path), required)
+    for name in ("viscosity", "viscosity_err"):
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if ds[name].dims != ("state",):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected ('state',)")
+    return ds

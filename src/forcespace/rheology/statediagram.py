@@ -1,0 +1,270 @@
+"""meanfield.nc: the mean-field fit of a flow curve, thickening exponents, DST verdicts and the
+flow-state diagram lines (paper Figs. 1 and 2), each number with its standard error.
+
+Points flagged in flowcurve.nc (jammed, too few samples, non-finite) are left out of the fit and
+listed with the reason (`used_in_fit`, `exclusion_reason`). When the full five-parameter fit is not
+possible the file still gets written with NaN parameters and the reason in `fit_status`/`fit_note`
+(`on_failure="note"`), or the stage fails with that reason (`on_failure="error"`).
+
+Beside the full fit, the "paper" fit holds sigma*, alpha^0 and alpha^mu at the paper's constants and
+fits only the two jamming fractions (the paper does not give them). The state diagram comes from the
+full fit, or from the paper fit when the full fit failed (`diagram_source`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import global_attrs
+from forcespace.rheology import meanfield as mf
+from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, STATUS_JAMMED, STATUS_NONFINITE
+
+FLOW_STATE_MEANINGS = "CST DST jammed excluded"
+
+
+def exclusions(fc: xr.Dataset) -> list[str]:
+    """Reason each state point is left out of the fit ('' when it is used)."""
+    reasons = []
+    for k in range(fc.sizes["state"]):
+        status = int(fc["status"].values[k])
+        eta, err = float(fc["viscosity"].values[k]), float(fc["viscosity_err"].values[k])
+        why = []
+        if status & STATUS_JAMMED or int(fc["jammed"].values[k]):
+            why.append("jammed")
+        if status & STATUS_FEW_SAMPLES:
+            why.append("too few samples")
+        if status & STATUS_NONFINITE:
+            why.append("non-finite samples")
+        if not (math.isfinite(eta) and eta > 0):
+            why.append(f"viscosity = {eta}")
+        elif not (math.isfinite(err) and err > 0):
+            why.append(f"viscosity_err = {err}")
+        reasons.append("; ".join(dict.fromkeys(why)))
+    return reasons
+
+
+def _try_fit(phi, sigma, eta, err, fixed, error_scaling):
+    try:
+        return mf.fit_meanfield(phi, sigma, eta, err, fixed=fixed, error_scaling=error_scaling), "ok"
+    except mf.MeanFieldError as e:
+        return None, str(e)
+
+
+def build_meanfield_dataset(
+    fc: xr.Dataset,
+    paper: dict | None = None,
+    sigma_min: float = 0.3,
+    sigma_max: float = 10.0,
+    thickening_mode: str = "rising",
+    dst_sigmas: float = 2.0,
+    error_scaling: str = "birge",
+    on_failure: str = "note",
+    history: str = "forcespace meanfield",
+    n_curve: int = 200,
+) -> xr.Dataset:
+    """Fit, verdicts and diagram lines for the flow curve `fc` (a read flowcurve dataset)."""
+    if on_failure not in ("note", "error"):
+        raise mf.MeanFieldError(f"on_failure must be 'note' or 'error', got {on_failure!r}")
+    paper = dict(mf.PAPER if paper is None else paper)
+    phi, sigma = fc["phi"].values.astype(float), fc["sigma"].values.astype(float)
+    eta, eta_err = fc["viscosity"].values.astype(float), fc["viscosity_err"].values.astype(float)
+    reasons = exclusions(fc)
+    used = np.array([r == "" for r in reasons])
+    fit, status = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], None, error_scaling)
+    if fit is None and not used.any():
+        status = f"all {len(phi)} state points are excluded (jammed, too few samples or non-finite)"
+    if fit is None and on_failure == "error":
+        raise mf.MeanFieldError(f"mean-field fit impossible: {status}")
+    paper_fit, paper_status = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling)
+
+    dims_p = ("parameter",)
+    nan5 = np.full(5, np.nan)
+    ds = {
+        "fit_parameters": (dims_p, fit.parameters if fit else nan5, {"units": "mixed (see parameter_units)"}),
+        "fit_parameters_err": (dims_p, fit.err if fit else nan5, {"units": "mixed (see parameter_units)"}),
+        "fit_covariance": (
+            ("parameter", "parameter_b"),
+            fit.covariance if fit else np.full((5, 5), np.nan),
+            {"units": "mixed (products of parameter_units)"},
+        ),
+        "paper_parameters": (
+            dims_p,
+            paper_fit.parameters if paper_fit else np.array([paper.get(n, np.nan) for n in mf.PARAMETERS]),
+            {"units": "mixed", "long_name": "paper's constants with phi_J fitted to the data"},
+        ),
+        "paper_parameters_err": (
+            dims_p,
+            paper_fit.err if paper_fit else nan5,
+            {"units": "mixed", "long_name": "0 for the paper's fixed constants"},
+        ),
+        "parameter_units": (
+            dims_p,
+            np.array([mf.PARAMETER_UNITS[n] for n in mf.PARAMETERS], dtype=object),
+            {"units": "1"},
+        ),
+    }
+
+    # per state point: use in the fit, model value, flow state
+    best = fit or paper_fit
+    model = np.full(len(phi), np.nan)
+    model_err = np.full(len(phi), np.nan)
+    if best is not None:
+        model, model_err = mf.propagate(lambda q: mf.viscosity(phi, sigma, q), best)
+        model = np.where(np.isfinite(model), model, np.nan)
+    ds["used_in_fit"] = (("state",), used.astype(np.int8), {"units": "1"})
+    ds["exclusion_reason"] = (("state",), np.array(reasons, dtype=object), {"units": "1"})
+    ds["viscosity_model"] = (("state",), model, {"units": "eta0", "long_name": "fitted model at the point"})
+    ds["viscosity_model_err"] = (
+        ("state",),
+        np.where(np.isfinite(model), model_err, np.nan),
+        {"units": "eta0"},
+    )
+
+    # thickening exponent and verdict per phi
+    levels = np.unique(phi)
+    beta = np.full(len(levels), np.nan)
+    beta_err, beta_chi2 = beta.copy(), beta.copy()
+    n_thick = np.zeros(len(levels), np.int64)
+    s_lo, s_hi = beta.copy(), beta.copy()
+    verdict = np.full(len(levels), -1, np.int8)
+    flow_state = np.where(used, 0, 3).astype(np.int8)
+    jammed = (fc["status"].values & STATUS_JAMMED).astype(bool) | fc["jammed"].values.astype(bool)
+    flow_state[jammed] = 2
+    for k, level in enumerate(levels):
+        at = np.flatnonzero((phi == level) & used)
+        res = mf.thickening_exponent(sigma[at], eta[at], eta_err[at], sigma_min, sigma_max, thickening_mode)
+        branch = at[res["indices"]]
+        beta[k], beta_err[k], beta_chi2[k], n_thick[k] = (
+            res["beta"],
+            res["beta_err"],
+            res["chi2_reduced"],
+            res["n"],
+        )
+        top = sigma[branch].max() if len(branch) else (sigma[at].max() if len(at) else -np.inf)
+        jams_above = bool(np.any(jammed & (phi == level) & (sigma > top))) and len(at) > 0
+        verdict[k] = mf.dst_verdict(beta[k], beta_err[k], dst_sigmas, jams_above)
+        if len(branch):
+            s_lo[k], s_hi[k] = sigma[branch].min(), sigma[branch].max()
+        if verdict[k] >= 1:
+            flow_state[branch] = 1
+    dl = ("phi_level",)
+    ds.update(
+        {
+            "beta": (
+                dl,
+                beta,
+                {"units": "1", "long_name": "exponent of eta_r ~ sigma^beta on the thickening branch"},
+            ),
+            "beta_err": (dl, beta_err, {"units": "1"}),
+            "beta_chi2_reduced": (dl, beta_chi2, {"units": "1", "long_name": "NaN for two-point branches"}),
+            "thickening_points": (dl, n_thick, {"units": "1"}),
+            "thickening_sigma_min": (dl, s_lo, {"units": "sigma0"}),
+            "thickening_sigma_max": (dl, s_hi, {"units": "sigma0"}),
+            "dst_verdict": (
+                dl,
+                verdict,
+                {"units": "1", "flag_values": [-1, 0, 1, 2], "flag_meanings": mf.VERDICT_MEANINGS},
+            ),
+            "flow_state": (
+                ("state",),
+                flow_state,
+                {"units": "1", "flag_values": [0, 1, 2, 3], "flag_meanings": FLOW_STATE_MEANINGS},
+            ),
+        }
+    )
+
+    # model curves for Fig. 1 (NaN beyond the jamming line)
+    lo, hi = sigma.min(), sigma.max()
+    s_curve = np.geomspace(lo / 2, hi * 2, n_curve)
+    for name, res in (("viscosity_curve", fit), ("viscosity_curve_paper", paper_fit)):
+        val = err = np.full((len(levels), n_curve), np.nan)
+        if res is not None:
+            val, err = mf.propagate(lambda q: mf.viscosity(levels[:, None], s_curve[None, :], q), res)
+            val, err = np.where(np.isfinite(val), val, np.nan), np.where(np.isfinite(val), err, np.nan)
+        ds[name] = (("phi_level", "sigma_curve"), val, {"units": "eta0"})
+        ds[f"{name}_err"] = (("phi_level", "sigma_curve"), err, {"units": "eta0"})
+
+    # state diagram (Fig. 2)
+    x = np.geomspace(1e-3, 1e2, n_curve)
+    env_phi = env_sig = np.full(n_curve, np.nan)
+    sj_phi = sj_sig = np.full(n_curve, np.nan)
+    crit = crit_err = np.full(3, np.nan)
+    interior = 0
+    if best is not None:
+        q = best.parameters
+        env_phi, env_sig = mf.dst_envelope(x, q)
+        sj_phi = np.linspace(q[4], q[3], n_curve + 2)[1:-1]
+        sj_sig = mf.shear_jamming_stress(sj_phi, q)
+        interior = mf.critical_point(q)[2]
+        crit, crit_err = mf.propagate(lambda r: np.array([mf.critical_point(r)[0], r[4], r[3]]), best)
+        crit_sigma, crit_sigma_err = mf.propagate(lambda r: np.array(mf.critical_point(r)[1]), best)
+    else:
+        crit_sigma = crit_sigma_err = np.nan
+    ds.update(
+        {
+            "envelope_phi": (
+                ("envelope_point",),
+                env_phi,
+                {"units": "1", "long_name": "DST envelope d gammadot/d sigma = 0"},
+            ),
+            "envelope_sigma": (("envelope_point",), env_sig, {"units": "sigma0"}),
+            "jamming_phi": (
+                ("jamming_point",),
+                sj_phi,
+                {"units": "1", "long_name": "shear jamming phi_m(sigma) = phi"},
+            ),
+            "jamming_sigma": (("jamming_point",), sj_sig, {"units": "sigma0"}),
+            "phi_C": ((), crit[0], {"units": "1", "long_name": "minimum phi of the DST envelope"}),
+            "phi_C_err": ((), crit_err[0], {"units": "1"}),
+            "sigma_C": ((), float(crit_sigma), {"units": "sigma0", "long_name": "stress at phi_C"}),
+            "sigma_C_err": ((), float(crit_sigma_err), {"units": "sigma0"}),
+            "phi_J_mu": ((), crit[1], {"units": "1"}),
+            "phi_J_mu_err": ((), crit_err[1], {"units": "1"}),
+            "phi_J_0": ((), crit[2], {"units": "1"}),
+            "phi_J_0_err": ((), crit_err[2], {"units": "1"}),
+            "phi": (("state",), phi, {"units": "1"}),
+            "sigma": (("state",), sigma, {"units": "sigma0"}),
+            "viscosity": (("state",), eta, {"units": "eta0"}),
+            "viscosity_err": (("state",), eta_err, {"units": "eta0"}),
+        }
+    )
+    coords = {
+        "parameter": list(mf.PARAMETERS),
+        "parameter_b": list(mf.PARAMETERS),
+        "phi_level": ("phi_level", levels, {"units": "1"}),
+        "sigma_curve": ("sigma_curve", s_curve, {"units": "sigma0"}),
+    }
+    out = xr.Dataset(ds, coords=coords)
+    parameters = {
+        "paper": paper,
+        "thickening_sigma_min": sigma_min,
+        "thickening_sigma_max": sigma_max,
+        "thickening_mode": thickening_mode,
+        "dst_sigmas": dst_sigmas,
+        "error_scaling": error_scaling,
+        "on_failure": on_failure,
+    }
+    out.attrs.update(
+        global_attrs("forcespace mean-field fit and flow-state diagram", parameters, None, history)
+    )
+    out.attrs.update(
+        fit_status=status,
+        fit_note="; ".join(fit.notes) if fit else f"no fit: {status}",
+        fit_chi2=fit.chi2 if fit else math.nan,
+        fit_dof=fit.dof if fit else 0,
+        fit_chi2_reduced=fit.chi2_reduced if fit else math.nan,
+        fit_error_scale=fit.error_scale if fit else math.nan,
+        fit_points=int(used.sum()),
+        paper_fit_status=paper_status,
+        paper_fit_chi2_reduced=paper_fit.chi2_reduced if paper_fit else math.nan,
+        diagram_source="fit" if fit else ("paper fit" if paper_fit else "none"),
+        phi_C_interior=int(interior),
+        excluded_points="; ".join(
+            f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r
+        )
+        or "none",
+    )
+    return out
