@@ -96,7 +96,7 @@ def test_cli_plain_files_match_gzipped(ds, plain, tmp_path):
     pos, box = back["position"].values, back["box"].values
     assert np.all(pos >= 0) and np.all(pos < box[:, None, :])
     np.testing.assert_allclose(back["snapshot_strain"].values, [0, 0.5, 1, 1.5, 2, 2.5])
-    assert back.attrs["kn"] == pytest.approx(400.009) and back.attrs["repulsive_length"] == pytest.approx(
+    assert back.attrs["kn"] == pytest.approx(400.009) and back.attrs["repulsion_length"] == pytest.approx(
         0.02, 1e-4
     )
 
@@ -127,7 +127,7 @@ def test_pair_forces_are_on_i_from_j(ds):
         dot = np.sum(s.force_repulsive * s.separation, axis=1)
         assert np.all(dot <= 0) and np.mean(dot < 0) > 0.99
         amp = a[s.pair_i] * a[s.pair_j] / (a[s.pair_i] + a[s.pair_j])
-        model = amp * np.exp(-np.maximum(s.gap, 0) / ds.attrs["repulsive_length"])
+        model = amp * np.exp(-np.maximum(s.gap, 0) / ds.attrs["repulsion_length"])
         norm = np.linalg.norm(s.force_repulsive, axis=1)
         ok = norm > 1e-3  # relative print precision 1e-5 of the gap, times h/lambda up to 7
         np.testing.assert_allclose(norm[ok], model[ok], rtol=1e-3)

@@ -31,6 +31,24 @@ from forcespace.simfile import Snapshot, build_sim_dataset
 #: (0 none, 1 sticking, 2 sliding). A frictionless contact sits on its (zero) Coulomb bound: sliding.
 CONTACT_STATE_MAP = np.array([0, 2, 1, 2], dtype=np.int32)
 
+#: how each LF_DEM quantity was converted (stored as attributes of the imported file)
+NOTES = {
+    "repulsion_amplitude": "LF_DEM: F0 a_i a_j / (a_i + a_j) exp(-h / lambda)",
+    "axes": "x = LF_DEM x (flow), y = LF_DEM z (gradient); LF_DEM y is out of plane",
+    "position_origin": "LF_DEM positions + box/2, wrapped into [0, L) under Lees-Edwards",
+    "contact_state_map": "LF_DEM 0 none -> 0; 1 frictionless contact -> 2 sliding (on its zero Coulomb "
+    "bound); 2 non-sliding -> 1 sticking; 3 sliding -> 2 sliding",
+    "stress_xy_hydro_note": "LF_DEM Viscosity(hydro) + Viscosity(dashpot), times the shear rate",
+    "pressure_note": "1.5 x LF_DEM particle pressure (its trace/3 includes the out-of-plane yy = 0)",
+    "frictional_fraction_note": "LF_DEM frictional contact number * N / 2 / number of interactions",
+    "max_overlap_note": "-(LF_DEM min reduced gap) in a: exact for two small particles; the surface "
+    "overlap of larger pairs is up to (a_i + a_j)/2 times it",
+    "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; LF_DEM's int file omits part "
+    "of the contact forces, so lfdem_drag differs from it on some particles in contact",
+    "restart_note": "tangential spring stretches of contacts are not in LF_DEM files: a restart starts "
+    "them at zero",
+}
+
 # columns needed, by the start of their header description
 PAR_COLUMNS = {
     "index": "particle index",
@@ -274,9 +292,8 @@ def _snapshot(par: LFDEMFile, inter: LFDEMFile, k: int, n: int, box: np.ndarray)
         raise ContractError(par.path, PAR_COLUMNS["position"], "expected three components (x, y, z)")
     position_lfdem = xyz[:, [0, 2]]
     velocity = vel[:, [0, 2]]
-    shift_header = par.meta(k, "shear disp")
     shear_rate = par.meta(k, "shear rate")
-    shift = shift_header % box[0]
+    shift = par.meta(k, "shear disp") % box[0]
     position = lees_edwards_wrap(position_lfdem + 0.5 * box, box, shift)
 
     if abs(inter.meta(k, "cumulated strain") - meta_strain) > 1e-9 * max(1.0, abs(meta_strain)):
@@ -311,31 +328,16 @@ def _snapshot(par: LFDEMFile, inter: LFDEMFile, k: int, n: int, box: np.ndarray)
     np.add.at(body, i, -f)
     np.add.at(body, j, f)
     snap = Snapshot(
-        strain=meta_strain,
-        box=box.copy(),
-        lees_edwards_shift=float(shift),
-        position=position,
-        body_force=body,
-        pair_i=i,
-        pair_j=j,
-        separation=minimum_image(position, i, j, box, shift),
-        gap=gap,
-        force_lubrication=f_lub,
-        force_repulsive=f_rep,
-        force_contact=f_con,
+        strain=meta_strain, box=box.copy(), lees_edwards_shift=float(shift), position=position,
+        body_force=body, pair_i=i, pair_j=j, separation=minimum_image(position, i, j, box, shift), gap=gap,
+        force_lubrication=f_lub, force_repulsive=f_rep, force_contact=f_con,
         contact_state=CONTACT_STATE_MAP[state],
-    )
-    extra = {
-        "radius": radius,
-        "velocity": velocity,
-        "angular_velocity": rows[:, par.column(PAR_COLUMNS["angular_velocity"])][:, 1],  # about y
-        "drag": lfdem_drag(radius, velocity, position_lfdem, shear_rate),
-        "shear_rate": shear_rate,
-        "shift_header": shift_header,
-        "repulsive_norm": q[:, c["repulsive_normal"].start],
-        "reduced_gap": q[:, c["gap"].start],
-        "lfdem_state": state,
-    }
+    )  # fmt: skip
+    extra = dict(
+        radius=radius, velocity=velocity, drag=lfdem_drag(radius, velocity, position_lfdem, shear_rate),
+        angular_velocity=rows[:, par.column(PAR_COLUMNS["angular_velocity"])][:, 1],  # about LF_DEM's y
+        shear_rate=shear_rate, repulsive_norm=q[:, c["repulsive_normal"].start], lfdem_state=state,
+    )  # fmt: skip
     return snap, extra
 
 
@@ -411,22 +413,14 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
     files = [f for f in (data_f, par_f, int_f, st_f) if f is not None]
     n = builtins.int(par_f.header_float("np"))
     for f in files:
-        for key, ref in (
-            ("np", n),
-            ("VF", par_f.header_float("VF")),
-            ("Lx", par_f.header_float("Lx")),
-            ("Lz", par_f.header_float("Lz")),
-        ):
+        for key in ("np", "VF", "Lx", "Lz"):
+            ref = par_f.header_float(key)
             if f.header_float(key) != ref:
                 raise ContractError(f.path, key, f"is {f.header[key]} but {par_f.path.name} says {ref}")
     if par_f.header_float("Ly") != 0:
-        raise ContractError(
-            par_f.path, "Ly", f"is {par_f.header['Ly']}: only 2D (x-z plane) runs are supported"
-        )
+        raise ContractError(par_f.path, "Ly", f"is {par_f.header['Ly']}: only 2D (x-z plane) runs work")
     if par_f.header.get("flow_type", "shear") != "shear":
-        raise ContractError(
-            par_f.path, "flow_type", f"is {par_f.header['flow_type']!r}, only 'shear' is supported"
-        )
+        raise ContractError(par_f.path, "flow_type", f"is {par_f.header['flow_type']!r}, not 'shear'")
     box = np.array([par_f.header_float("Lx"), par_f.header_float("Lz")])
     if len(par_f.blocks) != len(int_f.blocks):
         raise ContractError(
@@ -448,6 +442,9 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
         raise ContractError(par_f.path, "target stress", f"changes between snapshots: {sorted(target)}")
     sigma = target.pop()
     checks = [drag_check(s.body_force, ex["drag"]) for s, ex in pairs]
+    model = _model_parameters(params, col, sigma, radius, pairs)
+    files_used = dict(data=data, par=par, int=inter_path, st=st, parameters=parameters)
+    files_used = {k: str(v) for k, v in files_used.items() if v is not None}
     attrs = {
         "phi": par_f.header_float("VF"),
         "sigma": sigma,
@@ -455,104 +452,65 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
         "jammed": 0,
         "source": "LF_DEM",
         "lfdem_version": par_f.header.get("LF_DEM", "").removeprefix("version").strip(),
-        "lfdem_files": json.dumps(
-            {
-                k: str(v)
-                for k, v in dict(data=data, par=par, int=inter_path, st=st, parameters=parameters).items()
-                if v is not None
-            }
-        ),
+        "lfdem_files": json.dumps(files_used),
         "kn": float(col["kn"][0]),
         "kt": float(col["kt"][0]),
         "kr": float(col["kr"][0]),
-        "repulsive_length": float(params["repulsive_length"])
-        if "repulsive_length" in params
-        else _infer_repulsive_length(pairs),
-        "repulsion_amplitude": "LF_DEM: F0 a_i a_j / (a_i + a_j) exp(-h / lambda)",
-        "axes": "x = LF_DEM x (flow), y = LF_DEM z (gradient); LF_DEM y is out of plane",
-        "position_origin": "LF_DEM positions + box/2, wrapped into [0, L) under Lees-Edwards",
-        "contact_state_map": "LF_DEM 0 none -> 0; 1 frictionless contact -> 2 sliding (on its zero "
-        "Coulomb bound); 2 non-sliding -> 1 sticking; 3 sliding -> 2 sliding",
-        "stress_xy_hydro_note": "LF_DEM Viscosity(hydro) + Viscosity(dashpot), times the shear rate",
-        "pressure_note": "1.5 x LF_DEM particle pressure (its trace/3 includes the out-of-plane yy = 0)",
-        "frictional_fraction_note": "LF_DEM frictional contact number * N / 2 / number of interactions",
-        "max_overlap_note": "-(LF_DEM min reduced gap) in a: exact for two small particles, the surface "
-        "overlap of larger pairs is up to (a_i + a_j)/2 times it",
-        "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; LF_DEM's int file omits "
-        "part of the contact forces, so lfdem_drag differs from it on some contacts",
+        **model,
+        **NOTES,
         "drag_check_slope": np.array([c["slope"] for c in checks]),
         "drag_check_slope_err": np.array([c["slope_err"] for c in checks]),
         "drag_check_correlation": np.array([c["correlation"] for c in checks]),
-        "restart_note": "tangential spring stretches of contacts are not in LF_DEM files: a restart "
-        "starts them at zero",
     }
-    for key, value in params.items():
-        attrs[f"lfdem_{key}"] = value
-    history = "forcespace import-lfdem " + " ".join(
-        shlex.quote(str(p)) for p in (data, par, inter_path, st, parameters) if p is not None
-    )
-    ds = build_sim_dataset(
-        ts,
-        [s for s, _ in pairs],
-        radius,
-        attrs,
-        parameters={
-            "phi": attrs["phi"],
-            "sigma": sigma,
-            "N": n,
-            "kn": attrs["kn"],
-            "kt": attrs["kt"],
-            "repulsive_length": attrs["repulsive_length"],
-            "lfdem": params,
-        },
-        seed=None,
-        history=history,
-        title="LF_DEM run imported by forcespace",
-    )
-    ds["lfdem_drag"] = xr.Variable(
-        ("snapshot", "particle", "xy"),
-        np.array([ex["drag"] for _, ex in pairs]),
-        {"units": "F0", "long_name": "one-body drag -a_i (U_i - U_inf(r_i)) from LF_DEM's velocities"},
-    )
-    ds["velocity"] = xr.Variable(
-        ("snapshot", "particle", "xy"),
-        np.array([ex["velocity"] for _, ex in pairs]),
-        {
-            "units": "a*gammadot0",
-            "long_name": "particle velocity (LF_DEM frame: U_inf = gammadot (y - Ly/2))",
-        },
-    )
-    ds["angular_velocity"] = xr.Variable(
-        ("snapshot", "particle"),
-        np.array([ex["angular_velocity"] for _, ex in pairs]),
-        {"units": "gammadot0", "long_name": "rotation rate about LF_DEM's y axis (out of plane)"},
-    )
-    ds["snapshot_shear_rate"] = xr.Variable(
-        ("snapshot",), np.array([ex["shear_rate"] for _, ex in pairs]), {"units": "gammadot0"}
-    )
-    ds["lfdem_contact_state"] = xr.Variable(
-        ("interaction",),
-        np.concatenate([ex["lfdem_state"] for _, ex in pairs]).astype(np.int32),
-        {
-            "units": "1",
-            "flag_values": [0, 1, 2, 3],
-            "flag_meanings": "none frictionless_contact non_sliding sliding",
-        },
-    )
+    attrs.update({f"lfdem_{key}": value for key, value in params.items()})
+    history = "forcespace import-lfdem " + " ".join(f"--{k} {shlex.quote(v)}" for k, v in files_used.items())
+    parameters_json = {"phi": attrs["phi"], "sigma": sigma, "n": n, "model": model, "lfdem": params}
+    title = "LF_DEM run imported by forcespace"
+    ds = build_sim_dataset(ts, [s for s, _ in pairs], radius, attrs, parameters_json, None, history, title)
+    stack = lambda key: np.array([ex[key] for _, ex in pairs])  # noqa: E731
+    sp, spx = ("snapshot", "particle"), ("snapshot", "particle", "xy")
+    extra = {
+        "lfdem_drag": (spx, stack("drag"), "F0", "one-body drag -a_i (U_i - U_inf(r_i)), LF_DEM velocities"),
+        "velocity": (spx, stack("velocity"), "a*gammadot0", "velocity (LF_DEM frame: U_inf = gammadot z)"),
+        "angular_velocity": (sp, stack("angular_velocity"), "gammadot0", "rotation rate about LF_DEM's y"),
+        "snapshot_shear_rate": (("snapshot",), stack("shear_rate"), "gammadot0", "shear rate at snapshots"),
+        "lfdem_contact_state": (("interaction",), np.concatenate([ex["lfdem_state"] for _, ex in pairs]), "1",
+                                "LF_DEM contact state: 0 none, 1 frictionless, 2 non-sliding, 3 sliding"),
+    }  # fmt: skip
     if st_f is not None:
-        tensors = _stress_tensors(st_f, ts["strain"])
-        for part, values in tensors.items():
-            ds[f"lfdem_stress_{part}"] = xr.Variable(
-                ("sample", "tensor_component"),
-                values,
-                {
-                    "units": "sigma0",
-                    "long_name": f"LF_DEM {part} stress tensor (st_ file; includes the "
-                    "lubrication response to that force)",
-                },
-            )
+        for part, values in _stress_tensors(st_f, ts["strain"]).items():
+            note = f"LF_DEM {part} stress tensor (st_; includes the lubrication stresslet that force induces)"
+            extra[f"lfdem_stress_{part}"] = (("sample", "tensor_component"), values, "sigma0", note)
         ds = ds.assign_coords(tensor_component=("tensor_component", list(ST_COMPONENTS), {"units": "1"}))
+    for name, (dims, values, units, long_name) in extra.items():
+        ds[name] = xr.Variable(dims, values, {"units": units, "long_name": long_name})
+    ds["lfdem_contact_state"] = ds["lfdem_contact_state"].astype(np.int32)
     return ds
+
+
+def _model_parameters(params: dict, col: dict, sigma: float, radius, pairs) -> dict:
+    """Model parameters under the simulator's names (forcespace.suspension.params.ModelParameters),
+    from the LF_DEM parameter file where given, else from the data (kn, kt, radii, repulsion)."""
+    kn = float(col["kn"][0])
+    model = {
+        "kn_per_sigma": kn / sigma,
+        "kt_ratio": float(col["kt"][0]) / kn,
+        "size_ratio": float(radius.max() / radius.min()),
+        "repulsion_scaled": 1,
+        "repulsion_length": _infer_repulsive_length(pairs),
+    }
+    names = {
+        "repulsive_length": "repulsion_length",
+        "lub_max_gap": "lub_max_gap",
+        "lub_reduce_parameter": "lub_regularization",
+        "mu_static": "mu",
+    }
+    for lfdem_name, ours in names.items():
+        if lfdem_name in params:
+            model[ours] = float(params[lfdem_name])
+    if "lubrication_model" in params:
+        model["lubrication_model"] = params["lubrication_model"]
+    return model
 
 
 # --------------------------------------------------------------------------- command line
