@@ -103,7 +103,21 @@ class FitResult:
         return {name: float(v) for name, v in zip(PARAMETERS, self.params, strict=True)}
 
 
-def fit_lj_gauss(h, V, V_err, p0, bounds, h_min: float, h_max: float, state: str = "") -> FitResult:
+def initial_guess(h, V, p0, h_min: float, h_max: float) -> np.ndarray:
+    """Fill the None entries of p0 from the data: eps from the depth of the well, s from where it
+    is (the LJ minimum is at 2^(1/6) s), A = 0.5, h0 = 2 s (the paper's shoulder), w = 0.3 s."""
+    h = np.asarray(h, dtype=float)
+    V = np.asarray(V, dtype=float)
+    sel = (h >= h_min) & (h <= h_max) & np.isfinite(V)
+    i = int(np.argmin(np.where(sel, V, np.inf))) if sel.any() else 0
+    s = h[i] / 2 ** (1 / 6) if sel.any() else 1.0
+    auto = [max(-V[i], 0.1) if sel.any() else 1.0, s, 0.5, 2.0 * s, 0.3 * s]
+    return np.array([a if p is None else float(p) for a, p in zip(auto, p0, strict=True)])
+
+
+def fit_lj_gauss(
+    h, V, V_err, p0, bounds, h_min: float, h_max: float, state: str = "", max_nfev: int = 2000
+) -> FitResult:
     """Weighted least-squares fit of `lj_gauss` to V*(h) on h_min <= h <= h_max.
 
     Points with non-finite V or non-positive V_err are left out. `p0` is the initial guess and
@@ -138,7 +152,7 @@ def fit_lj_gauss(h, V, V_err, p0, bounds, h_min: float, h_max: float, state: str
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             res = optimize.least_squares(
-                residual, p0, jac=jac, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=2000
+                residual, p0, jac=jac, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=max_nfev
             )
     except (ValueError, FloatingPointError) as err:
         raise FitError(f"LJ + Gaussian fit{where} failed: {err}") from err
@@ -190,9 +204,12 @@ def build_potential_dataset(
     history: str,
     pair_counts=None,
     pair_counts_raw=None,
+    x_scaled=None,
 ) -> xr.Dataset:
-    """Assemble potential.nc. `fourier` holds q, V_q, V_q_err, lowq (FourierResult.as_dict())."""
+    """Assemble potential.nc. `fourier` is the dict of `forcespace.fourier.analyse`; the scaled fit
+    V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
     V, V_err = v_from_g(g, g_err)
+    x_scaled = np.linspace(0.85, 4.0, 316) if x_scaled is None else np.asarray(x_scaled, dtype=float)
     hv = {"units": HSTAR, "long_name": "height-vertex separation h*"}
     inv, area = "1/(F0*sigma_xy/sigma0)", "(F0*sigma_xy/sigma0)^2"
     coef = "(F0*sigma_xy/sigma0)^(2+power)"
@@ -217,6 +234,7 @@ def build_potential_dataset(
         "lowq_range_q_max": _var("lowq_range", f["stability_q_max"], inv, "upper q of each low-q fit range"),
         "q_min": _var((), f["q_min"], inv, "q at the minimum of V_q"),
         "q_min_err": _var((), f["q_min_err"], inv, "error of q_min propagated from the fit covariance"),
+        "V_scaled": _var("x", scaled_curve(x_scaled, fit.params), "1", "scaled fit V(x s) / eps"),
     }
     if pair_counts is not None:
         data["pair_count"] = (
@@ -234,6 +252,7 @@ def build_potential_dataset(
             "parameter_b": ("parameter_b", list(PARAMETERS), {"units": "1"}),
             "power": ("power", np.array([0, 2, 4]), {"units": "1"}),
             "q": ("q", np.asarray(f["q"], float), {"units": inv, "long_name": "wave number q_h"}),
+            "x": ("x", x_scaled, {"units": "1", "long_name": "scaled separation h / s"}),
         },
     )
     ds.attrs.update(global_attrs("forcespace effective force-space potential", parameters, seed, history))

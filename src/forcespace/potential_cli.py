@@ -1,0 +1,184 @@
+"""g*(h), V*(h) = -ln g*, LJ + Gaussian fit and its Fourier transform for one state point.
+
+Reads coarse.nc (and the tiles.nc it came from, for g* of all vertices), writes potential.nc.
+All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
+snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
+snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
+the fit covariance.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import numpy as np
+
+from forcespace import fourier
+from forcespace.coarse import read_coarse, read_points
+from forcespace.correlation import cell_widths, g_of_snapshots
+from forcespace.potential import PARAMETERS, fit_lj_gauss, initial_guess, v_from_g
+
+DEFAULT_LOWER = [1e-3, 0.3, -20.0, 0.5, 0.05]
+DEFAULT_UPPER = [50.0, 5.0, 20.0, 8.0, 3.0]
+
+
+def _five(text, name, allow_none=False):
+    """'a,b,c,d,e' -> five floats (or None for 'auto' when allowed), in PARAMETERS order."""
+    from forcespace.cli import UserError
+
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) != len(PARAMETERS):
+        raise UserError(
+            f"{name} needs {len(PARAMETERS)} comma-separated values ({','.join(PARAMETERS)}), got {text!r}"
+        )
+    out = []
+    for p in parts:
+        if allow_none and p.lower() in ("auto", "none", "null"):
+            out.append(None)
+            continue
+        try:
+            out.append(float(p))
+        except ValueError:
+            raise UserError(f"{name}: {p!r} is not a number") from None
+    return out
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("coarse", help="coarse.nc of one state point")
+    parser.add_argument("--tiles", help="tiles.nc with all vertices, for g_raw (default: coarse.nc's source)")
+    parser.add_argument("--out", required=True, help="potential.nc to write")
+    parser.add_argument("--dh", type=float, default=0.05, help="bin width of g*(h) (h*)")
+    parser.add_argument("--h-max", type=float, default=5.0, help="largest h of g*(h) (h*)")
+    parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
+    parser.add_argument("--bootstrap-seed", type=int, default=0, help="seed of the bootstrap")
+    parser.add_argument(
+        "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
+    )
+    parser.add_argument("--fit-h-max", type=float, default=4.0, help="upper end of the fit range (h*)")
+    parser.add_argument(
+        "--p0",
+        default="auto,auto,0.5,auto,auto",
+        help="initial eps,s,A,h0,w ('auto': from the data, see potential.initial_guess)",
+    )
+    parser.add_argument(
+        "--lower", default=",".join(map(str, DEFAULT_LOWER)), help="lower bounds eps,s,A,h0,w"
+    )
+    parser.add_argument(
+        "--upper", default=",".join(map(str, DEFAULT_UPPER)), help="upper bounds eps,s,A,h0,w"
+    )
+    parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
+    parser.add_argument("--q-max", type=float, default=10.0, help="largest q of the transform (1/h*)")
+    parser.add_argument("--n-q", type=int, default=401, help="q values from 0 to q-max")
+    parser.add_argument(
+        "--cut", type=float, default=None, help="cut of the transformed potential (h*; default fit-h-max)"
+    )
+    parser.add_argument(
+        "--q-fit-max", type=float, default=0.5, help="upper q of the low-q quartic fit (1/h*)"
+    )
+    parser.add_argument(
+        "--q-fit-stability",
+        default="0.3,0.4,0.5,0.6,0.8",
+        help="other upper q of the low-q fit, to show its stability (1/h*)",
+    )
+
+
+def run(args) -> int:
+    from forcespace.cli import UserError
+    from forcespace.io import check_writable, write_dataset
+    from forcespace.potential import build_potential_dataset
+
+    for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
+        if not getattr(args, name) > 0:
+            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+    if args.n_q < 8:
+        raise UserError(f"--n-q must be >= 8, got {args.n_q}")
+    n_bins = int(round(args.h_max / args.dh))
+    if n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
+        raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
+    p0 = _five(args.p0, "--p0", allow_none=True)
+    lower, upper = _five(args.lower, "--lower"), _five(args.upper, "--upper")
+    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
+        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    stability = [float(x) for x in str(args.q_fit_stability).split(",") if x.strip()]
+    check_writable(args.out)
+
+    ds, points, lattices = read_coarse(args.coarse)
+    if len(points) == 0:
+        raise UserError(f"{args.coarse}: no snapshots")
+    l_bin = float(ds.attrs["l_bin"])
+    tiles_path = args.tiles or ds.attrs.get("source")
+    if not tiles_path:
+        raise UserError(f"{args.coarse}: no --tiles given and no 'source' attribute to find the raw vertices")
+    _, raw_points, raw_lattices = read_points(tiles_path)
+    if len(raw_points) != len(points):
+        raise UserError(f"{tiles_path} has {len(raw_points)} snapshots but {args.coarse} has {len(points)}")
+    state = f"phi={ds.attrs['phi']:g} sigma={ds.attrs['sigma']:g} ({args.coarse})"
+
+    t0 = time.perf_counter()
+    cg = g_of_snapshots(points, lattices, args.h_max, n_bins, args.bootstrap, args.bootstrap_seed)
+    raw = g_of_snapshots(raw_points, raw_lattices, args.h_max, n_bins, args.bootstrap, args.bootstrap_seed)
+    t_g = time.perf_counter() - t0
+    h = cg["r"]
+    V, V_err = v_from_g(cg["g"], cg["g_err"])
+    h_min = l_bin if args.fit_h_min is None else args.fit_h_min
+    fit = fit_lj_gauss(
+        h,
+        V,
+        V_err,
+        initial_guess(h, V, p0, h_min, args.fit_h_max),
+        (lower, upper),
+        h_min,
+        args.fit_h_max,
+        state=state,
+        max_nfev=args.max_evaluations,
+    )
+    cut = args.fit_h_max if args.cut is None else args.cut
+    q = np.linspace(0.0, args.q_max, args.n_q)
+    try:
+        ft = fourier.analyse(fit.params, fit.covariance, q, cut, args.q_fit_max, stability)
+    except ValueError as err:
+        raise UserError(f"{state}: Fourier analysis: {err}") from err
+    print(
+        f"potential {state}: {len(points)} snapshots, {np.mean([len(p) for p in points]):.1f} points each; "
+        f"g in {t_g:.2f} s; fit {dict(zip(PARAMETERS, np.round(fit.params, 4), strict=True))} "
+        f"chi2_red {fit.chi2_reduced:.2f}; c2 = {ft['lowq'][1]:.4g} +- {ft['lowq_err'][1]:.2g}"
+    )
+
+    half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
+    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N") if key in ds.attrs}
+    attrs.update(
+        l_bin=l_bin,
+        n_snapshots=len(points),
+        mean_points=float(np.mean([len(p) for p in points])),
+        mean_vertices=float(np.mean([len(p) for p in raw_points])),
+        g_error_method=cg["error_method"],
+        h_single_image_max=half_width,
+        source=str(args.coarse),
+        tiles=str(tiles_path),
+        g_definition="pairs over all periodic images (i != j) / ideal-gas pairs, pooled over snapshots; "
+        "equals minimum-image counting for h < h_single_image_max",
+        fit_p0=json.dumps(
+            dict(zip(PARAMETERS, initial_guess(h, V, p0, h_min, args.fit_h_max).tolist(), strict=True))
+        ),
+        fourier_h_m=float(ft["h_m"]),
+    )
+    params = {k: v for k, v in vars(args).items() if k != "func"}
+    out = build_potential_dataset(
+        h,
+        cg["g"],
+        cg["g_err"],
+        raw["g"],
+        raw["g_err"],
+        fit,
+        ft,
+        attrs,
+        params,
+        args.bootstrap_seed,
+        f"python -m forcespace potential {args.coarse} --out {args.out}",
+        pair_counts=cg["counts"].sum(0),
+        pair_counts_raw=raw["counts"].sum(0),
+    )
+    write_dataset(out, args.out)
+    return 0
