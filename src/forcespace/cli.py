@@ -22,6 +22,8 @@ STAGES = {
     "coarse-grain": "forcespace.coarse",
     "potential": "forcespace.potential_cli",
     "lammps-input": "forcespace.md.inputs",
+    "md-trajectory": "forcespace.md.trajectory",
+    "md-state": "forcespace.md.state",
 }
 
 

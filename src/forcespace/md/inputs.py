@@ -73,8 +73,9 @@ def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
     v, _ = lj_gauss(r, **params)
     k = int(np.argmin(v))
     lo, hi = r[max(k - 1, 0)], r[min(k + 1, len(r) - 1)]
-    res = minimize_scalar(lambda x: float(lj_gauss(x, **params)[0]), bounds=(lo, hi), method="bounded",
-                          options={"xatol": 1e-12})
+    res = minimize_scalar(
+        lambda x: float(lj_gauss(x, **params)[0]), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12}
+    )
     return float(res.x), float(-res.fun)
 
 
@@ -102,8 +103,9 @@ def check_parameters(p: MDParameters, s: float) -> None:
         if not getattr(p, name) >= 1:
             raise UserError(f"md {name} must be >= 1, got {getattr(p, name)}")
     if p.production_steps % p.dump_interval:
-        raise UserError(f"md production_steps {p.production_steps} must be a multiple of dump_interval "
-                        f"{p.dump_interval}")
+        raise UserError(
+            f"md production_steps {p.production_steps} must be a multiple of dump_interval {p.dump_interval}"
+        )
 
 
 def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
@@ -156,9 +158,9 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
 def render_input(meta: dict, p: MDParameters) -> str:
     lx, ly = p.box
     return f"""\
-# forcespace lammps-input: NVT force-space MD with the effective potential of {meta['potential']}
+# forcespace lammps-input: NVT force-space MD with the effective potential of {meta["potential"]}
 # Units lj: lengths h*, energies V* (mass 1); T_star and t_start in units of the well depth
-# eps_well = {meta['eps_well']:.10g}; times in tau = s sqrt(m/eps_well) = {meta['tau']:.10g}.
+# eps_well = {meta["eps_well"]:.10g}; times in tau = s sqrt(m/eps_well) = {meta["tau"]:.10g}.
 # Run: lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
 # forcespace-parameters: {json.dumps(meta, sort_keys=True)}
 
@@ -167,8 +169,8 @@ variable        T_star index {p.temperatures[0]:.10g}
 variable        seed index {p.seed}
 variable        table index pair.table
 variable        dump index traj.dump
-variable        eps_well equal {meta['eps_well']:.16g}
-variable        tau equal {meta['tau']:.16g}
+variable        eps_well equal {meta["eps_well"]:.16g}
+variable        tau equal {meta["tau"]:.16g}
 variable        T_hi equal {p.t_start:.10g}*v_eps_well
 variable        T_lo equal v_T_star*v_eps_well
 variable        anneal_steps equal round(({p.t_start:.10g}-v_T_star)/({p.anneal_rate:.10g}*{p.timestep:.10g}))
@@ -182,17 +184,18 @@ region          box block 0 {lx:.10g} 0 {ly:.10g} -0.5 0.5
 create_box      1 box
 mass            1 1.0
 pair_style      table linear {p.table_points}
-pair_coeff      1 1 ${{table}} {meta['table_keyword']} {p.cutoff:.10g}
+pair_coeff      1 1 ${{table}} {meta["table_keyword"]} {p.cutoff:.10g}
 neighbor        {p.skin:.10g} bin
 neigh_modify    every 1 delay 0 check yes
 
-create_atoms    1 random ${{N}} ${{seed}} NULL overlap {meta['overlap']:.10g} maxtry 1000
+create_atoms    1 random ${{N}} ${{seed}} NULL overlap {meta["overlap"]:.10g} maxtry 1000
 variable        placed equal count(all)
 if "${{placed}} != ${{N}}" then "print 'forcespace: ERROR: placed ${{placed}} of ${{N}} particles'" "quit 1"
 fix             flat all enforce2d
 minimize        1.0e-6 1.0e-8 1000 10000
 reset_timestep  0
 
+print           "forcespace: run N=${{N}} T_star=${{T_star}} seed=${{seed}}"
 velocity        all create ${{T_hi}} $(v_seed+1) dist gaussian mom yes rot no
 timestep        $(v_tau*{p.timestep:.10g})
 thermo_style    custom step time temp pe ke etotal press
@@ -232,10 +235,20 @@ def add_arguments(parser) -> None:
     parser.add_argument("potential", help="potential.nc with fit_parameters (eps, s, A, h0, w)")
     parser.add_argument("--out-dir", required=True, help="folder for in.lmp and pair.table")
     parser.add_argument("--box", type=float, nargs=2, default=d.box, metavar=("LX", "LY"), help="box (h*)")
-    parser.add_argument("--n-particles", type=int, nargs="+", default=d.n_particles,
-                        help="particle numbers of the sweep (checked; the first is in.lmp's default N)")
-    parser.add_argument("--temperatures", type=float, nargs="+", default=d.temperatures,
-                        help="target temperatures in eps_well (checked; the first is the default T_star)")
+    parser.add_argument(
+        "--n-particles",
+        type=int,
+        nargs="+",
+        default=d.n_particles,
+        help="particle numbers of the sweep (checked; the first is in.lmp's default N)",
+    )
+    parser.add_argument(
+        "--temperatures",
+        type=float,
+        nargs="+",
+        default=d.temperatures,
+        help="target temperatures in eps_well (checked; the first is the default T_star)",
+    )
     parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
     parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
     parser.add_argument("--production-steps", type=int, default=d.production_steps, help="steps at T")

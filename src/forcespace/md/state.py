@@ -1,0 +1,389 @@
+"""Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
+
+Order parameters per run, averaged over its production frames with block-average errors
+(PHYSICS.md "Force-space MD"):
+
+- single-linkage clusters at a stated cutoff r_c (periodic minimum image): the mass-weighted
+  cluster-size distribution P_w on log2 bins [2^k, 2^(k+1)) (fraction of particles in clusters of
+  that size), the weight-average size, the largest-cluster and monomer fractions, and whether a
+  cluster wraps around the periodic box (spans it);
+- S(q) = |sum_j exp(-i q.r_j)|^2 / N on the box's reciprocal lattice, averaged in shells of width
+  q_bin up to q_max ("low q", below the contact peak near 2 pi / r_well).
+
+Label: clustered when P_w peaks above size `mass_threshold` (1) and the low-q S(q) has a pre-peak
+above `s_q_threshold` (about 1.4 in 2D); percolated when, in addition, a cluster spans the box in
+most frames; non-clustered otherwise. A homogeneous dense fluid whose clusters span the box trivially
+has no pre-peak and stays non-clustered (its spanning fraction is reported).
+
+r_c is `first_minimum` (first minimum of the run's g(r) after its main peak; if g has none below
+the potential's cutoff, the bump centre h0 when the fit has a bump beyond the well, else 1.5 s,
+the LJ liquid's first minimum), `bump_centre` (h0), or a number (h*).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import xarray as xr
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import breadth_first_order, connected_components
+from scipy.spatial import cKDTree
+
+from forcespace.io import ContractError, global_attrs, write_dataset
+from forcespace.md.trajectory import H_STAR, block_average, read_run
+
+LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated"}
+DEFAULTS = {
+    "cutoff": "first_minimum",
+    "mass_threshold": 1.0,
+    "s_q_threshold": 1.4,
+    "q_max": 3.0,
+    "q_bin": 0.25,
+    "spanning_threshold": 0.5,
+    "n_blocks": 5,
+}
+
+
+def _wrap(position, box):
+    pos = np.mod(np.asarray(position, dtype=float), box)
+    return np.where(pos >= box, 0.0, pos)  # mod can round up to exactly box
+
+
+def clusters(position, box, cutoff: float):
+    """Single-linkage clusters at distance `cutoff` in a periodic rectangular box.
+
+    Returns (labels[n], sizes[n_clusters], wraps[n_clusters]): wraps is True when the cluster
+    connects to its own periodic image (it spans the box in x or y).
+    """
+    box = np.asarray(box, dtype=float)
+    if not 0 < cutoff < box.min() / 2:
+        raise ValueError(f"cluster cutoff {cutoff} must lie in (0, box/2 = {box.min() / 2})")
+    pos = _wrap(position, box)
+    n = len(pos)
+    pairs = cKDTree(pos, boxsize=box).query_pairs(cutoff, output_type="ndarray")
+    i, j = pairs[:, 0], pairs[:, 1]
+    graph = coo_matrix((np.ones(len(i)), (i, j)), shape=(n, n)).tocsr()
+    n_comp, labels = connected_components(graph, directed=False)
+    sizes = np.bincount(labels, minlength=n_comp)
+    # image shift of each bond: minimum image d = dx + L*shift, shift in {-1, 0, 1}
+    dx = pos[j] - pos[i]
+    shift = -np.round(dx / box).astype(int)
+    # unwrap along a BFS forest: k[node] = k[pred] + shift(pred -> node); a bond whose shift
+    # disagrees with k[j] - k[i] closes a loop around the torus
+    root = n
+    reps = np.unique(labels, return_index=True)[1]
+    rows = np.concatenate([i, np.full(len(reps), root)])
+    cols = np.concatenate([j, reps])
+    forest = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(n + 1, n + 1)).tocsr()
+    order, pred = breadth_first_order(forest, root, directed=False, return_predecessors=True)
+    k = np.zeros((n + 1, 2), dtype=int)
+    if len(i):
+        # shift of the tree edge pred -> node, from either orientation of the bond
+        key = np.concatenate([i * (n + 1) + j, j * (n + 1) + i])
+        val = np.concatenate([shift, -shift])
+        sort = np.argsort(key)
+        key, val = key[sort], val[sort]
+        nodes = order[1:]
+        p = pred[nodes]
+        tree = p != root
+        q = p[tree] * (n + 1) + nodes[tree]
+        loc = np.searchsorted(key, q)
+        step = np.zeros((len(nodes), 2), dtype=int)
+        step[tree] = val[loc]
+        # accumulate along the BFS order (parents come first)
+        for node, s, par in zip(nodes, step, p, strict=True):
+            k[node] = s if par == root else k[par] + s
+    mismatch = np.any(k[j] - k[i] != shift, axis=1) if len(i) else np.zeros(0, dtype=bool)
+    wraps = np.zeros(n_comp, dtype=bool)
+    wraps[np.unique(labels[i[mismatch]])] = True
+    return labels, sizes, wraps
+
+
+def size_bins(n: int) -> np.ndarray:
+    """Lower edges 1, 2, 4, ... of the log2 size bins covering sizes 1..n."""
+    return 2 ** np.arange(int(np.floor(np.log2(max(n, 1)))) + 1)
+
+
+def mass_weighted_distribution(sizes, n: int) -> np.ndarray:
+    """Fraction of the n particles in clusters of each log2 size bin."""
+    edges = size_bins(n)
+    k = np.floor(np.log2(sizes)).astype(int)
+    return np.bincount(k, weights=sizes, minlength=len(edges))[: len(edges)] / n
+
+
+def structure_factor(position, box, q_max: float, q_bin: float):
+    """Shell-averaged S(q) for |q| <= q_max on the reciprocal lattice of a rectangular box.
+
+    Returns (q_centres, S, n_vectors) for shells [m q_bin, (m + 1) q_bin); shells without a
+    lattice vector are NaN. Only half of q space is used (S(q) = S(-q)).
+    """
+    box = np.asarray(box, dtype=float)
+    pos = np.asarray(position, dtype=float)
+    n = len(pos)
+    mx, my = (int(np.floor(q_max * L / (2 * np.pi))) for L in box)
+    nx, ny = np.arange(0, mx + 1), np.arange(-my, my + 1)
+    ex = np.exp(-2j * np.pi * np.outer(pos[:, 0], nx) / box[0])
+    ey = np.exp(-2j * np.pi * np.outer(pos[:, 1], ny) / box[1])
+    rho = ex.T @ ey  # rho[nx, ny] = sum_j exp(-i q . r_j)
+    qx, qy = np.meshgrid(2 * np.pi * nx / box[0], 2 * np.pi * ny / box[1], indexing="ij")
+    q = np.hypot(qx, qy)
+    half = (qx > 0) | ((qx == 0) & (qy > 0))
+    keep = half & (q <= q_max)
+    s = np.abs(rho[keep]) ** 2 / n
+    n_shells = int(np.ceil(q_max / q_bin))
+    shell = np.minimum((q[keep] / q_bin).astype(int), n_shells - 1)
+    counts = np.bincount(shell, minlength=n_shells)
+    with np.errstate(invalid="ignore"):
+        s_shell = np.bincount(shell, weights=s, minlength=n_shells) / counts
+    return (np.arange(n_shells) + 0.5) * q_bin, s_shell, counts
+
+
+def pair_correlation(frames, box, r_max: float, dr: float = 0.05):
+    """g(r) averaged over frames, radii in [0, r_max) with bins of width dr (periodic box)."""
+    box = np.asarray(box, dtype=float)
+    edges = np.arange(0.0, r_max + dr / 2, dr)
+    hist = np.zeros(len(edges) - 1)
+    for pos in frames:
+        pos = _wrap(pos, box)
+        tree = cKDTree(pos, boxsize=box)
+        d = tree.sparse_distance_matrix(tree, r_max, output_type="ndarray")["v"]
+        hist += np.histogram(d[d > 0], bins=edges)[0]
+    n = frames.shape[1]
+    ideal = len(frames) * n * (n - 1) / np.prod(box) * np.pi * (edges[1:] ** 2 - edges[:-1] ** 2)
+    return 0.5 * (edges[1:] + edges[:-1]), hist / ideal
+
+
+def first_minimum(r, g, window: int = 5):
+    """First local minimum of g (running mean over `window` bins) after its global maximum, or None."""
+    gs = np.convolve(g, np.ones(window) / window, mode="same")
+    p = int(np.argmax(gs))
+    for k in range(p + 1, len(gs) - window):
+        if gs[k] < gs[k - 1] and gs[k] <= gs[k + 1] and gs[k] < gs[p]:
+            return float(r[k])
+    return None
+
+
+def choose_cutoff(spec, frames, box, attrs: dict) -> tuple[float, str]:
+    """Cluster cutoff (h*) and the rule that gave it (see the module docstring)."""
+    s, h0, a, r_well, r_cut = (float(attrs[k]) for k in ("s", "h0", "A", "r_well", "cutoff"))
+    has_bump = a > 0 and h0 > r_well
+    if isinstance(spec, (int, float)) or _is_number(spec):
+        return float(spec), "fixed"
+    if spec == "bump_centre":
+        if not has_bump:
+            raise ValueError(
+                f"cluster cutoff 'bump_centre': the fit has no bump beyond the well (A={a}, h0={h0})"
+            )
+        return h0, "bump_centre"
+    if spec != "first_minimum":
+        raise ValueError(f"cluster cutoff must be 'first_minimum', 'bump_centre' or a number, got {spec!r}")
+    r, g = pair_correlation(frames, box, r_cut)
+    r_min = first_minimum(r[r > 0.8 * s], g[r > 0.8 * s])
+    if r_min is not None:
+        return r_min, "first_minimum"
+    return (h0, "bump_centre") if has_bump else (1.5 * s, "1.5s")
+
+
+def _is_number(x) -> bool:
+    try:
+        float(x)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def analyse_frames(frames, box, cutoff: float, settings: dict | None = None) -> dict:
+    """Order parameters of a set of frames (positions [frame, particle, xy]) and the label."""
+    cfg = {**DEFAULTS, **(settings or {})}
+    frames = np.asarray(frames, dtype=float)
+    n = frames.shape[1]
+    per_frame = {k: [] for k in ("p_w", "s_q", "n_w", "largest", "monomer", "spans")}
+    for pos in frames:
+        _, sizes, wraps = clusters(pos, box, cutoff)
+        per_frame["p_w"].append(mass_weighted_distribution(sizes, n))
+        per_frame["n_w"].append(np.sum(sizes.astype(float) ** 2) / n)
+        per_frame["largest"].append(sizes.max() / n)
+        per_frame["monomer"].append(np.sum(sizes == 1) / n)
+        per_frame["spans"].append(float(wraps.any()))
+        q, s_q, counts = structure_factor(pos, box, cfg["q_max"], cfg["q_bin"])
+        per_frame["s_q"].append(s_q)
+    nb = cfg["n_blocks"]
+
+    def avg(values):
+        values = np.asarray(values)
+        if values.ndim == 1:
+            return block_average(values, nb)
+        pairs = [block_average(values[:, m], nb) for m in range(values.shape[1])]
+        return np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
+
+    out = {"cutoff": cutoff, "n_frames": len(frames), "q": q, "q_vectors": counts, "size_bin": size_bins(n)}
+    out["p_w"], out["p_w_err"] = avg(per_frame["p_w"])
+    valid = counts > 0
+    s_mean, s_err = avg(np.asarray(per_frame["s_q"])[:, valid])
+    out["s_q"], out["s_q_err"] = np.full(len(q), np.nan), np.full(len(q), np.nan)
+    out["s_q"][valid], out["s_q_err"][valid] = s_mean, s_err
+    for key, name in (("n_w", "weight_average_size"), ("largest", "largest_fraction"),
+                      ("monomer", "monomer_fraction"), ("spans", "spanning_fraction")):  # fmt: skip
+        out[name], out[f"{name}_err"] = avg(per_frame[key])
+    peak = int(np.argmax(out["p_w"]))
+    out["mass_peak_size"] = float(out["size_bin"][peak])
+    out["mass_peak_fraction"], out["mass_peak_fraction_err"] = (
+        float(out["p_w"][peak]),
+        float(out["p_w_err"][peak]),
+    )
+    m = int(np.nanargmax(out["s_q"]))
+    out["s_q_peak"], out["s_q_peak_err"], out["s_q_peak_q"] = out["s_q"][m], out["s_q_err"][m], float(q[m])
+    clustered = out["mass_peak_size"] > cfg["mass_threshold"] and out["s_q_peak"] > cfg["s_q_threshold"]
+    spanning = out["spanning_fraction"] > cfg["spanning_threshold"]
+    out["label"] = 2 if clustered and spanning else int(clustered)
+    return out
+
+
+def analyse_run(path, settings: dict | None = None) -> dict:
+    """Order parameters and label of one run's netCDF file (all its production frames)."""
+    cfg = {**DEFAULTS, **(settings or {})}
+    ds = read_run(path)
+    frames, box = ds["position"].values, ds["box"].values
+    try:
+        cutoff, rule = choose_cutoff(cfg["cutoff"], frames, box, ds.attrs)
+        out = analyse_frames(frames, box, cutoff, cfg)
+    except ValueError as err:
+        raise ContractError(path, "position", str(err)) from err
+    out.update(cutoff_rule=rule, n=int(ds.attrs["N"]), density=float(ds.attrs["density"]),
+               temperature=float(ds.attrs["temperature"]), attrs=dict(ds.attrs))  # fmt: skip
+    return out
+
+
+SCALARS = {
+    "cutoff": (H_STAR, "single-linkage cluster cutoff"),
+    "mass_peak_size": ("1", "lower edge of the log2 size bin where P_w peaks"),
+    "mass_peak_fraction": ("1", "P_w at its peak"),
+    "weight_average_size": ("1", "weight-average cluster size sum n^2 / N"),
+    "largest_fraction": ("1", "fraction of particles in the largest cluster"),
+    "monomer_fraction": ("1", "fraction of particles without a neighbour within the cutoff"),
+    "spanning_fraction": ("1", "fraction of frames with a box-spanning (wrapping) cluster"),
+    "s_q_peak": ("1", "largest shell-averaged S(q) for q <= q_max (low-q pre-peak)"),
+    "s_q_peak_q": ("1/h*", "q of the low-q pre-peak"),
+}
+
+
+def build_state(runs: list[dict], settings: dict, parameters: dict, history: str) -> xr.Dataset:
+    """The (density, temperature) grid of order parameters and labels of one potential."""
+    densities = sorted({r["density"] for r in runs})
+    temps = sorted({r["temperature"] for r in runs})
+    grid = {(r["density"], r["temperature"]): r for r in runs}
+    missing = [(d, t) for d in densities for t in temps if (d, t) not in grid]
+    if missing or len(grid) != len(runs):
+        raise ValueError(
+            f"md-state: runs must form a full, unique density x temperature grid; missing {missing}"
+        )
+    first = runs[0]
+    if any(len(r["q"]) != len(first["q"]) for r in runs):
+        raise ValueError("md-state: runs of one potential must share the box and the S(q) shells")
+    size_len = max(len(r["size_bin"]) for r in runs)
+    shape = (len(densities), len(temps))
+    data = {}
+    for name, (units, long_name) in SCALARS.items():
+        arr = np.array([[grid[d, t][name] for t in temps] for d in densities], dtype=float)
+        data[name] = (("density", "temperature"), arr, {"units": units, "long_name": long_name})
+        if f"{name}_err" in first:
+            err = np.array([[grid[d, t][f"{name}_err"] for t in temps] for d in densities], dtype=float)
+            data[f"{name}_err"] = (
+                ("density", "temperature"),
+                err,
+                {"units": units, "long_name": "standard error"},
+            )
+    label = np.array([[grid[d, t]["label"] for t in temps] for d in densities], dtype=np.int8)
+    data["label"] = (("density", "temperature"), label,
+                     {"units": "1", "flag_values": np.array(list(LABELS), dtype=np.int8),
+                      "flag_meanings": " ".join(LABELS.values())})  # fmt: skip
+    rules = np.array([[grid[d, t]["cutoff_rule"] for t in temps] for d in densities], dtype=str)
+    data["cutoff_rule"] = (("density", "temperature"), rules, {"units": "1"})
+    for name in ("n", "n_frames"):
+        arr = np.array([[grid[d, t][name] for t in temps] for d in densities], dtype=np.int64)
+        data[name] = (("density", "temperature"), arr, {"units": "1"})
+
+    def stack(key, length):
+        out = np.full((*shape, length), np.nan)
+        for a, d in enumerate(densities):
+            for b, t in enumerate(temps):
+                v = grid[d, t][key]
+                out[a, b, : len(v)] = v
+        return out
+
+    sq_dims, pw_dims = ("density", "temperature", "q"), ("density", "temperature", "size_bin")
+    data["s_q"] = (sq_dims, stack("s_q", len(first["q"])), {"units": "1", "long_name": "shell-averaged S(q)"})
+    data["s_q_err"] = (sq_dims, stack("s_q_err", len(first["q"])), {"units": "1"})
+    data["mass_weighted_distribution"] = (
+        pw_dims,
+        stack("p_w", size_len),
+        {"units": "1", "long_name": "fraction of particles per log2 size bin"},
+    )
+    data["mass_weighted_distribution_err"] = (pw_dims, stack("p_w_err", size_len), {"units": "1"})
+    attrs = first["attrs"]
+    ds = xr.Dataset(
+        data,
+        coords={
+            "density": ("density", densities, {"units": "1/h*^2", "long_name": "number density N / (Lx Ly)"}),
+            "temperature": ("temperature", temps, {"units": "eps_well", "long_name": "target T*"}),
+            "q": ("q", first["q"], {"units": "1/h*", "long_name": "shell centre"}),
+            "size_bin": ("size_bin", 2 ** np.arange(size_len), {"units": "1", "long_name": "log2 bin edge"}),
+        },
+        attrs=global_attrs("force-space MD state diagram", parameters, attrs.get("seed"), history),
+    )  # fmt: skip
+    ds.attrs.update(
+        {k: attrs[k] for k in ("phi", "sigma", "eps_well", "s", "h0", "A", "r_well") if k in attrs}
+    )
+    ds.attrs.update({f"classifier_{k}": (str(v) if k == "cutoff" else v) for k, v in settings.items()})
+    return ds
+
+
+# --------------------------------------------------------------------------- stage
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("runs", nargs="+", help="run netCDF files (from md-trajectory) of one potential")
+    parser.add_argument("--out", required=True, help="output state.nc")
+    parser.add_argument(
+        "--cutoff",
+        default=DEFAULTS["cutoff"],
+        help="cluster cutoff: first_minimum, bump_centre or a number (h*)",
+    )
+    parser.add_argument(
+        "--mass-threshold",
+        type=float,
+        default=DEFAULTS["mass_threshold"],
+        help="clustered needs the mass-weighted size distribution to peak above this size",
+    )
+    parser.add_argument(
+        "--s-q-threshold",
+        type=float,
+        default=DEFAULTS["s_q_threshold"],
+        help="clustered needs a low-q S(q) pre-peak above this",
+    )
+    parser.add_argument("--q-max", type=float, default=DEFAULTS["q_max"], help="largest 'low' q (1/h*)")
+    parser.add_argument("--q-bin", type=float, default=DEFAULTS["q_bin"], help="S(q) shell width (1/h*)")
+    parser.add_argument(
+        "--spanning-threshold",
+        type=float,
+        default=DEFAULTS["spanning_threshold"],
+        help="percolated needs a spanning cluster in more than this fraction of frames",
+    )
+    parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
+
+
+def run(args) -> int:
+    settings = {
+        "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
+        "mass_threshold": args.mass_threshold, "s_q_threshold": args.s_q_threshold, "q_max": args.q_max,
+        "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold, "n_blocks": args.n_blocks,
+    }  # fmt: skip
+    runs = [analyse_run(path, settings) for path in args.runs]
+    for path, r in zip(args.runs, runs, strict=True):
+        print(f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
+              f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
+              f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
+              f"-> {LABELS[r['label']]}")  # fmt: skip
+    ds = build_state(runs, settings, {"runs": list(args.runs), **settings}, "md-state " + " ".join(args.runs))
+    write_dataset(ds, args.out)
+    print(f"md-state: wrote {args.out}")
+    return 0
