@@ -214,17 +214,21 @@ def _check_torus(tri: PeriodicTriangulation) -> None:
         )
 
 
-def delaunay_edges(points, cell) -> tuple[np.ndarray, np.ndarray]:
+def delaunay_edges(points, cell, layers=None) -> tuple[np.ndarray, np.ndarray, float]:
     """Candidate edges (i, j), i != j, of the periodic Euclidean Delaunay graph (a superset).
 
     Exact duplicates are linked to one copy and triangulated once; points qhull still treats as
-    coincident are linked to their nearest vertex and to its neighbours. Every edge of the
-    Euclidean minimum spanning tree of the torus (minimum-image metric) is among the pairs
-    returned, provided the images hold the relevant neighbours (checked by the caller).
+    coincident are linked to their nearest vertex and to its neighbours. Returns (i, j, reach):
+    every edge of the torus' Euclidean minimum spanning tree (minimum-image metric) no longer
+    than `reach` is among the pairs. Why: such an edge (p, q') of the infinite periodic set is a
+    relative-neighbourhood, hence Delaunay, edge, and q' lies in the images when |p q'| <= reach
+    (layers times the smallest height of the reduced cell); a Delaunay edge of a set stays one of
+    any subset holding both ends.
     """
     points = np.asarray(points, dtype=float)
     n = len(points)
     red, _ = reduce_cell(cell)
+    reach = abs(np.linalg.det(red)) / np.sqrt(max(red[0] @ red[0], red[1] @ red[1]))
     pos = wrap(points, red)
     uniq, inverse = np.unique(pos, axis=0, return_inverse=True)
     inverse = inverse.ravel()
@@ -233,8 +237,8 @@ def delaunay_edges(points, cell) -> tuple[np.ndarray, np.ndarray]:
     dup = np.flatnonzero(rep[inverse] != np.arange(n))
     pairs = [np.column_stack([rep[inverse[dup]], dup])]
     m = len(uniq)
+    layers = _layers(m) if layers is None else int(layers)
     if m >= 2:
-        layers = _layers(m)
         ext, _, idx = _images(uniq, red, layers)
         tri = Delaunay(ext - cartesian(np.array([0.5, 0.5]), red))
         s = tri.simplices
@@ -250,5 +254,5 @@ def delaunay_edges(points, cell) -> tuple[np.ndarray, np.ndarray]:
                 pairs.append(rep[np.column_stack([np.full(len(near), idx[p]), idx[near]])])
     pairs = np.concatenate(pairs).astype(np.int64)
     pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    pairs = np.unique(np.sort(pairs, axis=1), axis=0)
-    return pairs[:, 0], pairs[:, 1]
+    pairs = np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2)
+    return pairs[:, 0], pairs[:, 1], layers * reach

@@ -272,7 +272,7 @@ def _check_distinct(position, cell, tol=1e-9):
 
     if len(position) < 2:
         return
-    i, j = delaunay_edges(position, cell)
+    i, j, _ = delaunay_edges(position, cell)
     d = periodic_distance(position[i], position[j], cell)
     bad = np.flatnonzero(d < tol)
     if len(bad):
