@@ -16,3 +16,22 @@ simulate:
 
 rheology:
   transient_strain: 1.0
+  weighting: time
+  block_tau_factor: 5.0
+  min_blocks: 5
+  thickening_sigma_min: 0.3
+  thickening_sigma_max: 10.0
+  thickening_mode: rising
+  dst_sigmas: 2.0
+  fit_error_scaling: birge
+  fit_on_failure: note
+  paper_sigma_star: 0.78
+  paper_alpha_0: 0.102
+  paper_alpha_mu: 0.173
+  pdf_phi: [0.77, 0.8]
+  pdf_phi_fallback: nearest
+  pdf_bins: 40
+  pdf_range: 5.0
+  pdf_min_samples: 20
+  bootstrap_samples: 1000
+  bootstrap_seed: 1

@@ -261,7 +261,8 @@ def propagate(func, fit: MeanFieldFit, rel_step: float = 1e-6):
         up, down = p.copy(), p.copy()
         up[k] += h
         down[k] -= h
-        grads.append((np.asarray(func(up), float) - np.asarray(func(down), float)) / (2 * h))
+        with np.errstate(invalid="ignore"):  # inf - inf beyond the jamming line: NaN there
+            grads.append((np.asarray(func(up), float) - np.asarray(func(down), float)) / (2 * h))
     g = np.stack(grads, axis=-1)
     var = np.einsum("...i,ij,...j->...", g, fit.covariance, g)
     return value, np.sqrt(np.maximum(var, 0))
