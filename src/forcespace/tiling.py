@@ -181,7 +181,8 @@ def tile_snapshot(position, radius, box, shift, pair_i, pair_j, separation, forc
     balance_residual = float(np.abs(bal).max() / scale)
 
     # heights: breadth-first over the faces; a face copy at image C has height H
-    jump = np.where(edge_int[..., None] >= 0, edge_sign[..., None] * f_bal[np.maximum(edge_int, 0)], 0.0)
+    padded = np.vstack([f_bal, np.zeros((1, 2))])  # index -1: no interaction, no force
+    jump = edge_sign[..., None] * padded[edge_int]
     nbr = np.zeros((n_face, 3), dtype=np.int64)
     nbr_shift = np.zeros((n_face, 3, 2), dtype=np.int64)
     offset = tri.offset
