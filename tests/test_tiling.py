@@ -308,7 +308,8 @@ def _as_snapshot(net, body, strain=0.0):
     m = len(net["pair_i"])
     z = np.zeros((m, 2))
     return Snapshot(
-        strain=strain, box=net["box"], lees_edwards_shift=net["shift"], position=net["position"], body_force=body,
+        strain=strain, box=net["box"], lees_edwards_shift=net["shift"], position=net["position"],
+        body_force=body,
         pair_i=net["pair_i"], pair_j=net["pair_j"], separation=net["separation"], gap=np.zeros(m),
         force_lubrication=net["force"] * 0.25, force_repulsive=net["force"] * 0.75, force_contact=z,
         contact_state=np.zeros(m, int),
