@@ -125,7 +125,9 @@ def fit_lj_gauss(
     optimum with the errors taken as absolute (so parameter errors follow from V_err alone; the
     reduced chi^2 says whether those errors describe the scatter). A bump amplitude A compatible
     with zero leaves h0 and w undetermined: their errors are then large, which is the answer,
-    not a failure. Raises FitError naming `state` when the optimiser does not converge.
+    not a failure; `extra["bump_delta_chi2"]` (chi^2 of the LJ well alone minus chi^2 of the
+    full model) measures whether the bump is needed.
+    Raises FitError naming `state` when the optimiser does not converge.
     """
     h = np.asarray(h, dtype=float)
     V = np.asarray(V, dtype=float)
@@ -168,6 +170,16 @@ def fit_lj_gauss(
     cov = (vt[keep].T / sv[keep] ** 2) @ vt[keep]
     dof = n - len(PARAMETERS)
     chi2 = float(np.sum(res.fun**2)) / dof
+    # significance of the bump: the LJ well alone (A = 0), fitted to the same points
+    lj = optimize.least_squares(
+        lambda p: (lj_gauss(hs, p[0], p[1], 0.0, 1.0, 1.0) - Vs) / es,
+        res.x[:2],
+        bounds=(lower[:2], upper[:2]),
+        method="trf",
+        x_scale="jac",
+        max_nfev=max_nfev,
+    )
+    delta = float(np.sum(lj.fun**2) - np.sum(res.fun**2))
     return FitResult(
         params=res.x,
         errors=np.sqrt(np.clip(np.diag(cov), 0, None)),
@@ -177,7 +189,10 @@ def fit_lj_gauss(
         h_min=float(h_min),
         h_max=float(h_max),
         n_points=n,
-        extra={"active_bounds": [PARAMETERS[i] for i in np.flatnonzero(res.active_mask)]},
+        extra={
+            "active_bounds": [PARAMETERS[i] for i in np.flatnonzero(res.active_mask)],
+            "bump_delta_chi2": delta,
+        },
     )
 
 
@@ -262,6 +277,9 @@ def build_potential_dataset(
         fit_h_min=float(fit.h_min),
         fit_h_max=float(fit.h_max),
         fit_active_bounds=",".join(fit.extra.get("active_bounds", [])) or "none",
+        fit_bump_delta_chi2=float(fit.extra.get("bump_delta_chi2", np.nan)),
+        fit_bump_delta_chi2_comment="chi^2(LJ alone) - chi^2(LJ + Gaussian) on the fit points; without a "
+        "bump it is of order chi^2_3 (larger, as h0 and w are free: look-elsewhere)",
         q_fit_max=float(fourier["q_fit_max"]),
         q_min_found=int(fourier["q_min_found"]),
         fourier_core=fourier["core"],

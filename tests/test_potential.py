@@ -1,0 +1,209 @@
+"""V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage (issue 5, items 2 and 3)."""
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy import stats
+
+from forcespace.cli import main
+from forcespace.io import write_dataset
+from forcespace.potential import (
+    PARAMETERS,
+    FitError,
+    fit_lj_gauss,
+    lj_gauss,
+    lj_gauss_derivative,
+    lj_gauss_jacobian,
+    read_potential,
+    scaled_curve,
+    v_from_g,
+)
+from tests.test_coarse import make_tiles
+
+TRUE = np.array([0.8, 1.0, 0.5, 2.0, 0.3])  # eps, s, A, h0, w
+LOWER = [1e-3, 0.5, -5.0, 0.5, 0.05]
+UPPER = [20.0, 3.0, 5.0, 5.0, 2.0]
+H = np.arange(1.0, 5.0, 0.05) + 0.025
+# noise like a bootstrap error of g: relative error of g grows where pairs are rare
+ERR = 0.03 + 0.02 * np.exp(-(H - 1.0))
+
+
+def test_derivative_and_jacobian_by_finite_differences():
+    h = np.linspace(0.9, 4.0, 50)
+    d = 1e-6
+    fd = (lj_gauss(h + d, *TRUE) - lj_gauss(h - d, *TRUE)) / (2 * d)
+    np.testing.assert_allclose(lj_gauss_derivative(h, *TRUE), fd, rtol=1e-6, atol=1e-7)
+    J = lj_gauss_jacobian(h, *TRUE)
+    for k in range(5):
+        p, m = TRUE.copy(), TRUE.copy()
+        p[k] += d
+        m[k] -= d
+        np.testing.assert_allclose(
+            J[:, k], (lj_gauss(h, *p) - lj_gauss(h, *m)) / (2 * d), rtol=1e-5, atol=1e-7
+        )
+    # the LJ part alone: minimum -eps at 2^(1/6) s, zero at s
+    lj = TRUE.copy()
+    lj[2] = 0
+    assert lj_gauss(2 ** (1 / 6) * lj[1], *lj) == pytest.approx(-lj[0])
+    assert lj_gauss(lj[1], *lj) == pytest.approx(0.0, abs=1e-14)
+    np.testing.assert_allclose(scaled_curve([2 ** (1 / 6)], lj), [-1.0])
+
+
+def test_v_from_g():
+    V, err = v_from_g([np.e, 1.0, 0.0], [0.1 * np.e, 0.2, 0.1])
+    np.testing.assert_allclose(V[:2], [-1.0, 0.0])
+    np.testing.assert_allclose(err[:2], [0.1, 0.2])
+    assert np.isnan(V[2]) and np.isnan(err[2])
+
+
+def _fit(V, p0=(1.0, 1.1, 0.3, 2.3, 0.4), **kw):
+    return fit_lj_gauss(H, V, ERR, p0, (LOWER, UPPER), 1.0, 5.0, state="test", **kw)
+
+
+def test_fit_recovers_parameters_within_two_standard_errors():
+    """Over many noise realisations: each parameter within 2 standard errors as often as a Gaussian
+    says (95.4%), the pulls have unit spread, and chi^2_red is chi^2 distributed."""
+    rng = np.random.default_rng(42)
+    n = 60
+    pulls, chi2 = [], []
+    for _ in range(n):
+        res = _fit(lj_gauss(H, *TRUE) + rng.normal(0, ERR))
+        pulls.append((res.params - TRUE) / res.errors)
+        chi2.append(res.chi2_reduced * res.dof)
+    pulls = np.array(pulls)
+    within = (np.abs(pulls) < 2).mean(axis=0)
+    # binomial(60, 0.954): mean 57.2, sd 1.6; 52 of 60 is 3 sd below
+    assert np.all(within >= 52 / 60), dict(zip(PARAMETERS, within, strict=True))
+    # the spread of the pulls is 1 (errors neither over- nor underestimated) within its sampling error
+    np.testing.assert_allclose(pulls.std(axis=0), 1.0, atol=4 / np.sqrt(2 * n))
+    assert stats.kstest(chi2, stats.chi2(res.dof).cdf).pvalue > 1e-3
+
+
+def test_no_bump_gives_amplitude_consistent_with_zero():
+    """Without a bump the fit converges, A scatters around zero (no systematic bump), and the
+    bump does not improve chi^2 beyond chance (median Delta chi^2 below the 95% point of chi^2_3,
+    which the free h0, w can only raise); with the bump Delta chi^2 is huge (the test can fail)."""
+    rng = np.random.default_rng(7)
+    lj = TRUE.copy()
+    lj[2] = 0.0
+    amps, delta, delta_bump = [], [], []
+    for _ in range(20):
+        res = _fit(lj_gauss(H, *lj) + rng.normal(0, ERR))  # converges: no FitError
+        assert np.all(np.isfinite(res.errors))
+        assert (
+            abs(res.params[0] - lj[0]) < 3 * res.errors[0] and abs(res.params[1] - lj[1]) < 3 * res.errors[1]
+        )
+        amps.append(res.params[2])
+        delta.append(res.extra["bump_delta_chi2"])
+        delta_bump.append(_fit(lj_gauss(H, *TRUE) + rng.normal(0, ERR)).extra["bump_delta_chi2"])
+    assert abs(np.mean(amps)) < 3 * np.std(amps, ddof=1) / np.sqrt(len(amps))
+    assert np.median(delta) < stats.chi2(3).ppf(0.95)
+    assert min(delta_bump) > 100
+
+
+def test_non_converging_fit_names_the_state_point():
+    V = lj_gauss(H, *TRUE)
+    with pytest.raises(FitError, match="phi=0.8 sigma=10.*did not converge"):
+        fit_lj_gauss(
+            H,
+            V,
+            ERR,
+            (5.0, 2.5, -3.0, 4.0, 1.5),
+            (LOWER, UPPER),
+            1.0,
+            5.0,
+            state="phi=0.8 sigma=10",
+            max_nfev=3,
+        )
+    with pytest.raises(FitError, match="phi=0.8 sigma=10.*only 3 usable points"):
+        fit_lj_gauss(H[:3], V[:3], ERR[:3], TRUE, (LOWER, UPPER), 1.0, 5.0, state="phi=0.8 sigma=10")
+
+
+# --------------------------------------------------------------------------- the stage
+
+
+@pytest.fixture(scope="module")
+def stage_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("pot")
+    lattice = np.array([[14.0, 1.0], [4.0, 12.0]])
+    make_tiles(d / "tiles.nc", n_snapshots=10, lattice=lattice, n_clusters=120)
+    assert (
+        main(
+            [
+                "coarse-grain",
+                str(d / "tiles.nc"),
+                "--l-bin",
+                "1.1",
+                "--seed",
+                "2",
+                "--out",
+                str(d / "coarse.nc"),
+            ]
+        )
+        == 0
+    )
+    assert (
+        main(
+            [
+                "potential",
+                str(d / "coarse.nc"),
+                "--tiles",
+                str(d / "tiles.nc"),
+                "--out",
+                str(d / "potential.nc"),
+                "--lower",
+                "0.001,0.8,-20,0.5,0.05",
+                "--n-q",
+                "201",
+            ]
+        )
+        == 0
+    )
+    return d
+
+
+def test_stage_writes_the_contract(stage_files):
+    ds = read_potential(stage_files / "potential.nc")
+    for name, var in ds.variables.items():
+        assert "units" in var.attrs, name
+    assert list(ds["power"].values) == [0, 2, 4]
+    assert ds.attrs["l_bin"] == 1.1 and ds.attrs["phi"] == 0.78 and ds.attrs["g_error_method"] == "bootstrap"
+    C = ds["fit_covariance"].values
+    np.testing.assert_allclose(C, C.T, atol=1e-12 * np.abs(C).max())
+    assert np.all(np.linalg.eigvalsh(C) > -1e-10 * np.abs(C).max())
+    np.testing.assert_allclose(np.sqrt(np.diag(C)), ds["fit_parameters_err"].values)
+    np.testing.assert_allclose(ds["V_fit"].values, lj_gauss(ds["h"].values, *ds["fit_parameters"].values))
+    ok = ds["g"].values > 0
+    np.testing.assert_allclose(ds["V"].values[ok], -np.log(ds["g"].values[ok]))
+    assert ds["q_min"].attrs["units"] and "WCA" in ds.attrs["fourier_core"]
+
+
+def test_coarse_graining_removes_the_small_h_peak(stage_files):
+    """Fig. 8 physics: no coarse-grained pair below l_bin, a clustered raw g peaked there."""
+    ds = xr.open_dataset(stage_files / "potential.nc")
+    h, g, g_raw = ds["h"].values, ds["g"].values, ds["g_raw"].values
+    below = h + 0.025 <= 1.1  # bins entirely below l_bin
+    assert np.all(g[below] == 0) and np.all(ds["pair_count"].values[below] == 0)
+    # the synthetic clusters (Gaussian, spread 0.15 per axis) pile up at small h
+    assert g_raw[h < 0.3].min() > 3
+    # beyond the clusters and the coarse-graining scale both are those of uncorrelated points
+    far = h > 3
+    assert np.abs(np.mean(g[far]) - 1) < 4 * np.sqrt(np.mean(ds["g_err"].values[far] ** 2) / far.sum())
+
+
+def test_stage_fit_failure_is_a_clear_error_and_writes_nothing(stage_files, capsys):
+    out = stage_files / "fail.nc"
+    code = main(["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--max-evaluations", "2"])
+    err = capsys.readouterr().err
+    assert code == 2 and "phi=0.78 sigma=2" in err and "converge" in err
+    assert not out.exists()
+
+
+def test_stage_rejects_bad_options_and_files(stage_files, capsys):
+    out = stage_files / "bad.nc"
+    assert main(["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--h-max", "5.03"]) == 2
+    assert main(["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--p0", "1,2"]) == 2
+    ds = xr.open_dataset(stage_files / "coarse.nc").load()
+    write_dataset(ds.drop_vars("point_count"), stage_files / "nocount.nc")
+    assert main(["potential", str(stage_files / "nocount.nc"), "--out", str(out)]) == 2
+    assert "nocount.nc" in capsys.readouterr().err and not out.exists()
