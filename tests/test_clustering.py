@@ -1,0 +1,126 @@
+"""N_c(s) from one periodic MST against scikit-learn DBSCAN(min_samples=1) with periodic distances.
+
+DBSCAN sees a precomputed matrix of `periodic_distance` (checked here against a brute-force
+image search), so "exact" means identical integer counts at every s, ties included (s equal to
+tree lengths, square lattice).
+"""
+
+import numpy as np
+import pytest
+
+from forcespace.clustering import cluster_counts, mean_curves, mst_lengths, smoothed_derivative
+from forcespace.delaunay import periodic_distance
+
+sklearn_cluster = pytest.importorskip("sklearn.cluster", reason="scikit-learn is a test dependency")
+
+
+def dbscan_counts(points, cell, s_values):
+    d = periodic_distance(points[:, None, :], points[None, :, :], cell)
+    model = sklearn_cluster.DBSCAN(min_samples=1, metric="precomputed")
+    return np.array([model.set_params(eps=float(s)).fit(d).labels_.max() + 1 for s in s_values])
+
+
+def s_values(lengths, count=50):
+    """50 probing radii: a grid over the whole curve and exact tree lengths (ties with <=)."""
+    grid = np.linspace(lengths.min() * 0.5 + 1e-9, lengths.max() * 1.05, count - 12)
+    exact = lengths[np.linspace(0, len(lengths) - 1, 12).astype(int)]
+    return np.concatenate([grid, exact])
+
+
+CELLS = {
+    "square": np.array([[25.0, 0.0], [0.0, 25.0]]),
+    "lees_edwards": np.array([[25.0, 0.0], [9.0, 22.0]]),
+    "oblique_unreduced": np.array([[7.0, -2.0], [30.0, 12.0]]),  # a tiling-like lattice cell
+}
+
+
+@pytest.mark.parametrize("name", list(CELLS))
+def test_counts_equal_dbscan_at_50_radii(name):
+    cell = CELLS[name]
+    rng = np.random.default_rng(len(name))
+    pts = rng.uniform(0, 1, (400, 2)) @ cell
+    lengths = mst_lengths(pts, cell)
+    assert len(lengths) == 399
+    s = s_values(lengths)
+    assert len(s) == 50
+    np.testing.assert_array_equal(cluster_counts(lengths, 400, s), dbscan_counts(pts, cell, s))
+
+
+def test_clustered_points_with_duplicates_equal_dbscan():
+    cell = CELLS["lees_edwards"]
+    rng = np.random.default_rng(3)
+    centres = rng.uniform(0, 1, (30, 2)) @ cell
+    pts = (centres[rng.integers(0, 30, 300)] + rng.normal(scale=0.3, size=(300, 2))) @ np.eye(2)
+    pts[:20] = pts[20:40]  # exact duplicates
+    pts[40] = pts[41] + cell[0]  # the same point one image away
+    lengths = mst_lengths(pts, cell)
+    assert np.count_nonzero(lengths == 0) >= 21
+    assert cluster_counts(lengths, 300, 0.0) == len(
+        np.unique(np.round(pts @ np.linalg.inv(cell) % 1, 12), axis=0)
+    )
+    s = s_values(lengths[lengths > 0])
+    np.testing.assert_array_equal(cluster_counts(lengths, 300, s), dbscan_counts(pts, cell, s))
+
+
+def test_square_lattice_ties():
+    g = np.arange(16) + 0.5  # binary fractions: every bond length is exactly 1
+    x, y = np.meshgrid(g, g)
+    pts = np.column_stack([x.ravel(), y.ravel()])
+    cell = np.diag([16.0, 16.0])
+    lengths = mst_lengths(pts, cell)
+    np.testing.assert_array_equal(lengths, np.ones(255))
+    s = np.array([np.nextafter(1.0, 0), 1.0, 1.5])
+    np.testing.assert_array_equal(cluster_counts(lengths, 256, s), [256, 1, 1])
+    np.testing.assert_array_equal(dbscan_counts(pts, cell, s), [256, 1, 1])
+
+
+@pytest.mark.parametrize("n", [2, 5, 70])
+def test_sparse_points_in_small_cells(n):
+    # few points: tree edges longer than the images reach, more images or all pairs are needed
+    cell = np.array([[4.0, 0.0], [1.5, 3.0]]) * (1 + n / 10)
+    rng = np.random.default_rng(n)
+    pts = rng.uniform(0, 1, (n, 2)) @ cell
+    pts[: n // 2] *= 0.2  # a dense corner and sparse rest
+    lengths = mst_lengths(pts, cell)
+    s = s_values(lengths)
+    np.testing.assert_array_equal(cluster_counts(lengths, n, s), dbscan_counts(pts, cell, s))
+
+
+def test_periodic_distance_against_image_search():
+    cell = CELLS["oblique_unreduced"]
+    rng = np.random.default_rng(5)
+    p, q = rng.uniform(-40, 40, (2, 500, 2))
+    m = np.arange(-6, 7)
+    shifts = (m[:, None, None] * cell[0] + m[None, :, None] * cell[1]).reshape(-1, 2)
+    d = q - p
+    d -= np.round(d @ np.linalg.inv(cell)) @ cell  # into the (unreduced) cell, then search images
+    brute = np.min(np.linalg.norm(d[:, None, :] + shifts[None], axis=2), axis=1)
+    np.testing.assert_allclose(periodic_distance(p, q, cell), brute, rtol=1e-13)
+
+
+def test_smoothed_derivative_is_derivative_of_smoothed_counts():
+    from scipy.special import ndtr
+
+    rng = np.random.default_rng(6)
+    lengths = np.sort(rng.gamma(2.0, 0.5, 500))
+    width, h = 0.05, 1e-4
+    s = np.linspace(0, 3, 61)
+
+    def smoothed(x):  # N_c convolved with the Gaussian
+        return 501 - ndtr((x[:, None] - lengths[None, :]) / width).sum(axis=1)
+
+    fd = (smoothed(s + h) - smoothed(s - h)) / (2 * h)
+    # central difference error h^2/6 N''' ~ 1e-8 / width^3 * counts: 1e-3 absolute is a safe bound
+    np.testing.assert_allclose(smoothed_derivative(lengths, s, width), fd, atol=1e-3)
+    with pytest.raises(ValueError, match="smoothing"):
+        smoothed_derivative(lengths, s, 0.0)
+
+
+def test_mean_curves_errors():
+    a, b = np.array([0.5, 1.0, 2.0]), np.array([0.7, 0.8, 3.0])
+    s = np.array([0.0, 0.6, 1.5, 5.0])
+    out = mean_curves([a, b], [4, 4], s, 0.1)
+    np.testing.assert_array_equal(out["n_clusters"], [4, 3.5, 2, 1])
+    # counts 3 and 4 at s = 0.6: sample std 1/sqrt(2), standard error 1/2
+    np.testing.assert_allclose(out["n_clusters_err"], [0, 0.5, 0, 0])
+    assert np.isnan(mean_curves([a], [4], s, 0.1)["n_clusters_err"]).all()
