@@ -35,3 +35,87 @@ rheology:
   pdf_min_samples: 20
   bootstrap_samples: 1000
   bootstrap_seed: 1
+
+tiling:
+  max_unplaced_force_fraction: 0.05
+  figure_phi: 0.78
+  figure_sigma: 2
+  figure_snapshot: -1
+  mem_mb: 2000
+  runtime_minutes: 20
+
+clusters:
+  s_real: {min: 0.0, max: 4.0, count: 401}
+  s_force: {min: 0.0, max: 3.0, count: 601}
+  smoothing_real: 0.03
+  smoothing_force: 0.05
+  figure_phi: [0.76, 0.8]
+  mem_mb: 2000
+  runtime_minutes: 20
+
+md:
+  potentials:
+    - {phi: 0.8, sigma: 2}
+    - {phi: 0.76, sigma: 2}
+  box: [100.0, 100.0]
+  n_particles: [1000, 2000, 4000]
+  temperatures: [0.3, 0.6, 1.2]
+  t_start: 2.0
+  anneal_rate: 0.01
+  production_steps: 10000
+  timestep: 0.005
+  tdamp: 0.5
+  dump_interval: 1000
+  thermo_interval: 200
+  seed: 1
+  cutoff: 4.0
+  table_points: 4000
+  table_r_min: 0.6
+  table_spacing: r
+  skin: 0.3
+  classifier:
+    cutoff: first_minimum
+    mass_threshold: 1.0
+    s_q_threshold: 1.4
+    q_max: 3.0
+    q_bin: 0.25
+    spanning_threshold: 0.5
+    n_blocks: 5
+  snapshots:
+    - {n_particles: 2000, temperature: 0.3}
+    - {n_particles: 2000, temperature: 1.2}
+  mem_mb: 1000
+  runtime_minutes: 30
+
+coarse:
+  l_bin: [1.1]
+  seed: 1
+  mem_mb: 1000
+  runtime_minutes: 10
+
+potential:
+  dh: 0.05
+  h_max: 5.0
+  bootstrap_samples: 200
+  bootstrap_seed: 1
+  fit:
+    h_min: null
+    h_max: 4.0
+    initial: {eps: null, s: null, A: 0.5, h0: null, w: null}
+    lower: {eps: 0.001, s: 0.8, A: -20.0, h0: 0.5, w: 0.05}
+    upper: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
+    max_evaluations: 2000
+  q_max: 10.0
+  n_q: 401
+  fourier_cut: null
+  lowq_q_max: 0.5
+  lowq_stability_q_max: [0.3, 0.4, 0.5, 0.6, 0.8]
+  figures:
+    fig08_phi: null
+    fig08_sigma: null
+    fig08_snapshot: 0
+    fig09_h_max: null
+    fig11_q_max: 6.0
+    fig11_q_low_max: 1.0
+  mem_mb: 2000
+  runtime_minutes: 20

@@ -176,3 +176,442 @@ properties:
         type: integer
         minimum: 0
         default: 1
+  tiling:
+    description: Force tilings with body forces on the periodic weighted Delaunay network (paper Sec. III, Fig. 4).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      max_unplaced_force_fraction:
+        description: The tile stage fails when more than this fraction of a snapshot's pair force (sum of |f|) lies on interacting pairs that are not edges of the weighted Delaunay network (their force joins the body force and is reported as unplaced_force_fraction either way); 1 only reports.
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.05
+      figure_phi:
+        description: Area fraction of the state shown in Fig. 4 (nearest grid value if not on the simulate grid, said in the figure).
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.9
+        default: 0.78
+      figure_sigma:
+        description: Imposed stress sigma/sigma0 of the state shown in Fig. 4 (nearest grid value, in log sigma, if not on the grid).
+        type: number
+        exclusiveMinimum: 0
+        default: 2
+      figure_snapshot:
+        description: Index of the snapshot shown in Fig. 4 (negative counts from the last).
+        type: integer
+        default: -1
+      mem_mb:
+        description: Memory requested per tile job (scheduler resource).
+        type: integer
+        minimum: 100
+        default: 2000
+      runtime_minutes:
+        description: Run time requested per tile job (scheduler resource).
+        type: integer
+        minimum: 1
+        default: 20
+  clusters:
+    description: Cluster counts N_c(s) in real space (particle centres, s in a) and force space (height vertices, s* in h*) from one periodic minimum spanning tree per snapshot, exactly DBSCAN with min_samples = 1 (paper Sec. IV, Figs. 6, 7).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      s_real:
+        description: Grid of probing radii s in real space (centre-to-centre distance in a, the small radius; contact distances 2, 2.4, 2.8).
+        type: object
+        additionalProperties: false
+        default: {min: 0.0, max: 4.0, count: 401}
+        properties:
+          min: {description: Smallest s (a)., type: number, minimum: 0, default: 0.0}
+          max: {description: Largest s (a)., type: number, exclusiveMinimum: 0, default: 4.0}
+          count: {description: Number of grid points., type: integer, minimum: 2, maximum: 100000, default: 401}
+      s_force:
+        description: Grid of probing radii s* in force space (h* = F0 sigma_xy/sigma0).
+        type: object
+        additionalProperties: false
+        default: {min: 0.0, max: 3.0, count: 601}
+        properties:
+          min: {description: Smallest s* (h*)., type: number, minimum: 0, default: 0.0}
+          max: {description: Largest s* (h*)., type: number, exclusiveMinimum: 0, default: 3.0}
+          count: {description: Number of grid points., type: integer, minimum: 2, maximum: 100000, default: 601}
+      smoothing_real:
+        description: dN_c/ds in real space is the derivative of N_c convolved with a Gaussian of this standard deviation (a).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.03
+      smoothing_force:
+        description: dN_c/ds* in force space is the derivative of N_c convolved with a Gaussian of this standard deviation (h*).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+      figure_phi:
+        description: The two area fractions of Figs. 6 and 7 (the paper's 0.76 and 0.80; nearest grid values if not on the grid), each shown at every stress of the grid.
+        type: array
+        minItems: 1
+        maxItems: 4
+        items: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.9}
+        default: [0.76, 0.8]
+      mem_mb:
+        description: Memory requested per clusters job (scheduler resource).
+        type: integer
+        minimum: 100
+        default: 2000
+      runtime_minutes:
+        description: Run time requested per clusters job (scheduler resource).
+        type: integer
+        minimum: 1
+        default: 20
+  md:
+    description: >-
+      Force-space MD with LAMMPS (paper Sec. V, Fig. 10). Lengths in h* (LAMMPS lengths), energies in
+      the units of V*; temperatures in units of the well depth eps_well = -min V of each fitted
+      potential; times in tau = s sqrt(m / eps_well) (mass 1).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      potentials:
+        description: The fitted potentials to simulate, by state point (each must be on the simulate grid); Fig. 10 has one row per entry (the paper uses phi 0.80 and 0.76).
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [phi, sigma]
+          properties:
+            phi: {description: Packing fraction of the potential's state point., type: number}
+            sigma: {description: Stress sigma/sigma0 of the potential's state point., type: number}
+        default: [{phi: 0.8, sigma: 2}, {phi: 0.76, sigma: 2}]
+      box:
+        description: Periodic box Lx, Ly (h*); the paper uses 100 x 100.
+        type: array
+        minItems: 2
+        maxItems: 2
+        items: {type: number, exclusiveMinimum: 0}
+        default: [100.0, 100.0]
+      n_particles:
+        description: Particle numbers N of the sweep (density N / (Lx Ly)); the paper uses 1000 to 8000.
+        type: array
+        minItems: 1
+        items: {type: integer, minimum: 2}
+        default: [1000, 2000, 4000]
+      temperatures:
+        description: Target temperatures T* of the sweep, in units of the well depth (0 < T* <= t_start).
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0}
+        default: [0.3, 0.6, 1.2]
+      t_start:
+        description: Temperature of the Maxwell-Boltzmann start (units of the well depth; the paper uses 2).
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+      anneal_rate:
+        description: Linear cooling rate from t_start to T* with fix nvt (well depth per tau).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      production_steps:
+        description: Steps of the production run at T* (a multiple of dump_interval).
+        type: integer
+        minimum: 1
+        default: 10000
+      timestep:
+        description: Time step (tau); set from the NVE energy-conservation test (tests/test_md_lammps.py).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.02
+        default: 0.005
+      tdamp:
+        description: Nose-Hoover damping time of fix nvt (tau).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      dump_interval:
+        description: Steps between dumped production frames (the classifier averages over them).
+        type: integer
+        minimum: 1
+        default: 1000
+      thermo_interval:
+        description: Steps between thermo samples in the log (time series of the run's netCDF file).
+        type: integer
+        minimum: 1
+        default: 200
+      seed:
+        description: Seed of the random positions (velocities use seed + 1).
+        type: integer
+        minimum: 1
+        default: 1
+      cutoff:
+        description: Radius (h*) where the tabulated potential is cut and shifted to zero energy.
+        type: number
+        exclusiveMinimum: 0
+        default: 4.0
+      table_points:
+        description: Points of the pair table and of LAMMPS's internal table (pair_style table linear N).
+        type: integer
+        minimum: 100
+        default: 4000
+      table_r_min:
+        description: Inner radius of the table in units of the fitted s (pairs never come this close at T* <= 2).
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.6
+      table_spacing:
+        description: Grid of the table file, linear in r or in r^2 (LAMMPS keyword R or RSQ).
+        type: string
+        enum: [r, rsq]
+        default: r
+      skin:
+        description: Neighbour-list skin (h*).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.3
+      classifier:
+        description: Cluster-state labels from the production frames (PHYSICS.md "Force-space MD").
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          cutoff:
+            description: Single-linkage cutoff, first_minimum (of the run's g(r)), bump_centre (fitted h0) or a number (h*).
+            type: [string, number]
+            anyOf:
+              - {type: string, enum: [first_minimum, bump_centre]}
+              - {type: number, exclusiveMinimum: 0}
+            default: first_minimum
+          mass_threshold:
+            description: Clustered needs the mass-weighted cluster-size distribution (log2 bins) to peak above this size.
+            type: number
+            minimum: 1
+            default: 1.0
+          s_q_threshold:
+            description: Clustered needs a low-q pre-peak of S(q) above this (about 1.4 in 2D).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.4
+          q_max:
+            description: Largest q of the low-q S(q) range (1/h*), below the contact peak near 2 pi / r_well.
+            type: number
+            exclusiveMinimum: 0
+            default: 3.0
+          q_bin:
+            description: Width of the S(q) shells (1/h*); wide enough to hold tens of lattice vectors at low q.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.25
+          spanning_threshold:
+            description: Percolated needs a box-spanning (wrapping) cluster in more than this fraction of frames.
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.5
+          n_blocks:
+            description: Blocks of consecutive frames for the standard errors of the frame averages.
+            type: integer
+            minimum: 2
+            default: 5
+      snapshots:
+        description: Runs (n_particles, temperature on the md grid) whose final frames Fig. 10 shows beside each state diagram.
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [n_particles, temperature]
+          properties:
+            n_particles: {description: N of the run., type: integer}
+            temperature: {description: T* of the run., type: number}
+        default: [{n_particles: 2000, temperature: 0.3}, {n_particles: 2000, temperature: 1.2}]
+      mem_mb:
+        description: Memory requested per MD run (scheduler resource).
+        type: integer
+        minimum: 100
+        default: 1000
+      runtime_minutes:
+        description: Run time requested per MD run (scheduler resource).
+        type: integer
+        minimum: 1
+        default: 30
+  coarse:
+    description: Coarse-graining of height vertices by random sequential selection at a minimum periodic distance l_bin (paper Sec. V, Fig. 8).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      l_bin:
+        description: Minimum distances between kept vertices (h* = F0 sigma_xy/sigma0); each is its own output, the first is the primary one (results/coarse, results/potential), others go to .../lbin{l}/.
+        type: array
+        minItems: 1
+        items: {type: number, exclusiveMinimum: 0, maximum: 100}
+        default: [1.1]
+      seed:
+        description: Seed of the random visiting order (snapshot k uses the stream (seed, k)).
+        type: integer
+        minimum: 0
+        default: 1
+      mem_mb:
+        description: Memory requested per coarse-graining job (scheduler resource).
+        type: integer
+        minimum: 100
+        default: 1000
+      runtime_minutes:
+        description: Run time requested per coarse-graining job (scheduler resource).
+        type: integer
+        minimum: 1
+        default: 10
+  potential:
+    description: g*(h) of coarse-grained vertices, V* = -ln g*, its LJ well + Gaussian bump fit, and the 2D Fourier transform of the fit (paper Sec. V, Figs. 8, 9, 11). Lengths in h*, wave numbers in 1/h*.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      dh:
+        description: Bin width of g*(h) (h*); h_max must be a multiple of it.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 10
+        default: 0.05
+      h_max:
+        description: Largest h of g*(h) (h*). Beyond half the cell's shortest width (attribute h_single_image_max) pairs are counted over all periodic images.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 5.0
+      bootstrap_samples:
+        description: Bootstrap resamplings of the snapshots for the errors of g* (a single snapshot falls back to Poisson counting errors).
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 200
+      bootstrap_seed:
+        description: Seed of the bootstrap.
+        type: integer
+        minimum: 0
+        default: 1
+      fit:
+        description: Weighted fit of V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)) to V*(h).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          h_min:
+            description: Lower end of the fit range (h*); null means l_bin (g* = 0 below it).
+            type: [number, "null"]
+            minimum: 0
+            default: null
+          h_max:
+            description: Upper end of the fit range (h*), also the default cut of the Fourier transform.
+            type: number
+            exclusiveMinimum: 0
+            default: 4.0
+          initial:
+            description: Initial guesses; null means from the data (eps from the well depth, s from its position, h0 = 2 s, w = 0.3 s).
+            type: object
+            additionalProperties: false
+            default: {eps: null, s: null, A: 0.5, h0: null, w: null}
+            properties:
+              eps: {description: Well depth eps (units of V*, dimensionless)., type: [number, "null"], default: null}
+              s: {description: LJ length s (h*)., type: [number, "null"], exclusiveMinimum: 0, default: null}
+              A: {description: Bump amplitude A (units of V*)., type: [number, "null"], default: 0.5}
+              h0: {description: Bump centre h0 (h*)., type: [number, "null"], exclusiveMinimum: 0, default: null}
+              w: {description: Bump width w (h*)., type: [number, "null"], exclusiveMinimum: 0, default: null}
+          lower:
+            description: Lower bounds of the parameters. The LJ wall lies below l_bin where g* = 0 carries no data, so the bound on s keeps it on the scale of l_bin (active bounds are stored in fit_active_bounds).
+            type: object
+            additionalProperties: false
+            default: {eps: 0.001, s: 0.8, A: -20.0, h0: 0.5, w: 0.05}
+            properties:
+              eps: {description: Lower bound of eps., type: number, default: 0.001}
+              s: {description: Lower bound of s (h*)., type: number, exclusiveMinimum: 0, default: 0.8}
+              A: {description: Lower bound of A (negative allows a second well)., type: number, default: -20.0}
+              h0: {description: Lower bound of h0 (h*)., type: number, default: 0.5}
+              w: {description: Lower bound of w (h*)., type: number, exclusiveMinimum: 0, default: 0.05}
+          upper:
+            description: Upper bounds of the parameters.
+            type: object
+            additionalProperties: false
+            default: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
+            properties:
+              eps: {description: Upper bound of eps., type: number, exclusiveMinimum: 0, default: 50.0}
+              s: {description: Upper bound of s (h*)., type: number, exclusiveMinimum: 0, default: 5.0}
+              A: {description: Upper bound of A., type: number, default: 20.0}
+              h0: {description: Upper bound of h0 (h*)., type: number, exclusiveMinimum: 0, default: 8.0}
+              w: {description: Upper bound of w (h*)., type: number, exclusiveMinimum: 0, default: 3.0}
+          max_evaluations:
+            description: Budget of the optimiser; a fit that does not converge within it fails with an error naming the state point.
+            type: integer
+            minimum: 1
+            default: 2000
+      q_max:
+        description: Largest wave number of the transform (1/h*).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1000
+        default: 10.0
+      n_q:
+        description: Number of q values, uniformly from 0 to q_max.
+        type: integer
+        minimum: 8
+        maximum: 100000
+        default: 401
+      fourier_cut:
+        description: Cut h_c of the transformed potential (h*; shifted to V(h_c) = 0 as LAMMPS pair_modify shift); null means fit.h_max.
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
+      lowq_q_max:
+        description: Upper q of the low-q quartic fit c0 + c2 q^2 + c4 q^4 (1/h*).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      lowq_stability_q_max:
+        description: Other upper q of the low-q fit, stored as lowq_stability to show how the coefficients depend on the range.
+        type: array
+        items: {type: number, exclusiveMinimum: 0}
+        default: [0.3, 0.4, 0.5, 0.6, 0.8]
+      figures:
+        description: Choices of Figs. 8, 9 and 11.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          fig08_phi:
+            description: Area fraction of the Fig. 8 snapshot (must be on the grid); null means the highest.
+            type: [number, "null"]
+            default: null
+          fig08_sigma:
+            description: Stress sigma/sigma0 of the Fig. 8 snapshot (must be on the grid); null means the highest.
+            type: [number, "null"]
+            default: null
+          fig08_snapshot:
+            description: Index of the Fig. 8 snapshot (negative counts from the end).
+            type: integer
+            default: 0
+          fig09_h_max:
+            description: Largest h of the V* points in Fig. 9 (h*); null means each fit's h_max.
+            type: [number, "null"]
+            default: null
+          fig11_q_max:
+            description: Largest q of the transforms in Fig. 11, top (1/h*).
+            type: number
+            exclusiveMinimum: 0
+            default: 6.0
+          fig11_q_low_max:
+            description: Largest q of the shifted transforms in Fig. 11, bottom right (1/h*).
+            type: number
+            exclusiveMinimum: 0
+            default: 1.0
+      mem_mb:
+        description: Memory requested per potential job (scheduler resource).
+        type: integer
+        minimum: 100
+        default: 2000
+      runtime_minutes:
+        description: Run time requested per potential job (scheduler resource).
+        type: integer
+        minimum: 1
+        default: 20

@@ -162,6 +162,7 @@ def render_input(meta: dict, p: MDParameters) -> str:
 # Units lj: lengths h*, energies V* (mass 1); T_star and t_start in units of the well depth
 # eps_well = {meta["eps_well"]:.10g}; times in tau = s sqrt(m/eps_well) = {meta["tau"]:.10g}.
 # Run: lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
+# (also -var seed, -var anneal_rate (eps_well/tau), -var production_steps)
 # forcespace-parameters: {json.dumps(meta, sort_keys=True)}
 
 variable        N index {p.n_particles[0]}
@@ -173,8 +174,9 @@ variable        eps_well equal {meta["eps_well"]:.16g}
 variable        tau equal {meta["tau"]:.16g}
 variable        T_hi equal {p.t_start:.10g}*v_eps_well
 variable        T_lo equal v_T_star*v_eps_well
-variable        anneal_steps equal round(({p.t_start:.10g}-v_T_star)/({p.anneal_rate:.10g}*{p.timestep:.10g}))
-variable        production_steps equal {p.production_steps}
+variable        anneal_rate index {p.anneal_rate:.10g}
+variable        production_steps index {p.production_steps}
+variable        anneal_steps equal round(({p.t_start:.10g}-v_T_star)/(v_anneal_rate*{p.timestep:.10g}))
 
 units           lj
 dimension       2
@@ -195,7 +197,7 @@ fix             flat all enforce2d
 minimize        1.0e-6 1.0e-8 1000 10000
 reset_timestep  0
 
-print           "forcespace: run N=${{N}} T_star=${{T_star}} seed=${{seed}}"
+print           "forcespace: run N=${{N}} T_star=${{T_star}} seed=${{seed}} anneal_rate=${{anneal_rate}}"
 velocity        all create ${{T_hi}} $(v_seed+1) dist gaussian mom yes rot no
 timestep        $(v_tau*{p.timestep:.10g})
 thermo_style    custom step time temp pe ke etotal press

@@ -136,6 +136,7 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
     n = int(log["run"]["N"])
     t_star = float(log["run"]["T_star"])
     seed = int(log["run"]["seed"])
+    meta["anneal_rate"] = float(log["run"].get("anneal_rate", meta["anneal_rate"]))
     if dump["position"].shape[1] != n:
         raise ContractError(
             dump_path, "NUMBER OF ATOMS", f"{dump['position'].shape[1]} atoms, log says N={n}"
@@ -174,7 +175,7 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
         },
         attrs=global_attrs(
             "force-space NVT MD run (LAMMPS)",
-            {**meta, "n": n, "temperature": t_star, "seed": seed},
+            {**meta, "n": n, "temperature": t_star, "seed": seed, "variables": log["run"]},
             seed,
             f"md-trajectory {dump_path} {log_path} {input_path}",
         ),
@@ -183,6 +184,7 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
         {"phi": meta["phi"] if meta["phi"] is not None else np.nan,
          "sigma": meta["sigma"] if meta["sigma"] is not None else np.nan,
          "N": n, "density": n / area, "temperature": t_star, "eps_well": eps, "tau": tau,
+         "anneal_rate": meta["anneal_rate"],
          "r_well": meta["r_well"], "cutoff": meta["cutoff"], "h0": meta["fit_parameters"]["h0"],
          "A": meta["fit_parameters"]["A"], "s": meta["fit_parameters"]["s"]}
     )  # fmt: skip

@@ -1,0 +1,142 @@
+# Force-space MD (paper Sec. V, Fig. 10): LAMMPS inputs from the fitted potentials, NVT runs over
+# the (density, temperature) grid of each potential, cluster-state labels, state diagrams.
+import shutil
+import sys
+from pathlib import Path
+
+MD = config["md"]
+MD_AREA = MD["box"][0] * MD["box"][1]
+MD_POTENTIALS = [(fmt(p["phi"]), fmt(p["sigma"])) for p in MD["potentials"]]
+for _phi, _sigma in MD_POTENTIALS:
+    if (_phi, _sigma) not in STATES:
+        raise ValueError(
+            f"config md.potentials: phi={_phi}, sigma={_sigma} is not on the simulate grid {STATES}"
+        )
+MD_KEYS = [f"phi{phi}_sigma{sigma}" for phi, sigma in MD_POTENTIALS]
+# density in file names is N / (Lx Ly), in 1/h*^2
+MD_N = {fmt(n / MD_AREA): int(n) for n in MD["n_particles"]}
+if len(MD_N) != len(MD["n_particles"]):
+    raise ValueError(
+        f"config md.n_particles: {MD['n_particles']} give repeated densities"
+    )
+MD_RUNS = [f"rho{rho}_T{fmt(t)}" for rho in MD_N for t in MD["temperatures"]]
+MD_SNAPSHOTS = [
+    f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
+    for s in MD["snapshots"]
+]
+for _run in MD_SNAPSHOTS:
+    if _run not in MD_RUNS:
+        raise ValueError(f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}")
+# the pip wheel's lmp sits beside this Python; anything on PATH wins
+LMP = (
+    shutil.which("lmp")
+    or shutil.which(str(Path(sys.executable).with_name("lmp")))
+    or "lmp"
+)
+MD_LIB = str(Path(sys.executable).parents[1] / "lib")
+
+
+wildcard_constraints:
+    rho=r"[0-9.e+-]+",
+    T=r"[0-9.e+-]+",
+
+
+rule lammps_input:
+    input:
+        "results/potential/phi{phi}_sigma{sigma}.nc",
+    output:
+        lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
+        table="results/md/phi{phi}_sigma{sigma}/pair.table",
+    log:
+        "results/logs/md/phi{phi}_sigma{sigma}/lammps_input.log",
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=5,
+    params:
+        md=MD,
+    script:
+        "../scripts/lammps_input.py"
+
+
+rule md:
+    input:
+        lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
+        table="results/md/phi{phi}_sigma{sigma}/pair.table",
+    output:
+        "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.nc",
+    log:
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.lammps.log",
+        screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.log",
+    benchmark:
+        "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.tsv"
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=MD["mem_mb"],
+        runtime=MD["runtime_minutes"],
+    params:
+        n=lambda wildcards: MD_N[wildcards.rho],
+        work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}",
+        lmp=LMP,
+        lib=MD_LIB,
+        python=sys.executable,
+    shell:
+        "rm -rf {params.work} && mkdir -p {params.work} && "
+        "export LD_LIBRARY_PATH={params.lib}:${{LD_LIBRARY_PATH:-}} OMP_NUM_THREADS=1 && "
+        "{{ {params.lmp} -in {input.lammps_in} -var N {params.n} -var T_star {wildcards.T} "
+        "-var table {input.table} -var dump {params.work}/traj.dump "
+        "-log {log.lammps} -screen none -nocite > {log.screen} 2>&1 "
+        "|| {{ echo 'LAMMPS failed; tail of {log.lammps}:' >&2; tail -n 30 {log.lammps} >&2; exit 1; }}; }} && "
+        "{params.python} -m forcespace md-trajectory {params.work}/traj.dump --log {log.lammps} "
+        "--input {input.lammps_in} --out {output} >> {log.screen} 2>&1 && rm -rf {params.work}"
+
+
+rule md_state:
+    input:
+        expand("results/md/phi{{phi}}_sigma{{sigma}}/{run}.nc", run=MD_RUNS),
+    output:
+        "results/md/phi{phi}_sigma{sigma}/state.nc",
+    log:
+        "results/logs/md/phi{phi}_sigma{sigma}/state.log",
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    params:
+        classifier=MD["classifier"],
+    script:
+        "../scripts/md_state.py"
+
+
+rule figure_md_state:
+    input:
+        states=expand("results/md/{key}/state.nc", key=MD_KEYS),
+        snapshots=expand("results/md/{key}/{run}.nc", key=MD_KEYS, run=MD_SNAPSHOTS),
+    output:
+        report(
+            figure("fig10_md_state"),
+            caption="../report/fig10_md_state.rst",
+            category="Force-space MD",
+        ),
+    log:
+        "results/logs/figures/fig10_md_state.log",
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    params:
+        n_snapshots=len(MD_SNAPSHOTS),
+    script:
+        "../scripts/figure_md_state.py"
+
+
+TARGETS.extend(f"results/md/{key}/state.nc" for key in MD_KEYS)
+TARGETS.extend(figure("fig10_md_state"))
