@@ -1,0 +1,138 @@
+"""Run one stress-controlled 2D suspension simulation (LF-DEM model) and write its sim.nc.
+
+Units: lengths in a, stresses in sigma0 = F0/(6 pi a^2), strain dimensionless, time in
+1/gammadot0. Starts from a seeded random configuration, or from a snapshot of any sim.nc
+(--initial). Checkpoints every --checkpoint-minutes of wall time and continues from the
+checkpoint with --resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
+the dynamics blows up (the message names the step, the strain and the pair).
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+from forcespace.cli import UserError
+from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
+
+
+def add_arguments(parser) -> None:
+    d, m, g = RunParameters(), ModelParameters(), IntegratorParameters()
+    a = parser.add_argument
+    a("--phi", type=float, default=d.phi, help="area fraction, in (0, 0.9) (default %(default)s)")
+    a(
+        "--sigma",
+        type=float,
+        default=d.sigma,
+        help="imposed shear stress sigma/sigma0 > 0 (default %(default)s)",
+    )
+    a("--n", type=int, default=d.n, help="number of particles (default %(default)s)")
+    a("--strain", type=float, default=d.strain, help="total strain, transient included (default %(default)s)")
+    a("--transient-strain", type=float, default=d.transient_strain, help="strain before the first snapshot")
+    a("--sample-interval", type=float, default=d.sample_interval, help="strain between time-series samples")
+    a("--snapshot-interval", type=float, default=d.snapshot_interval, help="strain between snapshots")
+    a("--seed", type=int, default=d.seed, help="seed of the random initial configuration")
+    a("--max-wall-minutes", type=float, default=d.max_wall_minutes, help="wall-time budget, 0 = none")
+    a("--checkpoint-minutes", type=float, default=d.checkpoint_minutes, help="wall time between checkpoints")
+    a("--checkpoint", default=None, metavar="PATH", help="checkpoint file (netCDF)")
+    a("--resume", action="store_true", help="continue from --checkpoint when it exists")
+    a("--out", required=True, metavar="PATH", help="output sim.nc")
+    a("--initial", default=None, metavar="SIM.nc", help="start from a snapshot of this sim.nc")
+    a("--initial-snapshot", type=int, default=-1, metavar="K", help="snapshot of --initial (default last)")
+    a("--solver", choices=("auto", "cholmod", "superlu"), default=g.solver, help="sparse solver backend")
+    grp = parser.add_argument_group("model")
+    grp.add_argument("--lubrication-model", choices=("tangential", "normal"), default=m.lubrication_model)
+    grp.add_argument(
+        "--lub-max-gap", type=float, default=m.lub_max_gap, help="lubrication cutoff, reduced gap"
+    )
+    grp.add_argument("--lub-regularization", type=float, default=m.lub_regularization, help="delta")
+    grp.add_argument("--repulsion-length", type=float, default=m.repulsion_length, help="lambda (a)")
+    grp.add_argument(
+        "--repulsion-unscaled", action="store_true", help="F0 exp(-h/lambda) (paper) instead of LF_DEM's"
+    )
+    grp.add_argument("--kn-per-sigma", type=float, default=m.kn_per_sigma, help="kn = this * sigma (F0/a)")
+    grp.add_argument("--kt-ratio", type=float, default=m.kt_ratio, help="kt / kn")
+    grp.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction coefficient")
+    grp = parser.add_argument_group("integrator")
+    grp.add_argument("--method", choices=("heun", "euler"), default=g.method, help="time stepping")
+    grp.add_argument("--disp-max", type=float, default=g.disp_max, help="largest displacement per step (a)")
+    grp.add_argument("--gap-fraction", type=float, default=g.gap_fraction, help="largest gap change per step")
+    grp.add_argument("--max-steps", type=int, default=g.max_steps, help="step budget, 0 = none")
+    grp.add_argument(
+        "--jam-viscosity",
+        type=float,
+        default=g.jam_viscosity,
+        help="jammed when the mean eta_r over --jam-window steps exceeds this",
+    )
+    grp.add_argument("--jam-window", type=int, default=g.jam_window, help="steps of the jamming test")
+
+
+def params_from_args(args) -> RunParameters:
+    model = ModelParameters(
+        lubrication_model=args.lubrication_model,
+        lub_max_gap=args.lub_max_gap,
+        lub_regularization=args.lub_regularization,
+        repulsion_length=args.repulsion_length,
+        repulsion_scaled=not args.repulsion_unscaled,
+        kn_per_sigma=args.kn_per_sigma,
+        kt_ratio=args.kt_ratio,
+        mu=args.mu,
+    )
+    integ = IntegratorParameters(
+        method=args.method,
+        disp_max=args.disp_max,
+        gap_fraction=args.gap_fraction,
+        solver=args.solver,
+        max_steps=args.max_steps,
+        jam_viscosity=args.jam_viscosity,
+        jam_window=args.jam_window,
+    )
+    p = RunParameters(
+        phi=args.phi,
+        sigma=args.sigma,
+        n=args.n,
+        strain=args.strain,
+        transient_strain=args.transient_strain,
+        sample_interval=args.sample_interval,
+        snapshot_interval=args.snapshot_interval,
+        seed=args.seed,
+        max_wall_minutes=args.max_wall_minutes,
+        checkpoint_minutes=args.checkpoint_minutes,
+        model=model,
+        integrator=integ,
+    )
+    if args.checkpoint_minutes <= 0:
+        raise UserError(f"checkpoint-minutes must be > 0, got {args.checkpoint_minutes!r}")
+    if args.resume and not args.checkpoint:
+        raise UserError("--resume needs --checkpoint PATH")
+    return p
+
+
+def run(args) -> int:
+    from forcespace.io import ContractError
+    from forcespace.suspension.run import SimulationError, initial_from_sim, simulate
+
+    logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stdout)
+    params = params_from_args(args)
+    params.validate()
+    initial = None
+    try:
+        if args.initial:
+            initial = initial_from_sim(args.initial, args.initial_snapshot)
+    except (ContractError, IndexError) as err:
+        raise UserError(f"--initial {args.initial}: {err}") from err
+    try:
+        simulate(
+            params,
+            out=args.out,
+            checkpoint=args.checkpoint,
+            resume=args.resume,
+            initial=initial,
+            history="python -m forcespace simulate " + " ".join(sys.argv[1:]),
+        )
+    except ContractError as err:
+        raise UserError(str(err)) from err
+    except SimulationError as err:
+        print(f"forcespace simulate: error: {err}", file=sys.stderr)
+        return 3
+    return 0

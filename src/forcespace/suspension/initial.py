@@ -1,0 +1,81 @@
+"""Random initial configurations: bidisperse discs at area fraction phi, seeded, without overlap.
+
+Radii a = 1 and `size_ratio` with equal area fractions (N_small a_s^2 = N_large a_l^2 to the
+nearest integer), square box of side L from phi = sum(pi a_i^2) / L^2. Centres are drawn
+uniformly (numpy PCG64 from the seed), then overlaps are removed by steepest descent of the
+harmonic overlap energy of slightly inflated discs (factor 1 + `margin`), so that every gap is
+positive at the start; this is LF_DEM's own recipe in spirit. Deterministic for a given seed.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from forcespace.suspension.geometry import neighbour_pairs, wrap_positions
+
+
+def bidisperse_radii(n: int, size_ratio: float = 1.4) -> np.ndarray:
+    """Radii (a) of n discs: small first, equal area fractions of both sizes."""
+    n_large = int(round(n / (1 + size_ratio**2)))
+    return np.r_[np.ones(n - n_large), np.full(n_large, size_ratio)]
+
+
+def box_side(radius, phi: float) -> float:
+    return math.sqrt(float(np.sum(np.pi * radius**2)) / phi)
+
+
+@njit(cache=True)
+def _relax(pos, radius, pi, pj, lx, ly, inflate, iterations):
+    """Steepest descent on sum (overlap)^2 / 2 of the inflated discs over a fixed pair list."""
+    n = pos.shape[0]
+    worst = 0.0
+    for _ in range(iterations):
+        move = np.zeros((n, 2))
+        worst = 0.0
+        for k in range(pi.shape[0]):
+            i = pi[k]
+            j = pj[k]
+            dx = pos[j, 0] - pos[i, 0]
+            dy = pos[j, 1] - pos[i, 1]
+            dx -= lx * np.floor(dx / lx + 0.5)
+            dy -= ly * np.floor(dy / ly + 0.5)
+            r = math.sqrt(dx * dx + dy * dy) + 1e-12
+            ov = inflate * (radius[i] + radius[j]) - r
+            if ov > 0:
+                worst = max(worst, ov)
+                fx = 0.5 * ov * dx / r
+                fy = 0.5 * ov * dy / r
+                move[i, 0] -= fx
+                move[i, 1] -= fy
+                move[j, 0] += fx
+                move[j, 1] += fy
+        if worst == 0.0:
+            break
+        for i in range(n):
+            pos[i, 0] += move[i, 0]
+            pos[i, 1] += move[i, 1]
+    return worst
+
+
+def random_configuration(
+    n: int, phi: float, seed: int, size_ratio: float = 1.4, margin: float = 0.01, max_sweeps: int = 2000
+):
+    """(radius, box, positions) of a random non-overlapping configuration."""
+    radius = bidisperse_radii(n, size_ratio)
+    side = box_side(radius, phi)
+    rng = np.random.default_rng(seed)
+    pos = rng.uniform(0.0, side, size=(n, 2))
+    inflate = 1.0 + margin
+    for _ in range(max_sweeps):
+        pi, pj = neighbour_pairs(pos, radius * inflate, (side, side), 0.0, 0.0, 0.5)
+        worst = _relax(pos, radius, pi, pj, side, side, inflate, 25)
+        wrap_positions(pos, side, side, 0.0)
+        if worst == 0.0:
+            break
+    pi, pj = neighbour_pairs(pos, radius, (side, side), 0.0, 0.0, 0.0)
+    if pi.size:
+        raise RuntimeError(f"initial configuration at phi = {phi} still overlaps after {max_sweeps} sweeps")
+    return radius, np.array([side, side]), pos

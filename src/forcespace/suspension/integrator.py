@@ -1,0 +1,273 @@
+"""One evaluation of the stress-controlled dynamics, and the time step (Heun or Euler).
+
+An evaluation takes a configuration (positions, Lees-Edwards shift, tangential springs), builds
+R_FU and its three right-hand sides, factorises once and solves once for all three columns,
+computes the stress parts and sets the shear rate from stress control (Eqs. 3-5 of the paper):
+
+    sigma = gammadot * eta_H + sigma_R,xy + sigma_C,xy  ->  gammadot = (sigma - sigma_R - sigma_C) / eta_H
+
+with eta_H the hydrodynamic stress at unit rate (solvent included). The non-affine velocities are
+then gammadot V_E + V_R + V_C.
+
+Time step: dt = min(disp_max / max(speed), disp_max / |gammadot|, gap_fraction (h+ + lambda) / |dh/dt|,
+dt_max), speeds being non-affine particle speeds, a |omega|, and contact sliding speeds. Heun
+(predictor-corrector, second order) evaluates at the start and at the Euler-predicted end of the
+step and averages; Euler is LF_DEM's scheme.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from forcespace.suspension.contacts import tangential_rate
+from forcespace.suspension.geometry import neighbour_pairs, wrap_positions
+from forcespace.suspension.params import IntegratorParameters, ModelParameters, kn_of
+from forcespace.suspension.resistance import Pattern, Solver, assemble, coefficient_table
+from forcespace.suspension.stress import stress_parts
+
+PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
+
+
+class Timers(dict):
+    """Wall time per phase (s) and counters."""
+
+    def __init__(self):
+        super().__init__({p: 0.0 for p in PHASES})
+        self.evaluations = 0
+        self.steps = 0
+        self.rebuilds = 0
+
+    def add(self, phase, t0):
+        t1 = time.perf_counter()
+        self[phase] += t1 - t0
+        return t1
+
+
+@dataclass
+class Evaluation:
+    shear_rate: float
+    velocity: np.ndarray  # (N, 3) non-affine (u_x, u_y, omega - omega_inf)
+    solutions: np.ndarray  # (3N, 3) per unit rate, repulsion, contact
+    stress: np.ndarray  # (3, 3) rows hydro at unit rate, repulsive, contact; cols xx, xy, yy
+    sep: np.ndarray
+    gap: np.ndarray
+    sq: np.ndarray
+    lg: np.ndarray
+    frep: np.ndarray
+    fn: np.ndarray
+    ft: np.ndarray
+    spring: np.ndarray
+    state: np.ndarray
+    interacting: np.ndarray
+    spring_rate: np.ndarray
+    gap_rate: np.ndarray
+
+    def stress_tensor(self):
+        """Total, hydro, repulsive and contact stress (xx, xy, yy) at this shear rate (sigma0)."""
+        hyd = self.shear_rate * self.stress[0]
+        return hyd + self.stress[1] + self.stress[2], hyd, self.stress[1], self.stress[2]
+
+
+@njit(cache=True)
+def _pair_rates(pi, pj, sep, vel, radius, gammadot, state, inter):
+    """Contact sliding rate ds/dt (0 where not in contact) and gap rate dh/dt of each pair."""
+    m = pi.shape[0]
+    srate = np.zeros(m)
+    hrate = np.zeros(m)
+    w_inf = -0.5 * gammadot
+    for k in range(m):
+        if not inter[k]:
+            continue
+        i = pi[k]
+        j = pj[k]
+        dvx = vel[j, 0] - vel[i, 0] + gammadot * sep[k, 1]
+        dvy = vel[j, 1] - vel[i, 1]
+        r = math.sqrt(sep[k, 0] ** 2 + sep[k, 1] ** 2)
+        nx = sep[k, 0] / r
+        ny = sep[k, 1] / r
+        hrate[k] = dvx * nx + dvy * ny
+        if state[k] > 0:
+            srate[k] = tangential_rate(
+                dvx, dvy, nx, ny, radius[i], radius[j], vel[i, 2] + w_inf, vel[j, 2] + w_inf
+            )
+    return srate, hrate
+
+
+class System:
+    """Particles in a Lees-Edwards box with the model's interactions; evaluates and steps."""
+
+    def __init__(
+        self,
+        radius,
+        box,
+        sigma,
+        model: ModelParameters,
+        integrator: IntegratorParameters,
+        timers: Timers | None = None,
+    ):
+        self.radius = np.ascontiguousarray(radius, dtype=float)
+        self.n = self.radius.size
+        self.box = np.asarray(box, float)
+        self.area = float(self.box[0] * self.box[1])
+        self.sigma = float(sigma)
+        self.model = model
+        self.integ = integrator
+        self.kn = kn_of(model, sigma)
+        self.kt = model.kt_ratio * self.kn
+        self.solver = Solver(integrator.solver)
+        self.timers = timers or Timers()
+        self.h_coefficient = 6 if model.rotation_stresslet == "YH" else 8  # rows of lubrication.XA..YM
+        self.pi = self.pj = None
+
+    # ------------------------------------------------------------------ neighbour list
+    def rebuild(self, pos, shift, spring=None):
+        """New Verlet list; springs of persisting pairs are carried over. Returns the new springs."""
+        t0 = time.perf_counter()
+        pi, pj = neighbour_pairs(pos, self.radius, self.box, shift, self.model.lub_max_gap, self.integ.skin)
+        new_spring = np.zeros(pi.size)
+        if spring is not None and self.pi is not None and np.any(spring != 0):
+            old_keys = self.pi * self.n + self.pj
+            keys = pi * self.n + pj
+            idx = np.searchsorted(old_keys, keys)
+            idx = np.minimum(idx, old_keys.size - 1)
+            found = old_keys[idx] == keys
+            new_spring[found] = spring[idx[found]]
+        self.pi, self.pj = pi, pj
+        self.coef = coefficient_table(self.radius, pi, pj)
+        self.pattern = Pattern(self.n, pi, pj)
+        amax = float(self.radius.max())
+        self.list_range = 2 * amax * (1 + 0.5 * self.model.lub_max_gap) + self.integ.skin
+        self.na_disp = np.zeros((self.n, 2))
+        self.strain_since = 0.0
+        self.timers.rebuilds += 1
+        self.timers.add("neighbour", t0)
+        return new_spring
+
+    def needs_rebuild(self):
+        dmax = float(np.sqrt((self.na_disp**2).sum(axis=1)).max()) if self.n else 0.0
+        return 2 * dmax + abs(self.strain_since) * self.list_range > self.integ.skin
+
+    # ------------------------------------------------------------------ evaluation
+    def evaluate(self, pos, shift, spring) -> Evaluation:
+        tm = self.timers
+        m = self.model
+        t0 = time.perf_counter()
+        vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter = assemble(
+            pos,
+            self.radius,
+            self.pi,
+            self.pj,
+            self.coef,
+            self.box[0],
+            self.box[1],
+            shift,
+            m.lub_regularization,
+            m.lub_max_gap,
+            m.lub_shift,
+            m.lubrication_model == "tangential",
+            m.repulsion_length,
+            m.repulsion_scaled,
+            spring,
+            self.kn,
+            self.kt,
+            m.mu,
+        )
+        matrix = self.pattern.matrix(vals)
+        t0 = tm.add("assembly", t0)
+        self.solver.factorize(self.pattern, matrix)
+        t0 = tm.add("factorization", t0)
+        sol = self.solver.solve(rhs)
+        t0 = tm.add("solve", t0)
+        st = stress_parts(
+            self.pi,
+            self.pj,
+            self.coef,
+            sep,
+            sq,
+            lg,
+            frep,
+            fn,
+            ft,
+            state,
+            inter,
+            sol,
+            self.area,
+            self.h_coefficient,
+        )
+        eta_h = st[0, 1]
+        gammadot = (self.sigma - st[1, 1] - st[2, 1]) / eta_h
+        vel = (gammadot * sol[:, 0] + sol[:, 1] + sol[:, 2]).reshape(self.n, 3)
+        t0 = tm.add("stress", t0)
+        srate, hrate = _pair_rates(self.pi, self.pj, sep, vel, self.radius, gammadot, state, inter)
+        tm.add("contacts", t0)
+        tm.evaluations += 1
+        return Evaluation(
+            gammadot, vel, sol, st, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, srate, hrate
+        )
+
+    def time_step(self, ev: Evaluation) -> float:
+        ig = self.integ
+        v = ev.velocity
+        speed = max(
+            float(np.sqrt(v[:, 0] ** 2 + v[:, 1] ** 2).max()),
+            float((self.radius * np.abs(v[:, 2])).max()),
+            float(np.abs(ev.spring_rate).max()) if ev.spring_rate.size else 0.0,
+            abs(ev.shear_rate),
+        )
+        dt = ig.dt_max if speed == 0 else min(ig.dt_max, ig.disp_max / speed)
+        if ev.gap_rate.size:
+            hr = np.abs(ev.gap_rate[ev.interacting])
+            if hr.size:
+                room = ig.gap_fraction * (
+                    np.maximum(ev.gap[ev.interacting], 0.0) + self.model.repulsion_length
+                )
+                with np.errstate(divide="ignore"):
+                    dt = min(dt, float(np.min(np.where(hr > 0, room / np.where(hr > 0, hr, 1.0), np.inf))))
+        return dt
+
+    def _flow(self, pos, gammadot, vel):
+        u = vel[:, :2].copy()
+        u[:, 0] += gammadot * (pos[:, 1] - 0.5 * self.box[1])
+        return u
+
+    def step(self, state):
+        """Advance `state` (pos, shift, strain, time, spring) by one step; return (start evaluation, dt)."""
+        pos0, shift0, s0 = state["pos"], state["shift"], state["spring"]
+        e0 = self.evaluate(pos0, shift0, s0)
+        t0 = time.perf_counter()
+        dt = self.time_step(e0)
+        u0 = self._flow(pos0, e0.shear_rate, e0.velocity)
+        ly, lx = self.box[1], self.box[0]
+        self.timers.add("contacts", t0)
+        if self.integ.method == "euler":
+            pos = pos0 + dt * u0
+            dstrain = dt * e0.shear_rate
+            spring = e0.spring + dt * e0.spring_rate
+            na = e0.velocity[:, :2] * dt
+        else:
+            pos1 = pos0 + dt * u0
+            shift1 = shift0 + dt * e0.shear_rate * ly
+            e1 = self.evaluate(pos1, shift1, e0.spring + dt * e0.spring_rate)
+            t0 = time.perf_counter()
+            u1 = self._flow(pos1, e1.shear_rate, e1.velocity)
+            pos = pos0 + 0.5 * dt * (u0 + u1)
+            dstrain = 0.5 * dt * (e0.shear_rate + e1.shear_rate)
+            spring = np.where(e1.state > 0, e0.spring + 0.5 * dt * (e0.spring_rate + e1.spring_rate), 0.0)
+            na = 0.5 * dt * (e0.velocity[:, :2] + e1.velocity[:, :2])
+            self.timers.add("contacts", t0)
+        shift = math.fmod(shift0 + dstrain * ly, lx)
+        if shift < 0:
+            shift += lx
+        wrap_positions(pos, lx, ly, shift)
+        self.na_disp += na
+        self.strain_since += dstrain
+        state.update(
+            pos=pos, shift=shift, strain=state["strain"] + dstrain, time=state["time"] + dt, spring=spring
+        )
+        self.timers.steps += 1
+        return e0, dt

@@ -1,0 +1,237 @@
+"""The resistance matrix R_FU (3N x 3N, SPD), its right-hand sides, and the sparse solve.
+
+R = one-body Stokes drag (a_i on u, (4/3) a_i^3 on omega) + the pair lubrication blocks. The
+matrix is assembled directly into CSC with a fixed sparsity pattern per neighbour list: slot
+values are computed in numba and scattered by a precomputed permutation; pairs of the list
+outside the lubrication cutoff keep zero entries, so CHOLMOD's symbolic analysis (fill-reducing
+ordering) is reused until the list is rebuilt. Backends: CHOLMOD (scikit-sparse) with
+`analyze` once per pattern and `cholesky_inplace` per step, or SciPy's SuperLU in symmetric
+mode (diagonal pivoting, MMD on A + A^T) when CHOLMOD is not importable or not wanted.
+
+Right-hand sides (columns): 0 = R_FE : E for the simple shear at unit rate, 1 = repulsive
+forces, 2 = contact forces and torques; the solutions are the non-affine velocities per unit
+shear rate and those driven by each force, as LF_DEM's stress decomposition needs.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from numba import njit
+
+from forcespace.suspension import lubrication as lub
+from forcespace.suspension.contacts import contact_forces
+from forcespace.suspension.geometry import min_image
+from forcespace.suspension.repulsion import repulsive_magnitude
+
+log = logging.getLogger(__name__)
+
+
+def coefficient_table(radius, pi, pj):
+    """Jeffrey-Onishi coefficients c[pair, function, alpha beta] for the pairs of a list."""
+    return _coefficient_table(np.asarray(radius, float), pi, pj)
+
+
+@njit(cache=True)
+def _coefficient_table(radius, pi, pj):
+    m = pi.shape[0]
+    out = np.empty((m, 9, 4))
+    for k in range(m):
+        out[k] = lub.pair_coefficients(radius[pi[k]], radius[pj[k]])
+    return out
+
+
+class Pattern:
+    """CSC structure of R for one neighbour list: indptr, indices and slot -> data position."""
+
+    def __init__(self, n, pi, pj):
+        rows, cols = _slot_rows_cols(n, pi, pj)
+        nslot = rows.size
+        coo = sp.coo_matrix((np.arange(1, nslot + 1, dtype=float), (rows, cols)), shape=(3 * n, 3 * n))
+        csc = coo.tocsc()
+        csc.sort_indices()
+        self.n = n
+        self.shape = (3 * n, 3 * n)
+        self.indptr = csc.indptr.astype(np.int32)
+        self.indices = csc.indices.astype(np.int32)
+        # data position of each slot
+        self.position = np.empty(nslot, np.int64)
+        self.position[csc.data.astype(np.int64) - 1] = np.arange(nslot)
+        self.nslot = nslot
+
+    def matrix(self, slot_values):
+        data = np.empty(self.nslot)
+        data[self.position] = slot_values
+        return sp.csc_matrix((data, self.indices, self.indptr), shape=self.shape)
+
+
+def _slot_rows_cols(n, pi, pj):
+    bi, bj = np.meshgrid(np.arange(3), np.arange(3), indexing="ij")
+    bi, bj = bi.ravel(), bj.ravel()
+    p = np.arange(n)
+    rows = [(3 * p[:, None] + bi).ravel()]
+    cols = [(3 * p[:, None] + bj).ravel()]
+    rows += [(3 * pi[:, None] + bi).ravel(), (3 * pj[:, None] + bi).ravel()]
+    cols += [(3 * pj[:, None] + bj).ravel(), (3 * pi[:, None] + bj).ravel()]
+    # order: diagonal blocks (9 per particle), then per pair 9 slots (i,j) and 9 slots (j,i)
+    r_pair = np.stack([rows[1].reshape(-1, 9), rows[2].reshape(-1, 9)], axis=1).ravel()
+    c_pair = np.stack([cols[1].reshape(-1, 9), cols[2].reshape(-1, 9)], axis=1).ravel()
+    return np.concatenate([rows[0], r_pair]), np.concatenate([cols[0], c_pair])
+
+
+@njit(cache=True)
+def assemble(
+    pos,
+    radius,
+    pi,
+    pj,
+    coef,
+    lx,
+    ly,
+    shift,
+    delta,
+    xi_max,
+    shift_sq,
+    tangential,
+    rep_length,
+    rep_scaled,
+    spring,
+    kn,
+    kt,
+    mu,
+):
+    """Slot values of R, right-hand sides (3N, 3) and the pair state of one configuration.
+
+    Returns vals, rhs, sep (M, 2), gap (M), sq (M), lg (M), f_rep (M, magnitude), f_n (M),
+    f_t (M), spring (M, clipped), state (M), interacting (M, bool)."""
+    n = pos.shape[0]
+    m = pi.shape[0]
+    vals = np.zeros(9 * n + 18 * m)
+    rhs = np.zeros((3 * n, 3))
+    sep = np.empty((m, 2))
+    gap = np.empty(m)
+    sq = np.zeros(m)
+    lg = np.zeros(m)
+    frep = np.zeros(m)
+    fn = np.zeros(m)
+    ft = np.zeros(m)
+    s_out = np.zeros(m)
+    state = np.zeros(m, np.int64)
+    inter = np.zeros(m, np.bool_)
+    for p in range(n):
+        a = radius[p]
+        vals[9 * p + 0] = a
+        vals[9 * p + 4] = a
+        vals[9 * p + 8] = (4.0 / 3.0) * a * a * a
+    blocks = np.empty((4, 3, 3))
+    for k in range(m):
+        i = pi[k]
+        j = pj[k]
+        ai = radius[i]
+        aj = radius[j]
+        dx, dy, _ = min_image(pos[j, 0] - pos[i, 0], pos[j, 1] - pos[i, 1], lx, ly, shift)
+        r = np.sqrt(dx * dx + dy * dy)
+        sep[k, 0] = dx
+        sep[k, 1] = dy
+        h = r - ai - aj
+        gap[k] = h
+        xi = 2.0 * h / (ai + aj)
+        if xi >= xi_max:
+            continue
+        inter[k] = True
+        nx = dx / r
+        ny = dy / r
+        c = coef[k]
+        s_q, l_g = lub.gap_functions(xi, delta, xi_max, shift_sq, tangential)
+        sq[k] = s_q
+        lg[k] = l_g
+        lub.pair_blocks(c, s_q, l_g, nx, ny, blocks)
+        base = 9 * n + 18 * k
+        for a_ in range(3):
+            for b_ in range(3):
+                vals[9 * i + 3 * a_ + b_] += blocks[0, a_, b_]
+                vals[9 * j + 3 * a_ + b_] += blocks[3, a_, b_]
+                vals[base + 3 * a_ + b_] = blocks[1, a_, b_]
+                vals[base + 9 + 3 * a_ + b_] = blocks[2, a_, b_]
+        fix, fiy, ti, fjx, fjy, tj = lub.strain_forces(c, s_q, l_g, nx, ny)
+        rhs[3 * i, 0] += fix
+        rhs[3 * i + 1, 0] += fiy
+        rhs[3 * i + 2, 0] += ti
+        rhs[3 * j, 0] += fjx
+        rhs[3 * j + 1, 0] += fjy
+        rhs[3 * j + 2, 0] += tj
+        fr = repulsive_magnitude(h, ai, aj, rep_length, rep_scaled)
+        frep[k] = fr
+        rhs[3 * i, 1] -= fr * nx
+        rhs[3 * i + 1, 1] -= fr * ny
+        rhs[3 * j, 1] += fr * nx
+        rhs[3 * j + 1, 1] += fr * ny
+        f_n, f_t, s_k, st = contact_forces(h, ai, aj, spring[k], kn, kt, mu)
+        fn[k] = f_n
+        ft[k] = f_t
+        s_out[k] = s_k
+        state[k] = st
+        if st > 0:
+            # on i: -F_n n + F_t t; on j the opposite; torques a_i F_t and a_j F_t
+            tx = -ny
+            ty = nx
+            rhs[3 * i, 2] += -f_n * nx + f_t * tx
+            rhs[3 * i + 1, 2] += -f_n * ny + f_t * ty
+            rhs[3 * j, 2] -= -f_n * nx + f_t * tx
+            rhs[3 * j + 1, 2] -= -f_n * ny + f_t * ty
+            rhs[3 * i + 2, 2] += ai * f_t
+            rhs[3 * j + 2, 2] += aj * f_t
+    return vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter
+
+
+def cholmod_available() -> bool:
+    try:
+        import sksparse.cholmod  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def resolve_solver(name: str) -> str:
+    """'auto' -> 'cholmod' when scikit-sparse imports, else 'superlu'."""
+    if name == "auto":
+        name = "cholmod" if cholmod_available() else "superlu"
+    if name == "cholmod" and not cholmod_available():
+        from forcespace.cli import UserError
+
+        raise UserError("solver 'cholmod' requested but sksparse.cholmod cannot be imported")
+    return name
+
+
+class Solver:
+    """Factorise R (one pattern at a time) and solve for several right-hand sides."""
+
+    def __init__(self, name: str = "auto"):
+        self.name = resolve_solver(name)
+        self._pattern = None
+        self._factor = None
+        log.debug("linear solver: %s", self.name)
+
+    def factorize(self, pattern: Pattern, matrix):
+        if self.name == "cholmod":
+            from sksparse import cholmod
+
+            if self._pattern is not pattern:
+                self._factor = cholmod.analyze(matrix, mode="auto", ordering_method="amd")
+                self._pattern = pattern
+            self._factor.cholesky_inplace(matrix)
+        else:
+            self._factor = spla.splu(
+                matrix,
+                permc_spec="MMD_AT_PLUS_A",
+                diag_pivot_thresh=0.0,
+                options={"SymmetricMode": True},
+            )
+
+    def solve(self, rhs):
+        if self.name == "cholmod":
+            return self._factor(rhs)
+        return self._factor.solve(rhs)

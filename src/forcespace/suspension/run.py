@@ -1,0 +1,390 @@
+"""The run loop: stress-controlled shear from an initial state to a strain target, sim.nc output.
+
+`simulate(params, ...)` integrates, samples the time series from strain 0 every
+`sample_interval`, stores snapshots (positions, pair forces split by kind, body forces, contact
+states) every `snapshot_interval` after `transient_strain`, checkpoints atomically every few
+minutes of wall time, and resumes from a checkpoint to exactly the same result as an
+uninterrupted run (the checkpoint holds the whole dynamic state, neighbour list included; the
+dynamics uses no random numbers). Stops on the strain target, on a collapsed shear rate, or on the
+wall-time / step budget; `jammed` = 1 unless the strain target was reached (attribute
+`stop_reason` says which).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import check_writable, write_dataset
+from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim, snapshot
+from forcespace.suspension.initial import box_side, random_configuration
+from forcespace.suspension.integrator import PHASES, Evaluation, System, Timers
+from forcespace.suspension.params import RunParameters, from_dict
+from forcespace.suspension.stress import lubrication_pair_forces
+
+
+class SimulationError(RuntimeError):
+    """The dynamics blew up (NaN or an overlap beyond the limit)."""
+
+
+STRESS_NOTE = (
+    "stresses in sigma0 = F0/(6 pi a^2): sigma = 6 pi (sum of force dipoles + lubrication stresslets)"
+    " / (Lx Ly) + solvent viscosity 1; no single-particle stresslet (LF_DEM 2D)"
+)
+
+
+def _interaction_range(params: RunParameters) -> float:
+    return 2 * params.model.size_ratio * (1 + 0.5 * params.model.lub_max_gap) + params.integrator.skin
+
+
+def check_box(box, params: RunParameters, n: int) -> None:
+    from forcespace.cli import UserError
+
+    need = 2 * _interaction_range(params)
+    if min(box) <= need:
+        raise UserError(
+            f"n = {n} is too small for the box: side {min(box):.3g} a at phi = {params.phi:.3g} must exceed "
+            f"twice the interaction range ({need:.3g} a) for Lees-Edwards minimum images"
+        )
+
+
+def _record(ts, strain, tval, ev: Evaluation, area):
+    tot, hyd, rep, con = ev.stress_tensor()
+    g = ev.shear_rate
+    ni = int(ev.interacting.sum())
+    nc = int((ev.state > 0).sum())
+    row = {
+        "strain": strain,
+        "time": tval,
+        "shear_rate": g,
+        "stress_xy": tot[1],
+        "stress_xy_hydro": hyd[1],
+        "stress_xy_repulsive": rep[1],
+        "stress_xy_contact": con[1],
+        "normal_stress_difference_1": tot[0] - tot[2],
+        "pressure": -0.5 * (tot[0] + tot[2]),
+        "viscosity": tot[1] / g if g != 0 else np.inf,
+        "frictional_fraction": nc / ni if ni else 0.0,
+        "max_overlap": max(0.0, -float(ev.gap[ev.interacting].min())) if ni else 0.0,
+    }
+    for k, v in row.items():
+        ts[k].append(float(v))
+
+
+def make_snapshot(system: System, ev: Evaluation, pos, shift, strain) -> Snapshot:
+    """A sim.nc snapshot from an evaluation: interacting pairs, forces on i from j, body forces."""
+    k = np.flatnonzero(ev.interacting)
+    lubf = lubrication_pair_forces(
+        system.pi,
+        system.pj,
+        system.coef,
+        ev.sep,
+        ev.sq,
+        ev.lg,
+        ev.interacting,
+        ev.velocity.reshape(-1),
+        ev.shear_rate,
+    )[k]
+    sep = ev.sep[k]
+    nrm = sep / np.linalg.norm(sep, axis=1)[:, None]
+    tng = np.c_[-nrm[:, 1], nrm[:, 0]]
+    frep = -ev.frep[k, None] * nrm
+    fcon = -ev.fn[k, None] * nrm + ev.ft[k, None] * tng
+    body = -system.radius[:, None] * ev.velocity[:, :2]
+    return Snapshot(
+        strain=float(strain),
+        box=system.box.copy(),
+        lees_edwards_shift=float(shift),
+        position=pos.copy(),
+        body_force=body,
+        pair_i=system.pi[k].astype(np.int32),
+        pair_j=system.pj[k].astype(np.int32),
+        separation=sep,
+        gap=ev.gap[k],
+        force_lubrication=lubf,
+        force_repulsive=frep,
+        force_contact=fcon,
+        contact_state=ev.state[k].astype(np.int32),
+    )
+
+
+def _check_blowup(system: System, state, step, ev: Evaluation):
+    pos = state["pos"]
+    if not np.all(np.isfinite(pos)) or not np.isfinite(ev.shear_rate):
+        bad = (
+            int(np.flatnonzero(~np.all(np.isfinite(pos), axis=1))[0]) if not np.all(np.isfinite(pos)) else -1
+        )
+        raise SimulationError(
+            f"blow-up at step {step}, strain {state['strain']:.6g}: NaN "
+            f"(particle {bad}, shear rate {ev.shear_rate})"
+        )
+    lim = system.integ.blowup_overlap
+    if ev.gap.size and ev.gap.min() < -lim:
+        k = int(np.argmin(ev.gap))
+        raise SimulationError(
+            f"blow-up at step {step}, strain {state['strain']:.6g}: overlap {-ev.gap[k]:.4g} a > {lim} a "
+            f"between particles {system.pi[k]} and {system.pj[k]}"
+        )
+
+
+class _Run:
+    """Mutable state of one run (what a checkpoint stores)."""
+
+    def __init__(self, params: RunParameters, radius, box, pos, shift):
+        self.params = params
+        self.radius, self.box = radius, np.asarray(box, float)
+        self.state = {
+            "pos": np.array(pos, float),
+            "shift": float(shift),
+            "strain": 0.0,
+            "time": 0.0,
+            "spring": None,
+        }
+        self.ts = {k: [] for k in TIMESERIES}
+        self.snapshots: list[Snapshot] = []
+        self.next_sample = 0.0
+        self.next_snapshot = params.transient_strain
+        self.steps = 0
+        self.window = np.zeros((max(params.integrator.jam_window, 1), 2))  # (dt, dstrain) ring buffer
+        self.pi = self.pj = None
+        self.na_disp = None
+        self.strain_since = 0.0
+
+
+def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
+    p = run.params
+    att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **attrs}
+    m = p.model
+    att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
+    att.update({f"integrator_{k}": v for k, v in vars(p.integrator).items()})
+    att.update(
+        kn=m.kn_per_sigma * p.sigma,
+        kt=m.kt_ratio * m.kn_per_sigma * p.sigma,
+        solver=solver_name,
+        repulsion_form=(
+            "F0 a_i a_j/(a_i+a_j) exp(-h/lambda) (LF_DEM)"
+            if m.repulsion_scaled
+            else "F0 exp(-h/lambda) (paper)"
+        ),
+        stress_normalisation=STRESS_NOTE,
+        steps=run.steps,
+        wall_seconds=wall,
+        steps_per_strain=run.steps / run.state["strain"] if run.state["strain"] > 0 else 0.0,
+    )
+    att.update({f"timing_{ph}": timers[ph] for ph in PHASES})
+    return build_sim_dataset(run.ts, run.snapshots, run.radius, att, p.to_dict(), p.seed, history)
+
+
+def _save_checkpoint(run: _Run, path, timers, solver_name, history):
+    ds = _dataset(run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, solver_name, 0.0)
+    st = run.state
+    ds["ckpt_position"] = xr.Variable(("particle", "xy"), st["pos"], {"units": "a"})
+    ds["ckpt_pair_i"] = xr.Variable(("ckpt_pair",), run.pi, {"units": "1"})
+    ds["ckpt_pair_j"] = xr.Variable(("ckpt_pair",), run.pj, {"units": "1"})
+    ds["ckpt_spring"] = xr.Variable(("ckpt_pair",), st["spring"], {"units": "a"})
+    ds["ckpt_na_disp"] = xr.Variable(("particle", "xy"), run.na_disp, {"units": "a"})
+    ds["ckpt_window"] = xr.Variable(("ckpt_window", "ckpt_col"), run.window, {"units": "1"})
+    ds["ckpt_box"] = xr.Variable(("xy",), run.box, {"units": "a"})
+    ds.attrs.update(
+        ckpt_shift=st["shift"],
+        ckpt_strain=st["strain"],
+        ckpt_time=st["time"],
+        ckpt_next_sample=run.next_sample,
+        ckpt_next_snapshot=run.next_snapshot,
+        ckpt_steps=run.steps,
+        ckpt_strain_since=run.strain_since,
+        ckpt_params=json.dumps(run.params.to_dict(), sort_keys=True),
+    )
+    write_dataset(ds, path)
+
+
+def _load_checkpoint(path, params: RunParameters) -> _Run:
+    from forcespace.cli import UserError
+
+    with xr.open_dataset(path) as ds:
+        ds.load()
+    saved = from_dict(json.loads(ds.attrs["ckpt_params"]))
+    if saved.to_dict() != params.to_dict():
+        raise UserError(f"checkpoint {path} was written with different parameters; remove it to start afresh")
+    run = _Run(
+        params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
+    )
+    run.state.update(
+        strain=float(ds.attrs["ckpt_strain"]),
+        time=float(ds.attrs["ckpt_time"]),
+        spring=ds["ckpt_spring"].values.copy(),
+    )
+    run.ts = {k: list(ds[k].values) for k in TIMESERIES}
+    run.snapshots = [snapshot(ds, k) for k in range(ds.sizes["snapshot"])]
+    run.next_sample = float(ds.attrs["ckpt_next_sample"])
+    run.next_snapshot = float(ds.attrs["ckpt_next_snapshot"])
+    run.steps = int(ds.attrs["ckpt_steps"])
+    run.window = ds["ckpt_window"].values.copy()
+    run.pi = ds["ckpt_pair_i"].values.astype(np.int64)
+    run.pj = ds["ckpt_pair_j"].values.astype(np.int64)
+    run.na_disp = ds["ckpt_na_disp"].values.copy()
+    run.strain_since = float(ds.attrs["ckpt_strain_since"])
+    return run
+
+
+def initial_from_sim(path, k: int = -1):
+    """(radius, box, positions, shift) of snapshot k of a sim.nc (any source, e.g. imported LF_DEM)."""
+    ds = read_sim(path)
+    if ds.sizes["snapshot"] == 0:
+        from forcespace.cli import UserError
+
+        raise UserError(f"{path}: variable 'snapshot_strain': the file holds no snapshot to start from")
+    s = snapshot(ds, k)
+    return (
+        ds["radius"].values.copy(),
+        np.asarray(s.box, float),
+        np.asarray(s.position, float),
+        s.lees_edwards_shift,
+    )
+
+
+def simulate(
+    params: RunParameters,
+    out=None,
+    checkpoint=None,
+    resume=False,
+    initial=None,
+    progress=sys.stdout,
+    history="forcespace simulate",
+    timers: Timers | None = None,
+    stop_after_steps: int | None = None,
+) -> xr.Dataset:
+    """Run one state point; returns the sim.nc dataset and writes it to `out` (atomically) if given.
+
+    initial: None (random configuration from the seed) or (radius, box, positions, shift).
+    checkpoint: path written every `params.checkpoint_minutes` of wall time; with `resume` an
+    existing checkpoint is continued. stop_after_steps: stop early (tests, benchmarks)."""
+    params.validate()
+    if out is not None:
+        check_writable(out)
+    if checkpoint is not None:
+        check_writable(checkpoint)
+    timers = timers or Timers()
+    wall0 = time.perf_counter()
+    if resume and checkpoint is not None and Path(checkpoint).exists():
+        run = _load_checkpoint(checkpoint, params)
+        print(f"resuming from {checkpoint} at strain {run.state['strain']:.4f}", file=progress, flush=True)
+    else:
+        if initial is None:
+            radius = None
+            side = box_side(np.r_[np.ones(params.n)], params.phi)  # rough, for the size check
+            check_box((side, side), params, params.n)
+            radius, box, pos = random_configuration(
+                params.n, params.phi, params.seed, params.model.size_ratio
+            )
+            shift = 0.0
+        else:
+            radius, box, pos, shift = initial
+            params.n = int(len(radius))
+            params.phi = float(np.sum(np.pi * np.asarray(radius) ** 2) / (box[0] * box[1]))
+        check_box(box, params, len(radius))
+        run = _Run(params, np.asarray(radius, float), box, pos, shift)
+    system = System(run.radius, run.box, params.sigma, params.model, params.integrator, timers)
+    print(f"linear solver: {system.solver.name}", file=progress, flush=True)
+    st = run.state
+    if run.pi is None:
+        st["spring"] = system.rebuild(st["pos"], st["shift"])
+    else:  # restore the list of the checkpoint exactly
+        system.rebuild(st["pos"], st["shift"])
+        system.pi, system.pj = run.pi, run.pj
+        from forcespace.suspension.resistance import Pattern, coefficient_table
+
+        system.coef = coefficient_table(system.radius, run.pi, run.pj)
+        system.pattern = Pattern(system.n, run.pi, run.pj)
+        system.na_disp = run.na_disp
+        system.strain_since = run.strain_since
+    ig = params.integrator
+    area = float(run.box[0] * run.box[1])
+    last_ckpt = last_print = time.perf_counter()
+    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes > 0 else math.inf
+    stop_reason = "strain"
+    jammed = 0
+    strain0_wall, t_start = st["strain"], time.perf_counter()
+    while st["strain"] < params.strain - 1e-12:
+        if system.needs_rebuild():
+            st["spring"] = system.rebuild(st["pos"], st["shift"], st["spring"])
+        strain_before, pos_before, shift_before = st["strain"], st["pos"], st["shift"]
+        ev, dt = system.step(st)
+        _check_blowup(system, st, run.steps, ev)
+        t0 = time.perf_counter()
+        if strain_before >= run.next_sample - 1e-12:
+            _record(run.ts, strain_before, st["time"] - dt, ev, area)
+            run.next_sample += params.sample_interval * max(
+                1, math.floor((strain_before - run.next_sample) / params.sample_interval) + 1
+            )
+        if strain_before >= run.next_snapshot - 1e-12:
+            run.snapshots.append(make_snapshot(system, ev, pos_before, shift_before, strain_before))
+            run.next_snapshot += params.snapshot_interval * max(
+                1, math.floor((strain_before - run.next_snapshot) / params.snapshot_interval) + 1
+            )
+        timers.add("output", t0)
+        run.window[run.steps % run.window.shape[0]] = (dt, st["strain"] - strain_before)
+        run.steps += 1
+        run.pi, run.pj, run.na_disp, run.strain_since = (
+            system.pi,
+            system.pj,
+            system.na_disp,
+            system.strain_since,
+        )
+        if run.steps >= run.window.shape[0] and ig.jam_window > 0:
+            rate = run.window[:, 1].sum() / run.window[:, 0].sum()
+            if rate < params.sigma / ig.jam_viscosity:
+                stop_reason, jammed = "shear rate collapsed", 1
+                break
+        now = time.perf_counter()
+        if ig.max_steps and run.steps >= ig.max_steps:
+            stop_reason, jammed = "step budget", 1
+            break
+        if now - wall0 > wall_budget:
+            stop_reason, jammed = "wall-time budget", 1
+            break
+        if stop_after_steps is not None and run.steps >= stop_after_steps:
+            stop_reason = "stopped"
+            break
+        if checkpoint is not None and now - last_ckpt > params.checkpoint_minutes * 60:
+            _save_checkpoint(run, checkpoint, timers, system.solver.name, history)
+            last_ckpt = now
+        if now - last_print > 10:
+            rate_min = (st["strain"] - strain0_wall) / ((now - t_start) / 60)
+            eta = (params.strain - st["strain"]) / rate_min if rate_min > 0 else math.inf
+            print(
+                f"strain {st['strain']:.4f}/{params.strain:g}  {rate_min:.3g} strain/min  ETA {eta:.2f} min  "
+                f"steps {run.steps}",
+                file=progress,
+                flush=True,
+            )
+            last_print = now
+    t0 = time.perf_counter()
+    wall = time.perf_counter() - wall0
+    ds = _dataset(
+        run,
+        {"jammed": jammed, "stop_reason": stop_reason, "final_strain": st["strain"]},
+        history,
+        timers,
+        system.solver.name,
+        wall,
+    )
+    if out is not None:
+        write_dataset(ds, out)
+    timers.add("output", t0)
+    print(
+        f"done: strain {st['strain']:.4f}, {run.steps} steps, {wall:.1f} s, stop: {stop_reason}, "
+        f"jammed {jammed}",
+        file=progress,
+        flush=True,
+    )
+    if checkpoint is not None and out is not None and Path(checkpoint).exists():
+        os.remove(checkpoint)
+    return ds

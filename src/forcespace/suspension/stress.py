@@ -1,0 +1,102 @@
+"""Particle stress of the pair model, split as LF_DEM does (PHYSICS.md "Stress").
+
+In sigma0 (= F0 / (6 pi a^2)), per unit area A = Lx Ly of the shear plane:
+
+    sigma = gammadot [E_solvent + (6 pi / A) sum S(V_E, E)]        (hydrodynamic, rate-proportional)
+          + (6 pi / A) [sum_pairs sym(d f_R) + sum S^GU(V_R)]     (repulsive)
+          + (6 pi / A) [sum_pairs sym(d f_C) + sum S^GU(V_C)]     (contact)
+
+with d the minimum-image vector from i to j, f the force on i from j, S^GU = -R_SU V the
+lubrication stresslets of the velocities each part drives, and S(V_E, E) = R_SE : E - R_SU V_E
+at unit shear rate. The solvent contributes viscosity 1 (2 eta0 E); there is no single-particle
+stresslet (LF_DEM's 2D model). Components are returned as (xx, xy, yy).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from forcespace.suspension import lubrication as lub
+
+SIX_PI = 6.0 * math.pi
+
+
+@njit(cache=True)
+def stress_parts(pi, pj, coef, sep, sq, lg, frep, fn, ft, state, inter, vel, area, h_coefficient):
+    """(3, 3) array: rows hydro per unit rate, repulsive, contact; columns xx, xy, yy (sigma0).
+
+    vel (3N, 3): non-affine velocities (u_x, u_y, omega) per unit rate, from repulsion, from
+    contacts."""
+    out = np.zeros((3, 3))
+    m = pi.shape[0]
+    vi = np.empty(3)
+    vj = np.empty(3)
+    for k in range(m):
+        if not inter[k]:
+            continue
+        i = pi[k]
+        j = pj[k]
+        c = coef[k]
+        r = math.sqrt(sep[k, 0] ** 2 + sep[k, 1] ** 2)
+        nx = sep[k, 0] / r
+        ny = sep[k, 1] / r
+        se_i, se_j = lub.stresslet_strain(c, sq[k], lg[k], nx, ny)
+        for q in range(3):
+            out[0, q] += se_i[q] + se_j[q]
+        for col in range(3):
+            for d in range(3):
+                vi[d] = vel[3 * i + d, col]
+                vj[d] = vel[3 * j + d, col]
+            s_i, s_j = lub.stresslet_velocity(c, sq[k], lg[k], nx, ny, vi, vj, h_coefficient)
+            for q in range(3):
+                out[col, q] += s_i[q] + s_j[q]
+        # force dipoles d (x) f, symmetrised
+        fx = -frep[k] * nx
+        fy = -frep[k] * ny
+        out[1, 0] += sep[k, 0] * fx
+        out[1, 1] += 0.5 * (sep[k, 0] * fy + sep[k, 1] * fx)
+        out[1, 2] += sep[k, 1] * fy
+        if state[k] > 0:
+            fx = -fn[k] * nx - ft[k] * ny
+            fy = -fn[k] * ny + ft[k] * nx
+            out[2, 0] += sep[k, 0] * fx
+            out[2, 1] += 0.5 * (sep[k, 0] * fy + sep[k, 1] * fx)
+            out[2, 2] += sep[k, 1] * fy
+    for a in range(3):
+        for q in range(3):
+            out[a, q] *= SIX_PI / area
+    out[0, 1] += 1.0  # solvent, viscosity 1
+    return out
+
+
+@njit(cache=True)
+def lubrication_pair_forces(pi, pj, coef, sep, sq, lg, inter, vel, shear_rate):
+    """Lubrication force on i from j (M, 2) for non-affine velocities vel (3N,) at `shear_rate`.
+
+    f = -(R^pair v)_i + gammadot (R_FE : E)_i; the force on j from i is its negative (the
+    leading-order Jeffrey-Onishi functions conserve momentum pairwise)."""
+    m = pi.shape[0]
+    out = np.zeros((m, 2))
+    blocks = np.empty((4, 3, 3))
+    for k in range(m):
+        if not inter[k]:
+            continue
+        i = pi[k]
+        j = pj[k]
+        c = coef[k]
+        r = math.sqrt(sep[k, 0] ** 2 + sep[k, 1] ** 2)
+        nx = sep[k, 0] / r
+        ny = sep[k, 1] / r
+        lub.pair_blocks(c, sq[k], lg[k], nx, ny, blocks)
+        fix, fiy, _, _, _, _ = lub.strain_forces(c, sq[k], lg[k], nx, ny)
+        for a in range(2):
+            acc = 0.0
+            for b in range(3):
+                acc += blocks[0, a, b] * vel[3 * i + b] + blocks[1, a, b] * vel[3 * j + b]
+            out[k, a] = -acc
+        out[k, 0] += shear_rate * fix
+        out[k, 1] += shear_rate * fiy
+    return out
