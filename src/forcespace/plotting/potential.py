@@ -1,0 +1,194 @@
+"""Figures 8, 9 and 11 of the paper from tiles.nc, coarse.nc and potential.nc (nothing recomputed
+but the wrapping of heights into their periodic cell for display)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from forcespace.correlation import fractional
+from forcespace.plotting import COLORS, figure, save
+
+MARKERS = "osD^v<>p"
+
+
+def _state_label(ds):
+    return f"$\\phi$={ds.attrs['phi']:g}, $\\sigma/\\sigma_0$={ds.attrs['sigma']:g}"
+
+
+def _by_phi(datasets):
+    phis = sorted({float(d.attrs["phi"]) for d in datasets})
+    return phis, {
+        p: sorted((d for d in datasets if float(d.attrs["phi"]) == p), key=lambda d: float(d.attrs["sigma"]))
+        for p in phis
+    }
+
+
+def _sigma_colors(datasets):
+    sigmas = sorted({float(d.attrs["sigma"]) for d in datasets})
+    return {s: COLORS[k % len(COLORS)] for k, s in enumerate(sigmas)}
+
+
+def _cell(ax, lattice, **kw):
+    corners = np.array([[0, 0], lattice[0], lattice[0] + lattice[1], lattice[1], [0, 0]])
+    ax.plot(corners[:, 0], corners[:, 1], **kw)
+
+
+def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapshot: int = 0):
+    """Fig. 8: one snapshot's height vertices (wrapped into the lattice cell) before and after
+    coarse-graining, and g*(h) of all vertices and of the coarse-grained ones (potential.nc)."""
+    fig, axes = figure(7.0, 2.6, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.3]})
+    raw = fractional(raw_points, lattice) @ lattice
+    kept = fractional(coarse_points, lattice) @ lattice
+    l_bin = float(pot.attrs["l_bin"])
+    for ax, pts, title, c in (
+        (axes[0], raw, f"all vertices ({len(raw)})", "0.3"),
+        (axes[1], kept, f"coarse-grained ({len(kept)})", COLORS[1]),
+    ):
+        # the cell and its eight periodic copies, faint, as in the paper's tiling figure
+        for i in (-1, 0, 1):
+            for j in (-1, 0, 1):
+                shift = i * lattice[0] + j * lattice[1]
+                faint = (i, j) != (0, 0)
+                ax.plot(
+                    pts[:, 0] + shift[0],
+                    pts[:, 1] + shift[1],
+                    ".",
+                    ms=2 if c == "0.3" else 4,
+                    color=c,
+                    alpha=0.2 if faint else 1.0,
+                    rasterized=True,
+                )
+        _cell(ax, lattice, color="k", lw=0.8)
+        ax.set_aspect("equal")
+        span = np.abs(lattice).sum(axis=0)
+        lo = np.minimum(0, lattice.min(axis=0)) - 0.25 * span
+        hi = np.maximum(lattice.sum(axis=0), lattice.max(axis=0)) + 0.25 * span
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.set_xlabel("$h_x^*$")
+        ax.set_title(title)
+    axes[0].set_ylabel("$h_y^*$")
+    ax = axes[2]
+    h = pot["h"].values
+    for name, label, c in (("g_raw", "all vertices", "0.3"), ("g", f"$l_{{bin}}$ = {l_bin:g}", COLORS[1])):
+        g, e = pot[name].values, pot[f"{name}_err"].values
+        ax.plot(h, g, "-", color=c, label=label)
+        ax.fill_between(h, g - e, g + e, color=c, alpha=0.3, lw=0)
+    ax.axvline(l_bin, color="k", ls=":", lw=0.8)
+    ax.axhline(1, color="k", lw=0.5)
+    ax.set_yscale("log")
+    ax.set_xlabel("$h^*$")
+    ax.set_ylabel("$g^*(h)$")
+    ax.set_title(f"{_state_label(pot)}, snapshot {snapshot}")
+    ax.legend()
+    return save(fig, paths)
+
+
+def plot_potential(datasets, paths, h_max: float | None = None):
+    """Fig. 9: V* = -ln g* (points with errors) and the LJ + Gaussian fits per state point, one row
+    per phi (left); the scaled fits V/eps against h/s (right)."""
+    phis, rows = _by_phi(datasets)
+    colors = _sigma_colors(datasets)
+    fig, axes = figure(7.0, 2.3 * len(phis), nrows=len(phis), ncols=2, squeeze=False)
+    for r, phi in enumerate(phis):
+        left, right = axes[r]
+        for d in rows[phi]:
+            c = colors[float(d.attrs["sigma"])]
+            p, e = d["fit_parameters"].values, d["fit_parameters_err"].values
+            h, V, Ve = d["h"].values, d["V"].values, d["V_err"].values
+            sel = np.isfinite(V) & (h <= (h_max or d.attrs["fit_h_max"]))
+            label = (
+                f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, "
+                f"s={p[1]:.2f}$\\pm${e[1]:.2f}, A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
+            )
+            left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt=".", color=c, alpha=0.6)
+            hf = h[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])]
+            left.plot(
+                hf,
+                d["V_fit"].values[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])],
+                "-",
+                color=c,
+                label=label,
+            )
+            right.plot(
+                d["x"].values,
+                d["V_scaled"].values,
+                "-",
+                color=c,
+                label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}",
+            )
+        left.axhline(0, color="k", lw=0.5)
+        left.set_ylabel("$V^*(h)$")
+        left.set_title(f"$\\phi$ = {phi:g}")
+        left.legend(fontsize=5, loc="upper right")
+        right.axhline(0, color="k", lw=0.5)
+        right.set_ylim(-1.3, 1.5)
+        right.set_ylabel("$V/\\epsilon$")
+        right.legend(loc="upper right")
+    axes[-1, 0].set_xlabel("$h^*$")
+    axes[-1, 1].set_xlabel("$h/s$")
+    return save(fig, paths)
+
+
+def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
+    """Fig. 11: transforms of the fitted potentials (top), the q^2 coefficient of the low-q quartic
+    fit against sigma for each phi (bottom left), the transforms at the highest phi shifted to zero
+    at q = 0 (bottom right)."""
+    phis, rows = _by_phi(datasets)
+    colors = _sigma_colors(datasets)
+    fig, axes = figure(7.0, 5.2, nrows=2, ncols=2)
+    top = axes[0, 0]
+    gs = top.get_gridspec()
+    top.remove()
+    axes[0, 1].remove()
+    top = fig.add_subplot(gs[0, :])
+    styles = ["-", "--", ":", "-."]
+    for r, phi in enumerate(phis):
+        for d in rows[phi]:
+            q, Vq = d["q"].values, d["V_q"].values
+            sel = q <= q_show
+            top.plot(
+                q[sel],
+                Vq[sel],
+                styles[r % len(styles)],
+                color=colors[float(d.attrs["sigma"])],
+                label=_state_label(d),
+            )
+    top.axhline(0, color="k", lw=0.5)
+    top.set_xlabel("$q_h$")
+    top.set_ylabel("$\\tilde V^*(q_h)$")
+    top.legend(ncol=3, fontsize=5)
+    bl, br = axes[1]
+    for r, phi in enumerate(phis):
+        sig = np.array([float(d.attrs["sigma"]) for d in rows[phi]])
+        c2 = np.array([float(d["lowq_coefficients"].values[1]) for d in rows[phi]])
+        c2e = np.array([float(d["lowq_coefficients_err"].values[1]) for d in rows[phi]])
+        bl.errorbar(
+            sig,
+            c2,
+            yerr=c2e,
+            fmt=MARKERS[r % len(MARKERS)] + "-",
+            color=COLORS[r % len(COLORS)],
+            label=f"$\\phi$ = {phi:g}",
+        )
+    bl.set_xscale("log")
+    bl.set_xlabel("$\\sigma_{xy}/\\sigma_0$")
+    q_fit = datasets[0].attrs["q_fit_max"]
+    bl.set_ylabel(f"$q_h^2$ coefficient ($q_h \\leq$ {q_fit:g})")
+    bl.legend()
+    phi_top = phis[-1]
+    for d in rows[phi_top]:
+        q, Vq = d["q"].values, d["V_q"].values
+        sel = q <= q_low
+        br.plot(
+            q[sel],
+            Vq[sel] - Vq[0],
+            "-",
+            color=colors[float(d.attrs["sigma"])],
+            label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}",
+        )
+    br.set_xlabel("$q_h$")
+    br.set_ylabel("$\\tilde V^*(q_h) - \\tilde V^*(0)$")
+    br.set_title(f"$\\phi$ = {phi_top:g}")
+    br.legend()
+    return save(fig, paths)

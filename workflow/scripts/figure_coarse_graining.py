@@ -1,0 +1,22 @@
+"""Rule `figure_coarse_graining` (Fig. 8): one snapshot before and after coarse-graining, g*(h) of both."""
+
+from _common import logged
+
+from forcespace.coarse import read_coarse, read_points
+from forcespace.plotting.potential import plot_coarse_graining
+from forcespace.potential import read_potential
+
+with logged(snakemake):
+    k = int(snakemake.params.snapshot)
+    _, raw, lattices = read_points(snakemake.input.tiles)
+    _, coarse, _ = read_coarse(snakemake.input.coarse)
+    if not -len(raw) <= k < len(raw):
+        raise SystemExit(f"{snakemake.input.tiles}: fig08 snapshot {k} out of range ({len(raw)} snapshots)")
+    plot_coarse_graining(
+        raw[k],
+        coarse[k],
+        lattices[k],
+        read_potential(snakemake.input.potential),
+        snakemake.output,
+        snapshot=k % len(raw),
+    )

@@ -1,0 +1,14 @@
+"""Rule `figure_fourier` (Fig. 11): transforms, q^2 coefficients against stress, shifted transforms."""
+
+from _common import logged
+
+from forcespace.plotting.potential import plot_fourier
+from forcespace.potential import read_potential
+
+with logged(snakemake):
+    plot_fourier(
+        [read_potential(p) for p in snakemake.input.potentials],
+        snakemake.output,
+        q_show=snakemake.params.q_show,
+        q_low=snakemake.params.q_low,
+    )

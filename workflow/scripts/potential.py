@@ -1,0 +1,35 @@
+"""Rule `potential`: g*(h), V*(h), the LJ + Gaussian fit and its Fourier analysis for one state point."""
+
+from _common import logged, run_stage
+
+pot = snakemake.params.potential
+
+
+def five(values):
+    return ",".join("auto" if v is None else str(v) for v in values)
+
+
+fit = pot["fit"]
+with logged(snakemake):
+    run_stage(
+        [
+            "potential", snakemake.input.coarse,
+            "--tiles", snakemake.input.tiles,
+            "--dh", pot["dh"],
+            "--h-max", pot["h_max"],
+            "--bootstrap", pot["bootstrap_samples"],
+            "--bootstrap-seed", pot["bootstrap_seed"],
+            *(["--fit-h-min", fit["h_min"]] if fit["h_min"] is not None else []),
+            "--fit-h-max", fit["h_max"],
+            "--p0", five(fit["initial"][k] for k in ("eps", "s", "A", "h0", "w")),
+            "--lower", five(fit["lower"][k] for k in ("eps", "s", "A", "h0", "w")),
+            "--upper", five(fit["upper"][k] for k in ("eps", "s", "A", "h0", "w")),
+            "--max-evaluations", fit["max_evaluations"],
+            "--q-max", pot["q_max"],
+            "--n-q", pot["n_q"],
+            *(["--cut", pot["fourier_cut"]] if pot["fourier_cut"] is not None else []),
+            "--q-fit-max", pot["lowq_q_max"],
+            "--q-fit-stability", ",".join(str(q) for q in pot["lowq_stability_q_max"]),
+            "--out", snakemake.output[0],
+        ]
+    )  # fmt: skip
