@@ -14,6 +14,9 @@ validate(config, "workflow/schemas/config.schema.yaml")
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/rheology.smk"
+include: "workflow/rules/forcespace.smk"
+include: "workflow/rules/potential.smk"
+include: "workflow/rules/md.smk"
 
 
 rule all:
