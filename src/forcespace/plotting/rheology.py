@@ -1,0 +1,136 @@
+"""Figures 1-3 of the paper from flowcurve.nc, meanfield.nc and shear_rate_pdf.nc (nothing recomputed)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from forcespace.plotting import COLORS, figure, save
+
+MARKERS = "osD^v<>p"
+
+
+def _color(k):
+    return COLORS[k % len(COLORS)]
+
+
+def plot_flow_curve(fc, mf, paths, title: str | None = None):
+    """Fig. 1: eta_r against sigma/sigma0 per phi (log-log) with errors, the fitted mean-field curves
+    (solid), the paper's constants with fitted jamming fractions (dashed), the eta_r ~ sigma line and
+    the jammed state points (crosses, at the top edge when their eta_r is not finite)."""
+    fig, ax = figure(5.2, 3.0)
+    phi, sigma = fc["phi"].values, fc["sigma"].values
+    eta, err = fc["viscosity"].values, fc["viscosity_err"].values
+    used = mf["used_in_fit"].values.astype(bool)
+    jammed = fc["jammed"].values.astype(bool)
+    levels = mf["phi_level"].values
+    s_curve = mf["sigma_curve"].values
+    finite = np.isfinite(eta) & (eta > 0)
+    top = np.nanmax(np.where(finite, eta, np.nan)) * 3 if finite.any() else 10.0
+    for k, level in enumerate(levels):
+        c, m = _color(k), MARKERS[k % len(MARKERS)]
+        at = phi == level
+        ok = at & used
+        ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=f"$\\phi$ = {level:g}")
+        other = at & ~used & ~jammed & finite
+        ax.plot(sigma[other], eta[other], m, mfc="none", color=c)
+        jam = at & jammed
+        ax.plot(sigma[jam], np.where(finite[jam], np.minimum(eta[jam], top), top), "x", color=c, ms=6)
+        ax.plot(s_curve, mf["viscosity_curve"].values[k], "-", color=c, lw=1)
+        ax.plot(s_curve, mf["viscosity_curve_paper"].values[k], "--", color=c, lw=0.8)
+    ax.plot([], [], "k-", lw=1, label="mean-field fit")
+    ax.plot([], [], "k--", lw=0.8, label="paper's $\\sigma^*$, $\\alpha^0$, $\\alpha^\\mu$")
+    if jammed.any():
+        ax.plot([], [], "kx", ms=6, label="jammed")
+    flowing = used & finite
+    if flowing.any():  # eta_r ~ sigma through the geometric centre of the flowing points
+        s_ref = math.exp(np.mean(np.log(sigma[flowing])))
+        e_ref = math.exp(np.mean(np.log(eta[flowing])))
+        ax.plot(s_curve, e_ref * s_curve / s_ref, ":", color="0.3", label="$\\eta_r \\propto \\sigma$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    if finite.any():
+        ax.set_ylim(np.nanmin(np.where(finite, eta, np.nan)) / 3, top * 1.5)
+    ax.set_xlim(s_curve[0], s_curve[-1])
+    ax.set_xlabel("$\\sigma_{xy} / \\sigma_0$")
+    ax.set_ylabel("$\\eta_r$")
+    status = mf.attrs.get("fit_status", "ok")
+    if status != "ok":
+        ax.text(0.02, 0.98, f"no mean-field fit: {status}"[:90], transform=ax.transAxes, fontsize=6, va="top")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    return save(fig, paths)
+
+
+STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
+
+
+def plot_state_diagram(mf, paths):
+    """Fig. 2: flow-state diagram in (phi, sigma/sigma0): DST envelope (dashed), shear-jamming line
+    (solid), vertical lines at phi_C, phi_J^mu, phi_J^0, simulated points marked CST / DST / jammed."""
+    fig, ax = figure(5.2, 3.0)
+    phi, sigma, state = mf["phi"].values, mf["sigma"].values, mf["flow_state"].values
+    pc, pmu, p0 = (float(mf[n]) for n in ("phi_C", "phi_J_mu", "phi_J_0"))
+    lo = np.nanmin([phi.min(), pc if math.isfinite(pc) else phi.min()]) - 0.02
+    hi = np.nanmax([phi.max(), p0 if math.isfinite(p0) else phi.max()]) + 0.01
+    env_phi, env_sig = mf["envelope_phi"].values, mf["envelope_sigma"].values
+    keep = np.isfinite(env_phi) & (env_phi <= hi)
+    ax.plot(env_phi[keep], env_sig[keep], "--", color="k", label="DST envelope $d\\dot\\gamma/d\\sigma = 0$")
+    ax.plot(mf["jamming_phi"].values, mf["jamming_sigma"].values, "-", color="k", label="shear jamming")
+    for value, err, name, color in (
+        (pc, float(mf["phi_C_err"]), "\\phi_C", _color(0)),
+        (pmu, float(mf["phi_J_mu_err"]), "\\phi_J^\\mu", _color(1)),
+        (p0, float(mf["phi_J_0_err"]), "\\phi_J^0", _color(2)),
+    ):
+        if math.isfinite(value):
+            ax.axvline(value, ls="-.", color=color, lw=0.9, label=f"${name}$ = {value:.4f} $\\pm$ {err:.1g}")
+    for code, (marker, label) in STATE_STYLE.items():
+        at = state == code
+        if at.any():
+            kw = {"mfc": "none"} if code in (0, 1) else {}
+            ax.plot(phi[at], sigma[at], marker, color="0.2" if code != 3 else "0.6", ms=5, label=label, **kw)
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(sigma.min() / 5, sigma.max() * 5)
+    ax.set_xlabel("$\\phi$")
+    ax.set_ylabel("$\\sigma_{xy} / \\sigma_0$")
+    source = mf.attrs.get("diagram_source", "fit")
+    if source != "fit":
+        ax.text(0.02, 0.02, f"lines from: {source}", transform=ax.transAxes, fontsize=6)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
+    return save(fig, paths)
+
+
+def plot_shear_rate_pdf(pdf, phis, paths, notes=()):
+    """Fig. 3: PDFs of (gammadot - <gammadot>)/std at each phi of `phis`, one curve per stress, log scale,
+    with counting errors and the unit Gaussian (dashed); skewness and excess kurtosis in the legend."""
+    fig, axes = figure(3.4, 2.4 * len(phis), nrows=len(phis), squeeze=False, sharex=True)
+    u, gauss = pdf["bin"].values, pdf["gaussian_pdf"].values
+    for ax, level in zip(axes[:, 0], phis, strict=True):
+        at = np.flatnonzero(np.isclose(pdf["phi"].values, level))
+        for j, k in enumerate(at):
+            r = pdf.isel(state=k)
+            p, e = r["pdf"].values, r["pdf_err"].values
+            ok = np.isfinite(p) & (p > 0)
+            if not ok.any():
+                continue
+            skew = f"{float(r.skewness):.2f}$\\pm${float(r.skewness_err):.2f}"
+            kurt = f"{float(r.excess_kurtosis):.2f}$\\pm${float(r.excess_kurtosis_err):.2f}"
+            label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
+            if int(r.status) & 1:
+                label += " (jammed)"
+            yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
+            fmt = MARKERS[j % len(MARKERS)] + "-"
+            ax.errorbar(u[ok], p[ok], yerr=yerr, fmt=fmt, color=_color(j), ms=2.5, lw=0.8, label=label)
+        ax.plot(u, gauss, "k--", lw=1, label="unit Gaussian")
+        ax.set_yscale("log")
+        ax.set_ylim(1e-4, 1.5)
+        ax.set_ylabel("PDF")
+        ax.set_title(f"$\\phi$ = {level:g}")
+        ax.legend(loc="lower center", fontsize=5)
+    axes[-1, 0].set_xlabel("$(\\dot\\gamma - \\langle\\dot\\gamma\\rangle) / \\sigma_{\\dot\\gamma}$")
+    if notes:
+        fig.text(0.01, 0.002, "; ".join(notes), fontsize=5)
+    return save(fig, paths)

@@ -1,0 +1,11 @@
+"""Rule `figure_flow_curve` (Fig. 1): eta_r against sigma per phi with the mean-field curves."""
+
+from _common import logged
+
+from forcespace.io import open_dataset
+from forcespace.plotting.rheology import plot_flow_curve
+from forcespace.rheology.flowcurve import read_flowcurve
+
+with logged(snakemake):
+    flowcurve = read_flowcurve(snakemake.input.flowcurve)
+    plot_flow_curve(flowcurve, open_dataset(snakemake.input.meanfield), snakemake.output)

@@ -1,0 +1,15 @@
+"""Rule `figure_shear_rate_pdf` (Fig. 3): strain-rate PDFs at the configured packing fractions."""
+
+from _common import logged
+
+from forcespace.io import open_dataset
+from forcespace.plotting.rheology import plot_shear_rate_pdf
+from forcespace.rheology.pdf import resolve_phi
+
+rh = snakemake.params.rheology
+with logged(snakemake):
+    pdf = open_dataset(snakemake.input.pdf)
+    phis, notes = resolve_phi(rh["pdf_phi"], pdf["phi"].values, rh["pdf_phi_fallback"])
+    for note in notes:
+        print(f"rheology.pdf_phi: {note}")
+    plot_shear_rate_pdf(pdf, phis, snakemake.output, notes)
