@@ -1,0 +1,157 @@
+"""Tiling and cluster counts on real data: the imported LF_DEM sample and the simulator's output.
+
+The importer sets body forces from force balance, and the simulator balances to its solver
+tolerance; the tiling balances the forces it tiles exactly (its split absorbs any input residual
+in the gradient part), so closure is at round-off in both cases: 1e-11 relative to the mean force,
+a bound a wrong edge, sign or image exceeds by orders of magnitude. Lattice vectors against the
+balanced virial stress times the box edges: 1e-10 relative (the issue's bound).
+"""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from forcespace.cli import main
+from forcespace.clustering import cluster_counts, mst_lengths
+from forcespace.delaunay import lees_edwards_cell, periodic_distance
+from forcespace.simfile import n_snapshots, read_sim, snapshot
+from forcespace.tiling import read_tiles, tile_block
+
+SAMPLE = Path("/work/shared/samples/lfdem")
+if not SAMPLE.exists():
+    SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "lfdem"
+TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
+FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
+
+
+def dbscan_counts(points, cell, s_values):
+    cluster = pytest.importorskip("sklearn.cluster", reason="scikit-learn is a test dependency")
+    d = periodic_distance(points[:, None, :], points[None, :, :], cell)
+    model = cluster.DBSCAN(min_samples=1, metric="precomputed")
+    return np.array([model.set_params(eps=float(s)).fit(d).labels_.max() + 1 for s in s_values])
+
+
+@pytest.fixture(scope="module")
+def lfdem_run(tmp_path_factory):
+    if not FILES["par"].exists():
+        pytest.skip(f"LF_DEM sample not found in {SAMPLE}")
+    pytest.importorskip("forcespace.lfdem", reason="LF_DEM importer not available")
+    out = tmp_path_factory.mktemp("lfdem")
+    sim, tiles, clusters = out / "sim.nc", out / "tiles.nc", out / "clusters.nc"
+    argv = ["import-lfdem", "--data", FILES["data"], "--par", FILES["par"], "--int", FILES["int"]]
+    assert main([str(a) for a in [*argv, "--st", FILES["st"], "--out", sim]]) == 0
+    assert main(["tile", str(sim), "--out", str(tiles), "--max-unplaced-force-fraction", "0.05"]) == 0
+    assert main(["clusters", str(sim), str(tiles), "--out", str(clusters)]) == 0
+    return sim, tiles, clusters
+
+
+def _check_tiles(sim_path, tiles_path):
+    sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
+    assert tiles.sizes["snapshot"] == n_snapshots(sim)
+    assert tiles["closure_residual"].values.max() < 1e-11
+    assert tiles["balance_residual"].values.max() < 1e-11
+    assert tiles["lattice_residual"].values.max() < 1e-10
+    # independently: the virial of the balanced forces, recomputed here from the stored tile edges
+    for k in range(n_snapshots(sim)):
+        snap = snapshot(sim, k)
+        lo, hi = np.cumsum(np.r_[0, tiles["edge_count"].values])[k : k + 2]
+        pairs = tiles["edge_pair"].values[lo:hi]
+        f_bal = tiles["edge_vector"].values[lo:hi] * tiles.attrs["height_scale"]
+        virial = snap.separation[pairs].T @ f_bal
+        cell = lees_edwards_cell(snap.box, snap.lees_edwards_shift)
+        expected = np.column_stack([-cell[:, 1], cell[:, 0]]) @ virial / (snap.box[0] * snap.box[1])
+        lattice = tiles["lattice_raw"].values[k]
+        assert np.abs(lattice - expected).max() <= 1e-10 * np.abs(expected).max()
+        # the balanced forces differ from the pair forces only by the body-force gradient part
+        assert np.linalg.norm(f_bal - snap.pair_force[pairs]) < np.linalg.norm(snap.pair_force[pairs])
+    return sim, tiles
+
+
+def test_lfdem_tiling_closure_and_lattice(lfdem_run):
+    sim, tiles = _check_tiles(*lfdem_run[:2])
+    assert tiles["unplaced_force_fraction"].values.max() <= 0.05
+    assert tiles["unrepresented_body_force_fraction"].values.max() < 0.05
+    # PHYSICS.md "Units": the cell side is about 7 h* for this sample (sigma_yy ~ 2.5 sigma_xy)
+    sides = np.linalg.norm(tiles["lattice"].values[1:], axis=2)
+    assert 3 < np.median(sides) < 15
+
+
+def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
+    sim_path, tiles_path, clusters_path = lfdem_run
+    sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
+    k = n_snapshots(sim) - 1
+    snap = snapshot(sim, k)
+    cell = lees_edwards_cell(snap.box, snap.lees_edwards_shift)
+    lengths = mst_lengths(snap.position, cell)
+    s = np.concatenate([np.linspace(1.9, 3.0, 44), lengths[[0, 100, 250, 400, 450, 498]]])
+    np.testing.assert_array_equal(cluster_counts(lengths, 500, s), dbscan_counts(snap.position, cell, s))
+    heights, lattice = tile_block(tiles, k)
+    hl = mst_lengths(heights, lattice)
+    s = np.concatenate(
+        [np.linspace(1e-3, hl.max() * 1.1, 44), hl[np.linspace(0, len(hl) - 1, 6).astype(int)]]
+    )
+    np.testing.assert_array_equal(cluster_counts(hl, len(heights), s), dbscan_counts(heights, lattice, s))
+    # the stage's mean curve equals the mean of the per-snapshot counts
+    from forcespace.clustering_cli import read_clusters
+
+    ds = read_clusters(clusters_path)
+    grid = ds["s_real"].values
+    per = [
+        cluster_counts(mst_lengths(sn.position, lees_edwards_cell(sn.box, sn.lees_edwards_shift)), 500, grid)
+        for sn in (snapshot(sim, j) for j in range(n_snapshots(sim)))
+    ]
+    np.testing.assert_allclose(ds["n_clusters_real"].values, np.mean(per, axis=0), rtol=1e-14)
+    # bidisperse contact distances 2, 2.4, 2.8: every particle is clustered by s = 3
+    assert ds["n_clusters_real"].sel(s_real=1.9, method="nearest") == 500
+    assert ds["n_clusters_real"].sel(s_real=3.2, method="nearest") == 1
+
+
+def test_lfdem_figures(lfdem_run, tmp_path):
+    from forcespace.plotting.clusters import plot_clusters_force, plot_clusters_real
+    from forcespace.plotting.tiling import plot_force_tiling
+
+    sim, tiles, clusters = lfdem_run
+    out = [tmp_path / "fig04.png", tmp_path / "fig04.pdf"]
+    assert plot_force_tiling(sim, tiles, out, snapshot=-1, requested=(0.78, 2)) == out
+    assert plot_clusters_real([clusters], [tmp_path / "fig06.png"], [0.78])[0].stat().st_size > 1000
+    assert plot_clusters_force([clusters], [tmp_path / "fig07.png"], [0.78, 0.8])[0].stat().st_size > 1000
+
+
+@pytest.fixture(scope="module")
+def simulated(tmp_path_factory):
+    cli = pytest.importorskip("forcespace.suspension.cli", reason="simulator not available")
+    del cli
+    out = tmp_path_factory.mktemp("sim")
+    sim = out / "sim.nc"
+    argv = [
+        "simulate",
+        "--phi",
+        "0.78",
+        "--sigma",
+        "2",
+        "--n",
+        "64",
+        "--strain",
+        "0.06",
+        "--transient-strain",
+        "0.02",
+        "--snapshot-interval",
+        "0.02",
+        "--sample-interval",
+        "0.01",
+        "--seed",
+        "3",
+        "--out",
+        str(sim),
+    ]
+    assert main(argv) == 0
+    assert main(["tile", str(sim), "--out", str(out / "tiles.nc")]) == 0
+    return sim, out / "tiles.nc"
+
+
+@pytest.mark.slow
+def test_simulator_output_tiles_at_round_off(simulated):
+    sim, tiles = _check_tiles(*simulated)
+    # the simulator's own balance is at solver tolerance, the tiling's at round-off
+    assert np.all(tiles["input_balance_residual"].values < 1e-6)
