@@ -207,3 +207,22 @@ def test_stage_rejects_bad_options_and_files(stage_files, capsys):
     write_dataset(ds.drop_vars("point_count"), stage_files / "nocount.nc")
     assert main(["potential", str(stage_files / "nocount.nc"), "--out", str(out)]) == 2
     assert "nocount.nc" in capsys.readouterr().err and not out.exists()
+
+
+def test_figures_are_written_from_the_files(stage_files):
+    """Figs. 8, 9 and 11 from the stage's files, each as PNG and PDF."""
+    from forcespace.coarse import read_coarse, read_points
+    from forcespace.plotting.potential import plot_coarse_graining, plot_fourier, plot_potential
+
+    pot = read_potential(stage_files / "potential.nc")
+    _, raw, lattices = read_points(stage_files / "tiles.nc")
+    _, coarse, _ = read_coarse(stage_files / "coarse.nc")
+    out = stage_files / "figs"
+    for stem, call in (
+        ("fig08", lambda p: plot_coarse_graining(raw[0], coarse[0], lattices[0], pot, p)),
+        ("fig09", lambda p: plot_potential([pot], p)),
+        ("fig11", lambda p: plot_fourier([pot], p)),
+    ):
+        paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
+        call(paths)
+        assert all(p.stat().st_size > 1000 for p in paths)

@@ -60,11 +60,11 @@ def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapsho
                 )
         _cell(ax, lattice, color="k", lw=0.8)
         ax.set_aspect("equal")
-        span = np.abs(lattice).sum(axis=0)
-        lo = np.minimum(0, lattice.min(axis=0)) - 0.25 * span
-        hi = np.maximum(lattice.sum(axis=0), lattice.max(axis=0)) + 0.25 * span
-        ax.set_xlim(lo[0], hi[0])
-        ax.set_ylim(lo[1], hi[1])
+        corners = np.array([[0.0, 0.0], lattice[0], lattice[1], lattice[0] + lattice[1]])
+        lo, hi = corners.min(axis=0), corners.max(axis=0)
+        pad = 0.2 * (hi - lo)
+        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
         ax.set_xlabel("$h_x^*$")
         ax.set_title(title)
     axes[0].set_ylabel("$h_y^*$")
@@ -72,6 +72,7 @@ def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapsho
     h = pot["h"].values
     for name, label, c in (("g_raw", "all vertices", "0.3"), ("g", f"$l_{{bin}}$ = {l_bin:g}", COLORS[1])):
         g, e = pot[name].values, pot[f"{name}_err"].values
+        g = np.where(g > 0, g, np.nan)  # log axis: no pairs (h < l_bin) is left blank
         ax.plot(h, g, "-", color=c, label=label)
         ax.fill_between(h, g - e, g + e, color=c, alpha=0.3, lw=0)
     ax.axvline(l_bin, color="k", ls=":", lw=0.8)
