@@ -84,7 +84,7 @@ def write_table(path, keyword: str, r, energy, force, spacing: str = "r", commen
     lines = [f"# {line}" for line in comments.splitlines()]
     lines += ["", keyword, f"N {len(r)} {flag} {r[0]:.16g} {r[-1]:.16g}", ""]
     rows = zip(r, energy, force, strict=True)
-    lines += [f"{i + 1} {ri:.16g} {ei:.16g} {fi:.16g}" for i, (ri, ei, fi) in enumerate(rows)]
+    lines += [f"{i + 1} {ri:.17g} {ei:.17g} {fi:.17g}" for i, (ri, ei, fi) in enumerate(rows)]
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text("\n".join(lines) + "\n")
     tmp.replace(path)
