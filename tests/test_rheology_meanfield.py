@@ -1,0 +1,207 @@
+"""Mean-field model (paper Eqs. 6-8): round-off reproduction, closed-form DST envelope against a numerical
+root, phi_C against brute force, shear-jamming line, the weighted fit's recovery of known parameters, the
+thickening exponent, and bad input (too few points, all jammed, NaN) giving an error or an explicit note."""
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+from scipy.optimize import brentq
+
+from forcespace.rheology import meanfield as mf
+from forcespace.rheology.statediagram import build_meanfield_dataset
+
+# the paper's constants; the paper gives no jamming fractions, these are plausible 2D values
+TRUE = np.array([0.78, 0.102, 0.173, 0.84, 0.79])
+PHI = np.array([0.70, 0.74, 0.76, 0.77, 0.78])
+SIGMA = np.array([0.1, 0.3, 0.5, 1, 2, 5, 10, 20])
+
+
+def _grid():
+    p, s = np.meshgrid(PHI, SIGMA, indexing="ij")
+    return p.ravel(), s.ravel()
+
+
+def _eta_direct(phi, sigma, s_star, a0, amu, pj0, pjmu):
+    """Eqs. 6-8 written out, scalar by scalar."""
+    f = math.exp(-s_star / sigma)
+    return (amu * f + a0 * (1 - f)) / (pjmu * f + pj0 * (1 - f) - phi) ** 2
+
+
+def _gd_direct(phi, sigma, p):
+    """gammadot = sigma / eta_r, complex-safe for complex-step derivatives in sigma."""
+    f = np.exp(-p[0] / sigma)
+    return sigma * (p[4] * f + p[3] * (1 - f) - phi) ** 2 / (p[2] * f + p[1] * (1 - f))
+
+
+def _dgd_dsigma(phi, sigma, p, h=1e-30):
+    return (_gd_direct(phi, sigma + 1j * h * sigma, p)).imag / (h * sigma)
+
+
+def test_paper_constants_reproduce_eta_to_round_off():
+    phi, sigma = _grid()
+    eta = mf.viscosity(phi, sigma, TRUE)
+    direct = np.array([_eta_direct(a, b, *TRUE) for a, b in zip(phi, sigma, strict=True)])
+    np.testing.assert_allclose(eta, direct, rtol=4e-15)
+    # the fit of noise-free data returns the same constants and the same eta_r to round-off
+    fit = mf.fit_meanfield(phi, sigma, eta, 0.01 * eta, error_scaling="absolute")
+    np.testing.assert_allclose(fit.parameters, TRUE, rtol=1e-9)
+    np.testing.assert_allclose(mf.viscosity(phi, sigma, fit.parameters), eta, rtol=1e-9)
+    assert fit.chi2 < 1e-12
+
+
+def test_fit_recovers_parameters_within_two_standard_errors():
+    """Lognormal noise of 3 % on every point, errors stated as 3 %: over independent data sets, the
+    fraction of parameters within 2 standard errors is that of a normal law (95.4 %), and the pulls have
+    mean 0 and width 1 (what `within two standard errors` means for a calibrated fit)."""
+    phi, sigma = _grid()
+    eta = mf.viscosity(phi, sigma, TRUE)
+    reps, pulls = 24, []
+    for seed in range(reps):
+        noisy = eta * np.exp(0.03 * np.random.default_rng(seed).normal(size=eta.size))
+        fit = mf.fit_meanfield(phi, sigma, noisy, 0.03 * noisy, error_scaling="absolute")
+        pulls.append((fit.parameters - TRUE) / fit.err)
+        assert fit.dof == eta.size - 5
+    pulls = np.array(pulls)
+    n = pulls.size
+    within = np.mean(np.abs(pulls) < 2)
+    assert within > 0.954 - 4 * math.sqrt(0.954 * 0.046 / n)
+    assert np.all(np.abs(pulls.mean(axis=0)) < 3 / math.sqrt(reps))
+    assert np.all(np.abs(pulls.std(axis=0) - 1) < 3 / math.sqrt(2 * reps))
+    # and the first data set, the one a user would have: every parameter within 2 standard errors
+    assert np.all(np.abs(pulls[0]) < 2)
+
+
+def test_closed_form_envelope_matches_numerical_root():
+    x = np.geomspace(0.02, 20, 25)
+    phi_env, sigma_env = mf.dst_envelope(x, TRUE)
+    assert np.all(np.isfinite(phi_env))
+    for phi_c, s in zip(phi_env, sigma_env, strict=True):
+        phi_m = float(mf.jamming_fraction(s, TRUE))
+        root = brentq(lambda p, s=s: _dgd_dsigma(p, s, TRUE), 0.3, phi_m - 1e-12, xtol=1e-15, rtol=1e-15)
+        assert abs(root - phi_c) < 1e-8
+        # thickening faster than DST (gammadot falling with sigma) just inside the envelope
+        step = 0.1 * (phi_m - phi_c)  # stay between the envelope and the jamming line
+        assert _dgd_dsigma(phi_c + step, s, TRUE) < 0 < _dgd_dsigma(phi_c - step, s, TRUE)
+    # limits: phi_J^mu at high stress (x -> 0), phi_J^0 at low stress (x -> inf)
+    lo, hi = mf.dst_envelope(np.array([1e-9, 60.0]), TRUE)[0]
+    assert lo == pytest.approx(TRUE[4], abs=1e-7) and hi == pytest.approx(TRUE[3], abs=1e-12)
+
+
+def test_phi_c_matches_brute_force_minimum():
+    phi_c, sigma_c, interior = mf.critical_point(TRUE)
+    assert interior
+    u = np.linspace(math.log(1e-3), math.log(1e2), 1_000_001)
+    phi_env = mf.dst_envelope(np.exp(u), TRUE)[0]
+    k = int(np.argmin(phi_env))
+    curvature = abs(phi_env[k + 1] - 2 * phi_env[k] + phi_env[k - 1])  # = phi'' du^2
+    assert phi_c <= phi_env[k] + 1e-15
+    assert phi_env[k] - phi_c <= curvature / 8 + 1e-15  # a grid point within du/2 of the minimum
+    assert sigma_c == pytest.approx(TRUE[0] / math.exp(u[k]), rel=2 * (u[1] - u[0]) + 1e-6)
+    # independent: the smallest phi whose flow curve gammadot(sigma) ever decreases (no closed form used)
+    s = np.geomspace(0.01, 100, 200_001)
+
+    def decreases(phi):
+        gd = _gd_direct(phi, s, TRUE)
+        return bool(np.any(np.diff(gd) < 0))
+
+    lo, hi = 0.70, TRUE[4] - 1e-6
+    assert not decreases(lo) and decreases(hi)
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if decreases(mid) else (mid, hi)
+    assert abs(hi - phi_c) < 1e-6
+
+
+def test_shear_jamming_line():
+    phi = np.linspace(TRUE[4] + 1e-4, TRUE[3] - 1e-4, 50)
+    s_sj = mf.shear_jamming_stress(phi, TRUE)
+    np.testing.assert_allclose(mf.jamming_fraction(s_sj, TRUE), phi, rtol=0, atol=1e-14)
+    assert np.all(np.isfinite(mf.viscosity(phi, s_sj * (1 - 1e-6), TRUE)))
+    assert np.all(np.isinf(mf.viscosity(phi, s_sj * (1 + 1e-6), TRUE)))
+    assert mf.shear_jamming_stress(TRUE[4] - 0.01, TRUE) == np.inf  # frictional branch still flows
+    assert mf.shear_jamming_stress(TRUE[3] + 0.01, TRUE) == 0.0
+
+
+def test_thickening_exponent_and_verdict():
+    sigma = np.array([0.1, 0.3, 1.0, 3.0, 10.0, 30.0])
+    eta = np.array([50.0, 40.0, 40.0 * (1.0 / 0.3) ** 1.3, 40.0 * 10**1.3, 40 * (10 / 0.3) ** 1.3, 1.0e4])
+    eta[-1] = eta[-2]  # a plateau beyond the window's end stays out
+    err = 0.02 * eta
+    res = mf.thickening_exponent(sigma, eta, err, sigma_min=0.1, sigma_max=30, mode="rising")
+    assert list(res["indices"]) == [1, 2, 3, 4]  # from the thinning minimum to the maximum
+    assert res["beta"] == pytest.approx(1.3, rel=1e-12)
+    x = np.log(sigma[1:5])  # weighted straight line with equal ln-errors 0.02
+    assert res["beta_err"] == pytest.approx(0.02 / math.sqrt(np.sum((x - x.mean()) ** 2)), rel=1e-10)
+    assert mf.dst_verdict(res["beta"], res["beta_err"]) == 1
+    assert mf.dst_verdict(0.5, 0.1) == 0 and mf.dst_verdict(0.85, 0.1) == 1  # beta >= 1 within 2 errors
+    assert mf.dst_verdict(math.nan, math.nan) == -1 and mf.dst_verdict(0.5, 0.1, jams_above=True) == 2
+    two = mf.thickening_exponent(sigma[1:3], eta[1:3], err[1:3], 0.1, 30, "range")
+    assert two["beta_err"] == pytest.approx(math.sqrt(2) * 0.02 / math.log(1 / 0.3), rel=1e-10)
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+def _flowcurve(phi, sigma, eta, jammed=None, status=None):
+    n = len(phi)
+    jammed = np.zeros(n, np.int8) if jammed is None else np.asarray(jammed, np.int8)
+    status = jammed.astype(np.int32) if status is None else np.asarray(status, np.int32)
+    return xr.Dataset(
+        {
+            "phi": ("state", np.asarray(phi, float)),
+            "sigma": ("state", np.asarray(sigma, float)),
+            "viscosity": ("state", np.asarray(eta, float)),
+            "viscosity_err": ("state", 0.02 * np.asarray(eta, float)),
+            "jammed": ("state", jammed),
+            "status": ("state", status),
+        }
+    )
+
+
+def test_fewer_points_than_parameters():
+    phi, sigma = _grid()
+    eta = mf.viscosity(phi, sigma, TRUE)
+    with pytest.raises(mf.MeanFieldError, match="5 flowing state points for 5 free parameters"):
+        mf.fit_meanfield(phi[:5], sigma[:5], eta[:5], 0.02 * eta[:5])
+    fc = _flowcurve(phi[:4], sigma[:4], eta[:4])
+    ds = build_meanfield_dataset(fc)  # note mode: written, with NaN parameters and the reason
+    assert ds.attrs["fit_status"].startswith("4 flowing state points for 5 free parameters")
+    assert np.all(np.isnan(ds["fit_parameters"].values))
+    assert ds.attrs["paper_fit_status"] == "ok"  # two jamming fractions from four points still work
+    with pytest.raises(mf.MeanFieldError, match="4 flowing state points"):
+        build_meanfield_dataset(fc, on_failure="error")
+
+
+def test_all_jammed():
+    fc = _flowcurve([0.8, 0.8, 0.82], [1.0, 10.0, 10.0], [1e6, 1e7, 1e7], jammed=[1, 1, 1])
+    ds = build_meanfield_dataset(fc)
+    assert "all 3 state points are excluded" in ds.attrs["fit_status"]
+    assert ds.attrs["diagram_source"] == "none"
+    assert list(ds["flow_state"].values) == [2, 2, 2]
+    assert ds.attrs["excluded_points"].count("jammed") == 3
+    with pytest.raises(mf.MeanFieldError, match="all 3 state points are excluded"):
+        build_meanfield_dataset(fc, on_failure="error")
+
+
+def test_nan_state_point_is_excluded_and_listed():
+    phi, sigma = _grid()
+    eta = mf.viscosity(phi, sigma, TRUE)
+    with pytest.raises(mf.MeanFieldError, match=r"phi=0.7, sigma=0.3 has viscosity = nan"):
+        mf.fit_meanfield(phi, sigma, np.where(np.arange(eta.size) == 1, np.nan, eta), 0.02 * eta)
+    bad = eta.copy()
+    bad[1] = np.nan
+    ds = build_meanfield_dataset(_flowcurve(phi, sigma, bad))
+    assert ds["used_in_fit"].values[1] == 0 and ds["exclusion_reason"].values[1] == "viscosity = nan"
+    assert "phi=0.7 sigma=0.3: viscosity = nan" in ds.attrs["excluded_points"]
+    assert ds.attrs["fit_points"] == eta.size - 1 and ds.attrs["fit_status"] == "ok"
+    np.testing.assert_allclose(ds["fit_parameters"].values, TRUE, rtol=1e-7)
+
+
+def test_degenerate_single_phi_is_refused():
+    """With one phi, alpha -> c^2 alpha and phi_J - phi -> c (phi_J - phi) leave eta_r unchanged."""
+    sigma = SIGMA
+    eta = mf.viscosity(0.76, sigma, TRUE)
+    with pytest.raises(mf.MeanFieldError, match="do not determine"):
+        mf.fit_meanfield(np.full(sigma.size, 0.76), sigma, eta, 0.02 * eta)
