@@ -20,7 +20,10 @@ from forcespace.coarse import read_coarse, read_points
 from forcespace.correlation import cell_widths, g_of_snapshots
 from forcespace.potential import PARAMETERS, fit_lj_gauss, initial_guess, v_from_g
 
-DEFAULT_LOWER = [1e-3, 0.3, -20.0, 0.5, 0.05]
+DEFAULT_LOWER = ["0.001", "auto", "-20", "0.5", "0.05"]
+#: 'auto' lower bound of s, in units of l_bin: g* = 0 below l_bin, so the LJ wall there is not
+#: seen by the data; this keeps the wall (V = 0 at s) below l_bin but on its scale
+S_LOWER_OVER_L_BIN = 0.75
 DEFAULT_UPPER = [50.0, 5.0, 20.0, 8.0, 3.0]
 
 
@@ -63,7 +66,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="initial eps,s,A,h0,w ('auto': from the data, see potential.initial_guess)",
     )
     parser.add_argument(
-        "--lower", default=",".join(map(str, DEFAULT_LOWER)), help="lower bounds eps,s,A,h0,w"
+        "--lower",
+        default=",".join(DEFAULT_LOWER),
+        help=f"lower bounds eps,s,A,h0,w ('auto' for s: {S_LOWER_OVER_L_BIN} l_bin)",
     )
     parser.add_argument(
         "--upper", default=",".join(map(str, DEFAULT_UPPER)), help="upper bounds eps,s,A,h0,w"
@@ -98,9 +103,9 @@ def run(args) -> int:
     if n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
         raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
     p0 = _five(args.p0, "--p0", allow_none=True)
-    lower, upper = _five(args.lower, "--lower"), _five(args.upper, "--upper")
-    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
-        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    lower, upper = _five(args.lower, "--lower", allow_none=True), _five(args.upper, "--upper")
+    if any(lo is None for k, lo in enumerate(lower) if k != 1):
+        raise UserError(f"--lower {args.lower}: only the bound of s may be 'auto'")
     stability = [float(x) for x in str(args.q_fit_stability).split(",") if x.strip()]
     check_writable(args.out)
 
@@ -108,6 +113,10 @@ def run(args) -> int:
     if len(points) == 0:
         raise UserError(f"{args.coarse}: no snapshots")
     l_bin = float(ds.attrs["l_bin"])
+    if lower[1] is None:
+        lower[1] = S_LOWER_OVER_L_BIN * l_bin
+    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
+        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
     tiles_path = args.tiles or ds.attrs.get("source")
     if not tiles_path:
         raise UserError(f"{args.coarse}: no --tiles given and no 'source' attribute to find the raw vertices")

@@ -520,13 +520,13 @@ properties:
               h0: {description: Bump centre h0 (h*)., type: [number, "null"], exclusiveMinimum: 0, default: null}
               w: {description: Bump width w (h*)., type: [number, "null"], exclusiveMinimum: 0, default: null}
           lower:
-            description: Lower bounds of the parameters. The LJ wall lies below l_bin where g* = 0 carries no data, so the bound on s keeps it on the scale of l_bin (active bounds are stored in fit_active_bounds).
+            description: Lower bounds of the parameters (bounds that are active at the optimum are listed in the attribute fit_active_bounds).
             type: object
             additionalProperties: false
-            default: {eps: 0.001, s: 0.8, A: -20.0, h0: 0.5, w: 0.05}
+            default: {eps: 0.001, s: null, A: -20.0, h0: 0.5, w: 0.05}
             properties:
               eps: {description: Lower bound of eps., type: number, default: 0.001}
-              s: {description: Lower bound of s (h*)., type: number, exclusiveMinimum: 0, default: 0.8}
+              s: {description: "Lower bound of s (h*); null means 0.75 l_bin: g* = 0 below l_bin, so the data do not see the LJ wall, and the bound keeps it below l_bin but on its scale.", type: [number, "null"], exclusiveMinimum: 0, default: null}
               A: {description: Lower bound of A (negative allows a second well)., type: number, default: -20.0}
               h0: {description: Lower bound of h0 (h*)., type: number, default: 0.5}
               w: {description: Lower bound of w (h*)., type: number, exclusiveMinimum: 0, default: 0.05}
