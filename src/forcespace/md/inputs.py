@@ -18,7 +18,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.optimize import minimize_scalar
+from scipy.optimize import brentq
 
 from forcespace.cli import UserError
 from forcespace.io import ContractError, check_writable, open_dataset
@@ -68,15 +68,21 @@ def read_potential(path) -> dict:
 
 
 def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
-    """Position and depth (-min V) of the deepest minimum of V in [r_lo, r_hi]."""
+    """Position and depth (-min V) of the deepest minimum of V in [r_lo, r_hi].
+
+    Grid search, then the root of F = -dV/dr between the neighbouring grid points (a minimum at
+    an end of the range is returned as is).
+    """
     r = np.linspace(r_lo, r_hi, 20001)
     v, _ = lj_gauss(r, **params)
     k = int(np.argmin(v))
     lo, hi = r[max(k - 1, 0)], r[min(k + 1, len(r) - 1)]
-    res = minimize_scalar(
-        lambda x: float(lj_gauss(x, **params)[0]), bounds=(lo, hi), method="bounded", options={"xatol": 1e-12}
-    )
-    return float(res.x), float(-res.fun)
+
+    def force(x):
+        return float(lj_gauss(x, **params)[1])
+
+    x = brentq(force, lo, hi, xtol=1e-14) if force(lo) * force(hi) < 0 else float(r[k])
+    return float(x), float(-lj_gauss(x, **params)[0])
 
 
 def check_parameters(p: MDParameters, s: float) -> None:

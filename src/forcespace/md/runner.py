@@ -52,12 +52,19 @@ def run_lammps(
     cwd=None,
     lmp: str | None = None,
     timeout: float | None = None,
+    tables: list | None = None,
 ) -> Path:
     """Run `lmp -in input_file -log log_file -var K V ...`; return the log path.
 
-    Raises LammpsError with the last lines of the LAMMPS log (or of its screen output) when the
-    executable is missing, the run fails, or it does not reach the end of the input.
+    `tables` lists (path, keyword) of pair tables to validate first: LAMMPS reads a non-finite
+    table value without complaint and fails only when the atoms blow up. Raises LammpsError with
+    the last lines of the LAMMPS log (and of its screen output) when the executable is missing,
+    the run fails, or it does not reach the end of the input.
     """
+    from forcespace.md.table import read_table
+
+    for path, keyword in tables or []:
+        read_table(path, keyword)
     exe = find_lmp(lmp)
     log_file = Path(log_file).resolve()
     cmd = [exe, "-in", str(Path(input_file).resolve()), "-log", str(log_file), "-screen", "none", "-nocite"]

@@ -1,0 +1,118 @@
+"""LAMMPS inputs from potential.nc (issue 6): content, well depth and units, bad input named."""
+
+import json
+
+import numpy as np
+import pytest
+
+from forcespace.cli import UserError, main
+from forcespace.io import ContractError
+from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters, well
+from forcespace.md.table import lj_gauss, read_table
+from tests.test_md_table import KNOWN, write_potential
+
+
+def test_input_has_the_protocol_and_its_parameters(tmp_path):
+    pot = write_potential(tmp_path / "potential.nc")
+    p = MDParameters(n_particles=[1000, 4000], temperatures=[0.3, 1.2], cutoff=4.0, seed=7)
+    in_path, table_path = build_inputs(pot, tmp_path / "md", p)
+    text = in_path.read_text()
+    for command in (
+        "units           lj",
+        "dimension       2",
+        "boundary        p p p",
+        "region          box block 0 100 0 100",
+        "pair_style      table linear 4000",
+        "pair_coeff      1 1 ${table} FORCESPACE 4",
+        "create_atoms    1 random ${N} ${seed}",
+        "fix             flat all enforce2d",
+        "velocity        all create ${T_hi}",
+        "fix             thermostat all nvt temp ${T_hi} ${T_lo}",
+        "fix             thermostat all nvt temp ${T_lo} ${T_lo}",
+        "dump            traj all custom 1000 ${dump} id x y",
+        "variable        N index 1000",
+        "variable        seed index 7",
+    ):
+        assert command in text, command
+    meta = read_input_parameters(in_path)
+    assert meta["fit_parameters"] == KNOWN and meta["n_particles"] == [1000, 4000]
+    # the well depth sets the temperature scale: compare with a dense grid and F(r_well) = 0
+    r = np.linspace(0.6, 4.0, 400001)
+    v, _ = lj_gauss(r, **KNOWN)
+    assert meta["eps_well"] == pytest.approx(-v.min(), rel=1e-9)
+    assert lj_gauss(meta["r_well"], **KNOWN)[1] == pytest.approx(0.0, abs=1e-9)
+    # LJ minimum at 2^(1/6) s, lifted by the Gaussian's tail there
+    lj_min = 2 ** (1 / 6)
+    assert meta["r_well"] == pytest.approx(lj_min, abs=5e-3)
+    assert meta["tau"] == pytest.approx(KNOWN["s"] / np.sqrt(meta["eps_well"]), rel=1e-12)
+    assert "T_hi equal 2*v_eps_well" in text
+    rr, e, f = read_table(table_path, "FORCESPACE")
+    assert rr[0] == pytest.approx(0.6) and rr[-1] == pytest.approx(4.0) and e[-1] == 0.0
+    assert meta["energy_shift"] == pytest.approx(lj_gauss(4.0, **KNOWN)[0], rel=1e-12)
+
+
+def test_well_of_the_pure_lj_model():
+    r_well, depth = well({"eps": 0.7, "s": 1.3, "A": 0.0, "h0": 2.0, "w": 0.3}, 0.8, 5.0)
+    assert r_well == pytest.approx(2 ** (1 / 6) * 1.3, rel=1e-8)
+    assert depth == pytest.approx(0.7, rel=1e-12)
+
+
+NO_WELL = [{"eps": 0.0}, {"eps": -0.5}, {"eps": 0.2, "A": 20.0, "h0": 2.0, "w": 2.0}]
+
+
+@pytest.mark.parametrize("params", NO_WELL)
+def test_potential_without_attractive_well_is_refused(tmp_path, params):
+    pot = write_potential(tmp_path / "flat.nc", **params)
+    with pytest.raises(ContractError, match=r"flat\.nc.*fit_parameters.*no attractive well"):
+        build_inputs(pot, tmp_path / "md", MDParameters())
+    assert not (tmp_path / "md" / "in.lmp").exists() and not (tmp_path / "md" / "pair.table").exists()
+
+
+def test_potential_missing_parameters_or_file(tmp_path):
+    import xarray as xr
+
+    pot = write_potential(tmp_path / "p.nc")
+    with xr.open_dataset(pot) as ds:
+        cut = ds.isel(parameter=[0, 1, 2, 3], parameter_b=[0, 1, 2, 3]).load()
+    cut.to_netcdf(tmp_path / "cut.nc")
+    with pytest.raises(ContractError, match=r"cut\.nc.*'parameter'.*\['w'\]"):
+        build_inputs(tmp_path / "cut.nc", tmp_path / "md", MDParameters())
+    with pytest.raises(ContractError, match=r"nothere\.nc.*does not exist"):
+        build_inputs(tmp_path / "nothere.nc", tmp_path / "md", MDParameters())
+
+
+@pytest.mark.parametrize(
+    "change, message",
+    [
+        ({"temperatures": [0.5, 2.5]}, "temperature 2.5"),
+        ({"n_particles": [20000]}, "n_particles 20000"),
+        ({"box": (8.0, 8.0)}, "twice cutoff"),
+        ({"production_steps": 1500}, "multiple of dump_interval"),
+        ({"timestep": 0.0}, "timestep"),
+        ({"table_r_min": 5.0}, "table_r_min"),
+    ],
+)
+def test_bad_parameters_are_named(tmp_path, change, message):
+    pot = write_potential(tmp_path / "p.nc")
+    with pytest.raises(UserError, match=message):
+        build_inputs(pot, tmp_path / "md", MDParameters(**change))
+
+
+def test_stage_command_line(tmp_path, capsys):
+    pot = write_potential(tmp_path / "p.nc")
+    out = tmp_path / "md"
+    args = ["--n-particles", "500", "--temperatures", "0.4", "--table-spacing", "rsq", "--cutoff", "3.5"]
+    code = main(["lammps-input", str(pot), "--out-dir", str(out), *args])
+    assert code == 0
+    meta = read_input_parameters(out / "in.lmp")
+    assert meta["table_spacing"] == "rsq" and meta["cutoff"] == 3.5 and meta["n_particles"] == [500]
+    assert "N 4000 RSQ" in (out / "pair.table").read_text()
+    assert json.loads(json.dumps(meta)) == meta
+    code = main(["lammps-input", str(tmp_path / "missing.nc"), "--out-dir", str(out)])
+    assert code == 2 and "missing.nc" in capsys.readouterr().err
+
+
+def test_foreign_input_file_is_refused(tmp_path):
+    (tmp_path / "in.lmp").write_text("units lj\n")
+    with pytest.raises(ContractError, match="forcespace-parameters"):
+        read_input_parameters(tmp_path / "in.lmp")
