@@ -385,3 +385,20 @@ def test_missing_file_and_gzip_detection(plain, tmp_path):
     broken.write_bytes(FILES["par"].read_bytes()[:5000])
     with pytest.raises(ContractError, match="par_broken"):
         import_lfdem(plain["data"], broken, plain["int"])
+
+
+def test_simulate_restarts_from_the_import(ds, tmp_path):
+    """`simulate --initial` accepts the imported file: from LF_DEM's first snapshot (no contacts, so
+    the missing tangential springs do not matter) its first shear rate is LF_DEM's, within the
+    rounding of the printed positions (gaps to 1e-4 a against lambda = 0.02 a: a few 1e-3)."""
+    pytest.importorskip("forcespace.suspension.run")
+    from forcespace.io import write_dataset
+
+    src = write_dataset(ds, tmp_path / "lfdem.nc")
+    out = tmp_path / "restart.nc"
+    argv = ["simulate", "--initial", str(src), "--initial-snapshot", "0", "--strain", "0.0005"]
+    assert main(argv + ["--sample-interval", "0.0001", "--out", str(out)]) == 0
+    back = read_sim(out)
+    assert back.attrs["N"] == 500 and back.attrs["phi"] == pytest.approx(ds.attrs["phi"], abs=1e-4)
+    np.testing.assert_allclose(back["radius"].values, ds["radius"].values)
+    assert back["shear_rate"].values[0] == pytest.approx(ds["shear_rate"].values[0], rel=5e-3)
