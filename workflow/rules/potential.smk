@@ -1,39 +1,27 @@
 # Force space II: coarse-graining, g*(h), V*(h) and its fit, Fourier analysis (paper Figs. 8, 9, 11).
 # The first l_bin of config["coarse"]["l_bin"] is the primary one: results/coarse/ and
 # results/potential/ (what figures and MD read); every other l_bin goes to .../lbin{l}/.
+import os
+
 COARSE = config["coarse"]
 POT = config["potential"]
 L_BINS = [fmt(l) for l in COARSE["l_bin"]]
 
 
-def lbin_dir(stage, l):
-    return stage if l == L_BINS[0] else f"{stage}/lbin{l}"
-
-
-def lbin_of(directory):
-    return L_BINS[0] if "/lbin" not in directory else directory.split("/lbin", 1)[1]
-
-
-def potential_files():
-    return expand("results/potential/{key}.nc", key=STATE_KEYS)
-
-
-def fig08_state():
-    """(phi, sigma) of Fig. 8: as configured, else the highest phi and sigma of the grid."""
-    fig = POT["figures"]
-    phi = (
-        fmt(fig["fig08_phi"]) if fig["fig08_phi"] is not None else fmt(max(SIM["phi"]))
+# every l_bin's output directory under results/{coarse,potential} ("" for the primary one)
+L_BIN_DIRS = {l: "" if k == 0 else f"lbin{l}" for k, l in enumerate(L_BINS)}
+POTENTIAL_FILES = expand("results/potential/{key}.nc", key=STATE_KEYS)
+# Fig. 8: the configured state point, else the highest phi and sigma of the grid
+_fig = POT["figures"]
+FIG08 = (
+    fmt(max(SIM["phi"]) if _fig["fig08_phi"] is None else _fig["fig08_phi"]),
+    fmt(max(SIM["sigma"]) if _fig["fig08_sigma"] is None else _fig["fig08_sigma"]),
+)
+if FIG08 not in STATES:
+    raise ValueError(
+        f"config potential.figures: Fig. 8 state phi={FIG08[0]}, sigma={FIG08[1]} is not on the simulate grid"
     )
-    sigma = (
-        fmt(fig["fig08_sigma"])
-        if fig["fig08_sigma"] is not None
-        else fmt(max(SIM["sigma"]))
-    )
-    if (phi, sigma) not in STATES:
-        raise ValueError(
-            f"config potential.figures: fig08 state phi={phi}, sigma={sigma} is not in the simulate grid"
-        )
-    return f"phi{phi}_sigma{sigma}"
+FIG08_KEY = f"phi{FIG08[0]}_sigma{FIG08[1]}"
 
 
 rule coarse_grain:
@@ -54,7 +42,7 @@ rule coarse_grain:
         mem_mb=COARSE["mem_mb"],
         runtime=COARSE["runtime_minutes"],
     params:
-        l_bin=lambda wildcards: lbin_of(wildcards.cdir),
+        l_bin=lambda wildcards: wildcards.cdir.partition("lbin")[2] or L_BINS[0],
         seed=COARSE["seed"],
     script:
         "../scripts/coarse_grain.py"
@@ -90,9 +78,9 @@ rule potential:
 
 rule figure_coarse_graining:
     input:
-        tiles=f"results/tiles/{fig08_state()}.nc",
-        coarse=f"results/coarse/{fig08_state()}.nc",
-        potential=f"results/potential/{fig08_state()}.nc",
+        tiles=f"results/tiles/{FIG08_KEY}.nc",
+        coarse=f"results/coarse/{FIG08_KEY}.nc",
+        potential=f"results/potential/{FIG08_KEY}.nc",
     output:
         report(
             figure("fig08_coarse_graining"),
@@ -115,7 +103,7 @@ rule figure_coarse_graining:
 
 rule figure_potential:
     input:
-        potentials=potential_files(),
+        potentials=POTENTIAL_FILES,
     output:
         report(
             figure("fig09_potential"),
@@ -138,7 +126,7 @@ rule figure_potential:
 
 rule figure_fourier:
     input:
-        potentials=potential_files(),
+        potentials=POTENTIAL_FILES,
     output:
         report(
             figure("fig11_fourier"),
@@ -163,12 +151,8 @@ rule figure_fourier:
 TARGETS.extend(
     [
         *(
-            f"results/{lbin_dir('coarse', l)}/{key}.nc"
-            for l in L_BINS
-            for key in STATE_KEYS
-        ),
-        *(
-            f"results/{lbin_dir('potential', l)}/{key}.nc"
+            os.path.join("results", stage, L_BIN_DIRS[l], f"{key}.nc")
+            for stage in ("coarse", "potential")
             for l in L_BINS
             for key in STATE_KEYS
         ),
