@@ -227,7 +227,7 @@ def test_contact_states_and_counts_match_time_series(ds, raw):
             <= halfulp(frac * n_int * 2 / 500) * 250 / n_int
         )
         reduced = raw["int"][k][1][:, 6]
-        assert ds["max_overlap"].values[line] == -reduced.min()
+        assert ds["max_overlap"].values[line] == max(0.0, -reduced.min())
 
 
 # --------------------------------------------------------------------------- stresses

@@ -41,7 +41,7 @@ NOTES = {
     "stress_xy_hydro_note": "LF_DEM Viscosity(hydro) + Viscosity(dashpot), times the shear rate",
     "pressure_note": "1.5 x LF_DEM particle pressure (its trace/3 includes the out-of-plane yy = 0)",
     "frictional_fraction_note": "LF_DEM frictional contact number * N / 2 / number of interactions",
-    "max_overlap_note": "-(LF_DEM min reduced gap) in a: exact for two small particles; the surface "
+    "max_overlap_note": "max(0, -LF_DEM min reduced gap) in a: exact for two small particles; the surface "
     "overlap of larger pairs is up to (a_i + a_j)/2 times it",
     "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; LF_DEM's int file omits part "
     "of the contact forces, so lfdem_drag differs from it on some particles in contact",
@@ -367,7 +367,7 @@ def _timeseries(data: LFDEMFile, n: int):
         "pressure": 1.5 * col["pressure"],
         "frictional_fraction": frictional_fraction,
         # LF_DEM's min gap is reduced (2r/(a_i+a_j) - 2): overlap in a for a pair of small particles
-        "max_overlap": -col["min_gap"],
+        "max_overlap": np.maximum(0.0, -col["min_gap"]),
     }
     return ts, col
 
