@@ -54,7 +54,9 @@ def add_arguments(parser) -> None:
     grp.add_argument("--kt-ratio", type=float, default=m.kt_ratio, help="kt / kn")
     grp.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction coefficient")
     grp = parser.add_argument_group("integrator")
-    grp.add_argument("--method", choices=("heun", "euler"), default=g.method, help="time stepping")
+    grp.add_argument(
+        "--method", choices=("implicit", "heun", "euler"), default=g.method, help="time stepping"
+    )
     grp.add_argument("--disp-max", type=float, default=g.disp_max, help="largest displacement per step (a)")
     grp.add_argument("--gap-fraction", type=float, default=g.gap_fraction, help="largest gap change per step")
     grp.add_argument("--max-steps", type=int, default=g.max_steps, help="step budget, 0 = none")

@@ -41,6 +41,7 @@ class Timers(dict):
         self.evaluations = 0
         self.steps = 0
         self.rebuilds = 0
+        self.coulomb_resolves = 0
 
     def add(self, phase, t0):
         t1 = time.perf_counter()
@@ -66,11 +67,22 @@ class Evaluation:
     interacting: np.ndarray
     spring_rate: np.ndarray
     gap_rate: np.ndarray
+    k_eff: np.ndarray  # (M, 2) dt kn abar, dt kt abar of implicit springs (0 when explicit)
 
     def stress_tensor(self):
         """Total, hydro, repulsive and contact stress (xx, xy, yy) at this shear rate (sigma0)."""
         hyd = self.shear_rate * self.stress[0]
-        return hyd + self.stress[1] + self.stress[2], hyd, self.stress[1], self.stress[2]
+        con = self.stress[2] + self.shear_rate * self.stress[3]
+        return hyd + self.stress[1] + con, hyd, self.stress[1], con
+
+    def contact_force_increment(self):
+        """Force on i from j added by the implicit springs over the step (M, 2), F0."""
+        r = np.sqrt((self.sep**2).sum(axis=1))
+        n = self.sep / r[:, None]
+        t = np.c_[-n[:, 1], n[:, 0]]
+        return (self.k_eff[:, 0] * self.gap_rate)[:, None] * n + (self.k_eff[:, 1] * self.spring_rate)[
+            :, None
+        ] * t
 
 
 @njit(cache=True)
@@ -153,11 +165,27 @@ class System:
         return 2 * dmax + abs(self.strain_since) * self.list_range > self.integ.skin
 
     # ------------------------------------------------------------------ evaluation
-    def evaluate(self, pos, shift, spring) -> Evaluation:
+    def evaluate(self, pos, shift, spring, dt=0.0) -> Evaluation:
+        """Velocities, shear rate and stresses; with dt > 0 the tangential springs are implicit and
+        any sticking contact whose force would pass mu F_n within the step is re-solved as sliding."""
+        slide = np.zeros(self.pi.size)
+        ev = self._evaluate(pos, shift, spring, dt, slide)
+        if dt > 0:
+            for _ in range(10):
+                f_end = ev.ft + ev.k_eff[:, 1] * ev.spring_rate
+                over = (ev.state == 1) & (np.abs(f_end) > self.model.mu * ev.fn)
+                if not over.any():
+                    break
+                self.timers.coulomb_resolves += 1
+                slide[over] = np.sign(f_end[over])
+                ev = self._evaluate(pos, shift, spring, dt, slide)
+        return ev
+
+    def _evaluate(self, pos, shift, spring, dt, slide) -> Evaluation:
         tm = self.timers
         m = self.model
         t0 = time.perf_counter()
-        vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter = assemble(
+        vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, k_eff, affine = assemble(
             pos,
             self.radius,
             self.pi,
@@ -176,6 +204,8 @@ class System:
             self.kn,
             self.kt,
             m.mu,
+            dt,
+            slide,
         )
         matrix = self.pattern.matrix(vals)
         t0 = tm.add("assembly", t0)
@@ -198,16 +228,18 @@ class System:
             sol,
             self.area,
             self.h_coefficient,
+            k_eff,
+            affine,
+            self.radius,
         )
-        eta_h = st[0, 1]
-        gammadot = (self.sigma - st[1, 1] - st[2, 1]) / eta_h
+        gammadot = (self.sigma - st[1, 1] - st[2, 1]) / (st[0, 1] + st[3, 1])
         vel = (gammadot * sol[:, 0] + sol[:, 1] + sol[:, 2]).reshape(self.n, 3)
         t0 = tm.add("stress", t0)
         srate, hrate = _pair_rates(self.pi, self.pj, sep, vel, self.radius, gammadot, state, inter)
         tm.add("contacts", t0)
         tm.evaluations += 1
         return Evaluation(
-            gammadot, vel, sol, st, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, srate, hrate
+            gammadot, vel, sol, st, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, srate, hrate, k_eff
         )
 
     def time_step(self, ev: Evaluation) -> float:
@@ -238,13 +270,22 @@ class System:
     def step(self, state):
         """Advance `state` (pos, shift, strain, time, spring) by one step; return (start evaluation, dt)."""
         pos0, shift0, s0 = state["pos"], state["shift"], state["spring"]
-        e0 = self.evaluate(pos0, shift0, s0)
+        if self.integ.method == "implicit":
+            dt = state.get("dt_next") or 0.0
+            if dt <= 0:  # first step: the explicit rates set the step
+                dt = self.time_step(self.evaluate(pos0, shift0, s0))
+            e0 = self.evaluate(pos0, shift0, s0, dt)
+        else:
+            e0 = self.evaluate(pos0, shift0, s0)
         t0 = time.perf_counter()
-        dt = self.time_step(e0)
+        if self.integ.method == "implicit":
+            state["dt_next"] = min(self.time_step(e0), 2.0 * dt)
+        else:
+            dt = self.time_step(e0)
         u0 = self._flow(pos0, e0.shear_rate, e0.velocity)
         ly, lx = self.box[1], self.box[0]
         self.timers.add("contacts", t0)
-        if self.integ.method == "euler":
+        if self.integ.method in ("euler", "implicit"):
             pos = pos0 + dt * u0
             dstrain = dt * e0.shear_rate
             spring = e0.spring + dt * e0.spring_rate

@@ -65,11 +65,13 @@ class ModelParameters:
 class IntegratorParameters:
     """Time stepping and budgets."""
 
-    #: "heun" (second-order predictor-corrector, default) or "euler" (LF_DEM's scheme)
-    method: str = "heun"
+    #: "implicit" (Euler with backward-Euler contact springs, default: the stiff tangential spring
+    #: no longer limits the step), "heun" (explicit second-order predictor-corrector) or "euler"
+    #: (explicit, LF_DEM's scheme)
+    method: str = "implicit"
     #: largest displacement per step (a) of any particle relative to the flow, of any contact
     #: point sliding, and of the flow itself over a gap (gammadot dt <= disp_max)
-    disp_max: float = 5e-3
+    disp_max: float = 1e-2
     #: also limit the change of every interacting gap per step to this fraction of the gap plus
     #: the repulsion length, so that the stiff near-contact dynamics is resolved
     gap_fraction: float = 0.5
@@ -90,8 +92,8 @@ class IntegratorParameters:
     def validate(self, where: str = "integrator") -> None:
         from forcespace.cli import UserError
 
-        if self.method not in ("heun", "euler"):
-            raise UserError(f"{where}: method must be 'heun' or 'euler', got {self.method!r}")
+        if self.method not in ("implicit", "heun", "euler"):
+            raise UserError(f"{where}: method must be implicit, heun or euler, got {self.method!r}")
         if self.solver not in ("auto", "cholmod", "superlu"):
             raise UserError(f"{where}: solver must be auto, cholmod or superlu, got {self.solver!r}")
         for name in ("disp_max", "gap_fraction", "dt_max", "skin", "jam_viscosity", "blowup_overlap"):

@@ -102,11 +102,20 @@ def assemble(
     kn,
     kt,
     mu,
+    dt,
+    slide,
 ):
     """Slot values of R, right-hand sides (3N, 3) and the pair state of one configuration.
 
+    With dt > 0 the tangential springs are implicit (backward Euler over the step about to be
+    taken): their stiffness dt kt abar g_s g_s^T joins R, with g_s the generalised direction of the
+    tangential stretch, and the stretching by the imposed flow moves to the rate-proportional
+    right-hand side. Sliding contacts (and those flagged in `slide`, +-1, which would pass the
+    Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n.
+
     Returns vals, rhs, sep (M, 2), gap (M), sq (M), lg (M), f_rep (M, magnitude), f_n (M),
-    f_t (M), spring (M, clipped), state (M), interacting (M, bool)."""
+    f_t (M), spring (M, clipped), state (M), interacting (M, bool), k_eff (M, 2: normal and
+    tangential stiffness times dt), affine (M, 2: gap and stretch rates per unit shear rate)."""
     n = pos.shape[0]
     m = pi.shape[0]
     vals = np.zeros(9 * n + 18 * m)
@@ -121,6 +130,8 @@ def assemble(
     s_out = np.zeros(m)
     state = np.zeros(m, np.int64)
     inter = np.zeros(m, np.bool_)
+    k_eff = np.zeros((m, 2))
+    affine = np.zeros((m, 2))
     for p in range(n):
         a = radius[p]
         vals[9 * p + 0] = a
@@ -170,6 +181,10 @@ def assemble(
         rhs[3 * j, 1] += fr * nx
         rhs[3 * j + 1, 1] += fr * ny
         f_n, f_t, s_k, st = contact_forces(h, ai, aj, spring[k], kn, kt, mu)
+        if st == 1 and slide[k] != 0.0:  # would pass the Coulomb limit within the step: slide
+            f_t = slide[k] * mu * f_n
+            s_k = f_t / (kt * 0.5 * (ai + aj)) if kt > 0 else 0.0
+            st = 2
         fn[k] = f_n
         ft[k] = f_t
         s_out[k] = s_k
@@ -184,7 +199,37 @@ def assemble(
             rhs[3 * j + 1, 2] -= -f_n * ny + f_t * ty
             rhs[3 * i + 2, 2] += ai * f_t
             rhs[3 * j + 2, 2] += aj * f_t
-    return vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter
+            if dt > 0:
+                abar = 0.5 * (ai + aj)
+                # the normal spring stays explicit (relaxation time ~ (a/delta)/kn >> dt), so that
+                # the Coulomb bound on the tangential force is exact over the step
+                kn_dt = 0.0
+                kt_dt = dt * kt * abar if st == 1 else 0.0
+                k_eff[k, 0] = kn_dt
+                k_eff[k, 1] = kt_dt
+                # gap rate = g_h . v + gammadot h_aff; stretch rate = g_s . v + gammadot s_aff
+                h_aff = nx * dy
+                s_aff = tx * dy + abar
+                affine[k, 0] = h_aff
+                affine[k, 1] = s_aff
+                gh = (-nx, -ny, 0.0, nx, ny, 0.0)
+                gs = (-tx, -ty, -ai, tx, ty, -aj)
+                dof = (3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2)
+                for a_ in range(6):
+                    rhs[dof[a_], 0] -= kn_dt * h_aff * gh[a_] + kt_dt * s_aff * gs[a_]
+                    for b_ in range(6):
+                        kv = kn_dt * gh[a_] * gh[b_] + kt_dt * gs[a_] * gs[b_]
+                        pa, pb = a_ // 3, b_ // 3
+                        ra, rb = a_ % 3, b_ % 3
+                        if pa == 0 and pb == 0:
+                            vals[9 * i + 3 * ra + rb] += kv
+                        elif pa == 1 and pb == 1:
+                            vals[9 * j + 3 * ra + rb] += kv
+                        elif pa == 0:
+                            vals[base + 3 * ra + rb] += kv
+                        else:
+                            vals[base + 9 + 3 * ra + rb] += kv
+    return vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, k_eff, affine
 
 
 def cholmod_available() -> bool:

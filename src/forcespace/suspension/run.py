@@ -96,7 +96,7 @@ def make_snapshot(system: System, ev: Evaluation, pos, shift, strain) -> Snapsho
     nrm = sep / np.linalg.norm(sep, axis=1)[:, None]
     tng = np.c_[-nrm[:, 1], nrm[:, 0]]
     frep = -ev.frep[k, None] * nrm
-    fcon = -ev.fn[k, None] * nrm + ev.ft[k, None] * tng
+    fcon = -ev.fn[k, None] * nrm + ev.ft[k, None] * tng + ev.contact_force_increment()[k]
     body = -system.radius[:, None] * ev.velocity[:, :2]
     return Snapshot(
         strain=float(strain),
@@ -146,6 +146,7 @@ class _Run:
             "strain": 0.0,
             "time": 0.0,
             "spring": None,
+            "dt_next": 0.0,
         }
         self.ts = {k: [] for k in TIMESERIES}
         self.snapshots: list[Snapshot] = []
@@ -196,6 +197,7 @@ def _save_checkpoint(run: _Run, path, timers, solver_name, history):
         ckpt_shift=st["shift"],
         ckpt_strain=st["strain"],
         ckpt_time=st["time"],
+        ckpt_dt_next=float(st.get("dt_next") or 0.0),
         ckpt_next_sample=run.next_sample,
         ckpt_next_snapshot=run.next_snapshot,
         ckpt_steps=run.steps,
@@ -219,6 +221,7 @@ def _load_checkpoint(path, params: RunParameters) -> _Run:
     run.state.update(
         strain=float(ds.attrs["ckpt_strain"]),
         time=float(ds.attrs["ckpt_time"]),
+        dt_next=float(ds.attrs["ckpt_dt_next"]),
         spring=ds["ckpt_spring"].values.copy(),
     )
     run.ts = {k: list(ds[k].values) for k in TIMESERIES}
@@ -367,6 +370,10 @@ def simulate(
             )
             last_print = now
     t0 = time.perf_counter()
+    if stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9:
+        # the scheduled snapshot at the end of the run (a later --initial starts from it)
+        ev = system.evaluate(st["pos"], st["shift"], st["spring"])
+        run.snapshots.append(make_snapshot(system, ev, st["pos"], st["shift"], st["strain"]))
     wall = time.perf_counter() - wall0
     ds = _dataset(
         run,

@@ -25,12 +25,17 @@ SIX_PI = 6.0 * math.pi
 
 
 @njit(cache=True)
-def stress_parts(pi, pj, coef, sep, sq, lg, frep, fn, ft, state, inter, vel, area, h_coefficient):
-    """(3, 3) array: rows hydro per unit rate, repulsive, contact; columns xx, xy, yy (sigma0).
+def stress_parts(
+    pi, pj, coef, sep, sq, lg, frep, fn, ft, state, inter, vel, area, h_coefficient, k_eff, affine, radius
+):
+    """(4, 3) array: rows hydro per unit rate, repulsive, contact, implicit-spring contact per unit
+    rate; columns xx, xy, yy (sigma0).
 
     vel (3N, 3): non-affine velocities (u_x, u_y, omega) per unit rate, from repulsion, from
-    contacts."""
-    out = np.zeros((3, 3))
+    contacts. With implicit springs (k_eff > 0) the contact forces over the step include
+    dt K (gap and stretch rates); their dipoles are split into the rate-proportional part (row 3,
+    from column 0 and the imposed flow) and the rest (into row 2)."""
+    out = np.zeros((4, 3))
     m = pi.shape[0]
     vi = np.empty(3)
     vj = np.empty(3)
@@ -65,7 +70,28 @@ def stress_parts(pi, pj, coef, sep, sq, lg, frep, fn, ft, state, inter, vel, are
             out[2, 0] += sep[k, 0] * fx
             out[2, 1] += 0.5 * (sep[k, 0] * fy + sep[k, 1] * fx)
             out[2, 2] += sep[k, 1] * fy
-    for a in range(3):
+            if k_eff[k, 0] > 0 or k_eff[k, 1] > 0:
+                tx = -ny
+                ty = nx
+                for col in range(3):
+                    hr = 0.0
+                    sr = 0.0
+                    for d in range(2):
+                        dv = vel[3 * j + d, col] - vel[3 * i + d, col]
+                        hr += dv * (nx if d == 0 else ny)
+                        sr += dv * (tx if d == 0 else ty)
+                    sr -= radius[i] * vel[3 * i + 2, col] + radius[j] * vel[3 * j + 2, col]
+                    row = 2
+                    if col == 0:
+                        hr += affine[k, 0]
+                        sr += affine[k, 1]
+                        row = 3
+                    fx = k_eff[k, 0] * hr * nx + k_eff[k, 1] * sr * tx
+                    fy = k_eff[k, 0] * hr * ny + k_eff[k, 1] * sr * ty
+                    out[row, 0] += sep[k, 0] * fx
+                    out[row, 1] += 0.5 * (sep[k, 0] * fy + sep[k, 1] * fx)
+                    out[row, 2] += sep[k, 1] * fy
+    for a in range(4):
         for q in range(3):
             out[a, q] *= SIX_PI / area
     out[0, 1] += 1.0  # solvent, viscosity 1
