@@ -124,3 +124,14 @@ def test_mean_curves_errors():
     # counts 3 and 4 at s = 0.6: sample std 1/sqrt(2), standard error 1/2
     np.testing.assert_allclose(out["n_clusters_err"], [0, 0.5, 0, 0])
     assert np.isnan(mean_curves([a], [4], s, 0.1)["n_clusters_err"]).all()
+
+
+def test_gap_wider_than_the_first_margin():
+    # two tight clumps half a cell apart: the tree's longest edge exceeds the first image margin
+    rng = np.random.default_rng(8)
+    cell = np.array([[100.0, 0.0], [20.0, 100.0]])
+    pts = np.concatenate([rng.normal(scale=0.5, size=(60, 2)) + 10, rng.normal(scale=0.5, size=(60, 2)) + 60])
+    lengths = mst_lengths(pts, cell)
+    assert lengths[-1] > 4 * np.sqrt(1e4 / 120)  # longer than the default margin
+    s = s_values(lengths)
+    np.testing.assert_array_equal(cluster_counts(lengths, 120, s), dbscan_counts(pts, cell, s))

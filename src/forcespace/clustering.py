@@ -70,24 +70,23 @@ def mst_lengths(points, cell) -> np.ndarray:
     n = len(points)
     if n <= 1:
         return np.zeros(0)
-    layers = None
-    while True:
+    margin = None
+    for _ in range(8):
         if n <= 64:  # all pairs are cheaper than images, and exact whatever the cell
             i, j = _brute_edges(points)
-            reach = np.inf
+            margin = np.inf
         else:
-            i, j, reach = delaunay_edges(points, cell, layers)
+            i, j, margin = delaunay_edges(points, cell, margin)
         w = periodic_distance(points[i], points[j], cell)
         tree = minimum_spanning_tree(n, i, j, w)
         lengths = np.sort(w[tree])
-        if len(tree) == n - 1 and (len(lengths) == 0 or lengths[-1] <= reach):
+        if len(tree) == n - 1 and (len(lengths) == 0 or lengths[-1] <= margin):
             return lengths
-        # a tree edge longer than the images reach: more images (sparse points in a small cell)
-        layers = 2 if layers is None else layers + 1
-        if layers > 6:
-            i, j = _brute_edges(points)
-            w = periodic_distance(points[i], points[j], cell)
-            return np.sort(w[minimum_spanning_tree(n, i, j, w)])
+        # a tree edge longer than the images reach (sparse points, a wide gap): wider margin
+        margin = 2.0 * max(margin, lengths[-1] if len(lengths) else 0.0)
+    i, j = _brute_edges(points)
+    w = periodic_distance(points[i], points[j], cell)
+    return np.sort(w[minimum_spanning_tree(n, i, j, w)])
 
 
 def cluster_counts(lengths, n, s) -> np.ndarray:

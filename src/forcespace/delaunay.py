@@ -214,21 +214,40 @@ def _check_torus(tri: PeriodicTriangulation) -> None:
         )
 
 
-def delaunay_edges(points, cell, layers=None) -> tuple[np.ndarray, np.ndarray, float]:
+def _buffer_images(points, red, margin):
+    """Points (wrapped in `red`) and their images within `margin` of the cell: (ext, index), central first."""
+    n = len(points)
+    area = abs(np.linalg.det(red))
+    frac = fractional(points, red)
+    # fractional width of a margin along each axis: margin / (height of the cell across that axis)
+    width = margin * np.array([np.hypot(*red[1]), np.hypot(*red[0])]) / area
+    k0, k1 = (int(np.ceil(w)) for w in width)
+    blocks, index = [points], [np.arange(n)]
+    for m in range(-k0, k0 + 1):
+        for q in range(-k1, k1 + 1):
+            if m == 0 and q == 0:
+                continue
+            g = frac + np.array([m, q])
+            sel = np.all((g >= -width) & (g <= 1 + width), axis=1)
+            blocks.append(cartesian(g[sel], red))
+            index.append(np.flatnonzero(sel))
+    return np.concatenate(blocks), np.concatenate(index)
+
+
+def delaunay_edges(points, cell, margin=None) -> tuple[np.ndarray, np.ndarray, float]:
     """Candidate edges (i, j), i != j, of the periodic Euclidean Delaunay graph (a superset).
 
-    Exact duplicates are linked to one copy and triangulated once; points qhull still treats as
-    coincident are linked to their nearest vertex and to its neighbours. Returns (i, j, reach):
-    every edge of the torus' Euclidean minimum spanning tree (minimum-image metric) no longer
-    than `reach` is among the pairs. Why: such an edge (p, q') of the infinite periodic set is a
-    relative-neighbourhood, hence Delaunay, edge, and q' lies in the images when |p q'| <= reach
-    (layers times the smallest height of the reduced cell); a Delaunay edge of a set stays one of
-    any subset holding both ends.
+    The points are triangulated with their images within `margin` of the cell (default four mean
+    spacings). Exact duplicates are linked to one copy and triangulated once; points qhull still
+    treats as coincident are linked to their nearest vertex and to its neighbours. Returns
+    (i, j, margin): every edge of the torus' Euclidean minimum spanning tree (minimum-image
+    metric) no longer than `margin` is among the pairs. Why: such an edge (p, q') of the infinite
+    periodic set is a relative-neighbourhood, hence Delaunay, edge; q' lies among the images when
+    |p q'| <= margin; and a Delaunay edge of a set stays one of any subset holding both ends.
     """
     points = np.asarray(points, dtype=float)
     n = len(points)
     red, _ = reduce_cell(cell)
-    reach = abs(np.linalg.det(red)) / np.sqrt(max(red[0] @ red[0], red[1] @ red[1]))
     pos = wrap(points, red)
     uniq, inverse = np.unique(pos, axis=0, return_inverse=True)
     inverse = inverse.ravel()
@@ -237,9 +256,10 @@ def delaunay_edges(points, cell, layers=None) -> tuple[np.ndarray, np.ndarray, f
     dup = np.flatnonzero(rep[inverse] != np.arange(n))
     pairs = [np.column_stack([rep[inverse[dup]], dup])]
     m = len(uniq)
-    layers = _layers(m) if layers is None else int(layers)
+    if margin is None:
+        margin = 4.0 * np.sqrt(abs(np.linalg.det(red)) / max(m, 1))
     if m >= 2:
-        ext, _, idx = _images(uniq, red, layers)
+        ext, idx = _buffer_images(uniq, red, margin)
         tri = Delaunay(ext - cartesian(np.array([0.5, 0.5]), red))
         s = tri.simplices
         e = np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [2, 0]]])
@@ -253,6 +273,6 @@ def delaunay_edges(points, cell, layers=None) -> tuple[np.ndarray, np.ndarray, f
                 near = nbr[indptr[v] : indptr[v + 1]]
                 pairs.append(rep[np.column_stack([np.full(len(near), idx[p]), idx[near]])])
     pairs = np.concatenate(pairs).astype(np.int64)
-    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
-    pairs = np.unique(np.sort(pairs, axis=1), axis=0).reshape(-1, 2)
-    return pairs[:, 0], pairs[:, 1], layers * reach
+    lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+    code = np.unique((lo * n + hi)[lo != hi])
+    return code // n, code % n, float(margin)
