@@ -6,8 +6,8 @@ Point sets: uniform random points at the number density of a phi = 0.78 bidisper
 (radii 1 and 1.4) in a Lees-Edwards box sheared by half a box, and height-vertex-like clustered
 points in an oblique lattice cell. DBSCAN gets the precomputed minimum-image distance matrix
 (built in row blocks; its cost is reported apart). The MST route is timed end to end (Delaunay of
-the images, minimum-image lengths, Kruskal, counts at the 50 radii; median of three runs); its error is the largest
-count difference against DBSCAN, which must be 0. Writes benchmarks/out/clusters.csv.
+the images, minimum-image lengths, Kruskal, counts at the 50 radii; median of three runs); its
+error is the largest count difference against DBSCAN, which must be 0. Writes benchmarks/out/clusters.csv.
 """
 
 from __future__ import annotations
@@ -95,7 +95,8 @@ def main(argv=None) -> int:
     for r in rows:
         print(
             f"{r['points']:<12} {r['n']:>6} {r['n_s']:>4} {r['mst_s']:>8.3f} {r['dbscan_s']:>9.2f} "
-            f"{r['matrix_s']:>9.2f} {r['speedup']:>8.0f} {r['speedup_with_matrix']:>8.0f} {r['max_count_error']:>10}"
+            f"{r['matrix_s']:>9.2f} {r['speedup']:>8.0f} {r['speedup_with_matrix']:>8.0f} "
+            f"{r['max_count_error']:>10}"
         )
     out = Path(__file__).resolve().parent / "out"
     out.mkdir(exist_ok=True)
