@@ -189,6 +189,7 @@ def run(args) -> int:
         raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")
     check_writable(args.out)
     ds, points, lattices = read_points(args.tiles)
+    coarse_grain(np.zeros((1, 2)), np.eye(2), 0.5, np.random.default_rng(0))  # load the compiled code
     t0 = time.perf_counter()
     kept = [
         coarse_grain(p, lat, args.l_bin, snapshot_rng(args.seed, k))
