@@ -159,6 +159,16 @@ def test_bad_input_on_the_command_line(chain, sims, tmp_path, capsys):
     assert main(["meanfield", str(fc), "--on-failure", "error", "--out", str(target)]) == 2
     assert "all 2 state points are excluded" in capsys.readouterr().err
     assert not target.exists()
+    # in note mode the file is written with the reason, and the figures still show the points
+    assert main(["meanfield", str(fc), "--out", str(target)]) == 0
+    noted = open_dataset(target)
+    assert "all 2 state points are excluded" in noted.attrs["fit_note"]
+    assert np.all(np.isnan(noted["fit_parameters"].values)) and math.isnan(float(noted["phi_C"]))
+    figs = plot_flow_curve(read_flowcurve(fc), noted, [tmp_path / "f1.png"])
+    figs += plot_state_diagram(noted, [tmp_path / "f2.png"])
+    assert all(p.stat().st_size > 1000 for p in figs)
+    for p in [target, *figs]:
+        p.unlink()
     assert main(["flowcurve", str(tmp_path / "missing.nc"), "--out", str(tmp_path / "x.nc")]) == 2
     assert "missing.nc: file does not exist" in capsys.readouterr().err
     one = str(paths[(0.74, 0.5)])

@@ -78,8 +78,8 @@ def state_point_averages(
     out["sampled_strain"] = float(series["strain"][-1] - series["strain"][0]) if n > 1 else 0.0
     finite = n > 0 and all(np.all(np.isfinite(series[k])) for k in (*AVERAGED, "time"))
     nan_result = {name: math.nan for name in AVERAGED} | {f"{name}_err": math.nan for name in AVERAGED}
-    if not finite:
-        out["status"] |= STATUS_NONFINITE | (STATUS_FEW_SAMPLES if n < 2 * min_blocks else 0)
+    if not finite:  # nothing to average: no samples after the transient, or NaN/inf among them
+        out["status"] |= STATUS_NONFINITE if n > 0 else STATUS_FEW_SAMPLES
         return out | nan_result | {"block_length": 0, "n_blocks": 0, "tau_int": math.nan, "block_strain": 0.0}
     weights = time_weights(series["time"]) if weighting == "time" else np.ones(n)
     if weights.sum() <= 0:  # all samples at one instant: nothing to weight by
