@@ -215,6 +215,8 @@ fix             thermostat all nvt temp ${{T_hi}} ${{T_lo}} $(v_tau*{p.tdamp:.10
 run             ${{anneal_steps}}
 unfix           thermostat
 
+# production steps (and times) count from 0, so frames fall on multiples of the dump interval
+reset_timestep  0
 print           "forcespace: stage production ${{production_steps}} steps at ${{T_lo}}"
 fix             thermostat all nvt temp ${{T_lo}} ${{T_lo}} $(v_tau*{p.tdamp:.10g})
 dump            traj all custom {p.dump_interval} ${{dump}} id x y

@@ -21,7 +21,7 @@ STAGES = {"minimize": -1, "anneal": 0, "production": 1}
 #: LAMMPS thermo column -> (variable, scale by eps_well?, units)
 THERMO = {
     "Step": ("step", None, "1"),
-    "Time": ("time", "tau", "tau"),
+    "Time": ("time", "tau", "tau"),  # since the start of its stage
     "Temp": ("temperature", "eps", "eps_well"),
     "PotEng": ("potential_energy", "eps", "eps_well"),
     "KinEng": ("kinetic_energy", "eps", "eps_well"),
