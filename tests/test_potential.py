@@ -1,5 +1,7 @@
 """V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage (issue 5, items 2 and 3)."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -226,3 +228,66 @@ def test_figures_are_written_from_the_files(stage_files):
         paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
         call(paths)
         assert all(p.stat().st_size > 1000 for p in paths)
+
+
+# --------------------------------------------------------------------------- real data
+
+SAMPLE = Path("/work/shared/samples/lfdem")
+if not SAMPLE.exists():
+    SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "lfdem"
+TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
+
+
+@pytest.fixture(scope="module")
+def lfdem_chain(tmp_path_factory):
+    """LF_DEM sample (N = 500, phi = 0.78, sigma = 2) -> sim.nc -> tiles.nc -> coarse.nc -> potential.nc."""
+    files = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
+    if not files["par"].exists():
+        pytest.skip(f"LF_DEM sample not found in {SAMPLE}")
+    d = tmp_path_factory.mktemp("lfdem_potential")
+    argv = ["import-lfdem", *(x for k in ("data", "par", "int", "st") for x in (f"--{k}", files[k]))]
+    assert main([str(a) for a in [*argv, "--out", d / "sim.nc"]]) == 0
+    assert main(["tile", str(d / "sim.nc"), "--out", str(d / "tiles.nc")]) == 0
+    assert main(["coarse-grain", str(d / "tiles.nc"), "--out", str(d / "coarse.nc")]) == 0
+    assert main(["potential", str(d / "coarse.nc"), "--out", str(d / "potential.nc")]) == 0
+    return d
+
+
+def test_lfdem_coarse_graining_invariants(lfdem_chain):
+    from forcespace.coarse import read_coarse, read_points
+    from tests.test_coarse import periodic_distances
+
+    _, raw, lattices = read_points(lfdem_chain / "tiles.nc")
+    ds, coarse, _ = read_coarse(lfdem_chain / "coarse.nc")
+    offsets = np.cumsum([0, *ds["point_count"].values])
+    for k, (pts, lat) in enumerate(zip(raw, lattices, strict=True)):
+        src = ds["source_vertex"].values[offsets[k] : offsets[k + 1]]
+        dropped = np.setdiff1d(np.arange(len(pts)), src)
+        d_kk = periodic_distances(pts[src], pts[src], lat)
+        np.fill_diagonal(d_kk, np.inf)
+        assert d_kk.min() >= 1.1
+        assert periodic_distances(pts[dropped], pts[src], lat).min(axis=1).max() < 1.1
+
+
+def test_lfdem_raw_vertices_cluster_and_coarse_graining_removes_it(lfdem_chain):
+    """The paper's Fig. 8: all vertices cluster at h -> 0 (drag-force clusters): in every snapshot
+    the pairs closer than 0.05 h* exceed the ideal-gas count by over 5 Poisson standard
+    deviations; the coarse-grained g* has no pair below l_bin; both tend to 1 at large h (the
+    snapshot-to-snapshot scatter of the peak is large, so the pooled g_raw(0) has a large error)."""
+    from forcespace.coarse import read_points
+    from forcespace.correlation import cell_area, ideal_pairs, pair_histogram
+
+    _, raw, lattices = read_points(lfdem_chain / "tiles.nc")
+    for pts, lat in zip(raw, lattices, strict=True):
+        close = pair_histogram(pts, lat, 0.05, 1)[0]
+        ideal = ideal_pairs(len(pts), cell_area(lat), [0.0, 0.05])[0]
+        assert close - ideal > 5 * np.sqrt(ideal)
+    ds = read_potential(lfdem_chain / "potential.nc")
+    h = ds["h"].values
+    assert ds["g_raw"].values[0] > 1
+    assert np.all(ds["pair_count"].values[h + 0.025 <= 1.1] == 0)
+    far = h > 3
+    for name in ("g", "g_raw"):
+        g, e = ds[name].values[far], ds[f"{name}_err"].values[far]
+        assert abs(np.mean(g) - 1) < 4 * np.sqrt(np.sum(e**2)) / far.sum()
+    assert np.all(np.isfinite(ds["fit_parameters_err"].values))
