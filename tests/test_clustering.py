@@ -135,3 +135,43 @@ def test_gap_wider_than_the_first_margin():
     assert lengths[-1] > 4 * np.sqrt(1e4 / 120)  # longer than the default margin
     s = s_values(lengths)
     np.testing.assert_array_equal(cluster_counts(lengths, 120, s), dbscan_counts(pts, cell, s))
+
+
+def test_clusters_stage_round_trip(tmp_path):
+    from forcespace.cli import main
+    from forcespace.clustering_cli import read_clusters
+    from forcespace.delaunay import lees_edwards_cell
+    from forcespace.io import write_dataset
+    from forcespace.tiling import read_tiles, tile_block
+    from tests.test_tiling import _as_snapshot, _sim, body_force_of, random_network
+
+    radius = np.where(np.arange(150) % 2, 1.4, 1.0)
+    nets = [random_network(n=150, seed=s, radius=radius)[0] for s in (20, 21)]
+    snaps = [_as_snapshot(net, body_force_of(net), strain=0.5 * k) for k, net in enumerate(nets)]
+    sim = write_dataset(_sim(snaps, radius), tmp_path / "sim.nc")
+    tiles, out = tmp_path / "tiles.nc", tmp_path / "clusters.nc"
+    assert main(["tile", str(sim), "--out", str(tiles)]) == 0
+    argv = ["clusters", str(sim), str(tiles), "--s-real", "0.2", "3", "29", "--s-force", "0.01", "2", "21"]
+    assert main([*argv, "--out", str(out)]) == 0
+    ds, tl = read_clusters(out), read_tiles(tiles)
+    for name, var in ds.variables.items():
+        assert "units" in var.attrs, name
+    real = [
+        dbscan_counts(n["position"], lees_edwards_cell(n["box"], n["shift"]), ds["s_real"].values)
+        for n in nets
+    ]
+    np.testing.assert_allclose(ds["n_clusters_real"].values, np.mean(real, axis=0), rtol=1e-14)
+    np.testing.assert_allclose(ds["n_clusters_real_err"].values, np.std(real, axis=0, ddof=1) / np.sqrt(2))
+    force = [dbscan_counts(*tile_block(tl, k), ds["s_force"].values) for k in range(2)]
+    np.testing.assert_allclose(ds["n_clusters_force"].values, np.mean(force, axis=0), rtol=1e-14)
+    # bad grids: exit 2, nothing written
+    assert (
+        main(["clusters", str(sim), str(tiles), "--s-real", "3", "1", "10", "--out", str(tmp_path / "x.nc")])
+        == 2
+    )
+    assert not (tmp_path / "x.nc").exists()
+    # a run that stored no snapshot gives NaN curves, not a crash
+    empty = write_dataset(_sim([], radius), tmp_path / "empty.nc")
+    assert main(["tile", str(empty), "--out", str(tmp_path / "et.nc")]) == 0
+    assert main(["clusters", str(empty), str(tmp_path / "et.nc"), "--out", str(tmp_path / "ec.nc")]) == 0
+    assert np.isnan(read_clusters(tmp_path / "ec.nc")["n_clusters_real"].values).all()

@@ -114,13 +114,16 @@ def smoothed_derivative(lengths, s, width) -> np.ndarray:
 def mean_curves(lengths_per_snapshot, n_per_snapshot, s, width):
     """Means over snapshots and standard errors of N_c(s) and its smoothed derivative.
 
-    Returns dict n_clusters, n_clusters_err, dn_ds, dn_ds_err (errors NaN for one snapshot).
+    Returns dict n_clusters, n_clusters_err, dn_ds, dn_ds_err (errors NaN for one snapshot, all NaN
+    for none).
     """
-    counts = np.array(
-        [cluster_counts(w, n, s) for w, n in zip(lengths_per_snapshot, n_per_snapshot, strict=True)]
-    )
+    k = len(lengths_per_snapshot)
+    if k == 0:  # a run that stored no snapshot (e.g. jammed at once): nothing to average
+        nan = np.full(np.shape(s), np.nan)
+        return {"n_clusters": nan, "n_clusters_err": nan, "dn_ds": nan, "dn_ds_err": nan}
+    pairs = zip(lengths_per_snapshot, n_per_snapshot, strict=True)
+    counts = np.array([cluster_counts(w, n, s) for w, n in pairs])
     deriv = np.array([smoothed_derivative(w, s, width) for w in lengths_per_snapshot])
-    k = len(counts)
 
     def sem(x):
         return x.std(axis=0, ddof=1) / np.sqrt(k) if k > 1 else np.full(x.shape[1:], np.nan)

@@ -179,10 +179,21 @@ def run(args) -> int:
 
 
 def read_clusters(path):
-    """Open and validate a clusters.nc."""
-    from forcespace.io import open_dataset
+    """Open and validate a clusters.nc (curves are NaN when the run stored no snapshot)."""
+    from forcespace.io import ContractError, open_dataset
 
-    names = ("n_clusters_real", "dn_clusters_real_ds")
-    req = {k: ("s_real",) for k in names}
-    req.update({k: ("s_force",) for k in ("n_clusters_force", "dn_clusters_force_ds")})
-    return open_dataset(path, req, attrs=("phi", "sigma", "N"))
+    ds = open_dataset(path, {"s_real": ("s_real",), "s_force": ("s_force",)}, attrs=("phi", "sigma", "N"))
+    for name, dim in [(f"{v}{e}", d) for v, d in CURVES.items() for e in ("", "_err")]:
+        if name not in ds:
+            raise ContractError(path, name, "is missing")
+        if ds[name].dims != (dim,):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected ({dim!r},)")
+    return ds
+
+
+CURVES = {
+    "n_clusters_real": "s_real",
+    "dn_clusters_real_ds": "s_real",
+    "n_clusters_force": "s_force",
+    "dn_clusters_force_ds": "s_force",
+}

@@ -14,8 +14,8 @@ def _by_phi(paths, phis):
     for path in paths:
         ds = read_clusters(path)
         key = min(groups, key=lambda p: abs(p - float(ds.attrs["phi"])))
-        if abs(key - float(ds.attrs["phi"])) < 1e-9:
-            groups[key].append(ds)
+        if abs(key - float(ds.attrs["phi"])) < 1e-9 and int(ds.attrs.get("n_snapshots", 1)) > 0:
+            groups[key].append(ds)  # a run without snapshots has no curve
     for key in groups:
         groups[key].sort(key=lambda d: float(d.attrs["sigma"]))
     return groups
