@@ -172,6 +172,11 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
             color=COLORS[r % len(COLORS)],
             label=f"$\\phi$ = {phi:g}",
         )
+        # the same coefficient from the other low-q fit ranges: how stable it is
+        for d, s in zip(rows[phi], sig, strict=True):
+            alt = d["lowq_stability"].values[:, 1]
+            bl.plot(np.full(alt.size, 1.12 * s), alt, "_", color=COLORS[r % len(COLORS)], ms=5, alpha=0.8)
+    bl.plot([], [], "_", color="0.4", label="other $q_h$ fit ranges (offset right)")
     bl.set_xscale("log")
     bl.set_xlabel("$\\sigma_{xy}/\\sigma_0$")
     q_fit = datasets[0].attrs["q_fit_max"]
