@@ -85,13 +85,13 @@ def clusters(position, box, cutoff: float):
         nodes = order[1:]
         p = pred[nodes]
         tree = p != root
-        q = p[tree] * (n + 1) + nodes[tree]
-        loc = np.searchsorted(key, q)
-        step = np.zeros((len(nodes), 2), dtype=int)
-        step[tree] = val[loc]
-        # accumulate along the BFS order (parents come first)
-        for node, s, par in zip(nodes, step, p, strict=True):
-            k[node] = s if par == root else k[par] + s
+        loc = np.searchsorted(key, p[tree] * (n + 1) + nodes[tree])
+        k[nodes[tree]] = val[loc]
+        # sum the shifts along each path to the root by pointer jumping (log of the tree depth)
+        ptr = np.full(n + 1, root)
+        ptr[nodes] = p
+        while np.any(ptr != root):
+            k, ptr = k + k[ptr], ptr[ptr]
     mismatch = np.any(k[j] - k[i] != shift, axis=1) if len(i) else np.zeros(0, dtype=bool)
     wraps = np.zeros(n_comp, dtype=bool)
     wraps[np.unique(labels[i[mismatch]])] = True

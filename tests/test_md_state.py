@@ -1,0 +1,169 @@
+"""The cluster-state classifier (issue 6): single linkage against brute force, wrapping clusters,
+S(q) of Poisson points and of a lattice, and the labels on Gaussian blobs, Poisson points and a
+box-spanning slab across densities."""
+
+import numpy as np
+import pytest
+from scipy.sparse.csgraph import connected_components
+
+from forcespace.md.state import (
+    DEFAULTS,
+    analyse_frames,
+    clusters,
+    first_minimum,
+    mass_weighted_distribution,
+    pair_correlation,
+    size_bins,
+    structure_factor,
+)
+
+BOX = np.array([100.0, 100.0])
+CUT = 1.5  # single-linkage cutoff (h*) of the label tests
+
+
+def _brute_force_labels(pos, box, cutoff):
+    d = pos[:, None, :] - pos[None, :, :]
+    d -= box * np.round(d / box)
+    adjacency = (np.hypot(d[..., 0], d[..., 1]) <= cutoff) & ~np.eye(len(pos), dtype=bool)
+    return connected_components(adjacency, directed=False)[1]
+
+
+def _same_partition(a, b):
+    pairs = set(zip(a.tolist(), b.tolist(), strict=True))
+    return len(pairs) == len(set(a.tolist())) == len(set(b.tolist()))
+
+
+def test_single_linkage_matches_brute_force_periodic_distances():
+    rng = np.random.default_rng(3)
+    box = np.array([20.0, 12.0])
+    for n, cutoff in ((150, 1.0), (300, 0.9), (60, 2.5)):
+        pos = rng.uniform(0, 1, (n, 2)) * box
+        labels, sizes, _ = clusters(pos, box, cutoff)
+        ref = _brute_force_labels(pos, box, cutoff)
+        assert _same_partition(labels, ref)
+        assert sizes.sum() == n and len(sizes) == len(set(ref.tolist()))
+
+
+def test_wrapping_cluster_is_detected():
+    box = np.array([30.0, 30.0])
+    chain = np.column_stack([np.arange(0, 30, 0.9), np.full(34, 15.0)])  # closes around x
+    labels, sizes, wraps = clusters(chain, box, 1.0)
+    assert len(sizes) == 1 and wraps.all()
+    segment = chain[:20]  # same chain, open
+    assert not clusters(segment, box, 1.0)[2].any()
+    # a diagonal chain wrapping through both boundaries; shifted positions give the same answer
+    diag = np.column_stack([np.arange(0, 30, 0.6), np.arange(0, 30, 0.6)])
+    for shift in (0.0, 7.3):
+        assert clusters(diag + shift, box, 1.0)[2].all()
+    # a compact blob that straddles the periodic corner is not a wrapping cluster
+    rng = np.random.default_rng(4)
+    blob = rng.normal(0.0, 0.8, (200, 2))
+    labels, sizes, wraps = clusters(blob, box, 1.0)
+    assert not wraps[np.argmax(sizes)]
+
+
+def test_mass_weighted_distribution_bins():
+    sizes = np.array([1, 1, 2, 3, 4, 7, 8, 100])
+    n = sizes.sum()
+    p = mass_weighted_distribution(sizes, n)
+    assert list(size_bins(n)) == [1, 2, 4, 8, 16, 32, 64]
+    np.testing.assert_allclose(p, np.array([2, 5, 11, 8, 0, 0, 100]) / n)
+    assert p.sum() == pytest.approx(1.0)
+
+
+def test_structure_factor_of_poisson_points_is_one():
+    """E|rho_q|^2 / N = 1 at every nonzero lattice q for uniform points; the shell means agree with 1
+    within 4 standard errors (Exp(1) per vector: error 1 / sqrt(vectors x frames))."""
+    rng = np.random.default_rng(5)
+    frames = [rng.uniform(0, 1, (2000, 2)) * BOX for _ in range(10)]
+    out = [structure_factor(pos, BOX, 3.0, 0.25) for pos in frames]
+    counts = out[0][2]
+    s = np.mean([o[1] for o in out], axis=0)
+    valid = counts > 0
+    err = 1.0 / np.sqrt(counts[valid] * len(frames))
+    assert np.all(np.abs(s[valid] - 1.0) <= 4 * err)
+    assert counts[0] >= 20  # the lowest shell holds enough vectors for a stable pre-peak test
+
+
+def test_structure_factor_of_a_lattice_vanishes_below_its_bragg_peak():
+    a = 2.0  # square lattice, first Bragg peak at 2 pi / a = 3.14
+    g = np.arange(0, 100, a)
+    pos = np.array([(x, y) for x in g for y in g]) + 0.1
+    q, s, counts = structure_factor(pos, BOX, 3.0, 0.25)
+    assert np.nanmax(s) < 1e-20 * len(pos)
+
+
+def test_first_minimum_of_a_known_curve():
+    r = np.arange(0.0, 4.0, 0.01) + 0.005
+    g = 1 + 2 * np.exp(-((r - 1.1) ** 2) / 0.02) - 0.5 * np.exp(-((r - 1.7) ** 2) / 0.05)
+    g[r < 0.9] = 0
+    assert first_minimum(r, g) == pytest.approx(1.7, abs=0.03)
+    assert first_minimum(r, np.ones_like(r)) is None
+
+
+def test_pair_correlation_of_poisson_points_is_one():
+    rng = np.random.default_rng(6)
+    frames = np.stack([rng.uniform(0, 1, (3000, 2)) * BOX for _ in range(3)])
+    r, g = pair_correlation(frames, BOX, 4.0, dr=0.2)
+    pairs = len(frames) * 3000 * 2999 / np.prod(BOX) * np.pi * ((r + 0.1) ** 2 - (r - 0.1) ** 2)
+    np.testing.assert_array_less(np.abs(g - 1), 5 / np.sqrt(pairs))
+
+
+def _blobs(rng, n, n_blobs=16, spread=1.0):
+    """n points in n_blobs Gaussian blobs of std `spread` on a 4 x 4 grid (spacing 25)."""
+    centres = np.array([(12.5 + 25 * i, 12.5 + 25 * j) for i in range(4) for j in range(4)])[:n_blobs]
+    which = np.arange(n) % n_blobs
+    return np.mod(centres[which] + rng.normal(0, spread, (n, 2)), BOX)
+
+
+@pytest.mark.parametrize("n", [1000, 2000, 4000, 8000])
+def test_blobs_are_clustered_and_poisson_points_are_not(n):
+    rng = np.random.default_rng(n)
+    blobs = np.stack([_blobs(rng, n) for _ in range(10)])
+    out = analyse_frames(blobs, BOX, CUT)
+    assert out["label"] == 1, out
+    assert out["s_q_peak"] > 10 * DEFAULTS["s_q_threshold"] and out["mass_peak_size"] > 1
+    assert out["spanning_fraction"] == 0.0
+    poisson = rng.uniform(0, 1, (10, n, 2)) * BOX
+    out = analyse_frames(poisson, BOX, CUT)
+    assert out["label"] == 0, out
+    assert out["s_q_peak"] < DEFAULTS["s_q_threshold"]
+    # Poisson points at z = rho pi r_c^2 above the continuum percolation value 4.5 span the box,
+    # yet without a low-q pre-peak they stay non-clustered
+    z = n / BOX.prod() * np.pi * CUT**2
+    if z > 5.5:
+        assert out["spanning_fraction"] == 1.0
+    if z < 3.5:
+        assert out["spanning_fraction"] == 0.0
+
+
+def test_dense_slab_is_percolated():
+    """A liquid slab across the box (phase separation into a band) spans it and has S(q) >> 1 at
+    the lowest q: percolated."""
+    rng = np.random.default_rng(8)
+    frames = []
+    for _ in range(6):
+        pos = rng.uniform(0, 1, (4000, 2)) * np.array([100.0, 20.0]) + np.array([0.0, 40.0])
+        frames.append(pos)
+    out = analyse_frames(np.stack(frames), BOX, CUT)
+    assert out["spanning_fraction"] == 1.0 and out["label"] == 2
+    assert out["s_q_peak_q"] == pytest.approx(0.125)
+
+
+def test_errors_come_with_every_order_parameter():
+    rng = np.random.default_rng(9)
+    out = analyse_frames(np.stack([_blobs(rng, 1000) for _ in range(10)]), BOX, CUT)
+    for name in (
+        "weight_average_size",
+        "largest_fraction",
+        "monomer_fraction",
+        "s_q_peak",
+        "mass_peak_fraction",
+    ):
+        assert np.isfinite(out[f"{name}_err"]) and out[f"{name}_err"] >= 0
+    assert out["p_w_err"].shape == out["p_w"].shape
+
+
+def test_bad_cutoff_is_refused():
+    with pytest.raises(ValueError, match="cutoff"):
+        clusters(np.zeros((3, 2)), BOX, 60.0)
