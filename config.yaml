@@ -30,6 +30,7 @@ rheology:
   paper_alpha_mu: 0.173
   pdf_phi: [0.77, 0.8]
   pdf_phi_fallback: nearest
+  pdf_weighting: sample
   pdf_bins: 40
   pdf_range: 5.0
   pdf_min_samples: 20

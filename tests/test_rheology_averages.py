@@ -11,6 +11,7 @@ from forcespace.rheology.averages import (
     autocorrelation,
     block_average,
     integrated_autocorrelation_time,
+    sample_weights,
     time_weights,
 )
 from forcespace.rheology.synthetic import ar1
@@ -77,21 +78,59 @@ def test_autocorrelation_of_constant_and_known_series():
     assert rho[4] == pytest.approx(-1.0, abs=2e-3)  # half a period: anticorrelated (finite-n taper)
 
 
-def test_weights_time_average_under_stress_control():
-    """Samples equally spaced in strain of gammadot(t) = 1 + 0.5 sin(2 pi t): the time average is
-    (strain gained) / (time taken), which trapezoid time weights reproduce to their O(dt^2) error, while
-    the plain sample mean (a strain average, <gammadot^2>/<gammadot> ~ 1.125) does not."""
+def test_time_average_of_strain_sampled_series():
+    """Stress control, samples every fixed strain interval of a shear rate that fluctuates within an
+    interval (piecewise constant on it): the time average is total strain / total time. The weights
+    1/gammadot_i reproduce it to round-off; trapezoid weights on the sample times do not, and the plain
+    sample mean (a strain average) overestimates it."""
+    rng = np.random.default_rng(5)
+    gd = np.exp(0.5 * ar1(4000, 0.3, rng))
+    d_strain = 0.01
+    strain = d_strain * np.arange(4000)
+    time = np.cumsum(d_strain / gd) - d_strain / gd[0]  # sample i at the start of its interval
+    w, rule = sample_weights(strain, time, gd)
+    assert "strain" in rule
+    res = block_average(gd, w, block_length=1)  # every sample in the mean
+    exact = gd.size * d_strain / np.sum(d_strain / gd)
+    assert res.mean == pytest.approx(exact, rel=1e-12)
+    trapezoid = np.dot(time_weights(time), gd) / time_weights(time).sum()
+    assert abs(trapezoid - exact) > 0.02 * exact
+    assert np.mean(gd) > exact * 1.05
+
+
+def test_time_average_of_smooth_series_sampled_in_time_or_strain():
+    """gammadot(t) = 1 + 0.5 sin(2 pi t): sampled at equal times or equal strains, the weighted mean is the
+    time average (strain gained / time taken) to the error of the quadrature, O(h^2)."""
     t_dense = np.linspace(0, 50.3, 2_000_001)
     strain_dense = t_dense + 0.5 / (2 * np.pi) * (1 - np.cos(2 * np.pi * t_dense))
-    strain = np.arange(0, strain_dense[-1], 0.01)
-    time = np.interp(strain, strain_dense, t_dense)
-    gd = 1 + 0.5 * np.sin(2 * np.pi * time)
-    res = block_average(gd, time_weights(time), block_length=1)  # every sample in the mean
-    exact = (strain[-1] - strain[0]) / (time[-1] - time[0])
-    h = np.diff(time).max()
-    bound = h**2 / 12 * 0.5 * (2 * np.pi) ** 2  # trapezoid rule: h^2/12 max|gammadot''|
-    assert abs(res.mean - exact) < bound
-    assert np.mean(gd) == pytest.approx(1.125, abs=0.01)
+    for scheme in ("strain", "time"):
+        if scheme == "strain":
+            strain = np.arange(0, strain_dense[-1], 0.01)
+            time = np.interp(strain, strain_dense, t_dense)
+        else:
+            time = np.arange(0, 50.3, 0.01)
+            strain = np.interp(time, t_dense, strain_dense)
+        gd = 1 + 0.5 * np.sin(2 * np.pi * time)
+        w, rule = sample_weights(strain, time, gd)
+        assert scheme in rule
+        mean = np.dot(w, gd) / w.sum()
+        exact = (strain[-1] - strain[0]) / (time[-1] - time[0])
+        h = np.diff(time).max()
+        # quadrature error h^2/12 max|f''| plus the end intervals (half a step at each end, O(h/T))
+        bound = h**2 / 12 * 0.5 * (2 * np.pi) ** 2 + 2 * h / (time[-1] - time[0])
+        assert abs(mean - exact) < bound, (scheme, mean, exact)
+    assert (
+        np.mean(1 + 0.5 * np.sin(2 * np.pi * np.interp(np.arange(0, 50, 0.01), strain_dense, t_dense))) > 1.1
+    )
+
+
+def test_irregular_samples_use_trapezoid_and_jammed_stretch_falls_back():
+    time = np.array([0.0, 0.1, 0.3, 0.35, 0.9])
+    w, rule = sample_weights(np.array([0.0, 0.2, 0.25, 0.5, 0.7]), time, np.ones(5))
+    assert rule == "trapezoid on sample times"
+    np.testing.assert_allclose(w, [0.05, 0.15, 0.125, 0.3, 0.275])
+    w, rule = sample_weights(np.arange(5) * 0.1, time, np.array([1.0, 0.0, 1.0, 1.0, 1.0]))
+    assert rule == "trapezoid on sample times"
 
 
 def test_equal_weights_equal_plain_average():

@@ -80,7 +80,7 @@ properties:
         minimum: 0
         default: 1.0
       weighting:
-        description: Weights of the samples in every average and PDF; time (each sample weighted by its time interval, true time averages) or sample (equal weights, a strain average when samples are equally spaced in strain).
+        description: Weights of the samples in the flow-curve averages; time (each sample weighted by the time it stands for, 1/shear rate when samples are equally spaced in strain; true time averages) or sample (equal weights, a strain average when samples are equally spaced in strain).
         enum: [time, sample]
         default: time
       block_tau_factor:
@@ -148,6 +148,10 @@ properties:
         description: A pdf_phi value not on the grid; nearest (use the closest simulated phi, stated in the log and the figure) or error (the figure rule fails naming the value and the grid).
         enum: [nearest, error]
         default: nearest
+      pdf_weighting:
+        description: Weights of the samples in the strain-rate PDFs and their moments; sample (the recorded samples, as one histograms a simulator's output rows, written every fixed strain interval) or time (each sample weighted by the time it stands for).
+        enum: [sample, time]
+        default: sample
       pdf_bins:
         description: Number of equal bins of the strain-rate PDFs over [-pdf_range, pdf_range].
         type: integer

@@ -11,7 +11,7 @@ argv = [
     "--bootstrap", rh["bootstrap_samples"],
     "--seed", rh["bootstrap_seed"],
     "--block-tau-factor", rh["block_tau_factor"],
-    "--weighting", rh["weighting"],
+    "--weighting", rh["pdf_weighting"],
     "--min-samples", rh["pdf_min_samples"],
     "--out", snakemake.output[0],
 ]  # fmt: skip

@@ -11,8 +11,8 @@ exponential autocorrelation (AR(1)) sum_k k rho_k = tau_int^2 - 1/4, so we divid
 kappa = 1 - (tau_int - 1/(4 tau_int)) / b. With the default b = 5 tau_int that is about 0.8: without it
 errors would be about 10 % low. The relative uncertainty of the error itself is 1/sqrt(2 (n_blocks - 1)).
 
-Samples may carry weights (time intervals): averages are then weighted means, and the block error is
-that of the ratio estimator sum(W_b X_b) / sum(W_b) over block weights W_b.
+Samples may carry weights (the time each represents, `sample_weights`): averages are then weighted means,
+and the block error is that of the ratio estimator sum(W_b X_b) / sum(W_b) over block weights W_b.
 """
 
 from __future__ import annotations
@@ -133,11 +133,7 @@ def ar1_mean_standard_error(n: int, rho: float, sigma: float) -> float:
 
 
 def time_weights(time) -> np.ndarray:
-    """Time interval each sample represents (trapezoid rule on the sample times).
-
-    Under stress control samples are usually equally spaced in strain, so a plain sample mean would be a
-    strain average; time averages weight sample i by (t_{i+1} - t_{i-1}) / 2 (half intervals at the ends).
-    """
+    """Time interval around each sample (trapezoid rule on the sample times): (t_{i+1} - t_{i-1}) / 2."""
     t = np.asarray(time, dtype=float)
     if len(t) == 1:
         return np.ones(1)
@@ -148,3 +144,28 @@ def time_weights(time) -> np.ndarray:
     w[:-1] += dt / 2
     w[1:] += dt / 2
     return w
+
+
+def sample_weights(strain, time, shear_rate, rtol: float = 1e-6) -> tuple[np.ndarray, str]:
+    """Weights that turn sample means into time averages, and the rule used.
+
+    - samples equally spaced in strain (the simulator and LF_DEM write every fixed strain interval): each
+      sample stands for the strain interval d_gamma, i.e. for the time d_gamma / gammadot_i, so w_i =
+      1 / gammadot_i. Then the weighted mean of gammadot is the harmonic mean, which is the exact time
+      average (total strain / total time) even when gammadot fluctuates within a sampling interval;
+      trapezoid weights from the sample times would not be, since they are uncorrelated with the
+      instantaneous values then;
+    - equally spaced in time: equal weights;
+    - otherwise: trapezoid weights on the sample times.
+    A non-positive shear rate (a jammed stretch) makes 1/gammadot undefined: trapezoid weights then.
+    """
+    strain, time, gd = (np.asarray(a, dtype=float) for a in (strain, time, shear_rate))
+    n = len(strain)
+    if n < 3:
+        return np.ones(n), "equal (fewer than 3 samples)"
+    d_strain, d_time = np.diff(strain), np.diff(time)
+    if np.ptp(d_strain) <= rtol * abs(d_strain.mean()) and np.all(gd > 0) and d_strain.mean() > 0:
+        return 1.0 / gd, "1/shear_rate (samples equally spaced in strain)"
+    if np.ptp(d_time) <= rtol * abs(d_time.mean()) and d_time.mean() > 0:
+        return np.ones(n), "equal (samples equally spaced in time)"
+    return time_weights(time), "trapezoid on sample times"

@@ -22,7 +22,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--bootstrap", type=int, default=1000, help="bootstrap replicates (default 1000)")
     parser.add_argument("--seed", type=int, default=1, help="bootstrap seed")
     parser.add_argument("--block-tau-factor", type=float, default=5.0, help="block length / tau_int")
-    parser.add_argument("--weighting", choices=["time", "sample"], default="time")
+    parser.add_argument(
+        "--weighting", choices=["time", "sample"], default="sample", help="PDF over samples (default) or time"
+    )
     parser.add_argument("--min-samples", type=int, default=20, help="fewer samples flag the run")
     parser.add_argument("--out", required=True, help="output shear_rate_pdf.nc")
 

@@ -24,7 +24,7 @@ from forcespace.rheology.averages import (
     block_average,
     block_length_for,
     integrated_autocorrelation_time,
-    time_weights,
+    sample_weights,
 )
 from forcespace.simfile import read_sim
 
@@ -63,8 +63,8 @@ def state_point_averages(
 ) -> dict:
     """Averages with errors of one run; `status` flags runs the fit must not use.
 
-    `weighting` = "time" weights samples by their time interval (time averages), "sample" weights
-    them equally (strain averages when samples are equally spaced in strain).
+    `weighting` = "time" weights each sample by the time it stands for (`sample_weights`: true time
+    averages), "sample" weights them equally (strain averages when samples are equally spaced in strain).
     """
     if weighting not in ("time", "sample"):
         raise ContractError(path, None, f"weighting must be 'time' or 'sample', got {weighting!r}")
@@ -80,10 +80,18 @@ def state_point_averages(
     nan_result = {name: math.nan for name in AVERAGED} | {f"{name}_err": math.nan for name in AVERAGED}
     if not finite:  # nothing to average: no samples after the transient, or NaN/inf among them
         out["status"] |= STATUS_NONFINITE if n > 0 else STATUS_FEW_SAMPLES
-        return out | nan_result | {"block_length": 0, "n_blocks": 0, "tau_int": math.nan, "block_strain": 0.0}
-    weights = time_weights(series["time"]) if weighting == "time" else np.ones(n)
-    if weights.sum() <= 0:  # all samples at one instant: nothing to weight by
-        weights = np.ones(n)
+        empty = {
+            "block_length": 0,
+            "n_blocks": 0,
+            "tau_int": math.nan,
+            "block_strain": 0.0,
+            "weighting_rule": "",
+        }
+        return out | nan_result | empty
+    weights, rule = sample_weights(series["strain"], series["time"], series["shear_rate"])
+    if weighting == "sample" or weights.sum() <= 0:
+        weights, rule = np.ones(n), "equal"
+    out["weighting_rule"] = rule
     tau = max(integrated_autocorrelation_time(series[name]) for name in AVERAGED)
     b = block_length_for(tau, tau_factor)
     for name in AVERAGED:
@@ -160,6 +168,7 @@ def build_flowcurve_dataset(
         {"units": "1", "flag_masks": [1, 2, 4], "flag_meanings": STATUS_MEANINGS},
     )
     data["source"] = (dims, np.array(sources, dtype=object), {"units": "1", "long_name": "sim.nc file"})
+    data["weighting_rule"] = (dims, np.array(col["weighting_rule"], dtype=object), {"units": "1"})
     parameters = {
         "transient_strain": transient_strain,
         "min_blocks": min_blocks,

@@ -6,7 +6,9 @@ block-bootstrap errors. Samples are correlated in time, so
   err_k = sqrt(sum_{i in k} w_i^2 * 2 tau_int) / (W Delta), W the total weight, Delta the bin width;
 - the bootstrap resamples moving blocks of b = ceil(tau_factor * tau_int) samples (Kuensch 1989), so a
   replicate keeps the correlations within a block.
-Samples carry weights (time intervals by default), so the PDF is the fraction of time spent at u.
+With weighting "sample" (default) the PDF is that of the recorded samples, as one histograms a simulator's
+output rows (written every fixed strain interval, so a distribution over strain); with "time" each sample
+is weighted by the time it stands for (`averages.sample_weights`), giving the fraction of time spent at u.
 """
 
 from __future__ import annotations
@@ -19,7 +21,7 @@ import xarray as xr
 
 from forcespace.cli import UserError
 from forcespace.io import global_attrs
-from forcespace.rheology.averages import block_length_for, integrated_autocorrelation_time, time_weights
+from forcespace.rheology.averages import block_length_for, integrated_autocorrelation_time, sample_weights
 from forcespace.rheology.flowcurve import (
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
@@ -148,7 +150,7 @@ def build_pdf_dataset(
     n_boot: int = 1000,
     seed: int = 0,
     tau_factor: float = 5.0,
-    weighting: str = "time",
+    weighting: str = "sample",
     min_samples: int = 20,
     history: str = "forcespace shear-rate-pdf",
 ) -> xr.Dataset:
@@ -177,7 +179,7 @@ def build_pdf_dataset(
             nan = np.full(len(edges) - 1, np.nan)
             row |= {"pdf": nan, "pdf_err": nan}
         else:
-            w = time_weights(series["time"]) if weighting == "time" else None
+            w = sample_weights(series["strain"], series["time"], gd)[0] if weighting == "time" else None
             row |= shear_rate_distribution(gd, w, edges, n_boot, seed + k, tau_factor)
         row["status"] = status
         row["source"] = str(path)
