@@ -10,3 +10,16 @@ simulate:
   max_wall_minutes: 3
 rheology:
   transient_strain: 0.2
+md:
+  potentials:
+    - {phi: 0.8, sigma: 5}
+    - {phi: 0.76, sigma: 5}
+  box: [30.0, 30.0]
+  n_particles: [200]
+  temperatures: [0.4, 1.5]
+  anneal_rate: 0.1
+  production_steps: 2000
+  dump_interval: 500
+  thermo_interval: 50
+  snapshots:
+    - {n_particles: 200, temperature: 0.4}
