@@ -22,8 +22,7 @@ def test_ar1_error_of_mean_matches_exact_value(rho):
     n = 2**16
     x = ar1(n, rho, np.random.default_rng(42))
     res = block_average(x)
-    used = res.n_blocks * res.block_length
-    exact = ar1_mean_standard_error(used, rho, 1.0)
+    exact = ar1_mean_standard_error(n, rho, 1.0)  # the mean and its error use all n samples
     # the estimate must agree with the exact value within three of its own standard errors
     assert abs(res.err - exact) < 3 * res.err_err, (res, exact)
     # and its mean with zero within three exact standard errors
@@ -38,7 +37,7 @@ def test_error_estimates_are_calibrated_over_replicas():
     for seed in range(reps):
         x = ar1(n, rho, np.random.default_rng(seed))
         res = block_average(x)
-        exact = ar1_mean_standard_error(res.n_blocks * res.block_length, rho, 1.0)
+        exact = ar1_mean_standard_error(n, rho, 1.0)
         pulls.append((res.err - exact) / res.err_err)
         z.append(res.mean / exact)
     pulls, z = np.array(pulls), np.array(z)
@@ -56,7 +55,7 @@ def test_uncorrected_blocks_would_be_biased():
     naive = means.std(ddof=1) / math.sqrt(nb)
     exact = ar1_mean_standard_error(nb * b, rho, 1.0)
     assert naive < exact - 2 * res.err_err  # the bias is real and resolved at this length
-    assert abs(res.err - exact) < 3 * res.err_err
+    assert abs(res.err - ar1_mean_standard_error(n, rho, 1.0)) < 3 * res.err_err
 
 
 @pytest.mark.parametrize("rho", [0.0, 0.5, 0.9])

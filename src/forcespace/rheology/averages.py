@@ -86,9 +86,8 @@ def block_average(
 ) -> BlockAverage:
     """(Weighted) mean of `x` with its block-averaged standard error.
 
-    `block_length` (samples) defaults to ceil(tau_factor * tau_int). The oldest samples that do not
-    fill a whole block are dropped from the error estimate (they are closest to the transient); the
-    mean uses the same samples as the error.
+    `block_length` (samples) defaults to ceil(tau_factor * tau_int). The mean uses every sample; the
+    oldest samples that do not fill a whole block are left out of the error estimate only.
     """
     x = np.asarray(x, dtype=float)
     n = len(x)
@@ -114,11 +113,13 @@ def block_average(
     if np.any(big_w <= 0):
         raise ValueError("a block carries zero total weight")
     means = (wb * xb).sum(axis=1) / big_w
-    mean = float(np.dot(big_w, means) / big_w.sum())
+    block_mean = float(np.dot(big_w, means) / big_w.sum())
     # ratio-estimator variance; equals s^2 / n_blocks for equal block weights
-    var = nb / (nb - 1) * float(np.sum(big_w**2 * (means - mean) ** 2)) / float(big_w.sum()) ** 2
+    var = nb / (nb - 1) * float(np.sum(big_w**2 * (means - block_mean) ** 2)) / float(big_w.sum()) ** 2
     kappa = max(0.5, 1.0 - (tau - 1.0 / (4.0 * tau)) / b)
-    err = math.sqrt(var / kappa)
+    # the error is that of the blocked samples' mean: scaled to all samples by their weight
+    err = math.sqrt(var / kappa * float(big_w.sum()) / float(w.sum()))
+    mean = float(np.dot(w, x) / w.sum())
     return BlockAverage(mean, err, err / math.sqrt(2.0 * (nb - 1)), b, nb, tau)
 
 
