@@ -19,7 +19,7 @@ from forcespace.delaunay import (
     periodic_weighted_delaunay,
 )
 from forcespace.io import ContractError, write_dataset
-from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset
+from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim
 from forcespace.tiling import build_tiles_dataset, read_tiles, tile_block, tile_sim, tile_snapshot
 
 ROUND_OFF = 1e-11
@@ -355,3 +355,17 @@ def test_tiles_file_contract_round_trip(tmp_path):
 def test_build_dataset_of_no_snapshots():
     ds = build_tiles_dataset([], [], {"phi": 0.78, "sigma": 2.0, "N": 3}, {}, "test")
     assert ds.sizes.get("vertex", 0) == 0 and ds.sizes.get("snapshot", 0) == 0
+
+
+def test_stage_error_names_file_and_snapshot(tmp_path):
+    from forcespace.cli import main
+
+    net, *_ = random_network(n=60, seed=15)
+    bad = dict(net, position=net["position"].copy())
+    bad["position"][3] = bad["position"][9]
+    snaps = [_as_snapshot(net, body_force_of(net)), _as_snapshot(bad, body_force_of(net), strain=0.5)]
+    sim = write_dataset(_sim(snaps, net["radius"]), tmp_path / "sim.nc")
+    with pytest.raises(ContractError, match=r"sim.nc.*snapshot 1 \(strain 0.5\).*particles 3 and 9 coincide"):
+        tile_sim(read_sim(sim), source=sim)
+    assert main(["tile", str(sim), "--out", str(tmp_path / "tiles.nc")]) == 2
+    assert not (tmp_path / "tiles.nc").exists()
