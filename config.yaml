@@ -60,7 +60,7 @@ md:
     - {phi: 0.76, sigma: 2}
   box: [100.0, 100.0]
   n_particles: [1000, 2000, 4000]
-  temperatures: [0.3, 0.6, 1.2]
+  temperatures: [0.25, 0.4, 0.6, 1.0]
   t_start: 2.0
   anneal_rate: 0.01
   production_steps: 10000
@@ -83,8 +83,8 @@ md:
     spanning_threshold: 0.5
     n_blocks: 5
   snapshots:
-    - {n_particles: 2000, temperature: 0.3}
-    - {n_particles: 2000, temperature: 1.2}
+    - {n_particles: 2000, temperature: 0.25}
+    - {n_particles: 2000, temperature: 1.0}
   mem_mb: 1000
   runtime_minutes: 30
 
@@ -106,6 +106,7 @@ potential:
     lower: {eps: 0.001, s: null, A: -20.0, h0: 0.5, w: 0.05}
     upper: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
     max_evaluations: 2000
+    on_failure: note
   q_max: 10.0
   n_q: 401
   fourier_cut: null

@@ -8,7 +8,7 @@ import xarray as xr
 from scipy import stats
 
 from forcespace.cli import main
-from forcespace.io import write_dataset
+from forcespace.io import ContractError, write_dataset
 from forcespace.potential import (
     PARAMETERS,
     FitError,
@@ -291,3 +291,21 @@ def test_lfdem_raw_vertices_cluster_and_coarse_graining_removes_it(lfdem_chain):
         g, e = ds[name].values[far], ds[f"{name}_err"].values[far]
         assert abs(np.mean(g) - 1) < 4 * np.sqrt(np.sum(e**2)) / far.sum()
     assert np.all(np.isfinite(ds["fit_parameters_err"].values))
+
+
+def test_fit_failure_note_keeps_g_and_says_why(stage_files):
+    """--on-fit-failure note: g* and V* kept, fit values NaN, fit_status names the reason; a file
+    whose fit is NaN but claims status 'ok' breaks the contract."""
+    out = stage_files / "noted.nc"
+    argv = ["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--max-evaluations", "2"]
+    assert main([*argv, "--on-fit-failure", "note"]) == 0
+    ds = read_potential(out)
+    assert ds.attrs["fit_status"].startswith("failed:") and "phi=0.78 sigma=2" in ds.attrs["fit_status"]
+    assert np.all(np.isnan(ds["fit_parameters"].values)) and np.all(np.isnan(ds["V_q"].values))
+    good = read_potential(stage_files / "potential.nc")
+    np.testing.assert_array_equal(ds["g"].values, good["g"].values)
+    bad = ds.copy()
+    bad.attrs["fit_status"] = "ok"
+    write_dataset(bad, stage_files / "lying.nc")
+    with pytest.raises(ContractError, match="lying.nc.*fit_parameters.*non-finite"):
+        read_potential(stage_files / "lying.nc")

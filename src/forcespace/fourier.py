@@ -176,3 +176,27 @@ def analyse(params, covariance, q, cut: float, q_fit_max: float, stability_q_max
         "stability": stability,
         "stability_q_max": np.asarray(stability_q_max, dtype=float),
     }
+
+
+def failed(q, cut: float, q_fit_max: float, stability_q_max=()) -> dict:
+    """The `analyse` result of a fit that failed: the same keys, NaN values."""
+    q = np.asarray(q, dtype=float)
+    nan3 = np.full(3, np.nan)
+    return {
+        "q": q,
+        "V_q": np.full(q.size, np.nan),
+        "V_q_err": np.full(q.size, np.nan),
+        "lowq": nan3,
+        "lowq_err": nan3,
+        "lowq_covariance": np.full((3, 3), np.nan),
+        "moments": nan3,
+        "q_min": np.nan,
+        "q_min_err": np.nan,
+        "q_min_found": False,
+        "h_m": np.nan,
+        "cut": float(cut),
+        "core": CORE,
+        "q_fit_max": float(q_fit_max),
+        "stability": np.full((len(stability_q_max), 3), np.nan),
+        "stability_q_max": np.asarray(stability_q_max, dtype=float),
+    }

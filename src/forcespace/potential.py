@@ -196,6 +196,22 @@ def fit_lj_gauss(
     )
 
 
+def failed_fit(h_min: float, h_max: float) -> FitResult:
+    """The placeholder of a fit that failed: NaN everywhere (potential.nc says why in fit_status)."""
+    n = len(PARAMETERS)
+    return FitResult(
+        params=np.full(n, np.nan),
+        errors=np.full(n, np.nan),
+        covariance=np.full((n, n), np.nan),
+        chi2_reduced=float("nan"),
+        dof=0,
+        h_min=float(h_min),
+        h_max=float(h_max),
+        n_points=0,
+        extra={"active_bounds": [], "bump_delta_chi2": float("nan")},
+    )
+
+
 # --------------------------------------------------------------------------- potential.nc
 
 MODEL = "V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))"
@@ -295,22 +311,35 @@ def write_potential(ds: xr.Dataset, path):
 
 
 def read_potential(path) -> xr.Dataset:
-    """Open potential.nc and check the fit part of its contract (V may hold NaN where g = 0)."""
+    """Open potential.nc and check its contract: V may hold NaN where g = 0, the fit values are NaN
+    only when attribute fit_status is not 'ok' (`--on-fit-failure note`)."""
     ds = open_dataset(
         path,
         {
             "h": ("h",),
             "g": ("h",),
             "g_err": ("h",),
-            "fit_parameters": ("parameter",),
-            "fit_parameters_err": ("parameter",),
-            "fit_covariance": ("parameter", "parameter_b"),
+            "parameter": ("parameter",),
             "q": ("q",),
-            "V_q": ("q",),
-            "lowq_coefficients": ("power",),
         },
         attrs=("phi", "sigma", "l_bin", "fit_chi2_reduced", "fit_h_min", "fit_h_max"),
     )
+    # the fit and what follows from it are finite unless fit_status says the fit failed
+    failed = str(ds.attrs.get("fit_status", "ok")) != "ok"
+    fit_vars = {
+        "fit_parameters": ("parameter",),
+        "fit_parameters_err": ("parameter",),
+        "fit_covariance": ("parameter", "parameter_b"),
+        "V_q": ("q",),
+        "lowq_coefficients": ("power",),
+    }
+    for name, dims in fit_vars.items():
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if tuple(ds[name].dims) != dims:
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {dims}")
+        if not failed and not np.all(np.isfinite(ds[name].values)):
+            raise ContractError(path, name, "contains non-finite values (and fit_status is 'ok')")
     names = [str(p) for p in ds["parameter"].values]
     if names != list(PARAMETERS):
         raise ContractError(path, "parameter", f"is {names}, expected {list(PARAMETERS)}")

@@ -18,7 +18,7 @@ import numpy as np
 from forcespace import fourier
 from forcespace.coarse import read_coarse, read_points
 from forcespace.correlation import cell_widths, g_of_snapshots
-from forcespace.potential import PARAMETERS, fit_lj_gauss, initial_guess, v_from_g
+from forcespace.potential import PARAMETERS, FitError, failed_fit, fit_lj_gauss, initial_guess, v_from_g
 
 DEFAULT_LOWER = ["0.001", "auto", "-20", "0.5", "0.05"]
 #: 'auto' lower bound of s, in units of l_bin: g* = 0 below l_bin, so the LJ wall there is not
@@ -74,6 +74,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--upper", default=",".join(map(str, DEFAULT_UPPER)), help="upper bounds eps,s,A,h0,w"
     )
     parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
+    parser.add_argument(
+        "--on-fit-failure",
+        choices=("error", "note"),
+        default="error",
+        help="a fit that fails: stop with an error naming the state point, or write NaN fit values "
+        "with attribute fit_status saying why (g* and V* are kept)",
+    )
     parser.add_argument("--q-max", type=float, default=10.0, help="largest q of the transform (1/h*)")
     parser.add_argument("--n-q", type=int, default=401, help="q values from 0 to q-max")
     parser.add_argument(
@@ -132,23 +139,35 @@ def run(args) -> int:
     h = cg["r"]
     V, V_err = v_from_g(cg["g"], cg["g_err"])
     h_min = l_bin if args.fit_h_min is None else args.fit_h_min
-    fit = fit_lj_gauss(
-        h,
-        V,
-        V_err,
-        initial_guess(h, V, p0, h_min, args.fit_h_max),
-        (lower, upper),
-        h_min,
-        args.fit_h_max,
-        state=state,
-        max_nfev=args.max_evaluations,
-    )
     cut = args.fit_h_max if args.cut is None else args.cut
     q = np.linspace(0.0, args.q_max, args.n_q)
+    status = "ok"
     try:
-        ft = fourier.analyse(fit.params, fit.covariance, q, cut, args.q_fit_max, stability)
-    except ValueError as err:
-        raise UserError(f"{state}: Fourier analysis: {err}") from err
+        fit = fit_lj_gauss(
+            h,
+            V,
+            V_err,
+            initial_guess(h, V, p0, h_min, args.fit_h_max),
+            (lower, upper),
+            h_min,
+            args.fit_h_max,
+            state=state,
+            max_nfev=args.max_evaluations,
+        )
+    except FitError as err:
+        if args.on_fit_failure == "error":
+            raise
+        # keep g* and V* of this state point; the fit and everything from it is NaN, and says why
+        print(f"potential {state}: WARNING: {err}; writing NaN fit (--on-fit-failure note)")
+        status = f"failed: {err}"
+        fit = failed_fit(h_min, args.fit_h_max)
+    if status == "ok":
+        try:
+            ft = fourier.analyse(fit.params, fit.covariance, q, cut, args.q_fit_max, stability)
+        except ValueError as err:
+            raise UserError(f"{state}: Fourier analysis: {err}") from err
+    else:
+        ft = fourier.failed(q, cut, args.q_fit_max, stability)
     print(
         f"potential {state}: {len(points)} snapshots, {np.mean([len(p) for p in points]):.1f} points each; "
         f"g in {t_g:.2f} s; fit {dict(zip(PARAMETERS, np.round(fit.params, 4), strict=True))} "
@@ -172,6 +191,7 @@ def run(args) -> int:
             dict(zip(PARAMETERS, initial_guess(h, V, p0, h_min, args.fit_h_max).tolist(), strict=True))
         ),
         fourier_h_m=float(ft["h_m"]),
+        fit_status=status,
     )
     params = {k: v for k, v in vars(args).items() if k != "func"}
     out = build_potential_dataset(

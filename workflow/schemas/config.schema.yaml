@@ -307,7 +307,7 @@ properties:
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0}
-        default: [0.3, 0.6, 1.2]
+        default: [0.25, 0.4, 0.6, 1.0]
       t_start:
         description: Temperature of the Maxwell-Boltzmann start (units of the well depth; the paper uses 2).
         type: number
@@ -429,7 +429,7 @@ properties:
           properties:
             n_particles: {description: N of the run., type: integer}
             temperature: {description: T* of the run., type: number}
-        default: [{n_particles: 2000, temperature: 0.3}, {n_particles: 2000, temperature: 1.2}]
+        default: [{n_particles: 2000, temperature: 0.25}, {n_particles: 2000, temperature: 1.0}]
       mem_mb:
         description: Memory requested per MD run (scheduler resource).
         type: integer
@@ -550,6 +550,10 @@ properties:
             type: integer
             minimum: 1
             default: 2000
+          on_failure:
+            description: "A fit that fails (no convergence, too few points of V*): error stops the rule with a message naming the state point; note writes potential.nc with g* and V* and NaN fit values, the reason in attribute fit_status (a warning in the log), so one bad state point does not stop the figures."
+            enum: [error, note]
+            default: note
       q_max:
         description: Largest wave number of the transform (1/h*).
         type: number

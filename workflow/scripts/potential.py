@@ -26,6 +26,7 @@ with logged(snakemake):
             "--lower", five(fit["lower"][k] for k in ("eps", "s", "A", "h0", "w")),
             "--upper", five(fit["upper"][k] for k in ("eps", "s", "A", "h0", "w")),
             "--max-evaluations", fit["max_evaluations"],
+            "--on-fit-failure", fit["on_failure"],
             "--q-max", pot["q_max"],
             "--n-q", pot["n_q"],
             *(["--cut", pot["fourier_cut"]] if pot["fourier_cut"] is not None else []),

@@ -102,6 +102,8 @@ def plot_potential(datasets, paths, h_max: float | None = None):
                 f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, "
                 f"s={p[1]:.2f}$\\pm${e[1]:.2f}, A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
             )
+            if str(d.attrs.get("fit_status", "ok")) != "ok":
+                label = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: fit failed (fit_status)"
             left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt=".", color=c, alpha=0.6)
             hf = h[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])]
             left.plot(
