@@ -369,3 +369,19 @@ def test_stage_error_names_file_and_snapshot(tmp_path):
         tile_sim(read_sim(sim), source=sim)
     assert main(["tile", str(sim), "--out", str(tmp_path / "tiles.nc")]) == 2
     assert not (tmp_path / "tiles.nc").exists()
+
+
+@pytest.mark.parametrize("weighted", [True, False])
+def test_margin_images_give_the_full_images_triangulation(weighted):
+    rng = np.random.default_rng(16)
+    pos = rng.uniform(0, 40, (400, 2))
+    rad = rng.choice([1.0, 1.4], 400) if weighted else None
+    cell = lees_edwards_cell([40.0, 40.0], 13.0)
+
+    def canonical(tri):
+        return sorted(zip(map(tuple, tri.triangle.tolist()), map(tuple, tri.offset.reshape(-1, 6).tolist())))
+
+    fast = periodic_weighted_delaunay(pos, cell, rad)
+    full = periodic_weighted_delaunay(pos, cell, rad, margin=np.inf)
+    assert canonical(fast) == canonical(full)
+    assert np.array_equal(fast.hidden, full.hidden)

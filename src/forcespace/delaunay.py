@@ -134,14 +134,19 @@ class PeriodicTriangulation:
     hidden: np.ndarray  # (N,) bool: vertices with no triangle (weighted case)
 
 
-def periodic_weighted_delaunay(points, cell, weights=None, jitter=1e-7) -> PeriodicTriangulation:
+def periodic_weighted_delaunay(points, cell, weights=None, jitter=1e-7, margin=None) -> PeriodicTriangulation:
     """Weighted (radical, power) Delaunay triangulation of points in a periodic cell.
 
     weights: radii (power distance |x - p|^2 - r^2); None for the ordinary Delaunay.
     jitter: relative size (of the mean spacing) of a fixed pseudo-random displacement used only to
     choose the triangulation: cocircular sets (a square lattice) then get one consistent choice
-    in every image; the returned positions are the exact ones. Raises TriangulationError when the
-    result is not a triangulation of the torus (checked: every edge in two triangles, F = 2 V).
+    in every image; the returned positions are the exact ones.
+    margin: width (lengths) of the images triangulated around the cell, default five spacings plus
+    two radii; a triangle is kept only when its power circle, widened by the largest radius, lies
+    inside the images (then no point outside can invalidate it), else (and for margin = inf) all
+    3 x 3 images are used.
+    Raises TriangulationError when the result is not a triangulation of the torus (checked: every
+    edge in two triangles, F = 2 V).
     """
     points = np.asarray(points, dtype=float)
     n = len(points)
@@ -153,16 +158,35 @@ def periodic_weighted_delaunay(points, cell, weights=None, jitter=1e-7) -> Perio
     spacing = np.sqrt(area / n)
     rng = np.random.default_rng(20170611)
     shaken = wrap(pos + jitter * spacing * rng.uniform(-1, 1, pos.shape), red)
-    layers = _layers(n)
-    ext, offs, idx = _images(shaken, red, layers)
+    w = np.zeros(n) if weights is None else np.asarray(weights, dtype=float)
+    if margin is None:
+        margin = 5.0 * spacing + 2.0 * w.max(initial=0.0)
+    if n >= 40 and np.isfinite(margin):
+        try:
+            return _triangulate(shaken, pos, red, u, w, weights is None, margin)
+        except (_ReplicaTooSmall, TriangulationError):
+            pass  # a wide triangle or a sparse region: all images
+    return _triangulate(shaken, pos, red, u, w, weights is None, None)
+
+
+class _ReplicaTooSmall(Exception):
+    pass
+
+
+def _triangulate(shaken, pos, red, u, w, plain, margin):
+    n = len(shaken)
+    if margin is None:
+        ext, offs, idx = _images(shaken, red, _layers(n))
+        width = None
+    else:
+        ext, idx, offs, width = _buffer_images(shaken, red, margin)
     centre = cartesian(np.array([0.5, 0.5]), red)
     rel = ext - centre
     try:
-        if weights is None:
+        if plain:
             simplices = Delaunay(rel).simplices
         else:
-            w = np.asarray(weights, dtype=float)[idx]
-            lifted = np.column_stack([rel, np.sum(rel**2, axis=1) - w**2])
+            lifted = np.column_stack([rel, np.sum(rel**2, axis=1) - w[idx] ** 2])
             hull = ConvexHull(lifted)
             simplices = hull.simplices[hull.equations[:, 2] < 0]
     except QhullError as err:
@@ -173,21 +197,51 @@ def periodic_weighted_delaunay(points, cell, weights=None, jitter=1e-7) -> Perio
     a, b, c = (ext[simplices[:, k]] for k in range(3))
     cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     flip = cross < 0
+    simplices = np.where(flip[:, None], simplices[:, ::-1], simplices)
     tri_p[flip] = tri_p[flip][:, ::-1]
     tri_o[flip] = tri_o[flip][:, ::-1]
     # lowest vertex by (particle, offset) first, keep the copy where it is in the central image
-    key = (tri_p * (2 * layers + 1) + (tri_o[..., 0] + layers)) * (2 * layers + 1) + (tri_o[..., 1] + layers)
+    lim = int(np.abs(offs).max(initial=0))
+    k = 2 * lim + 1
+    key = (tri_p * k + (tri_o[..., 0] + lim)) * k + (tri_o[..., 1] + lim)
     first = np.argmin(key, axis=1)
     roll = (np.arange(3)[None, :] + first[:, None]) % 3
     tri_p = np.take_along_axis(tri_p, roll, 1)
     tri_o = np.take_along_axis(tri_o, roll[..., None], 1)
     keep = np.all(tri_o[:, 0] == 0, axis=1)
     tri_p, tri_o = tri_p[keep], tri_o[keep]
+    if width is not None:
+        _check_power_circles(
+            rel[simplices[keep]], w[idx[simplices[keep]]], w.max(initial=0.0), centre, red, width
+        )
     hidden = np.ones(n, dtype=bool)
     hidden[tri_p.ravel()] = False
     result = PeriodicTriangulation(tri_p, tri_o, red, u, pos, hidden)
     _check_torus(result)
     return result
+
+
+def _check_power_circles(vertices, radii, r_max, centre, red, width):
+    """Raise _ReplicaTooSmall unless every power circle, widened by r_max, lies inside the images.
+
+    A point q can lie inside the power circle (c, R) of a triangle only if |q - c|^2 < R^2 + r_q^2.
+    """
+    x, y = vertices[..., 0], vertices[..., 1]
+    z = x * x + y * y - radii**2
+    mat = np.stack([2 * x, 2 * y, np.ones_like(x)], axis=-1)
+    try:
+        sol = np.linalg.solve(mat, z[..., None])[..., 0]
+    except np.linalg.LinAlgError as err:
+        raise _ReplicaTooSmall from err
+    c = sol[:, :2]
+    reach = np.sqrt(np.maximum(sol[:, 2] + np.sum(c * c, axis=1), 0.0) + r_max**2)
+    frac = fractional(c + centre, red)
+    area = abs(np.linalg.det(red))
+    r_frac = reach[:, None] * np.array([np.hypot(*red[1]), np.hypot(*red[0])]) / area
+    if not (
+        np.all(np.isfinite(frac)) and np.all(frac - r_frac >= -width) and np.all(frac + r_frac <= 1 + width)
+    ):
+        raise _ReplicaTooSmall
 
 
 def directed_edges(tri: PeriodicTriangulation):
@@ -215,23 +269,27 @@ def _check_torus(tri: PeriodicTriangulation) -> None:
 
 
 def _buffer_images(points, red, margin):
-    """Points (wrapped in `red`) and their images within `margin` of the cell: (ext, index), central first."""
+    """Points (wrapped in `red`) and their images within `margin` of the cell, central first.
+
+    Returns (positions, particle index, image offset, fractional margin per axis).
+    """
     n = len(points)
     area = abs(np.linalg.det(red))
     frac = fractional(points, red)
     # fractional width of a margin along each axis: margin / (height of the cell across that axis)
     width = margin * np.array([np.hypot(*red[1]), np.hypot(*red[0])]) / area
     k0, k1 = (int(np.ceil(w)) for w in width)
-    blocks, index = [points], [np.arange(n)]
+    blocks, index, offsets = [points], [np.arange(n)], [np.zeros((n, 2), dtype=np.int64)]
     for m in range(-k0, k0 + 1):
         for q in range(-k1, k1 + 1):
             if m == 0 and q == 0:
                 continue
             g = frac + np.array([m, q])
             sel = np.all((g >= -width) & (g <= 1 + width), axis=1)
-            blocks.append(cartesian(g[sel], red))
+            blocks.append(points[sel] + cartesian(np.array([m, q], dtype=float), red))
             index.append(np.flatnonzero(sel))
-    return np.concatenate(blocks), np.concatenate(index)
+            offsets.append(np.tile(np.array([m, q], dtype=np.int64), (len(index[-1]), 1)))
+    return np.concatenate(blocks), np.concatenate(index), np.concatenate(offsets), width
 
 
 def delaunay_edges(points, cell, margin=None) -> tuple[np.ndarray, np.ndarray, float]:
@@ -259,7 +317,7 @@ def delaunay_edges(points, cell, margin=None) -> tuple[np.ndarray, np.ndarray, f
     if margin is None:
         margin = 4.0 * np.sqrt(abs(np.linalg.det(red)) / max(m, 1))
     if m >= 2:
-        ext, idx = _buffer_images(uniq, red, margin)
+        ext, idx, _, _ = _buffer_images(uniq, red, margin)
         tri = Delaunay(ext - cartesian(np.array([0.5, 0.5]), red))
         s = tri.simplices
         e = np.concatenate([s[:, [0, 1]], s[:, [1, 2]], s[:, [2, 0]]])
