@@ -379,7 +379,8 @@ def test_margin_images_give_the_full_images_triangulation(weighted):
     cell = lees_edwards_cell([40.0, 40.0], 13.0)
 
     def canonical(tri):
-        return sorted(zip(map(tuple, tri.triangle.tolist()), map(tuple, tri.offset.reshape(-1, 6).tolist())))
+        rows = np.column_stack([tri.triangle, tri.offset.reshape(-1, 6)])
+        return sorted(map(tuple, rows.tolist()))
 
     fast = periodic_weighted_delaunay(pos, cell, rad)
     full = periodic_weighted_delaunay(pos, cell, rad, margin=np.inf)
