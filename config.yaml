@@ -18,7 +18,7 @@ rheology:
   transient_strain: 1.0
   weighting: time
   block_tau_factor: 5.0
-  min_blocks: 5
+  min_blocks: 3
   thickening_sigma_min: 0.3
   thickening_sigma_max: 10.0
   thickening_mode: rising
@@ -106,6 +106,7 @@ potential:
     lower: {eps: 0.001, s: null, A: -20.0, h0: 0.5, w: 0.05}
     upper: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
     max_evaluations: 2000
+    h0_starts: 4
     on_failure: note
   q_max: 10.0
   n_q: 401

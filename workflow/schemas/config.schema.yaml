@@ -90,11 +90,11 @@ properties:
         maximum: 100
         default: 5.0
       min_blocks:
-        description: A run with fewer blocks after the transient is flagged (too few samples) and left out of the mean-field fit.
+        description: A run with fewer blocks after the transient is flagged (too few samples) and left out of the mean-field fit. With n blocks the error itself is uncertain by 1/sqrt(2 (n - 1)) (50 % at 3 blocks).
         type: integer
         minimum: 2
         maximum: 1000
-        default: 5
+        default: 3
       thickening_sigma_min:
         description: Lowest stress sigma/sigma0 of the thickening branch on which beta of eta_r ~ sigma^beta is fitted (the paper's thickening window starts at 0.3).
         type: number
@@ -550,6 +550,12 @@ properties:
             type: integer
             minimum: 1
             default: 2000
+          h0_starts:
+            description: Extra starts of the fit with the bump centre h0 spread evenly over the fit range (the bump makes the fit non-convex); the lowest chi^2 is kept. 0 uses the initial guess only.
+            type: integer
+            minimum: 0
+            maximum: 100
+            default: 4
           on_failure:
             description: "A fit that fails (no convergence, too few points of V*): error stops the rule with a message naming the state point; note writes potential.nc with g* and V* and NaN fit values, the reason in attribute fit_status (a warning in the log), so one bad state point does not stop the figures."
             enum: [error, note]

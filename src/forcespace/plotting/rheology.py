@@ -27,7 +27,8 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     levels = mf["phi_level"].values
     s_curve = mf["sigma_curve"].values
     finite = np.isfinite(eta) & (eta > 0)
-    top = np.nanmax(np.where(finite, eta, np.nan)) * 3 if finite.any() else 10.0
+    shown = finite & ~jammed  # a jammed run's eta_r (gammadot -> 0) must not set the axis range
+    top = np.nanmax(np.where(shown, eta, np.nan)) * 3 if shown.any() else 10.0
     for k, level in enumerate(levels):
         c, m = _color(k), MARKERS[k % len(MARKERS)]
         at = phi == level
@@ -43,6 +44,8 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     ax.plot([], [], "k--", lw=0.8, label="paper's $\\sigma^*$, $\\alpha^0$, $\\alpha^\\mu$")
     if jammed.any():
         ax.plot([], [], "kx", ms=6, label="jammed")
+    if np.any(~used & ~jammed & finite):
+        ax.plot([], [], "ko", mfc="none", label="not fitted (flagged)")
     flowing = used & finite
     if flowing.any():  # eta_r ~ sigma through the geometric centre of the flowing points
         s_ref = math.exp(np.mean(np.log(sigma[flowing])))
@@ -50,14 +53,14 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         ax.plot(s_curve, e_ref * s_curve / s_ref, ":", color="0.3", label="$\\eta_r \\propto \\sigma$")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    if finite.any():
-        ax.set_ylim(np.nanmin(np.where(finite, eta, np.nan)) / 3, top * 1.5)
+    if shown.any():
+        ax.set_ylim(np.nanmin(np.where(shown, eta, np.nan)) / 3, top * 1.5)
     ax.set_xlim(s_curve[0], s_curve[-1])
     ax.set_xlabel("$\\sigma_{xy} / \\sigma_0$")
     ax.set_ylabel("$\\eta_r$")
     status = mf.attrs.get("fit_status", "ok")
     if status != "ok":
-        ax.text(0.02, 0.98, f"no mean-field fit: {status}"[:90], transform=ax.transAxes, fontsize=6, va="top")
+        ax.text(0.02, 0.02, f"no mean-field fit: {status}"[:90], transform=ax.transAxes, fontsize=6)
     if title:
         ax.set_title(title)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)

@@ -15,7 +15,7 @@ from forcespace.rheology.flowcurve import build_flowcurve_dataset
 def add_arguments(parser) -> None:
     parser.add_argument("sims", nargs="+", help="sim.nc files, one per state point")
     parser.add_argument("--transient-strain", type=float, default=1.0, help="strain discarded (default 1)")
-    parser.add_argument("--min-blocks", type=int, default=5, help="fewer blocks flag the run (default 5)")
+    parser.add_argument("--min-blocks", type=int, default=3, help="fewer blocks flag the run (default 3)")
     parser.add_argument(
         "--block-tau-factor", type=float, default=5.0, help="block length in units of tau_int (default 5)"
     )

@@ -53,12 +53,14 @@ def run(args) -> int:
         ds["parameter"].values, ds["fit_parameters"].values, ds["fit_parameters_err"].values, strict=True
     ):
         print(f"  {name} = {v:.5g} +- {e:.2g}")
+    print(f"state diagram from: {ds.attrs['diagram_source']}")
     print(f"  phi_C = {float(ds.phi_C):.5g} +- {float(ds.phi_C_err):.2g}")
     print(f"excluded: {ds.attrs['excluded_points']}")
+    names = dict(zip([-1, 0, 1, 2], ds.dst_verdict.attrs["flag_meanings"].split(), strict=True))
     for k, phi in enumerate(ds["phi_level"].values):
         print(
-            f"phi={phi:g}: beta = {float(ds.beta[k]):.3g} +- {float(ds.beta_err[k]):.2g}, "
-            f"verdict {int(ds.dst_verdict[k])} ({ds.dst_verdict.attrs['flag_meanings']} = -1 0 1 2)"
+            f"phi={phi:g}: beta = {float(ds.beta[k]):.3g} +- {float(ds.beta_err[k]):.2g} "
+            f"({int(ds.thickening_points[k])} points): {names[int(ds.dst_verdict[k])]}"
         )
     print(f"wrote {args.out}")
     return 0

@@ -56,7 +56,7 @@ def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> di
 def state_point_averages(
     ds: xr.Dataset,
     transient_strain: float,
-    min_blocks: int = 5,
+    min_blocks: int = 3,
     tau_factor: float = 5.0,
     weighting: str = "time",
     path="sim.nc",
@@ -108,7 +108,7 @@ def state_point_averages(
 def build_flowcurve_dataset(
     sim_paths: Sequence,
     transient_strain: float,
-    min_blocks: int = 5,
+    min_blocks: int = 3,
     tau_factor: float = 5.0,
     weighting: str = "time",
     history: str = "forcespace flowcurve",
