@@ -11,6 +11,8 @@ import argparse
 import importlib
 import sys
 
+from forcespace.io import COMMAND
+
 STAGES = {
     "simulate": "forcespace.suspension.cli",
     "import-lfdem": "forcespace.lfdem",
@@ -46,8 +48,11 @@ def main(argv: list[str] | None = None) -> int:
     )
     module.add_arguments(parser)
     args = parser.parse_args(argv[1:])
+    token = COMMAND.set([str(a) for a in argv])
     try:
         return int(module.run(args) or 0)
     except (UserError, ValueError, FileNotFoundError, PermissionError) as err:
         print(f"forcespace {argv[0]}: error: {err}", file=sys.stderr)
         return 2
+    finally:
+        COMMAND.reset(token)

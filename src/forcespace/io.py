@@ -8,6 +8,7 @@ variable whose `sample_dimension` attribute names the flattened dimension.
 
 from __future__ import annotations
 
+import contextvars
 import datetime
 import json
 import os
@@ -32,11 +33,15 @@ class ContractError(ValueError):
 
 # --------------------------------------------------------------------------- writing
 
+#: the `python -m forcespace` command line being run, set by forcespace.cli.main, recorded in every
+#: file written under it (attribute `command`) so that any output can be rerun on its own
+COMMAND: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar("command", default=None)
+
 
 def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str) -> dict:
     """The global attributes every forcespace file carries."""
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
-    return {
+    attrs = {
         "Conventions": "CF-1.10",
         "title": title,
         "forcespace_version": __version__,
@@ -44,6 +49,9 @@ def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str
         "seed": -1 if seed is None else int(seed),
         "history": f"{stamp} {history}",
     }
+    if COMMAND.get() is not None:
+        attrs["command"] = json.dumps(["python", "-m", "forcespace", *COMMAND.get()])
+    return attrs
 
 
 def parameters_of(ds: xr.Dataset) -> dict:
