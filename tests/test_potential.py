@@ -103,6 +103,19 @@ def test_no_bump_gives_amplitude_consistent_with_zero():
     assert min(delta_bump) > 100
 
 
+def test_h0_starts_escape_a_wrong_bump_position():
+    """Started with the bump far from the true one, a single fit sticks in a local minimum
+    (chi^2_red >> 1); extra starts of h0 over the fit range find the true bump."""
+    rng = np.random.default_rng(3)
+    V = lj_gauss(H, *TRUE) + rng.normal(0, ERR)
+    wrong = (1.0, 1.1, 0.3, 4.5, 0.1)
+    stuck = _fit(V, p0=wrong)
+    res = _fit(V, p0=wrong, h0_starts=1.0 + 4.0 * (np.arange(4) + 0.5) / 4)
+    assert stuck.chi2_reduced > 5
+    assert stats.chi2(res.dof).sf(res.chi2_reduced * res.dof) > 1e-3
+    assert np.all(np.abs(res.params - TRUE) < 3 * res.errors)
+
+
 def test_non_converging_fit_names_the_state_point():
     V = lj_gauss(H, *TRUE)
     with pytest.raises(FitError, match="phi=0.8 sigma=10.*did not converge"):

@@ -116,7 +116,16 @@ def initial_guess(h, V, p0, h_min: float, h_max: float) -> np.ndarray:
 
 
 def fit_lj_gauss(
-    h, V, V_err, p0, bounds, h_min: float, h_max: float, state: str = "", max_nfev: int = 2000
+    h,
+    V,
+    V_err,
+    p0,
+    bounds,
+    h_min: float,
+    h_max: float,
+    state: str = "",
+    max_nfev: int = 2000,
+    h0_starts=(),
 ) -> FitResult:
     """Weighted least-squares fit of `lj_gauss` to V*(h) on h_min <= h <= h_max.
 
@@ -127,7 +136,9 @@ def fit_lj_gauss(
     with zero leaves h0 and w undetermined: their errors are then large, which is the answer,
     not a failure; `extra["bump_delta_chi2"]` (chi^2 of the LJ well alone minus chi^2 of the
     full model) measures whether the bump is needed.
-    Raises FitError naming `state` when the optimiser does not converge.
+    The optimiser starts from p0 and from p0 with h0 replaced by each of `h0_starts` (the bump's
+    position makes the problem non-convex); the lowest chi^2 of the converged runs is kept.
+    Raises FitError naming `state` when the optimiser converges from none of them.
     """
     h = np.asarray(h, dtype=float)
     V = np.asarray(V, dtype=float)
@@ -150,19 +161,39 @@ def fit_lj_gauss(
     def jac(p):
         return lj_gauss_jacobian(hs, *p) / es[:, None]
 
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            res = optimize.least_squares(
-                residual, p0, jac=jac, bounds=(lower, upper), method="trf", x_scale="jac", max_nfev=max_nfev
+    # the bump's position is the non-convex direction: start it at p0 and at h0_starts, keep the best
+    starts = [p0] + [np.clip(np.where(np.arange(5) == 3, x, p0), lower, upper) for x in h0_starts]
+    best, failures = None, []
+    for start in starts:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                res = optimize.least_squares(
+                    residual,
+                    start,
+                    jac=jac,
+                    bounds=(lower, upper),
+                    method="trf",
+                    x_scale="jac",
+                    max_nfev=max_nfev,
+                )
+        except (ValueError, FloatingPointError) as err:
+            failures.append(f"{err}")
+            continue
+        if not res.success or not np.all(np.isfinite(res.x)):
+            failures.append(
+                f"{res.message} (after {res.nfev} evaluations, start "
+                f"{dict(zip(PARAMETERS, np.round(start, 4).tolist(), strict=True))})"
             )
-    except (ValueError, FloatingPointError) as err:
-        raise FitError(f"LJ + Gaussian fit{where} failed: {err}") from err
-    if not res.success or not np.all(np.isfinite(res.x)):
+            continue
+        if best is None or res.cost < best.cost:
+            best = res
+    if best is None:
         raise FitError(
-            f"LJ + Gaussian fit{where} did not converge: {res.message} "
-            f"(after {res.nfev} evaluations, start {dict(zip(PARAMETERS, p0, strict=True))})"
+            f"LJ + Gaussian fit{where} did not converge from any of {len(starts)} starts: "
+            + "; ".join(failures)
         )
+    res = best
     J = jac(res.x)
     # pseudo-inverse through the SVD, as scipy's curve_fit: undetermined directions get huge errors
     _, sv, vt = np.linalg.svd(J, full_matrices=False)

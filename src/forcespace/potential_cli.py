@@ -75,6 +75,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
     parser.add_argument(
+        "--h0-starts",
+        type=int,
+        default=4,
+        help="extra starts of the fit with h0 spread evenly over the fit range (0: p0 only)",
+    )
+    parser.add_argument(
         "--on-fit-failure",
         choices=("error", "note"),
         default="error",
@@ -104,6 +110,8 @@ def run(args) -> int:
     for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
         if not getattr(args, name) > 0:
             raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+    if args.h0_starts < 0:
+        raise UserError(f"--h0-starts must be >= 0, got {args.h0_starts}")
     if args.n_q < 8:
         raise UserError(f"--n-q must be >= 8, got {args.n_q}")
     n_bins = int(round(args.h_max / args.dh))
@@ -153,6 +161,8 @@ def run(args) -> int:
             args.fit_h_max,
             state=state,
             max_nfev=args.max_evaluations,
+            h0_starts=h_min
+            + (args.fit_h_max - h_min) * (np.arange(args.h0_starts) + 0.5) / max(args.h0_starts, 1),
         )
     except FitError as err:
         if args.on_fit_failure == "error":
