@@ -14,7 +14,7 @@ import pytest
 from forcespace.suspension import lubrication as lub
 from forcespace.suspension.integrator import System
 from forcespace.suspension.params import IntegratorParameters, ModelParameters
-from forcespace.suspension.resistance import assemble, coefficient_table
+from forcespace.suspension.resistance import assemble
 
 DELTA = 1e-3
 

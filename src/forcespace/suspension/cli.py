@@ -66,6 +66,12 @@ def add_arguments(parser) -> None:
         default=g.jam_viscosity,
         help="jammed when the mean eta_r over --jam-window steps exceeds this",
     )
+    grp.add_argument(
+        "--blowup-overlap",
+        type=float,
+        default=g.blowup_overlap,
+        help="error when an overlap exceeds this (a)",
+    )
     grp.add_argument("--jam-window", type=int, default=g.jam_window, help="steps of the jamming test")
 
 
@@ -88,6 +94,7 @@ def params_from_args(args) -> RunParameters:
         max_steps=args.max_steps,
         jam_viscosity=args.jam_viscosity,
         jam_window=args.jam_window,
+        blowup_overlap=args.blowup_overlap,
     )
     p = RunParameters(
         phi=args.phi,

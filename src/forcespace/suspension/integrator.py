@@ -10,7 +10,8 @@ with eta_H the hydrodynamic stress at unit rate (solvent included). The non-affi
 then gammadot V_E + V_R + V_C.
 
 Time step: dt = min(disp_max / max(speed), disp_max / |gammadot|, gap_fraction (h+ + lambda) / |dh/dt|,
-dt_max), speeds being non-affine particle speeds, a |omega|, and contact sliding speeds. Heun
+tau_n, dt_max), speeds being non-affine particle speeds, a |omega|, and contact sliding speeds;
+tau_n = X^A(contact) / (kn abar) the relaxation time of the stiffest normal spring (explicit). Heun
 (predictor-corrector, second order) evaluates at the start and at the Euler-predicted end of the
 step and averages; Euler is LF_DEM's scheme.
 """
@@ -260,6 +261,13 @@ class System:
                 )
                 with np.errstate(divide="ignore"):
                     dt = min(dt, float(np.min(np.where(hr > 0, room / np.where(hr > 0, hr, 1.0), np.inf))))
+        contact = ev.state > 0
+        if contact.any():
+            # explicit normal springs: stay below the relaxation time (squeeze resistance at
+            # contact over kn abar) of the stiffest contact (Euler is stable below twice that)
+            abar = 0.5 * (self.radius[self.pi[contact]] + self.radius[self.pj[contact]])
+            tau = self.coef[contact, 0, 0] * ev.sq[contact] / (self.kn * abar)
+            dt = min(dt, float(tau.min()))
         return dt
 
     def _flow(self, pos, gammadot, vel):

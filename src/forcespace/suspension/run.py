@@ -40,6 +40,21 @@ STRESS_NOTE = (
 )
 
 
+def _probe_writable(name, path) -> None:
+    """Fail before any work when `path` cannot be written (a file is created and removed)."""
+    import tempfile
+
+    from forcespace.cli import UserError
+
+    try:
+        check_writable(path)
+        fd, probe = tempfile.mkstemp(dir=Path(path).parent, prefix=".probe.")
+        os.close(fd)
+        os.remove(probe)
+    except (OSError, ValueError) as err:
+        raise UserError(f"{name} {path}: cannot be written ({err})") from err
+
+
 def _interaction_range(params: RunParameters) -> float:
     return 2 * params.model.size_ratio * (1 + 0.5 * params.model.lub_max_gap) + params.integrator.skin
 
@@ -259,7 +274,7 @@ def simulate(
     checkpoint=None,
     resume=False,
     initial=None,
-    progress=sys.stdout,
+    progress=None,
     history="forcespace simulate",
     timers: Timers | None = None,
     stop_after_steps: int | None = None,
@@ -270,10 +285,10 @@ def simulate(
     checkpoint: path written every `params.checkpoint_minutes` of wall time; with `resume` an
     existing checkpoint is continued. stop_after_steps: stop early (tests, benchmarks)."""
     params.validate()
-    if out is not None:
-        check_writable(out)
-    if checkpoint is not None:
-        check_writable(checkpoint)
+    progress = progress or sys.stdout
+    for name, path in (("out", out), ("checkpoint", checkpoint)):
+        if path is not None:
+            _probe_writable(name, path)
     timers = timers or Timers()
     wall0 = time.perf_counter()
     if resume and checkpoint is not None and Path(checkpoint).exists():

@@ -1,0 +1,193 @@
+"""The `simulate` stage on the command line: bad input, checkpoint, kill and resume."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from forcespace.cli import main
+from forcespace.simfile import read_sim
+
+BASE = [
+    "simulate",
+    "--n",
+    "150",
+    "--phi",
+    "0.78",
+    "--sigma",
+    "2",
+    "--strain",
+    "0.02",
+    "--transient-strain",
+    "0.01",
+    "--snapshot-interval",
+    "0.005",
+    "--sample-interval",
+    "0.002",
+]
+
+
+@pytest.mark.parametrize(
+    "args, word",
+    [
+        (["--phi", "0.95"], "phi"),
+        (["--phi", "0"], "phi"),
+        (["--sigma", "0"], "sigma"),
+        (["--sigma", "-1"], "sigma"),
+        (["--n", "4"], "n = 4"),
+        (["--strain", "-1"], "strain"),
+        (["--disp-max", "0"], "disp_max"),
+    ],
+)
+def test_bad_input_names_parameter_and_writes_nothing(tmp_path, capsys, args, word):
+    out = tmp_path / "sim.nc"
+    code = main(BASE + args + ["--out", str(out)])
+    assert code == 2
+    assert word in capsys.readouterr().err
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_unwritable_output(tmp_path, capsys):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):
+            pytest.skip("running as a user who can write anywhere")
+        code = main(BASE + ["--out", str(locked / "sim.nc")])
+        assert code == 2
+        assert "not writable" in capsys.readouterr().err
+        assert list(locked.iterdir()) == []
+    finally:
+        locked.chmod(0o700)
+
+
+def test_output_under_a_file(tmp_path, capsys):
+    blocker = tmp_path / "file.txt"
+    blocker.write_text("x")
+    code = main(BASE + ["--out", str(blocker / "sim.nc")])
+    assert code == 2
+    assert "sim.nc" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == [blocker]
+
+
+def test_blowup_exit_code(tmp_path, capsys):
+    out = tmp_path / "sim.nc"
+    code = main(
+        [
+            "simulate",
+            "--n",
+            "150",
+            "--phi",
+            "0.8",
+            "--sigma",
+            "10",
+            "--strain",
+            "0.05",
+            "--blowup-overlap",
+            "1e-6",
+            "--out",
+            str(out),
+        ]
+    )
+    assert code == 3
+    err = capsys.readouterr().err
+    assert "step" in err and "strain" in err and "particles" in err
+    assert not out.exists()
+
+
+def test_initial_from_sim_file(tmp_path):
+    first = tmp_path / "a.nc"
+    assert main(BASE + ["--out", str(first)]) == 0
+    ds = read_sim(first)
+    assert ds.sizes["snapshot"] >= 2
+    second = tmp_path / "b.nc"
+    assert (
+        main(
+            [
+                "simulate",
+                "--initial",
+                str(first),
+                "--initial-snapshot",
+                "0",
+                "--sigma",
+                "3",
+                "--strain",
+                "0.01",
+                "--transient-strain",
+                "0",
+                "--out",
+                str(second),
+            ]
+        )
+        == 0
+    )
+    b = read_sim(second)
+    assert np.array_equal(b["position"].values[0], ds["position"].values[0])
+    assert b.attrs["sigma"] == 3 and b.attrs["N"] == 150
+
+
+def _cli(args):
+    env = dict(os.environ, OMP_NUM_THREADS="1")
+    return subprocess.Popen(
+        [sys.executable, "-m", "forcespace", *args], env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT
+    )
+
+
+def test_kill_and_resume_equals_uninterrupted(tmp_path):
+    """SIGKILL after a checkpoint was written, --resume: the same sim.nc as an uninterrupted run."""
+    args = [
+        "simulate",
+        "--n",
+        "150",
+        "--phi",
+        "0.78",
+        "--sigma",
+        "2",
+        "--strain",
+        "0.4",
+        "--transient-strain",
+        "0.02",
+        "--snapshot-interval",
+        "0.1",
+        "--sample-interval",
+        "0.005",
+    ]
+    ref = tmp_path / "ref.nc"
+    assert main(args + ["--out", str(ref)]) == 0
+    out, ckpt = tmp_path / "sim.nc", tmp_path / "run.ckpt.nc"
+    run_args = args + [
+        "--out",
+        str(out),
+        "--checkpoint",
+        str(ckpt),
+        "--checkpoint-minutes",
+        "0.002",
+        "--resume",
+    ]
+    proc = _cli(run_args)
+    t0 = time.time()
+    while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 120:
+        time.sleep(0.05)
+    time.sleep(0.3)  # let it run past the first checkpoint
+    if proc.poll() is not None:
+        pytest.fail("run finished before it could be killed: " + proc.stdout.read().decode())
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert ckpt.exists() and not out.exists()
+    with xr.open_dataset(ckpt) as c:
+        killed_at = float(c.attrs["ckpt_strain"])
+    assert 0 < killed_at < 0.4
+    proc = _cli(run_args)
+    log = proc.communicate(timeout=300)[0].decode()
+    assert proc.returncode == 0, log
+    assert "resuming" in log
+    a, b = read_sim(ref), read_sim(out)
+    assert not ckpt.exists()
+    for name in list(a.data_vars):
+        assert np.array_equal(a[name].values, b[name].values), name
