@@ -39,7 +39,7 @@ def sims(tmp_path_factory):
             )
             paths[(phi, sigma)] = write_dataset(ds, root / "sim" / f"phi{phi:g}_sigma{sigma:g}.nc")
     eta = float(mf.viscosity(0.72, 1.0, TRUE))
-    short = synthetic_sim(0.72, 1.0, eta, n_samples=140, seed=99)  # ~40 samples after the transient
+    short = synthetic_sim(0.72, 1.0, eta, n_samples=106, seed=99)  # ~6 samples after the transient
     paths[(0.72, 1.0)] = write_dataset(short, root / "sim" / "phi0.72_sigma1.nc")
     broken = synthetic_sim(0.72, 2.0, float(mf.viscosity(0.72, 2.0, TRUE)), seed=98)
     broken["shear_rate"].values[500] = np.nan
