@@ -181,7 +181,8 @@ def run(args) -> int:
     print(
         f"potential {state}: {len(points)} snapshots, {np.mean([len(p) for p in points]):.1f} points each; "
         f"g in {t_g:.2f} s; fit {dict(zip(PARAMETERS, np.round(fit.params, 4), strict=True))} "
-        f"chi2_red {fit.chi2_reduced:.2f}; c2 = {ft['lowq'][1]:.4g} +- {ft['lowq_err'][1]:.2g}"
+        f"chi2_red {fit.chi2_reduced:.2f}; c2 = {ft['lowq'][1]:.4g} +- {ft['lowq_err'][1]:.2g} "
+        f"(moment -(pi/2) M3 = {ft['moments'][1]:.4g}); q_min = {ft['q_min']:.3g}"
     )
 
     half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
