@@ -115,3 +115,14 @@ def test_well_minimum_without_bump_is_lj():
     p = PARAMS.copy()
     p[2] = 0.0
     assert well_minimum(p, CUT) == pytest.approx(2 ** (1 / 6) * p[1], rel=1e-6)
+
+
+def test_attractive_potential_has_its_minimum_at_q0():
+    """An LJ well alone (V_reg <= 0 everywhere) has M3 < 0, so c2 > 0: V_q rises from q = 0 and
+    q_min is 0, flagged as no finite-q minimum."""
+    p = PARAMS.copy()
+    p[2] = 0.0
+    V_reg, h_m = regularised(p, CUT)
+    assert np.all(V_reg(np.linspace(0, CUT, 400)) <= 0)
+    out = analyse(p, np.diag((0.01 * p) ** 2), np.linspace(0, 6, 241), CUT, 0.5)
+    assert out["lowq"][1] > 0 and out["q_min"] == 0.0 and not out["q_min_found"]

@@ -117,9 +117,10 @@ def lowq_fit(q, V_q, q_fit_max: float):
 
 
 def _q_min(q, V_q):
-    """q of the minimum of V_q over q > 0 (parabola through the grid minimum); found flag."""
-    i = int(np.argmin(np.where(q > 0, V_q, np.inf)))
-    if i == 0 or i == len(q) - 1 or q[i - 1] <= 0:
+    """q of the minimum of V_q on the grid (refined by a parabola) and whether it is inside
+    (0, q_max); a minimum at q = 0 (V_q rising from q = 0, c2 > 0) gives q_min = 0, not found."""
+    i = int(np.argmin(V_q))
+    if i == 0 or i == len(q) - 1:
         return float(q[i]), False
     y0, y1, y2 = V_q[i - 1], V_q[i], V_q[i + 1]
     dq = q[i + 1] - q[i]

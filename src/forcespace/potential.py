@@ -329,6 +329,8 @@ def build_potential_dataset(
         "bump it is of order chi^2_3 (larger, as h0 and w are free: look-elsewhere)",
         q_fit_max=float(fourier["q_fit_max"]),
         q_min_found=int(fourier["q_min_found"]),
+        q_min_comment="q_min_found = 1: V_q has its minimum inside (0, q_max); 0: at q = 0 (q_min = 0, "
+        "V_q rises from q = 0) or at q_max",
         fourier_core=fourier["core"],
         fourier_cut=float(fourier["cut"]),
     )
