@@ -1,10 +1,11 @@
 """Flow curves: time averages of every run after its transient, collected into flowcurve.nc.
 
 One entry per state point (dimension `state`, sorted by phi then sigma): eta_r = (sigma/sigma0) /
-<gammadot/gammadot0> with the time average of the shear rate (stress control: the mean of the
-instantaneous viscosity would be biased by the fluctuations of 1/gammadot), N1, pressure, frictional
-fraction and the measured shear stress, each with a block-averaged standard error. One block length
-per run, the longest any of its averaged quantities needs, is stated with the autocorrelation time.
+<gammadot/gammadot0> with the time average of the shear rate (stress control: the time average of the
+instantaneous viscosity differs from it by the fluctuations of 1/gammadot), computed exactly from the
+strain and time columns as total strain / total time; N1, pressure, frictional fraction and the
+measured shear stress, each with a block-averaged standard error. One block length per run, the
+longest any of its averaged quantities needs, is stated with the autocorrelation time.
 
 Runs flagged `jammed`, with fewer than `min_blocks` blocks after the transient, or with non-finite
 samples are kept but flagged in `status` (a bit mask); the mean-field fit leaves them out.
@@ -97,6 +98,13 @@ def state_point_averages(
     for name in AVERAGED:
         avg = block_average(series[name], weights, block_length=b)
         out[name], out[f"{name}_err"] = avg.mean, avg.err
+    d_strain, d_time = np.diff(series["strain"]), np.diff(series["time"])
+    if weighting == "time" and n > 2 and np.all(d_time > 0) and np.all(d_strain >= 0):
+        # <gammadot>_t is exactly strain gained / time taken, however the samples are spaced and whatever
+        # gammadot did between them: average the interval rates d_strain/d_time with weights d_time
+        avg = block_average(d_strain / d_time, d_time, block_length=b)
+        out["shear_rate"], out["shear_rate_err"] = avg.mean, avg.err
+        out["weighting_rule"] += "; shear rate from strain and time increments"
     nb = n // b
     if nb < min_blocks:
         out["status"] |= STATUS_FEW_SAMPLES
