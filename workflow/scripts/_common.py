@@ -25,7 +25,8 @@ def run_stage(argv: list[str]) -> None:
     """Run `python -m forcespace ARGV` in-process; a non-zero exit fails the rule."""
     from forcespace.cli import main
 
+    argv = [str(a) for a in argv]
     print("forcespace", " ".join(argv), flush=True)
-    code = main([str(a) for a in argv])
+    code = main(argv)
     if code:
         sys.exit(code)
