@@ -4,8 +4,8 @@ sampling of a shear rate that fluctuates between samples; the transient is disca
 import numpy as np
 import pytest
 
-from forcespace.io import ContractError
-from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, state_point_averages
+from forcespace.io import ContractError, write_dataset
+from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, read_timeseries, state_point_averages
 from forcespace.rheology.synthetic import ar1
 from forcespace.simfile import TIMESERIES, build_sim_dataset
 
@@ -57,3 +57,17 @@ def test_flags_and_bad_attributes():
         state_point_averages(ds, 0.1, path="x.nc")
     with pytest.raises(ContractError, match="transient_strain must be >= 0"):
         state_point_averages(_run(strain, strain, np.ones(n)), -1.0)
+
+
+def test_time_series_reader_names_file_and_variable(tmp_path):
+    n = 20
+    strain = np.linspace(0, 1.0, n)
+    path = write_dataset(_run(strain, strain, np.ones(n)).drop_vars("pressure"), tmp_path / "bad.nc")
+    with pytest.raises(ContractError, match=r"bad.nc: variable 'pressure': is missing"):
+        read_timeseries(path)
+    (tmp_path / "junk.nc").write_text("not netCDF")
+    with pytest.raises(ContractError, match="junk.nc: not a readable netCDF file"):
+        read_timeseries(tmp_path / "junk.nc")
+    good = write_dataset(_run(strain, strain, np.ones(n)), tmp_path / "good.nc")
+    ds = read_timeseries(good)
+    assert "position" not in ds and ds.attrs["phi"] == 0.78 and ds.sizes["sample"] == n

@@ -27,7 +27,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simfile import read_sim
+from forcespace.simfile import TIMESERIES
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -40,6 +40,33 @@ AVERAGED = {
 
 STATUS_OK, STATUS_JAMMED, STATUS_FEW_SAMPLES, STATUS_NONFINITE = 0, 1, 2, 4
 STATUS_MEANINGS = "jammed too_few_samples non_finite_samples"
+
+
+def read_timeseries(path) -> xr.Dataset:
+    """The time series and attributes of a sim.nc, without its snapshots (which can be large).
+
+    Errors name the file and the variable, as `forcespace.simfile.read_sim` does.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ContractError(path, None, "file does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as handle:
+            for name in TIMESERIES:
+                if name not in handle.variables:
+                    raise ContractError(path, name, "is missing")
+                if handle[name].dims != ("sample",):
+                    raise ContractError(path, name, f"has dims {handle[name].dims}, expected ('sample',)")
+            for key in ("phi", "sigma", "N"):
+                if key not in handle.attrs:
+                    raise ContractError(path, None, f"global attribute {key!r} is missing")
+            ds = handle[list(TIMESERIES)].load()
+            ds.attrs = dict(handle.attrs)
+    except ContractError:
+        raise
+    except (OSError, ValueError) as err:
+        raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
+    return ds
 
 
 def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> dict:
@@ -126,7 +153,7 @@ def build_flowcurve_dataset(
         raise ContractError("flowcurve.nc", None, "no sim.nc files given")
     rows, sources = [], []
     for path in sim_paths:
-        ds = read_sim(path)
+        ds = read_timeseries(path)
         rows.append(state_point_averages(ds, transient_strain, min_blocks, tau_factor, weighting, path))
         sources.append(str(path))
     order = sorted(range(len(rows)), key=lambda i: (rows[i]["phi"], rows[i]["sigma"]))

@@ -27,9 +27,9 @@ from forcespace.rheology.flowcurve import (
     STATUS_JAMMED,
     STATUS_MEANINGS,
     STATUS_NONFINITE,
+    read_timeseries,
     sampled_series,
 )
-from forcespace.simfile import read_sim
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
@@ -120,7 +120,8 @@ def shear_rate_distribution(
 def resolve_phi(requested: Sequence[float], available: Sequence[float], fallback: str = "nearest"):
     """Map the configured packing fractions onto those simulated.
 
-    Returns (resolved list, notes). `fallback` = "nearest" takes the closest simulated phi (noted);
+    Returns (resolved list, notes). `fallback` = "nearest" takes the closest simulated phi (noted; on a
+    tie the lower one);
     "error" raises UserError naming the key, the value and the available ones.
     """
     if fallback not in ("nearest", "error"):
@@ -163,7 +164,7 @@ def build_pdf_dataset(
     if edges.ndim != 1 or len(edges) < 2 or np.any(np.diff(edges) <= 0):
         raise UserError("PDF bin edges must be increasing")
     runs = sorted(
-        ((read_sim(p), p) for p in sim_paths), key=lambda r: (r[0].attrs["phi"], r[0].attrs["sigma"])
+        ((read_timeseries(p), p) for p in sim_paths), key=lambda r: (r[0].attrs["phi"], r[0].attrs["sigma"])
     )
     rows = []
     for k, (ds, path) in enumerate(runs):
