@@ -2,15 +2,24 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
+  # measured CPU cost per unit strain at N = 500 (implicit, disp_max 0.01): ~3-5 s at sigma 0.5-2,
+  # ~60 s at phi 0.78 sigma 10; phi 0.8 sigma 10 is near jamming and stops on max_wall_minutes
   phi: [0.76, 0.78, 0.8]
   sigma: [0.5, 2, 10]
   n_particles: 500
-  strain: 4.0
+  strain: 3.0
   transient_strain: 1.0
   sample_interval: 0.01
   snapshot_interval: 0.25
   seed: 1
-  max_wall_minutes: 20
+  max_wall_minutes: 4
+  checkpoint_minutes: 3
+  method: implicit
+  disp_max: 0.01
+  solver: auto
+  lubrication_model: tangential
+  repulsion_scaled: true
+  jam_viscosity: 100000
   mem_mb: 2000
   runtime_minutes: 60
 

@@ -191,3 +191,21 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert not ckpt.exists()
     for name in list(a.data_vars):
         assert np.array_equal(a[name].values, b[name].values), name
+
+
+def test_config_simulate_section_schema():
+    """The default config validates; a mistyped or out-of-range simulate key is rejected."""
+    from pathlib import Path
+
+    import yaml
+    from snakemake.utils import validate
+
+    root = Path(__file__).resolve().parents[1]
+    schema = str(root / "workflow/schemas/config.schema.yaml")
+    config = yaml.safe_load((root / "config.yaml").read_text())
+    validate(config, schema)
+    for key, value in (("disp_maxx", 0.01), ("method", "rk4"), ("disp_max", -1.0), ("n_particles", 2.5)):
+        bad = yaml.safe_load((root / "config.yaml").read_text())
+        bad["simulate"][key] = value
+        with pytest.raises(Exception, match="(?i)valid"):
+            validate(bad, schema)

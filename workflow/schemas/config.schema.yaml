@@ -68,6 +68,43 @@ properties:
         type: integer
         minimum: 1
         default: 60
+      checkpoint_minutes:
+        description: Wall time between checkpoints of a run (the rule resumes from its checkpoint after a kill).
+        type: number
+        exclusiveMinimum: 0
+        default: 3
+      method:
+        description: >-
+          Time stepping: implicit (Euler with backward-Euler tangential contact springs), heun
+          (explicit predictor-corrector) or euler (explicit, LF_DEM's scheme).
+        type: string
+        enum: [implicit, heun, euler]
+        default: implicit
+      disp_max:
+        description: Largest displacement (a) per step of a particle relative to the flow, of a sliding contact and of the flow over a gap.
+        type: number
+        exclusiveMinimum: 0
+        maximum: 0.1
+        default: 0.01
+      solver:
+        description: Sparse solver backend (auto = CHOLMOD when scikit-sparse imports, else SuperLU).
+        type: string
+        enum: [auto, cholmod, superlu]
+        default: auto
+      lubrication_model:
+        description: Lubrication modes, tangential (squeeze + shear/pump, LF_DEM's) or normal (squeeze only).
+        type: string
+        enum: [tangential, normal]
+        default: tangential
+      repulsion_scaled:
+        description: Repulsion amplitude F0 a_i a_j/(a_i+a_j) as LF_DEM (true) or the paper's unscaled F0 (false).
+        type: boolean
+        default: true
+      jam_viscosity:
+        description: A run stops flagged jammed when its mean eta_r over the last jam window (2000 steps) exceeds this.
+        type: number
+        exclusiveMinimum: 1
+        default: 100000
   rheology:
     description: Time averages and flow curves, mean-field fit and flow-state diagram, strain-rate distributions (paper Figs. 1-3).
     type: object

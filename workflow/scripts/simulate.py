@@ -3,6 +3,19 @@
 from _common import logged, run_stage
 
 sim = snakemake.params.sim
+extra = []
+for key, flag in (
+    ("checkpoint_minutes", "--checkpoint-minutes"),
+    ("method", "--method"),
+    ("disp_max", "--disp-max"),
+    ("solver", "--solver"),
+    ("lubrication_model", "--lubrication-model"),
+    ("jam_viscosity", "--jam-viscosity"),
+):
+    if key in sim:
+        extra += [flag, sim[key]]
+if sim.get("repulsion_scaled", True) is False:
+    extra.append("--repulsion-unscaled")
 with logged(snakemake):
     run_stage(
         [
@@ -19,5 +32,6 @@ with logged(snakemake):
             "--checkpoint", snakemake.params.checkpoint,
             "--resume",
             "--out", snakemake.output[0],
+            *extra,
         ]
     )  # fmt: skip
