@@ -115,45 +115,7 @@ def tile_snapshot(position, radius, box, shift, pair_i, pair_j, separation, forc
     cell_box = lees_edwards_cell(box, shift)
     _check_distinct(position, cell_box)
     tri = periodic_weighted_delaunay(position, cell_box, np.asarray(radius, float))
-    red, pos = tri.cell, tri.position
-
-    # match interactions to network edges: key (i, j, image of j relative to i in the reduced cell)
-    frac = fractional(separation - (pos[pair_j] - pos[pair_i]), red)
-    image = np.round(frac).astype(np.int64)
-    if m and np.abs(frac - image).max() > MATCH_TOL:
-        k = int(np.argmax(np.abs(frac - image).max(axis=1)))
-        raise ContractError(
-            "snapshot",
-            "separation",
-            f"interaction {k} ({pair_i[k]}, {pair_j[k]}): separation "
-            f"{separation[k].tolist()} is not a periodic image of the positions (Lees-Edwards shift?)",
-        )
-    pair_key = {}
-    for k, key in enumerate(
-        zip(pair_i.tolist(), pair_j.tolist(), image[:, 0].tolist(), image[:, 1].tolist(), strict=True)
-    ):
-        a, b, o0, o1 = key
-        canon = (a, b, o0, o1) if a < b else (b, a, -o0, -o1)
-        if canon in pair_key:
-            raise ContractError("snapshot", "pair_i", f"pair ({a}, {b}) is listed twice")
-        pair_key[canon] = k
-    start, end, eshift = directed_edges(tri)
-    n_face = len(tri.triangle)
-    edge_int = np.full((n_face, 3), -1, dtype=np.int64)  # interaction on each directed edge
-    edge_sign = np.zeros((n_face, 3))
-    twin = {}
-    for t in range(n_face):
-        for v in range(3):
-            a, b = int(start[t, v]), int(end[t, v])
-            o0, o1 = int(eshift[t, v, 0]), int(eshift[t, v, 1])
-            twin[(a, b, o0, o1)] = (t, v)
-            canon, sign = (
-                ((a, b, o0, o1), 1.0) if a < b or (a == b and (o0, o1) > (0, 0)) else ((b, a, -o0, -o1), -1.0)
-            )
-            k = pair_key.get(canon)
-            if k is not None:
-                edge_int[t, v] = k
-                edge_sign[t, v] = sign if pair_i[k] == canon[0] else -sign
+    edge_int, edge_sign = _match_interactions(tri, pair_i, pair_j, separation)
     placed = np.zeros(m, dtype=bool)
     placed[edge_int[edge_int >= 0]] = True
 
@@ -168,94 +130,45 @@ def tile_snapshot(position, radius, box, shift, pair_i, pair_j, separation, forc
         body = np.asarray(body_force, float)
         abs_b = np.linalg.norm(body, axis=1)
         unrep = float(abs_b[~has_pair].sum() / abs_b.sum()) if abs_b.sum() > 0 else 0.0
-        res = body.copy()
-        np.add.at(res, pair_i, force)
-        np.add.at(res, pair_j, -force)
-        in_res = float(np.abs(res).max() / _scale(force)) if n else 0.0
+        in_res = float(np.abs(body + _net(n, pair_i, pair_j, force)).max() / _scale(force))
     else:
         unrep, in_res = 0.0, float("nan")
-    bal = np.zeros((n, 2))
-    np.add.at(bal, pair_i, f_bal)
-    np.add.at(bal, pair_j, -f_bal)
     scale = _scale(f_bal[placed])
-    balance_residual = float(np.abs(bal).max() / scale)
+    balance_residual = float(np.abs(_net(n, pair_i, pair_j, f_bal)).max() / scale)
 
-    # heights: breadth-first over the faces; a face copy at image C has height H
     padded = np.vstack([f_bal, np.zeros((1, 2))])  # index -1: no interaction, no force
-    jump = edge_sign[..., None] * padded[edge_int]
-    nbr = np.zeros((n_face, 3), dtype=np.int64)
-    nbr_shift = np.zeros((n_face, 3, 2), dtype=np.int64)
-    offset = tri.offset
-    for t in range(n_face):
-        for v in range(3):
-            a, b = int(start[t, v]), int(end[t, v])
-            o = eshift[t, v]
-            u, w = twin[(b, a, -int(o[0]), -int(o[1]))]
-            nbr[t, v] = u
-            # u's frame sits where its vertex b (offset offset[u, w]) meets t's vertex b
-            nbr_shift[t, v] = offset[t, (v + 1) % 3] - offset[u, w]
-    big_h = np.full((n_face, 2), np.nan)
-    big_c = np.zeros((n_face, 2), dtype=np.int64)
-    tree = np.zeros((n_face, 3), dtype=bool)
-    big_h[0] = 0.0
-    queue = deque([0])
-    while queue:
-        t = queue.popleft()
-        for v in range(3):
-            u = nbr[t, v]
-            if np.isnan(big_h[u, 0]):
-                big_h[u] = big_h[t] + jump[t, v]
-                big_c[u] = big_c[t] + nbr_shift[t, v]
-                tree[t, v] = True
-                queue.append(u)
-    if np.isnan(big_h).any():
-        raise TriangulationError("the faces of the periodic network are not connected")
-    # every directed edge: H_t + jump = H_u + (C_t + shift - C_u) . Gamma_red
-    wind = big_c[:, None, :] + nbr_shift - big_c[nbr]
-    rhs = big_h[:, None, :] + jump - big_h[nbr]
-    wind, rhs = wind.reshape(-1, 2).astype(float), rhs.reshape(-1, 2)
-    gamma_red = np.linalg.lstsq(wind, rhs, rcond=None)[0] if np.any(wind) else np.zeros((2, 2))
-    closure = float(np.abs(wind @ gamma_red - rhs).max(initial=0.0) / scale)
-    lattice = np.linalg.solve(tri.unimodular.astype(float), gamma_red)
+    jump = edge_sign[..., None] * padded[edge_int]  # h_right - h_left across each directed edge
+    nbr, nbr_shift = _face_neighbours(tri)
+    face_h, gamma_red, mismatch = _integrate_heights(nbr, nbr_shift, jump)
+    closure = float(mismatch / scale)
+    lattice = np.linalg.solve(tri.unimodular.astype(float), gamma_red)  # reduced basis -> box edges
     # the same lattice from the balanced virial: Gamma_k = (J a_k) . S / A, S = sum d (x) f_bal
-    area = abs(np.linalg.det(cell_box))
     virial = separation[placed].T @ f_bal[placed] if placed.any() else np.zeros((2, 2))
     normals = np.column_stack([-cell_box[:, 1], cell_box[:, 0]])
-    lattice_virial = normals @ virial / area
+    lattice_virial = normals @ virial / abs(np.linalg.det(cell_box))
     denom = np.abs(lattice_virial).max()
-    lattice_residual = (
-        float(np.abs(lattice - lattice_virial).max() / denom)
-        if denom > 0
-        else float(np.abs(lattice).max() / scale)
-    )
-    face_h = big_h - big_c @ gamma_red  # height of each face's central copy
+    lattice_residual = float(np.abs(lattice - lattice_virial).max() / (denom if denom > 0 else scale))
 
-    # voids: faces joined across zero-force edges
+    # voids: faces joined across zero-force edges, one height vertex each
     zero = edge_int < 0
-    tt = np.repeat(np.arange(n_face), 3)[zero.ravel()]
-    uu = nbr[zero]
-    graph = sp.coo_matrix((np.ones(len(tt)), (tt, uu)), shape=(n_face, n_face))
-    n_void, void = connected_components(graph, directed=False)
+    graph = sp.coo_matrix((np.ones(zero.sum()), (np.nonzero(zero)[0], nbr[zero])), shape=(len(nbr), len(nbr)))
+    _, void = connected_components(graph, directed=False)
     _, rep = np.unique(void, return_index=True)
-    height = face_h[rep]
 
     # force edges, once each, from the face on the left of pair_i -> pair_j
-    sel = (edge_int >= 0) & (edge_sign > 0)
-    t_idx, v_idx = np.nonzero(sel)
-    edge_pair = edge_int[t_idx, v_idx]
-    order = np.argsort(edge_pair, kind="stable")
-    t_idx, v_idx, edge_pair = t_idx[order], v_idx[order], edge_pair[order]
-    edge_vertex = np.column_stack([void[t_idx], void[nbr[t_idx, v_idx]]])
+    t_idx, v_idx = np.nonzero((edge_int >= 0) & (edge_sign > 0))
+    order = np.argsort(edge_int[t_idx, v_idx], kind="stable")
+    t_idx, v_idx = t_idx[order], v_idx[order]
     return Tiling(
-        height=height,
+        height=face_h[rep],
         lattice=lattice,
         lattice_virial=lattice_virial,
         balanced_force=f_bal,
         gradient=grad,
         placed=placed,
-        edge_pair=edge_pair,
+        edge_pair=edge_int[t_idx, v_idx],
         edge_start=face_h[t_idx],
-        edge_vertex=edge_vertex,
+        edge_vertex=np.column_stack([void[t_idx], void[nbr[t_idx, v_idx]]]),
         void_of_face=void,
         closure_residual=closure,
         lattice_residual=lattice_residual,
@@ -265,6 +178,98 @@ def tile_snapshot(position, radius, box, shift, pair_i, pair_j, separation, forc
         input_balance_residual=in_res,
         hidden_particles=int(tri.hidden.sum()),
     )
+
+
+def _net(n, pair_i, pair_j, force):
+    """Sum of the pair forces on each particle (force on i from j, -force on j)."""
+    out = np.zeros((n, 2))
+    np.add.at(out, pair_i, force)
+    np.add.at(out, pair_j, -force)
+    return out
+
+
+def _match_interactions(tri, pair_i, pair_j, separation):
+    """Interaction on each directed edge of each face (-1: none) and its orientation (+1 along i -> j).
+
+    An interaction is keyed by (i, j, image of j relative to i in the reduced cell), the image from
+    its separation; a separation that is no image of the positions is a contract error.
+    """
+    red, pos = tri.cell, tri.position
+    frac = fractional(separation - (pos[pair_j] - pos[pair_i]), red)
+    image = np.round(frac).astype(np.int64)
+    if len(pair_i) and np.abs(frac - image).max() > MATCH_TOL:
+        k = int(np.argmax(np.abs(frac - image).max(axis=1)))
+        raise ContractError(
+            "snapshot",
+            "separation",
+            f"interaction {k} ({pair_i[k]}, {pair_j[k]}): separation "
+            f"{separation[k].tolist()} is not a periodic image of the positions (Lees-Edwards shift?)",
+        )
+    pair_key = {}
+    for k, (a, b, o0, o1) in enumerate(zip(pair_i.tolist(), pair_j.tolist(), *image.T.tolist(), strict=True)):
+        canon = (a, b, o0, o1) if a < b else (b, a, -o0, -o1)
+        if canon in pair_key:
+            raise ContractError("snapshot", "pair_i", f"pair ({a}, {b}) is listed twice")
+        pair_key[canon] = k
+    start, end, eshift = directed_edges(tri)
+    edge_int = np.full(start.shape, -1, dtype=np.int64)
+    edge_sign = np.zeros(start.shape)
+    for t, v in np.ndindex(start.shape):
+        a, b = int(start[t, v]), int(end[t, v])
+        o0, o1 = int(eshift[t, v, 0]), int(eshift[t, v, 1])
+        forward = a < b or (a == b and (o0, o1) > (0, 0))
+        canon = (a, b, o0, o1) if forward else (b, a, -o0, -o1)
+        k = pair_key.get(canon)
+        if k is not None:
+            edge_int[t, v] = k
+            edge_sign[t, v] = 1.0 if pair_i[k] == a else -1.0  # along pair_i -> pair_j
+    return edge_int, edge_sign
+
+
+def _face_neighbours(tri):
+    """Face across each directed edge, and the image shift of its frame relative to this face's."""
+    start, end, eshift = directed_edges(tri)
+    twin = {(a, b, o0, o1): (t, v) for (t, v), a, b, o0, o1 in zip(
+        np.ndindex(start.shape), start.ravel().tolist(), end.ravel().tolist(),
+        eshift[..., 0].ravel().tolist(), eshift[..., 1].ravel().tolist(), strict=True)}  # fmt: skip
+    nbr = np.zeros(start.shape, dtype=np.int64)
+    nbr_shift = np.zeros(start.shape + (2,), dtype=np.int64)
+    for t, v in np.ndindex(start.shape):
+        u, w = twin[(int(end[t, v]), int(start[t, v]), -int(eshift[t, v, 0]), -int(eshift[t, v, 1]))]
+        nbr[t, v] = u
+        # u's frame sits where its copy of the shared vertex meets t's
+        nbr_shift[t, v] = tri.offset[t, (v + 1) % 3] - tri.offset[u, w]
+    return nbr, nbr_shift
+
+
+def _integrate_heights(nbr, nbr_shift, jump):
+    """Face heights from the jumps across edges: breadth first, then the lattice from every cycle.
+
+    A copy of face t at image C has height H_t; every directed edge gives
+    H_t + jump = H_u + (C_t + shift - C_u) . Gamma. Tree edges fix H; the others (contractible
+    cycles must close, winding ones fix Gamma by least squares). Returns the heights of the
+    central copies, Gamma (reduced basis) and the largest mismatch.
+    """
+    n_face = len(nbr)
+    big_h = np.full((n_face, 2), np.nan)
+    big_c = np.zeros((n_face, 2), dtype=np.int64)
+    big_h[0] = 0.0
+    queue = deque([0])
+    while queue:
+        t = queue.popleft()
+        for v in range(3):
+            u = nbr[t, v]
+            if np.isnan(big_h[u, 0]):
+                big_h[u] = big_h[t] + jump[t, v]
+                big_c[u] = big_c[t] + nbr_shift[t, v]
+                queue.append(u)
+    if np.isnan(big_h).any():
+        raise TriangulationError("the faces of the periodic network are not connected")
+    wind = (big_c[:, None, :] + nbr_shift - big_c[nbr]).reshape(-1, 2).astype(float)
+    rhs = (big_h[:, None, :] + jump - big_h[nbr]).reshape(-1, 2)
+    gamma = np.linalg.lstsq(wind, rhs, rcond=None)[0] if np.any(wind) else np.zeros((2, 2))
+    mismatch = float(np.abs(wind @ gamma - rhs).max(initial=0.0))
+    return big_h - big_c @ gamma, gamma, mismatch
 
 
 def _check_distinct(position, cell, tol=1e-9):
