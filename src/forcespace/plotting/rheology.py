@@ -72,7 +72,8 @@ STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "e
 
 def plot_state_diagram(mf, paths):
     """Fig. 2: flow-state diagram in (phi, sigma/sigma0): DST envelope (dashed), shear-jamming line
-    (solid), vertical lines at phi_C, phi_J^mu, phi_J^0, simulated points marked CST / DST / jammed."""
+    (solid), both with their standard-error bands (grey), vertical lines at phi_C, phi_J^mu, phi_J^0,
+    simulated points marked CST / DST / jammed."""
     fig, ax = figure(5.2, 3.0)
     phi, sigma, state = mf["phi"].values, mf["sigma"].values, mf["flow_state"].values
     pc, pmu, p0 = (float(mf[n]) for n in ("phi_C", "phi_J_mu", "phi_J_0"))
@@ -81,7 +82,11 @@ def plot_state_diagram(mf, paths):
     env_phi, env_sig = mf["envelope_phi"].values, mf["envelope_sigma"].values
     keep = np.isfinite(env_phi) & (env_phi <= hi)
     ax.plot(env_phi[keep], env_sig[keep], "--", color="k", label="DST envelope $d\\dot\\gamma/d\\sigma = 0$")
-    ax.plot(mf["jamming_phi"].values, mf["jamming_sigma"].values, "-", color="k", label="shear jamming")
+    env_err = mf["envelope_phi_err"].values[keep]
+    ax.fill_betweenx(env_sig[keep], env_phi[keep] - env_err, env_phi[keep] + env_err, color="0.85", lw=0)
+    sj_phi, sj_sig, sj_err = (mf[n].values for n in ("jamming_phi", "jamming_sigma", "jamming_sigma_err"))
+    ax.fill_between(sj_phi, sj_sig - sj_err, sj_sig + sj_err, color="0.85", lw=0)
+    ax.plot(sj_phi, sj_sig, "-", color="k", label="shear jamming")
     for value, err, name, color in (
         (pc, float(mf["phi_C_err"]), "\\phi_C", _color(0)),
         (pmu, float(mf["phi_J_mu_err"]), "\\phi_J^\\mu", _color(1)),

@@ -21,7 +21,12 @@ import xarray as xr
 
 from forcespace.cli import UserError
 from forcespace.io import global_attrs
-from forcespace.rheology.averages import block_length_for, integrated_autocorrelation_time, sample_weights
+from forcespace.rheology.averages import (
+    block_average,
+    block_length_for,
+    integrated_autocorrelation_time,
+    sample_weights,
+)
 from forcespace.rheology.flowcurve import (
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
@@ -47,7 +52,7 @@ def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
 
 
 def _moments_batch(x, w):
-    """Skewness and excess kurtosis of each row of x (weights w), vectorised over replicates."""
+    """Standard deviation, skewness and excess kurtosis of each row of x (weights w), per replicate."""
     total = w.sum(axis=1, keepdims=True)
     mean = (w * x).sum(axis=1, keepdims=True) / total
     d = x - mean
@@ -55,25 +60,27 @@ def _moments_batch(x, w):
     m3 = (w * d**3).sum(axis=1) / total[:, 0]
     m4 = (w * d**4).sum(axis=1) / total[:, 0]
     with np.errstate(divide="ignore", invalid="ignore"):
-        return m3 / m2**1.5, m4 / m2**2 - 3.0
+        return np.sqrt(m2), m3 / m2**1.5, m4 / m2**2 - 3.0
 
 
 def block_bootstrap_moments(x, w=None, block_length=1, n_boot=1000, seed=0, chunk=64):
-    """Moving-block bootstrap replicates of (skewness, excess kurtosis): two arrays of length n_boot."""
+    """Moving-block bootstrap replicates of (std, skewness, excess kurtosis): arrays of length n_boot."""
     x = np.asarray(x, float)
     n = len(x)
     w = np.ones(n) if w is None else np.asarray(w, float)
     b = int(min(max(1, block_length), n))
     n_blocks = math.ceil(n / b)
     rng = np.random.default_rng(seed)
-    skew, kurt = np.empty(n_boot), np.empty(n_boot)
+    std, skew, kurt = np.empty(n_boot), np.empty(n_boot), np.empty(n_boot)
     offsets = np.arange(b)
     for start in range(0, n_boot, chunk):
         m = min(chunk, n_boot - start)
         first = rng.integers(0, n - b + 1, size=(m, n_blocks))
         idx = (first[:, :, None] + offsets).reshape(m, -1)[:, :n]
-        skew[start : start + m], kurt[start : start + m] = _moments_batch(x[idx], w[idx])
-    return skew, kurt
+        std[start : start + m], skew[start : start + m], kurt[start : start + m] = _moments_batch(
+            x[idx], w[idx]
+        )
+    return std, skew, kurt
 
 
 def shear_rate_distribution(
@@ -111,7 +118,9 @@ def shear_rate_distribution(
     out["pdf"] = counts / (total * width)
     out["pdf_err"] = np.sqrt(counts2 * 2 * tau) / (total * width)
     out["fraction_outside"] = float(1 - counts.sum() / total)
-    s_rep, k_rep = block_bootstrap_moments(x, w, b, n_boot, seed)
+    sd_rep, s_rep, k_rep = block_bootstrap_moments(x, w, b, n_boot, seed)
+    out["std_err"] = float(np.nanstd(sd_rep, ddof=1))
+    out["mean_err"] = block_average(x, w, block_length=b).err
     out["skewness_err"] = float(np.nanstd(s_rep, ddof=1))
     out["excess_kurtosis_err"] = float(np.nanstd(k_rep, ddof=1))
     return out
@@ -199,7 +208,9 @@ def build_pdf_dataset(
         "gaussian_pdf": (("bin",), np.exp(-(centres**2) / 2) / math.sqrt(2 * math.pi), {"units": "1"}),
         "bin_edges": (("bin_edge",), edges, {"units": "1"}),
         "shear_rate_mean": (state, col("mean"), {"units": "gammadot0"}),
+        "shear_rate_mean_err": (state, col("mean_err"), {"units": "gammadot0", "long_name": "block error"}),
         "shear_rate_std": (state, col("std"), {"units": "gammadot0"}),
+        "shear_rate_std_err": (state, col("std_err"), {"units": "gammadot0", "long_name": "bootstrap error"}),
         "fraction_outside": (state, col("fraction_outside"), {"units": "1", "long_name": "outside bins"}),
         "tau_int": (state, col("tau_int"), {"units": "sample"}),
         "block_length": (state, col("block_length"), {"units": "sample", "long_name": "bootstrap block"}),

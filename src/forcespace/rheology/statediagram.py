@@ -189,15 +189,18 @@ def build_meanfield_dataset(
 
     # state diagram (Fig. 2)
     x = np.geomspace(1e-3, 1e2, n_curve)
-    env_phi = env_sig = np.full(n_curve, np.nan)
-    sj_phi = sj_sig = np.full(n_curve, np.nan)
+    env_phi = env_sig = env_err = np.full(n_curve, np.nan)
+    sj_phi = sj_sig = sj_err = np.full(n_curve, np.nan)
     crit = crit_err = np.full(3, np.nan)
     interior = 0
     if best is not None:
         q = best.parameters
         env_phi, env_sig = mf.dst_envelope(x, q)
+        # errors at fixed stress (the envelope's x = sigma*/sigma moves with sigma*)
+        _, env_err = mf.propagate(lambda r: mf.dst_envelope(r[0] / env_sig, r)[0], best)
         sj_phi = np.linspace(q[4], q[3], n_curve + 2)[1:-1]
         sj_sig = mf.shear_jamming_stress(sj_phi, q)
+        _, sj_err = mf.propagate(lambda r: mf.shear_jamming_stress(sj_phi, r), best)
         interior = mf.critical_point(q)[2]
         crit, crit_err = mf.propagate(lambda r: np.array([mf.critical_point(r)[0], r[4], r[3]]), best)
         crit_sigma, crit_sigma_err = mf.propagate(lambda r: np.array(mf.critical_point(r)[1]), best)
@@ -210,6 +213,7 @@ def build_meanfield_dataset(
                 env_phi,
                 {"units": "1", "long_name": "DST envelope d gammadot/d sigma = 0"},
             ),
+            "envelope_phi_err": (("envelope_point",), env_err, {"units": "1", "long_name": "at fixed sigma"}),
             "envelope_sigma": (("envelope_point",), env_sig, {"units": "sigma0"}),
             "jamming_phi": (
                 ("jamming_point",),
@@ -217,6 +221,11 @@ def build_meanfield_dataset(
                 {"units": "1", "long_name": "shear jamming phi_m(sigma) = phi"},
             ),
             "jamming_sigma": (("jamming_point",), sj_sig, {"units": "sigma0"}),
+            "jamming_sigma_err": (
+                ("jamming_point",),
+                sj_err,
+                {"units": "sigma0", "long_name": "at fixed phi"},
+            ),
             "phi_C": ((), crit[0], {"units": "1", "long_name": "minimum phi of the DST envelope"}),
             "phi_C_err": ((), crit_err[0], {"units": "1"}),
             "sigma_C": ((), float(crit_sigma), {"units": "sigma0", "long_name": "stress at phi_C"}),
