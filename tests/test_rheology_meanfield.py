@@ -57,12 +57,18 @@ def test_fit_recovers_parameters_within_two_standard_errors():
     mean 0 and width 1 (what `within two standard errors` means for a calibrated fit)."""
     phi, sigma = _grid()
     eta = mf.viscosity(phi, sigma, TRUE)
-    reps, pulls = 24, []
+    reps, pulls, phi_c, phi_c_err = 24, [], [], []
     for seed in range(reps):
         noisy = eta * np.exp(0.03 * np.random.default_rng(seed).normal(size=eta.size))
         fit = mf.fit_meanfield(phi, sigma, noisy, 0.03 * noisy, error_scaling="absolute")
         pulls.append((fit.parameters - TRUE) / fit.err)
         assert fit.dof == eta.size - 5
+        value, err = mf.propagate(lambda q: mf.critical_point(q)[0], fit)
+        phi_c.append(float(value))
+        phi_c_err.append(float(err))
+    # the delta-method error of a derived quantity (phi_C) against its scatter over the data sets
+    assert np.std(phi_c, ddof=1) == pytest.approx(np.mean(phi_c_err), rel=3 / math.sqrt(2 * reps))
+    assert abs(np.mean(phi_c) - mf.critical_point(TRUE)[0]) < 3 * np.mean(phi_c_err) / math.sqrt(reps)
     pulls = np.array(pulls)
     n = pulls.size
     within = np.mean(np.abs(pulls) < 2)
