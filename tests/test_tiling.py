@@ -386,3 +386,19 @@ def test_margin_images_give_the_full_images_triangulation(weighted):
     full = periodic_weighted_delaunay(pos, cell, rad, margin=np.inf)
     assert canonical(fast) == canonical(full)
     assert np.array_equal(fast.hidden, full.hidden)
+
+
+def test_pair_listed_twice_is_named():
+    net, *_ = random_network(n=60, seed=17)
+    k = 4
+    ragged = ("pair_i", "pair_j", "separation", "force")
+    twice = {key: (np.concatenate([v, v[k : k + 1]]) if key in ragged else v) for key, v in net.items()}
+    # also listed the other way round: (j, i) with the opposite separation
+    flipped = dict(twice, pair_i=np.append(net["pair_i"], net["pair_j"][k]),
+                   pair_j=np.append(net["pair_j"], net["pair_i"][k]),
+                   separation=np.vstack([net["separation"], -net["separation"][k]]))  # fmt: skip
+    for bad in (twice, flipped):
+        with pytest.raises(
+            ContractError, match=rf"pair \({net['pair_i'][k]}, {net['pair_j'][k]}\) is listed twice"
+        ):
+            tile_snapshot(**bad)

@@ -188,13 +188,28 @@ def _net(n, pair_i, pair_j, force):
     return out
 
 
+def _edge_code(a, b, o0, o1, n, lim):
+    """One int64 per directed periodic edge (a, b, image offset of b relative to a)."""
+    k = 2 * lim + 1
+    return ((np.asarray(a, np.int64) * n + b) * k + (np.asarray(o0) + lim)) * k + (np.asarray(o1) + lim)
+
+
+def _lookup(codes, table):
+    """Index into `table` (unique codes) of each code, -1 where absent."""
+    order = np.argsort(table, kind="stable")
+    pos = np.searchsorted(table[order], codes)
+    pos = np.minimum(pos, max(len(table) - 1, 0))
+    found = (table[order][pos] == codes) if len(table) else np.zeros(np.shape(codes), bool)
+    return np.where(found, order[pos] if len(table) else -1, -1)
+
+
 def _match_interactions(tri, pair_i, pair_j, separation):
     """Interaction on each directed edge of each face (-1: none) and its orientation (+1 along i -> j).
 
     An interaction is keyed by (i, j, image of j relative to i in the reduced cell), the image from
     its separation; a separation that is no image of the positions is a contract error.
     """
-    red, pos = tri.cell, tri.position
+    red, pos, n = tri.cell, tri.position, len(tri.position)
     frac = fractional(separation - (pos[pair_j] - pos[pair_i]), red)
     image = np.round(frac).astype(np.int64)
     if len(pair_i) and np.abs(frac - image).max() > MATCH_TOL:
@@ -205,40 +220,36 @@ def _match_interactions(tri, pair_i, pair_j, separation):
             f"interaction {k} ({pair_i[k]}, {pair_j[k]}): separation "
             f"{separation[k].tolist()} is not a periodic image of the positions (Lees-Edwards shift?)",
         )
-    pair_key = {}
-    for k, (a, b, o0, o1) in enumerate(zip(pair_i.tolist(), pair_j.tolist(), *image.T.tolist(), strict=True)):
-        canon = (a, b, o0, o1) if a < b else (b, a, -o0, -o1)
-        if canon in pair_key:
-            raise ContractError("snapshot", "pair_i", f"pair ({a}, {b}) is listed twice")
-        pair_key[canon] = k
     start, end, eshift = directed_edges(tri)
-    edge_int = np.full(start.shape, -1, dtype=np.int64)
-    edge_sign = np.zeros(start.shape)
-    for t, v in np.ndindex(start.shape):
-        a, b = int(start[t, v]), int(end[t, v])
-        o0, o1 = int(eshift[t, v, 0]), int(eshift[t, v, 1])
-        forward = a < b or (a == b and (o0, o1) > (0, 0))
-        canon = (a, b, o0, o1) if forward else (b, a, -o0, -o1)
-        k = pair_key.get(canon)
-        if k is not None:
-            edge_int[t, v] = k
-            edge_sign[t, v] = 1.0 if pair_i[k] == a else -1.0  # along pair_i -> pair_j
+    lim = int(max(np.abs(image).max(initial=0), np.abs(eshift).max(initial=0)))
+    # both orientations of every interaction, then one lookup per directed edge
+    fwd = _edge_code(pair_i, pair_j, image[:, 0], image[:, 1], n, lim)
+    rev = _edge_code(pair_j, pair_i, -image[:, 0], -image[:, 1], n, lim)
+    canon = np.minimum(fwd, rev)
+    uniq, counts = np.unique(canon, return_counts=True)
+    if np.any(counts > 1):
+        k = int(np.flatnonzero(np.isin(canon, uniq[counts > 1]))[0])
+        raise ContractError("snapshot", "pair_i", f"pair ({pair_i[k]}, {pair_j[k]}) is listed twice")
+    table = np.concatenate([fwd, rev])
+    hit = _lookup(_edge_code(start, end, eshift[..., 0], eshift[..., 1], n, lim), table)
+    m = len(pair_i)
+    edge_int = np.where(hit >= 0, hit % max(m, 1), -1)
+    edge_sign = np.where(hit < 0, 0.0, np.where(hit < m, 1.0, -1.0))  # +1 along pair_i -> pair_j
     return edge_int, edge_sign
 
 
 def _face_neighbours(tri):
     """Face across each directed edge, and the image shift of its frame relative to this face's."""
     start, end, eshift = directed_edges(tri)
-    twin = {(a, b, o0, o1): (t, v) for (t, v), a, b, o0, o1 in zip(
-        np.ndindex(start.shape), start.ravel().tolist(), end.ravel().tolist(),
-        eshift[..., 0].ravel().tolist(), eshift[..., 1].ravel().tolist(), strict=True)}  # fmt: skip
-    nbr = np.zeros(start.shape, dtype=np.int64)
-    nbr_shift = np.zeros(start.shape + (2,), dtype=np.int64)
-    for t, v in np.ndindex(start.shape):
-        u, w = twin[(int(end[t, v]), int(start[t, v]), -int(eshift[t, v, 0]), -int(eshift[t, v, 1]))]
-        nbr[t, v] = u
-        # u's frame sits where its copy of the shared vertex meets t's
-        nbr_shift[t, v] = tri.offset[t, (v + 1) % 3] - tri.offset[u, w]
+    n, lim = len(tri.position), int(np.abs(eshift).max(initial=0))
+    codes = _edge_code(start, end, eshift[..., 0], eshift[..., 1], n, lim).ravel()
+    twin = _lookup(_edge_code(end, start, -eshift[..., 0], -eshift[..., 1], n, lim).ravel(), codes)
+    if np.any(twin < 0):
+        raise TriangulationError("an edge of the periodic network has no twin")
+    u, w = np.divmod(twin, 3)
+    nbr = u.reshape(start.shape)
+    # u's frame sits where its copy of the shared vertex (offset[u, w]) meets t's (offset[t, v+1])
+    nbr_shift = np.roll(tri.offset, -1, axis=1) - tri.offset[u, w].reshape(start.shape + (2,))
     return nbr, nbr_shift
 
 
