@@ -8,6 +8,7 @@ Units: stresses in sigma0, shear rates in gammadot0, viscosities in eta0.
 
 from __future__ import annotations
 
+from forcespace.cli import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import build_flowcurve_dataset
 
@@ -24,6 +25,12 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    if args.min_blocks < 2:
+        raise UserError(f"--min-blocks must be >= 2 (an error needs two blocks), got {args.min_blocks}")
+    if not args.block_tau_factor >= 2:
+        raise UserError(f"--block-tau-factor must be >= 2, got {args.block_tau_factor}")
+    if not args.transient_strain >= 0:
+        raise UserError(f"--transient-strain must be >= 0, got {args.transient_strain}")
     check_writable(args.out)
     command = "forcespace flowcurve " + " ".join(map(str, args.sims))
     ds = build_flowcurve_dataset(

@@ -9,6 +9,7 @@ beta of eta_r ~ sigma^beta is fitted on each phi's thickening branch; DST where 
 
 from __future__ import annotations
 
+from forcespace.cli import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import read_flowcurve
 from forcespace.rheology.statediagram import build_meanfield_dataset
@@ -29,6 +30,16 @@ def add_arguments(parser) -> None:
 
 
 def run(args) -> int:
+    if not 0 < args.thickening_sigma_min < args.thickening_sigma_max:
+        raise UserError(
+            f"need 0 < --thickening-sigma-min < --thickening-sigma-max, got "
+            f"{args.thickening_sigma_min} and {args.thickening_sigma_max}"
+        )
+    if not args.dst_sigmas >= 0:
+        raise UserError(f"--dst-sigmas must be >= 0, got {args.dst_sigmas}")
+    for name in ("paper_sigma_star", "paper_alpha_0", "paper_alpha_mu"):
+        if not getattr(args, name) > 0:
+            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
     check_writable(args.out)
     fc = read_flowcurve(args.flowcurve)
     paper = {
