@@ -116,6 +116,13 @@ def test_tiny_sweep_runs_under_lmp(tmp_path):
         for name in ("s_q_peak", "largest_fraction", "weight_average_size"):
             assert np.all(np.isfinite(st[f"{name}_err"].values))
         np.testing.assert_allclose(st["mass_weighted_distribution"].sum("size_bin"), 1.0, rtol=1e-12)
+    # Fig. 10 from these files alone: both formats written, nothing partial left behind
+    from forcespace.plotting.md import plot_md_state
+
+    paths = [tmp_path / "fig" / "fig10_md_state.png", tmp_path / "fig" / "fig10_md_state.pdf"]
+    written = plot_md_state([tmp_path / "state.nc"], [[runs[0]]], paths)
+    assert written == paths and all(p.stat().st_size > 1000 for p in paths)
+    assert sorted(x.name for x in (tmp_path / "fig").iterdir()) == sorted(p.name for p in paths)
 
 
 def test_missing_lmp_is_named(tmp_path):

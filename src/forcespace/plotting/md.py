@@ -79,5 +79,8 @@ def plot_md_state(state_paths, snapshot_paths, paths):
         for col, path in enumerate(group):
             run = open_dataset(path, required={"position": ("frame", "particle", "xy")})
             plot_snapshot(axes[row, 1 + col], run, state)
-    axes[0, 0].legend(loc="upper right", fontsize=6)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    labels = [*labels, "numbers: low-q S(q) peak"]
+    handles = [*handles, axes[0, 0].plot([], [], " ")[0]]
+    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7)
     return save(fig, paths)
