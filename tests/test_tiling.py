@@ -205,9 +205,10 @@ def test_voids_join_faces_across_zero_force_edges():
     assert np.ptp(til.height - h[reps], axis=0).max() < ROUND_OFF * 10
 
 
-def test_square_lattice_cocircular_points():
+@pytest.mark.parametrize("origin", [0.5, 0.0])  # 0: points on the cell edges
+def test_square_lattice_cocircular_points(origin):
     m, a = 8, 2.0
-    g = np.arange(m) * a + 0.5
+    g = np.arange(m) * a + origin
     x, y = np.meshgrid(g, g)
     pos = np.column_stack([x.ravel(), y.ravel()])
     rng = np.random.default_rng(7)

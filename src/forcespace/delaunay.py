@@ -122,8 +122,8 @@ class PeriodicTriangulation:
     """Triangles of a periodic triangulation, each listed once, counter-clockwise.
 
     `triangle[t]` are particle indices, `offset[t, v]` the image (in the basis `cell`) of vertex v,
-    with the lowest-indexed vertex in the central image. `position` are the wrapped points, so the
-    vertex v of triangle t sits at position[triangle[t, v]] + offset[t, v] @ cell.
+    with the lowest-indexed vertex in the central image. `position` are the points wrapped into the
+    cell (up to the jitter), so vertex v of triangle t sits at position[triangle[t, v]] + offset[t, v] @ cell.
     """
 
     triangle: np.ndarray  # (F, 3) int
@@ -157,7 +157,9 @@ def periodic_weighted_delaunay(points, cell, weights=None, jitter=1e-7, margin=N
     area = abs(np.linalg.det(red))
     spacing = np.sqrt(area / n)
     rng = np.random.default_rng(20170611)
-    shaken = wrap(pos + jitter * spacing * rng.uniform(-1, 1, pos.shape), red)
+    kick = jitter * spacing * rng.uniform(-1, 1, pos.shape)
+    shaken = wrap(pos + kick, red)
+    pos = shaken - kick  # the exact points in the images the shaken ones fell into (may sit 1e-7 outside)
     w = np.zeros(n) if weights is None else np.asarray(weights, dtype=float)
     if margin is None:
         margin = 5.0 * spacing + 2.0 * w.max(initial=0.0)
