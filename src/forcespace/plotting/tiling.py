@@ -32,6 +32,11 @@ def plot_force_tiling(sim_path, tiles_path, paths, snapshot=-1, requested=None):
     from forcespace.tiling import read_tiles
 
     sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
+    if sim.sizes.get("snapshot", 0) == 0:  # a run that stored no snapshot (jammed at once)
+        fig, ax = figure(7.0, 3.4)
+        ax.text(0.5, 0.5, f"{sim_path}: no snapshot stored (jammed = {sim.attrs.get('jammed')})", ha="center")
+        ax.set_axis_off()
+        return save(fig, paths)
     k = int(snapshot) % sim.sizes["snapshot"]
     snap = get_snapshot(sim, k)
     radius = sim["radius"].values
