@@ -37,7 +37,10 @@ def plot_force_tiling(sim_path, tiles_path, paths, snapshot=-1, requested=None):
         ax.text(0.5, 0.5, f"{sim_path}: no snapshot stored (jammed = {sim.attrs.get('jammed')})", ha="center")
         ax.set_axis_off()
         return save(fig, paths)
-    k = int(snapshot) % sim.sizes["snapshot"]
+    n_snap = sim.sizes["snapshot"]
+    if not -n_snap <= int(snapshot) < n_snap:
+        raise ValueError(f"{sim_path}: snapshot {snapshot} (tiling.figure_snapshot) not in {n_snap} stored")
+    k = int(snapshot) % n_snap
     snap = get_snapshot(sim, k)
     radius = sim["radius"].values
     fig, (ax0, ax1) = figure(7.0, 3.4, ncols=2)
