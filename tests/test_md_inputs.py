@@ -77,6 +77,13 @@ def test_potential_missing_parameters_or_file(tmp_path):
     cut.to_netcdf(tmp_path / "cut.nc")
     with pytest.raises(ContractError, match=r"cut\.nc.*'parameter'.*\['w'\]"):
         build_inputs(tmp_path / "cut.nc", tmp_path / "md", MDParameters())
+    with xr.open_dataset(pot) as ds:
+        failed = ds.load()
+    failed["fit_parameters"][:] = np.nan
+    failed.attrs["fit_status"] = "did not converge"
+    failed.to_netcdf(tmp_path / "failed.nc")
+    with pytest.raises(ContractError, match=r"failed\.nc.*fit_parameters.*fit_status: did not converge"):
+        build_inputs(tmp_path / "failed.nc", tmp_path / "md", MDParameters())
     with pytest.raises(ContractError, match=r"nothere\.nc.*does not exist"):
         build_inputs(tmp_path / "nothere.nc", tmp_path / "md", MDParameters())
 

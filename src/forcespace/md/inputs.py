@@ -55,7 +55,16 @@ class MDParameters:
 
 def read_potential(path) -> dict:
     """The fit parameters (eps, s, A, h0, w) and attributes phi, sigma of a potential.nc."""
-    ds = open_dataset(path, required={"fit_parameters": ("parameter",)})
+    ds = open_dataset(path)
+    status = str(ds.attrs.get("fit_status", "ok"))
+    if status != "ok":
+        message = f"the fit failed (fit_status: {status}); nothing to simulate"
+        raise ContractError(path, "fit_parameters", message)
+    if "fit_parameters" not in ds or ds["fit_parameters"].dims != ("parameter",):
+        raise ContractError(path, "fit_parameters", "is missing or not on dimension 'parameter'")
+    if not np.all(np.isfinite(ds["fit_parameters"].values)):
+        values = ds["fit_parameters"].values
+        raise ContractError(path, "fit_parameters", f"contains non-finite values {values}")
     names = [str(p) for p in ds["parameter"].values]
     missing = [p for p in PARAMETERS if p not in names]
     if missing:
