@@ -123,3 +123,25 @@ def test_foreign_input_file_is_refused(tmp_path):
     (tmp_path / "in.lmp").write_text("units lj\n")
     with pytest.raises(ContractError, match="forcespace-parameters"):
         read_input_parameters(tmp_path / "in.lmp")
+
+
+def test_potential_stage_output_feeds_lammps_input(tmp_path):
+    """The contract between the stages: a potential.nc written by `potential` (from a synthetic
+    tiling) becomes a LAMMPS input whose well is the fit's."""
+    make_tiles = pytest.importorskip("tests.test_coarse").make_tiles
+    make_tiles(
+        tmp_path / "tiles.nc", n_snapshots=10, lattice=np.array([[14.0, 1.0], [4.0, 12.0]]), n_clusters=120
+    )
+    assert (
+        main(["coarse-grain", str(tmp_path / "tiles.nc"), "--seed", "2", "--out", str(tmp_path / "c.nc")])
+        == 0
+    )
+    assert main(["potential", str(tmp_path / "c.nc"), "--out", str(tmp_path / "p.nc")]) == 0
+    assert main(["lammps-input", str(tmp_path / "p.nc"), "--out-dir", str(tmp_path / "md")]) == 0
+    import xarray as xr
+
+    with xr.open_dataset(tmp_path / "p.nc") as ds:
+        fit = dict(zip(map(str, ds["parameter"].values), ds["fit_parameters"].values.tolist(), strict=True))
+    meta = read_input_parameters(tmp_path / "md" / "in.lmp")
+    assert meta["fit_parameters"] == pytest.approx(fit, rel=1e-15)
+    assert meta["eps_well"] == pytest.approx(-lj_gauss(meta["r_well"], **fit)[0], rel=1e-12)
