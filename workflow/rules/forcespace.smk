@@ -6,23 +6,22 @@ TILING = config["tiling"]
 CLUSTERS = config["clusters"]
 
 
-def nearest_state(phi, sigma):
-    """The grid state closest to (phi, sigma): phi first, then log sigma."""
-    return min(
-        STATES,
-        key=lambda s: (
-            round(abs(float(s[0]) - phi), 9),
-            abs(math.log(float(s[1]) / sigma)),
-        ),
-    )
-
-
-def nearest_phi(phi):
-    return min({p for p, _ in STATES}, key=lambda p: abs(float(p) - phi))
-
-
-FIG4_PHI, FIG4_SIGMA = nearest_state(TILING["figure_phi"], TILING["figure_sigma"])
-CLUSTER_PHIS = sorted({nearest_phi(p) for p in CLUSTERS["figure_phi"]}, key=float)
+# the grid states closest to the requested ones: phi first, then log sigma (figures say so)
+FIG4_PHI, FIG4_SIGMA = min(
+    STATES,
+    key=lambda s: (
+        round(abs(float(s[0]) - TILING["figure_phi"]), 9),
+        abs(math.log(float(s[1]) / TILING["figure_sigma"])),
+    ),
+)
+GRID_PHIS = sorted({p for p, _ in STATES}, key=float)
+CLUSTER_PHIS = sorted(
+    {
+        min(GRID_PHIS, key=lambda p, q=q: abs(float(p) - q))
+        for q in CLUSTERS["figure_phi"]
+    },
+    key=float,
+)
 SIGMAS = sorted({s for _, s in STATES}, key=float)
 CLUSTER_FIGURE_KEYS = [f"phi{p}_sigma{s}" for p in CLUSTER_PHIS for s in SIGMAS]
 
