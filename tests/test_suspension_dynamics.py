@@ -211,7 +211,13 @@ def test_jammed_flag_on_collapse_and_budget():
     ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, integrator={"max_steps": 20})
     assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "step budget"
     # an absurd jamming threshold (eta_r > 1) must fire the collapse criterion
-    ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, integrator={"jam_viscosity": 1.0, "jam_window": 5})
+    ds, _ = _run(
+        None,
+        phi=0.78,
+        sigma=2.0,
+        strain=1.0,
+        integrator={"jam_viscosity": 1.0, "jam_window": 5, "jam_time": 0.01},
+    )
     assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "shear rate collapsed"
 
 

@@ -81,9 +81,11 @@ class IntegratorParameters:
     skin: float = 0.3
     #: linear solver: "auto" (CHOLMOD if importable, else SuperLU), "cholmod", "superlu"
     solver: str = "auto"
-    #: jammed when the mean shear rate over the last `jam_window` steps is below sigma / jam_viscosity
+    #: jammed when the mean shear rate over the last `jam_window` steps, spanning at least
+    #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity
     jam_viscosity: float = 1e5
     jam_window: int = 2000
+    jam_time: float = 100.0
     #: step budget (0 = none)
     max_steps: int = 0
     #: an error when any overlap exceeds this (a)
@@ -96,7 +98,15 @@ class IntegratorParameters:
             raise UserError(f"{where}: method must be implicit, heun or euler, got {self.method!r}")
         if self.solver not in ("auto", "cholmod", "superlu"):
             raise UserError(f"{where}: solver must be auto, cholmod or superlu, got {self.solver!r}")
-        for name in ("disp_max", "gap_fraction", "dt_max", "skin", "jam_viscosity", "blowup_overlap"):
+        for name in (
+            "disp_max",
+            "gap_fraction",
+            "dt_max",
+            "skin",
+            "jam_viscosity",
+            "blowup_overlap",
+            "jam_time",
+        ):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
 

@@ -265,7 +265,15 @@ class Solver:
             from sksparse import cholmod
 
             if self._pattern is not pattern:
-                self._factor = cholmod.analyze(matrix, mode="auto", ordering_method="amd")
+                # measured on this model's matrices (2D contact networks, 3 dof per node): simplicial
+                # with nested dissection is fastest up to a few thousand particles, supernodal with
+                # METIS beyond (N = 500: 1.6 vs 2.0 ms for AMD; N = 8000: 103 vs 155-186 ms)
+                small = matrix.shape[0] < 12000
+                self._factor = cholmod.analyze(
+                    matrix,
+                    mode="simplicial" if small else "supernodal",
+                    ordering_method="nesdis" if small else "metis",
+                )
                 self._pattern = pattern
             self._factor.cholesky_inplace(matrix)
         else:

@@ -357,8 +357,9 @@ def simulate(
             system.strain_since,
         )
         if run.steps >= run.window.shape[0] and ig.jam_window > 0:
-            rate = run.window[:, 1].sum() / run.window[:, 0].sum()
-            if rate < params.sigma / ig.jam_viscosity:
+            span = run.window[:, 0].sum()
+            rate = run.window[:, 1].sum() / span
+            if span >= ig.jam_time and rate < params.sigma / ig.jam_viscosity:
                 stop_reason, jammed = "shear rate collapsed", 1
                 break
         now = time.perf_counter()
