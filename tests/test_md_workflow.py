@@ -1,0 +1,76 @@
+"""The md rules as Snakemake runs them (issue 6): lammps_input -> md (lmp through the rule's shell,
+with log and benchmark) -> md_state -> fig10, from two synthetic potential.nc files of known
+parameters; a potential without a well stops the workflow with the reason."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import xarray as xr
+
+from tests.test_md_table import write_potential
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
+TINY = """md:
+  box: [30.0, 30.0]
+  n_particles: [150, 300]
+  temperatures: [0.4, 1.5]
+  anneal_rate: 0.2
+  production_steps: 1000
+  dump_interval: 250
+  thermo_interval: 50
+  snapshots:
+    - {n_particles: 300, temperature: 0.4}
+"""
+
+
+def _workflow(tmp_path, potentials=()):
+    for name in ("Snakefile", "config.yaml"):
+        shutil.copy(ROOT / name, tmp_path / name)
+    for name in ("workflow", "envs"):
+        shutil.copytree(ROOT / name, tmp_path / name, ignore=shutil.ignore_patterns("__pycache__"))
+    (tmp_path / "tiny.yaml").write_text(TINY)
+    for key, params in dict(potentials).items():
+        write_potential(tmp_path / "results" / "potential" / f"{key}.nc", **params)
+    return tmp_path
+
+
+def _snakemake(cwd, *args):
+    env = dict(os.environ, OMP_THREAD_LIMIT="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    return subprocess.run(
+        [SNAKEMAKE, "--cores", "2", "--configfile", "tiny.yaml", *args],
+        cwd=cwd, env=env, capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_md_rules_end_to_end(tmp_path):
+    wd = _workflow(tmp_path, {"phi0.8_sigma2": {"phi": 0.8, "A": 0.1}, "phi0.76_sigma2": {"phi": 0.76}})
+    result = _snakemake(wd, "--", "results/figures/fig10_md_state.png", "results/figures/fig10_md_state.pdf")
+    assert result.returncode == 0, result.stderr[-3000:]
+    for key in ("phi0.8_sigma2", "phi0.76_sigma2"):
+        with xr.open_dataset(wd / "results" / "md" / key / "state.nc") as st:
+            assert st.sizes == {"density": 2, "temperature": 2, "q": 12, "size_bin": 9}
+            assert st.attrs["phi"] == float(key[3:].split("_")[0])
+        for run in ("rho0.166667_T0.4", "rho0.333333_T1.5"):
+            assert (wd / "results" / "benchmarks" / "md" / key / f"{run}.tsv").exists()
+            log = (wd / "results" / "logs" / "md" / key / f"{run}.lammps.log").read_text()
+            assert "forcespace: done" in log and "Total wall time" in log
+            assert not (wd / "results" / "md" / key / f"work_{run}").exists()
+    assert (wd / "results" / "figures" / "fig10_md_state.pdf").stat().st_size > 1000
+
+
+@pytest.mark.workflow
+def test_potential_without_well_stops_the_workflow_with_the_reason(tmp_path):
+    wd = _workflow(tmp_path)
+    write_potential(wd / "results" / "potential" / "phi0.8_sigma2.nc", phi=0.8, eps=0.0)
+    result = _snakemake(wd, "--", "results/md/phi0.8_sigma2/in.lmp")
+    assert result.returncode != 0
+    log = (wd / "results" / "logs" / "md" / "phi0.8_sigma2" / "lammps_input.log").read_text()
+    assert "no attractive well" in log and "phi0.8_sigma2.nc" in log
+    assert not (wd / "results" / "md" / "phi0.8_sigma2" / "in.lmp").exists()
