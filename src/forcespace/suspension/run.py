@@ -223,13 +223,11 @@ def _save_checkpoint(run: _Run, path, timers, solver_name, history):
 
 
 def _load_checkpoint(path, params: RunParameters) -> _Run:
-    from forcespace.cli import UserError
-
     with xr.open_dataset(path) as ds:
         ds.load()
     saved = from_dict(json.loads(ds.attrs["ckpt_params"]))
     if saved.to_dict() != params.to_dict():
-        raise UserError(f"checkpoint {path} was written with different parameters; remove it to start afresh")
+        raise ValueError(f"checkpoint {path} was written with different parameters")
     run = _Run(
         params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
     )
@@ -291,10 +289,16 @@ def simulate(
             _probe_writable(name, path)
     timers = timers or Timers()
     wall0 = time.perf_counter()
+    run = None
     if resume and checkpoint is not None and Path(checkpoint).exists():
-        run = _load_checkpoint(checkpoint, params)
-        print(f"resuming from {checkpoint} at strain {run.state['strain']:.4f}", file=progress, flush=True)
-    else:
+        try:
+            run = _load_checkpoint(checkpoint, params)
+            print(
+                f"resuming from {checkpoint} at strain {run.state['strain']:.4f}", file=progress, flush=True
+            )
+        except (ValueError, KeyError, OSError) as err:  # other parameters or an unreadable file
+            print(f"not resuming from {checkpoint}: {err}; starting afresh", file=progress, flush=True)
+    if run is None:
         if initial is None:
             radius = None
             side = box_side(np.r_[np.ones(params.n)], params.phi)  # rough, for the size check
