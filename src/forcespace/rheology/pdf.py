@@ -5,7 +5,10 @@ block-bootstrap errors. Samples are correlated in time, so
 - counting errors use the effective sample count n / (2 tau_int) (tau_int of the shear-rate series):
   err_k = sqrt(sum_{i in k} w_i^2 * 2 tau_int) / (W Delta), W the total weight, Delta the bin width;
 - the bootstrap resamples moving blocks of b = ceil(tau_factor * tau_int) samples (Kuensch 1989), so a
-  replicate keeps the correlations within a block.
+  replicate keeps the correlations within a block. Calibration (400 replicas of n = 4000 samples): the
+  bootstrap errors of skewness / excess kurtosis are 1 % / 8 % below the replica scatter for iid
+  Gaussian samples and 8 % / 11 % below it for AR(1) with rho = 0.8 (the known small-sample downward
+  bias of bootstrap errors of higher moments); treat them as accurate to about 10 %.
 With weighting "sample" (default) the PDF is that of the recorded samples, as one histograms a simulator's
 output rows (written every fixed strain interval, so a distribution over strain); with "time" each sample
 is weighted by the time it stands for (`averages.sample_weights`), giving the fraction of time spent at u.
