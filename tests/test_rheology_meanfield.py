@@ -211,3 +211,17 @@ def test_degenerate_single_phi_is_refused():
     eta = mf.viscosity(0.76, sigma, TRUE)
     with pytest.raises(mf.MeanFieldError, match="do not determine"):
         mf.fit_meanfield(np.full(sigma.size, 0.76), sigma, eta, 0.02 * eta)
+
+
+def test_dst_onset_where_beta_crosses_one():
+    phi = np.array([0.76, 0.77, 0.78, 0.80])
+    beta = 1 + 20 * (phi - 0.785)
+    err = np.array([0.05, 0.05, 0.08, 0.1])
+    root, root_err = mf.dst_onset(phi, beta, err)
+    assert root == pytest.approx(0.785, abs=1e-12)
+    # the delta-method error against the scatter of roots of perturbed data (a linear-enough problem)
+    rng = np.random.default_rng(0)
+    roots = [mf.dst_onset(phi, beta + err * rng.normal(size=4), err)[0] for _ in range(2000)]
+    assert np.std(roots) == pytest.approx(root_err, rel=3 / math.sqrt(4000) + 0.02)
+    assert all(math.isnan(v) for v in mf.dst_onset(phi[:1], beta[:1], err[:1]))
+    assert all(math.isnan(v) for v in mf.dst_onset(phi, 2 - beta, err))  # beta falling with phi

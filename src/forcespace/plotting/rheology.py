@@ -33,7 +33,11 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         c, m = _color(k), MARKERS[k % len(MARKERS)]
         at = phi == level
         ok = at & used
-        ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=f"$\\phi$ = {level:g}")
+        beta, beta_err = float(mf["beta"].values[k]), float(mf["beta_err"].values[k])
+        label = f"$\\phi$ = {level:g}" + (
+            f", $\\beta$ = {beta:.2f} $\\pm$ {beta_err:.2f}" if math.isfinite(beta) else ""
+        )
+        ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=label)
         other = at & ~used & ~jammed & finite
         ax.plot(sigma[other], eta[other], m, mfc="none", color=c)
         jam = at & jammed

@@ -66,6 +66,7 @@ def run(args) -> int:
         print(f"  {name} = {v:.5g} +- {e:.2g}")
     print(f"state diagram from: {ds.attrs['diagram_source']}")
     print(f"  phi_C = {float(ds.phi_C):.5g} +- {float(ds.phi_C_err):.2g}")
+    print(f"DST onset (beta = 1): phi = {float(ds.phi_dst_onset):.4g} +- {float(ds.phi_dst_onset_err):.2g}")
     print(f"excluded: {ds.attrs['excluded_points']}")
     names = dict(zip([-1, 0, 1, 2], ds.dst_verdict.attrs["flag_meanings"].split(), strict=True))
     for k, phi in enumerate(ds["phi_level"].values):

@@ -301,6 +301,28 @@ def thickening_exponent(sigma, eta, eta_err, sigma_min=0.3, sigma_max=10.0, mode
     return out
 
 
+def dst_onset(phi, beta, beta_err) -> tuple[float, float]:
+    """phi where beta(phi) = 1 (the onset of DST between flowing states, paper: 0.785), with its error.
+
+    Weighted straight line beta = a + c phi through the levels with finite beta, solved for beta = 1;
+    the error by the delta method from the line's covariance. NaN without two such levels or when beta
+    does not rise with phi.
+    """
+    phi, beta, err = (np.asarray(a, float) for a in (phi, beta, beta_err))
+    ok = np.isfinite(beta) & np.isfinite(err) & (err > 0)
+    if ok.sum() < 2 or np.unique(phi[ok]).size < 2:
+        return math.nan, math.nan
+    design = np.column_stack([np.ones(ok.sum()), phi[ok]]) / err[ok, None]
+    coef, *_ = np.linalg.lstsq(design, beta[ok] / err[ok], rcond=None)
+    cov = np.linalg.inv(design.T @ design)
+    a, c = coef
+    if not c > 0:
+        return math.nan, math.nan
+    root = (1 - a) / c
+    grad = np.array([-1 / c, -(1 - a) / c**2])
+    return float(root), float(math.sqrt(grad @ cov @ grad))
+
+
 VERDICT_MEANINGS = "undetermined CST DST DST_to_jammed"
 
 

@@ -150,6 +150,7 @@ def build_meanfield_dataset(
             s_lo[k], s_hi[k] = sigma[branch].min(), sigma[branch].max()
         if verdict[k] >= 1:
             flow_state[branch] = 1
+    onset, onset_err = mf.dst_onset(levels, beta, beta_err)
     dl = ("phi_level",)
     ds.update(
         {
@@ -168,6 +169,12 @@ def build_meanfield_dataset(
                 verdict,
                 {"units": "1", "flag_values": [-1, 0, 1, 2], "flag_meanings": mf.VERDICT_MEANINGS},
             ),
+            "phi_dst_onset": (
+                (),
+                onset,
+                {"units": "1", "long_name": "phi where beta = 1 (line through beta(phi))"},
+            ),
+            "phi_dst_onset_err": ((), onset_err, {"units": "1"}),
             "flow_state": (
                 ("state",),
                 flow_state,
