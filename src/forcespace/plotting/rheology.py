@@ -35,7 +35,7 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         ok = at & used
         beta, beta_err = float(mf["beta"].values[k]), float(mf["beta_err"].values[k])
         label = f"$\\phi$ = {level:g}" + (
-            f", $\\beta$ = {beta:.2f} $\\pm$ {beta_err:.2f}" if math.isfinite(beta) else ""
+            f", $\\beta$ = {beta:.3g} $\\pm$ {beta_err:.2g}" if math.isfinite(beta) else ""
         )
         ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=label)
         other = at & ~used & ~jammed & finite
