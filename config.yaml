@@ -94,6 +94,10 @@ md:
   snapshots:
     - {n_particles: 2000, temperature: 0.25}
     - {n_particles: 2000, temperature: 1.0}
+  anneal_check:
+    - {n_particles: 2000, temperature: 0.25}
+    - {n_particles: 2000, temperature: 0.6}
+  anneal_check_factor: 0.5
   mem_mb: 1000
   runtime_minutes: 30
 

@@ -23,3 +23,5 @@ md:
   thermo_interval: 50
   snapshots:
     - {n_particles: 200, temperature: 0.4}
+  anneal_check:
+    - {n_particles: 200, temperature: 0.4}

@@ -25,6 +25,8 @@ TINY = """md:
   thermo_interval: 50
   snapshots:
     - {n_particles: 300, temperature: 0.4}
+  anneal_check:
+    - {n_particles: 300, temperature: 0.4}
 """
 
 
@@ -57,6 +59,10 @@ def test_md_rules_end_to_end(tmp_path):
         with xr.open_dataset(wd / "results" / "md" / key / "state.nc") as st:
             assert st.sizes == {"density": 2, "temperature": 2, "q": 12, "size_bin": 9}
             assert st.attrs["phi"] == float(key[3:].split("_")[0])
+            # the rerun with half the anneal rate is recorded beside the label
+            slow = st["label_slow_anneal"].values
+            assert slow[1, 0] in (0, 1, 2) and (slow[[0, 0, 1], [0, 1, 1]] == -1).all()
+            assert st.attrs["anneal_check"].endswith("labels unchanged with the anneal rate times 0.5")
         for run in ("rho0.166667_T0.4", "rho0.333333_T1.5"):
             assert (wd / "results" / "benchmarks" / "md" / key / f"{run}.tsv").exists()
             log = (wd / "results" / "logs" / "md" / key / f"{run}.lammps.log").read_text()

@@ -34,6 +34,27 @@ LMP = (
     or "lmp"
 )
 MD_LIB = str(Path(sys.executable).parents[1] / "lib")
+MD_CHECKS = [
+    f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
+    for s in MD["anneal_check"]
+]
+for _run in MD_CHECKS:
+    if _run not in MD_RUNS:
+        raise ValueError(
+            f"config md.anneal_check: {_run} is not on the md grid {MD_RUNS}"
+        )
+# lmp runs the input (its log kept as the rule's log; on failure its tail goes to stderr), then the
+# dump and log become the run's netCDF file
+MD_SHELL = (
+    "rm -rf {params.work} && mkdir -p {params.work} && "
+    "export LD_LIBRARY_PATH={params.lib}:${{LD_LIBRARY_PATH:-}} OMP_NUM_THREADS=1 && "
+    "{{ {params.lmp} -in {input.lammps_in} -var N {params.n} -var T_star {wildcards.T} {params.extra} "
+    "-var table {input.table} -var dump {params.work}/traj.dump "
+    "-log {log.lammps} -screen none -nocite > {log.screen} 2>&1 "
+    "|| {{ echo 'LAMMPS failed; tail of {log.lammps}:' >&2; tail -n 30 {log.lammps} >&2; exit 1; }}; }} && "
+    "{params.python} -m forcespace md-trajectory {params.work}/traj.dump --log {log.lammps} "
+    "--input {input.lammps_in} --out {output} >> {log.screen} 2>&1 && rm -rf {params.work}"
+)
 
 
 wildcard_constraints:
@@ -81,23 +102,49 @@ rule md:
     params:
         n=lambda wildcards: MD_N[wildcards.rho],
         work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}",
+        extra="",
         lmp=LMP,
         lib=MD_LIB,
         python=sys.executable,
     shell:
-        "rm -rf {params.work} && mkdir -p {params.work} && "
-        "export LD_LIBRARY_PATH={params.lib}:${{LD_LIBRARY_PATH:-}} OMP_NUM_THREADS=1 && "
-        "{{ {params.lmp} -in {input.lammps_in} -var N {params.n} -var T_star {wildcards.T} "
-        "-var table {input.table} -var dump {params.work}/traj.dump "
-        "-log {log.lammps} -screen none -nocite > {log.screen} 2>&1 "
-        "|| {{ echo 'LAMMPS failed; tail of {log.lammps}:' >&2; tail -n 30 {log.lammps} >&2; exit 1; }}; }} && "
-        "{params.python} -m forcespace md-trajectory {params.work}/traj.dump --log {log.lammps} "
-        "--input {input.lammps_in} --out {output} >> {log.screen} 2>&1 && rm -rf {params.work}"
+        MD_SHELL
+
+
+# the same run with a slower anneal, for the label-stability check of md_state
+rule md_slow_anneal:
+    input:
+        lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
+        table="results/md/phi{phi}_sigma{sigma}/pair.table",
+    output:
+        "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.nc",
+    log:
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.lammps.log",
+        screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.log",
+    benchmark:
+        "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.tsv"
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=MD["mem_mb"],
+        runtime=MD["runtime_minutes"],
+    params:
+        n=lambda wildcards: MD_N[wildcards.rho],
+        work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}_slow_anneal",
+        extra=f"-var anneal_rate {MD['anneal_rate'] * MD['anneal_check_factor']!r}",
+        lmp=LMP,
+        lib=MD_LIB,
+        python=sys.executable,
+    shell:
+        MD_SHELL
 
 
 rule md_state:
     input:
-        expand("results/md/phi{{phi}}_sigma{{sigma}}/{run}.nc", run=MD_RUNS),
+        runs=expand("results/md/phi{{phi}}_sigma{{sigma}}/{run}.nc", run=MD_RUNS),
+        slow=expand(
+            "results/md/phi{{phi}}_sigma{{sigma}}/{run}_slow_anneal.nc", run=MD_CHECKS
+        ),
     output:
         "results/md/phi{phi}_sigma{sigma}/state.nc",
     log:

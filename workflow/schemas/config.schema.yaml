@@ -467,6 +467,23 @@ properties:
             n_particles: {description: N of the run., type: integer}
             temperature: {description: T* of the run., type: number}
         default: [{n_particles: 2000, temperature: 0.25}, {n_particles: 2000, temperature: 1.0}]
+      anneal_check:
+        description: Runs (n_particles, temperature on the md grid) repeated with the anneal rate times anneal_check_factor; state.nc records whether their labels change (label_slow_anneal, attribute anneal_check).
+        type: array
+        items:
+          type: object
+          additionalProperties: false
+          required: [n_particles, temperature]
+          properties:
+            n_particles: {description: N of the run., type: integer}
+            temperature: {description: T* of the run., type: number}
+        default: [{n_particles: 2000, temperature: 0.25}, {n_particles: 2000, temperature: 0.6}]
+      anneal_check_factor:
+        description: Factor on the anneal rate of the anneal_check reruns (0.5 = twice as slow).
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.5
       mem_mb:
         description: Memory requested per MD run (scheduler resource).
         type: integer

@@ -6,7 +6,8 @@ c = snakemake.params.classifier
 with logged(snakemake):
     run_stage(
         [str(a) for a in [
-            "md-state", *snakemake.input,
+            "md-state", *snakemake.input.runs,
+            "--slow-anneal", *snakemake.input.slow,
             "--out", snakemake.output[0],
             "--cutoff", c["cutoff"],
             "--mass-threshold", c["mass_threshold"],

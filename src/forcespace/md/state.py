@@ -266,8 +266,15 @@ SCALARS = {
 }
 
 
-def build_state(runs: list[dict], settings: dict, parameters: dict, history: str) -> xr.Dataset:
-    """The (density, temperature) grid of order parameters and labels of one potential."""
+def build_state(
+    runs: list[dict], settings: dict, parameters: dict, history: str, slow_runs: list[dict] = ()
+) -> xr.Dataset:
+    """The (density, temperature) grid of order parameters and labels of one potential.
+
+    `slow_runs` are reruns of some grid points with a slower anneal: their labels go into
+    `label_slow_anneal` (-1 where there is none), the count that agree into attribute
+    `anneal_check`.
+    """
     densities = sorted({r["density"] for r in runs})
     temps = sorted({r["temperature"] for r in runs})
     grid = {(r["density"], r["temperature"]): r for r in runs}
@@ -296,6 +303,22 @@ def build_state(runs: list[dict], settings: dict, parameters: dict, history: str
     data["label"] = (("density", "temperature"), label,
                      {"units": "1", "flag_values": np.array(list(LABELS), dtype=np.int8),
                       "flag_meanings": " ".join(LABELS.values())})  # fmt: skip
+    slow = np.full(shape, -1, dtype=np.int8)
+    slow_peak, slow_peak_err = np.full(shape, np.nan), np.full(shape, np.nan)
+    factors = set()
+    for r in slow_runs:
+        key = (r["density"], r["temperature"])
+        if key not in grid:
+            raise ValueError(f"md-state: slow-anneal run at density {key[0]:g}, T {key[1]:g} is off the grid")
+        a, b = densities.index(key[0]), temps.index(key[1])
+        slow[a, b], slow_peak[a, b], slow_peak_err[a, b] = r["label"], r["s_q_peak"], r["s_q_peak_err"]
+        factors.add(round(float(r["attrs"]["anneal_rate"]) / float(grid[key]["attrs"]["anneal_rate"]), 12))
+    flags = {"units": "1", "flag_values": np.array([-1, *LABELS], dtype=np.int8),
+             "flag_meanings": "not_run " + " ".join(LABELS.values()),
+             "long_name": "label of the rerun with a slower anneal"}  # fmt: skip
+    data["label_slow_anneal"] = (("density", "temperature"), slow, flags)
+    data["s_q_peak_slow_anneal"] = (("density", "temperature"), slow_peak, {"units": "1"})
+    data["s_q_peak_slow_anneal_err"] = (("density", "temperature"), slow_peak_err, {"units": "1"})
     rules = np.array([[grid[d, t]["cutoff_rule"] for t in temps] for d in densities], dtype=str)
     data["cutoff_rule"] = (("density", "temperature"), rules, {"units": "1"})
     for name in ("n", "n_frames"):
@@ -334,6 +357,11 @@ def build_state(runs: list[dict], settings: dict, parameters: dict, history: str
         {k: attrs[k] for k in ("phi", "sigma", "eps_well", "s", "h0", "A", "r_well") if k in attrs}
     )
     ds.attrs.update({f"classifier_{k}": (str(v) if k == "cutoff" else v) for k, v in settings.items()})
+    checked = slow >= 0
+    ds.attrs["anneal_check"] = (
+        f"{int(np.sum(slow[checked] == label[checked]))} of {int(checked.sum())} labels unchanged with the "
+        f"anneal rate times {', '.join(f'{f:g}' for f in sorted(factors)) or '-'}"
+    )
     return ds
 
 
@@ -368,6 +396,8 @@ def add_arguments(parser) -> None:
         default=DEFAULTS["spanning_threshold"],
         help="percolated needs a spanning cluster in more than this fraction of frames",
     )
+    parser.add_argument("--slow-anneal", nargs="*", default=[],
+                        help="reruns of grid points with a slower anneal (label check)")  # fmt: skip
     parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
 
 
@@ -383,7 +413,13 @@ def run(args) -> int:
               f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
               f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
               f"-> {LABELS[r['label']]}")  # fmt: skip
-    ds = build_state(runs, settings, {"runs": list(args.runs), **settings}, "md-state " + " ".join(args.runs))
+    slow = [analyse_run(path, settings) for path in args.slow_anneal]
+    for path, r in zip(args.slow_anneal, slow, strict=True):
+        print(f"md-state: slow anneal {path}: S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
+              f"-> {LABELS[r['label']]}")  # fmt: skip
+    parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
+    ds = build_state(runs, settings, parameters, "md-state " + " ".join(args.runs), slow)
     write_dataset(ds, args.out)
+    print(f"md-state: {ds.attrs['anneal_check']}")
     print(f"md-state: wrote {args.out}")
     return 0

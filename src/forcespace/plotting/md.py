@@ -31,6 +31,13 @@ def plot_state_diagram(ax, state: xr.Dataset) -> None:
     for value, (marker, filled, color, text) in STYLE.items():
         a, b = np.nonzero(label == value)
         ax.plot(rho[a], temp[b], marker, ms=7, color=color, mfc=color if filled else "none", label=text)
+    if "label_slow_anneal" in state:
+        slow = state["label_slow_anneal"].values
+        same, changed = (slow >= 0) & (slow == label), (slow >= 0) & (slow != label)
+        a, b = np.nonzero(same)
+        ax.plot(rho[a], temp[b], "+", ms=5, color="k", label="slower anneal: same label")
+        a, b = np.nonzero(changed)
+        ax.plot(rho[a], temp[b], "x", ms=5, color="r", label="slower anneal: label changed")
     peak = state["s_q_peak"].values
     for a, d in enumerate(rho):
         for b, t in enumerate(temp):
@@ -82,5 +89,5 @@ def plot_md_state(state_paths, snapshot_paths, paths):
     handles, labels = axes[0, 0].get_legend_handles_labels()
     labels = [*labels, "numbers: low-q S(q) peak"]
     handles = [*handles, axes[0, 0].plot([], [], " ")[0]]
-    fig.legend(handles, labels, loc="outside lower center", ncol=4, fontsize=7)
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=7)
     return save(fig, paths)
