@@ -167,3 +167,30 @@ def test_errors_come_with_every_order_parameter():
 def test_bad_cutoff_is_refused():
     with pytest.raises(ValueError, match="cutoff"):
         clusters(np.zeros((3, 2)), BOX, 60.0)
+
+
+def _run(frames, density, temperature, rate):
+    out = analyse_frames(frames, BOX, CUT)
+    attrs = {"phi": 0.8, "sigma": 2.0, "eps_well": 1.0, "s": 1.0, "h0": 2.0, "A": 0.1, "r_well": 1.12,
+             "anneal_rate": rate, "seed": 1}  # fmt: skip
+    return {**out, "cutoff_rule": "fixed", "n": frames.shape[1], "density": density,
+            "temperature": temperature, "attrs": attrs}  # fmt: skip
+
+
+def test_state_grid_and_slow_anneal_check():
+    from forcespace.md.state import build_state
+
+    rng = np.random.default_rng(10)
+    blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
+    poisson = rng.uniform(0, 1, (5, 1000, 2)) * BOX
+    runs = [_run(blobs, 0.1, 0.3, 0.01), _run(poisson, 0.1, 1.0, 0.01)]
+    slow = [_run(blobs, 0.1, 0.3, 0.005)]
+    ds = build_state(runs, dict(DEFAULTS), {}, "test", slow)
+    assert ds["label"].values.tolist() == [[1, 0]]
+    assert ds["label_slow_anneal"].values.tolist() == [[1, -1]]
+    assert ds.attrs["anneal_check"] == "1 of 1 labels unchanged with the anneal rate times 0.5"
+    assert all("units" in ds[v].attrs for v in ds.variables)
+    with pytest.raises(ValueError, match="off the grid"):
+        build_state(runs, dict(DEFAULTS), {}, "test", [_run(blobs, 0.2, 0.3, 0.005)])
+    with pytest.raises(ValueError, match="missing"):
+        build_state([*runs, _run(poisson, 0.2, 1.0, 0.01)], dict(DEFAULTS), {}, "test")
