@@ -97,7 +97,7 @@ def test_tiny_sweep_runs_under_lmp(tmp_path):
             assert ds.attrs["density"] == pytest.approx(200 / 900) and ds.attrs["temperature"] == t
             assert all("units" in ds[v].attrs for v in ds.variables)
             pos = ds["position"].values
-            assert np.all((pos >= 0) & (pos <= 30.0))
+            assert np.all((pos >= 0) & (pos < 30.0))  # wrapped into the box
             stage, temp = ds["stage"].values, ds["temperature"].values
             # velocity create sets exactly T_start (in eps_well); the anneal is stage 0
             assert stage[0] == 0 and temp[0] == pytest.approx(p.t_start, rel=1e-6)

@@ -70,7 +70,10 @@ def read_dump(path) -> dict:
             order = np.argsort(rows[:, 0])
             if box is None:
                 box = bounds
-            frames.append(rows[order, 1:3] - bounds[:, 0])
+            # LAMMPS remaps atoms into the box only when it rebuilds neighbour lists: wrap here
+            length = bounds[:, 1] - bounds[:, 0]
+            wrapped = np.mod(rows[order, 1:3] - bounds[:, 0], length)
+            frames.append(np.where(wrapped >= length, 0.0, wrapped))
             steps.append(step)
             k += 9 + n
         else:
