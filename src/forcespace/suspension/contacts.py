@@ -24,7 +24,9 @@ def contact_forces(gap, a_i, a_j, s, kn, kt, mu):
     fn = kn * abar * (-gap)
     ft = kt * abar * s
     limit = mu * fn
-    if abs(ft) > limit:
+    # at the limit (a spring shortened by sliding in the last step) the contact keeps sliding;
+    # it sticks again when the slip reverses and the stretch drops below the limit
+    if abs(ft) >= limit * (1.0 - 1e-12):
         ft = limit if ft > 0 else -limit
         s = ft / (kt * abar) if kt > 0 else 0.0
         return fn, ft, s, SLIDING

@@ -23,6 +23,7 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse as sp
 from numba import njit
 
 from forcespace.suspension.contacts import tangential_rate
@@ -167,8 +168,11 @@ class System:
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, pos, shift, spring, dt=0.0) -> Evaluation:
-        """Velocities, shear rate and stresses; with dt > 0 the tangential springs are implicit and
-        any sticking contact whose force would pass mu F_n within the step is re-solved as sliding."""
+        """Velocities, shear rate and stresses; with dt > 0 the tangential springs are implicit.
+
+        A sticking contact whose force would pass mu F_n within the step slides instead (force
+        +-mu F_n, no tangential stiffness) and the system is solved again; with CHOLMOD the
+        factor is downdated by the removed rank-one stiffnesses instead of refactorised."""
         slide = np.zeros(self.pi.size)
         ev = self._evaluate(pos, shift, spring, dt, slide)
         if dt > 0:
@@ -179,10 +183,24 @@ class System:
                     break
                 self.timers.coulomb_resolves += 1
                 slide[over] = np.sign(f_end[over])
-                ev = self._evaluate(pos, shift, spring, dt, slide)
+                downdate = self._stiffness_columns(ev, over) if self.solver.name == "cholmod" else None
+                ev = self._evaluate(pos, shift, spring, dt, slide, downdate)
         return ev
 
-    def _evaluate(self, pos, shift, spring, dt, slide) -> Evaluation:
+    def _stiffness_columns(self, ev, which):
+        """Columns c_k = sqrt(dt kt abar) g_s of the contacts `which` (3N x k, CSC): R -= C C^T
+        removes their implicit tangential stiffness."""
+        k = np.flatnonzero(which)
+        nrm = ev.sep[k] / np.linalg.norm(ev.sep[k], axis=1)[:, None]
+        tx, ty = -nrm[:, 1], nrm[:, 0]
+        i, j = self.pi[k], self.pj[k]
+        w = np.sqrt(ev.k_eff[k, 1])
+        rows = np.stack([3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2], axis=1)
+        vals = np.stack([-tx, -ty, -self.radius[i], tx, ty, -self.radius[j]], axis=1) * w[:, None]
+        cols = np.repeat(np.arange(k.size), 6)
+        return sp.csc_matrix((vals.ravel(), (rows.ravel(), cols)), shape=(3 * self.n, k.size))
+
+    def _evaluate(self, pos, shift, spring, dt, slide, downdate=None) -> Evaluation:
         tm = self.timers
         m = self.model
         t0 = time.perf_counter()
@@ -208,9 +226,11 @@ class System:
             dt,
             slide,
         )
-        matrix = self.pattern.matrix(vals)
         t0 = tm.add("assembly", t0)
-        self.solver.factorize(self.pattern, matrix)
+        if downdate is None:
+            self.solver.factorize(self.pattern, self.pattern.matrix(vals))
+        else:
+            self.solver.downdate(downdate)
         t0 = tm.add("factorization", t0)
         sol = self.solver.solve(rhs)
         t0 = tm.add("solve", t0)

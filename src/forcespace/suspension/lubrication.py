@@ -168,52 +168,67 @@ def stresslet_velocity(c, sq, lg, nx, ny, vi, vj, h_coefficient):
     """Stresslets (xx, xy, yy) on i and j from the non-affine velocities vi, vj = (u_x, u_y, omega).
 
     S = -R_SU v (JO's G and H). `h_coefficient` is YH (row 6, physical) or YM (row 8, the
-    coefficient LF_DEM uses for the rotation term)."""
-    si = np.zeros(3)
-    sj = np.zeros(3)
-    nn = (nx * nx, nx * ny, ny * ny)
+    coefficient LF_DEM uses for the rotation term). Returns a 6-tuple (S_i, S_j)."""
+    nn0 = nx * nx
+    nn1 = nx * ny
+    nn2 = ny * ny
     nvi = nx * vi[0] + ny * vi[1]
     nvj = nx * vj[0] + ny * vj[1]
     a_i = -(c[XG, 0] * nvi + c[XG, 1] * nvj) * sq
     a_j = -(c[XG, 2] * nvi + c[XG, 3] * nvj) * sq
-    for k in range(3):
-        si[k] += a_i * nn[k]
-        sj[k] += a_j * nn[k]
+    si0, si1, si2 = a_i * nn0, a_i * nn1, a_i * nn2
+    sj0, sj1, sj2 = a_j * nn0, a_j * nn1, a_j * nn2
     if lg == 0.0:
-        return si, sj
+        return si0, si1, si2, sj0, sj1, sj2
     # sym(n v) - (n.v) nn
-    ti = (nx * vi[0] - nvi * nn[0], 0.5 * (nx * vi[1] + ny * vi[0]) - nvi * nn[1], ny * vi[1] - nvi * nn[2])
-    tj = (nx * vj[0] - nvj * nn[0], 0.5 * (nx * vj[1] + ny * vj[0]) - nvj * nn[1], ny * vj[1] - nvj * nn[2])
+    ti0 = nx * vi[0] - nvi * nn0
+    ti1 = 0.5 * (nx * vi[1] + ny * vi[0]) - nvi * nn1
+    ti2 = ny * vi[1] - nvi * nn2
+    tj0 = nx * vj[0] - nvj * nn0
+    tj1 = 0.5 * (nx * vj[1] + ny * vj[0]) - nvj * nn1
+    tj2 = ny * vj[1] - nvj * nn2
     # sym(n, t) with t = (-n_y, n_x): (-n_x n_y, (n_x^2 - n_y^2)/2, n_x n_y)
-    nt = (-nx * ny, 0.5 * (nx * nx - ny * ny), nx * ny)
-    for k in range(3):
-        si[k] += -2 * (c[YG, 0] * ti[k] + c[YG, 1] * tj[k]) * lg
-        sj[k] += -2 * (c[YG, 2] * ti[k] + c[YG, 3] * tj[k]) * lg
-        si[k] += -2 * (c[h_coefficient, 0] * vi[2] + c[h_coefficient, 1] * vj[2]) * nt[k] * lg
-        sj[k] += -2 * (c[h_coefficient, 2] * vi[2] + c[h_coefficient, 3] * vj[2]) * nt[k] * lg
-    return si, sj
+    nt0 = -nx * ny
+    nt1 = 0.5 * (nx * nx - ny * ny)
+    nt2 = nx * ny
+    gi0 = -2 * c[YG, 0] * lg
+    gi1 = -2 * c[YG, 1] * lg
+    gj0 = -2 * c[YG, 2] * lg
+    gj1 = -2 * c[YG, 3] * lg
+    hi = -2 * (c[h_coefficient, 0] * vi[2] + c[h_coefficient, 1] * vj[2]) * lg
+    hj = -2 * (c[h_coefficient, 2] * vi[2] + c[h_coefficient, 3] * vj[2]) * lg
+    si0 += gi0 * ti0 + gi1 * tj0 + hi * nt0
+    si1 += gi0 * ti1 + gi1 * tj1 + hi * nt1
+    si2 += gi0 * ti2 + gi1 * tj2 + hi * nt2
+    sj0 += gj0 * ti0 + gj1 * tj0 + hj * nt0
+    sj1 += gj0 * ti1 + gj1 * tj1 + hj * nt1
+    sj2 += gj0 * ti2 + gj1 * tj2 + hj * nt2
+    return si0, si1, si2, sj0, sj1, sj2
 
 
 @njit(cache=True)
 def stresslet_strain(c, sq, lg, nx, ny):
-    """Stresslets (xx, xy, yy) on i and j from the imposed simple shear at unit rate (R_SE : E)."""
-    si = np.zeros(3)
-    sj = np.zeros(3)
+    """Stresslets (xx, xy, yy) on i and j from the imposed simple shear at unit rate (R_SE : E);
+    a 6-tuple (S_i, S_j)."""
     nne = nx * ny
-    nn = (nx * nx, nx * ny, ny * ny)
+    nn0 = nx * nx
+    nn1 = nx * ny
+    nn2 = ny * ny
     en_x = 0.5 * ny
     en_y = 0.5 * nx
     # 2 (sym(n, E.n) - (nnE) nn)
-    q = (
-        2 * (nx * en_x - nne * nn[0]),
-        2 * (0.5 * (nx * en_y + ny * en_x) - nne * nn[1]),
-        2 * (ny * en_y - nne * nn[2]),
-    )
+    q0 = 2 * (nx * en_x - nne * nn0)
+    q1 = 2 * (0.5 * (nx * en_y + ny * en_x) - nne * nn1)
+    q2 = 2 * (ny * en_y - nne * nn2)
     xi_ = 1.5 * nne * (c[XM, 0] + c[XM, 1]) * sq
     xj_ = 1.5 * nne * (c[XM, 2] + c[XM, 3]) * sq
     yi_ = (c[YM, 0] + c[YM, 1]) * lg
     yj_ = (c[YM, 2] + c[YM, 3]) * lg
-    for k in range(3):
-        si[k] = xi_ * nn[k] + yi_ * q[k]
-        sj[k] = xj_ * nn[k] + yj_ * q[k]
-    return si, sj
+    return (
+        xi_ * nn0 + yi_ * q0,
+        xi_ * nn1 + yi_ * q1,
+        xi_ * nn2 + yi_ * q2,
+        xj_ * nn0 + yj_ * q0,
+        xj_ * nn1 + yj_ * q1,
+        xj_ * nn2 + yj_ * q2,
+    )

@@ -284,6 +284,10 @@ class Solver:
                 options={"SymmetricMode": True},
             )
 
+    def downdate(self, columns):
+        """R -> R - C C^T on the current CHOLMOD factor (rank-k downdate, no refactorisation)."""
+        self._factor.update_inplace(columns, subtract=True)
+
     def solve(self, rhs):
         if self.name == "cholmod":
             return self._factor(rhs)

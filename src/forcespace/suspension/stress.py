@@ -48,16 +48,18 @@ def stress_parts(
         r = math.sqrt(sep[k, 0] ** 2 + sep[k, 1] ** 2)
         nx = sep[k, 0] / r
         ny = sep[k, 1] / r
-        se_i, se_j = lub.stresslet_strain(c, sq[k], lg[k], nx, ny)
-        for q in range(3):
-            out[0, q] += se_i[q] + se_j[q]
+        se = lub.stresslet_strain(c, sq[k], lg[k], nx, ny)
+        out[0, 0] += se[0] + se[3]
+        out[0, 1] += se[1] + se[4]
+        out[0, 2] += se[2] + se[5]
         for col in range(3):
             for d in range(3):
                 vi[d] = vel[3 * i + d, col]
                 vj[d] = vel[3 * j + d, col]
-            s_i, s_j = lub.stresslet_velocity(c, sq[k], lg[k], nx, ny, vi, vj, h_coefficient)
-            for q in range(3):
-                out[col, q] += s_i[q] + s_j[q]
+            sv = lub.stresslet_velocity(c, sq[k], lg[k], nx, ny, vi, vj, h_coefficient)
+            out[col, 0] += sv[0] + sv[3]
+            out[col, 1] += sv[1] + sv[4]
+            out[col, 2] += sv[2] + sv[5]
         # force dipoles d (x) f, symmetrised
         fx = -frep[k] * nx
         fy = -frep[k] * ny
