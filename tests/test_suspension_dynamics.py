@@ -210,6 +210,9 @@ def test_dense_high_stress_ends_cleanly():
 def test_jammed_flag_on_collapse_and_budget():
     ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, integrator={"max_steps": 20})
     assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "step budget"
+    # stopped before the transient ended: the final state is kept as the one snapshot, and flagged
+    ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, transient_strain=0.5, integrator={"max_steps": 20})
+    assert ds.sizes["snapshot"] == 1 and ds.attrs["snapshot_before_transient"] == 1
     # an absurd jamming threshold (eta_r > 1) must fire the collapse criterion
     ds, _ = _run(
         None,

@@ -1,4 +1,4 @@
-"""One evaluation of the stress-controlled dynamics, and the time step (Heun or Euler).
+"""One evaluation of the stress-controlled dynamics, and the time step (implicit, Heun or Euler).
 
 An evaluation takes a configuration (positions, Lees-Edwards shift, tangential springs), builds
 R_FU and its three right-hand sides, factorises once and solves once for all three columns,
@@ -9,11 +9,20 @@ computes the stress parts and sets the shear rate from stress control (Eqs. 3-5 
 with eta_H the hydrodynamic stress at unit rate (solvent included). The non-affine velocities are
 then gammadot V_E + V_R + V_C.
 
+Why "implicit" is the default: the tangential spring (kt abar = 100 (sigma/sigma0) F0/a against a
+tangential resistance of order a log(1/delta)) relaxes in ~1e-2 / (sigma/sigma0) time units, and
+that, not accuracy, is what limits an explicit step (LF_DEM's disp_max 1e-3 keeps it stable). With
+the tangential springs taken backward-Euler over the step (their stiffness dt K joins R, same
+sparsity, one factorisation), the step is limited by accuracy only; the normal spring and the
+repulsion relax slowly (X^A(contact) / (kn abar) ~ 0.1-1) and stay explicit. Coulomb holds
+exactly over the step (contacts that would pass mu F_n are re-solved as sliding).
+
 Time step: dt = min(disp_max / max(speed), disp_max / |gammadot|, gap_fraction (h+ + lambda) / |dh/dt|,
 tau_n, dt_max), speeds being non-affine particle speeds, a |omega|, and contact sliding speeds;
-tau_n = X^A(contact) / (kn abar) the relaxation time of the stiffest normal spring (explicit). Heun
-(predictor-corrector, second order) evaluates at the start and at the Euler-predicted end of the
-step and averages; Euler is LF_DEM's scheme.
+tau_n = X^A(contact) / (kn abar) the relaxation time of the stiffest normal spring. For the
+implicit method dt is chosen from the previous step's rates (at most doubling). Heun (explicit
+predictor-corrector, second order) evaluates at the start and at the Euler-predicted end of the
+step and averages; Euler is LF_DEM's explicit scheme.
 """
 
 from __future__ import annotations

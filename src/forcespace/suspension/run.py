@@ -390,14 +390,22 @@ def simulate(
             )
             last_print = now
     t0 = time.perf_counter()
-    if stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9:
-        # the scheduled snapshot at the end of the run (a later --initial starts from it)
+    early = 0
+    if (stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9) or not run.snapshots:
+        # the scheduled snapshot at the end of the run (a later --initial starts from it); a run
+        # stopped before its transient ended keeps its final state too (attribute says so)
+        early = int(not run.snapshots and st["strain"] < params.transient_strain)
         ev = system.evaluate(st["pos"], st["shift"], st["spring"])
         run.snapshots.append(make_snapshot(system, ev, st["pos"], st["shift"], st["strain"]))
     wall = time.perf_counter() - wall0
     ds = _dataset(
         run,
-        {"jammed": jammed, "stop_reason": stop_reason, "final_strain": st["strain"]},
+        {
+            "jammed": jammed,
+            "stop_reason": stop_reason,
+            "final_strain": st["strain"],
+            "snapshot_before_transient": early,
+        },
         history,
         timers,
         system.solver.name,
