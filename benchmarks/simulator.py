@@ -86,7 +86,8 @@ def random_initial(n, seed=1):
 
 
 def run(initial, strain, model=None, integrator=None, sample=0.002, snapshots=False, steps=None):
-    """One simulate() call; returns the dataset, its timers and the wall time."""
+    """One simulate() call; returns the dataset, its timers and the wall time (the process CPU time,
+    less sensitive to other load on the machine, is stored in `timers.cpu`)."""
     params = RunParameters(
         phi=PHI, sigma=SIGMA, n=len(initial[0]), strain=strain, seed=1, checkpoint_minutes=1e6,
         transient_strain=0.0 if snapshots else 2 * strain, sample_interval=sample,
@@ -94,8 +95,9 @@ def run(initial, strain, model=None, integrator=None, sample=0.002, snapshots=Fa
         model=model or ModelParameters(), integrator=integrator or IntegratorParameters(),
     )  # fmt: skip
     timers = Timers()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     ds = simulate(params, initial=initial, timers=timers, progress=io.StringIO(), stop_after_steps=steps)
+    timers.cpu = time.process_time() - c0
     return ds, timers, time.perf_counter() - t0
 
 
@@ -134,7 +136,7 @@ def phase_row(label, n, ds, timers, wall):
     row = {
         "case": label, "N": n, "strain": round(strain, 5), "steps": timers.steps, "wall_s": round(wall, 3),
         "wall_per_strain_s": round(wall / strain, 3), "steps_per_strain": round(timers.steps / strain, 1),
-        "ms_per_step": round(1e3 * wall / steps, 3),
+        "ms_per_step": round(1e3 * wall / steps, 3), "cpu_ms_per_step": round(1e3 * timers.cpu / steps, 3),
         "evaluations_per_step": round(timers.evaluations / steps, 3),
         "rebuilds": timers.rebuilds, "solver": ds.attrs.get("solver", ""),
     }  # fmt: skip
@@ -149,7 +151,7 @@ def accuracy_row(label, setting, ds, timers, wall, start, ref_eta):
     eta, err = window_viscosity(ds, start)
     return {
         "case": label, "setting": setting, "steps_per_strain": round(timers.steps / strain, 1),
-        "wall_per_strain_s": round(wall / strain, 3),
+        "wall_per_strain_s": round(wall / strain, 3), "cpu_per_strain_s": round(timers.cpu / strain, 3),
         "ms_per_step": round(1e3 * wall / max(timers.steps, 1), 3),
         "eta_r": round(eta, 4), "eta_r_block_err": round(err, 4),
         "rel_error": None if ref_eta is None else float(f"{(eta - ref_eta) / ref_eta:.3e}"),
