@@ -402,3 +402,58 @@ def test_simulate_restarts_from_the_import(ds, tmp_path):
     assert back.attrs["N"] == 500 and back.attrs["phi"] == pytest.approx(ds.attrs["phi"], abs=1e-4)
     np.testing.assert_allclose(back["radius"].values, ds["radius"].values)
     assert back["shear_rate"].values[0] == pytest.approx(ds["shear_rate"].values[0], rel=5e-3)
+
+
+def _synthetic_run(folder, box, shift, strain, rows, links):
+    """LF_DEM-format files (headers of the sample) for a hand-made configuration.
+
+    rows: (radius, x, z) in LF_DEM's centred frame; links: (i, j, nx, nz, reduced gap)."""
+    n = len(rows)
+    out = {}
+    for kind in ("data", "par", "int"):
+        with gzip.open(FILES[kind], "rt") as handle:
+            header = []
+            for line in handle:
+                if not line.startswith("#") or line.startswith("# cumulated"):
+                    break
+                header.append(line)
+        header = [
+            f"# np {n}\n" if h.startswith("# np")
+            else f"# Lx {box:g}\n" if h.startswith("# Lx")
+            else f"# Lz {box:g}\n" if h.startswith("# Lz")
+            else h
+            for h in header
+        ]  # fmt: skip
+        meta = [f"# cumulated strain : {strain:g}\n", f"# shear disp : {shift:g}\n",
+                "# shear rate : 0.01\n", "# target stress : 2\n"]  # fmt: skip
+        if kind == "data":
+            body = [" ".join(["0"] * 24 + ["400", "200"] + ["0"] * 4) + "\n"]  # kn, kt in columns 25, 26
+        elif kind == "par":
+            body = [f"{k} {a:g} {x:.9g} 0 {z:.9g}" + " 0" * 10 + "\n" for k, (a, x, z) in enumerate(rows)]
+        else:
+            zeros = " 0" * 8  # lubrication and contact parts
+            body = [f"{i} {j} 0 {nx:.9g} 0 {nz:.9g} {g:g}{zeros} 0.1 0\n" for i, j, nx, nz, g in links]
+        out[kind] = folder / f"{kind}_synthetic.dat"
+        out[kind].write_text("".join(header + ([] if kind == "data" else meta) + body))
+    return out
+
+
+def test_lees_edwards_pair_across_the_boundary(tmp_path):
+    """A pair straddling the gradient boundary at a shift that is neither 0 nor Lx/2 (the sample's
+    snapshots only have those): LF_DEM's shear disp grows with positive strain, so the image above
+    sits at x + shift; the normal from i to j's image above must match the imported separation."""
+    box, shift = 20.0, 7.3
+    sep = np.array([np.sqrt(2.02**2 - 1.1**2), 1.1])  # i near the top, j's image above it
+    xi, zi = -5.0, 9.5
+    xj, zj = xi + sep[0] - shift, zi + sep[1] - box  # j itself, seen below
+    xj = (xj + box / 2) % box - box / 2
+    files = _synthetic_run(tmp_path, box, shift, shift / box, [(1, xi, zi), (1, xj, zj)],
+                           [(0, 1, *(sep / 2.02), 0.02)])  # fmt: skip
+    ds = import_lfdem(files["data"], files["par"], files["int"])
+    s = snapshot(ds, 0)
+    np.testing.assert_allclose(s.separation[0], sep, atol=1e-8)
+    np.testing.assert_allclose(s.gap, [0.02], atol=1e-12)
+    assert np.all((s.position >= 0) & (s.position < box))
+    # repulsion 0.1 F0 along -n on i, and the recomputed body forces balance it
+    np.testing.assert_allclose(s.force_repulsive[0], -0.1 * sep / 2.02, atol=1e-9)
+    np.testing.assert_allclose(s.body_force, [0.1 * sep / 2.02, -0.1 * sep / 2.02], atol=1e-9)

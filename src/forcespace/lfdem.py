@@ -494,7 +494,7 @@ def _model_parameters(params: dict, col: dict, sigma: float, radius, pairs) -> d
     kn = float(col["kn"][0])
     model = {
         "kn_per_sigma": kn / sigma,
-        "kt_ratio": float(col["kt"][0]) / kn,
+        "kt_ratio": float(col["kt"][0]) / kn if kn > 0 else float("nan"),
         "size_ratio": float(radius.max() / radius.min()),
         "repulsion_scaled": 1,
         "repulsion_length": _infer_repulsive_length(pairs),
