@@ -11,6 +11,7 @@ normal components, as in LF_DEM's st_ file.
 """
 
 import gzip
+import os
 import shutil
 from pathlib import Path
 
@@ -22,9 +23,9 @@ from forcespace.io import ContractError
 from forcespace.lfdem import import_lfdem
 from forcespace.simfile import n_snapshots, read_sim, snapshot
 
-SAMPLE = Path("/work/shared/samples/lfdem")
-if not SAMPLE.exists():  # the repository copy, when the shared folder is absent
-    SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "lfdem"
+SAMPLE = Path(os.environ.get("FORCESPACE_LFDEM_SAMPLE", "/work/shared/samples/lfdem"))
+if not SAMPLE.exists():  # a repository copy, when the shared folder is absent
+    SAMPLE = Path(__file__).resolve().parent / "data" / "lfdem"
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
 
