@@ -58,12 +58,12 @@ PHI, SIGMA = 0.78, 2.0
 MODES = {
     "full": dict(
         window_start=0.05, window=0.25, phase_strain=0.3, transient_2000=0.2, phase_strain_2000=0.2,
-        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.125, 0.25, 0.5, 1.0),
+        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.125, 0.25, 0.5, 1.0), lfdem_snapshots=(-1, -2),
         scaling_n=(500, 1000, 2000, 4000, 8000), scaling_steps=40,
     ),
     "quick": dict(
         window_start=0.01, window=0.03, phase_strain=0.03, transient_2000=0.0, phase_strain_2000=0.01,
-        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.25, 0.5, 1.0),
+        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.25, 0.5, 1.0), lfdem_snapshots=(-1,),
         scaling_n=(500, 1000, 2000, 4000), scaling_steps=12,
     ),
 }  # fmt: skip
@@ -72,11 +72,11 @@ MODES = {
 # --------------------------------------------------------------------------- runs
 
 
-def lfdem_initial():
-    """(radius, box, positions, shift) of the last snapshot of the LF_DEM sample."""
+def lfdem_initial(k=-1):
+    """(radius, box, positions, shift) of snapshot k of the LF_DEM sample."""
     files = [SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int")]
     ds = import_lfdem(*files)
-    s = snapshot(ds, -1)
+    s = snapshot(ds, k)
     return ds["radius"].values, np.asarray(s.box, float), np.asarray(s.position, float), s.lees_edwards_shift
 
 
@@ -146,7 +146,8 @@ def phase_row(label, n, ds, timers, wall):
     return row
 
 
-def accuracy_row(label, setting, ds, timers, wall, start, ref_eta):
+def accuracy_row(label, setting, result, start, ref_eta):
+    ds, timers, wall = result
     strain = float(ds.attrs.get("final_strain", ds["strain"].values[-1]))
     eta, err = window_viscosity(ds, start)
     return {
@@ -203,7 +204,7 @@ def main(argv=None) -> int:
     print(f"machine: {cpu}, {os.cpu_count()} cores, load average {os.getloadavg()}")
     print(f"CHOLMOD available: {cholmod_available()}; defaults: {IntegratorParameters()}")
     t_all = time.perf_counter()
-    init500 = lfdem_initial()
+    init500 = lfdem_initial(-1)
     run(init500, 1e-4, steps=2)  # compile (numba cache) outside every timing
     start, window = cfg["window_start"], cfg["window"]
     strain = start + window
@@ -222,23 +223,32 @@ def main(argv=None) -> int:
         write_table("phases", rows, "Cost per unit strain and per step (ms) by phase")
 
     if "timestep" in todo:
-        method = IntegratorParameters().method
+        default = IntegratorParameters()
         scales = sorted(cfg["scales"], reverse=True)
         s_ref = min(scales) / 4
-        ref, tm, wall = run(init500, strain, integrator=scaled_integrator(s_ref))
-        ref_eta, _ = window_viscosity(ref, start)
-        rows = [accuracy_row(f"{method} reference", f"s={s_ref:g}", ref, tm, wall, start, None)]
-        for s in scales:
-            ds, tm, wall = run(init500, strain, integrator=scaled_integrator(s))
-            rows.append(accuracy_row(method, f"s={s:g}", ds, tm, wall, start, ref_eta))
-        for disp in (1e-3, 2.5e-4):  # LF_DEM's scheme: Euler, displacement bound only
-            integ = IntegratorParameters(method="euler", disp_max=disp, gap_fraction=1e6)
-            ds, tm, wall = run(init500, strain, integrator=integ)
-            rows.append(accuracy_row("euler (LF_DEM)", f"disp_max={disp:g}", ds, tm, wall, start, ref_eta))
-        d = IntegratorParameters()
+        rows = []
+        for k in cfg["lfdem_snapshots"]:
+            init = lfdem_initial(k)
+            where = f"{default.method}, LF_DEM snapshot {k}"
+            ref = run(init, strain, integrator=scaled_integrator(s_ref))
+            ref_eta, _ = window_viscosity(ref[0], start)
+            rows.append(accuracy_row(f"{where} (reference)", f"s={s_ref:g}", ref, start, None))
+            for s in scales:
+                res = run(init, strain, integrator=scaled_integrator(s))
+                rows.append(accuracy_row(where, f"s={s:g}", res, start, ref_eta))
+            for method in ("implicit", "heun"):  # the other schemes at the default step
+                if method != default.method:
+                    res = run(init, strain, integrator=IntegratorParameters(method=method))
+                    label = where.replace(default.method, method)
+                    rows.append(accuracy_row(label, "s=1", res, start, ref_eta))
+            for disp in (1e-3, 2.5e-4):  # LF_DEM's scheme: Euler, displacement bound only
+                euler = IntegratorParameters(method="euler", disp_max=disp, gap_fraction=1e6)
+                res = run(init, strain, integrator=euler)
+                label = where.replace(default.method, "euler (LF_DEM)")
+                rows.append(accuracy_row(label, f"disp_max={disp:g}", res, start, ref_eta))
         title = (
             f"Speed against error, N = 500: eta_r over strain [{start}, {strain}] after the restart; "
-            f"s scales disp_max = {d.disp_max:g} and gap_fraction = {d.gap_fraction:g}"
+            f"s scales disp_max = {default.disp_max:g} and gap_fraction = {default.gap_fraction:g}"
         )
         write_table("timestep", rows, title)
 
@@ -246,8 +256,8 @@ def main(argv=None) -> int:
         rows, ref_eta = [], None
         names = ["cholmod", "superlu"] if cholmod_available() else ["superlu"]
         for name in names:
-            ds, tm, wall = run(init500, strain, integrator=IntegratorParameters(solver=name))
-            row = accuracy_row(name, "default step", ds, tm, wall, start, ref_eta)
+            ds, tm, wall = res = run(init500, strain, integrator=IntegratorParameters(solver=name))
+            row = accuracy_row(name, "default step", res, start, ref_eta)
             if ref_eta is None:
                 ref_eta = row["eta_r"]
             row["factorization_ms_per_step"] = round(1e3 * tm["factorization"] / tm.steps, 4)
@@ -259,8 +269,8 @@ def main(argv=None) -> int:
         cutoffs = sorted(cfg["cutoffs"], reverse=True)
         rows, ref_eta = [], None
         for cut in cutoffs:
-            ds, tm, wall = run(init500, strain, model=ModelParameters(lub_max_gap=cut))
-            row = accuracy_row("lub_max_gap", f"{cut:g}", ds, tm, wall, start, ref_eta)
+            ds, tm, wall = res = run(init500, strain, model=ModelParameters(lub_max_gap=cut))
+            row = accuracy_row("lub_max_gap", f"{cut:g}", res, start, ref_eta)
             if ref_eta is None:
                 ref_eta = window_viscosity(ds, start)[0]
                 row["rel_error"] = 0.0
