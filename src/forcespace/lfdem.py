@@ -6,8 +6,9 @@ values are copied, not scaled. Positions, centred at 0 in LF_DEM, are shifted by
 [0, L). Pair forces become vectors on i from j: -(lubrication + contact + repulsive normal) n plus
 the tangential parts as written, n the unit normal from i to j. The files carry no body forces, so
 the one-body drag is recomputed from force balance, body_i = -sum_j f_ij; the drag from the par
-velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks (it differs on a few
-particles in contact: LF_DEM's int file omits part of the contact forces, see `drag_check`).
+velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks: it equals the recomputed one
+to print precision on every particle without a contact, but not on a few in contact, where the int
+file lacks part of the forces (most likely the contact dashpots; see `drag_check`).
 Files may be plain or gzipped (detected by their magic bytes).
 """
 
@@ -43,8 +44,8 @@ NOTES = {
     "frictional_fraction_note": "LF_DEM frictional contact number * N / 2 / number of interactions",
     "max_overlap_note": "max(0, -LF_DEM min reduced gap) in a: exact for two small particles; the surface "
     "overlap of larger pairs is up to (a_i + a_j)/2 times it",
-    "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; LF_DEM's int file omits part "
-    "of the contact forces, so lfdem_drag differs from it on some particles in contact",
+    "body_force_note": "recomputed from force balance, body_i = -sum_j f_ij; lfdem_drag differs from it on "
+    "some particles in contact, where LF_DEM's int file lacks part of the forces (likely the dashpots)",
     "restart_note": "tangential spring stretches of contacts are not in LF_DEM files: a restart starts "
     "them at zero",
 }
