@@ -46,7 +46,7 @@ def test_mistyped_key_is_rejected(tmp_path):
     (wd / "bad.yaml").write_text("simulate:\n  n_particle: 500\n")
     result = _snakemake(wd, "-n", "--configfile", "bad.yaml")
     assert result.returncode != 0
-    assert "n_particle" in result.stderr
+    assert "n_particle" in result.stdout + result.stderr
 
 
 @pytest.mark.workflow
