@@ -150,7 +150,7 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
         "--sigma",
         "2",
         "--strain",
-        "0.4",
+        "1.0",
         "--transient-strain",
         "0.02",
         "--snapshot-interval",
@@ -174,7 +174,6 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     t0 = time.time()
     while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 120:
         time.sleep(0.05)
-    time.sleep(0.3)  # let it run past the first checkpoint
     if proc.poll() is not None:
         pytest.fail("run finished before it could be killed: " + proc.stdout.read().decode())
     proc.send_signal(signal.SIGKILL)
@@ -182,7 +181,7 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
     assert ckpt.exists() and not out.exists()
     with xr.open_dataset(ckpt) as c:
         killed_at = float(c.attrs["ckpt_strain"])
-    assert 0 < killed_at < 0.4
+    assert 0 < killed_at < 1.0
     proc = _cli(run_args)
     log = proc.communicate(timeout=300)[0].decode()
     assert proc.returncode == 0, log

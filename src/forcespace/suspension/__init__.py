@@ -13,6 +13,13 @@ a gammadot0; the stress is 6 pi (force dipoles + lubrication stresslets) / (Lx L
 solvent's viscosity 1. From LF_DEM's first snapshot of the sample run, the first evaluation gives
 gammadot = 0.051111 (LF_DEM 0.0511122), eta_H = 39.89 (39.8881), eta_R = -0.7586 (-0.75848).
 
+Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler with backward-Euler
+tangential springs, which removes the stiff spring mode that limits explicit steps), "heun",
+"euler" (LF_DEM's). Measured at N = 500, phi = 0.78, sigma = 2 over 0.3 strain from a sheared
+state, CPU time of one core: implicit disp_max 0.01: 1260 steps/strain, 3.8 s/strain, eta_r
+161.0 against 162.55 with a 4x smaller step (-0.95 %); heun 0.005: 4900 steps, 23 s; euler
+0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
+
 Public API (used by the workflow, the benchmark and the tests):
 
 - ``run.simulate(params, out=None, checkpoint=None, resume=False, initial=None, timers=None,

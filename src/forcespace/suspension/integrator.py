@@ -179,37 +179,47 @@ class System:
     def evaluate(self, pos, shift, spring, dt=0.0) -> Evaluation:
         """Velocities, shear rate and stresses; with dt > 0 the tangential springs are implicit.
 
-        A sticking contact whose force would pass mu F_n within the step slides instead (force
-        +-mu F_n, no tangential stiffness) and the system is solved again; with CHOLMOD the
-        factor is downdated by the removed rank-one stiffnesses instead of refactorised."""
+        Coulomb over the step is a small complementarity problem, solved by re-solving: a sticking
+        contact whose force would pass mu F_n within the step slides (force +-mu F_n, no
+        tangential stiffness); a sliding contact whose slip runs against its friction force sticks
+        (otherwise explicit sliding chatters back and forth in jammed packings). With CHOLMOD the
+        factor is down/updated by the rank-one stiffnesses instead of refactorised."""
         slide = np.zeros(self.pi.size)
         ev = self._evaluate(pos, shift, spring, dt, slide)
         if dt > 0:
             for _ in range(10):
                 f_end = ev.ft + ev.k_eff[:, 1] * ev.spring_rate
                 over = (ev.state == 1) & (np.abs(f_end) > self.model.mu * ev.fn)
-                if not over.any():
+                back = (ev.state == 2) & (np.sign(ev.ft) * ev.spring_rate < 0) & (slide != 2)
+                if not (over.any() or back.any()):
                     break
                 self.timers.coulomb_resolves += 1
                 slide[over] = np.sign(f_end[over])
-                downdate = self._stiffness_columns(ev, over) if self.solver.name == "cholmod" else None
-                ev = self._evaluate(pos, shift, spring, dt, slide, downdate)
+                slide[back] = 2.0
+                down = up = None
+                if self.solver.name == "cholmod":
+                    down = self._stiffness_columns(ev, over, ev.k_eff[:, 1]) if over.any() else None
+                    k_new = dt * self.kt * 0.5 * (self.radius[self.pi] + self.radius[self.pj])
+                    up = self._stiffness_columns(ev, back, k_new) if back.any() else None
+                ev = self._evaluate(
+                    pos, shift, spring, dt, slide, down, up, refactor=self.solver.name != "cholmod"
+                )
         return ev
 
-    def _stiffness_columns(self, ev, which):
-        """Columns c_k = sqrt(dt kt abar) g_s of the contacts `which` (3N x k, CSC): R -= C C^T
-        removes their implicit tangential stiffness."""
+    def _stiffness_columns(self, ev, which, k_dt):
+        """Columns c_k = sqrt(dt kt abar) g_s of the contacts `which` (3N x k, CSC): R -/+= C C^T
+        removes/adds their implicit tangential stiffness."""
         k = np.flatnonzero(which)
         nrm = ev.sep[k] / np.linalg.norm(ev.sep[k], axis=1)[:, None]
         tx, ty = -nrm[:, 1], nrm[:, 0]
         i, j = self.pi[k], self.pj[k]
-        w = np.sqrt(ev.k_eff[k, 1])
+        w = np.sqrt(k_dt[k])
         rows = np.stack([3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2], axis=1)
         vals = np.stack([-tx, -ty, -self.radius[i], tx, ty, -self.radius[j]], axis=1) * w[:, None]
         cols = np.repeat(np.arange(k.size), 6)
         return sp.csc_matrix((vals.ravel(), (rows.ravel(), cols)), shape=(3 * self.n, k.size))
 
-    def _evaluate(self, pos, shift, spring, dt, slide, downdate=None) -> Evaluation:
+    def _evaluate(self, pos, shift, spring, dt, slide, down=None, up=None, refactor=True) -> Evaluation:
         tm = self.timers
         m = self.model
         t0 = time.perf_counter()
@@ -236,10 +246,13 @@ class System:
             slide,
         )
         t0 = tm.add("assembly", t0)
-        if downdate is None:
+        if refactor:
             self.solver.factorize(self.pattern, self.pattern.matrix(vals))
         else:
-            self.solver.downdate(downdate)
+            if down is not None:
+                self.solver.update(down, subtract=True)
+            if up is not None:
+                self.solver.update(up, subtract=False)
         t0 = tm.add("factorization", t0)
         sol = self.solver.solve(rhs)
         t0 = tm.add("solve", t0)

@@ -111,7 +111,8 @@ def assemble(
     taken): their stiffness dt kt abar g_s g_s^T joins R, with g_s the generalised direction of the
     tangential stretch, and the stretching by the imposed flow moves to the rate-proportional
     right-hand side. Sliding contacts (and those flagged in `slide`, +-1, which would pass the
-    Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n.
+    Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n; a
+    sliding contact flagged 2 (its slip reverses) sticks with the spring at the limit.
 
     Returns vals, rhs, sep (M, 2), gap (M), sq (M), lg (M), f_rep (M, magnitude), f_n (M),
     f_t (M), spring (M, clipped), state (M), interacting (M, bool), k_eff (M, 2: normal and
@@ -181,10 +182,12 @@ def assemble(
         rhs[3 * j, 1] += fr * nx
         rhs[3 * j + 1, 1] += fr * ny
         f_n, f_t, s_k, st = contact_forces(h, ai, aj, spring[k], kn, kt, mu)
-        if st == 1 and slide[k] != 0.0:  # would pass the Coulomb limit within the step: slide
+        if st == 1 and (slide[k] == 1.0 or slide[k] == -1.0):  # would pass mu F_n in the step
             f_t = slide[k] * mu * f_n
             s_k = f_t / (kt * 0.5 * (ai + aj)) if kt > 0 else 0.0
             st = 2
+        elif st == 2 and slide[k] == 2.0:  # at the limit but its slip reverses: sticks
+            st = 1
         fn[k] = f_n
         ft[k] = f_t
         s_out[k] = s_k
@@ -284,9 +287,9 @@ class Solver:
                 options={"SymmetricMode": True},
             )
 
-    def downdate(self, columns):
-        """R -> R - C C^T on the current CHOLMOD factor (rank-k downdate, no refactorisation)."""
-        self._factor.update_inplace(columns, subtract=True)
+    def update(self, columns, subtract=False):
+        """R -> R +- C C^T on the current CHOLMOD factor (rank-k up/downdate, no refactorisation)."""
+        self._factor.update_inplace(columns, subtract=subtract)
 
     def solve(self, rhs):
         if self.name == "cholmod":
