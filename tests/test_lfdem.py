@@ -134,41 +134,72 @@ def test_pair_forces_are_on_i_from_j(ds):
         np.testing.assert_allclose(norm[ok], model[ok], rtol=1e-3)
 
 
+def _rounding_bound(s, meta, p, q):
+    """Largest |drag - body| per particle (N, 2) that the printed digits of the inputs allow."""
+    gd, z, a = meta["shear rate"], p[:, 4], p[:, 1]
+    bound = a[:, None] * np.stack(
+        [halfulp(p[:, 5]) + np.abs(z) * halfulp(gd) + gd * halfulp(z), halfulp(p[:, 7])], axis=1
+    )
+    # each pair force: normal norms times the (renormalised) normal, plus the tangential parts
+    n = q[:, [3, 5]]
+    dn = halfulp(n)
+    dn_unit = dn + np.abs(n) * dn.sum(axis=1, keepdims=True)
+    fn = q[:, 7] + q[:, 11] + q[:, 15]
+    dfn = halfulp(q[:, 7]) + halfulp(q[:, 11]) + halfulp(q[:, 15])
+    df = dfn[:, None] * np.abs(n) + np.abs(fn)[:, None] * dn_unit
+    df += halfulp(q[:, [8, 10]]) + halfulp(q[:, [12, 14]])
+    np.add.at(bound, s.pair_i, df)
+    np.add.at(bound, s.pair_j, df)
+    return bound
+
+
 def test_drag_balances_pair_forces_away_from_contacts(ds, raw):
     """Minus the sum of pair forces is LF_DEM's one-body drag -a_i (U_i - U_inf(r_i)) exactly (to
     print precision) on every particle without a contact; the exceptions all touch a contact
-    (LF_DEM's int file leaves out part of the contact forces there). The regression slope over all
-    particles is 1 within 4 of its standard errors; the correlation is reported."""
+    (LF_DEM's int file lacks part of the forces there). The regression slope over all particles is
+    1 within 4 of its standard errors; the correlation is reported."""
     for k in range(n_snapshots(ds)):
         s = snapshot(ds, k)
-        drag = ds["lfdem_drag"].values[k]
-        (meta, p), (_, q) = raw["par"][k], raw["int"][k]
-        # rounding bound of the drag from its printed inputs
-        gd, z, a = meta["shear rate"], p[:, 4], p[:, 1]
-        bound_drag = a[:, None] * np.stack(
-            [halfulp(p[:, 5]) + np.abs(z) * halfulp(gd) + gd * halfulp(z), halfulp(p[:, 7])], axis=1
-        )
-        # rounding bound of each pair force: normal norms times the normal, tangential parts
-        n = q[:, [3, 5]]
-        dn = halfulp(n)
-        dn_unit = dn + np.abs(n) * dn.sum(axis=1, keepdims=True)  # renormalised normal
-        fn = q[:, 7] + q[:, 11] + q[:, 15]
-        dfn = halfulp(q[:, 7]) + halfulp(q[:, 11]) + halfulp(q[:, 15])
-        df = dfn[:, None] * np.abs(n) + np.abs(fn)[:, None] * dn_unit
-        df += halfulp(q[:, [8, 10]]) + halfulp(q[:, [12, 14]])
-        bound = bound_drag.copy()
-        np.add.at(bound, s.pair_i, df)
-        np.add.at(bound, s.pair_j, df)
-        resid = np.abs(drag - s.body_force)
-        off = np.any(resid > bound, axis=1)
-        touching = np.zeros(len(a), bool)
+        bound = _rounding_bound(s, raw["par"][k][0], raw["par"][k][1], raw["int"][k][1])
+        off = np.any(np.abs(ds["lfdem_drag"].values[k] - s.body_force) > bound, axis=1)
+        touching = np.zeros(len(bound), bool)
         contact = s.contact_state > 0
         touching[s.pair_i[contact]] = touching[s.pair_j[contact]] = True
         assert not np.any(off & ~touching), f"snapshot {k}: unbalanced particles without contact"
         if k == 0:  # a random start without contacts: every particle balances
             assert not off.any()
+        else:  # the sample does have such particles (8 to 25 of 500)
+            assert off.any()
         slope = ds.attrs["drag_check_slope"][k]
         assert abs(slope - 1) <= 4 * ds.attrs["drag_check_slope_err"][k] + 1e-4
+
+
+def test_inferred_normal_forces_complete_the_balance(raw):
+    """What the int file lacks is a normal force on a few contact pairs: with those inferred
+    (--infer-missing), every particle balances LF_DEM's drag within twice the rounding bound (one
+    bound for the data, one for the inferred forces dropped as rounding), four orders of magnitude
+    below the imbalance without them; the invariant stays exact and the time series unchanged."""
+    ds = import_lfdem(FILES["data"], FILES["par"], FILES["int"], infer_missing=True)
+    assert ds.attrs["inferred_missing_normal_forces"] == 1
+    lam = ds["lfdem_inferred_normal_force"].values
+    assert np.all(lam[ds["contact_state"].values == 0] == 0) and np.count_nonzero(lam) > 0
+    for k in range(n_snapshots(ds)):
+        s = snapshot(ds, k)
+        bound = _rounding_bound(s, raw["par"][k][0], raw["par"][k][1], raw["int"][k][1])
+        resid = np.abs(ds["lfdem_drag"].values[k] - s.body_force)
+        assert resid.max() <= 2 * bound.max(), f"snapshot {k}"
+        assert np.abs(s.force_balance_residual()).max() <= 1e-12
+        # the inferred part of the lubrication force is along the normal
+        offsets = np.concatenate([[0], np.cumsum(ds["interaction_count"].values)])
+        lam_k = lam[offsets[k] : offsets[k + 1], None]
+        nrm = s.separation / np.linalg.norm(s.separation, axis=1)[:, None]
+        expected = _raw_lubrication(raw["int"][k][1]) - lam_k * nrm
+        np.testing.assert_allclose(s.force_lubrication, expected, atol=1e-12)
+
+
+def _raw_lubrication(q):
+    n = q[:, [3, 5]] / np.linalg.norm(q[:, [3, 5]], axis=1)[:, None]
+    return -q[:, 7, None] * n + q[:, [8, 10]]
 
 
 # --------------------------------------------------------------------------- geometry

@@ -260,6 +260,15 @@ def lfdem_drag(radius, velocity, position_lfdem, shear_rate):
     return -radius[:, None] * rel
 
 
+def halfulp(values):
+    """Half a unit of the 6th significant digit (LF_DEM prints %g): the rounding of printed values."""
+    v = np.abs(np.asarray(values, dtype=float))
+    out = np.zeros_like(v)
+    nz = v > 0
+    out[nz] = 0.5 * 10.0 ** (np.floor(np.log10(v[nz])) - 5)
+    return out
+
+
 def drag_check(body_force, drag) -> dict:
     """Regression of the recomputed body force on LF_DEM's drag: slope (with its standard error)
     and correlation over all components."""
@@ -269,6 +278,43 @@ def drag_check(body_force, drag) -> dict:
     slope_err = float(np.sqrt(resid @ resid / (len(x) - 1) / (x @ x)))
     corr = float(np.corrcoef(x, y)[0, 1]) if np.std(x) > 0 and np.std(y) > 0 else float("nan")
     return {"slope": slope, "slope_err": slope_err, "correlation": corr}
+
+
+def infer_missing_normal_forces(snap: Snapshot, drag, rounding) -> tuple[np.ndarray, tuple[int, float]]:
+    """Normal forces on contact pairs that make every particle balance LF_DEM's drag.
+
+    The int file misses a purely normal force on a few contact pairs (found on the sample: 4 to 17
+    barely touching pairs per snapshot, all attractive, most likely dashpots of separating
+    contacts). A particle is unbalanced where |drag - body| exceeds `rounding` (N, 2), what the
+    printed digits allow; the minimum-norm least-squares normal forces on the contact pairs between
+    two unbalanced particles absorb their residuals, and forces within the rounding are dropped.
+    Returns lambda per interaction (F0, compressive positive: the force on i is -lambda n), and the
+    number of particles left above their rounding bound with the largest |drag - body| left (F0)."""
+    import scipy.sparse as sps
+    from scipy.sparse.linalg import lsqr
+
+    n = len(drag)
+    missing = snap.body_force - drag  # sum over j of the missing forces on i
+    contact = snap.contact_state > 0
+    lam = np.zeros(len(snap.pair_i))
+    bad = np.any(np.abs(missing) > rounding, axis=1)
+    cand = np.flatnonzero(contact & bad[snap.pair_i] & bad[snap.pair_j])  # a pair force unbalances both
+    if cand.size:
+        nrm = snap.separation[cand] / np.linalg.norm(snap.separation[cand], axis=1)[:, None]
+        rows = np.concatenate([2 * snap.pair_i[cand], 2 * snap.pair_i[cand] + 1,
+                               2 * snap.pair_j[cand], 2 * snap.pair_j[cand] + 1])  # fmt: skip
+        vals = np.concatenate([-nrm[:, 0], -nrm[:, 1], nrm[:, 0], nrm[:, 1]])
+        cols = np.tile(np.arange(cand.size), 4)
+        a = sps.csr_matrix((vals, (rows, cols)), shape=(2 * n, cand.size))
+        lam[cand] = lsqr(a, missing.ravel(), atol=1e-14, btol=1e-14, iter_lim=100 * cand.size)[0]
+        tol = np.maximum(rounding[snap.pair_i[cand]].max(axis=1), rounding[snap.pair_j[cand]].max(axis=1))
+        lam[cand] = np.where(np.abs(lam[cand]) <= tol, 0.0, lam[cand])  # fits only the rounding
+    nrm_all = snap.separation / np.linalg.norm(snap.separation, axis=1)[:, None]
+    extra = np.zeros((n, 2))
+    np.add.at(extra, snap.pair_i, -lam[:, None] * nrm_all)
+    np.add.at(extra, snap.pair_j, lam[:, None] * nrm_all)
+    left = np.abs(missing - extra)
+    return lam, (builtins.int(np.count_nonzero(np.any(left > rounding, axis=1))), float(left.max(initial=0)))
 
 
 # --------------------------------------------------------------------------- import
@@ -334,8 +380,20 @@ def _snapshot(par: LFDEMFile, inter: LFDEMFile, k: int, n: int, box: np.ndarray)
         force_lubrication=f_lub, force_repulsive=f_rep, force_contact=f_con,
         contact_state=CONTACT_STATE_MAP[state],
     )  # fmt: skip
+    # what the 6 printed digits allow for |drag - body| on each particle (F0)
+    dn = halfulp(normal) + np.abs(normal) * halfulp(normal).sum(axis=1, keepdims=True)
+    f_n = q[:, c["lub_normal"].start] + q[:, c["contact_normal"].start] + q[:, c["repulsive_normal"].start]
+    df = sum(halfulp(q[:, c[key].start]) for key in ("lub_normal", "contact_normal", "repulsive_normal"))
+    df = df[:, None] * np.abs(normal) + np.abs(f_n)[:, None] * dn
+    df += halfulp(q[:, c["lub_tangential"]][:, [0, 2]]) + halfulp(q[:, c["contact_tangential"]][:, [0, 2]])
+    z = position_lfdem[:, 1]
+    dvx = halfulp(velocity[:, 0]) + np.abs(z) * halfulp(shear_rate) + abs(shear_rate) * halfulp(z)
+    rounding = radius[:, None] * np.stack([dvx, halfulp(velocity[:, 1])], axis=1)
+    np.add.at(rounding, i, df)
+    np.add.at(rounding, j, df)
     extra = dict(
         radius=radius, velocity=velocity, drag=lfdem_drag(radius, velocity, position_lfdem, shear_rate),
+        rounding=rounding,
         angular_velocity=rows[:, par.column(PAR_COLUMNS["angular_velocity"])][:, 1],  # about LF_DEM's y
         shear_rate=shear_rate, repulsive_norm=q[:, c["repulsive_normal"].start], lfdem_state=state,
     )  # fmt: skip
@@ -401,8 +459,12 @@ def _infer_repulsive_length(snaps_extra) -> float:
     return float(np.median(values)) if values.size else float("nan")
 
 
-def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noqa: A002 (file name "int_")
+def import_lfdem(data, par, int, st=None, parameters=None, infer_missing=False) -> xr.Dataset:  # noqa: A002
     """Read LF_DEM's data_, par_, int_ (and optional st_ and parameter) files into a sim dataset.
+
+    infer_missing: add to `force_lubrication` the normal forces on contact pairs that the int file
+    lacks, inferred from LF_DEM's drag (`infer_missing_normal_forces`), so that the recomputed
+    body forces equal the one-body drag; stored separately as `lfdem_inferred_normal_force`.
 
     Lengths in a, forces in F0, stresses in sigma0 (LF_DEM's repulsion units are ours). Raises
     ContractError naming the file, field and line for missing columns, non-numeric values or
@@ -442,7 +504,21 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
     if len(target) != 1:
         raise ContractError(par_f.path, "target stress", f"changes between snapshots: {sorted(target)}")
     sigma = target.pop()
-    checks = [drag_check(s.body_force, ex["drag"]) for s, ex in pairs]
+    checks = [drag_check(s.body_force, ex["drag"]) for s, ex in pairs]  # of the forces as printed
+    inferred, left, before = [], [], []
+    for snap, ex in pairs:
+        before.append(np.count_nonzero(np.any(np.abs(snap.body_force - ex["drag"]) > ex["rounding"], axis=1)))
+        lam, rest = (0 * snap.gap, (-1, np.nan))
+        if infer_missing:
+            lam, rest = infer_missing_normal_forces(snap, ex["drag"], ex["rounding"])
+        if infer_missing:
+            f = -lam[:, None] * snap.separation / np.linalg.norm(snap.separation, axis=1)[:, None]
+            snap.force_lubrication = snap.force_lubrication + f
+            snap.body_force = snap.body_force.copy()
+            np.add.at(snap.body_force, snap.pair_i, -f)
+            np.add.at(snap.body_force, snap.pair_j, f)
+        inferred.append(lam)
+        left.append(rest)
     model = _model_parameters(params, col, sigma, radius, pairs)
     files_used = dict(data=data, par=par, int=inter_path, st=st, parameters=parameters)
     files_used = {k: str(v) for k, v in files_used.items() if v is not None}
@@ -462,6 +538,11 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
         "drag_check_slope": np.array([c["slope"] for c in checks]),
         "drag_check_slope_err": np.array([c["slope_err"] for c in checks]),
         "drag_check_correlation": np.array([c["correlation"] for c in checks]),
+        "inferred_missing_normal_forces": builtins.int(infer_missing),
+        "inferred_pairs": np.array([np.count_nonzero(lam) for lam in inferred]),
+        "unbalanced_after_inference": np.array([c for c, _ in left]),
+        "drag_residual_after_inference": np.array([r for _, r in left]),
+        "unbalanced_before_inference": np.array(before),
     }
     attrs.update({f"lfdem_{key}": value for key, value in params.items()})
     history = "forcespace import-lfdem " + " ".join(f"--{k} {shlex.quote(v)}" for k, v in files_used.items())
@@ -477,6 +558,9 @@ def import_lfdem(data, par, int, st=None, parameters=None) -> xr.Dataset:  # noq
         "snapshot_shear_rate": (("snapshot",), stack("shear_rate"), "gammadot0", "shear rate at snapshots"),
         "lfdem_contact_state": (("interaction",), np.concatenate([ex["lfdem_state"] for _, ex in pairs]), "1",
                                 "LF_DEM contact state: 0 none, 1 frictionless, 2 non-sliding, 3 sliding"),
+        "lfdem_inferred_normal_force": (("interaction",), np.concatenate(inferred), "F0",
+                                        "normal force missing from the int file, inferred from the drag "
+                                        "(compressive positive; included in force_lubrication)"),
     }  # fmt: skip
     if st_f is not None:
         for part, values in _stress_tensors(st_f, ts["strain"]).items():
@@ -525,6 +609,12 @@ def add_arguments(parser) -> None:
     parser.add_argument(
         "--parameters", default=None, help="LF_DEM parameter file, optional (stored as attrs)"
     )
+    parser.add_argument(
+        "--infer-missing",
+        action="store_true",
+        help="add the normal contact forces the int file lacks, inferred from LF_DEM's drag, so that "
+        "body forces equal the one-body drag (default: body forces from the forces as printed)",
+    )
     parser.add_argument("--out", required=True, help="output sim.nc")
 
 
@@ -532,7 +622,7 @@ def run(args) -> int:
     from forcespace.io import check_writable
 
     check_writable(args.out)
-    ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters)
+    ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters, args.infer_missing)
     write_dataset(ds, args.out)
     checks = ds.attrs["drag_check_slope"], ds.attrs["drag_check_correlation"]
     print(
