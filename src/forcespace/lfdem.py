@@ -624,11 +624,18 @@ def run(args) -> int:
     check_writable(args.out)
     ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters, args.infer_missing)
     write_dataset(ds, args.out)
-    checks = ds.attrs["drag_check_slope"], ds.attrs["drag_check_correlation"]
-    print(
-        f"import-lfdem: {ds.sizes['snapshot']} snapshots, N = {ds.attrs['N']}, {ds.sizes['sample']} samples;"
-        f" drag check slope {np.round(checks[0], 3).tolist()} correlation {np.round(checks[1], 3).tolist()}"
-        f" -> {args.out}",
-        file=sys.stderr,
+    at = ds.attrs
+    msg = (
+        f"import-lfdem: {ds.sizes['snapshot']} snapshots, N = {at['N']}, {ds.sizes['sample']} samples; drag"
+        f" check slope {np.round(at['drag_check_slope'], 3).tolist()} correlation"
+        f" {np.round(at['drag_check_correlation'], 3).tolist()}; particles off the drag beyond print"
+        f" rounding {at['unbalanced_before_inference'].tolist()}"
     )
+    if args.infer_missing:
+        msg += (
+            f"; inferred normal forces on {at['inferred_pairs'].tolist()} contact pairs, then"
+            f" {at['unbalanced_after_inference'].tolist()} off (largest |drag - body|"
+            f" {np.max(at['drag_residual_after_inference']):.1e} F0)"
+        )
+    print(f"{msg} -> {args.out}", file=sys.stderr)
     return 0
