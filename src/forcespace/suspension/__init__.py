@@ -16,9 +16,10 @@ gammadot = 0.051111 (LF_DEM 0.0511122), eta_H = 39.89 (39.8881), eta_R = -0.7586
 Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler with backward-Euler
 tangential springs, which removes the stiff spring mode that limits explicit steps), "heun",
 "euler" (LF_DEM's). Measured at N = 500, phi = 0.78, sigma = 2 over 0.3 strain from a sheared
-state, CPU time of one core: implicit disp_max 0.01: 1260 steps/strain, 3.8 s/strain, eta_r
-161.0 against 162.55 with a 4x smaller step (-0.95 %); heun 0.005: 4900 steps, 23 s; euler
-0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
+state (eta_r ~ 162, LF_DEM's sample gives ~165), CPU time of one core: implicit disp_max 0.01
+(default): 913 steps/strain, 2.9 s/strain, eta_r 161.5 against 162.5 with a 4x smaller step
+(-0.6 %); implicit 0.02: 473 steps, 1.6 s, -0.9 % against its 4x smaller step; heun 0.005:
+4900 steps, 23 s; euler 0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
 
 Public API (used by the workflow, the benchmark and the tests):
 
@@ -34,7 +35,7 @@ Public API (used by the workflow, the benchmark and the tests):
 - ``integrator.System``: the stepping engine (``rebuild``, ``evaluate``, ``step``) and
   ``integrator.Timers``: wall time per phase (``integrator.PHASES`` = neighbour, assembly,
   factorization, solve, stress, contacts, output) plus counters ``steps``, ``evaluations``,
-  ``rebuilds``; pass ``timers=Timers()`` to ``simulate`` and read it afterwards (also stored as
+  ``rebuilds``, ``coulomb_resolves``; pass ``timers=Timers()`` to ``simulate`` and read it afterwards (also stored as
   ``timing_*`` attributes of the dataset).
 - ``initial.random_configuration(n, phi, seed)`` -> (radius, box, positions).
 - ``resistance.cholmod_available()``, ``resistance.resolve_solver(name)``.
