@@ -58,7 +58,7 @@ PHI, SIGMA = 0.78, 2.0
 MODES = {
     "full": dict(
         window_start=0.05, window=0.25, phase_strain=0.3, transient_2000=0.2, phase_strain_2000=0.2,
-        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.125, 0.25, 0.5, 1.0), lfdem_snapshots=(-1, -2),
+        scales=(2.0, 1.0, 0.5, 0.25), cutoffs=(0.125, 0.25, 0.5, 1.0), lfdem_snapshots=(-1, -2, -3),
         scaling_n=(500, 1000, 2000, 4000, 8000), scaling_steps=40,
     ),
     "quick": dict(
@@ -159,6 +159,26 @@ def accuracy_row(label, setting, result, start, ref_eta):
     }  # fmt: skip
 
 
+def summarise(rows):
+    """Per scheme and setting: RMS and largest |error| over the starting states, mean costs."""
+    groups = {}
+    for r in rows:
+        if r["rel_error"] is not None:
+            groups.setdefault((r["case"].split(",")[0], r["setting"]), []).append(r)
+    out = []
+    for (scheme, setting), rs in groups.items():
+        err = np.array([r["rel_error"] for r in rs])
+        out.append({
+            "scheme": scheme, "setting": setting, "starts": len(rs),
+            "steps_per_strain": round(np.mean([r["steps_per_strain"] for r in rs]), 1),
+            "cpu_per_strain_s": round(np.mean([r["cpu_per_strain_s"] for r in rs]), 3),
+            "wall_per_strain_s": round(np.mean([r["wall_per_strain_s"] for r in rs]), 3),
+            "rms_rel_error": float(f"{np.sqrt(np.mean(err**2)):.3e}"),
+            "max_abs_rel_error": float(f"{np.max(np.abs(err)):.3e}"),
+        })  # fmt: skip
+    return out
+
+
 def write_table(name, rows, title):
     OUT.mkdir(exist_ok=True)
     path = OUT / f"simulator_{name}.csv"
@@ -251,6 +271,7 @@ def main(argv=None) -> int:
             f"s scales disp_max = {default.disp_max:g} and gap_fraction = {default.gap_fraction:g}"
         )
         write_table("timestep", rows, title)
+        write_table("timestep_summary", summarise(rows), "Speed against error over the starting snapshots")
 
     if "solver" in todo:
         rows, ref_eta = [], None
