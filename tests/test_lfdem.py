@@ -265,10 +265,14 @@ def test_contact_states_and_counts_match_time_series(ds, raw):
 # --------------------------------------------------------------------------- stresses
 
 
-def _pair_stress(s, force):
+def _dipole(separation, force, box):
     """(xx, xy, yy) of (6 pi / (Lx Ly)) sum separation outer force, symmetrised, in sigma0."""
-    t = np.einsum("ma,mb->ab", s.separation, force) * 6 * np.pi / s.box.prod()
+    t = np.einsum("ma,mb->ab", separation, force) * 6 * np.pi / np.prod(box)
     return np.array([t[0, 0], 0.5 * (t[0, 1] + t[1, 0]), t[1, 1]])
+
+
+def _pair_stress(s, force):
+    return _dipole(s.separation, force, s.box)
 
 
 def test_time_series_stresses_match_st_file(ds):
@@ -311,10 +315,10 @@ def test_time_series_stresses_match_st_file(ds):
 def test_pair_stress_two_methods_and_st_file(ds, raw):
     """The dipole stress of the imported (separation, force) pairs equals the one computed
     independently from the raw int file (normal n (2 + gap) abar, forces as printed) within the
-    propagated rounding, for repulsion and contacts. Not compared with the st_ tensors: LF_DEM's
-    contact and repulsion tensors also hold the lubrication stresslet induced by those forces (its
-    "GU" term, needing the resistance matrix), which the int file does not give; the sizes of the
-    differences are in benchmarks/README.md ("LF_DEM sample")."""
+    propagated rounding, for repulsion and contacts. LF_DEM's st_ contact and repulsion tensors
+    also hold the lubrication stresslet induced by those forces (its "GU" term, needing the
+    resistance matrix, see test_st_repulsion_is_dipole_plus_induced_stresslet); the sizes are in
+    benchmarks/README.md ("LF_DEM sample")."""
     for k in range(n_snapshots(ds)):
         s = snapshot(ds, k)
         q = raw["int"][k][1]
@@ -489,3 +493,26 @@ def test_lees_edwards_pair_across_the_boundary(tmp_path):
     # repulsion 0.1 F0 along -n on i, and the recomputed body forces balance it
     np.testing.assert_allclose(s.force_repulsive[0], -0.1 * sep / 2.02, atol=1e-9)
     np.testing.assert_allclose(s.body_force, [0.1 * sep / 2.02, -0.1 * sep / 2.02], atol=1e-9)
+
+
+def test_st_repulsion_is_dipole_plus_induced_stresslet(ds):
+    """At strain 0 (no contacts) LF_DEM's st_ repulsion tensor is the dipole of the imported
+    repulsive forces plus the lubrication stresslet those forces induce (the "GU" term). The
+    simulator, from the imported configuration, computes that induced part as its repulsive stress
+    minus its own repulsive dipole; the two agree within the bound that the printed positions put on
+    the forces (gaps to 2 sqrt(2) halfulp(x) against lambda, and 6 printed digits), applied to the
+    dipole sum. The induced part itself is 20 % of the dipole, far above that bound."""
+    suspension = pytest.importorskip("forcespace.suspension")
+    s = snapshot(ds, 0)
+    r = suspension.evaluate_configuration(ds["radius"].values, s.box, s.position, s.lees_edwards_shift, 2.0)
+    ev = r["evaluation"]
+    unit = ev.sep / np.linalg.norm(ev.sep, axis=1)[:, None]
+    induced_sim = r["stress_repulsive"] - _dipole(ev.sep, -ev.frep[:, None] * unit, s.box)
+    dipole = _pair_stress(s, s.force_repulsive)
+    induced_lfdem = ds["lfdem_stress_repulsion"].values[0] - dipole
+    fmag = np.linalg.norm(s.force_repulsive, axis=1)
+    dh = 2 * np.sqrt(2) * halfulp(s.box[0]) + halfulp(0.02)  # position rounding on a gap, and of lambda
+    per_pair = fmag * (dh / ds.attrs["repulsion_length"] + 1e-5) * np.linalg.norm(s.separation, axis=1)
+    bound = 6 * np.pi / s.box.prod() * per_pair.sum()
+    assert np.all(np.abs(induced_sim - induced_lfdem) <= bound)
+    assert np.all(np.abs(induced_lfdem[[0, 2]]) > 10 * bound)
