@@ -1,5 +1,6 @@
 """The `simulate` stage on the command line: bad input, checkpoint, kill and resume."""
 
+import io
 import os
 import signal
 import subprocess
@@ -228,3 +229,20 @@ def test_stale_checkpoint_of_other_parameters_is_ignored(tmp_path):
     out = tmp_path / "sim.nc"
     assert main(args + ["--out", str(out)]) == 0
     assert read_sim(out).attrs["sigma"] == 2
+
+
+def test_resume_of_a_run_started_from_initial(tmp_path):
+    """--initial with --checkpoint/--resume: the checkpoint is recognised (same state point)."""
+    first = tmp_path / "a.nc"
+    assert main(BASE + ["--out", str(first)]) == 0
+    from forcespace.suspension.params import RunParameters
+    from forcespace.suspension.run import initial_from_sim, simulate
+
+    ckpt = tmp_path / "c.nc"
+    p = RunParameters(sigma=3.0, strain=0.03, transient_strain=0.0, checkpoint_minutes=1e-9)
+    part = simulate(p, checkpoint=ckpt, initial=initial_from_sim(first), stop_after_steps=5)
+    assert ckpt.exists() and part.attrs["steps"] == 5
+    log = io.StringIO()
+    p = RunParameters(sigma=3.0, strain=0.03, transient_strain=0.0, checkpoint_minutes=1e-9)
+    simulate(p, checkpoint=ckpt, resume=True, initial=initial_from_sim(first), progress=log)
+    assert "resuming" in log.getvalue()

@@ -289,6 +289,10 @@ def simulate(
             _probe_writable(name, path)
     timers = timers or Timers()
     wall0 = time.perf_counter()
+    if initial is not None:  # the state point is the initial file's (before comparing checkpoints)
+        radius0, box0 = initial[0], initial[1]
+        params.n = int(len(radius0))
+        params.phi = float(np.sum(np.pi * np.asarray(radius0) ** 2) / (box0[0] * box0[1]))
     run = None
     if resume and checkpoint is not None and Path(checkpoint).exists():
         try:
@@ -300,7 +304,6 @@ def simulate(
             print(f"not resuming from {checkpoint}: {err}; starting afresh", file=progress, flush=True)
     if run is None:
         if initial is None:
-            radius = None
             side = box_side(np.r_[np.ones(params.n)], params.phi)  # rough, for the size check
             check_box((side, side), params, params.n)
             radius, box, pos = random_configuration(
@@ -309,8 +312,6 @@ def simulate(
             shift = 0.0
         else:
             radius, box, pos, shift = initial
-            params.n = int(len(radius))
-            params.phi = float(np.sum(np.pi * np.asarray(radius) ** 2) / (box[0] * box[1]))
         check_box(box, params, len(radius))
         run = _Run(params, np.asarray(radius, float), box, pos, shift)
     system = System(run.radius, run.box, params.sigma, params.model, params.integrator, timers)
