@@ -2,12 +2,14 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
-  # measured CPU cost per unit strain at N = 500 (implicit, disp_max 0.01): ~3-5 s at sigma 0.5-2,
-  # ~60 s at phi 0.78 sigma 10; phi 0.8 sigma 10 is near jamming and stops on max_wall_minutes
+  # measured CPU cost per unit strain at N = 500 (implicit, disp_max 0.01, one core): 2-4 s at
+  # sigma 0.5-2, 4-6 s at sigma 10 (phi 0.76, 0.78), 5 s at phi 0.8 sigma 2; phi 0.8 sigma 10 is
+  # near jamming (eta_r ~ 1e4) and ends flagged (shear-rate collapse or max_wall_minutes).
+  # The 9 runs take about 4 CPU-minutes (~3 min of wall time on 2 cores).
   phi: [0.76, 0.78, 0.8]
   sigma: [0.5, 2, 10]
   n_particles: 500
-  strain: 3.0
+  strain: 5.0
   transient_strain: 1.0
   sample_interval: 0.01
   snapshot_interval: 0.25
