@@ -9,7 +9,10 @@ In sigma0 (= F0 / (6 pi a^2)), per unit area A = Lx Ly of the shear plane:
 with d the minimum-image vector from i to j, f the force on i from j, S^GU = -R_SU V the
 lubrication stresslets of the velocities each part drives, and S(V_E, E) = R_SE : E - R_SU V_E
 at unit shear rate. The solvent contributes viscosity 1 (2 eta0 E); there is no single-particle
-stresslet (LF_DEM's 2D model). Components are returned as (xx, xy, yy).
+stresslet (LF_DEM's 2D model). The lubrication of touching pairs (held at its contact values,
+LF_DEM's separate "dashpot" column) is part of the hydrodynamic stress here; the force the
+implicit tangential springs add over a step is part of the contact stress. Components are
+returned as (xx, xy, yy).
 """
 
 from __future__ import annotations
