@@ -156,3 +156,29 @@ def test_dilute_limit_is_solvent_viscosity():
     radius, box, pos = random_configuration(200, 0.02, seed=4)
     res = evaluate_configuration(radius, box, pos, 0.0, 1.0)
     assert 1.0 <= res["viscosity"] < 1.0 + 2.5 * 0.02 / 4
+
+
+def test_frame_rotation_invariance_of_assembled_system():
+    """Rotating a cluster (away from the periodic images) by Q: R -> T R T^T and the repulsive and
+    contact forces and torques rotate as vectors (T = diag(Q, 1) per particle)."""
+    centre = np.array([20.0, 20.0])
+    rel = np.array([[0.0, 0.0], [2.41, 0.05], [0.3, 2.38], [2.2, 2.6]])
+    radius = [1.0, 1.4, 1.0, 1.0]
+    # the pair (0, 1) overlaps by 0.04 with a stretched tangential spring
+    rel[1] = [2.36, 0.0]
+    for theta in (0.0, 0.9, 2.2):
+        Q = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+        pos = centre + rel @ Q.T
+        R, rhs, system = _matrix_and_rhs(pos, radius, spring=None)
+        if theta == 0.0:
+            spring = np.zeros(system.pi.size)
+            spring[0] = 0.01
+        R, rhs, system = _matrix_and_rhs(pos, radius, spring=spring)
+        T = np.kron(np.eye(4), np.block([[Q, np.zeros((2, 1))], [np.zeros((1, 2)), np.ones((1, 1))]]))
+        if theta == 0.0:
+            R0, rhs0 = R, rhs
+            assert np.abs(rhs0[:, 2]).max() > 0  # the contact column is exercised
+            continue
+        assert np.allclose(R, T @ R0 @ T.T, atol=1e-10 * np.abs(R0).max())
+        for col in (1, 2):
+            assert np.allclose(rhs[:, col], T @ rhs0[:, col], atol=1e-12 * np.abs(rhs0[:, col]).max())
