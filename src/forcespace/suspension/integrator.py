@@ -320,7 +320,8 @@ class System:
     def step(self, state):
         """Advance `state` (pos, shift, strain, time, spring) by one step; return (start evaluation, dt)."""
         pos0, shift0, s0 = state["pos"], state["shift"], state["spring"]
-        if self.integ.method == "implicit":
+        implicit = self.integ.method == "implicit"
+        if implicit:
             dt = state.get("dt_next") or 0.0
             if dt <= 0:  # first step: the explicit rates set the step
                 dt = self.time_step(self.evaluate(pos0, shift0, s0))
@@ -328,7 +329,7 @@ class System:
         else:
             e0 = self.evaluate(pos0, shift0, s0)
         t0 = time.perf_counter()
-        if self.integ.method == "implicit":
+        if implicit:
             state["dt_next"] = min(self.time_step(e0), 2.0 * dt)
         else:
             dt = self.time_step(e0)
