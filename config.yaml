@@ -5,14 +5,14 @@ simulate:
   # measured CPU cost per unit strain at N = 500 (implicit, disp_max 0.01, one core): 2-4 s at
   # sigma 0.5-2, 4-6 s at sigma 10 (phi 0.76, 0.78), 5 s at phi 0.8 sigma 2; phi 0.8 sigma 10 is
   # near jamming (eta_r ~ 1e4) and ends flagged (shear-rate collapse or max_wall_minutes).
-  # The 9 runs take about 4 CPU-minutes (~3 min of wall time on 2 cores).
+  # The 9 runs take about 4 CPU-minutes (~2-3 min of wall time on 2 cores); 14 snapshots each.
   phi: [0.76, 0.78, 0.8]
   sigma: [0.5, 2, 10]
   n_particles: 500
-  strain: 5.0
+  strain: 8.0
   transient_strain: 1.0
   sample_interval: 0.01
-  snapshot_interval: 0.25
+  snapshot_interval: 0.5
   seed: 1
   max_wall_minutes: 4
   checkpoint_minutes: 3
