@@ -49,19 +49,77 @@ def test_mistyped_key_is_rejected(tmp_path):
     assert "n_particle" in result.stdout + result.stderr
 
 
+@pytest.fixture(scope="module")
+def smoke(tmp_path_factory):
+    """The CI grid run once, end to end, in a copy of the workflow."""
+    wd = _copy_workflow(tmp_path_factory.mktemp("smoke"))
+    result = _snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=1500)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
+    return wd
+
+
 @pytest.mark.workflow
 @pytest.mark.slow
-def test_smoke_sweep_end_to_end(tmp_path):
-    wd = _copy_workflow(tmp_path)
-    result = _snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=1500)
-    assert result.returncode == 0, result.stderr[-5000:]
-    figures = sorted((wd / "results" / "figures").glob("*.png"))
-    assert figures, "no figures produced"
+def test_smoke_sweep_figures_and_report(smoke):
+    figures = sorted((smoke / "results" / "figures").glob("*.png"))
+    stems = {p.stem.split("_")[0] for p in figures}
+    expected = {f"fig{n:02d}" for n in (1, 2, 3, 4, 6, 7, 8, 9, 10, 11)}
+    assert expected <= stems, f"missing figures: {sorted(expected - stems)}"
     for png in figures:
         assert png.with_suffix(".pdf").exists(), f"{png.name} has no PDF"
-    report = _snakemake(wd, "--configfile", "sweeps/smoke.yaml", "--report", "report.zip")
-    assert report.returncode == 0, report.stderr[-3000:]
-    with zipfile.ZipFile(wd / "report.zip") as archive:
+    report = _snakemake(smoke, "--configfile", "sweeps/smoke.yaml", "--report", "report.zip")
+    assert report.returncode == 0, (report.stdout + report.stderr)[-3000:]
+    with zipfile.ZipFile(smoke / "report.zip") as archive:
         names = "\n".join(archive.namelist())
     for png in figures:
         assert png.name in names, f"{png.name} missing from the report"
+
+
+# one output of each stage; its `command` attribute alone must reproduce it, value for value
+RERUN = [
+    "results/sim/phi0.8_sigma5.nc",
+    "results/rheology/flowcurve.nc",
+    "results/rheology/meanfield.nc",
+    "results/rheology/shear_rate_pdf.nc",
+    "results/tiles/phi0.8_sigma5.nc",
+    "results/clusters/phi0.8_sigma5.nc",
+    "results/coarse/phi0.8_sigma5.nc",
+    "results/potential/phi0.8_sigma5.nc",
+    "results/md/phi0.8_sigma5/state.nc",
+]
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+@pytest.mark.parametrize("output", RERUN)
+def test_output_reruns_alone_from_its_command(smoke, output):
+    import json
+
+    import numpy as np
+    import xarray as xr
+
+    original = xr.open_dataset(smoke / output)
+    command = json.loads(original.attrs["command"])
+    assert command[:3] == ["python", "-m", "forcespace"]
+    argv = command[3:]
+    fresh = f"rerun/{Path(output).name}"
+    argv[argv.index("--out") + 1] = fresh
+    if "--checkpoint" in argv:  # a fresh run, not a resume of the workflow's checkpoint
+        argv[argv.index("--checkpoint") + 1] = f"rerun/{Path(output).stem}.ckpt.nc"
+    env = dict(os.environ, OMP_THREAD_LIMIT="1", MPLBACKEND="Agg")
+    done = subprocess.run(
+        [sys.executable, "-m", "forcespace", *argv], cwd=smoke, env=env, capture_output=True, text=True
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    again = xr.open_dataset(smoke / fresh)
+    assert set(again.data_vars) == set(original.data_vars)
+    for name in original.data_vars:
+        a, b = original[name].values, again[name].values
+        same = np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
+        assert same, f"{output}: {name} differs on rerun with the same seed"
+    paths = {"out", "checkpoint", "checkpoint_path"}
+    params = [
+        {k: v for k, v in json.loads(ds.attrs["parameters"]).items() if k not in paths}
+        for ds in (original, again)
+    ]
+    assert params[0] == params[1]
