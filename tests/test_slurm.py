@@ -41,4 +41,7 @@ def test_smoke_sweep_on_slurm(tmp_path, slurm):
     )  # fmt: skip
     assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
     assert sorted(Path(wd, "results", "sim").glob("*.nc")), "no simulation ran"
-    assert "sbatch" in result.stdout + result.stderr or Path(wd, ".snakemake", "slurm_logs").exists()
+    # the jobs really went through SLURM: finished jobs stay listed for MinJobAge = 300 s
+    jobs = subprocess.run(["scontrol", "-o", "show", "jobs"], capture_output=True, text=True).stdout
+    completed = [line for line in jobs.splitlines() if "JobState=COMPLETED" in line]
+    assert any("simulate" in line for line in completed), jobs[-2000:]
