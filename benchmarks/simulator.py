@@ -309,10 +309,17 @@ def main(argv=None) -> int:
             row = phase_row(f"random start, {tm.steps} steps", n, ds, tm, wall)
             row["initial_configuration_s"] = round(t_init, 2)
             rows.append(row)
-        slope, err = fit_exponent([r["N"] for r in rows], [r["ms_per_step"] for r in rows])
+        sizes = [r["N"] for r in rows]
+        slope, err = fit_exponent(sizes, [r["ms_per_step"] for r in rows])
+        slope_cpu, err_cpu = fit_exponent(sizes, [r["cpu_ms_per_step"] for r in rows])
         for r in rows:
-            r["fitted_exponent"] = f"{slope:.3f} +- {err:.3f}"
-        write_table("scaling", rows, f"Cost per step against N: ms/step ~ N^{slope:.2f} (+- {err:.2f})")
+            r["fitted_exponent_wall"] = f"{slope:.3f} +- {err:.3f}"
+            r["fitted_exponent_cpu"] = f"{slope_cpu:.3f} +- {err_cpu:.3f}"
+        title = (
+            f"Cost per step against N: CPU ms/step ~ N^{slope_cpu:.2f} (+- {err_cpu:.2f}), "
+            f"wall ms/step ~ N^{slope:.2f} (+- {err:.2f})"
+        )
+        write_table("scaling", rows, title)
 
     print(f"\ntotal benchmark wall time {time.perf_counter() - t_all:.1f} s, load {os.getloadavg()}")
     return 0
