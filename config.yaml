@@ -6,8 +6,8 @@ simulate:
   # sigma 0.5-2, 4-6 s at sigma 10 (phi 0.76, 0.78), 5 s at phi 0.8 sigma 2; phi 0.8 sigma 10 is
   # near jamming (eta_r ~ 1e4) and ends flagged (shear-rate collapse or max_wall_minutes).
   # The 9 runs take about 4 CPU-minutes (~2-3 min of wall time on 2 cores); 14 snapshots each.
-  phi: [0.76, 0.78, 0.8]
-  sigma: [0.5, 2, 10]
+  phi: [0.76, 0.77, 0.78, 0.8]
+  sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
   strain: 8.0
   transient_strain: 1.0
