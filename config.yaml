@@ -17,7 +17,7 @@ simulate:
   max_wall_minutes: 4
   checkpoint_minutes: 3
   method: implicit
-  disp_max: 0.01
+  disp_max: 0.005  # eta_r within 2 % of a 16x smaller step (benchmarks/README.md)
   solver: auto
   lubrication_model: tangential
   repulsion_scaled: true

@@ -85,7 +85,7 @@ properties:
         type: number
         exclusiveMinimum: 0
         maximum: 0.1
-        default: 0.01
+        default: 0.005
       solver:
         description: Sparse solver backend (auto = CHOLMOD when scikit-sparse imports, else SuperLU).
         type: string

@@ -69,12 +69,14 @@ class IntegratorParameters:
     #: no longer limits the step), "heun" (explicit second-order predictor-corrector) or "euler"
     #: (explicit, LF_DEM's scheme)
     method: str = "implicit"
+    #: defaults of disp_max and gap_fraction: eta_r within 1.2 % RMS (1.9 % worst) of a 16x smaller
+    #: step at 5.8 CPU s per strain (N = 500, phi 0.78, sigma 2); twice both: 2.9 % (benchmarks/README.md)
     #: largest displacement per step (a) of any particle relative to the flow, of any contact
     #: point sliding, and of the flow itself over a gap (gammadot dt <= disp_max)
-    disp_max: float = 1e-2
+    disp_max: float = 5e-3
     #: also limit the change of every interacting gap per step to this fraction of the gap plus
     #: the repulsion length, so that the stiff near-contact dynamics is resolved
-    gap_fraction: float = 0.5
+    gap_fraction: float = 0.25
     #: largest time step (1/gammadot0); bounds the step when everything stops (jamming)
     dt_max: float = 10.0
     #: Verlet skin of the neighbour list (a); the list is rebuilt when any pair may have moved this
