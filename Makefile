@@ -41,6 +41,8 @@ test-slow: install
 	$(PY) -m pytest -q -m slow
 
 bench: install
+	$(PY) -m pip install --quiet -r benchmarks/requirements.txt -c requirements.lock.txt \
+	  || echo "bench: benchmark-only packages (freud) not installed; peer comparisons will be skipped"
 	$(PY) benchmarks/run_all.py
 
 lint: install
