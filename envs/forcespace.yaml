@@ -1,4 +1,4 @@
-# conda environment of every forcespace rule (used with `--sdm conda`; the default path is pip).
+# conda environment of every forcespace rule but the LAMMPS ones (used with `--sdm conda`; the default path is pip).
 channels:
   - conda-forge
   - nodefaults
@@ -13,6 +13,7 @@ dependencies:
   - matplotlib-base=3.11.2
   - jsonschema=4.26.0
   - pyyaml=6.0.4
+  - scikit-sparse=0.4.16  # CHOLMOD for the simulator
   - pip
   - pip:
       - -e ../

@@ -94,7 +94,7 @@ rule md:
     benchmark:
         "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.tsv"
     conda:
-        "../../envs/forcespace.yaml"
+        "../../envs/md.yaml"
     threads: 1
     resources:
         mem_mb=MD["mem_mb"],
@@ -123,7 +123,7 @@ rule md_slow_anneal:
     benchmark:
         "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.tsv"
     conda:
-        "../../envs/forcespace.yaml"
+        "../../envs/md.yaml"
     threads: 1
     resources:
         mem_mb=MD["mem_mb"],
