@@ -12,10 +12,13 @@ wall-time / step budget; `jammed` = 1 unless the strain target was reached (attr
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -32,6 +35,25 @@ from forcespace.suspension.stress import lubrication_pair_forces
 
 class SimulationError(RuntimeError):
     """The dynamics blew up (NaN or an overlap beyond the limit)."""
+
+
+@contextlib.contextmanager
+def _terminate_request():
+    """A scheduler's SIGTERM (time limit, scancel) sets a flag instead of killing the run, so the
+    loop can write a checkpoint at the next step boundary within SLURM's KillWait."""
+    flag = {"requested": False}
+    if threading.current_thread() is not threading.main_thread():
+        yield flag
+        return
+
+    def handler(signum, frame):
+        flag["requested"] = True
+
+    previous = signal.signal(signal.SIGTERM, handler)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 STRESS_NOTE = (
@@ -328,13 +350,28 @@ def simulate(
         system.pattern = Pattern(system.n, run.pi, run.pj)
         system.na_disp = run.na_disp
         system.strain_since = run.strain_since
-    ig = params.integrator
     area = float(run.box[0] * run.box[1])
-    last_ckpt = last_print = time.perf_counter()
+    last_ckpt = time.perf_counter()
     wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes > 0 else math.inf
-    stop_reason = "strain"
-    jammed = 0
     strain0_wall, t_start = st["strain"], time.perf_counter()
+    with _terminate_request() as terminate:
+        stop_reason, jammed = _integrate(
+            params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
+            area, wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+        )  # fmt: skip
+    return _finish(
+        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0
+    )
+
+
+def _integrate(
+    params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
+    area, wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+):  # fmt: skip
+    """Step until the strain target, a jam or a budget; returns (stop_reason, jammed)."""
+    ig = params.integrator
+    last_print = last_ckpt
+    stop_reason, jammed = "strain", 0
     while st["strain"] < params.strain - 1e-12:
         if system.needs_rebuild():
             st["spring"] = system.rebuild(st["pos"], st["shift"], st["spring"])
@@ -377,9 +414,15 @@ def simulate(
         if stop_after_steps is not None and run.steps >= stop_after_steps:
             stop_reason = "stopped"
             break
-        if checkpoint is not None and now - last_ckpt > params.checkpoint_minutes * 60:
+        if checkpoint is not None and (
+            terminate["requested"] or now - last_ckpt > params.checkpoint_minutes * 60
+        ):
             _save_checkpoint(run, checkpoint, timers, system.solver.name, history)
             last_ckpt = now
+        if terminate["requested"]:
+            where = f"checkpoint {checkpoint} written" if checkpoint is not None else "no checkpoint"
+            print(f"SIGTERM at strain {st['strain']:.4f}: {where}; stopping", file=progress, flush=True)
+            raise SystemExit(128 + signal.SIGTERM)
         if now - last_print > 10:
             rate_min = (st["strain"] - strain0_wall) / ((now - t_start) / 60)
             eta = (params.strain - st["strain"]) / rate_min if rate_min > 0 else math.inf
@@ -390,6 +433,11 @@ def simulate(
                 flush=True,
             )
             last_print = now
+    return stop_reason, jammed
+
+
+def _finish(params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0):
+    """The final snapshot, the dataset and its atomic write; the checkpoint goes once the output exists."""
     t0 = time.perf_counter()
     early = 0
     if (stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9) or not run.snapshots:
