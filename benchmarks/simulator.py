@@ -50,7 +50,9 @@ from forcespace.suspension.run import simulate
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
-SAMPLE = Path(os.environ.get("FORCESPACE_LFDEM_SAMPLE", "/work/shared/samples/lfdem"))
+SAMPLE = Path(
+    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
+)
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 PHI, SIGMA = 0.78, 2.0
 

@@ -55,7 +55,7 @@ def synthetic_rows(n, repeats):
 
 
 def lfdem_rows():
-    sample = Path("/work/shared/samples/lfdem")
+    sample = Path(__file__).resolve().parents[2] / "shared/samples/lfdem"
     tag = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
     if not (sample / f"par_{tag}").exists():
         return []

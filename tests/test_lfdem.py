@@ -11,7 +11,6 @@ normal components, as in LF_DEM's st_ file.
 """
 
 import gzip
-import os
 import shutil
 from pathlib import Path
 
@@ -22,14 +21,12 @@ from forcespace.cli import main
 from forcespace.io import ContractError
 from forcespace.lfdem import import_lfdem
 from forcespace.simfile import n_snapshots, read_sim, snapshot
+from tests.sample import lfdem_sample
 
-SAMPLE = Path(os.environ.get("FORCESPACE_LFDEM_SAMPLE", "/work/shared/samples/lfdem"))
-if not SAMPLE.exists():  # a repository copy, when the shared folder is absent
-    SAMPLE = Path(__file__).resolve().parent / "data" / "lfdem"
+SAMPLE = lfdem_sample()
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
 
-pytestmark = pytest.mark.skipif(not FILES["par"].exists(), reason="LF_DEM sample not available")
 
 
 def halfulp(v):

@@ -1,6 +1,5 @@
 """V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage (issue 5, items 2 and 3)."""
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,6 +19,7 @@ from forcespace.potential import (
     scaled_curve,
     v_from_g,
 )
+from tests.sample import lfdem_sample
 from tests.test_coarse import make_tiles
 
 TRUE = np.array([0.8, 1.0, 0.5, 2.0, 0.3])  # eps, s, A, h0, w
@@ -245,9 +245,7 @@ def test_figures_are_written_from_the_files(stage_files):
 
 # --------------------------------------------------------------------------- real data
 
-SAMPLE = Path("/work/shared/samples/lfdem")
-if not SAMPLE.exists():
-    SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "lfdem"
+SAMPLE = lfdem_sample()
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 
 
@@ -255,8 +253,6 @@ TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 def lfdem_chain(tmp_path_factory):
     """LF_DEM sample (N = 500, phi = 0.78, sigma = 2) -> sim.nc -> tiles.nc -> coarse.nc -> potential.nc."""
     files = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
-    if not files["par"].exists():
-        pytest.skip(f"LF_DEM sample not found in {SAMPLE}")
     d = tmp_path_factory.mktemp("lfdem_potential")
     argv = ["import-lfdem", *(x for k in ("data", "par", "int", "st") for x in (f"--{k}", files[k]))]
     assert main([str(a) for a in [*argv, "--out", d / "sim.nc"]]) == 0

@@ -8,16 +8,15 @@ fixes the model and the normalisations (stresses 6 pi (dipoles + stresslets) / (
 import glob
 import gzip
 import io
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from forcespace.suspension import evaluate_configuration
 from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
+from tests.sample import lfdem_sample
 
-SAMPLE = Path("/work/shared/samples/lfdem")
-pytestmark = pytest.mark.skipif(not SAMPLE.exists(), reason="LF_DEM sample not available")
+SAMPLE = lfdem_sample()
 L = 51.6458
 
 

@@ -7,7 +7,6 @@ a bound a wrong edge, sign or image exceeds by orders of magnitude. Lattice vect
 balanced virial stress times the box edges: 1e-10 relative (the issue's bound).
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -17,10 +16,9 @@ from forcespace.clustering import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 from forcespace.simfile import n_snapshots, read_sim, snapshot
 from forcespace.tiling import read_tiles, tile_block
+from tests.sample import lfdem_sample
 
-SAMPLE = Path("/work/shared/samples/lfdem")
-if not SAMPLE.exists():
-    SAMPLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "lfdem"
+SAMPLE = lfdem_sample()
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
 
@@ -34,9 +32,6 @@ def dbscan_counts(points, cell, s_values):
 
 @pytest.fixture(scope="module")
 def lfdem_run(tmp_path_factory):
-    if not FILES["par"].exists():
-        pytest.skip(f"LF_DEM sample not found in {SAMPLE}")
-    pytest.importorskip("forcespace.lfdem", reason="LF_DEM importer not available")
     out = tmp_path_factory.mktemp("lfdem")
     sim, tiles, clusters = out / "sim.nc", out / "tiles.nc", out / "clusters.nc"
     argv = ["import-lfdem", "--data", FILES["data"], "--par", FILES["par"], "--int", FILES["int"]]
