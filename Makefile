@@ -14,7 +14,7 @@ export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
 export MPLBACKEND ?= Agg
 export LD_LIBRARY_PATH := $(CURDIR)/$(VENV)/lib:$(LD_LIBRARY_PATH)
 
-.PHONY: install run test test-fast test-slow bench lint format dry-run smoke clean
+.PHONY: install run test test-slow bench lint format dry-run smoke report clean
 
 install: $(STAMP)
 
@@ -60,6 +60,9 @@ dry-run: install
 
 smoke: install
 	$(VENV)/bin/snakemake --cores $(CORES) --configfile sweeps/smoke.yaml
+
+report: install
+	$(VENV)/bin/snakemake --report report.html
 
 clean:
 	rm -rf results .snakemake
