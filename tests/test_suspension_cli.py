@@ -140,99 +140,66 @@ def _cli(args):
     )
 
 
-def test_kill_and_resume_equals_uninterrupted(tmp_path):
-    """SIGKILL after a checkpoint was written, --resume: the same sim.nc as an uninterrupted run."""
-    args = [
-        "simulate",
-        "--n",
-        "150",
-        "--phi",
-        "0.78",
-        "--sigma",
-        "2",
-        "--strain",
-        "1.0",
-        "--transient-strain",
-        "0.02",
-        "--snapshot-interval",
-        "0.1",
-        "--sample-interval",
-        "0.005",
-    ]
+def _interrupt_and_resume(tmp_path, strain, checkpoint_minutes, interrupt):
+    """Run once uninterrupted and once interrupted by `interrupt(proc)` then resumed; returns the
+    strain of the checkpoint the resume started from, after checking that both sim.nc agree."""
+    args = BASE[:7] + ["--strain", str(strain), "--transient-strain", "0.02", "--snapshot-interval", "0.1"]
+    args += ["--sample-interval", "0.005"]
     ref = tmp_path / "ref.nc"
     assert main(args + ["--out", str(ref)]) == 0
     out, ckpt = tmp_path / "sim.nc", tmp_path / "run.ckpt.nc"
-    run_args = args + [
-        "--out",
-        str(out),
-        "--checkpoint",
-        str(ckpt),
-        "--checkpoint-minutes",
-        "0.002",
-        "--resume",
-    ]
+    run_args = args + ["--out", str(out), "--checkpoint", str(ckpt)]
+    run_args += ["--checkpoint-minutes", str(checkpoint_minutes), "--resume"]
     proc = _cli(run_args)
-    t0 = time.time()
-    while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 120:
-        time.sleep(0.05)
-    if proc.poll() is not None:
-        pytest.fail("run finished before it could be killed: " + proc.stdout.read().decode())
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
+    interrupt(proc, ckpt)
     assert ckpt.exists() and not out.exists()
     with xr.open_dataset(ckpt) as c:
-        killed_at = float(c.attrs["ckpt_strain"])
-    assert 0 < killed_at < 1.0
+        stopped_at = float(c.attrs["ckpt_strain"])
+    assert 0 < stopped_at < strain
     proc = _cli(run_args)
     log = proc.communicate(timeout=300)[0].decode()
     assert proc.returncode == 0, log
-    assert "resuming" in log
+    assert f"resuming from {ckpt} at strain {stopped_at:.4f}" in log
     a, b = read_sim(ref), read_sim(out)
     assert not ckpt.exists()
     for name in list(a.data_vars):
         assert np.array_equal(a[name].values, b[name].values), name
+    return stopped_at
+
+
+def test_kill_and_resume_equals_uninterrupted(tmp_path):
+    """SIGKILL after a checkpoint was written, --resume: the same sim.nc as an uninterrupted run."""
+
+    def kill(proc, ckpt):
+        t0 = time.time()
+        while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 120:
+            time.sleep(0.05)
+        if proc.poll() is not None:
+            pytest.fail("run finished before it could be killed: " + proc.stdout.read().decode())
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+
+    _interrupt_and_resume(tmp_path, 1.0, 0.002, kill)
 
 
 def test_sigterm_writes_a_checkpoint_and_resume_equals_uninterrupted(tmp_path):
     """A scheduler's SIGTERM (time limit): the run checkpoints at the next step boundary and exits
     143; with checkpoints otherwise far apart, the resume starts where SIGTERM arrived and gives the
     same sim.nc as an uninterrupted run."""
-    args = BASE[:7] + ["--strain", "4", "--transient-strain", "0.02", "--snapshot-interval", "0.1"]
-    args += ["--sample-interval", "0.005"]
-    ref = tmp_path / "ref.nc"
-    assert main(args + ["--out", str(ref)]) == 0
-    out, ckpt = tmp_path / "sim.nc", tmp_path / "run.ckpt.nc"
-    run_args = args + [
-        "--out",
-        str(out),
-        "--checkpoint",
-        str(ckpt),
-        "--checkpoint-minutes",
-        "1000",
-        "--resume",
-    ]
-    proc = _cli(run_args)
-    t0 = time.time()
-    line = b""
-    while b"linear solver" not in line and time.time() - t0 < 120:
-        line = proc.stdout.readline()
-    time.sleep(1.0)  # some steps past the start
-    if proc.poll() is not None:
-        pytest.fail("run finished before SIGTERM: " + proc.stdout.read().decode())
-    proc.send_signal(signal.SIGTERM)
-    log = proc.communicate(timeout=120)[0].decode()
-    assert proc.returncode == 128 + signal.SIGTERM, log
-    assert "SIGTERM at strain" in log and ckpt.exists() and not out.exists()
-    with xr.open_dataset(ckpt) as c:
-        stopped_at = float(c.attrs["ckpt_strain"])
-    assert 0 < stopped_at < 4
-    proc = _cli(run_args)
-    log = proc.communicate(timeout=300)[0].decode()
-    assert proc.returncode == 0, log
-    assert f"at strain {stopped_at:.4f}" in log
-    a, b = read_sim(ref), read_sim(out)
-    for name in list(a.data_vars):
-        assert np.array_equal(a[name].values, b[name].values), name
+
+    def terminate(proc, ckpt):
+        t0, line = time.time(), b""
+        while b"linear solver" not in line and time.time() - t0 < 120:
+            line = proc.stdout.readline()
+        time.sleep(1.0)  # some steps past the start, long before the first periodic checkpoint
+        if proc.poll() is not None:
+            pytest.fail("run finished before SIGTERM: " + proc.stdout.read().decode())
+        proc.send_signal(signal.SIGTERM)
+        log = proc.communicate(timeout=120)[0].decode()
+        assert proc.returncode == 128 + signal.SIGTERM, log
+        assert "SIGTERM at strain" in log
+
+    _interrupt_and_resume(tmp_path, 4.0, 1000, terminate)
 
 
 def test_config_simulate_section_schema():
