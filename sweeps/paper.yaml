@@ -7,9 +7,9 @@ simulate:
   strain: 30.0
   transient_strain: 5.0
   snapshot_interval: 0.5
-  max_wall_minutes: 2800
+  max_wall_minutes: 600
   mem_mb: 4000
-  runtime_minutes: 2880
+  runtime_minutes: 720
 rheology:
   transient_strain: 5.0
 md:
