@@ -14,7 +14,7 @@ rheology:
   transient_strain: 5.0
 md:
   n_particles: [1000, 2000, 3000, 4000, 6000, 8000]
-  temperatures: [0.2, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
+  temperatures: [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
   anneal_rate: 0.002
   production_steps: 100000
   dump_interval: 5000

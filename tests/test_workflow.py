@@ -36,7 +36,7 @@ def test_dry_run(tmp_path, sweep):
     wd = _copy_workflow(tmp_path)
     args = ["-n", "--quiet", "rules"] + (["--configfile", sweep] if sweep else [])
     result = _snakemake(wd, *args)
-    assert result.returncode == 0, result.stderr[-3000:]
+    assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     assert "simulate" in result.stdout + result.stderr
 
 
