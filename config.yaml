@@ -2,10 +2,8 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
-  # measured CPU cost per unit strain at N = 500 (implicit, disp_max 0.01, one core): 2-4 s at
-  # sigma 0.5-2, 4-6 s at sigma 10 (phi 0.76, 0.78), 5 s at phi 0.8 sigma 2; phi 0.8 sigma 10 is
-  # near jamming (eta_r ~ 1e4) and ends flagged (shear-rate collapse or max_wall_minutes).
-  # The 9 runs take about 4 CPU-minutes (~2-3 min of wall time on 2 cores); 14 snapshots each.
+  # measured (2-core machine, N = 500, default step): 1,492 s of job time for the 20 runs, 17.6 min
+  # wall for the whole default workflow; phi 0.8 at sigma >= 5 jams from the random start (flagged)
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
