@@ -18,7 +18,10 @@ start() {
   [ -s /etc/munge/munge.key ] || dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none
   chown -R munge:munge /etc/munge /run/munge /var/log/munge /var/lib/munge 2>/dev/null || true
   chmod 0400 /etc/munge/munge.key
-  pgrep -x munged >/dev/null || runuser -u munge -- /usr/sbin/munged || /usr/sbin/munged --force
+  if ! pgrep -x munged >/dev/null; then
+    runuser -u munge -- /usr/sbin/munged || /usr/sbin/munged --force
+    touch "$STATE/munged.started"  # ours to stop
+  fi
   cpus=$(nproc)
   mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024 ))
   cat > "$CONF" <<CONFIG
@@ -65,6 +68,10 @@ stop() {
   done
   pkill -x slurmd 2>/dev/null || true
   pkill -x slurmctld 2>/dev/null || true
+  if [ -f "$STATE/munged.started" ]; then
+    pkill -x munged 2>/dev/null || true
+    rm -f "$STATE/munged.started"
+  fi
 }
 
 "$@"
