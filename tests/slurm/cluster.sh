@@ -18,9 +18,14 @@ start() {
   [ -s /etc/munge/munge.key ] || dd if=/dev/urandom of=/etc/munge/munge.key bs=1024 count=1 status=none
   chown -R munge:munge /etc/munge /run/munge /var/log/munge /var/lib/munge 2>/dev/null || true
   chmod 0400 /etc/munge/munge.key
-  if ! pgrep -x munged >/dev/null; then
-    runuser -u munge -- /usr/sbin/munged || /usr/sbin/munged --force
+  # a live munged answers on its socket (pgrep would also match a zombie)
+  if ! munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1; then
+    runuser -u munge -- /usr/sbin/munged --force || /usr/sbin/munged --force
     touch "$STATE/munged.started"  # ours to stop
+    for _ in $(seq 1 20); do
+      munge -n </dev/null 2>/dev/null | unmunge >/dev/null 2>&1 && break
+      sleep 0.5
+    done
   fi
   cpus=$(nproc)
   mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024 ))
@@ -68,6 +73,11 @@ stop() {
   done
   pkill -x slurmd 2>/dev/null || true
   pkill -x slurmctld 2>/dev/null || true
+  for _ in $(seq 1 10); do
+    { pgrep -x slurmd || pgrep -x slurmctld; } >/dev/null || break
+    sleep 0.5
+  done
+  for daemon in slurmd slurmctld slurmstepd; do pkill -9 -x "$daemon" 2>/dev/null || true; done
   if [ -f "$STATE/munged.started" ]; then
     pkill -x munged 2>/dev/null || true
     rm -f "$STATE/munged.started"
