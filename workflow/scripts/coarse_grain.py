@@ -3,12 +3,11 @@
 from _common import logged, run_stage
 
 with logged(snakemake):
-    # _common.run_stage prints the argv before converting it: pass strings
     run_stage(
-        [str(a) for a in [
+        [
             "coarse-grain", snakemake.input.tiles,
             "--l-bin", snakemake.params.l_bin,
             "--seed", snakemake.params.seed,
             "--out", snakemake.output[0],
-        ]]
+        ]
     )  # fmt: skip

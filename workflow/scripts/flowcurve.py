@@ -12,4 +12,4 @@ argv = [
     "--out", snakemake.output[0],
 ]  # fmt: skip
 with logged(snakemake):
-    run_stage([str(a) for a in argv])  # as strings: run_stage prints them joined
+    run_stage(argv)

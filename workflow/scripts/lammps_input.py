@@ -7,7 +7,7 @@ from _common import logged, run_stage
 md = snakemake.params.md
 with logged(snakemake):
     run_stage(
-        [str(a) for a in [
+        [
             "lammps-input", snakemake.input[0],
             "--out-dir", str(Path(snakemake.output.lammps_in).parent),
             "--box", *md["box"],
@@ -26,5 +26,5 @@ with logged(snakemake):
             "--table-r-min", md["table_r_min"],
             "--table-spacing", md["table_spacing"],
             "--skin", md["skin"],
-        ]]
+        ]
     )  # fmt: skip

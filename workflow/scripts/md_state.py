@@ -5,7 +5,7 @@ from _common import logged, run_stage
 c = snakemake.params.classifier
 with logged(snakemake):
     run_stage(
-        [str(a) for a in [
+        [
             "md-state", *snakemake.input.runs,
             "--slow-anneal", *snakemake.input.slow,
             "--out", snakemake.output[0],
@@ -16,5 +16,5 @@ with logged(snakemake):
             "--q-bin", c["q_bin"],
             "--spanning-threshold", c["spanning_threshold"],
             "--n-blocks", c["n_blocks"],
-        ]]
+        ]
     )  # fmt: skip

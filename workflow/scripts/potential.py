@@ -11,9 +11,8 @@ def five(values):
 
 fit = pot["fit"]
 with logged(snakemake):
-    # _common.run_stage prints the argv before converting it: pass strings
     run_stage(
-        [str(a) for a in [
+        [
             "potential", snakemake.input.coarse,
             "--tiles", snakemake.input.tiles,
             "--dh", pot["dh"],
@@ -34,5 +33,5 @@ with logged(snakemake):
             "--q-fit-max", pot["lowq_q_max"],
             "--q-fit-stability", ",".join(str(q) for q in pot["lowq_stability_q_max"]),
             "--out", snakemake.output[0],
-        ]]
+        ]
     )  # fmt: skip
