@@ -54,11 +54,6 @@ def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str
     return attrs
 
 
-def parameters_of(ds: xr.Dataset) -> dict:
-    """The `parameters` attribute decoded from JSON."""
-    return json.loads(ds.attrs.get("parameters", "{}"))
-
-
 def _jsonable(obj):
     if isinstance(obj, Mapping):
         return {str(k): _jsonable(v) for k, v in obj.items()}
@@ -119,10 +114,6 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
 
 
 # --------------------------------------------------------------------------- ragged arrays
-
-
-def ragged_counts(blocks: Sequence[np.ndarray]) -> np.ndarray:
-    return np.array([len(b) for b in blocks], dtype=np.int64)
 
 
 def ragged_offsets(counts) -> np.ndarray:

@@ -61,8 +61,6 @@ INTERACTION = {
     "contact_state": ((), "1"),
 }
 
-CONTACT_STATE = {0: "none", 1: "sticking", 2: "sliding"}
-
 
 @dataclass
 class Snapshot:

@@ -8,35 +8,9 @@ the force-space analysis uses h* = h / (F0 * sigma_xy / sigma0).
 
 from __future__ import annotations
 
-import math
-
-SIX_PI = 6.0 * math.pi
-
-#: stress unit in F0 / a^2
-SIGMA0 = 1.0 / SIX_PI
-#: shear-rate unit gammadot0 in F0 / (eta0 a^2)
-GAMMADOT0 = 1.0 / SIX_PI
-
-UNITS = {
-    "length": "a",
-    "force": "F0",
-    "stress": "sigma0",
-    "shear_rate": "gammadot0",
-    "time": "1/gammadot0",
-    "viscosity": "eta0",
-    "height": "F0",
-    "height_star": "F0*sigma_xy/sigma0",
-    "strain": "1",
-}
-
 
 def height_scale(sigma: float) -> float:
     """Force that makes heights h* dimensionless: F0 * sigma / sigma0 (sigma in sigma0)."""
     if not sigma > 0:
         raise ValueError(f"sigma must be > 0, got {sigma!r}")
     return float(sigma)
-
-
-def relative_viscosity(sigma: float, shear_rate):
-    """eta_r = (sigma / sigma0) / (gammadot / gammadot0)."""
-    return sigma / shear_rate
