@@ -13,8 +13,16 @@ export MKL_NUM_THREADS ?= 1
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.cache/numba
 export MPLBACKEND ?= Agg
 export LD_LIBRARY_PATH := $(CURDIR)/$(VENV)/lib:$(LD_LIBRARY_PATH)
+# CHOLMOD (scikit-sparse 0.4.16 over SuiteSparse) makes the simulator about 2x faster than SuperLU.
+# Without SuiteSparse's header, `make install` as root on a machine with apt-get installs Debian's
+# libsuitesparse-dev (FORCESPACE_APT=0 skips that); wherever CHOLMOD cannot be had, it prints the
+# one command that gets it. A fake CHOLMOD_H path tries the path of a machine without it.
+FORCESPACE_APT ?= 1
+CHOLMOD_H ?= /usr/include/suitesparse/cholmod.h
+APT_GET ?= apt-get
+SKSPARSE := scikit-sparse==0.4.16
 
-.PHONY: install run test test-slow bench lint format dry-run smoke report clean
+.PHONY: install cholmod run test test-slow bench lint format dry-run smoke report clean
 
 install: $(STAMP)
 
@@ -23,16 +31,38 @@ $(STAMP): requirements.txt requirements.lock.txt pyproject.toml
 	$(PY) -m pip install --quiet --upgrade pip==25.3
 	$(PY) -m pip install --quiet -r requirements.txt -c requirements.lock.txt
 	$(PY) -m pip install --quiet --no-deps -e .
-	@# CHOLMOD when Debian's libsuitesparse-dev is there; SuperLU otherwise (the log of every run says which)
-	@if [ -f /usr/include/suitesparse/cholmod.h ]; then \
-	  $(PY) -m pip install --quiet scikit-sparse==0.4.16 -c requirements.lock.txt \
-	    && echo "CHOLMOD: scikit-sparse 0.4.16 installed" \
-	    || echo "CHOLMOD: scikit-sparse failed to build; the simulator uses SuperLU"; \
-	else echo "CHOLMOD: libsuitesparse-dev not found; the simulator uses SuperLU"; fi
+	@$(MAKE) --no-print-directory cholmod
 	touch $(STAMP)
+
+# CHOLMOD alone (after installing SuiteSparse by hand); `make install` runs it too
+cholmod:
+	@test -x $(PY) || { echo "cholmod: no $(PY) yet; run make install"; exit 1; }
+	@if ! [ -f $(CHOLMOD_H) ] && [ "$(FORCESPACE_APT)" != 0 ] && [ "$$(id -u)" = 0 ] \
+	    && command -v $(firstword $(APT_GET)) >/dev/null; then \
+	  echo "CHOLMOD: installing Debian's libsuitesparse-dev with apt-get (FORCESPACE_APT=0 skips this)"; \
+	  (export DEBIAN_FRONTEND=noninteractive; $(APT_GET) update -qq \
+	    && $(APT_GET) install -y -qq libsuitesparse-dev >/dev/null) \
+	    || echo "CHOLMOD: apt-get could not install libsuitesparse-dev"; \
+	fi
+	@if [ -f $(CHOLMOD_H) ]; then \
+	  if $(PY) -m pip install --quiet $(SKSPARSE) -c requirements.lock.txt; then \
+	    echo "CHOLMOD: scikit-sparse 0.4.16 installed"; \
+	  else echo "CHOLMOD: scikit-sparse failed to build; the simulator uses SuperLU; to retry:" \
+	    "$(PY) -m pip install $(SKSPARSE) -c requirements.lock.txt"; fi; \
+	else \
+	  if [ "$$(id -u)" = 0 ]; then sudo=""; else sudo="sudo "; fi; \
+	  if command -v apt-get >/dev/null; then \
+	    get="$${sudo}apt-get update && $${sudo}apt-get install -y libsuitesparse-dev && make -C $(CURDIR) cholmod"; \
+	  elif command -v dnf >/dev/null; then get="$${sudo}dnf install -y suitesparse-devel && make -C $(CURDIR) cholmod"; \
+	  else get="install SuiteSparse (CHOLMOD headers and library), then make -C $(CURDIR) cholmod CHOLMOD_H=/path/to/cholmod.h"; fi; \
+	  echo "CHOLMOD: not found ($(CHOLMOD_H)); the simulator uses SuperLU (slower); to get CHOLMOD: $$get"; \
+	fi
 
 run: install
 	$(VENV)/bin/snakemake --cores $(CORES)
+	$(VENV)/bin/snakemake --report results/report.html
+	@echo "figures: $(CURDIR)/results/figures/"
+	@echo "report:  $(CURDIR)/results/report.html"
 
 test: install
 	$(PY) -m pytest -q -m "not slow"
@@ -62,7 +92,8 @@ smoke: install
 	$(VENV)/bin/snakemake --cores $(CORES) --configfile sweeps/smoke.yaml
 
 report: install
-	$(VENV)/bin/snakemake --report report.html
+	$(VENV)/bin/snakemake --report results/report.html
+	@echo "report: $(CURDIR)/results/report.html"
 
 clean:
 	rm -rf results .snakemake

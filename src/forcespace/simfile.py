@@ -38,7 +38,25 @@ TIMESERIES = {
     "viscosity": ("eta0", "relative viscosity eta_r"),
     "frictional_fraction": ("1", "fraction of interactions in frictional contact"),
     "max_overlap": ("a", "largest overlap -min(gap)"),
+    "mean_overlap": ("a", "mean overlap -gap of the pairs in contact (0 without contacts)"),
 }
+
+#: time series added after sim-1 (sim-2): readers of older files (and of LF_DEM imports, which do
+#: not record them) get them as NaN, so that every reader can rely on TIMESERIES
+LATER_TIMESERIES = ("mean_overlap",)
+
+
+def fill_later_timeseries(ds: xr.Dataset) -> xr.Dataset:
+    """Add the LATER_TIMESERIES a file lacks, as NaN with a note (in place; returns ds)."""
+    for name in LATER_TIMESERIES:
+        if name not in ds.variables:
+            units, long_name = TIMESERIES[name]
+            values = np.full(ds.sizes.get("sample", 0), np.nan)
+            ds[name] = xr.Variable(
+                ("sample",), values, {"units": units, "long_name": f"{long_name}; not recorded in this file"}
+            )
+    return ds
+
 
 #: per-snapshot arrays: name -> (dims after `snapshot`, units)
 SNAPSHOT = {
@@ -111,7 +129,11 @@ def build_sim_dataset(
     data = {}
     n_sample = len(timeseries["strain"])
     for name, (units, long_name) in TIMESERIES.items():
-        values = np.asarray(timeseries[name], dtype=float)
+        if name not in timeseries:
+            if name not in LATER_TIMESERIES:
+                raise ContractError("sim.nc", name, "time series is missing")
+            long_name = f"{long_name}; not recorded in this file"  # e.g. an LF_DEM import
+        values = np.asarray(timeseries.get(name, np.full(n_sample, np.nan)), dtype=float)
         if values.shape != (n_sample,):
             raise ContractError("sim.nc", name, f"has shape {values.shape}, expected ({n_sample},)")
         data[name] = xr.Variable(("sample",), values, {"units": units, "long_name": long_name})
@@ -156,8 +178,9 @@ def read_sim(path) -> xr.Dataset:
         path, {k: v for k, v in required.items() if k not in TIMESERIES}, attrs=("phi", "sigma", "N")
     )
     for name in TIMESERIES:
-        if name not in ds.variables:
+        if name not in ds.variables and name not in LATER_TIMESERIES:
             raise ContractError(path, name, "is missing")
+    fill_later_timeseries(ds)
     check_ragged(ds, path, "interaction_count", "interaction")
     n = ds.sizes["particle"]
     if int(ds.attrs["N"]) != n:

@@ -105,6 +105,42 @@ properties:
         type: number
         exclusiveMinimum: 1
         default: 100000
+      contact_stiffness:
+        description: >-
+          Normal spring constant of the contacts; scaled with the imposed stress, kn = kn_per_sigma
+          sigma/sigma0 (overlaps independent of the stress), or fixed, kn = kn at every stress (LF_DEM
+          offers both; docs/contact_model.md compares them at phi = 0.80).
+        type: string
+        enum: [scaled, fixed]
+        default: scaled
+      kn_per_sigma:
+        description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled.
+        type: number
+        exclusiveMinimum: 0
+        default: 200.0
+      kn:
+        description: Normal spring constant (F0/a) at every stress, used when contact_stiffness is fixed.
+        type: number
+        exclusiveMinimum: 0
+        default: 10000.0
+      kt_ratio:
+        description: Tangential spring constant kt = kt_ratio kn (the paper uses 0.5).
+        type: number
+        minimum: 0
+        default: 0.5
+      mu:
+        description: Coulomb friction coefficient of the contacts (the paper uses 1).
+        type: number
+        minimum: 0
+        default: 1.0
+      max_overlap:
+        description: >-
+          A run fails when any overlap exceeds this (a). With soft contacts it is a limit of the
+          model, not a numerical blow-up (the paper keeps overlaps below 0.03 a); sim.nc records the
+          largest and the mean overlap of every sample.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
   rheology:
     description: Time averages and flow curves, mean-field fit and flow-state diagram, strain-rate distributions (paper Figs. 1-3).
     type: object

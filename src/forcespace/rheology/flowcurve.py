@@ -27,7 +27,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simfile import TIMESERIES
+from forcespace.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -52,15 +52,17 @@ def read_timeseries(path) -> xr.Dataset:
         raise ContractError(path, None, "file does not exist")
     try:
         with xr.open_dataset(path, engine="netcdf4") as handle:
+            present = [name for name in TIMESERIES if name in handle.variables]
             for name in TIMESERIES:
-                if name not in handle.variables:
+                if name not in handle.variables and name not in LATER_TIMESERIES:
                     raise ContractError(path, name, "is missing")
+            for name in present:
                 if handle[name].dims != ("sample",):
                     raise ContractError(path, name, f"has dims {handle[name].dims}, expected ('sample',)")
             for key in ("phi", "sigma", "N"):
                 if key not in handle.attrs:
                     raise ContractError(path, None, f"global attribute {key!r} is missing")
-            ds = handle[list(TIMESERIES)].load()
+            ds = fill_later_timeseries(handle[present].load())
             ds.attrs = dict(handle.attrs)
     except ContractError:
         raise

@@ -50,7 +50,16 @@ def add_arguments(parser) -> None:
     grp.add_argument(
         "--repulsion-unscaled", action="store_true", help="F0 exp(-h/lambda) (paper) instead of LF_DEM's"
     )
-    grp.add_argument("--kn-per-sigma", type=float, default=m.kn_per_sigma, help="kn = this * sigma (F0/a)")
+    grp.add_argument(
+        "--contact-stiffness",
+        choices=("scaled", "fixed"),
+        default=m.contact_stiffness,
+        help="kn scaled with the stress (--kn-per-sigma) or fixed (--kn) (default %(default)s)",
+    )
+    grp.add_argument(
+        "--kn-per-sigma", type=float, default=m.kn_per_sigma, help="scaled: kn = this * sigma (F0/a)"
+    )
+    grp.add_argument("--kn", type=float, default=m.kn, help="fixed: kn at every stress (F0/a)")
     grp.add_argument("--kt-ratio", type=float, default=m.kt_ratio, help="kt / kn")
     grp.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction coefficient")
     grp = parser.add_argument_group("integrator")
@@ -67,10 +76,12 @@ def add_arguments(parser) -> None:
         help="jammed when the mean eta_r over --jam-window steps exceeds this",
     )
     grp.add_argument(
+        "--max-overlap",
         "--blowup-overlap",
+        dest="blowup_overlap",
         type=float,
         default=g.blowup_overlap,
-        help="error when an overlap exceeds this (a)",
+        help="the run fails when an overlap exceeds this (a); a model limit with soft contacts",
     )
     grp.add_argument("--jam-window", type=int, default=g.jam_window, help="steps of the jamming test")
 
@@ -82,7 +93,9 @@ def params_from_args(args) -> RunParameters:
         lub_regularization=args.lub_regularization,
         repulsion_length=args.repulsion_length,
         repulsion_scaled=not args.repulsion_unscaled,
+        contact_stiffness=args.contact_stiffness,
         kn_per_sigma=args.kn_per_sigma,
+        kn=args.kn,
         kt_ratio=args.kt_ratio,
         mu=args.mu,
     )

@@ -33,8 +33,12 @@ class ModelParameters:
     repulsion_length: float = 0.02
     #: LF_DEM's F0 * a_i a_j / (a_i + a_j) amplitude (True) or the paper's unscaled F0 (False)
     repulsion_scaled: bool = True
-    #: normal spring constant per unit imposed stress: kn = kn_per_sigma * sigma/sigma0 (F0/a)
+    #: normal spring constant kn (F0/a): "scaled" with the imposed stress, kn = kn_per_sigma *
+    #: sigma/sigma0 (overlaps independent of the stress), or "fixed", kn = `kn` at every stress
+    #: (LF_DEM offers both; docs/contact_model.md compares them at phi = 0.80)
+    contact_stiffness: str = "scaled"
     kn_per_sigma: float = 200.0
+    kn: float = 10000.0
     #: kt = kt_ratio * kn
     kt_ratio: float = 0.5
     #: Coulomb friction coefficient
@@ -53,7 +57,18 @@ class ModelParameters:
             raise UserError(
                 f"{where}: rotation_stresslet must be 'YH' or 'YM', got {self.rotation_stresslet!r}"
             )
-        for name in ("lub_regularization", "lub_max_gap", "repulsion_length", "kn_per_sigma", "size_ratio"):
+        if self.contact_stiffness not in ("scaled", "fixed"):
+            raise UserError(
+                f"{where}: contact_stiffness must be 'scaled' or 'fixed', got {self.contact_stiffness!r}"
+            )
+        for name in (
+            "lub_regularization",
+            "lub_max_gap",
+            "repulsion_length",
+            "kn_per_sigma",
+            "kn",
+            "size_ratio",
+        ):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
         for name in ("kt_ratio", "mu"):
@@ -90,7 +105,8 @@ class IntegratorParameters:
     jam_time: float = 100.0
     #: step budget (0 = none)
     max_steps: int = 0
-    #: an error when any overlap exceeds this (a)
+    #: an error when any overlap exceeds this (a): with soft contacts a limit of the model (the
+    #: paper keeps overlaps below 0.03 a), with stiff ones a sign of a numerical blow-up
     blowup_overlap: float = 0.1
 
     def validate(self, where: str = "integrator") -> None:
@@ -155,7 +171,11 @@ class RunParameters:
 
 def kn_of(model: ModelParameters, sigma: float) -> float:
     """Normal spring constant kn (F0/a) at imposed stress sigma (sigma0)."""
-    return model.kn_per_sigma * sigma
+    if model.contact_stiffness == "fixed":
+        return model.kn
+    if model.contact_stiffness == "scaled":
+        return model.kn_per_sigma * sigma
+    raise ValueError(f"contact_stiffness must be 'scaled' or 'fixed', got {model.contact_stiffness!r}")
 
 
 def from_dict(d: dict) -> RunParameters:

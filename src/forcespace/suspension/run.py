@@ -29,7 +29,7 @@ from forcespace.io import check_writable, write_dataset
 from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim, snapshot
 from forcespace.suspension.initial import box_side, random_configuration
 from forcespace.suspension.integrator import PHASES, Evaluation, System, Timers
-from forcespace.suspension.params import RunParameters, from_dict
+from forcespace.suspension.params import RunParameters, from_dict, kn_of
 from forcespace.suspension.stress import lubrication_pair_forces
 
 
@@ -110,6 +110,8 @@ def _record(ts, strain, tval, ev: Evaluation, area):
         "viscosity": tot[1] / g if g != 0 else np.inf,
         "frictional_fraction": nc / ni if ni else 0.0,
         "max_overlap": max(0.0, -float(ev.gap[ev.interacting].min())) if ni else 0.0,
+        # over the pairs in contact (state > 0); 0 when there is none
+        "mean_overlap": -float(ev.gap[ev.state > 0].mean()) if nc else 0.0,
     }
     for k, v in row.items():
         ts[k].append(float(v))
@@ -203,8 +205,8 @@ def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
     att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
     att.update({f"integrator_{k}": v for k, v in vars(p.integrator).items()})
     att.update(
-        kn=m.kn_per_sigma * p.sigma,
-        kt=m.kt_ratio * m.kn_per_sigma * p.sigma,
+        kn=kn_of(m, p.sigma),
+        kt=m.kt_ratio * kn_of(m, p.sigma),
         solver=solver_name,
         repulsion_form=(
             "F0 a_i a_j/(a_i+a_j) exp(-h/lambda) (LF_DEM)"
