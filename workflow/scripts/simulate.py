@@ -11,6 +11,12 @@ for key, flag in (
     ("solver", "--solver"),
     ("lubrication_model", "--lubrication-model"),
     ("jam_viscosity", "--jam-viscosity"),
+    ("contact_stiffness", "--contact-stiffness"),
+    ("kn_per_sigma", "--kn-per-sigma"),
+    ("kn", "--kn"),
+    ("kt_ratio", "--kt-ratio"),
+    ("mu", "--mu"),
+    ("max_overlap", "--max-overlap"),
 ):
     if key in sim:
         extra += [flag, sim[key]]
