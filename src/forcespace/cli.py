@@ -26,6 +26,7 @@ STAGES = {
     "lammps-input": "forcespace.md.inputs",
     "md-trajectory": "forcespace.md.trajectory",
     "md-state": "forcespace.md.state",
+    "claims": "forcespace.claims.cli",
 }
 
 

@@ -1,0 +1,53 @@
+"""Test the paper's claims (a)-(g) on the workflow's files: claims.nc, claims.md (docs/claims.md).
+
+Each claim gets a statistic with its error, a test against a threshold fixed beforehand (the options
+below, the config's `claims` section) and a verdict: reproduced, not reproduced or not resolved.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+
+def add_arguments(parser) -> None:
+    from forcespace.claims.paper import Settings
+
+    parser.add_argument("--flowcurve", help="rheology/flowcurve.nc (the grid of state points)")
+    parser.add_argument("--meanfield", help="rheology/meanfield.nc (claim a)")
+    parser.add_argument("--pdf", help="rheology/shear_rate_pdf.nc (claim b)")
+    parser.add_argument("--clusters", nargs="*", default=[], help="clusters/*.nc (claims c, d)")
+    parser.add_argument("--potentials", nargs="*", default=[], help="potential/*.nc (claims e, f)")
+    parser.add_argument("--md-states", nargs="*", default=[], help="md/*/state.nc (claim g)")
+    parser.add_argument("--out", required=True, help="output claims.nc")
+    parser.add_argument("--markdown", required=True, help="output claims.md")
+    parser.add_argument("--html", help="output HTML table (for the Snakemake report)")
+    for f in dataclasses.fields(Settings):
+        parser.add_argument(
+            "--" + f.name.replace("_", "-"),
+            type=type(f.default),
+            default=f.default,
+            help=f"{f.metadata['help']} (default {f.default})",
+        )
+
+
+def run(args) -> int:
+    from forcespace.claims.inputs import read_inputs
+    from forcespace.claims.paper import Settings, evaluate
+    from forcespace.claims.report import claim_verdicts, write_all
+    from forcespace.claims.verdict import VERDICTS
+
+    cfg = Settings(**{f.name: getattr(args, f.name) for f in dataclasses.fields(Settings)})
+    inp = read_inputs(
+        args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states
+    )
+    rows = evaluate(inp, cfg)
+    write_all(rows, cfg, inp.sources, args.out, args.markdown, args.html)
+    for row in rows:
+        cause = f" ({row.cause})" if row.cause else ""
+        print(
+            f"claims: {row.part}: {row.value:.4g} ± {row.error:.2g} {row.test} {row.threshold:g}: "
+            f"{row.verdict_name}{cause}"
+        )
+    summary = ", ".join(f"({c}) {VERDICTS[v]}" for c, v in claim_verdicts(rows).items())
+    print(f"claims [{cfg.tier} tier]: {summary} -> {args.out}, {args.markdown}")
+    return 0

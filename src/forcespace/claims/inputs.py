@@ -1,0 +1,131 @@
+"""The workflow files the claims read, validated with the stages' own readers and grouped by state.
+
+A file that is missing, unreadable or lacks a variable a claim needs is a ContractError naming the
+file and the variable. A state point that is simply not on the grid is not an error here: the
+claim that needs it comes out "not resolved" naming it (`forcespace.claims.paper`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import xarray as xr
+
+from forcespace.clustering_cli import read_clusters
+from forcespace.io import ContractError, open_dataset
+from forcespace.potential import read_potential
+from forcespace.rheology.flowcurve import read_flowcurve
+
+#: state points match when phi and sigma agree to this many decimals (file names use %g)
+DECIMALS = 6
+
+
+def state_key(phi, sigma) -> tuple[float, float]:
+    return round(float(phi), DECIMALS), round(float(sigma), DECIMALS)
+
+
+def _require(ds: xr.Dataset, path, variables: dict, attrs=()) -> xr.Dataset:
+    """Each variable present with the given dims (NaN allowed: flagged states carry NaN)."""
+    for name, dims in variables.items():
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if tuple(ds[name].dims) != tuple(dims):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
+    for key in attrs:
+        if key not in ds.attrs:
+            raise ContractError(path, None, f"global attribute {key!r} is missing")
+    return ds
+
+
+def read_meanfield(path) -> xr.Dataset:
+    """meanfield.nc: beta per phi level, phi_C and the beta = 1 onset with errors, the fit status."""
+    ds = open_dataset(path)
+    level = ("phi_level",)
+    scalars = ("phi_C", "phi_C_err", "phi_dst_onset", "phi_dst_onset_err")
+    return _require(
+        ds,
+        path,
+        {"phi_level": level, "beta": level, "beta_err": level, **{name: () for name in scalars}},
+        attrs=("fit_status",),
+    )
+
+
+def read_pdf(path) -> xr.Dataset:
+    """shear_rate_pdf.nc: per state skewness and excess kurtosis with bootstrap errors, status."""
+    names = ("phi", "sigma", "status", "skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
+    return _require(open_dataset(path), path, {name: ("state",) for name in names})
+
+
+def read_md_state(path) -> xr.Dataset:
+    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T)."""
+    grid = ("density", "temperature")
+    names = ("label", "label_slow_anneal", "s_q_peak", "s_q_peak_err")
+    return _require(
+        open_dataset(path),
+        path,
+        {"density": ("density",), "temperature": ("temperature",), **{name: grid for name in names}},
+        attrs=("phi", "sigma", "classifier_s_q_threshold"),
+    )
+
+
+def by_state(paths, reader) -> dict:
+    """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error."""
+    out = {}
+    for path in paths:
+        ds = reader(path)
+        for key in ("phi", "sigma"):
+            if key not in ds.attrs:
+                raise ContractError(path, None, f"global attribute {key!r} is missing")
+        key = state_key(ds.attrs["phi"], ds.attrs["sigma"])
+        if key in out:
+            raise ContractError(
+                path, None, f"state point phi={key[0]:g}, sigma={key[1]:g} also in {out[key][1]}"
+            )
+        out[key] = (ds, str(path))
+    return out
+
+
+@dataclass
+class Inputs:
+    """Everything the claims read (None or empty where a file was not given)."""
+
+    flowcurve: xr.Dataset | None = None
+    meanfield: xr.Dataset | None = None
+    pdf: xr.Dataset | None = None
+    clusters: dict = field(default_factory=dict)
+    potentials: dict = field(default_factory=dict)
+    md_states: dict = field(default_factory=dict)
+    sources: dict = field(default_factory=dict)  # kind -> list of paths
+
+    def grid(self) -> list[tuple[float, float]]:
+        """The simulated state points: those of flowcurve.nc, else of every per-state file given."""
+        if self.flowcurve is not None:
+            pairs = zip(self.flowcurve["phi"].values, self.flowcurve["sigma"].values, strict=True)
+            return sorted({state_key(p, s) for p, s in pairs})
+        return sorted(set(self.clusters) | set(self.potentials))
+
+
+def read_inputs(flowcurve=None, meanfield=None, pdf=None, clusters=(), potentials=(), md_states=()) -> Inputs:
+    """Read and validate every file given; a bad one raises ContractError naming it."""
+    sources = {
+        "flowcurve": [flowcurve],
+        "meanfield": [meanfield],
+        "shear_rate_pdf": [pdf],
+        "clusters": list(clusters),
+        "potential": list(potentials),
+        "md_state": list(md_states),
+    }
+    for kind, paths in sources.items():
+        for path in paths:
+            if path is not None and not Path(path).exists():
+                raise ContractError(path, None, f"{kind} file does not exist")
+    return Inputs(
+        flowcurve=read_flowcurve(flowcurve) if flowcurve else None,
+        meanfield=read_meanfield(meanfield) if meanfield else None,
+        pdf=read_pdf(pdf) if pdf else None,
+        clusters=by_state(clusters, read_clusters),
+        potentials=by_state(potentials, read_potential),
+        md_states=by_state(md_states, read_md_state),
+        sources={k: [str(p) for p in v if p is not None] for k, v in sources.items()},
+    )

@@ -1,0 +1,156 @@
+"""claims.nc, claims.md and the HTML table of the Snakemake report, from the claims' rows."""
+
+from __future__ import annotations
+
+import dataclasses
+import html
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from forcespace.claims.paper import Settings, statements
+from forcespace.claims.verdict import VERDICTS, Row, combine, format_value
+from forcespace.io import check_writable, global_attrs, write_dataset
+
+
+def claim_verdicts(rows: list[Row]) -> dict:
+    """{claim: verdict} combined from its parts, in the order the claims come."""
+    out = {}
+    for row in rows:
+        out.setdefault(row.claim, []).append(row.verdict)
+    return {claim: combine(v) for claim, v in out.items()}
+
+
+def build_dataset(rows: list[Row], cfg: Settings, sources: dict, history: str) -> xr.Dataset:
+    def text(name):
+        return ("row", np.array([str(getattr(r, name)) for r in rows], dtype=object), {"units": "1"})
+
+    def number(name, units="see value_units"):
+        return ("row", np.array([getattr(r, name) for r in rows], dtype=float), {"units": units})
+
+    flags = {
+        "units": "1",
+        "flag_values": np.array(list(VERDICTS), dtype=np.int8),
+        "flag_meanings": " ".join(v.replace(" ", "_") for v in VERDICTS.values()),
+    }
+    verdicts = claim_verdicts(rows)
+    said = statements(cfg)
+    data = {name: text(name) for name in ("claim", "part", "statement", "statistic", "test", "cause", "note")}
+    data["value_units"] = text("units")
+    for name in ("value", "error", "threshold", "lower", "upper"):
+        data[name] = number(name)
+    data["value"][2]["long_name"] = "the claim statistic"
+    data["lower"][2]["long_name"] = "lower end of the interval the verdict used (value - n_sigmas error)"
+    data["upper"][2]["long_name"] = "upper end of the interval the verdict used (value + n_sigmas error)"
+    data["cause"][2]["long_name"] = "why a part is not resolved: error too large, input missing, fit not ok"
+    data["verdict"] = ("row", np.array([r.verdict for r in rows], dtype=np.int8), flags)
+    data["claim_verdict"] = ("claim_id", np.array(list(verdicts.values()), dtype=np.int8), flags)
+    data["claim_statement"] = (
+        "claim_id",
+        np.array([said[c] for c in verdicts], dtype=object),
+        {"units": "1"},
+    )
+    ds = xr.Dataset(data, coords={"claim_id": ("claim_id", list(verdicts), {"units": "1"})})
+    parameters = {**dataclasses.asdict(cfg), "inputs": sources}
+    ds.attrs.update(global_attrs("forcespace claims of the paper with verdicts", parameters, None, history))
+    ds.attrs.update(tier=cfg.tier, n_sigmas=cfg.n_sigmas)
+    return ds
+
+
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _part_line(r: Row) -> tuple[str, ...]:
+    verdict = r.verdict_name + (f" ({r.cause})" if r.cause else "")
+    return (
+        r.part,
+        r.statement,
+        r.statistic,
+        f"{format_value(r)} {r.units}".strip(),
+        f"{r.test} {r.threshold:g}",
+        verdict,
+        r.note,
+    )
+
+
+HEADER = ("part", "claim", "statistic", "value", "test", "verdict", "note")
+
+
+def markdown(rows: list[Row], cfg: Settings, sources: dict) -> str:
+    verdicts = claim_verdicts(rows)
+    said = statements(cfg)
+    out = [
+        "# Claims of the paper, tested on this workflow's files",
+        "",
+        f"Statistics of the **{cfg.tier}** tier (config `claims.tier`). Each part tests its statistic's "
+        f"interval (value ± {cfg.n_sigmas:g} standard errors) against a threshold fixed in the config "
+        "before the study ran (docs/claims.md). Not resolved: the interval straddles the threshold "
+        "(error too large), or an input is missing, or a fit is not ok; the note says which.",
+        "",
+        "| claim | statement | verdict |",
+        "|---|---|---|",
+        *(f"| ({c}) | {_cell(said[c])} | **{VERDICTS[v]}** |" for c, v in verdicts.items()),
+        "",
+        "| " + " | ".join(HEADER) + " |",
+        "|" + "---|" * len(HEADER),
+        *("| " + " | ".join(_cell(x) for x in _part_line(r)) + " |" for r in rows),
+        "",
+        "Inputs: " + "; ".join(f"{k}: {len(v)} file(s)" for k, v in sources.items()) + ".",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def html_table(rows: list[Row], cfg: Settings) -> str:
+    colour = {0: "#d4edda", 1: "#f8d7da", 2: "#fff3cd"}
+    body = "\n".join(
+        f'<tr style="background:{colour[r.verdict]}">'
+        + "".join(f"<td>{html.escape(str(x))}</td>" for x in _part_line(r))
+        + "</tr>"
+        for r in rows
+    )
+    verdicts = claim_verdicts(rows)
+    said = statements(cfg)
+    summary = "\n".join(
+        f'<tr style="background:{colour[v]}"><td>({c})</td><td>{html.escape(said[c])}</td>'
+        f"<td><b>{VERDICTS[v]}</b></td></tr>"
+        for c, v in verdicts.items()
+    )
+    head = "".join(f"<th>{h}</th>" for h in HEADER)
+    return (
+        "<!DOCTYPE html>\n<html><head><meta charset='utf-8'><title>claims</title>"
+        "<style>table{border-collapse:collapse;font:13px sans-serif}td,th{border:1px solid #999;"
+        "padding:3px 6px;vertical-align:top;text-align:left}</style></head><body>\n"
+        f"<p>Statistics of the <b>{html.escape(cfg.tier)}</b> tier; intervals of value ± "
+        f"{cfg.n_sigmas:g} standard errors against thresholds fixed in the config (docs/claims.md).</p>\n"
+        f"<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>\n{summary}</table><br>\n"
+        f"<table><tr>{head}</tr>\n{body}</table>\n</body></html>\n"
+    )
+
+
+def _atomic_text(text: str, path: Path) -> Path:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def write_all(rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims") -> list[Path]:
+    """Write claims.nc, claims.md (and the HTML table), each atomically, all checked writable first."""
+    paths = [check_writable(p) for p in (out_nc, out_md, out_html) if p is not None]
+    ds = build_dataset(rows, cfg, sources, history)
+    texts = [markdown(rows, cfg, sources)] + ([html_table(rows, cfg)] if out_html is not None else [])
+    write_dataset(ds, paths[0])
+    for text, path in zip(texts, paths[1:], strict=True):
+        _atomic_text(text, path)
+    return paths

@@ -1,0 +1,163 @@
+"""Verdicts: a statistic's interval against a fixed threshold (docs/claims.md "Verdicts").
+
+A statistic v with standard error e gives the interval [v - k e, v + k e] (k = n_sigmas); a count
+gives its bounds directly. A test `v > t` is reproduced when the whole interval lies above t, not
+reproduced when it lies below, and not resolved when it straddles t (error too large). A claim is
+reproduced when all its parts are, not reproduced when any part is not, else not resolved. A part
+whose input is missing or whose fit is not ok is not resolved, and says which.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+REPRODUCED, NOT_REPRODUCED, NOT_RESOLVED = 0, 1, 2
+VERDICTS = {REPRODUCED: "reproduced", NOT_REPRODUCED: "not reproduced", NOT_RESOLVED: "not resolved"}
+#: why a part is not resolved ("" when it is resolved)
+ERROR_TOO_LARGE, INPUT_MISSING, FIT_NOT_OK = "error too large", "input missing", "fit not ok"
+#: the tests a part can make: value above, below, or |value| below the threshold; a count at least it
+TESTS = (">", "<", "|x| <", ">=")
+
+
+@dataclass
+class Row:
+    """One tested part of a claim."""
+
+    claim: str  # "a" .. "g"
+    part: str  # "a1", ...
+    statement: str  # what the paper says, in a line
+    statistic: str  # what is computed, from which files
+    units: str
+    test: str  # one of TESTS
+    threshold: float
+    value: float = math.nan
+    error: float = math.nan
+    lower: float = math.nan  # the interval the verdict used
+    upper: float = math.nan
+    verdict: int = NOT_RESOLVED
+    cause: str = ""  # ERROR_TOO_LARGE, INPUT_MISSING, FIT_NOT_OK or ""
+    note: str = ""  # states used, per-state values, exclusions
+
+    @property
+    def verdict_name(self) -> str:
+        return VERDICTS[self.verdict]
+
+
+def interval(value: float, error: float, n_sigmas: float) -> tuple[float, float]:
+    return value - n_sigmas * error, value + n_sigmas * error
+
+
+def decide(test: str, threshold: float, lower: float, upper: float) -> int:
+    """The verdict of `test` against `threshold` for a statistic known to lie in [lower, upper]."""
+    if test not in TESTS:
+        raise ValueError(f"unknown test {test!r}; known: {TESTS}")
+    if not (math.isfinite(lower) and math.isfinite(upper)):
+        return NOT_RESOLVED
+    if test == "|x| <":  # the interval of |x|
+        lower, upper = (0.0, max(-lower, upper)) if lower < 0 < upper else sorted((abs(lower), abs(upper)))
+        test = "<"
+    if test == ">":
+        return REPRODUCED if lower > threshold else NOT_REPRODUCED if upper < threshold else NOT_RESOLVED
+    if test == ">=":
+        return REPRODUCED if lower >= threshold else NOT_REPRODUCED if upper < threshold else NOT_RESOLVED
+    return REPRODUCED if upper < threshold else NOT_REPRODUCED if lower > threshold else NOT_RESOLVED
+
+
+def tested(row: Row, value: float, error: float, n_sigmas: float, note: str = "") -> Row:
+    """Fill `row` with a statistic and its error and decide it."""
+    row.value, row.error = float(value), float(error)
+    if not math.isfinite(row.value):
+        return unresolved(row, ERROR_TOO_LARGE, f"the statistic is not finite. {note}".strip())
+    if not (math.isfinite(row.error) and row.error >= 0):
+        return unresolved(row, ERROR_TOO_LARGE, f"no error estimate (error = {row.error}). {note}".strip())
+    row.lower, row.upper = interval(row.value, row.error, n_sigmas)
+    return _decided(row, note)
+
+
+def bounded(row: Row, value: float, lower: float, upper: float, note: str = "") -> Row:
+    """Fill `row` with a statistic known within [lower, upper] (a count with uncertain members)."""
+    row.value, row.lower, row.upper = float(value), float(lower), float(upper)
+    row.error = (row.upper - row.lower) / 2
+    return _decided(row, note)
+
+
+def _decided(row: Row, note: str) -> Row:
+    row.verdict = decide(row.test, row.threshold, row.lower, row.upper)
+    row.cause = ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else ""
+    row.note = note
+    return row
+
+
+def tested_all(row: Row, labels, values, errors, n_sigmas: float, note: str = "") -> Row:
+    """The test must hold for every (value, error): each is decided, and the row reports the one
+    that decides (the clearest failure; else an unresolved one; else the pass closest to the
+    threshold)."""
+    if len(values) == 0:
+        return unresolved(row, INPUT_MISSING, note or "no state point to test")
+    parts = []
+    for lab, v, e in zip(labels, values, errors, strict=True):
+        r = tested(Row(row.claim, row.part, "", "", row.units, row.test, row.threshold), v, e, n_sigmas)
+        parts.append((lab, r))
+    listing = "; ".join(f"{lab}: {_pm(r.value, r.error)} ({r.verdict_name})" for lab, r in parts)
+    verdicts = [r.verdict for _, r in parts]
+    if NOT_REPRODUCED in verdicts:
+        lab, decisive = max((p for p in parts if p[1].verdict == NOT_REPRODUCED), key=lambda p: _margin(p[1]))
+    else:
+        pick = [p for p in parts if p[1].verdict == NOT_RESOLVED] or parts
+        lab, decisive = min(pick, key=lambda p: _margin(p[1]))
+    row.value, row.error, row.lower, row.upper = (
+        decisive.value,
+        decisive.error,
+        decisive.lower,
+        decisive.upper,
+    )
+    row.verdict = max(verdicts, key=lambda v: (v == NOT_REPRODUCED, v == NOT_RESOLVED))
+    row.cause = ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else ""
+    if row.verdict == NOT_RESOLVED and any(r.cause != ERROR_TOO_LARGE for _, r in parts if r.cause):
+        row.cause = next(r.cause for _, r in parts if r.cause)
+    row.note = "; ".join(x for x in (f"decided by {lab}", listing, note) if x)
+    return row
+
+
+def _margin(row: Row) -> float:
+    """Distance of a decided interval from the threshold (how close it came to the other side)."""
+    if not (math.isfinite(row.lower) and math.isfinite(row.upper)):
+        return -math.inf
+    t = row.threshold
+    if row.test == "|x| <":
+        return t - max(abs(row.lower), abs(row.upper))
+    return min(abs(row.lower - t), abs(row.upper - t))
+
+
+def unresolved(row: Row, cause: str, reason: str) -> Row:
+    """A part that cannot be decided: input missing, fit not ok, or error too large, with why."""
+    if cause not in (ERROR_TOO_LARGE, INPUT_MISSING, FIT_NOT_OK):
+        raise ValueError(f"unknown cause {cause!r}")
+    row.verdict, row.cause, row.note = NOT_RESOLVED, cause, reason
+    return row
+
+
+def combine(verdicts) -> int:
+    """A claim's verdict from its parts' verdicts."""
+    verdicts = list(verdicts)
+    if NOT_REPRODUCED in verdicts:
+        return NOT_REPRODUCED
+    if not verdicts or NOT_RESOLVED in verdicts:
+        return NOT_RESOLVED
+    return REPRODUCED
+
+
+def _pm(value: float, error: float) -> str:
+    if not math.isfinite(value):
+        return "NaN"
+    if not math.isfinite(error) or error == 0:
+        return f"{value:.4g}"
+    return f"{value:.4g} ± {error:.2g}"
+
+
+def format_value(row: Row) -> str:
+    """The statistic as printed in the tables: value ± error, or value in [lower, upper] for counts."""
+    if row.test == ">=" and math.isfinite(row.value):
+        return f"{row.value:g} (bounds {row.lower:g} to {row.upper:g})"
+    return _pm(row.value, row.error)
