@@ -54,7 +54,7 @@ properties:
         minimum: 0
         default: 1
       max_wall_minutes:
-        description: Wall-time budget of one run; a run that reaches it stops cleanly (flagged jammed if its shear rate collapsed).
+        description: "Wall-time safety net of one run (not a cost setting: set the cost through strain, n_particles and the grid). A run that reaches it stops cleanly, says so loudly in its log and is flagged truncated (never jammed: jammed means the shear rate collapsed); downstream stages use the strain it has."
         type: number
         exclusiveMinimum: 0
         default: 20
@@ -640,6 +640,11 @@ properties:
             type: integer
             minimum: 1
             default: 2000
+          bump_delta_chi2_min:
+            description: "The Gaussian bump is kept only where it is significant: its Delta chi^2 over the well-only fit (divided by the full fit's reduced chi^2 when that is above 1) must reach this; otherwise the well-only fit (A = 0, fit_model lj) is the result, in potential.nc, the figures and the LAMMPS input. 11.34 is chi^2 with 3 degrees of freedom at p = 0.01 (h0 and w free make the null distribution wider: a conservative choice)."
+            type: number
+            minimum: 0
+            default: 11.34
           h0_starts:
             description: Extra starts of the fit with the bump centre h0 spread evenly over the fit range (the bump makes the fit non-convex); the lowest chi^2 is kept. 0 uses the initial guess only.
             type: integer
@@ -719,3 +724,124 @@ properties:
         type: integer
         minimum: 1
         default: 20
+  claims:
+    description: The paper's claims (a)-(g) tested on the workflow's files, each with a statistic, its error, a test against a threshold fixed here before the study runs, and a verdict (docs/claims.md).
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      tier:
+        description: Label of the statistics tier (quick for the default grid), printed above the claims table so that quick-tier verdicts are read as such.
+        type: string
+        default: quick
+      n_sigmas:
+        description: Half-width of a statistic's interval in standard errors; a part is decided only when the whole interval lies on one side of its threshold, else it is not resolved (error too large).
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+      phi_cst:
+        description: Packing fraction of the CST side of claims (c)-(g) (the paper's 0.76); a grid without it gives not-resolved rows naming it.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.9
+        default: 0.76
+      phi_dst:
+        description: Packing fraction of the DST side of claims (b)-(g) (the paper's 0.80).
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.9
+        default: 0.8
+      phi_pdf_cst:
+        description: CST packing fraction of the strain-rate PDFs of claim (b) (the paper's 0.77).
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.9
+        default: 0.77
+      paper_phi_c:
+        description: The paper's phi_C, against which claim (a) tests the fitted DST envelope's minimum.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.9
+        default: 0.785
+      phi_tolerance:
+        description: Claim (a) agreement in packing fraction; largest |phi_C - paper_phi_c| and |phi(beta = 1) - phi_C| accepted (about half the grid spacing of the paper's phi).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.01
+      dst_sigma_min:
+        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (d1) and (e2) (the paper's non-Gaussian regime starts at sigma = 2).
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
+      gaussian_max:
+        description: Claim (b) near Gaussian; the mean over the DST range of d = sqrt(S^2 + K^2/4) (S skewness, K excess kurtosis; 0 for a Gaussian, 3.61 for an exponential) must lie below this.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      non_gaussian_min:
+        description: Claim (b) markedly non-Gaussian; the mean d over the DST range at phi_dst must lie above this.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+      real_space_max_distance:
+        description: Claim (c) indistinguishable; largest over common stresses of max_s |N_c/N(phi_cst) - N_c/N(phi_dst)| (fraction of particles) must lie below this.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+      plateau_s_min:
+        description: Lower end of the s* window (h*) in which claim (d) looks for the plateau of force-space N_c(s*).
+        type: number
+        minimum: 0
+        default: 0.05
+      plateau_s_max:
+        description: Upper end of the s* window (h*) of the plateau search (within clusters.s_force).
+        type: number
+        exclusiveMinimum: 0
+        default: 2.5
+      plateau_rate_fraction:
+        description: Claim (d) plateau; the longest run of s* where -d ln N_c/ds* is below this fraction of its mean over the window, with faster decay on both sides.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.25
+      plateau_min_length:
+        description: Claim (d) a plateau is present when longer than this (h*; four smoothing widths of clusters.smoothing_force), absent when shorter.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.2
+      shoulder_h_min:
+        description: Lower end of the h* window of the V* shoulder of claim (e) (around the paper's h* = 2).
+        type: number
+        exclusiveMinimum: 0
+        default: 1.7
+      shoulder_h_max:
+        description: Upper end of the h* window of the V* shoulder.
+        type: number
+        exclusiveMinimum: 0
+        default: 2.3
+      shoulder_min_excess:
+        description: Claim (e) a shoulder is present when V* - V_well averaged over the window exceeds this (units of V*), suppressed when below.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+      shoulder_bootstrap_samples:
+        description: Parametric bootstrap replicates (V* redrawn within V_err, the well refitted) for the error of the shoulder excess.
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 200
+      shoulder_seed:
+        description: Seed of the shoulder bootstrap.
+        type: integer
+        minimum: 0
+        default: 1
+      c2_flat_max:
+        description: Claim (f) flat at phi_cst; |d c2 / d ln sigma| / |mean c2| must lie below this (10 % change of c2 per e-fold of stress).
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+      md_min_changed:
+        description: Claim (g) the MD state diagrams differ when at least this many common (density, T) points change label, counting only settled labels.
+        type: integer
+        minimum: 1
+        default: 1

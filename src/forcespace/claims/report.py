@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import html
+import math
 import os
 import tempfile
 from pathlib import Path
@@ -66,11 +67,12 @@ def _cell(text: str) -> str:
 
 def _part_line(r: Row) -> tuple[str, ...]:
     verdict = r.verdict_name + (f" ({r.cause})" if r.cause else "")
+    units = "" if r.units == "1" or not math.isfinite(r.value) else f" {r.units}"
     return (
         r.part,
         r.statement,
         r.statistic,
-        f"{format_value(r)} {r.units}".strip(),
+        format_value(r) + units,
         f"{r.test} {r.threshold:g}",
         verdict,
         r.note,
