@@ -12,7 +12,7 @@ simulate:
   sample_interval: 0.01
   snapshot_interval: 0.5
   seed: 1
-  max_wall_minutes: 4
+  max_wall_minutes: 30  # a safety net only: a run that reaches it is truncated, not jammed
   checkpoint_minutes: 3
   method: implicit
   disp_max: 0.005  # eta_r within 2 % of a 16x smaller step (benchmarks/README.md)
@@ -120,6 +120,7 @@ potential:
     upper: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
     max_evaluations: 2000
     h0_starts: 4
+    bump_delta_chi2_min: 11.34
     on_failure: note
   q_max: 10.0
   n_q: 401

@@ -7,7 +7,7 @@ simulate:
   strain: 0.6
   transient_strain: 0.2
   snapshot_interval: 0.2
-  max_wall_minutes: 3
+  max_wall_minutes: 10
 rheology:
   transient_strain: 0.2
 md:

@@ -309,7 +309,7 @@ def test_fit_failure_note_keeps_g_and_says_why(stage_files):
     argv = ["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--max-evaluations", "2"]
     assert main([*argv, "--on-fit-failure", "note"]) == 0
     ds = read_potential(out)
-    assert ds.attrs["fit_status"].startswith("failed:") and "phi=0.78 sigma=2" in ds.attrs["fit_status"]
+    assert ds.attrs["fit_status"] == "failed" and "phi=0.78 sigma=2" in ds.attrs["fit_status_reason"]
     assert np.all(np.isnan(ds["fit_parameters"].values)) and np.all(np.isnan(ds["V_q"].values))
     good = read_potential(stage_files / "potential.nc")
     np.testing.assert_array_equal(ds["g"].values, good["g"].values)

@@ -173,7 +173,8 @@ def test_fewer_points_than_parameters():
         mf.fit_meanfield(phi[:5], sigma[:5], eta[:5], 0.02 * eta[:5])
     fc = _flowcurve(phi[:4], sigma[:4], eta[:4])
     ds = build_meanfield_dataset(fc)  # note mode: written, with NaN parameters and the reason
-    assert ds.attrs["fit_status"].startswith("4 flowing state points for 5 free parameters")
+    assert ds.attrs["fit_status"] == "failed"
+    assert ds.attrs["fit_status_reason"].startswith("4 flowing state points for 5 free parameters")
     assert np.all(np.isnan(ds["fit_parameters"].values))
     assert ds.attrs["paper_fit_status"] == "ok"  # two jamming fractions from four points still work
     with pytest.raises(mf.MeanFieldError, match="4 flowing state points"):
@@ -183,7 +184,8 @@ def test_fewer_points_than_parameters():
 def test_all_jammed():
     fc = _flowcurve([0.8, 0.8, 0.82], [1.0, 10.0, 10.0], [1e6, 1e7, 1e7], jammed=[1, 1, 1])
     ds = build_meanfield_dataset(fc)
-    assert "all 3 state points are excluded" in ds.attrs["fit_status"]
+    assert ds.attrs["fit_status"] == "failed"
+    assert "all 3 state points are excluded" in ds.attrs["fit_status_reason"]
     assert ds.attrs["diagram_source"] == "none"
     assert list(ds["flow_state"].values) == [2, 2, 2]
     assert ds.attrs["excluded_points"].count("jammed") == 3

@@ -43,6 +43,10 @@ BASE = [
         (["--n", "4"], "n = 4"),
         (["--strain", "-1"], "strain"),
         (["--disp-max", "0"], "disp_max"),
+        (["--max-wall-minutes", "0"], "max_wall_minutes"),
+        (["--max-wall-minutes", "-2"], "max_wall_minutes"),
+        (["--max-steps", "0"], "max_steps"),
+        (["--max-steps", "-5"], "max_steps"),
     ],
 )
 def test_bad_input_names_parameter_and_writes_nothing(tmp_path, capsys, args, word):

@@ -200,16 +200,27 @@ def test_sigma_small_has_no_contacts(tmp_path):
 def test_dense_high_stress_ends_cleanly():
     """phi = 0.82, sigma = 100: ends on its budget, flagged or flowing, never NaN."""
     ds, _ = _run(None, n=120, phi=0.82, sigma=100.0, strain=0.5, integrator={"max_steps": 150})
-    assert ds.attrs["jammed"] in (0, 1)
+    assert ds.attrs["jammed"] == int(ds.attrs["stop_reason"] == "shear rate collapsed")
+    assert ds.attrs["truncated"] == int(ds.attrs["stop_reason"] == "step budget")
     assert ds.attrs["stop_reason"] in ("strain", "step budget", "shear rate collapsed")
     for name in ("shear_rate", "stress_xy", "viscosity", "max_overlap"):
         assert np.all(np.isfinite(ds[name].values)), name
     assert float(ds["max_overlap"].max()) < 0.1
 
 
-def test_jammed_flag_on_collapse_and_budget():
+def test_jammed_on_collapse_truncated_on_budget():
+    # a freely flowing run stopped by its step budget is truncated, not jammed
     ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, integrator={"max_steps": 20})
-    assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "step budget"
+    assert ds.attrs["stop_reason"] == "step budget"
+    assert ds.attrs["jammed"] == 0 and ds.attrs["truncated"] == 1
+    assert float(ds["shear_rate"].values[-1]) > 0
+    # the same on a wall-time budget (a safety net that fires at once): truncated, said in the log
+    log = io.StringIO()
+    p = RunParameters(n=150, phi=0.78, sigma=2.0, strain=1.0, max_wall_minutes=1e-6)
+    ds = simulate(p, progress=log)
+    assert ds.attrs["stop_reason"] == "wall-time budget"
+    assert ds.attrs["jammed"] == 0 and ds.attrs["truncated"] == 1
+    assert "TRUNCATED (not jammed)" in log.getvalue()
     # stopped before the transient ended: the final state is kept as the one snapshot, and flagged
     ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, transient_strain=0.5, integrator={"max_steps": 20})
     assert ds.sizes["snapshot"] == 1 and ds.attrs["snapshot_before_transient"] == 1
@@ -222,6 +233,7 @@ def test_jammed_flag_on_collapse_and_budget():
         integrator={"jam_viscosity": 1.0, "jam_window": 5, "jam_time": 0.01},
     )
     assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "shear rate collapsed"
+    assert ds.attrs["truncated"] == 0
 
 
 def test_reproducible_from_seed():

@@ -147,6 +147,8 @@ def analyse(params, covariance, q, cut: float, q_fit_max: float, stability_q_max
     err = np.sqrt(np.clip(np.diag(covariance), 0, None))
     J = np.zeros((central.size, params.size))
     for k in range(params.size):
+        if not covariance[k, k] > 0:  # fixed or undefined (the well-only model's A, h0, w): no error
+            continue
         # step: a small fraction of the standard error (linear regime), never below round-off
         step = max(1e-3 * err[k], 1e-7 * max(abs(params[k]), 1e-3))
         plus, minus = params.copy(), params.copy()
@@ -177,6 +179,19 @@ def analyse(params, covariance, q, cut: float, q_fit_max: float, stability_q_max
         "stability": stability,
         "stability_q_max": np.asarray(stability_q_max, dtype=float),
     }
+
+
+def lowq_status(result: dict, fit_status: str) -> tuple[str, str]:
+    """(status, reason) of the low-q quartic of an `analyse` result, by `forcespace.fitstatus`'s rule:
+    failed with the potential fit, unresolved where c2 (the coefficient the paper reads) is smaller
+    than its error (propagated from the potential fit's covariance). How c2 moves with the fit range
+    is in `stability`, beside it."""
+    from forcespace import fitstatus
+
+    if fit_status == fitstatus.FAILED:
+        return fitstatus.FAILED, "the potential fit failed"
+    c2, c2_err = float(result["lowq"][1]), float(result["lowq_err"][1])
+    return fitstatus.fit_status(["c2"], [c2], [c2_err])
 
 
 def failed(q, cut: float, q_fit_max: float, stability_q_max=()) -> dict:

@@ -12,6 +12,7 @@ g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform (`
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass, field
 
@@ -19,6 +20,7 @@ import numpy as np
 import xarray as xr
 from scipy import optimize
 
+from forcespace import fitstatus
 from forcespace.io import ContractError, global_attrs, open_dataset, write_dataset
 
 #: fit parameters in the order of `fit_parameters[parameter]`
@@ -34,19 +36,29 @@ class FitError(ValueError):
 # --------------------------------------------------------------------------- model
 
 
+def _gauss(h, A, h0, w):
+    """exp(-(h - h0)^2 / (2 w^2)), and 0 in the well-only model (A = 0, h0 and w undefined: NaN)."""
+    with np.errstate(invalid="ignore"):
+        return np.where(A == 0, 0.0, np.exp(-((h - h0) ** 2) / (2.0 * w * w)))
+
+
 def lj_gauss(h, eps, s, A, h0, w):
-    """V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); h, s, h0, w in h*."""
+    """V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); h, s, h0, w in h*.
+
+    A = 0 is the well-only model: h0 and w may then be NaN (undefined) and drop out."""
     h = np.asarray(h, dtype=float)
     x6 = (s / h) ** 6
-    return 4.0 * eps * (x6 * x6 - x6) + A * np.exp(-((h - h0) ** 2) / (2.0 * w * w))
+    return 4.0 * eps * (x6 * x6 - x6) + A * _gauss(h, A, h0, w)
 
 
 def lj_gauss_derivative(h, eps, s, A, h0, w):
     """dV/dh of `lj_gauss` (the pair force is -dV/dh)."""
     h = np.asarray(h, dtype=float)
     x6 = (s / h) ** 6
-    gauss = np.exp(-((h - h0) ** 2) / (2.0 * w * w))
-    return 4.0 * eps * (-12.0 * x6 * x6 + 6.0 * x6) / h - A * (h - h0) / (w * w) * gauss
+    gauss = _gauss(h, A, h0, w)
+    with np.errstate(invalid="ignore"):
+        bump = np.where(A == 0, 0.0, A * (h - h0) / (w * w) * gauss)
+    return 4.0 * eps * (-12.0 * x6 * x6 + 6.0 * x6) / h - bump
 
 
 def lj_gauss_jacobian(h, eps, s, A, h0, w):
@@ -201,16 +213,8 @@ def fit_lj_gauss(
     cov = (vt[keep].T / sv[keep] ** 2) @ vt[keep]
     dof = n - len(PARAMETERS)
     chi2 = float(np.sum(res.fun**2)) / dof
-    # significance of the bump: the LJ well alone (A = 0), fitted to the same points
-    lj = optimize.least_squares(
-        lambda p: (lj_gauss(hs, p[0], p[1], 0.0, 1.0, 1.0) - Vs) / es,
-        res.x[:2],
-        bounds=(lower[:2], upper[:2]),
-        method="trf",
-        x_scale="jac",
-        max_nfev=max_nfev,
-    )
-    delta = float(np.sum(lj.fun**2) - np.sum(res.fun**2))
+    well = _fit_well(hs, Vs, es, res.x[:2], lower[:2], upper[:2], max_nfev, h_min, h_max)
+    delta = float(well.chi2_reduced * well.dof - np.sum(res.fun**2))
     return FitResult(
         params=res.x,
         errors=np.sqrt(np.clip(np.diag(cov), 0, None)),
@@ -223,8 +227,61 @@ def fit_lj_gauss(
         extra={
             "active_bounds": [PARAMETERS[i] for i in np.flatnonzero(res.active_mask)],
             "bump_delta_chi2": delta,
+            "well_only": well,
         },
     )
+
+
+def _fit_well(hs, Vs, es, start, lower, upper, max_nfev, h_min, h_max) -> FitResult:
+    """The LJ well alone (A = 0; h0 and w undefined, NaN) fitted to the same points."""
+    res = optimize.least_squares(
+        lambda p: (lj_gauss(hs, p[0], p[1], 0.0, np.nan, np.nan) - Vs) / es,
+        np.clip(start, lower, upper),
+        jac=lambda p: lj_gauss_jacobian(hs, p[0], p[1], 0.0, 1.0, 1.0)[:, :2] / es[:, None],
+        bounds=(lower, upper),
+        method="trf",
+        x_scale="jac",
+        max_nfev=max_nfev,
+    )
+    J = res.jac
+    cov = np.zeros((len(PARAMETERS), len(PARAMETERS)))
+    cov[:2, :2] = np.linalg.pinv(J.T @ J)
+    dof = len(hs) - 2
+    return FitResult(
+        params=np.array([res.x[0], res.x[1], 0.0, np.nan, np.nan]),
+        errors=np.array([math.sqrt(max(cov[0, 0], 0)), math.sqrt(max(cov[1, 1], 0)), 0.0, np.nan, np.nan]),
+        covariance=cov,
+        chi2_reduced=float(np.sum(res.fun**2)) / dof,
+        dof=dof,
+        h_min=float(h_min),
+        h_max=float(h_max),
+        n_points=len(hs),
+        extra={"active_bounds": [PARAMETERS[i] for i in np.flatnonzero(res.active_mask)]},
+    )
+
+
+#: the model names of potential.nc's attribute fit_model
+MODEL_FULL, MODEL_WELL = "lj_gauss", "lj"
+
+
+def select_model(full: FitResult, bump_delta_chi2_min: float) -> tuple[FitResult, str, str, str, float]:
+    """The resolved model of a converged fit: (fit, model, status, reason, significance).
+
+    The bump is kept only where it is significant: its Delta chi^2 (LJ alone minus LJ + Gaussian),
+    divided by the full fit's reduced chi^2 when that exceeds 1 (errors that understate the
+    scatter must not make a bump significant), must reach `bump_delta_chi2_min`. Otherwise the
+    well-only fit is the result. The status of the chosen model follows `forcespace.fitstatus`.
+    """
+    significance = full.extra["bump_delta_chi2"] / max(full.chi2_reduced, 1.0)
+    if significance >= bump_delta_chi2_min:
+        chosen, model, free = full, MODEL_FULL, PARAMETERS
+    else:
+        chosen, model, free = full.extra["well_only"], MODEL_WELL, PARAMETERS[:2]
+    k = [PARAMETERS.index(p) for p in free]
+    status, reason = fitstatus.fit_status(
+        free, chosen.params[k], chosen.errors[k], chosen.extra.get("active_bounds", [])
+    )
+    return chosen, model, status, reason, float(significance)
 
 
 def failed_fit(h_min: float, h_max: float) -> FitResult:
@@ -267,6 +324,7 @@ def build_potential_dataset(
     pair_counts=None,
     pair_counts_raw=None,
     x_scaled=None,
+    full_fit: FitResult | None = None,
 ) -> xr.Dataset:
     """Assemble potential.nc. `fourier` is the dict of `forcespace.fourier.analyse`; the scaled fit
     V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
@@ -283,7 +341,7 @@ def build_potential_dataset(
         "V_err": _var("h", V_err, "1", "standard error of V (g_err / g)", comment="NaN where g = 0"),
         "g_raw": _var("h", g_raw, "1", "g*(h) of all height vertices (not coarse-grained)"),
         "g_raw_err": _var("h", g_raw_err, "1", "bootstrap standard error of g_raw"),
-        "V_fit": _var("h", lj_gauss(h, *fit.params), "1", "fitted LJ + Gaussian V(h)"),
+        "V_fit": _var("h", lj_gauss(h, *fit.params), "1", "fitted V(h), the model of attribute fit_model"),
         "fit_parameters": _var("parameter", fit.params, "mixed", MODEL, parameter_units=str(PARAMETER_UNITS)),
         "fit_parameters_err": _var("parameter", fit.errors, "mixed", "standard errors of fit_parameters"),
         "fit_covariance": _var(("parameter", "parameter_b"), fit.covariance, "mixed", "fit covariance"),
@@ -298,6 +356,9 @@ def build_potential_dataset(
         "q_min_err": _var((), f["q_min_err"], inv, "error of q_min propagated from the fit covariance"),
         "V_scaled": _var("x", scaled_curve(x_scaled, fit.params), "1", "scaled fit V(x s) / eps"),
     }
+    if full_fit is not None:  # the LJ + Gaussian fit beside the chosen model: the bump's amplitude
+        data["full_fit_parameters"] = _var("parameter", full_fit.params, "mixed", MODEL)
+        data["full_fit_parameters_err"] = _var("parameter", full_fit.errors, "mixed", "standard errors")
     if pair_counts is not None:
         data["pair_count"] = (
             "h",
@@ -324,7 +385,7 @@ def build_potential_dataset(
         fit_h_min=float(fit.h_min),
         fit_h_max=float(fit.h_max),
         fit_active_bounds=",".join(fit.extra.get("active_bounds", [])) or "none",
-        fit_bump_delta_chi2=float(fit.extra.get("bump_delta_chi2", np.nan)),
+        fit_bump_delta_chi2=float((full_fit or fit).extra.get("bump_delta_chi2", np.nan)),
         fit_bump_delta_chi2_comment="chi^2(LJ alone) - chi^2(LJ + Gaussian) on the fit points; without a "
         "bump it is of order chi^2_3 (larger, as h0 and w are free: look-elsewhere)",
         q_fit_max=float(fourier["q_fit_max"]),
@@ -345,7 +406,7 @@ def write_potential(ds: xr.Dataset, path):
 
 def read_potential(path) -> xr.Dataset:
     """Open potential.nc and check its contract: V may hold NaN where g = 0, the fit values are NaN
-    only when attribute fit_status is not 'ok' (`--on-fit-failure note`)."""
+    only when attribute fit_status is 'failed' (`--on-fit-failure note`), h0 and w in the well-only model."""
     ds = open_dataset(
         path,
         {
@@ -358,7 +419,10 @@ def read_potential(path) -> xr.Dataset:
         attrs=("phi", "sigma", "l_bin", "fit_chi2_reduced", "fit_h_min", "fit_h_max"),
     )
     # the fit and what follows from it are finite unless fit_status says the fit failed
-    failed = str(ds.attrs.get("fit_status", "ok")) != "ok"
+    failed = str(ds.attrs.get("fit_status", "ok")) == fitstatus.FAILED
+    # the well-only model (fit_model = "lj", A = 0) leaves h0 and w undefined (NaN)
+    well_only = str(ds.attrs.get("fit_model", MODEL_FULL)) == MODEL_WELL
+    undefined = {"fit_parameters": [3, 4], "fit_parameters_err": [3, 4]} if well_only else {}
     fit_vars = {
         "fit_parameters": ("parameter",),
         "fit_parameters_err": ("parameter",),
@@ -371,8 +435,10 @@ def read_potential(path) -> xr.Dataset:
             raise ContractError(path, name, "is missing")
         if tuple(ds[name].dims) != dims:
             raise ContractError(path, name, f"has dims {ds[name].dims}, expected {dims}")
-        if not failed and not np.all(np.isfinite(ds[name].values)):
-            raise ContractError(path, name, "contains non-finite values (and fit_status is 'ok')")
+        values = np.delete(ds[name].values, undefined.get(name, []), axis=0)
+        if not failed and not np.all(np.isfinite(values)):
+            status = ds.attrs.get("fit_status", "ok")
+            raise ContractError(path, name, f"contains non-finite values (and fit_status is {status!r})")
     names = [str(p) for p in ds["parameter"].values]
     if names != list(PARAMETERS):
         raise ContractError(path, "parameter", f"is {names}, expected {list(PARAMETERS)}")

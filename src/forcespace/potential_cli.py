@@ -11,14 +11,24 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import time
 
 import numpy as np
 
-from forcespace import fourier
+from forcespace import fitstatus, fourier
 from forcespace.coarse import read_coarse, read_points
 from forcespace.correlation import cell_widths, g_of_snapshots
-from forcespace.potential import PARAMETERS, FitError, failed_fit, fit_lj_gauss, initial_guess, v_from_g
+from forcespace.potential import (
+    MODEL_FULL,
+    PARAMETERS,
+    FitError,
+    failed_fit,
+    fit_lj_gauss,
+    initial_guess,
+    select_model,
+    v_from_g,
+)
 
 DEFAULT_LOWER = ["0.001", "auto", "-20", "0.5", "0.05"]
 #: 'auto' lower bound of s, in units of l_bin: g* = 0 below l_bin, so the LJ wall there is not
@@ -75,6 +85,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
     parser.add_argument(
+        "--bump-delta-chi2-min",
+        type=float,
+        default=11.34,
+        help="the Gaussian bump is kept only when its Delta chi^2 (over the well alone, divided by the "
+        "full fit's reduced chi^2 when above 1) reaches this; 11.34 = chi^2_3 at p = 0.01",
+    )
+    parser.add_argument(
         "--h0-starts",
         type=int,
         default=4,
@@ -110,6 +127,8 @@ def run(args) -> int:
     for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
         if not getattr(args, name) > 0:
             raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+    if not args.bump_delta_chi2_min >= 0:
+        raise UserError(f"--bump-delta-chi2-min must be >= 0, got {args.bump_delta_chi2_min}")
     if args.h0_starts < 0:
         raise UserError(f"--h0-starts must be >= 0, got {args.h0_starts}")
     if args.n_q < 8:
@@ -149,9 +168,9 @@ def run(args) -> int:
     h_min = l_bin if args.fit_h_min is None else args.fit_h_min
     cut = args.fit_h_max if args.cut is None else args.cut
     q = np.linspace(0.0, args.q_max, args.n_q)
-    status = "ok"
+    status, reason, model, significance, full = fitstatus.FAILED, "", MODEL_FULL, math.nan, None
     try:
-        fit = fit_lj_gauss(
+        full = fit_lj_gauss(
             h,
             V,
             V_err,
@@ -169,15 +188,20 @@ def run(args) -> int:
             raise
         # keep g* and V* of this state point; the fit and everything from it is NaN, and says why
         print(f"potential {state}: WARNING: {err}; writing NaN fit (--on-fit-failure note)")
-        status = f"failed: {err}"
+        reason = str(err)
         fit = failed_fit(h_min, args.fit_h_max)
-    if status == "ok":
+    if full is not None:
+        fit, model, status, reason, significance = select_model(full, args.bump_delta_chi2_min)
+        if status != fitstatus.OK:
+            print(f"potential {state}: WARNING: fit_status {status}: {reason}")
+    if status != fitstatus.FAILED:
         try:
             ft = fourier.analyse(fit.params, fit.covariance, q, cut, args.q_fit_max, stability)
         except ValueError as err:
             raise UserError(f"{state}: Fourier analysis: {err}") from err
     else:
         ft = fourier.failed(q, cut, args.q_fit_max, stability)
+    lowq_status, lowq_reason = fourier.lowq_status(ft, status)
     print(
         f"potential {state}: {len(points)} snapshots, {np.mean([len(p) for p in points]):.1f} points each; "
         f"g in {t_g:.2f} s; fit {dict(zip(PARAMETERS, np.round(fit.params, 4), strict=True))} "
@@ -203,6 +227,12 @@ def run(args) -> int:
         ),
         fourier_h_m=float(ft["h_m"]),
         fit_status=status,
+        fit_status_reason=reason or "none",
+        fit_model=model,
+        fit_model_rule=f"Gaussian bump kept when bump_significance >= {args.bump_delta_chi2_min:g}",
+        bump_significance=significance,
+        lowq_status=lowq_status,
+        lowq_status_reason=lowq_reason or "none",
     )
     params = {k: v for k, v in vars(args).items() if k != "func"}
     out = build_potential_dataset(
@@ -219,6 +249,7 @@ def run(args) -> int:
         f"python -m forcespace potential {args.coarse} --out {args.out}",
         pair_counts=cg["counts"].sum(0),
         pair_counts_raw=raw["counts"].sum(0),
+        full_fit=full,
     )
     write_dataset(out, args.out)
     return 0

@@ -22,7 +22,25 @@ from forcespace.io import (
     ragged_block,
 )
 
-CONTRACT_VERSION = "sim-1"
+#: sim-2 adds the attribute `truncated` (in sim-1 files a budget stop also set `jammed` = 1) and the
+#: time series `mean_overlap` (LATER_TIMESERIES)
+CONTRACT_VERSION = "sim-2"
+
+#: stop reasons of a run that ran out of its budget: truncated, never jammed
+BUDGET_STOPS = ("step budget", "wall-time budget")
+
+
+def run_flags(attrs) -> tuple[bool, bool]:
+    """(jammed, truncated) of a run from its global attributes.
+
+    `jammed` is physics only: the shear rate collapsed. A run stopped by a wall-time or step budget
+    is truncated; sim-1 files flagged it jammed too, and their `stop_reason` tells the two apart.
+    """
+    reason = str(attrs.get("stop_reason", ""))
+    truncated = bool(int(attrs.get("truncated", 0))) or reason in BUDGET_STOPS
+    jammed = bool(int(attrs.get("jammed", 0))) and reason not in BUDGET_STOPS
+    return jammed, truncated
+
 
 #: time series on `sample`: name -> (units, description)
 TIMESERIES = {

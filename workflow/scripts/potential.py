@@ -26,6 +26,7 @@ with logged(snakemake):
             "--upper", five(fit["upper"][k] for k in ("eps", "s", "A", "h0", "w")),
             "--max-evaluations", fit["max_evaluations"],
             "--h0-starts", fit["h0_starts"],
+            "--bump-delta-chi2-min", fit["bump_delta_chi2_min"],
             "--on-fit-failure", fit["on_failure"],
             "--q-max", pot["q_max"],
             "--n-q", pot["n_q"],

@@ -57,23 +57,36 @@ def read_potential(path) -> dict:
     """The fit parameters (eps, s, A, h0, w) and attributes phi, sigma of a potential.nc."""
     ds = open_dataset(path)
     status = str(ds.attrs.get("fit_status", "ok"))
-    if status != "ok":
-        message = f"the fit failed (fit_status: {status}); nothing to simulate"
+    reason = str(ds.attrs.get("fit_status_reason", ""))
+    if status == "failed" or status.startswith("failed:"):
+        message = (
+            f"the fit failed (fit_status: {status}{': ' + reason if reason else ''}); nothing to simulate"
+        )
         raise ContractError(path, "fit_parameters", message)
     if "fit_parameters" not in ds or ds["fit_parameters"].dims != ("parameter",):
         raise ContractError(path, "fit_parameters", "is missing or not on dimension 'parameter'")
-    if not np.all(np.isfinite(ds["fit_parameters"].values)):
-        values = ds["fit_parameters"].values
+    values = ds["fit_parameters"].values
+    well_only = str(ds.attrs.get("fit_model", "lj_gauss")) == "lj"  # A = 0; h0, w undefined (NaN)
+    if not np.all(np.isfinite(values[:2] if well_only else values)):
         raise ContractError(path, "fit_parameters", f"contains non-finite values {values}")
     names = [str(p) for p in ds["parameter"].values]
     missing = [p for p in PARAMETERS if p not in names]
     if missing:
         raise ContractError(path, "parameter", f"lacks fit parameters {missing} (has {names})")
     params = {p: float(ds["fit_parameters"].sel(parameter=p)) for p in PARAMETERS}
-    for p in ("s", "w"):
+    for p in ("s",) if well_only else ("s", "w"):
         if not params[p] > 0:
             raise ContractError(path, "fit_parameters", f"{p} = {params[p]} must be > 0")
-    return {"params": params, "phi": ds.attrs.get("phi"), "sigma": ds.attrs.get("sigma"), "path": str(path)}
+    if well_only and params["A"] != 0:
+        raise ContractError(path, "fit_parameters", f"A = {params['A']} in the well-only model (must be 0)")
+    return {
+        "params": params,
+        "phi": ds.attrs.get("phi"),
+        "sigma": ds.attrs.get("sigma"),
+        "path": str(path),
+        "fit_status": status,
+        "fit_model": "lj" if well_only else "lj_gauss",
+    }
 
 
 def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
@@ -149,12 +162,14 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     tau = s * math.sqrt(1.0 / depth)
     meta = {
         "potential": pot["path"], "phi": pot["phi"], "sigma": pot["sigma"], "fit_parameters": params,
+        "potential_fit_status": pot["fit_status"], "potential_fit_model": pot["fit_model"],
         "eps_well": depth, "r_well": r_well, "tau": tau, "table_keyword": TABLE_KEYWORD,
         "table_r_min": r_min, "overlap": OVERLAP * s, "energy_shift": v_cut,
         "force_at_cutoff": f_cut, **asdict(p),
     }  # fmt: skip
     comments = (
-        f"forcespace pair table: LJ + Gauss fit of {pot['path']} (phi={pot['phi']}, sigma={pot['sigma']})\n"
+        f"forcespace pair table: {'LJ well-only' if pot['fit_model'] == 'lj' else 'LJ + Gauss'} fit of "
+        f"{pot['path']} (phi={pot['phi']}, sigma={pot['sigma']}; fit_status {pot['fit_status']})\n"
         f"V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); "
         + ", ".join(f"{k}={v:.10g}" for k, v in params.items())
         + f"\nlengths h*, energies V; cut at {p.cutoff:g} and shifted by -V(cutoff) = {-v_cut:.6g}; "

@@ -354,7 +354,21 @@ def build_state(
         attrs=global_attrs("force-space MD state diagram", parameters, attrs.get("seed"), history),
     )  # fmt: skip
     ds.attrs.update(
-        {k: attrs[k] for k in ("phi", "sigma", "eps_well", "s", "h0", "A", "r_well") if k in attrs}
+        {
+            k: attrs[k]
+            for k in (
+                "phi",
+                "sigma",
+                "eps_well",
+                "s",
+                "h0",
+                "A",
+                "r_well",
+                "potential_fit_status",
+                "potential_fit_model",
+            )
+            if k in attrs
+        }
     )
     ds.attrs.update({f"classifier_{k}": (str(v) if k == "cutoff" else v) for k, v in settings.items()})
     checked = slow >= 0

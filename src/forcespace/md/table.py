@@ -21,20 +21,17 @@ from pathlib import Path
 
 import numpy as np
 
+from forcespace import potential
 from forcespace.io import ContractError, check_writable
 
-PARAMETERS = ("eps", "s", "A", "h0", "w")
+PARAMETERS = potential.PARAMETERS
 SPACINGS = ("r", "rsq")
 
 
 def lj_gauss(r, eps, s, A, h0, w):
-    """Energy V(r) and force F(r) = -dV/dr of the LJ well + Gaussian bump (lengths h*, energies V)."""
-    r = np.asarray(r, dtype=float)
-    x6 = (s / r) ** 6
-    gauss = A * np.exp(-((r - h0) ** 2) / (2.0 * w**2))
-    energy = 4.0 * eps * (x6 * x6 - x6) + gauss
-    force = 24.0 * eps * (2.0 * x6 * x6 - x6) / r + gauss * (r - h0) / w**2
-    return energy, force
+    """Energy V(r) and force F(r) = -dV/dr of the LJ well + Gaussian bump (lengths h*, energies V);
+    the model of `forcespace.potential` (A = 0: the well-only model, h0 and w undefined)."""
+    return potential.lj_gauss(r, eps, s, A, h0, w), -potential.lj_gauss_derivative(r, eps, s, A, h0, w)
 
 
 def grid(r_min: float, cutoff: float, n: int, spacing: str = "r") -> np.ndarray:

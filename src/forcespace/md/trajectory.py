@@ -189,7 +189,9 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
          "N": n, "density": n / area, "temperature": t_star, "eps_well": eps, "tau": tau,
          "anneal_rate": meta["anneal_rate"],
          "r_well": meta["r_well"], "cutoff": meta["cutoff"], "h0": meta["fit_parameters"]["h0"],
-         "A": meta["fit_parameters"]["A"], "s": meta["fit_parameters"]["s"]}
+         "A": meta["fit_parameters"]["A"], "s": meta["fit_parameters"]["s"],
+         "potential_fit_status": meta.get("potential_fit_status", "ok"),
+         "potential_fit_model": meta.get("potential_fit_model", "lj_gauss")}
     )  # fmt: skip
     return write_dataset(ds, out_path)
 

@@ -102,14 +102,22 @@ def plot_potential(datasets, paths, h_max: float | None = None):
                 f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, "
                 f"s={p[1]:.2f}$\\pm${e[1]:.2f}, A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
             )
-            if str(d.attrs.get("fit_status", "ok")) != "ok":
-                label = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: fit failed (fit_status)"
+            status = str(d.attrs.get("fit_status", "ok"))
+            if str(d.attrs.get("fit_model", "lj_gauss")) == "lj":
+                label = (
+                    f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: well only (bump not significant), "
+                    f"$\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, s={p[1]:.2f}$\\pm${e[1]:.2f}"
+                )
+            if status != "ok":
+                label = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: fit {status}" + (
+                    "" if status == "failed" else f" ({str(d.attrs.get('fit_status_reason', ''))[:40]})"
+                )
             left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt=".", color=c, alpha=0.6)
             hf = h[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])]
             left.plot(
                 hf,
                 d["V_fit"].values[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])],
-                "-",
+                "-" if status == "ok" else ":",  # a fit that is not ok is dotted
                 color=c,
                 label=label,
             )
@@ -174,11 +182,20 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
             color=COLORS[r % len(COLORS)],
             label=f"$\\phi$ = {phi:g}",
         )
+        # a c2 whose status is not ok (unresolved, or from a fit that is not ok): a grey ring
+        bad = np.array(
+            [
+                str(d.attrs.get("lowq_status", "ok")) != "ok" or str(d.attrs.get("fit_status", "ok")) != "ok"
+                for d in rows[phi]
+            ]
+        )
+        bl.plot(sig[bad], c2[bad], "o", ms=9, mfc="none", mec="0.5", mew=0.8)
         # the same coefficient from the other low-q fit ranges: how stable it is
         for d, s in zip(rows[phi], sig, strict=True):
             alt = d["lowq_stability"].values[:, 1]
             bl.plot(np.full(alt.size, 1.12 * s), alt, "_", color=COLORS[r % len(COLORS)], ms=5, alpha=0.8)
     bl.plot([], [], "_", color="0.4", label="other $q_h$ fit ranges (offset right)")
+    bl.plot([], [], "o", ms=9, mfc="none", mec="0.5", mew=0.8, label="status not ok (unresolved)")
     bl.set_xscale("log")
     bl.set_xlabel("$\\sigma_{xy}/\\sigma_0$")
     q_fit = datasets[0].attrs["q_fit_max"]

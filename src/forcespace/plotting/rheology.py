@@ -18,12 +18,15 @@ def _color(k):
 def plot_flow_curve(fc, mf, paths, title: str | None = None):
     """Fig. 1: eta_r against sigma/sigma0 per phi (log-log) with errors, the fitted mean-field curves
     (solid), the paper's constants with fitted jamming fractions (dashed), the eta_r ~ sigma line and
-    the jammed state points (crosses, at the top edge when their eta_r is not finite)."""
+    the jammed state points (crosses, at the top edge when their eta_r is not finite). Truncated runs
+    (stopped by a budget, flowing) are drawn with a grey ring around their marker; a beta or a fit
+    whose status is not ok says so in the legend."""
     fig, ax = figure(5.2, 3.0)
     phi, sigma = fc["phi"].values, fc["sigma"].values
     eta, err = fc["viscosity"].values, fc["viscosity_err"].values
     used = mf["used_in_fit"].values.astype(bool)
     jammed = fc["jammed"].values.astype(bool)
+    truncated = (fc["status"].values.astype(int) & TRUNCATED_BIT).astype(bool)
     levels = mf["phi_level"].values
     s_curve = mf["sigma_curve"].values
     finite = np.isfinite(eta) & (eta > 0)
@@ -37,7 +40,11 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         label = f"$\\phi$ = {level:g}" + (
             f", $\\beta$ = {beta:.3g} $\\pm$ {beta_err:.2g}" if math.isfinite(beta) else ""
         )
+        if "beta_status" in mf and str(mf["beta_status"].values[k]) not in ("ok", "failed"):
+            label += f" ({mf['beta_status'].values[k]})"
         ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=label)
+        cut = at & truncated & finite & ~jammed
+        ax.plot(sigma[cut], eta[cut], "o", ms=9, mfc="none", mec="0.5", mew=0.8)
         other = at & ~used & ~jammed & finite
         ax.plot(sigma[other], eta[other], m, mfc="none", color=c)
         jam = at & jammed
@@ -50,6 +57,8 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         ax.plot([], [], "kx", ms=6, label="jammed")
     if np.any(~used & ~jammed & finite):
         ax.plot([], [], "ko", mfc="none", label="not fitted (flagged)")
+    if np.any(truncated & finite & ~jammed):
+        ax.plot([], [], "o", ms=9, mfc="none", mec="0.5", mew=0.8, label="truncated (budget), not jammed")
     flowing = used & finite
     if flowing.any():  # eta_r ~ sigma through the geometric centre of the flowing points
         s_ref = math.exp(np.mean(np.log(sigma[flowing])))
@@ -64,7 +73,9 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     ax.set_ylabel("$\\eta_r$")
     status = mf.attrs.get("fit_status", "ok")
     if status != "ok":
-        ax.text(0.02, 0.02, f"no mean-field fit: {status}"[:90], transform=ax.transAxes, fontsize=6)
+        why = mf.attrs.get("fit_status_reason", "")
+        head = "no mean-field fit" if status == "failed" else f"mean-field fit {status}"
+        ax.text(0.02, 0.02, f"{head}: {why}"[:110], transform=ax.transAxes, fontsize=6)
     if title:
         ax.set_title(title)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
@@ -72,6 +83,8 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
 
 
 STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
+#: the truncated bit of flowcurve.nc's status (forcespace.rheology.flowcurve.STATUS_TRUNCATED)
+TRUNCATED_BIT = 8
 
 
 def plot_state_diagram(mf, paths):
@@ -103,14 +116,22 @@ def plot_state_diagram(mf, paths):
         if at.any():
             kw = {"mfc": "none"} if code in (0, 1) else {}
             ax.plot(phi[at], sigma[at], marker, color="0.2" if code != 3 else "0.6", ms=5, label=label, **kw)
+    if "run_state" in mf:  # truncated runs keep their flow state, and are ringed
+        cut = mf["run_state"].values == 2
+        if cut.any():
+            ax.plot(
+                phi[cut], sigma[cut], "o", ms=10, mfc="none", mec="0.5", mew=0.8, label="truncated (budget)"
+            )
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)
     ax.set_ylim(sigma.min() / 5, sigma.max() * 5)
     ax.set_xlabel("$\\phi$")
     ax.set_ylabel("$\\sigma_{xy} / \\sigma_0$")
     source = mf.attrs.get("diagram_source", "fit")
-    if source != "fit":
-        ax.text(0.02, 0.02, f"lines from: {source}", transform=ax.transAxes, fontsize=6)
+    status = mf.attrs.get("fit_status", "ok")
+    if source != "fit" or status != "ok":
+        note = f"lines from: {source}" + (f"; fit_status {status}" if status != "ok" else "")
+        ax.text(0.02, 0.02, note, transform=ax.transAxes, fontsize=6)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return save(fig, paths)
 
@@ -133,6 +154,8 @@ def plot_shear_rate_pdf(pdf, phis, paths, notes=()):
             label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
             if int(r.status) & 1:
                 label += " (jammed)"
+            elif int(r.status) & TRUNCATED_BIT:
+                label += " (truncated)"
             yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
             fmt = MARKERS[j % len(MARKERS)] + "-"
             ax.errorbar(u[ok], p[ok], yerr=yerr, fmt=fmt, color=_color(j), ms=2.5, lw=0.8, label=label)

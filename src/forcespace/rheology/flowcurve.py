@@ -8,7 +8,11 @@ measured shear stress, each with a block-averaged standard error. One block leng
 longest any of its averaged quantities needs, is stated with the autocorrelation time.
 
 Runs flagged `jammed`, with fewer than `min_blocks` blocks after the transient, or with non-finite
-samples are kept but flagged in `status` (a bit mask); the mean-field fit leaves them out.
+samples are kept but flagged in `status` (a bit mask); the mean-field fit leaves them out. A run
+stopped by a wall-time or step budget is `truncated`: its averages use the strain it has, with the
+block errors that strain gives, and it is fitted like any other run when it has enough blocks. The
+one state of every point is `run_state` (flowing, jammed, truncated, too few samples, non-finite;
+docs/contracts.md).
 """
 
 from __future__ import annotations
@@ -27,7 +31,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries
+from forcespace.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries, run_flags
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -38,8 +42,27 @@ AVERAGED = {
     "frictional_fraction": ("1", "time-averaged fraction of frictional contacts"),
 }
 
-STATUS_OK, STATUS_JAMMED, STATUS_FEW_SAMPLES, STATUS_NONFINITE = 0, 1, 2, 4
-STATUS_MEANINGS = "jammed too_few_samples non_finite_samples"
+STATUS_OK, STATUS_JAMMED, STATUS_FEW_SAMPLES, STATUS_NONFINITE, STATUS_TRUNCATED = 0, 1, 2, 4, 8
+STATUS_MASKS = [1, 2, 4, 8]
+STATUS_MEANINGS = "jammed too_few_samples non_finite_samples truncated"
+
+#: the one state of a point, from its status bits in this order of precedence
+RUN_STATES = ("flowing", "jammed", "truncated", "too_few_samples", "non_finite")
+RUN_STATE_MEANINGS = " ".join(RUN_STATES)
+
+
+def run_state(status: int) -> int:
+    """Index into RUN_STATES of a status bit mask: jammed, then non-finite, too few samples and
+    truncated (a truncated run with enough samples is still fitted, and says it was cut short)."""
+    if status & STATUS_JAMMED:
+        return RUN_STATES.index("jammed")
+    if status & STATUS_NONFINITE:
+        return RUN_STATES.index("non_finite")
+    if status & STATUS_FEW_SAMPLES:
+        return RUN_STATES.index("too_few_samples")
+    if status & STATUS_TRUNCATED:
+        return RUN_STATES.index("truncated")
+    return RUN_STATES.index("flowing")
 
 
 def read_timeseries(path) -> xr.Dataset:
@@ -103,8 +126,10 @@ def state_point_averages(
         raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
     series = sampled_series(ds, transient_strain, path)
     n = len(series["strain"])
-    status = STATUS_JAMMED if int(ds.attrs.get("jammed", 0)) else STATUS_OK
+    jammed, truncated = run_flags(ds.attrs)
+    status = (STATUS_JAMMED if jammed else STATUS_OK) | (STATUS_TRUNCATED if truncated else STATUS_OK)
     out = {"phi": phi, "sigma": sigma, "n_samples": n, "status": status}
+    out["stop_reason"] = str(ds.attrs.get("stop_reason", ""))
     out["sampled_strain"] = float(series["strain"][-1] - series["strain"][0]) if n > 1 else 0.0
     finite = n > 0 and all(np.all(np.isfinite(series[k])) for k in (*AVERAGED, "time"))
     nan_result = {name: math.nan for name in AVERAGED} | {f"{name}_err": math.nan for name in AVERAGED}
@@ -202,8 +227,19 @@ def build_flowcurve_dataset(
     data["status"] = (
         dims,
         col["status"].astype(np.int32),
-        {"units": "1", "flag_masks": [1, 2, 4], "flag_meanings": STATUS_MEANINGS},
+        {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
     )
+    data["run_state"] = (
+        dims,
+        np.array([run_state(int(v)) for v in col["status"]], dtype=np.int8),
+        {
+            "units": "1",
+            "flag_values": list(range(len(RUN_STATES))),
+            "flag_meanings": RUN_STATE_MEANINGS,
+            "long_name": "state of the run: one label per point",
+        },
+    )
+    data["stop_reason"] = (dims, np.array(col["stop_reason"], dtype=object), {"units": "1"})
     data["source"] = (dims, np.array(sources, dtype=object), {"units": "1", "long_name": "sim.nc file"})
     data["weighting_rule"] = (dims, np.array(col["weighting_rule"], dtype=object), {"units": "1"})
     parameters = {

@@ -31,13 +31,19 @@ from forcespace.rheology.averages import (
     sample_weights,
 )
 from forcespace.rheology.flowcurve import (
+    RUN_STATE_MEANINGS,
+    RUN_STATES,
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
+    STATUS_MASKS,
     STATUS_MEANINGS,
     STATUS_NONFINITE,
+    STATUS_TRUNCATED,
     read_timeseries,
+    run_state,
     sampled_series,
 )
+from forcespace.simfile import run_flags
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
@@ -182,7 +188,8 @@ def build_pdf_dataset(
     for k, (ds, path) in enumerate(runs):
         series = sampled_series(ds, transient_strain, path)
         gd = series["shear_rate"]
-        status = STATUS_JAMMED if int(ds.attrs.get("jammed", 0)) else 0
+        jammed, truncated = run_flags(ds.attrs)
+        status = (STATUS_JAMMED if jammed else 0) | (STATUS_TRUNCATED if truncated else 0)
         row = {"phi": float(ds.attrs["phi"]), "sigma": float(ds.attrs["sigma"]), "n_samples": len(gd)}
         if not np.all(np.isfinite(gd)) or not np.all(np.isfinite(series["time"])):
             status |= STATUS_NONFINITE
@@ -221,7 +228,12 @@ def build_pdf_dataset(
         "status": (
             state,
             col("status").astype(np.int32),
-            {"units": "1", "flag_masks": [1, 2, 4], "flag_meanings": STATUS_MEANINGS},
+            {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
+        ),
+        "run_state": (
+            state,
+            np.array([run_state(int(r["status"])) for r in rows], dtype=np.int8),
+            {"units": "1", "flag_values": list(range(len(RUN_STATES))), "flag_meanings": RUN_STATE_MEANINGS},
         ),
         "source": (state, np.array([r["source"] for r in rows], dtype=object), {"units": "1"}),
     }

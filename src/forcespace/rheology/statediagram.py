@@ -18,9 +18,18 @@ import math
 import numpy as np
 import xarray as xr
 
+from forcespace import fitstatus
 from forcespace.io import global_attrs
 from forcespace.rheology import meanfield as mf
-from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, STATUS_JAMMED, STATUS_NONFINITE
+from forcespace.rheology.flowcurve import (
+    RUN_STATE_MEANINGS,
+    RUN_STATES,
+    STATUS_FEW_SAMPLES,
+    STATUS_JAMMED,
+    STATUS_NONFINITE,
+    STATUS_TRUNCATED,
+    run_state,
+)
 
 FLOW_STATE_MEANINGS = "CST DST jammed excluded"
 
@@ -35,7 +44,8 @@ def exclusions(fc: xr.Dataset) -> list[str]:
         if status & STATUS_JAMMED or int(fc["jammed"].values[k]):
             why.append("jammed")
         if status & STATUS_FEW_SAMPLES:
-            why.append("too few samples")
+            cut = f" (truncated: {fc['stop_reason'].values[k]})" if status & STATUS_TRUNCATED else ""
+            why.append("too few samples" + cut)
         if status & STATUS_NONFINITE:
             why.append("non-finite samples")
         if not (math.isfinite(eta) and eta > 0):
@@ -47,10 +57,23 @@ def exclusions(fc: xr.Dataset) -> list[str]:
 
 
 def _try_fit(phi, sigma, eta, err, fixed, error_scaling):
+    """(fit or None, status, reason) by `forcespace.fitstatus`'s rule on the free parameters."""
     try:
-        return mf.fit_meanfield(phi, sigma, eta, err, fixed=fixed, error_scaling=error_scaling), "ok"
+        fit = mf.fit_meanfield(phi, sigma, eta, err, fixed=fixed, error_scaling=error_scaling)
     except mf.MeanFieldError as e:
-        return None, str(e)
+        return None, fitstatus.FAILED, str(e)
+    names = [n for n, free in zip(mf.PARAMETERS, fit.free, strict=True) if free]
+    k = np.flatnonzero(fit.free)
+    bounds = next((n for n in fit.notes if n.startswith("parameters at a bound")), "")
+    at_bound = [n for n in names if f"'{n}'" in bounds]
+    return (fit, *fitstatus.fit_status(names, fit.parameters[k], fit.err[k], at_bound))
+
+
+def beta_status(beta: float, beta_err: float, n_points: int) -> tuple[str, str]:
+    """Status of the thickening exponent of one phi (`forcespace.fitstatus`'s rule)."""
+    if n_points < 2:
+        return fitstatus.FAILED, f"{n_points} flowing point(s) on the thickening branch (need 2)"
+    return fitstatus.fit_status(["beta"], [beta], [beta_err])
 
 
 def build_meanfield_dataset(
@@ -73,12 +96,14 @@ def build_meanfield_dataset(
     eta, eta_err = fc["viscosity"].values.astype(float), fc["viscosity_err"].values.astype(float)
     reasons = exclusions(fc)
     used = np.array([r == "" for r in reasons])
-    fit, status = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], None, error_scaling)
+    fit, status, reason = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], None, error_scaling)
     if fit is None and not used.any():
-        status = f"all {len(phi)} state points are excluded (jammed, too few samples or non-finite)"
+        reason = f"all {len(phi)} state points are excluded (jammed, too few samples or non-finite)"
     if fit is None and on_failure == "error":
-        raise mf.MeanFieldError(f"mean-field fit impossible: {status}")
-    paper_fit, paper_status = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling)
+        raise mf.MeanFieldError(f"mean-field fit impossible: {reason}")
+    paper_fit, paper_status, paper_reason = _try_fit(
+        phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling
+    )
 
     dims_p = ("parameter",)
     nan5 = np.full(5, np.nan)
@@ -116,6 +141,11 @@ def build_meanfield_dataset(
         model = np.where(np.isfinite(model), model, np.nan)
     ds["used_in_fit"] = (("state",), used.astype(np.int8), {"units": "1"})
     ds["exclusion_reason"] = (("state",), np.array(reasons, dtype=object), {"units": "1"})
+    ds["run_state"] = (
+        ("state",),
+        np.array([run_state(int(v)) for v in fc["status"].values], dtype=np.int8),
+        {"units": "1", "flag_values": list(range(len(RUN_STATES))), "flag_meanings": RUN_STATE_MEANINGS},
+    )
     ds["viscosity_model"] = (("state",), model, {"units": "eta0", "long_name": "fitted model at the point"})
     ds["viscosity_model_err"] = (
         ("state",),
@@ -130,6 +160,7 @@ def build_meanfield_dataset(
     n_thick = np.zeros(len(levels), np.int64)
     s_lo, s_hi = beta.copy(), beta.copy()
     verdict = np.full(len(levels), -1, np.int8)
+    b_status, b_reason = [], []
     flow_state = np.where(used, 0, 3).astype(np.int8)
     jammed = (fc["status"].values & STATUS_JAMMED).astype(bool) | fc["jammed"].values.astype(bool)
     flow_state[jammed] = 2
@@ -146,6 +177,9 @@ def build_meanfield_dataset(
         top = sigma[branch].max() if len(branch) else (sigma[at].max() if len(at) else -np.inf)
         jams_above = bool(np.any(jammed & (phi == level) & (sigma > top))) and len(at) > 0
         verdict[k] = mf.dst_verdict(beta[k], beta_err[k], dst_sigmas, jams_above)
+        st, why = beta_status(beta[k], beta_err[k], n_thick[k])
+        b_status.append(st)
+        b_reason.append(why)
         if len(branch):
             s_lo[k], s_hi[k] = sigma[branch].min(), sigma[branch].max()
         if verdict[k] >= 1:
@@ -162,6 +196,12 @@ def build_meanfield_dataset(
             "beta_err": (dl, beta_err, {"units": "1"}),
             "beta_chi2_reduced": (dl, beta_chi2, {"units": "1", "long_name": "NaN for two-point branches"}),
             "thickening_points": (dl, n_thick, {"units": "1"}),
+            "beta_status": (
+                dl,
+                np.array(b_status, dtype=object),
+                {"units": "1", "values": " ".join(fitstatus.STATUSES)},
+            ),
+            "beta_status_reason": (dl, np.array(b_reason, dtype=object), {"units": "1"}),
             "thickening_sigma_min": (dl, s_lo, {"units": "sigma0"}),
             "thickening_sigma_max": (dl, s_hi, {"units": "sigma0"}),
             "dst_verdict": (
@@ -268,13 +308,15 @@ def build_meanfield_dataset(
     )
     out.attrs.update(
         fit_status=status,
-        fit_note="; ".join(fit.notes) if fit else f"no fit: {status}",
+        fit_status_reason=reason or "none",
+        fit_note="; ".join(fit.notes) if fit else f"no fit: {reason}",
         fit_chi2=fit.chi2 if fit else math.nan,
         fit_dof=fit.dof if fit else 0,
         fit_chi2_reduced=fit.chi2_reduced if fit else math.nan,
         fit_error_scale=fit.error_scale if fit else math.nan,
         fit_points=int(used.sum()),
         paper_fit_status=paper_status,
+        paper_fit_status_reason=paper_reason or "none",
         paper_fit_chi2_reduced=paper_fit.chi2_reduced if paper_fit else math.nan,
         diagram_source="fit" if fit else ("paper fit" if paper_fit else "none"),
         phi_C_interior=int(interior),

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-from forcespace.simfile import TIMESERIES, build_sim_dataset
+from forcespace.simfile import BUDGET_STOPS, TIMESERIES, build_sim_dataset
 
 
 def ar1(n: int, rho: float, rng: np.random.Generator) -> np.ndarray:
@@ -32,8 +32,10 @@ def synthetic_sim(
     jammed: bool = False,
     seed: int = 0,
     n_particles: int = 4,
+    stop_reason: str | None = None,
 ):
-    """A contract-conforming sim dataset whose mean shear rate is sigma / eta_r."""
+    """A contract-conforming sim dataset whose mean shear rate is sigma / eta_r; `stop_reason`
+    (default: 'shear rate collapsed' when jammed, else 'strain') sets `truncated` as the simulator does."""
     rng = np.random.default_rng(seed)
     g0 = sigma / eta_r
     x = ar1(n_samples, rho, rng)
@@ -50,6 +52,14 @@ def synthetic_sim(
     ts["pressure"] = 2.0 * sigma * (1 + rel_noise * x)
     ts["frictional_fraction"] = np.clip(np.exp(-1.0 / sigma) + 0.01 * ar1(n_samples, rho, rng), 0, 1)
     ts["max_overlap"] = np.full(n_samples, 0.01)
-    attrs = {"phi": float(phi), "sigma": float(sigma), "N": n_particles, "jammed": int(jammed)}
+    reason = stop_reason or ("shear rate collapsed" if jammed else "strain")
+    attrs = {
+        "phi": float(phi),
+        "sigma": float(sigma),
+        "N": n_particles,
+        "jammed": int(jammed),
+        "truncated": int(reason in BUDGET_STOPS),
+        "stop_reason": reason,
+    }
     params = {"synthetic": True, "eta_r": eta_r, "rho": rho, "rel_noise": rel_noise}
     return build_sim_dataset(ts, [], np.ones(n_particles), attrs, params, seed, "forcespace synthetic sim")

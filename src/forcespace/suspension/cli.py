@@ -1,9 +1,10 @@
 """Run one stress-controlled 2D suspension simulation (LF-DEM model) and write its sim.nc.
 
 Units: lengths in a, stresses in sigma0 = F0/(6 pi a^2), strain dimensionless, time in
-1/gammadot0. Starts from a seeded random configuration, or from a snapshot of any sim.nc
-(--initial). Checkpoints every --checkpoint-minutes of wall time and continues from the
-checkpoint with --resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
+1/gammadot0. Starts from a seeded random configuration, from a snapshot of any sim.nc (--initial;
+its model parameters unless given here) or from a configuration file (docs/contracts.md).
+Checkpoints every --checkpoint-minutes of wall time and continues from the checkpoint with
+--resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
 the dynamics blows up (the message names the step, the strain and the pair).
 """
 
@@ -32,12 +33,23 @@ def add_arguments(parser) -> None:
     a("--sample-interval", type=float, default=d.sample_interval, help="strain between time-series samples")
     a("--snapshot-interval", type=float, default=d.snapshot_interval, help="strain between snapshots")
     a("--seed", type=int, default=d.seed, help="seed of the random initial configuration")
-    a("--max-wall-minutes", type=float, default=d.max_wall_minutes, help="wall-time budget, 0 = none")
+    a(
+        "--max-wall-minutes",
+        type=float,
+        default=d.max_wall_minutes,
+        help="wall-time safety net (a run that reaches it is truncated, not jammed); omit for none",
+    )
     a("--checkpoint-minutes", type=float, default=d.checkpoint_minutes, help="wall time between checkpoints")
     a("--checkpoint", default=None, metavar="PATH", help="checkpoint file (netCDF)")
     a("--resume", action="store_true", help="continue from --checkpoint when it exists")
     a("--out", required=True, metavar="PATH", help="output sim.nc")
-    a("--initial", default=None, metavar="SIM.nc", help="start from a snapshot of this sim.nc")
+    a(
+        "--initial",
+        default=None,
+        metavar="FILE",
+        help="start from a snapshot of this sim.nc (with its model parameters, unless given here) or "
+        "from this configuration file",
+    )
     a("--initial-snapshot", type=int, default=-1, metavar="K", help="snapshot of --initial (default last)")
     a("--solver", choices=("auto", "cholmod", "superlu"), default=g.solver, help="sparse solver backend")
     grp = parser.add_argument_group("model")
@@ -68,7 +80,12 @@ def add_arguments(parser) -> None:
     )
     grp.add_argument("--disp-max", type=float, default=g.disp_max, help="largest displacement per step (a)")
     grp.add_argument("--gap-fraction", type=float, default=g.gap_fraction, help="largest gap change per step")
-    grp.add_argument("--max-steps", type=int, default=g.max_steps, help="step budget, 0 = none")
+    grp.add_argument(
+        "--max-steps",
+        type=int,
+        default=g.max_steps,
+        help="step budget (a run that reaches it is truncated); omit for none",
+    )
     grp.add_argument(
         "--jam-viscosity",
         type=float,
@@ -84,6 +101,7 @@ def add_arguments(parser) -> None:
         help="the run fails when an overlap exceeds this (a); a model limit with soft contacts",
     )
     grp.add_argument("--jam-window", type=int, default=g.jam_window, help="steps of the jamming test")
+    parser.set_defaults(_parser=parser)  # --initial tells the options given from the defaults
 
 
 def params_from_args(args) -> RunParameters:
@@ -132,17 +150,15 @@ def params_from_args(args) -> RunParameters:
 
 def run(args) -> int:
     from forcespace.io import ContractError
-    from forcespace.suspension.run import SimulationError, initial_from_sim, simulate
+    from forcespace.suspension.initial_file import initial_state
+    from forcespace.suspension.run import SimulationError, simulate
 
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stdout)
     params = params_from_args(args)
     params.validate()
-    initial = None
-    try:
-        if args.initial:
-            initial = initial_from_sim(args.initial, args.initial_snapshot)
-    except (ContractError, IndexError) as err:
-        raise UserError(f"--initial {args.initial}: {err}") from err
+    initial, initial_attrs = None, {}
+    if args.initial:
+        initial, initial_attrs = initial_state(args, params, getattr(args, "_parser", None))
     try:
         simulate(
             params,
@@ -150,6 +166,7 @@ def run(args) -> int:
             checkpoint=args.checkpoint,
             resume=args.resume,
             initial=initial,
+            initial_attrs=initial_attrs,
             history="python -m forcespace simulate " + " ".join(sys.argv[1:]),
         )
     except ContractError as err:

@@ -103,8 +103,8 @@ class IntegratorParameters:
     jam_viscosity: float = 1e5
     jam_window: int = 2000
     jam_time: float = 100.0
-    #: step budget (0 = none)
-    max_steps: int = 0
+    #: step budget (None = none); a run stopped by it is truncated, never jammed
+    max_steps: int | None = None
     #: an error when any overlap exceeds this (a): with soft contacts a limit of the model (the
     #: paper keeps overlaps below 0.03 a), with stiff ones a sign of a numerical blow-up
     blowup_overlap: float = 0.1
@@ -127,6 +127,10 @@ class IntegratorParameters:
         ):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
+        if self.max_steps is not None and not self.max_steps > 0:
+            raise UserError(
+                f"{where}: max_steps must be > 0 (or unset for no budget), got {self.max_steps!r}"
+            )
 
 
 @dataclass
@@ -141,7 +145,8 @@ class RunParameters:
     sample_interval: float = 0.01
     snapshot_interval: float = 0.25
     seed: int = 1
-    max_wall_minutes: float = 0.0  # 0 = no budget
+    #: wall-time safety net (None = none); a run stopped by it is truncated, never jammed
+    max_wall_minutes: float | None = None
     checkpoint_minutes: float = 3.0
     model: ModelParameters = field(default_factory=ModelParameters)
     integrator: IntegratorParameters = field(default_factory=IntegratorParameters)
@@ -160,8 +165,10 @@ class RunParameters:
         for name in ("sample_interval", "snapshot_interval"):
             if not getattr(self, name) > 0:
                 raise UserError(f"{name} must be > 0, got {getattr(self, name)!r}")
-        if self.max_wall_minutes < 0:
-            raise UserError(f"max_wall_minutes must be >= 0, got {self.max_wall_minutes!r}")
+        if self.max_wall_minutes is not None and not self.max_wall_minutes > 0:
+            raise UserError(
+                f"max_wall_minutes must be > 0 (or unset for no budget), got {self.max_wall_minutes!r}"
+            )
         self.model.validate()
         self.integrator.validate()
 

@@ -6,8 +6,9 @@ states) every `snapshot_interval` after `transient_strain`, checkpoints atomical
 minutes of wall time, and resumes from a checkpoint to exactly the same result as an
 uninterrupted run (the checkpoint holds the whole dynamic state, neighbour list included; the
 dynamics uses no random numbers). Stops on the strain target, on a collapsed shear rate, or on the
-wall-time / step budget; `jammed` = 1 unless the strain target was reached (attribute
-`stop_reason` says which).
+wall-time / step budget. `jammed` = 1 is physics only (the shear rate collapsed); a budget stop is
+`truncated` = 1, never jammed, since a run that ran out of time says nothing about the suspension
+(attribute `stop_reason` says which; docs/contracts.md).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
-from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim, snapshot
+from forcespace.simfile import BUDGET_STOPS, TIMESERIES, Snapshot, build_sim_dataset, snapshot
 from forcespace.suspension.initial import box_side, random_configuration
 from forcespace.suspension.integrator import PHASES, Evaluation, System, Timers
 from forcespace.suspension.params import RunParameters, from_dict, kn_of
@@ -196,14 +197,20 @@ class _Run:
         self.pi = self.pj = None
         self.na_disp = None
         self.strain_since = 0.0
+        self.extra_attrs: dict = {}  # e.g. where the initial state came from (simulate's initial_attrs)
+        # cost before a resume (checkpointed), so that a resumed run reports its whole cost
+        self.wall_before = 0.0
+        self.wall_start = time.perf_counter()
 
 
 def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
     p = run.params
-    att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **attrs}
+    att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **run.extra_attrs}
+    att.update(attrs)
     m = p.model
     att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
-    att.update({f"integrator_{k}": v for k, v in vars(p.integrator).items()})
+    # netCDF has no null: an unset budget is "none"
+    att.update({f"integrator_{k}": ("none" if v is None else v) for k, v in vars(p.integrator).items()})
     att.update(
         kn=kn_of(m, p.sigma),
         kt=m.kt_ratio * kn_of(m, p.sigma),
@@ -223,7 +230,8 @@ def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
 
 
 def _save_checkpoint(run: _Run, path, timers, solver_name, history):
-    ds = _dataset(run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, solver_name, 0.0)
+    wall = run.wall_before + time.perf_counter() - run.wall_start  # timers hold the time before too
+    ds = _dataset(run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, solver_name, wall)
     st = run.state
     ds["ckpt_position"] = xr.Variable(("particle", "xy"), st["pos"], {"units": "a"})
     ds["ckpt_pair_i"] = xr.Variable(("ckpt_pair",), run.pi, {"units": "1"})
@@ -241,6 +249,7 @@ def _save_checkpoint(run: _Run, path, timers, solver_name, history):
         ckpt_next_snapshot=run.next_snapshot,
         ckpt_steps=run.steps,
         ckpt_strain_since=run.strain_since,
+        ckpt_wall_seconds=wall,
         ckpt_params=json.dumps(run.params.to_dict(), sort_keys=True),
     )
     write_dataset(ds, path)
@@ -271,23 +280,18 @@ def _load_checkpoint(path, params: RunParameters) -> _Run:
     run.pj = ds["ckpt_pair_j"].values.astype(np.int64)
     run.na_disp = ds["ckpt_na_disp"].values.copy()
     run.strain_since = float(ds.attrs["ckpt_strain_since"])
+    # the cost so far (absent from checkpoints of older versions: 0)
+    run.wall_before = float(ds.attrs.get("ckpt_wall_seconds", 0.0))
+    run.timing_before = {ph: float(ds.attrs.get(f"timing_{ph}", 0.0)) for ph in PHASES}
     return run
 
 
 def initial_from_sim(path, k: int = -1):
-    """(radius, box, positions, shift) of snapshot k of a sim.nc (any source, e.g. imported LF_DEM)."""
-    ds = read_sim(path)
-    if ds.sizes["snapshot"] == 0:
-        from forcespace.cli import UserError
+    """(radius, box, positions, shift) of snapshot k of a sim.nc (any source, e.g. imported LF_DEM),
+    or of a configuration file (forcespace.configuration, where k is ignored)."""
+    from forcespace.configuration import read_initial
 
-        raise UserError(f"{path}: variable 'snapshot_strain': the file holds no snapshot to start from")
-    s = snapshot(ds, k)
-    return (
-        ds["radius"].values.copy(),
-        np.asarray(s.box, float),
-        np.asarray(s.position, float),
-        s.lees_edwards_shift,
-    )
+    return read_initial(path, k)[0].as_initial()
 
 
 def simulate(
@@ -300,12 +304,14 @@ def simulate(
     history="forcespace simulate",
     timers: Timers | None = None,
     stop_after_steps: int | None = None,
+    initial_attrs: dict | None = None,
 ) -> xr.Dataset:
     """Run one state point; returns the sim.nc dataset and writes it to `out` (atomically) if given.
 
     initial: None (random configuration from the seed) or (radius, box, positions, shift).
     checkpoint: path written every `params.checkpoint_minutes` of wall time; with `resume` an
-    existing checkpoint is continued. stop_after_steps: stop early (tests, benchmarks)."""
+    existing checkpoint is continued. stop_after_steps: stop early (tests, benchmarks).
+    initial_attrs: global attributes of the output that describe `initial` (its file, overrides)."""
     params.validate()
     progress = progress or sys.stdout
     for name, path in (("out", out), ("checkpoint", checkpoint)):
@@ -338,6 +344,11 @@ def simulate(
             radius, box, pos, shift = initial
         check_box(box, params, len(radius))
         run = _Run(params, np.asarray(radius, float), box, pos, shift)
+    else:  # timers and wall_seconds add the time before the resume
+        for ph, seconds in run.timing_before.items():
+            timers[ph] += seconds
+    run.extra_attrs = dict(initial_attrs or {})
+    run.wall_start = wall0
     system = System(run.radius, run.box, params.sigma, params.model, params.integrator, timers)
     print(f"linear solver: {system.solver.name}", file=progress, flush=True)
     st = run.state
@@ -354,15 +365,16 @@ def simulate(
         system.strain_since = run.strain_since
     area = float(run.box[0] * run.box[1])
     last_ckpt = time.perf_counter()
-    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes > 0 else math.inf
+    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes is not None else math.inf
     strain0_wall, t_start = st["strain"], time.perf_counter()
+    wall_origin = wall0 - run.wall_before  # of wall_seconds: the run's start before any resume
     with _terminate_request() as terminate:
         stop_reason, jammed = _integrate(
             params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
             area, wall0, wall_budget, last_ckpt, strain0_wall, t_start,
         )  # fmt: skip
     return _finish(
-        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0
+        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall_origin
     )
 
 
@@ -407,11 +419,18 @@ def _integrate(
                 stop_reason, jammed = "shear rate collapsed", 1
                 break
         now = time.perf_counter()
-        if ig.max_steps and run.steps >= ig.max_steps:
-            stop_reason, jammed = "step budget", 1
+        if ig.max_steps is not None and run.steps >= ig.max_steps:
+            stop_reason = "step budget"
             break
         if now - wall0 > wall_budget:
-            stop_reason, jammed = "wall-time budget", 1
+            stop_reason = "wall-time budget"
+            print(
+                f"WARNING: wall-time budget of {params.max_wall_minutes:g} min reached at strain "
+                f"{st['strain']:.4f} of {params.strain:g}: the run is TRUNCATED (not jammed); raise "
+                "max_wall_minutes or lower the strain for a complete run",
+                file=progress,
+                flush=True,
+            )
             break
         if stop_after_steps is not None and run.steps >= stop_after_steps:
             stop_reason = "stopped"
@@ -453,6 +472,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
         run,
         {
             "jammed": jammed,
+            "truncated": int(stop_reason in BUDGET_STOPS),
             "stop_reason": stop_reason,
             "final_strain": st["strain"],
             "snapshot_before_transient": early,
@@ -467,7 +487,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
     timers.add("output", t0)
     print(
         f"done: strain {st['strain']:.4f}, {run.steps} steps, {wall:.1f} s, stop: {stop_reason}, "
-        f"jammed {jammed}",
+        f"jammed {jammed}, truncated {int(stop_reason in BUDGET_STOPS)}",
         file=progress,
         flush=True,
     )
