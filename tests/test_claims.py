@@ -357,9 +357,12 @@ def test_claim_f_on_known_coefficients():
     bad = dict(pots)
     for sigma in (0.5, 2, 5):
         ds, p = bad[state_key(0.8, sigma)]
-        bad[state_key(0.8, sigma)] = (ds.assign_attrs(fit_status="h0_at_bound"), p)
+        bad[state_key(0.8, sigma)] = (
+            ds.assign_attrs(fit_status="at_bound", fit_status_reason="h0 at a bound"),
+            p,
+        )
     _, f2, _ = claim_f(Inputs(potentials=bad), CFG)
-    assert (f2.verdict, f2.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "h0_at_bound" in f2.note
+    assert (f2.verdict, f2.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "h0 at a bound" in f2.note
 
 
 # --------------------------------------------------------------------------- (g) MD labels
@@ -428,6 +431,10 @@ def test_claim_g_verdicts():
     states[state_key(0.76, 2)] = (_state_dataset(0.76, a, peak=np.full((3, 3), 1.42)), "b.nc")
     (g1,) = claim_g(Inputs(md_states=states), CFG)
     assert (g1.verdict, g1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE)
+    # a potential whose fit sits at a bound: its diagram does not test the claim
+    states[state_key(0.76, 2)] = (_state_dataset(0.76, a).assign_attrs(potential_fit_status="at_bound"), "b")
+    (g1,) = claim_g(Inputs(md_states=states), CFG)
+    assert (g1.verdict, g1.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "potential fit at_bound" in g1.note
     del states[state_key(0.76, 2)]
     (g1,) = claim_g(Inputs(md_states=states), CFG)
     assert g1.cause == INPUT_MISSING and "phi = 0.76" in g1.note
@@ -462,11 +469,15 @@ def test_claim_a_verdicts():
     mf = _meanfield([0.76, 0.8], [0.9, 0.4], [0.05] * 2, phi_c=0.81)
     a1, _, a3 = claim_a(Inputs(meanfield=mf), CFG)
     assert a1.verdict == NOT_REPRODUCED and a3.verdict == NOT_REPRODUCED
-    mf = _meanfield(
-        [0.76, 0.8], [0.3, 1.3], [0.05] * 2, status="3 flowing state points for 5 free parameters"
-    )
+    mf = _meanfield([0.76, 0.8], [0.3, 1.3], [0.05] * 2)
+    mf = mf.assign_attrs(fit_status="failed", fit_status_reason="3 flowing state points for 5 parameters")
     _, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
     assert a2.cause == FIT_NOT_OK and "3 flowing state points" in a3.note
+    # a beta whose fit failed is left out and named; with one beta left the trend is not resolved
+    mf["beta_status"] = ("phi_level", np.array(["ok", "failed"], dtype=object))
+    mf["beta_status_reason"] = ("phi_level", np.array(["", "1 flowing point(s)"], dtype=object))
+    a1, _, _ = claim_a(Inputs(meanfield=mf), CFG)
+    assert (a1.verdict, a1.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "1 flowing point(s)" in a1.note
 
 
 # --------------------------------------------------------------------------- files and the stage

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from forcespace import fitstatus
 from forcespace.claims import statistics as st
 from forcespace.claims.inputs import Inputs, state_key
 from forcespace.claims.verdict import (
@@ -28,6 +29,10 @@ from forcespace.claims.verdict import (
 from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, STATUS_JAMMED, STATUS_NONFINITE
 
 HSTAR = "F0*sigma_xy/sigma0"
+#: fit statuses (forcespace.fitstatus) whose values a claim does not use: no fit, or a fit set by a
+#: bound of its optimiser. An `unresolved` fit (an error larger than its value) is used with that
+#: error, which then decides whether the claim is resolved.
+UNUSABLE = (fitstatus.FAILED, fitstatus.AT_BOUND)
 
 
 def _f(default, help_text):
@@ -180,11 +185,16 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
     beta, err = ds["beta"].values.astype(float), ds["beta_err"].values.astype(float)
     ok = np.isfinite(beta) & np.isfinite(err)
     why = {}
-    if "beta_status" in ds:  # issue 10: beta's own fit status per phi
-        status = ds["beta_status"].values
-        good = np.array([str(s) in ("ok", "0") for s in status])
+    if "beta_status" in ds:  # beta's own fit status per phi (docs/contracts.md "Fit status")
+        status = [str(v) for v in ds["beta_status"].values]
+        reason = (
+            [str(v) for v in ds["beta_status_reason"].values]
+            if "beta_status_reason" in ds
+            else [""] * len(status)
+        )
+        good = np.array([v not in UNUSABLE for v in status])
         for k in np.flatnonzero(~good & ok):
-            why[k] = f"beta_status {status[k]}"
+            why[k] = f"beta_status {status[k]}: {reason[k]}"
         ok &= good
     listing = "; ".join(
         f"{_label(p)}: " + (f"beta {b:.3g} ± {e:.2g}" if ok[k] else f"excluded ({why.get(k, 'no beta')})")
@@ -200,10 +210,13 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
     phi_c, phi_c_err = float(ds["phi_C"]), float(ds["phi_C_err"])
     interior = int(ds.attrs.get("phi_C_interior", 1))
     c_note = "" if interior else "the fitted DST envelope has no interior minimum: phi_C = phi_J^mu"
-    if fit_status != "ok":
+    fit_reason = str(ds.attrs.get("fit_status_reason", ""))
+    if fit_status in UNUSABLE or not math.isfinite(phi_c):
         for r in rows[1:]:
-            unresolved(r, FIT_NOT_OK, f"mean-field fit: {fit_status}")
+            unresolved(r, FIT_NOT_OK, f"mean-field fit {fit_status}: {fit_reason}")
         return rows
+    if fit_status != fitstatus.OK:
+        c_note = f"mean-field fit {fit_status}: {fit_reason}. {c_note}"
     onset, onset_err = float(ds["phi_dst_onset"]), float(ds["phi_dst_onset_err"])
     if not math.isfinite(onset):
         unresolved(
@@ -489,14 +502,15 @@ def shoulder_of(ds, cfg: Settings) -> dict:
 
 
 def _amplitude(ds) -> str:
-    """The fit's Gaussian amplitude A, shown beside the model-free excess, with the fit's status."""
+    """The Gaussian amplitude A of the LJ + Gaussian fit, shown beside the model-free excess, with
+    the model the potential stage chose (the well only when the bump is not significant)."""
     k = [str(p) for p in ds["parameter"].values].index("A")
-    a, e = float(ds["fit_parameters"].values[k]), float(ds["fit_parameters_err"].values[k])
+    full = "full_fit_parameters" if "full_fit_parameters" in ds else "fit_parameters"
+    a, e = float(ds[full].values[k]), float(ds[f"{full}_err"].values[k])
     model = ds.attrs.get("fit_model", "lj_gauss")
     status = ds.attrs.get("fit_status", "ok")
-    if model == "lj":
-        return f"fit: well only (bump not significant, status {status})"
-    return f"fit A {a:.3g} ± {e:.2g} (status {status})"
+    chosen = "well only, bump not significant" if model == "lj" else "LJ + Gaussian"
+    return f"fit A {a:.3g} ± {e:.2g} (model {chosen}, status {status})"
 
 
 def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
@@ -551,11 +565,12 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
 
 
 def _c2(ds) -> tuple[float, float, str]:
-    """(c2, error, '') of one potential.nc, or (NaN, NaN, why) when its fit or low-q fit is not ok."""
+    """(c2, error, '') of one potential.nc, or (NaN, NaN, why) when its fit or low-q fit is not
+    usable (UNUSABLE); an `unresolved` c2 (|c2| below its error) is a measurement and is kept."""
     for attr in ("fit_status", "lowq_status"):
         status = str(ds.attrs.get(attr, "ok"))
-        if status != "ok":
-            reason = ds.attrs.get(f"{attr}_reason", ds.attrs.get("fit_status_reason", ""))
+        if status in UNUSABLE:
+            reason = ds.attrs.get(f"{attr}_reason", "")
             return math.nan, math.nan, f"{attr} {status}" + (f" ({reason})" if reason else "")
     powers = [int(p) for p in ds["power"].values]
     if 2 not in powers:
@@ -700,6 +715,14 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
     # the same stress on both sides when possible (the paper compares potentials at one stress)
     pairs = [(a, b) for a in dst for b in cst if _near(a[0][1], b[0][1])] or [(dst[-1], cst[-1])]
     ((ka, (a, pa)), (kb, (b, pb))) = pairs[-1]
+    fits = [
+        f"{_label(*k)}: potential fit {ds.attrs.get('potential_fit_status', 'ok')} "
+        f"({ds.attrs.get('potential_fit_model', 'lj_gauss')})"
+        for k, ds in ((ka, a), (kb, b))
+    ]
+    if any(str(ds.attrs.get("potential_fit_status", "ok")) in UNUSABLE for ds in (a, b)):
+        reason = "the MD runs simulate a potential whose fit is not usable: " + "; ".join(fits)
+        return [unresolved(row, FIT_NOT_OK, reason)]
     dens = sorted(
         {round(float(x), 9) for x in a["density"].values} & {round(float(x), 9) for x in b["density"].values}
     )
@@ -736,7 +759,7 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
     note = (
         f"{_label(*ka)} vs {_label(*kb)} on {len(dens)} x {len(temps)} points; changed: "
         f"{'; '.join(changed) or 'none'}; anneal check: {_label(*ka)} {a.attrs.get('anneal_check', '-')}, "
-        f"{_label(*kb)} {b.attrs.get('anneal_check', '-')}"
+        f"{_label(*kb)} {b.attrs.get('anneal_check', '-')}; " + "; ".join(fits)
     )
     return [bounded(row, res["n_changed"], res["lower"], res["upper"], note)]
 
