@@ -35,7 +35,7 @@ Public API (used by the workflow, the benchmark and the tests):
 - ``integrator.System``: the stepping engine (``rebuild``, ``evaluate``, ``step``) and
   ``integrator.Timers``: wall time per phase (``integrator.PHASES`` = neighbour, assembly,
   factorization, solve, stress, contacts, output) plus counters ``steps``, ``evaluations``,
-  ``rebuilds``, ``coulomb_resolves``; pass ``timers=Timers()`` to ``simulate`` and read it
+  ``rebuilds``, ``coulomb_resolves``, ``factorizations``; pass ``timers=Timers()`` to ``simulate`` and read it
   afterwards (also stored as ``timing_*`` attributes of the dataset).
 - ``initial.random_configuration(n, phi, seed)`` -> (radius, box, positions).
 - ``resistance.cholmod_available()``, ``resistance.resolve_solver(name)``.

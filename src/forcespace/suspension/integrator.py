@@ -32,7 +32,6 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 from numba import njit
 
 from forcespace.suspension.contacts import tangential_rate
@@ -53,6 +52,7 @@ class Timers(dict):
         self.steps = 0
         self.rebuilds = 0
         self.coulomb_resolves = 0
+        self.factorizations = 0
 
     def add(self, phase, t0):
         t1 = time.perf_counter()
@@ -79,6 +79,7 @@ class Evaluation:
     spring_rate: np.ndarray
     gap_rate: np.ndarray
     k_eff: np.ndarray  # (M, 2) dt kn abar, dt kt abar of implicit springs (0 when explicit)
+    slide: np.ndarray | None = None  # (M) Coulomb flags of the final re-solve (see `assemble`)
 
     def stress_tensor(self):
         """Total, hydro, repulsive and contact stress (xx, xy, yy) at this shear rate (sigma0)."""
@@ -182,11 +183,13 @@ class System:
         Coulomb over the step is a small complementarity problem, solved by re-solving: a sticking
         contact whose force would pass mu F_n within the step slides (force +-mu F_n, no
         tangential stiffness); a sliding contact whose slip runs against its friction force sticks
-        (otherwise explicit sliding chatters back and forth in jammed packings). With CHOLMOD the
-        factor is down/updated by the rank-one stiffnesses instead of refactorised."""
+        (otherwise explicit sliding chatters back and forth in jammed packings). A re-solve only
+        changes the tangential stiffness of the flipped contacts, so it reuses the step's
+        factorisation through a Woodbury correction of that rank (both solver backends)."""
         slide = np.zeros(self.pi.size)
         ev = self._evaluate(pos, shift, spring, dt, slide)
         if dt > 0:
+            k_factored = ev.k_eff[:, 1]  # tangential stiffness inside the factorised matrix
             for _ in range(10):
                 f_end = ev.ft + ev.k_eff[:, 1] * ev.spring_rate
                 over = (ev.state == 1) & (np.abs(f_end) > self.model.mu * ev.fn)
@@ -196,30 +199,27 @@ class System:
                 self.timers.coulomb_resolves += 1
                 slide[over] = np.sign(f_end[over])
                 slide[back] = 2.0
-                down = up = None
-                if self.solver.name == "cholmod":
-                    down = self._stiffness_columns(ev, over, ev.k_eff[:, 1]) if over.any() else None
-                    k_new = dt * self.kt * 0.5 * (self.radius[self.pi] + self.radius[self.pj])
-                    up = self._stiffness_columns(ev, back, k_new) if back.any() else None
-                ev = self._evaluate(
-                    pos, shift, spring, dt, slide, down, up, refactor=self.solver.name != "cholmod"
-                )
+                ev = self._evaluate(pos, shift, spring, dt, slide, k_factored)
+        ev.slide = slide
         return ev
 
-    def _stiffness_columns(self, ev, which, k_dt):
-        """Columns c_k = sqrt(dt kt abar) g_s of the contacts `which` (3N x k, CSC): R -/+= C C^T
-        removes/adds their implicit tangential stiffness."""
-        k = np.flatnonzero(which)
-        nrm = ev.sep[k] / np.linalg.norm(ev.sep[k], axis=1)[:, None]
+    def _tangential_directions(self, sep, k):
+        """Columns g_s (3N x len(k), dense) of the contacts k: the tangential stretch rate is
+        g_s . V, and an implicit spring adds dt kt abar g_s g_s^T to R."""
+        nrm = sep[k] / np.linalg.norm(sep[k], axis=1)[:, None]
         tx, ty = -nrm[:, 1], nrm[:, 0]
         i, j = self.pi[k], self.pj[k]
-        w = np.sqrt(k_dt[k])
-        rows = np.stack([3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2], axis=1)
-        vals = np.stack([-tx, -ty, -self.radius[i], tx, ty, -self.radius[j]], axis=1) * w[:, None]
-        cols = np.repeat(np.arange(k.size), 6)
-        return sp.csc_matrix((vals.ravel(), (rows.ravel(), cols)), shape=(3 * self.n, k.size))
+        cols = np.zeros((3 * self.n, k.size))
+        c = np.arange(k.size)
+        for row, val in ((3 * i, -tx), (3 * i + 1, -ty), (3 * i + 2, -self.radius[i])):
+            cols[row, c] = val
+        for row, val in ((3 * j, tx), (3 * j + 1, ty), (3 * j + 2, -self.radius[j])):
+            cols[row, c] = val
+        return cols
 
-    def _evaluate(self, pos, shift, spring, dt, slide, down=None, up=None, refactor=True) -> Evaluation:
+    def _evaluate(self, pos, shift, spring, dt, slide, k_factored=None) -> Evaluation:
+        """One assembly and solve; with `k_factored` (the tangential stiffness of the matrix last
+        factorised, same positions and dt) the solve is a low-rank correction of that factor."""
         tm = self.timers
         m = self.model
         t0 = time.perf_counter()
@@ -246,15 +246,15 @@ class System:
             slide,
         )
         t0 = tm.add("assembly", t0)
-        if refactor:
+        if k_factored is None:
             self.solver.factorize(self.pattern, self.pattern.matrix(vals))
+            tm.factorizations += 1
+            t0 = tm.add("factorization", t0)
+            sol = self.solver.solve(rhs)
         else:
-            if down is not None:
-                self.solver.update(down, subtract=True)
-            if up is not None:
-                self.solver.update(up, subtract=False)
-        t0 = tm.add("factorization", t0)
-        sol = self.solver.solve(rhs)
+            change = k_eff[:, 1] - k_factored
+            k = np.flatnonzero(change)
+            sol = self.solver.solve_low_rank(rhs, self._tangential_directions(sep, k), change[k])
         t0 = tm.add("solve", t0)
         st = stress_parts(
             self.pi,

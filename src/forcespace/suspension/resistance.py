@@ -6,7 +6,9 @@ values are computed in numba and scattered by a precomputed permutation; pairs o
 outside the lubrication cutoff keep zero entries, so CHOLMOD's symbolic analysis (fill-reducing
 ordering) is reused until the list is rebuilt. Backends: CHOLMOD (scikit-sparse) with
 `analyze` once per pattern and `cholesky_inplace` per step, or SciPy's SuperLU in symmetric
-mode (diagonal pivoting, MMD on A + A^T) when CHOLMOD is not importable or not wanted.
+mode (diagonal pivoting, MMD on A + A^T) when CHOLMOD is not importable or not wanted. Both
+re-solve a low-rank change of the factorised matrix (a Coulomb re-solve changes the tangential
+stiffness of a few contacts) by the Woodbury identity with the existing factor.
 
 Right-hand sides (columns): 0 = R_FE : E for the simple shear at unit rate, 1 = repulsive
 forces, 2 = contact forces and torques; the solutions are the non-affine velocities per unit
@@ -261,9 +263,14 @@ class Solver:
         self.name = resolve_solver(name)
         self._pattern = None
         self._factor = None
+        self.matrix = None
+        self.factorizations = 0  # numeric factorisations
+        self.refinements = 0  # low-rank re-solves that needed a refinement step
         log.debug("linear solver: %s", self.name)
 
     def factorize(self, pattern: Pattern, matrix):
+        self.factorizations += 1
+        self.matrix = matrix  # the residual of a low-rank re-solve needs it
         if self.name == "cholmod":
             from sksparse import cholmod
 
@@ -279,19 +286,63 @@ class Solver:
                 )
                 self._pattern = pattern
             self._factor.cholesky_inplace(matrix)
-        else:
-            self._factor = spla.splu(
-                matrix,
-                permc_spec="MMD_AT_PLUS_A",
-                diag_pivot_thresh=0.0,
-                options={"SymmetricMode": True},
+        elif self._pattern is not pattern:
+            # SuperLU orders the matrix in every call (a third of its time at N = 500): order once
+            # per pattern (MMD on A + A^T, this step's factor), then factorise P A P^T in that order
+            self._factor = spla.splu(matrix, permc_spec="MMD_AT_PLUS_A", **self._SUPERLU)
+            order = np.argsort(self._factor.perm_c)
+            probe = sp.csc_matrix(
+                (np.arange(matrix.nnz, dtype=float), matrix.indices, matrix.indptr), shape=matrix.shape
             )
+            permuted = probe[order][:, order].tocsc()
+            permuted.sort_indices()
+            self._data_order = permuted.data.astype(np.int64)
+            self._permuted = permuted
+            self._order = None  # this step's factor is of A itself
+            self._next_order = order
+            self._pattern = pattern
+        else:
+            self._order = self._next_order
+            self._permuted.data = matrix.data[self._data_order]
+            self._factor = spla.splu(self._permuted, permc_spec="NATURAL", **self._SUPERLU)
 
-    def update(self, columns, subtract=False):
-        """R -> R +- C C^T on the current CHOLMOD factor (rank-k up/downdate, no refactorisation)."""
-        self._factor.update_inplace(columns, subtract=subtract)
+    #: symmetric mode: diagonal pivots (R is SPD), so the column order is also the row order
+    _SUPERLU = {"diag_pivot_thresh": 0.0, "options": {"SymmetricMode": True}}
 
     def solve(self, rhs):
         if self.name == "cholmod":
             return self._factor(rhs)
-        return self._factor.solve(rhs)
+        if self._order is None:
+            return self._factor.solve(rhs)
+        x = np.empty_like(rhs)
+        x[self._order] = self._factor.solve(np.ascontiguousarray(rhs[self._order]))
+        return x
+
+    def solve_low_rank(self, rhs, columns, weights):
+        """Solve (A + C diag(w) C^T) x = rhs with the factor of A (Woodbury identity).
+
+        A is the factorised matrix, C (3N x k, dense: k is a few contacts) and w (k) the low-rank
+        change. With Z = A^-1 C and y = A^-1 rhs, x = y - Z (I + diag(w) C^T Z)^-1 diag(w) C^T y:
+        one solve with k + 3 columns and a k x k system instead of a factorisation. The
+        capacitance matrix loses digits when a removed stiffness dominates what remains
+        (1 - w c^T A^-1 c -> 0), so one step of iterative refinement against the modified matrix
+        follows when the residual is above direct-solve level (relative 1e-13)."""
+        weights = np.asarray(weights, float)
+        k = columns.shape[1]
+        if k == 0:
+            return self.solve(rhs)
+        nr = rhs.shape[1]
+        block = self.solve(np.hstack([rhs, columns]))
+        z = block[:, nr:]
+        cap = np.eye(k) + weights[:, None] * (columns.T @ z)
+
+        def correct(y):
+            return y - z @ np.linalg.solve(cap, weights[:, None] * (columns.T @ y))
+
+        x = correct(block[:, :nr])
+        residual = rhs - self.matrix @ x - columns @ (weights[:, None] * (columns.T @ x))
+        scale = np.abs(rhs).max(axis=0)
+        if np.any(np.abs(residual).max(axis=0) > 1e-13 * np.where(scale > 0, scale, 1.0)):
+            self.refinements += 1
+            x += correct(self.solve(residual))
+        return x
