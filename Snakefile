@@ -20,6 +20,7 @@ include: "workflow/rules/rheology.smk"
 include: "workflow/rules/forcespace.smk"
 include: "workflow/rules/potential.smk"
 include: "workflow/rules/md.smk"
+include: "workflow/rules/claims.smk"
 
 
 rule all:

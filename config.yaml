@@ -136,3 +136,29 @@ potential:
     fig11_q_low_max: 1.0
   mem_mb: 2000
   runtime_minutes: 20
+
+claims:
+  # thresholds fixed before a study runs (docs/claims.md); the default grid is the quick tier, so
+  # most claims come out "not resolved" (error too large) or name the state point they lack
+  tier: quick
+  n_sigmas: 2.0
+  phi_cst: 0.76
+  phi_dst: 0.8
+  phi_pdf_cst: 0.77
+  paper_phi_c: 0.785
+  phi_tolerance: 0.01
+  dst_sigma_min: 2.0
+  gaussian_max: 0.5
+  non_gaussian_min: 1.0
+  real_space_max_distance: 0.05
+  plateau_s_min: 0.05
+  plateau_s_max: 2.5
+  plateau_rate_fraction: 0.25
+  plateau_min_length: 0.2
+  shoulder_h_min: 1.7
+  shoulder_h_max: 2.3
+  shoulder_min_excess: 0.1
+  shoulder_bootstrap_samples: 200
+  shoulder_seed: 1
+  c2_flat_max: 0.1
+  md_min_changed: 1

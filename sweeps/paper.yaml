@@ -19,3 +19,5 @@ md:
   production_steps: 100000
   dump_interval: 5000
   runtime_minutes: 240
+claims:
+  tier: paper

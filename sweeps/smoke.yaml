@@ -25,3 +25,5 @@ md:
     - {n_particles: 200, temperature: 0.4}
   anneal_check:
     - {n_particles: 200, temperature: 0.4}
+claims:
+  tier: smoke
