@@ -174,7 +174,7 @@ def test_label_is_stable_when_the_anneal_is_twice_as_slow(tmp_path):
     """A clustered and a non-clustered state of a shallow-bump potential, at the default anneal
     rate and at half of it (N = 500 in 50 x 50, density 0.2)."""
     pot = write_potential(tmp_path / "p.nc", A=0.1)
-    base = MDParameters().anneal_rate
+    base = 0.02  # the rate this test was set up at (eps_well per tau); and half of it
     p = MDParameters(box=(50.0, 50.0), n_particles=[500], production_steps=10000, dump_interval=1000)
     in_path, table = build_inputs(pot, tmp_path, p)
     labels = {}

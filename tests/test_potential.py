@@ -1,6 +1,5 @@
 """V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage (issue 5, items 2 and 3)."""
 
-
 import numpy as np
 import pytest
 import xarray as xr
@@ -208,7 +207,8 @@ def test_coarse_graining_removes_the_small_h_peak(stage_files):
 
 def test_stage_fit_failure_is_a_clear_error_and_writes_nothing(stage_files, capsys):
     out = stage_files / "fail.nc"
-    code = main(["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--max-evaluations", "2"])
+    argv = ["potential", str(stage_files / "coarse.nc"), "--out", str(out), "--max-evaluations", "2"]
+    code = main([*argv, "--on-fit-failure", "error"])
     err = capsys.readouterr().err
     assert code == 2 and "phi=0.78 sigma=2" in err and "converge" in err
     assert not out.exists()
@@ -299,7 +299,9 @@ def test_lfdem_raw_vertices_cluster_and_coarse_graining_removes_it(lfdem_chain):
     for name in ("g", "g_raw"):
         g, e = ds[name].values[far], ds[f"{name}_err"].values[far]
         assert abs(np.mean(g) - 1) < 4 * np.sqrt(np.sum(e**2)) / far.sum()
-    assert np.all(np.isfinite(ds["fit_parameters_err"].values))
+    # the model's parameters have finite errors (the well-only model leaves h0 and w undefined)
+    defined = 2 if ds.attrs["fit_model"] == "lj" else 5
+    assert np.all(np.isfinite(ds["fit_parameters_err"].values[:defined]))
 
 
 def test_fit_failure_note_keeps_g_and_says_why(stage_files):

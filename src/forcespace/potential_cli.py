@@ -65,7 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dh", type=float, default=0.05, help="bin width of g*(h) (h*)")
     parser.add_argument("--h-max", type=float, default=5.0, help="largest h of g*(h) (h*)")
     parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
-    parser.add_argument("--bootstrap-seed", type=int, default=0, help="seed of the bootstrap")
+    parser.add_argument("--bootstrap-seed", type=int, default=1, help="seed of the bootstrap")
     parser.add_argument(
         "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
     )
@@ -100,7 +100,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--on-fit-failure",
         choices=("error", "note"),
-        default="error",
+        default="note",
         help="a fit that fails: stop with an error naming the state point, or write NaN fit values "
         "with attribute fit_status saying why (g* and V* are kept)",
     )

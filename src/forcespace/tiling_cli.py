@@ -17,9 +17,9 @@ def add_arguments(parser):
     parser.add_argument(
         "--max-unplaced-force-fraction",
         type=float,
-        default=1.0,
+        default=0.05,
         help="fail when more than this fraction of the pair force (sum of |f|) lies on pairs that are "
-        "not network edges (default 1: never fail, only report)",
+        "not network edges (1: never fail, only report)",
     )
 
 

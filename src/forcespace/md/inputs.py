@@ -39,7 +39,7 @@ class MDParameters:
     n_particles: list[int] = field(default_factory=lambda: [1000])
     temperatures: list[float] = field(default_factory=lambda: [0.5])
     t_start: float = 2.0
-    anneal_rate: float = 0.02  # eps_well per tau
+    anneal_rate: float = 0.01  # eps_well per tau
     production_steps: int = 10000
     timestep: float = 0.005  # tau
     tdamp: float = 0.5  # tau
