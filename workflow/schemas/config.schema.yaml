@@ -764,7 +764,7 @@ properties:
         exclusiveMaximum: 0.9
         default: 0.785
       phi_tolerance:
-        description: Claim (a) agreement in packing fraction; largest |phi_C - paper_phi_c| and |phi(beta = 1) - phi_C| accepted (about half the grid spacing of the paper's phi).
+        description: Claim (a) agreement in packing fraction; largest abs(phi_C - paper_phi_c) and abs(phi(beta = 1) - phi_C) accepted (one spacing of the paper's phi grid).
         type: number
         exclusiveMinimum: 0
         default: 0.01
@@ -784,7 +784,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
       real_space_max_distance:
-        description: Claim (c) indistinguishable; largest over common stresses of max_s |N_c/N(phi_cst) - N_c/N(phi_dst)| (fraction of particles) must lie below this.
+        description: Claim (c) indistinguishable; largest over common stresses of max over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (fraction of particles) must lie below this.
         type: number
         exclusiveMinimum: 0
         default: 0.05
@@ -836,7 +836,7 @@ properties:
         minimum: 0
         default: 1
       c2_flat_max:
-        description: Claim (f) flat at phi_cst; |d c2 / d ln sigma| / |mean c2| must lie below this (10 % change of c2 per e-fold of stress).
+        description: Claim (f) flat at phi_cst; abs(d c2 / d ln sigma) / abs(mean c2) must lie below this (10 % change of c2 per e-fold of stress).
         type: number
         exclusiveMinimum: 0
         default: 0.1
