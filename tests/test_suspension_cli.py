@@ -159,7 +159,9 @@ def _interrupt_and_resume(tmp_path, strain, checkpoint_minutes, interrupt):
     assert ckpt.exists() and not out.exists()
     with xr.open_dataset(ckpt) as c:
         stopped_at = float(c.attrs["ckpt_strain"])
-    assert 0 < stopped_at < strain
+        timers = ["wall_seconds"] + [k for k in c.attrs if k.startswith("timing_")]
+        cost_before = {k: float(c.attrs[k]) for k in timers}
+    assert 0 < stopped_at < strain and cost_before["wall_seconds"] > 0
     proc = _cli(run_args)
     log = proc.communicate(timeout=300)[0].decode()
     assert proc.returncode == 0, log
@@ -168,6 +170,8 @@ def _interrupt_and_resume(tmp_path, strain, checkpoint_minutes, interrupt):
     assert not ckpt.exists()
     for name in list(a.data_vars):
         assert np.array_equal(a[name].values, b[name].values), name
+    for name, seconds in cost_before.items():  # the resumed run's cost includes the part before it
+        assert b.attrs[name] >= seconds, name
     return stopped_at
 
 

@@ -1,4 +1,5 @@
-"""Import an LF_DEM run (data_, par_, int_ and optionally st_ files) into a sim.nc.
+"""Import an LF_DEM run (data_, par_, int_, optional st_ files) into a sim.nc, or an LF_DEM initial
+configuration (--conf) into a configuration file (docs/contracts.md "configuration.nc").
 
 LF_DEM writes 2D runs in its x-z plane (y out of plane, Ly = 0, gradient z); here (x, y) = LF_DEM's
 (x, z). Its "repulsion units" are ours (lengths a, forces F0, stresses sigma0, rates gammadot0), so
@@ -598,13 +599,120 @@ def _model_parameters(params: dict, col: dict, sigma: float, radius, pairs) -> d
     return model
 
 
+# --------------------------------------------------------------------------- initial configuration
+
+#: header fields of LF_DEM's initial-configuration files that the import needs
+CONF_HEADER = ("np1", "np2", "lx", "ly", "lz")
+CONF_COLUMNS = ("x", "y", "z", "radius")
+
+
+def read_conf(path) -> tuple:
+    """LF_DEM's initial-configuration format as a forcespace.configuration.Configuration.
+
+    Two header lines, `# np1 np2 vf lx ly lz vf1 vf2 disp` and then their values, then one line per
+    particle: x y z radius (2D: y = 0, positions in [0, Lx) x [0, Lz)). x and z become our x and y,
+    disp (the initial Lees-Edwards shift) our lees_edwards_shift modulo Lx. Returns (configuration,
+    header values); errors name the file and line (file:line)."""
+    from forcespace.configuration import Configuration, validate
+
+    lines = read_lines(path)
+    at = lambda number: f"{path}:{number}"  # noqa: E731
+    if len(lines) < 2 or not all(lines[k].lstrip().startswith("#") for k in (0, 1)):
+        raise ContractError(
+            at(1),
+            None,
+            "expected LF_DEM's two header lines, '# np1 np2 vf lx ly lz vf1 vf2 disp' and its values",
+        )
+    names, tokens = lines[0].lstrip()[1:].split(), lines[1].lstrip()[1:].split()
+    missing = [key for key in CONF_HEADER if key not in names]
+    if missing:
+        raise ContractError(at(1), None, f"header names {names} lack {missing}")
+    if len(tokens) != len(names):
+        raise ContractError(at(2), None, f"{len(tokens)} header values for the {len(names)} names of line 1")
+    header = {}
+    for key, token in zip(names, tokens, strict=True):
+        try:
+            header[key] = float(token)
+        except ValueError:
+            raise ContractError(at(2), key, f"header value {token!r} is not a number") from None
+    for key in ("np1", "np2"):
+        if not (header[key] >= 0 and float(header[key]).is_integer()):
+            raise ContractError(at(2), key, f"is {header[key]}, not a particle count")
+    n = builtins.int(header["np1"] + header["np2"])
+    if header["ly"] != 0:
+        raise ContractError(
+            at(2), "ly", f"is {header['ly']}: only 2D configurations (x-z plane, ly = 0) work"
+        )
+    rows, numbers = [], []
+    for number, line in enumerate(lines[2:], start=3):
+        text = line.strip()
+        if not text or text.startswith("#"):
+            continue
+        fields = text.split()
+        if len(fields) < len(CONF_COLUMNS):
+            raise ContractError(
+                at(number), None, f"has {len(fields)} columns, expected {len(CONF_COLUMNS)}: x y z radius"
+            )
+        row = []
+        for name, token in zip(CONF_COLUMNS, fields, strict=False):
+            try:
+                row.append(float(token))
+            except ValueError:
+                raise ContractError(at(number), name, f"value {token!r} is not a number") from None
+        if not np.all(np.isfinite(row)):
+            raise ContractError(at(number), None, f"non-finite value in {fields[:4]}")
+        if row[1] != 0:
+            raise ContractError(at(number), "y", f"is {row[1]}: a 2D configuration has y = 0")
+        if row[3] <= 0:
+            raise ContractError(at(number), "radius", f"is {row[3]}, must be > 0")
+        rows.append(row)
+        numbers.append(number)
+    if len(rows) != n:
+        last = numbers[-1] if numbers else 2
+        raise ContractError(at(last), None, f"{len(rows)} particle lines, the header says np1 + np2 = {n}")
+    values = np.array(rows)
+    box = np.array([header["lx"], header["lz"]])
+    shift = header.get("disp", 0.0) % box[0]
+    position = lees_edwards_wrap(values[:, [0, 2]], box, shift)
+    conf = Configuration(radius=values[:, 3], position=position, box=box, lees_edwards_shift=float(shift))
+    validate(conf, path)
+    return conf, header
+
+
+def import_conf(path, out, history: str) -> tuple:
+    """Read an LF_DEM initial configuration and write it as a configuration file; returns
+    (configuration, header)."""
+    from forcespace.configuration import write_configuration
+
+    conf, header = read_conf(path)
+    attrs = {
+        "source": "LF_DEM initial configuration",
+        "lfdem_file": str(path),
+        "lfdem_header": json.dumps(header),
+        "axes": NOTES["axes"],
+    }
+    if "vf" in header:
+        attrs["lfdem_vf"] = header["vf"]  # LF_DEM's nominal value; phi is recomputed from radii and box
+    parameters = {"conf": str(path), "phi": conf.phi, "n": builtins.int(conf.radius.size)}
+    write_configuration(
+        conf, out, parameters, history, "LF_DEM initial configuration imported by forcespace", attrs
+    )
+    return conf, header
+
+
 # --------------------------------------------------------------------------- command line
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("--data", required=True, help="LF_DEM data_*.dat (time series), plain or gzipped")
-    parser.add_argument("--par", required=True, help="LF_DEM par_*.dat (particle snapshots)")
-    parser.add_argument("--int", required=True, dest="interactions", help="LF_DEM int_*.dat (interactions)")
+    parser.add_argument("--data", help="LF_DEM data_*.dat (time series), plain or gzipped")
+    parser.add_argument("--par", help="LF_DEM par_*.dat (particle snapshots)")
+    parser.add_argument("--int", dest="interactions", help="LF_DEM int_*.dat (interactions)")
+    parser.add_argument(
+        "--conf",
+        default=None,
+        help="instead of a run: an LF_DEM initial configuration (# np1 np2 vf lx ly lz ...; x y z radius), "
+        "written as a configuration file for simulate --initial",
+    )
     parser.add_argument("--st", default=None, help="LF_DEM st_*.dat (stress tensors), optional")
     parser.add_argument(
         "--parameters", default=None, help="LF_DEM parameter file, optional (stored as attrs)"
@@ -615,12 +723,29 @@ def add_arguments(parser) -> None:
         help="add the normal contact forces the int file lacks, inferred from LF_DEM's drag, so that "
         "body forces equal the one-body drag (default: body forces from the forces as printed)",
     )
-    parser.add_argument("--out", required=True, help="output sim.nc")
+    parser.add_argument("--out", required=True, help="output sim.nc (with --conf: configuration file)")
 
 
 def run(args) -> int:
+    from forcespace.cli import UserError
     from forcespace.io import check_writable
 
+    run_files = {"--data": args.data, "--par": args.par, "--int": args.interactions}
+    if args.conf is not None:
+        given = [flag for flag, value in run_files.items() if value is not None]
+        if given:
+            raise UserError(f"--conf imports a configuration alone; drop {' '.join(given)}")
+        check_writable(args.out)
+        conf, _ = import_conf(args.conf, args.out, f"forcespace import-lfdem --conf {shlex.quote(args.conf)}")
+        print(
+            f"import-lfdem: configuration of N = {conf.radius.size}, box {conf.box.tolist()},"
+            f" phi = {conf.phi:.6g} -> {args.out}",
+            file=sys.stderr,
+        )
+        return 0
+    missing = [flag for flag, value in run_files.items() if value is None]
+    if missing:
+        raise UserError(f"importing a run needs {' '.join(missing)} (or --conf FILE for a configuration)")
     check_writable(args.out)
     ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters, args.infer_missing)
     write_dataset(ds, args.out)

@@ -1,0 +1,117 @@
+"""The state `simulate --initial FILE` starts from: a configuration file (docs/contracts.md
+"configuration.nc") or a snapshot of a sim.nc.
+
+A sim.nc also carries the model parameters it was made with (the "model" entry of its `parameters`
+attribute). The run takes them, so that a continuation is the same model, except where the command
+line gives an option explicitly: then the command line wins, and every such mismatch is printed and
+recorded in the output's attributes (`initial_model_overridden`; what came from the file is in
+`initial_model_from_file`). A configuration file has no model: the command line's (or the
+defaults) apply, with the size ratio of its radii.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from dataclasses import fields
+
+from forcespace.cli import UserError
+from forcespace.io import COMMAND, ContractError
+from forcespace.suspension.params import ModelParameters, RunParameters
+
+#: command-line destinations that set a ModelParameters field of another name
+MODEL_DESTS = {"repulsion_unscaled": "repulsion_scaled"}
+
+
+def explicit_model_fields(parser: argparse.ArgumentParser, argv: list[str]) -> set[str]:
+    """ModelParameters fields that `argv` sets explicitly. An option left at its default is not
+    explicit even when the default equals a value in the file, so argv is parsed again with every
+    default suppressed."""
+    saved = [(action, action.default) for action in parser._actions]
+    try:
+        for action in parser._actions:
+            action.default = argparse.SUPPRESS
+        given, _ = parser.parse_known_args(argv)
+    finally:
+        for action, default in saved:
+            action.default = default
+    names = {f.name for f in fields(ModelParameters)}
+    return {MODEL_DESTS.get(dest, dest) for dest in vars(given)} & names
+
+
+def adopt_model(
+    model: ModelParameters, file_model: dict, explicit: set[str], path
+) -> tuple[dict, dict, list]:
+    """Set `model`'s fields to the values of `file_model` (a sim.nc's) except the `explicit` ones.
+
+    Returns (adopted, overridden, ignored): adopted {name: (before, file value)} for the fields the
+    file changed, overridden {name: (file value, command-line value)} for the explicit fields that
+    differ from the file, ignored the file's names that are no ModelParameters field."""
+    adopted, overridden, ignored = {}, {}, []
+    names = {f.name for f in fields(ModelParameters)}
+    for name, value in sorted(file_model.items()):
+        if name not in names:
+            ignored.append(name)
+            continue
+        if isinstance(value, float) and math.isnan(value):  # an LF_DEM import without that datum
+            continue
+        current = getattr(model, name)
+        if current is not None:
+            try:
+                value = type(current)(value)  # JSON 1 -> True for the booleans
+            except (TypeError, ValueError) as err:
+                message = f"parameters: model {name} = {value!r} is invalid ({err})"
+                raise ContractError(path, None, message) from err
+        if value == current:
+            continue
+        if name in explicit:
+            overridden[name] = (value, current)
+        else:
+            adopted[name] = (current, value)
+            setattr(model, name, value)
+    return adopted, overridden, ignored
+
+
+def initial_state(args, params: RunParameters, parser=None, progress=None) -> tuple[tuple, dict]:
+    """(initial, attrs) for suspension.run.simulate from `args.initial`: the state (radius, box,
+    positions, shift), and the output attributes that say where it came from. Updates `params.model`
+    (a sim.nc's model, or a configuration's size ratio); prints every parameter it takes and every
+    mismatch the command line overrides."""
+    from forcespace.configuration import read_initial
+
+    progress = progress or sys.stdout
+    path = args.initial
+    try:
+        conf, file_model = read_initial(path, args.initial_snapshot)
+    except ContractError as err:
+        raise UserError(f"--initial: {err}") from err
+    attrs = {"initial_file": str(path), "initial_strain": conf.strain}
+    say = lambda text: print(f"--initial {path}: {text}", file=progress, flush=True)  # noqa: E731
+    if file_model is None:
+        attrs["initial_kind"] = "configuration"
+        ratio = float(conf.radius.max() / conf.radius.min())
+        if ratio != params.model.size_ratio:
+            say(f"size_ratio = {ratio:.6g} from the radii (was {params.model.size_ratio:g})")
+            params.model.size_ratio = ratio
+    else:
+        attrs.update(initial_kind="sim", initial_snapshot=int(args.initial_snapshot))
+        argv = (COMMAND.get() or [])[1:]
+        explicit = explicit_model_fields(parser, argv) if parser is not None and argv else set()
+        try:
+            adopted, overridden, ignored = adopt_model(params.model, file_model, explicit, path)
+        except ContractError as err:
+            raise UserError(f"--initial: {err}") from err
+        for name, (before, value) in adopted.items():
+            say(f"model {name} = {value!r} from the file (default {before!r})")
+        for name, (value, used) in overridden.items():
+            say(f"model {name} = {value!r} in the file, OVERRIDDEN by the command line: {used!r}")
+        if ignored:
+            say(f"model parameters unknown here, ignored: {', '.join(ignored)}")
+        attrs["initial_model_from_file"] = json.dumps({k: v for k, (_, v) in adopted.items()})
+        attrs["initial_model_overridden"] = json.dumps(
+            {k: {"file": f, "command_line": used} for k, (f, used) in overridden.items()}
+        )
+    params.validate()
+    return conf.as_initial(), attrs
