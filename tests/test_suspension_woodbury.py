@@ -101,3 +101,19 @@ def test_backends_agree_through_resolves():
     assert np.array_equal(ev_ch.slide, ev_lu.slide)
     assert _max_rel(ev_ch.velocity, ev_lu.velocity) < RTOL
     assert ev_ch.shear_rate == pytest.approx(ev_lu.shear_rate, rel=RTOL)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_solution_independent_of_factorisation_history(solver):
+    """The factor of a matrix does not depend on what was factorised before on the same pattern
+    (SuperLU's cached ordering included), so a run resumed from a checkpoint repeats bit for bit."""
+    radius, box, pos = random_configuration(150, 0.78, seed=2)
+    model = ModelParameters()
+    fresh, used = (System(radius, box, 2.0, model, IntegratorParameters(solver=solver)) for _ in range(2))
+    spring = fresh.rebuild(pos, 0.0)
+    used.rebuild(pos, 0.0)
+    used.evaluate(pos, 0.0, spring, 0.0)
+    used.evaluate(pos, 0.0, spring, 2e-3)
+    a, b = fresh.evaluate(pos, 0.0, spring, 1e-3), used.evaluate(pos, 0.0, spring, 1e-3)
+    assert used.solver.factorizations == 3 and fresh.solver.factorizations == 1
+    assert np.array_equal(a.solutions, b.solutions)

@@ -286,23 +286,22 @@ class Solver:
                 )
                 self._pattern = pattern
             self._factor.cholesky_inplace(matrix)
-        elif self._pattern is not pattern:
-            # SuperLU orders the matrix in every call (a third of its time at N = 500): order once
-            # per pattern (MMD on A + A^T, this step's factor), then factorise P A P^T in that order
-            self._factor = spla.splu(matrix, permc_spec="MMD_AT_PLUS_A", **self._SUPERLU)
-            order = np.argsort(self._factor.perm_c)
-            probe = sp.csc_matrix(
-                (np.arange(matrix.nnz, dtype=float), matrix.indices, matrix.indptr), shape=matrix.shape
-            )
-            permuted = probe[order][:, order].tocsc()
-            permuted.sort_indices()
-            self._data_order = permuted.data.astype(np.int64)
-            self._permuted = permuted
-            self._order = None  # this step's factor is of A itself
-            self._next_order = order
-            self._pattern = pattern
         else:
-            self._order = self._next_order
+            if self._pattern is not pattern:
+                # SuperLU orders the matrix in every call (a third of its time at N = 500): order
+                # once per pattern (MMD on A + A^T), then factorise P A P^T in that order. Every
+                # factor, the first of a pattern included, is of P A P^T, so a run resumed from a
+                # checkpoint repeats the uninterrupted one bit for bit.
+                order = np.argsort(spla.splu(matrix, permc_spec="MMD_AT_PLUS_A", **self._SUPERLU).perm_c)
+                # where each entry of A goes in P A P^T (values 1..nnz: indexing keeps nonzeros)
+                probe = sp.csc_matrix(
+                    (np.arange(1.0, matrix.nnz + 1), matrix.indices, matrix.indptr), shape=matrix.shape
+                )
+                permuted = probe[order][:, order].tocsc()
+                permuted.sort_indices()
+                self._data_order = permuted.data.astype(np.int64) - 1
+                self._permuted, self._order = permuted, order
+                self._pattern = pattern
             self._permuted.data = matrix.data[self._data_order]
             self._factor = spla.splu(self._permuted, permc_spec="NATURAL", **self._SUPERLU)
 
@@ -312,8 +311,6 @@ class Solver:
     def solve(self, rhs):
         if self.name == "cholmod":
             return self._factor(rhs)
-        if self._order is None:
-            return self._factor.solve(rhs)
         x = np.empty_like(rhs)
         x[self._order] = self._factor.solve(np.ascontiguousarray(rhs[self._order]))
         return x
