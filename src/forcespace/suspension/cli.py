@@ -102,7 +102,6 @@ def add_arguments(parser) -> None:
     )
     grp.add_argument("--jam-window", type=int, default=g.jam_window, help="steps of the jamming test")
     parser.set_defaults(_parser=parser)  # --initial tells the options given from the defaults
-    parser.set_defaults(_parser=parser)  # --initial tells the options given from the defaults
 
 
 def params_from_args(args) -> RunParameters:

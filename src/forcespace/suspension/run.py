@@ -6,8 +6,9 @@ states) every `snapshot_interval` after `transient_strain`, checkpoints atomical
 minutes of wall time, and resumes from a checkpoint to exactly the same result as an
 uninterrupted run (the checkpoint holds the whole dynamic state, neighbour list included; the
 dynamics uses no random numbers). Stops on the strain target, on a collapsed shear rate, or on the
-wall-time / step budget; `jammed` = 1 unless the strain target was reached (attribute
-`stop_reason` says which).
+wall-time / step budget. `jammed` = 1 is physics only (the shear rate collapsed); a budget stop is
+`truncated` = 1, never jammed, since a run that ran out of time says nothing about the suspension
+(attribute `stop_reason` says which; docs/contracts.md).
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
-from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, snapshot
+from forcespace.simfile import BUDGET_STOPS, TIMESERIES, Snapshot, build_sim_dataset, snapshot
 from forcespace.suspension.initial import box_side, random_configuration
 from forcespace.suspension.integrator import PHASES, Evaluation, System, Timers
 from forcespace.suspension.params import RunParameters, from_dict, kn_of
@@ -208,7 +209,8 @@ def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
     att.update(attrs)
     m = p.model
     att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
-    att.update({f"integrator_{k}": v for k, v in vars(p.integrator).items()})
+    # netCDF has no null: an unset budget is "none"
+    att.update({f"integrator_{k}": ("none" if v is None else v) for k, v in vars(p.integrator).items()})
     att.update(
         kn=kn_of(m, p.sigma),
         kt=m.kt_ratio * kn_of(m, p.sigma),
@@ -363,7 +365,7 @@ def simulate(
         system.strain_since = run.strain_since
     area = float(run.box[0] * run.box[1])
     last_ckpt = time.perf_counter()
-    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes > 0 else math.inf
+    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes is not None else math.inf
     strain0_wall, t_start = st["strain"], time.perf_counter()
     wall_origin = wall0 - run.wall_before  # of wall_seconds: the run's start before any resume
     with _terminate_request() as terminate:
@@ -417,11 +419,18 @@ def _integrate(
                 stop_reason, jammed = "shear rate collapsed", 1
                 break
         now = time.perf_counter()
-        if ig.max_steps and run.steps >= ig.max_steps:
-            stop_reason, jammed = "step budget", 1
+        if ig.max_steps is not None and run.steps >= ig.max_steps:
+            stop_reason = "step budget"
             break
         if now - wall0 > wall_budget:
-            stop_reason, jammed = "wall-time budget", 1
+            stop_reason = "wall-time budget"
+            print(
+                f"WARNING: wall-time budget of {params.max_wall_minutes:g} min reached at strain "
+                f"{st['strain']:.4f} of {params.strain:g}: the run is TRUNCATED (not jammed); raise "
+                "max_wall_minutes or lower the strain for a complete run",
+                file=progress,
+                flush=True,
+            )
             break
         if stop_after_steps is not None and run.steps >= stop_after_steps:
             stop_reason = "stopped"
@@ -463,6 +472,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
         run,
         {
             "jammed": jammed,
+            "truncated": int(stop_reason in BUDGET_STOPS),
             "stop_reason": stop_reason,
             "final_strain": st["strain"],
             "snapshot_before_transient": early,
@@ -477,7 +487,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
     timers.add("output", t0)
     print(
         f"done: strain {st['strain']:.4f}, {run.steps} steps, {wall:.1f} s, stop: {stop_reason}, "
-        f"jammed {jammed}",
+        f"jammed {jammed}, truncated {int(stop_reason in BUDGET_STOPS)}",
         file=progress,
         flush=True,
     )
