@@ -162,3 +162,4 @@ claims:
   shoulder_seed: 1
   c2_flat_max: 0.1
   md_min_changed: 1
+  min_snapshots: 5

@@ -179,7 +179,7 @@ def _clusters_dataset(phi, sigma, real_lengths, force_lengths, n_real, n_force, 
         data[f"dn_clusters_{tag}_ds"] = (dim, c["dn_ds"], {"units": "1"})
         data[f"dn_clusters_{tag}_ds_err"] = (dim, c["dn_ds_err"], {"units": "1"})
     ds = xr.Dataset(data, coords={"s_real": ("s_real", s_real), "s_force": ("s_force", s_force)})
-    ds.attrs.update(phi=phi, sigma=sigma, N=n_real)
+    ds.attrs.update(phi=phi, sigma=sigma, N=n_real, n_snapshots=len(real_lengths))
     return ds
 
 
@@ -262,6 +262,28 @@ def test_claims_c_and_d_on_planted_cluster_curves():
     # one stress only: the growth with stress needs two
     _, d2, _ = claim_d(_cluster_inputs(sigmas=(5,)), CFG)
     assert d2.cause == INPUT_MISSING and "needs >= 2 stresses" in d2.note
+
+
+def test_jammed_runs_and_few_snapshots_are_left_out_and_named():
+    inp = _cluster_inputs()
+    keys = sorted(inp.clusters)
+    phi = np.array([k[0] for k in keys])
+    run_state = np.array([1 if k == state_key(0.8, 5) else 0 for k in keys])  # (0.8, 5) jammed
+    inp.flowcurve = xr.Dataset(
+        {"phi": ("state", phi), "sigma": ("state", [k[1] for k in keys]), "run_state": ("state", run_state)}
+    )
+    d1, _, _ = claim_d(inp, CFG)
+    assert (
+        d1.verdict == REPRODUCED
+        and "decided by sigma=2" in d1.note
+        and "sigma=5 excluded (run jammed)" in d1.note
+    )
+    (c1,) = claim_c(inp, CFG)
+    assert "sigma=5 (run jammed)" in c1.note
+    # every snapshot count below min_snapshots: the errors are not trusted, error too large
+    few = Settings(min_snapshots=9)
+    d1, _, d3 = claim_d(inp, few)
+    assert (d3.verdict, d3.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE) and "8 snapshot(s) < 9" in d3.note
 
 
 # --------------------------------------------------------------------------- (e) shoulder

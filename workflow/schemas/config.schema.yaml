@@ -845,3 +845,8 @@ properties:
         type: integer
         minimum: 1
         default: 1
+      min_snapshots:
+        description: A state point's force-space statistics (claims c-f) need at least this many snapshots; with n snapshots an error over snapshots is itself uncertain by 1/sqrt(2 (n - 1)), 35 % at 5. Fewer gives a not-resolved row (error too large).
+        type: integer
+        minimum: 2
+        default: 5

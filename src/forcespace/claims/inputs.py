@@ -105,6 +105,16 @@ class Inputs:
             return sorted({state_key(p, s) for p, s in pairs})
         return sorted(set(self.clusters) | set(self.potentials))
 
+    def jammed(self) -> set:
+        """State points whose run jammed (flowcurve.nc run_state, else its status bit 1): no steady
+        state, so no force-space statistic of one."""
+        if self.flowcurve is None:
+            return set()
+        fc = self.flowcurve
+        flags = fc["run_state"].values == 1 if "run_state" in fc else (fc["status"].values & 1) > 0
+        pairs = zip(fc["phi"].values, fc["sigma"].values, flags, strict=True)
+        return {state_key(p, s) for p, s, j in pairs if j}
+
 
 def read_inputs(flowcurve=None, meanfield=None, pdf=None, clusters=(), potentials=(), md_states=()) -> Inputs:
     """Read and validate every file given; a bad one raises ContractError naming it."""

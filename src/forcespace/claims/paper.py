@@ -67,6 +67,7 @@ class Settings:
     shoulder_seed: int = _f(1, "seed of the shoulder bootstrap")
     c2_flat_max: float = _f(0.1, "flat: |d c2 / d ln sigma| / |mean c2| below this at phi_cst")
     md_min_changed: int = _f(1, "the MD state diagrams differ when at least this many labels change")
+    min_snapshots: int = _f(5, "force-space statistics (claims c-f) need at least this many snapshots")
 
     def __post_init__(self):
         from forcespace.cli import UserError
@@ -91,8 +92,11 @@ class Settings:
                     f"claims.{lo} = {getattr(self, lo)} must be >= 0 and below claims.{hi} = "
                     f"{getattr(self, hi)}"
                 )
-        if self.shoulder_bootstrap_samples < 2 or self.md_min_changed < 1:
-            raise UserError("claims.shoulder_bootstrap_samples must be >= 2 and claims.md_min_changed >= 1")
+        if self.shoulder_bootstrap_samples < 2 or self.md_min_changed < 1 or self.min_snapshots < 2:
+            raise UserError(
+                "claims.shoulder_bootstrap_samples and claims.min_snapshots must be >= 2, "
+                "claims.md_min_changed >= 1"
+            )
 
 
 def _near(a: float, b: float) -> bool:
@@ -121,8 +125,24 @@ def _sigmas(grid, phi, sigma_min=-math.inf) -> list[float]:
     return sorted(s for p, s in grid if _near(p, phi) and s >= sigma_min - 1e-9)
 
 
-def _per_state(files: dict, grid, phi, sigma_min, kind: str, row: Row):
-    """The files of phi at stresses >= sigma_min, or a not-resolved row naming what is missing."""
+def _usable(inp: Inputs, cfg: Settings):
+    """Why a per-state file cannot give a force-space statistic ('' when it can): its run jammed
+    (no steady state), or it has fewer than min_snapshots snapshots (errors over snapshots are
+    then themselves uncertain by more than 1/sqrt(2 (min_snapshots - 1)))."""
+    jammed = inp.jammed()
+
+    def check(key, ds) -> str:
+        if key in jammed:
+            return "run jammed"
+        n = int(ds.attrs.get("n_snapshots", cfg.min_snapshots))
+        return f"{n} snapshot(s) < {cfg.min_snapshots}" if n < cfg.min_snapshots else ""
+
+    return check
+
+
+def _per_state(files: dict, grid, phi, sigma_min, kind: str, row: Row, check=None):
+    """The files of phi at stresses >= sigma_min that pass `check` (key, dataset) -> reason, or a
+    not-resolved row naming what is missing."""
     if (missing := _phi_missing(row, phi, grid)) is not None:
         return None, missing
     sigmas = _sigmas(grid, phi, sigma_min)
@@ -134,13 +154,23 @@ def _per_state(files: dict, grid, phi, sigma_min, kind: str, row: Row):
             f"(simulated sigma: {_grid_text(_sigmas(grid, phi))})",
         )
     absent = [s for s in sigmas if state_key(phi, s) not in files]
-    got = [(s, files[state_key(phi, s)][0]) for s in sigmas if state_key(phi, s) in files]
+    got, excluded, few = [], [], 0
+    for s in sigmas:
+        if state_key(phi, s) not in files:
+            continue
+        ds = files[state_key(phi, s)][0]
+        why = check(state_key(phi, s), ds) if check else ""
+        if why:
+            excluded.append(f"sigma={s:g} excluded ({why})")
+            few += "snapshot" in why
+        else:
+            got.append((s, ds))
+    notes = ([f"no {kind} file for sigma {_grid_text(absent)}"] if absent else []) + excluded
     if not got:
-        return None, unresolved(
-            row, INPUT_MISSING, f"no {kind} file for {_label(phi)} at sigma {_grid_text(sigmas)}"
-        )
-    note = f"no {kind} file for sigma {_grid_text(absent)}" if absent else ""
-    return (got, note), None
+        cause = ERROR_TOO_LARGE if few and few == len(excluded) and not absent else INPUT_MISSING
+        reason = f"no usable {kind} file for {_label(phi)} at sigma {_grid_text(sigmas)}"
+        return None, unresolved(row, cause, "; ".join([reason, *notes]))
+    return (got, "; ".join(notes)), None
 
 
 # --------------------------------------------------------------------------- (a)
@@ -193,7 +223,7 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
             else [""] * len(status)
         )
         good = np.array([v not in UNUSABLE for v in status])
-        for k in np.flatnonzero(~good & ok):
+        for k in np.flatnonzero(~good):
             why[k] = f"beta_status {status[k]}: {reason[k]}"
         ok &= good
     listing = "; ".join(
@@ -201,7 +231,8 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
         for k, (p, b, e) in enumerate(zip(levels, beta, err, strict=True))
     )
     if ok.sum() < 2:
-        cause = FIT_NOT_OK if why else INPUT_MISSING
+        # a beta that exists but whose fit is not usable is "fit not ok"; no flowing points is missing input
+        cause = FIT_NOT_OK if any(np.isfinite(beta[k]) for k in why) else INPUT_MISSING
         unresolved(rows[0], cause, f"needs beta at >= 2 packing fractions, has {int(ok.sum())}: {listing}")
     else:
         line = st.weighted_line(levels[ok], beta[ok], err[ok])
@@ -334,12 +365,21 @@ def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
             return [row]
     common = sorted(set(_sigmas(grid, cfg.phi_cst)) & set(_sigmas(grid, cfg.phi_dst)))
     labels, values, errors, skipped = [], [], [], []
+    check = _usable(inp, cfg)
     for sigma in common:
         pair = [inp.clusters.get(state_key(phi, sigma)) for phi in (cfg.phi_cst, cfg.phi_dst)]
         if any(p is None for p in pair):
             skipped.append(f"sigma={sigma:g} (no clusters file)")
             continue
         (a, _), (b, _) = pair
+        why = [
+            w
+            for phi, ds in zip((cfg.phi_cst, cfg.phi_dst), (a, b), strict=True)
+            if (w := check(state_key(phi, sigma), ds))
+        ]
+        if why:
+            skipped.append(f"sigma={sigma:g} ({'; '.join(why)})")
+            continue
         if not (_finite_curve(a, "n_clusters_real") and _finite_curve(b, "n_clusters_real")):
             skipped.append(f"sigma={sigma:g} (no snapshots)")
             continue
@@ -359,7 +399,8 @@ def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
     note = f"skipped {', '.join(skipped)}" if skipped else ""
     if not values:
         reason = f"no stress simulated at both phi = {cfg.phi_cst:g} and {cfg.phi_dst:g} with cluster curves"
-        return [unresolved(row, INPUT_MISSING, f"{reason}. {note}".strip())]
+        cause = ERROR_TOO_LARGE if skipped and all("snapshot" in x for x in skipped) else INPUT_MISSING
+        return [unresolved(row, cause, f"{reason}. {note}".strip())]
     return [tested_all(row, labels, values, errors, cfg.n_sigmas, note)]
 
 
@@ -382,7 +423,7 @@ def plateau_of(ds, cfg: Settings) -> dict:
 
 def _plateaus(inp, cfg, phi, sigma_min, row):
     """[(sigma, plateau dict)] for phi at stresses >= sigma_min, notes, or a not-resolved row."""
-    got, missing = _per_state(inp.clusters, inp.grid(), phi, sigma_min, "clusters", row)
+    got, missing = _per_state(inp.clusters, inp.grid(), phi, sigma_min, "clusters", row, _usable(inp, cfg))
     if missing:
         return None, missing
     found, notes = [], [got[1]] if got[1] else []
@@ -452,7 +493,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             p["length"],
             p["length_err"],
             cfg.n_sigmas,
-            f"decided by sigma={sigma:g}; " + _plateau_text(got[0]),
+            "; ".join(x for x in (f"decided by sigma={sigma:g}", _plateau_text(got[0]), got[1]) if x),
         )
     got, missing = _plateaus(inp, cfg, cfg.phi_dst, -math.inf, rows[1])
     if not missing:
@@ -469,7 +510,8 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
                 [p["length"] for _, p in found],
                 [p["length_err"] for _, p in found],
             )
-            tested(rows[1], line["slope"], line["slope_err"], cfg.n_sigmas, _plateau_text(found))
+            note = "; ".join(x for x in (_plateau_text(found), got[1]) if x)
+            tested(rows[1], line["slope"], line["slope_err"], cfg.n_sigmas, note)
     got, missing = _plateaus(inp, cfg, cfg.phi_cst, -math.inf, rows[2])
     if not missing:
         found = got[0]
@@ -539,7 +581,9 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
         ),
     ]
     for row, phi, sigma_min in ((rows[0], cfg.phi_cst, -math.inf), (rows[1], cfg.phi_dst, cfg.dst_sigma_min)):
-        got, missing = _per_state(inp.potentials, inp.grid(), phi, sigma_min, "potential", row)
+        got, missing = _per_state(
+            inp.potentials, inp.grid(), phi, sigma_min, "potential", row, _usable(inp, cfg)
+        )
         if missing:
             continue
         labels, values, errors, notes = [], [], [], [got[1]] if got[1] else []
@@ -581,7 +625,7 @@ def _c2(ds) -> tuple[float, float, str]:
 
 
 def _c2_series(inp, cfg, phi, row):
-    got, missing = _per_state(inp.potentials, inp.grid(), phi, -math.inf, "potential", row)
+    got, missing = _per_state(inp.potentials, inp.grid(), phi, -math.inf, "potential", row, _usable(inp, cfg))
     if missing:
         return None, missing
     series, bad = {}, [got[1]] if got[1] else []
@@ -720,6 +764,10 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
         f"({ds.attrs.get('potential_fit_model', 'lj_gauss')})"
         for k, ds in ((ka, a), (kb, b))
     ]
+    jammed = [_label(*k) for k in (ka, kb) if k in inp.jammed()]
+    if jammed:
+        reason = f"the potential of {' and '.join(jammed)} comes from a jammed run (no steady state)"
+        return [unresolved(row, INPUT_MISSING, reason)]
     if any(str(ds.attrs.get("potential_fit_status", "ok")) in UNUSABLE for ds in (a, b)):
         reason = "the MD runs simulate a potential whose fit is not usable: " + "; ".join(fits)
         return [unresolved(row, FIT_NOT_OK, reason)]
