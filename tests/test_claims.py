@@ -224,6 +224,31 @@ def test_plateau_length_of_planted_and_absent_plateaus():
     assert p["length"] == 0.0
 
 
+def test_plateau_error_matches_the_scatter_of_independent_replicas():
+    """The coherent-shift error of L against the scatter of L over 30 independent replicas (8
+    snapshots of 1000 vertices each, a plateau with a few merges in it). The replica standard
+    deviation is itself uncertain by 1/sqrt(2 * 29) = 13 %; agreement within 40 % is three times that."""
+    rng = np.random.default_rng(21)
+    s = np.linspace(0, 3, 601)
+    lengths, errors = [], []
+    for _ in range(30):
+        snaps = [
+            np.sort(
+                np.concatenate(
+                    [rng.uniform(0, 0.3, 700), rng.uniform(0.3, 1.0, 30), rng.uniform(1.0, 2.0, 269)]
+                )
+            )
+            for _ in range(8)
+        ]
+        c = mean_curves(snaps, [1000] * 8, s, 0.05)
+        p = st.plateau_length(
+            s, c["n_clusters"], c["dn_ds"], c["n_clusters_err"], c["dn_ds_err"], 0.05, 2.5, 0.25
+        )
+        lengths.append(p["length"])
+        errors.append(p["length_err"])
+    assert np.mean(errors) == pytest.approx(np.std(lengths, ddof=1), rel=0.4)
+
+
 def _cluster_inputs(plateau_at_dst=True, same_real=True, sigmas=(0.5, 2, 5)):
     rng = np.random.default_rng(7)
     clusters = {}
@@ -325,6 +350,21 @@ def test_shoulder_excess_of_planted_and_absent_shoulders():
         floor = 0.03 / math.sqrt(inside.sum())
         assert floor * 0.8 < res["excess_err"] < floor * 3
         assert res["eps"] == pytest.approx(1.0, abs=0.1) and res["s"] == pytest.approx(1.1, abs=0.02)
+
+
+def test_shoulder_bootstrap_error_matches_the_scatter_of_independent_replicas():
+    """The parametric-bootstrap error of the excess against its scatter over 40 independent noise
+    replicas of one V*; the replica standard deviation is uncertain by 1/sqrt(2 * 39) = 11 %, so
+    agreement within 35 % is three times that."""
+    rng = np.random.default_rng(22)
+    h = np.arange(0.025, 5.0, 0.05)
+    values, errors = [], []
+    for k in range(40):
+        V = lj_gauss(h, 1.0, 1.1, 0.3, 2.0, 0.15) + 0.03 * rng.standard_normal(h.size)
+        res = st.shoulder_excess(h, V, np.full(h.size, 0.03), 1.0, 4.0, (1.7, 2.3), n_boot=40, seed=k)
+        values.append(res["excess"])
+        errors.append(res["excess_err"])
+    assert np.mean(errors) == pytest.approx(np.std(values, ddof=1), rel=0.35)
 
 
 def test_claim_e_shoulder_at_cst_suppressed_at_dst():
