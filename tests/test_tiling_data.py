@@ -67,7 +67,7 @@ def test_lfdem_tiling_closure_and_lattice(lfdem_run):
     sim, tiles = _check_tiles(*lfdem_run[:2])
     assert tiles["unplaced_force_fraction"].values.max() <= 0.05
     assert tiles["unrepresented_body_force_fraction"].values.max() < 0.05
-    # PHYSICS.md "Units": the cell side is about 7 h* for this sample (sigma_yy ~ 2.5 sigma_xy)
+    # docs/physics.md "Units": the cell side is about 7 h* for this sample (sigma_yy ~ 2.5 sigma_xy)
     sides = np.linalg.norm(tiles["lattice"].values[1:], axis=2)
     assert 3 < np.median(sides) < 15
 

@@ -1,4 +1,4 @@
-"""Cluster counts N_c(s) for every probing radius s at once (PHYSICS.md "Clustering", paper Sec. IV).
+"""Cluster counts N_c(s) for every probing radius s at once (docs/physics.md "Clusters", paper Sec. IV).
 
 DBSCAN with min_samples = 1 and no noise is single-linkage clustering at distance s, so
 N_c(s) = N - #(edges <= s of one minimum spanning tree). In a periodic, possibly oblique, cell

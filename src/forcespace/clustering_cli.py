@@ -3,7 +3,7 @@
 N_c(s) = N - #(MST edges <= s) for every s from one periodic minimum spanning tree per snapshot
 (exactly DBSCAN with min_samples = 1), averaged over snapshots with standard errors, on the grids
 s_real (a) and s_force (h*), with dN_c/ds: the derivative of N_c convolved with a Gaussian of the
-stated standard deviation. Writes clusters.nc (DESIGN.md).
+stated standard deviation. Writes clusters.nc (docs/contracts.md "clusters.nc").
 """
 
 from __future__ import annotations

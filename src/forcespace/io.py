@@ -1,4 +1,4 @@
-"""netCDF data contracts (DESIGN.md "Data contracts"): write atomically, read with validation.
+"""netCDF data contracts (docs/contracts.md): write atomically, read with validation.
 
 Every file carries CF-1.10 style global attributes `title`, `forcespace_version`, `parameters`
 (JSON of every parameter that made it), `seed` and `history`, and a `units` attribute on every

@@ -1,6 +1,6 @@
 """Effective force-space potential V*(h) = -ln g*(h) and its LJ well + Gaussian bump model.
 
-Model (PHYSICS.md "Coarse-graining and potentials"), heights h in h* = h / (F0 sigma_xy/sigma0):
+Model (docs/physics.md "Coarse-graining and potentials"), heights h in h* = h / (F0 sigma_xy/sigma0):
 
     V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))
 

@@ -1,4 +1,4 @@
-"""The `sim.nc` contract (DESIGN.md): one state point of a suspension simulation.
+"""The `sim.nc` contract (docs/contracts.md "sim.nc"): one state point of a suspension simulation.
 
 Written by the simulator and by the LF_DEM importer, read by every downstream stage.
 Conventions: x is the flow direction, y the gradient direction (LF_DEM's z); `separation` is the

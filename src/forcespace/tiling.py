@@ -1,4 +1,4 @@
-"""Force tilings with body forces (PHYSICS.md "Force tiling", paper Sec. III).
+"""Force tilings with body forces (docs/physics.md "Force tiling", paper Sec. III).
 
 Per snapshot: the planar periodic network is the weighted (radical) Delaunay triangulation of the
 centres under Lees-Edwards; interacting pairs are its edges (pairs that are not are "unplaced",
@@ -348,7 +348,7 @@ def tile_sim(ds, max_unplaced_force_fraction=1.0, source="sim.nc"):
 
 
 def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
-    """The tiles.nc dataset (contract in DESIGN.md and the module docstring)."""
+    """The tiles.nc dataset (docs/contracts.md "tiles.nc" and the module docstring)."""
     import xarray as xr
 
     from forcespace.io import global_attrs

@@ -1,8 +1,9 @@
 """Force tilings of every snapshot of a sim.nc (heights raw in F0 and h*, lattice, diagnostics).
 
-Writes tiles.nc (DESIGN.md): ragged height vertices per snapshot, the two lattice vectors, and the
-closure residual, the lattice against the balanced virial stress times the box edges, and the
-fraction of pair force on pairs that are not edges of the planar (weighted Delaunay) network.
+Writes tiles.nc (docs/contracts.md "tiles.nc"): ragged height vertices per snapshot, the two lattice
+vectors, and the closure residual, the lattice against the balanced virial stress times the box
+edges, and the fraction of pair force on pairs that are not edges of the planar (weighted Delaunay)
+network.
 """
 
 from __future__ import annotations

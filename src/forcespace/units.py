@@ -1,4 +1,4 @@
-"""Units of forcespace (PHYSICS.md "Units").
+"""Units of forcespace (docs/physics.md "Units").
 
 Lengths are in a (the small radius), forces in F0 (the repulsion amplitude), stresses in
 sigma0 = F0 / (6 pi a^2) and shear rates in gammadot0 = F0 / (6 pi eta0 a^2), so that

@@ -449,7 +449,7 @@ properties:
         exclusiveMinimum: 0
         default: 0.3
       classifier:
-        description: Cluster-state labels from the production frames (PHYSICS.md "Force-space MD").
+        description: Cluster-state labels from the production frames (docs/physics.md "Force-space MD").
         type: object
         additionalProperties: false
         default: {}

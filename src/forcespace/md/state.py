@@ -1,7 +1,7 @@
 """Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
 
 Order parameters per run, averaged over its production frames with block-average errors
-(PHYSICS.md "Force-space MD"):
+(docs/physics.md "Force-space MD"):
 
 - single-linkage clusters at a stated cutoff r_c (periodic minimum image): the mass-weighted
   cluster-size distribution P_w on log2 bins [2^k, 2^(k+1)) (fraction of particles in clusters of

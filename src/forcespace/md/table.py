@@ -10,8 +10,8 @@ linear in r^2 from r_min^2 to r_c^2, and then interpolates E and F/r linearly in
 that last step, bounded by (delta r^2)^2 / 8 * max |d^2 y / d(r^2)^2|, dominates when the file
 has at least as many points as the internal table: `linear_interpolation_bound` gives it.
 
-Also the LJ + Gauss model of the fitted effective potential (PHYSICS.md "Coarse-graining and
-potentials"): V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)).
+Also the LJ + Gauss model of the fitted effective potential (docs/physics.md "Coarse-graining
+and potentials"): V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)).
 """
 
 from __future__ import annotations

@@ -1,8 +1,9 @@
 """Figures of forcespace: one module per figure family, a shared style and a PNG+PDF writer.
 
 Use `figure(...)` for a styled figure and `save(fig, paths)` to write it: every figure is written as
-PNG and PDF with the same stem (DESIGN.md), atomically (a temporary file, then a rename), so a failed
-plot leaves no partial figure. Numbers shown in figures must come from the workflow's netCDF files.
+PNG and PDF with the same stem (docs/design.md "Shared pieces"), atomically (a temporary file, then a
+rename), so a failed plot leaves no partial figure. Numbers shown in figures must come from the
+workflow's netCDF files.
 """
 
 from __future__ import annotations

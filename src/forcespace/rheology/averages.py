@@ -1,4 +1,4 @@
-"""Time averages of correlated series with block-averaged errors (PHYSICS.md "Rheology").
+"""Time averages of correlated series with block-averaged errors (docs/physics.md "Averages and errors").
 
 The block length is chosen from the integrated autocorrelation time tau_int (in samples), estimated
 with Sokal's automatic window: tau_int(M) = 1/2 + sum_{k=1..M} rho_k with the smallest M >= c tau_int(M).

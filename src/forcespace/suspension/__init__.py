@@ -1,4 +1,4 @@
-"""Stress-controlled 2D suspension simulator: the LF-DEM model of PHYSICS.md "Simulation".
+"""Stress-controlled 2D suspension simulator: the LF-DEM model of docs/physics.md "Simulation".
 
 N bidisperse discs (radii 1 and 1.4, equal area fractions) in a Lees-Edwards periodic box, 3
 unknowns per particle (u_x, u_y, omega_z): one-body Stokes drag, leading-order Jeffrey-Onishi

@@ -1,4 +1,4 @@
-"""Frictional contacts: linear springs with Coulomb friction (PHYSICS.md, LF_DEM's model).
+"""Frictional contacts: linear springs with Coulomb friction (docs/physics.md "Contacts", LF_DEM's model).
 
 For h < 0 (overlap -h): F_n = kn abar (-h) pushing i away from j, abar = (a_i + a_j)/2. In 2D the
 tangential spring is a scalar stretch s along t = (-n_y, n_x) (it turns with the contact, which

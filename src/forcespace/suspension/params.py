@@ -1,4 +1,4 @@
-"""Parameters of the 2D LF-DEM model and of the integrator (PHYSICS.md "Simulation").
+"""Parameters of the 2D LF-DEM model and of the integrator (docs/physics.md "Simulation").
 
 Units: lengths in a (small radius), forces in F0, time in 1/gammadot0, stresses in sigma0.
 In these units the one-body drag on particle i is a_i (U - U_inf) and the rotational drag

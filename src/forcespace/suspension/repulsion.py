@@ -1,4 +1,4 @@
-"""Electrostatic-like repulsion between surfaces (PHYSICS.md): |F_R| = A exp(-h / lambda).
+"""Electrostatic-like repulsion between surfaces (docs/physics.md "Repulsion"): |F_R| = A exp(-h / lambda).
 
 A = F0 a_i a_j / (a_i + a_j) (LF_DEM, 0.5 F0 at contact of two small particles) or F0 (the
 paper's unscaled form); h the surface gap in a, held at h = 0 in contact. Force on i from j is

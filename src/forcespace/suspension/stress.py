@@ -1,4 +1,4 @@
-"""Particle stress of the pair model, split as LF_DEM does (PHYSICS.md "Stress").
+"""Particle stress of the pair model, split as LF_DEM does (docs/physics.md "Stress").
 
 In sigma0 (= F0 / (6 pi a^2)), per unit area A = Lx Ly of the shear plane:
 
