@@ -611,3 +611,37 @@ def test_settings_defaults_are_the_schema_defaults():
         assert spec["default"] == defaults[name], name
     with pytest.raises(Exception, match="claims.plateau_s_min"):
         Settings(plateau_s_min=3.0)
+
+
+def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
+    """Synthetic runs whose mean shear rate follows the mean-field model with known parameters,
+    through the flowcurve, meanfield and shear-rate-pdf stages: claim (a)'s phi_C is the model's
+    within its error, and Gaussian (AR(1)) shear rates make claim (b)'s non-Gaussianity d small."""
+    from forcespace.rheology import meanfield as mf
+    from forcespace.rheology.synthetic import synthetic_sim
+
+    true = np.array([0.78, 0.102, 0.173, 0.84, 0.79])
+    files = []
+    for i, phi in enumerate((0.76, 0.77, 0.78, 0.8)):
+        for j, sigma in enumerate((0.5, 1, 2, 5, 10)):
+            eta = float(mf.viscosity(phi, sigma, true))
+            jam = not math.isfinite(eta)
+            ds = synthetic_sim(
+                phi, sigma, 1e7 if jam else eta, rho=0.8, rel_noise=0.05, jammed=jam, seed=i * 10 + j
+            )
+            files.append(str(write_dataset(ds, tmp_path / "sim" / f"phi{phi:g}_sigma{sigma:g}.nc")))
+    out = {name: str(tmp_path / f"{name}.nc") for name in ("flowcurve", "meanfield", "pdf")}
+    assert main(["flowcurve", *files, "--transient-strain", "1", "--out", out["flowcurve"]]) == 0
+    assert main(["meanfield", out["flowcurve"], "--out", out["meanfield"]]) == 0
+    assert (
+        main(["shear-rate-pdf", *files, "--transient-strain", "1", "--bootstrap", "100", "--out", out["pdf"]])
+        == 0
+    )
+    inp = read_inputs(flowcurve=out["flowcurve"], meanfield=out["meanfield"], pdf=out["pdf"])
+    a1, _, a3 = claim_a(inp, CFG)
+    phi_c_true = mf.critical_point(true)[0]
+    assert abs(a3.value - (phi_c_true - CFG.paper_phi_c)) < 3 * a3.error
+    assert a1.verdict == REPRODUCED  # the model thickens more steeply at higher phi
+    b1, b2 = claim_b(inp, CFG)
+    assert b1.verdict == REPRODUCED  # Gaussian at 0.77
+    assert b2.verdict == NOT_REPRODUCED and "sigma=5 (jammed" in b2.note  # Gaussian at 0.8 as well
