@@ -431,6 +431,9 @@ def _plateaus(inp, cfg, phi, sigma_min, row):
         if not _finite_curve(ds, "n_clusters_force"):
             notes.append(f"sigma={sigma:g}: no snapshots")
             continue
+        grid = ds["s_force"].values
+        if grid.min() > cfg.plateau_s_min or grid.max() < cfg.plateau_s_max:
+            notes.append(f"sigma={sigma:g}: window clipped to the s* grid [{grid.min():g}, {grid.max():g}]")
         p = plateau_of(ds, cfg)
         if not math.isfinite(p["length"]):
             notes.append(f"sigma={sigma:g}: N_c(s*) not usable in the window")
