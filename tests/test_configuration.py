@@ -187,3 +187,8 @@ def test_initial_sim_takes_its_model_and_names_every_override(tmp_path, capsys):
     assert json.loads(db.attrs["initial_model_overridden"]) == {"mu": {"file": 0.3, "command_line": 1.0}}
     assert "mu = 0.3 in the file, OVERRIDDEN by the command line: 1.0" in log
     assert "repulsion_length = 0.03 from the file" in log
+    # the state point is the file's: a different --phi is named as ignored
+    c = tmp_path / "c.nc"
+    assert main(["simulate", "--initial", str(sim), "--phi", "0.7", *SHORT, "--out", str(c)]) == 0
+    assert "--phi 0.7 ignored: the file's state has phi = 0.78" in capsys.readouterr().out
+    assert read_sim(c).attrs["phi"] == pytest.approx(0.78, rel=1e-12)

@@ -52,3 +52,13 @@ def test_as_root_with_apt_installs_libsuitesparse_dev(tmp_path):
     assert "FORCESPACE_APT=0" in out  # says how to opt out
     # the fake installed nothing: the header is still absent, so the fallback line follows
     assert "to get CHOLMOD: apt-get update && apt-get install -y libsuitesparse-dev" in out
+
+
+def test_make_run_builds_the_report_and_says_where_it_and_the_figures_are():
+    proc = subprocess.run(["make", "-n", "-C", str(ROOT), "run"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    run = next(k for k, line in enumerate(lines) if "snakemake --cores" in line)
+    report = next(k for k, line in enumerate(lines) if "snakemake --report results/report.html" in line)
+    assert run < report  # the report of the finished workflow
+    assert f"{ROOT}/results/figures/" in proc.stdout and f"{ROOT}/results/report.html" in proc.stdout

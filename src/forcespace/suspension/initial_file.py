@@ -25,10 +25,10 @@ from forcespace.suspension.params import ModelParameters, RunParameters
 MODEL_DESTS = {"repulsion_unscaled": "repulsion_scaled"}
 
 
-def explicit_model_fields(parser: argparse.ArgumentParser, argv: list[str]) -> set[str]:
-    """ModelParameters fields that `argv` sets explicitly. An option left at its default is not
-    explicit even when the default equals a value in the file, so argv is parsed again with every
-    default suppressed."""
+def explicit_options(parser: argparse.ArgumentParser, argv: list[str]) -> set[str]:
+    """Destinations that `argv` sets explicitly, ModelParameters fields under their names. An option
+    left at its default is not explicit even when the default equals a value in the file, so argv is
+    parsed again with every default suppressed."""
     saved = [(action, action.default) for action in parser._actions]
     try:
         for action in parser._actions:
@@ -37,8 +37,7 @@ def explicit_model_fields(parser: argparse.ArgumentParser, argv: list[str]) -> s
     finally:
         for action, default in saved:
             action.default = default
-    names = {f.name for f in fields(ModelParameters)}
-    return {MODEL_DESTS.get(dest, dest) for dest in vars(given)} & names
+    return {MODEL_DESTS.get(dest, dest) for dest in vars(given)}
 
 
 def adopt_model(
@@ -89,6 +88,12 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
         raise UserError(f"--initial: {err}") from err
     attrs = {"initial_file": str(path), "initial_strain": conf.strain}
     say = lambda text: print(f"--initial {path}: {text}", file=progress, flush=True)  # noqa: E731
+    argv = (COMMAND.get() or [])[1:]
+    explicit = explicit_options(parser, argv) if parser is not None and argv else set()
+    # the state point's N and phi are the file's (simulate takes them from the state)
+    for name, value in (("n", conf.radius.size), ("phi", conf.phi)):
+        if name in explicit and getattr(params, name) != value:
+            say(f"--{name} {getattr(params, name):g} ignored: the file's state has {name} = {value:.6g}")
     if file_model is None:
         attrs["initial_kind"] = "configuration"
         ratio = float(conf.radius.max() / conf.radius.min())
@@ -97,8 +102,6 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
             params.model.size_ratio = ratio
     else:
         attrs.update(initial_kind="sim", initial_snapshot=int(args.initial_snapshot))
-        argv = (COMMAND.get() or [])[1:]
-        explicit = explicit_model_fields(parser, argv) if parser is not None and argv else set()
         try:
             adopted, overridden, ignored = adopt_model(params.model, file_model, explicit, path)
         except ContractError as err:
