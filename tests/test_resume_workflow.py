@@ -118,6 +118,8 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
         assert not (wd / TARGET).exists()
         killed_at = checkpoint_strain(wd / CHECKPOINT)
         assert seen <= killed_at < strain, "the checkpoint did not survive the kill"
+        with xr.open_dataset(wd / CHECKPOINT) as c:
+            cost_before = float(c.attrs["wall_seconds"])  # what the run cost until its checkpoint
         before = (wd / LOG).read_text() if (wd / LOG).exists() else ""
         # the SIGKILLed snakemake left its lock behind
         unlock = _snakemake(wd, "--configfile", "tiny.yaml", "--unlock")
@@ -135,3 +137,5 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
                 p.wait()
     assert "resuming" not in (ref / LOG).read_text()
     assert_same_sim(ref / TARGET, wd / TARGET)
+    with xr.open_dataset(wd / TARGET) as done:  # the resumed run reports its whole cost
+        assert done.attrs["wall_seconds"] >= cost_before > 0
