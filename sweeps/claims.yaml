@@ -1,0 +1,34 @@
+# The claims study (issue 12; record in docs/reproduction/): every claim of the paper tested on this
+# workflow's own simulations, sized to about 3 hours on a 2-core machine. Merged over config.yaml:
+#   snakemake --cores 2 --configfile sweeps/claims.yaml
+# N = 1000 (the paper: 2000): at N = 2000 the grid below costs about 4 CPU-hours of simulation alone
+# (30 CPU s per unit strain, benchmarks/README.md), twice this machine's budget; the
+# speed-against-error table (benchmarks/claims_cost.md) says which claims a larger N would resolve.
+# Contact model: today's (kn = 200 sigma/sigma0, kt = kn/2, mu = 1), whose largest overlaps stay
+# below the paper's 3 % of a (docs/contact_model.md); phi = 0.79 added between the paper's 0.78 and
+# 0.80 because this model's frictional jamming point phi_J^mu is near 0.79.
+simulate:
+  phi: [0.76, 0.77, 0.78, 0.79, 0.8]
+  sigma: [0.5, 1, 2, 5, 10, 20]
+  n_particles: 1000
+  strain: 10.0
+  transient_strain: 1.0
+  snapshot_interval: 0.25
+  max_wall_minutes: 120  # a safety net only
+  checkpoint_minutes: 3
+  runtime_minutes: 180
+rheology:
+  transient_strain: 1.0
+  pdf_phi: [0.77, 0.8]
+clusters:
+  figure_phi: [0.76, 0.8]
+md:
+  potentials:
+    - {phi: 0.8, sigma: 2}
+    - {phi: 0.76, sigma: 2}
+  n_particles: [1000, 2000, 4000]
+  temperatures: [0.25, 0.4, 0.6, 1.0]
+  production_steps: 20000
+  dump_interval: 2000
+claims:
+  tier: study (N = 1000, strain 10)
