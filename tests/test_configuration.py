@@ -64,6 +64,15 @@ def test_lfdem_sample_conf_gzipped():
     with gzip.open(CONF_SAMPLE, "rt") as handle:
         first = handle.read().splitlines()[2].split()
     assert conf.position[0].tolist() == [float(first[0]), float(first[2])]  # x-z plane -> x-y
+    # LF_DEM's generator makes it without overlaps: every surface gap under minimum images >= 0 up
+    # to its relaxation tolerance (touching pairs at -1e-9 a); a wrong plane or box would put discs
+    # on top of each other (overlaps of order a)
+    from forcespace.lfdem import minimum_image
+
+    i, j = np.triu_indices(conf.radius.size, 1)
+    d = minimum_image(conf.position, i, j, conf.box, conf.lees_edwards_shift)
+    gap = np.linalg.norm(d, axis=1) - conf.radius[i] - conf.radius[j]
+    assert gap.min() > -1e-6
 
 
 def _last_snapshot_as_conf(sim_path, conf_path):
