@@ -28,7 +28,8 @@ Public API (used by the workflow, the benchmark and the tests):
   ``forcespace.simfile``), written atomically to ``out``. ``params`` is a
   ``params.RunParameters`` (with ``.model: ModelParameters`` and ``.integrator:
   IntegratorParameters``); ``initial`` = (radius, box, positions, shift), e.g. from
-  ``run.initial_from_sim(path, k)``.
+  ``run.initial_from_sim(path, k)`` (snapshot k of a sim.nc, or a configuration file of
+  ``forcespace.configuration``); ``initial_attrs`` are output attributes describing it.
 - ``evaluate_configuration(radius, box, positions, shift, sigma, model=None, solver="auto",
   spring=None) -> dict``: ONE step's shear rate and stress parts (total, hydro, repulsive,
   contact; xx, xy, yy in sigma0), eta_H, the non-affine velocities, without time stepping.
