@@ -12,8 +12,12 @@ import yaml
 
 from forcespace.claims import statistics as st
 from forcespace.claims import verdict as vd
+from forcespace.claims.claim_clusters import claim_c, claim_d
+from forcespace.claims.claim_md import claim_g
+from forcespace.claims.claim_potential import claim_e, claim_f
+from forcespace.claims.claim_rheology import claim_a, claim_b
 from forcespace.claims.inputs import Inputs, read_inputs, state_key
-from forcespace.claims.paper import Settings, claim_a, claim_b, claim_c, claim_d, claim_e, claim_f, claim_g
+from forcespace.claims.settings import Settings
 from forcespace.claims.verdict import (
     ERROR_TOO_LARGE,
     FIT_NOT_OK,

@@ -5,7 +5,11 @@ verdict per claim (docs/claims.md).
   curve distances, the force-space plateau, the V* shoulder, MD label changes);
 - `verdict`: rows, the interval test against a threshold and the three verdicts;
 - `inputs`: reading and validating the workflow's files, grouped by state point;
-- `paper`: the claims (a)-(g) of the paper, each from its files, with its thresholds;
+- `settings`: the tests' thresholds (the config's `claims` section);
+- `states`: which state points a claim uses, and the not-resolved row naming what is missing;
+- `claim_rheology` (a, b), `claim_clusters` (c, d), `claim_potential` (e, f), `claim_md` (g): the
+  paper's claims, each from its files;
+- `paper`: the claims in order, their statements, `evaluate`;
 - `report`: claims.nc, claims.md and the HTML table of the Snakemake report;
 - `cli`: the stage `python -m forcespace claims`.
 """

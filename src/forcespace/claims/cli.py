@@ -10,7 +10,7 @@ import dataclasses
 
 
 def add_arguments(parser) -> None:
-    from forcespace.claims.paper import Settings
+    from forcespace.claims.settings import Settings
 
     parser.add_argument("--flowcurve", help="rheology/flowcurve.nc (the grid of state points)")
     parser.add_argument("--meanfield", help="rheology/meanfield.nc (claim a)")
@@ -32,8 +32,9 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from forcespace.claims.inputs import read_inputs
-    from forcespace.claims.paper import Settings, evaluate
+    from forcespace.claims.paper import evaluate
     from forcespace.claims.report import claim_verdicts, write_all
+    from forcespace.claims.settings import Settings
     from forcespace.claims.verdict import VERDICTS
 
     cfg = Settings(**{f.name: getattr(args, f.name) for f in dataclasses.fields(Settings)})

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.claims.paper import Settings, statements
+from forcespace.claims.paper import statements
+from forcespace.claims.settings import Settings
 from forcespace.claims.verdict import VERDICTS, Row, combine, format_value
 from forcespace.io import check_writable, global_attrs, write_dataset
 
