@@ -117,3 +117,23 @@ def test_solution_independent_of_factorisation_history(solver):
     a, b = fresh.evaluate(pos, 0.0, spring, 1e-3), used.evaluate(pos, 0.0, spring, 1e-3)
     assert used.solver.factorizations == 3 and fresh.solver.factorizations == 1
     assert np.array_equal(a.solutions, b.solutions)
+
+
+@pytest.mark.skipif(not cholmod_available(), reason="CHOLMOD (scikit-sparse) not installed")
+def test_cholmod_supernodal_and_simplicial_agree():
+    """CHOLMOD's two factorisations (supernodal, chosen with a tuned BLAS, and simplicial) of the
+    same resistance matrix solve it alike, with residuals at double-precision level."""
+    from forcespace.suspension.resistance import cholmod_blas, optimised_blas
+
+    assert cholmod_blas() and optimised_blas("/usr/lib/x86_64-linux-gnu/openblas-serial/libblas.so.3")
+    assert not optimised_blas("/usr/lib/x86_64-linux-gnu/blas/libblas.so.3.11.0")
+    radius, box, pos = random_configuration(300, 0.78, seed=4)
+    out = {}
+    for tuned in (False, True):
+        system = System(radius, box, 2.0, ModelParameters(), IntegratorParameters(solver="cholmod"))
+        system.solver.tuned_blas = tuned
+        spring = system.rebuild(pos, 0.0)
+        ev = system.evaluate(pos, 0.0, spring, 1e-3)
+        assert system.solver.cholmod_mode == ("supernodal" if tuned else "simplicial")  # 900 unknowns
+        out[tuned] = ev.solutions
+    assert _max_rel(out[True], out[False]) < 1e-12

@@ -17,7 +17,10 @@ shear rate and those driven by each force, as LF_DEM's stress decomposition need
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import logging
+import os
 
 import numpy as np
 import scipy.sparse as sp
@@ -245,6 +248,34 @@ def cholmod_available() -> bool:
     return True
 
 
+@functools.cache
+def cholmod_blas() -> str:
+    """Real path of the BLAS that CHOLMOD calls (the library its dgemm_ resolves to; Debian picks
+    it with the libblas.so.3 alternative), or '' when CHOLMOD is missing or the path is unknown."""
+    if not cholmod_available():
+        return ""
+    try:
+        with open("/proc/self/maps") as maps:
+            libs = sorted({line.split()[-1] for line in maps if "libcholmod" in line})
+        dgemm = ctypes.cast(ctypes.CDLL(libs[0]).dgemm_, ctypes.c_void_p)
+
+        class DlInfo(ctypes.Structure):
+            _fields_ = [("fname", ctypes.c_char_p), ("fbase", ctypes.c_void_p)]
+            _fields_ += [("sname", ctypes.c_char_p), ("saddr", ctypes.c_void_p)]
+
+        info = DlInfo()
+        if not ctypes.CDLL(None).dladdr(dgemm, ctypes.byref(info)):
+            return ""
+        return os.path.realpath(info.fname.decode())
+    except (OSError, IndexError, AttributeError):
+        return ""
+
+
+def optimised_blas(path: str) -> bool:
+    """Whether a BLAS library file is a tuned one (OpenBLAS, BLIS, MKL, ATLAS), not the reference."""
+    return any(name in path.lower() for name in ("openblas", "blis", "mkl", "atlas"))
+
+
 def resolve_solver(name: str) -> str:
     """'auto' -> 'cholmod' when scikit-sparse imports, else 'superlu'."""
     if name == "auto":
@@ -266,7 +297,10 @@ class Solver:
         self.matrix = None
         self.factorizations = 0  # numeric factorisations
         self.refinements = 0  # low-rank re-solves that needed a refinement step
-        log.debug("linear solver: %s", self.name)
+        self.blas = cholmod_blas() if self.name == "cholmod" else ""
+        self.tuned_blas = optimised_blas(self.blas)
+        self.cholmod_mode = ""  # set by the symbolic analysis
+        log.debug("linear solver: %s (BLAS %s)", self.name, self.blas or "bundled with SciPy")
 
     def factorize(self, pattern: Pattern, matrix):
         self.factorizations += 1
@@ -275,13 +309,17 @@ class Solver:
             from sksparse import cholmod
 
             if self._pattern is not pattern:
-                # measured on this model's matrices (2D contact networks, 3 dof per node): simplicial
-                # with nested dissection is fastest up to a few thousand particles, supernodal with
-                # METIS beyond (N = 500: 1.6 vs 2.0 ms for AMD; N = 8000: 103 vs 155-186 ms)
+                # measured on this model's matrices (2D contact networks, 3 dof per node; CPU ms of
+                # one factorisation, benchmarks/README.md): with the reference BLAS, simplicial with
+                # nested dissection is fastest up to a few thousand particles (N = 500: 4.4 vs 3.5-4.0
+                # supernodal), supernodal with METIS beyond; with a tuned BLAS (OpenBLAS) supernodal
+                # wins from N = 200 on (N = 500: 1.6 vs 3.2, N = 2000: 8.6 vs 32, N = 8000: 47 vs 205)
                 small = matrix.shape[0] < 12000
+                supernodal = not small or (self.tuned_blas and matrix.shape[0] >= 600)
+                self.cholmod_mode = "supernodal" if supernodal else "simplicial"
                 self._factor = cholmod.analyze(
                     matrix,
-                    mode="simplicial" if small else "supernodal",
+                    mode=self.cholmod_mode,
                     ordering_method="nesdis" if small else "metis",
                 )
                 self._pattern = pattern
