@@ -57,6 +57,19 @@ cholmod:
 	  else get="install SuiteSparse (CHOLMOD headers and library), then make -C $(CURDIR) cholmod CHOLMOD_H=/path/to/cholmod.h"; fi; \
 	  echo "CHOLMOD: not found ($(CHOLMOD_H)); the simulator uses SuperLU (slower); to get CHOLMOD: $$get"; \
 	fi
+	@# CHOLMOD on a tuned BLAS factorises 2-4x faster than on Debian's reference BLAS (supernodal,
+	@# benchmarks/README.md): as root with apt-get, Debian's libopenblas0-serial (FORCESPACE_APT=0 skips)
+	@blas='from forcespace.suspension.resistance import cholmod_blas as b, optimised_blas as o; p = b()'; \
+	if $(PY) -c "import sksparse.cholmod" 2>/dev/null && ! $(PY) -c "$$blas; raise SystemExit(not o(p))"; then \
+	  if [ "$(FORCESPACE_APT)" != 0 ] && [ "$$(id -u)" = 0 ] && command -v $(firstword $(APT_GET)) >/dev/null; then \
+	    echo "CHOLMOD: installing Debian's libopenblas0-serial (tuned BLAS; FORCESPACE_APT=0 skips this)"; \
+	    (export DEBIAN_FRONTEND=noninteractive; $(APT_GET) update -qq \
+	      && $(APT_GET) install -y -qq libopenblas0-serial >/dev/null) \
+	      || echo "CHOLMOD: apt-get could not install libopenblas0-serial"; \
+	  fi; \
+	  $(PY) -c "$$blas; print('CHOLMOD: BLAS ' + p + ('' if o(p) else ' (reference BLAS, 2-4x slower;' \
+	    ' to get a tuned one: apt-get install libopenblas0-serial as root)'))"; \
+	fi
 
 run: install
 	$(VENV)/bin/snakemake --cores $(CORES)
