@@ -604,6 +604,7 @@ def test_stage_writes_netcdf_markdown_and_html(tmp_path):
     assert int(ds["claim_verdict"].values[claims.index("a")]) == NOT_RESOLVED
     md = (tmp_path / "claims.md").read_text()
     assert "**test** tier" in md and "| b2 |" in md and "meanfield.nc was not given" in md
+    assert "The test tier's statistics:" in md and "statistics" in ds.attrs
     assert "<table>" in (tmp_path / "claims.html").read_text()
 
 
@@ -642,6 +643,7 @@ def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
         == 0
     )
     inp = read_inputs(flowcurve=out["flowcurve"], meanfield=out["meanfield"], pdf=out["pdf"])
+    assert inp.summary().startswith("grid phi 0.76, 0.77, 0.78, 0.8 x sigma/sigma0 0.5, 1, 2, 5, 10; strain")
     a1, _, a3 = claim_a(inp, CFG)
     phi_c_true = mf.critical_point(true)[0]
     assert abs(a3.value - (phi_c_true - CFG.paper_phi_c)) < 3 * a3.error

@@ -42,7 +42,7 @@ def run(args) -> int:
         args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states
     )
     rows = evaluate(inp, cfg)
-    write_all(rows, cfg, inp.sources, args.out, args.markdown, args.html)
+    write_all(rows, cfg, inp.sources, args.out, args.markdown, args.html, summary=inp.summary())
     for row in rows:
         cause = f" ({row.cause})" if row.cause else ""
         print(

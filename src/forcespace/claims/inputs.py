@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 
 from forcespace.clustering_cli import read_clusters
@@ -104,6 +105,33 @@ class Inputs:
             pairs = zip(self.flowcurve["phi"].values, self.flowcurve["sigma"].values, strict=True)
             return sorted({state_key(p, s) for p, s in pairs})
         return sorted(set(self.clusters) | set(self.potentials))
+
+    def summary(self) -> str:
+        """What the statistics rest on, in a line: the grid, N, strain averaged and snapshots per run."""
+
+        def span(values, fmt="{:g}"):
+            lo, hi = min(values), max(values)
+            return fmt.format(lo) if lo == hi else f"{fmt.format(lo)} to {fmt.format(hi)}"
+
+        parts = []
+        grid = self.grid()
+        if grid:
+            phis = ", ".join(f"{p:g}" for p in sorted({p for p, _ in grid}))
+            sigmas = ", ".join(f"{s:g}" for s in sorted({s for _, s in grid}))
+            parts.append(f"grid phi {phis} x sigma/sigma0 {sigmas}")
+        if self.flowcurve is not None and "sampled_strain" in self.flowcurve:
+            strain = [float(x) for x in self.flowcurve["sampled_strain"].values if np.isfinite(x)]
+            if strain:
+                parts.append(f"strain averaged per run {span(strain, '{:.3g}')}")
+        files = [ds for ds, _ in self.clusters.values()]
+        if n := [int(ds.attrs["N"]) for ds in files if "N" in ds.attrs]:
+            parts.append(f"N = {span(n)}")
+        if snaps := [int(ds.attrs["n_snapshots"]) for ds in files if "n_snapshots" in ds.attrs]:
+            parts.append(f"snapshots per run {span(snaps)}")
+        for (phi, sigma), (ds, _) in sorted(self.md_states.items()):
+            shape = f"{ds.sizes['density']} densities x {ds.sizes['temperature']} temperatures"
+            parts.append(f"MD phi={phi:g} sigma={sigma:g}: {shape}")
+        return "; ".join(parts) or "no inputs"
 
     def jammed(self) -> set:
         """State points whose run jammed (flowcurve.nc run_state, else its status bit 1): no steady

@@ -26,7 +26,9 @@ def claim_verdicts(rows: list[Row]) -> dict:
     return {claim: combine(v) for claim, v in out.items()}
 
 
-def build_dataset(rows: list[Row], cfg: Settings, sources: dict, history: str) -> xr.Dataset:
+def build_dataset(
+    rows: list[Row], cfg: Settings, sources: dict, history: str, summary: str = ""
+) -> xr.Dataset:
     def text(name):
         return ("row", np.array([str(getattr(r, name)) for r in rows], dtype=object), {"units": "1"})
 
@@ -58,7 +60,7 @@ def build_dataset(rows: list[Row], cfg: Settings, sources: dict, history: str) -
     ds = xr.Dataset(data, coords={"claim_id": ("claim_id", list(verdicts), {"units": "1"})})
     parameters = {**dataclasses.asdict(cfg), "inputs": sources}
     ds.attrs.update(global_attrs("forcespace claims of the paper with verdicts", parameters, None, history))
-    ds.attrs.update(tier=cfg.tier, n_sigmas=cfg.n_sigmas)
+    ds.attrs.update(tier=cfg.tier, n_sigmas=cfg.n_sigmas, statistics=summary)
     return ds
 
 
@@ -83,7 +85,7 @@ def _part_line(r: Row) -> tuple[str, ...]:
 HEADER = ("part", "claim", "statistic", "value", "test", "verdict", "note")
 
 
-def markdown(rows: list[Row], cfg: Settings, sources: dict) -> str:
+def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "") -> str:
     verdicts = claim_verdicts(rows)
     said = statements(cfg)
     out = [
@@ -93,6 +95,8 @@ def markdown(rows: list[Row], cfg: Settings, sources: dict) -> str:
         f"interval (value ± {cfg.n_sigmas:g} standard errors) against a threshold fixed in the config "
         "before the study ran (docs/claims.md). Not resolved: the interval straddles the threshold "
         "(error too large), or an input is missing, or a fit is not ok; the note says which.",
+        "",
+        f"The {cfg.tier} tier's statistics: {summary}.",
         "",
         "| claim | statement | verdict |",
         "|---|---|---|",
@@ -108,7 +112,7 @@ def markdown(rows: list[Row], cfg: Settings, sources: dict) -> str:
     return "\n".join(out)
 
 
-def html_table(rows: list[Row], cfg: Settings) -> str:
+def html_table(rows: list[Row], cfg: Settings, summary: str = "") -> str:
     colour = {0: "#d4edda", 1: "#f8d7da", 2: "#fff3cd"}
     body = "\n".join(
         f'<tr style="background:{colour[r.verdict]}">'
@@ -129,7 +133,8 @@ def html_table(rows: list[Row], cfg: Settings) -> str:
         "<style>table{border-collapse:collapse;font:13px sans-serif}td,th{border:1px solid #999;"
         "padding:3px 6px;vertical-align:top;text-align:left}</style></head><body>\n"
         f"<p>Statistics of the <b>{html.escape(cfg.tier)}</b> tier; intervals of value ± "
-        f"{cfg.n_sigmas:g} standard errors against thresholds fixed in the config (docs/claims.md).</p>\n"
+        f"{cfg.n_sigmas:g} standard errors against thresholds fixed in the config (docs/claims.md). "
+        f"The statistics: {html.escape(summary)}.</p>\n"
         f"<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>\n{summary}</table><br>\n"
         f"<table><tr>{head}</tr>\n{body}</table>\n</body></html>\n"
     )
@@ -148,11 +153,16 @@ def _atomic_text(text: str, path: Path) -> Path:
     return path
 
 
-def write_all(rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims") -> list[Path]:
-    """Write claims.nc, claims.md (and the HTML table), each atomically, all checked writable first."""
+def write_all(
+    rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims", summary=""
+) -> list[Path]:
+    """Write claims.nc, claims.md (and the HTML table), each atomically, all checked writable first;
+    `summary` says what the statistics rest on (`Inputs.summary`)."""
     paths = [check_writable(p) for p in (out_nc, out_md, out_html) if p is not None]
-    ds = build_dataset(rows, cfg, sources, history)
-    texts = [markdown(rows, cfg, sources)] + ([html_table(rows, cfg)] if out_html is not None else [])
+    ds = build_dataset(rows, cfg, sources, history, summary)
+    texts = [markdown(rows, cfg, sources, summary)]
+    if out_html is not None:
+        texts.append(html_table(rows, cfg, summary))
     write_dataset(ds, paths[0])
     for text, path in zip(texts, paths[1:], strict=True):
         _atomic_text(text, path)
