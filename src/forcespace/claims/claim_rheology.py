@@ -20,7 +20,12 @@ from forcespace.claims.verdict import (
     tested,
     unresolved,
 )
-from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, STATUS_JAMMED, STATUS_NONFINITE
+from forcespace.rheology.flowcurve import (
+    STATUS_FEW_SAMPLES,
+    STATUS_JAMMED,
+    STATUS_NONFINITE,
+    STATUS_TRUNCATED,
+)
 
 # --------------------------------------------------------------------------- (a)
 
@@ -175,14 +180,16 @@ def claim_b(inp: Inputs, cfg: Settings) -> list[Row]:
                 excluded.append(f"sigma={sigma:g} ({', '.join(bad) or 'no moments'})")
             else:
                 d, e = st.non_gaussianity(*vals)
-                used.append((sigma, float(d), float(e), vals))
+                used.append(
+                    (sigma, float(d), float(e), vals, " (truncated)" if status & STATUS_TRUNCATED else "")
+                )
         if not used:
             unresolved(row, INPUT_MISSING, f"no usable PDF at {label(phi)}, {window}: {'; '.join(excluded)}")
             continue
         value, error = st.mean_with_error([u[1] for u in used], [u[2] for u in used])
         listing = "; ".join(
-            f"sigma={s:g}: S {v[0]:.3g} ± {v[1]:.2g}, K {v[2]:.3g} ± {v[3]:.2g}, d {d:.3g} ± {e:.2g}"
-            for s, d, e, v in used
+            f"sigma={s:g}{cut}: S {v[0]:.3g} ± {v[1]:.2g}, K {v[2]:.3g} ± {v[3]:.2g}, d {d:.3g} ± {e:.2g}"
+            for s, d, e, v, cut in used
         )
         if excluded:
             listing += "; excluded " + ", ".join(excluded)
