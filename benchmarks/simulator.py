@@ -12,7 +12,8 @@ Tables (printed as markdown, written as CSV to benchmarks/out/simulator_*.csv):
    scaled together by s, plus LF_DEM's Euler scheme with disp_max = 1e-3): eta_r over a fixed strain
    window, and its error against a reference run with a 4x smaller step than the smallest setting
    (s_ref = s_min / 4), all from the same initial state.
-3. solver: CHOLMOD against SuperLU at the default step (same trajectory to round-off expected).
+3. solver: CHOLMOD against SuperLU at the default step, N = 500 and 2000 (same trajectory to
+   round-off expected), with the factorisations per step (Coulomb re-solves reuse the step's factor).
 4. cutoff: lubrication cutoff (reduced gap) against the largest one as reference.
 5. scaling: cost per step from N = 500 to 8000 with the fitted exponent (least squares in log-log,
    standard error from the fit's covariance).
@@ -42,6 +43,7 @@ import numpy as np
 
 from forcespace.lfdem import import_lfdem
 from forcespace.simfile import snapshot
+from forcespace.suspension import resistance
 from forcespace.suspension.initial import random_configuration
 from forcespace.suspension.integrator import PHASES, Timers
 from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
@@ -73,6 +75,23 @@ MODES = {
 
 # --------------------------------------------------------------------------- runs
 
+#: each timed run is repeated this often and the least CPU (and wall) time kept (--repeat): the
+#: trajectory is deterministic, the machine's other load is not
+REPEAT = 1
+FACTORIZATIONS = [0]
+
+
+def _counting(factorize):
+    def counted(self, *args, **kw):
+        FACTORIZATIONS[0] += 1
+        return factorize(self, *args, **kw)
+
+    return counted
+
+
+# numeric factorisations counted the same way for every version of the solver
+resistance.Solver.factorize = _counting(resistance.Solver.factorize)
+
 
 def lfdem_initial(k=-1):
     """(radius, box, positions, shift) of snapshot k of the LF_DEM sample."""
@@ -96,11 +115,18 @@ def run(initial, strain, model=None, integrator=None, sample=0.002, snapshots=Fa
         snapshot_interval=0.25 if snapshots else 10 * strain,
         model=model or ModelParameters(), integrator=integrator or IntegratorParameters(),
     )  # fmt: skip
-    timers = Timers()
-    t0, c0 = time.perf_counter(), time.process_time()
-    ds = simulate(params, initial=initial, timers=timers, progress=io.StringIO(), stop_after_steps=steps)
-    timers.cpu = time.process_time() - c0
-    return ds, timers, time.perf_counter() - t0
+    best = None
+    for _ in range(REPEAT if steps is None or steps > 2 else 1):
+        timers = Timers()
+        FACTORIZATIONS[0] = 0
+        t0, c0 = time.perf_counter(), time.process_time()
+        ds = simulate(params, initial=initial, timers=timers, progress=io.StringIO(), stop_after_steps=steps)
+        timers.cpu = time.process_time() - c0
+        timers.factorizations = FACTORIZATIONS[0]
+        wall = time.perf_counter() - t0
+        if best is None or timers.cpu < best[1].cpu:
+            best = (ds, timers, wall if best is None else min(wall, best[2]))
+    return best
 
 
 def window_viscosity(ds, start, sigma=SIGMA, blocks=5):
@@ -140,6 +166,8 @@ def phase_row(label, n, ds, timers, wall):
         "wall_per_strain_s": round(wall / strain, 3), "steps_per_strain": round(timers.steps / strain, 1),
         "ms_per_step": round(1e3 * wall / steps, 3), "cpu_ms_per_step": round(1e3 * timers.cpu / steps, 3),
         "evaluations_per_step": round(timers.evaluations / steps, 3),
+        "factorizations_per_step": round(timers.factorizations / steps, 3),
+        "cpu_per_strain_s": round(timers.cpu / strain, 3),
         "rebuilds": timers.rebuilds, "solver": ds.attrs.get("solver", ""),
     }  # fmt: skip
     for ph in PHASES:
@@ -214,7 +242,10 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small version, under about 2 minutes")
     parser.add_argument("--only", nargs="+", choices=("phases", "timestep", "solver", "cutoff", "scaling"))
+    parser.add_argument("--repeat", type=int, default=1, help="runs per timing, least CPU kept")
     args = parser.parse_args(argv)
+    global REPEAT
+    REPEAT = max(1, args.repeat)
     cfg = MODES["quick" if args.quick else "full"]
     todo = set(args.only or ("phases", "timestep", "solver", "cutoff", "scaling"))
     print(f"# simulator benchmark ({'quick' if args.quick else 'full'}), phi = {PHI}, sigma/sigma0 = {SIGMA}")
@@ -224,21 +255,26 @@ def main(argv=None) -> int:
         names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
         cpu = names[0] if names else cpu
     print(f"machine: {cpu}, {os.cpu_count()} cores, load average {os.getloadavg()}")
-    print(f"CHOLMOD available: {cholmod_available()}; defaults: {IntegratorParameters()}")
+    blas = getattr(resistance, "cholmod_blas", lambda: "")()
+    print(f"CHOLMOD available: {cholmod_available()} (BLAS {blas or 'unknown'})")
+    print(f"defaults: {IntegratorParameters()}")
     t_all = time.perf_counter()
     init500 = lfdem_initial(-1)
     run(init500, 1e-4, steps=2)  # compile (numba cache) outside every timing
     start, window = cfg["window_start"], cfg["window"]
     strain = start + window
 
-    if "phases" in todo:
-        rows = []
-        ds, tm, wall = run(init500, cfg["phase_strain"], sample=0.01, snapshots=True)
-        rows.append(phase_row("N=500 from LF_DEM snapshot", 500, ds, tm, wall))
+    init2000 = None
+    if todo & {"phases", "solver"}:
         init2000 = random_initial(2000)
         if cfg["transient_2000"] > 0:
             ds0, _, _ = run(init2000, cfg["transient_2000"], sample=0.01, snapshots=True)
             init2000 = last_state(ds0)
+
+    if "phases" in todo:
+        rows = []
+        ds, tm, wall = run(init500, cfg["phase_strain"], sample=0.01, snapshots=True)
+        rows.append(phase_row("N=500 from LF_DEM snapshot", 500, ds, tm, wall))
         ds, tm, wall = run(init2000, cfg["phase_strain_2000"], sample=0.01, snapshots=True)
         label = f"N=2000 random start + {cfg['transient_2000']} strain"
         rows.append(phase_row(label, 2000, ds, tm, wall))
@@ -276,17 +312,23 @@ def main(argv=None) -> int:
         write_table("timestep_summary", summarise(rows), "Speed against error over the starting snapshots")
 
     if "solver" in todo:
-        rows, ref_eta = [], None
+        rows = []
         names = ["cholmod", "superlu"] if cholmod_available() else ["superlu"]
-        for name in names:
-            ds, tm, wall = res = run(init500, strain, integrator=IntegratorParameters(solver=name))
-            row = accuracy_row(name, "default step", res, start, ref_eta)
-            if ref_eta is None:
-                ref_eta = row["eta_r"]
-            row["factorization_ms_per_step"] = round(1e3 * tm["factorization"] / tm.steps, 4)
-            row["solve_ms_per_step"] = round(1e3 * tm["solve"] / tm.steps, 4)
-            rows.append(row)
-        write_table("solver", rows, "Solver backend, N = 500 (error relative to the first backend)")
+        cases = ((500, init500, strain), (2000, init2000, start + cfg["phase_strain_2000"]))
+        for n, init, length in cases:
+            ref_eta = None
+            for name in names:
+                ds, tm, wall = res = run(init, length, integrator=IntegratorParameters(solver=name))
+                row = {"N": n, **accuracy_row(name, "default step", res, start, None)}
+                eta = window_viscosity(ds, start)[0]  # unrounded: backends agree to ~1e-7
+                ref_eta = eta if ref_eta is None else ref_eta
+                row["rel_error"] = float(f"{(eta - ref_eta) / ref_eta:.3e}")
+                row["evaluations_per_step"] = round(tm.evaluations / tm.steps, 3)
+                row["factorizations_per_step"] = round(tm.factorizations / tm.steps, 3)
+                row["factorization_ms_per_step"] = round(1e3 * tm["factorization"] / tm.steps, 4)
+                row["solve_ms_per_step"] = round(1e3 * tm["solve"] / tm.steps, 4)
+                rows.append(row)
+        write_table("solver", rows, "Solver backend, N = 500 and 2000 (error relative to the first backend)")
 
     if "cutoff" in todo:
         cutoffs = sorted(cfg["cutoffs"], reverse=True)
