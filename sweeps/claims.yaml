@@ -1,8 +1,10 @@
 # The claims study (issue 12; record in docs/reproduction/): every claim of the paper tested on this
 # workflow's own simulations, sized to about 3 hours on a 2-core machine. Merged over config.yaml:
 #   snakemake --cores 2 --configfile sweeps/claims.yaml
-# N = 1000 (the paper: 2000): at N = 2000 the grid below costs about 4 CPU-hours of simulation alone
-# (30 CPU s per unit strain, benchmarks/README.md), twice this machine's budget; the
+# N = 500 and strain 20 (the paper: N = 2000): the statistics of a state point grow with N x strain
+# (vertices per snapshot ~ 2N, independent snapshots ~ strain) while the cost grows as N^1.4 x strain,
+# so a smaller, longer run buys the same statistics for less; measured here, a first try at
+# N = 1000 ran at 50 CPU s per unit strain (loaded machine), 5 core-hours for this grid. The
 # speed-against-error table (benchmarks/claims_cost.md) says which claims a larger N would resolve.
 # Contact model: today's (kn = 200 sigma/sigma0, kt = kn/2, mu = 1), whose largest overlaps stay
 # below the paper's 3 % of a (docs/contact_model.md); phi = 0.79 added between the paper's 0.78 and
@@ -10,8 +12,8 @@
 simulate:
   phi: [0.76, 0.77, 0.78, 0.79, 0.8]
   sigma: [0.5, 1, 2, 5, 10, 20]
-  n_particles: 1000
-  strain: 10.0
+  n_particles: 500
+  strain: 20.0
   transient_strain: 1.0
   snapshot_interval: 0.25
   max_wall_minutes: 120  # a safety net only
@@ -31,4 +33,4 @@ md:
   production_steps: 20000
   dump_interval: 2000
 claims:
-  tier: study (N = 1000, strain 10)
+  tier: study (N = 500, strain 20)
