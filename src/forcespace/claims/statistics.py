@@ -140,14 +140,21 @@ def plateau_run(s, rate, threshold) -> tuple[float, float, float]:
     return best
 
 
+#: the plateau window ends where the mean cluster count has fallen to this: one merge from done
+TAIL_CLUSTERS = 2.0
+
+
 def plateau_length(s, n, dn_ds, n_err, dn_ds_err, s_min, s_max, rate_fraction) -> dict:
     """Plateau of N_c(s*) in the window [s_min, s_max] and its error.
 
-    The plateau is where N_c decays at less than `rate_fraction` times its mean logarithmic rate over
-    the window, ln[N_c(s_min) / N_c(s_max)] / (s_max - s_min) (`plateau_run`), so the measure does not
-    depend on the number of vertices. Error: half the spread of the lengths with the rate moved by
-    its error coherently (r - r_err, r + r_err: the curve is a mean over snapshots, so its errors
-    are correlated along s), combined with the grid quantisation ds / sqrt(12).
+    The plateau is where N_c decays at less than `rate_fraction` times its mean logarithmic rate
+    ln[N_c(s_min) / N_c(s_end)] / (s_end - s_min) (`plateau_run`), so the measure does not depend on
+    the number of vertices. The window ends at s_end, where N_c first reaches TAIL_CLUSTERS (or at
+    s_max): beyond it the vertices have merged into one cluster, and a saturated tail would make the
+    reference rate depend on how far the grid extends. Error: half the spread of the lengths with
+    the rate moved by its error coherently (r - r_err, r + r_err: the curve is a mean over
+    snapshots, so its errors are correlated along s), combined with the grid quantisation
+    ds / sqrt(12).
     """
     s, n, d, ne, de = (np.asarray(a, dtype=float) for a in (s, n, dn_ds, n_err, dn_ds_err))
     sel = (s >= s_min) & (s <= s_max)
@@ -161,6 +168,12 @@ def plateau_length(s, n, dn_ds, n_err, dn_ds_err, s_min, s_max, rate_fraction) -
     if sel.sum() < 3 or not np.all(np.isfinite(n[sel])) or not np.all(n[sel] > 0):
         return out
     s, n, d, ne, de = s[sel], n[sel], d[sel], ne[sel], de[sel]
+    merged = np.flatnonzero(n <= TAIL_CLUSTERS)
+    if merged.size and merged[0] >= 2:
+        end = merged[0] + 1
+        s, n, d, ne, de = s[:end], n[:end], d[:end], ne[:end], de[:end]
+    elif merged.size:  # merged at the window's start: nothing decays inside it
+        return out | {"length": 0.0, "length_err": 0.0}
     mean_rate = math.log(n[0] / n[-1]) / (s[-1] - s[0])
     threshold = rate_fraction * mean_rate
     r, r_err = log_decay_rate(n, d, ne, de)
