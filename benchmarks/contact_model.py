@@ -128,8 +128,7 @@ def run_one(out: Path, label, mode, value, sigma, args) -> dict:
         checkpoint_minutes=args.checkpoint_minutes,
         model=model,
         max_wall_minutes=args.max_wall_minutes,
-        # a step budget far beyond any run here (given explicitly: netCDF attributes cannot be None)
-        integrator=IntegratorParameters(blowup_overlap=args.max_overlap, max_steps=10**9),
+        integrator=IntegratorParameters(blowup_overlap=args.max_overlap, max_steps=args.max_steps),
     )
     cpu0 = time.process_time()
     stop, note, source = "", "", sim
@@ -138,10 +137,9 @@ def run_one(out: Path, label, mode, value, sigma, args) -> dict:
             ds = simulate(
                 params, out=sim, checkpoint=ckpt, progress=progress, history="benchmarks/contact_model.py"
             )
-            stop = (
-                "jammed"
-                if ds.attrs["jammed"]
-                else ("flowing" if ds.attrs["stop_reason"] == "strain" else ds.attrs["stop_reason"])
+            reason = str(ds.attrs["stop_reason"])
+            stop = {"strain": "flowing", "shear rate collapsed": "jammed"}.get(
+                reason, f"not resolved ({reason})"
             )
             steps = int(ds.attrs["steps"])
         except SimulationError as err:
@@ -208,6 +206,13 @@ def main(argv=None) -> int:
     ap.add_argument("--max-overlap", type=float, default=0.5, help="overlap guard of the study (a)")
     ap.add_argument("--checkpoint-minutes", type=float, default=0.5)
     ap.add_argument("--max-wall-minutes", type=float, default=30.0, help="wall-time safety net per run")
+    ap.add_argument(
+        "--max-steps",
+        type=int,
+        default=40000,
+        help="step budget per run: stiff contacts near jamming creep at eta_r below the jam threshold with "
+        "tiny steps (a flowing run needs about 10000 steps per strain)",
+    )
     ap.add_argument("--sigma", type=float, nargs="*", default=SIGMAS)
     ap.add_argument("--settings", nargs="*", default=[s[0] for s in SETTINGS], help="labels of SETTINGS")
     args = ap.parse_args(argv)
@@ -221,10 +226,11 @@ def main(argv=None) -> int:
     rows_path = out / "rows.json"
     rows = json.loads(rows_path.read_text()) if rows_path.exists() else []
     done = {(r["setting"], r["sigma"]) for r in rows}
-    for sigma in args.sigma:
-        for label, mode, value in settings:
-            if (label, sigma) in done:
-                continue
+    # the stiffest setting last: near jamming it creeps with tiny steps until its step budget
+    todo = [(sigma, s) for s in settings for sigma in args.sigma]
+    todo.sort(key=lambda x: (x[1][0] == "fixed 1e4", args.sigma.index(x[0]), settings.index(x[1])))
+    for sigma, (label, mode, value) in todo:
+        if (label, sigma) not in done:
             row = run_one(out, label, mode, value, sigma, args)
             rows.append(row)
             rows_path.write_text(json.dumps(rows, indent=1))
