@@ -197,3 +197,19 @@ def test_files_without_mean_overlap_still_read(tmp_path):
     for read in (read_sim, read_timeseries):
         with pytest.raises(ContractError, match="max_overlap"):
             read(tmp_path / "broken.nc")
+
+
+def test_fixed_and_scaled_give_the_same_run_at_the_same_kn():
+    """The two modes differ only in how kn is set: fixed kn = 300 at sigma 10 is scaled kn_per_sigma = 30."""
+    out = []
+    for model in (
+        ModelParameters(contact_stiffness="fixed", kn=300.0),
+        ModelParameters(contact_stiffness="scaled", kn_per_sigma=30.0),
+    ):
+        p = RunParameters(n=150, phi=0.8, sigma=10.0, strain=0.02, transient_strain=0.01, model=model)
+        out.append(simulate(p, progress=io.StringIO()))
+    a, b = out
+    assert a.attrs["kn"] == b.attrs["kn"] == 300.0
+    for name in ("viscosity", "mean_overlap", "max_overlap"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+    np.testing.assert_array_equal(a["position"].values, b["position"].values)
