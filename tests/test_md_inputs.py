@@ -83,7 +83,8 @@ def test_potential_missing_parameters_or_file(tmp_path):
     failed.attrs["fit_status"] = "failed"
     failed.attrs["fit_status_reason"] = "did not converge"
     failed.to_netcdf(tmp_path / "failed.nc")
-    with pytest.raises(ContractError, match=r"failed\.nc.*fit_parameters.*fit_status: failed: did not converge"):
+    message = r"failed\.nc.*fit_parameters.*fit_status: failed: did not converge"
+    with pytest.raises(ContractError, match=message):
         build_inputs(tmp_path / "failed.nc", tmp_path / "md", MDParameters())
     with pytest.raises(ContractError, match=r"nothere\.nc.*does not exist"):
         build_inputs(tmp_path / "nothere.nc", tmp_path / "md", MDParameters())
