@@ -73,6 +73,10 @@ def test_smoke_sweep_figures_and_report(smoke):
         names = "\n".join(archive.namelist())
     for png in figures:
         assert png.name in names, f"{png.name} missing from the report"
+    # the claims table is in the report too (category Claims), and every claim has a verdict
+    assert "claims.html" in names and "claims.md" in names
+    claims = (smoke / "results" / "claims.md").read_text()
+    assert all(f"| ({c}) |" in claims for c in "abcdefg")
 
 
 # one output of each stage; its `command` attribute alone must reproduce it, value for value
