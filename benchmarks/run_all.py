@@ -1,4 +1,5 @@
-"""Run every benchmark in benchmarks/ (each `benchmarks/*.py` except this one), one after another.
+"""Run every benchmark in benchmarks/ (each `benchmarks/*.py` except this one and those in
+NEEDS_STUDY, which read a claims study's files), one after another.
 
     python benchmarks/run_all.py [--quick] [--only NAME ...]
 
@@ -19,11 +20,14 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 THREADS = ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 SINGLE_CORE = dict.fromkeys(THREADS, "1")
+#: benchmarks that need a claims study's files (benchmarks/README.md says how to run them)
+NEEDS_STUDY = {"claims_cost.py"}
 
 
 def benchmarks(only=None) -> list[Path]:
     mine = Path(__file__).name
-    found = sorted(p for p in HERE.glob("*.py") if p.name != mine and not p.name.startswith("_"))
+    skip = {mine, *NEEDS_STUDY}
+    found = sorted(p for p in HERE.glob("*.py") if p.name not in skip and not p.name.startswith("_"))
     if only:
         found = [p for p in found if p.stem in only]
     return found
