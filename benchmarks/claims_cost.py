@@ -552,6 +552,7 @@ def strain_to_resolve(value, error, test, threshold, k, strain, p):
 def fmt(x, digits=3):
     if x is None or not math.isfinite(x):
         return "-"
+    x = x + 0.0  # no "-0"
     if x != 0 and (abs(x) >= 1e4 or abs(x) < 1e-3):
         return f"{x:.{digits - 1}e}"
     return f"{x:.{digits}g}"
@@ -677,29 +678,32 @@ def part_row(part, what, test, thr, needs, ctx):
     if part[0] in "cdef" and math.isfinite(t_star):  # errors over snapshots need min_snapshots of them
         t_star = max(t_star, settings.min_snapshots * float(cfg["simulate"]["snapshot_interval"]))
     # measured: the shortest window on which every component is resolved
-    shortest = "-"
+    shortest, partial = "-", False
     for w in WINDOWS:
         got = comp[w]
-        if got and len(got) == len(full) and all(resolved(v, e, test, thr, k) for _, v, e in got):
-            shortest = fmt(fractions[w] * strain_study)
+        if len(got) < len(full):  # some of the part's runs are not recomputed on this window
+            partial = True
+            continue
+        if all(resolved(v, e, test, thr, k) for _, v, e in got):
+            shortest = fmt(fractions[w] * strain_study) + ("*" if partial and w == FULL else "")
             break
     else:
-        if all(comp[w] for w in WINDOWS):
-            shortest = "none"
+        shortest = "none"
     # CPU s per unit strain of the runs the part needs; a run not yet present: the mean of those present
-    costs = [r.cost_per_strain for r in need_runs if math.isfinite(r.cost_per_strain)]
+    # (a jammed run gives no statistic: its cost is spent once, it does not grow with the strain asked for)
+    costs = [r.cost_per_strain for r in need_runs if math.isfinite(r.cost_per_strain) and not r.jammed]
     mean_cost = float(np.mean(costs)) if costs else math.nan
-    per_strain = sum(costs) + mean_cost * max(0, len(grid) - len(costs))
+    per_strain = sum(costs) + mean_cost * max(0, len(grid) - len(need_runs))
     cpu_h = (t_star + transient) * per_strain / 3600
     # N: the part on the runs at the other N against the study's runs over the same strain
     n_ratio, cpu_other = math.nan, math.nan
-    if other:
+    if other and part[0] != "a":  # claim a rests on the whole grid, not on the runs at another N
         matched = {key: big[key] for key in other if key in big}
         n_ratio = ratio(
             components(part, other_stats, other, settings, FULL),
             components(part, stats, matched, settings, MATCH),
         )
-        if not math.isfinite(n_ratio) and part[0] != "a":  # the part's per-run statistic instead
+        if not math.isfinite(n_ratio):  # the part's per-run statistic instead
             name = UNDERLYING[part[0]]
             r = [
                 other_stats[q][FULL][name][1] / stats[q][MATCH][name][1]
@@ -708,7 +712,7 @@ def part_row(part, what, test, thr, needs, ctx):
             ]
             r = [x for x in r if math.isfinite(x) and x > 0]
             n_ratio = float(np.mean(r)) if r else math.nan
-        cost_ratio = [other[q].cost_per_strain / big[q].cost_per_strain for q in matched]
+        cost_ratio = [other[q].cost_per_strain / big[q].cost_per_strain for q in matched if not big[q].jammed]
         c_ratio = float(np.mean(cost_ratio)) if cost_ratio else math.nan
         n_other = next(iter(other.values())).N
         if math.isfinite(n_ratio):
@@ -762,6 +766,9 @@ def underlying(stats, runs, name, strain_study):
         used.append(f"{run.phi:g}/{run.sigma:g}")
     p, p_err = pooled_exponent(series)
     r2, r4 = (float(np.mean(r)) if r else math.nan for r in (r2, r4))
+    if len(used) > 4:
+        phis = sorted({u.split("/")[0] for u in used}, key=float)
+        return p, p_err, r2, r4, f"{len(used)} runs, phi {', '.join(phis)}"
     return p, p_err, r2, r4, ", ".join(used)
 
 
@@ -850,6 +857,14 @@ def main(argv=None) -> int:
         notes += nts
     if "n_note" in ctx:
         notes.append(ctx["n_note"])
+    notes.append(
+        "g (the MD state diagrams) is not in the table: its labels come from the MD grids, not from the "
+        "simulated strain, and a count has no standard error to extrapolate"
+    )
+    notes.append(
+        "shortest window resolved: the first of the 25 %, 50 %, 100 % windows on which every stress of the "
+        "part clears its threshold; * marks parts whose runs were not all recomputed on the shorter windows"
+    )
     head1 = [
         "phi", "sigma", "N", "subset", "strain averaged", "snapshots", "samples", "CPU h (those strains)",
         "eta_r (a)", "d (b)", "max err N_c/N (c)", "L (d)", "shoulder excess (e)", "c2 (f)",
