@@ -229,7 +229,7 @@ def timeseries_stats(run: Run, cfg: dict, fraction: float, stride: int) -> dict:
     keep = np.concatenate([np.flatnonzero(strain <= transient), post[strain[post] <= cut][::stride]])
     sub = ts.isel(sample=keep)
     out = {
-        "strain": float(min(cut, strain[-1]) - transient),
+        "strain": max(0.0, float(min(cut, strain[-1]) - transient)),
         "n_samples": int((sub["strain"] > transient).sum()),
     }
     avg = state_point_averages(
@@ -605,7 +605,7 @@ def run_rows(groups):
         for key in sorted(runs, key=lambda q: (runs[q].phi, runs[q].sigma)):
             run = runs[key]
             for label, v in store[key].items():
-                if not isinstance(v, dict):
+                if not isinstance(v, dict) or (run.jammed and label != FULL):
                     continue
                 nc = v.get("nc_real")
                 nc_err = float(np.nanmax(nc[1])) if nc else math.nan
@@ -616,7 +616,7 @@ def run_rows(groups):
                         f"{run.sigma:g}",
                         run.N,
                         label + (" (jammed)" if run.jammed else ""),
-                        fmt(v["strain"]),
+                        fmt(max(0.0, v["strain"])),
                         v.get("n_snapshots", "-"),
                         v["n_samples"],
                         fmt(cpu, 2),
