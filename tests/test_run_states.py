@@ -216,3 +216,29 @@ def test_fit_status_rules():
     assert beta_status(1.2, 0.1, 3) == ("ok", "")
     assert beta_status(0.05, 0.2, 3)[0] == "unresolved"
     assert beta_status(math.nan, math.nan, 1)[0] == "failed"
+
+
+def test_a_run_slowed_by_a_concurrent_load_is_the_same_run():
+    """Without a budget firing, a run's result depends on nothing but its parameters: the same run
+    with a CPU hog beside it gives the same time series bit for bit, and the same state."""
+    import multiprocessing as mp
+
+    p = RunParameters(n=64, phi=0.8, sigma=5.0, strain=0.3, transient_strain=0.1, snapshot_interval=0.1)
+    quiet = simulate(p, progress=io.StringIO())
+    hog = mp.get_context("spawn").Process(target=_spin, daemon=True)
+    hog.start()
+    try:
+        loaded = simulate(p, progress=io.StringIO())
+    finally:
+        hog.terminate()
+    for name in ("strain", "time", "shear_rate", "viscosity"):
+        np.testing.assert_array_equal(quiet[name].values, loaded[name].values)
+    assert (quiet.attrs["jammed"], quiet.attrs["truncated"]) == (
+        loaded.attrs["jammed"],
+        loaded.attrs["truncated"],
+    )
+
+
+def _spin():
+    while True:
+        pass
