@@ -55,7 +55,7 @@ def test_woodbury_resolve_equals_refactorisation(resolved_step):
     """Same flags, matrix assembled and factorised afresh: same velocities, rates and stresses."""
     _, system, pos, shift, spring, dt, ev = resolved_step
     assert np.any(ev.slide != 0)
-    ref = system._evaluate(pos, shift, spring, dt, ev.slide)  # k_factored=None: refactorises
+    ref = system._evaluate(pos, shift, spring, dt, ev.slide)  # refactorises
     assert np.array_equal(ref.state, ev.state)
     assert _max_rel(ev.solutions, ref.solutions) < RTOL
     assert _max_rel(ev.velocity, ref.velocity) < RTOL
@@ -137,3 +137,17 @@ def test_cholmod_supernodal_and_simplicial_agree():
         assert system.solver.cholmod_mode == ("supernodal" if tuned else "simplicial")  # 900 unknowns
         out[tuned] = ev.solutions
     assert _max_rel(out[True], out[False]) < 1e-12
+
+
+def test_resolve_of_high_rank_refactorises(resolved_step, monkeypatch):
+    """Past MAX_RANK flipped contacts a re-solve refactorises instead; same result."""
+    from forcespace.suspension import integrator
+
+    _, system, pos, shift, spring, dt, ev = resolved_step
+    monkeypatch.setattr(integrator, "MAX_RANK", 0)
+    f0, r0 = system.solver.factorizations, system.timers.coulomb_resolves
+    again = system.evaluate(pos, shift, spring, dt)
+    resolves = system.timers.coulomb_resolves - r0
+    assert resolves >= 2 and system.solver.factorizations - f0 == 1 + resolves
+    assert np.array_equal(again.slide, ev.slide)
+    assert _max_rel(again.velocity, ev.velocity) < RTOL

@@ -42,6 +42,11 @@ from forcespace.suspension.stress import stress_parts
 
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
 
+#: largest rank of a Woodbury re-solve: it solves k + 3 columns with the step's factor, and on these
+#: matrices one column costs 1/17 to 1/25 of a factorisation (CHOLMOD supernodal, N = 500-8000;
+#: SuperLU 1/28-1/41), so past this a re-solve refactorises (flips grow with N: k ~ 5-12 at N = 2000)
+MAX_RANK = 16
+
 
 class Timers(dict):
     """Wall time per phase (s) and counters."""
@@ -147,6 +152,7 @@ class System:
         self.timers = timers or Timers()
         self.h_coefficient = 6 if model.rotation_stresslet == "YH" else 8  # rows of lubrication.XA..YM
         self.pi = self.pj = None
+        self._k_factored = None  # tangential stiffness inside the last factorised matrix
 
     # ------------------------------------------------------------------ neighbour list
     def rebuild(self, pos, shift, spring=None):
@@ -189,7 +195,6 @@ class System:
         slide = np.zeros(self.pi.size)
         ev = self._evaluate(pos, shift, spring, dt, slide)
         if dt > 0:
-            k_factored = ev.k_eff[:, 1]  # tangential stiffness inside the factorised matrix
             for _ in range(10):
                 f_end = ev.ft + ev.k_eff[:, 1] * ev.spring_rate
                 over = (ev.state == 1) & (np.abs(f_end) > self.model.mu * ev.fn)
@@ -199,7 +204,7 @@ class System:
                 self.timers.coulomb_resolves += 1
                 slide[over] = np.sign(f_end[over])
                 slide[back] = 2.0
-                ev = self._evaluate(pos, shift, spring, dt, slide, k_factored)
+                ev = self._evaluate(pos, shift, spring, dt, slide, low_rank=True)
         ev.slide = slide
         return ev
 
@@ -217,9 +222,10 @@ class System:
             cols[row, c] = val
         return cols
 
-    def _evaluate(self, pos, shift, spring, dt, slide, k_factored=None) -> Evaluation:
-        """One assembly and solve; with `k_factored` (the tangential stiffness of the matrix last
-        factorised, same positions and dt) the solve is a low-rank correction of that factor."""
+    def _evaluate(self, pos, shift, spring, dt, slide, low_rank=False) -> Evaluation:
+        """One assembly and solve; with `low_rank` (same positions and dt as the matrix last
+        factorised) the solve is a correction of that factor by the changed tangential stiffnesses,
+        unless more than MAX_RANK contacts changed."""
         tm = self.timers
         m = self.model
         t0 = time.perf_counter()
@@ -246,15 +252,18 @@ class System:
             slide,
         )
         t0 = tm.add("assembly", t0)
-        if k_factored is None:
+        if low_rank:
+            change = k_eff[:, 1] - self._k_factored
+            k = np.flatnonzero(change)
+            low_rank = k.size <= MAX_RANK
+        if low_rank:
+            sol = self.solver.solve_low_rank(rhs, self._tangential_directions(sep, k), change[k])
+        else:
             self.solver.factorize(self.pattern, self.pattern.matrix(vals))
+            self._k_factored = k_eff[:, 1]
             tm.factorizations += 1
             t0 = tm.add("factorization", t0)
             sol = self.solver.solve(rhs)
-        else:
-            change = k_eff[:, 1] - k_factored
-            k = np.flatnonzero(change)
-            sol = self.solver.solve_low_rank(rhs, self._tangential_directions(sep, k), change[k])
         t0 = tm.add("solve", t0)
         st = stress_parts(
             self.pi,
