@@ -2,8 +2,8 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
-  # measured (2-core machine, N = 500, default step): 1,492 s of job time for the 20 runs, 17.6 min
-  # wall for the whole default workflow; phi 0.8 at sigma >= 5 jams from the random start (flagged)
+  # measured (2-core machine, N = 500, CHOLMOD on OpenBLAS): 1,069 s of job time for the 20 runs,
+  # 15.1 min for `make run` on a fresh clone; phi 0.8 at sigma >= 5 jams (the shear rate collapses)
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
