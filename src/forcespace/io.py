@@ -8,6 +8,7 @@ variable whose `sample_dimension` attribute names the flattened dimension.
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import datetime
 import json
@@ -101,15 +102,31 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
         for name, var in ds.data_vars.items()
         if var.dtype.kind in "fiu" and var.size > 1024
     }
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    return path
+
+
+@contextlib.contextmanager
+def atomic_path(path: Path):
+    """A temporary path beside `path` that replaces it when the block succeeds and is removed when
+    it fails, so a failed stage leaves no partial file."""
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+        yield tmp
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def write_text(text: str, path) -> Path:
+    """Write a text file atomically (as `write_dataset`)."""
+    path = check_writable(path)
+    with atomic_path(path) as tmp:
+        Path(tmp).write_text(text, encoding="utf-8")
     return path
 
 

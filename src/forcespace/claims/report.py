@@ -5,8 +5,6 @@ from __future__ import annotations
 import dataclasses
 import html
 import math
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +13,7 @@ import xarray as xr
 from forcespace.claims.paper import statements
 from forcespace.claims.settings import Settings
 from forcespace.claims.verdict import VERDICTS, Row, combine, format_value
-from forcespace.io import check_writable, global_attrs, write_dataset
+from forcespace.io import check_writable, global_attrs, write_dataset, write_text
 
 
 def claim_verdicts(rows: list[Row]) -> dict:
@@ -140,19 +138,6 @@ def html_table(rows: list[Row], cfg: Settings, summary: str = "") -> str:
     )
 
 
-def _atomic_text(text: str, path: Path) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
-
-
 def write_all(
     rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims", summary=""
 ) -> list[Path]:
@@ -165,5 +150,5 @@ def write_all(
         texts.append(html_table(rows, cfg, summary))
     write_dataset(ds, paths[0])
     for text, path in zip(texts, paths[1:], strict=True):
-        _atomic_text(text, path)
+        write_text(text, path)
     return paths
