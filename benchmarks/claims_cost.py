@@ -77,8 +77,6 @@ SUBSETS = (
 )
 WINDOWS = ("25 %", "50 %", "100 %")
 FULL = "100 %"
-#: cost of a step ~ N^x (benchmarks/README.md: 1.42 +- 0.04, other runs 1.26-1.62)
-N_EXPONENT, N_EXPONENT_RANGE = 1.42, (1.3, 1.5)
 
 
 # --------------------------------------------------------------------------- configuration
