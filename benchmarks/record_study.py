@@ -47,7 +47,8 @@ def _costs(bench: Path) -> pd.DataFrame:
     rows = []
     for tsv in sorted(bench.rglob("*.tsv")):
         table = pd.read_csv(tsv, sep="\t")
-        rule = tsv.relative_to(bench).parts[0].removesuffix(".tsv")  # one-job rules: results/benchmarks/RULE.tsv
+        # one-job rules write results/benchmarks/RULE.tsv, the others RULE/WILDCARDS.tsv
+        rule = tsv.relative_to(bench).parts[0].removesuffix(".tsv")
         cpu = float(table["cpu_time"].iloc[-1]) if "cpu_time" in table else float("nan")
         rows.append({"rule": rule, "wall_s": float(table["s"].iloc[-1]), "cpu_s": cpu})
     if not rows:

@@ -28,7 +28,6 @@ TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
 
 
-
 def halfulp(v):
     """Half a unit of the 6th significant digit of printed values (0 for printed zeros)."""
     v = np.abs(np.asarray(v, dtype=float))

@@ -7,7 +7,6 @@ a bound a wrong edge, sign or image exceeds by orders of magnitude. Lattice vect
 balanced virial stress times the box edges: 1e-10 relative (the issue's bound).
 """
 
-
 import numpy as np
 import pytest
 
