@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import optimize, special
 
+from forcespace import fitstatus
 from forcespace.potential import lj_gauss
 
 CORE = "V held at its well-minimum value V(h_m) for h < h_m (WCA-like); cut at h_c and shifted to V(h_c) = 0"
@@ -186,8 +187,6 @@ def lowq_status(result: dict, fit_status: str) -> tuple[str, str]:
     failed with the potential fit, unresolved where c2 (the coefficient the paper reads) is smaller
     than its error (propagated from the potential fit's covariance). How c2 moves with the fit range
     is in `stability`, beside it."""
-    from forcespace import fitstatus
-
     if fit_status == fitstatus.FAILED:
         return fitstatus.FAILED, "the potential fit failed"
     c2, c2_err = float(result["lowq"][1]), float(result["lowq_err"][1])

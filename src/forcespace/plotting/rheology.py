@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from forcespace.plotting import COLORS, figure, save
+from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_TRUNCATED
 
 MARKERS = "osD^v<>p"
 
@@ -26,7 +27,7 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     eta, err = fc["viscosity"].values, fc["viscosity_err"].values
     used = mf["used_in_fit"].values.astype(bool)
     jammed = fc["jammed"].values.astype(bool)
-    truncated = (fc["status"].values.astype(int) & TRUNCATED_BIT).astype(bool)
+    truncated = (fc["status"].values.astype(int) & STATUS_TRUNCATED).astype(bool)
     levels = mf["phi_level"].values
     s_curve = mf["sigma_curve"].values
     finite = np.isfinite(eta) & (eta > 0)
@@ -83,8 +84,6 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
 
 
 STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
-#: the truncated bit of flowcurve.nc's status (forcespace.rheology.flowcurve.STATUS_TRUNCATED)
-TRUNCATED_BIT = 8
 
 
 def plot_state_diagram(mf, paths):
@@ -117,7 +116,7 @@ def plot_state_diagram(mf, paths):
             kw = {"mfc": "none"} if code in (0, 1) else {}
             ax.plot(phi[at], sigma[at], marker, color="0.2" if code != 3 else "0.6", ms=5, label=label, **kw)
     if "run_state" in mf:  # truncated runs keep their flow state, and are ringed
-        cut = mf["run_state"].values == 2
+        cut = mf["run_state"].values == RUN_STATES.index("truncated")
         if cut.any():
             ax.plot(
                 phi[cut], sigma[cut], "o", ms=10, mfc="none", mec="0.5", mew=0.8, label="truncated (budget)"
@@ -152,9 +151,9 @@ def plot_shear_rate_pdf(pdf, phis, paths, notes=()):
             skew = f"{float(r.skewness):.2f}$\\pm${float(r.skewness_err):.2f}"
             kurt = f"{float(r.excess_kurtosis):.2f}$\\pm${float(r.excess_kurtosis_err):.2f}"
             label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
-            if int(r.status) & 1:
+            if int(r.status) & STATUS_JAMMED:
                 label += " (jammed)"
-            elif int(r.status) & TRUNCATED_BIT:
+            elif int(r.status) & STATUS_TRUNCATED:
                 label += " (truncated)"
             yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
             fmt = MARKERS[j % len(MARKERS)] + "-"

@@ -65,6 +65,18 @@ def run_state(status: int) -> int:
     return RUN_STATES.index("flowing")
 
 
+def run_state_variable(status) -> tuple:
+    """The `run_state[state]` variable (dims, values, attrs) of a sequence of status bit masks."""
+    values = np.array([run_state(int(v)) for v in status], dtype=np.int8)
+    attrs = {
+        "units": "1",
+        "flag_values": list(range(len(RUN_STATES))),
+        "flag_meanings": RUN_STATE_MEANINGS,
+        "long_name": "state of the run: one label per point",
+    }
+    return ("state",), values, attrs
+
+
 def read_timeseries(path) -> xr.Dataset:
     """The time series and attributes of a sim.nc, without its snapshots (which can be large).
 
@@ -229,16 +241,7 @@ def build_flowcurve_dataset(
         col["status"].astype(np.int32),
         {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
     )
-    data["run_state"] = (
-        dims,
-        np.array([run_state(int(v)) for v in col["status"]], dtype=np.int8),
-        {
-            "units": "1",
-            "flag_values": list(range(len(RUN_STATES))),
-            "flag_meanings": RUN_STATE_MEANINGS,
-            "long_name": "state of the run: one label per point",
-        },
-    )
+    data["run_state"] = run_state_variable(col["status"])
     data["stop_reason"] = (dims, np.array(col["stop_reason"], dtype=object), {"units": "1"})
     data["source"] = (dims, np.array(sources, dtype=object), {"units": "1", "long_name": "sim.nc file"})
     data["weighting_rule"] = (dims, np.array(col["weighting_rule"], dtype=object), {"units": "1"})

@@ -131,6 +131,7 @@ class MeanFieldFit:
     error_scale: float  # factor applied to the covariance's square root (1 or Birge ratio)
     n_points: int
     notes: list[str] = field(default_factory=list)
+    at_bound: list[str] = field(default_factory=list)  # free parameters at a bound of the optimiser
 
     @property
     def chi2_reduced(self) -> float:
@@ -215,12 +216,12 @@ def fit_meanfield(
     cov = np.zeros((5, 5))
     cov[np.ix_(free, free)] = cov_free * scale**2
     notes = []
-    if np.any(best.active_mask != 0):
-        at = [name for name, f in zip(np.array(PARAMETERS)[free], best.active_mask, strict=True) if f]
+    at = [str(name) for name, f in zip(np.array(PARAMETERS)[free], best.active_mask, strict=True) if f]
+    if at:
         notes.append(f"parameters at a bound of the fit: {at}")
     if np.any(jamming_fraction(sigma, q) - phi <= 1e-4):
         notes.append("some fitted points lie at or beyond the fitted jamming line")
-    return MeanFieldFit(q, np.sqrt(np.diag(cov)), cov, free, chi2, dof, scale, n, notes)
+    return MeanFieldFit(q, np.sqrt(np.diag(cov)), cov, free, chi2, dof, scale, n, notes, at)
 
 
 def _starts(phi, sigma, eta, eta_err, fixed):

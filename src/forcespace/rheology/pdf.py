@@ -31,8 +31,6 @@ from forcespace.rheology.averages import (
     sample_weights,
 )
 from forcespace.rheology.flowcurve import (
-    RUN_STATE_MEANINGS,
-    RUN_STATES,
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
     STATUS_MASKS,
@@ -40,7 +38,7 @@ from forcespace.rheology.flowcurve import (
     STATUS_NONFINITE,
     STATUS_TRUNCATED,
     read_timeseries,
-    run_state,
+    run_state_variable,
     sampled_series,
 )
 from forcespace.simfile import run_flags
@@ -230,11 +228,7 @@ def build_pdf_dataset(
             col("status").astype(np.int32),
             {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
         ),
-        "run_state": (
-            state,
-            np.array([run_state(int(r["status"])) for r in rows], dtype=np.int8),
-            {"units": "1", "flag_values": list(range(len(RUN_STATES))), "flag_meanings": RUN_STATE_MEANINGS},
-        ),
+        "run_state": run_state_variable([r["status"] for r in rows]),
         "source": (state, np.array([r["source"] for r in rows], dtype=object), {"units": "1"}),
     }
     for name in ("skewness", "excess_kurtosis"):

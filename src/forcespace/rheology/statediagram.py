@@ -22,13 +22,11 @@ from forcespace import fitstatus
 from forcespace.io import global_attrs
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import (
-    RUN_STATE_MEANINGS,
-    RUN_STATES,
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
     STATUS_NONFINITE,
     STATUS_TRUNCATED,
-    run_state,
+    run_state_variable,
 )
 
 FLOW_STATE_MEANINGS = "CST DST jammed excluded"
@@ -64,9 +62,7 @@ def _try_fit(phi, sigma, eta, err, fixed, error_scaling):
         return None, fitstatus.FAILED, str(e)
     names = [n for n, free in zip(mf.PARAMETERS, fit.free, strict=True) if free]
     k = np.flatnonzero(fit.free)
-    bounds = next((n for n in fit.notes if n.startswith("parameters at a bound")), "")
-    at_bound = [n for n in names if f"'{n}'" in bounds]
-    return (fit, *fitstatus.fit_status(names, fit.parameters[k], fit.err[k], at_bound))
+    return (fit, *fitstatus.fit_status(names, fit.parameters[k], fit.err[k], fit.at_bound))
 
 
 def beta_status(beta: float, beta_err: float, n_points: int) -> tuple[str, str]:
@@ -141,11 +137,7 @@ def build_meanfield_dataset(
         model = np.where(np.isfinite(model), model, np.nan)
     ds["used_in_fit"] = (("state",), used.astype(np.int8), {"units": "1"})
     ds["exclusion_reason"] = (("state",), np.array(reasons, dtype=object), {"units": "1"})
-    ds["run_state"] = (
-        ("state",),
-        np.array([run_state(int(v)) for v in fc["status"].values], dtype=np.int8),
-        {"units": "1", "flag_values": list(range(len(RUN_STATES))), "flag_meanings": RUN_STATE_MEANINGS},
-    )
+    ds["run_state"] = run_state_variable(fc["status"].values)
     ds["viscosity_model"] = (("state",), model, {"units": "eta0", "long_name": "fitted model at the point"})
     ds["viscosity_model_err"] = (
         ("state",),

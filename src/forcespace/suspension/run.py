@@ -459,6 +459,7 @@ def _integrate(
 
 def _finish(params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0):
     """The final snapshot, the dataset and its atomic write; the checkpoint goes once the output exists."""
+    truncated = int(stop_reason in BUDGET_STOPS)
     t0 = time.perf_counter()
     early = 0
     if (stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9) or not run.snapshots:
@@ -472,7 +473,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
         run,
         {
             "jammed": jammed,
-            "truncated": int(stop_reason in BUDGET_STOPS),
+            "truncated": truncated,
             "stop_reason": stop_reason,
             "final_strain": st["strain"],
             "snapshot_before_transient": early,
@@ -487,7 +488,7 @@ def _finish(params, run, system, st, timers, history, progress, out, checkpoint,
     timers.add("output", t0)
     print(
         f"done: strain {st['strain']:.4f}, {run.steps} steps, {wall:.1f} s, stop: {stop_reason}, "
-        f"jammed {jammed}, truncated {int(stop_reason in BUDGET_STOPS)}",
+        f"jammed {jammed}, truncated {truncated}",
         file=progress,
         flush=True,
     )
