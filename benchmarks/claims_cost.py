@@ -58,13 +58,13 @@ from forcespace.claims.claim_potential import shoulder_of  # noqa: E402
 from forcespace.claims.inputs import read_meanfield  # noqa: E402
 from forcespace.claims.settings import UNUSABLE, Settings  # noqa: E402
 from forcespace.cli import main as forcespace_main  # noqa: E402
-from forcespace.clustering import mean_curves  # noqa: E402
-from forcespace.clustering_cli import cluster_lengths, read_clusters  # noqa: E402
-from forcespace.potential import read_potential  # noqa: E402
+from forcespace.clusters.cli import cluster_lengths, read_clusters  # noqa: E402
+from forcespace.clusters.mst import mean_curves  # noqa: E402
+from forcespace.potential.fit import read_potential  # noqa: E402
 from forcespace.rheology.flowcurve import read_timeseries, sampled_series, state_point_averages  # noqa: E402
 from forcespace.rheology.pdf import shear_rate_distribution  # noqa: E402
-from forcespace.simfile import read_sim  # noqa: E402
-from forcespace.tiling import read_tiles  # noqa: E402
+from forcespace.simulate.simfile import read_sim  # noqa: E402
+from forcespace.tiling.tiles import read_tiles  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 #: (label, fraction of the post-transient strain, stride over snapshots and samples)

@@ -22,7 +22,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
 
-from forcespace.clustering import cluster_counts, mst_lengths  # noqa: E402
+from forcespace.clusters.mst import cluster_counts, mst_lengths  # noqa: E402
 from forcespace.delaunay import lees_edwards_cell, periodic_distance  # noqa: E402
 
 

@@ -30,14 +30,14 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from forcespace.rheology.flowcurve import read_timeseries, state_point_averages  # noqa: E402
-from forcespace.simfile import read_sim, snapshot  # noqa: E402
-from forcespace.suspension.params import (  # noqa: E402
+from forcespace.simulate.params import (  # noqa: E402
     IntegratorParameters,
     ModelParameters,
     RunParameters,
     kn_of,
 )
-from forcespace.suspension.run import SimulationError, simulate  # noqa: E402
+from forcespace.simulate.run import SimulationError, simulate  # noqa: E402
+from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
 
 #: (label, contact_stiffness, value): kn_per_sigma for scaled, kn (F0/a) for fixed
 SETTINGS = [

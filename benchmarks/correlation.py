@@ -1,4 +1,4 @@
-"""g(h) of forcespace.correlation against freud's RDF, and the cost of coarse-graining per snapshot.
+"""g(h) of forcespace.potential.correlation against freud's RDF, and the cost of coarse-graining per snapshot.
 
     python benchmarks/correlation.py [--quick]
 
@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from forcespace.coarse import coarse_grain
-from forcespace.correlation import pair_histogram
+from forcespace.potential.coarse import coarse_grain
+from forcespace.potential.correlation import pair_histogram
 
 OUT = Path(__file__).resolve().parent / "out"
 L, XY = 128.0, 0.25  # freud Box(Lx=L, Ly=L, xy=XY): a1 = (L, 0), a2 = (XY L, L)

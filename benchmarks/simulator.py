@@ -1,4 +1,4 @@
-"""Simulator benchmark (issue 2, item 7): cost and accuracy of `forcespace.suspension` at
+"""Simulator benchmark (issue 2, item 7): cost and accuracy of `forcespace.simulate` at
 phi = 0.78, sigma/sigma0 = 2, one core.
 
     python benchmarks/simulator.py [--quick]
@@ -7,7 +7,7 @@ Tables (printed as markdown, written as CSV to benchmarks/out/simulator_*.csv):
 
 1. phases: N = 500 and 2000: wall time per unit strain, steps per unit strain, and the time per
    step split into the simulator's own timers (neighbour search, assembly, factorisation, solves,
-   stress, contacts, output; `forcespace.suspension.integrator.PHASES`).
+   stress, contacts, output; `forcespace.simulate.integrator.PHASES`).
 2. timestep: speed against error for settings of the time-step control (disp_max and gap_fraction
    scaled together by s, plus LF_DEM's Euler scheme with disp_max = 1e-3): eta_r over a fixed strain
    window, and its error against a reference run with a 4x smaller step than the smallest setting
@@ -19,7 +19,7 @@ Tables (printed as markdown, written as CSV to benchmarks/out/simulator_*.csv):
    standard error from the fit's covariance).
 
 N = 500 starts from the last snapshot of the LF_DEM sample run (the same state point, imported
-with `forcespace.lfdem`); other N from seeded random configurations, sheared first. A restart has
+with `forcespace.simulate.lfdem`); other N from seeded random configurations, sheared first. A restart has
 no tangential springs (LF_DEM files carry none), so every window starts `window_start` after the
 restart, when contacts have re-formed. eta_r over a window is sigma * (t1 - t0) / (strain1 - strain0)
 (the time average); its statistical error is from 5 blocks of equal strain. The error against the
@@ -41,14 +41,14 @@ from pathlib import Path
 
 import numpy as np
 
-from forcespace.lfdem import import_lfdem
-from forcespace.simfile import snapshot
-from forcespace.suspension import resistance
-from forcespace.suspension.initial import random_configuration
-from forcespace.suspension.integrator import PHASES, Timers
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
-from forcespace.suspension.resistance import cholmod_available
-from forcespace.suspension.run import simulate
+from forcespace.simulate import resistance
+from forcespace.simulate.initial import random_configuration
+from forcespace.simulate.integrator import PHASES, Timers
+from forcespace.simulate.lfdem import import_lfdem
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
+from forcespace.simulate.resistance import cholmod_available
+from forcespace.simulate.run import simulate
+from forcespace.simulate.simfile import snapshot
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"

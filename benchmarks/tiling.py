@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path[:0] = [str(ROOT / "src"), str(ROOT)]
 
 from forcespace.delaunay import lees_edwards_cell, periodic_weighted_delaunay  # noqa: E402
-from forcespace.tiling import tile_snapshot  # noqa: E402
+from forcespace.tiling.tiles import tile_snapshot  # noqa: E402
 
 
 def synthetic_rows(n, repeats):
@@ -59,8 +59,8 @@ def lfdem_rows():
     tag = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
     if not (sample / f"par_{tag}").exists():
         return []
-    from forcespace.lfdem import import_lfdem
-    from forcespace.simfile import n_snapshots, snapshot
+    from forcespace.simulate.lfdem import import_lfdem
+    from forcespace.simulate.simfile import n_snapshots, snapshot
 
     ds = import_lfdem(*(sample / f"{kind}_{tag}" for kind in ("data", "par", "int")))
     radius = ds["radius"].values

@@ -29,11 +29,12 @@ from forcespace.claims.verdict import (
     decide,
 )
 from forcespace.cli import main
-from forcespace.clustering import mean_curves
+from forcespace.clusters.mst import mean_curves
 from forcespace.configdoc import SCHEMA
-from forcespace.fourier import hankel0, lowq_fit
-from forcespace.io import ContractError, global_attrs, write_dataset
-from forcespace.potential import lj_gauss
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, write_dataset
+from forcespace.potential.fit import lj_gauss
+from forcespace.potential.fourier import hankel0, lowq_fit
 from forcespace.rheology.pdf import shear_rate_distribution
 
 CFG = Settings()

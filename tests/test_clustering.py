@@ -8,7 +8,7 @@ tree lengths, square lattice).
 import numpy as np
 import pytest
 
-from forcespace.clustering import cluster_counts, mean_curves, mst_lengths, smoothed_derivative
+from forcespace.clusters.mst import cluster_counts, mean_curves, mst_lengths, smoothed_derivative
 from forcespace.delaunay import periodic_distance
 
 sklearn_cluster = pytest.importorskip("sklearn.cluster", reason="scikit-learn is a test dependency")
@@ -139,10 +139,10 @@ def test_gap_wider_than_the_first_margin():
 
 def test_clusters_stage_round_trip(tmp_path):
     from forcespace.cli import main
-    from forcespace.clustering_cli import read_clusters
+    from forcespace.clusters.cli import read_clusters
     from forcespace.delaunay import lees_edwards_cell
     from forcespace.io import write_dataset
-    from forcespace.tiling import read_tiles, tile_block
+    from forcespace.tiling.tiles import read_tiles, tile_block
     from tests.test_tiling import _as_snapshot, _sim, body_force_of, random_network
 
     radius = np.where(np.arange(150) % 2, 1.4, 1.0)

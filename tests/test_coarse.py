@@ -9,9 +9,10 @@ import pytest
 import xarray as xr
 
 from forcespace.cli import main
-from forcespace.coarse import coarse_grain, read_coarse, read_points, snapshot_rng
-from forcespace.correlation import cell_widths, fractional
-from forcespace.io import ContractError, global_attrs, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, write_dataset
+from forcespace.potential.coarse import coarse_grain, read_coarse, read_points, snapshot_rng
+from forcespace.potential.correlation import cell_widths, fractional
 
 OBLIQUE = np.array([[7.0, 0.6], [2.5, 6.0]])
 

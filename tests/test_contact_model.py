@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import yaml
 
-from forcespace.cli import UserError, main
-from forcespace.simfile import TIMESERIES, build_sim_dataset, read_sim, snapshot
-from forcespace.suspension.integrator import System
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters, kn_of
-from forcespace.suspension.run import simulate
+from forcespace.cli import main
+from forcespace.errors import UserError
+from forcespace.simulate.integrator import System
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters, kn_of
+from forcespace.simulate.run import simulate
+from forcespace.simulate.simfile import TIMESERIES, build_sim_dataset, read_sim, snapshot
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow/schemas/config.schema.yaml"
@@ -192,7 +193,7 @@ def test_files_without_mean_overlap_still_read(tmp_path):
         np.testing.assert_array_equal(got["max_overlap"].values, ts["max_overlap"])
     # a missing series that every version has is still an error naming it
     write_dataset(ds.drop_vars("max_overlap"), tmp_path / "broken.nc")
-    from forcespace.io import ContractError
+    from forcespace.errors import ContractError
 
     for read in (read_sim, read_timeseries):
         with pytest.raises(ContractError, match="max_overlap"):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from forcespace.correlation import (
+from forcespace.potential.correlation import (
     cell_area,
     g_of_snapshots,
     ideal_pairs,

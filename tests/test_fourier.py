@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from forcespace.fourier import (
+from forcespace.potential.fit import lj_gauss, lj_gauss_derivative
+from forcespace.potential.fourier import (
     analyse,
     hankel0,
     lowq_fit,
@@ -14,7 +15,6 @@ from forcespace.fourier import (
     transform_fit,
     well_minimum,
 )
-from forcespace.potential import lj_gauss, lj_gauss_derivative
 
 PARAMS = np.array([1.2, 1.0, 0.6, 2.0, 0.3])  # eps, s, A, h0, w: the paper's kind of potential
 CUT = 4.0

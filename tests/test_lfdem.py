@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 
 from forcespace.cli import main
-from forcespace.io import ContractError
-from forcespace.lfdem import import_lfdem
-from forcespace.simfile import n_snapshots, read_sim, snapshot
+from forcespace.errors import ContractError
+from forcespace.simulate.lfdem import import_lfdem
+from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
 from tests.sample import lfdem_sample
 
 SAMPLE = lfdem_sample()
@@ -423,7 +423,7 @@ def test_simulate_restarts_from_the_import(ds, tmp_path):
     """`simulate --initial` accepts the imported file: from LF_DEM's first snapshot (no contacts, so
     the missing tangential springs do not matter) its first shear rate is LF_DEM's, within the
     rounding of the printed positions (gaps to 1e-4 a against lambda = 0.02 a: a few 1e-3)."""
-    pytest.importorskip("forcespace.suspension.run")
+    pytest.importorskip("forcespace.simulate.run")
     from forcespace.io import write_dataset
 
     src = write_dataset(ds, tmp_path / "lfdem.nc")
@@ -498,7 +498,7 @@ def test_st_repulsion_is_dipole_plus_induced_stresslet(ds):
     minus its own repulsive dipole; the two agree within the bound that the printed positions put on
     the forces (gaps to 2 sqrt(2) halfulp(x) against lambda, and 6 printed digits), applied to the
     dipole sum. The induced part itself is 20 % of the dipole, far above that bound."""
-    suspension = pytest.importorskip("forcespace.suspension")
+    suspension = pytest.importorskip("forcespace.simulate")
     s = snapshot(ds, 0)
     r = suspension.evaluate_configuration(ds["radius"].values, s.box, s.position, s.lees_edwards_shift, 2.0)
     ev = r["evaluation"]

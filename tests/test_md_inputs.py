@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from forcespace.cli import UserError, main
-from forcespace.io import ContractError
+from forcespace.cli import main
+from forcespace.errors import ContractError, UserError
 from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters, well
 from forcespace.md.table import lj_gauss, read_table
 from tests.test_md_table import KNOWN, write_potential

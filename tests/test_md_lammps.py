@@ -7,7 +7,7 @@ import pytest
 import xarray as xr
 
 from forcespace.cli import main
-from forcespace.io import ContractError
+from forcespace.errors import ContractError
 from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters
 from forcespace.md.runner import LammpsError, find_lmp, run_lammps
 from forcespace.md.state import LABELS, analyse_run
@@ -117,7 +117,7 @@ def test_tiny_sweep_runs_under_lmp(tmp_path):
             assert np.all(np.isfinite(st[f"{name}_err"].values))
         np.testing.assert_allclose(st["mass_weighted_distribution"].sum("size_bin"), 1.0, rtol=1e-12)
     # Fig. 10 from these files alone: both formats written, nothing partial left behind
-    from forcespace.plotting.md import plot_md_state
+    from forcespace.md.plot import plot_md_state
 
     paths = [tmp_path / "fig" / "fig10_md_state.png", tmp_path / "fig" / "fig10_md_state.pdf"]
     written = plot_md_state([tmp_path / "state.nc"], [[runs[0]]], paths)

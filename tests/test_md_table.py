@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from forcespace.io import ContractError, global_attrs, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, write_dataset
 from forcespace.md.runner import run_lammps
 from forcespace.md.table import (
     PARAMETERS,
@@ -61,7 +62,7 @@ def _model(r):
 
 def test_model_matches_the_potential_module_and_its_own_derivative():
     """Two independent implementations of V, and F = -dV/dr against a central difference."""
-    potential = pytest.importorskip("forcespace.potential")
+    potential = pytest.importorskip("forcespace.potential.fit")
     r = np.linspace(0.7, 4.5, 301)
     v, f = _model(r)
     np.testing.assert_allclose(v, potential.lj_gauss(r, **KNOWN), rtol=1e-13, atol=1e-15)

@@ -2,14 +2,13 @@
 schema's default, so a stage run by hand and run by the workflow give the same result (issue 13)."""
 
 import argparse
-import importlib
 import math
 from pathlib import Path
 
 import pytest
 import yaml
 
-from forcespace.cli import STAGES
+from forcespace.cli import command_parser
 
 SCHEMA = Path(__file__).resolve().parents[1] / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -98,8 +97,7 @@ def _norm(x):
 def _options():
     defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
     for stage, sections in SECTIONS.items():
-        parser = argparse.ArgumentParser()
-        importlib.import_module(STAGES[stage]).add_arguments(parser)
+        parser, _ = command_parser(stage)
         for action in parser._actions:
             if action.dest == "help" or action.default in (None, argparse.SUPPRESS):
                 continue

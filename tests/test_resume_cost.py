@@ -7,9 +7,9 @@ import time
 import pytest
 import xarray as xr
 
-from forcespace.suspension.integrator import PHASES, Timers
-from forcespace.suspension.params import RunParameters
-from forcespace.suspension.run import simulate
+from forcespace.simulate.integrator import PHASES, Timers
+from forcespace.simulate.params import RunParameters
+from forcespace.simulate.run import simulate
 
 TIMERS = ["wall_seconds"] + [f"timing_{ph}" for ph in PHASES]
 

@@ -14,10 +14,10 @@ import yaml
 
 from forcespace.cli import main
 from forcespace.io import open_dataset, write_dataset
-from forcespace.plotting.rheology import plot_flow_curve, plot_shear_rate_pdf, plot_state_diagram
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import read_flowcurve
 from forcespace.rheology.pdf import resolve_phi
+from forcespace.rheology.plot import plot_flow_curve, plot_shear_rate_pdf, plot_state_diagram
 from forcespace.rheology.synthetic import synthetic_sim
 
 ROOT = Path(__file__).resolve().parents[1]

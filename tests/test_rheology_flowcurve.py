@@ -4,10 +4,11 @@ sampling of a shear rate that fluctuates between samples; the transient is disca
 import numpy as np
 import pytest
 
-from forcespace.io import ContractError, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import write_dataset
 from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, read_timeseries, state_point_averages
 from forcespace.rheology.synthetic import ar1
-from forcespace.simfile import TIMESERIES, build_sim_dataset
+from forcespace.simulate.simfile import TIMESERIES, build_sim_dataset
 
 
 def _run(strain, time, shear_rate, sigma=2.0, jammed=0):

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from forcespace.cli import UserError
+from forcespace.errors import UserError
 from forcespace.rheology.pdf import resolve_phi, shear_rate_distribution, weighted_moments
 from forcespace.rheology.synthetic import ar1
 

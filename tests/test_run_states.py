@@ -13,17 +13,17 @@ import pytest
 
 from forcespace import fitstatus
 from forcespace.io import write_dataset
-from forcespace.plotting.potential import plot_potential
-from forcespace.plotting.rheology import plot_flow_curve, plot_state_diagram
-from forcespace.potential import MODEL_FULL, MODEL_WELL, fit_lj_gauss, lj_gauss, select_model
+from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, lj_gauss, select_model
+from forcespace.potential.plot import plot_potential
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import RUN_STATES, build_flowcurve_dataset
+from forcespace.rheology.plot import plot_flow_curve, plot_state_diagram
 from forcespace.rheology.statediagram import beta_status, build_meanfield_dataset
 from forcespace.rheology.synthetic import synthetic_sim
-from forcespace.simfile import run_flags
-from forcespace.suspension.params import IntegratorParameters, RunParameters
-from forcespace.suspension.resistance import cholmod_available
-from forcespace.suspension.run import simulate
+from forcespace.simulate.params import IntegratorParameters, RunParameters
+from forcespace.simulate.resistance import cholmod_available
+from forcespace.simulate.run import simulate
+from forcespace.simulate.simfile import run_flags
 
 TRUE = np.array([0.78, 0.102, 0.173, 0.84, 0.79])
 PHI, SIGMA = [0.74, 0.76, 0.78], [0.5, 1, 2, 5, 10]

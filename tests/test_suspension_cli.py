@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from forcespace.cli import main
-from forcespace.simfile import read_sim
+from forcespace.simulate.simfile import read_sim
 
 BASE = [
     "simulate",
@@ -232,10 +232,10 @@ def test_stale_checkpoint_of_other_parameters_is_ignored(tmp_path):
     ckpt = tmp_path / "run.ckpt.nc"
     args = BASE + ["--checkpoint", str(ckpt), "--checkpoint-minutes", "0.0001", "--resume"]
     # a killed run at sigma 2 would leave its checkpoint; emulate with a finished run's file
-    from forcespace.suspension.initial import random_configuration
-    from forcespace.suspension.integrator import Timers
-    from forcespace.suspension.params import RunParameters
-    from forcespace.suspension.run import _Run, _save_checkpoint
+    from forcespace.simulate.initial import random_configuration
+    from forcespace.simulate.integrator import Timers
+    from forcespace.simulate.params import RunParameters
+    from forcespace.simulate.run import _Run, _save_checkpoint
 
     radius, box, pos = random_configuration(150, 0.78, 1)
     run = _Run(RunParameters(n=150, sigma=7.0), radius, box, pos, 0.0)
@@ -252,8 +252,8 @@ def test_resume_of_a_run_started_from_initial(tmp_path):
     """--initial with --checkpoint/--resume: the checkpoint is recognised (same state point)."""
     first = tmp_path / "a.nc"
     assert main(BASE + ["--out", str(first)]) == 0
-    from forcespace.suspension.params import RunParameters
-    from forcespace.suspension.run import initial_from_sim, simulate
+    from forcespace.simulate.params import RunParameters
+    from forcespace.simulate.run import initial_from_sim, simulate
 
     ckpt = tmp_path / "c.nc"
     p = RunParameters(sigma=3.0, strain=0.03, transient_strain=0.0, checkpoint_minutes=1e-9)

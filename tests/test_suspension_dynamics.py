@@ -6,12 +6,12 @@ import math
 import numpy as np
 import pytest
 
-from forcespace.simfile import read_sim, snapshot
-from forcespace.suspension import evaluate_configuration
-from forcespace.suspension.integrator import System, Timers
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
-from forcespace.suspension.resistance import assemble, cholmod_available
-from forcespace.suspension.run import SimulationError, simulate
+from forcespace.simulate import evaluate_configuration
+from forcespace.simulate.integrator import System, Timers
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
+from forcespace.simulate.resistance import assemble, cholmod_available
+from forcespace.simulate.run import SimulationError, simulate
+from forcespace.simulate.simfile import read_sim, snapshot
 
 SOLVERS = ["superlu"] + (["cholmod"] if cholmod_available() else [])
 
@@ -79,7 +79,7 @@ def test_sim_file_contract_balance_and_stress_control(dense_run):
 def test_linear_solve_residual_both_backends():
     """Force and torque balance of every particle = residual of R V = F, below solver tolerance;
     the two backends give the same velocities."""
-    from forcespace.suspension.initial import random_configuration
+    from forcespace.simulate.initial import random_configuration
 
     radius, box, pos = random_configuration(150, 0.78, seed=2)
     out = {}

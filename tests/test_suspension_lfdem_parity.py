@@ -12,8 +12,8 @@ import io
 import numpy as np
 import pytest
 
-from forcespace.suspension import evaluate_configuration
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
+from forcespace.simulate import evaluate_configuration
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from tests.sample import lfdem_sample
 
 SAMPLE = lfdem_sample()
@@ -67,7 +67,7 @@ def test_first_strain_follows_lfdem_shear_rate():
     """From the same snapshot, the shear rate over the first 0.3 strain follows LF_DEM's series:
     the mean over each 0.1 window agrees within LF_DEM's own steady-state fluctuation (std of
     its shear rate after strain 1), which is what a chaotic trajectory can promise."""
-    from forcespace.suspension.run import simulate
+    from forcespace.simulate.run import simulate
 
     data = _rows("data", False)
     params = RunParameters(

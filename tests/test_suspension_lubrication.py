@@ -11,10 +11,10 @@ import math
 import numpy as np
 import pytest
 
-from forcespace.suspension import lubrication as lub
-from forcespace.suspension.integrator import System
-from forcespace.suspension.params import IntegratorParameters, ModelParameters
-from forcespace.suspension.resistance import assemble
+from forcespace.simulate import lubrication as lub
+from forcespace.simulate.integrator import System
+from forcespace.simulate.params import IntegratorParameters, ModelParameters
+from forcespace.simulate.resistance import assemble
 
 DELTA = 1e-3
 
@@ -148,8 +148,8 @@ def test_coefficient_symmetry_of_unequal_pair():
 def test_dilute_limit_is_solvent_viscosity():
     """The model has no single-particle stresslet (LF_DEM 2D): without pairs eta_r = 1 exactly,
     and a dilute suspension approaches 1 as phi -> 0 (pair terms ~ phi^2), not 1 + 2.5 phi."""
-    from forcespace.suspension import evaluate_configuration
-    from forcespace.suspension.initial import random_configuration
+    from forcespace.simulate import evaluate_configuration
+    from forcespace.simulate.initial import random_configuration
 
     res = evaluate_configuration([1.0, 1.4], (40.0, 40.0), [[10.0, 10.0], [25.0, 30.0]], 0.0, 1.0)
     assert res["viscosity"] == pytest.approx(1.0, abs=1e-14)

@@ -5,8 +5,8 @@ import io
 import numpy as np
 import pytest
 
-from forcespace.suspension.params import IntegratorParameters, RunParameters
-from forcespace.suspension.run import initial_from_sim, simulate
+from forcespace.simulate.params import IntegratorParameters, RunParameters
+from forcespace.simulate.run import initial_from_sim, simulate
 
 pytestmark = pytest.mark.slow
 

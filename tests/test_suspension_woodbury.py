@@ -8,10 +8,10 @@ two backends."""
 import numpy as np
 import pytest
 
-from forcespace.suspension.initial import random_configuration
-from forcespace.suspension.integrator import System
-from forcespace.suspension.params import IntegratorParameters, ModelParameters
-from forcespace.suspension.resistance import cholmod_available
+from forcespace.simulate.initial import random_configuration
+from forcespace.simulate.integrator import System
+from forcespace.simulate.params import IntegratorParameters, ModelParameters
+from forcespace.simulate.resistance import cholmod_available
 
 SOLVERS = ["superlu"] + (["cholmod"] if cholmod_available() else [])
 #: double-precision direct solves of these matrices agree to ~1e-13; the Woodbury path adds a
@@ -123,7 +123,7 @@ def test_solution_independent_of_factorisation_history(solver):
 def test_cholmod_supernodal_and_simplicial_agree():
     """CHOLMOD's two factorisations (supernodal, chosen with a tuned BLAS, and simplicial) of the
     same resistance matrix solve it alike, with residuals at double-precision level."""
-    from forcespace.suspension.resistance import cholmod_blas, optimised_blas
+    from forcespace.simulate.resistance import cholmod_blas, optimised_blas
 
     assert cholmod_blas() and optimised_blas("/usr/lib/x86_64-linux-gnu/openblas-serial/libblas.so.3")
     assert not optimised_blas("/usr/lib/x86_64-linux-gnu/blas/libblas.so.3.11.0")
@@ -141,7 +141,7 @@ def test_cholmod_supernodal_and_simplicial_agree():
 
 def test_resolve_of_high_rank_refactorises(resolved_step, monkeypatch):
     """Past MAX_RANK flipped contacts a re-solve refactorises instead; same result."""
-    from forcespace.suspension import integrator
+    from forcespace.simulate import integrator
 
     _, system, pos, shift, spring, dt, ev = resolved_step
     monkeypatch.setattr(integrator, "MAX_RANK", 0)

@@ -18,9 +18,10 @@ from forcespace.delaunay import (
     lees_edwards_cell,
     periodic_weighted_delaunay,
 )
-from forcespace.io import ContractError, write_dataset
-from forcespace.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim
-from forcespace.tiling import build_tiles_dataset, read_tiles, tile_block, tile_sim, tile_snapshot
+from forcespace.errors import ContractError
+from forcespace.io import write_dataset
+from forcespace.simulate.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim
+from forcespace.tiling.tiles import build_tiles_dataset, read_tiles, tile_block, tile_sim, tile_snapshot
 
 ROUND_OFF = 1e-11
 

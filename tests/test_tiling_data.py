@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 from forcespace.cli import main
-from forcespace.clustering import cluster_counts, mst_lengths
+from forcespace.clusters.mst import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
-from forcespace.simfile import n_snapshots, read_sim, snapshot
-from forcespace.tiling import read_tiles, tile_block
+from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
+from forcespace.tiling.tiles import read_tiles, tile_block
 from tests.sample import lfdem_sample
 
 SAMPLE = lfdem_sample()
@@ -87,7 +87,7 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
     )
     np.testing.assert_array_equal(cluster_counts(hl, len(heights), s), dbscan_counts(heights, lattice, s))
     # the stage's mean curve equals the mean of the per-snapshot counts
-    from forcespace.clustering_cli import read_clusters
+    from forcespace.clusters.cli import read_clusters
 
     ds = read_clusters(clusters_path)
     grid = ds["s_real"].values
@@ -102,8 +102,8 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
 
 
 def test_lfdem_figures(lfdem_run, tmp_path):
-    from forcespace.plotting.clusters import plot_clusters_force, plot_clusters_real
-    from forcespace.plotting.tiling import plot_force_tiling
+    from forcespace.clusters.plot import plot_clusters_force, plot_clusters_real
+    from forcespace.tiling.plot import plot_force_tiling
 
     sim, tiles, clusters = lfdem_run
     out = [tmp_path / "fig04.png", tmp_path / "fig04.pdf"]
@@ -114,7 +114,7 @@ def test_lfdem_figures(lfdem_run, tmp_path):
 
 @pytest.fixture(scope="module")
 def simulated(tmp_path_factory):
-    cli = pytest.importorskip("forcespace.suspension.cli", reason="simulator not available")
+    cli = pytest.importorskip("forcespace.simulate.cli", reason="simulator not available")
     del cli
     out = tmp_path_factory.mktemp("sim")
     sim = out / "sim.nc"

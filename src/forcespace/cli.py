@@ -1,8 +1,9 @@
 """python -m forcespace STAGE ...: every workflow stage on files, with the code the rules use.
 
-Each stage lives in its own module, which defines `add_arguments(parser)` and `run(args) -> int`
-and whose docstring's first line is the stage's help. Modules are imported only when their stage
-runs, so one stage's dependencies never slow or break another's.
+Each paper stage is a package whose `cli.py` holds `COMMANDS`: for each command, the function that
+adds its arguments and the function that runs it (its docstring is the command's help). A stage's
+package is imported only when one of its commands runs, so one stage's dependencies never slow or
+break another's.
 """
 
 from __future__ import annotations
@@ -11,27 +12,39 @@ import argparse
 import importlib
 import sys
 
+from forcespace.errors import UserError
 from forcespace.io import COMMAND
 
+#: command -> the stage package whose cli.py runs it
 STAGES = {
-    "simulate": "forcespace.suspension.cli",
-    "import-lfdem": "forcespace.lfdem",
-    "flowcurve": "forcespace.rheology.cli_flowcurve",
-    "meanfield": "forcespace.rheology.cli_meanfield",
-    "shear-rate-pdf": "forcespace.rheology.cli_shear_rate_pdf",
-    "tile": "forcespace.tiling_cli",
-    "clusters": "forcespace.clustering_cli",
-    "coarse-grain": "forcespace.coarse",
-    "potential": "forcespace.potential_cli",
-    "lammps-input": "forcespace.md.inputs",
-    "md-trajectory": "forcespace.md.trajectory",
-    "md-state": "forcespace.md.state",
+    "simulate": "forcespace.simulate.cli",
+    "import-lfdem": "forcespace.simulate.cli",
+    "flowcurve": "forcespace.rheology.cli",
+    "meanfield": "forcespace.rheology.cli",
+    "shear-rate-pdf": "forcespace.rheology.cli",
+    "tile": "forcespace.tiling.cli",
+    "clusters": "forcespace.clusters.cli",
+    "coarse-grain": "forcespace.potential.cli",
+    "potential": "forcespace.potential.cli",
+    "lammps-input": "forcespace.md.cli",
+    "md-run": "forcespace.md.cli",
+    "md-trajectory": "forcespace.md.cli",
+    "md-state": "forcespace.md.cli",
     "claims": "forcespace.claims.cli",
+    "compare": "forcespace.compare",
 }
 
 
-class UserError(Exception):
-    """Bad input from the user: printed as one line, exit code 2."""
+def command_parser(name: str) -> tuple[argparse.ArgumentParser, object]:
+    """The argument parser of one command and the function that runs it."""
+    add_arguments, run = importlib.import_module(STAGES[name]).COMMANDS[name]
+    parser = argparse.ArgumentParser(
+        prog=f"python -m forcespace {name}",
+        description=(run.__doc__ or "").strip(),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    add_arguments(parser)
+    return parser, run
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -41,17 +54,11 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0] in ("-h", "--help") or argv[0] not in STAGES:
         top.parse_args(argv[:1] or ["--help"])
         return 2
-    module = importlib.import_module(STAGES[argv[0]])
-    parser = argparse.ArgumentParser(
-        prog=f"python -m forcespace {argv[0]}",
-        description=(module.__doc__ or "").strip(),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    module.add_arguments(parser)
+    parser, run = command_parser(argv[0])
     args = parser.parse_args(argv[1:])
     token = COMMAND.set([str(a) for a in argv])
     try:
-        return int(module.run(args) or 0)
+        return int(run(args) or 0)
     except (UserError, ValueError, FileNotFoundError, PermissionError) as err:
         print(f"forcespace {argv[0]}: error: {err}", file=sys.stderr)
         return 2

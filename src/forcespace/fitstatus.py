@@ -8,7 +8,7 @@ free parameter is larger than its standard error. Otherwise its status says whic
 - `unresolved`: a parameter whose error is larger than its value (or not finite).
 
 A fit that is not better than a simpler model is replaced by the simpler model where the workflow
-has one (the well-only potential, `forcespace.potential`); the selection is recorded beside it.
+has one (the well-only potential, `forcespace.potential.fit`); the selection is recorded beside it.
 """
 
 from __future__ import annotations

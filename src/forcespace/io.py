@@ -21,16 +21,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace import __version__
-
-
-class ContractError(ValueError):
-    """A netCDF file (or the data meant for one) breaks its contract."""
-
-    def __init__(self, path, variable, message):
-        self.path, self.variable = str(path), variable
-        where = f"{self.path}: variable {variable!r}" if variable else self.path
-        super().__init__(f"{where}: {message}")
-
+from forcespace.errors import ContractError
 
 # --------------------------------------------------------------------------- writing
 

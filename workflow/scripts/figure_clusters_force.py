@@ -2,7 +2,7 @@
 
 from _common import logged
 
-from forcespace.plotting.clusters import plot_clusters_force
+from forcespace.clusters.plot import plot_clusters_force
 
 with logged(snakemake):
     for path in plot_clusters_force(list(snakemake.input), list(snakemake.output), snakemake.params.phis):

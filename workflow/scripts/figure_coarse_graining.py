@@ -2,9 +2,9 @@
 
 from _common import logged
 
-from forcespace.coarse import read_coarse, read_points
-from forcespace.plotting.potential import plot_coarse_graining
-from forcespace.potential import read_potential
+from forcespace.potential.coarse import read_coarse, read_points
+from forcespace.potential.fit import read_potential
+from forcespace.potential.plot import plot_coarse_graining
 
 with logged(snakemake):
     k = int(snakemake.params.snapshot)

@@ -3,8 +3,8 @@
 from _common import logged
 
 from forcespace.io import open_dataset
-from forcespace.plotting.rheology import plot_flow_curve
 from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.plot import plot_flow_curve
 
 with logged(snakemake):
     flowcurve = read_flowcurve(snakemake.input.flowcurve)

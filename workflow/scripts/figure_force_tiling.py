@@ -2,7 +2,7 @@
 
 from _common import logged
 
-from forcespace.plotting.tiling import plot_force_tiling
+from forcespace.tiling.plot import plot_force_tiling
 
 with logged(snakemake):
     for path in plot_force_tiling(

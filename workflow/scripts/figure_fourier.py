@@ -2,8 +2,8 @@
 
 from _common import logged
 
-from forcespace.plotting.potential import plot_fourier
-from forcespace.potential import read_potential
+from forcespace.potential.fit import read_potential
+from forcespace.potential.plot import plot_fourier
 
 with logged(snakemake):
     plot_fourier(

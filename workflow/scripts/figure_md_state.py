@@ -2,7 +2,7 @@
 
 from _common import logged
 
-from forcespace.plotting.md import plot_md_state
+from forcespace.md.plot import plot_md_state
 
 n = snakemake.params.n_snapshots
 states = list(snakemake.input.states)

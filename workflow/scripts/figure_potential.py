@@ -2,8 +2,8 @@
 
 from _common import logged
 
-from forcespace.plotting.potential import plot_potential
-from forcespace.potential import read_potential
+from forcespace.potential.fit import read_potential
+from forcespace.potential.plot import plot_potential
 
 with logged(snakemake):
     plot_potential(

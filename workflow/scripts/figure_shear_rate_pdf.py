@@ -3,8 +3,8 @@
 from _common import logged
 
 from forcespace.io import open_dataset
-from forcespace.plotting.rheology import plot_shear_rate_pdf
 from forcespace.rheology.pdf import resolve_phi
+from forcespace.rheology.plot import plot_shear_rate_pdf
 
 rh = snakemake.params.rheology
 with logged(snakemake):

@@ -19,7 +19,7 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
-from forcespace.potential import HSTAR
+from forcespace.potential.fit import HSTAR
 
 # --------------------------------------------------------------------------- (c)
 

@@ -1,15 +1,11 @@
-"""Test the paper's claims (a)-(g) on the workflow's files: claims.nc, claims.md (docs/claims.md).
-
-Each claim gets a statistic with its error, a test against a threshold fixed beforehand (the options
-below, the config's `claims` section) and a verdict: reproduced, not reproduced or not resolved.
-"""
+"""Command line of the claims stage: claims (docs/claims.md)."""
 
 from __future__ import annotations
 
 import dataclasses
 
 
-def add_arguments(parser) -> None:
+def add_claims_arguments(parser) -> None:
     from forcespace.claims.settings import Settings
 
     parser.add_argument("--flowcurve", help="rheology/flowcurve.nc (the grid of state points)")
@@ -30,7 +26,12 @@ def add_arguments(parser) -> None:
         )
 
 
-def run(args) -> int:
+def run_claims(args) -> int:
+    """Test the paper's claims (a)-(g) on the workflow's files: claims.nc, claims.md (docs/claims.md).
+
+    Each claim gets a statistic with its error, a test against a threshold fixed beforehand (the options
+    below, the config's `claims` section) and a verdict: reproduced, not reproduced or not resolved.
+    """
     from forcespace.claims.inputs import read_inputs
     from forcespace.claims.paper import evaluate
     from forcespace.claims.report import claim_verdicts, write_all
@@ -52,3 +53,6 @@ def run(args) -> int:
     summary = ", ".join(f"({c}) {VERDICTS[v]}" for c, v in claim_verdicts(rows).items())
     print(f"claims [{cfg.tier} tier]: {summary} -> {args.out}, {args.markdown}")
     return 0
+
+
+COMMANDS = {"claims": (add_claims_arguments, run_claims)}

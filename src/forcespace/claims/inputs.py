@@ -13,9 +13,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.clustering_cli import read_clusters
-from forcespace.io import ContractError, open_dataset
-from forcespace.potential import read_potential
+from forcespace.clusters.cli import read_clusters
+from forcespace.errors import ContractError
+from forcespace.io import open_dataset
+from forcespace.potential.fit import read_potential
 from forcespace.rheology.flowcurve import read_flowcurve
 
 #: state points match when phi and sigma agree to this many decimals (file names use %g)

@@ -47,7 +47,7 @@ class Settings:
     min_snapshots: int = _f(5, "force-space statistics (claims c-f) need at least this many snapshots")
 
     def __post_init__(self):
-        from forcespace.cli import UserError
+        from forcespace.errors import UserError
 
         positive = (
             "n_sigmas",

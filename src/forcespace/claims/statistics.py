@@ -11,7 +11,7 @@ import math
 import numpy as np
 from scipy import optimize
 
-from forcespace.potential import lj_gauss
+from forcespace.potential.fit import lj_gauss
 
 # --------------------------------------------------------------------------- (b) strain-rate PDFs
 

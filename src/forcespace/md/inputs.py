@@ -20,8 +20,8 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import brentq
 
-from forcespace.cli import UserError
-from forcespace.io import ContractError, check_writable, open_dataset
+from forcespace.errors import ContractError, UserError
+from forcespace.io import check_writable, open_dataset
 from forcespace.md.table import PARAMETERS, lj_gauss, tabulate, write_table
 
 TABLE_KEYWORD = "FORCESPACE"
@@ -259,54 +259,3 @@ def read_input_parameters(path) -> dict:
         if line.startswith("# forcespace-parameters:"):
             return json.loads(line.split(":", 1)[1])
     raise ContractError(path, "forcespace-parameters", "header line is missing (not written by lammps-input)")
-
-
-# --------------------------------------------------------------------------- stage
-
-
-def add_arguments(parser) -> None:
-    d = MDParameters()
-    parser.add_argument("potential", help="potential.nc with fit_parameters (eps, s, A, h0, w)")
-    parser.add_argument("--out-dir", required=True, help="folder for in.lmp and pair.table")
-    parser.add_argument("--box", type=float, nargs=2, default=d.box, metavar=("LX", "LY"), help="box (h*)")
-    parser.add_argument(
-        "--n-particles",
-        type=int,
-        nargs="+",
-        default=d.n_particles,
-        help="particle numbers of the sweep (checked; the first is in.lmp's default N)",
-    )
-    parser.add_argument(
-        "--temperatures",
-        type=float,
-        nargs="+",
-        default=d.temperatures,
-        help="target temperatures in eps_well (checked; the first is the default T_star)",
-    )
-    parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
-    parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
-    parser.add_argument("--production-steps", type=int, default=d.production_steps, help="steps at T")
-    parser.add_argument("--timestep", type=float, default=d.timestep, help="time step (tau)")
-    parser.add_argument("--tdamp", type=float, default=d.tdamp, help="Nose-Hoover damping time (tau)")
-    parser.add_argument("--dump-interval", type=int, default=d.dump_interval, help="steps between frames")
-    parser.add_argument("--thermo-interval", type=int, default=d.thermo_interval, help="steps between thermo")
-    parser.add_argument("--seed", type=int, default=d.seed, help="seed of positions (velocities: seed + 1)")
-    parser.add_argument("--cutoff", type=float, default=d.cutoff, help="cut-and-shift radius (h*)")
-    parser.add_argument("--table-points", type=int, default=d.table_points, help="table points")
-    parser.add_argument("--table-r-min", type=float, default=d.table_r_min, help="inner radius (s)")
-    parser.add_argument("--table-spacing", choices=("r", "rsq"), default=d.table_spacing, help="file grid")
-    parser.add_argument("--skin", type=float, default=d.skin, help="neighbour-list skin (h*)")  # fmt: skip
-
-
-def run(args) -> int:
-    p = MDParameters(
-        box=tuple(args.box), n_particles=list(args.n_particles), temperatures=list(args.temperatures),
-        t_start=args.t_start, anneal_rate=args.anneal_rate, production_steps=args.production_steps,
-        timestep=args.timestep, tdamp=args.tdamp, dump_interval=args.dump_interval,
-        thermo_interval=args.thermo_interval, seed=args.seed, cutoff=args.cutoff,
-        table_points=args.table_points, table_r_min=args.table_r_min, table_spacing=args.table_spacing,
-        skin=args.skin,
-    )  # fmt: skip
-    in_path, table_path = build_inputs(args.potential, args.out_dir, p)
-    print(f"lammps-input: wrote {in_path} and {table_path}")
-    return 0

@@ -28,7 +28,8 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
 
-from forcespace.io import ContractError, global_attrs, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs
 from forcespace.md.trajectory import H_STAR, block_average, read_run
 
 LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated"}
@@ -377,63 +378,3 @@ def build_state(
         f"anneal rate times {', '.join(f'{f:g}' for f in sorted(factors)) or '-'}"
     )
     return ds
-
-
-# --------------------------------------------------------------------------- stage
-
-
-def add_arguments(parser) -> None:
-    parser.add_argument("runs", nargs="+", help="run netCDF files (from md-trajectory) of one potential")
-    parser.add_argument("--out", required=True, help="output state.nc")
-    parser.add_argument(
-        "--cutoff",
-        default=DEFAULTS["cutoff"],
-        help="cluster cutoff: first_minimum, bump_centre or a number (h*)",
-    )
-    parser.add_argument(
-        "--mass-threshold",
-        type=float,
-        default=DEFAULTS["mass_threshold"],
-        help="clustered needs the mass-weighted size distribution to peak above this size",
-    )
-    parser.add_argument(
-        "--s-q-threshold",
-        type=float,
-        default=DEFAULTS["s_q_threshold"],
-        help="clustered needs a low-q S(q) pre-peak above this",
-    )
-    parser.add_argument("--q-max", type=float, default=DEFAULTS["q_max"], help="largest 'low' q (1/h*)")
-    parser.add_argument("--q-bin", type=float, default=DEFAULTS["q_bin"], help="S(q) shell width (1/h*)")
-    parser.add_argument(
-        "--spanning-threshold",
-        type=float,
-        default=DEFAULTS["spanning_threshold"],
-        help="percolated needs a spanning cluster in more than this fraction of frames",
-    )
-    parser.add_argument("--slow-anneal", nargs="*", default=[],
-                        help="reruns of grid points with a slower anneal (label check)")  # fmt: skip
-    parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
-
-
-def run(args) -> int:
-    settings = {
-        "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
-        "mass_threshold": args.mass_threshold, "s_q_threshold": args.s_q_threshold, "q_max": args.q_max,
-        "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold, "n_blocks": args.n_blocks,
-    }  # fmt: skip
-    runs = [analyse_run(path, settings) for path in args.runs]
-    for path, r in zip(args.runs, runs, strict=True):
-        print(f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
-              f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
-              f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
-              f"-> {LABELS[r['label']]}")  # fmt: skip
-    slow = [analyse_run(path, settings) for path in args.slow_anneal]
-    for path, r in zip(args.slow_anneal, slow, strict=True):
-        print(f"md-state: slow anneal {path}: S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
-              f"-> {LABELS[r['label']]}")  # fmt: skip
-    parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
-    ds = build_state(runs, settings, parameters, "md-state " + " ".join(args.runs), slow)
-    write_dataset(ds, args.out)
-    print(f"md-state: {ds.attrs['anneal_check']}")
-    print(f"md-state: wrote {args.out}")
-    return 0

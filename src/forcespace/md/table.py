@@ -21,8 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
-from forcespace import potential
-from forcespace.io import ContractError, check_writable
+from forcespace.errors import ContractError
+from forcespace.io import check_writable
+from forcespace.potential import fit as potential
 
 PARAMETERS = potential.PARAMETERS
 SPACINGS = ("r", "rsq")
@@ -30,7 +31,7 @@ SPACINGS = ("r", "rsq")
 
 def lj_gauss(r, eps, s, A, h0, w):
     """Energy V(r) and force F(r) = -dV/dr of the LJ well + Gaussian bump (lengths h*, energies V);
-    the model of `forcespace.potential` (A = 0: the well-only model, h0 and w undefined)."""
+    the model of `forcespace.potential.fit` (A = 0: the well-only model, h0 and w undefined)."""
     return potential.lj_gauss(r, eps, s, A, h0, w), -potential.lj_gauss_derivative(r, eps, s, A, h0, w)
 
 

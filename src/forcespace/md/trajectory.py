@@ -13,7 +13,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.io import ContractError, global_attrs, open_dataset, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, open_dataset, write_dataset
 from forcespace.md.inputs import read_input_parameters
 
 H_STAR = "F0*sigma_xy/sigma0"
@@ -206,19 +207,3 @@ def read_run(path) -> xr.Dataset:
     if ds.sizes["frame"] < 1:
         raise ContractError(path, "position", "has no frames")
     return ds
-
-
-# --------------------------------------------------------------------------- stage
-
-
-def add_arguments(parser) -> None:
-    parser.add_argument("dump", help="LAMMPS dump (custom: id x y)")
-    parser.add_argument("--log", required=True, help="LAMMPS log file of the run")
-    parser.add_argument("--input", required=True, help="the in.lmp written by lammps-input")
-    parser.add_argument("--out", required=True, help="output netCDF file")
-
-
-def run(args) -> int:
-    out = convert(args.dump, args.log, args.input, args.out)
-    print(f"md-trajectory: wrote {out}")
-    return 0

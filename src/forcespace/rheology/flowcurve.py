@@ -24,14 +24,15 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.io import ContractError, global_attrs, open_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology.averages import (
     block_average,
     block_length_for,
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries, run_flags
+from forcespace.simulate.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries, run_flags
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -80,7 +81,7 @@ def run_state_variable(status) -> tuple:
 def read_timeseries(path) -> xr.Dataset:
     """The time series and attributes of a sim.nc, without its snapshots (which can be large).
 
-    Errors name the file and the variable, as `forcespace.simfile.read_sim` does.
+    Errors name the file and the variable, as `forcespace.simulate.simfile.read_sim` does.
     """
     path = Path(path)
     if not path.exists():

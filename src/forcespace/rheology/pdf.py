@@ -22,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 import xarray as xr
 
-from forcespace.cli import UserError
+from forcespace.errors import UserError
 from forcespace.io import global_attrs
 from forcespace.rheology.averages import (
     block_average,
@@ -41,7 +41,7 @@ from forcespace.rheology.flowcurve import (
     run_state_variable,
     sampled_series,
 )
-from forcespace.simfile import run_flags
+from forcespace.simulate.simfile import run_flags
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:

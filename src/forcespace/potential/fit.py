@@ -7,7 +7,7 @@ Model (docs/physics.md "Coarse-graining and potentials"), heights h in h* = h / 
 in units of the "thermal" scale of V* = -ln g* (dimensionless). The fit is a weighted
 least-squares fit (weights 1/V_err^2, errors taken as absolute), with parameter standard errors,
 covariance and reduced chi^2. `potential.nc` (the contract another stage reads for LAMMPS) holds
-g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform (`forcespace.fourier`).
+g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform.
 """
 
 from __future__ import annotations
@@ -21,7 +21,8 @@ import xarray as xr
 from scipy import optimize
 
 from forcespace import fitstatus
-from forcespace.io import ContractError, global_attrs, open_dataset, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, open_dataset, write_dataset
 
 #: fit parameters in the order of `fit_parameters[parameter]`
 PARAMETERS = ("eps", "s", "A", "h0", "w")
@@ -326,7 +327,7 @@ def build_potential_dataset(
     x_scaled=None,
     full_fit: FitResult | None = None,
 ) -> xr.Dataset:
-    """Assemble potential.nc. `fourier` is the dict of `forcespace.fourier.analyse`; the scaled fit
+    """Assemble potential.nc. `fourier` is the dict of `forcespace.potential.fourier.analyse`; the scaled fit
     V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
     V, V_err = v_from_g(g, g_err)
     x_scaled = np.linspace(0.85, 4.0, 316) if x_scaled is None else np.asarray(x_scaled, dtype=float)

@@ -20,14 +20,13 @@ import gzip
 import json
 import re
 import shlex
-import sys
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from forcespace.io import ContractError, write_dataset
-from forcespace.simfile import Snapshot, build_sim_dataset
+from forcespace.errors import ContractError
+from forcespace.simulate.simfile import Snapshot, build_sim_dataset
 
 #: LF_DEM contact states (0 none, 1 frictionless contact, 2 non-sliding, 3 sliding) -> ours
 #: (0 none, 1 sticking, 2 sliding). A frictionless contact sits on its (zero) Coulomb bound: sliding.
@@ -575,7 +574,7 @@ def import_lfdem(data, par, int, st=None, parameters=None, infer_missing=False) 
 
 
 def _model_parameters(params: dict, col: dict, sigma: float, radius, pairs) -> dict:
-    """Model parameters under the simulator's names (forcespace.suspension.params.ModelParameters),
+    """Model parameters under the simulator's names (forcespace.simulate.params.ModelParameters),
     from the LF_DEM parameter file where given, else from the data (kn, kt, radii, repulsion)."""
     kn = float(col["kn"][0])
     model = {
@@ -607,13 +606,13 @@ CONF_COLUMNS = ("x", "y", "z", "radius")
 
 
 def read_conf(path) -> tuple:
-    """LF_DEM's initial-configuration format as a forcespace.configuration.Configuration.
+    """LF_DEM's initial-configuration format as a forcespace.simulate.configuration.Configuration.
 
     Two header lines, `# np1 np2 vf lx ly lz vf1 vf2 disp` and then their values, then one line per
     particle: x y z radius (2D: y = 0, positions in [0, Lx) x [0, Lz)). x and z become our x and y,
     disp (the initial Lees-Edwards shift) our lees_edwards_shift modulo Lx. Returns (configuration,
     header values); errors name the file and line (file:line)."""
-    from forcespace.configuration import Configuration, validate
+    from forcespace.simulate.configuration import Configuration, validate
 
     lines = read_lines(path)
     at = lambda number: f"{path}:{number}"  # noqa: E731
@@ -682,7 +681,7 @@ def read_conf(path) -> tuple:
 def import_conf(path, out, history: str) -> tuple:
     """Read an LF_DEM initial configuration and write it as a configuration file; returns
     (configuration, header)."""
-    from forcespace.configuration import write_configuration
+    from forcespace.simulate.configuration import write_configuration
 
     conf, header = read_conf(path)
     attrs = {
@@ -698,69 +697,3 @@ def import_conf(path, out, history: str) -> tuple:
         conf, out, parameters, history, "LF_DEM initial configuration imported by forcespace", attrs
     )
     return conf, header
-
-
-# --------------------------------------------------------------------------- command line
-
-
-def add_arguments(parser) -> None:
-    parser.add_argument("--data", help="LF_DEM data_*.dat (time series), plain or gzipped")
-    parser.add_argument("--par", help="LF_DEM par_*.dat (particle snapshots)")
-    parser.add_argument("--int", dest="interactions", help="LF_DEM int_*.dat (interactions)")
-    parser.add_argument(
-        "--conf",
-        default=None,
-        help="instead of a run: an LF_DEM initial configuration (# np1 np2 vf lx ly lz ...; x y z radius), "
-        "written as a configuration file for simulate --initial",
-    )
-    parser.add_argument("--st", default=None, help="LF_DEM st_*.dat (stress tensors), optional")
-    parser.add_argument(
-        "--parameters", default=None, help="LF_DEM parameter file, optional (stored as attrs)"
-    )
-    parser.add_argument(
-        "--infer-missing",
-        action="store_true",
-        help="add the normal contact forces the int file lacks, inferred from LF_DEM's drag, so that "
-        "body forces equal the one-body drag (default: body forces from the forces as printed)",
-    )
-    parser.add_argument("--out", required=True, help="output sim.nc (with --conf: configuration file)")
-
-
-def run(args) -> int:
-    from forcespace.cli import UserError
-    from forcespace.io import check_writable
-
-    run_files = {"--data": args.data, "--par": args.par, "--int": args.interactions}
-    if args.conf is not None:
-        given = [flag for flag, value in run_files.items() if value is not None]
-        if given:
-            raise UserError(f"--conf imports a configuration alone; drop {' '.join(given)}")
-        check_writable(args.out)
-        conf, _ = import_conf(args.conf, args.out, f"forcespace import-lfdem --conf {shlex.quote(args.conf)}")
-        print(
-            f"import-lfdem: configuration of N = {conf.radius.size}, box {conf.box.tolist()},"
-            f" phi = {conf.phi:.6g} -> {args.out}",
-            file=sys.stderr,
-        )
-        return 0
-    missing = [flag for flag, value in run_files.items() if value is None]
-    if missing:
-        raise UserError(f"importing a run needs {' '.join(missing)} (or --conf FILE for a configuration)")
-    check_writable(args.out)
-    ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters, args.infer_missing)
-    write_dataset(ds, args.out)
-    at = ds.attrs
-    msg = (
-        f"import-lfdem: {ds.sizes['snapshot']} snapshots, N = {at['N']}, {ds.sizes['sample']} samples; drag"
-        f" check slope {np.round(at['drag_check_slope'], 3).tolist()} correlation"
-        f" {np.round(at['drag_check_correlation'], 3).tolist()}; particles off the drag beyond print"
-        f" rounding {at['unbalanced_before_inference'].tolist()}"
-    )
-    if args.infer_missing:
-        msg += (
-            f"; inferred normal forces on {at['inferred_pairs'].tolist()} contact pairs, then"
-            f" {at['unbalanced_after_inference'].tolist()} off (largest |drag - body|"
-            f" {np.max(at['drag_residual_after_inference']):.1e} F0)"
-        )
-    print(f"{msg} -> {args.out}", file=sys.stderr)
-    return 0

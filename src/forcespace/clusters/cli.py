@@ -1,10 +1,4 @@
-"""Cluster counts N_c(s) in real space (particle centres) and force space (height vertices).
-
-N_c(s) = N - #(MST edges <= s) for every s from one periodic minimum spanning tree per snapshot
-(exactly DBSCAN with min_samples = 1), averaged over snapshots with standard errors, on the grids
-s_real (a) and s_force (h*), with dN_c/ds: the derivative of N_c convolved with a Gaussian of the
-stated standard deviation. Writes clusters.nc (docs/contracts.md "clusters.nc").
-"""
+"""Command line of the clusters stage: clusters (paper Sec. IV, Figs. 6, 7)."""
 
 from __future__ import annotations
 
@@ -14,7 +8,7 @@ import time
 import numpy as np
 
 
-def add_arguments(parser):
+def add_clusters_arguments(parser):
     parser.add_argument("sim", help="input sim.nc (particle centres, Lees-Edwards box)")
     parser.add_argument("tiles", help="input tiles.nc of the same run (height vertices, lattice)")
     parser.add_argument("--out", required=True, help="output clusters.nc")
@@ -49,7 +43,7 @@ def add_arguments(parser):
 
 
 def _grid(values, name):
-    from forcespace.cli import UserError
+    from forcespace.errors import UserError
 
     lo, hi, count = values
     if not (
@@ -61,10 +55,10 @@ def _grid(values, name):
 
 def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
     """Per-snapshot sorted MST lengths in real space (a) and force space (h*), and point counts."""
-    from forcespace.clustering import mst_lengths
+    from forcespace.clusters.mst import mst_lengths
     from forcespace.delaunay import lees_edwards_cell
-    from forcespace.io import ContractError
-    from forcespace.tiling import tile_block
+    from forcespace.errors import ContractError
+    from forcespace.tiling.tiles import tile_block
 
     ns = sim.sizes["snapshot"]
     if tiles.sizes["snapshot"] != ns or not np.allclose(
@@ -83,14 +77,21 @@ def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
     return real, force, np.array(n_force)
 
 
-def run(args) -> int:
+def run_clusters(args) -> int:
+    """Cluster counts N_c(s) in real space (particle centres) and force space (height vertices).
+
+    N_c(s) = N - #(MST edges <= s) for every s from one periodic minimum spanning tree per snapshot
+    (exactly DBSCAN with min_samples = 1), averaged over snapshots with standard errors, on the grids
+    s_real (a) and s_force (h*), with dN_c/ds: the derivative of N_c convolved with a Gaussian of the
+    stated standard deviation. Writes clusters.nc (docs/contracts.md "clusters.nc").
+    """
     import xarray as xr
 
-    from forcespace.cli import UserError
-    from forcespace.clustering import mean_curves
+    from forcespace.clusters.mst import mean_curves
+    from forcespace.errors import UserError
     from forcespace.io import check_writable, global_attrs, write_dataset
-    from forcespace.simfile import read_sim
-    from forcespace.tiling import read_tiles
+    from forcespace.simulate.simfile import read_sim
+    from forcespace.tiling.tiles import read_tiles
 
     s_real, s_force = _grid(args.s_real, "s-real"), _grid(args.s_force, "s-force")
     for name in ("smoothing_real", "smoothing_force"):
@@ -180,7 +181,8 @@ def run(args) -> int:
 
 def read_clusters(path):
     """Open and validate a clusters.nc (curves are NaN when the run stored no snapshot)."""
-    from forcespace.io import ContractError, open_dataset
+    from forcespace.errors import ContractError
+    from forcespace.io import open_dataset
 
     ds = open_dataset(path, {"s_real": ("s_real",), "s_force": ("s_force",)}, attrs=("phi", "sigma", "N"))
     for name, dim in [(f"{v}{e}", d) for v, d in CURVES.items() for e in ("", "_err")]:
@@ -197,3 +199,6 @@ CURVES = {
     "n_clusters_force": "s_force",
     "dn_clusters_force_ds": "s_force",
 }
+
+
+COMMANDS = {"clusters": (add_clusters_arguments, run_clusters)}

@@ -6,7 +6,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle, Polygon
 
-from forcespace.plotting import COLORS, figure, save
+from forcespace.plotstyle import COLORS, figure, save
 
 #: colour of a pair force by its largest part
 KINDS = {"lubrication": COLORS[0], "repulsion": COLORS[2], "contact": COLORS[1]}
@@ -27,9 +27,9 @@ def plot_force_tiling(sim_path, tiles_path, paths, snapshot=-1, requested=None):
     tiling's edges (balanced forces, h*), the lattice parallelogram and its eight faded copies."""
     from forcespace.delaunay import lees_edwards_cell, wrap
     from forcespace.io import ragged_block
-    from forcespace.simfile import read_sim
-    from forcespace.simfile import snapshot as get_snapshot
-    from forcespace.tiling import read_tiles
+    from forcespace.simulate.simfile import read_sim
+    from forcespace.simulate.simfile import snapshot as get_snapshot
+    from forcespace.tiling.tiles import read_tiles
 
     sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
     if sim.sizes.get("snapshot", 0) == 0:  # a run that stored no snapshot (jammed at once)

@@ -1,23 +1,20 @@
-"""Run one stress-controlled 2D suspension simulation (LF-DEM model) and write its sim.nc.
-
-Units: lengths in a, stresses in sigma0 = F0/(6 pi a^2), strain dimensionless, time in
-1/gammadot0. Starts from a seeded random configuration, from a snapshot of any sim.nc (--initial;
-its model parameters unless given here) or from a configuration file (docs/contracts.md).
-Checkpoints every --checkpoint-minutes of wall time and continues from the checkpoint with
---resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
-the dynamics blows up (the message names the step, the strain and the pair).
-"""
+"""Command line of the simulate stage: simulate and import-lfdem (paper Sec. II)."""
 
 from __future__ import annotations
 
 import logging
+import shlex
 import sys
 
-from forcespace.cli import UserError
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, RunParameters
+import numpy as np
+
+from forcespace.errors import UserError
+from forcespace.io import check_writable, write_dataset
+from forcespace.simulate.lfdem import import_conf, import_lfdem
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 
 
-def add_arguments(parser) -> None:
+def add_simulate_arguments(parser) -> None:
     d, m, g = RunParameters(), ModelParameters(), IntegratorParameters()
     a = parser.add_argument
     a("--phi", type=float, default=d.phi, help="area fraction, in (0, 0.9) (default %(default)s)")
@@ -148,10 +145,19 @@ def params_from_args(args) -> RunParameters:
     return p
 
 
-def run(args) -> int:
-    from forcespace.io import ContractError
-    from forcespace.suspension.initial_file import initial_state
-    from forcespace.suspension.run import SimulationError, simulate
+def run_simulate(args) -> int:
+    """Run one stress-controlled 2D suspension simulation (LF-DEM model) and write its sim.nc.
+
+    Units: lengths in a, stresses in sigma0 = F0/(6 pi a^2), strain dimensionless, time in
+    1/gammadot0. Starts from a seeded random configuration, from a snapshot of any sim.nc (--initial;
+    its model parameters unless given here) or from a configuration file (docs/contracts.md).
+    Checkpoints every --checkpoint-minutes of wall time and continues from the checkpoint with
+    --resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
+    the dynamics blows up (the message names the step, the strain and the pair).
+    """
+    from forcespace.errors import ContractError
+    from forcespace.simulate.initial_file import initial_state
+    from forcespace.simulate.run import SimulationError, simulate
 
     logging.basicConfig(level=logging.INFO, format="%(message)s", stream=sys.stdout)
     params = params_from_args(args)
@@ -175,3 +181,84 @@ def run(args) -> int:
         print(f"forcespace simulate: error: {err}", file=sys.stderr)
         return 3
     return 0
+
+
+def add_import_lfdem_arguments(parser) -> None:
+    parser.add_argument("--data", help="LF_DEM data_*.dat (time series), plain or gzipped")
+    parser.add_argument("--par", help="LF_DEM par_*.dat (particle snapshots)")
+    parser.add_argument("--int", dest="interactions", help="LF_DEM int_*.dat (interactions)")
+    parser.add_argument(
+        "--conf",
+        default=None,
+        help="instead of a run: an LF_DEM initial configuration (# np1 np2 vf lx ly lz ...; x y z radius), "
+        "written as a configuration file for simulate --initial",
+    )
+    parser.add_argument("--st", default=None, help="LF_DEM st_*.dat (stress tensors), optional")
+    parser.add_argument(
+        "--parameters", default=None, help="LF_DEM parameter file, optional (stored as attrs)"
+    )
+    parser.add_argument(
+        "--infer-missing",
+        action="store_true",
+        help="add the normal contact forces the int file lacks, inferred from LF_DEM's drag, so that "
+        "body forces equal the one-body drag (default: body forces from the forces as printed)",
+    )
+    parser.add_argument("--out", required=True, help="output sim.nc (with --conf: configuration file)")
+
+
+def run_import_lfdem(args) -> int:
+    """Import an LF_DEM run (data_, par_, int_, optional st_ files) into a sim.nc, or an LF_DEM initial
+    configuration (--conf) into a configuration file (docs/contracts.md "configuration.nc").
+
+    LF_DEM writes 2D runs in its x-z plane (y out of plane, Ly = 0, gradient z); here (x, y) = LF_DEM's
+    (x, z). Its "repulsion units" are ours (lengths a, forces F0, stresses sigma0, rates gammadot0), so
+    values are copied, not scaled. Positions, centred at 0 in LF_DEM, are shifted by half a box into
+    [0, L). Pair forces become vectors on i from j: -(lubrication + contact + repulsive normal) n plus
+    the tangential parts as written, n the unit normal from i to j. The files carry no body forces, so
+    the one-body drag is recomputed from force balance, body_i = -sum_j f_ij; the drag from the par
+    velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks: it equals the recomputed one
+    to print precision on every particle without a contact, but not on a few in contact, where the int
+    file lacks part of the forces (most likely the contact dashpots; see `drag_check`).
+    Files may be plain or gzipped (detected by their magic bytes).
+    """
+
+    run_files = {"--data": args.data, "--par": args.par, "--int": args.interactions}
+    if args.conf is not None:
+        given = [flag for flag, value in run_files.items() if value is not None]
+        if given:
+            raise UserError(f"--conf imports a configuration alone; drop {' '.join(given)}")
+        check_writable(args.out)
+        conf, _ = import_conf(args.conf, args.out, f"forcespace import-lfdem --conf {shlex.quote(args.conf)}")
+        print(
+            f"import-lfdem: configuration of N = {conf.radius.size}, box {conf.box.tolist()},"
+            f" phi = {conf.phi:.6g} -> {args.out}",
+            file=sys.stderr,
+        )
+        return 0
+    missing = [flag for flag, value in run_files.items() if value is None]
+    if missing:
+        raise UserError(f"importing a run needs {' '.join(missing)} (or --conf FILE for a configuration)")
+    check_writable(args.out)
+    ds = import_lfdem(args.data, args.par, args.interactions, args.st, args.parameters, args.infer_missing)
+    write_dataset(ds, args.out)
+    at = ds.attrs
+    msg = (
+        f"import-lfdem: {ds.sizes['snapshot']} snapshots, N = {at['N']}, {ds.sizes['sample']} samples; drag"
+        f" check slope {np.round(at['drag_check_slope'], 3).tolist()} correlation"
+        f" {np.round(at['drag_check_correlation'], 3).tolist()}; particles off the drag beyond print"
+        f" rounding {at['unbalanced_before_inference'].tolist()}"
+    )
+    if args.infer_missing:
+        msg += (
+            f"; inferred normal forces on {at['inferred_pairs'].tolist()} contact pairs, then"
+            f" {at['unbalanced_after_inference'].tolist()} off (largest |drag - body|"
+            f" {np.max(at['drag_residual_after_inference']):.1e} F0)"
+        )
+    print(f"{msg} -> {args.out}", file=sys.stderr)
+    return 0
+
+
+COMMANDS = {
+    "simulate": (add_simulate_arguments, run_simulate),
+    "import-lfdem": (add_import_lfdem_arguments, run_import_lfdem),
+}

@@ -20,7 +20,7 @@ import numpy as np
 from scipy import optimize, special
 
 from forcespace import fitstatus
-from forcespace.potential import lj_gauss
+from forcespace.potential.fit import lj_gauss
 
 CORE = "V held at its well-minimum value V(h_m) for h < h_m (WCA-like); cut at h_c and shifted to V(h_c) = 0"
 

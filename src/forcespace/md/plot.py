@@ -10,7 +10,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import open_dataset
-from forcespace.plotting import COLORS, apply_style, save
+from forcespace.plotstyle import COLORS, apply_style, save
 
 #: label -> (marker, filled, colour, legend text)
 STYLE = {

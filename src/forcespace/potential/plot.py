@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from forcespace.correlation import fractional
-from forcespace.plotting import COLORS, figure, save
+from forcespace.plotstyle import COLORS, figure, save
+from forcespace.potential.correlation import fractional
 
 MARKERS = "osD^v<>p"
 

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from forcespace.suspension.geometry import neighbour_pairs, wrap_positions
+from forcespace.simulate.geometry import neighbour_pairs, wrap_positions
 
 
 def bidisperse_radii(n: int, size_ratio: float = 1.4) -> np.ndarray:

@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from forcespace.suspension import lubrication as lub
+from forcespace.simulate import lubrication as lub
 
 SIX_PI = 6.0 * math.pi
 

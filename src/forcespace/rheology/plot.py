@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from forcespace.plotting import COLORS, figure, save
+from forcespace.plotstyle import COLORS, figure, save
 from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_TRUNCATED
 
 MARKERS = "osD^v<>p"

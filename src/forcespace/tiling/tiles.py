@@ -33,7 +33,7 @@ from forcespace.delaunay import (
     lees_edwards_cell,
     periodic_weighted_delaunay,
 )
-from forcespace.io import ContractError
+from forcespace.errors import ContractError
 
 #: an interaction's separation must match a network edge to this many box lengths (round-off)
 MATCH_TOL = 1e-6
@@ -314,7 +314,7 @@ HEIGHT_CONVENTION = (
 
 def tile_sim(ds, max_unplaced_force_fraction=1.0, source="sim.nc"):
     """Tilings of every snapshot of a sim dataset: (list of Tiling, list of Snapshot)."""
-    from forcespace.simfile import n_snapshots, snapshot
+    from forcespace.simulate.simfile import n_snapshots, snapshot
 
     radius = ds["radius"].values
     tilings, snaps = [], []

@@ -27,11 +27,11 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
-from forcespace.simfile import BUDGET_STOPS, TIMESERIES, Snapshot, build_sim_dataset, snapshot
-from forcespace.suspension.initial import box_side, random_configuration
-from forcespace.suspension.integrator import PHASES, Evaluation, System, Timers
-from forcespace.suspension.params import RunParameters, from_dict, kn_of
-from forcespace.suspension.stress import lubrication_pair_forces
+from forcespace.simulate.initial import box_side, random_configuration
+from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
+from forcespace.simulate.params import RunParameters, from_dict, kn_of
+from forcespace.simulate.simfile import BUDGET_STOPS, TIMESERIES, Snapshot, build_sim_dataset, snapshot
+from forcespace.simulate.stress import lubrication_pair_forces
 
 
 class SimulationError(RuntimeError):
@@ -67,7 +67,7 @@ def _probe_writable(name, path) -> None:
     """Fail before any work when `path` cannot be written (a file is created and removed)."""
     import tempfile
 
-    from forcespace.cli import UserError
+    from forcespace.errors import UserError
 
     try:
         check_writable(path)
@@ -83,7 +83,7 @@ def _interaction_range(params: RunParameters) -> float:
 
 
 def check_box(box, params: RunParameters, n: int) -> None:
-    from forcespace.cli import UserError
+    from forcespace.errors import UserError
 
     need = 2 * _interaction_range(params)
     if min(box) <= need:
@@ -288,8 +288,8 @@ def _load_checkpoint(path, params: RunParameters) -> _Run:
 
 def initial_from_sim(path, k: int = -1):
     """(radius, box, positions, shift) of snapshot k of a sim.nc (any source, e.g. imported LF_DEM),
-    or of a configuration file (forcespace.configuration, where k is ignored)."""
-    from forcespace.configuration import read_initial
+    or of a configuration file (forcespace.simulate.configuration, where k is ignored)."""
+    from forcespace.simulate.configuration import read_initial
 
     return read_initial(path, k)[0].as_initial()
 
@@ -357,7 +357,7 @@ def simulate(
     else:  # restore the list of the checkpoint exactly
         system.rebuild(st["pos"], st["shift"])
         system.pi, system.pj = run.pi, run.pj
-        from forcespace.suspension.resistance import Pattern, coefficient_table
+        from forcespace.simulate.resistance import Pattern, coefficient_table
 
         system.coef = coefficient_table(system.radius, run.pi, run.pj)
         system.pattern = Pattern(system.n, run.pi, run.pj)

@@ -1,18 +1,15 @@
-"""Force tilings of every snapshot of a sim.nc (heights raw in F0 and h*, lattice, diagnostics).
-
-Writes tiles.nc (docs/contracts.md "tiles.nc"): ragged height vertices per snapshot, the two lattice
-vectors, and the closure residual, the lattice against the balanced virial stress times the box
-edges, and the fraction of pair force on pairs that are not edges of the planar (weighted Delaunay)
-network.
-"""
+"""Command line of the tiling stage: tile (paper Sec. III, Fig. 4)."""
 
 from __future__ import annotations
 
 import sys
 import time
 
+from forcespace.errors import UserError
+from forcespace.io import check_writable, write_dataset
 
-def add_arguments(parser):
+
+def add_tile_arguments(parser):
     parser.add_argument("sim", help="input sim.nc")
     parser.add_argument("--out", required=True, help="output tiles.nc")
     parser.add_argument(
@@ -24,11 +21,16 @@ def add_arguments(parser):
     )
 
 
-def run(args) -> int:
-    from forcespace.cli import UserError
-    from forcespace.io import check_writable, write_dataset
-    from forcespace.simfile import read_sim
-    from forcespace.tiling import build_tiles_dataset, tile_sim
+def run_tile(args) -> int:
+    """Force tilings of every snapshot of a sim.nc (heights raw in F0 and h*, lattice, diagnostics).
+
+    Writes tiles.nc (docs/contracts.md "tiles.nc"): ragged height vertices per snapshot, the two lattice
+    vectors, and the closure residual, the lattice against the balanced virial stress times the box
+    edges, and the fraction of pair force on pairs that are not edges of the planar (weighted Delaunay)
+    network.
+    """
+    from forcespace.simulate.simfile import read_sim
+    from forcespace.tiling.tiles import build_tiles_dataset, tile_sim
 
     if not 0 <= args.max_unplaced_force_fraction <= 1:
         raise UserError(
@@ -50,3 +52,6 @@ def run(args) -> int:
         print(f"{name}: max {v.max(initial=0):.3g} over {len(v)} snapshots")
     print(f"{len(snaps)} snapshots tiled in {dt:.2f} s -> {args.out}")
     return 0
+
+
+COMMANDS = {"tile": (add_tile_arguments, run_tile)}

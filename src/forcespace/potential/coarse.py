@@ -3,27 +3,23 @@
 Per snapshot (paper Sec. V): visit the vertices in a seeded random order and keep one when its
 periodic distance (all images of the tiling's lattice cell) to every vertex already kept is at
 least l_bin (h* units); everything else is dropped. A cell list with cells at least l_bin wide
-makes it O(n). Reads tiles.nc (contract of `forcespace.tiling`), writes coarse.nc.
+makes it O(n). Reads tiles.nc (contract of `forcespace.tiling.tiles`), writes coarse.nc.
 """
 
 from __future__ import annotations
-
-import argparse
-import time
 
 import numba
 import numpy as np
 import xarray as xr
 
-from forcespace.correlation import cell_grid, fractional
 from forcespace.io import (
     ContractError,
     check_ragged,
     global_attrs,
     open_dataset,
     ragged_offsets,
-    write_dataset,
 )
+from forcespace.potential.correlation import cell_grid, fractional
 
 HSTAR = "F0*sigma_xy/sigma0"
 
@@ -167,56 +163,3 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
     ds.attrs["l_bin"] = float(l_bin)
     ds.attrs["l_bin_units"] = HSTAR
     return ds
-
-
-# --------------------------------------------------------------------------- stage
-
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("tiles", help="tiles.nc of one state point (heights in h*)")
-    parser.add_argument(
-        "--l-bin", type=float, default=1.1, help="minimum distance between kept vertices (h*)"
-    )
-    parser.add_argument("--seed", type=int, default=1, help="seed of the random visiting order")
-    parser.add_argument("--out", required=True, help="coarse.nc to write")
-
-
-def run(args) -> int:
-    from forcespace.cli import UserError
-    from forcespace.io import check_writable
-
-    if not args.l_bin > 0:
-        raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")
-    check_writable(args.out)
-    ds, points, lattices = read_points(args.tiles)
-    coarse_grain(np.zeros((1, 2)), np.eye(2), 0.5, np.random.default_rng(0))  # load the compiled code
-    t0 = time.perf_counter()
-    kept = [
-        coarse_grain(p, lat, args.l_bin, snapshot_rng(args.seed, k))
-        for k, (p, lat) in enumerate(zip(points, lattices, strict=True))
-    ]
-    elapsed = time.perf_counter() - t0
-    n_in = sum(len(p) for p in points)
-    n_out = sum(len(k) for k in kept)
-    print(
-        f"coarse-grain {args.tiles}: {len(points)} snapshots, {n_in} -> {n_out} vertices at l_bin = "
-        f"{args.l_bin} h*, {1e3 * elapsed / max(len(points), 1):.2f} ms per snapshot"
-    )
-    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N", "height_scale") if key in ds.attrs}
-    attrs["source"] = str(args.tiles)
-    attrs["kept_fraction"] = n_out / n_in if n_in else 0.0
-    params = {"l_bin": args.l_bin, "seed": args.seed, "tiles": str(args.tiles)}
-    out = build_coarse_dataset(
-        kept,
-        points,
-        lattices,
-        ds["snapshot_strain"].values,
-        args.l_bin,
-        attrs,
-        params,
-        args.seed,
-        f"python -m forcespace coarse-grain {args.tiles} --l-bin {args.l_bin} "
-        f"--seed {args.seed} --out {args.out}",
-    )
-    write_dataset(out, args.out)
-    return 0

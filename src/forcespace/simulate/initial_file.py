@@ -17,9 +17,9 @@ import math
 import sys
 from dataclasses import fields
 
-from forcespace.cli import UserError
-from forcespace.io import COMMAND, ContractError
-from forcespace.suspension.params import ModelParameters, RunParameters
+from forcespace.errors import ContractError, UserError
+from forcespace.io import COMMAND
+from forcespace.simulate.params import ModelParameters, RunParameters
 
 #: command-line destinations that set a ModelParameters field of another name
 MODEL_DESTS = {"repulsion_unscaled": "repulsion_scaled"}
@@ -78,7 +78,7 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
     positions, shift), and the output attributes that say where it came from. Updates `params.model`
     (a sim.nc's model, or a configuration's size ratio); prints every parameter it takes and every
     mismatch the command line overrides."""
-    from forcespace.configuration import read_initial
+    from forcespace.simulate.configuration import read_initial
 
     progress = progress or sys.stdout
     path = args.initial

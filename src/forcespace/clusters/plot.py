@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from forcespace.plotting import COLORS, figure, save
+from forcespace.plotstyle import COLORS, figure, save
 
 
 def _by_phi(paths, phis):
-    from forcespace.clustering_cli import read_clusters
+    from forcespace.clusters.cli import read_clusters
 
     groups = {float(p): [] for p in phis}
     for path in paths:

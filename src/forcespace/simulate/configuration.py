@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.io import ContractError, global_attrs, open_dataset, write_dataset
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, open_dataset, write_dataset
 
 CONTRACT_VERSION = "configuration-1"
 

@@ -27,10 +27,10 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit
 
-from forcespace.suspension import lubrication as lub
-from forcespace.suspension.contacts import contact_forces
-from forcespace.suspension.geometry import min_image
-from forcespace.suspension.repulsion import repulsive_magnitude
+from forcespace.simulate import lubrication as lub
+from forcespace.simulate.contacts import contact_forces
+from forcespace.simulate.geometry import min_image
+from forcespace.simulate.repulsion import repulsive_magnitude
 
 log = logging.getLogger(__name__)
 
@@ -281,7 +281,7 @@ def resolve_solver(name: str) -> str:
     if name == "auto":
         name = "cholmod" if cholmod_available() else "superlu"
     if name == "cholmod" and not cholmod_available():
-        from forcespace.cli import UserError
+        from forcespace.errors import UserError
 
         raise UserError("solver 'cholmod' requested but sksparse.cholmod cannot be imported")
     return name

@@ -47,7 +47,7 @@ class ModelParameters:
     size_ratio: float = 1.4
 
     def validate(self, where: str = "model") -> None:
-        from forcespace.cli import UserError
+        from forcespace.errors import UserError
 
         if self.lubrication_model not in ("tangential", "normal"):
             raise UserError(
@@ -110,7 +110,7 @@ class IntegratorParameters:
     blowup_overlap: float = 0.1
 
     def validate(self, where: str = "integrator") -> None:
-        from forcespace.cli import UserError
+        from forcespace.errors import UserError
 
         if self.method not in ("implicit", "heun", "euler"):
             raise UserError(f"{where}: method must be implicit, heun or euler, got {self.method!r}")
@@ -152,7 +152,7 @@ class RunParameters:
     integrator: IntegratorParameters = field(default_factory=IntegratorParameters)
 
     def validate(self) -> None:
-        from forcespace.cli import UserError
+        from forcespace.errors import UserError
 
         if not 0 < self.phi < 0.9:
             raise UserError(f"phi must be in (0, 0.9), got {self.phi!r}")

@@ -25,11 +25,11 @@ Public API (used by the workflow, the benchmark and the tests):
 
 - ``run.simulate(params, out=None, checkpoint=None, resume=False, initial=None, timers=None,
   stop_after_steps=None) -> xarray.Dataset``: one run; the sim.nc dataset (contract of
-  ``forcespace.simfile``), written atomically to ``out``. ``params`` is a
+  ``forcespace.simulate.simfile``), written atomically to ``out``. ``params`` is a
   ``params.RunParameters`` (with ``.model: ModelParameters`` and ``.integrator:
   IntegratorParameters``); ``initial`` = (radius, box, positions, shift), e.g. from
   ``run.initial_from_sim(path, k)`` (snapshot k of a sim.nc, or a configuration file of
-  ``forcespace.configuration``); ``initial_attrs`` are output attributes describing it.
+  ``forcespace.simulate.configuration``); ``initial_attrs`` are output attributes describing it.
 - ``evaluate_configuration(radius, box, positions, shift, sigma, model=None, solver="auto",
   spring=None) -> dict``: ONE step's shear rate and stress parts (total, hydro, repulsive,
   contact; xx, xy, yy in sigma0), eta_H, the non-affine velocities, without time stepping.
@@ -58,8 +58,8 @@ def evaluate_configuration(
     Positions in [0, Lx) x [0, Ly) (a), `shift` the Lees-Edwards offset (a). Returns a dict with
     shear_rate, viscosity, eta_hydro (stress per unit rate), stress / stress_hydro /
     stress_repulsive / stress_contact (xx, xy, yy), velocity (N, 3) non-affine."""
-    from forcespace.suspension.integrator import System
-    from forcespace.suspension.params import IntegratorParameters, ModelParameters
+    from forcespace.simulate.integrator import System
+    from forcespace.simulate.params import IntegratorParameters, ModelParameters
 
     model = model or ModelParameters()
     integ = integrator or IntegratorParameters(solver=solver)

@@ -34,11 +34,11 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from forcespace.suspension.contacts import tangential_rate
-from forcespace.suspension.geometry import neighbour_pairs, wrap_positions
-from forcespace.suspension.params import IntegratorParameters, ModelParameters, kn_of
-from forcespace.suspension.resistance import Pattern, Solver, assemble, coefficient_table
-from forcespace.suspension.stress import stress_parts
+from forcespace.simulate.contacts import tangential_rate
+from forcespace.simulate.geometry import neighbour_pairs, wrap_positions
+from forcespace.simulate.params import IntegratorParameters, ModelParameters, kn_of
+from forcespace.simulate.resistance import Pattern, Solver, assemble, coefficient_table
+from forcespace.simulate.stress import stress_parts
 
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
 

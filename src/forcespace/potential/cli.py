@@ -1,11 +1,4 @@
-"""g*(h), V*(h) = -ln g*, LJ + Gaussian fit and its Fourier transform for one state point.
-
-Reads coarse.nc (and the tiles.nc it came from, for g* of all vertices), writes potential.nc.
-All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
-snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
-snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
-the fit covariance.
-"""
+"""Command line of the potential stage: coarse-grain and potential (paper Sec. V, Figs. 8, 9, 11)."""
 
 from __future__ import annotations
 
@@ -16,10 +9,19 @@ import time
 
 import numpy as np
 
-from forcespace import fitstatus, fourier
-from forcespace.coarse import read_coarse, read_points
-from forcespace.correlation import cell_widths, g_of_snapshots
-from forcespace.potential import (
+from forcespace import fitstatus
+from forcespace.errors import UserError
+from forcespace.io import check_writable, write_dataset
+from forcespace.potential import fourier
+from forcespace.potential.coarse import (
+    build_coarse_dataset,
+    coarse_grain,
+    read_coarse,
+    read_points,
+    snapshot_rng,
+)
+from forcespace.potential.correlation import cell_widths, g_of_snapshots
+from forcespace.potential.fit import (
     MODEL_FULL,
     PARAMETERS,
     FitError,
@@ -39,7 +41,6 @@ DEFAULT_UPPER = [50.0, 5.0, 20.0, 8.0, 3.0]
 
 def _five(text, name, allow_none=False):
     """'a,b,c,d,e' -> five floats (or None for 'auto' when allowed), in PARAMETERS order."""
-    from forcespace.cli import UserError
 
     parts = [p.strip() for p in str(text).split(",")]
     if len(parts) != len(PARAMETERS):
@@ -58,7 +59,7 @@ def _five(text, name, allow_none=False):
     return out
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
+def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("coarse", help="coarse.nc of one state point")
     parser.add_argument("--tiles", help="tiles.nc with all vertices, for g_raw (default: coarse.nc's source)")
     parser.add_argument("--out", required=True, help="potential.nc to write")
@@ -119,10 +120,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def run(args) -> int:
-    from forcespace.cli import UserError
-    from forcespace.io import check_writable, write_dataset
-    from forcespace.potential import build_potential_dataset
+def run_potential(args) -> int:
+    """g*(h), V*(h) = -ln g*, LJ + Gaussian fit and its Fourier transform for one state point.
+
+    Reads coarse.nc (and the tiles.nc it came from, for g* of all vertices), writes potential.nc.
+    All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
+    snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
+    snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
+    the fit covariance.
+    """
+    from forcespace.potential.fit import build_potential_dataset
 
     for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
         if not getattr(args, name) > 0:
@@ -253,3 +260,64 @@ def run(args) -> int:
     )
     write_dataset(out, args.out)
     return 0
+
+
+def add_coarse_grain_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("tiles", help="tiles.nc of one state point (heights in h*)")
+    parser.add_argument(
+        "--l-bin", type=float, default=1.1, help="minimum distance between kept vertices (h*)"
+    )
+    parser.add_argument("--seed", type=int, default=1, help="seed of the random visiting order")
+    parser.add_argument("--out", required=True, help="coarse.nc to write")
+
+
+def run_coarse_grain(args) -> int:
+    """Coarse-grain height vertices: random sequential selection at a minimum periodic distance l_bin.
+
+    Per snapshot (paper Sec. V): visit the vertices in a seeded random order and keep one when its
+    periodic distance (all images of the tiling's lattice cell) to every vertex already kept is at
+    least l_bin (h* units); everything else is dropped. A cell list with cells at least l_bin wide
+    makes it O(n). Reads tiles.nc (contract of `forcespace.tiling.tiles`), writes coarse.nc.
+    """
+
+    if not args.l_bin > 0:
+        raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")
+    check_writable(args.out)
+    ds, points, lattices = read_points(args.tiles)
+    coarse_grain(np.zeros((1, 2)), np.eye(2), 0.5, np.random.default_rng(0))  # load the compiled code
+    t0 = time.perf_counter()
+    kept = [
+        coarse_grain(p, lat, args.l_bin, snapshot_rng(args.seed, k))
+        for k, (p, lat) in enumerate(zip(points, lattices, strict=True))
+    ]
+    elapsed = time.perf_counter() - t0
+    n_in = sum(len(p) for p in points)
+    n_out = sum(len(k) for k in kept)
+    print(
+        f"coarse-grain {args.tiles}: {len(points)} snapshots, {n_in} -> {n_out} vertices at l_bin = "
+        f"{args.l_bin} h*, {1e3 * elapsed / max(len(points), 1):.2f} ms per snapshot"
+    )
+    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N", "height_scale") if key in ds.attrs}
+    attrs["source"] = str(args.tiles)
+    attrs["kept_fraction"] = n_out / n_in if n_in else 0.0
+    params = {"l_bin": args.l_bin, "seed": args.seed, "tiles": str(args.tiles)}
+    out = build_coarse_dataset(
+        kept,
+        points,
+        lattices,
+        ds["snapshot_strain"].values,
+        args.l_bin,
+        attrs,
+        params,
+        args.seed,
+        f"python -m forcespace coarse-grain {args.tiles} --l-bin {args.l_bin} "
+        f"--seed {args.seed} --out {args.out}",
+    )
+    write_dataset(out, args.out)
+    return 0
+
+
+COMMANDS = {
+    "coarse-grain": (add_coarse_grain_arguments, run_coarse_grain),
+    "potential": (add_potential_arguments, run_potential),
+}

@@ -1,0 +1,171 @@
+"""Command line of the md stage: lammps-input, md-run, md-trajectory and md-state (paper Sec. VI, Fig. 10)."""
+
+from __future__ import annotations
+
+from forcespace.io import write_dataset
+from forcespace.md.inputs import MDParameters, build_inputs
+from forcespace.md.state import DEFAULTS, LABELS, _is_number, analyse_run, build_state
+from forcespace.md.trajectory import convert
+
+
+def add_lammps_input_arguments(parser) -> None:
+    d = MDParameters()
+    parser.add_argument("potential", help="potential.nc with fit_parameters (eps, s, A, h0, w)")
+    parser.add_argument("--out-dir", required=True, help="folder for in.lmp and pair.table")
+    parser.add_argument("--box", type=float, nargs=2, default=d.box, metavar=("LX", "LY"), help="box (h*)")
+    parser.add_argument(
+        "--n-particles",
+        type=int,
+        nargs="+",
+        default=d.n_particles,
+        help="particle numbers of the sweep (checked; the first is in.lmp's default N)",
+    )
+    parser.add_argument(
+        "--temperatures",
+        type=float,
+        nargs="+",
+        default=d.temperatures,
+        help="target temperatures in eps_well (checked; the first is the default T_star)",
+    )
+    parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
+    parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
+    parser.add_argument("--production-steps", type=int, default=d.production_steps, help="steps at T")
+    parser.add_argument("--timestep", type=float, default=d.timestep, help="time step (tau)")
+    parser.add_argument("--tdamp", type=float, default=d.tdamp, help="Nose-Hoover damping time (tau)")
+    parser.add_argument("--dump-interval", type=int, default=d.dump_interval, help="steps between frames")
+    parser.add_argument("--thermo-interval", type=int, default=d.thermo_interval, help="steps between thermo")
+    parser.add_argument("--seed", type=int, default=d.seed, help="seed of positions (velocities: seed + 1)")
+    parser.add_argument("--cutoff", type=float, default=d.cutoff, help="cut-and-shift radius (h*)")
+    parser.add_argument("--table-points", type=int, default=d.table_points, help="table points")
+    parser.add_argument("--table-r-min", type=float, default=d.table_r_min, help="inner radius (s)")
+    parser.add_argument("--table-spacing", choices=("r", "rsq"), default=d.table_spacing, help="file grid")
+    parser.add_argument("--skin", type=float, default=d.skin, help="neighbour-list skin (h*)")  # fmt: skip
+
+
+def run_lammps_input(args) -> int:
+    """Write a LAMMPS input (in.lmp) and pair table (pair.table) from a fitted potential.nc.
+
+    The input runs with the stock `lmp` binary alone: `units lj`, `dimension 2`, a periodic box,
+    random positions (seeded, then an energy minimisation removes close pairs), Maxwell-Boltzmann
+    velocities at T_start, a linear anneal with `fix nvt` to the target T, a production run at T with
+    dumps of positions, `fix enforce2d` throughout. Lengths are h*, energies those of V* (mass 1);
+    temperatures are given in units of the well depth eps_well = -min V (so T* = 1 is kT = eps_well)
+    and times in tau = s sqrt(m / eps_well), so every potential runs the same protocol.
+
+        lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
+    """
+    p = MDParameters(
+        box=tuple(args.box), n_particles=list(args.n_particles), temperatures=list(args.temperatures),
+        t_start=args.t_start, anneal_rate=args.anneal_rate, production_steps=args.production_steps,
+        timestep=args.timestep, tdamp=args.tdamp, dump_interval=args.dump_interval,
+        thermo_interval=args.thermo_interval, seed=args.seed, cutoff=args.cutoff,
+        table_points=args.table_points, table_r_min=args.table_r_min, table_spacing=args.table_spacing,
+        skin=args.skin,
+    )  # fmt: skip
+    in_path, table_path = build_inputs(args.potential, args.out_dir, p)
+    print(f"lammps-input: wrote {in_path} and {table_path}")
+    return 0
+
+
+def add_md_trajectory_arguments(parser) -> None:
+    parser.add_argument("dump", help="LAMMPS dump (custom: id x y)")
+    parser.add_argument("--log", required=True, help="LAMMPS log file of the run")
+    parser.add_argument("--input", required=True, help="the in.lmp written by lammps-input")
+    parser.add_argument("--out", required=True, help="output netCDF file")
+
+
+def run_md_trajectory(args) -> int:
+    """Turn a LAMMPS dump and log of one NVT run into netCDF: positions per frame, thermo series.
+
+    Lengths in h* (LAMMPS lengths), energies per particle and temperatures in the well depth
+    eps_well of the potential, times in tau = s sqrt(m / eps_well) (read from the in.lmp header
+    written by `lammps-input`). Production averages carry block-average standard errors.
+    """
+    out = convert(args.dump, args.log, args.input, args.out)
+    print(f"md-trajectory: wrote {out}")
+    return 0
+
+
+def add_md_state_arguments(parser) -> None:
+    parser.add_argument("runs", nargs="+", help="run netCDF files (from md-trajectory) of one potential")
+    parser.add_argument("--out", required=True, help="output state.nc")
+    parser.add_argument(
+        "--cutoff",
+        default=DEFAULTS["cutoff"],
+        help="cluster cutoff: first_minimum, bump_centre or a number (h*)",
+    )
+    parser.add_argument(
+        "--mass-threshold",
+        type=float,
+        default=DEFAULTS["mass_threshold"],
+        help="clustered needs the mass-weighted size distribution to peak above this size",
+    )
+    parser.add_argument(
+        "--s-q-threshold",
+        type=float,
+        default=DEFAULTS["s_q_threshold"],
+        help="clustered needs a low-q S(q) pre-peak above this",
+    )
+    parser.add_argument("--q-max", type=float, default=DEFAULTS["q_max"], help="largest 'low' q (1/h*)")
+    parser.add_argument("--q-bin", type=float, default=DEFAULTS["q_bin"], help="S(q) shell width (1/h*)")
+    parser.add_argument(
+        "--spanning-threshold",
+        type=float,
+        default=DEFAULTS["spanning_threshold"],
+        help="percolated needs a spanning cluster in more than this fraction of frames",
+    )
+    parser.add_argument("--slow-anneal", nargs="*", default=[],
+                        help="reruns of grid points with a slower anneal (label check)")  # fmt: skip
+    parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
+
+
+def run_md_state(args) -> int:
+    """Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
+
+    Order parameters per run, averaged over its production frames with block-average errors
+    (docs/physics.md "Force-space MD"):
+
+    - single-linkage clusters at a stated cutoff r_c (periodic minimum image): the mass-weighted
+      cluster-size distribution P_w on log2 bins [2^k, 2^(k+1)) (fraction of particles in clusters of
+      that size), the weight-average size, the largest-cluster and monomer fractions, and whether a
+      cluster wraps around the periodic box (spans it);
+    - S(q) = |sum_j exp(-i q.r_j)|^2 / N on the box's reciprocal lattice, averaged in shells of width
+      q_bin up to q_max ("low q", below the contact peak near 2 pi / r_well).
+
+    Label: clustered when P_w peaks above size `mass_threshold` (1) and the low-q S(q) has a pre-peak
+    above `s_q_threshold` (about 1.4 in 2D); percolated when, in addition, a cluster spans the box in
+    most frames; non-clustered otherwise. A homogeneous dense fluid whose clusters span the box trivially
+    has no pre-peak and stays non-clustered (its spanning fraction is reported).
+
+    r_c is `first_minimum` (first minimum of the run's g(r) after its main peak; if g has none below
+    the potential's cutoff, the bump centre h0 when the fit has a bump beyond the well, else 1.5 s,
+    the LJ liquid's first minimum), `bump_centre` (h0), or a number (h*).
+    """
+    settings = {
+        "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
+        "mass_threshold": args.mass_threshold, "s_q_threshold": args.s_q_threshold, "q_max": args.q_max,
+        "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold, "n_blocks": args.n_blocks,
+    }  # fmt: skip
+    runs = [analyse_run(path, settings) for path in args.runs]
+    for path, r in zip(args.runs, runs, strict=True):
+        print(f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
+              f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
+              f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
+              f"-> {LABELS[r['label']]}")  # fmt: skip
+    slow = [analyse_run(path, settings) for path in args.slow_anneal]
+    for path, r in zip(args.slow_anneal, slow, strict=True):
+        print(f"md-state: slow anneal {path}: S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
+              f"-> {LABELS[r['label']]}")  # fmt: skip
+    parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
+    ds = build_state(runs, settings, parameters, "md-state " + " ".join(args.runs), slow)
+    write_dataset(ds, args.out)
+    print(f"md-state: {ds.attrs['anneal_check']}")
+    print(f"md-state: wrote {args.out}")
+    return 0
+
+
+COMMANDS = {
+    "lammps-input": (add_lammps_input_arguments, run_lammps_input),
+    "md-trajectory": (add_md_trajectory_arguments, run_md_trajectory),
+    "md-state": (add_md_state_arguments, run_md_state),
+}

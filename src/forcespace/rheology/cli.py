@@ -1,0 +1,182 @@
+"""Command line of the rheology stage: flowcurve, meanfield and shear-rate-pdf (paper Sec. II, Figs. 1-3)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from forcespace.errors import UserError
+from forcespace.io import check_writable, write_dataset
+from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
+from forcespace.rheology.pdf import build_pdf_dataset
+from forcespace.rheology.statediagram import build_meanfield_dataset
+
+
+def add_flowcurve_arguments(parser) -> None:
+    parser.add_argument("sims", nargs="+", help="sim.nc files, one per state point")
+    parser.add_argument("--transient-strain", type=float, default=1.0, help="strain discarded (default 1)")
+    parser.add_argument("--min-blocks", type=int, default=3, help="fewer blocks flag the run (default 3)")
+    parser.add_argument(
+        "--block-tau-factor", type=float, default=5.0, help="block length in units of tau_int (default 5)"
+    )
+    parser.add_argument("--weighting", choices=["time", "sample"], default="time", help="average weights")
+    parser.add_argument("--out", required=True, help="output flowcurve.nc")
+
+
+def run_flowcurve(args) -> int:
+    """Collect sim.nc runs into flowcurve.nc: time-averaged eta_r, N1, frictional fraction with block errors.
+
+    Each run's samples after --transient-strain are averaged (time-weighted by default); the error of each
+    mean comes from block averaging with blocks of ceil(--block-tau-factor * tau_int) samples. Jammed runs,
+    runs with fewer than --min-blocks blocks and runs with non-finite samples are kept but flagged.
+    Units: stresses in sigma0, shear rates in gammadot0, viscosities in eta0.
+    """
+    if args.min_blocks < 2:
+        raise UserError(f"--min-blocks must be >= 2 (an error needs two blocks), got {args.min_blocks}")
+    if not args.block_tau_factor >= 2:
+        raise UserError(f"--block-tau-factor must be >= 2, got {args.block_tau_factor}")
+    if not args.transient_strain >= 0:
+        raise UserError(f"--transient-strain must be >= 0, got {args.transient_strain}")
+    check_writable(args.out)
+    command = "forcespace flowcurve " + " ".join(map(str, args.sims))
+    ds = build_flowcurve_dataset(
+        args.sims, args.transient_strain, args.min_blocks, args.block_tau_factor, args.weighting, command
+    )
+    write_dataset(ds, args.out)
+    for k in range(ds.sizes["state"]):
+        r = ds.isel(state=k)
+        print(
+            f"phi={float(r.phi):g} sigma={float(r.sigma):g}: eta_r = {float(r.viscosity):.4g} "
+            f"+- {float(r.viscosity_err):.2g} ({int(r.n_samples)} samples, tau_int = {float(r.tau_int):.3g}, "
+            f"block {int(r.block_length)}, {int(r.n_blocks)} blocks, status {int(r.status)})"
+        )
+    print(f"wrote {args.out}")
+    return 0
+
+
+def add_meanfield_arguments(parser) -> None:
+    parser.add_argument("flowcurve", help="flowcurve.nc")
+    parser.add_argument("--thickening-sigma-min", type=float, default=0.3, help="sigma/sigma0 (default 0.3)")
+    parser.add_argument("--thickening-sigma-max", type=float, default=10.0, help="sigma/sigma0 (default 10)")
+    parser.add_argument("--thickening-mode", choices=["rising", "range"], default="rising")
+    parser.add_argument("--dst-sigmas", type=float, default=2.0, help="errors allowed in beta >= 1")
+    parser.add_argument("--error-scaling", choices=["birge", "absolute"], default="birge")
+    parser.add_argument("--on-failure", choices=["note", "error"], default="note")
+    parser.add_argument("--paper-sigma-star", type=float, default=0.78, help="sigma0 (default 0.78)")
+    parser.add_argument("--paper-alpha-0", type=float, default=0.102)
+    parser.add_argument("--paper-alpha-mu", type=float, default=0.173)
+    parser.add_argument("--out", required=True, help="output meanfield.nc")
+
+
+def run_meanfield(args) -> int:
+    """Fit the Wyart-Cates mean-field model to flowcurve.nc: thickening exponents, DST verdicts, diagram.
+
+    All flowing state points are fitted at once (sigma*, alpha^0, alpha^mu, phi_J^0, phi_J^mu), weighted by
+    their errors, in ln eta_r. Flagged points are excluded and listed. The paper's constants (sigma* = 0.78
+    sigma0, alpha^0 = 0.102, alpha^mu = 0.173) are fitted beside, with only the jamming fractions free.
+    beta of eta_r ~ sigma^beta is fitted on each phi's thickening branch; DST where beta >= 1 within
+    --dst-sigmas errors. Units: stresses in sigma0.
+    """
+    if not 0 < args.thickening_sigma_min < args.thickening_sigma_max:
+        raise UserError(
+            f"need 0 < --thickening-sigma-min < --thickening-sigma-max, got "
+            f"{args.thickening_sigma_min} and {args.thickening_sigma_max}"
+        )
+    if not args.dst_sigmas >= 0:
+        raise UserError(f"--dst-sigmas must be >= 0, got {args.dst_sigmas}")
+    for name in ("paper_sigma_star", "paper_alpha_0", "paper_alpha_mu"):
+        if not getattr(args, name) > 0:
+            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+    check_writable(args.out)
+    fc = read_flowcurve(args.flowcurve)
+    paper = {
+        "sigma_star": args.paper_sigma_star,
+        "alpha_0": args.paper_alpha_0,
+        "alpha_mu": args.paper_alpha_mu,
+    }
+    ds = build_meanfield_dataset(
+        fc,
+        paper,
+        args.thickening_sigma_min,
+        args.thickening_sigma_max,
+        args.thickening_mode,
+        args.dst_sigmas,
+        args.error_scaling,
+        args.on_failure,
+        history=f"forcespace meanfield {args.flowcurve}",
+    )
+    write_dataset(ds, args.out)
+    print(f"fit: {ds.attrs['fit_status']}; chi2_reduced = {ds.attrs['fit_chi2_reduced']:.3g}")
+    for name, v, e in zip(
+        ds["parameter"].values, ds["fit_parameters"].values, ds["fit_parameters_err"].values, strict=True
+    ):
+        print(f"  {name} = {v:.5g} +- {e:.2g}")
+    print(f"state diagram from: {ds.attrs['diagram_source']}")
+    print(f"  phi_C = {float(ds.phi_C):.5g} +- {float(ds.phi_C_err):.2g}")
+    print(f"DST onset (beta = 1): phi = {float(ds.phi_dst_onset):.4g} +- {float(ds.phi_dst_onset_err):.2g}")
+    print(f"excluded: {ds.attrs['excluded_points']}")
+    names = dict(zip([-1, 0, 1, 2], ds.dst_verdict.attrs["flag_meanings"].split(), strict=True))
+    for k, phi in enumerate(ds["phi_level"].values):
+        print(
+            f"phi={phi:g}: beta = {float(ds.beta[k]):.3g} +- {float(ds.beta_err[k]):.2g} "
+            f"({int(ds.thickening_points[k])} points): {names[int(ds.dst_verdict[k])]}"
+        )
+    print(f"wrote {args.out}")
+    return 0
+
+
+def add_shear_rate_pdf_arguments(parser) -> None:
+    parser.add_argument("sims", nargs="+", help="sim.nc files, one per state point")
+    parser.add_argument("--transient-strain", type=float, default=1.0, help="strain discarded (default 1)")
+    parser.add_argument("--bins", type=int, default=40, help="number of bins (default 40)")
+    parser.add_argument("--range", type=float, default=5.0, help="bins span [-range, range] in std units")
+    parser.add_argument("--bootstrap", type=int, default=1000, help="bootstrap replicates (default 1000)")
+    parser.add_argument("--seed", type=int, default=1, help="bootstrap seed")
+    parser.add_argument("--block-tau-factor", type=float, default=5.0, help="block length / tau_int")
+    parser.add_argument(
+        "--weighting", choices=["time", "sample"], default="sample", help="PDF over samples (default) or time"
+    )
+    parser.add_argument("--min-samples", type=int, default=20, help="fewer samples flag the run")
+    parser.add_argument("--out", required=True, help="output shear_rate_pdf.nc")
+
+
+def run_shear_rate_pdf(args) -> int:
+    """Strain-rate distributions: PDFs of (gammadot - <gammadot>)/std, skewness and excess kurtosis.
+
+    Per run, the samples after --transient-strain give the PDF on --bins equal bins over [-range, range]
+    with counting errors (effective sample count n / (2 tau_int)), and skewness and excess kurtosis with
+    moving-block bootstrap errors (--bootstrap replicates, seeded). Writes shear_rate_pdf.nc.
+    """
+    if args.bins < 1 or not args.range > 0:
+        raise UserError(f"--bins must be >= 1 and --range > 0, got {args.bins} and {args.range}")
+    if args.bootstrap < 2:
+        raise UserError(f"--bootstrap must be >= 2, got {args.bootstrap}")
+    check_writable(args.out)
+    edges = np.linspace(-args.range, args.range, args.bins + 1)
+    ds = build_pdf_dataset(
+        args.sims,
+        args.transient_strain,
+        edges,
+        args.bootstrap,
+        args.seed,
+        args.block_tau_factor,
+        args.weighting,
+        args.min_samples,
+        history="forcespace shear-rate-pdf " + " ".join(map(str, args.sims)),
+    )
+    write_dataset(ds, args.out)
+    for k in range(ds.sizes["state"]):
+        r = ds.isel(state=k)
+        print(
+            f"phi={float(r.phi):g} sigma={float(r.sigma):g}: skewness {float(r.skewness):.3g} "
+            f"+- {float(r.skewness_err):.2g}, excess kurtosis {float(r.excess_kurtosis):.3g} "
+            f"+- {float(r.excess_kurtosis_err):.2g} (status {int(r.status)})"
+        )
+    print(f"wrote {args.out}")
+    return 0
+
+
+COMMANDS = {
+    "flowcurve": (add_flowcurve_arguments, run_flowcurve),
+    "meanfield": (add_meanfield_arguments, run_meanfield),
+    "shear-rate-pdf": (add_shear_rate_pdf_arguments, run_shear_rate_pdf),
+}
