@@ -14,3 +14,7 @@ def height_scale(sigma: float) -> float:
     if not sigma > 0:
         raise ValueError(f"sigma must be > 0, got {sigma!r}")
     return float(sigma)
+
+
+#: unit of a dimensionless height h* (and of s*, l_bin), as netCDF `units` attributes spell it
+HEIGHT_UNIT = "F0*sigma_xy/sigma0"

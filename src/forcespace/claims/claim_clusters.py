@@ -19,7 +19,7 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
-from forcespace.potential.fit import HSTAR
+from forcespace.units import HEIGHT_UNIT
 
 # --------------------------------------------------------------------------- (c)
 
@@ -145,7 +145,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d1",
             f"force-space N_c(s*) has a plateau at phi = {cfg.phi_dst:g}",
             f"plateau length L at the highest stress >= {cfg.dst_sigma_min:g} ({src})",
-            HSTAR,
+            HEIGHT_UNIT,
             ">",
             cfg.plateau_min_length,
         ),
@@ -154,7 +154,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d2",
             f"the plateau at phi = {cfg.phi_dst:g} grows with the stress",
             "slope dL / d ln sigma of the weighted line through L(sigma) at phi_dst",
-            HSTAR,
+            HEIGHT_UNIT,
             ">",
             0.0,
         ),
@@ -163,7 +163,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d3",
             f"no plateau at phi = {cfg.phi_cst:g}",
             "L at every stress of phi_cst",
-            HSTAR,
+            HEIGHT_UNIT,
             "<",
             cfg.plateau_min_length,
         ),

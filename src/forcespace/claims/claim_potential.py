@@ -20,7 +20,7 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
-from forcespace.potential.fit import HSTAR
+from forcespace.units import HEIGHT_UNIT
 
 # --------------------------------------------------------------------------- (e)
 
@@ -136,7 +136,7 @@ def _c2_series(inp, cfg, phi, row):
 
 def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
     src = "potential/*.nc lowq_coefficients[power=2] and _err"
-    units = f"({HSTAR})^4"
+    units = f"({HEIGHT_UNIT})^4"
     rows = [
         Row(
             "f",

@@ -7,6 +7,8 @@ import time
 
 import numpy as np
 
+from forcespace.units import HEIGHT_UNIT
+
 
 def add_clusters_arguments(parser):
     parser.add_argument("sim", help="input sim.nc (particle centres, Lees-Edwards box)")
@@ -126,9 +128,9 @@ def run_clusters(args) -> int:
             "dn_clusters_force_ds": (
                 "s_force",
                 cf["dn_ds"],
-                {"units": "1/(F0*sigma_xy/sigma0)", "long_name": deriv},
+                {"units": f"1/({HEIGHT_UNIT})", "long_name": deriv},
             ),
-            "dn_clusters_force_ds_err": ("s_force", cf["dn_ds_err"], {"units": "1/(F0*sigma_xy/sigma0)"}),
+            "dn_clusters_force_ds_err": ("s_force", cf["dn_ds_err"], {"units": f"1/({HEIGHT_UNIT})"}),
             "n_points_force": (
                 "snapshot",
                 n_force,
@@ -141,7 +143,7 @@ def run_clusters(args) -> int:
             "s_force": (
                 "s_force",
                 s_force,
-                {"units": "F0*sigma_xy/sigma0", "long_name": "probing radius s*"},
+                {"units": HEIGHT_UNIT, "long_name": "probing radius s*"},
             ),
         },
     )

@@ -30,7 +30,8 @@ from scipy.spatial import cKDTree
 
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs
-from forcespace.md.trajectory import H_STAR, block_average, read_run
+from forcespace.md.trajectory import block_average, read_run
+from forcespace.units import HEIGHT_UNIT
 
 LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated"}
 DEFAULTS = {
@@ -255,7 +256,7 @@ def analyse_run(path, settings: dict | None = None) -> dict:
 
 
 SCALARS = {
-    "cutoff": (H_STAR, "single-linkage cluster cutoff"),
+    "cutoff": (HEIGHT_UNIT, "single-linkage cluster cutoff"),
     "mass_peak_size": ("1", "lower edge of the log2 size bin where P_w peaks"),
     "mass_peak_fraction": ("1", "P_w at its peak"),
     "weight_average_size": ("1", "weight-average cluster size sum n^2 / N"),

@@ -16,8 +16,8 @@ import xarray as xr
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset, write_dataset
 from forcespace.md.inputs import read_input_parameters
+from forcespace.units import HEIGHT_UNIT
 
-H_STAR = "F0*sigma_xy/sigma0"
 STAGES = {"minimize": -1, "anneal": 0, "production": 1}
 #: LAMMPS thermo column -> (variable, scale by eps_well?, units)
 THERMO = {
@@ -168,10 +168,10 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
     frame_time = (dump["step"] - step0) * float(meta["timestep"])
     ds = xr.Dataset(
         {
-            "position": (("frame", "particle", "xy"), dump["position"], {"units": H_STAR}),
+            "position": (("frame", "particle", "xy"), dump["position"], {"units": HEIGHT_UNIT}),
             "frame_step": ("frame", dump["step"], {"units": "1"}),
             "frame_time": ("frame", frame_time, {"units": "tau", "long_name": "time since production start"}),
-            "box": ("xy", dump["box"], {"units": H_STAR}),
+            "box": ("xy", dump["box"], {"units": HEIGHT_UNIT}),
             "stage": ("sample", series["stage"], {"units": "1", "flag_values": np.array([-1, 0, 1]),
                                                    "flag_meanings": "minimize anneal production"}),
             **thermo,

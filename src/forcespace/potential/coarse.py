@@ -20,8 +20,7 @@ from forcespace.io import (
     ragged_offsets,
 )
 from forcespace.potential.correlation import cell_grid, fractional
-
-HSTAR = "F0*sigma_xy/sigma0"
+from forcespace.units import HEIGHT_UNIT
 
 
 @numba.njit(cache=True)
@@ -143,7 +142,7 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
             "height": (
                 ("point", "xy"),
                 height.reshape(-1, 2),
-                {"units": HSTAR, "long_name": "height h* of the kept vertices (as in tiles.nc)"},
+                {"units": HEIGHT_UNIT, "long_name": "height h* of the kept vertices (as in tiles.nc)"},
             ),
             "source_vertex": (
                 "point",
@@ -153,7 +152,7 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
             "lattice": (
                 ("snapshot", "lattice_vector", "xy"),
                 np.asarray(lattices, float).reshape(-1, 2, 2),
-                {"units": HSTAR, "long_name": "periodic cell vectors of the tiling (rows)"},
+                {"units": HEIGHT_UNIT, "long_name": "periodic cell vectors of the tiling (rows)"},
             ),
             "snapshot_strain": ("snapshot", np.asarray(strains, float), {"units": "1"}),
         }
@@ -161,5 +160,5 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
     ds.attrs.update(global_attrs("forcespace coarse-grained height vertices", parameters, seed, history))
     ds.attrs.update({k: v for k, v in attrs.items()})
     ds.attrs["l_bin"] = float(l_bin)
-    ds.attrs["l_bin_units"] = HSTAR
+    ds.attrs["l_bin_units"] = HEIGHT_UNIT
     return ds

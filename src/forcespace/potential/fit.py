@@ -23,11 +23,11 @@ from scipy import optimize
 from forcespace import fitstatus
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset, write_dataset
+from forcespace.units import HEIGHT_UNIT
 
 #: fit parameters in the order of `fit_parameters[parameter]`
 PARAMETERS = ("eps", "s", "A", "h0", "w")
-HSTAR = "F0*sigma_xy/sigma0"
-PARAMETER_UNITS = {"eps": "1", "s": HSTAR, "A": "1", "h0": HSTAR, "w": HSTAR}
+PARAMETER_UNITS = {"eps": "1", "s": HEIGHT_UNIT, "A": "1", "h0": HEIGHT_UNIT, "w": HEIGHT_UNIT}
 
 
 class FitError(ValueError):
@@ -331,9 +331,9 @@ def build_potential_dataset(
     V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
     V, V_err = v_from_g(g, g_err)
     x_scaled = np.linspace(0.85, 4.0, 316) if x_scaled is None else np.asarray(x_scaled, dtype=float)
-    hv = {"units": HSTAR, "long_name": "height-vertex separation h*"}
-    inv, area = "1/(F0*sigma_xy/sigma0)", "(F0*sigma_xy/sigma0)^2"
-    coef = "(F0*sigma_xy/sigma0)^(2+power)"
+    hv = {"units": HEIGHT_UNIT, "long_name": "height-vertex separation h*"}
+    inv, area = f"1/({HEIGHT_UNIT})", f"({HEIGHT_UNIT})^2"
+    coef = f"({HEIGHT_UNIT})^(2+power)"
     f = fourier
     data = {
         "g": _var("h", g, "1", "g*(h) of the coarse-grained vertices"),

@@ -34,6 +34,7 @@ from forcespace.delaunay import (
     periodic_weighted_delaunay,
 )
 from forcespace.errors import ContractError
+from forcespace.units import HEIGHT_UNIT
 
 #: an interaction's separation must match a network edge to this many box lengths (round-off)
 MATCH_TOL = 1e-6
@@ -356,7 +357,6 @@ def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
 
     sigma = float(sim_attrs["sigma"])
     scale = height_scale(sigma)
-    hstar = "F0*sigma_xy/sigma0"
 
     def cat(blocks, shape, dtype=float):
         return np.concatenate(blocks).astype(dtype) if blocks else np.zeros((0,) + shape, dtype)
@@ -419,12 +419,12 @@ def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
         "edge_start": (
             ("edge", "xy"),
             cat([t.edge_start / scale for t in tilings], (2,)),
-            {"units": hstar, "long_name": "height of the face left of pair_i -> pair_j"},
+            {"units": HEIGHT_UNIT, "long_name": "height of the face left of pair_i -> pair_j"},
         ),
         "edge_vector": (
             ("edge", "xy"),
             cat([t.balanced_force[t.edge_pair] / scale for t in tilings], (2,)),
-            {"units": hstar, "long_name": "balanced force on pair_i from pair_j (tile edge)"},
+            {"units": HEIGHT_UNIT, "long_name": "balanced force on pair_i from pair_j (tile edge)"},
         ),
     }
     for name, (units, long_name) in per.items():
@@ -437,12 +437,12 @@ def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
     ds["height"] = (
         ("vertex", "xy"),
         ds["height_raw"].values / scale,
-        {"units": hstar, "long_name": "height vertex h*"},
+        {"units": HEIGHT_UNIT, "long_name": "height vertex h*"},
     )
     ds["lattice"] = (
         ("snapshot", "lattice_vector", "xy"),
         ds["lattice_raw"].values / scale,
-        {"units": hstar, "long_name": "tiling lattice vectors h*"},
+        {"units": HEIGHT_UNIT, "long_name": "tiling lattice vectors h*"},
     )
     ds.attrs.update(global_attrs("forcespace force tilings", parameters, sim_attrs.get("seed"), history))
     ds.attrs.update(
