@@ -58,7 +58,7 @@ from forcespace.claims.claim_potential import shoulder_of  # noqa: E402
 from forcespace.claims.inputs import read_meanfield  # noqa: E402
 from forcespace.claims.settings import UNUSABLE, Settings  # noqa: E402
 from forcespace.cli import main as forcespace_main  # noqa: E402
-from forcespace.clusters.cli import cluster_lengths, read_clusters  # noqa: E402
+from forcespace.clusters.dataset import cluster_lengths, read_clusters  # noqa: E402
 from forcespace.clusters.mst import mean_curves  # noqa: E402
 from forcespace.potential.fit import read_potential  # noqa: E402
 from forcespace.rheology.flowcurve import read_timeseries, sampled_series, state_point_averages  # noqa: E402

@@ -139,7 +139,7 @@ def test_gap_wider_than_the_first_margin():
 
 def test_clusters_stage_round_trip(tmp_path):
     from forcespace.cli import main
-    from forcespace.clusters.cli import read_clusters
+    from forcespace.clusters.dataset import read_clusters
     from forcespace.delaunay import lees_edwards_cell
     from forcespace.io import write_dataset
     from forcespace.tiling.tiles import read_tiles, tile_block

@@ -17,7 +17,7 @@ from forcespace.io import open_dataset, write_dataset
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import read_flowcurve
 from forcespace.rheology.pdf import resolve_phi
-from forcespace.rheology.plot import plot_flow_curve, plot_shear_rate_pdf, plot_state_diagram
+from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram, plot_shear_rate_pdf
 from forcespace.rheology.synthetic import synthetic_sim
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -138,7 +138,7 @@ def test_figures_from_files(chain):
     stems = {}
     for stem, plot in (
         ("fig01_flow_curve", lambda p: plot_flow_curve(fc, mfit, p)),
-        ("fig02_state_diagram", lambda p: plot_state_diagram(mfit, p)),
+        ("fig02_state_diagram", lambda p: plot_flow_state_diagram(mfit, p)),
     ):
         stems[stem] = plot([root / f"{stem}.png", root / f"{stem}.pdf"])
     phis, notes = resolve_phi([0.77, 0.8], pdf["phi"].values)
@@ -165,7 +165,7 @@ def test_bad_input_on_the_command_line(chain, sims, tmp_path, capsys):
     assert "all 2 state points are excluded" in noted.attrs["fit_note"]
     assert np.all(np.isnan(noted["fit_parameters"].values)) and math.isnan(float(noted["phi_C"]))
     figs = plot_flow_curve(read_flowcurve(fc), noted, [tmp_path / "f1.png"])
-    figs += plot_state_diagram(noted, [tmp_path / "f2.png"])
+    figs += plot_flow_state_diagram(noted, [tmp_path / "f2.png"])
     assert all(p.stat().st_size > 1000 for p in figs)
     for p in [target, *figs]:
         p.unlink()

@@ -17,7 +17,7 @@ from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, lj_ga
 from forcespace.potential.plot import plot_potential
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import RUN_STATES, build_flowcurve_dataset
-from forcespace.rheology.plot import plot_flow_curve, plot_state_diagram
+from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram
 from forcespace.rheology.statediagram import beta_status, build_meanfield_dataset
 from forcespace.rheology.synthetic import synthetic_sim
 from forcespace.simulate.params import IntegratorParameters, RunParameters
@@ -77,7 +77,7 @@ def test_truncated_is_not_jammed_through_flow_curve_and_state_diagram(grid):
 def test_figures_draw_truncated_and_non_ok(grid, tmp_path):
     fc, mfd, _ = grid
     assert plot_flow_curve(fc, mfd, [tmp_path / "f1.png"])
-    assert plot_state_diagram(mfd, [tmp_path / "f2.png"])
+    assert plot_flow_state_diagram(mfd, [tmp_path / "f2.png"])
     bad = mfd.copy()
     bad.attrs.update(fit_status="at_bound", fit_status_reason="parameters at a bound of the fit: alpha_0")
     assert plot_flow_curve(fc, bad, [tmp_path / "f1b.png"])

@@ -87,7 +87,7 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
     )
     np.testing.assert_array_equal(cluster_counts(hl, len(heights), s), dbscan_counts(heights, lattice, s))
     # the stage's mean curve equals the mean of the per-snapshot counts
-    from forcespace.clusters.cli import read_clusters
+    from forcespace.clusters.dataset import read_clusters
 
     ds = read_clusters(clusters_path)
     grid = ds["s_real"].values

@@ -3,7 +3,7 @@
 from _common import logged
 
 from forcespace.io import open_dataset
-from forcespace.rheology.plot import plot_state_diagram
+from forcespace.rheology.plot import plot_flow_state_diagram
 
 with logged(snakemake):
-    plot_state_diagram(open_dataset(snakemake.input.meanfield), snakemake.output)
+    plot_flow_state_diagram(open_dataset(snakemake.input.meanfield), snakemake.output)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.clusters.cli import read_clusters
+from forcespace.clusters.dataset import read_clusters
 from forcespace.errors import ContractError
 from forcespace.io import open_dataset
 from forcespace.potential.fit import read_potential

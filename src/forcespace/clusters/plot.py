@@ -8,7 +8,7 @@ from forcespace.plotstyle import COLORS, figure, save
 
 
 def _by_phi(paths, phis):
-    from forcespace.clusters.cli import read_clusters
+    from forcespace.clusters.dataset import read_clusters
 
     groups = {float(p): [] for p in phis}
     for path in paths:

@@ -24,7 +24,7 @@ def _title(ds: xr.Dataset) -> str:
     return f"$\\phi$ = {float(ds.attrs['phi']):g}, $\\sigma/\\sigma_0$ = {float(ds.attrs['sigma']):g}"
 
 
-def plot_state_diagram(ax, state: xr.Dataset) -> None:
+def draw_md_state_diagram(ax, state: xr.Dataset) -> None:
     """Markers per label on the (density, temperature) grid; S(q) pre-peak height printed beside."""
     rho, temp = state["density"].values, state["temperature"].values
     label = state["label"].values
@@ -82,7 +82,7 @@ def plot_md_state(state_paths, snapshot_paths, paths):
         gridspec_kw={"width_ratios": [1.4] + [1.0] * n_snap},
     )  # fmt: skip
     for row, (state, group) in enumerate(zip(states, snapshot_paths, strict=True)):
-        plot_state_diagram(axes[row, 0], state)
+        draw_md_state_diagram(axes[row, 0], state)
         for col, path in enumerate(group):
             run = open_dataset(path, required={"position": ("frame", "particle", "xy")})
             plot_snapshot(axes[row, 1 + col], run, state)

@@ -86,7 +86,7 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
 STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
 
 
-def plot_state_diagram(mf, paths):
+def plot_flow_state_diagram(mf, paths):
     """Fig. 2: flow-state diagram in (phi, sigma/sigma0): DST envelope (dashed), shear-jamming line
     (solid), both with their standard-error bands (grey), vertical lines at phi_C, phi_J^mu, phi_J^0,
     simulated points marked CST / DST / jammed."""

@@ -1,0 +1,135 @@
+"""clusters.nc: cluster counts N_c(s) of particle centres (real space) and height vertices (force
+space) from one periodic MST per snapshot (paper Sec. IV; contract in docs/contracts.md)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import xarray as xr
+
+from forcespace.clusters.mst import mean_curves, mst_lengths
+from forcespace.delaunay import lees_edwards_cell
+from forcespace.errors import ContractError
+from forcespace.io import global_attrs, open_dataset
+from forcespace.tiling.tiles import tile_block
+from forcespace.units import HEIGHT_UNIT
+
+#: the curves of clusters.nc and their grid dimension (each with an _err beside it)
+CURVES = {
+    "n_clusters_real": "s_real",
+    "dn_clusters_real_ds": "s_real",
+    "n_clusters_force": "s_force",
+    "dn_clusters_force_ds": "s_force",
+}
+
+
+def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
+    """Per-snapshot sorted MST lengths in real space (a) and force space (h*), and point counts."""
+    ns = sim.sizes["snapshot"]
+    if tiles.sizes["snapshot"] != ns or not np.allclose(
+        tiles["snapshot_strain"].values, sim["snapshot_strain"].values
+    ):
+        raise ContractError(source[1], "snapshot_strain", f"does not match the snapshots of {source[0]}")
+    real, force, n_force = [], [], []
+    for k in range(ns):
+        cell = lees_edwards_cell(sim["box"].values[k], sim["lees_edwards_shift"].values[k])
+        real.append(mst_lengths(sim["position"].values[k], cell))
+        heights, lattice = tile_block(tiles, k)
+        if len(heights) > 1 and not abs(np.linalg.det(lattice)) > 0:
+            raise ContractError(source[1], "lattice", f"snapshot {k}: degenerate lattice {lattice.tolist()}")
+        force.append(mst_lengths(heights, lattice) if len(heights) > 1 else np.zeros(0))
+        n_force.append(len(heights))
+    return real, force, np.array(n_force)
+
+
+def build_clusters_dataset(
+    sim, tiles, s_real, s_force, smoothing_real, smoothing_force, parameters, history, source
+) -> xr.Dataset:
+    """clusters.nc of one run: N_c(s) and dN_c/ds on the grids s_real (a) and s_force (h*), with
+    standard errors over snapshots; dN_c/ds is the derivative of N_c convolved with a Gaussian of
+    standard deviation smoothing_real (a) or smoothing_force (h*)."""
+    t0 = time.perf_counter()
+    real, force, n_force = cluster_lengths(sim, tiles, source)
+    n = int(sim.attrs["N"])
+    cr = mean_curves(real, [n] * len(real), s_real, smoothing_real)
+    cf = mean_curves(force, n_force, s_force, smoothing_force)
+    dt = time.perf_counter() - t0
+    note = "mean over snapshots; _err = standard error over snapshots (NaN for a single snapshot)"
+    deriv = "derivative of N_c convolved with a Gaussian of standard deviation smoothing_{real,force}"
+    ds = xr.Dataset(
+        {
+            "n_clusters_real": (
+                "s_real",
+                cr["n_clusters"],
+                {"units": "1", "long_name": "N_c(s), centres", "note": note},
+            ),
+            "n_clusters_real_err": ("s_real", cr["n_clusters_err"], {"units": "1"}),
+            "dn_clusters_real_ds": ("s_real", cr["dn_ds"], {"units": "1/a", "long_name": deriv}),
+            "dn_clusters_real_ds_err": ("s_real", cr["dn_ds_err"], {"units": "1/a"}),
+            "n_clusters_force": (
+                "s_force",
+                cf["n_clusters"],
+                {"units": "1", "long_name": "N_c(s*), height vertices", "note": note},
+            ),
+            "n_clusters_force_err": ("s_force", cf["n_clusters_err"], {"units": "1"}),
+            "dn_clusters_force_ds": (
+                "s_force",
+                cf["dn_ds"],
+                {"units": f"1/({HEIGHT_UNIT})", "long_name": deriv},
+            ),
+            "dn_clusters_force_ds_err": ("s_force", cf["dn_ds_err"], {"units": f"1/({HEIGHT_UNIT})"}),
+            "n_points_force": (
+                "snapshot",
+                n_force,
+                {"units": "1", "long_name": "height vertices per snapshot"},
+            ),
+            "snapshot_strain": ("snapshot", sim["snapshot_strain"].values, {"units": "1"}),
+        },
+        coords={
+            "s_real": ("s_real", s_real, {"units": "a", "long_name": "probing radius, real space"}),
+            "s_force": (
+                "s_force",
+                s_force,
+                {"units": HEIGHT_UNIT, "long_name": "probing radius s*"},
+            ),
+        },
+    )
+    ds.attrs.update(
+        global_attrs(
+            "forcespace cluster counts N_c(s)",
+            parameters,
+            sim.attrs.get("seed"),
+            history,
+        )
+    )
+    ds.attrs.update(
+        phi=float(sim.attrs["phi"]),
+        sigma=float(sim.attrs["sigma"]),
+        N=n,
+        smoothing_real=smoothing_real,
+        smoothing_force=smoothing_force,
+        n_snapshots=len(real),
+        seconds=dt,
+        derivative=deriv,
+    )
+    return ds
+
+
+def read_clusters(path):
+    """Open and validate a clusters.nc (curves are NaN when the run stored no snapshot)."""
+    ds = open_dataset(path, {"s_real": ("s_real",), "s_force": ("s_force",)}, attrs=("phi", "sigma", "N"))
+    for name, dim in [(f"{v}{e}", d) for v, d in CURVES.items() for e in ("", "_err")]:
+        if name not in ds:
+            raise ContractError(path, name, "is missing")
+        if ds[name].dims != (dim,):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected ({dim!r},)")
+    return ds
+
+
+CURVES = {
+    "n_clusters_real": "s_real",
+    "dn_clusters_real_ds": "s_real",
+    "n_clusters_force": "s_force",
+    "dn_clusters_force_ds": "s_force",
+}
