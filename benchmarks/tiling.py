@@ -29,7 +29,7 @@ from forcespace.tiling.tiles import tile_snapshot  # noqa: E402
 
 
 def synthetic_rows(n, repeats):
-    from tests.test_tiling import net_sum, random_network
+    from tests.support.networks import net_sum, random_network
 
     rows = []
     for seed in range(repeats):

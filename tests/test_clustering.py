@@ -143,12 +143,12 @@ def test_clusters_stage_round_trip(tmp_path):
     from forcespace.delaunay import lees_edwards_cell
     from forcespace.io import write_dataset
     from forcespace.tiling.tiles import read_tiles, tile_block
-    from tests.test_tiling import _as_snapshot, _sim, body_force_of, random_network
+    from tests.support.networks import as_snapshot, body_force_of, random_network, sim_dataset
 
     radius = np.where(np.arange(150) % 2, 1.4, 1.0)
     nets = [random_network(n=150, seed=s, radius=radius)[0] for s in (20, 21)]
-    snaps = [_as_snapshot(net, body_force_of(net), strain=0.5 * k) for k, net in enumerate(nets)]
-    sim = write_dataset(_sim(snaps, radius), tmp_path / "sim.nc")
+    snaps = [as_snapshot(net, body_force_of(net), strain=0.5 * k) for k, net in enumerate(nets)]
+    sim = write_dataset(sim_dataset(snaps, radius), tmp_path / "sim.nc")
     tiles, out = tmp_path / "tiles.nc", tmp_path / "clusters.nc"
     assert main(["tile", str(sim), "--out", str(tiles)]) == 0
     argv = ["clusters", str(sim), str(tiles), "--s-real", "0.2", "3", "29", "--s-force", "0.01", "2", "21"]
@@ -171,7 +171,7 @@ def test_clusters_stage_round_trip(tmp_path):
     )
     assert not (tmp_path / "x.nc").exists()
     # a run that stored no snapshot gives NaN curves, not a crash
-    empty = write_dataset(_sim([], radius), tmp_path / "empty.nc")
+    empty = write_dataset(sim_dataset([], radius), tmp_path / "empty.nc")
     assert main(["tile", str(empty), "--out", str(tmp_path / "et.nc")]) == 0
     assert main(["clusters", str(empty), str(tmp_path / "et.nc"), "--out", str(tmp_path / "ec.nc")]) == 0
     assert np.isnan(read_clusters(tmp_path / "ec.nc")["n_clusters_real"].values).all()

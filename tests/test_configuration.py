@@ -19,7 +19,7 @@ from forcespace.simulate.configuration import (
 )
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.simfile import read_sim
-from tests.sample import lfdem_sample
+from tests.support.lfdem import lfdem_sample
 
 CONF_SAMPLE = lfdem_sample() / "D2N300VF0.77Bidi1.4_0.5Square_7.dat.gz"
 

@@ -21,7 +21,7 @@ from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.simulate.lfdem import import_lfdem
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
-from tests.sample import lfdem_sample
+from tests.support.lfdem import lfdem_sample
 
 SAMPLE = lfdem_sample()
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"

@@ -19,7 +19,7 @@ from forcespace.potential.fit import (
     scaled_curve,
     v_from_g,
 )
-from tests.sample import lfdem_sample
+from tests.support.lfdem import lfdem_sample
 from tests.test_coarse import make_tiles
 
 TRUE = np.array([0.8, 1.0, 0.5, 2.0, 0.3])  # eps, s, A, h0, w

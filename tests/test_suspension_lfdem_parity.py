@@ -14,7 +14,7 @@ import pytest
 
 from forcespace.simulate import evaluate_configuration
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
-from tests.sample import lfdem_sample
+from tests.support.lfdem import lfdem_sample
 
 SAMPLE = lfdem_sample()
 L = 51.6458

@@ -13,114 +13,16 @@ import numpy as np
 import pytest
 
 from forcespace.delaunay import (
-    cartesian,
-    directed_edges,
     lees_edwards_cell,
     periodic_weighted_delaunay,
 )
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.simulate.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim
+from forcespace.simulate.simfile import read_sim
 from forcespace.tiling.tiles import build_tiles_dataset, read_tiles, tile_block, tile_sim, tile_snapshot
+from tests.support.networks import as_snapshot, body_force_of, net_sum, network, random_network, sim_dataset
 
 ROUND_OFF = 1e-11
-
-
-def network(position, radius, box, shift, face_height, gamma, merge=None):
-    """Interactions whose forces are differences of the given face heights (+ lattice jumps).
-
-    merge(d) -> bool marks edges (by their vector d) whose two faces share one height: they carry
-    no force and are left out of the interactions, so their faces form one void.
-    """
-    cell = lees_edwards_cell(box, shift)
-    tri = periodic_weighted_delaunay(position, cell, radius)
-    gam_red = tri.unimodular @ gamma
-    start, end, shift_e = directed_edges(tri)
-    twin = {(start[t, v], end[t, v], *shift_e[t, v]): (t, v) for t in range(len(start)) for v in range(3)}
-    h = face_height(len(tri.triangle)) if callable(face_height) else face_height
-    # faces joined across merged edges share a height: union-find with lattice offsets,
-    # h[a] = h[root] + off[a] . Gamma (in the reduced basis of the triangulation)
-    parent = np.arange(len(h))
-    off = np.zeros((len(h), 2), dtype=np.int64)
-
-    def find(a):
-        o = np.zeros(2, dtype=np.int64)
-        while parent[a] != a:
-            o += off[a]
-            a = parent[a]
-        return a, o
-
-    edges = []
-    for t in range(len(start)):
-        for v in range(3):
-            a, b = start[t, v], end[t, v]
-            d = (
-                tri.position[b]
-                + cartesian(tri.offset[t, (v + 1) % 3], tri.cell)
-                - tri.position[a]
-                - cartesian(tri.offset[t, v], tri.cell)
-            )
-            u, w = twin[(b, a, *(-shift_e[t, v]))]
-            delta = tri.offset[t, (v + 1) % 3] - tri.offset[u, w]
-            edges.append((t, a, b, d, u, delta))
-            if merge is not None and merge(d):
-                (rt, ot), (ru, ou) = find(t), find(u)
-                if rt != ru:  # h_u + delta . Gamma = h_t
-                    parent[ru], off[ru] = rt, ot - delta - ou
-    roots, offs = zip(*(find(t) for t in range(len(h))), strict=True)
-    roots, offs = np.array(roots), np.array(offs)
-    h = h[roots] + offs @ gam_red
-    pi, pj, sep, force = [], [], [], []
-    for t, a, b, d, u, delta in edges:
-        if a >= b:  # each pair once (a == b only for tiny cells)
-            continue
-        if (
-            merge is not None
-            and merge(d)
-            and roots[t] == roots[u]
-            and np.array_equal(offs[u] + delta, offs[t])
-        ):
-            continue  # inside one void: no force, not an interaction
-        pi.append(a)
-        pj.append(b)
-        sep.append(d)
-        force.append(h[u] + delta @ gam_red - h[t])
-    net = dict(
-        position=position,
-        radius=radius,
-        box=np.asarray(box, float),
-        shift=shift,
-        pair_i=np.array(pi),
-        pair_j=np.array(pj),
-        separation=np.array(sep).reshape(-1, 2),
-        force=np.array(force).reshape(-1, 2),
-    )
-    return net, h, len(np.unique(roots))
-
-
-def random_network(n=300, seed=0, shift_frac=0.3, scale=10.0, radius=None):
-    rng = np.random.default_rng(seed)
-    box = np.array([1.0, 1.1]) * np.sqrt(n * np.pi * 1.48 / 0.78)
-    pos = rng.uniform(0, 1, (n, 2)) * box
-    rad = rng.choice([1.0, 1.4], n) if radius is None else radius
-    gamma = rng.normal(size=(2, 2)) * scale
-    net, h, n_void = network(pos, rad, box, shift_frac * box[0], lambda f: rng.normal(size=(f, 2)), gamma)
-    return net, h, gamma, n_void
-
-
-def body_force_of(net, extra=None):
-    n = len(net["position"])
-    body = np.zeros((n, 2))
-    np.add.at(body, net["pair_i"], -net["force"])
-    np.add.at(body, net["pair_j"], net["force"])
-    return body
-
-
-def net_sum(n, pair_i, pair_j, force):
-    out = np.zeros((n, 2))
-    np.add.at(out, pair_i, force)
-    np.add.at(out, pair_j, -force)
-    return out
 
 
 @pytest.mark.parametrize("shift_frac", [0.0, 0.3, -0.45])
@@ -292,8 +194,8 @@ def test_crossing_pair_is_unplaced_and_reported(tmp_path):
     assert til.unplaced_force_fraction == pytest.approx(norms[-1] / norms.sum(), rel=1e-12)
     assert til.closure_residual < ROUND_OFF and til.lattice_residual < ROUND_OFF
     # through the stage: fails with a clear message above the configured limit
-    snap = _as_snapshot(crossed, body)
-    ds = _sim([snap], crossed["radius"])
+    snap = as_snapshot(crossed, body)
+    ds = sim_dataset([snap], crossed["radius"])
     tile_sim(ds, max_unplaced_force_fraction=0.5)
     with pytest.raises(ContractError, match="not edges of the planar network"):
         tile_sim(ds, max_unplaced_force_fraction=til.unplaced_force_fraction / 2)
@@ -306,31 +208,13 @@ def test_separation_that_is_not_an_image_is_named():
         tile_snapshot(**wrong)
 
 
-def _as_snapshot(net, body, strain=0.0):
-    m = len(net["pair_i"])
-    z = np.zeros((m, 2))
-    return Snapshot(
-        strain=strain, box=net["box"], lees_edwards_shift=net["shift"], position=net["position"],
-        body_force=body,
-        pair_i=net["pair_i"], pair_j=net["pair_j"], separation=net["separation"], gap=np.zeros(m),
-        force_lubrication=net["force"] * 0.25, force_repulsive=net["force"] * 0.75, force_contact=z,
-        contact_state=np.zeros(m, int),
-    )  # fmt: skip
-
-
-def _sim(snaps, radius, sigma=2.0):
-    ts = {name: np.linspace(0, 1, 3) for name in TIMESERIES}
-    attrs = {"phi": 0.78, "sigma": sigma, "N": len(radius), "jammed": 0}
-    return build_sim_dataset(ts, snaps, radius, attrs, {}, 1, "test")
-
-
 def test_tiles_file_contract_round_trip(tmp_path):
     from forcespace.cli import main
 
     radius = np.where(np.arange(120) % 2, 1.4, 1.0)
     nets = [random_network(n=120, seed=s, radius=radius) for s in (13, 14)]
-    snaps = [_as_snapshot(net, body_force_of(net), strain=0.5 * k) for k, (net, *_) in enumerate(nets)]
-    sim = write_dataset(_sim(snaps, nets[0][0]["radius"], sigma=4.0), tmp_path / "sim.nc")
+    snaps = [as_snapshot(net, body_force_of(net), strain=0.5 * k) for k, (net, *_) in enumerate(nets)]
+    sim = write_dataset(sim_dataset(snaps, nets[0][0]["radius"], sigma=4.0), tmp_path / "sim.nc")
     assert main(["tile", str(sim), "--out", str(tmp_path / "tiles.nc")]) == 0
     ds = read_tiles(tmp_path / "tiles.nc")
     for name, var in ds.variables.items():
@@ -365,8 +249,8 @@ def test_stage_error_names_file_and_snapshot(tmp_path):
     net, *_ = random_network(n=60, seed=15)
     bad = dict(net, position=net["position"].copy())
     bad["position"][3] = bad["position"][9]
-    snaps = [_as_snapshot(net, body_force_of(net)), _as_snapshot(bad, body_force_of(net), strain=0.5)]
-    sim = write_dataset(_sim(snaps, net["radius"]), tmp_path / "sim.nc")
+    snaps = [as_snapshot(net, body_force_of(net)), as_snapshot(bad, body_force_of(net), strain=0.5)]
+    sim = write_dataset(sim_dataset(snaps, net["radius"]), tmp_path / "sim.nc")
     with pytest.raises(ContractError, match=r"sim.nc.*snapshot 1 \(strain 0.5\).*particles 3 and 9 coincide"):
         tile_sim(read_sim(sim), source=sim)
     assert main(["tile", str(sim), "--out", str(tmp_path / "tiles.nc")]) == 2

@@ -15,7 +15,7 @@ from forcespace.clusters.mst import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
 from forcespace.tiling.tiles import read_tiles, tile_block
-from tests.sample import lfdem_sample
+from tests.support.lfdem import lfdem_sample
 
 SAMPLE = lfdem_sample()
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
