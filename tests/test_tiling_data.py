@@ -15,11 +15,6 @@ from forcespace.clusters.mst import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
 from forcespace.tiling.tiles import read_tiles, tile_block
-from tests.support.lfdem import lfdem_sample
-
-SAMPLE = lfdem_sample()
-TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
-FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
 
 
 def dbscan_counts(points, cell, s_values):
@@ -30,14 +25,10 @@ def dbscan_counts(points, cell, s_values):
 
 
 @pytest.fixture(scope="module")
-def lfdem_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("lfdem")
-    sim, tiles, clusters = out / "sim.nc", out / "tiles.nc", out / "clusters.nc"
-    argv = ["import-lfdem", "--data", FILES["data"], "--par", FILES["par"], "--int", FILES["int"]]
-    assert main([str(a) for a in [*argv, "--st", FILES["st"], "--out", sim]]) == 0
-    assert main(["tile", str(sim), "--out", str(tiles), "--max-unplaced-force-fraction", "0.05"]) == 0
-    assert main(["clusters", str(sim), str(tiles), "--out", str(clusters)]) == 0
-    return sim, tiles, clusters
+def lfdem_run(lfdem_sim, lfdem_tiles, tmp_path_factory):
+    clusters = tmp_path_factory.mktemp("lfdem_clusters") / "clusters.nc"
+    assert main(["clusters", str(lfdem_sim), str(lfdem_tiles), "--out", str(clusters)]) == 0
+    return lfdem_sim, lfdem_tiles, clusters
 
 
 def _check_tiles(sim_path, tiles_path):

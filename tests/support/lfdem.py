@@ -20,3 +20,8 @@ def lfdem_sample() -> Path:
 
 
 LFDEM_SAMPLE = lfdem_sample()
+
+
+#: the sample run: N = 500, phi = 0.78, sigma = 2 (data, par, int and st files)
+RUN_TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
+RUN_FILES = {kind: LFDEM_SAMPLE / f"{kind}_{RUN_TAG}" for kind in ("data", "par", "int", "st")}
