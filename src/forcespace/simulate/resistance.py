@@ -119,6 +119,13 @@ def assemble(
     Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n; a
     sliding contact flagged 2 (its slip reverses) sticks with the spring at the limit.
 
+    The one-body drag comes first (`_add_drag`), then per pair within the lubrication cutoff, in
+    this order: the lubrication blocks (`lub.pair_blocks`, `_add_pair_blocks`) and strain forces
+    (`_add_strain_forces`), the repulsion (`_add_repulsion`), the contact force with the Coulomb
+    flags (`_contact_state`, `_add_contact_forces`) and, with dt > 0, the implicit tangential
+    spring (`_add_implicit_spring`). The helpers are inlined (numba IR inlining): as calls, or
+    with `lub.pair_blocks` inside one of them, assembly is 3-33 % slower at N = 500.
+
     Returns vals, rhs, sep (M, 2), gap (M), sq (M), lg (M), f_rep (M, magnitude), f_n (M),
     f_t (M), spring (M, clipped), state (M), interacting (M, bool), k_eff (M, 2: normal and
     tangential stiffness times dt), affine (M, 2: gap and stretch rates per unit shear rate)."""
@@ -138,11 +145,7 @@ def assemble(
     inter = np.zeros(m, np.bool_)
     k_eff = np.zeros((m, 2))
     affine = np.zeros((m, 2))
-    for p in range(n):
-        a = radius[p]
-        vals[9 * p + 0] = a
-        vals[9 * p + 4] = a
-        vals[9 * p + 8] = (4.0 / 3.0) * a * a * a
+    _add_drag(n, radius, vals)
     blocks = np.empty((4, 3, 3))
     for k in range(m):
         i = pi[k]
@@ -161,83 +164,135 @@ def assemble(
         inter[k] = True
         nx = dx / r
         ny = dy / r
-        c = coef[k]
         s_q, l_g = lub.gap_functions(xi, delta, xi_max, shift_sq, tangential)
         sq[k] = s_q
         lg[k] = l_g
-        lub.pair_blocks(c, s_q, l_g, nx, ny, blocks)
         base = 9 * n + 18 * k
-        for a_ in range(3):
-            for b_ in range(3):
-                vals[9 * i + 3 * a_ + b_] += blocks[0, a_, b_]
-                vals[9 * j + 3 * a_ + b_] += blocks[3, a_, b_]
-                vals[base + 3 * a_ + b_] = blocks[1, a_, b_]
-                vals[base + 9 + 3 * a_ + b_] = blocks[2, a_, b_]
-        fix, fiy, ti, fjx, fjy, tj = lub.strain_forces(c, s_q, l_g, nx, ny)
-        rhs[3 * i, 0] += fix
-        rhs[3 * i + 1, 0] += fiy
-        rhs[3 * i + 2, 0] += ti
-        rhs[3 * j, 0] += fjx
-        rhs[3 * j + 1, 0] += fjy
-        rhs[3 * j + 2, 0] += tj
+        c = coef[k]
+        lub.pair_blocks(c, s_q, l_g, nx, ny, blocks)
+        _add_pair_blocks(vals, i, j, base, blocks)
+        _add_strain_forces(rhs, i, j, c, s_q, l_g, nx, ny)
         fr = repulsive_magnitude(h, ai, aj, rep_length, rep_scaled)
         frep[k] = fr
-        rhs[3 * i, 1] -= fr * nx
-        rhs[3 * i + 1, 1] -= fr * ny
-        rhs[3 * j, 1] += fr * nx
-        rhs[3 * j + 1, 1] += fr * ny
-        f_n, f_t, s_k, st = contact_forces(h, ai, aj, spring[k], kn, kt, mu)
-        if st == 1 and (slide[k] == 1.0 or slide[k] == -1.0):  # would pass mu F_n in the step
-            f_t = slide[k] * mu * f_n
-            s_k = f_t / (kt * 0.5 * (ai + aj)) if kt > 0 else 0.0
-            st = 2
-        elif st == 2 and slide[k] == 2.0:  # at the limit but its slip reverses: sticks
-            st = 1
+        _add_repulsion(rhs, i, j, fr, nx, ny)
+        f_n, f_t, s_k, st = _contact_state(h, ai, aj, spring[k], kn, kt, mu, slide[k])
         fn[k] = f_n
         ft[k] = f_t
         s_out[k] = s_k
         state[k] = st
         if st > 0:
-            # on i: -F_n n + F_t t; on j the opposite; torques a_i F_t and a_j F_t
-            tx = -ny
-            ty = nx
-            rhs[3 * i, 2] += -f_n * nx + f_t * tx
-            rhs[3 * i + 1, 2] += -f_n * ny + f_t * ty
-            rhs[3 * j, 2] -= -f_n * nx + f_t * tx
-            rhs[3 * j + 1, 2] -= -f_n * ny + f_t * ty
-            rhs[3 * i + 2, 2] += ai * f_t
-            rhs[3 * j + 2, 2] += aj * f_t
+            _add_contact_forces(rhs, i, j, ai, aj, f_n, f_t, nx, ny)
             if dt > 0:
-                abar = 0.5 * (ai + aj)
-                # the normal spring stays explicit (relaxation time ~ (a/delta)/kn >> dt), so that
-                # the Coulomb bound on the tangential force is exact over the step
-                kn_dt = 0.0
-                kt_dt = dt * kt * abar if st == 1 else 0.0
-                k_eff[k, 0] = kn_dt
-                k_eff[k, 1] = kt_dt
-                # gap rate = g_h . v + gammadot h_aff; stretch rate = g_s . v + gammadot s_aff
-                h_aff = nx * dy
-                s_aff = tx * dy + abar
-                affine[k, 0] = h_aff
-                affine[k, 1] = s_aff
-                gh = (-nx, -ny, 0.0, nx, ny, 0.0)
-                gs = (-tx, -ty, -ai, tx, ty, -aj)
-                dof = (3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2)
-                for a_ in range(6):
-                    rhs[dof[a_], 0] -= kn_dt * h_aff * gh[a_] + kt_dt * s_aff * gs[a_]
-                    for b_ in range(6):
-                        kv = kn_dt * gh[a_] * gh[b_] + kt_dt * gs[a_] * gs[b_]
-                        pa, pb = a_ // 3, b_ // 3
-                        ra, rb = a_ % 3, b_ % 3
-                        if pa == 0 and pb == 0:
-                            vals[9 * i + 3 * ra + rb] += kv
-                        elif pa == 1 and pb == 1:
-                            vals[9 * j + 3 * ra + rb] += kv
-                        elif pa == 0:
-                            vals[base + 3 * ra + rb] += kv
-                        else:
-                            vals[base + 9 + 3 * ra + rb] += kv
+                _add_implicit_spring(vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kt)
     return vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, k_eff, affine
+
+
+@njit(cache=True, inline="always")
+def _add_drag(n, radius, vals):
+    """One-body Stokes drag on the diagonal blocks: a_i on u, (4/3) a_i^3 on omega."""
+    for p in range(n):
+        a = radius[p]
+        vals[9 * p + 0] = a
+        vals[9 * p + 4] = a
+        vals[9 * p + 8] = (4.0 / 3.0) * a * a * a
+
+
+@njit(cache=True, inline="always")
+def _add_pair_blocks(vals, i, j, base, blocks):
+    """The pair's lubrication blocks (`lub.pair_blocks`) into R: the diagonal ones added to i's
+    and j's, the off-diagonal ones in the pair's 18 slots from `base`."""
+    for a_ in range(3):
+        for b_ in range(3):
+            vals[9 * i + 3 * a_ + b_] += blocks[0, a_, b_]
+            vals[9 * j + 3 * a_ + b_] += blocks[3, a_, b_]
+            vals[base + 3 * a_ + b_] = blocks[1, a_, b_]
+            vals[base + 9 + 3 * a_ + b_] = blocks[2, a_, b_]
+
+
+@njit(cache=True, inline="always")
+def _add_strain_forces(rhs, i, j, c, s_q, l_g, nx, ny):
+    """The pair's R_FE : E (simple shear at unit rate) in right-hand side 0."""
+    fix, fiy, ti, fjx, fjy, tj = lub.strain_forces(c, s_q, l_g, nx, ny)
+    rhs[3 * i, 0] += fix
+    rhs[3 * i + 1, 0] += fiy
+    rhs[3 * i + 2, 0] += ti
+    rhs[3 * j, 0] += fjx
+    rhs[3 * j + 1, 0] += fjy
+    rhs[3 * j + 2, 0] += tj
+
+
+@njit(cache=True, inline="always")
+def _add_repulsion(rhs, i, j, fr, nx, ny):
+    """Repulsive force of magnitude fr along n (i -> j) in right-hand side 1."""
+    rhs[3 * i, 1] -= fr * nx
+    rhs[3 * i + 1, 1] -= fr * ny
+    rhs[3 * j, 1] += fr * nx
+    rhs[3 * j + 1, 1] += fr * ny
+
+
+@njit(cache=True, inline="always")
+def _contact_state(h, ai, aj, spring_k, kn, kt, mu, slide_k):
+    """Contact forces f_n, f_t, the clipped spring and the state (0 none, 1 sticks, 2 slides),
+    with the Coulomb flags of a re-solve applied."""
+    f_n, f_t, s_k, st = contact_forces(h, ai, aj, spring_k, kn, kt, mu)
+    if st == 1 and (slide_k == 1.0 or slide_k == -1.0):  # would pass mu F_n in the step
+        f_t = slide_k * mu * f_n
+        s_k = f_t / (kt * 0.5 * (ai + aj)) if kt > 0 else 0.0
+        st = 2
+    elif st == 2 and slide_k == 2.0:  # at the limit but its slip reverses: sticks
+        st = 1
+    return f_n, f_t, s_k, st
+
+
+@njit(cache=True, inline="always")
+def _add_contact_forces(rhs, i, j, ai, aj, f_n, f_t, nx, ny):
+    """Contact forces and torques in right-hand side 2."""
+    # on i: -F_n n + F_t t; on j the opposite; torques a_i F_t and a_j F_t
+    tx = -ny
+    ty = nx
+    rhs[3 * i, 2] += -f_n * nx + f_t * tx
+    rhs[3 * i + 1, 2] += -f_n * ny + f_t * ty
+    rhs[3 * j, 2] -= -f_n * nx + f_t * tx
+    rhs[3 * j + 1, 2] -= -f_n * ny + f_t * ty
+    rhs[3 * i + 2, 2] += ai * f_t
+    rhs[3 * j + 2, 2] += aj * f_t
+
+
+@njit(cache=True, inline="always")
+def _add_implicit_spring(vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kt):
+    """Backward-Euler spring of contact k over the step: its stiffness times dt joins R, and the
+    stretching by the imposed flow moves to right-hand side 0; k_eff[k] and affine[k] are set."""
+    tx = -ny
+    ty = nx
+    abar = 0.5 * (ai + aj)
+    # the normal spring stays explicit (relaxation time ~ (a/delta)/kn >> dt), so that
+    # the Coulomb bound on the tangential force is exact over the step
+    kn_dt = 0.0
+    kt_dt = dt * kt * abar if st == 1 else 0.0
+    k_eff[k, 0] = kn_dt
+    k_eff[k, 1] = kt_dt
+    # gap rate = g_h . v + gammadot h_aff; stretch rate = g_s . v + gammadot s_aff
+    h_aff = nx * dy
+    s_aff = tx * dy + abar
+    affine[k, 0] = h_aff
+    affine[k, 1] = s_aff
+    gh = (-nx, -ny, 0.0, nx, ny, 0.0)
+    gs = (-tx, -ty, -ai, tx, ty, -aj)
+    dof = (3 * i, 3 * i + 1, 3 * i + 2, 3 * j, 3 * j + 1, 3 * j + 2)
+    for a_ in range(6):
+        rhs[dof[a_], 0] -= kn_dt * h_aff * gh[a_] + kt_dt * s_aff * gs[a_]
+        for b_ in range(6):
+            kv = kn_dt * gh[a_] * gh[b_] + kt_dt * gs[a_] * gs[b_]
+            pa, pb = a_ // 3, b_ // 3
+            ra, rb = a_ % 3, b_ % 3
+            if pa == 0 and pb == 0:
+                vals[9 * i + 3 * ra + rb] += kv
+            elif pa == 1 and pb == 1:
+                vals[9 * j + 3 * ra + rb] += kv
+            elif pa == 0:
+                vals[base + 3 * ra + rb] += kv
+            else:
+                vals[base + 9 + 3 * ra + rb] += kv
 
 
 def cholmod_available() -> bool:
