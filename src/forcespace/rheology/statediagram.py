@@ -9,6 +9,11 @@ possible the file still gets written with NaN parameters and the reason in `fit_
 Beside the full fit, the "paper" fit holds sigma*, alpha^0 and alpha^mu at the paper's constants and
 fits only the two jamming fractions (the paper does not give them). The state diagram comes from the
 full fit, or from the paper fit when the full fit failed (`diagram_source`).
+
+`build_meanfield_dataset` in the paper's order: the two fits (`meanfield_fit`,
+`paper_constant_fit`), beta and the DST verdict per phi (`thickening_by_phi`), the model curves of
+Fig. 1 (`model_curves`), the flow-state diagram of Fig. 2 with phi_C (`flow_state_diagram`), and the
+file (`meanfield_file`).
 """
 
 from __future__ import annotations
@@ -92,18 +97,64 @@ def build_meanfield_dataset(
     eta, eta_err = fc["viscosity"].values.astype(float), fc["viscosity_err"].values.astype(float)
     reasons = exclusions(fc)
     used = np.array([r == "" for r in reasons])
+    fit, status, reason = meanfield_fit(phi, sigma, eta, eta_err, used, error_scaling, on_failure)
+    paper_fit, paper_status, paper_reason = paper_constant_fit(
+        phi, sigma, eta, eta_err, used, paper, error_scaling
+    )
+    best = fit or paper_fit
+    ds = parameter_variables(fit, paper_fit, paper)
+    ds.update(state_point_variables(fc, phi, sigma, used, reasons, best))
+    jammed = (fc["status"].values & STATUS_JAMMED).astype(bool) | fc["jammed"].values.astype(bool)
+    thickening, flow_state = thickening_by_phi(
+        phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, thickening_mode, dst_sigmas
+    )
+    ds.update(thickening_variables(thickening, flow_state))
+    levels = thickening["levels"]
+    curves, s_curve = model_curves(levels, sigma, fit, paper_fit, n_curve)
+    ds.update(curves)
+    diagram, interior = flow_state_diagram(best, n_curve)
+    ds.update(diagram)
+    ds.update(flow_curve_variables(phi, sigma, eta, eta_err))
+    parameters = {
+        "paper": paper,
+        "thickening_sigma_min": sigma_min,
+        "thickening_sigma_max": sigma_max,
+        "thickening_mode": thickening_mode,
+        "dst_sigmas": dst_sigmas,
+        "error_scaling": error_scaling,
+        "on_failure": on_failure,
+    }
+    attrs = fit_attributes(fit, status, reason, paper_fit, paper_status, paper_reason, used, interior)
+    attrs["excluded_points"] = excluded_points(phi, sigma, reasons)
+    return meanfield_file(ds, levels, s_curve, parameters, history, attrs)
+
+
+# --------------------------------------------------------------------------- the two fits
+
+
+def meanfield_fit(phi, sigma, eta, eta_err, used, error_scaling, on_failure):
+    """The full five-parameter fit of the points `used` (paper Eqs. 6-8): (fit or None, status,
+    reason); with on_failure="error" a failed fit raises MeanFieldError with the reason."""
     fit, status, reason = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], None, error_scaling)
     if fit is None and not used.any():
         reason = f"all {len(phi)} state points are excluded (jammed, too few samples or non-finite)"
     if fit is None and on_failure == "error":
         raise mf.MeanFieldError(f"mean-field fit impossible: {reason}")
-    paper_fit, paper_status, paper_reason = _try_fit(
-        phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling
-    )
+    return fit, status, reason
 
+
+def paper_constant_fit(phi, sigma, eta, eta_err, used, paper, error_scaling):
+    """sigma*, alpha^0 and alpha^mu held at the paper's constants (`paper`), the two jamming
+    fractions fitted to the points `used`: (fit or None, status, reason)."""
+    return _try_fit(phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling)
+
+
+def parameter_variables(fit, paper_fit, paper) -> dict:
+    """The parameters of both fits with their errors (NaN for a failed fit; the paper fit's
+    parameters fall back on the paper's constants)."""
     dims_p = ("parameter",)
     nan5 = np.full(5, np.nan)
-    ds = {
+    return {
         "fit_parameters": (dims_p, fit.parameters if fit else nan5, {"units": "mixed (see parameter_units)"}),
         "fit_parameters_err": (dims_p, fit.err if fit else nan5, {"units": "mixed (see parameter_units)"}),
         "fit_covariance": (
@@ -128,24 +179,35 @@ def build_meanfield_dataset(
         ),
     }
 
-    # per state point: use in the fit, model value, flow state
-    best = fit or paper_fit
+
+def state_point_variables(fc, phi, sigma, used, reasons, best) -> dict:
+    """Per state point: its use in the fit (or why not), its run state and the model value of the
+    best fit (the full one, else the paper fit)."""
     model = np.full(len(phi), np.nan)
     model_err = np.full(len(phi), np.nan)
     if best is not None:
         model, model_err = mf.propagate(lambda q: mf.viscosity(phi, sigma, q), best)
         model = np.where(np.isfinite(model), model, np.nan)
-    ds["used_in_fit"] = (("state",), used.astype(np.int8), {"units": "1"})
-    ds["exclusion_reason"] = (("state",), np.array(reasons, dtype=object), {"units": "1"})
-    ds["run_state"] = run_state_variable(fc["status"].values)
-    ds["viscosity_model"] = (("state",), model, {"units": "eta0", "long_name": "fitted model at the point"})
-    ds["viscosity_model_err"] = (
-        ("state",),
-        np.where(np.isfinite(model), model_err, np.nan),
-        {"units": "eta0"},
-    )
+    return {
+        "used_in_fit": (("state",), used.astype(np.int8), {"units": "1"}),
+        "exclusion_reason": (("state",), np.array(reasons, dtype=object), {"units": "1"}),
+        "run_state": run_state_variable(fc["status"].values),
+        "viscosity_model": (("state",), model, {"units": "eta0", "long_name": "fitted model at the point"}),
+        "viscosity_model_err": (
+            ("state",),
+            np.where(np.isfinite(model), model_err, np.nan),
+            {"units": "eta0"},
+        ),
+    }
 
-    # thickening exponent and verdict per phi
+
+# --------------------------------------------------------------------------- beta per phi, DST verdicts
+
+
+def thickening_by_phi(phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, mode, dst_sigmas):
+    """Thickening exponent beta and DST verdict of each phi level, and the flow state of each point
+    (0 CST, 1 DST: on a DST branch, 2 jammed, 3 excluded). Returns (per-level arrays, levels
+    included, and flow_state)."""
     levels = np.unique(phi)
     beta = np.full(len(levels), np.nan)
     beta_err, beta_chi2 = beta.copy(), beta.copy()
@@ -154,11 +216,10 @@ def build_meanfield_dataset(
     verdict = np.full(len(levels), -1, np.int8)
     b_status, b_reason = [], []
     flow_state = np.where(used, 0, 3).astype(np.int8)
-    jammed = (fc["status"].values & STATUS_JAMMED).astype(bool) | fc["jammed"].values.astype(bool)
     flow_state[jammed] = 2
     for k, level in enumerate(levels):
         at = np.flatnonzero((phi == level) & used)
-        res = mf.thickening_exponent(sigma[at], eta[at], eta_err[at], sigma_min, sigma_max, thickening_mode)
+        res = mf.thickening_exponent(sigma[at], eta[at], eta_err[at], sigma_min, sigma_max, mode)
         branch = at[res["indices"]]
         beta[k], beta_err[k], beta_chi2[k], n_thick[k] = (
             res["beta"],
@@ -176,57 +237,74 @@ def build_meanfield_dataset(
             s_lo[k], s_hi[k] = sigma[branch].min(), sigma[branch].max()
         if verdict[k] >= 1:
             flow_state[branch] = 1
-    onset, onset_err = mf.dst_onset(levels, beta, beta_err)
-    dl = ("phi_level",)
-    ds.update(
-        {
-            "beta": (
-                dl,
-                beta,
-                {"units": "1", "long_name": "exponent of eta_r ~ sigma^beta on the thickening branch"},
-            ),
-            "beta_err": (dl, beta_err, {"units": "1"}),
-            "beta_chi2_reduced": (dl, beta_chi2, {"units": "1", "long_name": "NaN for two-point branches"}),
-            "thickening_points": (dl, n_thick, {"units": "1"}),
-            "beta_status": (
-                dl,
-                np.array(b_status, dtype=object),
-                {"units": "1", "values": " ".join(fitstatus.STATUSES)},
-            ),
-            "beta_status_reason": (dl, np.array(b_reason, dtype=object), {"units": "1"}),
-            "thickening_sigma_min": (dl, s_lo, {"units": "sigma0"}),
-            "thickening_sigma_max": (dl, s_hi, {"units": "sigma0"}),
-            "dst_verdict": (
-                dl,
-                verdict,
-                {"units": "1", "flag_values": [-1, 0, 1, 2], "flag_meanings": mf.VERDICT_MEANINGS},
-            ),
-            "phi_dst_onset": (
-                (),
-                onset,
-                {"units": "1", "long_name": "phi where beta = 1 (line through beta(phi))"},
-            ),
-            "phi_dst_onset_err": ((), onset_err, {"units": "1"}),
-            "flow_state": (
-                ("state",),
-                flow_state,
-                {"units": "1", "flag_values": [0, 1, 2, 3], "flag_meanings": FLOW_STATE_MEANINGS},
-            ),
-        }
-    )
+    per_level = dict(levels=levels, beta=beta, beta_err=beta_err, beta_chi2=beta_chi2, n_thick=n_thick)
+    per_level.update(s_lo=s_lo, s_hi=s_hi, verdict=verdict, b_status=b_status, b_reason=b_reason)
+    return per_level, flow_state
 
-    # model curves for Fig. 1 (NaN beyond the jamming line)
+
+def thickening_variables(th: dict, flow_state) -> dict:
+    """The variables of `thickening_by_phi`'s results, with the DST onset phi (beta = 1)."""
+    onset, onset_err = mf.dst_onset(th["levels"], th["beta"], th["beta_err"])
+    dl = ("phi_level",)
+    return {
+        "beta": (
+            dl,
+            th["beta"],
+            {"units": "1", "long_name": "exponent of eta_r ~ sigma^beta on the thickening branch"},
+        ),
+        "beta_err": (dl, th["beta_err"], {"units": "1"}),
+        "beta_chi2_reduced": (dl, th["beta_chi2"], {"units": "1", "long_name": "NaN for two-point branches"}),
+        "thickening_points": (dl, th["n_thick"], {"units": "1"}),
+        "beta_status": (
+            dl,
+            np.array(th["b_status"], dtype=object),
+            {"units": "1", "values": " ".join(fitstatus.STATUSES)},
+        ),
+        "beta_status_reason": (dl, np.array(th["b_reason"], dtype=object), {"units": "1"}),
+        "thickening_sigma_min": (dl, th["s_lo"], {"units": "sigma0"}),
+        "thickening_sigma_max": (dl, th["s_hi"], {"units": "sigma0"}),
+        "dst_verdict": (
+            dl,
+            th["verdict"],
+            {"units": "1", "flag_values": [-1, 0, 1, 2], "flag_meanings": mf.VERDICT_MEANINGS},
+        ),
+        "phi_dst_onset": (
+            (),
+            onset,
+            {"units": "1", "long_name": "phi where beta = 1 (line through beta(phi))"},
+        ),
+        "phi_dst_onset_err": ((), onset_err, {"units": "1"}),
+        "flow_state": (
+            ("state",),
+            flow_state,
+            {"units": "1", "flag_values": [0, 1, 2, 3], "flag_meanings": FLOW_STATE_MEANINGS},
+        ),
+    }
+
+
+# --------------------------------------------------------------------------- Fig. 1 curves, Fig. 2 diagram
+
+
+def model_curves(levels, sigma, fit, paper_fit, n_curve):
+    """eta_r(sigma) of both fits at each phi level over the measured stresses (x 1/2 to x 2) for
+    Fig. 1, NaN beyond the jamming line: (variables, the stresses)."""
     lo, hi = sigma.min(), sigma.max()
     s_curve = np.geomspace(lo / 2, hi * 2, n_curve)
+    out = {}
     for name, res in (("viscosity_curve", fit), ("viscosity_curve_paper", paper_fit)):
         val = err = np.full((len(levels), n_curve), np.nan)
         if res is not None:
             val, err = mf.propagate(lambda q: mf.viscosity(levels[:, None], s_curve[None, :], q), res)
             val, err = np.where(np.isfinite(val), val, np.nan), np.where(np.isfinite(val), err, np.nan)
-        ds[name] = (("phi_level", "sigma_curve"), val, {"units": "eta0"})
-        ds[f"{name}_err"] = (("phi_level", "sigma_curve"), err, {"units": "eta0"})
+        out[name] = (("phi_level", "sigma_curve"), val, {"units": "eta0"})
+        out[f"{name}_err"] = (("phi_level", "sigma_curve"), err, {"units": "eta0"})
+    return out, s_curve
 
-    # state diagram (Fig. 2)
+
+def flow_state_diagram(best, n_curve):
+    """The flow-state diagram of Fig. 2 from the best fit: the DST envelope, the shear-jamming line
+    and the critical point phi_C (with sigma_C, phi_J^mu, phi_J^0), NaN without a fit.
+    Returns (variables, whether phi_C is interior to the searched range)."""
     x = np.geomspace(1e-3, 1e2, n_curve)
     env_phi = env_sig = env_err = np.full(n_curve, np.nan)
     sj_phi = sj_sig = sj_err = np.full(n_curve, np.nan)
@@ -245,60 +323,72 @@ def build_meanfield_dataset(
         crit_sigma, crit_sigma_err = mf.propagate(lambda r: np.array(mf.critical_point(r)[1]), best)
     else:
         crit_sigma = crit_sigma_err = np.nan
-    ds.update(
-        {
-            "envelope_phi": (
-                ("envelope_point",),
-                env_phi,
-                {"units": "1", "long_name": "DST envelope d gammadot/d sigma = 0"},
-            ),
-            "envelope_phi_err": (("envelope_point",), env_err, {"units": "1", "long_name": "at fixed sigma"}),
-            "envelope_sigma": (("envelope_point",), env_sig, {"units": "sigma0"}),
-            "jamming_phi": (
-                ("jamming_point",),
-                sj_phi,
-                {"units": "1", "long_name": "shear jamming phi_m(sigma) = phi"},
-            ),
-            "jamming_sigma": (("jamming_point",), sj_sig, {"units": "sigma0"}),
-            "jamming_sigma_err": (
-                ("jamming_point",),
-                sj_err,
-                {"units": "sigma0", "long_name": "at fixed phi"},
-            ),
-            "phi_C": ((), crit[0], {"units": "1", "long_name": "minimum phi of the DST envelope"}),
-            "phi_C_err": ((), crit_err[0], {"units": "1"}),
-            "sigma_C": ((), float(crit_sigma), {"units": "sigma0", "long_name": "stress at phi_C"}),
-            "sigma_C_err": ((), float(crit_sigma_err), {"units": "sigma0"}),
-            "phi_J_mu": ((), crit[1], {"units": "1"}),
-            "phi_J_mu_err": ((), crit_err[1], {"units": "1"}),
-            "phi_J_0": ((), crit[2], {"units": "1"}),
-            "phi_J_0_err": ((), crit_err[2], {"units": "1"}),
-            "phi": (("state",), phi, {"units": "1"}),
-            "sigma": (("state",), sigma, {"units": "sigma0"}),
-            "viscosity": (("state",), eta, {"units": "eta0"}),
-            "viscosity_err": (("state",), eta_err, {"units": "eta0"}),
-        }
-    )
+    return {
+        "envelope_phi": (
+            ("envelope_point",),
+            env_phi,
+            {"units": "1", "long_name": "DST envelope d gammadot/d sigma = 0"},
+        ),
+        "envelope_phi_err": (("envelope_point",), env_err, {"units": "1", "long_name": "at fixed sigma"}),
+        "envelope_sigma": (("envelope_point",), env_sig, {"units": "sigma0"}),
+        "jamming_phi": (
+            ("jamming_point",),
+            sj_phi,
+            {"units": "1", "long_name": "shear jamming phi_m(sigma) = phi"},
+        ),
+        "jamming_sigma": (("jamming_point",), sj_sig, {"units": "sigma0"}),
+        "jamming_sigma_err": (
+            ("jamming_point",),
+            sj_err,
+            {"units": "sigma0", "long_name": "at fixed phi"},
+        ),
+        "phi_C": ((), crit[0], {"units": "1", "long_name": "minimum phi of the DST envelope"}),
+        "phi_C_err": ((), crit_err[0], {"units": "1"}),
+        "sigma_C": ((), float(crit_sigma), {"units": "sigma0", "long_name": "stress at phi_C"}),
+        "sigma_C_err": ((), float(crit_sigma_err), {"units": "sigma0"}),
+        "phi_J_mu": ((), crit[1], {"units": "1"}),
+        "phi_J_mu_err": ((), crit_err[1], {"units": "1"}),
+        "phi_J_0": ((), crit[2], {"units": "1"}),
+        "phi_J_0_err": ((), crit_err[2], {"units": "1"}),
+    }, interior
+
+
+# --------------------------------------------------------------------------- the file
+
+
+def flow_curve_variables(phi, sigma, eta, eta_err) -> dict:
+    """The flow curve the fit is of (the state points' phi, sigma and eta_r with its error)."""
+    return {
+        "phi": (("state",), phi, {"units": "1"}),
+        "sigma": (("state",), sigma, {"units": "sigma0"}),
+        "viscosity": (("state",), eta, {"units": "eta0"}),
+        "viscosity_err": (("state",), eta_err, {"units": "eta0"}),
+    }
+
+
+def meanfield_file(variables, levels, s_curve, parameters, history, attrs) -> xr.Dataset:
+    """meanfield.nc's dataset: the variables on their coordinates, the global attributes (the
+    stage's parameters) and then the fits' attributes `attrs`."""
     coords = {
         "parameter": list(mf.PARAMETERS),
         "parameter_b": list(mf.PARAMETERS),
         "phi_level": ("phi_level", levels, {"units": "1"}),
         "sigma_curve": ("sigma_curve", s_curve, {"units": "sigma0"}),
     }
-    out = xr.Dataset(ds, coords=coords)
-    parameters = {
-        "paper": paper,
-        "thickening_sigma_min": sigma_min,
-        "thickening_sigma_max": sigma_max,
-        "thickening_mode": thickening_mode,
-        "dst_sigmas": dst_sigmas,
-        "error_scaling": error_scaling,
-        "on_failure": on_failure,
-    }
+    out = xr.Dataset(variables, coords=coords)
     out.attrs.update(
         global_attrs("forcespace mean-field fit and flow-state diagram", parameters, None, history)
     )
-    out.attrs.update(
+    out.attrs.update(attrs)
+    return out
+
+
+# --------------------------------------------------------------------------- global attributes
+
+
+def fit_attributes(fit, status, reason, paper_fit, paper_status, paper_reason, used, interior) -> dict:
+    """Status, reason and quality of both fits, and which one the diagram comes from."""
+    return dict(
         fit_status=status,
         fit_status_reason=reason or "none",
         fit_note="; ".join(fit.notes) if fit else f"no fit: {reason}",
@@ -312,9 +402,12 @@ def build_meanfield_dataset(
         paper_fit_chi2_reduced=paper_fit.chi2_reduced if paper_fit else math.nan,
         diagram_source="fit" if fit else ("paper fit" if paper_fit else "none"),
         phi_C_interior=int(interior),
-        excluded_points="; ".join(
-            f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r
-        )
-        or "none",
     )
-    return out
+
+
+def excluded_points(phi, sigma, reasons) -> str:
+    """'phi=.. sigma=..: reason' of every point left out of the fit, or 'none'."""
+    return (
+        "; ".join(f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r)
+        or "none"
+    )
