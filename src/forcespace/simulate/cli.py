@@ -10,7 +10,8 @@ import numpy as np
 
 from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
-from forcespace.simulate.lfdem import import_conf, import_lfdem
+from forcespace.simulate.lfdem_conf import import_conf
+from forcespace.simulate.lfdem_import import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 
 
