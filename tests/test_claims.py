@@ -33,8 +33,8 @@ from forcespace.clusters.mst import mean_curves
 from forcespace.configdoc import SCHEMA
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, write_dataset
-from forcespace.potential.fit import lj_gauss
 from forcespace.potential.fourier import hankel0, lowq_fit
+from forcespace.potential.model import MODEL
 from forcespace.rheology.pdf import shear_rate_distribution
 
 CFG = Settings()
@@ -321,7 +321,7 @@ def test_jammed_runs_and_few_snapshots_are_left_out_and_named():
 
 def _potential_dataset(phi, sigma, amplitude, rng, c2=(1.0, 0.1), status="ok"):
     h = np.arange(0.025, 5.0, 0.05)
-    V = lj_gauss(h, 1.0, 1.1, amplitude, 2.0, 0.15)
+    V = MODEL.V(h, 1.0, 1.1, amplitude, 2.0, 0.15)
     V_err = np.full(h.size, 0.03)
     V = V + V_err * rng.standard_normal(h.size)
     params = np.array([1.0, 1.1, amplitude, 2.0, 0.15])
@@ -365,7 +365,7 @@ def test_shoulder_bootstrap_error_matches_the_scatter_of_independent_replicas():
     h = np.arange(0.025, 5.0, 0.05)
     values, errors = [], []
     for k in range(40):
-        V = lj_gauss(h, 1.0, 1.1, 0.3, 2.0, 0.15) + 0.03 * rng.standard_normal(h.size)
+        V = MODEL.V(h, 1.0, 1.1, 0.3, 2.0, 0.15) + 0.03 * rng.standard_normal(h.size)
         res = st.shoulder_excess(h, V, np.full(h.size, 0.03), 1.0, 4.0, (1.7, 2.3), n_boot=40, seed=k)
         values.append(res["excess"])
         errors.append(res["excess_err"])

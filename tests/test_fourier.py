@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 from scipy import integrate, special
 
-from forcespace.potential.fit import lj_gauss, lj_gauss_derivative
 from forcespace.potential.fourier import (
     analyse,
     hankel0,
@@ -15,6 +14,7 @@ from forcespace.potential.fourier import (
     transform_fit,
     well_minimum,
 )
+from forcespace.potential.model import MODEL
 
 PARAMS = np.array([1.2, 1.0, 0.6, 2.0, 0.3])  # eps, s, A, h0, w: the paper's kind of potential
 CUT = 4.0
@@ -36,12 +36,12 @@ def test_disk_pair_with_breakpoint():
 
 def test_regularised_potential():
     V_reg, h_m = regularised(PARAMS, CUT)
-    assert abs(lj_gauss_derivative(h_m, *PARAMS)) < 1e-6  # h_m is the well minimum
+    assert abs(MODEL.dV_dh(h_m, *PARAMS)) < 1e-6  # h_m is the well minimum
     assert h_m == pytest.approx(2 ** (1 / 6) * PARAMS[1], rel=0.02)  # the bump barely moves it
-    v_m, v_c = lj_gauss(h_m, *PARAMS), lj_gauss(CUT, *PARAMS)
+    v_m, v_c = MODEL.V(h_m, *PARAMS), MODEL.V(CUT, *PARAMS)
     h = np.array([0.0, 0.3, h_m - 1e-9, h_m, 2.0, CUT - 1e-9, CUT, 7.0])
     np.testing.assert_allclose(
-        V_reg(h), [v_m - v_c] * 4 + [lj_gauss(2.0, *PARAMS) - v_c, 0.0, 0.0, 0.0], atol=1e-7
+        V_reg(h), [v_m - v_c] * 4 + [MODEL.V(2.0, *PARAMS) - v_c, 0.0, 0.0, 0.0], atol=1e-7
     )
 
 

@@ -8,7 +8,8 @@ import pytest
 from forcespace.cli import main
 from forcespace.errors import ContractError, UserError
 from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters, well
-from forcespace.md.table import lj_gauss, read_table
+from forcespace.md.table import read_table
+from forcespace.potential.model import MODEL
 from tests.test_md_table import KNOWN, write_potential
 
 
@@ -38,9 +39,9 @@ def test_input_has_the_protocol_and_its_parameters(tmp_path):
     assert meta["fit_parameters"] == KNOWN and meta["n_particles"] == [1000, 4000]
     # the well depth sets the temperature scale: compare with a dense grid and F(r_well) = 0
     r = np.linspace(0.6, 4.0, 400001)
-    v, _ = lj_gauss(r, **KNOWN)
+    v = MODEL.V(r, **KNOWN)
     assert meta["eps_well"] == pytest.approx(-v.min(), rel=1e-9)
-    assert lj_gauss(meta["r_well"], **KNOWN)[1] == pytest.approx(0.0, abs=1e-9)
+    assert MODEL.force(meta["r_well"], **KNOWN) == pytest.approx(0.0, abs=1e-9)
     # LJ minimum at 2^(1/6) s, lifted by the Gaussian's tail there
     lj_min = 2 ** (1 / 6)
     assert meta["r_well"] == pytest.approx(lj_min, abs=5e-3)
@@ -48,7 +49,7 @@ def test_input_has_the_protocol_and_its_parameters(tmp_path):
     assert "T_hi equal 2*v_eps_well" in text
     rr, e, f = read_table(table_path, "FORCESPACE")
     assert rr[0] == pytest.approx(0.6) and rr[-1] == pytest.approx(4.0) and e[-1] == 0.0
-    assert meta["energy_shift"] == pytest.approx(lj_gauss(4.0, **KNOWN)[0], rel=1e-12)
+    assert meta["energy_shift"] == pytest.approx(MODEL.V(4.0, **KNOWN), rel=1e-12)
 
 
 def test_well_of_the_pure_lj_model():
@@ -146,4 +147,4 @@ def test_potential_stage_output_feeds_lammps_input(tmp_path):
         fit = dict(zip(map(str, ds["parameter"].values), ds["fit_parameters"].values.tolist(), strict=True))
     meta = read_input_parameters(tmp_path / "md" / "in.lmp")
     assert meta["fit_parameters"] == pytest.approx(fit, rel=1e-15)
-    assert meta["eps_well"] == pytest.approx(-lj_gauss(meta["r_well"], **fit)[0], rel=1e-12)
+    assert meta["eps_well"] == pytest.approx(-MODEL.V(meta["r_well"], **fit), rel=1e-12)

@@ -14,15 +14,8 @@ import xarray as xr
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, write_dataset
 from forcespace.md.runner import run_lammps
-from forcespace.md.table import (
-    PARAMETERS,
-    grid,
-    linear_interpolation_bound,
-    lj_gauss,
-    read_table,
-    tabulate,
-    write_table,
-)
+from forcespace.md.table import grid, linear_interpolation_bound, read_table, tabulate, write_table
+from forcespace.potential.model import MODEL
 
 #: the synthetic potential of known parameters used by all md tests
 KNOWN = {"eps": 1.0, "s": 1.0, "A": 0.5, "h0": 2.0, "w": 0.3}
@@ -32,9 +25,9 @@ R_MIN, CUTOFF = 0.6, 4.0
 def write_potential(path, phi=0.76, sigma=2.0, **params):
     """A potential.nc following the contract (fit of the LJ + Gauss model with known parameters)."""
     p = {**KNOWN, **params}
-    values = np.array([p[k] for k in PARAMETERS], dtype=float)
+    values = np.array([p[k] for k in MODEL.names], dtype=float)
     h = np.linspace(1.1, 5.0, 40)
-    v, _ = lj_gauss(h, *values)
+    v = MODEL.V(h, *values)
     ds = xr.Dataset(
         {
             "g": ("h", np.exp(-v), {"units": "1"}),
@@ -47,8 +40,8 @@ def write_potential(path, phi=0.76, sigma=2.0, **params):
         },
         coords={
             "h": ("h", h, {"units": "F0*sigma_xy/sigma0"}),
-            "parameter": ("parameter", list(PARAMETERS), {"units": "1"}),
-            "parameter_b": ("parameter_b", list(PARAMETERS), {"units": "1"}),
+            "parameter": ("parameter", list(MODEL.names), {"units": "1"}),
+            "parameter_b": ("parameter_b", list(MODEL.names), {"units": "1"}),
         },
         attrs={**global_attrs("synthetic potential", p, 1, "test"), "phi": phi, "sigma": sigma, "l_bin": 1.1},
     )
@@ -57,22 +50,23 @@ def write_potential(path, phi=0.76, sigma=2.0, **params):
 
 
 def _model(r):
-    return lj_gauss(r, **KNOWN)
+    return MODEL.energy_force(r, **KNOWN)
 
 
-def test_model_matches_the_potential_module_and_its_own_derivative():
-    """Two independent implementations of V, and F = -dV/dr against a central difference."""
-    potential = pytest.importorskip("forcespace.potential.fit")
+def test_tabulated_pair_is_the_model_and_minus_its_derivative():
+    """The (V, F) pair the table is made of is the model's V and -dV/dr, exactly, and F = -dV/dr
+    against a central difference."""
     r = np.linspace(0.7, 4.5, 301)
     v, f = _model(r)
-    np.testing.assert_allclose(v, potential.lj_gauss(r, **KNOWN), rtol=1e-13, atol=1e-15)
-    np.testing.assert_allclose(f, -potential.lj_gauss_derivative(r, **KNOWN), rtol=1e-12, atol=1e-14)
+    np.testing.assert_array_equal(v, MODEL.V(r, **KNOWN))
+    np.testing.assert_array_equal(f, -MODEL.dV_dh(r, **KNOWN))
+    np.testing.assert_array_equal(f, MODEL.force(r, **KNOWN))
     h = 1e-5
     numeric = -(_model(r + h)[0] - _model(r - h)[0]) / (2 * h)
     # central difference error h^2/6 |V'''|; |V'''| < 1e6 on [0.7, 4.5] for these parameters
     np.testing.assert_allclose(f, numeric, atol=1e6 * h**2 / 6 + 1e-8)
     # the LJ part alone: minimum -eps at 2^(1/6) s
-    v_lj, f_lj = lj_gauss(2 ** (1 / 6), 1.0, 1.0, 0.0, 2.0, 0.3)
+    v_lj, f_lj = MODEL.energy_force(2 ** (1 / 6), 1.0, 1.0, 0.0, 2.0, 0.3)
     assert v_lj == pytest.approx(-1.0, abs=1e-14) and f_lj == pytest.approx(0.0, abs=1e-12)
 
 

@@ -8,17 +8,8 @@ from scipy import stats
 from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.potential.fit import (
-    PARAMETERS,
-    FitError,
-    fit_lj_gauss,
-    lj_gauss,
-    lj_gauss_derivative,
-    lj_gauss_jacobian,
-    read_potential,
-    scaled_curve,
-    v_from_g,
-)
+from forcespace.potential.fit import PARAMETERS, FitError, fit_lj_gauss, read_potential, v_from_g
+from forcespace.potential.model import MODEL
 from tests.support.lfdem import lfdem_sample
 from tests.test_coarse import make_tiles
 
@@ -28,27 +19,6 @@ UPPER = [20.0, 3.0, 5.0, 5.0, 2.0]
 H = np.arange(1.0, 5.0, 0.05) + 0.025
 # noise like a bootstrap error of g: relative error of g grows where pairs are rare
 ERR = 0.03 + 0.02 * np.exp(-(H - 1.0))
-
-
-def test_derivative_and_jacobian_by_finite_differences():
-    h = np.linspace(0.9, 4.0, 50)
-    d = 1e-6
-    fd = (lj_gauss(h + d, *TRUE) - lj_gauss(h - d, *TRUE)) / (2 * d)
-    np.testing.assert_allclose(lj_gauss_derivative(h, *TRUE), fd, rtol=1e-6, atol=1e-7)
-    J = lj_gauss_jacobian(h, *TRUE)
-    for k in range(5):
-        p, m = TRUE.copy(), TRUE.copy()
-        p[k] += d
-        m[k] -= d
-        np.testing.assert_allclose(
-            J[:, k], (lj_gauss(h, *p) - lj_gauss(h, *m)) / (2 * d), rtol=1e-5, atol=1e-7
-        )
-    # the LJ part alone: minimum -eps at 2^(1/6) s, zero at s
-    lj = TRUE.copy()
-    lj[2] = 0
-    assert lj_gauss(2 ** (1 / 6) * lj[1], *lj) == pytest.approx(-lj[0])
-    assert lj_gauss(lj[1], *lj) == pytest.approx(0.0, abs=1e-14)
-    np.testing.assert_allclose(scaled_curve([2 ** (1 / 6)], lj), [-1.0])
 
 
 def test_v_from_g():
@@ -69,7 +39,7 @@ def test_fit_recovers_parameters_within_two_standard_errors():
     n = 60
     pulls, chi2 = [], []
     for _ in range(n):
-        res = _fit(lj_gauss(H, *TRUE) + rng.normal(0, ERR))
+        res = _fit(MODEL.V(H, *TRUE) + rng.normal(0, ERR))
         pulls.append((res.params - TRUE) / res.errors)
         chi2.append(res.chi2_reduced * res.dof)
     pulls = np.array(pulls)
@@ -90,14 +60,14 @@ def test_no_bump_gives_amplitude_consistent_with_zero():
     lj[2] = 0.0
     amps, delta, delta_bump = [], [], []
     for _ in range(20):
-        res = _fit(lj_gauss(H, *lj) + rng.normal(0, ERR))  # converges: no FitError
+        res = _fit(MODEL.V(H, *lj) + rng.normal(0, ERR))  # converges: no FitError
         assert np.all(np.isfinite(res.errors))
         assert (
             abs(res.params[0] - lj[0]) < 3 * res.errors[0] and abs(res.params[1] - lj[1]) < 3 * res.errors[1]
         )
         amps.append(res.params[2])
         delta.append(res.extra["bump_delta_chi2"])
-        delta_bump.append(_fit(lj_gauss(H, *TRUE) + rng.normal(0, ERR)).extra["bump_delta_chi2"])
+        delta_bump.append(_fit(MODEL.V(H, *TRUE) + rng.normal(0, ERR)).extra["bump_delta_chi2"])
     assert abs(np.mean(amps)) < 3 * np.std(amps, ddof=1) / np.sqrt(len(amps))
     assert np.median(delta) < stats.chi2(3).ppf(0.95)
     assert min(delta_bump) > 100
@@ -107,7 +77,7 @@ def test_h0_starts_escape_a_wrong_bump_position():
     """Started with the bump far from the true one, a single fit sticks in a local minimum
     (chi^2_red >> 1); extra starts of h0 over the fit range find the true bump."""
     rng = np.random.default_rng(3)
-    V = lj_gauss(H, *TRUE) + rng.normal(0, ERR)
+    V = MODEL.V(H, *TRUE) + rng.normal(0, ERR)
     wrong = (1.0, 1.1, 0.3, 4.5, 0.1)
     stuck = _fit(V, p0=wrong)
     res = _fit(V, p0=wrong, h0_starts=1.0 + 4.0 * (np.arange(4) + 0.5) / 4)
@@ -117,7 +87,7 @@ def test_h0_starts_escape_a_wrong_bump_position():
 
 
 def test_non_converging_fit_names_the_state_point():
-    V = lj_gauss(H, *TRUE)
+    V = MODEL.V(H, *TRUE)
     with pytest.raises(FitError, match="phi=0.8 sigma=10.*did not converge"):
         fit_lj_gauss(
             H,
@@ -187,7 +157,7 @@ def test_stage_writes_the_contract(stage_files):
     np.testing.assert_allclose(C, C.T, atol=1e-12 * np.abs(C).max())
     assert np.all(np.linalg.eigvalsh(C) > -1e-10 * np.abs(C).max())
     np.testing.assert_allclose(np.sqrt(np.diag(C)), ds["fit_parameters_err"].values)
-    np.testing.assert_allclose(ds["V_fit"].values, lj_gauss(ds["h"].values, *ds["fit_parameters"].values))
+    np.testing.assert_allclose(ds["V_fit"].values, MODEL.V(ds["h"].values, *ds["fit_parameters"].values))
     ok = ds["g"].values > 0
     np.testing.assert_allclose(ds["V"].values[ok], -np.log(ds["g"].values[ok]))
     assert ds["q_min"].attrs["units"] and "WCA" in ds.attrs["fourier_core"]

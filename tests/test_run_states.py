@@ -13,7 +13,8 @@ import pytest
 
 from forcespace import fitstatus
 from forcespace.io import write_dataset
-from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, lj_gauss, select_model
+from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, select_model
+from forcespace.potential.model import MODEL
 from forcespace.potential.plot import plot_potential
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import RUN_STATES, build_flowcurve_dataset
@@ -151,7 +152,7 @@ def _fit(V, e, lower=(1e-3, 0.5, -20, 0.5, 0.05), upper=(50, 5, 20, 8, 3)):
 
 
 def test_potential_without_bump_gives_the_well_only_model_ok():
-    V, e = _noisy(lj_gauss(H, *WELL, 0.0, np.nan, np.nan), seed=1)
+    V, e = _noisy(MODEL.V(H, *WELL, 0.0, np.nan, np.nan), seed=1)
     fit, model, status, reason, significance = _fit(V, e)
     assert model == MODEL_WELL and status == fitstatus.OK, reason
     assert fit.params[2] == 0 and np.isnan(fit.params[3]) and np.isnan(fit.params[4])
@@ -161,7 +162,7 @@ def test_potential_without_bump_gives_the_well_only_model_ok():
 
 
 def test_potential_with_a_clear_bump_keeps_it():
-    V, e = _noisy(lj_gauss(H, *WELL, 0.6, 2.0, 0.25), seed=2)
+    V, e = _noisy(MODEL.V(H, *WELL, 0.6, 2.0, 0.25), seed=2)
     fit, model, status, reason, _ = _fit(V, e)
     assert model == MODEL_FULL and status == fitstatus.OK, reason
     assert abs(fit.params[2] - 0.6) < 4 * fit.errors[2]
@@ -169,7 +170,7 @@ def test_potential_with_a_clear_bump_keeps_it():
 
 def test_potential_bump_at_a_bound_is_not_ok_and_names_it():
     """A bump centred at 3.0 with h0 bounded above at 2.4: the optimum sits on the bound."""
-    V, e = _noisy(lj_gauss(H, *WELL, 0.8, 3.0, 0.3), seed=3)
+    V, e = _noisy(MODEL.V(H, *WELL, 0.8, 3.0, 0.3), seed=3)
     fit, model, status, reason, _ = _fit(V, e, upper=(50, 5, 20, 2.4, 3))
     assert model == MODEL_FULL
     assert status == fitstatus.AT_BOUND and "h0" in reason
@@ -180,7 +181,7 @@ def test_potential_figure_draws_well_only_and_non_ok(tmp_path):
 
     rows = []
     for k, (model, status) in enumerate(((MODEL_WELL, "ok"), (MODEL_FULL, "at_bound"))):
-        V = lj_gauss(H, *WELL, 0.0 if model == MODEL_WELL else 0.5, 2.0, 0.3)
+        V = MODEL.V(H, *WELL, 0.0 if model == MODEL_WELL else 0.5, 2.0, 0.3)
         p = [*WELL, 0.0, np.nan, np.nan] if model == MODEL_WELL else [*WELL, 0.5, 2.0, 0.3]
         ds = xr.Dataset(
             {
@@ -189,7 +190,7 @@ def test_potential_figure_draws_well_only_and_non_ok(tmp_path):
                 "V_fit": ("h", V),
                 "fit_parameters": ("parameter", p),
                 "fit_parameters_err": ("parameter", [0.1, 0.01, 0.0, np.nan, np.nan]),
-                "V_scaled": ("x", lj_gauss(np.linspace(0.9, 4, 20), *p) / WELL[0]),
+                "V_scaled": ("x", MODEL.V(np.linspace(0.9, 4, 20), *p) / WELL[0]),
             },
             coords={"h": H, "x": np.linspace(0.9, 4, 20)},
             attrs={

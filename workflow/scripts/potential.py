@@ -2,10 +2,13 @@
 
 from _common import logged, run_stage
 
+from forcespace.potential.model import MODEL
+
 pot = snakemake.params.potential
 
 
 def five(values):
+    """One value per model parameter (eps, s, A, h0, w), comma-separated; None is 'auto'."""
     return ",".join("auto" if v is None else str(v) for v in values)
 
 
@@ -21,9 +24,9 @@ with logged(snakemake):
             "--bootstrap-seed", pot["bootstrap_seed"],
             *(["--fit-h-min", fit["h_min"]] if fit["h_min"] is not None else []),
             "--fit-h-max", fit["h_max"],
-            "--p0", five(fit["initial"][k] for k in ("eps", "s", "A", "h0", "w")),
-            "--lower", five(fit["lower"][k] for k in ("eps", "s", "A", "h0", "w")),
-            "--upper", five(fit["upper"][k] for k in ("eps", "s", "A", "h0", "w")),
+            "--p0", five(fit["initial"][k] for k in MODEL.names),
+            "--lower", five(fit["lower"][k] for k in MODEL.names),
+            "--upper", five(fit["upper"][k] for k in MODEL.names),
             "--max-evaluations", fit["max_evaluations"],
             "--h0-starts", fit["h0_starts"],
             "--bump-delta-chi2-min", fit["bump_delta_chi2_min"],

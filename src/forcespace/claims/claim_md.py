@@ -15,6 +15,7 @@ from forcespace.claims.verdict import (
     bounded,
     unresolved,
 )
+from forcespace.potential.model import MODEL
 
 # --------------------------------------------------------------------------- (g)
 
@@ -50,7 +51,7 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
     ((ka, (a, pa)), (kb, (b, pb))) = pairs[-1]
     fits = [
         f"{label(*k)}: potential fit {ds.attrs.get('potential_fit_status', 'ok')} "
-        f"({ds.attrs.get('potential_fit_model', 'lj_gauss')})"
+        f"({ds.attrs.get('potential_fit_model', MODEL.full)})"
         for k, ds in ((ka, a), (kb, b))
     ]
     jammed = [label(*k) for k in (ka, kb) if k in inp.jammed()]

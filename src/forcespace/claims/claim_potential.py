@@ -20,6 +20,7 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
+from forcespace.potential.model import MODEL
 from forcespace.units import HEIGHT_UNIT
 
 # --------------------------------------------------------------------------- (e)
@@ -45,9 +46,9 @@ def _amplitude(ds) -> str:
     k = [str(p) for p in ds["parameter"].values].index("A")
     full = "full_fit_parameters" if "full_fit_parameters" in ds else "fit_parameters"
     a, e = float(ds[full].values[k]), float(ds[f"{full}_err"].values[k])
-    model = ds.attrs.get("fit_model", "lj_gauss")
+    model = ds.attrs.get("fit_model", MODEL.full)
     status = ds.attrs.get("fit_status", "ok")
-    chosen = "well only, bump not significant" if model == "lj" else "LJ + Gaussian"
+    chosen = "well only, bump not significant" if model == MODEL.well else "LJ + Gaussian"
     return f"fit A {a:.3g} ± {e:.2g} (model {chosen}, status {status})"
 
 

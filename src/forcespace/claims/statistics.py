@@ -11,7 +11,7 @@ import math
 import numpy as np
 from scipy import optimize
 
-from forcespace.potential.fit import lj_gauss
+from forcespace.potential.model import MODEL
 
 # --------------------------------------------------------------------------- (b) strain-rate PDFs
 
@@ -191,9 +191,9 @@ def plateau_length(s, n, dn_ds, n_err, dn_ds_err, s_min, s_max, rate_fraction) -
 
 
 def _fit_well(h, V, V_err, p0):
-    """LJ well 4 eps [(s/h)^12 - (s/h)^6] fitted to (h, V +- V_err): (eps, s)."""
+    """The LJ well alone (`MODEL.well_V`, A = 0) fitted to (h, V +- V_err): (eps, s)."""
     res = optimize.least_squares(
-        lambda p: (lj_gauss(h, p[0], p[1], 0.0, 1.0, 1.0) - V) / V_err,
+        lambda p: (MODEL.well_V(h, p[0], p[1]) - V) / V_err,
         p0,
         bounds=([1e-6, 1e-3], [np.inf, np.inf]),
         method="trf",
@@ -232,7 +232,7 @@ def shoulder_excess(h, V, V_err, fit_h_min, fit_h_max, window, n_boot=200, seed=
 
     def excess(v_out, v_in):
         eps, s = _fit_well(ho, v_out, eo, p0)
-        return float(np.sum(w * (v_in - lj_gauss(hi, eps, s, 0.0, 1.0, 1.0))) / w.sum()), eps, s
+        return float(np.sum(w * (v_in - MODEL.well_V(hi, eps, s))) / w.sum()), eps, s
 
     value, eps, s = excess(V[outside], V[inside])
     rng = np.random.default_rng(seed)

@@ -22,7 +22,8 @@ from scipy.optimize import brentq
 
 from forcespace.errors import ContractError, UserError
 from forcespace.io import check_writable, open_dataset
-from forcespace.md.table import PARAMETERS, lj_gauss, tabulate, write_table
+from forcespace.md.table import tabulate, write_table
+from forcespace.potential.model import MODEL
 
 TABLE_KEYWORD = "FORCESPACE"
 #: random insertion keeps centres this far apart (in s) before the minimisation
@@ -66,14 +67,14 @@ def read_potential(path) -> dict:
     if "fit_parameters" not in ds or ds["fit_parameters"].dims != ("parameter",):
         raise ContractError(path, "fit_parameters", "is missing or not on dimension 'parameter'")
     values = ds["fit_parameters"].values
-    well_only = str(ds.attrs.get("fit_model", "lj_gauss")) == "lj"  # A = 0; h0, w undefined (NaN)
+    well_only = str(ds.attrs.get("fit_model", MODEL.full)) == MODEL.well  # A = 0; h0, w undefined (NaN)
     if not np.all(np.isfinite(values[:2] if well_only else values)):
         raise ContractError(path, "fit_parameters", f"contains non-finite values {values}")
     names = [str(p) for p in ds["parameter"].values]
-    missing = [p for p in PARAMETERS if p not in names]
+    missing = [p for p in MODEL.names if p not in names]
     if missing:
         raise ContractError(path, "parameter", f"lacks fit parameters {missing} (has {names})")
-    params = {p: float(ds["fit_parameters"].sel(parameter=p)) for p in PARAMETERS}
+    params = {p: float(ds["fit_parameters"].sel(parameter=p)) for p in MODEL.names}
     for p in ("s",) if well_only else ("s", "w"):
         if not params[p] > 0:
             raise ContractError(path, "fit_parameters", f"{p} = {params[p]} must be > 0")
@@ -85,7 +86,7 @@ def read_potential(path) -> dict:
         "sigma": ds.attrs.get("sigma"),
         "path": str(path),
         "fit_status": status,
-        "fit_model": "lj" if well_only else "lj_gauss",
+        "fit_model": MODEL.well if well_only else MODEL.full,
     }
 
 
@@ -96,15 +97,15 @@ def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
     an end of the range is returned as is).
     """
     r = np.linspace(r_lo, r_hi, 20001)
-    v, _ = lj_gauss(r, **params)
+    v = MODEL.V(r, **params)
     k = int(np.argmin(v))
     lo, hi = r[max(k - 1, 0)], r[min(k + 1, len(r) - 1)]
 
     def force(x):
-        return float(lj_gauss(x, **params)[1])
+        return float(MODEL.force(x, **params))
 
     x = brentq(force, lo, hi, xtol=1e-14) if force(lo) * force(hi) < 0 else float(r[k])
-    return float(x), float(-lj_gauss(x, **params)[0])
+    return float(x), float(-MODEL.V(x, **params))
 
 
 def check_parameters(p: MDParameters, s: float) -> None:
@@ -146,7 +147,7 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     if not r_min < p.cutoff:
         raise UserError(f"md table_r_min * s = {r_min:g} must be below the cutoff {p.cutoff:g}")
     r_well, depth = well(params, r_min, p.cutoff)
-    v_cut, f_cut = (float(a[0]) for a in lj_gauss(np.array([p.cutoff]), **params))
+    v_cut, f_cut = (float(a[0]) for a in MODEL.energy_force(np.array([p.cutoff]), **params))
     at_edge = r_well <= r_min * (1 + 1e-9) or r_well >= p.cutoff * (1 - 1e-9)
     if not params["eps"] > 0 or not depth - max(v_cut, 0.0) > 0 or at_edge:
         raise ContractError(
@@ -158,7 +159,9 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     out_dir = Path(out_dir)
     table_path = check_writable(out_dir / "pair.table")
     in_path = check_writable(out_dir / "in.lmp")
-    r, e, f = tabulate(lambda x: lj_gauss(x, **params), r_min, p.cutoff, p.table_points, p.table_spacing)
+    r, e, f = tabulate(
+        lambda x: MODEL.energy_force(x, **params), r_min, p.cutoff, p.table_points, p.table_spacing
+    )
     tau = s * math.sqrt(1.0 / depth)
     meta = {
         "potential": pot["path"], "phi": pot["phi"], "sigma": pot["sigma"], "fit_parameters": params,
@@ -168,9 +171,9 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
         "force_at_cutoff": f_cut, **asdict(p),
     }  # fmt: skip
     comments = (
-        f"forcespace pair table: {'LJ well-only' if pot['fit_model'] == 'lj' else 'LJ + Gauss'} fit of "
+        f"forcespace pair table: {'LJ well-only' if pot['fit_model'] == MODEL.well else 'LJ + Gauss'} fit of "
         f"{pot['path']} (phi={pot['phi']}, sigma={pot['sigma']}; fit_status {pot['fit_status']})\n"
-        f"V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); "
+        f"V(h) = {MODEL.formula}; "
         + ", ".join(f"{k}={v:.10g}" for k, v in params.items())
         + f"\nlengths h*, energies V; cut at {p.cutoff:g} and shifted by -V(cutoff) = {-v_cut:.6g}; "
         f"force at cutoff (not shifted) {f_cut:.6g}\n"

@@ -10,8 +10,7 @@ linear in r^2 from r_min^2 to r_c^2, and then interpolates E and F/r linearly in
 that last step, bounded by (delta r^2)^2 / 8 * max |d^2 y / d(r^2)^2|, dominates when the file
 has at least as many points as the internal table: `linear_interpolation_bound` gives it.
 
-Also the LJ + Gauss model of the fitted effective potential (docs/physics.md "Coarse-graining
-and potentials"): V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)).
+The fitted potential is tabulated from `forcespace.potential.model.MODEL.energy_force` (V, F).
 """
 
 from __future__ import annotations
@@ -23,16 +22,8 @@ import numpy as np
 
 from forcespace.errors import ContractError
 from forcespace.io import check_writable
-from forcespace.potential import fit as potential
 
-PARAMETERS = potential.PARAMETERS
 SPACINGS = ("r", "rsq")
-
-
-def lj_gauss(r, eps, s, A, h0, w):
-    """Energy V(r) and force F(r) = -dV/dr of the LJ well + Gaussian bump (lengths h*, energies V);
-    the model of `forcespace.potential.fit` (A = 0: the well-only model, h0 and w undefined)."""
-    return potential.lj_gauss(r, eps, s, A, h0, w), -potential.lj_gauss_derivative(r, eps, s, A, h0, w)
 
 
 def grid(r_min: float, cutoff: float, n: int, spacing: str = "r") -> np.ndarray:

@@ -8,6 +8,9 @@ makes it O(n). Reads tiles.nc (contract of `forcespace.tiling.tiles`), writes co
 
 from __future__ import annotations
 
+import time
+from dataclasses import dataclass
+
 import numba
 import numpy as np
 import xarray as xr
@@ -162,3 +165,37 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
     ds.attrs["l_bin"] = float(l_bin)
     ds.attrs["l_bin_units"] = HEIGHT_UNIT
     return ds
+
+
+@dataclass
+class CoarseGrainResult:
+    """coarse.nc of one state point, with the vertex counts before and after and the time spent."""
+
+    dataset: xr.Dataset
+    n_snapshots: int
+    n_in: int
+    n_out: int
+    seconds: float
+
+
+def coarse_grain_tiles(tiles, l_bin: float, seed: int, history: str) -> CoarseGrainResult:
+    """coarse.nc of tiles.nc `tiles`: every snapshot coarse-grained at l_bin (h*) with stream (seed, k)
+    for snapshot k (`coarse_grain`, `snapshot_rng`); `history` goes into the global attributes."""
+    ds, points, lattices = read_points(tiles)
+    coarse_grain(np.zeros((1, 2)), np.eye(2), 0.5, np.random.default_rng(0))  # load the compiled code
+    t0 = time.perf_counter()
+    kept = [
+        coarse_grain(p, lat, l_bin, snapshot_rng(seed, k))
+        for k, (p, lat) in enumerate(zip(points, lattices, strict=True))
+    ]
+    elapsed = time.perf_counter() - t0
+    n_in = sum(len(p) for p in points)
+    n_out = sum(len(k) for k in kept)
+    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N", "height_scale") if key in ds.attrs}
+    attrs["source"] = str(tiles)
+    attrs["kept_fraction"] = n_out / n_in if n_in else 0.0
+    params = {"l_bin": l_bin, "seed": seed, "tiles": str(tiles)}
+    out = build_coarse_dataset(
+        kept, points, lattices, ds["snapshot_strain"].values, l_bin, attrs, params, seed, history
+    )
+    return CoarseGrainResult(out, len(points), n_in, n_out, elapsed)

@@ -1,13 +1,10 @@
-"""Effective force-space potential V*(h) = -ln g*(h) and its LJ well + Gaussian bump model.
+"""Effective force-space potential V*(h) = -ln g*(h) and its fit by the LJ well + Gaussian bump model.
 
-Model (docs/physics.md "Coarse-graining and potentials"), heights h in h* = h / (F0 sigma_xy/sigma0):
-
-    V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))
-
-in units of the "thermal" scale of V* = -ln g* (dimensionless). The fit is a weighted
-least-squares fit (weights 1/V_err^2, errors taken as absolute), with parameter standard errors,
-covariance and reduced chi^2. `potential.nc` (the contract another stage reads for LAMMPS) holds
-g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform.
+The model (its formula, parameters, units and default bounds) is `forcespace.potential.model.MODEL`;
+heights are in h* = h / (F0 sigma_xy/sigma0), V in the units of V* = -ln g* (dimensionless). The
+fit is a weighted least-squares fit (weights 1/V_err^2, errors taken as absolute), with parameter
+standard errors, covariance and reduced chi^2. `potential.nc` (the contract another stage reads for
+LAMMPS) holds g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform.
 """
 
 from __future__ import annotations
@@ -23,66 +20,17 @@ from scipy import optimize
 from forcespace import fitstatus
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset, write_dataset
+from forcespace.potential.model import MODEL
 from forcespace.units import HEIGHT_UNIT
 
 #: fit parameters in the order of `fit_parameters[parameter]`
-PARAMETERS = ("eps", "s", "A", "h0", "w")
-PARAMETER_UNITS = {"eps": "1", "s": HEIGHT_UNIT, "A": "1", "h0": HEIGHT_UNIT, "w": HEIGHT_UNIT}
+PARAMETERS = MODEL.names
+#: the model names of potential.nc's attribute fit_model
+MODEL_FULL, MODEL_WELL = MODEL.full, MODEL.well
 
 
 class FitError(ValueError):
     """The model fit of one state point failed (message names the state point)."""
-
-
-# --------------------------------------------------------------------------- model
-
-
-def _gauss(h, A, h0, w):
-    """exp(-(h - h0)^2 / (2 w^2)), and 0 in the well-only model (A = 0, h0 and w undefined: NaN)."""
-    with np.errstate(invalid="ignore"):
-        return np.where(A == 0, 0.0, np.exp(-((h - h0) ** 2) / (2.0 * w * w)))
-
-
-def lj_gauss(h, eps, s, A, h0, w):
-    """V(h) = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)); h, s, h0, w in h*.
-
-    A = 0 is the well-only model: h0 and w may then be NaN (undefined) and drop out."""
-    h = np.asarray(h, dtype=float)
-    x6 = (s / h) ** 6
-    return 4.0 * eps * (x6 * x6 - x6) + A * _gauss(h, A, h0, w)
-
-
-def lj_gauss_derivative(h, eps, s, A, h0, w):
-    """dV/dh of `lj_gauss` (the pair force is -dV/dh)."""
-    h = np.asarray(h, dtype=float)
-    x6 = (s / h) ** 6
-    gauss = _gauss(h, A, h0, w)
-    with np.errstate(invalid="ignore"):
-        bump = np.where(A == 0, 0.0, A * (h - h0) / (w * w) * gauss)
-    return 4.0 * eps * (-12.0 * x6 * x6 + 6.0 * x6) / h - bump
-
-
-def lj_gauss_jacobian(h, eps, s, A, h0, w):
-    """dV/dp for p = (eps, s, A, h0, w), shape (len(h), 5)."""
-    h = np.asarray(h, dtype=float)
-    x6 = (s / h) ** 6
-    gauss = np.exp(-((h - h0) ** 2) / (2.0 * w * w))
-    return np.stack(
-        [
-            4.0 * (x6 * x6 - x6),
-            4.0 * eps * (12.0 * x6 * x6 - 6.0 * x6) / s,
-            gauss,
-            A * gauss * (h - h0) / (w * w),
-            A * gauss * (h - h0) ** 2 / w**3,
-        ],
-        axis=-1,
-    )
-
-
-def scaled_curve(x, params) -> np.ndarray:
-    """The scaled fit V(x s) / eps against x = h / s (params in PARAMETERS order)."""
-    eps, s = params[0], params[1]
-    return lj_gauss(np.asarray(x, dtype=float) * s, *params) / eps
 
 
 def v_from_g(g, g_err):
@@ -140,7 +88,7 @@ def fit_lj_gauss(
     max_nfev: int = 2000,
     h0_starts=(),
 ) -> FitResult:
-    """Weighted least-squares fit of `lj_gauss` to V*(h) on h_min <= h <= h_max.
+    """Weighted least-squares fit of the model (`MODEL.V`) to V*(h) on h_min <= h <= h_max.
 
     Points with non-finite V or non-positive V_err are left out. `p0` is the initial guess and
     `bounds` = (lower, upper), both in PARAMETERS order. The covariance is (J^T W J)^-1 at the
@@ -169,13 +117,14 @@ def fit_lj_gauss(
     hs, Vs, es = h[sel], V[sel], V_err[sel]
 
     def residual(p):
-        return (lj_gauss(hs, *p) - Vs) / es
+        return (MODEL.V(hs, *p) - Vs) / es
 
     def jac(p):
-        return lj_gauss_jacobian(hs, *p) / es[:, None]
+        return MODEL.jacobian(hs, *p) / es[:, None]
 
     # the bump's position is the non-convex direction: start it at p0 and at h0_starts, keep the best
-    starts = [p0] + [np.clip(np.where(np.arange(5) == 3, x, p0), lower, upper) for x in h0_starts]
+    h0 = np.arange(len(PARAMETERS)) == PARAMETERS.index("h0")
+    starts = [p0] + [np.clip(np.where(h0, x, p0), lower, upper) for x in h0_starts]
     best, failures = None, []
     for start in starts:
         try:
@@ -236,9 +185,9 @@ def fit_lj_gauss(
 def _fit_well(hs, Vs, es, start, lower, upper, max_nfev, h_min, h_max) -> FitResult:
     """The LJ well alone (A = 0; h0 and w undefined, NaN) fitted to the same points."""
     res = optimize.least_squares(
-        lambda p: (lj_gauss(hs, p[0], p[1], 0.0, np.nan, np.nan) - Vs) / es,
+        lambda p: (MODEL.well_V(hs, p[0], p[1]) - Vs) / es,
         np.clip(start, lower, upper),
-        jac=lambda p: lj_gauss_jacobian(hs, p[0], p[1], 0.0, 1.0, 1.0)[:, :2] / es[:, None],
+        jac=lambda p: MODEL.well_jacobian(hs, p[0], p[1]) / es[:, None],
         bounds=(lower, upper),
         method="trf",
         x_scale="jac",
@@ -261,10 +210,6 @@ def _fit_well(hs, Vs, es, start, lower, upper, max_nfev, h_min, h_max) -> FitRes
     )
 
 
-#: the model names of potential.nc's attribute fit_model
-MODEL_FULL, MODEL_WELL = "lj_gauss", "lj"
-
-
 def select_model(full: FitResult, bump_delta_chi2_min: float) -> tuple[FitResult, str, str, str, float]:
     """The resolved model of a converged fit: (fit, model, status, reason, significance).
 
@@ -277,7 +222,7 @@ def select_model(full: FitResult, bump_delta_chi2_min: float) -> tuple[FitResult
     if significance >= bump_delta_chi2_min:
         chosen, model, free = full, MODEL_FULL, PARAMETERS
     else:
-        chosen, model, free = full.extra["well_only"], MODEL_WELL, PARAMETERS[:2]
+        chosen, model, free = full.extra["well_only"], MODEL_WELL, MODEL.well_names
     k = [PARAMETERS.index(p) for p in free]
     status, reason = fitstatus.fit_status(
         free, chosen.params[k], chosen.errors[k], chosen.extra.get("active_bounds", [])
@@ -303,7 +248,8 @@ def failed_fit(h_min: float, h_max: float) -> FitResult:
 
 # --------------------------------------------------------------------------- potential.nc
 
-MODEL = "V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))"
+#: long_name of fit_parameters
+FORMULA = f"V = {MODEL.formula}"
 
 
 def _var(dims, values, units, long_name, **attrs):
@@ -342,8 +288,10 @@ def build_potential_dataset(
         "V_err": _var("h", V_err, "1", "standard error of V (g_err / g)", comment="NaN where g = 0"),
         "g_raw": _var("h", g_raw, "1", "g*(h) of all height vertices (not coarse-grained)"),
         "g_raw_err": _var("h", g_raw_err, "1", "bootstrap standard error of g_raw"),
-        "V_fit": _var("h", lj_gauss(h, *fit.params), "1", "fitted V(h), the model of attribute fit_model"),
-        "fit_parameters": _var("parameter", fit.params, "mixed", MODEL, parameter_units=str(PARAMETER_UNITS)),
+        "V_fit": _var("h", MODEL.V(h, *fit.params), "1", "fitted V(h), the model of attribute fit_model"),
+        "fit_parameters": _var(
+            "parameter", fit.params, "mixed", FORMULA, parameter_units=str(MODEL.unit_map)
+        ),
         "fit_parameters_err": _var("parameter", fit.errors, "mixed", "standard errors of fit_parameters"),
         "fit_covariance": _var(("parameter", "parameter_b"), fit.covariance, "mixed", "fit covariance"),
         "V_q": _var("q", f["V_q"], area, "2D radial transform 2 pi int h V(h) J0(q h) dh of the fit"),
@@ -355,10 +303,10 @@ def build_potential_dataset(
         "lowq_range_q_max": _var("lowq_range", f["stability_q_max"], inv, "upper q of each low-q fit range"),
         "q_min": _var((), f["q_min"], inv, "q at the minimum of V_q"),
         "q_min_err": _var((), f["q_min_err"], inv, "error of q_min propagated from the fit covariance"),
-        "V_scaled": _var("x", scaled_curve(x_scaled, fit.params), "1", "scaled fit V(x s) / eps"),
+        "V_scaled": _var("x", MODEL.scaled(x_scaled, fit.params), "1", "scaled fit V(x s) / eps"),
     }
     if full_fit is not None:  # the LJ + Gaussian fit beside the chosen model: the bump's amplitude
-        data["full_fit_parameters"] = _var("parameter", full_fit.params, "mixed", MODEL)
+        data["full_fit_parameters"] = _var("parameter", full_fit.params, "mixed", FORMULA)
         data["full_fit_parameters_err"] = _var("parameter", full_fit.errors, "mixed", "standard errors")
     if pair_counts is not None:
         data["pair_count"] = (

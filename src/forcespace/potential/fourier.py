@@ -20,7 +20,7 @@ import numpy as np
 from scipy import optimize, special
 
 from forcespace import fitstatus
-from forcespace.potential.fit import lj_gauss
+from forcespace.potential.model import MODEL
 
 CORE = "V held at its well-minimum value V(h_m) for h < h_m (WCA-like); cut at h_c and shifted to V(h_c) = 0"
 
@@ -74,28 +74,28 @@ def moment_coefficients(M1, M3, M5):
 
 
 def well_minimum(params, cut: float) -> float:
-    """h_m of the LJ + Gaussian well: the first local minimum of V beyond the repulsive wall."""
+    """h_m of the well of `MODEL.V`: the first local minimum of V beyond the repulsive wall."""
     s = params[1]
     grid = np.linspace(0.9 * s, cut, 4000)
-    V = lj_gauss(grid, *params)
+    V = MODEL.V(grid, *params)
     interior = np.flatnonzero((V[1:-1] <= V[:-2]) & (V[1:-1] <= V[2:])) + 1
     if interior.size == 0:
         return float(grid[np.argmin(V)])
     i = int(interior[0])
     bracket = (grid[i - 1], grid[i], grid[i + 1])
-    res = optimize.minimize_scalar(lambda x: float(lj_gauss(x, *params)), bracket=bracket)
+    res = optimize.minimize_scalar(lambda x: float(MODEL.V(x, *params)), bracket=bracket)
     return float(res.x)
 
 
 def regularised(params, cut: float):
     """(callable V_reg(h), h_m): the core-regularised, cut and shifted fitted potential."""
     h_m = well_minimum(params, cut)
-    v_m = float(lj_gauss(h_m, *params))
-    v_c = float(lj_gauss(cut, *params))
+    v_m = float(MODEL.V(h_m, *params))
+    v_c = float(MODEL.V(cut, *params))
 
     def V_reg(h):
         h = np.asarray(h, dtype=float)
-        inside = lj_gauss(np.maximum(h, h_m), *params) - v_c
+        inside = MODEL.V(np.maximum(h, h_m), *params) - v_c
         inside = np.where(h < h_m, v_m - v_c, inside)
         return np.where(h < cut, inside, 0.0)
 

@@ -7,6 +7,7 @@ import numpy as np
 
 from forcespace.plotstyle import COLORS, figure, save
 from forcespace.potential.correlation import fractional
+from forcespace.potential.model import MODEL
 
 MARKERS = "osD^v<>p"
 
@@ -103,7 +104,7 @@ def plot_potential(datasets, paths, h_max: float | None = None):
                 f"s={p[1]:.2f}$\\pm${e[1]:.2f}, A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
             )
             status = str(d.attrs.get("fit_status", "ok"))
-            if str(d.attrs.get("fit_model", "lj_gauss")) == "lj":
+            if str(d.attrs.get("fit_model", MODEL.full)) == MODEL.well:
                 label = (
                     f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: well only (bump not significant), "
                     f"$\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, s={p[1]:.2f}$\\pm${e[1]:.2f}"

@@ -1,0 +1,230 @@
+"""The potential stage on one state point: coarse.nc (+ tiles.nc) -> g*(h) -> V*(h) -> fit -> Fourier.
+
+All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
+snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
+snapshots; V* = -ln g* is fitted by `forcespace.potential.model.MODEL` weighted by the errors of V*
+(the Gaussian bump kept only where significant, `fit.select_model`); the transform's errors are
+propagated from the fit covariance (`forcespace.potential.fourier`). `potential_from_coarse` returns
+the potential.nc dataset (`fit.build_potential_dataset`).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from forcespace import fitstatus
+from forcespace.errors import UserError
+from forcespace.potential import fourier
+from forcespace.potential.coarse import read_coarse, read_points
+from forcespace.potential.correlation import cell_widths, g_of_snapshots
+from forcespace.potential.fit import (
+    FitError,
+    build_potential_dataset,
+    failed_fit,
+    fit_lj_gauss,
+    initial_guess,
+    select_model,
+    v_from_g,
+)
+from forcespace.potential.model import MODEL
+
+
+@dataclass
+class PotentialResult:
+    """potential.nc of one state point, the state point's name and the time spent on g*(h)."""
+
+    dataset: xr.Dataset
+    state: str
+    g_seconds: float
+
+
+def _read_state(coarse, tiles, lower, upper):
+    """coarse.nc and the tiles.nc it came from, checked against each other, and the lower bounds
+    with the 'auto' bound of s resolved: (coarse dataset, points, lattices, raw points, raw
+    lattices, tiles path, lower)."""
+    ds, points, lattices = read_coarse(coarse)
+    if len(points) == 0:
+        raise UserError(f"{coarse}: no snapshots")
+    lower = MODEL.resolve_lower(lower, float(ds.attrs["l_bin"]))
+    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
+        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    tiles_path = tiles or ds.attrs.get("source")
+    if not tiles_path:
+        raise UserError(f"{coarse}: no --tiles given and no 'source' attribute to find the raw vertices")
+    _, raw_points, raw_lattices = read_points(tiles_path)
+    if len(raw_points) != len(points):
+        raise UserError(f"{tiles_path} has {len(raw_points)} snapshots but {coarse} has {len(points)}")
+    return ds, points, lattices, raw_points, raw_lattices, tiles_path, lower
+
+
+def _fit(
+    h,
+    V,
+    V_err,
+    start,
+    bounds,
+    h_min,
+    h_max,
+    *,
+    state,
+    max_evaluations,
+    h0_starts,
+    bump_delta_chi2_min,
+    on_fit_failure,
+    log,
+):
+    """(chosen fit, model, status, reason, significance, LJ + Gaussian fit or None).
+
+    The LJ + Gaussian fit from `start` and from `h0_starts` values of h0 spread evenly over the fit
+    range, then the model selection; a fit that fails raises FitError (on_fit_failure 'error') or
+    gives NaN values with status failed ('note')."""
+    status, reason, model, significance, full = fitstatus.FAILED, "", MODEL.full, math.nan, None
+    try:
+        full = fit_lj_gauss(
+            h,
+            V,
+            V_err,
+            start,
+            bounds,
+            h_min,
+            h_max,
+            state=state,
+            max_nfev=max_evaluations,
+            h0_starts=h_min + (h_max - h_min) * (np.arange(h0_starts) + 0.5) / max(h0_starts, 1),
+        )
+    except FitError as err:
+        if on_fit_failure == "error":
+            raise
+        # keep g* and V* of this state point; the fit and everything from it is NaN, and says why
+        log(f"potential {state}: WARNING: {err}; writing NaN fit (--on-fit-failure note)")
+        reason = str(err)
+        fit = failed_fit(h_min, h_max)
+    if full is not None:
+        fit, model, status, reason, significance = select_model(full, bump_delta_chi2_min)
+        if status != fitstatus.OK:
+            log(f"potential {state}: WARNING: fit_status {status}: {reason}")
+    return fit, model, status, reason, significance, full
+
+
+def _transform(fit, status, state, q, cut, q_fit_max, stability):
+    """`fourier.analyse` of the chosen fit (NaN values when the fit failed) and its low-q status."""
+    if status != fitstatus.FAILED:
+        try:
+            ft = fourier.analyse(fit.params, fit.covariance, q, cut, q_fit_max, stability)
+        except ValueError as err:
+            raise UserError(f"{state}: Fourier analysis: {err}") from err
+    else:
+        ft = fourier.failed(q, cut, q_fit_max, stability)
+    return ft, fourier.lowq_status(ft, status)
+
+
+def potential_from_coarse(
+    coarse,
+    tiles=None,
+    *,
+    h_max: float,
+    n_bins: int,
+    bootstrap: int,
+    bootstrap_seed: int,
+    fit_h_min: float | None,
+    fit_h_max: float,
+    p0,
+    lower,
+    upper,
+    max_evaluations: int,
+    h0_starts: int,
+    bump_delta_chi2_min: float,
+    on_fit_failure: str,
+    q_max: float,
+    n_q: int,
+    cut: float | None,
+    q_fit_max: float,
+    q_fit_stability,
+    parameters: dict,
+    history: str,
+    log: Callable[[str], None] | None = None,
+) -> PotentialResult:
+    """g*(h), V*(h) = -ln g*, the model fit and its Fourier transform of one state point.
+
+    coarse: coarse.nc; tiles: the tiles.nc it came from (default its `source` attribute), for g* of
+    all vertices. g* on `n_bins` bins up to `h_max` (h*) with `bootstrap` resamplings of the
+    snapshots (seed `bootstrap_seed`). Fit on fit_h_min (default l_bin) <= h <= fit_h_max (h*) from
+    p0 (None entries from the data, `fit.initial_guess`) within lower and upper (a None lower bound
+    of s: `MODEL.resolve_lower`), all three in `MODEL.names` order; `max_evaluations`, `h0_starts`,
+    `bump_delta_chi2_min` and `on_fit_failure` ('error' or 'note') as in `fit.fit_lj_gauss` and
+    `fit.select_model`. Transform on `n_q` values of q from 0 to `q_max` (1/h*), cut at `cut` (h*,
+    default fit_h_max); low-q quartic on q <= q_fit_max and on q <= each of `q_fit_stability`.
+    `parameters` and `history` go into the global attributes; `log` gets the warnings.
+    Raises UserError for unusable inputs, FitError for a failed fit with on_fit_failure 'error'.
+    """
+    log = log or (lambda message: None)
+    ds, points, lattices, raw_points, raw_lattices, tiles_path, lower = _read_state(
+        coarse, tiles, lower, upper
+    )
+    l_bin = float(ds.attrs["l_bin"])
+    state = f"phi={ds.attrs['phi']:g} sigma={ds.attrs['sigma']:g} ({coarse})"
+
+    t0 = time.perf_counter()
+    cg = g_of_snapshots(points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
+    raw = g_of_snapshots(raw_points, raw_lattices, h_max, n_bins, bootstrap, bootstrap_seed)
+    t_g = time.perf_counter() - t0
+    h = cg["r"]
+    V, V_err = v_from_g(cg["g"], cg["g_err"])
+    h_min = l_bin if fit_h_min is None else fit_h_min
+    cut = fit_h_max if cut is None else cut
+    q = np.linspace(0.0, q_max, n_q)
+    start = initial_guess(h, V, p0, h_min, fit_h_max)
+    fit, model, status, reason, significance, full = _fit(
+        h, V, V_err, start, (lower, upper), h_min, fit_h_max, state=state,
+        max_evaluations=max_evaluations, h0_starts=h0_starts, bump_delta_chi2_min=bump_delta_chi2_min,
+        on_fit_failure=on_fit_failure, log=log,
+    )  # fmt: skip
+    ft, (lowq_status, lowq_reason) = _transform(fit, status, state, q, cut, q_fit_max, q_fit_stability)
+
+    half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
+    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N") if key in ds.attrs}
+    attrs.update(
+        l_bin=l_bin,
+        n_snapshots=len(points),
+        mean_points=float(np.mean([len(p) for p in points])),
+        mean_vertices=float(np.mean([len(p) for p in raw_points])),
+        g_error_method=cg["error_method"],
+        h_single_image_max=half_width,
+        source=str(coarse),
+        tiles=str(tiles_path),
+        g_definition="pairs over all periodic images (i != j) / ideal-gas pairs, pooled over snapshots; "
+        "equals minimum-image counting for h < h_single_image_max",
+        fit_p0=json.dumps(dict(zip(MODEL.names, start.tolist(), strict=True))),
+        fourier_h_m=float(ft["h_m"]),
+        fit_status=status,
+        fit_status_reason=reason or "none",
+        fit_model=model,
+        fit_model_rule=f"Gaussian bump kept when bump_significance >= {bump_delta_chi2_min:g}",
+        bump_significance=significance,
+        lowq_status=lowq_status,
+        lowq_status_reason=lowq_reason or "none",
+    )
+    out = build_potential_dataset(
+        h,
+        cg["g"],
+        cg["g_err"],
+        raw["g"],
+        raw["g_err"],
+        fit,
+        ft,
+        attrs,
+        parameters,
+        bootstrap_seed,
+        history,
+        pair_counts=cg["counts"].sum(0),
+        pair_counts_raw=raw["counts"].sum(0),
+        full_fit=full,
+    )
+    return PotentialResult(out, state, t_g)
