@@ -21,11 +21,10 @@ from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.simulate.lfdem_import import import_lfdem
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
-from tests.support.lfdem import lfdem_sample
+from tests.support.lfdem import LFDEM_SAMPLE, RUN_FILES
 
-SAMPLE = lfdem_sample()
-TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
-FILES = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
+SAMPLE = LFDEM_SAMPLE
+FILES = RUN_FILES
 
 
 def halfulp(v):
@@ -55,8 +54,9 @@ def raw_blocks(path):
 
 
 @pytest.fixture(scope="module")
-def ds():
-    return import_lfdem(FILES["data"], FILES["par"], FILES["int"], FILES["st"])
+def ds(lfdem_sim):
+    """The sample run as the workflow's import-lfdem wrote it (conftest), read back."""
+    return read_sim(lfdem_sim)
 
 
 @pytest.fixture(scope="module")

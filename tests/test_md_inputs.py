@@ -10,7 +10,7 @@ from forcespace.errors import ContractError, UserError
 from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters, well
 from forcespace.md.table import read_table
 from forcespace.potential.model import MODEL
-from tests.test_md_table import KNOWN, write_potential
+from tests.support.potentials import KNOWN, write_potential
 
 
 def test_input_has_the_protocol_and_its_parameters(tmp_path):

@@ -10,8 +10,7 @@ from forcespace.errors import ContractError
 from forcespace.io import write_dataset
 from forcespace.potential.fit import PARAMETERS, FitError, fit_lj_gauss, read_potential, v_from_g
 from forcespace.potential.model import MODEL
-from tests.support.lfdem import lfdem_sample
-from tests.test_coarse import make_tiles
+from tests.support.tiles import make_tiles
 
 TRUE = np.array([0.8, 1.0, 0.5, 2.0, 0.3])  # eps, s, A, h0, w
 LOWER = [1e-3, 0.5, -5.0, 0.5, 0.05]
@@ -216,26 +215,19 @@ def test_figures_are_written_from_the_files(stage_files):
 
 # --------------------------------------------------------------------------- real data
 
-SAMPLE = lfdem_sample()
-TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
-
-
 @pytest.fixture(scope="module")
-def lfdem_chain(tmp_path_factory):
-    """LF_DEM sample (N = 500, phi = 0.78, sigma = 2) -> sim.nc -> tiles.nc -> coarse.nc -> potential.nc."""
-    files = {kind: SAMPLE / f"{kind}_{TAG}" for kind in ("data", "par", "int", "st")}
-    d = tmp_path_factory.mktemp("lfdem_potential")
-    argv = ["import-lfdem", *(x for k in ("data", "par", "int", "st") for x in (f"--{k}", files[k]))]
-    assert main([str(a) for a in [*argv, "--out", d / "sim.nc"]]) == 0
-    assert main(["tile", str(d / "sim.nc"), "--out", str(d / "tiles.nc")]) == 0
-    assert main(["coarse-grain", str(d / "tiles.nc"), "--out", str(d / "coarse.nc")]) == 0
+def lfdem_chain(lfdem_sim, lfdem_tiles):
+    """LF_DEM sample (N = 500, phi = 0.78, sigma = 2) -> sim.nc -> tiles.nc (conftest) -> coarse.nc ->
+    potential.nc, in the folder of the shared sim.nc and tiles.nc."""
+    d = lfdem_sim.parent
+    assert main(["coarse-grain", str(lfdem_tiles), "--out", str(d / "coarse.nc")]) == 0
     assert main(["potential", str(d / "coarse.nc"), "--out", str(d / "potential.nc")]) == 0
     return d
 
 
 def test_lfdem_coarse_graining_invariants(lfdem_chain):
     from forcespace.potential.coarse import read_coarse, read_points
-    from tests.test_coarse import periodic_distances
+    from tests.support.tiles import periodic_distances
 
     _, raw, lattices = read_points(lfdem_chain / "tiles.nc")
     ds, coarse, _ = read_coarse(lfdem_chain / "coarse.nc")
