@@ -159,10 +159,7 @@ def add_coarse_grain_arguments(parser: argparse.ArgumentParser) -> None:
 def run_coarse_grain(args) -> int:
     """Coarse-grain height vertices: random sequential selection at a minimum periodic distance l_bin.
 
-    Per snapshot (paper Sec. V): visit the vertices in a seeded random order and keep one when its
-    periodic distance (all images of the tiling's lattice cell) to every vertex already kept is at
-    least l_bin (h* units); everything else is dropped. A cell list with cells at least l_bin wide
-    makes it O(n). Reads tiles.nc (contract of `forcespace.tiling.tiles`), writes coarse.nc.
+    Method, units and outputs: the docstring of `forcespace.potential.coarse`.
     """
     if not args.l_bin > 0:
         raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")

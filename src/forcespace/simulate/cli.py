@@ -211,16 +211,8 @@ def run_import_lfdem(args) -> int:
     """Import an LF_DEM run (data_, par_, int_, optional st_ files) into a sim.nc, or an LF_DEM initial
     configuration (--conf) into a configuration file (docs/contracts.md "configuration.nc").
 
-    LF_DEM writes 2D runs in its x-z plane (y out of plane, Ly = 0, gradient z); here (x, y) = LF_DEM's
-    (x, z). Its "repulsion units" are ours (lengths a, forces F0, stresses sigma0, rates gammadot0), so
-    values are copied, not scaled. Positions, centred at 0 in LF_DEM, are shifted by half a box into
-    [0, L). Pair forces become vectors on i from j: -(lubrication + contact + repulsive normal) n plus
-    the tangential parts as written, n the unit normal from i to j. The files carry no body forces, so
-    the one-body drag is recomputed from force balance, body_i = -sum_j f_ij; the drag from the par
-    velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks: it equals the recomputed one
-    to print precision on every particle without a contact, but not on a few in contact, where the int
-    file lacks part of the forces (most likely the contact dashpots; see `drag_check`).
-    Files may be plain or gzipped (detected by their magic bytes).
+    Conventions (LF_DEM's x-z plane, units, pair forces, the recomputed drag): the docstring of
+    `forcespace.simulate.lfdem_import`; configurations: `forcespace.simulate.lfdem_conf`.
     """
 
     run_files = {"--data": args.data, "--par": args.par, "--int": args.interactions}
