@@ -30,6 +30,14 @@ from forcespace.errors import ContractError
 COMMAND: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar("command", default=None)
 
 
+def command_line(stage: str, argv=None) -> str:
+    """The command being run, as text for `history`: the `python -m forcespace` argv set by
+    forcespace.cli.main (also when a rule script runs the stage in-process), else `stage` and `argv`."""
+    run = COMMAND.get()
+    words = run if run is not None else [stage, *map(str, argv or [])]
+    return "python -m forcespace " + " ".join(words)
+
+
 def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str) -> dict:
     """The global attributes every forcespace file carries."""
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")

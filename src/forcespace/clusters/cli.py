@@ -62,7 +62,7 @@ def run_clusters(args) -> int:
     """
     from forcespace.clusters.dataset import build_clusters_dataset
     from forcespace.errors import UserError
-    from forcespace.io import check_writable, write_dataset
+    from forcespace.io import check_writable, command_line, write_dataset
     from forcespace.simulate.simfile import read_sim
     from forcespace.tiling.tiles import read_tiles
 
@@ -88,7 +88,7 @@ def run_clusters(args) -> int:
         args.smoothing_real,
         args.smoothing_force,
         params,
-        "python -m forcespace clusters " + " ".join(sys.argv[2:]),
+        command_line("clusters", sys.argv[2:]),
         (args.sim, args.tiles),
     )
     write_dataset(ds, args.out)

@@ -9,7 +9,7 @@ import sys
 import numpy as np
 
 from forcespace.errors import UserError
-from forcespace.io import check_writable, write_dataset
+from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.simulate.lfdem_conf import import_conf
 from forcespace.simulate.lfdem_import import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
@@ -174,7 +174,7 @@ def run_simulate(args) -> int:
             resume=args.resume,
             initial=initial,
             initial_attrs=initial_attrs,
-            history="python -m forcespace simulate " + " ".join(sys.argv[1:]),
+            history=command_line("simulate", sys.argv[1:]),
         )
     except ContractError as err:
         raise UserError(str(err)) from err

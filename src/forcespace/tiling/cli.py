@@ -6,7 +6,7 @@ import sys
 import time
 
 from forcespace.errors import UserError
-from forcespace.io import check_writable, write_dataset
+from forcespace.io import check_writable, command_line, write_dataset
 
 
 def add_tile_arguments(parser):
@@ -43,7 +43,7 @@ def run_tile(args) -> int:
     dt = time.perf_counter() - t0
     params = {"sim": str(args.sim), "max_unplaced_force_fraction": args.max_unplaced_force_fraction}
     out = build_tiles_dataset(
-        tilings, snaps, ds.attrs, params, "python -m forcespace tile " + " ".join(sys.argv[2:])
+        tilings, snaps, ds.attrs, params, command_line("tile", sys.argv[2:])
     )
     out.attrs["seconds_per_snapshot"] = dt / max(len(snaps), 1)
     write_dataset(out, args.out)
