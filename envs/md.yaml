@@ -1,4 +1,6 @@
-# conda environment of the LAMMPS rules (md, md_slow_anneal): forcespace plus LAMMPS (`--sdm conda`).
+# conda environment of the LAMMPS rules (md, md_slow_anneal; `--sdm conda`): forcespace, whose
+# `python -m forcespace md-run` the rules run, plus LAMMPS; md-run finds conda-forge's executable
+# (`lmp_serial`, or `lmp_mpi` in an MPI build) on the environment's PATH at run time.
 channels:
   - conda-forge
   - nodefaults

@@ -1,6 +1,13 @@
 """LAMMPS runs with the tabulated potential (issue 6): NVE energy conservation sets the time step,
-a tiny sweep runs end to end under `lmp`, failures carry the tail of the LAMMPS log, and (slow) the
-cluster-state label is stable when the anneal is twice as slow."""
+a tiny sweep runs end to end under `lmp`, `md-run` runs one input and refuses bad options by name,
+failures carry the tail of the LAMMPS log, and (slow) the cluster-state label is stable when the
+anneal is twice as slow."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -12,7 +19,7 @@ from forcespace.md.inputs import MDParameters, build_inputs, read_input_paramete
 from forcespace.md.runner import LammpsError, find_lmp, run_lammps
 from forcespace.md.state import LABELS, analyse_run
 from forcespace.md.trajectory import convert
-from tests.test_md_table import write_potential
+from tests.support.potentials import write_potential
 
 #: bound on max |E(t) - E(0)| per particle (units of eps_well) over 10 tau of NVE at the default
 #: time step; Verlet's energy error is O(dt^2): measured 3e-4 at dt = 0.005 tau (7e-5 at 0.0025,
@@ -125,11 +132,96 @@ def test_tiny_sweep_runs_under_lmp(tmp_path):
     assert sorted(x.name for x in (tmp_path / "fig").iterdir()) == sorted(p.name for p in paths)
 
 
+def _md_run_argv(tmp_path, in_path, **options):
+    """md-run's arguments; `options` (later on the line, so they win) override or add."""
+    argv = ["md-run", str(in_path), "--n-particles", "100", "--temperature", "0.5",
+            "--log", str(tmp_path / "run.lammps.log"), "--out", str(tmp_path / "run.nc")]  # fmt: skip
+    for key, value in options.items():
+        argv += [f"--{key.replace('_', '-')}", value]
+    return argv
+
+
+def test_md_run_runs_one_input_into_the_run_file(tmp_path):
+    """`python -m forcespace md-run` as the md rules call it: lmp, then the dump and log converted
+    (the file records the conversion step, as the workflow's runs always did), the work folder gone.
+    lmp and the library path of the wheel's MPI are found at run time, from this Python alone: the
+    command runs with neither the venv's bin/ on PATH nor LD_LIBRARY_PATH set."""
+    pot = write_potential(tmp_path / "p.nc")
+    p = MDParameters(box=(30.0, 30.0), n_particles=[100], anneal_rate=1.0, production_steps=500,
+                     dump_interval=250, thermo_interval=50)  # fmt: skip
+    in_path, table = build_inputs(pot, tmp_path, p)
+    env = {k: v for k, v in os.environ.items() if k not in ("LD_LIBRARY_PATH", "FORCESPACE_LMP")}
+    env["PATH"] = os.pathsep.join(d for d in ("/usr/bin", "/bin") if shutil.which("lmp", path=d) is None)
+    argv = _md_run_argv(tmp_path, in_path, anneal_rate="2", table=str(table))
+    done = subprocess.run(
+        [sys.executable, "-m", "forcespace", *argv], env=env, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert f"md-run: wrote {tmp_path / 'run.nc'}" in done.stdout
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert ds.sizes["frame"] == 500 // 250 + 1 and ds.sizes["particle"] == 100
+        assert ds.attrs["temperature"] == 0.5 and ds.attrs["anneal_rate"] == 2.0
+        # the variables reach LAMMPS as written (the log's `forcespace: run` line records them)
+        assert json.loads(ds.attrs["parameters"])["variables"]["anneal_rate"] == "2"
+        work = tmp_path / "work_run"
+        assert json.loads(ds.attrs["command"]) == [
+            "python", "-m", "forcespace", "md-trajectory", str(work / "traj.dump"),
+            "--log", str(tmp_path / "run.lammps.log"), "--input", str(in_path),
+            "--out", str(tmp_path / "run.nc"),
+        ]  # fmt: skip
+    assert "forcespace: done" in (tmp_path / "run.lammps.log").read_text()
+    assert not work.exists()
+
+
+def test_md_run_refuses_a_bad_option_value_by_name(tmp_path, capsys):
+    pot = write_potential(tmp_path / "p.nc")
+    in_path, _ = build_inputs(pot, tmp_path, MDParameters(box=(30.0, 30.0), n_particles=[100]))
+    # as a command: exit code 2, the option and its value named, nothing run
+    argv = [sys.executable, "-m", "forcespace", *_md_run_argv(tmp_path, in_path, temperature="-0.5")]
+    done = subprocess.run(argv, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert "md-run: error: --temperature must be a positive number, got '-0.5'" in done.stderr
+    (tmp_path / "work_run").mkdir()
+    (tmp_path / "work_run" / "notes.txt").write_text("not a leftover dump")
+    bad = {
+        "--temperature": {"temperature": "hot"},
+        "--anneal-rate": {"anneal_rate": "0"},
+        "--table": {"table": str(tmp_path / "nothere.table")},
+        "--work": {},  # holds a file that is not md-run's
+        "--out": {"out": str(tmp_path / "run.txt")},
+    }
+    for option, options in bad.items():
+        assert main(_md_run_argv(tmp_path, in_path, **options)) == 2, option
+        err = capsys.readouterr().err
+        assert f"md-run: error: {option} " in err, err
+        assert all(v in err for v in options.values()), err
+    assert main(_md_run_argv(tmp_path, "nothere.lmp")) == 2
+    assert "'nothere.lmp' does not exist" in capsys.readouterr().err
+    assert (tmp_path / "work_run" / "notes.txt").exists()
+    assert not (tmp_path / "run.nc").exists() and not (tmp_path / "run.lammps.log").exists()
+    with pytest.raises(SystemExit) as exit_info:  # argparse: not an integer
+        main(_md_run_argv(tmp_path, in_path, n_particles="many"))
+    assert exit_info.value.code == 2
+    assert "--n-particles: invalid int value: 'many'" in capsys.readouterr().err
+
+
 def test_missing_lmp_is_named(tmp_path):
     with pytest.raises(LammpsError, match="not found.*no-such-lmp"):
         find_lmp("no-such-lmp")
     with pytest.raises(LammpsError, match="not found"):
         run_lammps(tmp_path / "in.lmp", tmp_path / "log", lmp=str(tmp_path / "nothere" / "lmp"))
+
+
+def test_conda_forge_executable_names_are_found(tmp_path, monkeypatch):
+    """conda-forge's lammps (envs/md.yaml) installs `lmp_serial` (or `lmp_mpi`), not `lmp`."""
+    exe = tmp_path / "bin" / "lmp_serial"
+    exe.parent.mkdir()
+    exe.write_text("#!/bin/sh\n")
+    exe.chmod(0o755)
+    monkeypatch.setattr(sys, "executable", str(tmp_path / "bin" / "python"))
+    monkeypatch.setenv("PATH", str(tmp_path / "bin"))
+    monkeypatch.delenv("FORCESPACE_LMP", raising=False)
+    assert find_lmp() == str(exe)
 
 
 def test_failing_lmp_raises_with_the_tail_of_its_log(tmp_path):

@@ -1,6 +1,7 @@
-"""The md rules as Snakemake runs them (issue 6): lammps_input -> md (lmp through the rule's shell,
-with log and benchmark) -> md_state -> fig10, from two synthetic potential.nc files of known
-parameters; a potential without a well stops the workflow with the reason."""
+"""The md rules as Snakemake runs them (issue 6): lammps_input -> md (`python -m forcespace md-run`
+through the rule's script, with logs and benchmark) -> md_state -> fig10, from two synthetic
+potential.nc files of known parameters; a potential without a well stops the workflow with the
+reason."""
 
 import os
 import shutil
@@ -11,7 +12,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from tests.test_md_table import write_potential
+from tests.support.potentials import write_potential
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
@@ -67,6 +68,8 @@ def test_md_rules_end_to_end(tmp_path):
             assert (wd / "results" / "benchmarks" / "md" / key / f"{run}.tsv").exists()
             log = (wd / "results" / "logs" / "md" / key / f"{run}.lammps.log").read_text()
             assert "forcespace: done" in log and "Total wall time" in log
+            screen = (wd / "results" / "logs" / "md" / key / f"{run}.log").read_text()
+            assert f"md-run: wrote results/md/{key}/{run}.nc" in screen
             assert not (wd / "results" / "md" / key / f"work_{run}").exists()
     assert (wd / "results" / "figures" / "fig10_md_state.pdf").stat().st_size > 1000
 

@@ -15,9 +15,10 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
 
 def _copy_workflow(dest: Path) -> Path:
+    """The workflow as a user runs it: its default profile (profiles/default) comes along."""
     for name in ("Snakefile", "config.yaml"):
         shutil.copy(ROOT / name, dest / name)
-    for name in ("workflow", "sweeps", "envs"):
+    for name in ("workflow", "profiles", "sweeps", "envs"):
         shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
     return dest
 

@@ -1,9 +1,5 @@
 # Force-space MD (paper Sec. V, Fig. 10): LAMMPS inputs from the fitted potentials, NVT runs over
 # the (density, temperature) grid of each potential, cluster-state labels, state diagrams.
-import shutil
-import sys
-from pathlib import Path
-
 MD = config["md"]
 MD_AREA = MD["box"][0] * MD["box"][1]
 MD_POTENTIALS = [(fmt(p["phi"]), fmt(p["sigma"])) for p in MD["potentials"]]
@@ -27,13 +23,6 @@ MD_SNAPSHOTS = [
 for _run in MD_SNAPSHOTS:
     if _run not in MD_RUNS:
         raise ValueError(f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}")
-# the pip wheel's lmp sits beside this Python; anything on PATH wins
-LMP = (
-    shutil.which("lmp")
-    or shutil.which(str(Path(sys.executable).with_name("lmp")))
-    or "lmp"
-)
-MD_LIB = str(Path(sys.executable).parents[1] / "lib")
 MD_CHECKS = [
     f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
     for s in MD["anneal_check"]
@@ -43,18 +32,6 @@ for _run in MD_CHECKS:
         raise ValueError(
             f"config md.anneal_check: {_run} is not on the md grid {MD_RUNS}"
         )
-# lmp runs the input (its log kept as the rule's log; on failure its tail goes to stderr), then the
-# dump and log become the run's netCDF file
-MD_SHELL = (
-    "rm -rf {params.work} && mkdir -p {params.work} && "
-    "export LD_LIBRARY_PATH={params.lib}:${{LD_LIBRARY_PATH:-}} OMP_NUM_THREADS=1 && "
-    "{{ {params.lmp} -in {input.lammps_in} -var N {params.n} -var T_star {wildcards.T} {params.extra} "
-    "-var table {input.table} -var dump {params.work}/traj.dump "
-    "-log {log.lammps} -screen none -nocite > {log.screen} 2>&1 "
-    "|| {{ echo 'LAMMPS failed; tail of {log.lammps}:' >&2; tail -n 30 {log.lammps} >&2; exit 1; }}; }} && "
-    "{params.python} -m forcespace md-trajectory {params.work}/traj.dump --log {log.lammps} "
-    "--input {input.lammps_in} --out {output} >> {log.screen} 2>&1 && rm -rf {params.work}"
-)
 
 
 wildcard_constraints:
@@ -82,6 +59,9 @@ rule lammps_input:
         "../scripts/lammps_input.py"
 
 
+# one NVT run: `python -m forcespace md-run` (workflow/scripts/md_run.py) runs lmp on the input (found
+# at run time, in the job's environment) and turns the dump and log into the run's netCDF file; the
+# LAMMPS log is kept, the screen log holds md-run's output (and the tail of the LAMMPS log on failure)
 rule md:
     input:
         lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
@@ -89,8 +69,8 @@ rule md:
     output:
         "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.nc",
     log:
-        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.lammps.log",
         screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.log",
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.lammps.log",
     benchmark:
         "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.tsv"
     conda:
@@ -102,12 +82,9 @@ rule md:
     params:
         n=lambda wildcards: MD_N[wildcards.rho],
         work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}",
-        extra="",
-        lmp=LMP,
-        lib=MD_LIB,
-        python=sys.executable,
-    shell:
-        MD_SHELL
+        anneal_rate=None,
+    script:
+        "../scripts/md_run.py"
 
 
 # the same run with a slower anneal, for the label-stability check of md_state
@@ -118,8 +95,8 @@ rule md_slow_anneal:
     output:
         "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.nc",
     log:
-        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.lammps.log",
         screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.log",
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.lammps.log",
     benchmark:
         "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.tsv"
     conda:
@@ -131,12 +108,9 @@ rule md_slow_anneal:
     params:
         n=lambda wildcards: MD_N[wildcards.rho],
         work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}_slow_anneal",
-        extra=f"-var anneal_rate {MD['anneal_rate'] * MD['anneal_check_factor']!r}",
-        lmp=LMP,
-        lib=MD_LIB,
-        python=sys.executable,
-    shell:
-        MD_SHELL
+        anneal_rate=MD["anneal_rate"] * MD["anneal_check_factor"],
+    script:
+        "../scripts/md_run.py"
 
 
 rule md_state:

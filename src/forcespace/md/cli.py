@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import sys
+
 from forcespace.io import write_dataset
 from forcespace.md.inputs import MDParameters, build_inputs
+from forcespace.md.runner import LammpsError, run_md
 from forcespace.md.state import DEFAULTS, LABELS, _is_number, analyse_run, build_state
 from forcespace.md.trajectory import convert
 
@@ -64,6 +67,44 @@ def run_lammps_input(args) -> int:
     )  # fmt: skip
     in_path, table_path = build_inputs(args.potential, args.out_dir, p)
     print(f"lammps-input: wrote {in_path} and {table_path}")
+    return 0
+
+
+def add_md_run_arguments(parser) -> None:
+    parser.add_argument("input", help="the in.lmp written by lammps-input")
+    parser.add_argument("--n-particles", type=int, required=True, help="number of particles N")
+    parser.add_argument("--temperature", required=True,
+                        help="target temperature T* (eps_well), passed to LAMMPS as written")  # fmt: skip
+    parser.add_argument("--anneal-rate", help="cooling rate (eps_well/tau); default: the in.lmp's")
+    parser.add_argument("--table", help="pair table (default: pair.table beside the input)")
+    parser.add_argument("--log", required=True, help="LAMMPS log file of the run (kept)")
+    parser.add_argument("--out", required=True, help="output netCDF file of the run")
+    parser.add_argument("--work", help="scratch folder for the dump (default: work_<out stem> beside --out)")
+    parser.add_argument("--lmp", help="LAMMPS executable (default: $FORCESPACE_LMP, else lmp, lmp_serial "
+                        "or lmp_mpi on PATH or beside this Python)")  # fmt: skip
+
+
+def run_md_run(args) -> int:
+    """Run one NVT run of a lammps-input in.lmp under LAMMPS and write the run's netCDF file.
+
+    Runs `lmp -in IN -var N N -var T_star T [-var anneal_rate R] -var table TABLE -var dump
+    WORK/traj.dump -log LOG -screen none -nocite` in the current folder (the pair table is checked
+    first; LD_LIBRARY_PATH gets the lib/ of this Python's environment, where the pip wheel's MPI
+    library lives), then turns the dump and log into OUT as `md-trajectory` does and removes WORK.
+    Lengths h*, temperatures eps_well, times tau = s sqrt(m / eps_well) (see lammps-input,
+    md-trajectory). Outputs: OUT (positions per frame, thermo series, production averages with
+    block-average errors) and LOG (the LAMMPS log). A LAMMPS failure exits with code 1 and the tail
+    of its log.
+    """
+    try:
+        out = run_md(
+            args.input, args.out, args.log, args.n_particles, args.temperature,
+            anneal_rate=args.anneal_rate, table=args.table, work=args.work, lmp=args.lmp,
+        )  # fmt: skip
+    except LammpsError as err:
+        print(f"md-run: {err}", file=sys.stderr)
+        return 1
+    print(f"md-run: wrote {out} (LAMMPS log {args.log})")
     return 0
 
 
@@ -166,6 +207,7 @@ def run_md_state(args) -> int:
 
 COMMANDS = {
     "lammps-input": (add_lammps_input_arguments, run_lammps_input),
+    "md-run": (add_md_run_arguments, run_md_run),
     "md-trajectory": (add_md_trajectory_arguments, run_md_trajectory),
     "md-state": (add_md_state_arguments, run_md_state),
 }

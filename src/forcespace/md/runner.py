@@ -1,7 +1,14 @@
-"""Find the LAMMPS executable and run it; a failed run raises with the tail of its log."""
+"""Find the LAMMPS executable and run it; a failed run raises with the tail of its log.
+
+Everything is resolved when a run starts, in the running interpreter's environment (the venv, or
+the rule's conda environment under `--sdm conda`): the executable (`find_lmp`) and the library path
+of the pip wheel's MPI (`lammps_env`). `run_md` is the `md-run` stage: one NVT run of an in.lmp
+written by `lammps-input`, turned into the run's netCDF file.
+"""
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import shutil
@@ -9,15 +16,24 @@ import subprocess
 import sys
 from pathlib import Path
 
+from forcespace.errors import UserError
+
 
 class LammpsError(RuntimeError):
     """`lmp` is missing or a run failed; the message carries the tail of the LAMMPS log."""
 
 
+#: names of the LAMMPS executable: the pip wheel's and CMake's `lmp`; conda-forge's package installs
+#: `lmp_serial` (nompi builds) or `lmp_mpi` (MPI builds)
+LMP_NAMES = ("lmp", "lmp_serial", "lmp_mpi")
+
+
 def find_lmp(lmp: str | None = None) -> str:
-    """Path of `lmp`: the argument, $FORCESPACE_LMP, `lmp` on PATH, or beside this Python."""
-    candidates = [lmp] if lmp else [os.environ.get("FORCESPACE_LMP"), "lmp",
-                                     str(Path(sys.executable).parent / "lmp")]  # fmt: skip
+    """Path of the LAMMPS executable: the argument, else $FORCESPACE_LMP, else the first of
+    LMP_NAMES on PATH or beside this Python (the pip wheel's `lmp` in a venv that is not activated)."""
+    here = Path(sys.executable).parent
+    by_name = [c for name in LMP_NAMES for c in (name, str(here / name))]
+    candidates = [lmp] if lmp else [os.environ.get("FORCESPACE_LMP"), *by_name]
     for cand in filter(None, candidates):
         found = shutil.which(cand)
         if found:
@@ -82,3 +98,77 @@ def run_lammps(
             f"--- tail of {log_file} ---\n{tail(log_file)}\n--- screen ---\n{screen}"
         )
     return log_file
+
+
+def _positive(option: str, value) -> str:
+    """`value` as LAMMPS gets it (its text, unchanged: the log's `forcespace: run` line records it)."""
+    text = str(value)
+    try:
+        number = float(text)
+    except ValueError:
+        number = math.nan
+    if not (math.isfinite(number) and number > 0):
+        raise UserError(f"{option} must be a positive number, got {text!r}")
+    return text
+
+
+def run_md(
+    input_file,
+    out,
+    log_file,
+    n_particles: int,
+    temperature,
+    anneal_rate=None,
+    table=None,
+    work=None,
+    lmp: str | None = None,
+) -> Path:
+    """One NVT run of a `lammps-input` in.lmp under LAMMPS, turned into the run's netCDF file.
+
+    Runs `lmp -in input_file -log log_file -var N n_particles -var T_star temperature
+    [-var anneal_rate anneal_rate] -var table table -var dump WORK/traj.dump` in the current folder
+    (with `lammps_env`; the pair table is checked first), then converts the dump and log as
+    `md-trajectory WORK/traj.dump --log log_file --input input_file --out out` does and removes
+    WORK. WORK defaults to `work_<out stem>` beside `out`; left over from a failed run it is
+    replaced, but a folder holding anything but `traj.dump` is refused. `temperature` (eps_well)
+    and `anneal_rate` (eps_well/tau) reach LAMMPS as written; the table defaults to the
+    `pair.table` beside the input. Raises UserError on bad arguments and LammpsError when LAMMPS is
+    missing or fails (with the tail of its log); returns the path of `out`.
+    """
+    from forcespace.io import COMMAND, check_writable
+    from forcespace.md.inputs import read_input_parameters
+    from forcespace.md.trajectory import convert
+
+    if isinstance(n_particles, bool) or not isinstance(n_particles, int) or n_particles <= 0:
+        raise UserError(f"--n-particles must be a positive integer, got {n_particles!r}")
+    variables = {"N": n_particles, "T_star": _positive("--temperature", temperature)}
+    if anneal_rate is not None:
+        variables["anneal_rate"] = _positive("--anneal-rate", anneal_rate)
+    if not Path(input_file).is_file():
+        raise UserError(f"input {str(input_file)!r} does not exist (an in.lmp written by lammps-input)")
+    table = Path(input_file).parent / "pair.table" if table is None else table
+    if not Path(table).is_file():
+        raise UserError(f"--table {str(table)!r} does not exist")
+    if not str(out).endswith(".nc"):
+        raise UserError(f"--out must name a .nc file, got {str(out)!r}")
+    check_writable(out)
+    work = Path(out).parent / f"work_{Path(out).stem}" if work is None else Path(work)
+    if work.exists():
+        if not work.is_dir() or any(p.name != "traj.dump" for p in work.iterdir()):
+            raise UserError(f"--work {str(work)!r} exists and holds other files than traj.dump")
+        shutil.rmtree(work)
+    work.mkdir(parents=True)
+    Path(log_file).parent.mkdir(parents=True, exist_ok=True)
+    dump = str(work / "traj.dump")
+    keyword = read_input_parameters(input_file)["table_keyword"]
+    run_lammps(input_file, log_file, {**variables, "table": table, "dump": dump}, lmp=lmp,
+               tables=[(table, keyword)])  # fmt: skip
+    # the file records the conversion step, as when the workflow ran md-trajectory after lmp
+    argv = ["md-trajectory", dump, "--log", str(log_file), "--input", str(input_file), "--out", str(out)]
+    token = COMMAND.set(argv)
+    try:
+        convert(dump, log_file, input_file, out)
+    finally:
+        COMMAND.reset(token)
+    shutil.rmtree(work)
+    return Path(out)
