@@ -48,14 +48,7 @@ def add_lammps_input_arguments(parser) -> None:
 def run_lammps_input(args) -> int:
     """Write a LAMMPS input (in.lmp) and pair table (pair.table) from a fitted potential.nc.
 
-    The input runs with the stock `lmp` binary alone: `units lj`, `dimension 2`, a periodic box,
-    random positions (seeded, then an energy minimisation removes close pairs), Maxwell-Boltzmann
-    velocities at T_start, a linear anneal with `fix nvt` to the target T, a production run at T with
-    dumps of positions, `fix enforce2d` throughout. Lengths are h*, energies those of V* (mass 1);
-    temperatures are given in units of the well depth eps_well = -min V (so T* = 1 is kT = eps_well)
-    and times in tau = s sqrt(m / eps_well), so every potential runs the same protocol.
-
-        lmp -in in.lmp -var N 2000 -var T_star 0.5 -var table pair.table -var dump traj.dump
+    Method, units and outputs: the docstring of `forcespace.md.inputs`.
     """
     p = MDParameters(
         box=tuple(args.box), n_particles=list(args.n_particles), temperatures=list(args.temperatures),
@@ -118,9 +111,7 @@ def add_md_trajectory_arguments(parser) -> None:
 def run_md_trajectory(args) -> int:
     """Turn a LAMMPS dump and log of one NVT run into netCDF: positions per frame, thermo series.
 
-    Lengths in h* (LAMMPS lengths), energies per particle and temperatures in the well depth
-    eps_well of the potential, times in tau = s sqrt(m / eps_well) (read from the in.lmp header
-    written by `lammps-input`). Production averages carry block-average standard errors.
+    Method, units and outputs: the docstring of `forcespace.md.trajectory`.
     """
     out = convert(args.dump, args.log, args.input, args.out)
     print(f"md-trajectory: wrote {out}")
@@ -163,24 +154,7 @@ def add_md_state_arguments(parser) -> None:
 def run_md_state(args) -> int:
     """Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
 
-    Order parameters per run, averaged over its production frames with block-average errors
-    (docs/physics.md "Force-space MD"):
-
-    - single-linkage clusters at a stated cutoff r_c (periodic minimum image): the mass-weighted
-      cluster-size distribution P_w on log2 bins [2^k, 2^(k+1)) (fraction of particles in clusters of
-      that size), the weight-average size, the largest-cluster and monomer fractions, and whether a
-      cluster wraps around the periodic box (spans it);
-    - S(q) = |sum_j exp(-i q.r_j)|^2 / N on the box's reciprocal lattice, averaged in shells of width
-      q_bin up to q_max ("low q", below the contact peak near 2 pi / r_well).
-
-    Label: clustered when P_w peaks above size `mass_threshold` (1) and the low-q S(q) has a pre-peak
-    above `s_q_threshold` (about 1.4 in 2D); percolated when, in addition, a cluster spans the box in
-    most frames; non-clustered otherwise. A homogeneous dense fluid whose clusters span the box trivially
-    has no pre-peak and stays non-clustered (its spanning fraction is reported).
-
-    r_c is `first_minimum` (first minimum of the run's g(r) after its main peak; if g has none below
-    the potential's cutoff, the bump centre h0 when the fit has a bump beyond the well, else 1.5 s,
-    the LJ liquid's first minimum), `bump_centre` (h0), or a number (h*).
+    Method, units and outputs: the docstring of `forcespace.md.state`.
     """
     settings = {
         "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
