@@ -5,7 +5,7 @@ Snakemake looks for profiles/default/ beside the Snakefile and in the working di
 
 import pytest
 
-from tests.test_workflow import ROOT, _copy_workflow, _snakemake
+from tests.support.workflow import ROOT, copy_workflow, snakemake
 
 USING = "Using workflow specific profile profiles/default for setting default command line arguments."
 
@@ -17,20 +17,20 @@ def test_the_profile_is_where_snakemake_looks():
 
 @pytest.mark.workflow
 def test_default_profile_is_applied(tmp_path):
-    wd = _copy_workflow(tmp_path)
-    dry = _snakemake(wd, "-n", "--configfile", "sweeps/smoke.yaml")
+    wd = copy_workflow(tmp_path)
+    dry = snakemake(wd, "-n", "--configfile", "sweeps/smoke.yaml")
     assert dry.returncode == 0, (dry.stdout + dry.stderr)[-3000:]
     assert USING in dry.stderr
     # printshellcmds: each job's command is printed (script rules print "Shell command: None")
     assert "Shell command:" in dry.stdout + dry.stderr
     # cores: 2 comes from the profile, so a real run needs no --cores: Snakemake checks the cores
     # before it builds the DAG, and only then finds that no rule makes the (made-up) target
-    run = _snakemake(wd, "no_such_target")
+    run = snakemake(wd, "no_such_target")
     assert run.returncode != 0
     assert "cores have to be specified" not in run.stdout + run.stderr
     assert "No rule to produce no_such_target" in run.stdout + run.stderr
     # the control: without the profile the same run stops for want of --cores
-    bare = _snakemake(wd, "--workflow-profile", "none", "no_such_target")
+    bare = snakemake(wd, "--workflow-profile", "none", "no_such_target")
     assert bare.returncode != 0 and USING not in bare.stderr
     assert "cores have to be specified" in bare.stdout + bare.stderr
 
@@ -39,9 +39,9 @@ def test_default_profile_is_applied(tmp_path):
 def test_an_explicit_workflow_profile_replaces_the_default(tmp_path):
     """`--workflow-profile workflow/profiles/slurm` (tests/test_slurm.py, README) is used instead of
     profiles/default, not on top of it."""
-    wd = _copy_workflow(tmp_path)
+    wd = copy_workflow(tmp_path)
     slurm = ["--workflow-profile", "workflow/profiles/slurm"]
-    dry = _snakemake(wd, "-n", *slurm, "--configfile", "sweeps/smoke.yaml")
+    dry = snakemake(wd, "-n", *slurm, "--configfile", "sweeps/smoke.yaml")
     assert dry.returncode == 0, (dry.stdout + dry.stderr)[-3000:]
     assert "workflow specific profile workflow/profiles/slurm" in dry.stderr
     assert "profiles/default" not in dry.stderr

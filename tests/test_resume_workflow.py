@@ -4,93 +4,24 @@ again, and ends value for value equal to an uninterrupted run. The simulator-lev
 tests/test_suspension_cli.py; the same scenario under a SLURM time limit is in tests/test_slurm.py."""
 
 import os
-import re
 import signal
-import subprocess
-import sys
 import time
-from pathlib import Path
 
-import numpy as np
 import pytest
 import xarray as xr
 
-from tests.test_workflow import SNAKEMAKE, _copy_workflow, _snakemake
-
-KEY = "phi0.78_sigma2"
-TARGET = f"results/sim/{KEY}.nc"
-CHECKPOINT = f"results/checkpoints/{KEY}.ckpt.nc"
-LOG = f"results/logs/simulate/{KEY}.log"
-# N = 200 at phi 0.78, sigma 2 runs ~1 strain/s on one core: strain 45 is ~40 s, checkpoints every 3 s
-CONFIG = """simulate:
-  phi: [0.78]
-  sigma: [2]
-  n_particles: 200
-  strain: {strain}
-  transient_strain: 1.0
-  sample_interval: 0.02
-  snapshot_interval: {snapshot_interval}
-  max_wall_minutes: 30
-  checkpoint_minutes: {checkpoint_minutes}
-md:
-  potentials: [{{phi: 0.78, sigma: 2}}]
-"""
-
-
-def tiny_workflow(dest: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float) -> Path:
-    """A copy of the workflow with the one-state-point config `tiny.yaml`."""
-    wd = _copy_workflow(dest)
-    text = CONFIG.format(
-        strain=strain, checkpoint_minutes=checkpoint_minutes, snapshot_interval=snapshot_interval
-    )
-    (wd / "tiny.yaml").write_text(text)
-    return wd
-
-
-def snakemake_popen(cwd, *args) -> subprocess.Popen:
-    """snakemake in a process group of its own (killed as a whole with os.killpg); output to a file."""
-    env = dict(os.environ, OMP_THREAD_LIMIT="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    env["LD_LIBRARY_PATH"] = f"{Path(sys.executable).parents[1] / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
-    with open(Path(cwd) / f"snakemake.{time.time_ns()}.out", "w") as out:
-        return subprocess.Popen(
-            [SNAKEMAKE, *args], cwd=cwd, env=env, stdout=out, stderr=subprocess.STDOUT, start_new_session=True
-        )
-
-
-def checkpoint_strain(path: Path) -> float:
-    """Strain of the checkpoint at `path`, 0 when there is none (yet) or it cannot be read."""
-    try:
-        with xr.open_dataset(path) as ds:
-            return float(ds.attrs["ckpt_strain"])
-    except (OSError, KeyError, ValueError):
-        return 0.0
-
-
-def resumed_strain(log_text: str) -> float:
-    """Strain the simulator says it resumed from ("resuming from PATH at strain X"); fails if none."""
-    found = re.findall(r"resuming from \S+ at strain ([0-9.]+)", log_text)
-    assert found, f"the run did not resume from its checkpoint; log:\n{log_text[-3000:]}"
-    return float(found[-1])
-
-
-def new_log_text(wd: Path, before: str) -> str:
-    """The rule log written since `before` (snakemake may or may not have removed the old log)."""
-    text = (wd / LOG).read_text()
-    return text[len(before) :] if text.startswith(before) else text
-
-
-def assert_same_sim(a_path: Path, b_path: Path) -> None:
-    """Every data variable equal value for value; the run-describing attributes too."""
-    with xr.open_dataset(a_path) as a, xr.open_dataset(b_path) as b:
-        assert set(a.data_vars) == set(b.data_vars)
-        assert a.sizes == b.sizes
-        for name in a.data_vars:
-            x, y = a[name].values, b[name].values
-            same = np.array_equal(x, y, equal_nan=x.dtype.kind == "f")
-            assert same, f"{name} differs between the resumed and the uninterrupted run"
-        for key in ("steps", "final_strain", "stop_reason", "jammed"):
-            assert a.attrs[key] == b.attrs[key], key
-        assert a.attrs["stop_reason"] == "strain"
+from tests.support.workflow import (
+    CHECKPOINT,
+    LOG,
+    TARGET,
+    assert_same_sim,
+    checkpoint_strain,
+    new_log_text,
+    resumed_strain,
+    snakemake,
+    snakemake_popen,
+    tiny_workflow,
+)
 
 
 @pytest.mark.slow
@@ -122,9 +53,9 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
             cost_before = float(c.attrs["wall_seconds"])  # what the run cost until its checkpoint
         before = (wd / LOG).read_text() if (wd / LOG).exists() else ""
         # the SIGKILLed snakemake left its lock behind
-        unlock = _snakemake(wd, "--configfile", "tiny.yaml", "--unlock")
+        unlock = snakemake(wd, "--configfile", "tiny.yaml", "--unlock")
         assert unlock.returncode == 0, unlock.stderr[-3000:]
-        again = _snakemake(wd, *command, "--rerun-incomplete", timeout=600)
+        again = snakemake(wd, *command, "--rerun-incomplete", timeout=600)
         assert again.returncode == 0, (again.stdout + again.stderr)[-5000:]
         log = new_log_text(wd, before)
         assert resumed_strain(log) == pytest.approx(killed_at, abs=1e-4)  # printed to 4 decimals

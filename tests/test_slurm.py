@@ -10,18 +10,20 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_resume_workflow import (
+from tests.support.workflow import (
     CHECKPOINT,
     LOG,
+    ROOT,
     TARGET,
     assert_same_sim,
     checkpoint_strain,
+    copy_workflow,
     new_log_text,
     resumed_strain,
+    snakemake,
     snakemake_popen,
     tiny_workflow,
 )
-from tests.test_workflow import ROOT, _copy_workflow, _snakemake
 
 CLUSTER = ROOT / "tests" / "slurm" / "cluster.sh"
 
@@ -44,8 +46,8 @@ def slurm():
 @pytest.mark.slow
 @pytest.mark.workflow
 def test_smoke_sweep_on_slurm(tmp_path, slurm):
-    wd = _copy_workflow(tmp_path)
-    result = _snakemake(
+    wd = copy_workflow(tmp_path)
+    result = snakemake(
         wd,
         "--workflow-profile", "workflow/profiles/slurm",
         "--configfile", "sweeps/smoke.yaml",
@@ -78,7 +80,7 @@ def test_timed_out_simulation_resumes_on_slurm(tmp_path, slurm):
     # no retry: the first workflow run fails with the timed-out job, the second one resumes
     on_slurm = [TARGET, "--workflow-profile", "workflow/profiles/slurm", "--jobs", "1", "--retries", "0"]
     try:
-        first = _snakemake(
+        first = snakemake(
             wd, *on_slurm, "--set-resources", "simulate:runtime=1", "--configfile", "tiny.yaml", timeout=600
         )
         assert first.returncode != 0, "the simulation was not stopped by its time limit"
@@ -89,7 +91,7 @@ def test_timed_out_simulation_resumes_on_slurm(tmp_path, slurm):
         killed_at = checkpoint_strain(wd / CHECKPOINT)
         assert 0 < killed_at < strain, "no checkpoint survived the time limit"
         before = (wd / LOG).read_text() if (wd / LOG).exists() else ""
-        second = _snakemake(wd, *on_slurm, "--configfile", "tiny.yaml", timeout=600)
+        second = snakemake(wd, *on_slurm, "--configfile", "tiny.yaml", timeout=600)
         assert second.returncode == 0, (second.stdout + second.stderr)[-5000:]
         assert resumed_strain(new_log_text(wd, before)) == pytest.approx(killed_at, abs=1e-4)
         assert not (wd / CHECKPOINT).exists(), "the checkpoint is removed once the run is done"

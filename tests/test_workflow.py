@@ -2,7 +2,6 @@
 smoke sweep end to end (slow) with the HTML report holding every figure."""
 
 import os
-import shutil
 import subprocess
 import sys
 import zipfile
@@ -10,42 +9,24 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
-SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
-
-
-def _copy_workflow(dest: Path) -> Path:
-    """The workflow as a user runs it: its default profile (profiles/default) comes along."""
-    for name in ("Snakefile", "config.yaml"):
-        shutil.copy(ROOT / name, dest / name)
-    for name in ("workflow", "profiles", "sweeps", "envs"):
-        shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
-    return dest
-
-
-def _snakemake(cwd, *args, timeout=600):
-    env = dict(os.environ, OMP_THREAD_LIMIT="1", OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    env["LD_LIBRARY_PATH"] = f"{Path(sys.executable).parents[1] / 'lib'}:{env.get('LD_LIBRARY_PATH', '')}"
-    return subprocess.run(
-        [SNAKEMAKE, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout
-    )
+from tests.support.workflow import copy_workflow, snakemake
 
 
 @pytest.mark.workflow
 @pytest.mark.parametrize("sweep", [None, "sweeps/smoke.yaml", "sweeps/paper.yaml"])
 def test_dry_run(tmp_path, sweep):
-    wd = _copy_workflow(tmp_path)
+    wd = copy_workflow(tmp_path)
     args = ["-n", "--quiet", "rules"] + (["--configfile", sweep] if sweep else [])
-    result = _snakemake(wd, *args)
+    result = snakemake(wd, *args)
     assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
     assert "simulate" in result.stdout + result.stderr
 
 
 @pytest.mark.workflow
 def test_mistyped_key_is_rejected(tmp_path):
-    wd = _copy_workflow(tmp_path)
+    wd = copy_workflow(tmp_path)
     (wd / "bad.yaml").write_text("simulate:\n  n_particle: 500\n")
-    result = _snakemake(wd, "-n", "--configfile", "bad.yaml")
+    result = snakemake(wd, "-n", "--configfile", "bad.yaml")
     assert result.returncode != 0
     assert "n_particle" in result.stdout + result.stderr
 
@@ -53,8 +34,8 @@ def test_mistyped_key_is_rejected(tmp_path):
 @pytest.fixture(scope="module")
 def smoke(tmp_path_factory):
     """The CI grid run once, end to end, in a copy of the workflow."""
-    wd = _copy_workflow(tmp_path_factory.mktemp("smoke"))
-    result = _snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=1500)
+    wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
+    result = snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=1500)
     assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
     return wd
 
@@ -68,7 +49,7 @@ def test_smoke_sweep_figures_and_report(smoke):
     assert expected <= stems, f"missing figures: {sorted(expected - stems)}"
     for png in figures:
         assert png.with_suffix(".pdf").exists(), f"{png.name} has no PDF"
-    report = _snakemake(smoke, "--configfile", "sweeps/smoke.yaml", "--report", "report.zip")
+    report = snakemake(smoke, "--configfile", "sweeps/smoke.yaml", "--report", "report.zip")
     assert report.returncode == 0, (report.stdout + report.stderr)[-3000:]
     with zipfile.ZipFile(smoke / "report.zip") as archive:
         names = "\n".join(archive.namelist())
