@@ -215,6 +215,7 @@ def test_figures_are_written_from_the_files(stage_files):
 
 # --------------------------------------------------------------------------- real data
 
+
 @pytest.fixture(scope="module")
 def lfdem_chain(lfdem_sim, lfdem_tiles):
     """LF_DEM sample (N = 500, phi = 0.78, sigma = 2) -> sim.nc -> tiles.nc (conftest) -> coarse.nc ->
