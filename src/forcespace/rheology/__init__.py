@@ -8,5 +8,6 @@ and flow-state diagram, strain-rate distributions.
 - `statediagram`: meanfield.nc (fit, paper-constrained fit, verdicts, diagram lines, exclusions);
 - `pdf`: strain-rate PDFs with counting errors, skewness and kurtosis with block-bootstrap errors;
 - `synthetic`: sim.nc runs with known statistics for tests and demonstrations;
-- `cli_*`: the stages `flowcurve`, `meanfield`, `shear-rate-pdf` of `python -m forcespace`.
+- `cli`: the commands `flowcurve`, `meanfield`, `shear-rate-pdf` of `python -m forcespace`;
+- `plot`: Figs. 1, 2, 3.
 """

@@ -42,7 +42,7 @@ Public API (used by the workflow, the benchmark and the tests):
 - ``resistance.cholmod_available()``, ``resistance.resolve_solver(name)``, ``resistance.cholmod_blas()``
   (the BLAS library CHOLMOD runs on; a tuned one makes the factorisation supernodal).
 
-Command line: ``python -m forcespace simulate --help`` (``suspension.cli``).
+Command line: ``python -m forcespace simulate --help`` (``simulate.cli``).
 """
 
 from __future__ import annotations

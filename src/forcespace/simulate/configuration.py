@@ -41,7 +41,7 @@ class Configuration:
         return float(np.sum(np.pi * self.radius**2) / (self.box[0] * self.box[1]))
 
     def as_initial(self) -> tuple:
-        """(radius, box, positions, shift), the `initial` argument of suspension.run.simulate."""
+        """(radius, box, positions, shift), the `initial` argument of simulate.run.simulate."""
         return self.radius, self.box, self.position, self.lees_edwards_shift
 
 
@@ -147,7 +147,7 @@ def read_initial(path, snapshot: int = -1) -> tuple[Configuration, dict | None]:
     """The state to start from: a configuration-1 file, or snapshot `snapshot` of a sim.nc.
 
     Returns (configuration, model) with `model` the sim.nc's model parameters (the "model" entry of
-    its `parameters` attribute, under suspension.params.ModelParameters names), None for a
+    its `parameters` attribute, under simulate.params.ModelParameters names), None for a
     configuration file. Of a sim.nc only the snapshot variables and `radius` are needed."""
     path = Path(path)
     if not path.exists():

@@ -74,7 +74,7 @@ def adopt_model(
 
 
 def initial_state(args, params: RunParameters, parser=None, progress=None) -> tuple[tuple, dict]:
-    """(initial, attrs) for suspension.run.simulate from `args.initial`: the state (radius, box,
+    """(initial, attrs) for simulate.run.simulate from `args.initial`: the state (radius, box,
     positions, shift), and the output attributes that say where it came from. Updates `params.model`
     (a sim.nc's model, or a configuration's size ratio); prints every parameter it takes and every
     mismatch the command line overrides."""
