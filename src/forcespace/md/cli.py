@@ -7,7 +7,7 @@ import sys
 from forcespace.io import write_dataset
 from forcespace.md.inputs import MDParameters, build_inputs
 from forcespace.md.runner import LammpsError, run_md
-from forcespace.md.state import DEFAULTS, LABELS, _is_number, analyse_run, build_state
+from forcespace.md.state import DEFAULTS, _is_number, classify_runs
 from forcespace.md.trajectory import convert
 
 
@@ -161,18 +161,9 @@ def run_md_state(args) -> int:
         "mass_threshold": args.mass_threshold, "s_q_threshold": args.s_q_threshold, "q_max": args.q_max,
         "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold, "n_blocks": args.n_blocks,
     }  # fmt: skip
-    runs = [analyse_run(path, settings) for path in args.runs]
-    for path, r in zip(args.runs, runs, strict=True):
-        print(f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
-              f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
-              f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
-              f"-> {LABELS[r['label']]}")  # fmt: skip
-    slow = [analyse_run(path, settings) for path in args.slow_anneal]
-    for path, r in zip(args.slow_anneal, slow, strict=True):
-        print(f"md-state: slow anneal {path}: S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
-              f"-> {LABELS[r['label']]}")  # fmt: skip
     parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
-    ds = build_state(runs, settings, parameters, "md-state " + " ".join(args.runs), slow)
+    history = "md-state " + " ".join(args.runs)
+    ds = classify_runs(args.runs, args.slow_anneal, settings, parameters, history, log=print)
     write_dataset(ds, args.out)
     print(f"md-state: {ds.attrs['anneal_check']}")
     print(f"md-state: wrote {args.out}")

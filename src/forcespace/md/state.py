@@ -379,3 +379,21 @@ def build_state(
         f"anneal rate times {', '.join(f'{f:g}' for f in sorted(factors)) or '-'}"
     )
     return ds
+
+
+def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=print):
+    """state.nc of one potential: every run (and slow-anneal check run) analysed and labelled, one
+    line per run to `log`."""
+    runs = [analyse_run(path, settings) for path in runs_paths]
+    for path, r in zip(runs_paths, runs, strict=True):
+        log(
+            f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
+            f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
+            f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
+            f"-> {LABELS[r['label']]}"
+        )
+    slow = [analyse_run(path, settings) for path in slow_paths]
+    for path, r in zip(slow_paths, slow, strict=True):
+        peak = f"S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g}"
+        log(f"md-state: slow anneal {path}: {peak} -> {LABELS[r['label']]}")
+    return build_state(runs, settings, parameters, history, slow)
