@@ -71,6 +71,7 @@ RERUN = [
     "results/clusters/phi0.8_sigma5.nc",
     "results/coarse/phi0.8_sigma5.nc",
     "results/potential/phi0.8_sigma5.nc",
+    "results/md/phi0.8_sigma5/rho0.222222_T0.4.nc",
     "results/md/phi0.8_sigma5/state.nc",
 ]
 
@@ -92,6 +93,9 @@ def test_output_reruns_alone_from_its_command(smoke, output):
     argv[argv.index("--out") + 1] = fresh
     if "--checkpoint" in argv:  # a fresh run, not a resume of the workflow's checkpoint
         argv[argv.index("--checkpoint") + 1] = f"rerun/{Path(output).stem}.ckpt.nc"
+    for option, name in (("--log", "log"), ("--work", "work")):  # md-run: its own LAMMPS log and scratch
+        if option in argv:
+            argv[argv.index(option) + 1] = f"rerun/{Path(output).stem}.{name}"
     env = dict(os.environ, OMP_THREAD_LIMIT="1", MPLBACKEND="Agg")
     done = subprocess.run(
         [sys.executable, "-m", "forcespace", *argv], cwd=smoke, env=env, capture_output=True, text=True

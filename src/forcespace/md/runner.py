@@ -163,12 +163,16 @@ def run_md(
     keyword = read_input_parameters(input_file)["table_keyword"]
     run_lammps(input_file, log_file, {**variables, "table": table, "dump": dump}, lmp=lmp,
                tables=[(table, keyword)])  # fmt: skip
-    # the file records the conversion step, as when the workflow ran md-trajectory after lmp
-    argv = ["md-trajectory", dump, "--log", str(log_file), "--input", str(input_file), "--out", str(out)]
-    token = COMMAND.set(argv)
+    # the file's `command` is the md-run being run (set by forcespace.cli.main), which reruns it alone;
+    # outside the command line it records the conversion step, whose dump is removed below
+    token = None
+    if COMMAND.get() is None:
+        argv = ["md-trajectory", dump, "--log", str(log_file), "--input", str(input_file), "--out", str(out)]
+        token = COMMAND.set(argv)
     try:
         convert(dump, log_file, input_file, out)
     finally:
-        COMMAND.reset(token)
+        if token is not None:
+            COMMAND.reset(token)
     shutil.rmtree(work)
     return Path(out)
