@@ -143,7 +143,7 @@ def _md_run_argv(tmp_path, in_path, **options):
 
 def test_md_run_runs_one_input_into_the_run_file(tmp_path):
     """`python -m forcespace md-run` as the md rules call it: lmp, then the dump and log converted
-    (the file records the conversion step, as the workflow's runs always did), the work folder gone.
+    (the file records this md-run command), the work folder gone.
     lmp and the library path of the wheel's MPI are found at run time, from this Python alone: the
     command runs with neither the venv's bin/ on PATH nor LD_LIBRARY_PATH set."""
     pot = write_potential(tmp_path / "p.nc")
@@ -164,11 +164,8 @@ def test_md_run_runs_one_input_into_the_run_file(tmp_path):
         # the variables reach LAMMPS as written (the log's `forcespace: run` line records them)
         assert json.loads(ds.attrs["parameters"])["variables"]["anneal_rate"] == "2"
         work = tmp_path / "work_run"
-        assert json.loads(ds.attrs["command"]) == [
-            "python", "-m", "forcespace", "md-trajectory", str(work / "traj.dump"),
-            "--log", str(tmp_path / "run.lammps.log"), "--input", str(in_path),
-            "--out", str(tmp_path / "run.nc"),
-        ]  # fmt: skip
+        # the file records the md-run that made it (tests/test_workflow.py reruns one from it)
+        assert json.loads(ds.attrs["command"]) == ["python", "-m", "forcespace", *map(str, argv)]
     assert "forcespace: done" in (tmp_path / "run.lammps.log").read_text()
     assert not work.exists()
 
