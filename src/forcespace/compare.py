@@ -40,8 +40,7 @@ def _compare_group(a, b, where: str) -> list[str]:
     diffs = []
     if {k: len(v) for k, v in a.dimensions.items()} != {k: len(v) for k, v in b.dimensions.items()}:
         diffs.append(f"{where}: dimensions differ")
-    attrs_a = {k: v for k, v in _attrs(a).items() if not VOLATILE_ATTRS.match(k)}
-    attrs_b = {k: v for k, v in _attrs(b).items() if not VOLATILE_ATTRS.match(k)}
+    attrs_a, attrs_b = ({k: v for k, v in _attrs(x).items() if not VOLATILE_ATTRS.match(k)} for x in (a, b))
     for key in sorted(set(attrs_a) | set(attrs_b)):
         if key not in attrs_a or key not in attrs_b or not _equal(attrs_a[key], attrs_b[key]):
             diffs.append(f"{where}: global attribute {key!r} differs")
@@ -56,9 +55,8 @@ def _compare_group(a, b, where: str) -> list[str]:
             diffs.append(f"{where}: variable {name!r} has dimensions {va.dimensions} against {vb.dimensions}")
         elif not _equal(va[...], vb[...]):
             diffs.append(f"{where}: variable {name!r} values differ")
-        if _attrs(va).keys() != _attrs(vb).keys() or not all(
-            _equal(x, _attrs(vb)[k]) for k, x in _attrs(va).items()
-        ):
+        attrs_va, attrs_vb = _attrs(va), _attrs(vb)
+        if attrs_va.keys() != attrs_vb.keys() or not all(_equal(x, attrs_vb[k]) for k, x in attrs_va.items()):
             diffs.append(f"{where}: attributes of variable {name!r} differ")
     for name in sorted(set(a.groups) | set(b.groups)):
         if name not in a.groups or name not in b.groups:

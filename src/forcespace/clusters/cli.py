@@ -6,6 +6,12 @@ import sys
 
 import numpy as np
 
+from forcespace.clusters.dataset import build_clusters_dataset
+from forcespace.errors import UserError
+from forcespace.io import check_writable, command_line, write_dataset
+from forcespace.simulate.simfile import read_sim
+from forcespace.tiling.tiles import read_tiles
+
 
 def add_clusters_arguments(parser):
     parser.add_argument("sim", help="input sim.nc (particle centres, Lees-Edwards box)")
@@ -42,8 +48,6 @@ def add_clusters_arguments(parser):
 
 
 def _grid(values, name):
-    from forcespace.errors import UserError
-
     lo, hi, count = values
     if not (
         np.isfinite(lo) and np.isfinite(hi) and lo >= 0 and hi > lo and count >= 2 and count == int(count)
@@ -60,12 +64,6 @@ def run_clusters(args) -> int:
     s_real (a) and s_force (h*), with dN_c/ds: the derivative of N_c convolved with a Gaussian of the
     stated standard deviation. Writes clusters.nc (docs/contracts.md "clusters.nc").
     """
-    from forcespace.clusters.dataset import build_clusters_dataset
-    from forcespace.errors import UserError
-    from forcespace.io import check_writable, command_line, write_dataset
-    from forcespace.simulate.simfile import read_sim
-    from forcespace.tiling.tiles import read_tiles
-
     s_real, s_force = _grid(args.s_real, "s-real"), _grid(args.s_force, "s-force")
     for name in ("smoothing_real", "smoothing_force"):
         if not getattr(args, name) > 0:

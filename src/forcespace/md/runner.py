@@ -135,7 +135,7 @@ def run_md(
     `pair.table` beside the input. Raises UserError on bad arguments and LammpsError when LAMMPS is
     missing or fails (with the tail of its log); returns the path of `out`.
     """
-    from forcespace.io import COMMAND, check_writable
+    from forcespace.io import check_writable
     from forcespace.md.inputs import read_input_parameters
     from forcespace.md.trajectory import convert
 
@@ -163,16 +163,7 @@ def run_md(
     keyword = read_input_parameters(input_file)["table_keyword"]
     run_lammps(input_file, log_file, {**variables, "table": table, "dump": dump}, lmp=lmp,
                tables=[(table, keyword)])  # fmt: skip
-    # the file's `command` is the md-run being run (set by forcespace.cli.main), which reruns it alone;
-    # outside the command line it records the conversion step, whose dump is removed below
-    token = None
-    if COMMAND.get() is None:
-        argv = ["md-trajectory", dump, "--log", str(log_file), "--input", str(input_file), "--out", str(out)]
-        token = COMMAND.set(argv)
-    try:
-        convert(dump, log_file, input_file, out)
-    finally:
-        if token is not None:
-            COMMAND.reset(token)
+    # the file's `command` is the md-run being run (set by forcespace.cli.main): it reruns it alone
+    convert(dump, log_file, input_file, out)
     shutil.rmtree(work)
     return Path(out)

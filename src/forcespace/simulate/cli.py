@@ -214,7 +214,6 @@ def run_import_lfdem(args) -> int:
     Conventions (LF_DEM's x-z plane, units, pair forces, the recomputed drag): the docstring of
     `forcespace.simulate.lfdem_import`; configurations: `forcespace.simulate.lfdem_conf`.
     """
-
     run_files = {"--data": args.data, "--par": args.par, "--int": args.interactions}
     if args.conf is not None:
         given = [flag for flag, value in run_files.items() if value is not None]
