@@ -263,3 +263,28 @@ def test_resume_of_a_run_started_from_initial(tmp_path):
     p = RunParameters(sigma=3.0, strain=0.03, transient_strain=0.0, checkpoint_minutes=1e-9)
     simulate(p, checkpoint=ckpt, resume=True, initial=initial_from_sim(first), progress=log)
     assert "resuming" in log.getvalue()
+
+
+def test_resume_extends_the_strain_target(tmp_path):
+    """A checkpoint continues to a later strain target than its own (only run control changed):
+    the same sim.nc as an uninterrupted run to that target; a checkpoint already past the target,
+    or one of another state point, starts afresh."""
+    from forcespace.simulate.params import RunParameters
+    from forcespace.simulate.run import simulate
+
+    def params(strain, **kw):
+        return RunParameters(n=150, strain=strain, transient_strain=0.01, snapshot_interval=0.01, **kw)
+
+    ckpt = tmp_path / "c.nc"
+    simulate(params(0.02, checkpoint_minutes=1e-9), checkpoint=ckpt, stop_after_steps=5)
+    log = io.StringIO()
+    resumed = simulate(params(0.04, max_wall_minutes=30.0), checkpoint=ckpt, resume=True, progress=log)
+    assert "resuming" in log.getvalue()
+    ref = simulate(params(0.04))
+    for name in ref.data_vars:
+        assert np.array_equal(ref[name].values, resumed[name].values), name
+    for other, reason in ((params(0.04, sigma=3.0), "parameters: sigma"), (params(1e-4), "not before")):
+        simulate(params(0.02, checkpoint_minutes=1e-9), checkpoint=ckpt, stop_after_steps=5)
+        log = io.StringIO()
+        simulate(other, checkpoint=ckpt, resume=True, progress=log, stop_after_steps=1)
+        assert f"not resuming from {ckpt}" in log.getvalue() and reason in log.getvalue(), log.getvalue()

@@ -27,7 +27,8 @@ start() {
       sleep 0.5
     done
   fi
-  cpus=$(nproc)
+  # every core, whatever OMP_THREAD_LIMIT the tests set (plain nproc honours it)
+  cpus=$(nproc --all)
   mem=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 - 1024 ))
   cat > "$CONF" <<CONFIG
 ClusterName=forcespace
@@ -45,7 +46,8 @@ SelectTypeParameters=CR_Core_Memory
 AccountingStorageType=accounting_storage/none
 JobAcctGatherType=jobacct_gather/none
 JobCompType=jobcomp/none
-MinJobAge=300
+# finished jobs stay listed for an hour, longer than any test that reads them (default 300 s)
+MinJobAge=3600
 ReturnToService=2
 StateSaveLocation=$STATE/spool
 SlurmdSpoolDir=$STATE/slurmd

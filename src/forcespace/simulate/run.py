@@ -255,12 +255,22 @@ def _save_checkpoint(run: _Run, path, timers, solver_name, history):
     write_dataset(ds, path)
 
 
+#: run control a resume may change: the strain target (an interrupted run extended or cut short
+#: before its checkpoint) and the budgets; none of them changes the trajectory up to the target
+RESUME_MAY_CHANGE = ("strain", "max_wall_minutes", "checkpoint_minutes")
+
+
 def _load_checkpoint(path, params: RunParameters) -> _Run:
     with xr.open_dataset(path) as ds:
         ds.load()
-    saved = from_dict(json.loads(ds.attrs["ckpt_params"]))
-    if saved.to_dict() != params.to_dict():
-        raise ValueError(f"checkpoint {path} was written with different parameters")
+    saved, wanted = from_dict(json.loads(ds.attrs["ckpt_params"])).to_dict(), params.to_dict()
+    differ = sorted(k for k in wanted if saved.get(k) != wanted[k] and k not in RESUME_MAY_CHANGE)
+    if differ:
+        raise ValueError(f"checkpoint {path} was written with different parameters: {', '.join(differ)}")
+    if not float(ds.attrs["ckpt_strain"]) < params.strain:
+        raise ValueError(
+            f"checkpoint {path} is at strain {ds.attrs['ckpt_strain']:g}, not before {params.strain:g}"
+        )
     run = _Run(
         params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
     )
