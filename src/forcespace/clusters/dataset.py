@@ -43,6 +43,29 @@ def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
     return real, force, np.array(n_force)
 
 
+def _ragged_lengths(space, lengths, units) -> dict:
+    """Per-snapshot sorted MST lengths as a ragged array (`{space}_edge_count` per snapshot), from
+    which every snapshot's N_c(s) is exact (the claims resample snapshots, docs/claims.md)."""
+    counts = np.array([len(w) for w in lengths], dtype=np.int64)
+    flat = np.concatenate(lengths) if len(lengths) else np.zeros(0)
+    return {
+        f"{space}_edge_count": (
+            "snapshot",
+            counts,
+            {
+                "units": "1",
+                "sample_dimension": f"{space}_edge",
+                "long_name": f"MST edges per snapshot ({space})",
+            },
+        ),
+        f"mst_length_{space}": (
+            f"{space}_edge",
+            np.asarray(flat, dtype=float),
+            {"units": units, "long_name": f"sorted MST lengths of each snapshot, {space} space"},
+        ),
+    }
+
+
 def build_clusters_dataset(
     sim, tiles, s_real, s_force, smoothing_real, smoothing_force, parameters, history, source
 ) -> xr.Dataset:
@@ -85,6 +108,8 @@ def build_clusters_dataset(
                 {"units": "1", "long_name": "height vertices per snapshot"},
             ),
             "snapshot_strain": ("snapshot", sim["snapshot_strain"].values, {"units": "1"}),
+            **_ragged_lengths("real", real, "a"),
+            **_ragged_lengths("force", force, HEIGHT_UNIT),
         },
         coords={
             "s_real": ("s_real", s_real, {"units": "a", "long_name": "probing radius, real space"}),
