@@ -102,7 +102,7 @@ md:
   runtime_minutes: 30
 
 coarse:
-  l_bin: [1.1]
+  l_bin: [1.1, 0.3, 0.5, 0.8, 1.5]  # the first is primary; the others form the claims l_bin table
   seed: 1
   mem_mb: 1000
   runtime_minutes: 10
@@ -112,6 +112,7 @@ potential:
   h_max: 5.0
   bootstrap_samples: 200
   bootstrap_seed: 1
+  null_seed: 1
   fit:
     h_min: null
     h_max: 4.0
@@ -138,8 +139,8 @@ potential:
   runtime_minutes: 20
 
 claims:
-  # thresholds fixed before a study runs (docs/claims.md); the default grid is the quick tier, so
-  # most claims come out "not resolved" (error too large) or name the state point they lack
+  # thresholds fixed before a study runs (docs/claims.md, statistics version 2 of issue 20); the
+  # default grid is the quick tier, so most claims come out "not resolved" or name what they lack
   tier: quick
   n_sigmas: 2.0
   phi_cst: 0.76
@@ -147,19 +148,22 @@ claims:
   phi_pdf_cst: 0.77
   paper_phi_c: 0.785
   phi_tolerance: 0.01
+  beta_slope_min: 1.0
   dst_sigma_min: 2.0
-  gaussian_max: 0.5
-  non_gaussian_min: 1.0
-  real_space_max_distance: 0.05
-  plateau_s_min: 0.05
-  plateau_s_max: 2.5
-  plateau_rate_fraction: 0.25
-  plateau_min_length: 0.2
+  pdf_min_difference: 0.5
+  real_space_max_excess: 0.02
+  force_space_min_excess: 0.02
+  bootstrap_samples: 200
+  bootstrap_block: 2
+  bootstrap_seed: 1
+  hump_s_min: 0.05
+  hump_s_max: 2.5
+  hump_min_depth: 0.5
+  hump_min_shift: 0.05
   shoulder_h_min: 1.7
   shoulder_h_max: 2.3
   shoulder_min_excess: 0.1
-  shoulder_bootstrap_samples: 200
-  shoulder_seed: 1
-  c2_flat_max: 0.1
-  md_min_changed: 1
+  l_bin: 1.1
+  c2_relative_change: 0.1
+  md_min_shift: 0.05
   min_snapshots: 5

@@ -34,4 +34,4 @@ md:
   production_steps: 20000
   dump_interval: 2000
 claims:
-  tier: study (N = 500, strain 20)
+  tier: study v2 (N = 500, strain 20)  # statistics version 2; v1 is the record in docs/reproduction

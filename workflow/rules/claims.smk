@@ -2,6 +2,16 @@
 # statistic, its error, a test against a threshold fixed in config["claims"] and a verdict
 # (docs/claims.md). Reads the rheology, cluster, potential and MD outputs of the whole grid.
 CLAIMS = config["claims"]
+# claims (e) and (f) decide on the potentials at claims.l_bin; every coarse.l_bin forms the l_bin table
+if fmt(CLAIMS["l_bin"]) not in L_BINS:
+    raise ValueError(
+        f"config claims.l_bin = {CLAIMS['l_bin']} is not one of coarse.l_bin {COARSE['l_bin']}"
+    )
+CLAIMS_POTENTIALS = [
+    os.path.join("results", "potential", L_BIN_DIRS[l], f"{key}.nc")
+    for l in L_BINS
+    for key in STATE_KEYS
+]
 
 
 rule claims:
@@ -10,7 +20,7 @@ rule claims:
         meanfield="results/rheology/meanfield.nc",
         pdf="results/rheology/shear_rate_pdf.nc",
         clusters=expand("results/clusters/{key}.nc", key=STATE_KEYS),
-        potentials=POTENTIAL_FILES,
+        potentials=CLAIMS_POTENTIALS,
         md_states=expand("results/md/{key}/state.nc", key=MD_KEYS),
     output:
         nc="results/claims.nc",

@@ -53,6 +53,15 @@ properties:
         type: integer
         minimum: 0
         default: 1
+      start:
+        description: >-
+          Initial state of each run; random (a random configuration from the seed) or step_up (the
+          final snapshot of the highest lower stress of the grid at the same phi and seed whose run
+          flowed, random when none did: a Snakemake dependency, so the stresses of a phi run in
+          order; sim.nc records the file as initial_file and the command as --initial).
+        type: string
+        enum: [random, step_up]
+        default: random
       max_wall_minutes:
         description: "Wall-time safety net of one run (not a cost setting: set the cost through strain, n_particles and the grid). A run that reaches it stops cleanly, says so loudly in its log and is flagged truncated (never jammed: jammed means the shear rate collapsed); downstream stages use the strain it has."
         type: number
@@ -108,16 +117,36 @@ properties:
       contact_stiffness:
         description: >-
           Normal spring constant of the contacts; scaled with the imposed stress, kn = kn_per_sigma
-          sigma/sigma0 (overlaps independent of the stress), or fixed, kn = kn at every stress (LF_DEM
-          offers both; docs/contact_model.md compares them at phi = 0.80).
+          sigma/sigma0 (overlaps independent of the stress), fixed, kn = kn at every stress (LF_DEM
+          offers both; docs/contact_model.md compares them at phi = 0.80), or tuned (the paper's
+          rule): from kn_per_sigma sigma/sigma0, kn adapts during the transient so that the
+          production's largest overlap approaches overlap_target, and is frozen for the production
+          strain (docs/contact_model.md "The tuned rule"; sim.nc and flowcurve.nc record the kn and
+          the production's largest and mean overlap).
         type: string
-        enum: [scaled, fixed]
+        enum: [scaled, fixed, tuned]
         default: scaled
       kn_per_sigma:
-        description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled.
+        description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled, and the value the tuned rule starts from.
         type: number
         exclusiveMinimum: 0
         default: 200.0
+      overlap_target:
+        description: >-
+          The production's largest overlap (a) the tuned rule aims at (the paper keeps overlaps
+          below 0.03 a); with the tuned rule it must lie below max_overlap, checked before any output
+          is written.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.03
+      overlap_tolerance:
+        description: >-
+          A run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
+          flagged (sim.nc overlap_above_target, flowcurve.nc status bit 16), whatever its stiffness
+          rule; it stays flowing.
+        type: number
+        minimum: 0
+        default: 0.2
       kn:
         description: Normal spring constant (F0/a) at every stress, used when contact_stiffness is fixed.
         type: number
@@ -586,6 +615,11 @@ properties:
         type: integer
         minimum: 0
         default: 1
+      null_seed:
+        description: Seed of the null model of V* (per snapshot, uniform points of the vertex count in the same cell, coarse-grained at the same l_bin; potential.nc g_null, V_null, V_excess).
+        type: integer
+        minimum: 0
+        default: 1
       fit:
         description: Weighted fit of V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)) to V*(h).
         type: object
@@ -725,13 +759,13 @@ properties:
         minimum: 1
         default: 20
   claims:
-    description: The paper's claims (a)-(g) tested on the workflow's files, each with a statistic, its error, a test against a threshold fixed here before the study runs, and a verdict (docs/claims.md).
+    description: The paper's claims (a)-(g) tested on the workflow's files, each with a statistic, its statistical error, a test against a threshold fixed here before the study runs, and a verdict (docs/claims.md; statistics version 2, issue 20).
     type: object
     additionalProperties: false
     default: {}
     properties:
       tier:
-        description: Label of the statistics tier (quick for the default grid), printed above the claims table so that quick-tier verdicts are read as such.
+        description: Label of the statistics tier (quick for the default grid), printed above the claims table with the statistics version, so that quick-tier verdicts are read as such; a statistic changed after a study ran makes a new tier.
         type: string
         default: quick
       n_sigmas:
@@ -758,57 +792,79 @@ properties:
         exclusiveMaximum: 0.9
         default: 0.77
       paper_phi_c:
-        description: The paper's phi_C, against which claim (a) tests the fitted DST envelope's minimum.
+        description: The paper's DST onset between flowing states, identified by beta = 1 (Sec. II); claim (a3) tests phi(beta = 1) against it.
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 0.9
         default: 0.785
       phi_tolerance:
-        description: Claim (a) agreement in packing fraction; largest abs(phi_C - paper_phi_c) and abs(phi(beta = 1) - phi_C) accepted (one spacing of the paper's phi grid).
+        description: Claim (a) agreement in packing fraction; largest abs(phi(beta = 1) - paper_phi_c) (a3) and abs(phi(beta = 1) - phi_C) (a2) accepted (one spacing of the paper's phi grid).
         type: number
         exclusiveMinimum: 0
         default: 0.01
-      dst_sigma_min:
-        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (d1) and (e2) (the paper's non-Gaussian regime starts at sigma = 2).
-        type: number
-        exclusiveMinimum: 0
-        default: 2.0
-      gaussian_max:
-        description: Claim (b) near Gaussian; the mean over the DST range of d = sqrt(S^2 + K^2/4) (S skewness, K excess kurtosis; 0 for a Gaussian, 3.61 for an exponential) must lie below this.
-        type: number
-        exclusiveMinimum: 0
-        default: 0.5
-      non_gaussian_min:
-        description: Claim (b) markedly non-Gaussian; the mean d over the DST range at phi_dst must lie above this.
+      beta_slope_min:
+        description: Claim (a1) thickening steepens with phi; the slope d beta / d phi of the weighted line through beta(phi) must exceed this (1/phi; 1 is beta rising by 0.01 per 0.01 of phi).
         type: number
         exclusiveMinimum: 0
         default: 1.0
-      real_space_max_distance:
-        description: Claim (c) indistinguishable; largest over common stresses of max over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (fraction of particles) must lie below this.
+      dst_sigma_min:
+        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (c2), (d1) and (e1) (the paper's non-Gaussian regime starts at sigma = 2).
         type: number
         exclusiveMinimum: 0
-        default: 0.05
-      plateau_s_min:
-        description: Lower end of the s* window (h*) in which claim (d) looks for the plateau of force-space N_c(s*).
+        default: 2.0
+      pdf_min_difference:
+        description: Claim (b) much more pronounced at phi_dst; the paired difference d(phi_dst, sigma) - d(phi_pdf_cst, sigma) of d = sqrt(S^2 + K^2/4) (S skewness, K excess kurtosis; 0 for a Gaussian, 3.61 for an exponential) must exceed this at every common stress of the DST range.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+      real_space_max_excess:
+        description: Claim (c1) virtually identical; the integral over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (the W1 distance of the MST length distributions, a) minus its noise floor (the same distance between the halves of one run) must lie below this (a) at every common stress.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+      force_space_min_excess:
+        description: Claim (c2) the force-space curves differ; the same distance as (c1) between the N_c(s*)/n curves minus its noise floor must exceed this (h*) at every common stress of the DST range.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.02
+      bootstrap_samples:
+        description: Replicates of the block bootstrap over snapshots of claims (c) and (d).
+        type: integer
+        minimum: 2
+        maximum: 100000
+        default: 200
+      bootstrap_block:
+        description: Consecutive snapshots per block of that bootstrap (1 is the plain bootstrap over snapshots; longer blocks keep the correlation of neighbouring snapshots).
+        type: integer
+        minimum: 1
+        maximum: 1000
+        default: 2
+      bootstrap_seed:
+        description: Seed of the bootstraps of the claims.
+        type: integer
+        minimum: 0
+        default: 1
+      hump_s_min:
+        description: Lower end of the s* window (h*) in which claim (d) looks for the dip and hump of -d ln N_c/ds*.
         type: number
         minimum: 0
         default: 0.05
-      plateau_s_max:
-        description: Upper end of the s* window (h*) of the plateau search (within clusters.s_force).
+      hump_s_max:
+        description: Upper end of the s* window (h*) of the hump search (within clusters.s_force; the window also ends where the mean N_c reaches 2).
         type: number
         exclusiveMinimum: 0
         default: 2.5
-      plateau_rate_fraction:
-        description: Claim (d) plateau; the longest run of s* where -d ln N_c/ds* is below this fraction of its mean over the window, with faster decay on both sides.
+      hump_min_depth:
+        description: Claim (d) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau); absent when less.
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
-        default: 0.25
-      plateau_min_length:
-        description: Claim (d) a plateau is present when longer than this (h*; four smoothing widths of clusters.smoothing_force), absent when shorter.
+        default: 0.5
+      hump_min_shift:
+        description: Claim (d2) the hump goes on decreasing in s* for larger stresses; the slope d s_h / d ln sigma at phi_dst must lie below minus this (h* per e-fold of stress).
         type: number
         exclusiveMinimum: 0
-        default: 0.2
+        default: 0.05
       shoulder_h_min:
         description: Lower end of the h* window of the V* shoulder of claim (e) (around the paper's h* = 2).
         type: number
@@ -820,31 +876,25 @@ properties:
         exclusiveMinimum: 0
         default: 2.3
       shoulder_min_excess:
-        description: Claim (e) a shoulder is present when V* - V_well averaged over the window exceeds this (units of V*), suppressed when below.
+        description: Claim (e) a shoulder is present when V* - V*_null (its null model, potential.nc V_excess) averaged over the window exceeds this (units of V*), in the paired difference phi_cst - phi_dst (e1) and at phi_cst (e2).
         type: number
         exclusiveMinimum: 0
         default: 0.1
-      shoulder_bootstrap_samples:
-        description: Parametric bootstrap replicates (V* redrawn within V_err, the well refitted) for the error of the shoulder excess.
-        type: integer
-        minimum: 2
-        maximum: 100000
-        default: 200
-      shoulder_seed:
-        description: Seed of the shoulder bootstrap.
-        type: integer
-        minimum: 0
-        default: 1
-      c2_flat_max:
-        description: Claim (f) flat at phi_cst; abs(d c2 / d ln sigma) / abs(mean c2) must lie below this (10 % change of c2 per e-fold of stress).
+      l_bin:
+        description: The l_bin (h*) of the potentials that claims (e) and (f) decide on; one of coarse.l_bin. The potentials at the other coarse.l_bin form the l_bin table of claims.md and claims.nc.
+        type: number
+        exclusiveMinimum: 0
+        default: 1.1
+      c2_relative_change:
+        description: Claim (f) the relative change of c2 that counts (10 %); lower at phi_dst (f1) when (c2(phi_dst) - c2(phi_cst)) / abs(c2(phi_cst)) lies below minus this, falling (f2) when (d c2 / d ln sigma) / abs(mean c2) at phi_dst lies below minus this, flat (f3) when abs of that at phi_cst lies below it. c2 is that of the LJ + Gaussian fit, its error the fit's and the spread over model choices in quadrature.
         type: number
         exclusiveMinimum: 0
         default: 0.1
-      md_min_changed:
-        description: Claim (g) the MD state diagrams differ when at least this many common (density, T) points change label, counting only settled labels.
-        type: integer
-        minimum: 1
-        default: 1
+      md_min_shift:
+        description: Claim (g) the clustering temperatures T_cl of the two potentials differ when abs(T_cl(phi_dst) - T_cl(phi_cst)), averaged over the common densities, exceeds this (MD temperature units), with errors between seed replicas.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
       min_snapshots:
         description: A state point's force-space statistics (claims c-f) need at least this many snapshots; with n snapshots an error over snapshots is itself uncertain by 1/sqrt(2 (n - 1)), 35 % at 5. Fewer gives a not-resolved row (error too large).
         type: integer

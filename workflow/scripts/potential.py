@@ -22,6 +22,7 @@ with logged(snakemake):
             "--h-max", pot["h_max"],
             "--bootstrap", pot["bootstrap_samples"],
             "--bootstrap-seed", pot["bootstrap_seed"],
+            "--null-seed", pot["null_seed"],
             *(["--fit-h-min", fit["h_min"]] if fit["h_min"] is not None else []),
             "--fit-h-max", fit["h_max"],
             "--p0", five(fit["initial"][k] for k in MODEL.names),

@@ -7,6 +7,7 @@ import math
 
 import numpy as np
 
+from forcespace.claims import curves
 from forcespace.claims import statistics as st
 from forcespace.claims.inputs import Inputs, state_key
 from forcespace.claims.settings import Settings
@@ -21,101 +22,149 @@ from forcespace.claims.verdict import (
 )
 from forcespace.units import HEIGHT_UNIT
 
+# --------------------------------------------------------------------------- per-snapshot curves
+
+#: the spaces of clusters.nc: (grid, unit of s)
+SPACES = {"real": ("s_real", "a"), "force": ("s_force", HEIGHT_UNIT)}
+
+
+def snapshot_curves(ds, space: str, width=None):
+    """Per-snapshot N_c(s)/n (S, G) of one clusters.nc and, with a smoothing width, N_c and dN_c/ds.
+
+    From the ragged `mst_length_{space}` (docs/contracts.md); None when the file predates it.
+    Returns (s, fractions, counts, derivatives); n is N (real space) or the snapshot's vertex count.
+    """
+    name = f"mst_length_{space}"
+    if name not in ds or f"{space}_edge_count" not in ds:
+        return None
+    s = ds[SPACES[space][0]].values.astype(float)
+    edges = ds[f"{space}_edge_count"].values.astype(np.int64)
+    offsets = np.concatenate([[0], np.cumsum(edges)])
+    flat = ds[name].values.astype(float)
+    lengths = [flat[offsets[k] : offsets[k + 1]] for k in range(len(edges))]
+    n = [int(ds.attrs["N"])] * len(edges) if space == "real" else ds["n_points_force"].values.astype(int)
+    counts, deriv = curves.count_curves(lengths, n, s, width)
+    return s, counts / np.asarray(n, float)[:, None], counts, deriv
+
+
+def _no_snapshot_curves(space):
+    return f"clusters.nc has no per-snapshot MST lengths (mst_length_{space}); rerun the clusters stage"
+
+
 # --------------------------------------------------------------------------- (c)
 
 
-def _finite_curve(ds, name) -> bool:
-    return bool(np.all(np.isfinite(ds[name].values)))
-
-
 def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
-    row = Row(
-        "c",
-        "c1",
-        f"real-space N_c(s) indistinguishable between phi = {cfg.phi_cst:g} and {cfg.phi_dst:g}",
-        "largest over common stresses of max_s |N_c/N (phi_cst) - N_c/N (phi_dst)| (clusters/*.nc "
-        "n_clusters_real, errors over snapshots)",
-        "1",
-        "<",
-        cfg.real_space_max_distance,
+    src = (
+        "integral over s of |N_c/N (phi_cst) - N_c/N (phi_dst)| (the W1 distance of the MST length "
+        "distributions) minus its noise floor, the same distance between the halves of one run "
+        "(clusters/*.nc mst_length_{space}; block bootstrap over snapshots)"
     )
+    rows = [
+        Row(
+            "c",
+            "c1",
+            f"real-space N_c(s) virtually identical at phi = {cfg.phi_cst:g} and {cfg.phi_dst:g}",
+            f"real space, at every common stress: {src.format(space='real')}",
+            "a",
+            "<",
+            cfg.real_space_max_excess,
+        ),
+        Row(
+            "c",
+            "c2",
+            "force-space N_c(s*) differ between the two (the contrast of Figs. 6 and 7)",
+            f"force space, at every common stress >= {cfg.dst_sigma_min:g}: {src.format(space='force')}",
+            HEIGHT_UNIT,
+            ">",
+            cfg.force_space_min_excess,
+        ),
+    ]
     grid = inp.grid()
     for phi in (cfg.phi_cst, cfg.phi_dst):
-        if phi_missing(row, phi, grid) is not None:
-            return [row]
+        if (missing := phi_missing(rows[0], phi, grid)) is not None:
+            unresolved(rows[1], missing.cause, missing.note)
+            return rows
     common = sorted(set(sigmas_at(grid, cfg.phi_cst)) & set(sigmas_at(grid, cfg.phi_dst)))
-    labels, values, errors, skipped = [], [], [], []
     check = usable(inp, cfg)
-    for sigma in common:
-        pair = [inp.clusters.get(state_key(phi, sigma)) for phi in (cfg.phi_cst, cfg.phi_dst)]
-        if any(p is None for p in pair):
-            skipped.append(f"sigma={sigma:g} (no clusters file)")
-            continue
-        (a, _), (b, _) = pair
-        why = [
-            w
-            for phi, ds in zip((cfg.phi_cst, cfg.phi_dst), (a, b), strict=True)
-            if (w := check(state_key(phi, sigma), ds))
-        ]
-        if why:
-            skipped.append(f"sigma={sigma:g} ({'; '.join(why)})")
-            continue
-        if not (_finite_curve(a, "n_clusters_real") and _finite_curve(b, "n_clusters_real")):
-            skipped.append(f"sigma={sigma:g} (no snapshots)")
-            continue
-        if a.sizes["s_real"] != b.sizes["s_real"] or not np.allclose(a["s_real"], b["s_real"]):
-            skipped.append(f"sigma={sigma:g} (different s grids)")
-            continue
-        na, nb = float(a.attrs["N"]), float(b.attrs["N"])
-        d, e, _ = st.curve_distance(
-            a["n_clusters_real"] / na,
-            a["n_clusters_real_err"] / na,
-            b["n_clusters_real"] / nb,
-            b["n_clusters_real_err"] / nb,
-        )
-        labels.append(f"sigma={sigma:g}")
-        values.append(d)
-        errors.append(e)
-    note = f"skipped {', '.join(skipped)}" if skipped else ""
-    if not values:
-        reason = f"no stress simulated at both phi = {cfg.phi_cst:g} and {cfg.phi_dst:g} with cluster curves"
-        cause = ERROR_TOO_LARGE if skipped and all("snapshot" in x for x in skipped) else INPUT_MISSING
-        return [unresolved(row, cause, f"{reason}. {note}".strip())]
-    return [tested_all(row, labels, values, errors, cfg.n_sigmas, note)]
+    for row, space, sigma_min in ((rows[0], "real", -math.inf), (rows[1], "force", cfg.dst_sigma_min)):
+        labels, values, errors, notes, skipped = [], [], [], [], []
+        for sigma in [s for s in common if s >= sigma_min - 1e-9]:
+            pair = [inp.clusters.get(state_key(phi, sigma)) for phi in (cfg.phi_cst, cfg.phi_dst)]
+            if any(p is None for p in pair):
+                skipped.append(f"sigma={sigma:g} (no clusters file)")
+                continue
+            why = [
+                w
+                for phi, (ds, _) in zip((cfg.phi_cst, cfg.phi_dst), pair, strict=True)
+                if (w := check(state_key(phi, sigma), ds))
+            ]
+            if why:
+                skipped.append(f"sigma={sigma:g} ({'; '.join(why)})")
+                continue
+            a, b = (snapshot_curves(ds, space) for ds, _ in pair)
+            if a is None or b is None:
+                skipped.append(f"sigma={sigma:g} ({_no_snapshot_curves(space)})")
+                continue
+            if a[0].shape != b[0].shape or not np.allclose(a[0], b[0]):
+                skipped.append(f"sigma={sigma:g} (different s grids)")
+                continue
+            res = curves.distance_excess(
+                a[1], b[1], a[0], cfg.bootstrap_block, cfg.bootstrap_samples, cfg.bootstrap_seed
+            )
+            labels.append(f"sigma={sigma:g}")
+            values.append(res["excess"])
+            errors.append(res["excess_err"])
+            notes.append(
+                f"sigma={sigma:g}: D {res['distance']:.3g} ± {res['distance_err']:.2g}, "
+                f"floor {res['floor']:.3g}"
+            )
+        note = "; ".join(notes + ([f"skipped {', '.join(skipped)}"] if skipped else []))
+        if not values:
+            reason = (
+                f"no stress simulated at both phi = {cfg.phi_cst:g} and {cfg.phi_dst:g} with cluster curves"
+            )
+            few = skipped and all("snapshot(s) <" in x for x in skipped)
+            unresolved(row, ERROR_TOO_LARGE if few else INPUT_MISSING, f"{reason}. {note}".strip())
+        else:
+            tested_all(row, labels, values, errors, cfg.n_sigmas, note)
+    return rows
 
 
 # --------------------------------------------------------------------------- (d)
 
 
-def plateau_of(ds, cfg: Settings) -> dict:
-    """The plateau of one clusters.nc's force-space N_c(s*) (statistics.plateau_length)."""
-    return st.plateau_length(
-        ds["s_force"].values,
-        ds["n_clusters_force"].values,
-        ds["dn_clusters_force_ds"].values,
-        ds["n_clusters_force_err"].values,
-        ds["dn_clusters_force_ds_err"].values,
-        cfg.plateau_s_min,
-        cfg.plateau_s_max,
-        cfg.plateau_rate_fraction,
+def hump_of(ds, cfg: Settings) -> dict | None:
+    """The hump of -d ln N_c/ds* of one clusters.nc (curves.rate_hump), None without per-snapshot
+    lengths."""
+    got = snapshot_curves(ds, "force", float(ds.attrs["smoothing_force"]))
+    if got is None:
+        return None
+    s, _, counts, deriv = got
+    return curves.rate_hump(
+        s,
+        counts,
+        deriv,
+        cfg.hump_s_min,
+        cfg.hump_s_max,
+        cfg.bootstrap_block,
+        cfg.bootstrap_samples,
+        cfg.bootstrap_seed,
     )
 
 
-def _plateaus(inp, cfg, phi, sigma_min, row):
-    """[(sigma, plateau dict)] for phi at stresses >= sigma_min, notes, or a not-resolved row."""
+def _humps(inp, cfg, phi, sigma_min, row):
+    """[(sigma, hump dict)] for phi at stresses >= sigma_min, notes, or a not-resolved row."""
     got, missing = per_state(inp.clusters, inp.grid(), phi, sigma_min, "clusters", row, usable(inp, cfg))
     if missing:
         return None, missing
     found, notes = [], [got[1]] if got[1] else []
     for sigma, ds in got[0]:
-        if not _finite_curve(ds, "n_clusters_force"):
-            notes.append(f"sigma={sigma:g}: no snapshots")
+        p = hump_of(ds, cfg)
+        if p is None:
+            notes.append(f"sigma={sigma:g}: {_no_snapshot_curves('force')}")
             continue
-        grid = ds["s_force"].values
-        if grid.min() > cfg.plateau_s_min or grid.max() < cfg.plateau_s_max:
-            notes.append(f"sigma={sigma:g}: window clipped to the s* grid [{grid.min():g}, {grid.max():g}]")
-        p = plateau_of(ds, cfg)
-        if not math.isfinite(p["length"]):
+        if not math.isfinite(p["depth"]):
             notes.append(f"sigma={sigma:g}: N_c(s*) not usable in the window")
             continue
         found.append((sigma, p))
@@ -126,84 +175,88 @@ def _plateaus(inp, cfg, phi, sigma_min, row):
     return (found, "; ".join(notes)), None
 
 
-def _plateau_text(found) -> str:
+def _hump_text(found) -> str:
     def where(p):
-        return f" on [{p['start']:.3g}, {p['end']:.3g}]" if p["length"] > 0 else ""
+        if not math.isfinite(p["s_h"]):
+            return ""
+        return f", hump at s_h {p['s_h']:.3g} ± {p['s_h_err']:.2g} after the dip at {p['s_dip']:.3g}"
 
-    return "; ".join(f"sigma={s:g}: L {p['length']:.3g} ± {p['length_err']:.2g}{where(p)}" for s, p in found)
+    return "; ".join(
+        f"sigma={s:g}: depth {p['depth']:.3g} ± {p['depth_err']:.2g}{where(p)} "
+        f"(window to s* {p['s_end']:.3g})"
+        for s, p in found
+    )
 
 
 def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
     src = (
-        f"clusters/*.nc n_clusters_force, dn_clusters_force_ds: length of the s* run in "
-        f"[{cfg.plateau_s_min:g}, {cfg.plateau_s_max:g}] where -d ln N_c/ds* < {cfg.plateau_rate_fraction:g} "
-        "x its window mean, between faster decays"
+        f"clusters/*.nc mst_length_force: relative depth of the deepest dip of -d ln N_c/ds* (of the "
+        f"mean over snapshots) before the hump, on s* in [{cfg.hump_s_min:g}, {cfg.hump_s_max:g}] up to "
+        "<N_c> = 2; block bootstrap over snapshots"
     )
     rows = [
         Row(
             "d",
             "d1",
-            f"force-space N_c(s*) has a plateau at phi = {cfg.phi_dst:g}",
-            f"plateau length L at the highest stress >= {cfg.dst_sigma_min:g} ({src})",
-            HEIGHT_UNIT,
+            f"a hump after the plateau of N_c(s*) at phi = {cfg.phi_dst:g} in the DST range",
+            f"dip depth at the highest stress >= {cfg.dst_sigma_min:g} ({src})",
+            "1",
             ">",
-            cfg.plateau_min_length,
+            cfg.hump_min_depth,
         ),
         Row(
             "d",
             "d2",
-            f"the plateau at phi = {cfg.phi_dst:g} grows with the stress",
-            "slope dL / d ln sigma of the weighted line through L(sigma) at phi_dst",
+            f"the hump at phi = {cfg.phi_dst:g} goes on decreasing in s* for larger stresses",
+            "slope d s_h / d ln sigma of the weighted line through the hump position s_h(sigma) at phi_dst "
+            "(stresses whose dip is resolved)",
             HEIGHT_UNIT,
-            ">",
-            0.0,
+            "<",
+            -cfg.hump_min_shift,
         ),
         Row(
             "d",
             "d3",
-            f"no plateau at phi = {cfg.phi_cst:g}",
-            "L at every stress of phi_cst",
-            HEIGHT_UNIT,
+            f"no hump at phi = {cfg.phi_cst:g}",
+            f"dip depth at every stress of phi_cst ({src})",
+            "1",
             "<",
-            cfg.plateau_min_length,
+            cfg.hump_min_depth,
         ),
     ]
-    got, missing = _plateaus(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[0])
+    got, missing = _humps(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[0])
     if not missing:
         sigma, p = got[0][-1]
-        tested(
-            rows[0],
-            p["length"],
-            p["length_err"],
-            cfg.n_sigmas,
-            "; ".join(x for x in (f"decided by sigma={sigma:g}", _plateau_text(got[0]), got[1]) if x),
-        )
-    got, missing = _plateaus(inp, cfg, cfg.phi_dst, -math.inf, rows[1])
+        note = "; ".join(x for x in (f"decided by sigma={sigma:g}", _hump_text(got[0]), got[1]) if x)
+        tested(rows[0], p["depth"], p["depth_err"], cfg.n_sigmas, note)
+    got, missing = _humps(inp, cfg, cfg.phi_dst, -math.inf, rows[1])
     if not missing:
-        found = got[0]
+        found = [
+            (s, p) for s, p in got[0] if p["depth"] - cfg.n_sigmas * p["depth_err"] > 0 and p["s_h_err"] > 0
+        ]
+        note = "; ".join(x for x in (_hump_text(got[0]), got[1]) if x)
         if len(found) < 2:
             unresolved(
                 rows[1],
                 INPUT_MISSING,
-                f"needs >= 2 stresses at {label(cfg.phi_dst)}, has {_plateau_text(found)}. {got[1]}".strip(),
+                f"needs a resolved dip at >= 2 stresses of {label(cfg.phi_dst)}: {note}",
             )
         else:
             line = st.weighted_line(
                 [math.log(s) for s, _ in found],
-                [p["length"] for _, p in found],
-                [p["length_err"] for _, p in found],
+                [p["s_h"] for _, p in found],
+                [p["s_h_err"] for _, p in found],
             )
-            note = "; ".join(x for x in (_plateau_text(found), got[1]) if x)
             tested(rows[1], line["slope"], line["slope_err"], cfg.n_sigmas, note)
-    got, missing = _plateaus(inp, cfg, cfg.phi_cst, -math.inf, rows[2])
+    got, missing = _humps(inp, cfg, cfg.phi_cst, -math.inf, rows[2])
     if not missing:
         found = got[0]
         tested_all(
             rows[2],
             [f"sigma={s:g}" for s, _ in found],
-            [p["length"] for _, p in found],
-            [p["length_err"] for _, p in found],
+            [p["depth"] for _, p in found],
+            [p["depth_err"] for _, p in found],
             cfg.n_sigmas,
-            got[1],
+            "; ".join(x for x in (_hump_text(found), got[1]) if x),
         )
     return rows

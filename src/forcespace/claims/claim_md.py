@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from forcespace.claims import statistics as st
@@ -12,7 +14,7 @@ from forcespace.claims.verdict import (
     FIT_NOT_OK,
     INPUT_MISSING,
     Row,
-    bounded,
+    tested,
     unresolved,
 )
 from forcespace.potential.model import MODEL
@@ -21,21 +23,56 @@ from forcespace.potential.model import MODEL
 
 
 def _md_pick(inp: Inputs, phi: float) -> list:
-    """[((phi, sigma), (state.nc dataset, path))] of the potentials at phi, by stress."""
+    """[((phi, sigma), [(state.nc dataset, path) per seed])] of the potentials at phi, by stress."""
     return sorted((k, v) for k, v in inp.md_states.items() if near(k[0], phi))
+
+
+def clustering_temperatures(ds) -> dict:
+    """{density: T_cl} of one state.nc: where the S(q) pre-peak falls through the classifier's
+    threshold on heating (statistics.clustering_temperature; NaN outside the grid)."""
+    temps = ds["temperature"].values.astype(float)
+    thr = float(ds.attrs["classifier_s_q_threshold"])
+    return {
+        round(float(rho), 9): st.clustering_temperature(temps, ds["s_q_peak"].values[i], thr)
+        for i, rho in enumerate(ds["density"].values)
+    }
+
+
+def _tcl(replicas) -> dict:
+    """{density: (mean T_cl, standard error between seeds, seeds with a T_cl)}."""
+    per_seed = [clustering_temperatures(ds) for ds, _ in replicas]
+    densities = sorted(set().union(*per_seed))
+    return {rho: st.replica_mean([t.get(rho, math.nan) for t in per_seed]) for rho in densities}
+
+
+def _label_note(a, b) -> str:
+    """The (density, T) points whose label differs between the first seeds of the two diagrams."""
+    dens = sorted(
+        {round(float(x), 9) for x in a["density"].values} & {round(float(x), 9) for x in b["density"].values}
+    )
+    temps = sorted(
+        {round(float(x), 9) for x in a["temperature"].values}
+        & {round(float(x), 9) for x in b["temperature"].values}
+    )
+    if not dens or not temps:
+        return "no common (density, T) point"
+    la = a["label"].sel(density=dens, temperature=temps, method="nearest").values
+    lb = b["label"].sel(density=dens, temperature=temps, method="nearest").values
+    changed = [f"(rho={dens[i]:g}, T={temps[j]:g})" for i, j in zip(*np.nonzero(la != lb), strict=True)]
+    return f"labels differ at {len(changed)} of {la.size} points: {', '.join(changed) or 'none'}"
 
 
 def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
     row = Row(
         "g",
         "g1",
-        f"the MD state diagrams of the phi = {cfg.phi_dst:g} and {cfg.phi_cst:g} potentials differ",
-        "number of common (density, T) points whose cluster-state label differs (md/*/state.nc label); "
-        "bounds: points with an unsettled label (slower anneal changed it, or the S(q) pre-peak within "
-        "n_sigmas errors of the threshold) counted as uncertain",
-        "points",
-        ">=",
-        cfg.md_min_changed,
+        f"the clustering transition of the phi = {cfg.phi_dst:g} and {cfg.phi_cst:g} potentials happens at "
+        "different temperatures",
+        "mean over common densities of T_cl(phi_dst) - T_cl(phi_cst), T_cl where the S(q) pre-peak falls "
+        "through the classifier threshold on heating (md/*/state.nc s_q_peak); error between seed replicas",
+        "T",
+        "|x| >",
+        cfg.md_min_shift,
     )
     dst, cst = _md_pick(inp, cfg.phi_dst), _md_pick(inp, cfg.phi_cst)
     have = grid_text(k[0] for k in inp.md_states)
@@ -48,55 +85,35 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
             ]
     # the same stress on both sides when possible (the paper compares potentials at one stress)
     pairs = [(a, b) for a in dst for b in cst if near(a[0][1], b[0][1])] or [(dst[-1], cst[-1])]
-    ((ka, (a, pa)), (kb, (b, pb))) = pairs[-1]
+    ((ka, ra), (kb, rb)) = pairs[-1]
     fits = [
-        f"{label(*k)}: potential fit {ds.attrs.get('potential_fit_status', 'ok')} "
-        f"({ds.attrs.get('potential_fit_model', MODEL.full)})"
-        for k, ds in ((ka, a), (kb, b))
+        f"{label(*k)}: potential fit {reps[0][0].attrs.get('potential_fit_status', 'ok')} "
+        f"({reps[0][0].attrs.get('potential_fit_model', MODEL.full)}), {len(reps)} seed(s)"
+        for k, reps in ((ka, ra), (kb, rb))
     ]
     jammed = [label(*k) for k in (ka, kb) if k in inp.jammed()]
     if jammed:
         reason = f"the potential of {' and '.join(jammed)} comes from a jammed run (no steady state)"
         return [unresolved(row, INPUT_MISSING, reason)]
-    if any(str(ds.attrs.get("potential_fit_status", "ok")) in UNUSABLE for ds in (a, b)):
+    if any(str(ds.attrs.get("potential_fit_status", "ok")) in UNUSABLE for ds, _ in ra + rb):
         reason = "the MD runs simulate a potential whose fit is not usable: " + "; ".join(fits)
         return [unresolved(row, FIT_NOT_OK, reason)]
-    dens = sorted(
-        {round(float(x), 9) for x in a["density"].values} & {round(float(x), 9) for x in b["density"].values}
-    )
-    temps = sorted(
-        {round(float(x), 9) for x in a["temperature"].values}
-        & {round(float(x), 9) for x in b["temperature"].values}
-    )
-    if not dens or not temps:
-        return [unresolved(row, INPUT_MISSING, f"{pa} and {pb} share no (density, T) point")]
-
-    def grid(ds, name):
-        return ds[name].sel(density=dens, temperature=temps, method="nearest").values
-
-    def fragile(ds):
-        return st.fragile_labels(
-            grid(ds, "label"),
-            grid(ds, "label_slow_anneal"),
-            grid(ds, "s_q_peak"),
-            grid(ds, "s_q_peak_err"),
-            float(ds.attrs["classifier_s_q_threshold"]),
-            cfg.n_sigmas,
-        )
-
-    res = st.label_changes(grid(a, "label"), grid(b, "label"), fragile(a), fragile(b))
-    names = a["label"].attrs.get("flag_meanings", "non_clustered clustered percolated").split()
-    values = [int(v) for v in a["label"].attrs.get("flag_values", range(len(names)))]
-    name = dict(zip(values, names, strict=False))
-    la, lb = grid(a, "label"), grid(b, "label")
-    changed = [
-        f"(rho={dens[i]:g}, T={temps[j]:g}): {name.get(int(la[i, j]), la[i, j])} -> "
-        f"{name.get(int(lb[i, j]), lb[i, j])}"
-        for i, j in zip(*np.nonzero(res["changed"]), strict=True)
+    ta, tb = _tcl(ra), _tcl(rb)
+    common = [
+        rho for rho in sorted(set(ta) & set(tb)) if math.isfinite(ta[rho][0]) and math.isfinite(tb[rho][0])
     ]
-    note = (
-        f"{label(*ka)} vs {label(*kb)} on {len(dens)} x {len(temps)} points; changed: "
-        f"{'; '.join(changed) or 'none'}; anneal check: {label(*ka)} {a.attrs.get('anneal_check', '-')}, "
-        f"{label(*kb)} {b.attrs.get('anneal_check', '-')}; " + "; ".join(fits)
+    listing = "; ".join(
+        f"rho={rho:g}: T_cl {ta[rho][0]:.3g} ± {ta[rho][1]:.2g} ({ta[rho][2]} seeds) vs "
+        f"{tb[rho][0]:.3g} ± {tb[rho][1]:.2g} ({tb[rho][2]} seeds)"
+        for rho in sorted(set(ta) & set(tb))
     )
-    return [bounded(row, res["n_changed"], res["lower"], res["upper"], note)]
+    note = "; ".join([f"{label(*ka)} vs {label(*kb)}", listing, _label_note(ra[0][0], rb[0][0]), *fits])
+    if not common:
+        return [unresolved(row, INPUT_MISSING, f"no density with T_cl inside both temperature grids: {note}")]
+    shifts = [ta[rho][0] - tb[rho][0] for rho in common]
+    errors = [math.hypot(ta[rho][1], tb[rho][1]) for rho in common]
+    value = float(np.mean(shifts))
+    error = math.sqrt(sum(e**2 for e in errors)) / len(errors)
+    if not math.isfinite(error):
+        note = f"one seed per potential: no error between replicas (md seed replicas needed). {note}"
+    return [tested(row, value, error, cfg.n_sigmas, note)]

@@ -21,48 +21,55 @@ from forcespace.claims.verdict import (
     unresolved,
 )
 from forcespace.potential.model import MODEL
-from forcespace.units import HEIGHT_UNIT
 
 # --------------------------------------------------------------------------- (e)
 
 
-def shoulder_of(ds, cfg: Settings) -> dict:
-    """Model-free shoulder of one potential.nc (statistics.shoulder_excess) on its fit range."""
-    return st.shoulder_excess(
+def shoulder_of(ds, cfg: Settings) -> tuple[float, float, str]:
+    """(mean of V* - V*_null over the shoulder window, its error, '') of one potential.nc, or NaNs
+    and why (statistics.window_mean; no null model in a file that predates it)."""
+    if "V_excess" not in ds or "V_excess_err" not in ds:
+        return math.nan, math.nan, "potential.nc has no null model (V_excess); rerun the potential stage"
+    value, err, n = st.window_mean(
         ds["h"].values,
-        ds["V"].values,
-        ds["V_err"].values,
-        float(ds.attrs["fit_h_min"]),
-        float(ds.attrs["fit_h_max"]),
-        (cfg.shoulder_h_min, cfg.shoulder_h_max),
-        cfg.shoulder_bootstrap_samples,
-        cfg.shoulder_seed,
+        ds["V_excess"].values,
+        ds["V_excess_err"].values,
+        cfg.shoulder_h_min,
+        cfg.shoulder_h_max,
     )
+    return value, err, "" if n else "no bin of V* - V*_null in the window"
 
 
-def _amplitude(ds) -> str:
-    """The Gaussian amplitude A of the LJ + Gaussian fit, shown beside the model-free excess, with
-    the model the potential stage chose (the well only when the bump is not significant)."""
-    k = [str(p) for p in ds["parameter"].values].index("A")
-    full = "full_fit_parameters" if "full_fit_parameters" in ds else "fit_parameters"
-    a, e = float(ds[full].values[k]), float(ds[f"{full}_err"].values[k])
-    model = ds.attrs.get("fit_model", MODEL.full)
-    status = ds.attrs.get("fit_status", "ok")
-    chosen = "well only, bump not significant" if model == MODEL.well else "LJ + Gaussian"
-    return f"fit A {a:.3g} ± {e:.2g} (model {chosen}, status {status})"
+def _shoulders(inp, cfg, phi, sigma_min, row):
+    """({sigma: (excess, error)}, notes) at phi, or (None, the not-resolved row)."""
+    got, missing = per_state(inp.potentials, inp.grid(), phi, sigma_min, "potential", row, usable(inp, cfg))
+    if missing:
+        return None, missing
+    found, notes = {}, [got[1]] if got[1] else []
+    for sigma, ds in got[0]:
+        value, err, why = shoulder_of(ds, cfg)
+        if why:
+            notes.append(f"sigma={sigma:g}: {why}")
+        else:
+            found[sigma] = (value, err)
+    if not found:
+        return None, unresolved(row, INPUT_MISSING, f"no usable V* at {label(phi)}: {'; '.join(notes)}")
+    return (found, notes), None
 
 
 def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
+    window = f"h* in [{cfg.shoulder_h_min:g}, {cfg.shoulder_h_max:g}]"
     src = (
-        f"inverse-variance mean over h* in [{cfg.shoulder_h_min:g}, {cfg.shoulder_h_max:g}] of V* - V_well, "
-        "V_well the LJ well fitted outside the window (potential/*.nc V, V_err; parametric bootstrap)"
+        f"inverse-variance mean over {window} of V* - V*_null, V*_null of uniform points coarse-grained "
+        "alike (potential/*.nc V_excess, paired bootstrap errors; bins taken as fully correlated)"
     )
     rows = [
         Row(
             "e",
             "e1",
-            f"repulsive shoulder of V* near h* = 2 at phi = {cfg.phi_cst:g}",
-            f"shoulder excess at every stress of phi_cst ({src})",
+            f"the shoulder near h* = 2 is present at phi = {cfg.phi_cst:g} and suppressed at {cfg.phi_dst:g}",
+            f"paired [V* - V*_null](phi_cst) - [V* - V*_null](phi_dst) at every common stress >= "
+            f"{cfg.dst_sigma_min:g} ({src})",
             "1",
             ">",
             cfg.shoulder_min_excess,
@@ -70,55 +77,83 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
         Row(
             "e",
             "e2",
-            f"the shoulder is suppressed at phi = {cfg.phi_dst:g} in the DST range",
-            f"shoulder excess at every stress >= {cfg.dst_sigma_min:g} of phi_dst",
+            f"a repulsive shoulder of V* near h* = 2 at phi = {cfg.phi_cst:g}, beyond its null model",
+            f"V* - V*_null at every stress of phi_cst ({src})",
             "1",
-            "<",
+            ">",
             cfg.shoulder_min_excess,
         ),
     ]
-    for row, phi, sigma_min in ((rows[0], cfg.phi_cst, -math.inf), (rows[1], cfg.phi_dst, cfg.dst_sigma_min)):
-        got, missing = per_state(
-            inp.potentials, inp.grid(), phi, sigma_min, "potential", row, usable(inp, cfg)
-        )
-        if missing:
-            continue
-        labels, values, errors, notes = [], [], [], [got[1]] if got[1] else []
-        for sigma, ds in got[0]:
-            sh = shoulder_of(ds, cfg)
-            if not math.isfinite(sh["excess"]):
-                notes.append(
-                    f"sigma={sigma:g}: V* has {sh['n_window']} bins in the window, {sh['n_fit']} outside"
-                )
-                continue
-            labels.append(f"sigma={sigma:g}")
-            values.append(sh["excess"])
-            errors.append(sh["excess_err"])
-            notes.append(f"sigma={sigma:g}: {_amplitude(ds)}")
-        if not values:
-            unresolved(row, INPUT_MISSING, f"no usable V* at {label(phi)}: {'; '.join(notes)}")
+    cst, cst_missing = _shoulders(inp, cfg, cfg.phi_cst, -math.inf, dataclasses.replace(rows[1]))
+    dst, dst_missing = _shoulders(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, dataclasses.replace(rows[0]))
+
+    def text(phi, side):
+        return "; ".join(f"{label(phi, s)}: {v:.3g} ± {e:.2g}" for s, (v, e) in sorted(side.items()))
+
+    if cst_missing or dst_missing:
+        m = cst_missing or dst_missing
+        unresolved(rows[0], m.cause, m.note)
+    else:
+        common = sorted(set(cst[0]) & set(dst[0]))
+        note = "; ".join([text(cfg.phi_cst, cst[0]), text(cfg.phi_dst, dst[0]), *cst[1], *dst[1]])
+        if not common:
+            unresolved(rows[0], INPUT_MISSING, f"no common stress >= {cfg.dst_sigma_min:g} with V*: {note}")
         else:
-            tested_all(row, labels, values, errors, cfg.n_sigmas, "; ".join(notes))
+            tested_all(
+                rows[0],
+                [f"sigma={s:g}" for s in common],
+                [cst[0][s][0] - dst[0][s][0] for s in common],
+                [math.hypot(cst[0][s][1], dst[0][s][1]) for s in common],
+                cfg.n_sigmas,
+                note,
+            )
+    if cst_missing:
+        unresolved(rows[1], cst_missing.cause, cst_missing.note)
+    else:
+        found = sorted(cst[0].items())
+        tested_all(
+            rows[1],
+            [f"sigma={s:g}" for s, _ in found],
+            [v for _, (v, _) in found],
+            [e for _, (_, e) in found],
+            cfg.n_sigmas,
+            "; ".join(cst[1]),
+        )
     return rows
 
 
 # --------------------------------------------------------------------------- (f)
 
 
-def _c2(ds) -> tuple[float, float, str]:
-    """(c2, error, '') of one potential.nc, or (NaN, NaN, why) when its fit or low-q fit is not
-    usable (UNUSABLE); an `unresolved` c2 (|c2| below its error) is a measurement and is kept."""
-    for attr in ("fit_status", "lowq_status"):
-        status = str(ds.attrs.get(attr, "ok"))
-        if status in UNUSABLE:
-            reason = ds.attrs.get(f"{attr}_reason", "")
-            return math.nan, math.nan, f"{attr} {status}" + (f" ({reason})" if reason else "")
+def _c2(ds) -> tuple[float, float, str, str]:
+    """(c2 of the LJ + Gaussian fit, total error, '', error text) of one potential.nc, or NaNs and
+    why. The model is fixed (the paper's LJ + Gaussian, whether or not the bump is significant);
+    the spread over model choices (the well alone, and the low-q ranges of `lowq_stability` when the
+    chosen model is the full one) is a systematic error added in quadrature to the statistical one
+    (statistics.with_systematic). An `unresolved` c2 (|c2| below its error) is a measurement."""
+    status = str(ds.attrs.get("full_fit_status", ds.attrs.get("fit_status", "ok")))
+    if status in UNUSABLE:
+        reason = ds.attrs.get("full_fit_status_reason", ds.attrs.get("fit_status_reason", ""))
+        return math.nan, math.nan, f"LJ + Gaussian fit {status}" + (f" ({reason})" if reason else ""), ""
+    chosen = str(ds.attrs.get("fit_model", MODEL.full))
     powers = [int(p) for p in ds["power"].values]
-    if 2 not in powers:
-        return math.nan, math.nan, "no power 2"
-    k = powers.index(2)
-    c2, err = float(ds["lowq_coefficients"].values[k]), float(ds["lowq_coefficients_err"].values[k])
-    return c2, err, "" if math.isfinite(c2) else "c2 not finite"
+    k2 = powers.index(2) if 2 in powers else None
+    alternatives = []
+    if "c2_model" in ds:
+        models = [str(m) for m in ds["model"].values]
+        c2 = float(ds["c2_model"].values[models.index(MODEL.full)])
+        stat = float(ds["c2_model_err"].values[models.index(MODEL.full)])
+        alternatives += [float(ds["c2_model"].values[i]) for i, m in enumerate(models) if m != MODEL.full]
+    elif chosen == MODEL.full and k2 is not None:  # a file from before c2_model: the chosen fit's c2
+        c2, stat = float(ds["lowq_coefficients"].values[k2]), float(ds["lowq_coefficients_err"].values[k2])
+    else:
+        return math.nan, math.nan, "no c2 of the LJ + Gaussian model (potential.nc predates c2_model)", ""
+    if chosen == MODEL.full and k2 is not None and "lowq_stability" in ds:
+        alternatives += [float(x) for x in ds["lowq_stability"].values[:, k2]]
+    if not math.isfinite(c2):
+        return math.nan, math.nan, "c2 not finite", ""
+    sys, total = st.with_systematic(c2, stat, alternatives)
+    return c2, total, "", f"stat {stat:.2g}, model spread {sys:.2g}"
 
 
 def _c2_series(inp, cfg, phi, row):
@@ -127,35 +162,35 @@ def _c2_series(inp, cfg, phi, row):
         return None, missing
     series, bad = {}, [got[1]] if got[1] else []
     for sigma, ds in got[0]:
-        c2, err, why = _c2(ds)
+        c2, err, why, parts = _c2(ds)
         if why:
             bad.append(f"sigma={sigma:g}: {why}")
         else:
-            series[sigma] = (c2, err)
+            series[sigma] = (c2, err, parts)
     return (series, bad), None
 
 
 def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
-    src = "potential/*.nc lowq_coefficients[power=2] and _err"
-    units = f"({HEIGHT_UNIT})^4"
+    src = "potential/*.nc c2_model[lj_gauss] (the LJ + Gaussian fit), error: fit covariance and model spread"
     rows = [
         Row(
             "f",
             "f1",
             f"the q^2 coefficient is lower at phi = {cfg.phi_dst:g} than at {cfg.phi_cst:g}",
-            f"c2(phi_dst) - c2(phi_cst) at every common stress ({src})",
-            units,
+            f"relative difference (c2(phi_dst) - c2(phi_cst)) / |c2(phi_cst)| at every common stress ({src})",
+            "1",
             "<",
-            0.0,
+            -cfg.c2_relative_change,
         ),
         Row(
             "f",
             "f2",
             f"c2 falls with the stress at phi = {cfg.phi_dst:g}",
-            "slope d c2 / d ln sigma of the weighted line through c2(sigma) at phi_dst",
-            units,
+            "relative slope (d c2 / d ln sigma) / |mean c2| of the weighted line through c2(sigma) "
+            "at phi_dst",
+            "1",
             "<",
-            0.0,
+            -cfg.c2_relative_change,
         ),
         Row(
             "f",
@@ -164,7 +199,7 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
             "relative slope (d c2 / d ln sigma) / |mean c2| at phi_cst",
             "1",
             "|x| <",
-            cfg.c2_flat_max,
+            cfg.c2_relative_change,
         ),
     ]
     sides = {}
@@ -172,7 +207,9 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
         sides[phi] = _c2_series(inp, cfg, phi, dataclasses.replace(rows[0]))
 
     def text(series):
-        return "; ".join(f"sigma={s:g}: c2 {c:.3g} ± {e:.2g}" for s, (c, e) in sorted(series.items()))
+        return "; ".join(
+            f"sigma={s:g}: c2 {c:.3g} ± {e:.2g} ({p})" for s, (c, e, p) in sorted(series.items())
+        )
 
     def give_up(row, missing, bad):
         if missing is not None:
@@ -192,8 +229,7 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
             tested_all(
                 rows[0],
                 [f"sigma={s:g}" for s in common],
-                [dst[0][s][0] - cst[0][s][0] for s in common],
-                [math.hypot(dst[0][s][1], cst[0][s][1]) for s in common],
+                *zip(*(st.relative_difference(*dst[0][s][:2], *cst[0][s][:2]) for s in common), strict=True),
                 cfg.n_sigmas,
                 "; ".join(dst[1] + cst[1]),
             )
@@ -217,8 +253,5 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
         sig = sorted(series)
         line = st.weighted_line(np.log(sig), [series[s][0] for s in sig], [series[s][1] for s in sig])
         note = "; ".join([text(series), *bad])
-        if row.part == "f2":
-            tested(row, line["slope"], line["slope_err"], cfg.n_sigmas, note)
-        else:
-            tested(row, *st.relative_slope(line), cfg.n_sigmas, note)
+        tested(row, *st.relative_slope(line), cfg.n_sigmas, note)
     return rows

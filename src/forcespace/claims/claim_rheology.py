@@ -18,13 +18,13 @@ from forcespace.claims.verdict import (
     INPUT_MISSING,
     Row,
     tested,
+    tested_all,
     unresolved,
 )
 from forcespace.rheology.flowcurve import (
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
     STATUS_NONFINITE,
-    STATUS_TRUNCATED,
 )
 
 # --------------------------------------------------------------------------- (a)
@@ -40,12 +40,12 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
             f"slope d beta / d phi of the weighted line through beta(phi) ({mf} beta, beta_err)",
             "1/phi",
             ">",
-            0.0,
+            cfg.beta_slope_min,
         ),
         Row(
             "a",
             "a2",
-            "beta >= 1 only above phi_C",
+            "beta >= 1 only above phi_C (consistency of the two onsets)",
             f"phi(beta = 1) - phi_C: the beta line's crossing of 1 minus the envelope minimum ({mf} "
             "phi_dst_onset, phi_C; errors added in quadrature)",
             "1",
@@ -55,8 +55,8 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
         Row(
             "a",
             "a3",
-            f"phi_C = {cfg.paper_phi_c:g}",
-            f"phi_C - {cfg.paper_phi_c:g} ({mf} phi_C)",
+            f"DST onset between flowing states at phi = {cfg.paper_phi_c:g}, where beta = 1",
+            f"phi(beta = 1) - {cfg.paper_phi_c:g}: the beta line's crossing of 1 ({mf} phi_dst_onset)",
             "1",
             "|x| <",
             cfg.phi_tolerance,
@@ -91,38 +91,34 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
     else:
         line = st.weighted_line(levels[ok], beta[ok], err[ok])
         tested(rows[0], line["slope"], line["slope_err"], cfg.n_sigmas, listing)
+    onset, onset_err = float(ds["phi_dst_onset"]), float(ds["phi_dst_onset_err"])
+    onset_text = f"phi(beta=1) = {onset:.4g} ± {onset_err:.2g}"
+    if not math.isfinite(onset):
+        for r in rows[1:]:
+            unresolved(
+                r,
+                INPUT_MISSING if ok.sum() < 2 else ERROR_TOO_LARGE,
+                f"beta(phi) does not cross 1 on a rising line ({listing})",
+            )
+        return rows
+    # a3 rests on the beta line alone: the paper identifies the onset by beta = 1
+    tested(rows[2], onset - cfg.paper_phi_c, onset_err, cfg.n_sigmas, f"{onset_text}. {listing}")
     fit_status = str(ds.attrs["fit_status"])
     phi_c, phi_c_err = float(ds["phi_C"]), float(ds["phi_C_err"])
     interior = int(ds.attrs.get("phi_C_interior", 1))
     c_note = "" if interior else "the fitted DST envelope has no interior minimum: phi_C = phi_J^mu"
     fit_reason = str(ds.attrs.get("fit_status_reason", ""))
     if fit_status in UNUSABLE or not math.isfinite(phi_c):
-        for r in rows[1:]:
-            unresolved(r, FIT_NOT_OK, f"mean-field fit {fit_status}: {fit_reason}")
+        unresolved(rows[1], FIT_NOT_OK, f"mean-field fit {fit_status}: {fit_reason}")
         return rows
     if fit_status != fitstatus.OK:
         c_note = f"mean-field fit {fit_status}: {fit_reason}. {c_note}"
-    onset, onset_err = float(ds["phi_dst_onset"]), float(ds["phi_dst_onset_err"])
-    if not math.isfinite(onset):
-        unresolved(
-            rows[1],
-            INPUT_MISSING if ok.sum() < 2 else ERROR_TOO_LARGE,
-            f"beta(phi) does not cross 1 on a rising line ({listing})",
-        )
-    else:
-        tested(
-            rows[1],
-            onset - phi_c,
-            math.hypot(onset_err, phi_c_err),
-            cfg.n_sigmas,
-            f"phi(beta=1) = {onset:.4g} ± {onset_err:.2g}, phi_C = {phi_c:.4g} ± {phi_c_err:.2g}. {c_note}",
-        )
     tested(
-        rows[2],
-        phi_c - cfg.paper_phi_c,
-        phi_c_err,
+        rows[1],
+        onset - phi_c,
+        math.hypot(onset_err, phi_c_err),
         cfg.n_sigmas,
-        f"phi_C = {phi_c:.4g} ± {phi_c_err:.2g}. {c_note}",
+        f"{onset_text}, phi_C = {phi_c:.4g} ± {phi_c_err:.2g}. {c_note}",
     )
     return rows
 
@@ -130,68 +126,86 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
 # --------------------------------------------------------------------------- (b)
 
 
-def claim_b(inp: Inputs, cfg: Settings) -> list[Row]:
-    src = "shear_rate_pdf.nc skewness, excess_kurtosis and block-bootstrap errors"
-    window = f"sigma >= {cfg.dst_sigma_min:g}"
-    rows = [
-        Row(
-            "b",
-            "b1",
-            f"strain-rate PDF near Gaussian at phi = {cfg.phi_pdf_cst:g}",
-            f"mean over {window} of d = sqrt(S^2 + K^2/4) at phi = {cfg.phi_pdf_cst:g} ({src})",
-            "1",
-            "<",
-            cfg.gaussian_max,
-        ),
-        Row(
-            "b",
-            "b2",
-            f"strain-rate PDF markedly non-Gaussian at phi = {cfg.phi_dst:g} in the DST range",
-            f"mean over {window} of d = sqrt(S^2 + K^2/4) at phi = {cfg.phi_dst:g} ({src})",
-            "1",
-            ">",
-            cfg.non_gaussian_min,
-        ),
-    ]
-    ds = inp.pdf
-    if ds is None:
-        return [unresolved(r, INPUT_MISSING, "shear_rate_pdf.nc was not given") for r in rows]
-    grid = [state_key(p, s) for p, s in zip(ds["phi"].values, ds["sigma"].values, strict=True)]
-    index = {key: k for k, key in enumerate(grid)}
+def _pdf_state(ds, k):
+    """(d, d_err, relative width, its error, '') of state k of shear_rate_pdf.nc, or NaNs and why."""
     flags = (
         (STATUS_JAMMED, "jammed"),
         (STATUS_FEW_SAMPLES, "too few samples"),
         (STATUS_NONFINITE, "non-finite"),
     )
-    for row, phi in zip(rows, (cfg.phi_pdf_cst, cfg.phi_dst), strict=True):
+    status = int(ds["status"].values[k])
+    bad = [name for bit, name in flags if status & bit]
+    moments = [
+        float(ds[v].values[k]) for v in ("skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
+    ]
+    if bad or not all(math.isfinite(v) for v in moments):
+        return math.nan, math.nan, math.nan, math.nan, ", ".join(bad) or "no moments"
+    d, e = st.non_gaussianity(*moments)
+    width, width_err = math.nan, math.nan
+    if "shear_rate_std" in ds and "shear_rate_mean" in ds:
+        m, me = float(ds["shear_rate_mean"].values[k]), float(ds["shear_rate_mean_err"].values[k])
+        sd, sde = float(ds["shear_rate_std"].values[k]), float(ds["shear_rate_std_err"].values[k])
+        if m > 0:
+            width, width_err = sd / m, math.hypot(sde / m, sd * me / m**2)
+    return float(d), float(e), width, width_err, ""
+
+
+def claim_b(inp: Inputs, cfg: Settings) -> list[Row]:
+    src = "shear_rate_pdf.nc skewness, excess_kurtosis and block-bootstrap errors"
+    row = Row(
+        "b",
+        "b1",
+        f"deviations from the Gaussian much more pronounced at phi = {cfg.phi_dst:g} than at "
+        f"{cfg.phi_pdf_cst:g}",
+        f"paired d(phi_dst, sigma) - d(phi_pdf_cst, sigma), d = sqrt(S^2 + K^2/4), at every common "
+        f"stress >= {cfg.dst_sigma_min:g} ({src}); sigma_gammadot/<gammadot> beside",
+        "1",
+        ">",
+        cfg.pdf_min_difference,
+    )
+    ds = inp.pdf
+    if ds is None:
+        return [unresolved(row, INPUT_MISSING, "shear_rate_pdf.nc was not given")]
+    grid = [state_key(p, s) for p, s in zip(ds["phi"].values, ds["sigma"].values, strict=True)]
+    index = {key: k for k, key in enumerate(grid)}
+    sides = {}
+    for phi in (cfg.phi_pdf_cst, cfg.phi_dst):
         files = {key: (k, "") for key, k in index.items()}
         got, missing = per_state(files, grid, phi, cfg.dst_sigma_min, "PDF", row)
         if missing:
-            continue
-        used, excluded = [], []
-        for sigma, k in got[0]:
-            status = int(ds["status"].values[k])
-            bad = [name for bit, name in flags if status & bit]
-            vals = [
-                float(ds[v].values[k])
-                for v in ("skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
-            ]
-            if bad or not all(math.isfinite(v) for v in vals):
-                excluded.append(f"sigma={sigma:g} ({', '.join(bad) or 'no moments'})")
-            else:
-                d, e = st.non_gaussianity(*vals)
-                used.append(
-                    (sigma, float(d), float(e), vals, " (truncated)" if status & STATUS_TRUNCATED else "")
-                )
-        if not used:
-            unresolved(row, INPUT_MISSING, f"no usable PDF at {label(phi)}, {window}: {'; '.join(excluded)}")
-            continue
-        value, error = st.mean_with_error([u[1] for u in used], [u[2] for u in used])
-        listing = "; ".join(
-            f"sigma={s:g}{cut}: S {v[0]:.3g} ± {v[1]:.2g}, K {v[2]:.3g} ± {v[3]:.2g}, d {d:.3g} ± {e:.2g}"
-            for s, d, e, v, cut in used
+            return [row]
+        sides[phi] = {sigma: _pdf_state(ds, k) for sigma, k in got[0]}
+    cst, dst = sides[cfg.phi_pdf_cst], sides[cfg.phi_dst]
+    excluded = [
+        f"{label(phi, sigma)} excluded ({v[4]})"
+        for phi, side in sides.items()
+        for sigma, v in side.items()
+        if v[4]
+    ]
+    common = sorted(s for s in set(cst) & set(dst) if not cst[s][4] and not dst[s][4])
+    if not common:
+        return [
+            unresolved(
+                row,
+                INPUT_MISSING,
+                f"no stress >= {cfg.dst_sigma_min:g} with a usable PDF at both phi = {cfg.phi_pdf_cst:g} "
+                f"and {cfg.phi_dst:g}: {'; '.join(excluded) or 'no common stress'}",
+            )
+        ]
+
+    def describe(phi, v):
+        return f"phi={phi:g}: d {v[0]:.3g} ± {v[1]:.2g}, sigma_gd/<gd> {v[2]:.3g} ± {v[3]:.2g}"
+
+    listing = "; ".join(
+        f"sigma={s:g}: {describe(cfg.phi_dst, dst[s])}, {describe(cfg.phi_pdf_cst, cst[s])}" for s in common
+    )
+    return [
+        tested_all(
+            row,
+            [f"sigma={s:g}" for s in common],
+            [dst[s][0] - cst[s][0] for s in common],
+            [math.hypot(dst[s][1], cst[s][1]) for s in common],
+            cfg.n_sigmas,
+            "; ".join([listing, *excluded]),
         )
-        if excluded:
-            listing += "; excluded " + ", ".join(excluded)
-        tested(row, value, error, cfg.n_sigmas, listing)
-    return rows
+    ]

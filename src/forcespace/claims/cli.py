@@ -12,7 +12,12 @@ def add_claims_arguments(parser) -> None:
     parser.add_argument("--meanfield", help="rheology/meanfield.nc (claim a)")
     parser.add_argument("--pdf", help="rheology/shear_rate_pdf.nc (claim b)")
     parser.add_argument("--clusters", nargs="*", default=[], help="clusters/*.nc (claims c, d)")
-    parser.add_argument("--potentials", nargs="*", default=[], help="potential/*.nc (claims e, f)")
+    parser.add_argument(
+        "--potentials",
+        nargs="*",
+        default=[],
+        help="potential/*.nc of every l_bin (claims e, f; the l_bin table)",
+    )
     parser.add_argument("--md-states", nargs="*", default=[], help="md/*/state.nc (claim g)")
     parser.add_argument("--out", required=True, help="output claims.nc")
     parser.add_argument("--markdown", required=True, help="output claims.md")
@@ -33,17 +38,18 @@ def run_claims(args) -> int:
     below, the config's `claims` section) and a verdict: reproduced, not reproduced or not resolved.
     """
     from forcespace.claims.inputs import read_inputs
-    from forcespace.claims.paper import evaluate
+    from forcespace.claims.paper import evaluate, lbin_table
     from forcespace.claims.report import claim_verdicts, write_all
     from forcespace.claims.settings import Settings
     from forcespace.claims.verdict import VERDICTS
 
     cfg = Settings(**{f.name: getattr(args, f.name) for f in dataclasses.fields(Settings)})
     inp = read_inputs(
-        args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states
+        args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states, cfg.l_bin
     )
     rows = evaluate(inp, cfg)
-    write_all(rows, cfg, inp.sources, args.out, args.markdown, args.html, summary=inp.summary())
+    table = lbin_table(inp, cfg)
+    write_all(rows, cfg, inp.sources, args.out, args.markdown, args.html, summary=inp.summary(), table=table)
     for row in rows:
         cause = f" ({row.cause})" if row.cause else ""
         print(

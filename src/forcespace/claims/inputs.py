@@ -71,20 +71,58 @@ def read_md_state(path) -> xr.Dataset:
     )
 
 
+def _key_of(ds, path):
+    for key in ("phi", "sigma"):
+        if key not in ds.attrs:
+            raise ContractError(path, None, f"global attribute {key!r} is missing")
+    return state_key(ds.attrs["phi"], ds.attrs["sigma"])
+
+
 def by_state(paths, reader) -> dict:
     """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error."""
     out = {}
     for path in paths:
         ds = reader(path)
-        for key in ("phi", "sigma"):
-            if key not in ds.attrs:
-                raise ContractError(path, None, f"global attribute {key!r} is missing")
-        key = state_key(ds.attrs["phi"], ds.attrs["sigma"])
+        key = _key_of(ds, path)
         if key in out:
             raise ContractError(
                 path, None, f"state point phi={key[0]:g}, sigma={key[1]:g} also in {out[key][1]}"
             )
         out[key] = (ds, str(path))
+    return out
+
+
+def by_lbin(paths, reader) -> dict:
+    """{l_bin: {(phi, sigma): (dataset, path)}} of potential files (attribute l_bin, rounded to
+    DECIMALS), l_bins in the order of the files; two files of one state at one l_bin are an error."""
+    out: dict = {}
+    for path in paths:
+        ds = reader(path)
+        if "l_bin" not in ds.attrs:
+            raise ContractError(path, None, "global attribute 'l_bin' is missing")
+        group = out.setdefault(round(float(ds.attrs["l_bin"]), DECIMALS), {})
+        key = _key_of(ds, path)
+        if key in group:
+            raise ContractError(
+                path, None, f"state point phi={key[0]:g}, sigma={key[1]:g} also in {group[key][1]}"
+            )
+        group[key] = (ds, str(path))
+    return out
+
+
+def replicas_by_state(paths, reader) -> dict:
+    """{(phi, sigma): [(dataset, path), ...]} of per-state files with seed replicas (attribute seed;
+    two files of one state and one seed are an error)."""
+    out: dict = {}
+    for path in paths:
+        ds = reader(path)
+        key = _key_of(ds, path)
+        seed = ds.attrs.get("seed", 0)
+        if any(d.attrs.get("seed", 0) == seed for d, _ in out.get(key, [])):
+            raise ContractError(
+                path, None, f"state point phi={key[0]:g}, sigma={key[1]:g} with seed {seed} given twice"
+            )
+        out.setdefault(key, []).append((ds, str(path)))
     return out
 
 
@@ -96,8 +134,9 @@ class Inputs:
     meanfield: xr.Dataset | None = None
     pdf: xr.Dataset | None = None
     clusters: dict = field(default_factory=dict)
-    potentials: dict = field(default_factory=dict)
-    md_states: dict = field(default_factory=dict)
+    potentials: dict = field(default_factory=dict)  # at the primary l_bin
+    potentials_by_lbin: dict = field(default_factory=dict)  # l_bin -> {state: (dataset, path)}
+    md_states: dict = field(default_factory=dict)  # state -> [(dataset, path)] per seed
     sources: dict = field(default_factory=dict)  # kind -> list of paths
 
     def grid(self) -> list[tuple[float, float]]:
@@ -129,9 +168,12 @@ class Inputs:
             parts.append(f"N = {span(n)}")
         if snaps := [int(ds.attrs["n_snapshots"]) for ds in files if "n_snapshots" in ds.attrs]:
             parts.append(f"snapshots per run {span(snaps)}")
-        for (phi, sigma), (ds, _) in sorted(self.md_states.items()):
+        for (phi, sigma), reps in sorted(self.md_states.items()):
+            ds = reps[0][0]
             shape = f"{ds.sizes['density']} densities x {ds.sizes['temperature']} temperatures"
-            parts.append(f"MD phi={phi:g} sigma={sigma:g}: {shape}")
+            parts.append(f"MD phi={phi:g} sigma={sigma:g}: {shape}, {len(reps)} seed(s)")
+        if len(self.potentials_by_lbin) > 1:
+            parts.append("l_bin table " + ", ".join(f"{lb:g}" for lb in self.potentials_by_lbin))
         return "; ".join(parts) or "no inputs"
 
     def jammed(self) -> set:
@@ -145,8 +187,14 @@ class Inputs:
         return {state_key(p, s) for p, s, j in pairs if j}
 
 
-def read_inputs(flowcurve=None, meanfield=None, pdf=None, clusters=(), potentials=(), md_states=()) -> Inputs:
-    """Read and validate every file given; a bad one raises ContractError naming it."""
+def read_inputs(
+    flowcurve=None, meanfield=None, pdf=None, clusters=(), potentials=(), md_states=(), l_bin=None
+) -> Inputs:
+    """Read and validate every file given; a bad one raises ContractError naming it.
+
+    Potentials are grouped by their l_bin; those at `l_bin` (default: the first file's) are the
+    primary ones the claims decide on, the others form the l_bin table. MD state files of one
+    state point with different seeds are replicas."""
     sources = {
         "flowcurve": [flowcurve],
         "meanfield": [meanfield],
@@ -159,12 +207,20 @@ def read_inputs(flowcurve=None, meanfield=None, pdf=None, clusters=(), potential
         for path in paths:
             if path is not None and not Path(path).exists():
                 raise ContractError(path, None, f"{kind} file does not exist")
+    groups = by_lbin(potentials, read_potential)
+    if l_bin is None and groups:
+        l_bin = next(iter(groups))  # the first file's
+    primary = groups.get(round(float(l_bin), DECIMALS), {}) if l_bin is not None else {}
+    if groups and not primary:
+        have = ", ".join(f"{lb:g}" for lb in groups)
+        raise ContractError(potentials[0], "l_bin", f"no potential file at l_bin = {l_bin:g} (have {have})")
     return Inputs(
         flowcurve=read_flowcurve(flowcurve) if flowcurve else None,
         meanfield=read_meanfield(meanfield) if meanfield else None,
         pdf=read_pdf(pdf) if pdf else None,
         clusters=by_state(clusters, read_clusters),
-        potentials=by_state(potentials, read_potential),
-        md_states=by_state(md_states, read_md_state),
+        potentials=primary,
+        potentials_by_lbin=groups,
+        md_states=replicas_by_state(md_states, read_md_state),
         sources={k: [str(p) for p in v if p is not None] for k, v in sources.items()},
     )

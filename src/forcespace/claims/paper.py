@@ -8,6 +8,8 @@ names it; nothing falls back silently to another state point.
 
 from __future__ import annotations
 
+import dataclasses
+
 from forcespace.claims.claim_clusters import claim_c, claim_d
 from forcespace.claims.claim_md import claim_g
 from forcespace.claims.claim_potential import claim_e, claim_f
@@ -23,17 +25,44 @@ def statements(cfg: Settings) -> dict:
     """Each claim in a line, with the configured packing fractions."""
     c, d, p = f"{cfg.phi_cst:g}", f"{cfg.phi_dst:g}", f"{cfg.phi_pdf_cst:g}"
     return {
-        "a": "thickening steepens with phi; beta >= 1 only above phi_C; "
-        f"phi_C against the paper's {cfg.paper_phi_c:g}",
-        "b": f"strain-rate PDFs near Gaussian at phi = {p}, markedly non-Gaussian at {d} in the DST range",
-        "c": f"real-space N_c(s) indistinguishable between phi = {c} and {d}",
-        "d": f"force-space N_c(s*) has a plateau at {d} that grows with the stress, none at {c}",
-        "e": f"a repulsive shoulder of V* near h* = 2 at {c}, suppressed at {d}",
+        "a": "thickening steepens with phi; DST between flowing states sets in where beta = 1, at "
+        f"phi = {cfg.paper_phi_c:g}, consistent with the envelope's phi_C",
+        "b": f"strain-rate PDFs deviate from the Gaussian much more at phi = {d} than at {p}",
+        "c": f"real-space N_c(s) virtually identical at phi = {c} and {d}, force-space N_c(s*) not",
+        "d": f"a hump after the plateau of N_c(s*) at {d} in the DST range, moving to smaller s* with the "
+        f"stress; none at {c}",
+        "e": f"a repulsive shoulder of V* near h* = 2 at {c}, beyond its null model, suppressed at {d}",
         "f": f"the q^2 coefficient is lower at {d} and falls with the stress there, flat at {c}",
-        "g": f"the MD state diagrams of the phi = {d} and {c} potentials differ",
+        "g": f"the clustering transitions of the phi = {d} and {c} potentials happen at different "
+        "temperatures",
     }
 
 
+#: the claims whose statistics rest on the potentials, and so on l_bin (the l_bin table)
+L_BIN_CLAIMS = {"e": claim_e, "f": claim_f}
+
+
 def evaluate(inp: Inputs, cfg: Settings) -> list[Row]:
-    """Every claim's rows, in order."""
-    return [row for claim in CLAIMS.values() for row in claim(inp, cfg)]
+    """Every claim's rows, in order; the rows of e and f say whether their verdict depends on l_bin."""
+    rows = [row for claim in CLAIMS.values() for row in claim(inp, cfg)]
+    table = lbin_table(inp, cfg)
+    if len(table) > 1:
+        for row in rows:
+            verdicts = {
+                lb: r.verdict_name for lb, part_rows in table.items() for r in part_rows if r.part == row.part
+            }
+            if not verdicts:
+                continue
+            depends = len(set(verdicts.values())) > 1
+            text = ", ".join(f"{lb:g}: {v}" for lb, v in verdicts.items())
+            row.note = f"{'depends on l_bin' if depends else 'same at every l_bin'} ({text}). {row.note}"
+    return rows
+
+
+def lbin_table(inp: Inputs, cfg: Settings) -> dict:
+    """{l_bin: rows of claims e and f on the potentials at that l_bin}, every l_bin given."""
+    out = {}
+    for l_bin, group in inp.potentials_by_lbin.items():
+        at = dataclasses.replace(inp, potentials=group)
+        out[l_bin] = [row for claim in L_BIN_CLAIMS.values() for row in claim(at, cfg)]
+    return out

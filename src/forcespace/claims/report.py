@@ -11,7 +11,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.claims.paper import statements
-from forcespace.claims.settings import Settings
+from forcespace.claims.settings import STATISTICS_VERSION, Settings
 from forcespace.claims.verdict import VERDICTS, Row, combine, format_value
 from forcespace.io import check_writable, global_attrs, write_dataset, write_text
 
@@ -25,7 +25,7 @@ def claim_verdicts(rows: list[Row]) -> dict:
 
 
 def build_dataset(
-    rows: list[Row], cfg: Settings, sources: dict, history: str, summary: str = ""
+    rows: list[Row], cfg: Settings, sources: dict, history: str, summary: str = "", table=None
 ) -> xr.Dataset:
     def text(name):
         return ("row", np.array([str(getattr(r, name)) for r in rows], dtype=object), {"units": "1"})
@@ -56,9 +56,27 @@ def build_dataset(
         {"units": "1"},
     )
     ds = xr.Dataset(data, coords={"claim_id": ("claim_id", list(verdicts), {"units": "1"})})
+    flat = [(lb, r) for lb, part_rows in (table or {}).items() for r in part_rows]
+    if flat:
+        ds["lbin_l_bin"] = (
+            "lbin_row",
+            np.array([lb for lb, _ in flat], float),
+            {"units": "F0*sigma_xy/sigma0"},
+        )
+        ds["lbin_part"] = ("lbin_row", np.array([r.part for _, r in flat], dtype=object), {"units": "1"})
+        for name in ("value", "error"):
+            ds[f"lbin_{name}"] = (
+                "lbin_row",
+                np.array([getattr(r, name) for _, r in flat], float),
+                {"units": "1"},
+            )
+        ds["lbin_verdict"] = ("lbin_row", np.array([r.verdict for _, r in flat], dtype=np.int8), flags)
+        ds["lbin_cause"] = ("lbin_row", np.array([r.cause for _, r in flat], dtype=object), {"units": "1"})
     parameters = {**dataclasses.asdict(cfg), "inputs": sources}
     ds.attrs.update(global_attrs("forcespace claims of the paper with verdicts", parameters, None, history))
-    ds.attrs.update(tier=cfg.tier, n_sigmas=cfg.n_sigmas, statistics=summary)
+    ds.attrs.update(
+        tier=cfg.tier, statistics_version=STATISTICS_VERSION, n_sigmas=cfg.n_sigmas, statistics=summary
+    )
     return ds
 
 
@@ -83,13 +101,35 @@ def _part_line(r: Row) -> tuple[str, ...]:
 HEADER = ("part", "claim", "statistic", "value", "test", "verdict", "note")
 
 
-def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "") -> str:
+def _lbin_lines(table) -> list[str]:
+    if not table or len(table) < 2:
+        return []
+    parts = [r.part for r in next(iter(table.values()))]
+    out = [
+        "",
+        "l_bin table of claims (e) and (f): each part's statistic and verdict on the potentials "
+        "coarse-grained at each l_bin (h*); the rows above use `claims.l_bin`.",
+        "",
+        "| part | " + " | ".join(f"l_bin = {lb:g}" for lb in table) + " |",
+        "|---|" + "---|" * len(table),
+    ]
+    for k, part in enumerate(parts):
+        cells = []
+        for part_rows in table.values():
+            r = part_rows[k]
+            cells.append(f"{format_value(r)}: {r.verdict_name}" + (f" ({r.cause})" if r.cause else ""))
+        out.append(f"| {part} | " + " | ".join(_cell(c) for c in cells) + " |")
+    return out
+
+
+def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "", table=None) -> str:
     verdicts = claim_verdicts(rows)
     said = statements(cfg)
     out = [
         "# Claims of the paper, tested on this workflow's files",
         "",
-        f"Statistics of the **{cfg.tier}** tier (config `claims.tier`). Each part tests its statistic's "
+        f"Statistics of the **{cfg.tier}** tier (config `claims.tier`), statistics version "
+        f"{STATISTICS_VERSION} (docs/claims.md). Each part tests its statistic's "
         f"interval (value ± {cfg.n_sigmas:g} standard errors) against a threshold fixed in the config "
         "before the study ran (docs/claims.md). Not resolved: the interval straddles the threshold "
         "(error too large), or an input is missing, or a fit is not ok; the note says which.",
@@ -103,6 +143,7 @@ def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "") -
         "| " + " | ".join(HEADER) + " |",
         "|" + "---|" * len(HEADER),
         *("| " + " | ".join(_cell(x) for x in _part_line(r)) + " |" for r in rows),
+        *_lbin_lines(table),
         "",
         "Inputs: " + "; ".join(f"{k}: {len(v)} file(s)" for k, v in sources.items()) + ".",
         "",
@@ -139,13 +180,13 @@ def html_table(rows: list[Row], cfg: Settings, summary: str = "") -> str:
 
 
 def write_all(
-    rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims", summary=""
+    rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims", summary="", table=None
 ) -> list[Path]:
     """Write claims.nc, claims.md (and the HTML table), each atomically, all checked writable first;
     `summary` says what the statistics rest on (`Inputs.summary`)."""
     paths = [check_writable(p) for p in (out_nc, out_md, out_html) if p is not None]
-    ds = build_dataset(rows, cfg, sources, history, summary)
-    texts = [markdown(rows, cfg, sources, summary)]
+    ds = build_dataset(rows, cfg, sources, history, summary, table)
+    texts = [markdown(rows, cfg, sources, summary, table)]
     if out_html is not None:
         texts.append(html_table(rows, cfg, summary))
     write_dataset(ds, paths[0])

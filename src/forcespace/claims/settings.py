@@ -11,6 +11,10 @@ from forcespace import fitstatus
 #: error, which then decides whether the claim is resolved.
 UNUSABLE = (fitstatus.FAILED, fitstatus.AT_BOUND)
 
+#: the version of the statistics (docs/claims.md "Tiers"): a tier's table is read with the
+#: statistics it was made with; 1 is the earlier record (docs/reproduction/claims.md), 2 issue 20's
+STATISTICS_VERSION = 2
+
 
 def _f(default, help_text):
     return dataclasses.field(default=default, metadata={"help": help_text})
@@ -25,25 +29,42 @@ class Settings:
     phi_cst: float = _f(0.76, "packing fraction of the CST side (claims c-g)")
     phi_dst: float = _f(0.8, "packing fraction of the DST side (claims b-g)")
     phi_pdf_cst: float = _f(0.77, "CST packing fraction of the strain-rate PDFs (claim b)")
-    paper_phi_c: float = _f(0.785, "the paper's phi_C")
-    phi_tolerance: float = _f(0.01, "largest |phi_C - paper_phi_c| and |phi(beta = 1) - phi_C| that agree")
-    dst_sigma_min: float = _f(2.0, "lowest stress sigma/sigma0 of the DST range at phi_dst (claims b, d, e)")
-    gaussian_max: float = _f(0.5, "near Gaussian: mean d = sqrt(S^2 + K^2/4) below this")
-    non_gaussian_min: float = _f(1.0, "markedly non-Gaussian: mean d above this")
-    real_space_max_distance: float = _f(
-        0.05, "indistinguishable: max_s |N_c/N (phi_cst) - N_c/N (phi_dst)| below"
+    paper_phi_c: float = _f(0.785, "the paper's DST onset phi(beta = 1) (claim a3)")
+    phi_tolerance: float = _f(
+        0.01, "largest |phi(beta = 1) - paper_phi_c| and |phi(beta = 1) - phi_C| that agree"
     )
-    plateau_s_min: float = _f(0.05, "lower end of the s* window of the plateau search (h*)")
-    plateau_s_max: float = _f(2.5, "upper end of the s* window of the plateau search (h*)")
-    plateau_rate_fraction: float = _f(0.25, "plateau: -d ln N_c/ds* below this fraction of its window mean")
-    plateau_min_length: float = _f(0.2, "a plateau is present when longer than this (h*)")
+    beta_slope_min: float = _f(1.0, "thickening steepens: d beta / d phi above this (1/phi)")
+    dst_sigma_min: float = _f(2.0, "lowest stress sigma/sigma0 of the DST range at phi_dst (claims b-e)")
+    pdf_min_difference: float = _f(
+        0.5, "more pronounced: d(phi_dst) - d(phi_pdf_cst), d = sqrt(S^2 + K^2/4), above this"
+    )
+    real_space_max_excess: float = _f(
+        0.02, "indistinguishable: integral of |Delta N_c/N| ds minus its noise floor below this (a)"
+    )
+    force_space_min_excess: float = _f(
+        0.02, "force-space curves differ: their distance minus its noise floor above this (h*)"
+    )
+    bootstrap_samples: int = _f(200, "bootstrap replicates of the resampled statistics (claims c-e)")
+    bootstrap_block: int = _f(2, "snapshots per block of the block bootstrap over snapshots (claims c, d)")
+    bootstrap_seed: int = _f(1, "seed of the bootstraps")
+    hump_s_min: float = _f(0.05, "lower end of the s* window of the hump search (h*)")
+    hump_s_max: float = _f(2.5, "upper end of the s* window of the hump search (h*)")
+    hump_min_depth: float = _f(
+        0.5, "a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
+    )
+    hump_min_shift: float = _f(
+        0.05, "the hump moves down: d s_h / d ln sigma below minus this (h* per e-fold of stress)"
+    )
     shoulder_h_min: float = _f(1.7, "lower end of the h* window of the shoulder (h*)")
     shoulder_h_max: float = _f(2.3, "upper end of the h* window of the shoulder (h*)")
-    shoulder_min_excess: float = _f(0.1, "a shoulder is present when V* - V_well exceeds this in the window")
-    shoulder_bootstrap_samples: int = _f(200, "parametric bootstrap replicates of the shoulder excess")
-    shoulder_seed: int = _f(1, "seed of the shoulder bootstrap")
-    c2_flat_max: float = _f(0.1, "flat: |d c2 / d ln sigma| / |mean c2| below this at phi_cst")
-    md_min_changed: int = _f(1, "the MD state diagrams differ when at least this many labels change")
+    shoulder_min_excess: float = _f(0.1, "a shoulder is present when V* - V*_null exceeds this in the window")
+    l_bin: float = _f(
+        1.1, "l_bin (h*) of the potentials claims e and f decide on; others form the l_bin table"
+    )
+    c2_relative_change: float = _f(
+        0.1, "relative change of c2 that counts (f1 lower, f2 falling by more; f3 flat below it)"
+    )
+    md_min_shift: float = _f(0.05, "the clustering temperatures differ when |Delta T_cl| exceeds this (T)")
     min_snapshots: int = _f(5, "force-space statistics (claims c-f) need at least this many snapshots")
 
     def __post_init__(self):
@@ -52,25 +73,29 @@ class Settings:
         positive = (
             "n_sigmas",
             "phi_tolerance",
-            "gaussian_max",
-            "non_gaussian_min",
-            "real_space_max_distance",
-            "plateau_rate_fraction",
-            "plateau_min_length",
+            "pdf_min_difference",
+            "real_space_max_excess",
+            "hump_min_depth",
             "shoulder_min_excess",
-            "c2_flat_max",
+            "l_bin",
+            "c2_relative_change",
+            "beta_slope_min",
+            "force_space_min_excess",
+            "hump_min_shift",
+            "md_min_shift",
         )
         for name in positive:
             if not getattr(self, name) > 0:
                 raise UserError(f"claims.{name} must be > 0, got {getattr(self, name)}")
-        for lo, hi in (("plateau_s_min", "plateau_s_max"), ("shoulder_h_min", "shoulder_h_max")):
+        for lo, hi in (("hump_s_min", "hump_s_max"), ("shoulder_h_min", "shoulder_h_max")):
             if not 0 <= getattr(self, lo) < getattr(self, hi):
                 raise UserError(
                     f"claims.{lo} = {getattr(self, lo)} must be >= 0 and below claims.{hi} = "
                     f"{getattr(self, hi)}"
                 )
-        if self.shoulder_bootstrap_samples < 2 or self.md_min_changed < 1 or self.min_snapshots < 2:
+        if self.bootstrap_samples < 2 or self.min_snapshots < 2 or self.bootstrap_block < 1:
             raise UserError(
-                "claims.shoulder_bootstrap_samples and claims.min_snapshots must be >= 2, "
-                "claims.md_min_changed >= 1"
+                "claims.bootstrap_samples and claims.min_snapshots must be >= 2, claims.bootstrap_block >= 1"
             )
+        if self.hump_min_depth >= 1:
+            raise UserError(f"claims.hump_min_depth must be below 1, got {self.hump_min_depth}")

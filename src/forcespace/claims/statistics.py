@@ -9,9 +9,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import optimize
-
-from forcespace.potential.model import MODEL
 
 # --------------------------------------------------------------------------- (b) strain-rate PDFs
 
@@ -83,198 +80,69 @@ def relative_slope(line: dict) -> tuple[float, float]:
     return b / abs(a), math.sqrt((be / a) ** 2 + (b * ae / a**2) ** 2)
 
 
-# --------------------------------------------------------------------------- (c) real-space N_c
+def relative_difference(a, a_err, b, b_err) -> tuple[float, float]:
+    """(a - b) / |b| and its first-order error (a and b independent); NaN when b is 0."""
+    if not (math.isfinite(b) and b != 0):
+        return math.nan, math.nan
+    return (a - b) / abs(b), math.hypot(a_err / b, a * b_err / b**2)
 
 
-def curve_distance(y_a, err_a, y_b, err_b) -> tuple[float, float, int]:
-    """Largest |y_a - y_b| over a common grid, its error there, and where (index).
+# --------------------------------------------------------------------------- (e) V* beside its null
 
-    A Kolmogorov-like distance between two mean curves; noise can only raise it, so "smaller than
-    a tolerance" is a conservative test. NaN where either curve is NaN is skipped.
+
+def window_mean(h, y, err, h_lo, h_hi) -> tuple[float, float, int]:
+    """Inverse-variance weighted mean of y over the bins lo <= h <= hi, its error and the bin count.
+
+    The bins of V* - V*_null share the snapshots they come from, so their errors are correlated;
+    the error returned is the bound for fully correlated bins, sum(w e) / sum(w) (it is never
+    smaller than the error of a weighted mean of correlated values, and reduces to the common error
+    when all are equal). NaN with no usable bin.
     """
-    ya, ea, yb, eb = (np.asarray(a, dtype=float) for a in (y_a, err_a, y_b, err_b))
-    diff = np.abs(ya - yb)
-    if not np.any(np.isfinite(diff)):
-        return math.nan, math.nan, -1
-    i = int(np.nanargmax(diff))
-    return float(diff[i]), float(math.hypot(ea[i], eb[i])), i
+    h, y, e = (np.asarray(a, dtype=float) for a in (h, y, err))
+    ok = np.isfinite(y) & np.isfinite(e) & (e > 0) & (h >= h_lo) & (h <= h_hi)
+    if not ok.any():
+        return math.nan, math.nan, 0
+    w = 1 / e[ok] ** 2
+    return float(np.sum(w * y[ok]) / w.sum()), float(np.sum(w * e[ok]) / w.sum()), int(ok.sum())
 
 
-# --------------------------------------------------------------------------- (d) force-space plateau
+# --------------------------------------------------------------------------- (f) c2 of one model
 
 
-def log_decay_rate(n, dn_ds, n_err, dn_ds_err):
-    """r(s) = -d ln N_c / ds = -(dN_c/ds) / N_c and its first-order error."""
-    n, d, ne, de = (np.asarray(a, dtype=float) for a in (n, dn_ds, n_err, dn_ds_err))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = -d / n
-        r_err = np.sqrt((de / n) ** 2 + (d * ne / n**2) ** 2)
-    return r, r_err
+def with_systematic(value: float, stat_err: float, alternatives) -> tuple[float, float]:
+    """(systematic, total) error of a value whose alternatives (other model choices) differ from it:
+    systematic = the largest |alternative - value| over the finite alternatives (0 without any),
+    total = statistical and systematic in quadrature."""
+    alt = np.asarray([a for a in alternatives if math.isfinite(a)], dtype=float)
+    sys = float(np.max(np.abs(alt - value))) if alt.size else 0.0
+    return sys, math.hypot(stat_err, sys)
 
 
-def plateau_run(s, rate, threshold) -> tuple[float, float, float]:
-    """Longest run of the grid s where rate < threshold, with rate >= threshold on both sides.
+# --------------------------------------------------------------------------- (g) clustering temperature
 
-    The bounds exclude the saturated tail (N_c near 1, rate 0 to the end of the window) and a flat
-    start: a plateau lies between a faster decay and a later one, the paper's three regimes.
-    Returns (length, start, end); length = points in the run times the grid spacing, 0 when none.
+
+def clustering_temperature(temperatures, peak, threshold) -> float:
+    """T_cl: where the S(q) pre-peak falls through the classifier threshold on heating.
+
+    temperatures (m,) ascending; peak (m,) the pre-peak of S(q) at each (clustered above the
+    threshold). Linear interpolation between the two temperatures bracketing the first crossing
+    from above to below; NaN when the peak never crosses (clustered or non-clustered everywhere:
+    T_cl lies outside the grid).
     """
-    s, rate = np.asarray(s, dtype=float), np.asarray(rate, dtype=float)
-    below = rate < threshold
-    above = rate >= threshold  # NaN counts as neither
-    best = (0.0, math.nan, math.nan)
-    ds = float(np.mean(np.diff(s))) if s.size > 1 else 0.0
-    k = 0
-    while k < s.size:
-        if not below[k]:
-            k += 1
-            continue
-        j = k
-        while j + 1 < s.size and below[j + 1]:
-            j += 1
-        if k > 0 and above[k - 1] and j + 1 < s.size and above[j + 1]:
-            length = (j - k + 1) * ds
-            if length > best[0]:
-                best = (length, float(s[k]), float(s[j]))
-        k = j + 1
-    return best
+    t, p = np.asarray(temperatures, float), np.asarray(peak, float) - float(threshold)
+    order = np.argsort(t)
+    t, p = t[order], p[order]
+    for k in range(len(t) - 1):
+        if np.isfinite(p[k]) and np.isfinite(p[k + 1]) and p[k] > 0 >= p[k + 1]:
+            return float(t[k] + (t[k + 1] - t[k]) * p[k] / (p[k] - p[k + 1]))
+    return math.nan
 
 
-#: the plateau window ends where the mean cluster count has fallen to this: one merge from done
-TAIL_CLUSTERS = 2.0
-
-
-def plateau_length(s, n, dn_ds, n_err, dn_ds_err, s_min, s_max, rate_fraction) -> dict:
-    """Plateau of N_c(s*) in the window [s_min, s_max] and its error.
-
-    The plateau is where N_c decays at less than `rate_fraction` times its mean logarithmic rate
-    ln[N_c(s_min) / N_c(s_end)] / (s_end - s_min) (`plateau_run`), so the measure does not depend on
-    the number of vertices. The window ends at s_end, where N_c first reaches TAIL_CLUSTERS (or at
-    s_max): beyond it the vertices have merged into one cluster, and a saturated tail would make the
-    reference rate depend on how far the grid extends. Error: half the spread of the lengths with
-    the rate moved by its error coherently (r - r_err, r + r_err: the curve is a mean over
-    snapshots, so its errors are correlated along s), combined with the grid quantisation
-    ds / sqrt(12).
-    """
-    s, n, d, ne, de = (np.asarray(a, dtype=float) for a in (s, n, dn_ds, n_err, dn_ds_err))
-    sel = (s >= s_min) & (s <= s_max)
-    out = {
-        "length": math.nan,
-        "length_err": math.nan,
-        "start": math.nan,
-        "end": math.nan,
-        "threshold": math.nan,
-    }
-    if sel.sum() < 3 or not np.all(np.isfinite(n[sel])) or not np.all(n[sel] > 0):
-        return out
-    s, n, d, ne, de = s[sel], n[sel], d[sel], ne[sel], de[sel]
-    merged = np.flatnonzero(n <= TAIL_CLUSTERS)
-    if merged.size and merged[0] >= 2:
-        end = merged[0] + 1
-        s, n, d, ne, de = s[:end], n[:end], d[:end], ne[:end], de[:end]
-    elif merged.size:  # merged at the window's start: nothing decays inside it
-        return out | {"length": 0.0, "length_err": 0.0}
-    mean_rate = math.log(n[0] / n[-1]) / (s[-1] - s[0])
-    threshold = rate_fraction * mean_rate
-    r, r_err = log_decay_rate(n, d, ne, de)
-    r_err = np.where(np.isfinite(r_err), r_err, 0.0)
-    length, start, end = plateau_run(s, r, threshold)
-    longer = plateau_run(s, r - r_err, threshold)[0]
-    shorter = plateau_run(s, r + r_err, threshold)[0]
-    ds = float(np.mean(np.diff(s)))
-    err = math.hypot(abs(longer - shorter) / 2, ds / math.sqrt(12))
-    out.update(length=length, length_err=err, start=start, end=end, threshold=threshold)
-    return out
-
-
-# --------------------------------------------------------------------------- (e) shoulder of V*
-
-
-def _fit_well(h, V, V_err, p0):
-    """The LJ well alone (`MODEL.well_V`, A = 0) fitted to (h, V +- V_err): (eps, s)."""
-    res = optimize.least_squares(
-        lambda p: (MODEL.well_V(h, p[0], p[1]) - V) / V_err,
-        p0,
-        bounds=([1e-6, 1e-3], [np.inf, np.inf]),
-        method="trf",
-        x_scale="jac",
-    )
-    return res.x
-
-
-def shoulder_excess(h, V, V_err, fit_h_min, fit_h_max, window, n_boot=200, seed=1) -> dict:
-    """Model-free shoulder: mean of V* - V_well over the window, V_well the LJ well fitted outside it.
-
-    The well-only fit uses the points of [fit_h_min, fit_h_max] outside `window` = (h_lo, h_hi), so a
-    shoulder cannot pull the baseline up; the excess is the inverse-variance weighted mean of
-    V - V_well over the window's bins. Error: parametric bootstrap, V redrawn as V + V_err * N(0, 1)
-    bin by bin (V_err is the snapshot-bootstrap error of potential.nc), the well refitted and the
-    excess recomputed each time; the standard deviation of the replicates.
-    """
-    h, V, e = (np.asarray(a, dtype=float) for a in (h, V, V_err))
-    good = np.isfinite(V) & np.isfinite(e) & (e > 0) & (h >= fit_h_min) & (h <= fit_h_max)
-    inside = good & (h >= window[0]) & (h <= window[1])
-    outside = good & ~inside
-    out = {
-        "excess": math.nan,
-        "excess_err": math.nan,
-        "eps": math.nan,
-        "s": math.nan,
-        "n_window": int(inside.sum()),
-        "n_fit": int(outside.sum()),
-    }
-    if inside.sum() < 1 or outside.sum() < 4:
-        return out
-    ho, eo, hi, ei = h[outside], e[outside], h[inside], e[inside]
-    k = int(np.argmin(V[outside]))
-    p0 = np.array([max(-V[outside][k], 0.1), ho[k] / 2 ** (1 / 6)])
-    w = 1 / ei**2
-
-    def excess(v_out, v_in):
-        eps, s = _fit_well(ho, v_out, eo, p0)
-        return float(np.sum(w * (v_in - MODEL.well_V(hi, eps, s))) / w.sum()), eps, s
-
-    value, eps, s = excess(V[outside], V[inside])
-    rng = np.random.default_rng(seed)
-    reps = [
-        excess(V[outside] + eo * rng.standard_normal(eo.size), V[inside] + ei * rng.standard_normal(ei.size))[
-            0
-        ]
-        for _ in range(n_boot)
-    ]
-    out.update(excess=value, excess_err=float(np.std(reps, ddof=1)), eps=float(eps), s=float(s))
-    return out
-
-
-# --------------------------------------------------------------------------- (g) MD state diagrams
-
-
-def fragile_labels(label, slow_label, s_q_peak, s_q_peak_err, s_q_threshold, n_sigmas):
-    """Points whose cluster-state label is not settled: the slower anneal changed it, or the S(q)
-    pre-peak lies within n_sigmas errors of the classifier's threshold."""
-    label, slow = np.asarray(label), np.asarray(slow_label)
-    peak, err = np.asarray(s_q_peak, dtype=float), np.asarray(s_q_peak_err, dtype=float)
-    anneal_changed = (slow >= 0) & (slow != label)
-    with np.errstate(invalid="ignore"):
-        borderline = ~(np.abs(peak - s_q_threshold) >= n_sigmas * err)
-    return anneal_changed | borderline
-
-
-def label_changes(labels_a, labels_b, fragile_a, fragile_b) -> dict:
-    """Grid points whose label differs between two state diagrams, with bounds from fragile labels.
-
-    `lower`: differing points where both labels are settled; `upper`: every differing point plus
-    the equal points where either label is fragile (they might differ). `changed` is the boolean grid.
-    """
-    a, b = np.asarray(labels_a), np.asarray(labels_b)
-    fa, fb = np.asarray(fragile_a, bool), np.asarray(fragile_b, bool)
-    if a.shape != b.shape:
-        raise ValueError(f"label grids have shapes {a.shape} and {b.shape}")
-    changed = a != b
-    fragile = fa | fb
-    return {
-        "changed": changed,
-        "n_changed": int(changed.sum()),
-        "lower": int(np.sum(changed & ~fragile)),
-        "upper": int(changed.sum() + np.sum(~changed & fragile)),
-    }
+def replica_mean(values) -> tuple[float, float, int]:
+    """Mean of replica values (seeds), its standard error between them, and how many are finite;
+    the error is NaN for fewer than two replicas."""
+    v = np.asarray([x for x in values if math.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return math.nan, math.nan, 0
+    err = float(v.std(ddof=1) / math.sqrt(v.size)) if v.size > 1 else math.nan
+    return float(v.mean()), err, int(v.size)

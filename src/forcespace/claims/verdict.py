@@ -16,8 +16,9 @@ REPRODUCED, NOT_REPRODUCED, NOT_RESOLVED = 0, 1, 2
 VERDICTS = {REPRODUCED: "reproduced", NOT_REPRODUCED: "not reproduced", NOT_RESOLVED: "not resolved"}
 #: why a part is not resolved ("" when it is resolved)
 ERROR_TOO_LARGE, INPUT_MISSING, FIT_NOT_OK = "error too large", "input missing", "fit not ok"
-#: the tests a part can make: value above, below, or |value| below the threshold; a count at least it
-TESTS = (">", "<", "|x| <", ">=")
+#: the tests a part can make: value above, below, |value| below or above the threshold; a count at
+#: least it
+TESTS = (">", "<", "|x| <", "|x| >", ">=")
 
 
 @dataclass
@@ -54,10 +55,10 @@ def decide(test: str, threshold: float, lower: float, upper: float) -> int:
         raise ValueError(f"unknown test {test!r}; known: {TESTS}")
     if not (math.isfinite(lower) and math.isfinite(upper)):
         return NOT_RESOLVED
-    if test == "|x| <":  # the interval of |x|
+    if test in ("|x| <", "|x| >"):  # the interval of |x|
         lower, upper = (0.0, max(-lower, upper)) if lower < 0 < upper else sorted((abs(lower), abs(upper)))
-        test = "<"
-    if test == ">":
+        test = test[-1]
+    if test == ">":  # also |x| >
         return REPRODUCED if lower > threshold else NOT_REPRODUCED if upper < threshold else NOT_RESOLVED
     if test == ">=":
         return REPRODUCED if lower >= threshold else NOT_REPRODUCED if upper < threshold else NOT_RESOLVED
@@ -127,6 +128,8 @@ def _margin(row: Row) -> float:
     t = row.threshold
     if row.test == "|x| <":
         return t - max(abs(row.lower), abs(row.upper))
+    if row.test == "|x| >":
+        return min(abs(row.lower), abs(row.upper)) - t
     return min(abs(row.lower - t), abs(row.upper - t))
 
 

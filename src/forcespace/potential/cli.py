@@ -45,6 +45,12 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
     parser.add_argument("--bootstrap-seed", type=int, default=1, help="seed of the bootstrap")
     parser.add_argument(
+        "--null-seed",
+        type=int,
+        default=1,
+        help="seed of the null model (uniform points of the same count and cell, coarse-grained alike)",
+    )
+    parser.add_argument(
         "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
     )
     parser.add_argument("--fit-h-max", type=float, default=4.0, help="upper end of the fit range (h*)")
@@ -125,7 +131,8 @@ def run_potential(args) -> int:
 
     result = potential_from_coarse(
         args.coarse, args.tiles, h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap,
-        bootstrap_seed=args.bootstrap_seed, fit_h_min=args.fit_h_min, fit_h_max=args.fit_h_max,
+        bootstrap_seed=args.bootstrap_seed, null_seed=args.null_seed, fit_h_min=args.fit_h_min,
+        fit_h_max=args.fit_h_max,
         p0=p0, lower=lower, upper=upper, max_evaluations=args.max_evaluations,
         h0_starts=args.h0_starts, bump_delta_chi2_min=args.bump_delta_chi2_min,
         on_fit_failure=args.on_fit_failure, q_max=args.q_max, n_q=args.n_q, cut=args.cut,

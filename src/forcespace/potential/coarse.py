@@ -89,6 +89,26 @@ def snapshot_rng(seed: int, k: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), int(k)])
 
 
+#: third entry of the seed of the null model's streams, so they never coincide with `snapshot_rng`
+NULL_STREAM = 7
+
+
+def uniform_null(counts, lattices, l_bin: float, seed: int) -> list[np.ndarray]:
+    """The null model of the coarse-grained vertices: per snapshot k, counts[k] points uniform in the
+    cell lattices[k] (h*), coarse-grained at l_bin the same way (`coarse_grain`), from the stream
+    (seed, k, NULL_STREAM). Returns the kept points, (m_k, 2) each.
+
+    Random sequential selection of structureless points already makes a g*(h) with a hole below
+    l_bin and a peak just above it; V* - V*_null is what the vertices add to it.
+    """
+    out = []
+    for k, (n, lattice) in enumerate(zip(counts, lattices, strict=True)):
+        rng = np.random.default_rng([int(seed), int(k), NULL_STREAM])
+        points = rng.uniform(0.0, 1.0, (int(n), 2)) @ np.asarray(lattice, dtype=float)
+        out.append(points[coarse_grain(points, lattice, l_bin, rng)])
+    return out
+
+
 # --------------------------------------------------------------------------- files
 
 

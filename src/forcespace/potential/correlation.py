@@ -154,13 +154,15 @@ def ideal_pairs(n_points: int, area: float, edges) -> np.ndarray:
     return n_points * (n_points - 1) / (2.0 * area) * np.pi * np.diff(edges**2)
 
 
-def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0):
+def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0, replicates: bool = False):
     """g averaged over snapshots (sum of counts / sum of ideal counts) with a bootstrap error.
 
     counts, ideal: (n_snapshots, n_bins). The error is the standard deviation of g over
     `n_bootstrap` resamplings of the snapshots with replacement; with a single snapshot there is
     nothing to resample and the error is the Poisson counting error sqrt(count) / ideal.
-    Returns (g, g_err, method).
+    Returns (g, g_err, method), and the (n_bootstrap, n_bins) replicates when `replicates` (None
+    without a bootstrap). The resampled snapshots depend only on (seed, n_snapshots, n_bootstrap),
+    so two sets of the same snapshots with one seed are resampled together (paired errors).
     """
     counts = np.asarray(counts, dtype=float)
     ideal = np.asarray(ideal, dtype=float)
@@ -169,17 +171,20 @@ def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0):
     n_snap = counts.shape[0]
     if n_snap < 2 or n_bootstrap < 2:
         err = np.divide(np.sqrt(counts.sum(axis=0)), total, out=np.zeros(total.shape), where=total > 0)
-        return g, err, "poisson"
+        return (g, err, "poisson", None) if replicates else (g, err, "poisson")
     rng = np.random.default_rng(seed)
     pick = rng.integers(0, n_snap, size=(n_bootstrap, n_snap))
     num = counts[pick].sum(axis=1)
     den = ideal[pick].sum(axis=1)
     boot = np.divide(num, den, out=np.zeros(num.shape), where=den > 0)
+    if replicates:
+        return g, boot.std(axis=0, ddof=1), "bootstrap", boot
     return g, boot.std(axis=0, ddof=1), "bootstrap"
 
 
 def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):
-    """Radially averaged g(r) over snapshots: dict with edges, r (bin centres), g, g_err, counts."""
+    """Radially averaged g(r) over snapshots: dict with edges, r (bin centres), g, g_err, counts,
+    ideal, error_method and the bootstrap replicates of g (`pooled_g`)."""
     edges = np.linspace(0.0, r_max, n_bins + 1)
     counts = np.array(
         [pair_histogram(p, lat, r_max, n_bins) for p, lat in zip(points_list, lattices, strict=True)]
@@ -187,8 +192,9 @@ def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap
     ideal = np.array(
         [ideal_pairs(len(p), cell_area(lat), edges) for p, lat in zip(points_list, lattices, strict=True)]
     )
-    g, g_err, method = pooled_g(counts, ideal, n_bootstrap, seed)
+    g, g_err, method, boot = pooled_g(counts, ideal, n_bootstrap, seed, replicates=True)
     return {
+        "replicates": boot,
         "edges": edges,
         "r": 0.5 * (edges[1:] + edges[:-1]),
         "g": g,

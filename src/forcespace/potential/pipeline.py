@@ -22,7 +22,7 @@ import xarray as xr
 from forcespace import fitstatus
 from forcespace.errors import UserError
 from forcespace.potential import fourier
-from forcespace.potential.coarse import read_coarse, read_points
+from forcespace.potential.coarse import read_coarse, read_points, uniform_null
 from forcespace.potential.correlation import cell_widths, g_of_snapshots
 from forcespace.potential.fit import (
     FitError,
@@ -34,6 +34,7 @@ from forcespace.potential.fit import (
     v_from_g,
 )
 from forcespace.potential.model import MODEL
+from forcespace.units import HEIGHT_UNIT
 
 
 @dataclass
@@ -133,6 +134,7 @@ def potential_from_coarse(
     n_bins: int,
     bootstrap: int,
     bootstrap_seed: int,
+    null_seed: int = 1,
     fit_h_min: float | None,
     fit_h_max: float,
     p0,
@@ -155,7 +157,9 @@ def potential_from_coarse(
 
     coarse: coarse.nc; tiles: the tiles.nc it came from (default its `source` attribute), for g* of
     all vertices. g* on `n_bins` bins up to `h_max` (h*) with `bootstrap` resamplings of the
-    snapshots (seed `bootstrap_seed`). Fit on fit_h_min (default l_bin) <= h <= fit_h_max (h*) from
+    snapshots (seed `bootstrap_seed`); the null model (`coarse.uniform_null`, seed `null_seed`) gives
+    g_null, V_null and V_excess = V* - V*_null with paired bootstrap errors. Fit on fit_h_min
+    (default l_bin) <= h <= fit_h_max (h*) from
     p0 (None entries from the data, `fit.initial_guess`) within lower and upper (a None lower bound
     of s: `MODEL.resolve_lower`), all three in `MODEL.names` order; `max_evaluations`, `h0_starts`,
     `bump_delta_chi2_min` and `on_fit_failure` ('error' or 'note') as in `fit.fit_lj_gauss` and
@@ -174,9 +178,20 @@ def potential_from_coarse(
     t0 = time.perf_counter()
     cg = g_of_snapshots(points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
     raw = g_of_snapshots(raw_points, raw_lattices, h_max, n_bins, bootstrap, bootstrap_seed)
+    null_points = uniform_null([len(p) for p in raw_points], lattices, l_bin, null_seed)
+    null = g_of_snapshots(
+        null_points,
+        lattices,
+        h_max,
+        n_bins,
+        bootstrap,
+        bootstrap_seed,
+    )
     t_g = time.perf_counter() - t0
     h = cg["r"]
     V, V_err = v_from_g(cg["g"], cg["g_err"])
+    V_null, V_null_err = v_from_g(null["g"], null["g_err"])
+    excess_err = _excess_error(cg, null, V_err, V_null_err)
     h_min = l_bin if fit_h_min is None else fit_h_min
     cut = fit_h_max if cut is None else cut
     q = np.linspace(0.0, q_max, n_q)
@@ -187,6 +202,7 @@ def potential_from_coarse(
         on_fit_failure=on_fit_failure, log=log,
     )  # fmt: skip
     ft, (lowq_status, lowq_reason) = _transform(fit, status, state, q, cut, q_fit_max, q_fit_stability)
+    c2_models, full_status = _c2_by_model(full, model, ft, q, cut, q_fit_max)
 
     half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
     attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N") if key in ds.attrs}
@@ -227,4 +243,65 @@ def potential_from_coarse(
         pair_counts_raw=raw["counts"].sum(0),
         full_fit=full,
     )
+    out = _with_null(out, null, null_points, V_null, V_null_err, V - V_null, excess_err, null_seed)
+    out["c2_model"] = ("model", c2_models[:, 0], {"units": f"({HEIGHT_UNIT})^4", "long_name": C2_MODEL})
+    out["c2_model_err"] = ("model", c2_models[:, 1], {"units": f"({HEIGHT_UNIT})^4"})
+    out = out.assign_coords(model=("model", [MODEL.full, MODEL.well], {"units": "1"}))
+    out.attrs["full_fit_status"] = full_status[0]
+    out.attrs["full_fit_status_reason"] = full_status[1] or "none"
     return PotentialResult(out, state, t_g)
+
+
+C2_MODEL = "c2 of the low-q fit of each model's transform (lj_gauss: always the LJ + Gaussian fit)"
+
+
+def _excess_error(data, null, V_err, V_null_err):
+    """Error of V* - V*_null from the paired bootstrap replicates (the same snapshots resampled in
+    both, `correlation.pooled_g`); the two errors in quadrature without a bootstrap."""
+    if data["replicates"] is None or null["replicates"] is None:
+        return np.hypot(V_err, V_null_err)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        reps = np.log(null["replicates"]) - np.log(data["replicates"])
+    reps[~np.isfinite(reps)] = np.nan
+    enough = np.sum(np.isfinite(reps), axis=0) >= 2
+    err = np.full(reps.shape[1], np.nan)
+    if enough.any():
+        err[enough] = np.nanstd(reps[:, enough], axis=0, ddof=1)
+    return err
+
+
+def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
+    """potential.nc with the null model's g*, V* and V* - V*_null (docs/contracts.md)."""
+    note = "uniform points, same count as the vertices and same cell per snapshot, coarse-grained at l_bin"
+    ds["g_null"] = ("h", null["g"], {"units": "1", "long_name": "g*(h) of the null model", "comment": note})
+    ds["g_null_err"] = ("h", null["g_err"], {"units": "1", "long_name": "bootstrap standard error of g_null"})
+    ds["V_null"] = ("h", V_null, {"units": "1", "long_name": "V*_null = -ln g_null"})
+    ds["V_null_err"] = ("h", V_null_err, {"units": "1"})
+    ds["V_excess"] = ("h", excess, {"units": "1", "long_name": "V* - V*_null"})
+    ds["V_excess_err"] = (
+        "h",
+        excess_err,
+        {"units": "1", "long_name": "standard error of V_excess (paired bootstrap over snapshots)"},
+    )
+    ds.attrs["null_seed"] = int(seed)
+    ds.attrs["mean_points_null"] = float(np.mean([len(p) for p in points]))
+    return ds
+
+
+def _c2_by_model(full, model, ft, q, cut, q_fit_max):
+    """((2, 2) [c2, error] of the LJ + Gaussian and the well-only fit, (status, reason) of the LJ +
+    Gaussian fit). The chosen model's transform `ft` is reused; a transform that fails is NaN."""
+    out = np.full((2, 2), np.nan)
+    if full is None:
+        return out, (fitstatus.FAILED, "no LJ + Gaussian fit")
+    status = fitstatus.fit_status(MODEL.names, full.params, full.errors, full.extra.get("active_bounds", []))
+    for k, (name, fit) in enumerate(((MODEL.full, full), (MODEL.well, full.extra.get("well_only")))):
+        if name == model:
+            out[k] = ft["lowq"][1], ft["lowq_err"][1]
+        elif fit is not None:
+            try:
+                other = fourier.analyse(fit.params, fit.covariance, q, cut, q_fit_max, ())
+                out[k] = other["lowq"][1], other["lowq_err"][1]
+            except ValueError:
+                pass
+    return out, status
