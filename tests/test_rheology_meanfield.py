@@ -227,3 +227,26 @@ def test_dst_onset_where_beta_crosses_one():
     assert np.std(roots) == pytest.approx(root_err, rel=3 / math.sqrt(4000) + 0.02)
     assert all(math.isnan(v) for v in mf.dst_onset(phi[:1], beta[:1], err[:1]))
     assert all(math.isnan(v) for v in mf.dst_onset(phi, 2 - beta, err))  # beta falling with phi
+
+
+# --------------------------------------------------------------------------- the paper's stress axis
+
+
+@pytest.mark.parametrize("c_true", [1.0, 2.44])
+def test_stress_axis_factor_recovers_a_rescaled_axis(c_true):
+    """Data of the paper's model on a stress axis c times the paper's (sigma_ours = c sigma_paper,
+    3 % lognormal noise): the fit returns sigma* = 0.78 c, the other four parameters unchanged, and
+    stress_axis_factor gives c within two standard errors (the model sees sigma only through
+    sigma*/sigma); the paper's own axis (c = 1) gives 1."""
+    phi, sigma = _grid()
+    eta = mf.viscosity(phi, sigma, TRUE)
+    noisy = eta * np.exp(0.03 * np.random.default_rng(3).normal(size=eta.size))
+    fit = mf.fit_meanfield(phi, c_true * sigma, noisy, 0.03 * noisy, error_scaling="absolute")
+    ref = mf.fit_meanfield(phi, sigma, noisy, 0.03 * noisy, error_scaling="absolute")
+    # the same data on a rescaled axis: the same fit, sigma* (and its error) times c
+    np.testing.assert_allclose(fit.parameters[1:], ref.parameters[1:], rtol=1e-6)
+    assert fit.parameters[0] == pytest.approx(c_true * ref.parameters[0], rel=1e-6)
+    c, c_err = mf.stress_axis_factor(fit.parameters[0], fit.err[0])
+    assert c_err == pytest.approx(c_true * ref.err[0] / 0.78, rel=1e-4)
+    assert abs(c - c_true) < 2 * c_err
+    assert all(math.isnan(v) for v in mf.stress_axis_factor(math.nan, math.nan))

@@ -29,6 +29,18 @@ PARAMETER_UNITS = {"sigma_star": "sigma0", "alpha_0": "1", "alpha_mu": "1", "phi
 PAPER = {"sigma_star": 0.78, "alpha_0": 0.102, "alpha_mu": 0.173}
 
 
+def stress_axis_factor(sigma_star, sigma_star_err, paper_sigma_star=PAPER["sigma_star"]):
+    """c = sigma*_fit / sigma*_paper with its error: the factor between our stress axis and the
+    paper's (docs/physics.md "The paper's stress axis").
+
+    The model depends on the stress only through sigma*/sigma, so a stress axis rescaled by 1/c
+    rescales the fitted sigma* by 1/c and leaves alpha^0, alpha^mu and the jamming fractions
+    unchanged: on the paper's axis our sigma/sigma0 reads sigma/(c sigma0). NaN without a fit."""
+    if not (math.isfinite(sigma_star) and sigma_star > 0):
+        return math.nan, math.nan
+    return sigma_star / paper_sigma_star, sigma_star_err / paper_sigma_star
+
+
 class MeanFieldError(ValueError):
     """The mean-field fit cannot be made (too few points, degenerate, bad input)."""
 

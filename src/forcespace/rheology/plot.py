@@ -8,6 +8,7 @@ import numpy as np
 
 from forcespace.plotstyle import COLORS, figure, save
 from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_TRUNCATED
+from forcespace.rheology.meanfield import PARAMETERS, stress_axis_factor
 
 MARKERS = "osD^v<>p"
 
@@ -72,15 +73,34 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     ax.set_xlim(s_curve[0], s_curve[-1])
     ax.set_xlabel("$\\sigma_{xy} / \\sigma_0$")
     ax.set_ylabel("$\\eta_r$")
+    _paper_stress_axis(ax, mf)
     status = mf.attrs.get("fit_status", "ok")
     if status != "ok":
         why = mf.attrs.get("fit_status_reason", "")
         head = "no mean-field fit" if status == "failed" else f"mean-field fit {status}"
         ax.text(0.02, 0.02, f"{head}: {why}"[:110], transform=ax.transAxes, fontsize=6)
     if title:
-        ax.set_title(title)
+        ax.set_title(title, pad=22)  # above the top (paper's stress) axis
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return save(fig, paths)
+
+
+def _paper_stress_axis(ax, mf):
+    """Top axis: the stress in the paper's units, sigma/(c sigma0) with c = sigma*_fit / 0.78
+    (meanfield.stress_axis_factor; docs/physics.md "The paper's stress axis"). None without a fit."""
+    k = PARAMETERS.index("sigma_star")
+    c, c_err = stress_axis_factor(
+        float(mf["fit_parameters"].values[k]), float(mf["fit_parameters_err"].values[k])
+    )
+    if not (math.isfinite(c) and c > 0):
+        return None
+    top = ax.secondary_xaxis("top", functions=(lambda s: s / c, lambda s: s * c))
+    err = f" $\\pm$ {c_err:.2g}" if math.isfinite(c_err) else ""
+    top.set_xlabel(
+        f"paper's axis $\\sigma_{{xy}} / (c\\,\\sigma_0)$, $c = \\sigma^*_{{fit}} / 0.78$ = {c:.3g}{err}",
+        fontsize=7,
+    )
+    return top
 
 
 STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
