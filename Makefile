@@ -77,11 +77,16 @@ run: install
 	@echo "figures: $(CURDIR)/results/figures/"
 	@echo "report:  $(CURDIR)/results/report.html"
 
+# tests run on every core (pytest-xdist); a test file's tests share one worker, so module fixtures
+# (the smoke sweep, the SLURM cluster) are made once, and the SLURM tests' waits overlap other files
+TEST_WORKERS ?= $(CORES)
+PYTEST := $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+
 test: install
-	$(PY) -m pytest -q -m "not slow"
+	$(PYTEST) -m "not slow"
 
 test-slow: install
-	$(PY) -m pytest -q -m slow
+	$(PYTEST) -m slow
 
 bench: install
 	$(PY) -m pip install --quiet -r benchmarks/requirements.txt -c requirements.lock.txt \

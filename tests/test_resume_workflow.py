@@ -27,23 +27,25 @@ from tests.support.workflow import (
 @pytest.mark.slow
 @pytest.mark.workflow
 def test_killed_workflow_resumes_from_checkpoint(tmp_path):
-    strain = 45.0
+    """Killed once its checkpoint passes strain 1 of 8: sized by strain, with checkpoints 0.6 s of
+    wall time apart, so the kill lands midway at any speed between 0.1 and ~5 strain/s."""
+    strain, kill_after = 8.0, 1.0
     (tmp_path / "ref").mkdir()
     (tmp_path / "run").mkdir()
-    ref = tiny_workflow(tmp_path / "ref", strain, checkpoint_minutes=0.05, snapshot_interval=2.0)
-    wd = tiny_workflow(tmp_path / "run", strain, checkpoint_minutes=0.05, snapshot_interval=2.0)
+    ref = tiny_workflow(tmp_path / "ref", strain, checkpoint_minutes=0.01, snapshot_interval=2.0)
+    wd = tiny_workflow(tmp_path / "run", strain, checkpoint_minutes=0.01, snapshot_interval=2.0)
     command = [TARGET, "--cores", "1", "--configfile", "tiny.yaml"]  # targets before --configfile FILE...
     uninterrupted = snakemake_popen(ref, *command)  # on the other core meanwhile
     proc = snakemake_popen(wd, *command)
     try:
         t0, seen = time.time(), 0.0
-        while proc.poll() is None and time.time() - t0 < 300:
+        while proc.poll() is None and time.time() - t0 < 1200:  # a guard, not a size
             seen = checkpoint_strain(wd / CHECKPOINT)
-            if seen > 5.0:
+            if seen > kill_after:
                 break
-            time.sleep(0.2)
+            time.sleep(0.1)
         if proc.poll() is not None:
-            pytest.fail(f"snakemake ended (code {proc.returncode}) before it could be killed at strain > 5")
+            pytest.fail(f"snakemake ended (code {proc.returncode}) before its checkpoint passed {kill_after}")
         os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
         assert not (wd / TARGET).exists()
@@ -55,12 +57,12 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
         # the SIGKILLed snakemake left its lock behind
         unlock = snakemake(wd, "--configfile", "tiny.yaml", "--unlock")
         assert unlock.returncode == 0, unlock.stderr[-3000:]
-        again = snakemake(wd, *command, "--rerun-incomplete", timeout=600)
+        again = snakemake(wd, *command, "--rerun-incomplete", timeout=1800)
         assert again.returncode == 0, (again.stdout + again.stderr)[-5000:]
         log = new_log_text(wd, before)
         assert resumed_strain(log) == pytest.approx(killed_at, abs=1e-4)  # printed to 4 decimals
         assert not (wd / CHECKPOINT).exists(), "the checkpoint is removed once the run is done"
-        assert uninterrupted.wait(timeout=600) == 0, "the uninterrupted run failed"
+        assert uninterrupted.wait(timeout=1800) == 0, "the uninterrupted run failed"
     finally:
         for p in (proc, uninterrupted):
             if p.poll() is None:

@@ -1,5 +1,9 @@
-"""Scale-out on a real single-node SLURM cluster on localhost (Debian's slurmctld/slurmd/munge).
+"""Scale-out on a real single-node SLURM cluster on localhost (Debian's slurmctld/slurmd/munge),
+started once for this module and run with the user's SLURM profile (workflow/profiles/slurm).
 
+Nothing here assumes a machine's speed: runs are sized by strain, the run that SLURM times out is
+open-ended and the resume extends it by a fixed strain, and finished jobs stay listed by the
+scheduler for longer than the tests (MinJobAge in tests/slurm/cluster.sh).
 Skips, with the reason, only where the packages cannot be installed (no root or no apt)."""
 
 import os
@@ -9,6 +13,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 
 from tests.support.workflow import (
     CHECKPOINT,
@@ -23,6 +28,7 @@ from tests.support.workflow import (
     snakemake,
     snakemake_popen,
     tiny_workflow,
+    write_tiny_config,
 )
 
 CLUSTER = ROOT / "tests" / "slurm" / "cluster.sh"
@@ -43,62 +49,83 @@ def slurm():
         subprocess.run(["bash", str(CLUSTER), "stop"], capture_output=True)
 
 
+def slurm_profile(wd: Path) -> str:
+    """The user's SLURM profile with the plugin's first status check after 1 s instead of 5 s: the
+    plugin waits 10 s longer at each check that finds no finished job and starts over after one
+    that does, so on short test jobs the wait is mostly that first interval."""
+    profile = wd / "workflow" / "profiles" / "slurm" / "config.yaml"
+    settings = yaml.safe_load(profile.read_text())
+    settings["slurm-init-seconds-before-status-checks"] = 1
+    test_profile = wd / "test-profile-slurm"
+    test_profile.mkdir()
+    (test_profile / "config.yaml").write_text(yaml.safe_dump(settings))
+    return str(test_profile)
+
+
+def jobs_of(wd: Path) -> list[str]:
+    """The scheduler's one-line records of the jobs submitted from `wd` (finished ones included)."""
+    jobs = subprocess.run(["scontrol", "-o", "show", "jobs"], capture_output=True, text=True).stdout
+    return [line for line in jobs.splitlines() if f" WorkDir={wd} " in f"{line} "]
+
+
 @pytest.mark.slow
 @pytest.mark.workflow
 def test_smoke_sweep_on_slurm(tmp_path, slurm):
     wd = copy_workflow(tmp_path)
     result = snakemake(
         wd,
-        "--workflow-profile", "workflow/profiles/slurm",
+        "--workflow-profile", slurm_profile(wd),
         "--configfile", "sweeps/smoke.yaml",
         "--jobs", "4",
-        timeout=2400,
+        timeout=3600,
     )  # fmt: skip
     assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
-    assert sorted(Path(wd, "results", "sim").glob("*.nc")), "no simulation ran"
-    # the jobs really went through SLURM: finished jobs stay listed for MinJobAge = 300 s
-    jobs = subprocess.run(["scontrol", "-o", "show", "jobs"], capture_output=True, text=True).stdout
-    completed = [line for line in jobs.splitlines() if "JobState=COMPLETED" in line]
-    assert any("simulate" in line for line in completed), jobs[-2000:]
+    sims = sorted(Path(wd, "results", "sim").glob("*.nc"))
+    assert sims, "no simulation ran"
+    # every simulation was a SLURM job that completed (finished jobs stay listed for MinJobAge)
+    completed = [line for line in jobs_of(wd) if "JobState=COMPLETED" in line]
+    simulations = [line for line in completed if "Comment=rule_simulate_" in line]
+    assert len(simulations) == len(sims), "\n".join(jobs_of(wd))[-3000:]
 
 
 @pytest.mark.slow
 @pytest.mark.workflow
 def test_timed_out_simulation_resumes_on_slurm(tmp_path, slurm):
     """A simulation killed at its SLURM time limit (1 minute) resumes from its checkpoint when the
-    workflow is run again, and ends equal to an uninterrupted run value for value."""
-    # ~1 strain/s (1.2 on an idle machine): 110-150 s in all, clearly more than the job lives (limit
-    # 60 s plus up to 30 s until slurmctld notices; SIGTERM ends the simulation); checkpoints every ~10 s.
-    # Most of the wall time is the plugin's status polling (checks 5, 20, 45, 80, 125 s after submission)
-    strain = 130.0
+    workflow is run again, and ends equal to an uninterrupted run value for value.
+
+    Sized by work, not by a speed: the first run's strain target is out of reach of any machine
+    within the limit; the second run extends the checkpoint by one strain unit (a resume may change
+    the target, forcespace.simulate.run.RESUME_MAY_CHANGE), and the uninterrupted reference runs to
+    that same target."""
     (tmp_path / "ref").mkdir()
     (tmp_path / "run").mkdir()
-    ref = tiny_workflow(tmp_path / "ref", strain, checkpoint_minutes=0.17, snapshot_interval=5.0)
-    wd = tiny_workflow(tmp_path / "run", strain, checkpoint_minutes=0.17, snapshot_interval=5.0)
+    settings = dict(checkpoint_minutes=0.17, snapshot_interval=5.0)
+    wd = tiny_workflow(tmp_path / "run", 1e6, **settings)
+    on_slurm = [TARGET, "--workflow-profile", slurm_profile(wd), "--jobs", "1", "--retries", "0"]
+    first = snakemake(
+        wd, *on_slurm, "--set-resources", "simulate:runtime=1", "--configfile", "tiny.yaml", timeout=900
+    )
+    assert first.returncode != 0, "the simulation was not stopped by its time limit"
+    mine = jobs_of(wd)
+    assert any("JobState=TIMEOUT" in line for line in mine), "\n".join(mine)
+    assert not (wd / TARGET).exists()
+    killed_at = checkpoint_strain(wd / CHECKPOINT)
+    assert killed_at > 0, "no checkpoint survived the time limit"
+    strain = round(killed_at + 1.0, 4)
+    write_tiny_config(wd, strain, **settings)  # the same workflow, its target now within reach
+    ref = tiny_workflow(tmp_path / "ref", strain, **settings)
     # the same code without a scheduler, on the other core meanwhile (targets before --configfile FILE...)
     uninterrupted = snakemake_popen(ref, TARGET, "--cores", "1", "--configfile", "tiny.yaml")
-    # no retry: the first workflow run fails with the timed-out job, the second one resumes
-    on_slurm = [TARGET, "--workflow-profile", "workflow/profiles/slurm", "--jobs", "1", "--retries", "0"]
     try:
-        first = snakemake(
-            wd, *on_slurm, "--set-resources", "simulate:runtime=1", "--configfile", "tiny.yaml", timeout=600
-        )
-        assert first.returncode != 0, "the simulation was not stopped by its time limit"
-        jobs = subprocess.run(["scontrol", "-o", "show", "jobs"], capture_output=True, text=True).stdout
-        mine = [line for line in jobs.splitlines() if str(wd) in line]
-        assert any("JobState=TIMEOUT" in line for line in mine), "\n".join(mine) or jobs[-2000:]
-        assert not (wd / TARGET).exists()
-        killed_at = checkpoint_strain(wd / CHECKPOINT)
-        assert 0 < killed_at < strain, "no checkpoint survived the time limit"
         before = (wd / LOG).read_text() if (wd / LOG).exists() else ""
-        second = snakemake(wd, *on_slurm, "--configfile", "tiny.yaml", timeout=600)
+        second = snakemake(wd, *on_slurm, "--configfile", "tiny.yaml", timeout=900)
         assert second.returncode == 0, (second.stdout + second.stderr)[-5000:]
         assert resumed_strain(new_log_text(wd, before)) == pytest.approx(killed_at, abs=1e-4)
         assert not (wd / CHECKPOINT).exists(), "the checkpoint is removed once the run is done"
-        jobs = subprocess.run(["scontrol", "-o", "show", "jobs"], capture_output=True, text=True).stdout
-        mine = [line for line in jobs.splitlines() if str(wd) in line]
-        assert any("JobState=COMPLETED" in line for line in mine), "\n".join(mine) or jobs[-2000:]
-        assert uninterrupted.wait(timeout=600) == 0, "the uninterrupted run failed"
+        mine = jobs_of(wd)
+        assert any("JobState=COMPLETED" in line for line in mine), "\n".join(mine)
+        assert uninterrupted.wait(timeout=1800) == 0, "the uninterrupted run failed"
     finally:
         if uninterrupted.poll() is None:
             os.killpg(uninterrupted.pid, signal.SIGKILL)

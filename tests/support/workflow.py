@@ -38,7 +38,7 @@ KEY = "phi0.78_sigma2"
 TARGET = f"results/sim/{KEY}.nc"
 CHECKPOINT = f"results/checkpoints/{KEY}.ckpt.nc"
 LOG = f"results/logs/simulate/{KEY}.log"
-# N = 200 at phi 0.78, sigma 2 runs ~1 strain/s on one core: strain 45 is ~40 s, checkpoints every 3 s
+# N = 200 at phi 0.78, sigma 2: 0.15-1.2 strain/s on one core, by machine; tests size runs by strain
 CONFIG = """simulate:
   phi: [0.78]
   sigma: [2]
@@ -57,11 +57,16 @@ md:
 def tiny_workflow(dest: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float) -> Path:
     """A copy of the workflow with the one-state-point config `tiny.yaml`."""
     wd = copy_workflow(dest)
+    write_tiny_config(wd, strain, checkpoint_minutes, snapshot_interval)
+    return wd
+
+
+def write_tiny_config(wd: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float) -> None:
+    """The one-state-point config `tiny.yaml` of the workflow copy `wd` (written anew)."""
     text = CONFIG.format(
         strain=strain, checkpoint_minutes=checkpoint_minutes, snapshot_interval=snapshot_interval
     )
     (wd / "tiny.yaml").write_text(text)
-    return wd
 
 
 def snakemake_popen(cwd, *args) -> subprocess.Popen:
