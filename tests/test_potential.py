@@ -160,6 +160,15 @@ def test_stage_writes_the_contract(stage_files):
     ok = ds["g"].values > 0
     np.testing.assert_allclose(ds["V"].values[ok], -np.log(ds["g"].values[ok]))
     assert ds["q_min"].attrs["units"] and "WCA" in ds.attrs["fourier_core"]
+    # the null model and the c2 of both models (docs/contracts.md)
+    for name in ("g_null", "g_null_err", "V_null", "V_null_err", "V_excess", "V_excess_err"):
+        assert ds[name].dims == ("h",), name
+    both = np.isfinite(ds["V"].values) & np.isfinite(ds["V_null"].values)
+    np.testing.assert_allclose(ds["V_excess"].values[both], (ds["V"] - ds["V_null"]).values[both])
+    assert list(ds["model"].values) == ["lj_gauss", "lj"] and ds["c2_model"].dims == ("model",)
+    chosen = list(ds["model"].values).index(ds.attrs["fit_model"])
+    assert ds["c2_model"].values[chosen] == pytest.approx(float(ds["lowq_coefficients"].values[1]))
+    assert ds.attrs["full_fit_status"] in ("ok", "unresolved", "at_bound", "failed")
 
 
 def test_coarse_graining_removes_the_small_h_peak(stage_files):
@@ -203,14 +212,50 @@ def test_figures_are_written_from_the_files(stage_files):
     _, raw, lattices = read_points(stage_files / "tiles.nc")
     _, coarse, _ = read_coarse(stage_files / "coarse.nc")
     out = stage_files / "figs"
+    jammed = {(0.78, 2.0)}  # drawn marked as a jammed run's final snapshot
     for stem, call in (
         ("fig08", lambda p: plot_coarse_graining(raw[0], coarse[0], lattices[0], pot, p)),
         ("fig09", lambda p: plot_potential([pot], p)),
         ("fig11", lambda p: plot_fourier([pot], p)),
+        ("fig08j", lambda p: plot_coarse_graining(raw[0], coarse[0], lattices[0], pot, p, jammed=jammed)),
+        ("fig09j", lambda p: plot_potential([pot], p, jammed=jammed)),
+        ("fig11j", lambda p: plot_fourier([pot], p, jammed=jammed)),
     ):
         paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
         call(paths)
         assert all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_jammed_states_from_the_flow_curve():
+    from forcespace.potential.plot import jammed_states
+
+    fc = xr.Dataset(
+        {"phi": ("state", [0.8, 0.8]), "sigma": ("state", [2.0, 5.0]), "run_state": ("state", [0, 1])}
+    )
+    assert jammed_states(fc) == {(0.8, 5.0)} and jammed_states(None) == set()
+
+
+def test_null_model_of_uniform_points_is_their_own_v(tmp_path):
+    """Uniform vertices in: V* - V*_null is consistent with 0 bin by bin (its paired bootstrap error
+    covers the scatter: mean z^2 within 4 standard errors of 1 for independent bins, and the mean z
+    within 4 / sqrt(bins)), while both g* and g*_null carry the peak just above l_bin that random
+    sequential selection makes by itself (400 points per cell of area 38.5 reach its saturation)."""
+    from tests.support.tiles import make_tiles
+
+    make_tiles(tmp_path / "tiles.nc", n_snapshots=30, seed=5, n_clusters=400, per_cluster=1, spread=0.0)
+    assert main(["coarse-grain", str(tmp_path / "tiles.nc"), "--out", str(tmp_path / "coarse.nc")]) == 0
+    out = tmp_path / "potential.nc"
+    assert main(["potential", str(tmp_path / "coarse.nc"), "--out", str(out)]) == 0
+    ds = read_potential(out)
+    h = ds["h"].values
+    sel = (h > 1.2) & (h < 3.0) & np.isfinite(ds["V_excess"].values)
+    z = ds["V_excess"].values[sel] / ds["V_excess_err"].values[sel]
+    assert abs(z.mean()) < 4 / np.sqrt(z.size)
+    assert abs(np.mean(z**2) - 1) < 4 * np.sqrt(2 / z.size)
+    peak = (h > 1.1) & (h < 1.4)
+    for name in ("g", "g_null"):
+        assert np.max(ds[name].values[peak] - 3 * ds[f"{name}_err"].values[peak]) > 1, name
+    assert ds.attrs["mean_points_null"] == pytest.approx(ds.attrs["mean_points"], rel=0.1)
 
 
 # --------------------------------------------------------------------------- real data

@@ -81,6 +81,7 @@ rule figure_coarse_graining:
         tiles=f"results/tiles/{FIG08_KEY}.nc",
         coarse=f"results/coarse/{FIG08_KEY}.nc",
         potential=f"results/potential/{FIG08_KEY}.nc",
+        flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
             figure("fig08_coarse_graining"),
@@ -104,6 +105,7 @@ rule figure_coarse_graining:
 rule figure_potential:
     input:
         potentials=POTENTIAL_FILES,
+        flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
             figure("fig09_potential"),
@@ -127,6 +129,7 @@ rule figure_potential:
 rule figure_fourier:
     input:
         potentials=POTENTIAL_FILES,
+        flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
             figure("fig11_fourier"),

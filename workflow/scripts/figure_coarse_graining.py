@@ -4,7 +4,8 @@ from _common import logged
 
 from forcespace.potential.coarse import read_coarse, read_points
 from forcespace.potential.fit import read_potential
-from forcespace.potential.plot import plot_coarse_graining
+from forcespace.potential.plot import jammed_states, plot_coarse_graining
+from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
     k = int(snakemake.params.snapshot)
@@ -19,4 +20,5 @@ with logged(snakemake):
         read_potential(snakemake.input.potential),
         snakemake.output,
         snapshot=k % len(raw),
+        jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )

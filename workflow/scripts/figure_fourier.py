@@ -3,7 +3,8 @@
 from _common import logged
 
 from forcespace.potential.fit import read_potential
-from forcespace.potential.plot import plot_fourier
+from forcespace.potential.plot import jammed_states, plot_fourier
+from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
     plot_fourier(
@@ -11,4 +12,5 @@ with logged(snakemake):
         snakemake.output,
         q_show=snakemake.params.q_show,
         q_low=snakemake.params.q_low,
+        jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )

@@ -3,11 +3,13 @@
 from _common import logged
 
 from forcespace.potential.fit import read_potential
-from forcespace.potential.plot import plot_potential
+from forcespace.potential.plot import jammed_states, plot_potential
+from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
     plot_potential(
         [read_potential(p) for p in snakemake.input.potentials],
         snakemake.output,
         h_max=snakemake.params.h_max,
+        jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )

@@ -10,6 +10,26 @@ from forcespace.potential.correlation import fractional
 from forcespace.potential.model import MODEL
 
 MARKERS = "osD^v<>p"
+#: how a jammed run is drawn: its single final snapshot is no steady state (docs/claims.md "Jammed runs")
+JAMMED = {"color": "0.55", "ls": "--", "lw": 0.8}
+
+
+def jammed_states(flowcurve) -> set:
+    """{(phi, sigma)} of the runs flowcurve.nc flags jammed (run_state 1, else status bit 1), rounded
+    to 6 decimals; empty without a flow curve."""
+    if flowcurve is None:
+        return set()
+    fc = flowcurve
+    flags = fc["run_state"].values == 1 if "run_state" in fc else (fc["status"].values & 1) > 0
+    return {
+        (round(float(p), 6), round(float(s), 6))
+        for p, s, j in zip(fc["phi"].values, fc["sigma"].values, flags, strict=True)
+        if j
+    }
+
+
+def _is_jammed(ds, jammed) -> bool:
+    return (round(float(ds.attrs["phi"]), 6), round(float(ds.attrs["sigma"]), 6)) in jammed
 
 
 def _state_label(ds):
@@ -34,9 +54,10 @@ def _cell(ax, lattice, **kw):
     ax.plot(corners[:, 0], corners[:, 1], **kw)
 
 
-def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapshot: int = 0):
+def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapshot: int = 0, jammed=()):
     """Fig. 8: one snapshot's height vertices (wrapped into the lattice cell) before and after
-    coarse-graining, and g*(h) of all vertices and of the coarse-grained ones (potential.nc)."""
+    coarse-graining, and g*(h) of all vertices, of the coarse-grained ones and of their null model
+    (potential.nc). A state in `jammed` says so in its title."""
     fig, axes = figure(7.0, 2.6, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.3]})
     raw = fractional(raw_points, lattice) @ lattice
     kept = fractional(coarse_points, lattice) @ lattice
@@ -76,19 +97,25 @@ def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapsho
         g = np.where(g > 0, g, np.nan)  # log axis: no pairs (h < l_bin) is left blank
         ax.plot(h, g, "-", color=c, label=label)
         ax.fill_between(h, g - e, g + e, color=c, alpha=0.3, lw=0)
+    if "g_null" in pot:
+        g = np.where(pot["g_null"].values > 0, pot["g_null"].values, np.nan)
+        ax.plot(h, g, "--", color="k", lw=0.8, label="null: uniform points, same $l_{bin}$")
     ax.axvline(l_bin, color="k", ls=":", lw=0.8)
     ax.axhline(1, color="k", lw=0.5)
     ax.set_yscale("log")
     ax.set_xlabel("$h^*$")
     ax.set_ylabel("$g^*(h)$")
-    ax.set_title(f"{_state_label(pot)}, snapshot {snapshot}")
+    jam = " (jammed run: final snapshot, no steady state)" if _is_jammed(pot, set(jammed)) else ""
+    ax.set_title(f"{_state_label(pot)}, snapshot {snapshot}{jam}", fontsize=6 if jam else None)
     ax.legend()
     return save(fig, paths)
 
 
-def plot_potential(datasets, paths, h_max: float | None = None):
-    """Fig. 9: V* = -ln g* (points with errors) and the LJ + Gaussian fits per state point, one row
-    per phi (left); the scaled fits V/eps against h/s (right)."""
+def plot_potential(datasets, paths, h_max: float | None = None, jammed=()):
+    """Fig. 9: V* = -ln g* (points with errors), the LJ + Gaussian fits and the null model V*_null
+    (dashed, same colour) per state point, one row per phi (left); the scaled fits V/eps against
+    h/s (right). A run in `jammed` ((phi, sigma) pairs) is drawn grey and dashed and labelled so."""
+    jammed = set(jammed)
     phis, rows = _by_phi(datasets)
     colors = _sigma_colors(datasets)
     fig, axes = figure(7.0, 2.3 * len(phis), nrows=len(phis), ncols=2, squeeze=False)
@@ -113,22 +140,31 @@ def plot_potential(datasets, paths, h_max: float | None = None):
                 label = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: fit {status}" + (
                     "" if status == "failed" else f" ({str(d.attrs.get('fit_status_reason', ''))[:40]})"
                 )
-            left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt=".", color=c, alpha=0.6)
+            jam = _is_jammed(d, jammed)
+            if jam:
+                c, label = (
+                    JAMMED["color"],
+                    f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: jammed run (final snapshot)",
+                )
+            left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt="x" if jam else ".", color=c, alpha=0.6)
+            if "V_null" in d:
+                left.plot(h[sel], d["V_null"].values[sel], "--", color=c, lw=0.7)
             hf = h[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])]
             left.plot(
                 hf,
                 d["V_fit"].values[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])],
-                "-" if status == "ok" else ":",  # a fit that is not ok is dotted
+                "--" if jam else "-" if status == "ok" else ":",  # a fit that is not ok is dotted
                 color=c,
                 label=label,
             )
             right.plot(
                 d["x"].values,
                 d["V_scaled"].values,
-                "-",
+                "--" if jam else "-",
                 color=c,
-                label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}",
+                label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}" + (" (jammed)" if jam else ""),
             )
+        left.plot([], [], "--", color="0.3", lw=0.7, label="$V^*_{null}$: uniform points, same $l_{bin}$")
         left.axhline(0, color="k", lw=0.5)
         left.set_ylabel("$V^*(h)$")
         left.set_title(f"$\\phi$ = {phi:g}")
@@ -142,10 +178,11 @@ def plot_potential(datasets, paths, h_max: float | None = None):
     return save(fig, paths)
 
 
-def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
+def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0, jammed=()):
     """Fig. 11: transforms of the fitted potentials (top), the q^2 coefficient of the low-q quartic
     fit against sigma for each phi (bottom left), the transforms at the highest phi shifted to zero
-    at q = 0 (bottom right)."""
+    at q = 0 (bottom right). A run in `jammed` is drawn grey, dashed, and kept off the c2 lines."""
+    jammed = set(jammed)
     phis, rows = _by_phi(datasets)
     colors = _sigma_colors(datasets)
     fig, axes = figure(7.0, 5.2, nrows=2, ncols=2)
@@ -159,12 +196,14 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
         for d in rows[phi]:
             q, Vq = d["q"].values, d["V_q"].values
             sel = q <= q_show
+            jam = _is_jammed(d, jammed)
             top.plot(
                 q[sel],
                 Vq[sel],
-                styles[r % len(styles)],
-                color=colors[float(d.attrs["sigma"])],
-                label=_state_label(d),
+                "--" if jam else styles[r % len(styles)],
+                color=JAMMED["color"] if jam else colors[float(d.attrs["sigma"])],
+                lw=JAMMED["lw"] if jam else None,
+                label=_state_label(d) + (" (jammed)" if jam else ""),
             )
     top.axhline(0, color="k", lw=0.5)
     top.set_xlabel("$q_h$")
@@ -175,10 +214,12 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
         sig = np.array([float(d.attrs["sigma"]) for d in rows[phi]])
         c2 = np.array([float(d["lowq_coefficients"].values[1]) for d in rows[phi]])
         c2e = np.array([float(d["lowq_coefficients_err"].values[1]) for d in rows[phi]])
+        jam = np.array([_is_jammed(d, jammed) for d in rows[phi]], dtype=bool)
+        bl.plot(sig[jam], c2[jam], "x", color=JAMMED["color"], ms=6)
         bl.errorbar(
-            sig,
-            c2,
-            yerr=c2e,
+            sig[~jam],
+            c2[~jam],
+            yerr=c2e[~jam],
             fmt=MARKERS[r % len(MARKERS)] + "-",
             color=COLORS[r % len(COLORS)],
             label=f"$\\phi$ = {phi:g}",
@@ -190,6 +231,7 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
                 for d in rows[phi]
             ]
         )
+        bad &= ~jam
         bl.plot(sig[bad], c2[bad], "o", ms=9, mfc="none", mec="0.5", mew=0.8)
         # the same coefficient from the other low-q fit ranges: how stable it is
         for d, s in zip(rows[phi], sig, strict=True):
@@ -197,6 +239,8 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
             bl.plot(np.full(alt.size, 1.12 * s), alt, "_", color=COLORS[r % len(COLORS)], ms=5, alpha=0.8)
     bl.plot([], [], "_", color="0.4", label="other $q_h$ fit ranges (offset right)")
     bl.plot([], [], "o", ms=9, mfc="none", mec="0.5", mew=0.8, label="status not ok (unresolved)")
+    if any(_is_jammed(d, jammed) for d in datasets):
+        bl.plot([], [], "x", color=JAMMED["color"], label="jammed run (final snapshot, no steady state)")
     bl.set_xscale("log")
     bl.set_xlabel("$\\sigma_{xy}/\\sigma_0$")
     q_fit = datasets[0].attrs["q_fit_max"]
@@ -206,12 +250,13 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0):
     for d in rows[phi_top]:
         q, Vq = d["q"].values, d["V_q"].values
         sel = q <= q_low
+        jam = _is_jammed(d, jammed)
         br.plot(
             q[sel],
             Vq[sel] - Vq[0],
-            "-",
-            color=colors[float(d.attrs["sigma"])],
-            label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}",
+            "--" if jam else "-",
+            color=JAMMED["color"] if jam else colors[float(d.attrs["sigma"])],
+            label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}" + (" (jammed)" if jam else ""),
         )
     br.set_xlabel("$q_h$")
     br.set_ylabel("$\\tilde V^*(q_h) - \\tilde V^*(0)$")
