@@ -158,6 +158,7 @@ claims:
   bootstrap_seed: 1
   hump_s_min: 0.05
   hump_s_max: 2.5
+  hump_tail_fraction: 0.01
   hump_min_depth: 0.5
   hump_min_shift: 0.05
   shoulder_h_min: 1.7

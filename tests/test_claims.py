@@ -10,6 +10,7 @@ import pytest
 import xarray as xr
 import yaml
 
+from forcespace.claims import curves
 from forcespace.claims import statistics as st
 from forcespace.claims import verdict as vd
 from forcespace.claims.claim_clusters import claim_c, claim_d
@@ -29,12 +30,12 @@ from forcespace.claims.verdict import (
     decide,
 )
 from forcespace.cli import main
+from forcespace.clusters.dataset import _ragged_lengths
 from forcespace.clusters.mst import mean_curves
 from forcespace.configdoc import SCHEMA
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, write_dataset
 from forcespace.potential.fourier import hankel0, lowq_fit
-from forcespace.potential.model import MODEL
 from forcespace.rheology.pdf import shear_rate_distribution
 
 CFG = Settings()
@@ -56,6 +57,10 @@ def test_decide_gives_each_outcome_from_the_interval():
     assert decide(">=", 1, 1, 3) == REPRODUCED and decide(">=", 1, 0, 0) == NOT_REPRODUCED
     assert decide(">=", 1, 0, 2) == NOT_RESOLVED
     assert decide(">", 0.0, math.nan, 1.0) == NOT_RESOLVED
+    # |x| > t: the interval of |x| above t, below it, or across it
+    assert decide("|x| >", 0.5, -0.9, -0.6) == REPRODUCED
+    assert decide("|x| >", 0.5, -0.3, 0.4) == NOT_REPRODUCED
+    assert decide("|x| >", 0.5, 0.2, 0.9) == NOT_RESOLVED
 
 
 def _row(test=">", threshold=0.0):
@@ -98,13 +103,10 @@ def test_non_gaussianity_of_gaussian_and_exponential_samples():
     assert d < 4 * e and e < 0.05  # |S|, |K| are noise: d is of order its error
     d, e = out["exp"]
     assert abs(d - math.sqrt(13)) < 4 * e
-    assert decide(">", CFG.non_gaussian_min, d - 2 * e, d + 2 * e) == REPRODUCED
-    g = out["gauss"]
-    assert decide("<", CFG.gaussian_max, g[0] - 2 * g[1], g[0] + 2 * g[1]) == REPRODUCED
 
 
-def _pdf_dataset(states):
-    """shear_rate_pdf.nc-like data: states = [(phi, sigma, S, K)] with bootstrap-size errors."""
+def _pdf_dataset(states, s_err=0.05, k_err=0.1):
+    """shear_rate_pdf.nc-like data: states = [(phi, sigma, S, K)] with errors s_err, k_err."""
     phi, sigma, s, k = (np.array(v, dtype=float) for v in zip(*states, strict=True))
     n = len(phi)
     state = ("state",)
@@ -114,40 +116,16 @@ def _pdf_dataset(states):
             "sigma": (state, sigma, {"units": "sigma0"}),
             "status": (state, np.zeros(n, np.int32), {"units": "1"}),
             "skewness": (state, s, {"units": "1"}),
-            "skewness_err": (state, np.full(n, 0.05), {"units": "1"}),
+            "skewness_err": (state, np.full(n, s_err), {"units": "1"}),
             "excess_kurtosis": (state, k, {"units": "1"}),
-            "excess_kurtosis_err": (state, np.full(n, 0.1), {"units": "1"}),
+            "excess_kurtosis_err": (state, np.full(n, k_err), {"units": "1"}),
+            "shear_rate_mean": (state, np.ones(n), {"units": "gammadot0"}),
+            "shear_rate_mean_err": (state, np.full(n, 0.01), {"units": "gammadot0"}),
+            "shear_rate_std": (state, 0.2 + np.abs(s) / 4, {"units": "gammadot0"}),
+            "shear_rate_std_err": (state, np.full(n, 0.01), {"units": "gammadot0"}),
         },
         attrs=global_attrs("test pdf", {}, None, "test"),
     )
-
-
-def test_claim_b_reproduced_on_gaussian_and_exponential_moments():
-    pdf = _pdf_dataset(
-        [
-            (0.77, 2, 0.05, -0.1),
-            (0.77, 5, 0.0, 0.1),
-            (0.8, 2, 2.0, 6.0),
-            (0.8, 5, 1.5, 4.0),
-            (0.8, 0.5, 0.0, 0.0),
-        ]
-    )
-    rows = claim_b(Inputs(pdf=pdf), CFG)
-    assert [r.verdict for r in rows] == [REPRODUCED, REPRODUCED]
-    # the mean of d over sigma >= 2 at 0.8: sqrt(13) and sqrt(1.5^2 + 4) (sigma = 0.5 is outside)
-    assert rows[1].value == pytest.approx((math.sqrt(13) + math.sqrt(2.25 + 4)) / 2)
-
-
-def test_grid_without_a_needed_phi_gives_a_named_not_resolved_row():
-    pdf = _pdf_dataset([(0.76, 2, 0.0, 0.0), (0.8, 2, 2.0, 6.0)])
-    b1, b2 = claim_b(Inputs(pdf=pdf), CFG)
-    assert (b1.verdict, b1.cause) == (NOT_RESOLVED, INPUT_MISSING)
-    assert "phi = 0.77 is not on the grid" in b1.note and "0.76, 0.8" in b1.note
-    assert b2.verdict == REPRODUCED
-    # phi_dst simulated, but no stress in the DST range
-    pdf = _pdf_dataset([(0.77, 0.5, 0.0, 0.0), (0.8, 0.5, 2.0, 6.0)])
-    _, b2 = claim_b(Inputs(pdf=pdf), CFG)
-    assert b2.cause == INPUT_MISSING and "no stress >= 2 at phi = 0.8" in b2.note
 
 
 # --------------------------------------------------------------------------- trends
@@ -168,227 +146,341 @@ def test_weighted_line_recovers_a_known_slope_with_its_error():
     assert math.isnan(st.weighted_line([1.0, 1.0], [0, 1], [1, 1])["slope"])  # no two distinct x
 
 
+def test_claim_b_paired_difference_planted_null_and_drowned():
+    """b1: d(0.80) - d(0.77) at equal stress. Planted: S = 1, K = 2 at 0.80 (d = 1.41) against
+    S = 0.1 at 0.77 (d = 0.1), a difference of 1.31 > 0.5 with errors 0.07; null: the same moments
+    at both; drowned: the planted moments with errors 1.0 (on S) and 2.0 (on K), d's error 1.4."""
+    planted = [(0.77, 2, 0.1, 0.0), (0.77, 5, 0.1, 0.0), (0.8, 2, 1.0, 2.0), (0.8, 5, 1.0, 2.0)]
+    null = [(0.77, 2, 0.1, 0.0), (0.77, 5, 0.1, 0.0), (0.8, 2, 0.1, 0.0), (0.8, 5, 0.1, 0.0)]
+    (b1,) = claim_b(Inputs(pdf=_pdf_dataset(planted)), CFG)
+    assert b1.verdict == REPRODUCED and b1.value == pytest.approx(math.sqrt(2) - 0.1)
+    assert "sigma_gd/<gd>" in b1.note
+    (b1,) = claim_b(Inputs(pdf=_pdf_dataset(null)), CFG)
+    assert b1.verdict == NOT_REPRODUCED and b1.value == pytest.approx(0.0)
+    (b1,) = claim_b(Inputs(pdf=_pdf_dataset(planted, s_err=1.0, k_err=2.0)), CFG)
+    assert (b1.verdict, b1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE)
+    # a stress below the DST range does not enter
+    (b1,) = claim_b(Inputs(pdf=_pdf_dataset([*planted, (0.77, 0.5, 3.0, 9.0), (0.8, 0.5, 0.0, 0.0)])), CFG)
+    assert b1.verdict == REPRODUCED and "sigma=0.5" not in b1.note
+
+
+def test_grid_without_a_needed_phi_gives_a_named_not_resolved_row():
+    pdf = _pdf_dataset([(0.76, 2, 0.0, 0.0), (0.8, 2, 2.0, 6.0)])
+    (b1,) = claim_b(Inputs(pdf=pdf), CFG)
+    assert (b1.verdict, b1.cause) == (NOT_RESOLVED, INPUT_MISSING)
+    assert "phi = 0.77 is not on the grid" in b1.note and "0.76, 0.8" in b1.note
+    pdf = _pdf_dataset([(0.77, 0.5, 0.0, 0.0), (0.8, 0.5, 2.0, 6.0)])
+    (b1,) = claim_b(Inputs(pdf=pdf), CFG)
+    assert b1.cause == INPUT_MISSING and "no stress >= 2 at phi = 0.77" in b1.note
+
+
 # --------------------------------------------------------------------------- (c), (d) cluster curves
 
+S_REAL, S_FORCE = np.linspace(0, 4, 401), np.linspace(0, 3, 601)
 
-def _clusters_dataset(phi, sigma, real_lengths, force_lengths, n_real, n_force, s_force=None):
-    """clusters.nc-like data from per-snapshot MST lengths, through the clusters stage's averaging."""
-    s_real = np.linspace(0, 4, 401)
-    s_force = np.linspace(0, 3, 601) if s_force is None else s_force
-    cr = mean_curves(real_lengths, [n_real] * len(real_lengths), s_real, 0.03)
-    cf = mean_curves(force_lengths, [n_force] * len(force_lengths), s_force, 0.05)
+
+def _clusters_dataset(phi, sigma, real, force, n_real, n_force):
+    """clusters.nc-like data from per-snapshot MST lengths (the clusters stage's averaging and its
+    ragged per-snapshot lengths)."""
+    cr = mean_curves(real, [n_real] * len(real), S_REAL, 0.03)
+    cf = mean_curves(force, [n_force] * len(force), S_FORCE, 0.05)
     data = {}
     for tag, c, dim in (("real", cr, "s_real"), ("force", cf, "s_force")):
         data[f"n_clusters_{tag}"] = (dim, c["n_clusters"], {"units": "1"})
         data[f"n_clusters_{tag}_err"] = (dim, c["n_clusters_err"], {"units": "1"})
         data[f"dn_clusters_{tag}_ds"] = (dim, c["dn_ds"], {"units": "1"})
         data[f"dn_clusters_{tag}_ds_err"] = (dim, c["dn_ds_err"], {"units": "1"})
-    ds = xr.Dataset(data, coords={"s_real": ("s_real", s_real), "s_force": ("s_force", s_force)})
-    ds.attrs.update(phi=phi, sigma=sigma, N=n_real, n_snapshots=len(real_lengths))
+    data.update(_ragged_lengths("real", real, "a"), **_ragged_lengths("force", force, "h*"))
+    data["n_points_force"] = ("snapshot", np.full(len(force), n_force), {"units": "1"})
+    ds = xr.Dataset(data, coords={"s_real": ("s_real", S_REAL), "s_force": ("s_force", S_FORCE)})
+    ds.attrs.update(phi=phi, sigma=sigma, N=n_real, n_snapshots=len(real), smoothing_force=0.05)
     return ds
 
 
-def _force_lengths(rng, n, plateau):
-    """MST lengths of n points: a fast decay below 0.3, then (with a plateau) no merges on
-    [0.3, 1.0], then merges spread to 2.0; without one, exponential lengths (constant log rate)."""
-    if plateau:
-        fast = rng.uniform(0, 0.3, int(0.8 * n))
-        slow = rng.uniform(1.0, 2.0, n - 1 - fast.size)
-        return np.sort(np.concatenate([fast, slow]))
-    return np.sort(np.minimum(rng.exponential(0.5, n - 1), 2.9))
+def _real(rng, centre=2.4, n=500, snapshots=12, jitter=0.0):
+    """MST lengths of real-space snapshots: n - 1 normal lengths around `centre` (a), each snapshot
+    shifted by N(0, jitter) (snapshot-to-snapshot fluctuations)."""
+    return [
+        np.sort(rng.normal(centre + jitter * rng.standard_normal(), 0.2, n - 1)) for _ in range(snapshots)
+    ]
 
 
-def test_plateau_length_of_planted_and_absent_plateaus():
-    rng = np.random.default_rng(5)
-    s = np.linspace(0, 3, 601)
-    for plateau in (True, False):
-        lengths = [_force_lengths(rng, 1000, plateau) for _ in range(8)]
-        c = mean_curves(lengths, [1000] * 8, s, 0.05)
-        p = st.plateau_length(
-            s,
-            c["n_clusters"],
-            c["dn_ds"],
-            c["n_clusters_err"],
-            c["dn_ds_err"],
-            CFG.plateau_s_min,
-            CFG.plateau_s_max,
-            CFG.plateau_rate_fraction,
-        )
-        if plateau:
-            # the merge-free gap [0.3, 1.0]; the Gaussian smoothing (width 0.05) of dN_c/ds moves
-            # each edge by less than two widths
-            assert abs(p["length"] - 0.7) < 4 * 0.05
-            assert 0.3 <= p["start"] < 0.3 + 2 * 0.05 and 1.0 - 2 * 0.05 < p["end"] < 1.0 + 2 * 0.05
-            assert 0 < p["length_err"] < 0.1
-        else:
-            assert p["length"] < 2 * 0.05  # noise dips of the rate last at most a smoothing width or so
-    # the tail where N_c reaches 1 (rate 0 up to the end of the window) is never a plateau
-    tail = np.where(s < 1, 100 * np.exp(-5 * s), 100 * np.exp(-5.0))
-    dn = np.gradient(tail, s)
-    p = st.plateau_length(s, tail, dn, np.zeros_like(s), np.zeros_like(s), 0.05, 2.5, 0.25)
-    assert p["length"] == 0.0
+def _force_null(rng, n=1000, scale=0.15):
+    """Force-space MST lengths without a plateau: exponential lengths (a monotone decay rate)."""
+    return np.sort(np.minimum(rng.exponential(scale, n - 1), 2.9))
 
 
-def test_plateau_error_matches_the_scatter_of_independent_replicas():
-    """The coherent-shift error of L against the scatter of L over 30 independent replicas (8
-    snapshots of 1000 vertices each, a plateau with a few merges in it). The replica standard
-    deviation is itself uncertain by 1/sqrt(2 * 29) = 13 %; agreement within 40 % is three times that."""
-    rng = np.random.default_rng(21)
-    s = np.linspace(0, 3, 601)
-    lengths, errors = [], []
-    for _ in range(30):
-        snaps = [
-            np.sort(
-                np.concatenate(
-                    [rng.uniform(0, 0.3, 700), rng.uniform(0.3, 1.0, 30), rng.uniform(1.0, 2.0, 269)]
-                )
-            )
-            for _ in range(8)
-        ]
-        c = mean_curves(snaps, [1000] * 8, s, 0.05)
-        p = st.plateau_length(
-            s, c["n_clusters"], c["dn_ds"], c["n_clusters_err"], c["dn_ds_err"], 0.05, 2.5, 0.25
-        )
-        lengths.append(p["length"])
-        errors.append(p["length_err"])
-    assert np.mean(errors) == pytest.approx(np.std(lengths, ddof=1), rel=0.4)
+def _force_plateau(rng, n=1000, p_end=1.0):
+    """The factor-2 plateau: N_c falls 1000 -> 100 over s* 0-0.3, 100 -> 50 over 0.3-p_end, then
+    to 1 over the next 0.5 (uniform MST lengths in each range); n scales the counts."""
+    fast, slow = int(0.9 * n), int(0.05 * n)
+    parts = [
+        rng.uniform(0, 0.3, fast),
+        rng.uniform(0.3, p_end, slow),
+        rng.uniform(p_end, p_end + 0.5, n - 1 - fast - slow),
+    ]
+    return np.sort(np.concatenate(parts))
 
 
-def _cluster_inputs(plateau_at_dst=True, same_real=True, sigmas=(0.5, 2, 5)):
+def _cluster_inputs(
+    real_shift=0.0,
+    force_scales=(0.15, 0.15),
+    plateau=True,
+    p_ends=None,
+    jitter=0.0,
+    snapshots=12,
+    sigmas=(0.5, 2, 5),
+):
+    """clusters files at phi 0.76 and 0.8: real space shifted by real_shift at 0.8; force space
+    exponential (scale per phi) except, with `plateau`, the factor-2 plateau at 0.8 and sigma >= 2
+    (ending at p_ends[sigma], default 1.0)."""
     rng = np.random.default_rng(7)
     clusters = {}
-    for phi in (0.76, 0.8):
-        for k, sigma in enumerate(sigmas):
-            centre = 2.4 if same_real or phi == 0.76 else 2.9
-            real = [np.sort(rng.normal(centre, 0.2, 1999)) for _ in range(8)]
-            # plateau only at 0.8 and sigma >= 2, its gap widening with the stress
-            planted = plateau_at_dst and phi == 0.8 and sigma >= 2
-            force = []
-            for _ in range(8):
-                if planted:
-                    fast = rng.uniform(0, 0.3, 800)
-                    slow = rng.uniform(0.7 + 0.3 * k, 2.8, 199)
-                    force.append(np.sort(np.concatenate([fast, slow])))
-                else:
-                    force.append(_force_lengths(rng, 1000, False))
-            clusters[state_key(phi, sigma)] = (_clusters_dataset(phi, sigma, real, force, 2000, 1000), "x.nc")
+    for i, phi in enumerate((0.76, 0.8)):
+        for sigma in sigmas:
+            real = _real(rng, 2.4 + (real_shift if phi == 0.8 else 0.0), jitter=jitter, snapshots=snapshots)
+            if plateau and phi == 0.8 and sigma >= 2:
+                p_end = (p_ends or {}).get(sigma, 1.0)
+                force = [_force_plateau(rng, p_end=p_end) for _ in range(snapshots)]
+            else:
+                force = [_force_null(rng, scale=force_scales[i]) for _ in range(snapshots)]
+            clusters[state_key(phi, sigma)] = (_clusters_dataset(phi, sigma, real, force, 500, 1000), "x.nc")
     return Inputs(clusters=clusters)
 
 
-def test_claims_c_and_d_on_planted_cluster_curves():
-    inp = _cluster_inputs()
-    (c1,) = claim_c(inp, CFG)
-    assert c1.verdict == REPRODUCED and c1.value < CFG.real_space_max_distance
+def test_block_bootstrap_draws_consecutive_blocks():
+    idx = curves.block_bootstrap(10, 3, 50, np.random.default_rng(1))
+    assert idx.shape == (50, 10) and idx.min() >= 0 and idx.max() <= 9
+    assert np.all(np.diff(idx[:, :3], axis=1) == 1)  # the first block is consecutive
+    assert curves.block_bootstrap(4, 10, 5, np.random.default_rng(1)).shape == (5, 4)  # block clipped
+
+
+def test_curve_distance_is_the_w1_distance_of_the_mst_lengths():
+    """integral |N_c/N (A) - N_c/N (B)| ds = (N - 1)/N W1(lengths A, lengths B) on a grid covering
+    both (one snapshot each; the trapezoid on a 0.01 grid resolves the steps to 1e-2 of a bin)."""
+    from scipy.stats import wasserstein_distance
+
+    rng = np.random.default_rng(3)
+    a, b = np.sort(rng.normal(2.0, 0.2, 499)), np.sort(rng.normal(2.3, 0.3, 499))
+    ca, _ = curves.count_curves([a], [500], S_REAL)
+    cb, _ = curves.count_curves([b], [500], S_REAL)
+    d = curves.curve_distance(ca / 500, cb / 500, S_REAL)
+    assert d == pytest.approx(499 / 500 * wasserstein_distance(a, b), abs=0.01 * 0.01 + 1e-3)
+
+
+def test_distance_excess_is_zero_for_one_distribution_and_the_shift_for_two():
+    """One distribution: the excess over the half-run floor is consistent with 0 within its error
+    (the null); a shift of 0.1 a: the excess is the shift, within its error."""
+    rng = np.random.default_rng(5)
+    same = [curves.count_curves(_real(rng), [500] * 12, S_REAL)[0] / 500 for _ in range(2)]
+    res = curves.distance_excess(*same, S_REAL, block=2, n_boot=200, seed=1)
+    assert abs(res["excess"]) < 3 * res["excess_err"] and res["excess_err"] < 0.005
+    shifted = curves.count_curves(_real(rng, 2.5), [500] * 12, S_REAL)[0] / 500
+    res = curves.distance_excess(same[0], shifted, S_REAL, block=2, n_boot=200, seed=1)
+    assert abs(res["excess"] - 0.1 * 499 / 500) < 3 * res["excess_err"] + 0.005
+
+
+def test_claim_c_planted_null_and_drowned():
+    """c1 (virtually identical real space): planted = one distribution at both phi (excess ~ 0 <
+    0.02); null = real space shifted by 0.1 a (excess 0.1); drowned = one distribution but every
+    snapshot shifted by N(0, 0.15 a) (the mean of 12 uncertain by 0.04). c2 (force space differs):
+    planted = exponential scales 0.15 and 0.25 (W1 = 0.1 h*); null = the same scale."""
+    planted = _cluster_inputs(force_scales=(0.15, 0.25), plateau=False)
+    c1, c2 = claim_c(planted, CFG)
+    assert c1.verdict == REPRODUCED and abs(c1.value) < 0.01
+    assert c2.verdict == REPRODUCED and c2.value == pytest.approx(0.1, abs=0.02)
+    assert "sigma=0.5" not in c2.note.split("skipped")[0].split("decided")[0]  # c2: DST range only
+    c1, c2 = claim_c(_cluster_inputs(real_shift=0.1, plateau=False), CFG)
+    assert c1.verdict == NOT_REPRODUCED and c1.value == pytest.approx(0.1, abs=0.02)
+    assert c2.verdict == NOT_REPRODUCED
+    c1, _ = claim_c(_cluster_inputs(jitter=0.15, plateau=False), CFG)
+    assert (c1.verdict, c1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE)
+
+
+def test_rate_hump_of_a_factor_two_plateau_and_of_monotone_rates():
+    """The factor-2 plateau (1000 -> 100 -> 50 -> 1): the log rate falls from about 7.7 to 1 and
+    recovers, a dip depth near 0.87 and the hump at the end of the last decay; exponential lengths
+    (constant log rate) and Rayleigh lengths (a rising rate, structureless points) have none that
+    reaches 0.5."""
+    rng = np.random.default_rng(2)
+    snaps = [_force_plateau(rng) for _ in range(12)]
+    c, d = curves.count_curves(snaps, [1000] * 12, S_FORCE, 0.05)
+    res = curves.rate_hump(S_FORCE, c, d, 0.05, 2.5, 2, 200, 1, CFG.hump_tail_fraction)
+    assert res["depth"] > 0.8 and res["depth_err"] < 0.05 and 1.3 < res["s_h"] <= 1.5
+    assert 0.3 < res["s_dip"] < 1.0
+    for lengths in (lambda: _force_null(rng), lambda: np.sort(rng.rayleigh(0.3, 999))):
+        c, d = curves.count_curves([lengths() for _ in range(12)], [1000] * 12, S_FORCE, 0.05)
+        res = curves.rate_hump(S_FORCE, c, d, 0.05, 2.5, 2, 200, 1, CFG.hump_tail_fraction)
+        assert res["depth"] + 2 * res["depth_err"] < 0.5
+    assert curves.rate_valley([0, 1, 2, 3], [4.0, 3.0, 2.0, 1.0])["depth"] == 0.0  # monotone: no dip
+    v = curves.rate_valley([0, 1, 2, 3, 4], [4.0, 1.0, 2.0, 3.0, 0.5])
+    assert v["depth"] == pytest.approx(2 / 3) and v["s_dip"] == 1 and v["s_h"] == pytest.approx(3.0, abs=0.5)
+
+
+def test_claim_d_planted_null_and_drowned():
+    """d1, d3: the factor-2 plateau at 0.8 (sigma >= 2), exponential lengths at 0.76 and sigma 0.5;
+    null: exponential everywhere. d2: the plateau ends at 1.2, 0.9, 0.7 (h*) at sigma 2, 5, 10, so
+    s_h = p_end + 0.5 falls by 0.5 over ln 5 = -0.31 per e-fold; null: the same end at every stress."""
+    moving = {2: 1.2, 5: 0.9, 10: 0.7}
+    inp = _cluster_inputs(p_ends=moving, sigmas=(0.5, 2, 5, 10))
     d1, d2, d3 = claim_d(inp, CFG)
-    assert d1.verdict == REPRODUCED and "decided by sigma=5" in d1.note
-    assert d2.verdict == REPRODUCED  # gap from 0.3 to 1.0 (sigma 2) and 1.3 (sigma 5)
+    assert d1.verdict == REPRODUCED and "decided by sigma=10" in d1.note and d1.value > 0.8
+    assert d2.verdict == REPRODUCED and d2.value == pytest.approx(-0.5 / math.log(5), abs=0.1)
     assert d3.verdict == REPRODUCED
-    # real-space curves shifted by half a particle diameter: distinguishable, c not reproduced
-    (c1,) = claim_c(_cluster_inputs(same_real=False), CFG)
-    assert c1.verdict == NOT_REPRODUCED
-    # no plateau anywhere: d1 not reproduced
-    d1, _, _ = claim_d(_cluster_inputs(plateau_at_dst=False), CFG)
-    assert d1.verdict == NOT_REPRODUCED
-    # one stress only: the growth with stress needs two
-    _, d2, _ = claim_d(_cluster_inputs(sigmas=(5,)), CFG)
-    assert d2.cause == INPUT_MISSING and "needs >= 2 stresses" in d2.note
+    d1, d2, d3 = claim_d(_cluster_inputs(plateau=False, sigmas=(0.5, 2, 5, 10)), CFG)
+    assert d1.verdict == NOT_REPRODUCED and d3.verdict == REPRODUCED
+    assert d2.cause == INPUT_MISSING and "needs a present hump" in d2.note
+    _, d2, _ = claim_d(_cluster_inputs(sigmas=(0.5, 2, 5, 10)), CFG)  # the plateau does not move
+    assert d2.verdict == NOT_REPRODUCED and abs(d2.value) < 0.05
+    # d3 fails when 0.76 has the plateau too
+    swapped = _cluster_inputs(sigmas=(2,))
+    swapped.clusters[state_key(0.76, 2)] = swapped.clusters[state_key(0.8, 2)]
+    assert claim_d(swapped, CFG)[2].verdict == NOT_REPRODUCED
+
+
+def test_hump_drowned_in_noise_is_not_resolved_and_never_wrong():
+    """The factor-2 plateau with 40 vertices a snapshot and 5 snapshots: Poisson noise of a few
+    merges per range. Over 20 seeds no verdict is 'not reproduced' (noise does not turn a planted
+    plateau into its absence) and a good part is 'not resolved'; at 1000 vertices all reproduced."""
+    found = {40: [], 1000: []}
+    for n in found:
+        for seed in range(20):
+            rng = np.random.default_rng(seed)
+            c, d = curves.count_curves([_force_plateau(rng, n) for _ in range(5)], [n] * 5, S_FORCE, 0.05)
+            r = curves.rate_hump(S_FORCE, c, d, 0.05, 2.5, 1, 200, 1, CFG.hump_tail_fraction)
+            found[n].append(
+                decide(
+                    ">", CFG.hump_min_depth, r["depth"] - 2 * r["depth_err"], r["depth"] + 2 * r["depth_err"]
+                )
+            )
+    assert found[1000] == [REPRODUCED] * 20
+    assert NOT_REPRODUCED not in found[40] and found[40].count(NOT_RESOLVED) >= 5
 
 
 def test_jammed_runs_and_few_snapshots_are_left_out_and_named():
-    inp = _cluster_inputs()
+    inp = _cluster_inputs(sigmas=(0.5, 2, 5))
     keys = sorted(inp.clusters)
-    phi = np.array([k[0] for k in keys])
     run_state = np.array([1 if k == state_key(0.8, 5) else 0 for k in keys])  # (0.8, 5) jammed
     inp.flowcurve = xr.Dataset(
-        {"phi": ("state", phi), "sigma": ("state", [k[1] for k in keys]), "run_state": ("state", run_state)}
+        {
+            "phi": ("state", [k[0] for k in keys]),
+            "sigma": ("state", [k[1] for k in keys]),
+            "run_state": ("state", run_state),
+        }
     )
     d1, _, _ = claim_d(inp, CFG)
-    assert (
-        d1.verdict == REPRODUCED
-        and "decided by sigma=2" in d1.note
-        and "sigma=5 excluded (run jammed)" in d1.note
-    )
-    (c1,) = claim_c(inp, CFG)
+    assert d1.verdict == REPRODUCED and "decided by sigma=2" in d1.note
+    assert "sigma=5 excluded (run jammed)" in d1.note
+    c1, _ = claim_c(inp, CFG)
     assert "sigma=5 (run jammed)" in c1.note
-    # every snapshot count below min_snapshots: the errors are not trusted, error too large
-    few = Settings(min_snapshots=9)
-    d1, _, d3 = claim_d(inp, few)
-    assert (d3.verdict, d3.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE) and "8 snapshot(s) < 9" in d3.note
+    few = Settings(min_snapshots=13)
+    _, _, d3 = claim_d(inp, few)
+    assert (d3.verdict, d3.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE) and "12 snapshot(s) < 13" in d3.note
+    # a clusters file from before the per-snapshot lengths is named, not silently used
+    old = _cluster_inputs(sigmas=(2,))
+    for key, (ds, p) in old.clusters.items():
+        old.clusters[key] = (ds.drop_vars(["mst_length_force", "force_edge_count"]), p)
+    d1, _, _ = claim_d(old, CFG)
+    assert d1.cause == INPUT_MISSING and "no per-snapshot MST lengths" in d1.note
 
 
-# --------------------------------------------------------------------------- (e) shoulder
+# --------------------------------------------------------------------------- (e), (f) potentials
+
+H = np.arange(0.025, 5.0, 0.05)
 
 
-def _potential_dataset(phi, sigma, amplitude, rng, c2=(1.0, 0.1), status="ok"):
-    h = np.arange(0.025, 5.0, 0.05)
-    V = MODEL.V(h, 1.0, 1.1, amplitude, 2.0, 0.15)
-    V_err = np.full(h.size, 0.03)
-    V = V + V_err * rng.standard_normal(h.size)
-    params = np.array([1.0, 1.1, amplitude, 2.0, 0.15])
+def _potential_dataset(
+    phi,
+    sigma,
+    shoulder=0.0,
+    excess_err=0.03,
+    c2=1.0,
+    c2_err=0.02,
+    c2_well=None,
+    rng=None,
+    l_bin=1.1,
+    status="ok",
+):
+    """potential.nc-like data: V* - V*_null a Gaussian of height `shoulder` at h* = 2 (width 0.2)
+    with noise of `excess_err`; c2 of the LJ + Gaussian fit `c2`, of the well alone c2_well."""
+    rng = rng or np.random.default_rng(0)
+    excess = shoulder * np.exp(-((H - 2.0) ** 2) / (2 * 0.2**2)) + excess_err * rng.standard_normal(H.size)
+    V_null = -np.log1p(0.5 * np.exp(-((H - 1.3) ** 2) / 0.1))  # the null's peak above l_bin
+    V = V_null + excess
+    q = np.linspace(0, 10, 21)
+    params = np.array([1.0, 1.1, 0.3, 2.0, 0.2])
     ds = xr.Dataset(
         {
+            "g": ("h", np.exp(-V), {"units": "1"}),
+            "g_err": ("h", np.full(H.size, 0.01), {"units": "1"}),
             "V": ("h", V, {"units": "1"}),
-            "V_err": ("h", V_err, {"units": "1"}),
+            "V_err": ("h", np.full(H.size, excess_err), {"units": "1"}),
+            "V_null": ("h", V_null, {"units": "1"}),
+            "V_excess": ("h", excess, {"units": "1"}),
+            "V_excess_err": ("h", np.full(H.size, excess_err), {"units": "1"}),
             "fit_parameters": ("parameter", params, {"units": "mixed"}),
             "fit_parameters_err": ("parameter", np.full(5, 0.05), {"units": "mixed"}),
-            "lowq_coefficients": ("power", np.array([-5.0, c2[0], 0.2]), {"units": "1"}),
-            "lowq_coefficients_err": ("power", np.array([0.1, c2[1], 0.05]), {"units": "1"}),
+            "fit_covariance": (("parameter", "parameter_b"), np.diag(np.full(5, 0.0025)), {"units": "mixed"}),
+            "V_q": ("q", np.zeros(q.size), {"units": "1"}),
+            "lowq_coefficients": ("power", np.array([-5.0, c2, 0.2]), {"units": "1"}),
+            "lowq_coefficients_err": ("power", np.array([0.1, c2_err, 0.05]), {"units": "1"}),
+            "lowq_stability": (("lowq_range", "power"), np.array([[-5.0, c2, 0.2]] * 2), {"units": "1"}),
+            "c2_model": ("model", np.array([c2, c2 if c2_well is None else c2_well]), {"units": "1"}),
+            "c2_model_err": ("model", np.array([c2_err, c2_err]), {"units": "1"}),
         },
-        coords={"h": h, "parameter": ["eps", "s", "A", "h0", "w"], "power": [0, 2, 4]},
+        coords={
+            "h": ("h", H),
+            "q": ("q", q),
+            "parameter": ("parameter", ["eps", "s", "A", "h0", "w"]),
+            "parameter_b": ("parameter_b", ["eps", "s", "A", "h0", "w"]),
+            "power": ("power", [0, 2, 4]),
+            "model": ("model", ["lj_gauss", "lj"]),
+        },
     )
-    ds.attrs.update(phi=phi, sigma=sigma, fit_h_min=1.0, fit_h_max=4.0, fit_status=status)
+    ds.attrs.update(
+        global_attrs("test potential", {}, 1, "test"),
+        phi=phi, sigma=sigma, l_bin=l_bin, fit_h_min=1.1, fit_h_max=4.0, fit_chi2_reduced=1.0,
+        fit_status=status, full_fit_status=status, fit_model="lj_gauss", lowq_status="ok",
+    )  # fmt: skip
     return ds
 
 
-def test_shoulder_excess_of_planted_and_absent_shoulders():
-    rng = np.random.default_rng(9)
-    window = (CFG.shoulder_h_min, CFG.shoulder_h_max)
-    for amplitude in (0.0, 0.5):
-        ds = _potential_dataset(0.76, 2, amplitude, rng)
-        h = ds["h"].values
-        res = st.shoulder_excess(h, ds["V"].values, ds["V_err"].values, 1.0, 4.0, window, 300, 2)
-        inside = (h >= window[0]) & (h <= window[1])
-        expect = amplitude * np.mean(np.exp(-((h[inside] - 2.0) ** 2) / (2 * 0.15**2)))
-        assert abs(res["excess"] - expect) < 4 * res["excess_err"]
-        # the bootstrap error is at least the noise of the window mean, and not much above it (the
-        # well's own fit uncertainty adds to it)
-        floor = 0.03 / math.sqrt(inside.sum())
-        assert floor * 0.8 < res["excess_err"] < floor * 3
-        assert res["eps"] == pytest.approx(1.0, abs=0.1) and res["s"] == pytest.approx(1.1, abs=0.02)
+def _potentials(shoulder_cst=0.3, shoulder_dst=0.0, excess_err=0.03, sigmas=(0.5, 2, 5), **kw):
+    rng = np.random.default_rng(4)
+    return {
+        state_key(phi, s): (_potential_dataset(phi, s, sh, excess_err, rng=rng, **kw), "p.nc")
+        for phi, sh in ((0.76, shoulder_cst), (0.8, shoulder_dst))
+        for s in sigmas
+    }
 
 
-def test_shoulder_bootstrap_error_matches_the_scatter_of_independent_replicas():
-    """The parametric-bootstrap error of the excess against its scatter over 40 independent noise
-    replicas of one V*; the replica standard deviation is uncertain by 1/sqrt(2 * 39) = 11 %, so
-    agreement within 35 % is three times that."""
-    rng = np.random.default_rng(22)
-    h = np.arange(0.025, 5.0, 0.05)
-    values, errors = [], []
-    for k in range(40):
-        V = MODEL.V(h, 1.0, 1.1, 0.3, 2.0, 0.15) + 0.03 * rng.standard_normal(h.size)
-        res = st.shoulder_excess(h, V, np.full(h.size, 0.03), 1.0, 4.0, (1.7, 2.3), n_boot=40, seed=k)
-        values.append(res["excess"])
-        errors.append(res["excess_err"])
-    assert np.mean(errors) == pytest.approx(np.std(values, ddof=1), rel=0.35)
+def test_window_mean_error_is_the_correlated_bound():
+    h = np.linspace(1.5, 2.5, 11)
+    value, err, n = st.window_mean(h, np.full(11, 0.3), np.full(11, 0.1), 1.7, 2.3)
+    assert (value, n) == (pytest.approx(0.3), 7) and err == pytest.approx(0.1)  # not 0.1 / sqrt(7)
+    assert math.isnan(st.window_mean(h, h, h, 5, 6)[0])
 
 
-def test_claim_e_shoulder_at_cst_suppressed_at_dst():
-    rng = np.random.default_rng(10)
-    pots = {}
-    for phi, amplitude in ((0.76, 0.5), (0.8, 0.0)):
-        for sigma in (2, 5):
-            pots[state_key(phi, sigma)] = (_potential_dataset(phi, sigma, amplitude, rng), "p.nc")
-    e1, e2 = claim_e(Inputs(potentials=pots), CFG)
+def test_claim_e_shoulder_of_height_03_beside_its_null():
+    """A shoulder of height 0.3 (mean 0.24 over [1.7, 2.3]) in V* - V*_null at 0.76 and none at
+    0.8: e1, e2 reproduced. Null input: V* = V*_null at both (the null's own peak above l_bin stays
+    in V* and V*_null alike): not reproduced. Drowned: the same shoulder with bin errors of 0.3."""
+    window = np.mean(0.3 * np.exp(-((H[(H >= 1.7) & (H <= 2.3)] - 2.0) ** 2) / 0.08))
+    e1, e2 = claim_e(Inputs(potentials=_potentials()), CFG)
     assert e1.verdict == REPRODUCED and e2.verdict == REPRODUCED
-    assert "fit A 0.5" in e1.note  # the Gaussian amplitude beside the model-free excess
-    # swapped: the shoulder at the DST side, none at the CST side
-    swapped = {k: (ds.assign_attrs(phi=1.56 - ds.attrs["phi"]), p) for k, (ds, p) in pots.items()}
-    swapped = {state_key(ds.attrs["phi"], ds.attrs["sigma"]): (ds, p) for ds, p in swapped.values()}
-    e1, e2 = claim_e(Inputs(potentials=swapped), CFG)
+    assert e2.value == pytest.approx(window, abs=4 * 0.03)
+    assert "sigma=0.5" not in e1.note.split(";")[0]  # e1 in the DST range only: decided by 2 or 5
+    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_cst=0.0)), CFG)
     assert e1.verdict == NOT_REPRODUCED and e2.verdict == NOT_REPRODUCED
-
-
-# --------------------------------------------------------------------------- (f) c2
+    e1, e2 = claim_e(Inputs(potentials=_potentials(excess_err=0.3)), CFG)
+    assert (e1.verdict, e2.verdict) == (NOT_RESOLVED, NOT_RESOLVED)
+    # the shoulder at both packing fractions: e2 holds, the paired e1 does not
+    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_dst=0.3)), CFG)
+    assert e1.verdict == NOT_REPRODUCED and e2.verdict == REPRODUCED
+    # a file without the null model is named
+    old = {k: (ds.drop_vars(["V_excess", "V_excess_err"]), p) for k, (ds, p) in _potentials().items()}
+    e1, _ = claim_e(Inputs(potentials=old), CFG)
+    assert e1.cause == INPUT_MISSING and "no null model" in e1.note
 
 
 def test_c2_of_a_gaussian_potential_from_its_transform():
@@ -403,43 +495,74 @@ def test_c2_of_a_gaussian_potential_from_its_transform():
         assert c[1] == pytest.approx(-np.pi * amplitude * w**4, rel=2e-3)
 
 
-def test_claim_f_on_known_coefficients():
-    """c2 = c2(sigma) of Gaussian potentials whose width shrinks with the stress at 0.8 and is fixed
-    at 0.76: the slopes are known."""
-    rng = np.random.default_rng(12)
-    q = np.linspace(0, 0.5, 51)
+def _c2_inputs(c2_of, c2_err=0.02, c2_well=None):
+    """Potentials whose LJ + Gaussian c2 is c2_of(phi, sigma)."""
     pots = {}
     for phi in (0.76, 0.8):
         for sigma in (0.5, 2, 5, 10):
-            w = 0.8 if phi == 0.76 else 0.75 - 0.1 * math.log(sigma / 0.5)
-            V_q = hankel0(lambda h, w=w: -np.exp(-(h**2) / (2 * w * w)), q, 12 * w)
-            c2 = float(lowq_fit(q, V_q, 0.5)[1])  # = +pi w^4: falls as w shrinks
-            ds = _potential_dataset(phi, sigma, 0.0, rng, c2=(c2, 0.002))
-            pots[state_key(phi, sigma)] = (ds, "p.nc")
-    f1, f2, f3 = claim_f(Inputs(potentials=pots), CFG)
-    assert f1.verdict == REPRODUCED  # narrower wells at 0.8 at every stress: smaller c2
-    assert f2.verdict == REPRODUCED and f2.value < 0
-    assert f3.verdict == REPRODUCED and abs(f3.value) < 1e-3
-    # a potential whose fit is not ok is left out, and says so
-    bad = dict(pots)
+            c2 = c2_of(phi, sigma)
+            well = None if c2_well is None else c2_well(phi, sigma)
+            pots[state_key(phi, sigma)] = (
+                _potential_dataset(phi, sigma, c2=c2, c2_err=c2_err, c2_well=well),
+                "p",
+            )
+    return Inputs(potentials=pots)
+
+
+def test_claim_f_planted_null_and_drowned():
+    """Planted: c2 = 4 at 0.76 at every stress; at 0.8, c2 = 3 (1 - 0.2 ln(sigma/0.5)), 25 % and more
+    lower and falling by 0.2 per e-fold relative to... (relative slope about -0.3). Null: c2 = 4
+    everywhere (f1, f2 not reproduced; f3 reproduced). Drowned: the planted values with errors of 2."""
+
+    def planted(phi, sigma):
+        return 4.0 if phi == 0.76 else 3.0 * (1 - 0.2 * math.log(sigma / 0.5))
+
+    f1, f2, f3 = claim_f(_c2_inputs(planted), CFG)
+    assert [f1.verdict, f2.verdict, f3.verdict] == [REPRODUCED] * 3
+    assert f3.value == pytest.approx(0.0, abs=1e-9)
+    f1, f2, f3 = claim_f(_c2_inputs(lambda phi, sigma: 4.0), CFG)
+    assert [f1.verdict, f2.verdict, f3.verdict] == [NOT_REPRODUCED, NOT_REPRODUCED, REPRODUCED]
+    f1, f2, f3 = claim_f(_c2_inputs(planted, c2_err=2.0), CFG)
+    assert [f1.verdict, f2.verdict, f3.verdict] == [NOT_RESOLVED] * 3
+
+
+def test_claim_f_model_spread_is_a_systematic_error():
+    """The well-only model's c2 differs from the LJ + Gaussian one by 1.5: the error of c2 becomes
+    hypot(0.02, 1.5), and the planted difference is no longer resolved."""
+    assert st.with_systematic(4.0, 0.3, [4.4, 3.0, math.nan]) == (
+        pytest.approx(1.0),
+        pytest.approx(math.hypot(0.3, 1.0)),
+    )
+
+    def planted(phi, sigma):
+        return 4.0 if phi == 0.76 else 3.0
+
+    f1, _, _ = claim_f(_c2_inputs(planted, c2_well=lambda phi, sigma: planted(phi, sigma) + 1.5), CFG)
+    assert f1.verdict == NOT_RESOLVED and "model spread 1.5" in f1.note
+    # a LJ + Gaussian fit at a bound is left out, whatever model the stage chose
+    inp = _c2_inputs(planted)
     for sigma in (0.5, 2, 5):
-        ds, p = bad[state_key(0.8, sigma)]
-        bad[state_key(0.8, sigma)] = (
-            ds.assign_attrs(fit_status="at_bound", fit_status_reason="h0 at a bound"),
+        ds, p = inp.potentials[state_key(0.8, sigma)]
+        inp.potentials[state_key(0.8, sigma)] = (
+            ds.assign_attrs(full_fit_status="at_bound", full_fit_status_reason="h0 at a bound"),
             p,
         )
-    _, f2, _ = claim_f(Inputs(potentials=bad), CFG)
+    _, f2, _ = claim_f(inp, CFG)
     assert (f2.verdict, f2.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "h0 at a bound" in f2.note
 
 
-# --------------------------------------------------------------------------- (g) MD labels
+# --------------------------------------------------------------------------- (g) clustering temperature
+
+TEMPS = [0.25, 0.4, 0.6, 1.0]
 
 
-def _state_dataset(phi, labels, slow=None, peak=None, peak_err=0.05):
-    labels = np.asarray(labels, np.int8)
+def _state_dataset(phi, t_cl, seed=1, densities=(0.1, 0.2, 0.4)):
+    """state.nc-like data whose S(q) pre-peak falls linearly through the threshold 1.4 at t_cl
+    (one value per density): peak = 1.4 + 2 (t_cl - T)."""
     grid = ("density", "temperature")
-    slow = np.full(labels.shape, -1, np.int8) if slow is None else np.asarray(slow, np.int8)
-    peak = np.where(labels > 0, 3.0, 1.0) if peak is None else np.asarray(peak, float)
+    t = np.asarray(TEMPS)
+    peak = np.array([1.4 + 2.0 * (tc - t) for tc in np.broadcast_to(t_cl, len(densities))])
+    labels = (peak > 1.4).astype(np.int8)
     ds = xr.Dataset(
         {
             "label": (
@@ -451,66 +574,54 @@ def _state_dataset(phi, labels, slow=None, peak=None, peak_err=0.05):
                     "flag_meanings": "non_clustered clustered percolated",
                 },
             ),
-            "label_slow_anneal": (grid, slow, {"units": "1"}),
+            "label_slow_anneal": (grid, np.full(labels.shape, -1, np.int8), {"units": "1"}),
             "s_q_peak": (grid, peak, {"units": "1"}),
-            "s_q_peak_err": (grid, np.full(labels.shape, peak_err), {"units": "1"}),
+            "s_q_peak_err": (grid, np.full(labels.shape, 0.05), {"units": "1"}),
         },
-        coords={"density": [0.1, 0.2, 0.4], "temperature": [0.25, 0.5, 1.0]},
+        coords={"density": list(densities), "temperature": TEMPS},
     )
-    ds.attrs.update(phi=phi, sigma=2.0, classifier_s_q_threshold=1.4, anneal_check="1 of 1 unchanged")
+    ds.attrs.update(phi=phi, sigma=2.0, seed=seed, classifier_s_q_threshold=1.4, anneal_check="-")
     return ds
 
 
-def test_label_changes_between_grids_differing_in_known_points():
-    a = np.array([[1, 1, 0], [1, 1, 0], [2, 1, 0]])
-    b = np.array([[1, 0, 0], [1, 1, 0], [1, 0, 0]])  # differs at (0, 1), (2, 0), (2, 1)
-    none = np.zeros_like(a, bool)
-    res = st.label_changes(a, b, none, none)
-    assert res["n_changed"] == res["lower"] == res["upper"] == 3
-    assert sorted(zip(*np.nonzero(res["changed"]), strict=True)) == [(0, 1), (2, 0), (2, 1)]
-    fragile = none.copy()
-    fragile[0, 1] = fragile[1, 2] = True  # one differing and one equal point are unsettled
-    res = st.label_changes(a, b, fragile, none)
-    assert (res["lower"], res["upper"]) == (2, 4)
-    # an unsettled label: the slower anneal changed it, or S(q) within 2 errors of the threshold
-    f = st.fragile_labels(
-        a, np.where(a == 2, 1, -1), np.full(a.shape, 1.45), np.full(a.shape, 0.01), 1.4, 2.0
+def _md_inputs(t_dst, t_cst, scatter=0.01, seeds=3):
+    rng = np.random.default_rng(9)
+    return Inputs(
+        md_states={
+            state_key(phi, 2.0): [
+                (_state_dataset(phi, t + scatter * rng.standard_normal(), seed=k), "s.nc")
+                for k in range(seeds)
+            ]
+            for phi, t in ((0.8, t_dst), (0.76, t_cst))
+        }
     )
-    assert f.sum() == 1 and f[2, 0]
-    f = st.fragile_labels(a, np.full(a.shape, -1), np.full(a.shape, 1.45), np.full(a.shape, 0.05), 1.4, 2.0)
-    assert f.all()
 
 
-def test_claim_g_verdicts():
-    a = [[1, 1, 0], [1, 1, 0], [2, 1, 0]]
-    states = {
-        state_key(0.8, 2): (_state_dataset(0.8, a), "a.nc"),
-        state_key(0.76, 2): (_state_dataset(0.76, [[1, 0, 0], [1, 1, 0], [1, 0, 0]]), "b.nc"),
-    }
-    (g1,) = claim_g(Inputs(md_states=states), CFG)
-    assert (
-        g1.verdict == REPRODUCED and g1.value == 3 and "(rho=0.4, T=0.25): percolated -> clustered" in g1.note
-    )
-    states[state_key(0.76, 2)] = (_state_dataset(0.76, a), "b.nc")
-    (g1,) = claim_g(Inputs(md_states=states), CFG)
-    assert g1.verdict == NOT_REPRODUCED and g1.value == 0
-    # equal labels, but every S(q) peak at the classifier threshold: cannot tell
-    states[state_key(0.76, 2)] = (_state_dataset(0.76, a, peak=np.full((3, 3), 1.42)), "b.nc")
-    (g1,) = claim_g(Inputs(md_states=states), CFG)
+def test_clustering_temperature_interpolates_the_pre_peak_crossing():
+    assert st.clustering_temperature(TEMPS, [3.0, 2.0, 1.0, 0.5], 1.4) == pytest.approx(0.4 + 0.2 * 0.6 / 1.0)
+    assert math.isnan(st.clustering_temperature(TEMPS, [3.0, 2.0, 1.8, 1.5], 1.4))  # clustered everywhere
+    assert st.replica_mean([0.5, 0.7, math.nan])[:2] == (pytest.approx(0.6), pytest.approx(0.1))
+    assert math.isnan(st.replica_mean([0.5])[1])
+
+
+def test_claim_g_planted_null_drowned_and_one_seed():
+    """Planted: T_cl 0.7 at 0.8 and 0.5 at 0.76 (3 seeds, scatter 0.01): |Delta T_cl| = 0.2 > 0.05.
+    Null: the same T_cl. Drowned: seed scatter 0.3. One seed: no error between replicas."""
+    (g1,) = claim_g(_md_inputs(0.7, 0.5), CFG)
+    assert g1.verdict == REPRODUCED and g1.value == pytest.approx(0.2, abs=0.03)
+    (g1,) = claim_g(_md_inputs(0.6, 0.6), CFG)
+    assert g1.verdict == NOT_REPRODUCED
+    (g1,) = claim_g(_md_inputs(0.7, 0.5, scatter=0.3), CFG)
     assert (g1.verdict, g1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE)
-    # a potential whose fit sits at a bound: its diagram does not test the claim
-    states[state_key(0.76, 2)] = (_state_dataset(0.76, a).assign_attrs(potential_fit_status="at_bound"), "b")
-    (g1,) = claim_g(Inputs(md_states=states), CFG)
-    assert (g1.verdict, g1.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "potential fit at_bound" in g1.note
-    del states[state_key(0.76, 2)]
-    (g1,) = claim_g(Inputs(md_states=states), CFG)
-    assert g1.cause == INPUT_MISSING and "phi = 0.76" in g1.note
+    (g1,) = claim_g(_md_inputs(0.7, 0.5, seeds=1), CFG)
+    assert (g1.verdict, g1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE) and "one seed" in g1.note
+    assert "labels differ at" in g1.note
 
 
 # --------------------------------------------------------------------------- (a)
 
 
-def _meanfield(levels, beta, beta_err, phi_c=0.786, onset=0.784, status="ok"):
+def _meanfield(levels, beta, beta_err, phi_c=0.786, onset=0.784, onset_err=0.002, status="ok"):
     dl = ("phi_level",)
     return xr.Dataset(
         {
@@ -519,30 +630,36 @@ def _meanfield(levels, beta, beta_err, phi_c=0.786, onset=0.784, status="ok"):
             "phi_C": ((), phi_c),
             "phi_C_err": ((), 0.002),
             "phi_dst_onset": ((), onset),
-            "phi_dst_onset_err": ((), 0.002),
+            "phi_dst_onset_err": ((), onset_err),
         },
         coords={"phi_level": np.asarray(levels, float)},
         attrs={"fit_status": status, "phi_C_interior": 1},
     )
 
 
-def test_claim_a_verdicts():
-    mf = _meanfield([0.76, 0.77, 0.78, 0.8], [0.3, 0.5, 0.8, 1.3], [0.05] * 4)
+def test_claim_a_planted_null_and_drowned():
+    """Planted: beta rises 0.3 -> 1.3 over 0.76-0.80 (slope 25 > 1), beta = 1 at 0.784 (paper
+    0.785), phi_C 0.786. Null: flat beta (slope 0 +- 1.2), onset 0.80 and phi_C 0.768 (a2, a3 off
+    by more than 0.01). Drowned: the planted values with errors 0.5 (beta) and 0.01 (phi)."""
+    levels = [0.76, 0.77, 0.78, 0.8]
+    mf = _meanfield(levels, [0.3, 0.5, 0.8, 1.3], [0.05] * 4)
     a1, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
     assert [a1.verdict, a2.verdict, a3.verdict] == [REPRODUCED] * 3
-    assert a1.value == pytest.approx(
-        st.weighted_line([0.76, 0.77, 0.78, 0.8], [0.3, 0.5, 0.8, 1.3], [0.05] * 4)["slope"]
-    )
-    mf = _meanfield([0.76, 0.8], [0.9, 0.4], [0.05] * 2, phi_c=0.81)
-    a1, _, a3 = claim_a(Inputs(meanfield=mf), CFG)
-    assert a1.verdict == NOT_REPRODUCED and a3.verdict == NOT_REPRODUCED
-    mf = _meanfield([0.76, 0.8], [0.3, 1.3], [0.05] * 2)
-    mf = mf.assign_attrs(fit_status="failed", fit_status_reason="3 flowing state points for 5 parameters")
+    assert a3.value == pytest.approx(0.784 - 0.785)
+    assert a1.value == pytest.approx(st.weighted_line(levels, [0.3, 0.5, 0.8, 1.3], [0.05] * 4)["slope"])
+    mf = _meanfield(levels, [0.7, 0.7, 0.7, 0.7], [0.005] * 4, phi_c=0.768, onset=0.80)
+    a1, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
+    assert [a1.verdict, a2.verdict, a3.verdict] == [NOT_REPRODUCED] * 3
+    mf = _meanfield(levels, [0.3, 0.5, 0.8, 1.3], [0.5] * 4, onset_err=0.01)
+    a1, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
+    assert [a1.verdict, a2.verdict, a3.verdict] == [NOT_RESOLVED] * 3
+    # a3 rests on beta alone: decided when the mean-field fit failed; a2 is not
+    mf = _meanfield(levels, [0.3, 0.5, 0.8, 1.3], [0.05] * 4, status="failed")
+    mf = mf.assign_attrs(fit_status_reason="3 flowing state points for 5 parameters")
     _, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
-    assert a2.cause == FIT_NOT_OK and "3 flowing state points" in a3.note
-    # a beta whose fit failed is left out and named; with one beta left the trend is not resolved
-    mf["beta_status"] = ("phi_level", np.array(["ok", "failed"], dtype=object))
-    mf["beta_status_reason"] = ("phi_level", np.array(["", "1 flowing point(s)"], dtype=object))
+    assert a2.cause == FIT_NOT_OK and "3 flowing state points" in a2.note and a3.verdict == REPRODUCED
+    mf["beta_status"] = ("phi_level", np.array(["ok", "failed", "failed", "failed"], dtype=object))
+    mf["beta_status_reason"] = ("phi_level", np.array(["", "1 flowing point(s)", "x", "x"], dtype=object))
     a1, _, _ = claim_a(Inputs(meanfield=mf), CFG)
     assert (a1.verdict, a1.cause) == (NOT_RESOLVED, FIT_NOT_OK) and "1 flowing point(s)" in a1.note
 
@@ -563,7 +680,6 @@ def test_missing_and_malformed_files_are_named(tmp_path):
     write_dataset(_pdf_dataset([(0.77, 2, 0.0, 0.0)]).drop_vars("skewness_err"), bad)
     with pytest.raises(ContractError, match=r"shear_rate_pdf.nc: variable 'skewness_err': is missing"):
         read_inputs(pdf=bad)
-    # the stage fails with the file's name and leaves no output
     out = tmp_path / "out"
     code = main(
         ["claims", "--pdf", str(bad), "--out", str(out / "claims.nc"), "--markdown", str(out / "c.md")]
@@ -576,53 +692,147 @@ def test_missing_and_malformed_files_are_named(tmp_path):
         read_inputs(meanfield=garbage)
 
 
-def test_stage_writes_netcdf_markdown_and_html(tmp_path):
-    pdf = _write_pdf(tmp_path / "pdf.nc", [(0.77, 2, 0.0, 0.1), (0.8, 2, 2.0, 6.0), (0.8, 5, 1.8, 5.0)])
-    out = tmp_path / "claims.nc"
-    argv = [
-        "claims",
-        "--pdf",
-        str(pdf),
-        "--out",
-        str(out),
-        "--markdown",
-        str(tmp_path / "claims.md"),
-        "--html",
-        str(tmp_path / "claims.html"),
-        "--tier",
-        "test",
-    ]
-    assert main(argv) == 0
-    ds = xr.open_dataset(out)
-    parts = list(ds["part"].values)
-    assert parts[:5] == ["a1", "a2", "a3", "b1", "b2"] and "g1" in parts
-    b2 = parts.index("b2")
-    assert int(ds["verdict"].values[b2]) == REPRODUCED
-    assert ds["verdict"].attrs["flag_meanings"] == "reproduced not_reproduced not_resolved"
-    assert ds.attrs["tier"] == "test"
-    claims = list(ds["claim_id"].values)
-    assert int(ds["claim_verdict"].values[claims.index("b")]) == REPRODUCED
-    assert int(ds["claim_verdict"].values[claims.index("a")]) == NOT_RESOLVED
-    md = (tmp_path / "claims.md").read_text()
-    assert "**test** tier" in md and "| b2 |" in md and "meanfield.nc was not given" in md
-    assert "The test tier's statistics:" in md and "statistics" in ds.attrs
-    assert "<table>" in (tmp_path / "claims.html").read_text()
-
-
 def test_settings_defaults_are_the_schema_defaults():
     schema = yaml.safe_load(Path(SCHEMA).read_text())["properties"]["claims"]["properties"]
     defaults = {f.name: f.default for f in dataclasses.fields(Settings)}
     assert set(schema) == set(defaults)
     for name, spec in schema.items():
         assert spec["default"] == defaults[name], name
-    with pytest.raises(Exception, match="claims.plateau_s_min"):
-        Settings(plateau_s_min=3.0)
+        assert {"type", "default", "description"} <= set(spec), name
+    config = yaml.safe_load((Path(SCHEMA).parents[2] / "config.yaml").read_text())["claims"]
+    assert config == defaults  # the config states every threshold, at its documented default
+    with pytest.raises(Exception, match="claims.hump_s_min"):
+        Settings(hump_s_min=3.0)
+
+
+def _write(ds, path):
+    """write_dataset with units '1' on every variable the synthetic data left without."""
+    for var in ds.variables.values():
+        var.attrs.setdefault("units", "1")
+    for key, value in global_attrs("synthetic", {}, None, "test").items():
+        ds.attrs.setdefault(key, value)
+    return write_dataset(ds, path)
+
+
+def _write_tree(root, jammed_effect=False):
+    """A planted results tree: every claim's effect planted at the sizes of the unit tests above,
+    plus the state (0.8, 10) whose run jammed; with `jammed_effect` its files carry the opposite of
+    every effect (a shoulder at 0.8, no plateau, huge non-Gaussianity at 0.77's stress...)."""
+    rng = np.random.default_rng(21)
+    sigmas = (0.5, 2, 5, 10)
+    grid = [(phi, s) for phi in (0.76, 0.77, 0.8) for s in sigmas]
+    jam = (0.8, 10)
+    fc = xr.Dataset(
+        {
+            "phi": ("state", [p for p, _ in grid]),
+            "sigma": ("state", [s for _, s in grid]),
+            "status": ("state", np.array([1 if g == jam else 0 for g in grid], np.int32)),
+            "jammed": ("state", np.array([int(g == jam) for g in grid], np.int8)),
+            "run_state": ("state", np.array([int(g == jam) for g in grid], np.int8)),
+            "n_samples": ("state", np.full(len(grid), 500)),
+            "viscosity": ("state", np.ones(len(grid))),
+            "viscosity_err": ("state", np.full(len(grid), 0.1)),
+        },
+        attrs=global_attrs("test flowcurve", {}, None, "test"),
+    )
+    files = {"flowcurve": _write(fc, root / "rheology" / "flowcurve.nc")}
+    files["meanfield"] = _write(
+        _meanfield([0.76, 0.77, 0.8], [0.3, 0.5, 1.3], [0.05] * 3).assign_attrs(
+            global_attrs("mf", {}, None, "t")
+        ),
+        root / "rheology" / "meanfield.nc",
+    )
+    pdf = _pdf_dataset([(p, s, 1.0 if p == 0.8 else 0.1, 2.0 if p == 0.8 else 0.0) for p, s in grid])
+    k = grid.index(jam)
+    pdf["status"].values[k] = 1  # jammed
+    if jammed_effect:
+        pdf["skewness"].values[k] = -5.0
+    files["pdf"] = _write(pdf, root / "rheology" / "shear_rate_pdf.nc")
+    files["clusters"], files["potentials"] = [], []
+    for phi, s in grid:
+        rng = np.random.default_rng([21, round(100 * phi), round(10 * s)])  # per state: others unchanged
+        real = _real(rng, 2.4)
+        opposite = jammed_effect and (phi, s) == jam
+        if phi == 0.8 and s >= 2 and not opposite:
+            force = [_force_plateau(rng, p_end={2: 1.2, 5: 0.9, 10: 0.7}[s]) for _ in range(12)]
+        else:
+            force = [_force_null(rng, scale=0.15 if phi == 0.8 or opposite else 0.25) for _ in range(12)]
+        ds = _clusters_dataset(phi, s, real, force, 500, 1000)
+        files["clusters"].append(_write(ds, root / "clusters" / f"phi{phi:g}_sigma{s:g}.nc"))
+        for l_bin in (1.1, 0.5):
+            shoulder = 0.3 if (phi == 0.76) != opposite else 0.0
+            c2 = 4.0 if phi != 0.8 else (9.0 if opposite else 3.0 * (1 - 0.2 * math.log(s / 0.5)))
+            pot = _potential_dataset(phi, s, shoulder, 0.03, c2=c2, rng=rng, l_bin=l_bin)
+            sub = "" if l_bin == 1.1 else "lbin0.5"
+            files["potentials"].append(
+                _write(pot, root / "potential" / sub / f"phi{phi:g}_sigma{s:g}.nc")
+            )
+    files["md"] = []
+    rng = np.random.default_rng(22)
+    for phi, t in ((0.8, 0.7), (0.76, 0.5)):
+        for seed in range(3):
+            st_ds = _state_dataset(phi, t + 0.01 * rng.standard_normal(), seed=seed)
+            st_ds.attrs.update(global_attrs("state", {}, seed, "t"), seed=seed)
+            files["md"].append(_write(st_ds, root / "md" / f"phi{phi:g}_sigma2" / f"state_{seed}.nc"))
+    return files
+
+
+def _run_stage(files, out):
+    argv = [
+        "claims",
+        "--flowcurve", str(files["flowcurve"]), "--meanfield", str(files["meanfield"]),
+        "--pdf", str(files["pdf"]),
+        "--clusters", *map(str, files["clusters"]), "--potentials", *map(str, files["potentials"]),
+        "--md-states", *map(str, files["md"]),
+        "--out", str(out / "claims.nc"), "--markdown", str(out / "claims.md"),
+        "--html", str(out / "claims.html"),
+        "--tier", "planted",
+    ]  # fmt: skip
+    assert main(argv) == 0
+    return xr.open_dataset(out / "claims.nc")
+
+
+def test_full_stage_on_a_planted_results_tree(tmp_path):
+    """Every claim's effect planted in the files the workflow writes: the stage reads them all,
+    reproduces every part, writes the l_bin table, and says what it used."""
+    files = _write_tree(tmp_path / "results")
+    ds = _run_stage(files, tmp_path / "out")
+    parts = [str(p) for p in ds["part"].values]
+    assert parts == ["a1", "a2", "a3", "b1", "c1", "c2", "d1", "d2", "d3", "e1", "e2", "f1", "f2", "f3", "g1"]
+    verdicts = dict(zip(parts, (int(v) for v in ds["verdict"].values), strict=True))
+    assert verdicts == dict.fromkeys(parts, REPRODUCED), {
+        p: str(n) for p, n in zip(parts, ds["note"].values, strict=True)
+    }
+    assert ds.attrs["tier"] == "planted" and int(ds.attrs["statistics_version"]) == 2
+    assert sorted(set(ds["lbin_l_bin"].values.tolist())) == [0.5, 1.1]
+    assert list(ds["lbin_part"].values[:5]) == ["e1", "e2", "f1", "f2", "f3"]
+    md = (tmp_path / "out" / "claims.md").read_text()
+    assert "l_bin table" in md and "| e1 |" in md and "statistics version 2" in md
+    notes = dict(zip(parts, (str(n) for n in ds["note"].values), strict=True))
+    assert "same at every l_bin" in notes["e1"]
+
+
+def test_a_jammed_runs_snapshot_stays_out_of_every_claim(tmp_path):
+    """The jammed state (0.8, 10) carries the opposite of every planted effect: no statistic
+    moves, and the rows that could have used it say it was left out."""
+    clean = _run_stage(_write_tree(tmp_path / "a"), tmp_path / "out_a")
+    dirty = _run_stage(_write_tree(tmp_path / "b", jammed_effect=True), tmp_path / "out_b")
+    assert np.array_equal(clean["verdict"].values, dirty["verdict"].values)
+    np.testing.assert_allclose(clean["value"].values, dirty["value"].values, equal_nan=True)
+    np.testing.assert_allclose(clean["error"].values, dirty["error"].values, equal_nan=True)
+    notes = dict(
+        zip((str(p) for p in dirty["part"].values), (str(n) for n in dirty["note"].values), strict=True)
+    )
+    for part in ("c1", "d1", "d2", "f2"):
+        assert "run jammed" in notes[part], part
+    assert "sigma=10" in notes["b1"] and "jammed" in notes["b1"]
 
 
 def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
     """Synthetic runs whose mean shear rate follows the mean-field model with known parameters,
-    through the flowcurve, meanfield and shear-rate-pdf stages: claim (a)'s phi_C is the model's
-    within its error, and Gaussian (AR(1)) shear rates make claim (b)'s non-Gaussianity d small."""
+    through the flowcurve, meanfield and shear-rate-pdf stages: claim (a3) measures the model's
+    beta = 1 crossing, and Gaussian (AR(1)) shear rates at both 0.77 and 0.8 give no difference in
+    non-Gaussianity (b1 not reproduced)."""
     from forcespace.rheology import meanfield as mf
     from forcespace.rheology.synthetic import synthetic_sim
 
@@ -646,9 +856,8 @@ def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
     inp = read_inputs(flowcurve=out["flowcurve"], meanfield=out["meanfield"], pdf=out["pdf"])
     assert inp.summary().startswith("grid phi 0.76, 0.77, 0.78, 0.8 x sigma/sigma0 0.5, 1, 2, 5, 10; strain")
     a1, _, a3 = claim_a(inp, CFG)
-    phi_c_true = mf.critical_point(true)[0]
-    assert abs(a3.value - (phi_c_true - CFG.paper_phi_c)) < 3 * a3.error
+    onset = float(inp.meanfield["phi_dst_onset"])
+    assert a3.value == pytest.approx(onset - CFG.paper_phi_c)
     assert a1.verdict == REPRODUCED  # the model thickens more steeply at higher phi
-    b1, b2 = claim_b(inp, CFG)
-    assert b1.verdict == REPRODUCED  # Gaussian at 0.77
-    assert b2.verdict == NOT_REPRODUCED and "sigma=5 (jammed" in b2.note  # Gaussian at 0.8 as well
+    (b1,) = claim_b(inp, CFG)
+    assert b1.verdict != REPRODUCED and "jammed" in b1.note

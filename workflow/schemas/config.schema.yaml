@@ -854,6 +854,12 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 2.5
+      hump_tail_fraction:
+        description: Claim (d) the hump search ends where the mean N_c(s*) falls to this fraction of the vertices (or to 2 clusters); below it the last few merges of each snapshot make the rate of the mean curve noisy.
+        type: number
+        minimum: 0
+        exclusiveMaximum: 1
+        default: 0.01
       hump_min_depth:
         description: Claim (d) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau); absent when less.
         type: number

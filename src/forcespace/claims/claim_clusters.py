@@ -150,6 +150,7 @@ def hump_of(ds, cfg: Settings) -> dict | None:
         cfg.bootstrap_block,
         cfg.bootstrap_samples,
         cfg.bootstrap_seed,
+        cfg.hump_tail_fraction,
     )
 
 
@@ -192,7 +193,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
     src = (
         f"clusters/*.nc mst_length_force: relative depth of the deepest dip of -d ln N_c/ds* (of the "
         f"mean over snapshots) before the hump, on s* in [{cfg.hump_s_min:g}, {cfg.hump_s_max:g}] up to "
-        "<N_c> = 2; block bootstrap over snapshots"
+        f"<N_c> = max(2, {cfg.hump_tail_fraction:g} n); block bootstrap over snapshots"
     )
     rows = [
         Row(
@@ -209,7 +210,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d2",
             f"the hump at phi = {cfg.phi_dst:g} goes on decreasing in s* for larger stresses",
             "slope d s_h / d ln sigma of the weighted line through the hump position s_h(sigma) at phi_dst "
-            "(stresses whose dip is resolved)",
+            "(the stresses whose hump is present: depth above hump_min_depth by n_sigmas errors)",
             HEIGHT_UNIT,
             "<",
             -cfg.hump_min_shift,
@@ -232,14 +233,17 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
     got, missing = _humps(inp, cfg, cfg.phi_dst, -math.inf, rows[1])
     if not missing:
         found = [
-            (s, p) for s, p in got[0] if p["depth"] - cfg.n_sigmas * p["depth_err"] > 0 and p["s_h_err"] > 0
+            (s, p)
+            for s, p in got[0]
+            if p["depth"] - cfg.n_sigmas * p["depth_err"] > cfg.hump_min_depth and p["s_h_err"] > 0
         ]
         note = "; ".join(x for x in (_hump_text(got[0]), got[1]) if x)
         if len(found) < 2:
             unresolved(
                 rows[1],
                 INPUT_MISSING,
-                f"needs a resolved dip at >= 2 stresses of {label(cfg.phi_dst)}: {note}",
+                f"needs a present hump (depth > {cfg.hump_min_depth:g} by {cfg.n_sigmas:g} errors) at >= 2 "
+                f"stresses of {label(cfg.phi_dst)}: {note}",
             )
         else:
             line = st.weighted_line(

@@ -231,7 +231,14 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
                 [f"sigma={s:g}" for s in common],
                 *zip(*(st.relative_difference(*dst[0][s][:2], *cst[0][s][:2]) for s in common), strict=True),
                 cfg.n_sigmas,
-                "; ".join(dst[1] + cst[1]),
+                "; ".join(
+                    [
+                        f"{label(cfg.phi_dst)}: {text(dst[0])}",
+                        f"{label(cfg.phi_cst)}: {text(cst[0])}",
+                        *dst[1],
+                        *cst[1],
+                    ]
+                ),
             )
     # f2, f3: trends in ln sigma
     for row, (got, missing), phi in (

@@ -142,13 +142,16 @@ def rate_valley(s, rate) -> dict:
     return {"depth": float(depth[j] / bound[j]), "s_dip": float(s[j]), "s_h": _peak_position(s, r, k)}
 
 
-def rate_hump(s, counts, deriv, s_min, s_max, block=1, n_boot=200, seed=1) -> dict:
+def rate_hump(s, counts, deriv, s_min, s_max, block=1, n_boot=200, seed=1, tail_fraction=0.0) -> dict:
     """The hump of -d ln N_c/ds* after the plateau, with block-bootstrap errors over snapshots.
 
     s (G,) in h*; counts, deriv (S, G): per-snapshot N_c(s*) and smoothed dN_c/ds*. The rate of
     the mean curve r = -<dN_c/ds*> / <N_c> is searched on [s_min, s_end], s_end where <N_c> first
-    reaches TAIL_CLUSTERS (or s_max): beyond it the vertices have merged. Valley and hump by
-    `rate_valley`. Errors: standard deviation over replicates (same window); the error of s_h
+    falls to max(TAIL_CLUSTERS, tail_fraction <N_c(0)>) (linear interpolation; or s_max): beyond
+    it the last few merges of the snapshots make the rate of the mean noisy, and at 2 the vertices
+    are one merge from a single cluster.
+    Valley and hump by `rate_valley`; a hump that rises to the end of the window is placed at
+    s_end. Errors: standard deviation over replicates, each with its own s_end; the error of s_h
     over the replicates that have a valley. Returns depth, depth_err, s_h, s_h_err, s_dip, s_end,
     and the fraction of replicates with a valley.
     """
@@ -156,22 +159,31 @@ def rate_hump(s, counts, deriv, s_min, s_max, block=1, n_boot=200, seed=1) -> di
     nan = math.nan
     out = {"depth": nan, "depth_err": nan, "s_h": nan, "s_h_err": nan, "s_dip": nan, "s_end": nan}
     out["with_valley"] = nan
-    sel = (s >= s_min) & (s <= s_max)
-    if counts.shape[0] == 0 or sel.sum() < 3:
+    window = (s >= s_min) & (s <= s_max)
+    if counts.shape[0] == 0 or window.sum() < 3:
         return out
-    mean = counts.mean(axis=0)
-    merged = np.flatnonzero(sel & (mean <= TAIL_CLUSTERS))
-    if merged.size:
-        sel &= s <= s[merged[0]]
-    if sel.sum() < 3:
-        return out | {"depth": 0.0, "depth_err": 0.0, "s_end": float(s[sel][-1]) if sel.any() else nan}
-    s_w = s[sel]
 
     def hump(idx):
-        return rate_valley(s_w, -deriv[idx][:, sel].mean(axis=0) / counts[idx][:, sel].mean(axis=0))
+        mean = counts[idx].mean(axis=0)
+        tail = max(TAIL_CLUSTERS, tail_fraction * float(mean[0]))
+        sel, s_end = window.copy(), float(s[window][-1])
+        merged = np.flatnonzero(window & (mean <= tail))
+        if merged.size:
+            i = merged[0]
+            sel &= s <= s[i]
+            if i > 0 and mean[i - 1] > tail:  # where <N_c> crosses the tail count, interpolated
+                s_end = float(s[i - 1] + (s[i] - s[i - 1]) * (mean[i - 1] - tail) / (mean[i - 1] - mean[i]))
+            else:
+                s_end = float(s[i])
+        if sel.sum() < 3:
+            return {"depth": 0.0, "s_dip": math.nan, "s_h": math.nan, "s_end": s_end}
+        s_w = s[sel]
+        found = rate_valley(s_w, -deriv[idx][:, sel].mean(axis=0) / counts[idx][:, sel].mean(axis=0))
+        if found["s_h"] >= s_w[-1]:  # the hump runs to the end of the decay: it ends at s_end
+            found["s_h"] = s_end
+        return found | {"s_end": s_end}
 
-    found = hump(np.arange(counts.shape[0]))
-    out.update(found, s_end=float(s_w[-1]))
+    out.update(hump(np.arange(counts.shape[0])))
     if counts.shape[0] < 2:
         return out
     rng = np.random.default_rng(seed)

@@ -49,6 +49,9 @@ class Settings:
     bootstrap_seed: int = _f(1, "seed of the bootstraps")
     hump_s_min: float = _f(0.05, "lower end of the s* window of the hump search (h*)")
     hump_s_max: float = _f(2.5, "upper end of the s* window of the hump search (h*)")
+    hump_tail_fraction: float = _f(
+        0.01, "the hump search ends where <N_c> falls to this fraction of the vertices (or to 2)"
+    )
     hump_min_depth: float = _f(
         0.5, "a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
     )
@@ -97,5 +100,7 @@ class Settings:
             raise UserError(
                 "claims.bootstrap_samples and claims.min_snapshots must be >= 2, claims.bootstrap_block >= 1"
             )
+        if not 0 <= self.hump_tail_fraction < 1:
+            raise UserError(f"claims.hump_tail_fraction must be in [0, 1), got {self.hump_tail_fraction}")
         if self.hump_min_depth >= 1:
             raise UserError(f"claims.hump_min_depth must be below 1, got {self.hump_min_depth}")
