@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import io
+import json
 import math
 import sys
 from pathlib import Path
@@ -35,7 +36,7 @@ sys.path.insert(0, str(ROOT))
 
 from forcespace.rheology.averages import block_average  # noqa: E402
 from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
-from forcespace.simulate.params import ModelParameters, RunParameters  # noqa: E402
+from forcespace.simulate.params import ModelParameters, RunParameters, from_dict  # noqa: E402
 from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
 from forcespace.simulate.stress import LFDEM_PARTS, snapshot_lfdem_stress  # noqa: E402
 
@@ -79,13 +80,14 @@ def analyse(path: Path, transient: float = 2.0) -> dict:
     a = block_average(ds["max_overlap"].values[keep])
     row["max_overlap"] = (a.mean, a.err, float(ds["max_overlap"].values[keep].max()))
     radius = ds["radius"].values
+    model = from_dict(json.loads(ds.attrs["parameters"])).model  # the run's model, its kn from attrs
     parts = {p: [] for p in LFDEM_PARTS}
     z = []
     for k in range(ds.sizes["snapshot"]):
         s = snapshot(ds, k)
         if s.strain < transient - 1e-9:
             continue
-        res = snapshot_lfdem_stress(s, radius, sigma, ModelParameters())
+        res = snapshot_lfdem_stress(s, radius, sigma, model, kn=float(ds.attrs["kn"]))
         for p in LFDEM_PARTS:
             parts[p].append(res["lfdem"][p][1] / sigma * 100)
         z.append(2 * int(np.sum(s.contact_state > 0)) / radius.size)

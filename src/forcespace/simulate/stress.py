@@ -39,6 +39,7 @@ V_dash). The four parts add up to the same total stress.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -251,7 +252,7 @@ def lfdem_stress_parts(system, ev) -> dict:
     return parts
 
 
-def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver="auto") -> dict:
+def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver="auto", kn=None) -> dict:
     """LF_DEM's stress groups (and ours) of a stored configuration: a sim.nc Snapshot (ours, or an
     LF_DEM import) re-evaluated explicitly under the imposed stress `sigma` (sigma0).
 
@@ -259,11 +260,14 @@ def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver="auto") -> dic
     the contact forces are those stored: for a run with implicit springs they include the step's
     increment, and the explicit evaluation then has that step's velocities and shear rate (its
     right-hand side holds the whole contact force). Returns {"lfdem": lfdem_stress_parts, "ours":
-    {hydro, repulsive, contact}, "shear_rate", "velocity" (N, 3 non-affine)}."""
+    {hydro, repulsive, contact}, "shear_rate", "velocity" (N, 3 non-affine)}. `kn`: the run's normal
+    stiffness (sim.nc attribute kn) where the model's rule does not give it from sigma (tuned)."""
     from forcespace.simulate.integrator import System
     from forcespace.simulate.params import IntegratorParameters, ModelParameters, kn_of
 
     model = model or ModelParameters()
+    if kn is not None:
+        model = dataclasses.replace(model, contact_stiffness="fixed", kn=float(kn))
     radius = np.asarray(radius, float)
     pos = np.array(snap.position, float)
     system = System(radius, snap.box, sigma, model, IntegratorParameters(solver=solver))
