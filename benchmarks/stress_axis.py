@@ -60,12 +60,13 @@ def main(argv=None) -> int:
         row("paper's procedure: phi 0.76, paper's alphas", phi[at], sigma[at], eta[at], err[at], PAPER_ALPHAS)
     )
     lines.append(row("paper's alphas, every phi", phi, sigma, eta, err, PAPER_ALPHAS))
-    for c in (2.0, 2.27, 2.5, 2.8):
+    for c in (2.0, 2.27, 2.5, 2.8, 3.0):
         s, e, de = sigma / c, 1 + (eta - 1) / c, err / c
         lines.append(row(f"particle stress / {c}: all free", phi, s, e, de))
         lines.append(
             row(f"particle stress / {c}: paper's procedure", phi[at], s[at], e[at], de[at], PAPER_ALPHAS)
         )
+        lines.append(row(f"particle stress / {c}: paper's alphas, every phi", phi, s, e, de, PAPER_ALPHAS))
     print("\n".join(lines))
     return 0
 
