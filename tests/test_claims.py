@@ -861,3 +861,13 @@ def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
     assert a1.verdict == REPRODUCED  # the model thickens more steeply at higher phi
     (b1,) = claim_b(inp, CFG)
     assert b1.verdict != REPRODUCED and "jammed" in b1.note
+
+
+def test_fig7_draws_a_jammed_run_marked(tmp_path):
+    """Fig. 7 with a jammed state: drawn (grey, dashed, labelled), the figure is written."""
+    from forcespace.clusters.plot import plot_clusters_force
+
+    inp = _cluster_inputs(sigmas=(2,))
+    paths = [_write(ds, tmp_path / f"c{k}.nc") for k, (ds, _) in enumerate(inp.clusters.values())]
+    out = plot_clusters_force(paths, [tmp_path / "fig07.png"], [0.76, 0.8], jammed={(0.8, 2.0)})
+    assert out[0].stat().st_size > 1000

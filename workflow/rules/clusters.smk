@@ -63,7 +63,8 @@ rule figure_clusters_real:
 
 rule figure_clusters_force:
     input:
-        expand("results/clusters/{key}.nc", key=CLUSTER_FIGURE_KEYS),
+        clusters=expand("results/clusters/{key}.nc", key=CLUSTER_FIGURE_KEYS),
+        flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
             figure("fig07_clusters_force"),

@@ -3,7 +3,11 @@
 from _common import logged
 
 from forcespace.clusters.plot import plot_clusters_force
+from forcespace.potential.plot import jammed_states
+from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
-    for path in plot_clusters_force(list(snakemake.input), list(snakemake.output), snakemake.params.phis):
+    jammed = jammed_states(read_flowcurve(snakemake.input.flowcurve))
+    clusters = list(snakemake.input.clusters)
+    for path in plot_clusters_force(clusters, list(snakemake.output), snakemake.params.phis, jammed):
         print(f"figure_clusters_force: wrote {path}")

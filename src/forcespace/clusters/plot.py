@@ -73,23 +73,26 @@ def plot_clusters_real(paths, out, phis):
     return save(fig, out)
 
 
-def plot_clusters_force(paths, out, phis):
-    """Fig. 7: N_c(s*) (left) and -dN_c/ds* (right, Gaussian-smoothed as stated) per phi (rows)."""
+def plot_clusters_force(paths, out, phis, jammed=()):
+    """Fig. 7: N_c(s*) (left) and -dN_c/ds* (right, Gaussian-smoothed as stated) per phi (rows). A
+    run in `jammed` ((phi, sigma) pairs, 6 decimals) is its single final snapshot, no steady state:
+    drawn grey and dashed, and labelled so."""
+    jammed = set(jammed)
     groups = _by_phi(paths, phis)
     fig, axes = figure(6.4, 2.5 * len(groups), nrows=len(groups), ncols=2, squeeze=False)
     for row, (phi, sets) in zip(axes, groups.items(), strict=True):
         for k, ds in enumerate(sets):
-            c = COLORS[k % len(COLORS)]
+            jam = (round(float(ds.attrs["phi"]), 6), round(float(ds.attrs["sigma"]), 6)) in jammed
+            c = "0.55" if jam else COLORS[k % len(COLORS)]
+            label = _label(ds) + (" jammed run, final snapshot" if jam else "")
             s = ds["s_force"].values
-            _band(row[0], s, ds["n_clusters_force"].values, ds["n_clusters_force_err"].values, c, _label(ds))
+            _band(row[0], s, ds["n_clusters_force"].values, ds["n_clusters_force_err"].values, c, label)
             _band(
-                row[1],
-                s,
-                -ds["dn_clusters_force_ds"].values,
-                ds["dn_clusters_force_ds_err"].values,
-                c,
-                _label(ds),
+                row[1], s, -ds["dn_clusters_force_ds"].values, ds["dn_clusters_force_ds_err"].values, c, label
             )
+            if jam:
+                for ax in row:
+                    ax.lines[-1].set_linestyle("--")
         row[0].set_yscale("log")
         row[1].set_yscale("log")
         xs = [d["s_force"].values for d in sets]
