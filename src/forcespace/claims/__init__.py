@@ -2,7 +2,9 @@
 verdict per claim (docs/claims.md).
 
 - `statistics`: the claim statistics as small functions on arrays (non-Gaussianity, weighted lines,
-  curve distances, the force-space plateau, the V* shoulder, MD label changes);
+  relative differences, window means of V* - V*_null, systematic errors, clustering temperatures);
+- `curves`: claims c and d from each snapshot's MST lengths, with block-bootstrap errors over
+  snapshots (integrated distance over its noise floor, the dip and hump of -d ln N_c/ds*);
 - `verdict`: rows, the interval test against a threshold and the three verdicts;
 - `inputs`: reading and validating the workflow's files, grouped by state point;
 - `settings`: the tests' thresholds (the config's `claims` section);
