@@ -24,6 +24,21 @@ include: "workflow/rules/md.smk"
 include: "workflow/rules/claims.smk"
 
 
+# figures are seconds of plotting: on a cluster they run on the submitting host, not in the queue
+localrules:
+    all,
+    figure_flow_curve,
+    figure_state_diagram,
+    figure_shear_rate_pdf,
+    figure_force_tiling,
+    figure_clusters_real,
+    figure_clusters_force,
+    figure_coarse_graining,
+    figure_potential,
+    figure_fourier,
+    figure_md_state,
+
+
 rule all:
     default_target: True
     input:

@@ -70,6 +70,7 @@ def jobs_of(wd: Path) -> list[str]:
 
 @pytest.mark.slow
 @pytest.mark.workflow
+@pytest.mark.timeout(3600)  # a guard: 10-15 min measured on a loaded 2-core machine
 def test_smoke_sweep_on_slurm(tmp_path, slurm):
     wd = copy_workflow(tmp_path)
     result = snakemake(
@@ -86,10 +87,16 @@ def test_smoke_sweep_on_slurm(tmp_path, slurm):
     completed = [line for line in jobs_of(wd) if "JobState=COMPLETED" in line]
     simulations = [line for line in completed if "Comment=rule_simulate_" in line]
     assert len(simulations) == len(sims), "\n".join(jobs_of(wd))[-3000:]
+    # a state point's analysis chain went as one group job; figures ran on the submitting host
+    comments = [field for line in jobs_of(wd) for field in line.split() if field.startswith("Comment=")]
+    assert sum("analysis" in c for c in comments) == len(sims), comments
+    assert not any("figure" in c for c in comments), comments
+    assert sorted(Path(wd, "results", "figures").glob("*.png")), "no figure was drawn"
 
 
 @pytest.mark.slow
 @pytest.mark.workflow
+@pytest.mark.timeout(3600)  # a guard: 4-5 min measured on a loaded 2-core machine
 def test_timed_out_simulation_resumes_on_slurm(tmp_path, slurm):
     """A simulation killed at its SLURM time limit (1 minute) resumes from its checkpoint when the
     workflow is run again, and ends equal to an uninterrupted run value for value.
