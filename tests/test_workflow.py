@@ -35,13 +35,15 @@ def test_mistyped_key_is_rejected(tmp_path):
 def smoke(tmp_path_factory):
     """The CI grid run once, end to end, in a copy of the workflow."""
     wd = copy_workflow(tmp_path_factory.mktemp("smoke"))
-    result = snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=1500)
+    # a guard, several times the need: 3-4 min alone on 2 cores, 10-15 min on a loaded machine
+    result = snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", timeout=3600)
     assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
     return wd
 
 
 @pytest.mark.workflow
 @pytest.mark.slow
+@pytest.mark.timeout(3600)  # the first test to use `smoke` waits for the sweep
 def test_smoke_sweep_figures_and_report(smoke):
     figures = sorted((smoke / "results" / "figures").glob("*.png"))
     stems = {p.stem.split("_")[0] for p in figures}
@@ -79,6 +81,7 @@ RERUN = [
 @pytest.mark.workflow
 @pytest.mark.slow
 @pytest.mark.parametrize("output", RERUN)
+@pytest.mark.timeout(3600)  # the first test to use `smoke` waits for the sweep
 def test_output_reruns_alone_from_its_command(smoke, output):
     import json
 
