@@ -180,6 +180,8 @@ class _Files(list):
     """snakemake.input / output / log: any name or index is a placeholder path."""
 
     def __getattr__(self, name):
+        if name == "lower":  # the lower-stress runs of a step-up start: none at the lowest stress
+            return []
         return (
             [f"{name}_a.nc", f"{name}_b.nc"]
             if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow")

@@ -232,17 +232,19 @@ def test_stale_checkpoint_of_other_parameters_is_ignored(tmp_path):
     ckpt = tmp_path / "run.ckpt.nc"
     args = BASE + ["--checkpoint", str(ckpt), "--checkpoint-minutes", "0.0001", "--resume"]
     # a killed run at sigma 2 would leave its checkpoint; emulate with a finished run's file
+    from forcespace.simulate.checkpoint import RunState, save_checkpoint
     from forcespace.simulate.initial import random_configuration
     from forcespace.simulate.integrator import Timers
     from forcespace.simulate.params import RunParameters
-    from forcespace.simulate.run import _Run, _save_checkpoint
+    from forcespace.simulate.run import _dataset
 
     radius, box, pos = random_configuration(150, 0.78, 1)
-    run = _Run(RunParameters(n=150, sigma=7.0), radius, box, pos, 0.0)
+    run = RunState(RunParameters(n=150, sigma=7.0), radius, box, pos, 0.0)
     run.state["spring"] = np.zeros(0)
     run.pi = run.pj = np.zeros(0, np.int64)
     run.na_disp = np.zeros((150, 2))
-    _save_checkpoint(run, ckpt, Timers(), "superlu", "test")
+    ds = _dataset(run, {"jammed": 0, "stop_reason": "checkpoint"}, "test", Timers(), "superlu", 0.0)
+    save_checkpoint(run, ds, ckpt, 0.0)
     out = tmp_path / "sim.nc"
     assert main(args + ["--out", str(out)]) == 0
     assert read_sim(out).attrs["sigma"] == 2

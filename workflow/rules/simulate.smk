@@ -1,7 +1,26 @@
 # Stress-controlled 2D suspension simulations, one per (phi, sigma) state point.
 
 
+if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_overlap"]:
+    raise ValueError(
+        f"config simulate.overlap_target = {SIM['overlap_target']} must lie below "
+        f"simulate.max_overlap = {SIM['max_overlap']} (a): the overlap guard stops a run first"
+    )
+
+
+def lower_stress_runs(wildcards):
+    """start step_up: the runs at the same phi (and seed) and every lower stress of the grid; the
+    highest of them that flowed starts this one (a dependency, so every scheduler runs the stresses
+    of a phi in order). start random: none."""
+    if SIM["start"] != "step_up":
+        return []
+    below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
+    return [f"results/sim/phi{wildcards.phi}_sigma{fmt(s)}.nc" for s in below]
+
+
 rule simulate:
+    input:
+        lower=lower_stress_runs,
     output:
         "results/sim/phi{phi}_sigma{sigma}.nc",
     log:

@@ -53,6 +53,15 @@ properties:
         type: integer
         minimum: 0
         default: 1
+      start:
+        description: >-
+          Initial state of each run; random (a random configuration from the seed) or step_up (the
+          final snapshot of the highest lower stress of the grid at the same phi and seed whose run
+          flowed, random when none did: a Snakemake dependency, so the stresses of a phi run in
+          order; sim.nc records the file as initial_file and the command as --initial).
+        type: string
+        enum: [random, step_up]
+        default: random
       max_wall_minutes:
         description: "Wall-time safety net of one run (not a cost setting: set the cost through strain, n_particles and the grid). A run that reaches it stops cleanly, says so loudly in its log and is flagged truncated (never jammed: jammed means the shear rate collapsed); downstream stages use the strain it has."
         type: number
@@ -108,16 +117,36 @@ properties:
       contact_stiffness:
         description: >-
           Normal spring constant of the contacts; scaled with the imposed stress, kn = kn_per_sigma
-          sigma/sigma0 (overlaps independent of the stress), or fixed, kn = kn at every stress (LF_DEM
-          offers both; docs/contact_model.md compares them at phi = 0.80).
+          sigma/sigma0 (overlaps independent of the stress), fixed, kn = kn at every stress (LF_DEM
+          offers both; docs/contact_model.md compares them at phi = 0.80), or tuned (the paper's
+          rule): from kn_per_sigma sigma/sigma0, kn adapts during the transient so that the
+          production's largest overlap approaches overlap_target, and is frozen for the production
+          strain (docs/contact_model.md "The tuned rule"; sim.nc and flowcurve.nc record the kn and
+          the production's largest and mean overlap).
         type: string
-        enum: [scaled, fixed]
+        enum: [scaled, fixed, tuned]
         default: scaled
       kn_per_sigma:
-        description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled.
+        description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled, and the value the tuned rule starts from.
         type: number
         exclusiveMinimum: 0
         default: 200.0
+      overlap_target:
+        description: >-
+          The production's largest overlap (a) the tuned rule aims at (the paper keeps overlaps
+          below 0.03 a); with the tuned rule it must lie below max_overlap, checked before any output
+          is written.
+        type: number
+        exclusiveMinimum: 0
+        default: 0.03
+      overlap_tolerance:
+        description: >-
+          A run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
+          flagged (sim.nc overlap_above_target, flowcurve.nc status bit 16), whatever its stiffness
+          rule; it stays flowing.
+        type: number
+        minimum: 0
+        default: 0.2
       kn:
         description: Normal spring constant (F0/a) at every stress, used when contact_stiffness is fixed.
         type: number

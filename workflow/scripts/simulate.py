@@ -13,6 +13,8 @@ for key, flag in (
     ("jam_viscosity", "--jam-viscosity"),
     ("contact_stiffness", "--contact-stiffness"),
     ("kn_per_sigma", "--kn-per-sigma"),
+    ("overlap_target", "--overlap-target"),
+    ("overlap_tolerance", "--overlap-tolerance"),
     ("kn", "--kn"),
     ("kt_ratio", "--kt-ratio"),
     ("mu", "--mu"),
@@ -23,6 +25,13 @@ for key, flag in (
 if sim.get("repulsion_scaled", True) is False:
     extra.append("--repulsion-unscaled")
 with logged(snakemake):
+    if sim.get("start") == "step_up":  # the rule's input: the runs at the lower stresses of this phi
+        from forcespace.simulate.initial_file import step_up_source
+
+        source = step_up_source(snakemake.input.lower)
+        print(f"step-up start: {source or 'no lower stress flowed, random configuration'}", flush=True)
+        if source is not None:
+            extra += ["--initial", source, "--initial-snapshot", -1]
     run_stage(
         [
             "simulate",

@@ -32,7 +32,13 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simulate.simfile import LATER_TIMESERIES, TIMESERIES, fill_later_timeseries, run_flags
+from forcespace.simulate.simfile import (
+    LATER_TIMESERIES,
+    TIMESERIES,
+    contact_summary,
+    fill_later_timeseries,
+    run_flags,
+)
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -44,8 +50,18 @@ AVERAGED = {
 }
 
 STATUS_OK, STATUS_JAMMED, STATUS_FEW_SAMPLES, STATUS_NONFINITE, STATUS_TRUNCATED = 0, 1, 2, 4, 8
-STATUS_MASKS = [1, 2, 4, 8]
-STATUS_MEANINGS = "jammed too_few_samples non_finite_samples truncated"
+#: the production's largest overlap exceeds the contact model's target (sim.nc overlap_above_target):
+#: a flag beside the run state, which it leaves as it is
+STATUS_OVERLAP = 16
+STATUS_MASKS = [1, 2, 4, 8, 16]
+STATUS_MEANINGS = "jammed too_few_samples non_finite_samples truncated overlap_above_target"
+
+#: the run's contact stiffness and production overlaps, copied from sim.nc: name -> (units, long name)
+CONTACT = {
+    "kn": ("F0/a", "normal spring constant of the production part (tuned: the frozen value)"),
+    "production_max_overlap": ("a", "largest overlap after the simulation's transient"),
+    "production_mean_overlap": ("a", "mean overlap of the pairs in contact after the simulation's transient"),
+}
 
 #: the one state of a point, from its status bits in this order of precedence
 RUN_STATES = ("flowing", "jammed", "truncated", "too_few_samples", "non_finite")
@@ -143,6 +159,9 @@ def state_point_averages(
     status = (STATUS_JAMMED if jammed else STATUS_OK) | (STATUS_TRUNCATED if truncated else STATUS_OK)
     out = {"phi": phi, "sigma": sigma, "n_samples": n, "status": status}
     out["stop_reason"] = str(ds.attrs.get("stop_reason", ""))
+    contact = contact_summary(ds.attrs)
+    out.update({name: contact[name] for name in CONTACT})
+    out["status"] |= STATUS_OVERLAP if contact["overlap_above_target"] else STATUS_OK
     out["sampled_strain"] = float(series["strain"][-1] - series["strain"][0]) if n > 1 else 0.0
     finite = n > 0 and all(np.all(np.isfinite(series[k])) for k in (*AVERAGED, "time"))
     nan_result = {name: math.nan for name in AVERAGED} | {f"{name}_err": math.nan for name in AVERAGED}
@@ -222,6 +241,8 @@ def build_flowcurve_dataset(
             col[f"{name}_err"],
             {"units": units, "long_name": "block standard error"},
         )
+    for name, (units, long_name) in CONTACT.items():
+        data[name] = (dims, col[name], {"units": units, "long_name": long_name})
     data["n_samples"] = (dims, col["n_samples"].astype(np.int64), {"units": "1", "long_name": "samples used"})
     data["sampled_strain"] = (
         dims,

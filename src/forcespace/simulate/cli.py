@@ -12,7 +12,7 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.simulate.lfdem_conf import import_conf
 from forcespace.simulate.lfdem_import import import_lfdem
-from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
+from forcespace.simulate.params import STIFFNESS_RULES, IntegratorParameters, ModelParameters, RunParameters
 
 
 def add_simulate_arguments(parser) -> None:
@@ -62,12 +62,41 @@ def add_simulate_arguments(parser) -> None:
     )
     grp.add_argument(
         "--contact-stiffness",
-        choices=("scaled", "fixed"),
+        choices=STIFFNESS_RULES,
         default=m.contact_stiffness,
-        help="kn scaled with the stress (--kn-per-sigma) or fixed (--kn) (default %(default)s)",
+        help="kn scaled with the stress (--kn-per-sigma), fixed (--kn), or tuned in the transient so that "
+        "the production's largest overlap approaches --overlap-target, from the scaled kn "
+        "(docs/contact_model.md; default %(default)s)",
     )
     grp.add_argument(
-        "--kn-per-sigma", type=float, default=m.kn_per_sigma, help="scaled: kn = this * sigma (F0/a)"
+        "--kn-per-sigma",
+        type=float,
+        default=m.kn_per_sigma,
+        help="scaled: kn = this * sigma (F0/a); tuned: the kn it starts from",
+    )
+    grp.add_argument(
+        "--overlap-target",
+        type=float,
+        default=m.overlap_target,
+        help="tuned: the production's largest overlap to aim at (a), in (0, --max-overlap)",
+    )
+    grp.add_argument(
+        "--overlap-tolerance",
+        type=float,
+        default=m.overlap_tolerance,
+        help="flag a run whose production largest overlap exceeds (1 + this) * --overlap-target",
+    )
+    grp.add_argument(
+        "--kn-start-strain", type=float, default=m.kn_start_strain, help="tuned: strain the adaptation starts"
+    )
+    grp.add_argument(
+        "--kn-memory-strain", type=float, default=m.kn_memory_strain, help="tuned: relaxation strain of kn"
+    )
+    grp.add_argument(
+        "--kn-window-strain",
+        type=float,
+        default=m.kn_window_strain,
+        help="tuned: trailing strain of the overlap statistics",
     )
     grp.add_argument("--kn", type=float, default=m.kn, help="fixed: kn at every stress (F0/a)")
     grp.add_argument("--kt-ratio", type=float, default=m.kt_ratio, help="kt / kn")
@@ -112,6 +141,11 @@ def params_from_args(args) -> RunParameters:
         contact_stiffness=args.contact_stiffness,
         kn_per_sigma=args.kn_per_sigma,
         kn=args.kn,
+        overlap_target=args.overlap_target,
+        overlap_tolerance=args.overlap_tolerance,
+        kn_start_strain=args.kn_start_strain,
+        kn_memory_strain=args.kn_memory_strain,
+        kn_window_strain=args.kn_window_strain,
         kt_ratio=args.kt_ratio,
         mu=args.mu,
     )

@@ -118,3 +118,26 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
         )
     params.validate()
     return conf.as_initial(), attrs
+
+
+def step_up_source(paths) -> str | None:
+    """The step-up start of a run (config simulate.start: step_up): of the sim.nc files of the lower
+    stresses at the same phi and seed, the one at the highest stress whose run did not jam (its
+    final snapshot is a flowing state; a truncated run still flowed); None when there is none."""
+    import xarray as xr
+
+    from forcespace.simulate.simfile import run_flags
+
+    flowing = []
+    for path in [paths] if isinstance(paths, str) else list(paths):
+        try:
+            with xr.open_dataset(path) as ds:
+                attrs = dict(ds.attrs)
+        except (OSError, ValueError) as err:
+            raise UserError(f"step-up start {path}: not a readable sim.nc ({err})") from err
+        for key in ("sigma", "jammed"):
+            if key not in attrs:
+                raise UserError(f"step-up start {path}: sim.nc attribute {key!r} is missing")
+        if not run_flags(attrs)[0]:
+            flowing.append((float(attrs["sigma"]), str(path)))
+    return max(flowing)[1] if flowing else None

@@ -154,6 +154,11 @@ class System:
         self.pi = self.pj = None
         self._k_factored = None  # tangential stiffness inside the last factorised matrix
 
+    def set_stiffness(self, kn: float) -> None:
+        """Normal spring constant kn (F0/a), and kt = kt_ratio kn (the tuned rule changes them)."""
+        self.kn = float(kn)
+        self.kt = self.model.kt_ratio * self.kn
+
     # ------------------------------------------------------------------ neighbour list
     def rebuild(self, pos, shift, spring=None):
         """New Verlet list; springs of persisting pairs are carried over. Returns the new springs."""

@@ -12,6 +12,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
+STIFFNESS_RULES = ("scaled", "fixed", "tuned")
+
 
 @dataclass
 class ModelParameters:
@@ -34,11 +36,23 @@ class ModelParameters:
     #: LF_DEM's F0 * a_i a_j / (a_i + a_j) amplitude (True) or the paper's unscaled F0 (False)
     repulsion_scaled: bool = True
     #: normal spring constant kn (F0/a): "scaled" with the imposed stress, kn = kn_per_sigma *
-    #: sigma/sigma0 (overlaps independent of the stress), or "fixed", kn = `kn` at every stress
-    #: (LF_DEM offers both; docs/contact_model.md compares them at phi = 0.80)
+    #: sigma/sigma0 (overlaps independent of the stress), "fixed", kn = `kn` at every stress
+    #: (LF_DEM offers both; docs/contact_model.md compares them at phi = 0.80), or "tuned": from
+    #: kn_per_sigma sigma, kn adapts during the transient so that the largest overlap approaches
+    #: overlap_target, and is frozen for the production strain (the paper's rule; simulate.stiffness)
     contact_stiffness: str = "scaled"
     kn_per_sigma: float = 200.0
     kn: float = 10000.0
+    #: the tuned rule's target of the production's largest overlap (a; the paper keeps overlaps
+    #: below 0.03 a), the strain it starts adapting at (LF_DEM's start_adjust), the relaxation
+    #: strain of kn (LF_DEM's memory_strain_k) and the trailing strain of the overlap statistics
+    overlap_target: float = 0.03
+    kn_start_strain: float = 0.2
+    kn_memory_strain: float = 0.02
+    kn_window_strain: float = 0.4
+    #: a run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
+    #: flagged (sim.nc `overlap_above_target`), whatever its stiffness rule
+    overlap_tolerance: float = 0.2
     #: kt = kt_ratio * kn
     kt_ratio: float = 0.5
     #: Coulomb friction coefficient
@@ -57,9 +71,10 @@ class ModelParameters:
             raise UserError(
                 f"{where}: rotation_stresslet must be 'YH' or 'YM', got {self.rotation_stresslet!r}"
             )
-        if self.contact_stiffness not in ("scaled", "fixed"):
+        if self.contact_stiffness not in STIFFNESS_RULES:
             raise UserError(
-                f"{where}: contact_stiffness must be 'scaled' or 'fixed', got {self.contact_stiffness!r}"
+                f"{where}: contact_stiffness must be one of {', '.join(STIFFNESS_RULES)}, "
+                f"got {self.contact_stiffness!r}"
             )
         for name in (
             "lub_regularization",
@@ -68,10 +83,13 @@ class ModelParameters:
             "kn_per_sigma",
             "kn",
             "size_ratio",
+            "overlap_target",
+            "kn_memory_strain",
+            "kn_window_strain",
         ):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("kt_ratio", "mu"):
+        for name in ("kt_ratio", "mu", "kn_start_strain", "overlap_tolerance"):
             if not getattr(self, name) >= 0:
                 raise UserError(f"{where}: {name} must be >= 0, got {getattr(self, name)!r}")
 
@@ -171,18 +189,30 @@ class RunParameters:
             )
         self.model.validate()
         self.integrator.validate()
+        m, guard = self.model, self.integrator.blowup_overlap
+        if m.contact_stiffness == "tuned" and not m.overlap_target < guard:
+            raise UserError(
+                f"overlap_target must be > 0 and below max_overlap = {guard:g} a (the overlap guard), "
+                f"got {m.overlap_target!r}"
+            )
+        if m.contact_stiffness == "tuned" and not self.transient_strain > m.kn_start_strain:
+            raise UserError(
+                f"contact_stiffness tuned adapts kn from kn_start_strain = {m.kn_start_strain:g} to the "
+                f"end of the transient: transient_strain must exceed it, got {self.transient_strain!r}"
+            )
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)
 
 
 def kn_of(model: ModelParameters, sigma: float) -> float:
-    """Normal spring constant kn (F0/a) at imposed stress sigma (sigma0)."""
+    """Normal spring constant kn (F0/a) at imposed stress sigma (sigma0); for the tuned rule the
+    value it starts adapting from (the scaled one)."""
     if model.contact_stiffness == "fixed":
         return model.kn
-    if model.contact_stiffness == "scaled":
+    if model.contact_stiffness in ("scaled", "tuned"):
         return model.kn_per_sigma * sigma
-    raise ValueError(f"contact_stiffness must be 'scaled' or 'fixed', got {model.contact_stiffness!r}")
+    raise ValueError(f"contact_stiffness must be one of {STIFFNESS_RULES}, got {model.contact_stiffness!r}")
 
 
 def from_dict(d: dict) -> RunParameters:

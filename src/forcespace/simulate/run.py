@@ -14,7 +14,6 @@ wall-time / step budget. `jammed` = 1 is physics only (the shear rate collapsed)
 from __future__ import annotations
 
 import contextlib
-import json
 import math
 import os
 import signal
@@ -27,10 +26,12 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
+from forcespace.simulate.checkpoint import RESUME_MAY_CHANGE, RunState, load_checkpoint, save_checkpoint  # noqa: F401
 from forcespace.simulate.initial import box_side, random_configuration
 from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
-from forcespace.simulate.params import RunParameters, from_dict, kn_of
-from forcespace.simulate.simfile import BUDGET_STOPS, TIMESERIES, Snapshot, build_sim_dataset, snapshot
+from forcespace.simulate.params import RunParameters, kn_of
+from forcespace.simulate.simfile import BUDGET_STOPS, Snapshot, build_sim_dataset
+from forcespace.simulate.stiffness import adapted_kn, overlap_above_target, production_overlaps, tuning
 from forcespace.simulate.stress import lubrication_pair_forces
 
 
@@ -93,7 +94,7 @@ def check_box(box, params: RunParameters, n: int) -> None:
         )
 
 
-def _record(ts, strain, tval, ev: Evaluation, area):
+def _record(ts, strain, tval, ev: Evaluation, kn):
     tot, hyd, rep, con = ev.stress_tensor()
     g = ev.shear_rate
     ni = int(ev.interacting.sum())
@@ -113,6 +114,7 @@ def _record(ts, strain, tval, ev: Evaluation, area):
         "max_overlap": max(0.0, -float(ev.gap[ev.interacting].min())) if ni else 0.0,
         # over the pairs in contact (state > 0); 0 when there is none
         "mean_overlap": -float(ev.gap[ev.state > 0].mean()) if nc else 0.0,
+        "kn": kn,
     }
     for k, v in row.items():
         ts[k].append(float(v))
@@ -174,36 +176,7 @@ def _check_blowup(system: System, state, step, ev: Evaluation):
         )
 
 
-class _Run:
-    """Mutable state of one run (what a checkpoint stores)."""
-
-    def __init__(self, params: RunParameters, radius, box, pos, shift):
-        self.params = params
-        self.radius, self.box = radius, np.asarray(box, float)
-        self.state = {
-            "pos": np.array(pos, float),
-            "shift": float(shift),
-            "strain": 0.0,
-            "time": 0.0,
-            "spring": None,
-            "dt_next": 0.0,
-        }
-        self.ts = {k: [] for k in TIMESERIES}
-        self.snapshots: list[Snapshot] = []
-        self.next_sample = 0.0
-        self.next_snapshot = params.transient_strain
-        self.steps = 0
-        self.window = np.zeros((max(params.integrator.jam_window, 1), 2))  # (dt, dstrain) ring buffer
-        self.pi = self.pj = None
-        self.na_disp = None
-        self.strain_since = 0.0
-        self.extra_attrs: dict = {}  # e.g. where the initial state came from (simulate's initial_attrs)
-        # cost before a resume (checkpointed), so that a resumed run reports its whole cost
-        self.wall_before = 0.0
-        self.wall_start = time.perf_counter()
-
-
-def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
+def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall):
     p = run.params
     att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **run.extra_attrs}
     att.update(attrs)
@@ -211,9 +184,15 @@ def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
     att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
     # netCDF has no null: an unset budget is "none"
     att.update({f"integrator_{k}": ("none" if v is None else v) for k, v in vars(p.integrator).items()})
+    largest, mean = production_overlaps(run.ts, p.transient_strain)
     att.update(
-        kn=kn_of(m, p.sigma),
-        kt=m.kt_ratio * kn_of(m, p.sigma),
+        # the stiffness the production part ran with (the tuned rule's frozen kn) and its start
+        kn=run.kn,
+        kt=m.kt_ratio * run.kn,
+        kn_initial=kn_of(m, p.sigma),
+        production_max_overlap=largest,
+        production_mean_overlap=mean,
+        overlap_above_target=overlap_above_target(m, largest),
         solver=solver_name,
         repulsion_form=(
             "F0 a_i a_j/(a_i+a_j) exp(-h/lambda) (LF_DEM)"
@@ -227,73 +206,6 @@ def _dataset(run: _Run, attrs, history, timers: Timers, solver_name, wall):
     )
     att.update({f"timing_{ph}": timers[ph] for ph in PHASES})
     return build_sim_dataset(run.ts, run.snapshots, run.radius, att, p.to_dict(), p.seed, history)
-
-
-def _save_checkpoint(run: _Run, path, timers, solver_name, history):
-    wall = run.wall_before + time.perf_counter() - run.wall_start  # timers hold the time before too
-    ds = _dataset(run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, solver_name, wall)
-    st = run.state
-    ds["ckpt_position"] = xr.Variable(("particle", "xy"), st["pos"], {"units": "a"})
-    ds["ckpt_pair_i"] = xr.Variable(("ckpt_pair",), run.pi, {"units": "1"})
-    ds["ckpt_pair_j"] = xr.Variable(("ckpt_pair",), run.pj, {"units": "1"})
-    ds["ckpt_spring"] = xr.Variable(("ckpt_pair",), st["spring"], {"units": "a"})
-    ds["ckpt_na_disp"] = xr.Variable(("particle", "xy"), run.na_disp, {"units": "a"})
-    ds["ckpt_window"] = xr.Variable(("ckpt_window", "ckpt_col"), run.window, {"units": "1"})
-    ds["ckpt_box"] = xr.Variable(("xy",), run.box, {"units": "a"})
-    ds.attrs.update(
-        ckpt_shift=st["shift"],
-        ckpt_strain=st["strain"],
-        ckpt_time=st["time"],
-        ckpt_dt_next=float(st.get("dt_next") or 0.0),
-        ckpt_next_sample=run.next_sample,
-        ckpt_next_snapshot=run.next_snapshot,
-        ckpt_steps=run.steps,
-        ckpt_strain_since=run.strain_since,
-        ckpt_wall_seconds=wall,
-        ckpt_params=json.dumps(run.params.to_dict(), sort_keys=True),
-    )
-    write_dataset(ds, path)
-
-
-#: run control a resume may change: the strain target (an interrupted run extended or cut short
-#: before its checkpoint) and the budgets; none of them changes the trajectory up to the target
-RESUME_MAY_CHANGE = ("strain", "max_wall_minutes", "checkpoint_minutes")
-
-
-def _load_checkpoint(path, params: RunParameters) -> _Run:
-    with xr.open_dataset(path) as ds:
-        ds.load()
-    saved, wanted = from_dict(json.loads(ds.attrs["ckpt_params"])).to_dict(), params.to_dict()
-    differ = sorted(k for k in wanted if saved.get(k) != wanted[k] and k not in RESUME_MAY_CHANGE)
-    if differ:
-        raise ValueError(f"checkpoint {path} was written with different parameters: {', '.join(differ)}")
-    if not float(ds.attrs["ckpt_strain"]) < params.strain:
-        raise ValueError(
-            f"checkpoint {path} is at strain {ds.attrs['ckpt_strain']:g}, not before {params.strain:g}"
-        )
-    run = _Run(
-        params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
-    )
-    run.state.update(
-        strain=float(ds.attrs["ckpt_strain"]),
-        time=float(ds.attrs["ckpt_time"]),
-        dt_next=float(ds.attrs["ckpt_dt_next"]),
-        spring=ds["ckpt_spring"].values.copy(),
-    )
-    run.ts = {k: list(ds[k].values) for k in TIMESERIES}
-    run.snapshots = [snapshot(ds, k) for k in range(ds.sizes["snapshot"])]
-    run.next_sample = float(ds.attrs["ckpt_next_sample"])
-    run.next_snapshot = float(ds.attrs["ckpt_next_snapshot"])
-    run.steps = int(ds.attrs["ckpt_steps"])
-    run.window = ds["ckpt_window"].values.copy()
-    run.pi = ds["ckpt_pair_i"].values.astype(np.int64)
-    run.pj = ds["ckpt_pair_j"].values.astype(np.int64)
-    run.na_disp = ds["ckpt_na_disp"].values.copy()
-    run.strain_since = float(ds.attrs["ckpt_strain_since"])
-    # the cost so far (absent from checkpoints of older versions: 0)
-    run.wall_before = float(ds.attrs.get("ckpt_wall_seconds", 0.0))
-    run.timing_before = {ph: float(ds.attrs.get(f"timing_{ph}", 0.0)) for ph in PHASES}
-    return run
 
 
 def initial_from_sim(path, k: int = -1):
@@ -336,7 +248,7 @@ def simulate(
     run = None
     if resume and checkpoint is not None and Path(checkpoint).exists():
         try:
-            run = _load_checkpoint(checkpoint, params)
+            run = load_checkpoint(checkpoint, params)
             print(
                 f"resuming from {checkpoint} at strain {run.state['strain']:.4f}", file=progress, flush=True
             )
@@ -353,13 +265,14 @@ def simulate(
         else:
             radius, box, pos, shift = initial
         check_box(box, params, len(radius))
-        run = _Run(params, np.asarray(radius, float), box, pos, shift)
+        run = RunState(params, np.asarray(radius, float), box, pos, shift)
     else:  # timers and wall_seconds add the time before the resume
         for ph, seconds in run.timing_before.items():
             timers[ph] += seconds
     run.extra_attrs = dict(initial_attrs or {})
     run.wall_start = wall0
     system = System(run.radius, run.box, params.sigma, params.model, params.integrator, timers)
+    system.set_stiffness(run.kn)  # a resumed tuned run continues with its kn
     print(f"linear solver: {system.solver.name}", file=progress, flush=True)
     st = run.state
     if run.pi is None:
@@ -373,7 +286,6 @@ def simulate(
         system.pattern = Pattern(system.n, run.pi, run.pj)
         system.na_disp = run.na_disp
         system.strain_since = run.strain_since
-    area = float(run.box[0] * run.box[1])
     last_ckpt = time.perf_counter()
     wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes is not None else math.inf
     strain0_wall, t_start = st["strain"], time.perf_counter()
@@ -381,16 +293,27 @@ def simulate(
     with _terminate_request() as terminate:
         stop_reason, jammed = _integrate(
             params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-            area, wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+            wall0, wall_budget, last_ckpt, strain0_wall, t_start,
         )  # fmt: skip
     return _finish(
         params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall_origin
     )
 
 
+def _adapt_stiffness(run: RunState, system: System, st) -> None:
+    """One step of the tuned rule (simulate.stiffness) after a sample of the transient."""
+    p = run.params
+    production = math.floor((p.strain - p.transient_strain) / p.sample_interval + 1e-9) + 1
+    kn = adapted_kn(p.model, run.kn, run.ts, production)
+    if kn > run.kn and st.get("dt_next"):  # the next step stays below the stiffer spring's time
+        st["dt_next"] *= run.kn / kn
+    run.kn = kn
+    system.set_stiffness(kn)
+
+
 def _integrate(
     params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-    area, wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+    wall0, wall_budget, last_ckpt, strain0_wall, t_start,
 ):  # fmt: skip
     """Step until the strain target, a jam or a budget; returns (stop_reason, jammed)."""
     ig = params.integrator
@@ -404,7 +327,9 @@ def _integrate(
         _check_blowup(system, st, run.steps, ev)
         t0 = time.perf_counter()
         if strain_before >= run.next_sample - 1e-12:
-            _record(run.ts, strain_before, st["time"] - dt, ev, area)
+            _record(run.ts, strain_before, st["time"] - dt, ev, run.kn)
+            if tuning(params.model, strain_before, params.transient_strain):
+                _adapt_stiffness(run, system, st)
             run.next_sample += params.sample_interval * max(
                 1, math.floor((strain_before - run.next_sample) / params.sample_interval) + 1
             )
@@ -448,7 +373,11 @@ def _integrate(
         if checkpoint is not None and (
             terminate["requested"] or now - last_ckpt > params.checkpoint_minutes * 60
         ):
-            _save_checkpoint(run, checkpoint, timers, system.solver.name, history)
+            wall = run.wall_before + time.perf_counter() - run.wall_start  # timers hold the time before too
+            ds = _dataset(
+                run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, system.solver.name, wall
+            )
+            save_checkpoint(run, ds, checkpoint, wall)
             last_ckpt = now
         if terminate["requested"]:
             where = f"checkpoint {checkpoint} written" if checkpoint is not None else "no checkpoint"

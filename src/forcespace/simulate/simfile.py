@@ -23,8 +23,10 @@ from forcespace.io import (
 )
 
 #: sim-2 adds the attribute `truncated` (in sim-1 files a budget stop also set `jammed` = 1) and the
-#: time series `mean_overlap` (LATER_TIMESERIES)
-CONTRACT_VERSION = "sim-2"
+#: time series `mean_overlap` (LATER_TIMESERIES); sim-3 the time series `kn` (the stiffness in use)
+#: and the attributes `kn_initial`, `production_max_overlap`, `production_mean_overlap` and
+#: `overlap_above_target` (contact_summary reads them, NaN and 0 in older files and LF_DEM imports)
+CONTRACT_VERSION = "sim-3"
 
 #: stop reasons of a run that ran out of its budget: truncated, never jammed
 BUDGET_STOPS = ("step budget", "wall-time budget")
@@ -57,19 +59,35 @@ TIMESERIES = {
     "frictional_fraction": ("1", "fraction of interactions in frictional contact"),
     "max_overlap": ("a", "largest overlap -min(gap)"),
     "mean_overlap": ("a", "mean overlap -gap of the pairs in contact (0 without contacts)"),
+    "kn": ("F0/a", "normal spring constant in use (the tuned rule adapts it in the transient)"),
 }
 
 #: time series added after sim-1 (sim-2): readers of older files (and of LF_DEM imports, which do
 #: not record them) get them as NaN, so that every reader can rely on TIMESERIES
-LATER_TIMESERIES = ("mean_overlap",)
+LATER_TIMESERIES = ("mean_overlap", "kn")
+
+
+def contact_summary(attrs) -> dict:
+    """The run's stiffness and production overlaps from its attributes (sim-3; NaN, flag 0, before):
+    kn (F0/a; a tuned run's frozen value), production_max_overlap, production_mean_overlap (a) and
+    overlap_above_target."""
+    get = lambda key: float(attrs.get(key, np.nan))  # noqa: E731
+    return {
+        "kn": get("kn"),
+        "production_max_overlap": get("production_max_overlap"),
+        "production_mean_overlap": get("production_mean_overlap"),
+        "overlap_above_target": int(attrs.get("overlap_above_target", 0)),
+    }
 
 
 def fill_later_timeseries(ds: xr.Dataset) -> xr.Dataset:
-    """Add the LATER_TIMESERIES a file lacks, as NaN with a note (in place; returns ds)."""
+    """Add the LATER_TIMESERIES a file lacks, as NaN with a note (in place; returns ds); a file
+    before sim-3 ran with one kn throughout, its attribute `kn`."""
     for name in LATER_TIMESERIES:
         if name not in ds.variables:
             units, long_name = TIMESERIES[name]
-            values = np.full(ds.sizes.get("sample", 0), np.nan)
+            fill = float(ds.attrs["kn"]) if name == "kn" and "kn" in ds.attrs else np.nan
+            values = np.full(ds.sizes.get("sample", 0), fill)
             ds[name] = xr.Variable(
                 ("sample",), values, {"units": units, "long_name": f"{long_name}; not recorded in this file"}
             )

@@ -1,0 +1,130 @@
+"""The mutable state of one run and its checkpoint file (docs/design.md "Checkpoints and resume").
+
+A checkpoint is the run's sim.nc dataset so far plus the whole dynamic state (positions, springs,
+neighbour list, jam window, schedule, the contact stiffness in use), so that a resumed run ends
+equal, value for value, to an uninterrupted one. A checkpoint written with other parameters is
+refused (ValueError) and the run starts afresh.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import numpy as np
+import xarray as xr
+
+from forcespace.io import write_dataset
+from forcespace.simulate.integrator import PHASES
+from forcespace.simulate.params import RunParameters, from_dict, kn_of
+from forcespace.simulate.simfile import TIMESERIES, Snapshot, fill_later_timeseries, snapshot
+
+
+class RunState:
+    """Mutable state of one run (what a checkpoint stores)."""
+
+    def __init__(self, params: RunParameters, radius, box, pos, shift):
+        self.params = params
+        self.radius, self.box = radius, np.asarray(box, float)
+        self.state = {
+            "pos": np.array(pos, float),
+            "shift": float(shift),
+            "strain": 0.0,
+            "time": 0.0,
+            "spring": None,
+            "dt_next": 0.0,
+        }
+        self.ts = {k: [] for k in TIMESERIES}
+        self.snapshots: list[Snapshot] = []
+        self.next_sample = 0.0
+        self.next_snapshot = params.transient_strain
+        self.steps = 0
+        self.window = np.zeros((max(params.integrator.jam_window, 1), 2))  # (dt, dstrain) ring buffer
+        self.pi = self.pj = None
+        self.na_disp = None
+        self.strain_since = 0.0
+        # the normal spring constant in use (F0/a): the rule's, or the tuned rule's current value
+        self.kn = kn_of(params.model, params.sigma)
+        self.extra_attrs: dict = {}  # e.g. where the initial state came from (simulate's initial_attrs)
+        # cost before a resume (checkpointed), so that a resumed run reports its whole cost
+        self.wall_before = 0.0
+        self.wall_start = time.perf_counter()
+        self.timing_before: dict = {}
+
+
+def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
+    """Write `ds` (the run's sim.nc dataset so far) with the dynamic state of `run`, atomically."""
+    st = run.state
+    ds["ckpt_position"] = xr.Variable(("particle", "xy"), st["pos"], {"units": "a"})
+    ds["ckpt_pair_i"] = xr.Variable(("ckpt_pair",), run.pi, {"units": "1"})
+    ds["ckpt_pair_j"] = xr.Variable(("ckpt_pair",), run.pj, {"units": "1"})
+    ds["ckpt_spring"] = xr.Variable(("ckpt_pair",), st["spring"], {"units": "a"})
+    ds["ckpt_na_disp"] = xr.Variable(("particle", "xy"), run.na_disp, {"units": "a"})
+    ds["ckpt_window"] = xr.Variable(("ckpt_window", "ckpt_col"), run.window, {"units": "1"})
+    ds["ckpt_box"] = xr.Variable(("xy",), run.box, {"units": "a"})
+    ds.attrs.update(
+        ckpt_shift=st["shift"],
+        ckpt_strain=st["strain"],
+        ckpt_time=st["time"],
+        ckpt_dt_next=float(st.get("dt_next") or 0.0),
+        ckpt_next_sample=run.next_sample,
+        ckpt_next_snapshot=run.next_snapshot,
+        ckpt_steps=run.steps,
+        ckpt_strain_since=run.strain_since,
+        ckpt_wall_seconds=wall,
+        ckpt_kn=run.kn,
+        ckpt_params=json.dumps(run.params.to_dict(), sort_keys=True),
+    )
+    write_dataset(ds, path)
+
+
+#: run control a resume may change: the strain target (an interrupted run extended or cut short
+#: before its checkpoint) and the budgets; none of them changes the trajectory up to the target
+#: (except a tuned stiffness still adapting, which aims at the production's length: refused)
+RESUME_MAY_CHANGE = ("strain", "max_wall_minutes", "checkpoint_minutes")
+
+
+def load_checkpoint(path, params: RunParameters) -> RunState:
+    with xr.open_dataset(path) as ds:
+        ds.load()
+    saved, wanted = from_dict(json.loads(ds.attrs["ckpt_params"])).to_dict(), params.to_dict()
+    differ = sorted(k for k in wanted if saved.get(k) != wanted[k] and k not in RESUME_MAY_CHANGE)
+    if differ:
+        raise ValueError(f"checkpoint {path} was written with different parameters: {', '.join(differ)}")
+    if not float(ds.attrs["ckpt_strain"]) < params.strain:
+        raise ValueError(
+            f"checkpoint {path} is at strain {ds.attrs['ckpt_strain']:g}, not before {params.strain:g}"
+        )
+    adapting = params.model.contact_stiffness == "tuned" and ds.attrs["ckpt_strain"] < params.transient_strain
+    if adapting and saved["strain"] != wanted["strain"]:
+        raise ValueError(
+            f"checkpoint {path} is in the tuned stiffness's transient, which aims at the production's "
+            f"length: its strain target {saved['strain']:g} cannot change to {params.strain:g}"
+        )
+    if "ckpt_kn" not in ds.attrs:  # an older version's: it cannot continue a tuned stiffness
+        raise ValueError(f"checkpoint {path} has no ckpt_kn (written by an older version)")
+    fill_later_timeseries(ds)
+    run = RunState(
+        params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
+    )
+    run.state.update(
+        strain=float(ds.attrs["ckpt_strain"]),
+        time=float(ds.attrs["ckpt_time"]),
+        dt_next=float(ds.attrs["ckpt_dt_next"]),
+        spring=ds["ckpt_spring"].values.copy(),
+    )
+    run.ts = {k: list(ds[k].values) for k in TIMESERIES}
+    run.snapshots = [snapshot(ds, k) for k in range(ds.sizes["snapshot"])]
+    run.next_sample = float(ds.attrs["ckpt_next_sample"])
+    run.next_snapshot = float(ds.attrs["ckpt_next_snapshot"])
+    run.steps = int(ds.attrs["ckpt_steps"])
+    run.window = ds["ckpt_window"].values.copy()
+    run.pi = ds["ckpt_pair_i"].values.astype(np.int64)
+    run.pj = ds["ckpt_pair_j"].values.astype(np.int64)
+    run.na_disp = ds["ckpt_na_disp"].values.copy()
+    run.strain_since = float(ds.attrs["ckpt_strain_since"])
+    run.kn = float(ds.attrs["ckpt_kn"])
+    # the cost so far (absent from checkpoints of older versions: 0)
+    run.wall_before = float(ds.attrs.get("ckpt_wall_seconds", 0.0))
+    run.timing_before = {ph: float(ds.attrs.get(f"timing_{ph}", 0.0)) for ph in PHASES}
+    return run

@@ -1,0 +1,129 @@
+"""The tuned contact stiffness and the step-up start (issue 18, items 1 and 2; docs/contact_model.md
+"The tuned rule"). Runs are sized by strain and N, never by wall time."""
+
+import io
+import json
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from forcespace.cli import main
+from forcespace.simulate.params import ModelParameters, RunParameters
+from forcespace.simulate.run import simulate
+from forcespace.simulate.simfile import read_sim
+from tests.support.workflow import copy_workflow, snakemake
+
+TARGET = 0.03  # a, the paper's bound and the default target
+
+
+def _tuned(phi, sigma, model=None, **run):
+    model = ModelParameters(contact_stiffness="tuned", overlap_target=TARGET, **(model or {}))
+    kw = {"n": 100, "strain": 2.0, "transient_strain": 1.0, "seed": 1} | run
+    return RunParameters(phi=phi, sigma=sigma, model=model, **kw)
+
+
+@pytest.mark.parametrize("phi, sigma", [(0.76, 1.0), (0.78, 5.0)])
+def test_tuned_rule_brings_the_production_largest_overlap_to_the_target(phi, sigma):
+    """From kn = 200 sigma (largest overlaps near 0.01 a) the rule adapts kn in the transient and
+    freezes it: the production's largest overlap lands in [0.6, 1.0] x target, which the starting
+    kn misses by a factor of about 3."""
+    ds = simulate(_tuned(phi, sigma), progress=io.StringIO())
+    a = ds.attrs
+    assert a["stop_reason"] == "strain"
+    strain, kn = ds["strain"].values, ds["kn"].values
+    production = strain >= 1.0 - 1e-12
+    assert np.all(kn[strain < 0.2 - 1e-12] == 200 * sigma) and a["kn_initial"] == 200 * sigma
+    assert np.all(kn[production] == a["kn"]), "kn is frozen for the production strain"
+    assert a["kt"] == 0.5 * a["kn"]
+    largest = float(ds["max_overlap"].values[production].max())
+    assert largest == a["production_max_overlap"]
+    assert a["production_mean_overlap"] == pytest.approx(ds["mean_overlap"].values[production].mean())
+    assert 0.6 * TARGET <= largest <= 1.0 * TARGET, (largest, a["kn"])
+    assert a["overlap_above_target"] == 0
+
+
+def test_resumed_tuned_run_keeps_kn_and_equals_an_uninterrupted_run(tmp_path):
+    """A checkpoint taken while kn adapts: the resumed run continues from the checkpoint's kn and
+    ends equal, value for value, to an uninterrupted run."""
+
+    def params(**kw):
+        run = {"strain": 0.4, "transient_strain": 0.2, "sample_interval": 0.005} | kw
+        return _tuned(0.76, 1.0, model={"kn_start_strain": 0.02}, **run)
+
+    ref = simulate(params(), progress=io.StringIO())
+    ckpt = tmp_path / "c.nc"
+    simulate(params(checkpoint_minutes=1e-9), checkpoint=ckpt, stop_after_steps=80, progress=io.StringIO())
+    with xr.open_dataset(ckpt) as c:
+        at, kn_at = float(c.attrs["ckpt_strain"]), float(c.attrs["ckpt_kn"])
+    assert 0.02 < at < 0.2 and kn_at != 200.0, "the checkpoint lies inside the adaptation"
+    log = io.StringIO()
+    resumed = simulate(params(), checkpoint=ckpt, resume=True, progress=log)
+    assert "resuming" in log.getvalue()
+    after = ref["strain"].values > at
+    assert ref["kn"].values[after][0] != 200.0
+    for name in ref.data_vars:
+        assert np.array_equal(ref[name].values, resumed[name].values), name
+    for key in ("kn", "kt", "production_max_overlap", "production_mean_overlap", "overlap_above_target"):
+        assert ref.attrs[key] == resumed.attrs[key], key
+
+
+@pytest.mark.parametrize("target", ["0", "-0.01", "0.1", "0.2"])
+def test_bad_overlap_target_is_refused_naming_the_key(tmp_path, capsys, target):
+    """A target <= 0 or >= max_overlap (0.1 a) is refused before any output is written."""
+    out = tmp_path / "sim.nc"
+    args = ["simulate", "--n", "100", "--phi", "0.76", "--sigma", "1", "--strain", "0.1"]
+    args += ["--contact-stiffness", "tuned", "--overlap-target", target, "--out", str(out)]
+    args += ["--checkpoint", str(tmp_path / "c.nc")]
+    assert main(args) == 2
+    assert "overlap_target" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_bad_overlap_target_in_the_config_is_refused_by_the_workflow(tmp_path):
+    """The workflow refuses the config before any job runs, naming the key."""
+    wd = copy_workflow(tmp_path)
+    for value in (0.0, 0.1):
+        (wd / "bad.yaml").write_text(
+            f"simulate: {{contact_stiffness: tuned, overlap_target: {value}, max_overlap: 0.1}}\n"
+        )
+        proc = snakemake(wd, "--dry-run", "--configfile", "bad.yaml", timeout=300)
+        assert proc.returncode != 0
+        assert "overlap_target" in proc.stdout + proc.stderr
+    assert not (wd / "results").exists()
+
+
+STEP_UP = """simulate:
+  phi: [0.76]
+  sigma: [0.5, 1, 2]
+  n_particles: 64
+  strain: 0.1
+  transient_strain: 0.0
+  sample_interval: 0.01
+  snapshot_interval: 0.05
+  start: step_up
+md:
+  potentials: [{phi: 0.76, sigma: 1}]
+"""
+
+
+def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(tmp_path):
+    """A tiny step-up sweep: sigma_k starts from the final snapshot of sigma_(k-1) at the same phi
+    (recorded --initial and initial_file; its first positions are that snapshot's), the lowest
+    stress from the random configuration."""
+    wd = copy_workflow(tmp_path)
+    (wd / "step_up.yaml").write_text(STEP_UP)
+    sims = [f"results/sim/phi0.76_sigma{s}.nc" for s in ("0.5", "1", "2")]
+    proc = snakemake(wd, "--cores", "1", "--configfile", "step_up.yaml", *sims, timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    runs = [read_sim(wd / path) for path in sims]
+    assert "initial_file" not in runs[0].attrs and "--initial" not in runs[0].attrs["command"]
+    for lower, (path, run) in zip(sims, zip(sims[1:], runs[1:], strict=True), strict=True):
+        command = json.loads(run.attrs["command"])
+        assert command[command.index("--initial") + 1] == lower, path
+        assert run.attrs["initial_file"] == lower and run.attrs["initial_kind"] == "sim"
+        below = runs[sims.index(lower)]
+        assert float(run["snapshot_strain"].values[0]) == 0.0
+        assert np.array_equal(run["position"].values[0], below["position"].values[-1]), path
+        assert float(run["lees_edwards_shift"].values[0]) == float(below["lees_edwards_shift"].values[-1])
+        assert not np.array_equal(run["position"].values[0], runs[0]["position"].values[0])
