@@ -58,8 +58,10 @@ SlurmdLogFile=$STATE/log/slurmd.log
 NodeName=localhost CPUs=$cpus RealMemory=$mem State=UNKNOWN
 PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
 CONFIG
-  slurmctld -f "$CONF"
-  slurmd -N localhost -f "$CONF"
+  # a clean start: no job of an earlier, killed test session is recovered (it would hold the node)
+  rm -rf "${STATE:?}"/spool/* "${STATE:?}"/slurmd/*
+  slurmctld -c -f "$CONF"
+  slurmd -c -N localhost -f "$CONF"
   for _ in $(seq 1 30); do
     if scontrol ping 2>/dev/null | grep -q UP && sinfo -h -o %T 2>/dev/null | grep -qE "idle|mix"; then
       echo "slurm: up"; return 0
