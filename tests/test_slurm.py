@@ -103,7 +103,7 @@ def test_timed_out_simulation_resumes_on_slurm(tmp_path, slurm):
 
     Sized by work, not by a speed: the first run's strain target is out of reach of any machine
     within the limit; the second run extends the checkpoint by one strain unit (a resume may change
-    the target, forcespace.simulate.run.RESUME_MAY_CHANGE), and the uninterrupted reference runs to
+    the target, forcespace.simulate.checkpoint.RESUME_MAY_CHANGE), and the uninterrupted reference runs to
     that same target."""
     (tmp_path / "ref").mkdir()
     (tmp_path / "run").mkdir()
