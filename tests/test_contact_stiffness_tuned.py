@@ -114,11 +114,11 @@ def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(
     wd = copy_workflow(tmp_path)
     (wd / "step_up.yaml").write_text(STEP_UP)
     sims = [f"results/sim/phi0.76_sigma{s}.nc" for s in ("0.5", "1", "2")]
-    proc = snakemake(wd, "--cores", "1", "--configfile", "step_up.yaml", *sims, timeout=900)
+    proc = snakemake(wd, *sims, "--cores", "1", "--configfile", "step_up.yaml", timeout=900)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     runs = [read_sim(wd / path) for path in sims]
     assert "initial_file" not in runs[0].attrs and "--initial" not in runs[0].attrs["command"]
-    for lower, (path, run) in zip(sims, zip(sims[1:], runs[1:], strict=True), strict=True):
+    for lower, path, run in zip(sims[:-1], sims[1:], runs[1:], strict=True):
         command = json.loads(run.attrs["command"])
         assert command[command.index("--initial") + 1] == lower, path
         assert run.attrs["initial_file"] == lower and run.attrs["initial_kind"] == "sim"
