@@ -87,9 +87,8 @@ def test_smoke_sweep_on_slurm(tmp_path, slurm):
     completed = [line for line in jobs_of(wd) if "JobState=COMPLETED" in line]
     simulations = [line for line in completed if "Comment=rule_simulate_" in line]
     assert len(simulations) == len(sims), "\n".join(jobs_of(wd))[-3000:]
-    # a state point's analysis chain went as one group job; figures ran on the submitting host
+    # the figures ran on the submitting host (localrules), never in the queue
     comments = [field for line in jobs_of(wd) for field in line.split() if field.startswith("Comment=")]
-    assert sum("analysis" in c for c in comments) == len(sims), comments
     assert not any("figure" in c for c in comments), comments
     assert sorted(Path(wd, "results", "figures").glob("*.png")), "no figure was drawn"
 

@@ -17,16 +17,3 @@ default-resources:
   cpus_per_task: 1
 set-threads:
   simulate: 1
-# fewer, longer jobs queue less: a state point's analysis chain (tiling, clusters, coarse-graining,
-# potential) is one SLURM job, and so are the rheology aggregates (figures run on the submitting
-# host: localrules in the Snakefile)
-groups:
-  - tile=analysis
-  - clusters=analysis
-  - coarse_grain=analysis
-  - potential=analysis
-  - flowcurve=rheology
-  - meanfield=rheology
-  - shear_rate_pdf=rheology
-group-components:
-  - rheology=2
