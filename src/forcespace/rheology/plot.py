@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from forcespace.plotstyle import COLORS, figure, save
-from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_TRUNCATED
+from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_OVERLAP, STATUS_TRUNCATED
 from forcespace.rheology.meanfield import PARAMETERS, stress_axis_factor
 
 MARKERS = "osD^v<>p"
@@ -79,10 +79,28 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         why = mf.attrs.get("fit_status_reason", "")
         head = "no mean-field fit" if status == "failed" else f"mean-field fit {status}"
         ax.text(0.02, 0.02, f"{head}: {why}"[:110], transform=ax.transAxes, fontsize=6)
+    note = _contact_note(fc)
+    if note:
+        ax.text(0.98, 0.02, note, transform=ax.transAxes, fontsize=5.5, ha="right")
     if title:
         ax.set_title(title, pad=22)  # above the top (paper's stress) axis
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return save(fig, paths)
+
+
+def _contact_note(fc) -> str:
+    """The runs' contact model as the figure states it: the range of the production kn and of the
+    production's largest overlap (flowcurve.nc, from sim.nc), and how many exceed the target."""
+    if "kn" not in fc:
+        return ""
+    kn, big = fc["kn"].values, fc["production_max_overlap"].values
+    if not np.isfinite(kn).any():
+        return ""
+    text = f"$k_n$ {np.nanmin(kn):.3g}-{np.nanmax(kn):.3g} $F_0/a$"
+    if np.isfinite(big).any():
+        text += f", largest overlap {np.nanmin(big):.2g}-{np.nanmax(big):.2g} $a$"
+    above = int(np.count_nonzero(fc["status"].values.astype(int) & STATUS_OVERLAP))
+    return text + (f" ({above} above target)" if above else "")
 
 
 def _paper_stress_axis(ax, mf):
