@@ -1,4 +1,4 @@
-"""The mutable state of one run and its checkpoint file (docs/design.md "Checkpoints and resume").
+"""The mutable state of one run and its checkpoint file (docs/design.md "Design rules", checkpoints).
 
 A checkpoint is the run's sim.nc dataset so far plus the whole dynamic state (positions, springs,
 neighbour list, jam window, schedule, the contact stiffness in use), so that a resumed run ends
