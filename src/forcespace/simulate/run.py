@@ -31,7 +31,13 @@ from forcespace.simulate.initial import box_side, random_configuration
 from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
 from forcespace.simulate.params import RunParameters, kn_of
 from forcespace.simulate.simfile import BUDGET_STOPS, Snapshot, build_sim_dataset
-from forcespace.simulate.stiffness import adapted_kn, overlap_above_target, production_overlaps, tuning
+from forcespace.simulate.stiffness import (
+    adapted_kn,
+    overlap_above_target,
+    production_overlaps,
+    production_values,
+    tuning,
+)
 from forcespace.simulate.stress import lubrication_pair_forces
 
 
@@ -303,8 +309,7 @@ def simulate(
 def _adapt_stiffness(run: RunState, system: System, st) -> None:
     """One step of the tuned rule (simulate.stiffness) after a sample of the transient."""
     p = run.params
-    production = math.floor((p.strain - p.transient_strain) / p.sample_interval + 1e-9) + 1
-    kn = adapted_kn(p.model, run.kn, run.ts, production)
+    kn = adapted_kn(p.model, run.kn, run.ts, production_values(p.strain, p.transient_strain))
     if kn > run.kn and st.get("dt_next"):  # the next step stays below the stiffer spring's time
         st["dt_next"] *= run.kn / kn
     run.kn = kn

@@ -12,10 +12,12 @@ That aims the *typical* largest overlap at the target, so the production run's l
 N = 200, the largest of 300 production samples was 1.9 times their mean (docs/contact_model.md).
 The rule here keeps LF_DEM's relaxation and aims the production's largest overlap instead. With
 linear springs every overlap is F_n / (kn abar), so q = kn delta_max is a force scale that does not
-depend on kn (to the extent the packing does not), and over n production samples its largest value
-is expected near mean(q) + sqrt(2 ln n) std(q) (the largest of n Gaussian samples; n counts
-samples, not independent ones, so the estimate errs high). With mean and std over the trailing
-kn_window_strain of the transient,
+depend on kn (to the extent the packing does not), and over the production its largest value is
+expected near mean(q) + sqrt(2 ln n) std(q): the largest of n Gaussian values, n the production
+strain in units of LF_DEM's averaging strain 0.01 (`memory_strain_avg`, over which it takes the
+largest overlap as one value; the default sample interval), so that the rule does not depend on
+how densely a run is sampled. Successive 0.01 strains are not independent, so the estimate errs
+high. With mean and std over the trailing kn_window_strain of the transient,
 
     kn_target = (mean(q) + sqrt(2 ln n) std(q)) / overlap_target
 
@@ -33,16 +35,24 @@ import numpy as np
 
 from forcespace.simulate.params import ModelParameters
 
+#: strain over which the largest overlap counts as one value (LF_DEM's memory_strain_avg)
+OVERLAP_STRAIN = 0.01
+
+
+def production_values(strain: float, transient_strain: float) -> int:
+    """n of the estimate: the production strain in units of OVERLAP_STRAIN."""
+    return max(1, math.floor((strain - transient_strain) / OVERLAP_STRAIN + 1e-9))
+
 
 def tuning(model: ModelParameters, strain: float, transient_strain: float) -> bool:
     """Whether kn adapts at a sample taken at `strain`."""
     return model.contact_stiffness == "tuned" and model.kn_start_strain <= strain < transient_strain
 
 
-def adapted_kn(model: ModelParameters, kn: float, ts: dict, production_samples: int) -> float:
+def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> float:
     """kn after one adaptation step, from the time series `ts` (strain, max_overlap and the kn in
-    use at each sample) up to and including the sample just taken, for a production part of
-    `production_samples` samples; the step relaxes by the strain since the previous sample (LF_DEM's
+    use at each sample) up to and including the sample just taken, for `production` values
+    (production_values); the step relaxes by the strain since the previous sample (LF_DEM's
     dgamma, the strain since its previous adjustment)."""
     strain = np.asarray(ts["strain"])
     now = strain[-1]
@@ -51,7 +61,7 @@ def adapted_kn(model: ModelParameters, kn: float, ts: dict, production_samples: 
     q = np.asarray(ts["max_overlap"])[window] * np.asarray(ts["kn"])[window]
     if not q.max() > 0:  # no contact yet: nothing sets the scale
         return kn
-    z = math.sqrt(2 * math.log(production_samples)) if production_samples >= 2 else 0.0
+    z = math.sqrt(2 * math.log(production)) if production >= 2 else 0.0
     kn_target = (q.mean() + z * q.std()) / model.overlap_target
     return kn + (kn_target - kn) * min(1.0, dstrain / model.kn_memory_strain)
 
