@@ -764,9 +764,7 @@ def _write_tree(root, jammed_effect=False):
             c2 = 4.0 if phi != 0.8 else (9.0 if opposite else 3.0 * (1 - 0.2 * math.log(s / 0.5)))
             pot = _potential_dataset(phi, s, shoulder, 0.03, c2=c2, rng=rng, l_bin=l_bin)
             sub = "" if l_bin == 1.1 else "lbin0.5"
-            files["potentials"].append(
-                _write(pot, root / "potential" / sub / f"phi{phi:g}_sigma{s:g}.nc")
-            )
+            files["potentials"].append(_write(pot, root / "potential" / sub / f"phi{phi:g}_sigma{s:g}.nc"))
     files["md"] = []
     rng = np.random.default_rng(22)
     for phi, t in ((0.8, 0.7), (0.76, 0.5)):
