@@ -117,7 +117,7 @@ def add_simulate_arguments(parser) -> None:
         "--jam-viscosity",
         type=float,
         default=g.jam_viscosity,
-        help="jammed when the mean eta_r over --jam-window steps exceeds this",
+        help="jammed when the mean eta_r over --jam-window steps exceeds this (inf: never stop as jammed)",
     )
     grp.add_argument(
         "--max-overlap",

@@ -117,7 +117,7 @@ class IntegratorParameters:
     #: linear solver: "auto" (CHOLMOD if importable, else SuperLU), "cholmod", "superlu"
     solver: str = "auto"
     #: jammed when the mean shear rate over the last `jam_window` steps, spanning at least
-    #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity
+    #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity; inf never stops a run as jammed
     jam_viscosity: float = 1e5
     jam_window: int = 2000
     jam_time: float = 100.0

@@ -355,7 +355,13 @@ def _integrate(
         if run.steps >= run.window.shape[0] and ig.jam_window > 0:
             span = run.window[:, 0].sum()
             rate = run.window[:, 1].sum() / span
-            if span >= ig.jam_time and rate < params.sigma / ig.jam_viscosity:
+            # jam_viscosity = inf never stops (a jammed network's elastic recoil makes the mean rate
+            # negative, below sigma / inf = 0)
+            if (
+                span >= ig.jam_time
+                and math.isfinite(ig.jam_viscosity)
+                and rate < params.sigma / ig.jam_viscosity
+            ):
                 stop_reason, jammed = "shear rate collapsed", 1
                 break
         now = time.perf_counter()
