@@ -12,14 +12,15 @@ That aims the *typical* largest overlap at the target, so the production run's l
 N = 200, the largest of 300 production samples was 1.9 times their mean (docs/contact_model.md).
 The rule here keeps LF_DEM's relaxation and aims the production's largest overlap instead. With
 linear springs every overlap is F_n / (kn abar), so q = kn delta_max is a force scale that does not
-depend on kn (to the extent the packing does not), and over the production its largest value is
-expected near mean(q) + sqrt(2 ln n) std(q): the largest of n Gaussian values, n the production
-strain in units of LF_DEM's averaging strain 0.01 (`memory_strain_avg`, over which it takes the
-largest overlap as one value; the default sample interval), so that the rule does not depend on
-how densely a run is sampled. Successive 0.01 strains are not independent, so the estimate errs
-high. With mean and std over the trailing kn_window_strain of the transient,
+depend on kn (to the extent the packing does not). Over the production, n values of q (n the
+production strain in units of LF_DEM's averaging strain 0.01, `memory_strain_avg`, over which it
+takes the largest overlap as one value; so the rule does not depend on how densely a run is
+sampled), the largest is a random variable; for Gaussian q it follows Gumbel's law, location
+sqrt(2 ln n) and scale 1/sqrt(2 ln n) in units of std(q) above mean(q). The target is a bound, so
+the rule puts the BOUND_QUANTILE (0.9) quantile of that largest value on it. With mean and std
+over the trailing kn_window_strain of the transient,
 
-    kn_target = (mean(q) + sqrt(2 ln n) std(q)) / overlap_target
+    kn_target = (mean(q) + z_0.9(n) std(q)) / overlap_target,  z_0.9(n) = a - ln(-ln 0.9) / a,  a = sqrt(2 ln n)
 
 kn (and kt = kt_ratio kn) adapts at every time-series sample from kn_start_strain to the end of the
 transient, and is frozen for the production strain, so the production run has one model. The
@@ -44,6 +45,20 @@ def production_values(strain: float, transient_strain: float) -> int:
     return max(1, math.floor((strain - transient_strain) / OVERLAP_STRAIN + 1e-9))
 
 
+#: the production's largest overlap is a random variable: the rule puts this quantile of it on the
+#: target (the target is a bound, not an aim)
+BOUND_QUANTILE = 0.9
+
+
+def extreme_quantile(n: int) -> float:
+    """z such that the largest of n standard Gaussian values stays below z with probability
+    BOUND_QUANTILE: Gumbel's asymptote, location sqrt(2 ln n), scale 1/sqrt(2 ln n)."""
+    if n < 2:
+        return 0.0
+    a = math.sqrt(2 * math.log(n))
+    return a - math.log(-math.log(BOUND_QUANTILE)) / a
+
+
 def tuning(model: ModelParameters, strain: float, transient_strain: float) -> bool:
     """Whether kn adapts at a sample taken at `strain`."""
     return model.contact_stiffness == "tuned" and model.kn_start_strain <= strain < transient_strain
@@ -61,8 +76,7 @@ def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> 
     q = np.asarray(ts["max_overlap"])[window] * np.asarray(ts["kn"])[window]
     if not q.max() > 0:  # no contact yet: nothing sets the scale
         return kn
-    z = math.sqrt(2 * math.log(production)) if production >= 2 else 0.0
-    kn_target = (q.mean() + z * q.std()) / model.overlap_target
+    kn_target = (q.mean() + extreme_quantile(production) * q.std()) / model.overlap_target
     return kn + (kn_target - kn) * min(1.0, dstrain / model.kn_memory_strain)
 
 
