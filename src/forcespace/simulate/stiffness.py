@@ -20,7 +20,7 @@ sqrt(2 ln n) and scale 1/sqrt(2 ln n) in units of std(q) above mean(q). The targ
 the rule puts the BOUND_QUANTILE (0.9) quantile of that largest value on it. With mean and std
 over the trailing kn_window_strain of the transient,
 
-    kn_target = (mean(q) + z_0.9(n) std(q)) / overlap_target,  z_0.9(n) = a - ln(-ln 0.9) / a,  a = sqrt(2 ln n)
+    kn_target = (mean(q) + z std(q)) / overlap_target,   z = a - ln(-ln 0.9) / a,   a = sqrt(2 ln n)
 
 kn (and kt = kt_ratio kn) adapts at every time-series sample from kn_start_strain to the end of the
 transient, and is frozen for the production strain, so the production run has one model. The
