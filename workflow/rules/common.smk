@@ -19,6 +19,16 @@ wildcard_constraints:
     sigma=r"[0-9.e+-]+",
 
 
+def lower_stress_runs(wildcards):
+    """start step_up: the runs at the same phi (and seed) and every lower stress of the grid; the
+    highest of them that flowed starts this one (a dependency, so every scheduler runs the stresses
+    of a phi in order). start random: none."""
+    if SIM["start"] != "step_up":
+        return []
+    below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
+    return [f"results/sim/phi{wildcards.phi}_sigma{fmt(s)}.nc" for s in below]
+
+
 def figure(stem):
     return [f"results/figures/{stem}.png", f"results/figures/{stem}.pdf"]
 

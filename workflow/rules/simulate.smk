@@ -8,16 +8,6 @@ if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_ove
     )
 
 
-def lower_stress_runs(wildcards):
-    """start step_up: the runs at the same phi (and seed) and every lower stress of the grid; the
-    highest of them that flowed starts this one (a dependency, so every scheduler runs the stresses
-    of a phi in order). start random: none."""
-    if SIM["start"] != "step_up":
-        return []
-    below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
-    return [f"results/sim/phi{wildcards.phi}_sigma{fmt(s)}.nc" for s in below]
-
-
 rule simulate:
     input:
         lower=lower_stress_runs,
