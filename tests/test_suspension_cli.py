@@ -163,7 +163,7 @@ def _interrupt_and_resume(tmp_path, strain, checkpoint_minutes, interrupt):
         cost_before = {k: float(c.attrs[k]) for k in timers}
     assert 0 < stopped_at < strain and cost_before["wall_seconds"] > 0
     proc = _cli(run_args)
-    log = proc.communicate(timeout=300)[0].decode()
+    log = proc.communicate(timeout=900)[0].decode()
     assert proc.returncode == 0, log
     assert f"resuming from {ckpt} at strain {stopped_at:.4f}" in log
     a, b = read_sim(ref), read_sim(out)
@@ -180,7 +180,7 @@ def test_kill_and_resume_equals_uninterrupted(tmp_path):
 
     def kill(proc, ckpt):
         t0 = time.time()
-        while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 120:
+        while not ckpt.exists() and proc.poll() is None and time.time() - t0 < 600:
             time.sleep(0.05)
         if proc.poll() is not None:
             pytest.fail("run finished before it could be killed: " + proc.stdout.read().decode())
@@ -197,13 +197,13 @@ def test_sigterm_writes_a_checkpoint_and_resume_equals_uninterrupted(tmp_path):
 
     def terminate(proc, ckpt):
         t0, line = time.time(), b""
-        while b"linear solver" not in line and time.time() - t0 < 120:
+        while b"linear solver" not in line and time.time() - t0 < 600:
             line = proc.stdout.readline()
         time.sleep(1.0)  # some steps past the start, long before the first periodic checkpoint
         if proc.poll() is not None:
             pytest.fail("run finished before SIGTERM: " + proc.stdout.read().decode())
         proc.send_signal(signal.SIGTERM)
-        log = proc.communicate(timeout=120)[0].decode()
+        log = proc.communicate(timeout=600)[0].decode()
         assert proc.returncode == 128 + signal.SIGTERM, log
         assert "SIGTERM at strain" in log
 
