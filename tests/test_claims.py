@@ -806,6 +806,8 @@ def test_full_stage_on_a_planted_results_tree(tmp_path):
     assert list(ds["lbin_part"].values[:5]) == ["e1", "e2", "f1", "f2", "f3"]
     md = (tmp_path / "out" / "claims.md").read_text()
     assert "l_bin table" in md and "| e1 |" in md and "statistics version 2" in md
+    page = (tmp_path / "out" / "claims.html").read_text()
+    assert "l_bin table" in page and "<th>l_bin = 0.5</th>" in page
     notes = dict(zip(parts, (str(n) for n in ds["note"].values), strict=True))
     assert "same at every l_bin" in notes["e1"]
 

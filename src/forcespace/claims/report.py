@@ -151,7 +151,27 @@ def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "", t
     return "\n".join(out)
 
 
-def html_table(rows: list[Row], cfg: Settings, summary: str = "") -> str:
+def _lbin_html(table) -> str:
+    """The l_bin table of claims e and f as an HTML table ('' with one l_bin)."""
+    if not table or len(table) < 2:
+        return ""
+    parts = [r.part for r in next(iter(table.values()))]
+    head = "".join(f"<th>l_bin = {lb:g}</th>" for lb in table)
+    body = "\n".join(
+        f"<tr><td>{html.escape(part)}</td>"
+        + "".join(
+            f"<td>{html.escape(format_value(rs[k]))}: {html.escape(rs[k].verdict_name)}</td>"
+            for rs in table.values()
+        )
+        + "</tr>"
+        for k, part in enumerate(parts)
+    )
+    return (
+        f"<br><p>l_bin table of claims (e) and (f)</p>\n<table><tr><th>part</th>{head}</tr>\n{body}</table>\n"
+    )
+
+
+def html_table(rows: list[Row], cfg: Settings, summary: str = "", table=None) -> str:
     colour = {0: "#d4edda", 1: "#f8d7da", 2: "#fff3cd"}
     body = "\n".join(
         f'<tr style="background:{colour[r.verdict]}">'
@@ -175,7 +195,7 @@ def html_table(rows: list[Row], cfg: Settings, summary: str = "") -> str:
         f"{cfg.n_sigmas:g} standard errors against thresholds fixed in the config (docs/claims.md). "
         f"The statistics: {html.escape(summary)}.</p>\n"
         f"<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>\n{summary}</table><br>\n"
-        f"<table><tr>{head}</tr>\n{body}</table>\n</body></html>\n"
+        f"<table><tr>{head}</tr>\n{body}</table>\n{_lbin_html(table)}</body></html>\n"
     )
 
 
@@ -188,7 +208,7 @@ def write_all(
     ds = build_dataset(rows, cfg, sources, history, summary, table)
     texts = [markdown(rows, cfg, sources, summary, table)]
     if out_html is not None:
-        texts.append(html_table(rows, cfg, summary))
+        texts.append(html_table(rows, cfg, summary, table))
     write_dataset(ds, paths[0])
     for text, path in zip(texts, paths[1:], strict=True):
         write_text(text, path)
