@@ -75,7 +75,7 @@ def plot_clusters_real(paths, out, phis):
 
 def plot_clusters_force(paths, out, phis, jammed=()):
     """Fig. 7: N_c(s*) (left) and -dN_c/ds* (right, Gaussian-smoothed as stated) per phi (rows). A
-    run in `jammed` ((phi, sigma) pairs, 6 decimals) is its single final snapshot, no steady state:
+    run in `jammed` ((phi, sigma) pairs, 6 decimals) has no steady state (its snapshots, often one):
     drawn grey and dashed, and labelled so."""
     jammed = set(jammed)
     groups = _by_phi(paths, phis)
@@ -84,7 +84,7 @@ def plot_clusters_force(paths, out, phis, jammed=()):
         for k, ds in enumerate(sets):
             jam = (round(float(ds.attrs["phi"]), 6), round(float(ds.attrs["sigma"]), 6)) in jammed
             c = "0.55" if jam else COLORS[k % len(COLORS)]
-            label = _label(ds) + (" jammed run, final snapshot" if jam else "")
+            label = _label(ds) + (" jammed run, no steady state" if jam else "")
             s = ds["s_force"].values
             _band(row[0], s, ds["n_clusters_force"].values, ds["n_clusters_force_err"].values, c, label)
             _band(

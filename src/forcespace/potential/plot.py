@@ -10,7 +10,7 @@ from forcespace.potential.correlation import fractional
 from forcespace.potential.model import MODEL
 
 MARKERS = "osD^v<>p"
-#: how a jammed run is drawn: its single final snapshot is no steady state (docs/claims.md "Jammed runs")
+#: how a jammed run is drawn: its snapshots (often a single final one) are no steady state (docs/claims.md)
 JAMMED = {"color": "0.55", "ls": "--", "lw": 0.8}
 
 
@@ -105,7 +105,7 @@ def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapsho
     ax.set_yscale("log")
     ax.set_xlabel("$h^*$")
     ax.set_ylabel("$g^*(h)$")
-    jam = " (jammed run: final snapshot, no steady state)" if _is_jammed(pot, set(jammed)) else ""
+    jam = " (jammed run: no steady state)" if _is_jammed(pot, set(jammed)) else ""
     ax.set_title(f"{_state_label(pot)}, snapshot {snapshot}{jam}", fontsize=6 if jam else None)
     ax.legend()
     return save(fig, paths)
@@ -144,7 +144,7 @@ def plot_potential(datasets, paths, h_max: float | None = None, jammed=()):
             if jam:
                 c, label = (
                     JAMMED["color"],
-                    f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: jammed run (final snapshot)",
+                    f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: jammed run (no steady state)",
                 )
             left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt="x" if jam else ".", color=c, alpha=0.6)
             if "V_null" in d:
@@ -240,7 +240,7 @@ def plot_fourier(datasets, paths, q_show: float = 6.0, q_low: float = 1.0, jamme
     bl.plot([], [], "_", color="0.4", label="other $q_h$ fit ranges (offset right)")
     bl.plot([], [], "o", ms=9, mfc="none", mec="0.5", mew=0.8, label="status not ok (unresolved)")
     if any(_is_jammed(d, jammed) for d in datasets):
-        bl.plot([], [], "x", color=JAMMED["color"], label="jammed run (final snapshot, no steady state)")
+        bl.plot([], [], "x", color=JAMMED["color"], label="jammed run (no steady state)")
     bl.set_xscale("log")
     bl.set_xlabel("$\\sigma_{xy}/\\sigma_0$")
     q_fit = datasets[0].attrs["q_fit_max"]
