@@ -102,7 +102,9 @@ md:
   runtime_minutes: 30
 
 coarse:
-  l_bin: [1.1, 0.3, 0.5, 0.8, 1.5]  # the first is primary; the others form the claims l_bin table
+  # the first is primary; more form the claims l_bin table (sweeps/paper.yaml, sweeps/claims.yaml:
+  # 0.3-1.5); the quick run keeps the paper's one, as each adds a coarse and a potential job per state
+  l_bin: [1.1]
   seed: 1
   mem_mb: 1000
   runtime_minutes: 10

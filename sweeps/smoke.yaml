@@ -25,5 +25,7 @@ md:
     - {n_particles: 200, temperature: 0.4}
   anneal_check:
     - {n_particles: 200, temperature: 0.4}
+coarse:
+  l_bin: [1.1, 0.5]  # two: the claims l_bin table's path, at a fraction of the five's cost
 claims:
   tier: smoke
