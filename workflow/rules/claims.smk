@@ -45,7 +45,7 @@ rule claims:
         mem_mb=2000,
         runtime=10,
     params:
-        claims=CLAIMS,
+        stage=stage_params(config, "claims"),
     script:
         "../scripts/claims.py"
 

@@ -33,7 +33,7 @@ rule clusters:
         mem_mb=CLUSTERS["mem_mb"],
         runtime=CLUSTERS["runtime_minutes"],
     params:
-        clusters=CLUSTERS,
+        stage=stage_params(config, "clusters"),
     script:
         "../scripts/clusters.py"
 

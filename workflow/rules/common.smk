@@ -1,5 +1,14 @@
-# Shared helpers: the (phi, sigma) grid, file names, and the list of final targets.
+# Shared helpers: the (phi, sigma) grid, file names, the list of final targets, and the per-job
+# params of every stage (workflow/scripts/_common.py: the one table from config key to flag).
 import itertools
+import os
+import sys
+
+sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))
+from _common import check_config, stage_params
+
+# every config key is a stage's flag or a grid, resource or figure key: an unknown one stops here
+check_config(config)
 
 
 def fmt(x):

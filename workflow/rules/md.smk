@@ -54,7 +54,7 @@ rule lammps_input:
         mem_mb=1000,
         runtime=5,
     params:
-        md=MD,
+        stage=stage_params(config, "lammps_input"),
     script:
         "../scripts/lammps_input.py"
 
@@ -130,7 +130,7 @@ rule md_state:
         mem_mb=2000,
         runtime=10,
     params:
-        classifier=MD["classifier"],
+        stage=stage_params(config, "md_state"),
     script:
         "../scripts/md_state.py"
 

@@ -43,7 +43,7 @@ rule coarse_grain:
         runtime=COARSE["runtime_minutes"],
     params:
         l_bin=lambda wildcards: wildcards.cdir.partition("lbin")[2] or L_BINS[0],
-        seed=COARSE["seed"],
+        stage=stage_params(config, "coarse_grain"),
     script:
         "../scripts/coarse_grain.py"
 
@@ -71,7 +71,7 @@ rule potential:
         mem_mb=POT["mem_mb"],
         runtime=POT["runtime_minutes"],
     params:
-        potential=POT,
+        stage=stage_params(config, "potential"),
     script:
         "../scripts/potential.py"
 

@@ -18,7 +18,7 @@ rule flowcurve:
         mem_mb=2000,
         runtime=10,
     params:
-        rheology=config["rheology"],
+        stage=stage_params(config, "flowcurve"),
     script:
         "../scripts/flowcurve.py"
 
@@ -37,7 +37,7 @@ rule meanfield:
         mem_mb=1000,
         runtime=10,
     params:
-        rheology=config["rheology"],
+        stage=stage_params(config, "meanfield"),
     script:
         "../scripts/meanfield.py"
 
@@ -58,7 +58,7 @@ rule shear_rate_pdf:
         mem_mb=2000,
         runtime=10,
     params:
-        rheology=config["rheology"],
+        stage=stage_params(config, "shear_rate_pdf"),
     script:
         "../scripts/shear_rate_pdf.py"
 
@@ -124,7 +124,8 @@ rule figure_shear_rate_pdf:
         mem_mb=2000,
         runtime=10,
     params:
-        rheology=config["rheology"],
+        pdf_phi=config["rheology"]["pdf_phi"],
+        pdf_phi_fallback=config["rheology"]["pdf_phi_fallback"],
     script:
         "../scripts/figure_shear_rate_pdf.py"
 

@@ -24,7 +24,8 @@ rule simulate:
         mem_mb=SIM["mem_mb"],
         runtime=SIM["runtime_minutes"],
     params:
-        sim=SIM,
+        stage=stage_params(config, "simulate"),
+        start=SIM["start"],
         checkpoint="results/checkpoints/phi{phi}_sigma{sigma}.ckpt.nc",
     script:
         "../scripts/simulate.py"

@@ -31,7 +31,7 @@ rule tile:
         mem_mb=TILING["mem_mb"],
         runtime=TILING["runtime_minutes"],
     params:
-        tiling=TILING,
+        stage=stage_params(config, "tile"),
     script:
         "../scripts/tile.py"
 

@@ -1,9 +1,302 @@
-"""Shared by the rule scripts: send output to the rule's log and run a forcespace stage."""
+"""Shared by the rule files and the rule scripts: the one table from config key to command-line flag
+of every stage (`STAGES`), the per-job parameters a rule passes (`stage_params`), the argv they give
+(`stage_args`), the check that every config key has a place (`check_config`), the rule's log and
+running a forcespace stage.
+
+A rule passes as `params` only the config values of its own stage (`stage_params`), so adding a
+state point, a figure choice or a scheduler resource changes no existing job's params; the rule
+script turns them into flags with `stage_args`. `tests/test_parameter_drift.py` reads this table.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import sys
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One `python -m forcespace` command as a rule runs it: its config section and, for every key
+    of that section it takes (dotted below the section, e.g. `fit.h_min`), its flag. A flag is
+    `--name` (the value; a list gives one value per item; None gives no flag), or (`--name`, kind):
+    kind `range` (a {min, max, count} grid: three values), `five` (one value per potential model
+    parameter, comma-separated, None is 'auto'), `commas` (a list, comma-separated) or a bool (a
+    switch given when the value equals it)."""
+
+    command: str
+    section: str
+    flags: dict = field(default_factory=dict)
+
+
+def _same_names(*keys: str) -> dict:
+    """{key: --key-with-dashes} for keys whose flag is their own name."""
+    return {k: "--" + k.replace("_", "-").replace(".", "-") for k in keys}
+
+
+CLAIMS_KEYS = (
+    "tier n_sigmas phi_cst phi_dst phi_pdf_cst paper_phi_c phi_tolerance beta_slope_min "
+    "dst_sigma_min pdf_min_difference real_space_max_excess force_space_min_excess bootstrap_samples "
+    "bootstrap_block bootstrap_seed hump_s_min hump_s_max hump_min_depth hump_min_shift "
+    "shoulder_h_min shoulder_h_max shoulder_min_excess l_bin c2_relative_change md_min_shift "
+    "min_snapshots"
+).split()
+
+#: rule script -> the stage it runs, and the flag of every config key that changes that stage's output
+STAGES = {
+    "simulate": Stage(
+        "simulate",
+        "simulate",
+        {
+            "n_particles": "--n",
+            **_same_names(
+                "strain",
+                "transient_strain",
+                "sample_interval",
+                "snapshot_interval",
+                "seed",
+                "max_wall_minutes",
+                "checkpoint_minutes",
+                "method",
+                "disp_max",
+                "solver",
+                "lubrication_model",
+                "jam_viscosity",
+                "contact_stiffness",
+                "kn_per_sigma",
+                "kn",
+                "kt_ratio",
+                "mu",
+                "max_overlap",
+            ),
+            "repulsion_scaled": ("--repulsion-unscaled", False),
+        },
+    ),
+    "flowcurve": Stage(
+        "flowcurve",
+        "rheology",
+        _same_names("transient_strain", "min_blocks", "block_tau_factor", "weighting"),
+    ),
+    "meanfield": Stage(
+        "meanfield",
+        "rheology",
+        {
+            **_same_names(
+                "thickening_sigma_min", "thickening_sigma_max", "thickening_mode", "dst_sigmas"
+            ),
+            "fit_error_scaling": "--error-scaling",
+            "fit_on_failure": "--on-failure",
+            **_same_names("paper_sigma_star", "paper_alpha_0", "paper_alpha_mu"),
+        },
+    ),
+    "shear_rate_pdf": Stage(
+        "shear-rate-pdf",
+        "rheology",
+        {
+            "transient_strain": "--transient-strain",
+            "pdf_bins": "--bins",
+            "pdf_range": "--range",
+            "bootstrap_samples": "--bootstrap",
+            "bootstrap_seed": "--seed",
+            "block_tau_factor": "--block-tau-factor",
+            "pdf_weighting": "--weighting",
+            "pdf_min_samples": "--min-samples",
+        },
+    ),
+    "tile": Stage("tile", "tiling", _same_names("max_unplaced_force_fraction")),
+    "clusters": Stage(
+        "clusters",
+        "clusters",
+        {
+            "s_real": ("--s-real", "range"),
+            "s_force": ("--s-force", "range"),
+            **_same_names("smoothing_real", "smoothing_force"),
+        },
+    ),
+    "coarse_grain": Stage("coarse-grain", "coarse", _same_names("seed")),
+    "potential": Stage(
+        "potential",
+        "potential",
+        {
+            **_same_names("dh", "h_max"),
+            "bootstrap_samples": "--bootstrap",
+            "bootstrap_seed": "--bootstrap-seed",
+            "null_seed": "--null-seed",
+            "fit.h_min": "--fit-h-min",
+            "fit.h_max": "--fit-h-max",
+            "fit.initial": ("--p0", "five"),
+            "fit.lower": ("--lower", "five"),
+            "fit.upper": ("--upper", "five"),
+            "fit.max_evaluations": "--max-evaluations",
+            "fit.h0_starts": "--h0-starts",
+            "fit.bump_delta_chi2_min": "--bump-delta-chi2-min",
+            "fit.on_failure": "--on-fit-failure",
+            **_same_names("q_max", "n_q"),
+            "fourier_cut": "--cut",
+            "lowq_q_max": "--q-fit-max",
+            "lowq_stability_q_max": ("--q-fit-stability", "commas"),
+        },
+    ),
+    "lammps_input": Stage(
+        "lammps-input",
+        "md",
+        _same_names(
+            "box",
+            "n_particles",
+            "temperatures",
+            "t_start",
+            "anneal_rate",
+            "production_steps",
+            "timestep",
+            "tdamp",
+            "dump_interval",
+            "thermo_interval",
+            "seed",
+            "cutoff",
+            "table_points",
+            "table_r_min",
+            "table_spacing",
+            "skin",
+        ),
+    ),
+    "md_state": Stage(
+        "md-state",
+        "md",
+        {
+            f"classifier.{k}": "--" + k.replace("_", "-")
+            for k in (
+                "cutoff",
+                "mass_threshold",
+                "s_q_threshold",
+                "q_max",
+                "q_bin",
+                "spanning_threshold",
+                "n_blocks",
+            )
+        },
+    ),
+    "claims": Stage("claims", "claims", _same_names(*CLAIMS_KEYS)),
+}
+
+#: the config keys no stage takes as a flag, by section, and what they are instead: each changes the
+#: jobs (grid), the scheduler's request (resource), a figure or a rule's own parameter, never the
+#: output of an existing compute job. "pending": in the schema before its stage has the option (the
+#: tuned contact stiffness and the step-up start); the drift test fails once the option exists, so
+#: the key moves into STAGES with it
+NOT_FLAGS = {
+    "simulate": {
+        "phi": "grid",
+        "sigma": "grid",
+        "mem_mb": "resource",
+        "runtime_minutes": "resource",
+        "start": "pending",
+        "overlap_target": "pending",
+        "overlap_tolerance": "pending",
+    },
+    "rheology": {"pdf_phi": "figure", "pdf_phi_fallback": "figure"},
+    "tiling": {
+        "figure_phi": "figure",
+        "figure_sigma": "figure",
+        "figure_snapshot": "figure",
+        "mem_mb": "resource",
+        "runtime_minutes": "resource",
+    },
+    "clusters": {"figure_phi": "figure", "mem_mb": "resource", "runtime_minutes": "resource"},
+    "coarse": {"l_bin": "grid", "mem_mb": "resource", "runtime_minutes": "resource"},
+    "potential": {"figures": "figure", "mem_mb": "resource", "runtime_minutes": "resource"},
+    "md": {
+        "potentials": "grid",
+        "snapshots": "figure",
+        "anneal_check": "grid",
+        "anneal_check_factor": "rule md_slow_anneal",
+        "mem_mb": "resource",
+        "runtime_minutes": "resource",
+    },
+    "claims": {},
+}
+
+
+def _get(node: dict, key: str):
+    for part in key.split("."):
+        node = node[part]
+    return node
+
+
+def check_config(config: dict, stages: dict | None = None, not_flags: dict | None = None) -> None:
+    """Every key of every section is a stage's flag or named in NOT_FLAGS, and every key of the table
+    is in the config; otherwise a ValueError naming the key (before any job runs)."""
+    stages = STAGES if stages is None else stages
+    not_flags = NOT_FLAGS if not_flags is None else not_flags
+    known: dict[str, set] = {section: set(keys) for section, keys in not_flags.items()}
+    for name, stage in stages.items():
+        known.setdefault(stage.section, set()).update(stage.flags)
+        for key in stage.flags:
+            try:
+                _get(config[stage.section], key)
+            except (KeyError, TypeError):
+                raise ValueError(
+                    f"config {stage.section}.{key}: the flag table (workflow/scripts/_common.py STAGES) "
+                    f"gives it to {name}, but the config has no such key"
+                ) from None
+
+    def walk(section, node, prefix):
+        for key, value in node.items():
+            path = f"{prefix}{key}"
+            if path in known[section]:
+                continue
+            if isinstance(value, dict) and any(k.startswith(path + ".") for k in known[section]):
+                walk(section, value, path + ".")
+                continue
+            raise ValueError(
+                f"config {section}.{path}: no stage takes this key (not in the flag table "
+                "workflow/scripts/_common.py STAGES, nor in NOT_FLAGS)"
+            )
+
+    for section, node in config.items():
+        if section not in known:
+            raise ValueError(f"config {section}: no stage reads this section")
+        walk(section, node, "")
+
+
+def stage_params(config: dict, rule: str) -> dict:
+    """The config values of the rule's stage, {key: value}: a rule's params, so that its jobs rerun
+    when, and only when, one of them changes."""
+    stage = STAGES[rule]
+    return {key: _get(config[stage.section], key) for key in stage.flags}
+
+
+def _flag(spec, value) -> list:
+    flag, kind = (spec, None) if isinstance(spec, str) else spec
+    if isinstance(kind, bool):
+        return [flag] if value is kind else []
+    if value is None:
+        return []
+    if kind == "range":
+        return [flag, value["min"], value["max"], value["count"]]
+    if kind == "five":
+        from forcespace.potential.model import MODEL
+
+        return [flag, ",".join("auto" if value[k] is None else str(value[k]) for k in MODEL.names)]
+    if kind == "commas":
+        return [flag, ",".join(str(v) for v in value)]
+    if kind is not None:
+        raise ValueError(f"flag {flag}: unknown kind {kind!r}")
+    if isinstance(value, (list, tuple)):
+        return [flag, *value]
+    return [flag, value]
+
+
+def stage_args(rule: str, params: dict) -> list:
+    """The flags of the rule's stage for its params (from `stage_params`), in the table's order;
+    a key the stage does not take is an error naming it."""
+    stage = STAGES[rule]
+    unknown = sorted(set(params) - set(stage.flags))
+    if unknown:
+        raise ValueError(f"rule {rule}: {stage.command} takes no config key {', '.join(unknown)}")
+    argv = []
+    for key, spec in stage.flags.items():
+        argv += _flag(spec, params[key])
+    return argv
 
 
 @contextlib.contextmanager

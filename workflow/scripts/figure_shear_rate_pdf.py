@@ -6,10 +6,10 @@ from forcespace.io import open_dataset
 from forcespace.rheology.pdf import resolve_phi
 from forcespace.rheology.plot import plot_shear_rate_pdf
 
-rh = snakemake.params.rheology
+p = snakemake.params
 with logged(snakemake):
     pdf = open_dataset(snakemake.input.pdf)
-    phis, notes = resolve_phi(rh["pdf_phi"], pdf["phi"].values, rh["pdf_phi_fallback"])
+    phis, notes = resolve_phi(p.pdf_phi, pdf["phi"].values, p.pdf_phi_fallback)
     for note in notes:
         print(f"rheology.pdf_phi: {note}")
     plot_shear_rate_pdf(pdf, phis, snakemake.output, notes)

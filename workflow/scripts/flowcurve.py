@@ -1,15 +1,7 @@
 """Rule `flowcurve`: time averages with block errors of every run, into flowcurve.nc."""
 
-from _common import logged, run_stage
+from _common import logged, run_stage, stage_args
 
-rh = snakemake.params.rheology
-argv = [
-    "flowcurve", *snakemake.input.sims,
-    "--transient-strain", rh["transient_strain"],
-    "--min-blocks", rh["min_blocks"],
-    "--block-tau-factor", rh["block_tau_factor"],
-    "--weighting", rh["weighting"],
-    "--out", snakemake.output[0],
-]  # fmt: skip
+argv = ["flowcurve", *snakemake.input.sims, *stage_args("flowcurve", snakemake.params.stage)]
 with logged(snakemake):
-    run_stage(argv)
+    run_stage([*argv, "--out", snakemake.output[0]])

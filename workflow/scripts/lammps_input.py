@@ -2,29 +2,13 @@
 
 from pathlib import Path
 
-from _common import logged, run_stage
+from _common import logged, run_stage, stage_args
 
-md = snakemake.params.md
 with logged(snakemake):
     run_stage(
         [
             "lammps-input", snakemake.input[0],
             "--out-dir", str(Path(snakemake.output.lammps_in).parent),
-            "--box", *md["box"],
-            "--n-particles", *md["n_particles"],
-            "--temperatures", *md["temperatures"],
-            "--t-start", md["t_start"],
-            "--anneal-rate", md["anneal_rate"],
-            "--production-steps", md["production_steps"],
-            "--timestep", md["timestep"],
-            "--tdamp", md["tdamp"],
-            "--dump-interval", md["dump_interval"],
-            "--thermo-interval", md["thermo_interval"],
-            "--seed", md["seed"],
-            "--cutoff", md["cutoff"],
-            "--table-points", md["table_points"],
-            "--table-r-min", md["table_r_min"],
-            "--table-spacing", md["table_spacing"],
-            "--skin", md["skin"],
+            *stage_args("lammps_input", snakemake.params.stage),
         ]
     )  # fmt: skip
