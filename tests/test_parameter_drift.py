@@ -1,59 +1,31 @@
-"""One source per parameter: every stage option whose parameter is in the config schema has the
-schema's default, so a stage run by hand and run by the workflow give the same result, and every
-rule script forwards each config value to its stage's option (issue 13)."""
+"""One source per parameter, read from the one table from config key to flag
+(workflow/scripts/_common.py STAGES, issue 19): every flag of the table is an option of its stage
+whose default is the schema's, no option named after a config key is missing from the table, every
+config key has a place, and every rule script forwards each config value to its stage's option (a
+dropped or hard-coded flag fails)."""
 
-import argparse
 import math
+import sys
+import types
 from pathlib import Path
 
 import pytest
 import yaml
 
 from forcespace.cli import command_parser
+from forcespace.potential.model import MODEL
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
+SCRIPTS = ROOT / "workflow" / "scripts"
+sys.path.insert(0, str(SCRIPTS))
+import _common  # noqa: E402  (the rule scripts' helper: the table and its readers)
 
-#: config sections searched, in order, for an option's dest
-SECTIONS = {
-    "simulate": ["simulate"],
-    "flowcurve": ["rheology"],
-    "meanfield": ["rheology"],
-    "shear-rate-pdf": ["rheology"],
-    "tile": ["tiling"],
-    "clusters": ["clusters"],
-    "coarse-grain": ["coarse"],
-    "potential": ["potential", "potential.fit"],
-    "lammps-input": ["md"],
-    "md-state": ["md.classifier"],
-    "claims": ["claims"],
-}
-#: options named differently from their config key
-ALIASES = {
-    ("simulate", "n"): "simulate.n_particles",
-    ("simulate", "blowup_overlap"): "simulate.max_overlap",
-    ("meanfield", "error_scaling"): "rheology.fit_error_scaling",
-    ("meanfield", "on_failure"): "rheology.fit_on_failure",
-    ("shear-rate-pdf", "weighting"): "rheology.pdf_weighting",
-    ("shear-rate-pdf", "bins"): "rheology.pdf_bins",
-    ("shear-rate-pdf", "range"): "rheology.pdf_range",
-    ("shear-rate-pdf", "bootstrap"): "rheology.bootstrap_samples",
-    ("shear-rate-pdf", "seed"): "rheology.bootstrap_seed",
-    ("shear-rate-pdf", "min_samples"): "rheology.pdf_min_samples",
-    ("potential", "bootstrap"): "potential.bootstrap_samples",
-    ("potential", "fit_h_max"): "potential.fit.h_max",
-    ("potential", "on_fit_failure"): "potential.fit.on_failure",
-    ("potential", "q_fit_max"): "potential.lowq_q_max",
-    ("potential", "q_fit_stability"): "potential.lowq_stability_q_max",
-}
-#: grid keys: a list of values in the config, one value per run on the command line
-GRIDS = {
-    ("simulate", "phi"),
-    ("simulate", "sigma"),
-    ("lammps-input", "n_particles"),
-    ("lammps-input", "temperatures"),
-}
-FIVE = ("eps", "s", "A", "h0", "w")
+#: stage options whose default differs from the schema's on purpose: run by hand, a stage has no
+#: wall-time safety net (the workflow's is simulate.max_wall_minutes)
+CLI_DEFAULT_NONE = {("simulate", "max_wall_minutes")}
+#: grid lists lammps-input checks whole: run by hand, its default is one run
+CLI_DEFAULT_ONE_RUN = {("lammps-input", "n_particles"), ("lammps-input", "temperatures")}
 
 
 def _defaults(node, prefix=""):
@@ -66,17 +38,44 @@ def _defaults(node, prefix=""):
     return out
 
 
-def _as_cli(stage, dest, value):
-    """A schema default in the form the stage's option takes."""
-    if isinstance(value, dict) and set(value) == {"min", "max", "count"}:
+def _schema_config():
+    """The config as the workflow sees it with no config file: the schema's defaults."""
+    defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
+    config: dict = {}
+    for key, value in sorted(defaults.items(), key=lambda kv: kv[0].count(".")):
+        node = config
+        *parents, last = key.split(".")
+        for p in parents:
+            node = node.setdefault(p, {})
+        if isinstance(value, dict) and isinstance(node.get(last), dict):
+            continue
+        node[last] = value
+    return config
+
+
+def _action(parser, flag):
+    for action in parser._actions:
+        if flag in action.option_strings:
+            return action
+    return None
+
+
+def _as_cli(spec, value):
+    """A config value in the form the stage's parsed option takes."""
+    kind = None if isinstance(spec, str) else spec[1]
+    if isinstance(kind, bool):
+        return value is kind
+    if kind == "range":
         return [value["min"], value["max"], value["count"]]
-    if isinstance(value, dict) and set(value) == set(FIVE):
-        return ",".join("auto" if value[k] is None else f"{float(value[k]):g}" for k in FIVE)
-    if (stage, dest) == ("coarse-grain", "l_bin"):
-        return value[0]  # the first l_bin is the primary one
-    if dest == "q_fit_stability":
+    if kind == "five":
+        return ",".join("auto" if value[k] is None else f"{float(value[k]):g}" for k in MODEL.names)
+    if kind == "commas":
         return ",".join(f"{float(q):g}" for q in value)
     return value
+
+
+def _flag(spec):
+    return spec if isinstance(spec, str) else spec[0]
 
 
 def _same(a, b):
@@ -96,60 +95,94 @@ def _norm(x):
         return x
 
 
-def _options():
-    defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
-    for stage, sections in SECTIONS.items():
-        parser, _ = command_parser(stage)
-        for action in parser._actions:
-            if action.dest == "help" or action.default in (None, argparse.SUPPRESS):
-                continue
-            if (stage, action.dest) in GRIDS:
-                continue
-            keys = [ALIASES[(stage, action.dest)]] if (stage, action.dest) in ALIASES else []
-            keys += [f"{s}.{action.dest}" for s in sections]
-            key = next((k for k in keys if k in defaults), None)
-            if key is not None:
-                yield stage, action, key, defaults[key]
+ENTRIES = [
+    (rule, stage.command, f"{stage.section}.{key}", spec)
+    for rule, stage in _common.STAGES.items()
+    for key, spec in stage.flags.items()
+]
 
 
-OPTIONS = list(_options())
-
-
-def test_the_drift_check_sees_the_options():
+def test_the_table_covers_the_stages():
     # the check is only as good as its coverage: most stage options map to a schema key
-    assert len(OPTIONS) >= 60
-    assert {s for s, *_ in OPTIONS} >= set(SECTIONS) - {"claims"}
+    assert len(ENTRIES) >= 100
+    assert set(_common.STAGES) >= {
+        "simulate", "flowcurve", "meanfield", "shear_rate_pdf", "tile", "clusters", "coarse_grain",
+        "potential", "lammps_input", "md_state", "claims",
+    }  # fmt: skip
+    for rule in _common.STAGES:
+        assert (SCRIPTS / f"{rule}.py").exists(), f"table entry {rule}: no workflow/scripts/{rule}.py"
 
 
-@pytest.mark.parametrize("stage, action, key, default", OPTIONS, ids=[f"{s}:{k}" for s, _, k, _ in OPTIONS])
-def test_option_default_equals_schema_default(stage, action, key, default):
-    expected = _as_cli(stage, action.dest, default)
+def test_every_config_key_has_a_place():
+    """Every schema key is a stage's flag or a grid / resource / figure key, and the reverse."""
+    _common.check_config(_schema_config())
+
+
+def test_a_key_without_a_place_is_named():
+    config = _schema_config()
+    config["simulate"]["overlap_target"] = 0.01
+    with pytest.raises(ValueError, match=r"simulate\.overlap_target"):
+        _common.check_config(config)
+    stages = dict(_common.STAGES)
+    flags = dict(stages["simulate"].flags)
+    del flags["kn_per_sigma"]  # a flag dropped from the table
+    stages["simulate"] = _common.Stage("simulate", "simulate", flags)
+    with pytest.raises(ValueError, match=r"simulate\.kn_per_sigma"):
+        _common.check_config(_schema_config(), stages=stages)
+    with pytest.raises(ValueError, match="kn_per_sigm"):
+        params = _common.stage_params(_schema_config(), "simulate")
+        _common.stage_args("simulate", {**params, "kn_per_sigm": 1})
+
+
+@pytest.mark.parametrize("rule, command, key, spec", ENTRIES, ids=[f"{c}:{k}" for _, c, k, _ in ENTRIES])
+def test_option_default_equals_schema_default(rule, command, key, spec):
+    parser, _ = command_parser(command)
+    action = _action(parser, _flag(spec))
+    assert action is not None, f"python -m forcespace {command} has no option {_flag(spec)} (config {key})"
+    default = _defaults(yaml.safe_load(SCHEMA.read_text()))[key]
+    if (command, action.dest) in CLI_DEFAULT_NONE:
+        assert action.default is None
+        return
+    if (command, action.dest) in CLI_DEFAULT_ONE_RUN:
+        assert len(action.default) == 1
+        return
+    expected = _as_cli(spec, default)
+    if isinstance(spec, tuple) and isinstance(spec[1], bool):
+        assert action.default is False and not expected, f"{command} {spec[0]}: a switch off by default"
+        return
     assert _same(action.default, expected), (
-        f"python -m forcespace {stage} {action.option_strings[0]} defaults to {action.default!r}, "
+        f"python -m forcespace {command} {action.option_strings[0]} defaults to {action.default!r}, "
         f"but the config schema's {key} to {expected!r}"
     )
 
 
-# --------------------------------------------------------------------------- rule scripts
+def left_out(rule):
+    """The options of the rule's stage named after a key of its section that the table does not give
+    them (unless the key is a grid, resource or figure key)."""
+    stage = _common.STAGES[rule]
+    section = _schema_config()[stage.section]
+    leaves = {k.rsplit(".", 1)[-1] for k in stage.flags}
+    taken = {_flag(s) for s in stage.flags.values()}
+    parser, _ = command_parser(stage.command)
+    return [
+        f"{stage.command} {action.option_strings[0]} is named after config {stage.section}."
+        f"{action.dest}, which the table does not give it"
+        for action in parser._actions
+        if action.dest != "help"
+        and action.dest in section
+        and action.dest not in _common.NOT_FLAGS.get(stage.section, {})
+        and not set(action.option_strings) & taken
+        and action.dest not in leaves
+    ]
 
-SCRIPTS = ROOT / "workflow" / "scripts"
-#: rule script -> (stage, the rule's params from a config), as the rule files pass them
-RULE_PARAMS = {
-    "simulate": ("simulate", lambda c: {"sim": c["simulate"], "checkpoint": "ckpt.nc"}),
-    "flowcurve": ("flowcurve", lambda c: {"rheology": c["rheology"]}),
-    "meanfield": ("meanfield", lambda c: {"rheology": c["rheology"]}),
-    "shear_rate_pdf": ("shear-rate-pdf", lambda c: {"rheology": c["rheology"]}),
-    "tile": ("tile", lambda c: {"tiling": c["tiling"]}),
-    "clusters": ("clusters", lambda c: {"clusters": c["clusters"]}),
-    "coarse_grain": (
-        "coarse-grain",
-        lambda c: {"l_bin": c["coarse"]["l_bin"][0], "seed": c["coarse"]["seed"]},
-    ),
-    "potential": ("potential", lambda c: {"potential": c["potential"]}),
-    "lammps_input": ("lammps-input", lambda c: {"md": c["md"]}),
-    "md_state": ("md-state", lambda c: {"classifier": c["md"]["classifier"]}),
-    "claims": ("claims", lambda c: {"claims": c["claims"]}),
-}
+
+@pytest.mark.parametrize("rule", sorted(_common.STAGES))
+def test_no_option_named_after_a_config_key_is_left_out(rule):
+    """A new option cannot silently keep its default in the workflow."""
+    assert not left_out(rule)
+
+
+# --------------------------------------------------------------------------- rule scripts
 
 
 def _perturbed(node):
@@ -189,50 +222,61 @@ class _Files(list):
         )
 
 
-def _script_argv(script, params, monkeypatch):
-    """The argv a rule script hands to `python -m forcespace` (run_stage), without running it."""
-    import types
-
+def _script_argv(text, params, monkeypatch):
+    """The argv a rule script's text hands to `python -m forcespace` (run_stage), without running it."""
     seen = []
     monkeypatch.setattr("forcespace.cli.main", lambda argv: seen.append(argv) or 0)
-    monkeypatch.syspath_prepend(str(SCRIPTS))
     files = _Files(["input_0.nc"])
     snakemake = types.SimpleNamespace(
         input=files, output=files, log=[], params=types.SimpleNamespace(**params),
         wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1"),
     )  # fmt: skip
-    code = compile((SCRIPTS / f"{script}.py").read_text(), str(SCRIPTS / f"{script}.py"), "exec")
-    exec(code, {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
-    assert len(seen) == 1, f"{script}.py ran {len(seen)} stages"
+    exec(compile(text, "rule script", "exec"), {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
+    assert len(seen) == 1, f"the script ran {len(seen)} stages"
     return seen[0]
 
 
-def _lookup(config, key):
-    for part in key.split("."):
-        config = config[part]
-    return config
-
-
-@pytest.mark.parametrize("script", sorted(RULE_PARAMS))
-def test_rule_script_forwards_every_config_value(script, monkeypatch):
-    """Each rule script passes every config value its stage has an option for, under the right flag:
-    with every value moved off its default, the parsed command line carries the config's values."""
+def forwarding_failures(rule, text, monkeypatch):
+    """What a rule script (its text) gets wrong: with every config value moved off its default, each
+    flag of the table must reach the stage with the config's value."""
     config = _perturbed(yaml.safe_load(SCHEMA.read_text()))
-    stage, params = RULE_PARAMS[script]
-    argv = _script_argv(script, params(config), monkeypatch)
-    assert argv[0] == stage
-    parser, _ = command_parser(stage)
+    stage = _common.STAGES[rule]
+    params = {"stage": _common.stage_params(config, rule), "checkpoint": "ckpt.nc", "l_bin": 1.1}
+    argv = _script_argv(text, params, monkeypatch)
+    if argv[0] != stage.command:
+        return [f"runs {argv[0]}, not {stage.command}"]
+    parser, _ = command_parser(stage.command)
     args = parser.parse_args(argv[1:])
-    checked = 0
-    for s, action, key, _ in OPTIONS:
-        if s != stage:
-            continue
-        expected = _as_cli(stage, action.dest, _lookup(config, key))
+    failures = []
+    for key, spec in stage.flags.items():
+        expected = _as_cli(spec, _common._get(config[stage.section], key))
         if expected is None:
             continue
-        assert _same(getattr(args, action.dest), expected), (
-            f"workflow/scripts/{script}.py passes {action.option_strings[0]} = "
-            f"{getattr(args, action.dest)!r}, but config {key} is {expected!r}"
-        )
-        checked += 1
-    assert checked, f"no option of {stage} checked"
+        got = getattr(args, _action(parser, _flag(spec)).dest)
+        if not _same(got, expected):
+            failures.append(f"{_flag(spec)} = {got!r}, but config {stage.section}.{key} is {expected!r}")
+    return failures
+
+
+@pytest.mark.parametrize("rule", sorted(_common.STAGES))
+def test_rule_script_forwards_every_config_value(rule, monkeypatch):
+    text = (SCRIPTS / f"{rule}.py").read_text()
+    failures = forwarding_failures(rule, text, monkeypatch)
+    assert not failures, f"workflow/scripts/{rule}.py: " + "; ".join(failures)
+
+
+def test_the_forwarding_check_catches_a_hard_coded_or_dropped_flag(monkeypatch):
+    text = (SCRIPTS / "simulate.py").read_text()
+    out = '"--out", snakemake.output[0],'
+    hard = text.replace(out, out + ' "--kn-per-sigma", 200.0,')
+    assert hard != text
+    assert any("--kn-per-sigma" in f for f in forwarding_failures("simulate", hard, monkeypatch))
+    # a flag dropped from the table: the config key has no place, the option is left out
+    stages = dict(_common.STAGES)
+    stages["simulate"] = _common.Stage(
+        "simulate", "simulate", {k: v for k, v in stages["simulate"].flags.items() if k != "mu"}
+    )
+    monkeypatch.setattr(_common, "STAGES", stages)
+    assert any("--mu" in f for f in left_out("simulate"))
+    with pytest.raises(ValueError, match=r"simulate\.mu"):
+        _common.check_config(_schema_config())
