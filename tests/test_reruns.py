@@ -1,0 +1,115 @@
+"""A config edit reruns only what it changes (issue 19): each rule's params are its own stage's config
+values (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run schedules only the
+new state point's jobs and their dependants, every simulation when a model parameter changes, no
+compute job when a figure choice or a scheduler resource changes; a config key that has no place is
+refused by name before any job runs."""
+
+import re
+
+import pytest
+
+from tests.support.workflow import copy_workflow, snakemake
+
+# one state point of the smoke grid, through every stage (MD included)
+TINY = """simulate:
+  phi: [0.8]
+  sigma: [5]
+md:
+  potentials: [{phi: 0.8, sigma: 5}]
+"""
+#: rules whose jobs compute (everything but figures and `all`)
+COMPUTE = {
+    "simulate", "flowcurve", "meanfield", "shear_rate_pdf", "tile", "clusters", "coarse_grain",
+    "potential", "lammps_input", "md", "md_slow_anneal", "md_state", "claims",
+}  # fmt: skip
+#: rules with one job for the whole grid: a new state point is among their inputs
+GRID_WIDE = {"flowcurve", "meanfield", "shear_rate_pdf", "claims"}
+
+
+def scheduled(wd, *configfiles):
+    """{(rule, first output)} of the jobs `snakemake -n` schedules with these config files."""
+    result = snakemake(wd, "-n", "--configfile", "sweeps/smoke.yaml", "tiny.yaml", *configfiles)
+    text = result.stdout + result.stderr
+    assert result.returncode == 0, text[-3000:]
+    jobs = re.findall(r"^(?:local)?rule (\w+):\n(?:    (?!output:).*\n)*    output: ([^,\n]+)", text, re.M)
+    if "Nothing to be done" not in text:
+        assert jobs, f"no job parsed from the dry run:\n{text[-3000:]}"
+    return set(jobs)
+
+
+@pytest.fixture(scope="module")
+def tiny(tmp_path_factory):
+    """The tiny sweep run once, end to end."""
+    wd = copy_workflow(tmp_path_factory.mktemp("tiny"))
+    (wd / "tiny.yaml").write_text(TINY)
+    result = snakemake(wd, "--cores", "2", "--configfile", "sweeps/smoke.yaml", "tiny.yaml", timeout=1500)
+    assert result.returncode == 0, (result.stdout + result.stderr)[-5000:]
+    assert scheduled(wd) == set(), "a finished run schedules nothing"
+    return wd
+
+
+def _edit(wd, name, text):
+    (wd / name).write_text(text)
+    return name
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_new_stress_schedules_its_jobs_and_dependants_only(tiny):
+    jobs = scheduled(tiny, _edit(tiny, "more.yaml", "simulate:\n  sigma: [5, 20]\n"))
+    compute = {(rule, out) for rule, out in jobs if rule in COMPUTE}
+    per_state = {(rule, out) for rule, out in compute if rule not in GRID_WIDE}
+    assert {rule for rule, _ in compute} - {rule for rule, _ in per_state} == GRID_WIDE
+    assert per_state == {
+        ("simulate", "results/sim/phi0.8_sigma20.nc"),
+        ("tile", "results/tiles/phi0.8_sigma20.nc"),
+        ("clusters", "results/clusters/phi0.8_sigma20.nc"),
+        ("coarse_grain", "results/coarse/phi0.8_sigma20.nc"),
+        ("potential", "results/potential/phi0.8_sigma20.nc"),
+    }, f"scheduled beyond the new state point: {sorted(per_state)}"
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_model_parameter_reruns_every_simulation(tiny):
+    jobs = scheduled(tiny, _edit(tiny, "kn.yaml", "simulate:\n  kn_per_sigma: 250.0\n"))
+    assert ("simulate", "results/sim/phi0.8_sigma5.nc") in jobs
+    assert {"tile", "clusters", "potential", "md", "claims"} <= {rule for rule, _ in jobs}
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_figure_choice_or_a_resource_schedules_no_compute_job(tiny):
+    figures = _edit(
+        tiny,
+        "figures.yaml",
+        "tiling:\n  figure_snapshot: 0\npotential:\n  figures:\n    fig09_h_max: 3.0\n"
+        "rheology:\n  pdf_phi: [0.8]\n  pdf_phi_fallback: error\n",
+    )
+    jobs = scheduled(tiny, figures)
+    assert {rule for rule, _ in jobs} == {"figure_force_tiling", "figure_potential", "figure_shear_rate_pdf"}
+    resources = _edit(
+        tiny,
+        "resources.yaml",
+        "simulate:\n  mem_mb: 3000\n  runtime_minutes: 90\ntiling:\n  mem_mb: 3000\n"
+        "potential:\n  runtime_minutes: 30\n",
+    )
+    assert scheduled(tiny, resources) == set()
+
+
+@pytest.mark.workflow
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("simulate:\n  kn_per_sigmaa: 250.0\n", "kn_per_sigmaa"),
+        ("potential:\n  fit:\n    h_mni: 1.0\n", "h_mni"),
+        ("tilling:\n  figure_snapshot: 0\n", "tilling"),
+    ],
+)
+def test_an_unknown_key_is_refused_before_any_job(tmp_path, text, key):
+    wd = copy_workflow(tmp_path)
+    (wd / "bad.yaml").write_text(text)
+    result = snakemake(wd, "--cores", "1", "--configfile", "sweeps/smoke.yaml", "bad.yaml")
+    assert result.returncode != 0
+    assert key in result.stdout + result.stderr
+    assert not (wd / "results").exists(), "a job ran before the config was refused"
