@@ -280,3 +280,34 @@ def test_the_forwarding_check_catches_a_hard_coded_or_dropped_flag(monkeypatch):
     assert any("--mu" in f for f in left_out("simulate"))
     with pytest.raises(ValueError, match=r"simulate\.mu"):
         _common.check_config(_schema_config())
+
+
+# --------------------------------------------------------------------------- simulate parameters
+
+
+def test_simulate_parameters_take_the_schema_default_and_range():
+    """params.py has no second default or range of a config key: each comes from the schema."""
+    from forcespace.errors import UserError
+    from forcespace.simulate import params
+
+    run = params.RunParameters()
+    defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
+    for name, key in params.CONFIG_KEYS.items():
+        obj = next(o for o in (run, run.model, run.integrator) if hasattr(o, name))
+        assert _same(getattr(obj, name), defaults[key]), f"params.{name} != schema {key}"
+    run.validate()
+    for obj, name, bad in (
+        (run.model, "kn_per_sigma", 0.0),
+        (run.model, "contact_stiffness", "soft"),
+        (run.integrator, "disp_max", 0.2),
+        (run, "strain", 0.0),
+    ):
+        saved = getattr(obj, name)
+        setattr(obj, name, bad)
+        with pytest.raises(
+            UserError, match=rf"{name} must be .*config {params.CONFIG_KEYS[name]}|{name} must"
+        ):
+            run.validate()
+        setattr(obj, name, saved)
+    source = (ROOT / "src" / "forcespace" / "simulate" / "params.py").read_text()
+    assert "200.0" not in source and '"kn_per_sigma",\n' not in source

@@ -12,7 +12,8 @@ from pathlib import Path
 
 import yaml
 
-SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+from forcespace.schema import SCHEMA
+
 BEGIN, END = "<!-- config-reference:begin -->", "<!-- config-reference:end -->"
 
 

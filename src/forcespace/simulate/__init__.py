@@ -17,9 +17,10 @@ Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler with
 tangential springs, which removes the stiff spring mode that limits explicit steps), "heun",
 "euler" (LF_DEM's). Measured at N = 500, phi = 0.78, sigma = 2 over 0.3 strain from a sheared
 state (eta_r ~ 162, LF_DEM's sample gives ~165), CPU time of one core: implicit disp_max 0.01
-(default): 913 steps/strain, 2.9 s/strain, eta_r 161.5 against 162.5 with a 4x smaller step
-(-0.6 %); implicit 0.02: 473 steps, 1.6 s, -0.9 % against its 4x smaller step; heun 0.005:
-4900 steps, 23 s; euler 0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
+(the default then; it is 5e-3 now, the schema's simulate.disp_max, chosen in benchmarks/README.md):
+913 steps/strain, 2.9 s/strain, eta_r 161.5 against 162.5 with a 4x smaller step (-0.6 %);
+implicit 0.02: 473 steps, 1.6 s, -0.9 % against its 4x smaller step; heun 0.005: 4900 steps,
+23 s; euler 0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
 
 Public API (used by the workflow, the benchmark and the tests):
 

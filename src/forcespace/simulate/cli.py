@@ -173,8 +173,6 @@ def params_from_args(args) -> RunParameters:
         model=model,
         integrator=integ,
     )
-    if args.checkpoint_minutes <= 0:
-        raise UserError(f"checkpoint-minutes must be > 0, got {args.checkpoint_minutes!r}")
     if args.resume and not args.checkpoint:
         raise UserError("--resume needs --checkpoint PATH")
     return p

@@ -12,7 +12,49 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass, field
 
-STIFFNESS_RULES = ("scaled", "fixed", "tuned")
+from forcespace import schema
+
+#: parameter -> its config key: its one default and one range are the schema's
+#: (workflow/schemas/config.schema.yaml); the others are the model's own, with their checks below
+CONFIG_KEYS = {
+    "lubrication_model": "simulate.lubrication_model",
+    "repulsion_scaled": "simulate.repulsion_scaled",
+    "contact_stiffness": "simulate.contact_stiffness",
+    "kn_per_sigma": "simulate.kn_per_sigma",
+    "overlap_target": "simulate.overlap_target",
+    "overlap_tolerance": "simulate.overlap_tolerance",
+    "kn": "simulate.kn",
+    "kt_ratio": "simulate.kt_ratio",
+    "mu": "simulate.mu",
+    "method": "simulate.method",
+    "disp_max": "simulate.disp_max",
+    "solver": "simulate.solver",
+    "jam_viscosity": "simulate.jam_viscosity",
+    "blowup_overlap": "simulate.max_overlap",
+    "n": "simulate.n_particles",
+    "strain": "simulate.strain",
+    "transient_strain": "simulate.transient_strain",
+    "sample_interval": "simulate.sample_interval",
+    "snapshot_interval": "simulate.snapshot_interval",
+    "seed": "simulate.seed",
+    "checkpoint_minutes": "simulate.checkpoint_minutes",
+}
+
+
+def _d(name: str, kind=None):
+    """The schema's default of a parameter (as `kind`, the field's type)."""
+    value = schema.default(CONFIG_KEYS[name])
+    return value if kind is None else kind(value)
+
+
+def _check_config_keys(obj, where: str | None) -> None:
+    for f in dataclasses.fields(obj):
+        if f.name in CONFIG_KEYS:
+            schema.check(CONFIG_KEYS[f.name], getattr(obj, f.name), f.name, where)
+
+
+#: the contact stiffness rules, the schema's enum of simulate.contact_stiffness
+STIFFNESS_RULES = tuple(schema.spec("simulate.contact_stiffness")["enum"])
 
 
 @dataclass
@@ -20,7 +62,7 @@ class ModelParameters:
     """The physical model. Defaults reproduce LF_DEM's 2D runs of the paper."""
 
     #: lubrication modes: "tangential" (squeeze + shear/pump, LF_DEM's) or "normal" (squeeze only)
-    lubrication_model: str = "tangential"
+    lubrication_model: str = _d("lubrication_model")
     #: regularisation delta of the reduced gap, xi -> xi + delta
     lub_regularization: float = 1e-3
     #: lubrication acts for reduced gaps xi = 2 h / (a_i + a_j) below this
@@ -34,64 +76,52 @@ class ModelParameters:
     #: screening length lambda of the repulsion (a)
     repulsion_length: float = 0.02
     #: LF_DEM's F0 * a_i a_j / (a_i + a_j) amplitude (True) or the paper's unscaled F0 (False)
-    repulsion_scaled: bool = True
+    repulsion_scaled: bool = _d("repulsion_scaled")
     #: normal spring constant kn (F0/a): "scaled" with the imposed stress, kn = kn_per_sigma *
     #: sigma/sigma0 (overlaps independent of the stress), "fixed", kn = `kn` at every stress
     #: (LF_DEM offers both; docs/contact_model.md compares them at phi = 0.80), or "tuned": from
     #: kn_per_sigma sigma, kn adapts during the transient so that the largest overlap approaches
     #: overlap_target, and is frozen for the production strain (the paper's rule; simulate.stiffness)
-    contact_stiffness: str = "scaled"
-    kn_per_sigma: float = 200.0
-    kn: float = 10000.0
+    contact_stiffness: str = _d("contact_stiffness")
+    kn_per_sigma: float = _d("kn_per_sigma", float)
+    kn: float = _d("kn", float)
     #: the tuned rule's target of the production's largest overlap (a; the paper keeps overlaps
     #: below 0.03 a), the strain it starts adapting at (LF_DEM's start_adjust), the relaxation
     #: strain of kn (LF_DEM's memory_strain_k) and the trailing strain of the overlap statistics
-    overlap_target: float = 0.03
+    overlap_target: float = _d("overlap_target", float)
     kn_start_strain: float = 0.2
     kn_memory_strain: float = 0.02
     kn_window_strain: float = 0.4
     #: a run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
     #: flagged (sim.nc `overlap_above_target`), whatever its stiffness rule
-    overlap_tolerance: float = 0.2
+    overlap_tolerance: float = _d("overlap_tolerance", float)
     #: kt = kt_ratio * kn
-    kt_ratio: float = 0.5
+    kt_ratio: float = _d("kt_ratio", float)
     #: Coulomb friction coefficient
-    mu: float = 1.0
+    mu: float = _d("mu", float)
     #: radius ratio of the large particles (bidisperse, equal area fractions)
     size_ratio: float = 1.4
 
     def validate(self, where: str = "model") -> None:
         from forcespace.errors import UserError
 
-        if self.lubrication_model not in ("tangential", "normal"):
-            raise UserError(
-                f"{where}: lubrication_model must be 'tangential' or 'normal', got {self.lubrication_model!r}"
-            )
+        _check_config_keys(self, where)
         if self.rotation_stresslet not in ("YH", "YM"):
             raise UserError(
                 f"{where}: rotation_stresslet must be 'YH' or 'YM', got {self.rotation_stresslet!r}"
-            )
-        if self.contact_stiffness not in STIFFNESS_RULES:
-            raise UserError(
-                f"{where}: contact_stiffness must be one of {', '.join(STIFFNESS_RULES)}, "
-                f"got {self.contact_stiffness!r}"
             )
         for name in (
             "lub_regularization",
             "lub_max_gap",
             "repulsion_length",
-            "kn_per_sigma",
-            "kn",
             "size_ratio",
-            "overlap_target",
             "kn_memory_strain",
             "kn_window_strain",
         ):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
-        for name in ("kt_ratio", "mu", "kn_start_strain", "overlap_tolerance"):
-            if not getattr(self, name) >= 0:
-                raise UserError(f"{where}: {name} must be >= 0, got {getattr(self, name)!r}")
+        if not self.kn_start_strain >= 0:
+            raise UserError(f"{where}: kn_start_strain must be >= 0, got {self.kn_start_strain!r}")
 
 
 @dataclass
@@ -101,12 +131,12 @@ class IntegratorParameters:
     #: "implicit" (Euler with backward-Euler contact springs, default: the stiff tangential spring
     #: no longer limits the step), "heun" (explicit second-order predictor-corrector) or "euler"
     #: (explicit, LF_DEM's scheme)
-    method: str = "implicit"
+    method: str = _d("method")
     #: defaults of disp_max and gap_fraction: eta_r within 1.2 % RMS (1.9 % worst) of a 16x smaller
     #: step at 5.8 CPU s per strain (N = 500, phi 0.78, sigma 2); twice both: 2.9 % (benchmarks/README.md)
     #: largest displacement per step (a) of any particle relative to the flow, of any contact
     #: point sliding, and of the flow itself over a gap (gammadot dt <= disp_max)
-    disp_max: float = 5e-3
+    disp_max: float = _d("disp_max", float)
     #: also limit the change of every interacting gap per step to this fraction of the gap plus
     #: the repulsion length, so that the stiff near-contact dynamics is resolved
     gap_fraction: float = 0.25
@@ -115,34 +145,23 @@ class IntegratorParameters:
     #: Verlet skin of the neighbour list (a); the list is rebuilt when any pair may have moved this
     skin: float = 0.3
     #: linear solver: "auto" (CHOLMOD if importable, else SuperLU), "cholmod", "superlu"
-    solver: str = "auto"
+    solver: str = _d("solver")
     #: jammed when the mean shear rate over the last `jam_window` steps, spanning at least
     #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity; inf never stops a run as jammed
-    jam_viscosity: float = 1e5
+    jam_viscosity: float = _d("jam_viscosity", float)
     jam_window: int = 2000
     jam_time: float = 100.0
     #: step budget (None = none); a run stopped by it is truncated, never jammed
     max_steps: int | None = None
     #: an error when any overlap exceeds this (a): with soft contacts a limit of the model (the
     #: paper keeps overlaps below 0.03 a), with stiff ones a sign of a numerical blow-up
-    blowup_overlap: float = 0.1
+    blowup_overlap: float = _d("blowup_overlap", float)
 
     def validate(self, where: str = "integrator") -> None:
         from forcespace.errors import UserError
 
-        if self.method not in ("implicit", "heun", "euler"):
-            raise UserError(f"{where}: method must be implicit, heun or euler, got {self.method!r}")
-        if self.solver not in ("auto", "cholmod", "superlu"):
-            raise UserError(f"{where}: solver must be auto, cholmod or superlu, got {self.solver!r}")
-        for name in (
-            "disp_max",
-            "gap_fraction",
-            "dt_max",
-            "skin",
-            "jam_viscosity",
-            "blowup_overlap",
-            "jam_time",
-        ):
+        _check_config_keys(self, where)
+        for name in ("gap_fraction", "dt_max", "skin", "jam_time"):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
         if self.max_steps is not None and not self.max_steps > 0:
@@ -157,15 +176,16 @@ class RunParameters:
 
     phi: float = 0.78
     sigma: float = 2.0
-    n: int = 500
-    strain: float = 4.0
-    transient_strain: float = 1.0
-    sample_interval: float = 0.01
-    snapshot_interval: float = 0.25
-    seed: int = 1
-    #: wall-time safety net (None = none); a run stopped by it is truncated, never jammed
+    n: int = _d("n", int)
+    strain: float = _d("strain", float)
+    transient_strain: float = _d("transient_strain", float)
+    sample_interval: float = _d("sample_interval", float)
+    snapshot_interval: float = _d("snapshot_interval", float)
+    seed: int = _d("seed", int)
+    #: wall-time safety net (None = none; the workflow's is simulate.max_wall_minutes); a run
+    #: stopped by it is truncated, never jammed
     max_wall_minutes: float | None = None
-    checkpoint_minutes: float = 3.0
+    checkpoint_minutes: float = _d("checkpoint_minutes", float)
     model: ModelParameters = field(default_factory=ModelParameters)
     integrator: IntegratorParameters = field(default_factory=IntegratorParameters)
 
@@ -176,13 +196,7 @@ class RunParameters:
             raise UserError(f"phi must be in (0, 0.9), got {self.phi!r}")
         if not self.sigma > 0:
             raise UserError(f"sigma must be > 0, got {self.sigma!r}")
-        if self.strain < 0:
-            raise UserError(f"strain must be >= 0, got {self.strain!r}")
-        if self.transient_strain < 0:
-            raise UserError(f"transient_strain must be >= 0, got {self.transient_strain!r}")
-        for name in ("sample_interval", "snapshot_interval"):
-            if not getattr(self, name) > 0:
-                raise UserError(f"{name} must be > 0, got {getattr(self, name)!r}")
+        _check_config_keys(self, None)
         if self.max_wall_minutes is not None and not self.max_wall_minutes > 0:
             raise UserError(
                 f"max_wall_minutes must be > 0 (or unset for no budget), got {self.max_wall_minutes!r}"

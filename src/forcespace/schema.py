@@ -1,0 +1,58 @@
+"""The config schema, workflow/schemas/config.schema.yaml, as the package reads it: the one default
+and the one range of every parameter (issue 19). Stage parameters that are config keys take their
+default from here (`default`) and are checked against its range (`check`), so a run by hand and a
+run by the workflow agree and no second copy can drift."""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+_BOUNDS = (
+    ("minimum", ">=", lambda v, b: v >= b),
+    ("exclusiveMinimum", ">", lambda v, b: v > b),
+    ("maximum", "<=", lambda v, b: v <= b),
+    ("exclusiveMaximum", "<", lambda v, b: v < b),
+)
+
+
+@functools.cache
+def _schema() -> dict:
+    import yaml
+
+    return yaml.safe_load(SCHEMA.read_text())
+
+
+def spec(key: str) -> dict:
+    """The schema entry of a dotted config key, e.g. 'simulate.kn_per_sigma'."""
+    node = _schema()
+    for part in key.split("."):
+        node = node["properties"][part]
+    return node
+
+
+def default(key: str):
+    """The schema's default of a config key."""
+    return spec(key)["default"]
+
+
+def bounds_text(key: str) -> str:
+    """The schema's range of a config key, e.g. '> 0, <= 0.1' ('' when unbounded)."""
+    s = spec(key)
+    return ", ".join(f"{sym} {s[name]}" for name, sym, _ in _BOUNDS if name in s)
+
+
+def check(key: str, value, name: str | None = None, where: str | None = None) -> None:
+    """UserError naming the parameter when `value` is outside the schema's range or enum of `key`."""
+    from forcespace.errors import UserError
+
+    s = spec(key)
+    label = f"{where}: {name or key}" if where else (name or key)
+    if "enum" in s and value not in s["enum"]:
+        raise UserError(f"{label} must be one of {', '.join(map(str, s['enum']))}, got {value!r}")
+    for bound, sym, ok in _BOUNDS:
+        if bound in s and not ok(value, s[bound]):
+            raise UserError(
+                f"{label} must be {sym} {s[bound]} (config {key}: {bounds_text(key)}), got {value!r}"
+            )
