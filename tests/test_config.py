@@ -1,5 +1,5 @@
 """Configuration: the schema documents and bounds every key; configs and sweeps validate; the
-README's reference is generated from the schema; unknown keys are rejected by name."""
+reference (docs/config.md) is generated from the schema; unknown keys are rejected by name."""
 
 from pathlib import Path
 
@@ -59,5 +59,8 @@ def test_unknown_and_mistyped_keys_are_named():
         jsonschema.validate(config, _schema())
 
 
-def test_readme_reference_matches_schema():
-    assert readme_section(ROOT / "README.md") == render(), "run `python -m forcespace.configdoc --update`"
+def test_config_reference_matches_schema():
+    assert readme_section(ROOT / "docs" / "config.md") == render(), (
+        "run `python -m forcespace.configdoc --update`"
+    )
+    assert "(docs/config.md)" in (ROOT / "README.md").read_text(), "the README links the reference"

@@ -1,7 +1,7 @@
-"""Render the config schema as a Markdown table (the README's configuration reference).
+"""Render the config schema as a Markdown table (the configuration reference, docs/config.md).
 
-`python -m forcespace.configdoc` prints it; a test checks that the README holds exactly this text
-between the markers, so the documentation cannot drift from the schema.
+`python -m forcespace.configdoc` prints it; a test checks that docs/config.md holds exactly this
+text between the markers, so the documentation cannot drift from the schema.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ import yaml
 
 from forcespace.schema import SCHEMA
 
+REFERENCE = SCHEMA.parents[2] / "docs" / "config.md"
 BEGIN, END = "<!-- config-reference:begin -->", "<!-- config-reference:end -->"
 
 
@@ -67,6 +68,6 @@ def update_readme(readme: Path) -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--update":
-        update_readme(Path(sys.argv[2] if len(sys.argv) > 2 else "README.md"))
+        update_readme(Path(sys.argv[2] if len(sys.argv) > 2 else REFERENCE))
     else:
         sys.stdout.write(render())
