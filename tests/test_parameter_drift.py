@@ -120,8 +120,8 @@ def test_every_config_key_has_a_place():
 
 def test_a_key_without_a_place_is_named():
     config = _schema_config()
-    config["simulate"]["overlap_target"] = 0.01
-    with pytest.raises(ValueError, match=r"simulate\.overlap_target"):
+    config["simulate"]["stiffness_target"] = 0.01
+    with pytest.raises(ValueError, match=r"simulate\.stiffness_target"):
         _common.check_config(config)
     stages = dict(_common.STAGES)
     flags = dict(stages["simulate"].flags)
@@ -158,7 +158,8 @@ def test_option_default_equals_schema_default(rule, command, key, spec):
 
 def left_out(rule):
     """The options of the rule's stage named after a key of its section that the table does not give
-    them (unless the key is a grid, resource or figure key)."""
+    them (unless the key is a grid, resource or figure key; a "pending" key is one whose option is
+    yet to come, and fails here once it exists)."""
     stage = _common.STAGES[rule]
     section = _schema_config()[stage.section]
     leaves = {k.rsplit(".", 1)[-1] for k in stage.flags}
@@ -170,7 +171,7 @@ def left_out(rule):
         for action in parser._actions
         if action.dest != "help"
         and action.dest in section
-        and action.dest not in _common.NOT_FLAGS.get(stage.section, {})
+        and _common.NOT_FLAGS.get(stage.section, {}).get(action.dest, "pending") == "pending"
         and not set(action.option_strings) & taken
         and action.dest not in leaves
     ]
