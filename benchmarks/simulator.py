@@ -41,14 +41,14 @@ from pathlib import Path
 
 import numpy as np
 
-from forcespace.simulate import resistance
+from forcespace.simulate import solver
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.integrator import PHASES, Timers
 from forcespace.simulate.lfdem_import import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
-from forcespace.simulate.resistance import cholmod_available
 from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import snapshot
+from forcespace.simulate.solver import cholmod_available
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
@@ -90,7 +90,7 @@ def _counting(factorize):
 
 
 # numeric factorisations counted the same way for every version of the solver
-resistance.Solver.factorize = _counting(resistance.Solver.factorize)
+solver.Solver.factorize = _counting(solver.Solver.factorize)
 
 
 def lfdem_initial(k=-1):
@@ -255,7 +255,7 @@ def main(argv=None) -> int:
         names = [line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")]
         cpu = names[0] if names else cpu
     print(f"machine: {cpu}, {os.cpu_count()} cores, load average {os.getloadavg()}")
-    blas = getattr(resistance, "cholmod_blas", lambda: "")()
+    blas = solver.cholmod_blas()
     print(f"CHOLMOD available: {cholmod_available()} (BLAS {blas or 'unknown'})")
     print(f"defaults: {IntegratorParameters()}")
     t_all = time.perf_counter()

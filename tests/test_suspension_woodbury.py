@@ -11,7 +11,7 @@ import pytest
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.integrator import System
 from forcespace.simulate.params import IntegratorParameters, ModelParameters
-from forcespace.simulate.resistance import cholmod_available
+from forcespace.simulate.solver import cholmod_available
 
 SOLVERS = ["superlu"] + (["cholmod"] if cholmod_available() else [])
 #: double-precision direct solves of these matrices agree to ~1e-13; the Woodbury path adds a
@@ -123,7 +123,7 @@ def test_solution_independent_of_factorisation_history(solver):
 def test_cholmod_supernodal_and_simplicial_agree():
     """CHOLMOD's two factorisations (supernodal, chosen with a tuned BLAS, and simplicial) of the
     same resistance matrix solve it alike, with residuals at double-precision level."""
-    from forcespace.simulate.resistance import cholmod_blas, optimised_blas
+    from forcespace.simulate.solver import cholmod_blas, optimised_blas
 
     assert cholmod_blas() and optimised_blas("/usr/lib/x86_64-linux-gnu/openblas-serial/libblas.so.3")
     assert not optimised_blas("/usr/lib/x86_64-linux-gnu/blas/libblas.so.3.11.0")

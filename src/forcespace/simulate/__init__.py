@@ -40,7 +40,7 @@ Public API (used by the workflow, the benchmark and the tests):
   ``rebuilds``, ``coulomb_resolves``, ``factorizations``; pass ``timers=Timers()`` to ``simulate`` and read it
   afterwards (also stored as ``timing_*`` attributes of the dataset).
 - ``initial.random_configuration(n, phi, seed)`` -> (radius, box, positions).
-- ``resistance.cholmod_available()``, ``resistance.resolve_solver(name)``, ``resistance.cholmod_blas()``
+- ``solver.cholmod_available()``, ``solver.resolve_solver(name)``, ``solver.cholmod_blas()``
   (the BLAS library CHOLMOD runs on; a tuned one makes the factorisation supernodal).
 
 Command line: ``python -m forcespace simulate --help`` (``simulate.cli``).

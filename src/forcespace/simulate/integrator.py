@@ -37,7 +37,8 @@ from numba import njit
 from forcespace.simulate.contacts import tangential_rate
 from forcespace.simulate.geometry import neighbour_pairs, wrap_positions
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, kn_of
-from forcespace.simulate.resistance import Pattern, Solver, assemble, coefficient_table
+from forcespace.simulate.resistance import Pattern, assemble, coefficient_table
+from forcespace.simulate.solver import Solver
 from forcespace.simulate.stress import stress_parts
 
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
