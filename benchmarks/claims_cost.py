@@ -64,7 +64,7 @@ from forcespace.potential.fit import read_potential  # noqa: E402
 from forcespace.rheology.flowcurve import read_timeseries, sampled_series, state_point_averages  # noqa: E402
 from forcespace.rheology.pdf import shear_rate_distribution  # noqa: E402
 from forcespace.simulate.simfile import read_sim  # noqa: E402
-from forcespace.tiling.tiles import read_tiles  # noqa: E402
+from forcespace.tiling.tilesfile import read_tiles  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 #: (label, fraction of the post-transient strain, stride over snapshots and samples)

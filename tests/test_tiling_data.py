@@ -14,7 +14,7 @@ from forcespace.cli import main
 from forcespace.clusters.mst import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
-from forcespace.tiling.tiles import read_tiles, tile_block
+from forcespace.tiling.tilesfile import read_tiles, tile_block
 
 
 def dbscan_counts(points, cell, s_values):

@@ -10,7 +10,7 @@ from forcespace.clusters.dataset import build_clusters_dataset
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.simulate.simfile import read_sim
-from forcespace.tiling.tiles import read_tiles
+from forcespace.tiling.tilesfile import read_tiles
 
 
 def add_clusters_arguments(parser):

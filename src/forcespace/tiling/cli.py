@@ -30,7 +30,8 @@ def run_tile(args) -> int:
     network.
     """
     from forcespace.simulate.simfile import read_sim
-    from forcespace.tiling.tiles import build_tiles_dataset, tile_sim
+    from forcespace.tiling.tiles import tile_sim
+    from forcespace.tiling.tilesfile import build_tiles_dataset
 
     if not 0 <= args.max_unplaced_force_fraction <= 1:
         raise UserError(
@@ -42,9 +43,7 @@ def run_tile(args) -> int:
     tilings, snaps = tile_sim(ds, args.max_unplaced_force_fraction, source=args.sim)
     dt = time.perf_counter() - t0
     params = {"sim": str(args.sim), "max_unplaced_force_fraction": args.max_unplaced_force_fraction}
-    out = build_tiles_dataset(
-        tilings, snaps, ds.attrs, params, command_line("tile", sys.argv[2:])
-    )
+    out = build_tiles_dataset(tilings, snaps, ds.attrs, params, command_line("tile", sys.argv[2:]))
     out.attrs["seconds_per_snapshot"] = dt / max(len(snaps), 1)
     write_dataset(out, args.out)
     for name in ("closure_residual", "lattice_residual", "unplaced_force_fraction"):

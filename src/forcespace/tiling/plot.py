@@ -29,7 +29,7 @@ def plot_force_tiling(sim_path, tiles_path, paths, snapshot=-1, requested=None):
     from forcespace.io import ragged_block
     from forcespace.simulate.simfile import read_sim
     from forcespace.simulate.simfile import snapshot as get_snapshot
-    from forcespace.tiling.tiles import read_tiles
+    from forcespace.tiling.tilesfile import read_tiles
 
     sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
     if sim.sizes.get("snapshot", 0) == 0:  # a run that stored no snapshot (jammed at once)
