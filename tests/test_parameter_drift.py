@@ -158,8 +158,7 @@ def test_option_default_equals_schema_default(rule, command, key, spec):
 
 def left_out(rule):
     """The options of the rule's stage named after a key of its section that the table does not give
-    them (unless the key is a grid, resource or figure key; a "pending" key is one whose option is
-    yet to come, and fails here once it exists)."""
+    them (unless the key is a grid, resource or figure key)."""
     stage = _common.STAGES[rule]
     section = _schema_config()[stage.section]
     leaves = {k.rsplit(".", 1)[-1] for k in stage.flags}
@@ -171,7 +170,7 @@ def left_out(rule):
         for action in parser._actions
         if action.dest != "help"
         and action.dest in section
-        and _common.NOT_FLAGS.get(stage.section, {}).get(action.dest, "pending") == "pending"
+        and action.dest not in _common.NOT_FLAGS.get(stage.section, {})
         and not set(action.option_strings) & taken
         and action.dest not in leaves
     ]

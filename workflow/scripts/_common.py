@@ -37,9 +37,9 @@ def _same_names(*keys: str) -> dict:
 CLAIMS_KEYS = (
     "tier n_sigmas phi_cst phi_dst phi_pdf_cst paper_phi_c phi_tolerance beta_slope_min "
     "dst_sigma_min pdf_min_difference real_space_max_excess force_space_min_excess bootstrap_samples "
-    "bootstrap_block bootstrap_seed hump_s_min hump_s_max hump_min_depth hump_min_shift "
-    "shoulder_h_min shoulder_h_max shoulder_min_excess l_bin c2_relative_change md_min_shift "
-    "min_snapshots"
+    "bootstrap_block bootstrap_seed hump_s_min hump_s_max hump_tail_fraction hump_min_depth "
+    "hump_min_shift shoulder_h_min shoulder_h_max shoulder_min_excess l_bin c2_relative_change "
+    "md_min_shift min_snapshots"
 ).split()
 
 #: rule script -> the stage it runs, and the flag of every config key that changes that stage's output
@@ -178,18 +178,13 @@ STAGES = {
 
 #: the config keys no stage takes as a flag, by section, and what they are instead: each changes the
 #: jobs (grid), the scheduler's request (resource), a figure or a rule's own parameter, never the
-#: output of an existing compute job. "pending": in the schema before its stage has the option (the
-#: tuned contact stiffness and the step-up start); the drift test fails once the option exists, so
-#: the key moves into STAGES with it
+#: output of an existing compute job
 NOT_FLAGS = {
     "simulate": {
         "phi": "grid",
         "sigma": "grid",
         "mem_mb": "resource",
         "runtime_minutes": "resource",
-        "start": "pending",
-        "overlap_target": "pending",
-        "overlap_tolerance": "pending",
     },
     "rheology": {"pdf_phi": "figure", "pdf_phi_fallback": "figure"},
     "tiling": {
