@@ -241,7 +241,12 @@ def forwarding_failures(rule, text, monkeypatch):
     flag of the table must reach the stage with the config's value."""
     config = _perturbed(yaml.safe_load(SCHEMA.read_text()))
     stage = _common.STAGES[rule]
-    params = {"stage": _common.stage_params(config, rule), "checkpoint": "ckpt.nc", "l_bin": 1.1}
+    params = {
+        "stage": _common.stage_params(config, rule),
+        "checkpoint": "ckpt.nc",
+        "l_bin": 1.1,
+        "start": config["simulate"]["start"],
+    }
     argv = _script_argv(text, params, monkeypatch)
     if argv[0] != stage.command:
         return [f"runs {argv[0]}, not {stage.command}"]

@@ -64,6 +64,8 @@ STAGES = {
                 "jam_viscosity",
                 "contact_stiffness",
                 "kn_per_sigma",
+                "overlap_target",
+                "overlap_tolerance",
                 "kn",
                 "kt_ratio",
                 "mu",
@@ -185,6 +187,7 @@ NOT_FLAGS = {
         "sigma": "grid",
         "mem_mb": "resource",
         "runtime_minutes": "resource",
+        "start": "rule simulate (its input and --initial: the step-up start)",
     },
     "rheology": {"pdf_phi": "figure", "pdf_phi_fallback": "figure"},
     "tiling": {
