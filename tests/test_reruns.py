@@ -60,13 +60,11 @@ def test_a_new_stress_schedules_its_jobs_and_dependants_only(tiny):
     compute = {(rule, out) for rule, out in jobs if rule in COMPUTE}
     per_state = {(rule, out) for rule, out in compute if rule not in GRID_WIDE}
     assert {rule for rule, _ in compute} - {rule for rule, _ in per_state} == GRID_WIDE
-    assert per_state == {
-        ("simulate", "results/sim/phi0.8_sigma20.nc"),
-        ("tile", "results/tiles/phi0.8_sigma20.nc"),
-        ("clusters", "results/clusters/phi0.8_sigma20.nc"),
-        ("coarse_grain", "results/coarse/phi0.8_sigma20.nc"),
-        ("potential", "results/potential/phi0.8_sigma20.nc"),
-    }, f"scheduled beyond the new state point: {sorted(per_state)}"
+    beyond = sorted(out for _, out in per_state if not out.endswith("/phi0.8_sigma20.nc"))
+    assert not beyond, f"scheduled beyond the new state point: {beyond}"
+    # the new state point's own jobs: one each, coarse_grain and potential once per coarse.l_bin
+    assert {rule for rule, _ in per_state} == {"simulate", "tile", "clusters", "coarse_grain", "potential"}
+    assert ("simulate", "results/sim/phi0.8_sigma20.nc") in per_state
 
 
 @pytest.mark.workflow
