@@ -59,7 +59,7 @@ cholmod:
 	fi
 	@# CHOLMOD on a tuned BLAS factorises 2-4x faster than on Debian's reference BLAS (supernodal,
 	@# benchmarks/README.md): as root with apt-get, Debian's libopenblas0-serial (FORCESPACE_APT=0 skips)
-	@blas='from forcespace.simulate.resistance import cholmod_blas as b, optimised_blas as o; p = b()'; \
+	@blas='from forcespace.simulate.solver import cholmod_blas as b, optimised_blas as o; p = b()'; \
 	if $(PY) -c "import sksparse.cholmod" 2>/dev/null && ! $(PY) -c "$$blas; raise SystemExit(not o(p))"; then \
 	  if [ "$(FORCESPACE_APT)" != 0 ] && [ "$$(id -u)" = 0 ] && command -v $(firstword $(APT_GET)) >/dev/null; then \
 	    echo "CHOLMOD: installing Debian's libopenblas0-serial (tuned BLAS; FORCESPACE_APT=0 skips this)"; \
