@@ -78,11 +78,10 @@ def _key_of(ds, path):
     return state_key(ds.attrs["phi"], ds.attrs["sigma"])
 
 
-def by_state(paths, reader) -> dict:
-    """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error."""
+def _unique_states(files) -> dict:
+    """{(phi, sigma): (dataset, path)} of (dataset, path) pairs; two of one state are an error."""
     out = {}
-    for path in paths:
-        ds = reader(path)
+    for ds, path in files:
         key = _key_of(ds, path)
         if key in out:
             raise ContractError(
@@ -92,22 +91,21 @@ def by_state(paths, reader) -> dict:
     return out
 
 
+def by_state(paths, reader) -> dict:
+    """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error."""
+    return _unique_states((reader(path), path) for path in paths)
+
+
 def by_lbin(paths, reader) -> dict:
     """{l_bin: {(phi, sigma): (dataset, path)}} of potential files (attribute l_bin, rounded to
     DECIMALS), l_bins in the order of the files; two files of one state at one l_bin are an error."""
-    out: dict = {}
+    groups: dict = {}
     for path in paths:
         ds = reader(path)
         if "l_bin" not in ds.attrs:
             raise ContractError(path, None, "global attribute 'l_bin' is missing")
-        group = out.setdefault(round(float(ds.attrs["l_bin"]), DECIMALS), {})
-        key = _key_of(ds, path)
-        if key in group:
-            raise ContractError(
-                path, None, f"state point phi={key[0]:g}, sigma={key[1]:g} also in {group[key][1]}"
-            )
-        group[key] = (ds, str(path))
-    return out
+        groups.setdefault(round(float(ds.attrs["l_bin"]), DECIMALS), []).append((ds, path))
+    return {l_bin: _unique_states(files) for l_bin, files in groups.items()}
 
 
 def replicas_by_state(paths, reader) -> dict:
