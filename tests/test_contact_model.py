@@ -129,13 +129,17 @@ def test_overlap_guard_and_stiffness_reach_the_integrator_from_the_config(tmp_pa
     }
     validate(config, str(SCHEMA))  # fills the defaults, as the Snakefile does
     log = tmp_path / "simulate.log"
+    monkeypatch.syspath_prepend(str(ROOT / "workflow/scripts"))
+    from _common import stage_params  # the rule's params, as workflow/rules/simulate.smk builds them
+
     fake = SimpleNamespace(
-        params=SimpleNamespace(sim=config["simulate"], checkpoint=str(tmp_path / "ckpt.nc")),
+        params=SimpleNamespace(
+            stage=stage_params(config, "simulate"), start="random", checkpoint=str(tmp_path / "ckpt.nc")
+        ),
         wildcards=SimpleNamespace(phi="0.8", sigma="10"),
         output=[str(tmp_path / "sim.nc")],
         log=[str(log)],
     )
-    monkeypatch.syspath_prepend(str(ROOT / "workflow/scripts"))
     with pytest.raises(SystemExit) as exc:
         runpy.run_path(str(ROOT / "workflow/scripts/simulate.py"), init_globals={"snakemake": fake})
     assert exc.value.code == 3

@@ -225,13 +225,14 @@ def test_jammed_on_collapse_truncated_on_budget():
     # stopped before the transient ended: the final state is kept as the one snapshot, and flagged
     ds, _ = _run(None, phi=0.78, sigma=2.0, strain=1.0, transient_strain=0.5, integrator={"max_steps": 20})
     assert ds.sizes["snapshot"] == 1 and ds.attrs["snapshot_before_transient"] == 1
-    # an absurd jamming threshold (eta_r > 1) must fire the collapse criterion
+    # an absurd jamming threshold (eta_r > 1.5, the schema's range asks > 1; eta_r ~ 100 here) must
+    # fire the collapse criterion
     ds, _ = _run(
         None,
         phi=0.78,
         sigma=2.0,
         strain=1.0,
-        integrator={"jam_viscosity": 1.0, "jam_window": 5, "jam_time": 0.01},
+        integrator={"jam_viscosity": 1.5, "jam_window": 5, "jam_time": 0.01},
     )
     assert ds.attrs["jammed"] == 1 and ds.attrs["stop_reason"] == "shear rate collapsed"
     assert ds.attrs["truncated"] == 0
