@@ -4,7 +4,8 @@ import itertools
 import os
 import sys
 
-sys.path.insert(0, os.path.join(workflow.basedir, "workflow", "scripts"))
+# beside this file, wherever the including Snakefile lives (a test includes the rules from elsewhere)
+sys.path.insert(0, os.path.join(str(workflow.current_basedir), "..", "scripts"))
 from _common import check_config, stage_params
 
 # every config key is a stage's flag or a grid, resource or figure key: an unknown one stops here
