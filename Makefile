@@ -78,15 +78,17 @@ run: install
 	@echo "report:  $(CURDIR)/results/report.html"
 
 # tests run on every core (pytest-xdist); a test file's tests share one worker, so module fixtures
-# (the smoke sweep, the SLURM cluster) are made once, and the SLURM tests' waits overlap other files
+# (the smoke sweep, the SLURM cluster) are made once; the long tests get one worker more than the
+# cores, as the SLURM tests mostly wait for the scheduler
 TEST_WORKERS ?= $(CORES)
-PYTEST := $(PY) -m pytest -q -n $(TEST_WORKERS) --dist loadfile
+SLOW_WORKERS ?= $(shell echo $$(( $(CORES) + 1 )))
+PYTEST := $(PY) -m pytest -q --dist loadfile --durations=12
 
 test: install
-	$(PYTEST) -m "not slow"
+	$(PYTEST) -n $(TEST_WORKERS) -m "not slow"
 
 test-slow: install
-	$(PYTEST) -m slow
+	$(PYTEST) -n $(SLOW_WORKERS) -m slow
 
 bench: install
 	$(PY) -m pip install --quiet -r benchmarks/requirements.txt -c requirements.lock.txt \
