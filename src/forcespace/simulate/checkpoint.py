@@ -17,7 +17,7 @@ import xarray as xr
 from forcespace.io import write_dataset
 from forcespace.simulate.integrator import PHASES
 from forcespace.simulate.params import RunParameters, from_dict, kn_of
-from forcespace.simulate.simfile import TIMESERIES, Snapshot, fill_later_timeseries, snapshot
+from forcespace.simulate.simfile import TIMESERIES, Snapshot, snapshot
 
 
 class RunState:
@@ -103,7 +103,6 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
         )
     if "ckpt_kn" not in ds.attrs:  # an older version's: it cannot continue a tuned stiffness
         raise ValueError(f"checkpoint {path} has no ckpt_kn (written by an older version)")
-    fill_later_timeseries(ds)
     run = RunState(
         params, ds["radius"].values, ds["ckpt_box"].values, ds["ckpt_position"].values, ds.attrs["ckpt_shift"]
     )

@@ -26,7 +26,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
-from forcespace.simulate.checkpoint import RESUME_MAY_CHANGE, RunState, load_checkpoint, save_checkpoint  # noqa: F401
+from forcespace.simulate.checkpoint import RunState, load_checkpoint, save_checkpoint
 from forcespace.simulate.initial import box_side, random_configuration
 from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
 from forcespace.simulate.params import RunParameters, kn_of

@@ -30,6 +30,7 @@ exactly as an uninterrupted one.
 
 from __future__ import annotations
 
+import bisect
 import math
 
 import numpy as np
@@ -69,11 +70,16 @@ def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> 
     use at each sample) up to and including the sample just taken, for `production` values
     (production_values); the step relaxes by the strain since the previous sample (LF_DEM's
     dgamma, the strain since its previous adjustment)."""
-    strain = np.asarray(ts["strain"])
+    # the trailing window by bisection of the increasing strains: a step of the rule costs the
+    # window's samples, not the run's so far (samples can be dense: 1e-5 strain apart)
+    strain = ts["strain"]
     now = strain[-1]
-    dstrain = now - strain[-2] if strain.size > 1 else now
-    window = (strain > now - model.kn_window_strain - 1e-12) & (strain >= model.kn_start_strain - 1e-12)
-    q = np.asarray(ts["max_overlap"])[window] * np.asarray(ts["kn"])[window]
+    dstrain = now - strain[-2] if len(strain) > 1 else now
+    first = max(
+        bisect.bisect_right(strain, now - model.kn_window_strain - 1e-12),
+        bisect.bisect_left(strain, model.kn_start_strain - 1e-12),
+    )
+    q = np.asarray(ts["max_overlap"][first:]) * np.asarray(ts["kn"][first:])
     if not q.max() > 0:  # no contact yet: nothing sets the scale
         return kn
     kn_target = (q.mean() + extreme_quantile(production) * q.std()) / model.overlap_target
