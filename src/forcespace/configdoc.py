@@ -12,7 +12,7 @@ from pathlib import Path
 
 import yaml
 
-from forcespace.schema import SCHEMA
+from forcespace.schema import SCHEMA, range_text
 
 REFERENCE = SCHEMA.parents[2] / "docs" / "config.md"
 BEGIN, END = "<!-- config-reference:begin -->", "<!-- config-reference:end -->"
@@ -28,20 +28,6 @@ def _type(spec: dict) -> str:
     return str(kind)
 
 
-def _range(spec: dict) -> str:
-    spec = spec.get("items", spec) if spec.get("type") == "array" else spec
-    parts = []
-    for key, sym in (
-        ("minimum", ">="),
-        ("exclusiveMinimum", ">"),
-        ("maximum", "<="),
-        ("exclusiveMaximum", "<"),
-    ):
-        if key in spec:
-            parts.append(f"{sym} {spec[key]}")
-    return ", ".join(parts)
-
-
 def render(schema_path: Path = SCHEMA) -> str:
     schema = yaml.safe_load(Path(schema_path).read_text())
     lines = ["| key | type | range | default | description |", "|---|---|---|---|---|"]
@@ -50,7 +36,7 @@ def render(schema_path: Path = SCHEMA) -> str:
         for key, spec in sec.get("properties", {}).items():
             default = json.dumps(spec["default"]) if "default" in spec else ""
             desc = " ".join(spec.get("description", "").split())
-            lines.append(f"| `{section}.{key}` | {_type(spec)} | {_range(spec)} | `{default}` | {desc} |")
+            lines.append(f"| `{section}.{key}` | {_type(spec)} | {range_text(spec)} | `{default}` | {desc} |")
     return "\n".join(lines) + "\n"
 
 

@@ -37,10 +37,16 @@ def default(key: str):
     return spec(key)["default"]
 
 
+def range_text(entry: dict) -> str:
+    """The range of a schema entry (of its items, for an array), e.g. '> 0, <= 0.1' ('' when
+    unbounded): the error messages here and the config reference (forcespace.configdoc)."""
+    entry = entry.get("items", entry) if entry.get("type") == "array" else entry
+    return ", ".join(f"{sym} {entry[name]}" for name, sym, _ in _BOUNDS if name in entry)
+
+
 def bounds_text(key: str) -> str:
-    """The schema's range of a config key, e.g. '> 0, <= 0.1' ('' when unbounded)."""
-    s = spec(key)
-    return ", ".join(f"{sym} {s[name]}" for name, sym, _ in _BOUNDS if name in s)
+    """The schema's range of a config key."""
+    return range_text(spec(key))
 
 
 def check(key: str, value, name: str | None = None, where: str | None = None) -> None:
