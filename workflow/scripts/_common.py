@@ -14,6 +14,8 @@ import contextlib
 import sys
 from dataclasses import dataclass, field
 
+from forcespace import schema
+
 
 @dataclass(frozen=True)
 class Stage:
@@ -34,13 +36,8 @@ def _same_names(*keys: str) -> dict:
     return {k: "--" + k.replace("_", "-").replace(".", "-") for k in keys}
 
 
-CLAIMS_KEYS = (
-    "tier n_sigmas phi_cst phi_dst phi_pdf_cst paper_phi_c phi_tolerance beta_slope_min "
-    "dst_sigma_min pdf_min_difference real_space_max_excess force_space_min_excess bootstrap_samples "
-    "bootstrap_block bootstrap_seed hump_s_min hump_s_max hump_tail_fraction hump_min_depth "
-    "hump_min_shift shoulder_h_min shoulder_h_max shoulder_min_excess l_bin c2_relative_change "
-    "md_min_shift min_snapshots"
-).split()
+#: every key of the claims section is a threshold or setting of the claims stage, its flag its name
+CLAIMS_KEYS = tuple(schema.spec("claims")["properties"])
 
 #: rule script -> the stage it runs, and the flag of every config key that changes that stage's output
 STAGES = {
