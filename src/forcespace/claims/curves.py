@@ -23,19 +23,10 @@ import math
 import numpy as np
 
 from forcespace.clusters.mst import cluster_counts, smoothed_derivative
+from forcespace.rheology.pdf import block_bootstrap
 
 #: the hump search ends where the mean cluster count has fallen to this: one merge from done
 TAIL_CLUSTERS = 2.0
-
-
-def block_bootstrap(n: int, block: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
-    """(n_boot, n) snapshot indices: moving blocks of `block` consecutive snapshots, concatenated
-    and cut to n (block 1: the plain bootstrap). block is clipped to [1, n]."""
-    block = int(min(max(block, 1), n))
-    n_blocks = -(-n // block)
-    starts = rng.integers(0, n - block + 1, size=(n_boot, n_blocks))
-    idx = (starts[:, :, None] + np.arange(block)[None, None, :]).reshape(n_boot, -1)
-    return idx[:, :n]
 
 
 def count_curves(lengths_per_snapshot, n_per_snapshot, s, width=None):

@@ -70,20 +70,25 @@ def _moments_batch(x, w):
         return np.sqrt(m2), m3 / m2**1.5, m4 / m2**2 - 3.0
 
 
+def block_bootstrap(n: int, block: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
+    """(n_boot, n) indices of moving-block bootstrap replicates of n ordered samples: blocks of
+    `block` consecutive indices from uniform starts, concatenated and cut to n (block 1: the plain
+    bootstrap). block is clipped to [1, n]."""
+    block = int(min(max(block, 1), n))
+    starts = rng.integers(0, n - block + 1, size=(n_boot, -(-n // block)))
+    return (starts[:, :, None] + np.arange(block)).reshape(n_boot, -1)[:, :n]
+
+
 def block_bootstrap_moments(x, w=None, block_length=1, n_boot=1000, seed=0, chunk=64):
     """Moving-block bootstrap replicates of (std, skewness, excess kurtosis): arrays of length n_boot."""
     x = np.asarray(x, float)
     n = len(x)
     w = np.ones(n) if w is None else np.asarray(w, float)
-    b = int(min(max(1, block_length), n))
-    n_blocks = math.ceil(n / b)
     rng = np.random.default_rng(seed)
     std, skew, kurt = np.empty(n_boot), np.empty(n_boot), np.empty(n_boot)
-    offsets = np.arange(b)
     for start in range(0, n_boot, chunk):
         m = min(chunk, n_boot - start)
-        first = rng.integers(0, n - b + 1, size=(m, n_blocks))
-        idx = (first[:, :, None] + offsets).reshape(m, -1)[:, :n]
+        idx = block_bootstrap(n, block_length, m, rng)
         std[start : start + m], skew[start : start + m], kurt[start : start + m] = _moments_batch(
             x[idx], w[idx]
         )
