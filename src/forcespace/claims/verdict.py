@@ -10,7 +10,7 @@ whose input is missing or whose fit is not ok is not resolved, and says which.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 REPRODUCED, NOT_REPRODUCED, NOT_RESOLVED = 0, 1, 2
 VERDICTS = {REPRODUCED: "reproduced", NOT_REPRODUCED: "not reproduced", NOT_RESOLVED: "not resolved"}
@@ -39,6 +39,9 @@ class Row:
     verdict: int = NOT_RESOLVED
     cause: str = ""  # ERROR_TOO_LARGE, INPUT_MISSING, FIT_NOT_OK or ""
     note: str = ""  # states used, per-state values, exclusions
+    #: what the verdict tested, [(label, value, error)]: one entry, or one per state point of a test
+    #: that must hold at each ('sigma=2', ...); empty when nothing was tested
+    components: list = field(default_factory=list)
 
     @property
     def verdict_name(self) -> str:
@@ -68,6 +71,7 @@ def decide(test: str, threshold: float, lower: float, upper: float) -> int:
 def tested(row: Row, value: float, error: float, n_sigmas: float, note: str = "") -> Row:
     """Fill `row` with a statistic and its error and decide it."""
     row.value, row.error = float(value), float(error)
+    row.components = [("", row.value, row.error)]
     if not math.isfinite(row.value):
         return unresolved(row, ERROR_TOO_LARGE, f"the statistic is not finite. {note}".strip())
     if not (math.isfinite(row.error) and row.error >= 0):
@@ -80,6 +84,7 @@ def bounded(row: Row, value: float, lower: float, upper: float, note: str = "") 
     """Fill `row` with a statistic known within [lower, upper] (a count with uncertain members)."""
     row.value, row.lower, row.upper = float(value), float(lower), float(upper)
     row.error = (row.upper - row.lower) / 2
+    row.components = [("", row.value, row.error)]
     return _decided(row, note)
 
 
@@ -113,6 +118,7 @@ def tested_all(row: Row, labels, values, errors, n_sigmas: float, note: str = ""
         decisive.lower,
         decisive.upper,
     )
+    row.components = [(lab, r.value, r.error) for lab, r in parts]
     row.verdict = max(verdicts, key=lambda v: (v == NOT_REPRODUCED, v == NOT_RESOLVED))
     row.cause = ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else ""
     if row.verdict == NOT_RESOLVED and any(r.cause != ERROR_TOO_LARGE for _, r in parts if r.cause):
