@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from forcespace import schema
 from forcespace.cli import command_parser
 from forcespace.potential.model import MODEL
 
@@ -40,17 +41,7 @@ def _defaults(node, prefix=""):
 
 def _schema_config():
     """The config as the workflow sees it with no config file: the schema's defaults."""
-    defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
-    config: dict = {}
-    for key, value in sorted(defaults.items(), key=lambda kv: kv[0].count(".")):
-        node = config
-        *parents, last = key.split(".")
-        for p in parents:
-            node = node.setdefault(p, {})
-        if isinstance(value, dict) and isinstance(node.get(last), dict):
-            continue
-        node[last] = value
-    return config
+    return schema.config()
 
 
 def _action(parser, flag):

@@ -37,6 +37,40 @@ def default(key: str):
     return spec(key)["default"]
 
 
+def _merged(base: dict, over: dict) -> dict:
+    """`over` merged into a copy of `base`, section by section (Snakemake's merge of config files)."""
+    out = dict(base)
+    for key, value in over.items():
+        nested = isinstance(value, dict) and isinstance(out.get(key), dict)
+        out[key] = _merged(out[key], value) if nested else value
+    return out
+
+
+def _filled(node: dict, entry: dict) -> dict:
+    """`node` with every key of the schema object `entry` it lacks given its default."""
+    out = dict(node)
+    for key, sub in entry.get("properties", {}).items():
+        if "properties" in sub:
+            out[key] = _filled(out.get(key, sub.get("default", {})), sub)
+        elif key not in out and "default" in sub:
+            out[key] = sub["default"]
+    return out
+
+
+def config(*layers) -> dict:
+    """A workflow config as the Snakefile sees it: the layers (dicts, or paths of YAML files such as
+    config.yaml and a sweep), each merged over the ones before it section by section as Snakemake
+    merges `--configfile`, and every key they leave out given the schema's default. With no layer:
+    the schema's defaults."""
+    import yaml
+
+    out: dict = {}
+    for layer in layers:
+        over = layer if isinstance(layer, dict) else yaml.safe_load(Path(layer).read_text()) or {}
+        out = _merged(out, over)
+    return _filled(out, _schema())
+
+
 def range_text(entry: dict) -> str:
     """The range of a schema entry (of its items, for an array), e.g. '> 0, <= 0.1' ('' when
     unbounded): the error messages here and the config reference (forcespace.configdoc)."""
