@@ -108,6 +108,24 @@ def test_bad_parameters_are_named(tmp_path, change, message):
         build_inputs(pot, tmp_path / "md", MDParameters(**change))
 
 
+def test_the_workflow_input_has_no_grid_and_md_run_checks_each_run(tmp_path):
+    """Without n_particles and temperatures (the workflow: the grid is rule md's) the input fixes no
+    default N or T*, and md-run checks each run's against the input's protocol before LAMMPS."""
+    from forcespace.md.runner import run_md
+
+    pot = write_potential(tmp_path / "p.nc")
+    in_path, _ = build_inputs(pot, tmp_path / "md", MDParameters(box=(30.0, 30.0)))
+    text = in_path.read_text()
+    assert "variable        N index" not in text and "variable        T_star index" not in text
+    meta = read_input_parameters(in_path)
+    assert meta["n_particles"] is None and meta["temperatures"] is None
+    bad = ((200, 2.5, r"temperature 2\.5 must lie in \(0, t_start = 2"), (5000, 0.5, "n_particles 5000"))
+    for n, t, message in bad:
+        with pytest.raises(UserError, match=message):
+            run_md(in_path, tmp_path / "run.nc", tmp_path / "run.log", n, t, lmp="/nonexistent/lmp")
+    assert not (tmp_path / "work_run").exists() and not (tmp_path / "run.log").exists()
+
+
 def test_stage_command_line(tmp_path, capsys):
     pot = write_potential(tmp_path / "p.nc")
     out = tmp_path / "md"

@@ -234,7 +234,8 @@ def test_failing_lmp_raises_with_the_tail_of_its_log(tmp_path):
 
 def test_non_finite_table_is_caught_before_and_by_lammps(tmp_path):
     pot = write_potential(tmp_path / "p.nc")
-    p = MDParameters(box=(30.0, 30.0), n_particles=[200], production_steps=1000, anneal_rate=1.0)
+    p = MDParameters(box=(30.0, 30.0), n_particles=[200], temperatures=[0.5], production_steps=1000,
+                     anneal_rate=1.0)  # fmt: skip
     in_path, table = build_inputs(pot, tmp_path, p)
     lines = table.read_text().splitlines()
     k = next(i for i, line in enumerate(lines) if line.startswith("500 "))

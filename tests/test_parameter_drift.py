@@ -25,8 +25,6 @@ import _common  # noqa: E402  (the rule scripts' helper: the table and its reade
 #: stage options whose default differs from the schema's on purpose: run by hand, a stage has no
 #: wall-time safety net (the workflow's is simulate.max_wall_minutes)
 CLI_DEFAULT_NONE = {("simulate", "max_wall_minutes")}
-#: grid lists lammps-input checks whole: run by hand, its default is one run
-CLI_DEFAULT_ONE_RUN = {("lammps-input", "n_particles"), ("lammps-input", "temperatures")}
 
 
 def _defaults(node, prefix=""):
@@ -133,9 +131,6 @@ def test_option_default_equals_schema_default(rule, command, key, spec):
     default = _defaults(yaml.safe_load(SCHEMA.read_text()))[key]
     if (command, action.dest) in CLI_DEFAULT_NONE:
         assert action.default is None
-        return
-    if (command, action.dest) in CLI_DEFAULT_ONE_RUN:
-        assert len(action.default) == 1
         return
     expected = _as_cli(spec, default)
     if isinstance(spec, tuple) and isinstance(spec[1], bool):

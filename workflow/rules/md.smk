@@ -15,6 +15,12 @@ if len(MD_N) != len(MD["n_particles"]):
     raise ValueError(
         f"config md.n_particles: {MD['n_particles']} give repeated densities"
     )
+for _t in MD["temperatures"]:
+    if not _t <= MD["t_start"]:
+        raise ValueError(
+            f"config md.temperatures: {_t} must not exceed md.t_start = {MD['t_start']} "
+            "(each run anneals from t_start down to its T*)"
+        )
 MD_RUNS = [f"rho{rho}_T{fmt(t)}" for rho in MD_N for t in MD["temperatures"]]
 MD_SNAPSHOTS = [
     f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
@@ -39,6 +45,8 @@ wildcard_constraints:
     T=r"[0-9.e+-]+",
 
 
+# the protocol of every run of one potential (in.lmp, pair.table): no grid in its params, so adding a
+# density or a temperature schedules only the new runs and what reads them
 rule lammps_input:
     input:
         "results/potential/phi{phi}_sigma{sigma}.nc",

@@ -139,8 +139,6 @@ STAGES = {
         "md",
         _same_names(
             "box",
-            "n_particles",
-            "temperatures",
             "t_start",
             "anneal_rate",
             "production_steps",
@@ -199,6 +197,10 @@ NOT_FLAGS = {
     "potential": {"figures": "figure", "mem_mb": "resource", "runtime_minutes": "resource"},
     "md": {
         "potentials": "grid",
+        # the (density, temperature) grid: rule md's jobs (each run's N and T*, checked by md-run),
+        # not the input lammps_input writes for them
+        "n_particles": "grid",
+        "temperatures": "grid",
         "snapshots": "figure",
         "anneal_check": "grid",
         "anneal_check_factor": "rule md_slow_anneal",

@@ -21,14 +21,16 @@ def add_lammps_input_arguments(parser) -> None:
         type=int,
         nargs="+",
         default=d.n_particles,
-        help="particle numbers of the sweep (checked; the first is in.lmp's default N)",
+        help="for a run by hand: particle numbers, checked now; the first is in.lmp's default N "
+        "(default: none, every run gives -var N; md-run checks it)",
     )
     parser.add_argument(
         "--temperatures",
         type=float,
         nargs="+",
         default=d.temperatures,
-        help="target temperatures in eps_well (checked; the first is the default T_star)",
+        help="for a run by hand: target temperatures in eps_well, checked now; the first is in.lmp's "
+        "default T_star (default: none, every run gives -var T_star; md-run checks it)",
     )
     parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
     parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
@@ -51,7 +53,7 @@ def run_lammps_input(args) -> int:
     Method, units and outputs: the docstring of `forcespace.md.inputs`.
     """
     p = MDParameters(
-        box=tuple(args.box), n_particles=list(args.n_particles), temperatures=list(args.temperatures),
+        box=tuple(args.box), n_particles=args.n_particles, temperatures=args.temperatures,
         t_start=args.t_start, anneal_rate=args.anneal_rate, production_steps=args.production_steps,
         timestep=args.timestep, tdamp=args.tdamp, dump_interval=args.dump_interval,
         thermo_interval=args.thermo_interval, seed=args.seed, cutoff=args.cutoff,

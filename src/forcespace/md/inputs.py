@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -34,11 +34,17 @@ RSA_LIMIT = 0.45
 
 @dataclass
 class MDParameters:
-    """Every parameter of the LAMMPS input. Lengths in h*, T in eps_well, times in tau."""
+    """Every parameter of the LAMMPS input. Lengths in h*, T in eps_well, times in tau.
+
+    The input is the protocol of every run of one potential; a run's N and T* are given to LAMMPS
+    (`-var N`, `-var T_star`; md-run checks them, `check_state`). `n_particles` and `temperatures`
+    are for a run by hand: given, they are checked here and their first values become the
+    input's defaults of N and T*; None (the workflow, whose grid is not part of the input) writes
+    no default, so every run gives both."""
 
     box: tuple[float, float] = (100.0, 100.0)
-    n_particles: list[int] = field(default_factory=lambda: [1000])
-    temperatures: list[float] = field(default_factory=lambda: [0.5])
+    n_particles: list[int] | None = None
+    temperatures: list[float] | None = None
     t_start: float = 2.0
     anneal_rate: float = 0.01  # eps_well per tau
     production_steps: int = 10000
@@ -108,6 +114,20 @@ def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
     return float(x), float(-MODEL.V(x, **params))
 
 
+def check_state(box, t_start: float, s: float, n: int | None = None, t: float | None = None) -> None:
+    """Refuse a run's N or T* that breaks the protocol of its input (UserError): T* outside
+    (0, t_start], or more particles than the random insertion at distance OVERLAP s places in the box."""
+    if t is not None and not 0 < t <= t_start:
+        raise UserError(f"md temperature {t} must lie in (0, t_start = {t_start}] (units of eps_well)")
+    if n is not None:
+        packing = n * math.pi * (OVERLAP * s / 2) ** 2 / (box[0] * box[1])
+        if not (n >= 2 and packing < RSA_LIMIT):
+            raise UserError(
+                f"md n_particles {n}: random insertion at distance {OVERLAP}s = {OVERLAP * s:.3g} fills "
+                f"{packing:.2f} of the box (must be < {RSA_LIMIT})"
+            )
+
+
 def check_parameters(p: MDParameters, s: float) -> None:
     """Refuse parameter sets LAMMPS would reject or that break the protocol (UserError)."""
     lx, ly = p.box
@@ -115,16 +135,10 @@ def check_parameters(p: MDParameters, s: float) -> None:
         raise UserError(f"md box must be positive, got {p.box}")
     if min(lx, ly) <= 2 * (p.cutoff + p.skin):
         raise UserError(f"md box {p.box} must exceed twice cutoff + skin = {2 * (p.cutoff + p.skin):g} h*")
-    for t in p.temperatures:
-        if not 0 < t <= p.t_start:
-            raise UserError(f"md temperature {t} must lie in (0, t_start = {p.t_start}] (units of eps_well)")
-    for n in p.n_particles:
-        packing = n * math.pi * (OVERLAP * s / 2) ** 2 / (lx * ly)
-        if not (n >= 2 and packing < RSA_LIMIT):
-            raise UserError(
-                f"md n_particles {n}: random insertion at distance {OVERLAP}s = {OVERLAP * s:.3g} fills "
-                f"{packing:.2f} of the box (must be < {RSA_LIMIT})"
-            )
+    for t in p.temperatures or ():
+        check_state(p.box, p.t_start, s, t=t)
+    for n in p.n_particles or ():
+        check_state(p.box, p.t_start, s, n=n)
     for name in ("anneal_rate", "timestep", "tdamp", "cutoff", "table_r_min"):
         if not getattr(p, name) > 0:
             raise UserError(f"md {name} must be > 0, got {getattr(p, name)}")
@@ -190,6 +204,10 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
 
 def render_input(meta: dict, p: MDParameters) -> str:
     lx, ly = p.box
+    defaults = (
+        f"variable        N index {p.n_particles[0]}\n" if p.n_particles else "",
+        f"variable        T_star index {p.temperatures[0]:.10g}\n" if p.temperatures else "",
+    )
     return f"""\
 # forcespace lammps-input: NVT force-space MD with the effective potential of {meta["potential"]}
 # Units lj: lengths h*, energies V* (mass 1); T_star and t_start in units of the well depth
@@ -198,9 +216,7 @@ def render_input(meta: dict, p: MDParameters) -> str:
 # (also -var seed, -var anneal_rate (eps_well/tau), -var production_steps)
 # forcespace-parameters: {json.dumps(meta, sort_keys=True)}
 
-variable        N index {p.n_particles[0]}
-variable        T_star index {p.temperatures[0]:.10g}
-variable        seed index {p.seed}
+{defaults[0]}{defaults[1]}variable        seed index {p.seed}
 variable        table index pair.table
 variable        dump index traj.dump
 variable        eps_well equal {meta["eps_well"]:.16g}

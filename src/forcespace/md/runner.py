@@ -131,12 +131,13 @@ def run_md(
     `md-trajectory WORK/traj.dump --log log_file --input input_file --out out` does and removes
     WORK. WORK defaults to `work_<out stem>` beside `out`; left over from a failed run it is
     replaced, but a folder holding anything but `traj.dump` is refused. `temperature` (eps_well)
-    and `anneal_rate` (eps_well/tau) reach LAMMPS as written; the table defaults to the
-    `pair.table` beside the input. Raises UserError on bad arguments and LammpsError when LAMMPS is
-    missing or fails (with the tail of its log); returns the path of `out`.
+    and `anneal_rate` (eps_well/tau) reach LAMMPS as written; N and T* are checked against the
+    input's protocol first (`inputs.check_state`). The table defaults to the `pair.table` beside
+    the input. Raises UserError on bad arguments and LammpsError when LAMMPS is missing or fails
+    (with the tail of its log); returns the path of `out`.
     """
     from forcespace.io import check_writable
-    from forcespace.md.inputs import read_input_parameters
+    from forcespace.md.inputs import check_state, read_input_parameters
     from forcespace.md.trajectory import convert
 
     if isinstance(n_particles, bool) or not isinstance(n_particles, int) or n_particles <= 0:
@@ -146,6 +147,9 @@ def run_md(
         variables["anneal_rate"] = _positive("--anneal-rate", anneal_rate)
     if not Path(input_file).is_file():
         raise UserError(f"input {str(input_file)!r} does not exist (an in.lmp written by lammps-input)")
+    meta = read_input_parameters(input_file)
+    # the input is the protocol of every run of its potential: this run's N and T* are checked here
+    check_state(meta["box"], meta["t_start"], meta["fit_parameters"]["s"], n_particles, float(temperature))
     table = Path(input_file).parent / "pair.table" if table is None else table
     if not Path(table).is_file():
         raise UserError(f"--table {str(table)!r} does not exist")
@@ -160,7 +164,7 @@ def run_md(
     work.mkdir(parents=True)
     Path(log_file).parent.mkdir(parents=True, exist_ok=True)
     dump = str(work / "traj.dump")
-    keyword = read_input_parameters(input_file)["table_keyword"]
+    keyword = meta["table_keyword"]
     run_lammps(input_file, log_file, {**variables, "table": table, "dump": dump}, lmp=lmp,
                tables=[(table, keyword)])  # fmt: skip
     # the file's `command` is the md-run being run (set by forcespace.cli.main): it reruns it alone
