@@ -136,6 +136,7 @@ def test_overlap_guard_and_stiffness_reach_the_integrator_from_the_config(tmp_pa
         params=SimpleNamespace(
             stage=stage_params(config, "simulate"), start="random", checkpoint=str(tmp_path / "ckpt.nc")
         ),
+        config=config,
         wildcards=SimpleNamespace(phi="0.8", sigma="10"),
         output=[str(tmp_path / "sim.nc")],
         log=[str(log)],

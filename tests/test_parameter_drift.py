@@ -208,13 +208,13 @@ class _Files(list):
         )
 
 
-def _script_argv(text, params, monkeypatch):
+def _script_argv(text, params, config, monkeypatch):
     """The argv a rule script's text hands to `python -m forcespace` (run_stage), without running it."""
     seen = []
     monkeypatch.setattr("forcespace.cli.main", lambda argv: seen.append(argv) or 0)
     files = _Files(["input_0.nc"])
     snakemake = types.SimpleNamespace(
-        input=files, output=files, log=[], params=types.SimpleNamespace(**params),
+        input=files, output=files, log=[], params=types.SimpleNamespace(**params), config=config,
         wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1"),
     )  # fmt: skip
     exec(compile(text, "rule script", "exec"), {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
@@ -233,7 +233,7 @@ def forwarding_failures(rule, text, monkeypatch):
         "l_bin": 1.1,
         "start": config["simulate"]["start"],
     }
-    argv = _script_argv(text, params, monkeypatch)
+    argv = _script_argv(text, params, config, monkeypatch)
     if argv[0] != stage.command:
         return [f"runs {argv[0]}, not {stage.command}"]
     parser, _ = command_parser(stage.command)
@@ -271,6 +271,35 @@ def test_the_forwarding_check_catches_a_hard_coded_or_dropped_flag(monkeypatch):
     assert any("--mu" in f for f in left_out("simulate"))
     with pytest.raises(ValueError, match=r"simulate\.mu"):
         _common.check_config(_schema_config())
+
+
+def test_run_control_is_a_flag_but_no_rerun_trigger(monkeypatch):
+    """simulate's checkpoint spacing and wall-time budget reach the command from the config but are
+    not in the job's params (changing them reruns nothing); in the params they are refused."""
+    stage = _common.STAGES["simulate"]
+    assert stage.run_control == {"checkpoint_minutes", "max_wall_minutes"}
+    config = _perturbed(yaml.safe_load(SCHEMA.read_text()))
+    params = _common.stage_params(config, "simulate")
+    assert set(params) == set(stage.flags) - stage.run_control
+    argv = [str(a) for a in _common.stage_args("simulate", params, config)]
+    for key in stage.run_control:
+        flag = stage.flags[key]
+        assert argv[argv.index(flag) + 1] == str(config["simulate"][key])
+    with pytest.raises(ValueError, match="checkpoint_minutes changes no output"):
+        _common.stage_args("simulate", {**params, "checkpoint_minutes": 3}, config)
+    with pytest.raises(ValueError, match="run control is read from the config"):
+        _common.stage_args("simulate", params)
+    with pytest.raises(ValueError, match="lack kn_per_sigma"):
+        _common.stage_args("simulate", {k: v for k, v in params.items() if k != "kn_per_sigma"}, config)
+    # a run-control flag dropped from the table is caught like any other
+    stages = dict(_common.STAGES)
+    flags = {k: v for k, v in stage.flags.items() if k != "checkpoint_minutes"}
+    with pytest.raises(ValueError, match="not among its flags"):
+        _common.Stage("simulate", "simulate", flags, stage.run_control)
+    control = stage.run_control - {"checkpoint_minutes"}
+    stages["simulate"] = _common.Stage("simulate", "simulate", flags, control)
+    monkeypatch.setattr(_common, "STAGES", stages)
+    assert any("--checkpoint-minutes" in f for f in left_out("simulate"))
 
 
 # --------------------------------------------------------------------------- simulate parameters

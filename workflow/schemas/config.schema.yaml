@@ -63,7 +63,7 @@ properties:
         enum: [random, step_up]
         default: random
       max_wall_minutes:
-        description: "Wall-time safety net of one run (not a cost setting: set the cost through strain, n_particles and the grid). A run that reaches it stops cleanly, says so loudly in its log and is flagged truncated (never jammed: jammed means the shear rate collapsed); downstream stages use the strain it has."
+        description: "Wall-time safety net of one run (not a cost setting: set the cost through strain, n_particles and the grid). A run that reaches it stops cleanly, says so loudly in its log and is flagged truncated (never jammed: jammed means the shear rate collapsed); downstream stages use the strain it has. A run control, not a rerun trigger: changing it reruns no simulation (delete a truncated run to rerun it with a larger budget)."
         type: number
         exclusiveMinimum: 0
         default: 20
@@ -78,7 +78,7 @@ properties:
         minimum: 1
         default: 60
       checkpoint_minutes:
-        description: Wall time between checkpoints of a run (the rule resumes from its checkpoint after a kill).
+        description: Wall time between checkpoints of a run (the rule resumes from its checkpoint after a kill). A run control, not a rerun trigger; changing it reruns no simulation.
         type: number
         exclusiveMinimum: 0
         default: 3

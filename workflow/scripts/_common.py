@@ -3,9 +3,12 @@ of every stage (`STAGES`), the per-job parameters a rule passes (`stage_params`)
 (`stage_args`), the check that every config key has a place (`check_config`), the rule's log and
 running a forcespace stage.
 
-A rule passes as `params` only the config values of its own stage (`stage_params`), so adding a
-state point, a figure choice or a scheduler resource changes no existing job's params; the rule
-script turns them into flags with `stage_args`. `tests/test_parameter_drift.py` reads this table.
+A rule passes as `params` only the config values of its own stage that change its output
+(`stage_params`), so adding a state point, a figure choice or a scheduler resource changes no
+existing job's params; the rule script turns them into flags with `stage_args`. A flag that changes
+no output (a stage's `run_control`: the wall-time safety net, the checkpoint spacing) is not in the
+params, so that changing it reruns nothing: the script reads it from the config at run time.
+`tests/test_parameter_drift.py` reads this table.
 """
 
 from __future__ import annotations
@@ -24,11 +27,27 @@ class Stage:
     `--name` (the value; a list gives one value per item; None gives no flag), or (`--name`, kind):
     kind `range` (a {min, max, count} grid: three values), `five` (one value per potential model
     parameter, comma-separated, None is 'auto'), `commas` (a list, comma-separated) or a bool (a
-    switch given when the value equals it)."""
+    switch given when the value equals it).
+
+    `run_control` names the keys of `flags` that change no output of the stage (how a run is
+    driven, not what it computes): they are flags of the command but no rerun trigger, so they are
+    left out of the job's params (`stage_params`) and read from the config when the job runs
+    (`stage_args`)."""
 
     command: str
     section: str
     flags: dict = field(default_factory=dict)
+    run_control: frozenset = frozenset()
+
+    def __post_init__(self):
+        stray = sorted(set(self.run_control) - set(self.flags))
+        if stray:
+            raise ValueError(f"stage {self.command}: run_control keys {stray} are not among its flags")
+
+    @property
+    def triggers(self) -> list:
+        """The keys whose change reruns the stage's jobs: every flag but the run control."""
+        return [key for key in self.flags if key not in self.run_control]
 
 
 def _same_names(*keys: str) -> dict:
@@ -70,6 +89,10 @@ STAGES = {
             ),
             "repulsion_scaled": ("--repulsion-unscaled", False),
         },
+        # a resumed run continues the same trajectory whatever the checkpoint spacing; the
+        # wall-time budget is a safety net (a run that reaches it is flagged truncated; raising it
+        # reruns nothing: delete the truncated runs to rerun them)
+        run_control=frozenset({"checkpoint_minutes", "max_wall_minutes"}),
     ),
     "flowcurve": Stage(
         "flowcurve",
@@ -254,10 +277,11 @@ def check_config(config: dict, stages: dict | None = None, not_flags: dict | Non
 
 
 def stage_params(config: dict, rule: str) -> dict:
-    """The config values of the rule's stage, {key: value}: a rule's params, so that its jobs rerun
-    when, and only when, one of them changes."""
+    """The config values of the rule's stage that change its output, {key: value}: a rule's params,
+    so that its jobs rerun when, and only when, one of them changes (the stage's run control is
+    not among them)."""
     stage = STAGES[rule]
-    return {key: _get(config[stage.section], key) for key in stage.flags}
+    return {key: _get(config[stage.section], key) for key in stage.triggers}
 
 
 def _flag(spec, value) -> list:
@@ -281,16 +305,30 @@ def _flag(spec, value) -> list:
     return [flag, value]
 
 
-def stage_args(rule: str, params: dict) -> list:
-    """The flags of the rule's stage for its params (from `stage_params`), in the table's order;
-    a key the stage does not take is an error naming it."""
+def stage_args(rule: str, params: dict, config: dict | None = None) -> list:
+    """The flags of the rule's stage, in the table's order: those of its params (from
+    `stage_params`) and, for its run control, the values of `config` (the job's `snakemake.config`).
+    A key the stage does not take, a missing one, or a run-control key among the params (it would
+    rerun every job when changed) is an error naming it."""
     stage = STAGES[rule]
     unknown = sorted(set(params) - set(stage.flags))
     if unknown:
         raise ValueError(f"rule {rule}: {stage.command} takes no config key {', '.join(unknown)}")
+    control = sorted(set(params) & stage.run_control)
+    if control:
+        raise ValueError(
+            f"rule {rule}: {', '.join(control)} changes no output of {stage.command} and must not be "
+            "in the job's params (changing it would rerun every job); stage_args reads it from the config"
+        )
+    missing = sorted(set(stage.triggers) - set(params))
+    if missing:
+        raise ValueError(f"rule {rule}: the params lack {', '.join(missing)} (use stage_params)")
+    if stage.run_control and config is None:
+        raise ValueError(f"rule {rule}: {stage.command}'s run control is read from the config: pass it")
+    values = {**{k: _get(config[stage.section], k) for k in stage.run_control}, **params}
     argv = []
     for key, spec in stage.flags.items():
-        argv += _flag(spec, params[key])
+        argv += _flag(spec, values[key])
     return argv
 
 

@@ -17,7 +17,7 @@ with logged(snakemake):
     run_stage(
         [
             "simulate", "--phi", w.phi, "--sigma", w.sigma,
-            *stage_args("simulate", snakemake.params.stage),
+            *stage_args("simulate", snakemake.params.stage, snakemake.config),
             "--checkpoint", snakemake.params.checkpoint, "--resume",
             "--out", snakemake.output[0],
             *initial,
