@@ -1,8 +1,9 @@
 """A config edit reruns only what it changes (issue 19): each rule's params are its own stage's config
-values (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run schedules only the
-new state point's jobs and their dependants, every simulation when a model parameter changes, no
-compute job when a figure choice or a scheduler resource changes; a config key that has no place is
-refused by name before any job runs."""
+values that change its output (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run
+schedules only the new state point's jobs and their dependants, only the new MD runs and their
+dependants for a new density or temperature, every simulation when a model parameter changes, no
+compute job when a figure choice, a scheduler resource or a run control (checkpoint spacing,
+wall-time budget) changes; a config key that has no place is refused by name before any job runs."""
 
 import re
 
@@ -93,6 +94,25 @@ def test_a_figure_choice_or_a_resource_schedules_no_compute_job(tiny):
         "potential:\n  runtime_minutes: 30\n",
     )
     assert scheduled(tiny, resources) == set()
+    # run control: flags of simulate, but they change no output (workflow/scripts/_common.py)
+    control = _edit(tiny, "control.yaml", "simulate:\n  checkpoint_minutes: 7\n  max_wall_minutes: 45\n")
+    assert scheduled(tiny, control) == set()
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_new_md_density_or_temperature_schedules_its_runs_and_dependants_only(tiny):
+    """The md grid is rule md's, not the input lammps_input writes: a new density (N = 150) and a new
+    temperature (0.8) schedule the new runs, md_state and claims, never lammps_input."""
+    grid = "md:\n  n_particles: [200, 150]\n  temperatures: [0.4, 1.5, 0.8]\n"
+    jobs = scheduled(tiny, _edit(tiny, "md_grid.yaml", grid))
+    compute = {(rule, out) for rule, out in jobs if rule in COMPUTE}
+    assert {rule for rule, _ in compute} == {"md", "md_state", "claims"}
+    key = "results/md/phi0.8_sigma5"
+    new = {f"rho{n / 900:g}_T{t:g}" for n in (200, 150) for t in (0.4, 1.5, 0.8)} - {
+        f"rho{200 / 900:g}_T{t:g}" for t in (0.4, 1.5)
+    }
+    assert {out for rule, out in compute if rule == "md"} == {f"{key}/{run}.nc" for run in new}
 
 
 @pytest.mark.workflow
