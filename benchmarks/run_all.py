@@ -1,5 +1,6 @@
-"""Run every benchmark in benchmarks/ (each `benchmarks/*.py` except this one and those in
-NEEDS_STUDY, which read a claims study's files), one after another.
+"""Run every benchmark in benchmarks/ (each `benchmarks/*.py` except this one, the libraries
+`_*.py`, and without --quick those in NEEDS_STUDY, which read a claims study's files), one after
+another.
 
     python benchmarks/run_all.py [--quick] [--only NAME ...]
 
@@ -20,13 +21,14 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 THREADS = ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 SINGLE_CORE = dict.fromkeys(THREADS, "1")
-#: benchmarks that need a claims study's files (benchmarks/README.md says how to run them)
+#: benchmarks whose full mode needs a claims study's files (benchmarks/README.md says how to run
+#: them); their quick mode makes a study of its own
 NEEDS_STUDY = {"claims_cost.py"}
 
 
-def benchmarks(only=None) -> list[Path]:
+def benchmarks(only=None, quick=False) -> list[Path]:
     mine = Path(__file__).name
-    skip = {mine, *NEEDS_STUDY}
+    skip = {mine} if quick else {mine, *NEEDS_STUDY}
     found = sorted(p for p in HERE.glob("*.py") if p.name not in skip and not p.name.startswith("_"))
     if only:
         found = [p for p in found if p.stem in only]
@@ -41,7 +43,7 @@ def main(argv=None) -> int:
     env = {**os.environ, **SINGLE_CORE, "MPLBACKEND": "Agg"}
     env.setdefault("NUMBA_CACHE_DIR", str(HERE.parent / ".cache" / "numba"))
     (HERE / "out").mkdir(exist_ok=True)
-    scripts = benchmarks(args.only)
+    scripts = benchmarks(args.only, args.quick)
     if not scripts:
         print("no benchmarks found", file=sys.stderr)
         return 2
