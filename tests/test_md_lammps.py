@@ -170,6 +170,26 @@ def test_md_run_runs_one_input_into_the_run_file(tmp_path):
     assert not work.exists()
 
 
+def test_md_run_seed_makes_a_replica(tmp_path):
+    """--seed is the run's LAMMPS seed (positions; velocities seed + 1), over the in.lmp's: another
+    seed starts from other positions, and the run file records the seed it ran with."""
+    pot = write_potential(tmp_path / "p.nc")
+    p = MDParameters(box=(30.0, 30.0), n_particles=[100], anneal_rate=2.0, production_steps=500,
+                     dump_interval=250, thermo_interval=50, seed=1)  # fmt: skip
+    in_path, _ = build_inputs(pot, tmp_path, p)
+    first = {}
+    for seed in ("1", "3", None):
+        out = tmp_path / f"seed{seed}" / "run.nc"
+        options = {"out": str(out), "log": str(out.with_suffix(".log"))} | ({"seed": seed} if seed else {})
+        assert main(_md_run_argv(tmp_path, in_path, **options)) == 0
+        with xr.open_dataset(out) as ds:
+            assert ds.attrs["seed"] == int(seed or p.seed)
+            assert json.loads(ds.attrs["parameters"])["seed"] == int(seed or p.seed)
+            first[seed] = ds["position"].values[0]
+    assert not np.allclose(first["1"], first["3"])
+    np.testing.assert_array_equal(first["1"], first[None])  # the in.lmp's seed 1
+
+
 def test_md_run_refuses_a_bad_option_value_by_name(tmp_path, capsys):
     pot = write_potential(tmp_path / "p.nc")
     in_path, _ = build_inputs(pot, tmp_path, MDParameters(box=(30.0, 30.0), n_particles=[100]))
@@ -183,6 +203,7 @@ def test_md_run_refuses_a_bad_option_value_by_name(tmp_path, capsys):
     bad = {
         "--temperature": {"temperature": "hot"},
         "--anneal-rate": {"anneal_rate": "0"},
+        "--seed": {"seed": "0"},
         "--table": {"table": str(tmp_path / "nothere.table")},
         "--work": {},  # holds a file that is not md-run's
         "--out": {"out": str(tmp_path / "run.txt")},

@@ -169,10 +169,10 @@ def test_bad_cutoff_is_refused():
         clusters(np.zeros((3, 2)), BOX, 60.0)
 
 
-def _run(frames, density, temperature, rate):
+def _run(frames, density, temperature, rate, seed=1):
     out = analyse_frames(frames, BOX, CUT)
     attrs = {"phi": 0.8, "sigma": 2.0, "eps_well": 1.0, "s": 1.0, "h0": 2.0, "A": 0.1, "r_well": 1.12,
-             "anneal_rate": rate, "seed": 1}  # fmt: skip
+             "anneal_rate": rate, "seed": seed}  # fmt: skip
     return {**out, "cutoff_rule": "fixed", "n": frames.shape[1], "density": density,
             "temperature": temperature, "attrs": attrs}  # fmt: skip
 
@@ -194,3 +194,18 @@ def test_state_grid_and_slow_anneal_check():
         build_state(runs, dict(DEFAULTS), {}, "test", [_run(blobs, 0.2, 0.3, 0.005)])
     with pytest.raises(ValueError, match="missing"):
         build_state([*runs, _run(poisson, 0.2, 1.0, 0.01)], dict(DEFAULTS), {}, "test")
+
+
+def test_state_is_one_seed_replica():
+    """A state.nc holds one seed replica (attribute seed); runs or reruns of two seeds are refused."""
+    from forcespace.md.state import build_state
+
+    rng = np.random.default_rng(11)
+    blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
+    runs = [_run(blobs, 0.1, 0.3, 0.01, seed=3), _run(blobs, 0.1, 1.0, 0.01, seed=3)]
+    assert build_state(runs, dict(DEFAULTS), {}, "test").attrs["seed"] == 3
+    with pytest.raises(ValueError, match=r"one seed replica, got seeds \[1, 3\]"):
+        build_state([runs[0], _run(blobs, 0.1, 1.0, 0.01, seed=1)], dict(DEFAULTS), {}, "test")
+    with pytest.raises(ValueError, match="one seed replica"):
+        build_state(runs, dict(DEFAULTS), {}, "test", [_run(blobs, 0.1, 0.3, 0.005, seed=1)])
+

@@ -69,6 +69,8 @@ def add_md_run_arguments(parser) -> None:
     parser.add_argument("--temperature", required=True,
                         help="target temperature T* (eps_well), passed to LAMMPS as written")  # fmt: skip
     parser.add_argument("--anneal-rate", help="cooling rate (eps_well/tau); default: the in.lmp's")
+    parser.add_argument("--seed", type=int, help="seed of the random positions (velocities: seed + 1), "
+                        "one replica of the run; default: the in.lmp's")  # fmt: skip
     parser.add_argument("--table", help="pair table (default: pair.table beside the input)")
     parser.add_argument("--log", required=True, help="LAMMPS log file of the run (kept)")
     parser.add_argument("--out", required=True, help="output netCDF file of the run")
@@ -80,7 +82,7 @@ def add_md_run_arguments(parser) -> None:
 def run_md_run(args) -> int:
     """Run one NVT run of a lammps-input in.lmp under LAMMPS and write the run's netCDF file.
 
-    Runs `lmp -in IN -var N N -var T_star T [-var anneal_rate R] -var table TABLE -var dump
+    Runs `lmp -in IN -var N N -var T_star T [-var anneal_rate R] [-var seed S] -var table TABLE -var dump
     WORK/traj.dump -log LOG -screen none -nocite` in the current folder (the pair table is checked
     first; LD_LIBRARY_PATH gets the lib/ of this Python's environment, where the pip wheel's MPI
     library lives), then turns the dump and log into OUT as `md-trajectory` does and removes WORK.
@@ -92,7 +94,7 @@ def run_md_run(args) -> int:
     try:
         out = run_md(
             args.input, args.out, args.log, args.n_particles, args.temperature,
-            anneal_rate=args.anneal_rate, table=args.table, work=args.work, lmp=args.lmp,
+            anneal_rate=args.anneal_rate, seed=args.seed, table=args.table, work=args.work, lmp=args.lmp,
         )  # fmt: skip
     except LammpsError as err:
         print(f"md-run: {err}", file=sys.stderr)

@@ -122,18 +122,20 @@ def run_md(
     table=None,
     work=None,
     lmp: str | None = None,
+    seed: int | None = None,
 ) -> Path:
     """One NVT run of a `lammps-input` in.lmp under LAMMPS, turned into the run's netCDF file.
 
     Runs `lmp -in input_file -log log_file -var N n_particles -var T_star temperature
-    [-var anneal_rate anneal_rate] -var table table -var dump WORK/traj.dump` in the current folder
-    (with `lammps_env`; the pair table is checked first), then converts the dump and log as
-    `md-trajectory WORK/traj.dump --log log_file --input input_file --out out` does and removes
-    WORK. WORK defaults to `work_<out stem>` beside `out`; left over from a failed run it is
+    [-var anneal_rate anneal_rate] [-var seed seed] -var table table -var dump WORK/traj.dump` in
+    the current folder (with `lammps_env`; the pair table is checked first), then converts the dump
+    and log as `md-trajectory WORK/traj.dump --log log_file --input input_file --out out` does and
+    removes WORK. WORK defaults to `work_<out stem>` beside `out`; left over from a failed run it is
     replaced, but a folder holding anything but `traj.dump` is refused. `temperature` (eps_well)
-    and `anneal_rate` (eps_well/tau) reach LAMMPS as written; the table defaults to the
-    `pair.table` beside the input. Raises UserError on bad arguments and LammpsError when LAMMPS is
-    missing or fails (with the tail of its log); returns the path of `out`.
+    and `anneal_rate` (eps_well/tau) reach LAMMPS as written; `seed` (an integer >= 1, default the
+    in.lmp's) seeds the random positions and, plus 1, the velocities: one replica of the run. The
+    table defaults to the `pair.table` beside the input. Raises UserError on bad arguments and
+    LammpsError when LAMMPS is missing or fails (with the tail of its log); returns the path of `out`.
     """
     from forcespace.io import check_writable
     from forcespace.md.inputs import read_input_parameters
@@ -144,6 +146,10 @@ def run_md(
     variables = {"N": n_particles, "T_star": _positive("--temperature", temperature)}
     if anneal_rate is not None:
         variables["anneal_rate"] = _positive("--anneal-rate", anneal_rate)
+    if seed is not None:
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 1:
+            raise UserError(f"--seed must be an integer >= 1 (a LAMMPS seed), got {seed!r}")
+        variables["seed"] = seed
     if not Path(input_file).is_file():
         raise UserError(f"input {str(input_file)!r} does not exist (an in.lmp written by lammps-input)")
     table = Path(input_file).parent / "pair.table" if table is None else table

@@ -275,7 +275,8 @@ def build_state(
 
     `slow_runs` are reruns of some grid points with a slower anneal: their labels go into
     `label_slow_anneal` (-1 where there is none), the count that agree into attribute
-    `anneal_check`.
+    `anneal_check`. A state.nc is one seed replica: every run (and rerun) must share one `seed`,
+    its attribute `seed`.
     """
     densities = sorted({r["density"] for r in runs})
     temps = sorted({r["temperature"] for r in runs})
@@ -285,6 +286,9 @@ def build_state(
         raise ValueError(
             f"md-state: runs must form a full, unique density x temperature grid; missing {missing}"
         )
+    seeds = sorted({int(r["attrs"].get("seed", -1)) for r in [*runs, *slow_runs]})
+    if len(seeds) > 1:
+        raise ValueError(f"md-state: the runs of one state.nc are one seed replica, got seeds {seeds}")
     first = runs[0]
     if any(len(r["q"]) != len(first["q"]) for r in runs):
         raise ValueError("md-state: runs of one potential must share the box and the S(q) shells")
