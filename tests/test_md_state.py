@@ -1,6 +1,6 @@
 """The cluster-state classifier (issue 6): single linkage against brute force, wrapping clusters,
 S(q) of Poisson points and of a lattice, and the labels on Gaussian blobs, Poisson points and a
-box-spanning slab across densities."""
+box-spanning slab across densities; a state.nc is one seed replica, and Fig. 10 combines them."""
 
 import numpy as np
 import pytest
@@ -209,3 +209,44 @@ def test_state_is_one_seed_replica():
     with pytest.raises(ValueError, match="one seed replica"):
         build_state(runs, dict(DEFAULTS), {}, "test", [_run(blobs, 0.1, 0.3, 0.005, seed=1)])
 
+
+def test_fig10_combines_seed_replicas(tmp_path):
+    """Fig. 10 with two replicas of one potential: the first seed's labels are drawn, the point
+    whose label differs in the other seed is ringed, the printed S(q) peak is the replicas' mean;
+    replicas on another grid are refused."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from forcespace.io import write_dataset
+    from forcespace.md.plot import draw_md_state_diagram, plot_md_state
+    from forcespace.md.state import build_state
+
+    rng = np.random.default_rng(12)
+    blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
+    poisson = rng.uniform(0, 1, (5, 1000, 2)) * BOX
+    a = build_state([_run(blobs, 0.1, 0.3, 0.01), _run(poisson, 0.1, 1.0, 0.01)], dict(DEFAULTS), {}, "t")
+    b = build_state(
+        [_run(poisson, 0.1, 0.3, 0.01, seed=3), _run(poisson, 0.1, 1.0, 0.01, seed=3)],
+        dict(DEFAULTS),
+        {},
+        "t",
+    )
+    assert a["label"].values.tolist() == [[1, 0]] and b["label"].values.tolist() == [[0, 0]]
+    fig, ax = plt.subplots()
+    draw_md_state_diagram(ax, a, [b])
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    ring = lines["label differs in another seed"]
+    assert list(ring.get_xdata()) == [0.1] and list(ring.get_ydata()) == [0.3]
+    assert list(lines["clustered"].get_ydata()) == [0.3]  # the first seed's label
+    mean = 0.5 * (a["s_q_peak"].values[0, 0] + b["s_q_peak"].values[0, 0])
+    assert any(t.get_text() == f"{mean:.1f}" for t in ax.texts)
+    assert "2 seeds" in ax.get_title()
+    plt.close(fig)
+    paths = [write_dataset(ds, tmp_path / f"state{k}.nc") for k, ds in enumerate((a, b))]
+    figs = [tmp_path / "fig10.png"]
+    assert plot_md_state([paths], [[]], figs) == figs and figs[0].stat().st_size > 1000
+    other = b.assign_coords(temperature=[0.3, 0.9])
+    with pytest.raises(ValueError, match="not replicas"):
+        draw_md_state_diagram(plt.subplots()[1], a, [other])
