@@ -8,6 +8,13 @@ min_version("9.0")
 configfile: "config.yaml"
 
 
+# md.seed (one MD seed) became md.seeds (the seed replicas): say so, not just "unexpected"
+if "seed" in config.get("md", {}):
+    raise ValueError(
+        "config md.seed is now md.seeds, a list of seed replicas (e.g. seeds: [1])"
+    )
+
+
 validate(config, "workflow/schemas/config.schema.yaml")
 
 

@@ -77,7 +77,10 @@ md:
   tdamp: 0.5
   dump_interval: 1000
   thermo_interval: 200
-  seed: 1
+  # one replica (claim (g) needs two or more, sweeps/paper.yaml): measured (2-core machine, loaded),
+  # one potential's 12 runs + 2 anneal checks take 233 CPU s (3.4 s at N = 1000, T* = 1 to 40 s at
+  # N = 4000, T* = 0.25), so each seed adds about 8 CPU min for the two potentials (4 min of make run)
+  seeds: [1]
   cutoff: 4.0
   table_points: 4000
   table_r_min: 0.6

@@ -21,6 +21,7 @@ md:
   production_steps: 2000
   dump_interval: 500
   thermo_interval: 50
+  seeds: [1, 3]  # two replicas, so CI runs claim (g)'s error between seeds (6 more tiny runs)
   snapshots:
     - {n_particles: 200, temperature: 0.4}
   anneal_check:

@@ -1,7 +1,7 @@
 """The md rules as Snakemake runs them (issue 6): lammps_input -> md (`python -m forcespace md-run`
-through the rule's script, with logs and benchmark) -> md_state -> fig10, from two synthetic
-potential.nc files of known parameters; a potential without a well stops the workflow with the
-reason."""
+through the rule's script, with logs and benchmark, once per seed replica) -> md_state (one per
+seed) -> fig10, from two synthetic potential.nc files of known parameters; seeds one apart are
+refused by name; a potential without a well stops the workflow with the reason."""
 
 import os
 import shutil
@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import xarray as xr
 
@@ -24,6 +25,7 @@ TINY = """md:
   production_steps: 1000
   dump_interval: 250
   thermo_interval: 50
+  seeds: [1, 3]
   snapshots:
     - {n_particles: 300, temperature: 0.4}
   anneal_check:
@@ -57,21 +59,45 @@ def test_md_rules_end_to_end(tmp_path):
     result = _snakemake(wd, "--", "results/figures/fig10_md_state.png", "results/figures/fig10_md_state.pdf")
     assert result.returncode == 0, result.stderr[-3000:]
     for key in ("phi0.8_sigma2", "phi0.76_sigma2"):
-        with xr.open_dataset(wd / "results" / "md" / key / "state.nc") as st:
-            assert st.sizes == {"density": 2, "temperature": 2, "q": 12, "size_bin": 9}
-            assert st.attrs["phi"] == float(key[3:].split("_")[0])
-            # the rerun with half the anneal rate is recorded beside the label
-            slow = st["label_slow_anneal"].values
-            assert slow[1, 0] in (0, 1, 2) and (slow[[0, 0, 1], [0, 1, 1]] == -1).all()
-            assert st.attrs["anneal_check"].endswith("labels unchanged with the anneal rate times 0.5")
-        for run in ("rho0.166667_T0.4", "rho0.333333_T1.5"):
-            assert (wd / "results" / "benchmarks" / "md" / key / f"{run}.tsv").exists()
-            log = (wd / "results" / "logs" / "md" / key / f"{run}.lammps.log").read_text()
-            assert "forcespace: done" in log and "Total wall time" in log
-            screen = (wd / "results" / "logs" / "md" / key / f"{run}.log").read_text()
-            assert f"md-run: wrote results/md/{key}/{run}.nc" in screen
-            assert not (wd / "results" / "md" / key / f"work_{run}").exists()
+        start = {}
+        for seed in (1, 3):
+            rep = f"{key}/seed{seed}"
+            with xr.open_dataset(wd / "results" / "md" / rep / "state.nc") as st:
+                assert st.sizes == {"density": 2, "temperature": 2, "q": 12, "size_bin": 9}
+                assert st.attrs["phi"] == float(key[3:].split("_")[0]) and st.attrs["seed"] == seed
+                # the rerun with half the anneal rate (same seed) is recorded beside the label
+                slow = st["label_slow_anneal"].values
+                assert slow[1, 0] in (0, 1, 2) and (slow[[0, 0, 1], [0, 1, 1]] == -1).all()
+                assert st.attrs["anneal_check"].endswith("labels unchanged with the anneal rate times 0.5")
+            for run in ("rho0.166667_T0.4", "rho0.333333_T1.5", "rho0.333333_T0.4_slow_anneal"):
+                assert (wd / "results" / "benchmarks" / "md" / rep / f"{run}.tsv").exists()
+                log = (wd / "results" / "logs" / "md" / rep / f"{run}.lammps.log").read_text()
+                assert "forcespace: done" in log and "Total wall time" in log
+                assert f" seed={seed} " in log  # LAMMPS ran with the replica's seed
+                screen = (wd / "results" / "logs" / "md" / rep / f"{run}.log").read_text()
+                assert f"md-run: wrote results/md/{rep}/{run}.nc" in screen
+                assert not (wd / "results" / "md" / rep / f"work_{run}").exists()
+            with xr.open_dataset(wd / "results" / "md" / rep / "rho0.333333_T0.4.nc") as run:
+                assert run.attrs["seed"] == seed
+                start[seed] = run["position"].values[0]
+        assert not np.allclose(start[1], start[3]), "the replicas are the same run"
     assert (wd / "results" / "figures" / "fig10_md_state.pdf").stat().st_size > 1000
+
+
+@pytest.mark.workflow
+def test_seeds_one_apart_or_the_old_key_are_refused_by_name(tmp_path):
+    wd = _workflow(tmp_path)
+    (wd / "seeds.yaml").write_text("md:\n  seeds: [1, 2]\n")
+    result = _snakemake(wd, "-n", "--configfile", "tiny.yaml", "seeds.yaml")
+    assert result.returncode != 0
+    assert "config md.seeds: 1 and 2 differ by 1" in result.stdout + result.stderr
+    (wd / "old.yaml").write_text("md:\n  seed: 1\n")  # the key before seed replicas
+    result = _snakemake(wd, "-n", "--configfile", "tiny.yaml", "old.yaml")
+    assert result.returncode != 0 and "config md.seed is now md.seeds" in result.stdout + result.stderr
+    dry = _snakemake(wd, "-n", "--", "results/claims.md")
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    for seed in (1, 3):  # every replica's state diagram reaches the claims
+        assert f"results/md/phi0.8_sigma2/seed{seed}/state.nc" in dry.stdout + dry.stderr
 
 
 @pytest.mark.workflow

@@ -1,7 +1,8 @@
 """A config edit reruns only what it changes (issue 19): each rule's params are its own stage's config
 values (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run schedules only the
-new state point's jobs and their dependants, every simulation when a model parameter changes, no
-compute job when a figure choice or a scheduler resource changes; a config key that has no place is
+new state point's jobs and their dependants, every simulation when a model parameter changes, only
+the new replica's MD jobs and their dependants when an MD seed is added, no compute job when a
+figure choice or a scheduler resource changes; a config key that has no place is
 refused by name before any job runs."""
 
 import re
@@ -73,6 +74,20 @@ def test_a_model_parameter_reruns_every_simulation(tiny):
     jobs = scheduled(tiny, _edit(tiny, "kn.yaml", "simulate:\n  kn_per_sigma: 250.0\n"))
     assert ("simulate", "results/sim/phi0.8_sigma5.nc") in jobs
     assert {"tile", "clusters", "potential", "md", "claims"} <= {rule for rule, _ in jobs}
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_new_md_seed_schedules_its_replica_and_dependants_only(tiny):
+    """md.seeds [1, 3] (the smoke sweep's) -> [1, 3, 5]: the new replica's runs and state diagram,
+    the claims and Fig. 10; the other seeds' runs and everything upstream stay."""
+    jobs = scheduled(tiny, _edit(tiny, "seeds.yaml", "md:\n  seeds: [1, 3, 5]\n"))
+    compute = {(rule, out) for rule, out in jobs if rule in COMPUTE}
+    assert {rule for rule, _ in compute} == {"md", "md_slow_anneal", "md_state", "claims"}
+    beyond = sorted(out for rule, out in compute if rule != "claims" and "/seed5/" not in out)
+    assert not beyond, f"scheduled beyond the new replica: {beyond}"
+    assert ("md_state", "results/md/phi0.8_sigma5/seed5/state.nc") in compute
+    assert "figure_md_state" in {rule for rule, _ in jobs}
 
 
 @pytest.mark.workflow

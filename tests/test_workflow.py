@@ -73,8 +73,8 @@ RERUN = [
     "results/clusters/phi0.8_sigma5.nc",
     "results/coarse/phi0.8_sigma5.nc",
     "results/potential/phi0.8_sigma5.nc",
-    "results/md/phi0.8_sigma5/rho0.222222_T0.4.nc",
-    "results/md/phi0.8_sigma5/state.nc",
+    "results/md/phi0.8_sigma5/seed1/rho0.222222_T0.4.nc",
+    "results/md/phi0.8_sigma5/seed1/state.nc",
 ]
 
 

@@ -21,7 +21,9 @@ rule claims:
         pdf="results/rheology/shear_rate_pdf.nc",
         clusters=expand("results/clusters/{key}.nc", key=STATE_KEYS),
         potentials=CLAIMS_POTENTIALS,
-        md_states=expand("results/md/{key}/state.nc", key=MD_KEYS),
+        md_states=expand(
+            "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
+        ),
     output:
         nc="results/claims.nc",
         md=report(

@@ -1,5 +1,6 @@
 # Force-space MD (paper Sec. V, Fig. 10): LAMMPS inputs from the fitted potentials, NVT runs over
-# the (density, temperature) grid of each potential, cluster-state labels, state diagrams.
+# the (density, temperature) grid of each potential, once per seed replica (md.seeds), cluster-state
+# labels per replica, state diagrams.
 MD = config["md"]
 MD_AREA = MD["box"][0] * MD["box"][1]
 MD_POTENTIALS = [(fmt(p["phi"]), fmt(p["sigma"])) for p in MD["potentials"]]
@@ -23,6 +24,14 @@ MD_SNAPSHOTS = [
 for _run in MD_SNAPSHOTS:
     if _run not in MD_RUNS:
         raise ValueError(f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}")
+# seed replicas: every run (and slow-anneal rerun) once per seed, in results/md/{key}/seed{seed}/
+MD_SEEDS = [str(int(s)) for s in MD["seeds"]]
+for _a, _b in itertools.combinations(sorted(int(s) for s in MD_SEEDS), 2):
+    if _b - _a < 2:
+        raise ValueError(
+            f"config md.seeds: {_a} and {_b} differ by 1; the velocities of seed {_a} (LAMMPS seed "
+            f"{_a + 1}) would share a random stream with the positions of seed {_b}: take seeds 2 apart"
+        )
 MD_CHECKS = [
     f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
     for s in MD["anneal_check"]
@@ -37,6 +46,7 @@ for _run in MD_CHECKS:
 wildcard_constraints:
     rho=r"[0-9.e+-]+",
     T=r"[0-9.e+-]+",
+    seed=r"[0-9]+",
 
 
 rule lammps_input:
@@ -60,19 +70,20 @@ rule lammps_input:
 
 
 # one NVT run: `python -m forcespace md-run` (workflow/scripts/md_run.py) runs lmp on the input (found
-# at run time, in the job's environment) and turns the dump and log into the run's netCDF file; the
-# LAMMPS log is kept, the screen log holds md-run's output (and the tail of the LAMMPS log on failure)
+# at run time, in the job's environment) with the seed of the path (positions; velocities seed + 1)
+# and turns the dump and log into the run's netCDF file; the LAMMPS log is kept, the screen log
+# holds md-run's output (and the tail of the LAMMPS log on failure)
 rule md:
     input:
         lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
         table="results/md/phi{phi}_sigma{sigma}/pair.table",
     output:
-        "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.nc",
+        "results/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}.nc",
     log:
-        screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.log",
-        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.lammps.log",
+        screen="results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}.log",
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}.lammps.log",
     benchmark:
-        "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}.tsv"
+        "results/benchmarks/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}.tsv"
     conda:
         "../../envs/md.yaml"
     threads: 1
@@ -81,24 +92,24 @@ rule md:
         runtime=MD["runtime_minutes"],
     params:
         n=lambda wildcards: MD_N[wildcards.rho],
-        work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}",
+        work="results/md/phi{phi}_sigma{sigma}/seed{seed}/work_rho{rho}_T{T}",
         anneal_rate=None,
     script:
         "../scripts/md_run.py"
 
 
-# the same run with a slower anneal, for the label-stability check of md_state
+# the same run (same seed) with a slower anneal, for the label-stability check of md_state
 rule md_slow_anneal:
     input:
         lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
         table="results/md/phi{phi}_sigma{sigma}/pair.table",
     output:
-        "results/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.nc",
+        "results/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}_slow_anneal.nc",
     log:
-        screen="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.log",
-        lammps="results/logs/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.lammps.log",
+        screen="results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}_slow_anneal.log",
+        lammps="results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}_slow_anneal.lammps.log",
     benchmark:
-        "results/benchmarks/md/phi{phi}_sigma{sigma}/rho{rho}_T{T}_slow_anneal.tsv"
+        "results/benchmarks/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_T{T}_slow_anneal.tsv"
     conda:
         "../../envs/md.yaml"
     threads: 1
@@ -107,22 +118,26 @@ rule md_slow_anneal:
         runtime=MD["runtime_minutes"],
     params:
         n=lambda wildcards: MD_N[wildcards.rho],
-        work="results/md/phi{phi}_sigma{sigma}/work_rho{rho}_T{T}_slow_anneal",
+        work="results/md/phi{phi}_sigma{sigma}/seed{seed}/work_rho{rho}_T{T}_slow_anneal",
         anneal_rate=MD["anneal_rate"] * MD["anneal_check_factor"],
     script:
         "../scripts/md_run.py"
 
 
+# one state diagram per potential and seed replica (the claims take the error of (g) between them)
 rule md_state:
     input:
-        runs=expand("results/md/phi{{phi}}_sigma{{sigma}}/{run}.nc", run=MD_RUNS),
+        runs=expand(
+            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}.nc", run=MD_RUNS
+        ),
         slow=expand(
-            "results/md/phi{{phi}}_sigma{{sigma}}/{run}_slow_anneal.nc", run=MD_CHECKS
+            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}_slow_anneal.nc",
+            run=MD_CHECKS,
         ),
     output:
-        "results/md/phi{phi}_sigma{sigma}/state.nc",
+        "results/md/phi{phi}_sigma{sigma}/seed{seed}/state.nc",
     log:
-        "results/logs/md/phi{phi}_sigma{sigma}/state.log",
+        "results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/state.log",
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -135,10 +150,20 @@ rule md_state:
         "../scripts/md_state.py"
 
 
+# Fig. 10: per potential the state diagram of the first seed (the replica its snapshots come from),
+# with the points whose label differs in another replica marked and the S(q) peak as the mean
+# over the replicas
 rule figure_md_state:
     input:
-        states=expand("results/md/{key}/state.nc", key=MD_KEYS),
-        snapshots=expand("results/md/{key}/{run}.nc", key=MD_KEYS, run=MD_SNAPSHOTS),
+        states=expand(
+            "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
+        ),
+        snapshots=expand(
+            "results/md/{key}/seed{seed}/{run}.nc",
+            key=MD_KEYS,
+            seed=MD_SEEDS[0],
+            run=MD_SNAPSHOTS,
+        ),
     output:
         report(
             figure("fig10_md_state"),
@@ -154,10 +179,13 @@ rule figure_md_state:
         mem_mb=2000,
         runtime=10,
     params:
+        n_seeds=len(MD_SEEDS),
         n_snapshots=len(MD_SNAPSHOTS),
     script:
         "../scripts/figure_md_state.py"
 
 
-TARGETS.extend(f"results/md/{key}/state.nc" for key in MD_KEYS)
+TARGETS.extend(
+    f"results/md/{key}/seed{seed}/state.nc" for key in MD_KEYS for seed in MD_SEEDS
+)
 TARGETS.extend(figure("fig10_md_state"))

@@ -446,11 +446,19 @@ properties:
         type: integer
         minimum: 1
         default: 200
-      seed:
-        description: Seed of the random positions (velocities use seed + 1).
-        type: integer
-        minimum: 1
-        default: 1
+      seeds:
+        description: >-
+          Seed replicas: every (potential, density, T) run, and every anneal_check rerun, is run once
+          per seed s, with random positions from seed s and velocities from seed s + 1
+          (results/md/{key}/seed{s}/, one state.nc per seed). Claim (g) takes its error between the
+          replicas, so it needs two or more; Fig. 10 draws the first seed and marks the points whose
+          label differs between seeds. Seeds must differ by 2 or more (the velocities of s and the
+          positions of s + 1 would share LAMMPS's random stream).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 1}
+        default: [1]
       cutoff:
         description: Radius (h*) where the tabulated potential is cut and shifted to zero energy.
         type: number

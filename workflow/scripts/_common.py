@@ -148,7 +148,6 @@ STAGES = {
             "tdamp",
             "dump_interval",
             "thermo_interval",
-            "seed",
             "cutoff",
             "table_points",
             "table_r_min",
@@ -199,6 +198,7 @@ NOT_FLAGS = {
     "potential": {"figures": "figure", "mem_mb": "resource", "runtime_minutes": "resource"},
     "md": {
         "potentials": "grid",
+        "seeds": "grid (rules md and md_slow_anneal: md-run --seed from the output path)",
         "snapshots": "figure",
         "anneal_check": "grid",
         "anneal_check_factor": "rule md_slow_anneal",

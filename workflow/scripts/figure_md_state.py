@@ -1,14 +1,17 @@
-"""Rule `figure_md_state`: Fig. 10, MD state diagrams of the chosen potentials with snapshots."""
+"""Rule `figure_md_state`: Fig. 10, MD state diagrams of the chosen potentials with snapshots; each
+potential's seed replicas are combined in its diagram (forcespace.md.plot.plot_md_state)."""
 
 from _common import logged
 
 from forcespace.md.plot import plot_md_state
 
-n = snakemake.params.n_snapshots
+n, n_seeds = snakemake.params.n_snapshots, snakemake.params.n_seeds
 states = list(snakemake.input.states)
 snapshots = list(snakemake.input.snapshots)
 with logged(snakemake):
-    # snapshots are listed potential by potential, n per potential
-    groups = [snapshots[k * n : (k + 1) * n] for k in range(len(states))]
-    for path in plot_md_state(states, groups, list(snakemake.output)):
+    # states are listed potential by potential, n_seeds per potential (the first seed first);
+    # snapshots n per potential, of the first seed
+    replicas = [states[k : k + n_seeds] for k in range(0, len(states), n_seeds)]
+    groups = [snapshots[k * n : (k + 1) * n] for k in range(len(replicas))]
+    for path in plot_md_state(replicas, groups, list(snakemake.output)):
         print(f"figure_md_state: wrote {path}")

@@ -1,5 +1,6 @@
 """Rules `md` and `md_slow_anneal`: one NVT run under LAMMPS (`lmp` found at run time, in this
-job's environment), its dump and log turned into the run's netCDF file."""
+job's environment), seeded by the seed replica of its path, its dump and log turned into the run's
+netCDF file."""
 
 from _common import logged, run_stage
 
@@ -11,6 +12,7 @@ with logged(snakemake):  # the rule's first log (screen); LAMMPS writes its own 
             "--table", snakemake.input.table,
             "--n-particles", p.n,
             "--temperature", snakemake.wildcards.T,
+            "--seed", snakemake.wildcards.seed,
             *(["--anneal-rate", p.anneal_rate] if p.anneal_rate is not None else []),
             "--log", snakemake.log.lammps,
             "--work", p.work,
