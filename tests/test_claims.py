@@ -618,6 +618,110 @@ def test_claim_g_planted_null_drowned_and_one_seed():
     assert "labels differ at" in g1.note
 
 
+#: a wider grid than TEMPS, so that a seed scatter of 0.5 around T_cl = 1.1 mostly stays inside it
+REPLICA_TEMPS = (0.05, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0)
+
+
+def _replica_state(phi, t_cl, seed, densities=(0.1, 0.2, 0.4)):
+    """state.nc of one seed replica of the (phi, 2) potential as md-state writes it (build_state over
+    run records, md.state.DEFAULTS): per density the S(q) pre-peak falls linearly through the
+    threshold 1.4 at t_cl[density], peak = 1.4 + 2 (t_cl - T)."""
+    from forcespace.md.state import DEFAULTS, SCALARS, build_state
+
+    q = 0.125 + 0.25 * np.arange(12)
+    runs = []
+    for rho, tc in zip(densities, t_cl, strict=True):
+        for t in REPLICA_TEMPS:
+            peak = 1.4 + 2.0 * (tc - t)
+            s_q = np.ones(len(q))
+            s_q[1] = peak
+            run = {name: 1.0 for name in SCALARS} | {f"{n}_err": 0.01 for n in SCALARS if n != "cutoff"}
+            run |= {
+                "s_q_peak": peak, "s_q_peak_err": 0.05, "s_q_peak_q": q[1],
+                "mass_peak_size": 4.0 if peak > 1.4 else 1.0, "label": int(peak > 1.4),
+                "cutoff_rule": "fixed", "n": round(rho * 900), "n_frames": 5, "q": q, "s_q": s_q,
+                "s_q_err": np.full(len(q), 0.05), "p_w": np.ones(1), "p_w_err": np.zeros(1),
+                "size_bin": np.ones(1), "density": rho, "temperature": t,
+                "attrs": {"phi": phi, "sigma": 2.0, "eps_well": 1.0, "s": 1.0, "h0": 2.0, "A": 0.1,
+                          "r_well": 1.12, "anneal_rate": 0.01, "seed": seed,
+                          "potential_fit_status": "ok", "potential_fit_model": "lj_gauss"},
+            }  # fmt: skip
+            runs.append(run)
+    return build_state(runs, dict(DEFAULTS), {"runs": []}, "synthetic md-state")
+
+
+def _replicas(t_dst, t_cst, scatter, seeds=(1, 3, 5), rng_seed=5):
+    """{phi: [state.nc dataset per seed]} of the 0.8 and 0.76 potentials: T_cl = the planted value
+    + scatter x N(0, 1), independently per seed and density (the spread between replicas)."""
+    rng = np.random.default_rng(rng_seed)
+    return {
+        phi: [_replica_state(phi, t + scatter * rng.standard_normal(3), seed) for seed in seeds]
+        for phi, t in ((0.8, t_dst), (0.76, t_cst))
+    }
+
+
+def _replica_files(root, *args, **kw):
+    """The replicas of `_replicas` at the workflow's paths, md/{key}/seed{seed}/state.nc."""
+    return [
+        write_dataset(ds, root / "md" / f"phi{phi:g}_sigma2" / f"seed{int(ds.attrs['seed'])}" / "state.nc")
+        for phi, reps in _replicas(*args, **kw).items()
+        for ds in reps
+    ]
+
+
+def _g1_of_files(paths, out):
+    argv = ["claims", "--md-states", *map(str, paths), "--out", str(out / "claims.nc"),
+            "--markdown", str(out / "claims.md")]  # fmt: skip
+    assert main(argv) == 0
+    with xr.open_dataset(out / "claims.nc") as ds:
+        k = [str(p) for p in ds["part"].values].index("g1")
+        return {name: ds[name].values[k].item() for name in ("value", "error", "verdict", "cause", "note")}
+
+
+def test_claim_g_on_state_nc_seed_replicas(tmp_path):
+    """Claim (g) through the stage, on state.nc replicas written as md-state writes them (one file
+    per seed, told apart by the attribute seed), three seeds per potential:
+    planted: T_cl 0.7 at 0.8 and 0.5 at 0.76, seed scatter 0.02: g1 = 0.2 > 0.05, reproduced;
+    null: T_cl 0.6 at both, scatter 0.02: |g1| + 2 e < 0.05, not reproduced;
+    drowned: the planted shift (T_cl 1.2 and 1.0) with seed scatter 0.5: not resolved (error too large);
+    one seed per potential: not resolved, the note names the config key."""
+    g1 = _g1_of_files(_replica_files(tmp_path / "planted", 0.7, 0.5, 0.02), tmp_path / "o1")
+    assert g1["verdict"] == REPRODUCED and g1["value"] == pytest.approx(0.2, abs=0.03), g1
+    assert 0 < g1["error"] < 0.03 and "(3 seeds)" in g1["note"]
+    g1 = _g1_of_files(_replica_files(tmp_path / "null", 0.6, 0.6, 0.02), tmp_path / "o2")
+    assert g1["verdict"] == NOT_REPRODUCED and abs(g1["value"]) + 2 * g1["error"] < 0.05, g1
+    g1 = _g1_of_files(_replica_files(tmp_path / "drowned", 1.2, 1.0, 0.5), tmp_path / "o3")
+    assert (g1["verdict"], g1["cause"]) == (NOT_RESOLVED, ERROR_TOO_LARGE) and g1["error"] > 0.1, g1
+    g1 = _g1_of_files(_replica_files(tmp_path / "one", 0.7, 0.5, 0.02, seeds=(1,)), tmp_path / "o4")
+    assert (g1["verdict"], g1["cause"]) == (NOT_RESOLVED, ERROR_TOO_LARGE)
+    assert "md.seeds needs two or more" in g1["note"] and "phi=0.8" in g1["note"]
+    # a replica given twice (same state point, same seed) is an error naming the file
+    twice = _replica_files(tmp_path / "twice", 0.7, 0.5, 0.02, seeds=(1,))
+    with pytest.raises(ContractError, match="seed 1 given twice"):
+        read_inputs(md_states=[*twice, twice[0]])
+
+
+def test_claim_g_over_replica_draws():
+    """Over 20 draws of the seed scatter (three seeds, three densities): the planted shift 0.2 is
+    reproduced and the null not reproduced every time; drowned in a seed scatter of 0.5 (expected
+    error 0.14) it is never not reproduced (noise does not turn a shift into its absence) and mostly
+    not resolved: 166 of 200 draws, the rest reproduced, as a shift of 1.4 expected errors must
+    sometimes be. Pure noise of that scatter (no shift) passes as a shift in 18 of 200 draws, above
+    the 4.6 % of a normal error at k = 2: the error between 3 seeds has few degrees of freedom
+    (docs/claims.md (g))."""
+
+    def verdict(*args, rng_seed):
+        reps = _replicas(*args, rng_seed=rng_seed)
+        states = {state_key(phi, 2.0): [(ds, "s.nc") for ds in r] for phi, r in reps.items()}
+        return claim_g(Inputs(md_states=states), CFG)[0].verdict
+
+    draws = range(20)
+    assert [verdict(0.7, 0.5, 0.02, rng_seed=k) for k in draws] == [REPRODUCED] * 20
+    assert [verdict(0.6, 0.6, 0.02, rng_seed=k) for k in draws] == [NOT_REPRODUCED] * 20
+    drowned = [verdict(1.2, 1.0, 0.5, rng_seed=k) for k in draws]
+    assert NOT_REPRODUCED not in drowned and drowned.count(NOT_RESOLVED) >= 13, drowned
+
+
 # --------------------------------------------------------------------------- (a)
 
 

@@ -115,5 +115,7 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
     value = float(np.mean(shifts))
     error = math.sqrt(sum(e**2 for e in errors)) / len(errors)
     if not math.isfinite(error):
-        note = f"one seed per potential: no error between replicas (md seed replicas needed). {note}"
+        few = [f"{label(*k)} ({len(reps)})" for k, reps in ((ka, ra), (kb, rb)) if len(reps) < 2]
+        lacking = ", ".join(few) or "a density with T_cl in fewer than two seeds"
+        note = f"one seed: no error between replicas for {lacking}; config md.seeds needs two or more. {note}"
     return [tested(row, value, error, cfg.n_sigmas, note)]
