@@ -1,4 +1,5 @@
-"""Claim (g): the MD state diagrams of the two potentials differ (md/*/state.nc; docs/claims.md)."""
+"""Claim (g): the MD state diagrams of the two potentials differ (md/*/seed*/state.nc, every seed
+replica; docs/claims.md)."""
 
 from __future__ import annotations
 
@@ -69,7 +70,8 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
         f"the clustering transition of the phi = {cfg.phi_dst:g} and {cfg.phi_cst:g} potentials happens at "
         "different temperatures",
         "mean over common densities of T_cl(phi_dst) - T_cl(phi_cst), T_cl where the S(q) pre-peak falls "
-        "through the classifier threshold on heating (md/*/state.nc s_q_peak); error between seed replicas",
+        "through the classifier threshold on heating (md/*/seed*/state.nc s_q_peak); error between seed "
+        "replicas",
         "T",
         "|x| >",
         cfg.md_min_shift,

@@ -18,7 +18,9 @@ def add_claims_arguments(parser) -> None:
         default=[],
         help="potential/*.nc of every l_bin (claims e, f; the l_bin table)",
     )
-    parser.add_argument("--md-states", nargs="*", default=[], help="md/*/state.nc (claim g)")
+    parser.add_argument(
+        "--md-states", nargs="*", default=[], help="md/*/seed*/state.nc, every seed replica (claim g)"
+    )
     parser.add_argument("--out", required=True, help="output claims.nc")
     parser.add_argument("--markdown", required=True, help="output claims.md")
     parser.add_argument("--html", help="output HTML table (for the Snakemake report)")
