@@ -74,6 +74,7 @@ RERUN = [
     "results/coarse/phi0.8_sigma5.nc",
     "results/potential/phi0.8_sigma5.nc",
     "results/md/phi0.8_sigma5/seed1/rho0.222222_T0.4.nc",
+    "results/md/phi0.8_sigma5/seed3/rho0.222222_T0.4.nc",  # the second replica: its seed is in its command
     "results/md/phi0.8_sigma5/seed1/state.nc",
 ]
 
