@@ -1,9 +1,10 @@
 """A config edit reruns only what it changes (issue 19): each rule's params are its own stage's config
 values that change its output (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run
 schedules only the new state point's jobs and their dependants, only the new MD runs and their
-dependants for a new density or temperature, every simulation when a model parameter changes, no
-compute job when a figure choice, a scheduler resource or a run control (checkpoint spacing,
-wall-time budget) changes; a config key that has no place is refused by name before any job runs."""
+dependants for a new density, temperature or MD seed, every simulation when a model parameter
+changes, no compute job when a figure choice, a scheduler resource or a run control (checkpoint
+spacing, wall-time budget) changes; a config key that has no place is refused by name before any
+job runs."""
 
 import re
 
@@ -78,6 +79,20 @@ def test_a_model_parameter_reruns_every_simulation(tiny):
 
 @pytest.mark.workflow
 @pytest.mark.slow
+def test_a_new_md_seed_schedules_its_replica_and_dependants_only(tiny):
+    """md.seeds [1, 3] (the smoke sweep's) -> [1, 3, 5]: the new replica's runs and state diagram,
+    the claims and Fig. 10; the other seeds' runs and everything upstream stay."""
+    jobs = scheduled(tiny, _edit(tiny, "seeds.yaml", "md:\n  seeds: [1, 3, 5]\n"))
+    compute = {(rule, out) for rule, out in jobs if rule in COMPUTE}
+    assert {rule for rule, _ in compute} == {"md", "md_slow_anneal", "md_state", "claims"}
+    beyond = sorted(out for rule, out in compute if rule != "claims" and "/seed5/" not in out)
+    assert not beyond, f"scheduled beyond the new replica: {beyond}"
+    assert ("md_state", "results/md/phi0.8_sigma5/seed5/state.nc") in compute
+    assert "figure_md_state" in {rule for rule, _ in jobs}
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
 def test_a_figure_choice_or_a_resource_schedules_no_compute_job(tiny):
     figures = _edit(
         tiny,
@@ -112,7 +127,8 @@ def test_a_new_md_density_or_temperature_schedules_its_runs_and_dependants_only(
     new = {f"rho{n / 900:g}_T{t:g}" for n in (200, 150) for t in (0.4, 1.5, 0.8)} - {
         f"rho{200 / 900:g}_T{t:g}" for t in (0.4, 1.5)
     }
-    assert {out for rule, out in compute if rule == "md"} == {f"{key}/{run}.nc" for run in new}
+    runs = {f"{key}/seed{seed}/{run}.nc" for seed in (1, 3) for run in new}  # the smoke sweep's seeds
+    assert {out for rule, out in compute if rule == "md"} == runs
 
 
 @pytest.mark.workflow

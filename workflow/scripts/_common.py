@@ -169,7 +169,6 @@ STAGES = {
             "tdamp",
             "dump_interval",
             "thermo_interval",
-            "seed",
             "cutoff",
             "table_points",
             "table_r_min",
@@ -224,6 +223,7 @@ NOT_FLAGS = {
         # not the input lammps_input writes for them
         "n_particles": "grid",
         "temperatures": "grid",
+        "seeds": "grid (rules md and md_slow_anneal: md-run --seed from the output path)",
         "snapshots": "figure",
         "anneal_check": "grid",
         "anneal_check_factor": "rule md_slow_anneal",
