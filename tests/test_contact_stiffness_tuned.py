@@ -23,24 +23,66 @@ def _tuned(phi, sigma, model=None, **run):
     return RunParameters(phi=phi, sigma=sigma, model=model, **kw)
 
 
-@pytest.mark.parametrize("phi, sigma", [(0.76, 1.0), (0.78, 5.0)])
-def test_tuned_rule_brings_the_production_largest_overlap_to_the_target(phi, sigma):
+#: (phi, sigma, seeds, lowest median): the seed ensemble of the rule's test. The production's largest
+#: overlap over the target varies from seed to seed, at N = 100, from 0.28 to 1.56 at (0.76, 1) and
+#: from 0.26 to 1.16 at (0.78, 5) (40 seeds each, median 0.68 at both; docs/contact_model.md "The
+#: tuned rule", benchmarks/tuned_rule.py), so one seed proves little. The test takes the median
+#: over the seeds that flow to the end (at (0.78, 5) about one run in five jams first) and counts
+#: the runs above the target. Resampling the 40 measured seeds, a random set of this size has its
+#: median below `lowest` in 0.3 % (0.76, 1) and 0.5 % (0.78, 5) of draws, above 1.0 in 0.3 % and
+#: 0.1 %, fewer than 3 runs that flow in 2.4 % at (0.78, 5), and more than a third of its runs
+#: above the target in about 2 % at (0.76, 1). The band sits below the issue's [0.6, 1.0] because
+#: a third of the seeds end below 0.6 (transients whose largest overlaps the production does not
+#: meet again): a 9-seed median falls below 0.6 in 17 % of draws. Seeds 1-9 give 0.65 at (0.76, 1),
+#: seeds 1-6 0.59 at (0.78, 5) (seed 4 jams).
+ENSEMBLE = [(0.76, 1.0, range(1, 10), 0.45), (0.78, 5.0, range(1, 7), 0.5)]
+
+
+@pytest.mark.parametrize("phi, sigma, seeds, lowest", ENSEMBLE)
+def test_tuned_rule_brings_the_production_largest_overlap_to_the_target(phi, sigma, seeds, lowest):
     """From kn = 200 sigma (largest overlaps near 0.01 a) the rule adapts kn in the transient and
-    freezes it: the production's largest overlap lands in [0.6, 1.0] x target, which the starting
-    kn misses by a factor of about 3."""
-    ds = simulate(_tuned(phi, sigma), progress=io.StringIO())
-    a = ds.attrs
-    assert a["stop_reason"] == "strain"
-    strain, kn = ds["strain"].values, ds["kn"].values
-    production = strain >= 1.0 - 1e-12
-    assert np.all(kn[strain < 0.2 - 1e-12] == 200 * sigma) and a["kn_initial"] == 200 * sigma
-    assert np.all(kn[production] == a["kn"]), "kn is frozen for the production strain"
-    assert a["kt"] == 0.5 * a["kn"]
-    largest = float(ds["max_overlap"].values[production].max())
-    assert largest == a["production_max_overlap"]
-    assert a["production_mean_overlap"] == pytest.approx(ds["mean_overlap"].values[production].mean())
-    assert 0.6 * TARGET <= largest <= 1.0 * TARGET, (largest, a["kn"])
-    assert a["overlap_above_target"] == 0
+    freezes it. Over a small seed ensemble the median production largest overlap lands in
+    [lowest, 1.0] x target, which the starting kn misses by a factor of about 3, and at most a third
+    of the runs end above the target (the rule promises one in ten). With the bound
+    replaced by the block maxima's mean (z = 0: LF_DEM's aim, the typical largest overlap; run by
+    patching stiffness.gumbel_bound) seeds 1-9 at (0.76, 1) gave a median of 1.23 x target and 7 of 9
+    above it: the test fails."""
+    ratios, above = [], 0
+    for seed in seeds:
+        ds = simulate(_tuned(phi, sigma, seed=seed), progress=io.StringIO())
+        a = ds.attrs
+        strain, kn = ds["strain"].values, ds["kn"].values
+        assert np.all(kn[strain < 0.2 - 1e-12] == 200 * sigma) and a["kn_initial"] == 200 * sigma
+        if a["stop_reason"] != "strain":  # jammed: no production to judge
+            continue
+        production = strain >= 1.0 - 1e-12
+        assert np.all(kn[production] == a["kn"]), "kn is frozen for the production strain"
+        assert a["kt"] == 0.5 * a["kn"]
+        largest = float(ds["max_overlap"].values[production].max())
+        assert largest == a["production_max_overlap"]
+        assert a["production_mean_overlap"] == pytest.approx(ds["mean_overlap"].values[production].mean())
+        assert a["overlap_above_target"] == int(largest > 1.2 * TARGET)
+        ratios.append(largest / TARGET)
+        above += largest > TARGET
+    assert len(ratios) >= 3, ratios
+    assert lowest <= np.median(ratios) <= 1.0, ratios
+    assert above <= len(ratios) // 3, ratios
+
+
+def test_block_maxima_are_taken_over_strain_blocks_whatever_the_sample_interval():
+    """The estimate's values are the largest q of each 0.01-strain block: samples every 0.005 give
+    the same block maxima as their pairwise maxima, and the bound is monotone in the spread."""
+    from forcespace.simulate.stiffness import block_maxima, gumbel_bound
+
+    rng = np.random.default_rng(3)
+    fine = np.round(0.4 + 0.005 * np.arange(120), 10)
+    q = rng.gumbel(1.0, 0.2, len(fine))
+    assert np.array_equal(block_maxima(fine, q), q.reshape(-1, 2).max(axis=1))
+    coarse = fine[::2]
+    assert np.array_equal(block_maxima(coarse, q[::2]), q[::2])
+    x = rng.gumbel(1.0, 0.2, 60)
+    assert x.max() < gumbel_bound(x, 100) < gumbel_bound(1 + 2 * (x - 1), 100)
+    assert gumbel_bound(x, 200) > gumbel_bound(x, 100)
 
 
 def test_resumed_tuned_run_keeps_kn_and_equals_an_uninterrupted_run(tmp_path):

@@ -91,7 +91,7 @@ class ModelParameters:
     overlap_target: float = _d("overlap_target", float)
     kn_start_strain: float = 0.2
     kn_memory_strain: float = 0.02
-    kn_window_strain: float = 0.4
+    kn_window_strain: float = 0.6
     #: a run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
     #: flagged (sim.nc `overlap_above_target`), whatever its stiffness rule
     overlap_tolerance: float = _d("overlap_tolerance", float)

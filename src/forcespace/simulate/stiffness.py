@@ -12,15 +12,44 @@ That aims the *typical* largest overlap at the target, so the production run's l
 N = 200, the largest of 300 production samples was 1.9 times their mean (docs/contact_model.md).
 The rule here keeps LF_DEM's relaxation and aims the production's largest overlap instead. With
 linear springs every overlap is F_n / (kn abar), so q = kn delta_max is a force scale that does not
-depend on kn (to the extent the packing does not). Over the production, n values of q (n the
-production strain in units of LF_DEM's averaging strain 0.01, `memory_strain_avg`, over which it
-takes the largest overlap as one value; so the rule does not depend on how densely a run is
-sampled), the largest is a random variable; for Gaussian q it follows Gumbel's law, location
-sqrt(2 ln n) and scale 1/sqrt(2 ln n) in units of std(q) above mean(q). The target is a bound, so
-the rule puts the BOUND_QUANTILE (0.9) quantile of that largest value on it. With mean and std
-over the trailing kn_window_strain of the transient,
+depend on kn (to the extent the packing does not).
 
-    kn_target = (mean(q) + z std(q)) / overlap_target,   z = a - ln(-ln 0.9) / a,   a = sqrt(2 ln n)
+The estimator (issue 18, second version; chosen by a seed scan, benchmarks/tuned_rule.py):
+block maxima. The trailing kn_window_strain (0.6) of the transient is cut into blocks of
+OVERLAP_STRAIN (0.01 strain, LF_DEM's averaging strain `memory_strain_avg`), aligned on multiples
+of it, and each block's largest q is one value. The production's largest q is the largest of
+n = production strain / OVERLAP_STRAIN such values. Blocks are defined on strain, so neither n nor
+the values depend on how densely a run is sampled (with dense samples a block's value is the
+largest of its samples, as the production's largest overlap is the largest of all its samples).
+The block maxima are fitted with Gumbel's law by the method of moments (scale beta = sqrt(6) s /
+pi, location mu = mean - 0.5772 beta, s their standard deviation), and the BOUND_QUANTILE (0.9)
+quantile of the largest of n of them,
+
+    x = mu + beta y,   y = ln n - ln(-ln 0.9)   (6.86 for n = 100),
+
+would be the bound, were the fit exact. It is not: the window holds about 60 blocks. The standard
+error of x by the method of moments (Kite's formula, independent blocks) is
+se = s sqrt((1 + 1.1396 K + 1.1 K^2) / m), K = (y - 0.5772) sqrt(6) / pi, m the number of blocks
+(0.74 s for m = 60, against x - mean = 4.9 s). The rule puts the one-sided 95 % upper confidence
+limit of x on the target:
+
+    kn_target = (x + CONFIDENCE_Z se) / overlap_target,   CONFIDENCE_Z = 1.645
+
+Why this one (N = 100, strain 2, transient 1, 40 seeds at each of (0.76, 1) and (0.78, 5)): the
+first version (mean + z std of the trailing 0.4 strain's samples, z from Gaussian q) ended above
+the target in 18 of 40 and 9 of 35 flowing runs. Gumbel's exponential tail follows q's heavy tail
+and the margin takes the fit's sampling error; over a 0.4 window that gave 10 of 40 and 3 of 34,
+over 0.6 5 of 40 and 1 of 31 (6 of 71, consistent with one in ten), median 0.68 x target at both.
+The whole transient (from kn_start_strain) would include the start's different overlaps (from
+kn = 200 sigma and the random packing): evaluated on the first version's time series, without
+the margin, its median at (0.76, 1) was 0.46 x target. The rule does not make a run predictable:
+at N = 100 the production's largest overlap still ranges over 0.3-1.6 x target between seeds, a
+third of the runs end below 0.6 x target, and q is not independent of kn (in the first version's
+runs at (0.76, 1) the mean of q went about as kn^0.25 from the start to the production, which
+mixes kn's effect with the packing's), so the estimate feeds back on itself. Nor are the blocks
+independent (lag-1 autocorrelation of a window's block maxima, median over the scan's runs: 0.96
+at (0.76, 1), 0.89 at (0.78, 5)), so Kite's error is a lower bound and 1.645 of it a margin
+chosen by the scan, not derived. docs/contact_model.md has the tables.
 
 kn (and kt = kt_ratio kn) adapts at every time-series sample from kn_start_strain to the end of the
 transient, and is frozen for the production strain, so the production run has one model. The
@@ -37,7 +66,8 @@ import numpy as np
 
 from forcespace.simulate.params import ModelParameters
 
-#: strain over which the largest overlap counts as one value (LF_DEM's memory_strain_avg)
+#: strain over which the largest overlap counts as one value (LF_DEM's memory_strain_avg): the block
+#: of the block maxima, and the unit in which n counts the production strain
 OVERLAP_STRAIN = 0.01
 
 
@@ -50,14 +80,40 @@ def production_values(strain: float, transient_strain: float) -> int:
 #: target (the target is a bound, not an aim)
 BOUND_QUANTILE = 0.9
 
+#: the bound is the fitted quantile plus this many of its standard errors: the one-sided 95 % upper
+#: confidence limit (the normal 0.95 quantile)
+CONFIDENCE_Z = 1.645
 
-def extreme_quantile(n: int) -> float:
-    """z such that the largest of n standard Gaussian values stays below z with probability
-    BOUND_QUANTILE: Gumbel's asymptote, location sqrt(2 ln n), scale 1/sqrt(2 ln n)."""
-    if n < 2:
-        return 0.0
-    a = math.sqrt(2 * math.log(n))
-    return a - math.log(-math.log(BOUND_QUANTILE)) / a
+EULER_GAMMA = 0.5772156649015329
+
+
+def block_maxima(strain, q) -> np.ndarray:
+    """The largest q in each block of OVERLAP_STRAIN strain (blocks aligned on its multiples) that
+    holds a sample, in strain order; `strain` increasing."""
+    strain, q = np.asarray(strain, float), np.asarray(q, float)
+    if len(q) == 0:
+        return q
+    block = np.floor(strain / OVERLAP_STRAIN + 1e-9).astype(np.int64)
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(block)) + 1))
+    return np.maximum.reduceat(q, starts)
+
+
+def gumbel_bound(x, n: int) -> float:
+    """The bound on the largest of n values of which `x` are a sample (block maxima): the
+    BOUND_QUANTILE quantile of the largest of n Gumbel values fitted to x by moments, plus
+    CONFIDENCE_Z standard errors of that quantile (Kite's formula). The largest of x when x has
+    fewer than 2 values or n < 2."""
+    x = np.asarray(x, float)
+    m = len(x)
+    if m < 2 or n < 2:
+        return float(x.max())
+    s = float(x.std(ddof=1))
+    beta = math.sqrt(6) * s / math.pi
+    y = math.log(n) - math.log(-math.log(BOUND_QUANTILE))
+    quantile = float(x.mean()) + beta * (y - EULER_GAMMA)
+    k = (y - EULER_GAMMA) * math.sqrt(6) / math.pi
+    se = s * math.sqrt((1 + 1.1396 * k + 1.1 * k * k) / m)
+    return quantile + CONFIDENCE_Z * se
 
 
 def tuning(model: ModelParameters, strain: float, transient_strain: float) -> bool:
@@ -82,7 +138,7 @@ def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> 
     q = np.asarray(ts["max_overlap"][first:]) * np.asarray(ts["kn"][first:])
     if not q.max() > 0:  # no contact yet: nothing sets the scale
         return kn
-    kn_target = (q.mean() + extreme_quantile(production) * q.std()) / model.overlap_target
+    kn_target = gumbel_bound(block_maxima(strain[first:], q), production) / model.overlap_target
     return kn + (kn_target - kn) * min(1.0, dstrain / model.kn_memory_strain)
 
 
