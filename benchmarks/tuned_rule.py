@@ -64,8 +64,9 @@ def _before_adapted_kn(model, kn, ts, production):
     return kn + (kn_target - kn) * min(1.0, dstrain / model.kn_memory_strain)
 
 
-def run_one(phi, sigma, n, seed, strain, transient):
-    model = ModelParameters(contact_stiffness="tuned", overlap_target=TARGET)
+def run_one(phi, sigma, n, seed, strain, transient, window=None):
+    extra = {} if window is None else {"kn_window_strain": window}
+    model = ModelParameters(contact_stiffness="tuned", overlap_target=TARGET, **extra)
     p = RunParameters(
         phi=phi, sigma=sigma, model=model, n=n, strain=strain, transient_strain=transient, seed=seed
     )
@@ -130,8 +131,13 @@ def seed_list(text):
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--quick", action="store_true", help="N = 100, seeds 1-2, both points (about 30 CPU s)")
+    ap.add_argument("--quick", action="store_true", help="N = 100, seeds 1-2, both points (about 15 CPU s)")
     ap.add_argument("--rule", choices=["after", "before"], default="after")
+    ap.add_argument(
+        "--window",
+        type=float,
+        help='kn_window_strain of the after rule (default: the library\'s); rule label "blocks, window W"',
+    )
     ap.add_argument("--n", type=int, default=100)
     ap.add_argument("--seeds", default="1-10", help="a range, e.g. 1-10")
     ap.add_argument("--strain", type=float, default=2.0)
@@ -147,16 +153,20 @@ def main(argv=None):
     if not args.table_only:
         if args.rule == "before":
             run_module.adapted_kn = _before_adapted_kn
+        if args.window is not None and args.rule == "after":
+            args.rule = f"blocks, window {args.window:g}"
         done = {(r["phi"], r["sigma"], r["n"], r["seed"], r["rule"]) for r in rows}
         for phi, sigma in POINTS:
             for seed in seed_list(args.seeds):
                 key = (phi, sigma, args.n, seed, args.rule)
                 if key in done:
                     continue
-                row, series = run_one(phi, sigma, args.n, seed, args.strain, args.transient)
+                window = None if args.rule in ("after", "before") else args.window
+                row, series = run_one(phi, sigma, args.n, seed, args.strain, args.transient, window)
                 row["rule"] = args.rule
                 rows.append(row)
-                np.savez(args.out / f"{args.rule}_phi{phi}_sigma{sigma}_n{args.n}_seed{seed}.npz", **series)
+                stem = args.rule.replace(", ", "_").replace(" ", "")
+                np.savez(args.out / f"{stem}_phi{phi}_sigma{sigma}_n{args.n}_seed{seed}.npz", **series)
                 rows_path.write_text(json.dumps(rows, indent=1))
                 print(
                     f"{key}: {row['ratio']:.3f} x target, kn {row['kn']:.4g}, {row['cpu']:.1f} CPU s",
