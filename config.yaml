@@ -15,7 +15,7 @@ simulate:
   max_wall_minutes: 30  # a safety net only: a run that reaches it is truncated, not jammed
   checkpoint_minutes: 3
   method: implicit
-  disp_max: 0.005  # eta_r within 2 % of a 16x smaller step (benchmarks/README.md)
+  disp_max: 0.005  # the default step: docs/physics.md "Time stepping", benchmarks/README.md "Step error"
   solver: auto
   lubrication_model: tangential
   repulsion_scaled: true

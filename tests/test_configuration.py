@@ -24,7 +24,7 @@ from tests.support.lfdem import lfdem_sample
 CONF_SAMPLE = lfdem_sample() / "D2N300VF0.77Bidi1.4_0.5Square_7.dat.gz"
 
 # a short run: N = 150 at phi 0.78, every step a sample and a snapshot
-SHORT = ["--strain", "0.006", "--transient-strain", "0", "--sample-interval", "1e-9"]
+SHORT = ["--strain", "0.024", "--transient-strain", "0", "--sample-interval", "1e-9"]
 SHORT += ["--snapshot-interval", "1e-9"]
 
 
@@ -92,8 +92,8 @@ def test_first_step_from_conf_equals_first_step_from_sim(tmp_path):
     """The same state given as LF_DEM conf (imported) and as a sim.nc snapshot: identical input, so a
     deterministic step must give bit-identical output (samples, snapshots, forces)."""
     sim = tmp_path / "start.nc"
-    args = ["simulate", "--n", "150", "--phi", "0.78", "--strain", "0.004", "--transient-strain", "0"]
-    assert main(args + ["--snapshot-interval", "0.002", "--out", str(sim)]) == 0
+    args = ["simulate", "--n", "150", "--phi", "0.78", "--strain", "0.016", "--transient-strain", "0"]
+    assert main(args + ["--snapshot-interval", "0.008", "--out", str(sim)]) == 0
     conf_nc = tmp_path / "conf.nc"
     text = _last_snapshot_as_conf(sim, tmp_path / "conf.dat")
     assert main(["import-lfdem", "--conf", str(text), "--out", str(conf_nc)]) == 0

@@ -53,7 +53,7 @@ def test_resumed_tuned_run_keeps_kn_and_equals_an_uninterrupted_run(tmp_path):
 
     ref = simulate(params(), progress=io.StringIO())
     ckpt = tmp_path / "c.nc"
-    simulate(params(checkpoint_minutes=1e-9), checkpoint=ckpt, stop_after_steps=80, progress=io.StringIO())
+    simulate(params(checkpoint_minutes=1e-9), checkpoint=ckpt, stop_after_steps=20, progress=io.StringIO())
     with xr.open_dataset(ckpt) as c:
         at, kn_at = float(c.attrs["ckpt_strain"]), float(c.attrs["ckpt_kn"])
     assert 0.02 < at < 0.2 and kn_at != 200.0, "the checkpoint lies inside the adaptation"

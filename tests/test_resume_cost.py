@@ -16,7 +16,7 @@ TIMERS = ["wall_seconds"] + [f"timing_{ph}" for ph in PHASES]
 
 def _params():
     return RunParameters(
-        n=150, strain=0.02, transient_strain=0.0, snapshot_interval=0.01, checkpoint_minutes=1e-9
+        n=150, strain=0.08, transient_strain=0.0, snapshot_interval=0.04, checkpoint_minutes=1e-9
     )
 
 

@@ -92,14 +92,15 @@ def test_sim1_files_that_called_a_budget_stop_jammed_read_as_truncated():
 
 def test_a_run_that_really_jams_is_jammed():
     """phi = 0.82, above frictional jamming, at sigma = 10 with frictional contacts: the shear rate
-    collapses and the run stops jammed, not truncated (its step budget is far away)."""
+    collapses and the run stops jammed, not truncated (its step budget is far away). The window
+    of 400 steps spans jam_time at the jammed network's step, tau_n / 2 = 0.06 (method ab2)."""
     p = RunParameters(
         n=100,
         phi=0.82,
         sigma=10.0,
         strain=2.0,
         transient_strain=0.0,
-        integrator=IntegratorParameters(max_steps=20000, jam_window=200, jam_time=20.0),
+        integrator=IntegratorParameters(max_steps=20000, jam_window=400, jam_time=20.0),
     )
     ds = simulate(p, progress=io.StringIO())
     assert ds.attrs["stop_reason"] == "shear rate collapsed", ds.attrs["stop_reason"]

@@ -84,10 +84,11 @@ properties:
         default: 3
       method:
         description: >-
-          Time stepping: implicit (Euler with backward-Euler tangential contact springs), heun
-          (explicit predictor-corrector) or euler (explicit, LF_DEM's scheme).
+          Time stepping: ab2 (second-order Adams-Bashforth positions with backward-Euler
+          tangential contact springs), implicit (the same with Euler positions), heun (explicit
+          predictor-corrector) or euler (explicit, LF_DEM's scheme).
         type: string
-        enum: [implicit, heun, euler]
+        enum: [ab2, implicit, heun, euler]
         default: implicit
       disp_max:
         description: Largest displacement (a) per step of a particle relative to the flow, of a sliding contact and of the flow over a gap.

@@ -13,14 +13,11 @@ a gammadot0; the stress is 6 pi (force dipoles + lubrication stresslets) / (Lx L
 solvent's viscosity 1. From LF_DEM's first snapshot of the sample run, the first evaluation gives
 gammadot = 0.051111 (LF_DEM 0.0511122), eta_H = 39.89 (39.8881), eta_R = -0.7586 (-0.75848).
 
-Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler with backward-Euler
-tangential springs, which removes the stiff spring mode that limits explicit steps), "heun",
-"euler" (LF_DEM's). Measured at N = 500, phi = 0.78, sigma = 2 over 0.3 strain from a sheared
-state (eta_r ~ 162, LF_DEM's sample gives ~165), CPU time of one core: implicit disp_max 0.01
-(the default then; it is 5e-3 now, the schema's simulate.disp_max, chosen in benchmarks/README.md):
-913 steps/strain, 2.9 s/strain, eta_r 161.5 against 162.5 with a 4x smaller step (-0.6 %);
-implicit 0.02: 473 steps, 1.6 s, -0.9 % against its 4x smaller step; heun 0.005: 4900 steps,
-23 s; euler 0.001 (LF_DEM's setting): 9000 steps, 22 s, eta_r 162.4.
+Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler positions and
+backward-Euler tangential springs, which remove the stiff spring mode that limits explicit steps),
+"ab2" (the same springs, second-order Adams-Bashforth positions), "heun", "euler" (LF_DEM's).
+Their cost against their error, and the rule that picks the default step:
+docs/physics.md "Time stepping" and benchmarks/README.md "Step error".
 
 Public API (used by the workflow, the benchmark and the tests):
 

@@ -1,7 +1,8 @@
 """The mutable state of one run and its checkpoint file (docs/design.md "Design rules", checkpoints).
 
 A checkpoint is the run's sim.nc dataset so far plus the whole dynamic state (positions, springs,
-neighbour list, jam window, schedule, the contact stiffness in use), so that a resumed run ends
+neighbour list, jam window, schedule, the contact stiffness in use, and for ab2 the last step's
+rates), so that a resumed run ends
 equal, value for value, to an uninterrupted one. A checkpoint written with other parameters is
 refused (ValueError) and the run starts afresh.
 """
@@ -15,7 +16,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import write_dataset
-from forcespace.simulate.integrator import PHASES
+from forcespace.simulate.integrator import PHASES, PreviousRates
 from forcespace.simulate.params import RunParameters, from_dict, kn_of
 from forcespace.simulate.simfile import TIMESERIES, Snapshot, snapshot
 
@@ -62,11 +63,18 @@ def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
     ds["ckpt_na_disp"] = xr.Variable(("particle", "xy"), run.na_disp, {"units": "a"})
     ds["ckpt_window"] = xr.Variable(("ckpt_window", "ckpt_col"), run.window, {"units": "1"})
     ds["ckpt_box"] = xr.Variable(("xy",), run.box, {"units": "a"})
+    previous = st.get("previous_rates")  # ab2: the rates of the last step taken
+    if previous is not None:
+        ds["ckpt_previous_velocity"] = xr.Variable(
+            ("particle", "dof"), previous.velocity, {"units": "a/time"}
+        )
     ds.attrs.update(
         ckpt_shift=st["shift"],
         ckpt_strain=st["strain"],
         ckpt_time=st["time"],
         ckpt_dt_next=float(st.get("dt_next") or 0.0),
+        ckpt_previous_shear_rate=previous.shear_rate if previous is not None else 0.0,
+        ckpt_previous_dt=previous.dt if previous is not None else 0.0,
         ckpt_next_sample=run.next_sample,
         ckpt_next_snapshot=run.next_snapshot,
         ckpt_steps=run.steps,
@@ -112,6 +120,12 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
         dt_next=float(ds.attrs["ckpt_dt_next"]),
         spring=ds["ckpt_spring"].values.copy(),
     )
+    if "ckpt_previous_velocity" in ds:
+        run.state["previous_rates"] = PreviousRates(
+            float(ds.attrs["ckpt_previous_shear_rate"]),
+            ds["ckpt_previous_velocity"].values.copy(),
+            float(ds.attrs["ckpt_previous_dt"]),
+        )
     run.ts = {k: list(ds[k].values) for k in TIMESERIES}
     run.snapshots = [snapshot(ds, k) for k in range(ds.sizes["snapshot"])]
     run.next_sample = float(ds.attrs["ckpt_next_sample"])

@@ -12,7 +12,13 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.simulate.lfdem_conf import import_conf
 from forcespace.simulate.lfdem_import import import_lfdem
-from forcespace.simulate.params import STIFFNESS_RULES, IntegratorParameters, ModelParameters, RunParameters
+from forcespace.simulate.params import (
+    METHODS,
+    STIFFNESS_RULES,
+    IntegratorParameters,
+    ModelParameters,
+    RunParameters,
+)
 
 
 def add_simulate_arguments(parser) -> None:
@@ -102,9 +108,7 @@ def add_simulate_arguments(parser) -> None:
     grp.add_argument("--kt-ratio", type=float, default=m.kt_ratio, help="kt / kn")
     grp.add_argument("--mu", type=float, default=m.mu, help="Coulomb friction coefficient")
     grp = parser.add_argument_group("integrator")
-    grp.add_argument(
-        "--method", choices=("implicit", "heun", "euler"), default=g.method, help="time stepping"
-    )
+    grp.add_argument("--method", choices=METHODS, default=g.method, help="time stepping")
     grp.add_argument("--disp-max", type=float, default=g.disp_max, help="largest displacement per step (a)")
     grp.add_argument("--gap-fraction", type=float, default=g.gap_fraction, help="largest gap change per step")
     grp.add_argument(

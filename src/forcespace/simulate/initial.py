@@ -5,6 +5,10 @@ nearest integer), square box of side L from phi = sum(pi a_i^2) / L^2. Centres a
 uniformly (numpy PCG64 from the seed), then overlaps are removed by steepest descent of the
 harmonic overlap energy of slightly inflated discs (factor 1 + `margin`), so that every gap is
 positive at the start; this is LF_DEM's own recipe in spirit. Deterministic for a given seed.
+The descent stops once the inflated discs overlap by less than `RELAXED` (a), which leaves every
+gap at least margin (a_i + a_j) - RELAXED: at phi = 0.8 that is 300-500 sweeps, where a descent
+to exactly zero never ends (it stalls at round-off, 3e-13 a) and ran all 2,000 sweeps, 8 s at
+N = 2000.
 """
 
 from __future__ import annotations
@@ -27,9 +31,14 @@ def box_side(radius, phi: float) -> float:
     return math.sqrt(float(np.sum(np.pi * radius**2)) / phi)
 
 
+#: overlap (a) of the inflated discs at which the descent stops
+RELAXED = 1e-8
+
+
 @njit(cache=True)
-def _relax(pos, radius, pi, pj, lx, ly, inflate, iterations):
-    """Steepest descent on sum (overlap)^2 / 2 of the inflated discs over a fixed pair list."""
+def _relax(pos, radius, pi, pj, lx, ly, inflate, iterations, tol):
+    """Steepest descent on sum (overlap)^2 / 2 of the inflated discs over a fixed pair list, until
+    the largest overlap is below `tol` (a); returns it."""
     n = pos.shape[0]
     worst = 0.0
     for _ in range(iterations):
@@ -52,7 +61,7 @@ def _relax(pos, radius, pi, pj, lx, ly, inflate, iterations):
                 move[i, 1] -= fy
                 move[j, 0] += fx
                 move[j, 1] += fy
-        if worst == 0.0:
+        if worst < tol:
             break
         for i in range(n):
             pos[i, 0] += move[i, 0]
@@ -71,9 +80,9 @@ def random_configuration(
     inflate = 1.0 + margin
     for _ in range(max_sweeps):
         pi, pj = neighbour_pairs(pos, radius * inflate, (side, side), 0.0, 0.0, 0.5)
-        worst = _relax(pos, radius, pi, pj, side, side, inflate, 25)
+        worst = _relax(pos, radius, pi, pj, side, side, inflate, 25, RELAXED)
         wrap_positions(pos, side, side, 0.0)
-        if worst == 0.0:
+        if worst < RELAXED:
             break
     pi, pj = neighbour_pairs(pos, radius, (side, side), 0.0, 0.0, 0.0)
     if pi.size:

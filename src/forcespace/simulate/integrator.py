@@ -1,4 +1,4 @@
-"""One evaluation of the stress-controlled dynamics, and the time step (implicit, Heun or Euler).
+"""One evaluation of the stress-controlled dynamics, and the time step (ab2, implicit, Heun or Euler).
 
 An evaluation takes a configuration (positions, Lees-Edwards shift, tangential springs), builds
 R_FU and its three right-hand sides, factorises once and solves once for all three columns,
@@ -9,18 +9,27 @@ computes the stress parts and sets the shear rate from stress control (Eqs. 3-5 
 with eta_H the hydrodynamic stress at unit rate (solvent included). The non-affine velocities are
 then gammadot V_E + V_R + V_C.
 
-Why "implicit" is the default: the tangential spring (kt abar = 100 (sigma/sigma0) F0/a against a
-tangential resistance of order a log(1/delta)) relaxes in ~1e-2 / (sigma/sigma0) time units, and
-that, not accuracy, is what limits an explicit step (LF_DEM's disp_max 1e-3 keeps it stable). With
+Why the tangential springs are implicit (methods "implicit" and "ab2"): the tangential spring
+(kt abar = 100 (sigma/sigma0) F0/a against a tangential resistance of order a log(1/delta))
+relaxes in ~1e-2 / (sigma/sigma0) time units, and that, not accuracy, is what limits an explicit
+step (LF_DEM's disp_max 1e-3 keeps it stable). With
 the tangential springs taken backward-Euler over the step (their stiffness dt K joins R, same
 sparsity, one factorisation), the step is limited by accuracy only; the normal spring and the
 repulsion relax slowly (X^A(contact) / (kn abar) ~ 0.1-1) and stay explicit. Coulomb holds
 exactly over the step (contacts that would pass mu F_n are re-solved as sliding).
 
+Why "ab2" (implicit springs, positions by the variable-step second-order Adams-Bashforth rule
+from this step's and the previous step's rates): with Euler positions the step's error in eta_r
+is first order, -0.5 % at disp_max 5e-3 and linear in it, and it comes from the positions, not
+the springs (a trapezoidal spring changed it by < 0.01 %). Adams-Bashforth needs no second
+evaluation, and at four times the step it is more accurate than Euler positions at (0.78, 2)
+(benchmarks/README.md "Step error"). It is stable on a decaying mode up to dt = tau, half Euler's
+bound, hence tau_n / 2 below.
+
 Time step: dt = min(disp_max / max(speed), disp_max / |gammadot|, gap_fraction (h+ + lambda) / |dh/dt|,
 tau_n, dt_max), speeds being non-affine particle speeds, a |omega|, and contact sliding speeds;
 tau_n = X^A(contact) / (kn abar) the relaxation time of the stiffest normal spring. For the
-implicit method dt is chosen from the previous step's rates (at most doubling). Heun (explicit
+implicit methods dt is chosen from the previous step's rates (at most doubling). Heun (explicit
 predictor-corrector, second order) evaluates at the start and at the Euler-predicted end of the
 step and averages; Euler is LF_DEM's explicit scheme.
 """
@@ -40,6 +49,9 @@ from forcespace.simulate.params import IntegratorParameters, ModelParameters, kn
 from forcespace.simulate.resistance import Pattern, assemble, coefficient_table
 from forcespace.simulate.solver import Solver
 from forcespace.simulate.stress import stress_parts
+
+#: methods whose tangential springs are implicit (backward Euler over the step)
+IMPLICIT = ("implicit", "ab2")
 
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
 
@@ -101,6 +113,26 @@ class Evaluation:
         return (self.k_eff[:, 0] * self.gap_rate)[:, None] * n + (self.k_eff[:, 1] * self.spring_rate)[
             :, None
         ] * t
+
+
+@dataclass
+class PreviousRates:
+    """The rates of the step before (ab2): shear rate, non-affine velocities (N, 3) and its dt."""
+
+    shear_rate: float
+    velocity: np.ndarray
+    dt: float
+
+
+def adams_bashforth_rates(shear_rate, velocity, dt, previous: PreviousRates | None):
+    """Shear rate and non-affine velocities (N, 3) of a variable-step second-order Adams-Bashforth
+    step: this step's rates extrapolated to its midpoint with the previous step's,
+    f + (dt / (2 dt_prev)) (f - f_prev). Without a previous step (a start or a restart from a
+    snapshot): this step's, an Euler step."""
+    if previous is None or not previous.dt > 0:
+        return shear_rate, velocity
+    w = 0.5 * dt / previous.dt
+    return (1 + w) * shear_rate - w * previous.shear_rate, (1 + w) * velocity - w * previous.velocity
 
 
 @njit(cache=True)
@@ -324,7 +356,8 @@ class System:
             # contact over kn abar) of the stiffest contact (Euler is stable below twice that)
             abar = 0.5 * (self.radius[self.pi[contact]] + self.radius[self.pj[contact]])
             tau = self.coef[contact, 0, 0] * ev.sq[contact] / (self.kn * abar)
-            dt = min(dt, float(tau.min()))
+            # Adams-Bashforth 2 is stable on a decaying mode up to dt = tau, Euler up to 2 tau
+            dt = min(dt, float(tau.min()) * (0.5 if ig.method == "ab2" else 1.0))
         return dt
 
     def _flow(self, pos, gammadot, vel):
@@ -333,9 +366,11 @@ class System:
         return u
 
     def step(self, state):
-        """Advance `state` (pos, shift, strain, time, spring) by one step; return (start evaluation, dt)."""
+        """Advance `state` (pos, shift, strain, time, spring) by one step; return (start evaluation, dt).
+
+        With `ab2` the state also carries the previous step's rates (`previous_rates`)."""
         pos0, shift0, s0 = state["pos"], state["shift"], state["spring"]
-        implicit = self.integ.method == "implicit"
+        implicit = self.integ.method in IMPLICIT
         if implicit:
             dt = state.get("dt_next") or 0.0
             if dt <= 0:  # first step: the explicit rates set the step
@@ -351,7 +386,14 @@ class System:
         u0 = self._flow(pos0, e0.shear_rate, e0.velocity)
         ly, lx = self.box[1], self.box[0]
         self.timers.add("contacts", t0)
-        if self.integ.method in ("euler", "implicit"):
+        if self.integ.method == "ab2":
+            rate, vel = adams_bashforth_rates(e0.shear_rate, e0.velocity, dt, state.get("previous_rates"))
+            state["previous_rates"] = PreviousRates(e0.shear_rate, e0.velocity, dt)
+            pos = pos0 + dt * self._flow(pos0, rate, vel)
+            dstrain = dt * rate
+            spring = e0.spring + dt * e0.spring_rate
+            na = vel[:, :2] * dt
+        elif self.integ.method in ("euler", "implicit"):
             pos = pos0 + dt * u0
             dstrain = dt * e0.shear_rate
             spring = e0.spring + dt * e0.spring_rate

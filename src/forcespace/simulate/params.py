@@ -55,6 +55,7 @@ def _check_config_keys(obj, where: str | None) -> None:
 
 #: the contact stiffness rules, the schema's enum of simulate.contact_stiffness
 STIFFNESS_RULES = tuple(schema.spec("simulate.contact_stiffness")["enum"])
+METHODS = tuple(schema.spec("simulate.method")["enum"])
 
 
 @dataclass
@@ -128,14 +129,13 @@ class ModelParameters:
 class IntegratorParameters:
     """Time stepping and budgets."""
 
-    #: "implicit" (Euler with backward-Euler contact springs, default: the stiff tangential spring
-    #: no longer limits the step), "heun" (explicit second-order predictor-corrector) or "euler"
-    #: (explicit, LF_DEM's scheme)
+    #: "implicit" (default: Euler positions, backward-Euler tangential springs), "ab2" (the same
+    #: springs, second-order Adams-Bashforth positions), "heun" (explicit second-order
+    #: predictor-corrector) or "euler" (explicit, LF_DEM's scheme); docs/physics.md "Time stepping"
     method: str = _d("method")
-    #: defaults of disp_max and gap_fraction: eta_r within 1.2 % RMS (1.9 % worst) of a 16x smaller
-    #: step at 5.8 CPU s per strain (N = 500, phi 0.78, sigma 2); twice both: 2.9 % (benchmarks/README.md)
     #: largest displacement per step (a) of any particle relative to the flow, of any contact
-    #: point sliding, and of the flow itself over a gap (gammadot dt <= disp_max)
+    #: point sliding, and of the flow itself over a gap (gammadot dt <= disp_max); the default's
+    #: error and cost: benchmarks/README.md "Step error"
     disp_max: float = _d("disp_max", float)
     #: also limit the change of every interacting gap per step to this fraction of the gap plus
     #: the repulsion length, so that the stiff near-contact dynamics is resolved

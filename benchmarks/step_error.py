@@ -1,0 +1,307 @@
+"""Step error (issue 21, item 1): the local accuracy of a time-step setting and its long-run bias.
+
+    python benchmarks/step_error.py [--quick] [--only divergence local bias] [--case flow jamming]
+                                    [--n 500 2000] [--starts 10] [--seeds 4]
+
+The trajectories are chaotic, so the eta_r of one long window from one start mixes the step's
+bias with the divergence of two trajectories. Three measurements keep them apart:
+
+1. divergence: from a flowing state, the reference step is run twice, once with every position
+   moved by 1e-8 a in a random direction. The relative difference of the windowed viscosity
+   eta_r(W) = sigma t(W) / W of the two grows with W; the divergence strain W_div is where it first
+   passes `DIVERGED` (1e-3, below the errors resolved here). Windows of local accuracy are shorter.
+2. local: from `starts` flowing states (full dynamic state: positions, springs, neighbour list),
+   every setting runs the same window W < W_div; its error is eta_r(W) against the reference
+   step's, per start. The mean over starts is the step's bias per window; the spread (standard
+   deviation over starts) and the standard error of the mean are given beside it.
+3. bias: long runs from random starts (seeds), the default step against a 4x smaller one; the
+   difference of the production means of eta_r and of the rate's standard deviation std/mean
+   (the input of the PDFs), paired by seed, with the standard error between seeds, beside the
+   statistical error of one default run (block error of its eta_r).
+
+Settings scale disp_max by s and gap_fraction by min(s, 2) (s = 1 the default; a gap closes by at
+most half in a step); `euler` is LF_DEM's
+explicit scheme with its disp_max 1e-3. The flowing states come from one default run per case:
+`transient` strain, then one start every `spacing`. All timings are CPU seconds of this process
+(one thread) and the machine's CPU model and load are printed with the tables.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import os
+import platform
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from forcespace.simulate.params import IntegratorParameters, RunParameters
+from forcespace.simulate.run import simulate
+from forcespace.simulate.trajectory import Jammed, State, Trajectory, random_state
+
+HERE = Path(__file__).resolve().parent
+OUT = HERE / "out"
+
+CASES = {"flow": (0.78, 2.0), "jamming": (0.80, 5.0)}
+#: relative eta_r(W) difference that counts as diverged (well below the step errors measured)
+DIVERGED = 1e-3
+PERTURBATION = 1e-8
+
+MODES = {
+    "full": dict(
+        transient={500: 1.0, 2000: 0.5}, spacing={500: 0.1, 2000: 0.05}, starts=10,
+        settings=[("implicit", x) for x in (4.0, 2.0, 1.0, 0.5)] + [("ab2", x) for x in (8.0, 4.0, 2.0, 1.0)],
+        reference=("ab2", 0.25), euler=True, max_window={500: 0.1, 2000: 0.03},
+        bias_seeds=4, bias_strain=2.0, bias_transient=0.5,
+        bias_settings=[("ab2", 4.0), ("implicit", 4.0), ("implicit", 1.0), ("ab2", 1.0), ("implicit", 0.5)],
+    ),
+    "quick": dict(
+        transient={500: 0.2, 2000: 0.05}, spacing={500: 0.02, 2000: 0.01}, starts=3,
+        settings=[("implicit", 1.0), ("ab2", 4.0), ("ab2", 1.0)], reference=("ab2", 0.25), euler=False,
+        max_window={500: 0.02, 2000: 0.005},
+        bias_seeds=2, bias_strain=0.3, bias_transient=0.1, bias_settings=[("ab2", 4.0), ("ab2", 1.0)],
+    ),
+}  # fmt: skip
+
+
+#: disp_max and gap_fraction at s = 1 (the implicit scheme's defaults before issue 21)
+DISP_MAX, GAP_FRACTION = 5e-3, 0.25
+
+
+def integrator(setting) -> IntegratorParameters:
+    """A setting (method, s): disp_max 5e-3 s and gap_fraction 0.25 min(s, 2), or 'euler' (LF_DEM's
+    scheme, disp_max 1e-3)."""
+    d = IntegratorParameters()
+    if setting == "euler":
+        return replace(d, method="euler", disp_max=1e-3, gap_fraction=GAP_FRACTION)
+    method, s = setting
+    # a gap closes by at most half per step whatever s (a stability bound, not an accuracy one)
+    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=GAP_FRACTION * min(s, 2.0))
+
+
+def label(setting) -> str:
+    return "euler (LF_DEM) disp_max=0.001" if setting == "euler" else f"{setting[0]} s={setting[1]:g}"
+
+
+def flowing_states(phi, sigma, n, seed, transient, spacing, count):
+    """`count` flowing states of one default run, `spacing` apart after `transient`, and that run.
+    A seed whose run jams (the shear rate collapses) is passed over for the next one."""
+    for s in range(seed, seed + 10):
+        traj = Trajectory(random_state(n, phi, s), sigma, IntegratorParameters())
+        try:
+            states = [traj.run_to(transient + k * spacing).state_now() for k in range(count)]
+        except Jammed as err:
+            log(f"seed {s} jammed ({err}); next seed")
+            continue
+        log(f"flowing states from seed {s}: {count} from strain {transient:g}, {spacing:g} apart")
+        return states, traj
+    raise Jammed(f"phi {phi}, sigma {sigma}, N {n}: seeds {seed}-{seed + 9} all jammed")
+
+
+def log(text):
+    print(f"<!-- {time.strftime('%H:%M:%S')} {text} -->", file=sys.stderr, flush=True)
+
+
+def divergence(start: State, sigma, integ, windows, seed=0):
+    """Relative eta_r(W) difference of a run and its 1e-8-perturbed twin, for each window W."""
+    a = Trajectory(start, sigma, integ).run_to(windows[-1])
+    b = Trajectory(start.perturbed(PERTURBATION, seed), sigma, integ).run_to(windows[-1])
+    ea = np.array([a.viscosity(w) for w in windows])
+    eb = np.array([b.viscosity(w) for w in windows])
+    return np.abs(eb - ea) / ea
+
+
+def machine_line() -> str:
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    load = os.getloadavg()
+    return (
+        f"machine: {model or platform.processor()}, {os.cpu_count()} cores; load average "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; one thread"
+    )
+
+
+def write_table(name, rows, title):
+    if not rows:
+        return
+    OUT.mkdir(exist_ok=True)
+    keys = list(rows[0])
+    with open(OUT / f"step_error_{name}.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, keys)
+        w.writeheader()
+        w.writerows(rows)
+    print(f"\n### {title}\n\n{machine_line()}\n")
+    print("| " + " | ".join(keys) + " |")
+    print("|" + "---|" * len(keys))
+    for r in rows:
+        print("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()) + " |")
+    sys.stdout.flush()
+
+
+def local_tables(case, n, mode, seed=1):
+    phi, sigma = CASES[case]
+    cfg = MODES[mode]
+    starts, burn = flowing_states(phi, sigma, n, seed, cfg["transient"][n], cfg["spacing"][n], cfg["starts"])
+    burn_rate = burn.cpu / burn.state["strain"]
+    ref = integrator(cfg["reference"])
+    # divergence from the first and last start, on a log grid of windows
+    longest = cfg["max_window"][n]
+    windows = np.geomspace(longest / 32, 2 * longest, 11)
+    log(f"{case} N {n}: divergence")
+    d = np.max(
+        [divergence(s, sigma, ref, windows, seed=k) for k, s in enumerate((starts[0], starts[-1]))], axis=0
+    )
+    above = np.flatnonzero(d > DIVERGED)
+    w_div = float(windows[above[0]]) if above.size else float("inf")
+    div_rows = [
+        {"case": case, "N": n, "W (strain)": float(w), "max |d eta_r| / eta_r": float(x)}
+        for w, x in zip(windows, d, strict=True)
+    ]
+    write_table(
+        f"divergence_{case}_{n}",
+        div_rows,
+        f"Divergence of a 1e-8 a perturbation, {case} (phi {phi}, sigma {sigma}), N = {n}, reference step",
+    )
+    window = min(longest, w_div / 2)
+    settings = [cfg["reference"], *cfg["settings"]] + (["euler"] if cfg["euler"] else [])
+    eta = {s: [] for s in settings}
+    cost = {s: [0.0, 0] for s in settings}
+    for k, start in enumerate(starts):
+        log(f"{case} N {n}: start {k + 1} of {len(starts)}, window {window:.4g}")
+        for s in settings:
+            tr = Trajectory(start, sigma, integrator(s))
+            try:
+                eta[s].append(tr.run_to(window).viscosity(window))
+            except Jammed:  # counted, and left out of the mean
+                eta[s].append(np.nan)
+            cost[s][0] += tr.cpu
+            cost[s][1] += tr.steps
+    e_ref = np.array(eta[cfg["reference"]])
+    rows = []
+    for s in settings:
+        err = 100 * (np.array(eta[s]) / e_ref - 1)
+        jams = int(np.isnan(err).sum())
+        err = err[np.isfinite(err)]
+        k = len(err)
+        rows.append({
+            "case": case, "N": n, "setting": label(s), "CPU s / strain": cost[s][0] / (k * window),
+            "steps / strain": cost[s][1] / (k * window),
+            "mean error %": float(err.mean()), "spread %": float(err.std(ddof=1)) if k > 1 else float("nan"),
+            "s.e. of mean %": float(err.std(ddof=1) / np.sqrt(k)) if k > 1 else float("nan"),
+            "RMS error %": float(np.sqrt((err**2).mean())), "jammed windows": jams,
+        })  # fmt: skip
+    write_table(
+        f"local_{case}_{n}",
+        rows,
+        f"Local accuracy, {case} (phi {phi}, sigma {sigma}), N = {n}: {len(starts)} starts, window "
+        f"{window:.4g} strain (divergence strain {w_div:.4g}), reference {label(cfg['reference'])}; "
+        f"the default run that made the starts cost {burn_rate:.1f} CPU s / strain",
+    )
+    return rows
+
+
+def long_run(phi, sigma, n, seed, setting, strain, transient):
+    """One seeded run from a random start with the workflow's jam test; its production eta_r with
+    a block error, the rate's std/mean, and where it stopped."""
+    p = RunParameters(
+        phi=phi, sigma=sigma, n=n, strain=strain, transient_strain=transient, seed=seed,
+        sample_interval=0.01, snapshot_interval=10 * strain, checkpoint_minutes=1e6,
+        integrator=integrator(setting),
+    )  # fmt: skip
+    c0 = time.process_time()
+    ds = simulate(p, progress=io.StringIO())
+    out = dict(
+        cpu=time.process_time() - c0, jammed=int(ds.attrs["jammed"]), end=float(ds.attrs["final_strain"])
+    )
+    s, t, g = ds["strain"].values, ds["time"].values, ds["shear_rate"].values
+    k = s >= transient
+    if out["jammed"] or k.sum() < 20:
+        return out | dict(eta=np.nan, eta_err=np.nan, rel_std=np.nan)
+    sk, tk, gk = s[k], t[k], g[k]
+    eta = sigma * (tk[-1] - tk[0]) / (sk[-1] - sk[0])
+    # block error of eta_r: 8 blocks of equal strain
+    idx = np.searchsorted(sk, np.linspace(sk[0], sk[-1], 9)).clip(0, sk.size - 1)
+    blocks = [sigma * (tk[b] - tk[a]) / (sk[b] - sk[a]) for a, b in zip(idx[:-1], idx[1:], strict=True)]
+    w = np.gradient(tk)  # rate's std/mean, time-weighted over the production samples
+    mean = np.average(gk, weights=w)
+    rel_std = np.sqrt(np.average((gk - mean) ** 2, weights=w)) / mean
+    return out | dict(eta=eta, eta_err=float(np.std(blocks, ddof=1) / np.sqrt(len(blocks))), rel_std=rel_std)
+
+
+def bias_table(case, n, mode):
+    """Per setting over the same seeds: how many runs jam (the shear rate collapses) and where,
+    and over the runs that flow, eta_r and the rate's std/mean; the bias against the last
+    (smallest) setting is the mean over seeds that flow in both, with its standard error."""
+    phi, sigma = CASES[case]
+    cfg = MODES[mode]
+    ref = cfg["bias_settings"][-1]
+    length = cfg["bias_transient"] + cfg["bias_strain"]
+    res = {s: [] for s in cfg["bias_settings"]}
+    for seed in range(1, cfg["bias_seeds"] + 1):
+        for s in cfg["bias_settings"]:
+            res[s].append(long_run(phi, sigma, n, seed, s, length, cfg["bias_transient"]))
+            log(f"bias {case} N {n} seed {seed} {label(s)}: {res[s][-1]}")
+    rows = []
+    for s in cfg["bias_settings"]:
+        r = res[s]
+        eta, eref = np.array([x["eta"] for x in r]), np.array([x["eta"] for x in res[ref]])
+        std, sref = np.array([x["rel_std"] for x in r]), np.array([x["rel_std"] for x in res[ref]])
+        both = np.isfinite(eta) & np.isfinite(eref)
+        d_eta, d_std = 100 * (eta[both] / eref[both] - 1), std[both] - sref[both]
+        k = int(both.sum())
+
+        def se(x):
+            return float(x.std(ddof=1) / np.sqrt(x.size)) if x.size > 1 else float("nan")
+
+        jam_at = [f"{x['end']:.2f}" for x in r if x["jammed"]]
+        rows.append({
+            "case": case, "N": n, "setting": label(s),
+            "CPU s / strain": float(np.sum([x["cpu"] for x in r]) / np.sum([x["end"] for x in r])),
+            "jammed": f"{len(jam_at)} of {len(r)}" + (f" (at strain {', '.join(jam_at)})" if jam_at else ""),
+            "eta_r of flowing runs": float(np.nanmean(eta)) if np.isfinite(eta).any() else float("nan"),
+            "one run's eta_r error %": float(100 * np.nanmean([x["eta_err"] / x["eta"] for x in r]))
+            if np.isfinite(eta).any() else float("nan"),
+            "paired seeds": k, "eta_r bias %": float(d_eta.mean()) if k else float("nan"), "+-": se(d_eta),
+            "std/mean": float(np.nanmean(std)) if np.isfinite(std).any() else float("nan"),
+            "std/mean bias": float(d_std.mean()) if k else float("nan"), "+- ": se(d_std),
+        })  # fmt: skip
+    write_table(
+        f"bias_{case}_{n}",
+        rows,
+        f"Long runs against {label(ref)}, {case} (phi {phi}, sigma {sigma}), N = {n}: seeds "
+        f"1-{cfg['bias_seeds']} (random starts), strain {cfg['bias_transient']:g} + {cfg['bias_strain']:g}, "
+        "the workflow's jam test; errors between seeds",
+    )
+    return rows
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", nargs="+", default=["local", "bias"], choices=["local", "bias"])
+    ap.add_argument("--case", nargs="+", default=list(CASES), choices=list(CASES))
+    ap.add_argument("--n", nargs="+", type=int, default=None)
+    args = ap.parse_args(argv)
+    mode = "quick" if args.quick else "full"
+    sizes = args.n or ([500] if args.quick else [500, 2000])
+    print(machine_line())
+    for case in args.case:
+        for n in sizes:
+            if "local" in args.only:
+                local_tables(case, n, mode)
+            if "bias" in args.only and n == 500:
+                bias_table(case, n, mode)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
