@@ -1,7 +1,6 @@
 """Step error (issue 21, item 1): the local accuracy of a time-step setting and its long-run bias.
 
-    python benchmarks/step_error.py [--quick] [--only divergence local bias] [--case flow jamming]
-                                    [--n 500 2000] [--starts 10] [--seeds 4]
+    python benchmarks/step_error.py [--quick] [--only local bias] [--case flow jamming] [--n 500 2000]
 
 The trajectories are chaotic, so the eta_r of one long window from one start mixes the step's
 bias with the divergence of two trajectories. Three measurements keep them apart:
@@ -13,17 +12,19 @@ bias with the divergence of two trajectories. Three measurements keep them apart
 2. local: from `starts` flowing states (full dynamic state: positions, springs, neighbour list),
    every setting runs the same window W < W_div; its error is eta_r(W) against the reference
    step's, per start. The mean over starts is the step's bias per window; the spread (standard
-   deviation over starts) and the standard error of the mean are given beside it.
-3. bias: long runs from random starts (seeds), the default step against a 4x smaller one; the
-   difference of the production means of eta_r and of the rate's standard deviation std/mean
-   (the input of the PDFs), paired by seed, with the standard error between seeds, beside the
-   statistical error of one default run (block error of its eta_r).
+   deviation over starts) and the standard error of the mean are given beside it. A window in
+   which a setting jams is counted and left out.
+3. bias: long seeded runs from random starts with the workflow's jam test, every setting on the
+   same seeds: how many jam and where, and over the seeds that flow in both, the paired
+   difference of the production means of eta_r and of the rate's std/mean (the input of the
+   PDFs) against the last setting, with the standard error between seeds, beside the
+   statistical error of one run (block error of its eta_r).
 
-Settings scale disp_max by s and gap_fraction by min(s, 2) (s = 1 the default; a gap closes by at
-most half in a step); `euler` is LF_DEM's
-explicit scheme with its disp_max 1e-3. The flowing states come from one default run per case:
-`transient` strain, then one start every `spacing`. All timings are CPU seconds of this process
-(one thread) and the machine's CPU model and load are printed with the tables.
+A setting is (method, s, gap_fraction) with disp_max = 5e-3 s (s = 1 the implicit default);
+`euler` is LF_DEM's explicit scheme with its disp_max 1e-3. The flowing states come from one
+default run per case: `transient` strain, then one start every `spacing` (a seed whose run jams
+is passed over). All timings are CPU seconds of this process (one thread); the machine's CPU
+model and load are printed with the tables.
 """
 
 from __future__ import annotations
@@ -52,40 +53,42 @@ CASES = {"flow": (0.78, 2.0), "jamming": (0.80, 5.0)}
 DIVERGED = 1e-3
 PERTURBATION = 1e-8
 
+#: disp_max at s = 1 and the gap fraction (the implicit scheme's defaults before issue 21)
+DISP_MAX, GAP_FRACTION = 5e-3, 0.25
+G = GAP_FRACTION
 MODES = {
     "full": dict(
         transient={500: 1.0, 2000: 0.5}, spacing={500: 0.1, 2000: 0.05}, starts=10,
-        settings=[("implicit", x) for x in (4.0, 2.0, 1.0, 0.5)] + [("ab2", x) for x in (8.0, 4.0, 2.0, 1.0)],
-        reference=("ab2", 0.25), euler=True, max_window={500: 0.1, 2000: 0.03},
+        settings=[("implicit", x, G) for x in (4.0, 2.0, 1.0, 0.5)]
+        + [("ab2", x, G) for x in (8.0, 4.0, 2.0, 1.0)] + [("ab2", 4.0, 2 * G)],
+        reference=("ab2", 0.25, G / 4), euler=True, max_window={500: 0.1, 2000: 0.03},
         bias_seeds=4, bias_strain=2.0, bias_transient=0.5,
-        bias_settings=[("ab2", 4.0), ("implicit", 4.0), ("implicit", 1.0), ("ab2", 1.0), ("implicit", 0.5)],
+        bias_settings=[("ab2", 4.0, 2 * G), ("ab2", 4.0, G), ("implicit", 1.0, G), ("ab2", 1.0, G)],
     ),
     "quick": dict(
         transient={500: 0.2, 2000: 0.05}, spacing={500: 0.02, 2000: 0.01}, starts=3,
-        settings=[("implicit", 1.0), ("ab2", 4.0), ("ab2", 1.0)], reference=("ab2", 0.25), euler=False,
-        max_window={500: 0.02, 2000: 0.005},
-        bias_seeds=2, bias_strain=0.3, bias_transient=0.1, bias_settings=[("ab2", 4.0), ("ab2", 1.0)],
+        settings=[("implicit", 1.0, G), ("ab2", 4.0, G), ("ab2", 1.0, G)], reference=("ab2", 0.25, G / 4),
+        euler=False, max_window={500: 0.02, 2000: 0.005},
+        bias_seeds=2, bias_strain=0.3, bias_transient=0.1, bias_settings=[("ab2", 4.0, G), ("ab2", 1.0, G)],
     ),
 }  # fmt: skip
 
 
-#: disp_max and gap_fraction at s = 1 (the implicit scheme's defaults before issue 21)
-DISP_MAX, GAP_FRACTION = 5e-3, 0.25
-
-
 def integrator(setting) -> IntegratorParameters:
-    """A setting (method, s): disp_max 5e-3 s and gap_fraction 0.25 min(s, 2), or 'euler' (LF_DEM's
-    scheme, disp_max 1e-3)."""
+    """A setting (method, s, gap_fraction): disp_max 5e-3 s, or 'euler' (LF_DEM's scheme,
+    disp_max 1e-3, gap_fraction 0.25)."""
     d = IntegratorParameters()
     if setting == "euler":
         return replace(d, method="euler", disp_max=1e-3, gap_fraction=GAP_FRACTION)
-    method, s = setting
-    # a gap closes by at most half per step whatever s (a stability bound, not an accuracy one)
-    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=GAP_FRACTION * min(s, 2.0))
+    method, s, gap = setting
+    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=gap)
 
 
 def label(setting) -> str:
-    return "euler (LF_DEM) disp_max=0.001" if setting == "euler" else f"{setting[0]} s={setting[1]:g}"
+    if setting == "euler":
+        return "euler (LF_DEM) disp_max=0.001"
+    method, s, gap = setting
+    return f"{method} disp_max={DISP_MAX * s:g} gap_fraction={gap:g}"
 
 
 def flowing_states(phi, sigma, n, seed, transient, spacing, count):

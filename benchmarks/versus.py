@@ -72,11 +72,15 @@ def main(argv=None) -> int:
     ap.add_argument("after", nargs="?", default=None, help="a commit; default: this working tree")
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--runs", nargs="+", default=None)
+    ap.add_argument("--after-args", default="", help="flags added to the after runs (a candidate setting)")
     args = ap.parse_args(argv)
     runs = QUICK if args.quick else RUNS
     names = args.runs or list(runs)
     trees = {"before": checkout(args.before), "after": checkout(args.after) if args.after else ROOT}
-    labels = {"before": args.before, "after": args.after or "working tree"}
+    labels = {
+        "before": args.before,
+        "after": (args.after or "working tree") + (f" {args.after_args}" if args.after_args else ""),
+    }
     print(machine_line())
     print(
         "\n| run | code | CPU s | strain | CPU s / strain | after / before | steps / strain | eta_r | stop |"
@@ -88,7 +92,8 @@ def main(argv=None) -> int:
         procs = {}
         for which, tree in trees.items():
             out = OUT / f"{name}_{which}.nc"
-            procs[start(tree, run_args, out).pid] = (which, out)
+            extra = f" {args.after_args}" if which == "after" and args.after_args else ""
+            procs[start(tree, run_args + extra, out).pid] = (which, out)
         rows = {}
         t0 = time.time()
         while procs:
