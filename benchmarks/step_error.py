@@ -32,6 +32,7 @@ from __future__ import annotations
 import argparse
 import csv
 import io
+import multiprocessing
 import os
 import platform
 import sys
@@ -240,7 +241,11 @@ def long_run(phi, sigma, n, seed, setting, strain, transient):
     return out | dict(eta=eta, eta_err=float(np.std(blocks, ddof=1) / np.sqrt(len(blocks))), rel_std=rel_std)
 
 
-def bias_table(case, n, mode):
+def _long_run(task):
+    return long_run(*task)
+
+
+def bias_table(case, n, mode, jobs=1):
     """Per setting over the same seeds: how many runs jam (the shear rate collapses) and where,
     and over the runs that flow, eta_r and the rate's std/mean; the bias against the last
     (smallest) setting is the mean over seeds that flow in both, with its standard error."""
@@ -248,11 +253,19 @@ def bias_table(case, n, mode):
     cfg = MODES[mode]
     ref = cfg["bias_settings"][-1]
     length = cfg["bias_transient"] + cfg["bias_strain"]
+    first = cfg.get("bias_first_seed", 1)
+    seeds = range(first, first + cfg["bias_seeds"])
+    tasks = [
+        (phi, sigma, n, seed, s, length, cfg["bias_transient"])
+        for seed in seeds
+        for s in cfg["bias_settings"]
+    ]
     res = {s: [] for s in cfg["bias_settings"]}
-    for seed in range(1, cfg["bias_seeds"] + 1):
-        for s in cfg["bias_settings"]:
-            res[s].append(long_run(phi, sigma, n, seed, s, length, cfg["bias_transient"]))
-            log(f"bias {case} N {n} seed {seed} {label(s)}: {res[s][-1]}")
+    # one process per run (each times its own CPU); results in seed order
+    with multiprocessing.Pool(jobs) as pool:
+        for task, out in zip(tasks, pool.imap(_long_run, tasks), strict=True):
+            res[task[4]].append(out)
+            log(f"bias {case} N {n} seed {task[3]} {label(task[4])}: {out}")
     rows = []
     for s in cfg["bias_settings"]:
         r = res[s]
@@ -281,10 +294,16 @@ def bias_table(case, n, mode):
         f"bias_{case}_{n}",
         rows,
         f"Long runs against {label(ref)}, {case} (phi {phi}, sigma {sigma}), N = {n}: seeds "
-        f"1-{cfg['bias_seeds']} (random starts), strain {cfg['bias_transient']:g} + {cfg['bias_strain']:g}, "
+        f"{seeds[0]}-{seeds[-1]} (random starts), strain {cfg['bias_transient']:g} + {cfg['bias_strain']:g}, "
         "the workflow's jam test; errors between seeds",
     )
     return rows
+
+
+def parse_settings(texts):
+    """'METHOD:S:GAP' texts as settings (method, s, gap_fraction)."""
+    fields = (t.split(":") for t in texts)
+    return [(m, float(x), float(g)) for m, x, g in fields]
 
 
 def main(argv=None) -> int:
@@ -293,8 +312,32 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", default=["local", "bias"], choices=["local", "bias"])
     ap.add_argument("--case", nargs="+", default=list(CASES), choices=list(CASES))
     ap.add_argument("--n", nargs="+", type=int, default=None)
+    ap.add_argument("--bias-seeds", type=int, default=None, help="seeds of the long runs (mode's default)")
+    ap.add_argument("--bias-first-seed", type=int, default=1, help="first seed of the long runs")
+    ap.add_argument("--bias-strain", type=float, default=None, help="production strain of the long runs")
+    ap.add_argument(
+        "--bias-settings", nargs="+", default=None, metavar="METHOD:S:GAP",
+        help="long-run settings, the last the reference (mode's default)",
+    )  # fmt: skip
+    ap.add_argument(
+        "--settings", nargs="+", default=None, metavar="METHOD:S:GAP", help="local settings (mode's default)"
+    )
+    ap.add_argument("--no-euler", action="store_true", help="no LF_DEM Euler step in the local table")
+    ap.add_argument("--jobs", type=int, default=1, help="long runs at once (one process each)")
     args = ap.parse_args(argv)
     mode = "quick" if args.quick else "full"
+    cfg = MODES[mode]
+    if args.bias_seeds:
+        cfg["bias_seeds"] = args.bias_seeds
+    cfg["bias_first_seed"] = args.bias_first_seed
+    if args.bias_strain:
+        cfg["bias_strain"] = args.bias_strain
+    if args.bias_settings:
+        cfg["bias_settings"] = parse_settings(args.bias_settings)
+    if args.settings:
+        cfg["settings"] = parse_settings(args.settings)
+    if args.no_euler:
+        cfg["euler"] = False
     sizes = args.n or ([500] if args.quick else [500, 2000])
     print(machine_line())
     for case in args.case:
@@ -302,7 +345,7 @@ def main(argv=None) -> int:
             if "local" in args.only:
                 local_tables(case, n, mode)
             if "bias" in args.only and n == 500:
-                bias_table(case, n, mode)
+                bias_table(case, n, mode, args.jobs)
     return 0
 
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import subprocess
 import sys
 import time
@@ -73,6 +74,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--runs", nargs="+", default=None)
     ap.add_argument("--after-args", default="", help="flags added to the after runs (a candidate setting)")
+    ap.add_argument("--strain", type=float, default=None, help="every run's strain target (a shorter run)")
     args = ap.parse_args(argv)
     runs = QUICK if args.quick else RUNS
     names = args.runs or list(runs)
@@ -88,6 +90,8 @@ def main(argv=None) -> int:
     print("|---|---|---|---|---|---|---|---|---|")
     for name in names:
         run_args = (runs | RUNS)[name]
+        if args.strain:
+            run_args = re.sub(r"--strain \S+", f"--strain {args.strain:g}", run_args)
         transient = float(run_args.split("--transient-strain")[1].split()[0])
         procs = {}
         for which, tree in trees.items():
