@@ -2,7 +2,8 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
-  # measured (2-core machine, N = 500, CHOLMOD on OpenBLAS): 1,069 s of job time for the 20 runs,
+  # measured with the step before issue 21 (2-core machine, N = 500, CHOLMOD on OpenBLAS): 1,069 s
+  # of job time for the 20 runs,
   # 15.1 min for `make run` on a fresh clone; phi 0.8 at sigma >= 5 jams (the shear rate collapses)
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
@@ -14,8 +15,8 @@ simulate:
   seed: 1
   max_wall_minutes: 30  # a safety net only: a run that reaches it is truncated, not jammed
   checkpoint_minutes: 3
-  method: implicit
-  disp_max: 0.005  # the default step: docs/physics.md "Time stepping", benchmarks/README.md "Step error"
+  method: ab2
+  disp_max: 0.02  # the default step: docs/physics.md "Time stepping", benchmarks/README.md "Step error"
   solver: auto
   lubrication_model: tangential
   repulsion_scaled: true

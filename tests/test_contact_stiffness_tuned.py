@@ -23,18 +23,17 @@ def _tuned(phi, sigma, model=None, **run):
     return RunParameters(phi=phi, sigma=sigma, model=model, **kw)
 
 
-#: (phi, sigma, seeds, lowest median): the seed ensemble of the rule's test. The production's largest
-#: overlap over the target varies from seed to seed, at N = 100, from 0.28 to 1.56 at (0.76, 1) and
-#: from 0.26 to 1.16 at (0.78, 5) (40 seeds each, median 0.68 at both; docs/contact_model.md "The
-#: tuned rule", benchmarks/tuned_rule.py), so one seed proves little. The test takes the median
-#: over the seeds that flow to the end (at (0.78, 5) about one run in five jams first) and counts
-#: the runs above the target. Resampling the 40 measured seeds, a random set of this size has its
-#: median below `lowest` in 0.3 % (0.76, 1) and 0.5 % (0.78, 5) of draws, above 1.0 in 0.3 % and
-#: 0.1 %, fewer than 3 runs that flow in 2.4 % at (0.78, 5), and more than a third of its runs
-#: above the target in about 2 % at (0.76, 1). The band sits below the issue's [0.6, 1.0] because
-#: a third of the seeds end below 0.6 (transients whose largest overlaps the production does not
-#: meet again): a 9-seed median falls below 0.6 in 17 % of draws. Seeds 1-9 give 0.65 at (0.76, 1),
-#: seeds 1-6 0.59 at (0.78, 5) (seed 4 jams).
+#: (phi, sigma, seeds, lowest median): the seed ensemble of the rule's test. The production's largest overlap
+#: over the target varies from seed to seed, at N = 100, from 0.28 to 1.56 at (0.76, 1) and from 0.26 to 1.16
+#: at (0.78, 5) (40 seeds each, median 0.68 at both; docs/contact_model.md "The tuned rule",
+#: benchmarks/tuned_rule.py), so one seed proves little. The test takes the median over the seeds that flow to
+#: the end (at (0.78, 5) about one run in five jams first) and counts the runs above the target. Resampling
+#: the 40 measured seeds, a random set of this size has its median below `lowest` in 0.3 % (0.76, 1) and 0.5 %
+#: (0.78, 5) of draws, above 1.0 in 0.3 % and 0.1 %, fewer than 3 runs that flow in 2.4 % at (0.78, 5), and
+#: more than a third of its runs above the target in about 2 % at (0.76, 1). The band sits below the issue's
+#: [0.6, 1.0] because a third of the seeds end below 0.6 (transients whose largest overlaps the production
+#: does not meet again): a 9-seed median falls below 0.6 in 17 % of draws. Seeds 1-9 gave 0.65 at (0.76, 1),
+#: seeds 1-6 0.59 at (0.78, 5) (seed 4 jams), with the step before issue 21 (implicit, disp_max 5e-3).
 ENSEMBLE = [(0.76, 1.0, range(1, 10), 0.45), (0.78, 5.0, range(1, 7), 0.5)]
 
 

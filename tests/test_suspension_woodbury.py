@@ -90,12 +90,14 @@ def test_low_rank_solve_against_dense_solve(resolved_step):
 def test_backends_agree_through_resolves():
     """The state reached with SuperLU, evaluated with CHOLMOD: same flags, same velocities."""
     system, pos, shift, spring, dt = _dense_state("superlu")
-    ev_lu = system.evaluate(pos, shift, spring, dt)
     other = System(
         system.radius, system.box, system.sigma, system.model, IntegratorParameters(solver="cholmod")
     )
-    other.rebuild(pos, shift)
+    # both neighbour lists built at this state (the run's was built some steps before it)
+    spring = system.rebuild(pos, shift, spring)
+    other.rebuild(pos, shift, spring)
     assert np.array_equal(other.pi, system.pi) and np.array_equal(other.pj, system.pj)
+    ev_lu = system.evaluate(pos, shift, spring, dt)
     ev_ch = other.evaluate(pos, shift, spring, dt)
     assert other.timers.coulomb_resolves >= 2 and other.solver.factorizations == 1
     assert np.array_equal(ev_ch.slide, ev_lu.slide)

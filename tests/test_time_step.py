@@ -66,14 +66,14 @@ def test_ab2_resumes_bit_for_bit(tmp_path):
 
     def params():
         integ = IntegratorParameters(method="ab2")
-        return RunParameters(n=100, phi=0.78, strain=0.04, transient_strain=0.02, snapshot_interval=0.02,
+        return RunParameters(n=100, phi=0.78, strain=0.3, transient_strain=0.1, snapshot_interval=0.1,
                              checkpoint_minutes=1e-9, integrator=integ)  # fmt: skip
 
     ref = simulate(params(), progress=io.StringIO())
     ckpt = tmp_path / "c.nc"
     simulate(params(), checkpoint=ckpt, stop_after_steps=15, progress=io.StringIO())
     with xr.open_dataset(ckpt) as c:
-        assert 0 < c.attrs["ckpt_strain"] < 0.04 and c.attrs["ckpt_previous_dt"] > 0
+        assert 0 < c.attrs["ckpt_strain"] < 0.3 and c.attrs["ckpt_previous_dt"] > 0
     log = io.StringIO()
     resumed = simulate(params(), checkpoint=ckpt, resume=True, progress=log)
     assert "resuming" in log.getvalue()

@@ -89,13 +89,13 @@ properties:
           predictor-corrector) or euler (explicit, LF_DEM's scheme).
         type: string
         enum: [ab2, implicit, heun, euler]
-        default: implicit
+        default: ab2
       disp_max:
         description: Largest displacement (a) per step of a particle relative to the flow, of a sliding contact and of the flow over a gap.
         type: number
         exclusiveMinimum: 0
         maximum: 0.1
-        default: 0.005
+        default: 0.02
       solver:
         description: Sparse solver backend (auto = CHOLMOD when scikit-sparse imports, else SuperLU).
         type: string

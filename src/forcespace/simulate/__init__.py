@@ -13,9 +13,9 @@ a gammadot0; the stress is 6 pi (force dipoles + lubrication stresslets) / (Lx L
 solvent's viscosity 1. From LF_DEM's first snapshot of the sample run, the first evaluation gives
 gammadot = 0.051111 (LF_DEM 0.0511122), eta_H = 39.89 (39.8881), eta_R = -0.7586 (-0.75848).
 
-Time stepping (``IntegratorParameters.method``): "implicit" (default; Euler positions and
-backward-Euler tangential springs, which remove the stiff spring mode that limits explicit steps),
-"ab2" (the same springs, second-order Adams-Bashforth positions), "heun", "euler" (LF_DEM's).
+Time stepping (``IntegratorParameters.method``): "ab2" (default; backward-Euler tangential springs,
+which remove the stiff spring mode that limits explicit steps, and second-order Adams-Bashforth
+positions), "implicit" (the same springs, Euler positions), "heun", "euler" (LF_DEM's).
 Their cost against their error, and the rule that picks the default step:
 docs/physics.md "Time stepping" and benchmarks/README.md "Step error".
 

@@ -129,8 +129,8 @@ class ModelParameters:
 class IntegratorParameters:
     """Time stepping and budgets."""
 
-    #: "implicit" (default: Euler positions, backward-Euler tangential springs), "ab2" (the same
-    #: springs, second-order Adams-Bashforth positions), "heun" (explicit second-order
+    #: "ab2" (default: backward-Euler tangential springs, second-order Adams-Bashforth positions),
+    #: "implicit" (the same springs, Euler positions), "heun" (explicit second-order
     #: predictor-corrector) or "euler" (explicit, LF_DEM's scheme); docs/physics.md "Time stepping"
     method: str = _d("method")
     #: largest displacement per step (a) of any particle relative to the flow, of any contact
