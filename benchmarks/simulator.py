@@ -30,7 +30,6 @@ its chaotic amplification over the window.
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import os
 import platform
@@ -49,6 +48,9 @@ from forcespace.simulate.params import IntegratorParameters, ModelParameters, Ru
 from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import snapshot
 from forcespace.simulate.solver import cholmod_available
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _tables import write_table as write_table_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
@@ -210,18 +212,8 @@ def summarise(rows):
 
 
 def write_table(name, rows, title):
-    OUT.mkdir(exist_ok=True)
     path = OUT / f"simulator_{name}.csv"
-    keys = list(rows[0])
-    with open(path, "w", newline="") as handle:
-        w = csv.DictWriter(handle, keys)
-        w.writeheader()
-        w.writerows(rows)
-    print(f"\n### {title}\n")
-    print("| " + " | ".join(keys) + " |")
-    print("|" + "---|" * len(keys))
-    for r in rows:
-        print("| " + " | ".join("" if r[k] is None else str(r[k]) for k in keys) + " |")
+    write_table_to(path, rows, title, cell=lambda v: "" if v is None else str(v))
     print(f"\n({path.relative_to(HERE.parent)})", flush=True)
 
 

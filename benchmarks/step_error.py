@@ -30,7 +30,6 @@ model and load are printed with the tables.
 from __future__ import annotations
 
 import argparse
-import csv
 import io
 import multiprocessing
 import os
@@ -45,6 +44,9 @@ import numpy as np
 from forcespace.simulate.params import IntegratorParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.trajectory import Jammed, State, Trajectory, random_state
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _tables import write_table as write_table_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
@@ -135,20 +137,13 @@ def machine_line() -> str:
 
 
 def write_table(name, rows, title):
-    if not rows:
-        return
-    OUT.mkdir(exist_ok=True)
-    keys = list(rows[0])
-    with open(OUT / f"step_error_{name}.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, keys)
-        w.writeheader()
-        w.writerows(rows)
-    print(f"\n### {title}\n\n{machine_line()}\n")
-    print("| " + " | ".join(keys) + " |")
-    print("|" + "---|" * len(keys))
-    for r in rows:
-        print("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v) for v in r.values()) + " |")
-    sys.stdout.flush()
+    if rows:
+        write_table_to(OUT / f"step_error_{name}.csv", rows, title, cell=_cell, preface=machine_line())
+        sys.stdout.flush()
+
+
+def _cell(v) -> str:
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
 
 
 def local_tables(case, n, mode, seed=1):
