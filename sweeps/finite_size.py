@@ -112,7 +112,8 @@ def rows(root: Path) -> list[dict]:
             with xr.open_dataset(sim) as ds:
                 a = ds.attrs
                 row = dict(
-                    group=tree.name, N=int(a["N"]), phi=float(a["phi"]), sigma=float(a["sigma"]),
+                    group=tree.name, N=int(a["N"]), phi=round(float(a["phi"]), 6),
+                    sigma=round(float(a["sigma"]), 6),
                     seed=int(a["seed"]), start=cfg["start"], jammed=int(a["jammed"]),
                     truncated=int(a["truncated"]), end=float(a["final_strain"]), kn=float(a["kn"]),
                     largest_overlap=float(a.get("production_max_overlap", np.nan))
@@ -147,8 +148,11 @@ def table(root: Path, out: Path) -> None:
     for n, phi, sigma, start in keys:
         rs = [r for r in runs if (r["N"], r["phi"], r["sigma"], r["start"]) == (n, phi, sigma, start)]
         jam = [r for r in rs if r["jammed"]]
+        # eta_r comes from the group's flowcurve.nc, written once all its runs are done
         flow = [r for r in rs if not r["jammed"] and np.isfinite(r.get("eta_r", np.nan))]
-        eta = ", ".join(f"{r['eta_r']:.0f} ± {r['eta_r_err']:.0f}" for r in flow) or "-"
+        eta = ", ".join(f"{r['eta_r']:.0f} ± {r['eta_r_err']:.0f}" for r in flow) or (
+            "pending" if any(not r["jammed"] for r in rs) else "-"
+        )
         to_jam = ", ".join(f"{r['end']:.2f}" for r in jam) or "-"
         flows_to = [f"> {r['end']:.2f}" for r in rs if not r["jammed"]]
 
@@ -158,7 +162,7 @@ def table(root: Path, out: Path) -> None:
         ended = (to_jam if jam else "") + (f" ({', '.join(flows_to)})" if flows_to else "")
         lines.append(
             f"| {n} | {phi:g} | {sigma:g} | {start} | {len(jam)} / {len(rs)} | {ended} | {eta} "
-            f"| {joined('{:.2f}', [r['rate_std_mean'] for r in flow])} "
+            f"| {joined('{:.2f}', [r['rate_std_mean'] for r in rs if not r['jammed']])} "
             f"| {joined('{:.0f}', [r['kn'] for r in rs])} "
             f"| {joined('{:.2f}', [r['largest_overlap'] for r in rs])} |"
         )
@@ -172,9 +176,9 @@ def table(root: Path, out: Path) -> None:
         ax1.plot(sig, [s[4] for s in pts], "o-", label=label)
         ax2.plot(sig, [np.mean(s[5]) if s[5] else np.nan for s in pts], "o-", label=label)
     ax1.set(xscale="log", xlabel="sigma/sigma0", ylabel="fraction of seeds jammed", ylim=(-0.05, 1.05))
-    ax2.set(
-        xscale="log", yscale="log", xlabel="sigma/sigma0", ylabel="eta_r of flowing runs (mean over seeds)"
-    )
+    ax2.set(xscale="log", xlabel="sigma/sigma0", ylabel="eta_r of flowing runs (mean over seeds)")
+    if any(v > 0 for s in summary for v in s[5]):
+        ax2.set_yscale("log")
     ax1.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out.with_suffix(".png"), dpi=120)
