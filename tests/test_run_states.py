@@ -90,21 +90,25 @@ def test_sim1_files_that_called_a_budget_stop_jammed_read_as_truncated():
     assert run_flags({"jammed": 0, "truncated": 1, "stop_reason": "step budget"}) == (False, True)
 
 
-def test_a_run_that_really_jams_is_jammed():
+@pytest.mark.parametrize("jam_time", [20.0, 200.0])
+def test_a_run_that_really_jams_is_jammed(jam_time):
     """phi = 0.82, above frictional jamming, at sigma = 10 with frictional contacts: the shear rate
-    collapses and the run stops jammed, not truncated (its step budget is far away). The window
-    of 400 steps spans jam_time at the jammed network's step, tau_n / 2 = 0.06 (method ab2)."""
+    collapses and the run stops jammed, not truncated (its step budget is far away). The jammed
+    network's step is tau_n / 2 = 0.06 (method ab2): 400 steps span jam_time = 20, but 200 only
+    with slots of several steps (the ring of one step per slot never spanned it, and such a run
+    ran on to its budget)."""
     p = RunParameters(
         n=100,
         phi=0.82,
         sigma=10.0,
         strain=2.0,
         transient_strain=0.0,
-        integrator=IntegratorParameters(max_steps=20000, jam_window=400, jam_time=20.0),
+        integrator=IntegratorParameters(max_steps=20000, jam_window=400, jam_time=jam_time),
     )
     ds = simulate(p, progress=io.StringIO())
     assert ds.attrs["stop_reason"] == "shear rate collapsed", ds.attrs["stop_reason"]
     assert ds.attrs["jammed"] == 1 and ds.attrs["truncated"] == 0
+    assert ds.attrs["final_time"] > jam_time
 
 
 @pytest.mark.skipif(not cholmod_available(), reason="needs CHOLMOD (scikit-sparse) for the comparison")

@@ -40,7 +40,11 @@ class RunState:
         self.next_sample = 0.0
         self.next_snapshot = params.transient_strain
         self.steps = 0
-        self.window = np.zeros((max(params.integrator.jam_window, 1), 2))  # (dt, dstrain) ring buffer
+        # the jam test's ring of (dt, dstrain) slots: a slot holds one step, or as many as it takes
+        # to span jam_time / jam_window, so that the ring spans jam_time however small the steps
+        self.window = np.zeros((max(params.integrator.jam_window, 1), 2))
+        self.window_slots = 0  # slots completed so far (the ring is full once this reaches its size)
+        self.slot_fresh = True  # the next step starts a new slot
         self.pi = self.pj = None
         self.na_disp = None
         self.strain_since = 0.0
@@ -78,6 +82,8 @@ def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
         ckpt_next_sample=run.next_sample,
         ckpt_next_snapshot=run.next_snapshot,
         ckpt_steps=run.steps,
+        ckpt_window_slots=run.window_slots,
+        ckpt_slot_fresh=int(run.slot_fresh),
         ckpt_strain_since=run.strain_since,
         ckpt_wall_seconds=wall,
         ckpt_kn=run.kn,
@@ -132,6 +138,9 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
     run.next_snapshot = float(ds.attrs["ckpt_next_snapshot"])
     run.steps = int(ds.attrs["ckpt_steps"])
     run.window = ds["ckpt_window"].values.copy()
+    # checkpoints before the slotted ring held one step per slot
+    run.window_slots = int(ds.attrs.get("ckpt_window_slots", run.steps))
+    run.slot_fresh = bool(ds.attrs.get("ckpt_slot_fresh", 1))
     run.pi = ds["ckpt_pair_i"].values.astype(np.int64)
     run.pj = ds["ckpt_pair_j"].values.astype(np.int64)
     run.na_disp = ds["ckpt_na_disp"].values.copy()

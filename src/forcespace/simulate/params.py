@@ -146,8 +146,9 @@ class IntegratorParameters:
     skin: float = 0.3
     #: linear solver: "auto" (CHOLMOD if importable, else SuperLU), "cholmod", "superlu"
     solver: str = _d("solver")
-    #: jammed when the mean shear rate over the last `jam_window` steps, spanning at least
-    #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity; inf never stops a run as jammed
+    #: jammed when the mean shear rate over the last `jam_window` slots, spanning at least
+    #: `jam_time` (1/gammadot0), is below sigma / jam_viscosity; a slot is one step, or as many
+    #: as it takes to span jam_time / jam_window; inf never stops a run as jammed
     jam_viscosity: float = _d("jam_viscosity", float)
     jam_window: int = 2000
     jam_time: float = 100.0

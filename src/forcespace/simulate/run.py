@@ -344,7 +344,15 @@ def _integrate(
                 1, math.floor((strain_before - run.next_snapshot) / params.snapshot_interval) + 1
             )
         timers.add("output", t0)
-        run.window[run.steps % run.window.shape[0]] = (dt, st["strain"] - strain_before)
+        slot = run.window_slots % run.window.shape[0]
+        if run.slot_fresh:
+            run.window[slot] = (dt, st["strain"] - strain_before)
+        else:
+            run.window[slot] += (dt, st["strain"] - strain_before)
+        # a slot closes once it spans jam_time / jam_window: one step unless the steps are short
+        # (stiff contacts of a jammed network), so the ring spans jam_time at any step size
+        run.slot_fresh = run.window[slot, 0] >= ig.jam_time / run.window.shape[0]
+        run.window_slots += run.slot_fresh
         run.steps += 1
         run.pi, run.pj, run.na_disp, run.strain_since = (
             system.pi,
@@ -352,7 +360,7 @@ def _integrate(
             system.na_disp,
             system.strain_since,
         )
-        if run.steps >= run.window.shape[0] and ig.jam_window > 0:
+        if run.window_slots >= run.window.shape[0] and ig.jam_window > 0:
             span = run.window[:, 0].sum()
             rate = run.window[:, 1].sum() / span
             # jam_viscosity = inf never stops (a jammed network's elastic recoil makes the mean rate
