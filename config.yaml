@@ -3,8 +3,9 @@
 
 simulate:
   # measured with the step before issue 21 (2-core machine, N = 500, CHOLMOD on OpenBLAS): 1,069 s
-  # of job time for the 20 runs,
-  # 15.1 min for `make run` on a fresh clone; phi 0.8 at sigma >= 5 jams (the shear rate collapses)
+  # of job time for the 20 runs, 15.1 min for `make run` on a fresh clone; with ab2, disp_max 0.02
+  # (commit a7ce2c7, AMD EPYC, load 2-3): 660 CPU s for the 20 runs, 418 for the 28 MD runs,
+  # 18.6 min for `make run` on a fresh clone (install included); phi 0.8 at sigma >= 5 jams
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
