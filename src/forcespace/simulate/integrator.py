@@ -383,22 +383,20 @@ class System:
             state["dt_next"] = min(self.time_step(e0), 2.0 * dt)
         else:
             dt = self.time_step(e0)
-        u0 = self._flow(pos0, e0.shear_rate, e0.velocity)
         ly, lx = self.box[1], self.box[0]
         self.timers.add("contacts", t0)
-        if self.integ.method == "ab2":
-            rate, vel = adams_bashforth_rates(e0.shear_rate, e0.velocity, dt, state.get("previous_rates"))
-            state["previous_rates"] = PreviousRates(e0.shear_rate, e0.velocity, dt)
+        if self.integ.method in ("euler", "implicit", "ab2"):
+            # one evaluation; ab2 extrapolates its rates with the previous step's, Euler takes them
+            rate, vel = e0.shear_rate, e0.velocity
+            if self.integ.method == "ab2":
+                rate, vel = adams_bashforth_rates(rate, vel, dt, state.get("previous_rates"))
+                state["previous_rates"] = PreviousRates(e0.shear_rate, e0.velocity, dt)
             pos = pos0 + dt * self._flow(pos0, rate, vel)
             dstrain = dt * rate
             spring = e0.spring + dt * e0.spring_rate
             na = vel[:, :2] * dt
-        elif self.integ.method in ("euler", "implicit"):
-            pos = pos0 + dt * u0
-            dstrain = dt * e0.shear_rate
-            spring = e0.spring + dt * e0.spring_rate
-            na = e0.velocity[:, :2] * dt
         else:
+            u0 = self._flow(pos0, e0.shear_rate, e0.velocity)
             pos1 = pos0 + dt * u0
             shift1 = shift0 + dt * e0.shear_rate * ly
             e1 = self.evaluate(pos1, shift1, e0.spring + dt * e0.spring_rate)
