@@ -41,6 +41,8 @@ from pathlib import Path
 
 import numpy as np
 
+from forcespace.rheology.averages import sample_weights
+from forcespace.rheology.pdf import weighted_moments
 from forcespace.simulate.params import IntegratorParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.trajectory import Jammed, State, Trajectory, random_state
@@ -230,9 +232,9 @@ def long_run(phi, sigma, n, seed, setting, strain, transient):
     # block error of eta_r: 8 blocks of equal strain
     idx = np.searchsorted(sk, np.linspace(sk[0], sk[-1], 9)).clip(0, sk.size - 1)
     blocks = [sigma * (tk[b] - tk[a]) / (sk[b] - sk[a]) for a, b in zip(idx[:-1], idx[1:], strict=True)]
-    w = np.gradient(tk)  # rate's std/mean, time-weighted over the production samples
-    mean = np.average(gk, weights=w)
-    rel_std = np.sqrt(np.average((gk - mean) ** 2, weights=w)) / mean
+    # the rate's std/mean, time-weighted as the workflow's averages and PDFs weight it
+    mean, std, _, _ = weighted_moments(gk, sample_weights(sk, tk, gk)[0])
+    rel_std = std / mean
     return out | dict(eta=eta, eta_err=float(np.std(blocks, ddof=1) / np.sqrt(len(blocks))), rel_std=rel_std)
 
 

@@ -32,6 +32,9 @@ import numpy as np
 import xarray as xr
 import yaml
 
+from forcespace.rheology.averages import sample_weights
+from forcespace.rheology.pdf import weighted_moments
+
 ROOT = Path(__file__).resolve().parent.parent
 STRESSES = [2, 5, 10, 20, 50, 100]
 
@@ -92,15 +95,15 @@ def run_group(root: Path, commit: str, name: str, g: dict, dry_run: bool = False
 
 
 def rate_spread(sim: Path, transient: float) -> float:
-    """std/mean of the shear rate over the production samples, time-weighted."""
+    """std/mean of the shear rate over the production samples, time-weighted as the workflow's
+    averages and PDFs weight it (forcespace.rheology.averages.sample_weights)."""
     with xr.open_dataset(sim) as ds:
         s, t, g = ds["strain"].values, ds["time"].values, ds["shear_rate"].values
     k = s >= transient
     if k.sum() < 3:
         return float("nan")
-    w = np.gradient(t[k])
-    mean = np.average(g[k], weights=w)
-    return float(np.sqrt(np.average((g[k] - mean) ** 2, weights=w)) / mean)
+    mean, std, _, _ = weighted_moments(g[k], sample_weights(s[k], t[k], g[k])[0])
+    return std / mean
 
 
 def rows(root: Path) -> list[dict]:

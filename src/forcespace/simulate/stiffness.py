@@ -84,8 +84,6 @@ BOUND_QUANTILE = 0.9
 #: confidence limit (the normal 0.95 quantile)
 CONFIDENCE_Z = 1.645
 
-EULER_GAMMA = 0.5772156649015329
-
 
 def block_maxima(strain, q) -> np.ndarray:
     """The largest q in each block of OVERLAP_STRAIN strain (blocks aligned on its multiples) that
@@ -110,8 +108,8 @@ def gumbel_bound(x, n: int) -> float:
     s = float(x.std(ddof=1))
     beta = math.sqrt(6) * s / math.pi
     y = math.log(n) - math.log(-math.log(BOUND_QUANTILE))
-    quantile = float(x.mean()) + beta * (y - EULER_GAMMA)
-    k = (y - EULER_GAMMA) * math.sqrt(6) / math.pi
+    quantile = float(x.mean()) + beta * (y - np.euler_gamma)
+    k = (y - np.euler_gamma) * math.sqrt(6) / math.pi
     se = s * math.sqrt((1 + 1.1396 * k + 1.1 * k * k) / m)
     return quantile + CONFIDENCE_Z * se
 
