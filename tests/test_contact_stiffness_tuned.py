@@ -168,3 +168,28 @@ def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(
         assert np.array_equal(run["position"].values[0], below["position"].values[-1]), path
         assert float(run["lees_edwards_shift"].values[0]) == float(below["lees_edwards_shift"].values[-1])
         assert not np.array_equal(run["position"].values[0], runs[0]["position"].values[0])
+
+
+def test_a_tuned_step_up_run_starts_from_the_lower_runs_kn_scaled_with_the_stress(tmp_path):
+    """With the tuned rule, sigma_k's kn starts at sigma_(k-1)'s frozen kn times sigma_k/sigma_(k-1)
+    (recorded kn_initial and --kn-per-sigma), not at kn_per_sigma sigma_k, which a run that jams
+    before the adaptation starts would keep; the lowest stress starts from kn_per_sigma."""
+    wd = copy_workflow(tmp_path)
+    chain = STEP_UP.replace("sigma: [0.5, 1, 2]", "sigma: [1, 2]").replace("strain: 0.1", "strain: 0.3")
+    chain = chain.replace("transient_strain: 0.0", "transient_strain: 0.25")
+    (wd / "tuned.yaml").write_text(
+        chain.replace("  start: step_up\n", "  start: step_up\n  contact_stiffness: tuned\n")
+    )
+    sims = [f"results/sim/phi0.76_sigma{s}.nc" for s in ("1", "2")]
+    proc = snakemake(wd, *sims, "--cores", "1", "--configfile", "tuned.yaml", timeout=900)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    low, high = (read_sim(wd / path) for path in sims)
+    kn_per_sigma = json.loads(low.attrs["parameters"])["model"]["kn_per_sigma"]
+    assert float(low.attrs["kn_initial"]) == kn_per_sigma * 1.0
+    frozen = float(low.attrs["kn"])
+    assert abs(frozen / kn_per_sigma - 1) > 0.05  # the rule moved kn, so the test can tell the two starts
+    assert float(high.attrs["kn_initial"]) == pytest.approx(2.0 * frozen, rel=1e-12)
+    command = json.loads(high.attrs["command"])
+    assert float(command[command.index("--kn-per-sigma", command.index("--initial")) + 1]) == pytest.approx(
+        frozen
+    )

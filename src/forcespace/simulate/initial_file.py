@@ -141,3 +141,17 @@ def step_up_source(paths) -> str | None:
         if not run_flags(attrs)[0]:
             flowing.append((float(attrs["sigma"]), str(path)))
     return max(flowing)[1] if flowing else None
+
+
+def step_up_kn_per_sigma(path) -> float:
+    """kn / sigma (F0/(a sigma0)) of a step-up source's run (the tuned rule's frozen kn): a tuned
+    step-up run starts adapting from the stiffness that held the lower stress's overlaps, scaled
+    with the stress, rather than from kn_per_sigma. At phi 0.80 that 200 sigma is 1.5-3x stiffer than
+    the tuned kn, and a run that jams before the adaptation starts (kn_start_strain) keeps it."""
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        kn, sigma = (float(ds.attrs.get(key, "nan")) for key in ("kn", "sigma"))
+    if not (kn > 0 and sigma > 0):
+        raise UserError(f"step-up start {path}: sim.nc attributes kn = {kn!r}, sigma = {sigma!r} must be > 0")
+    return kn / sigma
