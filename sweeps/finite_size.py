@@ -15,9 +15,9 @@ the table and the figure (PNG beside it); it runs nothing.
 
 The grid (issue 18, item 4): N = 500: phi 0.79 and 0.80 x sigma 2, 5, 10, 20, 50, 100, seeds 1-3,
 strain 5, at 0.80 both starts; N = 1000: phi 0.80, the same stresses, seeds 1-2, strain 3; N = 2000:
-phi 0.80 x sigma 5, 20, 100 (and 2, a step-up chain's base), seeds 1-2, strain 3; the large N with the start that the N = 500 rows
-favour (`--large-start`, required for those groups). Transient strain 1 (the tuned rule adapts kn
-in it), samples every 0.01 strain, snapshots every 0.5.
+phi 0.80 x sigma 5, 20, 100 (and 2, a step-up chain's base), seeds 1-2, strain 3; the large N with
+the start that the N = 500 rows favour (`--large-start`, required for those groups). Transient
+strain 1 (the tuned rule adapts kn in it), samples every 0.01 strain, snapshots every 0.5.
 """
 
 from __future__ import annotations
