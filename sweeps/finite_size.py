@@ -23,6 +23,7 @@ strain 1 (the tuned rule adapts kn in it), samples every 0.01 strain, snapshots 
 from __future__ import annotations
 
 import argparse
+import csv
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -33,6 +34,7 @@ import xarray as xr
 import yaml
 
 from forcespace.rheology.averages import sample_weights
+from forcespace.rheology.flowcurve import build_flowcurve_dataset
 from forcespace.rheology.pdf import weighted_moments
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -108,6 +110,15 @@ def rate_spread(sim: Path, transient: float) -> float:
     return std / mean
 
 
+def job_cpu(tsv: Path) -> float:
+    """CPU seconds of a finished simulate job (snakemake's benchmark file; NaN without one: a run
+    resumed from a checkpoint records only its last part)."""
+    if not tsv.exists():
+        return float("nan")
+    with open(tsv) as handle:
+        return float(next(csv.DictReader(handle, delimiter="\t"))["cpu_time"])
+
+
 def rows(root: Path) -> list[dict]:
     """One row per finished run of every group."""
     out = []
@@ -123,17 +134,13 @@ def rows(root: Path) -> list[dict]:
                     truncated=int(a["truncated"]), end=float(a["final_strain"]), kn=float(a["kn"]),
                     largest_overlap=float(a.get("production_max_overlap", np.nan))
                     / float(a.get("model_overlap_target", np.nan)),
+                    cpu=job_cpu(tree / "results" / "benchmarks" / "simulate" / sim.with_suffix(".tsv").name),
                 )  # fmt: skip
             row["rate_std_mean"] = rate_spread(sim, cfg["transient_strain"]) if not row["jammed"] else np.nan
+            if not row["jammed"]:  # the flowcurve stage's own average, run by run, as runs finish
+                fc = build_flowcurve_dataset([sim], cfg["transient_strain"])
+                row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
             out.append(row)
-        flow = tree / "results" / "rheology" / "flowcurve.nc"
-        if flow.exists():
-            with xr.open_dataset(flow) as fc:
-                for r in (r for r in out if r["group"] == tree.name):
-                    i = np.flatnonzero(np.isclose(fc["phi"], r["phi"]) & np.isclose(fc["sigma"], r["sigma"]))
-                    if i.size:
-                        r["eta_r"] = float(fc["viscosity"][i[0]])
-                        r["eta_r_err"] = float(fc["viscosity_err"][i[0]])
     return out
 
 
@@ -153,7 +160,6 @@ def table(root: Path, out: Path) -> None:
     for n, phi, sigma, start in keys:
         rs = [r for r in runs if (r["N"], r["phi"], r["sigma"], r["start"]) == (n, phi, sigma, start)]
         jam = [r for r in rs if r["jammed"]]
-        # eta_r comes from the group's flowcurve.nc, written once all its runs are done
         flow = [r for r in rs if not r["jammed"] and np.isfinite(r.get("eta_r", np.nan))]
         eta = ", ".join(f"{r['eta_r']:.0f} ± {r['eta_r_err']:.0f}" for r in flow) or (
             "pending" if any(not r["jammed"] for r in rs) else "-"
@@ -172,6 +178,19 @@ def table(root: Path, out: Path) -> None:
             f"| {joined('{:.2f}', [r['largest_overlap'] for r in rs])} |"
         )
         summary.append((n, phi, sigma, start, len(jam) / len(rs), [r["eta_r"] for r in flow]))
+    lines += [
+        "",
+        "Cost (CPU seconds of the simulate jobs, snakemake's benchmark files; a job resumed from a",
+        "checkpoint counts its last part only; the machine was shared, load 3-13):",
+        "",
+        "| N | start | runs | strain run | CPU s | CPU s per strain |",
+        "|---|---|---|---|---|---|",
+    ]
+    for n, start in sorted({(r["N"], r["start"]) for r in runs}):
+        rs = [r for r in runs if (r["N"], r["start"]) == (n, start) and np.isfinite(r["cpu"])]
+        strain, cpu = sum(r["end"] for r in rs), sum(r["cpu"] for r in rs)
+        per = cpu / max(strain, 1e-9)
+        lines.append(f"| {n} | {start} | {len(rs)} | {strain:.1f} | {cpu:.0f} | {per:.0f} |")
     out.write_text("\n".join(lines) + "\n")
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(9, 3.6))
     for n, phi, start in sorted({(s[0], s[1], s[3]) for s in summary}):
