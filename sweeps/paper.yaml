@@ -1,17 +1,32 @@
-# The paper's grid (Sec. II): N = 2000, phi 0.76-0.80, sigma/sigma0 0.5-100, long strains.
-# Sized for a cluster: snakemake --workflow-profile workflow/profiles/slurm --configfile sweeps/paper.yaml
+# The paper's protocol (Sec. II; issue 18, item 7): N = 2000, the paper's contact rule (kn tuned in
+# the transient so that the largest overlap approaches 3 % of a, then frozen), phi 0.76-0.80,
+# sigma/sigma0 0.5-100, each stress started from the final flowing state of the one below
+# (step-up). Why step-up (docs/finite_size.md): at phi 0.80, sigma 5 it flowed in 1 of 3 seeds at
+# N = 500 where the random start flowed in none, and in both seeds at N = 2000; it also orders the
+# stresses of a phi as a Snakemake dependency (one chain per phi on a cluster).
+#   snakemake --workflow-profile workflow/profiles/slurm --configfile sweeps/paper.yaml
+# One seed per run of the workflow (simulate.seed); issue 22 runs it for seeds 1 and 2.
+# Cost, measured in the issue 18 study (CPU s per unit strain at N = 2000, tuned kn, step-up, on a
+# shared 2-core AMD EPYC VM at load 3-13): phi 0.80 at sigma 2: 55, at sigma 5: 215 (both seeds flow
+# to strain 3); at phi 0.78, sigma 2: 24 (benchmarks/README.md, LF_DEM side by side). Budget per
+# seed: the 24 runs at phi 0.76-0.78 at about 50 CPU s per strain, the 16 at 0.79-0.80 at 55-215
+# (those that jam stop within about 0.1-1 strain), so (10 + 1) strain x 40 runs is about 7
+# CPU-hours per seed, 14 for two: about 7 hours of a 2-core machine, one core per run.
 simulate:
-  phi: [0.76, 0.77, 0.78, 0.8]
-  sigma: [0.5, 1, 2, 5, 10, 20, 100]
+  phi: [0.76, 0.77, 0.78, 0.79, 0.8]
+  sigma: [0.5, 1, 2, 5, 10, 20, 50, 100]
   n_particles: 2000
-  strain: 30.0
-  transient_strain: 5.0
+  strain: 11.0
+  transient_strain: 1.0
+  contact_stiffness: tuned
+  overlap_target: 0.03
+  start: step_up
   snapshot_interval: 0.5
   max_wall_minutes: 600
   mem_mb: 4000
   runtime_minutes: 720
 rheology:
-  transient_strain: 5.0
+  transient_strain: 1.0
 md:
   potentials:
     - {phi: 0.8, sigma: 2}
