@@ -177,7 +177,10 @@ def local_tables(case, n, mode, seed=1):
     eta = {s: [] for s in settings}
     cost = {s: [0.0, 0] for s in settings}
     for k, start in enumerate(starts):
-        log(f"{case} N {n}: start {k + 1} of {len(starts)}, window {window:.4g}")
+        log(
+            f"{case} N {n}: start {k + 1} of {len(starts)}, window {window:.4g}; CPU s so far "
+            f"{time.process_time():.0f}"
+        )
         for s in settings:
             tr = Trajectory(start, sigma, integrator(s))
             try:
@@ -319,6 +322,7 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--settings", nargs="+", default=None, metavar="METHOD:S:GAP", help="local settings (mode's default)"
     )
+    ap.add_argument("--starts", type=int, default=None, help="flowing states of the local table (10)")
     ap.add_argument("--no-euler", action="store_true", help="no LF_DEM Euler step in the local table")
     ap.add_argument("--jobs", type=int, default=1, help="long runs at once (one process each)")
     args = ap.parse_args(argv)
@@ -335,6 +339,8 @@ def main(argv=None) -> int:
         cfg["settings"] = parse_settings(args.settings)
     if args.no_euler:
         cfg["euler"] = False
+    if args.starts:
+        cfg["starts"] = args.starts
     sizes = args.n or ([500] if args.quick else [500, 2000])
     print(machine_line())
     for case in args.case:

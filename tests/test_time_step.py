@@ -79,3 +79,22 @@ def test_ab2_resumes_bit_for_bit(tmp_path):
     assert "resuming" in log.getvalue()
     for name in ref.data_vars:
         assert np.array_equal(ref[name].values, resumed[name].values), name
+
+
+def test_step_limit_names_the_smallest_bound():
+    """`System.step_limit` names the bound that set each step (benchmarks/step_limits.py): the
+    step equals that bound (or twice the step before, for "doubling"), and no bound is smaller."""
+    traj = Trajectory(random_state(100, 0.78, 2), 2.0, IntegratorParameters())
+    st, sy = traj.state, traj.system
+    previous = None
+    for _ in range(40):
+        t0 = st["time"]
+        traj.run_to(np.nextafter(st["strain"], np.inf))
+        dt, limit, bounds = st["time"] - t0, sy.step_limit, sy.step_bounds
+        assert limit in ("disp_max", "gap", "tau_n", "doubling", "dt_max"), limit
+        assert dt <= min(bounds.values()) * (1 + 1e-12)
+        if limit == "doubling":
+            assert dt == pytest.approx(2 * previous, rel=1e-12)
+        elif limit != "dt_max":
+            assert dt == pytest.approx(bounds[limit], rel=1e-12)
+        previous = dt

@@ -186,6 +186,10 @@ class System:
         self.h_coefficient = 6 if model.rotation_stresslet == "YH" else 8  # rows of lubrication.XA..YM
         self.pi = self.pj = None
         self._k_factored = None  # tangential stiffness inside the last factorised matrix
+        # the bound that set a step ("doubling": dt at most doubles; "unknown": dt_next from a
+        # checkpoint or rescaled by a stiffness change) and the bounds, for benchmarks/step_limits.py
+        self._next_limit = ("unknown", {})
+        self.step_limit, self.step_bounds = "unknown", {}
 
     def set_stiffness(self, kn: float) -> None:
         """Normal spring constant kn (F0/a), and kt = kt_ratio kn (the tuned rule changes them)."""
@@ -333,6 +337,9 @@ class System:
         )
 
     def time_step(self, ev: Evaluation) -> float:
+        """The step the rates of `ev` allow (see the module's docstring). Records the bounds in
+        `dt_bounds` ({"disp_max", "gap", "tau_n"}: the step each allows, inf where none applies)
+        and which one set the step in `dt_limit` ("dt_max", "disp_max", "gap" or "tau_n")."""
         ig = self.integ
         v = ev.velocity
         speed = max(
@@ -341,7 +348,9 @@ class System:
             float(np.abs(ev.spring_rate).max()) if ev.spring_rate.size else 0.0,
             abs(ev.shear_rate),
         )
+        bounds = dict(disp_max=math.inf if speed == 0 else ig.disp_max / speed, gap=math.inf, tau_n=math.inf)
         dt = ig.dt_max if speed == 0 else min(ig.dt_max, ig.disp_max / speed)
+        limit = "disp_max" if dt < ig.dt_max else "dt_max"
         if ev.gap_rate.size:
             hr = np.abs(ev.gap_rate[ev.interacting])
             if hr.size:
@@ -349,7 +358,9 @@ class System:
                     np.maximum(ev.gap[ev.interacting], 0.0) + self.model.repulsion_length
                 )
                 with np.errstate(divide="ignore"):
-                    dt = min(dt, float(np.min(np.where(hr > 0, room / np.where(hr > 0, hr, 1.0), np.inf))))
+                    bounds["gap"] = float(np.min(np.where(hr > 0, room / np.where(hr > 0, hr, 1.0), np.inf)))
+                    limit = "gap" if bounds["gap"] < dt else limit
+                    dt = min(dt, bounds["gap"])
         contact = ev.state > 0
         if contact.any():
             # explicit normal springs: stay below the relaxation time (squeeze resistance at
@@ -357,7 +368,10 @@ class System:
             abar = 0.5 * (self.radius[self.pi[contact]] + self.radius[self.pj[contact]])
             tau = self.coef[contact, 0, 0] * ev.sq[contact] / (self.kn * abar)
             # Adams-Bashforth 2 is stable on a decaying mode up to dt = tau, Euler up to 2 tau
-            dt = min(dt, float(tau.min()) * (0.5 if ig.method == "ab2" else 1.0))
+            bounds["tau_n"] = float(tau.min()) * (0.5 if ig.method == "ab2" else 1.0)
+            limit = "tau_n" if bounds["tau_n"] < dt else limit
+            dt = min(dt, bounds["tau_n"])
+        self.dt_bounds, self.dt_limit = bounds, limit
         return dt
 
     def _flow(self, pos, gammadot, vel):
@@ -373,16 +387,23 @@ class System:
         implicit = self.integ.method in IMPLICIT
         if implicit:
             dt = state.get("dt_next") or 0.0
+            limit = self._next_limit
             if dt <= 0:  # first step: the explicit rates set the step
                 dt = self.time_step(self.evaluate(pos0, shift0, s0))
+                limit = self.dt_limit, self.dt_bounds
             e0 = self.evaluate(pos0, shift0, s0, dt)
         else:
             e0 = self.evaluate(pos0, shift0, s0)
         t0 = time.perf_counter()
         if implicit:
-            state["dt_next"] = min(self.time_step(e0), 2.0 * dt)
+            bound = self.time_step(e0)
+            self._next_limit = (self.dt_limit if bound <= 2.0 * dt else "doubling", self.dt_bounds)
+            state["dt_next"] = min(bound, 2.0 * dt)
         else:
             dt = self.time_step(e0)
+            limit = self.dt_limit, self.dt_bounds
+        # which bound set this step's dt, and the bounds (for implicit methods the previous step's)
+        self.step_limit, self.step_bounds = limit
         ly, lx = self.box[1], self.box[0]
         self.timers.add("contacts", t0)
         if self.integ.method in ("euler", "implicit", "ab2"):
