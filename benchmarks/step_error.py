@@ -12,8 +12,9 @@ bias with the divergence of two trajectories. Three measurements keep them apart
 2. local: from `starts` flowing states (full dynamic state: positions, springs, neighbour list),
    every setting runs the same window W < W_div; its error is eta_r(W) against the reference
    step's, per start. The mean over starts is the step's bias per window; the spread (standard
-   deviation over starts) and the standard error of the mean are given beside it. A window in
-   which a setting jams is counted and left out.
+   deviation over starts) and the standard error of the mean are given beside it, and the error
+   of each start in a table of its own. A window in which a setting jams is counted and left
+   out. `--window` sets the window and skips the divergence runs.
 3. bias: long seeded runs from random starts with the workflow's jam test, every setting on the
    same seeds: how many jam and where, and over the seeds that flow in both, the paired
    difference of the production means of eta_r and of the rate's std/mean (the input of the
@@ -154,25 +155,29 @@ def local_tables(case, n, mode, seed=1):
     starts, burn = flowing_states(phi, sigma, n, seed, cfg["transient"][n], cfg["spacing"][n], cfg["starts"])
     burn_rate = burn.cpu / burn.state["strain"]
     ref = integrator(cfg["reference"])
-    # divergence from the first and last start, on a log grid of windows
     longest = cfg["max_window"][n]
-    windows = np.geomspace(longest / 32, 2 * longest, 11)
-    log(f"{case} N {n}: divergence")
-    d = np.max(
-        [divergence(s, sigma, ref, windows, seed=k) for k, s in enumerate((starts[0], starts[-1]))], axis=0
-    )
-    above = np.flatnonzero(d > DIVERGED)
-    w_div = float(windows[above[0]]) if above.size else float("inf")
-    div_rows = [
-        {"case": case, "N": n, "W (strain)": float(w), "max |d eta_r| / eta_r": float(x)}
-        for w, x in zip(windows, d, strict=True)
-    ]
-    write_table(
-        f"divergence_{case}_{n}",
-        div_rows,
-        f"Divergence of a 1e-8 a perturbation, {case} (phi {phi}, sigma {sigma}), N = {n}, reference step",
-    )
-    window = min(longest, w_div / 2)
+    if cfg.get("window"):  # given (from an earlier divergence table): no divergence runs
+        window, w_div = cfg["window"], float("nan")
+    else:  # divergence from the first and last start, on a log grid of windows
+        windows = np.geomspace(longest / 32, 2 * longest, 11)
+        log(f"{case} N {n}: divergence")
+        d = np.max(
+            [divergence(s, sigma, ref, windows, seed=k) for k, s in enumerate((starts[0], starts[-1]))],
+            axis=0,
+        )
+        above = np.flatnonzero(d > DIVERGED)
+        w_div = float(windows[above[0]]) if above.size else float("inf")
+        div_rows = [
+            {"case": case, "N": n, "W (strain)": float(w), "max |d eta_r| / eta_r": float(x)}
+            for w, x in zip(windows, d, strict=True)
+        ]
+        write_table(
+            f"divergence_{case}_{n}",
+            div_rows,
+            f"Divergence of a 1e-8 a perturbation, {case} (phi {phi}, sigma {sigma}), N = {n}, "
+            "reference step",
+        )
+        window = min(longest, w_div / 2)
     settings = [cfg["reference"], *cfg["settings"]] + (["euler"] if cfg["euler"] else [])
     eta = {s: [] for s in settings}
     cost = {s: [0.0, 0] for s in settings}
@@ -190,6 +195,15 @@ def local_tables(case, n, mode, seed=1):
             cost[s][0] += tr.cpu
             cost[s][1] += tr.steps
     e_ref = np.array(eta[cfg["reference"]])
+    write_table(
+        f"local_starts_{case}_{n}",
+        [
+            {"case": case, "N": n, "start": k + 1}
+            | {label(s): float(100 * (eta[s][k] / e_ref[k] - 1)) for s in settings[1:]}
+            for k in range(len(starts))
+        ],
+        f"Error % per start, {case} (phi {phi}, sigma {sigma}), N = {n}, window {window:.4g} strain",
+    )
     rows = []
     for s in settings:
         err = 100 * (np.array(eta[s]) / e_ref - 1)
@@ -323,6 +337,7 @@ def main(argv=None) -> int:
         "--settings", nargs="+", default=None, metavar="METHOD:S:GAP", help="local settings (mode's default)"
     )
     ap.add_argument("--starts", type=int, default=None, help="flowing states of the local table (10)")
+    ap.add_argument("--window", type=float, default=None, help="local window (strain): no divergence runs")
     ap.add_argument("--no-euler", action="store_true", help="no LF_DEM Euler step in the local table")
     ap.add_argument("--jobs", type=int, default=1, help="long runs at once (one process each)")
     args = ap.parse_args(argv)
@@ -341,6 +356,7 @@ def main(argv=None) -> int:
         cfg["euler"] = False
     if args.starts:
         cfg["starts"] = args.starts
+    cfg["window"] = args.window
     sizes = args.n or ([500] if args.quick else [500, 2000])
     print(machine_line())
     for case in args.case:
