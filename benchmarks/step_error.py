@@ -86,15 +86,17 @@ def integrator(setting) -> IntegratorParameters:
     d = IntegratorParameters()
     if setting == "euler":
         return replace(d, method="euler", disp_max=1e-3, gap_fraction=GAP_FRACTION)
-    method, s, gap = setting
-    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=gap)
+    method, s, gap, *tau = setting
+    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=gap, tau_fraction=(tau or [None])[0])
 
 
 def label(setting) -> str:
     if setting == "euler":
         return "euler (LF_DEM) disp_max=0.001"
-    method, s, gap = setting
-    return f"{method} disp_max={DISP_MAX * s:g} gap_fraction={gap:g}"
+    method, s, gap, *tau = setting
+    return f"{method} disp_max={DISP_MAX * s:g} gap_fraction={gap:g}" + (
+        f" tau_fraction={tau[0]:g}" if tau else ""
+    )
 
 
 def flowing_states(phi, sigma, n, seed, transient, spacing, count):
@@ -315,9 +317,9 @@ def bias_table(case, n, mode, jobs=1):
 
 
 def parse_settings(texts):
-    """'METHOD:S:GAP' texts as settings (method, s, gap_fraction)."""
+    """'METHOD:S:GAP[:TAU]' texts as settings (method, s, gap_fraction[, tau_fraction])."""
     fields = (t.split(":") for t in texts)
-    return [(m, float(x), float(g)) for m, x, g in fields]
+    return [(m, float(x), *(float(v) for v in rest)) for m, x, *rest in fields]
 
 
 def main(argv=None) -> int:
@@ -330,11 +332,15 @@ def main(argv=None) -> int:
     ap.add_argument("--bias-first-seed", type=int, default=1, help="first seed of the long runs")
     ap.add_argument("--bias-strain", type=float, default=None, help="production strain of the long runs")
     ap.add_argument(
-        "--bias-settings", nargs="+", default=None, metavar="METHOD:S:GAP",
+        "--bias-settings", nargs="+", default=None, metavar="METHOD:S:GAP[:TAU]",
         help="long-run settings, the last the reference (mode's default)",
     )  # fmt: skip
     ap.add_argument(
-        "--settings", nargs="+", default=None, metavar="METHOD:S:GAP", help="local settings (mode's default)"
+        "--settings",
+        nargs="+",
+        default=None,
+        metavar="METHOD:S:GAP[:TAU]",
+        help="local settings (mode's default)",
     )
     ap.add_argument("--starts", type=int, default=None, help="flowing states of the local table (10)")
     ap.add_argument("--window", type=float, default=None, help="local window (strain): no divergence runs")

@@ -98,3 +98,25 @@ def test_step_limit_names_the_smallest_bound():
         elif limit != "dt_max":
             assert dt == pytest.approx(bounds[limit], rel=1e-12)
         previous = dt
+
+
+def test_tau_fraction_scales_the_normal_spring_bound():
+    """The tau_n bound is tau_fraction times the stiffest contact's relaxation time: for ab2 the
+    default is half of it, so tau_fraction 0.25 halves the bound from the same state, and 1 (the
+    other methods' default) doubles it; a value outside (0, 2] is refused, naming the key."""
+    from forcespace.errors import UserError
+
+    traj = Trajectory(random_state(100, 0.8, 5), 5.0, IntegratorParameters()).run_to(0.05)
+    sy, st = traj.system, traj.state
+    ev = sy.evaluate(st["pos"], st["shift"], st["spring"])
+    bound = {}
+    for fraction in (None, 0.25, 1.0):  # the bounds of one evaluation under each fraction
+        sy.integ = replace(IntegratorParameters(), tau_fraction=fraction)
+        sy.time_step(ev)
+        bound[fraction] = sy.dt_bounds["tau_n"]
+    assert np.isfinite(bound[None])  # the state has contacts, so the test can tell the fractions
+    assert bound[0.25] == pytest.approx(0.5 * bound[None], rel=1e-12)
+    assert bound[1.0] == pytest.approx(2.0 * bound[None], rel=1e-12)
+    for bad in (0.0, -1.0, 3.0):
+        with pytest.raises(UserError, match="tau_fraction"):
+            replace(IntegratorParameters(), tau_fraction=bad).validate()

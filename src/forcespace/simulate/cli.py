@@ -112,6 +112,10 @@ def add_simulate_arguments(parser) -> None:
     grp.add_argument("--disp-max", type=float, default=g.disp_max, help="largest displacement per step (a)")
     grp.add_argument("--gap-fraction", type=float, default=g.gap_fraction, help="largest gap change per step")
     grp.add_argument(
+        "--tau-fraction", type=float, default=g.tau_fraction,
+        help="dt <= this x the stiffest contact's relaxation time (default: 0.5 for ab2, 1 otherwise)",
+    )  # fmt: skip
+    grp.add_argument(
         "--max-steps",
         type=int,
         default=g.max_steps,
@@ -157,6 +161,7 @@ def params_from_args(args) -> RunParameters:
         method=args.method,
         disp_max=args.disp_max,
         gap_fraction=args.gap_fraction,
+        tau_fraction=args.tau_fraction,
         solver=args.solver,
         max_steps=args.max_steps,
         jam_viscosity=args.jam_viscosity,

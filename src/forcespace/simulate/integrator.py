@@ -368,7 +368,10 @@ class System:
             abar = 0.5 * (self.radius[self.pi[contact]] + self.radius[self.pj[contact]])
             tau = self.coef[contact, 0, 0] * ev.sq[contact] / (self.kn * abar)
             # Adams-Bashforth 2 is stable on a decaying mode up to dt = tau, Euler up to 2 tau
-            bounds["tau_n"] = float(tau.min()) * (0.5 if ig.method == "ab2" else 1.0)
+            fraction = (
+                ig.tau_fraction if ig.tau_fraction is not None else (0.5 if ig.method == "ab2" else 1.0)
+            )
+            bounds["tau_n"] = float(tau.min()) * fraction
             limit = "tau_n" if bounds["tau_n"] < dt else limit
             dt = min(dt, bounds["tau_n"])
         self.dt_bounds, self.dt_limit = bounds, limit

@@ -140,6 +140,10 @@ class IntegratorParameters:
     #: also limit the change of every interacting gap per step to this fraction of the gap plus
     #: the repulsion length, so that the stiff near-contact dynamics is resolved
     gap_fraction: float = 0.25
+    #: the explicit normal springs' bound, dt <= tau_fraction tau_n (tau_n the stiffest contact's
+    #: relaxation time); None: the method's, 0.5 for ab2 (half its stability bound), 1 for the
+    #: others (benchmarks/README.md "Which bound sets the step")
+    tau_fraction: float | None = None
     #: largest time step (1/gammadot0); bounds the step when everything stops (jamming)
     dt_max: float = 10.0
     #: Verlet skin of the neighbour list (a); the list is rebuilt when any pair may have moved this
@@ -165,6 +169,8 @@ class IntegratorParameters:
         for name in ("gap_fraction", "dt_max", "skin", "jam_time"):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
+        if self.tau_fraction is not None and not 0 < self.tau_fraction <= 2:
+            raise UserError(f"{where}: tau_fraction must lie in (0, 2], got {self.tau_fraction!r}")
         if self.max_steps is not None and not self.max_steps > 0:
             raise UserError(
                 f"{where}: max_steps must be > 0 (or unset for no budget), got {self.max_steps!r}"
