@@ -2,14 +2,14 @@
 # Every key is documented in workflow/schemas/config.schema.yaml and in the README.
 
 simulate:
-  # measured with the step before issue 21 (2-core machine, N = 500, CHOLMOD on OpenBLAS): 1,069 s
-  # of job time for the 20 runs, 15.1 min for `make run` on a fresh clone; with ab2, disp_max 0.02
-  # (commit a7ce2c7, AMD EPYC, load 2-3): 660 CPU s for the 20 runs, 418 for the 28 MD runs,
-  # 18.6 min for `make run` on a fresh clone (install included); phi 0.8 at sigma >= 5 jams
+  # with ab2, disp_max 0.02 and strain 8 (commit a7ce2c7, AMD EPYC, load 2-3): 660 CPU s for the
+  # 20 runs, 418 for the 28 MD runs, 18.6 min for `make run` on a fresh clone (install included);
+  # strain 6 and the MD at N = 1000 and 2000 only (the N = 4000 runs were 60 % of the MD's CPU)
+  # for issue 21's 12 minutes (benchmarks/make_run.py); phi 0.8 at sigma >= 5 jams
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
-  strain: 8.0
+  strain: 6.0
   transient_strain: 1.0
   sample_interval: 0.01
   snapshot_interval: 0.5
@@ -70,7 +70,7 @@ md:
     - {phi: 0.8, sigma: 2}
     - {phi: 0.76, sigma: 2}
   box: [100.0, 100.0]
-  n_particles: [1000, 2000, 4000]
+  n_particles: [1000, 2000]  # the paper's 1000-8000: sweeps/paper.yaml
   temperatures: [0.25, 0.4, 0.6, 1.0]
   t_start: 2.0
   anneal_rate: 0.01

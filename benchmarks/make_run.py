@@ -83,7 +83,9 @@ def job_times(log: Path) -> tuple[dict, dict, datetime | None]:
 
 def summarise(tree: Path, preface: str, phases: dict | None = None) -> list[dict]:
     """The per-rule table of the run in `tree`."""
-    logs = sorted((tree / ".snakemake" / "log").glob("*.snakemake.log"), key=lambda p: p.stat().st_mtime)
+    # the run's log: the one with the most jobs (make run's `--report` writes a later one)
+    logs = sorted((tree / ".snakemake" / "log").glob("*.snakemake.log"))
+    logs.sort(key=lambda p: p.read_text().count("Finished jobid"))
     jobs, rule_of, first = job_times(logs[-1]) if logs else ({}, {}, None)
     cost = defaultdict(lambda: [0, 0.0, 0.0])
     for tsv in sorted((tree / "results" / "benchmarks").rglob("*.tsv")):
