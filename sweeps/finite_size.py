@@ -144,6 +144,26 @@ def rows(root: Path) -> list[dict]:
     return out
 
 
+def wilson(k: int, n: int, z: float = 1.0) -> tuple[float, float, float]:
+    """k of n seeds jammed: the fraction and its Wilson score interval (z = 1: 68 %), which stays
+    inside [0, 1] and is not empty at k = 0 or n."""
+    p = k / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return p, centre - half, centre + half
+
+
+def mean_eta(flow: list[dict]) -> tuple[float, float]:
+    """Mean eta_r of the flowing runs and its standard error: between seeds where two or more
+    flow, else the one run's block error."""
+    eta = np.array([r["eta_r"] for r in flow])
+    if eta.size == 0:
+        return np.nan, np.nan
+    if eta.size == 1:
+        return float(eta[0]), float(flow[0]["eta_r_err"])
+    return float(eta.mean()), float(eta.std(ddof=1) / np.sqrt(eta.size))
+
+
 def table(root: Path, out: Path) -> None:
     """Per (N, phi, sigma, start): seeds jammed / run, strain to jam, eta_r of the flowing runs with
     the rate's std/mean, the production kn and largest overlap; a markdown file and a PNG."""
@@ -177,7 +197,7 @@ def table(root: Path, out: Path) -> None:
             f"| {joined('{:.0f}', [r['kn'] for r in rs])} "
             f"| {joined('{:.2f}', [r['largest_overlap'] for r in rs])} |"
         )
-        summary.append((n, phi, sigma, start, len(jam) / len(rs), [r["eta_r"] for r in flow]))
+        summary.append((n, phi, sigma, start, len(jam), len(rs), flow))
     lines += [
         "",
         "Cost (CPU seconds of the simulate jobs, snakemake's benchmark files; a job resumed from a",
@@ -197,11 +217,15 @@ def table(root: Path, out: Path) -> None:
         pts = [s for s in summary if (s[0], s[1], s[3]) == (n, phi, start)]
         sig = [s[2] for s in pts]
         label = f"N = {n}, phi {phi:g}, {start}"
-        ax1.plot(sig, [s[4] for s in pts], "o-", label=label)
-        ax2.plot(sig, [np.mean(s[5]) if s[5] else np.nan for s in pts], "o-", label=label)
-    ax1.set(xscale="log", xlabel="sigma/sigma0", ylabel="fraction of seeds jammed", ylim=(-0.05, 1.05))
+        frac = np.array([wilson(s[4], s[5]) for s in pts])  # (fraction, low, high)
+        ax1.errorbar(sig, frac[:, 0], yerr=[frac[:, 0] - frac[:, 1], frac[:, 2] - frac[:, 0]], fmt="o-",
+                     capsize=2, label=label)  # fmt: skip
+        eta = np.array([mean_eta(s[6]) for s in pts])
+        ax2.errorbar(sig, eta[:, 0], yerr=eta[:, 1], fmt="o-", capsize=2, label=label)
+    ax1.set(xscale="log", xlabel="sigma/sigma0", ylabel="fraction of seeds jammed (68 % Wilson)",
+            ylim=(-0.05, 1.05))  # fmt: skip
     ax2.set(xscale="log", xlabel="sigma/sigma0", ylabel="eta_r of flowing runs (mean over seeds)")
-    if any(v > 0 for s in summary for v in s[5]):
+    if any(s[6] for s in summary):
         ax2.set_yscale("log")
     ax1.legend(fontsize=7)
     fig.tight_layout()
