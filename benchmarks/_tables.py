@@ -3,7 +3,24 @@
 from __future__ import annotations
 
 import csv
+import os
+import platform
 from pathlib import Path
+
+
+def machine_line(what: str = "one thread") -> str:
+    """The CPU model, cores and load average, for the line above a table."""
+    model = ""
+    try:
+        with open("/proc/cpuinfo") as f:
+            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    load = os.getloadavg()
+    return (
+        f"machine: {model or platform.processor()}, {os.cpu_count()} cores; load average "
+        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; {what}"
+    )
 
 
 def write_table(path: Path, rows: list[dict], title: str, cell=str, preface: str = "") -> None:

@@ -18,7 +18,6 @@ from __future__ import annotations
 import argparse
 import csv
 import os
-import platform
 import re
 import subprocess
 import sys
@@ -28,7 +27,7 @@ from datetime import datetime
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import write_table  # noqa: E402
+from _tables import machine_line, write_table  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -36,14 +35,6 @@ OUT = HERE / "out"
 #: the 12-minute target of issue 21 (install included)
 TARGET_MINUTES = 12.0
 STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
-
-
-def machine() -> str:
-    model = next(
-        (line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name")),
-        platform.processor(),
-    )
-    return f"{model}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.1f}"
 
 
 def timed(cmd: list[str], cwd: Path, log) -> float:
@@ -141,7 +132,8 @@ def main(argv=None) -> int:
         if not (tree / "results" / "benchmarks").is_dir():
             print(f"make_run: no finished run in {tree} (results/benchmarks); nothing to summarise")
             return 0
-        summarise(tree, f"Machine: {machine()} (now; the run's own load is not known)")
+        now = machine_line("make run on every core")
+        summarise(tree, f"{now} (now; the run's own load is not known)")
         return 0
     if args.dir.exists():
         sys.exit(f"make_run: --dir {args.dir} exists; give a new folder (the clone must be fresh)")
@@ -150,7 +142,7 @@ def main(argv=None) -> int:
     ).stdout.strip()
     subprocess.run(["git", "clone", "-q", str(ROOT), str(args.dir)], check=True)
     subprocess.run(["git", "-C", str(args.dir), "checkout", "-q", commit], check=True)
-    before = machine()
+    before = machine_line("make run on every core")
     with open(args.dir / "make_run.log", "w") as log:
         install = timed(["make", "install"], args.dir, log)
         run = timed(["make", "run"], args.dir, log)
@@ -161,9 +153,9 @@ def main(argv=None) -> int:
         "make install (wall)": f"{install:.0f} s",
         "make run after it (wall)": f"{run:.0f} s",
         "total": f"{total:.1f} min, {verdict} the {TARGET_MINUTES:g}-minute target",
-        "machine after the run": machine(),
+        "machine after the run": machine_line("make run on every core"),
     }
-    summarise(args.dir, f"Machine before the run: {before}", phases)
+    summarise(args.dir, f"before the run: {before}", phases)
     return 0
 
 

@@ -33,8 +33,6 @@ from __future__ import annotations
 import argparse
 import io
 import multiprocessing
-import os
-import platform
 import sys
 import time
 from dataclasses import replace
@@ -49,6 +47,7 @@ from forcespace.simulate.run import simulate
 from forcespace.simulate.trajectory import Jammed, State, Trajectory, random_state
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _tables import machine_line  # noqa: E402
 from _tables import write_table as write_table_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
@@ -125,20 +124,6 @@ def divergence(start: State, sigma, integ, windows, seed=0):
     ea = np.array([a.viscosity(w) for w in windows])
     eb = np.array([b.viscosity(w) for w in windows])
     return np.abs(eb - ea) / ea
-
-
-def machine_line() -> str:
-    model = ""
-    try:
-        with open("/proc/cpuinfo") as f:
-            model = next(line.split(":", 1)[1].strip() for line in f if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    load = os.getloadavg()
-    return (
-        f"machine: {model or platform.processor()}, {os.cpu_count()} cores; load average "
-        f"{load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; one thread"
-    )
 
 
 def write_table(name, rows, title):

@@ -181,9 +181,7 @@ def table(root: Path, out: Path) -> None:
         rs = [r for r in runs if (r["N"], r["phi"], r["sigma"], r["start"]) == (n, phi, sigma, start)]
         jam = [r for r in rs if r["jammed"]]
         flow = [r for r in rs if not r["jammed"] and np.isfinite(r.get("eta_r", np.nan))]
-        eta = ", ".join(f"{r['eta_r']:.0f} ± {r['eta_r_err']:.0f}" for r in flow) or (
-            "pending" if any(not r["jammed"] for r in rs) else "-"
-        )
+        eta = ", ".join(f"{r['eta_r']:.0f} ± {r['eta_r_err']:.0f}" for r in flow) or "-"
         to_jam = ", ".join(f"{r['end']:.2f}" for r in jam) or "-"
         flows_to = [f"> {r['end']:.2f}" for r in rs if not r["jammed"]]
 
