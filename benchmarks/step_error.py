@@ -21,7 +21,8 @@ bias with the divergence of two trajectories. Three measurements keep them apart
    PDFs) against the last setting, with the standard error between seeds, beside the
    statistical error of one run (block error of its eta_r).
 
-A setting is (method, s, gap_fraction) with disp_max = 5e-3 s (s = 1 the implicit default);
+A setting is (method, s, gap_fraction[, tau_fraction]) with disp_max = 5e-3 s (s = 1 the implicit
+default); a method written "ab2+n" or "implicit+n" takes the normal springs implicit too;
 `euler` is LF_DEM's explicit scheme with its disp_max 1e-3. The flowing states come from one
 default run per case: `transient` strain, then one start every `spacing` (a seed whose run jams
 is passed over). All timings are CPU seconds of this process (one thread); the machine's CPU
@@ -86,15 +87,24 @@ def integrator(setting) -> IntegratorParameters:
     if setting == "euler":
         return replace(d, method="euler", disp_max=1e-3, gap_fraction=GAP_FRACTION)
     method, s, gap, *tau = setting
-    return replace(d, method=method, disp_max=DISP_MAX * s, gap_fraction=gap, tau_fraction=(tau or [None])[0])
+    method, _, normal = method.partition("+")
+    normal = {"": "explicit", "n": "implicit", "t": "trapezoidal"}[normal]
+    return replace(
+        d, method=method, disp_max=DISP_MAX * s, gap_fraction=gap, tau_fraction=(tau or [None])[0],
+        normal_spring=normal,
+    )  # fmt: skip
 
 
 def label(setting) -> str:
     if setting == "euler":
         return "euler (LF_DEM) disp_max=0.001"
     method, s, gap, *tau = setting
-    return f"{method} disp_max={DISP_MAX * s:g} gap_fraction={gap:g}" + (
-        f" tau_fraction={tau[0]:g}" if tau else ""
+    method, _, normal = method.partition("+")
+    normal = {"": "", "n": " implicit normal springs", "t": " trapezoidal normal springs"}[normal]
+    return (
+        f"{method} disp_max={DISP_MAX * s:g} gap_fraction={gap:g}"
+        + (f" tau_fraction={tau[0]:g}" if tau else "")
+        + normal
     )
 
 
@@ -302,7 +312,8 @@ def bias_table(case, n, mode, jobs=1):
 
 
 def parse_settings(texts):
-    """'METHOD:S:GAP[:TAU]' texts as settings (method, s, gap_fraction[, tau_fraction])."""
+    """'METHOD:S:GAP[:TAU]' texts as settings (method, s, gap_fraction[, tau_fraction]); METHOD
+    'ab2+n': ab2 with implicit normal springs."""
     fields = (t.split(":") for t in texts)
     return [(m, float(x), *(float(v) for v in rest)) for m, x, *rest in fields]
 

@@ -120,3 +120,58 @@ def test_tau_fraction_scales_the_normal_spring_bound():
     for bad in (0.0, -1.0, 3.0):
         with pytest.raises(UserError, match="tau_fraction"):
             replace(IntegratorParameters(), tau_fraction=bad).validate()
+
+
+@pytest.mark.parametrize("normal", ["explicit", "implicit", "trapezoidal"])
+def test_a_pressed_pair_steps_as_its_normal_spring_rule_predicts(normal):
+    """Two disks pressed 0.01 a into each other along x, no imposed stress (so no shear rate), one
+    Euler-position step ("implicit") of 20 tau_n. With the pair's normal mobility m = g^T R^-1 g
+    (R the lubrication and drag matrix, g the gap direction), the pushing force F = kn abar
+    delta + F_R and theta the weight of the step's end in the spring force (0 explicit, 1
+    backward Euler, 1/2 trapezoidal), the gap closes by dt F m / (1 + theta dt kn abar m): the
+    explicit spring overshoots to about -19 delta (unstable past 2 tau_n), backward Euler stays
+    between 0 and delta, trapezoidal within +-delta (A-stable, undamped)."""
+    from forcespace.simulate.integrator import System
+    from forcespace.simulate.params import ModelParameters
+    from forcespace.simulate.repulsion import repulsive_magnitude
+    from forcespace.simulate.resistance import assemble
+
+    delta0, kn = 0.01, 1000.0
+    radius, box = np.array([1.0, 1.0]), np.array([40.0, 40.0])
+    pos = np.array([[10.0, 20.0], [12.0 - delta0, 20.0]])
+    model = ModelParameters(contact_stiffness="fixed", kn=kn)
+    sy = System(radius, box, 0.0, model, IntegratorParameters(method="implicit", normal_spring=normal))
+    spring = sy.rebuild(pos, 0.0)
+    ev = sy.evaluate(pos, 0.0, spring)
+    (k,) = np.flatnonzero(ev.state > 0)
+    tau = sy.coef[k, 0, 0] * ev.sq[k] / kn
+    vals = assemble(
+        pos, sy.radius, sy.pi, sy.pj, sy.coef, box[0], box[1], 0.0, model.lub_regularization,
+        model.lub_max_gap, model.lub_shift, True, model.repulsion_length, True, spring, kn, sy.kt,
+        model.mu, 0.0, np.zeros(sy.pi.size),
+    )[0]  # fmt: skip
+    g = np.array([-1.0, 0, 0, 1, 0, 0])
+    m = g @ np.linalg.solve(sy.pattern.matrix(vals).toarray(), g)
+    dt = 20 * tau
+    state = dict(pos=pos.copy(), shift=0.0, strain=0.0, time=0.0, spring=spring, dt_next=dt)
+    sy.step(state)
+    assert state["strain"] == pytest.approx(0.0, abs=1e-14)
+    delta1 = 2.0 - (state["pos"][1, 0] - state["pos"][0, 0])
+    push = kn * delta0 + repulsive_magnitude(-delta0, 1.0, 1.0, model.repulsion_length, True)
+    theta = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}[normal]
+    assert delta1 == pytest.approx(delta0 - dt * push * m / (1 + theta * dt * kn * m), rel=1e-9)
+    if normal == "implicit":
+        assert 0 < delta1 < delta0
+    elif normal == "trapezoidal":
+        assert -delta0 < delta1 < 0
+    else:
+        assert delta1 < -10 * delta0
+
+
+def test_a_bad_normal_spring_rule_is_refused_naming_the_key():
+    from forcespace.errors import UserError
+
+    with pytest.raises(UserError, match="normal_spring must be one of"):
+        replace(IntegratorParameters(), normal_spring="soft").validate()
+    with pytest.raises(UserError, match="normal_spring 'implicit' needs an implicit method"):
+        replace(IntegratorParameters(), method="euler", normal_spring="implicit").validate()

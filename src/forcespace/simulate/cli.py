@@ -14,6 +14,7 @@ from forcespace.simulate.lfdem_conf import import_conf
 from forcespace.simulate.lfdem_import import import_lfdem
 from forcespace.simulate.params import (
     METHODS,
+    NORMAL_SPRINGS,
     STIFFNESS_RULES,
     IntegratorParameters,
     ModelParameters,
@@ -116,6 +117,10 @@ def add_simulate_arguments(parser) -> None:
         help="dt <= this x the stiffest contact's relaxation time (default: 0.5 for ab2, 1 otherwise)",
     )  # fmt: skip
     grp.add_argument(
+        "--normal-spring", choices=NORMAL_SPRINGS, default=g.normal_spring,
+        help="explicit (dt below the contact relaxation time) or implicit (backward Euler) normal springs",
+    )  # fmt: skip
+    grp.add_argument(
         "--max-steps",
         type=int,
         default=g.max_steps,
@@ -162,6 +167,7 @@ def params_from_args(args) -> RunParameters:
         disp_max=args.disp_max,
         gap_fraction=args.gap_fraction,
         tau_fraction=args.tau_fraction,
+        normal_spring=args.normal_spring,
         solver=args.solver,
         max_steps=args.max_steps,
         jam_viscosity=args.jam_viscosity,

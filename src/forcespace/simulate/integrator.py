@@ -53,6 +53,9 @@ from forcespace.simulate.stress import stress_parts
 #: methods whose tangential springs are implicit (backward Euler over the step)
 IMPLICIT = ("implicit", "ab2")
 
+#: weight of the end of the step in the normal spring force (0 explicit, 1 backward Euler)
+NORMAL_WEIGHT = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}
+
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
 
 #: largest rank of a Woodbury re-solve: it solves k + 3 columns with the step's factor, and on these
@@ -292,6 +295,7 @@ class System:
             m.mu,
             dt,
             slide,
+            NORMAL_WEIGHT[self.integ.normal_spring],
         )
         t0 = tm.add("assembly", t0)
         if low_rank:
@@ -362,7 +366,8 @@ class System:
                     limit = "gap" if bounds["gap"] < dt else limit
                     dt = min(dt, bounds["gap"])
         contact = ev.state > 0
-        if contact.any():
+        bounded = self.integ.normal_spring == "explicit" or self.integ.tau_fraction is not None
+        if contact.any() and bounded:
             # explicit normal springs: stay below the relaxation time (squeeze resistance at
             # contact over kn abar) of the stiffest contact (Euler is stable below twice that)
             abar = 0.5 * (self.radius[self.pi[contact]] + self.radius[self.pj[contact]])

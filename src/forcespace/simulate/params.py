@@ -56,6 +56,7 @@ def _check_config_keys(obj, where: str | None) -> None:
 #: the contact stiffness rules, the schema's enum of simulate.contact_stiffness
 STIFFNESS_RULES = tuple(schema.spec("simulate.contact_stiffness")["enum"])
 METHODS = tuple(schema.spec("simulate.method")["enum"])
+NORMAL_SPRINGS = ("explicit", "implicit", "trapezoidal")
 
 
 @dataclass
@@ -144,6 +145,11 @@ class IntegratorParameters:
     #: relaxation time); None: the method's, 0.5 for ab2 (half its stability bound), 1 for the
     #: others (benchmarks/README.md "Which bound sets the step")
     tau_fraction: float | None = None
+    #: the normal springs of the implicit methods: "explicit" (dt <= tau_fraction tau_n),
+    #: "implicit" (backward Euler over the step, as the tangential ones) or "trapezoidal"; the last
+    #: two have no tau_n bound unless tau_fraction is given, and near jamming they are less accurate
+    #: at every step count measured (benchmarks/README.md "Implicit normal springs")
+    normal_spring: str = "explicit"
     #: largest time step (1/gammadot0); bounds the step when everything stops (jamming)
     dt_max: float = 10.0
     #: Verlet skin of the neighbour list (a); the list is rebuilt when any pair may have moved this
@@ -171,6 +177,15 @@ class IntegratorParameters:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
         if self.tau_fraction is not None and not 0 < self.tau_fraction <= 2:
             raise UserError(f"{where}: tau_fraction must lie in (0, 2], got {self.tau_fraction!r}")
+        if self.normal_spring not in NORMAL_SPRINGS:
+            raise UserError(
+                f"{where}: normal_spring must be one of {NORMAL_SPRINGS}, got {self.normal_spring!r}"
+            )
+        if self.normal_spring != "explicit" and self.method not in ("implicit", "ab2"):
+            raise UserError(
+                f"{where}: normal_spring {self.normal_spring!r} needs an implicit method "
+                f"(implicit, ab2), got {self.method!r}"
+            )
         if self.max_steps is not None and not self.max_steps > 0:
             raise UserError(
                 f"{where}: max_steps must be > 0 (or unset for no budget), got {self.max_steps!r}"

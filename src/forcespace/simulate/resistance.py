@@ -98,6 +98,7 @@ def assemble(
     mu,
     dt,
     slide,
+    normal_weight=0.0,
 ):
     """Slot values of R, right-hand sides (3N, 3) and the pair state of one configuration.
 
@@ -106,7 +107,9 @@ def assemble(
     tangential stretch, and the stretching by the imposed flow moves to the rate-proportional
     right-hand side. Sliding contacts (and those flagged in `slide`, +-1, which would pass the
     Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n; a
-    sliding contact flagged 2 (its slip reverses) sticks with the spring at the limit.
+    sliding contact flagged 2 (its slip reverses) sticks with the spring at the limit. With
+    `normal_weight` theta > 0 the normal springs are implicit too: their force over the step is
+    F_n + theta dt kn abar dF_n/dt / (kn abar) (1: backward Euler, 0.5: trapezoidal).
 
     The one-body drag comes first (`_add_drag`), then per pair within the lubrication cutoff, in
     this order: the lubrication blocks (`lub.pair_blocks`, `_add_pair_blocks`) and strain forces
@@ -172,7 +175,10 @@ def assemble(
         if st > 0:
             _add_contact_forces(rhs, i, j, ai, aj, f_n, f_t, nx, ny)
             if dt > 0:
-                _add_implicit_spring(vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kt)
+                kn_implicit = normal_weight * kn
+                _add_implicit_spring(
+                    vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kn_implicit, kt
+                )
     return vals, rhs, sep, gap, sq, lg, frep, fn, ft, s_out, state, inter, k_eff, affine
 
 
@@ -248,15 +254,15 @@ def _add_contact_forces(rhs, i, j, ai, aj, f_n, f_t, nx, ny):
 
 
 @njit(cache=True, inline="always")
-def _add_implicit_spring(vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kt):
-    """Backward-Euler spring of contact k over the step: its stiffness times dt joins R, and the
-    stretching by the imposed flow moves to right-hand side 0; k_eff[k] and affine[k] are set."""
+def _add_implicit_spring(vals, rhs, k_eff, affine, k, i, j, base, ai, aj, nx, ny, dy, st, dt, kn, kt):
+    """Backward-Euler springs of contact k over the step: their stiffness times dt joins R, and
+    the stretching by the imposed flow moves to right-hand side 0; k_eff[k] and affine[k] are set.
+    kn = 0 keeps the normal spring explicit: the Coulomb bound mu F_n of the tangential force is
+    then exact over the step, and the step stays below the normal spring's relaxation time."""
     tx = -ny
     ty = nx
     abar = 0.5 * (ai + aj)
-    # the normal spring stays explicit (relaxation time ~ (a/delta)/kn >> dt), so that
-    # the Coulomb bound on the tangential force is exact over the step
-    kn_dt = 0.0
+    kn_dt = dt * kn * abar
     kt_dt = dt * kt * abar if st == 1 else 0.0
     k_eff[k, 0] = kn_dt
     k_eff[k, 1] = kt_dt
