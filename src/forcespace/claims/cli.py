@@ -63,4 +63,26 @@ def run_claims(args) -> int:
     return 0
 
 
-COMMANDS = {"claims": (add_claims_arguments, run_claims)}
+def add_seeds_arguments(parser) -> None:
+    parser.add_argument("--claims", nargs="+", required=True, help="claims.nc of each seed's study")
+    parser.add_argument("--labels", nargs="*", default=None, help="a label per file (default: seed file k)")
+    parser.add_argument("--out", required=True, help="output claims.nc over the seeds")
+    parser.add_argument("--markdown", required=True, help="output claims.md over the seeds")
+
+
+def run_claims_seeds(args) -> int:
+    """Combine the claims.nc of several seeds of one study, part by part (docs/claims.md "Seeds").
+
+    Each part's value is the mean over the seeds, its error the larger of the within-run error of
+    that mean and the standard error between the seeds, decided with the part's own test."""
+    from forcespace.claims.seeds import write_seeds
+
+    nc, md = write_seeds(args.claims, args.out, args.markdown, args.labels)
+    print(f"claims-seeds: {len(args.claims)} seed files -> {nc}, {md}")
+    return 0
+
+
+COMMANDS = {
+    "claims": (add_claims_arguments, run_claims),
+    "claims-seeds": (add_seeds_arguments, run_claims_seeds),
+}

@@ -56,6 +56,17 @@ def build_dataset(
         {"units": "1"},
     )
     ds = xr.Dataset(data, coords={"claim_id": ("claim_id", list(verdicts), {"units": "1"})})
+    # what each part's verdict tested (one entry, or one per state point), for claims-seeds
+    comps = [(r.part, str(lab), v, e) for r in rows for lab, v, e in r.components]
+    if comps:
+        ds["component_part"] = ("component", np.array([c[0] for c in comps], dtype=object), {"units": "1"})
+        ds["component_label"] = ("component", np.array([c[1] for c in comps], dtype=object), {"units": "1"})
+        for k, name in ((2, "value"), (3, "error")):
+            ds[f"component_{name}"] = (
+                "component",
+                np.array([c[k] for c in comps], float),
+                {"units": "see value_units of the part"},
+            )
     flat = [(lb, r) for lb, part_rows in (table or {}).items() for r in part_rows]
     if flat:
         ds["lbin_l_bin"] = (
