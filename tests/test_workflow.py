@@ -23,6 +23,22 @@ def test_dry_run(tmp_path, sweep):
 
 
 @pytest.mark.workflow
+def test_a_seed_without_md_runs_the_claims_without_it(tmp_path):
+    """A study's further simulation seed (md.seeds: [], sweeps/paper_study.py) plans no MD run and
+    no Fig. 10, and still its claims; with the default seeds the MD is planned."""
+    wd = copy_workflow(tmp_path)
+    (wd / "no_md.yaml").write_text("md:\n  seeds: []\n")
+    jobs = {}
+    for name, extra in (("default", []), ("no md", ["--configfile", "config.yaml", "no_md.yaml"])):
+        result = snakemake(wd, "-n", *extra)
+        assert result.returncode == 0, (result.stdout + result.stderr)[-3000:]
+        jobs[name] = {line.split()[0] for line in result.stdout.splitlines() if line[:1].isalpha()}
+    md = {"lammps_input", "md", "md_state", "figure_md_state"}
+    assert md | {"claims"} <= jobs["default"]
+    assert "claims" in jobs["no md"] and not md & jobs["no md"]
+
+
+@pytest.mark.workflow
 def test_mistyped_key_is_rejected(tmp_path):
     wd = copy_workflow(tmp_path)
     (wd / "bad.yaml").write_text("simulate:\n  n_particle: 500\n")

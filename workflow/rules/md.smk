@@ -158,42 +158,46 @@ rule md_state:
         "../scripts/md_state.py"
 
 
-# Fig. 10: per potential the state diagram of the first seed (the replica its snapshots come from),
-# with the points whose label differs in another replica marked and the S(q) peak as the mean
-# over the replicas
-rule figure_md_state:
-    input:
-        states=expand(
-            "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
-        ),
-        snapshots=expand(
-            "results/md/{key}/seed{seed}/{run}.nc",
-            key=MD_KEYS,
-            seed=MD_SEEDS[0],
-            run=MD_SNAPSHOTS,
-        ),
-    output:
-        report(
-            figure("fig10_md_state"),
-            caption="../report/fig10_md_state.rst",
-            category="Force-space MD",
-        ),
-    log:
-        "results/logs/figures/fig10_md_state.log",
-    conda:
-        "../../envs/forcespace.yaml"
-    threads: 1
-    resources:
-        mem_mb=2000,
-        runtime=10,
-    params:
-        n_seeds=len(MD_SEEDS),
-        n_snapshots=len(MD_SNAPSHOTS),
-    script:
-        "../scripts/figure_md_state.py"
-
-
 TARGETS.extend(
     f"results/md/{key}/seed{seed}/state.nc" for key in MD_KEYS for seed in MD_SEEDS
 )
-TARGETS.extend(figure("fig10_md_state"))
+
+
+# no MD seeds (md.seeds: []): no MD runs and no Fig. 10
+if MD_SEEDS:
+
+    # Fig. 10: per potential the state diagram of the first seed (the replica its snapshots come from),
+    # with the points whose label differs in another replica marked and the S(q) peak as the mean
+    # over the replicas
+    rule figure_md_state:
+        input:
+            states=expand(
+                "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
+            ),
+            snapshots=expand(
+                "results/md/{key}/seed{seed}/{run}.nc",
+                key=MD_KEYS,
+                seed=MD_SEEDS[0],
+                run=MD_SNAPSHOTS,
+            ),
+        output:
+            report(
+                figure("fig10_md_state"),
+                caption="../report/fig10_md_state.rst",
+                category="Force-space MD",
+            ),
+        log:
+            "results/logs/figures/fig10_md_state.log",
+        conda:
+            "../../envs/forcespace.yaml"
+        threads: 1
+        resources:
+            mem_mb=2000,
+            runtime=10,
+        params:
+            n_seeds=len(MD_SEEDS),
+            n_snapshots=len(MD_SNAPSHOTS),
+        script:
+            "../scripts/figure_md_state.py"
+
+    TARGETS.extend(figure("fig10_md_state"))

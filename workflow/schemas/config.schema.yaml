@@ -454,9 +454,11 @@ properties:
           (results/md/{key}/seed{s}/, one state.nc per seed). Claim (g) takes its error between the
           replicas, so it needs two or more; Fig. 10 draws the first seed and marks the points whose
           label differs between seeds. Seeds must differ by 2 or more (the velocities of s and the
-          positions of s + 1 would share LAMMPS's random stream).
+          positions of s + 1 would share LAMMPS's random stream). An empty list runs no MD and no
+          Fig. 10, and claim (g) lacks its input: for a study's further simulation seeds, whose MD
+          the first seed's run holds (sweeps/paper_study.py).
         type: array
-        minItems: 1
+        minItems: 0
         uniqueItems: true
         items: {type: integer, minimum: 1}
         default: [1]
