@@ -1,0 +1,185 @@
+"""The paper-size study of issue 22: sweeps/paper.yaml once per seed, each seed in a worktree.
+
+    python sweeps/paper_study.py --root /work/study22 --seeds 1 [--commit HEAD] [--cores 2]
+    python sweeps/paper_study.py --root /work/study22 --progress docs/reproduction/paper/progress.md
+
+The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
+sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one commit outside the
+checkout. The first seed given to a new root runs the MD too; a further seed has `md.seeds: []`
+(the MD's seed replicas are the first seed's; docs/claims.md "Seeds" combines the claims). Every
+run checkpoints (simulate.checkpoint_minutes), so the same command after a stop resumes where it
+stopped: finished runs are kept, stopped ones continue from their checkpoints. `--target` is what
+Snakemake builds (default: everything, the claims and figures included). `--progress` reads what
+the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
+runs nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+import yaml
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from finite_size import job_cpu, rate_spread  # noqa: E402
+
+from forcespace.rheology.flowcurve import build_flowcurve_dataset  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER = ROOT / "sweeps" / "paper.yaml"
+
+
+def layer(seed: int, md: bool) -> dict:
+    """A seed's config layer over sweeps/paper.yaml."""
+    out: dict = {"simulate": {"seed": int(seed)}}
+    if not md:
+        out["md"] = {"seeds": []}
+    return out
+
+
+def run_seed(root: Path, commit: str, seed: int, cores: int, targets: list[str], dry_run=False) -> int:
+    tree = root / f"seed{seed}"
+    if not tree.exists():
+        first = not any(root.glob("seed*/seed.yaml"))
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit], check=True)
+        (tree / ".venv").symlink_to(ROOT / ".venv")
+        (tree / "seed.yaml").write_text(yaml.safe_dump(layer(seed, md=first), sort_keys=False))
+    cmd = [
+        str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--configfile",
+        "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
+    ] + (["-n"] if dry_run else [])  # fmt: skip
+    with open(tree / "study.log", "a") as log:
+        print(f"seed {seed}: {' '.join(cmd)} (in {tree})", flush=True)
+        return subprocess.run(cmd, cwd=tree, stdout=log, stderr=subprocess.STDOUT).returncode
+
+
+def runs(tree: Path) -> list[dict]:
+    """Every state point of the seed's grid: finished (flowing or jammed), running (its checkpoint's
+    strain) or pending."""
+    cfg = yaml.safe_load(PAPER.read_text())["simulate"]
+    transient = float(cfg["transient_strain"])
+    out = []
+    for phi in cfg["phi"]:
+        for sigma in cfg["sigma"]:
+            key = f"phi{phi:g}_sigma{sigma:g}"
+            sim = tree / "results" / "sim" / f"{key}.nc"
+            ckpt = tree / "results" / "checkpoints" / f"{key}.ckpt.nc"
+            row = dict(phi=phi, sigma=sigma, state="pending")
+            if sim.exists():
+                with xr.open_dataset(sim) as ds:
+                    a = ds.attrs
+                    row |= dict(
+                        state="jammed" if int(a["jammed"]) else "flowing", end=float(a["final_strain"]),
+                        kn=float(a["kn"]), seed=int(a["seed"]),
+                        overlap=float(a.get("production_max_overlap", np.nan))
+                        / float(a.get("model_overlap_target", np.nan)),
+                    )  # fmt: skip
+                row["cpu"] = job_cpu(tree / "results" / "benchmarks" / "simulate" / f"{key}.tsv")
+                if row["state"] == "flowing":
+                    fc = build_flowcurve_dataset([sim], transient)
+                    row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
+                    row["rate_std_mean"] = rate_spread(sim, transient)
+            elif ckpt.exists():
+                with xr.open_dataset(ckpt) as ds:
+                    row |= dict(state="running", end=float(ds.attrs.get("ckpt_strain", np.nan)))
+            out.append(row)
+    return out
+
+
+def _cell(row: dict) -> str:
+    if row["state"] == "pending":
+        return "pending"
+    if row["state"] == "running":
+        return f"running (strain {row['end']:.2f})"
+    if row["state"] == "jammed":
+        return f"jammed at {row['end']:.2f}"
+    return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g}"
+
+
+def progress(root: Path, out: Path) -> None:
+    """Per seed and state point: eta_r ± its block error (flowing), the strain where it jammed, or
+    how far it is; the cost of the finished runs; and the flow curves so far (PNG beside `out`)."""
+    import matplotlib.pyplot as plt
+
+    trees = sorted(p for p in root.iterdir() if (p / "seed.yaml").exists())
+    seeds = {t.name: runs(t) for t in trees}
+    cfg = yaml.safe_load(PAPER.read_text())["simulate"]
+    lines = [
+        "# The paper-size study (issue 22, sweeps/paper.yaml): what has run so far",
+        "",
+        f"Written by `python sweeps/paper_study.py --root {root} --progress {out}`. "
+        "eta_r ± its block error over the production strain, per seed (the study's worktrees under "
+        f"`{root}`, their commits: " + ", ".join(f"{t.name} {_commit(t)}" for t in trees) + ").",
+        "",
+        "| phi | sigma/sigma0 | " + " | ".join(seeds) + " |",
+        "|---|---|" + "---|" * len(seeds),
+    ]
+    for k, (phi, sigma) in enumerate((p, s) for p in cfg["phi"] for s in cfg["sigma"]):
+        lines.append(f"| {phi:g} | {sigma:g} | " + " | ".join(_cell(rs[k]) for rs in seeds.values()) + " |")
+    lines += [
+        "",
+        "| seed | finished | jammed | running | pending | strain run | CPU h |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, rs in seeds.items():
+        done = [r for r in rs if r["state"] in ("flowing", "jammed")]
+        count = {s: sum(r["state"] == s for r in rs) for s in ("jammed", "running", "pending")}
+        strain = sum(r["end"] for r in done)
+        cpu = sum(r["cpu"] for r in done if np.isfinite(r["cpu"])) / 3600
+        lines.append(
+            f"| {name} | {len(done)} | {count['jammed']} | {count['running']} | {count['pending']} "
+            f"| {strain:.1f} | {cpu:.2f} |"
+        )
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text("\n".join(lines) + "\n")
+    fig, ax = plt.subplots(figsize=(5, 3.8))
+    for phi in cfg["phi"]:
+        for marker, (name, rs) in zip("os^", seeds.items(), strict=False):
+            pts = [r for r in rs if r["phi"] == phi and r["state"] == "flowing"]
+            if pts:
+                sig, eta = [r["sigma"] for r in pts], [r["eta_r"] for r in pts]
+                err = [r["eta_r_err"] for r in pts]
+                ax.errorbar(sig, eta, yerr=err, fmt=marker + "-", capsize=2, label=f"phi {phi:g}, {name}")
+    ax.set(xscale="log", yscale="log", xlabel="sigma/sigma0", ylabel="eta_r (flowing runs)")
+    ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out.with_suffix(".png"), dpi=120)
+    print(f"wrote {out} and {out.with_suffix('.png')}")
+
+
+def _commit(tree: Path) -> str:
+    return subprocess.run(
+        ["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
+    ).stdout.strip()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--root", type=Path, required=True, help="folder of the seeds' worktrees (outside the checkout)"
+    )
+    ap.add_argument(
+        "--seeds", type=int, nargs="+", default=[], help="simulation seeds to run, one after the other"
+    )
+    ap.add_argument("--commit", default="HEAD", help="the commit a new seed's worktree checks out")
+    ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
+    ap.add_argument("--dry-run", action="store_true")
+    ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
+    args = ap.parse_args(argv)
+    args.root.mkdir(parents=True, exist_ok=True)
+    status = 0
+    for seed in args.seeds:
+        status |= run_seed(args.root, args.commit, seed, args.cores, args.target, args.dry_run)
+    if args.progress:
+        progress(args.root, args.progress)
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
