@@ -132,3 +132,17 @@ def test_claims_seeds_command_writes_the_seed_columns(tmp_path):
     text = md.read_text()
     assert "| seed 1 | seed 2 | over the seeds |" in text
     assert "| a1 | > 0.1 | 0.5 ± 0.05 (reproduced) | 0.52 ± 0.05 (reproduced) |" in text
+
+
+def test_compare_puts_studies_side_by_side_without_combining(tmp_path):
+    """--compare: an effect at N = 2000 (0.5) and none at N = 500 (0.0) stay two columns, each with
+    its own verdict, and no combined column appears; --out is then not needed."""
+    state = {"sigma=2": (0.5, 0.05)}
+    paths = _files(tmp_path, [_rows((0.0, 0.02), state), _rows((0.5, 0.05), state)])
+    md = tmp_path / "n500_n2000.md"
+    args = ["claims-seeds", "--compare", "--claims", *map(str, paths), "--labels", "N = 500", "N = 2000"]
+    assert main([*args, "--markdown", str(md)]) == 0
+    text = md.read_text()
+    assert "| a1 | > 0.1 | 0 ± 0.02 (not reproduced) | 0.5 ± 0.05 (reproduced) |" in text
+    assert "over the seeds" not in text
+    assert main(["claims-seeds", "--claims", str(paths[0]), "--markdown", str(md)]) == 2  # no --out

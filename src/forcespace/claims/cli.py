@@ -66,17 +66,29 @@ def run_claims(args) -> int:
 def add_seeds_arguments(parser) -> None:
     parser.add_argument("--claims", nargs="+", required=True, help="claims.nc of each seed's study")
     parser.add_argument("--labels", nargs="*", default=None, help="a label per file (default: seed file k)")
-    parser.add_argument("--out", required=True, help="output claims.nc over the seeds")
+    parser.add_argument("--out", help="output claims.nc over the seeds (not with --compare)")
     parser.add_argument("--markdown", required=True, help="output claims.md over the seeds")
+    parser.add_argument(
+        "--compare", action="store_true", help="studies side by side (N = 500 and 2000, say), not combined"
+    )
 
 
 def run_claims_seeds(args) -> int:
     """Combine the claims.nc of several seeds of one study, part by part (docs/claims.md "Seeds").
 
     Each part's value is the mean over the seeds, its error the larger of the within-run error of
-    that mean and the standard error between the seeds, decided with the part's own test."""
-    from forcespace.claims.seeds import write_seeds
+    that mean and the standard error between the seeds, decided with the part's own test. With
+    --compare the files are studies put side by side, each judged on its own."""
+    from forcespace.claims.seeds import side_by_side, write_seeds
+    from forcespace.errors import UserError
+    from forcespace.io import check_writable, write_text
 
+    if args.compare:
+        write_text(side_by_side(args.claims, args.labels), check_writable(args.markdown))
+        print(f"claims-seeds: {len(args.claims)} studies side by side -> {args.markdown}")
+        return 0
+    if not args.out:
+        raise UserError("claims-seeds: --out is required unless --compare")
     nc, md = write_seeds(args.claims, args.out, args.markdown, args.labels)
     print(f"claims-seeds: {len(args.claims)} seed files -> {nc}, {md}")
     return 0

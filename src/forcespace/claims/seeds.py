@@ -243,3 +243,41 @@ def write_seeds(paths, out_nc, out_md, labels=None, history="forcespace claims-s
     write_dataset(ds, targets[0])
     write_text(markdown(combined, per_seed, labels, cfg, n_sigmas), targets[1])
     return targets
+
+
+def side_by_side(paths, labels=None) -> str:
+    """The claims of several studies (N = 500 and 2000, say) in one table, each part's value and
+    verdict per study, without combining them: which conclusions move with the study."""
+    _, per_file, attrs, labels = combine_seeds(paths, labels)
+    said = statements(settings_of(attrs))
+    tiers = [read_rows(p)[1] for p in paths]
+    out = [
+        "# Claims of the paper, study beside study",
+        "",
+        f"Statistics version {STATISTICS_VERSION}, the same thresholds in every study; each column is "
+        "one study's claims.nc, judged on its own.",
+        "",
+        *(
+            f"- **{lab}** ({t.get('tier', '')}): {t.get('statistics', '')}."
+            for lab, t in zip(labels, tiers, strict=True)
+        ),
+        "",
+        "| claim | statement | " + " | ".join(labels) + " |",
+        "|---|---|" + "---|" * len(labels),
+    ]
+    verdicts = [claim_verdicts(rows) for rows in per_file]
+    for c in verdicts[0]:
+        out.append(
+            f"| ({c}) | {_cell(said[c])} | "
+            + " | ".join(VERDICTS[v.get(c, NOT_RESOLVED)] for v in verdicts)
+            + " |"
+        )
+    out += ["", "| part | test | " + " | ".join(labels) + " |", "|---|---|" + "---|" * len(labels)]
+    for k, r in enumerate(per_file[0]):
+        cells = []
+        for rows in per_file:
+            x = rows[k]
+            cells.append(f"{format_value(x)} ({x.verdict_name}" + (f", {x.cause})" if x.cause else ")"))
+        out.append("| " + " | ".join(_cell(x) for x in (r.part, f"{r.test} {r.threshold:g}", *cells)) + " |")
+    out.append("")
+    return "\n".join(out)
