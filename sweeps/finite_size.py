@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import subprocess
 import sys
 from concurrent.futures import ThreadPoolExecutor
@@ -93,9 +94,11 @@ def run_group(root: Path, commit: str, name: str, g: dict, dry_run: bool = False
         str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", "1", "--configfile", "study.yaml",
         "--rerun-incomplete", "--keep-going", "results/rheology/flowcurve.nc",
     ] + (["-n"] if dry_run else [])  # fmt: skip
+    # the worktree's own package: the shared .venv's editable install points at the checkout
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
     with open(tree / "study.log", "a") as log:
-        print(f"{name}: {' '.join(cmd)} (in {tree})", flush=True)
-        return subprocess.run(cmd, cwd=tree, stdout=log, stderr=subprocess.STDOUT).returncode
+        print(f"{name}: {' '.join(cmd)} (in {tree}, PYTHONPATH {tree / 'src'})", flush=True)
+        return subprocess.run(cmd, cwd=tree, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
 
 
 def rate_spread(sim: Path, transient: float) -> float:

@@ -17,6 +17,7 @@ runs nothing.
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -53,9 +54,11 @@ def run_seed(root: Path, commit: str, seed: int, cores: int, targets: list[str],
         str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--configfile",
         "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
     ] + (["-n"] if dry_run else [])  # fmt: skip
+    # the worktree's own package: the shared .venv's editable install points at the checkout
+    env = dict(os.environ, PYTHONPATH=str(tree / "src"))
     with open(tree / "study.log", "a") as log:
-        print(f"seed {seed}: {' '.join(cmd)} (in {tree})", flush=True)
-        return subprocess.run(cmd, cwd=tree, stdout=log, stderr=subprocess.STDOUT).returncode
+        print(f"seed {seed}: {' '.join(cmd)} (in {tree}, PYTHONPATH {tree / 'src'})", flush=True)
+        return subprocess.run(cmd, cwd=tree, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
 
 
 def runs(tree: Path) -> list[dict]:
