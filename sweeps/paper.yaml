@@ -32,11 +32,14 @@ md:
     - {phi: 0.8, sigma: 2}
     - {phi: 0.76, sigma: 2}
   # three replicas for the error of claim (g) between seeds (from two it is uncertain by 71 %, from
-  # three by 50 %), seeds 2 apart (the schema); scaled from the default grid's runs (0.09-0.9 ms per
-  # step at N = 1000-4000), about 4 CPU hours per potential and seed, 23 for the three, the longest
-  # run (N = 8000, T* = 0.2) about 15 min
+  # three by 50 %), seeds 2 apart (the schema). Cut (issue 22): densities 0.1, 0.2 and 0.4 (N 1000,
+  # 2000, 4000) of the paper's 0.1-0.8. Measured at these settings (T* = 0.25, the longest anneal;
+  # shared 2-core AMD EPYC, load 6-7): N = 2000 116 CPU s, N = 4000 370; so about 1.15 CPU-hours per
+  # potential and seed over the 9 temperatures, 7 for the 6 (potential, seed) pairs, slow-anneal
+  # checks included. The paper's six densities (N 3000, 6000 and 8000 too, extrapolated from those
+  # two at about N^1.7) would cost about 35.
   seeds: [1, 3, 5]
-  n_particles: [1000, 2000, 3000, 4000, 6000, 8000]
+  n_particles: [1000, 2000, 4000]
   temperatures: [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
   anneal_rate: 0.002
   production_steps: 100000
