@@ -110,21 +110,13 @@ def combine_part(seed_rows: list[Row], n_sigmas: float) -> tuple[Row, list[tuple
     )
     if first.test == ">=":  # a count: the verdicts of the seeds that have it combine as parts do
         have = [r for r in seed_rows if r.cause != INPUT_MISSING] or seed_rows
+        best = have[0]
+        row.value, row.lower, row.upper, row.error = best.value, best.lower, best.upper, best.error
         row.verdict = combine(r.verdict for r in have)
-        row.value, row.lower, row.upper, row.error = (
-            have[0].value,
-            have[0].lower,
-            have[0].upper,
-            have[0].error,
-        )
-        row.cause = (
-            (ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else "")
-            if have[0].cause != INPUT_MISSING
-            else INPUT_MISSING
-        )
-        row.note = f"a count, decided per seed ({len(have)} of {len(seed_rows)} have it): " + "; ".join(
-            f"{format_value(r)} ({r.verdict_name})" for r in have
-        )
+        undecided = ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else ""
+        row.cause = INPUT_MISSING if best.cause == INPUT_MISSING else undecided
+        listing = "; ".join(f"{format_value(r)} ({r.verdict_name})" for r in have)
+        row.note = f"a count, decided per seed ({len(have)} of {len(seed_rows)} have it): {listing}"
         return row, []
     labels = list(dict.fromkeys(lab for r in seed_rows for lab, _, _ in r.components))
     stats = []
