@@ -11,7 +11,8 @@ run checkpoints (simulate.checkpoint_minutes), so the same command after a stop 
 stopped: finished runs are kept, stopped ones continue from their checkpoints. `--target` is what
 Snakemake builds (default: everything, the claims and figures included). `--progress` reads what
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
-runs nothing.
+runs nothing. `--n-particles 500` runs the same protocol at N = 500 (worktree ROOT/n500_seedK, no
+MD), the comparison of issue 22 item 3.
 """
 
 from __future__ import annotations
@@ -35,21 +36,26 @@ ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "sweeps" / "paper.yaml"
 
 
-def layer(seed: int, md: bool) -> dict:
-    """A seed's config layer over sweeps/paper.yaml."""
+def layer(seed: int, md: bool, n_particles: int | None = None) -> dict:
+    """A seed's config layer over sweeps/paper.yaml (and another N, for the N = 500 comparison)."""
     out: dict = {"simulate": {"seed": int(seed)}}
+    if n_particles is not None:
+        out["simulate"]["n_particles"] = int(n_particles)
     if not md:
         out["md"] = {"seeds": []}
     return out
 
 
-def run_seed(root: Path, commit: str, seed: int, cores: int, targets: list[str], dry_run=False) -> int:
-    tree = root / f"seed{seed}"
+def run_seed(
+    root: Path, commit: str, seed: int, cores: int, targets: list[str], n=None, dry_run=False
+) -> int:
+    tree = root / (f"n{n}_seed{seed}" if n else f"seed{seed}")
     if not tree.exists():
-        first = not any(root.glob("seed*/seed.yaml"))
+        # the MD and its replicas run once: in the first seed at the paper's N
+        first = n is None and not any(root.glob("seed*/seed.yaml"))
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit], check=True)
         (tree / ".venv").symlink_to(ROOT / ".venv")
-        (tree / "seed.yaml").write_text(yaml.safe_dump(layer(seed, md=first), sort_keys=False))
+        (tree / "seed.yaml").write_text(yaml.safe_dump(layer(seed, md=first, n_particles=n), sort_keys=False))
     cmd = [
         str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--configfile",
         "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
@@ -109,7 +115,9 @@ def progress(root: Path, out: Path) -> None:
     how far it is; the cost of the finished runs; and the flow curves so far (PNG beside `out`)."""
     import matplotlib.pyplot as plt
 
-    trees = sorted(p for p in root.iterdir() if (p / "seed.yaml").exists())
+    trees = sorted(
+        (p for p in root.iterdir() if (p / "seed.yaml").exists()), key=lambda p: (p.name[0] == "n", p.name)
+    )
     seeds = {t.name: runs(t) for t in trees}
     cfg = yaml.safe_load(PAPER.read_text())["simulate"]
     lines = [
@@ -171,6 +179,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--commit", default="HEAD", help="the commit a new seed's worktree checks out")
     ap.add_argument("--cores", type=int, default=2)
+    ap.add_argument("--n-particles", type=int, help="another N than the paper's (worktree nN_seedK, no MD)")
     ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
@@ -178,7 +187,9 @@ def main(argv=None) -> int:
     args.root.mkdir(parents=True, exist_ok=True)
     status = 0
     for seed in args.seeds:
-        status |= run_seed(args.root, args.commit, seed, args.cores, args.target, args.dry_run)
+        status |= run_seed(
+            args.root, args.commit, seed, args.cores, args.target, args.n_particles, args.dry_run
+        )
     if args.progress:
         progress(args.root, args.progress)
     return status
