@@ -11,8 +11,9 @@ run checkpoints (simulate.checkpoint_minutes), so the same command after a stop 
 stopped: finished runs are kept, stopped ones continue from their checkpoints. `--target` is what
 Snakemake builds (default: everything, the claims and figures included). `--progress` reads what
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
-runs nothing. `--n-particles 500` runs the same protocol at N = 500 (worktree ROOT/n500_seedK, no
-MD), the comparison of issue 22 item 3.
+runs nothing; `--record DIR` writes the record of the finished study (claims over the seeds, the
+N = 500 comparison, figures). `--n-particles 500` runs the same protocol at N = 500 (worktree
+ROOT/n500_seedK, no MD), the comparison of issue 22 item 3.
 """
 
 from __future__ import annotations
@@ -157,10 +158,42 @@ def progress(root: Path, out: Path) -> None:
                 err = [r["eta_r_err"] for r in pts]
                 ax.errorbar(sig, eta, yerr=err, fmt=marker + "-", capsize=2, label=f"phi {phi:g}, {name}")
     ax.set(xscale="log", yscale="log", xlabel="sigma/sigma0", ylabel="eta_r (flowing runs)")
-    ax.legend(fontsize=6, ncol=2)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
     fig.savefig(out.with_suffix(".png"), dpi=120)
     print(f"wrote {out} and {out.with_suffix('.png')}")
+
+
+def record(root: Path, out: Path) -> None:
+    """The record of a finished study in `out`: the claims over the seeds at the paper's N
+    (claims_seeds.md), the N = 500 study beside them (claims_n500_n2000.md), each seed's claims.md,
+    the first seed's figures (PNG), and the progress table with the cost. The combined claims.nc
+    stays in `root` (netCDF is not committed)."""
+    import shutil
+
+    from forcespace.claims.seeds import side_by_side, write_seeds
+
+    seeds = sorted(t for t in root.glob("seed*") if (t / "results" / "claims.nc").exists())
+    if not seeds:
+        raise SystemExit(f"{root}: no seed*/results/claims.nc yet; the study has not finished")
+    out.mkdir(parents=True, exist_ok=True)
+    labels = [f"seed {t.name.removeprefix('seed')}" for t in seeds]
+    combined = root / "claims_seeds.nc"
+    write_seeds([t / "results" / "claims.nc" for t in seeds], combined, out / "claims_seeds.md", labels)
+    for t in seeds:
+        shutil.copy2(t / "results" / "claims.md", out / f"claims_{t.name}.md")
+    small = sorted(t for t in root.glob("n*_seed*") if (t / "results" / "claims.nc").exists())
+    if small:
+        files = [t / "results" / "claims.nc" for t in small] + [combined]
+        names = [f"N = {t.name.split('_')[0][1:]} ({t.name.split('_')[1]})" for t in small]
+        text = side_by_side(files, [*names, f"N = 2000 ({len(seeds)} seeds)"])
+        (out / "claims_n500_n2000.md").write_text(text)
+    (out / "figures").mkdir(exist_ok=True)
+    for png in sorted((seeds[0] / "results" / "figures").glob("*.png")):
+        shutil.copy2(png, out / "figures" / png.name)
+    progress(root, out / "progress.md")
+    print(f"record of {root} written to {out}")
 
 
 def _commit(tree: Path) -> str:
@@ -183,6 +216,7 @@ def main(argv=None) -> int:
     ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
+    ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
     args.root.mkdir(parents=True, exist_ok=True)
     status = 0
@@ -192,6 +226,8 @@ def main(argv=None) -> int:
         )
     if args.progress:
         progress(args.root, args.progress)
+    if args.record:
+        record(args.root, args.record)
     return status
 
 

@@ -40,3 +40,32 @@ def test_progress_of_a_worktree_names_every_state_point(tmp_path):
     (row,) = [r for r in ps.runs(tmp_path) if (r["phi"], r["sigma"]) == (0.8, 5)]
     assert row["state"] == "running" and row["end"] == 2.5
     assert ps._cell(row) == "running (strain 2.50)"
+
+
+def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
+    """A finished study (claims.nc in seed1, seed2 and n500_seed1): the record holds the claims over
+    the two seeds, the N = 500 study beside them, each seed's claims.md and seed 1's figures."""
+    from forcespace.claims import verdict as vd
+    from forcespace.claims.report import write_all
+    from forcespace.claims.settings import Settings
+
+    ps = _driver()
+    cfg = Settings()
+    for name, value in (("seed1", 0.5), ("seed2", 0.52), ("n500_seed1", 0.0)):
+        results = tmp_path / name / "results"
+        (results / "figures").mkdir(parents=True)
+        (tmp_path / name / "seed.yaml").write_text("simulate: {seed: 1}\n")
+        row = vd.tested(vd.Row("a", "a1", "s", "stat", "1", ">", 0.1), value, 0.05, cfg.n_sigmas)
+        write_all([row], cfg, {}, results / "claims.nc", results / "claims.md")
+    (tmp_path / "seed1" / "results" / "figures" / "fig01_flow_curve.png").write_bytes(b"png")
+    out = tmp_path / "record"
+    ps.record(tmp_path, out)
+    assert (
+        "| a1 | > 0.1 | 0.5 ± 0.05 (reproduced) | 0.52 ± 0.05 (reproduced) |"
+        in (out / "claims_seeds.md").read_text()
+    )
+    beside = (out / "claims_n500_n2000.md").read_text()
+    assert "| part | test | N = 500 (seed1) | N = 2000 (2 seeds) |" in beside
+    assert "| a1 | > 0.1 | 0 ± 0.05 (not resolved, error too large) | 0.51 ± 0.035 (reproduced) |" in beside
+    assert (out / "claims_seed2.md").exists() and (out / "figures" / "fig01_flow_curve.png").exists()
+    assert (out / "progress.md").exists() and (tmp_path / "claims_seeds.nc").exists()
