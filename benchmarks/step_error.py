@@ -365,7 +365,7 @@ def main(argv=None) -> int:
         for n in sizes:
             if "local" in args.only:
                 local_tables(case, n, mode)
-            if "bias" in args.only and n == 500:
+            if "bias" in args.only and (n == 500 or args.n):  # N = 2000 only when asked
                 bias_table(case, n, mode, args.jobs)
     return 0
 
