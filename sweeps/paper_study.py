@@ -165,10 +165,55 @@ def progress(root: Path, out: Path) -> None:
     print(f"wrote {out} and {out.with_suffix('.png')}")
 
 
+#: the paper's figures: (our figure's file stem or None, what the paper's caption shows)
+PAPER_FIGURES = {
+    1: ("fig01_flow_curve", "eta_r against sigma/sigma0 for several phi; Wyart-Cates lines, sigma* = 0.78"),
+    2: (
+        "fig02_state_diagram",
+        "the (sigma, phi) flow-state diagram: d gammadot / d sigma = 0, the jamming line",
+    ),
+    3: ("fig03_shear_rate_pdf", "PDFs of the scaled shear rate at phi 0.77 and 0.80, sigma 0.5-100"),
+    4: ("fig04_force_tiling", "a snapshot of 2000 disks with force chains and its force tiling"),
+    5: (None, "the DBSCAN method, a schematic (nothing to reproduce)"),
+    6: ("fig06_clusters_real", "N_c(s) of the grain centres at phi 0.76 and 0.80, several sigma"),
+    7: (
+        "fig07_clusters_force",
+        "N*_c(s*) of the tiling vertices and its derivative: a hump at 0.80 in the DST range",
+    ),
+    8: (
+        "fig08_coarse_graining",
+        "coarse-grained force-space snapshots and g*(h), the short-range peak cut at 1.1",
+    ),
+    9: (
+        "fig09_potential",
+        "V*(h) = -ln g*(h) with the LJ + Gaussian fit; the shoulder at h = 2 depends on phi",
+    ),
+    10: (
+        "fig10_md_state",
+        "MD state diagrams of the 0.80 and 0.76 potentials: clustering sets in at different T",
+    ),
+    11: ("fig11_fourier", "Fourier transforms of V*; the q^2 coefficient drops with sigma at 0.80"),
+}
+
+
+def figures_page(out: Path, comparisons: Path) -> None:
+    """figures.md: each paper figure, what its caption shows, ours, and the one-line comparison the
+    record's author wrote in `comparisons` (YAML, figure number -> text) after looking at both."""
+    said = yaml.safe_load(comparisons.read_text()) if comparisons.exists() else {}
+    lines = ["| paper | the paper's caption shows | ours | comparison |", "|---|---|---|---|"]
+    for k, (stem, shows) in PAPER_FIGURES.items():
+        ours = (
+            f"![Fig. {k}](figures/{stem}.png)" if stem and (out / "figures" / f"{stem}.png").exists() else "-"
+        )
+        lines.append(f"| Fig. {k} | {shows} | {ours} | {said.get(k, '(not compared yet)')} |")
+    (out / "figures.md").write_text("# The paper's figures beside ours\n\n" + "\n".join(lines) + "\n")
+
+
 def record(root: Path, out: Path) -> None:
     """The record of a finished study in `out`: the claims over the seeds at the paper's N
     (claims_seeds.md), the N = 500 study beside them (claims_n500_n2000.md), each seed's claims.md,
-    the first seed's figures (PNG), and the progress table with the cost. The combined claims.nc
+    the first seed's figures (PNG) with figures.md beside the paper's, and the progress table with
+    the cost. The combined claims.nc
     stays in `root` (netCDF is not committed)."""
     import shutil
 
@@ -193,6 +238,7 @@ def record(root: Path, out: Path) -> None:
     for png in sorted((seeds[0] / "results" / "figures").glob("*.png")):
         shutil.copy2(png, out / "figures" / png.name)
     progress(root, out / "progress.md")
+    figures_page(out, out / "comparisons.yaml")
     print(f"record of {root} written to {out}")
 
 

@@ -59,7 +59,17 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
         write_all([row], cfg, {}, results / "claims.nc", results / "claims.md")
     (tmp_path / "seed1" / "results" / "figures" / "fig01_flow_curve.png").write_bytes(b"png")
     out = tmp_path / "record"
+    out.mkdir()
+    (out / "comparisons.yaml").write_text("1: thickening steepens with phi, as in the paper\n")
     ps.record(tmp_path, out)
+    figures = (out / "figures.md").read_text()
+    assert (
+        "| Fig. 1 | eta_r against" in figures and "thickening steepens with phi, as in the paper |" in figures
+    )
+    assert (
+        "| Fig. 5 | the DBSCAN method, a schematic (nothing to reproduce) | - | (not compared yet) |"
+        in figures
+    )
     assert (
         "| a1 | > 0.1 | 0.5 ± 0.05 (reproduced) | 0.52 ± 0.05 (reproduced) |"
         in (out / "claims_seeds.md").read_text()
