@@ -158,7 +158,7 @@ def test_a_pressed_pair_steps_as_its_normal_spring_rule_predicts(normal):
     assert state["strain"] == pytest.approx(0.0, abs=1e-14)
     delta1 = 2.0 - (state["pos"][1, 0] - state["pos"][0, 0])
     push = kn * delta0 + repulsive_magnitude(-delta0, 1.0, 1.0, model.repulsion_length, True)
-    theta = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}[normal]
+    theta = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}[normal]  # stated here, not imported
     assert delta1 == pytest.approx(delta0 - dt * push * m / (1 + theta * dt * kn * m), rel=1e-9)
     if normal == "implicit":
         assert 0 < delta1 < delta0

@@ -45,16 +45,13 @@ from numba import njit
 
 from forcespace.simulate.contacts import tangential_rate
 from forcespace.simulate.geometry import neighbour_pairs, wrap_positions
-from forcespace.simulate.params import IntegratorParameters, ModelParameters, kn_of
+from forcespace.simulate.params import NORMAL_WEIGHT, IntegratorParameters, ModelParameters, kn_of
 from forcespace.simulate.resistance import Pattern, assemble, coefficient_table
 from forcespace.simulate.solver import Solver
 from forcespace.simulate.stress import stress_parts
 
 #: methods whose tangential springs are implicit (backward Euler over the step)
 IMPLICIT = ("implicit", "ab2")
-
-#: weight of the end of the step in the normal spring force (0 explicit, 1 backward Euler)
-NORMAL_WEIGHT = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}
 
 PHASES = ("neighbour", "assembly", "factorization", "solve", "stress", "contacts", "output")
 

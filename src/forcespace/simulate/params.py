@@ -56,7 +56,10 @@ def _check_config_keys(obj, where: str | None) -> None:
 #: the contact stiffness rules, the schema's enum of simulate.contact_stiffness
 STIFFNESS_RULES = tuple(schema.spec("simulate.contact_stiffness")["enum"])
 METHODS = tuple(schema.spec("simulate.method")["enum"])
-NORMAL_SPRINGS = ("explicit", "implicit", "trapezoidal")
+#: the normal spring rules and the weight of the step's end in their force (0 explicit, 1 backward
+#: Euler, 1/2 trapezoidal)
+NORMAL_WEIGHT = {"explicit": 0.0, "implicit": 1.0, "trapezoidal": 0.5}
+NORMAL_SPRINGS = tuple(NORMAL_WEIGHT)
 
 
 @dataclass

@@ -109,7 +109,7 @@ def assemble(
     Coulomb limit within the step) have no tangential stiffness: their force is +-mu F_n; a
     sliding contact flagged 2 (its slip reverses) sticks with the spring at the limit. With
     `normal_weight` theta > 0 the normal springs are implicit too: their force over the step is
-    F_n + theta dt kn abar dF_n/dt / (kn abar) (1: backward Euler, 0.5: trapezoidal).
+    F_n - theta dt kn abar dh/dt (1: backward Euler, 0.5: trapezoidal).
 
     The one-body drag comes first (`_add_drag`), then per pair within the lubrication cutoff, in
     this order: the lubrication blocks (`lub.pair_blocks`, `_add_pair_blocks`) and strain forces
