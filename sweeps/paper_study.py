@@ -1,6 +1,7 @@
 """The paper-size study of issue 22: sweeps/paper.yaml once per seed, each seed in a worktree.
 
-    python sweeps/paper_study.py --root /work/study22 --seeds 1 [--commit HEAD] [--cores 2]
+    python sweeps/paper_study.py --root /work/study22 --seeds 1 [--commit HEAD] [--cores 2] \
+        [--layer sweeps/paper_session.yaml]
     python sweeps/paper_study.py --root /work/study22 --progress docs/reproduction/paper/progress.md
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
@@ -8,7 +9,9 @@ sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one 
 checkout. The first seed given to a new root runs the MD too; a further seed has `md.seeds: []`
 (the MD's seed replicas are the first seed's; docs/claims.md "Seeds" combines the claims). Every
 run checkpoints (simulate.checkpoint_minutes), so the same command after a stop resumes where it
-stopped: finished runs are kept, stopped ones continue from their checkpoints. `--target` is what
+stopped: finished runs are kept, stopped ones continue from their checkpoints. `--layer` puts a cut
+of the grid (sweeps/paper_session.yaml: what one session carries) into a new seed's seed.yaml, so a
+resumed seed keeps it. `--target` is what
 Snakemake builds (default: everything, the claims and figures included). `--progress` reads what
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
 runs nothing; `--record DIR` writes the record of the finished study (claims over the seeds, the
@@ -37,18 +40,21 @@ ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "sweeps" / "paper.yaml"
 
 
-def layer(seed: int, md: bool, n_particles: int | None = None) -> dict:
-    """A seed's config layer over sweeps/paper.yaml (and another N, for the N = 500 comparison)."""
-    out: dict = {"simulate": {"seed": int(seed)}}
+def layer(seed: int, md: bool, n_particles: int | None = None, cut: dict | None = None) -> dict:
+    """A seed's config layer over sweeps/paper.yaml: a cut of the grid first (`cut`, e.g.
+    sweeps/paper_session.yaml), then the seed, another N (the N = 500 comparison) and no MD for a
+    further seed."""
+    out = {k: dict(v) for k, v in (cut or {}).items()}
+    out.setdefault("simulate", {})["seed"] = int(seed)
     if n_particles is not None:
         out["simulate"]["n_particles"] = int(n_particles)
     if not md:
-        out["md"] = {"seeds": []}
+        out.setdefault("md", {})["seeds"] = []
     return out
 
 
 def run_seed(
-    root: Path, commit: str, seed: int, cores: int, targets: list[str], n=None, dry_run=False
+    root: Path, commit: str, seed: int, cores: int, targets: list[str], n=None, dry_run=False, cut=None
 ) -> int:
     tree = root / (f"n{n}_seed{seed}" if n else f"seed{seed}")
     if not tree.exists():
@@ -56,7 +62,8 @@ def run_seed(
         first = n is None and not any(root.glob("seed*/seed.yaml"))
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(tree), commit], check=True)
         (tree / ".venv").symlink_to(ROOT / ".venv")
-        (tree / "seed.yaml").write_text(yaml.safe_dump(layer(seed, md=first, n_particles=n), sort_keys=False))
+        seed_layer = layer(seed, md=first, n_particles=n, cut=cut)
+        (tree / "seed.yaml").write_text(yaml.safe_dump(seed_layer, sort_keys=False))
     cmd = [
         str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--configfile",
         "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
@@ -259,16 +266,20 @@ def main(argv=None) -> int:
     ap.add_argument("--commit", default="HEAD", help="the commit a new seed's worktree checks out")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--n-particles", type=int, help="another N than the paper's (worktree nN_seedK, no MD)")
+    ap.add_argument(
+        "--layer", type=Path, help="a cut of sweeps/paper.yaml (YAML) that a new seed's seed.yaml carries"
+    )
     ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
     ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
     args.root.mkdir(parents=True, exist_ok=True)
+    cut = yaml.safe_load(args.layer.read_text()) if args.layer else None
     status = 0
     for seed in args.seeds:
         status |= run_seed(
-            args.root, args.commit, seed, args.cores, args.target, args.n_particles, args.dry_run
+            args.root, args.commit, seed, args.cores, args.target, args.n_particles, args.dry_run, cut
         )
     if args.progress:
         progress(args.root, args.progress)

@@ -25,6 +25,16 @@ def test_only_the_first_seed_at_the_papers_n_runs_the_md():
     assert ps.layer(1, md=False, n_particles=500)["simulate"] == {"seed": 1, "n_particles": 500}
 
 
+def test_a_cut_of_the_grid_is_carried_by_the_seed_layer_and_a_further_seed_still_runs_no_md():
+    ps = _driver()
+    cut = yaml.safe_load((ROOT / "sweeps" / "paper_session.yaml").read_text())
+    first, further = ps.layer(1, md=True, cut=cut), ps.layer(2, md=False, cut=cut)
+    assert first["simulate"] == {**cut["simulate"], "seed": 1}
+    assert first["md"] == cut["md"]
+    assert further["md"] == {**cut["md"], "seeds": []}
+    assert cut["md"]["seeds"] == [1, 3]  # the cut is not applied in place
+
+
 def test_progress_of_a_worktree_names_every_state_point(tmp_path):
     """An empty worktree has the paper grid pending; a checkpoint makes its state point running at
     the checkpoint's strain."""
