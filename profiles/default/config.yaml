@@ -8,3 +8,7 @@ keep-going: false
 default-resources:
   mem_mb: 2000
   runtime: 60
+# Snakemake's default, 100/1s, wakes the scheduler every second, and each wake stats the inputs of
+# every ready job: in the 621-job paper study (sweeps/paper.yaml) that took 42 % of one of the two
+# cores while jobs waited for cores. A finished job still wakes it at once.
+max-jobs-per-timespan: 1000/60s
