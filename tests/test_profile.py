@@ -15,6 +15,18 @@ def test_the_profile_is_where_snakemake_looks():
     assert (ROOT / "Snakefile").is_file()  # profiles/default/ is found beside it
 
 
+def test_the_scheduler_is_not_woken_every_second():
+    """Snakemake re-runs its job selection (a stat of every ready job's inputs) once per timespan of
+    max-jobs-per-timespan; at its 100/1s default that took 42 % of a core in the paper study."""
+    import yaml
+    from snakemake.settings.types import MaxJobsPerTimespan
+
+    profile = yaml.safe_load((ROOT / "profiles" / "default" / "config.yaml").read_text())
+    limit = MaxJobsPerTimespan.parse_choice(profile["max-jobs-per-timespan"])
+    assert limit.timespan >= 60
+    assert limit.max_jobs / limit.timespan >= 10  # no real limit on 2 cores: jobs last >= 1 s
+
+
 @pytest.mark.workflow
 def test_default_profile_is_applied(tmp_path):
     wd = copy_workflow(tmp_path)
