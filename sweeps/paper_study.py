@@ -75,10 +75,17 @@ def run_seed(
         return subprocess.run(cmd, cwd=tree, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
 
 
-def runs(tree: Path) -> list[dict]:
-    """Every state point of the seed's grid: finished (flowing or jammed), running (its checkpoint's
-    strain) or pending."""
+def grid(tree: Path) -> dict:
+    """The seed's simulate settings: sweeps/paper.yaml's, overridden by its seed.yaml (a cut)."""
     cfg = yaml.safe_load(PAPER.read_text())["simulate"]
+    own = tree / "seed.yaml"
+    return cfg | (yaml.safe_load(own.read_text()).get("simulate", {}) if own.exists() else {})
+
+
+def runs(tree: Path) -> list[dict]:
+    """Every state point of sweeps/paper.yaml's grid: finished (flowing or jammed), running (its
+    checkpoint's strain), pending, or cut (not in the seed's own grid)."""
+    cfg, own = yaml.safe_load(PAPER.read_text())["simulate"], grid(tree)
     transient = float(cfg["transient_strain"])
     out = []
     for phi in cfg["phi"]:
@@ -86,8 +93,11 @@ def runs(tree: Path) -> list[dict]:
             key = f"phi{phi:g}_sigma{sigma:g}"
             sim = tree / "results" / "sim" / f"{key}.nc"
             ckpt = tree / "results" / "checkpoints" / f"{key}.ckpt.nc"
-            row = dict(phi=phi, sigma=sigma, state="pending")
-            if sim.exists():
+            cut = phi not in own["phi"] or sigma not in own["sigma"]
+            row = dict(phi=phi, sigma=sigma, state="cut" if cut else "pending")
+            if cut:
+                pass
+            elif sim.exists():
                 with xr.open_dataset(sim) as ds:
                     a = ds.attrs
                     row |= dict(
@@ -109,8 +119,8 @@ def runs(tree: Path) -> list[dict]:
 
 
 def _cell(row: dict) -> str:
-    if row["state"] == "pending":
-        return "pending"
+    if row["state"] in ("pending", "cut"):
+        return {"pending": "pending", "cut": "not run (cut)"}[row["state"]]
     if row["state"] == "running":
         return f"running (strain {row['end']:.2f})"
     if row["state"] == "jammed":
@@ -142,17 +152,17 @@ def progress(root: Path, out: Path) -> None:
         lines.append(f"| {phi:g} | {sigma:g} | " + " | ".join(_cell(rs[k]) for rs in seeds.values()) + " |")
     lines += [
         "",
-        "| seed | finished | jammed | running | pending | strain run | CPU h |",
-        "|---|---|---|---|---|---|---|",
+        "| seed | finished | jammed | running | pending | not run (cut) | strain run | CPU h |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, rs in seeds.items():
         done = [r for r in rs if r["state"] in ("flowing", "jammed")]
-        count = {s: sum(r["state"] == s for r in rs) for s in ("jammed", "running", "pending")}
+        count = {s: sum(r["state"] == s for r in rs) for s in ("jammed", "running", "pending", "cut")}
         strain = sum(r["end"] for r in done)
         cpu = sum(r["cpu"] for r in done if np.isfinite(r["cpu"])) / 3600
         lines.append(
             f"| {name} | {len(done)} | {count['jammed']} | {count['running']} | {count['pending']} "
-            f"| {strain:.1f} | {cpu:.2f} |"
+            f"| {count['cut']} | {strain:.1f} | {cpu:.2f} |"
         )
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")

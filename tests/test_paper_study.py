@@ -52,6 +52,16 @@ def test_progress_of_a_worktree_names_every_state_point(tmp_path):
     assert ps._cell(row) == "running (strain 2.50)"
 
 
+def test_a_seed_whose_grid_is_cut_shows_the_cut_points_as_not_run(tmp_path):
+    ps = _driver()
+    (tmp_path / "seed.yaml").write_text("simulate: {seed: 2, sigma: [0.5, 1, 2, 5, 10]}\n")
+    rows = ps.runs(tmp_path)
+    cut = {(r["phi"], r["sigma"]) for r in rows if r["state"] == "cut"}
+    assert {s for _, s in cut} == {20, 50, 100} and len(cut) == 15
+    assert {r["state"] for r in rows if r["sigma"] <= 10} == {"pending"}
+    assert ps._cell(rows[-1]) == "not run (cut)"
+
+
 def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     """A finished study (claims.nc in seed1, seed2 and n500_seed1): the record holds the claims over
     the two seeds, the N = 500 study beside them, each seed's claims.md and seed 1's figures."""
