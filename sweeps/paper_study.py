@@ -255,8 +255,27 @@ def record(root: Path, out: Path) -> None:
     for png in sorted((seeds[0] / "results" / "figures").glob("*.png")):
         shutil.copy2(png, out / "figures" / png.name)
     progress(root, out / "progress.md")
+    cost_page(root, out / "cost.md")
     figures_page(out, out / "comparisons.yaml")
     print(f"record of {root} written to {out}")
+
+
+def cost_page(root: Path, out: Path) -> None:
+    """cost.md: jobs, wall and CPU seconds per rule and worktree, from Snakemake's benchmark files
+    (a job resumed from a checkpoint counts its last part only)."""
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from record_study import _costs
+
+    lines = ["# Cost of the study per rule (Snakemake benchmark files)", ""]
+    total = 0.0
+    for tree in sorted(p for p in root.iterdir() if (p / "seed.yaml").exists()):
+        table = _costs(tree / "results" / "benchmarks")
+        cpu = float(table["cpu_s"].sum()) if len(table) else 0.0
+        total += cpu
+        lines += [f"## {tree.name} (commit {_commit(tree)}): {cpu / 3600:.2f} CPU hours", ""]
+        lines += [table.to_markdown(index=False, floatfmt=".0f"), ""]
+    lines.append(f"Total: {total / 3600:.2f} CPU hours.")
+    out.write_text("\n".join(lines) + "\n")
 
 
 def _commit(tree: Path) -> str:

@@ -99,3 +99,5 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     assert "| a1 | > 0.1 | 0 ± 0.05 (not resolved, error too large) | 0.51 ± 0.035 (reproduced) |" in beside
     assert (out / "claims_seed2.md").exists() and (out / "figures" / "fig01_flow_curve.png").exists()
     assert (out / "progress.md").exists() and (tmp_path / "claims_seeds.nc").exists()
+    cost = (out / "cost.md").read_text()
+    assert all(f"## {name} " in cost for name in ("seed1", "seed2", "n500_seed1"))
