@@ -22,6 +22,7 @@ ROOT/n500_seedK, no MD), the comparison of issue 22 item 3.
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import subprocess
 import sys
@@ -256,8 +257,59 @@ def record(root: Path, out: Path) -> None:
         shutil.copy2(png, out / "figures" / png.name)
     progress(root, out / "progress.md")
     cost_page(root, out / "cost.md")
+    own = grid(seeds[0])
+    transient = float(own["transient_strain"])
+    done = [r for r in runs(seeds[0]) if r["state"] in ("flowing", "jammed") and np.isfinite(r["cpu"])]
+    cost = (
+        sum(r["cpu"] / r["end"] for r in done if r["state"] == "flowing"),
+        sum(r["cpu"] for r in done if r["state"] == "jammed"),
+    )
+    unresolved_page(combined, out / "unresolved.md", float(own["strain"]) - transient, transient, cost)
     figures_page(out, out / "comparisons.yaml")
     print(f"record of {root} written to {out}")
+
+
+def strain_factor(value: float, error: float, test: str, threshold: float, n_sigmas: float) -> float:
+    """By how much the production strain must grow for value +- n_sigmas * error to clear the
+    threshold, the value held and the error falling as strain^-1/2 (the block and seed errors of
+    benchmarks/claims_cost.md, p about 0.5): (error / needed error)^2; inf at the threshold."""
+    v = abs(value) if test.startswith("|x|") else value
+    gap = abs(v - threshold)
+    if not (math.isfinite(value) and math.isfinite(error)) or gap == 0:
+        return math.inf
+    return max(1.0, (n_sigmas * error / gap) ** 2)
+
+
+def unresolved_page(claims_nc: Path, out: Path, strain: float, transient: float, cost: tuple[float, float]):
+    """unresolved.md: each part left not resolved with an error too large, the production strain at
+    which its components would all be decided (strain_factor), and what one seed's grid would cost
+    there: `cost` = (CPU s per unit strain of its flowing runs, CPU s of its jammed runs)."""
+    from forcespace.claims.seeds import read_rows
+    from forcespace.claims.verdict import ERROR_TOO_LARGE, NOT_RESOLVED, decide, interval
+
+    rows, attrs = read_rows(claims_nc)
+    k = float(attrs["n_sigmas"])
+    lines = [
+        "| part | decisive value ± error | test | components still open | production strain to "
+        f"decide them (now {strain:g}) | CPU h per seed at that strain |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        if r.verdict != NOT_RESOLVED or r.cause != ERROR_TOO_LARGE:
+            continue
+        open_ = [
+            (lab, v, e) for lab, v, e in r.components
+            if decide(r.test, r.threshold, *interval(v, e, k)) == NOT_RESOLVED
+        ]  # fmt: skip
+        factor = max((strain_factor(v, e, r.test, r.threshold, k) for _, v, e in open_), default=math.inf)
+        need = strain * factor
+        cpu_h = ((need + transient) * cost[0] + cost[1]) / 3600
+        labels = ", ".join(lab or "-" for lab, _, _ in open_)
+        lines.append(
+            f"| {r.part} | {r.value:.4g} ± {r.error:.2g} | {r.test} {r.threshold:g} | {labels} | "
+            + (f"{need:.3g} | {cpu_h:.3g} |" if math.isfinite(need) else "at the threshold: never | - |")
+        )
+    out.write_text("\n".join(lines) + "\n")
 
 
 def cost_page(root: Path, out: Path) -> None:

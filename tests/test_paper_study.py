@@ -99,5 +99,33 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     assert "| a1 | > 0.1 | 0 ± 0.05 (not resolved, error too large) | 0.51 ± 0.035 (reproduced) |" in beside
     assert (out / "claims_seed2.md").exists() and (out / "figures" / "fig01_flow_curve.png").exists()
     assert (out / "progress.md").exists() and (tmp_path / "claims_seeds.nc").exists()
+    assert "| a1 |" not in (out / "unresolved.md").read_text()  # combined, a1 is decided
+    # N = 500 alone leaves a1 open: 0 ± 0.05 against > 0.1 at k = 2 needs the error at 0.05, so the
+    # strain as it is (factor 1); the grid then costs (2 + 1) x 10 + 100 CPU s
+    ps.unresolved_page(tmp_path / "n500_seed1" / "results" / "claims.nc", tmp_path / "u.md", 2, 1, (10, 100))
+    assert "| a1 | 0 ± 0.05 | > 0.1 | - | 2 | 0.0361 |" in (tmp_path / "u.md").read_text()
     cost = (out / "cost.md").read_text()
     assert all(f"## {name} " in cost for name in ("seed1", "seed2", "n500_seed1"))
+
+
+def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_half_decides():
+    """strain_factor against the claims' own decide(): with the error divided by sqrt(factor) a
+    little more, the part is decided; a little less, it is still open."""
+    import math
+
+    from forcespace.claims.verdict import NOT_RESOLVED, decide, interval
+
+    ps = _driver()
+    k = 2.0
+    for value, error, test, threshold in (
+        (0.5, 0.4, ">", 0.1),
+        (-0.05, 0.05, "|x| <", 0.1),
+        (0.3, 0.2, "<", 0.2),
+    ):
+        factor = ps.strain_factor(value, error, test, threshold, k)
+        assert 1 < factor < math.inf
+        decided = decide(test, threshold, *interval(value, error / math.sqrt(factor * 1.02), k))
+        still_open = decide(test, threshold, *interval(value, error / math.sqrt(factor * 0.98), k))
+        assert decided != NOT_RESOLVED and still_open == NOT_RESOLVED
+    assert ps.strain_factor(0.1, 0.05, ">", 0.1, k) == math.inf  # on the threshold: never
+    assert ps.strain_factor(0.9, 0.05, ">", 0.1, k) == 1.0  # already decided
