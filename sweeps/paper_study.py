@@ -95,10 +95,8 @@ def runs(tree: Path) -> list[dict]:
             sim = tree / "results" / "sim" / f"{key}.nc"
             ckpt = tree / "results" / "checkpoints" / f"{key}.ckpt.nc"
             cut = phi not in own["phi"] or sigma not in own["sigma"]
-            row = dict(phi=phi, sigma=sigma, state="cut" if cut else "pending")
-            if cut:
-                pass
-            elif sim.exists():
+            row = dict(phi=phi, sigma=sigma, state="pending")
+            if sim.exists():
                 with xr.open_dataset(sim) as ds:
                     a = ds.attrs
                     row |= dict(
@@ -115,13 +113,18 @@ def runs(tree: Path) -> list[dict]:
             elif ckpt.exists():
                 with xr.open_dataset(ckpt) as ds:
                     row |= dict(state="running", end=float(ds.attrs.get("ckpt_strain", np.nan)))
+            if cut:  # a run made before its seed's grid was cut keeps its numbers, outside the claims
+                row |= dict(state="cut", ran=row["state"])
             out.append(row)
     return out
 
 
 def _cell(row: dict) -> str:
-    if row["state"] in ("pending", "cut"):
-        return {"pending": "pending", "cut": "not run (cut)"}[row["state"]]
+    if row["state"] == "cut":
+        ran = row["ran"] in ("flowing", "jammed", "running")
+        return _cell(row | dict(state=row["ran"])) + " (cut, not in the claims)" if ran else "not run (cut)"
+    if row["state"] == "pending":
+        return "pending"
     if row["state"] == "running":
         return f"running (strain {row['end']:.2f})"
     if row["state"] == "jammed":

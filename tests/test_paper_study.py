@@ -60,6 +60,13 @@ def test_a_seed_whose_grid_is_cut_shows_the_cut_points_as_not_run(tmp_path):
     assert {s for _, s in cut} == {20, 50, 100} and len(cut) == 15
     assert {r["state"] for r in rows if r["sigma"] <= 10} == {"pending"}
     assert ps._cell(rows[-1]) == "not run (cut)"
+    # a run stopped when its seed's grid was cut keeps its strain, marked as outside the claims
+    (tmp_path / "results" / "checkpoints").mkdir(parents=True)
+    xr.Dataset(attrs={"ckpt_strain": 0.9}).to_netcdf(
+        tmp_path / "results" / "checkpoints" / "phi0.79_sigma50.ckpt.nc"
+    )
+    (row,) = [r for r in ps.runs(tmp_path) if (r["phi"], r["sigma"]) == (0.79, 50)]
+    assert ps._cell(row) == "running (strain 0.90) (cut, not in the claims)"
 
 
 def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
