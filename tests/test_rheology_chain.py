@@ -215,3 +215,23 @@ def test_rules_on_synthetic_sims(sims, tmp_path):
             assert (tmp_path / "results" / "figures" / f"{stem}{suffix}").stat().st_size > 1000
     log = (tmp_path / "results" / "logs" / "figures" / "fig03_shear_rate_pdf.log").read_text()
     assert "phi = 0.77 not simulated, using the nearest, 0.76" in log
+
+
+def test_a_step_up_runs_round_off_phi_joins_its_packing_fraction(tmp_path):
+    """A step-up run's phi comes from the radii and box of the run below: 0.7899999999999999 for
+    0.79 (seen at N = 2000). Without rounding it formed a phi level of its own, and the mean-field
+    beta of 0.79 was fitted without its random-start point."""
+    files = []
+    for j, sigma in enumerate(SIGMA):
+        phi = 0.79 if j == 0 else 0.7899999999999999
+        ds = synthetic_sim(phi, sigma, float(mf.viscosity(0.79, sigma, TRUE)), rho=RHO, seed=j)
+        files.append(str(write_dataset(ds, tmp_path / f"phi0.79_sigma{sigma:g}.nc")))
+    out = {name: tmp_path / f"{name}.nc" for name in ("flowcurve", "pdf")}
+    assert (
+        main(["flowcurve", *files, "--transient-strain", str(TRANSIENT), "--out", str(out["flowcurve"])]) == 0
+    )
+    assert set(read_flowcurve(out["flowcurve"])["phi"].values) == {0.79}
+    argv = ["shear-rate-pdf", *files, "--transient-strain", str(TRANSIENT), "--bootstrap", "20"]
+    assert main([*argv, "--out", str(out["pdf"])]) == 0
+    pdf = open_dataset(out["pdf"], {})
+    assert set(pdf["phi"].values) == {0.79} and list(pdf["sigma"].values) == SIGMA

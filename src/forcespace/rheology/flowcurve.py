@@ -135,6 +135,20 @@ def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> di
     return out
 
 
+#: decimals of a state point's phi and sigma: a step-up run's phi comes from the radii and box of
+#: the run below it, with round-off (0.7899999999999999 for 0.79), which must not split its phi
+#: level from the random-start run's (claims/inputs.py rounds its keys alike)
+STATE_DECIMALS = 9
+
+
+def state_point(attrs, path="sim.nc") -> tuple[float, float]:
+    """(phi, sigma) of a run's attributes, rounded to STATE_DECIMALS."""
+    phi, sigma = float(attrs["phi"]), float(attrs["sigma"])
+    if not (0 < phi < 1 and sigma > 0 and math.isfinite(sigma)):
+        raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
+    return round(phi, STATE_DECIMALS), round(sigma, STATE_DECIMALS)
+
+
 def state_point_averages(
     ds: xr.Dataset,
     transient_strain: float,
@@ -150,9 +164,7 @@ def state_point_averages(
     """
     if weighting not in ("time", "sample"):
         raise ContractError(path, None, f"weighting must be 'time' or 'sample', got {weighting!r}")
-    phi, sigma = float(ds.attrs["phi"]), float(ds.attrs["sigma"])
-    if not (0 < phi < 1 and sigma > 0 and math.isfinite(sigma)):
-        raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
+    phi, sigma = state_point(ds.attrs, path)
     series = sampled_series(ds, transient_strain, path)
     n = len(series["strain"])
     jammed, truncated = run_flags(ds.attrs)

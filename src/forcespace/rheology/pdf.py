@@ -40,6 +40,7 @@ from forcespace.rheology.flowcurve import (
     read_timeseries,
     run_state_variable,
     sampled_series,
+    state_point,
 )
 from forcespace.simulate.simfile import run_flags
 
@@ -184,16 +185,15 @@ def build_pdf_dataset(
     edges = np.asarray(edges, float)
     if edges.ndim != 1 or len(edges) < 2 or np.any(np.diff(edges) <= 0):
         raise UserError("PDF bin edges must be increasing")
-    runs = sorted(
-        ((read_timeseries(p), p) for p in sim_paths), key=lambda r: (r[0].attrs["phi"], r[0].attrs["sigma"])
-    )
+    runs = sorted(((read_timeseries(p), p) for p in sim_paths), key=lambda r: state_point(r[0].attrs, r[1]))
     rows = []
     for k, (ds, path) in enumerate(runs):
         series = sampled_series(ds, transient_strain, path)
         gd = series["shear_rate"]
         jammed, truncated = run_flags(ds.attrs)
         status = (STATUS_JAMMED if jammed else 0) | (STATUS_TRUNCATED if truncated else 0)
-        row = {"phi": float(ds.attrs["phi"]), "sigma": float(ds.attrs["sigma"]), "n_samples": len(gd)}
+        phi, sigma = state_point(ds.attrs, path)
+        row = {"phi": phi, "sigma": sigma, "n_samples": len(gd)}
         if not np.all(np.isfinite(gd)) or not np.all(np.isfinite(series["time"])):
             status |= STATUS_NONFINITE
         if len(gd) < min_samples:
