@@ -329,3 +329,17 @@ def test_fit_failure_note_keeps_g_and_says_why(stage_files):
     write_dataset(bad, stage_files / "lying.nc")
     with pytest.raises(ContractError, match="lying.nc.*fit_parameters.*non-finite"):
         read_potential(stage_files / "lying.nc")
+
+
+def test_the_figures_group_a_step_up_runs_round_off_phi_with_its_packing_fraction():
+    import xarray as xr
+
+    from forcespace.potential.plot import _by_phi
+
+    runs = [
+        xr.Dataset(attrs={"phi": phi, "sigma": s})
+        for phi, s in ((0.7899999999999999, 2), (0.79, 0.5), (0.8, 1))
+    ]
+    phis, groups = _by_phi(runs)
+    assert phis == [0.79, 0.8]
+    assert [d.attrs["sigma"] for d in groups[0.79]] == [0.5, 2]

@@ -8,6 +8,7 @@ import numpy as np
 from forcespace.plotstyle import COLORS, figure, save
 from forcespace.potential.correlation import fractional
 from forcespace.potential.model import MODEL
+from forcespace.rheology.flowcurve import state_point
 
 MARKERS = "osD^v<>p"
 #: how a jammed run is drawn: its snapshots (often a single final one) are no steady state (docs/claims.md)
@@ -37,11 +38,12 @@ def _state_label(ds):
 
 
 def _by_phi(datasets):
-    phis = sorted({float(d.attrs["phi"]) for d in datasets})
-    return phis, {
-        p: sorted((d for d in datasets if float(d.attrs["phi"]) == p), key=lambda d: float(d.attrs["sigma"]))
-        for p in phis
-    }
+    """{phi: datasets by sigma}, phi rounded as the rheology's state points (a step-up run's phi
+    carries round-off)."""
+    phi_of = {id(d): state_point(d.attrs)[0] for d in datasets}
+    phis = sorted(set(phi_of.values()))
+    by_sigma = sorted(datasets, key=lambda d: float(d.attrs["sigma"]))
+    return phis, {p: [d for d in by_sigma if phi_of[id(d)] == p] for p in phis}
 
 
 def _sigma_colors(datasets):
