@@ -308,8 +308,9 @@ def unresolved_page(claims_nc: Path, out: Path, strain: float, transient: float,
         need = strain * factor
         cpu_h = ((need + transient) * cost[0] + cost[1]) / 3600
         labels = ", ".join(lab or "-" for lab, _, _ in open_)
+        test = r.test.replace("|", "\\|")  # markdown
         lines.append(
-            f"| {r.part} | {r.value:.4g} ± {r.error:.2g} | {r.test} {r.threshold:g} | {labels} | "
+            f"| {r.part} | {r.value:.4g} ± {r.error:.2g} | {test} {r.threshold:g} | {labels} | "
             + (f"{need:.3g} | {cpu_h:.3g} |" if math.isfinite(need) else "at the threshold: never | - |")
         )
     out.write_text("\n".join(lines) + "\n")
