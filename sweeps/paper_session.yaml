@@ -13,8 +13,12 @@
 #    0.1-0.4), two seed replicas (claim (g)'s error between them, uncertain by 71 %, docs/claims.md)
 #    instead of three, anneal rate 0.005 instead of 0.002 (the anneal check reruns two points at
 #    half of it) and 5e4 production steps instead of 1e5: about 1,600 CPU s instead of about 25,000.
+#  - sigma/sigma0 0.5-20 instead of 0.5-100: at N = 2000 the runs near jamming flow slowly instead
+#    of jamming at once ((0.79, 20) flows at eta_r 5016; (0.79, 50) ran at 0.07 strain per minute),
+#    about 2 CPU-hours more a seed at strain 3 (docs/reproduction/paper/README.md).
 simulate:
   strain: 3.0
+  sigma: [0.5, 1, 2, 5, 10, 20]
 md:
   seeds: [1, 3]
   n_particles: [1000, 2000]

@@ -54,6 +54,15 @@ def layer(seed: int, md: bool, n_particles: int | None = None, cut: dict | None 
     return out
 
 
+def read_layers(paths) -> dict:
+    """The cuts of `paths` merged one level deep: each section's keys, later files over earlier."""
+    cut: dict = {}
+    for path in paths:
+        for section, keys in (yaml.safe_load(Path(path).read_text()) or {}).items():
+            cut.setdefault(section, {}).update(keys)
+    return cut
+
+
 def run_seed(
     root: Path, commit: str, seed: int, cores: int, targets: list[str], n=None, dry_run=False, cut=None
 ) -> int:
@@ -352,15 +361,16 @@ def main(argv=None) -> int:
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--n-particles", type=int, help="another N than the paper's (worktree nN_seedK, no MD)")
     ap.add_argument(
-        "--layer", type=Path, help="a cut of sweeps/paper.yaml (YAML) that a new seed's seed.yaml carries"
-    )
+        "--layer", type=Path, nargs="+", default=[],
+        help="cuts of sweeps/paper.yaml (YAML, later ones over earlier) that a new seed's seed.yaml carries",
+    )  # fmt: skip
     ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
     ap.add_argument("--dry-run", action="store_true")
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
     ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
     args.root.mkdir(parents=True, exist_ok=True)
-    cut = yaml.safe_load(args.layer.read_text()) if args.layer else None
+    cut = read_layers(args.layer)
     status = 0
     for seed in args.seeds:
         status |= run_seed(

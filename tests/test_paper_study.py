@@ -33,6 +33,11 @@ def test_a_cut_of_the_grid_is_carried_by_the_seed_layer_and_a_further_seed_still
     assert first["md"] == cut["md"]
     assert further["md"] == {**cut["md"], "seeds": []}
     assert cut["md"]["seeds"] == [1, 3]  # the cut is not applied in place
+    # seed 2's own cut over the session's: its stresses, the session's strain and MD
+    both = ps.read_layers(
+        [ROOT / "sweeps" / "paper_session.yaml", ROOT / "sweeps" / "paper_session_seed2.yaml"]
+    )
+    assert both["simulate"] == {"strain": 3.0, "sigma": [0.5, 1, 2, 5, 10]} and both["md"] == cut["md"]
 
 
 def test_progress_of_a_worktree_names_every_state_point(tmp_path):
