@@ -18,13 +18,7 @@ from forcespace.errors import ContractError
 from forcespace.io import open_dataset
 from forcespace.potential.fit import read_potential
 from forcespace.rheology.flowcurve import read_flowcurve
-
-#: state points match when phi and sigma agree to this many decimals (file names use %g)
-DECIMALS = 6
-
-
-def state_key(phi, sigma) -> tuple[float, float]:
-    return round(float(phi), DECIMALS), round(float(sigma), DECIMALS)
+from forcespace.statepoint import DECIMALS, state_key
 
 
 def _require(ds: xr.Dataset, path, variables: dict, attrs=()) -> xr.Dataset:

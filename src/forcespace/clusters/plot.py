@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from forcespace.plotstyle import COLORS, figure, save
+from forcespace.statepoint import state_key
 
 
 def _by_phi(paths, phis):
@@ -82,7 +83,7 @@ def plot_clusters_force(paths, out, phis, jammed=()):
     fig, axes = figure(6.4, 2.5 * len(groups), nrows=len(groups), ncols=2, squeeze=False)
     for row, (phi, sets) in zip(axes, groups.items(), strict=True):
         for k, ds in enumerate(sets):
-            jam = (round(float(ds.attrs["phi"]), 6), round(float(ds.attrs["sigma"]), 6)) in jammed
+            jam = state_key(ds.attrs["phi"], ds.attrs["sigma"]) in jammed
             c = "0.55" if jam else COLORS[k % len(COLORS)]
             label = _label(ds) + (" jammed run, no steady state" if jam else "")
             s = ds["s_force"].values

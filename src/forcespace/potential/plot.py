@@ -8,7 +8,7 @@ import numpy as np
 from forcespace.plotstyle import COLORS, figure, save
 from forcespace.potential.correlation import fractional
 from forcespace.potential.model import MODEL
-from forcespace.rheology.flowcurve import state_point
+from forcespace.statepoint import state_key
 
 MARKERS = "osD^v<>p"
 #: how a jammed run is drawn: its snapshots (often a single final one) are no steady state (docs/claims.md)
@@ -30,7 +30,7 @@ def jammed_states(flowcurve) -> set:
 
 
 def _is_jammed(ds, jammed) -> bool:
-    return (round(float(ds.attrs["phi"]), 6), round(float(ds.attrs["sigma"]), 6)) in jammed
+    return state_key(ds.attrs["phi"], ds.attrs["sigma"]) in jammed
 
 
 def _state_label(ds):
@@ -38,9 +38,8 @@ def _state_label(ds):
 
 
 def _by_phi(datasets):
-    """{phi: datasets by sigma}, phi rounded as the rheology's state points (a step-up run's phi
-    carries round-off)."""
-    phi_of = {id(d): state_point(d.attrs)[0] for d in datasets}
+    """{phi: datasets by sigma}, phi as in the state key (a step-up run's phi carries round-off)."""
+    phi_of = {id(d): state_key(d.attrs["phi"], d.attrs["sigma"])[0] for d in datasets}
     phis = sorted(set(phi_of.values()))
     by_sigma = sorted(datasets, key=lambda d: float(d.attrs["sigma"]))
     return phis, {p: [d for d in by_sigma if phi_of[id(d)] == p] for p in phis}

@@ -39,6 +39,7 @@ from forcespace.simulate.simfile import (
     fill_later_timeseries,
     run_flags,
 )
+from forcespace.statepoint import state_key
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
 AVERAGED = {
@@ -135,18 +136,13 @@ def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> di
     return out
 
 
-#: decimals of a state point's phi and sigma: a step-up run's phi comes from the radii and box of
-#: the run below it, with round-off (0.7899999999999999 for 0.79), which must not split its phi
-#: level from the random-start run's (claims/inputs.py rounds its keys alike)
-STATE_DECIMALS = 9
-
-
 def state_point(attrs, path="sim.nc") -> tuple[float, float]:
-    """(phi, sigma) of a run's attributes, rounded to STATE_DECIMALS."""
+    """(phi, sigma) of a run's attributes, checked, as its state key (forcespace.statepoint: a
+    step-up run's phi carries round-off that must not split its phi level)."""
     phi, sigma = float(attrs["phi"]), float(attrs["sigma"])
     if not (0 < phi < 1 and sigma > 0 and math.isfinite(sigma)):
         raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
-    return round(phi, STATE_DECIMALS), round(sigma, STATE_DECIMALS)
+    return state_key(phi, sigma)
 
 
 def state_point_averages(
