@@ -141,9 +141,10 @@ def _cell(row: dict) -> str:
     return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g}"
 
 
-def progress(root: Path, out: Path) -> None:
+def progress(root: Path, out: Path) -> dict:
     """Per seed and state point: eta_r ± its block error (flowing), the strain where it jammed, or
-    how far it is; the cost of the finished runs; and the flow curves so far (PNG beside `out`)."""
+    how far it is; the cost of the finished runs; and the flow curves so far (PNG beside `out`).
+    Returns {worktree name: runs(worktree)}."""
     import matplotlib.pyplot as plt
 
     trees = sorted(
@@ -193,6 +194,7 @@ def progress(root: Path, out: Path) -> None:
     fig.tight_layout()
     fig.savefig(out.with_suffix(".png"), dpi=120)
     print(f"wrote {out} and {out.with_suffix('.png')}")
+    return seeds
 
 
 #: the paper's figures: (our figure's file stem or None, what the paper's caption shows)
@@ -267,11 +269,11 @@ def record(root: Path, out: Path) -> None:
     (out / "figures").mkdir(exist_ok=True)
     for png in sorted((seeds[0] / "results" / "figures").glob("*.png")):
         shutil.copy2(png, out / "figures" / png.name)
-    progress(root, out / "progress.md")
+    rows = progress(root, out / "progress.md")[seeds[0].name]
     cost_page(root, out / "cost.md")
     own = grid(seeds[0])
     transient = float(own["transient_strain"])
-    done = [r for r in runs(seeds[0]) if r["state"] in ("flowing", "jammed") and np.isfinite(r["cpu"])]
+    done = [r for r in rows if r["state"] in ("flowing", "jammed") and np.isfinite(r["cpu"])]
     cost = (
         sum(r["cpu"] / r["end"] for r in done if r["state"] == "flowing"),
         sum(r["cpu"] for r in done if r["state"] == "jammed"),
