@@ -192,7 +192,7 @@ def html_table(rows: list[Row], cfg: Settings, summary: str = "", table=None) ->
     )
     verdicts = claim_verdicts(rows)
     said = statements(cfg)
-    summary = "\n".join(
+    claim_rows = "\n".join(
         f'<tr style="background:{colour[v]}"><td>({c})</td><td>{html.escape(said[c])}</td>'
         f"<td><b>{VERDICTS[v]}</b></td></tr>"
         for c, v in verdicts.items()
@@ -205,7 +205,7 @@ def html_table(rows: list[Row], cfg: Settings, summary: str = "", table=None) ->
         f"<p>Statistics of the <b>{html.escape(cfg.tier)}</b> tier; intervals of value ± "
         f"{cfg.n_sigmas:g} standard errors against thresholds fixed in the config (docs/claims.md). "
         f"The statistics: {html.escape(summary)}.</p>\n"
-        f"<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>\n{summary}</table><br>\n"
+        f"<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>\n{claim_rows}</table><br>\n"
         f"<table><tr>{head}</tr>\n{body}</table>\n{_lbin_html(table)}</body></html>\n"
     )
 
