@@ -250,3 +250,46 @@ def test_fig10_combines_seed_replicas(tmp_path):
     other = b.assign_coords(temperature=[0.3, 0.9])
     with pytest.raises(ValueError, match="not replicas"):
         draw_md_state_diagram(plt.subplots()[1], a, [other])
+
+
+def test_fig10_snapshots_show_what_their_label_rests_on():
+    """Each snapshot states the classifier's evidence: the S(q) pre-peak with its error against
+    s_q_threshold, the size where P_w peaks against mass_threshold, the largest cluster; a pre-peak
+    within 2 errors of its threshold is marked marginal (the label is then not decided by the run)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import xarray as xr
+
+    from forcespace.md.plot import label_evidence, plot_snapshot
+    from forcespace.md.state import build_state
+
+    rng = np.random.default_rng(13)
+    blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
+    poisson = rng.uniform(0, 1, (5, 1000, 2)) * BOX
+    state = build_state([_run(blobs, 0.1, 0.3, 0.01), _run(poisson, 0.1, 1.0, 0.01)], dict(DEFAULTS), {}, "t")
+    thr = DEFAULTS["s_q_threshold"]
+    peak, err = state["s_q_peak"].values[0], state["s_q_peak_err"].values[0]
+    clustered, fluid = label_evidence(state, 0, 0), label_evidence(state, 0, 1)
+    assert f"{peak[0]:.2f} $\\pm$ {err[0]:.2f} > {thr:g}" in clustered and "marginal" not in clustered
+    assert f"{peak[1]:.2f} $\\pm$ {err[1]:.2f} < {thr:g}" in fluid and "marginal" not in fluid
+    largest = 100 * state["largest_fraction"].values[0, 0]
+    assert f"largest {largest:.1f} %" in clustered
+    assert f"n $\\geq$ {state['mass_peak_size'].values[0, 0]:g} (> 1)" in clustered
+    assert "n $\\geq$ 1 ($\\leq$ 1)" in fluid  # Poisson points: P_w peaks at monomers
+    # a pre-peak 1.5 +- 0.08 over the threshold 1.4: clustered by the rule, marginal by its error
+    near = state.copy(deep=True)
+    near["s_q_peak"][0, 0], near["s_q_peak_err"][0, 0] = thr + 0.1, 0.08
+    assert "> 1.4, marginal" in label_evidence(near, 0, 0)
+    near["s_q_peak_err"][0, 0] = 0.04
+    assert "marginal" not in label_evidence(near, 0, 0)
+    # the snapshot carries it, for the grid point of the run drawn
+    run = xr.Dataset(
+        {"position": (("frame", "particle", "xy"), poisson[-1:]), "box": ("xy", BOX)},
+        attrs={"density": 0.1, "temperature": 1.0},
+    )
+    fig, ax = plt.subplots()
+    plot_snapshot(ax, run, state)
+    assert [t.get_text() for t in ax.texts] == [fluid] and "non-clustered" in ax.get_title()
+    plt.close(fig)

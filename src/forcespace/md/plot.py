@@ -16,6 +16,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import open_dataset
+from forcespace.md.state import DEFAULTS
 from forcespace.plotstyle import COLORS, apply_style, save
 
 #: label -> (marker, filled, colour, legend text)
@@ -83,8 +84,32 @@ def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
     ax.set_ylim(temp.min() - pad_t, temp.max() + pad_t)
 
 
+def _threshold(state: xr.Dataset, name: str) -> float:
+    return float(state.attrs.get(f"classifier_{name}", DEFAULTS[name]))
+
+
+def label_evidence(state: xr.Dataset, a: int, b: int) -> str:
+    """What the label of grid point (a, b) rests on (md.state's rule), so a reader can check it on
+    the snapshot: the low-q S(q) pre-peak with its error against its threshold ('marginal' when
+    the threshold lies within 2 errors: a longer run could flip the label), the size where P_w
+    peaks against its threshold, and the largest cluster's fraction of the particles."""
+    peak, err = float(state["s_q_peak"].values[a, b]), float(state["s_q_peak_err"].values[a, b])
+    s_thr, m_thr = _threshold(state, "s_q_threshold"), _threshold(state, "mass_threshold")
+    size = float(state["mass_peak_size"].values[a, b])
+    s_sign = ">" if peak > s_thr else "<"
+    m_sign = ">" if size > m_thr else r"$\leq$"
+    marginal = ", marginal" if abs(peak - s_thr) < 2 * err else ""
+    q = float(state["s_q_peak_q"].values[a, b])
+    text = f"S(q={q:.2g}) {peak:.2f} $\\pm$ {err:.2f} {s_sign} {s_thr:g}{marginal}"
+    text += f"\nP$_w$ peaks at n $\\geq$ {size:g} ({m_sign} {m_thr:g})"
+    if "largest_fraction" in state:
+        text += f", largest {100 * float(state['largest_fraction'].values[a, b]):.1f} %"
+    return text
+
+
 def plot_snapshot(ax, run: xr.Dataset, state: xr.Dataset) -> None:
-    """Final-frame positions of one run, titled with its state and label."""
+    """Final-frame positions of one run, titled with its state, its label and what the label rests
+    on (label_evidence)."""
     pos, box = run["position"].values[-1], run["box"].values
     rho, temp = float(run.attrs["density"]), float(run.attrs["temperature"])
     a = int(np.argmin(np.abs(state["density"].values - rho)))
@@ -99,6 +124,7 @@ def plot_snapshot(ax, run: xr.Dataset, state: xr.Dataset) -> None:
     ax.set_xticks([])
     ax.set_yticks([])
     ax.set_title(f"$\\rho$ = {rho:g}, $T^*$ = {temp:g}: {text}", fontsize=7)
+    ax.text(0.02, -0.02, label_evidence(state, a, b), transform=ax.transAxes, fontsize=5.5, va="top")
 
 
 def plot_md_state(state_paths, snapshot_paths, paths):
