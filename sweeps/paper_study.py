@@ -92,11 +92,23 @@ def grid(tree: Path) -> dict:
     return cfg | (yaml.safe_load(own.read_text()).get("simulate", {}) if own.exists() else {})
 
 
+def min_blocks(tree: Path) -> int:
+    """The seed's rheology.min_blocks: config.yaml's, over it sweeps/paper.yaml's, then its seed.yaml's
+    (the order Snakemake reads them in). A flow-curve error from fewer blocks is itself uncertain by
+    more than 1/sqrt(2 (min_blocks - 1)), and the run is left out of the mean-field fit."""
+    value = None
+    for path in (ROOT / "config.yaml", PAPER, tree / "seed.yaml"):
+        if path.exists():
+            value = (yaml.safe_load(path.read_text()) or {}).get("rheology", {}).get("min_blocks", value)
+    return int(value)
+
+
 def runs(tree: Path) -> list[dict]:
     """Every state point of sweeps/paper.yaml's grid: finished (flowing or jammed), running (its
-    checkpoint's strain), pending, or cut (not in the seed's own grid)."""
+    checkpoint's strain), pending, or cut (not in the seed's own grid). A flowing run carries eta_r,
+    its block error, the number of blocks that error rests on and the seed's min_blocks."""
     cfg, own = yaml.safe_load(PAPER.read_text())["simulate"], grid(tree)
-    transient = float(cfg["transient_strain"])
+    transient, fewest = float(cfg["transient_strain"]), min_blocks(tree)
     out = []
     for phi in cfg["phi"]:
         for sigma in cfg["sigma"]:
@@ -116,8 +128,9 @@ def runs(tree: Path) -> list[dict]:
                     )  # fmt: skip
                 row["cpu"] = job_cpu(tree / "results" / "benchmarks" / "simulate" / f"{key}.tsv")
                 if row["state"] == "flowing":
-                    fc = build_flowcurve_dataset([sim], transient)
+                    fc = build_flowcurve_dataset([sim], transient, fewest)
                     row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
+                    row["n_blocks"], row["min_blocks"] = int(fc["n_blocks"][0]), fewest
                     row["rate_std_mean"] = rate_spread(sim, transient)
             elif ckpt.exists():
                 with xr.open_dataset(ckpt) as ds:
@@ -138,7 +151,16 @@ def _cell(row: dict) -> str:
         return f"running (strain {row['end']:.2f})"
     if row["state"] == "jammed":
         return f"jammed at {row['end']:.2f}"
-    return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g}"
+    blocks = f"{row['n_blocks']} block" + ("s" if row["n_blocks"] != 1 else "")
+    if too_few_blocks(row):
+        blocks += f" < min_blocks {row['min_blocks']}: too few, not fitted"
+    return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g} ({blocks})"
+
+
+def too_few_blocks(row: dict) -> bool:
+    """A flowing run whose block error rests on fewer than min_blocks blocks (flowcurve's
+    too-few-samples flag): its error is shown flagged and drawn without an error bar."""
+    return row["state"] == "flowing" and row["n_blocks"] < row["min_blocks"]
 
 
 def progress(root: Path, out: Path) -> dict:
@@ -156,8 +178,12 @@ def progress(root: Path, out: Path) -> dict:
         "# The paper-size study (issue 22, sweeps/paper.yaml): what has run so far",
         "",
         f"Written by `python sweeps/paper_study.py --root {root} --progress {out}`. "
-        "eta_r ± its block error over the production strain, per seed (the study's worktrees under "
-        f"`{root}`, their commits: " + ", ".join(f"{t.name} {_commit(t)}" for t in trees) + ").",
+        "eta_r ± its block error over the production strain and the number of blocks it rests on, per "
+        f"seed (the study's worktrees under `{root}`, their commits: "
+        + ", ".join(f"{t.name} {_commit(t)}" for t in trees)
+        + "). An error from n blocks is itself uncertain by 1/sqrt(2 (n - 1)) (71 % at 2, 50 % at 3); "
+        "one from fewer than `rheology.min_blocks` is flagged, left out of the mean-field fit and drawn "
+        "without an error bar (open marker).",
         "",
         "| phi | sigma/sigma0 | " + " | ".join(seeds) + " |",
         "|---|---|" + "---|" * len(seeds),
@@ -185,10 +211,17 @@ def progress(root: Path, out: Path) -> dict:
         for marker, (name, rs) in zip("os^", seeds.items(), strict=False):
             pts = [r for r in rs if r["phi"] == phi and r["state"] == "flowing"]
             if pts:
-                sig, eta = [r["sigma"] for r in pts], [r["eta_r"] for r in pts]
-                err = [r["eta_r_err"] for r in pts]
-                ax.errorbar(sig, eta, yerr=err, fmt=marker + "-", capsize=2, label=f"phi {phi:g}, {name}")
+                (line,) = ax.plot([r["sigma"] for r in pts], [r["eta_r"] for r in pts], "-", lw=1)
+                ok = [r for r in pts if not too_few_blocks(r)]
+                few = [r for r in pts if too_few_blocks(r)]
+                colour = line.get_color()
+                at = [r["sigma"] for r in ok], [r["eta_r"] for r in ok], [r["eta_r_err"] for r in ok]
+                ax.errorbar(*at, fmt=marker, capsize=2, color=colour, label=f"phi {phi:g}, {name}")
+                few_at = [r["sigma"] for r in few], [r["eta_r"] for r in few]
+                ax.plot(*few_at, marker, mfc="white", color=colour)
     ax.set(xscale="log", yscale="log", xlabel="sigma/sigma0", ylabel="eta_r (flowing runs)")
+    if any(too_few_blocks(r) for rs in seeds.values() for r in rs):
+        ax.plot([], [], "ko", mfc="white", label="fewer than min_blocks blocks: no error bar")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()

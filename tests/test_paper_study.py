@@ -141,3 +141,36 @@ def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_
         assert decided != NOT_RESOLVED and still_open == NOT_RESOLVED
     assert ps.strain_factor(0.1, 0.05, ">", 0.1, k) == math.inf  # on the threshold: never
     assert ps.strain_factor(0.9, 0.05, ">", 0.1, k) == 1.0  # already decided
+
+
+def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
+    """A flowing run whose production strain holds fewer blocks than rheology.min_blocks (a long
+    autocorrelation time in a short run) shows its error flagged and drawn without an error bar;
+    a run with many blocks shows its count unflagged; a seed's own min_blocks moves the flag."""
+    from forcespace.rheology.synthetic import synthetic_sim
+
+    ps = _driver()
+    tree = tmp_path / "seed1"
+    (tree / "results" / "sim").mkdir(parents=True)
+    (tree / "seed.yaml").write_text("simulate: {seed: 1}\n")
+    # 0.01 strain per sample, production after strain 1: 1900 samples at tau_int ~ 1 sample (rho 0.3),
+    # 200 samples at tau_int ~ 100 samples (rho 0.99; blocks of 5 tau_int: 2 blocks of this draw)
+    for sigma, rho, n in ((0.5, 0.3, 2000), (1, 0.99, 300)):
+        ds = synthetic_sim(0.76, sigma, 40.0, n_samples=n, rho=rho, seed=3)
+        ds.attrs.update(final_strain=float(ds["strain"].values[-1]), kn=1.0, seed=1)
+        ds.to_netcdf(tree / "results" / "sim" / f"phi0.76_sigma{sigma:g}.nc")
+    assert ps.min_blocks(tree) == yaml.safe_load((ROOT / "config.yaml").read_text())["rheology"]["min_blocks"]
+    rows = {r["sigma"]: r for r in ps.runs(tree) if r["state"] == "flowing"}
+    many, few = rows[0.5], rows[1]
+    assert many["n_blocks"] > many["min_blocks"] > few["n_blocks"] >= 1
+    assert ps._cell(many).endswith(f"({many['n_blocks']} blocks)") and not ps.too_few_blocks(many)
+    assert ps.too_few_blocks(few)
+    cell = ps._cell(few)
+    assert f"({few['n_blocks']} block" in cell and f"< min_blocks {few['min_blocks']}" in cell
+    seeds = ps.progress(tmp_path, tmp_path / "progress.md")
+    table = (tmp_path / "progress.md").read_text()
+    assert f"| 0.76 | 1 | {ps._cell(few)} |" in table and "too few, not fitted" in table
+    assert seeds["seed1"][1]["n_blocks"] == few["n_blocks"]
+    # the seed's own config sets the count: every run below 10^4 blocks is flagged
+    (tree / "seed.yaml").write_text("simulate: {seed: 1}\nrheology: {min_blocks: 10000}\n")
+    assert all(ps.too_few_blocks(r) for r in ps.runs(tree) if r["state"] == "flowing")
