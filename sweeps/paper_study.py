@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -261,10 +262,56 @@ PAPER_FIGURES = {
 }
 
 
-def figures_page(out: Path, comparisons: Path) -> None:
+#: in a comparison, "{d3 not reproduced}" stands for the state points at which part d3's verdict is
+#: that one, read from the claims (decided_at): the text says what the claims say
+PLACEHOLDER = re.compile(r"\{(\w+) (reproduced|not reproduced|not resolved)\}")
+
+
+def decided_at(rows, part: str, verdict: str, n_sigmas: float) -> str:
+    """Where part `part`'s components have `verdict` (its test and threshold on value ± n_sigmas
+    errors, as the claims decide them): 'sigma >= 5' when they are the highest stresses tested,
+    else 'sigma = 2, 10' (their labels joined, when they are not stresses)."""
+    from forcespace.claims.verdict import VERDICTS, decide, interval
+
+    row = {r.part: r for r in rows}[part]  # KeyError: no such part
+    code = {name: k for k, name in VERDICTS.items()}[verdict]
+    labels = [
+        lab
+        for lab, v, e in row.components
+        if decide(row.test, row.threshold, *interval(v, e, n_sigmas)) == code
+    ]
+    if not labels:
+        return "no tested state point"
+    tested = [lab for lab, _, _ in row.components]
+    if not all(lab.startswith("sigma=") for lab in tested):
+        return ", ".join(labels)
+    at = sorted(float(lab.removeprefix("sigma=")) for lab in labels)
+    every = sorted(float(lab.removeprefix("sigma=")) for lab in tested)
+    if len(at) > 1 and at == every[-len(at) :]:
+        return f"sigma >= {at[0]:g}"
+    return "sigma = " + ", ".join(f"{x:g}" for x in at)
+
+
+def figures_page(out: Path, comparisons: Path, claims_nc: Path | None = None) -> None:
     """figures.md: each paper figure, what its caption shows, ours, and the one-line comparison the
-    record's author wrote in `comparisons` (YAML, figure number -> text) after looking at both."""
+    record's author wrote in `comparisons` (YAML, figure number -> text) after looking at both; a
+    placeholder such as {d3 not reproduced} in it is filled from `claims_nc` (decided_at)."""
     said = yaml.safe_load(comparisons.read_text()) if comparisons.exists() else {}
+    if claims_nc is not None:
+        from forcespace.claims.seeds import read_rows
+
+        rows, attrs = read_rows(claims_nc)
+
+        def fill(figure, match):
+            try:
+                return decided_at(rows, match[1], match[2], float(attrs["n_sigmas"]))
+            except KeyError:
+                raise SystemExit(
+                    f"{comparisons}: figure {figure}: {match[0]} names part {match[1]!r}, not a part of "
+                    f"{claims_nc}"
+                ) from None
+
+        said = {k: PLACEHOLDER.sub(lambda m, k=k: fill(k, m), str(v)) for k, v in said.items()}
     lines = ["| paper | the paper's caption shows | ours | comparison |", "|---|---|---|---|"]
     for k, (stem, shows) in PAPER_FIGURES.items():
         ours = (
@@ -312,7 +359,7 @@ def record(root: Path, out: Path) -> None:
         sum(r["cpu"] for r in done if r["state"] == "jammed"),
     )
     unresolved_page(combined, out / "unresolved.md", float(own["strain"]) - transient, transient, cost)
-    figures_page(out, out / "comparisons.yaml")
+    figures_page(out, out / "comparisons.yaml", combined)
     print(f"record of {root} written to {out}")
 
 

@@ -174,3 +174,44 @@ def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
     # the seed's own config sets the count: every run below 10^4 blocks is flagged
     (tree / "seed.yaml").write_text("simulate: {seed: 1}\nrheology: {min_blocks: 10000}\n")
     assert all(ps.too_few_blocks(r) for r in ps.runs(tree) if r["state"] == "flowing")
+
+
+def test_a_comparison_says_where_a_part_fails_from_the_claims_themselves(tmp_path):
+    """{d3 not reproduced} in comparisons.yaml becomes the stresses at which the claims decided d3
+    not reproduced: the highest ones as 'sigma >= 5', others listed; an unknown part is refused
+    naming the file, the figure and the placeholder."""
+    import pytest
+
+    from forcespace.claims import verdict as vd
+    from forcespace.claims.report import write_all
+    from forcespace.claims.seeds import read_rows
+    from forcespace.claims.settings import Settings
+
+    ps = _driver()
+    cfg = Settings()
+    sigmas = [0.5, 1, 2, 5, 10, 20]
+    # depth < 0.5 at k = 2: d3 passes at 0.5-2 and fails from 5 on; d1 fails at 1 alone and straddles
+    # the threshold at 10
+    depth = vd.tested_all(
+        vd.Row("d", "d3", "s", "stat", "1", "<", 0.5), [f"sigma={s:g}" for s in sigmas],
+        [0.05, 0.08, 0.2, 0.58, 0.67, 0.67], [0.01, 0.01, 0.03, 0.03, 0.01, 0.01], cfg.n_sigmas,
+    )  # fmt: skip
+    other = vd.tested_all(
+        vd.Row("d", "d1", "s", "stat", "1", "<", 0.5), [f"sigma={s:g}" for s in sigmas],
+        [0.1, 0.7, 0.1, 0.1, 0.49, 0.1], [0.01] * 6, cfg.n_sigmas,
+    )  # fmt: skip
+    claims = tmp_path / "claims.nc"
+    write_all([other, depth], cfg, {}, claims, tmp_path / "claims.md")
+    rows, _ = read_rows(claims)
+    assert ps.decided_at(rows, "d3", "not reproduced", cfg.n_sigmas) == "sigma >= 5"
+    assert ps.decided_at(rows, "d3", "reproduced", cfg.n_sigmas) == "sigma = 0.5, 1, 2"
+    assert ps.decided_at(rows, "d1", "not reproduced", cfg.n_sigmas) == "sigma = 1"
+    assert ps.decided_at(rows, "d1", "not resolved", cfg.n_sigmas) == "sigma = 10"
+    (tmp_path / "comparisons.yaml").write_text("7: 0.76 grows a hump too at {d3 not reproduced} (claim d3)\n")
+    ps.figures_page(tmp_path, tmp_path / "comparisons.yaml", claims)
+    assert "| 0.76 grows a hump too at sigma >= 5 (claim d3) |" in (tmp_path / "figures.md").read_text()
+    (tmp_path / "comparisons.yaml").write_text("7: at {x9 not reproduced}\n")
+    with pytest.raises(
+        SystemExit, match=r"comparisons.yaml: figure 7: \{x9 not reproduced\} names part 'x9'"
+    ):
+        ps.figures_page(tmp_path, tmp_path / "comparisons.yaml", claims)
