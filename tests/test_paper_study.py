@@ -167,6 +167,14 @@ def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
     assert ps.too_few_blocks(few)
     cell = ps._cell(few)
     assert f"({few['n_blocks']} block" in cell and f"< min_blocks {few['min_blocks']}" in cell
+    # the flag is flowcurve.nc's own: its too-few-samples bit on the same runs, with that min_blocks
+    from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, build_flowcurve_dataset
+
+    sims = [tree / "results" / "sim" / f"phi0.76_sigma{s:g}.nc" for s in (0.5, 1)]
+    transient = yaml.safe_load((ROOT / "sweeps" / "paper.yaml").read_text())["simulate"]["transient_strain"]
+    fc = build_flowcurve_dataset(sims, transient, few["min_blocks"])
+    assert fc["n_blocks"].values.tolist() == [many["n_blocks"], few["n_blocks"]]
+    assert [bool(v & STATUS_FEW_SAMPLES) for v in fc["status"].values] == [False, True]
     seeds = ps.progress(tmp_path, tmp_path / "progress.md")
     table = (tmp_path / "progress.md").read_text()
     assert f"| 0.76 | 1 | {ps._cell(few)} |" in table and "too few, not fitted" in table

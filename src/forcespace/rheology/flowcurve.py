@@ -264,7 +264,11 @@ def build_flowcurve_dataset(
     )
     data["block_length"] = (dims, col["block_length"].astype(np.int64), {"units": "sample"})
     data["block_strain"] = (dims, col["block_strain"], {"units": "1", "long_name": "strain per block"})
-    data["n_blocks"] = (dims, col["n_blocks"].astype(np.int64), {"units": "1"})
+    data["n_blocks"] = (
+        dims,
+        col["n_blocks"].astype(np.int64),
+        {"units": "1", "long_name": "blocks behind the block errors (below min_blocks: too few samples)"},
+    )
     data["jammed"] = (dims, (col["status"] & STATUS_JAMMED).astype(np.int8), {"units": "1"})
     data["status"] = (
         dims,
