@@ -80,3 +80,20 @@ def test_the_claims_page_has_one_row_per_claim_and_per_part():
     md = markdown(_rows(), Settings(tier="quick"), {"flowcurve": ["x.nc"]}, SUMMARY)
     for row in parts[1:]:
         assert "| " + " | ".join(map(_cell, row)) + " |" in md, row
+
+
+def test_the_l_bin_table_says_on_the_page_what_claims_md_says():
+    """The l_bin table of claims e and f: the same cells on the page as in claims.md, a cause
+    included, and no markup among them."""
+
+    def e1(value, verdict, cause=""):
+        return Row("e", "e1", "shoulder", "V* - V*_null", "1", ">", 0.1, value, 0.05, 0, 0, verdict, cause)
+
+    table = {1.1: [e1(0.3, REPRODUCED)], 0.5: [e1(0.12, NOT_RESOLVED, "error too large")]}
+    page = _Page()
+    page.feed(html_table(_rows(), Settings(), SUMMARY, table))
+    head, *body = page.tables[2]
+    assert head == ["part", "l_bin = 1.1", "l_bin = 0.5"]
+    assert body == [["e1", "0.3 ± 0.05: reproduced", "0.12 ± 0.05: not resolved (error too large)"]]
+    md = markdown(_rows(), Settings(), {}, SUMMARY, table)
+    assert "| e1 | " + " | ".join(body[0][1:]) + " |" in md

@@ -112,6 +112,10 @@ def _part_line(r: Row) -> tuple[str, ...]:
 HEADER = ("part", "claim", "statistic", "value", "test", "verdict", "note")
 
 
+def _lbin_cell(r: Row) -> str:
+    return f"{format_value(r)}: {r.verdict_name}" + (f" ({r.cause})" if r.cause else "")
+
+
 def _lbin_lines(table) -> list[str]:
     if not table or len(table) < 2:
         return []
@@ -127,8 +131,7 @@ def _lbin_lines(table) -> list[str]:
     for k, part in enumerate(parts):
         cells = []
         for part_rows in table.values():
-            r = part_rows[k]
-            cells.append(f"{format_value(r)}: {r.verdict_name}" + (f" ({r.cause})" if r.cause else ""))
+            cells.append(_lbin_cell(part_rows[k]))
         out.append(f"| {part} | " + " | ".join(_cell(c) for c in cells) + " |")
     return out
 
@@ -170,10 +173,7 @@ def _lbin_html(table) -> str:
     head = "".join(f"<th>l_bin = {lb:g}</th>" for lb in table)
     body = "\n".join(
         f"<tr><td>{html.escape(part)}</td>"
-        + "".join(
-            f"<td>{html.escape(format_value(rs[k]))}: {html.escape(rs[k].verdict_name)}</td>"
-            for rs in table.values()
-        )
+        + "".join(f"<td>{html.escape(_lbin_cell(rs[k]))}</td>" for rs in table.values())
         + "</tr>"
         for k, part in enumerate(parts)
     )
