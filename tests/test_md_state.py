@@ -293,3 +293,18 @@ def test_fig10_snapshots_show_what_their_label_rests_on():
     plot_snapshot(ax, run, state)
     assert [t.get_text() for t in ax.texts] == [fluid] and "non-clustered" in ax.get_title()
     plt.close(fig)
+
+
+def test_at_density_0_2_the_size_condition_passes_for_poisson_points():
+    """Why Fig. 10 prints S(q) on its snapshots: Poisson points at rho 0.2 with the runs' cutoff
+    1.5 h* have a monomer fraction exp(-rho pi r_c^2) = 0.24 and P_w peaking above size 1, so the
+    size condition holds for an ideal gas and the pre-peak of S(q) alone keeps them non-clustered."""
+    rng = np.random.default_rng(14)
+    rho, cut = 0.2, 1.5
+    n = int(rho * BOX.prod())
+    out = analyse_frames(rng.uniform(0, 1, (8, n, 2)) * BOX, BOX, cut)
+    z = rho * np.pi * cut**2
+    # the exact fraction of n points in the box, (1 - pi r_c^2 / A)^(n - 1), is exp(-z) to 1e-4
+    assert out["monomer_fraction"] == pytest.approx(np.exp(-z), abs=3 * out["monomer_fraction_err"])
+    assert out["mass_peak_size"] > DEFAULTS["mass_threshold"]
+    assert out["s_q_peak"] < DEFAULTS["s_q_threshold"] and out["label"] == 0
