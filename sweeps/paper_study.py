@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -92,11 +93,23 @@ def grid(tree: Path) -> dict:
     return cfg | (yaml.safe_load(own.read_text()).get("simulate", {}) if own.exists() else {})
 
 
+def min_blocks(tree: Path) -> int:
+    """The seed's rheology.min_blocks: config.yaml's, over it sweeps/paper.yaml's, then its seed.yaml's
+    (the order Snakemake reads them in). A flow-curve error from fewer blocks is itself uncertain by
+    more than 1/sqrt(2 (min_blocks - 1)), and the run is left out of the mean-field fit."""
+    value = None
+    for path in (ROOT / "config.yaml", PAPER, tree / "seed.yaml"):
+        if path.exists():
+            value = (yaml.safe_load(path.read_text()) or {}).get("rheology", {}).get("min_blocks", value)
+    return int(value)
+
+
 def runs(tree: Path) -> list[dict]:
     """Every state point of sweeps/paper.yaml's grid: finished (flowing or jammed), running (its
-    checkpoint's strain), pending, or cut (not in the seed's own grid)."""
+    checkpoint's strain), pending, or cut (not in the seed's own grid). A flowing run carries eta_r,
+    its block error, the number of blocks that error rests on and the seed's min_blocks."""
     cfg, own = yaml.safe_load(PAPER.read_text())["simulate"], grid(tree)
-    transient = float(cfg["transient_strain"])
+    transient, fewest = float(cfg["transient_strain"]), min_blocks(tree)
     out = []
     for phi in cfg["phi"]:
         for sigma in cfg["sigma"]:
@@ -116,8 +129,9 @@ def runs(tree: Path) -> list[dict]:
                     )  # fmt: skip
                 row["cpu"] = job_cpu(tree / "results" / "benchmarks" / "simulate" / f"{key}.tsv")
                 if row["state"] == "flowing":
-                    fc = build_flowcurve_dataset([sim], transient)
+                    fc = build_flowcurve_dataset([sim], transient, fewest)
                     row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
+                    row["n_blocks"], row["min_blocks"] = int(fc["n_blocks"][0]), fewest
                     row["rate_std_mean"] = rate_spread(sim, transient)
             elif ckpt.exists():
                 with xr.open_dataset(ckpt) as ds:
@@ -138,7 +152,16 @@ def _cell(row: dict) -> str:
         return f"running (strain {row['end']:.2f})"
     if row["state"] == "jammed":
         return f"jammed at {row['end']:.2f}"
-    return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g}"
+    blocks = f"{row['n_blocks']} block" + ("s" if row["n_blocks"] != 1 else "")
+    if too_few_blocks(row):
+        blocks += f" < min_blocks {row['min_blocks']}: too few, not fitted"
+    return f"{row['eta_r']:.4g} ± {row['eta_r_err']:.2g} ({blocks})"
+
+
+def too_few_blocks(row: dict) -> bool:
+    """A flowing run whose block error rests on fewer than min_blocks blocks (flowcurve's
+    too-few-samples flag): its error is shown flagged and drawn without an error bar."""
+    return row["state"] == "flowing" and row["n_blocks"] < row["min_blocks"]
 
 
 def progress(root: Path, out: Path) -> dict:
@@ -156,8 +179,12 @@ def progress(root: Path, out: Path) -> dict:
         "# The paper-size study (issue 22, sweeps/paper.yaml): what has run so far",
         "",
         f"Written by `python sweeps/paper_study.py --root {root} --progress {out}`. "
-        "eta_r ± its block error over the production strain, per seed (the study's worktrees under "
-        f"`{root}`, their commits: " + ", ".join(f"{t.name} {_commit(t)}" for t in trees) + ").",
+        "eta_r ± its block error over the production strain and the number of blocks it rests on, per "
+        f"seed (the study's worktrees under `{root}`, their commits: "
+        + ", ".join(f"{t.name} {_commit(t)}" for t in trees)
+        + "). An error from n blocks is itself uncertain by 1/sqrt(2 (n - 1)) (71 % at 2, 50 % at 3); "
+        "one from fewer than `rheology.min_blocks` is flagged, left out of the mean-field fit and drawn "
+        "without an error bar (open marker).",
         "",
         "| phi | sigma/sigma0 | " + " | ".join(seeds) + " |",
         "|---|---|" + "---|" * len(seeds),
@@ -185,10 +212,17 @@ def progress(root: Path, out: Path) -> dict:
         for marker, (name, rs) in zip("os^", seeds.items(), strict=False):
             pts = [r for r in rs if r["phi"] == phi and r["state"] == "flowing"]
             if pts:
-                sig, eta = [r["sigma"] for r in pts], [r["eta_r"] for r in pts]
-                err = [r["eta_r_err"] for r in pts]
-                ax.errorbar(sig, eta, yerr=err, fmt=marker + "-", capsize=2, label=f"phi {phi:g}, {name}")
+                (line,) = ax.plot([r["sigma"] for r in pts], [r["eta_r"] for r in pts], "-", lw=1)
+                ok = [r for r in pts if not too_few_blocks(r)]
+                few = [r for r in pts if too_few_blocks(r)]
+                colour = line.get_color()
+                at = [r["sigma"] for r in ok], [r["eta_r"] for r in ok], [r["eta_r_err"] for r in ok]
+                ax.errorbar(*at, fmt=marker, capsize=2, color=colour, label=f"phi {phi:g}, {name}")
+                few_at = [r["sigma"] for r in few], [r["eta_r"] for r in few]
+                ax.plot(*few_at, marker, mfc="white", color=colour)
     ax.set(xscale="log", yscale="log", xlabel="sigma/sigma0", ylabel="eta_r (flowing runs)")
+    if any(too_few_blocks(r) for rs in seeds.values() for r in rs):
+        ax.plot([], [], "ko", mfc="white", label="fewer than min_blocks blocks: no error bar")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(fontsize=6, ncol=2)
     fig.tight_layout()
@@ -228,10 +262,56 @@ PAPER_FIGURES = {
 }
 
 
-def figures_page(out: Path, comparisons: Path) -> None:
+#: in a comparison, "{d3 not reproduced}" stands for the state points at which part d3's verdict is
+#: that one, read from the claims (decided_at): the text says what the claims say
+PLACEHOLDER = re.compile(r"\{(\w+) (reproduced|not reproduced|not resolved)\}")
+
+
+def decided_at(rows, part: str, verdict: str, n_sigmas: float) -> str:
+    """Where part `part`'s components have `verdict` (its test and threshold on value ± n_sigmas
+    errors, as the claims decide them): 'sigma >= 5' when they are the highest stresses tested,
+    else 'sigma = 2, 10' (their labels joined, when they are not stresses)."""
+    from forcespace.claims.verdict import VERDICTS, decide, interval
+
+    row = {r.part: r for r in rows}[part]  # KeyError: no such part
+    code = {name: k for k, name in VERDICTS.items()}[verdict]
+    labels = [
+        lab
+        for lab, v, e in row.components
+        if decide(row.test, row.threshold, *interval(v, e, n_sigmas)) == code
+    ]
+    if not labels:
+        return "no tested state point"
+    tested = [lab for lab, _, _ in row.components]
+    if not all(lab.startswith("sigma=") for lab in tested):
+        return ", ".join(labels)
+    at = sorted(float(lab.removeprefix("sigma=")) for lab in labels)
+    every = sorted(float(lab.removeprefix("sigma=")) for lab in tested)
+    if len(at) > 1 and at == every[-len(at) :]:
+        return f"sigma >= {at[0]:g}"
+    return "sigma = " + ", ".join(f"{x:g}" for x in at)
+
+
+def figures_page(out: Path, comparisons: Path, claims_nc: Path | None = None) -> None:
     """figures.md: each paper figure, what its caption shows, ours, and the one-line comparison the
-    record's author wrote in `comparisons` (YAML, figure number -> text) after looking at both."""
+    record's author wrote in `comparisons` (YAML, figure number -> text) after looking at both; a
+    placeholder such as {d3 not reproduced} in it is filled from `claims_nc` (decided_at)."""
     said = yaml.safe_load(comparisons.read_text()) if comparisons.exists() else {}
+    if claims_nc is not None:
+        from forcespace.claims.seeds import read_rows
+
+        rows, attrs = read_rows(claims_nc)
+
+        def fill(figure, match):
+            try:
+                return decided_at(rows, match[1], match[2], float(attrs["n_sigmas"]))
+            except KeyError:
+                raise SystemExit(
+                    f"{comparisons}: figure {figure}: {match[0]} names part {match[1]!r}, not a part of "
+                    f"{claims_nc}"
+                ) from None
+
+        said = {k: PLACEHOLDER.sub(lambda m, k=k: fill(k, m), str(v)) for k, v in said.items()}
     lines = ["| paper | the paper's caption shows | ours | comparison |", "|---|---|---|---|"]
     for k, (stem, shows) in PAPER_FIGURES.items():
         ours = (
@@ -279,7 +359,7 @@ def record(root: Path, out: Path) -> None:
         sum(r["cpu"] for r in done if r["state"] == "jammed"),
     )
     unresolved_page(combined, out / "unresolved.md", float(own["strain"]) - transient, transient, cost)
-    figures_page(out, out / "comparisons.yaml")
+    figures_page(out, out / "comparisons.yaml", combined)
     print(f"record of {root} written to {out}")
 
 

@@ -250,3 +250,61 @@ def test_fig10_combines_seed_replicas(tmp_path):
     other = b.assign_coords(temperature=[0.3, 0.9])
     with pytest.raises(ValueError, match="not replicas"):
         draw_md_state_diagram(plt.subplots()[1], a, [other])
+
+
+def test_fig10_snapshots_show_what_their_label_rests_on():
+    """Each snapshot states the classifier's evidence: the S(q) pre-peak with its error against
+    s_q_threshold, the size where P_w peaks against mass_threshold, the largest cluster; a pre-peak
+    within 2 errors of its threshold is marked marginal (the label is then not decided by the run)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import xarray as xr
+
+    from forcespace.md.plot import label_evidence, plot_snapshot
+    from forcespace.md.state import build_state
+
+    rng = np.random.default_rng(13)
+    blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
+    poisson = rng.uniform(0, 1, (5, 1000, 2)) * BOX
+    state = build_state([_run(blobs, 0.1, 0.3, 0.01), _run(poisson, 0.1, 1.0, 0.01)], dict(DEFAULTS), {}, "t")
+    thr = DEFAULTS["s_q_threshold"]
+    peak, err = state["s_q_peak"].values[0], state["s_q_peak_err"].values[0]
+    clustered, fluid = label_evidence(state, 0, 0), label_evidence(state, 0, 1)
+    assert f"{peak[0]:.2f} $\\pm$ {err[0]:.2f} > {thr:g}" in clustered and "marginal" not in clustered
+    assert f"{peak[1]:.2f} $\\pm$ {err[1]:.2f} < {thr:g}" in fluid and "marginal" not in fluid
+    largest = 100 * state["largest_fraction"].values[0, 0]
+    assert f"largest {largest:.1f} %" in clustered
+    assert f"n $\\geq$ {state['mass_peak_size'].values[0, 0]:g} (> 1)" in clustered
+    assert "n $\\geq$ 1 ($\\leq$ 1)" in fluid  # Poisson points: P_w peaks at monomers
+    # a pre-peak 1.5 +- 0.08 over the threshold 1.4: clustered by the rule, marginal by its error
+    near = state.copy(deep=True)
+    near["s_q_peak"][0, 0], near["s_q_peak_err"][0, 0] = thr + 0.1, 0.08
+    assert "> 1.4, marginal" in label_evidence(near, 0, 0)
+    near["s_q_peak_err"][0, 0] = 0.04
+    assert "marginal" not in label_evidence(near, 0, 0)
+    # the snapshot carries it, for the grid point of the run drawn
+    run = xr.Dataset(
+        {"position": (("frame", "particle", "xy"), poisson[-1:]), "box": ("xy", BOX)},
+        attrs={"density": 0.1, "temperature": 1.0},
+    )
+    fig, ax = plt.subplots()
+    plot_snapshot(ax, run, state)
+    assert [t.get_text() for t in ax.texts] == [fluid] and "non-clustered" in ax.get_title()
+    plt.close(fig)
+
+
+def test_at_density_0_2_the_size_condition_passes_for_poisson_points():
+    """Why Fig. 10 prints S(q) on its snapshots: Poisson points at rho 0.2 with the runs' cutoff
+    1.5 h* have a monomer fraction exp(-rho pi r_c^2) = 0.24 and P_w peaking above size 1, so the
+    size condition holds for an ideal gas and the pre-peak of S(q) alone keeps them non-clustered."""
+    rng = np.random.default_rng(14)
+    rho, cut = 0.2, 1.5
+    n = int(rho * BOX.prod())
+    out = analyse_frames(rng.uniform(0, 1, (8, n, 2)) * BOX, BOX, cut)
+    z = rho * np.pi * cut**2
+    # the exact fraction of n points in the box, (1 - pi r_c^2 / A)^(n - 1), is exp(-z) to 1e-4
+    assert out["monomer_fraction"] == pytest.approx(np.exp(-z), abs=3 * out["monomer_fraction_err"])
+    assert out["mass_peak_size"] > DEFAULTS["mass_threshold"]
+    assert out["s_q_peak"] < DEFAULTS["s_q_threshold"] and out["label"] == 0

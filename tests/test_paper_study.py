@@ -141,3 +141,85 @@ def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_
         assert decided != NOT_RESOLVED and still_open == NOT_RESOLVED
     assert ps.strain_factor(0.1, 0.05, ">", 0.1, k) == math.inf  # on the threshold: never
     assert ps.strain_factor(0.9, 0.05, ">", 0.1, k) == 1.0  # already decided
+
+
+def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
+    """A flowing run whose production strain holds fewer blocks than rheology.min_blocks (a long
+    autocorrelation time in a short run) shows its error flagged and drawn without an error bar;
+    a run with many blocks shows its count unflagged; a seed's own min_blocks moves the flag."""
+    from forcespace.rheology.synthetic import synthetic_sim
+
+    ps = _driver()
+    tree = tmp_path / "seed1"
+    (tree / "results" / "sim").mkdir(parents=True)
+    (tree / "seed.yaml").write_text("simulate: {seed: 1}\n")
+    # 0.01 strain per sample, production after strain 1: 1900 samples at tau_int ~ 1 sample (rho 0.3),
+    # 200 samples at tau_int ~ 100 samples (rho 0.99; blocks of 5 tau_int: 2 blocks of this draw)
+    for sigma, rho, n in ((0.5, 0.3, 2000), (1, 0.99, 300)):
+        ds = synthetic_sim(0.76, sigma, 40.0, n_samples=n, rho=rho, seed=3)
+        ds.attrs.update(final_strain=float(ds["strain"].values[-1]), kn=1.0, seed=1)
+        ds.to_netcdf(tree / "results" / "sim" / f"phi0.76_sigma{sigma:g}.nc")
+    assert ps.min_blocks(tree) == yaml.safe_load((ROOT / "config.yaml").read_text())["rheology"]["min_blocks"]
+    rows = {r["sigma"]: r for r in ps.runs(tree) if r["state"] == "flowing"}
+    many, few = rows[0.5], rows[1]
+    assert many["n_blocks"] > many["min_blocks"] > few["n_blocks"] >= 1
+    assert ps._cell(many).endswith(f"({many['n_blocks']} blocks)") and not ps.too_few_blocks(many)
+    assert ps.too_few_blocks(few)
+    cell = ps._cell(few)
+    assert f"({few['n_blocks']} block" in cell and f"< min_blocks {few['min_blocks']}" in cell
+    # the flag is flowcurve.nc's own: its too-few-samples bit on the same runs, with that min_blocks
+    from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, build_flowcurve_dataset
+
+    sims = [tree / "results" / "sim" / f"phi0.76_sigma{s:g}.nc" for s in (0.5, 1)]
+    transient = yaml.safe_load((ROOT / "sweeps" / "paper.yaml").read_text())["simulate"]["transient_strain"]
+    fc = build_flowcurve_dataset(sims, transient, few["min_blocks"])
+    assert fc["n_blocks"].values.tolist() == [many["n_blocks"], few["n_blocks"]]
+    assert [bool(v & STATUS_FEW_SAMPLES) for v in fc["status"].values] == [False, True]
+    seeds = ps.progress(tmp_path, tmp_path / "progress.md")
+    table = (tmp_path / "progress.md").read_text()
+    assert f"| 0.76 | 1 | {ps._cell(few)} |" in table and "too few, not fitted" in table
+    assert seeds["seed1"][1]["n_blocks"] == few["n_blocks"]
+    # the seed's own config sets the count: every run below 10^4 blocks is flagged
+    (tree / "seed.yaml").write_text("simulate: {seed: 1}\nrheology: {min_blocks: 10000}\n")
+    assert all(ps.too_few_blocks(r) for r in ps.runs(tree) if r["state"] == "flowing")
+
+
+def test_a_comparison_says_where_a_part_fails_from_the_claims_themselves(tmp_path):
+    """{d3 not reproduced} in comparisons.yaml becomes the stresses at which the claims decided d3
+    not reproduced: the highest ones as 'sigma >= 5', others listed; an unknown part is refused
+    naming the file, the figure and the placeholder."""
+    import pytest
+
+    from forcespace.claims import verdict as vd
+    from forcespace.claims.report import write_all
+    from forcespace.claims.seeds import read_rows
+    from forcespace.claims.settings import Settings
+
+    ps = _driver()
+    cfg = Settings()
+    sigmas = [0.5, 1, 2, 5, 10, 20]
+    # depth < 0.5 at k = 2: d3 passes at 0.5-2 and fails from 5 on; d1 fails at 1 alone and straddles
+    # the threshold at 10
+    depth = vd.tested_all(
+        vd.Row("d", "d3", "s", "stat", "1", "<", 0.5), [f"sigma={s:g}" for s in sigmas],
+        [0.05, 0.08, 0.2, 0.58, 0.67, 0.67], [0.01, 0.01, 0.03, 0.03, 0.01, 0.01], cfg.n_sigmas,
+    )  # fmt: skip
+    other = vd.tested_all(
+        vd.Row("d", "d1", "s", "stat", "1", "<", 0.5), [f"sigma={s:g}" for s in sigmas],
+        [0.1, 0.7, 0.1, 0.1, 0.49, 0.1], [0.01] * 6, cfg.n_sigmas,
+    )  # fmt: skip
+    claims = tmp_path / "claims.nc"
+    write_all([other, depth], cfg, {}, claims, tmp_path / "claims.md")
+    rows, _ = read_rows(claims)
+    assert ps.decided_at(rows, "d3", "not reproduced", cfg.n_sigmas) == "sigma >= 5"
+    assert ps.decided_at(rows, "d3", "reproduced", cfg.n_sigmas) == "sigma = 0.5, 1, 2"
+    assert ps.decided_at(rows, "d1", "not reproduced", cfg.n_sigmas) == "sigma = 1"
+    assert ps.decided_at(rows, "d1", "not resolved", cfg.n_sigmas) == "sigma = 10"
+    (tmp_path / "comparisons.yaml").write_text("7: 0.76 grows a hump too at {d3 not reproduced} (claim d3)\n")
+    ps.figures_page(tmp_path, tmp_path / "comparisons.yaml", claims)
+    assert "| 0.76 grows a hump too at sigma >= 5 (claim d3) |" in (tmp_path / "figures.md").read_text()
+    (tmp_path / "comparisons.yaml").write_text("7: at {x9 not reproduced}\n")
+    with pytest.raises(
+        SystemExit, match=r"comparisons.yaml: figure 7: \{x9 not reproduced\} names part 'x9'"
+    ):
+        ps.figures_page(tmp_path, tmp_path / "comparisons.yaml", claims)
