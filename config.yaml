@@ -90,8 +90,11 @@ md:
   skin: 0.3
   classifier:
     cutoff: first_minimum
-    mass_threshold: 1.0
-    s_q_threshold: 1.4
+    size_ratio_threshold: 2.0
+    s_q_threshold: 2.0
+    n_sigmas: 2.0
+    null_frames: 20
+    null_seed: 1
     q_max: 3.0
     q_bin: 0.25
     spanning_threshold: 0.5

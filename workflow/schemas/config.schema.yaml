@@ -501,16 +501,40 @@ properties:
               - {type: string, enum: [first_minimum, bump_centre]}
               - {type: number, exclusiveMinimum: 0}
             default: first_minimum
-          mass_threshold:
-            description: Clustered needs the mass-weighted cluster-size distribution (log2 bins) to peak above this size.
+          size_ratio_threshold:
+            description: >-
+              Clustered needs the weight-average cluster size at the cutoff over that of uniform random
+              points at the same N, box and cutoff (the null model) above this; 2 lies above what the
+              homogeneous fluids of the default run reach (1.1-1.45 at T* = 1).
             type: number
-            minimum: 1
-            default: 1.0
+            exclusiveMinimum: 1
+            default: 2.0
           s_q_threshold:
-            description: Clustered needs a low-q pre-peak of S(q) above this (about 1.4 in 2D).
+            description: >-
+              Clustered needs a low-q pre-peak of S(q) above this: 2 is S(q -> 0) of randomly placed
+              dimers (independent clusters give S(0) = their weight-average size), above what the
+              homogeneous fluids of the default run reach (1.04-1.24 at T* = 1). T_cl of claim (g) is
+              where the pre-peak falls through it on heating.
+            type: number
+            exclusiveMinimum: 1
+            default: 2.0
+          n_sigmas:
+            description: >-
+              A statistic closer to its threshold than this many block errors decides nothing; a run
+              decided by neither statistic is labelled marginal.
             type: number
             exclusiveMinimum: 0
-            default: 1.4
+            default: 2.0
+          null_frames:
+            description: Frames of uniform random points per run for the null model's weight-average cluster size and its error.
+            type: integer
+            minimum: 2
+            default: 20
+          null_seed:
+            description: Seed of the null model's uniform random points (the same for every run).
+            type: integer
+            minimum: 0
+            default: 1
           q_max:
             description: Largest q of the low-q S(q) range (1/h*), below the contact peak near 2 pi / r_well.
             type: number

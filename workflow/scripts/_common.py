@@ -183,8 +183,11 @@ STAGES = {
             f"classifier.{k}": "--" + k.replace("_", "-")
             for k in (
                 "cutoff",
-                "mass_threshold",
+                "size_ratio_threshold",
                 "s_q_threshold",
+                "n_sigmas",
+                "null_frames",
+                "null_seed",
                 "q_max",
                 "q_bin",
                 "spanning_threshold",

@@ -131,10 +131,10 @@ def add_md_state_arguments(parser) -> None:
         help="cluster cutoff: first_minimum, bump_centre or a number (h*)",
     )
     parser.add_argument(
-        "--mass-threshold",
+        "--size-ratio-threshold",
         type=float,
-        default=DEFAULTS["mass_threshold"],
-        help="clustered needs the mass-weighted size distribution to peak above this size",
+        default=DEFAULTS["size_ratio_threshold"],
+        help="clustered needs the weight-average cluster size over that of uniform random points above this",
     )
     parser.add_argument(
         "--s-q-threshold",
@@ -142,6 +142,19 @@ def add_md_state_arguments(parser) -> None:
         default=DEFAULTS["s_q_threshold"],
         help="clustered needs a low-q S(q) pre-peak above this",
     )
+    parser.add_argument(
+        "--n-sigmas",
+        type=float,
+        default=DEFAULTS["n_sigmas"],
+        help="a statistic within this many errors of its threshold decides nothing (marginal)",
+    )
+    parser.add_argument(
+        "--null-frames",
+        type=int,
+        default=DEFAULTS["null_frames"],
+        help="frames of uniform random points for the null model",
+    )
+    parser.add_argument("--null-seed", type=int, default=DEFAULTS["null_seed"], help="seed of the null model")
     parser.add_argument("--q-max", type=float, default=DEFAULTS["q_max"], help="largest 'low' q (1/h*)")
     parser.add_argument("--q-bin", type=float, default=DEFAULTS["q_bin"], help="S(q) shell width (1/h*)")
     parser.add_argument(
@@ -156,14 +169,16 @@ def add_md_state_arguments(parser) -> None:
 
 
 def run_md_state(args) -> int:
-    """Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
+    """Classify force-space MD runs as clustered, non-clustered, marginal or percolated (state.nc).
 
     Method, units and outputs: the docstring of `forcespace.md.state`.
     """
     settings = {
         "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
-        "mass_threshold": args.mass_threshold, "s_q_threshold": args.s_q_threshold, "q_max": args.q_max,
-        "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold, "n_blocks": args.n_blocks,
+        "size_ratio_threshold": args.size_ratio_threshold, "s_q_threshold": args.s_q_threshold,
+        "n_sigmas": args.n_sigmas, "null_frames": args.null_frames, "null_seed": args.null_seed,
+        "q_max": args.q_max, "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold,
+        "n_blocks": args.n_blocks,
     }  # fmt: skip
     parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
     history = "md-state " + " ".join(args.runs)

@@ -24,6 +24,7 @@ STYLE = {
     0: ("o", False, COLORS[0], "non-clustered"),
     1: ("s", True, COLORS[1], "clustered"),
     2: ("^", True, COLORS[2], "percolated"),
+    3: ("D", False, "0.45", "marginal (undecided)"),
 }
 
 
@@ -88,22 +89,28 @@ def _threshold(state: xr.Dataset, name: str) -> float:
     return float(state.attrs.get(f"classifier_{name}", DEFAULTS[name]))
 
 
+def _against(x: float, err: float, threshold: float, n_sigmas: float) -> str:
+    """'x +- err > threshold', marked when the threshold lies within n_sigmas errors (undecided)."""
+    sign = ">" if x > threshold else "<"
+    undecided = f" (within {n_sigmas:g}$\\sigma$)" if not abs(x - threshold) > n_sigmas * err else ""
+    return f"{x:.2f} $\\pm$ {err:.2f} {sign} {threshold:g}{undecided}"
+
+
 def label_evidence(state: xr.Dataset, a: int, b: int) -> str:
-    """What the label of grid point (a, b) rests on (md.state's rule), so a reader can check it on
-    the snapshot: the low-q S(q) pre-peak with its error against its threshold ('marginal' when
-    the threshold lies within 2 errors: a longer run could flip the label), the size where P_w
-    peaks against its threshold, and the largest cluster's fraction of the particles."""
+    """What the label of grid point (a, b) rests on (md.state.classify), so a reader can check it on
+    the snapshot: the low-q S(q) pre-peak and the weight-average cluster size over that of uniform
+    random points at the same density and cutoff, each with its error against its threshold; a
+    statistic within n_sigmas errors of its threshold decides nothing (a run decided by neither is
+    marginal). Then the largest cluster's fraction of the particles."""
+    n_sigmas = _threshold(state, "n_sigmas")
     peak, err = float(state["s_q_peak"].values[a, b]), float(state["s_q_peak_err"].values[a, b])
-    s_thr, m_thr = _threshold(state, "s_q_threshold"), _threshold(state, "mass_threshold")
-    size = float(state["mass_peak_size"].values[a, b])
-    s_sign = ">" if peak > s_thr else "<"
-    m_sign = ">" if size > m_thr else r"$\leq$"
-    marginal = ", marginal" if abs(peak - s_thr) < 2 * err else ""
     q = float(state["s_q_peak_q"].values[a, b])
-    text = f"S(q={q:.2g}) {peak:.2f} $\\pm$ {err:.2f} {s_sign} {s_thr:g}{marginal}"
-    text += f"\nP$_w$ peaks at n $\\geq$ {size:g} ({m_sign} {m_thr:g})"
-    if "largest_fraction" in state:
-        text += f", largest {100 * float(state['largest_fraction'].values[a, b]):.1f} %"
+    text = f"S(q={q:.2g}) {_against(peak, err, _threshold(state, 's_q_threshold'), n_sigmas)}"
+    n_w, null = (float(state[v].values[a, b]) for v in ("weight_average_size", "null_weight_average_size"))
+    ratio, ratio_err = float(state["size_ratio"].values[a, b]), float(state["size_ratio_err"].values[a, b])
+    text += f"\nn$_w$/n$_w^{{\\rm Poisson}}$ {n_w:.3g}/{null:.3g} = "
+    text += _against(ratio, ratio_err, _threshold(state, "size_ratio_threshold"), n_sigmas)
+    text += f"\nlargest cluster {100 * float(state['largest_fraction'].values[a, b]):.1f} %"
     return text
 
 

@@ -1,19 +1,31 @@
-"""Classify force-space MD runs as clustered, non-clustered or percolated (state.nc).
+"""Classify force-space MD runs as clustered, non-clustered, marginal or percolated (state.nc).
 
 Order parameters per run, averaged over its production frames with block-average errors
 (docs/physics.md "Force-space MD"):
 
 - single-linkage clusters at a stated cutoff r_c (periodic minimum image): the mass-weighted
   cluster-size distribution P_w on log2 bins [2^k, 2^(k+1)) (fraction of particles in clusters of
-  that size), the weight-average size, the largest-cluster and monomer fractions, and whether a
-  cluster wraps around the periodic box (spans it);
+  that size), the weight-average size n_w = sum n^2 / N, the largest-cluster and monomer fractions,
+  and whether a cluster wraps around the periodic box (spans it);
+- the null model: the same statistics of uniform random (Poisson) points at the run's N, box and
+  cutoff, computed on `null_frames` frames (seeded); an ideal gas has clusters at any cutoff (at
+  rho 0.2, r_c 1.5 h* its P_w peaks at size 2), so only the excess over it means aggregation:
+  size_ratio = n_w / n_w(null);
 - S(q) = |sum_j exp(-i q.r_j)|^2 / N on the box's reciprocal lattice, averaged in shells of width
-  q_bin up to q_max ("low q", below the contact peak near 2 pi / r_well).
+  q_bin up to q_max ("low q", below the contact peak near 2 pi / r_well); its largest value is the
+  low-q pre-peak.
 
-Label: clustered when P_w peaks above size `mass_threshold` (1) and the low-q S(q) has a pre-peak
-above `s_q_threshold` (about 1.4 in 2D); percolated when, in addition, a cluster spans the box in
-most frames; non-clustered otherwise. A homogeneous dense fluid whose clusters span the box trivially
-has no pre-peak and stays non-clustered (its spanning fraction is reported).
+Label, each statistic against its threshold in units of its error (`n_sigmas`): clustered when both
+size_ratio > `size_ratio_threshold` and the pre-peak > `s_q_threshold` by more than n_sigmas
+errors; non-clustered when either lies below its threshold by more than n_sigmas errors; marginal
+otherwise (the run does not decide: a longer run or another seed could go either way). Percolated:
+clustered, and a cluster spans the box in more than `spanning_threshold` of the frames. Both
+thresholds are 2: independently placed clusters of weight-average size n_w have S(q -> 0) = n_w, so
+2 is a gas of dimers, the smallest aggregate; and the homogeneous fluids of the default run (T* = 1)
+reach size_ratio 1.1-1.45 and S(q) 1.04-1.24 (docs/physics.md). Where the null's clusters span the
+box (uniform random points above continuum percolation, rho pi r_c^2 > 4.5) cluster sizes cannot
+tell aggregation from randomness and S(q) decides alone; so a dense homogeneous fluid whose clusters
+span the box trivially stays non-clustered.
 
 r_c is `first_minimum` (first minimum of the run's g(r) after its main peak; if g has none below
 the potential's cutoff, the bump centre h0 when the fit has a bump beyond the well, else 1.5 s,
@@ -33,11 +45,14 @@ from forcespace.io import global_attrs
 from forcespace.md.trajectory import block_average, read_run
 from forcespace.units import HEIGHT_UNIT
 
-LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated"}
+LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated", 3: "marginal"}
 DEFAULTS = {
     "cutoff": "first_minimum",
-    "mass_threshold": 1.0,
-    "s_q_threshold": 1.4,
+    "size_ratio_threshold": 2.0,
+    "s_q_threshold": 2.0,
+    "n_sigmas": 2.0,
+    "null_frames": 20,
+    "null_seed": 1,
     "q_max": 3.0,
     "q_bin": 0.25,
     "spanning_threshold": 0.5,
@@ -193,8 +208,53 @@ def _is_number(x) -> bool:
     return True
 
 
+def poisson_null(n: int, box, cutoff: float, n_frames: int, seed: int) -> dict:
+    """Cluster statistics of n uniform random points in the box at the same cutoff (the null model
+    of the size condition): mean and standard error over n_frames independent frames."""
+    if n_frames < 2:
+        raise ValueError(f"null_frames must be at least 2 for an error of the null, got {n_frames}")
+    box = np.asarray(box, dtype=float)
+    rng = np.random.default_rng(seed)
+    n_w, monomer, spans = [], [], []
+    for _ in range(n_frames):
+        _, sizes, wraps = clusters(rng.uniform(0.0, 1.0, (n, 2)) * box, box, cutoff)
+        n_w.append(np.sum(sizes.astype(float) ** 2) / n)
+        monomer.append(np.sum(sizes == 1) / n)
+        spans.append(float(wraps.any()))
+    out = {}
+    for name, values in (("weight_average_size", n_w), ("monomer_fraction", monomer),
+                         ("spanning_fraction", spans)):  # fmt: skip
+        out[f"null_{name}"] = float(np.mean(values))
+        out[f"null_{name}_err"] = float(np.std(values, ddof=1) / np.sqrt(n_frames))
+    return out
+
+
+def classify(
+    size_ratio, size_ratio_err, s_q_peak, s_q_peak_err, spanning_fraction, null_spans=False, settings=None
+) -> int:
+    """Label of one run from its two statistics with their errors (see the module docstring).
+
+    `null_spans`: the null model's clusters span the box at this cutoff (uniform random points above
+    continuum percolation, rho pi r_c^2 > 4.5); cluster sizes then cannot tell aggregation from
+    randomness, and S(q) decides alone."""
+    cfg = {**DEFAULTS, **(settings or {})}
+    k = cfg["n_sigmas"]
+    tests = [(s_q_peak, s_q_peak_err, cfg["s_q_threshold"])]
+    if not null_spans:
+        tests.append((size_ratio, size_ratio_err, cfg["size_ratio_threshold"]))
+    # an infinite error (one frame) decides nothing; a NaN statistic neither
+    above = [x - thr > k * err for x, err, thr in tests]
+    below = [thr - x > k * err for x, err, thr in tests]
+    if any(below):
+        return 0
+    if not all(above):
+        return 3
+    return 2 if spanning_fraction > cfg["spanning_threshold"] else 1
+
+
 def analyse_frames(frames, box, cutoff: float, settings: dict | None = None) -> dict:
-    """Order parameters of a set of frames (positions [frame, particle, xy]) and the label."""
+    """Order parameters of a set of frames (positions [frame, particle, xy]), the null model's
+    statistics at the same N, box and cutoff, and the label."""
     cfg = {**DEFAULTS, **(settings or {})}
     frames = np.asarray(frames, dtype=float)
     n = frames.shape[1]
@@ -234,9 +294,14 @@ def analyse_frames(frames, box, cutoff: float, settings: dict | None = None) -> 
     )
     m = int(np.nanargmax(out["s_q"]))
     out["s_q_peak"], out["s_q_peak_err"], out["s_q_peak_q"] = out["s_q"][m], out["s_q_err"][m], float(q[m])
-    clustered = out["mass_peak_size"] > cfg["mass_threshold"] and out["s_q_peak"] > cfg["s_q_threshold"]
-    spanning = out["spanning_fraction"] > cfg["spanning_threshold"]
-    out["label"] = 2 if clustered and spanning else int(clustered)
+    out.update(poisson_null(n, box, cutoff, int(cfg["null_frames"]), int(cfg["null_seed"])))
+    null, null_err = out["null_weight_average_size"], out["null_weight_average_size_err"]
+    n_w, n_w_err = out["weight_average_size"], out["weight_average_size_err"]
+    ratio = n_w / null
+    out["size_ratio"], out["size_ratio_err"] = ratio, ratio * float(np.hypot(n_w_err / n_w, null_err / null))
+    null_spans = out["null_spanning_fraction"] > cfg["spanning_threshold"]
+    out["label"] = classify(ratio, out["size_ratio_err"], out["s_q_peak"], out["s_q_peak_err"],
+                            out["spanning_fraction"], null_spans, cfg)  # fmt: skip
     return out
 
 
@@ -263,6 +328,10 @@ SCALARS = {
     "largest_fraction": ("1", "fraction of particles in the largest cluster"),
     "monomer_fraction": ("1", "fraction of particles without a neighbour within the cutoff"),
     "spanning_fraction": ("1", "fraction of frames with a box-spanning (wrapping) cluster"),
+    "null_weight_average_size": ("1", "weight-average cluster size of uniform random points (null model)"),
+    "null_monomer_fraction": ("1", "monomer fraction of uniform random points (null model)"),
+    "null_spanning_fraction": ("1", "fraction of null-model frames with a box-spanning cluster"),
+    "size_ratio": ("1", "weight-average cluster size over the null model's"),
     "s_q_peak": ("1", "largest shell-averaged S(q) for q <= q_max (low-q pre-peak)"),
     "s_q_peak_q": ("1/h*", "q of the low-q pre-peak"),
 }
@@ -393,11 +462,12 @@ def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=pri
         log(
             f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
             f"({r['cutoff_rule']}) S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} "
-            f"P_w peak at {r['mass_peak_size']:g} spanning={r['spanning_fraction']:.2f} "
+            f"n_w={r['weight_average_size']:.3g} null={r['null_weight_average_size']:.3g} "
+            f"ratio={r['size_ratio']:.3g}+-{r['size_ratio_err']:.2g} spanning={r['spanning_fraction']:.2f} "
             f"-> {LABELS[r['label']]}"
         )
     slow = [analyse_run(path, settings) for path in slow_paths]
     for path, r in zip(slow_paths, slow, strict=True):
-        peak = f"S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g}"
+        peak = f"S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} ratio={r['size_ratio']:.3g}"
         log(f"md-state: slow anneal {path}: {peak} -> {LABELS[r['label']]}")
     return build_state(runs, settings, parameters, history, slow)
