@@ -1,6 +1,8 @@
-"""The cluster-state classifier (issue 6): single linkage against brute force, wrapping clusters,
-S(q) of Poisson points and of a lattice, and the labels on Gaussian blobs, Poisson points and a
-box-spanning slab across densities; a state.nc is one seed replica, and Fig. 10 combines them."""
+"""The cluster-state classifier: single linkage against brute force, wrapping clusters, S(q) of
+Poisson points, of random dimers and of a lattice, the Poisson null model, and the labels in three
+directions (Thomas cluster process -> clustered, Poisson points at the same density ->
+non-clustered, an intermittent or one-frame run -> marginal), on Gaussian blobs and a box-spanning
+slab across densities; a state.nc is one seed replica, and Fig. 10 combines them."""
 
 import numpy as np
 import pytest
@@ -9,10 +11,12 @@ from scipy.sparse.csgraph import connected_components
 from forcespace.md.state import (
     DEFAULTS,
     analyse_frames,
+    classify,
     clusters,
     first_minimum,
     mass_weighted_distribution,
     pair_correlation,
+    poisson_null,
     size_bins,
     structure_factor,
 )
@@ -253,9 +257,9 @@ def test_fig10_combines_seed_replicas(tmp_path):
 
 
 def test_fig10_snapshots_show_what_their_label_rests_on():
-    """Each snapshot states the classifier's evidence: the S(q) pre-peak with its error against
-    s_q_threshold, the size where P_w peaks against mass_threshold, the largest cluster; a pre-peak
-    within 2 errors of its threshold is marked marginal (the label is then not decided by the run)."""
+    """Each snapshot states the classifier's evidence: the S(q) pre-peak and the size ratio to the
+    Poisson null, each with its error against its threshold and marked when within n_sigmas errors
+    of it (it then decides nothing), and the largest cluster."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -269,21 +273,24 @@ def test_fig10_snapshots_show_what_their_label_rests_on():
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
     poisson = rng.uniform(0, 1, (5, 1000, 2)) * BOX
     state = build_state([_run(blobs, 0.1, 0.3, 0.01), _run(poisson, 0.1, 1.0, 0.01)], dict(DEFAULTS), {}, "t")
-    thr = DEFAULTS["s_q_threshold"]
+    thr, ratio_thr = DEFAULTS["s_q_threshold"], DEFAULTS["size_ratio_threshold"]
     peak, err = state["s_q_peak"].values[0], state["s_q_peak_err"].values[0]
+    ratio, ratio_err = state["size_ratio"].values[0], state["size_ratio_err"].values[0]
     clustered, fluid = label_evidence(state, 0, 0), label_evidence(state, 0, 1)
-    assert f"{peak[0]:.2f} $\\pm$ {err[0]:.2f} > {thr:g}" in clustered and "marginal" not in clustered
-    assert f"{peak[1]:.2f} $\\pm$ {err[1]:.2f} < {thr:g}" in fluid and "marginal" not in fluid
+    assert f"{peak[0]:.2f} $\\pm$ {err[0]:.2f} > {thr:g}\n" in clustered and "within" not in clustered
+    assert f"{peak[1]:.2f} $\\pm$ {err[1]:.2f} < {thr:g}\n" in fluid and "within" not in fluid
+    assert f"= {ratio[0]:.2f} $\\pm$ {ratio_err[0]:.2f} > {ratio_thr:g}" in clustered
+    assert f"= {ratio[1]:.2f} $\\pm$ {ratio_err[1]:.2f} < {ratio_thr:g}" in fluid
+    null = state["null_weight_average_size"].values[0, 1]
+    assert f"{state['weight_average_size'].values[0, 1]:.3g}/{null:.3g} =" in fluid
     largest = 100 * state["largest_fraction"].values[0, 0]
-    assert f"largest {largest:.1f} %" in clustered
-    assert f"n $\\geq$ {state['mass_peak_size'].values[0, 0]:g} (> 1)" in clustered
-    assert "n $\\geq$ 1 ($\\leq$ 1)" in fluid  # Poisson points: P_w peaks at monomers
-    # a pre-peak 1.5 +- 0.08 over the threshold 1.4: clustered by the rule, marginal by its error
+    assert f"largest cluster {largest:.1f} %" in clustered
+    # a pre-peak 2.1 +- 0.08 over the threshold 2: above by the value, undecided by its error
     near = state.copy(deep=True)
     near["s_q_peak"][0, 0], near["s_q_peak_err"][0, 0] = thr + 0.1, 0.08
-    assert "> 1.4, marginal" in label_evidence(near, 0, 0)
+    assert "> 2 (within 2$\\sigma$)" in label_evidence(near, 0, 0)
     near["s_q_peak_err"][0, 0] = 0.04
-    assert "marginal" not in label_evidence(near, 0, 0)
+    assert "within" not in label_evidence(near, 0, 0)
     # the snapshot carries it, for the grid point of the run drawn
     run = xr.Dataset(
         {"position": (("frame", "particle", "xy"), poisson[-1:]), "box": ("xy", BOX)},
@@ -295,10 +302,11 @@ def test_fig10_snapshots_show_what_their_label_rests_on():
     plt.close(fig)
 
 
-def test_at_density_0_2_the_size_condition_passes_for_poisson_points():
-    """Why Fig. 10 prints S(q) on its snapshots: Poisson points at rho 0.2 with the runs' cutoff
-    1.5 h* have a monomer fraction exp(-rho pi r_c^2) = 0.24 and P_w peaking above size 1, so the
-    size condition holds for an ideal gas and the pre-peak of S(q) alone keeps them non-clustered."""
+def test_at_density_0_2_poisson_points_have_clusters_and_are_non_clustered_by_both_statistics():
+    """The old size condition's failure: Poisson points at rho 0.2 with the runs' cutoff 1.5 h* have a
+    monomer fraction exp(-rho pi r_c^2) = 0.24 and P_w peaking at size 2, so "P_w peaks above 1"
+    held for an ideal gas. Against the null model (uniform random points at the same density and
+    cutoff) their size ratio is 1 within its error, and both statistics decide non-clustered."""
     rng = np.random.default_rng(14)
     rho, cut = 0.2, 1.5
     n = int(rho * BOX.prod())
@@ -306,5 +314,133 @@ def test_at_density_0_2_the_size_condition_passes_for_poisson_points():
     z = rho * np.pi * cut**2
     # the exact fraction of n points in the box, (1 - pi r_c^2 / A)^(n - 1), is exp(-z) to 1e-4
     assert out["monomer_fraction"] == pytest.approx(np.exp(-z), abs=3 * out["monomer_fraction_err"])
-    assert out["mass_peak_size"] > DEFAULTS["mass_threshold"]
-    assert out["s_q_peak"] < DEFAULTS["s_q_threshold"] and out["label"] == 0
+    assert out["mass_peak_size"] == 2
+    assert out["size_ratio"] == pytest.approx(1.0, abs=3 * out["size_ratio_err"])
+    k = DEFAULTS["n_sigmas"]
+    assert DEFAULTS["size_ratio_threshold"] - out["size_ratio"] > k * out["size_ratio_err"]
+    assert DEFAULTS["s_q_threshold"] - out["s_q_peak"] > k * out["s_q_peak_err"]
+    assert out["label"] == 0
+
+
+def test_poisson_null_against_its_low_density_limits():
+    """The null model is computed, not assumed: its monomer fraction is exp(-z), z = rho pi r_c^2,
+    and its weight-average size 1 + z to first order in z (each particle's z neighbours; the
+    second-order term, neighbours of neighbours outside the first disc, is below z^2)."""
+    for rho, cut in ((0.05, 1.0), (0.1, 1.5)):
+        n = int(rho * BOX.prod())
+        null = poisson_null(n, BOX, cut, 40, seed=2)
+        z = rho * np.pi * cut**2
+        assert null["null_monomer_fraction"] == pytest.approx(
+            np.exp(-z), abs=4 * null["null_monomer_fraction_err"]
+        )
+        excess = null["null_weight_average_size"] - 1 - z
+        assert -4 * null["null_weight_average_size_err"] < excess < z**2
+        assert null["null_spanning_fraction"] == 0.0
+    with pytest.raises(ValueError, match="null_frames"):
+        poisson_null(100, BOX, 1.0, 1, seed=1)
+
+
+def test_structure_factor_of_random_dimers_is_one_plus_j0():
+    """The S(q) threshold's reference: randomly placed rigid dimers of length d have S(q) = 1 +
+    J0(q d) (orientation average in 2D), so S(q -> 0) = 2, their weight-average size. The lowest
+    shells agree within 4 standard errors (the scatter of the frames)."""
+    from scipy.special import j0
+
+    rng = np.random.default_rng(15)
+    d, n_pairs, frames = 1.0, 1000, 20
+    shells = []
+    for _ in range(frames):
+        centre = rng.uniform(0, 1, (n_pairs, 2)) * BOX
+        angle = rng.uniform(0, 2 * np.pi, n_pairs)
+        half = 0.5 * d * np.column_stack([np.cos(angle), np.sin(angle)])
+        pos = np.mod(np.concatenate([centre + half, centre - half]), BOX)
+        q, s, counts = structure_factor(pos, BOX, 3.0, 0.25)
+        shells.append(s)
+    shells = np.array(shells)
+    mean, err = shells.mean(axis=0), shells.std(axis=0, ddof=1) / np.sqrt(frames)
+    # the shell mean of 1 + J0(|q| d) over the shell's lattice vectors
+    mx = int(np.floor(3.0 * BOX[0] / (2 * np.pi)))
+    m = np.arange(-mx, mx + 1)
+    qx, qy = np.meshgrid(2 * np.pi * m[m >= 0] / BOX[0], 2 * np.pi * m / BOX[1], indexing="ij")
+    qq = np.hypot(qx, qy)
+    keep = ((qx > 0) | ((qx == 0) & (qy > 0))) & (qq <= 3.0)
+    shell = np.minimum((qq[keep] / 0.25).astype(int), len(q) - 1)
+    expected = np.bincount(shell, weights=1 + j0(qq[keep] * d), minlength=len(q)) / counts
+    assert np.all(np.abs(mean[:4] - expected[:4]) < 4 * err[:4])
+    assert expected[0] == pytest.approx(2.0, abs=0.01)
+
+
+def _thomas(rng, n, parents, spread):
+    """Neyman-Scott (Thomas) cluster process with n points: uniform parents, each point attached to a
+    random parent and displaced by an isotropic Gaussian of std `spread` (periodic box)."""
+    centres = rng.uniform(0, 1, (parents, 2)) * BOX
+    return np.mod(centres[rng.integers(0, parents, n)] + rng.normal(0, spread, (n, 2)), BOX)
+
+
+@pytest.mark.parametrize("rho", [0.1, 0.2])
+def test_thomas_process_is_clustered_and_poisson_points_at_its_density_are_not(rho):
+    """Planted effect and null at the MD's densities and cutoff: a Thomas process (8 points per
+    parent on average, std 0.7 h*) is clustered by both statistics beyond n_sigmas errors; uniform
+    random points at the same density are non-clustered by both."""
+    rng = np.random.default_rng(int(100 * rho))
+    n = int(rho * BOX.prod())
+    k = DEFAULTS["n_sigmas"]
+    out = analyse_frames(np.stack([_thomas(rng, n, n // 8, 0.7) for _ in range(10)]), BOX, CUT)
+    assert out["label"] == 1, (out["size_ratio"], out["s_q_peak"])
+    assert out["size_ratio"] - DEFAULTS["size_ratio_threshold"] > k * out["size_ratio_err"]
+    assert out["s_q_peak"] - DEFAULTS["s_q_threshold"] > k * out["s_q_peak_err"]
+    out = analyse_frames(rng.uniform(0, 1, (10, n, 2)) * BOX, BOX, CUT)
+    assert out["label"] == 0
+    assert DEFAULTS["size_ratio_threshold"] - out["size_ratio"] > k * out["size_ratio_err"]
+    assert DEFAULTS["s_q_threshold"] - out["s_q_peak"] > k * out["s_q_peak_err"]
+
+
+def test_a_run_that_does_not_decide_is_marginal():
+    """Noise: a run whose frames alternate between a Thomas process and Poisson points (four frames,
+    each its own block) has both statistics within n_sigmas errors of their thresholds: marginal,
+    neither clustered nor non-clustered. So is a Thomas process seen in a single frame (no error)."""
+    rng = np.random.default_rng(16)
+    n = 1000
+    frames = np.stack([_thomas(rng, n, n // 8, 0.7) if k % 2 == 0 else rng.uniform(0, 1, (n, 2)) * BOX
+                       for k in range(4)])  # fmt: skip
+    out = analyse_frames(frames, BOX, CUT)
+    k = DEFAULTS["n_sigmas"]
+    assert abs(out["size_ratio"] - DEFAULTS["size_ratio_threshold"]) < k * out["size_ratio_err"]
+    assert abs(out["s_q_peak"] - DEFAULTS["s_q_threshold"]) < k * out["s_q_peak_err"]
+    assert out["label"] == 3
+    one = analyse_frames(frames[:1], BOX, CUT)
+    assert one["size_ratio"] > 2 * DEFAULTS["size_ratio_threshold"] and one["label"] == 3
+
+
+def test_classify_decides_each_statistic_by_its_error():
+    """clustered: both above by more than n_sigmas errors; non-clustered: either below by more;
+    marginal otherwise; percolated: clustered and spanning; where the null percolates the size
+    ratio decides nothing."""
+    far, near = (3.0, 0.1), (2.1, 0.1)  # 10 and 1 errors above the threshold 2
+    low = (1.2, 0.1)
+    assert classify(*far, *far, 0.0) == 1
+    assert classify(*far, *far, 1.0) == 2
+    assert classify(*near, *far, 1.0) == 3 and classify(*far, *near, 0.0) == 3
+    assert classify(*low, *near, 0.0) == 0 and classify(*far, *low, 1.0) == 0
+    assert classify(3.0, np.inf, *far, 0.0) == 3  # one frame: no error, no decision
+    assert classify(*low, *far, 0.0, null_spans=True) == 1
+    assert classify(*far, *low, 0.0, null_spans=True) == 0
+    assert classify(*near, *far, 0.0, settings={"n_sigmas": 0.5}) == 1
+
+
+def test_bonded_pairs_raise_s_q_yet_stay_non_clustered():
+    """An attractive homogeneous fluid has bonded neighbours: half the particles in random dimers
+    (d = 1 h*) give S(q -> 0) = 1.5 and P_w peaking at size 2, yet both statistics stay below their
+    thresholds: non-clustered."""
+    rng = np.random.default_rng(17)
+    frames = []
+    for _ in range(10):
+        centre = rng.uniform(0, 1, (250, 2)) * BOX
+        angle = rng.uniform(0, 2 * np.pi, 250)
+        half = 0.5 * np.column_stack([np.cos(angle), np.sin(angle)])
+        frames.append(
+            np.mod(np.concatenate([centre + half, centre - half, rng.uniform(0, 1, (500, 2)) * BOX]), BOX)
+        )
+    out = analyse_frames(np.stack(frames), BOX, CUT)
+    assert out["s_q"][0] == pytest.approx(1.5, abs=4 * out["s_q_err"][0])
+    assert out["mass_peak_size"] == 2 and out["label"] == 0
