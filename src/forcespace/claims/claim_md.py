@@ -18,7 +18,11 @@ from forcespace.claims.verdict import (
     tested,
     unresolved,
 )
+from forcespace.md.state import LABELS
 from forcespace.potential.model import MODEL
+
+#: state.nc label of a run that its statistics do not decide
+MARGINAL = next(k for k, v in LABELS.items() if v == "marginal")
 
 # --------------------------------------------------------------------------- (g)
 
@@ -30,7 +34,11 @@ def _md_pick(inp: Inputs, phi: float) -> list:
 
 def clustering_temperatures(ds) -> dict:
     """{density: T_cl} of one state.nc: where the S(q) pre-peak falls through the classifier's
-    threshold on heating (statistics.clustering_temperature; NaN outside the grid)."""
+    threshold on heating (statistics.clustering_temperature; NaN outside the grid).
+
+    The labels do not enter: a marginal point (a statistic within n_sigmas block errors of its
+    threshold) enters with its pre-peak like any other, and lies next to the crossing; the error of
+    T_cl is the spread between seed replicas."""
     temps = ds["temperature"].values.astype(float)
     thr = float(ds.attrs["classifier_s_q_threshold"])
     return {
@@ -61,6 +69,18 @@ def _label_note(a, b) -> str:
     lb = b["label"].sel(density=dens, temperature=temps, method="nearest").values
     changed = [f"(rho={dens[i]:g}, T={temps[j]:g})" for i, j in zip(*np.nonzero(la != lb), strict=True)]
     return f"labels differ at {len(changed)} of {la.size} points: {', '.join(changed) or 'none'}"
+
+
+def _marginal_note(key, replicas) -> str:
+    """How many of a potential's labels (over its seeds) are marginal, and where (first seed)."""
+    labels = np.stack([ds["label"].values for ds, _ in replicas])
+    first = replicas[0][0]
+    where = [
+        f"(rho={float(first['density'].values[i]):g}, T={float(first['temperature'].values[j]):g})"
+        for i, j in zip(*np.nonzero(labels[0] == MARGINAL), strict=True)
+    ]
+    text = f"{label(*key)}: {int(np.sum(labels == MARGINAL))} of {labels.size} labels marginal"
+    return text + (f" ({', '.join(where)} in the first seed)" if where else "")
 
 
 def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
@@ -109,7 +129,11 @@ def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
         f"{tb[rho][0]:.3g} ± {tb[rho][1]:.2g} ({tb[rho][2]} seeds)"
         for rho in sorted(set(ta) & set(tb))
     )
-    note = "; ".join([f"{label(*ka)} vs {label(*kb)}", listing, _label_note(ra[0][0], rb[0][0]), *fits])
+    marginal = [_marginal_note(k, reps) for k, reps in ((ka, ra), (kb, rb))]
+    marginal[-1] += " (T_cl reads the pre-peaks, not the labels)"
+    note = "; ".join(
+        [f"{label(*ka)} vs {label(*kb)}", listing, _label_note(ra[0][0], rb[0][0]), *marginal, *fits]
+    )
     if not common:
         return [unresolved(row, INPUT_MISSING, f"no density with T_cl inside both temperature grids: {note}")]
     shifts = [ta[rho][0] - tb[rho][0] for rho in common]
