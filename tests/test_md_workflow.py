@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from forcespace.md.state import LABELS
 from tests.support.potentials import write_potential
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -67,7 +68,7 @@ def test_md_rules_end_to_end(tmp_path):
                 assert st.attrs["phi"] == float(key[3:].split("_")[0]) and st.attrs["seed"] == seed
                 # the rerun with half the anneal rate (same seed) is recorded beside the label
                 slow = st["label_slow_anneal"].values
-                assert slow[1, 0] in (0, 1, 2) and (slow[[0, 0, 1], [0, 1, 1]] == -1).all()
+                assert slow[1, 0] in LABELS and (slow[[0, 0, 1], [0, 1, 1]] == -1).all()
                 assert st.attrs["anneal_check"].endswith("labels unchanged with the anneal rate times 0.5")
             for run in ("rho0.166667_T0.4", "rho0.333333_T1.5", "rho0.333333_T0.4_slow_anneal"):
                 assert (wd / "results" / "benchmarks" / "md" / rep / f"{run}.tsv").exists()
