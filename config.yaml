@@ -158,7 +158,7 @@ claims:
   beta_slope_min: 1.0
   dst_sigma_min: 2.0
   pdf_min_difference: 0.5
-  real_space_max_excess: 0.02
+  real_space_max_dilation: 1.0
   force_space_min_excess: 0.02
   bootstrap_samples: 200
   bootstrap_block: 2
@@ -167,6 +167,7 @@ claims:
   hump_s_max: 2.5
   hump_tail_fraction: 0.01
   hump_min_depth: 0.5
+  hump_min_contrast: 0.1
   hump_min_shift: 0.05
   shoulder_h_min: 1.7
   shoulder_h_max: 2.3

@@ -828,11 +828,11 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.5
-      real_space_max_excess:
-        description: Claim (c1) virtually identical; the integral over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (the W1 distance of the MST length distributions, a) minus its noise floor (the same distance between the halves of one run) must lie below this (a) at every common stress.
+      real_space_max_dilation:
+        description: Claim (c1) virtually identical; the integral over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (the W1 distance of the MST length distributions, a) minus its noise floor (the same distance between the halves of one run), in units of the distance a uniform dilation from phi_cst to phi_dst would make, (1 - sqrt(phi_cst/phi_dst)) <L> (dimensionless; 1 is the density change's trivial geometric shift of every length), must lie below this at every common stress.
         type: number
         exclusiveMinimum: 0
-        default: 0.02
+        default: 1.0
       force_space_min_excess:
         description: Claim (c2) the force-space curves differ; the same distance as (c1) between the N_c(s*)/n curves minus its noise floor must exceed this (h*) at every common stress of the DST range.
         type: number
@@ -872,11 +872,17 @@ properties:
         exclusiveMaximum: 1
         default: 0.01
       hump_min_depth:
-        description: Claim (d) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau); absent when less.
+        description: Claim (d1) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau).
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
         default: 0.5
+      hump_min_contrast:
+        description: Claim (d3) the plateau is deeper at phi_dst than at phi_cst (the paper allows a small plateau at phi_cst); the paired difference of the dip depths of -d ln N_c/ds*, depth(phi_dst, sigma) - depth(phi_cst, sigma) (dimensionless, in units of the lower side of the dip), must exceed this at every common stress of the DST range.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.1
       hump_min_shift:
         description: Claim (d2) the hump goes on decreasing in s* for larger stresses; the slope d s_h / d ln sigma at phi_dst must lie below minus this (h* per e-fold of stress).
         type: number

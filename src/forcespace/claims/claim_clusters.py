@@ -54,6 +54,15 @@ def _no_snapshot_curves(space):
 # --------------------------------------------------------------------------- (c)
 
 
+def dilation_distance(ds, phi_from: float, phi_to: float) -> float:
+    """The real-space D that a uniform dilation from phi_from to phi_to would make (a): every length
+    scaled by the mean spacing ratio sqrt(phi_from / phi_to) shifts the MST lengths by
+    (1 - sqrt(phi_from / phi_to)) <L>, times (N - 1)/N as D is (`curves.curve_distance`)."""
+    lengths = ds["mst_length_real"].values.astype(float)
+    n = int(ds.attrs["N"])
+    return (1 - math.sqrt(phi_from / phi_to)) * float(lengths.mean()) * (n - 1) / n
+
+
 def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
     src = (
         "integral over s of |N_c/N (phi_cst) - N_c/N (phi_dst)| (the W1 distance of the MST length "
@@ -65,10 +74,11 @@ def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
             "c",
             "c1",
             f"real-space N_c(s) virtually identical at phi = {cfg.phi_cst:g} and {cfg.phi_dst:g}",
-            f"real space, at every common stress: {src.format(space='real')}",
-            "a",
+            f"real space, at every common stress: {src.format(space='real')}, in units of the D of a "
+            "uniform dilation between the two, (1 - sqrt(phi_cst/phi_dst)) <L>",
+            "1",
             "<",
-            cfg.real_space_max_excess,
+            cfg.real_space_max_dilation,
         ),
         Row(
             "c",
@@ -113,12 +123,20 @@ def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
                 a[1], b[1], a[0], cfg.bootstrap_block, cfg.bootstrap_samples, cfg.bootstrap_seed
             )
             labels.append(f"sigma={sigma:g}")
-            values.append(res["excess"])
-            errors.append(res["excess_err"])
-            notes.append(
-                f"sigma={sigma:g}: D {res['distance']:.3g} ± {res['distance_err']:.2g}, "
-                f"floor {res['floor']:.3g}"
+            floors = res["distance"] / res["floor"] if res["floor"] > 0 else math.inf
+            text = (
+                f"sigma={sigma:g}: D {res['distance']:.3g} ± {res['distance_err']:.2g} "
+                f"({floors:.3g} floors of {res['floor']:.2g})"
             )
+            if space == "real":  # in units of what the density change alone would do to the lengths
+                dilation = dilation_distance(pair[0][0], cfg.phi_cst, cfg.phi_dst)
+                values.append(res["excess"] / dilation)
+                errors.append(res["excess_err"] / dilation)
+                text += f", excess {res['excess']:.3g} a, dilation D {dilation:.3g} a"
+            else:
+                values.append(res["excess"])
+                errors.append(res["excess_err"])
+            notes.append(text)
         note = "; ".join(notes + ([f"skipped {', '.join(skipped)}"] if skipped else []))
         if not values:
             reason = (
@@ -154,14 +172,16 @@ def hump_of(ds, cfg: Settings) -> dict | None:
     )
 
 
-def _humps(inp, cfg, phi, sigma_min, row):
+def _humps(inp, cfg, phi, sigma_min, row, cache):
     """[(sigma, hump dict)] for phi at stresses >= sigma_min, notes, or a not-resolved row."""
     got, missing = per_state(inp.clusters, inp.grid(), phi, sigma_min, "clusters", row, usable(inp, cfg))
     if missing:
         return None, missing
     found, notes = [], [got[1]] if got[1] else []
     for sigma, ds in got[0]:
-        p = hump_of(ds, cfg)
+        if (phi, sigma) not in cache:
+            cache[phi, sigma] = hump_of(ds, cfg)
+        p = cache[phi, sigma]
         if p is None:
             notes.append(f"sigma={sigma:g}: {_no_snapshot_curves('force')}")
             continue
@@ -180,7 +200,8 @@ def _hump_text(found) -> str:
     def where(p):
         if not math.isfinite(p["s_h"]):
             return ""
-        return f", hump at s_h {p['s_h']:.3g} ± {p['s_h_err']:.2g} after the dip at {p['s_dip']:.3g}"
+        end = " (the window's end)" if p["s_h"] >= p["s_end"] - 1e-9 else ""
+        return f", hump at s_h {p['s_h']:.3g} ± {p['s_h_err']:.2g}{end} after the dip at {p['s_dip']:.3g}"
 
     return "; ".join(
         f"sigma={s:g}: depth {p['depth']:.3g} ± {p['depth_err']:.2g}{where(p)} "
@@ -189,11 +210,20 @@ def _hump_text(found) -> str:
     )
 
 
+def _direction(line) -> str:
+    """Which way the hump moves with the stress, as measured."""
+    slope, err = line["slope"], line["slope_err"]
+    way = "larger" if slope > 0 else "smaller"
+    within = " (within 2 errors of no shift)" if abs(slope) < 2 * err else ""
+    return f"s_h moves to {way} s* with the stress: {slope:+.3g} ± {err:.2g} {HEIGHT_UNIT} per e-fold{within}"
+
+
 def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
     src = (
         f"clusters/*.nc mst_length_force: relative depth of the deepest dip of -d ln N_c/ds* (of the "
         f"mean over snapshots) before the hump, on s* in [{cfg.hump_s_min:g}, {cfg.hump_s_max:g}] up to "
-        f"<N_c> = max(2, {cfg.hump_tail_fraction:g} n); block bootstrap over snapshots"
+        f"<N_c> = max(2, {cfg.hump_tail_fraction:g} n); error the larger of a block bootstrap over "
+        "snapshots and the two halves of the run"
     )
     rows = [
         Row(
@@ -209,8 +239,8 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d",
             "d2",
             f"the hump at phi = {cfg.phi_dst:g} goes on decreasing in s* for larger stresses",
-            "slope d s_h / d ln sigma of the weighted line through the hump position s_h(sigma) at phi_dst "
-            "(the stresses whose hump is present: depth above hump_min_depth by n_sigmas errors)",
+            "slope d s_h / d ln sigma of the weighted line through the hump position s_h(sigma) at every "
+            "stress of phi_dst where a hump is measured (its dip above 0 by n_sigmas errors; no depth gate)",
             HEIGHT_UNIT,
             "<",
             -cfg.hump_min_shift,
@@ -218,32 +248,36 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
         Row(
             "d",
             "d3",
-            f"no hump at phi = {cfg.phi_cst:g}",
-            f"dip depth at every stress of phi_cst ({src})",
+            f"no hump at phi = {cfg.phi_cst:g} (at most the paper's 'small plateau'): the plateau at "
+            f"{cfg.phi_dst:g} is deeper",
+            f"paired depth(phi_dst, sigma) - depth(phi_cst, sigma) at every common stress >= "
+            f"{cfg.dst_sigma_min:g} ({src}; in quadrature)",
             "1",
-            "<",
-            cfg.hump_min_depth,
+            ">",
+            cfg.hump_min_contrast,
         ),
     ]
-    got, missing = _humps(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[0])
+    cache = {}
+    got, missing = _humps(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[0], cache)
     if not missing:
         sigma, p = got[0][-1]
         note = "; ".join(x for x in (f"decided by sigma={sigma:g}", _hump_text(got[0]), got[1]) if x)
         tested(rows[0], p["depth"], p["depth_err"], cfg.n_sigmas, note)
-    got, missing = _humps(inp, cfg, cfg.phi_dst, -math.inf, rows[1])
+    got, missing = _humps(inp, cfg, cfg.phi_dst, -math.inf, rows[1], cache)
     if not missing:
+        # a hump has a position only after a dip: the dip resolved from 0, whatever its depth
         found = [
             (s, p)
             for s, p in got[0]
-            if p["depth"] - cfg.n_sigmas * p["depth_err"] > cfg.hump_min_depth and p["s_h_err"] > 0
+            if p["depth"] - cfg.n_sigmas * p["depth_err"] > 0 and math.isfinite(p["s_h"]) and p["s_h_err"] > 0
         ]
         note = "; ".join(x for x in (_hump_text(got[0]), got[1]) if x)
         if len(found) < 2:
             unresolved(
                 rows[1],
                 INPUT_MISSING,
-                f"needs a present hump (depth > {cfg.hump_min_depth:g} by {cfg.n_sigmas:g} errors) at >= 2 "
-                f"stresses of {label(cfg.phi_dst)}: {note}",
+                f"needs a measured hump (a dip above 0 by {cfg.n_sigmas:g} errors, s_h with an error) at "
+                f">= 2 stresses of {label(cfg.phi_dst)}: {note}",
             )
         else:
             line = st.weighted_line(
@@ -251,16 +285,41 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
                 [p["s_h"] for _, p in found],
                 [p["s_h_err"] for _, p in found],
             )
-            tested(rows[1], line["slope"], line["slope_err"], cfg.n_sigmas, note)
-    got, missing = _humps(inp, cfg, cfg.phi_cst, -math.inf, rows[2])
+            used = "stresses " + ", ".join(f"{s:g}" for s, _ in found)
+            tested(
+                rows[1],
+                line["slope"],
+                line["slope_err"],
+                cfg.n_sigmas,
+                f"{_direction(line)} ({used}); {note}",
+            )
+    got_dst, missing = _humps(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[2], cache)
     if not missing:
-        found = got[0]
-        tested_all(
-            rows[2],
-            [f"sigma={s:g}" for s, _ in found],
-            [p["depth"] for _, p in found],
-            [p["depth_err"] for _, p in found],
-            cfg.n_sigmas,
-            "; ".join(x for x in (_hump_text(found), got[1]) if x),
+        got_cst, missing = _humps(inp, cfg, cfg.phi_cst, cfg.dst_sigma_min, rows[2], cache)
+    if not missing:
+        cst = {round(s, 6): p for s, p in got_cst[0]}
+        pairs = [(s, p, cst[round(s, 6)]) for s, p in got_dst[0] if round(s, 6) in cst]
+        text = "; ".join(
+            x
+            for x in (
+                f"{label(cfg.phi_dst)}: {_hump_text(got_dst[0])}",
+                f"{label(cfg.phi_cst)}: {_hump_text(got_cst[0])}",
+                got_dst[1],
+                got_cst[1],
+            )
+            if x
         )
+        if not pairs:
+            unresolved(
+                rows[2], INPUT_MISSING, f"no common stress >= {cfg.dst_sigma_min:g} with a usable N_c: {text}"
+            )
+        else:
+            tested_all(
+                rows[2],
+                [f"sigma={s:g}" for s, _, _ in pairs],
+                [a["depth"] - b["depth"] for _, a, b in pairs],
+                [math.hypot(a["depth_err"], b["depth_err"]) for _, a, b in pairs],
+                cfg.n_sigmas,
+                text,
+            )
     return rows

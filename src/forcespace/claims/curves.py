@@ -142,9 +142,10 @@ def rate_hump(s, counts, deriv, s_min, s_max, block=1, n_boot=200, seed=1, tail_
     it the last few merges of the snapshots make the rate of the mean noisy, and at 2 the vertices
     are one merge from a single cluster.
     Valley and hump by `rate_valley`; a hump that rises to the end of the window is placed at
-    s_end. Errors: standard deviation over replicates, each with its own s_end; the error of s_h
-    over the replicates that have a valley. Returns depth, depth_err, s_h, s_h_err, s_dip, s_end,
-    and the fraction of replicates with a valley.
+    s_end. Errors: the larger of the standard deviation over block-bootstrap replicates (each with
+    its own s_end; for s_h over the replicates that have a valley) and the noise floor of the two
+    halves of the run (`half_run_error`). Returns depth, s_h, s_dip, s_end, the errors (and their
+    `_boot_err`, `_half_err` parts) and the fraction of replicates with a valley.
     """
     s, counts, deriv = np.asarray(s, float), np.asarray(counts, float), np.asarray(deriv, float)
     nan = math.nan
@@ -174,16 +175,36 @@ def rate_hump(s, counts, deriv, s_min, s_max, block=1, n_boot=200, seed=1, tail_
             found["s_h"] = s_end
         return found | {"s_end": s_end}
 
-    out.update(hump(np.arange(counts.shape[0])))
-    if counts.shape[0] < 2:
+    n = counts.shape[0]
+    out.update(hump(np.arange(n)))
+    if n < 2:
         return out
     rng = np.random.default_rng(seed)
-    reps = [hump(i) for i in block_bootstrap(counts.shape[0], block, n_boot, rng)]
+    reps = [hump(i) for i in block_bootstrap(n, block, n_boot, rng)]
     depth = np.array([r["depth"] for r in reps])
     s_h = np.array([r["s_h"] for r in reps])
-    out["depth_err"] = float(np.nanstd(depth, ddof=1))
+    out["depth_boot_err"] = float(np.nanstd(depth, ddof=1))
     with_valley = np.isfinite(s_h)
     out["with_valley"] = float(with_valley.mean())
-    if with_valley.sum() >= 2:
-        out["s_h_err"] = float(np.std(s_h[with_valley], ddof=1))
+    out["s_h_boot_err"] = float(np.std(s_h[with_valley], ddof=1)) if with_valley.sum() >= 2 else nan
+    halves = [hump(np.arange(n // 2)), hump(np.arange(n // 2, 2 * (n // 2)))]
+    for name in ("depth", "s_h"):
+        out[f"{name}_half_err"] = half_run_error(halves[0][name], halves[1][name])
+        boot = out[f"{name}_boot_err"]
+        out[f"{name}_err"] = (
+            max(boot, out[f"{name}_half_err"]) if math.isfinite(out[f"{name}_half_err"]) else boot
+        )
     return out
+
+
+def half_run_error(first: float, second: float) -> float:
+    """The noise floor of a run's statistic from its two halves: |f(first) - f(second)| / 2.
+
+    A half has half the snapshots, so f(half) varies twice as much as f(run) and the difference of
+    the halves four times as much; unlike the block bootstrap it keeps correlations longer than a
+    block (one degree of freedom: it widens an error, `rate_hump`, never replaces it). NaN when
+    either half has no value.
+    """
+    if not (math.isfinite(first) and math.isfinite(second)):
+        return math.nan
+    return abs(first - second) / 2

@@ -38,8 +38,10 @@ class Settings:
     pdf_min_difference: float = _f(
         0.5, "more pronounced: d(phi_dst) - d(phi_pdf_cst), d = sqrt(S^2 + K^2/4), above this"
     )
-    real_space_max_excess: float = _f(
-        0.02, "indistinguishable: integral of |Delta N_c/N| ds minus its noise floor below this (a)"
+    real_space_max_dilation: float = _f(
+        1.0,
+        "virtually identical: integral of |Delta N_c/N| ds minus its noise floor, in units of the D "
+        "of a uniform dilation from phi_cst to phi_dst, below this (1)",
     )
     force_space_min_excess: float = _f(
         0.02, "force-space curves differ: their distance minus its noise floor above this (h*)"
@@ -53,7 +55,10 @@ class Settings:
         0.01, "the hump search ends where <N_c> falls to this fraction of the vertices (or to 2)"
     )
     hump_min_depth: float = _f(
-        0.5, "a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
+        0.5, "d1: a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
+    )
+    hump_min_contrast: float = _f(
+        0.1, "the plateau is deeper at phi_dst: depth(phi_dst) - depth(phi_cst) above this (claim d3)"
     )
     hump_min_shift: float = _f(
         0.05, "the hump moves down: d s_h / d ln sigma below minus this (h* per e-fold of stress)"
@@ -77,8 +82,9 @@ class Settings:
             "n_sigmas",
             "phi_tolerance",
             "pdf_min_difference",
-            "real_space_max_excess",
+            "real_space_max_dilation",
             "hump_min_depth",
+            "hump_min_contrast",
             "shoulder_min_excess",
             "l_bin",
             "c2_relative_change",

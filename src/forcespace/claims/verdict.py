@@ -5,12 +5,19 @@ gives its bounds directly. A test `v > t` is reproduced when the whole interval 
 reproduced when it lies below, and not resolved when it straddles t (error too large). A claim is
 reproduced when all its parts are, not reproduced when any part is not, else not resolved. A part
 whose input is missing or whose fit is not ok is not resolved, and says which.
+
+A part that must hold at each of m state points (`tested_all`) is reproduced when every one is at
+k (an intersection-union test: its false rate is at most that of one test) and not reproduced when
+any one fails at k_m = `family_sigmas(k, m)` (Sidak), so that m chances to fail by noise make a
+false "not reproduced" as often as one test at k does.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+
+from scipy.stats import norm
 
 REPRODUCED, NOT_REPRODUCED, NOT_RESOLVED = 0, 1, 2
 VERDICTS = {REPRODUCED: "reproduced", NOT_REPRODUCED: "not reproduced", NOT_RESOLVED: "not resolved"}
@@ -50,6 +57,28 @@ class Row:
 
 def interval(value: float, error: float, n_sigmas: float) -> tuple[float, float]:
     return value - n_sigmas * error, value + n_sigmas * error
+
+
+def family_sigmas(n_sigmas: float, m: int) -> float:
+    """k_m: the half-width at which the worst of m independent one-sided tests fails by chance as
+    often as one test at n_sigmas (Sidak: 1 - (1 - alpha_m)^m = alpha, alpha = P(z > n_sigmas));
+    k_1 = n_sigmas, k_6 = 2.64 at n_sigmas = 2."""
+    if m <= 1:
+        return float(n_sigmas)
+    alpha = norm.sf(n_sigmas)
+    return float(norm.isf(-math.expm1(math.log1p(-alpha) / m)))
+
+
+def family_interval(test: str, value: float, error: float, k: float, k_m: float) -> tuple[float, float]:
+    """The interval of one of m state points that must each pass: its side towards "reproduced" at
+    k, its side towards "not reproduced" at k_m >= k (for |x| tests, the whole interval at k_m)."""
+    lo, hi = interval(value, error, k)
+    lo_m, hi_m = interval(value, error, k_m)
+    if test in (">", ">="):
+        return lo, hi_m
+    if test == "<":
+        return lo_m, hi
+    return lo_m, hi_m
 
 
 def decide(test: str, threshold: float, lower: float, upper: float) -> int:
@@ -96,14 +125,19 @@ def _decided(row: Row, note: str) -> Row:
 
 
 def tested_all(row: Row, labels, values, errors, n_sigmas: float, note: str = "") -> Row:
-    """The test must hold for every (value, error): each is decided, and the row reports the one
-    that decides (the clearest failure; else an unresolved one; else the pass closest to the
-    threshold)."""
+    """The test must hold for every (value, error) of m: each is decided, reproduced at n_sigmas
+    and not reproduced at k_m = `family_sigmas(n_sigmas, m)` (the module's doc), and the row reports
+    the one that decides (the clearest failure; else an unresolved one; else the pass closest to
+    the threshold)."""
     if len(values) == 0:
         return unresolved(row, INPUT_MISSING, note or "no state point to test")
+    k_m = family_sigmas(n_sigmas, len(values))
     parts = []
     for lab, v, e in zip(labels, values, errors, strict=True):
         r = tested(Row(row.claim, row.part, "", "", row.units, row.test, row.threshold), v, e, n_sigmas)
+        if math.isfinite(r.lower) and math.isfinite(r.upper):  # an interval to widen
+            r.lower, r.upper = family_interval(row.test, r.value, r.error, n_sigmas, k_m)
+            _decided(r, "")
         parts.append((lab, r))
     listing = "; ".join(f"{lab}: {_pm(r.value, r.error)} ({r.verdict_name})" for lab, r in parts)
     verdicts = [r.verdict for _, r in parts]
@@ -123,7 +157,10 @@ def tested_all(row: Row, labels, values, errors, n_sigmas: float, note: str = ""
     row.cause = ERROR_TOO_LARGE if row.verdict == NOT_RESOLVED else ""
     if row.verdict == NOT_RESOLVED and any(r.cause != ERROR_TOO_LARGE for _, r in parts if r.cause):
         row.cause = next(r.cause for _, r in parts if r.cause)
-    row.note = "; ".join(x for x in (f"decided by {lab}", listing, note) if x)
+    family = f"m = {len(values)}: reproduced at k = {n_sigmas:g}, not reproduced at k_m = {k_m:.3g}"
+    row.note = "; ".join(
+        x for x in (f"decided by {lab}", family if len(values) > 1 else "", listing, note) if x
+    )
     return row
 
 
