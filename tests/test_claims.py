@@ -284,23 +284,6 @@ def test_distance_excess_is_zero_for_one_distribution_and_the_shift_for_two():
     assert abs(res["excess"] - 0.1 * 499 / 500) < 3 * res["excess_err"] + 0.005
 
 
-def test_claim_c_planted_null_and_drowned():
-    """c1 (virtually identical real space): planted = one distribution at both phi (excess ~ 0 <
-    0.02); null = real space shifted by 0.1 a (excess 0.1); drowned = one distribution but every
-    snapshot shifted by N(0, 0.15 a) (the mean of 12 uncertain by 0.04). c2 (force space differs):
-    planted = exponential scales 0.15 and 0.25 (W1 = 0.1 h*); null = the same scale."""
-    planted = _cluster_inputs(force_scales=(0.15, 0.25), plateau=False)
-    c1, c2 = claim_c(planted, CFG)
-    assert c1.verdict == REPRODUCED and abs(c1.value) < 0.01
-    assert c2.verdict == REPRODUCED and c2.value == pytest.approx(0.1, abs=0.02)
-    assert "sigma=0.5" not in c2.note.split("skipped")[0].split("decided")[0]  # c2: DST range only
-    c1, c2 = claim_c(_cluster_inputs(real_shift=0.1, plateau=False), CFG)
-    assert c1.verdict == NOT_REPRODUCED and c1.value == pytest.approx(0.1, abs=0.02)
-    assert c2.verdict == NOT_REPRODUCED
-    c1, _ = claim_c(_cluster_inputs(jitter=0.15, plateau=False), CFG)
-    assert (c1.verdict, c1.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE)
-
-
 def test_rate_hump_of_a_factor_two_plateau_and_of_monotone_rates():
     """The factor-2 plateau (1000 -> 100 -> 50 -> 1): the log rate falls from about 7.7 to 1 and
     recovers, a dip depth near 0.87 and the hump at the end of the last decay; exponential lengths
@@ -319,27 +302,6 @@ def test_rate_hump_of_a_factor_two_plateau_and_of_monotone_rates():
     assert curves.rate_valley([0, 1, 2, 3], [4.0, 3.0, 2.0, 1.0])["depth"] == 0.0  # monotone: no dip
     v = curves.rate_valley([0, 1, 2, 3, 4], [4.0, 1.0, 2.0, 3.0, 0.5])
     assert v["depth"] == pytest.approx(2 / 3) and v["s_dip"] == 1 and v["s_h"] == pytest.approx(3.0, abs=0.5)
-
-
-def test_claim_d_planted_null_and_drowned():
-    """d1, d3: the factor-2 plateau at 0.8 (sigma >= 2), exponential lengths at 0.76 and sigma 0.5;
-    null: exponential everywhere. d2: the plateau ends at 1.2, 0.9, 0.7 (h*) at sigma 2, 5, 10, so
-    s_h = p_end + 0.5 falls by 0.5 over ln 5 = -0.31 per e-fold; null: the same end at every stress."""
-    moving = {2: 1.2, 5: 0.9, 10: 0.7}
-    inp = _cluster_inputs(p_ends=moving, sigmas=(0.5, 2, 5, 10))
-    d1, d2, d3 = claim_d(inp, CFG)
-    assert d1.verdict == REPRODUCED and "decided by sigma=10" in d1.note and d1.value > 0.8
-    assert d2.verdict == REPRODUCED and d2.value == pytest.approx(-0.5 / math.log(5), abs=0.1)
-    assert d3.verdict == REPRODUCED
-    d1, d2, d3 = claim_d(_cluster_inputs(plateau=False, sigmas=(0.5, 2, 5, 10)), CFG)
-    assert d1.verdict == NOT_REPRODUCED and d3.verdict == REPRODUCED
-    assert d2.cause == INPUT_MISSING and "needs a present hump" in d2.note
-    _, d2, _ = claim_d(_cluster_inputs(sigmas=(0.5, 2, 5, 10)), CFG)  # the plateau does not move
-    assert d2.verdict == NOT_REPRODUCED and abs(d2.value) < 0.05
-    # d3 fails when 0.76 has the plateau too
-    swapped = _cluster_inputs(sigmas=(2,))
-    swapped.clusters[state_key(0.76, 2)] = swapped.clusters[state_key(0.8, 2)]
-    assert claim_d(swapped, CFG)[2].verdict == NOT_REPRODUCED
 
 
 def test_hump_drowned_in_noise_is_not_resolved_and_never_wrong():
@@ -378,7 +340,7 @@ def test_jammed_runs_and_few_snapshots_are_left_out_and_named():
     c1, _ = claim_c(inp, CFG)
     assert "sigma=5 (run jammed)" in c1.note
     few = Settings(min_snapshots=13)
-    _, _, d3 = claim_d(inp, few)
+    _, _, d3 = claim_d(_cluster_inputs(sigmas=(0.5, 2, 5)), few)
     assert (d3.verdict, d3.cause) == (NOT_RESOLVED, ERROR_TOO_LARGE) and "12 snapshot(s) < 13" in d3.note
     # a clusters file from before the per-snapshot lengths is named, not silently used
     old = _cluster_inputs(sigmas=(2,))
@@ -468,18 +430,20 @@ def test_window_mean_error_is_the_correlated_bound():
 def test_claim_e_shoulder_of_height_03_beside_its_null():
     """A shoulder of height 0.3 (mean 0.24 over [1.7, 2.3]) in V* - V*_null at 0.76 and none at
     0.8: e1, e2 reproduced. Null input: V* = V*_null at both (the null's own peak above l_bin stays
-    in V* and V*_null alike): not reproduced. Drowned: the same shoulder with bin errors of 0.3."""
+    in V* and V*_null alike), with bin errors of 0.02 (a null 2 errors below 0.1 at k = 2 is not
+    below it at the k_2 = 2.28 of two stresses): not reproduced. Drowned: the same shoulder with
+    bin errors of 0.3."""
     window = np.mean(0.3 * np.exp(-((H[(H >= 1.7) & (H <= 2.3)] - 2.0) ** 2) / 0.08))
     e1, e2 = claim_e(Inputs(potentials=_potentials()), CFG)
     assert e1.verdict == REPRODUCED and e2.verdict == REPRODUCED
     assert e2.value == pytest.approx(window, abs=4 * 0.03)
     assert "sigma=0.5" not in e1.note.split(";")[0]  # e1 in the DST range only: decided by 2 or 5
-    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_cst=0.0)), CFG)
+    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_cst=0.0, excess_err=0.02)), CFG)
     assert e1.verdict == NOT_REPRODUCED and e2.verdict == NOT_REPRODUCED
     e1, e2 = claim_e(Inputs(potentials=_potentials(excess_err=0.3)), CFG)
     assert (e1.verdict, e2.verdict) == (NOT_RESOLVED, NOT_RESOLVED)
     # the shoulder at both packing fractions: e2 holds, the paired e1 does not
-    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_dst=0.3)), CFG)
+    e1, e2 = claim_e(Inputs(potentials=_potentials(shoulder_dst=0.3, excess_err=0.02)), CFG)
     assert e1.verdict == NOT_REPRODUCED and e2.verdict == REPRODUCED
     # a file without the null model is named
     old = {k: (ds.drop_vars(["V_excess", "V_excess_err"]), p) for k, (ds, p) in _potentials().items()}

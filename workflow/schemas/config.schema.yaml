@@ -878,7 +878,7 @@ properties:
         exclusiveMaximum: 1
         default: 0.5
       hump_min_contrast:
-        description: Claim (d3) the plateau is deeper at phi_dst than at phi_cst (the paper allows a small plateau at phi_cst); the paired difference of the dip depths of -d ln N_c/ds*, depth(phi_dst, sigma) - depth(phi_cst, sigma) (dimensionless, in units of the lower side of the dip), must exceed this at every common stress of the DST range.
+        description: Claim (d) a dip depth of -d ln N_c/ds* beyond what structureless points make by noise (about 0.05 for 12 snapshots of 1000 vertices); (d3) the plateau is deeper at phi_dst than at phi_cst (the paper allows a small plateau at phi_cst), the paired difference depth(phi_dst, sigma) - depth(phi_cst, sigma) (dimensionless, in units of the lower side of the dip) must exceed this at every common stress of the DST range; (d2) places a hump only after a dip deeper than this by n_sigmas errors.
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1

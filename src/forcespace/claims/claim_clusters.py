@@ -240,7 +240,8 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
             "d2",
             f"the hump at phi = {cfg.phi_dst:g} goes on decreasing in s* for larger stresses",
             "slope d s_h / d ln sigma of the weighted line through the hump position s_h(sigma) at every "
-            "stress of phi_dst where a hump is measured (its dip above 0 by n_sigmas errors; no depth gate)",
+            "stress of phi_dst where a hump is measured (its dip above hump_min_contrast by n_sigmas errors, "
+            "not gated by hump_min_depth)",
             HEIGHT_UNIT,
             "<",
             -cfg.hump_min_shift,
@@ -265,19 +266,23 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
         tested(rows[0], p["depth"], p["depth_err"], cfg.n_sigmas, note)
     got, missing = _humps(inp, cfg, cfg.phi_dst, -math.inf, rows[1], cache)
     if not missing:
-        # a hump has a position only after a dip: the dip resolved from 0, whatever its depth
+        # a hump has a position only after a dip deeper than structureless points make by noise
+        # (hump_min_contrast), however far below hump_min_depth
+        floor = cfg.hump_min_contrast
         found = [
             (s, p)
             for s, p in got[0]
-            if p["depth"] - cfg.n_sigmas * p["depth_err"] > 0 and math.isfinite(p["s_h"]) and p["s_h_err"] > 0
+            if p["depth"] - cfg.n_sigmas * p["depth_err"] > floor
+            and math.isfinite(p["s_h"])
+            and p["s_h_err"] > 0
         ]
         note = "; ".join(x for x in (_hump_text(got[0]), got[1]) if x)
         if len(found) < 2:
             unresolved(
                 rows[1],
                 INPUT_MISSING,
-                f"needs a measured hump (a dip above 0 by {cfg.n_sigmas:g} errors, s_h with an error) at "
-                f">= 2 stresses of {label(cfg.phi_dst)}: {note}",
+                f"needs a measured hump (a dip above {floor:g} by {cfg.n_sigmas:g} errors, s_h with an "
+                f"error) at >= 2 stresses of {label(cfg.phi_dst)}: {note}",
             )
         else:
             line = st.weighted_line(

@@ -58,7 +58,9 @@ class Settings:
         0.5, "d1: a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
     )
     hump_min_contrast: float = _f(
-        0.1, "the plateau is deeper at phi_dst: depth(phi_dst) - depth(phi_cst) above this (claim d3)"
+        0.1,
+        "a dip depth beyond what structureless points make: d3's depth(phi_dst) - depth(phi_cst) above "
+        "this; d2 places a hump after a dip above it",
     )
     hump_min_shift: float = _f(
         0.05, "the hump moves down: d s_h / d ln sigma below minus this (h* per e-fold of stress)"

@@ -62,7 +62,7 @@ def interval(value: float, error: float, n_sigmas: float) -> tuple[float, float]
 def family_sigmas(n_sigmas: float, m: int) -> float:
     """k_m: the half-width at which the worst of m independent one-sided tests fails by chance as
     often as one test at n_sigmas (Sidak: 1 - (1 - alpha_m)^m = alpha, alpha = P(z > n_sigmas));
-    k_1 = n_sigmas, k_6 = 2.64 at n_sigmas = 2."""
+    k_1 = n_sigmas, k_6 = 2.67 at n_sigmas = 2."""
     if m <= 1:
         return float(n_sigmas)
     alpha = norm.sf(n_sigmas)
