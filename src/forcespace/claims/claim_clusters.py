@@ -1,5 +1,7 @@
-"""Claims (c) and (d): real-space N_c(s) between the packing fractions, the plateau of force-space
-N_c(s*) (clusters/*.nc; docs/claims.md)."""
+"""Claims (c) and (d): real-space N_c(s) between the packing fractions against the density's
+geometric shift, force-space N_c(s*) between them, and the plateau of force-space N_c(s*) with its
+hump: present at phi_dst, moving with the stress, deeper than at phi_cst (clusters/*.nc;
+docs/claims.md)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,8 @@ is the plain bootstrap over snapshots.
   second halves of one run, scaled to the full means; the statistic is D minus that floor.
 - (d) `rate_hump`: the plateau of N_c(s*) as a valley of the logarithmic decay rate
   r = -d ln N_c/ds* followed by the hump, reported as the valley's relative depth and the hump's
-  position s_h.
+  position s_h; their errors are never below the noise floor of the run's two halves
+  (`half_run_error`).
 """
 
 from __future__ import annotations
