@@ -186,7 +186,7 @@ def test_c2_planted_null_and_drowned():
     """c2 (> 0.02 h*): planted = exponential scales 0.15 and 0.25 (W1 0.1 h*); null = one scale;
     drowned = scales 0.15 and 0.18 (W1 0.03 h*) with each snapshot's scale off by 20 % (the mean
     of 12 uncertain by about 0.01 h*). The note gives D in units of its half-run floor."""
-    c1, c2 = claim_c(_inputs(_scales(0.15, 0.25), sigmas=(2, 5)), CFG)
+    _, c2 = claim_c(_inputs(_scales(0.15, 0.25), sigmas=(2, 5)), CFG)
     assert c2.verdict == REPRODUCED and c2.value == pytest.approx(0.1, abs=0.02) and "floors of" in c2.note
     _, c2 = claim_c(_inputs(_scales(0.15, 0.15), sigmas=(2, 5)), CFG)
     assert c2.verdict == NOT_REPRODUCED and abs(c2.value) < 0.01
@@ -255,7 +255,7 @@ def test_d2_every_measured_hump_planted_null_drowned_and_its_direction():
     def with_shallow(rng, phi, sigma, k):
         return _staged(rng, 1000, shallow if sigma == 2 else _plateau(moving[sigma]))
 
-    d1, d2, _ = claim_d(_inputs(with_shallow, sigmas=(2, 5, 10)), CFG)
+    _, d2, _ = claim_d(_inputs(with_shallow, sigmas=(2, 5, 10)), CFG)
     depth_2 = float(d2.note.split("sigma=2: depth ")[1].split(" ")[0])
     assert depth_2 < CFG.hump_min_depth and "(stresses 2, 5, 10)" in d2.note
 
@@ -288,8 +288,9 @@ def test_hump_errors_are_never_below_the_half_run_floor():
     error is the larger."""
     rng = np.random.default_rng(4)
     snaps = [_staged(rng, 1000, _plateau()) for _ in range(6)] + [_exponential(rng, 1000) for _ in range(6)]
-    c, d = curves.count_curves(snaps, [1000] * 12, curves_grid := np.linspace(0, 3, 601), 0.05)
-    r = curves.rate_hump(curves_grid, c, d, 0.05, 2.5, 2, 200, 1, CFG.hump_tail_fraction)
+    s = np.linspace(0, 3, 601)
+    c, d = curves.count_curves(snaps, [1000] * 12, s, 0.05)
+    r = curves.rate_hump(s, c, d, 0.05, 2.5, 2, 200, 1, CFG.hump_tail_fraction)
     assert r["depth_half_err"] > 0.3 and r["depth_err"] == max(r["depth_boot_err"], r["depth_half_err"])
     assert curves.half_run_error(0.9, 0.1) == pytest.approx(0.4) and math.isnan(
         curves.half_run_error(0.9, math.nan)
