@@ -212,11 +212,11 @@ def _hump_text(found) -> str:
     )
 
 
-def _direction(line) -> str:
+def _direction(line, n_sigmas) -> str:
     """Which way the hump moves with the stress, as measured."""
     slope, err = line["slope"], line["slope_err"]
     way = "larger" if slope > 0 else "smaller"
-    within = " (within 2 errors of no shift)" if abs(slope) < 2 * err else ""
+    within = f" (within {n_sigmas:g} errors of no shift)" if abs(slope) < n_sigmas * err else ""
     return f"s_h moves to {way} s* with the stress: {slope:+.3g} ± {err:.2g} {HEIGHT_UNIT} per e-fold{within}"
 
 
@@ -298,7 +298,7 @@ def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
                 line["slope"],
                 line["slope_err"],
                 cfg.n_sigmas,
-                f"{_direction(line)} ({used}); {note}",
+                f"{_direction(line, cfg.n_sigmas)} ({used}); {note}",
             )
     got_dst, missing = _humps(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, rows[2], cache)
     if not missing:
