@@ -30,9 +30,8 @@ rheology:
   weighting: time
   block_tau_factor: 5.0
   min_blocks: 3
-  thickening_sigma_min: 0.3
+  thickening_sigma_min: 0.5
   thickening_sigma_max: 10.0
-  thickening_mode: rising
   dst_sigmas: 2.0
   fit_error_scaling: birge
   fit_on_failure: note

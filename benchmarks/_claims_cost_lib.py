@@ -680,7 +680,7 @@ QUICK_SWEEP = {
     },
     "rheology": {
         "transient_strain": 0.2, "bootstrap_samples": 50, "pdf_phi": [0.76, 0.78],
-        "thickening_mode": "range", "min_blocks": 2,
+        "thickening_sigma_min": 0.5, "thickening_sigma_max": 2, "min_blocks": 2,
     },
     "coarse": {"l_bin": [1.1]},
     "potential": {"bootstrap_samples": 20},

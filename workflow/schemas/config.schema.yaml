@@ -199,21 +199,17 @@ properties:
         maximum: 1000
         default: 3
       thickening_sigma_min:
-        description: Lowest stress sigma/sigma0 of the thickening branch on which beta of eta_r ~ sigma^beta is fitted (the paper's thickening window starts at 0.3).
+        description: Lower end of the one declared stress window of beta (eta_r ~ sigma^beta), on our own axis sigma/sigma0, the same for every level and seed; a stress of the grid. A level is fitted only when it has a flowing point at both ends and every point between flows (else its beta is flagged, not refitted on another window); every point of the window enters the fit, its error Birge-scaled.
         type: number
         exclusiveMinimum: 0
-        default: 0.3
+        default: 0.5
       thickening_sigma_max:
-        description: Highest stress sigma/sigma0 of the thickening branch (the paper's window ends at 10).
+        description: Upper end of beta's stress window, sigma/sigma0 on our own axis (a stress of the grid; the default grid's top). A window of two grid stresses gives a beta without chi2, flagged.
         type: number
         exclusiveMinimum: 0
         default: 10.0
-      thickening_mode:
-        description: Branch selection within the stress window; rising (from the lowest eta_r to the highest eta_r after it, skipping shear thinning and a plateau) or range (every flowing point in the window).
-        enum: [rising, range]
-        default: rising
       dst_sigmas:
-        description: DST verdict of a packing fraction when beta + dst_sigmas * beta_err >= 1 (beta >= 1 within errors).
+        description: A flowing state point is DST (Fig. 2, flow_state) when its own local slope d ln eta_r / d ln sigma + dst_sigmas * its error >= 1; a level's dst_verdict uses beta the same way.
         type: number
         minimum: 0
         maximum: 10
@@ -819,7 +815,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
       dst_sigma_min:
-        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (c2), (d1) and (e1) (the paper's non-Gaussian regime starts at sigma = 2).
+        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (c2), (d1) and (e1), on our own stress axis (the paper's non-Gaussian regime starts at its sigma = 2; its axis is not converted, docs/physics.md "The paper's stress axis").
         type: number
         exclusiveMinimum: 0
         default: 2.0

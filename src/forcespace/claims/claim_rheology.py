@@ -45,9 +45,10 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
         Row(
             "a",
             "a2",
-            "beta >= 1 only above phi_C (consistency of the two onsets)",
-            f"phi(beta = 1) - phi_C: the beta line's crossing of 1 minus the envelope minimum ({mf} "
-            "phi_dst_onset, phi_C; errors added in quadrature)",
+            "the mean-field fit, read the paper's way, sets in where the data do (beta = 1)",
+            f"phi(beta = 1) of the data minus phi(beta = 1) of the full mean-field fit's eta_r at the same "
+            f"window points, weights and beta errors ({mf} phi_dst_onset, phi_dst_onset_model; errors "
+            "in quadrature)",
             "1",
             "|x| <",
             cfg.phi_tolerance,
@@ -104,22 +105,23 @@ def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
     # a3 rests on the beta line alone: the paper identifies the onset by beta = 1
     tested(rows[2], onset - cfg.paper_phi_c, onset_err, cfg.n_sigmas, f"{onset_text}. {listing}")
     fit_status = str(ds.attrs["fit_status"])
-    phi_c, phi_c_err = float(ds["phi_C"]), float(ds["phi_C_err"])
-    interior = int(ds.attrs.get("phi_C_interior", 1))
-    c_note = "" if interior else "the fitted DST envelope has no interior minimum: phi_C = phi_J^mu"
     fit_reason = str(ds.attrs.get("fit_status_reason", ""))
-    if fit_status in UNUSABLE or not math.isfinite(phi_c):
+    if fit_status in UNUSABLE:
         unresolved(rows[1], FIT_NOT_OK, f"mean-field fit {fit_status}: {fit_reason}")
         return rows
+    if "phi_dst_onset_model" not in ds:
+        unresolved(rows[1], INPUT_MISSING, f"{mf} has no phi_dst_onset_model (written before statistics v3)")
+        return rows
+    model, model_err = float(ds["phi_dst_onset_model"]), float(ds["phi_dst_onset_model_err"])
+    # phi_C beside: the envelope's minimum lies below the windowed reading by construction
+    phi_c = float(ds["phi_C"]) if "phi_C" in ds else math.nan
+    note = f"{onset_text}, the fit's phi(beta=1) = {model:.4g} ± {model_err:.2g} (its phi_C = {phi_c:.4g})"
     if fit_status != fitstatus.OK:
-        c_note = f"mean-field fit {fit_status}: {fit_reason}. {c_note}"
-    tested(
-        rows[1],
-        onset - phi_c,
-        math.hypot(onset_err, phi_c_err),
-        cfg.n_sigmas,
-        f"{onset_text}, phi_C = {phi_c:.4g} ± {phi_c_err:.2g}. {c_note}",
-    )
+        note = f"mean-field fit {fit_status}: {fit_reason}. {note}"
+    if not math.isfinite(model):
+        unresolved(rows[1], ERROR_TOO_LARGE, f"the fit's beta(phi) does not cross 1 on a rising line. {note}")
+        return rows
+    tested(rows[1], onset - model, math.hypot(onset_err, model_err), cfg.n_sigmas, note)
     return rows
 
 

@@ -34,7 +34,9 @@ class Settings:
         0.01, "largest |phi(beta = 1) - paper_phi_c| and |phi(beta = 1) - phi_C| that agree"
     )
     beta_slope_min: float = _f(1.0, "thickening steepens: d beta / d phi above this (1/phi)")
-    dst_sigma_min: float = _f(2.0, "lowest stress sigma/sigma0 of the DST range at phi_dst (claims b-e)")
+    dst_sigma_min: float = _f(
+        2.0, "lowest stress sigma/sigma0 (our axis) of the DST range at phi_dst (claims b-e)"
+    )
     pdf_min_difference: float = _f(
         0.5, "more pronounced: d(phi_dst) - d(phi_pdf_cst), d = sqrt(S^2 + K^2/4), above this"
     )

@@ -55,10 +55,13 @@ def run_flowcurve(args) -> int:
 
 def add_meanfield_arguments(parser) -> None:
     parser.add_argument("flowcurve", help="flowcurve.nc")
-    parser.add_argument("--thickening-sigma-min", type=float, default=0.3, help="sigma/sigma0 (default 0.3)")
-    parser.add_argument("--thickening-sigma-max", type=float, default=10.0, help="sigma/sigma0 (default 10)")
-    parser.add_argument("--thickening-mode", choices=["rising", "range"], default="rising")
-    parser.add_argument("--dst-sigmas", type=float, default=2.0, help="errors allowed in beta >= 1")
+    parser.add_argument(
+        "--thickening-sigma-min", type=float, default=0.5, help="beta's window, sigma/sigma0 (default 0.5)"
+    )
+    parser.add_argument(
+        "--thickening-sigma-max", type=float, default=10.0, help="beta's window, sigma/sigma0 (default 10)"
+    )
+    parser.add_argument("--dst-sigmas", type=float, default=2.0, help="errors allowed in slope >= 1")
     parser.add_argument("--error-scaling", choices=["birge", "absolute"], default="birge")
     parser.add_argument("--on-failure", choices=["note", "error"], default="note")
     parser.add_argument("--paper-sigma-star", type=float, default=0.78, help="sigma0 (default 0.78)")
@@ -73,8 +76,10 @@ def run_meanfield(args) -> int:
     All flowing state points are fitted at once (sigma*, alpha^0, alpha^mu, phi_J^0, phi_J^mu), weighted by
     their errors, in ln eta_r. Flagged points are excluded and listed. The paper's constants (sigma* = 0.78
     sigma0, alpha^0 = 0.102, alpha^mu = 0.173) are fitted beside, with only the jamming fractions free.
-    beta of eta_r ~ sigma^beta is fitted on each phi's thickening branch; DST where beta >= 1 within
-    --dst-sigmas errors. Units: stresses in sigma0.
+    beta of eta_r ~ sigma^beta is fitted on every flowing point of the one declared window
+    [--thickening-sigma-min, --thickening-sigma-max] (grid stresses), error Birge-scaled; a level
+    that does not cover the window is flagged. Each point is DST where its own local slope d ln eta_r
+    / d ln sigma reaches 1 within --dst-sigmas errors. Units: stresses in sigma0 (our axis).
     """
     if not 0 < args.thickening_sigma_min < args.thickening_sigma_max:
         raise UserError(
@@ -98,7 +103,6 @@ def run_meanfield(args) -> int:
         paper,
         args.thickening_sigma_min,
         args.thickening_sigma_max,
-        args.thickening_mode,
         args.dst_sigmas,
         args.error_scaling,
         args.on_failure,
@@ -113,12 +117,18 @@ def run_meanfield(args) -> int:
     print(f"state diagram from: {ds.attrs['diagram_source']}")
     print(f"  phi_C = {float(ds.phi_C):.5g} +- {float(ds.phi_C_err):.2g}")
     print(f"DST onset (beta = 1): phi = {float(ds.phi_dst_onset):.4g} +- {float(ds.phi_dst_onset_err):.2g}")
+    print(
+        f"  the fit read the same way: phi = {float(ds.phi_dst_onset_model):.4g} "
+        f"+- {float(ds.phi_dst_onset_model_err):.2g}"
+    )
     print(f"excluded: {ds.attrs['excluded_points']}")
     names = dict(zip([-1, 0, 1, 2], ds.dst_verdict.attrs["flag_meanings"].split(), strict=True))
     for k, phi in enumerate(ds["phi_level"].values):
         print(
             f"phi={phi:g}: beta = {float(ds.beta[k]):.3g} +- {float(ds.beta_err[k]):.2g} "
-            f"({int(ds.thickening_points[k])} points): {names[int(ds.dst_verdict[k])]}"
+            f"(formal {float(ds.beta_err_formal[k]):.2g}, chi2_red {float(ds.beta_chi2_reduced[k]):.3g}, "
+            f"{int(ds.thickening_points[k])} points, {ds.beta_status.values[k]}): "
+            f"{names[int(ds.dst_verdict[k])]} {ds.beta_status_reason.values[k]}".rstrip()
         )
     print(f"wrote {args.out}")
     return 0

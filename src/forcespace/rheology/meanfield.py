@@ -29,13 +29,27 @@ PARAMETER_UNITS = {"sigma_star": "sigma0", "alpha_0": "1", "alpha_mu": "1", "phi
 PAPER = {"sigma_star": 0.78, "alpha_0": 0.102, "alpha_mu": 0.173}
 
 
+#: radius ratio of the bidisperse discs (docs/physics.md "Particles, box and Lees-Edwards images")
+SIZE_RATIO = 1.4
+
+
+def slab_thickness(size_ratio=SIZE_RATIO):
+    """c = 2 <a>: the number-mean diameter of discs of radii 1 and r at equal area fractions
+    (N_large / N = 1 / (1 + r^2)), 2.27 at r = 1.4; in units of a.
+
+    The hypothesis of docs/physics.md "The paper's stress axis": the paper counts our monolayer as a
+    slab this thick, so its sigma/sigma0 is ours / c. Fixed by the geometry, not by a fit, so the
+    fitted sigma* can test it (`stress_axis_factor`)."""
+    return 2 * size_ratio * (1 + size_ratio) / (1 + size_ratio**2)
+
+
 def stress_axis_factor(sigma_star, sigma_star_err, paper_sigma_star=PAPER["sigma_star"]):
-    """c = sigma*_fit / sigma*_paper with its error: the factor between our stress axis and the
-    paper's (docs/physics.md "The paper's stress axis").
+    """sigma*_fit / sigma*_paper with its error: what the slab hypothesis (`slab_thickness`) predicts
+    to be c, so the measured test of it (docs/physics.md "The paper's stress axis"). NaN without a fit.
 
     The model depends on the stress only through sigma*/sigma, so a stress axis rescaled by 1/c
     rescales the fitted sigma* by 1/c and leaves alpha^0, alpha^mu and the jamming fractions
-    unchanged: on the paper's axis our sigma/sigma0 reads sigma/(c sigma0). NaN without a fit."""
+    unchanged."""
     if not (math.isfinite(sigma_star) and sigma_star > 0):
         return math.nan, math.nan
     return sigma_star / paper_sigma_star, sigma_star_err / paper_sigma_star
@@ -283,57 +297,163 @@ def propagate(func, fit: MeanFieldFit, rel_step: float = 1e-6):
 
 # --------------------------------------------------------------------------- thickening exponent
 
+#: relative tolerance of a stress matching a window end (state points match to 1e-6)
+WINDOW_RTOL = 1e-6
 
-def thickening_exponent(sigma, eta, eta_err, sigma_min=0.3, sigma_max=10.0, mode="rising") -> dict:
-    """beta of eta_r ~ sigma^beta on the thickening branch of one phi (flowing points only).
 
-    The branch is the points with sigma_min <= sigma <= sigma_max ("range"), or within that range the run
-    from the lowest eta_r to the highest eta_r after it ("rising", skipping the shear-thinning start and a
-    plateau). Weighted straight-line fit of ln eta_r on ln sigma; errors from the eta_r errors.
+def thickening_exponent(sigma, eta, eta_err, flowing, sigma_min, sigma_max) -> dict:
+    """beta of eta_r ~ sigma^beta over the declared window sigma_min <= sigma <= sigma_max of one phi.
+
+    One rule for every level and seed: the window's ends are stresses of the grid, and a level is
+    fitted only when it covers the window, i.e. has a flowing point at both ends and every point
+    inside is flowing; otherwise beta is NaN and `reason` says why (a level that jams inside the
+    window has no flowing beta there). Every point of the window enters a weighted straight line of
+    ln eta_r on ln sigma. Its error covers the scatter: the formal error times sqrt(max(1,
+    chi2_red)) (Birge). A two-point line has no chi2, so its error is the formal one alone and
+    `beta_status` marks it failed (not usable as a precise beta).
     """
-    if mode not in ("rising", "range"):
-        raise MeanFieldError(f"thickening mode must be 'rising' or 'range', got {mode!r}")
     sigma, eta, eta_err = (np.asarray(a, float) for a in (sigma, eta, eta_err))
-    order = np.argsort(sigma)
-    idx = order[(sigma[order] >= sigma_min) & (sigma[order] <= sigma_max)]
-    if mode == "rising" and len(idx) >= 2:
-        lo = int(np.argmin(eta[idx]))
-        hi = lo + int(np.argmax(eta[idx][lo:]))
-        idx = idx[lo : hi + 1]
-    out = {"beta": math.nan, "beta_err": math.nan, "chi2_reduced": math.nan, "indices": idx, "n": len(idx)}
-    if len(idx) < 2:
+    flowing = np.asarray(flowing, bool)
+    order = np.argsort(sigma, kind="stable")
+    lo, hi = sigma_min * (1 - WINDOW_RTOL), sigma_max * (1 + WINDOW_RTOL)
+    idx = order[(sigma[order] >= lo) & (sigma[order] <= hi)]
+    out = {
+        "beta": math.nan,
+        "beta_err": math.nan,
+        "beta_err_formal": math.nan,
+        "chi2_reduced": math.nan,
+        "error_scale": math.nan,
+        "indices": idx,
+        "n": 0,
+        "reason": "",
+    }
+    ends = [s for s in (sigma_min, sigma_max) if not np.any(np.isclose(sigma[idx], s, rtol=WINDOW_RTOL))]
+    stopped = [f"{sigma[k]:g}" for k in idx if not flowing[k]]
+    if ends or stopped:
+        why = []
+        if ends:
+            why.append("no state point at sigma = " + ", ".join(f"{s:g}" for s in ends))
+        if stopped:
+            why.append("not flowing at sigma = " + ", ".join(stopped))
+        out["reason"] = f"window {sigma_min:g}-{sigma_max:g} not covered: " + "; ".join(why)
+        out["indices"] = idx[:0]
         return out
     x, y, s = np.log(sigma[idx]), np.log(eta[idx]), eta_err[idx] / eta[idx]
     design = np.column_stack([x, np.ones_like(x)]) / s[:, None]
     coef, *_ = np.linalg.lstsq(design, y / s, rcond=None)
-    cov = np.linalg.inv(design.T @ design)
-    chi2 = float(np.sum(((design @ coef) - y / s) ** 2))
-    out.update(beta=float(coef[0]), beta_err=float(math.sqrt(cov[0, 0])))
+    formal = float(math.sqrt(np.linalg.inv(design.T @ design)[0, 0]))
+    out.update(beta=float(coef[0]), beta_err=formal, beta_err_formal=formal, n=len(idx), error_scale=1.0)
     if len(idx) > 2:
-        out["chi2_reduced"] = chi2 / (len(idx) - 2)
+        chi2 = float(np.sum(((design @ coef) - y / s) ** 2)) / (len(idx) - 2)
+        scale = math.sqrt(max(1.0, chi2))
+        out.update(chi2_reduced=chi2, error_scale=scale, beta_err=formal * scale)
     return out
+
+
+def local_slopes(sigma, eta, eta_err) -> tuple[np.ndarray, np.ndarray]:
+    """d ln eta_r / d ln sigma at each point of one level (its flowing points, any order) with its error.
+
+    Interior points: the derivative at the point of the parabola through it and its two neighbours
+    in (ln sigma, ln eta_r), exact for a parabola on an uneven grid; the ends: the chord to the one
+    neighbour. Errors from the eta_r errors of the points the stencil uses (independent runs). NaN
+    for a single point."""
+    sigma, eta, eta_err = (np.asarray(a, float) for a in (sigma, eta, eta_err))
+    n = len(sigma)
+    slope, err = np.full(n, np.nan), np.full(n, np.nan)
+    if n < 2:
+        return slope, err
+    order = np.argsort(sigma, kind="stable")
+    x, y, e = np.log(sigma[order]), np.log(eta[order]), (eta_err / eta)[order]
+    for i in range(n):
+        if i in (0, n - 1):
+            j = 1 if i == 0 else n - 2
+            lo, hi = min(i, j), max(i, j)
+            w = {lo: -1 / (x[hi] - x[lo]), hi: 1 / (x[hi] - x[lo])}
+        else:
+            hm, hp = x[i] - x[i - 1], x[i + 1] - x[i]
+            w = {i - 1: -hp / (hm * (hm + hp)), i: (hp - hm) / (hm * hp), i + 1: hm / (hp * (hm + hp))}
+        slope[order[i]] = sum(c * y[k] for k, c in w.items())
+        err[order[i]] = math.sqrt(sum((c * e[k]) ** 2 for k, c in w.items()))
+    return slope, err
+
+
+def model_local_slope(phi, sigma, p, rel_step=1e-5):
+    """The model's d ln eta_r / d ln sigma at (phi, sigma) (central difference in ln sigma); NaN
+    where either side is jammed. Slope >= 1 is inside the DST envelope (d gammadot/d sigma <= 0)."""
+    phi, sigma = np.asarray(phi, float), np.asarray(sigma, float)
+    up = viscosity(phi, sigma * math.exp(rel_step), p)
+    down = viscosity(phi, sigma * math.exp(-rel_step), p)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        out = (np.log(up) - np.log(down)) / (2 * rel_step)
+    return np.where(np.isfinite(out), out, np.nan)
+
+
+def beta_line(phi, beta, beta_err) -> dict:
+    """Weighted straight line beta = a + c phi through the levels with finite beta, its covariance
+    times max(1, chi2_red) when more than two levels (scatter beyond the errors widens it)."""
+    phi, beta, err = (np.asarray(a, float) for a in (phi, beta, beta_err))
+    ok = np.isfinite(beta) & np.isfinite(err) & (err > 0)
+    if ok.sum() < 2 or np.unique(phi[ok]).size < 2:
+        return {"coef": None, "cov": None, "chi2_reduced": math.nan}
+    design = np.column_stack([np.ones(ok.sum()), phi[ok]]) / err[ok, None]
+    coef, *_ = np.linalg.lstsq(design, beta[ok] / err[ok], rcond=None)
+    cov = np.linalg.inv(design.T @ design)
+    chi2 = math.nan
+    if ok.sum() > 2:
+        chi2 = float(np.sum((design @ coef - beta[ok] / err[ok]) ** 2)) / (ok.sum() - 2)
+        cov = cov * max(1.0, chi2)
+    return {"coef": coef, "cov": cov, "chi2_reduced": chi2}
 
 
 def dst_onset(phi, beta, beta_err) -> tuple[float, float]:
     """phi where beta(phi) = 1 (the onset of DST between flowing states, paper: 0.785), with its error.
 
-    Weighted straight line beta = a + c phi through the levels with finite beta, solved for beta = 1;
-    the error by the delta method from the line's covariance. NaN without two such levels or when beta
-    does not rise with phi.
+    `beta_line` through the levels with finite beta, solved for beta = 1; the error by the delta
+    method from the line's (Birge-scaled) covariance. NaN without two such levels or when beta does
+    not rise with phi.
     """
-    phi, beta, err = (np.asarray(a, float) for a in (phi, beta, beta_err))
-    ok = np.isfinite(beta) & np.isfinite(err) & (err > 0)
-    if ok.sum() < 2 or np.unique(phi[ok]).size < 2:
+    line = beta_line(phi, beta, beta_err)
+    if line["coef"] is None:
         return math.nan, math.nan
-    design = np.column_stack([np.ones(ok.sum()), phi[ok]]) / err[ok, None]
-    coef, *_ = np.linalg.lstsq(design, beta[ok] / err[ok], rcond=None)
-    cov = np.linalg.inv(design.T @ design)
-    a, c = coef
+    a, c = line["coef"]
     if not c > 0:
         return math.nan, math.nan
     root = (1 - a) / c
     grad = np.array([-1 / c, -(1 - a) / c**2])
-    return float(root), float(math.sqrt(grad @ cov @ grad))
+    return float(root), float(math.sqrt(grad @ line["cov"] @ grad))
+
+
+def model_onset(fit, windows, beta_err) -> tuple[np.ndarray, float, float]:
+    """The fitted model read the paper's way: at each level, beta of the model's eta_r at the same
+    window points with the same weights as the data (`windows`: per level (phi, sigma, relative
+    error) or None), then `dst_onset` with the data's beta errors. Returns the model's beta per
+    level and its phi(beta = 1) with the delta-method error over the fit's covariance; the same
+    reading on both sides, so a2 compares like with like (docs/claims.md "(a)")."""
+    beta_err = np.asarray(beta_err, float)
+
+    def betas(q):
+        out = np.full(len(windows), np.nan)
+        for k, w in enumerate(windows):
+            if w is None:
+                continue
+            phi, sigma, rel = w
+            eta = viscosity(phi, sigma, q)
+            if not np.all(np.isfinite(eta)):
+                continue
+            design = np.column_stack([np.log(sigma), np.ones(len(sigma))]) / rel[:, None]
+            out[k] = np.linalg.lstsq(design, np.log(eta) / rel, rcond=None)[0][0]
+        return out
+
+    levels = np.array([w[0] if w is not None else np.nan for w in windows], float)
+
+    def onset(q):
+        b = betas(q)
+        ok = np.isfinite(b) & np.isfinite(levels)
+        return dst_onset(levels[ok], b[ok], beta_err[ok])[0]
+
+    beta_model = betas(fit.parameters)
+    value, err = propagate(lambda q: np.array(onset(q)), fit)
+    return beta_model, float(value), float(err)
 
 
 VERDICT_MEANINGS = "undetermined CST DST DST_to_jammed"

@@ -8,7 +8,7 @@ import numpy as np
 
 from forcespace.plotstyle import COLORS, figure, save
 from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_OVERLAP, STATUS_TRUNCATED
-from forcespace.rheology.meanfield import PARAMETERS, stress_axis_factor
+from forcespace.rheology.meanfield import PARAMETERS, slab_thickness, stress_axis_factor
 
 MARKERS = "osD^v<>p"
 
@@ -42,8 +42,9 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         label = f"$\\phi$ = {level:g}" + (
             f", $\\beta$ = {beta:.3g} $\\pm$ {beta_err:.2g}" if math.isfinite(beta) else ""
         )
-        if "beta_status" in mf and str(mf["beta_status"].values[k]) not in ("ok", "failed"):
-            label += f" ({mf['beta_status'].values[k]})"
+        status = str(mf["beta_status"].values[k]) if "beta_status" in mf else "ok"
+        if status != "ok":
+            label += " (no $\\beta$: window not covered)" if not math.isfinite(beta) else f" ({status})"
         ax.errorbar(sigma[ok], eta[ok], yerr=err[ok], fmt=m, color=c, label=label)
         cut = at & truncated & finite & ~jammed
         ax.plot(sigma[cut], eta[cut], "o", ms=9, mfc="none", mec="0.5", mew=0.8)
@@ -66,12 +67,16 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         s_ref = math.exp(np.mean(np.log(sigma[flowing])))
         e_ref = math.exp(np.mean(np.log(eta[flowing])))
         ax.plot(s_curve, e_ref * s_curve / s_ref, ":", color="0.3", label="$\\eta_r \\propto \\sigma$")
+    window = _beta_window(mf)
+    if window:  # the one declared window of every beta (our axis)
+        ax.axvspan(*window, color="0.93", lw=0, zorder=0)
+        ax.plot([], [], "s", color="0.93", ms=6, label=f"$\\beta$ window {window[0]:g}-{window[1]:g}")
     ax.set_xscale("log")
     ax.set_yscale("log")
     if shown.any():
         ax.set_ylim(np.nanmin(np.where(shown, eta, np.nan)) / 3, top * 1.5)
     ax.set_xlim(s_curve[0], s_curve[-1])
-    ax.set_xlabel("$\\sigma_{xy} / \\sigma_0$")
+    ax.set_xlabel("$\\sigma_{xy} / \\sigma_0$ (our axis)")
     ax.set_ylabel("$\\eta_r$")
     _paper_stress_axis(ax, mf)
     status = mf.attrs.get("fit_status", "ok")
@@ -86,6 +91,17 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
         ax.set_title(title, pad=22)  # above the top (paper's stress) axis
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     return save(fig, paths)
+
+
+def _beta_window(mf):
+    """(sigma_min, sigma_max) of beta's declared window from meanfield.nc's parameters, or None."""
+    import json
+
+    try:
+        p = json.loads(mf.attrs.get("parameters", "{}"))
+        return float(p["thickening_sigma_min"]), float(p["thickening_sigma_max"])
+    except (ValueError, KeyError, TypeError):
+        return None
 
 
 def _contact_note(fc) -> str:
@@ -104,30 +120,51 @@ def _contact_note(fc) -> str:
 
 
 def _paper_stress_axis(ax, mf):
-    """Top axis: the stress in the paper's units, sigma/(c sigma0) with c = sigma*_fit / 0.78
-    (meanfield.stress_axis_factor; docs/physics.md "The paper's stress axis"). None without a fit."""
+    """Top axis: the paper's stress under the slab hypothesis, sigma/(c sigma0) with c =
+    `slab_thickness()` = 2.27 fixed by the geometry (docs/physics.md "The paper's stress axis"),
+    labelled as a hypothesis, with its test sigma*_fit / 0.78 beside. Every number of the workflow
+    stays on the bottom axis (ours)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    c = slab_thickness()
+    top = ax.secondary_xaxis("top", functions=(lambda s: s / c, lambda s: s * c))
+    lo, hi = (v / c for v in ax.get_xlim())
+    ticks = [m * 10.0**e for e in range(-3, 4) for m in (1, 2, 5) if lo <= m * 10.0**e <= hi]
+    top.xaxis.set_major_locator(FixedLocator(ticks))  # 1-2-5 steps: labels a third of a decade apart
+    top.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
+    top.xaxis.set_minor_locator(NullLocator())
     k = PARAMETERS.index("sigma_star")
-    c, c_err = stress_axis_factor(
+    test, test_err = stress_axis_factor(
         float(mf["fit_parameters"].values[k]), float(mf["fit_parameters_err"].values[k])
     )
-    if not (math.isfinite(c) and c > 0):
-        return None
-    top = ax.secondary_xaxis("top", functions=(lambda s: s / c, lambda s: s * c))
-    err = f" $\\pm$ {c_err:.2g}" if math.isfinite(c_err) else ""
+    fitted = (
+        f"; its test $\\sigma^*_{{fit}}/0.78$ = {test:.3g} $\\pm$ {test_err:.2g}"
+        if math.isfinite(test)
+        else ""
+    )
     top.set_xlabel(
-        f"paper's axis $\\sigma_{{xy}} / (c\\,\\sigma_0)$, $c = \\sigma^*_{{fit}} / 0.78$ = {c:.3g}{err}",
-        fontsize=7,
+        "hypothesis, paper's axis: $\\sigma_{xy} / (c\\,\\sigma_0)$, "
+        f"slab $c = 2\\langle a\\rangle$ = {c:.3g}\n{fitted[2:]}",
+        fontsize=6.5,
     )
     return top
 
 
-STATE_STYLE = {0: ("o", "CST"), 1: ("s", "DST"), 2: ("x", "jammed"), 3: ("+", "excluded")}
+STATE_STYLE = {
+    0: ("o", "CST"),
+    1: ("s", "DST"),
+    2: ("x", "jammed"),
+    3: ("+", "excluded"),
+    4: ("d", "no slope"),
+}
 
 
 def plot_flow_state_diagram(mf, paths):
     """Fig. 2: flow-state diagram in (phi, sigma/sigma0): DST envelope (dashed), shear-jamming line
     (solid), both with their standard-error bands (grey), vertical lines at phi_C, phi_J^mu, phi_J^0,
-    simulated points marked CST / DST / jammed."""
+    each simulated point marked CST / DST by its own local slope d ln eta_r / d ln sigma (printed
+    below it with its error), jammed or excluded; a red ring where the fitted model's own slope
+    there is on the other side of 1 (the point and the envelope disagree)."""
     fig, ax = figure(5.2, 3.0)
     phi, sigma, state = mf["phi"].values, mf["sigma"].values, mf["flow_state"].values
     pc, pmu, p0 = (float(mf[n]) for n in ("phi_C", "phi_J_mu", "phi_J_0"))
@@ -151,19 +188,35 @@ def plot_flow_state_diagram(mf, paths):
     for code, (marker, label) in STATE_STYLE.items():
         at = state == code
         if at.any():
-            kw = {"mfc": "none"} if code in (0, 1) else {}
-            ax.plot(phi[at], sigma[at], marker, color="0.2" if code != 3 else "0.6", ms=5, label=label, **kw)
+            kw = {"mfc": "none"} if code in (0, 1, 4) else {}
+            color = {1: _color(1), 3: "0.6"}.get(code, "0.2")
+            ax.plot(phi[at], sigma[at], marker, color=color, ms=5, label=label, **kw)
+    if "local_slope" in mf:
+        slope, err = mf["local_slope"].values, mf["local_slope_err"].values
+        for p, s, v, e in zip(phi, sigma, slope, err, strict=True):
+            if math.isfinite(v):
+                ax.annotate(
+                    f"{v:.2f}\n$\\pm${e:.2f}", (p, s), xytext=(0, -5), textcoords="offset points",
+                    fontsize=4, ha="center", va="top", linespacing=0.9,
+                )  # fmt: skip
+        ax.plot([], [], " ", label="below: $d\\ln\\eta_r/d\\ln\\sigma$ $\\pm$ error")
+    if "envelope_agrees" in mf:
+        off = mf["envelope_agrees"].values == 0
+        if off.any():
+            ax.plot(
+                phi[off], sigma[off], "o", ms=9, mfc="none", mec="r", mew=0.8, label="model's slope disagrees"
+            )
     if "run_state" in mf:  # truncated runs keep their flow state, and are ringed
         cut = mf["run_state"].values == RUN_STATES.index("truncated")
         if cut.any():
             ax.plot(
-                phi[cut], sigma[cut], "o", ms=10, mfc="none", mec="0.5", mew=0.8, label="truncated (budget)"
+                phi[cut], sigma[cut], "o", ms=11, mfc="none", mec="0.5", mew=0.8, label="truncated (budget)"
             )
     ax.set_yscale("log")
     ax.set_xlim(lo, hi)
     ax.set_ylim(sigma.min() / 5, sigma.max() * 5)
     ax.set_xlabel("$\\phi$")
-    ax.set_ylabel("$\\sigma_{xy} / \\sigma_0$")
+    ax.set_ylabel("$\\sigma_{xy} / \\sigma_0$ (our axis)")
     source = mf.attrs.get("diagram_source", "fit")
     status = mf.attrs.get("fit_status", "ok")
     if source != "fit" or status != "ok":
@@ -174,34 +227,53 @@ def plot_flow_state_diagram(mf, paths):
 
 
 def plot_shear_rate_pdf(pdf, phis, paths, notes=()):
-    """Fig. 3: PDFs of (gammadot - <gammadot>)/std at each phi of `phis`, one curve per stress, log scale,
-    with counting errors and the unit Gaussian (dashed); skewness and excess kurtosis in the legend."""
-    fig, axes = figure(3.4, 2.4 * len(phis), nrows=len(phis), squeeze=False, sharex=True)
+    """Fig. 3: PDFs of (gammadot - <gammadot>)/std at each phi of `phis`, one curve per flowing
+    stress, on a log density scale over the data's own range (the outermost occupied bins and the
+    smallest density the counts give), with counting errors and the unit Gaussian (dashed);
+    skewness and excess kurtosis in the legend. Jammed runs have no steady state: left out, and
+    named in the panel."""
+    fig, axes = figure(5.6, 2.2 * len(phis), nrows=len(phis), squeeze=False, sharex=True)
     u, gauss = pdf["bin"].values, pdf["gaussian_pdf"].values
+    edges = pdf["bin_edges"].values if "bin_edges" in pdf else None
+    occupied, smallest = [], []
     for ax, level in zip(axes[:, 0], phis, strict=True):
         at = np.flatnonzero(np.isclose(pdf["phi"].values, level))
+        left_out = []
         for j, k in enumerate(at):
             r = pdf.isel(state=k)
+            if int(r.status) & STATUS_JAMMED:
+                left_out.append(f"{float(r.sigma):g}")
+                continue
             p, e = r["pdf"].values, r["pdf_err"].values
             ok = np.isfinite(p) & (p > 0)
             if not ok.any():
                 continue
+            occupied.extend([u[ok].min(), u[ok].max()])
+            smallest.append(p[ok].min())
             skew = f"{float(r.skewness):.2f}$\\pm${float(r.skewness_err):.2f}"
             kurt = f"{float(r.excess_kurtosis):.2f}$\\pm${float(r.excess_kurtosis_err):.2f}"
             label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
-            if int(r.status) & STATUS_JAMMED:
-                label += " (jammed)"
-            elif int(r.status) & STATUS_TRUNCATED:
+            if "fraction_outside" in r and float(r.fraction_outside) > 0:
+                label += f", {100 * float(r.fraction_outside):.1g} % beyond"
+            if int(r.status) & STATUS_TRUNCATED:
                 label += " (truncated)"
             yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
             fmt = MARKERS[j % len(MARKERS)] + "-"
             ax.errorbar(u[ok], p[ok], yerr=yerr, fmt=fmt, color=_color(j), ms=2.5, lw=0.8, label=label)
         ax.plot(u, gauss, "k--", lw=1, label="unit Gaussian")
+        if left_out:
+            text = f"jammed, left out: $\\sigma$ = {', '.join(left_out)}"
+            ax.text(0.02, 0.96, text, transform=ax.transAxes, fontsize=5, va="top")
         ax.set_yscale("log")
-        ax.set_ylim(1e-4, 1.5)
         ax.set_ylabel("PDF")
         ax.set_title(f"$\\phi$ = {level:g}")
-        ax.legend(loc="lower center", fontsize=5)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0, fontsize=5)
+    floor = min(smallest) / 3 if smallest else 1e-4
+    for ax in axes[:, 0]:
+        ax.set_ylim(floor, 1.5)
+    if occupied:  # the occupied bins' range, a bin beyond each side
+        width = np.diff(edges).max() if edges is not None else np.diff(u).max()
+        axes[-1, 0].set_xlim(min(occupied) - width, max(occupied) + width)
     axes[-1, 0].set_xlabel("$(\\dot\\gamma - \\langle\\dot\\gamma\\rangle) / \\sigma_{\\dot\\gamma}$")
     if notes:
         fig.text(0.01, 0.002, "; ".join(notes), fontsize=5)

@@ -34,7 +34,7 @@ from forcespace.rheology.flowcurve import (
     run_state_variable,
 )
 
-FLOW_STATE_MEANINGS = "CST DST jammed excluded"
+FLOW_STATE_MEANINGS = "CST DST jammed excluded undetermined"
 
 
 def exclusions(fc: xr.Dataset) -> list[str]:
@@ -70,19 +70,22 @@ def _try_fit(phi, sigma, eta, err, fixed, error_scaling):
     return (fit, *fitstatus.fit_status(names, fit.parameters[k], fit.err[k], fit.at_bound))
 
 
-def beta_status(beta: float, beta_err: float, n_points: int) -> tuple[str, str]:
-    """Status of the thickening exponent of one phi (`forcespace.fitstatus`'s rule)."""
-    if n_points < 2:
-        return fitstatus.FAILED, f"{n_points} flowing point(s) on the thickening branch (need 2)"
+def beta_status(beta: float, beta_err: float, n_points: int, reason: str = "") -> tuple[str, str]:
+    """Status of the thickening exponent of one phi (`forcespace.fitstatus`'s rule): failed when the
+    level does not cover the window (`reason`) or the window holds two points (no chi2, so no
+    error that covers the scatter)."""
+    if reason:
+        return fitstatus.FAILED, reason
+    if n_points < 3:
+        return fitstatus.FAILED, f"{n_points} points in the window: no chi2, so no error covering the scatter"
     return fitstatus.fit_status(["beta"], [beta], [beta_err])
 
 
 def build_meanfield_dataset(
     fc: xr.Dataset,
     paper: dict | None = None,
-    sigma_min: float = 0.3,
-    sigma_max: float = 10.0,
-    thickening_mode: str = "rising",
+    sigma_min: float = 0.5,
+    sigma_max: float = 2.0,
     dst_sigmas: float = 2.0,
     error_scaling: str = "birge",
     on_failure: str = "note",
@@ -106,9 +109,15 @@ def build_meanfield_dataset(
     ds.update(state_point_variables(fc, phi, sigma, used, reasons, best))
     jammed = (fc["status"].values & STATUS_JAMMED).astype(bool) | fc["jammed"].values.astype(bool)
     thickening, flow_state = thickening_by_phi(
-        phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, thickening_mode, dst_sigmas
+        phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, dst_sigmas
     )
     ds.update(thickening_variables(thickening, flow_state))
+    ds.update(local_slope_variables(phi, sigma, eta, eta_err, used, best, dst_sigmas))
+    ds.update(
+        model_onset_variables(
+            fit if status not in (fitstatus.FAILED, fitstatus.AT_BOUND) else None, thickening
+        )
+    )
     levels = thickening["levels"]
     curves, s_curve = model_curves(levels, sigma, fit, paper_fit, n_curve)
     ds.update(curves)
@@ -119,7 +128,6 @@ def build_meanfield_dataset(
         "paper": paper,
         "thickening_sigma_min": sigma_min,
         "thickening_sigma_max": sigma_max,
-        "thickening_mode": thickening_mode,
         "dst_sigmas": dst_sigmas,
         "error_scaling": error_scaling,
         "on_failure": on_failure,
@@ -204,56 +212,116 @@ def state_point_variables(fc, phi, sigma, used, reasons, best) -> dict:
 # --------------------------------------------------------------------------- beta per phi, DST verdicts
 
 
-def thickening_by_phi(phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, mode, dst_sigmas):
-    """Thickening exponent beta and DST verdict of each phi level, and the flow state of each point
-    (0 CST, 1 DST: on a DST branch, 2 jammed, 3 excluded). Returns (per-level arrays, levels
-    included, and flow_state)."""
+def thickening_by_phi(phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, dst_sigmas):
+    """Thickening exponent beta (`mf.thickening_exponent`: one declared window for every level) and
+    DST verdict of each phi level, and the flow state of each point by its own local slope
+    (`flow_states`). Returns (per-level arrays, flow_state)."""
     levels = np.unique(phi)
-    beta = np.full(len(levels), np.nan)
-    beta_err, beta_chi2 = beta.copy(), beta.copy()
+    nan = np.full(len(levels), np.nan)
+    beta, beta_err, beta_err_formal, beta_chi2, beta_scale = (nan.copy() for _ in range(5))
     n_thick = np.zeros(len(levels), np.int64)
-    s_lo, s_hi = beta.copy(), beta.copy()
     verdict = np.full(len(levels), -1, np.int8)
-    b_status, b_reason = [], []
-    flow_state = np.where(used, 0, 3).astype(np.int8)
-    flow_state[jammed] = 2
+    b_status, b_reason, windows = [], [], []
     for k, level in enumerate(levels):
-        at = np.flatnonzero((phi == level) & used)
-        res = mf.thickening_exponent(sigma[at], eta[at], eta_err[at], sigma_min, sigma_max, mode)
-        branch = at[res["indices"]]
-        beta[k], beta_err[k], beta_chi2[k], n_thick[k] = (
-            res["beta"],
-            res["beta_err"],
-            res["chi2_reduced"],
-            res["n"],
-        )
-        top = sigma[branch].max() if len(branch) else (sigma[at].max() if len(at) else -np.inf)
-        jams_above = bool(np.any(jammed & (phi == level) & (sigma > top))) and len(at) > 0
+        at = np.flatnonzero(phi == level)
+        res = mf.thickening_exponent(sigma[at], eta[at], eta_err[at], used[at], sigma_min, sigma_max)
+        beta[k], beta_err[k], beta_err_formal[k] = res["beta"], res["beta_err"], res["beta_err_formal"]
+        beta_chi2[k], beta_scale[k], n_thick[k] = res["chi2_reduced"], res["error_scale"], res["n"]
+        window = at[res["indices"]]
+        flowing_at = at[used[at]]
+        top = sigma[flowing_at].max() if len(flowing_at) else -np.inf
+        jams_above = bool(np.any(jammed[at] & (sigma[at] > top))) and len(flowing_at) > 0
         verdict[k] = mf.dst_verdict(beta[k], beta_err[k], dst_sigmas, jams_above)
-        st, why = beta_status(beta[k], beta_err[k], n_thick[k])
+        st, why = beta_status(beta[k], beta_err[k], n_thick[k], res["reason"])
         b_status.append(st)
         b_reason.append(why)
-        if len(branch):
-            s_lo[k], s_hi[k] = sigma[branch].min(), sigma[branch].max()
-        if verdict[k] >= 1:
-            flow_state[branch] = 1
-    per_level = dict(levels=levels, beta=beta, beta_err=beta_err, beta_chi2=beta_chi2, n_thick=n_thick)
-    per_level.update(s_lo=s_lo, s_hi=s_hi, verdict=verdict, b_status=b_status, b_reason=b_reason)
-    return per_level, flow_state
+        usable = st not in (fitstatus.FAILED, fitstatus.AT_BOUND)
+        windows.append((level, sigma[window], eta_err[window] / eta[window]) if usable else None)
+    per_level = dict(levels=levels, beta=beta, beta_err=beta_err, beta_err_formal=beta_err_formal)
+    per_level.update(beta_chi2=beta_chi2, beta_scale=beta_scale, n_thick=n_thick, verdict=verdict)
+    per_level.update(b_status=b_status, b_reason=b_reason, windows=windows)
+    per_level.update(sigma_min=sigma_min, sigma_max=sigma_max)
+    return per_level, flow_states(phi, sigma, eta, eta_err, used, jammed, dst_sigmas)
+
+
+def point_slopes(phi, sigma, eta, eta_err, used):
+    """Local slope d ln eta_r / d ln sigma of every flowing point from its own level's flowing
+    neighbours (`mf.local_slopes`), with its error; NaN for the other points."""
+    slope, err = np.full(len(phi), np.nan), np.full(len(phi), np.nan)
+    for level in np.unique(phi):
+        at = np.flatnonzero((phi == level) & used)
+        slope[at], err[at] = mf.local_slopes(sigma[at], eta[at], eta_err[at])
+    return slope, err
+
+
+def flow_states(phi, sigma, eta, eta_err, used, jammed, dst_sigmas):
+    """Flow state of each point (FLOW_STATE_MEANINGS): DST when its own local slope reaches 1 within
+    `dst_sigmas` errors (eta_r ~ sigma or steeper: the shear rate no longer rises with the
+    stress), CST when it stays below, undetermined for a flowing point without a flowing
+    neighbour, jammed, or excluded."""
+    slope, err = point_slopes(phi, sigma, eta, eta_err, used)
+    state = np.where(used, 4, 3).astype(np.int8)
+    known = used & np.isfinite(slope)
+    state[known] = np.where(slope[known] + dst_sigmas * err[known] >= 1, 1, 0)
+    state[jammed] = 2
+    return state
+
+
+def local_slope_variables(phi, sigma, eta, eta_err, used, best, dst_sigmas) -> dict:
+    """Per state point: the local slope and its error (the flow state's evidence), the best fit's
+    own local slope there and whether the two put the point on the same side of 1 (the envelope)."""
+    slope, err = point_slopes(phi, sigma, eta, eta_err, used)
+    model = np.full(len(phi), np.nan)
+    if best is not None:
+        model = mf.model_local_slope(phi, sigma, best.parameters)
+    data_dst = slope + dst_sigmas * err >= 1
+    agree = np.where(np.isfinite(slope) & np.isfinite(model), (data_dst == (model >= 1)).astype(np.int8), -1)
+    return {
+        "local_slope": (
+            ("state",),
+            slope,
+            {"units": "1", "long_name": "d ln eta_r / d ln sigma from the point and its flowing neighbours"},
+        ),
+        "local_slope_err": (("state",), err, {"units": "1"}),
+        "local_slope_model": (
+            ("state",),
+            model,
+            {"units": "1", "long_name": "the best fit's d ln eta_r / d ln sigma (>= 1 inside the envelope)"},
+        ),
+        "envelope_agrees": (
+            ("state",),
+            agree,
+            {
+                "units": "1",
+                "flag_values": [-1, 0, 1],
+                "flag_meanings": "no_slope disagrees agrees",
+                "long_name": "flow state by the local slope on the same side of 1 as the model's slope",
+            },
+        ),
+    }
 
 
 def thickening_variables(th: dict, flow_state) -> dict:
-    """The variables of `thickening_by_phi`'s results, with the DST onset phi (beta = 1)."""
-    onset, onset_err = mf.dst_onset(th["levels"], th["beta"], th["beta_err"])
+    """The variables of `thickening_by_phi`'s results, with the DST onset phi (beta = 1) over the
+    levels whose beta is usable."""
+    usable = np.array([w is not None for w in th["windows"]])
+    onset, onset_err = mf.dst_onset(th["levels"][usable], th["beta"][usable], th["beta_err"][usable])
+    window = f"declared window {th['sigma_min']:g} <= sigma/sigma0 <= {th['sigma_max']:g} (our axis)"
     dl = ("phi_level",)
     return {
         "beta": (
             dl,
             th["beta"],
-            {"units": "1", "long_name": "exponent of eta_r ~ sigma^beta on the thickening branch"},
+            {"units": "1", "long_name": f"exponent of eta_r ~ sigma^beta over the {window}"},
         ),
-        "beta_err": (dl, th["beta_err"], {"units": "1"}),
-        "beta_chi2_reduced": (dl, th["beta_chi2"], {"units": "1", "long_name": "NaN for two-point branches"}),
+        "beta_err": (
+            dl,
+            th["beta_err"],
+            {"units": "1", "long_name": "formal error times sqrt(max(1, chi2_reduced))"},
+        ),
+        "beta_err_formal": (dl, th["beta_err_formal"], {"units": "1", "long_name": "from the eta_r errors"}),
+        "beta_chi2_reduced": (dl, th["beta_chi2"], {"units": "1", "long_name": "NaN for two-point windows"}),
+        "beta_error_scale": (dl, th["beta_scale"], {"units": "1", "long_name": "sqrt(max(1, chi2_reduced))"}),
         "thickening_points": (dl, th["n_thick"], {"units": "1"}),
         "beta_status": (
             dl,
@@ -261,8 +329,6 @@ def thickening_variables(th: dict, flow_state) -> dict:
             {"units": "1", "values": " ".join(fitstatus.STATUSES)},
         ),
         "beta_status_reason": (dl, np.array(th["b_reason"], dtype=object), {"units": "1"}),
-        "thickening_sigma_min": (dl, th["s_lo"], {"units": "sigma0"}),
-        "thickening_sigma_max": (dl, th["s_hi"], {"units": "sigma0"}),
         "dst_verdict": (
             dl,
             th["verdict"],
@@ -271,14 +337,36 @@ def thickening_variables(th: dict, flow_state) -> dict:
         "phi_dst_onset": (
             (),
             onset,
-            {"units": "1", "long_name": "phi where beta = 1 (line through beta(phi))"},
+            {"units": "1", "long_name": "phi where beta = 1 (line through the usable beta(phi))"},
         ),
         "phi_dst_onset_err": ((), onset_err, {"units": "1"}),
         "flow_state": (
             ("state",),
             flow_state,
-            {"units": "1", "flag_values": [0, 1, 2, 3], "flag_meanings": FLOW_STATE_MEANINGS},
+            {"units": "1", "flag_values": [0, 1, 2, 3, 4], "flag_meanings": FLOW_STATE_MEANINGS},
         ),
+    }
+
+
+def model_onset_variables(fit, th: dict) -> dict:
+    """The full fit read through the same window, points and weights as the data
+    (`mf.model_onset`): its beta per level and its phi(beta = 1), NaN without a usable fit."""
+    beta_model = np.full(len(th["levels"]), np.nan)
+    onset = onset_err = math.nan
+    if fit is not None and any(w is not None for w in th["windows"]):
+        beta_model, onset, onset_err = mf.model_onset(fit, th["windows"], th["beta_err"])
+    return {
+        "beta_model": (
+            ("phi_level",),
+            beta_model,
+            {"units": "1", "long_name": "the full fit's beta over the same window points and weights"},
+        ),
+        "phi_dst_onset_model": (
+            (),
+            onset,
+            {"units": "1", "long_name": "the full fit's phi(beta = 1), read as the data are"},
+        ),
+        "phi_dst_onset_model_err": ((), onset_err, {"units": "1"}),
     }
 
 
