@@ -729,16 +729,20 @@ def test_claim_g_over_replica_draws():
 # --------------------------------------------------------------------------- (a)
 
 
-def _meanfield(levels, beta, beta_err, phi_c=0.786, onset=0.784, onset_err=0.002, status="ok"):
+def _meanfield(levels, beta, beta_err, model=0.786, onset=0.784, onset_err=0.002, status="ok"):
+    """meanfield.nc's claim (a) variables; `model` is the fit's phi(beta = 1) read as the data are
+    (a2's other side; tests/test_claims_rheology_v3.py plants whole flow curves)."""
     dl = ("phi_level",)
     return xr.Dataset(
         {
             "beta": (dl, np.asarray(beta, float)),
             "beta_err": (dl, np.asarray(beta_err, float)),
-            "phi_C": ((), phi_c),
+            "phi_C": ((), 0.77),
             "phi_C_err": ((), 0.002),
             "phi_dst_onset": ((), onset),
             "phi_dst_onset_err": ((), onset_err),
+            "phi_dst_onset_model": ((), model),
+            "phi_dst_onset_model_err": ((), 0.002),
         },
         coords={"phi_level": np.asarray(levels, float)},
         attrs={"fit_status": status, "phi_C_interior": 1},
@@ -747,15 +751,16 @@ def _meanfield(levels, beta, beta_err, phi_c=0.786, onset=0.784, onset_err=0.002
 
 def test_claim_a_planted_null_and_drowned():
     """Planted: beta rises 0.3 -> 1.3 over 0.76-0.80 (slope 25 > 1), beta = 1 at 0.784 (paper
-    0.785), phi_C 0.786. Null: flat beta (slope 0 +- 1.2), onset 0.80 and phi_C 0.768 (a2, a3 off
-    by more than 0.01). Drowned: the planted values with errors 0.5 (beta) and 0.01 (phi)."""
+    0.785), the fit's own reading 0.786. Null: flat beta (slope 0 +- 1.2), onset 0.80 and the
+    fit's 0.768 (a2, a3 off by more than 0.01). Drowned: the planted values with errors 0.5 (beta)
+    and 0.01 (phi)."""
     levels = [0.76, 0.77, 0.78, 0.8]
     mf = _meanfield(levels, [0.3, 0.5, 0.8, 1.3], [0.05] * 4)
     a1, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
     assert [a1.verdict, a2.verdict, a3.verdict] == [REPRODUCED] * 3
     assert a3.value == pytest.approx(0.784 - 0.785)
     assert a1.value == pytest.approx(st.weighted_line(levels, [0.3, 0.5, 0.8, 1.3], [0.05] * 4)["slope"])
-    mf = _meanfield(levels, [0.7, 0.7, 0.7, 0.7], [0.005] * 4, phi_c=0.768, onset=0.80)
+    mf = _meanfield(levels, [0.7, 0.7, 0.7, 0.7], [0.005] * 4, model=0.768, onset=0.80)
     a1, a2, a3 = claim_a(Inputs(meanfield=mf), CFG)
     assert [a1.verdict, a2.verdict, a3.verdict] == [NOT_REPRODUCED] * 3
     mf = _meanfield(levels, [0.3, 0.5, 0.8, 1.3], [0.5] * 4, onset_err=0.01)

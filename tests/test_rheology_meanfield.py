@@ -10,7 +10,7 @@ import xarray as xr
 from scipy.optimize import brentq
 
 from forcespace.rheology import meanfield as mf
-from forcespace.rheology.statediagram import build_meanfield_dataset
+from forcespace.rheology.statediagram import beta_status, build_meanfield_dataset
 
 # the paper's constants; the paper gives no jamming fractions, these are plausible 2D values
 TRUE = np.array([0.78, 0.102, 0.173, 0.84, 0.79])
@@ -130,21 +130,76 @@ def test_shear_jamming_line():
     assert mf.shear_jamming_stress(TRUE[3] + 0.01, TRUE) == 0.0
 
 
-def test_thickening_exponent_and_verdict():
+def test_thickening_exponent_on_the_declared_window():
+    """An exact power law (beta 1.3) over the window: beta exact, chi2 0, the formal error from
+    the eta_r errors (equal ln-errors 0.02: 0.02 / sqrt(sum (x - <x>)^2)); the thinning point below
+    and the plateau above the window stay out; a jammed point inside or a missing end flags the
+    level instead of fitting another window."""
     sigma = np.array([0.1, 0.3, 1.0, 3.0, 10.0, 30.0])
-    eta = np.array([50.0, 40.0, 40.0 * (1.0 / 0.3) ** 1.3, 40.0 * 10**1.3, 40 * (10 / 0.3) ** 1.3, 1.0e4])
-    eta[-1] = eta[-2]  # a plateau beyond the window's end stays out
+    eta = 40.0 * (sigma / 0.3) ** 1.3
+    eta[0], eta[-1] = 50.0, eta[-2]  # shear thinning below, a plateau above the window
     err = 0.02 * eta
-    res = mf.thickening_exponent(sigma, eta, err, sigma_min=0.1, sigma_max=30, mode="rising")
-    assert list(res["indices"]) == [1, 2, 3, 4]  # from the thinning minimum to the maximum
+    flowing = np.ones(6, bool)
+    res = mf.thickening_exponent(sigma, eta, err, flowing, 0.3, 10)
+    assert list(res["indices"]) == [1, 2, 3, 4] and res["reason"] == ""
     assert res["beta"] == pytest.approx(1.3, rel=1e-12)
-    x = np.log(sigma[1:5])  # weighted straight line with equal ln-errors 0.02
-    assert res["beta_err"] == pytest.approx(0.02 / math.sqrt(np.sum((x - x.mean()) ** 2)), rel=1e-10)
-    assert mf.dst_verdict(res["beta"], res["beta_err"]) == 1
+    x = np.log(sigma[1:5])
+    assert res["beta_err_formal"] == pytest.approx(0.02 / math.sqrt(np.sum((x - x.mean()) ** 2)), rel=1e-10)
+    assert res["error_scale"] == 1.0 and res["beta_err"] == res["beta_err_formal"]
+    jam = flowing.copy()
+    jam[3] = False
+    flagged = mf.thickening_exponent(sigma, eta, err, jam, 0.3, 10)
+    assert math.isnan(flagged["beta"]) and "not flowing at sigma = 3" in flagged["reason"]
+    short = mf.thickening_exponent(sigma[:4], eta[:4], err[:4], flowing[:4], 0.3, 10)
+    assert math.isnan(short["beta"]) and "no state point at sigma = 10" in short["reason"]
+    two = mf.thickening_exponent(sigma, eta, err, flowing, 1, 3)
+    assert two["n"] == 2 and math.isnan(two["chi2_reduced"])
+    assert two["beta_err"] == pytest.approx(math.sqrt(2) * 0.02 / math.log(3), rel=1e-10)
+    status, why = beta_status(two["beta"], two["beta_err"], two["n"])
+    assert status == "failed" and "no chi2" in why  # a two-point beta does not pass as precise
     assert mf.dst_verdict(0.5, 0.1) == 0 and mf.dst_verdict(0.85, 0.1) == 1  # beta >= 1 within 2 errors
     assert mf.dst_verdict(math.nan, math.nan) == -1 and mf.dst_verdict(0.5, 0.1, jams_above=True) == 2
-    two = mf.thickening_exponent(sigma[1:3], eta[1:3], err[1:3], 0.1, 30, "range")
-    assert two["beta_err"] == pytest.approx(math.sqrt(2) * 0.02 / math.log(1 / 0.3), rel=1e-10)
+
+
+def test_beta_error_covers_the_scatter():
+    """Flow curves scattered beyond their stated errors (ln eta_r jitter 0-10 times the stated 3 %,
+    400 draws): every beta error is at least the formal error x sqrt(max(1, chi2_red)); the scaled
+    error covers the truth as a t distribution with 3 degrees of freedom does (86 % within two
+    errors; at least 80 % asked), the formal error alone does not (the draws that scatter cover far
+    less often)."""
+    rng = np.random.default_rng(7)
+    sigma = np.array([0.5, 1, 2, 5, 10])
+    rel = 0.03
+    scaled, formal = [], []
+    for _ in range(400):
+        spread = math.hypot(rel, rel * rng.uniform(0, 10))
+        eta = 50 * sigma**0.8 * np.exp(rng.normal(0, spread, 5))
+        res = mf.thickening_exponent(sigma, eta, rel * eta, np.ones(5, bool), 0.5, 10)
+        floor = res["beta_err_formal"] * math.sqrt(max(1.0, res["chi2_reduced"]))
+        assert res["beta_err"] >= floor * (1 - 1e-12)
+        scaled.append(abs(res["beta"] - 0.8) / res["beta_err"])
+        formal.append(abs(res["beta"] - 0.8) / res["beta_err_formal"])
+    assert np.mean(np.array(scaled) < 2) >= 0.8
+    assert np.mean(np.array(formal) < 2) < 0.6
+
+
+def test_local_slopes_of_a_parabola_and_their_errors():
+    """ln eta_r quadratic in ln sigma on an uneven grid: the three-point slope is exact at interior
+    points (d/dx of a + b x + c x^2 = b + 2 c x), the ends get the chord; the error from the
+    neighbours' ln-errors by the stencil weights (equal spacing h: sqrt(2) e / (2 h))."""
+    sigma = np.array([0.5, 1, 2, 5, 10])
+    x = np.log(sigma)
+    eta = np.exp(3 + 0.7 * x + 0.2 * x**2)
+    slope, err = mf.local_slopes(sigma[::-1], eta[::-1], 0.01 * eta[::-1])  # any order
+    slope, err = slope[::-1], err[::-1]
+    np.testing.assert_allclose(slope[1:4], 0.7 + 0.4 * x[1:4], rtol=1e-12)
+    assert slope[0] == pytest.approx((np.log(eta[1]) - np.log(eta[0])) / (x[1] - x[0]), rel=1e-12)
+    assert err[1] == pytest.approx(math.sqrt(2) * 0.01 / (2 * math.log(2)), rel=1e-12)
+    assert np.all(np.isnan(mf.local_slopes([1.0], [5.0], [0.1])[0]))
+    # the model's own slope is 1 on its DST envelope
+    x_env = np.array([0.5, 1.0, 2.0])
+    phi_env, sigma_env = mf.dst_envelope(x_env, TRUE)
+    np.testing.assert_allclose(mf.model_local_slope(phi_env, sigma_env, TRUE), 1.0, atol=1e-6)
 
 
 # --------------------------------------------------------------------------- bad input
