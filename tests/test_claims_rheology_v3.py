@@ -154,7 +154,8 @@ def _labels_against_slopes(ds):
     state, slope, err = (ds[v].values for v in ("flow_state", "local_slope", "local_slope_err"))
     dst_low = (state == 1) & (slope < 1 - (0.1 + 2 * err))
     cst_high = (state == 0) & (slope > 1 + (0.1 + 2 * err))
-    return list(zip(ds["phi"].values[dst_low | cst_high], ds["sigma"].values[dst_low | cst_high], strict=True))
+    wrong = dst_low | cst_high
+    return list(zip(ds["phi"].values[wrong], ds["sigma"].values[wrong], strict=True))
 
 
 @pytest.mark.parametrize("noise", [0.0, 3.0])
