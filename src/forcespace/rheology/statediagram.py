@@ -85,7 +85,7 @@ def build_meanfield_dataset(
     fc: xr.Dataset,
     paper: dict | None = None,
     sigma_min: float = 0.5,
-    sigma_max: float = 2.0,
+    sigma_max: float = 10.0,
     dst_sigmas: float = 2.0,
     error_scaling: str = "birge",
     on_failure: str = "note",
