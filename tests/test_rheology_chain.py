@@ -235,3 +235,50 @@ def test_a_step_up_runs_round_off_phi_joins_its_packing_fraction(tmp_path):
     assert main([*argv, "--out", str(out["pdf"])]) == 0
     pdf = open_dataset(out["pdf"], {})
     assert set(pdf["phi"].values) == {0.79} and list(pdf["sigma"].values) == SIGMA
+
+
+def _drawn(monkeypatch, plot, *args):
+    """The figure a plot function of forcespace.rheology.plot draws, drawn and not written."""
+    import forcespace.rheology.plot as module
+
+    figures = []
+    monkeypatch.setattr(module, "save", lambda fig, paths: figures.append(fig) or [])
+    plot(*args, [])
+    figures[-1].canvas.draw()
+    return figures[-1]
+
+
+def test_fig1_paper_axis_labels_do_not_overlap(chain, monkeypatch):
+    """Fig. 1's top axis (the slab hypothesis, c = 2.27) labels at least two stresses, each clear
+    of the next, and says it is a hypothesis."""
+    _, out = chain
+    fig = _drawn(
+        monkeypatch, plot_flow_curve, read_flowcurve(out["flowcurve"]), open_dataset(out["meanfield"])
+    )
+    (top,) = fig.axes[0].child_axes
+    labels = [t for t in top.xaxis.get_ticklabels(which="both") if t.get_visible() and t.get_text()]
+    lo, hi = fig.axes[0].get_xlim()
+    labels = [
+        t for t in labels if lo / mf.slab_thickness() <= t.get_position()[0] <= hi / mf.slab_thickness()
+    ]
+    boxes = sorted((t.get_window_extent() for t in labels), key=lambda b: b.x0)
+    assert len(boxes) >= 2
+    assert all(a.x1 < b.x0 for a, b in zip(boxes, boxes[1:], strict=False))
+    assert "hypothesis" in top.get_xlabel() and "2.27" in top.get_xlabel()
+
+
+def test_fig3_leaves_jammed_runs_out_on_the_datas_own_range(chain, monkeypatch):
+    """Fig. 3 at phi 0.8 (jammed at sigma 5 and 10): three curves, the jammed stresses named, the
+    log density axis reaching below the smallest plotted density and the x axis spanning every
+    occupied bin."""
+    _, out = chain
+    pdf = open_dataset(out["pdf"])
+    fig = _drawn(monkeypatch, plot_shear_rate_pdf, pdf, [0.76, 0.8])
+    ax = fig.axes[1]
+    assert len(ax.containers) == 3
+    assert any("jammed, left out" in t.get_text() and "5, 10" in t.get_text() for t in ax.texts)
+    flowing = (np.isclose(pdf["phi"].values, 0.8)) & ~(pdf["status"].values.astype(int) & 1).astype(bool)
+    p = pdf["pdf"].values[flowing]
+    occupied = pdf["bin"].values[np.any(np.isfinite(p) & (p > 0), axis=0)]
+    assert ax.get_yscale() == "log" and ax.get_ylim()[0] < np.nanmin(np.where(p > 0, p, np.nan))
+    assert ax.get_xlim()[0] < occupied.min() and ax.get_xlim()[1] > occupied.max()
