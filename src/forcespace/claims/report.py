@@ -45,8 +45,12 @@ def build_dataset(
     for name in ("value", "error", "threshold", "lower", "upper"):
         data[name] = number(name)
     data["value"][2]["long_name"] = "the claim statistic"
-    data["lower"][2]["long_name"] = "lower end of the interval the verdict used (value - n_sigmas error)"
-    data["upper"][2]["long_name"] = "upper end of the interval the verdict used (value + n_sigmas error)"
+    data["lower"][2]["long_name"] = (
+        "lower end of the interval the verdict used (value - k error; k = n_sigmas, or the Sidak-widened k_m on the side that fails a part decided at m stresses)"
+    )
+    data["upper"][2]["long_name"] = (
+        "upper end of the interval the verdict used (value + k error; k as for lower)"
+    )
     data["cause"][2]["long_name"] = "why a part is not resolved: error too large, input missing, fit not ok"
     data["verdict"] = ("row", np.array([r.verdict for r in rows], dtype=np.int8), flags)
     data["claim_verdict"] = ("claim_id", np.array(list(verdicts.values()), dtype=np.int8), flags)
