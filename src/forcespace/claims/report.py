@@ -46,11 +46,10 @@ def build_dataset(
         data[name] = number(name)
     data["value"][2]["long_name"] = "the claim statistic"
     data["lower"][2]["long_name"] = (
-        "lower end of the interval the verdict used (value - k error; k = n_sigmas, or the Sidak-widened k_m on the side that fails a part decided at m stresses)"
+        "lower end of the interval the verdict used (value - k error: k = n_sigmas, or on the failing "
+        "side of a part decided at m stresses the Sidak-widened k_m)"
     )
-    data["upper"][2]["long_name"] = (
-        "upper end of the interval the verdict used (value + k error; k as for lower)"
-    )
+    data["upper"][2]["long_name"] = "upper end of the verdict's interval (value + k error; k as for lower)"
     data["cause"][2]["long_name"] = "why a part is not resolved: error too large, input missing, fit not ok"
     data["verdict"] = ("row", np.array([r.verdict for r in rows], dtype=np.int8), flags)
     data["claim_verdict"] = ("claim_id", np.array(list(verdicts.values()), dtype=np.int8), flags)
