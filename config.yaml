@@ -120,6 +120,7 @@ potential:
   bootstrap_samples: 200
   bootstrap_seed: 1
   null_seed: 1
+  null_realizations: 20
   fit:
     h_min: null
     h_max: 4.0
@@ -168,8 +169,8 @@ claims:
   hump_tail_fraction: 0.01
   hump_min_depth: 0.5
   hump_min_shift: 0.05
-  shoulder_h_min: 1.7
-  shoulder_h_max: 2.3
+  shoulder_x_min: 1.55  # h*/l_bin: the window follows the coarse-graining scale
+  shoulder_x_max: 2.1
   shoulder_min_excess: 0.1
   l_bin: 1.1
   c2_relative_change: 0.1

@@ -406,9 +406,11 @@ def _potential_dataset(
     status="ok",
 ):
     """potential.nc-like data: V* - V*_null a Gaussian of height `shoulder` at h* = 2 (width 0.2)
-    with noise of `excess_err`; c2 of the LJ + Gaussian fit `c2`, of the well alone c2_well."""
+    at l_bin 1.1, both scaled with l_bin, with noise of `excess_err`; c2 of the LJ + Gaussian fit
+    `c2`, of the well alone c2_well."""
     rng = rng or np.random.default_rng(0)
-    excess = shoulder * np.exp(-((H - 2.0) ** 2) / (2 * 0.2**2)) + excess_err * rng.standard_normal(H.size)
+    x = H * 1.1 / l_bin
+    excess = shoulder * np.exp(-((x - 2.0) ** 2) / (2 * 0.2**2)) + excess_err * rng.standard_normal(H.size)
     V_null = -np.log1p(0.5 * np.exp(-((H - 1.3) ** 2) / 0.1))  # the null's peak above l_bin
     V = V_null + excess
     q = np.linspace(0, 10, 21)
@@ -445,6 +447,7 @@ def _potential_dataset(
         global_attrs("test potential", {}, 1, "test"),
         phi=phi, sigma=sigma, l_bin=l_bin, fit_h_min=1.1, fit_h_max=4.0, fit_chi2_reduced=1.0,
         fit_status=status, full_fit_status=status, fit_model="lj_gauss", lowq_status="ok",
+        null_model="matched kept count",
     )  # fmt: skip
     return ds
 

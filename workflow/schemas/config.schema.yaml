@@ -627,10 +627,15 @@ properties:
         minimum: 0
         default: 1
       null_seed:
-        description: Seed of the null model of V* (per snapshot, uniform points of the vertex count in the same cell, coarse-grained at the same l_bin; potential.nc g_null, V_null, V_excess).
+        description: Seed of the null model of V* (per snapshot, the data's kept count of uniform points in the same cell placed by random sequential addition at the same l_bin; potential.nc g_null, V_null, V_excess).
         type: integer
         minimum: 0
         default: 1
+      null_realizations:
+        description: Realizations of the null model per snapshot, pooled into g_null with the snapshot (the bootstrap resamples snapshots); its noise in V* - V*_null falls as 1/sqrt of this.
+        type: integer
+        minimum: 1
+        default: 20
       fit:
         description: Weighted fit of V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)) to V*(h).
         type: object
@@ -882,16 +887,16 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.05
-      shoulder_h_min:
-        description: Lower end of the h* window of the V* shoulder of claim (e) (around the paper's h* = 2).
+      shoulder_x_min:
+        description: Lower end of the window of the V* shoulder of claim (e) in units of the potential's l_bin (h*/l_bin), so the window follows the coarse-graining scale; 1.55 is the paper's 1.7 h* at its l_bin 1.1 (the shoulder near h* = 2 = 1.8 l_bin).
         type: number
         exclusiveMinimum: 0
-        default: 1.7
-      shoulder_h_max:
-        description: Upper end of the h* window of the V* shoulder.
+        default: 1.55
+      shoulder_x_max:
+        description: Upper end of the window of the V* shoulder (h*/l_bin); 2.1 is 2.3 h* at l_bin 1.1.
         type: number
         exclusiveMinimum: 0
-        default: 2.3
+        default: 2.1
       shoulder_min_excess:
         description: Claim (e) a shoulder is present when V* - V*_null (its null model, potential.nc V_excess) averaged over the window exceeds this (units of V*), in the paired difference phi_cst - phi_dst (e1) and at phi_cst (e2).
         type: number

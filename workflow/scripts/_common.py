@@ -142,6 +142,7 @@ STAGES = {
             "bootstrap_samples": "--bootstrap",
             "bootstrap_seed": "--bootstrap-seed",
             "null_seed": "--null-seed",
+            "null_realizations": "--null-realizations",
             "fit.h_min": "--fit-h-min",
             "fit.h_max": "--fit-h-max",
             "fit.initial": ("--p0", "five"),

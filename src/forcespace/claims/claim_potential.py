@@ -20,24 +20,62 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
+from forcespace.claims.claim_clusters import snapshot_curves
+from forcespace.potential.lbin import l_bin_rule, plateau_start
 from forcespace.potential.model import MODEL
+
+#: the potential stage's `null_model` attribute of the matched null (statistics version 3)
+NULL_MODEL = "matched kept count"
 
 # --------------------------------------------------------------------------- (e)
 
 
+def shoulder_window(l_bin: float, cfg: Settings) -> tuple[float, float]:
+    """The shoulder window (h*) of a potential coarse-grained at l_bin (h*): [shoulder_x_min,
+    shoulder_x_max] l_bin. The coarse-grained points' structure scales with l_bin (the hole below
+    it, the first shell just above it, the paper's shoulder at 2 h* = 1.8 l_bin in the second)."""
+    return cfg.shoulder_x_min * l_bin, cfg.shoulder_x_max * l_bin
+
+
 def shoulder_of(ds, cfg: Settings) -> tuple[float, float, str]:
     """(mean of V* - V*_null over the shoulder window, its error, '') of one potential.nc, or NaNs
-    and why (statistics.window_mean; no null model in a file that predates it)."""
+    and why (statistics.window_mean; no null model in a file that predates it, or one of the
+    unmatched null model of statistics version 2)."""
     if "V_excess" not in ds or "V_excess_err" not in ds:
         return math.nan, math.nan, "potential.nc has no null model (V_excess); rerun the potential stage"
+    if ds.attrs.get("null_model") != NULL_MODEL:
+        return math.nan, math.nan, "potential.nc's null model is not matched on the kept count; rerun it"
     value, err, n = st.window_mean(
-        ds["h"].values,
-        ds["V_excess"].values,
-        ds["V_excess_err"].values,
-        cfg.shoulder_h_min,
-        cfg.shoulder_h_max,
-    )
+        ds["h"].values, ds["V_excess"].values, ds["V_excess_err"].values,
+        *shoulder_window(float(ds.attrs["l_bin"]), cfg),
+    )  # fmt: skip
     return value, err, "" if n else "no bin of V* - V*_null in the window"
+
+
+def l_bin_rule_note(inp: Inputs, cfg: Settings) -> str:
+    """What the l_bin rule (`potential.lbin`) gives on the clusters files, for the notes of (e):
+    the median plateau start over the usable states with a plateau, and the l_bin decided on."""
+    if not inp.clusters:
+        return "l_bin rule: no clusters files"
+    ok = usable(inp, cfg)
+    starts, depths = [], []
+    for key, (ds, _) in sorted(inp.clusters.items()):
+        if ok(key, ds):  # a jammed run or too few snapshots
+            continue
+        got = snapshot_curves(ds, "force", float(ds.attrs["smoothing_force"]))
+        if got is None:
+            continue
+        s, _, counts, deriv = got
+        found = plateau_start(s, counts, deriv, cfg.hump_s_min, cfg.hump_s_max)
+        starts.append(found["s_start"])
+        depths.append(found["depth"])
+    rule, n = l_bin_rule(starts, depths, cfg.hump_min_depth)
+    if not n:
+        return "l_bin rule: no state with a plateau of N_c(s*)"
+    return (
+        f"l_bin rule: plateau of N_c(s*) starts at s* = {rule:.3g} h* (median over {n} states with "
+        f"a plateau); decided at l_bin = {cfg.l_bin:g}"
+    )
 
 
 def _shoulders(inp, cfg, phi, sigma_min, row):
@@ -58,11 +96,13 @@ def _shoulders(inp, cfg, phi, sigma_min, row):
 
 
 def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
-    window = f"h* in [{cfg.shoulder_h_min:g}, {cfg.shoulder_h_max:g}]"
+    window = f"h*/l_bin in [{cfg.shoulder_x_min:g}, {cfg.shoulder_x_max:g}]"
     src = (
-        f"inverse-variance mean over {window} of V* - V*_null, V*_null of uniform points coarse-grained "
-        "alike (potential/*.nc V_excess, paired bootstrap errors; bins taken as fully correlated)"
+        f"inverse-variance mean over {window} of V* - V*_null, V*_null of the data's kept count of "
+        "uniform points at l_bin (potential/*.nc V_excess, paired bootstrap errors; bins taken as "
+        "fully correlated)"
     )
+    rule = l_bin_rule_note(inp, cfg)
     rows = [
         Row(
             "e",
@@ -95,7 +135,7 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
         unresolved(rows[0], m.cause, m.note)
     else:
         common = sorted(set(cst[0]) & set(dst[0]))
-        note = "; ".join([text(cfg.phi_cst, cst[0]), text(cfg.phi_dst, dst[0]), *cst[1], *dst[1]])
+        note = "; ".join([text(cfg.phi_cst, cst[0]), text(cfg.phi_dst, dst[0]), *cst[1], *dst[1], rule])
         if not common:
             unresolved(rows[0], INPUT_MISSING, f"no common stress >= {cfg.dst_sigma_min:g} with V*: {note}")
         else:
@@ -117,7 +157,7 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
             [v for _, (v, _) in found],
             [e for _, (_, e) in found],
             cfg.n_sigmas,
-            "; ".join(cst[1]),
+            "; ".join([*cst[1], rule]),
         )
     return rows
 

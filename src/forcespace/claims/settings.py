@@ -58,8 +58,8 @@ class Settings:
     hump_min_shift: float = _f(
         0.05, "the hump moves down: d s_h / d ln sigma below minus this (h* per e-fold of stress)"
     )
-    shoulder_h_min: float = _f(1.7, "lower end of the h* window of the shoulder (h*)")
-    shoulder_h_max: float = _f(2.3, "upper end of the h* window of the shoulder (h*)")
+    shoulder_x_min: float = _f(1.55, "lower end of the shoulder window in h*/l_bin (1.7 h* at l_bin 1.1)")
+    shoulder_x_max: float = _f(2.1, "upper end of the shoulder window in h*/l_bin (2.3 h* at l_bin 1.1)")
     shoulder_min_excess: float = _f(0.1, "a shoulder is present when V* - V*_null exceeds this in the window")
     l_bin: float = _f(
         1.1, "l_bin (h*) of the potentials claims e and f decide on; others form the l_bin table"
@@ -90,7 +90,7 @@ class Settings:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise UserError(f"claims.{name} must be > 0, got {getattr(self, name)}")
-        for lo, hi in (("hump_s_min", "hump_s_max"), ("shoulder_h_min", "shoulder_h_max")):
+        for lo, hi in (("hump_s_min", "hump_s_max"), ("shoulder_x_min", "shoulder_x_max")):
             if not 0 <= getattr(self, lo) < getattr(self, hi):
                 raise UserError(
                     f"claims.{lo} = {getattr(self, lo)} must be >= 0 and below claims.{hi} = "

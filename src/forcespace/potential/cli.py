@@ -48,7 +48,14 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
         "--null-seed",
         type=int,
         default=1,
-        help="seed of the null model (uniform points of the same count and cell, coarse-grained alike)",
+        help="seed of the null model (per snapshot, the kept count of uniform points in the same cell at "
+        "distances >= l_bin, by random sequential addition)",
+    )
+    parser.add_argument(
+        "--null-realizations",
+        type=int,
+        default=20,
+        help="realizations of the null model per snapshot (its noise in V* - V*_null falls as 1/sqrt of this)",
     )
     parser.add_argument(
         "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
@@ -117,6 +124,8 @@ def run_potential(args) -> int:
         raise UserError(f"--bump-delta-chi2-min must be >= 0, got {args.bump_delta_chi2_min}")
     if args.h0_starts < 0:
         raise UserError(f"--h0-starts must be >= 0, got {args.h0_starts}")
+    if args.null_realizations < 1:
+        raise UserError(f"--null-realizations must be >= 1, got {args.null_realizations}")
     if args.n_q < 8:
         raise UserError(f"--n-q must be >= 8, got {args.n_q}")
     n_bins = int(round(args.h_max / args.dh))
@@ -131,7 +140,8 @@ def run_potential(args) -> int:
 
     result = potential_from_coarse(
         args.coarse, args.tiles, h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap,
-        bootstrap_seed=args.bootstrap_seed, null_seed=args.null_seed, fit_h_min=args.fit_h_min,
+        bootstrap_seed=args.bootstrap_seed, null_seed=args.null_seed,
+        null_realizations=args.null_realizations, fit_h_min=args.fit_h_min,
         fit_h_max=args.fit_h_max,
         p0=p0, lower=lower, upper=upper, max_evaluations=args.max_evaluations,
         h0_starts=args.h0_starts, bump_delta_chi2_min=args.bump_delta_chi2_min,

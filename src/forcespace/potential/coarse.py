@@ -27,12 +27,17 @@ from forcespace.units import HEIGHT_UNIT
 
 
 @numba.njit(cache=True)
-def _select(xy, frac, lattice, visit, l_bin, n0, n1, reach0, reach1):
+def _select(xy, frac, lattice, visit, l_bin, n0, n1, reach0, reach1, target):
+    """Keep mask of the points visited in order `visit`, each kept when at least l_bin from every
+    kept one; stops once `target` are kept."""
     head = -np.ones(n0 * n1, np.int64)
     nxt = -np.ones(xy.shape[0], np.int64)
     keep = np.zeros(xy.shape[0], np.bool_)
     l2 = l_bin * l_bin
+    kept = 0
     for i in visit:
+        if kept >= target:
+            break
         c0 = min(int(frac[i, 0] * n0), n0 - 1)
         c1 = min(int(frac[i, 1] * n1), n1 - 1)
         free = True
@@ -59,17 +64,15 @@ def _select(xy, frac, lattice, visit, l_bin, n0, n1, reach0, reach1):
                     break
         if free:
             keep[i] = True
+            kept += 1
             cell = c0 * n1 + c1
             nxt[i] = head[cell]
             head[cell] = i
     return keep
 
 
-def coarse_grain(points, lattice, l_bin: float, rng: np.random.Generator) -> np.ndarray:
-    """Indices (ascending) of the vertices kept by random sequential selection at distance l_bin.
-
-    points: (n, 2) heights (h*, any periodic copy); lattice: (2, 2) cell vectors as rows (h*).
-    """
+def _sequential(points, lattice, l_bin: float, visit, target: int) -> np.ndarray:
+    """Indices (ascending) kept by sequential selection at distance l_bin in the order `visit`."""
     if not l_bin > 0:
         raise ValueError(f"l_bin must be > 0, got {l_bin}")
     points = np.asarray(points, dtype=float)
@@ -79,9 +82,18 @@ def coarse_grain(points, lattice, l_bin: float, rng: np.random.Generator) -> np.
     frac = fractional(points, lattice)
     xy = np.ascontiguousarray(frac @ lattice)
     n, reach = cell_grid(lattice, l_bin)
-    visit = rng.permutation(len(points)).astype(np.int64)
-    keep = _select(xy, frac, lattice, visit, float(l_bin), int(n[0]), int(n[1]), int(reach[0]), int(reach[1]))
-    return np.flatnonzero(keep)
+    visit = np.asarray(visit, dtype=np.int64)
+    args = (float(l_bin), int(n[0]), int(n[1]), int(reach[0]), int(reach[1]), int(target))
+    return np.flatnonzero(_select(xy, frac, lattice, visit, *args))
+
+
+def coarse_grain(points, lattice, l_bin: float, rng: np.random.Generator) -> np.ndarray:
+    """Indices (ascending) of the vertices kept by random sequential selection at distance l_bin.
+
+    points: (n, 2) heights (h*, any periodic copy); lattice: (2, 2) cell vectors as rows (h*).
+    """
+    n = len(points)
+    return _sequential(points, lattice, l_bin, rng.permutation(n) if n else np.zeros(0, np.int64), n)
 
 
 def snapshot_rng(seed: int, k: int) -> np.random.Generator:
@@ -91,21 +103,58 @@ def snapshot_rng(seed: int, k: int) -> np.random.Generator:
 
 #: third entry of the seed of the null model's streams, so they never coincide with `snapshot_rng`
 NULL_STREAM = 7
+#: the null's random sequential addition starts afresh when this many uniform candidates per point
+#: to place did not reach the target (the addition is then jammed below it), at most NULL_RESTARTS
+#: times; the data's kept densities, 0.4-0.5 of a cell's area in disks of diameter l_bin, are below
+#: RSA's jamming coverage 0.547, but a small cell's jammed count scatters around it
+NULL_ATTEMPTS_PER_POINT = 256
+NULL_RESTARTS = 20
 
 
-def uniform_null(counts, lattices, l_bin: float, seed: int) -> list[np.ndarray]:
-    """The null model of the coarse-grained vertices: per snapshot k, counts[k] points uniform in the
-    cell lattices[k] (h*), coarse-grained at l_bin the same way (`coarse_grain`), from the stream
-    (seed, k, NULL_STREAM). Returns the kept points, (m_k, 2) each.
+def random_sequential_addition(target: int, lattice, l_bin: float, rng: np.random.Generator) -> np.ndarray:
+    """`target` points uniform in the cell `lattice` (h*) at periodic distances >= l_bin, placed by
+    random sequential addition: uniform candidates in order, each kept when at least l_bin from
+    every kept one, until `target` are kept (the rule `coarse_grain` applies to the vertices).
+    Returns the (m, 2) kept points: m = target unless every one of NULL_RESTARTS additions jammed
+    below it, then the largest set of them."""
+    lattice = np.asarray(lattice, dtype=float)
+    target = int(target)
+    best = np.zeros((0, 2))
+    if target <= 0:
+        return best
+    for _ in range(NULL_RESTARTS):
+        candidates = rng.uniform(0.0, 1.0, (16 * target + 64, 2)) @ lattice
+        while True:
+            kept = candidates[_sequential(candidates, lattice, l_bin, np.arange(len(candidates)), target)]
+            if len(kept) >= target:
+                return kept
+            if len(candidates) >= NULL_ATTEMPTS_PER_POINT * target:
+                break
+            # more candidates after the same ones: the kept set only grows
+            candidates = np.concatenate([candidates, rng.uniform(0.0, 1.0, (len(candidates), 2)) @ lattice])
+        best = kept if len(kept) > len(best) else best
+    return best
+
+
+def matched_null(
+    kept_counts, lattices, l_bin: float, seed: int, realizations: int = 1
+) -> list[list[np.ndarray]]:
+    """The null model of the coarse-grained vertices, matched on what the data keep: per snapshot k
+    and realization r, kept_counts[k] points (the data's kept count) placed in the cell lattices[k]
+    (h*) by `random_sequential_addition` at the same l_bin, from the stream (seed, k, NULL_STREAM, r).
+    Returns, per snapshot, the `realizations` (m_k, 2) point sets.
 
     Random sequential selection of structureless points already makes a g*(h) with a hole below
-    l_bin and a peak just above it; V* - V*_null is what the vertices add to it.
-    """
+    l_bin and a peak just above it whose height is set by the kept density; with the density the
+    data keep, V* - V*_null is what the vertices add to it. (Coarse-graining as many uniform points
+    as there are vertices keeps more than the clustered vertices do, a denser null with a higher
+    peak.)"""
+    if realizations < 1:
+        raise ValueError(f"need at least one realization of the null model, got {realizations}")
     out = []
-    for k, (n, lattice) in enumerate(zip(counts, lattices, strict=True)):
-        rng = np.random.default_rng([int(seed), int(k), NULL_STREAM])
-        points = rng.uniform(0.0, 1.0, (int(n), 2)) @ np.asarray(lattice, dtype=float)
-        out.append(points[coarse_grain(points, lattice, l_bin, rng)])
+    for k, (m, lattice) in enumerate(zip(kept_counts, lattices, strict=True)):
+        streams = (np.random.default_rng([int(seed), k, NULL_STREAM, r]) for r in range(realizations))
+        out.append([random_sequential_addition(m, lattice, l_bin, rng) for rng in streams])
     return out
 
 

@@ -185,13 +185,21 @@ def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0, replicates: b
 def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):
     """Radially averaged g(r) over snapshots: dict with edges, r (bin centres), g, g_err, counts,
     ideal, error_method and the bootstrap replicates of g (`pooled_g`)."""
+    return g_of_realizations([[p] for p in points_list], lattices, r_max, n_bins, n_bootstrap, seed)
+
+
+def g_of_realizations(
+    sets_per_snapshot, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0
+):
+    """`g_of_snapshots` of several point sets per snapshot (realizations of a null model in the cell
+    lattices[k]): the pairs and ideal pairs of a snapshot's sets are summed, so the bootstrap
+    resamples snapshots, as for the data (paired with them when the seed is the same)."""
     edges = np.linspace(0.0, r_max, n_bins + 1)
-    counts = np.array(
-        [pair_histogram(p, lat, r_max, n_bins) for p, lat in zip(points_list, lattices, strict=True)]
-    )
-    ideal = np.array(
-        [ideal_pairs(len(p), cell_area(lat), edges) for p, lat in zip(points_list, lattices, strict=True)]
-    )
+    counts, ideal = np.zeros((len(sets_per_snapshot), n_bins)), np.zeros((len(sets_per_snapshot), n_bins))
+    for k, (sets, lat) in enumerate(zip(sets_per_snapshot, lattices, strict=True)):
+        for p in sets:
+            counts[k] += pair_histogram(p, lat, r_max, n_bins)
+            ideal[k] += ideal_pairs(len(p), cell_area(lat), edges)
     g, g_err, method, boot = pooled_g(counts, ideal, n_bootstrap, seed, replicates=True)
     return {
         "replicates": boot,
@@ -199,7 +207,7 @@ def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap
         "r": 0.5 * (edges[1:] + edges[:-1]),
         "g": g,
         "g_err": g_err,
-        "counts": counts,
+        "counts": counts.astype(np.int64),
         "ideal": ideal,
         "error_method": method,
     }

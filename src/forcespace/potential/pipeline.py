@@ -22,8 +22,8 @@ import xarray as xr
 from forcespace import fitstatus
 from forcespace.errors import UserError
 from forcespace.potential import fourier
-from forcespace.potential.coarse import read_coarse, read_points, uniform_null
-from forcespace.potential.correlation import cell_widths, g_of_snapshots
+from forcespace.potential.coarse import matched_null, read_coarse, read_points
+from forcespace.potential.correlation import cell_widths, g_of_realizations, g_of_snapshots
 from forcespace.potential.fit import (
     FitError,
     build_potential_dataset,
@@ -135,6 +135,7 @@ def potential_from_coarse(
     bootstrap: int,
     bootstrap_seed: int,
     null_seed: int = 1,
+    null_realizations: int = 1,
     fit_h_min: float | None,
     fit_h_max: float,
     p0,
@@ -157,8 +158,9 @@ def potential_from_coarse(
 
     coarse: coarse.nc; tiles: the tiles.nc it came from (default its `source` attribute), for g* of
     all vertices. g* on `n_bins` bins up to `h_max` (h*) with `bootstrap` resamplings of the
-    snapshots (seed `bootstrap_seed`); the null model (`coarse.uniform_null`, seed `null_seed`) gives
-    g_null, V_null and V_excess = V* - V*_null with paired bootstrap errors. Fit on fit_h_min
+    snapshots (seed `bootstrap_seed`); the null model (`coarse.matched_null`: each snapshot's kept
+    count of uniform points at l_bin, `null_realizations` times, seed `null_seed`) gives g_null,
+    V_null and V_excess = V* - V*_null with paired bootstrap errors. Fit on fit_h_min
     (default l_bin) <= h <= fit_h_max (h*) from
     p0 (None entries from the data, `fit.initial_guess`) within lower and upper (a None lower bound
     of s: `MODEL.resolve_lower`), all three in `MODEL.names` order; `max_evaluations`, `h0_starts`,
@@ -178,15 +180,8 @@ def potential_from_coarse(
     t0 = time.perf_counter()
     cg = g_of_snapshots(points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
     raw = g_of_snapshots(raw_points, raw_lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    null_points = uniform_null([len(p) for p in raw_points], lattices, l_bin, null_seed)
-    null = g_of_snapshots(
-        null_points,
-        lattices,
-        h_max,
-        n_bins,
-        bootstrap,
-        bootstrap_seed,
-    )
+    null_points = matched_null([len(p) for p in points], lattices, l_bin, null_seed, null_realizations)
+    null = g_of_realizations(null_points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
     t_g = time.perf_counter() - t0
     h = cg["r"]
     V, V_err = v_from_g(cg["g"], cg["g_err"])
@@ -256,23 +251,31 @@ C2_MODEL = "c2 of the low-q fit of each model's transform (lj_gauss: always the 
 
 
 def _excess_error(data, null, V_err, V_null_err):
-    """Error of V* - V*_null from the paired bootstrap replicates (the same snapshots resampled in
-    both, `correlation.pooled_g`); the two errors in quadrature without a bootstrap."""
+    """Error of V* - V*_null = ln g_null - ln g from the paired bootstrap replicates (the same
+    snapshots resampled in both, `correlation.pooled_g`), to first order like V_err: the standard
+    deviation of g_b / g - g_null,b / g_null over the replicates b. The logarithm of each replicate
+    would drop the replicates without a pair in a bin, the large deviations, and so underestimate
+    it at the few pairs per bin of a coarse-grained snapshot. Scaled by sqrt(S / (S - 1)) for S
+    snapshots: the bootstrap's variance is the plug-in one, (S - 1) / S of the unbiased. The two
+    errors in quadrature without a bootstrap."""
     if data["replicates"] is None or null["replicates"] is None:
         return np.hypot(V_err, V_null_err)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        reps = np.log(null["replicates"]) - np.log(data["replicates"])
-    reps[~np.isfinite(reps)] = np.nan
-    enough = np.sum(np.isfinite(reps), axis=0) >= 2
-    err = np.full(reps.shape[1], np.nan)
-    if enough.any():
-        err[enough] = np.nanstd(reps[:, enough], axis=0, ddof=1)
+    g, g_null = data["g"], null["g"]
+    ok = (g > 0) & (g_null > 0)
+    err = np.full(g.shape, np.nan)
+    reps = data["replicates"][:, ok] / g[ok] - null["replicates"][:, ok] / g_null[ok]
+    n_snap = data["counts"].shape[0]
+    err[ok] = np.std(reps, axis=0, ddof=1) * np.sqrt(n_snap / (n_snap - 1))
     return err
 
 
 def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
-    """potential.nc with the null model's g*, V* and V* - V*_null (docs/contracts.md)."""
-    note = "uniform points, same count as the vertices and same cell per snapshot, coarse-grained at l_bin"
+    """potential.nc with the null model's g*, V* and V* - V*_null (docs/contracts.md); `points`:
+    per snapshot, the null's realizations."""
+    note = (
+        "per snapshot, the kept count of uniform points in the same cell placed by random sequential "
+        "addition at l_bin (coarse.matched_null)"
+    )
     ds["g_null"] = ("h", null["g"], {"units": "1", "long_name": "g*(h) of the null model", "comment": note})
     ds["g_null_err"] = ("h", null["g_err"], {"units": "1", "long_name": "bootstrap standard error of g_null"})
     ds["V_null"] = ("h", V_null, {"units": "1", "long_name": "V*_null = -ln g_null"})
@@ -284,7 +287,9 @@ def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
         {"units": "1", "long_name": "standard error of V_excess (paired bootstrap over snapshots)"},
     )
     ds.attrs["null_seed"] = int(seed)
-    ds.attrs["mean_points_null"] = float(np.mean([len(p) for p in points]))
+    ds.attrs["null_model"] = "matched kept count"
+    ds.attrs["null_realizations"] = len(points[0]) if points else 0
+    ds.attrs["mean_points_null"] = float(np.mean([len(p) for sets in points for p in sets]))
     return ds
 
 
