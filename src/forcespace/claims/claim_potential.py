@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 from forcespace.claims import statistics as st
+from forcespace.claims.claim_clusters import snapshot_curves
 from forcespace.claims.inputs import Inputs
 from forcespace.claims.settings import UNUSABLE, Settings
 from forcespace.claims.states import label, per_state, usable
@@ -20,7 +21,6 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
-from forcespace.claims.claim_clusters import snapshot_curves
 from forcespace.potential.lbin import l_bin_rule, plateau_start
 from forcespace.potential.model import MODEL
 

@@ -55,7 +55,7 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
         "--null-realizations",
         type=int,
         default=20,
-        help="realizations of the null model per snapshot (its noise in V* - V*_null falls as 1/sqrt of this)",
+        help="realizations of the null model per snapshot (its noise in V* - V*_null falls as 1/sqrt(this))",
     )
     parser.add_argument(
         "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
