@@ -56,6 +56,7 @@ rule potential:
             wildcards.sigma,
         ),
         tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
+        clusters="results/clusters/phi{phi}_sigma{sigma}.nc",
     output:
         "results/{pdir}/phi{phi}_sigma{sigma}.nc",
     log:

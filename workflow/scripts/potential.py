@@ -7,6 +7,7 @@ with logged(snakemake):
         [
             "potential", snakemake.input.coarse,
             "--tiles", snakemake.input.tiles,
+            "--clusters", snakemake.input.clusters,
             *stage_args("potential", snakemake.params.stage),
             "--out", snakemake.output[0],
         ]
