@@ -213,17 +213,33 @@ def test_figures_are_written_from_the_files(stage_files):
     _, coarse, _ = read_coarse(stage_files / "coarse.nc")
     out = stage_files / "figs"
     jammed = {(0.78, 2.0)}  # drawn marked as a jammed run's final snapshot
+    other = pot.copy()
+    other.attrs["phi"] = 0.8
+    pair = [(raw[0], coarse[0], lattices[0], pot), (raw[1], coarse[1], lattices[1], other)]
     for stem, call in (
-        ("fig08", lambda p: plot_coarse_graining(raw[0], coarse[0], lattices[0], pot, p)),
-        ("fig09", lambda p: plot_potential([pot], p)),
+        ("fig08", lambda p: plot_coarse_graining(pair, p, window=(1.55, 2.1))),
+        ("fig09", lambda p: plot_potential([pot], p, window=(1.55, 2.1))),
         ("fig11", lambda p: plot_fourier([pot], p)),
-        ("fig08j", lambda p: plot_coarse_graining(raw[0], coarse[0], lattices[0], pot, p, jammed=jammed)),
         ("fig09j", lambda p: plot_potential([pot], p, jammed=jammed)),
         ("fig11j", lambda p: plot_fourier([pot], p, jammed=jammed)),
     ):
         paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
         call(paths)
         assert all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_fig08_shows_two_flowing_runs_at_one_stress():
+    """The highest stress at which both packing fractions flow; a configured jammed one is an error."""
+    from forcespace.potential.plot import fig08_states
+
+    pots = [xr.Dataset(attrs={"phi": p, "sigma": s}) for p in (0.76, 0.8) for s in (0.5, 2.0, 5.0)]
+    jammed = {(0.8, 5.0)}
+    assert fig08_states(pots, [0.76, 0.8], None, jammed) == [1, 4]
+    assert fig08_states(pots, [0.76, 0.8], 0.5, jammed) == [0, 3]
+    with pytest.raises(ValueError, match="phi = 0.8, sigma = 5 jammed"):
+        fig08_states(pots, [0.76, 0.8], 5.0, jammed)
+    with pytest.raises(ValueError, match="no stress at which both"):
+        fig08_states(pots, [0.76, 0.8], None, {(0.8, s) for s in (0.5, 2.0, 5.0)})
 
 
 def test_jammed_states_from_the_flow_curve():

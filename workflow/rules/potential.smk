@@ -11,17 +11,16 @@ L_BINS = [fmt(l) for l in COARSE["l_bin"]]
 # every l_bin's output directory under results/{coarse,potential} ("" for the primary one)
 L_BIN_DIRS = {l: "" if k == 0 else f"lbin{l}" for k, l in enumerate(L_BINS)}
 POTENTIAL_FILES = expand("results/potential/{key}.nc", key=STATE_KEYS)
-# Fig. 8: the configured state point, else the highest phi and sigma of the grid
+# Fig. 8: two packing fractions (default claims.phi_cst, claims.phi_dst) at one stress where both
+# flow; the script picks the stress from the flow curve, so every stress of the two is an input
 _fig = POT["figures"]
-FIG08 = (
-    fmt(max(SIM["phi"]) if _fig["fig08_phi"] is None else _fig["fig08_phi"]),
-    fmt(max(SIM["sigma"]) if _fig["fig08_sigma"] is None else _fig["fig08_sigma"]),
-)
-if FIG08 not in STATES:
+_pair = _fig["fig08_phi"] or [config["claims"]["phi_cst"], config["claims"]["phi_dst"]]
+FIG08_PHIS = [fmt(p) for p in _pair]
+FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
+if len(FIG08_PHIS) != 2 or any(p not in {q for q, _ in STATES} for p in FIG08_PHIS):
     raise ValueError(
-        f"config potential.figures: Fig. 8 state phi={FIG08[0]}, sigma={FIG08[1]} is not on the simulate grid"
+        f"config potential.figures.fig08_phi: {_pair} must be two packing fractions of the simulate grid"
     )
-FIG08_KEY = f"phi{FIG08[0]}_sigma{FIG08[1]}"
 
 
 rule coarse_grain:
@@ -79,9 +78,9 @@ rule potential:
 
 rule figure_coarse_graining:
     input:
-        tiles=f"results/tiles/{FIG08_KEY}.nc",
-        coarse=f"results/coarse/{FIG08_KEY}.nc",
-        potential=f"results/potential/{FIG08_KEY}.nc",
+        tiles=expand("results/tiles/{key}.nc", key=FIG08_KEYS),
+        coarse=expand("results/coarse/{key}.nc", key=FIG08_KEYS),
+        potentials=expand("results/potential/{key}.nc", key=FIG08_KEYS),
         flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
@@ -98,7 +97,10 @@ rule figure_coarse_graining:
         mem_mb=2000,
         runtime=10,
     params:
+        phis=FIG08_PHIS,
+        sigma=_fig["fig08_sigma"],
         snapshot=POT["figures"]["fig08_snapshot"],
+        window=[config["claims"]["shoulder_x_min"], config["claims"]["shoulder_x_max"]],
     script:
         "../scripts/figure_coarse_graining.py"
 
@@ -123,6 +125,7 @@ rule figure_potential:
         runtime=10,
     params:
         h_max=POT["figures"]["fig09_h_max"],
+        window=[config["claims"]["shoulder_x_min"], config["claims"]["shoulder_x_max"]],
     script:
         "../scripts/figure_potential.py"
 

@@ -739,11 +739,14 @@ properties:
         default: {}
         properties:
           fig08_phi:
-            description: Area fraction of the Fig. 8 snapshot (must be on the grid); null means the highest.
-            type: [number, "null"]
+            description: The two area fractions Fig. 8 compares, CST first (on the grid); null means claims.phi_cst and claims.phi_dst.
+            type: [array, "null"]
+            items: {type: number}
+            minItems: 2
+            maxItems: 2
             default: null
           fig08_sigma:
-            description: Stress sigma/sigma0 of the Fig. 8 snapshot (must be on the grid); null means the highest.
+            description: Stress sigma/sigma0 of Fig. 8 (on the grid, where both runs flow; a jammed run is an error); null means the highest stress at which both flow.
             type: [number, "null"]
             default: null
           fig08_snapshot:

@@ -1,24 +1,25 @@
-"""Rule `figure_coarse_graining` (Fig. 8): one snapshot before and after coarse-graining, g*(h) of both."""
+"""Rule `figure_coarse_graining` (Fig. 8): one snapshot of two packing fractions at one stress where
+both runs flow, before and after coarse-graining, g*(h) and V* - V*_null of both."""
 
 from _common import logged
 
 from forcespace.potential.coarse import read_coarse, read_points
 from forcespace.potential.fit import read_potential
-from forcespace.potential.plot import jammed_states, plot_coarse_graining
+from forcespace.potential.plot import fig08_states, jammed_states, plot_coarse_graining
 from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
     k = int(snakemake.params.snapshot)
-    _, raw, lattices = read_points(snakemake.input.tiles)
-    _, coarse, _ = read_coarse(snakemake.input.coarse)
-    if not -len(raw) <= k < len(raw):
-        raise SystemExit(f"{snakemake.input.tiles}: fig08 snapshot {k} out of range ({len(raw)} snapshots)")
-    plot_coarse_graining(
-        raw[k],
-        coarse[k],
-        lattices[k],
-        read_potential(snakemake.input.potential),
-        snakemake.output,
-        snapshot=k % len(raw),
-        jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
-    )
+    files = list(zip(snakemake.input.tiles, snakemake.input.coarse, snakemake.input.potentials, strict=True))
+    pots = [read_potential(p) for _, _, p in files]
+    jammed = jammed_states(read_flowcurve(snakemake.input.flowcurve))
+    chosen = fig08_states(pots, [float(p) for p in snakemake.params.phis], snakemake.params.sigma, jammed)
+    states = []
+    for i in chosen:
+        tiles, coarse, _ = files[i]
+        _, raw, lattices = read_points(tiles)
+        _, kept, _ = read_coarse(coarse)
+        if not -len(raw) <= k < len(raw):
+            raise SystemExit(f"{tiles}: fig08 snapshot {k} out of range ({len(raw)} snapshots)")
+        states.append((raw[k], kept[k], lattices[k], pots[i]))
+    plot_coarse_graining(states, snakemake.output, snapshot=k % len(raw), window=snakemake.params.window)

@@ -11,5 +11,6 @@ with logged(snakemake):
         [read_potential(p) for p in snakemake.input.potentials],
         snakemake.output,
         h_max=snakemake.params.h_max,
+        window=snakemake.params.window,
         jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )

@@ -55,127 +55,196 @@ def _cell(ax, lattice, **kw):
     ax.plot(corners[:, 0], corners[:, 1], **kw)
 
 
-def plot_coarse_graining(raw_points, coarse_points, lattice, pot, paths, snapshot: int = 0, jammed=()):
-    """Fig. 8: one snapshot's height vertices (wrapped into the lattice cell) before and after
-    coarse-graining, and g*(h) of all vertices, of the coarse-grained ones and of their null model
-    (potential.nc). A state in `jammed` says so in its title."""
-    fig, axes = figure(7.0, 2.6, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.3]})
-    raw = fractional(raw_points, lattice) @ lattice
-    kept = fractional(coarse_points, lattice) @ lattice
-    l_bin = float(pot.attrs["l_bin"])
-    for ax, pts, title, c in (
-        (axes[0], raw, f"all vertices ({len(raw)})", "0.3"),
-        (axes[1], kept, f"coarse-grained ({len(kept)})", COLORS[1]),
-    ):
-        # the cell and its eight periodic copies, faint, as in the paper's tiling figure
-        for i in (-1, 0, 1):
-            for j in (-1, 0, 1):
-                shift = i * lattice[0] + j * lattice[1]
-                faint = (i, j) != (0, 0)
-                ax.plot(
-                    pts[:, 0] + shift[0],
-                    pts[:, 1] + shift[1],
-                    ".",
-                    ms=2 if c == "0.3" else 4,
-                    color=c,
-                    alpha=0.2 if faint else 1.0,
-                    rasterized=True,
-                )
-        _cell(ax, lattice, color="k", lw=0.8)
-        ax.set_aspect("equal")
-        corners = np.array([[0.0, 0.0], lattice[0], lattice[1], lattice[0] + lattice[1]])
-        lo, hi = corners.min(axis=0), corners.max(axis=0)
-        pad = 0.2 * (hi - lo)
-        ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
-        ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
-        ax.set_xlabel("$h_x^*$")
-        ax.set_title(title)
-    axes[0].set_ylabel("$h_y^*$")
-    ax = axes[2]
-    h = pot["h"].values
-    for name, label, c in (("g_raw", "all vertices", "0.3"), ("g", f"$l_{{bin}}$ = {l_bin:g}", COLORS[1])):
-        g, e = pot[name].values, pot[f"{name}_err"].values
+def fig08_states(pots, phis, sigma, jammed) -> list[int]:
+    """Indices into `pots` (potential.nc datasets) of Fig. 8's two states: phis[0] and phis[1] at
+    `sigma`, or with sigma None at the highest stress where both runs flow. A jammed run is never
+    shown (no steady state): a configured stress where one jammed is an error naming it."""
+    at = {state_key(d.attrs["phi"], d.attrs["sigma"]): i for i, d in enumerate(pots)}
+    pair = [round(float(p), 6) for p in phis]
+    common = sorted(set.intersection(*({s for p, s in at if p == phi} for phi in pair)))
+    flowing = [s for s in common if not any((phi, s) in jammed for phi in pair)]
+    if sigma is None:
+        if not flowing:
+            raise ValueError(f"Fig. 8: no stress at which both phi = {phis[0]:g} and {phis[1]:g} flow")
+        sigma = flowing[-1]
+    sigma = round(float(sigma), 6)
+    for phi in pair:
+        if (phi, sigma) not in at:
+            raise ValueError(f"Fig. 8: no potential file of phi = {phi:g}, sigma = {sigma:g}")
+        if (phi, sigma) in jammed:
+            raise ValueError(
+                f"Fig. 8: the run phi = {phi:g}, sigma = {sigma:g} jammed; choose a flowing stress"
+            )
+    return [at[(phi, sigma)] for phi in pair]
+
+
+def _snapshot(ax, pts, lattice, title, color, size):
+    """One snapshot's points wrapped into the cell, with its eight periodic copies faint."""
+    pts = fractional(pts, lattice) @ lattice
+    for i in (-1, 0, 1):
+        for j in (-1, 0, 1):
+            shift = i * lattice[0] + j * lattice[1]
+            faint = (i, j) != (0, 0)
+            ax.plot(
+                pts[:, 0] + shift[0],
+                pts[:, 1] + shift[1],
+                ".",
+                ms=size,
+                color=color,
+                alpha=0.2 if faint else 1.0,
+                rasterized=True,
+            )
+    _cell(ax, lattice, color="k", lw=0.8)
+    ax.set_aspect("equal")
+    corners = np.array([[0.0, 0.0], lattice[0], lattice[1], lattice[0] + lattice[1]])
+    lo, hi = corners.min(axis=0), corners.max(axis=0)
+    pad = 0.2 * (hi - lo)
+    ax.set_xlim(lo[0] - pad[0], hi[0] + pad[0])
+    ax.set_ylim(lo[1] - pad[1], hi[1] + pad[1])
+    ax.set_title(title, fontsize=7)
+
+
+def plot_coarse_graining(states, paths, snapshot: int = 0, window=None):
+    """Fig. 8: the coarse-graining at two packing fractions and one stress, both runs flowing.
+
+    states: [(raw points (n, 2), coarse-grained points (m, 2), lattice (2, 2), potential.nc)] of one
+    snapshot per state (h*), the CST state first. Per state (a row): the snapshot's height vertices
+    before and after coarse-graining; right, top: g*(h) of the coarse-grained points with their null
+    model (dashed) and of all vertices (faint); right, bottom: V* - V*_null, where the two packing
+    fractions differ near h* = 2, with claim (e)'s window (`window` = (x_min, x_max) in h*/l_bin)
+    shaded. The caller keeps jammed runs out (a jammed run has no steady state to show)."""
+    if len(states) != 2:
+        raise ValueError(f"Fig. 8 compares two states, got {len(states)}")
+    fig, plt_axes = figure(7.0, 4.6, nrows=2, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.5]})
+    g_ax, x_ax = plt_axes[0, 2], plt_axes[1, 2]
+    styles = ["-", "--"]
+    for r, (raw, kept, lattice, pot) in enumerate(states):
+        c = COLORS[r % len(COLORS)]
+        _snapshot(plt_axes[r, 0], raw, lattice, f"{_state_label(pot)}: all vertices ({len(raw)})", "0.3", 1.5)
+        _snapshot(plt_axes[r, 1], kept, lattice, f"coarse-grained ({len(kept)})", c, 4)
+        plt_axes[r, 0].set_ylabel("$h_y^*$")
+        h = pot["h"].values
+        phi = f"$\\phi$={pot.attrs['phi']:g}"
+        g_raw = np.where(pot["g_raw"].values > 0, pot["g_raw"].values, np.nan)
+        g_ax.plot(h, g_raw, styles[r % 2], color="0.6", lw=0.7, label=f"{phi}: all vertices")
+        g, e = pot["g"].values, pot["g_err"].values
         g = np.where(g > 0, g, np.nan)  # log axis: no pairs (h < l_bin) is left blank
-        ax.plot(h, g, "-", color=c, label=label)
-        ax.fill_between(h, g - e, g + e, color=c, alpha=0.3, lw=0)
-    if "g_null" in pot:
-        g = np.where(pot["g_null"].values > 0, pot["g_null"].values, np.nan)
-        ax.plot(h, g, "--", color="k", lw=0.8, label="null: uniform points, same $l_{bin}$")
-    ax.axvline(l_bin, color="k", ls=":", lw=0.8)
-    ax.axhline(1, color="k", lw=0.5)
-    ax.set_yscale("log")
-    ax.set_xlabel("$h^*$")
-    ax.set_ylabel("$g^*(h)$")
-    jam = " (jammed run: no steady state)" if _is_jammed(pot, set(jammed)) else ""
-    ax.set_title(f"{_state_label(pot)}, snapshot {snapshot}{jam}", fontsize=6 if jam else None)
-    ax.legend()
+        g_ax.plot(h, g, "-", color=c, lw=0.8, label=f"{phi}: coarse-grained")
+        g_ax.fill_between(h, g - e, g + e, color=c, alpha=0.25, lw=0)
+        if "g_null" in pot:
+            g_null = np.where(pot["g_null"].values > 0, pot["g_null"].values, np.nan)
+            g_ax.plot(h, g_null, "--", color=c, lw=1.4, zorder=5, label=f"{phi}: null model")
+            x, xe = pot["V_excess"].values, pot["V_excess_err"].values
+            x_ax.errorbar(
+                h, x, yerr=xe, fmt="o-", ms=2, lw=0.7, elinewidth=0.5, capsize=0, color=c, label=phi
+            )
+    for ax in plt_axes[-1, :2]:
+        ax.set_xlabel("$h_x^*$")
+    l_bin = float(states[0][3].attrs["l_bin"])
+    for ax in (g_ax, x_ax):
+        ax.axvline(l_bin, color="k", ls=":", lw=0.8)
+        if window is not None:
+            ax.axvspan(window[0] * l_bin, window[1] * l_bin, color="0.88", lw=0, zorder=0)
+        ax.set_xlim(0, min(5.0, float(states[0][3]["h"].values.max())))
+    g_ax.axhline(1, color="k", lw=0.5)
+    g_ax.set_yscale("log")
+    g_ax.set_ylim(bottom=0.08)  # room for the legend below the curves
+    g_ax.set_ylabel("$g^*(h)$")
+    g_ax.set_title(f"$l_{{bin}}$ = {l_bin:g}, snapshot {snapshot}", fontsize=7)
+    g_ax.legend(fontsize=5, ncol=2, loc="lower right")
+    x_ax.axhline(0, color="k", lw=0.5)
+    x_ax.set_xlabel("$h^*$")
+    x_ax.set_ylabel("$V^* - V^*_{null}$")
+    if window is not None:
+        x_ax.text(
+            window[0] * l_bin, 0.02, " claim (e) window", transform=x_ax.get_xaxis_transform(), fontsize=5
+        )
+    x_ax.legend(fontsize=6, loc="upper right")
     return save(fig, paths)
 
 
-def plot_potential(datasets, paths, h_max: float | None = None, jammed=()):
-    """Fig. 9: V* = -ln g* (points with errors), the LJ + Gaussian fits and the null model V*_null
-    (dashed, same colour) per state point, one row per phi (left); the scaled fits V/eps against
-    h/s (right). A run in `jammed` ((phi, sigma) pairs) is drawn grey and dashed and labelled so."""
+def _fit_label(d, p, e):
+    """Legend text of one state's fit: its parameters, or the model or status that replaces them."""
+    sig = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}"
+    status = str(d.attrs.get("fit_status", "ok"))
+    if status != "ok":
+        why = str(d.attrs.get("fit_status_reason", "")).rpartition(": ")[2][:30]  # the parameters named
+        reason = "" if status == "failed" else f" ({why})"
+        return f"{sig}: fit {status}{reason}"
+    if str(d.attrs.get("fit_model", MODEL.full)) == MODEL.well:
+        return f"{sig}: well only, $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, s={p[1]:.2f}$\\pm${e[1]:.2f}"
+    return (
+        f"{sig}: $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, s={p[1]:.2f}$\\pm${e[1]:.2f}, "
+        f"A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
+    )
+
+
+def plot_potential(datasets, paths, h_max: float | None = None, jammed=(), window=None):
+    """Fig. 9, one row per phi: V* = -ln g* (points with errors), the LJ + Gaussian fits (solid) and
+    each state's null model V*_null (dashed, same colour, drawn over the points); V* - V*_null with
+    its errors and, given `window` = (x_min, x_max) in h*/l_bin, claim (e)'s shoulder window shaded;
+    the scaled fits V/eps against h/s. The legends sit right of the panels. A run in `jammed` ((phi,
+    sigma) pairs) is drawn grey and labelled so."""
     jammed = set(jammed)
     phis, rows = _by_phi(datasets)
     colors = _sigma_colors(datasets)
-    fig, axes = figure(7.0, 2.3 * len(phis), nrows=len(phis), ncols=2, squeeze=False)
+    fig, axes = figure(8.5, 2.0 * len(phis) + 0.3, nrows=len(phis), ncols=3, squeeze=False)
     for r, phi in enumerate(phis):
-        left, right = axes[r]
+        left, mid, right = axes[r]
         for d in rows[phi]:
             c = colors[float(d.attrs["sigma"])]
             p, e = d["fit_parameters"].values, d["fit_parameters_err"].values
             h, V, Ve = d["h"].values, d["V"].values, d["V_err"].values
             sel = np.isfinite(V) & (h <= (h_max or d.attrs["fit_h_max"]))
-            label = (
-                f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: $\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, "
-                f"s={p[1]:.2f}$\\pm${e[1]:.2f}, A={p[2]:.2f}$\\pm${e[2]:.2f}, $h_0$={p[3]:.2f}, w={p[4]:.2f}"
-            )
             status = str(d.attrs.get("fit_status", "ok"))
-            if str(d.attrs.get("fit_model", MODEL.full)) == MODEL.well:
-                label = (
-                    f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: well only (bump not significant), "
-                    f"$\\epsilon$={p[0]:.2f}$\\pm${e[0]:.2f}, s={p[1]:.2f}$\\pm${e[1]:.2f}"
-                )
-            if status != "ok":
-                label = f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: fit {status}" + (
-                    "" if status == "failed" else f" ({str(d.attrs.get('fit_status_reason', ''))[:40]})"
-                )
+            label = _fit_label(d, p, e)
             jam = _is_jammed(d, jammed)
             if jam:
                 c, label = (
                     JAMMED["color"],
                     f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}: jammed run (no steady state)",
                 )
-            left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt="x" if jam else ".", color=c, alpha=0.6)
+            bars = {"ms": 2.5, "color": c, "elinewidth": 0.4, "capsize": 0}
+            left.errorbar(h[sel], V[sel], yerr=Ve[sel], fmt="x" if jam else ".", alpha=0.35, **bars)
             if "V_null" in d:
-                left.plot(h[sel], d["V_null"].values[sel], "--", color=c, lw=0.7)
-            hf = h[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])]
+                # black over the coloured points: the structure random sequential addition makes alone
+                left.plot(h[sel], d["V_null"].values[sel], "--", color="k", lw=0.9, zorder=6)
+                x, xe = d["V_excess"].values, d["V_excess_err"].values
+                ok = sel & np.isfinite(x)
+                mid.errorbar(h[ok], x[ok], yerr=xe[ok], fmt="x" if jam else ".", alpha=0.6, **bars)
+            in_fit = (h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])
             left.plot(
-                hf,
-                d["V_fit"].values[(h >= d.attrs["fit_h_min"]) & (h <= d.attrs["fit_h_max"])],
+                h[in_fit],
+                d["V_fit"].values[in_fit],
                 "--" if jam else "-" if status == "ok" else ":",  # a fit that is not ok is dotted
                 color=c,
-                label=label,
+                lw=1.0,
+                zorder=5,
             )
-            right.plot(
-                d["x"].values,
-                d["V_scaled"].values,
-                "--" if jam else "-",
-                color=c,
-                label=f"$\\sigma/\\sigma_0$={d.attrs['sigma']:g}" + (" (jammed)" if jam else ""),
+            right.plot(d["x"].values, d["V_scaled"].values, "--" if jam else "-", color=c, label=label)
+        if window is not None and rows[phi]:
+            l_bin = float(rows[phi][0].attrs["l_bin"])
+            mid.axvspan(window[0] * l_bin, window[1] * l_bin, color="0.85", lw=0, zorder=0)
+            mid.text(
+                window[0] * l_bin,
+                0.97,
+                " claim (e)\n window",
+                transform=mid.get_xaxis_transform(),
+                va="top",
+                fontsize=5,
             )
-        left.plot([], [], "--", color="0.3", lw=0.7, label="$V^*_{null}$: uniform points, same $l_{bin}$")
-        left.axhline(0, color="k", lw=0.5)
+        right.plot([], [], "--", color="k", lw=0.9, label="$V^*_{null}$ of each state (left, black dashed)")
+        for ax in (left, mid, right):
+            ax.axhline(0, color="k", lw=0.5)
         left.set_ylabel("$V^*(h)$")
         left.set_title(f"$\\phi$ = {phi:g}")
-        left.legend(fontsize=5, loc="upper right")
-        right.axhline(0, color="k", lw=0.5)
+        mid.set_ylabel("$V^* - V^*_{null}$")
         right.set_ylim(-1.3, 1.5)
         right.set_ylabel("$V/\\epsilon$")
-        right.legend(loc="upper right")
+        right.legend(fontsize=5, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
     axes[-1, 0].set_xlabel("$h^*$")
-    axes[-1, 1].set_xlabel("$h/s$")
+    axes[-1, 1].set_xlabel("$h^*$")
+    axes[-1, 2].set_xlabel("$h/s$")
     return save(fig, paths)
 
 
