@@ -218,6 +218,8 @@ def test_figures_are_written_from_the_files(stage_files):
     pair = [(raw[0], coarse[0], lattices[0], pot), (raw[1], coarse[1], lattices[1], other)]
     for stem, call in (
         ("fig08", lambda p: plot_coarse_graining(pair, p, window=(1.55, 2.1))),
+        ("fig08one", lambda p: plot_coarse_graining(pair[:1], p)),  # a grid of one phi
+        ("fig08none", lambda p: plot_coarse_graining([], p)),  # no stress where both flow
         ("fig09", lambda p: plot_potential([pot], p, window=(1.55, 2.1))),
         ("fig11", lambda p: plot_fourier([pot], p)),
         ("fig09j", lambda p: plot_potential([pot], p, jammed=jammed)),
@@ -238,8 +240,8 @@ def test_fig08_shows_two_flowing_runs_at_one_stress():
     assert fig08_states(pots, [0.76, 0.8], 0.5, jammed) == [0, 3]
     with pytest.raises(ValueError, match="phi = 0.8, sigma = 5 jammed"):
         fig08_states(pots, [0.76, 0.8], 5.0, jammed)
-    with pytest.raises(ValueError, match="no stress at which both"):
-        fig08_states(pots, [0.76, 0.8], None, {(0.8, s) for s in (0.5, 2.0, 5.0)})
+    assert fig08_states(pots, [0.76, 0.8], None, {(0.8, s) for s in (0.5, 2.0, 5.0)}) == []
+    assert fig08_states(pots, [0.8], None, jammed) == [4]  # a grid of one packing fraction
 
 
 def test_jammed_states_from_the_flow_curve():

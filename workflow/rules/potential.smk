@@ -11,16 +11,23 @@ L_BINS = [fmt(l) for l in COARSE["l_bin"]]
 # every l_bin's output directory under results/{coarse,potential} ("" for the primary one)
 L_BIN_DIRS = {l: "" if k == 0 else f"lbin{l}" for k, l in enumerate(L_BINS)}
 POTENTIAL_FILES = expand("results/potential/{key}.nc", key=STATE_KEYS)
-# Fig. 8: two packing fractions (default claims.phi_cst, claims.phi_dst) at one stress where both
-# flow; the script picks the stress from the flow curve, so every stress of the two is an input
+# Fig. 8: two packing fractions (default claims.phi_cst and phi_dst when on the grid, else the
+# grid's lowest and highest) at one stress where both flow; the script picks the stress from the
+# flow curve, so every stress of the two is an input
 _fig = POT["figures"]
-_pair = _fig["fig08_phi"] or [config["claims"]["phi_cst"], config["claims"]["phi_dst"]]
-FIG08_PHIS = [fmt(p) for p in _pair]
-FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
-if len(FIG08_PHIS) != 2 or any(p not in {q for q, _ in STATES} for p in FIG08_PHIS):
+_grid_phis = sorted({q for q, _ in STATES}, key=float)
+_claims_pair = [fmt(config["claims"]["phi_cst"]), fmt(config["claims"]["phi_dst"])]
+if _fig["fig08_phi"] is not None:
+    FIG08_PHIS = [fmt(p) for p in _fig["fig08_phi"]]
+elif all(p in _grid_phis for p in _claims_pair):
+    FIG08_PHIS = _claims_pair
+else:
+    FIG08_PHIS = sorted({_grid_phis[0], _grid_phis[-1]}, key=float)
+if any(p not in _grid_phis for p in FIG08_PHIS):
     raise ValueError(
-        f"config potential.figures.fig08_phi: {_pair} must be two packing fractions of the simulate grid"
+        f"config potential.figures.fig08_phi: {_fig['fig08_phi']} are not packing fractions of the simulate grid"
     )
+FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
 
 
 rule coarse_grain:

@@ -22,4 +22,5 @@ with logged(snakemake):
         if not -len(raw) <= k < len(raw):
             raise SystemExit(f"{tiles}: fig08 snapshot {k} out of range ({len(raw)} snapshots)")
         states.append((raw[k], kept[k], lattices[k], pots[i]))
-    plot_coarse_graining(states, snakemake.output, snapshot=k % len(raw), window=snakemake.params.window)
+    snapshot = k % len(raw) if states else k
+    plot_coarse_graining(states, snakemake.output, snapshot=snapshot, window=snakemake.params.window)

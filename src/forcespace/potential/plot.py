@@ -56,16 +56,17 @@ def _cell(ax, lattice, **kw):
 
 
 def fig08_states(pots, phis, sigma, jammed) -> list[int]:
-    """Indices into `pots` (potential.nc datasets) of Fig. 8's two states: phis[0] and phis[1] at
-    `sigma`, or with sigma None at the highest stress where both runs flow. A jammed run is never
-    shown (no steady state): a configured stress where one jammed is an error naming it."""
+    """Indices into `pots` (potential.nc datasets) of Fig. 8's states: each of `phis` (two, or one on
+    a grid of one packing fraction) at `sigma`, or with sigma None at the highest stress where all
+    flow ([] when there is none). A jammed run is never shown (no steady state): a configured stress
+    where one jammed is an error naming it."""
     at = {state_key(d.attrs["phi"], d.attrs["sigma"]): i for i, d in enumerate(pots)}
     pair = [round(float(p), 6) for p in phis]
     common = sorted(set.intersection(*({s for p, s in at if p == phi} for phi in pair)))
     flowing = [s for s in common if not any((phi, s) in jammed for phi in pair)]
     if sigma is None:
         if not flowing:
-            raise ValueError(f"Fig. 8: no stress at which both phi = {phis[0]:g} and {phis[1]:g} flow")
+            return []
         sigma = flowing[-1]
     sigma = round(float(sigma), 6)
     for phi in pair:
@@ -112,11 +113,15 @@ def plot_coarse_graining(states, paths, snapshot: int = 0, window=None):
     before and after coarse-graining; right, top: g*(h) of the coarse-grained points with their null
     model (dashed) and of all vertices (faint); right, bottom: V* - V*_null, where the two packing
     fractions differ near h* = 2, with claim (e)'s window (`window` = (x_min, x_max) in h*/l_bin)
-    shaded. The caller keeps jammed runs out (a jammed run has no steady state to show)."""
-    if len(states) != 2:
-        raise ValueError(f"Fig. 8 compares two states, got {len(states)}")
+    shaded. One state (a grid of one packing fraction) leaves the second row empty, none says that
+    no stress flows. The caller keeps jammed runs out (a jammed run has no steady state to show)."""
     fig, plt_axes = figure(7.0, 4.6, nrows=2, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.5]})
     g_ax, x_ax = plt_axes[0, 2], plt_axes[1, 2]
+    for ax in plt_axes[len(states) :, :2].ravel():
+        ax.axis("off")
+    if not states:
+        g_ax.text(0.5, 0.5, "no stress at which the runs flow", transform=g_ax.transAxes, ha="center")
+        return save(fig, paths)
     styles = ["-", "--"]
     for r, (raw, kept, lattice, pot) in enumerate(states):
         c = COLORS[r % len(COLORS)]
