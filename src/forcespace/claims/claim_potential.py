@@ -21,11 +21,9 @@ from forcespace.claims.verdict import (
     tested_all,
     unresolved,
 )
+from forcespace.potential.coarse import NULL_MODEL
 from forcespace.potential.lbin import l_bin_rule, plateau_start
 from forcespace.potential.model import MODEL
-
-#: the potential stage's `null_model` attribute of the matched null (statistics version 3)
-NULL_MODEL = "matched kept count"
 
 # --------------------------------------------------------------------------- (e)
 

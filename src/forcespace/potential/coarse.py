@@ -101,6 +101,8 @@ def snapshot_rng(seed: int, k: int) -> np.random.Generator:
     return np.random.default_rng([int(seed), int(k)])
 
 
+#: potential.nc's `null_model` of `matched_null` (claim (e) uses no other: statistics version 3)
+NULL_MODEL = "matched kept count"
 #: third entry of the seed of the null model's streams, so they never coincide with `snapshot_rng`
 NULL_STREAM = 7
 #: the null's random sequential addition starts afresh when this many uniform candidates per point

@@ -23,7 +23,7 @@ from forcespace import fitstatus
 from forcespace.clusters.dataset import read_clusters
 from forcespace.errors import UserError
 from forcespace.potential import fourier
-from forcespace.potential.coarse import matched_null, read_coarse, read_points
+from forcespace.potential.coarse import NULL_MODEL, matched_null, read_coarse, read_points
 from forcespace.potential.correlation import cell_widths, g_of_realizations, g_of_snapshots
 from forcespace.potential.fit import (
     FitError,
@@ -137,7 +137,7 @@ def potential_from_coarse(
     bootstrap: int,
     bootstrap_seed: int,
     null_seed: int = 1,
-    null_realizations: int = 1,
+    null_realizations: int = 20,
     clusters=None,
     fit_h_min: float | None,
     fit_h_max: float,
@@ -313,7 +313,7 @@ def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
         {"units": "1", "long_name": "standard error of V_excess (paired bootstrap over snapshots)"},
     )
     ds.attrs["null_seed"] = int(seed)
-    ds.attrs["null_model"] = "matched kept count"
+    ds.attrs["null_model"] = NULL_MODEL
     ds.attrs["null_realizations"] = len(points[0]) if points else 0
     ds.attrs["mean_points_null"] = float(np.mean([len(p) for sets in points for p in sets]))
     return ds
