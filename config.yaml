@@ -30,9 +30,8 @@ rheology:
   weighting: time
   block_tau_factor: 5.0
   min_blocks: 3
-  thickening_sigma_min: 0.3
+  thickening_sigma_min: 0.5
   thickening_sigma_max: 10.0
-  thickening_mode: rising
   dst_sigmas: 2.0
   fit_error_scaling: birge
   fit_on_failure: note
@@ -123,6 +122,7 @@ potential:
   bootstrap_samples: 200
   bootstrap_seed: 1
   null_seed: 1
+  null_realizations: 20
   fit:
     h_min: null
     h_max: 4.0
@@ -161,7 +161,7 @@ claims:
   beta_slope_min: 1.0
   dst_sigma_min: 2.0
   pdf_min_difference: 0.5
-  real_space_max_excess: 0.02
+  real_space_max_dilation: 1.0
   force_space_min_excess: 0.02
   bootstrap_samples: 200
   bootstrap_block: 2
@@ -170,9 +170,10 @@ claims:
   hump_s_max: 2.5
   hump_tail_fraction: 0.01
   hump_min_depth: 0.5
+  hump_min_contrast: 0.1
   hump_min_shift: 0.05
-  shoulder_h_min: 1.7
-  shoulder_h_max: 2.3
+  shoulder_x_min: 1.55  # h*/l_bin: the window follows the coarse-graining scale
+  shoulder_x_max: 2.1
   shoulder_min_excess: 0.1
   l_bin: 1.1
   c2_relative_change: 0.1

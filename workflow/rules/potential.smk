@@ -11,17 +11,23 @@ L_BINS = [fmt(l) for l in COARSE["l_bin"]]
 # every l_bin's output directory under results/{coarse,potential} ("" for the primary one)
 L_BIN_DIRS = {l: "" if k == 0 else f"lbin{l}" for k, l in enumerate(L_BINS)}
 POTENTIAL_FILES = expand("results/potential/{key}.nc", key=STATE_KEYS)
-# Fig. 8: the configured state point, else the highest phi and sigma of the grid
+# Fig. 8: two packing fractions (default claims.phi_cst and phi_dst when on the grid, else the
+# grid's lowest and highest) at one stress where both flow; the script picks the stress from the
+# flow curve, so every stress of the two is an input
 _fig = POT["figures"]
-FIG08 = (
-    fmt(max(SIM["phi"]) if _fig["fig08_phi"] is None else _fig["fig08_phi"]),
-    fmt(max(SIM["sigma"]) if _fig["fig08_sigma"] is None else _fig["fig08_sigma"]),
-)
-if FIG08 not in STATES:
+_grid_phis = sorted({q for q, _ in STATES}, key=float)
+_claims_pair = [fmt(config["claims"]["phi_cst"]), fmt(config["claims"]["phi_dst"])]
+if _fig["fig08_phi"] is not None:
+    FIG08_PHIS = [fmt(p) for p in _fig["fig08_phi"]]
+elif all(p in _grid_phis for p in _claims_pair):
+    FIG08_PHIS = _claims_pair
+else:
+    FIG08_PHIS = sorted({_grid_phis[0], _grid_phis[-1]}, key=float)
+if any(p not in _grid_phis for p in FIG08_PHIS):
     raise ValueError(
-        f"config potential.figures: Fig. 8 state phi={FIG08[0]}, sigma={FIG08[1]} is not on the simulate grid"
+        f"config potential.figures.fig08_phi: {_fig['fig08_phi']} are not packing fractions of the simulate grid"
     )
-FIG08_KEY = f"phi{FIG08[0]}_sigma{FIG08[1]}"
+FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
 
 
 rule coarse_grain:
@@ -56,6 +62,7 @@ rule potential:
             wildcards.sigma,
         ),
         tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
+        clusters="results/clusters/phi{phi}_sigma{sigma}.nc",
     output:
         "results/{pdir}/phi{phi}_sigma{sigma}.nc",
     log:
@@ -78,9 +85,9 @@ rule potential:
 
 rule figure_coarse_graining:
     input:
-        tiles=f"results/tiles/{FIG08_KEY}.nc",
-        coarse=f"results/coarse/{FIG08_KEY}.nc",
-        potential=f"results/potential/{FIG08_KEY}.nc",
+        tiles=expand("results/tiles/{key}.nc", key=FIG08_KEYS),
+        coarse=expand("results/coarse/{key}.nc", key=FIG08_KEYS),
+        potentials=expand("results/potential/{key}.nc", key=FIG08_KEYS),
         flowcurve="results/rheology/flowcurve.nc",
     output:
         report(
@@ -97,7 +104,10 @@ rule figure_coarse_graining:
         mem_mb=2000,
         runtime=10,
     params:
+        phis=FIG08_PHIS,
+        sigma=_fig["fig08_sigma"],
         snapshot=POT["figures"]["fig08_snapshot"],
+        window=[config["claims"]["shoulder_x_min"], config["claims"]["shoulder_x_max"]],
     script:
         "../scripts/figure_coarse_graining.py"
 
@@ -122,6 +132,7 @@ rule figure_potential:
         runtime=10,
     params:
         h_max=POT["figures"]["fig09_h_max"],
+        window=[config["claims"]["shoulder_x_min"], config["claims"]["shoulder_x_max"]],
     script:
         "../scripts/figure_potential.py"
 

@@ -199,21 +199,17 @@ properties:
         maximum: 1000
         default: 3
       thickening_sigma_min:
-        description: Lowest stress sigma/sigma0 of the thickening branch on which beta of eta_r ~ sigma^beta is fitted (the paper's thickening window starts at 0.3).
+        description: Lower end of the one declared stress window of beta (eta_r ~ sigma^beta), on our own axis sigma/sigma0, the same for every level and seed; a stress of the grid. A level is fitted only when it has a flowing point at both ends and every point between flows (else its beta is flagged, not refitted on another window); every point of the window enters the fit, its error Birge-scaled.
         type: number
         exclusiveMinimum: 0
-        default: 0.3
+        default: 0.5
       thickening_sigma_max:
-        description: Highest stress sigma/sigma0 of the thickening branch (the paper's window ends at 10).
+        description: Upper end of beta's stress window, sigma/sigma0 on our own axis (a stress of the grid; the default grid's top). A window of two grid stresses gives a beta without chi2, flagged.
         type: number
         exclusiveMinimum: 0
         default: 10.0
-      thickening_mode:
-        description: Branch selection within the stress window; rising (from the lowest eta_r to the highest eta_r after it, skipping shear thinning and a plateau) or range (every flowing point in the window).
-        enum: [rising, range]
-        default: rising
       dst_sigmas:
-        description: DST verdict of a packing fraction when beta + dst_sigmas * beta_err >= 1 (beta >= 1 within errors).
+        description: A flowing state point is DST (Fig. 2, flow_state) when its own local slope d ln eta_r / d ln sigma + dst_sigmas * its error >= 1; a level's dst_verdict uses beta the same way.
         type: number
         minimum: 0
         maximum: 10
@@ -651,10 +647,15 @@ properties:
         minimum: 0
         default: 1
       null_seed:
-        description: Seed of the null model of V* (per snapshot, uniform points of the vertex count in the same cell, coarse-grained at the same l_bin; potential.nc g_null, V_null, V_excess).
+        description: Seed of the null model of V* (per snapshot, the data's kept count of uniform points in the same cell placed by random sequential addition at the same l_bin; potential.nc g_null, V_null, V_excess).
         type: integer
         minimum: 0
         default: 1
+      null_realizations:
+        description: Realizations of the null model per snapshot, pooled into g_null with the snapshot (the bootstrap resamples snapshots); its noise in V* - V*_null falls as 1/sqrt of this.
+        type: integer
+        minimum: 1
+        default: 20
       fit:
         description: Weighted fit of V = 4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2)) to V*(h).
         type: object
@@ -758,11 +759,14 @@ properties:
         default: {}
         properties:
           fig08_phi:
-            description: Area fraction of the Fig. 8 snapshot (must be on the grid); null means the highest.
-            type: [number, "null"]
+            description: The two area fractions Fig. 8 compares, CST first (on the grid); null means claims.phi_cst and claims.phi_dst.
+            type: [array, "null"]
+            items: {type: number}
+            minItems: 2
+            maxItems: 2
             default: null
           fig08_sigma:
-            description: Stress sigma/sigma0 of the Fig. 8 snapshot (must be on the grid); null means the highest.
+            description: Stress sigma/sigma0 of Fig. 8 (on the grid, where both runs flow; a jammed run is an error); null means the highest stress at which both flow.
             type: [number, "null"]
             default: null
           fig08_snapshot:
@@ -843,7 +847,7 @@ properties:
         exclusiveMinimum: 0
         default: 1.0
       dst_sigma_min:
-        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (c2), (d1) and (e1) (the paper's non-Gaussian regime starts at sigma = 2).
+        description: Lowest stress sigma/sigma0 of the DST range at phi_dst for claims (b), (c2), (d1) and (e1), on our own stress axis (the paper's non-Gaussian regime starts at its sigma = 2; its axis is not converted, docs/physics.md "The paper's stress axis").
         type: number
         exclusiveMinimum: 0
         default: 2.0
@@ -852,11 +856,11 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.5
-      real_space_max_excess:
-        description: Claim (c1) virtually identical; the integral over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (the W1 distance of the MST length distributions, a) minus its noise floor (the same distance between the halves of one run) must lie below this (a) at every common stress.
+      real_space_max_dilation:
+        description: Claim (c1) virtually identical; the integral over s of abs(N_c/N(phi_cst) - N_c/N(phi_dst)) (the W1 distance of the MST length distributions, a) minus its noise floor (the same distance between the halves of one run), in units of the distance a uniform dilation from phi_cst to phi_dst would make, (1 - sqrt(phi_cst/phi_dst)) <L> (dimensionless; 1 is the density change's trivial geometric shift of every length), must lie below this at every common stress.
         type: number
         exclusiveMinimum: 0
-        default: 0.02
+        default: 1.0
       force_space_min_excess:
         description: Claim (c2) the force-space curves differ; the same distance as (c1) between the N_c(s*)/n curves minus its noise floor must exceed this (h*) at every common stress of the DST range.
         type: number
@@ -896,26 +900,32 @@ properties:
         exclusiveMaximum: 1
         default: 0.01
       hump_min_depth:
-        description: Claim (d) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau); absent when less.
+        description: Claim (d1) a plateau and its hump are present when -d ln N_c/ds* dips, before rising to the hump, by more than this fraction of the lower of its two sides (0.5 means the decay rate halves in the plateau).
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
         default: 0.5
+      hump_min_contrast:
+        description: Claim (d) a dip depth of -d ln N_c/ds* beyond what structureless points make by noise (about 0.05 for 12 snapshots of 1000 vertices); (d3) the plateau is deeper at phi_dst than at phi_cst (the paper allows a small plateau at phi_cst), the paired difference depth(phi_dst, sigma) - depth(phi_cst, sigma) (dimensionless, in units of the lower side of the dip) must exceed this at every common stress of the DST range; (d2) places a hump only after a dip deeper than this by n_sigmas errors.
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        default: 0.1
       hump_min_shift:
         description: Claim (d2) the hump goes on decreasing in s* for larger stresses; the slope d s_h / d ln sigma at phi_dst must lie below minus this (h* per e-fold of stress).
         type: number
         exclusiveMinimum: 0
         default: 0.05
-      shoulder_h_min:
-        description: Lower end of the h* window of the V* shoulder of claim (e) (around the paper's h* = 2).
+      shoulder_x_min:
+        description: Lower end of the window of the V* shoulder of claim (e) in units of the potential's l_bin (h*/l_bin), so the window follows the coarse-graining scale; 1.55 is the paper's 1.7 h* at its l_bin 1.1 (the shoulder near h* = 2 = 1.8 l_bin).
         type: number
         exclusiveMinimum: 0
-        default: 1.7
-      shoulder_h_max:
-        description: Upper end of the h* window of the V* shoulder.
+        default: 1.55
+      shoulder_x_max:
+        description: Upper end of the window of the V* shoulder (h*/l_bin); 2.1 is 2.3 h* at l_bin 1.1.
         type: number
         exclusiveMinimum: 0
-        default: 2.3
+        default: 2.1
       shoulder_min_excess:
         description: Claim (e) a shoulder is present when V* - V*_null (its null model, potential.nc V_excess) averaged over the window exceeds this (units of V*), in the paired difference phi_cst - phi_dst (e1) and at phi_cst (e2).
         type: number

@@ -103,7 +103,7 @@ STAGES = {
         "meanfield",
         "rheology",
         {
-            **_same_names("thickening_sigma_min", "thickening_sigma_max", "thickening_mode", "dst_sigmas"),
+            **_same_names("thickening_sigma_min", "thickening_sigma_max", "dst_sigmas"),
             "fit_error_scaling": "--error-scaling",
             "fit_on_failure": "--on-failure",
             **_same_names("paper_sigma_star", "paper_alpha_0", "paper_alpha_mu"),
@@ -142,6 +142,7 @@ STAGES = {
             "bootstrap_samples": "--bootstrap",
             "bootstrap_seed": "--bootstrap-seed",
             "null_seed": "--null-seed",
+            "null_realizations": "--null-realizations",
             "fit.h_min": "--fit-h-min",
             "fit.h_max": "--fit-h-max",
             "fit.initial": ("--p0", "five"),

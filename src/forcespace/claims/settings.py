@@ -34,12 +34,16 @@ class Settings:
         0.01, "largest |phi(beta = 1) - paper_phi_c| and |phi(beta = 1) - phi_C| that agree"
     )
     beta_slope_min: float = _f(1.0, "thickening steepens: d beta / d phi above this (1/phi)")
-    dst_sigma_min: float = _f(2.0, "lowest stress sigma/sigma0 of the DST range at phi_dst (claims b-e)")
+    dst_sigma_min: float = _f(
+        2.0, "lowest stress sigma/sigma0 (our axis) of the DST range at phi_dst (claims b-e)"
+    )
     pdf_min_difference: float = _f(
         0.5, "more pronounced: d(phi_dst) - d(phi_pdf_cst), d = sqrt(S^2 + K^2/4), above this"
     )
-    real_space_max_excess: float = _f(
-        0.02, "indistinguishable: integral of |Delta N_c/N| ds minus its noise floor below this (a)"
+    real_space_max_dilation: float = _f(
+        1.0,
+        "virtually identical: integral of |Delta N_c/N| ds minus its noise floor, in units of the D "
+        "of a uniform dilation from phi_cst to phi_dst, below this (1)",
     )
     force_space_min_excess: float = _f(
         0.02, "force-space curves differ: their distance minus its noise floor above this (h*)"
@@ -53,13 +57,18 @@ class Settings:
         0.01, "the hump search ends where <N_c> falls to this fraction of the vertices (or to 2)"
     )
     hump_min_depth: float = _f(
-        0.5, "a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
+        0.5, "d1: a plateau is present when -d ln N_c/ds* dips by more than this fraction before its hump"
+    )
+    hump_min_contrast: float = _f(
+        0.1,
+        "a dip depth beyond what structureless points make: d3's depth(phi_dst) - depth(phi_cst) above "
+        "this; d2 places a hump after a dip above it",
     )
     hump_min_shift: float = _f(
         0.05, "the hump moves down: d s_h / d ln sigma below minus this (h* per e-fold of stress)"
     )
-    shoulder_h_min: float = _f(1.7, "lower end of the h* window of the shoulder (h*)")
-    shoulder_h_max: float = _f(2.3, "upper end of the h* window of the shoulder (h*)")
+    shoulder_x_min: float = _f(1.55, "lower end of the shoulder window in h*/l_bin (1.7 h* at l_bin 1.1)")
+    shoulder_x_max: float = _f(2.1, "upper end of the shoulder window in h*/l_bin (2.3 h* at l_bin 1.1)")
     shoulder_min_excess: float = _f(0.1, "a shoulder is present when V* - V*_null exceeds this in the window")
     l_bin: float = _f(
         1.1, "l_bin (h*) of the potentials claims e and f decide on; others form the l_bin table"
@@ -77,8 +86,9 @@ class Settings:
             "n_sigmas",
             "phi_tolerance",
             "pdf_min_difference",
-            "real_space_max_excess",
+            "real_space_max_dilation",
             "hump_min_depth",
+            "hump_min_contrast",
             "shoulder_min_excess",
             "l_bin",
             "c2_relative_change",
@@ -90,7 +100,7 @@ class Settings:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise UserError(f"claims.{name} must be > 0, got {getattr(self, name)}")
-        for lo, hi in (("hump_s_min", "hump_s_max"), ("shoulder_h_min", "shoulder_h_max")):
+        for lo, hi in (("hump_s_min", "hump_s_max"), ("shoulder_x_min", "shoulder_x_max")):
             if not 0 <= getattr(self, lo) < getattr(self, hi):
                 raise UserError(
                     f"claims.{lo} = {getattr(self, lo)} must be >= 0 and below claims.{hi} = "
