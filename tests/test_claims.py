@@ -18,7 +18,7 @@ from forcespace.claims.claim_md import claim_g
 from forcespace.claims.claim_potential import claim_e, claim_f
 from forcespace.claims.claim_rheology import claim_a, claim_b
 from forcespace.claims.inputs import Inputs, read_inputs, state_key
-from forcespace.claims.settings import Settings
+from forcespace.claims.settings import STATISTICS_VERSION, Settings
 from forcespace.claims.verdict import (
     ERROR_TOO_LARGE,
     FIT_NOT_OK,
@@ -881,11 +881,11 @@ def test_full_stage_on_a_planted_results_tree(tmp_path):
     assert verdicts == dict.fromkeys(parts, REPRODUCED), {
         p: str(n) for p, n in zip(parts, ds["note"].values, strict=True)
     }
-    assert ds.attrs["tier"] == "planted" and int(ds.attrs["statistics_version"]) == 2
+    assert ds.attrs["tier"] == "planted" and int(ds.attrs["statistics_version"]) == STATISTICS_VERSION == 3
     assert sorted(set(ds["lbin_l_bin"].values.tolist())) == [0.5, 1.1]
     assert list(ds["lbin_part"].values[:5]) == ["e1", "e2", "f1", "f2", "f3"]
     md = (tmp_path / "out" / "claims.md").read_text()
-    assert "l_bin table" in md and "| e1 |" in md and "statistics version 2" in md
+    assert "l_bin table" in md and "| e1 |" in md and "statistics version 3" in md
     page = (tmp_path / "out" / "claims.html").read_text()
     assert "l_bin table" in page and "<th>l_bin = 0.5</th>" in page
     notes = dict(zip(parts, (str(n) for n in ds["note"].values), strict=True))

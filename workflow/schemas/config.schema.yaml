@@ -798,7 +798,7 @@ properties:
         minimum: 1
         default: 20
   claims:
-    description: The paper's claims (a)-(g) tested on the workflow's files, each with a statistic, its statistical error, a test against a threshold fixed here before the study runs, and a verdict (docs/claims.md; statistics version 2, issue 20).
+    description: The paper's claims (a)-(g) tested on the workflow's files, each with a statistic, its statistical error, a test against a threshold fixed here before the study runs, and a verdict (docs/claims.md; statistics version 3).
     type: object
     additionalProperties: false
     default: {}

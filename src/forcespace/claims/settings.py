@@ -12,8 +12,9 @@ from forcespace import fitstatus
 UNUSABLE = (fitstatus.FAILED, fitstatus.AT_BOUND)
 
 #: the version of the statistics (docs/claims.md "Tiers"): a tier's table is read with the
-#: statistics it was made with; 1 is the earlier record (docs/reproduction/claims.md), 2 issue 20's
-STATISTICS_VERSION = 2
+#: statistics it was made with; 1 is the earlier record (docs/reproduction/claims.md), 2 the
+#: paper-size record's (docs/reproduction/paper), 3 frozen before the paper's full protocol ran
+STATISTICS_VERSION = 3
 
 
 def _f(default, help_text):
