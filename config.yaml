@@ -106,9 +106,10 @@ md:
   runtime_minutes: 30
 
 coarse:
-  # the first is primary; more form the claims l_bin table (sweeps/paper.yaml, sweeps/claims.yaml:
-  # 0.3-1.5); the quick run keeps the paper's one, as each adds a coarse and a potential job per state
-  l_bin: [1.1]
+  # the first is primary (the paper's); 0.2 is where the l_bin rule (claims.l_bin) falls on the quick
+  # run; more form the claims l_bin table (sweeps/paper.yaml, sweeps/claims.yaml: 0.2-1.5); each adds
+  # a coarse and a potential job per state
+  l_bin: [1.1, 0.2]
   seed: 1
   mem_mb: 1000
   runtime_minutes: 10
@@ -172,7 +173,7 @@ claims:
   shoulder_x_min: 1.55  # h*/l_bin: the window follows the coarse-graining scale
   shoulder_x_max: 2.1
   shoulder_min_excess: 0.1
-  l_bin: 1.1
+  l_bin: rule  # the plateau bottom of N_c(s*), nearest coarse.l_bin; 1.1 for the paper's own
   c2_relative_change: 0.1
   md_min_shift: 0.05
   min_snapshots: 5

@@ -34,6 +34,6 @@ md:
   production_steps: 20000
   dump_interval: 2000
 coarse:
-  l_bin: [1.1, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
+  l_bin: [1.1, 0.2, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
 claims:
   tier: study v2 (N = 500, strain 20)  # statistics version 2; v1 is the record in docs/reproduction

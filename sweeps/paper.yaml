@@ -46,6 +46,6 @@ md:
   dump_interval: 5000
   runtime_minutes: 240
 coarse:
-  l_bin: [1.1, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
+  l_bin: [1.1, 0.2, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
 claims:
   tier: paper

@@ -27,6 +27,6 @@ md:
   anneal_check:
     - {n_particles: 200, temperature: 0.4}
 coarse:
-  l_bin: [1.1, 0.5]  # two: the claims l_bin table's path, at a fraction of the five's cost
+  l_bin: [1.1, 0.2]  # two: the claims l_bin table's path (0.2 where the l_bin rule falls), at a fraction of the cost
 claims:
   tier: smoke

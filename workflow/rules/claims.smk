@@ -2,8 +2,9 @@
 # statistic, its error, a test against a threshold fixed in config["claims"] and a verdict
 # (docs/claims.md). Reads the rheology, cluster, potential and MD outputs of the whole grid.
 CLAIMS = config["claims"]
-# claims (e) and (f) decide on the potentials at claims.l_bin; every coarse.l_bin forms the l_bin table
-if fmt(CLAIMS["l_bin"]) not in L_BINS:
+# claims (e) and (f) decide on the potentials at claims.l_bin (or the coarse.l_bin nearest the
+# l_bin rule's value, "rule"); every coarse.l_bin forms the l_bin table
+if CLAIMS["l_bin"] != "rule" and fmt(CLAIMS["l_bin"]) not in L_BINS:
     raise ValueError(
         f"config claims.l_bin = {CLAIMS['l_bin']} is not one of coarse.l_bin {COARSE['l_bin']}"
     )

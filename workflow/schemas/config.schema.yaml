@@ -573,11 +573,11 @@ properties:
     default: {}
     properties:
       l_bin:
-        description: Minimum distances between kept vertices (h* = F0 sigma_xy/sigma0); each is its own output, the first is the primary one (results/coarse, results/potential), others go to .../lbin{l}/.
+        description: Minimum distances between kept vertices (h* = F0 sigma_xy/sigma0); each is its own output, the first is the primary one (results/coarse, results/potential), others go to .../lbin{l}/. The default keeps the paper's 1.1 first and adds 0.2, where the l_bin rule (claims.l_bin) falls on the quick run.
         type: array
         minItems: 1
         items: {type: number, exclusiveMinimum: 0, maximum: 100}
-        default: [1.1]
+        default: [1.1, 0.2]
       seed:
         description: Seed of the random visiting order (snapshot k uses the stream (seed, k)).
         type: integer
@@ -908,10 +908,11 @@ properties:
         exclusiveMinimum: 0
         default: 0.1
       l_bin:
-        description: The l_bin (h*) of the potentials that claims (e) and (f) decide on; one of coarse.l_bin. The potentials at the other coarse.l_bin form the l_bin table of claims.md and claims.nc.
-        type: number
+        description: The l_bin (h*) of the potentials that claims (e) and (f) decide on. "rule" - the written rule of forcespace.potential.lbin, the median bottom s_dip of the plateau of force-space N_c(s*) over the states with a plateau, resolved to the entry of coarse.l_bin nearest to it in log (not resolved, naming the l_bin to add, when none is within a factor 1.5); a number - that l_bin, one of coarse.l_bin (1.1 the paper's). The potentials at every coarse.l_bin form the l_bin table of claims.md and claims.nc.
+        type: [string, number]
+        pattern: "^rule$"
         exclusiveMinimum: 0
-        default: 1.1
+        default: rule
       c2_relative_change:
         description: Claim (f) the relative change of c2 that counts (10 %); lower at phi_dst (f1) when (c2(phi_dst) - c2(phi_cst)) / abs(c2(phi_cst)) lies below minus this, falling (f2) when (d c2 / d ln sigma) / abs(mean c2) at phi_dst lies below minus this, flat (f3) when abs of that at phi_cst lies below it. c2 is that of the LJ + Gaussian fit, its error the fit's and the spread over model choices in quadrature.
         type: number

@@ -11,7 +11,7 @@ import numpy as np
 from forcespace.claims import statistics as st
 from forcespace.claims.claim_clusters import snapshot_curves
 from forcespace.claims.inputs import Inputs
-from forcespace.claims.settings import UNUSABLE, Settings
+from forcespace.claims.settings import L_BIN_RULE, UNUSABLE, Settings
 from forcespace.claims.states import label, per_state, usable
 from forcespace.claims.verdict import (
     FIT_NOT_OK,
@@ -22,7 +22,7 @@ from forcespace.claims.verdict import (
     unresolved,
 )
 from forcespace.potential.coarse import NULL_MODEL
-from forcespace.potential.lbin import l_bin_rule, plateau_start
+from forcespace.potential.lbin import l_bin_rule, plateau_start_with_error
 from forcespace.potential.model import MODEL
 
 # --------------------------------------------------------------------------- (e)
@@ -50,13 +50,22 @@ def shoulder_of(ds, cfg: Settings) -> tuple[float, float, str]:
     return value, err, "" if n else "no bin of V* - V*_null in the window"
 
 
-def l_bin_rule_note(inp: Inputs, cfg: Settings) -> str:
-    """What the l_bin rule (`potential.lbin`) gives on the clusters files, for the notes of (e):
-    the median plateau start over the usable states with a plateau, and the l_bin decided on."""
+#: the largest ratio between the rule's l_bin and the potentials' l_bin the claims decide at: the
+#: rule's spread over the states (0.19-0.23 h* on the default run) is well inside it, the paper's
+#: 1.1 against a rule of 0.2 far outside
+L_BIN_FACTOR = 1.5
+
+
+def l_bin_of_rule(inp: Inputs, cfg: Settings) -> dict:
+    """The l_bin rule (`potential.lbin`) on the clusters files: {"l_bin": the median plateau bottom
+    s_dip over the usable states with a plateau, "err": its bootstrap error, "n": states used,
+    "start", "end": the median plateau start and end over them (the admissible range), "why": ''
+    or why there is no value}."""
+    out = {"l_bin": math.nan, "err": math.nan, "n": 0, "start": math.nan, "end": math.nan, "why": ""}
     if not inp.clusters:
-        return "l_bin rule: no clusters files"
+        return out | {"why": "no clusters files"}
     ok = usable(inp, cfg)
-    starts, depths = [], []
+    found = []
     for key, (ds, _) in sorted(inp.clusters.items()):
         if ok(key, ds):  # a jammed run or too few snapshots
             continue
@@ -64,16 +73,59 @@ def l_bin_rule_note(inp: Inputs, cfg: Settings) -> str:
         if got is None:
             continue
         s, _, counts, deriv = got
-        found = plateau_start(s, counts, deriv, cfg.hump_s_min, cfg.hump_s_max)
-        starts.append(found["s_start"])
-        depths.append(found["depth"])
-    rule, n = l_bin_rule(starts, depths, cfg.hump_min_depth)
+        window = (cfg.hump_s_min, cfg.hump_s_max)
+        boot = (cfg.bootstrap_block, cfg.bootstrap_samples, cfg.bootstrap_seed)
+        found.append(plateau_start_with_error(s, counts, deriv, *window, *boot))
+    if not found:
+        return out | {"why": "no usable clusters file with per-snapshot MST lengths"}
+    dips, depths = [f["s_dip"] for f in found], [f["depth"] for f in found]
+    rule, n, err = l_bin_rule(dips, depths, cfg.hump_min_depth, [f["s_dip_boot"] for f in found])
     if not n:
-        return "l_bin rule: no state with a plateau of N_c(s*)"
-    return (
-        f"l_bin rule: plateau of N_c(s*) starts at s* = {rule:.3g} h* (median over {n} states with "
-        f"a plateau); decided at l_bin = {cfg.l_bin:g}"
-    )
+        return out | {"why": f"no state with a plateau of N_c(s*) (valley depth >= {cfg.hump_min_depth:g})"}
+    kept = [f for f in found if math.isfinite(f["s_dip"]) and f["depth"] >= cfg.hump_min_depth]
+    return out | {
+        "l_bin": rule,
+        "err": err,
+        "n": n,
+        "start": float(np.median([f["s_start"] for f in kept])),
+        "end": float(np.median([f["s_end"] for f in kept])),
+    }
+
+
+def decided_l_bin(inp: Inputs, cfg: Settings) -> tuple[Inputs, str, str]:
+    """(inputs whose potentials are the ones claims e and f decide on, a note saying which, '' or
+    why none). claims.l_bin a number: the potentials given at it (`read_inputs` chose them).
+    'rule': the l_bin table's entry nearest in log to the rule's l_bin (`l_bin_of_rule`); none within
+    a factor L_BIN_FACTOR, no rule value: why, naming the l_bin to add."""
+    rule = l_bin_of_rule(inp, cfg)
+    if math.isfinite(rule["l_bin"]):
+        said = (
+            f"l_bin rule: plateau bottom of N_c(s*) at s* = {rule['l_bin']:.3g} ± {rule['err']:.2g} h* "
+            f"(median over {rule['n']} states with a plateau; plateau from {rule['start']:.3g} to "
+            f"{rule['end']:.3g} h*); the paper's l_bin 1.1"
+        )
+    else:
+        said = f"l_bin rule: {rule['why']}"
+    if cfg.l_bin != L_BIN_RULE:
+        return inp, f"{said}; decided at the fixed l_bin = {cfg.l_bin:g} (claims.l_bin)", ""
+    if not math.isfinite(rule["l_bin"]):
+        return inp, said, said
+    table = inp.potentials_by_lbin
+    if not table and inp.potentials:  # inputs built around one group
+        table = {float(next(iter(inp.potentials.values()))[0].attrs["l_bin"]): inp.potentials}
+    if not table:
+        return inp, said, f"{said}; no potential files"
+    entry = min(table, key=lambda lb: abs(math.log(lb / rule["l_bin"])))
+    factor = max(entry, rule["l_bin"]) / min(entry, rule["l_bin"])
+    if factor > L_BIN_FACTOR:
+        have = ", ".join(f"{lb:g}" for lb in table)
+        why = (
+            f"{said}; the nearest potentials (l_bin = {entry:g}, of {have}) are a factor {factor:.2g} "
+            f"> {L_BIN_FACTOR:g} away: add l_bin = {rule['l_bin']:.2g} to coarse.l_bin"
+        )
+        return inp, said, why
+    at = dataclasses.replace(inp, potentials=table[entry])
+    return at, f"{said}; decided at the table's nearest l_bin = {entry:g} (a factor {factor:.2g} away)", ""
 
 
 def _shoulders(inp, cfg, phi, sigma_min, row):
@@ -100,7 +152,6 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
         "uniform points at l_bin (potential/*.nc V_excess, paired bootstrap errors; bins taken as "
         "fully correlated)"
     )
-    rule = l_bin_rule_note(inp, cfg)
     rows = [
         Row(
             "e",
@@ -122,6 +173,9 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
             cfg.shoulder_min_excess,
         ),
     ]
+    inp, rule, refused = decided_l_bin(inp, cfg)
+    if refused:
+        return [unresolved(row, INPUT_MISSING, refused) for row in rows]
     cst, cst_missing = _shoulders(inp, cfg, cfg.phi_cst, -math.inf, dataclasses.replace(rows[1]))
     dst, dst_missing = _shoulders(inp, cfg, cfg.phi_dst, cfg.dst_sigma_min, dataclasses.replace(rows[0]))
 
@@ -240,6 +294,9 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
             cfg.c2_relative_change,
         ),
     ]
+    inp, rule, refused = decided_l_bin(inp, cfg)
+    if refused:
+        return [unresolved(row, INPUT_MISSING, refused) for row in rows]
     sides = {}
     for phi in (cfg.phi_dst, cfg.phi_cst):  # a scratch row carries a side's missing-input reason
         sides[phi] = _c2_series(inp, cfg, phi, dataclasses.replace(rows[0]))
@@ -275,6 +332,7 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
                         f"{label(cfg.phi_cst)}: {text(cst[0])}",
                         *dst[1],
                         *cst[1],
+                        rule,
                     ]
                 ),
             )
@@ -297,6 +355,6 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
             continue
         sig = sorted(series)
         line = st.weighted_line(np.log(sig), [series[s][0] for s in sig], [series[s][1] for s in sig])
-        note = "; ".join([text(series), *bad])
+        note = "; ".join([text(series), *bad, rule])
         tested(row, *st.relative_slope(line), cfg.n_sigmas, note)
     return rows

@@ -42,12 +42,13 @@ def run_claims(args) -> int:
     from forcespace.claims.inputs import read_inputs
     from forcespace.claims.paper import evaluate, lbin_table
     from forcespace.claims.report import claim_verdicts, write_all
-    from forcespace.claims.settings import Settings
+    from forcespace.claims.settings import L_BIN_RULE, Settings
     from forcespace.claims.verdict import VERDICTS
 
     cfg = Settings(**{f.name: getattr(args, f.name) for f in dataclasses.fields(Settings)})
+    fixed = None if cfg.l_bin == L_BIN_RULE else cfg.l_bin  # the rule picks among them in claims e, f
     inp = read_inputs(
-        args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states, cfg.l_bin
+        args.flowcurve, args.meanfield, args.pdf, args.clusters, args.potentials, args.md_states, fixed
     )
     rows = evaluate(inp, cfg)
     table = lbin_table(inp, cfg)

@@ -64,5 +64,6 @@ def lbin_table(inp: Inputs, cfg: Settings) -> dict:
     out = {}
     for l_bin, group in inp.potentials_by_lbin.items():
         at = dataclasses.replace(inp, potentials=group)
-        out[l_bin] = [row for claim in L_BIN_CLAIMS.values() for row in claim(at, cfg)]
+        fixed = dataclasses.replace(cfg, l_bin=l_bin)  # this column's l_bin, not the rule's pick
+        out[l_bin] = [row for claim in L_BIN_CLAIMS.values() for row in claim(at, fixed)]
     return out

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from forcespace import fitstatus
 
@@ -14,6 +15,9 @@ UNUSABLE = (fitstatus.FAILED, fitstatus.AT_BOUND)
 #: the version of the statistics (docs/claims.md "Tiers"): a tier's table is read with the
 #: statistics it was made with; 1 is the earlier record (docs/reproduction/claims.md), 2 issue 20's
 STATISTICS_VERSION = 2
+
+#: claims.l_bin that picks the l_bin from the clusters files (`potential.lbin`, claims e and f)
+L_BIN_RULE = "rule"
 
 
 def _f(default, help_text):
@@ -70,8 +74,10 @@ class Settings:
     shoulder_x_min: float = _f(1.55, "lower end of the shoulder window in h*/l_bin (1.7 h* at l_bin 1.1)")
     shoulder_x_max: float = _f(2.1, "upper end of the shoulder window in h*/l_bin (2.3 h* at l_bin 1.1)")
     shoulder_min_excess: float = _f(0.1, "a shoulder is present when V* - V*_null exceeds this in the window")
-    l_bin: float = _f(
-        1.1, "l_bin (h*) of the potentials claims e and f decide on; others form the l_bin table"
+    l_bin: float | str = _f(
+        L_BIN_RULE,
+        "l_bin (h*) of the potentials claims e and f decide on: 'rule' (the plateau of N_c(s*), "
+        "potential.lbin) or a number (1.1, the paper's); every l_bin forms the l_bin table",
     )
     c2_relative_change: float = _f(
         0.1, "relative change of c2 that counts (f1 lower, f2 falling by more; f3 flat below it)"
@@ -90,13 +96,20 @@ class Settings:
             "hump_min_depth",
             "hump_min_contrast",
             "shoulder_min_excess",
-            "l_bin",
             "c2_relative_change",
             "beta_slope_min",
             "force_space_min_excess",
             "hump_min_shift",
             "md_min_shift",
         )
+        if self.l_bin != L_BIN_RULE:  # a number, also as the command line's text
+            given = self.l_bin
+            try:
+                self.l_bin = float(given)
+            except (TypeError, ValueError):
+                self.l_bin = math.nan
+            if not self.l_bin > 0:
+                raise UserError(f"claims.l_bin must be {L_BIN_RULE!r} or a number > 0, got {given!r}")
         for name in positive:
             if not getattr(self, name) > 0:
                 raise UserError(f"claims.{name} must be > 0, got {getattr(self, name)}")
