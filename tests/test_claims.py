@@ -38,7 +38,7 @@ from forcespace.io import global_attrs, write_dataset
 from forcespace.potential.fourier import hankel0, lowq_fit
 from forcespace.rheology.pdf import shear_rate_distribution
 
-CFG = Settings()
+CFG = Settings(l_bin=1.1)  # claims e, f at the potentials given, not at the l_bin rule's pick
 
 
 # --------------------------------------------------------------------------- verdicts

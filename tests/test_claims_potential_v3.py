@@ -188,25 +188,25 @@ def test_the_rule_on_planted_clusters_finds_the_plateau_bottom():
 
 
 def test_claims_e_f_decide_at_the_table_entry_nearest_the_rule():
-    """The rule at 0.3 h*: of the table [1.1, 0.2, 0.5] the nearest in log is 0.2 (a factor 1.5 vs
-    1.67 for 0.5). The shoulder planted only at 0.2 gives e1, e2 reproduced, planted only at 1.1
-    not reproduced (the claims did not decide there), noise at 0.2 not resolved: e's three
+    """The rule at 0.3 h*: of the table [1.1, 0.25, 0.5] the nearest in log is 0.25 (a factor 1.2
+    vs 1.67 for 0.5). The shoulder planted only at 0.25 gives e1, e2 reproduced, planted only at 1.1
+    not reproduced (the claims did not decide there), noise at 0.25 not resolved: e's three
     directions at the picked l_bin. The notes name the rule's value, the entry and the paper's 1.1."""
-    table = [1.1, 0.2, 0.5]
-    rows = claim_e(_rule_inputs(table, shoulder_at=0.2), Settings())
+    table = [1.1, 0.25, 0.5]
+    rows = claim_e(_rule_inputs(table, shoulder_at=0.25), Settings())
     assert [r.verdict for r in rows] == [REPRODUCED, REPRODUCED], rows[0].note
-    assert "nearest l_bin = 0.2" in rows[1].note and "paper's l_bin 1.1" in rows[1].note
+    assert "nearest l_bin = 0.25" in rows[1].note and "paper's l_bin 1.1" in rows[1].note
     assert "s* = 0.3" in rows[1].note
     rows = claim_e(_rule_inputs(table, shoulder_at=1.1, excess_err=0.02), Settings())
     assert [r.verdict for r in rows] == [NOT_REPRODUCED, NOT_REPRODUCED]
-    rows = claim_e(_rule_inputs(table, shoulder_at=0.2, excess_err=0.3), Settings())
+    rows = claim_e(_rule_inputs(table, shoulder_at=0.25, excess_err=0.3), Settings())
     assert [r.verdict for r in rows] == [NOT_RESOLVED, NOT_RESOLVED]
     f_rows = claim_f(_rule_inputs(table), Settings())
-    assert all("nearest l_bin = 0.2" in r.note for r in f_rows if r.verdict != NOT_RESOLVED)
+    assert all("nearest l_bin = 0.25" in r.note for r in f_rows if r.verdict != NOT_RESOLVED)
     # the l_bin table: each column at its own l_bin, not re-picked by the rule
-    columns = lbin_table(_rule_inputs(table, shoulder_at=0.2, excess_err=0.02), Settings())
+    columns = lbin_table(_rule_inputs(table, shoulder_at=0.25, excess_err=0.02), Settings())
     e2 = {lb: rows[1].verdict for lb, rows in columns.items()}
-    assert e2 == {1.1: NOT_REPRODUCED, 0.2: REPRODUCED, 0.5: NOT_REPRODUCED}
+    assert e2 == {1.1: NOT_REPRODUCED, 0.25: REPRODUCED, 0.5: NOT_REPRODUCED}
 
 
 def test_a_rule_value_outside_the_table_is_refused_naming_the_l_bin_to_add():

@@ -120,12 +120,19 @@ def decided_l_bin(inp: Inputs, cfg: Settings) -> tuple[Inputs, str, str]:
     if factor > L_BIN_FACTOR:
         have = ", ".join(f"{lb:g}" for lb in table)
         why = (
-            f"{said}; the nearest potentials (l_bin = {entry:g}, of {have}) are a factor {factor:.2g} "
+            f"{said}; the nearest potentials (l_bin = {entry:g}, of {have}) are a factor {factor:.3g} "
             f"> {L_BIN_FACTOR:g} away: add l_bin = {rule['l_bin']:.2g} to coarse.l_bin"
         )
         return inp, said, why
     at = dataclasses.replace(inp, potentials=table[entry])
-    return at, f"{said}; decided at the table's nearest l_bin = {entry:g} (a factor {factor:.2g} away)", ""
+    return at, f"{said}; decided at the table's nearest l_bin = {entry:g} (a factor {factor:.3g} away)", ""
+
+
+def _with_rule(rows, rule):
+    """Every row's note ends with the l_bin it was decided at and the rule's value."""
+    for row in rows:
+        row.note = f"{row.note}; {rule}" if row.note else rule
+    return rows
 
 
 def _shoulders(inp, cfg, phi, sigma_min, row):
@@ -187,7 +194,7 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
         unresolved(rows[0], m.cause, m.note)
     else:
         common = sorted(set(cst[0]) & set(dst[0]))
-        note = "; ".join([text(cfg.phi_cst, cst[0]), text(cfg.phi_dst, dst[0]), *cst[1], *dst[1], rule])
+        note = "; ".join([text(cfg.phi_cst, cst[0]), text(cfg.phi_dst, dst[0]), *cst[1], *dst[1]])
         if not common:
             unresolved(rows[0], INPUT_MISSING, f"no common stress >= {cfg.dst_sigma_min:g} with V*: {note}")
         else:
@@ -209,9 +216,9 @@ def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
             [v for _, (v, _) in found],
             [e for _, (_, e) in found],
             cfg.n_sigmas,
-            "; ".join([*cst[1], rule]),
+            "; ".join(cst[1]),
         )
-    return rows
+    return _with_rule(rows, rule)
 
 
 # --------------------------------------------------------------------------- (f)
@@ -332,7 +339,6 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
                         f"{label(cfg.phi_cst)}: {text(cst[0])}",
                         *dst[1],
                         *cst[1],
-                        rule,
                     ]
                 ),
             )
@@ -355,6 +361,6 @@ def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
             continue
         sig = sorted(series)
         line = st.weighted_line(np.log(sig), [series[s][0] for s in sig], [series[s][1] for s in sig])
-        note = "; ".join([text(series), *bad, rule])
+        note = "; ".join([text(series), *bad])
         tested(row, *st.relative_slope(line), cfg.n_sigmas, note)
-    return rows
+    return _with_rule(rows, rule)
