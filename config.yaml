@@ -128,7 +128,7 @@ potential:
     h_min: null
     h_max: 4.0
     initial: {eps: null, s: null, A: 0.5, h0: null, w: null}
-    lower: {eps: 0.001, s: null, A: -20.0, h0: 0.5, w: 0.05}
+    lower: {eps: 0.001, s: null, A: -20.0, h0: null, w: null}  # null: a multiple of l_bin
     upper: {eps: 50.0, s: 5.0, A: 20.0, h0: 8.0, w: 3.0}
     max_evaluations: 2000
     h0_starts: 4

@@ -118,9 +118,12 @@ def test_constants_of_the_model():
     )
     assert MODEL.formula == "4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))"
     assert (MODEL.full, MODEL.well, MODEL.well_names) == ("lj_gauss", "lj", ("eps", "s"))
-    assert MODEL.resolve_lower(MODEL.lower, 1.1) == [0.001, 0.75 * 1.1, -20.0, 0.5, 0.05]
+    assert MODEL.resolve_lower(MODEL.lower, 1.1) == pytest.approx([0.001, 0.75 * 1.1, -20.0, 0.5, 0.05])
+    # the length bounds scale with l_bin: a shoulder at 1.8 l_bin is inside them at l_bin 0.2 too
+    low = MODEL.resolve_lower(MODEL.lower, 0.2)
+    assert low[3] < 1.8 * 0.2 and low[4] < 0.3 * 0.2 and low[1] < 0.2
     assert MODEL.resolve_lower([1.0, 0.2, 0.0, 0.0, 0.0], 1.1)[1] == 0.2  # a given bound is kept
     assert all(lo is None or lo < up for lo, up in zip(MODEL.lower, MODEL.upper, strict=True))
     with pytest.raises(dataclasses.FrozenInstanceError):
-        MODEL.s_lower_over_l_bin = 1.0
+        MODEL.lower_over_l_bin = (None,) * 5
     assert LJGauss() == MODEL

@@ -687,13 +687,13 @@ properties:
             description: Lower bounds of the parameters (bounds that are active at the optimum are listed in the attribute fit_active_bounds).
             type: object
             additionalProperties: false
-            default: {eps: 0.001, s: null, A: -20.0, h0: 0.5, w: 0.05}
+            default: {eps: 0.001, s: null, A: -20.0, h0: null, w: null}
             properties:
               eps: {description: Lower bound of eps., type: number, default: 0.001}
               s: {description: "Lower bound of s (h*); null means 0.75 l_bin: g* = 0 below l_bin, so the data do not see the LJ wall, and the bound keeps it below l_bin but on its scale.", type: [number, "null"], exclusiveMinimum: 0, default: null}
               A: {description: Lower bound of A (negative allows a second well)., type: number, default: -20.0}
-              h0: {description: Lower bound of h0 (h*)., type: number, default: 0.5}
-              w: {description: Lower bound of w (h*)., type: number, exclusiveMinimum: 0, default: 0.05}
+              h0: {description: "Lower bound of h0 (h*); null means (0.5/1.1) l_bin, 0.5 h* at the paper's l_bin 1.1: the coarse-grained structure scales with l_bin, so a bump at 1.8 l_bin stays inside the bounds at every l_bin.", type: [number, "null"], default: null}
+              w: {description: "Lower bound of w (h*); null means (0.05/1.1) l_bin, as for h0.", type: [number, "null"], exclusiveMinimum: 0, default: null}
           upper:
             description: Upper bounds of the parameters.
             type: object

@@ -16,6 +16,9 @@ from forcespace.potential.pipeline import potential_from_coarse
 DEFAULT_LOWER = ",".join("auto" if v is None else f"{v:g}" for v in MODEL.lower)
 DEFAULT_UPPER = ",".join(map(str, MODEL.upper))
 NAMES = ",".join(MODEL.names)
+AUTO_LOWER = ", ".join(
+    f"{n} {r:.3g} l_bin" for n, r in zip(MODEL.names, MODEL.lower_over_l_bin, strict=True) if r is not None
+)
 
 
 def _five(text, name, allow_none=False):
@@ -73,7 +76,7 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--lower",
         default=DEFAULT_LOWER,
-        help=f"lower bounds {NAMES} ('auto' for s: {MODEL.s_lower_over_l_bin} l_bin)",
+        help=f"lower bounds {NAMES} ('auto' for s, h0 and w: {AUTO_LOWER})",
     )
     parser.add_argument("--upper", default=DEFAULT_UPPER, help=f"upper bounds {NAMES}")
     parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
@@ -137,8 +140,8 @@ def run_potential(args) -> int:
         raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
     p0 = _five(args.p0, "--p0", allow_none=True)
     lower, upper = _five(args.lower, "--lower", allow_none=True), _five(args.upper, "--upper")
-    if any(lo is None for k, lo in enumerate(lower) if k != 1):
-        raise UserError(f"--lower {args.lower}: only the bound of s may be 'auto'")
+    if any(lo is None and MODEL.lower_over_l_bin[k] is None for k, lo in enumerate(lower)):
+        raise UserError(f"--lower {args.lower}: only the bounds of s, h0 and w may be 'auto'")
     stability = [float(x) for x in str(args.q_fit_stability).split(",") if x.strip()]
     check_writable(args.out)
 

@@ -44,13 +44,16 @@ class LJGauss:
     units: tuple[str, ...] = ("1", HEIGHT_UNIT, "1", HEIGHT_UNIT, HEIGHT_UNIT)
     #: the right-hand side of V(h) (the text of attributes and file headers)
     formula: str = "4 eps [(s/h)^12 - (s/h)^6] + A exp(-(h - h0)^2 / (2 w^2))"
-    #: default lower bounds of the fit; None ('auto') for s: `s_lower_over_l_bin` l_bin
-    lower: tuple[float | None, ...] = (0.001, None, -20.0, 0.5, 0.05)
+    #: default lower bounds of the fit; None ('auto') for the lengths s, h0 and w: a multiple of
+    #: l_bin (`lower_over_l_bin`), since the coarse-grained structure scales with l_bin
+    lower: tuple[float | None, ...] = (0.001, None, -20.0, None, None)
     #: default upper bounds of the fit
     upper: tuple[float, ...] = (50.0, 5.0, 20.0, 8.0, 3.0)
-    #: the 'auto' lower bound of s in units of l_bin: g* = 0 below l_bin, so the LJ wall there is not
-    #: seen by the data; this keeps the wall (V = 0 at s) below l_bin but on its scale
-    s_lower_over_l_bin: float = 0.75
+    #: the 'auto' lower bounds in units of l_bin, in `names` order (None: no 'auto' bound). s: g* = 0
+    #: below l_bin, so the data do not see the LJ wall there; 0.75 keeps the wall (V = 0 at s) below
+    #: l_bin but on its scale. h0 and w: 0.5 and 0.05 h* at the paper's l_bin 1.1, scaled with
+    #: l_bin, so that a bump at 1.8 l_bin (the shoulder) lies inside the bounds at every l_bin
+    lower_over_l_bin: tuple[float | None, ...] = (None, 0.75, None, 0.5 / 1.1, 0.05 / 1.1)
     #: attribute fit_model of potential.nc: the LJ + Gaussian model and the well alone (A = 0)
     full: str = "lj_gauss"
     well: str = "lj"
@@ -63,10 +66,11 @@ class LJGauss:
         return dict(zip(self.names, self.units, strict=True))
 
     def resolve_lower(self, lower, l_bin: float) -> list:
-        """The lower bounds with an 'auto' (None) bound of s replaced by `s_lower_over_l_bin` l_bin."""
+        """The lower bounds with each 'auto' (None) bound replaced by `lower_over_l_bin` l_bin."""
         lower = list(lower)
-        if lower[1] is None:
-            lower[1] = self.s_lower_over_l_bin * l_bin
+        for k, ratio in enumerate(self.lower_over_l_bin):
+            if lower[k] is None and ratio is not None:
+                lower[k] = ratio * l_bin
         return lower
 
     def V(self, h, eps, s, A, h0, w):
