@@ -19,6 +19,7 @@ from forcespace.io import COMMAND
 STAGES = {
     "simulate": "forcespace.simulate.cli",
     "import-lfdem": "forcespace.simulate.cli",
+    "join-segments": "forcespace.simulate.cli",
     "flowcurve": "forcespace.rheology.cli",
     "meanfield": "forcespace.rheology.cli",
     "shear-rate-pdf": "forcespace.rheology.cli",

@@ -33,6 +33,17 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 4.0
+      segment_strain:
+        description: >-
+          Strain length of one simulation job: a run is made in segments of this strain (the last
+          one ends at strain), each continuing from the previous one's kept end state, so that
+          raising strain adds segments to the finished runs instead of rerunning them, and the
+          joined segments equal one run to the total strain value for value (docs/design.md
+          "Strain segments"). Changing it reruns every simulation; a tuned contact_stiffness aims at
+          the whole production, so there raising strain reruns the runs too.
+        type: number
+        exclusiveMinimum: 0
+        default: 2.0
       transient_strain:
         description: Strain before the first snapshot is stored (time series start at 0).
         type: number

@@ -205,6 +205,7 @@ NOT_FLAGS = {
         "mem_mb": "resource",
         "runtime_minutes": "resource",
         "start": "rule simulate (its input and --initial: the step-up start)",
+        "segment_strain": "grid (rule simulate's strain segments: --segment-end from the segment index)",
     },
     "rheology": {"pdf_phi": "figure", "pdf_phi_fallback": "figure"},
     "tiling": {

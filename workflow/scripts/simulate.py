@@ -1,11 +1,18 @@
-"""Rule `simulate`: one state point; resumes from its checkpoint when one exists. With start step_up,
-it starts from the final snapshot of the highest lower stress of its phi that flowed (the rule's
-input `lower`), else from a random configuration; a tuned stiffness then starts from that run's kn
-scaled with the stress."""
+"""Rule `simulate`: one strain segment of one state point (docs/design.md "Strain segments").
+Segment k runs from segment k-1's end state (the rule's input `previous`) to its end strain and keeps
+its own end state; a run that jammed or was truncated before is carried, not continued. It resumes
+from its checkpoint when one of this segment exists. With start step_up, the run starts from the
+final snapshot of the highest lower stress of its phi that flowed (the rule's input `lower`), else
+from a random configuration; a tuned stiffness then starts from that run's kn scaled with the
+stress. The run's total strain is read from the config: it is no rerun trigger of a segment."""
 
 from _common import logged, run_stage, stage_args
 
+from forcespace.simulate.simfile import segment_ends
+
 w = snakemake.wildcards
+sim = snakemake.config["simulate"]
+k = int(w.segment)
 with logged(snakemake):
     initial = []
     if snakemake.params.start == "step_up":  # the rule's input: the runs at the lower stresses of this phi
@@ -17,12 +24,16 @@ with logged(snakemake):
             initial = ["--initial", source, "--initial-snapshot", -1]
             if snakemake.params.stage["contact_stiffness"] == "tuned":  # after stage_args: it wins
                 initial += ["--kn-per-sigma", step_up_kn_per_sigma(source)]
+    stage = {**snakemake.params.stage, "strain": sim["strain"]}
     run_stage(
         [
             "simulate", "--phi", w.phi, "--sigma", w.sigma,
-            *stage_args("simulate", snakemake.params.stage, snakemake.config),
+            *stage_args("simulate", stage, snakemake.config),
             "--checkpoint", snakemake.params.checkpoint, "--resume",
-            "--out", snakemake.output[0],
+            "--segment-end", segment_ends(sim["strain"], sim["segment_strain"])[k],
+            *(["--extend", snakemake.input.previous] if k else []),
+            "--end-state", snakemake.output.end,
+            "--out", snakemake.output.segment,
             *initial,
         ]
     )  # fmt: skip

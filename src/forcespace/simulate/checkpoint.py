@@ -5,6 +5,13 @@ neighbour list, jam window, schedule, the contact stiffness in use, and for ab2 
 rates), so that a resumed run ends
 equal, value for value, to an uninterrupted one. A checkpoint written with other parameters is
 refused (ValueError) and the run starts afresh.
+
+A run made in strain segments (the workflow's `simulate.segment_strain`) keeps the checkpoint of
+each segment's end, its *end state*: the next segment continues from it, as a resume does, so the
+segments of a run end equal, value for value, to one run made to their total strain. An end state
+holds the whole time series so far but none of the snapshots (those are in the segment files); the
+run state counts what earlier segments wrote (`samples_before`, `snapshots_before`) so that each
+segment writes only its own part.
 """
 
 from __future__ import annotations
@@ -55,6 +62,13 @@ class RunState:
         self.wall_before = 0.0
         self.wall_start = time.perf_counter()
         self.timing_before: dict = {}
+        # the segment this process continues: the samples and scheduled snapshots of the earlier
+        # segments (not in this segment's file) and the step count at its start (a checkpoint
+        # written within the segment carries it, so that it is not taken for another segment's)
+        self.samples_before = 0
+        self.snapshots_before = 0
+        self.segment_origin_steps = 0
+        self.segment_start_strain = 0.0
 
 
 def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
@@ -88,6 +102,10 @@ def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
         ckpt_wall_seconds=wall,
         ckpt_kn=run.kn,
         ckpt_params=json.dumps(run.params.to_dict(), sort_keys=True),
+        ckpt_samples_before=run.samples_before,
+        ckpt_snapshots_before=run.snapshots_before,
+        ckpt_segment_origin_steps=run.segment_origin_steps,
+        ckpt_segment_start_strain=run.segment_start_strain,
     )
     write_dataset(ds, path)
 
@@ -149,4 +167,24 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
     # the cost so far (absent from checkpoints of older versions: 0)
     run.wall_before = float(ds.attrs.get("ckpt_wall_seconds", 0.0))
     run.timing_before = {ph: float(ds.attrs.get(f"timing_{ph}", 0.0)) for ph in PHASES}
+    # checkpoints of unsegmented runs (and of older versions) hold the run from its start
+    run.samples_before = int(ds.attrs.get("ckpt_samples_before", 0))
+    run.snapshots_before = int(ds.attrs.get("ckpt_snapshots_before", 0))
+    run.segment_origin_steps = int(ds.attrs.get("ckpt_segment_origin_steps", 0))
+    run.segment_start_strain = float(ds.attrs.get("ckpt_segment_start_strain", 0.0))
     return run
+
+
+#: the end state's record of how its segment stopped: a run that jammed or ran out of its budget
+#: is carried by every later segment, never continued
+END_ATTRS = ("jammed", "truncated", "stop_reason", "final_strain", "final_time")
+
+
+def end_state_stop(path) -> dict:
+    """{jammed, truncated, stop_reason, final_strain, final_time} of an end state (segment end)."""
+    with xr.open_dataset(path) as ds:
+        missing = [k for k in END_ATTRS if k not in ds.attrs]
+        if missing or "ckpt_strain" not in ds.attrs:
+            lacks = ", ".join(missing) or "ckpt_strain"
+            raise ValueError(f"end state {path}: not a segment's end state (no {lacks})")
+        return {k: ds.attrs[k] for k in END_ATTRS}

@@ -49,6 +49,22 @@ def add_simulate_arguments(parser) -> None:
     a("--resume", action="store_true", help="continue from --checkpoint when it exists")
     a("--out", required=True, metavar="PATH", help="output sim.nc")
     a(
+        "--segment-end",
+        type=float,
+        default=None,
+        metavar="STRAIN",
+        help="make one strain segment: stop at this strain (--strain stays the run's total) and write "
+        "this segment's samples and snapshots only",
+    )
+    a(
+        "--extend",
+        default=None,
+        metavar="PATH",
+        help="continue the run from this end state (the previous segment's --end-state); a run that "
+        "jammed or was truncated is carried, not continued",
+    )
+    a("--end-state", default=None, metavar="PATH", help="keep the checkpoint of the segment's end here")
+    a(
         "--initial",
         default=None,
         metavar="FILE",
@@ -222,6 +238,9 @@ def run_simulate(args) -> int:
             initial=initial,
             initial_attrs=initial_attrs,
             history=command_line("simulate", sys.argv[1:]),
+            segment_end=args.segment_end,
+            extend=args.extend,
+            end_state=args.end_state,
         )
     except ContractError as err:
         raise UserError(str(err)) from err
@@ -297,7 +316,43 @@ def run_import_lfdem(args) -> int:
     return 0
 
 
+def add_join_segments_arguments(parser) -> None:
+    parser.add_argument("segments", nargs="+", metavar="SEGMENT", help="the run's segment files, in order")
+    parser.add_argument("--out", required=True, metavar="PATH", help="output sim.nc of the whole run")
+
+
+def run_join_segments(args) -> int:
+    """Join the strain segments of one run (simulate --segment-end) into its sim.nc: the time series
+    and snapshots end to end, the run's attributes from the last segment; equal, value for value, to
+    one run made to the total strain (docs/design.md "Strain segments")."""
+    import json
+
+    from forcespace.errors import ContractError
+    from forcespace.io import global_attrs
+    from forcespace.simulate.simfile import CONTRACT_VERSION, read_run
+
+    check_writable(args.out)
+    try:
+        ds = read_run(args.segments)
+    except ContractError as err:
+        raise UserError(str(err)) from err
+    ds.attrs.pop("command", None)
+    at = ds.attrs
+    history = command_line("join-segments", sys.argv[1:])
+    at.update(global_attrs(at["title"], json.loads(at["parameters"]), int(at["seed"]), history))
+    at["contract"] = CONTRACT_VERSION
+    write_dataset(ds, args.out)
+    print(
+        f"join-segments: {len(args.segments)} segments, {ds.sizes['sample']} samples, "
+        f"{ds.sizes['snapshot']} snapshots, strain {float(at['final_strain']):.4f} "
+        f"({at['stop_reason']}) -> {args.out}",
+        file=sys.stderr,
+    )
+    return 0
+
+
 COMMANDS = {
     "simulate": (add_simulate_arguments, run_simulate),
+    "join-segments": (add_join_segments_arguments, run_join_segments),
     "import-lfdem": (add_import_lfdem_arguments, run_import_lfdem),
 }

@@ -9,11 +9,18 @@ dynamics uses no random numbers). Stops on the strain target, on a collapsed she
 wall-time / step budget. `jammed` = 1 is physics only (the shear rate collapsed); a budget stop is
 `truncated` = 1, never jammed, since a run that ran out of time says nothing about the suspension
 (attribute `stop_reason` says which; docs/contracts.md).
+
+A run can be made in strain segments (`segment_end`, `extend`, `end_state`): each process stops at
+its segment's end, keeps that end's checkpoint (the end state) and writes only its own samples and
+snapshots; the next segment continues from the end state exactly as a resume does, so the segments
+joined (`forcespace.simulate.simfile.join_segments`) equal one run to their total strain. A segment
+after one that jammed or ran out of its budget computes nothing and carries its state.
 """
 
 from __future__ import annotations
 
 import contextlib
+import copy
 import math
 import os
 import signal
@@ -26,7 +33,12 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import check_writable, write_dataset
-from forcespace.simulate.checkpoint import RunState, load_checkpoint, save_checkpoint
+from forcespace.simulate.checkpoint import (
+    RunState,
+    end_state_stop,
+    load_checkpoint,
+    save_checkpoint,
+)
 from forcespace.simulate.initial import box_side, random_configuration
 from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
 from forcespace.simulate.params import RunParameters, kn_of
@@ -182,7 +194,9 @@ def _check_blowup(system: System, state, step, ev: Evaluation):
         )
 
 
-def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall):
+def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall, from_sample=0):
+    """The sim dataset of the run so far; its time series from sample `from_sample` on (a segment's
+    file holds its own samples, a checkpoint all of them)."""
     p = run.params
     att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **run.extra_attrs}
     att.update(attrs)
@@ -211,7 +225,8 @@ def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall):
         steps_per_strain=run.steps / run.state["strain"] if run.state["strain"] > 0 else 0.0,
     )
     att.update({f"timing_{ph}": timers[ph] for ph in PHASES})
-    return build_sim_dataset(run.ts, run.snapshots, run.radius, att, p.to_dict(), p.seed, history)
+    ts = {k: v[from_sample:] for k, v in run.ts.items()}
+    return build_sim_dataset(ts, run.snapshots, run.radius, att, p.to_dict(), p.seed, history)
 
 
 def initial_from_sim(path, k: int = -1):
@@ -233,16 +248,23 @@ def simulate(
     timers: Timers | None = None,
     stop_after_steps: int | None = None,
     initial_attrs: dict | None = None,
+    segment_end: float | None = None,
+    extend=None,
+    end_state=None,
 ) -> xr.Dataset:
     """Run one state point; returns the sim.nc dataset and writes it to `out` (atomically) if given.
 
     initial: None (random configuration from the seed) or (radius, box, positions, shift).
     checkpoint: path written every `params.checkpoint_minutes` of wall time; with `resume` an
     existing checkpoint is continued. stop_after_steps: stop early (tests, benchmarks).
-    initial_attrs: global attributes of the output that describe `initial` (its file, overrides)."""
+    initial_attrs: global attributes of the output that describe `initial` (its file, overrides).
+    segment_end: stop at this strain (below `params.strain`, the run's total, which a tuned
+    stiffness aims at); extend: the end state of the previous segment to continue (a checkpoint of
+    this segment, from `resume`, goes further); end_state: where to keep this segment's end state.
+    The output then holds this segment's samples and snapshots only."""
     params.validate()
     progress = progress or sys.stdout
-    for name, path in (("out", out), ("checkpoint", checkpoint)):
+    for name, path in (("out", out), ("checkpoint", checkpoint), ("end state", end_state)):
         if path is not None:
             _probe_writable(name, path)
     timers = timers or Timers()
@@ -251,15 +273,32 @@ def simulate(
         radius0, box0 = initial[0], initial[1]
         params.n = int(len(radius0))
         params.phi = float(np.sum(np.pi * np.asarray(radius0) ** 2) / (box0[0] * box0[1]))
-    run = None
+    target = params.strain if segment_end is None else min(params.strain, float(segment_end))
+    segmented = segment_end is not None or extend is not None or end_state is not None
+    run, start = None, None
+    if extend is not None:
+        stop = _end_state_stop(extend)
+        if stop["stop_reason"] != "strain":  # jammed or truncated: it stays so, nothing to compute
+            return _carry(params, extend, stop, out, end_state, target, history, progress)
+        start = _continued(extend, params, target)
     if resume and checkpoint is not None and Path(checkpoint).exists():
         try:
             run = load_checkpoint(checkpoint, params)
+            origin = start.steps if start is not None else 0
+            if run.segment_origin_steps != origin:
+                raise ValueError(
+                    f"it continues the segment that starts at step {run.segment_origin_steps}, not {origin}"
+                )
             print(
                 f"resuming from {checkpoint} at strain {run.state['strain']:.4f}", file=progress, flush=True
             )
         except (ValueError, KeyError, OSError) as err:  # other parameters or an unreadable file
-            print(f"not resuming from {checkpoint}: {err}; starting afresh", file=progress, flush=True)
+            run = None
+            again = f"continuing from {extend}" if start is not None else "starting afresh"
+            print(f"not resuming from {checkpoint}: {err}; {again}", file=progress, flush=True)
+    if run is None and start is not None:
+        run = start
+        print(f"continuing from {extend} at strain {run.state['strain']:.4f}", file=progress, flush=True)
     if run is None:
         if initial is None:
             side = box_side(np.r_[np.ones(params.n)], params.phi)  # rough, for the size check
@@ -299,11 +338,100 @@ def simulate(
     with _terminate_request() as terminate:
         stop_reason, jammed = _integrate(
             params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-            wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+            wall0, wall_budget, last_ckpt, strain0_wall, t_start, target,
         )  # fmt: skip
     return _finish(
-        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall_origin
+        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall_origin,
+        target if segmented else None, end_state,
+    )  # fmt: skip
+
+
+def _segment_attrs(run: RunState, segment_end: float, end_snapshot: bool, carried: bool = False) -> dict:
+    """The attributes of a segment file (docs/contracts.md "sim.nc", segments)."""
+    return {
+        "segment_start_strain": run.segment_start_strain,
+        "segment_end_strain": float(segment_end),
+        "segment_samples_before": run.samples_before,
+        "segment_snapshots_before": run.snapshots_before,
+        "segment_end_snapshot": int(end_snapshot),
+        "segment_carried": int(carried),
+    }
+
+
+def _save_end_state(run: RunState, scheduled, attrs, history, timers, solver_name, wall, path) -> None:
+    """The checkpoint of the segment's end, kept: the whole time series, none of the snapshots, and
+    the counts the next segment starts from."""
+    end = copy.copy(run)
+    end.snapshots = []
+    end.samples_before = len(run.ts["strain"])
+    end.snapshots_before = run.snapshots_before + scheduled
+    end.segment_origin_steps = run.steps
+    save_checkpoint(end, _dataset(end, attrs, history, timers, solver_name, wall), path, wall)
+
+
+def _end_state_stop(path) -> dict:
+    from forcespace.errors import UserError
+
+    try:
+        return end_state_stop(path)
+    except (OSError, ValueError) as err:
+        raise UserError(f"--extend {path}: {err}") from err
+
+
+def _continued(path, params: RunParameters, target: float) -> RunState:
+    """The run state at the end state `path`, set up for the segment that continues it to `target`.
+    Other parameters are an error, not a fresh start: the segment would not continue that run."""
+    from forcespace.errors import UserError
+
+    try:
+        run = load_checkpoint(path, params)
+    except (ValueError, KeyError, OSError) as err:
+        raise UserError(f"--extend {path}: cannot be continued ({err})") from err
+    if not run.state["strain"] < target:
+        raise UserError(
+            f"--extend {path}: its strain {run.state['strain']:g} is not below the segment's end {target:g}"
+        )
+    run.segment_origin_steps = run.steps
+    run.segment_start_strain = run.state["strain"]
+    return run
+
+
+def _carry(params, extend, stop, out, end_state, target, history, progress) -> xr.Dataset:
+    """A segment after a jam or a budget stop: no step; an empty segment file with the run's state,
+    and the end state passed on unchanged."""
+    with xr.open_dataset(extend) as source:
+        source.load()
+    radius, box, pos = (source[k].values for k in ("radius", "ckpt_box", "ckpt_position"))
+    run = RunState(params, radius, box, pos, 0.0)
+    run.samples_before = int(source.attrs.get("ckpt_samples_before", source.sizes["sample"]))
+    run.snapshots_before = int(source.attrs.get("ckpt_snapshots_before", 0))
+    run.segment_start_strain = float(stop["final_strain"])
+    # the run's attributes, not the file's own (written anew) nor the checkpoint's
+    own = {
+        "Conventions",
+        "title",
+        "forcespace_version",
+        "parameters",
+        "seed",
+        "history",
+        "command",
+        "contract",
+    }
+    attrs = {k: v for k, v in source.attrs.items() if k not in own and not k.startswith("ckpt_")}
+    attrs.update(_segment_attrs(run, target, end_snapshot=False, carried=True))
+    empty = {k: [] for k in run.ts}
+    ds = build_sim_dataset(empty, [], run.radius, attrs, params.to_dict(), params.seed, history)
+    if end_state is not None:
+        write_dataset(source, end_state)
+    if out is not None:
+        write_dataset(ds, out)
+    print(
+        f"carried: the run stopped at strain {float(stop['final_strain']):.4f} ({stop['stop_reason']}); "
+        "this segment computes nothing",
+        file=progress,
+        flush=True,
     )
+    return ds
 
 
 def _adapt_stiffness(run: RunState, system: System, st) -> None:
@@ -318,13 +446,14 @@ def _adapt_stiffness(run: RunState, system: System, st) -> None:
 
 def _integrate(
     params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-    wall0, wall_budget, last_ckpt, strain0_wall, t_start,
+    wall0, wall_budget, last_ckpt, strain0_wall, t_start, target,
 ):  # fmt: skip
-    """Step until the strain target, a jam or a budget; returns (stop_reason, jammed)."""
+    """Step until the strain `target` (the run's or its segment's end), a jam or a budget; returns
+    (stop_reason, jammed)."""
     ig = params.integrator
     last_print = last_ckpt
     stop_reason, jammed = "strain", 0
-    while st["strain"] < params.strain - 1e-12:
+    while st["strain"] < target - 1e-12:
         if system.needs_rebuild():
             st["spring"] = system.rebuild(st["pos"], st["shift"], st["spring"])
         strain_before, pos_before, shift_before = st["strain"], st["pos"], st["shift"]
@@ -380,7 +509,7 @@ def _integrate(
             stop_reason = "wall-time budget"
             print(
                 f"WARNING: wall-time budget of {params.max_wall_minutes:g} min reached at strain "
-                f"{st['strain']:.4f} of {params.strain:g}: the run is TRUNCATED (not jammed); raise "
+                f"{st['strain']:.4f} of {target:g}: the run is TRUNCATED (not jammed); raise "
                 "max_wall_minutes or lower the strain for a complete run",
                 file=progress,
                 flush=True,
@@ -404,9 +533,9 @@ def _integrate(
             raise SystemExit(128 + signal.SIGTERM)
         if now - last_print > 10:
             rate_min = (st["strain"] - strain0_wall) / ((now - t_start) / 60)
-            eta = (params.strain - st["strain"]) / rate_min if rate_min > 0 else math.inf
+            eta = (target - st["strain"]) / rate_min if rate_min > 0 else math.inf
             print(
-                f"strain {st['strain']:.4f}/{params.strain:g}  {rate_min:.3g} strain/min  ETA {eta:.2f} min  "
+                f"strain {st['strain']:.4f}/{target:g}  {rate_min:.3g} strain/min  ETA {eta:.2f} min  "
                 f"steps {run.steps}",
                 file=progress,
                 flush=True,
@@ -415,33 +544,39 @@ def _integrate(
     return stop_reason, jammed
 
 
-def _finish(params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0):
-    """The final snapshot, the dataset and its atomic write; the checkpoint goes once the output exists."""
+def _finish(
+    params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0,
+    segment_end=None, end_state=None,
+):  # fmt: skip
+    """The final snapshot, the dataset and its atomic write; the checkpoint goes once the output exists.
+    A segment (segment_end given) keeps its end state first and writes its own part."""
     truncated = int(stop_reason in BUDGET_STOPS)
     t0 = time.perf_counter()
     early = 0
-    if (stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9) or not run.snapshots:
+    scheduled = len(run.snapshots)  # the snapshots of the schedule in this segment (all, unsegmented)
+    none_yet = not run.snapshots and not run.snapshots_before
+    if (stop_reason == "strain" and st["strain"] >= run.next_snapshot - 1e-9) or none_yet:
         # the scheduled snapshot at the end of the run (a later --initial starts from it); a run
-        # stopped before its transient ended keeps its final state too (attribute says so)
-        early = int(not run.snapshots and st["strain"] < params.transient_strain)
+        # stopped before its transient ended keeps its final state too (attribute says so). A
+        # segment's is its file's last; the next segment takes it again from its first step (the
+        # schedule stays due), and the join keeps that one (simfile.join_segments)
+        early = int(none_yet and st["strain"] < params.transient_strain)
         ev = system.evaluate(st["pos"], st["shift"], st["spring"])
         run.snapshots.append(make_snapshot(system, ev, st["pos"], st["shift"], st["strain"]))
     wall = time.perf_counter() - wall0
-    ds = _dataset(
-        run,
-        {
-            "jammed": jammed,
-            "truncated": truncated,
-            "stop_reason": stop_reason,
-            "final_strain": st["strain"],
-            "final_time": st["time"],
-            "snapshot_before_transient": early,
-        },
-        history,
-        timers,
-        system.solver.name,
-        wall,
-    )
+    attrs = {
+        "jammed": jammed,
+        "truncated": truncated,
+        "stop_reason": stop_reason,
+        "final_strain": st["strain"],
+        "final_time": st["time"],
+        "snapshot_before_transient": early,
+    }
+    if end_state is not None:
+        _save_end_state(run, scheduled, attrs, history, timers, system.solver.name, wall, end_state)
+    if segment_end is not None:
+        attrs.update(_segment_attrs(run, segment_end, end_snapshot=len(run.snapshots) > scheduled))
+    ds = _dataset(run, attrs, history, timers, system.solver.name, wall, from_sample=run.samples_before)
     if out is not None:
         write_dataset(ds, out)
     timers.add("output", t0)

@@ -9,6 +9,7 @@ one-body drag on each particle, so that body_force_i + sum_j f_ij = 0.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -243,3 +244,80 @@ def snapshot(ds: xr.Dataset, k: int) -> Snapshot:
 
 def n_snapshots(ds: xr.Dataset) -> int:
     return int(ds.sizes["snapshot"])
+
+
+#: the attributes of a segment file that describe the segment, not the run (a joined run has none)
+SEGMENT_ATTRS = (
+    "segment_start_strain",
+    "segment_end_strain",
+    "segment_samples_before",
+    "segment_snapshots_before",
+    "segment_end_snapshot",
+    "segment_carried",
+)
+
+
+def join_segments(segments: list[xr.Dataset], paths=None) -> xr.Dataset:
+    """One run from its strain segments in order (each a sim dataset of its own samples and
+    snapshots, forcespace.simulate.run): the time series and snapshots end to end, the run's
+    attributes from the last segment (they describe the run up to its end). A segment's closing
+    snapshot is left out when the next segment computed on: that one takes it again at its first
+    step, as one run to the total strain does. Equals, value for value, that run's sim.nc."""
+    paths = list(paths) if paths is not None else [f"segment {k}" for k in range(len(segments))]
+    if not segments:
+        raise ContractError("sim.nc", None, "no segments to join")
+    samples, snapshots = 0, 0
+    for k, (ds, path) in enumerate(zip(segments, paths, strict=True)):
+        if k and not int(ds.attrs.get("segment_carried", 0)):
+            expected = (int(ds.attrs["segment_samples_before"]), int(ds.attrs["segment_snapshots_before"]))
+            if expected != (samples, snapshots):
+                raise ContractError(
+                    path, None, f"continues a run of {expected[0]} samples and {expected[1]} snapshots, "
+                    f"but the segments before it hold {samples} and {snapshots}: not the next segment",
+                )  # fmt: skip
+        samples += ds.sizes["sample"]
+        snapshots += ds.sizes["snapshot"] - int(ds.attrs.get("segment_end_snapshot", 0))
+    parts = []
+    for k, ds in enumerate(segments):
+        following = segments[k + 1] if k + 1 < len(segments) else None
+        continued = following is not None and not int(following.attrs.get("segment_carried", 0))
+        if continued and int(ds.attrs.get("segment_end_snapshot", 0)):
+            n = ds.sizes["snapshot"] - 1
+            kept = int(ds["interaction_count"].values[:n].sum())
+            ds = ds.isel(snapshot=slice(0, n), interaction=slice(0, kept))
+        parts.append(ds)
+    last = segments[-1]
+    data = {}
+    for name, var in last.variables.items():
+        if name in last.dims:
+            continue
+        dim = var.dims[0] if var.dims else None
+        if dim in ("sample", "snapshot", "interaction"):
+            values = np.concatenate([part[name].values for part in parts])
+            data[name] = xr.Variable(var.dims, values.astype(var.dtype), var.attrs)
+        else:
+            data[name] = xr.Variable(var.dims, var.values, var.attrs)
+    out = xr.Dataset(data)
+    out.attrs.update({k: v for k, v in last.attrs.items() if k not in SEGMENT_ATTRS})
+    out.attrs["segments"] = len(segments)
+    return out
+
+
+def read_run(paths) -> xr.Dataset:
+    """A run from its segment files (each validated by read_sim), joined (`join_segments`)."""
+    paths = [str(p) for p in paths]
+    segments = [read_sim(p) for p in paths]
+    try:
+        return join_segments(segments, paths)
+    finally:
+        for ds in segments:
+            ds.close()
+
+
+def segment_ends(strain: float, segment_strain: float) -> list[float]:
+    """The end strain of each segment of a run to `strain` in segments of `segment_strain`: the
+    multiples of it below `strain`, then `strain` (rounded to 1e-12, so that 3 x 0.1 ends at 0.3)."""
+    if not (strain > 0 and segment_strain > 0):
+        raise ValueError(f"strain {strain} and segment_strain {segment_strain} must be positive")
+    count = max(1, math.ceil(strain / segment_strain - 1e-9))
+    return [round(min((k + 1) * segment_strain, strain), 12) for k in range(count)]
