@@ -215,7 +215,7 @@ def _script_argv(text, params, config, monkeypatch):
     files = _Files(["input_0.nc"])
     snakemake = types.SimpleNamespace(
         input=files, output=files, log=[], params=types.SimpleNamespace(**params), config=config,
-        wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1"),
+        wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1", segment="0"),
     )  # fmt: skip
     exec(compile(text, "rule script", "exec"), {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
     assert len(seen) == 1, f"the script ran {len(seen)} stages"

@@ -66,14 +66,14 @@ def test_a_new_stress_schedules_its_jobs_and_dependants_only(tiny):
     assert not beyond, f"scheduled beyond the new state point: {beyond}"
     # the new state point's own jobs: one each, coarse_grain and potential once per coarse.l_bin
     assert {rule for rule, _ in per_state} == {"simulate", "tile", "clusters", "coarse_grain", "potential"}
-    assert ("simulate", "results/sim/phi0.8_sigma20.nc") in per_state
+    assert ("simulate", "results/sim/seg0/phi0.8_sigma20.nc") in per_state
 
 
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_a_model_parameter_reruns_every_simulation(tiny):
     jobs = scheduled(tiny, _edit(tiny, "kn.yaml", "simulate:\n  kn_per_sigma: 250.0\n"))
-    assert ("simulate", "results/sim/phi0.8_sigma5.nc") in jobs
+    assert ("simulate", "results/sim/seg0/phi0.8_sigma5.nc") in jobs
     assert {"tile", "clusters", "potential", "md", "claims"} <= {rule for rule, _ in jobs}
 
 

@@ -1,6 +1,8 @@
 """Resume at the workflow level: a simulation whose snakemake is killed resumes from its checkpoint
 (results/checkpoints/, not a declared output, so it survives the kill) when the workflow is run
-again, and ends value for value equal to an uninterrupted run. The simulator-level kill test is
+again, and ends value for value equal to an uninterrupted run; the run is made in two strain
+segments (tests/support/workflow.py: segment_strain 4 of strain 8), killed in the first, so the
+resumed segment is joined with the next one. The simulator-level kill test is
 tests/test_suspension_cli.py; the same scenario under a SLURM time limit is in tests/test_slurm.py."""
 
 import os
@@ -72,3 +74,4 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
     assert_same_sim(ref / TARGET, wd / TARGET)
     with xr.open_dataset(wd / TARGET) as done:  # the resumed run reports its whole cost
         assert done.attrs["wall_seconds"] >= cost_before > 0
+        assert done.attrs["segments"] == 2

@@ -37,13 +37,15 @@ def snakemake(cwd, *args, timeout=600):
 KEY = "phi0.78_sigma2"
 TARGET = f"results/sim/{KEY}.nc"
 CHECKPOINT = f"results/checkpoints/{KEY}.ckpt.nc"
-LOG = f"results/logs/simulate/{KEY}.log"
+# the log of the run's first strain segment (segment_strain below), where the resume tests kill it
+LOG = f"results/logs/simulate/seg0/{KEY}.log"
 # N = 200 at phi 0.78, sigma 2: 0.15-1.2 strain/s on one core, by machine; tests size runs by strain
 CONFIG = """simulate:
   phi: [0.78]
   sigma: [2]
   n_particles: 200
   strain: {strain}
+  segment_strain: 4.0
   transient_strain: 1.0
   sample_interval: 0.02
   snapshot_interval: {snapshot_interval}

@@ -33,7 +33,7 @@ with logged(snakemake):
             "--segment-end", segment_ends(sim["strain"], sim["segment_strain"])[k],
             *(["--extend", snakemake.input.previous] if k else []),
             "--end-state", snakemake.output.end,
-            "--out", snakemake.output.segment,
+            "--out", snakemake.output[0],  # the segment file (output `segment`)
             *initial,
         ]
     )  # fmt: skip
