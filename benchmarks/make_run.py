@@ -80,6 +80,8 @@ def summarise(tree: Path, preface: str, phases: dict | None = None) -> list[dict
     jobs, rule_of, first = job_times(logs[-1]) if logs else ({}, {}, None)
     cost = defaultdict(lambda: [0, 0.0, 0.0])
     for tsv in sorted((tree / "results" / "benchmarks").rglob("*.tsv")):
+        if (tsv.parent / "seg0" / tsv.name).exists():  # a run's cost, the sum of its segments' files
+            continue
         path = str(tsv.relative_to(tree))
         rule = rule_of.get(path, tsv.relative_to(tree / "results" / "benchmarks").parts[0])
         with open(tsv) as handle:
