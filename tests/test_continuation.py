@@ -234,4 +234,4 @@ def test_a_raised_strain_schedules_the_new_segment_and_its_dependants(tmp_path):
     _run(ref)
     assert_same_run(read_sim(ref / RUN), read_sim(wd / RUN))
     with xr.open_dataset(wd / TARGET) as a, xr.open_dataset(ref / TARGET) as b:
-        np.testing.assert_array_equal(a["eta_r"].values, b["eta_r"].values)
+        np.testing.assert_array_equal(a["viscosity"].values, b["viscosity"].values)  # eta_r

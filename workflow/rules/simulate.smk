@@ -4,7 +4,6 @@
 # run's sim.nc, which every later stage reads, is its segments joined.
 from forcespace.simulate.simfile import segment_ends
 
-
 if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_overlap"]:
     raise ValueError(
         f"config simulate.overlap_target = {SIM['overlap_target']} must lie below "
@@ -18,7 +17,8 @@ SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}"
 def segment_params():
     """simulate's params without the run's total strain, which changes no segment's output (each
     stops at its own end, a rerun trigger of its own): raising the strain reruns no segment. A tuned
-    stiffness adapts in the transient towards the whole production, so there it stays."""
+    stiffness adapts in the transient towards the whole production, so there it stays.
+    """
     stage = stage_params(config, "simulate")
     if SIM["contact_stiffness"] != "tuned":
         del stage["strain"]
@@ -27,7 +27,8 @@ def segment_params():
 
 def segment_input(wildcards):
     """Segment k > 0: segment k-1's end state. The step-up start (lower_stress_runs) at every k: it
-    sets the run's parameters (N, phi, a tuned kn), which each segment checks against its end state."""
+    sets the run's parameters (N, phi, a tuned kn), which each segment checks against its end state.
+    """
     k = int(wildcards.segment)
     inputs = {"lower": lower_stress_runs(wildcards)}
     if k:
