@@ -8,6 +8,8 @@ import sys
 sys.path.insert(0, os.path.join(str(workflow.current_basedir), "..", "scripts"))
 from _common import check_config, stage_params
 
+from forcespace.simulate.simfile import segment_ends
+
 # every config key is a stage's flag or a grid, resource or figure key: an unknown one stops here
 check_config(config)
 
@@ -37,6 +39,51 @@ def lower_stress_runs(wildcards):
         return []
     below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
     return [f"results/sim/phi{wildcards.phi}_sigma{fmt(s)}.nc" for s in below]
+
+
+# strain segments (docs/design.md "Strain segments"): the end strain of each segment of a run
+SEGMENT_ENDS = segment_ends(SIM["strain"], SIM["segment_strain"])
+# the outputs of a simulate job, one segment: its own samples and snapshots (kind "nc") and its
+# end state ("end.nc")
+SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}.{kind}"
+
+
+def segment_params():
+    """simulate's params without the run's total strain, which changes no segment's output (each
+    stops at its own end, a rerun trigger of its own): raising the strain reruns no segment. A tuned
+    stiffness adapts in the transient towards the whole production, so there it stays.
+    """
+    stage = stage_params(config, "simulate")
+    if SIM["contact_stiffness"] != "tuned":
+        del stage["strain"]
+    return stage
+
+
+def segment_input(wildcards):
+    """Segment k > 0: segment k-1's end state. The step-up start (lower_stress_runs) at every k: it
+    sets the run's parameters (N, phi, a tuned kn), which each segment checks against its end state.
+    """
+    k = int(wildcards.segment)
+    inputs = {"lower": lower_stress_runs(wildcards)}
+    if k:
+        inputs["previous"] = SEGMENT.format(k=k - 1, **wildcards, kind="end.nc")
+    return inputs
+
+
+def run_segments(wildcards):
+    """Every segment file of a run, in order (what join_segments joins)."""
+    return [
+        SEGMENT.format(k=k, **wildcards, kind="nc") for k in range(len(SEGMENT_ENDS))
+    ]
+
+
+def segment_costs(wildcards):
+    """The benchmark files of a run's segments, which join_segments sums."""
+    key = f"phi{wildcards.phi}_sigma{wildcards.sigma}"
+    return [
+        f"results/benchmarks/simulate/seg{k}/{key}.tsv"
+        for k in range(len(SEGMENT_ENDS))
+    ]
 
 
 def figure(stem):
