@@ -235,3 +235,13 @@ def test_a_raised_strain_schedules_the_new_segment_and_its_dependants(tmp_path):
     assert_same_run(read_sim(ref / RUN), read_sim(wd / RUN))
     with xr.open_dataset(wd / TARGET) as a, xr.open_dataset(ref / TARGET) as b:
         np.testing.assert_array_equal(a["viscosity"].values, b["viscosity"].values)  # eta_r
+
+
+@pytest.mark.workflow
+def test_a_strain_of_countless_segments_is_refused_by_name(tmp_path):
+    wd = copy_workflow(tmp_path)
+    (wd / "long.yaml").write_text("simulate:\n  strain: 10000.0\n  segment_strain: 2.0\n")
+    result = snakemake(wd, "-n", "--configfile", "long.yaml")
+    text = result.stdout + result.stderr
+    assert result.returncode != 0
+    assert "simulate.strain = 10000.0 is 5000 segments of simulate.segment_strain = 2.0" in text

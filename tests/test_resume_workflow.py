@@ -1,7 +1,7 @@
 """Resume at the workflow level: a simulation whose snakemake is killed resumes from its checkpoint
 (results/checkpoints/, not a declared output, so it survives the kill) when the workflow is run
 again, and ends value for value equal to an uninterrupted run; the run is made in two strain
-segments (tests/support/workflow.py: segment_strain 4 of strain 8), killed in the first, so the
+segments (segment_strain 4 of strain 8), killed in the first, so the
 resumed segment is joined with the next one. The simulator-level kill test is
 tests/test_suspension_cli.py; the same scenario under a SLURM time limit is in tests/test_slurm.py."""
 
@@ -34,8 +34,10 @@ def test_killed_workflow_resumes_from_checkpoint(tmp_path):
     strain, kill_after = 8.0, 1.0
     (tmp_path / "ref").mkdir()
     (tmp_path / "run").mkdir()
-    ref = tiny_workflow(tmp_path / "ref", strain, checkpoint_minutes=0.01, snapshot_interval=2.0)
-    wd = tiny_workflow(tmp_path / "run", strain, checkpoint_minutes=0.01, snapshot_interval=2.0)
+    # two segments: the kill lands in the first (its checkpoint past strain 1 of 4)
+    segments = dict(checkpoint_minutes=0.01, snapshot_interval=2.0, segment_strain=4.0)
+    ref = tiny_workflow(tmp_path / "ref", strain, **segments)
+    wd = tiny_workflow(tmp_path / "run", strain, **segments)
     command = [TARGET, "--cores", "1", "--configfile", "tiny.yaml"]  # targets before --configfile FILE...
     uninterrupted = snakemake_popen(ref, *command)  # on the other core meanwhile
     proc = snakemake_popen(wd, *command)

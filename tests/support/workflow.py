@@ -37,7 +37,8 @@ def snakemake(cwd, *args, timeout=600):
 KEY = "phi0.78_sigma2"
 TARGET = f"results/sim/{KEY}.nc"
 CHECKPOINT = f"results/checkpoints/{KEY}.ckpt.nc"
-# the log of the run's first strain segment (segment_strain below), where the resume tests kill it
+# the log of the run's first strain segment, where the resume tests kill it (one segment for the
+# whole strain unless a test asks for more: tiny_workflow's segment_strain)
 LOG = f"results/logs/simulate/seg0/{KEY}.log"
 # N = 200 at phi 0.78, sigma 2: 0.15-1.2 strain/s on one core, by machine; tests size runs by strain
 CONFIG = """simulate:
@@ -45,7 +46,7 @@ CONFIG = """simulate:
   sigma: [2]
   n_particles: 200
   strain: {strain}
-  segment_strain: 4.0
+  segment_strain: {segment_strain}
   transient_strain: 1.0
   sample_interval: 0.02
   snapshot_interval: {snapshot_interval}
@@ -56,17 +57,25 @@ md:
 """
 
 
-def tiny_workflow(dest: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float) -> Path:
+def tiny_workflow(
+    dest: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float, segment_strain=None
+) -> Path:
     """A copy of the workflow with the one-state-point config `tiny.yaml`."""
     wd = copy_workflow(dest)
-    write_tiny_config(wd, strain, checkpoint_minutes, snapshot_interval)
+    write_tiny_config(wd, strain, checkpoint_minutes, snapshot_interval, segment_strain)
     return wd
 
 
-def write_tiny_config(wd: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float) -> None:
-    """The one-state-point config `tiny.yaml` of the workflow copy `wd` (written anew)."""
+def write_tiny_config(
+    wd: Path, strain: float, checkpoint_minutes: float, snapshot_interval: float, segment_strain=None
+) -> None:
+    """The one-state-point config `tiny.yaml` of the workflow copy `wd` (written anew); the run in
+    one strain segment unless `segment_strain` is given."""
     text = CONFIG.format(
-        strain=strain, checkpoint_minutes=checkpoint_minutes, snapshot_interval=snapshot_interval
+        strain=strain,
+        checkpoint_minutes=checkpoint_minutes,
+        snapshot_interval=snapshot_interval,
+        segment_strain=strain if segment_strain is None else segment_strain,
     )
     (wd / "tiny.yaml").write_text(text)
 

@@ -43,6 +43,12 @@ def lower_stress_runs(wildcards):
 
 # strain segments (docs/design.md "Strain segments"): the end strain of each segment of a run
 SEGMENT_ENDS = segment_ends(SIM["strain"], SIM["segment_strain"])
+# each segment is a job: a strain far beyond the segment length would be a DAG of countless jobs
+if len(SEGMENT_ENDS) > 1000:
+    raise ValueError(
+        f"config simulate.strain = {SIM['strain']} is {len(SEGMENT_ENDS)} segments of "
+        f"simulate.segment_strain = {SIM['segment_strain']} per run (one job each): raise segment_strain"
+    )
 # the outputs of a simulate job, one segment: its own samples and snapshots (kind "nc") and its
 # end state ("end.nc")
 SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}.{kind}"
