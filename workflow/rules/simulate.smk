@@ -1,6 +1,7 @@
-# Stress-controlled 2D suspension simulations, one per (phi, sigma) state point.
-
-
+# Stress-controlled 2D suspension simulations, one per (phi, sigma) state point, each made in strain
+# segments of simulate.segment_strain (docs/design.md "Strain segments"): segment k continues from
+# segment k-1's kept end state, so raising simulate.strain adds segments to the finished runs; the
+# run's sim.nc, which every later stage reads, is its segments joined.
 if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_overlap"]:
     raise ValueError(
         f"config simulate.overlap_target = {SIM['overlap_target']} must lie below "
@@ -10,13 +11,16 @@ if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_ove
 
 rule simulate:
     input:
-        lower=lower_stress_runs,
+        unpack(segment_input),
     output:
-        "results/sim/phi{phi}_sigma{sigma}.nc",
+        segment="results/sim/seg{segment}/phi{phi}_sigma{sigma}.nc",
+        end="results/sim/seg{segment}/phi{phi}_sigma{sigma}.end.nc",
     log:
-        "results/logs/simulate/phi{phi}_sigma{sigma}.log",
+        "results/logs/simulate/seg{segment}/phi{phi}_sigma{sigma}.log",
     benchmark:
-        "results/benchmarks/simulate/phi{phi}_sigma{sigma}.tsv"
+        "results/benchmarks/simulate/seg{segment}/phi{phi}_sigma{sigma}.tsv"
+    wildcard_constraints:
+        segment=r"\d+",
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -24,11 +28,36 @@ rule simulate:
         mem_mb=SIM["mem_mb"],
         runtime=SIM["runtime_minutes"],
     params:
-        stage=stage_params(config, "simulate"),
+        stage=segment_params(),
+        # the segment's end strain: its rerun trigger (a last segment that grows reruns, from k-1)
+        segment_end=lambda wildcards: SEGMENT_ENDS[int(wildcards.segment)],
         start=SIM["start"],
+        # one at a time per run (its segments run in order): survives a kill, not a declared output
         checkpoint="results/checkpoints/phi{phi}_sigma{sigma}.ckpt.nc",
     script:
         "../scripts/simulate.py"
+
+
+rule join_segments:
+    input:
+        segments=run_segments,
+    output:
+        sim="results/sim/phi{phi}_sigma{sigma}.nc",
+        # the run's cost, the sum of its segments' (what results/benchmarks/simulate/ held per run)
+        cost="results/benchmarks/simulate/phi{phi}_sigma{sigma}.tsv",
+    log:
+        "results/logs/simulate/phi{phi}_sigma{sigma}.log",
+    localrule: True
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=SIM["mem_mb"],
+        runtime=10,
+    params:
+        costs=segment_costs,
+    script:
+        "../scripts/join_segments.py"
 
 
 TARGETS.extend(f"results/sim/{key}.nc" for key in STATE_KEYS)
