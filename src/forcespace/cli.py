@@ -34,6 +34,9 @@ STAGES = {
     "claims": "forcespace.claims.cli",
     "claims-seeds": "forcespace.claims.cli",
     "compare": "forcespace.compare",
+    "store-export": "forcespace.store.cli",
+    "store-import": "forcespace.store.cli",
+    "store-size": "forcespace.store.cli",
 }
 
 

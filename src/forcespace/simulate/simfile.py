@@ -22,6 +22,7 @@ from forcespace.io import (
     open_dataset,
     ragged_block,
 )
+from forcespace.store.segments import HELD, held_in_run, held_snapshots
 
 #: sim-2 adds the attribute `truncated` (in sim-1 files a budget stop also set `jammed` = 1) and the
 #: time series `mean_overlap` (LATER_TIMESERIES); sim-3 the time series `kn` (the stiffness in use)
@@ -276,7 +277,8 @@ def join_segments(segments: list[xr.Dataset], paths=None) -> xr.Dataset:
                     f"but the segments before it hold {samples} and {snapshots}: not the next segment",
                 )  # fmt: skip
         samples += ds.sizes["sample"]
-        snapshots += ds.sizes["snapshot"] - int(ds.attrs.get("segment_end_snapshot", 0))
+        # a stored segment (forcespace.store.segments) holds its snapshots as reductions only
+        snapshots += ds.sizes["snapshot"] + held_snapshots(ds) - int(ds.attrs.get("segment_end_snapshot", 0))
     parts = []
     for k, ds in enumerate(segments):
         following = segments[k + 1] if k + 1 < len(segments) else None
@@ -300,6 +302,8 @@ def join_segments(segments: list[xr.Dataset], paths=None) -> xr.Dataset:
     out = xr.Dataset(data)
     out.attrs.update({k: v for k, v in last.attrs.items() if k not in SEGMENT_ATTRS})
     out.attrs["segments"] = len(segments)
+    if held_in_run(segments):
+        out.attrs[HELD] = held_in_run(segments)
     return out
 
 

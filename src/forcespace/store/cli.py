@@ -1,0 +1,82 @@
+"""The store's commands: store-export, store-import and store-size (docs/design.md "The study store")."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+#: the store's size budget (docs/contracts.md "store"): per run at N = 2000, and the paper-size study
+RUN_BUDGET_BYTES = 1_000_000
+STUDY_BUDGET_BYTES = 100_000_000
+
+
+def add_export_arguments(parser) -> None:
+    parser.add_argument("--results", default="results", help="the study's results directory")
+    parser.add_argument("--store", required=True, help="the store directory (its files are replaced)")
+    parser.add_argument(
+        "--workdir", default=None, help="the workflow directory (default: the parent of --results)"
+    )
+
+
+def run_export(args) -> int:
+    """Export a study's results into a store (store-1): compact, versioned, with relative paths only,
+    for git. Per run: the end state a continuation starts from, the time series, the stage files;
+    each run's entry records the commit, its parameters and the simulator's fingerprint."""
+    from forcespace.store.export import export_study
+
+    export_study(args.results, args.store, args.workdir, log=lambda msg: print(msg, file=sys.stderr))
+    return 0
+
+
+def add_import_arguments(parser) -> None:
+    parser.add_argument("--store", required=True, help="the store directory")
+    parser.add_argument("--results", default="results", help="the results directory to write")
+    parser.add_argument(
+        "--workdir", default=None, help="the workflow directory (default: the parent of --results)"
+    )
+    parser.add_argument("--force", action="store_true", help="overwrite results files that exist")
+
+
+def run_import(args) -> int:
+    """Import a store into a workflow's results, as Snakemake sees a finished study: a dry run then
+    schedules nothing the store holds. Refuses a store whose runs this simulator would not reproduce
+    (the error names each run and the stored and current fingerprints). To continue the study, raise
+    simulate.strain and run snakemake."""
+    from forcespace.store.importing import import_study
+
+    import_study(
+        args.store, args.results, args.workdir, args.force, log=lambda msg: print(msg, file=sys.stderr)
+    )
+    return 0
+
+
+def add_size_arguments(parser) -> None:
+    parser.add_argument("--store", required=True, help="the store directory")
+    parser.add_argument("--json", action="store_true", help="print the sizes as JSON")
+
+
+def run_size(args) -> int:
+    """The store's size: in total, per run and for the study-level files, against its budget
+    (1 MB a run at N = 2000, 100 MB the paper-size study). Exit code 1 when over budget."""
+    from forcespace.store.layout import store_size
+
+    size = store_size(args.store)
+    over = [key for key, b in size["per_run"].items() if b > RUN_BUDGET_BYTES]
+    if args.json:
+        print(json.dumps(size, indent=1, sort_keys=True))
+    else:
+        for key, b in sorted(size["per_run"].items()):
+            print(f"{key}: {b / 1e6:.3f} MB")
+        print(f"study-level files: {size['study'] / 1e6:.3f} MB; records {size['records'] / 1e6:.3f} MB")
+        print(f"total: {size['total'] / 1e6:.3f} MB (budget {STUDY_BUDGET_BYTES / 1e6:g} MB)")
+    if over or size["total"] > STUDY_BUDGET_BYTES:
+        print(f"store-size: over budget: {', '.join(over) or 'the study'}", file=sys.stderr)
+        return 1
+    return 0
+
+
+COMMANDS = {
+    "store-export": (add_export_arguments, run_export),
+    "store-import": (add_import_arguments, run_import),
+    "store-size": (add_size_arguments, run_size),
+}

@@ -1,0 +1,162 @@
+"""store-export: a study's results/ into the store (docs/design.md "The study store").
+
+Every results file becomes what its path's kind says (forcespace.store.layout.KINDS). Per run the
+store keeps the end state a continuation starts from (the last full segment's: a raised strain
+reruns a last segment that stopped short of its length, from the one before), its segments' time
+series with their snapshots counted, its sim.nc's time series, and its stage files whole. Each run's
+entry records the commit, its parameters and the simulator's fingerprint; each file its
+Snakemake record and its place in the order of modification times.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import xarray as xr
+
+from forcespace.errors import UserError
+from forcespace.io import write_dataset
+from forcespace.store import layout, records
+from forcespace.store.fingerprint import simulator_fingerprint
+from forcespace.store.segments import stored_segment, time_series
+
+SEGMENT = re.compile(rf"sim/seg(\d+)/({layout.KEY})\.end\.nc")
+#: two segment ends are the same strain to this (segment_ends rounds to 1e-12)
+STRAIN_TOLERANCE = 1e-9
+
+
+def commit_of(workdir) -> str:
+    """The workflow's git commit ("unknown" outside a git checkout), "+dirty" if it has changes."""
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=workdir, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"],
+            cwd=workdir,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return head + ("+dirty" if dirty else "")
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as handle:
+        for block in iter(lambda: handle.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def continuation_start(ends: list[float]) -> int:
+    """Index of the segment whose end state a continuation starts from, given the segments' end
+    strains: the last one when it ran its full length (or is the only one), else the one before."""
+    n = len(ends)
+    if n == 1 or abs(ends[-1] - n * ends[0]) < STRAIN_TOLERANCE:
+        return n - 1
+    return n - 2
+
+
+def runs_of(results: Path) -> dict:
+    """{key: {"segments": [end state paths relative to results/, in order], "ends": [end strains]}}."""
+    found: dict = {}
+    for path in sorted(results.glob("sim/seg*/*.end.nc")):
+        match = SEGMENT.fullmatch(path.relative_to(results).as_posix())
+        if match:
+            found.setdefault(match.group(2), {})[int(match.group(1))] = path
+    runs = {}
+    for key, segments in found.items():
+        if sorted(segments) != list(range(len(segments))):
+            raise UserError(
+                f"{results}/sim: run {key} has segments {sorted(segments)}, not 0..{len(segments) - 1}"
+            )
+        ends = []
+        for k in range(len(segments)):
+            with xr.open_dataset(results / f"sim/seg{k}/{key}.nc") as ds:
+                ends.append(float(ds.attrs["segment_end_strain"]))
+        runs[key] = {"ends": ends}
+    return runs
+
+
+def export_study(results, store, workdir=None, log=print) -> dict:
+    """Write the store of `results` at `store` (replacing its files); returns the index."""
+    results, store = Path(results), Path(store)
+    workdir = Path(workdir) if workdir is not None else results.parent
+    if not results.is_dir():
+        raise UserError(f"--results {results}: no such directory")
+    prefix = results.resolve().relative_to(workdir.resolve()).as_posix()
+    for sub in (layout.FILES, layout.RECORDS):
+        shutil.rmtree(store / sub, ignore_errors=True)
+    commit = commit_of(workdir)
+    runs = runs_of(results)
+    start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
+    files = {}
+    paths = sorted(p for p in results.rglob("*") if p.is_file())
+    order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
+    rank = {p: k for k, p in enumerate(order)}
+    for path in paths:
+        rel = path.relative_to(results).as_posix()
+        kind = layout.kind_of(rel)
+        if kind == "skipped":
+            continue
+        if kind == "end_state" and rel not in start_states:
+            kind = "dropped"
+        target = store / layout.FILES / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if kind in ("whole", "end_state"):
+            shutil.copyfile(path, target)
+        elif kind in ("segment", "series"):
+            with xr.open_dataset(path) as ds:
+                ds.load()
+            write_dataset(stored_segment(ds) if kind == "segment" else time_series(ds), target)
+        entry = {"kind": kind, "order": rank[path]}
+        if kind != "dropped":
+            entry.update(bytes=target.stat().st_size, sha256=_sha256(target))
+        record = records.read_record(workdir, f"{prefix}/{rel}")
+        if record is not None:
+            (store / layout.RECORDS / f"{rel}.json").parent.mkdir(parents=True, exist_ok=True)
+            (store / layout.RECORDS / f"{rel}.json").write_bytes(record)
+            entry["record"] = True
+        files[rel] = entry
+    index_runs = {}
+    for key, run in runs.items():
+        start = continuation_start(run["ends"])
+        with xr.open_dataset(results / f"sim/seg{start}/{key}.end.nc") as ds:
+            parameters = json.loads(ds.attrs["ckpt_params"])
+            start_strain = float(ds.attrs["ckpt_strain"])
+        with xr.open_dataset(results / f"sim/seg{len(run['ends']) - 1}/{key}.end.nc") as ds:
+            final = {k: ds.attrs[k] for k in ("final_strain", "stop_reason", "jammed", "truncated")}
+        index_runs[key] = {
+            "commit": commit,
+            "parameters": parameters,
+            "fingerprint": simulator_fingerprint(parameters),
+            "segment_ends": run["ends"],
+            "continues_from": f"sim/seg{start}/{key}.end.nc",
+            "continues_from_strain": start_strain,
+            "final_strain": float(final["final_strain"]),
+            "stop_reason": str(final["stop_reason"]),
+            "jammed": int(final["jammed"]),
+            "truncated": int(final["truncated"]),
+        }
+    index = {
+        "format": layout.STORE_VERSION,
+        "commit": commit,
+        "results": prefix,
+        "runs": index_runs,
+        "files": files,
+    }
+    layout.write_index(store, index)
+    size = layout.store_size(store)
+    log(
+        f"store-export: {len(index_runs)} runs, {len(files)} files "
+        f"({sum(e['kind'] == 'dropped' for e in files.values())} dropped) -> {store}, "
+        f"{size['total'] / 1e6:.2f} MB"
+    )
+    return index

@@ -1,0 +1,93 @@
+"""store-import: a store into a workflow's results/, as Snakemake sees a finished study.
+
+Before a file is written, every run's stored fingerprint is checked against this simulator's: a
+store whose runs this code would not reproduce is refused, naming the runs and both fingerprints.
+Then every file comes back (a dropped one as a placeholder that says where its reductions are)
+with its Snakemake record, and the files get modification times in their stored order, ending now:
+each is newer than its inputs, as where the study ran, and than the scripts of a fresh clone (whose
+modification times are those of the clone). A dry run then schedules only what the store lacks.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import time
+from pathlib import Path
+
+import xarray as xr
+
+from forcespace.errors import UserError
+from forcespace.io import global_attrs, write_dataset
+from forcespace.store import layout, records
+from forcespace.store.fingerprint import simulator_fingerprint
+
+#: the modification times of the imported files are this far apart, in their stored order
+MTIME_STEP_NS = 1_000_000
+
+
+def check_fingerprints(index: dict, store) -> None:
+    """Refuse a store whose runs this simulator would not reproduce (UserError naming each run)."""
+    differ = []
+    for key, run in sorted(index["runs"].items()):
+        current = simulator_fingerprint(run["parameters"])
+        if current != run["fingerprint"]:
+            differ.append(
+                f"{key} (stored {run['fingerprint']}, commit {run['commit']}; this simulator {current})"
+            )
+    if differ:
+        raise UserError(
+            f"store {store}: this simulator would not reproduce the stored trajectory of run "
+            f"{'; run '.join(differ)}: continue the study with the stored commit"
+        )
+
+
+def placeholder(path: Path, rel: str, store) -> None:
+    """A dropped file's stand-in: an empty netCDF whose attributes say what it was."""
+    ds = xr.Dataset()
+    ds.attrs.update(global_attrs("forcespace store placeholder", {"store": str(store)}, None, "store-import"))
+    ds.attrs["store_placeholder"] = (
+        f"{rel} was dropped by the store ({layout.STORE_VERSION}): its snapshots' reductions are the "
+        "run's clusters, coarse and potential files; rerun its rule to make it again"
+    )
+    write_dataset(ds, path)
+
+
+def import_study(store, results, workdir=None, force=False, log=print) -> dict:
+    """Write the store at `store` into `results` (and its records into `workdir`/.snakemake)."""
+    store, results = Path(store), Path(results)
+    workdir = Path(workdir) if workdir is not None else results.parent
+    index = layout.read_index(store)
+    check_fingerprints(index, store)
+    results.mkdir(parents=True, exist_ok=True)
+    prefix = results.resolve().relative_to(workdir.resolve()).as_posix()
+    present = [rel for rel in index["files"] if (results / rel).exists()]
+    if present and not force:
+        raise UserError(
+            f"--results {results} already holds {len(present)} of the store's files (e.g. {present[0]}): "
+            "import into a fresh clone, or pass --force to overwrite them"
+        )
+    written = []
+    for rel, entry in sorted(index["files"].items(), key=lambda item: item[1]["order"]):
+        target = results / rel
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if entry["kind"] == "dropped":
+            placeholder(target, rel, store)
+        else:
+            source = store / layout.FILES / rel
+            if not source.is_file() or source.stat().st_size != entry["bytes"]:
+                raise UserError(
+                    f"store {store}: file {layout.FILES}/{rel} is missing or not the indexed size"
+                )
+            shutil.copyfile(source, target)
+        if entry.get("record"):
+            records.write_record(
+                workdir, f"{prefix}/{rel}", (store / layout.RECORDS / f"{rel}.json").read_bytes()
+            )
+        written.append(target)
+    now = time.time_ns()
+    for k, target in enumerate(written):
+        stamp = now - (len(written) - k) * MTIME_STEP_NS
+        os.utime(target, ns=(stamp, stamp))
+    log(f"store-import: {len(index['runs'])} runs, {len(written)} files from {store} -> {results}")
+    return index

@@ -1,0 +1,50 @@
+"""A stored strain segment: the segment's samples and attributes, its snapshots held as reductions.
+
+A segment file of a run holds its own time series and its snapshots (pair data, about 0.5 MB a
+snapshot at N = 2000). The store keeps the time series and counts the snapshots
+(`store_held_snapshots`): their reductions are the run's clusters, coarse and potential files. The
+join of a run's segments (forcespace.simulate.simfile.join_segments) counts the held snapshots as
+the segment's own, so that a segment made after an import continues the stored ones; the joined
+sim.nc records how many of its snapshots only the store's reductions hold.
+"""
+
+from __future__ import annotations
+
+import xarray as xr
+
+HELD = "store_held_snapshots"
+
+
+def held_snapshots(ds: xr.Dataset) -> int:
+    """Snapshots of segment `ds` that the file does not hold (0 for a segment as simulated)."""
+    return int(ds.attrs.get(HELD, 0))
+
+
+def held_in_run(segments) -> int:
+    """Snapshots of the joined run that only the store holds: the held ones of every segment, less
+    a held closing snapshot that the next segment (continued, not carried) takes again."""
+    held = 0
+    for k, ds in enumerate(segments):
+        following = segments[k + 1] if k + 1 < len(segments) else None
+        continued = following is not None and not int(following.attrs.get("segment_carried", 0))
+        if held_snapshots(ds):
+            held += held_snapshots(ds) - int(continued and int(ds.attrs.get("segment_end_snapshot", 0)))
+    return held
+
+
+def stored_segment(ds: xr.Dataset) -> xr.Dataset:
+    """Segment `ds` as the store keeps it: every variable but the snapshots' (none left), its
+    attributes, and the count of the snapshots it held."""
+    held = ds.sizes.get("snapshot", 0) + held_snapshots(ds)
+    out = ds.isel(snapshot=slice(0, 0), interaction=slice(0, 0))
+    out.attrs[HELD] = held
+    return out
+
+
+def time_series(ds: xr.Dataset) -> xr.Dataset:
+    """A run's sim.nc as the store keeps it: its time series and attributes, no snapshots (the
+    rheology and the shear-rate PDFs read the time series only)."""
+    held = ds.sizes.get("snapshot", 0) + held_snapshots(ds)
+    out = ds.isel(snapshot=slice(0, 0), interaction=slice(0, 0))
+    out.attrs[HELD] = held
+    return out

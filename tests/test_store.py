@@ -1,0 +1,220 @@
+"""The study store (docs/design.md "The study store"): a study made as 2 + 2 strain across two
+fresh clones through the store equals the study made to 4 at once in what the claims read from the
+simulation (the time series, hence the rheology; the end state; the segment made after the import),
+a fresh clone with an imported store schedules nothing the store holds, and a store whose runs this
+simulator would not reproduce is refused by name. Small: N = 64, strain 0.2 + 0.2."""
+
+import json
+import re
+import shutil
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from forcespace.errors import UserError
+from forcespace.simulate.params import RunParameters
+from forcespace.store import fingerprint, layout, records
+from forcespace.store.export import continuation_start, export_study
+from forcespace.store.importing import import_study
+from tests.support.workflow import copy_workflow, snakemake
+
+KEY = "phi0.78_sigma2"
+#: the claims' inputs of one run that the store carries: the run, its rheology, its reductions
+TARGETS = [
+    f"results/sim/{KEY}.nc",
+    f"results/clusters/{KEY}.nc",
+    f"results/potential/{KEY}.nc",
+    "results/rheology/flowcurve.nc",
+    "results/rheology/shear_rate_pdf.nc",
+]
+#: N = 64 at phi 0.78, sigma 2 flows; a segment of 0.2 strain, snapshots every 0.05 after 0.1
+CONFIG = """simulate:
+  phi: [0.78]
+  sigma: [2]
+  n_particles: 64
+  strain: {strain}
+  segment_strain: 0.2
+  transient_strain: 0.1
+  sample_interval: 0.01
+  snapshot_interval: 0.05
+rheology:
+  transient_strain: 0.1
+  pdf_phi: [0.78]
+  pdf_min_samples: 5
+md:
+  potentials: [{{phi: 0.78, sigma: 2}}]
+coarse:
+  l_bin: [1.1]
+"""
+
+
+def clone(path, strain):
+    path.mkdir()
+    wd = copy_workflow(path)
+    (wd / "study.yaml").write_text(CONFIG.format(strain=strain))
+    return wd
+
+
+def run(wd, *args):
+    result = snakemake(wd, *TARGETS, "--cores", "1", *args, "--configfile", "study.yaml", timeout=900)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return result
+
+
+def scheduled(wd) -> dict:
+    """{rule: jobs} of a dry run of the targets."""
+    out = run(wd, "-n", "--quiet", "rules").stdout
+    return {
+        m.group(1): int(m.group(2))
+        for m in re.finditer(r"^(\w+)\s+(\d+)$", out, re.M)
+        if m.group(1) != "total"
+    }
+
+
+def assert_same(a, b, names=None):
+    with xr.open_dataset(a) as x, xr.open_dataset(b) as y:
+        for name in names or x.data_vars:
+            u, v = x[name].values, y[name].values
+            assert u.shape == v.shape, name
+            assert np.array_equal(u, v, equal_nan=u.dtype.kind == "f"), f"{a}: {name} differs"
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """The study made to 4 x 0.1 at once, and made as 2 + 2 through the store in two fresh clones."""
+    base = tmp_path_factory.mktemp("store")
+    at_once = clone(base / "at_once", 0.4)
+    run(at_once)
+    first = clone(base / "first", 0.2)
+    run(first)
+    export_study(first / "results", base / "store", log=lambda m: None)
+    second = clone(base / "second", 0.2)
+    import_study(base / "store", second / "results", log=lambda m: None)
+    after_import = scheduled(second)
+    (second / "study.yaml").write_text(CONFIG.format(strain=0.4))  # continuing: raise the strain
+    continued = scheduled(second)
+    run(second)
+    export_study(second / "results", base / "store2", log=lambda m: None)
+    third = clone(base / "third", 0.4)
+    import_study(base / "store2", third / "results", log=lambda m: None)
+    return dict(
+        at_once=at_once, first=first, second=second, third=third, store=base / "store",
+        after_import=after_import, continued=continued, after_second_import=scheduled(third),
+    )  # fmt: skip
+
+
+def test_an_imported_store_schedules_nothing_it_holds(study):
+    assert study["after_import"] == {}
+    assert study["after_second_import"] == {}
+
+
+def test_a_raised_strain_schedules_the_new_segment_and_what_depends_on_it(study):
+    continued = study["continued"]
+    assert continued.get("simulate") == 1  # segment 1 only: segment 0 is the store's
+    assert continued.get("join_segments") == 1 and continued.get("flowcurve") == 1
+
+
+def test_two_plus_two_through_the_store_equals_four_at_once(study):
+    once, second, third = (study[k] / "results" for k in ("at_once", "second", "third"))
+    # the segment made after the import and its end state: the run at once's, value for value
+    assert_same(once / f"sim/seg1/{KEY}.nc", second / f"sim/seg1/{KEY}.nc")
+    assert_same(once / f"sim/seg1/{KEY}.end.nc", second / f"sim/seg1/{KEY}.end.nc")
+    # the time series the rheology reads, through two stores, and the rheology itself
+    with xr.open_dataset(once / f"sim/{KEY}.nc") as a:
+        series = [name for name in a.data_vars if a[name].dims == ("sample",)]
+        n_snapshots = a.sizes["snapshot"]
+    assert len(series) > 10
+    for results in (second, third):
+        assert_same(once / f"sim/{KEY}.nc", results / f"sim/{KEY}.nc", series)
+        assert_same(once / "rheology/flowcurve.nc", results / "rheology/flowcurve.nc")
+        assert_same(once / "rheology/shear_rate_pdf.nc", results / "rheology/shear_rate_pdf.nc")
+    # the joined run counts the snapshots the store holds as reductions, and has the rest
+    with xr.open_dataset(second / f"sim/{KEY}.nc") as b:
+        held = int(b.attrs["store_held_snapshots"])
+        assert held > 0 and held + b.sizes["snapshot"] == n_snapshots
+        with xr.open_dataset(once / f"sim/{KEY}.nc") as a:
+            np.testing.assert_array_equal(a["snapshot_strain"].values[held:], b["snapshot_strain"].values)
+
+
+def test_the_store_is_small_relative_and_indexed(study):
+    store = study["store"]
+    index = layout.read_index(store)
+    assert index["format"] == "store-1"
+    kinds = {rel: e["kind"] for rel, e in index["files"].items()}
+    assert kinds[f"sim/seg0/{KEY}.nc"] == "segment" and kinds[f"sim/{KEY}.nc"] == "series"
+    assert kinds[f"sim/seg0/{KEY}.end.nc"] == "end_state" and kinds[f"tiles/{KEY}.nc"] == "dropped"
+    # every file Snakemake made came with its record (the record's path is Snakemake's layout)
+    made = [rel for rel in index["files"] if not rel.startswith(("benchmarks/", "logs/"))]
+    assert all(index["files"][rel].get("record") for rel in made), made
+    run = index["runs"][KEY]
+    assert run["fingerprint"] == fingerprint.simulator_fingerprint(run["parameters"])
+    assert run["commit"] and run["continues_from"] == f"sim/seg0/{KEY}.end.nc"
+    text = (store / layout.INDEX).read_text()
+    assert str(study["first"]) not in text  # no absolute paths
+    for path in (store / layout.FILES).rglob("*"):
+        assert path.is_dir() or path.stat().st_size < 1_000_000
+    # the stored run is smaller than the results it came from, its snapshots gone
+    with xr.open_dataset(store / layout.FILES / f"sim/{KEY}.nc") as ds:
+        assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] > 0
+
+
+def test_a_store_this_simulator_would_not_reproduce_is_refused_by_name(study, tmp_path):
+    store = tmp_path / "store"
+    shutil.copytree(study["store"], store)
+    index = json.loads((store / layout.INDEX).read_text())
+    stored = index["runs"][KEY]["fingerprint"]
+    index["runs"][KEY]["fingerprint"] = "traj1:0000"
+    layout.write_index(store, index)
+    with pytest.raises(
+        UserError, match=rf"run {KEY} \(stored traj1:0000.*this simulator {re.escape(stored)}"
+    ):
+        import_study(store, tmp_path / "results")
+    assert not (tmp_path / "results" / "sim").exists()  # refused before a file is written
+
+
+def test_an_import_over_existing_results_is_refused(study):
+    with pytest.raises(UserError, match="already holds"):
+        import_study(study["store"], study["second"] / "results")
+
+
+def test_the_fingerprint_follows_the_numerics_not_the_bookkeeping(monkeypatch):
+    params = RunParameters().to_dict()
+    base = fingerprint.simulator_fingerprint(params)
+    assert fingerprint.simulator_fingerprint(json.loads(json.dumps(params))) == base
+    # budgets and the state point are no numerics
+    assert fingerprint.simulator_fingerprint({**params, "phi": 0.8, "max_wall_minutes": 1.0}) == base
+    # a numerics parameter moves the trajectory
+    other = json.loads(json.dumps(params))
+    other["integrator"]["disp_max"] = params["integrator"]["disp_max"] / 2
+    assert fingerprint.simulator_fingerprint(other) != base
+    # so does a change of the simulator's code (planted: a repulsion 1 % stronger)
+    from forcespace.simulate import checkpoint, run
+
+    original = run.kn_of
+    for module in (run, checkpoint):  # the contact stiffness 1 % stiffer, as a code change would make it
+        monkeypatch.setattr(module, "kn_of", lambda *a, **k: 1.01 * original(*a, **k))
+    fingerprint._fingerprint.cache_clear()
+    try:
+        assert fingerprint.simulator_fingerprint(params) != base
+    finally:
+        fingerprint._fingerprint.cache_clear()
+
+
+def test_a_continuation_starts_from_the_last_full_segment():
+    assert continuation_start([2.0]) == 0
+    assert continuation_start([2.0, 4.0]) == 1
+    assert continuation_start([2.0, 2.5]) == 0  # a raised strain reruns the short last segment
+    assert continuation_start([0.2, 0.4, 0.6000000000000001]) == 2
+
+
+def test_kinds_and_record_paths():
+    assert layout.kind_of(f"sim/seg3/{KEY}.end.nc") == "end_state"
+    assert layout.kind_of(f"sim/seg3/{KEY}.nc") == "segment"
+    assert layout.kind_of(f"sim/{KEY}.nc") == "series"
+    assert layout.kind_of(f"tiles/{KEY}.nc") == "dropped"
+    assert layout.kind_of("logs/simulate/x.log") == "skipped"
+    assert layout.kind_of(f"clusters/{KEY}.nc") == layout.kind_of("claims.nc") == "whole"
+    long = "results/" + "x" * 400
+    parts = records.record_path(".", long).relative_to(records.METADATA).parts
+    assert len(parts) == 3 and all(len(p) <= 254 for p in parts)
