@@ -20,8 +20,7 @@ from pathlib import Path
 import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import write_dataset
-from forcespace.store import layout, records
+from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
 from forcespace.store.segments import stored_segment, time_series
 
@@ -47,11 +46,12 @@ def commit_of(workdir) -> str:
     return head + ("+dirty" if dirty else "")
 
 
-def _sha256(path: Path) -> str:
+def _sha256(paths: list[Path]) -> str:
     digest = hashlib.sha256()
-    with open(path, "rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
+    for path in paths:
+        with open(path, "rb") as handle:
+            for block in iter(lambda: handle.read(1 << 20), b""):
+                digest.update(block)
     return digest.hexdigest()
 
 
@@ -110,15 +110,18 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             kind = "dropped"
         target = store / layout.FILES / rel
         target.parent.mkdir(parents=True, exist_ok=True)
-        if kind in ("whole", "end_state"):
-            shutil.copyfile(path, target)
-        elif kind in ("segment", "series"):
-            with xr.open_dataset(path) as ds:
-                ds.load()
-            write_dataset(stored_segment(ds) if kind == "segment" else time_series(ds), target)
         entry = {"kind": kind, "order": rank[path]}
+        if kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
+            ds = packing.read_raw(path)
+            pack = {"segment": stored_segment, "series": time_series}.get(kind, lambda ds: ds)
+            packing.pack(pack(ds), target)
+            stored = packing.packed_files(target)
+            entry["packed"] = True
+        elif kind != "dropped":
+            shutil.copyfile(path, target)
+            stored = [target]
         if kind != "dropped":
-            entry.update(bytes=target.stat().st_size, sha256=_sha256(target))
+            entry.update(bytes=sum(p.stat().st_size for p in stored), sha256=_sha256(stored))
         record = records.read_record(workdir, f"{prefix}/{rel}")
         if record is not None:
             (store / layout.RECORDS / f"{rel}.json").parent.mkdir(parents=True, exist_ok=True)

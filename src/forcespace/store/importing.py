@@ -19,7 +19,7 @@ import xarray as xr
 
 from forcespace.errors import UserError
 from forcespace.io import global_attrs, write_dataset
-from forcespace.store import layout, records
+from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
 
 #: the modification times of the imported files are this far apart, in their stored order
@@ -75,11 +75,15 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
             placeholder(target, rel, store)
         else:
             source = store / layout.FILES / rel
-            if not source.is_file() or source.stat().st_size != entry["bytes"]:
+            parts = packing.packed_files(source) if entry.get("packed") else [source]
+            if not all(p.is_file() for p in parts) or sum(p.stat().st_size for p in parts) != entry["bytes"]:
                 raise UserError(
                     f"store {store}: file {layout.FILES}/{rel} is missing or not the indexed size"
                 )
-            shutil.copyfile(source, target)
+            if entry.get("packed"):
+                packing.unpack(source, target)
+            else:
+                shutil.copyfile(source, target)
         if entry.get("record"):
             records.write_record(
                 workdir, f"{prefix}/{rel}", (store / layout.RECORDS / f"{rel}.json").read_bytes()

@@ -49,6 +49,13 @@ def kind_of(path: str) -> str:
     return next(kind for kind, pattern in KINDS if pattern.fullmatch(path))
 
 
+def run_key(path: str) -> str | None:
+    """The run a results file belongs to (its name is the run's key), or None (a study-level file)."""
+    name = path.rsplit("/", 1)[-1]
+    stem = name[: -len(".end.nc")] if name.endswith(".end.nc") else name.rsplit(".", 1)[0]
+    return stem if re.fullmatch(KEY, stem) else None
+
+
 def read_index(store) -> dict:
     """The index of the store at `store`; refuses a missing index or another format by name."""
     path = Path(store) / INDEX
@@ -81,9 +88,9 @@ def store_size(store) -> dict:
             continue
         size = entry["bytes"]
         total += size
-        key = re.search(KEY, rel)
-        if key and key.group(0) in per_run:
-            per_run[key.group(0)] += size
+        key = run_key(rel)
+        if key in per_run:
+            per_run[key] += size
         else:
             study += size
     records = (

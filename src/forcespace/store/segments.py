@@ -32,19 +32,24 @@ def held_in_run(segments) -> int:
     return held
 
 
+def _without_snapshots(ds: xr.Dataset) -> xr.Dataset:
+    """`ds` with no snapshot left, counted in HELD; the file's encoding (chunk sizes of the
+    snapshots' dimensions) dropped, as it does not fit empty dimensions."""
+    held = ds.sizes.get("snapshot", 0) + held_snapshots(ds)
+    out = ds.isel(snapshot=slice(0, 0), interaction=slice(0, 0)).copy()
+    for var in out.variables.values():
+        var.encoding = {}
+    out.attrs[HELD] = held
+    return out
+
+
 def stored_segment(ds: xr.Dataset) -> xr.Dataset:
     """Segment `ds` as the store keeps it: every variable but the snapshots' (none left), its
     attributes, and the count of the snapshots it held."""
-    held = ds.sizes.get("snapshot", 0) + held_snapshots(ds)
-    out = ds.isel(snapshot=slice(0, 0), interaction=slice(0, 0))
-    out.attrs[HELD] = held
-    return out
+    return _without_snapshots(ds)
 
 
 def time_series(ds: xr.Dataset) -> xr.Dataset:
     """A run's sim.nc as the store keeps it: its time series and attributes, no snapshots (the
     rheology and the shear-rate PDFs read the time series only)."""
-    held = ds.sizes.get("snapshot", 0) + held_snapshots(ds)
-    out = ds.isel(snapshot=slice(0, 0), interaction=slice(0, 0))
-    out.attrs[HELD] = held
-    return out
+    return _without_snapshots(ds)

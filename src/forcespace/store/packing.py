@@ -1,0 +1,101 @@
+"""A netCDF file in the store as a compressed npz of its variables and a JSON of the rest.
+
+HDF5 spends about 2 kB on each variable of a netCDF4 file, which in the small stage files (a
+potential.nc holds some 30 short variables) is most of the file; zlib-compressed arrays with their
+dimensions, attributes and encodings in JSON take half the bytes. Values are kept exactly (the
+arrays as read without CF decoding, with their dtypes), so that the netCDF file written back reads
+as the original did, value for value.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+#: the encodings kept per variable (the rest, such as chunk sizes, is the writer's choice)
+ENCODINGS = ("dtype", "zlib", "complevel", "shuffle")
+
+
+def _jsonable(value):
+    if isinstance(value, np.dtype):
+        return {"numpy_dtype": value.str}
+    if isinstance(value, np.ndarray):
+        return {"array": value.tolist(), "dtype": value.dtype.str}
+    if isinstance(value, np.generic):
+        return {"scalar": value.item(), "dtype": value.dtype.str}
+    if isinstance(value, bytes):
+        return {"bytes": value.decode("latin-1")}
+    return value
+
+
+def _value(obj):
+    if isinstance(obj, dict) and "numpy_dtype" in obj:
+        return np.dtype(obj["numpy_dtype"])
+    if isinstance(obj, dict) and "dtype" in obj:
+        data = obj["array"] if "array" in obj else obj["scalar"]
+        array = np.asarray(data, dtype=np.dtype(obj["dtype"]))
+        return array if "array" in obj else array[()]
+    if isinstance(obj, dict) and "bytes" in obj:
+        return obj["bytes"].encode("latin-1")
+    return obj
+
+
+def _array(values: np.ndarray) -> np.ndarray:
+    """An array npz holds without pickling: variable-length strings as fixed-width unicode."""
+    if values.dtype.kind == "O":
+        return np.asarray(values.tolist(), dtype=str) if values.size else np.zeros(values.shape, "U1")
+    return values
+
+
+def read_raw(source) -> xr.Dataset:
+    """The netCDF file `source` as stored: no CF decoding, so that its values come back unchanged."""
+    with xr.open_dataset(source, decode_cf=False, mask_and_scale=False) as ds:
+        return ds.load()
+
+
+def pack(ds: xr.Dataset, target: Path) -> None:
+    """Write `ds` (read_raw) as `target`.npz and `target`.json."""
+    arrays, variables = {}, {}
+    for k, (name, var) in enumerate(ds.variables.items()):
+        arrays[f"v{k}"] = _array(var.values)
+        variables[name] = {
+            "key": f"v{k}",
+            "dims": list(var.dims),
+            "coord": name in ds.coords,
+            "object": var.values.dtype.kind == "O",
+            "attrs": {a: _jsonable(v) for a, v in var.attrs.items()},
+            "encoding": {e: _jsonable(var.encoding[e]) for e in ENCODINGS if e in var.encoding},
+        }
+    meta = {"attrs": {a: _jsonable(v) for a, v in ds.attrs.items()}, "variables": variables}
+    target.parent.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(target.with_name(target.name + ".npz"), **arrays)
+    target.with_name(target.name + ".json").write_text(json.dumps(meta, sort_keys=True))
+
+
+PARTS = (".npz", ".json")
+
+
+def packed_files(target: Path) -> list[Path]:
+    return [target.with_name(target.name + suffix) for suffix in PARTS]
+
+
+def unpack(target: Path, out: Path) -> None:
+    """Write the netCDF file packed as `target` to `out` (atomically)."""
+    meta = json.loads(target.with_name(target.name + ".json").read_text())
+    with np.load(target.with_name(target.name + ".npz"), allow_pickle=False) as arrays:
+        data, coords, encoding = {}, {}, {}
+        for name, v in meta["variables"].items():
+            values = arrays[v["key"]]
+            if v["object"]:
+                values = values.astype(object)
+            var = xr.Variable(v["dims"], values, {a: _value(x) for a, x in v["attrs"].items()})
+            (coords if v["coord"] else data)[name] = var
+            encoding[name] = {e: _value(x) for e, x in v["encoding"].items()}
+    ds = xr.Dataset(data, coords=coords, attrs={a: _value(x) for a, x in meta["attrs"].items()})
+    tmp = out.with_name(f".{out.name}.tmp")
+    ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    os.replace(tmp, out)
