@@ -45,10 +45,24 @@ def _value(obj):
 
 
 def _array(values: np.ndarray) -> np.ndarray:
-    """An array npz holds without pickling: variable-length strings as fixed-width unicode."""
+    """An array npz holds without pickling: variable-length strings as fixed-width unicode; numbers
+    byte-shuffled (byte k of every value, then byte k + 1: the exponents and high mantissa bytes of
+    similar values line up, and zlib takes a fifth more off sorted MST lengths than unshuffled)."""
     if values.dtype.kind == "O":
         return np.asarray(values.tolist(), dtype=str) if values.size else np.zeros(values.shape, "U1")
+    if values.dtype.kind in "fiu" and values.dtype.itemsize > 1:
+        return (
+            np.ascontiguousarray(values)
+            .reshape(-1)
+            .view(np.uint8)
+            .reshape(-1, values.dtype.itemsize)
+            .T.copy()
+        )
     return values
+
+
+def _unshuffled(stored: np.ndarray, dtype: str, shape) -> np.ndarray:
+    return np.ascontiguousarray(stored.T).view(np.dtype(dtype)).reshape(shape)
 
 
 def read_raw(source) -> xr.Dataset:
@@ -67,6 +81,9 @@ def pack(ds: xr.Dataset, target: Path) -> None:
             "dims": list(var.dims),
             "coord": name in ds.coords,
             "object": var.values.dtype.kind == "O",
+            "shuffled": [var.values.dtype.str, list(var.shape)]
+            if arrays[f"v{k}"] is not var.values
+            else None,
             "attrs": {a: _jsonable(v) for a, v in var.attrs.items()},
             "encoding": {e: _jsonable(var.encoding[e]) for e in ENCODINGS if e in var.encoding},
         }
@@ -90,6 +107,8 @@ def unpack(target: Path, out: Path) -> None:
         data, coords, encoding = {}, {}, {}
         for name, v in meta["variables"].items():
             values = arrays[v["key"]]
+            if v.get("shuffled"):
+                values = _unshuffled(values, *v["shuffled"])
             if v["object"]:
                 values = values.astype(object)
             var = xr.Variable(v["dims"], values, {a: _value(x) for a, x in v["attrs"].items()})
