@@ -14,7 +14,7 @@ import xarray as xr
 
 from forcespace.errors import UserError
 from forcespace.simulate.params import RunParameters
-from forcespace.store import fingerprint, layout, records
+from forcespace.store import fingerprint, layout, packing, records
 from forcespace.store.export import continuation_start, export_study
 from forcespace.store.importing import import_study
 from tests.support.workflow import copy_workflow, snakemake
@@ -137,7 +137,7 @@ def test_two_plus_two_through_the_store_equals_four_at_once(study):
             np.testing.assert_array_equal(a["snapshot_strain"].values[held:], b["snapshot_strain"].values)
 
 
-def test_the_store_is_small_relative_and_indexed(study):
+def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     store = study["store"]
     index = layout.read_index(store)
     assert index["format"] == "store-1"
@@ -154,9 +154,11 @@ def test_the_store_is_small_relative_and_indexed(study):
     assert str(study["first"]) not in text  # no absolute paths
     for path in (store / layout.FILES).rglob("*"):
         assert path.is_dir() or path.stat().st_size < 1_000_000
-    # the stored run is smaller than the results it came from, its snapshots gone
-    with xr.open_dataset(store / layout.FILES / f"sim/{KEY}.nc") as ds:
-        assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] > 0
+    # the stored run keeps its time series, its snapshots counted, not kept
+    packing.unpack(store / layout.FILES / f"sim/{KEY}.nc", tmp_path / "series.nc")
+    with xr.open_dataset(tmp_path / "series.nc") as ds, xr.open_dataset(study["first"] / TARGETS[0]) as sim:
+        assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] == sim.sizes["snapshot"] > 0
+        assert ds.sizes["sample"] == sim.sizes["sample"]
 
 
 def test_a_store_this_simulator_would_not_reproduce_is_refused_by_name(study, tmp_path):
@@ -218,3 +220,26 @@ def test_kinds_and_record_paths():
     long = "results/" + "x" * 400
     parts = records.record_path(".", long).relative_to(records.METADATA).parts
     assert len(parts) == 3 and all(len(p) <= 254 for p in parts)
+
+
+def test_a_packed_netcdf_file_reads_back_identical(tmp_path):
+    ds = xr.Dataset(
+        {
+            "value": (
+                "h",
+                np.array([0.5, np.nan, 1e-300]),
+                {"units": "1", "flag_values": np.array([0, 1, 2])},
+            ),
+            "count": ("h", np.array([1, 2, 3], dtype=np.int32), {"units": "1"}),
+            "label": ("row", np.array(["reproduced", "not resolved"], dtype=object), {"units": "1"}),
+            "empty": (("snapshot", "xy"), np.zeros((0, 2)), {"units": "a"}),
+        },
+        coords={"h": ("h", [0.1, 0.2, 0.3], {"units": "a"})},
+        attrs={"N": np.int64(64), "phi": 0.78, "parameters": '{"a": 1}', "slope": np.array([1.0, 2.0])},
+    )
+    ds.to_netcdf(tmp_path / "a.nc", encoding={"value": {"zlib": True, "complevel": 1}})
+    packing.pack(packing.read_raw(tmp_path / "a.nc"), tmp_path / "store" / "a.nc")
+    packing.unpack(tmp_path / "store" / "a.nc", tmp_path / "b.nc")
+    with xr.open_dataset(tmp_path / "a.nc") as a, xr.open_dataset(tmp_path / "b.nc") as b:
+        assert a.identical(b)
+        assert b["count"].dtype == np.int32 and b["value"].encoding.get("zlib")
