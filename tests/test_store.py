@@ -243,3 +243,21 @@ def test_a_packed_netcdf_file_reads_back_identical(tmp_path):
     with xr.open_dataset(tmp_path / "a.nc") as a, xr.open_dataset(tmp_path / "b.nc") as b:
         assert a.identical(b)
         assert b["count"].dtype == np.int32 and b["value"].encoding.get("zlib")
+
+
+@pytest.mark.slow
+@pytest.mark.timeout(3600)
+def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_claims(tmp_path):
+    """The smoke sweep (every rule: MD, claims, figures) made in one clone, imported into another:
+    the dry run schedules nothing, and the claims rebuilt there from the store equal the study's."""
+    (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
+    made, fresh = copy_workflow(tmp_path / "a"), copy_workflow(tmp_path / "b")
+    smoke = ("--configfile", "sweeps/smoke.yaml")
+    assert snakemake(made, "--cores", "2", *smoke, timeout=3600).returncode == 0
+    export_study(made / "results", tmp_path / "store", log=lambda m: None)
+    import_study(tmp_path / "store", fresh / "results", log=lambda m: None)
+    dry = snakemake(fresh, "-n", *smoke)
+    assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr, dry.stdout[-2000:]
+    rebuilt = snakemake(fresh, "--cores", "2", *smoke, "--forcerun", "claims", "figure_flow_curve")
+    assert rebuilt.returncode == 0, rebuilt.stderr[-3000:]
+    assert_same(made / "results/claims.nc", fresh / "results/claims.nc")
