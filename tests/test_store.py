@@ -11,6 +11,7 @@ import shutil
 import numpy as np
 import pytest
 import xarray as xr
+from matplotlib.image import imread
 
 from forcespace.errors import UserError
 from forcespace.simulate.params import RunParameters
@@ -249,7 +250,8 @@ def test_a_packed_netcdf_file_reads_back_identical(tmp_path):
 @pytest.mark.timeout(3600)
 def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_claims(tmp_path):
     """The smoke sweep (every rule: MD, claims, figures) made in one clone, imported into another:
-    the dry run schedules nothing, and the claims rebuilt there from the store equal the study's."""
+    the dry run schedules nothing, and the claims and figures rebuilt there from the store alone
+    (Figs. 4 and 8 from the tiling the store keeps) equal the study's."""
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
     made, fresh = copy_workflow(tmp_path / "a"), copy_workflow(tmp_path / "b")
     smoke = ("--configfile", "sweeps/smoke.yaml")
@@ -258,6 +260,34 @@ def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_c
     import_study(tmp_path / "store", fresh / "results", log=lambda m: None)
     dry = snakemake(fresh, "-n", *smoke)
     assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr, dry.stdout[-2000:]
-    rebuilt = snakemake(fresh, "--cores", "2", *smoke, "--forcerun", "claims", "figure_flow_curve")
+    figures = ("fig01_flow_curve", "fig04_force_tiling", "fig08_coarse_graining")  # 4, 8 draw a tiling
+    before = {name: imread(fresh / f"results/figures/{name}.png") for name in figures}
+    rules = ("claims", "figure_flow_curve", "figure_force_tiling", "figure_coarse_graining")
+    rebuilt = snakemake(fresh, "--cores", "2", *smoke, "--forcerun", *rules)
     assert rebuilt.returncode == 0, rebuilt.stderr[-3000:]
     assert_same(made / "results/claims.nc", fresh / "results/claims.nc")
+    for name in figures:  # drawn anew from the store's files: the study's, pixel for pixel
+        np.testing.assert_array_equal(before[name], imread(fresh / f"results/figures/{name}.png"))
+
+
+def test_a_figure_run_keeps_its_first_and_last_snapshot_whole(tmp_path):
+    import io
+
+    from forcespace.simulate.run import simulate
+    from forcespace.simulate.simfile import read_sim, snapshot
+    from forcespace.store.segments import keep_snapshots
+
+    settings = dict(n=32, phi=0.78, sigma=2.0, transient_strain=0.02, sample_interval=0.01)
+    sim = simulate(RunParameters(strain=0.08, snapshot_interval=0.02, **settings), progress=io.StringIO())
+    n = sim.sizes["snapshot"]
+    assert n >= 3 and len(set(sim["interaction_count"].values)) > 1  # ragged blocks of unequal size
+    kept = keep_snapshots(sim, [0, -1])
+    kept.to_netcdf(tmp_path / "kept.nc")
+    back = read_sim(tmp_path / "kept.nc")  # the contract's ragged checks pass
+    assert back.sizes["snapshot"] == 2 and list(back.attrs["store_kept_snapshots"]) == [0, n - 1]
+    for k, original in ((0, 0), (1, n - 1)):
+        a, b = snapshot(sim, original), snapshot(back, k)
+        np.testing.assert_array_equal(a.position, b.position)
+        np.testing.assert_array_equal(a.pair_i, b.pair_i)
+        np.testing.assert_array_equal(a.force_contact, b.force_contact)
+    np.testing.assert_array_equal(sim["stress_xy"].values, back["stress_xy"].values)

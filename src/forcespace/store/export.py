@@ -22,7 +22,7 @@ import xarray as xr
 from forcespace.errors import UserError
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
-from forcespace.store.segments import stored_segment, time_series
+from forcespace.store.segments import keep_snapshots, stored_segment, time_series
 
 SEGMENT = re.compile(rf"sim/seg(\d+)/({layout.KEY})\.end\.nc")
 #: two segment ends are the same strain to this (segment_ends rounds to 1e-12)
@@ -85,6 +85,22 @@ def runs_of(results: Path) -> dict:
     return runs
 
 
+#: the snapshots a figure's run keeps of its sim.nc and tiles.nc: the figures draw one, the first
+#: (Fig. 8's default) or the last (Fig. 4's), counted in the file as it stands
+FIGURE_SNAPSHOTS = [0, -1]
+
+
+def figure_tilings(results: Path, workdir: Path, prefix: str) -> set[str]:
+    """The runs whose tiling a figure reads (Figs. 4 and 8), from the figures' Snakemake records."""
+    runs = set()
+    for path in results.glob("figures/*"):
+        record = records.read_record(workdir, f"{prefix}/{path.relative_to(results).as_posix()}")
+        for name in json.loads(record).get("input", []) if record else []:
+            if name.startswith(f"{prefix}/tiles/"):
+                runs.add(layout.run_key(name))
+    return runs
+
+
 def export_study(results, store, workdir=None, log=print) -> dict:
     """Write the store of `results` at `store` (replacing its files); returns the index."""
     results, store = Path(results), Path(store)
@@ -97,6 +113,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     commit = commit_of(workdir)
     runs = runs_of(results)
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
+    figure_runs = figure_tilings(results, workdir, prefix)
     files = {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
@@ -108,12 +125,19 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             continue
         if kind == "end_state" and rel not in start_states:
             kind = "dropped"
+        tiling = kind == "dropped" and rel.startswith("tiles/")
+        if (tiling or kind == "series") and layout.run_key(rel) in figure_runs:
+            kind = "figure"  # a figure's run: its tiling and sim.nc at FIGURE_SNAPSHOTS
         target = store / layout.FILES / rel
         target.parent.mkdir(parents=True, exist_ok=True)
         entry = {"kind": kind, "order": rank[path]}
         if kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
             ds = packing.read_raw(path)
-            pack = {"segment": stored_segment, "series": time_series}.get(kind, lambda ds: ds)
+            pack = {
+                "segment": stored_segment,
+                "series": time_series,
+                "figure": lambda ds: keep_snapshots(ds, FIGURE_SNAPSHOTS),
+            }.get(kind, lambda ds: ds)
             packing.pack(pack(ds), target)
             stored = packing.packed_files(target)
             entry["packed"] = True

@@ -32,6 +32,8 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:   series       a run's sim.nc: its time series and attributes (the rheology's input), no snapshots
 #:   dropped      pair data and tilings of every snapshot (their reductions are the clusters, coarse
 #:                and potential files); written back as a placeholder that says so
+#:   figure       (set by the export, not by the path) a figure's run's tiles.nc and sim.nc: its
+#:                time series and its first and last snapshots, the ones the figures draw
 #:   skipped      logs and in-flight checkpoints: no rule's input, not kept
 #:   whole        everything else (stage outputs, MD states, claims, figures, costs), byte for byte
 KINDS = (

@@ -53,3 +53,27 @@ def time_series(ds: xr.Dataset) -> xr.Dataset:
     """A run's sim.nc as the store keeps it: its time series and attributes, no snapshots (the
     rheology and the shear-rate PDFs read the time series only)."""
     return _without_snapshots(ds)
+
+
+def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
+    """`ds` (a sim.nc or tiles.nc) with only the snapshots `kept` (indices, negative from the end)
+    and their ragged blocks: each `{dim}_count` on `snapshot` counts the rows of dimension `dim`
+    that belong to each snapshot (interaction in a sim.nc, vertex and edge in a tiles.nc)."""
+    import numpy as np
+
+    n = ds.sizes.get("snapshot", 0)
+    kept = sorted({k % n for k in kept}) if n else []
+    rows = {}
+    for name, var in ds.variables.items():
+        dim = name[: -len("_count")] if name.endswith("_count") else None
+        if var.dims == ("snapshot",) and dim in ds.dims:
+            offsets = np.concatenate([[0], np.cumsum(var.values.astype(np.int64))])
+            rows[dim] = np.concatenate([np.arange(offsets[k], offsets[k + 1]) for k in kept] or [[]]).astype(
+                int
+            )
+    out = ds.isel(snapshot=kept, **rows).copy()
+    for var in out.variables.values():
+        var.encoding = {}
+    # the snapshots of the file that are left, by their index in it
+    out.attrs.update(store_kept_snapshots=np.array(kept, dtype=np.int64), store_snapshots_of=n)
+    return out
