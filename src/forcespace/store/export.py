@@ -129,7 +129,6 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         if (tiling or kind == "series") and layout.run_key(rel) in figure_runs:
             kind = "figure"  # a figure's run: its tiling and sim.nc at FIGURE_SNAPSHOTS
         target = store / layout.FILES / rel
-        target.parent.mkdir(parents=True, exist_ok=True)
         entry = {"kind": kind, "order": rank[path]}
         if kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
             ds = packing.read_raw(path)
@@ -142,6 +141,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             stored = packing.packed_files(target)
             entry["packed"] = True
         elif kind != "dropped":
+            target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)
             stored = [target]
         if kind != "dropped":
