@@ -123,9 +123,11 @@ properties:
           rule): from kn_per_sigma sigma/sigma0, kn adapts during the transient so that the
           production's largest overlap approaches overlap_target, and is frozen for the production
           strain (docs/contact_model.md "The tuned rule"; sim.nc and flowcurve.nc record the kn and
-          the production's largest and mean overlap).
+          the production's largest and mean overlap), or lfdem (LF_DEM's own rule, for comparison:
+          kn adapts for the whole run so that an exponential average of the largest overlap
+          approaches overlap_target; docs/jam_protocol.md).
         type: string
-        enum: [scaled, fixed, tuned]
+        enum: [scaled, fixed, tuned, lfdem]
         default: scaled
       kn_per_sigma:
         description: Normal spring constant per unit imposed stress (F0/a), used when contact_stiffness is scaled, and the value the tuned rule starts from.

@@ -86,7 +86,9 @@ class ModelParameters:
     #: sigma/sigma0 (overlaps independent of the stress), "fixed", kn = `kn` at every stress
     #: (LF_DEM offers both; docs/contact_model.md compares them at phi = 0.80), or "tuned": from
     #: kn_per_sigma sigma, kn adapts during the transient so that the largest overlap approaches
-    #: overlap_target, and is frozen for the production strain (the paper's rule; simulate.stiffness)
+    #: overlap_target, and is frozen for the production strain (the paper's rule; simulate.stiffness),
+    #: or "lfdem": LF_DEM's own rule, which adapts kn for the whole run so that an exponential
+    #: average of the largest overlap approaches overlap_target (simulate.stiffness.lfdem_adapted_kn)
     contact_stiffness: str = _d("contact_stiffness")
     kn_per_sigma: float = _d("kn_per_sigma", float)
     kn: float = _d("kn", float)
@@ -229,7 +231,7 @@ class RunParameters:
         self.model.validate()
         self.integrator.validate()
         m, guard = self.model, self.integrator.blowup_overlap
-        if m.contact_stiffness == "tuned" and not m.overlap_target < guard:
+        if m.contact_stiffness in ("tuned", "lfdem") and not m.overlap_target < guard:
             raise UserError(
                 f"overlap_target must be > 0 and below max_overlap = {guard:g} a (the overlap guard), "
                 f"got {m.overlap_target!r}"
@@ -249,7 +251,7 @@ def kn_of(model: ModelParameters, sigma: float) -> float:
     value it starts adapting from (the scaled one)."""
     if model.contact_stiffness == "fixed":
         return model.kn
-    if model.contact_stiffness in ("scaled", "tuned"):
+    if model.contact_stiffness in ("scaled", "tuned", "lfdem"):
         return model.kn_per_sigma * sigma
     raise ValueError(f"contact_stiffness must be one of {STIFFNESS_RULES}, got {model.contact_stiffness!r}")
 

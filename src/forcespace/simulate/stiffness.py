@@ -115,15 +115,65 @@ def gumbel_bound(x, n: int) -> float:
 
 
 def tuning(model: ModelParameters, strain: float, transient_strain: float) -> bool:
-    """Whether kn adapts at a sample taken at `strain`."""
+    """Whether kn adapts at a sample taken at `strain`: the tuned rule in the transient, LF_DEM's
+    for the whole run past kn_start_strain (as LF_DEM adjusts past start_adjust)."""
+    if model.contact_stiffness == "lfdem":
+        return strain > model.kn_start_strain - 1e-9
     return model.contact_stiffness == "tuned" and model.kn_start_strain <= strain < transient_strain
+
+
+#: LF_DEM's Averager relaxation strain (memory_strain_avg) and the bounds it keeps kn in (its
+#: min_kn_auto_det and max_kn_auto_det defaults, F0/a)
+LFDEM_AVERAGE_STRAIN = OVERLAP_STRAIN
+LFDEM_KN_BOUNDS = (1.0e3, 1.0e6)
+
+
+def lfdem_average(strain, x, start: float) -> float:
+    """LF_DEM's Averager over the samples past `start`: sum x_i w_i / sum w_i with
+    w_i = dg_i exp(-(g_n - g_i) / LFDEM_AVERAGE_STRAIN), dg_i the strain since the previous
+    sample past `start` (for the first, its strain: LF_DEM's previous time starts at 0). The
+    samples more than 40 relaxation strains back (weights below e^-40) are left out, which keeps
+    a step's cost bounded in a long run."""
+    strain, x = np.asarray(strain, float), np.asarray(x, float)
+    first = bisect.bisect_right(strain.tolist(), start - 1e-9)
+    cut = bisect.bisect_left(strain.tolist(), strain[-1] - 40 * LFDEM_AVERAGE_STRAIN)
+    k = max(first, cut)
+    g = strain[k:]
+    previous = strain[k - 1] if k > first else 0.0
+    dg = np.diff(np.r_[previous, g])
+    w = dg * np.exp(-(g[-1] - g) / LFDEM_AVERAGE_STRAIN)
+    return float(np.sum(w * x[k:]) / np.sum(w)) if np.sum(w) > 0 else float(x[-1])
+
+
+def lfdem_adapted_kn(model: ModelParameters, kn: float, ts: dict) -> float:
+    """LF_DEM's System::adjustContactModelParameters at the sample just taken:
+    kn += (kn_target - kn) dgamma / kn_memory_strain, kn_target = <kn> <delta_max> / overlap_target,
+    <.> LF_DEM's exponential averages (lfdem_average) of the kn in use and of the largest overlap,
+    dgamma the strain since its previous adjustment (0 before the first, so the first step relaxes
+    over ~kn_start_strain / kn_memory_strain = 10 memory strains and overshoots; the bounds catch
+    it), clamped to LFDEM_KN_BOUNDS. It aims the exponential average of the instantaneous largest
+    overlap at the target, not the production's extreme (module docstring)."""
+    strain = ts["strain"]
+    start = model.kn_start_strain
+    kn_avg = lfdem_average(strain, ts["kn"], start)
+    overlap_avg = lfdem_average(strain, ts["max_overlap"], start)
+    previous = strain[-2] if len(strain) > 1 and strain[-2] > start - 1e-9 else 0.0
+    kn = (
+        kn
+        + (kn_avg * overlap_avg / model.overlap_target - kn)
+        * (strain[-1] - previous)
+        / model.kn_memory_strain
+    )
+    return float(min(max(kn, LFDEM_KN_BOUNDS[0]), LFDEM_KN_BOUNDS[1]))
 
 
 def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> float:
     """kn after one adaptation step, from the time series `ts` (strain, max_overlap and the kn in
     use at each sample) up to and including the sample just taken, for `production` values
     (production_values); the step relaxes by the strain since the previous sample (LF_DEM's
-    dgamma, the strain since its previous adjustment)."""
+    dgamma, the strain since its previous adjustment). LF_DEM's rule: lfdem_adapted_kn."""
+    if model.contact_stiffness == "lfdem":
+        return lfdem_adapted_kn(model, kn, ts)
     # the trailing window by bisection of the increasing strains: a step of the rule costs the
     # window's samples, not the run's so far (samples can be dense: 1e-5 strain apart)
     strain = ts["strain"]

@@ -1,0 +1,418 @@
+"""Why phi = 0.80 jams here and flows in the paper: LF_DEM and our simulator side by side
+(docs/jam_protocol.md).
+
+    python benchmarks/jam_protocol.py run --variant V --n N --seed K --sigma S [--out DIR]
+        [--lfdem PATH] [--strain 3] [--transient 1] [--max-cpu SECONDS]
+    python benchmarks/jam_protocol.py table [--out DIR] [--md FILE] [--png FILE]
+
+Variants, all at phi = 0.80, mu = 1, from one start per (N, seed) so that they differ only in
+the protocol:
+
+- `lfdem`: LF_DEM (ryseto/LF_DEM, built outside the repository; benchmarks/README.md "LF_DEM
+  beside us" says how) with the sample's parameters.txt ($FORCESPACE_LFDEM_SAMPLE, default
+  /work/shared/samples/lfdem) and its own stiffness rule, `auto_determine_knkt = true`,
+  `overlap_target = 0.03` (the paper's 3 %), starting from kn = 200 sigma, kt = 0.5 kn; the rule's
+  tangential part at LF_DEM's default `disp_tan_target` (0.05), and its default bounds on kn and kt
+  (1000 to 1e6 F0/a). It adapts kn for the whole run, as LF_DEM does. The bounds stay: the rule's
+  first step relaxes over the whole strain since 0 (about 0.2 = 10 memory strains), which
+  overshoots far below zero, and only the lower bound catches it (opened to 1 F0/a, kn fell to 1
+  at strain 0.2 and the packing was kicked to gammadot ~ 1 before the rule recovered).
+- `ours-lfdem`: our simulator with LF_DEM's rule (`--contact-stiffness lfdem`,
+  forcespace.simulate.stiffness), kt = 0.5 kn.
+- `ours-tuned`: our simulator with ours (`--contact-stiffness tuned`, frozen after the transient).
+
+Starts: our seeded random configuration (forcespace.simulate.initial.random_configuration, the
+start `simulate --seed K` makes) written in LF_DEM's format (DIR/starts/) and read back by both
+codes (ours through `import-lfdem --conf`). Every run: strain 3, transient 1 (production 2),
+time-series samples every 0.01 strain (both codes), one thread, `nice -n 19` by the caller.
+
+Jam: our simulator stops a run whose mean eta_r over its last 2000 steps (at least 100
+1/gammadot0) exceeds 1e5 (`simulate.jam_viscosity`). LF_DEM has no such stop (a run can go
+through a jam and flow again), so it runs on and the driver applies the same criterion after the
+fact, on its time series (data rows every 0.01 strain plus progress lines every 10 1/gammadot0 of
+simulated time from a time-based configuration clock): a window of 100 1/gammadot0 in which the
+strain advanced less than 100 sigma / 1e5. The driver stops LF_DEM (SIGINT: it checkpoints and
+exits) when the strain has advanced less than that over 1000 1/gammadot0 (ten jam windows, a
+persistent jam), or at --max-cpu; LF_DEM's own guard stops it when |gammadot| < 1e-4 at 21 outputs
+in a row.
+
+Each run's row is DIR/rows/V_N{N}_seed{K}_sigma{S}.json; `table` prints them (markdown) and draws
+eta_r and the largest overlap against sigma (--png).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+SAMPLE = Path(
+    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
+)
+PHI, OVERLAP_TARGET, KN_PER_SIGMA = 0.80, 0.03, 200.0
+#: our jam rule (simulate.jam_viscosity, jam_time), applied to both codes
+JAM_VISCOSITY, JAM_TIME = 1e5, 100.0
+#: LF_DEM is stopped after this many jam windows without the strain a flowing state makes in one
+PERSISTENT_JAM_WINDOWS = 10
+VARIANTS = ("lfdem", "ours-lfdem", "ours-tuned")
+LABELS = {
+    "lfdem": "LF_DEM, its rule (auto_determine_knkt)",
+    "ours-lfdem": "ours, LF_DEM's rule",
+    "ours-tuned": "ours, our rule (tuned)",
+}
+ONE_THREAD = {"OMP_NUM_THREADS": "1", "OMP_THREAD_LIMIT": "1", "OPENBLAS_NUM_THREADS": "1"}
+LFDEM_LINE = re.compile(r"time:\s*([-+.\deE]+)\s*,\s*strain:\s*([-+.\deE]+)")
+TICK = os.sysconf("SC_CLK_TCK")
+
+
+def stem(n: int, seed: int) -> str:
+    return f"D2N{n}VF{PHI:g}Bidi1.4_0.5Square_{seed}"
+
+
+def case_name(variant: str, n: int, seed: int, sigma: float) -> str:
+    return f"{variant}_N{n}_seed{seed}_sigma{sigma:g}"
+
+
+# ---------------------------------------------------------------------------------------- starts
+def prepare_start(out: Path, n: int, seed: int) -> tuple[Path, Path]:
+    """(LF_DEM start, our configuration file) of (n, seed): our seeded random configuration in
+    LF_DEM's format (small discs first, x-z plane), and that file imported back."""
+    starts = out / "starts"
+    starts.mkdir(parents=True, exist_ok=True)
+    dat, conf = starts / f"{stem(n, seed)}.dat", starts / f"{stem(n, seed)}.nc"
+    if not dat.exists():
+        from forcespace.simulate.initial import random_configuration
+
+        radius, box, pos = random_configuration(n, PHI, seed)
+        order = np.argsort(radius, kind="stable")
+        n1 = int(np.sum(radius == radius.min()))
+        lx = float(box[0])
+        vf1, vf2 = (
+            float(np.sum(np.pi * radius[radius == r] ** 2)) / lx**2 for r in (radius.min(), radius.max())
+        )
+        lines = [
+            "# np1 np2 vf lx ly lz vf1 vf2 disp",
+            f"# {n1} {n - n1} {PHI:g} {lx!r} 0 {lx!r} {vf1:.6f} {vf2:.6f} 0",
+        ]
+        lines += [f"{float(pos[i, 0])!r} 0 {float(pos[i, 1])!r} {float(radius[i]):g}" for i in order]
+        tmp = dat.with_suffix(".tmp")
+        tmp.write_text("\n".join(lines) + "\n")
+        tmp.rename(dat)
+    if not conf.exists():
+        cmd = [sys.executable, "-m", "forcespace", "import-lfdem", "--conf", str(dat), "--out", str(conf)]
+        subprocess.run(cmd, check=True, env=dict(os.environ, PYTHONPATH=str(ROOT / "src")))
+    return dat, conf
+
+
+# ---------------------------------------------------------------------------------------- LF_DEM
+def lfdem_parameters(strain: float) -> str:
+    params = (SAMPLE / "parameters.txt").read_text()
+    params = re.sub(r"time_end\s*=\s*[^;]+;", f"time_end = {strain:g}h;", params)
+    # a time-based configuration clock: progress lines (and snapshots) also while the strain stalls
+    params = re.sub(r"time_interval_output_config\s*=\s*[^;]+;", "time_interval_output_config = 10r;", params)
+    return params + (
+        "/* LF_DEM's own stiffness rule at the paper's 3 % (benchmarks/jam_protocol.py) */\n"
+        f"auto_determine_knkt = true;\noverlap_target = {OVERLAP_TARGET:g};\n"
+    )
+
+
+def cpu_seconds(pid: int) -> float:
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / TICK
+
+
+def run_lfdem(binary: Path, where: Path, dat: Path, sigma: float, strain: float, max_cpu: float) -> dict:
+    """Run LF_DEM to `strain`, stopping it at a persistent jam or at max_cpu; (time, strain, CPU s)
+    of every progress line go to progress.jsonl."""
+    where.mkdir(parents=True, exist_ok=True)
+    for old in where.glob("*_stress*"):
+        old.unlink()
+    (where / dat.name).write_text(dat.read_text())
+    (where / "parameters.txt").write_text(lfdem_parameters(strain))
+    cmd = [str(binary), "-s", f"{sigma:g}r", dat.name, "parameters.txt"]
+    env = dict(os.environ, **ONE_THREAD)
+    records, stop = [], "strain"
+    window = PERSISTENT_JAM_WINDOWS * JAM_TIME
+    with open(where / "run.log", "w") as log, open(where / "progress.jsonl", "w") as prog:
+        proc = subprocess.Popen(cmd, cwd=where, env=env, text=True, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)  # fmt: skip
+        for line in proc.stdout:
+            log.write(line)
+            m = LFDEM_LINE.search(line)
+            if not m:
+                continue
+            try:
+                cpu = cpu_seconds(proc.pid)
+            except OSError:
+                continue
+            rec = (float(m.group(1)), float(m.group(2)), cpu)
+            records.append(rec)
+            prog.write(json.dumps(rec) + "\n")
+            prog.flush()
+            t, s = rec[0], rec[1]
+            past = [r for r in records if r[0] <= t - window]
+            if stop == "strain" and past and s - past[-1][1] < window * sigma / JAM_VISCOSITY:
+                stop = (
+                    f"persistent jam (strain < {window * sigma / JAM_VISCOSITY:g} in {window:g} 1/gammadot0)"
+                )
+                proc.send_signal(signal.SIGINT)
+            elif stop == "strain" and cpu > max_cpu:
+                stop = f"CPU budget {max_cpu:g} s"
+                proc.send_signal(signal.SIGINT)
+        _, status, usage = os.wait4(proc.pid, 0)
+    code = os.waitstatus_to_exitcode(status)
+    if stop == "strain" and code != 0:
+        tail = (where / "run.log").read_text()[-400:]
+        stop = (
+            "LF_DEM's rest guard (|gammadot| < 1e-4 at 21 outputs)"
+            if "updateUnscaled" in tail
+            else f"exit {code}"
+        )
+    return dict(stop=stop, exit=code, cpu=usage.ru_utime + usage.ru_stime)
+
+
+def lfdem_series(where: Path) -> dict:
+    """LF_DEM's data rows (time, strain, largest overlap = -min gap, kn, kt) merged with the
+    progress lines' (time, strain)."""
+    data = np.loadtxt(next(where.glob("data_*.dat")), ndmin=2)
+    prog = [json.loads(x) for x in (where / "progress.jsonl").read_text().splitlines() if x]
+    t = np.r_[data[:, 0], [p[0] for p in prog]]
+    s = np.r_[data[:, 1], [p[1] for p in prog]]
+    k = np.argsort(t, kind="stable")
+    return dict(time=data[:, 0], strain=data[:, 1], overlap=np.maximum(0.0, -data[:, 15]),
+                kn=data[:, 24], kt=data[:, 25], track_time=t[k], track_strain=s[k])  # fmt: skip
+
+
+# ---------------------------------------------------------------------------------------- ours
+def run_ours(variant: str, where: Path, conf: Path, sigma: float, n: int, strain: float, transient: float):
+    where.mkdir(parents=True, exist_ok=True)
+    rule = {"ours-lfdem": "lfdem", "ours-tuned": "tuned"}[variant]
+    cmd = [sys.executable, "-m", "forcespace", "simulate", "--phi", f"{PHI:g}", "--sigma", f"{sigma:g}",
+           "--n", str(n), "--strain", f"{strain:g}", "--transient-strain", f"{transient:g}",
+           "--initial", str(conf), "--contact-stiffness", rule, "--kn-per-sigma", f"{KN_PER_SIGMA:g}",
+           "--overlap-target", f"{OVERLAP_TARGET:g}", "--kt-ratio", "0.5", "--mu", "1",
+           "--max-overlap", "0.5", "--snapshot-interval", "0.5", "--sample-interval", "0.01",
+           "--checkpoint", str(where / "checkpoint.nc"), "--checkpoint-minutes", "2", "--resume",
+           "--out", str(where / "sim.nc")]  # fmt: skip
+    env = dict(os.environ, **ONE_THREAD, PYTHONPATH=str(ROOT / "src"))
+    with open(where / "run.log", "a") as log:
+        proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        _, status, usage = os.wait4(proc.pid, 0)
+    cpu = usage.ru_utime + usage.ru_stime
+    spent = where / "cpu.json"  # CPU s of every invocation (a killed run resumes from its checkpoint)
+    history = json.loads(spent.read_text()) if spent.exists() else []
+    spent.write_text(json.dumps(history + [cpu]))
+    return dict(exit=os.waitstatus_to_exitcode(status), cpu=sum(history) + cpu)
+
+
+def ours_series(where: Path) -> dict:
+    import xarray as xr
+
+    with xr.open_dataset(where / "sim.nc") as ds:
+        out = dict(time=ds["time"].values, strain=ds["strain"].values, overlap=ds["max_overlap"].values,
+                   kn=ds["kn"].values, attrs=dict(ds.attrs))  # fmt: skip
+    out["kt"] = out["kn"] * float(out["attrs"].get("kt_ratio", 0.5))
+    out["track_time"], out["track_strain"] = out["time"], out["strain"]
+    return out
+
+
+# ---------------------------------------------------------------------------------------- statistics
+def jam_windows(t, s, sigma: float) -> list[float]:
+    """Strains at which our jam rule fires: windows of JAM_TIME in which the strain advanced less
+    than JAM_TIME sigma / JAM_VISCOSITY; one entry per separate jam (the strain where it starts).
+    Between two records the strain is interpolated linearly in time (a lower bound on a stall)."""
+    t, s = np.asarray(t, float), np.asarray(s, float)
+    if len(t) < 2 or t[-1] - t[0] < JAM_TIME:
+        return []
+    grid = np.arange(t[0], t[-1] + 1e-9, JAM_TIME / 20)
+    sg = np.interp(grid, t, s)
+    lag = 20
+    stalled = (sg[lag:] - sg[:-lag]) < JAM_TIME * sigma / JAM_VISCOSITY
+    jams, inside = [], False
+    for k, flag in enumerate(stalled):
+        if flag and not inside:
+            jams.append(float(sg[k]))
+        inside = bool(flag)
+    return jams
+
+
+def production_viscosity(t, s, sigma: float, transient: float, block: float = 0.25):
+    """eta_r = sigma <1/gammadot> over the production (strain >= transient): sigma (t1 - t0) /
+    (s1 - s0), with the jackknife error over blocks of `block` strain. (nan, nan) without two
+    blocks."""
+    t, s = np.asarray(t, float), np.asarray(s, float)
+    k = s >= transient - 1e-9
+    t, s = t[k], s[k]
+    if len(s) < 2 or s[-1] - s[0] < 2 * block - 1e-9:
+        return float("nan"), float("nan")
+    edges = np.arange(s[0], s[-1] + 1e-9, block)
+    tb = np.interp(edges, s, t)
+    dt, ds = np.diff(tb), np.diff(edges)
+    eta = sigma * dt.sum() / ds.sum()
+    m = len(dt)
+    jack = np.array([sigma * (dt.sum() - dt[i]) / (ds.sum() - ds[i]) for i in range(m)])
+    err = math.sqrt((m - 1) / m * np.sum((jack - jack.mean()) ** 2))
+    return float(eta), float(err)
+
+
+def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, transient: float, where: Path,
+              run: dict) -> dict:  # fmt: skip
+    ts = lfdem_series(where) if variant == "lfdem" else ours_series(where)
+    reached = float(np.max(ts["track_strain"]))
+    jams = jam_windows(ts["track_time"], ts["track_strain"], sigma)
+    prod = ts["strain"] >= transient - 1e-9
+    whole_max = float(np.max(ts["overlap"]))
+    prod_max = float(np.max(ts["overlap"][prod])) if prod.any() else float("nan")
+    eta, err = production_viscosity(ts["time"], ts["strain"], sigma, transient)
+    if variant == "lfdem":
+        stop = run["stop"]
+    else:
+        stop = str(ts["attrs"].get("stop_reason", ""))
+        if int(ts["attrs"].get("jammed", 0)):
+            stop = "jammed (our rule)"
+    if reached >= strain - 1e-6:
+        outcome = "flowing" if not jams else f"flowing through {len(jams)} jam(s)"
+    elif "budget" in stop or "truncated" in stop or "checkpoint" in stop:
+        outcome = "not resolved"
+    else:
+        outcome = "jammed"
+    return dict(variant=variant, n=n, seed=seed, sigma=sigma, strain_target=strain, transient=transient,
+                strain_reached=reached, outcome=outcome, stop=stop, jams_at_strain=jams,
+                eta=eta, eta_err=err, largest_overlap=prod_max, largest_overlap_whole=whole_max,
+                kn_end=float(ts["kn"][-1]), kt_over_kn_end=float(ts["kt"][-1] / ts["kn"][-1]),
+                kn_over_sigma_end=float(ts["kn"][-1] / sigma), cpu=run["cpu"],
+                load=os.getloadavg())  # fmt: skip
+
+
+def cmd_run(args) -> int:
+    out = args.out
+    dat, conf = prepare_start(out, args.n, args.seed)
+    name = case_name(args.variant, args.n, args.seed, args.sigma)
+    where = out / "runs" / name
+    if args.variant == "lfdem":
+        if not args.lfdem or not Path(args.lfdem).exists():
+            print("no LF_DEM binary (--lfdem or $FORCESPACE_LFDEM): skipped")
+            return 0
+        run = run_lfdem(Path(args.lfdem), where, dat, args.sigma, args.strain, args.max_cpu)
+    else:
+        run = run_ours(args.variant, where, conf, args.sigma, args.n, args.strain, args.transient)
+        if run["exit"] not in (0,):
+            print(f"simulate exit {run['exit']}, see {where / 'run.log'}")
+            if not (where / "sim.nc").exists():
+                return 1
+    row = summarise(args.variant, args.n, args.seed, args.sigma, args.strain, args.transient, where, run)
+    (out / "rows").mkdir(parents=True, exist_ok=True)
+    (out / "rows" / f"{name}.json").write_text(json.dumps(row, indent=1))
+    print(table([row]))
+    return 0
+
+
+# ---------------------------------------------------------------------------------------- table
+def fmt(x, spec=".3g"):
+    return "-" if x is None or (isinstance(x, float) and not math.isfinite(x)) else format(x, spec)
+
+
+def table(rows) -> str:
+    lines = [
+        "| N | seed | sigma/sigma0 | variant | strain reached | outcome | eta_r (production) "
+        "| largest overlap / a (production; whole run) | kn/sigma at end (F0/(a sigma0)) | kt/kn | CPU s |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    order = {v: i for i, v in enumerate(VARIANTS)}
+    for r in sorted(rows, key=lambda r: (r["n"], r["seed"], r["sigma"], order[r["variant"]])):
+        eta = f"{fmt(r['eta'])} ± {fmt(r['eta_err'], '.2g')}" if math.isfinite(r["eta"]) else "-"
+        lines.append(
+            f"| {r['n']} | {r['seed']} | {r['sigma']:g} | {LABELS[r['variant']]} | {r['strain_reached']:.2f} "
+            f"| {r['outcome']} | {eta} "
+            f"| {fmt(r['largest_overlap'], '.4f')}; {fmt(r['largest_overlap_whole'], '.4f')} "
+            f"| {fmt(r['kn_over_sigma_end'])} | {fmt(r['kt_over_kn_end'], '.2f')} | {r['cpu']:.0f} |"
+        )
+    return "\n".join(lines)
+
+
+def figure(rows, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    markers = {"lfdem": "s", "ours-lfdem": "o", "ours-tuned": "^"}
+    for v in VARIANTS:
+        for n, fill in ((500, "full"), (2000, "none")):
+            sub = sorted((r for r in rows if r["variant"] == v and r["n"] == n), key=lambda r: r["sigma"])
+            if not sub:
+                continue
+            sig = np.array([r["sigma"] for r in sub]) * (1 + 0.04 * (order := VARIANTS.index(v)) - 0.04)
+            jam = np.array([r["outcome"] == "jammed" for r in sub])
+            eta = np.array([r["eta"] if math.isfinite(r["eta"]) else JAM_VISCOSITY for r in sub])
+            err = np.array([r["eta_err"] if math.isfinite(r["eta_err"]) else 0 for r in sub])
+            kw = dict(marker=markers[v], fillstyle=fill, color=f"C{order}", ls="none")
+            axes[0].errorbar(sig[~jam], eta[~jam], err[~jam], label=f"{LABELS[v]}, N = {n}", **kw)
+            axes[0].plot(sig[jam], np.full(jam.sum(), JAM_VISCOSITY), alpha=0.6, **kw)
+            axes[1].plot(sig, [r["largest_overlap_whole"] for r in sub], **kw)
+    axes[0].axhline(JAM_VISCOSITY, color="0.6", lw=0.8, ls=":")
+    axes[0].text(11, JAM_VISCOSITY * 1.3, "jammed (eta_r > 1e5)", fontsize=7, color="0.4")
+    axes[1].axhline(OVERLAP_TARGET, color="0.6", lw=0.8, ls=":")
+    axes[1].text(11, OVERLAP_TARGET * 1.05, "paper's 3 %", fontsize=7, color="0.4")
+    for ax, label in zip(axes, ("eta_r over strain 1-3", "largest overlap / a (whole run)"), strict=True):
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("sigma / sigma0")
+        ax.set_ylabel(label)
+    axes[0].legend(fontsize=6, loc="lower right")
+    fig.suptitle(
+        f"phi = {PHI:g}: LF_DEM and ours from the same starts (filled N = 500, open N = 2000)", fontsize=9
+    )
+    fig.savefig(path, dpi=130)
+
+
+def cmd_table(args) -> int:
+    rows = [json.loads(p.read_text()) for p in sorted((args.out / "rows").glob("*.json"))]
+    text = table(rows)
+    print(text)
+    if args.md:
+        Path(args.md).write_text(text + "\n")
+    if args.png and rows:
+        figure(rows, Path(args.png))
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    sub = ap.add_subparsers(dest="what", required=True)
+    run = sub.add_parser("run", help="one case")
+    run.add_argument("--variant", choices=VARIANTS, required=True)
+    run.add_argument("--n", type=int, default=500)
+    run.add_argument("--seed", type=int, default=1)
+    run.add_argument("--sigma", type=float, required=True)
+    run.add_argument("--strain", type=float, default=3.0)
+    run.add_argument("--transient", type=float, default=1.0)
+    run.add_argument("--lfdem", default=os.environ.get("FORCESPACE_LFDEM"), help="LF_DEM binary")
+    run.add_argument("--max-cpu", type=float, default=3000.0, help="LF_DEM's CPU budget (s)")
+    tab = sub.add_parser("table", help="the table of the stored rows")
+    tab.add_argument("--md", default=None)
+    tab.add_argument("--png", default=None)
+    for p in (run, tab):
+        p.add_argument(
+            "--out", type=Path, default=Path(os.environ.get("FORCESPACE_JAM_OUT", "/tmp/jam_protocol"))
+        )
+    args = ap.parse_args(argv)
+    return cmd_run(args) if args.what == "run" else cmd_table(args)
+
+
+if __name__ == "__main__":
+    t0 = time.time()
+    sys.exit(main())
