@@ -71,6 +71,11 @@ LABELS = {
     "ours-lfdem": "ours, LF_DEM's rule",
     "ours-tuned": "ours, our rule (tuned)",
 }
+#: the name suffix of a run of ours without the jam stop (`--through`: it runs on through jams, as
+#: LF_DEM does, to the strain or the step budget)
+THROUGH, THROUGH_STEPS = "+through", 60_000
+#: the name suffix of a run of ours with LF_DEM's time stepping (`--euler`: Euler, disp_max 1e-3)
+EULER, EULER_ARGS = "+euler", ["--method", "euler", "--disp-max", "0.001"]
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OMP_THREAD_LIMIT": "1", "OPENBLAS_NUM_THREADS": "1"}
 LFDEM_LINE = re.compile(r"time:\s*([-+.\deE]+)\s*,\s*strain:\s*([-+.\deE]+)")
 TICK = os.sysconf("SC_CLK_TCK")
@@ -80,8 +85,11 @@ def stem(n: int, seed: int) -> str:
     return f"D2N{n}VF{PHI:g}Bidi1.4_0.5Square_{seed}"
 
 
-def case_name(variant: str, n: int, seed: int, sigma: float) -> str:
-    return f"{variant}_N{n}_seed{seed}_sigma{sigma:g}"
+def case_name(
+    variant: str, n: int, seed: int, sigma: float, through: bool = False, kt_ratio: float = 0.5
+) -> str:
+    kt = f"+kt{kt_ratio:g}" if kt_ratio != 0.5 else ""
+    return f"{variant}{THROUGH if through else ''}{kt}_N{n}_seed{seed}_sigma{sigma:g}"
 
 
 # ---------------------------------------------------------------------------------------- starts
@@ -196,16 +204,21 @@ def lfdem_series(where: Path) -> dict:
 
 
 # ---------------------------------------------------------------------------------------- ours
-def run_ours(variant: str, where: Path, conf: Path, sigma: float, n: int, strain: float, transient: float):
+def run_ours(variant: str, where: Path, conf: Path, sigma: float, n: int, strain: float, transient: float,
+             through: bool = False, kt_ratio: float = 0.5, euler: bool = False):  # fmt: skip
     where.mkdir(parents=True, exist_ok=True)
     rule = {"ours-lfdem": "lfdem", "ours-tuned": "tuned"}[variant]
     cmd = [sys.executable, "-m", "forcespace", "simulate", "--phi", f"{PHI:g}", "--sigma", f"{sigma:g}",
            "--n", str(n), "--strain", f"{strain:g}", "--transient-strain", f"{transient:g}",
            "--initial", str(conf), "--contact-stiffness", rule, "--kn-per-sigma", f"{KN_PER_SIGMA:g}",
-           "--overlap-target", f"{OVERLAP_TARGET:g}", "--kt-ratio", "0.5", "--mu", "1",
+           "--overlap-target", f"{OVERLAP_TARGET:g}", "--kt-ratio", f"{kt_ratio:g}", "--mu", "1",
            "--max-overlap", "0.5", "--snapshot-interval", "0.5", "--sample-interval", "0.01",
            "--checkpoint", str(where / "checkpoint.nc"), "--checkpoint-minutes", "2", "--resume",
            "--out", str(where / "sim.nc")]  # fmt: skip
+    if through:
+        cmd += ["--jam-viscosity", "inf", "--max-steps", str(THROUGH_STEPS)]
+    if euler:
+        cmd += EULER_ARGS
     env = dict(os.environ, **ONE_THREAD, PYTHONPATH=str(ROOT / "src"))
     with open(where / "run.log", "a") as log:
         proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
@@ -218,13 +231,22 @@ def run_ours(variant: str, where: Path, conf: Path, sigma: float, n: int, strain
 
 
 def ours_series(where: Path) -> dict:
+    """Our time series from sim.nc, or from the checkpoint of a run stopped before its end; the
+    track ends at the run's final (or checkpointed) time and strain, past the last sample."""
     import xarray as xr
 
-    with xr.open_dataset(where / "sim.nc") as ds:
+    done = (where / "sim.nc").exists()
+    with xr.open_dataset(where / ("sim.nc" if done else "checkpoint.nc")) as ds:
         out = dict(time=ds["time"].values, strain=ds["strain"].values, overlap=ds["max_overlap"].values,
                    kn=ds["kn"].values, attrs=dict(ds.attrs))  # fmt: skip
-    out["kt"] = out["kn"] * float(out["attrs"].get("kt_ratio", 0.5))
-    out["track_time"], out["track_strain"] = out["time"], out["strain"]
+    a = out["attrs"]
+    end = (a["final_time"], a["final_strain"]) if done else (a["ckpt_time"], a["ckpt_strain"])
+    if not done:
+        a["stop_reason"] = f"stopped by the driver at step {int(a['ckpt_steps'])} (checkpoint)"
+    out["kt"] = out["kn"] * float(
+        json.loads(a["ckpt_params"])["model"]["kt_ratio"] if not done else a["kt_ratio"]
+    )
+    out["track_time"], out["track_strain"] = np.r_[out["time"], end[0]], np.r_[out["strain"], end[1]]
     return out
 
 
@@ -248,6 +270,17 @@ def jam_windows(t, s, sigma: float) -> list[float]:
     return jams
 
 
+def persistent_jam(t, s, sigma: float) -> bool:
+    """Whether the track ends in a stall of at least PERSISTENT_JAM_WINDOWS jam windows (the
+    criterion the driver stops LF_DEM by): less strain than JAM_TIME sigma / JAM_VISCOSITY per
+    window over the last PERSISTENT_JAM_WINDOWS JAM_TIME."""
+    t, s = np.asarray(t, float), np.asarray(s, float)
+    span = PERSISTENT_JAM_WINDOWS * JAM_TIME
+    if t[-1] - t[0] < span:
+        return False
+    return bool(s[-1] - np.interp(t[-1] - span, t, s) < span * sigma / JAM_VISCOSITY)
+
+
 def production_viscosity(t, s, sigma: float, transient: float, block: float = 0.25):
     """eta_r = sigma <1/gammadot> over the production (strain >= transient): sigma (t1 - t0) /
     (s1 - s0), with the jackknife error over blocks of `block` strain. (nan, nan) without two
@@ -268,7 +301,7 @@ def production_viscosity(t, s, sigma: float, transient: float, block: float = 0.
 
 
 def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, transient: float, where: Path,
-              run: dict) -> dict:  # fmt: skip
+              run: dict, through=False, kt_ratio=0.5, euler=False) -> dict:  # fmt: skip
     ts = lfdem_series(where) if variant == "lfdem" else ours_series(where)
     reached = float(np.max(ts["track_strain"]))
     jams = jam_windows(ts["track_time"], ts["track_strain"], sigma)
@@ -284,12 +317,17 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
             stop = "jammed (our rule)"
     if reached >= strain - 1e-6:
         outcome = "flowing" if not jams else f"flowing through {len(jams)} jam(s)"
-    elif "budget" in stop or "truncated" in stop or "checkpoint" in stop:
-        outcome = "not resolved"
-    else:
+    elif (
+        stop.startswith("jammed")
+        or "jam" in stop
+        or persistent_jam(ts["track_time"], ts["track_strain"], sigma)
+    ):
         outcome = "jammed"
-    return dict(variant=variant, n=n, seed=seed, sigma=sigma, strain_target=strain, transient=transient,
-                strain_reached=reached, outcome=outcome, stop=stop, jams_at_strain=jams,
+    else:
+        outcome = "not resolved"
+    return dict(variant=variant, through=through, kt_ratio=kt_ratio, euler=euler, n=n, seed=seed, sigma=sigma,
+                strain_target=strain,
+                transient=transient, strain_reached=reached, outcome=outcome, stop=stop, jams_at_strain=jams,
                 eta=eta, eta_err=err, largest_overlap=prod_max, largest_overlap_whole=whole_max,
                 kn_end=float(ts["kn"][-1]), kt_over_kn_end=float(ts["kt"][-1] / ts["kn"][-1]),
                 kn_over_sigma_end=float(ts["kn"][-1] / sigma), cpu=run["cpu"],
@@ -299,20 +337,38 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
 def cmd_run(args) -> int:
     out = args.out
     dat, conf = prepare_start(out, args.n, args.seed)
-    name = case_name(args.variant, args.n, args.seed, args.sigma)
+    name = case_name(args.variant, args.n, args.seed, args.sigma, args.through, args.kt_ratio, args.euler)
     where = out / "runs" / name
-    if args.variant == "lfdem":
+    if args.summarise_only:
+        spent = where / "cpu.json"
+        run = json.loads((where / "run.json").read_text()) if (where / "run.json").exists() else {}
+        run.setdefault("cpu", sum(json.loads(spent.read_text())) if spent.exists() else float("nan"))
+        run.setdefault("stop", "")
+    elif args.variant == "lfdem":
         if not args.lfdem or not Path(args.lfdem).exists():
             print("no LF_DEM binary (--lfdem or $FORCESPACE_LFDEM): skipped")
             return 0
         run = run_lfdem(Path(args.lfdem), where, dat, args.sigma, args.strain, args.max_cpu)
+        (where / "run.json").write_text(json.dumps(run))
     else:
-        run = run_ours(args.variant, where, conf, args.sigma, args.n, args.strain, args.transient)
+        run = run_ours(
+            args.variant,
+            where,
+            conf,
+            args.sigma,
+            args.n,
+            args.strain,
+            args.transient,
+            args.through,
+            args.kt_ratio,
+            args.euler,
+        )
         if run["exit"] not in (0,):
             print(f"simulate exit {run['exit']}, see {where / 'run.log'}")
-            if not (where / "sim.nc").exists():
+            if not (where / "sim.nc").exists() and not (where / "checkpoint.nc").exists():
                 return 1
-    row = summarise(args.variant, args.n, args.seed, args.sigma, args.strain, args.transient, where, run)
+    row = summarise(args.variant, args.n, args.seed, args.sigma, args.strain, args.transient, where, run,
+                    args.through, args.kt_ratio, args.euler)  # fmt: skip
     (out / "rows").mkdir(parents=True, exist_ok=True)
     (out / "rows" / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(table([row]))
@@ -331,10 +387,23 @@ def table(rows) -> str:
         "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     order = {v: i for i, v in enumerate(VARIANTS)}
-    for r in sorted(rows, key=lambda r: (r["n"], r["seed"], r["sigma"], order[r["variant"]])):
+    for r in sorted(
+        rows,
+        key=lambda r: (
+            r["n"],
+            r["seed"],
+            r["sigma"],
+            order[r["variant"]],
+            r.get("through", 0),
+            r.get("kt_ratio", 0.5),
+        ),
+    ):
+        label = LABELS[r["variant"]] + (", no jam stop" if r.get("through") else "")
+        label += f", kt = {r['kt_ratio']:g} kn" if r.get("kt_ratio", 0.5) != 0.5 else ""
+        label += ", LF_DEM's stepping" if r.get("euler") else ""
         eta = f"{fmt(r['eta'])} ± {fmt(r['eta_err'], '.2g')}" if math.isfinite(r["eta"]) else "-"
         lines.append(
-            f"| {r['n']} | {r['seed']} | {r['sigma']:g} | {LABELS[r['variant']]} | {r['strain_reached']:.2f} "
+            f"| {r['n']} | {r['seed']} | {r['sigma']:g} | {label} | {r['strain_reached']:.2f} "
             f"| {r['outcome']} | {eta} "
             f"| {fmt(r['largest_overlap'], '.4f')}; {fmt(r['largest_overlap_whole'], '.4f')} "
             f"| {fmt(r['kn_over_sigma_end'])} | {fmt(r['kt_over_kn_end'], '.2f')} | {r['cpu']:.0f} |"
@@ -400,6 +469,10 @@ def main(argv=None) -> int:
     run.add_argument("--sigma", type=float, required=True)
     run.add_argument("--strain", type=float, default=3.0)
     run.add_argument("--transient", type=float, default=1.0)
+    run.add_argument("--summarise-only", action="store_true", help="the row of a run's outputs, no run")
+    run.add_argument("--through", action="store_true", help="ours: no jam stop (runs on, as LF_DEM)")
+    run.add_argument("--euler", action="store_true", help="ours: LF_DEM's stepping (Euler, disp_max 1e-3)")
+    run.add_argument("--kt-ratio", type=float, default=0.5, help="ours: kt / kn (the paper's 0.5)")
     run.add_argument("--lfdem", default=os.environ.get("FORCESPACE_LFDEM"), help="LF_DEM binary")
     run.add_argument("--max-cpu", type=float, default=3000.0, help="LF_DEM's CPU budget (s)")
     tab = sub.add_parser("table", help="the table of the stored rows")
