@@ -85,11 +85,9 @@ def stem(n: int, seed: int) -> str:
     return f"D2N{n}VF{PHI:g}Bidi1.4_0.5Square_{seed}"
 
 
-def case_name(
-    variant: str, n: int, seed: int, sigma: float, through: bool = False, kt_ratio: float = 0.5
-) -> str:
+def case_name(variant: str, n: int, seed: int, sigma: float, through=False, kt_ratio=0.5, euler=False) -> str:
     kt = f"+kt{kt_ratio:g}" if kt_ratio != 0.5 else ""
-    return f"{variant}{THROUGH if through else ''}{kt}_N{n}_seed{seed}_sigma{sigma:g}"
+    return f"{variant}{THROUGH if through else ''}{kt}{EULER if euler else ''}_N{n}_seed{seed}_sigma{sigma:g}"
 
 
 # ---------------------------------------------------------------------------------------- starts
@@ -244,7 +242,7 @@ def ours_series(where: Path) -> dict:
     if not done:
         a["stop_reason"] = f"stopped by the driver at step {int(a['ckpt_steps'])} (checkpoint)"
     out["kt"] = out["kn"] * float(
-        json.loads(a["ckpt_params"])["model"]["kt_ratio"] if not done else a["kt_ratio"]
+        json.loads(a["ckpt_params"])["model"]["kt_ratio"] if not done else a["kt"] / a["kn"]
     )
     out["track_time"], out["track_strain"] = np.r_[out["time"], end[0]], np.r_[out["strain"], end[1]]
     return out
