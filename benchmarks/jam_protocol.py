@@ -63,6 +63,8 @@ SAMPLE = Path(
 PHI, OVERLAP_TARGET, KN_PER_SIGMA = 0.80, 0.03, 200.0
 #: our jam rule (simulate.jam_viscosity, jam_time), applied to both codes
 JAM_VISCOSITY, JAM_TIME = 1e5, 100.0
+#: the strain from which the table's second eta_r runs (past the rules' first adaptations at 0.2)
+LATE_STRAIN = 0.3
 #: LF_DEM is stopped after this many jam windows without the strain a flowing state makes in one
 PERSISTENT_JAM_WINDOWS = 10
 VARIANTS = ("lfdem", "ours-lfdem", "ours-tuned")
@@ -307,6 +309,11 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
     whole_max = float(np.max(ts["overlap"]))
     prod_max = float(np.max(ts["overlap"][prod])) if prod.any() else float("nan")
     eta, err = production_viscosity(ts["time"], ts["strain"], sigma, transient)
+    # the way a run goes past the first adaptations: from strain 0.3 to the end of its track (a
+    # jammed run's stall included), blocks of 0.05 strain
+    eta_late, eta_late_err = production_viscosity(
+        ts["track_time"], ts["track_strain"], sigma, LATE_STRAIN, 0.05
+    )
     if variant == "lfdem":
         stop = run["stop"]
     else:
@@ -326,7 +333,8 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
     return dict(variant=variant, through=through, kt_ratio=kt_ratio, euler=euler, n=n, seed=seed, sigma=sigma,
                 strain_target=strain,
                 transient=transient, strain_reached=reached, outcome=outcome, stop=stop, jams_at_strain=jams,
-                eta=eta, eta_err=err, largest_overlap=prod_max, largest_overlap_whole=whole_max,
+                eta=eta, eta_err=err, eta_late=eta_late, eta_late_err=eta_late_err,
+                largest_overlap=prod_max, largest_overlap_whole=whole_max,
                 kn_end=float(ts["kn"][-1]), kt_over_kn_end=float(ts["kt"][-1] / ts["kn"][-1]),
                 kn_over_sigma_end=float(ts["kn"][-1] / sigma), cpu=run["cpu"],
                 load=os.getloadavg())  # fmt: skip
@@ -381,8 +389,9 @@ def fmt(x, spec=".3g"):
 def table(rows) -> str:
     lines = [
         "| N | seed | sigma/sigma0 | variant | strain reached | outcome | eta_r (production) "
+        "| eta_r (strain 0.3 to end) "
         "| largest overlap / a (production; whole run) | kn/sigma at end (F0/(a sigma0)) | kt/kn | CPU s |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     order = {v: i for i, v in enumerate(VARIANTS)}
     for r in sorted(
@@ -396,64 +405,133 @@ def table(rows) -> str:
             r.get("kt_ratio", 0.5),
         ),
     ):
-        label = LABELS[r["variant"]] + (", no jam stop" if r.get("through") else "")
-        label += f", kt = {r['kt_ratio']:g} kn" if r.get("kt_ratio", 0.5) != 0.5 else ""
-        label += ", LF_DEM's stepping" if r.get("euler") else ""
+        label = table_label(r)
         eta = f"{fmt(r['eta'])} ± {fmt(r['eta_err'], '.2g')}" if math.isfinite(r["eta"]) else "-"
+        e, de = r.get("eta_late", float("nan")), r.get("eta_late_err", float("nan"))
+        late = f"{fmt(e)} ± {fmt(de, '.2g')}" if math.isfinite(e) else "-"
         lines.append(
             f"| {r['n']} | {r['seed']} | {r['sigma']:g} | {label} | {r['strain_reached']:.2f} "
-            f"| {r['outcome']} | {eta} "
+            f"| {r['outcome']} | {eta} | {late} "
             f"| {fmt(r['largest_overlap'], '.4f')}; {fmt(r['largest_overlap_whole'], '.4f')} "
             f"| {fmt(r['kn_over_sigma_end'])} | {fmt(r['kt_over_kn_end'], '.2f')} | {r['cpu']:.0f} |"
         )
     return "\n".join(lines)
 
 
-def figure(rows, path: Path) -> None:
+def figure(rows, path: Path, out: Path) -> None:
+    """Strain against time from the same start at the two stresses of the paper's Fig. 3 (seed 1,
+    N = 500; the slope of the jam threshold, gammadot = sigma / 1e5, drawn), and the largest
+    overlap of every run against sigma."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
-    markers = {"lfdem": "s", "ours-lfdem": "o", "ours-tuned": "^"}
-    for v in VARIANTS:
-        for n, fill in ((500, "full"), (2000, "none")):
-            sub = sorted((r for r in rows if r["variant"] == v and r["n"] == n), key=lambda r: r["sigma"])
-            if not sub:
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), constrained_layout=True)
+    styles = {"lfdem": ("k", "-"), "ours-lfdem": ("C1", "-"), "ours-tuned": ("C2", "-")}
+    for ax, sigma in zip(axes[:2], (20.0, 100.0), strict=True):
+        for r in rows:
+            if r["sigma"] != sigma or r["n"] != 500 or r["seed"] != 1:
                 continue
-            sig = np.array([r["sigma"] for r in sub]) * (1 + 0.04 * (order := VARIANTS.index(v)) - 0.04)
-            jam = np.array([r["outcome"] == "jammed" for r in sub])
-            eta = np.array([r["eta"] if math.isfinite(r["eta"]) else JAM_VISCOSITY for r in sub])
-            err = np.array([r["eta_err"] if math.isfinite(r["eta_err"]) else 0 for r in sub])
-            kw = dict(marker=markers[v], fillstyle=fill, color=f"C{order}", ls="none")
-            axes[0].errorbar(sig[~jam], eta[~jam], err[~jam], label=f"{LABELS[v]}, N = {n}", **kw)
-            axes[0].plot(sig[jam], np.full(jam.sum(), JAM_VISCOSITY), alpha=0.6, **kw)
-            axes[1].plot(sig, [r["largest_overlap_whole"] for r in sub], **kw)
-    axes[0].axhline(JAM_VISCOSITY, color="0.6", lw=0.8, ls=":")
-    axes[0].text(11, JAM_VISCOSITY * 1.3, "jammed (eta_r > 1e5)", fontsize=7, color="0.4")
-    axes[1].axhline(OVERLAP_TARGET, color="0.6", lw=0.8, ls=":")
-    axes[1].text(11, OVERLAP_TARGET * 1.05, "paper's 3 %", fontsize=7, color="0.4")
-    for ax, label in zip(axes, ("eta_r over strain 1-3", "largest overlap / a (whole run)"), strict=True):
+            name = case_name(r["variant"], 500, 1, sigma, r.get("through"), r.get("kt_ratio", 0.5),
+                             r.get("euler"))  # fmt: skip
+            where = out / "runs" / name
+            ts = lfdem_series(where) if r["variant"] == "lfdem" else ours_series(where)
+            color, ls = styles[r["variant"]]
+            ls = ":" if r.get("euler") else "--" if r.get("kt_ratio", 0.5) != 0.5 else ls
+            label = table_label(r)
+            t, g = ts["track_time"], ts["track_strain"]
+            k = t > 0
+            ax.plot(t[k], g[k], color=color, ls=ls, lw=1.6 if r["variant"] == "lfdem" else 1.0, label=label)
+        t0 = np.array([100.0, 100.0 + 5 * JAM_TIME])
+        ax.plot(t0, 0.1 + (t0 - t0[0]) * sigma / JAM_VISCOSITY, color="r", lw=2, label="jam threshold slope")
         ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlabel("sigma / sigma0")
-        ax.set_ylabel(label)
-    axes[0].legend(fontsize=6, loc="lower right")
-    fig.suptitle(
-        f"phi = {PHI:g}: LF_DEM and ours from the same starts (filled N = 500, open N = 2000)", fontsize=9
-    )
+        ax.set_xlabel("time (1/gammadot0)")
+        ax.set_ylabel("strain")
+        ax.set_title(f"phi = {PHI:g}, sigma/sigma0 = {sigma:g}, N = 500, seed 1", fontsize=9)
+        ax.legend(fontsize=5.5, loc="upper left")
+    ax = axes[2]
+    markers = {"lfdem": "s", "ours-lfdem": "o", "ours-tuned": "^"}
+    for r in rows:
+        color = styles[r["variant"]][0]
+        ax.plot(r["sigma"] * (1 + 0.05 * VARIANTS.index(r["variant"])), r["largest_overlap_whole"],
+                marker=markers[r["variant"]], color=color, ls="none",
+                fillstyle="full" if r["n"] == 500 else "none")  # fmt: skip
+    for v in VARIANTS:
+        ax.plot([], [], marker=markers[v], color=styles[v][0], ls="none", label=LABELS[v])
+    ax.axhline(OVERLAP_TARGET, color="0.5", lw=0.8, ls=":", label="the paper's 3 % (target)")
+    ax.set_xscale("log")
+    ax.set_xlabel("sigma / sigma0")
+    ax.set_ylabel("largest overlap / a (whole run)")
+    ax.legend(fontsize=6)
     fig.savefig(path, dpi=130)
 
 
+def table_label(r) -> str:
+    label = LABELS[r["variant"]] + (", no jam stop" if r.get("through") else "")
+    label += f", kt = {r['kt_ratio']:g} kn" if r.get("kt_ratio", 0.5) != 0.5 else ""
+    return label + (", LF_DEM's stepping" if r.get("euler") else "")
+
+
+NAME = re.compile(
+    r"^(lfdem|ours-lfdem|ours-tuned)(\+through)?(?:\+kt([\d.]+))?(\+euler)?_N(\d+)_seed(\d+)_sigma([\d.]+)$"
+)
+
+
+def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
+    """The row of a run still going (no row file yet), from what it has written so far: outcome
+    `running` unless it already meets the persistent-jam criterion."""
+    m = NAME.match(where.name)
+    if not m:
+        return None
+    variant, through, kt, euler, n, seed, sigma = m.groups()
+    if variant == "lfdem":
+        prog = (where / "progress.jsonl").read_text().splitlines()
+        run = dict(stop="running", cpu=json.loads(prog[-1])[2] if prog else 0.0)
+    else:
+        if not (where / "checkpoint.nc").exists():
+            return None
+        spent = where / "cpu.json"
+        run = dict(stop="running", cpu=sum(json.loads(spent.read_text())) if spent.exists() else float("nan"))
+    try:
+        row = summarise(variant, int(n), int(seed), float(sigma), strain, transient, where, run,
+                        bool(through), float(kt or 0.5), bool(euler))  # fmt: skip
+    except (OSError, ValueError, StopIteration):
+        return None
+    if row["outcome"] == "not resolved":
+        row["outcome"] = f"running (at strain {row['strain_reached']:.2f})"
+    return row
+
+
+def refresh(path: Path) -> None:
+    """Recompute a stored row from its run's outputs (the statistics of this version of the
+    driver); a row with a `note` keeps its outcome (set by hand, the note says why)."""
+    r = json.loads(path.read_text())
+    where = path.parent.parent / "runs" / path.stem
+    new = summarise(r["variant"], r["n"], r["seed"], r["sigma"], r["strain_target"], r["transient"], where,
+                    dict(stop=r["stop"], cpu=r["cpu"]), r.get("through", False), r.get("kt_ratio", 0.5),
+                    r.get("euler", False))  # fmt: skip
+    if "note" in r:
+        new.update(outcome=r["outcome"], note=r["note"])
+    new["load"] = r.get("load")
+    path.write_text(json.dumps(new, indent=1))
+
+
 def cmd_table(args) -> int:
+    if args.refresh:
+        for path in sorted((args.out / "rows").glob("*.json")):
+            refresh(path)
     rows = [json.loads(p.read_text()) for p in sorted((args.out / "rows").glob("*.json"))]
+    done = {p.stem for p in (args.out / "rows").glob("*.json")}
+    for where in sorted((args.out / "runs").glob("*")):
+        if where.name not in done and (row := running_row(where)) is not None:
+            rows.append(row)
     text = table(rows)
     print(text)
     if args.md:
         Path(args.md).write_text(text + "\n")
     if args.png and rows:
-        figure(rows, Path(args.png))
+        figure(rows, Path(args.png), args.out)
     return 0
 
 
@@ -476,6 +554,9 @@ def main(argv=None) -> int:
     tab = sub.add_parser("table", help="the table of the stored rows")
     tab.add_argument("--md", default=None)
     tab.add_argument("--png", default=None)
+    tab.add_argument(
+        "--refresh", action="store_true", help="recompute the stored rows from the runs' outputs"
+    )
     for p in (run, tab):
         p.add_argument(
             "--out", type=Path, default=Path(os.environ.get("FORCESPACE_JAM_OUT", "/tmp/jam_protocol"))
