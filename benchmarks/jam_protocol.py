@@ -443,9 +443,12 @@ def figure(rows, path: Path, out: Path) -> None:
             t, g = ts["track_time"], ts["track_strain"]
             k = t > 0
             ax.plot(t[k], g[k], color=color, ls=ls, lw=1.6 if r["variant"] == "lfdem" else 1.0, label=label)
-        t0 = np.array([100.0, 100.0 + 5 * JAM_TIME])
-        ax.plot(t0, 0.1 + (t0 - t0[0]) * sigma / JAM_VISCOSITY, color="r", lw=2, label="jam threshold slope")
-        ax.set_xscale("log")
+        # the jam stop's threshold as a slope: a run slower than this over 100 1/gammadot0 is jammed
+        t0 = np.array([0.0, 10 * JAM_TIME])
+        ax.plot(
+            t0, 0.05 + t0 * sigma / JAM_VISCOSITY, color="r", lw=1.5, label="gammadot = sigma / 1e5 (jam)"
+        )
+        ax.set_xlim(0, 1000 if sigma <= 20 else 100)
         ax.set_xlabel("time (1/gammadot0)")
         ax.set_ylabel("strain")
         ax.set_title(f"phi = {PHI:g}, sigma/sigma0 = {sigma:g}, N = 500, seed 1", fontsize=9)
@@ -453,6 +456,8 @@ def figure(rows, path: Path, out: Path) -> None:
     ax = axes[2]
     markers = {"lfdem": "s", "ours-lfdem": "o", "ours-tuned": "^"}
     for r in rows:
+        if r["outcome"].startswith("running") and r["strain_reached"] < 0.25:
+            continue  # just started: its overlaps are the start's
         color = styles[r["variant"]][0]
         ax.plot(r["sigma"] * (1 + 0.05 * VARIANTS.index(r["variant"])), r["largest_overlap_whole"],
                 marker=markers[r["variant"]], color=color, ls="none",
