@@ -504,7 +504,11 @@ def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
     except (OSError, ValueError, StopIteration):
         return None
     if row["outcome"] == "not resolved":
-        row["outcome"] = f"running (at strain {row['strain_reached']:.2f})"
+        jams = row["jams_at_strain"]
+        through = (
+            f", through {len(jams)} jam(s) at strain {', '.join(f'{g:.2f}' for g in jams)}" if jams else ""
+        )
+        row["outcome"] = f"running (at strain {row['strain_reached']:.2f}{through})"
     return row
 
 
