@@ -430,6 +430,7 @@ def figure(rows, path: Path, out: Path) -> None:
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), constrained_layout=True)
     styles = {"lfdem": ("k", "-"), "ours-lfdem": ("C1", "-"), "ours-tuned": ("C2", "-")}
     for ax, sigma in zip(axes[:2], (20.0, 100.0), strict=True):
+        top = 0.3
         for r in rows:
             if r["sigma"] != sigma or r["n"] != 500 or r["seed"] != 1:
                 continue
@@ -442,13 +443,16 @@ def figure(rows, path: Path, out: Path) -> None:
             label = table_label(r)
             t, g = ts["track_time"], ts["track_strain"]
             k = t > 0
+            shown = t <= (10 * JAM_TIME if sigma <= 20 else JAM_TIME)
+            top = max(top, float(g[shown].max()) if shown.any() else 0.0)
             ax.plot(t[k], g[k], color=color, ls=ls, lw=1.6 if r["variant"] == "lfdem" else 1.0, label=label)
         # the jam stop's threshold as a slope: a run slower than this over 100 1/gammadot0 is jammed
-        t0 = np.array([0.0, 10 * JAM_TIME])
+        t0 = np.array([0.0, 10 * JAM_TIME if sigma <= 20 else JAM_TIME])
         ax.plot(
             t0, 0.05 + t0 * sigma / JAM_VISCOSITY, color="r", lw=1.5, label="gammadot = sigma / 1e5 (jam)"
         )
-        ax.set_xlim(0, 1000 if sigma <= 20 else 100)
+        ax.set_xlim(0, t0[-1])
+        ax.set_ylim(0, 1.1 * top)
         ax.set_xlabel("time (1/gammadot0)")
         ax.set_ylabel("strain")
         ax.set_title(f"phi = {PHI:g}, sigma/sigma0 = {sigma:g}, N = 500, seed 1", fontsize=9)
