@@ -20,6 +20,9 @@ simulate:
   transient_strain: 1.0
   contact_stiffness: tuned
   overlap_target: 0.03
+  # the target refers to the paper's production (strain 11 - transient 1), not the run's strain:
+  # a raised strain extends the runs instead of rerunning them
+  overlap_production_strain: 10.0
   start: step_up
   snapshot_interval: 0.5
   max_wall_minutes: 600

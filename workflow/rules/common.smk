@@ -57,10 +57,11 @@ SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}.{kind}"
 def segment_params():
     """simulate's params without the run's total strain, which changes no segment's output (each
     stops at its own end, a rerun trigger of its own): raising the strain reruns no segment. A tuned
-    stiffness adapts in the transient towards the whole production, so there it stays.
+    stiffness adapts in the transient towards the production, the run's own unless
+    overlap_production_strain fixes it: only then does the strain stay.
     """
     stage = stage_params(config, "simulate")
-    if SIM["contact_stiffness"] != "tuned":
+    if SIM["contact_stiffness"] != "tuned" or SIM["overlap_production_strain"] is not None:
         del stage["strain"]
     return stage
 

@@ -40,7 +40,8 @@ properties:
           raising strain adds segments to the finished runs instead of rerunning them, and the
           joined segments equal one run to the total strain value for value (docs/design.md
           "Strain segments"). Changing it reruns every simulation; a tuned contact_stiffness aims at
-          the whole production, so there raising strain reruns the runs too.
+          the whole production unless overlap_production_strain is set, so there raising strain
+          reruns the runs too.
         type: number
         exclusiveMinimum: 0
         default: 2.0
@@ -151,6 +152,16 @@ properties:
         type: number
         exclusiveMinimum: 0
         default: 0.03
+      overlap_production_strain:
+        description: >-
+          The production strain the tuned rule's target refers to: kn is tuned so that the largest
+          overlap over this much strain stays below overlap_target (the extreme of more blocks lies
+          higher). null is the run's own production, strain - transient_strain; a number makes the
+          tuned kn independent of strain, so that raising strain extends the tuned runs instead of
+          rerunning them (docs/design.md "Strain segments").
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        default: null
       overlap_tolerance:
         description: >-
           A run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is

@@ -81,6 +81,7 @@ STAGES = {
                 "contact_stiffness",
                 "kn_per_sigma",
                 "overlap_target",
+                "overlap_production_strain",
                 "overlap_tolerance",
                 "kn",
                 "kt_ratio",

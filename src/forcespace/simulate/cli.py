@@ -104,6 +104,13 @@ def add_simulate_arguments(parser) -> None:
         help="tuned: the production's largest overlap to aim at (a), in (0, --max-overlap)",
     )
     grp.add_argument(
+        "--overlap-production-strain",
+        type=float,
+        default=m.overlap_production_strain,
+        help="tuned: the production strain the target refers to (default: the run's own, "
+        "--strain - --transient-strain); set, kn does not depend on --strain",
+    )
+    grp.add_argument(
         "--overlap-tolerance",
         type=float,
         default=m.overlap_tolerance,
@@ -171,6 +178,7 @@ def params_from_args(args) -> RunParameters:
         kn_per_sigma=args.kn_per_sigma,
         kn=args.kn,
         overlap_target=args.overlap_target,
+        overlap_production_strain=args.overlap_production_strain,
         overlap_tolerance=args.overlap_tolerance,
         kn_start_strain=args.kn_start_strain,
         kn_memory_strain=args.kn_memory_strain,

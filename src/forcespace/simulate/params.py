@@ -22,6 +22,7 @@ CONFIG_KEYS = {
     "contact_stiffness": "simulate.contact_stiffness",
     "kn_per_sigma": "simulate.kn_per_sigma",
     "overlap_target": "simulate.overlap_target",
+    "overlap_production_strain": "simulate.overlap_production_strain",
     "overlap_tolerance": "simulate.overlap_tolerance",
     "kn": "simulate.kn",
     "kt_ratio": "simulate.kt_ratio",
@@ -49,8 +50,12 @@ def _d(name: str, kind=None):
 
 def _check_config_keys(obj, where: str | None) -> None:
     for f in dataclasses.fields(obj):
-        if f.name in CONFIG_KEYS:
-            schema.check(CONFIG_KEYS[f.name], getattr(obj, f.name), f.name, where)
+        if f.name not in CONFIG_KEYS:
+            continue
+        value, key = getattr(obj, f.name), CONFIG_KEYS[f.name]
+        if value is None and "null" in schema.spec(key)["type"]:  # null: the key's documented default
+            continue
+        schema.check(key, value, f.name, where)
 
 
 #: the contact stiffness rules, the schema's enum of simulate.contact_stiffness
@@ -97,6 +102,10 @@ class ModelParameters:
     kn_start_strain: float = 0.2
     kn_memory_strain: float = 0.02
     kn_window_strain: float = 0.6
+    #: the production strain the target refers to (its number of 0.01-strain blocks); None: the
+    #: run's own, strain - transient_strain. Set, the tuned kn does not depend on the run's strain,
+    #: so a longer run continues the shorter one
+    overlap_production_strain: float | None = _d("overlap_production_strain")
     #: a run whose production largest overlap exceeds (1 + overlap_tolerance) overlap_target is
     #: flagged (sim.nc `overlap_above_target`), whatever its stiffness rule
     overlap_tolerance: float = _d("overlap_tolerance", float)

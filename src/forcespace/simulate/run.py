@@ -194,6 +194,11 @@ def _check_blowup(system: System, state, step, ev: Evaluation):
         )
 
 
+def _attr(value):
+    """A model parameter as a netCDF attribute: a bool as 0/1, None as "none"."""
+    return "none" if value is None else int(value) if isinstance(value, bool) else value
+
+
 def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall, from_sample=0):
     """The sim dataset of the run so far; its time series from sample `from_sample` on (a segment's
     file holds its own samples, a checkpoint all of them)."""
@@ -201,8 +206,8 @@ def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall, f
     att = {"phi": p.phi, "sigma": p.sigma, "N": int(run.radius.size), "seed": p.seed, **run.extra_attrs}
     att.update(attrs)
     m = p.model
-    att.update({f"model_{k}": (int(v) if isinstance(v, bool) else v) for k, v in vars(m).items()})
-    # netCDF has no null: an unset budget is "none"
+    # netCDF has no null: an unset budget (or the tuned rule's own production) is "none"
+    att.update({f"model_{k}": _attr(v) for k, v in vars(m).items()})
     att.update({f"integrator_{k}": ("none" if v is None else v) for k, v in vars(p.integrator).items()})
     largest, mean = production_overlaps(run.ts, p.transient_strain)
     att.update(
@@ -437,7 +442,10 @@ def _carry(params, extend, stop, out, end_state, target, history, progress) -> x
 def _adapt_stiffness(run: RunState, system: System, st) -> None:
     """One step of the tuned rule (simulate.stiffness) after a sample of the transient."""
     p = run.params
-    kn = adapted_kn(p.model, run.kn, run.ts, production_values(p.strain, p.transient_strain))
+    # the production the target refers to: the configured strain, else the run's own
+    aimed = p.model.overlap_production_strain
+    n = production_values(p.strain, p.transient_strain) if aimed is None else production_values(aimed, 0.0)
+    kn = adapted_kn(p.model, run.kn, run.ts, n)
     if kn > run.kn and st.get("dt_next"):  # the next step stays below the stiffer spring's time
         st["dt_next"] *= run.kn / kn
     run.kn = kn
