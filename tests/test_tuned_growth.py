@@ -90,6 +90,8 @@ def test_the_value_is_recorded_with_the_model_and_read_downstream(tmp_path, caps
     model = json.loads(read_sim(sim).attrs["parameters"])["model"]
     assert model["overlap_production_strain"] == 10.0
     assert json.loads(read_sim(unset).attrs["parameters"])["model"]["overlap_production_strain"] is None
+    assert read_sim(sim).attrs["model_overlap_production_strain"] == 10.0
+    assert read_sim(unset).attrs["model_overlap_production_strain"] == "none"  # netCDF has no null
     flow = tmp_path / "flowcurve.nc"
     assert main(["flowcurve", str(sim), "--transient-strain", "0.25", "--out", str(flow)]) == 0
     with xr.open_dataset(flow) as fc:
