@@ -61,8 +61,14 @@ def segment_params():
     overlap_production_strain fixes it: only then does the strain stay.
     """
     stage = stage_params(config, "simulate")
-    if SIM["contact_stiffness"] != "tuned" or SIM["overlap_production_strain"] is not None:
+    if (
+        SIM["contact_stiffness"] != "tuned"
+        or SIM["overlap_production_strain"] is not None
+    ):
         del stage["strain"]
+    # unset, it is no trigger: the segments made before the key existed stay
+    if stage["overlap_production_strain"] is None:
+        del stage["overlap_production_strain"]
     return stage
 
 

@@ -24,7 +24,11 @@ with logged(snakemake):
             initial = ["--initial", source, "--initial-snapshot", -1]
             if snakemake.params.stage["contact_stiffness"] == "tuned":  # after stage_args: it wins
                 initial += ["--kn-per-sigma", step_up_kn_per_sigma(source)]
-    stage = {**snakemake.params.stage, "strain": sim["strain"]}
+    stage = {
+        "overlap_production_strain": sim["overlap_production_strain"],  # segment_params drops it unset
+        **snakemake.params.stage,
+        "strain": sim["strain"],
+    }
     run_stage(
         [
             "simulate", "--phi", w.phi, "--sigma", w.sigma,

@@ -127,7 +127,11 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
         raise ValueError(
             f"checkpoint {path} is at strain {ds.attrs['ckpt_strain']:g}, not before {params.strain:g}"
         )
-    adapting = params.model.contact_stiffness == "tuned" and ds.attrs["ckpt_strain"] < params.transient_strain
+    adapting = (
+        params.model.contact_stiffness == "tuned"
+        and params.model.overlap_production_strain is None  # else the target is not the run's length
+        and ds.attrs["ckpt_strain"] < params.transient_strain
+    )
     if adapting and saved["strain"] != wanted["strain"]:
         raise ValueError(
             f"checkpoint {path} is in the tuned stiffness's transient, which aims at the production's "

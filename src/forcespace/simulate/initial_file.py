@@ -57,7 +57,7 @@ def adopt_model(
         if isinstance(value, float) and math.isnan(value):  # an LF_DEM import without that datum
             continue
         current = getattr(model, name)
-        if current is not None:
+        if current is not None and value is not None:  # None: a key the file's run left unset
             try:
                 value = type(current)(value)  # JSON 1 -> True for the booleans
             except (TypeError, ValueError) as err:
