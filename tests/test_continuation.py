@@ -6,6 +6,7 @@ without a step; and raising simulate.strain in the workflow schedules the new se
 depends on them, never a segment that exists."""
 
 import io
+import json
 import re
 
 import numpy as np
@@ -245,3 +246,73 @@ def test_a_strain_of_countless_segments_is_refused_by_name(tmp_path):
     text = result.stdout + result.stderr
     assert result.returncode != 0
     assert "simulate.strain = 10000.0 is 5000 segments of simulate.segment_strain = 2.0" in text
+
+
+# --------------------------------------------------------------------------- the step-up start
+
+STEP_UP = ONE_STATE.replace("sigma: [2]", "sigma: [1, 2]").replace(
+    "  snapshot_interval: 0.1\n", "  snapshot_interval: 0.1\n  start: step_up\n"
+)
+STEP_UP_RUN = "results/sim/phi0.78_sigma2.nc"
+#: the step-up start of sigma 2: sigma 1's state after its first segment (strain L = 0.2)
+STEP_UP_START = "results/sim/seg0/phi0.78_sigma1.end.nc"
+
+
+def test_the_step_up_start_is_the_next_lower_stress_that_flowed_in_its_first_segment(tmp_path):
+    """Of the lower stresses' segment-0 end states, the highest that did not jam in it: one that
+    jammed is skipped, and a run started from the chosen one starts at its end state's positions."""
+    from forcespace.simulate.initial_file import read_end_state, step_up_source
+
+    _segments(tmp_path, FLOWING, 0.6, [0.3], name="flowing")
+    _segments(tmp_path, JAMMING, 0.6, [0.3], name="jamming")
+    flowing, jamming = tmp_path / "flowing0.end.nc", tmp_path / "jamming0.end.nc"
+    with xr.open_dataset(jamming) as ds:
+        assert ds.attrs["jammed"] == 1 and ds.attrs["sigma"] > FLOWING["sigma"]  # the planted jam
+    assert step_up_source([flowing, jamming]) == str(flowing)
+    assert step_up_source([jamming]) is None
+    conf, model = read_end_state(flowing)
+    with xr.open_dataset(flowing) as ds:
+        np.testing.assert_array_equal(conf.position, ds["ckpt_position"].values)
+        assert conf.strain == ds.attrs["ckpt_strain"] >= 0.3
+        assert model == json.loads(ds.attrs["parameters"])["model"]
+    started = simulate(
+        RunParameters(strain=0.05, **{**FLOWING, "sigma": 3.0, "transient_strain": 0.0}),
+        initial=conf.as_initial(),
+        progress=io.StringIO(),
+    )
+    np.testing.assert_array_equal(started["position"].values[0], conf.position)
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_a_raised_strain_extends_a_step_up_grid_without_rerunning_a_segment(tmp_path):
+    """A step-up grid (sigma 1, 2 at phi 0.78) run to strain 2L = 0.4, then raised to 3L = 0.6: the
+    dry run schedules segment 2 of each stress, the joins and the flow curve, no segment 0 or 1 (the
+    start of sigma 2 is sigma 1's segment-0 end state, which the raise does not move); run, it
+    equals the grid made to 0.6 at once, value for value."""
+    (tmp_path / "raised").mkdir()
+    wd = copy_workflow(tmp_path / "raised")
+    (wd / "one.yaml").write_text(STEP_UP.format(strain=0.4))
+    _run(wd)
+    run = read_sim(wd / STEP_UP_RUN)
+    assert run.attrs["initial_file"] == STEP_UP_START and run.attrs["initial_kind"] == "end_state"
+    with xr.open_dataset(wd / STEP_UP_START) as start:
+        np.testing.assert_array_equal(run["position"].values[0], start["ckpt_position"].values)
+    assert _jobs(wd) == set()
+    (wd / "one.yaml").write_text(STEP_UP.format(strain=0.6))
+    jobs = _jobs(wd)
+    assert {out for rule, out in jobs if rule == "simulate"} == {
+        "results/sim/seg2/phi0.78_sigma1.nc",
+        "results/sim/seg2/phi0.78_sigma2.nc",
+    }
+    assert sorted(rule for rule, _ in jobs) == ["flowcurve", "join_segments", "join_segments", "simulate", "simulate"]
+    _run(wd)
+    (tmp_path / "at_once").mkdir()
+    ref = copy_workflow(tmp_path / "at_once")
+    (ref / "one.yaml").write_text(STEP_UP.format(strain=0.6))
+    _run(ref)
+    for key in ("phi0.78_sigma1", "phi0.78_sigma2"):
+        assert_same_run(read_sim(ref / f"results/sim/{key}.nc"), read_sim(wd / f"results/sim/{key}.nc"))
+    with xr.open_dataset(wd / TARGET) as a, xr.open_dataset(ref / TARGET) as b:
+        np.testing.assert_array_equal(a["viscosity"].values, b["viscosity"].values)  # eta_r
+        assert np.isfinite(a["viscosity"].values).sum() == 2

@@ -32,13 +32,16 @@ wildcard_constraints:
 
 
 def lower_stress_runs(wildcards):
-    """start step_up: the runs at the same phi (and seed) and every lower stress of the grid; the
-    highest of them that flowed starts this one (a dependency, so every scheduler runs the stresses
-    of a phi in order). start random: none."""
+    """start step_up: the end states of the first segments (strain segment_strain) of the runs at
+    the same phi (and seed) and every lower stress of the grid; the highest of them that flowed in
+    it starts this run. A dependency on segment 0 only: the stresses of a phi start in order, and a
+    raised strain, which moves no first segment, moves no start. start random: none."""
     if SIM["start"] != "step_up":
         return []
     below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
-    return [f"results/sim/phi{wildcards.phi}_sigma{fmt(s)}.nc" for s in below]
+    return [
+        f"results/sim/seg0/phi{wildcards.phi}_sigma{fmt(s)}.end.nc" for s in below
+    ]
 
 
 # strain segments (docs/design.md "Strain segments"): the end strain of each segment of a run
@@ -67,7 +70,8 @@ def segment_params():
 
 def segment_input(wildcards):
     """Segment k > 0: segment k-1's end state. The step-up start (lower_stress_runs) at every k: it
-    sets the run's parameters (N, phi, a tuned kn), which each segment checks against its end state.
+    sets the run's parameters (N, phi, a tuned kn), which each segment checks against its end state;
+    it is the lower stresses' segment 0, so segment k waits for no more of their runs.
     """
     k = int(wildcards.segment)
     inputs = {"lower": lower_stress_runs(wildcards)}

@@ -68,8 +68,8 @@ def add_simulate_arguments(parser) -> None:
         "--initial",
         default=None,
         metavar="FILE",
-        help="start from a snapshot of this sim.nc (with its model parameters, unless given here) or "
-        "from this configuration file",
+        help="start from a snapshot of this sim.nc (with its model parameters, unless given here), "
+        "from the state at the end of this segment end state (--end-state), or from this configuration file",
     )
     a("--initial-snapshot", type=int, default=-1, metavar="K", help="snapshot of --initial (default last)")
     a("--solver", choices=("auto", "cholmod", "superlu"), default=g.solver, help="sparse solver backend")

@@ -1,7 +1,8 @@
 """The state `simulate --initial FILE` starts from: a configuration file (docs/contracts.md
-"configuration.nc") or a snapshot of a sim.nc.
+"configuration.nc"), a snapshot of a sim.nc, or a segment's end state (the state at its end; the
+workflow's step-up start, docs/design.md "Strain segments").
 
-A sim.nc also carries the model parameters it was made with (the "model" entry of its `parameters`
+A sim.nc (and an end state) also carries the model parameters it was made with (the "model" entry of its `parameters`
 attribute). The run takes them, so that a continuation is the same model, except where the command
 line gives an option explicitly: then the command line wins, and every such mismatch is printed and
 recorded in the output's attributes (`initial_model_overridden`; what came from the file is in
@@ -17,8 +18,11 @@ import math
 import sys
 from dataclasses import fields
 
+import xarray as xr
+
 from forcespace.errors import ContractError, UserError
 from forcespace.io import COMMAND
+from forcespace.simulate.configuration import Configuration, read_initial, validate
 from forcespace.simulate.params import ModelParameters, RunParameters
 
 #: command-line destinations that set a ModelParameters field of another name
@@ -78,12 +82,16 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
     positions, shift), and the output attributes that say where it came from. Updates `params.model`
     (a sim.nc's model, or a configuration's size ratio); prints every parameter it takes and every
     mismatch the command line overrides."""
-    from forcespace.simulate.configuration import read_initial
-
     progress = progress or sys.stdout
     path = args.initial
+    end_state = is_end_state(path)
+    if end_state and args.initial_snapshot != -1:
+        raise UserError(
+            f"--initial {path}: an end state holds one state, its end (no snapshots): "
+            f"--initial-snapshot {args.initial_snapshot} does not apply"
+        )
     try:
-        conf, file_model = read_initial(path, args.initial_snapshot)
+        conf, file_model = (read_end_state if end_state else read_initial)(path, args.initial_snapshot)
     except ContractError as err:
         raise UserError(f"--initial: {err}") from err
     attrs = {"initial_file": str(path), "initial_strain": conf.strain}
@@ -101,7 +109,10 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
             say(f"size_ratio = {ratio:.6g} from the radii (was {params.model.size_ratio:g})")
             params.model.size_ratio = ratio
     else:
-        attrs.update(initial_kind="sim", initial_snapshot=int(args.initial_snapshot))
+        if end_state:
+            attrs["initial_kind"] = "end_state"
+        else:
+            attrs.update(initial_kind="sim", initial_snapshot=int(args.initial_snapshot))
         try:
             adopted, overridden, ignored = adopt_model(params.model, file_model, explicit, path)
         except ContractError as err:
@@ -120,12 +131,46 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
     return conf.as_initial(), attrs
 
 
-def step_up_source(paths) -> str | None:
-    """The step-up start of a run (config simulate.start: step_up): of the sim.nc files of the lower
-    stresses at the same phi and seed, the one at the highest stress whose run did not jam (its
-    final snapshot is a flowing state; a truncated run still flowed); None when there is none."""
-    import xarray as xr
+def is_end_state(path) -> bool:
+    """Whether `path` is a segment's end state (a checkpoint kept at the segment's end)."""
+    try:
+        with xr.open_dataset(path) as ds:
+            return "ckpt_position" in ds.variables
+    except (OSError, ValueError):
+        return False  # read_initial names what is wrong with it
 
+
+def read_end_state(path, snapshot: int = -1) -> tuple[Configuration, dict]:
+    """(configuration, model) of the state at the end of a segment: its positions, radii, box and
+    Lees-Edwards shift at the strain it stopped at, and its run's model parameters (as a sim.nc's).
+    `snapshot` is -1 (an end state holds only its end)."""
+    with xr.open_dataset(path) as ds:
+        missing = [k for k in ("radius", "ckpt_position", "ckpt_box") if k not in ds.variables]
+        missing += [k for k in ("ckpt_shift", "ckpt_strain", "parameters") if k not in ds.attrs]
+        if missing:
+            raise ContractError(path, missing[0], "missing: not a segment's end state")
+        conf = Configuration(
+            radius=ds["radius"].values.astype(float),
+            position=ds["ckpt_position"].values.astype(float),
+            box=ds["ckpt_box"].values.astype(float),
+            lees_edwards_shift=float(ds.attrs["ckpt_shift"]),
+            strain=float(ds.attrs["ckpt_strain"]),
+        )
+        parameters = ds.attrs["parameters"]
+    validate(conf, path)
+    try:
+        model = json.loads(parameters).get("model")
+    except (json.JSONDecodeError, AttributeError) as err:
+        raise ContractError(path, None, f"global attribute 'parameters' is not a JSON object ({err})") from err
+    return conf, model if isinstance(model, dict) else {}
+
+
+def step_up_source(paths) -> str | None:
+    """The step-up start of a run (config simulate.start: step_up): of the end states of the lower
+    stresses' first segments at the same phi and seed (the workflow's; any sim.nc is read alike),
+    the one at the highest stress that did not jam in it (a flowing state; a truncated segment
+    still flowed); None when there is none. The first segment's end does not move when the strain
+    is raised, so neither does the start."""
     from forcespace.simulate.simfile import run_flags
 
     flowing = []
@@ -134,22 +179,21 @@ def step_up_source(paths) -> str | None:
             with xr.open_dataset(path) as ds:
                 attrs = dict(ds.attrs)
         except (OSError, ValueError) as err:
-            raise UserError(f"step-up start {path}: not a readable sim.nc ({err})") from err
+            raise UserError(f"step-up start {path}: not a readable end state or sim.nc ({err})") from err
         for key in ("sigma", "jammed"):
             if key not in attrs:
-                raise UserError(f"step-up start {path}: sim.nc attribute {key!r} is missing")
+                raise UserError(f"step-up start {path}: attribute {key!r} is missing")
         if not run_flags(attrs)[0]:
             flowing.append((float(attrs["sigma"]), str(path)))
     return max(flowing)[1] if flowing else None
 
 
 def step_up_kn_per_sigma(path) -> float:
-    """kn / sigma (F0/(a sigma0)) of a step-up source's run (the tuned rule's frozen kn): a tuned
+    """kn / sigma (F0/(a sigma0)) of a step-up source (the kn in use at its end: the tuned rule's
+    frozen kn once the transient is over): a tuned
     step-up run starts adapting from the stiffness that held the lower stress's overlaps, scaled
     with the stress, rather than from kn_per_sigma. At phi 0.80 that 200 sigma is 1.5-3x stiffer than
     the tuned kn, and a run that jams before the adaptation starts (kn_start_strain) keeps it."""
-    import xarray as xr
-
     with xr.open_dataset(path) as ds:
         kn, sigma = (float(ds.attrs.get(key, "nan")) for key in ("kn", "sigma"))
     if not (kn > 0 and sigma > 0):
