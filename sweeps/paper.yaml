@@ -1,7 +1,8 @@
 # The paper's protocol (Sec. II; issue 18, item 7): N = 2000, the paper's contact rule (kn tuned in
 # the transient so that the largest overlap approaches 3 % of a, then frozen), phi 0.76-0.80,
-# sigma/sigma0 0.5-100, each stress started from the final flowing state of the one below
-# (step-up). Why step-up (docs/finite_size.md): at phi 0.80, sigma 5 it flowed in 1 of 3 seeds at
+# sigma/sigma0 0.5-100, step-up: each stress starts from the state of the next lower flowing
+# stress after its first segment (strain L = segment_strain), which a raised strain does not move
+# (docs/design.md "Strain segments"). Why step-up (docs/finite_size.md): at phi 0.80, sigma 5 it flowed in 1 of 3 seeds at
 # N = 500 where the random start flowed in none, and in both seeds at N = 2000; it also orders the
 # stresses of a phi as a Snakemake dependency (one chain per phi on a cluster).
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile sweeps/paper.yaml

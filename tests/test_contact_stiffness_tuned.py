@@ -149,9 +149,9 @@ md:
 
 
 def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(tmp_path):
-    """A tiny step-up sweep: sigma_k starts from the final snapshot of sigma_(k-1) at the same phi
-    (recorded --initial and initial_file; its first positions are that snapshot's), the lowest
-    stress from the random configuration."""
+    """A tiny step-up sweep: sigma_k starts from the end state of sigma_(k-1)'s first segment at the
+    same phi (recorded --initial and initial_file; in one segment, its first positions are the final
+    snapshot's of sigma_(k-1)), the lowest stress from the random configuration."""
     wd = copy_workflow(tmp_path)
     (wd / "step_up.yaml").write_text(STEP_UP)
     sims = [f"results/sim/phi0.76_sigma{s}.nc" for s in ("0.5", "1", "2")]
@@ -161,8 +161,9 @@ def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(
     assert "initial_file" not in runs[0].attrs and "--initial" not in runs[0].attrs["command"]
     for lower, path, run in zip(sims[:-1], sims[1:], runs[1:], strict=True):
         command = json.loads(run.attrs["command"])
-        assert command[command.index("--initial") + 1] == lower, path
-        assert run.attrs["initial_file"] == lower and run.attrs["initial_kind"] == "sim"
+        start = lower.replace("results/sim/", "results/sim/seg0/").replace(".nc", ".end.nc")
+        assert command[command.index("--initial") + 1] == start, path
+        assert run.attrs["initial_file"] == start and run.attrs["initial_kind"] == "end_state"
         below = runs[sims.index(lower)]
         assert float(run["snapshot_strain"].values[0]) == 0.0
         assert np.array_equal(run["position"].values[0], below["position"].values[-1]), path

@@ -296,8 +296,8 @@ def test_a_raised_strain_extends_a_step_up_grid_without_rerunning_a_segment(tmp_
     _run(wd)
     run = read_sim(wd / STEP_UP_RUN)
     assert run.attrs["initial_file"] == STEP_UP_START and run.attrs["initial_kind"] == "end_state"
-    with xr.open_dataset(wd / STEP_UP_START) as start:
-        np.testing.assert_array_equal(run["position"].values[0], start["ckpt_position"].values)
+    with xr.open_dataset(wd / STEP_UP_START) as start:  # the state at sigma 1's strain L
+        assert run.attrs["initial_strain"] == start.attrs["ckpt_strain"] >= 0.2
     assert _jobs(wd) == set()
     (wd / "one.yaml").write_text(STEP_UP.format(strain=0.6))
     jobs = _jobs(wd)

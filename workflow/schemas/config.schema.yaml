@@ -67,9 +67,11 @@ properties:
       start:
         description: >-
           Initial state of each run; random (a random configuration from the seed) or step_up (the
-          final snapshot of the highest lower stress of the grid at the same phi and seed whose run
-          flowed, random when none did: a Snakemake dependency, so the stresses of a phi run in
-          order; sim.nc records the file as initial_file and the command as --initial).
+          state of the next lower flowing stress of the grid at the same phi and seed after its
+          first segment, strain segment_strain: the highest lower stress whose segment 0 did not
+          jam, random when none did; a Snakemake dependency on those segments, so the stresses of a
+          phi start in order, and a raised strain moves no start; sim.nc records the end state as
+          initial_file and the command as --initial).
         type: string
         enum: [random, step_up]
         default: random
