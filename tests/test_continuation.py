@@ -305,7 +305,7 @@ def test_a_raised_strain_extends_a_step_up_grid_without_rerunning_a_segment(tmp_
         "results/sim/seg2/phi0.78_sigma1.nc",
         "results/sim/seg2/phi0.78_sigma2.nc",
     }
-    assert sorted(rule for rule, _ in jobs) == ["flowcurve", "join_segments", "join_segments", "simulate", "simulate"]
+    assert sorted(rule for rule, _ in jobs) == ["flowcurve", *["join_segments"] * 2, *["simulate"] * 2]
     _run(wd)
     (tmp_path / "at_once").mkdir()
     ref = copy_workflow(tmp_path / "at_once")

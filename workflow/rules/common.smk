@@ -39,9 +39,7 @@ def lower_stress_runs(wildcards):
     if SIM["start"] != "step_up":
         return []
     below = sorted(s for s in SIM["sigma"] if float(s) < float(wildcards.sigma))
-    return [
-        f"results/sim/seg0/phi{wildcards.phi}_sigma{fmt(s)}.end.nc" for s in below
-    ]
+    return [f"results/sim/seg0/phi{wildcards.phi}_sigma{fmt(s)}.end.nc" for s in below]
 
 
 # strain segments (docs/design.md "Strain segments"): the end strain of each segment of a run

@@ -4,7 +4,8 @@ its own end state; a run that jammed or was truncated before is carried, not con
 from its checkpoint when one of this segment exists. With start step_up, the run starts from the
 state of the next lower stress of its phi that flowed, after its first segment (strain
 segment_strain; the rule's input `lower`, those stresses' segment-0 end states), else from a random
-configuration; a tuned stiffness then starts from that state's kn scaled with the stress. The run's total strain is read from the config: it is no rerun trigger of a segment."""
+configuration; a tuned stiffness then starts from that state's kn scaled with the stress. The
+run's total strain is read from the config: it is no rerun trigger of a segment."""
 
 from _common import logged, run_stage, stage_args
 

@@ -2,12 +2,12 @@
 "configuration.nc"), a snapshot of a sim.nc, or a segment's end state (the state at its end; the
 workflow's step-up start, docs/design.md "Strain segments").
 
-A sim.nc (and an end state) also carries the model parameters it was made with (the "model" entry of its `parameters`
-attribute). The run takes them, so that a continuation is the same model, except where the command
-line gives an option explicitly: then the command line wins, and every such mismatch is printed and
-recorded in the output's attributes (`initial_model_overridden`; what came from the file is in
-`initial_model_from_file`). A configuration file has no model: the command line's (or the
-defaults) apply, with the size ratio of its radii.
+A sim.nc (and an end state) also carries the model parameters it was made with (the "model"
+entry of its `parameters` attribute). The run takes them, so that a continuation is the same model,
+except where the command line gives an option explicitly: then the command line wins, and every
+such mismatch is printed and recorded in the output's attributes (`initial_model_overridden`; what
+came from the file is in `initial_model_from_file`). A configuration file has no model: the command
+line's (or the defaults) apply, with the size ratio of its radii.
 """
 
 from __future__ import annotations
@@ -161,7 +161,9 @@ def read_end_state(path, snapshot: int = -1) -> tuple[Configuration, dict]:
     try:
         model = json.loads(parameters).get("model")
     except (json.JSONDecodeError, AttributeError) as err:
-        raise ContractError(path, None, f"global attribute 'parameters' is not a JSON object ({err})") from err
+        raise ContractError(
+            path, None, f"global attribute 'parameters' is not a JSON object ({err})"
+        ) from err
     return conf, model if isinstance(model, dict) else {}
 
 
