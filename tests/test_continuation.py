@@ -283,6 +283,23 @@ def test_the_step_up_start_is_the_next_lower_stress_that_flowed_in_its_first_seg
     np.testing.assert_array_equal(started["position"].values[0], conf.position)
 
 
+def test_simulate_starts_from_an_end_state_at_its_end_and_refuses_a_snapshot_of_it(tmp_path, capsys):
+    from forcespace.cli import main
+
+    _segments(tmp_path, FLOWING, 0.6, [0.3])
+    end = tmp_path / "seg0.end.nc"
+    base = ["simulate", "--sigma", "3", "--strain", "0.02", "--transient-strain", "0", "--initial", str(end)]
+    assert main([*base, "--out", str(tmp_path / "up.nc")]) == 0
+    up = read_sim(tmp_path / "up.nc")
+    assert up.attrs["initial_kind"] == "end_state" and up.attrs["N"] == 100  # the state point is the file's
+    with xr.open_dataset(end) as ds:
+        np.testing.assert_array_equal(up["position"].values[0], ds["ckpt_position"].values)
+        assert up.attrs["initial_strain"] == ds.attrs["ckpt_strain"]
+    assert main([*base, "--initial-snapshot", "0", "--out", str(tmp_path / "no.nc")]) == 2
+    assert "seg0.end.nc: an end state holds one state, its end" in capsys.readouterr().err
+    assert not (tmp_path / "no.nc").exists()
+
+
 @pytest.mark.workflow
 @pytest.mark.slow
 def test_a_raised_strain_extends_a_step_up_grid_without_rerunning_a_segment(tmp_path):
