@@ -148,6 +148,11 @@ md:
 """
 
 
+def simulate_command(wd, run):
+    """The simulate command of a run's first segment (the joined run's `command` is the join's)."""
+    return json.loads(read_sim(wd / run.replace("results/sim/", "results/sim/seg0/")).attrs["command"])
+
+
 def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(tmp_path):
     """A tiny step-up sweep: sigma_k starts from the end state of sigma_(k-1)'s first segment at the
     same phi (recorded --initial and initial_file; in one segment, its first positions are the final
@@ -158,9 +163,9 @@ def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(
     proc = snakemake(wd, *sims, "--cores", "1", "--configfile", "step_up.yaml", timeout=900)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     runs = [read_sim(wd / path) for path in sims]
-    assert "initial_file" not in runs[0].attrs and "--initial" not in runs[0].attrs["command"]
+    assert "initial_file" not in runs[0].attrs and "--initial" not in simulate_command(wd, sims[0])
     for lower, path, run in zip(sims[:-1], sims[1:], runs[1:], strict=True):
-        command = json.loads(run.attrs["command"])
+        command = simulate_command(wd, path)
         start = lower.replace("results/sim/", "results/sim/seg0/").replace(".nc", ".end.nc")
         assert command[command.index("--initial") + 1] == start, path
         assert run.attrs["initial_file"] == start and run.attrs["initial_kind"] == "end_state"
@@ -190,7 +195,7 @@ def test_a_tuned_step_up_run_starts_from_the_lower_runs_kn_scaled_with_the_stres
     frozen = float(low.attrs["kn"])
     assert abs(frozen / kn_per_sigma - 1) > 0.05  # the rule moved kn, so the test can tell the two starts
     assert float(high.attrs["kn_initial"]) == pytest.approx(2.0 * frozen, rel=1e-12)
-    command = json.loads(high.attrs["command"])
+    command = simulate_command(wd, sims[1])
     assert float(command[command.index("--kn-per-sigma", command.index("--initial")) + 1]) == pytest.approx(
         frozen
     )
