@@ -291,3 +291,19 @@ def test_a_figure_run_keeps_its_first_and_last_snapshot_whole(tmp_path):
         np.testing.assert_array_equal(a.pair_i, b.pair_i)
         np.testing.assert_array_equal(a.force_contact, b.force_contact)
     np.testing.assert_array_equal(sim["stress_xy"].values, back["stress_xy"].values)
+
+
+def test_a_step_up_start_state_is_kept_for_the_run_that_reads_it(tmp_path):
+    """A step-up run's segments start from the lower stress's segment-0 end state (its
+    `initial_file`); a continuation of the run reads it again, so the store keeps it."""
+    from forcespace.store.export import step_up_starts
+
+    seg0 = tmp_path / "results" / "sim" / "seg0"
+    seg0.mkdir(parents=True)
+    xr.Dataset(attrs={"initial_file": "results/sim/seg0/phi0.78_sigma1.end.nc"}).to_netcdf(
+        seg0 / "phi0.78_sigma2.nc"
+    )
+    xr.Dataset().to_netcdf(seg0 / "phi0.78_sigma1.nc")  # the lowest stress: a random start
+    xr.Dataset(attrs={"initial_file": "conf.nc"}).to_netcdf(seg0 / "phi0.8_sigma1.nc")  # a file start
+    xr.Dataset().to_netcdf(seg0 / "phi0.78_sigma1.end.nc")
+    assert step_up_starts(tmp_path / "results") == {"sim/seg0/phi0.78_sigma1.end.nc"}

@@ -101,6 +101,21 @@ def figure_tilings(results: Path, workdir: Path, prefix: str) -> set[str]:
     return runs
 
 
+def step_up_starts(results: Path) -> set[str]:
+    """The end states (paths below `results`) that a run's first segment started from: a step-up
+    start is the lower stress's segment-0 end state, which a continuation of the higher stress
+    reads again, so the store keeps it whole."""
+    starts = set()
+    for path in sorted(results.glob("sim/seg0/*.nc")):
+        if path.name.endswith(".end.nc"):
+            continue
+        with xr.open_dataset(path) as ds:
+            initial = str(ds.attrs.get("initial_file", ""))
+        if initial.endswith(".end.nc") and "sim/seg" in initial:
+            starts.add(initial[initial.index("sim/seg") :])
+    return starts
+
+
 def export_study(results, store, workdir=None, log=print) -> dict:
     """Write the store of `results` at `store` (replacing its files); returns the index."""
     results, store = Path(results), Path(store)
@@ -113,6 +128,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     commit = commit_of(workdir)
     runs = runs_of(results)
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
+    start_states |= step_up_starts(results)
     figure_runs = figure_tilings(results, workdir, prefix)
     files = {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
