@@ -132,13 +132,17 @@ def test_overlap_guard_and_stiffness_reach_the_integrator_from_the_config(tmp_pa
     monkeypatch.syspath_prepend(str(ROOT / "workflow/scripts"))
     from _common import stage_params  # the rule's params, as workflow/rules/simulate.smk builds them
 
+    class Outputs(list):  # Snakemake's named list: the segment file first, `end` its end state
+        end = str(tmp_path / "sim.end.nc")
+
     fake = SimpleNamespace(
         params=SimpleNamespace(
             stage=stage_params(config, "simulate"), start="random", checkpoint=str(tmp_path / "ckpt.nc")
         ),
         config=config,
-        wildcards=SimpleNamespace(phi="0.8", sigma="10"),
-        output=[str(tmp_path / "sim.nc")],
+        wildcards=SimpleNamespace(phi="0.8", sigma="10", segment="0"),
+        input=SimpleNamespace(lower=[]),
+        output=Outputs([str(tmp_path / "sim.nc")]),
         log=[str(log)],
     )
     with pytest.raises(SystemExit) as exc:
@@ -147,7 +151,7 @@ def test_overlap_guard_and_stiffness_reach_the_integrator_from_the_config(tmp_pa
     text = log.read_text()
     assert "--contact-stiffness fixed" in text and "--kn 3000.0" in text and "--max-overlap 0.0001" in text
     assert "> 0.0001 a" in text
-    assert not (tmp_path / "sim.nc").exists()
+    assert not (tmp_path / "sim.nc").exists() and not (tmp_path / "sim.end.nc").exists()
     sys.modules.pop("_common", None)
 
 
