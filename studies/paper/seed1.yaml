@@ -1,0 +1,2 @@
+simulate:
+  seed: 1
