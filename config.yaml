@@ -5,7 +5,7 @@ simulate:
   # with ab2, disp_max 0.02 and strain 8 (commit a7ce2c7, AMD EPYC, load 2-3): 660 CPU s for the
   # 20 runs, 418 for the 28 MD runs, 18.6 min for `make run` on a fresh clone (install included);
   # strain 6 and the MD at N = 1000 and 2000 only (the N = 4000 runs were 60 % of the MD's CPU)
-  # for issue 21's 12 minutes (benchmarks/make_run.py); phi 0.8 at sigma >= 5 jams
+  # for a make run of about 12 minutes (benchmarks/make_run.py); phi 0.8 at sigma >= 5 jams
   phi: [0.76, 0.77, 0.78, 0.8]
   sigma: [0.5, 1, 2, 5, 10]
   n_particles: 500
@@ -150,7 +150,7 @@ potential:
   runtime_minutes: 20
 
 claims:
-  # thresholds fixed before a study runs (docs/claims.md, statistics version 2 of issue 20); the
+  # thresholds fixed before a study runs (docs/claims.md, statistics version 3); the
   # default grid is the quick tier, so most claims come out "not resolved" or name what they lack
   tier: quick
   n_sigmas: 2.0
