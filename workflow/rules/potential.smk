@@ -62,7 +62,6 @@ rule potential:
             wildcards.sigma,
         ),
         tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
-        clusters="results/clusters/phi{phi}_sigma{sigma}.nc",
     output:
         "results/{pdir}/phi{phi}_sigma{sigma}.nc",
     log:

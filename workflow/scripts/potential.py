@@ -7,7 +7,6 @@ with logged(snakemake):
         [
             "potential", snakemake.input.coarse,
             "--tiles", snakemake.input.tiles,
-            "--clusters", snakemake.input.clusters,
             *stage_args("potential", snakemake.params.stage),
             "--out", snakemake.output[0],
         ]

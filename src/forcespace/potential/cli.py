@@ -43,10 +43,6 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("coarse", help="coarse.nc of one state point")
     parser.add_argument("--tiles", help="tiles.nc with all vertices, for g_raw (default: coarse.nc's source)")
     parser.add_argument("--out", required=True, help="potential.nc to write")
-    parser.add_argument(
-        "--clusters",
-        help="clusters.nc of the state: the start of its plateau of N_c(s*) (the l_bin rule) is recorded",
-    )
     parser.add_argument("--dh", type=float, default=0.05, help="bin width of g*(h) (h*)")
     parser.add_argument("--h-max", type=float, default=5.0, help="largest h of g*(h) (h*)")
     parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
@@ -149,7 +145,7 @@ def run_potential(args) -> int:
         args.coarse, args.tiles, h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap,
         bootstrap_seed=args.bootstrap_seed, null_seed=args.null_seed,
         null_realizations=args.null_realizations,
-        clusters=args.clusters, fit_h_min=args.fit_h_min,
+        fit_h_min=args.fit_h_min,
         fit_h_max=args.fit_h_max,
         p0=p0, lower=lower, upper=upper, max_evaluations=args.max_evaluations,
         h0_starts=args.h0_starts, bump_delta_chi2_min=args.bump_delta_chi2_min,

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from forcespace.claims.curves import TAIL_CLUSTERS, count_curves, rate_valley
+from forcespace.claims.curves import TAIL_CLUSTERS, rate_valley
 from forcespace.rheology.pdf import block_bootstrap
 
 
@@ -119,18 +119,3 @@ def l_bin_rule(dips, depths, min_depth: float, dip_boot=None) -> tuple[float, in
         if ok.sum() >= 2:
             err = float(np.std(np.nanmedian(boot[:, ok], axis=0), ddof=1))
     return float(np.median(dips[use])), int(use.sum()), err
-
-
-def force_curves(ds):
-    """(s* grid (G,), per-snapshot N_c(s*) (S, G), dN_c/ds* (S, G)) of a clusters.nc, from its ragged
-    `mst_length_force` smoothed at its `smoothing_force` (as claim (d) reads them); None when the
-    file predates the per-snapshot lengths."""
-    if "mst_length_force" not in ds or "force_edge_count" not in ds:
-        return None
-    s = ds["s_force"].values.astype(float)
-    offsets = np.concatenate([[0], np.cumsum(ds["force_edge_count"].values.astype(np.int64))])
-    flat = ds["mst_length_force"].values.astype(float)
-    lengths = [flat[offsets[k] : offsets[k + 1]] for k in range(len(offsets) - 1)]
-    n = ds["n_points_force"].values.astype(int)
-    counts, deriv = count_curves(lengths, n, s, float(ds.attrs["smoothing_force"]))
-    return s, counts, deriv

@@ -20,7 +20,6 @@ import numpy as np
 import xarray as xr
 
 from forcespace import fitstatus
-from forcespace.clusters.dataset import read_clusters
 from forcespace.errors import UserError
 from forcespace.potential import fourier
 from forcespace.potential.coarse import NULL_MODEL, matched_null, read_coarse, read_points
@@ -34,7 +33,6 @@ from forcespace.potential.fit import (
     select_model,
     v_from_g,
 )
-from forcespace.potential.lbin import force_curves, plateau_start_with_error
 from forcespace.potential.model import MODEL
 from forcespace.units import HEIGHT_UNIT
 
@@ -138,7 +136,6 @@ def potential_from_coarse(
     bootstrap_seed: int,
     null_seed: int = 1,
     null_realizations: int = 20,
-    clusters=None,
     fit_h_min: float | None,
     fit_h_max: float,
     p0,
@@ -163,9 +160,7 @@ def potential_from_coarse(
     all vertices. g* on `n_bins` bins up to `h_max` (h*) with `bootstrap` resamplings of the
     snapshots (seed `bootstrap_seed`); the null model (`coarse.matched_null`: each snapshot's kept
     count of uniform points at l_bin, `null_realizations` times, seed `null_seed`) gives g_null,
-    V_null and V_excess = V* - V*_null with paired bootstrap errors. `clusters`: the state's
-    clusters.nc, whose plateau start of N_c(s*) (`lbin.plateau_start_with_error`, the l_bin rule)
-    is recorded beside the l_bin used. Fit on fit_h_min
+    V_null and V_excess = V* - V*_null with paired bootstrap errors. Fit on fit_h_min
     (default l_bin) <= h <= fit_h_max (h*) from
     p0 (None entries from the data, `fit.initial_guess`) within lower and upper (a None lower bound
     of s: `MODEL.resolve_lower`), all three in `MODEL.names` order; `max_evaluations`, `h0_starts`,
@@ -247,8 +242,6 @@ def potential_from_coarse(
     # points the null's addition could not place (jammed below the data's kept count), over all sets
     wanted = null_realizations * sum(len(p) for p in points)
     out.attrs["null_shortfall"] = int(wanted - sum(len(p) for sets in null_points for p in sets))
-    if clusters is not None:
-        out.attrs.update(_plateau(clusters))
     out["c2_model"] = ("model", c2_models[:, 0], {"units": f"({HEIGHT_UNIT})^4", "long_name": C2_MODEL})
     out["c2_model_err"] = ("model", c2_models[:, 1], {"units": f"({HEIGHT_UNIT})^4"})
     out = out.assign_coords(model=("model", [MODEL.full, MODEL.well], {"units": "1"}))
@@ -277,22 +270,6 @@ def _excess_error(data, null, V_err, V_null_err):
     n_snap = data["counts"].shape[0]
     err[ok] = np.std(reps, axis=0, ddof=1) * np.sqrt(n_snap / (n_snap - 1))
     return err
-
-
-def _plateau(clusters) -> dict:
-    """Attributes of the l_bin rule on the state's clusters.nc: where its plateau of N_c(s*) starts."""
-    got = force_curves(read_clusters(clusters))
-    if got is None:
-        raise UserError(
-            f"{clusters}: no per-snapshot MST lengths (mst_length_force); rerun the clusters stage"
-        )
-    found = plateau_start_with_error(*got)
-    return {
-        "plateau_start": found["s_start"],
-        "plateau_start_err": found["s_start_err"],
-        "plateau_depth": found["depth"],
-        "plateau_source": str(clusters),
-    }
 
 
 def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
