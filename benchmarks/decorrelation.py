@@ -1,27 +1,30 @@
 """Samples worth their cost: the decorrelation strain of each claim input at N = 2000, and the
 error of each claim part per CPU-hour at today's sampling and at the measured one.
 
-    python benchmarks/decorrelation.py --seg0 STUDY/results/sim/seg0 [--work DIR] [--strain 4.2]
+    python benchmarks/decorrelation.py --seg0 STUDY/results/sim/seg0 [--work DIR] [--unresolved PAGE]
     python benchmarks/decorrelation.py --quick            # the pipeline on a short N = 500 run
 
 1. Dense runs: the study's segment-0 end states (`{key}.end.nc`, copied, never written) are
-   continued with `python -m forcespace simulate --initial` for --strain (the first 0.2 a transient
-   for the tangential springs an end state does not carry as an initial configuration), kn fixed
-   at the segment's tuned value, samples every 0.001 strain (at most one a step) and snapshots every
-   0.05. States: (0.76, 2) far from DST, (0.79, 10) and (0.80, 5) near it (all flow in segment 0).
+   continued with `python -m forcespace simulate --initial` for 4.2 strain (8.2 far from DST; the
+   first 0.2 a transient for the tangential springs, which an end state read as an initial
+   configuration does not carry), kn fixed at the segment's tuned value, samples every 0.001
+   strain (at most one a step) and snapshots every 0.05. States: (0.76, 2) far from DST,
+   (0.79, 10) and (0.80, 5) near it (all flow in segment 0).
 2. The stages through their command lines (tile, clusters, coarse-grain at l_bin 1.1, potential)
    with the CPU seconds of each, then per claim input its decorrelation strain
    (`forcespace.decorrelation`): tau_int of the eta_r series (a), of z^3 and z^4 of the
-   standardised shear rate (b: the skewness and kurtosis), of N_c(s*) per snapshot at the hump s_h
-   of claim (d), of the coarse-grained points' g*(h) per snapshot over the shoulder window
-   [1.55, 2.1] l_bin (e); and the batch inefficiency of c2 (f) and of the shoulder's V* - V*_null (e)
-   from the potential stage run on batches of consecutive snapshots (e's two methods side by side).
+   standardised shear rate (b: the skewness and kurtosis), of the real-space N_c(s = 2.2 a) per
+   snapshot (c), of N_c(s*) per snapshot at the hump s_h of claim (d), of the coarse-grained
+   points' g*(h) per snapshot over the shoulder window [1.55, 2.1] l_bin (e) and over the fit range
+   [l_bin, 4] h* (f); and the batch inefficiency of c2 (f) and of the shoulder's V* - V*_null (e)
+   from the potential stage run on about 10 batches of consecutive snapshots (two methods each).
 3. Error per CPU-hour: an input of per-sample standard deviation s and decorrelation strain g,
    sampled every D over a production strain T, has err^2 = s^2 D coth(D / 2 g) / T (the exact
    variance of the mean of an exponential correlation, 2 g at D << g, D at D >> g); a CPU-hour buys
    T = 3600 / (CPU s of the simulator per strain + CPU s of the analysis per snapshot / D). The
-   table gives the error at one CPU-hour of the run at today's sampling (0.01, 0.5) and at the
-   recommended one, and the snapshot interval that minimises err^2 x cost for each input.
+   tables give the error at one CPU-hour of the run at today's sampling (0.01, 0.5) and at the
+   best interval of each input, and per claim part the strain and error at candidate intervals.
+`--unresolved PAGE` rewrites docs/reproduction/paper/unresolved.md with the measured figures.
 Writes benchmarks/out/decorrelation*.csv and prints the tables.
 """
 
@@ -49,18 +52,24 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _tables import machine_line, write_table  # noqa: E402
 
 OUT = Path(__file__).resolve().parent / "out"
+#: (run key, phi, sigma, where, strain of the continuation with its transient): 8.2 where a strain
+#: costs 9 CPU s, 4.2 near DST (70-90 CPU s a strain)
 STATES = [
-    ("phi0.76_sigma2", 0.76, 2.0, "far"),
-    ("phi0.79_sigma10", 0.79, 10.0, "near"),
-    ("phi0.8_sigma5", 0.8, 5.0, "near"),
+    ("phi0.76_sigma2", 0.76, 2.0, "far", 8.2),
+    ("phi0.79_sigma10", 0.79, 10.0, "near", 4.2),
+    ("phi0.8_sigma5", 0.8, 5.0, "near", 4.2),
 ]
 TODAY = {"sample": 0.01, "snapshot": 0.5}
 DENSE = {"sample": 0.001, "snapshot": 0.05, "transient": 0.2}
 L_BIN = 1.1  # the primary coarse-graining (config coarse.l_bin[0])
 S_REAL = 2.2  # a: between the contact steps at 2 and 2.4 a, where c1's D collects
+MIN_BATCH, BATCHES = 8, 10  # snapshots per batch of the potential stage (>= 0.4 strain), batches a run
 FIT_H_MAX = 4.0  # upper end of V*'s fit range (potential --fit-h-max)
 #: the workflow's stage options (config.yaml; the paper's sweep changes none of them)
-MODEL = "--method ab2 --disp-max 0.02 --solver auto --lubrication-model tangential --jam-viscosity 100000 --kt-ratio 0.5 --mu 1.0 --max-overlap 0.1"
+MODEL = (
+    "--method ab2 --disp-max 0.02 --solver auto --lubrication-model tangential --jam-viscosity 100000 "
+    "--kt-ratio 0.5 --mu 1.0 --max-overlap 0.1"
+)
 CLUSTERS = "--s-real 0.0 4.0 401 --s-force 0.0 3.0 601 --smoothing-real 0.03 --smoothing-force 0.05"
 POTENTIAL = (
     "--dh 0.05 --h-max 5.0 --bootstrap 200 --bootstrap-seed 1 --null-seed 1 --null-realizations 20 "
@@ -94,11 +103,12 @@ def stage(args: list[str], log: Path) -> float:
     return done[out]
 
 
-def simulate(work: Path, seg0: Path | None, strain: float, quick: bool, states) -> dict:
+def simulate(work: Path, seg0: Path | None, quick: bool, states) -> dict:
     """The dense continuations; returns {key: CPU s}."""
     work.mkdir(parents=True, exist_ok=True)
     cpu = {}
-    for key, phi, sigma, _ in states:
+    for key, phi, sigma, _, strain in states:
+        strain = 1.4 if quick else strain
         out = work / f"{key}.nc"
         common = ["--phi", str(phi), "--sigma", str(sigma), "--strain", str(strain)]
         common += ["--transient-strain", str(DENSE["transient"]), "--sample-interval", str(DENSE["sample"])]
@@ -238,6 +248,7 @@ def snapshot_inputs(
     with xr.open_dataset(tiles) as ds:
         ds.load()
     n_snap = ds.sizes["snapshot"]
+    batch = max(MIN_BATCH, n_snap // BATCHES)
     values = {"e: V* - V*_null (batches)": [], "f: c2 (batches)": []}
     cpu["potential per batch"] = []
     for b, first in enumerate(range(0, n_snap - batch + 1, batch)):
@@ -292,10 +303,6 @@ def main(argv=None) -> int:
         "--seg0", type=Path, help="the study's segment 0 (sim/seg0 of its results: {key}.nc, {key}.end.nc)"
     )
     ap.add_argument("--work", type=Path, default=OUT / "decorrelation", help="dense runs and stage outputs")
-    ap.add_argument(
-        "--strain", type=float, default=4.2, help="strain of each continuation, its transient included"
-    )
-    ap.add_argument("--batch", type=int, default=8, help="snapshots per batch of the potential stage")
     ap.add_argument("--unresolved", type=Path, help="rewrite this unresolved.md with the measured figures")
     ap.add_argument("--states", nargs="+", help="run keys of STATES to use (default: all)")
     ap.add_argument("--quick", action="store_true", help="one N = 500 run from a random start, strain 1.4")
@@ -304,16 +311,16 @@ def main(argv=None) -> int:
         ap.error("--seg0 is needed (or --quick)")
     work = (args.work / "quick" if args.quick else args.work).resolve()
     states = STATES[:1] if args.quick else [s for s in STATES if args.states is None or s[0] in args.states]
-    sim_cpu = simulate(work, args.seg0, 1.4 if args.quick else args.strain, args.quick, states)
+    sim_cpu = simulate(work, args.seg0, args.quick, states)
     known = sim_cpu
     cfg = Settings()
     series, snaps, costs, fulls = [], [], [], []
-    for key, phi, sigma, where in states:
+    for key, phi, sigma, where, _ in states:
         sim = work / f"{key}.nc"
         label = {"state": f"({phi:g}, {sigma:g}) {where}"}
         rows, production = series_inputs(sim)
         series += [label | r for r in rows]
-        rows, full, cpu = snapshot_inputs(sim, work, work / f"{key}.stages.log", cfg, args.batch)
+        rows, full, cpu = snapshot_inputs(sim, work, work / f"{key}.stages.log", cfg)
         snaps += [label | r for r in rows]
         fulls += [label | {"value": k, "mean": v[0], "err": v[1]} for k, v in full.items()]
         with xr.open_dataset(sim) as ds:
@@ -451,28 +458,36 @@ def rewrite_unresolved(page: Path, parts: dict, costs) -> None:
             ]
         )
     interval = RECOMMENDED["snapshot"]
+    longest = max(p["strain"] for p in parts.values() if p["snapshot"])
+    shortest = min(p["strain"] for p in parts.values() if not p["snapshot"])
+    intro = (
+        "The first six columns are the paper-size record's (statistics version 2, written by "
+        "`sweeps/paper_study.py --record`): each part not resolved with an error too large, and the "
+        "production strain at which its open components would be decided, the error falling as "
+        f"strain^-1/2 at today's sampling (snapshots every {TODAY['snapshot']:g}, samples every "
+        f"{TODAY['sample']:g} strain). The last three columns rest on the decorrelation strains measured "
+        'at N = 2000 (`python benchmarks/decorrelation.py`; benchmarks/README.md, "Samples worth their '
+        f'cost"). Every snapshot input decorrelates within {longest:.2g} strain, so snapshots every '
+        f"{TODAY['snapshot']:g} are independent and the record's errors stand; snapshots every {interval:g} "
+        "give each unit of strain more independent ones, and the strain a part needs falls by "
+        "[D coth(D / 2 g)] / [0.5 coth(0.25 / g)], D the interval and g the longest decorrelation strain of "
+        "the part's inputs over the three measured states (last column). The time series (a, b) are "
+        f"sampled densely enough already (every {TODAY['sample']:g} against {shortest:.2g} strain or more): "
+        "their strain does not change. CPU-hours: the record's cost per strain "
+        f"({c0:.0f} CPU s per unit strain over its flowing runs and {c1:.0f} s in its jammed ones, fitted to "
+        f"its column) plus the analysis of the extra snapshots ({snap:.2f} CPU s each, "
+        f"{RECORD_FLOWING_RUNS} flowing runs). The values rest on one seed, three state points and 4-8 "
+        "strain each: a decorrelation strain is uncertain by the error beside it, and a part's strain "
+        "scales with it."
+    )
     text = [
         "# What the record leaves open, and the production strain to decide it",
         "",
-        "The first six columns are the paper-size record's (statistics version 2, written by "
-        "`sweeps/paper_study.py --record`): each part not resolved with an error too large, and the production "
-        "strain at which its open components would be decided, the error falling as strain^-1/2 with "
-        f"today's sampling (snapshots every {TODAY['snapshot']:g}, samples every {TODAY['sample']:g} strain). "
-        "The last three rest on the decorrelation strains measured at N = 2000 "
-        '(`python benchmarks/decorrelation.py`, benchmarks/README.md "Samples worth their cost"): every snapshot input '
-        f"decorrelates within {max(p['strain'] for p in parts.values() if p['snapshot']):.2g} strain, so snapshots "
-        f"every {TODAY['snapshot']:g} are independent and the record's errors stand; snapshots every {interval:g} give "
-        "each unit of strain more independent samples, and the strain a part needs falls by "
-        "[D coth(D / 2 g)] / [0.5 coth(0.25 / g)] (D the interval, g the part's longest decorrelation strain over "
-        "the three measured states). The time series (a, b) are sampled densely enough already (every 0.01 against "
-        f"{min(p['strain'] for p in parts.values() if not p['snapshot']):.2g} or more): their strain does not change. "
-        f"CPU-hours: the record's cost per strain ({c0:.0f} CPU s per unit strain over its flowing runs, {c1:.0f} s in "
-        f"its jammed ones, fitted to its column) plus the analysis of the extra snapshots ({snap:.2f} CPU s each, "
-        f"{RECORD_FLOWING_RUNS} flowing runs).",
+        intro,
         "",
-        "| part | decisive value ± error | test | components still open | production strain to decide them (now 2) "
-        f"| CPU h per seed at that strain | production strain with snapshots every {interval:g} | CPU h per seed there "
-        "| rests on (input, state, decorrelation strain) |",
+        "| part | decisive value ± error | test | components still open | production strain to decide "
+        "them (now 2) | CPU h per seed at that strain | production strain with snapshots every "
+        f"{interval:g} | CPU h per seed there | rests on (input, state, decorrelation strain) |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     text += ["| " + " | ".join(r) + " |" for r in rows]
