@@ -189,10 +189,8 @@ def subset(ds: xr.Dataset, first: int, stop: int, ragged: dict[str, str]) -> xr.
     return out
 
 
-def snapshot_inputs(
-    sim: Path, work: Path, log: Path, cfg: Settings, batch: int
-) -> tuple[list[dict], dict, dict]:
-    """The stages on one dense run; returns the decorrelation rows of (d, e, f), the full-run
+def snapshot_inputs(sim: Path, work: Path, log: Path, cfg: Settings) -> tuple[list[dict], dict, dict]:
+    """The stages on one dense run; returns the decorrelation rows of (c-f), the full-run
     values and the CPU seconds per stage."""
     d = work / sim.stem
     d.mkdir(exist_ok=True)
@@ -459,6 +457,7 @@ def rewrite_unresolved(page: Path, parts: dict, costs) -> None:
         )
     interval = RECOMMENDED["snapshot"]
     longest = max(p["strain"] for p in parts.values() if p["snapshot"])
+    half = TODAY["snapshot"] / 2
     shortest = min(p["strain"] for p in parts.values() if not p["snapshot"])
     intro = (
         "The first six columns are the paper-size record's (statistics version 2, written by "
@@ -468,7 +467,9 @@ def rewrite_unresolved(page: Path, parts: dict, costs) -> None:
         f"{TODAY['sample']:g} strain). The last three columns rest on the decorrelation strains measured "
         'at N = 2000 (`python benchmarks/decorrelation.py`; benchmarks/README.md, "Samples worth their '
         f'cost"). Every snapshot input decorrelates within {longest:.2g} strain, so snapshots every '
-        f"{TODAY['snapshot']:g} are independent and the record's errors stand; snapshots every {interval:g} "
+        f"{TODAY['snapshot']:g} are independent or nearly so (a statistical inefficiency of at most "
+        f"coth({half:g} / {longest:.2g}) = {1 / math.tanh(half / longest):.2f}) "
+        f"and the record's errors stand; snapshots every {interval:g} "
         "give each unit of strain more independent ones, and the strain a part needs falls by "
         "[D coth(D / 2 g)] / [0.5 coth(0.25 / g)], D the interval and g the longest decorrelation strain of "
         "the part's inputs over the three measured states (last column). The time series (a, b) are "
@@ -476,9 +477,14 @@ def rewrite_unresolved(page: Path, parts: dict, costs) -> None:
         "their strain does not change. CPU-hours: the record's cost per strain "
         f"({c0:.0f} CPU s per unit strain over its flowing runs and {c1:.0f} s in its jammed ones, fitted to "
         f"its column) plus the analysis of the extra snapshots ({snap:.2f} CPU s each, "
-        f"{RECORD_FLOWING_RUNS} flowing runs). The values rest on one seed, three state points and 4-8 "
-        "strain each: a decorrelation strain is uncertain by the error beside it, and a part's strain "
-        "scales with it."
+        f"{RECORD_FLOWING_RUNS} flowing runs). What rests on the measurement: one seed, three state "
+        "points ((0.76, 2), (0.79, 10), (0.80, 5); a part's open components at other stresses, e.g. c1's "
+        "sigma 0.5 and 1, are assumed to decorrelate alike) and 4-8 strain each, so each decorrelation "
+        "strain is uncertain by the error beside it; near DST g*(h) is uncorrelated already between "
+        "snapshots 0.05 apart, and its 0.025 is the bound half an interval gives. Not used here: the "
+        "batch scatter of V* - V*_null over the shoulder window is 0.08-0.10 of its stage error squared "
+        "(the bound for fully correlated bins is conservative by about 3 in standard deviation), so "
+        "the e rows overstate the strain; statistics version 3 defines that error and keeps it."
     )
     text = [
         "# What the record leaves open, and the production strain to decide it",
