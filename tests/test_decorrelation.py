@@ -77,3 +77,56 @@ def test_bad_input_is_named():
         integrated_time([1.0, np.nan, 2.0, 3.0])
     with pytest.raises(ValueError, match=">= 3 batches"):
         batch_inefficiency([1.0, 2.0], [0.1, 0.1])
+
+
+def _benchmark():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "benchmarks"))
+    spec = importlib.util.spec_from_file_location(
+        "decorrelation_bench", root / "benchmarks" / "decorrelation.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _coarse_file(path, snapshots, lattice):
+    import xarray as xr
+
+    xr.Dataset(
+        {
+            "point_count": ("snapshot", [len(p) for p in snapshots]),
+            "height": (("point", "xy"), np.concatenate(snapshots)),
+            "lattice": (("snapshot", "lattice_vector", "xy"), np.array([lattice] * len(snapshots))),
+        }
+    ).to_netcdf(path)
+
+
+def test_window_g_of_a_square_lattice_is_its_shell_count(tmp_path):
+    """A 6 x 6 square lattice of spacing 1 in a sheared periodic cell: every point has 4 neighbours
+    at 1 and 4 at sqrt(2) (across the cell's edges too), so the pair counts, and g over a window,
+    are exact."""
+    bench = _benchmark()
+    cell = np.array([[6.0, 0.0], [6.0, 6.0]])  # oblique vectors, the same lattice of points
+    pts = np.array([(i, j) for i in range(6) for j in range(6)], float) + 0.25
+    _coarse_file(tmp_path / "c.nc", [pts], cell)
+    n, area = 36, 36.0
+    for lo, hi, pairs in ((0.9, 1.1, 2 * n), (1.3, 1.5, 2 * n), (0.9, 1.5, 4 * n)):
+        ideal = n * (n - 1) / 2 * math.pi * (hi**2 - lo**2) / area
+        assert bench.window_pairs(tmp_path / "c.nc", lo, hi)[0] == pytest.approx(pairs / ideal, rel=1e-12)
+
+
+def test_window_g_of_uniform_points_is_one(tmp_path):
+    """Uniform points: g = 1 over any window, within the Poisson error of the pooled pair count."""
+    bench = _benchmark()
+    rng = np.random.default_rng(7)
+    cell = np.array([[10.0, 0.0], [4.0, 9.0]])
+    snaps = [rng.random((40, 2)) @ cell for _ in range(200)]
+    _coarse_file(tmp_path / "u.nc", snaps, cell)
+    g = bench.window_pairs(tmp_path / "u.nc", 1.7, 2.3)
+    ideal = 40 * 39 / 2 * math.pi * (2.3**2 - 1.7**2) / 90.0
+    assert abs(g.mean() - 1) < 3 / math.sqrt(ideal * len(snaps))
