@@ -1,14 +1,17 @@
-"""The config schema, workflow/schemas/config.schema.yaml, as the package reads it: the one default
-and the one range of every parameter (issue 19). Stage parameters that are config keys take their
-default from here (`default`) and are checked against its range (`check`), so a run by hand and a
-run by the workflow agree and no second copy can drift."""
+"""The config schema, package data of forcespace (config.schema.yaml; the workflow validates with it
+through workflow/schemas/config.schema.yaml, a link to it): the one default and the one range of
+every parameter. Stage options and settings that are config keys take their default from here
+(`default`) and are checked against its range (`check`), so a run by hand and a run by the workflow
+agree and no second copy can drift."""
 
 from __future__ import annotations
 
 import functools
+import importlib.resources
 from pathlib import Path
 
-SCHEMA = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
+#: the schema as the installed package holds it (a Traversable: a file in any kind of install)
+SCHEMA = importlib.resources.files("forcespace") / "config.schema.yaml"
 _BOUNDS = (
     ("minimum", ">=", lambda v, b: v >= b),
     ("exclusiveMinimum", ">", lambda v, b: v > b),
@@ -21,7 +24,7 @@ _BOUNDS = (
 def _schema() -> dict:
     import yaml
 
-    return yaml.safe_load(SCHEMA.read_text())
+    return yaml.safe_load(SCHEMA.read_text(encoding="utf-8"))
 
 
 def spec(key: str) -> dict:
@@ -33,8 +36,23 @@ def spec(key: str) -> dict:
 
 
 def default(key: str):
-    """The schema's default of a config key."""
+    """The schema's default of a config key: the default of every stage option and setting that is
+    one (argparse's `default=default("rheology.min_blocks")`)."""
     return spec(key)["default"]
+
+
+def default_text(key: str, names=None) -> str:
+    """The schema's default of a list key as an option's comma-separated text; of a mapping key,
+    its values in the order `names`, None as 'auto' (the text the workflow gives the option)."""
+    value = default(key)
+    items = value if names is None else ["auto" if value[n] is None else value[n] for n in names]
+    return ",".join(str(v) for v in items)
+
+
+def default_grid(key: str) -> list:
+    """The schema's default of a {min, max, count} grid key as an option's three values."""
+    value = default(key)
+    return [value["min"], value["max"], value["count"]]
 
 
 def _merged(base: dict, over: dict) -> dict:
@@ -62,13 +80,32 @@ def config(*layers) -> dict:
     config.yaml and a sweep), each merged over the ones before it section by section as Snakemake
     merges `--configfile`, and every key they leave out given the schema's default. With no layer:
     the schema's defaults."""
-    import yaml
-
     out: dict = {}
     for layer in layers:
-        over = layer if isinstance(layer, dict) else yaml.safe_load(Path(layer).read_text()) or {}
+        over = layer if isinstance(layer, dict) else load_yaml(layer)
         out = _merged(out, over)
     return _filled(out, _schema())
+
+
+def load_yaml(path) -> dict:
+    """A config file's mapping; a file that is not YAML, or not a mapping, is a UserError naming the
+    file and the line (and column) where parsing stopped."""
+    import yaml
+
+    from forcespace.errors import UserError
+
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f"{path}, line {mark.line + 1}, column {mark.column + 1}" if mark else str(path)
+        problem = getattr(err, "problem", None) or str(err).splitlines()[0]
+        raise UserError(f"{where}: not valid YAML ({problem})") from None
+    if data is None:
+        return {}
+    if not isinstance(data, dict):
+        raise UserError(f"{path}: a config file is a mapping of sections, got a {type(data).__name__}")
+    return data
 
 
 def range_text(entry: dict) -> str:

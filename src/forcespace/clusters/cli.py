@@ -9,6 +9,7 @@ import numpy as np
 from forcespace.clusters.dataset import build_clusters_dataset
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
+from forcespace.schema import default, default_grid
 from forcespace.simulate.simfile import read_sim
 from forcespace.tiling.tilesfile import read_tiles
 
@@ -21,29 +22,29 @@ def add_clusters_arguments(parser):
         "--s-real",
         nargs=3,
         type=float,
-        default=[0.0, 4.0, 401],
+        default=default_grid("clusters.s_real"),
         metavar=("MIN", "MAX", "COUNT"),
-        help="grid of probing radii in real space, a (default 0 4 401)",
+        help="grid of probing radii in real space, a (default %(default)s)",
     )
     parser.add_argument(
         "--s-force",
         nargs=3,
         type=float,
-        default=[0.0, 3.0, 601],
+        default=default_grid("clusters.s_force"),
         metavar=("MIN", "MAX", "COUNT"),
-        help="grid of probing radii in force space, h* (default 0 3 601)",
+        help="grid of probing radii in force space, h* (default %(default)s)",
     )
     parser.add_argument(
         "--smoothing-real",
         type=float,
-        default=0.03,
-        help="Gaussian standard deviation for dN_c/ds in real space, a (default 0.03)",
+        default=default("clusters.smoothing_real"),
+        help="Gaussian standard deviation for dN_c/ds in real space, a (default %(default)s)",
     )
     parser.add_argument(
         "--smoothing-force",
         type=float,
-        default=0.05,
-        help="Gaussian standard deviation for dN_c/ds* in force space, h* (default 0.05)",
+        default=default("clusters.smoothing_force"),
+        help="Gaussian standard deviation for dN_c/ds* in force space, h* (default %(default)s)",
     )
 
 

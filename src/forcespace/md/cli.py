@@ -7,15 +7,18 @@ import sys
 from forcespace.io import write_dataset
 from forcespace.md.inputs import MDParameters, build_inputs
 from forcespace.md.runner import LammpsError, run_md
-from forcespace.md.state import DEFAULTS, _is_number, classify_runs
+from forcespace.md.state import _is_number, classify_runs
 from forcespace.md.trajectory import convert
+from forcespace.schema import default
 
 
 def add_lammps_input_arguments(parser) -> None:
     d = MDParameters()
     parser.add_argument("potential", help="potential.nc with fit_parameters (eps, s, A, h0, w)")
     parser.add_argument("--out-dir", required=True, help="folder for in.lmp and pair.table")
-    parser.add_argument("--box", type=float, nargs=2, default=d.box, metavar=("LX", "LY"), help="box (h*)")
+    parser.add_argument(
+        "--box", type=float, nargs=2, default=default("md.box"), metavar=("LX", "LY"), help="box (h*)"
+    )
     parser.add_argument(
         "--n-particles",
         type=int,
@@ -32,19 +35,37 @@ def add_lammps_input_arguments(parser) -> None:
         help="for a run by hand: target temperatures in eps_well, checked now; the first is in.lmp's "
         "default T_star (default: none, every run gives -var T_star; md-run checks it)",
     )
-    parser.add_argument("--t-start", type=float, default=d.t_start, help="start temperature (eps_well)")
-    parser.add_argument("--anneal-rate", type=float, default=d.anneal_rate, help="cooling (eps_well/tau)")
-    parser.add_argument("--production-steps", type=int, default=d.production_steps, help="steps at T")
-    parser.add_argument("--timestep", type=float, default=d.timestep, help="time step (tau)")
-    parser.add_argument("--tdamp", type=float, default=d.tdamp, help="Nose-Hoover damping time (tau)")
-    parser.add_argument("--dump-interval", type=int, default=d.dump_interval, help="steps between frames")
-    parser.add_argument("--thermo-interval", type=int, default=d.thermo_interval, help="steps between thermo")
+    parser.add_argument(
+        "--t-start", type=float, default=default("md.t_start"), help="start temperature (eps_well)"
+    )
+    parser.add_argument(
+        "--anneal-rate", type=float, default=default("md.anneal_rate"), help="cooling (eps_well/tau)"
+    )
+    parser.add_argument(
+        "--production-steps", type=int, default=default("md.production_steps"), help="steps at T"
+    )
+    parser.add_argument("--timestep", type=float, default=default("md.timestep"), help="time step (tau)")
+    parser.add_argument(
+        "--tdamp", type=float, default=default("md.tdamp"), help="Nose-Hoover damping time (tau)"
+    )
+    parser.add_argument(
+        "--dump-interval", type=int, default=default("md.dump_interval"), help="steps between frames"
+    )
+    parser.add_argument(
+        "--thermo-interval", type=int, default=default("md.thermo_interval"), help="steps between thermo"
+    )
     parser.add_argument("--seed", type=int, default=d.seed, help="seed of positions (velocities: seed + 1)")
-    parser.add_argument("--cutoff", type=float, default=d.cutoff, help="cut-and-shift radius (h*)")
-    parser.add_argument("--table-points", type=int, default=d.table_points, help="table points")
-    parser.add_argument("--table-r-min", type=float, default=d.table_r_min, help="inner radius (s)")
-    parser.add_argument("--table-spacing", choices=("r", "rsq"), default=d.table_spacing, help="file grid")
-    parser.add_argument("--skin", type=float, default=d.skin, help="neighbour-list skin (h*)")  # fmt: skip
+    parser.add_argument(
+        "--cutoff", type=float, default=default("md.cutoff"), help="cut-and-shift radius (h*)"
+    )
+    parser.add_argument("--table-points", type=int, default=default("md.table_points"), help="table points")
+    parser.add_argument(
+        "--table-r-min", type=float, default=default("md.table_r_min"), help="inner radius (s)"
+    )
+    parser.add_argument(
+        "--table-spacing", choices=("r", "rsq"), default=default("md.table_spacing"), help="file grid"
+    )
+    parser.add_argument("--skin", type=float, default=default("md.skin"), help="neighbour-list skin (h*)")
 
 
 def run_lammps_input(args) -> int:
@@ -127,45 +148,53 @@ def add_md_state_arguments(parser) -> None:
     parser.add_argument("--out", required=True, help="output state.nc")
     parser.add_argument(
         "--cutoff",
-        default=DEFAULTS["cutoff"],
+        default=default("md.classifier.cutoff"),
         help="cluster cutoff: first_minimum, bump_centre or a number (h*)",
     )
     parser.add_argument(
         "--size-ratio-threshold",
         type=float,
-        default=DEFAULTS["size_ratio_threshold"],
+        default=default("md.classifier.size_ratio_threshold"),
         help="clustered needs the weight-average cluster size over that of uniform random points above this",
     )
     parser.add_argument(
         "--s-q-threshold",
         type=float,
-        default=DEFAULTS["s_q_threshold"],
+        default=default("md.classifier.s_q_threshold"),
         help="clustered needs a low-q S(q) pre-peak above this",
     )
     parser.add_argument(
         "--n-sigmas",
         type=float,
-        default=DEFAULTS["n_sigmas"],
+        default=default("md.classifier.n_sigmas"),
         help="a statistic within this many errors of its threshold decides nothing (marginal)",
     )
     parser.add_argument(
         "--null-frames",
         type=int,
-        default=DEFAULTS["null_frames"],
+        default=default("md.classifier.null_frames"),
         help="frames of uniform random points for the null model",
     )
-    parser.add_argument("--null-seed", type=int, default=DEFAULTS["null_seed"], help="seed of the null model")
-    parser.add_argument("--q-max", type=float, default=DEFAULTS["q_max"], help="largest 'low' q (1/h*)")
-    parser.add_argument("--q-bin", type=float, default=DEFAULTS["q_bin"], help="S(q) shell width (1/h*)")
+    parser.add_argument(
+        "--null-seed", type=int, default=default("md.classifier.null_seed"), help="seed of the null model"
+    )
+    parser.add_argument(
+        "--q-max", type=float, default=default("md.classifier.q_max"), help="largest 'low' q (1/h*)"
+    )
+    parser.add_argument(
+        "--q-bin", type=float, default=default("md.classifier.q_bin"), help="S(q) shell width (1/h*)"
+    )
     parser.add_argument(
         "--spanning-threshold",
         type=float,
-        default=DEFAULTS["spanning_threshold"],
+        default=default("md.classifier.spanning_threshold"),
         help="percolated needs a spanning cluster in more than this fraction of frames",
     )
     parser.add_argument("--slow-anneal", nargs="*", default=[],
                         help="reruns of grid points with a slower anneal (label check)")  # fmt: skip
-    parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
+    parser.add_argument(
+        "--n-blocks", type=int, default=default("md.classifier.n_blocks"), help="error blocks"
+    )
 
 
 def run_md_state(args) -> int:

@@ -11,10 +11,11 @@ from forcespace.io import check_writable, write_dataset
 from forcespace.potential.coarse import coarse_grain_tiles
 from forcespace.potential.model import MODEL
 from forcespace.potential.pipeline import potential_from_coarse
+from forcespace.schema import default, default_text
 
 #: argparse defaults of --lower and --upper (their text is part of the parameters attribute)
-DEFAULT_LOWER = ",".join("auto" if v is None else f"{v:g}" for v in MODEL.lower)
-DEFAULT_UPPER = ",".join(map(str, MODEL.upper))
+DEFAULT_LOWER = default_text("potential.fit.lower", MODEL.names)
+DEFAULT_UPPER = default_text("potential.fit.upper", MODEL.names)
 NAMES = ",".join(MODEL.names)
 AUTO_LOWER = ", ".join(
     f"{n} {r:.3g} l_bin" for n, r in zip(MODEL.names, MODEL.lower_over_l_bin, strict=True) if r is not None
@@ -43,30 +44,50 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("coarse", help="coarse.nc of one state point")
     parser.add_argument("--tiles", help="tiles.nc with all vertices, for g_raw (default: coarse.nc's source)")
     parser.add_argument("--out", required=True, help="potential.nc to write")
-    parser.add_argument("--dh", type=float, default=0.05, help="bin width of g*(h) (h*)")
-    parser.add_argument("--h-max", type=float, default=5.0, help="largest h of g*(h) (h*)")
-    parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
-    parser.add_argument("--bootstrap-seed", type=int, default=1, help="seed of the bootstrap")
+    parser.add_argument("--dh", type=float, default=default("potential.dh"), help="bin width of g*(h) (h*)")
+    parser.add_argument(
+        "--h-max", type=float, default=default("potential.h_max"), help="largest h of g*(h) (h*)"
+    )
+    parser.add_argument(
+        "--bootstrap",
+        type=int,
+        default=default("potential.bootstrap_samples"),
+        help="bootstrap resamplings of the snapshots",
+    )
+    parser.add_argument(
+        "--bootstrap-seed",
+        type=int,
+        default=default("potential.bootstrap_seed"),
+        help="seed of the bootstrap",
+    )
     parser.add_argument(
         "--null-seed",
         type=int,
-        default=1,
+        default=default("potential.null_seed"),
         help="seed of the null model (per snapshot, the kept count of uniform points in the same cell at "
         "distances >= l_bin, by random sequential addition)",
     )
     parser.add_argument(
         "--null-realizations",
         type=int,
-        default=20,
+        default=default("potential.null_realizations"),
         help="realizations of the null model per snapshot (its noise in V* - V*_null falls as 1/sqrt(this))",
     )
     parser.add_argument(
-        "--fit-h-min", type=float, default=None, help="lower end of the fit range (h*; default l_bin)"
+        "--fit-h-min",
+        type=float,
+        default=default("potential.fit.h_min"),
+        help="lower end of the fit range (h*; default l_bin)",
     )
-    parser.add_argument("--fit-h-max", type=float, default=4.0, help="upper end of the fit range (h*)")
+    parser.add_argument(
+        "--fit-h-max",
+        type=float,
+        default=default("potential.fit.h_max"),
+        help="upper end of the fit range (h*)",
+    )
     parser.add_argument(
         "--p0",
-        default="auto,auto,0.5,auto,auto",
+        default=default_text("potential.fit.initial", MODEL.names),
         help=f"initial {NAMES} ('auto': from the data, see potential.initial_guess)",
     )
     parser.add_argument(
@@ -75,38 +96,51 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
         help=f"lower bounds {NAMES} ('auto' for s, h0 and w: {AUTO_LOWER})",
     )
     parser.add_argument("--upper", default=DEFAULT_UPPER, help=f"upper bounds {NAMES}")
-    parser.add_argument("--max-evaluations", type=int, default=2000, help="optimiser budget of the fit")
+    parser.add_argument(
+        "--max-evaluations",
+        type=int,
+        default=default("potential.fit.max_evaluations"),
+        help="optimiser budget of the fit",
+    )
     parser.add_argument(
         "--bump-delta-chi2-min",
         type=float,
-        default=11.34,
+        default=default("potential.fit.bump_delta_chi2_min"),
         help="the Gaussian bump is kept only when its Delta chi^2 (over the well alone, divided by the "
         "full fit's reduced chi^2 when above 1) reaches this; 11.34 = chi^2_3 at p = 0.01",
     )
     parser.add_argument(
         "--h0-starts",
         type=int,
-        default=4,
+        default=default("potential.fit.h0_starts"),
         help="extra starts of the fit with h0 spread evenly over the fit range (0: p0 only)",
     )
     parser.add_argument(
         "--on-fit-failure",
         choices=("error", "note"),
-        default="note",
+        default=default("potential.fit.on_failure"),
         help="a fit that fails: stop with an error naming the state point, or write NaN fit values "
         "with attribute fit_status saying why (g* and V* are kept)",
     )
-    parser.add_argument("--q-max", type=float, default=10.0, help="largest q of the transform (1/h*)")
-    parser.add_argument("--n-q", type=int, default=401, help="q values from 0 to q-max")
     parser.add_argument(
-        "--cut", type=float, default=None, help="cut of the transformed potential (h*; default fit-h-max)"
+        "--q-max", type=float, default=default("potential.q_max"), help="largest q of the transform (1/h*)"
+    )
+    parser.add_argument("--n-q", type=int, default=default("potential.n_q"), help="q values from 0 to q-max")
+    parser.add_argument(
+        "--cut",
+        type=float,
+        default=default("potential.fourier_cut"),
+        help="cut of the transformed potential (h*; default fit-h-max)",
     )
     parser.add_argument(
-        "--q-fit-max", type=float, default=0.5, help="upper q of the low-q quartic fit (1/h*)"
+        "--q-fit-max",
+        type=float,
+        default=default("potential.lowq_q_max"),
+        help="upper q of the low-q quartic fit (1/h*)",
     )
     parser.add_argument(
         "--q-fit-stability",
-        default="0.3,0.4,0.5,0.6,0.8",
+        default=default_text("potential.lowq_stability_q_max"),
         help="other upper q of the low-q fit, to show its stability (1/h*)",
     )
 
@@ -171,9 +205,14 @@ def run_potential(args) -> int:
 def add_coarse_grain_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("tiles", help="tiles.nc of one state point (heights in h*)")
     parser.add_argument(
-        "--l-bin", type=float, default=1.1, help="minimum distance between kept vertices (h*)"
+        "--l-bin",
+        type=float,
+        default=default("coarse.l_bin")[0],
+        help="minimum distance between kept vertices (h*)",
     )
-    parser.add_argument("--seed", type=int, default=1, help="seed of the random visiting order")
+    parser.add_argument(
+        "--seed", type=int, default=default("coarse.seed"), help="seed of the random visiting order"
+    )
     parser.add_argument("--out", required=True, help="coarse.nc to write")
 
 

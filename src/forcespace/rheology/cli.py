@@ -9,16 +9,35 @@ from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
 from forcespace.rheology.pdf import build_pdf_dataset
 from forcespace.rheology.statediagram import build_meanfield_dataset
+from forcespace.schema import default
 
 
 def add_flowcurve_arguments(parser) -> None:
     parser.add_argument("sims", nargs="+", help="sim.nc files, one per state point")
-    parser.add_argument("--transient-strain", type=float, default=1.0, help="strain discarded (default 1)")
-    parser.add_argument("--min-blocks", type=int, default=3, help="fewer blocks flag the run (default 3)")
     parser.add_argument(
-        "--block-tau-factor", type=float, default=5.0, help="block length in units of tau_int (default 5)"
+        "--transient-strain",
+        type=float,
+        default=default("rheology.transient_strain"),
+        help="strain discarded (default %(default)s)",
     )
-    parser.add_argument("--weighting", choices=["time", "sample"], default="time", help="average weights")
+    parser.add_argument(
+        "--min-blocks",
+        type=int,
+        default=default("rheology.min_blocks"),
+        help="fewer blocks flag the run (default %(default)s)",
+    )
+    parser.add_argument(
+        "--block-tau-factor",
+        type=float,
+        default=default("rheology.block_tau_factor"),
+        help="block length in units of tau_int (default %(default)s)",
+    )
+    parser.add_argument(
+        "--weighting",
+        choices=["time", "sample"],
+        default=default("rheology.weighting"),
+        help="average weights",
+    )
     parser.add_argument("--out", required=True, help="output flowcurve.nc")
 
 
@@ -56,17 +75,35 @@ def run_flowcurve(args) -> int:
 def add_meanfield_arguments(parser) -> None:
     parser.add_argument("flowcurve", help="flowcurve.nc")
     parser.add_argument(
-        "--thickening-sigma-min", type=float, default=0.5, help="beta's window, sigma/sigma0 (default 0.5)"
+        "--thickening-sigma-min",
+        type=float,
+        default=default("rheology.thickening_sigma_min"),
+        help="beta's window, sigma/sigma0 (default %(default)s)",
     )
     parser.add_argument(
-        "--thickening-sigma-max", type=float, default=10.0, help="beta's window, sigma/sigma0 (default 10)"
+        "--thickening-sigma-max",
+        type=float,
+        default=default("rheology.thickening_sigma_max"),
+        help="beta's window, sigma/sigma0 (default %(default)s)",
     )
-    parser.add_argument("--dst-sigmas", type=float, default=2.0, help="errors allowed in slope >= 1")
-    parser.add_argument("--error-scaling", choices=["birge", "absolute"], default="birge")
-    parser.add_argument("--on-failure", choices=["note", "error"], default="note")
-    parser.add_argument("--paper-sigma-star", type=float, default=0.78, help="sigma0 (default 0.78)")
-    parser.add_argument("--paper-alpha-0", type=float, default=0.102)
-    parser.add_argument("--paper-alpha-mu", type=float, default=0.173)
+    parser.add_argument(
+        "--dst-sigmas",
+        type=float,
+        default=default("rheology.dst_sigmas"),
+        help="errors allowed in slope >= 1",
+    )
+    parser.add_argument(
+        "--error-scaling", choices=["birge", "absolute"], default=default("rheology.fit_error_scaling")
+    )
+    parser.add_argument("--on-failure", choices=["note", "error"], default=default("rheology.fit_on_failure"))
+    parser.add_argument(
+        "--paper-sigma-star",
+        type=float,
+        default=default("rheology.paper_sigma_star"),
+        help="sigma0 (default %(default)s)",
+    )
+    parser.add_argument("--paper-alpha-0", type=float, default=default("rheology.paper_alpha_0"))
+    parser.add_argument("--paper-alpha-mu", type=float, default=default("rheology.paper_alpha_mu"))
     parser.add_argument("--out", required=True, help="output meanfield.nc")
 
 
@@ -136,16 +173,46 @@ def run_meanfield(args) -> int:
 
 def add_shear_rate_pdf_arguments(parser) -> None:
     parser.add_argument("sims", nargs="+", help="sim.nc files, one per state point")
-    parser.add_argument("--transient-strain", type=float, default=1.0, help="strain discarded (default 1)")
-    parser.add_argument("--bins", type=int, default=40, help="number of bins (default 40)")
-    parser.add_argument("--range", type=float, default=5.0, help="bins span [-range, range] in std units")
-    parser.add_argument("--bootstrap", type=int, default=1000, help="bootstrap replicates (default 1000)")
-    parser.add_argument("--seed", type=int, default=1, help="bootstrap seed")
-    parser.add_argument("--block-tau-factor", type=float, default=5.0, help="block length / tau_int")
     parser.add_argument(
-        "--weighting", choices=["time", "sample"], default="sample", help="PDF over samples (default) or time"
+        "--transient-strain",
+        type=float,
+        default=default("rheology.transient_strain"),
+        help="strain discarded (default %(default)s)",
     )
-    parser.add_argument("--min-samples", type=int, default=20, help="fewer samples flag the run")
+    parser.add_argument(
+        "--bins", type=int, default=default("rheology.pdf_bins"), help="number of bins (default %(default)s)"
+    )
+    parser.add_argument(
+        "--range",
+        type=float,
+        default=default("rheology.pdf_range"),
+        help="bins span [-range, range] in std units",
+    )
+    parser.add_argument(
+        "--bootstrap",
+        type=int,
+        default=default("rheology.bootstrap_samples"),
+        help="bootstrap replicates (default %(default)s)",
+    )
+    parser.add_argument("--seed", type=int, default=default("rheology.bootstrap_seed"), help="bootstrap seed")
+    parser.add_argument(
+        "--block-tau-factor",
+        type=float,
+        default=default("rheology.block_tau_factor"),
+        help="block length / tau_int",
+    )
+    parser.add_argument(
+        "--weighting",
+        choices=["time", "sample"],
+        default=default("rheology.pdf_weighting"),
+        help="PDF over samples or time",
+    )
+    parser.add_argument(
+        "--min-samples",
+        type=int,
+        default=default("rheology.pdf_min_samples"),
+        help="fewer samples flag the run",
+    )
     parser.add_argument("--out", required=True, help="output shear_rate_pdf.nc")
 
 

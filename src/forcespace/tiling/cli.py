@@ -7,6 +7,7 @@ import time
 
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
+from forcespace.schema import default
 
 
 def add_tile_arguments(parser):
@@ -15,7 +16,7 @@ def add_tile_arguments(parser):
     parser.add_argument(
         "--max-unplaced-force-fraction",
         type=float,
-        default=0.05,
+        default=default("tiling.max_unplaced_force_fraction"),
         help="fail when more than this fraction of the pair force (sum of |f|) lies on pairs that are "
         "not network edges (1: never fail, only report)",
     )
