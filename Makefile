@@ -108,8 +108,10 @@ format: install
 dry-run: install
 	$(VENV)/bin/snakemake -n --quiet
 
+# the CI grid in its own working directory (sweeps/smoke.yaml's workdir), never in results/
 smoke: install
 	$(VENV)/bin/snakemake --cores $(CORES) --configfile sweeps/smoke.yaml
+	@echo "smoke run: $(CURDIR)/.test/smoke/results"
 
 report: install
 	$(VENV)/bin/snakemake --report results/report.html

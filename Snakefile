@@ -1,8 +1,16 @@
 # forcespace: from suspension simulations to force-space potentials and MD state diagrams.
 # Thin by design: configuration, validation, rule files, and the targets of `rule all`.
+import os
+
 from snakemake.utils import min_version, validate
 
+from forcespace.schema import load_yaml
+
 min_version("9.0")
+
+# a config.yaml that is not YAML is named with its line (Snakemake's own refusal names neither)
+if os.path.exists("config.yaml"):
+    load_yaml("config.yaml")
 
 
 configfile: "config.yaml"
@@ -16,6 +24,10 @@ if "seed" in config.get("md", {}):
 
 
 validate(config, "workflow/schemas/config.schema.yaml")
+
+
+# results/ below the config's working directory: a test config (sweeps/smoke.yaml) has its own
+workdir: config["workdir"]
 
 
 report: "workflow/report/workflow.rst"

@@ -36,6 +36,7 @@ import yaml
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from finite_size import job_cpu, rate_spread  # noqa: E402
 
+from forcespace import schema  # noqa: E402
 from forcespace.rheology.flowcurve import build_flowcurve_dataset  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -97,11 +98,8 @@ def min_blocks(tree: Path) -> int:
     """The seed's rheology.min_blocks: config.yaml's, over it sweeps/paper.yaml's, then its seed.yaml's
     (the order Snakemake reads them in). A flow-curve error from fewer blocks is itself uncertain by
     more than 1/sqrt(2 (min_blocks - 1)), and the run is left out of the mean-field fit."""
-    value = None
-    for path in (ROOT / "config.yaml", PAPER, tree / "seed.yaml"):
-        if path.exists():
-            value = (yaml.safe_load(path.read_text()) or {}).get("rheology", {}).get("min_blocks", value)
-    return int(value)
+    layers = [p for p in (ROOT / "config.yaml", PAPER, tree / "seed.yaml") if p.exists()]
+    return int(schema.config(*layers)["rheology"]["min_blocks"])  # over the schema's default
 
 
 def runs(tree: Path) -> list[dict]:

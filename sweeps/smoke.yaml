@@ -1,5 +1,7 @@
 # CI grid: 2 x 2 state points, small N, short strain. Merged over config.yaml:
-#   snakemake --cores 2 --configfile sweeps/smoke.yaml
+#   snakemake --cores 2 --configfile sweeps/smoke.yaml   (or `make smoke`)
+# It runs in its own working directory, never in the default run's results/.
+workdir: .test/smoke
 simulate:
   phi: [0.76, 0.8]
   sigma: [0.5, 5]

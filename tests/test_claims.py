@@ -37,6 +37,7 @@ from forcespace.errors import ContractError
 from forcespace.io import global_attrs, write_dataset
 from forcespace.potential.fourier import hankel0, lowq_fit
 from forcespace.rheology.pdf import shear_rate_distribution
+from forcespace.schema import config as schema_config
 
 CFG = Settings(l_bin=1.1)  # claims e, f at the potentials given, not at the l_bin rule's pick
 
@@ -773,14 +774,14 @@ def test_missing_and_malformed_files_are_named(tmp_path):
 
 
 def test_settings_defaults_are_the_schema_defaults():
-    schema = yaml.safe_load(Path(SCHEMA).read_text())["properties"]["claims"]["properties"]
+    schema = yaml.safe_load(SCHEMA.read_text())["properties"]["claims"]["properties"]
     defaults = {f.name: f.default for f in dataclasses.fields(Settings)}
     assert set(schema) == set(defaults)
     for name, spec in schema.items():
         assert spec["default"] == defaults[name], name
         assert {"type", "default", "description"} <= set(spec), name
-    config = yaml.safe_load((Path(SCHEMA).parents[2] / "config.yaml").read_text())["claims"]
-    assert config == defaults  # the config states every threshold, at its documented default
+    config = schema_config(Path(__file__).resolve().parents[1] / "config.yaml")["claims"]
+    assert config == defaults  # the default run's thresholds are the documented defaults
     with pytest.raises(Exception, match="claims.hump_s_min"):
         Settings(hump_s_min=3.0)
 

@@ -178,7 +178,7 @@ def test_step_up_chain_starts_each_stress_from_the_final_state_of_the_one_below(
 
 def test_a_tuned_step_up_run_starts_from_the_lower_runs_kn_scaled_with_the_stress(tmp_path):
     """With the tuned rule, sigma_k's kn starts at sigma_(k-1)'s frozen kn times sigma_k/sigma_(k-1)
-    (recorded kn_initial and --kn-per-sigma), not at kn_per_sigma sigma_k, which a run that jams
+    (recorded kn_initial and its one --kn-per-sigma), not at kn_per_sigma sigma_k, which a run that jams
     before the adaptation starts would keep; the lowest stress starts from kn_per_sigma."""
     wd = copy_workflow(tmp_path)
     chain = STEP_UP.replace("sigma: [0.5, 1, 2]", "sigma: [1, 2]").replace("strain: 0.1", "strain: 0.3")
@@ -196,6 +196,5 @@ def test_a_tuned_step_up_run_starts_from_the_lower_runs_kn_scaled_with_the_stres
     assert abs(frozen / kn_per_sigma - 1) > 0.05  # the rule moved kn, so the test can tell the two starts
     assert float(high.attrs["kn_initial"]) == pytest.approx(2.0 * frozen, rel=1e-12)
     command = simulate_command(wd, sims[1])
-    assert float(command[command.index("--kn-per-sigma", command.index("--initial")) + 1]) == pytest.approx(
-        frozen
-    )
+    assert command.count("--kn-per-sigma") == 1  # one flag per parameter: no "last one wins"
+    assert float(command[command.index("--kn-per-sigma") + 1]) == pytest.approx(frozen)

@@ -7,6 +7,8 @@ from pathlib import Path
 import xarray as xr
 import yaml
 
+from forcespace import schema
+
 ROOT = Path(__file__).resolve().parent.parent
 
 
@@ -159,7 +161,7 @@ def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
         ds = synthetic_sim(0.76, sigma, 40.0, n_samples=n, rho=rho, seed=3)
         ds.attrs.update(final_strain=float(ds["strain"].values[-1]), kn=1.0, seed=1)
         ds.to_netcdf(tree / "results" / "sim" / f"phi0.76_sigma{sigma:g}.nc")
-    assert ps.min_blocks(tree) == yaml.safe_load((ROOT / "config.yaml").read_text())["rheology"]["min_blocks"]
+    assert ps.min_blocks(tree) == schema.config(ROOT / "config.yaml")["rheology"]["min_blocks"]
     rows = {r["sigma"]: r for r in ps.runs(tree) if r["state"] == "flowing"}
     many, few = rows[0.5], rows[1]
     assert many["n_blocks"] > many["min_blocks"] > few["n_blocks"] >= 1

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 
+from forcespace import schema
 from forcespace.cli import main
 from forcespace.io import open_dataset, write_dataset
 from forcespace.rheology import meanfield as mf
@@ -193,7 +194,7 @@ def test_rules_on_synthetic_sims(sims, tmp_path):
     for (phi, sigma), path in paths.items():
         if phi in PHI:
             shutil.copy(path, tmp_path / "results" / "sim" / f"phi{phi:g}_sigma{sigma:g}.nc")
-    config = yaml.safe_load((ROOT / "config.yaml").read_text())
+    config = schema.config(ROOT / "config.yaml")  # config.yaml over the schema's defaults
     config["simulate"].update(phi=PHI, sigma=SIGMA)
     config["rheology"].update(bootstrap_samples=100, transient_strain=TRANSIENT)
     (tmp_path / "config.yaml").write_text(yaml.safe_dump({k: config[k] for k in ("simulate", "rheology")}))

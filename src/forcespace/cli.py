@@ -11,7 +11,9 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import textwrap
 
+from forcespace import __version__
 from forcespace.errors import UserError
 from forcespace.io import COMMAND
 
@@ -52,11 +54,41 @@ def command_parser(name: str) -> tuple[argparse.ArgumentParser, object]:
     return parser, run
 
 
+def summary(name: str) -> str:
+    """What a command does, in a line: the first sentence of its help (its run function's
+    docstring), up to its colon when longer than a line."""
+    run = importlib.import_module(STAGES[name]).COMMANDS[name][1]
+    paragraph = " ".join((run.__doc__ or "").strip().split("\n\n")[0].split())
+    sentence = paragraph.split(". ")[0].rstrip(".")
+    return sentence.split(": ")[0] if len(sentence) > 100 else sentence
+
+
+def _stage_list() -> str:
+    """Every command with its one line, in the workflow's order (the --help epilog)."""
+    width = max(map(len, STAGES)) + 2
+    lines = []
+    for name in STAGES:
+        try:
+            text = summary(name)
+        except ImportError as err:  # one stage's missing dependency leaves the others listed
+            text = f"(unavailable here: {err})"
+        lines += textwrap.wrap(
+            text, width + 102, initial_indent=f"  {name:<{width}}", subsequent_indent=" " * (width + 2)
+        )
+    return "stages:\n" + "\n".join(lines) + "\n\n`python -m forcespace STAGE --help` gives a stage's options."
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    top = argparse.ArgumentParser(prog="python -m forcespace", description=__doc__.splitlines()[0])
-    top.add_argument("stage", choices=sorted(STAGES), help="the stage to run")
-    if not argv or argv[0] in ("-h", "--help") or argv[0] not in STAGES:
+    if not argv or argv[0] in ("-h", "--help", "--version") or argv[0] not in STAGES:
+        top = argparse.ArgumentParser(
+            prog="python -m forcespace",
+            description=__doc__.splitlines()[0],
+            epilog=_stage_list() if argv[:1] in ([], ["-h"], ["--help"]) else None,
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        top.add_argument("--version", action="version", version=f"forcespace {__version__}")
+        top.add_argument("stage", choices=list(STAGES), metavar="STAGE", help="the stage to run (below)")
         top.parse_args(argv[:1] or ["--help"])
         return 2
     parser, run = command_parser(argv[0])

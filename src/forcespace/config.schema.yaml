@@ -5,6 +5,15 @@ description: >-
 type: object
 additionalProperties: false
 properties:
+  workdir:
+    description: >-
+      Working directory of the run, where results/ (and Snakemake's .snakemake/) are written,
+      relative to where snakemake starts; a test or sweep config names its own, so that it never
+      writes into the default run's results/ (sweeps/smoke.yaml: .test/smoke). Snakemake's
+      --directory overrides it.
+    type: string
+    minLength: 1
+    default: "."
   simulate:
     description: Stress-controlled 2D suspension simulations, one per (phi, sigma) pair.
     type: object

@@ -14,7 +14,8 @@ import yaml
 
 from forcespace.schema import SCHEMA, range_text
 
-REFERENCE = SCHEMA.parents[2] / "docs" / "config.md"
+#: the reference in a checkout (src/forcespace/configdoc.py -> docs/config.md)
+REFERENCE = Path(__file__).resolve().parents[2] / "docs" / "config.md"
 BEGIN, END = "<!-- config-reference:begin -->", "<!-- config-reference:end -->"
 
 
@@ -28,16 +29,23 @@ def _type(spec: dict) -> str:
     return str(kind)
 
 
-def render(schema_path: Path = SCHEMA) -> str:
-    schema = yaml.safe_load(Path(schema_path).read_text())
+def render(schema_path=SCHEMA) -> str:
+    """The reference table of the schema at `schema_path` (a path or the package's Traversable)."""
+    schema = yaml.safe_load(schema_path.read_text(encoding="utf-8"))
     lines = ["| key | type | range | default | description |", "|---|---|---|---|---|"]
     for section, sec in schema["properties"].items():
+        if "properties" not in sec:  # a key outside the sections (workdir)
+            lines.append(_row(section, sec))
+            continue
         lines.append(f"| **{section}** | | | | {sec.get('description', '')} |")
-        for key, spec in sec.get("properties", {}).items():
-            default = json.dumps(spec["default"]) if "default" in spec else ""
-            desc = " ".join(spec.get("description", "").split())
-            lines.append(f"| `{section}.{key}` | {_type(spec)} | {range_text(spec)} | `{default}` | {desc} |")
+        lines += [_row(f"{section}.{key}", spec) for key, spec in sec["properties"].items()]
     return "\n".join(lines) + "\n"
+
+
+def _row(key: str, spec: dict) -> str:
+    default = json.dumps(spec["default"]) if "default" in spec else ""
+    desc = " ".join(spec.get("description", "").split())
+    return f"| `{key}` | {_type(spec)} | {range_text(spec)} | `{default}` | {desc} |"
 
 
 def readme_section(readme: Path) -> str:

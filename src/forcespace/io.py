@@ -106,14 +106,23 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     return path
 
 
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path):
     """A temporary path beside `path` that replaces it when the block succeeds and is removed when
-    it fails, so a failed stage leaves no partial file."""
+    it fails, so a failed stage leaves no partial file. The file gets the mode of any file the
+    user creates (0666 less the umask), not mkstemp's private 0600."""
+    path = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
         yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):

@@ -8,8 +8,6 @@ workflow's netCDF files.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -17,6 +15,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from forcespace.io import atomic_path  # noqa: E402
 
 STYLE = {
     "figure.dpi": 100,
@@ -59,14 +59,8 @@ def save(fig, paths: Sequence) -> list[Path]:
     try:
         for path in map(Path, paths):
             path.parent.mkdir(parents=True, exist_ok=True)
-            fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-            os.close(fd)
-            try:
+            with atomic_path(path) as tmp:
                 fig.savefig(tmp, format=path.suffix.lstrip(".") or "png")
-                os.replace(tmp, path)
-            finally:
-                if os.path.exists(tmp):
-                    os.unlink(tmp)
             written.append(path)
     finally:
         plt.close(fig)

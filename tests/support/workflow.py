@@ -18,11 +18,15 @@ SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
 
 def copy_workflow(dest: Path) -> Path:
-    """The workflow as a user runs it: its default profile (profiles/default) comes along."""
+    """The workflow as a user runs it: its default profile (profiles/default) comes along. The copy
+    is a test directory of its own: there the smoke sweep writes the copy's results/, not those of
+    its working directory (sweeps/smoke.yaml's workdir, for a run in the checkout)."""
     for name in ("Snakefile", "config.yaml"):
         shutil.copy(ROOT / name, dest / name)
     for name in ("workflow", "profiles", "sweeps", "envs"):
         shutil.copytree(ROOT / name, dest / name, ignore=shutil.ignore_patterns("__pycache__"))
+    smoke = dest / "sweeps" / "smoke.yaml"
+    smoke.write_text(re.sub(r"(?m)^workdir: .*$", 'workdir: "."', smoke.read_text()))
     return dest
 
 

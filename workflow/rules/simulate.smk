@@ -2,13 +2,6 @@
 # segments of simulate.segment_strain (docs/design.md "Strain segments"): segment k continues from
 # segment k-1's kept end state, so raising simulate.strain adds segments to the finished runs; the
 # run's sim.nc, which every later stage reads, is its segments joined.
-if SIM["contact_stiffness"] == "tuned" and SIM["overlap_target"] >= SIM["max_overlap"]:
-    raise ValueError(
-        f"config simulate.overlap_target = {SIM['overlap_target']} must lie below "
-        f"simulate.max_overlap = {SIM['max_overlap']} (a): the overlap guard stops a run first"
-    )
-
-
 rule simulate:
     input:
         unpack(segment_input),

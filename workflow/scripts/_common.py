@@ -240,6 +240,10 @@ NOT_FLAGS = {
 }
 
 
+#: the config keys outside the stage sections, and what they are
+TOP_LEVEL = {"workdir": "the run's working directory (the Snakefile's workdir)"}
+
+
 def _get(node: dict, key: str):
     for part in key.split("."):
         node = node[part]
@@ -277,6 +281,8 @@ def check_config(config: dict, stages: dict | None = None, not_flags: dict | Non
             )
 
     for section, node in config.items():
+        if section in TOP_LEVEL:
+            continue
         if section not in known:
             raise ValueError(f"config {section}: no stage reads this section")
         walk(section, node, "")

@@ -15,7 +15,7 @@ w = snakemake.wildcards
 sim = snakemake.config["simulate"]
 k = int(w.segment)
 with logged(snakemake):
-    initial = []
+    initial, step_up = [], {}
     if snakemake.params.start == "step_up":  # the rule's input: the lower stresses' segment-0 end states
         from forcespace.simulate.initial_file import step_up_kn_per_sigma, step_up_source
 
@@ -23,12 +23,13 @@ with logged(snakemake):
         print(f"step-up start: {source or 'no lower stress flowed, random configuration'}", flush=True)
         if source is not None:
             initial = ["--initial", source]  # an end state: the state at its end
-            if snakemake.params.stage["contact_stiffness"] == "tuned":  # after stage_args: it wins
-                initial += ["--kn-per-sigma", step_up_kn_per_sigma(source)]
+            if snakemake.params.stage["contact_stiffness"] == "tuned":  # the source's kn, the one flag
+                step_up = {"kn_per_sigma": step_up_kn_per_sigma(source)}
     stage = {
         "overlap_production_strain": sim["overlap_production_strain"],  # segment_params drops it unset
         **snakemake.params.stage,
         "strain": sim["strain"],
+        **step_up,
     }
     run_stage(
         [
