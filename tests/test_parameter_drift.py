@@ -1,40 +1,30 @@
-"""One source per parameter, read from the one table from config key to flag
-(workflow/scripts/_common.py STAGES, issue 19): every flag of the table is an option of its stage
-whose default is the schema's, no option named after a config key is missing from the table, every
-config key has a place, and every rule script forwards each config value to its stage's option (a
-dropped or hard-coded flag fails)."""
+"""One source per parameter, the schema, read through the one table from config key to flag
+(workflow/scripts/_common.py STAGES): what can still drift. Every option of the table holds no
+default of its own (its `default=` is the schema's, never a literal) and takes the schema's value,
+no option named after a config key is missing from the table, every config key has a place, and
+every rule script forwards each config value to its stage's option (a dropped or hard-coded flag
+fails)."""
 
+import ast
+import importlib
+import inspect
 import math
 import sys
+import textwrap
 import types
 from pathlib import Path
 
 import pytest
-import yaml
 
 from forcespace import schema
+from forcespace.cli import STAGES as COMMANDS
 from forcespace.cli import command_parser
 from forcespace.potential.model import MODEL
 
 ROOT = Path(__file__).resolve().parents[1]
-SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 SCRIPTS = ROOT / "workflow" / "scripts"
 sys.path.insert(0, str(SCRIPTS))
 import _common  # noqa: E402  (the rule scripts' helper: the table and its readers)
-
-#: stage options whose default differs from the schema's on purpose: run by hand, a stage has no
-#: wall-time safety net (the workflow's is simulate.max_wall_minutes)
-CLI_DEFAULT_NONE = {("simulate", "max_wall_minutes")}
-
-
-def _defaults(node, prefix=""):
-    out = {}
-    for key, value in node.get("properties", {}).items():
-        if "properties" in value:
-            out.update(_defaults(value, f"{prefix}{key}."))
-        if "default" in value:
-            out[f"{prefix}{key}"] = value["default"]
-    return out
 
 
 def _schema_config():
@@ -123,23 +113,103 @@ def test_a_key_without_a_place_is_named():
         _common.stage_args("simulate", {**params, "kn_per_sigm": 1})
 
 
-@pytest.mark.parametrize("rule, command, key, spec", ENTRIES, ids=[f"{c}:{k}" for _, c, k, _ in ENTRIES])
-def test_option_default_equals_schema_default(rule, command, key, spec):
-    parser, _ = command_parser(command)
-    action = _action(parser, _flag(spec))
-    assert action is not None, f"python -m forcespace {command} has no option {_flag(spec)} (config {key})"
-    default = _defaults(yaml.safe_load(SCHEMA.read_text()))[key]
-    if (command, action.dest) in CLI_DEFAULT_NONE:
-        assert action.default is None
-        return
-    expected = _as_cli(spec, default)
-    if isinstance(spec, tuple) and isinstance(spec[1], bool):
-        assert action.default is False and not expected, f"{command} {spec[0]}: a switch off by default"
-        return
-    assert _same(action.default, expected), (
-        f"python -m forcespace {command} {action.option_strings[0]} defaults to {action.default!r}, "
-        f"but the config schema's {key} to {expected!r}"
-    )
+# --------------------------------------------------------------------------- no literal defaults
+
+
+def _literal(node, constants) -> bool:
+    """A value written out in the source: a constant, a list or tuple of them, or a module name bound
+    to one (`constants`)."""
+    if isinstance(node, ast.UnaryOp):
+        node = node.operand
+    if isinstance(node, ast.Constant):
+        return node.value is not None  # None: no default (the option is unset unless given)
+    if isinstance(node, (ast.List, ast.Tuple)):
+        return all(_literal(e, constants) for e in node.elts)
+    return isinstance(node, ast.Name) and node.id in constants
+
+
+def literal_defaults(source: str, module_source: str, flags) -> list[str]:
+    """The options among `flags` whose `default=` in `source` (an add-arguments function) is a
+    literal rather than the schema's."""
+    constants = {
+        target.id
+        for node in ast.parse(module_source).body
+        if isinstance(node, ast.Assign) and _literal(node.value, set())
+        for target in node.targets
+        if isinstance(target, ast.Name)
+    }
+    found, seen = [], set()
+    for call in ast.walk(ast.parse(textwrap.dedent(source))):
+        if not isinstance(call, ast.Call):
+            continue
+        names = {a.value for a in call.args if isinstance(a, ast.Constant) and isinstance(a.value, str)}
+        default = next((k.value for k in call.keywords if k.arg == "default"), None)
+        for flag in sorted(names & set(flags)):
+            seen.add(flag)
+            if default is not None and _literal(default, constants):
+                found.append(f"{flag} = {ast.unparse(default)}")
+    return found if seen or not flags else [f"none of {sorted(flags)} is an add_argument call here"]
+
+
+COMMAND_FLAGS = {}
+for _rule, _stage in _common.STAGES.items():
+    COMMAND_FLAGS.setdefault(_stage.command, set()).update(_flag(s) for s in _stage.flags.values())
+
+
+@pytest.mark.parametrize("command", sorted(COMMAND_FLAGS))
+def test_no_option_of_a_config_key_holds_a_literal_default(command):
+    """A default written into a cli.py is a second copy of the schema's: each comes from
+    forcespace.schema (default, default_text, default_grid), or from a dataclass that takes it
+    from there (simulate's parameters)."""
+    module = importlib.import_module(COMMANDS[command])
+    add_arguments = module.COMMANDS[command][0]
+    module_source = inspect.getsource(inspect.getmodule(add_arguments))
+    # claims builds its options in a loop from claims.Settings, whose defaults are the schema's
+    flags = set() if command == "claims" else COMMAND_FLAGS[command]
+    found = literal_defaults(inspect.getsource(add_arguments), module_source, flags)
+    assert not found, f"python -m forcespace {command}: literal defaults {found}; use schema.default"
+
+
+def test_the_literal_check_catches_a_written_out_default():
+    from forcespace.rheology import cli
+
+    source = inspect.getsource(cli.add_flowcurve_arguments)
+    module_source = inspect.getsource(cli)
+    flags = COMMAND_FLAGS["flowcurve"]
+    assert literal_defaults(source, module_source, flags) == []
+    planted = source.replace('default=default("rheology.min_blocks")', "default=3")
+    assert planted != source
+    assert literal_defaults(planted, module_source, flags) == ["--min-blocks = 3"]
+    named = source.replace('default=default("rheology.min_blocks")', "default=MIN_BLOCKS")
+    assert literal_defaults(named, "MIN_BLOCKS = 3\n" + module_source, flags) == ["--min-blocks = MIN_BLOCKS"]
+
+
+def test_a_default_changed_in_the_schema_alone_changes_the_options(monkeypatch):
+    """The options read the schema when their parser is built: one edit of the schema moves them."""
+    spec = schema.spec
+
+    def moved(key):
+        entry = spec(key)
+        if key in ("rheology.min_blocks", "clusters.s_real", "md.classifier.q_bin"):
+            value = entry["default"]
+            if isinstance(value, dict):
+                value = {k: (v + 1 if isinstance(v, (int, float)) else v) for k, v in value.items()}
+            else:
+                value = value + 1
+            return {**entry, "default": value}
+        return entry
+
+    monkeypatch.setattr(schema, "spec", moved)
+    for command, flag, key in (
+        ("flowcurve", "--min-blocks", "rheology.min_blocks"),
+        ("clusters", "--s-real", "clusters.s_real"),
+        ("md-state", "--q-bin", "md.classifier.q_bin"),
+    ):
+        parser, _ = command_parser(command)
+        got = _action(parser, flag).default
+        want = spec(key)["default"]
+        want = [want["min"] + 1, want["max"] + 1, want["count"] + 1] if isinstance(want, dict) else want + 1
+        assert _same(got, want), f"{command} {flag}: {got!r}, the moved schema says {want!r}"
 
 
 def left_out(rule):
@@ -225,7 +295,7 @@ def _script_argv(text, params, config, monkeypatch):
 def forwarding_failures(rule, text, monkeypatch):
     """What a rule script (its text) gets wrong: with every config value moved off its default, each
     flag of the table must reach the stage with the config's value."""
-    config = _perturbed(yaml.safe_load(SCHEMA.read_text()))
+    config = _perturbed(schema._schema())
     stage = _common.STAGES[rule]
     params = {
         "stage": _common.stage_params(config, rule),
@@ -278,7 +348,7 @@ def test_run_control_is_a_flag_but_no_rerun_trigger(monkeypatch):
     not in the job's params (changing them reruns nothing); in the params they are refused."""
     stage = _common.STAGES["simulate"]
     assert stage.run_control == {"checkpoint_minutes", "max_wall_minutes"}
-    config = _perturbed(yaml.safe_load(SCHEMA.read_text()))
+    config = _perturbed(schema._schema())
     params = _common.stage_params(config, "simulate")
     assert set(params) == set(stage.flags) - stage.run_control
     argv = [str(a) for a in _common.stage_args("simulate", params, config)]
@@ -311,10 +381,9 @@ def test_simulate_parameters_take_the_schema_default_and_range():
     from forcespace.simulate import params
 
     run = params.RunParameters()
-    defaults = _defaults(yaml.safe_load(SCHEMA.read_text()))
     for name, key in params.CONFIG_KEYS.items():
         obj = next(o for o in (run, run.model, run.integrator) if hasattr(o, name))
-        assert _same(getattr(obj, name), defaults[key]), f"params.{name} != schema {key}"
+        assert _same(getattr(obj, name), schema.default(key)), f"params.{name} != schema {key}"
     run.validate()
     for obj, name, bad in (
         (run.model, "kn_per_sigma", 0.0),

@@ -56,11 +56,12 @@ def command_parser(name: str) -> tuple[argparse.ArgumentParser, object]:
 
 def summary(name: str) -> str:
     """What a command does, in a line: the first sentence of its help (its run function's
-    docstring), up to its colon when longer than a line."""
+    docstring), up to its colon when longer than a line and the colon's head says enough."""
     run = importlib.import_module(STAGES[name]).COMMANDS[name][1]
     paragraph = " ".join((run.__doc__ or "").strip().split("\n\n")[0].split())
     sentence = paragraph.split(". ")[0].rstrip(".")
-    return sentence.split(": ")[0] if len(sentence) > 100 else sentence
+    head = sentence.split(": ")[0]
+    return head if len(sentence) > 100 and len(head) >= 30 else sentence
 
 
 def _stage_list() -> str:
