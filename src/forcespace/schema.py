@@ -35,6 +35,11 @@ def spec(key: str) -> dict:
     return node
 
 
+def spec_sections() -> list[str]:
+    """The config's sections (simulate, rheology, ...), in the schema's order."""
+    return [k for k, v in _schema()["properties"].items() if "properties" in v]
+
+
 def default(key: str):
     """The schema's default of a config key: the default of every stage option and setting that is
     one (argparse's `default=default("rheology.min_blocks")`)."""
