@@ -26,8 +26,11 @@ if "seed" in config.get("md", {}):
 validate(config, "workflow/schemas/config.schema.yaml")
 
 
-# results/ below the config's working directory: a test config (sweeps/smoke.yaml) has its own
-workdir: config["workdir"]
+# results/ below the config's working directory, a folder of the workflow's (the same for every job
+# however it is started): a test config (sweeps/smoke.yaml) has its own
+if config["workdir"] != ".":
+
+    workdir: os.path.join(workflow.basedir, config["workdir"])
 
 
 report: "workflow/report/workflow.rst"

@@ -7,10 +7,10 @@ additionalProperties: false
 properties:
   workdir:
     description: >-
-      Working directory of the run, where results/ (and Snakemake's .snakemake/) are written,
-      relative to where snakemake starts; a test or sweep config names its own, so that it never
-      writes into the default run's results/ (sweeps/smoke.yaml: .test/smoke). Snakemake's
-      --directory overrides it.
+      Working directory of the run, where results/ (and Snakemake's .snakemake/) are written: "."
+      is where snakemake starts, any other path is relative to the workflow's folder (the
+      Snakefile's). A test or sweep config names its own, so that it never writes into the default
+      run's results/ (sweeps/smoke.yaml: .test/smoke). Snakemake's --directory overrides it.
     type: string
     minLength: 1
     default: "."
