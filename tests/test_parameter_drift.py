@@ -400,3 +400,46 @@ def test_simulate_parameters_take_the_schema_default_and_range():
         setattr(obj, name, saved)
     source = (ROOT / "src" / "forcespace" / "simulate" / "params.py").read_text()
     assert "200.0" not in source and '"kn_per_sigma",\n' not in source
+
+
+def test_one_edit_of_the_schema_file_moves_the_simulator_and_the_stages(tmp_path):
+    """The schema file is the only place to change a default: edited alone (in a copy of the
+    package), it moves the simulator's parameters and its command line, a stage's option and the
+    claims' settings."""
+    import shutil
+    import subprocess
+
+    package = tmp_path / "forcespace"
+    shutil.copytree(ROOT / "src" / "forcespace", package, ignore=shutil.ignore_patterns("__pycache__"))
+    text = (package / "config.schema.yaml").read_text()
+    edits = {
+        "simulate.disp_max": (0.02, 0.015),
+        "rheology.min_blocks": (3, 4),
+        "claims.hump_min_depth": (0.5, 0.4),
+    }
+    for key, (old, new) in edits.items():
+        assert schema.default(key) == old
+        section, name = key.split(".")
+        head = text.index(f"\n  {section}:\n")
+        at = text.index(f"\n      {name}:\n", head)
+        line = text.index(f"default: {old}\n", at)
+        text = text[:line] + f"default: {new}\n" + text[line + len(f"default: {old}\n") :]
+    (package / "config.schema.yaml").write_text(text)
+    code = (
+        "from forcespace.simulate.params import RunParameters\n"
+        "from forcespace.cli import command_parser\n"
+        "from forcespace.claims.settings import Settings\n"
+        "p = command_parser('simulate')[0].parse_args(['--out', 'x.nc'])\n"
+        "print(RunParameters().integrator.disp_max, p.disp_max,\n"
+        "      command_parser('flowcurve')[0].parse_args(['a.nc', '--out', 'b.nc']).min_blocks,\n"
+        "      Settings().hump_min_depth)\n"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        cwd=tmp_path,
+        env={"PYTHONPATH": str(tmp_path)},
+        capture_output=True,
+        text=True,
+    )
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert out.stdout.split() == ["0.015", "0.015", "4", "0.4"]
