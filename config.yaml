@@ -1,6 +1,6 @@
 # The default run: every figure of the paper at laptop size (`make run`, or `snakemake --cores 2`).
 # This file holds what the run chooses: its grid and its model. Every other key takes its default
-# from the schema (src/forcespace/config.schema.yaml); docs/config.md lists every key with its type,
+# from the schema (workflow/schemas/config.schema.yaml); docs/config.md lists every key with its type,
 # range, default and meaning. A sweep given with `--configfile` (sweeps/*.yaml) is merged over it.
 
 simulate:

@@ -138,14 +138,18 @@ def test_every_job_of_the_default_run_and_the_smoke_sweep_keeps_its_params(tmp_p
 
 
 def test_the_schema_ships_with_the_package(tmp_path):
-    """A build of the package (setuptools' build_py, as a wheel holds it) carries the schema and reads
-    its defaults from there, not from a checkout's workflow/ folder."""
-    source, build = tmp_path / "source", tmp_path / "build"  # a copy: the build writes its egg-info
-    shutil.copytree(ROOT / "src", source / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    """A build of the package (setuptools' build_py, as a wheel holds it) carries the schema, the
+    checkout's link resolved to the file, and reads its defaults from there, not from a checkout."""
+    # a copy of the checkout's package, its link to the schema kept (the build writes its egg-info)
+    source, build = tmp_path / "source", tmp_path / "build"
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info")
+    shutil.copytree(ROOT / "src", source / "src", symlinks=True, ignore=ignore)
+    shutil.copytree(ROOT / "workflow" / "schemas", source / "workflow" / "schemas")
     shutil.copy(ROOT / "pyproject.toml", source)
     setup = [sys.executable, "-c", "import setuptools; setuptools.setup()", "-q", "build_py"]
     subprocess.run([*setup, "--build-lib", str(build)], cwd=source, check=True, capture_output=True)
-    assert (build / "forcespace" / "config.schema.yaml").is_file()
+    shipped = build / "forcespace" / "config.schema.yaml"
+    assert shipped.is_file() and not shipped.is_symlink()
     code = "import forcespace.schema as s; print(s.SCHEMA); print(s.default('rheology.min_blocks'))"
     out = subprocess.run(
         [sys.executable, "-c", code],

@@ -1,8 +1,8 @@
-"""The config schema, package data of forcespace (config.schema.yaml; the workflow validates with it
-through workflow/schemas/config.schema.yaml, a link to it): the one default and the one range of
-every parameter. Stage options and settings that are config keys take their default from here
-(`default`) and are checked against its range (`check`), so a run by hand and a run by the workflow
-agree and no second copy can drift."""
+"""The config schema, workflow/schemas/config.schema.yaml, as the package reads it: package data
+(forcespace/config.schema.yaml, a link to it in a checkout, the file itself in a built package),
+the one default and the one range of every parameter. Stage options and settings that are config
+keys take their default from here (`default`) and are checked against its range (`check`), so a
+run by hand and a run by the workflow agree and no second copy can drift."""
 
 from __future__ import annotations
 
