@@ -21,24 +21,19 @@ STATISTICS_VERSION = 3
 L_BIN_RULE = "rule"
 
 
-def _help(text: str) -> str:
+class _help(str):  # lower case: it reads as a field's value, `n_sigmas: float = _help("...")`
     """A setting's help text (the command line's); its default and range are the schema's."""
-    return _Help(text)
-
-
-class _Help(str):
-    pass
 
 
 def _from_schema(cls):
     """`cls` as a dataclass whose every field's default is the schema's claims.<field> (the one
     default of each setting: config, command line and Settings() agree)."""
-    keys = set(schema.spec("claims")["properties"])
-    if keys != set(cls.__annotations__):
-        raise TypeError(f"Settings and the schema's claims differ in {sorted(keys ^ set(cls.__annotations__))}")
+    differ = set(schema.spec("claims")["properties"]) ^ set(cls.__annotations__)
+    if differ:
+        raise TypeError(f"Settings and the schema's claims differ in {sorted(differ)}")
     for name in cls.__annotations__:
         help_text = cls.__dict__[name]
-        if not isinstance(help_text, _Help):
+        if not isinstance(help_text, _help):
             raise TypeError(f"Settings.{name}: give its help text with _help(), its default is the schema's")
         field = dataclasses.field(default=schema.default(f"claims.{name}"), metadata={"help": str(help_text)})
         setattr(cls, name, field)
