@@ -25,7 +25,10 @@ simulate:
   # a raised strain extends the runs instead of rerunning them
   overlap_production_strain: 10.0
   start: step_up
-  snapshot_interval: 0.5
+  # the force-space inputs of claims (d)-(f) decorrelate in 0.04-0.06 strain at N = 2000, so a
+  # snapshot every 0.1 halves their error per CPU-hour against 0.5; samples every 0.01 (the
+  # default) already resolve the time series (benchmarks/README.md "decorrelation.py")
+  snapshot_interval: 0.1
   max_wall_minutes: 600
   mem_mb: 4000
   runtime_minutes: 720
@@ -53,3 +56,6 @@ coarse:
   l_bin: [1.1, 0.2, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
 claims:
   tier: paper
+  # statistics v3's block of 1 strain (2 snapshots at the interval of 0.5 it was frozen with), the
+  # real-space N_c's 0.2 decorrelation strain five times over
+  bootstrap_block: 10
