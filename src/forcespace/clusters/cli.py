@@ -10,6 +10,7 @@ from forcespace.clusters.dataset import build_clusters_dataset
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.simulate.simfile import read_sim
+from forcespace.store.segments import segment_attrs
 from forcespace.tiling.tilesfile import read_tiles
 
 
@@ -89,6 +90,8 @@ def run_clusters(args) -> int:
         command_line("clusters", sys.argv[2:]),
         (args.sim, args.tiles),
     )
+    # a segment's snapshots join as the segments do (`join-clusters`)
+    ds.attrs.update(segment_attrs(sim.attrs))
     write_dataset(ds, args.out)
     n_force = ds["n_points_force"].values
     print(
@@ -99,4 +102,30 @@ def run_clusters(args) -> int:
     return 0
 
 
-COMMANDS = {"clusters": (add_clusters_arguments, run_clusters)}
+def add_join_clusters_arguments(parser):
+    parser.add_argument("segments", nargs="+", help="clusters.nc of a run's strain segments, in order")
+    parser.add_argument("--out", required=True, help="output clusters.nc of the run")
+
+
+def run_join_clusters(args) -> int:
+    """clusters.nc of a run from its segments': their snapshots' MST lengths end to end, the curves
+    averaged over them (forcespace.clusters.dataset.join_clusters); no snapshot is computed again."""
+    from forcespace.clusters.dataset import join_clusters, read_clusters
+
+    check_writable(args.out)
+    segments = [read_clusters(p) for p in args.segments]
+    ds = join_clusters(
+        segments,
+        args.segments,
+        {"segments": list(args.segments)},
+        command_line("join-clusters", sys.argv[2:]),
+    )
+    write_dataset(ds, args.out)
+    print(f"{ds.attrs['n_snapshots']} snapshots of {len(segments)} segments -> {args.out}")
+    return 0
+
+
+COMMANDS = {
+    "clusters": (add_clusters_arguments, run_clusters),
+    "join-clusters": (add_join_clusters_arguments, run_join_clusters),
+}

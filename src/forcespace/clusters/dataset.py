@@ -74,7 +74,22 @@ def build_clusters_dataset(
     standard deviation smoothing_real (a) or smoothing_force (h*)."""
     t0 = time.perf_counter()
     real, force, n_force = cluster_lengths(sim, tiles, source)
-    n = int(sim.attrs["N"])
+    ds = clusters_from_lengths(
+        real, force, n_force, sim["snapshot_strain"].values, sim.attrs, s_real, s_force,
+        smoothing_real, smoothing_force, parameters, history,
+    )  # fmt: skip
+    ds.attrs["seconds"] = time.perf_counter() - t0
+    return ds
+
+
+def clusters_from_lengths(
+    real, force, n_force, strains, sim_attrs, s_real, s_force, smoothing_real, smoothing_force,
+    parameters, history,
+) -> xr.Dataset:  # fmt: skip
+    """clusters.nc from the per-snapshot sorted MST lengths (`cluster_lengths`): the curves are
+    the snapshots' means, so a run's file follows from its segments' lengths alone (`join_clusters`)."""
+    t0 = time.perf_counter()
+    n = int(sim_attrs["N"])
     cr = mean_curves(real, [n] * len(real), s_real, smoothing_real)
     cf = mean_curves(force, n_force, s_force, smoothing_force)
     dt = time.perf_counter() - t0
@@ -107,7 +122,7 @@ def build_clusters_dataset(
                 n_force,
                 {"units": "1", "long_name": "height vertices per snapshot"},
             ),
-            "snapshot_strain": ("snapshot", sim["snapshot_strain"].values, {"units": "1"}),
+            "snapshot_strain": ("snapshot", np.asarray(strains, float), {"units": "1"}),
             **_ragged_lengths("real", real, "a"),
             **_ragged_lengths("force", force, HEIGHT_UNIT),
         },
@@ -124,13 +139,13 @@ def build_clusters_dataset(
         global_attrs(
             "forcespace cluster counts N_c(s)",
             parameters,
-            sim.attrs.get("seed"),
+            sim_attrs.get("seed"),
             history,
         )
     )
     ds.attrs.update(
-        phi=float(sim.attrs["phi"]),
-        sigma=float(sim.attrs["sigma"]),
+        phi=float(sim_attrs["phi"]),
+        sigma=float(sim_attrs["sigma"]),
         N=n,
         smoothing_real=smoothing_real,
         smoothing_force=smoothing_force,
@@ -138,6 +153,38 @@ def build_clusters_dataset(
         seconds=dt,
         derivative=deriv,
     )
+    return ds
+
+
+def snapshot_lengths(ds, space):
+    """The per-snapshot sorted MST lengths of a clusters.nc in `space` ('real' or 'force')."""
+    from forcespace.io import ragged_offsets
+
+    offsets = ragged_offsets(ds[f"{space}_edge_count"].values)
+    flat = ds[f"mst_length_{space}"].values
+    return [flat[offsets[k] : offsets[k + 1]] for k in range(len(offsets) - 1)]
+
+
+def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
+    """clusters.nc of a run from its segments' (each the clusters.nc of one segment's snapshots):
+    the snapshots the joined run keeps (forcespace.store.segments.join_snapshots) and the curves
+    averaged over them, as the run's file made from its joined sim.nc and tiles.nc."""
+    from forcespace.store.segments import join_snapshots
+
+    grids = [(ds["s_real"].values, ds["s_force"].values) for ds in segments]
+    smoothing = {(float(ds.attrs["smoothing_real"]), float(ds.attrs["smoothing_force"])) for ds in segments}
+    for (r, f), path in zip(grids, paths, strict=True):
+        if not (np.array_equal(r, grids[0][0]) and np.array_equal(f, grids[0][1])) or len(smoothing) > 1:
+            raise ContractError(path, "s_real", f"grids or smoothing differ from those of {paths[0]}")
+    run = join_snapshots(segments, paths)
+    t0 = time.perf_counter()
+    ds = clusters_from_lengths(
+        snapshot_lengths(run, "real"), snapshot_lengths(run, "force"), run["n_points_force"].values,
+        run["snapshot_strain"].values, run.attrs, grids[0][0], grids[0][1], *smoothing.pop(),
+        parameters, history,
+    )  # fmt: skip
+    ds.attrs["seconds"] = time.perf_counter() - t0 + sum(float(s.attrs.get("seconds", 0)) for s in segments)
+    ds.attrs["segments"] = len(segments)
     return ds
 
 

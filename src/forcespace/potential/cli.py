@@ -43,6 +43,11 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("coarse", help="coarse.nc of one state point")
     parser.add_argument("--tiles", help="tiles.nc with all vertices, for g_raw (default: coarse.nc's source)")
     parser.add_argument("--out", required=True, help="potential.nc to write")
+    add_g_arguments(parser)
+
+
+def add_g_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of g*(h), the null, the fit and the transform (potential and potential-run)."""
     parser.add_argument("--dh", type=float, default=0.05, help="bin width of g*(h) (h*)")
     parser.add_argument("--h-max", type=float, default=5.0, help="largest h of g*(h) (h*)")
     parser.add_argument("--bootstrap", type=int, default=200, help="bootstrap resamplings of the snapshots")
@@ -111,15 +116,8 @@ def add_potential_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def run_potential(args) -> int:
-    """g*(h), V*(h) = -ln g*, LJ + Gaussian fit and its Fourier transform for one state point.
-
-    Reads coarse.nc (and the tiles.nc it came from, for g* of all vertices), writes potential.nc.
-    All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
-    snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
-    snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
-    the fit covariance.
-    """
+def _check_g_arguments(args):
+    """The checked options of `add_g_arguments`: (n_bins, p0, lower, upper, q stability values)."""
     for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
         if not getattr(args, name) > 0:
             raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
@@ -139,22 +137,43 @@ def run_potential(args) -> int:
     if any(lo is None and MODEL.lower_over_l_bin[k] is None for k, lo in enumerate(lower)):
         raise UserError(f"--lower {args.lower}: only the bounds of s, h0 and w may be 'auto'")
     stability = [float(x) for x in str(args.q_fit_stability).split(",") if x.strip()]
-    check_writable(args.out)
+    return n_bins, p0, lower, upper, stability
 
+
+def _fit_options(args, n_bins, p0, lower, upper, stability) -> dict:
+    """The keyword arguments of pipeline.potential_from_counts from the checked options."""
+    return dict(
+        h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap, bootstrap_seed=args.bootstrap_seed,
+        null_seed=args.null_seed, fit_h_min=args.fit_h_min, fit_h_max=args.fit_h_max, p0=p0,
+        lower=lower, upper=upper, max_evaluations=args.max_evaluations, h0_starts=args.h0_starts,
+        bump_delta_chi2_min=args.bump_delta_chi2_min, on_fit_failure=args.on_fit_failure,
+        q_max=args.q_max, n_q=args.n_q, cut=args.cut, q_fit_max=args.q_fit_max,
+        q_fit_stability=stability, log=print,
+    )  # fmt: skip
+
+
+def run_potential(args) -> int:
+    """g*(h), V*(h) = -ln g*, LJ + Gaussian fit and its Fourier transform for one state point.
+
+    Reads coarse.nc (and the tiles.nc it came from, for g* of all vertices), writes potential.nc.
+    All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the pooled ratio over
+    snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
+    snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
+    the fit covariance.
+    """
+    checked = _check_g_arguments(args)
+    check_writable(args.out)
     result = potential_from_coarse(
-        args.coarse, args.tiles, h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap,
-        bootstrap_seed=args.bootstrap_seed, null_seed=args.null_seed,
-        null_realizations=args.null_realizations,
-        fit_h_min=args.fit_h_min,
-        fit_h_max=args.fit_h_max,
-        p0=p0, lower=lower, upper=upper, max_evaluations=args.max_evaluations,
-        h0_starts=args.h0_starts, bump_delta_chi2_min=args.bump_delta_chi2_min,
-        on_fit_failure=args.on_fit_failure, q_max=args.q_max, n_q=args.n_q, cut=args.cut,
-        q_fit_max=args.q_fit_max, q_fit_stability=stability,
+        args.coarse, args.tiles, null_realizations=args.null_realizations, **_fit_options(args, *checked),
         parameters={k: v for k, v in vars(args).items() if k != "func"},
         history=f"python -m forcespace potential {args.coarse} --out {args.out}",
-        log=print,
     )  # fmt: skip
+    _report(result)
+    write_dataset(result.dataset, args.out)
+    return 0
+
+
+def _report(result) -> None:
     ds = result.dataset
     fit = dict(zip(MODEL.names, np.round(ds["fit_parameters"].values, 4), strict=True))
     c2, c2_err, m3 = (ds[k].values[1] for k in ("lowq_coefficients", "lowq_coefficients_err", "lowq_moments"))
@@ -164,7 +183,94 @@ def run_potential(args) -> int:
         f"chi2_red {ds.attrs['fit_chi2_reduced']:.2f}; c2 = {c2:.4g} +- {c2_err:.2g} "
         f"(moment -(pi/2) M3 = {m3:.4g}); q_min = {float(ds['q_min']):.3g}"
     )
+
+
+def add_potential_run_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("segments", nargs="+", help="coarse_segment.nc of a run's strain segments, in order")
+    parser.add_argument(
+        "--l-bin", type=float, nargs="+", required=True, help="the l_bin values, in order (h*)"
+    )
+    parser.add_argument(
+        "--seed", type=int, required=True, help="seed of the coarse-graining the segments used"
+    )
+    parser.add_argument("--out", nargs="+", required=True, help="potential.nc to write, one per l_bin")
+    parser.add_argument("--out-coarse", nargs="+", required=True, help="coarse.nc to write, one per l_bin")
+    add_g_arguments(parser)
+
+
+def run_potential_run(args) -> int:
+    """`potential` of one run at every l_bin from its segments' reductions (`coarse-segment`):
+    g*, the null, V*, the fit and its transform of all its snapshots, and its coarse.nc files;
+    no snapshot is coarse-grained or counted again (forcespace.potential.segments)."""
+    from forcespace.potential.pipeline import potential_from_counts
+    from forcespace.potential.segments import join_segments, run_coarse, run_counts
+
+    checked = _check_g_arguments(args)
+    n_l = len(args.l_bin)
+    if len(args.out) != n_l or len(args.out_coarse) != n_l:
+        raise UserError(f"--out and --out-coarse need one file per --l-bin value ({n_l}), got "
+                        f"{len(args.out)} and {len(args.out_coarse)}")  # fmt: skip
+    for path in (*args.out, *args.out_coarse):
+        check_writable(path)
+    settings = dict(seed=args.seed, h_max=args.h_max, n_bins=checked[0], null_seed=args.null_seed,
+                    null_realizations=args.null_realizations)  # fmt: skip
+    run = join_segments(args.segments, settings)
+    l_bins = run["l_bin"].values
+    if len(l_bins) != n_l or not np.allclose(l_bins, args.l_bin):
+        raise UserError(
+            f"--l-bin {args.l_bin}: the segments ({args.segments[0]}) hold l_bin {l_bins.tolist()}"
+        )
+    options = _fit_options(args, *checked)
+    parameters = {k: v for k, v in vars(args).items() if k != "func"}
+    for j, (out, coarse) in enumerate(zip(args.out, args.out_coarse, strict=True)):
+        params = {**parameters, "l_bin": float(l_bins[j])}
+        coarse_params = {"l_bin": float(l_bins[j]), "seed": args.seed, "segments": args.segments}
+        history = f"python -m forcespace potential-run --out-coarse {coarse}"
+        coarse_ds = run_coarse(run, j, coarse_params, history)
+        result = potential_from_counts(
+            run_counts(run, j), run.attrs, source=coarse, tiles=" ".join(args.segments), parameters=params,
+            history=f"python -m forcespace potential-run --out {out}", **options,
+        )  # fmt: skip
+        _report(result)
+        write_dataset(coarse_ds, coarse)
+        write_dataset(result.dataset, out)
+    return 0
+
+
+def add_coarse_segment_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("tiles", help="tiles.nc of one strain segment of a run (heights in h*)")
+    parser.add_argument("--l-bin", type=float, nargs="+", required=True, help="the l_bin values (h*)")
+    parser.add_argument("--seed", type=int, required=True, help="seed of the random visiting order")
+    parser.add_argument("--dh", type=float, required=True, help="bin width of g*(h) (h*)")
+    parser.add_argument("--h-max", type=float, required=True, help="largest h of g*(h) (h*)")
+    parser.add_argument("--null-seed", type=int, required=True, help="seed of the null model")
+    parser.add_argument("--null-realizations", type=int, required=True, help="realizations of the null model")
+    parser.add_argument("--out", required=True, help="coarse_segment.nc to write")
+
+
+def run_coarse_segment(args) -> int:
+    """A segment's snapshots coarse-grained at every l_bin and counted for g*(h): kept vertices, pairs
+    of the kept, all and null-model vertices per bin (forcespace.potential.segments)."""
+    from forcespace.io import command_line
+    from forcespace.potential.segments import segment_reductions
+
+    if not all(lb > 0 for lb in args.l_bin):
+        raise UserError(f"--l-bin values must be > 0 (h* units), got {args.l_bin}")
+    n_bins = int(round(args.h_max / args.dh))
+    if not args.dh > 0 or n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
+        raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
+    if args.null_realizations < 1:
+        raise UserError(f"--null-realizations must be >= 1, got {args.null_realizations}")
+    check_writable(args.out)
+    import sys
+
+    ds = segment_reductions(
+        args.tiles, args.l_bin, args.seed, args.h_max, n_bins, args.null_seed, args.null_realizations,
+        command_line("coarse-segment", sys.argv[2:]),
+    )  # fmt: skip
     write_dataset(ds, args.out)
+    print(f"coarse-segment {args.tiles}: {ds.sizes['snapshot']} snapshots at l_bin {args.l_bin}, "
+          f"{ds.attrs['seconds']:.2f} s -> {args.out}")  # fmt: skip
     return 0
 
 
@@ -203,5 +309,7 @@ def run_coarse_grain(args) -> int:
 
 COMMANDS = {
     "coarse-grain": (add_coarse_grain_arguments, run_coarse_grain),
+    "coarse-segment": (add_coarse_segment_arguments, run_coarse_segment),
     "potential": (add_potential_arguments, run_potential),
+    "potential-run": (add_potential_run_arguments, run_potential_run),
 }

@@ -139,12 +139,13 @@ def random_sequential_addition(target: int, lattice, l_bin: float, rng: np.rando
 
 
 def matched_null(
-    kept_counts, lattices, l_bin: float, seed: int, realizations: int = 1
+    kept_counts, lattices, l_bin: float, seed: int, realizations: int = 1, first: int = 0
 ) -> list[list[np.ndarray]]:
     """The null model of the coarse-grained vertices, matched on what the data keep: per snapshot k
     and realization r, kept_counts[k] points (the data's kept count) placed in the cell lattices[k]
-    (h*) by `random_sequential_addition` at the same l_bin, from the stream (seed, k, NULL_STREAM, r).
-    Returns, per snapshot, the `realizations` (m_k, 2) point sets.
+    (h*) by `random_sequential_addition` at the same l_bin, from the stream (seed, k, NULL_STREAM, r),
+    k counted in the run from `first` (a segment's first snapshot). Returns, per snapshot, the
+    `realizations` (m_k, 2) point sets.
 
     Random sequential selection of structureless points already makes a g*(h) with a hole below
     l_bin and a peak just above it whose height is set by the kept density; with the density the
@@ -155,7 +156,7 @@ def matched_null(
         raise ValueError(f"need at least one realization of the null model, got {realizations}")
     out = []
     for k, (m, lattice) in enumerate(zip(kept_counts, lattices, strict=True)):
-        streams = (np.random.default_rng([int(seed), k, NULL_STREAM, r]) for r in range(realizations))
+        streams = (np.random.default_rng([int(seed), first + k, NULL_STREAM, r]) for r in range(realizations))
         out.append([random_sequential_addition(m, lattice, l_bin, rng) for rng in streams])
     return out
 

@@ -194,12 +194,24 @@ def g_of_realizations(
     """`g_of_snapshots` of several point sets per snapshot (realizations of a null model in the cell
     lattices[k]): the pairs and ideal pairs of a snapshot's sets are summed, so the bootstrap
     resamples snapshots, as for the data (paired with them when the seed is the same)."""
+    counts = np.array(
+        [sum((pair_histogram(p, lat, r_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
+         for sets, lat in zip(sets_per_snapshot, lattices, strict=True)]
+    ).reshape(-1, n_bins)  # fmt: skip
+    sizes = [[len(p) for p in sets] for sets in sets_per_snapshot]
+    return g_of_counts(counts, sizes, lattices, r_max, n_bins, n_bootstrap, seed)
+
+
+def g_of_counts(counts, sizes, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):
+    """`g_of_realizations` from each snapshot's pair counts (`pair_histogram` summed over its sets,
+    (S, n_bins)) and the sizes of its sets: the ideal pairs follow from the sizes and the cells, so
+    a snapshot's counts are all a run keeps of it (a segment's snapshots are counted once)."""
     edges = np.linspace(0.0, r_max, n_bins + 1)
-    counts, ideal = np.zeros((len(sets_per_snapshot), n_bins)), np.zeros((len(sets_per_snapshot), n_bins))
-    for k, (sets, lat) in enumerate(zip(sets_per_snapshot, lattices, strict=True)):
-        for p in sets:
-            counts[k] += pair_histogram(p, lat, r_max, n_bins)
-            ideal[k] += ideal_pairs(len(p), cell_area(lat), edges)
+    ideal = np.zeros((len(sizes), n_bins))
+    for k, (sets, lat) in enumerate(zip(sizes, lattices, strict=True)):
+        for n in sets:
+            ideal[k] += ideal_pairs(int(n), cell_area(lat), edges)
+    counts = np.asarray(counts, dtype=float).reshape(-1, n_bins)
     g, g_err, method, boot = pooled_g(counts, ideal, n_bootstrap, seed, replicates=True)
     return {
         "replicates": boot,

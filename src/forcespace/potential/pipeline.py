@@ -23,7 +23,7 @@ from forcespace import fitstatus
 from forcespace.errors import UserError
 from forcespace.potential import fourier
 from forcespace.potential.coarse import NULL_MODEL, matched_null, read_coarse, read_points
-from forcespace.potential.correlation import cell_widths, g_of_realizations, g_of_snapshots
+from forcespace.potential.correlation import cell_widths, g_of_counts, pair_histogram
 from forcespace.potential.fit import (
     FitError,
     build_potential_dataset,
@@ -170,19 +170,123 @@ def potential_from_coarse(
     `parameters` and `history` go into the global attributes; `log` gets the warnings.
     Raises UserError for unusable inputs, FitError for a failed fit with on_fit_failure 'error'.
     """
-    log = log or (lambda message: None)
-    ds, points, lattices, raw_points, raw_lattices, tiles_path, lower = _read_state(
-        coarse, tiles, lower, upper
-    )
+    ds, points, lattices, raw_points, _, tiles_path, lower = _read_state(coarse, tiles, lower, upper)
     l_bin = float(ds.attrs["l_bin"])
-    state = f"phi={ds.attrs['phi']:g} sigma={ds.attrs['sigma']:g} ({coarse})"
+    t0 = time.perf_counter()
+    counts = snapshot_counts(points, raw_points, lattices, l_bin, h_max, n_bins, null_seed, null_realizations)
+    return potential_from_counts(
+        counts, ds.attrs, source=coarse, tiles=tiles_path, h_max=h_max, n_bins=n_bins,
+        bootstrap=bootstrap, bootstrap_seed=bootstrap_seed, null_seed=null_seed, fit_h_min=fit_h_min,
+        fit_h_max=fit_h_max, p0=p0, lower=lower, upper=upper, max_evaluations=max_evaluations,
+        h0_starts=h0_starts, bump_delta_chi2_min=bump_delta_chi2_min, on_fit_failure=on_fit_failure,
+        q_max=q_max, n_q=n_q, cut=cut, q_fit_max=q_fit_max, q_fit_stability=q_fit_stability,
+        parameters=parameters, history=history, log=log, seconds=time.perf_counter() - t0,
+    )  # fmt: skip
+
+
+@dataclass
+class SnapshotCounts:
+    """What g*(h) of one state point at one l_bin needs of each of its S snapshots: its cell, the
+    pair counts per bin (S, n_bins) and the sizes of the point sets counted (S, sets) of the
+    coarse-grained vertices (one set), of all vertices (one set) and of the null model (one set per
+    realization). The ideal pairs follow from the sizes and the cells (`correlation.g_of_counts`),
+    so a segment's snapshots are counted once and a run's counts are its segments' end to end."""
+
+    l_bin: float
+    lattices: np.ndarray
+    pairs: np.ndarray
+    sizes: np.ndarray
+    pairs_raw: np.ndarray
+    sizes_raw: np.ndarray
+    pairs_null: np.ndarray
+    sizes_null: np.ndarray
+
+
+def snapshot_counts(
+    points, raw_points, lattices, l_bin, h_max, n_bins, null_seed, null_realizations, first=0
+) -> SnapshotCounts:
+    """`SnapshotCounts` of snapshots whose kept vertices are `points` and whose vertices are
+    `raw_points` (h*), the null model drawn for each (`coarse.matched_null`) from the run's
+    snapshot index (`first` for the first of them)."""
+    kept = [len(p) for p in points]
+    null = matched_null(kept, lattices, l_bin, null_seed, null_realizations, first=first)
+
+    def count(sets_per_snapshot):
+        return count_pairs(sets_per_snapshot, lattices, h_max, n_bins)
+
+    return SnapshotCounts(
+        l_bin=float(l_bin),
+        lattices=np.asarray(lattices, float).reshape(-1, 2, 2),
+        pairs=count([[p] for p in points]),
+        sizes=np.array(kept, np.int64).reshape(-1, 1),
+        # None: counted once for every l_bin by the caller
+        pairs_raw=None if raw_points is None else count([[p] for p in raw_points]),
+        sizes_raw=None
+        if raw_points is None
+        else np.array([len(p) for p in raw_points], np.int64).reshape(-1, 1),
+        pairs_null=count(null),
+        sizes_null=np.array([[len(p) for p in sets] for sets in null], np.int64).reshape(len(null), -1),
+    )
+
+
+def count_pairs(sets_per_snapshot, lattices, h_max, n_bins) -> np.ndarray:
+    """(S, n_bins) pairs per bin of each snapshot, summed over its point sets (`pair_histogram`)."""
+    return np.array(
+        [sum((pair_histogram(p, lat, h_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
+         for sets, lat in zip(sets_per_snapshot, lattices, strict=True)], np.int64,
+    ).reshape(-1, n_bins)  # fmt: skip
+
+
+def potential_from_counts(
+    counts: SnapshotCounts,
+    state_attrs,
+    *,
+    source,
+    tiles,
+    h_max: float,
+    n_bins: int,
+    bootstrap: int,
+    bootstrap_seed: int,
+    null_seed: int,
+    fit_h_min: float | None,
+    fit_h_max: float,
+    p0,
+    lower,
+    upper,
+    max_evaluations: int,
+    h0_starts: int,
+    bump_delta_chi2_min: float,
+    on_fit_failure: str,
+    q_max: float,
+    n_q: int,
+    cut: float | None,
+    q_fit_max: float,
+    q_fit_stability,
+    parameters: dict,
+    history: str,
+    log: Callable[[str], None] | None = None,
+    seconds: float = 0.0,
+) -> PotentialResult:
+    """`potential_from_coarse` from the snapshots' counts (`SnapshotCounts`): g*, the null, V*,
+    the fit and its transform; `state_attrs` give phi, sigma and N, `source` and `tiles` name the
+    inputs, `lower` may hold 'auto' (None) bounds, resolved here at the l_bin of the counts."""
+    log = log or (lambda message: None)
+    l_bin = counts.l_bin
+    if len(counts.lattices) == 0:
+        raise UserError(f"{source}: no snapshots")
+    lower = MODEL.resolve_lower(lower, l_bin)
+    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
+        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    state = f"phi={state_attrs['phi']:g} sigma={state_attrs['sigma']:g} ({source})"
+    lattices = counts.lattices
 
     t0 = time.perf_counter()
-    cg = g_of_snapshots(points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    raw = g_of_snapshots(raw_points, raw_lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    null_points = matched_null([len(p) for p in points], lattices, l_bin, null_seed, null_realizations)
-    null = g_of_realizations(null_points, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    t_g = time.perf_counter() - t0
+    cg = g_of_counts(counts.pairs, counts.sizes, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
+    raw = g_of_counts(counts.pairs_raw, counts.sizes_raw, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
+    null = g_of_counts(
+        counts.pairs_null, counts.sizes_null, lattices, h_max, n_bins, bootstrap, bootstrap_seed
+    )
+    t_g = time.perf_counter() - t0 + seconds
     h = cg["r"]
     V, V_err = v_from_g(cg["g"], cg["g_err"])
     V_null, V_null_err = v_from_g(null["g"], null["g_err"])
@@ -200,16 +304,16 @@ def potential_from_coarse(
     c2_models, full_status = _c2_by_model(full, model, ft, q, cut, q_fit_max)
 
     half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
-    attrs = {key: ds.attrs[key] for key in ("phi", "sigma", "N") if key in ds.attrs}
+    attrs = {key: state_attrs[key] for key in ("phi", "sigma", "N") if key in state_attrs}
     attrs.update(
         l_bin=l_bin,
-        n_snapshots=len(points),
-        mean_points=float(np.mean([len(p) for p in points])),
-        mean_vertices=float(np.mean([len(p) for p in raw_points])),
+        n_snapshots=len(lattices),
+        mean_points=float(np.mean(counts.sizes[:, 0])),
+        mean_vertices=float(np.mean(counts.sizes_raw[:, 0])),
         g_error_method=cg["error_method"],
         h_single_image_max=half_width,
-        source=str(coarse),
-        tiles=str(tiles_path),
+        source=str(source),
+        tiles=str(tiles),
         g_definition="pairs over all periodic images (i != j) / ideal-gas pairs, pooled over snapshots; "
         "equals minimum-image counting for h < h_single_image_max",
         fit_p0=json.dumps(dict(zip(MODEL.names, start.tolist(), strict=True))),
@@ -238,10 +342,10 @@ def potential_from_coarse(
         pair_counts_raw=raw["counts"].sum(0),
         full_fit=full,
     )
-    out = _with_null(out, null, null_points, V_null, V_null_err, V - V_null, excess_err, null_seed)
+    out = _with_null(out, null, counts.sizes_null, V_null, V_null_err, V - V_null, excess_err, null_seed)
     # points the null's addition could not place (jammed below the data's kept count), over all sets
-    wanted = null_realizations * sum(len(p) for p in points)
-    out.attrs["null_shortfall"] = int(wanted - sum(len(p) for sets in null_points for p in sets))
+    wanted = counts.sizes_null.shape[1] * int(counts.sizes[:, 0].sum())
+    out.attrs["null_shortfall"] = int(wanted - counts.sizes_null.sum())
     out["c2_model"] = ("model", c2_models[:, 0], {"units": f"({HEIGHT_UNIT})^4", "long_name": C2_MODEL})
     out["c2_model_err"] = ("model", c2_models[:, 1], {"units": f"({HEIGHT_UNIT})^4"})
     out = out.assign_coords(model=("model", [MODEL.full, MODEL.well], {"units": "1"}))
@@ -272,9 +376,9 @@ def _excess_error(data, null, V_err, V_null_err):
     return err
 
 
-def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
-    """potential.nc with the null model's g*, V* and V* - V*_null (docs/contracts.md); `points`:
-    per snapshot, the null's realizations."""
+def _with_null(ds, null, sizes, V_null, V_null_err, excess, excess_err, seed):
+    """potential.nc with the null model's g*, V* and V* - V*_null (docs/contracts.md); `sizes`:
+    per snapshot, the sizes of the null's realizations."""
     note = (
         "per snapshot, the kept count of uniform points in the same cell placed by random sequential "
         "addition at l_bin (coarse.matched_null)"
@@ -291,8 +395,8 @@ def _with_null(ds, null, points, V_null, V_null_err, excess, excess_err, seed):
     )
     ds.attrs["null_seed"] = int(seed)
     ds.attrs["null_model"] = NULL_MODEL
-    ds.attrs["null_realizations"] = len(points[0]) if points else 0
-    ds.attrs["mean_points_null"] = float(np.mean([len(p) for sets in points for p in sets]))
+    ds.attrs["null_realizations"] = int(sizes.shape[1]) if len(sizes) else 0
+    ds.attrs["mean_points_null"] = float(np.mean(sizes))
     return ds
 
 

@@ -77,3 +77,90 @@ def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     # the snapshots of the file that are left, by their index in it
     out.attrs.update(store_kept_snapshots=np.array(kept, dtype=np.int64), store_snapshots_of=n)
     return out
+
+
+#: the attributes of a segment that its per-snapshot reductions (tiles, clusters, coarse counts)
+#: carry, so that they join as the segments do (forcespace.simulate.simfile.join_segments)
+SEGMENT_KEYS = ("segment_snapshots_before", "segment_end_snapshot", "segment_carried", "segment_end_strain")
+
+
+def segment_attrs(attrs) -> dict:
+    """The SEGMENT_KEYS of a segment file's attributes (none for a run made at once)."""
+    return {key: attrs[key] for key in SEGMENT_KEYS if key in attrs}
+
+
+def joined_counts(segments, paths) -> list[int]:
+    """How many of each segment's snapshots (from its first) the joined run keeps, from the
+    segments' attributes and snapshot counts: a segment's closing snapshot is left out when the
+    next segment computed on (not carried), as join_segments does. `segments`: per-snapshot files
+    of one run's segments in order (datasets with a `snapshot` dimension and SEGMENT_KEYS); a
+    segment that does not continue the snapshots before it is refused, naming its file (the
+    first may start anywhere: the segments before it may be the store's)."""
+    kept, total = [], snapshot_offsets(segments[0]) if segments else 0
+    for k, (ds, path) in enumerate(zip(segments, paths, strict=True)):
+        carried = int(ds.attrs.get("segment_carried", 0))
+        if "segment_snapshots_before" in ds.attrs and not carried:
+            before = int(ds.attrs["segment_snapshots_before"])
+            if before != total:
+                from forcespace.errors import ContractError
+
+                raise ContractError(
+                    path, None, f"continues a run of {before} snapshots, but the segments before it hold "
+                    f"{total}: not the next segment",
+                )  # fmt: skip
+        following = segments[k + 1] if k + 1 < len(segments) else None
+        continued = following is not None and not int(following.attrs.get("segment_carried", 0))
+        n = ds.sizes.get("snapshot", 0) - int(continued and int(ds.attrs.get("segment_end_snapshot", 0)))
+        kept.append(n)
+        total += n
+    return kept
+
+
+def snapshot_offsets(ds) -> int:
+    """The run's index of a segment's first snapshot (0 for a run made at once): the seed of every
+    per-snapshot random stream (coarse-graining, the null model) counts snapshots in the run."""
+    return int(ds.attrs.get("segment_snapshots_before", 0))
+
+
+def join_snapshots(segments, paths) -> xr.Dataset:
+    """One run's per-snapshot file (tiles.nc, clusters.nc of the segments' snapshots) from its
+    segments' files in order: every variable on `snapshot` or on a ragged dimension (counted per
+    snapshot by `{dim}_count`) end to end, each segment's snapshots that the joined run keeps
+    (`joined_counts`); every other variable and the attributes from the last, without the
+    segment's own (SEGMENT_KEYS)."""
+    import numpy as np
+
+    kept = joined_counts(segments, paths)
+    parts = [_first_snapshots(ds, n) for ds, n in zip(segments, kept, strict=True)]
+    last = parts[-1]
+    ragged = {"snapshot"} | {
+        name[: -len("_count")]
+        for name in last.variables
+        if name.endswith("_count") and name[:-6] in last.dims
+    }
+    data = {}
+    for name, var in last.variables.items():
+        if name in last.dims:
+            continue
+        if var.dims and var.dims[0] in ragged:
+            values = np.concatenate([part[name].values for part in parts])
+            data[name] = xr.Variable(var.dims, values.astype(var.dtype), var.attrs)
+        else:
+            data[name] = xr.Variable(var.dims, var.values, var.attrs)
+    coords = {name: last[name] for name in last.coords if name in last.dims}
+    out = xr.Dataset(data, coords=coords)
+    out.attrs.update({k: v for k, v in last.attrs.items() if k not in SEGMENT_KEYS})
+    out.attrs["segments"] = len(segments)
+    return out
+
+
+def _first_snapshots(ds: xr.Dataset, n: int) -> xr.Dataset:
+    """`ds` with its first `n` snapshots and their ragged rows (`{dim}_count` per snapshot)."""
+    import numpy as np
+
+    rows = {}
+    for name, var in ds.variables.items():
+        dim = name[: -len("_count")] if name.endswith("_count") else None
+        if var.dims[:1] == ("snapshot",) and dim in ds.dims:
+            rows[dim] = slice(0, int(np.asarray(var.values[:n], np.int64).sum()))
+    return ds.isel(snapshot=slice(0, n), **rows)

@@ -30,6 +30,7 @@ def run_tile(args) -> int:
     network.
     """
     from forcespace.simulate.simfile import read_sim
+    from forcespace.store.segments import segment_attrs
     from forcespace.tiling.tiles import tile_sim
     from forcespace.tiling.tilesfile import build_tiles_dataset
 
@@ -45,6 +46,8 @@ def run_tile(args) -> int:
     params = {"sim": str(args.sim), "max_unplaced_force_fraction": args.max_unplaced_force_fraction}
     out = build_tiles_dataset(tilings, snaps, ds.attrs, params, command_line("tile", sys.argv[2:]))
     out.attrs["seconds_per_snapshot"] = dt / max(len(snaps), 1)
+    # a segment's tilings join as its snapshots do (forcespace.store.segments.join_snapshots)
+    out.attrs.update(segment_attrs(ds.attrs))
     write_dataset(out, args.out)
     for name in ("closure_residual", "lattice_residual", "unplaced_force_fraction"):
         v = out[name].values
@@ -53,4 +56,32 @@ def run_tile(args) -> int:
     return 0
 
 
-COMMANDS = {"tile": (add_tile_arguments, run_tile)}
+def add_join_tiles_arguments(parser):
+    parser.add_argument("segments", nargs="+", help="tiles.nc of a run's strain segments, in order")
+    parser.add_argument("--out", required=True, help="output tiles.nc of the run")
+
+
+def run_join_tiles(args) -> int:
+    """The tiles.nc of a run from its segments' (the snapshots the joined sim.nc has, in order).
+
+    A segment the store holds only as reductions (an imported placeholder) is left out, as the
+    joined sim.nc leaves out its snapshots (store_held_snapshots)."""
+    from forcespace.io import open_dataset
+    from forcespace.store.segments import join_snapshots
+    from forcespace.tiling.tilesfile import read_tiles
+
+    check_writable(args.out)
+    paths = [p for p in args.segments if "store_placeholder" not in open_dataset(p).attrs]
+    if not paths:
+        raise UserError(f"join-tiles: every segment of {args.segments[0]} is a store placeholder: no tiling")
+    out = join_snapshots([read_tiles(p) for p in paths], paths)
+    from forcespace.io import global_attrs
+
+    stamp = global_attrs("", {"segments": paths}, None, command_line("join-tiles", sys.argv[2:]))
+    out.attrs.update({k: stamp[k] for k in ("history", "command") if k in stamp})
+    write_dataset(out, args.out)
+    print(f"{out.sizes['snapshot']} snapshots of {len(paths)} segments -> {args.out}")
+    return 0
+
+
+COMMANDS = {"tile": (add_tile_arguments, run_tile), "join-tiles": (add_join_tiles_arguments, run_join_tiles)}

@@ -1,0 +1,164 @@
+"""A growing run is analysed once per snapshot (docs/design.md "A growing run"): the tilings, the
+clusters' MST lengths and the potential stage's coarse-graining and pair counts are made per strain
+segment, and the run's clusters.nc, coarse.nc and potential.nc joined from them equal, value for
+value, those made from the joined run at once (same bootstrap and null-model seeds). Small: N = 100,
+three segments, the first closing on a due snapshot that the join leaves out."""
+
+import io
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from forcespace.cli import main
+from forcespace.errors import ContractError
+from forcespace.io import write_dataset
+from forcespace.simulate.params import RunParameters
+from forcespace.simulate.run import simulate
+from forcespace.simulate.simfile import read_run
+from forcespace.store.segments import joined_counts
+
+#: N = 100 at phi 0.78, sigma 2 flows; snapshots every 0.1 after 0.1: segment 0 (to 0.3) closes on
+#: a due snapshot, which segment 1 takes again
+FLOWING = dict(n=100, phi=0.78, sigma=2.0, transient_strain=0.1, sample_interval=0.01, snapshot_interval=0.1)
+ENDS = (0.3, 0.45, 0.6)
+L_BINS = ["0.6", "0.4"]
+G = ["--dh", "0.05", "--h-max", "5", "--null-seed", "3", "--null-realizations", "3"]
+FIT = ["--bootstrap", "40", "--bootstrap-seed", "2", *G]
+
+
+def _run(argv):
+    assert main([str(a) for a in argv]) == 0, argv
+
+
+@pytest.fixture(scope="module")
+def analysed(tmp_path_factory):
+    """The run's files made from the joined run (`once`) and from its segments (`grown`)."""
+    d = tmp_path_factory.mktemp("segments")
+    segments, previous = [], None
+    for k, end in enumerate(ENDS):
+        out, end_state = d / f"seg{k}.nc", d / f"seg{k}.end.nc"
+        simulate(
+            RunParameters(strain=ENDS[-1], **FLOWING), out=out, segment_end=end, extend=previous,
+            end_state=end_state, progress=io.StringIO(),
+        )  # fmt: skip
+        segments.append(out)
+        previous = end_state
+    write_dataset(read_run(segments), d / "sim.nc")
+    # today's chain on the joined run
+    _run(["tile", d / "sim.nc", "--out", d / "tiles.nc"])
+    _run(["clusters", d / "sim.nc", d / "tiles.nc", "--out", d / "clusters.nc"])
+    for l_bin in L_BINS:
+        _run(
+            [
+                "coarse-grain",
+                d / "tiles.nc",
+                "--l-bin",
+                l_bin,
+                "--seed",
+                "5",
+                "--out",
+                d / f"coarse{l_bin}.nc",
+            ]
+        )
+        _run(
+            [
+                "potential",
+                d / f"coarse{l_bin}.nc",
+                "--tiles",
+                d / "tiles.nc",
+                *FIT,
+                "--out",
+                d / f"potential{l_bin}.nc",
+            ]
+        )
+    # per segment, then the run's files from the segments' reductions
+    for k, seg in enumerate(segments):
+        _run(["tile", seg, "--out", d / f"tiles{k}.nc"])
+        _run(["clusters", seg, d / f"tiles{k}.nc", "--out", d / f"clusters{k}.nc"])
+        _run(
+            [
+                "coarse-segment",
+                d / f"tiles{k}.nc",
+                "--l-bin",
+                *L_BINS,
+                "--seed",
+                "5",
+                *G,
+                "--out",
+                d / f"cs{k}.nc",
+            ]
+        )
+    ks = range(len(ENDS))
+    _run(["join-clusters", *(d / f"clusters{k}.nc" for k in ks), "--out", d / "grown_clusters.nc"])
+    _run(["join-tiles", *(d / f"tiles{k}.nc" for k in ks), "--out", d / "grown_tiles.nc"])
+    _run([
+        "potential-run", *(d / f"cs{k}.nc" for k in ks), "--l-bin", *L_BINS, "--seed", "5", *FIT,
+        "--out", *(d / f"grown_potential{lb}.nc" for lb in L_BINS),
+        "--out-coarse", *(d / f"grown_coarse{lb}.nc" for lb in L_BINS),
+    ])  # fmt: skip
+    return d
+
+
+def assert_same(a, b):
+    with xr.open_dataset(a) as x, xr.open_dataset(b) as y:
+        assert set(x.data_vars) == set(y.data_vars), (a, set(x.data_vars) ^ set(y.data_vars))
+        for name in x.data_vars:
+            u, v = x[name].values, y[name].values
+            assert u.shape == v.shape, f"{a}: {name} {u.shape} vs {v.shape}"
+            assert np.array_equal(u, v, equal_nan=u.dtype.kind == "f"), f"{a}: {name} differs"
+        return x.attrs, y.attrs
+
+
+def test_the_join_leaves_out_the_closing_snapshot_the_next_segment_takes_again(analysed):
+    segments = [xr.open_dataset(analysed / f"tiles{k}.nc") for k in range(len(ENDS))]
+    assert segments[0].attrs["segment_end_snapshot"] == 1
+    kept = joined_counts(segments, ["0", "1", "2"])
+    assert kept[0] == segments[0].sizes["snapshot"] - 1 and sum(kept) >= 4
+    with xr.open_dataset(analysed / "sim.nc") as sim:
+        assert sum(kept) == sim.sizes["snapshot"]
+
+
+def test_tiles_and_clusters_of_the_segments_join_to_the_run_at_once(analysed):
+    assert_same(analysed / "tiles.nc", analysed / "grown_tiles.nc")
+    once, grown = assert_same(analysed / "clusters.nc", analysed / "grown_clusters.nc")
+    assert once["n_snapshots"] == grown["n_snapshots"] >= 4
+
+
+@pytest.mark.parametrize("l_bin", L_BINS)
+def test_coarse_and_potential_of_the_segments_equal_the_run_at_once(analysed, l_bin):
+    assert_same(analysed / f"coarse{l_bin}.nc", analysed / f"grown_coarse{l_bin}.nc")
+    once, grown = assert_same(analysed / f"potential{l_bin}.nc", analysed / f"grown_potential{l_bin}.nc")
+    for key in (
+        "n_snapshots",
+        "mean_points",
+        "mean_vertices",
+        "null_shortfall",
+        "mean_points_null",
+        "fit_status",
+    ):
+        assert once[key] == grown[key], key
+    # the comparison means something: the coarse-graining and the null are random per snapshot
+    with xr.open_dataset(analysed / f"potential{l_bin}.nc") as ds:
+        assert ds.attrs["g_error_method"] == "bootstrap" and np.isfinite(ds["g_null"].values).any()
+
+
+def test_segments_out_of_order_are_refused_by_name(analysed):
+    segments = [xr.open_dataset(analysed / f"cs{k}.nc") for k in (0, 2)]
+    with pytest.raises(ContractError, match="cs2.nc.*not the next segment"):
+        joined_counts(segments, [str(analysed / "cs0.nc"), str(analysed / "cs2.nc")])
+    files = [str(analysed / "cs0.nc"), str(analysed / "cs2.nc")]
+    out = ["--out", "a.nc", "b.nc", "--out-coarse", "c.nc", "d.nc"]
+    assert main(["potential-run", *files, "--l-bin", *L_BINS, "--seed", "5", *FIT, *out]) == 2
+
+
+def test_segments_of_other_settings_are_refused_by_name(analysed, tmp_path):
+    argv = ["potential-run", str(analysed / "cs0.nc"), "--l-bin", *L_BINS, "--seed", "6", *FIT]
+    out = [
+        "--out",
+        *(tmp_path / f"p{lb}.nc" for lb in L_BINS),
+        "--out-coarse",
+        *(tmp_path / f"c{lb}.nc" for lb in L_BINS),
+    ]
+    assert main([*argv, *map(str, out)]) == 2
+    assert not any(tmp_path.iterdir())
