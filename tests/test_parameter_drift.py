@@ -203,7 +203,7 @@ class _Files(list):
             return []
         return (
             [f"{name}_a.nc", f"{name}_b.nc"]
-            if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow")
+            if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow", "segments", "coarse")
             else f"{name}.nc"
         )
 
@@ -232,6 +232,10 @@ def forwarding_failures(rule, text, monkeypatch):
         "checkpoint": "ckpt.nc",
         "l_bin": 1.1,
         "start": config["simulate"]["start"],
+        # the potential stage's per-segment and per-run jobs: every l_bin, the coarse seed, the bins
+        "l_bins": ["1.1", "0.9"],
+        "coarse": _common.stage_params(config, "coarse_grain"),
+        "g_counts": {k: config["potential"][k] for k in ("dh", "h_max", "null_seed", "null_realizations")},
     }
     argv = _script_argv(text, params, config, monkeypatch)
     if argv[0] != stage.command:

@@ -85,7 +85,7 @@ RERUN = [
     "results/rheology/flowcurve.nc",
     "results/rheology/meanfield.nc",
     "results/rheology/shear_rate_pdf.nc",
-    "results/tiles/phi0.8_sigma5.nc",
+    "results/tiles/seg0/phi0.8_sigma5.nc",
     "results/clusters/phi0.8_sigma5.nc",
     "results/coarse/phi0.8_sigma5.nc",
     "results/potential/phi0.8_sigma5.nc",
@@ -111,6 +111,10 @@ def test_output_reruns_alone_from_its_command(smoke, output):
     argv = command[3:]
     fresh = f"rerun/{Path(output).name}"
     argv[argv.index("--out") + 1] = fresh
+    if "--out-coarse" in argv:  # potential-run: every l_bin's potential and coarse files, this one among them
+        for k, word in enumerate(argv):
+            if word.startswith("results/"):
+                argv[k] = fresh if word == output else f"rerun/other{k}.nc"
     if "--checkpoint" in argv:  # a fresh run, not a resume of the workflow's checkpoint
         argv[argv.index("--checkpoint") + 1] = f"rerun/{Path(output).stem}.ckpt.nc"
     for option, name in (("--log", "log"), ("--work", "work")):  # md-run: its own LAMMPS log and scratch

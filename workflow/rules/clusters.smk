@@ -1,6 +1,6 @@
 # Force space II, clusters (paper Sec. IV; Figs. 6, 7): cluster counts N_c(s) of particle centres
-# and height vertices from one periodic MST per snapshot (forcespace.clusters; figures from
-# forcespace.clusters.plot).
+# and height vertices from one periodic MST per snapshot, made once per strain segment
+# (forcespace.clusters; figures from forcespace.clusters.plot).
 CLUSTERS = config["clusters"]
 
 GRID_PHIS = sorted({p for p, _ in STATES}, key=float)
@@ -16,16 +16,19 @@ SIGMAS = sorted({s for _, s in STATES}, key=float)
 CLUSTER_FIGURE_KEYS = [f"phi{p}_sigma{s}" for p in CLUSTER_PHIS for s in SIGMAS]
 
 
-rule clusters:
+# the MST lengths of one strain segment's snapshots, then the run's curves from its segments'
+rule clusters_segment:
     input:
-        sim="results/sim/phi{phi}_sigma{sigma}.nc",
-        tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
+        sim="results/sim/seg{segment}/phi{phi}_sigma{sigma}.nc",
+        tiles="results/tiles/seg{segment}/phi{phi}_sigma{sigma}.nc",
     output:
-        "results/clusters/phi{phi}_sigma{sigma}.nc",
+        "results/clusters/seg{segment}/phi{phi}_sigma{sigma}.nc",
     log:
-        "results/logs/clusters/phi{phi}_sigma{sigma}.log",
+        "results/logs/clusters/seg{segment}/phi{phi}_sigma{sigma}.log",
     benchmark:
-        "results/benchmarks/clusters/phi{phi}_sigma{sigma}.tsv"
+        "results/benchmarks/clusters/seg{segment}/phi{phi}_sigma{sigma}.tsv"
+    wildcard_constraints:
+        segment=r"\d+",
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -36,6 +39,26 @@ rule clusters:
         stage=stage_params(config, "clusters"),
     script:
         "../scripts/clusters.py"
+
+
+rule clusters:
+    input:
+        run_segment_files("clusters"),
+    output:
+        "results/clusters/phi{phi}_sigma{sigma}.nc",
+    log:
+        "results/logs/clusters/phi{phi}_sigma{sigma}.log",
+    benchmark:
+        "results/benchmarks/clusters/phi{phi}_sigma{sigma}.tsv"
+    localrule: True
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=CLUSTERS["mem_mb"],
+        runtime=10,
+    script:
+        "../scripts/join_clusters.py"
 
 
 rule figure_clusters_real:

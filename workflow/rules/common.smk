@@ -92,6 +92,17 @@ def run_segments(wildcards):
     ]
 
 
+def run_segment_files(stage):
+    """Input function: the per-segment files of a stage (tiles, clusters, coarse) of a run, in order
+    (what the run's job joins: docs/design.md "A growing run")."""
+
+    def files(wildcards):
+        key = f"phi{wildcards.phi}_sigma{wildcards.sigma}"
+        return [f"results/{stage}/seg{k}/{key}.nc" for k in range(len(SEGMENT_ENDS))]
+
+    return files
+
+
 def segment_costs(wildcards):
     """The benchmark files of a run's segments, which join_segments sums."""
     key = f"phi{wildcards.phi}_sigma{wildcards.sigma}"

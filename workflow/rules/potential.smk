@@ -30,17 +30,19 @@ if any(p not in _grid_phis for p in FIG08_PHIS):
 FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
 
 
+# one job per strain segment for every l_bin: its snapshots coarse-grained and counted for g*(h)
+# (with potential's bins and null model, rerun triggers here)
 rule coarse_grain:
     input:
-        tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
+        tiles="results/tiles/seg{segment}/phi{phi}_sigma{sigma}.nc",
     output:
-        "results/{cdir}/phi{phi}_sigma{sigma}.nc",
+        "results/coarse/seg{segment}/phi{phi}_sigma{sigma}.nc",
     log:
-        "results/logs/{cdir}/phi{phi}_sigma{sigma}.log",
+        "results/logs/coarse/seg{segment}/phi{phi}_sigma{sigma}.log",
     benchmark:
-        "results/benchmarks/{cdir}/phi{phi}_sigma{sigma}.tsv"
+        "results/benchmarks/coarse/seg{segment}/phi{phi}_sigma{sigma}.tsv"
     wildcard_constraints:
-        cdir=r"coarse(/lbin[0-9.]+)?",
+        segment=r"\d+",
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -48,28 +50,31 @@ rule coarse_grain:
         mem_mb=COARSE["mem_mb"],
         runtime=COARSE["runtime_minutes"],
     params:
-        l_bin=lambda wildcards: wildcards.cdir.partition("lbin")[2] or L_BINS[0],
+        l_bins=L_BINS,
         stage=stage_params(config, "coarse_grain"),
+        g_counts={key: POT[key] for key in ("dh", "h_max", "null_seed", "null_realizations")},
     script:
         "../scripts/coarse_grain.py"
 
 
+# one job per run for every l_bin: g*, V*, the fit and its transform from the segments' counts, and
+# the run's coarse.nc files
 rule potential:
     input:
-        coarse=lambda wildcards: "results/{}/phi{}_sigma{}.nc".format(
-            wildcards.pdir.replace("potential", "coarse", 1),
-            wildcards.phi,
-            wildcards.sigma,
-        ),
-        tiles="results/tiles/phi{phi}_sigma{sigma}.nc",
+        segments=run_segment_files("coarse"),
     output:
-        "results/{pdir}/phi{phi}_sigma{sigma}.nc",
+        potentials=[
+            os.path.join("results", "potential", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc")
+            for l in L_BINS
+        ],
+        coarse=[
+            os.path.join("results", "coarse", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc")
+            for l in L_BINS
+        ],
     log:
-        "results/logs/{pdir}/phi{phi}_sigma{sigma}.log",
+        "results/logs/potential/phi{phi}_sigma{sigma}.log",
     benchmark:
-        "results/benchmarks/{pdir}/phi{phi}_sigma{sigma}.tsv"
-    wildcard_constraints:
-        pdir=r"potential(/lbin[0-9.]+)?",
+        "results/benchmarks/potential/phi{phi}_sigma{sigma}.tsv"
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -77,6 +82,8 @@ rule potential:
         mem_mb=POT["mem_mb"],
         runtime=POT["runtime_minutes"],
     params:
+        l_bins=L_BINS,
+        coarse=stage_params(config, "coarse_grain"),
         stage=stage_params(config, "potential"),
     script:
         "../scripts/potential.py"

@@ -1,5 +1,5 @@
 # Force space I, tilings (paper Sec. III; Fig. 4): force tilings with body forces, one tiles.nc per
-# state point (forcespace.tiling; figure from forcespace.tiling.plot).
+# strain segment of a state point (forcespace.tiling; figure from forcespace.tiling.plot).
 import math
 
 TILING = config["tiling"]
@@ -15,15 +15,18 @@ FIG4_PHI, FIG4_SIGMA = min(
 )
 
 
+# one job per strain segment: a grown run tiles its new segment's snapshots only
 rule tile:
     input:
-        "results/sim/phi{phi}_sigma{sigma}.nc",
+        "results/sim/seg{segment}/phi{phi}_sigma{sigma}.nc",
     output:
-        "results/tiles/phi{phi}_sigma{sigma}.nc",
+        "results/tiles/seg{segment}/phi{phi}_sigma{sigma}.nc",
     log:
-        "results/logs/tile/phi{phi}_sigma{sigma}.log",
+        "results/logs/tile/seg{segment}/phi{phi}_sigma{sigma}.log",
     benchmark:
-        "results/benchmarks/tile/phi{phi}_sigma{sigma}.tsv"
+        "results/benchmarks/tile/seg{segment}/phi{phi}_sigma{sigma}.tsv"
+    wildcard_constraints:
+        segment=r"\d+",
     conda:
         "../../envs/forcespace.yaml"
     threads: 1
@@ -34,6 +37,25 @@ rule tile:
         stage=stage_params(config, "tile"),
     script:
         "../scripts/tile.py"
+
+
+# a run's tilings, for the figures that draw one (Figs. 4 and 8): its segments' joined
+rule join_tiles:
+    input:
+        run_segment_files("tiles"),
+    output:
+        "results/tiles/phi{phi}_sigma{sigma}.nc",
+    log:
+        "results/logs/tile/phi{phi}_sigma{sigma}.log",
+    localrule: True
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=TILING["mem_mb"],
+        runtime=10,
+    script:
+        "../scripts/join_tiles.py"
 
 
 rule figure_force_tiling:
@@ -61,5 +83,4 @@ rule figure_force_tiling:
         "../scripts/figure_force_tiling.py"
 
 
-TARGETS.extend(f"results/tiles/{key}.nc" for key in STATE_KEYS)
 TARGETS.extend(figure("fig04_force_tiling"))

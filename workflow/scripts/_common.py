@@ -134,9 +134,9 @@ STAGES = {
             **_same_names("smoothing_real", "smoothing_force"),
         },
     ),
-    "coarse_grain": Stage("coarse-grain", "coarse", _same_names("seed")),
+    "coarse_grain": Stage("coarse-segment", "coarse", _same_names("seed")),
     "potential": Stage(
-        "potential",
+        "potential-run",
         "potential",
         {
             **_same_names("dh", "h_max"),

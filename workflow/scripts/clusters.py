@@ -1,4 +1,5 @@
-"""Rule `clusters`: N_c(s) of particle centres and height vertices for one state point."""
+"""Rule `clusters_segment`: N_c(s) of particle centres and height vertices for the snapshots of one
+strain segment of a state point (their MST lengths, which the run's `clusters` job joins)."""
 
 from _common import logged, run_stage, stage_args
 

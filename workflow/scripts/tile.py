@@ -1,4 +1,4 @@
-"""Rule `tile`: force tilings of every snapshot of one state point."""
+"""Rule `tile`: force tilings of every snapshot of one strain segment of a state point."""
 
 from _common import logged, run_stage, stage_args
 

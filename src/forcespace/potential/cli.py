@@ -240,7 +240,7 @@ def run_potential_run(args) -> int:
 def add_coarse_segment_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("tiles", help="tiles.nc of one strain segment of a run (heights in h*)")
     parser.add_argument("--l-bin", type=float, nargs="+", required=True, help="the l_bin values (h*)")
-    parser.add_argument("--seed", type=int, required=True, help="seed of the random visiting order")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the random visiting order")
     parser.add_argument("--dh", type=float, required=True, help="bin width of g*(h) (h*)")
     parser.add_argument("--h-max", type=float, required=True, help="largest h of g*(h) (h*)")
     parser.add_argument("--null-seed", type=int, required=True, help="seed of the null model")
