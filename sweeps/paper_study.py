@@ -75,9 +75,10 @@ def run_seed(
         (tree / ".venv").symlink_to(ROOT / ".venv")
         seed_layer = layer(seed, md=first, n_particles=n, cut=cut)
         (tree / "seed.yaml").write_text(yaml.safe_dump(seed_layer, sort_keys=False))
+    # profiles/study: a study is rerun for changed numbers, never for its scripts' new times
     cmd = [
-        str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--configfile",
-        "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
+        str(ROOT / ".venv" / "bin" / "snakemake"), "--cores", str(cores), "--profile", "profiles/study",
+        "--configfile", "sweeps/paper.yaml", "seed.yaml", "--rerun-incomplete", "--keep-going", *targets,
     ] + (["-n"] if dry_run else [])  # fmt: skip
     # the worktree's own package: the shared .venv's editable install points at the checkout
     env = dict(os.environ, PYTHONPATH=str(tree / "src"))
