@@ -25,6 +25,7 @@ KEY = "phi0.78_sigma2"
 TARGETS = [
     f"results/sim/{KEY}.nc",
     f"results/clusters/{KEY}.nc",
+    f"results/coarse/{KEY}.nc",
     f"results/potential/{KEY}.nc",
     "results/rheology/flowcurve.nc",
     "results/rheology/shear_rate_pdf.nc",
@@ -63,9 +64,9 @@ def run(wd, *args):
     return result
 
 
-def scheduled(wd) -> dict:
+def scheduled(wd, *args) -> dict:
     """{rule: jobs} of a dry run of the targets."""
-    out = run(wd, "-n", "--quiet", "rules").stdout
+    out = run(wd, "-n", "--quiet", "rules", *args).stdout
     return {
         m.group(1): int(m.group(2))
         for m in re.finditer(r"^(\w+)\s+(\d+)$", out, re.M)
@@ -114,6 +115,19 @@ def test_a_raised_strain_schedules_the_new_segment_and_what_depends_on_it(study)
     continued = study["continued"]
     assert continued.get("simulate") == 1  # segment 1 only: segment 0 is the store's
     assert continued.get("join_segments") == 1 and continued.get("flowcurve") == 1
+    # the new segment's snapshots only are analysed; the run's files are joined from the segments'
+    for rule in ("tile", "clusters_segment", "coarse_grain", "clusters", "potential"):
+        assert continued.get(rule) == 1, (rule, continued)
+
+
+def test_the_study_profile_reruns_no_segment_for_a_changed_script(study):
+    """An edited simulate script (a merge, a comment) reruns every segment under Snakemake's default
+    triggers ("Code has changed"); with profiles/study it reruns nothing: the numerics are the
+    store's fingerprint's to guard."""
+    script = study["third"] / "workflow/scripts/simulate.py"
+    script.write_text(script.read_text() + "# a comment\n")
+    assert scheduled(study["third"], "--profile", "profiles/study") == {}
+    assert scheduled(study["third"]).get("simulate") == 2
 
 
 def test_two_plus_two_through_the_store_equals_four_at_once(study):
@@ -130,6 +144,12 @@ def test_two_plus_two_through_the_store_equals_four_at_once(study):
         assert_same(once / f"sim/{KEY}.nc", results / f"sim/{KEY}.nc", series)
         assert_same(once / "rheology/flowcurve.nc", results / "rheology/flowcurve.nc")
         assert_same(once / "rheology/shear_rate_pdf.nc", results / "rheology/shear_rate_pdf.nc")
+    # the claims' snapshot inputs, from the store's per-segment reductions and the new segment's
+    for results in (second, third):
+        for stage in ("clusters", "coarse", "potential"):
+            assert_same(once / f"{stage}/{KEY}.nc", results / f"{stage}/{KEY}.nc")
+    with xr.open_dataset(second / f"potential/{KEY}.nc") as ds:
+        assert ds.attrs["n_snapshots"] == n_snapshots >= 4  # both segments' snapshots
     # the joined run counts the snapshots the store holds as reductions, and has the rest
     with xr.open_dataset(second / f"sim/{KEY}.nc") as b:
         held = int(b.attrs["store_held_snapshots"])
@@ -144,7 +164,9 @@ def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     assert index["format"] == "store-1"
     kinds = {rel: e["kind"] for rel, e in index["files"].items()}
     assert kinds[f"sim/seg0/{KEY}.nc"] == "segment" and kinds[f"sim/{KEY}.nc"] == "series"
-    assert kinds[f"sim/seg0/{KEY}.end.nc"] == "end_state" and kinds[f"tiles/{KEY}.nc"] == "dropped"
+    assert kinds[f"sim/seg0/{KEY}.end.nc"] == "end_state" and kinds[f"tiles/seg0/{KEY}.nc"] == "dropped"
+    # the per-segment reductions are kept whole: a continuation joins them with its new segment's
+    assert kinds[f"clusters/seg0/{KEY}.nc"] == "whole" and kinds[f"coarse/seg0/{KEY}.nc"] == "whole"
     # every file Snakemake made came with its record (the record's path is Snakemake's layout)
     made = [rel for rel in index["files"] if not rel.startswith(("benchmarks/", "logs/"))]
     assert all(index["files"][rel].get("record") for rel in made), made

@@ -141,12 +141,17 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             continue
         if kind == "end_state" and rel not in start_states:
             kind = "dropped"
+        stage = layout.joined_from(rel)
+        if stage and (results / stage / "seg0" / f"{layout.run_key(rel)}.nc").is_file():
+            kind = "joined"  # the import joins the stored per-segment reductions again
         tiling = kind == "dropped" and rel.startswith("tiles/")
         if (tiling or kind == "series") and layout.run_key(rel) in figure_runs:
             kind = "figure"  # a figure's run: its tiling and sim.nc at FIGURE_SNAPSHOTS
         target = store / layout.FILES / rel
         entry = {"kind": kind, "order": rank[path]}
-        if kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
+        if kind == "joined":
+            pass
+        elif kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
             ds = packing.read_raw(path)
             pack = {
                 "segment": stored_segment,
@@ -160,7 +165,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)
             stored = [target]
-        if kind != "dropped":
+        if kind not in ("dropped", "joined"):
             entry.update(bytes=sum(p.stat().st_size for p in stored), sha256=_sha256(stored))
         record = records.read_record(workdir, f"{prefix}/{rel}")
         if record is not None:
@@ -199,7 +204,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     size = layout.store_size(store)
     log(
         f"store-export: {len(index_runs)} runs, {len(files)} files "
-        f"({sum(e['kind'] == 'dropped' for e in files.values())} dropped) -> {store}, "
+        f"({sum(e['kind'] == 'dropped' for e in files.values())} dropped, "
+        f"{sum(e['kind'] == 'joined' for e in files.values())} joined on import) -> {store}, "
         f"{size['total'] / 1e6:.2f} MB"
     )
     return index

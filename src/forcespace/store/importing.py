@@ -53,6 +53,32 @@ def placeholder(path: Path, rel: str, store) -> None:
     write_dataset(ds, path)
 
 
+def rejoin(results: Path, rel: str, target: Path) -> None:
+    """A run's clusters or coarse file, joined again from its segments' files (imported before it:
+    the stored order is that of the modification times, and a join is newer than its inputs)."""
+    import re
+
+    key, stage = layout.run_key(rel), layout.joined_from(rel)
+    paths = sorted(
+        results.glob(f"{stage}/seg*/{key}.nc"), key=lambda p: int(re.sub(r"\D", "", p.parent.name))
+    )
+    if stage == "clusters":
+        from forcespace.clusters.dataset import join_clusters, read_clusters
+
+        segments = [read_clusters(p) for p in paths]
+        out = join_clusters(segments, paths, {"segments": len(paths)}, "store-import")
+    else:
+        from forcespace.potential.segments import join_segments, run_coarse
+
+        run = join_segments(paths, {})
+        l_bins = [f"{v:g}" for v in run["l_bin"].values]
+        wanted = rel.split("/")[1][len("lbin") :] if rel.count("/") == 2 else l_bins[0]
+        if wanted not in l_bins:
+            raise UserError(f"store-import: {rel}: no l_bin {wanted} in the segments' files {paths[0]}")
+        out = run_coarse(run, l_bins.index(wanted), {"segments": len(paths)}, "store-import")
+    write_dataset(out, target)
+
+
 def import_study(store, results, workdir=None, force=False, log=print) -> dict:
     """Write the store at `store` into `results` (and its records into `workdir`/.snakemake)."""
     store, results = Path(store), Path(results)
@@ -73,6 +99,8 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
         target.parent.mkdir(parents=True, exist_ok=True)
         if entry["kind"] == "dropped":
             placeholder(target, rel, store)
+        elif entry["kind"] == "joined":
+            rejoin(results, rel, target)
         else:
             source = store / layout.FILES / rel
             parts = packing.packed_files(source) if entry.get("packed") else [source]

@@ -30,20 +30,36 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:   segment      a strain segment: its samples and attributes, its snapshots counted, not kept
 #:   end_state    a segment's end state: kept whole where a continuation starts from it, else dropped
 #:   series       a run's sim.nc: its time series and attributes (the rheology's input), no snapshots
-#:   dropped      pair data and tilings of every snapshot (their reductions are the clusters, coarse
-#:                and potential files); written back as a placeholder that says so
+#:   dropped      pair data and tilings of every snapshot, the run's and each segment's (their
+#:                reductions are the clusters and coarse files of each segment, kept whole, and the
+#:                run's clusters, coarse and potential files); written back as a placeholder
 #:   figure       (set by the export, not by the path) a figure's run's tiles.nc and sim.nc: its
 #:                time series and its first and last snapshots, the ones the figures draw
+#:   joined       (set by the export) a run's clusters and coarse files, the joins of its segments'
+#:                ones (kept whole): no stored file, the import joins them again, value for value
 #:   skipped      logs and in-flight checkpoints: no rule's input, not kept
 #:   whole        everything else (stage outputs, MD states, claims, figures, costs), byte for byte
 KINDS = (
     ("end_state", re.compile(rf"sim/seg\d+/{KEY}\.end\.nc")),
     ("segment", re.compile(rf"sim/seg\d+/{KEY}\.nc")),
     ("series", re.compile(rf"sim/{KEY}\.nc")),
-    ("dropped", re.compile(rf"tiles/{KEY}\.nc")),
+    ("dropped", re.compile(rf"tiles/(seg\d+/)?{KEY}\.nc")),
     ("skipped", re.compile(r"(checkpoints|logs)/.*")),
     ("whole", re.compile(r".*")),
 )
+
+
+#: a run's files that are joins of its segments' reductions (kept once, per segment): stored as an
+#: index entry only when the run's segment-0 file (the group) exists, and rebuilt by the import
+JOINED = re.compile(rf"(clusters|coarse)/(lbin[0-9.]+/)?({KEY})\.nc")
+
+
+def joined_from(path: str) -> str | None:
+    """The stage directory (clusters, coarse) whose per-segment files `path` is joined from, or None."""
+    match = JOINED.fullmatch(path)
+    if match is None or (match.group(1) == "clusters" and match.group(2)):
+        return None
+    return match.group(1)
 
 
 def kind_of(path: str) -> str:
@@ -86,7 +102,7 @@ def store_size(store) -> dict:
     per_run = {key: 0 for key in index["runs"]}
     study, total = 0, (root / INDEX).stat().st_size
     for rel, entry in index["files"].items():
-        if entry["kind"] in ("dropped",):
+        if entry["kind"] in ("dropped", "joined"):
             continue
         size = entry["bytes"]
         total += size
