@@ -21,8 +21,8 @@ md:
 """
 #: rules whose jobs compute (everything but figures and `all`)
 COMPUTE = {
-    "simulate", "flowcurve", "meanfield", "shear_rate_pdf", "tile", "clusters", "coarse_grain",
-    "potential", "lammps_input", "md", "md_slow_anneal", "md_state", "claims",
+    "simulate", "flowcurve", "meanfield", "shear_rate_pdf", "tile", "clusters_segment", "clusters",
+    "coarse_grain", "potential", "lammps_input", "md", "md_slow_anneal", "md_state", "claims",
 }  # fmt: skip
 #: rules with one job for the whole grid: a new state point is among their inputs
 GRID_WIDE = {"flowcurve", "meanfield", "shear_rate_pdf", "claims"}
@@ -64,8 +64,10 @@ def test_a_new_stress_schedules_its_jobs_and_dependants_only(tiny):
     assert {rule for rule, _ in compute} - {rule for rule, _ in per_state} == GRID_WIDE
     beyond = sorted(out for _, out in per_state if not out.endswith("/phi0.8_sigma20.nc"))
     assert not beyond, f"scheduled beyond the new state point: {beyond}"
-    # the new state point's own jobs: one each, coarse_grain and potential once per coarse.l_bin
-    assert {rule for rule, _ in per_state} == {"simulate", "tile", "clusters", "coarse_grain", "potential"}
+    # the new state point's own jobs: per strain segment tile, clusters_segment and coarse_grain,
+    # per run clusters and potential (every coarse.l_bin)
+    per_state_rules = {"simulate", "tile", "clusters_segment", "clusters", "coarse_grain", "potential"}
+    assert {rule for rule, _ in per_state} == per_state_rules
     assert ("simulate", "results/sim/seg0/phi0.8_sigma20.nc") in per_state
 
 
