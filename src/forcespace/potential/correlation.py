@@ -194,12 +194,17 @@ def g_of_realizations(
     """`g_of_snapshots` of several point sets per snapshot (realizations of a null model in the cell
     lattices[k]): the pairs and ideal pairs of a snapshot's sets are summed, so the bootstrap
     resamples snapshots, as for the data (paired with them when the seed is the same)."""
-    counts = np.array(
-        [sum((pair_histogram(p, lat, r_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
-         for sets, lat in zip(sets_per_snapshot, lattices, strict=True)]
-    ).reshape(-1, n_bins)  # fmt: skip
+    counts = count_pairs(sets_per_snapshot, lattices, r_max, n_bins)
     sizes = [[len(p) for p in sets] for sets in sets_per_snapshot]
     return g_of_counts(counts, sizes, lattices, r_max, n_bins, n_bootstrap, seed)
+
+
+def count_pairs(sets_per_snapshot, lattices, r_max: float, n_bins: int) -> np.ndarray:
+    """(S, n_bins) pairs per bin of each snapshot, summed over its point sets (`pair_histogram`)."""
+    return np.array(
+        [sum((pair_histogram(p, lat, r_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
+         for sets, lat in zip(sets_per_snapshot, lattices, strict=True)], np.int64,
+    ).reshape(-1, n_bins)  # fmt: skip
 
 
 def g_of_counts(counts, sizes, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):

@@ -23,7 +23,7 @@ from forcespace import fitstatus
 from forcespace.errors import UserError
 from forcespace.potential import fourier
 from forcespace.potential.coarse import NULL_MODEL, matched_null, read_coarse, read_points
-from forcespace.potential.correlation import cell_widths, g_of_counts, pair_histogram
+from forcespace.potential.correlation import cell_widths, count_pairs, g_of_counts
 from forcespace.potential.fit import (
     FitError,
     build_potential_dataset,
@@ -227,14 +227,6 @@ def snapshot_counts(
         pairs_null=count(null),
         sizes_null=np.array([[len(p) for p in sets] for sets in null], np.int64).reshape(len(null), -1),
     )
-
-
-def count_pairs(sets_per_snapshot, lattices, h_max, n_bins) -> np.ndarray:
-    """(S, n_bins) pairs per bin of each snapshot, summed over its point sets (`pair_histogram`)."""
-    return np.array(
-        [sum((pair_histogram(p, lat, h_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
-         for sets, lat in zip(sets_per_snapshot, lattices, strict=True)], np.int64,
-    ).reshape(-1, n_bins)  # fmt: skip
 
 
 def potential_from_counts(

@@ -19,7 +19,8 @@ import xarray as xr
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset, ragged_offsets
 from forcespace.potential.coarse import build_coarse_dataset, coarse_grain, read_points, snapshot_rng
-from forcespace.potential.pipeline import SnapshotCounts, count_pairs, snapshot_counts
+from forcespace.potential.correlation import count_pairs
+from forcespace.potential.pipeline import SnapshotCounts, snapshot_counts
 from forcespace.store.segments import join_snapshots, segment_attrs, snapshot_offsets
 from forcespace.units import HEIGHT_UNIT
 
