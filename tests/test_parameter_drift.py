@@ -151,6 +151,25 @@ def literal_defaults(source: str, module_source: str, flags) -> list[str]:
     return found if seen or not flags else [f"none of {sorted(flags)} is an add_argument call here"]
 
 
+def _with_helpers(function, module) -> str:
+    """The source of an add-arguments function and of the module's functions it calls (options
+    shared by two commands live in one such helper)."""
+    sources, todo, seen = [], [function], set()
+    while todo:
+        f = todo.pop()
+        if f.__name__ in seen:
+            continue
+        seen.add(f.__name__)
+        source = textwrap.dedent(inspect.getsource(f))
+        sources.append(source)
+        for call in ast.walk(ast.parse(source)):
+            if isinstance(call, ast.Call) and isinstance(call.func, ast.Name):
+                helper = getattr(module, call.func.id, None)
+                if inspect.isfunction(helper) and helper.__module__ == module.__name__:
+                    todo.append(helper)
+    return "\n\n".join(sources)
+
+
 COMMAND_FLAGS = {}
 for _rule, _stage in _common.STAGES.items():
     COMMAND_FLAGS.setdefault(_stage.command, set()).update(_flag(s) for s in _stage.flags.values())
@@ -166,7 +185,9 @@ def test_no_option_of_a_config_key_holds_a_literal_default(command):
     module_source = inspect.getsource(inspect.getmodule(add_arguments))
     # claims builds its options in a loop from claims.Settings, whose defaults are the schema's
     flags = set() if command == "claims" else COMMAND_FLAGS[command]
-    found = literal_defaults(inspect.getsource(add_arguments), module_source, flags)
+    found = literal_defaults(
+        _with_helpers(add_arguments, inspect.getmodule(add_arguments)), module_source, flags
+    )
     assert not found, f"python -m forcespace {command}: literal defaults {found}; use schema.default"
 
 
@@ -273,7 +294,7 @@ class _Files(list):
             return []
         return (
             [f"{name}_a.nc", f"{name}_b.nc"]
-            if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow")
+            if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow", "segments", "coarse")
             else f"{name}.nc"
         )
 
@@ -302,6 +323,10 @@ def forwarding_failures(rule, text, monkeypatch):
         "checkpoint": "ckpt.nc",
         "l_bin": 1.1,
         "start": config["simulate"]["start"],
+        # the potential stage's per-segment and per-run jobs: every l_bin, the coarse seed, the bins
+        "l_bins": ["1.1", "0.9"],
+        "coarse": _common.stage_params(config, "coarse_grain"),
+        "g_counts": {k: config["potential"][k] for k in ("dh", "h_max", "null_seed", "null_realizations")},
     }
     argv = _script_argv(text, params, config, monkeypatch)
     if argv[0] != stage.command:
