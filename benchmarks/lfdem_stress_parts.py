@@ -5,7 +5,7 @@ A seed ensemble with LF_DEM's parameters (our defaults: tangential lubrication, 
 strain 2-7 as the LF_DEM run it is compared with. Per run: eta_r with its block error
 (forcespace.rheology.flowcurve, transient 2), our split of sigma_xy (time series: hydro, repulsive,
 contact; strain averages, as LF_DEM's output rows are equally spaced in strain), LF_DEM's split
-(forcespace.simulate.stress.snapshot_lfdem_stress on every snapshot, every 0.1 strain: contact,
+(forcespace.simulate.lfdem.stress.snapshot_lfdem_stress on every snapshot, every 0.1 strain: contact,
 dashpot, hydro, repulsion), the contact number per particle 2 N_c / N and the largest overlap.
 Errors per run by block averaging; the ensemble row is the mean over seeds with the standard error
 of the seed-to-seed scatter. LF_DEM's numbers (issue 18) are printed beside them.
@@ -36,9 +36,9 @@ sys.path.insert(0, str(ROOT))
 
 from forcespace.rheology.averages import block_average  # noqa: E402
 from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
+from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress  # noqa: E402
 from forcespace.simulate.params import ModelParameters, RunParameters, from_dict  # noqa: E402
 from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
-from forcespace.simulate.stress import LFDEM_PARTS, snapshot_lfdem_stress  # noqa: E402
 
 #: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7 (issue 18)
 LFDEM = {
@@ -130,7 +130,7 @@ def table(rows: list[dict]) -> str:
 
 
 def quick() -> str:
-    from forcespace.simulate.lfdem_import import import_lfdem
+    from forcespace.simulate.lfdem.importer import import_lfdem
     from tests.support.lfdem import RUN_FILES
 
     ds = import_lfdem(RUN_FILES["data"], RUN_FILES["par"], RUN_FILES["int"], st=RUN_FILES["st"])

@@ -19,7 +19,7 @@ Tables (printed as markdown, written as CSV to benchmarks/out/simulator_*.csv):
    standard error from the fit's covariance).
 
 N = 500 starts from the last snapshot of the LF_DEM sample run (the same state point, imported
-with `forcespace.simulate.lfdem_import`); other N from seeded random configurations, sheared first. A
+with `forcespace.simulate.lfdem.importer`); other N from seeded random configurations, sheared first. A
 restart has no tangential springs (LF_DEM files carry none), so every window starts `window_start` after the
 restart, when contacts have re-formed. eta_r over a window is sigma * (t1 - t0) / (strain1 - strain0)
 (the time average); its statistical error is from 5 blocks of equal strain. The error against the
@@ -43,7 +43,7 @@ import numpy as np
 from forcespace.simulate import solver
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.integrator import PHASES, Timers
-from forcespace.simulate.lfdem_import import import_lfdem
+from forcespace.simulate.lfdem.importer import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import snapshot

@@ -60,7 +60,7 @@ def test_lfdem_conf_imports_known_positions_radii_box_and_phi(tmp_path):
 
 def test_lfdem_sample_conf_gzipped():
     """LF_DEM's own file: 199 small and 101 large particles, phi 0.77 of its header from the radii."""
-    from forcespace.simulate.lfdem_conf import read_conf
+    from forcespace.simulate.lfdem.conf import read_conf
 
     conf, header = read_conf(CONF_SAMPLE)
     assert conf.radius.size == 300 and np.sum(conf.radius == 1) == 199 and np.sum(conf.radius == 1.4) == 101
@@ -72,7 +72,7 @@ def test_lfdem_sample_conf_gzipped():
     # LF_DEM's generator makes it without overlaps: every surface gap under minimum images >= 0 up
     # to its relaxation tolerance (touching pairs at -1e-9 a); a wrong plane or box would put discs
     # on top of each other (overlaps of order a)
-    from forcespace.simulate.lfdem_import import minimum_image
+    from forcespace.simulate.lfdem.importer import minimum_image
 
     i, j = np.triu_indices(conf.radius.size, 1)
     d = minimum_image(conf.position, i, j, conf.box, conf.lees_edwards_shift)

@@ -19,7 +19,7 @@ import pytest
 
 from forcespace.cli import main
 from forcespace.errors import ContractError
-from forcespace.simulate.lfdem_import import import_lfdem
+from forcespace.simulate.lfdem.importer import import_lfdem
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
 from tests.support.lfdem import LFDEM_SAMPLE, RUN_FILES
 

@@ -1,4 +1,4 @@
-"""LF_DEM's stress decomposition (forcespace.simulate.stress.lfdem_stress_parts) against LF_DEM.
+"""LF_DEM's stress decomposition (forcespace.simulate.lfdem.stress.lfdem_stress_parts) against LF_DEM.
 
 LF_DEM books a touching pair's lubrication (its contact dashpot, of the same resistance) as a force
 dipole under "contact", and gives each velocity component the lubrication stresslet of the lubricated
@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from forcespace.simulate import lubrication as lub
+from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import read_sim, snapshot
-from forcespace.simulate.stress import LFDEM_PARTS, snapshot_lfdem_stress
 
 
 def _dipole(d, f):

@@ -18,7 +18,7 @@ from forcespace.io import COMMAND
 #: command -> the stage package whose cli.py runs it
 STAGES = {
     "simulate": "forcespace.simulate.cli",
-    "import-lfdem": "forcespace.simulate.cli",
+    "import-lfdem": "forcespace.simulate.lfdem.cli",
     "join-segments": "forcespace.simulate.cli",
     "flowcurve": "forcespace.rheology.cli",
     "meanfield": "forcespace.rheology.cli",

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import dataclasses
 import math
 import os
 import signal
@@ -336,19 +337,10 @@ def simulate(
         system.pattern = Pattern(system.n, run.pi, run.pj)
         system.na_disp = run.na_disp
         system.strain_since = run.strain_since
-    last_ckpt = time.perf_counter()
-    wall_budget = params.max_wall_minutes * 60 if params.max_wall_minutes is not None else math.inf
-    strain0_wall, t_start = st["strain"], time.perf_counter()
-    wall_origin = wall0 - run.wall_before  # of wall_seconds: the run's start before any resume
+    loop = _Loop(params, run, system, timers, target, checkpoint, history, progress, wall0)
     with _terminate_request() as terminate:
-        stop_reason, jammed = _integrate(
-            params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-            wall0, wall_budget, last_ckpt, strain0_wall, t_start, target,
-        )  # fmt: skip
-    return _finish(
-        params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall_origin,
-        target if segmented else None, end_state,
-    )  # fmt: skip
+        stop_reason, jammed = _integrate(loop, terminate, stop_after_steps)
+    return _finish(loop, stop_reason, jammed, out, target if segmented else None, end_state)
 
 
 def _segment_attrs(run: RunState, segment_end: float, end_snapshot: bool, carried: bool = False) -> dict:
@@ -452,14 +444,40 @@ def _adapt_stiffness(run: RunState, system: System, st) -> None:
     system.set_stiffness(kn)
 
 
-def _integrate(
-    params, run, system, st, timers, checkpoint, history, progress, stop_after_steps, terminate,
-    wall0, wall_budget, last_ckpt, strain0_wall, t_start, target,
-):  # fmt: skip
-    """Step until the strain `target` (the run's or its segment's end), a jam or a budget; returns
-    (stop_reason, jammed)."""
+@dataclasses.dataclass
+class _Loop:
+    """What the step loop and the run's end share: the run, its engine and where it reports."""
+
+    params: RunParameters
+    run: RunState
+    system: System
+    timers: Timers
+    target: float  # the strain it stops at: the run's end or its segment's
+    checkpoint: object  # path or None
+    history: str
+    progress: object  # a text stream
+    wall0: float  # perf_counter at this process's start (the budgets count from it)
+
+    @property
+    def wall_budget(self) -> float:
+        minutes = self.params.max_wall_minutes
+        return minutes * 60 if minutes is not None else math.inf
+
+    @property
+    def wall_origin(self) -> float:
+        """The start of the run's wall_seconds: before any resume."""
+        return self.wall0 - self.run.wall_before
+
+
+def _integrate(loop: _Loop, terminate: dict, stop_after_steps: int | None):
+    """Step until the strain `loop.target` (the run's or its segment's end), a jam or a budget;
+    returns (stop_reason, jammed). `terminate["requested"]`: a SIGTERM came (_terminate_request)."""
+    params, run, system, timers = loop.params, loop.run, loop.system, loop.timers
+    st, target, checkpoint, progress = run.state, loop.target, loop.checkpoint, loop.progress
     ig = params.integrator
-    last_print = last_ckpt
+    wall0, wall_budget = loop.wall0, loop.wall_budget
+    last_ckpt = last_print = t_start = time.perf_counter()
+    strain0_wall = st["strain"]
     stop_reason, jammed = "strain", 0
     while st["strain"] < target - 1e-12:
         if system.needs_rebuild():
@@ -530,9 +548,8 @@ def _integrate(
             terminate["requested"] or now - last_ckpt > params.checkpoint_minutes * 60
         ):
             wall = run.wall_before + time.perf_counter() - run.wall_start  # timers hold the time before too
-            ds = _dataset(
-                run, {"jammed": 0, "stop_reason": "checkpoint"}, history, timers, system.solver.name, wall
-            )
+            stop = {"jammed": 0, "stop_reason": "checkpoint"}
+            ds = _dataset(run, stop, loop.history, timers, system.solver.name, wall)
             save_checkpoint(run, ds, checkpoint, wall)
             last_ckpt = now
         if terminate["requested"]:
@@ -552,12 +569,11 @@ def _integrate(
     return stop_reason, jammed
 
 
-def _finish(
-    params, run, system, st, timers, history, progress, out, checkpoint, stop_reason, jammed, wall0,
-    segment_end=None, end_state=None,
-):  # fmt: skip
+def _finish(loop: _Loop, stop_reason, jammed, out, segment_end=None, end_state=None):
     """The final snapshot, the dataset and its atomic write; the checkpoint goes once the output exists.
     A segment (segment_end given) keeps its end state first and writes its own part."""
+    params, run, system, timers = loop.params, loop.run, loop.system, loop.timers
+    st, history, progress, checkpoint = run.state, loop.history, loop.progress, loop.checkpoint
     truncated = int(stop_reason in BUDGET_STOPS)
     t0 = time.perf_counter()
     early = 0
@@ -571,7 +587,7 @@ def _finish(
         early = int(none_yet and st["strain"] < params.transient_strain)
         ev = system.evaluate(st["pos"], st["shift"], st["spring"])
         run.snapshots.append(make_snapshot(system, ev, st["pos"], st["shift"], st["strain"]))
-    wall = time.perf_counter() - wall0
+    wall = time.perf_counter() - loop.wall_origin
     attrs = {
         "jammed": jammed,
         "truncated": truncated,

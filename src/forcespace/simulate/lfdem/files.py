@@ -2,8 +2,8 @@
 snapshot-block structure of its data_, par_, int_ and st_ files (`LFDEMFile`), its parameter file,
 the columns the import reads, and the precision of printed values (`halfulp`).
 
-Readers only: the conversion into forcespace's conventions is `forcespace.simulate.lfdem_import`
-(runs) and `forcespace.simulate.lfdem_conf` (initial configurations). Errors name the file, the
+Readers only: the conversion into forcespace's conventions is `forcespace.simulate.lfdem.importer`
+(runs) and `forcespace.simulate.lfdem.conf` (initial configurations). Errors name the file, the
 field and the line (`ContractError`).
 """
 

@@ -3,7 +3,7 @@
 
 LF_DEM's initial-configuration format: two header lines, `# np1 np2 vf lx ly lz vf1 vf2 disp` and
 then their values, then one line per particle, x y z radius (2D: y = 0, positions in
-[0, Lx) x [0, Lz)). The axes are those of the run import (`forcespace.simulate.lfdem_import`):
+[0, Lx) x [0, Lz)). The axes are those of the run import (`forcespace.simulate.lfdem.importer`):
 x and z become our x and y.
 """
 
@@ -15,8 +15,8 @@ import json
 import numpy as np
 
 from forcespace.errors import ContractError
-from forcespace.simulate.lfdem_files import read_lines
-from forcespace.simulate.lfdem_import import NOTES, lees_edwards_wrap
+from forcespace.simulate.lfdem.files import read_lines
+from forcespace.simulate.lfdem.importer import NOTES, lees_edwards_wrap
 
 #: header fields of LF_DEM's initial-configuration files that the import needs
 CONF_HEADER = ("np1", "np2", "lx", "ly", "lz")

@@ -8,8 +8,8 @@ the tangential parts as written, n the unit normal from i to j. The files carry 
 the one-body drag is recomputed from force balance, body_i = -sum_j f_ij; the drag from the par
 velocities, -a_i (U_i - U_inf(r_i)), is kept as `lfdem_drag` for checks: it equals the recomputed one
 to print precision on every particle without a contact, but not on a few in contact, where the int
-file lacks part of the forces (most likely the contact dashpots; `forcespace.simulate.lfdem_balance`).
-Files may be plain or gzipped (detected by their magic bytes; `forcespace.simulate.lfdem_files`).
+file lacks part of the forces (most likely the contact dashpots; `forcespace.simulate.lfdem.balance`).
+Files may be plain or gzipped (detected by their magic bytes; `forcespace.simulate.lfdem.files`).
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import numpy as np
 import xarray as xr
 
 from forcespace.errors import ContractError
-from forcespace.simulate.lfdem_balance import drag_check, infer_missing_normal_forces, lfdem_drag
-from forcespace.simulate.lfdem_files import (
+from forcespace.simulate.lfdem.balance import drag_check, infer_missing_normal_forces, lfdem_drag
+from forcespace.simulate.lfdem.files import (
     DATA_COLUMNS,
     INT_COLUMNS,
     PAR_COLUMNS,
