@@ -29,7 +29,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
-from forcespace.rheology.flowcurve import read_timeseries, state_point_averages  # noqa: E402
+from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
 from forcespace.simulate.params import (  # noqa: E402
     IntegratorParameters,
     ModelParameters,
@@ -37,7 +37,11 @@ from forcespace.simulate.params import (  # noqa: E402
     kn_of,
 )
 from forcespace.simulate.run import SimulationError, simulate  # noqa: E402
-from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
+from forcespace.simulate.simfile import (  # noqa: E402
+    read_sim,
+    read_timeseries,  # noqa: E402
+    snapshot,
+)
 
 #: (label, contact_stiffness, value): kn_per_sigma for scaled, kn (F0/a) for fixed
 SETTINGS = [

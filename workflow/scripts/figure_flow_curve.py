@@ -2,10 +2,10 @@
 
 from _common import logged
 
-from forcespace.io import open_dataset
 from forcespace.rheology.flowcurve import read_flowcurve
 from forcespace.rheology.plot import plot_flow_curve
+from forcespace.rheology.statediagram import read_meanfield
 
 with logged(snakemake):
     flowcurve = read_flowcurve(snakemake.input.flowcurve)
-    plot_flow_curve(flowcurve, open_dataset(snakemake.input.meanfield), snakemake.output)
+    plot_flow_curve(flowcurve, read_meanfield(snakemake.input.meanfield), snakemake.output)

@@ -2,13 +2,12 @@
 
 from _common import logged
 
-from forcespace.io import open_dataset
-from forcespace.rheology.pdf import resolve_phi
+from forcespace.rheology.pdf import read_pdf, resolve_phi
 from forcespace.rheology.plot import plot_shear_rate_pdf
 
 p = snakemake.params
 with logged(snakemake):
-    pdf = open_dataset(snakemake.input.pdf)
+    pdf = read_pdf(snakemake.input.pdf)
     phis, notes = resolve_phi(p.pdf_phi, pdf["phi"].values, p.pdf_phi_fallback)
     for note in notes:
         print(f"rheology.pdf_phi: {note}")

@@ -2,8 +2,8 @@
 
 from _common import logged
 
-from forcespace.io import open_dataset
 from forcespace.rheology.plot import plot_flow_state_diagram
+from forcespace.rheology.statediagram import read_meanfield
 
 with logged(snakemake):
-    plot_flow_state_diagram(open_dataset(snakemake.input.meanfield), snakemake.output)
+    plot_flow_state_diagram(read_meanfield(snakemake.input.meanfield), snakemake.output)

@@ -17,51 +17,21 @@ from forcespace.clusters.dataset import read_clusters
 from forcespace.errors import ContractError
 from forcespace.io import open_dataset
 from forcespace.potential.fit import read_potential
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.flowcurve import read_flowcurve, require_dims
+from forcespace.rheology.pdf import read_pdf
+from forcespace.rheology.statediagram import read_meanfield
 from forcespace.statepoint import DECIMALS, state_key
 
 
-def _require(ds: xr.Dataset, path, variables: dict, attrs=()) -> xr.Dataset:
-    """Each variable present with the given dims (NaN allowed: flagged states carry NaN)."""
-    for name, dims in variables.items():
-        if name not in ds.variables:
-            raise ContractError(path, name, "is missing")
-        if tuple(ds[name].dims) != tuple(dims):
-            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
-    for key in attrs:
-        if key not in ds.attrs:
-            raise ContractError(path, None, f"global attribute {key!r} is missing")
-    return ds
-
-
-def read_meanfield(path) -> xr.Dataset:
-    """meanfield.nc: beta per phi level, phi_C and the beta = 1 onset with errors, the fit status."""
-    ds = open_dataset(path)
-    level = ("phi_level",)
-    scalars = ("phi_C", "phi_C_err", "phi_dst_onset", "phi_dst_onset_err")
-    return _require(
-        ds,
-        path,
-        {"phi_level": level, "beta": level, "beta_err": level, **{name: () for name in scalars}},
-        attrs=("fit_status",),
-    )
-
-
-def read_pdf(path) -> xr.Dataset:
-    """shear_rate_pdf.nc: per state skewness and excess kurtosis with bootstrap errors, status."""
-    names = ("phi", "sigma", "status", "skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
-    return _require(open_dataset(path), path, {name: ("state",) for name in names})
-
-
 def read_md_state(path) -> xr.Dataset:
-    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T)."""
+    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T).
+
+    The one reader still beside its user: it belongs with md/state.py, which writes the file."""
     grid = ("density", "temperature")
     names = ("label", "label_slow_anneal", "s_q_peak", "s_q_peak_err")
-    return _require(
-        open_dataset(path),
-        path,
-        {"density": ("density",), "temperature": ("temperature",), **{name: grid for name in names}},
-        attrs=("phi", "sigma", "classifier_s_q_threshold"),
+    variables = {"density": ("density",), "temperature": ("temperature",), **{name: grid for name in names}}
+    return require_dims(
+        open_dataset(path, attrs=("phi", "sigma", "classifier_s_q_threshold")), path, variables
     )
 
 

@@ -32,13 +32,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simulate.simfile import (
-    LATER_TIMESERIES,
-    TIMESERIES,
-    contact_summary,
-    fill_later_timeseries,
-    run_flags,
-)
+from forcespace.simulate.simfile import contact_summary, read_timeseries, run_flags
 from forcespace.statepoint import state_key
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
@@ -93,35 +87,6 @@ def run_state_variable(status) -> tuple:
         "long_name": "state of the run: one label per point",
     }
     return ("state",), values, attrs
-
-
-def read_timeseries(path) -> xr.Dataset:
-    """The time series and attributes of a sim.nc, without its snapshots (which can be large).
-
-    Errors name the file and the variable, as `forcespace.simulate.simfile.read_sim` does.
-    """
-    path = Path(path)
-    if not path.exists():
-        raise ContractError(path, None, "file does not exist")
-    try:
-        with xr.open_dataset(path, engine="netcdf4") as handle:
-            present = [name for name in TIMESERIES if name in handle.variables]
-            for name in TIMESERIES:
-                if name not in handle.variables and name not in LATER_TIMESERIES:
-                    raise ContractError(path, name, "is missing")
-            for name in present:
-                if handle[name].dims != ("sample",):
-                    raise ContractError(path, name, f"has dims {handle[name].dims}, expected ('sample',)")
-            for key in ("phi", "sigma", "N"):
-                if key not in handle.attrs:
-                    raise ContractError(path, None, f"global attribute {key!r} is missing")
-            ds = fill_later_timeseries(handle[present].load())
-            ds.attrs = dict(handle.attrs)
-    except ContractError:
-        raise
-    except (OSError, ValueError) as err:
-        raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
-    return ds
 
 
 def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> dict:
@@ -295,13 +260,19 @@ def build_flowcurve_dataset(
     return out
 
 
+def require_dims(ds: xr.Dataset, path, variables: dict) -> xr.Dataset:
+    """Each of `variables` ({name: dims}) present with its dims; NaN allowed (a flagged state point
+    carries NaN). A ContractError names the file and the variable."""
+    for name, dims in variables.items():
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if tuple(ds[name].dims) != tuple(dims):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
+    return ds
+
+
 def read_flowcurve(path) -> xr.Dataset:
     """Open and validate a flowcurve.nc; eta_r may be NaN only where `status` flags the point."""
     required = {name: ("state",) for name in ("phi", "sigma", "status", "jammed", "n_samples")}
     ds = open_dataset(Path(path), required)
-    for name in ("viscosity", "viscosity_err"):
-        if name not in ds.variables:
-            raise ContractError(path, name, "is missing")
-        if ds[name].dims != ("state",):
-            raise ContractError(path, name, f"has dims {ds[name].dims}, expected ('state',)")
-    return ds
+    return require_dims(ds, path, {name: ("state",) for name in ("viscosity", "viscosity_err")})

@@ -23,7 +23,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import global_attrs
+from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology.averages import (
     block_average,
     block_length_for,
@@ -37,12 +37,12 @@ from forcespace.rheology.flowcurve import (
     STATUS_MEANINGS,
     STATUS_NONFINITE,
     STATUS_TRUNCATED,
-    read_timeseries,
+    require_dims,
     run_state_variable,
     sampled_series,
     state_point,
 )
-from forcespace.simulate.simfile import run_flags
+from forcespace.simulate.simfile import read_timeseries, run_flags
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
@@ -261,3 +261,10 @@ def build_pdf_dataset(
         "state point j in (phi, sigma) order seeded seed + j"
     )
     return out
+
+
+def read_pdf(path) -> xr.Dataset:
+    """shear_rate_pdf.nc: per state skewness and excess kurtosis with bootstrap errors, status (NaN
+    where the status flags the state)."""
+    names = ("phi", "sigma", "status", "skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
+    return require_dims(open_dataset(path), path, {name: ("state",) for name in names})

@@ -24,13 +24,14 @@ import numpy as np
 import xarray as xr
 
 from forcespace import fitstatus
-from forcespace.io import global_attrs
+from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.flowcurve import (
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
     STATUS_NONFINITE,
     STATUS_TRUNCATED,
+    require_dims,
     run_state_variable,
 )
 
@@ -499,3 +500,12 @@ def excluded_points(phi, sigma, reasons) -> str:
         "; ".join(f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r)
         or "none"
     )
+
+
+def read_meanfield(path) -> xr.Dataset:
+    """meanfield.nc: beta per phi level, phi_C and the beta = 1 onset with errors, the fit status
+    (NaN where a fit failed: the fit status says why)."""
+    level = ("phi_level",)
+    scalars = ("phi_C", "phi_C_err", "phi_dst_onset", "phi_dst_onset_err")
+    variables = {"phi_level": level, "beta": level, "beta_err": level, **{name: () for name in scalars}}
+    return require_dims(open_dataset(path, attrs=("fit_status",)), path, variables)

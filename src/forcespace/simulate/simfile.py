@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -227,6 +228,35 @@ def read_sim(path) -> xr.Dataset:
         v = ds[name].values
         if v.size and (v.min() < 0 or v.max() >= n):
             raise ContractError(path, name, f"indices outside [0, {n})")
+    return ds
+
+
+def read_timeseries(path) -> xr.Dataset:
+    """The time series and attributes of a sim.nc, without its snapshots (which can be large).
+
+    What the rheology reads of a run; errors name the file and the variable, as `read_sim`'s do.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ContractError(path, None, "file does not exist")
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as handle:
+            present = [name for name in TIMESERIES if name in handle.variables]
+            for name in TIMESERIES:
+                if name not in handle.variables and name not in LATER_TIMESERIES:
+                    raise ContractError(path, name, "is missing")
+            for name in present:
+                if handle[name].dims != ("sample",):
+                    raise ContractError(path, name, f"has dims {handle[name].dims}, expected ('sample',)")
+            for key in ("phi", "sigma", "N"):
+                if key not in handle.attrs:
+                    raise ContractError(path, None, f"global attribute {key!r} is missing")
+            ds = fill_later_timeseries(handle[present].load())
+            ds.attrs = dict(handle.attrs)
+    except ContractError:
+        raise
+    except (OSError, ValueError) as err:
+        raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
     return ds
 
 
