@@ -1,6 +1,5 @@
 """Run every benchmark in benchmarks/ (each `benchmarks/*.py` except this one, the libraries
-`_*.py`, and without --quick those in NEEDS_STUDY, which read a claims study's files), one after
-another.
+`_*.py`, and without --quick those in NEEDS_STUDY, which read a study's files), one after another.
 
     python benchmarks/run_all.py [--quick] [--only NAME ...]
 
@@ -21,9 +20,9 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 THREADS = ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 SINGLE_CORE = dict.fromkeys(THREADS, "1")
-#: benchmarks whose full mode needs a claims study's files (benchmarks/README.md says how to run
-#: them); their quick mode makes a study of its own
-NEEDS_STUDY = {"claims_cost.py"}
+#: benchmarks whose full mode needs a study's files (benchmarks/README.md says how to run them);
+#: their quick mode makes a study of its own
+NEEDS_STUDY: set[str] = set()
 
 
 def benchmarks(only=None, quick=False) -> list[Path]:

@@ -1,8 +1,8 @@
 """The paper's stress axis (issue 18, item 5): sigma* of every fit variant, and the axis factor c.
 
 On the claims study's flow curves (N = 500, strain 20, seed 1; eta_r over strain 1-20 with block
-errors, the "100 %" rows of benchmarks/claims_cost.md at phi = 0.76, 0.77 and 0.80, which flow at
-every stress there; 0.78 and 0.79 are not in that table), the Wyart-Cates fit
+errors, from that study's rheology/flowcurve.nc (sweeps/claims.yaml) at phi = 0.76, 0.77 and
+0.80, which flow at every stress there; 0.78 and 0.79 are left out), the Wyart-Cates fit
 (forcespace.rheology.meanfield.fit_meanfield) is made in several ways: all five parameters free; the
 paper's procedure (phi = 0.76 alone, alpha^0 = 0.102 and alpha^mu = 0.173 held, sigma* and the
 jamming fractions fitted); the paper's alphas over every phi; and the data with every particle
@@ -26,7 +26,7 @@ sys.path.insert(0, str(ROOT / "src"))
 
 from forcespace.rheology.meanfield import PAPER, PARAMETERS, fit_meanfield  # noqa: E402
 
-#: phi, sigma/sigma0, eta_r, block error (benchmarks/claims_cost.md, subset "100 %")
+#: phi, sigma/sigma0, eta_r, block error (the claims study's flowcurve.nc, strain 1-20)
 STUDY = np.array(
     [
         [0.76, 0.5, 41.8, 0.9], [0.76, 1, 52.8, 0.96], [0.76, 2, 96.4, 2.7], [0.76, 5, 204, 5.6],

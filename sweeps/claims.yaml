@@ -4,9 +4,9 @@
 # N = 500 and strain 20 (the paper: N = 2000): the statistics of a state point grow with N x strain
 # (vertices per snapshot ~ 2N, independent snapshots ~ strain) while the cost grows as N^1.4 x strain,
 # so a smaller, longer run buys the same statistics for less; measured here, a first try at
-# N = 1000 ran at 50 CPU s per unit strain (loaded machine), 5 core-hours for this grid. The
-# speed-against-error table (benchmarks/claims_cost.md) finds that a larger N resolves no further
-# claim per CPU hour (errors ~ N^-1/2, cost ~ N^1.2), but shifts the PDF measure of claim (b).
+# N = 1000 ran at 50 CPU s per unit strain (loaded machine), 5 core-hours for this grid. A larger N
+# costs more per unit of error: errors fall as N^-1/2 (self-averaging) while the cost per step grows
+# as N^1.4 (benchmarks/simulator.py, table "scaling"), but it shifts the PDF measure of claim (b).
 # Contact model: today's (kn = 200 sigma/sigma0, kt = kn/2, mu = 1), whose largest overlaps stay
 # below the paper's 3 % of a (docs/contact_model.md); phi = 0.79 added between the paper's 0.78 and
 # 0.80 because this model's frictional jamming point phi_J^mu is near 0.79.

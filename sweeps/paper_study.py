@@ -365,8 +365,8 @@ def record(root: Path, out: Path) -> None:
 
 def strain_factor(value: float, error: float, test: str, threshold: float, n_sigmas: float) -> float:
     """By how much the production strain must grow for value +- n_sigmas * error to clear the
-    threshold, the value held and the error falling as strain^-1/2 (the block and seed errors of
-    benchmarks/claims_cost.md, p about 0.5): (error / needed error)^2; inf at the threshold."""
+    threshold, the value held and the error falling as strain^-1/2 (block and seed errors are those
+    of a mean over independent blocks): (error / needed error)^2; inf at the threshold."""
     v = abs(value) if test.startswith("|x|") else value
     gap = abs(v - threshold)
     if not (math.isfinite(value) and math.isfinite(error)) or gap == 0:

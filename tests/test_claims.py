@@ -83,7 +83,7 @@ def test_tested_all_fails_on_any_failure_and_reports_the_decisive_state():
     assert r.verdict == NOT_RESOLVED and r.value == 0.95
     r = vd.tested_all(_row("<", 1.0), ["s1", "s2"], [0.1, 0.5], [0.1, 0.1], 2.0)
     assert r.verdict == REPRODUCED and r.value == 0.5  # the pass closest to the threshold
-    # every state point tested is kept (benchmarks/claims_cost.py extrapolates each)
+    # every state point tested is kept (the seed comparison and the paper study's unresolved page read each)
     assert r.components == [("s1", 0.1, 0.1), ("s2", 0.5, 0.1)]
     assert vd.tested(_row(), 1.0, 0.4, 2.0).components == [("", 1.0, 0.4)]
     assert vd.unresolved(_row(), vd.INPUT_MISSING, "none").components == []
