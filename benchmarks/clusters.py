@@ -20,10 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-
-from forcespace.clusters.mst import cluster_counts, mst_lengths  # noqa: E402
-from forcespace.delaunay import lees_edwards_cell, periodic_distance  # noqa: E402
+from forcespace.clusters.mst import cluster_counts, mst_lengths
+from forcespace.delaunay import lees_edwards_cell, periodic_distance
 
 
 def real_space(n, rng):

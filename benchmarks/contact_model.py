@@ -26,22 +26,22 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-
-from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
-from forcespace.simulate.params import (  # noqa: E402
+from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.params import (
     IntegratorParameters,
     ModelParameters,
     RunParameters,
     kn_of,
 )
-from forcespace.simulate.run import SimulationError, simulate  # noqa: E402
-from forcespace.simulate.simfile import (  # noqa: E402
+from forcespace.simulate.run import SimulationError, simulate
+from forcespace.simulate.simfile import (
     read_sim,
-    read_timeseries,  # noqa: E402
+    read_timeseries,
     snapshot,
 )
+
+ROOT = Path(__file__).resolve().parents[1]
+
 
 #: (label, contact_stiffness, value): kn_per_sigma for scaled, kn (F0/a) for fixed
 SETTINGS = [

@@ -10,7 +10,7 @@ the protocol:
 
 - `lfdem`: LF_DEM (ryseto/LF_DEM, built outside the repository; benchmarks/README.md "LF_DEM
   beside us" says how) with the sample's parameters.txt ($FORCESPACE_LFDEM_SAMPLE, default
-  /work/shared/samples/lfdem) and its own stiffness rule, `auto_determine_knkt = true`,
+  shared/samples/lfdem beside the checkout) and its own stiffness rule, `auto_determine_knkt = true`,
   `overlap_target = 0.03` (the paper's 3 %), starting from kn = 200 sigma, kt = 0.5 kn; the rule's
   tangential part at LF_DEM's default `disp_tan_target` (0.05), and its default bounds on kn and kt
   (1000 to 1e6 F0/a). It adapts kn for the whole run, as LF_DEM does. The bounds stay: the rule's
@@ -54,12 +54,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _sample import SAMPLE
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-SAMPLE = Path(
-    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
-)
 PHI, OVERLAP_TARGET, KN_PER_SIGMA = 0.80, 0.03, 200.0
 #: our jam rule (simulate.jam_viscosity, jam_time), applied to both codes
 JAM_VISCOSITY, JAM_TIME = 1e5, 100.0

@@ -9,7 +9,7 @@ PATH is an LF_DEM binary (ryseto/LF_DEM, built outside the repository; benchmark
 random configuration made by its own generator (`LF_DEM -g -a SEED`, answers on stdin; the
 generator of 00fa7cc0 throws "Can't adapt dt!" on its first step, so a binary with that one line
 patched can be given as --generator, which is never timed) and runs with the sample's
-parameters.txt (`$FORCESPACE_LFDEM_SAMPLE`, default /work/shared/samples/lfdem: Euler,
+parameters.txt (`$FORCESPACE_LFDEM_SAMPLE`, default shared/samples/lfdem beside the checkout: Euler,
 disp_max 1e-3, kn = 200 sigma), its time_end set to the case's strain, at `-s SIGMAr`. Ours runs
 `simulate --seed SEED` with its defaults (ab2, disp_max 0.02) and with `--method euler
 --disp-max 0.001` (LF_DEM's scheme in our code).
@@ -44,17 +44,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _sample import SAMPLE
+from step_error import machine_line
+from versus import production_eta
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "out" / "lfdem_side_by_side"
-sys.path.insert(0, str(HERE))
-from step_error import machine_line  # noqa: E402
-from versus import production_eta  # noqa: E402
 
-SAMPLE = Path(
-    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
-)
 PHI, SIGMA, SEED = 0.78, 2.0, 1
 #: per N: strain of every run and the window start (the cost is measured from there to the end)
 CASES = {500: dict(strain=1.5, window=0.5), 2000: dict(strain=0.4, window=0.15)}

@@ -25,20 +25,18 @@ import argparse
 import io
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-sys.path.insert(0, str(ROOT))
+from forcespace.rheology.averages import block_average
+from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress
+from forcespace.simulate.params import ModelParameters, RunParameters, from_dict
+from forcespace.simulate.simfile import read_sim, snapshot
 
-from forcespace.rheology.averages import block_average  # noqa: E402
-from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
-from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress  # noqa: E402
-from forcespace.simulate.params import ModelParameters, RunParameters, from_dict  # noqa: E402
-from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 #: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7 (issue 18)
 LFDEM = {
@@ -130,8 +128,9 @@ def table(rows: list[dict]) -> str:
 
 
 def quick() -> str:
+    from _sample import RUN_FILES
+
     from forcespace.simulate.lfdem.importer import import_lfdem
-    from tests.support.lfdem import RUN_FILES
 
     ds = import_lfdem(RUN_FILES["data"], RUN_FILES["par"], RUN_FILES["int"], st=RUN_FILES["st"])
     strain = ds["strain"].values

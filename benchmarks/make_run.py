@@ -26,8 +26,7 @@ from collections import defaultdict
 from datetime import datetime
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import machine_line, write_table  # noqa: E402
+from _tables import machine_line, write_table
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent

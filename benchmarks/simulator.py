@@ -39,6 +39,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from _sample import SAMPLE
+from _tables import write_table as write_table_to
 
 from forcespace.simulate import solver
 from forcespace.simulate.initial import random_configuration
@@ -49,14 +51,8 @@ from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import snapshot
 from forcespace.simulate.solver import cholmod_available
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import write_table as write_table_to  # noqa: E402
-
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
-SAMPLE = Path(
-    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
-)
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 PHI, SIGMA = 0.78, 2.0
 

@@ -40,16 +40,14 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from _tables import machine_line
+from _tables import write_table as write_table_to
 
 from forcespace.rheology.averages import sample_weights
 from forcespace.rheology.pdf import weighted_moments
 from forcespace.simulate.params import IntegratorParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.trajectory import Jammed, State, Trajectory, random_state
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import machine_line  # noqa: E402
-from _tables import write_table as write_table_to  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"

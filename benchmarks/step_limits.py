@@ -21,16 +21,13 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
+from _tables import write_table
+from step_error import CASES, OUT, integrator, label, log, machine_line, parse_settings
 
 from forcespace.simulate.params import IntegratorParameters
 from forcespace.simulate.trajectory import Jammed, Trajectory, random_state
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import write_table  # noqa: E402
-from step_error import CASES, OUT, integrator, label, log, machine_line, parse_settings  # noqa: E402
 
 LIMITS = ("disp_max", "gap", "tau_n", "doubling", "dt_max", "unknown")
 BOUNDS = ("disp_max", "gap", "tau_n")

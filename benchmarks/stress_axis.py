@@ -15,16 +15,15 @@ stress divided by c (sigma -> sigma / c, eta_r - 1 -> (eta_r - 1) / c: the monol
 from __future__ import annotations
 
 import argparse
-import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
+from forcespace.rheology.meanfield import PAPER, PARAMETERS, fit_meanfield
 
-from forcespace.rheology.meanfield import PAPER, PARAMETERS, fit_meanfield  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 #: phi, sigma/sigma0, eta_r, block error (the claims study's flowcurve.nc, strain 1-20)
 STUDY = np.array(

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "src"), str(ROOT)]
+sys.path.insert(0, str(ROOT))  # tests.support.networks: the synthetic networks the tests use
 
 from forcespace.delaunay import lees_edwards_cell, periodic_weighted_delaunay  # noqa: E402
 from forcespace.tiling.tiles import tile_snapshot  # noqa: E402

@@ -28,12 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
+import forcespace.simulate.run as run_module
+from forcespace.simulate import stiffness
+from forcespace.simulate.params import ModelParameters, RunParameters
 
-import forcespace.simulate.run as run_module  # noqa: E402
-from forcespace.simulate import stiffness  # noqa: E402
-from forcespace.simulate.params import ModelParameters, RunParameters  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 POINTS = [(0.76, 1.0), (0.78, 5.0)]
 TARGET = 0.03

@@ -23,12 +23,11 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from step_error import machine_line
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "out" / "versus"
-sys.path.insert(0, str(HERE))
-from step_error import machine_line  # noqa: E402
 
 #: the issue's whole runs: (name, arguments)
 RUNS = {

@@ -1,7 +1,6 @@
 """sweeps/paper_study.py: the seeds' config layers and the progress of a study's worktree."""
 
 import importlib.util
-import sys
 from pathlib import Path
 
 import xarray as xr
@@ -11,7 +10,6 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _driver():
-    sys.path.insert(0, str(ROOT / "sweeps"))
     spec = importlib.util.spec_from_file_location("paper_study", ROOT / "sweeps" / "paper_study.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)

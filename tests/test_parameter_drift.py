@@ -5,10 +5,10 @@ config key has a place, and every rule script forwards each config value to its 
 dropped or hard-coded flag fails)."""
 
 import math
-import sys
 import types
 from pathlib import Path
 
+import _common  # the rule scripts' helper (on pytest's pythonpath): the table and its readers
 import pytest
 import yaml
 
@@ -19,8 +19,6 @@ from forcespace.potential.model import MODEL
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow" / "schemas" / "config.schema.yaml"
 SCRIPTS = ROOT / "workflow" / "scripts"
-sys.path.insert(0, str(SCRIPTS))
-import _common  # noqa: E402  (the rule scripts' helper: the table and its readers)
 
 #: stage options whose default differs from the schema's on purpose: run by hand, a stage has no
 #: wall-time safety net (the workflow's is simulate.max_wall_minutes)
