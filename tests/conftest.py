@@ -14,8 +14,9 @@ def lfdem_sim(tmp_path_factory):
     """The LF_DEM sample run (N = 500, phi = 0.78, sigma = 2) imported to sim.nc once per session,
     by the stage the workflow uses: `forcespace import-lfdem --data --par --int --st`."""
     from forcespace.cli import main
-    from tests.support.lfdem import RUN_FILES
+    from tests.support.lfdem import RUN_FILES, skip_without_sample
 
+    skip_without_sample()
     sim = tmp_path_factory.mktemp("lfdem") / "sim.nc"
     argv = ["import-lfdem", *(x for kind, path in RUN_FILES.items() for x in (f"--{kind}", path))]
     assert main([str(a) for a in [*argv, "--out", sim]]) == 0

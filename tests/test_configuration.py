@@ -19,7 +19,7 @@ from forcespace.simulate.configuration import (
 )
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.simfile import read_sim
-from tests.support.lfdem import lfdem_sample
+from tests.support.lfdem import lfdem_sample, requires_sample
 
 CONF_SAMPLE = lfdem_sample() / "D2N300VF0.77Bidi1.4_0.5Square_7.dat.gz"
 
@@ -58,6 +58,7 @@ def test_lfdem_conf_imports_known_positions_radii_box_and_phi(tmp_path):
         assert ds.attrs["phi"] == pytest.approx(back.phi, rel=1e-15)
 
 
+@requires_sample
 def test_lfdem_sample_conf_gzipped():
     """LF_DEM's own file: 199 small and 101 large particles, phi 0.77 of its header from the radii."""
     from forcespace.simulate.lfdem.conf import read_conf

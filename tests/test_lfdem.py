@@ -21,7 +21,7 @@ from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.simulate.lfdem.importer import import_lfdem
 from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
-from tests.support.lfdem import LFDEM_SAMPLE, RUN_FILES
+from tests.support.lfdem import LFDEM_SAMPLE, RUN_FILES, requires_sample, skip_without_sample
 
 SAMPLE = LFDEM_SAMPLE
 FILES = RUN_FILES
@@ -61,11 +61,13 @@ def ds(lfdem_sim):
 
 @pytest.fixture(scope="module")
 def raw():
+    skip_without_sample()
     return {kind: raw_blocks(FILES[kind]) for kind in ("par", "int")}
 
 
 @pytest.fixture(scope="module")
 def plain(tmp_path_factory):
+    skip_without_sample()
     folder = tmp_path_factory.mktemp("plain")
     out = {}
     for kind, path in FILES.items():
@@ -170,6 +172,7 @@ def test_drag_balances_pair_forces_away_from_contacts(ds, raw):
         assert abs(slope - 1) <= 4 * ds.attrs["drag_check_slope_err"][k] + 1e-4
 
 
+@requires_sample
 def test_inferred_normal_forces_complete_the_balance(raw):
     """What the int file lacks is a normal force on a few contact pairs: with those inferred
     (--infer-missing), every particle balances LF_DEM's drag within twice the rounding bound (one
@@ -470,6 +473,7 @@ def _synthetic_run(folder, box, shift, strain, rows, links):
     return out
 
 
+@requires_sample  # the synthetic files take the sample's headers
 def test_lees_edwards_pair_across_the_boundary(tmp_path):
     """A pair straddling the gradient boundary at a shift that is neither 0 nor Lx/2 (the sample's
     snapshots only have those): LF_DEM's shear disp grows with positive strain, so the image above

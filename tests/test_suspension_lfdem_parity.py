@@ -14,8 +14,9 @@ import pytest
 
 from forcespace.simulate import evaluate_configuration
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
-from tests.support.lfdem import lfdem_sample
+from tests.support.lfdem import lfdem_sample, requires_sample
 
+pytestmark = requires_sample  # every test starts from the sample's first snapshot
 SAMPLE = lfdem_sample()
 L = 51.6458
 

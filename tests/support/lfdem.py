@@ -1,25 +1,45 @@
-"""Where the LF_DEM sample run lives: $FORCESPACE_LFDEM_SAMPLE, else shared/ beside the checkout
-(as CI lays it out), else the developers' /work/shared. A missing sample fails loudly."""
+"""Where the LF_DEM sample run lives: the folder $FORCESPACE_LFDEM_SAMPLE names, else
+shared/samples/lfdem beside the checkout (the benchmarks look there too).
+
+Without the sample the tests that read it are skipped, saying where they looked (`requires_sample`,
+`skip_without_sample`); a $FORCESPACE_LFDEM_SAMPLE that holds no sample is an error, not a skip:
+it was asked for."""
 
 import os
 from pathlib import Path
 
-_ROOT = Path(__file__).resolve().parents[1]
-_CANDIDATES = [
-    os.environ.get("FORCESPACE_LFDEM_SAMPLE"),
-    _ROOT.parent / "shared" / "samples" / "lfdem",
-    "/work/shared/samples/lfdem",
-]
+import pytest
+
+ENV = "FORCESPACE_LFDEM_SAMPLE"
+#: shared/ beside the checkout (tests/support/lfdem.py -> the checkout's parent)
+BESIDE = Path(__file__).resolve().parents[3] / "shared" / "samples" / "lfdem"
+
+
+def _has_sample(folder: Path) -> bool:
+    return any(folder.glob("data_*"))
 
 
 def lfdem_sample() -> Path:
-    for candidate in _CANDIDATES:
-        if candidate and any(Path(candidate).glob("data_*")):
-            return Path(candidate)
-    raise FileNotFoundError(f"LF_DEM sample not found in any of {[str(c) for c in _CANDIDATES if c]}")
+    """The sample's folder (it may be missing: see `AVAILABLE`)."""
+    given = os.environ.get(ENV)
+    if given:
+        if not _has_sample(Path(given)):
+            raise FileNotFoundError(f"${ENV} = {given}: no LF_DEM sample (data_* files) there")
+        return Path(given)
+    return BESIDE
 
 
 LFDEM_SAMPLE = lfdem_sample()
+AVAILABLE = _has_sample(LFDEM_SAMPLE)
+MISSING = f"LF_DEM sample not found in {LFDEM_SAMPLE} (set ${ENV} to its folder)"
+#: mark for tests that read the sample
+requires_sample = pytest.mark.skipif(not AVAILABLE, reason=MISSING)
+
+
+def skip_without_sample() -> None:
+    """Skip the calling test or fixture when the sample is missing."""
+    if not AVAILABLE:
+        pytest.skip(MISSING)
 
 
 #: the sample run: N = 500, phi = 0.78, sigma = 2 (data, par, int and st files)
