@@ -1,4 +1,4 @@
-"""Contact model at phi = 0.80: which stiffness lets the paper's flowing branch flow (issue 12, item 1).
+"""Contact model at phi = 0.80: which stiffness lets the paper's flowing branch flow.
 
 For each contact stiffness (scaled with the stress, kn = kn_per_sigma sigma/sigma0, or fixed kn in
 F0/a) and each imposed stress: one stress-controlled run (N = 500, seed 1, kt = 0.5 kn, mu = 1,

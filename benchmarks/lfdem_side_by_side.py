@@ -1,4 +1,4 @@
-"""LF_DEM beside forcespace on one machine (issue 21, last speed target): CPU s per strain of
+"""LF_DEM beside forcespace on one machine: CPU s per strain of
 LF_DEM and of `python -m forcespace simulate` at the same state point and N, one process at a time.
 
     python benchmarks/lfdem_side_by_side.py --lfdem PATH [--generator PATH] [--n 500 2000]

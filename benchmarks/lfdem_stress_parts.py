@@ -1,4 +1,4 @@
-"""Stress parts against LF_DEM at (phi, sigma) = (0.76, 10), N = 500 (issue 18, item 6).
+"""Stress parts against LF_DEM at (phi, sigma) = (0.76, 10), N = 500.
 
 A seed ensemble with LF_DEM's parameters (our defaults: tangential lubrication, delta = 1e-3, cutoff
 0.5, lambda = 0.02, scaled repulsion, kn = 200 sigma, kt = kn / 2, mu = 1), strain 7, averaged over
@@ -8,9 +8,9 @@ contact; strain averages, as LF_DEM's output rows are equally spaced in strain),
 (forcespace.simulate.lfdem.stress.snapshot_lfdem_stress on every snapshot, every 0.1 strain: contact,
 dashpot, hydro, repulsion), the contact number per particle 2 N_c / N and the largest overlap.
 Errors per run by block averaging; the ensemble row is the mean over seeds with the standard error
-of the seed-to-seed scatter. LF_DEM's numbers (issue 18) are printed beside them.
+of the seed-to-seed scatter. LF_DEM's numbers are printed beside them.
 
-    .venv/bin/python benchmarks/lfdem_stress_parts.py --out /tmp/item6 --seeds 1 2 3 4
+    .venv/bin/python benchmarks/lfdem_stress_parts.py --out /tmp/stress_parts --seeds 1 2 3 4
     .venv/bin/python benchmarks/lfdem_stress_parts.py --quick   # the LF_DEM sample's snapshots only
 
 Runs that exist in OUT (seed{K}.nc, from `python -m forcespace simulate --phi 0.76 --sigma 10 --n
@@ -38,7 +38,7 @@ from forcespace.simulate.simfile import read_sim, snapshot
 ROOT = Path(__file__).resolve().parents[1]
 
 
-#: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7 (issue 18)
+#: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7
 LFDEM = {
     "eta_r": (318.0, 4.0),
     "contact": 89.7,

@@ -1,4 +1,4 @@
-"""The cost of a fresh `make run` (issue 21: at most 12 minutes on this 2-core machine, install
+"""The cost of a fresh `make run` (the target: at most 12 minutes on a 2-core machine, install
 included) and where it goes.
 
     python benchmarks/make_run.py [--commit HEAD] [--dir DIR]   # fresh clone, make install, make run
@@ -31,7 +31,7 @@ from _tables import machine_line, write_table
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "out"
-#: the 12-minute target of issue 21 (install included)
+#: the 12-minute target of a fresh `make run` (install included)
 TARGET_MINUTES = 12.0
 STAMP = re.compile(r"^\[(\w{3} \w{3} +\d+ \d\d:\d\d:\d\d \d{4})\]$")
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Value-for-value check of a refactoring (issue 13): run the smoke sweep and one default state point
+# Value-for-value check of a refactoring: run the smoke sweep and one default state point
 # (phi 0.78, sigma 2: sim, tiles, clusters, coarse, potential) at commit BEFORE and at AFTER (default
 # HEAD; the working tree is not used), each in its own git worktree, and compare every netCDF file
 # with `python -m forcespace compare` (only history, version and wall-time attributes may differ).

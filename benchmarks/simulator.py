@@ -1,4 +1,4 @@
-"""Simulator benchmark (issue 2, item 7): cost and accuracy of `forcespace.simulate` at
+"""Simulator benchmark: cost and accuracy of `forcespace.simulate` at
 phi = 0.78, sigma/sigma0 = 2, one core.
 
     python benchmarks/simulator.py [--quick]

@@ -1,4 +1,4 @@
-"""Step error (issue 21, item 1): the local accuracy of a time-step setting and its long-run bias.
+"""Step error: the local accuracy of a time-step setting and its long-run bias.
 
     python benchmarks/step_error.py [--quick] [--only local bias] [--case flow jamming] [--n 500 2000]
 
@@ -57,7 +57,7 @@ CASES = {"flow": (0.78, 2.0), "jamming": (0.80, 5.0)}
 DIVERGED = 1e-3
 PERTURBATION = 1e-8
 
-#: disp_max at s = 1 and the gap fraction (the implicit scheme's defaults before issue 21)
+#: disp_max at s = 1 and the gap fraction (the implicit scheme's former defaults)
 DISP_MAX, GAP_FRACTION = 5e-3, 0.25
 G = GAP_FRACTION
 MODES = {

@@ -1,4 +1,4 @@
-"""Which bound sets the time step (issue 21): the fraction of steps, and of strain, each one sets.
+"""Which bound sets the time step: the fraction of steps, and of strain, each one sets.
 
     python benchmarks/step_limits.py [--quick] [--case flow jamming] [--n 500] [--settings METHOD:S:GAP ...]
         [--seed 1] [--transient 1] [--strain 0.5]

@@ -1,4 +1,4 @@
-"""The paper's stress axis (issue 18, item 5): sigma* of every fit variant, and the axis factor c.
+"""The paper's stress axis: sigma* of every fit variant, and the axis factor c.
 
 On the claims study's flow curves (N = 500, strain 20, seed 1; eta_r over strain 1-20 with block
 errors, from that study's rheology/flowcurve.nc (sweeps/claims.yaml) at phi = 0.76, 0.77 and

@@ -1,4 +1,4 @@
-"""The tuned contact-stiffness rule's miss rate (issue 18; docs/contact_model.md "The tuned rule").
+"""The tuned contact-stiffness rule's miss rate (docs/contact_model.md "The tuned rule").
 
 A seed scan: for each state point and seed, one tuned run from a random start (strain 2, transient 1,
 overlap_target 0.03 a), and the production's largest overlap over the target. The rule promises
@@ -6,7 +6,7 @@ that it exceeds the target in one run in ten (simulate.stiffness.BOUND_QUANTILE)
 per state point, the ratio per seed, the frozen kn, and the fraction above the target and above
 (1 + overlap_tolerance) x target with its binomial probability under a 0.1 miss rate.
 
-`--rule before` runs the rule of issue 18's first version (mean + z std of q over the trailing
+`--rule before` runs the rule's first version (mean + z std of q over the trailing
 0.4 strain, Gaussian-Gumbel z) in place of the library's (block maxima, simulate.stiffness), for
 the before/after comparison.
 Runs go one at a time in this process; each run's row and time series (strain, max_overlap, kn)

@@ -1,4 +1,4 @@
-"""Whole runs of two commits side by side (issue 21, item 3): CPU s per strain of `simulate` at
+"""Whole runs of two commits side by side: CPU s per strain of `simulate` at
 the same state points, random start included.
 
     python benchmarks/versus.py BEFORE [AFTER] [--quick] [--runs NAME ...]
@@ -29,7 +29,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 OUT = HERE / "out" / "versus"
 
-#: the issue's whole runs: (name, arguments)
+#: the whole runs compared: (name, arguments)
 RUNS = {
     "flow_2000": "--phi 0.78 --sigma 2 --n 2000 --strain 1.2 --transient-strain 0.2 --seed 1",
     "jamming_2000": "--phi 0.80 --sigma 5 --n 2000 --strain 3 --transient-strain 0.5 --seed 1",

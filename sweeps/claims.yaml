@@ -1,4 +1,4 @@
-# The claims study (issue 12; record in docs/reproduction/): every claim of the paper tested on this
+# The claims study (record in docs/reproduction/): every claim of the paper tested on this
 # workflow's own simulations, sized to about 3 hours on a 2-core machine. Merged over config.yaml:
 #   snakemake --cores 2 --configfile sweeps/claims.yaml
 # N = 500 and strain 20 (the paper: N = 2000): the statistics of a state point grow with N x strain

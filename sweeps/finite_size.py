@@ -1,9 +1,9 @@
-"""The finite-size, seed and start study of issue 18 (item 4; docs/finite_size.md): phi 0.79 and 0.80
+"""The finite-size, seed and start study (docs/finite_size.md): phi 0.79 and 0.80
 with the tuned contact rule at N = 500, 1000 and 2000.
 
-    python sweeps/finite_size.py --root /work/study18 [--commit HEAD] [--groups N500 ...] [--jobs 2]
-    python sweeps/finite_size.py --root /work/study18 --large-start random    # N = 1000 and 2000
-    python sweeps/finite_size.py --root /work/study18 --table docs/finite_size_study.md
+    python sweeps/finite_size.py --root STUDY [--commit HEAD] [--groups N500 ...] [--jobs 2]
+    python sweeps/finite_size.py --root STUDY --large-start random    # N = 1000 and 2000
+    python sweeps/finite_size.py --root STUDY --table docs/finite_size_study.md
 
 The workflow has one N, seed and start per config, so each group (N, seed, start) is a Snakemake run
 of its own, in its own git worktree ROOT/GROUP of one commit, with the config layer
@@ -13,7 +13,7 @@ kept and stopped ones continue from their checkpoints. `--jobs` groups run at on
 (a step-up chain is serial anyway). `--table` reads what the groups have finished so far and writes
 the table and the figure (PNG beside it); it runs nothing.
 
-The grid (issue 18, item 4): N = 500: phi 0.79 and 0.80 x sigma 2, 5, 10, 20, 50, 100, seeds 1-3,
+The grid, N = 500: phi 0.79 and 0.80 x sigma 2, 5, 10, 20, 50, 100, seeds 1-3,
 strain 5, at 0.80 both starts; N = 1000: phi 0.80, the same stresses, seeds 1-2, strain 3; N = 2000:
 phi 0.80 x sigma 5, 20, 100 (and 2, a step-up chain's base), seeds 1-2, strain 3; the large N with
 the start that the N = 500 rows favour (`--large-start`, required for those groups). Transient

@@ -1,4 +1,4 @@
-# The paper's protocol (Sec. II; issue 18, item 7): N = 2000, the paper's contact rule (kn tuned in
+# The paper's protocol (Sec. II): N = 2000, the paper's contact rule (kn tuned in
 # the transient so that the largest overlap approaches 3 % of a, then frozen), phi 0.76-0.80,
 # sigma/sigma0 0.5-100, step-up: each stress starts from the state of the next lower flowing
 # stress after its first segment (strain L = segment_strain), which a raised strain does not move
@@ -6,8 +6,8 @@
 # N = 500 where the random start flowed in none, and in both seeds at N = 2000; it also orders the
 # stresses of a phi as a Snakemake dependency (one chain per phi on a cluster).
 #   snakemake --workflow-profile workflow/profiles/slurm --configfile sweeps/paper.yaml
-# One seed per run of the workflow (simulate.seed); issue 22 runs it for seeds 1 and 2.
-# Cost, measured in the issue 18 study (CPU s per unit strain at N = 2000, tuned kn, step-up, on a
+# One seed per run of the workflow (simulate.seed); sweeps/paper_study.py runs it for several seeds.
+# Cost, measured in the finite-size study (docs/finite_size.md; CPU s per unit strain at N = 2000, tuned kn, step-up, on a
 # shared 2-core AMD EPYC VM at load 3-13): phi 0.80 at sigma 2: 55, at sigma 5: 215 (both seeds flow
 # to strain 3); at phi 0.78, sigma 2: 24 (benchmarks/README.md, LF_DEM side by side). Budget per
 # seed: the 24 runs at phi 0.76-0.78 at about 50 CPU s per strain, the 16 at 0.79-0.80 at 55-215
@@ -36,7 +36,7 @@ md:
     - {phi: 0.8, sigma: 2}
     - {phi: 0.76, sigma: 2}
   # three replicas for the error of claim (g) between seeds (from two it is uncertain by 71 %, from
-  # three by 50 %), seeds 2 apart (the schema). Cut (issue 22): densities 0.1, 0.2 and 0.4 (N 1000,
+  # three by 50 %), seeds 2 apart (the schema). Cut: densities 0.1, 0.2 and 0.4 (N 1000,
   # 2000, 4000) of the paper's 0.1-0.8. Measured at these settings (T* = 0.25, the longest anneal;
   # shared 2-core AMD EPYC, load 6-7): N = 2000 116 CPU s, N = 4000 370; so about 1.15 CPU-hours per
   # potential and seed over the 9 temperatures, 7 for the 6 (potential, seed) pairs, slow-anneal

@@ -1,7 +1,7 @@
 """The paper-size study of issue 22: sweeps/paper.yaml once per seed, each seed in a worktree.
 
     python sweeps/paper_study.py --root /work/study22 --seeds 1 [--commit HEAD] [--cores 2] \
-        [--layer sweeps/paper_session.yaml]
+        [--layer sweeps/paper_cut.yaml]
     python sweeps/paper_study.py --root /work/study22 --progress docs/reproduction/paper/progress.md
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
@@ -10,7 +10,7 @@ checkout. The first seed given to a new root runs the MD too; a further seed has
 (the MD's seed replicas are the first seed's; docs/claims.md "Seeds" combines the claims). Every
 run checkpoints (simulate.checkpoint_minutes), so the same command after a stop resumes where it
 stopped: finished runs are kept, stopped ones continue from their checkpoints. `--layer` puts a cut
-of the grid (sweeps/paper_session.yaml: what one session carries) into a new seed's seed.yaml, so a
+of the grid (e.g. sweeps/paper_cut.yaml) into a new seed's seed.yaml, so a
 resumed seed keeps it. `--target` is what
 Snakemake builds (default: everything, the claims and figures included). `--progress` reads what
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
@@ -44,7 +44,7 @@ PAPER = ROOT / "sweeps" / "paper.yaml"
 
 def layer(seed: int, md: bool, n_particles: int | None = None, cut: dict | None = None) -> dict:
     """A seed's config layer over sweeps/paper.yaml: a cut of the grid first (`cut`, e.g.
-    sweeps/paper_session.yaml), then the seed, another N (the N = 500 comparison) and no MD for a
+    sweeps/paper_cut.yaml), then the seed, another N (the N = 500 comparison) and no MD for a
     further seed."""
     out = {k: dict(v) for k, v in (cut or {}).items()}
     out.setdefault("simulate", {})["seed"] = int(seed)

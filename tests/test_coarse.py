@@ -1,4 +1,4 @@
-"""Coarse-graining of height vertices (issue 5, item 1) on synthetic tiles.nc files.
+"""Coarse-graining of height vertices on synthetic tiles.nc files.
 
 The fixture writes a tiles.nc that follows the tiling contract from clustered random points in an
 oblique lattice cell, so the stage is tested before (and independently of) the tiling stage.

@@ -1,4 +1,4 @@
-"""The contact model as a choice (issue 12): stiffness modes, bad values, the overlap guard, overlaps."""
+"""The contact model as a choice: stiffness modes, bad values, the overlap guard, overlaps."""
 
 import io
 import runpy

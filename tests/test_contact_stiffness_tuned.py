@@ -1,4 +1,4 @@
-"""The tuned contact stiffness and the step-up start (issue 18, items 1 and 2; docs/contact_model.md
+"""The tuned contact stiffness and the step-up start (docs/contact_model.md
 "The tuned rule"). Runs are sized by strain and N, never by wall time."""
 
 import io
@@ -30,10 +30,11 @@ def _tuned(phi, sigma, model=None, **run):
 #: the end (at (0.78, 5) about one run in five jams first) and counts the runs above the target. Resampling
 #: the 40 measured seeds, a random set of this size has its median below `lowest` in 0.3 % (0.76, 1) and 0.5 %
 #: (0.78, 5) of draws, above 1.0 in 0.3 % and 0.1 %, fewer than 3 runs that flow in 2.4 % at (0.78, 5), and
-#: more than a third of its runs above the target in about 2 % at (0.76, 1). The band sits below the issue's
-#: [0.6, 1.0] because a third of the seeds end below 0.6 (transients whose largest overlaps the production
-#: does not meet again): a 9-seed median falls below 0.6 in 17 % of draws. Seeds 1-9 gave 0.65 at (0.76, 1),
-#: seeds 1-6 0.59 at (0.78, 5) (seed 4 jams), with the step before issue 21 (implicit, disp_max 5e-3).
+#: more than a third of its runs above the target in about 2 % at (0.76, 1). The band sits below the
+#: first asked [0.6, 1.0] because a third of the seeds end below 0.6 (transients whose largest overlaps the
+#: production does not meet again): a 9-seed median falls below 0.6 in 17 % of draws. Seeds 1-9 gave 0.65 at
+#: (0.76, 1), seeds 1-6 0.59 at (0.78, 5) (seed 4 jams), with the former default step (implicit,
+#: disp_max 5e-3).
 ENSEMBLE = [(0.76, 1.0, range(1, 10), 0.45), (0.78, 5.0, range(1, 7), 0.5)]
 
 

@@ -1,4 +1,4 @@
-"""g(r) in periodic, possibly oblique, 2D cells (issue 5, item 2 and its tests)."""
+"""g(r) in periodic, possibly oblique, 2D cells."""
 
 import numpy as np
 import pytest

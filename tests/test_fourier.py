@@ -1,4 +1,4 @@
-"""2D radial (Hankel) transform and low-q expansion (issue 5, item 3)."""
+"""2D radial (Hankel) transform and low-q expansion."""
 
 import numpy as np
 import pytest

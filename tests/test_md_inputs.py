@@ -1,4 +1,4 @@
-"""LAMMPS inputs from potential.nc (issue 6): content, well depth and units, bad input named."""
+"""LAMMPS inputs from potential.nc: content, well depth and units, bad input named."""
 
 import json
 

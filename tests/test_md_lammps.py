@@ -1,4 +1,4 @@
-"""LAMMPS runs with the tabulated potential (issue 6): NVE energy conservation sets the time step,
+"""LAMMPS runs with the tabulated potential: NVE energy conservation sets the time step,
 a tiny sweep runs end to end under `lmp`, `md-run` runs one input (one seed replica with --seed)
 and refuses bad options by name, failures carry the tail of the LAMMPS log, and (slow) the
 cluster-state label is stable when the anneal is twice as slow."""

@@ -1,4 +1,4 @@
-"""Pair tables for LAMMPS (issue 6): the model, the file, and what LAMMPS makes of it.
+"""Pair tables for LAMMPS: the model, the file, and what LAMMPS makes of it.
 
 The table must reproduce the analytic V (cut and shifted) and F = -dV/dr at radii off its grid
 within the error of LAMMPS's linear interpolation in r^2, as read back with `pair_write`; that

@@ -1,4 +1,4 @@
-"""The md rules as Snakemake runs them (issue 6): lammps_input -> md (`python -m forcespace md-run`
+"""The md rules as Snakemake runs them: lammps_input -> md (`python -m forcespace md-run`
 through the rule's script, with logs and benchmark, once per seed replica) -> md_state (one per
 seed) -> fig10, from two synthetic potential.nc files of known parameters; seeds one apart are
 refused by name; a potential without a well stops the workflow with the reason."""

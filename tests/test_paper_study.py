@@ -25,16 +25,14 @@ def test_only_the_first_seed_at_the_papers_n_runs_the_md():
 
 def test_a_cut_of_the_grid_is_carried_by_the_seed_layer_and_a_further_seed_still_runs_no_md():
     ps = _driver()
-    cut = yaml.safe_load((ROOT / "sweeps" / "paper_session.yaml").read_text())
+    cut = yaml.safe_load((ROOT / "sweeps" / "paper_cut.yaml").read_text())
     first, further = ps.layer(1, md=True, cut=cut), ps.layer(2, md=False, cut=cut)
     assert first["simulate"] == {**cut["simulate"], "seed": 1}
     assert first["md"] == cut["md"]
     assert further["md"] == {**cut["md"], "seeds": []}
     assert cut["md"]["seeds"] == [1, 3]  # the cut is not applied in place
-    # seed 2's own cut over the session's: its stresses, the session's strain and MD
-    both = ps.read_layers(
-        [ROOT / "sweeps" / "paper_session.yaml", ROOT / "sweeps" / "paper_session_seed2.yaml"]
-    )
+    # the further cut over the first: its stresses, the first cut's strain and MD
+    both = ps.read_layers([ROOT / "sweeps" / "paper_cut.yaml", ROOT / "sweeps" / "paper_cut_sigma10.yaml"])
     assert both["simulate"] == {"strain": 3.0, "sigma": [0.5, 1, 2, 5, 10]} and both["md"] == cut["md"]
 
 

@@ -1,5 +1,5 @@
 """One source per parameter, read from the one table from config key to flag
-(workflow/scripts/_common.py STAGES, issue 19): every flag of the table is an option of its stage
+(workflow/scripts/_common.py STAGES): every flag of the table is an option of its stage
 whose default is the schema's, no option named after a config key is missing from the table, every
 config key has a place, and every rule script forwards each config value to its stage's option (a
 dropped or hard-coded flag fails)."""

@@ -1,4 +1,4 @@
-"""V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage (issue 5, items 2 and 3)."""
+"""V*(h) = -ln g*(h), the LJ + Gaussian fit, and the potential stage."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""The LJ + Gaussian model of the effective potential (forcespace.potential.model, issue 13).
+"""The LJ + Gaussian model of the effective potential (forcespace.potential.model).
 
 dV/dh and the Jacobian dV/dp against central differences, within the error a central difference
 has at its step (truncation d^2/6 |f'''| plus rounding); halving a large step quarters the error

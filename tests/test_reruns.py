@@ -1,4 +1,4 @@
-"""A config edit reruns only what it changes (issue 19): each rule's params are its own stage's config
+"""A config edit reruns only what it changes: each rule's params are its own stage's config
 values that change its output (workflow/scripts/_common.py), so after a run of a tiny sweep a dry run
 schedules only the new state point's jobs and their dependants, only the new MD runs and their
 dependants for a new density, temperature or MD seed, every simulation when a model parameter

@@ -1,4 +1,4 @@
-"""Coulomb re-solves by a Woodbury correction of the step's factorisation (issue 11 item 2).
+"""Coulomb re-solves by a Woodbury correction of the step's factorisation.
 
 A re-solve changes only the tangential stiffness dt kt abar g_s g_s^T of the contacts whose
 Coulomb state flips, so (A + C W C^T)^-1 can be had from the factor of A. Checked against an

@@ -4,7 +4,7 @@ The importer sets body forces from force balance, and the simulator balances to 
 tolerance; the tiling balances the forces it tiles exactly (its split absorbs any input residual
 in the gradient part), so closure is at round-off in both cases: 1e-11 relative to the mean force,
 a bound a wrong edge, sign or image exceeds by orders of magnitude. Lattice vectors against the
-balanced virial stress times the box edges: 1e-10 relative (the issue's bound).
+balanced virial stress times the box edges: 1e-10 relative (the bound asked of the tiling).
 """
 
 import numpy as np

@@ -1,5 +1,5 @@
 """The config schema, workflow/schemas/config.schema.yaml, as the package reads it: the one default
-and the one range of every parameter (issue 19). Stage parameters that are config keys take their
+and the one range of every parameter. Stage parameters that are config keys take their
 default from here (`default`) and are checked against its range (`check`), so a run by hand and a
 run by the workflow agree and no second copy can drift."""
 

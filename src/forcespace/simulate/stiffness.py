@@ -14,7 +14,7 @@ The rule here keeps LF_DEM's relaxation and aims the production's largest overla
 linear springs every overlap is F_n / (kn abar), so q = kn delta_max is a force scale that does not
 depend on kn (to the extent the packing does not).
 
-The estimator (issue 18, second version; chosen by a seed scan, benchmarks/tuned_rule.py):
+The estimator (the rule's second version, chosen by a seed scan: benchmarks/tuned_rule.py):
 block maxima. The trailing kn_window_strain (0.6) of the transient is cut into blocks of
 OVERLAP_STRAIN (0.01 strain, LF_DEM's averaging strain `memory_strain_avg`), aligned on multiples
 of it, and each block's largest q is one value. The production's largest q is the largest of

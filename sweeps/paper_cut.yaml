@@ -1,14 +1,13 @@
-# The cut of sweeps/paper.yaml that one 3-hour session of the 2-core machine carries (issue 22):
-#   python sweeps/paper_study.py --root ROOT --seeds 1 --layer sweeps/paper_session.yaml
-# A session stops every process and keeps only what is committed (not results/, not the study's
-# worktrees), so a study that spans sessions restarts from nothing; the full sweeps/paper.yaml
-# (about 14 CPU-hours of simulation and 7 of MD) needs a machine or cluster whose files outlive a
-# 3-hour session. Each cut, against sweeps/paper.yaml (costs: CPU s at N = 2000 measured in the
-# issue 18/21 studies, flowing runs about max(13, 0.07 eta_r) CPU s per strain unloaded; the 40-run
-# grid about 1,900 CPU s per strain plus about 2,400 for the jammed runs):
+# A cut of sweeps/paper.yaml's grid, about 3 CPU-hours a seed (strain 3, sigma/sigma0 0.5-20, a
+# small MD) against about 21 for the whole protocol (14 of simulation, 7 of MD):
+#   python sweeps/paper_study.py --root ROOT --seeds 1 --layer sweeps/paper_cut.yaml
+# Each cut, against sweeps/paper.yaml (costs: CPU s at N = 2000 measured in the finite-size study,
+# docs/finite_size.md, and the step-error runs, benchmarks/README.md "Step error"; flowing runs
+# about max(13, 0.07 eta_r) CPU s per strain unloaded; the 40-run grid about 1,900 CPU s per strain
+# plus about 2,400 for the jammed runs):
 #  - strain 3 (transient 1 + 2 of production) instead of 11: about 8,100 CPU s a seed instead of
-#    about 23,000; every block error grows about sqrt(10 / 2) = 2.2x (benchmarks/claims_cost.md gives
-#    the strain each claim part needs);
+#    about 23,000; every block error grows about sqrt(10 / 2) = 2.2x (the paper study's unresolved
+#    page gives the strain each claim part needs);
 #  - the MD at the densities 0.1 and 0.2 (N 1000, 2000; the paper's 0.1-0.8, sweeps/paper.yaml
 #    0.1-0.4), two seed replicas (claim (g)'s error between them, uncertain by 71 %, docs/claims.md)
 #    instead of three, anneal rate 0.005 instead of 0.002 (the anneal check reruns two points at
