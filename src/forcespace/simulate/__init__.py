@@ -41,6 +41,8 @@ Public API (used by the workflow, the benchmark and the tests):
   (the BLAS library CHOLMOD runs on; a tuned one makes the factorisation supernodal).
 
 Command line: ``python -m forcespace simulate --help`` (``simulate.cli``).
+LF_DEM interop (its files read into ours, our stress in its groups): ``forcespace.simulate.lfdem``,
+which imports this engine and is never imported by it.
 """
 
 from __future__ import annotations
