@@ -1,0 +1,57 @@
+"""The code tells what it does and why, not when or in which ticket it was built: no "issue NN" and
+no machine's absolute folder in src/, benchmarks/, sweeps/ and tests/ (history goes to the
+CHANGELOG). sweeps/paper_study.py is left out (NOT_CHECKED) until the study driver is cleaned up."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FOLDERS = ("src", "benchmarks", "sweeps", "tests")
+SUFFIXES = {".py", ".md", ".yaml", ".yml", ".sh", ".smk", ".rst", ".toml", ".txt"}
+NOT_CHECKED = {ROOT / "sweeps" / "paper_study.py"}
+TICKET = re.compile(r"\bissues? ?#?\d+", re.IGNORECASE)
+#: a developer machine's folders (temporary folders are anyone's and allowed)
+MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|Users|root|scratch)/\w")
+
+
+def checked_files():
+    for folder in FOLDERS:
+        for path in sorted((ROOT / folder).rglob("*")):
+            skipped = {"__pycache__", "out", ".ruff_cache"} & set(path.relative_to(ROOT).parts)
+            if path.is_file() and path.suffix in SUFFIXES and not skipped and path not in NOT_CHECKED:
+                yield path
+
+
+def findings(pattern, paths) -> list[str]:
+    return [
+        f"{path.relative_to(ROOT)}:{n}: {line.strip()[:100]}"
+        for path in paths
+        for n, line in enumerate(path.read_text(errors="replace").splitlines(), 1)
+        if pattern.search(line) and path != Path(__file__).resolve()
+    ]
+
+
+@pytest.mark.parametrize(
+    "line, found",
+    [
+        ("the step before issue 21", True),
+        ("see Issue #7", True),
+        ("--root /work/study18", True),
+        ("/home/alice/x", True),
+        ("default /tmp/forcespace-same-outputs", False),
+        ("the issue's bound", False),
+        ("results/work/x", False),
+    ],
+)
+def test_the_patterns_find_what_they_mean(line, found):
+    assert bool(TICKET.search(line) or MACHINE_PATH.search(line)) is found
+
+
+def test_no_ticket_numbers_in_the_code():
+    assert findings(TICKET, checked_files()) == []
+
+
+def test_no_machine_folders_in_the_code():
+    assert findings(MACHINE_PATH, checked_files()) == []
