@@ -22,7 +22,7 @@ THREADS = ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_N
 SINGLE_CORE = dict.fromkeys(THREADS, "1")
 #: benchmarks whose full mode needs a study's files (benchmarks/README.md says how to run them);
 #: their quick mode makes a study of its own
-NEEDS_STUDY: set[str] = set()
+NEEDS_STUDY = {"decorrelation.py"}
 
 
 def benchmarks(only=None, quick=False) -> list[Path]:
