@@ -1,4 +1,4 @@
-"""Contact model at phi = 0.80: which stiffness lets the paper's flowing branch flow (issue 12, item 1).
+"""Contact model at phi = 0.80: which stiffness lets the paper's flowing branch flow.
 
 For each contact stiffness (scaled with the stress, kn = kn_per_sigma sigma/sigma0, or fixed kn in
 F0/a) and each imposed stress: one stress-controlled run (N = 500, seed 1, kt = 0.5 kn, mu = 1,
@@ -26,18 +26,22 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-
-from forcespace.rheology.flowcurve import read_timeseries, state_point_averages  # noqa: E402
-from forcespace.simulate.params import (  # noqa: E402
+from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.params import (
     IntegratorParameters,
     ModelParameters,
     RunParameters,
     kn_of,
 )
-from forcespace.simulate.run import SimulationError, simulate  # noqa: E402
-from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
+from forcespace.simulate.run import SimulationError, simulate
+from forcespace.simulate.simfile import (
+    read_sim,
+    read_timeseries,
+    snapshot,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+
 
 #: (label, contact_stiffness, value): kn_per_sigma for scaled, kn (F0/a) for fixed
 SETTINGS = [

@@ -1,16 +1,16 @@
-"""Stress parts against LF_DEM at (phi, sigma) = (0.76, 10), N = 500 (issue 18, item 6).
+"""Stress parts against LF_DEM at (phi, sigma) = (0.76, 10), N = 500.
 
 A seed ensemble with LF_DEM's parameters (our defaults: tangential lubrication, delta = 1e-3, cutoff
 0.5, lambda = 0.02, scaled repulsion, kn = 200 sigma, kt = kn / 2, mu = 1), strain 7, averaged over
 strain 2-7 as the LF_DEM run it is compared with. Per run: eta_r with its block error
 (forcespace.rheology.flowcurve, transient 2), our split of sigma_xy (time series: hydro, repulsive,
 contact; strain averages, as LF_DEM's output rows are equally spaced in strain), LF_DEM's split
-(forcespace.simulate.stress.snapshot_lfdem_stress on every snapshot, every 0.1 strain: contact,
+(forcespace.simulate.lfdem.stress.snapshot_lfdem_stress on every snapshot, every 0.1 strain: contact,
 dashpot, hydro, repulsion), the contact number per particle 2 N_c / N and the largest overlap.
 Errors per run by block averaging; the ensemble row is the mean over seeds with the standard error
-of the seed-to-seed scatter. LF_DEM's numbers (issue 18) are printed beside them.
+of the seed-to-seed scatter. LF_DEM's numbers are printed beside them.
 
-    .venv/bin/python benchmarks/lfdem_stress_parts.py --out /tmp/item6 --seeds 1 2 3 4
+    .venv/bin/python benchmarks/lfdem_stress_parts.py --out /tmp/stress_parts --seeds 1 2 3 4
     .venv/bin/python benchmarks/lfdem_stress_parts.py --quick   # the LF_DEM sample's snapshots only
 
 Runs that exist in OUT (seed{K}.nc, from `python -m forcespace simulate --phi 0.76 --sigma 10 --n
@@ -25,22 +25,20 @@ import argparse
 import io
 import json
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
 
+from forcespace.rheology.averages import block_average
+from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress
+from forcespace.simulate.params import ModelParameters, RunParameters, from_dict
+from forcespace.simulate.simfile import read_sim, snapshot
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
-sys.path.insert(0, str(ROOT))
 
-from forcespace.rheology.averages import block_average  # noqa: E402
-from forcespace.rheology.flowcurve import state_point_averages  # noqa: E402
-from forcespace.simulate.params import ModelParameters, RunParameters, from_dict  # noqa: E402
-from forcespace.simulate.simfile import read_sim, snapshot  # noqa: E402
-from forcespace.simulate.stress import LFDEM_PARTS, snapshot_lfdem_stress  # noqa: E402
 
-#: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7 (issue 18)
+#: LF_DEM 00fa7cc0 at (0.76, 10), N = 500, the sample's parameters.txt, strain 2-7
 LFDEM = {
     "eta_r": (318.0, 4.0),
     "contact": 89.7,
@@ -130,8 +128,9 @@ def table(rows: list[dict]) -> str:
 
 
 def quick() -> str:
-    from forcespace.simulate.lfdem_import import import_lfdem
-    from tests.support.lfdem import RUN_FILES
+    from _sample import RUN_FILES
+
+    from forcespace.simulate.lfdem.importer import import_lfdem
 
     ds = import_lfdem(RUN_FILES["data"], RUN_FILES["par"], RUN_FILES["int"], st=RUN_FILES["st"])
     strain = ds["strain"].values

@@ -1,4 +1,4 @@
-"""Simulator benchmark (issue 2, item 7): cost and accuracy of `forcespace.simulate` at
+"""Simulator benchmark: cost and accuracy of `forcespace.simulate` at
 phi = 0.78, sigma/sigma0 = 2, one core.
 
     python benchmarks/simulator.py [--quick]
@@ -19,7 +19,7 @@ Tables (printed as markdown, written as CSV to benchmarks/out/simulator_*.csv):
    standard error from the fit's covariance).
 
 N = 500 starts from the last snapshot of the LF_DEM sample run (the same state point, imported
-with `forcespace.simulate.lfdem_import`); other N from seeded random configurations, sheared first. A
+with `forcespace.simulate.lfdem.importer`); other N from seeded random configurations, sheared first. A
 restart has no tangential springs (LF_DEM files carry none), so every window starts `window_start` after the
 restart, when contacts have re-formed. eta_r over a window is sigma * (t1 - t0) / (strain1 - strain0)
 (the time average); its statistical error is from 5 blocks of equal strain. The error against the
@@ -39,24 +39,20 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from _sample import SAMPLE
+from _tables import write_table as write_table_to
 
 from forcespace.simulate import solver
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.integrator import PHASES, Timers
-from forcespace.simulate.lfdem_import import import_lfdem
+from forcespace.simulate.lfdem.importer import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
 from forcespace.simulate.simfile import snapshot
 from forcespace.simulate.solver import cholmod_available
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _tables import write_table as write_table_to  # noqa: E402
-
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "out"
-SAMPLE = Path(
-    os.environ.get("FORCESPACE_LFDEM_SAMPLE", Path(__file__).resolve().parents[2] / "shared/samples/lfdem")
-)
 TAG = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
 PHI, SIGMA = 0.78, 2.0
 

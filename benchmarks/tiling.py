@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path[:0] = [str(ROOT / "src"), str(ROOT)]
+sys.path.insert(0, str(ROOT))  # tests.support.networks: the synthetic networks the tests use
 
 from forcespace.delaunay import lees_edwards_cell, periodic_weighted_delaunay  # noqa: E402
 from forcespace.tiling.tiles import tile_snapshot  # noqa: E402
@@ -59,7 +59,7 @@ def lfdem_rows():
     tag = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
     if not (sample / f"par_{tag}").exists():
         return []
-    from forcespace.simulate.lfdem_import import import_lfdem
+    from forcespace.simulate.lfdem.importer import import_lfdem
     from forcespace.simulate.simfile import n_snapshots, snapshot
 
     ds = import_lfdem(*(sample / f"{kind}_{tag}" for kind in ("data", "par", "int")))

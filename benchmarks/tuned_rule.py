@@ -1,4 +1,4 @@
-"""The tuned contact-stiffness rule's miss rate (issue 18; docs/contact_model.md "The tuned rule").
+"""The tuned contact-stiffness rule's miss rate (docs/contact_model.md "The tuned rule").
 
 A seed scan: for each state point and seed, one tuned run from a random start (strain 2, transient 1,
 overlap_target 0.03 a), and the production's largest overlap over the target. The rule promises
@@ -6,7 +6,7 @@ that it exceeds the target in one run in ten (simulate.stiffness.BOUND_QUANTILE)
 per state point, the ratio per seed, the frozen kn, and the fraction above the target and above
 (1 + overlap_tolerance) x target with its binomial probability under a 0.1 miss rate.
 
-`--rule before` runs the rule of issue 18's first version (mean + z std of q over the trailing
+`--rule before` runs the rule's first version (mean + z std of q over the trailing
 0.4 strain, Gaussian-Gumbel z) in place of the library's (block maxima, simulate.stiffness), for
 the before/after comparison.
 Runs go one at a time in this process; each run's row and time series (strain, max_overlap, kn)
@@ -28,12 +28,12 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "src"))
+import forcespace.simulate.run as run_module
+from forcespace.simulate import stiffness
+from forcespace.simulate.params import ModelParameters, RunParameters
 
-import forcespace.simulate.run as run_module  # noqa: E402
-from forcespace.simulate import stiffness  # noqa: E402
-from forcespace.simulate.params import ModelParameters, RunParameters  # noqa: E402
+ROOT = Path(__file__).resolve().parents[1]
+
 
 POINTS = [(0.76, 1.0), (0.78, 5.0)]
 TARGET = 0.03

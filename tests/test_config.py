@@ -10,6 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import _common  # the rule scripts' helper (on pytest's pythonpath): the grid keys, NOT_FLAGS
 import jsonschema
 import pytest
 import yaml
@@ -21,8 +22,6 @@ from tests.support.rule_params import PIN, pinned_digests
 from tests.support.workflow import copy_workflow, snakemake
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "workflow" / "scripts"))
-import _common  # noqa: E402  (the grid keys: NOT_FLAGS)
 
 
 def _schema():

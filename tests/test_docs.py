@@ -11,7 +11,6 @@ import importlib
 import inspect
 import pkgutil
 import re
-import sys
 from pathlib import Path
 
 import pytest
@@ -102,8 +101,7 @@ def _code(name: str) -> bool:
     """An importable attribute: `forcespace.a.b.c`, `a.b.c` below forcespace, `short.c` of a module
     whose last name is `short`, or `_common.c`."""
     parts = name.split(".")
-    if parts[0] in SCRIPT_MODULES:
-        sys.path.insert(0, str(SCRIPTS))
+    if parts[0] in SCRIPT_MODULES:  # workflow/scripts is on pytest's pythonpath
         return _attribute(parts[0], parts[1:])
     full = parts if parts[0] == "forcespace" else ["forcespace", *parts]
     for cut in range(len(full), 1, -1):
@@ -162,7 +160,6 @@ def _defined_names() -> set[str]:
         names |= {
             k for k, v in vars(importlib.import_module(module)).items() if callable(v) or inspect.ismodule(v)
         }
-    sys.path.insert(0, str(SCRIPTS))
     return names | {k for k, v in vars(importlib.import_module("_common")).items() if callable(v)}
 
 

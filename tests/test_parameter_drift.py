@@ -14,6 +14,7 @@ import textwrap
 import types
 from pathlib import Path
 
+import _common  # the rule scripts' helper (on pytest's pythonpath): the table and its readers
 import pytest
 
 from forcespace import schema
@@ -23,8 +24,6 @@ from forcespace.potential.model import MODEL
 
 ROOT = Path(__file__).resolve().parents[1]
 SCRIPTS = ROOT / "workflow" / "scripts"
-sys.path.insert(0, str(SCRIPTS))
-import _common  # noqa: E402  (the rule scripts' helper: the table and its readers)
 
 
 def _schema_config():
