@@ -76,7 +76,8 @@ def test_potential_missing_parameters_or_file(tmp_path):
     with xr.open_dataset(pot) as ds:
         cut = ds.isel(parameter=[0, 1, 2, 3], parameter_b=[0, 1, 2, 3]).load()
     cut.to_netcdf(tmp_path / "cut.nc")
-    with pytest.raises(ContractError, match=r"cut\.nc.*'parameter'.*\['w'\]"):
+    # the potential stage's reader (one contract) names the parameters it expected
+    with pytest.raises(ContractError, match=r"cut\.nc.*'parameter'.*expected \['eps', 's', 'A', 'h0', 'w'\]"):
         build_inputs(tmp_path / "cut.nc", tmp_path / "md", MDParameters())
     with xr.open_dataset(pot) as ds:
         failed = ds.load()
@@ -84,7 +85,7 @@ def test_potential_missing_parameters_or_file(tmp_path):
     failed.attrs["fit_status"] = "failed"
     failed.attrs["fit_status_reason"] = "did not converge"
     failed.to_netcdf(tmp_path / "failed.nc")
-    message = r"failed\.nc.*fit_parameters.*fit_status: failed: did not converge"
+    message = r"failed\.nc.*fit_status.*'failed' \(did not converge\).*md.fit_statuses"
     with pytest.raises(ContractError, match=message):
         build_inputs(tmp_path / "failed.nc", tmp_path / "md", MDParameters())
     with pytest.raises(ContractError, match=r"nothere\.nc.*does not exist"):
@@ -100,6 +101,10 @@ def test_potential_missing_parameters_or_file(tmp_path):
         ({"production_steps": 1500}, "multiple of dump_interval"),
         ({"timestep": 0.0}, "timestep"),
         ({"table_r_min": 5.0}, "table_r_min"),
+        ({"temperatures": [0.0]}, "temperature 0.0 must lie in"),
+        ({"temperatures": [-0.5]}, "temperature -0.5 must lie in"),
+        ({"cutoff": "auto", "box": (5.0, 5.0)}, "twice cutoff"),
+        ({"cutoff": "tail"}, "cutoff must be a number"),
     ],
 )
 def test_bad_parameters_are_named(tmp_path, change, message):
@@ -166,3 +171,37 @@ def test_potential_stage_output_feeds_lammps_input(tmp_path):
     meta = read_input_parameters(tmp_path / "md" / "in.lmp")
     assert meta["fit_parameters"] == pytest.approx(fit, rel=1e-15)
     assert meta["eps_well"] == pytest.approx(-MODEL.V(meta["r_well"], **fit), rel=1e-12)
+
+
+def test_a_fit_whose_status_is_not_allowed_is_refused_before_anything_is_written(tmp_path):
+    import xarray as xr
+
+    with xr.open_dataset(write_potential(tmp_path / "p.nc")) as ds:
+        bound = ds.load()
+    bound.attrs.update(fit_status="at_bound", fit_status_reason="w = 0.05 at its lower bound")
+    bound.to_netcdf(tmp_path / "bound.nc")
+    build_inputs(tmp_path / "bound.nc", tmp_path / "ok", MDParameters())  # simulated by default
+    with pytest.raises(ContractError, match=r"bound\.nc.*fit_status.*'at_bound' \(w = 0.05"):
+        build_inputs(tmp_path / "bound.nc", tmp_path / "md", MDParameters(fit_statuses=("ok",)))
+    assert not (tmp_path / "md").exists() or not any((tmp_path / "md").iterdir())
+
+
+def test_auto_cutoff_is_the_range_of_the_potential(tmp_path):
+    """The tail rule against the LJ well alone, where |V| = f eps at r = s (4 / f)^(1/6) (the r^-12
+    term is then 1e-3 of it); with the bump of KNOWN (A 0.5 at h0 2, w 0.3) the range is the root of
+    V = f eps_well on the bump's outer flank (brentq, against the rule's grid scan)."""
+    from scipy.optimize import brentq
+
+    from forcespace.md.inputs import tail_cutoff
+
+    lj = {"eps": 1.0, "s": 1.0, "A": 0.0, "h0": np.nan, "w": np.nan}
+    for f in (0.01, 0.001):
+        assert tail_cutoff(lj, 2 ** (1 / 6), 1.0, f) == pytest.approx((4 / f) ** (1 / 6), rel=2e-3)
+    pot = write_potential(tmp_path / "p.nc")
+    build_inputs(pot, tmp_path, MDParameters(cutoff="auto", cutoff_tail=0.01))
+    meta = read_input_parameters(tmp_path / "in.lmp")
+    bump = brentq(lambda r: MODEL.V(r, **KNOWN) - 0.01 * meta["eps_well"], 2.0, 5.0)
+    assert meta["cutoff"] == pytest.approx(bump, abs=2e-3)  # the scan step s / 1000
+    # the default table interpolates the visited pairs to 1e-3 of the well depth (the NVE bound)
+    assert meta["cutoff_rule"].startswith("auto") and meta["table_energy_error"] < 1e-3
+    assert f"FORCESPACE {meta['cutoff']:.10g}" in (tmp_path / "in.lmp").read_text()

@@ -26,13 +26,25 @@ def write_potential(path, phi=0.76, sigma=2.0, **params):
             "fit_parameters": ("parameter", values, {"units": "mixed"}),
             "fit_parameters_err": ("parameter", 0.01 * np.abs(values), {"units": "mixed"}),
             "fit_covariance": (("parameter", "parameter_b"), np.diag((0.01 * values) ** 2), {"units": "1"}),
+            # the rest of the potential stage's contract (forcespace.potential.fit.read_potential)
+            "V_q": ("q", np.zeros(8), {"units": "1"}),
+            "lowq_coefficients": ("power", np.zeros(3), {"units": "1"}),
         },
         coords={
             "h": ("h", h, {"units": HEIGHT_UNIT}),
             "parameter": ("parameter", list(MODEL.names), {"units": "1"}),
             "parameter_b": ("parameter_b", list(MODEL.names), {"units": "1"}),
+            "q": ("q", np.linspace(0.1, 3.0, 8), {"units": "1/h*"}),
         },
-        attrs={**global_attrs("synthetic potential", p, 1, "test"), "phi": phi, "sigma": sigma, "l_bin": 1.1},
+        attrs={
+            **global_attrs("synthetic potential", p, 1, "test"),
+            "phi": phi,
+            "sigma": sigma,
+            "l_bin": 1.1,
+            "fit_chi2_reduced": 1.0,
+            "fit_h_min": float(h[0]),
+            "fit_h_max": float(h[-1]),
+        },
     )
     write_dataset(ds, path)
     return path

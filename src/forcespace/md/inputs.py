@@ -14,15 +14,17 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 
 import numpy as np
 from scipy.optimize import brentq
 
+from forcespace import fitstatus
 from forcespace.errors import ContractError, UserError
-from forcespace.io import check_writable, open_dataset
-from forcespace.md.table import tabulate, write_table
+from forcespace.io import check_writable
+from forcespace.md.table import linear_interpolation_bound, tabulate, write_table
+from forcespace.potential import fit
 from forcespace.potential.model import MODEL
 
 TABLE_KEYWORD = "FORCESPACE"
@@ -30,6 +32,9 @@ TABLE_KEYWORD = "FORCESPACE"
 OVERLAP = 0.8
 #: random sequential adsorption of disks jams at area fraction 0.547; stay well below it
 RSA_LIMIT = 0.45
+#: fit statuses simulated by default: all with finite values; claim (g) reads the status recorded in
+#: state.nc (an at_bound potential is not used there), so the default run's MD still runs
+FIT_STATUSES = (fitstatus.OK, fitstatus.AT_BOUND, fitstatus.UNRESOLVED)
 
 
 @dataclass
@@ -53,34 +58,31 @@ class MDParameters:
     dump_interval: int = 1000
     thermo_interval: int = 200
     seed: int = 1
-    cutoff: float = 4.0  # h*
+    cutoff: float | str = 4.0  # h*, or "auto": tail_cutoff at cutoff_tail
+    cutoff_tail: float = 0.01  # of the well depth
     table_points: int = 4000
     table_r_min: float = 0.6  # in s
     table_spacing: str = "r"
     skin: float = 0.3  # h*
+    fit_statuses: tuple = FIT_STATUSES
 
 
-def read_potential(path) -> dict:
-    """The fit parameters (eps, s, A, h0, w) and attributes phi, sigma of a potential.nc."""
-    ds = open_dataset(path)
-    status = str(ds.attrs.get("fit_status", "ok"))
-    reason = str(ds.attrs.get("fit_status_reason", ""))
-    if status == "failed" or status.startswith("failed:"):
+def read_potential(path, statuses=FIT_STATUSES) -> dict:
+    """The fit parameters (eps, s, A, h0, w) and attributes of a potential.nc, read by the potential
+    stage's reader (`forcespace.potential.fit.read_potential`, its contract); a fit whose status is
+    not one of `statuses` is refused by name (a failed fit has no values to simulate)."""
+    ds = fit.read_potential(path)
+    status = str(ds.attrs.get("fit_status", fitstatus.OK))
+    if status not in statuses:
+        reason = str(ds.attrs.get("fit_status_reason", ""))
         message = (
-            f"the fit failed (fit_status: {status}{': ' + reason if reason else ''}); nothing to simulate"
+            f"fit_status is {status!r}{' (' + reason + ')' if reason else ''}, not one of md.fit_statuses "
+            f"{list(statuses)}; nothing to simulate"
         )
-        raise ContractError(path, "fit_parameters", message)
-    if "fit_parameters" not in ds or ds["fit_parameters"].dims != ("parameter",):
-        raise ContractError(path, "fit_parameters", "is missing or not on dimension 'parameter'")
-    values = ds["fit_parameters"].values
+        raise ContractError(path, "fit_status", message)
     well_only = str(ds.attrs.get("fit_model", MODEL.full)) == MODEL.well  # A = 0; h0, w undefined (NaN)
-    if not np.all(np.isfinite(values[:2] if well_only else values)):
-        raise ContractError(path, "fit_parameters", f"contains non-finite values {values}")
-    names = [str(p) for p in ds["parameter"].values]
-    missing = [p for p in MODEL.names if p not in names]
-    if missing:
-        raise ContractError(path, "parameter", f"lacks fit parameters {missing} (has {names})")
-    params = {p: float(ds["fit_parameters"].sel(parameter=p)) for p in MODEL.names}
+    values = ds["fit_parameters"].values
+    params = {str(p): float(v) for p, v in zip(ds["parameter"].values, values, strict=True)}
     for p in ("s",) if well_only else ("s", "w"):
         if not params[p] > 0:
             raise ContractError(path, "fit_parameters", f"{p} = {params[p]} must be > 0")
@@ -94,6 +96,19 @@ def read_potential(path) -> dict:
         "fit_status": status,
         "fit_model": MODEL.well if well_only else MODEL.full,
     }
+
+
+def tail_cutoff(params: dict, r_well: float, depth: float, tail: float) -> float:
+    """The potential's range: the smallest r beyond the well where |V| stays below `tail` times the
+    well depth for good (the LJ tail, and the bump beyond it when there is one), on a grid of
+    spacing s / 1000 out to where the LJ tail alone is 1e-3 of that bound."""
+    s = params["s"]
+    r_far = s * (4.0 * abs(params["eps"]) / (1e-3 * tail * depth)) ** (1 / 6)
+    if params["A"] != 0:
+        r_far = max(r_far, params["h0"] + 10.0 * params["w"])
+    r = np.arange(r_well, r_far + s / 1000, s / 1000)
+    above = np.nonzero(np.abs(MODEL.V(r, **params)) > tail * depth)[0]
+    return float(r[min(above[-1] + 1, len(r) - 1)]) if above.size else float(r_well)
 
 
 def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
@@ -152,24 +167,40 @@ def check_parameters(p: MDParameters, s: float) -> None:
 
 
 def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
-    """Write `in.lmp` and `pair.table` into out_dir; returns both paths."""
-    pot = read_potential(potential_path)
+    """Write `in.lmp` and `pair.table` into out_dir; returns both paths. Everything is checked
+    (fit status, well, cutoff, box) before a file is written."""
+    pot = read_potential(potential_path, p.fit_statuses)
     params = pot["params"]
     s = params["s"]
-    check_parameters(p, s)
     r_min = p.table_r_min * s
-    if not r_min < p.cutoff:
-        raise UserError(f"md table_r_min * s = {r_min:g} must be below the cutoff {p.cutoff:g}")
-    r_well, depth = well(params, r_min, p.cutoff)
-    v_cut, f_cut = (float(a[0]) for a in MODEL.energy_force(np.array([p.cutoff]), **params))
-    at_edge = r_well <= r_min * (1 + 1e-9) or r_well >= p.cutoff * (1 - 1e-9)
-    if not params["eps"] > 0 or not depth - max(v_cut, 0.0) > 0 or at_edge:
+    auto = p.cutoff == "auto"
+    if not auto and not _is_float(p.cutoff):
+        raise UserError(f"md cutoff must be a number (h*) or 'auto', got {p.cutoff!r}")
+    # the well is searched up to the given cutoff, or (auto) past the LJ well and the bump
+    bump_end = params["h0"] + 5.0 * params["w"] if params["A"] else 0.0
+    r_search = max(3.0 * s, bump_end) if auto else float(p.cutoff)
+    if not r_min < r_search:
+        raise UserError(f"md table_r_min * s = {r_min:g} must be below the cutoff {r_search:g}")
+    r_well, depth = well(params, r_min, r_search)
+    at_edge = r_well <= r_min * (1 + 1e-9) or r_well >= r_search * (1 - 1e-9)
+    v_search = float(MODEL.V(np.array([r_search]), **params)[0])
+    if not params["eps"] > 0 or not depth - max(v_search, 0.0) > 0 or at_edge:
         raise ContractError(
             potential_path, "fit_parameters",
             f"no attractive well: min V = {-depth:.4g} at h = {r_well:.4g} "
-            f"within [{r_min:.4g}, {p.cutoff:g}] "
+            f"within [{r_min:.4g}, {r_search:g}] "
             f"({', '.join(f'{k}={v:.4g}' for k, v in params.items())})",
         )  # fmt: skip
+    if auto:
+        if not 0 < p.cutoff_tail < 1:
+            raise UserError(f"md cutoff_tail must lie in (0, 1) (of the well depth), got {p.cutoff_tail}")
+        cutoff = tail_cutoff(params, r_well, depth, p.cutoff_tail)
+        rule = f"auto: |V| <= {p.cutoff_tail:g} eps_well beyond it"
+    else:
+        cutoff, rule = float(p.cutoff), "fixed"
+    p = replace(p, cutoff=cutoff)
+    check_parameters(p, s)
+    v_cut, f_cut = (float(a[0]) for a in MODEL.energy_force(np.array([p.cutoff]), **params))
     out_dir = Path(out_dir)
     table_path = check_writable(out_dir / "pair.table")
     in_path = check_writable(out_dir / "in.lmp")
@@ -177,12 +208,20 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
         lambda x: MODEL.energy_force(x, **params), r_min, p.cutoff, p.table_points, p.table_spacing
     )
     tau = s * math.sqrt(1.0 / depth)
+    # LAMMPS's own interpolation error over the pairs a run visits: from the wall where V is 10
+    # t_start above the well bottom out to the cutoff, in units of the well depth
+    r_pairs = np.linspace(r_min, p.cutoff, 2000)
+    r_pairs = r_pairs[MODEL.V(r_pairs, **params) <= -depth + 10 * p.t_start * depth]
+    e_err, _ = linear_interpolation_bound(
+        lambda x: MODEL.energy_force(x, **params), r_pairs, r_min, p.cutoff, p.table_points
+    )
     meta = {
         "potential": pot["path"], "phi": pot["phi"], "sigma": pot["sigma"], "fit_parameters": params,
         "potential_fit_status": pot["fit_status"], "potential_fit_model": pot["fit_model"],
         "eps_well": depth, "r_well": r_well, "tau": tau, "table_keyword": TABLE_KEYWORD,
         "table_r_min": r_min, "overlap": OVERLAP * s, "energy_shift": v_cut,
-        "force_at_cutoff": f_cut, **asdict(p),
+        "force_at_cutoff": f_cut, "cutoff_rule": rule,
+        "table_energy_error": float(e_err.max() / depth), **asdict(p),
     }  # fmt: skip
     comments = (
         f"forcespace pair table: {'LJ well-only' if pot['fit_model'] == MODEL.well else 'LJ + Gauss'} fit of "
@@ -267,6 +306,14 @@ dump_modify     traj sort id format float %.10g
 run             ${{production_steps}}
 print           "forcespace: done"
 """
+
+
+def _is_float(x) -> bool:
+    try:
+        float(x)
+    except (TypeError, ValueError):
+        return False
+    return not isinstance(x, bool)
 
 
 def read_input_parameters(path) -> dict:
