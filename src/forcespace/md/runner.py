@@ -45,12 +45,13 @@ def find_lmp(lmp: str | None = None) -> str:
     )
 
 
-def lammps_env() -> dict:
-    """Environment for `lmp` from the pip wheel: its MPI library lives in the venv's lib/."""
+def lammps_env(threads: int = 1) -> dict:
+    """Environment for `lmp` from the pip wheel: its MPI library lives in the venv's lib/; OpenMP
+    threads as asked (one unless a run has cores to itself)."""
     env = dict(os.environ)
     lib = str(Path(sys.executable).parent.parent / "lib")
     env["LD_LIBRARY_PATH"] = ":".join(filter(None, [lib, env.get("LD_LIBRARY_PATH")]))
-    env.setdefault("OMP_NUM_THREADS", "1")
+    env["OMP_NUM_THREADS"] = str(threads)
     return env
 
 
@@ -69,13 +70,15 @@ def run_lammps(
     lmp: str | None = None,
     timeout: float | None = None,
     tables: list | None = None,
+    threads: int = 1,
 ) -> Path:
     """Run `lmp -in input_file -log log_file -var K V ...`; return the log path.
 
     `tables` lists (path, keyword) of pair tables to validate first: LAMMPS reads a non-finite
     table value without complaint and fails only when the atoms blow up. Raises LammpsError with
     the last lines of the LAMMPS log (and of its screen output) when the executable is missing,
-    the run fails, or it does not reach the end of the input.
+    the run fails, or it does not reach the end of the input. `threads` > 1 runs the OPENMP
+    package's styles (`-sf omp -pk omp threads`; the pip wheel's `lmp` is built with it).
     """
     from forcespace.md.table import read_table
 
@@ -84,10 +87,16 @@ def run_lammps(
     exe = find_lmp(lmp)
     log_file = Path(log_file).resolve()
     cmd = [exe, "-in", str(Path(input_file).resolve()), "-log", str(log_file), "-screen", "none", "-nocite"]
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise UserError(f"md threads must be an integer >= 1, got {threads!r}")
+    if threads > 1:
+        cmd += ["-sf", "omp", "-pk", "omp", str(threads)]
     for key, value in (variables or {}).items():
         cmd += ["-var", str(key), str(value)]
     try:
-        proc = subprocess.run(cmd, cwd=cwd, env=lammps_env(), capture_output=True, text=True, timeout=timeout)
+        proc = subprocess.run(
+            cmd, cwd=cwd, env=lammps_env(threads), capture_output=True, text=True, timeout=timeout
+        )
     except subprocess.TimeoutExpired as err:
         raise LammpsError(f"LAMMPS timed out after {timeout} s: {' '.join(cmd)}\n{tail(log_file)}") from err
     log_text = log_file.read_text(errors="replace") if log_file.exists() else ""
