@@ -201,7 +201,7 @@ def test_auto_cutoff_is_the_range_of_the_potential(tmp_path):
     build_inputs(pot, tmp_path, MDParameters(cutoff="auto", cutoff_tail=0.01))
     meta = read_input_parameters(tmp_path / "in.lmp")
     bump = brentq(lambda r: MODEL.V(r, **KNOWN) - 0.01 * meta["eps_well"], 2.0, 5.0)
-    assert meta["cutoff"] == pytest.approx(bump, abs=2e-3)  # the scan step s / 1000
+    assert meta["cutoff"] == pytest.approx(bump, abs=3e-3)  # the scan step s / 1000, rounded up to 1e-3
     # the default table interpolates the visited pairs to 1e-3 of the well depth (the NVE bound)
     assert meta["cutoff_rule"].startswith("auto") and meta["table_energy_error"] < 1e-3
     assert f"FORCESPACE {meta['cutoff']:.10g}" in (tmp_path / "in.lmp").read_text()

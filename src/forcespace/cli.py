@@ -31,6 +31,7 @@ STAGES = {
     "md-run": "forcespace.md.cli",
     "md-trajectory": "forcespace.md.cli",
     "md-state": "forcespace.md.cli",
+    "md-bisect": "forcespace.md.cli",
     "claims": "forcespace.claims.cli",
     "claims-seeds": "forcespace.claims.cli",
     "compare": "forcespace.compare",

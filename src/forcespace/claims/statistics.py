@@ -130,8 +130,11 @@ def clustering_temperature(temperatures, peak, threshold) -> float:
     T_cl lies outside the grid).
     """
     t, p = np.asarray(temperatures, float), np.asarray(peak, float) - float(threshold)
-    order = np.argsort(t)
-    t, p = t[order], p[order]
+    # a temperature without a pre-peak (a bisection's grid point not run at this density, or a run
+    # not settled by its cap) brackets nothing: the crossing is between the runs on either side
+    keep = np.isfinite(p)
+    order = np.argsort(t[keep])
+    t, p = t[keep][order], p[keep][order]
     for k in range(len(t) - 1):
         if np.isfinite(p[k]) and np.isfinite(p[k + 1]) and p[k] > 0 >= p[k + 1]:
             return float(t[k] + (t[k + 1] - t[k]) * p[k] / (p[k] - p[k + 1]))

@@ -216,6 +216,28 @@ def interpolate_crossing(t_lo, p_lo, t_hi, p_hi, threshold: float) -> float:
     return float(t_lo + (t_hi - t_lo) * a / (a - b))
 
 
+def bisect(coarse, rungs, measure, threshold: float, resolution: float):
+    """Bracket of T_cl and the refined temperatures: `measure(T)` (the S(q) pre-peak of a run at T,
+    NaN when it did not settle) at every coarse temperature, hot to cold; then the bracket of the
+    first crossing on heating (`bracket`) halved on the ladder `rungs` while wider than
+    `resolution`. A refined run that does not settle ends the refinement (its bracket stands)."""
+    peaks = {t: measure(t) for t in sorted(coarse, reverse=True)}
+    found = bracket(list(peaks), list(peaks.values()), threshold)
+    refined = []
+    while found is not None and found[1] - found[0] > resolution + 1e-9:
+        rungs = np.asarray(rungs, dtype=float)
+        inside = rungs[(rungs > found[0] + 1e-9) & (rungs < found[1] - 1e-9)]
+        if not inside.size:
+            break
+        mid = float(inside[np.argmin(np.abs(inside - 0.5 * sum(found)))])
+        refined.append(mid)
+        peaks[mid] = measure(mid)
+        if not math.isfinite(peaks[mid]):
+            break
+        found = (found[0], mid) if peaks[mid] <= threshold else (mid, found[1])
+    return found, refined
+
+
 class Job:
     """One (potential, density, seed) job: its folder, LAMMPS calls and CPU accounting."""
 
@@ -373,6 +395,14 @@ def _thermo(log, stage: str, keep) -> list[str]:
     return out
 
 
+def bisect_runs(boundary) -> tuple[list[Path], list[Path]]:
+    """The run files and slow-anneal run files of a boundary file (beside it)."""
+    with open_dataset(boundary, attrs=("runs", "slow_anneal_runs", "t_cl")) as ds:
+        runs, slow = json.loads(ds.attrs["runs"]), json.loads(ds.attrs["slow_anneal_runs"])
+    here = Path(boundary).parent
+    return [here / r for r in runs], [here / r for r in slow]
+
+
 def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: dict, cfg: dict,
                threshold: float, anneal_check_factor: float | None = None, lmp=None,
                threads: int = 1) -> Path:  # fmt: skip
@@ -414,18 +444,7 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
         analysis, record = runs[t]
         return analysis["s_q_peak"] if record["settled"] else math.nan
 
-    for t in reversed(coarse):  # hot to cold
-        produce(t)
-    found = bracket(list(runs), [peak(t) for t in runs], threshold)
-    refined = []
-    while found is not None and found[1] - found[0] > cfg["resolution"] + 1e-9:
-        inside = rungs[(rungs > found[0] + 1e-9) & (rungs < found[1] - 1e-9)]
-        mid = float(inside[np.argmin(np.abs(inside - 0.5 * sum(found)))])
-        produce(mid)
-        refined.append(mid)
-        if not math.isfinite(peak(mid)):
-            break  # not settled at its cap: the bracket stays as it is
-        found = (found[0], mid) if peak(mid) <= threshold else (mid, found[1])
+    found, refined = bisect(coarse, rungs, lambda t: (produce(t), peak(t))[1], threshold, cfg["resolution"])
     slow = {}
     if anneal_check_factor is not None and found is not None:
         slow_anneal = job.anneal(min(coarse), rate * anneal_check_factor, cfg["ladder_step"], "slow")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 
 from forcespace.io import write_dataset
+from forcespace.md.adaptive import BISECT, bisect_runs, run_bisect
 from forcespace.md.inputs import MDParameters, build_inputs
 from forcespace.md.runner import LammpsError, run_md
 from forcespace.md.state import DEFAULTS, _is_number, classify_runs
@@ -40,7 +41,20 @@ def add_lammps_input_arguments(parser) -> None:
     parser.add_argument("--dump-interval", type=int, default=d.dump_interval, help="steps between frames")
     parser.add_argument("--thermo-interval", type=int, default=d.thermo_interval, help="steps between thermo")
     parser.add_argument("--seed", type=int, default=d.seed, help="seed of positions (velocities: seed + 1)")
-    parser.add_argument("--cutoff", type=float, default=d.cutoff, help="cut-and-shift radius (h*)")
+    parser.add_argument(
+        "--cutoff",
+        default=d.cutoff,
+        help="cut-and-shift radius (h*), or auto: where |V| stays below --cutoff-tail of the well",
+    )
+    parser.add_argument(
+        "--cutoff-tail", type=float, default=d.cutoff_tail, help="auto cutoff's tail (eps_well)"
+    )
+    parser.add_argument(
+        "--fit-statuses",
+        nargs="+",
+        default=list(d.fit_statuses),
+        help="fit statuses of potential.nc simulated (others are refused)",
+    )
     parser.add_argument("--table-points", type=int, default=d.table_points, help="table points")
     parser.add_argument("--table-r-min", type=float, default=d.table_r_min, help="inner radius (s)")
     parser.add_argument("--table-spacing", choices=("r", "rsq"), default=d.table_spacing, help="file grid")
@@ -56,7 +70,9 @@ def run_lammps_input(args) -> int:
         box=tuple(args.box), n_particles=args.n_particles, temperatures=args.temperatures,
         t_start=args.t_start, anneal_rate=args.anneal_rate, production_steps=args.production_steps,
         timestep=args.timestep, tdamp=args.tdamp, dump_interval=args.dump_interval,
-        thermo_interval=args.thermo_interval, seed=args.seed, cutoff=args.cutoff,
+        thermo_interval=args.thermo_interval, seed=args.seed,
+        cutoff=args.cutoff if args.cutoff == "auto" else float(args.cutoff), cutoff_tail=args.cutoff_tail,
+        fit_statuses=tuple(args.fit_statuses),
         table_points=args.table_points, table_r_min=args.table_r_min, table_spacing=args.table_spacing,
         skin=args.skin,
     )  # fmt: skip
@@ -123,7 +139,7 @@ def run_md_trajectory(args) -> int:
 
 
 def add_md_state_arguments(parser) -> None:
-    parser.add_argument("runs", nargs="+", help="run netCDF files (from md-trajectory) of one potential")
+    parser.add_argument("runs", nargs="*", help="run netCDF files (from md-trajectory) of one potential")
     parser.add_argument("--out", required=True, help="output state.nc")
     parser.add_argument(
         "--cutoff",
@@ -166,6 +182,9 @@ def add_md_state_arguments(parser) -> None:
     parser.add_argument("--slow-anneal", nargs="*", default=[],
                         help="reruns of grid points with a slower anneal (label check)")  # fmt: skip
     parser.add_argument("--n-blocks", type=int, default=DEFAULTS["n_blocks"], help="error blocks")
+    parser.add_argument("--boundaries", nargs="*", default=[],
+                        help="md-bisect boundary files: their runs (and slow-anneal runs) join RUNS, "
+                        "each density at its own temperatures")  # fmt: skip
 
 
 def run_md_state(args) -> int:
@@ -180,12 +199,62 @@ def run_md_state(args) -> int:
         "q_max": args.q_max, "q_bin": args.q_bin, "spanning_threshold": args.spanning_threshold,
         "n_blocks": args.n_blocks,
     }  # fmt: skip
-    parameters = {"runs": list(args.runs), "slow_anneal": list(args.slow_anneal), **settings}
-    history = "md-state " + " ".join(args.runs)
-    ds = classify_runs(args.runs, args.slow_anneal, settings, parameters, history, log=print)
+    runs, slow = list(args.runs), list(args.slow_anneal)
+    for path in args.boundaries:
+        runs_in, slow_in = bisect_runs(path)
+        runs, slow = runs + runs_in, slow + slow_in
+    parameters = {"runs": runs, "slow_anneal": slow, "boundaries": list(args.boundaries), **settings}
+    history = "md-state " + " ".join([*args.runs, *args.boundaries])
+    ds = classify_runs(runs, slow, settings, parameters, history, log=print, boundaries=args.boundaries)
     write_dataset(ds, args.out)
     print(f"md-state: {ds.attrs['anneal_check']}")
     print(f"md-state: wrote {args.out}")
+    return 0
+
+
+def add_md_bisect_arguments(parser) -> None:
+    parser.add_argument("input", help="the in.lmp written by lammps-input (the protocol)")
+    parser.add_argument("--table", help="pair table (default: pair.table beside the input)")
+    parser.add_argument("--n-particles", type=int, required=True, help="number of particles N")
+    parser.add_argument(
+        "--seed", type=int, required=True, help="seed replica (positions; velocities seed + 1)"
+    )
+    coarse = "coarse temperatures (eps_well) on the ladder t_start - k ladder_step"
+    parser.add_argument("--coarse", type=float, nargs="+", required=True, help=coarse)
+    threshold = "the classifier's S(q) threshold (T_cl: the pre-peak falls through it)"
+    parser.add_argument("--s-q-threshold", type=float, default=DEFAULTS["s_q_threshold"], help=threshold)
+    for key, value in BISECT.items():
+        parser.add_argument(
+            f"--{key.replace('_', '-')}", type=type(value), default=value, help=f"md.bisect.{key}"
+        )
+    parser.add_argument("--anneal-check-factor", type=float,
+                        help="rerun the final bracket's ends on an anneal this much slower")  # fmt: skip
+    parser.add_argument("--threads", type=int, default=1, help="OpenMP threads of each lmp (OPENMP package)")
+    parser.add_argument("--classifier", default="{}", help="md.classifier settings as JSON (the labels)")
+    parser.add_argument("--out-dir", required=True, help="folder of the run files and boundary.nc")
+    parser.add_argument("--lmp", help="LAMMPS executable (as md-run)")
+
+
+def run_md_bisect(args) -> int:
+    """T_cl of one potential, density and seed by bisection on a shared anneal (md.adaptive).
+
+    Method, units and outputs: the docstring of `forcespace.md.adaptive`.
+    """
+    import json
+    from pathlib import Path
+
+    cfg = {key: getattr(args, key) for key in BISECT}
+    table = args.table or Path(args.input).parent / "pair.table"
+    try:
+        out = run_bisect(
+            args.input, table, args.out_dir, args.n_particles, args.seed, args.coarse,
+            json.loads(args.classifier), cfg, args.s_q_threshold, args.anneal_check_factor, args.lmp,
+            args.threads,
+        )  # fmt: skip
+    except LammpsError as err:
+        print(f"md-bisect: {err}", file=sys.stderr)
+        return 1
+    print(f"md-bisect: wrote {out}")
     return 0
 
 
@@ -194,4 +263,5 @@ COMMANDS = {
     "md-run": (add_md_run_arguments, run_md_run),
     "md-trajectory": (add_md_trajectory_arguments, run_md_trajectory),
     "md-state": (add_md_state_arguments, run_md_state),
+    "md-bisect": (add_md_bisect_arguments, run_md_bisect),
 }

@@ -194,7 +194,8 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     if auto:
         if not 0 < p.cutoff_tail < 1:
             raise UserError(f"md cutoff_tail must lie in (0, 1) (of the well depth), got {p.cutoff_tail}")
-        cutoff = tail_cutoff(params, r_well, depth, p.cutoff_tail)
+        # up to the next 1e-3 h*: the table's last radius is then the cutoff LAMMPS reads as written
+        cutoff = math.ceil(tail_cutoff(params, r_well, depth, p.cutoff_tail) * 1000) / 1000
         rule = f"auto: |V| <= {p.cutoff_tail:g} eps_well beyond it"
     else:
         cutoff, rule = float(p.cutoff), "fixed"

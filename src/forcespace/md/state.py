@@ -34,6 +34,8 @@ the LJ liquid's first minimum), `bump_centre` (h0), or a number (h*).
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import xarray as xr
 from scipy.sparse import coo_matrix
@@ -337,24 +339,60 @@ SCALARS = {
 }
 
 
+#: label of a state point not run, or of a run not settled by its cap (md.adaptive): never labelled
+NOT_LABELLED = -1
+#: settings of the LAMMPS runs recorded in state.nc (attributes md_*), from the runs' parameters
+LAMMPS_SETTINGS = ("cutoff", "cutoff_rule", "timestep", "skin", "table_points", "table_energy_error",
+                   "anneal_rate", "dump_interval", "tdamp")  # fmt: skip
+
+
+def _unlabelled(template: dict, density: float, temperature: float) -> dict:
+    """A state point without a label: every statistic NaN, label NOT_LABELLED."""
+    out = {k: (np.full(np.shape(v), np.nan) if isinstance(v, (float, np.floating, np.ndarray)) else v)
+           for k, v in template.items()}  # fmt: skip
+    out.update(density=density, temperature=temperature, label=NOT_LABELLED, cutoff_rule="", n=0,
+               n_frames=0, settled=NOT_LABELLED)  # fmt: skip
+    out["q"], out["size_bin"] = template["q"], template["size_bin"]
+    return out
+
+
 def build_state(
-    runs: list[dict], settings: dict, parameters: dict, history: str, slow_runs: list[dict] = ()
+    runs: list[dict],
+    settings: dict,
+    parameters: dict,
+    history: str,
+    slow_runs: list[dict] = (),
+    holes: bool = False,
+    boundaries: list[dict] = (),
 ) -> xr.Dataset:
     """The (density, temperature) grid of order parameters and labels of one potential.
 
     `slow_runs` are reruns of some grid points with a slower anneal: their labels go into
     `label_slow_anneal` (-1 where there is none), the count that agree into attribute
     `anneal_check`. A state.nc is one seed replica: every run (and rerun) must share one `seed`,
-    its attribute `seed`.
+    its attribute `seed`. `holes`: the runs of a bisection (md.adaptive), each density at its own
+    temperatures; the grid is their union and a point not run is NOT_LABELLED with NaN statistics.
+    A run whose production did not settle by its cap (attribute `settled` 0) is never labelled
+    either: its statistics stay (s_q_peak in `s_q_peak_at_cap`), its label and s_q_peak do not
+    (claim (g) reads the pre-peaks). `boundaries`: the bisections' brackets and T_cl per density.
     """
     densities = sorted({r["density"] for r in runs})
     temps = sorted({r["temperature"] for r in runs})
     grid = {(r["density"], r["temperature"]): r for r in runs}
     missing = [(d, t) for d in densities for t in temps if (d, t) not in grid]
-    if missing or len(grid) != len(runs):
+    if len(grid) != len(runs) or (missing and not holes):
         raise ValueError(
             f"md-state: runs must form a full, unique density x temperature grid; missing {missing}"
         )
+    for d, t in missing:
+        grid[d, t] = _unlabelled(runs[0], d, t)
+    at_cap = {}
+    for key, r in list(grid.items()):
+        settled = int(r.get("settled", r["attrs"].get("settled", 1) if "attrs" in r else 1))
+        if settled == 0:
+            at_cap[key] = r["s_q_peak"]
+            grid[key] = {**r, "label": NOT_LABELLED, "s_q_peak": np.nan, "s_q_peak_err": np.nan}
+        grid[key]["settled"] = settled
     seeds = sorted({int(r["attrs"].get("seed", -1)) for r in [*runs, *slow_runs]})
     if len(seeds) > 1:
         raise ValueError(f"md-state: the runs of one state.nc are one seed replica, got seeds {seeds}")
@@ -376,8 +414,21 @@ def build_state(
             )
     label = np.array([[grid[d, t]["label"] for t in temps] for d in densities], dtype=np.int8)
     data["label"] = (("density", "temperature"), label,
-                     {"units": "1", "flag_values": np.array(list(LABELS), dtype=np.int8),
-                      "flag_meanings": " ".join(LABELS.values())})  # fmt: skip
+                     {"units": "1", "flag_values": np.array([NOT_LABELLED, *LABELS], dtype=np.int8),
+                      "flag_meanings": "not_labelled " + " ".join(LABELS.values())})  # fmt: skip
+    settled = np.array([[grid[d, t]["settled"] for t in temps] for d in densities], dtype=np.int8)
+    data["settled"] = (("density", "temperature"), settled,
+                       {"units": "1", "flag_values": np.array([-1, 0, 1], dtype=np.int8),
+                        "flag_meanings": "not_run not_settled_at_its_cap settled"})  # fmt: skip
+    cap = np.array([[at_cap.get((d, t), np.nan) for t in temps] for d in densities])
+    at_cap_attrs = {"units": "1", "long_name": "S(q) pre-peak of a run not settled by its cap"}
+    data["s_q_peak_at_cap"] = (("density", "temperature"), cap, at_cap_attrs)
+    if boundaries:
+        by_rho = {round(float(b["density"]), 9): b for b in boundaries}
+        for name in ("t_cl", "t_lo", "t_hi"):
+            values = [float(by_rho.get(round(float(d), 9), {}).get(name, np.nan)) for d in densities]
+            long_name = f"bisection's {name} (md-bisect boundary file)"
+            data[f"bisect_{name}"] = ("density", values, {"units": "eps_well", "long_name": long_name})
     slow = np.full(shape, -1, dtype=np.int8)
     slow_peak, slow_peak_err = np.full(shape, np.nan), np.full(shape, np.nan)
     factors = set()
@@ -446,6 +497,14 @@ def build_state(
         }
     )
     ds.attrs.update({f"classifier_{k}": (str(v) if k == "cutoff" else v) for k, v in settings.items()})
+    # the LAMMPS settings the runs were made with (in.lmp's parameters), and how T was placed
+    try:
+        protocol = json.loads(attrs.get("parameters", "{}"))
+    except (TypeError, ValueError):
+        protocol = {}
+    ds.attrs.update({f"md_{k}": protocol[k] for k in LAMMPS_SETTINGS if k in protocol})
+    ds.attrs["md_scheme"] = "bisect" if boundaries else "grid"
+    ds.attrs["md_lammps_threads"] = int(attrs.get("lammps_threads", 1))
     checked = slow >= 0
     ds.attrs["anneal_check"] = (
         f"{int(np.sum(slow[checked] == label[checked]))} of {int(checked.sum())} labels unchanged with the "
@@ -454,10 +513,13 @@ def build_state(
     return ds
 
 
-def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=print):
+def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=print, boundaries=()):
     """state.nc of one potential: every run (and slow-anneal check run) analysed and labelled, one
-    line per run to `log`."""
+    line per run to `log`. `boundaries`: the md-bisect boundary files whose runs these are (the grid
+    then has holes, build_state)."""
     runs = [analyse_run(path, settings) for path in runs_paths]
+    for r in runs:
+        r["settled"] = int(r["attrs"].get("settled", 1))
     for path, r in zip(runs_paths, runs, strict=True):
         log(
             f"md-state: {path}: rho={r['density']:g} T={r['temperature']:g} cutoff={r['cutoff']:.3g} "
@@ -470,4 +532,8 @@ def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=pri
     for path, r in zip(slow_paths, slow, strict=True):
         peak = f"S_peak={r['s_q_peak']:.3g}+-{r['s_q_peak_err']:.2g} ratio={r['size_ratio']:.3g}"
         log(f"md-state: slow anneal {path}: {peak} -> {LABELS[r['label']]}")
-    return build_state(runs, settings, parameters, history, slow)
+    bounds = []
+    for path in boundaries:
+        with xr.open_dataset(path) as b:
+            bounds.append({k: b.attrs[k] for k in ("density", "t_cl", "t_lo", "t_hi")})
+    return build_state(runs, settings, parameters, history, slow, holes=bool(boundaries), boundaries=bounds)
