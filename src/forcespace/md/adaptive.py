@@ -59,24 +59,37 @@ NOT_LABELLED = -1
 # ------------------------------------------------------------------ the settle test
 
 
-def label_series(frames, box, attrs: dict, settings: dict | None = None) -> dict:
+class LabelSeries:
     """Per frame the two statistics a label rests on (md.state.classify), each with its threshold:
-    S(q) in the shell of the run's low-q pre-peak (the shell where the frame-averaged S(q) peaks),
-    and the weight-average cluster size over the null model's mean at the classifier's cutoff
-    (left out where the null's clusters span the box: S(q) decides alone there)."""
-    cfg = {**DEFAULTS, **(settings or {})}
-    frames = np.asarray(frames, dtype=float)
-    cutoff, _ = choose_cutoff(cfg["cutoff"], frames, box, attrs)
-    s_q = np.array([structure_factor(pos, box, cfg["q_max"], cfg["q_bin"])[1] for pos in frames])
-    shell = int(np.nanargmax(np.nanmean(s_q, axis=0)))
-    out = {"s_q_peak": (s_q[:, shell], cfg["s_q_threshold"])}
-    null = poisson_null(frames.shape[1], box, cutoff, int(cfg["null_frames"]), int(cfg["null_seed"]))
-    if not null["null_spanning_fraction"] > cfg["spanning_threshold"]:
-        n_w = np.array(
-            [np.sum(clusters(pos, box, cutoff)[1].astype(float) ** 2) / len(pos) for pos in frames]
-        )
-        out["size_ratio"] = (n_w / null["null_weight_average_size"], cfg["size_ratio_threshold"])
-    return out
+    S(q) in the shell of the low-q pre-peak (the shell where the frame-averaged S(q) peaks), and
+    the weight-average cluster size over the null model's mean (left out where the null's clusters
+    span the box: S(q) decides alone there). The cluster cutoff and the null are fixed by the
+    frames of the first test (the classifier's rule on them); each frame is analysed once."""
+
+    def __init__(self, box, attrs: dict, settings: dict | None = None):
+        self.cfg = {**DEFAULTS, **(settings or {})}
+        self.box, self.attrs = np.asarray(box, dtype=float), attrs
+        self.s_q, self.n_w, self.cutoff, self.null = [], [], None, None
+
+    def add(self, frames) -> dict:
+        cfg, frames = self.cfg, np.asarray(frames, dtype=float)
+        if self.cutoff is None:
+            self.cutoff, _ = choose_cutoff(cfg["cutoff"], frames, self.box, self.attrs)
+            self.null = poisson_null(frames.shape[1], self.box, self.cutoff, int(cfg["null_frames"]),
+                                     int(cfg["null_seed"]))  # fmt: skip
+        sizes = not self.null["null_spanning_fraction"] > cfg["spanning_threshold"]
+        for pos in frames:
+            self.s_q.append(structure_factor(pos, self.box, cfg["q_max"], cfg["q_bin"])[1])
+            if sizes:
+                n = np.sum(clusters(pos, self.box, self.cutoff)[1].astype(float) ** 2) / len(pos)
+                self.n_w.append(n)
+        s_q = np.array(self.s_q)
+        shell = int(np.nanargmax(np.nanmean(s_q, axis=0)))
+        out = {"s_q_peak": (s_q[:, shell], cfg["s_q_threshold"])}
+        if sizes:
+            out["size_ratio"] = (np.array(self.n_w) / self.null["null_weight_average_size"],
+                                 cfg["size_ratio_threshold"])  # fmt: skip
+        return out
 
 
 def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float) -> tuple[bool, float]:
@@ -291,23 +304,28 @@ class Job:
             raise UserError(f"md-bisect: no restart of the anneal at T* = {t:g}")
         chunks, dumps, logs, steps = [], [], [], 0
         record = {"settled": 0, "z": {}}
+        attrs = {**self.meta, **{k: self.meta["fit_parameters"][k] for k in ("s", "h0", "A")}}
+        seen, pending, statistics = set(), [], None
         while steps < cfg["max_steps"]:
             k = len(chunks)
             variables = {"T_star": f"{t:.10g}", "anneal_rate": f"{rate:.10g}", "first": int(k == 0),
                          "restart_in": restart if k == 0 else self.work / f"{name}.{k - 1}.restart",
                          "restart_out": self.work / f"{name}.{k}.restart", "steps": cfg["block_steps"],
                          "dump": self.work / f"{name}.{k}.dump"}  # fmt: skip
-            logs.append(
-                self.lammps(production_input(self.meta), f"{name}.{k}", variables, f"production {tag}", t)
-            )
+            text = production_input(self.meta)
+            logs.append(self.lammps(text, f"{name}.{k}", variables, f"production {tag}", t))
             dumps.append(self.work / f"{name}.{k}.dump")
             chunks.append(k)
             steps += cfg["block_steps"]
+            new = read_dump(dumps[-1])  # a chunk's first frame repeats the previous chunk's last
+            fresh = [i for i, step in enumerate(new["step"]) if step not in seen]
+            seen.update(int(x) for x in new["step"])
+            pending.append(new["position"][fresh])
             if steps < cfg["min_steps"]:
                 continue
-            frames = _joined_frames(dumps)
-            attrs = {**self.meta, **{k: self.meta["fit_parameters"][k] for k in ("s", "h0", "A")}}
-            series = label_series(frames["position"], frames["box"], attrs, settings)
+            statistics = statistics or LabelSeries(new["box"], attrs, settings)
+            series = statistics.add(np.concatenate(pending))
+            pending = []
             blocks = settings.get("n_blocks", DEFAULTS["n_blocks"])
             tests = {k: settle_test(x, thr, blocks, cfg["settle_n_sigmas"]) for k, (x, thr) in series.items()}
             record["z"] = {k: v[1] for k, v in tests.items()}
@@ -333,14 +351,6 @@ class Job:
             path.unlink(missing_ok=True)
         shutil.copy(log, out.with_suffix(".lammps.log"))
         return analyse_run(out, settings), record
-
-
-def _joined_frames(dumps) -> dict:
-    parts = [read_dump(d) for d in dumps]
-    steps = np.concatenate([p["step"] for p in parts])
-    pos = np.concatenate([p["position"] for p in parts])
-    _, first = np.unique(steps, return_index=True)  # a chunk's first frame repeats the last one
-    return {"step": steps[first], "position": pos[first], "box": parts[0]["box"]}
 
 
 def _join_dumps(dumps, out: Path) -> None:
