@@ -83,6 +83,8 @@ md:
   # N = 4000, T* = 0.25), so each seed adds about 8 CPU min for the two potentials (4 min of make run)
   seeds: [1]
   cutoff: 4.0
+  cutoff_tail: 0.01
+  fit_statuses: [ok, at_bound, unresolved]
   table_points: 4000
   table_r_min: 0.6
   table_spacing: r
@@ -105,6 +107,17 @@ md:
     - {n_particles: 2000, temperature: 0.25}
     - {n_particles: 2000, temperature: 0.6}
   anneal_check_factor: 0.5
+  # where the temperatures are: grid (md.temperatures at every density) or bisect (md.bisect)
+  t_placement: grid
+  bisect:
+    coarse: [0.2, 0.4, 0.8, 1.5]
+    ladder_step: 0.025
+    resolution: 0.05
+    block_steps: 12500
+    min_steps: 25000
+    max_steps: 100000
+    settle_n_sigmas: 2.0
+  threads: 1
   mem_mb: 1000
   runtime_minutes: 30
 

@@ -22,14 +22,20 @@ for _t in MD["temperatures"]:
             f"config md.temperatures: {_t} must not exceed md.t_start = {MD['t_start']} "
             "(each run anneals from t_start down to its T*)"
         )
-MD_RUNS = [f"rho{rho}_T{fmt(t)}" for rho in MD_N for t in MD["temperatures"]]
+# bisect: one md_bisect job per (potential, density, seed), its runs in results/md/{key}/seed{s}/rho{rho}/
+MD_BISECT = MD["t_placement"] == "bisect"
+MD_TEMPERATURES = MD["bisect"]["coarse"] if MD_BISECT else MD["temperatures"]
+MD_RUNS = [f"rho{rho}_T{fmt(t)}" for rho in MD_N for t in MD_TEMPERATURES]
 MD_SNAPSHOTS = [
     f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
     for s in MD["snapshots"]
 ]
 for _run in MD_SNAPSHOTS:
     if _run not in MD_RUNS:
-        raise ValueError(f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}")
+        raise ValueError(
+            f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}"
+            + (" (md.bisect.coarse: the temperatures every density runs)" if MD_BISECT else "")
+        )
 # seed replicas: every run (and slow-anneal rerun) once per seed, in results/md/{key}/seed{seed}/
 MD_SEEDS = [str(int(s)) for s in MD["seeds"]]
 for _a, _b in itertools.combinations(sorted(int(s) for s in MD_SEEDS), 2):
@@ -42,7 +48,7 @@ MD_CHECKS = [
     f"rho{fmt(s['n_particles'] / MD_AREA)}_T{fmt(s['temperature'])}"
     for s in MD["anneal_check"]
 ]
-for _run in MD_CHECKS:
+for _run in [] if MD_BISECT else MD_CHECKS:
     if _run not in MD_RUNS:
         raise ValueError(
             f"config md.anneal_check: {_run} is not on the md grid {MD_RUNS}"
@@ -132,16 +138,52 @@ rule md_slow_anneal:
         "../scripts/md_run.py"
 
 
+# bisect: T_cl of one potential, density and seed by bisection on one shared anneal, its LAMMPS
+# runs in sequence (each temperature depends on the labels before it), one run file per production
+# and boundary.nc in one folder (docs/design.md "MD by bisection")
+MD_CHECK_N = {int(s["n_particles"]) for s in MD["anneal_check"]}
+
+
+rule md_bisect:
+    input:
+        lammps_in="results/md/phi{phi}_sigma{sigma}/in.lmp",
+        table="results/md/phi{phi}_sigma{sigma}/pair.table",
+    output:
+        directory("results/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}"),
+    log:
+        "results/logs/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_bisect.log",
+    benchmark:
+        "results/benchmarks/md/phi{phi}_sigma{sigma}/seed{seed}/rho{rho}_bisect.tsv"
+    conda:
+        "../../envs/md.yaml"
+    threads: MD["threads"]
+    resources:
+        mem_mb=MD["mem_mb"],
+        runtime=MD["runtime_minutes"],
+    params:
+        n=lambda wildcards: MD_N[wildcards.rho],
+        anneal_check_factor=lambda wildcards: (
+            MD["anneal_check_factor"] if MD_N[wildcards.rho] in MD_CHECK_N else None
+        ),
+        classifier=MD["classifier"],
+        stage=stage_params(config, "md_bisect"),
+    script:
+        "../scripts/md_bisect.py"
+
+
 # one state diagram per potential and seed replica (the claims take the error of (g) between them)
 rule md_state:
     input:
-        runs=expand(
+        runs=[] if MD_BISECT else expand(
             "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}.nc", run=MD_RUNS
         ),
-        slow=expand(
+        slow=[] if MD_BISECT else expand(
             "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}_slow_anneal.nc",
             run=MD_CHECKS,
         ),
+        bisections=expand(
+            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/rho{rho}", rho=MD_N
+        ) if MD_BISECT else [],
     output:
         "results/md/phi{phi}_sigma{sigma}/seed{seed}/state.nc",
     log:
@@ -174,7 +216,13 @@ if MD_SEEDS:
             states=expand(
                 "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
             ),
+            # bisect: the folders of the snapshots' bisections (the run is T{T}.nc inside)
             snapshots=expand(
+                "results/md/{key}/seed{seed}/{run}",
+                key=MD_KEYS,
+                seed=MD_SEEDS[0],
+                run=[r.split("_T")[0] for r in MD_SNAPSHOTS],
+            ) if MD_BISECT else expand(
                 "results/md/{key}/seed{seed}/{run}.nc",
                 key=MD_KEYS,
                 seed=MD_SEEDS[0],
@@ -197,6 +245,7 @@ if MD_SEEDS:
         params:
             n_seeds=len(MD_SEEDS),
             n_snapshots=len(MD_SNAPSHOTS),
+            snapshot_files=[f"T{r.split('_T')[1]}.nc" for r in MD_SNAPSHOTS] if MD_BISECT else None,
         script:
             "../scripts/figure_md_state.py"
 

@@ -485,10 +485,33 @@ properties:
         items: {type: integer, minimum: 1}
         default: [1]
       cutoff:
-        description: Radius (h*) where the tabulated potential is cut and shifted to zero energy.
+        description: >-
+          Radius (h*) where the tabulated potential is cut and shifted to zero energy, or auto: the
+          potential's range, the smallest radius beyond the well past which |V| stays below
+          cutoff_tail times the well depth (the LJ tail and any bump; rounded up to 1e-3 h*). The
+          cutoff, its rule and the table's interpolation error are recorded in in.lmp, every run and
+          state.nc (md_cutoff, md_cutoff_rule, md_table_energy_error).
+        type: [number, string]
+        anyOf:
+          - {type: number, exclusiveMinimum: 0}
+          - {type: string, enum: [auto]}
+        default: 4.0
+      cutoff_tail:
+        description: The auto cutoff's bound on |V| beyond it, in units of the well depth (0.01 cuts the LJ tail at 2.7 s).
         type: number
         exclusiveMinimum: 0
-        default: 4.0
+        exclusiveMaximum: 1
+        default: 0.01
+      fit_statuses:
+        description: >-
+          Fit statuses of potential.nc that are simulated; a potential with another status is refused
+          by name before anything is written. The default takes every fit with finite values (claim
+          (g) reads the status recorded in state.nc and does not use an at_bound one); [ok] refuses
+          the rest.
+        type: array
+        minItems: 1
+        items: {type: string, enum: [ok, at_bound, unresolved]}
+        default: [ok, at_bound, unresolved]
       table_points:
         description: Points of the pair table and of LAMMPS's internal table (pair_style table linear N).
         type: integer
@@ -606,6 +629,69 @@ properties:
         exclusiveMinimum: 0
         maximum: 1
         default: 0.5
+      t_placement:
+        description: >-
+          Where the temperatures are run. grid - every temperature of md.temperatures at every
+          density, each run annealed from t_start on its own (rules md, md_slow_anneal). bisect - per
+          (potential, density, seed) one job (rule md_bisect, docs/design.md "MD by bisection"): one
+          anneal with restarts on a ladder of temperatures, productions at md.bisect.coarse, then a
+          bisection of the bracket where the S(q) pre-peak falls through the classifier's threshold,
+          each production as long as its label needs (md.bisect); md.anneal_check's n_particles get
+          the bracket's two ends rerun on an anneal anneal_check_factor as fast.
+        type: string
+        enum: [grid, bisect]
+        default: grid
+      bisect:
+        description: The bisection of md.t_placement bisect (forcespace.md.adaptive).
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          coarse:
+            description: Coarse temperatures run at every density (units of the well depth; each on the ladder t_start - k ladder_step); T_cl is bracketed between two of them.
+            type: array
+            minItems: 2
+            items: {type: number, exclusiveMinimum: 0}
+            default: [0.2, 0.4, 0.8, 1.5]
+          ladder_step:
+            description: Temperature step between the anneal's restarts (well depth); a whole number of steps at anneal_rate and timestep.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.025
+          resolution:
+            description: The bisection halves the bracket of T_cl until it is at most this wide (well depth); T_cl is the linear interpolation inside it.
+            type: number
+            exclusiveMinimum: 0
+            default: 0.05
+          block_steps:
+            description: Steps of each production chunk, between two settle tests (a multiple of dump_interval).
+            type: integer
+            minimum: 1
+            default: 12500
+          min_steps:
+            description: Production steps before the first settle test (a multiple of dump_interval; the test needs 2 n_blocks frames).
+            type: integer
+            minimum: 1
+            default: 25000
+          max_steps:
+            description: The production's cap (a multiple of dump_interval); a run not settled by then says so (settled 0) and is never labelled.
+            type: integer
+            minimum: 1
+            default: 100000
+          settle_n_sigmas:
+            description: >-
+              Settle test of each label statistic (S(q) pre-peak shell, weight-average size over the
+              null's): the means of the production's two halves (block errors, md.classifier.n_blocks)
+              agree within this many combined errors, or both lie beyond the statistic's threshold by
+              this many errors with the later half the farther.
+            type: number
+            exclusiveMinimum: 0
+            default: 2.0
+      threads:
+        description: OpenMP threads of each LAMMPS process of md_bisect (the wheel's lmp has the OPENMP package; -sf omp -pk omp N); more than 1 only where a job has the cores to itself.
+        type: integer
+        minimum: 1
+        default: 1
       mem_mb:
         description: Memory requested per MD run (scheduler resource).
         type: integer

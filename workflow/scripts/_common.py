@@ -172,12 +172,35 @@ STAGES = {
             "dump_interval",
             "thermo_interval",
             "cutoff",
+            "cutoff_tail",
+            "fit_statuses",
             "table_points",
             "table_r_min",
             "table_spacing",
             "skin",
         ),
     ),
+    "md_bisect": Stage(
+        "md-bisect",
+        "md",
+        {
+            "bisect.coarse": "--coarse",
+            **{
+                f"bisect.{k}": "--" + k.replace("_", "-")
+                for k in (
+                    "ladder_step",
+                    "resolution",
+                    "block_steps",
+                    "min_steps",
+                    "max_steps",
+                    "settle_n_sigmas",
+                )
+            },
+            "classifier.s_q_threshold": "--s-q-threshold",
+            "threads": "--threads",
+        },
+        run_control=frozenset({"threads"}),
+    ),  # fmt: skip
     "md_state": Stage(
         "md-state",
         "md",
@@ -232,7 +255,8 @@ NOT_FLAGS = {
         "seeds": "grid (rules md and md_slow_anneal: md-run --seed from the output path)",
         "snapshots": "figure",
         "anneal_check": "grid",
-        "anneal_check_factor": "rule md_slow_anneal",
+        "anneal_check_factor": "rule md_slow_anneal (and md_bisect's --anneal-check-factor)",
+        "t_placement": "grid (rules md and md_slow_anneal, or md_bisect)",
         "mem_mb": "resource",
         "runtime_minutes": "resource",
     },

@@ -8,6 +8,9 @@ from forcespace.md.plot import plot_md_state
 n, n_seeds = snakemake.params.n_snapshots, snakemake.params.n_seeds
 states = list(snakemake.input.states)
 snapshots = list(snakemake.input.snapshots)
+if snakemake.params.snapshot_files:  # bisect: each snapshot's run inside its bisection's folder
+    names = snakemake.params.snapshot_files * (len(snapshots) // max(n, 1))
+    snapshots = [f"{folder}/{name}" for folder, name in zip(snapshots, names, strict=True)]
 with logged(snakemake):
     # states are listed potential by potential, n_seeds per potential (the first seed first);
     # snapshots n per potential, of the first seed

@@ -7,6 +7,7 @@ with logged(snakemake):
         [
             "md-state", *snakemake.input.runs,
             "--slow-anneal", *snakemake.input.slow,
+            "--boundaries", *[f"{folder}/boundary.nc" for folder in snakemake.input.bisections],
             "--out", snakemake.output[0],
             *stage_args("md_state", snakemake.params.stage),
         ]
