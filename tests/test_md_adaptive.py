@@ -15,7 +15,7 @@ from forcespace.errors import ContractError, UserError
 from forcespace.md.adaptive import bisect, bracket, interpolate_crossing, ladder, run_bisect, settle_test
 from forcespace.md.inputs import MDParameters, build_inputs
 from forcespace.md.state import NOT_LABELLED, build_state
-from tests.support.potentials import write_potential
+from tests.support.potentials import KNOWN, write_potential
 
 RNG_SEED = 11
 
@@ -27,27 +27,32 @@ def _noise(n, sigma=0.1, seed=RNG_SEED):
 # ------------------------------------------------------------------ the settle test
 
 
-def test_a_stationary_statistic_has_settled():
-    """Planted: white noise about 1.5 (threshold 2): the halves agree, settled; over 200 seeds the
-    test at 2 sigma fails in about 5 % of them (the false alarm rate of a 2-sigma two-sided test with
-    5-block errors is larger than a normal one's: t with 8 degrees of freedom, about 8 %)."""
-    settled = [settle_test(1.5 + _noise(40, seed=k), 2.0, 5, 2.0)[0] for k in range(200)]
-    assert np.mean(settled) >= 0.85
+def test_a_decided_statistic_has_settled_early_an_undecided_one_only_at_its_cap():
+    """Planted: white noise about 1.2 (threshold 2, noise 0.1, 36 errors of a half's mean below it):
+    decided, settled before the cap but where chance makes the second half look like a rise toward
+    the threshold (a one-sided 2-sigma test with 5-block errors, t with 8 degrees of freedom: about
+    4 %), so in at least 90 of 100 seeds. At 1.99 (half an error below) it is undecided in every
+    seed: it runs on, and at its cap settles when its halves agree (two-sided: about 8 % false
+    alarms, so at least 85 of 100)."""
+    early = [settle_test(1.2 + _noise(40, seed=k), 2.0, 5, 2.0)[0] for k in range(100)]
+    assert np.mean(early) >= 0.9
+    assert not any(settle_test(1.99 + _noise(40, seed=k), 2.0, 5, 2.0)[0] for k in range(100))
+    at_cap = [settle_test(1.99 + _noise(40, seed=k), 2.0, 5, 2.0, at_cap=True)[0] for k in range(100)]
+    assert np.mean(at_cap) >= 0.85
 
 
 def test_a_drift_toward_the_threshold_has_not_settled():
     """Planted: a slow rise 1.0 -> 1.9 toward the threshold 2 (a fluid starting to cluster), 10x
-    its noise: not settled, though both halves lie below the threshold."""
+    its noise: not settled, neither early nor at the cap, though both halves lie below it."""
     x = np.linspace(1.0, 1.9, 40) + _noise(40, 0.09)
-    ok, z = settle_test(x, 2.0, 5, 2.0)
-    assert not ok and z > 2
+    assert not settle_test(x, 2.0, 5, 2.0)[0] and not settle_test(x, 2.0, 5, 2.0, at_cap=True)[0]
 
 
 def test_a_drift_away_from_the_threshold_cannot_change_the_label():
     """A coarsening cluster state: the pre-peak grows 4 -> 8, far above 2: its label is settled
-    though its statistic drifts; the same drift across the threshold (1 -> 5) is not."""
+    early though its statistic drifts; the same drift across the threshold (1 -> 5) is not."""
     assert settle_test(np.linspace(4, 8, 40) + _noise(40), 2.0, 5, 2.0)[0]
-    assert not settle_test(np.linspace(1, 5, 40) + _noise(40), 2.0, 5, 2.0)[0]
+    assert not settle_test(np.linspace(1, 5, 40) + _noise(40), 2.0, 5, 2.0, at_cap=True)[0]
 
 
 def test_too_short_a_production_cannot_be_tested():
@@ -170,3 +175,68 @@ def test_bad_input_is_refused_before_lammps_starts_and_leaves_nothing(tmp_path):
     with pytest.raises(UserError, match="twice cutoff"):
         build_inputs(pot, tmp_path / "md3", MDParameters(box=(5.0, 5.0), cutoff="auto"))
     assert not (tmp_path / "md2").exists() and not (tmp_path / "md3").exists()
+
+
+# ------------------------------------------------------------------ under lmp
+
+
+def test_a_production_branches_off_the_anneal_a_grid_run_of_its_seed_makes(tmp_path):
+    """The protocol is the grid's: md-run's run at T (its own anneal from t_start, same seed) and
+    md-bisect's production at T (from the shared anneal's restart at T) start from the same state.
+    The two anneals are the same integration but for rounding (the thermostat's target ramp ends
+    elsewhere), which chaos amplifies: their first production frames agree to a twentieth of the
+    particle size s, and their thermostat series to the branch; another seed's run (the control)
+    differs by the box's scale."""
+    from forcespace.cli import main
+
+    pot = write_potential(tmp_path / "p.nc")
+    p = MDParameters(box=(30.0, 30.0), anneal_rate=0.1, dump_interval=200, thermo_interval=100, cutoff="auto")
+    in_path, table = build_inputs(pot, tmp_path / "md", p)
+    grid = tmp_path / "grid.nc"
+    argv = ["md-run", str(in_path), "--n-particles", "150", "--temperature", "0.6", "--seed", "3",
+            "--log", str(tmp_path / "grid.log"), "--out", str(grid)]  # fmt: skip
+    assert main(argv) == 0
+    other = [
+        *argv[:-6],
+        "--seed",
+        "5",
+        "--log",
+        str(tmp_path / "other.log"),
+        "--out",
+        str(tmp_path / "other.nc"),
+    ]
+    assert main(other) == 0
+    cfg = {"ladder_step": 0.2, "resolution": 0.2, "block_steps": 1000, "min_steps": 2000, "max_steps": 2000}
+    boundary = run_bisect(in_path, table, tmp_path / "bisect", 150, 3, [0.6, 1.4], {}, cfg, 2.0)
+    with xr.open_dataset(grid) as a, xr.open_dataset(tmp_path / "bisect" / "T0.6.nc") as b:
+
+        def distance(x, y):
+            d = x["position"].values[0] - y["position"].values[0]
+            return np.abs(d - 30.0 * np.round(d / 30.0)).max()
+
+        assert distance(a, b) < 0.05 * KNOWN["s"]
+        with xr.open_dataset(tmp_path / "other.nc") as c:
+            assert distance(a, c) > 1.0
+        anneal = a["stage"].values == 0
+        np.testing.assert_allclose(
+            a["temperature"].values[anneal], b["temperature"].values[anneal], rtol=1e-4
+        )
+        assert b.attrs["settled"] in (0, 1) and b.attrs["production_steps_run"] == 2000
+        assert b.attrs["cutoff"] == a.attrs["cutoff"]
+    with xr.open_dataset(boundary) as ds:
+        assert list(ds["temperature"].values) == [0.6, 1.4]
+        assert ds["process"].values[0] == "anneal main" and np.all(ds["cpu_seconds"].values > 0)
+        assert ds.attrs["lammps_cutoff"] == pytest.approx(read_cutoff(in_path))
+    # nothing but the run files, their logs and boundary.nc is left
+    left = sorted(x.name for x in (tmp_path / "bisect").iterdir())
+    assert left == ["T0.6.lammps.log", "T0.6.nc", "T1.4.lammps.log", "T1.4.nc", "boundary.nc"]
+    assert main(["md-state", "--boundaries", str(boundary), "--out", str(tmp_path / "state.nc")]) == 0
+    with xr.open_dataset(tmp_path / "state.nc") as st:
+        assert st.attrs["md_scheme"] == "bisect" and st.attrs["md_cutoff_rule"].startswith("auto")
+        assert set(np.unique(st["settled"].values)) <= {0, 1}
+
+
+def read_cutoff(in_path):
+    from forcespace.md.inputs import read_input_parameters
+
+    return read_input_parameters(in_path)["cutoff"]

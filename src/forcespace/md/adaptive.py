@@ -8,11 +8,13 @@ One job per (potential, density, seed replica), its LAMMPS runs in sequence:
    plus a production at T. The anneal is run once, down to the coldest coarse temperature,
    writing a restart every `ladder_step` of temperature; each production starts from the restart
    at its T (a fresh Nose-Hoover chain, as a grid run's production starts).
-2. **Productions that stop when settled.** A production runs in chunks of `block_steps`; after each
-   chunk the label's statistics per frame (the S(q) shell of the low-q pre-peak, the largest
-   cluster's fraction) are tested over blocks (`settle_test`). The production ends when both have
-   settled, or at `max_steps`: a run unsettled at its cap says so (attribute `settled` 0) and is
-   never labelled (md-state).
+2. **Productions as long as the label needs.** A production runs in chunks of `block_steps`; after
+   each chunk the label's two statistics per frame (the S(q) shell of the low-q pre-peak, the
+   weight-average cluster size over the null's) are tested over blocks (`settle_test`). It ends
+   early when both are decided (beyond their thresholds in both halves, not drifting toward them);
+   otherwise at `max_steps` (the grid's production length, so the runs near T_cl are as long as a
+   grid run), where a statistic that has not drifted is settled too. A run unsettled at its cap
+   says so (attribute `settled` 0) and is never labelled (md-state).
 3. **Bisection of the label's statistic.** The coarse temperatures are run first; T_cl lies between
    the two adjacent ones where the S(q) pre-peak falls through the classifier's threshold on
    heating (claim (g)'s definition), and that bracket is halved on the ladder until it is
@@ -92,13 +94,19 @@ class LabelSeries:
         return out
 
 
-def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float) -> tuple[bool, float]:
-    """Has the label's statistic settled? Compare the means of the first and second half of the
-    production (each with the standard error of up to `n_blocks` blocks): settled when they agree
-    within `n_sigmas` combined errors (no drift), or when both halves lie beyond the threshold on
-    the same side by more than n_sigmas of their errors and the second is the farther (a drift away
-    from the threshold, such as a coarsening cluster state, cannot change the label). Returns
-    (settled, |difference| / combined error); a half shorter than n_blocks frames: (False, inf)."""
+def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float, at_cap: bool = False):
+    """Has the label's statistic settled? From the means of the production's first and second half,
+    each with the standard error of up to `n_blocks` blocks:
+
+    - decided: both halves lie beyond the threshold on the same side by more than `n_sigmas` of
+      their errors, and the second is not nearer to it by more than n_sigmas combined errors (a
+      drift away, a coarsening cluster state, cannot change the label): the production may end;
+    - otherwise the production runs on to its cap, where a statistic that has not drifted (halves
+      within n_sigmas combined errors) is settled too: the classifier then labels it (marginal
+      when it lies within its errors of the threshold), as it does a grid run of that length.
+
+    Returns (settled, |difference| / combined error); a half shorter than n_blocks frames cannot be
+    tested: (False, inf)."""
     x = np.asarray(series, dtype=float)
     half = len(x) // 2
     if half < n_blocks:
@@ -107,12 +115,10 @@ def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float) -> tup
     err = math.hypot(e1, e2)
     z = abs(m2 - m1) / err if err > 0 else (0.0 if m1 == m2 else math.inf)
     side = np.sign(m1 - threshold)
-    decided = (
-        side == np.sign(m2 - threshold) != 0
-        and min(abs(m1 - threshold) / e1, abs(m2 - threshold) / e2) > n_sigmas
-    )
-    away = side * (m2 - m1) > 0
-    return bool(z <= n_sigmas or (decided and away)), float(z)
+    beyond = min(abs(m1 - threshold) / e1, abs(m2 - threshold) / e2) if e1 > 0 and e2 > 0 else math.inf
+    decided = side == np.sign(m2 - threshold) != 0 and beyond > n_sigmas
+    approaching = side * (m2 - m1) < -n_sigmas * err
+    return bool((decided and not approaching) or (at_cap and z <= n_sigmas)), float(z)
 
 
 # ------------------------------------------------------------------ LAMMPS inputs
@@ -327,7 +333,10 @@ class Job:
             series = statistics.add(np.concatenate(pending))
             pending = []
             blocks = settings.get("n_blocks", DEFAULTS["n_blocks"])
-            tests = {k: settle_test(x, thr, blocks, cfg["settle_n_sigmas"]) for k, (x, thr) in series.items()}
+            cap = steps >= cfg["max_steps"]
+            tests = {
+                k: settle_test(x, thr, blocks, cfg["settle_n_sigmas"], cap) for k, (x, thr) in series.items()
+            }
             record["z"] = {k: v[1] for k, v in tests.items()}
             if all(v[0] for v in tests.values()):
                 record["settled"] = 1

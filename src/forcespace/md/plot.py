@@ -33,11 +33,19 @@ def _title(ds: xr.Dataset, n_seeds: int = 1) -> str:
     return f"$\\phi$ = {float(ds.attrs['phi']):g}, $\\sigma/\\sigma_0$ = {float(ds.attrs['sigma']):g}{seeds}"
 
 
+def _bisected(state: xr.Dataset) -> bool:
+    return state.attrs.get("md_scheme") == "bisect"
+
+
 def _check_replicas(states) -> None:
-    """Seed replicas of one potential share its state point and (density, T) grid."""
+    """Seed replicas of one potential share its state point and (density, T) grid (a bisection's
+    replicas share the densities; each seed runs its own temperatures)."""
     first = states[0]
+    coords = ("density",) if _bisected(first) else ("density", "temperature")
     for other in states[1:]:
-        grid = all(np.allclose(other[c].values, first[c].values) for c in ("density", "temperature"))
+        grid = all(
+            other[c].shape == first[c].shape and np.allclose(other[c].values, first[c].values) for c in coords
+        )
         point = all(np.isclose(float(other.attrs[k]), float(first.attrs[k])) for k in ("phi", "sigma"))
         if not (grid and point):
             raise ValueError(
@@ -46,25 +54,55 @@ def _check_replicas(states) -> None:
             )
 
 
+def clustering_temperature(state: xr.Dataset, a: int) -> float:
+    """T_cl at density index a: where the S(q) pre-peak falls through the classifier's threshold on
+    heating, linear between the runs that bracket it (claim (g)'s rule; NaN outside the runs)."""
+    thr = _threshold(state, "s_q_threshold")
+    t, p = state["temperature"].values, state["s_q_peak"].values[a] - thr
+    keep = np.isfinite(p)
+    t, p = t[keep], p[keep]
+    for k in range(len(t) - 1):
+        if p[k] > 0 >= p[k + 1]:
+            return float(t[k] + (t[k + 1] - t[k]) * p[k] / (p[k] - p[k + 1]))
+    return float("nan")
+
+
 def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
     """Markers per label on the (density, temperature) grid; S(q) pre-peak height printed beside.
 
-    `replicas`: the state.nc of the potential's other seeds (see the module docstring)."""
+    `replicas`: the state.nc of the potential's other seeds (see the module docstring). A
+    bisection's diagram (md_scheme bisect) draws the first seed's runs, the coarse temperatures
+    large and the refined ones small, with T_cl(rho) as the mean over the seeds and its standard
+    error between them; a run not settled by its cap is a grey '?', a point not run is empty."""
     states = [state, *replicas]
     _check_replicas(states)
+    bisected = _bisected(state)
     rho, temp = state["density"].values, state["temperature"].values
     label = state["label"].values
+    coarse = {float(t) for t in np.atleast_1d(state.attrs.get("bisect_coarse", []))}
+    if bisected and not coarse:
+        coarse = set(temp)
     for value, (marker, filled, color, text) in STYLE.items():
         a, b = np.nonzero(label == value)
-        ax.plot(rho[a], temp[b], marker, ms=7, color=color, mfc=color if filled else "none", label=text)
-    if replicas:
+        big = np.array([temp[j] in coarse or not bisected for j in b], dtype=bool)
+        ax.plot(
+            rho[a[big]], temp[b[big]], marker, ms=7, color=color, mfc=color if filled else "none", label=text
+        )
+        if bisected and np.any(~big):
+            ax.plot(rho[a[~big]], temp[b[~big]], marker, ms=4, color=color, mfc=color if filled else "none")
+    if "settled" in state:
+        a, b = np.nonzero(state["settled"].values == 0)
+        ax.plot(rho[a], temp[b], "$?$", ms=7, color="0.5", label="not settled by its cap (no label)")
+    if replicas and not bisected:
         differs = np.any([r["label"].values != label for r in replicas], axis=0)
         a, b = np.nonzero(differs)
         ax.plot(rho[a], temp[b], "o", ms=12, color="0.4", mfc="none", mew=0.8,
                 label="label differs in another seed")  # fmt: skip
     if "label_slow_anneal" in state:
         slows = [
-            (s["label_slow_anneal"].values, s["label"].values) for s in states if "label_slow_anneal" in s
+            (s["label_slow_anneal"].values, s["label"].values)
+            for s in (states[:1] if bisected else states)
+            if "label_slow_anneal" in s
         ]
         checked = np.any([slow >= 0 for slow, _ in slows], axis=0)
         changed = np.any([(slow >= 0) & (slow != lab) for slow, lab in slows], axis=0)
@@ -72,10 +110,24 @@ def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
         ax.plot(rho[a], temp[b], "+", ms=5, color="k", label="slower anneal: same label")
         a, b = np.nonzero(changed)
         ax.plot(rho[a], temp[b], "x", ms=5, color="r", label="slower anneal: label changed")
-    peak = np.mean([s["s_q_peak"].values for s in states], axis=0)
+    if bisected:
+        peak = state["s_q_peak"].values
+        t_cl = np.array([[clustering_temperature(s, a) for a in range(len(rho))] for s in states])
+        n = np.sum(np.isfinite(t_cl), axis=0)
+        mean = np.array([np.nanmean(c) if k else np.nan for c, k in zip(t_cl.T, n, strict=True)])
+        err = np.array(
+            [np.nanstd(c, ddof=1) / np.sqrt(k) if k > 1 else np.nan for c, k in zip(t_cl.T, n, strict=True)]
+        )
+        ax.errorbar(rho, mean, yerr=err, color="k", lw=1.2, capsize=3, zorder=5,
+                    label=rf"$T_{{\rm cl}}(\rho)$, mean $\pm$ error over {len(states)} seed(s)")  # fmt: skip
+    else:
+        peak = np.mean([s["s_q_peak"].values for s in states], axis=0)
     for a, d in enumerate(rho):
         for b, t in enumerate(temp):
-            ax.annotate(f"{peak[a, b]:.1f}", (d, t), xytext=(5, 3), textcoords="offset points", fontsize=6)
+            if np.isfinite(peak[a, b]) and (not bisected or t in coarse):
+                ax.annotate(
+                    f"{peak[a, b]:.1f}", (d, t), xytext=(5, 3), textcoords="offset points", fontsize=6
+                )
     ax.set_xlabel(r"density $N/(L_x L_y)$ ($h^{*-2}$)")
     ax.set_ylabel(r"$k_B T / \epsilon_{\rm well}$")
     ax.set_title(_title(state, len(states)))
@@ -122,7 +174,7 @@ def plot_snapshot(ax, run: xr.Dataset, state: xr.Dataset) -> None:
     a = int(np.argmin(np.abs(state["density"].values - rho)))
     b = int(np.argmin(np.abs(state["temperature"].values - temp)))
     value = int(state["label"].values[a, b])
-    marker, filled, color, text = STYLE[value]
+    marker, filled, color, text = STYLE.get(value, ("$?$", False, "0.5", "not labelled"))
     size = max(0.2, 2000.0 / len(pos))
     ax.scatter(pos[:, 0], pos[:, 1], s=size, color=color, linewidths=0)
     ax.set_xlim(0, box[0])
@@ -159,7 +211,11 @@ def plot_md_state(state_paths, snapshot_paths, paths):
             plot_snapshot(axes[row, 1 + col], run, state)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     several = max(len(group) for group in replicas) > 1
-    labels = [*labels, "numbers: low-q S(q) peak" + (" (mean over seeds)" if several else "")]
+    bisected = any(_bisected(s) for s in states)
+    mean = (
+        " (mean over seeds)" if several and not bisected else (" (first seed, coarse T)" if bisected else "")
+    )
+    labels = [*labels, "numbers: low-q S(q) peak" + mean]
     handles = [*handles, axes[0, 0].plot([], [], " ")[0]]
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=7)
     return save(fig, paths)

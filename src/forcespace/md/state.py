@@ -504,6 +504,8 @@ def build_state(
         protocol = {}
     ds.attrs.update({f"md_{k}": protocol[k] for k in LAMMPS_SETTINGS if k in protocol})
     ds.attrs["md_scheme"] = "bisect" if boundaries else "grid"
+    if boundaries:
+        ds.attrs["bisect_coarse"] = np.array(sorted({t for b in boundaries for t in b.get("coarse", [])}))
     ds.attrs["md_lammps_threads"] = int(attrs.get("lammps_threads", 1))
     checked = slow >= 0
     ds.attrs["anneal_check"] = (
@@ -536,4 +538,5 @@ def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=pri
     for path in boundaries:
         with xr.open_dataset(path) as b:
             bounds.append({k: b.attrs[k] for k in ("density", "t_cl", "t_lo", "t_hi")})
+            bounds[-1]["coarse"] = json.loads(b.attrs["parameters"]).get("coarse", [])
     return build_state(runs, settings, parameters, history, slow, holes=bool(boundaries), boundaries=bounds)

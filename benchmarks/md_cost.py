@@ -1,0 +1,245 @@
+"""The study's MD: today's fixed grid against T_cl by bisection (md.t_placement bisect), side by side.
+
+    python benchmarks/md_cost.py fixed  --work DIR    # the fixed grid (sweeps/paper.yaml's md section)
+    python benchmarks/md_cost.py bisect --work DIR    # the new scheme, same grid and N = 4000, 8000
+    python benchmarks/md_cost.py table  --work DIR    # the tables (benchmarks/README.md "MD cost")
+
+The first cut's grid: densities 0.1 and 0.2 (N = 1000, 2000 in the 100 x 100 box), seeds 1 and 3,
+the potentials of phi_cst = 0.76 and phi_dst = 0.80 at sigma 2 -- the default run's
+(results/potential/*.nc, N = 500: the paper-size potentials are lost). The fixed grid is the
+protocol of sweeps/paper.yaml (9 temperatures, anneal 0.002 eps_well/tau from t_start 2, 1e5
+production steps, frames every 5000, cutoff 4 h*), one md-run per point, without its slow-anneal
+reruns. The new scheme is md-bisect with the same anneal rate, coarse temperatures 0.2 0.4 0.8 1.5,
+ladder 0.025, resolution 0.05, productions of 25000-100000 steps (frames every 2500, the settle test
+every 12500) and the auto cutoff. CPU seconds are those of every lmp process (getrusage of the
+children) plus the Python of the runs' conversion, the settle tests and md-state's analysis; runs
+two at a time at nice 10 on the shared machine. T_cl per (potential, density, seed) is claim (g)'s
+(forcespace.claims.claim_md.clustering_temperatures on state.nc), its error the standard error
+between the seeds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import sys
+import time
+from multiprocessing import Pool
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+POTENTIALS = {"phi0.76_sigma2": "results/potential/phi0.76_sigma2.nc",
+              "phi0.8_sigma2": "results/potential/phi0.8_sigma2.nc"}  # fmt: skip
+FIXED_T = [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
+N_CUT, SEEDS = [1000, 2000], [1, 3]
+COARSE = [0.2, 0.4, 0.8, 1.5]
+BISECT_CFG = {"ladder_step": 0.025, "resolution": 0.05, "block_steps": 12500, "min_steps": 25000,
+              "max_steps": 100000, "settle_n_sigmas": 2.0}  # fmt: skip
+#: the paper's grid: six densities, three seeds, two potentials
+PAPER_N, PAPER_SEEDS = [1000, 2000, 3000, 4000, 6000, 8000], 3
+
+
+def _cpu():
+    s, c = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return s.ru_utime + s.ru_stime, c.ru_utime + c.ru_stime
+
+
+def _fixed_one(job):
+    from forcespace.md.runner import run_md
+
+    work, key, seed, n, t = job
+    d = work / "fixed" / key
+    out = d / f"seed{seed}" / f"rho{n / 1e4:g}_T{t:g}.nc"
+    if out.exists():
+        return None
+    (s0, c0), w0 = _cpu(), time.time()
+    run_md(d / "in.lmp", out, d / f"seed{seed}" / f"rho{n / 1e4:g}_T{t:g}.lammps.log", n, f"{t:g}", seed=seed)
+    s1, c1 = _cpu()
+    rec = {"potential": key, "seed": seed, "n": n, "T": t, "lmp_cpu_s": c1 - c0, "python_cpu_s": s1 - s0,
+           "wall_s": time.time() - w0}  # fmt: skip
+    with open(work / "fixed" / "fixed_runs.jsonl", "a") as f:
+        f.write(json.dumps(rec) + "\n")
+    return rec
+
+
+def _bisect_one(job):
+    from forcespace.md.adaptive import run_bisect
+
+    work, key, seed, n, check = job
+    d = work / "bisect" / key / f"seed{seed}" / (f"rho{n / 1e4:g}" + ("_check" if check else ""))
+    if (d / "boundary.nc").exists():
+        return None
+    (s0, _), w0 = _cpu(), time.time()
+    base = work / "bisect" / key
+    run_bisect(base / "in.lmp", base / "pair.table", d, n, seed, COARSE, {}, BISECT_CFG, 2.0,
+               anneal_check_factor=0.5 if check else None)  # fmt: skip
+    rec = {"potential": key, "seed": seed, "n": n, "anneal_check": check, "python_cpu_s": _cpu()[0] - s0,
+           "wall_s": time.time() - w0}  # fmt: skip
+    with open(work / "bisect" / "bisect_jobs.jsonl", "a") as f:
+        f.write(json.dumps(rec) + "\n")
+    return rec
+
+
+def run(scheme: str, work: Path, main: Path) -> None:
+    from forcespace.md.inputs import MDParameters, build_inputs
+
+    if scheme == "fixed":
+        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=5000)
+        jobs = [(work, k, s, n, t) for s in SEEDS for k in POTENTIALS for n in N_CUT for t in FIXED_T]
+        # density 0.1 (both seeds) first, then 0.2 seed by seed: what a cut run can compare
+        jobs.sort(key=lambda j: (j[3], SEEDS.index(j[2]), j[4]))
+        one = _fixed_one
+    else:
+        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500, cutoff="auto")
+        if scheme == "bisect":
+            jobs = [(work, k, s, n, False) for n in N_CUT for s in SEEDS for k in POTENTIALS]
+        else:  # the densities the first cut did not run, one job each, apart from the cut's pool
+            jobs = [(work, "phi0.8_sigma2", 1, 8000, False), (work, "phi0.8_sigma2", 1, 4000, False)]
+        scheme, one = "bisect", _bisect_one
+    for key, pot in POTENTIALS.items():
+        if not (work / scheme / key / "in.lmp").exists():
+            build_inputs(main / pot, work / scheme / key, p)
+    with Pool(2) as pool:
+        for rec in pool.imap(one, jobs):
+            print(rec, flush=True)
+
+
+# ------------------------------------------------------------------ the tables
+
+
+def _records(path: Path) -> list[dict]:
+    return [json.loads(line) for line in path.read_text().splitlines()] if path.exists() else []
+
+
+def _state(paths, boundaries=()) -> tuple:
+    """state.nc dataset of runs (or boundary files) and the CPU seconds of md-state's analysis."""
+    from forcespace.md.state import DEFAULTS, classify_runs
+
+    t0 = time.process_time()
+    settings = dict(DEFAULTS)
+    runs, slow = list(paths), []
+    if boundaries:
+        from forcespace.md.adaptive import bisect_runs
+
+        for b in boundaries:
+            r, _ = bisect_runs(b)
+            runs += r
+    ds = classify_runs(runs, slow, settings, {}, "md_cost", log=lambda *_: None, boundaries=boundaries)
+    return ds.assign_attrs(classifier_s_q_threshold=settings["s_q_threshold"]), time.process_time() - t0
+
+
+def table(work: Path) -> str:
+    import xarray as xr
+
+    from forcespace.claims.claim_md import clustering_temperatures
+    from forcespace.claims.statistics import replica_mean
+
+    fixed = _records(work / "fixed" / "fixed_runs.jsonl")
+    jobs = [j for j in _records(work / "bisect" / "bisect_jobs.jsonl") if not j["anneal_check"]]
+    rows, labels, tcl = [], [], {}
+    states = {}
+    for key in POTENTIALS:
+        for n in N_CUT:
+            rho = n / 1e4
+            f_cpu, b_cpu, f_t, b_t, f_runs, b_runs = 0.0, 0.0, [], [], 0, 0
+            complete = {"fixed": 0, "bisect": 0}
+            for seed in SEEDS:
+                recs = [r for r in fixed if (r["potential"], r["seed"], r["n"]) == (key, seed, n)]
+                if len(recs) == len(FIXED_T):
+                    paths = [work / "fixed" / key / f"seed{seed}" / f"rho{rho:g}_T{r['T']:g}.nc" for r in recs]
+                    ds, analysis = _state(paths)
+                    states["fixed", key, n, seed] = ds
+                    f_cpu += sum(r["lmp_cpu_s"] + r["python_cpu_s"] for r in recs) + analysis
+                    f_t.append(clustering_temperatures(ds)[round(rho, 9)])
+                    f_runs += len(recs)
+                    complete["fixed"] += 1
+                job = [j for j in jobs if (j["potential"], j["seed"], j["n"]) == (key, seed, n)]
+                boundary = work / "bisect" / key / f"seed{seed}" / f"rho{rho:g}" / "boundary.nc"
+                if job and boundary.exists():
+                    ds, analysis = _state([], [boundary])
+                    states["bisect", key, n, seed] = ds
+                    with xr.open_dataset(boundary) as b:
+                        lmp = float(b.attrs["cpu_seconds_total"])
+                        b_runs += b.sizes["temperature"]
+                    b_cpu += lmp + job[0]["python_cpu_s"] + analysis
+                    b_t.append(clustering_temperatures(ds)[round(rho, 9)])
+                    complete["bisect"] += 1
+                if ("fixed", key, n, seed) in states and ("bisect", key, n, seed) in states:
+                    a, b = states["fixed", key, n, seed], states["bisect", key, n, seed]
+                    for t in b["temperature"].values:
+                        if t in a["temperature"].values:
+                            la = int(a["label"].sel(temperature=t).values[0])
+                            lb = int(b["label"].sel(temperature=t).values[0])
+                            if lb >= 0:
+                                labels.append((key, rho, seed, float(t), la, lb))
+            fm, fe, _ = replica_mean(f_t)
+            bm, be, _ = replica_mean(b_t)
+            tcl[key, rho] = (fm, fe, bm, be)
+            agree = "" if not (np.isfinite(fe) and np.isfinite(be)) else (
+                "yes" if abs(fm - bm) <= 2 * np.hypot(fe, be) else "no")  # fmt: skip
+            rows.append(
+                f"| {key} | {rho:g} | {complete['fixed']} | {f_runs} | {f_cpu:.0f} | "
+                + " ".join(f"{t:.3f}" for t in f_t) + f" | {fm:.3f} ± {fe:.3f} | {complete['bisect']} | {b_runs} | "
+                f"{b_cpu:.0f} | " + " ".join(f"{t:.3f}" for t in b_t) + f" | {bm:.3f} ± {be:.3f} | "
+                f"{b_cpu / f_cpu if f_cpu else float('nan'):.2f} | {agree} |"
+            )  # fmt: skip
+    out = ["### Fixed grid against bisection (first cut's grid)", "",
+           "| potential | rho | fixed seeds | runs | CPU s | T_cl per seed | T_cl | bisect seeds | runs | CPU s | "
+           "T_cl per seed | T_cl | CPU ratio | agree within 2 sigma |",
+           "|" + "---|" * 14, *rows, ""]  # fmt: skip
+    agree = sum(la == lb for *_, la, lb in labels)
+    out += [f"### Labels point by point ({agree} of {len(labels)} agree)", "",
+            "| potential | rho | seed | T | fixed | bisect |", "|---|---|---|---|---|---|"]  # fmt: skip
+    from forcespace.md.state import LABELS
+
+    out += [f"| {k} | {r:g} | {s} | {t:g} | {LABELS[a]} | {LABELS[b]} |" for k, r, s, t, a, b in labels]
+    # cost per job and per run of the new scheme at every measured N, and the paper's grid
+    per_n = {}
+    for j in jobs:
+        rho = j["n"] / 1e4
+        boundary = work / "bisect" / j["potential"] / f"seed{j['seed']}" / f"rho{rho:g}" / "boundary.nc"
+        with xr.open_dataset(boundary) as b:
+            cpu = float(b.attrs["cpu_seconds_total"]) + j["python_cpu_s"]
+            per_n.setdefault(j["n"], []).append((cpu, b.sizes["temperature"], int(b["settled"].sum())))
+    out += ["", "### Cost of the new scheme per job (one potential, density and seed), measured", "",
+            "| N | rho | jobs | CPU s per job | runs per job | CPU s per run | settled runs |",
+            "|---|---|---|---|---|---|---|"]  # fmt: skip
+    measured = {}
+    for n in sorted(per_n):
+        cpu = np.array([c for c, _, _ in per_n[n]])
+        runs = np.array([r for _, r, _ in per_n[n]])
+        settled = sum(s for *_, s in per_n[n])
+        measured[n] = cpu.mean()
+        out.append(f"| {n} | {n / 1e4:g} | {len(cpu)} | {cpu.mean():.0f} | {runs.mean():.1f} | "
+                   f"{(cpu / runs).mean():.1f} | {settled} of {runs.sum()} |")  # fmt: skip
+    ns = np.array(sorted(measured))
+    if len(ns) >= 2:
+        logc = np.log([measured[n] for n in ns])
+        total, parts = 0.0, []
+        for n in PAPER_N:
+            c = measured.get(n, float(np.exp(np.interp(np.log(n), np.log(ns), logc))))
+            parts.append(f"{n}: {c:.0f}{'' if n in measured else ' (between measured N)'}")
+            total += c * PAPER_SEEDS * len(POTENTIALS)
+        out += ["", f"Paper's grid (N {', '.join(map(str, PAPER_N))} x {PAPER_SEEDS} seeds x 2 potentials), "
+                f"CPU s per job {'; '.join(parts)}: **{total / 3600:.2f} CPU-hours** (slow-anneal reruns apart)."]  # fmt: skip
+    return "\n".join(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("what", choices=("fixed", "bisect", "bisect-large", "table"))
+    ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
+    ap.add_argument("--main", type=Path, default=HERE.parent, help="checkout whose results/potential is used")
+    args = ap.parse_args(argv)
+    if args.what == "table":
+        print(table(args.work))
+    else:
+        run(args.what, args.work, args.main)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
