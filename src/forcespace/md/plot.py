@@ -92,7 +92,15 @@ def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
             ax.plot(rho[a[~big]], temp[b[~big]], marker, ms=4, color=color, mfc=color if filled else "none")
     if "settled" in state:
         a, b = np.nonzero(state["settled"].values == 0)
-        ax.plot(rho[a], temp[b], "$?$", ms=7, color="0.5", label="not settled by its cap (no label)")
+        ax.plot(
+            rho[a],
+            temp[b],
+            ls="none",
+            marker="$?$",
+            ms=7,
+            color="0.5",
+            label="not settled by its cap (no label)",
+        )
     if replicas and not bisected:
         differs = np.any([r["label"].values != label for r in replicas], axis=0)
         a, b = np.nonzero(differs)
