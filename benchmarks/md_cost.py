@@ -131,6 +131,12 @@ def _state(paths, boundaries=()) -> tuple:
     return ds.assign_attrs(classifier_s_q_threshold=settings["s_q_threshold"]), time.process_time() - t0
 
 
+def _steps(t: float) -> float:
+    """Steps of a fixed-grid run at T: its anneal from t_start 2 at 0.002 eps_well/tau (time step
+    0.005 tau) and 1e5 production steps."""
+    return (2.0 - t) / (0.002 * 0.005) + 100000
+
+
 def table(work: Path) -> str:
     import xarray as xr
 
@@ -139,7 +145,7 @@ def table(work: Path) -> str:
 
     fixed = _records(work / "fixed" / "fixed_runs.jsonl")
     jobs = [j for j in _records(work / "bisect" / "bisect_jobs.jsonl") if not j["anneal_check"]]
-    rows, labels, tcl = [], [], {}
+    rows, labels, tcl, cut = [], [], {}, {}
     states = {}
     for key in POTENTIALS:
         for n in N_CUT:
@@ -148,13 +154,22 @@ def table(work: Path) -> str:
             complete = {"fixed": 0, "bisect": 0}
             for seed in SEEDS:
                 recs = [r for r in fixed if (r["potential"], r["seed"], r["n"]) == (key, seed, n)]
-                if len(recs) == len(FIXED_T):
-                    paths = [work / "fixed" / key / f"seed{seed}" / f"rho{rho:g}_T{r['T']:g}.nc" for r in recs]
+                if len(recs) >= 4:
+                    paths = [
+                        work / "fixed" / key / f"seed{seed}" / f"rho{rho:g}_T{r['T']:g}.nc" for r in recs
+                    ]
                     ds, analysis = _state(paths)
                     states["fixed", key, n, seed] = ds
+                    # a cut grid: the temperatures not run cost their steps at the CPU per step of
+                    # this (potential, N)'s measured runs, and their analysis the measured mean
+                    measured = [r for r in fixed if (r["potential"], r["n"]) == (key, n)]
+                    per_step = np.mean([r["lmp_cpu_s"] / _steps(r["T"]) for r in measured])
+                    missing = [t for t in FIXED_T if t not in {r["T"] for r in recs}]
                     f_cpu += sum(r["lmp_cpu_s"] + r["python_cpu_s"] for r in recs) + analysis
+                    f_cpu += sum(per_step * _steps(t) + analysis / len(recs) for t in missing)
                     f_t.append(clustering_temperatures(ds)[round(rho, 9)])
                     f_runs += len(recs)
+                    cut[key, n] = len(missing)
                     complete["fixed"] += 1
                 job = [j for j in jobs if (j["potential"], j["seed"], j["n"]) == (key, seed, n)]
                 boundary = work / "bisect" / key / f"seed{seed}" / f"rho{rho:g}" / "boundary.nc"
@@ -180,16 +195,20 @@ def table(work: Path) -> str:
             tcl[key, rho] = (fm, fe, bm, be)
             agree = "" if not (np.isfinite(fe) and np.isfinite(be)) else (
                 "yes" if abs(fm - bm) <= 2 * np.hypot(fe, be) else "no")  # fmt: skip
-            rows.append(
-                f"| {key} | {rho:g} | {complete['fixed']} | {f_runs} | {f_cpu:.0f} | "
-                + " ".join(f"{t:.3f}" for t in f_t) + f" | {fm:.3f} ± {fe:.3f} | {complete['bisect']} | {b_runs} | "
-                f"{b_cpu:.0f} | " + " ".join(f"{t:.3f}" for t in b_t) + f" | {bm:.3f} ± {be:.3f} | "
-                f"{b_cpu / f_cpu if f_cpu else float('nan'):.2f} | {agree} |"
-            )  # fmt: skip
-    out = ["### Fixed grid against bisection (first cut's grid)", "",
-           "| potential | rho | fixed seeds | runs | CPU s | T_cl per seed | T_cl | bisect seeds | runs | CPU s | "
-           "T_cl per seed | T_cl | CPU ratio | agree within 2 sigma |",
-           "|" + "---|" * 14, *rows, ""]  # fmt: skip
+            ratio = b_cpu / f_cpu if f_cpu else float("nan")
+            f_each, b_each = (" ".join(f"{t:.3f}" for t in ts) for ts in (f_t, b_t))
+            cells = [key, f"{rho:g}", complete["fixed"], f_runs, f"{f_cpu:.0f}", f_each, f"{fm:.3f} ± {fe:.3f}",
+                     complete["bisect"], b_runs, f"{b_cpu:.0f}", b_each, f"{bm:.3f} ± {be:.3f}", f"{ratio:.2f}",
+                     agree]  # fmt: skip
+            rows.append("| " + " | ".join(map(str, cells)) + " |")
+    head = ["potential", "rho", "fixed seeds", "runs", "CPU s", "T_cl per seed", "T_cl", "bisect seeds", "runs",
+            "CPU s", "T_cl per seed", "T_cl", "CPU ratio", "agree within 2 sigma"]  # fmt: skip
+    out = ["### Fixed grid against bisection (first cut's grid)", "", "| " + " | ".join(head) + " |",
+           "|" + "---|" * len(head), *rows, ""]  # fmt: skip
+    if any(cut.values()):
+        notes = [f"{k} N = {n}: {m} of 9 temperatures per seed not run" for (k, n), m in cut.items() if m]
+        out += ["Fixed-grid CPU s include " + ", ".join(notes) + ", at the measured CPU per step of that "
+                "potential and N.", ""]  # fmt: skip
     agree = sum(la == lb for *_, la, lb in labels)
     out += [f"### Labels point by point ({agree} of {len(labels)} agree)", "",
             "| potential | rho | seed | T | fixed | bisect |", "|---|---|---|---|---|---|"]  # fmt: skip
@@ -223,8 +242,9 @@ def table(work: Path) -> str:
             c = measured.get(n, float(np.exp(np.interp(np.log(n), np.log(ns), logc))))
             parts.append(f"{n}: {c:.0f}{'' if n in measured else ' (between measured N)'}")
             total += c * PAPER_SEEDS * len(POTENTIALS)
-        out += ["", f"Paper's grid (N {', '.join(map(str, PAPER_N))} x {PAPER_SEEDS} seeds x 2 potentials), "
-                f"CPU s per job {'; '.join(parts)}: **{total / 3600:.2f} CPU-hours** (slow-anneal reruns apart)."]  # fmt: skip
+        grid = f"N {', '.join(map(str, PAPER_N))} x {PAPER_SEEDS} seeds x 2 potentials"
+        out += ["", f"Paper's grid ({grid}), CPU s per job {'; '.join(parts)}: "
+                f"**{total / 3600:.2f} CPU-hours** (slow-anneal reruns apart)."]  # fmt: skip
     return "\n".join(out)
 
 
