@@ -197,12 +197,12 @@ def table(work: Path) -> str:
                 "yes" if abs(fm - bm) <= 2 * np.hypot(fe, be) else "no")  # fmt: skip
             ratio = b_cpu / f_cpu if f_cpu else float("nan")
             f_each, b_each = (" ".join(f"{t:.3f}" for t in ts) for ts in (f_t, b_t))
-            cells = [key, f"{rho:g}", complete["fixed"], f_runs, f"{f_cpu:.0f}", f_each, f"{fm:.3f} ± {fe:.3f}",
-                     complete["bisect"], b_runs, f"{b_cpu:.0f}", b_each, f"{bm:.3f} ± {be:.3f}", f"{ratio:.2f}",
-                     agree]  # fmt: skip
+            cells = [key, f"{rho:g}", complete["fixed"], f_runs, f"{f_cpu:.0f}", f_each,
+                     f"{fm:.3f} ± {fe:.3f}", complete["bisect"], b_runs, f"{b_cpu:.0f}", b_each,
+                     f"{bm:.3f} ± {be:.3f}", f"{ratio:.2f}", agree]  # fmt: skip
             rows.append("| " + " | ".join(map(str, cells)) + " |")
-    head = ["potential", "rho", "fixed seeds", "runs", "CPU s", "T_cl per seed", "T_cl", "bisect seeds", "runs",
-            "CPU s", "T_cl per seed", "T_cl", "CPU ratio", "agree within 2 sigma"]  # fmt: skip
+    head = ["potential", "rho", "fixed seeds", "runs", "CPU s", "T_cl per seed", "T_cl", "bisect seeds",
+            "runs", "CPU s", "T_cl per seed", "T_cl", "CPU ratio", "agree within 2 sigma"]  # fmt: skip
     out = ["### Fixed grid against bisection (first cut's grid)", "", "| " + " | ".join(head) + " |",
            "|" + "---|" * len(head), *rows, ""]  # fmt: skip
     if any(cut.values()):
