@@ -107,6 +107,70 @@ def run(scheme: str, work: Path, main: Path) -> None:
             print(rec, flush=True)
 
 
+NVE_INPUT = """units lj
+dimension 2
+atom_style atomic
+region box block 0 {box} 0 {box} -0.5 0.5
+create_box 1 box
+mass 1 1.0
+pair_style table linear {table_points}
+pair_coeff 1 1 {table} {table_keyword} {cutoff:.10g}
+neighbor {skin} bin
+neigh_modify every 1 delay 0 check yes
+create_atoms 1 random {n} 7 NULL overlap {overlap} maxtry 1000
+fix flat all enforce2d
+minimize 1e-6 1e-8 1000 10000
+reset_timestep 0
+velocity all create {t0} 8 dist gaussian mom yes rot no
+fix nve all nve
+timestep {dt}
+thermo_style custom step time temp pe ke etotal
+thermo_modify norm yes
+thermo {every}
+run {steps}
+"""
+
+
+def timestep_check(work: Path, main: Path) -> str:
+    """NVE energy conservation with each potential's auto cutoff (300 particles at the density 0.2 of
+    the cut, 10 tau from kT = 2 eps_well, the hottest a run gets): max |E(t) - E(0)| per particle and
+    the drift over the run, in eps_well, at three time steps, against the 1e-3 bound of
+    tests/test_md_lammps.py."""
+    from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters
+    from forcespace.md.runner import run_lammps
+
+    rows = []
+    for key, pot in POTENTIALS.items():
+        d = work / "nve" / key
+        build_inputs(main / pot, d, MDParameters(cutoff="auto", box=(38.73, 38.73)))
+        meta = read_input_parameters(d / "in.lmp")
+        eps, tau = meta["eps_well"], meta["tau"]
+        for dt in (0.0025, 0.005, 0.01):
+            steps = round(10 / dt)
+            table = {k: meta[k] for k in ("table_points", "table_keyword", "cutoff", "skin", "overlap")}
+            text = NVE_INPUT.format(box=38.73, table=d / "pair.table", n=300, t0=2 * eps, dt=dt * tau,
+                                    every=steps // 200, steps=steps, **table)  # fmt: skip
+            (d / f"in.nve{dt}").write_text(text)
+            log = run_lammps(d / f"in.nve{dt}", d / f"nve{dt}.log", cwd=d)
+            lines = log.read_text().splitlines()
+            start = [k for k, line in enumerate(lines) if line.split()[:1] == ["Step"]][-1]
+            rows_ = []
+            for line in lines[start + 1 :]:
+                if line.startswith("Loop time"):
+                    break
+                rows_.append([float(v) for v in line.split()])
+            data = np.array(rows_)
+            t, e = data[:, 1] / tau, data[:, 5] / eps
+            drift = np.polyfit(t, e, 1)[0] * t[-1]
+            rows.append(
+                f"| {key} | {meta['cutoff']:.3f} | {dt:g} | {np.abs(e - e[0]).max():.2e} | {drift:.1e} |"
+            )
+    head = "| potential | cutoff (h*) | dt (tau) | max abs(E - E0) (eps_well) | drift over 10 tau |"
+    return "\n".join(
+        ["### Time step: NVE energy with the auto cutoff", "", head, "|---|---|---|---|---|", *rows]
+    )
+
+
 # ------------------------------------------------------------------ the tables
 
 
@@ -250,12 +314,14 @@ def table(work: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("fixed", "bisect", "bisect-large", "table"))
+    ap.add_argument("what", choices=("fixed", "bisect", "bisect-large", "table", "timestep"))
     ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
     ap.add_argument("--main", type=Path, default=HERE.parent, help="checkout whose results/potential is used")
     args = ap.parse_args(argv)
     if args.what == "table":
         print(table(args.work))
+    elif args.what == "timestep":
+        print(timestep_check(args.work, args.main))
     else:
         run(args.what, args.work, args.main)
     return 0

@@ -3,6 +3,7 @@ through the rule's script, with logs and benchmark, once per seed replica) -> md
 seed) -> fig10, from two synthetic potential.nc files of known parameters; seeds one apart are
 refused by name; a potential without a well stops the workflow with the reason."""
 
+import json
 import os
 import shutil
 import subprocess
@@ -110,3 +111,52 @@ def test_potential_without_well_stops_the_workflow_with_the_reason(tmp_path):
     log = (wd / "results" / "logs" / "md" / "phi0.8_sigma2" / "lammps_input.log").read_text()
     assert "no attractive well" in log and "phi0.8_sigma2.nc" in log
     assert not (wd / "results" / "md" / "phi0.8_sigma2" / "in.lmp").exists()
+
+
+BISECT = """md:
+  t_placement: bisect
+  anneal_rate: 0.2
+  dump_interval: 100
+  bisect:
+    coarse: [0.4, 1.2]
+    ladder_step: 0.2
+    resolution: 0.4
+    block_steps: 500
+    min_steps: 1000
+    max_steps: 1500
+  snapshots:
+    - {n_particles: 300, temperature: 0.4}
+  anneal_check:
+    - {n_particles: 300, temperature: 0.4}
+"""
+
+
+@pytest.mark.workflow
+@pytest.mark.slow
+def test_md_bisect_rules_end_to_end(tmp_path):
+    """md.t_placement bisect: one md_bisect job per (potential, density, seed) in the dry run, then
+    run: each folder holds its runs and boundary.nc, state.nc the union of the temperatures with
+    the LAMMPS settings, the slow-anneal check at N = 300, and Fig. 10."""
+    wd = _workflow(tmp_path, {"phi0.8_sigma2": {"phi": 0.8, "A": 0.1}, "phi0.76_sigma2": {"phi": 0.76}})
+    (wd / "bisect.yaml").write_text(BISECT)
+    args = ("--configfile", "tiny.yaml", "bisect.yaml", "--", "results/figures/fig10_md_state.png")
+    dry = _snakemake(wd, "-n", *args)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    assert "md_bisect                     8" in dry.stdout and "\nmd " not in dry.stdout
+    result = _snakemake(wd, *args)
+    assert result.returncode == 0, result.stderr[-3000:]
+    for key in ("phi0.8_sigma2", "phi0.76_sigma2"):
+        for seed in (1, 3):
+            rep = wd / "results" / "md" / key / f"seed{seed}"
+            for rho in ("0.166667", "0.333333"):
+                with xr.open_dataset(rep / f"rho{rho}" / "boundary.nc") as b:
+                    assert b.attrs["seed"] == seed and b.sizes["temperature"] >= 2
+                    runs = json.loads(b.attrs["runs"])
+                    assert all((rep / f"rho{rho}" / r).exists() for r in runs)
+                    assert bool(json.loads(b.attrs["slow_anneal_runs"])) == (
+                        rho == "0.333333" and b.attrs["t_cl"] == b.attrs["t_cl"]
+                    )
+            with xr.open_dataset(rep / "state.nc") as st:
+                assert st.attrs["md_scheme"] == "bisect" and st.attrs["md_cutoff"] == 4.0
+                assert st.sizes["density"] == 2 and set(np.unique(st["label"].values)) <= {-1, *LABELS}
+    assert (wd / "results" / "figures" / "fig10_md_state.png").stat().st_size > 1000
