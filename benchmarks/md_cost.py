@@ -195,6 +195,16 @@ def _state(paths, boundaries=()) -> tuple:
     return ds.assign_attrs(classifier_s_q_threshold=settings["s_q_threshold"]), time.process_time() - t0
 
 
+def _loop_cpu(log: Path) -> float:
+    """CPU seconds of a LAMMPS log's runs: each loop's wall time times its '% CPU use'."""
+    lines = log.read_text(errors="replace").splitlines()
+    total = 0.0
+    for k, line in enumerate(lines[:-1]):
+        if line.startswith("Loop time of ") and "CPU use" in lines[k + 1]:
+            total += float(line.split()[3]) * float(lines[k + 1].split("%")[0]) / 100
+    return total
+
+
 def _steps(t: float) -> float:
     """Steps of a fixed-grid run at T: its anneal from t_start 2 at 0.002 eps_well/tau (time step
     0.005 tau) and 1e5 production steps."""
@@ -279,25 +289,58 @@ def table(work: Path) -> str:
     from forcespace.md.state import LABELS
 
     out += [f"| {k} | {r:g} | {s} | {t:g} | {LABELS[a]} | {LABELS[b]} |" for k, r, s, t, a, b in labels]
-    # cost per job and per run of the new scheme at every measured N, and the paper's grid
-    per_n = {}
+    # cost per job and per run of the new scheme at every N, measured: LAMMPS (every process) and
+    # Python (the job's settle tests and conversions, and md-state's analysis)
+    per_n, ratio = {}, []
     for j in jobs:
         rho = j["n"] / 1e4
         boundary = work / "bisect" / j["potential"] / f"seed{j['seed']}" / f"rho{rho:g}" / "boundary.nc"
         with xr.open_dataset(boundary) as b:
-            cpu = float(b.attrs["cpu_seconds_total"]) + j["python_cpu_s"]
-            per_n.setdefault(j["n"], []).append((cpu, b.sizes["temperature"], int(b["settled"].sum())))
-    out += ["", "### Cost of the new scheme per job (one potential, density and seed), measured", "",
-            "| N | rho | jobs | CPU s per job | runs per job | CPU s per run | settled runs |",
-            "|---|---|---|---|---|---|---|"]  # fmt: skip
+            lmp = float(b.attrs["cpu_seconds_total"])
+            runs, settled = b.sizes["temperature"], int(b["settled"].sum())
+        ds, analysis = _state([], [boundary])
+        ratio.append((j["python_cpu_s"] + analysis) / analysis)
+        per_n.setdefault(j["n"], []).append((lmp, j["python_cpu_s"] + analysis, runs, settled, "whole", 0.0))
+    for n, key in ((4000, "phi0.8_sigma2"), (8000, "phi0.8_sigma2")):
+        folder = work / "bisect" / key / "seed1" / f"rho{n / 1e4:g}"
+        if n in per_n or not (folder / "work" / "anneal_main.log").exists():
+            continue
+        # a job still running: its anneal (LAMMPS's loop time x its CPU share) and finished runs
+        anneal = _loop_cpu(folder / "work" / "anneal_main.log")
+        lmp, runs, analysis = anneal, 0, 0.0
+        for run in sorted(folder.glob("T*.nc")):
+            with xr.open_dataset(run) as r:
+                lmp += float(r.attrs["cpu_seconds"])
+            t0 = time.process_time()
+            from forcespace.md.state import analyse_run
+
+            analyse_run(run)
+            analysis += time.process_time() - t0
+            runs += 1
+        if runs:
+            python = analysis * float(np.mean(ratio)) if ratio else float("nan")
+            per_n[n] = [(lmp, python, runs, runs, f"{runs} runs done", anneal)]
+    head = "| N | rho | jobs | LAMMPS CPU s | Python CPU s | runs | CPU s per run | settled |"
+    out += ["", "### Cost of the new scheme per job (one potential, density and seed), measured", "", head,
+            "|---|---|---|---|---|---|---|---|"]  # fmt: skip
     measured = {}
+    mean_runs = np.mean([x[2] for n in N_CUT for x in per_n.get(n, [])] or [np.nan])
     for n in sorted(per_n):
-        cpu = np.array([c for c, _, _ in per_n[n]])
-        runs = np.array([r for _, r, _ in per_n[n]])
-        settled = sum(s for *_, s in per_n[n])
-        measured[n] = cpu.mean()
-        out.append(f"| {n} | {n / 1e4:g} | {len(cpu)} | {cpu.mean():.0f} | {runs.mean():.1f} | "
-                   f"{(cpu / runs).mean():.1f} | {settled} of {runs.sum()} |")  # fmt: skip
+        lmp = np.array([x[0] for x in per_n[n]])
+        py = np.array([x[1] for x in per_n[n]])
+        runs = np.array([x[2] for x in per_n[n]])
+        per_run = (lmp + py) / runs
+        whole = all(x[4] == "whole" for x in per_n[n])
+        if whole:
+            measured[n], note = float(np.mean(lmp + py)), ""
+        else:  # the anneal, and the cut's mean number of runs at this N's measured cost per production
+            anneal = per_n[n][0][5]
+            per_run = (lmp - anneal + py) / runs
+            measured[n] = float(anneal + per_run.mean() * mean_runs)
+            note = f" ({per_n[n][0][4]}; per run without the anneal; a job: {mean_runs:.1f} runs)"
+        cells = [n, f"{n / 1e4:g}", len(lmp), f"{lmp.mean():.0f}", f"{py.mean():.0f}", f"{runs.mean():.1f}",
+                 f"{per_run.mean():.1f}", f"{sum(x[3] for x in per_n[n])} of {runs.sum()}{note}"]  # fmt: skip
+        out.append("| " + " | ".join(map(str, cells)) + " |")
     ns = np.array(sorted(measured))
     if len(ns) >= 2:
         logc = np.log([measured[n] for n in ns])
