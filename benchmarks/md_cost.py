@@ -357,10 +357,14 @@ def table(work: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", choices=("fixed", "bisect", "bisect-large", "table", "timestep"))
+    ap.add_argument("what", nargs="?", choices=("fixed", "bisect", "bisect-large", "table", "timestep"))
+    ap.add_argument("--quick", action="store_true", help="(run_all.py) no quick mode: say so and exit")
     ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
     ap.add_argument("--main", type=Path, default=HERE.parent, help="checkout whose results/potential is used")
     args = ap.parse_args(argv)
+    if args.quick or args.what is None:
+        print("md_cost.py: no quick mode; its runs take about 1.5 CPU-hours (benchmarks/README.md)")
+        return 0
     if args.what == "table":
         print(table(args.work))
     elif args.what == "timestep":

@@ -21,9 +21,10 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 THREADS = ("OMP_THREAD_LIMIT", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 SINGLE_CORE = dict.fromkeys(THREADS, "1")
-#: benchmarks whose full mode needs a claims study's files (benchmarks/README.md says how to run
-#: them); their quick mode makes a study of its own
-NEEDS_STUDY = {"claims_cost.py"}
+#: benchmarks whose full mode needs a claims study's files, or (md_cost.py) hours of MD with
+#: subcommands (benchmarks/README.md says how to run them); their quick mode makes a study of its
+#: own, or says it has none
+NEEDS_STUDY = {"claims_cost.py", "md_cost.py"}
 
 
 def benchmarks(only=None, quick=False) -> list[Path]:
