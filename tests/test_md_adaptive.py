@@ -230,9 +230,14 @@ def test_a_production_branches_off_the_anneal_a_grid_run_of_its_seed_makes(tmp_p
     left = sorted(x.name for x in (tmp_path / "bisect").iterdir())
     assert left == ["T0.6.lammps.log", "T0.6.nc", "T1.4.lammps.log", "T1.4.nc", "boundary.nc"]
     assert main(["md-state", "--boundaries", str(boundary), "--out", str(tmp_path / "state.nc")]) == 0
-    with xr.open_dataset(tmp_path / "state.nc") as st:
+    with xr.open_dataset(tmp_path / "state.nc") as st, xr.open_dataset(boundary) as ds:
         assert st.attrs["md_scheme"] == "bisect" and st.attrs["md_cutoff_rule"].startswith("auto")
         assert set(np.unique(st["settled"].values)) <= {0, 1}
+        # the bisection's pre-peak (from its settle test's frames) is md-state's (from the run file)
+        for name in ("s_q_peak", "s_q_peak_at_cap"):
+            mine = ds["s_q_peak"].values[ds["settled"].values == (name == "s_q_peak")]
+            theirs = st[name].values[0][np.isfinite(st[name].values[0])]
+            np.testing.assert_allclose(mine, theirs, rtol=1e-9)
 
 
 def read_cutoff(in_path):

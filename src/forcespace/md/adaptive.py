@@ -42,7 +42,7 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, global_attrs, open_dataset, write_dataset
 from forcespace.md.inputs import check_state, read_input_parameters
 from forcespace.md.runner import run_lammps
-from forcespace.md.state import DEFAULTS, analyse_run, choose_cutoff, clusters, poisson_null, structure_factor
+from forcespace.md.state import DEFAULTS, choose_cutoff, clusters, poisson_null, structure_factor
 from forcespace.md.trajectory import block_average, convert, read_dump
 
 #: settle-test and bisection defaults (schema md.bisect)
@@ -54,8 +54,6 @@ BISECT = {
     "max_steps": 100000,
     "settle_n_sigmas": 2.0,
 }
-#: the label of a run not settled by its cap (and of a state point not run)
-NOT_LABELLED = -1
 
 
 # ------------------------------------------------------------------ the settle test
@@ -92,6 +90,16 @@ class LabelSeries:
             out["size_ratio"] = (np.array(self.n_w) / self.null["null_weight_average_size"],
                                  cfg["size_ratio_threshold"])  # fmt: skip
         return out
+
+    def pre_peak(self) -> tuple[float, float]:
+        """The S(q) pre-peak of all frames and its block error, as md.state.analyse_frames computes
+        it (the shell of the largest block-averaged S(q)): the bisection reads it without analysing
+        the run a second time (md-state does, for the labels)."""
+        s_q = np.array(self.s_q)
+        pairs = [block_average(s_q[:, m], int(self.cfg["n_blocks"])) if np.all(np.isfinite(s_q[:, m]))
+                 else (np.nan, np.nan) for m in range(s_q.shape[1])]  # fmt: skip
+        m = int(np.nanargmax([x for x, _ in pairs]))
+        return float(pairs[m][0]), float(pairs[m][1])
 
 
 def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float, at_cap: bool = False):
@@ -303,7 +311,7 @@ class Job:
 
     def production(self, anneal: dict, t: float, rate: float, cfg: dict, settings: dict, out: Path, tag: str):
         """A production at t from the anneal's restart, chunk by chunk until settled or at its cap;
-        writes the run file `out` and returns its analysis (md.state.analyse_run) and settle record."""
+        writes the run file `out` and returns its S(q) pre-peak with its error, and settle record."""
         name = f"T{t:g}_{tag}"
         restart = anneal["restarts"].get(round(t, 10))
         if restart is None:
@@ -359,7 +367,8 @@ class Job:
         for path in [*dumps, dump, *logs, *self.work.glob(f"{name}.*.restart")]:
             path.unlink(missing_ok=True)
         shutil.copy(log, out.with_suffix(".lammps.log"))
-        return analyse_run(out, settings), record
+        peak, err = statistics.pre_peak()
+        return {"s_q_peak": peak, "s_q_peak_err": err}, record
 
 
 def _join_dumps(dumps, out: Path) -> None:
@@ -487,9 +496,6 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
         {
             "s_q_peak": ("temperature", [runs[t][0]["s_q_peak"] for t in temps], {"units": "1"}),
             "s_q_peak_err": ("temperature", [runs[t][0]["s_q_peak_err"] for t in temps], {"units": "1"}),
-            # a run not settled by its cap is never labelled (-1)
-            "label": ("temperature", np.array([runs[t][0]["label"] if runs[t][1]["settled"] else NOT_LABELLED
-                                                for t in temps], dtype=np.int8), {"units": "1"}),
             "settled": ("temperature", np.array([runs[t][1]["settled"] for t in temps], dtype=np.int8),
                         {"units": "1", "long_name": "production settled by its cap (1) or not (0)"}),
             "refined": ("temperature", np.array([t not in coarse for t in temps], dtype=np.int8),
@@ -513,7 +519,8 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
         cpu_seconds_total=float(sum(c for _, _, c in job.cpu)), wall_seconds=time.time() - started,
         boundary=("bracketed" if found else "no crossing inside the coarse grid"),
         anneal_check=", ".join(
-            f"T={t:g}: {runs[t][0]['label']} -> {slow[t][0]['label']}" for t in sorted(slow)) or "-",
+            f"T={t:g}: S(q) pre-peak {runs[t][0]['s_q_peak']:.3g} -> {slow[t][0]['s_q_peak']:.3g}"
+            for t in sorted(slow)) or "-",
         lammps_threads=threads, lammps_cutoff=meta["cutoff"], lammps_timestep=meta["timestep"],
         lammps_skin=meta["skin"], lammps_table_points=meta["table_points"],
     )  # fmt: skip
