@@ -497,7 +497,11 @@ properties:
           - {type: string, enum: [auto]}
         default: 4.0
       cutoff_tail:
-        description: The auto cutoff's bound on |V| beyond it, in units of the well depth (0.01 cuts the LJ tail at 2.7 s).
+        description: >-
+          The auto cutoff's bound on |V| beyond it, in units of the well depth. 0.01 cuts the LJ tail
+          at 2.7 s, which drops 3 % of the 2D LJ well's integrated attraction (2 pi eps s^6 / r_c^4
+          of 2 pi eps s^2 / 2^(2/3)): in mean field T_cl moves by about that fraction (4.0 h* drops
+          0.3 %); benchmarks/README.md "md_cost.py" compares T_cl at both.
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
