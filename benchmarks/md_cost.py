@@ -179,9 +179,19 @@ def _records(path: Path) -> list[dict]:
 
 
 def _state(paths, boundaries=()) -> tuple:
-    """state.nc dataset of runs (or boundary files) and the CPU seconds of md-state's analysis."""
+    """state.nc dataset of runs (or boundary files) and the CPU seconds of md-state's analysis;
+    kept in a cache beside the runs (keyed by the files), so a second table analyses only new runs."""
+    import hashlib
+
+    import xarray as xr
+
     from forcespace.md.state import DEFAULTS, classify_runs
 
+    files = sorted(str(x) for x in [*paths, *boundaries])
+    cache = Path(files[0]).parent / f".state_{hashlib.sha1(' '.join(files).encode()).hexdigest()[:12]}.nc"
+    if cache.exists():
+        ds = xr.load_dataset(cache)
+        return ds, float(ds.attrs["analysis_cpu_s"])
     t0 = time.process_time()
     settings = dict(DEFAULTS)
     runs, slow = list(paths), []
@@ -192,7 +202,10 @@ def _state(paths, boundaries=()) -> tuple:
             r, _ = bisect_runs(b)
             runs += r
     ds = classify_runs(runs, slow, settings, {}, "md_cost", log=lambda *_: None, boundaries=boundaries)
-    return ds.assign_attrs(classifier_s_q_threshold=settings["s_q_threshold"]), time.process_time() - t0
+    seconds = time.process_time() - t0
+    ds = ds.assign_attrs(classifier_s_q_threshold=settings["s_q_threshold"], analysis_cpu_s=seconds)
+    ds.to_netcdf(cache)
+    return ds, seconds
 
 
 def _loop_cpu(log: Path) -> float:
@@ -342,7 +355,11 @@ def table(work: Path) -> str:
                  f"{per_run.mean():.1f}", f"{sum(x[3] for x in per_n[n])} of {runs.sum()}{note}"]  # fmt: skip
         out.append("| " + " | ".join(map(str, cells)) + " |")
     ns = np.array(sorted(measured))
-    if len(ns) >= 2:
+    if len(ns) < 2 or ns.min() > min(PAPER_N) or ns.max() < max(PAPER_N):
+        have = ", ".join(map(str, ns))
+        out += ["", f"Paper's grid: not priced (measured N {have}; its N {min(PAPER_N)}-{max(PAPER_N)} "
+                "need both ends measured, nothing is extrapolated)."]  # fmt: skip
+    else:
         logc = np.log([measured[n] for n in ns])
         total, parts = 0.0, []
         for n in PAPER_N:
