@@ -36,18 +36,34 @@ md:
     - {phi: 0.8, sigma: 2}
     - {phi: 0.76, sigma: 2}
   # three replicas for the error of claim (g) between seeds (from two it is uncertain by 71 %, from
-  # three by 50 %), seeds 2 apart (the schema). Cut (issue 22): densities 0.1, 0.2 and 0.4 (N 1000,
-  # 2000, 4000) of the paper's 0.1-0.8. Measured at these settings (T* = 0.25, the longest anneal;
-  # shared 2-core AMD EPYC, load 6-7): N = 2000 116 CPU s, N = 4000 370; so about 1.15 CPU-hours per
-  # potential and seed over the 9 temperatures, 7 for the 6 (potential, seed) pairs, slow-anneal
-  # checks included. The paper's six densities (N 3000, 6000 and 8000 too, extrapolated from those
-  # two at about N^1.7) would cost about 35.
+  # three by 50 %), seeds 2 apart (the schema). Densities 0.1, 0.2 and 0.4 (N 1000, 2000, 4000) of
+  # the paper's 0.1-0.8. T_cl by bisection (md.t_placement bisect, docs/design.md "MD by
+  # bisection"): one anneal per (potential, density, seed), productions at the coarse temperatures
+  # and the bracket's halvings, as long as each label needs; the auto cutoff. On the first cut's
+  # grid it gives the fixed grid's T_cl within errors at about a third of its CPU seconds, a sixth
+  # for LAMMPS alone (benchmarks/README.md "md_cost.py"). The fixed grid (t_placement grid) runs
+  # md.temperatures, [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5], at every density.
   seeds: [1, 3, 5]
   n_particles: [1000, 2000, 4000]
   temperatures: [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
   anneal_rate: 0.002
   production_steps: 100000
-  dump_interval: 5000
+  dump_interval: 2500
+  cutoff: auto
+  t_placement: bisect
+  bisect:
+    coarse: [0.2, 0.4, 0.8, 1.5]
+    ladder_step: 0.025
+    resolution: 0.05
+    block_steps: 12500
+    min_steps: 25000
+    max_steps: 100000
+  # Fig. 10's snapshots and the slow-anneal check (the bracket's ends at N 2000) on the coarse grid
+  snapshots:
+    - {n_particles: 2000, temperature: 0.2}
+    - {n_particles: 2000, temperature: 1.5}
+  anneal_check:
+    - {n_particles: 2000, temperature: 0.2}
   runtime_minutes: 240
 coarse:
   l_bin: [1.1, 0.2, 0.3, 0.5, 0.8, 1.5]  # the claims l_bin table (e, f); the first is primary
