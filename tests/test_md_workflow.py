@@ -5,6 +5,7 @@ refused by name; a potential without a well stops the workflow with the reason."
 
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -142,7 +143,7 @@ def test_md_bisect_rules_end_to_end(tmp_path):
     args = ("--configfile", "tiny.yaml", "bisect.yaml", "--", "results/figures/fig10_md_state.png")
     dry = _snakemake(wd, "-n", *args)
     assert dry.returncode == 0, dry.stderr[-3000:]
-    assert "md_bisect                     8" in dry.stdout and "\nmd " not in dry.stdout
+    assert re.search(r"^md_bisect\s+8$", dry.stdout, re.M) and not re.search(r"^md\s", dry.stdout, re.M)
     result = _snakemake(wd, *args)
     assert result.returncode == 0, result.stderr[-3000:]
     for key in ("phi0.8_sigma2", "phi0.76_sigma2"):
