@@ -282,14 +282,17 @@ def table(work: Path) -> str:
             tcl[key, rho] = (fm, fe, bm, be)
             agree = "" if not (np.isfinite(fe) and np.isfinite(be)) else (
                 "yes" if abs(fm - bm) <= 2 * np.hypot(fe, be) else "no")  # fmt: skip
-            ratio = b_cpu / f_cpu if f_cpu else float("nan")
+            # per seed: the two schemes may have run different numbers of seeds
+            runs_of = ((b_cpu, complete["bisect"]), (f_cpu, complete["fixed"]))
+            per_seed = [c / k if k else float("nan") for c, k in runs_of]
+            ratio = per_seed[0] / per_seed[1]
             f_each, b_each = (" ".join(f"{t:.3f}" for t in ts) for ts in (f_t, b_t))
             cells = [key, f"{rho:g}", complete["fixed"], f_runs, f"{f_cpu:.0f}", f_each,
                      f"{fm:.3f} ± {fe:.3f}", complete["bisect"], b_runs, f"{b_cpu:.0f}", b_each,
                      f"{bm:.3f} ± {be:.3f}", f"{ratio:.2f}", agree]  # fmt: skip
             rows.append("| " + " | ".join(map(str, cells)) + " |")
     head = ["potential", "rho", "fixed seeds", "runs", "CPU s", "T_cl per seed", "T_cl", "bisect seeds",
-            "runs", "CPU s", "T_cl per seed", "T_cl", "CPU ratio", "agree within 2 sigma"]  # fmt: skip
+            "runs", "CPU s", "T_cl per seed", "T_cl", "CPU ratio per seed", "agree (2 sigma)"]  # fmt: skip
     out = ["### Fixed grid against bisection (first cut's grid)", "", "| " + " | ".join(head) + " |",
            "|" + "---|" * len(head), *rows, ""]  # fmt: skip
     if any(cut.values()):
