@@ -40,9 +40,10 @@ md:
   # the paper's 0.1-0.8. T_cl by bisection (md.t_placement bisect, docs/design.md "MD by
   # bisection"): one anneal per (potential, density, seed), productions at the coarse temperatures
   # and the bracket's halvings, as long as each label needs; the auto cutoff. On the first cut's
-  # grid it gives the fixed grid's T_cl within errors at about a third of its CPU seconds, a sixth
-  # for LAMMPS alone (benchmarks/README.md "md_cost.py"). The fixed grid (t_placement grid) runs
-  # md.temperatures, [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5], at every density.
+  # grid it gives the fixed grid's T_cl within errors at a third (N 1000) to a fifth (N 2000) of
+  # its CPU seconds; the paper's six densities (N 1000-8000) x 3 seeds x 2 potentials cost about 2
+  # CPU-hours by its measured table, the fixed grid's about 35 (benchmarks/README.md "md_cost.py").
+  # The fixed grid (t_placement grid) runs md.temperatures at every density.
   seeds: [1, 3, 5]
   n_particles: [1000, 2000, 4000]
   temperatures: [0.2, 0.25, 0.3, 0.4, 0.5, 0.6, 0.8, 1.0, 1.5]
