@@ -305,7 +305,7 @@ def _script_argv(text, params, config, monkeypatch):
     files = _Files(["input_0.nc"])
     snakemake = types.SimpleNamespace(
         input=files, output=files, log=[], params=types.SimpleNamespace(**params), config=config,
-        wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1", segment="0"),
+        wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1", segment="0", seed="1"),
     )  # fmt: skip
     exec(compile(text, "rule script", "exec"), {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
     assert len(seen) == 1, f"the script ran {len(seen)} stages"
@@ -326,6 +326,10 @@ def forwarding_failures(rule, text, monkeypatch):
         "l_bins": ["1.1", "0.9"],
         "coarse": _common.stage_params(config, "coarse_grain"),
         "g_counts": {k: config["potential"][k] for k in ("dh", "h_max", "null_seed", "null_realizations")},
+        # md_bisect's own params: the run's N, the classifier whole, the slow-anneal factor
+        "n": 1000,
+        "classifier": config["md"]["classifier"],
+        "anneal_check_factor": None,
     }
     argv = _script_argv(text, params, config, monkeypatch)
     if argv[0] != stage.command:
