@@ -1,8 +1,8 @@
-"""The paper-size study of issue 22: sweeps/paper.yaml once per seed, each seed in a worktree.
+"""The paper-size study: sweeps/paper.yaml once per seed, each seed in a worktree.
 
-    python sweeps/paper_study.py --root /work/study22 --seeds 1 [--commit HEAD] [--cores 2] \
+    python sweeps/paper_study.py --root ROOT --seeds 1 [--commit HEAD] [--cores 2] \
         [--layer sweeps/paper_cut.yaml]
-    python sweeps/paper_study.py --root /work/study22 --progress docs/reproduction/paper/progress.md
+    python sweeps/paper_study.py --root ROOT --progress docs/reproduction/paper/progress.md
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
 sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one commit outside the
@@ -16,7 +16,7 @@ Snakemake builds (default: everything, the claims and figures included). `--prog
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
 runs nothing; `--record DIR` writes the record of the finished study (claims over the seeds, the
 N = 500 comparison, figures). `--n-particles 500` runs the same protocol at N = 500 (worktree
-ROOT/n500_seedK, no MD), the comparison of issue 22 item 3.
+ROOT/n500_seedK, no MD), the finite-size comparison.
 """
 
 from __future__ import annotations
@@ -175,7 +175,7 @@ def progress(root: Path, out: Path) -> dict:
     seeds = {t.name: runs(t) for t in trees}
     cfg = yaml.safe_load(PAPER.read_text())["simulate"]
     lines = [
-        "# The paper-size study (issue 22, sweeps/paper.yaml): what has run so far",
+        "# The paper-size study (sweeps/paper.yaml): what has run so far",
         "",
         f"Written by `python sweeps/paper_study.py --root {root} --progress {out}`. "
         "eta_r ± its block error over the production strain and the number of blocks it rests on, per "

@@ -1,6 +1,6 @@
 """The code tells what it does and why, not when or in which ticket it was built: no "issue NN" and
 no machine's absolute folder in src/, benchmarks/, sweeps/ and tests/ (history goes to the
-CHANGELOG). sweeps/paper_study.py is left out (NOT_CHECKED) until the study driver is cleaned up."""
+CHANGELOG)."""
 
 import re
 from pathlib import Path
@@ -10,7 +10,7 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 FOLDERS = ("src", "benchmarks", "sweeps", "tests")
 SUFFIXES = {".py", ".md", ".yaml", ".yml", ".sh", ".smk", ".rst", ".toml", ".txt"}
-NOT_CHECKED = {ROOT / "sweeps" / "paper_study.py"}
+NOT_CHECKED: set = set()
 TICKET = re.compile(r"\bissues? ?#?\d+", re.IGNORECASE)
 #: a developer machine's folders (temporary folders are anyone's and allowed)
 MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|Users|root|scratch)/\w")

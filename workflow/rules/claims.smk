@@ -1,4 +1,4 @@
-# Claims (issue 12): the paper's claims (a)-(g) tested on the workflow's own files, each with a
+# Claims: the paper's claims (a)-(g) tested on the workflow's own files, each with a
 # statistic, its error, a test against a threshold fixed in config["claims"] and a verdict
 # (docs/claims.md). Reads the rheology, cluster, potential and MD outputs of the whole grid.
 CLAIMS = config["claims"]
