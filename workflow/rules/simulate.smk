@@ -2,6 +2,17 @@
 # segments of simulate.segment_strain (docs/design.md "Strain segments"): segment k continues from
 # segment k-1's kept end state, so raising simulate.strain adds segments to the finished runs; the
 # run's sim.nc, which every later stage reads, is its segments joined.
+from forcespace.simulate.params import check_overlap_guard
+
+# the simulator's own guard, before any job runs
+check_overlap_guard(
+    SIM["contact_stiffness"],
+    SIM["overlap_target"],
+    SIM["max_overlap"],
+    where="config simulate.",
+)
+
+
 rule simulate:
     input:
         unpack(segment_input),

@@ -206,6 +206,19 @@ class IntegratorParameters:
             )
 
 
+def check_overlap_guard(contact_stiffness: str, overlap_target: float, max_overlap: float, where="") -> None:
+    """A tuned or LF_DEM stiffness aims the largest overlap at overlap_target (a), which must lie
+    below the guard max_overlap that stops a run first; the workflow checks it when it reads the
+    config, a run when it starts."""
+    from forcespace.errors import UserError
+
+    if contact_stiffness in ("tuned", "lfdem") and not 0 < overlap_target < max_overlap:
+        raise UserError(
+            f"{where}overlap_target must be > 0 and below max_overlap = {max_overlap:g} a (the overlap "
+            f"guard), got {overlap_target!r}"
+        )
+
+
 @dataclass
 class RunParameters:
     """One state point and its output schedule."""
@@ -239,12 +252,8 @@ class RunParameters:
             )
         self.model.validate()
         self.integrator.validate()
-        m, guard = self.model, self.integrator.blowup_overlap
-        if m.contact_stiffness in ("tuned", "lfdem") and not m.overlap_target < guard:
-            raise UserError(
-                f"overlap_target must be > 0 and below max_overlap = {guard:g} a (the overlap guard), "
-                f"got {m.overlap_target!r}"
-            )
+        m = self.model
+        check_overlap_guard(m.contact_stiffness, m.overlap_target, self.integrator.blowup_overlap)
         if m.contact_stiffness == "tuned" and not self.transient_strain > m.kn_start_strain:
             raise UserError(
                 f"contact_stiffness tuned adapts kn from kn_start_strain = {m.kn_start_strain:g} to the "
