@@ -105,7 +105,9 @@ def run(phi: float, sigma: float, seed: int, fraction: float, rows: Path, work: 
     row = dict(phi=phi, sigma=sigma, n=n, seed=seed, tau_fraction=fraction, kn_per_sigma=knps)
     row |= block_viscosity(sim, sigma)
     row |= dict(cpu_s=round(c1.children_user + c1.children_system - c0.children_user - c0.children_system, 1))
-    row |= dict(wall_s=round(time.time() - t0, 1), load=os.getloadavg()[0], command=cmd)
+    # the command as run, the output named without this machine's folders
+    argv = [*cmd[1:-1], sim.name]
+    row |= dict(wall_s=round(time.time() - t0, 1), load=os.getloadavg()[0], command=["python", *argv])
     rows.mkdir(parents=True, exist_ok=True)
     tmp = out.with_suffix(".tmp")
     tmp.write_text(json.dumps(row, indent=1) + "\n")
