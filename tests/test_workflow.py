@@ -112,8 +112,11 @@ def test_output_reruns_alone_from_its_command(smoke, output):
     fresh = f"rerun/{Path(output).name}"
     argv[argv.index("--out") + 1] = fresh
     if "--out-coarse" in argv:  # potential-run: every l_bin's potential and coarse files, this one among them
+        outputs = False
         for k, word in enumerate(argv):
-            if word.startswith("results/"):
+            if word.startswith("--"):
+                outputs = word in ("--out", "--out-coarse")
+            elif outputs:  # an output path (the inputs, the segments' files, stay as they are)
                 argv[k] = fresh if word == output else f"rerun/other{k}.nc"
     if "--checkpoint" in argv:  # a fresh run, not a resume of the workflow's checkpoint
         argv[argv.index("--checkpoint") + 1] = f"rerun/{Path(output).stem}.ckpt.nc"
