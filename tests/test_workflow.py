@@ -109,8 +109,7 @@ def test_output_reruns_alone_from_its_command(smoke, output):
     command = json.loads(original.attrs["command"])
     assert command[:3] == ["python", "-m", "forcespace"]
     argv = command[3:]
-    fresh = f"rerun/{Path(output).name}"
-    argv[argv.index("--out") + 1] = fresh
+    fresh = f"rerun/{Path(output).parent.name}_{Path(output).name}"  # coarse and potential share names
     if "--out-coarse" in argv:  # potential-run: every l_bin's potential and coarse files, this one among them
         outputs = False
         for k, word in enumerate(argv):
@@ -118,6 +117,8 @@ def test_output_reruns_alone_from_its_command(smoke, output):
                 outputs = word in ("--out", "--out-coarse")
             elif outputs:  # an output path (the inputs, the segments' files, stay as they are)
                 argv[k] = fresh if word == output else f"rerun/other{k}.nc"
+    else:
+        argv[argv.index("--out") + 1] = fresh
     if "--checkpoint" in argv:  # a fresh run, not a resume of the workflow's checkpoint
         argv[argv.index("--checkpoint") + 1] = f"rerun/{Path(output).stem}.ckpt.nc"
     for option, name in (("--log", "log"), ("--work", "work")):  # md-run: its own LAMMPS log and scratch
@@ -134,7 +135,7 @@ def test_output_reruns_alone_from_its_command(smoke, output):
         a, b = original[name].values, again[name].values
         same = np.array_equal(a, b, equal_nan=a.dtype.kind == "f")
         assert same, f"{output}: {name} differs on rerun with the same seed"
-    paths = {"out", "checkpoint", "checkpoint_path"}
+    paths = {"out", "out_coarse", "checkpoint", "checkpoint_path"}  # where the outputs went
     params = [
         {k: v for k, v in json.loads(ds.attrs["parameters"]).items() if k not in paths}
         for ds in (original, again)
