@@ -34,7 +34,11 @@ for _run in MD_SNAPSHOTS:
     if _run not in MD_RUNS:
         raise ValueError(
             f"config md.snapshots: {_run} is not on the md grid {MD_RUNS}"
-            + (" (md.bisect.coarse: the temperatures every density runs)" if MD_BISECT else "")
+            + (
+                " (md.bisect.coarse: the temperatures every density runs)"
+                if MD_BISECT
+                else ""
+            )
         )
 # seed replicas: every run (and slow-anneal rerun) once per seed, in results/md/{key}/seed{seed}/
 MD_SEEDS = [str(int(s)) for s in MD["seeds"]]
@@ -174,16 +178,29 @@ rule md_bisect:
 # one state diagram per potential and seed replica (the claims take the error of (g) between them)
 rule md_state:
     input:
-        runs=[] if MD_BISECT else expand(
-            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}.nc", run=MD_RUNS
+        runs=(
+            []
+            if MD_BISECT
+            else expand(
+                "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}.nc",
+                run=MD_RUNS,
+            )
         ),
-        slow=[] if MD_BISECT else expand(
-            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}_slow_anneal.nc",
-            run=MD_CHECKS,
+        slow=(
+            []
+            if MD_BISECT
+            else expand(
+                "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/{run}_slow_anneal.nc",
+                run=MD_CHECKS,
+            )
         ),
-        bisections=expand(
-            "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/rho{rho}", rho=MD_N
-        ) if MD_BISECT else [],
+        bisections=(
+            expand(
+                "results/md/phi{{phi}}_sigma{{sigma}}/seed{{seed}}/rho{rho}", rho=MD_N
+            )
+            if MD_BISECT
+            else []
+        ),
     output:
         "results/md/phi{phi}_sigma{sigma}/seed{seed}/state.nc",
     log:
@@ -217,16 +234,20 @@ if MD_SEEDS:
                 "results/md/{key}/seed{seed}/state.nc", key=MD_KEYS, seed=MD_SEEDS
             ),
             # bisect: the folders of the snapshots' bisections (the run is T{T}.nc inside)
-            snapshots=expand(
-                "results/md/{key}/seed{seed}/{run}",
-                key=MD_KEYS,
-                seed=MD_SEEDS[0],
-                run=[r.split("_T")[0] for r in MD_SNAPSHOTS],
-            ) if MD_BISECT else expand(
-                "results/md/{key}/seed{seed}/{run}.nc",
-                key=MD_KEYS,
-                seed=MD_SEEDS[0],
-                run=MD_SNAPSHOTS,
+            snapshots=(
+                expand(
+                    "results/md/{key}/seed{seed}/{run}",
+                    key=MD_KEYS,
+                    seed=MD_SEEDS[0],
+                    run=[r.split("_T")[0] for r in MD_SNAPSHOTS],
+                )
+                if MD_BISECT
+                else expand(
+                    "results/md/{key}/seed{seed}/{run}.nc",
+                    key=MD_KEYS,
+                    seed=MD_SEEDS[0],
+                    run=MD_SNAPSHOTS,
+                )
             ),
         output:
             report(
@@ -245,7 +266,11 @@ if MD_SEEDS:
         params:
             n_seeds=len(MD_SEEDS),
             n_snapshots=len(MD_SNAPSHOTS),
-            snapshot_files=[f"T{r.split('_T')[1]}.nc" for r in MD_SNAPSHOTS] if MD_BISECT else None,
+            snapshot_files=(
+                [f"T{r.split('_T')[1]}.nc" for r in MD_SNAPSHOTS]
+                if MD_BISECT
+                else None
+            ),
         script:
             "../scripts/figure_md_state.py"
 

@@ -52,7 +52,9 @@ rule coarse_grain:
     params:
         l_bins=L_BINS,
         stage=stage_params(config, "coarse_grain"),
-        g_counts={key: POT[key] for key in ("dh", "h_max", "null_seed", "null_realizations")},
+        g_counts={
+            key: POT[key] for key in ("dh", "h_max", "null_seed", "null_realizations")
+        },
     script:
         "../scripts/coarse_grain.py"
 
@@ -64,11 +66,15 @@ rule potential:
         segments=run_segment_files("coarse"),
     output:
         potentials=[
-            os.path.join("results", "potential", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc")
+            os.path.join(
+                "results", "potential", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc"
+            )
             for l in L_BINS
         ],
         coarse=[
-            os.path.join("results", "coarse", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc")
+            os.path.join(
+                "results", "coarse", L_BIN_DIRS[l], "phi{phi}_sigma{sigma}.nc"
+            )
             for l in L_BINS
         ],
     log:
