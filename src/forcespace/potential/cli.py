@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
 
 import numpy as np
 
@@ -10,7 +11,7 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.potential.coarse import coarse_grain_tiles
 from forcespace.potential.model import MODEL
-from forcespace.potential.pipeline import potential_from_coarse
+from forcespace.potential.pipeline import PotentialSettings, potential_from_coarse
 from forcespace.schema import default, default_text
 
 #: argparse defaults of --lower and --upper (their text is part of the parameters attribute)
@@ -150,8 +151,8 @@ def add_g_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _check_g_arguments(args):
-    """The checked options of `add_g_arguments`: (n_bins, p0, lower, upper, q stability values)."""
+def _settings(args) -> PotentialSettings:
+    """The checked options of `add_g_arguments` as the stage's settings."""
     for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
         if not getattr(args, name) > 0:
             raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
@@ -166,24 +167,18 @@ def _check_g_arguments(args):
     n_bins = int(round(args.h_max / args.dh))
     if n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
         raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
-    p0 = _five(args.p0, "--p0", allow_none=True)
-    lower, upper = _five(args.lower, "--lower", allow_none=True), _five(args.upper, "--upper")
+    lower = _five(args.lower, "--lower", allow_none=True)
     if any(lo is None and MODEL.lower_over_l_bin[k] is None for k, lo in enumerate(lower)):
         raise UserError(f"--lower {args.lower}: only the bounds of s, h0 and w may be 'auto'")
-    stability = [float(x) for x in str(args.q_fit_stability).split(",") if x.strip()]
-    return n_bins, p0, lower, upper, stability
-
-
-def _fit_options(args, n_bins, p0, lower, upper, stability) -> dict:
-    """The keyword arguments of pipeline.potential_from_counts from the checked options."""
-    return dict(
-        h_max=args.h_max, n_bins=n_bins, bootstrap=args.bootstrap, bootstrap_seed=args.bootstrap_seed,
-        null_seed=args.null_seed, fit_h_min=args.fit_h_min, fit_h_max=args.fit_h_max, p0=p0,
-        lower=lower, upper=upper, max_evaluations=args.max_evaluations, h0_starts=args.h0_starts,
-        bump_delta_chi2_min=args.bump_delta_chi2_min, on_fit_failure=args.on_fit_failure,
-        q_max=args.q_max, n_q=args.n_q, cut=args.cut, q_fit_max=args.q_fit_max,
-        q_fit_stability=stability, log=print,
-    )  # fmt: skip
+    parsed = {
+        "p0": tuple(_five(args.p0, "--p0", allow_none=True)),
+        "lower": tuple(lower),
+        "upper": tuple(_five(args.upper, "--upper")),
+        "q_fit_stability": tuple(float(x) for x in str(args.q_fit_stability).split(",") if x.strip()),
+    }
+    return PotentialSettings(
+        **{f.name: parsed.get(f.name, getattr(args, f.name)) for f in fields(PotentialSettings)}
+    )
 
 
 def run_potential(args) -> int:
@@ -195,12 +190,11 @@ def run_potential(args) -> int:
     snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
     the fit covariance.
     """
-    checked = _check_g_arguments(args)
+    settings = _settings(args)
     check_writable(args.out)
     result = potential_from_coarse(
-        args.coarse, args.tiles, null_realizations=args.null_realizations, **_fit_options(args, *checked),
-        parameters={k: v for k, v in vars(args).items() if k != "func"},
-        history=f"python -m forcespace potential {args.coarse} --out {args.out}",
+        args.coarse, args.tiles, settings, parameters={k: v for k, v in vars(args).items() if k != "func"},
+        history=f"python -m forcespace potential {args.coarse} --out {args.out}", log=print,
     )  # fmt: skip
     _report(result)
     write_dataset(result.dataset, args.out)
@@ -239,22 +233,23 @@ def run_potential_run(args) -> int:
     from forcespace.potential.pipeline import potential_from_counts
     from forcespace.potential.segments import join_segments, run_coarse, run_counts
 
-    checked = _check_g_arguments(args)
+    settings = _settings(args)
     n_l = len(args.l_bin)
     if len(args.out) != n_l or len(args.out_coarse) != n_l:
         raise UserError(f"--out and --out-coarse need one file per --l-bin value ({n_l}), got "
                         f"{len(args.out)} and {len(args.out_coarse)}")  # fmt: skip
     for path in (*args.out, *args.out_coarse):
         check_writable(path)
-    settings = dict(seed=args.seed, h_max=args.h_max, n_bins=checked[0], null_seed=args.null_seed,
-                    null_realizations=args.null_realizations)  # fmt: skip
-    run = join_segments(args.segments, settings)
+    counted_with = dict(
+        seed=args.seed, h_max=settings.h_max, n_bins=settings.n_bins, null_seed=settings.null_seed,
+        null_realizations=settings.null_realizations,
+    )  # fmt: skip
+    run = join_segments(args.segments, counted_with)
     l_bins = run["l_bin"].values
     if len(l_bins) != n_l or not np.allclose(l_bins, args.l_bin):
         raise UserError(
             f"--l-bin {args.l_bin}: the segments ({args.segments[0]}) hold l_bin {l_bins.tolist()}"
         )
-    options = _fit_options(args, *checked)
     parameters = {k: v for k, v in vars(args).items() if k != "func"}
     for j, (out, coarse) in enumerate(zip(args.out, args.out_coarse, strict=True)):
         params = {**parameters, "l_bin": float(l_bins[j])}
@@ -262,8 +257,8 @@ def run_potential_run(args) -> int:
         history = f"python -m forcespace potential-run --out-coarse {coarse}"
         coarse_ds = run_coarse(run, j, coarse_params, history)
         result = potential_from_counts(
-            run_counts(run, j), run.attrs, source=coarse, tiles=" ".join(args.segments), parameters=params,
-            history=f"python -m forcespace potential-run --out {out}", **options,
+            run_counts(run, j), run.attrs, settings, source=coarse, tiles=" ".join(args.segments),
+            parameters=params, history=f"python -m forcespace potential-run --out {out}", log=print,
         )  # fmt: skip
         _report(result)
         write_dataset(coarse_ds, coarse)

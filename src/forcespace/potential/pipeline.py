@@ -14,7 +14,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
@@ -34,6 +34,7 @@ from forcespace.potential.fit import (
     v_from_g,
 )
 from forcespace.potential.model import MODEL
+from forcespace.schema import default
 from forcespace.units import HEIGHT_UNIT
 
 
@@ -46,46 +47,91 @@ class PotentialResult:
     g_seconds: float
 
 
-def _read_state(coarse, tiles, lower, upper):
-    """coarse.nc and the tiles.nc it came from, checked against each other, and the lower bounds
-    with the 'auto' bound of s resolved: (coarse dataset, points, lattices, raw points, raw
-    lattices, tiles path, lower)."""
+def _knob(key: str, per_parameter: bool = False):
+    """A field whose default is the schema's `potential.<key>` (as a tuple: in `MODEL.names` order
+    when `per_parameter`), the key kept in its metadata."""
+    value = default(f"potential.{key}")
+    if per_parameter:
+        value = tuple(value[name] for name in MODEL.names)
+    elif isinstance(value, list):
+        value = tuple(value)
+    return field(default=value, metadata={"key": f"potential.{key}"})
+
+
+@dataclass(frozen=True)
+class PotentialSettings:
+    """The knobs of g*(h), its null model, the fit of V*(h) and its Fourier transform (the config's
+    `potential` section; defaults the schema's). Lengths in h*, wave numbers in 1/h*.
+
+    g* on bins of width `dh` up to `h_max` with `bootstrap` resamplings of the snapshots (seed
+    `bootstrap_seed`); the null model (`coarse.matched_null`) `null_realizations` times per snapshot
+    (seed `null_seed`). The fit on fit_h_min (None: l_bin) <= h <= fit_h_max from `p0` within
+    `lower` and `upper` (five values each in `MODEL.names` order; None: from the data,
+    `fit.initial_guess`, and for a lower bound of s, h0 or w `MODEL.resolve_lower` at l_bin);
+    `max_evaluations`, `h0_starts`, `bump_delta_chi2_min` and `on_fit_failure` ('error' or 'note')
+    as in `fit.fit_lj_gauss` and `fit.select_model`. The transform on `n_q` values of q from 0 to
+    `q_max`, cut at `cut` (None: fit_h_max); the low-q quartic on q <= q_fit_max and on q <= each of
+    `q_fit_stability`."""
+
+    dh: float = _knob("dh")
+    h_max: float = _knob("h_max")
+    bootstrap: int = _knob("bootstrap_samples")
+    bootstrap_seed: int = _knob("bootstrap_seed")
+    null_seed: int = _knob("null_seed")
+    null_realizations: int = _knob("null_realizations")
+    fit_h_min: float | None = _knob("fit.h_min")
+    fit_h_max: float = _knob("fit.h_max")
+    p0: tuple = _knob("fit.initial", per_parameter=True)
+    lower: tuple = _knob("fit.lower", per_parameter=True)
+    upper: tuple = _knob("fit.upper", per_parameter=True)
+    max_evaluations: int = _knob("fit.max_evaluations")
+    h0_starts: int = _knob("fit.h0_starts")
+    bump_delta_chi2_min: float = _knob("fit.bump_delta_chi2_min")
+    on_fit_failure: str = _knob("fit.on_failure")
+    q_max: float = _knob("q_max")
+    n_q: int = _knob("n_q")
+    cut: float | None = _knob("fourier_cut")
+    q_fit_max: float = _knob("lowq_q_max")
+    q_fit_stability: tuple = _knob("lowq_stability_q_max")
+
+    @property
+    def n_bins(self) -> int:
+        """Bins of g*(h): h_max / dh (a whole number, checked by the command line)."""
+        return int(round(self.h_max / self.dh))
+
+
+def _read_state(coarse, tiles, settings):
+    """coarse.nc and the tiles.nc it came from, checked against each other and against the fit's
+    bounds at its l_bin: (coarse dataset, points, lattices, raw points, raw lattices, tiles path)."""
     ds, points, lattices = read_coarse(coarse)
     if len(points) == 0:
         raise UserError(f"{coarse}: no snapshots")
-    lower = MODEL.resolve_lower(lower, float(ds.attrs["l_bin"]))
-    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
-        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    _resolved_lower(settings, float(ds.attrs["l_bin"]))
     tiles_path = tiles or ds.attrs.get("source")
     if not tiles_path:
         raise UserError(f"{coarse}: no --tiles given and no 'source' attribute to find the raw vertices")
     _, raw_points, raw_lattices = read_points(tiles_path)
     if len(raw_points) != len(points):
         raise UserError(f"{tiles_path} has {len(raw_points)} snapshots but {coarse} has {len(points)}")
-    return ds, points, lattices, raw_points, raw_lattices, tiles_path, lower
+    return ds, points, lattices, raw_points, raw_lattices, tiles_path
 
 
-def _fit(
-    h,
-    V,
-    V_err,
-    start,
-    bounds,
-    h_min,
-    h_max,
-    *,
-    state,
-    max_evaluations,
-    h0_starts,
-    bump_delta_chi2_min,
-    on_fit_failure,
-    log,
-):
+def _resolved_lower(settings, l_bin) -> list:
+    """The fit's lower bounds with the 'auto' ones at `l_bin` (`MODEL.resolve_lower`), each below
+    its upper bound."""
+    lower = MODEL.resolve_lower(settings.lower, l_bin)
+    if any(lo >= up for lo, up in zip(lower, settings.upper, strict=True)):
+        raise UserError(f"--lower {lower} must be below --upper {list(settings.upper)} for every parameter")
+    return lower
+
+
+def _fit(h, V, V_err, start, bounds, h_min, settings: PotentialSettings, *, state, log):
     """(chosen fit, model, status, reason, significance, LJ + Gaussian fit or None).
 
-    The LJ + Gaussian fit from `start` and from `h0_starts` values of h0 spread evenly over the fit
-    range, then the model selection; a fit that fails raises FitError (on_fit_failure 'error') or
-    gives NaN values with status failed ('note')."""
+    The LJ + Gaussian fit on h_min <= h <= settings.fit_h_max from `start` and from `h0_starts`
+    values of h0 spread evenly over the fit range, then the model selection; a fit that fails raises
+    FitError (on_fit_failure 'error') or gives NaN values with status failed ('note')."""
+    h_max, h0_starts = settings.fit_h_max, settings.h0_starts
     status, reason, model, significance, full = fitstatus.FAILED, "", MODEL.full, math.nan, None
     try:
         full = fit_lj_gauss(
@@ -97,18 +143,18 @@ def _fit(
             h_min,
             h_max,
             state=state,
-            max_nfev=max_evaluations,
+            max_nfev=settings.max_evaluations,
             h0_starts=h_min + (h_max - h_min) * (np.arange(h0_starts) + 0.5) / max(h0_starts, 1),
         )
     except FitError as err:
-        if on_fit_failure == "error":
+        if settings.on_fit_failure == "error":
             raise
         # keep g* and V* of this state point; the fit and everything from it is NaN, and says why
         log(f"potential {state}: WARNING: {err}; writing NaN fit (--on-fit-failure note)")
         reason = str(err)
         fit = failed_fit(h_min, h_max)
     if full is not None:
-        fit, model, status, reason, significance = select_model(full, bump_delta_chi2_min)
+        fit, model, status, reason, significance = select_model(full, settings.bump_delta_chi2_min)
         if status != fitstatus.OK:
             log(f"potential {state}: WARNING: fit_status {status}: {reason}")
     return fit, model, status, reason, significance, full
@@ -128,59 +174,30 @@ def _transform(fit, status, state, q, cut, q_fit_max, stability):
 
 def potential_from_coarse(
     coarse,
-    tiles=None,
+    tiles,
+    settings: PotentialSettings,
     *,
-    h_max: float,
-    n_bins: int,
-    bootstrap: int,
-    bootstrap_seed: int,
-    null_seed: int = 1,
-    null_realizations: int = 20,
-    fit_h_min: float | None,
-    fit_h_max: float,
-    p0,
-    lower,
-    upper,
-    max_evaluations: int,
-    h0_starts: int,
-    bump_delta_chi2_min: float,
-    on_fit_failure: str,
-    q_max: float,
-    n_q: int,
-    cut: float | None,
-    q_fit_max: float,
-    q_fit_stability,
     parameters: dict,
     history: str,
     log: Callable[[str], None] | None = None,
 ) -> PotentialResult:
     """g*(h), V*(h) = -ln g*, the model fit and its Fourier transform of one state point.
 
-    coarse: coarse.nc; tiles: the tiles.nc it came from (default its `source` attribute), for g* of
-    all vertices. g* on `n_bins` bins up to `h_max` (h*) with `bootstrap` resamplings of the
-    snapshots (seed `bootstrap_seed`); the null model (`coarse.matched_null`: each snapshot's kept
-    count of uniform points at l_bin, `null_realizations` times, seed `null_seed`) gives g_null,
-    V_null and V_excess = V* - V*_null with paired bootstrap errors. Fit on fit_h_min
-    (default l_bin) <= h <= fit_h_max (h*) from
-    p0 (None entries from the data, `fit.initial_guess`) within lower and upper (a None lower bound
-    of s: `MODEL.resolve_lower`), all three in `MODEL.names` order; `max_evaluations`, `h0_starts`,
-    `bump_delta_chi2_min` and `on_fit_failure` ('error' or 'note') as in `fit.fit_lj_gauss` and
-    `fit.select_model`. Transform on `n_q` values of q from 0 to `q_max` (1/h*), cut at `cut` (h*,
-    default fit_h_max); low-q quartic on q <= q_fit_max and on q <= each of `q_fit_stability`.
-    `parameters` and `history` go into the global attributes; `log` gets the warnings.
+    coarse: coarse.nc; tiles: the tiles.nc it came from (None: its `source` attribute), for g* of
+    all vertices; `settings` the knobs of g*, the null model (V_null and V_excess = V* - V*_null
+    with paired bootstrap errors), the fit and the transform. `parameters` and `history` go into the
+    global attributes; `log` gets the warnings.
     Raises UserError for unusable inputs, FitError for a failed fit with on_fit_failure 'error'.
     """
-    ds, points, lattices, raw_points, _, tiles_path, lower = _read_state(coarse, tiles, lower, upper)
-    l_bin = float(ds.attrs["l_bin"])
+    ds, points, lattices, raw_points, _, tiles_path = _read_state(coarse, tiles, settings)
     t0 = time.perf_counter()
-    counts = snapshot_counts(points, raw_points, lattices, l_bin, h_max, n_bins, null_seed, null_realizations)
+    counts = snapshot_counts(
+        points, raw_points, lattices, float(ds.attrs["l_bin"]), settings.h_max, settings.n_bins,
+        settings.null_seed, settings.null_realizations,
+    )  # fmt: skip
     return potential_from_counts(
-        counts, ds.attrs, source=coarse, tiles=tiles_path, h_max=h_max, n_bins=n_bins,
-        bootstrap=bootstrap, bootstrap_seed=bootstrap_seed, null_seed=null_seed, fit_h_min=fit_h_min,
-        fit_h_max=fit_h_max, p0=p0, lower=lower, upper=upper, max_evaluations=max_evaluations,
-        h0_starts=h0_starts, bump_delta_chi2_min=bump_delta_chi2_min, on_fit_failure=on_fit_failure,
-        q_max=q_max, n_q=n_q, cut=cut, q_fit_max=q_fit_max, q_fit_stability=q_fit_stability,
-        parameters=parameters, history=history, log=log, seconds=time.perf_counter() - t0,
+        counts, ds.attrs, settings, source=coarse, tiles=tiles_path, parameters=parameters,
+        history=history, log=log, seconds=time.perf_counter() - t0,
     )  # fmt: skip
 
 
@@ -232,28 +249,10 @@ def snapshot_counts(
 def potential_from_counts(
     counts: SnapshotCounts,
     state_attrs,
+    settings: PotentialSettings,
     *,
     source,
     tiles,
-    h_max: float,
-    n_bins: int,
-    bootstrap: int,
-    bootstrap_seed: int,
-    null_seed: int,
-    fit_h_min: float | None,
-    fit_h_max: float,
-    p0,
-    lower,
-    upper,
-    max_evaluations: int,
-    h0_starts: int,
-    bump_delta_chi2_min: float,
-    on_fit_failure: str,
-    q_max: float,
-    n_q: int,
-    cut: float | None,
-    q_fit_max: float,
-    q_fit_stability,
     parameters: dict,
     history: str,
     log: Callable[[str], None] | None = None,
@@ -261,39 +260,37 @@ def potential_from_counts(
 ) -> PotentialResult:
     """`potential_from_coarse` from the snapshots' counts (`SnapshotCounts`): g*, the null, V*,
     the fit and its transform; `state_attrs` give phi, sigma and N, `source` and `tiles` name the
-    inputs, `lower` may hold 'auto' (None) bounds, resolved here at the l_bin of the counts."""
+    inputs; the 'auto' (None) lower bounds of `settings` are resolved at the l_bin of the counts."""
     log = log or (lambda message: None)
     l_bin = counts.l_bin
     if len(counts.lattices) == 0:
         raise UserError(f"{source}: no snapshots")
-    lower = MODEL.resolve_lower(lower, l_bin)
-    if any(lo >= up for lo, up in zip(lower, upper, strict=True)):
-        raise UserError(f"--lower {lower} must be below --upper {upper} for every parameter")
+    lower = _resolved_lower(settings, l_bin)
     state = f"phi={state_attrs['phi']:g} sigma={state_attrs['sigma']:g} ({source})"
     lattices = counts.lattices
 
     t0 = time.perf_counter()
-    cg = g_of_counts(counts.pairs, counts.sizes, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    raw = g_of_counts(counts.pairs_raw, counts.sizes_raw, lattices, h_max, n_bins, bootstrap, bootstrap_seed)
-    null = g_of_counts(
-        counts.pairs_null, counts.sizes_null, lattices, h_max, n_bins, bootstrap, bootstrap_seed
-    )
+    bins = (lattices, settings.h_max, settings.n_bins, settings.bootstrap, settings.bootstrap_seed)
+    cg = g_of_counts(counts.pairs, counts.sizes, *bins)
+    raw = g_of_counts(counts.pairs_raw, counts.sizes_raw, *bins)
+    null = g_of_counts(counts.pairs_null, counts.sizes_null, *bins)
     t_g = time.perf_counter() - t0 + seconds
     h = cg["r"]
     V, V_err = v_from_g(cg["g"], cg["g_err"])
     V_null, V_null_err = v_from_g(null["g"], null["g_err"])
     excess_err = _excess_error(cg, null, V_err, V_null_err)
-    h_min = l_bin if fit_h_min is None else fit_h_min
-    cut = fit_h_max if cut is None else cut
-    q = np.linspace(0.0, q_max, n_q)
-    start = initial_guess(h, V, p0, h_min, fit_h_max)
+    h_min = l_bin if settings.fit_h_min is None else settings.fit_h_min
+    cut = settings.fit_h_max if settings.cut is None else settings.cut
+    q = np.linspace(0.0, settings.q_max, settings.n_q)
+    start = initial_guess(h, V, settings.p0, h_min, settings.fit_h_max)
+    bounds = (lower, settings.upper)
     fit, model, status, reason, significance, full = _fit(
-        h, V, V_err, start, (lower, upper), h_min, fit_h_max, state=state,
-        max_evaluations=max_evaluations, h0_starts=h0_starts, bump_delta_chi2_min=bump_delta_chi2_min,
-        on_fit_failure=on_fit_failure, log=log,
-    )  # fmt: skip
-    ft, (lowq_status, lowq_reason) = _transform(fit, status, state, q, cut, q_fit_max, q_fit_stability)
-    c2_models, full_status = _c2_by_model(full, model, ft, q, cut, q_fit_max)
+        h, V, V_err, start, bounds, h_min, settings, state=state, log=log
+    )
+    ft, (lowq_status, lowq_reason) = _transform(
+        fit, status, state, q, cut, settings.q_fit_max, settings.q_fit_stability
+    )
+    c2_models, full_status = _c2_by_model(full, model, ft, q, cut, settings.q_fit_max)
 
     half_width = float(min(cell_widths(lat).min() for lat in lattices)) / 2
     attrs = {key: state_attrs[key] for key in ("phi", "sigma", "N") if key in state_attrs}
@@ -313,7 +310,7 @@ def potential_from_counts(
         fit_status=status,
         fit_status_reason=reason or "none",
         fit_model=model,
-        fit_model_rule=f"Gaussian bump kept when bump_significance >= {bump_delta_chi2_min:g}",
+        fit_model_rule=f"Gaussian bump kept when bump_significance >= {settings.bump_delta_chi2_min:g}",
         bump_significance=significance,
         lowq_status=lowq_status,
         lowq_status_reason=lowq_reason or "none",
@@ -328,13 +325,15 @@ def potential_from_counts(
         ft,
         attrs,
         parameters,
-        bootstrap_seed,
+        settings.bootstrap_seed,
         history,
         pair_counts=cg["counts"].sum(0),
         pair_counts_raw=raw["counts"].sum(0),
         full_fit=full,
     )
-    out = _with_null(out, null, counts.sizes_null, V_null, V_null_err, V - V_null, excess_err, null_seed)
+    out = _with_null(
+        out, null, counts.sizes_null, V_null, V_null_err, V - V_null, excess_err, settings.null_seed
+    )
     # points the null's addition could not place (jammed below the data's kept count), over all sets
     wanted = counts.sizes_null.shape[1] * int(counts.sizes[:, 0].sum())
     out.attrs["null_shortfall"] = int(wanted - counts.sizes_null.sum())
