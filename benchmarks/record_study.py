@@ -21,6 +21,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from forcespace.cost import rule_costs
+
 
 def _cpu_model() -> str:
     try:
@@ -40,22 +42,6 @@ def _solvers(logs: Path) -> dict:
             if line.startswith("linear solver:"):
                 count[line.split(":", 1)[1].strip()] += 1
     return dict(count)
-
-
-def _costs(bench: Path) -> pd.DataFrame:
-    """Jobs, wall seconds and CPU seconds per rule from Snakemake's benchmark files."""
-    rows = []
-    for tsv in sorted(bench.rglob("*.tsv")):
-        table = pd.read_csv(tsv, sep="\t")
-        # one-job rules write results/benchmarks/RULE.tsv, the others RULE/WILDCARDS.tsv
-        rule = tsv.relative_to(bench).parts[0].removesuffix(".tsv")
-        cpu = float(table["cpu_time"].iloc[-1]) if "cpu_time" in table else float("nan")
-        rows.append({"rule": rule, "wall_s": float(table["s"].iloc[-1]), "cpu_s": cpu})
-    if not rows:
-        return pd.DataFrame(columns=["rule", "jobs", "wall_s", "cpu_s"])
-    df = pd.DataFrame(rows)
-    out = df.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"), cpu_s=("cpu_s", "sum"))
-    return out.reset_index()
 
 
 def _sim_states(sim: Path) -> pd.DataFrame:
@@ -97,7 +83,7 @@ def main(argv=None) -> int:
     commit = subprocess.run(
         ["git", "-C", str(args.study), "rev-parse", "HEAD"], capture_output=True, text=True, check=True
     ).stdout.strip()
-    costs = _costs(results / "benchmarks")
+    costs = rule_costs(results / "benchmarks")
     states = _sim_states(results / "sim")
     config = (args.study / args.configfile).read_text()
     lines = [

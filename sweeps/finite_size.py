@@ -23,7 +23,6 @@ strain 1 (the tuned rule adapts kn in it), samples every 0.01 strain, snapshots 
 from __future__ import annotations
 
 import argparse
-import csv
 import os
 import subprocess
 import sys
@@ -34,6 +33,7 @@ import numpy as np
 import xarray as xr
 import yaml
 
+from forcespace.cost import job_cpu
 from forcespace.rheology.averages import sample_weights
 from forcespace.rheology.flowcurve import build_flowcurve_dataset
 from forcespace.rheology.pdf import weighted_moments
@@ -111,15 +111,6 @@ def rate_spread(sim: Path, transient: float) -> float:
         return float("nan")
     mean, std, _, _ = weighted_moments(g[k], sample_weights(s[k], t[k], g[k])[0])
     return std / mean
-
-
-def job_cpu(tsv: Path) -> float:
-    """CPU seconds of a finished simulate job (snakemake's benchmark file; NaN without one: a run
-    resumed from a checkpoint records only its last part)."""
-    if not tsv.exists():
-        return float("nan")
-    with open(tsv) as handle:
-        return float(next(csv.DictReader(handle, delimiter="\t"))["cpu_time"])
 
 
 def rows(root: Path) -> list[dict]:

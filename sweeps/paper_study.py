@@ -33,14 +33,15 @@ import numpy as np
 import xarray as xr
 import yaml
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from finite_size import job_cpu, rate_spread  # noqa: E402
-
-from forcespace import schema  # noqa: E402
-from forcespace.rheology.flowcurve import build_flowcurve_dataset  # noqa: E402
+from forcespace import schema
+from forcespace.claims.verdict import strain_factor
+from forcespace.cost import job_cpu, rule_costs
+from forcespace.rheology.flowcurve import build_flowcurve_dataset
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "sweeps" / "paper.yaml"
+#: the paper's figures: number -> {ours: our figure's file stem or null, shows: what its caption shows}
+CAPTIONS = ROOT / "docs" / "reproduction" / "paper" / "captions.yaml"
 
 
 def layer(seed: int, md: bool, n_particles: int | None = None, cut: dict | None = None) -> dict:
@@ -131,7 +132,6 @@ def runs(tree: Path) -> list[dict]:
                     fc = build_flowcurve_dataset([sim], transient, fewest)
                     row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
                     row["n_blocks"], row["min_blocks"] = int(fc["n_blocks"][0]), fewest
-                    row["rate_std_mean"] = rate_spread(sim, transient)
             elif ckpt.exists():
                 with xr.open_dataset(ckpt) as ds:
                     row |= dict(state="running", end=float(ds.attrs.get("ckpt_strain", np.nan)))
@@ -230,37 +230,6 @@ def progress(root: Path, out: Path) -> dict:
     return seeds
 
 
-#: the paper's figures: (our figure's file stem or None, what the paper's caption shows)
-PAPER_FIGURES = {
-    1: ("fig01_flow_curve", "eta_r against sigma/sigma0 for several phi; Wyart-Cates lines, sigma* = 0.78"),
-    2: (
-        "fig02_state_diagram",
-        "the (sigma, phi) flow-state diagram: d gammadot / d sigma = 0, the jamming line",
-    ),
-    3: ("fig03_shear_rate_pdf", "PDFs of the scaled shear rate at phi 0.77 and 0.80, sigma 0.5-100"),
-    4: ("fig04_force_tiling", "a snapshot of 2000 disks with force chains and its force tiling"),
-    5: (None, "the DBSCAN method, a schematic (nothing to reproduce)"),
-    6: ("fig06_clusters_real", "N_c(s) of the grain centres at phi 0.76 and 0.80, several sigma"),
-    7: (
-        "fig07_clusters_force",
-        "N*_c(s*) of the tiling vertices and its derivative: a hump at 0.80 in the DST range",
-    ),
-    8: (
-        "fig08_coarse_graining",
-        "coarse-grained force-space snapshots and g*(h), the short-range peak cut at 1.1",
-    ),
-    9: (
-        "fig09_potential",
-        "V*(h) = -ln g*(h) with the LJ + Gaussian fit; the shoulder at h = 2 depends on phi",
-    ),
-    10: (
-        "fig10_md_state",
-        "MD state diagrams of the 0.80 and 0.76 potentials: clustering sets in at different T",
-    ),
-    11: ("fig11_fourier", "Fourier transforms of V*; the q^2 coefficient drops with sigma at 0.80"),
-}
-
-
 #: in a comparison, "{d3 not reproduced}" stands for the state points at which part d3's verdict is
 #: that one, read from the claims (decided_at): the text says what the claims say
 PLACEHOLDER = re.compile(r"\{(\w+) (reproduced|not reproduced|not resolved)\}")
@@ -312,7 +281,8 @@ def figures_page(out: Path, comparisons: Path, claims_nc: Path | None = None) ->
 
         said = {k: PLACEHOLDER.sub(lambda m, k=k: fill(k, m), str(v)) for k, v in said.items()}
     lines = ["| paper | the paper's caption shows | ours | comparison |", "|---|---|---|---|"]
-    for k, (stem, shows) in PAPER_FIGURES.items():
+    for k, figure in yaml.safe_load(CAPTIONS.read_text()).items():
+        stem, shows = figure["ours"], figure["shows"]
         ours = (
             f"![Fig. {k}](figures/{stem}.png)" if stem and (out / "figures" / f"{stem}.png").exists() else "-"
         )
@@ -362,17 +332,6 @@ def record(root: Path, out: Path) -> None:
     print(f"record of {root} written to {out}")
 
 
-def strain_factor(value: float, error: float, test: str, threshold: float, n_sigmas: float) -> float:
-    """By how much the production strain must grow for value +- n_sigmas * error to clear the
-    threshold, the value held and the error falling as strain^-1/2 (block and seed errors are those
-    of a mean over independent blocks): (error / needed error)^2; inf at the threshold."""
-    v = abs(value) if test.startswith("|x|") else value
-    gap = abs(v - threshold)
-    if not (math.isfinite(value) and math.isfinite(error)) or gap == 0:
-        return math.inf
-    return max(1.0, (n_sigmas * error / gap) ** 2)
-
-
 def unresolved_page(claims_nc: Path, out: Path, strain: float, transient: float, cost: tuple[float, float]):
     """unresolved.md: each part left not resolved with an error too large, the production strain at
     which its components would all be decided (strain_factor), and what one seed's grid would cost
@@ -409,13 +368,10 @@ def unresolved_page(claims_nc: Path, out: Path, strain: float, transient: float,
 def cost_page(root: Path, out: Path) -> None:
     """cost.md: jobs, wall and CPU seconds per rule and worktree, from Snakemake's benchmark files
     (a job resumed from a checkpoint counts its last part only)."""
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    from record_study import _costs
-
     lines = ["# Cost of the study per rule (Snakemake benchmark files)", ""]
     total = 0.0
     for tree in sorted(p for p in root.iterdir() if (p / "seed.yaml").exists()):
-        table = _costs(tree / "results" / "benchmarks")
+        table = rule_costs(tree / "results" / "benchmarks")
         cpu = float(table["cpu_s"].sum()) if len(table) else 0.0
         total += cpu
         lines += [f"## {tree.name} (commit {_commit(tree)}): {cpu / 3600:.2f} CPU hours", ""]

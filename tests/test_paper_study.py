@@ -119,26 +119,25 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
 
 
 def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_half_decides():
-    """strain_factor against the claims' own decide(): with the error divided by sqrt(factor) a
-    little more, the part is decided; a little less, it is still open."""
+    """strain_factor (of the unresolved page) against the claims' own decide(): with the error
+    divided by sqrt(factor) a little more, the part is decided; a little less, it is still open."""
     import math
 
-    from forcespace.claims.verdict import NOT_RESOLVED, decide, interval
+    from forcespace.claims.verdict import NOT_RESOLVED, decide, interval, strain_factor
 
-    ps = _driver()
     k = 2.0
     for value, error, test, threshold in (
         (0.5, 0.4, ">", 0.1),
         (-0.05, 0.05, "|x| <", 0.1),
         (0.3, 0.2, "<", 0.2),
     ):
-        factor = ps.strain_factor(value, error, test, threshold, k)
+        factor = strain_factor(value, error, test, threshold, k)
         assert 1 < factor < math.inf
         decided = decide(test, threshold, *interval(value, error / math.sqrt(factor * 1.02), k))
         still_open = decide(test, threshold, *interval(value, error / math.sqrt(factor * 0.98), k))
         assert decided != NOT_RESOLVED and still_open == NOT_RESOLVED
-    assert ps.strain_factor(0.1, 0.05, ">", 0.1, k) == math.inf  # on the threshold: never
-    assert ps.strain_factor(0.9, 0.05, ">", 0.1, k) == 1.0  # already decided
+    assert strain_factor(0.1, 0.05, ">", 0.1, k) == math.inf  # on the threshold: never
+    assert strain_factor(0.9, 0.05, ">", 0.1, k) == 1.0  # already decided
 
 
 def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):

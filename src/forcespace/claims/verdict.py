@@ -97,6 +97,17 @@ def decide(test: str, threshold: float, lower: float, upper: float) -> int:
     return REPRODUCED if upper < threshold else NOT_REPRODUCED if lower > threshold else NOT_RESOLVED
 
 
+def strain_factor(value: float, error: float, test: str, threshold: float, n_sigmas: float) -> float:
+    """By how much the production strain must grow for value +- n_sigmas * error to clear the
+    threshold, the value held and the error falling as strain^-1/2 (block and seed errors are those
+    of a mean over independent blocks): (error / needed error)^2, at least 1; inf at the threshold."""
+    v = abs(value) if test.startswith("|x|") else value
+    gap = abs(v - threshold)
+    if not (math.isfinite(value) and math.isfinite(error)) or gap == 0:
+        return math.inf
+    return max(1.0, (n_sigmas * error / gap) ** 2)
+
+
 def tested(row: Row, value: float, error: float, n_sigmas: float, note: str = "") -> Row:
     """Fill `row` with a statistic and its error and decide it."""
     row.value, row.error = float(value), float(error)
