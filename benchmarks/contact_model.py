@@ -27,6 +27,11 @@ from pathlib import Path
 import numpy as np
 
 from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.dataset import (
+    read_sim,
+    read_timeseries,
+    snapshot,
+)
 from forcespace.simulate.params import (
     IntegratorParameters,
     ModelParameters,
@@ -34,11 +39,6 @@ from forcespace.simulate.params import (
     kn_of,
 )
 from forcespace.simulate.run import SimulationError, simulate
-from forcespace.simulate.simfile import (
-    read_sim,
-    read_timeseries,
-    snapshot,
-)
 
 ROOT = Path(__file__).resolve().parents[1]
 

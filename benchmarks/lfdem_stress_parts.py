@@ -31,9 +31,9 @@ import numpy as np
 
 from forcespace.rheology.averages import block_average
 from forcespace.rheology.flowcurve import state_point_averages
+from forcespace.simulate.dataset import read_sim, snapshot
 from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress
 from forcespace.simulate.params import ModelParameters, RunParameters, from_dict
-from forcespace.simulate.simfile import read_sim, snapshot
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -43,12 +43,12 @@ from _sample import SAMPLE
 from _tables import write_table as write_table_to
 
 from forcespace.simulate import solver
+from forcespace.simulate.dataset import snapshot
 from forcespace.simulate.initial import random_configuration
 from forcespace.simulate.integrator import PHASES, Timers
 from forcespace.simulate.lfdem.importer import import_lfdem
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import snapshot
 from forcespace.simulate.solver import cholmod_available
 
 HERE = Path(__file__).resolve().parent

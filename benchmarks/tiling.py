@@ -59,8 +59,8 @@ def lfdem_rows():
     tag = "D2N500VF0.78Bidi1.4_0.5Square_1_dst2dsnap_stress2r_shear.dat.gz"
     if not (sample / f"par_{tag}").exists():
         return []
+    from forcespace.simulate.dataset import n_snapshots, snapshot
     from forcespace.simulate.lfdem.importer import import_lfdem
-    from forcespace.simulate.simfile import n_snapshots, snapshot
 
     ds = import_lfdem(*(sample / f"{kind}_{tag}" for kind in ("data", "par", "int")))
     radius = ds["radius"].values

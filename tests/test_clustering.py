@@ -142,7 +142,7 @@ def test_clusters_stage_round_trip(tmp_path):
     from forcespace.clusters.dataset import read_clusters
     from forcespace.delaunay import lees_edwards_cell
     from forcespace.io import write_dataset
-    from forcespace.tiling.tilesfile import read_tiles, tile_block
+    from forcespace.tiling.dataset import read_tiles, tile_block
     from tests.support.networks import as_snapshot, body_force_of, random_network, sim_dataset
 
     radius = np.where(np.arange(150) % 2, 1.4, 1.0)

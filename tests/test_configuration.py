@@ -17,8 +17,8 @@ from forcespace.simulate.configuration import (
     read_initial,
     write_configuration,
 )
+from forcespace.simulate.dataset import read_sim
 from forcespace.simulate.initial import random_configuration
-from forcespace.simulate.simfile import read_sim
 from tests.support.lfdem import lfdem_sample, requires_sample
 
 CONF_SAMPLE = lfdem_sample() / "D2N300VF0.77Bidi1.4_0.5Square_7.dat.gz"

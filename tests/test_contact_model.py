@@ -12,10 +12,10 @@ import yaml
 
 from forcespace.cli import main
 from forcespace.errors import UserError
+from forcespace.simulate.dataset import TIMESERIES, build_sim_dataset, read_sim, snapshot
 from forcespace.simulate.integrator import System
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters, kn_of
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import TIMESERIES, build_sim_dataset, read_sim, snapshot
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "workflow/schemas/config.schema.yaml"
@@ -187,7 +187,7 @@ def test_mean_overlap_matches_the_snapshot_gaps_and_fixed_kn_is_recorded():
 def test_files_without_mean_overlap_still_read(tmp_path):
     """A sim-1 file (no mean_overlap) reads through read_sim and read_timeseries, as NaN."""
     from forcespace.io import write_dataset
-    from forcespace.simulate.simfile import read_timeseries
+    from forcespace.simulate.dataset import read_timeseries
 
     n = 5
     ts = {name: np.linspace(0.0, 1.0, n) for name in TIMESERIES if name != "mean_overlap"}

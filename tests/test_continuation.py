@@ -15,9 +15,9 @@ import xarray as xr
 
 from forcespace.errors import ContractError, UserError
 from forcespace.simulate import run as run_module
+from forcespace.simulate.dataset import join_segments, read_run, read_sim, segment_ends
 from forcespace.simulate.params import RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import join_segments, read_run, read_sim, segment_ends
 from tests.support.workflow import copy_workflow, snakemake
 
 #: N = 100 at phi 0.78, sigma 2 flows; snapshots every 0.1 after 0.1, so that a segment end at 0.3

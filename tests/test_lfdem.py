@@ -19,8 +19,8 @@ import pytest
 
 from forcespace.cli import main
 from forcespace.errors import ContractError
+from forcespace.simulate.dataset import n_snapshots, read_sim, snapshot
 from forcespace.simulate.lfdem.importer import import_lfdem
-from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
 from tests.support.lfdem import LFDEM_SAMPLE, RUN_FILES, requires_sample, skip_without_sample
 
 SAMPLE = LFDEM_SAMPLE

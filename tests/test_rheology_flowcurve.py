@@ -8,7 +8,7 @@ from forcespace.errors import ContractError
 from forcespace.io import write_dataset
 from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, state_point_averages
 from forcespace.rheology.synthetic import ar1
-from forcespace.simulate.simfile import TIMESERIES, build_sim_dataset, read_timeseries
+from forcespace.simulate.dataset import TIMESERIES, build_sim_dataset, read_timeseries
 
 
 def _run(strain, time, shear_rate, sigma=2.0, jammed=0):

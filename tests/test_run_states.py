@@ -21,9 +21,9 @@ from forcespace.rheology.flowcurve import RUN_STATES, build_flowcurve_dataset
 from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram
 from forcespace.rheology.statediagram import beta_status, build_meanfield_dataset
 from forcespace.rheology.synthetic import synthetic_sim
+from forcespace.simulate.dataset import run_flags
 from forcespace.simulate.params import IntegratorParameters, RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import run_flags
 from forcespace.simulate.solver import cholmod_available
 
 TRUE = np.array([0.78, 0.102, 0.173, 0.84, 0.79])

@@ -13,9 +13,9 @@ import xarray as xr
 from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
+from forcespace.simulate.dataset import read_run
 from forcespace.simulate.params import RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import read_run
 from forcespace.store.segments import joined_counts
 
 #: N = 100 at phi 0.78, sigma 2 flows; snapshots every 0.1 after 0.1: segment 0 (to 0.3) closes on

@@ -5,7 +5,7 @@ import pytest
 
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.simulate.simfile import TIMESERIES, Snapshot, build_sim_dataset, read_sim, snapshot
+from forcespace.simulate.dataset import TIMESERIES, Snapshot, build_sim_dataset, read_sim, snapshot
 
 
 def _snap(rng, n=4, m=3, strain=0.0):

@@ -295,8 +295,8 @@ def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_c
 def test_a_figure_run_keeps_its_first_and_last_snapshot_whole(tmp_path):
     import io
 
+    from forcespace.simulate.dataset import read_sim, snapshot
     from forcespace.simulate.run import simulate
-    from forcespace.simulate.simfile import read_sim, snapshot
     from forcespace.store.segments import keep_snapshots
 
     settings = dict(n=32, phi=0.78, sigma=2.0, transient_strain=0.02, sample_interval=0.01)

@@ -15,10 +15,10 @@ import numpy as np
 import pytest
 
 from forcespace.simulate import lubrication as lub
+from forcespace.simulate.dataset import read_sim, snapshot
 from forcespace.simulate.lfdem.stress import LFDEM_PARTS, snapshot_lfdem_stress
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import read_sim, snapshot
 
 
 def _dipole(d, f):

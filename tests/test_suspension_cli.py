@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from forcespace.cli import main
-from forcespace.simulate.simfile import read_sim
+from forcespace.simulate.dataset import read_sim
 
 BASE = [
     "simulate",

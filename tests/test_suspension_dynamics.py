@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 from forcespace.simulate import evaluate_configuration
+from forcespace.simulate.dataset import read_sim, snapshot
 from forcespace.simulate.integrator import System, Timers
 from forcespace.simulate.params import IntegratorParameters, ModelParameters, RunParameters
 from forcespace.simulate.resistance import assemble
 from forcespace.simulate.run import SimulationError, simulate
-from forcespace.simulate.simfile import read_sim, snapshot
 from forcespace.simulate.solver import cholmod_available
 
 SOLVERS = ["superlu"] + (["cholmod"] if cholmod_available() else [])

@@ -18,9 +18,9 @@ from forcespace.delaunay import (
 )
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.simulate.simfile import read_sim
+from forcespace.simulate.dataset import read_sim
+from forcespace.tiling.dataset import build_tiles_dataset, read_tiles, tile_block
 from forcespace.tiling.tiles import tile_sim, tile_snapshot
-from forcespace.tiling.tilesfile import build_tiles_dataset, read_tiles, tile_block
 from tests.support.networks import as_snapshot, body_force_of, net_sum, network, random_network, sim_dataset
 
 ROUND_OFF = 1e-11

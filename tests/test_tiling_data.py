@@ -13,8 +13,8 @@ import pytest
 from forcespace.cli import main
 from forcespace.clusters.mst import cluster_counts, mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
-from forcespace.simulate.simfile import n_snapshots, read_sim, snapshot
-from forcespace.tiling.tilesfile import read_tiles, tile_block
+from forcespace.simulate.dataset import n_snapshots, read_sim, snapshot
+from forcespace.tiling.dataset import read_tiles, tile_block
 
 
 def dbscan_counts(points, cell, s_values):

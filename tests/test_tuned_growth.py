@@ -13,9 +13,9 @@ import pytest
 import xarray as xr
 
 from forcespace.cli import main
+from forcespace.simulate.dataset import read_run, read_sim
 from forcespace.simulate.params import ModelParameters, RunParameters
 from forcespace.simulate.run import simulate
-from forcespace.simulate.simfile import read_run, read_sim
 from tests.support.workflow import copy_workflow, snakemake
 from tests.test_continuation import assert_same_run
 

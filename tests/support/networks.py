@@ -11,7 +11,7 @@ from forcespace.delaunay import (
     lees_edwards_cell,
     periodic_weighted_delaunay,
 )
-from forcespace.simulate.simfile import TIMESERIES, Snapshot, build_sim_dataset
+from forcespace.simulate.dataset import TIMESERIES, Snapshot, build_sim_dataset
 
 
 def network(position, radius, box, shift, face_height, gamma, merge=None):

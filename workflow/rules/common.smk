@@ -8,7 +8,7 @@ import sys
 sys.path.insert(0, os.path.join(str(workflow.current_basedir), "..", "scripts"))
 from _common import check_config, stage_params
 
-from forcespace.simulate.simfile import segment_ends
+from forcespace.simulate.dataset import segment_ends
 
 # every config key is a stage's flag or a grid, resource or figure key: an unknown one stops here
 check_config(config)

@@ -9,7 +9,7 @@ run's total strain is read from the config: it is no rerun trigger of a segment.
 
 from _common import logged, run_stage, stage_args
 
-from forcespace.simulate.simfile import segment_ends
+from forcespace.simulate.dataset import segment_ends
 
 w = snakemake.wildcards
 sim = snakemake.config["simulate"]

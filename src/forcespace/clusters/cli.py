@@ -10,9 +10,9 @@ from forcespace.clusters.dataset import build_clusters_dataset
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.schema import default, default_grid
-from forcespace.simulate.simfile import read_sim
+from forcespace.simulate.dataset import read_sim
 from forcespace.store.segments import segment_attrs
-from forcespace.tiling.tilesfile import read_tiles
+from forcespace.tiling.dataset import read_tiles
 
 
 def add_clusters_arguments(parser):

@@ -12,7 +12,7 @@ from forcespace.clusters.mst import mean_curves, mst_lengths
 from forcespace.delaunay import lees_edwards_cell
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset
-from forcespace.tiling.tilesfile import tile_block
+from forcespace.tiling.dataset import tile_block
 from forcespace.units import HEIGHT_UNIT
 
 #: the curves of clusters.nc and their grid dimension (each with an _err beside it)

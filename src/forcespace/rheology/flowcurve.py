@@ -32,7 +32,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simulate.simfile import contact_summary, read_timeseries, run_flags
+from forcespace.simulate.dataset import contact_summary, read_timeseries, run_flags
 from forcespace.statepoint import state_key
 
 #: time series averaged per run: name in sim.nc -> (units, long name)

@@ -42,7 +42,7 @@ from forcespace.rheology.flowcurve import (
     sampled_series,
     state_point,
 )
-from forcespace.simulate.simfile import read_timeseries, run_flags
+from forcespace.simulate.dataset import read_timeseries, run_flags
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import lfilter
 
-from forcespace.simulate.simfile import BUDGET_STOPS, TIMESERIES, build_sim_dataset
+from forcespace.simulate.dataset import BUDGET_STOPS, TIMESERIES, build_sim_dataset
 
 
 def ar1(n: int, rho: float, rng: np.random.Generator) -> np.ndarray:

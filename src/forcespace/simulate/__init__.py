@@ -23,7 +23,7 @@ Public API (used by the workflow, the benchmark and the tests):
 
 - ``run.simulate(params, out=None, checkpoint=None, resume=False, initial=None, timers=None,
   stop_after_steps=None) -> xarray.Dataset``: one run; the sim.nc dataset (contract of
-  ``forcespace.simulate.simfile``), written atomically to ``out``. ``params`` is a
+  ``forcespace.simulate.dataset``), written atomically to ``out``. ``params`` is a
   ``params.RunParameters`` (with ``.model: ModelParameters`` and ``.integrator:
   IntegratorParameters``); ``initial`` = (radius, box, positions, shift), e.g. from
   ``run.initial_from_sim(path, k)`` (snapshot k of a sim.nc, or a configuration file of

@@ -23,9 +23,9 @@ import numpy as np
 import xarray as xr
 
 from forcespace.io import write_dataset
+from forcespace.simulate.dataset import TIMESERIES, Snapshot, snapshot
 from forcespace.simulate.integrator import PHASES, PreviousRates
 from forcespace.simulate.params import RunParameters, from_dict, kn_of
-from forcespace.simulate.simfile import TIMESERIES, Snapshot, snapshot
 
 
 class RunState:

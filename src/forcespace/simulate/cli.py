@@ -267,7 +267,7 @@ def run_join_segments(args) -> int:
 
     from forcespace.errors import ContractError
     from forcespace.io import global_attrs
-    from forcespace.simulate.simfile import CONTRACT_VERSION, read_run
+    from forcespace.simulate.dataset import CONTRACT_VERSION, read_run
 
     check_writable(args.out)
     try:

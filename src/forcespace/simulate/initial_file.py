@@ -173,7 +173,7 @@ def step_up_source(paths) -> str | None:
     the one at the highest stress that did not jam in it (a flowing state; a truncated segment
     still flowed); None when there is none. The first segment's end does not move when the strain
     is raised, so neither does the start."""
-    from forcespace.simulate.simfile import run_flags
+    from forcespace.simulate.dataset import run_flags
 
     flowing = []
     for path in [paths] if isinstance(paths, str) else list(paths):

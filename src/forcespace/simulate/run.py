@@ -13,7 +13,7 @@ wall-time / step budget. `jammed` = 1 is physics only (the shear rate collapsed)
 A run can be made in strain segments (`segment_end`, `extend`, `end_state`): each process stops at
 its segment's end, keeps that end's checkpoint (the end state) and writes only its own samples and
 snapshots; the next segment continues from the end state exactly as a resume does, so the segments
-joined (`forcespace.simulate.simfile.join_segments`) equal one run to their total strain. A segment
+joined (`forcespace.simulate.dataset.join_segments`) equal one run to their total strain. A segment
 after one that jammed or ran out of its budget computes nothing and carries its state.
 """
 
@@ -40,10 +40,10 @@ from forcespace.simulate.checkpoint import (
     load_checkpoint,
     save_checkpoint,
 )
+from forcespace.simulate.dataset import BUDGET_STOPS, Snapshot, build_sim_dataset
 from forcespace.simulate.initial import box_side, random_configuration
 from forcespace.simulate.integrator import PHASES, Evaluation, System, Timers
 from forcespace.simulate.params import RunParameters, kn_of
-from forcespace.simulate.simfile import BUDGET_STOPS, Snapshot, build_sim_dataset
 from forcespace.simulate.stiffness import (
     adapted_kn,
     overlap_above_target,
@@ -583,7 +583,7 @@ def _finish(loop: _Loop, stop_reason, jammed, out, segment_end=None, end_state=N
         # the scheduled snapshot at the end of the run (a later --initial starts from it); a run
         # stopped before its transient ended keeps its final state too (attribute says so). A
         # segment's is its file's last; the next segment takes it again from its first step (the
-        # schedule stays due), and the join keeps that one (simfile.join_segments)
+        # schedule stays due), and the join keeps that one (simulate.dataset.join_segments)
         early = int(none_yet and st["strain"] < params.transient_strain)
         ev = system.evaluate(st["pos"], st["shift"], st["spring"])
         run.snapshots.append(make_snapshot(system, ev, st["pos"], st["shift"], st["strain"]))

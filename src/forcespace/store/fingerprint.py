@@ -45,8 +45,8 @@ def reference_parameters(parameters: dict):
 
 @functools.lru_cache(maxsize=32)
 def _fingerprint(canonical: str) -> str:
+    from forcespace.simulate.dataset import TIMESERIES
     from forcespace.simulate.run import simulate
-    from forcespace.simulate.simfile import TIMESERIES
 
     params = reference_parameters(json.loads(canonical))
     ds = simulate(params, progress=io.StringIO())

@@ -3,7 +3,7 @@
 A segment file of a run holds its own time series and its snapshots (pair data, about 0.5 MB a
 snapshot at N = 2000). The store keeps the time series and counts the snapshots
 (`store_held_snapshots`): their reductions are the run's clusters, coarse and potential files. The
-join of a run's segments (forcespace.simulate.simfile.join_segments) counts the held snapshots as
+join of a run's segments (forcespace.simulate.dataset.join_segments) counts the held snapshots as
 the segment's own, so that a segment made after an import continues the stored ones; the joined
 sim.nc records how many of its snapshots only the store's reductions hold.
 """
@@ -80,7 +80,7 @@ def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
 
 
 #: the attributes of a segment that its per-snapshot reductions (tiles, clusters, coarse counts)
-#: carry, so that they join as the segments do (forcespace.simulate.simfile.join_segments)
+#: carry, so that they join as the segments do (forcespace.simulate.dataset.join_segments)
 SEGMENT_KEYS = ("segment_snapshots_before", "segment_end_snapshot", "segment_carried", "segment_end_strain")
 
 

@@ -30,10 +30,10 @@ def run_tile(args) -> int:
     edges, and the fraction of pair force on pairs that are not edges of the planar (weighted Delaunay)
     network.
     """
-    from forcespace.simulate.simfile import read_sim
+    from forcespace.simulate.dataset import read_sim
     from forcespace.store.segments import segment_attrs
+    from forcespace.tiling.dataset import build_tiles_dataset
     from forcespace.tiling.tiles import tile_sim
-    from forcespace.tiling.tilesfile import build_tiles_dataset
 
     if not 0 <= args.max_unplaced_force_fraction <= 1:
         raise UserError(
@@ -69,7 +69,7 @@ def run_join_tiles(args) -> int:
     joined sim.nc leaves out its snapshots (store_held_snapshots)."""
     from forcespace.io import open_dataset
     from forcespace.store.segments import join_snapshots
-    from forcespace.tiling.tilesfile import read_tiles
+    from forcespace.tiling.dataset import read_tiles
 
     check_writable(args.out)
     paths = [p for p in args.segments if "store_placeholder" not in open_dataset(p).attrs]

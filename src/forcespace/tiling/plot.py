@@ -27,9 +27,9 @@ def plot_force_tiling(sim_path, tiles_path, paths, snapshot=-1, requested=None):
     tiling's edges (balanced forces, h*), the lattice parallelogram and its eight faded copies."""
     from forcespace.delaunay import lees_edwards_cell, wrap
     from forcespace.io import ragged_block
-    from forcespace.simulate.simfile import read_sim
-    from forcespace.simulate.simfile import snapshot as get_snapshot
-    from forcespace.tiling.tilesfile import read_tiles
+    from forcespace.simulate.dataset import read_sim
+    from forcespace.simulate.dataset import snapshot as get_snapshot
+    from forcespace.tiling.dataset import read_tiles
 
     sim, tiles = read_sim(sim_path), read_tiles(tiles_path)
     if sim.sizes.get("snapshot", 0) == 0:  # a run that stored no snapshot (jammed at once)

@@ -14,7 +14,7 @@ Gamma_k = (1/A) sum_pairs ((a_k x d_ij)_z) f_bal_ij, d_ij the separation from i 
 virial stress times the box edges (with the Lees-Edwards tilt).
 
 Units: heights and lattice raw in F0; h* = h / (F0 sigma/sigma0) with sigma the imposed stress.
-The file format, tiles-1 (writer, reader, per-snapshot access), is `forcespace.tiling.tilesfile`.
+The file format, tiles-1 (writer, reader, per-snapshot access), is `forcespace.tiling.dataset`.
 """
 
 from __future__ import annotations
@@ -305,7 +305,7 @@ def _check_distinct(position, cell, tol=1e-9):
 
 def tile_sim(ds, max_unplaced_force_fraction=1.0, source="sim.nc"):
     """Tilings of every snapshot of a sim dataset: (list of Tiling, list of Snapshot)."""
-    from forcespace.simulate.simfile import n_snapshots, snapshot
+    from forcespace.simulate.dataset import n_snapshots, snapshot
 
     radius = ds["radius"].values
     tilings, snaps = [], []

@@ -13,7 +13,7 @@ import builtins
 
 import numpy as np
 
-from forcespace.simulate.simfile import Snapshot
+from forcespace.simulate.dataset import Snapshot
 
 
 def lfdem_drag(radius, velocity, position_lfdem, shear_rate):

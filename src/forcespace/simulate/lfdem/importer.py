@@ -22,6 +22,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.errors import ContractError
+from forcespace.simulate.dataset import Snapshot, build_sim_dataset
 from forcespace.simulate.lfdem.balance import drag_check, infer_missing_normal_forces, lfdem_drag
 from forcespace.simulate.lfdem.files import (
     DATA_COLUMNS,
@@ -33,7 +34,6 @@ from forcespace.simulate.lfdem.files import (
     halfulp,
     read_parameter_file,
 )
-from forcespace.simulate.simfile import Snapshot, build_sim_dataset
 
 #: LF_DEM contact states (0 none, 1 frictionless contact, 2 non-sliding, 3 sliding) -> ours
 #: (0 none, 1 sticking, 2 sliding). A frictionless contact sits on its (zero) Coulomb bound: sliding.
@@ -237,7 +237,7 @@ def _add_lfdem_variables(ds, pairs, inferred, st_f, strain) -> xr.Dataset:
 
 
 def _snapshot(par: LFDEMFile, inter: LFDEMFile, k: int, n: int, box: np.ndarray):
-    """Snapshot k as a simfile.Snapshot (positions, pair forces, body forces) and its extras
+    """Snapshot k as a simulate.dataset.Snapshot (positions, pair forces, body forces) and its extras
     (radii, velocities, LF_DEM's drag and the print rounding of |drag - body| per particle)."""
     p = _particles(par, k, n, box)
     q, c, i, j, state = _interactions(inter, k, n, p["strain"])

@@ -1,7 +1,7 @@
 """The tiles.nc file, contract tiles-1 (docs/contracts.md "tiles.nc"): the dataset of the tilings of
 every snapshot of a run (`build_tiles_dataset`), its reader (`read_tiles`) and one snapshot's
 heights and lattice (`tile_block`); the tilings themselves are `forcespace.tiling.tiles`, as
-simulate keeps its format in `simfile.py`.
+simulate keeps its format in `simulate.dataset.py`.
 """
 
 from __future__ import annotations
