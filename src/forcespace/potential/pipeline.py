@@ -4,8 +4,10 @@ All lengths in h* = h / (F0 sigma_xy/sigma0), wave numbers in 1/h*. g* is the po
 snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
 snapshots; V* = -ln g* is fitted by `forcespace.potential.model.MODEL` weighted by the errors of V*
 (the Gaussian bump kept only where significant, `fit.select_model`); the transform's errors are
-propagated from the fit covariance (`forcespace.potential.fourier`). `potential_from_coarse` returns
-the potential.nc dataset (`fit.build_potential_dataset`).
+propagated from the fit covariance (`forcespace.potential.fourier`). The knobs of all four are one
+`PotentialSettings` (the config's `potential` section, defaults the schema's), which the stage's
+command line builds. `potential_from_coarse` returns the potential.nc dataset
+(`fit.build_potential_dataset`).
 """
 
 from __future__ import annotations
