@@ -27,6 +27,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -37,6 +38,7 @@ from forcespace import schema
 from forcespace.claims.verdict import strain_factor
 from forcespace.cost import job_cpu, rule_costs
 from forcespace.rheology.flowcurve import build_flowcurve_dataset
+from forcespace.simulate.dataset import read_timeseries
 
 ROOT = Path(__file__).resolve().parent.parent
 PAPER = ROOT / "sweeps" / "paper.yaml"
@@ -118,27 +120,71 @@ def runs(tree: Path) -> list[dict]:
             ckpt = tree / "results" / "checkpoints" / f"{key}.ckpt.nc"
             cut = phi not in own["phi"] or sigma not in own["sigma"]
             row = dict(phi=phi, sigma=sigma, state="pending")
-            if sim.exists():
-                with xr.open_dataset(sim) as ds:
-                    a = ds.attrs
-                    row |= dict(
-                        state="jammed" if int(a["jammed"]) else "flowing", end=float(a["final_strain"]),
-                        kn=float(a["kn"]), seed=int(a["seed"]),
-                        overlap=float(a.get("production_max_overlap", np.nan))
-                        / float(a.get("model_overlap_target", np.nan)),
-                    )  # fmt: skip
-                row["cpu"] = job_cpu(tree / "results" / "benchmarks" / "simulate" / f"{key}.tsv")
-                if row["state"] == "flowing":
-                    fc = build_flowcurve_dataset([sim], transient, fewest)
-                    row["eta_r"], row["eta_r_err"] = float(fc["viscosity"][0]), float(fc["viscosity_err"][0])
-                    row["n_blocks"], row["min_blocks"] = int(fc["n_blocks"][0]), fewest
+            segments = _segments(tree, key)
+            if sim.exists() or segments:
+                series = read_timeseries(sim) if sim.exists() else _joined_series(segments, tree, key)
+                a = series.attrs
+                row |= dict(
+                    state="jammed" if int(a["jammed"]) else "flowing", end=float(a["final_strain"]),
+                    kn=float(a["kn"]), seed=int(a["seed"]),
+                    overlap=float(a.get("production_max_overlap", np.nan))
+                    / float(a.get("model_overlap_target", np.nan)),
+                )  # fmt: skip
+                # a flowing run short of the seed's strain grows by segments (not finished)
+                row["partial"] = not int(a["jammed"]) and row["end"] < float(own["strain"]) - 1e-9
+                bench = tree / "results" / "benchmarks" / "simulate"
+                tsvs = (
+                    [bench / f"{key}.tsv"]
+                    if sim.exists()
+                    else [bench / f"seg{k}" / f"{key}.tsv" for k in segments]
+                )
+                row["cpu"] = sum(job_cpu(t) for t in tsvs)
+                if row["partial"] and ckpt.exists():
+                    row |= dict(state="running", ckpt=_ckpt_strain(ckpt))  # a segment after the last one
+                if row["state"] in ("flowing", "running"):
+                    row |= _eta_r(sim if sim.exists() else series, transient, fewest)
             elif ckpt.exists():
-                with xr.open_dataset(ckpt) as ds:
-                    row |= dict(state="running", end=float(ds.attrs.get("ckpt_strain", np.nan)))
+                row |= dict(state="running", end=_ckpt_strain(ckpt))
             if cut:  # a run made before its seed's grid was cut keeps its numbers, outside the claims
                 row |= dict(state="cut", ran=row["state"])
             out.append(row)
     return out
+
+
+def _segments(tree: Path, key: str) -> list[int]:
+    """The finished strain segments of a run still held as segments (results/sim/seg{k}/, the
+    growing-run layout of docs/design.md), in order, up to the first one missing."""
+    found = []
+    while (tree / "results" / "sim" / f"seg{len(found)}" / f"{key}.end.nc").exists():
+        found.append(len(found))
+    return found
+
+
+def _joined_series(segments: list[int], tree: Path, key: str) -> xr.Dataset:
+    """The time series of a run's segments end to end, with the last segment's attributes (the
+    run up to its end), as join-segments makes them (forcespace.simulate.dataset.join_segments:
+    every sample of every segment is kept)."""
+    parts = [read_timeseries(tree / "results" / "sim" / f"seg{k}" / f"{key}.nc") for k in segments]
+    joined = xr.concat(parts, dim="sample")
+    joined.attrs, joined.encoding = dict(parts[-1].attrs), {}  # no snapshot dimension to keep unlimited
+    return joined
+
+
+def _eta_r(run: Path | xr.Dataset, transient: float, fewest: int) -> dict:
+    """eta_r, its block error and the blocks behind it, as flowcurve computes them, of a sim.nc or
+    of a run's joined time series (written to a scratch file for the stage's reader)."""
+    with tempfile.TemporaryDirectory() as scratch:
+        if isinstance(run, xr.Dataset):
+            run.to_netcdf(path := Path(scratch) / "sim.nc")
+            run = path
+        fc = build_flowcurve_dataset([run], transient, fewest)
+        return dict(eta_r=float(fc["viscosity"][0]), eta_r_err=float(fc["viscosity_err"][0]),
+                    n_blocks=int(fc["n_blocks"][0]), min_blocks=fewest)  # fmt: skip
+
+
+def _ckpt_strain(ckpt: Path) -> float:
+    with xr.open_dataset(ckpt) as ds:
+        return float(ds.attrs.get("ckpt_strain", np.nan))
 
 
 def _cell(row: dict) -> str:
@@ -148,9 +194,17 @@ def _cell(row: dict) -> str:
     if row["state"] == "pending":
         return "pending"
     if row["state"] == "running":
-        return f"running (strain {row['end']:.2f})"
+        if "ckpt" not in row:
+            return f"running (strain {row['end']:.2f})"
+        return (
+            f"{_flowing(row)}, running (segments to strain {row['end']:.2f}, checkpoint at {row['ckpt']:.2f})"
+        )
     if row["state"] == "jammed":
         return f"jammed at {row['end']:.2f}"
+    return f"{_flowing(row)}, strain {row['end']:.2f}" if row.get("partial") else _flowing(row)
+
+
+def _flowing(row: dict) -> str:
     blocks = f"{row['n_blocks']} block" + ("s" if row["n_blocks"] != 1 else "")
     if too_few_blocks(row):
         blocks += f" < min_blocks {row['min_blocks']}: too few, not fitted"
@@ -192,17 +246,20 @@ def progress(root: Path, out: Path) -> dict:
         lines.append(f"| {phi:g} | {sigma:g} | " + " | ".join(_cell(rs[k]) for rs in seeds.values()) + " |")
     lines += [
         "",
-        "| seed | finished | jammed | running | pending | not run (cut) | strain run | CPU h |",
-        "|---|---|---|---|---|---|---|---|",
+        "| seed | finished | jammed | growing (flowing, short of the strain) | running | pending "
+        "| not run (cut) | strain run | CPU h |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for name, rs in seeds.items():
-        done = [r for r in rs if r["state"] in ("flowing", "jammed")]
+        done = [r for r in rs if r["state"] in ("flowing", "jammed") and not r.get("partial")]
+        growing = [r for r in rs if r["state"] == "flowing" and r.get("partial")]
         count = {s: sum(r["state"] == s for r in rs) for s in ("jammed", "running", "pending", "cut")}
-        strain = sum(r["end"] for r in done)
-        cpu = sum(r["cpu"] for r in done if np.isfinite(r["cpu"])) / 3600
+        ran = [r for r in rs if np.isfinite(r.get("end", np.nan))]  # its finished segments count
+        strain = sum(r["end"] for r in ran)
+        cpu = sum(r["cpu"] for r in ran if np.isfinite(r["cpu"])) / 3600
         lines.append(
-            f"| {name} | {len(done)} | {count['jammed']} | {count['running']} | {count['pending']} "
-            f"| {count['cut']} | {strain:.1f} | {cpu:.2f} |"
+            f"| {name} | {len(done)} | {count['jammed']} | {len(growing)} | {count['running']} "
+            f"| {count['pending']} | {count['cut']} | {strain:.1f} | {cpu:.2f} |"
         )
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")

@@ -72,6 +72,40 @@ def test_a_seed_whose_grid_is_cut_shows_the_cut_points_as_not_run(tmp_path):
     assert ps._cell(row) == "running (strain 0.90) (cut, not in the claims)"
 
 
+def test_progress_of_a_run_held_in_segments_is_its_joined_time_series(tmp_path):
+    """A run still in strain segments (results/sim/seg{k}/, not joined) is growing: its strain is
+    the last segment's, its eta_r the flow curve of the segments end to end, equal to that of the
+    run written as one file; a segment missing in between ends what counts."""
+    from forcespace.rheology.flowcurve import build_flowcurve_dataset
+    from forcespace.rheology.synthetic import synthetic_sim
+
+    ps = _driver()
+    run = synthetic_sim(0.78, 2.0, eta_r=150.0, n_samples=500, seed=3)
+    run.attrs |= {"kn": 400.0, "seed": 1}
+    whole = tmp_path / "whole.nc"
+    run.to_netcdf(whole)
+    cuts = [(0, 200), (200, 500)]
+    for k, (a, b) in enumerate(cuts):
+        part = run.isel(sample=slice(a, b))
+        part.attrs = dict(run.attrs) | {"final_strain": float(run["strain"][b - 1])}
+        folder = tmp_path / "results" / "sim" / f"seg{k}"
+        folder.mkdir(parents=True)
+        part.to_netcdf(folder / "phi0.78_sigma2.nc")
+        xr.Dataset().to_netcdf(folder / "phi0.78_sigma2.end.nc")
+    (row,) = [r for r in ps.runs(tmp_path) if (r["phi"], r["sigma"]) == (0.78, 2)]
+    transient = float(
+        yaml.safe_load((ROOT / "sweeps" / "paper.yaml").read_text())["simulate"]["transient_strain"]
+    )
+    fc = build_flowcurve_dataset([whole], transient, row["min_blocks"])
+    assert row["state"] == "flowing" and row["partial"]
+    assert row["end"] == float(run["strain"][-1])
+    assert row["eta_r"] == float(fc["viscosity"][0]) and row["eta_r_err"] == float(fc["viscosity_err"][0])
+    assert ps._cell(row).endswith(f"strain {row['end']:.2f}")
+    (tmp_path / "results" / "sim" / "seg0" / "phi0.78_sigma2.end.nc").unlink()  # seg1 alone is no run
+    (row,) = [r for r in ps.runs(tmp_path) if (r["phi"], r["sigma"]) == (0.78, 2)]
+    assert row["state"] == "pending"
+
+
 def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     """A finished study (claims.nc in seed1, seed2 and n500_seed1): the record holds the claims over
     the two seeds, the N = 500 study beside them, each seed's claims.md and seed 1's figures."""
