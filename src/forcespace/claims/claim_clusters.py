@@ -37,6 +37,8 @@ def snapshot_curves(ds, space: str, width=None):
     Returns (s, fractions, counts, derivatives); n is N (real space) or the snapshot's vertex count.
     """
     name = f"mst_length_{space}"
+    if f"n_clusters_{space}_snapshot" in ds and name not in ds:  # held as curves (the study store)
+        return _held_curves(ds, space, width)
     if name not in ds or f"{space}_edge_count" not in ds:
         return None
     s = ds[SPACES[space][0]].values.astype(float)
@@ -46,6 +48,20 @@ def snapshot_curves(ds, space: str, width=None):
     lengths = [flat[offsets[k] : offsets[k + 1]] for k in range(len(edges))]
     n = [int(ds.attrs["N"])] * len(edges) if space == "real" else ds["n_points_force"].values.astype(int)
     counts, deriv = curves.count_curves(lengths, n, s, width)
+    return s, counts / np.asarray(n, float)[:, None], counts, deriv
+
+
+def _held_curves(ds, space: str, width):
+    """`snapshot_curves` of a clusters.nc that holds its snapshots' curves on the grid instead of
+    their MST lengths (`clusters.dataset.as_curves`): the derivative at the file's own smoothing."""
+    s = ds[SPACES[space][0]].values.astype(float)
+    counts = ds[f"n_clusters_{space}_snapshot"].values.astype(float)
+    n = [int(ds.attrs["N"])] * len(counts) if space == "real" else ds["n_points_force"].values.astype(int)
+    deriv = None
+    if width is not None:
+        if not math.isclose(width, float(ds.attrs[f"smoothing_{space}"])):
+            raise ValueError(f"clusters.nc holds dN_c/ds at smoothing_{space} only, not at {width}")
+        deriv = ds[f"dn_clusters_{space}_ds_snapshot"].values.astype(float)
     return s, counts / np.asarray(n, float)[:, None], counts, deriv
 
 
@@ -60,9 +76,12 @@ def dilation_distance(ds, phi_from: float, phi_to: float) -> float:
     """The real-space D that a uniform dilation from phi_from to phi_to would make (a): every length
     scaled by the mean spacing ratio sqrt(phi_from / phi_to) shifts the MST lengths by
     (1 - sqrt(phi_from / phi_to)) <L>, times (N - 1)/N as D is (`curves.curve_distance`)."""
-    lengths = ds["mst_length_real"].values.astype(float)
     n = int(ds.attrs["N"])
-    return (1 - math.sqrt(phi_from / phi_to)) * float(lengths.mean()) * (n - 1) / n
+    if "mst_length_real" in ds:
+        mean = float(ds["mst_length_real"].values.astype(float).mean())
+    else:  # held as curves: the lengths' sums per snapshot (the same mean, to rounding)
+        mean = float(ds["mst_length_real_sum"].values.sum() / ds["real_edge_count"].values.sum())
+    return (1 - math.sqrt(phi_from / phi_to)) * mean * (n - 1) / n
 
 
 def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:

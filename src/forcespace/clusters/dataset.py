@@ -8,7 +8,13 @@ import time
 import numpy as np
 import xarray as xr
 
-from forcespace.clusters.mst import mean_curves, mst_lengths
+from forcespace.clusters.mst import (
+    cluster_counts,
+    curve_means,
+    mean_curves,
+    mst_lengths,
+    smoothed_derivative,
+)
 from forcespace.delaunay import lees_edwards_cell
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset
@@ -92,7 +98,19 @@ def clusters_from_lengths(
     n = int(sim_attrs["N"])
     cr = mean_curves(real, [n] * len(real), s_real, smoothing_real)
     cf = mean_curves(force, n_force, s_force, smoothing_force)
-    dt = time.perf_counter() - t0
+    snapshots = {**_ragged_lengths("real", real, "a"), **_ragged_lengths("force", force, HEIGHT_UNIT)}
+    return _clusters_dataset(
+        cr, cf, snapshots, n_force, strains, sim_attrs, s_real, s_force, smoothing_real,
+        smoothing_force, parameters, history, time.perf_counter() - t0,
+    )  # fmt: skip
+
+
+def _clusters_dataset(
+    cr, cf, snapshots, n_force, strains, sim_attrs, s_real, s_force, smoothing_real, smoothing_force,
+    parameters, history, dt,
+) -> xr.Dataset:  # fmt: skip
+    """clusters.nc from its mean curves (`mst.curve_means`) and its per-snapshot variables."""
+    n = int(sim_attrs["N"])
     note = "mean over snapshots; _err = standard error over snapshots (NaN for a single snapshot)"
     deriv = "derivative of N_c convolved with a Gaussian of standard deviation smoothing_{real,force}"
     ds = xr.Dataset(
@@ -123,8 +141,7 @@ def clusters_from_lengths(
                 {"units": "1", "long_name": "height vertices per snapshot"},
             ),
             "snapshot_strain": ("snapshot", np.asarray(strains, float), {"units": "1"}),
-            **_ragged_lengths("real", real, "a"),
-            **_ragged_lengths("force", force, HEIGHT_UNIT),
+            **snapshots,
         },
         coords={
             "s_real": ("s_real", s_real, {"units": "a", "long_name": "probing radius, real space"}),
@@ -149,7 +166,7 @@ def clusters_from_lengths(
         N=n,
         smoothing_real=smoothing_real,
         smoothing_force=smoothing_force,
-        n_snapshots=len(real),
+        n_snapshots=len(strains),
         seconds=dt,
         derivative=deriv,
     )
@@ -165,10 +182,71 @@ def snapshot_lengths(ds, space):
     return [flat[offsets[k] : offsets[k + 1]] for k in range(len(offsets) - 1)]
 
 
+#: the spaces of a clusters.nc: its grid and the unit of s
+GRIDS = {"real": ("s_real", "a"), "force": ("s_force", HEIGHT_UNIT)}
+#: the dtype of the per-snapshot dN_c/ds of a clusters.nc held as curves: the derivative of every
+#: snapshot is a float64 curve that zlib cannot shrink (6 kB a snapshot at N = 2000), as float32 it
+#: shrinks to a quarter; N_c(s) stays exact (integers)
+CURVE_DERIVATIVE = np.float32
+
+
+def has_lengths(ds) -> bool:
+    """Whether a clusters.nc holds its snapshots' MST lengths (else it holds their curves)."""
+    return all(f"mst_length_{space}" in ds for space in GRIDS)
+
+
+def snapshot_grid_curves(ds, space):
+    """Per-snapshot N_c(s) (S, G) and smoothed dN_c/ds (S, G) of a clusters.nc on its grid in
+    `space`, at its own smoothing: from the MST lengths, or as held (`as_curves`)."""
+    if not has_lengths(ds):
+        return (
+            ds[f"n_clusters_{space}_snapshot"].values.astype(np.int64),
+            ds[f"dn_clusters_{space}_ds_snapshot"].values,
+        )
+    s, width = ds[GRIDS[space][0]].values, float(ds.attrs[f"smoothing_{space}"])
+    n = [int(ds.attrs["N"])] * ds.sizes["snapshot"] if space == "real" else ds["n_points_force"].values
+    lengths = snapshot_lengths(ds, space)
+    counts = np.array([cluster_counts(w, k, s) for w, k in zip(lengths, n, strict=True)], np.int64)
+    deriv = np.array([smoothed_derivative(w, s, width) for w in lengths])
+    return counts.reshape(-1, s.size), deriv.reshape(-1, s.size)
+
+
+def as_curves(ds) -> xr.Dataset:
+    """A clusters.nc with its snapshots held as curves on its grids instead of MST lengths (the
+    study store's form): per snapshot N_c(s) (integers, exact), dN_c/ds (CURVE_DERIVATIVE) and the
+    sum of the real-space MST lengths (the claims' dilation distance); the mean curves as they are."""
+    if not has_lengths(ds):
+        return ds
+    out = ds.drop_vars(["mst_length_real", "mst_length_force"])
+    for space, (grid, unit) in GRIDS.items():
+        counts, deriv = snapshot_grid_curves(ds, space)
+        what = f"of each snapshot, {space} space"
+        out[f"n_clusters_{space}_snapshot"] = (
+            ("snapshot", grid),
+            counts.astype(np.int32),
+            {"units": "1", "long_name": f"N_c(s) {what}"},
+        )
+        out[f"dn_clusters_{space}_ds_snapshot"] = (
+            ("snapshot", grid),
+            deriv.astype(CURVE_DERIVATIVE),
+            {"units": f"1/({unit})", "long_name": f"smoothed dN_c/ds {what}"},
+        )
+    sums = [float(np.sum(w)) for w in snapshot_lengths(ds, "real")]
+    out["mst_length_real_sum"] = (
+        "snapshot",
+        np.array(sums, float),
+        {"units": "a", "long_name": "sum of the MST lengths of each snapshot, real space"},
+    )
+    for var in out.variables.values():
+        var.encoding = {}
+    return out
+
+
 def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
     """clusters.nc of a run from its segments' (each the clusters.nc of one segment's snapshots):
     the snapshots the joined run keeps (forcespace.store.segments.join_snapshots) and the curves
-    averaged over them, as the run's file made from its joined sim.nc and tiles.nc."""
+    averaged over them, as the run's file made from its joined sim.nc and tiles.nc. When a segment
+    holds curves (`as_curves`, a segment from the study store), the run's file holds curves too."""
     from forcespace.store.segments import join_snapshots
 
     grids = [(ds["s_real"].values, ds["s_force"].values) for ds in segments]
@@ -176,13 +254,25 @@ def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
     for (r, f), path in zip(grids, paths, strict=True):
         if not (np.array_equal(r, grids[0][0]) and np.array_equal(f, grids[0][1])) or len(smoothing) > 1:
             raise ContractError(path, "s_real", f"grids or smoothing differ from those of {paths[0]}")
-    run = join_snapshots(segments, paths)
+    held = not all(has_lengths(ds) for ds in segments)
+    run = join_snapshots([as_curves(ds) if held else ds for ds in segments], paths)
     t0 = time.perf_counter()
-    ds = clusters_from_lengths(
-        snapshot_lengths(run, "real"), snapshot_lengths(run, "force"), run["n_points_force"].values,
-        run["snapshot_strain"].values, run.attrs, grids[0][0], grids[0][1], *smoothing.pop(),
-        parameters, history,
-    )  # fmt: skip
+    if held:
+        means = [curve_means(*(a.astype(float) for a in snapshot_grid_curves(run, space))) for space in GRIDS]
+        kept = [f"{s}_edge_count" for s in GRIDS] + [
+            f"{p}_{s}{q}_snapshot" for s in GRIDS for p, q in (("n_clusters", ""), ("dn_clusters", "_ds"))
+        ]
+        snapshots = {name: run[name].variable for name in [*kept, "mst_length_real_sum"]}
+        ds = _clusters_dataset(
+            *means, snapshots, run["n_points_force"].values, run["snapshot_strain"].values, run.attrs,
+            grids[0][0], grids[0][1], *smoothing.pop(), parameters, history, 0.0,
+        )  # fmt: skip
+    else:
+        ds = clusters_from_lengths(
+            snapshot_lengths(run, "real"), snapshot_lengths(run, "force"), run["n_points_force"].values,
+            run["snapshot_strain"].values, run.attrs, grids[0][0], grids[0][1], *smoothing.pop(),
+            parameters, history,
+        )  # fmt: skip
     ds.attrs["seconds"] = time.perf_counter() - t0 + sum(float(s.attrs.get("seconds", 0)) for s in segments)
     ds.attrs["segments"] = len(segments)
     return ds

@@ -124,6 +124,15 @@ def mean_curves(lengths_per_snapshot, n_per_snapshot, s, width):
     pairs = zip(lengths_per_snapshot, n_per_snapshot, strict=True)
     counts = np.array([cluster_counts(w, n, s) for w, n in pairs])
     deriv = np.array([smoothed_derivative(w, s, width) for w in lengths_per_snapshot])
+    return curve_means(counts, deriv)
+
+
+def curve_means(counts, deriv):
+    """`mean_curves` from the per-snapshot curves on the grid: counts, deriv (S, G)."""
+    k = len(counts)
+    if k == 0:
+        nan = np.full(np.shape(counts)[1:], np.nan)
+        return {"n_clusters": nan, "n_clusters_err": nan, "dn_ds": nan, "dn_ds_err": nan}
 
     def sem(x):
         return x.std(axis=0, ddof=1) / np.sqrt(k) if k > 1 else np.full(x.shape[1:], np.nan)

@@ -21,12 +21,15 @@ from forcespace.io import global_attrs, open_dataset, ragged_offsets
 from forcespace.potential.coarse import build_coarse_dataset, coarse_grain, read_points, snapshot_rng
 from forcespace.potential.correlation import count_pairs
 from forcespace.potential.pipeline import SnapshotCounts, snapshot_counts
-from forcespace.store.segments import join_snapshots, segment_attrs, snapshot_offsets
+from forcespace.store.segments import join_snapshots, joined_counts, segment_attrs, snapshot_offsets
 from forcespace.units import HEIGHT_UNIT
 
 CONTRACT = "coarse-segment-1"
 #: the settings a segment's counts were made with: the run's job refuses segments that differ
 SETTINGS = ("seed", "h_max", "n_bins", "null_seed", "null_realizations")
+#: a segment whose kept vertices the study store did not keep (their counts it did): g*, V* and
+#: the fit need the counts only; the run's coarse.nc then holds the other segments' snapshots
+HELD_POINTS = "store_held_points"
 
 
 def segment_reductions(tiles, l_bins, seed, h_max, n_bins, null_seed, null_realizations, history):
@@ -133,7 +136,10 @@ def read_segment(path) -> xr.Dataset:
     ds = open_dataset(path, required, attrs=("phi", "sigma", "N", "contract", *SETTINGS))
     if ds.attrs["contract"] != CONTRACT:
         raise ContractError(path, None, f"attribute contract is {ds.attrs['contract']!r}, not {CONTRACT!r}")
-    if int(ds["point_count"].values.sum()) != ds.sizes.get("point", 0):
+    held = int(ds.attrs.get(HELD_POINTS, 0))
+    if held and ds.sizes.get("point", 0):
+        raise ContractError(path, "height", f"holds points, but attribute {HELD_POINTS} says the store does")
+    if not held and int(ds["point_count"].values.sum()) != ds.sizes.get("point", 0):
         raise ContractError(
             path, "point_count", f"sums to {int(ds['point_count'].values.sum())}, not the points"
         )
@@ -155,7 +161,13 @@ def join_segments(paths, settings: dict) -> xr.Dataset:
             raise ContractError(
                 path, "l_bin", f"{ds['l_bin'].values.tolist()} differs from that of {paths[0]}"
             )
-    return join_snapshots(segments, [str(p) for p in paths])
+    run = join_snapshots(segments, [str(p) for p in paths])
+    kept = joined_counts(segments, [str(p) for p in paths])
+    held = np.concatenate(
+        [np.full(n, bool(int(ds.attrs.get(HELD_POINTS, 0)))) for ds, n in zip(segments, kept, strict=True)]
+    )
+    run["points_held"] = ("snapshot", held.astype(np.int8), {"units": "1"})
+    return run
 
 
 def run_counts(run: xr.Dataset, j: int) -> SnapshotCounts:
@@ -174,19 +186,28 @@ def run_counts(run: xr.Dataset, j: int) -> SnapshotCounts:
 
 def run_coarse(run: xr.Dataset, j: int, parameters, history) -> xr.Dataset:
     """The run's coarse.nc at its l_bin number j (contract as `coarse.coarse_grain_tiles` writes it)."""
-    counts = run["point_count"].values
+    # the snapshots whose points the run holds (all but those of a segment from the store)
+    have = (
+        np.flatnonzero(run["points_held"].values == 0)
+        if "points_held" in run
+        else np.arange(run.sizes["snapshot"])
+    )
+    counts = run["point_count"].values[have]
     offsets = ragged_offsets(counts.ravel()).reshape(-1)
     n_snap, n_l = counts.shape
     rows = [np.arange(offsets[k * n_l + j], offsets[k * n_l + j + 1]) for k in range(n_snap)]
     height = run["height"].values
     points = [height[r] for r in rows]
     out = build_coarse_dataset(
-        [np.arange(len(r)) for r in rows], points, run["lattice"].values, run["snapshot_strain"].values,
-        float(run["l_bin"].values[j]), {}, parameters, int(run.attrs["seed"]), history,
+        [np.arange(len(r)) for r in rows], points, run["lattice"].values[have],
+        run["snapshot_strain"].values[have], float(run["l_bin"].values[j]), {}, parameters,
+        int(run.attrs["seed"]), history,
     )  # fmt: skip
+    if len(have) < run.sizes["snapshot"]:
+        out.attrs["store_held_snapshots"] = run.sizes["snapshot"] - len(have)
     source = np.concatenate([run["source_vertex"].values[r] for r in rows]) if rows else np.zeros(0)
     out["source_vertex"].values = source.astype(np.int64)
-    n_in, n_out = int(run["vertex_count"].values.sum()), int(counts[:, j].sum())
+    n_in, n_out = int(run["vertex_count"].values[have].sum()), int(counts[:, j].sum())
     out.attrs.update({k: run.attrs[k] for k in ("phi", "sigma", "N", "height_scale") if k in run.attrs})
     out.attrs.update(kept_fraction=n_out / n_in if n_in else 0.0, source=str(run.attrs.get("source", "")))
     out.attrs["l_bin"] = float(run["l_bin"].values[j])

@@ -22,6 +22,7 @@ import xarray as xr
 from forcespace.errors import UserError
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
+from forcespace.store.reductions import counts_of, curves_of
 from forcespace.store.segments import keep_snapshots, stored_segment, time_series
 
 SEGMENT = re.compile(rf"sim/seg(\d+)/({layout.KEY})\.end\.nc")
@@ -116,6 +117,36 @@ def step_up_starts(results: Path) -> set[str]:
     return starts
 
 
+#: the stages whose outputs the import makes again from the stored files, by running the command
+#: each output records (deterministic, and cheap next to the segments' analysis), with the kind of
+#: stored file all their inputs must be: a run's potential-run from its segments' counts, its
+#: sim.nc (the time series, again) from its segments
+REBUILT_STAGES = {"potential-run": "counts", "join-segments": "segment"}
+
+
+def rebuilt_command(path: Path, results: Path, prefix: str) -> list[str] | None:
+    """The `python -m forcespace` arguments that made the results file `path`, when the import can
+    run them again from the store: a REBUILT_STAGES command whose inputs are all segments' counts
+    of this results directory (kind counts, stored whole or reduced). Paths stay relative to the
+    workflow directory, as recorded."""
+    if path.suffix != ".nc":
+        return None
+    with xr.open_dataset(path) as ds:
+        command = ds.attrs.get("command")
+    if not command:
+        return None
+    argv = json.loads(command)[3:]  # python -m forcespace STAGE ...
+    if not argv or argv[0] not in REBUILT_STAGES:
+        return None
+    options = [k for k, a in enumerate(argv) if a.startswith("--")]
+    inputs = argv[1 : options[0] if options else len(argv)]
+    for name in inputs or [None]:
+        rel = name[len(prefix) + 1 :] if name and name.startswith(f"{prefix}/") else None
+        if rel is None or layout.kind_of(rel) != REBUILT_STAGES[argv[0]] or not (results / rel).is_file():
+            return None
+    return argv
+
+
 def export_study(results, store, workdir=None, log=print) -> dict:
     """Write the store of `results` at `store` (replacing its files); returns the index."""
     results, store = Path(results), Path(store)
@@ -144,12 +175,21 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         stage = layout.joined_from(rel)
         if stage and (results / stage / "seg0" / f"{layout.run_key(rel)}.nc").is_file():
             kind = "joined"  # the import joins the stored per-segment reductions again
+        figure_run = layout.run_key(rel) in figure_runs
+        rebuildable = kind in ("whole", "joined") or (kind == "series" and not figure_run)
+        command = rebuilt_command(path, results, prefix) if rebuildable else None
+        if command is not None:
+            kind = "rebuilt"  # the import runs its command again on the stored counts
         tiling = kind == "dropped" and rel.startswith("tiles/")
-        if (tiling or kind == "series") and layout.run_key(rel) in figure_runs:
+        if (tiling or kind == "series") and figure_run:
             kind = "figure"  # a figure's run: its tiling and sim.nc at FIGURE_SNAPSHOTS
+        if kind == "counts" and figure_run:
+            kind = "whole"  # Fig. 8 draws the coarse-grained points of its run
         target = store / layout.FILES / rel
         entry = {"kind": kind, "order": rank[path]}
-        if kind == "joined":
+        if kind == "rebuilt":
+            entry["command"] = command
+        elif kind == "joined":
             pass
         elif kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
             ds = packing.read_raw(path)
@@ -157,6 +197,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
                 "segment": stored_segment,
                 "series": time_series,
                 "figure": lambda ds: keep_snapshots(ds, FIGURE_SNAPSHOTS),
+                "curves": curves_of,
+                "counts": counts_of,
             }.get(kind, lambda ds: ds)
             packing.pack(pack(ds), target)
             stored = packing.packed_files(target)
@@ -165,7 +207,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copyfile(path, target)
             stored = [target]
-        if kind not in ("dropped", "joined"):
+        if kind not in ("dropped", "joined", "rebuilt"):
             entry.update(bytes=sum(p.stat().st_size for p in stored), sha256=_sha256(stored))
         record = records.read_record(workdir, f"{prefix}/{rel}")
         if record is not None:

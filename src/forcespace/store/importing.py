@@ -21,6 +21,7 @@ from forcespace.errors import UserError
 from forcespace.io import global_attrs, write_dataset
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
+from forcespace.store.reductions import with_mean_curves
 
 #: the modification times of the imported files are this far apart, in their stored order
 MTIME_STEP_NS = 1_000_000
@@ -79,6 +80,24 @@ def rejoin(results: Path, rel: str, target: Path) -> None:
     write_dataset(out, target)
 
 
+def rebuild(command: list[str], stored_prefix: str, prefix: str, workdir: Path, store) -> None:
+    """Run a stored command (`export.rebuilt_command`) in `workdir`, its paths moved from the
+    study's results directory to this one; its inputs were imported before it (stored order)."""
+    import contextlib
+
+    from forcespace.cli import main
+
+    argv = [
+        f"{prefix}/{a[len(stored_prefix) + 1 :]}" if a.startswith(f"{stored_prefix}/") else a for a in command
+    ]
+    with contextlib.chdir(workdir):
+        code = main(argv)
+    if code != 0:
+        raise UserError(
+            f"store {store}: the stored command {' '.join(command)} failed here (exit code {code})"
+        )
+
+
 def import_study(store, results, workdir=None, force=False, log=print) -> dict:
     """Write the store at `store` into `results` (and its records into `workdir`/.snakemake)."""
     store, results = Path(store), Path(results)
@@ -93,7 +112,7 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
             f"--results {results} already holds {len(present)} of the store's files (e.g. {present[0]}): "
             "import into a fresh clone, or pass --force to overwrite them"
         )
-    written = []
+    written, commands_run = [], set()
     for rel, entry in sorted(index["files"].items(), key=lambda item: item[1]["order"]):
         target = results / rel
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -101,6 +120,13 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
             placeholder(target, rel, store)
         elif entry["kind"] == "joined":
             rejoin(results, rel, target)
+        elif entry["kind"] == "rebuilt":  # one command makes all its outputs, at its first
+            command = tuple(entry["command"])
+            if command not in commands_run:
+                rebuild(list(command), index.get("results", prefix), prefix, workdir, store)
+                commands_run.add(command)
+            if not target.is_file():
+                raise UserError(f"store {store}: files/{rel}: the stored command did not write it")
         else:
             source = store / layout.FILES / rel
             parts = packing.packed_files(source) if entry.get("packed") else [source]
@@ -112,6 +138,8 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
                 packing.unpack(source, target)
             else:
                 shutil.copyfile(source, target)
+            if entry["kind"] == "curves":
+                write_dataset(with_mean_curves(xr.load_dataset(target)), target)
         if entry.get("record"):
             records.write_record(
                 workdir, f"{prefix}/{rel}", (store / layout.RECORDS / f"{rel}.json").read_bytes()

@@ -1,12 +1,16 @@
-"""The store's format, store-1: a directory tree with a JSON index (docs/contracts.md "store").
+"""The store's format, store-2: a directory tree with a JSON index (docs/contracts.md "store").
 
     STORE/store.json          the index: format, commit, runs (parameters, fingerprint), files
-    STORE/files/<path>        a results file (path relative to results/), whole or reduced
+    STORE/files/<path>.npz    a results file (path relative to results/), whole or reduced, packed
     STORE/snakemake/<path>.json  Snakemake's provenance record of that file (.snakemake/metadata)
 
 Every path in the store is relative, so that git holds it on any machine. What a results file
-becomes is decided by its path alone (`kind_of`): the big per-snapshot files (a run's pair data,
-its tilings) are dropped, their reductions kept.
+becomes is decided by its path (`kind_of`) and by the export (the figures' runs, the files a stored
+command makes again): the big per-snapshot files (a run's pair data, its tilings) are dropped, and
+of every snapshot's reductions the store keeps what the claims and figures read.
+store-2 differs from store-1 in the per-segment reductions (curves and counts, not MST lengths and
+points), the run's potential-run outputs (made again on import) and the packing (one npz a file);
+a store-1 store reads as it was written.
 """
 
 from __future__ import annotations
@@ -17,8 +21,10 @@ from pathlib import Path
 
 from forcespace.errors import UserError
 
-#: store-1: the first format (bump when a reader of an older store would misread this one)
-STORE_VERSION = "store-1"
+#: the format written (bump when a reader of an older store would misread this one)
+STORE_VERSION = "store-2"
+#: the formats this version reads: store-1 (MST lengths, points and potential files kept whole)
+READABLE = ("store-1", "store-2")
 INDEX = "store.json"
 FILES = "files"
 RECORDS = "snakemake"
@@ -37,6 +43,13 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:                time series and its first and last snapshots, the ones the figures draw
 #:   joined       (set by the export) a run's clusters and coarse files, the joins of its segments'
 #:                ones (kept whole): no stored file, the import joins them again, value for value
+#:   curves       (store-2) a segment's clusters.nc: per snapshot N_c(s) on the grids (integers) and
+#:                dN_c/ds (float32) instead of the MST lengths (clusters.dataset.as_curves)
+#:   counts       (store-2) a segment's coarse_segment.nc: its pair counts and point counts per l_bin,
+#:                without the kept vertices (but for a figure's run, which keeps them: kind whole)
+#:   rebuilt      (store-2, set by the export) a run's potential-run outputs (potential.nc and
+#:                coarse.nc at every l_bin): no stored file, the import runs the stored command on
+#:                the imported counts (deterministic)
 #:   skipped      logs and in-flight checkpoints: no rule's input, not kept
 #:   whole        everything else (stage outputs, MD states, claims, figures, costs), byte for byte
 KINDS = (
@@ -44,6 +57,8 @@ KINDS = (
     ("segment", re.compile(rf"sim/seg\d+/{KEY}\.nc")),
     ("series", re.compile(rf"sim/{KEY}\.nc")),
     ("dropped", re.compile(rf"tiles/(seg\d+/)?{KEY}\.nc")),
+    ("curves", re.compile(rf"clusters/seg\d+/{KEY}\.nc")),
+    ("counts", re.compile(rf"coarse/seg\d+/{KEY}\.nc")),
     ("skipped", re.compile(r"(checkpoints|logs)/.*")),
     ("whole", re.compile(r".*")),
 )
@@ -79,12 +94,36 @@ def read_index(store) -> dict:
     path = Path(store) / INDEX
     if not path.is_file():
         raise UserError(f"{path}: no store index (make one with store-export)")
-    index = json.loads(path.read_text())
-    if index.get("format") != STORE_VERSION:
+    try:
+        index = json.loads(path.read_text())
+    except json.JSONDecodeError as err:
+        raise UserError(f"{path}: not a store index ({err})") from err
+    if index.get("format") not in READABLE:
         raise UserError(
-            f"{path}: field format is {index.get('format')!r}, this version reads {STORE_VERSION!r}"
+            f"{path}: field format is {index.get('format')!r}, this version reads "
+            f"{' and '.join(map(repr, READABLE))}"
         )
+    for field in INDEX_FIELDS:
+        if field not in index:
+            raise UserError(f"{path}: field {field} is missing")
+    for rel, entry in index["files"].items():
+        for field in ENTRY_FIELDS[entry.get("kind")] if entry.get("kind") in ENTRY_FIELDS else ["kind"]:
+            if field not in entry:
+                raise UserError(f"{path}: files/{rel}: field {field} is missing")
+        if entry["kind"] not in ENTRY_FIELDS:
+            raise UserError(f"{path}: files/{rel}: field kind is {entry['kind']!r}, not a store kind")
     return index
+
+
+#: the index's fields, and each file entry's by kind (a store that lacks one is refused by name)
+INDEX_FIELDS = ("format", "commit", "runs", "files")
+_STORED = ("kind", "order", "bytes", "sha256")
+ENTRY_FIELDS = {
+    **{kind: _STORED for kind in ("end_state", "segment", "series", "figure", "curves", "counts", "whole")},
+    "dropped": ("kind", "order"),
+    "joined": ("kind", "order"),
+    "rebuilt": ("kind", "order", "command"),
+}
 
 
 def write_index(store, index: dict) -> Path:
@@ -95,20 +134,23 @@ def write_index(store, index: dict) -> Path:
 
 
 def store_size(store) -> dict:
-    """Bytes in the store: {"total", "index", "per_run": {key: bytes}, "study": bytes} (a run's
-    share is its segment, end-state and series files and its per-run stage files)."""
+    """Bytes in the store: {"total", "index", "per_run": {key: bytes}, "study": bytes, "records",
+    "per_kind": {kind: bytes of the runs' files}} (a run's share is its segment, end-state and
+    series files, its segments' reductions and its per-run stage files)."""
     root = Path(store)
     index = read_index(store)
     per_run = {key: 0 for key in index["runs"]}
     study, total = 0, (root / INDEX).stat().st_size
+    per_kind: dict = {}
     for rel, entry in index["files"].items():
-        if entry["kind"] in ("dropped", "joined"):
+        if "bytes" not in entry:  # dropped, joined, rebuilt: no stored file
             continue
         size = entry["bytes"]
         total += size
         key = run_key(rel)
         if key in per_run:
             per_run[key] += size
+            per_kind[entry["kind"]] = per_kind.get(entry["kind"], 0) + size
         else:
             study += size
     records = (
@@ -120,4 +162,5 @@ def store_size(store) -> dict:
         "per_run": per_run,
         "study": study,
         "records": records,
+        "per_kind": per_kind,
     }

@@ -1,4 +1,5 @@
-"""A netCDF file in the store as a compressed npz of its variables and a JSON of the rest.
+"""A netCDF file in the store as a compressed npz of its variables and a JSON of the rest (inside
+the npz since store-2, beside it as .json in store-1).
 
 HDF5 spends about 2 kB on each variable of a netCDF4 file, which in the small stage files (a
 potential.nc holds some 30 short variables) is most of the file; zlib-compressed arrays with their
@@ -89,21 +90,33 @@ def pack(ds: xr.Dataset, target: Path) -> None:
         }
     meta = {"attrs": {a: _jsonable(v) for a, v in ds.attrs.items()}, "variables": variables}
     target.parent.mkdir(parents=True, exist_ok=True)
-    np.savez_compressed(target.with_name(target.name + ".npz"), **arrays)
-    target.with_name(target.name + ".json").write_text(json.dumps(meta, sort_keys=True))
+    # the metadata as a compressed member of the npz (store-2): a file's attributes (its parameters,
+    # history and command) are text that zlib takes to a fifth, some 10 kB a segment file
+    text = json.dumps(meta, sort_keys=True).encode()
+    np.savez_compressed(
+        target.with_name(target.name + ".npz"), **arrays, **{META: np.frombuffer(text, np.uint8)}
+    )
 
 
-PARTS = (".npz", ".json")
+#: the npz member that holds the metadata (store-2); store-1 kept it beside the npz, as .json
+META = "meta"
+PARTS = (".npz",)
+PARTS_1 = (".npz", ".json")
 
 
 def packed_files(target: Path) -> list[Path]:
-    return [target.with_name(target.name + suffix) for suffix in PARTS]
+    """The files of `target` packed: one npz (store-2), or an npz and a json (store-1)."""
+    parts = PARTS_1 if target.with_name(target.name + ".json").is_file() else PARTS
+    return [target.with_name(target.name + suffix) for suffix in parts]
 
 
 def unpack(target: Path, out: Path) -> None:
     """Write the netCDF file packed as `target` to `out` (atomically)."""
-    meta = json.loads(target.with_name(target.name + ".json").read_text())
     with np.load(target.with_name(target.name + ".npz"), allow_pickle=False) as arrays:
+        if META in arrays.files:
+            meta = json.loads(arrays[META].tobytes().decode())
+        else:  # store-1
+            meta = json.loads(target.with_name(target.name + ".json").read_text())
         data, coords, encoding = {}, {}, {}
         for name, v in meta["variables"].items():
             values = arrays[v["key"]]

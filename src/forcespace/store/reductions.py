@@ -1,0 +1,55 @@
+"""A segment's per-snapshot reductions as the store keeps them (store-2): what the claims, the
+figures and the run's job read, in its compact form.
+
+- clusters/seg{k} (kind curves): per snapshot N_c(s) on the grids (integers) and dN_c/ds at the
+  file's smoothing (float32), the sum of the real-space MST lengths (`clusters.dataset.as_curves`);
+  the mean curves over the segment's snapshots are not kept but made again on import from those.
+  The claims read per-snapshot N_c(s), dN_c/ds* and the mean MST length, nothing else of the MST.
+- coarse/seg{k} (kind counts): every pair and point count per l_bin, without the kept vertices,
+  which only Fig. 8 draws (its run keeps them, kind whole); g*, V* and the fit read the counts.
+"""
+
+from __future__ import annotations
+
+import xarray as xr
+
+#: the mean curves of a clusters.nc, made again from its per-snapshot curves on import
+MEAN_CURVES = {space: [f"n_clusters_{space}", f"dn_clusters_{space}_ds"] for space in ("real", "force")}
+
+
+def curves_of(ds: xr.Dataset) -> xr.Dataset:
+    """A segment's clusters.nc as the store keeps it: its snapshots as curves, no mean curves."""
+    from forcespace.clusters.dataset import as_curves
+
+    out = as_curves(ds)
+    return out.drop_vars(
+        [f"{name}{e}" for names in MEAN_CURVES.values() for name in names for e in ("", "_err")]
+    )
+
+
+def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
+    """A stored segment's clusters.nc with its mean curves made again from its snapshots' curves
+    (`clusters.mst.curve_means`, the mean and standard error over snapshots)."""
+    from forcespace.clusters.dataset import snapshot_grid_curves
+    from forcespace.clusters.mst import curve_means
+
+    out = ds.copy()
+    for space, (n_name, d_name) in MEAN_CURVES.items():
+        grid = f"s_{space}"
+        means = curve_means(*(a.astype(float) for a in snapshot_grid_curves(ds, space)))
+        for name, key in ((n_name, "n_clusters"), (d_name, "dn_ds")):
+            units = ds[f"{name}_snapshot"].attrs["units"]
+            for e in ("", "_err"):
+                out[f"{name}{e}"] = (grid, means[f"{key}{e}"], {"units": units})
+    return out
+
+
+def counts_of(ds: xr.Dataset) -> xr.Dataset:
+    """A segment's coarse_segment.nc as the store keeps it: every count, no kept vertices."""
+    from forcespace.potential.segments import HELD_POINTS
+
+    out = ds.isel(point=slice(0, 0)).copy()
+    for var in out.variables.values():
+        var.encoding = {}
+    out.attrs[HELD_POINTS] = 1
+    return out
