@@ -1,0 +1,260 @@
+"""The study store's reductions (store-2, docs/contracts.md "store"): a study exported and imported
+gives back the files the claims read, and what the claims compute from them, equal to the study's
+(N_c(s), g*, V*, the fit and the time series value for value; dN_c/ds within float32 rounding,
+the one lossy choice); a run continued after the import joins the stored reductions with its new
+segment's as the run made at once; a bad store is refused naming file and field; a store-1 store
+still imports. Small: N = 100, two segments of 0.3 strain, snapshots every 0.1 after 0.1 (no
+Snakemake: the stage commands, as the rules run them, in a scratch workflow directory)."""
+
+import contextlib
+import io
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from forcespace.claims import curves
+from forcespace.claims.claim_clusters import dilation_distance, snapshot_curves
+from forcespace.cli import main
+from forcespace.errors import UserError
+from forcespace.potential.lbin import plateau_start
+from forcespace.simulate.params import RunParameters
+from forcespace.simulate.run import simulate
+from forcespace.store import layout, packing
+from forcespace.store.export import export_study
+from forcespace.store.importing import import_study
+
+KEY = "phi0.78_sigma2"
+FLOWING = dict(n=100, phi=0.78, sigma=2.0, transient_strain=0.1, sample_interval=0.01, snapshot_interval=0.1)
+ENDS = (0.3, 0.6)
+L_BINS = ["0.6", "0.4"]
+G = ["--dh", "0.05", "--h-max", "5", "--null-seed", "3", "--null-realizations", "3"]
+FIT = ["--bootstrap", "40", "--bootstrap-seed", "2", *G]
+#: float32 keeps 24 bits: a value rounded to it moves by at most 2^-24 of itself (2^-149 below
+#: its smallest subnormal); a mean of same-signed values (dN_c/ds <= 0) by as much of the mean
+FLOAT32 = 2.0**-24
+TINY = 2.0**-149
+SEGMENT_RUNS = ["clusters", "coarse", "potential", "lbin0.4"]
+
+
+def _run(workdir, argv):
+    with contextlib.chdir(workdir):
+        assert main([str(a) for a in argv]) == 0, argv
+
+
+def potentials(k_last):
+    """The potential-run outputs of the run from segments 0..k_last (the primary l_bin first)."""
+    out = [f"results/potential/{KEY}.nc", f"results/potential/lbin0.4/{KEY}.nc"]
+    coarse = [f"results/coarse/{KEY}.nc", f"results/coarse/lbin0.4/{KEY}.nc"]
+    inputs = [f"results/coarse/seg{k}/{KEY}.nc" for k in range(k_last + 1)]
+    return [
+        "potential-run",
+        *inputs,
+        "--l-bin",
+        *L_BINS,
+        "--seed",
+        "5",
+        *FIT,
+        "--out",
+        *out,
+        "--out-coarse",
+        *coarse,
+    ]
+
+
+def analyse_segment(workdir, k):
+    """The segment jobs of segment k (tile, clusters_segment, coarse_grain), as the rules run them."""
+    for sub in ("tiles", "clusters", "coarse"):
+        (workdir / f"results/{sub}/seg{k}").mkdir(parents=True, exist_ok=True)
+    sim, tiles = f"results/sim/seg{k}/{KEY}.nc", f"results/tiles/seg{k}/{KEY}.nc"
+    _run(workdir, ["tile", sim, "--out", tiles])
+    _run(workdir, ["clusters", sim, tiles, "--out", f"results/clusters/seg{k}/{KEY}.nc"])
+    coarse = f"results/coarse/seg{k}/{KEY}.nc"
+    _run(workdir, ["coarse-segment", tiles, "--l-bin", *L_BINS, "--seed", "5", *G, "--out", coarse])
+
+
+def analyse_run(workdir, k_last):
+    """The run's jobs (join_segments, clusters, potential) from segments 0..k_last."""
+    for sub in ("potential/lbin0.4", "coarse/lbin0.4"):
+        (workdir / "results" / sub).mkdir(parents=True, exist_ok=True)
+    ks = range(k_last + 1)
+    _run(
+        workdir,
+        ["join-segments", *(f"results/sim/seg{k}/{KEY}.nc" for k in ks), "--out", f"results/sim/{KEY}.nc"],
+    )
+    clusters = [f"results/clusters/seg{k}/{KEY}.nc" for k in ks]
+    _run(workdir, ["join-clusters", *clusters, "--out", f"results/clusters/{KEY}.nc"])
+    _run(workdir, potentials(k_last))
+
+
+def simulate_segment(workdir, k):
+    seg = workdir / f"results/sim/seg{k}"
+    seg.mkdir(parents=True, exist_ok=True)
+    previous = workdir / f"results/sim/seg{k - 1}/{KEY}.end.nc" if k else None
+    simulate(
+        RunParameters(strain=ENDS[-1], **FLOWING), out=seg / f"{KEY}.nc", segment_end=ENDS[k],
+        extend=previous, end_state=seg / f"{KEY}.end.nc", progress=io.StringIO(),
+    )  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    """A study of one run in two segments (`once`), its store, and the store imported (`imported`);
+    the store of its first segment only (`half`), imported and continued by the second (`continued`)."""
+    base = tmp_path_factory.mktemp("reductions")
+    once = base / "once"
+    for k in range(len(ENDS)):
+        simulate_segment(once, k)
+        analyse_segment(once, k)
+    analyse_run(once, len(ENDS) - 1)
+    export_study(once / "results", base / "store", workdir=once, log=lambda m: None)
+    imported = base / "imported"
+    import_study(base / "store", imported / "results", workdir=imported, log=lambda m: None)
+    # a study of the first segment, through the store, continued by the second there
+    half = base / "half"
+    shutil.copytree(once / "results/sim/seg0", half / "results/sim/seg0")
+    analyse_segment(half, 0)
+    analyse_run(half, 0)
+    export_study(half / "results", base / "half_store", workdir=half, log=lambda m: None)
+    continued = base / "continued"
+    import_study(base / "half_store", continued / "results", workdir=continued, log=lambda m: None)
+    shutil.copytree(once / "results/sim/seg1", continued / "results/sim/seg1")  # the same bits
+    analyse_segment(continued, 1)
+    analyse_run(continued, 1)
+    return dict(once=once, imported=imported, continued=continued, store=base / "store", base=base)
+
+
+def values(path):
+    with xr.open_dataset(path) as ds:
+        return ds.load()
+
+
+def assert_equal_values(a, b, names=None):
+    for name in names or a.data_vars:
+        u, v = a[name].values, b[name].values
+        assert u.shape == v.shape and np.array_equal(u, v, equal_nan=u.dtype.kind == "f"), name
+
+
+def assert_float32(u, v, name):
+    """v is u with each value rounded to float32 (or a mean of such values, all of one sign)."""
+    u, v = np.asarray(u, float), np.asarray(v, float)
+    assert u.shape == v.shape, name
+    assert np.all(np.abs(u - v) <= FLOAT32 * np.abs(u) + TINY), f"{name}: beyond float32 rounding"
+
+
+def test_the_store_keeps_curves_and_counts_and_makes_the_run_files_again(study):
+    index = layout.read_index(study["store"])
+    assert index["format"] == "store-2"
+    kinds = {rel: e["kind"] for rel, e in index["files"].items()}
+    assert kinds[f"clusters/seg0/{KEY}.nc"] == kinds[f"clusters/seg1/{KEY}.nc"] == "curves"
+    assert kinds[f"coarse/seg0/{KEY}.nc"] == "counts"
+    assert kinds[f"clusters/{KEY}.nc"] == "joined" and kinds[f"sim/{KEY}.nc"] == "rebuilt"
+    for rel in (f"potential/{KEY}.nc", f"potential/lbin0.4/{KEY}.nc", f"coarse/lbin0.4/{KEY}.nc"):
+        assert kinds[rel] == "rebuilt" and index["files"][rel]["command"][0] in ("potential-run",)
+    assert not list((study["store"] / layout.FILES).rglob("*.json"))  # one npz a stored file
+    packing.unpack(study["store"] / layout.FILES / f"clusters/seg0/{KEY}.nc", study["base"] / "c.nc")
+    with xr.open_dataset(study["base"] / "c.nc") as ds:
+        assert "mst_length_force" not in ds and ds["dn_clusters_force_ds_snapshot"].dtype == np.float32
+
+
+def test_an_imported_store_gives_the_potentials_and_time_series_value_for_value(study):
+    once, imported = study["once"] / "results", study["imported"] / "results"
+    for rel in (f"potential/{KEY}.nc", f"potential/lbin0.4/{KEY}.nc"):
+        a, b = values(once / rel), values(imported / rel)
+        assert set(a.data_vars) == set(b.data_vars)
+        assert_equal_values(a, b)
+        assert a.attrs["n_snapshots"] == b.attrs["n_snapshots"] >= 4
+    a, b = values(once / f"sim/{KEY}.nc"), values(imported / f"sim/{KEY}.nc")
+    series = [name for name in a.data_vars if a[name].dims == ("sample",)]
+    assert len(series) > 10
+    assert_equal_values(a, b, series)
+    assert b.sizes["snapshot"] == 0 and b.attrs["store_held_snapshots"] == a.sizes["snapshot"]
+
+
+@pytest.mark.parametrize("results", ["imported", "continued"])
+def test_the_claims_inputs_from_the_store_equal_the_studys(study, results):
+    """What claims (c), (d) and the l_bin rule compute from clusters.nc: N_c(s) per snapshot value for
+    value, dN_c/ds* within float32 rounding, the mean MST length to double rounding; then the
+    hump and the plateau within what those move them. `continued`: stored segment 0 + new 1."""
+    a, b = (
+        values(study["once"] / f"results/clusters/{KEY}.nc"),
+        values(study[results] / f"results/clusters/{KEY}.nc"),
+    )
+    assert "mst_length_real" in a and "mst_length_real" not in b  # the comparison is of two forms
+    assert_equal_values(
+        a, b, ["n_clusters_real", "n_clusters_force", "n_clusters_real_err", "n_clusters_force_err"]
+    )
+    for name in ("dn_clusters_real_ds", "dn_clusters_force_ds"):
+        assert_float32(a[name].values, b[name].values, name)
+    for space in ("real", "force"):
+        width = float(a.attrs[f"smoothing_{space}"])
+        (s, frac_a, counts_a, deriv_a), (_, frac_b, counts_b, deriv_b) = (
+            snapshot_curves(x, space, width) for x in (a, b)
+        )
+        np.testing.assert_array_equal(counts_a, counts_b)
+        np.testing.assert_array_equal(frac_a, frac_b)
+        assert_float32(deriv_a, deriv_b, f"{space} dN_c/ds per snapshot")
+        assert np.abs(deriv_a).max() > 1  # a derivative, not zeros
+    assert dilation_distance(b, 0.76, 0.8) == pytest.approx(dilation_distance(a, 0.76, 0.8), rel=1e-14)
+    s, _, counts_a, deriv_a = snapshot_curves(a, "force", float(a.attrs["smoothing_force"]))
+    _, _, counts_b, deriv_b = snapshot_curves(b, "force", float(b.attrs["smoothing_force"]))
+    hump_a, hump_b = (
+        curves.rate_hump(s, c, d, 0.05, 2.5) for c, d in ((counts_a, deriv_a), (counts_b, deriv_b))
+    )
+    plateau_a, plateau_b = plateau_start(s, counts_a, deriv_a), plateau_start(s, counts_b, deriv_b)
+    for got_a, got_b in ((hump_a, hump_b), (plateau_a, plateau_b)):
+        for key in ("depth", "s_dip"):
+            assert got_b[key] == pytest.approx(got_a[key], rel=1e-5, abs=1e-9, nan_ok=True), key
+
+
+def test_a_run_continued_after_the_import_joins_the_stored_counts_as_at_once(study):
+    once, continued = study["once"] / "results", study["continued"] / "results"
+    for rel in (f"potential/{KEY}.nc", f"potential/lbin0.4/{KEY}.nc"):
+        assert_equal_values(values(once / rel), values(continued / rel))
+    # the run's coarse.nc holds the points of the new segment's snapshots (the store kept counts)
+    a, b = values(once / f"coarse/{KEY}.nc"), values(continued / f"coarse/{KEY}.nc")
+    held = int(b.attrs["store_held_snapshots"])
+    assert held > 0 and held + b.sizes["snapshot"] == a.sizes["snapshot"]
+    np.testing.assert_array_equal(a["snapshot_strain"].values[held:], b["snapshot_strain"].values)
+    n_before = int(a["point_count"].values[:held].sum())
+    np.testing.assert_array_equal(a["height"].values[n_before:], b["height"].values)
+
+
+def test_a_bad_store_is_refused_naming_file_and_field(study, tmp_path):
+    store = tmp_path / "store"
+    shutil.copytree(study["store"], store)
+    index = json.loads((store / layout.INDEX).read_text())
+    coarse, potential, series = (f"files/{stage}/{KEY}.nc" for stage in ("coarse/seg0", "potential", "sim"))
+    changes = [
+        (lambda i: i.update(format="store-9"), "store.json: field format is 'store-9', this version reads"),
+        (lambda i: i.pop("runs"), "store.json: field runs is missing"),
+        (lambda i: i["files"][coarse[6:]].pop("bytes"), f"store.json: {coarse}: field bytes is missing"),
+        (lambda i: i["files"][potential[6:]].pop("command"), f"{potential}: field command is missing"),
+        (lambda i: i["files"][series[6:]].update(kind="points"), f"{series}: field kind is 'points', not a"),
+    ]
+    for change, message in changes:
+        bad = json.loads(json.dumps(index))
+        change(bad)
+        layout.write_index(store, bad)
+        with pytest.raises(UserError, match=message):
+            import_study(store, tmp_path / "results", workdir=tmp_path)
+        assert not (tmp_path / "results").exists()  # refused before a file is written
+    # a stored file that is not there
+    layout.write_index(store, index)
+    (store / layout.FILES / f"coarse/seg0/{KEY}.nc.npz").unlink()
+    with pytest.raises(UserError, match=rf"file files/coarse/seg0/{KEY}.nc is missing"):
+        import_study(store, tmp_path / "results", workdir=tmp_path)
+
+
+def test_the_committed_store_1_study_still_imports(tmp_path):
+    store = Path(__file__).resolve().parents[1] / "studies/paper/seed1"
+    index = layout.read_index(store)
+    assert index["format"] == "store-1"
+    import_study(store, tmp_path / "results", workdir=tmp_path, log=lambda m: None)
+    rel = next(rel for rel, e in index["files"].items() if e["kind"] == "segment")
+    with xr.open_dataset(tmp_path / "results" / rel) as ds:
+        assert ds.attrs["N"] == 2000 and ds.sizes["sample"] > 0 and ds.attrs["store_held_snapshots"] > 0
+    assert sum(p.is_file() for p in (tmp_path / "results").rglob("*")) == len(index["files"])
