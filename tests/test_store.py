@@ -144,10 +144,33 @@ def test_two_plus_two_through_the_store_equals_four_at_once(study):
         assert_same(once / f"sim/{KEY}.nc", results / f"sim/{KEY}.nc", series)
         assert_same(once / "rheology/flowcurve.nc", results / "rheology/flowcurve.nc")
         assert_same(once / "rheology/shear_rate_pdf.nc", results / "rheology/shear_rate_pdf.nc")
-    # the claims' snapshot inputs, from the store's per-segment reductions and the new segment's
+    # the claims' snapshot inputs, from the store's per-segment reductions and the new segment's:
+    # g*, V* and the fit value for value, N_c(s) too, dN_c/ds within float32 rounding (store-2
+    # keeps it so, tests/test_store_reductions.py); the run's coarse.nc has the snapshots whose
+    # points are not the store's (it keeps their counts)
     for results in (second, third):
-        for stage in ("clusters", "coarse", "potential"):
-            assert_same(once / f"{stage}/{KEY}.nc", results / f"{stage}/{KEY}.nc")
+        assert_same(once / f"potential/{KEY}.nc", results / f"potential/{KEY}.nc")
+        with (
+            xr.open_dataset(once / f"clusters/{KEY}.nc") as a,
+            xr.open_dataset(results / f"clusters/{KEY}.nc") as b,
+        ):
+            for name in (
+                "n_clusters_real",
+                "n_clusters_force",
+                "n_clusters_real_err",
+                "n_clusters_force_err",
+            ):
+                np.testing.assert_array_equal(a[name].values, b[name].values)
+            for name in ("dn_clusters_real_ds", "dn_clusters_force_ds"):
+                u, v = a[name].values, b[name].values
+                assert np.all(np.abs(u - v) <= 2.0**-24 * np.abs(u) + 2.0**-149), name
+        with (
+            xr.open_dataset(once / f"coarse/{KEY}.nc") as a,
+            xr.open_dataset(results / f"coarse/{KEY}.nc") as b,
+        ):
+            held = int(b.attrs["store_held_snapshots"])
+            assert held + b.sizes["snapshot"] == a.sizes["snapshot"]
+            np.testing.assert_array_equal(a["snapshot_strain"].values[held:], b["snapshot_strain"].values)
     with xr.open_dataset(second / f"potential/{KEY}.nc") as ds:
         assert ds.attrs["n_snapshots"] == n_snapshots >= 4  # both segments' snapshots
     # the joined run counts the snapshots the store holds as reductions, and has the rest
@@ -161,12 +184,14 @@ def test_two_plus_two_through_the_store_equals_four_at_once(study):
 def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     store = study["store"]
     index = layout.read_index(store)
-    assert index["format"] == "store-1"
+    assert index["format"] == "store-2"
     kinds = {rel: e["kind"] for rel, e in index["files"].items()}
-    assert kinds[f"sim/seg0/{KEY}.nc"] == "segment" and kinds[f"sim/{KEY}.nc"] == "series"
+    assert kinds[f"sim/seg0/{KEY}.nc"] == "segment" and kinds[f"sim/{KEY}.nc"] == "rebuilt"
     assert kinds[f"sim/seg0/{KEY}.end.nc"] == "end_state" and kinds[f"tiles/seg0/{KEY}.nc"] == "dropped"
-    # the per-segment reductions are kept whole: a continuation joins them with its new segment's
-    assert kinds[f"clusters/seg0/{KEY}.nc"] == "whole" and kinds[f"coarse/seg0/{KEY}.nc"] == "whole"
+    # the per-segment reductions are kept as the claims read them: a continuation joins them with
+    # its new segment's; the run's potential-run outputs are made again on import
+    assert kinds[f"clusters/seg0/{KEY}.nc"] == "curves" and kinds[f"coarse/seg0/{KEY}.nc"] == "counts"
+    assert kinds[f"potential/{KEY}.nc"] == kinds[f"coarse/{KEY}.nc"] == "rebuilt"
     # every file Snakemake made came with its record (the record's path is Snakemake's layout)
     made = [rel for rel in index["files"] if not rel.startswith(("benchmarks/", "logs/"))]
     assert all(index["files"][rel].get("record") for rel in made), made
@@ -177,9 +202,11 @@ def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     assert str(study["first"]) not in text  # no absolute paths
     for path in (store / layout.FILES).rglob("*"):
         assert path.is_dir() or path.stat().st_size < 1_000_000
-    # the stored run keeps its time series, its snapshots counted, not kept
-    packing.unpack(store / layout.FILES / f"sim/{KEY}.nc", tmp_path / "series.nc")
-    with xr.open_dataset(tmp_path / "series.nc") as ds, xr.open_dataset(study["first"] / TARGETS[0]) as sim:
+    # the stored run keeps its time series, its snapshots counted, not kept: the import joins its
+    # segments' again
+    assert index["files"][f"sim/{KEY}.nc"]["command"][0] == "join-segments"
+    import_study(store, tmp_path / "results", workdir=tmp_path, log=lambda m: None)
+    with xr.open_dataset(tmp_path / TARGETS[0]) as ds, xr.open_dataset(study["first"] / TARGETS[0]) as sim:
         assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] == sim.sizes["snapshot"] > 0
         assert ds.sizes["sample"] == sim.sizes["sample"]
 

@@ -22,7 +22,7 @@ import xarray as xr
 from forcespace.errors import UserError
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
-from forcespace.store.reductions import counts_of, curves_of
+from forcespace.store.reductions import counts_of, curves_of, start_state_of
 from forcespace.store.segments import keep_snapshots, stored_segment, time_series
 
 SEGMENT = re.compile(rf"sim/seg(\d+)/({layout.KEY})\.end\.nc")
@@ -159,7 +159,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     commit = commit_of(workdir)
     runs = runs_of(results)
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
-    start_states |= step_up_starts(results)
+    step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
     figure_runs = figure_tilings(results, workdir, prefix)
     files = {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
@@ -170,7 +170,9 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         kind = layout.kind_of(rel)
         if kind == "skipped":
             continue
-        if kind == "end_state" and rel not in start_states:
+        if kind == "end_state" and rel in step_ups:
+            kind = "start_state"
+        elif kind == "end_state" and rel not in start_states:
             kind = "dropped"
         stage = layout.joined_from(rel)
         if stage and (results / stage / "seg0" / f"{layout.run_key(rel)}.nc").is_file():
@@ -199,6 +201,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
                 "figure": lambda ds: keep_snapshots(ds, FIGURE_SNAPSHOTS),
                 "curves": curves_of,
                 "counts": counts_of,
+                "start_state": start_state_of,
             }.get(kind, lambda ds: ds)
             packing.pack(pack(ds), target)
             stored = packing.packed_files(target)

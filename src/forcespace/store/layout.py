@@ -43,6 +43,8 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:                time series and its first and last snapshots, the ones the figures draw
 #:   joined       (set by the export) a run's clusters and coarse files, the joins of its segments'
 #:                ones (kept whole): no stored file, the import joins them again, value for value
+#:   start_state  (store-2, set by the export) an end state read only as another run's step-up start:
+#:                its radii, positions and box (store.reductions.start_state_of)
 #:   curves       (store-2) a segment's clusters.nc: per snapshot N_c(s) on the grids (integers) and
 #:                dN_c/ds (float32) instead of the MST lengths (clusters.dataset.as_curves)
 #:   counts       (store-2) a segment's coarse_segment.nc: its pair counts and point counts per l_bin,
@@ -119,7 +121,10 @@ def read_index(store) -> dict:
 INDEX_FIELDS = ("format", "commit", "runs", "files")
 _STORED = ("kind", "order", "bytes", "sha256")
 ENTRY_FIELDS = {
-    **{kind: _STORED for kind in ("end_state", "segment", "series", "figure", "curves", "counts", "whole")},
+    **{
+        kind: _STORED
+        for kind in ("end_state", "start_state", "segment", "series", "figure", "curves", "counts", "whole")
+    },
     "dropped": ("kind", "order"),
     "joined": ("kind", "order"),
     "rebuilt": ("kind", "order", "command"),

@@ -7,6 +7,10 @@ figures and the run's job read, in its compact form.
   The claims read per-snapshot N_c(s), dN_c/ds* and the mean MST length, nothing else of the MST.
 - coarse/seg{k} (kind counts): every pair and point count per l_bin, without the kept vertices,
   which only Fig. 8 draws (its run keeps them, kind whole); g*, V* and the fit read the counts.
+- a step-up start that is not also its run's continuation start (kind start_state): what a step-up
+  start reads of it (`simulate.initial_file.read_end_state`), its radii, positions and box with
+  every attribute; the time series and the solver's state that a continuation of its own run would
+  read are another end state's.
 """
 
 from __future__ import annotations
@@ -52,4 +56,17 @@ def counts_of(ds: xr.Dataset) -> xr.Dataset:
     for var in out.variables.values():
         var.encoding = {}
     out.attrs[HELD_POINTS] = 1
+    return out
+
+
+#: what a step-up start reads of the lower stress's end state (simulate.initial_file.read_end_state)
+START_STATE = ("radius", "ckpt_position", "ckpt_box")
+
+
+def start_state_of(ds: xr.Dataset) -> xr.Dataset:
+    """An end state as the store keeps it when it is read only as a step-up start: START_STATE and
+    the attributes."""
+    out = ds[list(START_STATE)].copy()
+    for var in out.variables.values():
+        var.encoding = {}
     return out
