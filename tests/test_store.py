@@ -204,7 +204,7 @@ def test_the_store_is_small_relative_and_indexed(study, tmp_path):
         assert path.is_dir() or path.stat().st_size < 1_000_000
     # the stored run keeps its time series, its snapshots counted, not kept: the import joins its
     # segments' again
-    assert index["files"][f"sim/{KEY}.nc"]["command"][0] == "join-segments"
+    assert index["commands"][index["files"][f"sim/{KEY}.nc"]["command"]][0] == "join-segments"
     import_study(store, tmp_path / "results", workdir=tmp_path, log=lambda m: None)
     with xr.open_dataset(tmp_path / TARGETS[0]) as ds, xr.open_dataset(study["first"] / TARGETS[0]) as sim:
         assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] == sim.sizes["snapshot"] > 0

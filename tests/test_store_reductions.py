@@ -153,7 +153,12 @@ def test_the_store_keeps_curves_and_counts_and_makes_the_run_files_again(study):
     assert kinds[f"coarse/seg0/{KEY}.nc"] == "counts"
     assert kinds[f"clusters/{KEY}.nc"] == "joined" and kinds[f"sim/{KEY}.nc"] == "rebuilt"
     for rel in (f"potential/{KEY}.nc", f"potential/lbin0.4/{KEY}.nc", f"coarse/lbin0.4/{KEY}.nc"):
-        assert kinds[rel] == "rebuilt" and index["files"][rel]["command"][0] in ("potential-run",)
+        assert (
+            kinds[rel] == "rebuilt"
+            and index["commands"][index["files"][rel]["command"]][0] == "potential-run"
+        )
+    # one potential-run makes the four files, and the index holds it once
+    assert len({index["files"][rel]["command"] for rel, kind in kinds.items() if kind == "rebuilt"}) == 2
     assert not list((study["store"] / layout.FILES).rglob("*.json"))  # one npz a stored file
     packing.unpack(study["store"] / layout.FILES / f"clusters/seg0/{KEY}.nc", study["base"] / "c.nc")
     with xr.open_dataset(study["base"] / "c.nc") as ds:
@@ -234,6 +239,10 @@ def test_a_bad_store_is_refused_naming_file_and_field(study, tmp_path):
         (lambda i: i["files"][coarse[6:]].pop("bytes"), f"store.json: {coarse}: field bytes is missing"),
         (lambda i: i["files"][potential[6:]].pop("command"), f"{potential}: field command is missing"),
         (lambda i: i["files"][series[6:]].update(kind="points"), f"{series}: field kind is 'points', not a"),
+        (
+            lambda i: i["files"][potential[6:]].update(command="x"),
+            f"{potential}: field command is 'x', not in",
+        ),
     ]
     for change, message in changes:
         bad = json.loads(json.dumps(index))

@@ -161,7 +161,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
     figure_runs = figure_tilings(results, workdir, prefix)
-    files = {}
+    files, commands = {}, {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
     rank = {p: k for k, p in enumerate(order)}
@@ -190,7 +190,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         target = store / layout.FILES / rel
         entry = {"kind": kind, "order": rank[path]}
         if kind == "rebuilt":
-            entry["command"] = command
+            # each command once in the index, named by the first of its outputs
+            entry["command"] = commands.setdefault(tuple(command), rel)
         elif kind == "joined":
             pass
         elif kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
@@ -244,6 +245,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         "results": prefix,
         "runs": index_runs,
         "files": files,
+        "commands": {name: list(argv) for argv, name in commands.items()},
     }
     layout.write_index(store, index)
     size = layout.store_size(store)

@@ -121,10 +121,10 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
         elif entry["kind"] == "joined":
             rejoin(results, rel, target)
         elif entry["kind"] == "rebuilt":  # one command makes all its outputs, at its first
-            command = tuple(entry["command"])
-            if command not in commands_run:
-                rebuild(list(command), index.get("results", prefix), prefix, workdir, store)
-                commands_run.add(command)
+            if entry["command"] not in commands_run:
+                command = index["commands"][entry["command"]]
+                rebuild(command, index.get("results", prefix), prefix, workdir, store)
+                commands_run.add(entry["command"])
             if not target.is_file():
                 raise UserError(f"store {store}: files/{rel}: the stored command did not write it")
         else:

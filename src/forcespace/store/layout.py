@@ -114,6 +114,8 @@ def read_index(store) -> dict:
                 raise UserError(f"{path}: files/{rel}: field {field} is missing")
         if entry["kind"] not in ENTRY_FIELDS:
             raise UserError(f"{path}: files/{rel}: field kind is {entry['kind']!r}, not a store kind")
+        if entry["kind"] == "rebuilt" and entry["command"] not in index.get("commands", {}):
+            raise UserError(f"{path}: files/{rel}: field command is {entry['command']!r}, not in commands")
     return index
 
 

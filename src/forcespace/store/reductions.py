@@ -15,6 +15,8 @@ figures and the run's job read, in its compact form.
 
 from __future__ import annotations
 
+import json
+
 import xarray as xr
 
 #: the mean curves of a clusters.nc, made again from its per-snapshot curves on import
@@ -26,9 +28,19 @@ def curves_of(ds: xr.Dataset) -> xr.Dataset:
     from forcespace.clusters.dataset import as_curves
 
     out = as_curves(ds)
-    return out.drop_vars(
-        [f"{name}{e}" for names in MEAN_CURVES.values() for name in names for e in ("", "_err")]
-    )
+    names = [f"{name}{e}" for names in MEAN_CURVES.values() for name in names for e in ("", "_err")]
+    attrs = {name: {k: _plain(v) for k, v in out[name].attrs.items()} for name in names}
+    out = out.drop_vars(names)
+    out.attrs[MEAN_ATTRS] = json.dumps(attrs, sort_keys=True)  # given back to the curves on import
+    return out
+
+
+#: the attribute of a stored clusters.nc that holds its mean curves' attributes (JSON)
+MEAN_ATTRS = "store_mean_curve_attrs"
+
+
+def _plain(value):
+    return value.item() if hasattr(value, "item") else value
 
 
 def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
@@ -38,13 +50,14 @@ def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
     from forcespace.clusters.mst import curve_means
 
     out = ds.copy()
+    attrs = json.loads(out.attrs.pop(MEAN_ATTRS, "{}"))
     for space, (n_name, d_name) in MEAN_CURVES.items():
         grid = f"s_{space}"
         means = curve_means(*(a.astype(float) for a in snapshot_grid_curves(ds, space)))
         for name, key in ((n_name, "n_clusters"), (d_name, "dn_ds")):
             units = ds[f"{name}_snapshot"].attrs["units"]
             for e in ("", "_err"):
-                out[f"{name}{e}"] = (grid, means[f"{key}{e}"], {"units": units})
+                out[f"{name}{e}"] = (grid, means[f"{key}{e}"], attrs.get(f"{name}{e}", {"units": units}))
     return out
 
 
