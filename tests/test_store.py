@@ -300,7 +300,8 @@ def test_a_packed_netcdf_file_reads_back_identical(tmp_path):
 def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_claims(tmp_path):
     """The smoke sweep (every rule: MD, claims, figures) made in one clone, imported into another:
     the dry run schedules nothing, and the claims and figures rebuilt there from the store alone
-    (Figs. 4 and 8 from the tiling the store keeps) equal the study's."""
+    (Figs. 4 and 8 from the tiling the store keeps) equal the study's (the claims within the float32
+    rounding of dN_c/ds, below)."""
     (tmp_path / "a").mkdir(), (tmp_path / "b").mkdir()
     made, fresh = copy_workflow(tmp_path / "a"), copy_workflow(tmp_path / "b")
     smoke = ("--configfile", "sweeps/smoke.yaml")
@@ -314,7 +315,18 @@ def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_c
     rules = ("claims", "figure_flow_curve", "figure_force_tiling", "figure_coarse_graining")
     rebuilt = snakemake(fresh, "--cores", "2", *smoke, "--forcerun", *rules)
     assert rebuilt.returncode == 0, rebuilt.stderr[-3000:]
-    assert_same(made / "results/claims.nc", fresh / "results/claims.nc")
+    # claims.nc: every verdict, label and count the study's; the values too, but that those from
+    # dN_c/ds* (the hump of (d), the plateau of the l_bin rule) move with its float32 rounding in
+    # the store (6e-8 of each value), through the relative depth of a valley, 1 - r_dip/r_peak,
+    # by at most that over the depth: 1e-5 for depths down to 0.01
+    with xr.open_dataset(made / "results/claims.nc") as a, xr.open_dataset(fresh / "results/claims.nc") as b:
+        assert set(a.data_vars) == set(b.data_vars)
+        for name in a.data_vars:
+            u, v = a[name].values, b[name].values
+            if u.dtype.kind == "f":
+                np.testing.assert_allclose(v, u, rtol=1e-5, atol=0, equal_nan=True, err_msg=name)
+            else:
+                np.testing.assert_array_equal(u, v, err_msg=name)
     for name in figures:  # drawn anew from the store's files: the study's, pixel for pixel
         np.testing.assert_array_equal(before[name], imread(fresh / f"results/figures/{name}.png"))
 

@@ -6,6 +6,7 @@ segment's as the run made at once; a bad store is refused naming file and field;
 still imports. Small: N = 100, two segments of 0.3 strain, snapshots every 0.1 after 0.1 (no
 Snakemake: the stage commands, as the rules run them, in a scratch workflow directory)."""
 
+import argparse
 import contextlib
 import io
 import json
@@ -267,3 +268,21 @@ def test_the_committed_store_1_study_still_imports(tmp_path):
     with xr.open_dataset(tmp_path / "results" / rel) as ds:
         assert ds.attrs["N"] == 2000 and ds.sizes["sample"] > 0 and ds.attrs["store_held_snapshots"] > 0
     assert sum(p.is_file() for p in (tmp_path / "results").rglob("*")) == len(index["files"])
+
+
+def test_store_size_checks_the_budget_per_run_and_names_the_run_over_it(study, tmp_path, capsys):
+    from forcespace.store.cli import RUN_BUDGET_BYTES, add_size_arguments, run_size
+
+    parser = argparse.ArgumentParser()
+    add_size_arguments(parser)
+    assert run_size(parser.parse_args(["--store", str(study["store"])])) == 0
+    size = layout.store_size(study["store"])
+    assert 0 < size["per_run"][KEY] == sum(size["per_kind"].values()) < RUN_BUDGET_BYTES
+    assert set(size["per_kind"]) == {"curves", "counts", "segment", "end_state"}
+    store = tmp_path / "store"
+    shutil.copytree(study["store"], store)
+    index = json.loads((store / layout.INDEX).read_text())
+    index["files"][f"clusters/seg0/{KEY}.nc"]["bytes"] = RUN_BUDGET_BYTES  # planted: one run over
+    layout.write_index(store, index)
+    assert run_size(parser.parse_args(["--store", str(store)])) == 1
+    assert f"over budget: {KEY}" in capsys.readouterr().err
