@@ -58,15 +58,18 @@ def add_size_arguments(parser) -> None:
 def run_size(args) -> int:
     """The store's size: in total, per run and for the study-level files, against its budget
     (1 MB a run at N = 2000, 100 MB the paper-size study). Exit code 1 when over budget."""
-    from forcespace.store.layout import store_size
+    from forcespace.store.layout import read_index, store_size
 
     size = store_size(args.store)
+    # the budget is a run's at N = 2000, the paper's largest; a smaller run is held to it too
     over = [key for key, b in size["per_run"].items() if b > RUN_BUDGET_BYTES]
     if args.json:
         print(json.dumps(size, indent=1, sort_keys=True))
     else:
+        runs = read_index(args.store)["runs"]
         for key, b in sorted(size["per_run"].items()):
-            print(f"{key}: {b / 1e6:.3f} MB")
+            n = runs[key]["parameters"].get("n", "?")
+            print(f"{key} (N = {n}): {b / 1e6:.3f} MB (budget {RUN_BUDGET_BYTES / 1e6:g} MB)")
         for kind, b in sorted(size["per_kind"].items()):
             print(f"runs' {kind} files: {b / 1e6:.3f} MB")
         print(f"study-level files: {size['study'] / 1e6:.3f} MB; records {size['records'] / 1e6:.3f} MB")
