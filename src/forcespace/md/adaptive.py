@@ -40,7 +40,7 @@ import xarray as xr
 
 from forcespace.errors import UserError
 from forcespace.io import check_writable, global_attrs, open_dataset, write_dataset
-from forcespace.md.inputs import check_state, read_input_parameters
+from forcespace.md.inputs import check_state, preamble, read_input_parameters
 from forcespace.md.runner import run_lammps
 from forcespace.md.state import DEFAULTS, choose_cutoff, clusters, poisson_null, structure_factor
 from forcespace.md.trajectory import block_average, convert, read_dump
@@ -129,27 +129,23 @@ def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float, at_cap
 # ------------------------------------------------------------------ LAMMPS inputs
 
 
-def _setup(meta: dict) -> str:
-    """Pair, neighbour list and thermo lines shared by the anneal and the productions."""
-    p = meta
-    return f"""\
-pair_style      table linear {p["table_points"]}
-pair_coeff      1 1 ${{table}} {p["table_keyword"]} {p["cutoff"]:.10g}
-neighbor        {p["skin"]:.10g} bin
-neigh_modify    every 1 delay 0 check yes
+def _setup(meta: dict, box: bool) -> str:
+    """The preamble of in.lmp (box, pair table, neighbour list; the box but from a restart), then
+    the 2D constraint, time step and thermo lines shared by the anneal and the productions."""
+    dynamics = f"""\
 fix             flat all enforce2d
-timestep        $(v_tau*{p["timestep"]:.10g})
+timestep        $(v_tau*{meta["timestep"]:.10g})
 thermo_style    custom step time temp pe ke etotal press
 thermo_modify   norm yes flush yes
-thermo          {p["thermo_interval"]}
+thermo          {meta["thermo_interval"]}
 """
+    return preamble(meta, box) + dynamics
 
 
 def anneal_input(meta: dict) -> str:
     """The common anneal of one seed: random positions, minimisation, velocities at t_start, the
     linear anneal to T_star at anneal_rate (all as in.lmp writes them), a restart every
     `ladder_steps` steps."""
-    lx, ly = meta["box"]
     t0, dt = meta["t_start"], meta["timestep"]
     return f"""\
 # forcespace md-bisect: the common anneal of one seed replica (the protocol of {meta["potential"]})
@@ -158,14 +154,7 @@ variable        tau equal {meta["tau"]:.16g}
 variable        T_hi equal {t0:.10g}*v_eps_well
 variable        T_lo equal v_T_star*v_eps_well
 variable        anneal_steps equal round(({t0:.10g}-v_T_star)/(v_anneal_rate*{dt:.10g}))
-units           lj
-dimension       2
-atom_style      atomic
-boundary        p p p
-region          box block 0 {lx:.10g} 0 {ly:.10g} -0.5 0.5
-create_box      1 box
-mass            1 1.0
-{_setup(meta)}
+{_setup(meta, box=True)}
 create_atoms    1 random ${{N}} ${{seed}} NULL overlap {meta["overlap"]:.10g} maxtry 1000
 variable        placed equal count(all)
 if "${{placed}} != ${{N}}" then "print 'forcespace: ERROR: placed ${{placed}} of ${{N}} particles'" "quit 1"
@@ -191,7 +180,7 @@ variable        eps_well equal {meta["eps_well"]:.16g}
 variable        tau equal {meta["tau"]:.16g}
 variable        T_lo equal v_T_star*v_eps_well
 read_restart    ${{restart_in}}
-{_setup(meta)}
+{_setup(meta, box=False)}
 if "${{first}} == 1" then "reset_timestep 0"
 print           "forcespace: run N=${{N}} T_star=${{T_star}} seed=${{seed}} anneal_rate=${{anneal_rate}}"
 print           "forcespace: stage production ${{steps}} steps at ${{T_lo}}"

@@ -242,8 +242,30 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     return in_path, table_path
 
 
+def preamble(meta: dict, box: bool = True) -> str:
+    """The box (unless `box` is False: a restart brings its own) and the pair table with its
+    neighbour list, as every LAMMPS input of one potential starts: in.lmp and md-bisect's anneal
+    and productions. `meta` is the input's parameter record (build_inputs)."""
+    lx, ly = meta["box"]
+    cell = f"""\
+units           lj
+dimension       2
+atom_style      atomic
+boundary        p p p
+region          box block 0 {lx:.10g} 0 {ly:.10g} -0.5 0.5
+create_box      1 box
+mass            1 1.0
+"""
+    pair = f"""\
+pair_style      table linear {meta["table_points"]}
+pair_coeff      1 1 ${{table}} {meta["table_keyword"]} {meta["cutoff"]:.10g}
+neighbor        {meta["skin"]:.10g} bin
+neigh_modify    every 1 delay 0 check yes
+"""
+    return (cell if box else "") + pair
+
+
 def render_input(meta: dict, p: MDParameters) -> str:
-    lx, ly = p.box
     defaults = (
         f"variable        N index {p.n_particles[0]}\n" if p.n_particles else "",
         f"variable        T_star index {p.temperatures[0]:.10g}\n" if p.temperatures else "",
@@ -267,18 +289,7 @@ variable        anneal_rate index {p.anneal_rate:.10g}
 variable        production_steps index {p.production_steps}
 variable        anneal_steps equal round(({p.t_start:.10g}-v_T_star)/(v_anneal_rate*{p.timestep:.10g}))
 
-units           lj
-dimension       2
-atom_style      atomic
-boundary        p p p
-region          box block 0 {lx:.10g} 0 {ly:.10g} -0.5 0.5
-create_box      1 box
-mass            1 1.0
-pair_style      table linear {p.table_points}
-pair_coeff      1 1 ${{table}} {meta["table_keyword"]} {p.cutoff:.10g}
-neighbor        {p.skin:.10g} bin
-neigh_modify    every 1 delay 0 check yes
-
+{preamble(meta)}
 create_atoms    1 random ${{N}} ${{seed}} NULL overlap {meta["overlap"]:.10g} maxtry 1000
 variable        placed equal count(all)
 if "${{placed}} != ${{N}}" then "print 'forcespace: ERROR: placed ${{placed}} of ${{N}} particles'" "quit 1"
