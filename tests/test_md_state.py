@@ -97,6 +97,29 @@ def test_structure_factor_of_a_lattice_vanishes_below_its_bragg_peak():
     assert np.nanmax(s) < 1e-20 * len(pos)
 
 
+def test_structure_factor_equals_the_direct_sum_over_particles_and_vectors():
+    """The particle-by-particle sum of exp(-i q.r) against numpy's all-at-once sum over every lattice
+    vector of the half plane, in a rectangular box (Lx != Ly: the two axes' vectors differ); the
+    two differ by rounding only."""
+    rng = np.random.default_rng(11)
+    box = np.array([30.0, 20.0])
+    pos = rng.uniform(0, 1, (300, 2)) * box
+    q_max, q_bin = 3.0, 0.25
+    kx, ky = np.meshgrid(np.arange(0, 15), np.arange(-10, 11), indexing="ij")
+    qx, qy = 2 * np.pi * kx.ravel() / box[0], 2 * np.pi * ky.ravel() / box[1]
+    q = np.hypot(qx, qy)
+    keep = ((qx > 0) | ((qx == 0) & (qy > 0))) & (q <= q_max)
+    rho = np.exp(-1j * (np.outer(pos[:, 0], qx[keep]) + np.outer(pos[:, 1], qy[keep]))).sum(axis=0)
+    shell = np.minimum((q[keep] / q_bin).astype(int), 11)
+    counts = np.bincount(shell, minlength=12)
+    expected = np.bincount(shell, weights=np.abs(rho) ** 2 / len(pos), minlength=12) / np.maximum(counts, 1)
+    q_c, s, n_vectors = structure_factor(pos, box, q_max, q_bin)
+    assert np.array_equal(n_vectors, counts)
+    valid = counts > 0
+    assert np.allclose(s[valid], expected[valid], rtol=1e-10, atol=0)
+    assert np.all(np.isnan(s[~valid]))
+
+
 def test_first_minimum_of_a_known_curve():
     r = np.arange(0.0, 4.0, 0.01) + 0.005
     g = 1 + 2 * np.exp(-((r - 1.1) ** 2) / 0.02) - 0.5 * np.exp(-((r - 1.7) ** 2) / 0.05)

@@ -34,10 +34,12 @@ the LJ liquid's first minimum), `bump_centre` (h0), or a number (h*).
 
 from __future__ import annotations
 
+import functools
 import json
 
 import numpy as np
 import xarray as xr
+from numba import njit
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
@@ -129,6 +131,27 @@ def mass_weighted_distribution(sizes, n: int) -> np.ndarray:
     return np.bincount(k, weights=sizes, minlength=len(edges))[: len(edges)] / n
 
 
+@njit(cache=True)
+def _density_modes(pos, kx, ky, box):
+    """rho_k = sum_j exp(-i q_k . r_j) at the lattice vectors q_k = 2 pi (kx_k / Lx, ky_k / Ly), one
+    particle at a time: a single thread whatever BLAS would spawn (its threads spin on a busy core)."""
+    mx, my = kx.max(), np.abs(ky).max()
+    ex, ey = np.empty(mx + 1, np.complex128), np.empty(2 * my + 1, np.complex128)
+    rho = np.zeros(len(kx), np.complex128)
+    for j in range(pos.shape[0]):
+        # exp(-i m q1 x) as powers of exp(-i q1 x): rounding grows as m eps, 1e-14 at q_max
+        wx, wy = np.exp(-2j * np.pi * pos[j, 0] / box[0]), np.exp(-2j * np.pi * pos[j, 1] / box[1])
+        ex[0], ey[my] = 1.0, 1.0
+        for m in range(1, mx + 1):
+            ex[m] = ex[m - 1] * wx
+        for m in range(1, my + 1):
+            ey[my + m] = ey[my + m - 1] * wy
+            ey[my - m] = ey[my - m + 1] / wy
+        for k in range(len(kx)):
+            rho[k] += ex[kx[k]] * ey[ky[k] + my]
+    return rho
+
+
 def structure_factor(position, box, q_max: float, q_bin: float):
     """Shell-averaged S(q) for |q| <= q_max on the reciprocal lattice of a rectangular box.
 
@@ -139,15 +162,10 @@ def structure_factor(position, box, q_max: float, q_bin: float):
     pos = np.asarray(position, dtype=float)
     n = len(pos)
     mx, my = (int(np.floor(q_max * L / (2 * np.pi))) for L in box)
-    nx, ny = np.arange(0, mx + 1), np.arange(-my, my + 1)
-    ex = np.exp(-2j * np.pi * np.outer(pos[:, 0], nx) / box[0])
-    ey = np.exp(-2j * np.pi * np.outer(pos[:, 1], ny) / box[1])
-    rho = ex.T @ ey  # rho[nx, ny] = sum_j exp(-i q . r_j)
-    qx, qy = np.meshgrid(2 * np.pi * nx / box[0], 2 * np.pi * ny / box[1], indexing="ij")
-    q = np.hypot(qx, qy)
-    half = (qx > 0) | ((qx == 0) & (qy > 0))
-    keep = half & (q <= q_max)
-    s = np.abs(rho[keep]) ** 2 / n
+    kx, ky = (a.ravel() for a in np.meshgrid(np.arange(0, mx + 1), np.arange(-my, my + 1), indexing="ij"))
+    q = np.hypot(2 * np.pi * kx / box[0], 2 * np.pi * ky / box[1])
+    keep = ((kx > 0) | ((kx == 0) & (ky > 0))) & (q <= q_max)
+    s = np.abs(_density_modes(pos, kx[keep], ky[keep], box)) ** 2 / n
     n_shells = int(np.ceil(q_max / q_bin))
     shell = np.minimum((q[keep] / q_bin).astype(int), n_shells - 1)
     counts = np.bincount(shell, minlength=n_shells)
@@ -212,9 +230,15 @@ def _is_number(x) -> bool:
 
 def poisson_null(n: int, box, cutoff: float, n_frames: int, seed: int) -> dict:
     """Cluster statistics of n uniform random points in the box at the same cutoff (the null model
-    of the size condition): mean and standard error over n_frames independent frames."""
+    of the size condition): mean and standard error over n_frames independent frames. Seeded, so
+    the runs of one N, box and cutoff share it (computed once per process)."""
     if n_frames < 2:
         raise ValueError(f"null_frames must be at least 2 for an error of the null, got {n_frames}")
+    return dict(_poisson_null(int(n), tuple(float(x) for x in box), float(cutoff), int(n_frames), int(seed)))
+
+
+@functools.lru_cache(maxsize=256)
+def _poisson_null(n: int, box: tuple, cutoff: float, n_frames: int, seed: int) -> dict:
     box = np.asarray(box, dtype=float)
     rng = np.random.default_rng(seed)
     n_w, monomer, spans = [], [], []
