@@ -68,17 +68,17 @@ def _fixed_one(job):
 def _bisect_one(job):
     from forcespace.md.adaptive import run_bisect
 
-    work, key, seed, n, check = job
-    d = work / "bisect" / key / f"seed{seed}" / (f"rho{n / 1e4:g}" + ("_check" if check else ""))
+    work, key, seed, n, check, scheme = job
+    d = work / scheme / key / f"seed{seed}" / (f"rho{n / 1e4:g}" + ("_check" if check else ""))
     if (d / "boundary.nc").exists():
         return None
     (s0, _), w0 = _cpu(), time.time()
-    base = work / "bisect" / key
+    base = work / scheme / key
     run_bisect(base / "in.lmp", base / "pair.table", d, n, seed, COARSE, {}, BISECT_CFG, 2.0,
                anneal_check_factor=0.5 if check else None)  # fmt: skip
     rec = {"potential": key, "seed": seed, "n": n, "anneal_check": check, "python_cpu_s": _cpu()[0] - s0,
            "wall_s": time.time() - w0}  # fmt: skip
-    with open(work / "bisect" / "bisect_jobs.jsonl", "a") as f:
+    with open(work / scheme / "bisect_jobs.jsonl", "a") as f:
         f.write(json.dumps(rec) + "\n")
     return rec
 
@@ -89,16 +89,23 @@ def run(scheme: str, work: Path, main: Path) -> None:
     if scheme == "fixed":
         p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=5000)
         jobs = [(work, k, s, n, t) for s in SEEDS for k in POTENTIALS for n in N_CUT for t in FIXED_T]
-        # density 0.1 (both seeds) first, then 0.2 seed by seed: what a cut run can compare
-        jobs.sort(key=lambda j: (j[3], SEEDS.index(j[2]), j[4]))
+        # density 0.1 (both seeds) first; then at 0.2 the temperatures around T_cl for both seeds
+        # (what a cut run can compare), the rest last
+        near = [0.5, 0.6, 0.8, 0.2]
+        jobs.sort(key=lambda j: (j[3], j[3] > 1000 and j[4] not in near, SEEDS.index(j[2]),
+                                 near.index(j[4]) if j[3] > 1000 and j[4] in near else j[4]))  # fmt: skip
         one = _fixed_one
     else:
-        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500, cutoff="auto")
+        cutoff = 4.0 if scheme == "bisect-cutoff4" else "auto"
+        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500, cutoff=cutoff)
         if scheme == "bisect":
-            jobs = [(work, k, s, n, False) for n in N_CUT for s in SEEDS for k in POTENTIALS]
+            jobs = [(work, k, s, n, False, scheme) for n in N_CUT for s in SEEDS for k in POTENTIALS]
+        elif scheme == "bisect-cutoff4":  # the grid's cutoff: does the cutoff or the scheme move T_cl?
+            jobs = [(work, "phi0.76_sigma2", s, 1000, False, scheme) for s in SEEDS]
         else:  # the densities the first cut did not run, one job each, apart from the cut's pool
-            jobs = [(work, "phi0.8_sigma2", 1, 8000, False), (work, "phi0.8_sigma2", 1, 4000, False)]
-        scheme, one = "bisect", _bisect_one
+            scheme = "bisect"
+            jobs = [(work, "phi0.8_sigma2", 1, n, False, scheme) for n in (8000, 4000)]
+        one = _bisect_one
     for key, pot in POTENTIALS.items():
         if not (work / scheme / key / "in.lmp").exists():
             build_inputs(main / pot, work / scheme / key, p)
@@ -377,7 +384,9 @@ def table(work: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", nargs="?", choices=("fixed", "bisect", "bisect-large", "table", "timestep"))
+    ap.add_argument(
+        "what", nargs="?", choices=("fixed", "bisect", "bisect-large", "bisect-cutoff4", "table", "timestep")
+    )
     ap.add_argument("--quick", action="store_true", help="(run_all.py) no quick mode: say so and exit")
     ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
     ap.add_argument("--main", type=Path, default=HERE.parent, help="checkout whose results/potential is used")

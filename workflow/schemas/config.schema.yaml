@@ -507,14 +507,16 @@ properties:
         default: 4.0
       cutoff_tail:
         description: >-
-          The auto cutoff's bound on |V| beyond it, in units of the well depth. 0.01 cuts the LJ tail
-          at 2.7 s, which drops 3 % of the 2D LJ well's integrated attraction (2 pi eps s^6 / r_c^4
-          of 2 pi eps s^2 / 2^(2/3)): in mean field T_cl moves by about that fraction (4.0 h* drops
-          0.3 %); benchmarks/README.md "md_cost.py" compares T_cl at both.
+          The auto cutoff's bound on |V| beyond it, in units of the well depth. In mean field T_cl
+          scales with the integrated attraction (-V 2 pi r dr beyond V's zero), so the fraction the
+          cutoff drops is the fraction T_cl moves by: 0.001 cuts the default run's potentials (phi
+          0.76, 0.80, sigma 2) at 3.29 h* = 4 s and drops 0.6-0.8 % of it, 4.0 h* 0.3-0.4 %; 0.01
+          (2.2 h*) dropped 2.8-3.2 % and lowered T_cl by 0.02 against 4.0 at phi 0.76
+          (benchmarks/README.md "md_cost.py").
         type: number
         exclusiveMinimum: 0
         exclusiveMaximum: 1
-        default: 0.01
+        default: 0.001
       fit_statuses:
         description: >-
           Fit statuses of potential.nc that are simulated; a potential with another status is refused

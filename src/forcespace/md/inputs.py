@@ -59,7 +59,7 @@ class MDParameters:
     thermo_interval: int = 200
     seed: int = 1
     cutoff: float | str = 4.0  # h*, or "auto": tail_cutoff at cutoff_tail
-    cutoff_tail: float = 0.01  # of the well depth
+    cutoff_tail: float = 0.001  # of the well depth (schema md.cutoff_tail)
     table_points: int = 4000
     table_r_min: float = 0.6  # in s
     table_spacing: str = "r"
