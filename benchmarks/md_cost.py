@@ -38,6 +38,8 @@ N_CUT, SEEDS = [1000, 2000], [1, 3]
 COARSE = [0.2, 0.4, 0.8, 1.5]
 BISECT_CFG = {"ladder_step": 0.025, "resolution": 0.05, "block_steps": 12500, "min_steps": 25000,
               "max_steps": 100000, "settle_n_sigmas": 2.0}  # fmt: skip
+#: the bisection at other cutoffs, phi 0.76, rho 0.1 (md.cutoff 4.0, md.cutoff_tail 0.01)
+CUTOFF_CHECK = ("bisect-cutoff4", "bisect-tail0.01")
 #: the paper's grid: six densities, three seeds, two potentials
 PAPER_N, PAPER_SEEDS = [1000, 2000, 3000, 4000, 6000, 8000], 3
 
@@ -96,11 +98,13 @@ def run(scheme: str, work: Path, main: Path) -> None:
                                  near.index(j[4]) if j[3] > 1000 and j[4] in near else j[4]))  # fmt: skip
         one = _fixed_one
     else:
-        cutoff = 4.0 if scheme == "bisect-cutoff4" else "auto"
-        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500, cutoff=cutoff)
+        # the cutoff check: the grid's 4 h* and the former auto tail 0.01 (2.2 h*) against today's
+        cutoff = {"bisect-cutoff4": {"cutoff": 4.0}, "bisect-tail0.01": {"cutoff_tail": 0.01}}.get(scheme, {})
+        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500,
+                         **{"cutoff": "auto", **cutoff})  # fmt: skip
         if scheme == "bisect":
             jobs = [(work, k, s, n, False, scheme) for n in N_CUT for s in SEEDS for k in POTENTIALS]
-        elif scheme == "bisect-cutoff4":  # the grid's cutoff: does the cutoff or the scheme move T_cl?
+        elif scheme in CUTOFF_CHECK:  # does the cutoff or the scheme move T_cl at phi 0.76?
             jobs = [(work, "phi0.76_sigma2", s, 1000, False, scheme) for s in SEEDS]
         else:  # the densities the first cut did not run, one job each, apart from the cut's pool
             scheme = "bisect"
@@ -231,6 +235,61 @@ def _steps(t: float) -> float:
     return (2.0 - t) / (0.002 * 0.005) + 100000
 
 
+def _cutoff_check(work: Path, states: dict) -> list[str]:
+    """T_cl per seed at phi 0.76, rho 0.1 of the fixed grid (4 h*) and of the bisection at today's
+    auto cutoff, at 4 h* and at the former tail 0.01; the differences seed by seed (paired: the
+    same seed's anneal), their mean and its standard error between the seeds."""
+    import xarray as xr
+
+    from forcespace.claims.claim_md import clustering_temperatures
+    from forcespace.claims.statistics import replica_mean
+
+    key, n, rho = "phi0.76_sigma2", 1000, 0.1
+    tcl, cutoff = {}, {}
+    for name, folder in (("fixed", "fixed"), ("bisect", "bisect"), *((c, c) for c in CUTOFF_CHECK)):
+        for seed in SEEDS:
+            if name == "fixed":
+                ds = states.get(("fixed", key, n, seed))
+                c = 4.0
+            else:
+                boundary = work / folder / key / f"seed{seed}" / f"rho{rho:g}" / "boundary.nc"
+                if not boundary.exists():
+                    continue
+                ds, _ = _state([], [boundary])
+                with xr.open_dataset(boundary) as b:
+                    c = float(b.attrs["lammps_cutoff"])
+            if ds is not None:
+                tcl[name, seed] = clustering_temperatures(ds)[round(rho, 9)]
+                cutoff[name] = c
+    names = [x for x in ("fixed", "bisect", *CUTOFF_CHECK) if x in cutoff]
+    if not names:
+        return []
+    head = "| scheme | cutoff (h*) | " + " | ".join(f"T_cl seed {s}" for s in SEEDS) + " | T_cl |"
+    out = ["", f"### The cutoff at {key}, rho {rho:g}: T_cl per seed", "", head,
+           "|---|---|" + "---|" * (len(SEEDS) + 1)]  # fmt: skip
+    for name in names:
+        ts = [tcl.get((name, s), float("nan")) for s in SEEDS]
+        m, e, _ = replica_mean(ts)
+        out.append(
+            f"| {name} | {cutoff[name]:.3f} | "
+            + " | ".join(f"{t:.3f}" for t in ts)
+            + f" | {m:.3f} ± {e:.3f} |"
+        )
+    out += ["", "| difference (seed by seed) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean |",
+            "|---|" + "---|" * (len(SEEDS) + 1)]  # fmt: skip
+    for a, b, what in (("bisect-cutoff4", "fixed", "the scheme at 4 h*"),
+                       ("bisect-cutoff4", "bisect", "4 h* against today's auto cutoff"),
+                       ("bisect-cutoff4", "bisect-tail0.01", "4 h* against the auto cutoff at tail 0.01"),
+                       ("bisect", "fixed", "today's bisection against the grid")):  # fmt: skip
+        if a in cutoff and b in cutoff:
+            d = [tcl.get((a, s), float("nan")) - tcl.get((b, s), float("nan")) for s in SEEDS]
+            m, e, _ = replica_mean(d)
+            out.append(
+                f"| {what} ({a} - {b}) | " + " | ".join(f"{x:+.3f}" for x in d) + f" | {m:+.3f} ± {e:.3f} |"
+            )
+    return [*out, ""]
+
+
 def table(work: Path) -> str:
     import xarray as xr
 
@@ -306,6 +365,7 @@ def table(work: Path) -> str:
         notes = [f"{k} N = {n}: {m} of 9 temperatures per seed not run" for (k, n), m in cut.items() if m]
         out += ["Fixed-grid CPU s include " + ", ".join(notes) + ", at the measured CPU per step of that "
                 "potential and N.", ""]  # fmt: skip
+    out += _cutoff_check(work, states)
     agree = sum(la == lb for *_, la, lb in labels)
     out += [f"### Labels point by point ({agree} of {len(labels)} agree)", "",
             "| potential | rho | seed | T | fixed | bisect |", "|---|---|---|---|---|---|"]  # fmt: skip
@@ -385,7 +445,7 @@ def table(work: Path) -> str:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
-        "what", nargs="?", choices=("fixed", "bisect", "bisect-large", "bisect-cutoff4", "table", "timestep")
+        "what", nargs="?", choices=("fixed", "bisect", "bisect-large", *CUTOFF_CHECK, "table", "timestep")
     )
     ap.add_argument("--quick", action="store_true", help="(run_all.py) no quick mode: say so and exit")
     ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
