@@ -2,6 +2,8 @@
 
     python benchmarks/md_cost.py fixed  --work DIR    # the fixed grid (sweeps/paper.yaml's md section)
     python benchmarks/md_cost.py bisect --work DIR    # the new scheme, same grid and N = 4000, 8000
+    python benchmarks/md_cost.py bisect-cutoff4 --work DIR   # the cutoff check: phi 0.76, rho 0.1 at 4 h*
+    python benchmarks/md_cost.py bisect-tail0.01 --work DIR  # ... and at the former auto tail 0.01
     python benchmarks/md_cost.py table  --work DIR    # the tables (benchmarks/README.md "MD cost")
 
 The first cut's grid: densities 0.1 and 0.2 (N = 1000, 2000 in the 100 x 100 box), seeds 1 and 3,
@@ -11,11 +13,11 @@ protocol of sweeps/paper.yaml (9 temperatures, anneal 0.002 eps_well/tau from t_
 production steps, frames every 5000, cutoff 4 h*), one md-run per point, without its slow-anneal
 reruns. The new scheme is md-bisect with the same anneal rate, coarse temperatures 0.2 0.4 0.8 1.5,
 ladder 0.025, resolution 0.05, productions of 25000-100000 steps (frames every 2500, the settle test
-every 12500) and the auto cutoff. CPU seconds are those of every lmp process (getrusage of the
-children) plus the Python of the runs' conversion, the settle tests and md-state's analysis; runs
-two at a time at nice 10 on the shared machine. T_cl per (potential, density, seed) is claim (g)'s
-(forcespace.claims.claim_md.clustering_temperatures on state.nc), its error the standard error
-between the seeds.
+every 12500) and the auto cutoff (md.cutoff_tail's default). CPU seconds are those of every lmp
+process (getrusage of the children) plus the Python of the runs' conversion, the settle tests and
+md-state's analysis; runs two at a time at nice 10 on the shared machine. T_cl per (potential,
+density, seed) is claim (g)'s (forcespace.claims.claim_md.clustering_temperatures on state.nc), its
+error the standard error between the seeds.
 """
 
 from __future__ import annotations
