@@ -2,6 +2,8 @@
 
     python benchmarks/md_cost.py fixed  --work DIR    # the fixed grid (sweeps/paper.yaml's md section)
     python benchmarks/md_cost.py bisect --work DIR    # the new scheme, same grid and N = 4000, 8000
+    python benchmarks/md_cost.py bisect-cutoff4 --work DIR   # the cutoff check: phi 0.76, rho 0.1 at 4 h*
+    python benchmarks/md_cost.py bisect-tail0.01 --work DIR  # ... and at the former auto tail 0.01
     python benchmarks/md_cost.py table  --work DIR    # the tables (benchmarks/README.md "MD cost")
 
 The first cut's grid: densities 0.1 and 0.2 (N = 1000, 2000 in the 100 x 100 box), seeds 1 and 3,
@@ -11,11 +13,11 @@ protocol of sweeps/paper.yaml (9 temperatures, anneal 0.002 eps_well/tau from t_
 production steps, frames every 5000, cutoff 4 h*), one md-run per point, without its slow-anneal
 reruns. The new scheme is md-bisect with the same anneal rate, coarse temperatures 0.2 0.4 0.8 1.5,
 ladder 0.025, resolution 0.05, productions of 25000-100000 steps (frames every 2500, the settle test
-every 12500) and the auto cutoff. CPU seconds are those of every lmp process (getrusage of the
-children) plus the Python of the runs' conversion, the settle tests and md-state's analysis; runs
-two at a time at nice 10 on the shared machine. T_cl per (potential, density, seed) is claim (g)'s
-(forcespace.claims.claim_md.clustering_temperatures on state.nc), its error the standard error
-between the seeds.
+every 12500) and the auto cutoff (md.cutoff_tail's default). CPU seconds are those of every lmp
+process (getrusage of the children) plus the Python of the runs' conversion, the settle tests and
+md-state's analysis; runs two at a time at nice 10 on the shared machine. T_cl per (potential,
+density, seed) is claim (g)'s (forcespace.claims.claim_md.clustering_temperatures on state.nc), its
+error the standard error between the seeds.
 """
 
 from __future__ import annotations
@@ -38,6 +40,8 @@ N_CUT, SEEDS = [1000, 2000], [1, 3]
 COARSE = [0.2, 0.4, 0.8, 1.5]
 BISECT_CFG = {"ladder_step": 0.025, "resolution": 0.05, "block_steps": 12500, "min_steps": 25000,
               "max_steps": 100000, "settle_n_sigmas": 2.0}  # fmt: skip
+#: the bisection at other cutoffs, phi 0.76, rho 0.1 (md.cutoff 4.0, md.cutoff_tail 0.01)
+CUTOFF_CHECK = ("bisect-cutoff4", "bisect-tail0.01")
 #: the paper's grid: six densities, three seeds, two potentials
 PAPER_N, PAPER_SEEDS = [1000, 2000, 3000, 4000, 6000, 8000], 3
 
@@ -68,17 +72,17 @@ def _fixed_one(job):
 def _bisect_one(job):
     from forcespace.md.adaptive import run_bisect
 
-    work, key, seed, n, check = job
-    d = work / "bisect" / key / f"seed{seed}" / (f"rho{n / 1e4:g}" + ("_check" if check else ""))
+    work, key, seed, n, check, scheme = job
+    d = work / scheme / key / f"seed{seed}" / (f"rho{n / 1e4:g}" + ("_check" if check else ""))
     if (d / "boundary.nc").exists():
         return None
     (s0, _), w0 = _cpu(), time.time()
-    base = work / "bisect" / key
+    base = work / scheme / key
     run_bisect(base / "in.lmp", base / "pair.table", d, n, seed, COARSE, {}, BISECT_CFG, 2.0,
                anneal_check_factor=0.5 if check else None)  # fmt: skip
     rec = {"potential": key, "seed": seed, "n": n, "anneal_check": check, "python_cpu_s": _cpu()[0] - s0,
            "wall_s": time.time() - w0}  # fmt: skip
-    with open(work / "bisect" / "bisect_jobs.jsonl", "a") as f:
+    with open(work / scheme / "bisect_jobs.jsonl", "a") as f:
         f.write(json.dumps(rec) + "\n")
     return rec
 
@@ -89,16 +93,25 @@ def run(scheme: str, work: Path, main: Path) -> None:
     if scheme == "fixed":
         p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=5000)
         jobs = [(work, k, s, n, t) for s in SEEDS for k in POTENTIALS for n in N_CUT for t in FIXED_T]
-        # density 0.1 (both seeds) first, then 0.2 seed by seed: what a cut run can compare
-        jobs.sort(key=lambda j: (j[3], SEEDS.index(j[2]), j[4]))
+        # density 0.1 (both seeds) first; then at 0.2 the temperatures around T_cl for both seeds
+        # (what a cut run can compare), the rest last
+        near = [0.5, 0.6, 0.8, 0.2]
+        jobs.sort(key=lambda j: (j[3], j[3] > 1000 and j[4] not in near, SEEDS.index(j[2]),
+                                 near.index(j[4]) if j[3] > 1000 and j[4] in near else j[4]))  # fmt: skip
         one = _fixed_one
     else:
-        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500, cutoff="auto")
+        # the cutoff check: the grid's 4 h* and the former auto tail 0.01 (2.2 h*) against today's
+        cutoff = {"bisect-cutoff4": {"cutoff": 4.0}, "bisect-tail0.01": {"cutoff_tail": 0.01}}.get(scheme, {})
+        p = MDParameters(anneal_rate=0.002, production_steps=100000, dump_interval=2500,
+                         **{"cutoff": "auto", **cutoff})  # fmt: skip
         if scheme == "bisect":
-            jobs = [(work, k, s, n, False) for n in N_CUT for s in SEEDS for k in POTENTIALS]
+            jobs = [(work, k, s, n, False, scheme) for n in N_CUT for s in SEEDS for k in POTENTIALS]
+        elif scheme in CUTOFF_CHECK:  # does the cutoff or the scheme move T_cl at phi 0.76?
+            jobs = [(work, "phi0.76_sigma2", s, 1000, False, scheme) for s in SEEDS]
         else:  # the densities the first cut did not run, one job each, apart from the cut's pool
-            jobs = [(work, "phi0.8_sigma2", 1, 8000, False), (work, "phi0.8_sigma2", 1, 4000, False)]
-        scheme, one = "bisect", _bisect_one
+            scheme = "bisect"
+            jobs = [(work, "phi0.8_sigma2", 1, n, False, scheme) for n in (8000, 4000)]
+        one = _bisect_one
     for key, pot in POTENTIALS.items():
         if not (work / scheme / key / "in.lmp").exists():
             build_inputs(main / pot, work / scheme / key, p)
@@ -224,6 +237,61 @@ def _steps(t: float) -> float:
     return (2.0 - t) / (0.002 * 0.005) + 100000
 
 
+def _cutoff_check(work: Path, states: dict) -> list[str]:
+    """T_cl per seed at phi 0.76, rho 0.1 of the fixed grid (4 h*) and of the bisection at today's
+    auto cutoff, at 4 h* and at the former tail 0.01; the differences seed by seed (paired: the
+    same seed's anneal), their mean and its standard error between the seeds."""
+    import xarray as xr
+
+    from forcespace.claims.claim_md import clustering_temperatures
+    from forcespace.claims.statistics import replica_mean
+
+    key, n, rho = "phi0.76_sigma2", 1000, 0.1
+    tcl, cutoff = {}, {}
+    for name, folder in (("fixed", "fixed"), ("bisect", "bisect"), *((c, c) for c in CUTOFF_CHECK)):
+        for seed in SEEDS:
+            if name == "fixed":
+                ds = states.get(("fixed", key, n, seed))
+                c = 4.0
+            else:
+                boundary = work / folder / key / f"seed{seed}" / f"rho{rho:g}" / "boundary.nc"
+                if not boundary.exists():
+                    continue
+                ds, _ = _state([], [boundary])
+                with xr.open_dataset(boundary) as b:
+                    c = float(b.attrs["lammps_cutoff"])
+            if ds is not None:
+                tcl[name, seed] = clustering_temperatures(ds)[round(rho, 9)]
+                cutoff[name] = c
+    names = [x for x in ("fixed", "bisect", *CUTOFF_CHECK) if x in cutoff]
+    if not names:
+        return []
+    head = "| scheme | cutoff (h*) | " + " | ".join(f"T_cl seed {s}" for s in SEEDS) + " | T_cl |"
+    out = ["", f"### The cutoff at {key}, rho {rho:g}: T_cl per seed", "", head,
+           "|---|---|" + "---|" * (len(SEEDS) + 1)]  # fmt: skip
+    for name in names:
+        ts = [tcl.get((name, s), float("nan")) for s in SEEDS]
+        m, e, _ = replica_mean(ts)
+        out.append(
+            f"| {name} | {cutoff[name]:.3f} | "
+            + " | ".join(f"{t:.3f}" for t in ts)
+            + f" | {m:.3f} ± {e:.3f} |"
+        )
+    out += ["", "| difference (seed by seed) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean |",
+            "|---|" + "---|" * (len(SEEDS) + 1)]  # fmt: skip
+    for a, b, what in (("bisect-cutoff4", "fixed", "the scheme at 4 h*"),
+                       ("bisect-cutoff4", "bisect", "4 h* against today's auto cutoff"),
+                       ("bisect-cutoff4", "bisect-tail0.01", "4 h* against the auto cutoff at tail 0.01"),
+                       ("bisect", "fixed", "today's bisection against the grid")):  # fmt: skip
+        if a in cutoff and b in cutoff:
+            d = [tcl.get((a, s), float("nan")) - tcl.get((b, s), float("nan")) for s in SEEDS]
+            m, e, _ = replica_mean(d)
+            out.append(
+                f"| {what} ({a} - {b}) | " + " | ".join(f"{x:+.3f}" for x in d) + f" | {m:+.3f} ± {e:.3f} |"
+            )
+    return [*out, ""]
+
+
 def table(work: Path) -> str:
     import xarray as xr
 
@@ -299,6 +367,7 @@ def table(work: Path) -> str:
         notes = [f"{k} N = {n}: {m} of 9 temperatures per seed not run" for (k, n), m in cut.items() if m]
         out += ["Fixed-grid CPU s include " + ", ".join(notes) + ", at the measured CPU per step of that "
                 "potential and N.", ""]  # fmt: skip
+    out += _cutoff_check(work, states)
     agree = sum(la == lb for *_, la, lb in labels)
     out += [f"### Labels point by point ({agree} of {len(labels)} agree)", "",
             "| potential | rho | seed | T | fixed | bisect |", "|---|---|---|---|---|---|"]  # fmt: skip
@@ -377,7 +446,9 @@ def table(work: Path) -> str:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("what", nargs="?", choices=("fixed", "bisect", "bisect-large", "table", "timestep"))
+    ap.add_argument(
+        "what", nargs="?", choices=("fixed", "bisect", "bisect-large", *CUTOFF_CHECK, "table", "timestep")
+    )
     ap.add_argument("--quick", action="store_true", help="(run_all.py) no quick mode: say so and exit")
     ap.add_argument("--work", type=Path, default=HERE / "out" / "md_cost", help="run folder")
     ap.add_argument("--main", type=Path, default=HERE.parent, help="checkout whose results/potential is used")
