@@ -43,9 +43,9 @@ md:
   # the 100 x 100 box). T_cl by bisection (md.t_placement bisect, docs/design.md "MD by
   # bisection"): one anneal per (potential, density, seed), productions at the coarse temperatures
   # and the bracket's halvings, as long as each label needs; the auto cutoff. On the first cut's
-  # grid it gives the fixed grid's T_cl within errors at a third (N 1000) to a fifth (N 2000) of
-  # its CPU seconds; the paper's six densities (N 1000-8000) x 3 seeds x 2 potentials cost about 2
-  # CPU-hours by its measured table, the fixed grid's about 35 (benchmarks/README.md "md_cost.py").
+  # grid it gives the fixed grid's T_cl within errors at 0.17 (N 1000) and 0.13 (N 2000) of its
+  # CPU seconds (benchmarks/README.md "md_cost.py", which prices the paper's six densities x 3
+  # seeds x 2 potentials; the fixed grid's about 35 CPU-hours).
   # The fixed grid (t_placement grid) runs md.temperatures at every density.
   seeds: [1, 3, 5]
   n_particles: [1000, 2000, 3000, 4000, 6000, 8000]
