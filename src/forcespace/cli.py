@@ -3,7 +3,7 @@
 Each paper stage is a package whose `cli.py` holds `COMMANDS`: for each command, the function that
 adds its arguments and the function that runs it (its docstring is the command's help). A stage's
 package is imported only when one of its commands runs, so one stage's dependencies never slow or
-break another's.
+break another's: a job's start-up is the imports of its own stage (tests/test_cli.py checks it).
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ import textwrap
 
 from forcespace import __version__
 from forcespace.errors import UserError
-from forcespace.io import COMMAND
 
 #: command -> the stage package whose cli.py runs it
 STAGES = {
@@ -99,6 +98,8 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     parser, run = command_parser(argv[0])
     args = parser.parse_args(argv[1:])
+    from forcespace.io import COMMAND  # with xarray: what a stage's files need, not its --help
+
     token = COMMAND.set([str(a) for a in argv])
     try:
         return int(run(args) or 0)

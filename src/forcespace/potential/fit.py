@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import xarray as xr
-from scipy import optimize
 
 from forcespace import fitstatus
 from forcespace.errors import ContractError
@@ -101,6 +100,9 @@ def fit_lj_gauss(
     position makes the problem non-convex); the lowest chi^2 of the converged runs is kept.
     Raises FitError naming `state` when the optimiser converges from none of them.
     """
+    # scipy.optimize (0.4 CPU s to import) only where a fit is made, not in the counting jobs
+    from scipy import optimize
+
     h = np.asarray(h, dtype=float)
     V = np.asarray(V, dtype=float)
     V_err = np.asarray(V_err, dtype=float)
@@ -184,6 +186,8 @@ def fit_lj_gauss(
 
 def _fit_well(hs, Vs, es, start, lower, upper, max_nfev, h_min, h_max) -> FitResult:
     """The LJ well alone (A = 0; h0 and w undefined, NaN) fitted to the same points."""
+    from scipy import optimize
+
     res = optimize.least_squares(
         lambda p: (MODEL.well_V(hs, p[0], p[1]) - Vs) / es,
         np.clip(start, lower, upper),

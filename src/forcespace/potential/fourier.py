@@ -17,7 +17,6 @@ split: V is held at its well-minimum value V(h_m) for h < h_m, and, as LAMMPS do
 from __future__ import annotations
 
 import numpy as np
-from scipy import optimize, special
 
 from forcespace import fitstatus
 from forcespace.potential.model import MODEL
@@ -54,6 +53,10 @@ def hankel0(func, q, h_end: float, breakpoints=(), order: int = 24, panel: float
     inner = sorted(b for b in breakpoints if 0.0 < b < h_end)
     h, w = _nodes([0.0, *inner, float(h_end)], order, panel)
     f = np.asarray(func(h), dtype=float)
+    # scipy.special here and scipy.optimize in well_minimum: the counting jobs import this module
+    # and transform nothing
+    from scipy import special
+
     return 2.0 * np.pi * special.j0(np.outer(q, h)) @ (w * h * f)
 
 
@@ -83,6 +86,8 @@ def well_minimum(params, cut: float) -> float:
         return float(grid[np.argmin(V)])
     i = int(interior[0])
     bracket = (grid[i - 1], grid[i], grid[i + 1])
+    from scipy import optimize
+
     res = optimize.minimize_scalar(lambda x: float(MODEL.V(x, *params)), bracket=bracket)
     return float(res.x)
 
