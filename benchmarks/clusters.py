@@ -20,7 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
-from forcespace.clusters.mst import cluster_counts, mst_lengths
+from forcespace.clusters.counts import cluster_counts
+from forcespace.clusters.mst import mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 
 

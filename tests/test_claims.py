@@ -30,8 +30,8 @@ from forcespace.claims.verdict import (
     decide,
 )
 from forcespace.cli import main
+from forcespace.clusters.counts import mean_curves
 from forcespace.clusters.dataset import _ragged_lengths
-from forcespace.clusters.mst import mean_curves
 from forcespace.configdoc import SCHEMA
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, write_dataset

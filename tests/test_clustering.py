@@ -8,7 +8,8 @@ tree lengths, square lattice).
 import numpy as np
 import pytest
 
-from forcespace.clusters.mst import cluster_counts, mean_curves, mst_lengths, smoothed_derivative
+from forcespace.clusters.counts import cluster_counts, mean_curves, smoothed_derivative
+from forcespace.clusters.mst import mst_lengths
 from forcespace.delaunay import periodic_distance
 
 sklearn_cluster = pytest.importorskip("sklearn.cluster", reason="scikit-learn is a test dependency")

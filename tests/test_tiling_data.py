@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from forcespace.cli import main
-from forcespace.clusters.mst import cluster_counts, mst_lengths
+from forcespace.clusters.counts import cluster_counts
+from forcespace.clusters.mst import mst_lengths
 from forcespace.delaunay import lees_edwards_cell, periodic_distance
 from forcespace.simulate.dataset import n_snapshots, read_sim, snapshot
 from forcespace.tiling.dataset import read_tiles, tile_block

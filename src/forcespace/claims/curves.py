@@ -2,7 +2,7 @@
 
 A clusters.nc stores, per snapshot, the sorted lengths of the minimum spanning tree of the particle
 centres (real space, a) and of the height vertices (force space, h*). N_c(s) = n - #(lengths <= s)
-(`forcespace.clusters.mst.cluster_counts`), so every snapshot's curve is known exactly and the mean
+(`forcespace.clusters.counts.cluster_counts`), so every snapshot's curve is known exactly and the mean
 curve can be resampled. Snapshots closer in strain than the correlation time are not independent,
 so the resampling draws blocks of `block` consecutive snapshots (moving-block bootstrap); block = 1
 is the plain bootstrap over snapshots.
@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from forcespace.clusters.mst import cluster_counts, smoothed_derivative
+from forcespace.clusters.counts import cluster_counts, smoothed_derivative
 from forcespace.rheology.pdf import block_bootstrap
 
 #: the hump search ends where the mean cluster count has fallen to this: one merge from done

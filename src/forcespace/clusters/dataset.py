@@ -8,8 +8,7 @@ import time
 import numpy as np
 import xarray as xr
 
-from forcespace.clusters.mst import mean_curves, mst_lengths
-from forcespace.delaunay import lees_edwards_cell
+from forcespace.clusters.counts import mean_curves
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset
 from forcespace.tiling.dataset import tile_block
@@ -26,6 +25,10 @@ CURVES = {
 
 def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
     """Per-snapshot sorted MST lengths in real space (a) and force space (h*), and point counts."""
+    # the tree's numba and Qhull here only: a run's join reads the lengths and needs neither
+    from forcespace.clusters.mst import mst_lengths
+    from forcespace.delaunay import lees_edwards_cell
+
     ns = sim.sizes["snapshot"]
     if tiles.sizes["snapshot"] != ns or not np.allclose(
         tiles["snapshot_strain"].values, sim["snapshot_strain"].values
