@@ -48,18 +48,38 @@ with open(sys.argv[1], "w") as out:
 sys.exit(code)
 """
 
+#: the imports alone: a process that imports every module a job had when it ended
+IMPORTS = """
+import importlib, json, os, sys
+for name in json.load(open(sys.argv[1]))["modules"]:
+    if name != "__main__" and name not in sys.modules:
+        try:
+            importlib.import_module(name)
+        except Exception:  # a module that only its parent can import (e.g. a backport shim)
+            pass
+t = os.times()
+print(t.user + t.system)
+"""
+
 RULES = ("tile", "clusters_segment", "coarse_grain", "join_segments", "clusters", "potential")
 
 
 def measure(argv, src, out: Path, log) -> dict:
     """Start-up and work CPU seconds of `python -m forcespace ARGV` with PYTHONPATH `src`."""
-    record = out / "cpu.json"
+    record = out / "cpu.json"  # the last job's, which `imports` reads
     cmd = [sys.executable, "-c", DRIVER, str(record), *map(str, argv)]
     done = subprocess.run(cmd, env=dict(os.environ, PYTHONPATH=str(src)), capture_output=True, text=True)
     log.write(done.stdout + done.stderr)
     if done.returncode:
         raise SystemExit(f"{' '.join(map(str, argv))} failed:\n{done.stderr[-2000:]}")
     return json.loads(record.read_text())
+
+
+def imports(out: Path, src) -> float:
+    """CPU seconds of importing the modules of the job last measured in `out` (its import floor)."""
+    cmd = [sys.executable, "-c", IMPORTS, str(out / "cpu.json")]
+    done = subprocess.run(cmd, env=dict(os.environ, PYTHONPATH=str(src)), capture_output=True, text=True)
+    return float(done.stdout.split()[-1])
 
 
 def jobs(segments: list[Path], config: dict, l_bins: list[str], d: Path) -> list[tuple[str, list]]:
@@ -98,11 +118,15 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="runs of each job (the median is printed)")
     parser.add_argument("--out", type=Path, required=True, help="working directory")
     parser.add_argument("--label", default="", help="a name for the checkout in the table")
+    parser.add_argument(
+        "--imports", action="store_true", help="also the CPU of importing each job's modules alone (median)"
+    )
     args = parser.parse_args()
     config = schema.config(*args.config)
     l_bins = args.l_bin or [str(v) for v in config["coarse"]["l_bin"]]
-    print("| run | checkout | rule | jobs | start-up CPU s | work CPU s | total CPU s |")
-    print("|---|---|---|---|---|---|---|")
+    extra = " imports the job needs CPU s |" if args.imports else ""
+    print(f"| run | checkout | rule | jobs | start-up CPU s | work CPU s | total CPU s |{extra}")
+    print("|---|---|---|---|---|---|---|" + ("---|" if args.imports else ""))
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / "startup_cpu.log", "a") as log:
         for run in args.runs:
@@ -110,16 +134,19 @@ def main() -> int:
             name = segments[0].stem
             d = args.out / name
             d.mkdir(parents=True, exist_ok=True)
-            cost = {rule: [0.0, 0.0, 0] for rule in RULES}
+            cost = {rule: [0.0, 0.0, 0, 0.0] for rule in RULES}
             for rule, argv in jobs(segments, config, l_bins, d):
                 runs = [measure(argv, args.src, d, log) for _ in range(args.repeat)]
                 cost[rule][0] += statistics.median(r["startup"] for r in runs)
                 cost[rule][1] += statistics.median(r["work"] for r in runs)
                 cost[rule][2] += 1
-            cost["**all**"] = [sum(c[i] for c in cost.values()) for i in range(3)]
-            for rule, (startup, work, n) in cost.items():
-                cells = f"{n} | {startup:.2f} | {work:.2f} | {startup + work:.2f}"
-                print(f"| {name} | {args.label} | {rule} | {cells} |", flush=True)
+                if args.imports:
+                    cost[rule][3] += statistics.median(imports(d, args.src) for _ in range(args.repeat))
+            cost["**all**"] = [sum(c[i] for c in cost.values()) for i in range(4)]
+            for rule, (startup, work, n, floor) in cost.items():
+                cells = f"{n} | {startup:.2f} | {work:.2f} | {startup + work:.2f} |"
+                cells += f" {floor:.2f} |" if args.imports else ""
+                print(f"| {name} | {args.label} | {rule} | {cells}", flush=True)
     return 0
 
 

@@ -60,6 +60,9 @@ def test_a_command_imports_its_own_stage_only(command):
         # joins the segments' MST lengths and averages the curves: no tree, no Delaunay
         ("join-clusters", "forcespace.clusters.dataset", ("numba", "scipy.spatial", "scipy.optimize")),
         ("tile", "forcespace.tiling.tiles", ("numba", "scipy.optimize")),
+        # averages of the time series: the mean-field fit is meanfield's
+        ("flowcurve", "forcespace.rheology.flowcurve", ("scipy.optimize",)),
+        ("shear-rate-pdf", "forcespace.rheology.pdf", ("scipy.optimize",)),
     ],
 )
 def test_analysis_jobs_import_what_their_work_needs(command, runs_with, unneeded):

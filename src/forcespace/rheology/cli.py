@@ -8,7 +8,6 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
 from forcespace.rheology.pdf import build_pdf_dataset
-from forcespace.rheology.statediagram import build_meanfield_dataset
 from forcespace.schema import default
 
 
@@ -118,6 +117,9 @@ def run_meanfield(args) -> int:
     that does not cover the window is flagged. Each point is DST where its own local slope d ln eta_r
     / d ln sigma reaches 1 within --dst-sigmas errors. Units: stresses in sigma0 (our axis).
     """
+    # the mean-field fit's scipy.optimize here only: flowcurve and shear-rate-pdf fit nothing
+    from forcespace.rheology.statediagram import build_meanfield_dataset
+
     if not 0 < args.thickening_sigma_min < args.thickening_sigma_max:
         raise UserError(
             f"need 0 < --thickening-sigma-min < --thickening-sigma-max, got "
