@@ -8,14 +8,7 @@ import time
 import numpy as np
 import xarray as xr
 
-from forcespace.clusters.mst import (
-    cluster_counts,
-    curve_means,
-    mean_curves,
-    mst_lengths,
-    smoothed_derivative,
-)
-from forcespace.delaunay import lees_edwards_cell
+from forcespace.clusters.counts import cluster_counts, curve_means, mean_curves, smoothed_derivative
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset
 from forcespace.tiling.dataset import tile_block
@@ -32,6 +25,10 @@ CURVES = {
 
 def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
     """Per-snapshot sorted MST lengths in real space (a) and force space (h*), and point counts."""
+    # the tree's numba and Qhull here only: a run's join reads the lengths and needs neither
+    from forcespace.clusters.mst import mst_lengths
+    from forcespace.delaunay import lees_edwards_cell
+
     ns = sim.sizes["snapshot"]
     if tiles.sizes["snapshot"] != ns or not np.allclose(
         tiles["snapshot_strain"].values, sim["snapshot_strain"].values
@@ -109,7 +106,7 @@ def _clusters_dataset(
     cr, cf, snapshots, n_force, strains, sim_attrs, s_real, s_force, smoothing_real, smoothing_force,
     parameters, history, dt,
 ) -> xr.Dataset:  # fmt: skip
-    """clusters.nc from its mean curves (`mst.curve_means`) and its per-snapshot variables."""
+    """clusters.nc from its mean curves (`counts.curve_means`) and its per-snapshot variables."""
     n = int(sim_attrs["N"])
     note = "mean over snapshots; _err = standard error over snapshots (NaN for a single snapshot)"
     deriv = "derivative of N_c convolved with a Gaussian of standard deviation smoothing_{real,force}"

@@ -45,9 +45,9 @@ def _plain(value):
 
 def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
     """A stored segment's clusters.nc with its mean curves made again from its snapshots' curves
-    (`clusters.mst.curve_means`, the mean and standard error over snapshots)."""
+    (`clusters.counts.curve_means`, the mean and standard error over snapshots)."""
+    from forcespace.clusters.counts import curve_means
     from forcespace.clusters.dataset import snapshot_grid_curves
-    from forcespace.clusters.mst import curve_means
 
     out = ds.copy()
     attrs = json.loads(out.attrs.pop(MEAN_ATTRS, "{}"))
