@@ -102,6 +102,44 @@ def figure_tilings(results: Path, workdir: Path, prefix: str) -> set[str]:
     return runs
 
 
+#: an MD file the store keeps whatever reads it: a potential's LAMMPS inputs, a replica's state
+#: diagram (the claims' and Fig. 10's input) and a bisection's boundary (its result, and what keeps
+#: the bisection's directory, the md_bisect output, in place)
+MD_KEPT = re.compile(r"md/[^/]+/(in\.lmp|pair\.table|seed\d+/state\.nc|seed\d+/rho[^/]+/boundary\.nc)")
+
+
+def figure_md_inputs(results: Path, workdir: Path, prefix: str) -> set[str]:
+    """The MD run files Fig. 10 draws its snapshots from (paths below `results`), from its Snakemake
+    record: the run files it names, and in a bisection's directory the files its params name (all
+    the directory's run files when they name none)."""
+    kept = set()
+    for path in results.glob("figures/*"):
+        record = records.read_record(workdir, f"{prefix}/{path.relative_to(results).as_posix()}")
+        entry = json.loads(record) if record else {}
+        params = " ".join(map(str, entry.get("params", [])))
+        for name in entry.get("input", []):
+            if not name.startswith(f"{prefix}/md/"):
+                continue
+            rel = name[len(prefix) + 1 :]
+            if (results / rel).is_dir():
+                runs = sorted((results / rel).glob("T*.nc"))
+                named = [p for p in runs if p.name in params]
+                kept.update(p.relative_to(results).as_posix() for p in named or runs)
+            else:
+                kept.add(rel)
+    return kept
+
+
+def md_kind(rel: str, figure_md: set[str]) -> str:
+    """What an MD file becomes in the store: whole where the claims, Fig. 10 or a rerun of the MD's
+    analysis inputs read it (MD_KEPT, `figure_md_inputs`), a placeholder for every other run file
+    (the state diagram holds their labels; each is 0.2-1.2 MB, some 370 MB at the paper's size),
+    not kept for the LAMMPS logs and in-flight files."""
+    if MD_KEPT.fullmatch(rel) or rel in figure_md:
+        return "whole"
+    return "dropped" if rel.endswith(".nc") and not rel.rsplit("/", 1)[-1].startswith(".") else "skipped"
+
+
 def step_up_starts(results: Path) -> set[str]:
     """The end states (paths below `results`) that a run's first segment started from: a step-up
     start is the lower stress's segment-0 end state, which a continuation of the higher stress
@@ -161,6 +199,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
     figure_runs = figure_tilings(results, workdir, prefix)
+    figure_md = figure_md_inputs(results, workdir, prefix)
     files, commands = {}, {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
@@ -168,6 +207,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     for path in paths:
         rel = path.relative_to(results).as_posix()
         kind = layout.kind_of(rel)
+        if kind == "whole" and rel.startswith("md/"):
+            kind = md_kind(rel, figure_md)
         if kind == "skipped":
             continue
         if kind == "end_state" and rel in step_ups:

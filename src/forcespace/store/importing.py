@@ -47,9 +47,13 @@ def placeholder(path: Path, rel: str, store) -> None:
     """A dropped file's stand-in: an empty netCDF whose attributes say what it was."""
     ds = xr.Dataset()
     ds.attrs.update(global_attrs("forcespace store placeholder", {"store": str(store)}, None, "store-import"))
+    held = (
+        "its replica's state.nc holds its labels"
+        if rel.startswith("md/")
+        else "its snapshots' reductions are the run's clusters, coarse and potential files"
+    )
     ds.attrs["store_placeholder"] = (
-        f"{rel} was dropped by the store ({layout.STORE_VERSION}): its snapshots' reductions are the "
-        "run's clusters, coarse and potential files; rerun its rule to make it again"
+        f"{rel} was dropped by the store ({layout.STORE_VERSION}): {held}; rerun its rule to make it again"
     )
     write_dataset(ds, path)
 
