@@ -184,7 +184,7 @@ def test_two_plus_two_through_the_store_equals_four_at_once(study):
 def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     store = study["store"]
     index = layout.read_index(store)
-    assert index["format"] == "store-2"
+    assert index["format"] == "store-3"
     kinds = {rel: e["kind"] for rel, e in index["files"].items()}
     assert kinds[f"sim/seg0/{KEY}.nc"] == "segment" and kinds[f"sim/{KEY}.nc"] == "rebuilt"
     assert kinds[f"sim/seg0/{KEY}.end.nc"] == "end_state" and kinds[f"tiles/seg0/{KEY}.nc"] == "dropped"
@@ -306,13 +306,25 @@ def test_a_complete_study_through_the_store_schedules_nothing_and_rebuilds_its_c
     made, fresh = copy_workflow(tmp_path / "a"), copy_workflow(tmp_path / "b")
     smoke = ("--configfile", "sweeps/smoke.yaml")
     assert snakemake(made, "--cores", "2", *smoke, timeout=3600).returncode == 0
-    export_study(made / "results", tmp_path / "store", log=lambda m: None)
+    index = export_study(made / "results", tmp_path / "store", log=lambda m: None)
+    # of the MD, the store keeps what the claims and Fig. 10 read (state.nc, its snapshots' runs)
+    # and what the MD's analysis is made from (the LAMMPS inputs); the other runs are placeholders
+    md = {rel: e["kind"] for rel, e in index["files"].items() if rel.startswith("md/")}
+    assert all(md[rel] == "whole" for rel in md if rel.endswith(("state.nc", "in.lmp", "pair.table")))
+    assert "dropped" in md.values() and not any(rel.endswith(".log") for rel in md)
     import_study(tmp_path / "store", fresh / "results", log=lambda m: None)
     dry = snakemake(fresh, "-n", *smoke)
     assert dry.returncode == 0 and "Nothing to be done" in dry.stdout + dry.stderr, dry.stdout[-2000:]
-    figures = ("fig01_flow_curve", "fig04_force_tiling", "fig08_coarse_graining")  # 4, 8 draw a tiling
+    # 4, 8 draw a tiling, 10 the MD's state diagrams and snapshots
+    figures = ("fig01_flow_curve", "fig04_force_tiling", "fig08_coarse_graining", "fig10_md_state")
     before = {name: imread(fresh / f"results/figures/{name}.png") for name in figures}
-    rules = ("claims", "figure_flow_curve", "figure_force_tiling", "figure_coarse_graining")
+    rules = (
+        "claims",
+        "figure_flow_curve",
+        "figure_force_tiling",
+        "figure_coarse_graining",
+        "figure_md_state",
+    )
     rebuilt = snakemake(fresh, "--cores", "2", *smoke, "--forcerun", *rules)
     assert rebuilt.returncode == 0, rebuilt.stderr[-3000:]
     # claims.nc: every verdict, label and count the study's; the values too, but that those from

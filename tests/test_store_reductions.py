@@ -148,7 +148,7 @@ def assert_float32(u, v, name):
 
 def test_the_store_keeps_curves_and_counts_and_makes_the_run_files_again(study):
     index = layout.read_index(study["store"])
-    assert index["format"] == "store-2"
+    assert index["format"] == "store-3"
     kinds = {rel: e["kind"] for rel, e in index["files"].items()}
     assert kinds[f"clusters/seg0/{KEY}.nc"] == kinds[f"clusters/seg1/{KEY}.nc"] == "curves"
     assert kinds[f"coarse/seg0/{KEY}.nc"] == "counts"
@@ -196,14 +196,18 @@ def test_the_claims_inputs_from_the_store_equal_the_studys(study, results):
     for name in ("dn_clusters_real_ds", "dn_clusters_force_ds"):
         assert_float32(a[name].values, b[name].values, name)
     for space in ("real", "force"):
-        width = float(a.attrs[f"smoothing_{space}"])
+        # the claims read dN_c/ds per snapshot in force space only; real space's mean curve (above,
+        # from the stored moments) is all the store keeps of it (store-3)
+        width = float(a.attrs[f"smoothing_{space}"]) if space == "force" else None
         (s, frac_a, counts_a, deriv_a), (_, frac_b, counts_b, deriv_b) = (
             snapshot_curves(x, space, width) for x in (a, b)
         )
         np.testing.assert_array_equal(counts_a, counts_b)
         np.testing.assert_array_equal(frac_a, frac_b)
-        assert_float32(deriv_a, deriv_b, f"{space} dN_c/ds per snapshot")
-        assert np.abs(deriv_a).max() > 1  # a derivative, not zeros
+        if space == "force":
+            assert_float32(deriv_a, deriv_b, f"{space} dN_c/ds per snapshot")
+            assert np.abs(deriv_a).max() > 1  # a derivative, not zeros
+    assert "dn_clusters_real_ds_snapshot" not in b
     assert dilation_distance(b, 0.76, 0.8) == pytest.approx(dilation_distance(a, 0.76, 0.8), rel=1e-14)
     s, _, counts_a, deriv_a = snapshot_curves(a, "force", float(a.attrs["smoothing_force"]))
     _, _, counts_b, deriv_b = snapshot_curves(b, "force", float(b.attrs["smoothing_force"]))
@@ -286,3 +290,89 @@ def test_store_size_checks_the_budget_per_run_and_names_the_run_over_it(study, t
     layout.write_index(store, index)
     assert run_size(parser.parse_args(["--store", str(store)])) == 1
     assert f"over budget: {KEY}" in capsys.readouterr().err
+
+
+def test_real_space_dn_ds_moments_pool_to_the_mean_curve_of_the_kept_snapshots():
+    """store-3 keeps real-space dN_c/ds as moments: pooled over segments (each without its closing
+    snapshot, the last with it) they give `curve_means` of the snapshots the join keeps, computed
+    directly on those snapshots (a second method), to double rounding."""
+    from forcespace.clusters.mst import curve_means
+    from forcespace.store.reductions import mean_curve, moments, pooled
+
+    rng = np.random.default_rng(7)
+    # three segments of 5, 4 and 6 snapshots on a grid of 30, values of two signs and scales
+    segments = [rng.normal(3.0, 2.0, (k, 30)) * np.linspace(0.1, 50, 30) for k in (5, 4, 6)]
+    kept = [seg[:-1] for seg in segments[:-1]] + [segments[-1]]
+    direct = curve_means(np.zeros((sum(map(len, kept)), 30)), np.concatenate(kept))
+    parts = [moments(seg[:-1]) for seg in segments[:-1]]
+    parts += [pooled([moments(segments[-1][:-1]), moments(segments[-1][-1:])])]
+    got = mean_curve(*pooled(parts))
+    for key in ("dn_ds", "dn_ds_err"):
+        np.testing.assert_allclose(got[key], direct[key], rtol=1e-12, atol=0)
+    # a planted difference in one snapshot moves the pooled mean by exactly its share
+    shifted = [seg.copy() for seg in segments]
+    shifted[0][0] += 14.0
+    parts = [moments(seg[:-1]) for seg in shifted[:-1]] + [moments(shifted[-1])]
+    moved = mean_curve(*pooled(parts))["dn_ds"] - got["dn_ds"]
+    np.testing.assert_allclose(moved, 14.0 / sum(map(len, kept)), rtol=1e-10)
+    # one snapshot: a mean and no error, as curve_means gives
+    one = mean_curve(*moments(segments[0][:1]))
+    assert np.array_equal(one["dn_ds"], segments[0][0]) and np.all(np.isnan(one["dn_ds_err"]))
+
+
+def test_a_stored_segment_holds_no_real_space_dn_ds_per_snapshot_and_gives_its_mean_back(study):
+    from forcespace.store.reductions import HEAD_MEAN, REAL_DERIVATIVE, with_mean_curves
+
+    rel = f"clusters/seg0/{KEY}.nc"
+    packing.unpack(study["store"] / layout.FILES / rel, study["base"] / "c0.nc")
+    with xr.open_dataset(study["base"] / "c0.nc") as ds:
+        stored = ds.load()
+    assert REAL_DERIVATIVE not in stored and HEAD_MEAN in stored
+    assert stored["dn_clusters_force_ds_snapshot"].sizes["snapshot"] == stored.sizes["snapshot"] >= 2
+    original = values(study["once"] / "results" / rel)
+    back = with_mean_curves(stored)
+    for name in ("dn_clusters_real_ds", "dn_clusters_real_ds_err"):
+        # two summations of one set of doubles: equal to rounding on the curve's own scale
+        scale = np.nanmax(np.abs(original[name].values))
+        np.testing.assert_allclose(back[name].values, original[name].values, rtol=1e-12, atol=1e-12 * scale)
+        # as read raw (the import writes it back): _FillValue is an attribute, not an encoding
+        assert {k: v for k, v in back[name].attrs.items() if k != "_FillValue"} == original[name].attrs
+
+
+def test_store_size_checks_the_study_budget_and_says_so(study, tmp_path, capsys):
+    from forcespace.store.cli import STUDY_BUDGET_BYTES, add_size_arguments, run_size
+
+    parser = argparse.ArgumentParser()
+    add_size_arguments(parser)
+    store = tmp_path / "store"
+    shutil.copytree(study["store"], store)
+    index = json.loads((store / layout.INDEX).read_text())
+    assert run_size(parser.parse_args(["--store", str(store)])) == 0
+    capsys.readouterr()
+    # planted: a study-level file that takes the store over 100 MB, every run within its own budget
+    planted = {"kind": "whole", "order": 0, "bytes": STUDY_BUDGET_BYTES, "sha256": "0" * 64}
+    index["files"]["rheology/planted.nc"] = planted
+    layout.write_index(store, index)
+    assert run_size(parser.parse_args(["--store", str(store)])) == 1
+    out, err = capsys.readouterr()
+    assert "over budget: the study" in err and f"(budget {STUDY_BUDGET_BYTES / 1e6:g} MB)" in out
+
+
+def test_an_end_state_keeps_its_time_series_once_and_comes_back_whole(study):
+    """store-3: a continuation's end state is stored without the time series its segment's file
+    holds, and the import gives it back value for value, every variable (the continuation of
+    `continued` starts from it and equals the run made at once: the potentials above)."""
+    index = layout.read_index(study["store"])
+    rel = index["runs"][KEY]["continues_from"]
+    entry = index["files"][rel]
+    k = int(rel.split("/")[1][3:])
+    assert k > 0 and entry["kind"] == "end_state"
+    assert entry["series_from"] == [f"sim/seg{j}/{KEY}.nc" for j in range(k + 1)]
+    stored, _ = packing.unpacked(study["store"] / layout.FILES / rel)
+    assert "shear_rate" not in stored and "ckpt_position" in stored
+    a = packing.read_raw(study["once"] / "results" / rel)
+    b = packing.read_raw(study["imported"] / "results" / rel)
+    assert set(a.variables) == set(b.variables)
+    for name in a.variables:
+        assert a[name].dtype == b[name].dtype, name
+        assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name

@@ -247,6 +247,7 @@ def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
     the snapshots the joined run keeps (forcespace.store.segments.join_snapshots) and the curves
     averaged over them, as the run's file made from its joined sim.nc and tiles.nc. When a segment
     holds curves (`as_curves`, a segment from the study store), the run's file holds curves too."""
+    from forcespace.store.reductions import real_curve_means, without_real_derivative
     from forcespace.store.segments import join_snapshots
 
     grids = [(ds["s_real"].values, ds["s_force"].values) for ds in segments]
@@ -255,14 +256,23 @@ def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
         if not (np.array_equal(r, grids[0][0]) and np.array_equal(f, grids[0][1])) or len(smoothing) > 1:
             raise ContractError(path, "s_real", f"grids or smoothing differ from those of {paths[0]}")
     held = not all(has_lengths(ds) for ds in segments)
-    run = join_snapshots([as_curves(ds) if held else ds for ds in segments], paths)
+    # a stored segment holds real-space dN_c/ds as moments: the run's mean curve is theirs, pooled
+    parts, real_deriv = without_real_derivative(
+        [as_curves(ds) for ds in segments] if held else segments, paths
+    )
+    run = join_snapshots(parts, paths)
     t0 = time.perf_counter()
     if held:
-        means = [curve_means(*(a.astype(float) for a in snapshot_grid_curves(run, space))) for space in GRIDS]
+        means = [
+            curve_means(*(a.astype(float) for a in snapshot_grid_curves(run, space)))
+            if real_deriv is None or space == "force"
+            else real_curve_means(run, real_deriv)
+            for space in GRIDS
+        ]
         kept = [f"{s}_edge_count" for s in GRIDS] + [
             f"{p}_{s}{q}_snapshot" for s in GRIDS for p, q in (("n_clusters", ""), ("dn_clusters", "_ds"))
         ]
-        snapshots = {name: run[name].variable for name in [*kept, "mst_length_real_sum"]}
+        snapshots = {name: run[name].variable for name in [*kept, "mst_length_real_sum"] if name in run}
         ds = _clusters_dataset(
             *means, snapshots, run["n_points_force"].values, run["snapshot_strain"].values, run.attrs,
             grids[0][0], grids[0][1], *smoothing.pop(), parameters, history, 0.0,

@@ -19,7 +19,7 @@ def add_export_arguments(parser) -> None:
 
 
 def run_export(args) -> int:
-    """Export a study's results into a store (store-2): compact, versioned, with relative paths only,
+    """Export a study's results into a store (store-3): compact, versioned, with relative paths only,
     for git. Per run: the end state a continuation starts from, the time series, the stage files;
     each run's entry records the commit, its parameters and the simulator's fingerprint."""
     from forcespace.store.export import export_study
@@ -74,8 +74,10 @@ def run_size(args) -> int:
             print(f"runs' {kind} files: {b / 1e6:.3f} MB")
         print(f"study-level files: {size['study'] / 1e6:.3f} MB; records {size['records'] / 1e6:.3f} MB")
         print(f"total: {size['total'] / 1e6:.3f} MB (budget {STUDY_BUDGET_BYTES / 1e6:g} MB)")
-    if over or size["total"] > STUDY_BUDGET_BYTES:
-        print(f"store-size: over budget: {', '.join(over) or 'the study'}", file=sys.stderr)
+    # and the whole store against the paper-size study's budget (runs, MD and study-level files)
+    over += ["the study"] if size["total"] > STUDY_BUDGET_BYTES else []
+    if over:
+        print(f"store-size: over budget: {', '.join(over)}", file=sys.stderr)
         return 1
     return 0
 

@@ -155,6 +155,34 @@ def step_up_starts(results: Path) -> set[str]:
     return starts
 
 
+def series_from(end: xr.Dataset, results: Path, rel: str) -> tuple[list[str], list[str]] | None:
+    """(the segment files, the time series) of an end state whose time series are its run's
+    segments' end to end, value for value (the end state of segment k is the run's checkpoint: every
+    sample from strain 0), which the store then keeps once, in the segments; None when they differ
+    or a segment is missing."""
+    import numpy as np
+
+    match = SEGMENT.fullmatch(rel)
+    names = [name for name, var in end.data_vars.items() if var.dims == ("sample",)]
+    if match is None or not names:
+        return None
+    segments = [f"sim/seg{k}/{match.group(2)}.nc" for k in range(int(match.group(1)) + 1)]
+    if not all((results / segment).is_file() for segment in segments):
+        return None
+    parts = [packing.read_raw(results / segment) for segment in segments]
+    for name in names:
+        if not all(name in seg and _attrs(seg[name]) == _attrs(end[name]) for seg in parts):
+            return None
+        joined = np.concatenate([seg[name].values for seg in parts])
+        if joined.dtype != end[name].dtype or not np.array_equal(joined, end[name].values, equal_nan=True):
+            return None
+    return segments, names
+
+
+def _attrs(var) -> str:
+    return json.dumps({k: packing._jsonable(v) for k, v in var.attrs.items()}, sort_keys=True)
+
+
 #: the stages whose outputs the import makes again from the stored files, by running the command
 #: each output records (deterministic, and cheap next to the segments' analysis), with the kind of
 #: stored file all their inputs must be: a run's potential-run from its segments' counts, its
@@ -245,6 +273,10 @@ def export_study(results, store, workdir=None, log=print) -> dict:
                 "counts": counts_of,
                 "start_state": start_state_of,
             }.get(kind, lambda ds: ds)
+            series = series_from(ds, results, rel) if kind == "end_state" else None
+            if series is not None:  # the segment's file holds the same time series (store-3)
+                ds = ds.drop_vars(series[1])
+                entry["series_from"] = series[0]
             packing.pack(pack(ds), target)
             stored = packing.packed_files(target)
             entry["packed"] = True

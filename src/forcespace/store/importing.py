@@ -139,7 +139,14 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
                     f"store {store}: file {layout.FILES}/{rel} is missing or not the indexed size"
                 )
             if entry.get("packed"):
-                packing.unpack(source, target)
+                # an end state's time series, its run's segments' end to end (store-3)
+                extra = [store / layout.FILES / seg for seg in entry.get("series_from", [])]
+                for seg, path in zip(entry.get("series_from", []), extra, strict=True):
+                    if not all(p.is_file() for p in packing.packed_files(path)):
+                        raise UserError(
+                            f"store {store}: files/{rel}: field series_from names {seg}, not stored"
+                        )
+                packing.unpack(source, target, extra)
             else:
                 shutil.copyfile(source, target)
             if entry["kind"] == "curves":

@@ -22,9 +22,9 @@ from pathlib import Path
 from forcespace.errors import UserError
 
 #: the format written (bump when a reader of an older store would misread this one)
-STORE_VERSION = "store-2"
+STORE_VERSION = "store-3"
 #: the formats this version reads: store-1 (MST lengths, points and potential files kept whole)
-READABLE = ("store-1", "store-2")
+READABLE = ("store-1", "store-2", "store-3")
 INDEX = "store.json"
 FILES = "files"
 RECORDS = "snakemake"

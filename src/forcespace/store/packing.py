@@ -110,8 +110,24 @@ def packed_files(target: Path) -> list[Path]:
     return [target.with_name(target.name + suffix) for suffix in parts]
 
 
-def unpack(target: Path, out: Path) -> None:
-    """Write the netCDF file packed as `target` to `out` (atomically)."""
+def unpack(target: Path, out: Path, extra: list[Path] = ()) -> None:
+    """Write the netCDF file packed as `target` to `out` (atomically); with `extra`, also the
+    time series (variables on `sample`) that `target` lacks, those of the files packed as `extra`
+    end to end (an end state's, kept once in its run's segments: store-3)."""
+    ds, encoding = unpacked(target)
+    parts = [unpacked(path) for path in extra]
+    for name in parts[0][0].data_vars if parts else []:
+        var = parts[0][0][name].variable
+        if name not in ds.variables and var.dims == ("sample",):
+            values = np.concatenate([part[name].values for part, _ in parts])
+            ds[name], encoding[name] = xr.Variable(var.dims, values, var.attrs), parts[0][1][name]
+    tmp = out.with_name(f".{out.name}.tmp")
+    ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
+    os.replace(tmp, out)
+
+
+def unpacked(target: Path) -> tuple[xr.Dataset, dict]:
+    """The dataset packed as `target` and its variables' encodings."""
     with np.load(target.with_name(target.name + ".npz"), allow_pickle=False) as arrays:
         if META in arrays.files:
             meta = json.loads(arrays[META].tobytes().decode())
@@ -128,6 +144,4 @@ def unpack(target: Path, out: Path) -> None:
             (coords if v["coord"] else data)[name] = var
             encoding[name] = {e: _value(x) for e, x in v["encoding"].items()}
     ds = xr.Dataset(data, coords=coords, attrs={a: _value(x) for a, x in meta["attrs"].items()})
-    tmp = out.with_name(f".{out.name}.tmp")
-    ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
-    os.replace(tmp, out)
+    return ds, encoding

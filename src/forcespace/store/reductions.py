@@ -1,10 +1,13 @@
 """A segment's per-snapshot reductions as the store keeps them (store-2): what the claims, the
 figures and the run's job read, in its compact form.
 
-- clusters/seg{k} (kind curves): per snapshot N_c(s) on the grids (integers) and dN_c/ds at the
+- clusters/seg{k} (kind curves): per snapshot N_c(s) on the grids (integers), dN_c/ds* at the
   file's smoothing (float32), the sum of the real-space MST lengths (`clusters.dataset.as_curves`);
   the mean curves over the segment's snapshots are not kept but made again on import from those.
   The claims read per-snapshot N_c(s), dN_c/ds* and the mean MST length, nothing else of the MST.
+  Real-space dN_c/ds is read by its mean curve only (store-3): kept as the mean and the sum of
+  squared deviations over the segment's snapshots but its closing one, and that closing one (float64;
+  a run's join keeps a segment's snapshots but its closing one, or all of them).
 - coarse/seg{k} (kind counts): every pair and point count per l_bin, without the kept vertices,
   which only Fig. 8 draws (its run keeps them, kind whole); g*, V* and the fit read the counts.
 - a step-up start that is not also its run's continuation start (kind start_state): what a step-up
@@ -17,6 +20,7 @@ from __future__ import annotations
 
 import json
 
+import numpy as np
 import xarray as xr
 
 #: the mean curves of a clusters.nc, made again from its per-snapshot curves on import
@@ -25,18 +29,101 @@ MEAN_CURVES = {space: [f"n_clusters_{space}", f"dn_clusters_{space}_ds"] for spa
 
 def curves_of(ds: xr.Dataset) -> xr.Dataset:
     """A segment's clusters.nc as the store keeps it: its snapshots as curves, no mean curves."""
-    from forcespace.clusters.dataset import as_curves
+    from forcespace.clusters.dataset import as_curves, snapshot_grid_curves
 
     out = as_curves(ds)
     names = [f"{name}{e}" for names in MEAN_CURVES.values() for name in names for e in ("", "_err")]
     attrs = {name: {k: _plain(v) for k, v in out[name].attrs.items()} for name in names}
     out = out.drop_vars(names)
+    if REAL_DERIVATIVE in out:
+        deriv = snapshot_grid_curves(ds, "real")[1].astype(float)  # the file's own, not float32
+        attrs[REAL_DERIVATIVE] = {k: _plain(v) for k, v in out[REAL_DERIVATIVE].attrs.items()}
+        out = out.drop_vars(REAL_DERIVATIVE)
+        k, mean, m2 = moments(deriv[:-1])
+        closing = deriv[-1] if len(deriv) else np.full(out.sizes["s_real"], np.nan)
+        for name, values in ((HEAD_MEAN, mean), (HEAD_M2, m2), (CLOSING, closing)):
+            out[name] = ("s_real", values, {"units": attrs[REAL_DERIVATIVE]["units"]})
     out.attrs[MEAN_ATTRS] = json.dumps(attrs, sort_keys=True)  # given back to the curves on import
     return out
 
 
 #: the attribute of a stored clusters.nc that holds its mean curves' attributes (JSON)
 MEAN_ATTRS = "store_mean_curve_attrs"
+
+#: real-space dN_c/ds per snapshot, and what a stored segment keeps of it instead (store-3): the
+#: mean and the sum of squared deviations over its snapshots but the closing one, and that one
+REAL_DERIVATIVE = "dn_clusters_real_ds_snapshot"
+HEAD_MEAN, HEAD_M2, CLOSING = (f"dn_clusters_real_ds_{part}" for part in ("head_mean", "head_m2", "closing"))
+REAL_MOMENTS = (HEAD_MEAN, HEAD_M2, CLOSING)
+
+
+def moments(x) -> tuple[int, np.ndarray, np.ndarray]:
+    """(count, mean, sum of squared deviations) over the first axis of x (S, G)."""
+    x = np.asarray(x, float)
+    if len(x) == 0:
+        return 0, np.full(x.shape[1:], np.nan), np.zeros(x.shape[1:])
+    mean = x.mean(axis=0)
+    return len(x), mean, ((x - mean) ** 2).sum(axis=0)
+
+
+def pooled(parts) -> tuple[int, np.ndarray, np.ndarray]:
+    """The moments of the union of disjoint sets from each one's (Chan et al.'s pairwise update:
+    no sum of squares of large numbers is differenced)."""
+    parts = [p for p in parts if p[0] > 0]
+    if not parts:
+        raise ValueError("no snapshots to pool")
+    k, mean, m2 = parts[0]
+    for kb, mb, m2b in parts[1:]:
+        delta, total = mb - mean, k + kb
+        mean, m2, k = mean + delta * kb / total, m2 + m2b + delta**2 * k * kb / total, total
+    return k, mean, m2
+
+
+def mean_curve(k, mean, m2) -> dict:
+    """`clusters.mst.curve_means`'s dn_ds and dn_ds_err (standard error, NaN for one snapshot)."""
+    err = np.sqrt(m2 / (k - 1) / k) if k > 1 else np.full(np.shape(mean), np.nan)
+    return {"dn_ds": mean if k else np.full(np.shape(mean), np.nan), "dn_ds_err": err}
+
+
+def real_moments(ds: xr.Dataset, n: int) -> tuple[int, np.ndarray, np.ndarray]:
+    """The moments of real-space dN_c/ds over the first `n` snapshots of a segment's clusters.nc:
+    from its snapshots' curves, or from the stored moments (n is all of them or all but the last)."""
+    from forcespace.clusters.dataset import snapshot_grid_curves
+
+    if HEAD_MEAN not in ds:
+        return moments(snapshot_grid_curves(ds, "real")[1][:n])
+    total = ds.sizes.get("snapshot", 0)
+    head = (max(total - 1, 0), ds[HEAD_MEAN].values.astype(float), ds[HEAD_M2].values.astype(float))
+    if n == total - 1 or n == 0:
+        return head if n else moments(np.zeros((0, ds.sizes["s_real"])))
+    if n != total:
+        raise ValueError(f"a stored segment gives the moments of {total} or {total - 1} snapshots, not {n}")
+    closing = (1, ds[CLOSING].values.astype(float), np.zeros(ds.sizes["s_real"]))
+    return pooled([head, closing])
+
+
+def real_curve_means(ds: xr.Dataset, deriv: dict) -> dict:
+    """`clusters.mst.curve_means` in real space of a file whose dN_c/ds mean curve is `deriv`
+    (`mean_curve`): N_c(s) from its snapshots."""
+    from forcespace.clusters.mst import curve_means
+
+    counts = ds["n_clusters_real_snapshot"].values.astype(float)
+    return curve_means(counts, np.zeros_like(counts)) | deriv
+
+
+def without_real_derivative(segments, paths):
+    """A run's segments' clusters files, held as curves, for its join (`clusters.dataset.
+    join_clusters`): when any is a stored segment (store-3, `REAL_MOMENTS` for real-space dN_c/ds),
+    every segment without the per-snapshot real-space dN_c/ds and its moments, and the run's mean
+    curve of it over the snapshots the join keeps; else the segments as they are and None."""
+    from forcespace.store.segments import joined_counts
+
+    if not any(HEAD_MEAN in ds for ds in segments):
+        return segments, None
+    parts = [real_moments(ds, n) for ds, n in zip(segments, joined_counts(segments, paths), strict=True)]
+    curve = mean_curve(*pooled(parts)) if any(p[0] for p in parts) else mean_curve(*parts[0])
+    drop = [REAL_DERIVATIVE, *REAL_MOMENTS]
+    return [ds.drop_vars([v for v in drop if v in ds]) for ds in segments], curve
 
 
 def _plain(value):
@@ -53,9 +140,13 @@ def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
     attrs = json.loads(out.attrs.pop(MEAN_ATTRS, "{}"))
     for space, (n_name, d_name) in MEAN_CURVES.items():
         grid = f"s_{space}"
-        means = curve_means(*(a.astype(float) for a in snapshot_grid_curves(ds, space)))
+        if space == "real" and HEAD_MEAN in ds:  # store-3: dN_c/ds from its moments
+            means = real_curve_means(ds, mean_curve(*real_moments(ds, ds.sizes["snapshot"])))
+        else:
+            means = curve_means(*(a.astype(float) for a in snapshot_grid_curves(ds, space)))
         for name, key in ((n_name, "n_clusters"), (d_name, "dn_ds")):
-            units = ds[f"{name}_snapshot"].attrs["units"]
+            held = attrs.get(REAL_DERIVATIVE, {}) if name == d_name and space == "real" else {}
+            units = held.get("units") or ds[f"{name}_snapshot"].attrs["units"]
             for e in ("", "_err"):
                 out[f"{name}{e}"] = (grid, means[f"{key}{e}"], attrs.get(f"{name}{e}", {"units": units}))
     return out
