@@ -321,6 +321,7 @@ def test_real_space_dn_ds_moments_pool_to_the_mean_curve_of_the_kept_snapshots()
 
 
 def test_a_stored_segment_holds_no_real_space_dn_ds_per_snapshot_and_gives_its_mean_back(study):
+    from forcespace.clusters.dataset import snapshot_grid_curves
     from forcespace.store.reductions import HEAD_MEAN, REAL_DERIVATIVE, with_mean_curves
 
     rel = f"clusters/seg0/{KEY}.nc"
@@ -332,11 +333,21 @@ def test_a_stored_segment_holds_no_real_space_dn_ds_per_snapshot_and_gives_its_m
     original = values(study["once"] / "results" / rel)
     back = with_mean_curves(stored)
     for name in ("dn_clusters_real_ds", "dn_clusters_real_ds_err"):
-        # two summations of one set of doubles: equal to rounding on the curve's own scale
-        scale = np.nanmax(np.abs(original[name].values))
-        np.testing.assert_allclose(back[name].values, original[name].values, rtol=1e-12, atol=1e-12 * scale)
         # as read raw (the import writes it back): _FillValue is an attribute, not an encoding
         assert {k: v for k, v in back[name].attrs.items() if k != "_FillValue"} == original[name].attrs
+    # the mean: a convex combination of float32-rounded values of one sign (dN_c/ds <= 0)
+    u, v = original["dn_clusters_real_ds"].values, back["dn_clusters_real_ds"].values
+    assert np.all(u <= 0) and np.abs(u).max() > 1
+    assert_float32(u, v, "dn_clusters_real_ds")
+    # the standard error: m2 rounded, and the closing snapshot's deviation from the head's mean,
+    # each of the two rounded to float32: |d(k (k - 1) err^2)| <= eps m2 + 2 |delta| eps (|h| + |c|)
+    counts, deriv = snapshot_grid_curves(original, "real")
+    k, h, c = len(deriv), deriv[:-1].mean(axis=0), deriv[-1]
+    m2 = ((deriv - deriv.mean(axis=0)) ** 2).sum(axis=0)
+    bound = FLOAT32 * m2 + 2 * np.abs(c - h) * FLOAT32 * (np.abs(h) + np.abs(c)) * 1.01 + TINY
+    e_a, e_b = original["dn_clusters_real_ds_err"].values, back["dn_clusters_real_ds_err"].values
+    assert np.all(np.abs(e_a**2 - e_b**2) * k * (k - 1) <= bound + 1e-12 * m2)
+    assert np.nanmax(e_a) > 0
 
 
 def test_store_size_checks_the_study_budget_and_says_so(study, tmp_path, capsys):

@@ -6,8 +6,8 @@ figures and the run's job read, in its compact form.
   the mean curves over the segment's snapshots are not kept but made again on import from those.
   The claims read per-snapshot N_c(s), dN_c/ds* and the mean MST length, nothing else of the MST.
   Real-space dN_c/ds is read by its mean curve only (store-3): kept as the mean and the sum of
-  squared deviations over the segment's snapshots but its closing one, and that closing one (float64;
-  a run's join keeps a segment's snapshots but its closing one, or all of them).
+  squared deviations over the segment's snapshots but its closing one, and that closing one (float32
+  as dN_c/ds* is; a run's join keeps a segment's snapshots but its closing one, or all of them).
 - coarse/seg{k} (kind counts): every pair and point count per l_bin, without the kept vertices,
   which only Fig. 8 draws (its run keeps them, kind whole); g*, V* and the fit read the counts.
 - a step-up start that is not also its run's continuation start (kind start_state): what a step-up
@@ -29,7 +29,7 @@ MEAN_CURVES = {space: [f"n_clusters_{space}", f"dn_clusters_{space}_ds"] for spa
 
 def curves_of(ds: xr.Dataset) -> xr.Dataset:
     """A segment's clusters.nc as the store keeps it: its snapshots as curves, no mean curves."""
-    from forcespace.clusters.dataset import as_curves, snapshot_grid_curves
+    from forcespace.clusters.dataset import CURVE_DERIVATIVE, as_curves, snapshot_grid_curves
 
     out = as_curves(ds)
     names = [f"{name}{e}" for names in MEAN_CURVES.values() for name in names for e in ("", "_err")]
@@ -41,8 +41,16 @@ def curves_of(ds: xr.Dataset) -> xr.Dataset:
         out = out.drop_vars(REAL_DERIVATIVE)
         k, mean, m2 = moments(deriv[:-1])
         closing = deriv[-1] if len(deriv) else np.full(out.sizes["s_real"], np.nan)
-        for name, values in ((HEAD_MEAN, mean), (HEAD_M2, m2), (CLOSING, closing)):
-            out[name] = ("s_real", values, {"units": attrs[REAL_DERIVATIVE]["units"]})
+        # at the precision the store keeps every dN_c/ds in (float32): a mean curve of one sign
+        # comes back within its rounding; the standard error, read by no claim, within the
+        # rounding of the deviations' squares
+        units = attrs[REAL_DERIVATIVE]["units"]
+        for name, values, unit in (
+            (HEAD_MEAN, mean, units),
+            (HEAD_M2, m2, f"({units})^2"),
+            (CLOSING, closing, units),
+        ):
+            out[name] = ("s_real", values.astype(CURVE_DERIVATIVE), {"units": unit})
     out.attrs[MEAN_ATTRS] = json.dumps(attrs, sort_keys=True)  # given back to the curves on import
     return out
 
