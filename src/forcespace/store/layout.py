@@ -1,4 +1,4 @@
-"""The store's format, store-2: a directory tree with a JSON index (docs/contracts.md "store").
+"""The store's format, store-3: a directory tree with a JSON index (docs/contracts.md "store").
 
     STORE/store.json          the index: format, commit, runs (parameters, fingerprint), files
     STORE/files/<path>.npz    a results file (path relative to results/), whole or reduced, packed
@@ -10,7 +10,9 @@ command makes again): the big per-snapshot files (a run's pair data, its tilings
 of every snapshot's reductions the store keeps what the claims and figures read.
 store-2 differs from store-1 in the per-segment reductions (curves and counts, not MST lengths and
 points), the run's potential-run outputs (made again on import) and the packing (one npz a file);
-a store-1 store reads as it was written.
+store-3 from store-2 in real-space dN_c/ds (a segment's moments, not each snapshot's), the end
+state's time series (kept once, in the segments: `series_from`) and the MD (what the claims and
+Fig. 10 read). Older stores read as they were written.
 """
 
 from __future__ import annotations
@@ -46,7 +48,8 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:   start_state  (store-2, set by the export) an end state read only as another run's step-up start:
 #:                its radii, positions and box (store.reductions.start_state_of)
 #:   curves       (store-2) a segment's clusters.nc: per snapshot N_c(s) on the grids (integers) and
-#:                dN_c/ds (float32) instead of the MST lengths (clusters.dataset.as_curves)
+#:                dN_c/ds* (float32) instead of the MST lengths (clusters.dataset.as_curves), and
+#:                (store-3) real-space dN_c/ds as its moments (store.reductions.curves_of)
 #:   counts       (store-2) a segment's coarse_segment.nc: its pair counts and point counts per l_bin,
 #:                without the kept vertices (but for a figure's run, which keeps them: kind whole)
 #:   rebuilt      (store-2, set by the export) a run's potential-run outputs (potential.nc and

@@ -1,4 +1,4 @@
-"""A segment's per-snapshot reductions as the store keeps them (store-2): what the claims, the
+"""A segment's per-snapshot reductions as the store keeps them (store-3): what the claims, the
 figures and the run's job read, in its compact form.
 
 - clusters/seg{k} (kind curves): per snapshot N_c(s) on the grids (integers), dN_c/ds* at the
@@ -153,8 +153,10 @@ def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
         else:
             means = curve_means(*(a.astype(float) for a in snapshot_grid_curves(ds, space)))
         for name, key in ((n_name, "n_clusters"), (d_name, "dn_ds")):
-            held = attrs.get(REAL_DERIVATIVE, {}) if name == d_name and space == "real" else {}
-            units = held.get("units") or ds[f"{name}_snapshot"].attrs["units"]
+            if name == d_name and space == "real" and HEAD_MEAN in ds:  # a segment stored again
+                units = attrs.get(REAL_DERIVATIVE, {}).get("units") or ds[HEAD_MEAN].attrs["units"]
+            else:
+                units = ds[f"{name}_snapshot"].attrs["units"]
             for e in ("", "_err"):
                 out[f"{name}{e}"] = (grid, means[f"{key}{e}"], attrs.get(f"{name}{e}", {"units": units}))
     return out
