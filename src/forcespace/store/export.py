@@ -102,6 +102,44 @@ def figure_tilings(results: Path, workdir: Path, prefix: str) -> set[str]:
     return runs
 
 
+#: an MD file the store keeps whatever reads it: a potential's LAMMPS inputs, a replica's state
+#: diagram (the claims' and Fig. 10's input) and a bisection's boundary (its result, and what keeps
+#: the bisection's directory, the md_bisect output, in place)
+MD_KEPT = re.compile(r"md/[^/]+/(in\.lmp|pair\.table|seed\d+/state\.nc|seed\d+/rho[^/]+/boundary\.nc)")
+
+
+def figure_md_inputs(results: Path, workdir: Path, prefix: str) -> set[str]:
+    """The MD run files Fig. 10 draws its snapshots from (paths below `results`), from its Snakemake
+    record: the run files it names, and in a bisection's directory the files its params name (all
+    the directory's run files when they name none)."""
+    kept = set()
+    for path in results.glob("figures/*"):
+        record = records.read_record(workdir, f"{prefix}/{path.relative_to(results).as_posix()}")
+        entry = json.loads(record) if record else {}
+        params = " ".join(map(str, entry.get("params", [])))
+        for name in entry.get("input", []):
+            if not name.startswith(f"{prefix}/md/"):
+                continue
+            rel = name[len(prefix) + 1 :]
+            if (results / rel).is_dir():
+                runs = sorted((results / rel).glob("T*.nc"))
+                named = [p for p in runs if p.name in params]
+                kept.update(p.relative_to(results).as_posix() for p in named or runs)
+            else:
+                kept.add(rel)
+    return kept
+
+
+def md_kind(rel: str, figure_md: set[str]) -> str:
+    """What an MD file becomes in the store: whole where the claims, Fig. 10 or a rerun of the MD's
+    analysis inputs read it (MD_KEPT, `figure_md_inputs`), a placeholder for every other run file
+    (the state diagram holds their labels; each is 0.2-1.2 MB, some 370 MB at the paper's size),
+    not kept for the LAMMPS logs and in-flight files."""
+    if MD_KEPT.fullmatch(rel) or rel in figure_md:
+        return "whole"
+    return "dropped" if rel.endswith(".nc") and not rel.rsplit("/", 1)[-1].startswith(".") else "skipped"
+
+
 def step_up_starts(results: Path) -> set[str]:
     """The end states (paths below `results`) that a run's first segment started from: a step-up
     start is the lower stress's segment-0 end state, which a continuation of the higher stress
@@ -115,6 +153,34 @@ def step_up_starts(results: Path) -> set[str]:
         if initial.endswith(".end.nc") and "sim/seg" in initial:
             starts.add(initial[initial.index("sim/seg") :])
     return starts
+
+
+def series_from(end: xr.Dataset, results: Path, rel: str) -> tuple[list[str], list[str]] | None:
+    """(the segment files, the time series) of an end state whose time series are its run's
+    segments' end to end, value for value (the end state of segment k is the run's checkpoint: every
+    sample from strain 0), which the store then keeps once, in the segments; None when they differ
+    or a segment is missing."""
+    import numpy as np
+
+    match = SEGMENT.fullmatch(rel)
+    names = [name for name, var in end.data_vars.items() if var.dims == ("sample",)]
+    if match is None or not names:
+        return None
+    segments = [f"sim/seg{k}/{match.group(2)}.nc" for k in range(int(match.group(1)) + 1)]
+    if not all((results / segment).is_file() for segment in segments):
+        return None
+    parts = [packing.read_raw(results / segment) for segment in segments]
+    for name in names:
+        if not all(name in seg and _attrs(seg[name]) == _attrs(end[name]) for seg in parts):
+            return None
+        joined = np.concatenate([seg[name].values for seg in parts])
+        if joined.dtype != end[name].dtype or not np.array_equal(joined, end[name].values, equal_nan=True):
+            return None
+    return segments, names
+
+
+def _attrs(var) -> str:
+    return json.dumps({k: packing._jsonable(v) for k, v in var.attrs.items()}, sort_keys=True)
 
 
 #: the stages whose outputs the import makes again from the stored files, by running the command
@@ -161,6 +227,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
     figure_runs = figure_tilings(results, workdir, prefix)
+    figure_md = figure_md_inputs(results, workdir, prefix)
     files, commands = {}, {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
@@ -168,6 +235,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     for path in paths:
         rel = path.relative_to(results).as_posix()
         kind = layout.kind_of(rel)
+        if kind == "whole" and rel.startswith("md/"):
+            kind = md_kind(rel, figure_md)
         if kind == "skipped":
             continue
         if kind == "end_state" and rel in step_ups:
@@ -204,6 +273,10 @@ def export_study(results, store, workdir=None, log=print) -> dict:
                 "counts": counts_of,
                 "start_state": start_state_of,
             }.get(kind, lambda ds: ds)
+            series = series_from(ds, results, rel) if kind == "end_state" else None
+            if series is not None:  # the segment's file holds the same time series (store-3)
+                ds = ds.drop_vars(series[1])
+                entry["series_from"] = series[0]
             packing.pack(pack(ds), target)
             stored = packing.packed_files(target)
             entry["packed"] = True

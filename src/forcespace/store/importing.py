@@ -47,9 +47,13 @@ def placeholder(path: Path, rel: str, store) -> None:
     """A dropped file's stand-in: an empty netCDF whose attributes say what it was."""
     ds = xr.Dataset()
     ds.attrs.update(global_attrs("forcespace store placeholder", {"store": str(store)}, None, "store-import"))
+    held = (
+        "its replica's state.nc holds its labels"
+        if rel.startswith("md/")
+        else "its snapshots' reductions are the run's clusters, coarse and potential files"
+    )
     ds.attrs["store_placeholder"] = (
-        f"{rel} was dropped by the store ({layout.STORE_VERSION}): its snapshots' reductions are the "
-        "run's clusters, coarse and potential files; rerun its rule to make it again"
+        f"{rel} was dropped by the store ({layout.STORE_VERSION}): {held}; rerun its rule to make it again"
     )
     write_dataset(ds, path)
 
@@ -135,7 +139,14 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
                     f"store {store}: file {layout.FILES}/{rel} is missing or not the indexed size"
                 )
             if entry.get("packed"):
-                packing.unpack(source, target)
+                # an end state's time series, its run's segments' end to end (store-3)
+                extra = [store / layout.FILES / seg for seg in entry.get("series_from", [])]
+                for seg, path in zip(entry.get("series_from", []), extra, strict=True):
+                    if not all(p.is_file() for p in packing.packed_files(path)):
+                        raise UserError(
+                            f"store {store}: files/{rel}: field series_from names {seg}, not stored"
+                        )
+                packing.unpack(source, target, extra)
             else:
                 shutil.copyfile(source, target)
             if entry["kind"] == "curves":
