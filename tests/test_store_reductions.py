@@ -296,7 +296,7 @@ def test_real_space_dn_ds_moments_pool_to_the_mean_curve_of_the_kept_snapshots()
     """store-3 keeps real-space dN_c/ds as moments: pooled over segments (each without its closing
     snapshot, the last with it) they give `curve_means` of the snapshots the join keeps, computed
     directly on those snapshots (a second method), to double rounding."""
-    from forcespace.clusters.mst import curve_means
+    from forcespace.clusters.counts import curve_means
     from forcespace.store.reductions import mean_curve, moments, pooled
 
     rng = np.random.default_rng(7)

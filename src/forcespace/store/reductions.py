@@ -88,7 +88,7 @@ def pooled(parts) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def mean_curve(k, mean, m2) -> dict:
-    """`clusters.mst.curve_means`'s dn_ds and dn_ds_err (standard error, NaN for one snapshot)."""
+    """`clusters.counts.curve_means`'s dn_ds and dn_ds_err (standard error, NaN for one snapshot)."""
     err = np.sqrt(m2 / (k - 1) / k) if k > 1 else np.full(np.shape(mean), np.nan)
     return {"dn_ds": mean if k else np.full(np.shape(mean), np.nan), "dn_ds_err": err}
 
@@ -111,9 +111,9 @@ def real_moments(ds: xr.Dataset, n: int) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def real_curve_means(ds: xr.Dataset, deriv: dict) -> dict:
-    """`clusters.mst.curve_means` in real space of a file whose dN_c/ds mean curve is `deriv`
+    """`clusters.counts.curve_means` in real space of a file whose dN_c/ds mean curve is `deriv`
     (`mean_curve`): N_c(s) from its snapshots."""
-    from forcespace.clusters.mst import curve_means
+    from forcespace.clusters.counts import curve_means
 
     counts = ds["n_clusters_real_snapshot"].values.astype(float)
     return curve_means(counts, np.zeros_like(counts)) | deriv
