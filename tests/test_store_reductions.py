@@ -263,8 +263,9 @@ def test_a_bad_store_is_refused_naming_file_and_field(study, tmp_path):
         import_study(store, tmp_path / "results", workdir=tmp_path)
 
 
-def test_the_committed_store_1_study_still_imports(tmp_path):
-    store = Path(__file__).resolve().parents[1] / "studies/paper/seed1"
+def test_a_store_1_study_still_imports(tmp_path):
+    """One run of the paper study's store-1 export (segment 0 at N = 2000, tests/data/store1_run)."""
+    store = Path(__file__).resolve().parent / "data" / "store1_run"
     index = layout.read_index(store)
     assert index["format"] == "store-1"
     import_study(store, tmp_path / "results", workdir=tmp_path, log=lambda m: None)
