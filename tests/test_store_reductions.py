@@ -298,7 +298,7 @@ def test_real_space_dn_ds_moments_pool_to_the_mean_curve_of_the_kept_snapshots()
     snapshot, the last with it) they give `curve_means` of the snapshots the join keeps, computed
     directly on those snapshots (a second method), to double rounding."""
     from forcespace.clusters.counts import curve_means
-    from forcespace.store.reductions import mean_curve, moments, pooled
+    from forcespace.clusters.dataset import mean_curve, moments, pooled
 
     rng = np.random.default_rng(7)
     # three segments of 5, 4 and 6 snapshots on a grid of 30, values of two signs and scales

@@ -23,6 +23,17 @@ import json
 import numpy as np
 import xarray as xr
 
+from forcespace.clusters.dataset import (
+    CLOSING,
+    HEAD_M2,
+    HEAD_MEAN,
+    REAL_DERIVATIVE,
+    mean_curve,
+    moments,
+    real_curve_means,
+    real_moments,
+)
+
 #: the mean curves of a clusters.nc, made again from its per-snapshot curves on import
 MEAN_CURVES = {space: [f"n_clusters_{space}", f"dn_clusters_{space}_ds"] for space in ("real", "force")}
 
@@ -57,81 +68,6 @@ def curves_of(ds: xr.Dataset) -> xr.Dataset:
 
 #: the attribute of a stored clusters.nc that holds its mean curves' attributes (JSON)
 MEAN_ATTRS = "store_mean_curve_attrs"
-
-#: real-space dN_c/ds per snapshot, and what a stored segment keeps of it instead (store-3): the
-#: mean and the sum of squared deviations over its snapshots but the closing one, and that one
-REAL_DERIVATIVE = "dn_clusters_real_ds_snapshot"
-HEAD_MEAN, HEAD_M2, CLOSING = (f"dn_clusters_real_ds_{part}" for part in ("head_mean", "head_m2", "closing"))
-REAL_MOMENTS = (HEAD_MEAN, HEAD_M2, CLOSING)
-
-
-def moments(x) -> tuple[int, np.ndarray, np.ndarray]:
-    """(count, mean, sum of squared deviations) over the first axis of x (S, G)."""
-    x = np.asarray(x, float)
-    if len(x) == 0:
-        return 0, np.full(x.shape[1:], np.nan), np.zeros(x.shape[1:])
-    mean = x.mean(axis=0)
-    return len(x), mean, ((x - mean) ** 2).sum(axis=0)
-
-
-def pooled(parts) -> tuple[int, np.ndarray, np.ndarray]:
-    """The moments of the union of disjoint sets from each one's (Chan et al.'s pairwise update:
-    no sum of squares of large numbers is differenced)."""
-    parts = [p for p in parts if p[0] > 0]
-    if not parts:
-        raise ValueError("no snapshots to pool")
-    k, mean, m2 = parts[0]
-    for kb, mb, m2b in parts[1:]:
-        delta, total = mb - mean, k + kb
-        mean, m2, k = mean + delta * kb / total, m2 + m2b + delta**2 * k * kb / total, total
-    return k, mean, m2
-
-
-def mean_curve(k, mean, m2) -> dict:
-    """`clusters.counts.curve_means`'s dn_ds and dn_ds_err (standard error, NaN for one snapshot)."""
-    err = np.sqrt(m2 / (k - 1) / k) if k > 1 else np.full(np.shape(mean), np.nan)
-    return {"dn_ds": mean if k else np.full(np.shape(mean), np.nan), "dn_ds_err": err}
-
-
-def real_moments(ds: xr.Dataset, n: int) -> tuple[int, np.ndarray, np.ndarray]:
-    """The moments of real-space dN_c/ds over the first `n` snapshots of a segment's clusters.nc:
-    from its snapshots' curves, or from the stored moments (n is all of them or all but the last)."""
-    from forcespace.clusters.dataset import snapshot_grid_curves
-
-    if HEAD_MEAN not in ds:
-        return moments(snapshot_grid_curves(ds, "real")[1][:n])
-    total = ds.sizes.get("snapshot", 0)
-    head = (max(total - 1, 0), ds[HEAD_MEAN].values.astype(float), ds[HEAD_M2].values.astype(float))
-    if n == total - 1 or n == 0:
-        return head if n else moments(np.zeros((0, ds.sizes["s_real"])))
-    if n != total:
-        raise ValueError(f"a stored segment gives the moments of {total} or {total - 1} snapshots, not {n}")
-    closing = (1, ds[CLOSING].values.astype(float), np.zeros(ds.sizes["s_real"]))
-    return pooled([head, closing])
-
-
-def real_curve_means(ds: xr.Dataset, deriv: dict) -> dict:
-    """`clusters.counts.curve_means` in real space of a file whose dN_c/ds mean curve is `deriv`
-    (`mean_curve`): N_c(s) from its snapshots."""
-    from forcespace.clusters.counts import curve_means
-
-    counts = ds["n_clusters_real_snapshot"].values.astype(float)
-    return curve_means(counts, np.zeros_like(counts)) | deriv
-
-
-def without_real_derivative(segments, paths):
-    """A run's segments' clusters files, held as curves, for its join (`clusters.dataset.
-    join_clusters`): when any is a stored segment (store-3, `REAL_MOMENTS` for real-space dN_c/ds),
-    every segment without the per-snapshot real-space dN_c/ds and its moments, and the run's mean
-    curve of it over the snapshots the join keeps; else the segments as they are and None."""
-    from forcespace.store.segments import joined_counts
-
-    if not any(HEAD_MEAN in ds for ds in segments):
-        return segments, None
-    parts = [real_moments(ds, n) for ds, n in zip(segments, joined_counts(segments, paths), strict=True)]
-    curve = mean_curve(*pooled(parts)) if any(p[0] for p in parts) else mean_curve(*parts[0])
-    drop = [REAL_DERIVATIVE, *REAL_MOMENTS]
-    return [ds.drop_vars([v for v in drop if v in ds]) for ds in segments], curve
 
 
 def _plain(value):
