@@ -256,7 +256,7 @@ def progress(root: Path, out: Path) -> dict:
         count = {s: sum(r["state"] == s for r in rs) for s in ("jammed", "running", "pending", "cut")}
         ran = [r for r in rs if np.isfinite(r.get("end", np.nan))]  # its finished segments count
         strain = sum(r["end"] for r in ran)
-        cpu = sum(r["cpu"] for r in ran if np.isfinite(r["cpu"])) / 3600
+        cpu = sum(r["cpu"] for r in ran if np.isfinite(r.get("cpu", np.nan))) / 3600
         lines.append(
             f"| {name} | {len(done)} | {count['jammed']} | {len(growing)} | {count['running']} "
             f"| {count['pending']} | {count['cut']} | {strain:.1f} | {cpu:.2f} |"
