@@ -42,10 +42,16 @@ def mean_curves(lengths_per_snapshot, n_per_snapshot, s, width):
     if k == 0:  # a run that stored no snapshot (e.g. jammed at once): nothing to average
         nan = np.full(np.shape(s), np.nan)
         return {"n_clusters": nan, "n_clusters_err": nan, "dn_ds": nan, "dn_ds_err": nan}
+    return curve_means(*snapshot_curves(lengths_per_snapshot, n_per_snapshot, s, width))
+
+
+def snapshot_curves(lengths_per_snapshot, n_per_snapshot, s, width):
+    """Per-snapshot N_c(s) (S, G; int64) and smoothed dN_c/ds (S, G) on the grid s."""
+    s = np.asarray(s, dtype=float)
     pairs = zip(lengths_per_snapshot, n_per_snapshot, strict=True)
-    counts = np.array([cluster_counts(w, n, s) for w, n in pairs])
-    deriv = np.array([smoothed_derivative(w, s, width) for w in lengths_per_snapshot])
-    return curve_means(counts, deriv)
+    counts = np.array([cluster_counts(w, n, s) for w, n in pairs], np.int64).reshape(-1, s.size)
+    deriv = np.array([smoothed_derivative(w, s, width) for w in lengths_per_snapshot]).reshape(-1, s.size)
+    return counts, deriv
 
 
 def curve_means(counts, deriv):

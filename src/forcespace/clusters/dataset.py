@@ -8,7 +8,7 @@ import time
 import numpy as np
 import xarray as xr
 
-from forcespace.clusters.counts import cluster_counts, curve_means, mean_curves, smoothed_derivative
+from forcespace.clusters.counts import curve_means, mean_curves, snapshot_curves
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset
 from forcespace.tiling.dataset import tile_block
@@ -202,10 +202,7 @@ def snapshot_grid_curves(ds, space):
         )
     s, width = ds[GRIDS[space][0]].values, float(ds.attrs[f"smoothing_{space}"])
     n = [int(ds.attrs["N"])] * ds.sizes["snapshot"] if space == "real" else ds["n_points_force"].values
-    lengths = snapshot_lengths(ds, space)
-    counts = np.array([cluster_counts(w, k, s) for w, k in zip(lengths, n, strict=True)], np.int64)
-    deriv = np.array([smoothed_derivative(w, s, width) for w in lengths])
-    return counts.reshape(-1, s.size), deriv.reshape(-1, s.size)
+    return snapshot_curves(snapshot_lengths(ds, space), n, s, width)
 
 
 def as_curves(ds) -> xr.Dataset:
