@@ -29,6 +29,21 @@ simulate:
   # snapshot every 0.1 halves their error per CPU-hour against 0.5; samples every 0.01 (the
   # default) already resolve the time series (benchmarks/README.md "decorrelation.py")
   snapshot_interval: 0.1
+  # near jamming the default step bound (ab2: dt <= 0.5 tau_n) gave eta_r up to 11 % above a step
+  # half as long in a new user's trial at (0.80, 5): these states run at the smaller step, which
+  # costs 1.7x on them (docs/jam_protocol.md "The step near jamming")
+  near_jamming:
+    tau_fraction: 0.25
+    states:
+      - {phi: 0.79, sigma: 10}
+      - {phi: 0.79, sigma: 20}
+      - {phi: 0.79, sigma: 50}
+      - {phi: 0.79, sigma: 100}
+      - {phi: 0.8, sigma: 5}
+      - {phi: 0.8, sigma: 10}
+      - {phi: 0.8, sigma: 20}
+      - {phi: 0.8, sigma: 50}
+      - {phi: 0.8, sigma: 100}
   max_wall_minutes: 600
   mem_mb: 4000
   runtime_minutes: 720

@@ -38,8 +38,17 @@ def render(schema_path=SCHEMA) -> str:
             lines.append(_row(section, sec))
             continue
         lines.append(f"| **{section}** | | | | {sec.get('description', '')} |")
-        lines += [_row(f"{section}.{key}", spec) for key, spec in sec["properties"].items()]
+        for key, spec in sec["properties"].items():
+            lines += _rows(f"{section}.{key}", spec)
     return "\n".join(lines) + "\n"
+
+
+def _rows(key: str, spec: dict) -> list[str]:
+    """The key's row, then one per key of an object's own (md.bisect.coarse, ...)."""
+    rows = [_row(key, spec)]
+    for sub, sub_spec in spec.get("properties", {}).items():
+        rows += _rows(f"{key}.{sub}", sub_spec)
+    return rows
 
 
 def _row(key: str, spec: dict) -> str:

@@ -55,11 +55,20 @@ if len(SEGMENT_ENDS) > 1000:
 SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}.{kind}"
 
 
-def segment_params():
-    """simulate's params without the run's total strain, which changes no segment's output (each
-    stops at its own end, a rerun trigger of its own): raising the strain reruns no segment. A tuned
-    stiffness adapts in the transient towards the production, the run's own unless
-    overlap_production_strain fixes it: only then does the strain stay.
+def near_jamming(phi, sigma):
+    """Whether the state point (file-name numbers) is one of simulate.near_jamming's states."""
+    return any(
+        (fmt(state["phi"]), fmt(state["sigma"])) == (phi, sigma)
+        for state in SIM["near_jamming"]["states"]
+    )
+
+
+def segment_params(wildcards):
+    """simulate's params of the run's segments, without the run's total strain, which changes no
+    segment's output (each stops at its own end, a rerun trigger of its own): raising the strain
+    reruns no segment. A tuned stiffness adapts in the transient towards the production, the run's
+    own unless overlap_production_strain fixes it: only then does the strain stay. A state near
+    jamming takes its own step bound (simulate.near_jamming).
     """
     stage = stage_params(config, "simulate")
     if (
@@ -67,9 +76,15 @@ def segment_params():
         or SIM["overlap_production_strain"] is not None
     ):
         del stage["strain"]
-    # unset, it is no trigger: the segments made before the key existed stay
-    if stage["overlap_production_strain"] is None:
-        del stage["overlap_production_strain"]
+    near = SIM["near_jamming"]
+    if near["tau_fraction"] is not None and near_jamming(
+        wildcards.phi, wildcards.sigma
+    ):
+        stage["tau_fraction"] = near["tau_fraction"]
+    # unset, they are no trigger: the segments made before the keys existed stay
+    for key in ("overlap_production_strain", "tau_fraction"):
+        if stage[key] is None:
+            del stage[key]
     return stage
 
 

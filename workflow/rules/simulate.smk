@@ -32,7 +32,7 @@ rule simulate:
         mem_mb=SIM["mem_mb"],
         runtime=SIM["runtime_minutes"],
     params:
-        stage=segment_params(),
+        stage=segment_params,
         # the segment's end strain: its rerun trigger (a last segment that grows reruns, from k-1)
         segment_end=lambda wildcards: SEGMENT_ENDS[int(wildcards.segment)],
         start=SIM["start"],

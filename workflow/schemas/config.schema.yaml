@@ -119,6 +119,42 @@ properties:
         exclusiveMinimum: 0
         maximum: 0.1
         default: 0.02
+      tau_fraction:
+        description: >-
+          The explicit normal springs' step bound at every state point, dt <= tau_fraction tau_n
+          (tau_n the stiffest contact's relaxation time); null is the method's own (0.5 for ab2,
+          1 otherwise). Unset, it is no rerun trigger: the runs made before the key existed stay.
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        maximum: 2
+        default: null
+      near_jamming:
+        description: >-
+          The state points run at a step bound of their own, the step near jamming (its long-run
+          bias against the default is benchmarks/step_bias.py's; docs/jam_protocol.md "The step
+          near jamming"). A listed state's segments take near_jamming.tau_fraction instead of
+          simulate.tau_fraction; the others are unchanged.
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          tau_fraction:
+            description: The step bound dt <= tau_fraction tau_n of the listed states (null is simulate.tau_fraction).
+            type: [number, "null"]
+            exclusiveMinimum: 0
+            maximum: 2
+            default: null
+          states:
+            description: The (phi, sigma) state points near jamming; one off the grid runs no job (a layer may run part of the grid).
+            type: array
+            items:
+              type: object
+              additionalProperties: false
+              required: [phi, sigma]
+              properties:
+                phi: {description: Packing fraction of the state point., type: number}
+                sigma: {description: Stress sigma/sigma0 of the state point., type: number}
+            default: []
       solver:
         description: Sparse solver backend (auto = CHOLMOD when scikit-sparse imports, else SuperLU).
         type: string

@@ -75,6 +75,7 @@ STAGES = {
                 "checkpoint_minutes",
                 "method",
                 "disp_max",
+                "tau_fraction",
                 "solver",
                 "lubrication_model",
                 "jam_viscosity",
@@ -234,6 +235,7 @@ NOT_FLAGS = {
         "runtime_minutes": "resource",
         "start": "rule simulate (its input and --initial: the step-up start)",
         "segment_strain": "grid (rule simulate's strain segments: --segment-end from the segment index)",
+        "near_jamming": "rule simulate (a listed state's --tau-fraction: segment_params)",
     },
     "rheology": {"pdf_phi": "figure", "pdf_phi_fallback": "figure"},
     "tiling": {
