@@ -130,6 +130,20 @@ def test_the_study_profile_reruns_no_segment_for_a_changed_script(study):
     assert scheduled(study["third"]).get("simulate") == 2
 
 
+def test_a_strain_below_the_stored_one_is_refused_and_the_store_kept(study, tmp_path):
+    """0.3 would rerun segment 1 (stored to 0.4) from segment 0's end state, which the store keeps
+    only as far as a step-up start reads it: refused by name before any job, nothing deleted."""
+    third = study["third"]
+    cut = tmp_path / "cut.yaml"
+    cut.write_text(CONFIG.format(strain=0.3))
+    before = sorted(p.relative_to(third) for p in (third / "results").rglob("*") if p.is_file())
+    result = snakemake(third, *TARGETS, "--cores", "1", "--configfile", str(cut))
+    assert result.returncode != 0
+    assert "simulate.strain = 0.3" in result.stderr
+    assert f"run {KEY}: segment 1 (stored to strain 0.4) would rerun to 0.3" in result.stderr
+    assert sorted(p.relative_to(third) for p in (third / "results").rglob("*") if p.is_file()) == before
+
+
 def test_two_plus_two_through_the_store_equals_four_at_once(study):
     once, second, third = (study[k] / "results" for k in ("at_once", "second", "third"))
     # the segment made after the import and its end state: the run at once's, value for value

@@ -8,7 +8,7 @@ import sys
 sys.path.insert(0, os.path.join(str(workflow.current_basedir), "..", "scripts"))
 from _common import check_config, stage_params
 
-from forcespace.simulate.dataset import segment_ends
+from forcespace.simulate.dataset import rerun_blocker, segment_ends
 
 # every config key is a stage's flag or a grid, resource or figure key: an unknown one stops here
 check_config(config)
@@ -50,6 +50,15 @@ if len(SEGMENT_ENDS) > 1000:
         f"config simulate.strain = {SIM['strain']} is {len(SEGMENT_ENDS)} segments of "
         f"simulate.segment_strain = {SIM['segment_strain']} per run (one job each): raise segment_strain"
     )
+# a segment that would rerun or run from an end state the store kept reduced fails in its job, and
+# Snakemake then deletes the stored segments it would have replaced: refuse it here, by name
+for _key in STATE_KEYS:
+    _blocker = rerun_blocker("results", _key, SEGMENT_ENDS)
+    if _blocker:
+        raise ValueError(
+            f"config simulate.strain = {SIM['strain']}, segment_strain = "
+            f"{SIM['segment_strain']}: {_blocker}"
+        )
 # the outputs of a simulate job, one segment: its own samples and snapshots (kind "nc") and its
 # end state ("end.nc")
 SEGMENT = "results/sim/seg{k}/phi{phi}_sigma{sigma}.{kind}"

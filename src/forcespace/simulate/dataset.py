@@ -355,3 +355,44 @@ def segment_ends(strain: float, segment_strain: float) -> list[float]:
         raise ValueError(f"strain {strain} and segment_strain {segment_strain} must be positive")
     count = max(1, math.ceil(strain / segment_strain - 1e-9))
     return [round(min((k + 1) * segment_strain, strain), 12) for k in range(count)]
+
+
+#: what segment k + 1 reads of segment k's end state beyond its positions (simulate.checkpoint)
+CONTINUATION_STATE = ("ckpt_spring", "ckpt_pair_i", "ckpt_pair_j", "ckpt_na_disp")
+
+
+def rerun_blocker(results, key: str, ends: list[float]) -> str | None:
+    """Why the segments planned for run `key` (end strains `ends`) cannot run from what `results`
+    holds, or None. A segment reruns when its stored end strain differs from the planned one (a
+    strain below the stored run's, or another segment length), and a missing one runs; either
+    continues from the segment before's end state, which must hold the whole state
+    (CONTINUATION_STATE). The study store keeps it whole only where a continuation starts (the last
+    full segment): a study imported from the store can grow but cannot be cut. Reads headers only."""
+    import netCDF4
+
+    results = Path(results)
+    for k, end in enumerate(ends):
+        segment = results / f"sim/seg{k}/{key}.nc"
+        if segment.is_file():
+            with netCDF4.Dataset(segment) as ds:
+                stored = float(getattr(ds, "segment_end_strain", end))
+            if abs(stored - end) < 1e-9:
+                continue
+            why = f"segment {k} (stored to strain {stored:g}) would rerun to {end:g}"
+        else:
+            why = f"segment {k} would run to {end:g}"
+        if k == 0:
+            return None  # the run's start: no end state read
+        previous = results / f"sim/seg{k - 1}/{key}.end.nc"
+        if not previous.is_file():
+            return None  # segment k - 1 runs first, and keeps its whole end state
+        with netCDF4.Dataset(previous) as ds:
+            missing = [name for name in CONTINUATION_STATE if name not in ds.variables]
+        if not missing:
+            return None
+        return (
+            f"run {key}: {why} from {previous}, an end state without {', '.join(missing)} (the study "
+            "store keeps the whole state only where a continuation starts); ask for a strain from "
+            "the stored run's end on, with the stored segment length"
+        )
+    return None
