@@ -207,3 +207,28 @@ def test_initial_sim_takes_its_model_and_names_every_override(tmp_path, capsys):
     assert main(["simulate", "--initial", str(sim), "--phi", "0.7", *SHORT, "--out", str(c)]) == 0
     assert "--phi 0.7 ignored: the file's state has phi = 0.78" in capsys.readouterr().out
     assert read_sim(c).attrs["phi"] == pytest.approx(0.78, rel=1e-12)
+
+
+@pytest.mark.parametrize("name", ["D2N300VF0.77Bidi1.4_0.5Square_7.dat", "conf.dat.gz", "data_run.dat"])
+def test_initial_given_an_lfdem_file_points_to_import_lfdem(tmp_path, capsys, name):
+    """LF_DEM's text files (a configuration, a run's data_*.dat) are no netCDF start: --initial
+    names the conversion, import-lfdem, rather than only refusing the file."""
+    radius, box, position = random_configuration(40, 0.5, seed=1)
+    conf = tmp_path / name
+    write_lfdem_conf(conf.with_suffix("") if name.endswith(".gz") else conf, radius, position, box)
+    if name.endswith(".gz"):
+        conf.write_bytes(gzip.compress(conf.with_suffix("").read_bytes()))
+    with pytest.raises(ContractError, match=r"import-lfdem --conf .*--initial"):
+        read_initial(conf)
+    assert main(["simulate", "--initial", str(conf), "--out", str(tmp_path / "sim.nc")]) == 2
+    err = capsys.readouterr().err
+    assert str(conf) in err and "import-lfdem" in err, err
+    assert not (tmp_path / "sim.nc").exists()
+
+
+def test_initial_given_another_unreadable_file_says_only_that(tmp_path):
+    junk = tmp_path / "junk.nc"
+    junk.write_bytes(b"\x00\x01 not a netCDF file")
+    with pytest.raises(ContractError, match="not a readable netCDF file") as err:
+        read_initial(junk)
+    assert "import-lfdem" not in str(err.value)

@@ -143,6 +143,19 @@ def read_configuration(path) -> Configuration:
     return conf
 
 
+def _lfdem_hint(path: Path) -> str:
+    """What to do with an LF_DEM text file (a configuration, or a run's data_/par_/int_/st_ files,
+    plain or gzipped) given where a netCDF file belongs: convert it first."""
+    name = path.name.removesuffix(".gz")
+    if not name.endswith(".dat"):
+        return ""
+    return (
+        "; an LF_DEM file? convert it first, `forcespace import-lfdem --conf FILE --out conf.nc` (an "
+        "initial configuration) or `import-lfdem --data --par --int --st` (a run), and give --initial "
+        "the .nc it writes"
+    )
+
+
 def read_initial(path, snapshot: int = -1) -> tuple[Configuration, dict | None]:
     """The state to start from: a configuration-1 file, or snapshot `snapshot` of a sim.nc.
 
@@ -156,7 +169,7 @@ def read_initial(path, snapshot: int = -1) -> tuple[Configuration, dict | None]:
         with xr.open_dataset(path, engine="netcdf4") as handle:
             contract = handle.attrs.get("contract")
     except (OSError, ValueError) as err:
-        raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
+        raise ContractError(path, None, f"not a readable netCDF file{_lfdem_hint(path)} ({err})") from err
     if contract == CONTRACT_VERSION:
         return read_configuration(path), None
     required = {
