@@ -1,6 +1,8 @@
 # Force space II, clusters (paper Sec. IV; Figs. 6, 7): cluster counts N_c(s) of particle centres
 # and height vertices from one periodic MST per snapshot, made once per strain segment
 # (forcespace.clusters; figures from forcespace.clusters.plot).
+from _common import figure_report  # each figure once in the report: its PNG
+
 CLUSTERS = config["clusters"]
 
 GRID_PHIS = sorted({p for p, _ in STATES}, key=float)
@@ -65,7 +67,7 @@ rule figure_clusters_real:
     input:
         expand("results/clusters/{key}.nc", key=CLUSTER_FIGURE_KEYS),
     output:
-        report(
+        figure_report(
             figure("fig06_clusters_real"),
             caption="../report/fig06_clusters_real.rst",
             category="Force space",
@@ -89,7 +91,7 @@ rule figure_clusters_force:
         clusters=expand("results/clusters/{key}.nc", key=CLUSTER_FIGURE_KEYS),
         flowcurve="results/rheology/flowcurve.nc",
     output:
-        report(
+        figure_report(
             figure("fig07_clusters_force"),
             caption="../report/fig07_clusters_force.rst",
             category="Force space",

@@ -1,6 +1,8 @@
 # Force-space MD (paper Sec. V, Fig. 10): LAMMPS inputs from the fitted potentials, NVT runs over
 # the (density, temperature) grid of each potential, once per seed replica (md.seeds), cluster-state
 # labels per replica, state diagrams.
+from _common import figure_report  # each figure once in the report: its PNG
+
 MD = config["md"]
 MD_AREA = MD["box"][0] * MD["box"][1]
 MD_POTENTIALS = [(fmt(p["phi"]), fmt(p["sigma"])) for p in MD["potentials"]]
@@ -250,7 +252,7 @@ if MD_SEEDS:
                 )
             ),
         output:
-            report(
+            figure_report(
                 figure("fig10_md_state"),
                 caption="../report/fig10_md_state.rst",
                 category="Force-space MD",

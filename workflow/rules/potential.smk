@@ -1,6 +1,8 @@
 # Force space II: coarse-graining, g*(h), V*(h) and its fit, Fourier analysis (paper Figs. 8, 9, 11).
 # The first l_bin of config["coarse"]["l_bin"] is the primary one: results/coarse/ and
 # results/potential/ (what figures and MD read); every other l_bin goes to .../lbin{l}/.
+from _common import figure_report  # each figure once in the report: its PNG
+
 import os
 
 COARSE = config["coarse"]
@@ -102,7 +104,7 @@ rule figure_coarse_graining:
         potentials=expand("results/potential/{key}.nc", key=FIG08_KEYS),
         flowcurve="results/rheology/flowcurve.nc",
     output:
-        report(
+        figure_report(
             figure("fig08_coarse_graining"),
             caption="../report/fig08_coarse_graining.rst",
             category="Force space",
@@ -129,7 +131,7 @@ rule figure_potential:
         potentials=POTENTIAL_FILES,
         flowcurve="results/rheology/flowcurve.nc",
     output:
-        report(
+        figure_report(
             figure("fig09_potential"),
             caption="../report/fig09_potential.rst",
             category="Force space",
@@ -154,7 +156,7 @@ rule figure_fourier:
         potentials=POTENTIAL_FILES,
         flowcurve="results/rheology/flowcurve.nc",
     output:
-        report(
+        figure_report(
             figure("fig11_fourier"),
             caption="../report/fig11_fourier.rst",
             category="Force space",

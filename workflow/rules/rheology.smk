@@ -1,5 +1,6 @@
 # Rheology (paper Sec. II A, B; Figs. 1-3): flow curves, the mean-field fit and flow-state diagram,
 # strain-rate distributions. Every number comes from the simulations' time series.
+from _common import figure_report  # each figure once in the report: its PNG
 
 
 rule flowcurve:
@@ -68,7 +69,7 @@ rule figure_flow_curve:
         flowcurve="results/rheology/flowcurve.nc",
         meanfield="results/rheology/meanfield.nc",
     output:
-        report(
+        figure_report(
             figure("fig01_flow_curve"),
             caption="../report/fig01_flow_curve.rst",
             category="Rheology",
@@ -89,7 +90,7 @@ rule figure_state_diagram:
     input:
         meanfield="results/rheology/meanfield.nc",
     output:
-        report(
+        figure_report(
             figure("fig02_state_diagram"),
             caption="../report/fig02_state_diagram.rst",
             category="Rheology",
@@ -110,7 +111,7 @@ rule figure_shear_rate_pdf:
     input:
         pdf="results/rheology/shear_rate_pdf.nc",
     output:
-        report(
+        figure_report(
             figure("fig03_shear_rate_pdf"),
             caption="../report/fig03_shear_rate_pdf.rst",
             category="Rheology",

@@ -1,5 +1,7 @@
 # Force space I, tilings (paper Sec. III; Fig. 4): force tilings with body forces, one tiles.nc per
 # strain segment of a state point (forcespace.tiling; figure from forcespace.tiling.plot).
+from _common import figure_report  # each figure once in the report: its PNG
+
 import math
 
 TILING = config["tiling"]
@@ -63,7 +65,7 @@ rule figure_force_tiling:
         sim=f"results/sim/phi{FIG4_PHI}_sigma{FIG4_SIGMA}.nc",
         tiles=f"results/tiles/phi{FIG4_PHI}_sigma{FIG4_SIGMA}.nc",
     output:
-        report(
+        figure_report(
             figure("fig04_force_tiling"),
             caption="../report/fig04_force_tiling.rst",
             category="Force space",

@@ -369,6 +369,15 @@ def stage_args(rule: str, params: dict, config: dict | None = None) -> list:
     return argv
 
 
+def figure_report(paths: list[str], **report_args) -> list:
+    """A figure rule's outputs (the PNG, then the PDF) with the PNG alone flagged for Snakemake's
+    report (`report_args`: its caption and category), so that the report lists each figure once."""
+    from snakemake.io import report
+
+    png, *others = paths
+    return [report(png, **report_args), *others]
+
+
 @contextlib.contextmanager
 def logged(snakemake):
     """Redirect stdout and stderr to the rule's log file (line-buffered)."""
