@@ -1,6 +1,6 @@
-"""The code tells what it does and why, not when or in which ticket it was built: no "issue NN" and
-no machine's absolute folder in src/, benchmarks/, sweeps/ and tests/ (history goes to the
-CHANGELOG)."""
+"""The product tells what it does and why, not when or in which ticket it was built: no "issue NN" and
+no machine's absolute folder in the README, docs/, the code, the workflow, the configs, the tests,
+the sweeps, the studies and the benchmarks (history goes to the CHANGELOG, the one file left out)."""
 
 import re
 from pathlib import Path
@@ -8,7 +8,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-FOLDERS = ("src", "benchmarks", "sweeps", "tests")
+FOLDERS = ("src", "benchmarks", "sweeps", "tests", "docs", "workflow", "profiles", "studies", "envs")
+#: the checkout's own files outside those folders (CHANGELOG.md alone is history)
+TOP_FILES = ("README.md", "config.yaml", "Snakefile", "Makefile", "pyproject.toml")
 SUFFIXES = {".py", ".md", ".yaml", ".yml", ".sh", ".smk", ".rst", ".toml", ".txt"}
 NOT_CHECKED: set = set()
 TICKET = re.compile(r"\bissues? ?#?\d+", re.IGNORECASE)
@@ -17,10 +19,13 @@ MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|Users|root|scratch)/\w")
 
 
 def checked_files():
+    for name in TOP_FILES:
+        yield ROOT / name
     for folder in FOLDERS:
         for path in sorted((ROOT / folder).rglob("*")):
             skipped = {"__pycache__", "out", ".ruff_cache"} & set(path.relative_to(ROOT).parts)
-            if path.is_file() and path.suffix in SUFFIXES and not skipped and path not in NOT_CHECKED:
+            text = path.suffix in SUFFIXES or path.name == "Snakefile"
+            if path.is_file() and text and not skipped and path not in NOT_CHECKED:
                 yield path
 
 
@@ -47,6 +52,16 @@ def findings(pattern, paths) -> list[str]:
 )
 def test_the_patterns_find_what_they_mean(line, found):
     assert bool(TICKET.search(line) or MACHINE_PATH.search(line)) is found
+
+
+def test_every_part_of_the_product_is_read():
+    """The check covers what a user reads: README, docs, config, workflow (rules, scripts, profiles)."""
+    read = {str(p.relative_to(ROOT)) for p in checked_files()}
+    for name in ("README.md", "config.yaml", "Snakefile", "docs/design.md", "workflow/rules/common.smk"):
+        assert name in read, f"{name} is not checked"
+    for folder in ("workflow/scripts/", "docs/reproduction/", "studies/"):
+        assert any(n.startswith(folder) for n in read), f"{folder} is not checked"
+    assert "CHANGELOG.md" not in read
 
 
 def test_no_ticket_numbers_in_the_code():
