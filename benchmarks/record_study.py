@@ -69,7 +69,7 @@ def main(argv=None) -> int:
     parser.add_argument("--study", type=Path, required=True, help="checkout the study ran in")
     parser.add_argument("--configfile", default="sweeps/claims.yaml", help="the study's config (relative)")
     parser.add_argument("--out", type=Path, default=Path("docs/reproduction"), help="record folder")
-    parser.add_argument("--wall-clock", default="", help="start and end of the study (free text)")
+    parser.add_argument("--wall-clock", default="", help="how long the study took (free text, no dates)")
     args = parser.parse_args(argv)
     results = args.study / "results"
     if not (results / "claims.md").exists():

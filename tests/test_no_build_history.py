@@ -15,6 +15,8 @@ SUFFIXES = {".py", ".md", ".yaml", ".yml", ".sh", ".smk", ".rst", ".toml", ".txt
 NOT_CHECKED: set = set()
 TICKET = re.compile(r"\bissues? ?#?\d+", re.IGNORECASE)
 #: a developer machine's folders (temporary folders are anyone's and allowed)
+#: a date of work (the day a run started or a record was made: history, the CHANGELOG's)
+WORK_DATE = re.compile(r"\b20\d\d-[01]\d-[0-3]\d\b")
 MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|Users|root|scratch)/\w")
 
 
@@ -48,10 +50,12 @@ def findings(pattern, paths) -> list[str]:
         ("default /tmp/forcespace-same-outputs", False),
         ("the issue's bound", False),
         ("results/work/x", False),
+        ("Started on 2026-12-22 (groups at", True),
+        ("phi 0.76-0.80 at sigma 2-10", False),
     ],
 )
 def test_the_patterns_find_what_they_mean(line, found):
-    assert bool(TICKET.search(line) or MACHINE_PATH.search(line)) is found
+    assert bool(TICKET.search(line) or MACHINE_PATH.search(line) or WORK_DATE.search(line)) is found
 
 
 def test_every_part_of_the_product_is_read():
@@ -70,3 +74,7 @@ def test_no_ticket_numbers_in_the_code():
 
 def test_no_machine_folders_in_the_code():
     assert findings(MACHINE_PATH, checked_files()) == []
+
+
+def test_no_dates_of_work():
+    assert findings(WORK_DATE, checked_files()) == []
