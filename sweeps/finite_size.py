@@ -63,10 +63,11 @@ def groups(large_start: str | None) -> dict[str, dict]:
 
 def layer(g: dict) -> dict:
     """The group's config layer over config.yaml."""
+    sigma = g.get("sigma", STRESSES)
     return {
         "simulate": {
             "phi": g["phi"],
-            "sigma": g.get("sigma", STRESSES),
+            "sigma": sigma,
             "n_particles": g["n"],
             "seed": g["seed"],
             "start": g["start"],
@@ -79,8 +80,8 @@ def layer(g: dict) -> dict:
             "checkpoint_minutes": 3,
         },
         "rheology": {"transient_strain": 1.0},
-        # the MD stage is not run; its potentials must lie on the grid
-        "md": {"potentials": [{"phi": 0.8, "sigma": 2}]},
+        # the MD stage is not run; its potentials must lie on the grid (the group's own stresses)
+        "md": {"potentials": [{"phi": 0.8, "sigma": min(sigma)}]},
     }
 
 
