@@ -95,13 +95,41 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
 
 def test_lfdem_figures(lfdem_run, tmp_path):
     from forcespace.clusters.plot import plot_clusters_force, plot_clusters_real
-    from forcespace.tiling.plot import plot_force_tiling
+    from forcespace.plotstyle import save
+    from forcespace.tiling.plot import figure_force_tiling
 
     sim, tiles, clusters = lfdem_run
     out = [tmp_path / "fig04.png", tmp_path / "fig04.pdf"]
-    assert plot_force_tiling(sim, tiles, out, snapshot=-1, requested=(0.78, 2)) == out
+    fig = figure_force_tiling(read_sim(sim), read_tiles(tiles), snapshot=-1, requested=(0.78, 2))
+    assert save(fig, out) == out and all(p.stat().st_size > 1000 for p in out)
     assert plot_clusters_real([clusters], [tmp_path / "fig06.png"], [0.78])[0].stat().st_size > 1000
     assert plot_clusters_force([clusters], [tmp_path / "fig07.png"], [0.78, 0.8])[0].stat().st_size > 1000
+
+
+def test_fig4_panels_draw_into_the_axes_given_and_touch_no_file(lfdem_run, tmp_path, monkeypatch):
+    """freud's habit: each panel draws its dataset into the Axes given and returns it: one line per
+    interacting pair of the snapshot, nine copies of each tiling edge; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    from forcespace.tiling.plot import figure_force_tiling, plot_force_network, plot_force_tiling
+
+    sim, tiles = read_sim(lfdem_run[0]), read_tiles(lfdem_run[1])
+    monkeypatch.chdir(tmp_path)
+    fig, (left, right) = plt.subplots(1, 2)
+    k = n_snapshots(sim) - 1
+    assert plot_force_network(sim, -1, ax=left) is left
+    (pairs,) = [c for c in left.collections if len(c.get_segments()) > 0]
+    assert len(pairs.get_segments()) == snapshot(sim, k).pair_i.size
+    assert len(left.patches) == sim.sizes["particle"] + 1  # the discs and the Lees-Edwards cell
+    assert plot_force_tiling(tiles, -1, ax=right) is right
+    edges = int(tiles["edge_count"].values[k])
+    assert sorted(len(c.get_segments()) for c in right.collections) == [edges] * 9
+    assert plot_force_network(sim, k).figure is not fig  # no Axes given: a figure of its own
+    assert len(figure_force_tiling(sim, tiles, -1, requested=(0.78, 2)).axes) == 2
+    with pytest.raises(ValueError, match="snapshot 99"):
+        plot_force_tiling(tiles, 99)
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")
 
 
 @pytest.fixture(scope="module")
