@@ -63,7 +63,8 @@ def add_join_tiles_arguments(parser):
 
 
 def run_join_tiles(args) -> int:
-    """The tiles.nc of a run from its segments' (the snapshots the joined sim.nc has, in order).
+    """The tiles.nc of a run (docs/contracts.md "tiles.nc") from its segments' (the snapshots the
+    joined sim.nc has, in order).
 
     A segment the store holds only as reductions (an imported placeholder) is left out, as the
     joined sim.nc leaves out its snapshots (store_held_snapshots)."""

@@ -127,7 +127,8 @@ def build_tiles_dataset(tilings, snaps, sim_attrs, parameters, history):
 
 
 def read_tiles(path):
-    """Open and validate a tiles.nc; errors name the file and the variable."""
+    """Open and validate a tiles.nc (docs/contracts.md "tiles.nc": its variables, dimensions and
+    units); errors name the file and the variable."""
     from forcespace.io import check_ragged, open_dataset
 
     required = {

@@ -128,10 +128,11 @@ def plot_force_tiling(tiles, snapshot: int = -1, ax=None):
 
 
 def figure_force_tiling(sim, tiles, snapshot: int = -1, requested=None):
-    """Fig. 4 of a sim dataset and its tiles dataset: the force network (left) beside the force
-    tiling (right) of snapshot `snapshot`; `requested` (phi, sigma/sigma0), the state the config
-    asked for, is noted above when the run shown is another (the grid's nearest). A run that stored
-    no snapshot (jammed at once) gives a figure that says so. Returns the Figure."""
+    """Fig. 4 of a sim dataset and its tiles dataset (docs/contracts.md "sim.nc", "tiles.nc"):
+    the force network (left, plot_force_network) beside the force tiling (right,
+    plot_force_tiling) of snapshot `snapshot`; `requested` (phi, sigma/sigma0), the state the
+    config asked for, is noted above when the run shown is another (the grid's nearest). A run that
+    stored no snapshot (jammed at once) gives a figure that says so. Returns the Figure."""
     if sim.sizes.get("snapshot", 0) == 0:
         fig, ax = figure(7.0, 3.4)
         source = sim.encoding.get("source", "sim")

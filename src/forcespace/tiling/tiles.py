@@ -71,8 +71,9 @@ def _scale(values):
 def split_forces(n, pair_i, pair_j, force):
     """Balanced part of pair forces on a network: f_bal = f - (p_i - p_j), L p = sum_j f_ij.
 
-    L is the unit-weight Laplacian of the pairs; one grounded sparse solve per component (the
-    components' blocks are solved together). Returns (f_bal (M, 2), p (N, 2)).
+    n particles, pair_i and pair_j (M,), force (M, 2) on i from j in F0 (any one unit: the parts
+    come out in it). L is the Laplacian of the pairs, each of weight one; one grounded sparse solve
+    per component (the components' blocks are solved together). Returns (f_bal (M, 2), p (N, 2)).
     """
     pair_i, pair_j = np.asarray(pair_i, np.int64), np.asarray(pair_j, np.int64)
     force = np.asarray(force, float).reshape(-1, 2)
@@ -304,7 +305,9 @@ def _check_distinct(position, cell, tol=1e-9):
 
 
 def tile_sim(ds, max_unplaced_force_fraction=1.0, source="sim.nc"):
-    """Tilings of every snapshot of a sim dataset: (list of Tiling, list of Snapshot)."""
+    """Tilings of every snapshot of a sim dataset (docs/contracts.md "sim.nc"): (list of Tiling,
+    list of Snapshot), one of each per snapshot; the arrays of a Tiling and their units are its
+    fields' (heights (V, 2) and lattice (2, 2) in F0)."""
     from forcespace.simulate.dataset import n_snapshots, snapshot
 
     radius = ds["radius"].values
