@@ -946,9 +946,13 @@ def test_claims_on_flow_curves_of_a_known_mean_field_model(tmp_path):
 
 def test_fig7_draws_a_jammed_run_marked(tmp_path):
     """Fig. 7 with a jammed state: drawn (grey, dashed, labelled), the figure is written."""
-    from forcespace.clusters.plot import plot_clusters_force
+    from forcespace.clusters.dataset import read_clusters
+    from forcespace.clusters.plot import figure_clusters_force
+    from forcespace.plotstyle import save
 
     inp = _cluster_inputs(sigmas=(2,))
     paths = [_write(ds, tmp_path / f"c{k}.nc") for k, (ds, _) in enumerate(inp.clusters.values())]
-    out = plot_clusters_force(paths, [tmp_path / "fig07.png"], [0.76, 0.8], jammed={(0.8, 2.0)})
+    fig = figure_clusters_force([read_clusters(p) for p in paths], [0.76, 0.8], jammed={(0.8, 2.0)})
+    assert any(line.get_linestyle() == "--" for ax in fig.axes for line in ax.lines)  # the jammed run
+    out = save(fig, [tmp_path / "fig07.png"])
     assert out[0].stat().st_size > 1000

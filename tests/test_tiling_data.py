@@ -94,7 +94,8 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
 
 
 def test_lfdem_figures(lfdem_run, tmp_path):
-    from forcespace.clusters.plot import plot_clusters_force, plot_clusters_real
+    from forcespace.clusters.dataset import read_clusters
+    from forcespace.clusters.plot import figure_clusters_force, figure_clusters_real
     from forcespace.plotstyle import save
     from forcespace.tiling.plot import figure_force_tiling
 
@@ -102,8 +103,9 @@ def test_lfdem_figures(lfdem_run, tmp_path):
     out = [tmp_path / "fig04.png", tmp_path / "fig04.pdf"]
     fig = figure_force_tiling(read_sim(sim), read_tiles(tiles), snapshot=-1, requested=(0.78, 2))
     assert save(fig, out) == out and all(p.stat().st_size > 1000 for p in out)
-    assert plot_clusters_real([clusters], [tmp_path / "fig06.png"], [0.78])[0].stat().st_size > 1000
-    assert plot_clusters_force([clusters], [tmp_path / "fig07.png"], [0.78, 0.8])[0].stat().st_size > 1000
+    (fig6,) = save(figure_clusters_real([read_clusters(clusters)], [0.78]), [tmp_path / "fig06.png"])
+    (fig7,) = save(figure_clusters_force([read_clusters(clusters)], [0.78, 0.8]), [tmp_path / "fig07.png"])
+    assert fig6.stat().st_size > 1000 and fig7.stat().st_size > 1000
 
 
 def test_fig4_panels_draw_into_the_axes_given_and_touch_no_file(lfdem_run, tmp_path, monkeypatch):
@@ -128,6 +130,39 @@ def test_fig4_panels_draw_into_the_axes_given_and_touch_no_file(lfdem_run, tmp_p
     assert len(figure_force_tiling(sim, tiles, -1, requested=(0.78, 2)).axes) == 2
     with pytest.raises(ValueError, match="snapshot 99"):
         plot_force_tiling(tiles, 99)
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")
+
+
+def test_fig6_and_fig7_panels_draw_one_line_per_stress_into_the_axes_given(lfdem_run, tmp_path, monkeypatch):
+    """freud's habit for the cluster figures: a panel draws each dataset's curve into the Axes
+    given and returns it, the figure functions lay out one panel per phi (a row of two in Fig. 7);
+    a run in `jammed` is dashed; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    from forcespace.clusters.dataset import read_clusters
+    from forcespace.clusters.plot import (
+        figure_clusters_force,
+        figure_clusters_real,
+        plot_count_density_force,
+        plot_counts_force,
+        plot_counts_real,
+    )
+
+    ds = read_clusters(lfdem_run[2])
+    other = ds.copy()
+    other.attrs = dict(ds.attrs, sigma=2 * float(ds.attrs["sigma"]))
+    monkeypatch.chdir(tmp_path)
+    _, (real, force, density) = plt.subplots(1, 3)
+    assert plot_counts_real([ds, other], ax=real) is real
+    np.testing.assert_array_equal(real.lines[0].get_ydata(), ds["n_clusters_real"].values)
+    jammed = {(round(float(other.attrs["phi"]), 6), round(float(other.attrs["sigma"]), 6))}
+    assert plot_counts_force([ds, other], ax=force, jammed=jammed) is force
+    assert [line.get_linestyle() for line in force.lines if len(line.get_xdata())] == ["-", "--"]
+    assert plot_count_density_force([ds], ax=density) is density
+    np.testing.assert_array_equal(density.lines[0].get_ydata(), -ds["dn_clusters_force_ds"].values)
+    assert len(figure_clusters_real([ds], [0.78, 0.8]).axes) == 2  # a panel per phi, one of them empty
+    assert len(figure_clusters_force([ds], [0.78]).axes) == 2
     assert list(tmp_path.iterdir()) == []
     plt.close("all")
 

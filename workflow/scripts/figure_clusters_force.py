@@ -2,12 +2,15 @@
 
 from _common import logged
 
-from forcespace.clusters.plot import plot_clusters_force
+from forcespace.clusters.dataset import read_clusters
+from forcespace.clusters.plot import figure_clusters_force
+from forcespace.plotstyle import save
 from forcespace.potential.plot import jammed_states
 from forcespace.rheology.flowcurve import read_flowcurve
 
 with logged(snakemake):
     jammed = jammed_states(read_flowcurve(snakemake.input.flowcurve))
-    clusters = list(snakemake.input.clusters)
-    for path in plot_clusters_force(clusters, list(snakemake.output), snakemake.params.phis, jammed):
+    clusters = [read_clusters(p) for p in snakemake.input.clusters]
+    fig = figure_clusters_force(clusters, snakemake.params.phis, jammed)
+    for path in save(fig, list(snakemake.output)):
         print(f"figure_clusters_force: wrote {path}")

@@ -2,8 +2,11 @@
 
 from _common import logged
 
-from forcespace.clusters.plot import plot_clusters_real
+from forcespace.clusters.dataset import read_clusters
+from forcespace.clusters.plot import figure_clusters_real
+from forcespace.plotstyle import save
 
 with logged(snakemake):
-    for path in plot_clusters_real(list(snakemake.input), list(snakemake.output), snakemake.params.phis):
+    fig = figure_clusters_real([read_clusters(p) for p in snakemake.input], snakemake.params.phis)
+    for path in save(fig, list(snakemake.output)):
         print(f"figure_clusters_real: wrote {path}")
