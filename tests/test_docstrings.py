@@ -10,14 +10,14 @@ import re
 import pytest
 
 #: the packages whose every public function passes (more join as their docstrings are completed)
-DOCUMENTED = ("forcespace.tiling",)
+DOCUMENTED = ("forcespace.tiling", "forcespace.clusters")
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
 #: heights in h*, times in 1/gammadot0; or a quantity said to have none
 UNIT = re.compile(r"\bF0\b|sigma0|\bh\*|\(a\)|\ba\b[;,.)]|\bin a\b|1/gammadot0|dimensionless|\bunits?\b(?!-)")
 #: a file's contract, which lists its variables with their dimensions and units
-CONTRACT = re.compile(r'docs/contracts\.md "[\w.-]+"')
+CONTRACT = re.compile(r'docs/contracts\.md\s+"[\w.-]+"')
 #: argparse builders: they take a parser, hold no array, and their options' help gives the units
 ARGPARSE = re.compile(r"^add_\w*arguments$")
 

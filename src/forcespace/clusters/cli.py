@@ -109,8 +109,9 @@ def add_join_clusters_arguments(parser):
 
 
 def run_join_clusters(args) -> int:
-    """clusters.nc of a run from its segments': their snapshots' MST lengths end to end, the curves
-    averaged over them (forcespace.clusters.dataset.join_clusters); no snapshot is computed again."""
+    """clusters.nc of a run (docs/contracts.md "clusters.nc") from its segments': their snapshots'
+    MST lengths end to end, the curves averaged over them
+    (forcespace.clusters.dataset.join_clusters); no snapshot is computed again."""
     from forcespace.clusters.dataset import join_clusters, read_clusters
 
     check_writable(args.out)

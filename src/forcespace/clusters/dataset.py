@@ -24,7 +24,9 @@ CURVES = {
 
 
 def cluster_lengths(sim, tiles, source=("sim.nc", "tiles.nc")):
-    """Per-snapshot sorted MST lengths in real space (a) and force space (h*), and point counts."""
+    """Per-snapshot sorted MST lengths in real space (a; S arrays of (N - 1,)) and force space
+    (h*; S arrays of (V - 1,)), and the force-space point counts V (S,), of a sim and a tiles
+    dataset (docs/contracts.md "sim.nc", "tiles.nc")."""
     # the tree's numba and Qhull here only: a run's join reads the lengths and needs neither
     from forcespace.clusters.mst import mst_lengths
     from forcespace.delaunay import lees_edwards_cell
@@ -72,9 +74,10 @@ def _ragged_lengths(space, lengths, units) -> dict:
 def build_clusters_dataset(
     sim, tiles, s_real, s_force, smoothing_real, smoothing_force, parameters, history, source
 ) -> xr.Dataset:
-    """clusters.nc of one run: N_c(s) and dN_c/ds on the grids s_real (a) and s_force (h*), with
-    standard errors over snapshots; dN_c/ds is the derivative of N_c convolved with a Gaussian of
-    standard deviation smoothing_real (a) or smoothing_force (h*)."""
+    """clusters.nc of one run (docs/contracts.md "clusters.nc"): N_c(s) and dN_c/ds on the grids
+    s_real (a) and s_force (h*), with standard errors over snapshots; dN_c/ds is the derivative of
+    N_c convolved with a Gaussian of standard deviation smoothing_real (a) or smoothing_force
+    (h*)."""
     t0 = time.perf_counter()
     real, force, n_force = cluster_lengths(sim, tiles, source)
     ds = clusters_from_lengths(
@@ -89,8 +92,9 @@ def clusters_from_lengths(
     real, force, n_force, strains, sim_attrs, s_real, s_force, smoothing_real, smoothing_force,
     parameters, history,
 ) -> xr.Dataset:  # fmt: skip
-    """clusters.nc from the per-snapshot sorted MST lengths (`cluster_lengths`): the curves are
-    the snapshots' means, so a run's file follows from its segments' lengths alone (`join_clusters`)."""
+    """clusters.nc (docs/contracts.md "clusters.nc") from the per-snapshot sorted MST lengths
+    (`cluster_lengths`): the curves are the snapshots' means, so a run's file follows from its
+    segments' lengths alone (`join_clusters`)."""
     t0 = time.perf_counter()
     n = int(sim_attrs["N"])
     cr = mean_curves(real, [n] * len(real), s_real, smoothing_real)
@@ -171,7 +175,9 @@ def _clusters_dataset(
 
 
 def snapshot_lengths(ds, space):
-    """The per-snapshot sorted MST lengths of a clusters.nc in `space` ('real' or 'force')."""
+    """The per-snapshot sorted MST lengths of a clusters.nc in `space` ('real', a, or 'force', h*):
+    one array a snapshot, (N - 1,) in real space and (V - 1,) in force space (docs/contracts.md
+    "clusters.nc")."""
     from forcespace.io import ragged_offsets
 
     offsets = ragged_offsets(ds[f"{space}_edge_count"].values)
@@ -188,13 +194,14 @@ CURVE_DERIVATIVE = np.float32
 
 
 def has_lengths(ds) -> bool:
-    """Whether a clusters.nc holds its snapshots' MST lengths (else it holds their curves)."""
+    """Whether a clusters.nc holds its snapshots' MST lengths (else it holds their curves;
+    docs/contracts.md "clusters.nc")."""
     return all(f"mst_length_{space}" in ds for space in GRIDS)
 
 
 def snapshot_grid_curves(ds, space):
-    """Per-snapshot N_c(s) (S, G) and smoothed dN_c/ds (S, G) of a clusters.nc on its grid in
-    `space`, at its own smoothing: from the MST lengths, or as held (`as_curves`)."""
+    """Per-snapshot N_c(s) (S, G) and smoothed dN_c/ds (S, G), in 1/a or 1/h*, of a clusters.nc on
+    its grid in `space`, at its own smoothing: from the MST lengths, or as held (`as_curves`)."""
     if not has_lengths(ds):
         return (
             ds[f"n_clusters_{space}_snapshot"].values.astype(np.int64),
@@ -206,9 +213,10 @@ def snapshot_grid_curves(ds, space):
 
 
 def as_curves(ds) -> xr.Dataset:
-    """A clusters.nc with its snapshots held as curves on its grids instead of MST lengths (the
-    study store's form): per snapshot N_c(s) (integers, exact), dN_c/ds (CURVE_DERIVATIVE) and the
-    sum of the real-space MST lengths (the claims' dilation distance); the mean curves as they are."""
+    """A clusters.nc (docs/contracts.md "clusters.nc") with its snapshots held as curves on its
+    grids instead of MST lengths (the study store's form): per snapshot N_c(s) (integers, exact),
+    dN_c/ds (CURVE_DERIVATIVE) and the sum of the real-space MST lengths (the claims' dilation
+    distance); the mean curves as they are."""
     if not has_lengths(ds):
         return ds
     out = ds.drop_vars(["mst_length_real", "mst_length_force"])
@@ -244,7 +252,8 @@ REAL_MOMENTS = (HEAD_MEAN, HEAD_M2, CLOSING)
 
 
 def moments(x) -> tuple[int, np.ndarray, np.ndarray]:
-    """(count, mean, sum of squared deviations) over the first axis of x (S, G)."""
+    """(count, mean (G,), sum of squared deviations (G,)) over the first axis of x (S, G), in the
+    unit of x and its square."""
     x = np.asarray(x, float)
     if len(x) == 0:
         return 0, np.full(x.shape[1:], np.nan), np.zeros(x.shape[1:])
@@ -253,8 +262,9 @@ def moments(x) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def pooled(parts) -> tuple[int, np.ndarray, np.ndarray]:
-    """The moments of the union of disjoint sets from each one's (Chan et al.'s pairwise update:
-    no sum of squares of large numbers is differenced)."""
+    """The moments of the union of disjoint sets from each one's (`moments`: count, mean (G,),
+    sum of squared deviations (G,), in the unit of the values and its square; Chan et al.'s pairwise
+    update: no sum of squares of large numbers is differenced)."""
     parts = [p for p in parts if p[0] > 0]
     if not parts:
         raise ValueError("no snapshots to pool")
@@ -266,14 +276,16 @@ def pooled(parts) -> tuple[int, np.ndarray, np.ndarray]:
 
 
 def mean_curve(k, mean, m2) -> dict:
-    """`clusters.counts.curve_means`'s dn_ds and dn_ds_err (standard error, NaN for one snapshot)."""
+    """`clusters.counts.curve_means`'s dn_ds and dn_ds_err (G,), from the moments k, mean (G,),
+    m2 (G,) of dN_c/ds (1/a or 1/h*): the mean and its standard error (NaN for one snapshot)."""
     err = np.sqrt(m2 / (k - 1) / k) if k > 1 else np.full(np.shape(mean), np.nan)
     return {"dn_ds": mean if k else np.full(np.shape(mean), np.nan), "dn_ds_err": err}
 
 
 def real_moments(ds: xr.Dataset, n: int) -> tuple[int, np.ndarray, np.ndarray]:
-    """The moments of real-space dN_c/ds over the first `n` snapshots of a segment's clusters.nc:
-    from its snapshots' curves, or from the stored moments (n is all of them or all but the last)."""
+    """The moments (count, mean (s_real,), sum of squared deviations (s_real,); 1/a, 1/a^2) of
+    real-space dN_c/ds over the first `n` snapshots of a segment's clusters.nc: from its
+    snapshots' curves, or from the stored moments (n is all of them or all but the last)."""
     if HEAD_MEAN not in ds:
         return moments(snapshot_grid_curves(ds, "real")[1][:n])
     total = ds.sizes.get("snapshot", 0)
@@ -288,16 +300,17 @@ def real_moments(ds: xr.Dataset, n: int) -> tuple[int, np.ndarray, np.ndarray]:
 
 def real_curve_means(ds: xr.Dataset, deriv: dict) -> dict:
     """`clusters.counts.curve_means` in real space of a file whose dN_c/ds mean curve is `deriv`
-    (`mean_curve`): N_c(s) from its snapshots."""
+    (`mean_curve`; (s_real,) arrays in 1/a): N_c(s) (s_real,) from its snapshots."""
     counts = ds["n_clusters_real_snapshot"].values.astype(float)
     return curve_means(counts, np.zeros_like(counts)) | deriv
 
 
 def without_real_derivative(segments, paths):
-    """A run's segments' clusters files, held as curves, for its join (`clusters.dataset.
-    join_clusters`): when any is a stored segment (store-3, `REAL_MOMENTS` for real-space dN_c/ds),
-    every segment without the per-snapshot real-space dN_c/ds and its moments, and the run's mean
-    curve of it over the snapshots the join keeps; else the segments as they are and None."""
+    """A run's segments' clusters files (docs/contracts.md "clusters.nc"), held as curves, for its
+    join (`join_clusters`): when any is a stored segment (store-3,
+    `REAL_MOMENTS` for real-space dN_c/ds), every segment without the per-snapshot real-space
+    dN_c/ds and its moments, and the run's mean curve of it over the snapshots the join keeps;
+    else the segments as they are and None."""
     from forcespace.store.segments import joined_counts
 
     if not any(HEAD_MEAN in ds for ds in segments):
@@ -309,10 +322,11 @@ def without_real_derivative(segments, paths):
 
 
 def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
-    """clusters.nc of a run from its segments' (each the clusters.nc of one segment's snapshots):
-    the snapshots the joined run keeps (forcespace.store.segments.join_snapshots) and the curves
-    averaged over them, as the run's file made from its joined sim.nc and tiles.nc. When a segment
-    holds curves (`as_curves`, a segment from the study store), the run's file holds curves too."""
+    """clusters.nc of a run (docs/contracts.md "clusters.nc") from its segments' (each the
+    clusters.nc of one segment's snapshots): the snapshots the joined run keeps
+    (forcespace.store.segments.join_snapshots) and the curves averaged over them, as the run's
+    file made from its joined sim.nc and tiles.nc. When a segment holds curves (`as_curves`, a
+    segment from the study store), the run's file holds curves too."""
     from forcespace.store.segments import join_snapshots
 
     grids = [(ds["s_real"].values, ds["s_force"].values) for ds in segments]
@@ -354,7 +368,8 @@ def join_clusters(segments, paths, parameters, history) -> xr.Dataset:
 
 
 def read_clusters(path):
-    """Open and validate a clusters.nc (curves are NaN when the run stored no snapshot)."""
+    """Open and validate a clusters.nc (docs/contracts.md "clusters.nc": its variables, dimensions
+    and units; curves are NaN when the run stored no snapshot)."""
     ds = open_dataset(path, {"s_real": ("s_real",), "s_force": ("s_force",)}, attrs=("phi", "sigma", "N"))
     for name, dim in [(f"{v}{e}", d) for v, d in CURVES.items() for e in ("", "_err")]:
         if name not in ds:

@@ -50,7 +50,8 @@ def _kruskal(n, i, j, order):
 
 
 def minimum_spanning_tree(n, i, j, weight):
-    """Kruskal: indices of the tree edges (a forest when the graph is not connected)."""
+    """Kruskal: indices (K,) into the edges i, j, weight (E,) of the tree of n nodes (a forest
+    when the graph is not connected); the weights in any one unit (a length in a or h*)."""
     order = np.argsort(weight, kind="stable")
     return _kruskal(int(n), np.asarray(i, np.int64), np.asarray(j, np.int64), order)
 
@@ -62,7 +63,8 @@ def _brute_edges(points):
 
 
 def mst_lengths(points, cell) -> np.ndarray:
-    """Sorted minimum-image lengths of the periodic Euclidean MST of `points` (N - 1 values).
+    """Sorted minimum-image lengths (N - 1,) of the periodic Euclidean MST of `points` (N, 2), in
+    their unit (a for positions, h* for heights).
 
     cell: (2, 2) rows = lattice vectors (the Lees-Edwards box `[[Lx, 0], [shift, Ly]]`, or a
     tiling lattice). Lengths use `periodic_distance`, the same bits a DBSCAN reference sees.
