@@ -53,6 +53,12 @@ def figure(width: float = 3.4, height: float = 2.8, **kwargs):
     return plt.subplots(figsize=(width, height), constrained_layout=True, **kwargs)
 
 
+def axes(ax=None, width: float = 3.4, height: float = 2.8):
+    """`ax`, or when None the axes of a new styled figure (sizes in inches): a plot function's
+    `ax=None` (freud's habit: draw into the Axes given, return it)."""
+    return figure(width, height)[1] if ax is None else ax
+
+
 def save(fig, paths: Sequence) -> list[Path]:
     """Write `fig` to each path (format from the suffix, e.g. .png and .pdf) atomically, then close it."""
     written = []

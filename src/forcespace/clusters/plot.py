@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from forcespace.plotstyle import COLORS, figure
+from forcespace.plotstyle import COLORS, axes, figure
 from forcespace.statepoint import state_key
 
 
@@ -52,15 +52,11 @@ def _label(ds):
     return f"$\\sigma_{{xy}}/\\sigma_0$ = {ds.attrs['sigma']:g} ({ds.attrs['n_snapshots']})"
 
 
-def _axes(ax):
-    return figure(3.2, 2.8)[1] if ax is None else ax
-
-
 def plot_counts_real(datasets, ax=None):
     """Fig. 6's panel of one phi: N_c(s) of the particle centres against s (a), the arrays
     s_real (s_real,) and n_clusters_real (s_real,) with its error band, one line per dataset (its
     stress), and the contact distances 2, 2.4 and 2.8 a of the two radii dotted. Returns the Axes."""
-    ax = _axes(ax)
+    ax = axes(ax, 3.2, 2.8)
     for k, ds in enumerate(datasets):
         _band(
             ax,
@@ -105,7 +101,7 @@ def plot_counts_force(datasets, ax=None, jammed=()):
     F0 sigma_xy / sigma0), the arrays s_force (s_force,) and n_clusters_force (s_force,) with its
     error band, one line per dataset; a run in `jammed` ((phi, sigma) pairs, 6 decimals) has no
     steady state: grey, dashed and labelled so. Returns the Axes."""
-    ax = _axes(ax)
+    ax = axes(ax, 3.2, 2.8)
     _force_curves(ax, datasets, set(jammed), "n_clusters_force", 1)
     xs = [d["s_force"].values for d in datasets]
     _limits(ax, xs, [d["n_clusters_force"].values - 1 for d in datasets], log=False)
@@ -119,7 +115,7 @@ def plot_count_density_force(datasets, ax=None, jammed=()):
     """Fig. 7's right panel of one phi: -dN_c/ds* (1/h*), Gaussian-smoothed over smoothing_force
     (h*), the arrays s_force (s_force,) and dn_clusters_force_ds (s_force,) with its error band;
     `jammed` as plot_counts_force. Returns the Axes."""
-    ax = _axes(ax)
+    ax = axes(ax, 3.2, 2.8)
     _force_curves(ax, datasets, set(jammed), "dn_clusters_force_ds", -1)
     xs = [d["s_force"].values for d in datasets]
     _limits(ax, xs, [-d["dn_clusters_force_ds"].values for d in datasets])
@@ -132,12 +128,12 @@ def figure_clusters_real(datasets, phis):
     """Fig. 6: plot_counts_real of each phi of `phis` (one panel each, a shared N_c axis) from the
     clusters datasets (docs/contracts.md "clusters.nc"). Returns the Figure."""
     groups = _by_phi(datasets, phis)
-    fig, axes = figure(3.2 * len(groups), 2.8, ncols=len(groups), squeeze=False, sharey=True)
-    for ax, (phi, sets) in zip(axes[0], groups.items(), strict=True):
+    fig, panels = figure(3.2 * len(groups), 2.8, ncols=len(groups), squeeze=False, sharey=True)
+    for ax, (phi, sets) in zip(panels[0], groups.items(), strict=True):
         plot_counts_real(sets, ax=ax)
         if not sets:
             ax.set_title(f"$\\phi$ = {phi:g}, N = -")
-    axes[0, 0].set_ylabel("$N_c(s)$")
+    panels[0, 0].set_ylabel("$N_c(s)$")
     return fig
 
 
@@ -145,12 +141,12 @@ def figure_clusters_force(datasets, phis, jammed=()):
     """Fig. 7: per phi of `phis` (rows) plot_counts_force (left) and plot_count_density_force
     (right) from the clusters datasets (docs/contracts.md "clusters.nc"). Returns the Figure."""
     groups = _by_phi(datasets, phis)
-    fig, axes = figure(6.4, 2.5 * len(groups), nrows=len(groups), ncols=2, squeeze=False)
-    for row, (phi, sets) in zip(axes, groups.items(), strict=True):
+    fig, panels = figure(6.4, 2.5 * len(groups), nrows=len(groups), ncols=2, squeeze=False)
+    for row, (phi, sets) in zip(panels, groups.items(), strict=True):
         plot_counts_force(sets, ax=row[0], jammed=jammed)
         plot_count_density_force(sets, ax=row[1], jammed=jammed)
         if not sets:
             row[0].set_ylabel(f"$N_c(s^*)$, $\\phi$ = {phi:g}")
-    for ax in axes[-1]:
+    for ax in panels[-1]:
         ax.set_xlabel("$s^*$ (units of $F_0\\sigma_{xy}/\\sigma_0$)")
     return fig

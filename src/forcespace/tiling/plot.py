@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.patches import Circle, Polygon
 
-from forcespace.plotstyle import COLORS, figure
+from forcespace.plotstyle import COLORS, axes, figure
 
 #: colour of a pair force by its largest part
 KINDS = {"lubrication": COLORS[0], "repulsion": COLORS[2], "contact": COLORS[1]}
@@ -34,10 +34,6 @@ def _index(count: int, snapshot: int, source) -> int:
     return int(snapshot) % count
 
 
-def _axes(ax, width: float = 3.5, height: float = 3.4):
-    return figure(width, height)[1] if ax is None else ax
-
-
 def plot_force_network(sim, snapshot: int = -1, ax=None):
     """Snapshot `snapshot` of a sim dataset (docs/contracts.md "sim.nc"; lengths in a, forces in
     F0) in real space: each particle a disc of its radius (N,), each interacting pair (M,) a line
@@ -47,7 +43,7 @@ def plot_force_network(sim, snapshot: int = -1, ax=None):
     from forcespace.delaunay import lees_edwards_cell, wrap
     from forcespace.simulate.dataset import snapshot as get_snapshot
 
-    ax = _axes(ax)
+    ax = axes(ax, 3.5, 3.4)
     snap = get_snapshot(
         sim, _index(sim.sizes.get("snapshot", 0), snapshot, sim.encoding.get("source", "sim"))
     )
@@ -89,7 +85,7 @@ def plot_force_tiling(tiles, snapshot: int = -1, ax=None):
     Returns the Axes."""
     from forcespace.io import ragged_block
 
-    ax = _axes(ax)
+    ax = axes(ax, 3.5, 3.4)
     k = _index(tiles.sizes.get("snapshot", 0), snapshot, tiles.encoding.get("source", "tiles"))
     edges = ragged_block(tiles, "edge_count", k, ["edge_start", "edge_vector"])
     start, vec = edges["edge_start"], edges["edge_vector"]
