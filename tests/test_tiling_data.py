@@ -94,14 +94,77 @@ def test_lfdem_cluster_counts_against_dbscan(lfdem_run):
 
 
 def test_lfdem_figures(lfdem_run, tmp_path):
-    from forcespace.clusters.plot import plot_clusters_force, plot_clusters_real
-    from forcespace.tiling.plot import plot_force_tiling
+    from forcespace.clusters.dataset import read_clusters
+    from forcespace.clusters.plot import figure_clusters_force, figure_clusters_real
+    from forcespace.plotstyle import save
+    from forcespace.tiling.plot import figure_force_tiling
 
     sim, tiles, clusters = lfdem_run
     out = [tmp_path / "fig04.png", tmp_path / "fig04.pdf"]
-    assert plot_force_tiling(sim, tiles, out, snapshot=-1, requested=(0.78, 2)) == out
-    assert plot_clusters_real([clusters], [tmp_path / "fig06.png"], [0.78])[0].stat().st_size > 1000
-    assert plot_clusters_force([clusters], [tmp_path / "fig07.png"], [0.78, 0.8])[0].stat().st_size > 1000
+    fig = figure_force_tiling(read_sim(sim), read_tiles(tiles), snapshot=-1, requested=(0.78, 2))
+    assert save(fig, out) == out and all(p.stat().st_size > 1000 for p in out)
+    (fig6,) = save(figure_clusters_real([read_clusters(clusters)], [0.78]), [tmp_path / "fig06.png"])
+    (fig7,) = save(figure_clusters_force([read_clusters(clusters)], [0.78, 0.8]), [tmp_path / "fig07.png"])
+    assert fig6.stat().st_size > 1000 and fig7.stat().st_size > 1000
+
+
+def test_fig4_panels_draw_into_the_axes_given_and_touch_no_file(lfdem_run, tmp_path, monkeypatch):
+    """freud's habit: each panel draws its dataset into the Axes given and returns it: one line per
+    interacting pair of the snapshot, nine copies of each tiling edge; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    from forcespace.tiling.plot import figure_force_tiling, plot_force_network, plot_force_tiling
+
+    sim, tiles = read_sim(lfdem_run[0]), read_tiles(lfdem_run[1])
+    monkeypatch.chdir(tmp_path)
+    fig, (left, right) = plt.subplots(1, 2)
+    k = n_snapshots(sim) - 1
+    assert plot_force_network(sim, -1, ax=left) is left
+    (pairs,) = [c for c in left.collections if len(c.get_segments()) > 0]
+    assert len(pairs.get_segments()) == snapshot(sim, k).pair_i.size
+    assert len(left.patches) == sim.sizes["particle"] + 1  # the discs and the Lees-Edwards cell
+    assert plot_force_tiling(tiles, -1, ax=right) is right
+    edges = int(tiles["edge_count"].values[k])
+    assert sorted(len(c.get_segments()) for c in right.collections) == [edges] * 9
+    assert plot_force_network(sim, k).figure is not fig  # no Axes given: a figure of its own
+    assert len(figure_force_tiling(sim, tiles, -1, requested=(0.78, 2)).axes) == 2
+    with pytest.raises(ValueError, match="snapshot 99"):
+        plot_force_tiling(tiles, 99)
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")
+
+
+def test_fig6_and_fig7_panels_draw_one_line_per_stress_into_the_axes_given(lfdem_run, tmp_path, monkeypatch):
+    """freud's habit for the cluster figures: a panel draws each dataset's curve into the Axes
+    given and returns it, the figure functions lay out one panel per phi (a row of two in Fig. 7);
+    a run in `jammed` is dashed; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    from forcespace.clusters.dataset import read_clusters
+    from forcespace.clusters.plot import (
+        figure_clusters_force,
+        figure_clusters_real,
+        plot_count_density_force,
+        plot_counts_force,
+        plot_counts_real,
+    )
+
+    ds = read_clusters(lfdem_run[2])
+    other = ds.copy()
+    other.attrs = dict(ds.attrs, sigma=2 * float(ds.attrs["sigma"]))
+    monkeypatch.chdir(tmp_path)
+    _, (real, force, density) = plt.subplots(1, 3)
+    assert plot_counts_real([ds, other], ax=real) is real
+    np.testing.assert_array_equal(real.lines[0].get_ydata(), ds["n_clusters_real"].values)
+    jammed = {(round(float(other.attrs["phi"]), 6), round(float(other.attrs["sigma"]), 6))}
+    assert plot_counts_force([ds, other], ax=force, jammed=jammed) is force
+    assert [line.get_linestyle() for line in force.lines if len(line.get_xdata())] == ["-", "--"]
+    assert plot_count_density_force([ds], ax=density) is density
+    np.testing.assert_array_equal(density.lines[0].get_ydata(), -ds["dn_clusters_force_ds"].values)
+    assert len(figure_clusters_real([ds], [0.78, 0.8]).axes) == 2  # a panel per phi, one of them empty
+    assert len(figure_clusters_force([ds], [0.78]).axes) == 2
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")
 
 
 @pytest.fixture(scope="module")
