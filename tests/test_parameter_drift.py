@@ -41,8 +41,8 @@ def _action(parser, flag):
 def _as_cli(spec, value):
     """A config value in the form the stage's parsed option takes."""
     kind = None if isinstance(spec, str) else spec[1]
-    if isinstance(kind, bool):
-        return value is kind
+    if isinstance(kind, bool):  # a --no-name switch of a BooleanOptionalAction: its dest holds the value
+        return value
     if kind == "range":
         return [value["min"], value["max"], value["count"]]
     if kind == "five":

@@ -16,7 +16,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pytest
 import xarray as xr
 
 from forcespace import schema
@@ -73,11 +72,6 @@ def test_a_smaller_disp_max_in_the_schema_alone_takes_smaller_steps(tmp_path):
     assert not np.allclose(as_is["position"].values[-1], edited["position"].values[-1])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="simulate's --repulsion-unscaled is a store_true flag: the command line's repulsion_scaled "
-    "is True whatever the schema's default (the workflow passes the flag, a run by hand does not)",
-)
 def test_the_unscaled_repulsion_as_the_schema_default_alone_repels_harder(tmp_path):
     assert schema.default("simulate.repulsion_scaled") is True
     as_is, edited = _runs(tmp_path, "repulsion_scaled", "true", "false")

@@ -89,7 +89,7 @@ STAGES = {
                 "mu",
                 "max_overlap",
             ),
-            "repulsion_scaled": ("--repulsion-unscaled", False),
+            "repulsion_scaled": ("--no-repulsion-scaled", False),
         },
         # a resumed run continues the same trajectory whatever the checkpoint spacing; the
         # wall-time budget is a safety net (a run that reaches it is flagged truncated; raising it

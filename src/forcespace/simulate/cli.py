@@ -3,6 +3,7 @@ is `forcespace.simulate.lfdem.cli`."""
 
 from __future__ import annotations
 
+import argparse
 import logging
 import sys
 
@@ -77,8 +78,9 @@ def add_simulate_arguments(parser) -> None:
     grp.add_argument("--lub-regularization", type=float, default=m.lub_regularization, help="delta")
     grp.add_argument("--repulsion-length", type=float, default=m.repulsion_length, help="lambda (a)")
     grp.add_argument(
-        "--repulsion-unscaled", action="store_true", help="F0 exp(-h/lambda) (paper) instead of LF_DEM's"
-    )
+        "--repulsion-scaled", action=argparse.BooleanOptionalAction, default=m.repulsion_scaled,
+        help="LF_DEM's amplitude F0 a_i a_j/(a_i+a_j); --no-repulsion-scaled: the paper's F0 exp(-h/lambda)",
+    )  # fmt: skip
     grp.add_argument(
         "--contact-stiffness",
         choices=STIFFNESS_RULES,
@@ -169,7 +171,7 @@ def params_from_args(args) -> RunParameters:
         lub_max_gap=args.lub_max_gap,
         lub_regularization=args.lub_regularization,
         repulsion_length=args.repulsion_length,
-        repulsion_scaled=not args.repulsion_unscaled,
+        repulsion_scaled=args.repulsion_scaled,
         contact_stiffness=args.contact_stiffness,
         kn_per_sigma=args.kn_per_sigma,
         kn=args.kn,

@@ -25,13 +25,10 @@ from forcespace.io import COMMAND
 from forcespace.simulate.configuration import Configuration, read_initial, validate
 from forcespace.simulate.params import ModelParameters, RunParameters
 
-#: command-line destinations that set a ModelParameters field of another name
-MODEL_DESTS = {"repulsion_unscaled": "repulsion_scaled"}
-
 
 def explicit_options(parser: argparse.ArgumentParser, argv: list[str]) -> set[str]:
-    """Destinations that `argv` sets explicitly, ModelParameters fields under their names. An option
-    left at its default is not explicit even when the default equals a value in the file, so argv is
+    """Destinations that `argv` sets explicitly (each the name of a parameter field). An option left
+    at its default is not explicit even when the default equals a value in the file, so argv is
     parsed again with every default suppressed."""
     saved = [(action, action.default) for action in parser._actions]
     try:
@@ -41,7 +38,7 @@ def explicit_options(parser: argparse.ArgumentParser, argv: list[str]) -> set[st
     finally:
         for action, default in saved:
             action.default = default
-    return {MODEL_DESTS.get(dest, dest) for dest in vars(given)}
+    return set(vars(given))
 
 
 def adopt_model(
