@@ -22,6 +22,7 @@ ROOT/n500_seedK, no MD), the finite-size comparison.
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import re
@@ -129,6 +130,9 @@ def runs(tree: Path) -> list[dict]:
                     kn=float(a["kn"]), seed=int(a["seed"]),
                     overlap=float(a.get("production_max_overlap", np.nan))
                     / float(a.get("model_overlap_target", np.nan)),
+                    # the step bound of a run near jamming (simulate.near_jamming), None the default
+                    tau_fraction=json.loads(a.get("parameters", "{}")).get("integrator", {})
+                    .get("tau_fraction"),
                 )  # fmt: skip
                 # a flowing run short of the seed's strain grows by segments (not finished)
                 row["partial"] = not int(a["jammed"]) and row["end"] < float(own["strain"]) - 1e-9
@@ -188,6 +192,8 @@ def _ckpt_strain(ckpt: Path) -> float:
 
 
 def _cell(row: dict) -> str:
+    if row.get("tau_fraction") is not None:
+        return _cell(row | dict(tau_fraction=None)) + f" [tau_fraction {row['tau_fraction']:g}]"
     if row["state"] == "cut":
         ran = row["ran"] in ("flowing", "jammed", "running")
         return _cell(row | dict(state=row["ran"])) + " (cut, not in the claims)" if ran else "not run (cut)"

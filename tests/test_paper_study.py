@@ -106,6 +106,30 @@ def test_progress_of_a_run_held_in_segments_is_its_joined_time_series(tmp_path):
     assert row["state"] == "pending"
 
 
+def test_progress_names_the_step_of_a_run_near_jamming(tmp_path):
+    """A run made at its own step bound (simulate.near_jamming) says so in its cell; one at the
+    default step does not."""
+    import json
+
+    from forcespace.rheology.synthetic import synthetic_sim
+
+    ps = _driver()
+    for sigma, fraction in ((2.0, None), (5.0, 0.25)):
+        run = synthetic_sim(0.8, sigma, eta_r=900.0, n_samples=300, seed=3)
+        run.attrs |= {
+            "kn": 400.0,
+            "seed": 1,
+            "final_strain": float(run["strain"][-1]),
+            "parameters": json.dumps({"integrator": {"tau_fraction": fraction}}),
+        }
+        folder = tmp_path / "results" / "sim"
+        folder.mkdir(parents=True, exist_ok=True)
+        run.to_netcdf(folder / f"phi0.8_sigma{sigma:g}.nc")
+    rows = {r["sigma"]: r for r in ps.runs(tmp_path) if r["phi"] == 0.8}
+    assert ps._cell(rows[5]).endswith("[tau_fraction 0.25]")
+    assert "tau_fraction" not in ps._cell(rows[2])
+
+
 def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     """A finished study (claims.nc in seed1, seed2 and n500_seed1): the record holds the claims over
     the two seeds, the N = 500 study beside them, each seed's claims.md and seed 1's figures."""
