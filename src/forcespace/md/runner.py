@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from forcespace.errors import UserError
+from forcespace.schema import default
 
 
 class LammpsError(RuntimeError):
@@ -45,9 +46,9 @@ def find_lmp(lmp: str | None = None) -> str:
     )
 
 
-def lammps_env(threads: int = 1) -> dict:
+def lammps_env(threads: int = default("md.threads")) -> dict:
     """Environment for `lmp` from the pip wheel: its MPI library lives in the venv's lib/; OpenMP
-    threads as asked (one unless a run has cores to itself)."""
+    threads as asked (the schema's md.threads, one unless a run has cores to itself)."""
     env = dict(os.environ)
     lib = str(Path(sys.executable).parent.parent / "lib")
     env["LD_LIBRARY_PATH"] = ":".join(filter(None, [lib, env.get("LD_LIBRARY_PATH")]))
@@ -70,7 +71,7 @@ def run_lammps(
     lmp: str | None = None,
     timeout: float | None = None,
     tables: list | None = None,
-    threads: int = 1,
+    threads: int = default("md.threads"),
 ) -> Path:
     """Run `lmp -in input_file -log log_file -var K V ...`; return the log path.
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from forcespace.claims.curves import TAIL_CLUSTERS, rate_valley
 from forcespace.rheology.pdf import block_bootstrap
+from forcespace.schema import default
 
 
 def _crossing(s, r, i, j, level) -> float:
@@ -42,7 +43,9 @@ def _crossing(s, r, i, j, level) -> float:
     return float(s[prev] + (s[k] - s[prev]) * (r[prev] - level) / (r[prev] - r[k]))
 
 
-def plateau_start(s, counts, deriv, s_min: float = 0.05, s_max: float = 2.5) -> dict:
+def plateau_start(
+    s, counts, deriv, s_min: float = default("claims.hump_s_min"), s_max: float = default("claims.hump_s_max")
+) -> dict:
     """The plateau of the mean N_c(s*), from per-snapshot curves.
 
     s (G,) the s* grid (h*); counts, deriv (S, G): per-snapshot N_c(s*) and smoothed dN_c/ds*
@@ -75,11 +78,21 @@ def plateau_start(s, counts, deriv, s_min: float = 0.05, s_max: float = 2.5) -> 
 PLATEAU_POINTS = ("s_start", "s_dip", "s_end")
 
 
-def plateau_start_with_error(s, counts, deriv, s_min=0.05, s_max=2.5, block=2, n_boot=200, seed=1) -> dict:
+def plateau_start_with_error(
+    s,
+    counts,
+    deriv,
+    s_min: float = default("claims.hump_s_min"),
+    s_max: float = default("claims.hump_s_max"),
+    block: int = default("claims.bootstrap_block"),
+    n_boot: int = default("claims.bootstrap_samples"),
+    seed: int = default("claims.bootstrap_seed"),
+) -> dict:
     """`plateau_start` of the mean curve with block-bootstrap errors over snapshots: `s_start_err`,
     `s_dip_err`, `s_end_err`, the standard deviations over the replicates that have a valley (NaN
     with fewer than two), and `s_dip_boot` (n_boot,), each replicate's s_dip (NaN without a valley)
-    for the error of the run's rule (`l_bin_rule`)."""
+    for the error of the run's rule (`l_bin_rule`). The window and the bootstrap default to the
+    claims' (claims.hump_s_min, hump_s_max, bootstrap_block, bootstrap_samples, bootstrap_seed)."""
     s, counts, deriv = np.asarray(s, float), np.asarray(counts, float), np.asarray(deriv, float)
     out = plateau_start(s, counts, deriv, s_min, s_max)
     out.update({f"{p}_err": math.nan for p in PLATEAU_POINTS}, s_dip_boot=np.full(n_boot, math.nan))

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import least_squares, minimize_scalar
 
+from forcespace.schema import default
+
 PARAMETERS = ("sigma_star", "alpha_0", "alpha_mu", "phi_J_0", "phi_J_mu")
 PARAMETER_UNITS = {"sigma_star": "sigma0", "alpha_0": "1", "alpha_mu": "1", "phi_J_0": "1", "phi_J_mu": "1"}
 #: the paper's constants (Sec. II A); it gives no values of the jamming fractions
@@ -173,7 +175,12 @@ def _log_model(q, phi, sigma, d0=1e-4):
 
 
 def fit_meanfield(
-    phi, sigma, eta, eta_err, fixed: dict | None = None, error_scaling: str = "birge"
+    phi,
+    sigma,
+    eta,
+    eta_err,
+    fixed: dict | None = None,
+    error_scaling: str = default("rheology.fit_error_scaling"),
 ) -> MeanFieldFit:
     """Fit the free parameters to eta_r(phi, sigma) +- eta_err (all points at once).
 

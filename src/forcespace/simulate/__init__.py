@@ -28,7 +28,7 @@ Public API (used by the workflow, the benchmark and the tests):
   IntegratorParameters``); ``initial`` = (radius, box, positions, shift), e.g. from
   ``run.initial_from_sim(path, k)`` (snapshot k of a sim.nc, or a configuration file of
   ``forcespace.simulate.configuration``); ``initial_attrs`` are output attributes describing it.
-- ``evaluate_configuration(radius, box, positions, shift, sigma, model=None, solver="auto",
+- ``evaluate_configuration(radius, box, positions, shift, sigma, model=None, solver=None,
   spring=None) -> dict``: ONE step's shear rate and stress parts (total, hydro, repulsive,
   contact; xx, xy, yy in sigma0), eta_H, the non-affine velocities, without time stepping.
 - ``integrator.System``: the stepping engine (``rebuild``, ``evaluate``, ``step``) and
@@ -51,18 +51,19 @@ import numpy as np
 
 
 def evaluate_configuration(
-    radius, box, positions, shift, sigma, model=None, solver="auto", spring=None, integrator=None
+    radius, box, positions, shift, sigma, model=None, solver=None, spring=None, integrator=None
 ) -> dict:
     """Shear rate and stress parts of one configuration under imposed stress `sigma` (sigma0).
 
     Positions in [0, Lx) x [0, Ly) (a), `shift` the Lees-Edwards offset (a). Returns a dict with
     shear_rate, viscosity, eta_hydro (stress per unit rate), stress / stress_hydro /
-    stress_repulsive / stress_contact (xx, xy, yy), velocity (N, 3) non-affine."""
+    stress_repulsive / stress_contact (xx, xy, yy), velocity (N, 3) non-affine. `solver` None: the
+    integrator's default (the schema's simulate.solver)."""
     from forcespace.simulate.integrator import System
     from forcespace.simulate.params import IntegratorParameters, ModelParameters
 
     model = model or ModelParameters()
-    integ = integrator or IntegratorParameters(solver=solver)
+    integ = integrator or (IntegratorParameters() if solver is None else IntegratorParameters(solver=solver))
     pos = np.array(positions, float)
     system = System(radius, box, sigma, model, integ)
     springs = system.rebuild(pos, shift)

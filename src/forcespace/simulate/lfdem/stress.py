@@ -131,7 +131,7 @@ def lfdem_stress_parts(system, ev) -> dict:
     return parts
 
 
-def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver="auto", kn=None) -> dict:
+def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver=None, kn=None) -> dict:
     """LF_DEM's stress groups (and ours) of a stored configuration: a sim.nc Snapshot (ours, or an
     LF_DEM import) re-evaluated explicitly under the imposed stress `sigma` (sigma0).
 
@@ -140,13 +140,15 @@ def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver="auto", kn=Non
     increment, and the explicit evaluation then has that step's velocities and shear rate (its
     right-hand side holds the whole contact force). Returns {"lfdem": lfdem_stress_parts, "ours":
     {hydro, repulsive, contact}, "shear_rate", "velocity" (N, 3 non-affine)}. `kn`: the run's normal
-    stiffness (sim.nc attribute kn) where the model's rule does not give it from sigma (tuned)."""
+    stiffness (sim.nc attribute kn) where the model's rule does not give it from sigma (tuned). `solver`
+    None: the integrator's (the schema's simulate.solver)."""
     model = model or ModelParameters()
     if kn is not None:
         model = dataclasses.replace(model, contact_stiffness="fixed", kn=float(kn))
     radius = np.asarray(radius, float)
     pos = np.array(snap.position, float)
-    system = System(radius, snap.box, sigma, model, IntegratorParameters(solver=solver))
+    integ = IntegratorParameters() if solver is None else IntegratorParameters(solver=solver)
+    system = System(radius, snap.box, sigma, model, integ)
     spring = system.rebuild(pos, float(snap.lees_edwards_shift))
     n = radius.size
     i0, j0 = np.asarray(snap.pair_i, np.int64), np.asarray(snap.pair_j, np.int64)
