@@ -12,7 +12,7 @@ from forcespace.io import check_writable, write_dataset
 from forcespace.potential.coarse import coarse_grain_tiles
 from forcespace.potential.model import MODEL
 from forcespace.potential.pipeline import PotentialSettings, potential_from_coarse
-from forcespace.schema import default, default_text
+from forcespace.schema import check, default, default_text
 
 #: argparse defaults of --lower and --upper (their text is part of the parameters attribute)
 DEFAULT_LOWER = default_text("potential.fit.lower", MODEL.names)
@@ -152,18 +152,12 @@ def add_g_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _settings(args) -> PotentialSettings:
-    """The checked options of `add_g_arguments` as the stage's settings."""
-    for name in ("dh", "h_max", "fit_h_max", "q_max", "q_fit_max"):
-        if not getattr(args, name) > 0:
-            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
-    if not args.bump_delta_chi2_min >= 0:
-        raise UserError(f"--bump-delta-chi2-min must be >= 0, got {args.bump_delta_chi2_min}")
-    if args.h0_starts < 0:
-        raise UserError(f"--h0-starts must be >= 0, got {args.h0_starts}")
-    if args.null_realizations < 1:
-        raise UserError(f"--null-realizations must be >= 1, got {args.null_realizations}")
-    if args.n_q < 8:
-        raise UserError(f"--n-q must be >= 8, got {args.n_q}")
+    """The checked options of `add_g_arguments` as the stage's settings: every number within the
+    schema's range of its key (a field's `key`), h_max a whole number of bins."""
+    for f in fields(PotentialSettings):
+        value = getattr(args, f.name)  # each field is the option of the same name
+        if isinstance(value, (int, float)):
+            check(f.metadata["key"], value, "--" + f.name.replace("_", "-"))
     n_bins = int(round(args.h_max / args.dh))
     if n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
         raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
@@ -287,11 +281,11 @@ def run_coarse_segment(args) -> int:
 
     if not all(lb > 0 for lb in args.l_bin):
         raise UserError(f"--l-bin values must be > 0 (h* units), got {args.l_bin}")
+    for name in ("dh", "h_max", "null_seed", "null_realizations"):
+        check(f"potential.{name}", getattr(args, name), "--" + name.replace("_", "-"))
     n_bins = int(round(args.h_max / args.dh))
-    if not args.dh > 0 or n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
+    if n_bins < 4 or not np.isclose(n_bins * args.dh, args.h_max):
         raise UserError(f"--h-max ({args.h_max}) must be a multiple (>= 4) of --dh ({args.dh})")
-    if args.null_realizations < 1:
-        raise UserError(f"--null-realizations must be >= 1, got {args.null_realizations}")
     check_writable(args.out)
     import sys
 

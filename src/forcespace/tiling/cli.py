@@ -7,7 +7,7 @@ import time
 
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
-from forcespace.schema import default
+from forcespace.schema import check, default
 
 
 def add_tile_arguments(parser):
@@ -35,10 +35,11 @@ def run_tile(args) -> int:
     from forcespace.tiling.dataset import build_tiles_dataset
     from forcespace.tiling.tiles import tile_sim
 
-    if not 0 <= args.max_unplaced_force_fraction <= 1:
-        raise UserError(
-            f"--max-unplaced-force-fraction must be in [0, 1], got {args.max_unplaced_force_fraction}"
-        )
+    check(
+        "tiling.max_unplaced_force_fraction",
+        args.max_unplaced_force_fraction,
+        "--max-unplaced-force-fraction",
+    )
     check_writable(args.out)
     ds = read_sim(args.sim)
     t0 = time.perf_counter()
