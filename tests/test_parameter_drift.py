@@ -1,115 +1,41 @@
-"""One source per parameter, the schema, read through the one table from config key to flag
-(workflow/scripts/_common.py STAGES): what can still drift. Every option of the table holds no
-default of its own (its `default=` is the schema's, never a literal) and takes the schema's value,
-no option named after a config key is missing from the table, every config key has a place, and
-every rule script forwards each config value to its stage's option (a dropped or hard-coded flag
-fails)."""
+"""Nothing but the schema (workflow/schemas/config.schema.yaml, read by forcespace.schema) holds a
+default, a range or a guard of a config key. A second copy is looked for wherever one could hide: a
+stage option's `default=` (a literal rather than `schema.default`); a settings dataclass's field
+(simulate's parameters, the claims' Settings, PotentialSettings, the LAMMPS input's MDParameters); a
+module constant, dataclass field or keyword default that holds the schema's default under the
+key's name; a command line's own test of an option against the schema's bound of its key; a rule's
+or rule script's fallback for a config value. One edit of the schema file moves every stage.
+
+The flag table's completeness and the rule scripts' forwarding: tests/test_flag_table.py."""
 
 import ast
 import importlib
 import inspect
-import math
+import re
 import sys
 import textwrap
-import types
+from dataclasses import fields
 from pathlib import Path
 
-import _common  # the rule scripts' helper (on pytest's pythonpath): the table and its readers
+import _common  # the rule scripts' helper (on pytest's pythonpath): the table of every stage option
 import pytest
 
 from forcespace import schema
 from forcespace.cli import STAGES as COMMANDS
 from forcespace.cli import command_parser
-from forcespace.potential.model import MODEL
+from tests.support.options import action, flag_of, same
 
 ROOT = Path(__file__).resolve().parents[1]
-SCRIPTS = ROOT / "workflow" / "scripts"
+PACKAGE = ROOT / "src" / "forcespace"
 
 
-def _schema_config():
-    """The config as the workflow sees it with no config file: the schema's defaults."""
-    return schema.config()
-
-
-def _action(parser, flag):
-    for action in parser._actions:
-        if flag in action.option_strings:
-            return action
-    return None
-
-
-def _as_cli(spec, value):
-    """A config value in the form the stage's parsed option takes."""
-    kind = None if isinstance(spec, str) else spec[1]
-    if isinstance(kind, bool):  # a --no-name switch of a BooleanOptionalAction: its dest holds the value
-        return value
-    if kind == "range":
-        return [value["min"], value["max"], value["count"]]
-    if kind == "five":
-        return ",".join("auto" if value[k] is None else f"{float(value[k]):g}" for k in MODEL.names)
-    if kind == "commas":
-        return ",".join(f"{float(q):g}" for q in value)
-    return value
-
-
-def _flag(spec):
-    return spec if isinstance(spec, str) else spec[0]
-
-
-def _same(a, b):
-    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
-        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
-    if isinstance(a, str) and isinstance(b, str) and "," in a:
-        return [_norm(x) for x in a.split(",")] == [_norm(x) for x in b.split(",")]
-    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
-        return math.isclose(a, b, rel_tol=1e-12)
-    return a == b
-
-
-def _norm(x):
-    try:
-        return float(x)
-    except ValueError:
-        return x
-
-
-ENTRIES = [
-    (rule, stage.command, f"{stage.section}.{key}", spec)
-    for rule, stage in _common.STAGES.items()
-    for key, spec in stage.flags.items()
-]
-
-
-def test_the_table_covers_the_stages():
-    # the check is only as good as its coverage: most stage options map to a schema key
-    assert len(ENTRIES) >= 100
-    assert set(_common.STAGES) >= {
-        "simulate", "flowcurve", "meanfield", "shear_rate_pdf", "tile", "clusters", "coarse_grain",
-        "potential", "lammps_input", "md_state", "claims",
-    }  # fmt: skip
-    for rule in _common.STAGES:
-        assert (SCRIPTS / f"{rule}.py").exists(), f"table entry {rule}: no workflow/scripts/{rule}.py"
-
-
-def test_every_config_key_has_a_place():
-    """Every schema key is a stage's flag or a grid / resource / figure key, and the reverse."""
-    _common.check_config(_schema_config())
-
-
-def test_a_key_without_a_place_is_named():
-    config = _schema_config()
-    config["simulate"]["stiffness_target"] = 0.01
-    with pytest.raises(ValueError, match=r"simulate\.stiffness_target"):
-        _common.check_config(config)
-    stages = dict(_common.STAGES)
-    flags = dict(stages["simulate"].flags)
-    del flags["kn_per_sigma"]  # a flag dropped from the table
-    stages["simulate"] = _common.Stage("simulate", "simulate", flags)
-    with pytest.raises(ValueError, match=r"simulate\.kn_per_sigma"):
-        _common.check_config(_schema_config(), stages=stages)
-    with pytest.raises(ValueError, match="kn_per_sigm"):
-        params = _common.stage_params(_schema_config(), "simulate")
-        _common.stage_args("simulate", {**params, "kn_per_sigm": 1})
+def _leaves(entry, prefix=""):
+    """(dotted key below `entry`, its schema entry) of every parameter of a schema object."""
+    for name, sub in entry.get("properties", {}).items():
+        if "properties" in sub:
+            yield from _leaves(sub, f"{prefix}{name}.")
+        else:
+            yield f"{prefix}{name}", sub
 
 
 # --------------------------------------------------------------------------- no literal defaults
@@ -171,7 +97,7 @@ def _with_helpers(function, module) -> str:
 
 COMMAND_FLAGS = {}
 for _rule, _stage in _common.STAGES.items():
-    COMMAND_FLAGS.setdefault(_stage.command, set()).update(_flag(s) for s in _stage.flags.values())
+    COMMAND_FLAGS.setdefault(_stage.command, set()).update(flag_of(s) for s in _stage.flags.values())
 
 
 @pytest.mark.parametrize("command", sorted(COMMAND_FLAGS))
@@ -226,178 +152,328 @@ def test_a_default_changed_in_the_schema_alone_changes_the_options(monkeypatch):
         ("md-state", "--q-bin", "md.classifier.q_bin"),
     ):
         parser, _ = command_parser(command)
-        got = _action(parser, flag).default
+        got = action(parser, flag).default
         want = spec(key)["default"]
         want = [want["min"] + 1, want["max"] + 1, want["count"] + 1] if isinstance(want, dict) else want + 1
-        assert _same(got, want), f"{command} {flag}: {got!r}, the moved schema says {want!r}"
+        assert same(got, want), f"{command} {flag}: {got!r}, the moved schema says {want!r}"
 
 
-def left_out(rule):
-    """The options of the rule's stage named after a key of its section that the table does not give
-    them (unless the key is a grid, resource or figure key)."""
-    stage = _common.STAGES[rule]
-    section = _schema_config()[stage.section]
-    leaves = {k.rsplit(".", 1)[-1] for k in stage.flags}
-    taken = {_flag(s) for s in stage.flags.values()}
-    parser, _ = command_parser(stage.command)
+# --------------------------------------------------------------------------- settings objects
+
+
+def _setting_keys():
+    """(settings class, {field: config key}) of every settings dataclass of config keys."""
+    from forcespace.claims.settings import Settings
+    from forcespace.md.inputs import MDParameters
+    from forcespace.potential.pipeline import PotentialSettings
+
+    md = set(_common.STAGES["lammps_input"].flags)  # the input's keys (N and T* are the grid's)
     return [
-        f"{stage.command} {action.option_strings[0]} is named after config {stage.section}."
-        f"{action.dest}, which the table does not give it"
-        for action in parser._actions
-        if action.dest != "help"
-        and action.dest in section
-        and action.dest not in _common.NOT_FLAGS.get(stage.section, {})
-        and not set(action.option_strings) & taken
-        and action.dest not in leaves
+        (PotentialSettings, {f.name: f.metadata["key"] for f in fields(PotentialSettings)}),
+        (Settings, {f.name: f"claims.{f.name}" for f in fields(Settings)}),
+        (MDParameters, {f.name: f"md.{f.name}" for f in fields(MDParameters) if f.name in md}),
     ]
 
 
-@pytest.mark.parametrize("rule", sorted(_common.STAGES))
-def test_no_option_named_after_a_config_key_is_left_out(rule):
-    """A new option cannot silently keep its default in the workflow."""
-    assert not left_out(rule)
+@pytest.mark.parametrize("cls, keys", _setting_keys(), ids=lambda x: getattr(x, "__name__", ""))
+def test_a_settings_object_takes_the_schema_default(cls, keys):
+    """Built with no argument, each field of a config key holds the schema's default (a list key's
+    as a tuple, a per-parameter mapping in `MODEL.names` order)."""
+    from forcespace.potential.model import MODEL
+
+    assert len(keys) >= 10, f"{cls.__name__}: the fields of config keys are not found"
+    built = cls()
+    for name, key in keys.items():
+        want = schema.default(key)
+        if isinstance(want, dict) and set(want) == set(MODEL.names):
+            want = [want[n] for n in MODEL.names]
+        assert same(getattr(built, name), want), f"{cls.__name__}.{name} != schema {key} = {want!r}"
 
 
-# --------------------------------------------------------------------------- rule scripts
+# --------------------------------------------------------------------------- copies of a default
+
+#: the schema sections whose keys a stage package's modules go by (any other module: every section)
+SECTIONS = {
+    "simulate": ("simulate",),
+    "rheology": ("rheology",),
+    "tiling": ("tiling",),
+    "clusters": ("clusters",),
+    "potential": ("potential", "coarse"),
+    "md": ("md",),
+    "claims": ("claims",),
+}
+
+#: copies in modules that another change is reshaping (the LAMMPS input's parameters, the rheology
+#: and MD dataset builders), to go when their code moves: one struck off there must be struck off
+#: here (the test says which), a new one fails
+PENDING = {
+    *(f"MDParameters.{name}" for name in (
+        "box", "t_start", "anneal_rate", "production_steps", "timestep", "tdamp", "dump_interval",
+        "thermo_interval", "cutoff", "cutoff_tail", "table_points", "table_r_min", "table_spacing",
+        "skin",
+    )),
+    "Job.__init__(threads)", "run_bisect(threads)", "block_average(n_blocks)",
+    "state_point_averages(min_blocks)", "state_point_averages(weighting)",
+    "build_flowcurve_dataset(min_blocks)", "build_flowcurve_dataset(weighting)",
+    "build_pdf_dataset(weighting)", "build_pdf_dataset(min_samples)",
+    "build_meanfield_dataset(dst_sigmas)", "build_meanfield_dataset(error_scaling)",
+    "build_meanfield_dataset(on_failure)",
+}  # fmt: skip
+
+_NOT_LITERAL = object()
 
 
-def _perturbed(node):
-    """The schema's defaults, each scalar moved off its default (another enum value, a flipped
-    bool, a changed number), so an option a rule script does not forward keeps its argparse default
-    and fails the comparison below."""
+def key_names(sections) -> dict:
+    """{name: {config keys}}: the names a copy of a key's default goes by in the code: the key's
+    last part, its option's (the flag table), the simulator's field (`params.CONFIG_KEYS`) and
+    PotentialSettings' field."""
+    from forcespace.potential.pipeline import PotentialSettings
+    from forcespace.simulate.params import CONFIG_KEYS
+
+    names: dict[str, set] = {}
+
+    def add(name, key):
+        if key.split(".", 1)[0] in sections:
+            names.setdefault(name.lower(), set()).add(key)
+
+    for section in sections:
+        for key, _ in _leaves(schema.spec(section)):
+            add(key.rsplit(".", 1)[-1], f"{section}.{key}")
+    for stage in _common.STAGES.values():
+        for key, spec in stage.flags.items():
+            add(
+                flag_of(spec).removeprefix("--").removeprefix("no-").replace("-", "_"),
+                f"{stage.section}.{key}",
+            )
+    for name, key in CONFIG_KEYS.items():
+        add(name, key)
+    for f in fields(PotentialSettings):
+        add(f.name, f.metadata["key"])
+    return names
+
+
+def _literal_value(node):
+    """The value a default written out in the source holds (None is no default), else _NOT_LITERAL."""
+    try:
+        value = ast.literal_eval(node)
+    except ValueError:
+        return _NOT_LITERAL
+    return _NOT_LITERAL if value is None else value
+
+
+def _equal(value, default) -> bool:
+    if isinstance(value, bool) or isinstance(default, bool):
+        return value is default
+    if isinstance(value, tuple):
+        value = list(value)
+    return value == default
+
+
+def schema_copies(source: str, names: dict) -> list[str]:
+    """The literals of a module's `source` that repeat the schema's default of a config key under one
+    of its `names` (`key_names`): a module constant, a class's field (also `field(default=...)`),
+    a function's keyword default; each as 'CONSTANT', 'Class.field' or 'function(arg)' with its
+    value and key."""
+    found = []
+
+    def check(where, name, node):
+        if isinstance(node, ast.Call) and getattr(node.func, "id", getattr(node.func, "attr", "")) == "field":
+            node = next((k.value for k in node.keywords if k.arg == "default"), None)
+        value = _NOT_LITERAL if node is None else _literal_value(node)
+        for key in sorted(names.get(name.lower(), ())):
+            default = schema.spec(key).get("default", _NOT_LITERAL)
+            if value is not _NOT_LITERAL and _equal(value, default):
+                found.append(f"{where} = {ast.unparse(node)} ({key})")
+
+    tree = ast.parse(source)
+    for statement in tree.body:
+        if isinstance(statement, ast.Assign):
+            for target in statement.targets:
+                if isinstance(target, ast.Name):
+                    check(target.id, target.id, statement.value)
+        elif (
+            isinstance(statement, ast.AnnAssign)
+            and isinstance(statement.target, ast.Name)
+            and statement.value
+        ):
+            check(statement.target.id, statement.target.id, statement.value)
+    classes = {
+        child: node.name for node in ast.walk(tree) if isinstance(node, ast.ClassDef) for child in node.body
+    }
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ClassDef):
+            for statement in node.body:
+                if isinstance(statement, ast.AnnAssign) and isinstance(statement.target, ast.Name):
+                    if statement.value is not None:
+                        check(f"{node.name}.{statement.target.id}", statement.target.id, statement.value)
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            function = f"{classes[node]}.{node.name}" if node in classes else node.name
+            a = node.args
+            positional = a.posonlyargs + a.args
+            pairs = list(zip(positional[len(positional) - len(a.defaults) :], a.defaults, strict=True))
+            pairs += [(k, d) for k, d in zip(a.kwonlyargs, a.kw_defaults, strict=True) if d is not None]
+            for arg, value in pairs:
+                check(f"{function}({arg.arg})", arg.arg, value)
+    return found
+
+
+def _module_copies() -> dict:
+    """{'where = value (key)': module} over every module of the package."""
     out = {}
-    for key, spec in node.get("properties", {}).items():
-        if "properties" in spec:
-            out[key] = _perturbed(spec)
-            continue
-        value = spec.get("default")
-        if isinstance(value, bool):
-            value = not value
-        elif isinstance(value, str) and len(spec.get("enum", [])) > 1:
-            value = next(v for v in spec["enum"] if v != value)
-        elif isinstance(value, int):
-            value += 2
-        elif isinstance(value, float):
-            value = 1.5 * value + 0.25
-        elif isinstance(value, dict):
-            value = {k: (1.5 * v + 0.25 if isinstance(v, (int, float)) else v) for k, v in value.items()}
-        out[key] = value
+    everything = tuple(schema.spec_sections())
+    for path in sorted(PACKAGE.rglob("*.py")):
+        sections = SECTIONS.get(path.relative_to(PACKAGE).parts[0], everything)
+        for copy in schema_copies(path.read_text(), key_names(sections)):
+            out[copy] = path.relative_to(PACKAGE).as_posix()
     return out
 
 
-class _Files(list):
-    """snakemake.input / output / log: any name or index is a placeholder path."""
-
-    def __getattr__(self, name):
-        if name == "lower":  # the lower-stress runs of a step-up start: none at the lowest stress
-            return []
-        return (
-            [f"{name}_a.nc", f"{name}_b.nc"]
-            if name in ("sims", "clusters", "potentials", "md_states", "runs", "slow", "segments", "coarse")
-            else f"{name}.nc"
-        )
-
-
-def _script_argv(text, params, config, monkeypatch):
-    """The argv a rule script's text hands to `python -m forcespace` (run_stage), without running it."""
-    seen = []
-    monkeypatch.setattr("forcespace.cli.main", lambda argv: seen.append(argv) or 0)
-    files = _Files(["input_0.nc"])
-    snakemake = types.SimpleNamespace(
-        input=files, output=files, log=[], params=types.SimpleNamespace(**params), config=config,
-        wildcards=types.SimpleNamespace(phi="0.78", sigma="2", T="0.5", rho="0.1", segment="0", seed="1"),
-    )  # fmt: skip
-    exec(compile(text, "rule script", "exec"), {"snakemake": snakemake, "__name__": "__main__"})  # noqa: S102
-    assert len(seen) == 1, f"the script ran {len(seen)} stages"
-    return seen[0]
-
-
-def forwarding_failures(rule, text, monkeypatch):
-    """What a rule script (its text) gets wrong: with every config value moved off its default, each
-    flag of the table must reach the stage with the config's value."""
-    config = _perturbed(schema._schema())
-    stage = _common.STAGES[rule]
-    params = {
-        "stage": _common.stage_params(config, rule),
-        "checkpoint": "ckpt.nc",
-        "l_bin": 1.1,
-        "start": config["simulate"]["start"],
-        # the potential stage's per-segment and per-run jobs: every l_bin, the coarse seed, the bins
-        "l_bins": ["1.1", "0.9"],
-        "coarse": _common.stage_params(config, "coarse_grain"),
-        "g_counts": {k: config["potential"][k] for k in ("dh", "h_max", "null_seed", "null_realizations")},
-        # md_bisect's own params: the run's N, the classifier whole, the slow-anneal factor
-        "n": 1000,
-        "classifier": config["md"]["classifier"],
-        "anneal_check_factor": None,
-    }
-    argv = _script_argv(text, params, config, monkeypatch)
-    if argv[0] != stage.command:
-        return [f"runs {argv[0]}, not {stage.command}"]
-    parser, _ = command_parser(stage.command)
-    args = parser.parse_args(argv[1:])
-    failures = []
-    for key, spec in stage.flags.items():
-        expected = _as_cli(spec, _common._get(config[stage.section], key))
-        if expected is None:
-            continue
-        got = getattr(args, _action(parser, _flag(spec)).dest)
-        if not _same(got, expected):
-            failures.append(f"{_flag(spec)} = {got!r}, but config {stage.section}.{key} is {expected!r}")
-    return failures
-
-
-@pytest.mark.parametrize("rule", sorted(_common.STAGES))
-def test_rule_script_forwards_every_config_value(rule, monkeypatch):
-    text = (SCRIPTS / f"{rule}.py").read_text()
-    failures = forwarding_failures(rule, text, monkeypatch)
-    assert not failures, f"workflow/scripts/{rule}.py: " + "; ".join(failures)
-
-
-def test_the_forwarding_check_catches_a_hard_coded_or_dropped_flag(monkeypatch):
-    text = (SCRIPTS / "simulate.py").read_text()
-    out = '"--out", snakemake.output[0],'
-    hard = text.replace(out, out + ' "--kn-per-sigma", 200.0,')
-    assert hard != text
-    assert any("--kn-per-sigma" in f for f in forwarding_failures("simulate", hard, monkeypatch))
-    # a flag dropped from the table: the config key has no place, the option is left out
-    stages = dict(_common.STAGES)
-    stages["simulate"] = _common.Stage(
-        "simulate", "simulate", {k: v for k, v in stages["simulate"].flags.items() if k != "mu"}
+def test_no_module_holds_a_copy_of_a_schema_default():
+    """A literal equal to the schema's default, under the key's name, is a second copy: changed in the
+    schema alone, a run by hand or a call of the library keeps the old one."""
+    copies = _module_copies()
+    new = sorted(
+        f"{module}: {copy}" for copy, module in copies.items() if copy.split(" = ")[0] not in PENDING
     )
-    monkeypatch.setattr(_common, "STAGES", stages)
-    assert any("--mu" in f for f in left_out("simulate"))
-    with pytest.raises(ValueError, match=r"simulate\.mu"):
-        _common.check_config(_schema_config())
+    assert not new, "copies of schema defaults (take them from forcespace.schema.default): " + "; ".join(new)
+    gone = sorted(PENDING - {copy.split(" = ")[0] for copy in copies})
+    assert not gone, f"no longer copies (strike them off PENDING): {gone}"
 
 
-def test_run_control_is_a_flag_but_no_rerun_trigger(monkeypatch):
-    """simulate's checkpoint spacing and wall-time budget reach the command from the config but are
-    not in the job's params (changing them reruns nothing); in the params they are refused."""
-    stage = _common.STAGES["simulate"]
-    assert stage.run_control == {"checkpoint_minutes", "max_wall_minutes"}
-    config = _perturbed(schema._schema())
-    params = _common.stage_params(config, "simulate")
-    assert set(params) == set(stage.flags) - stage.run_control
-    argv = [str(a) for a in _common.stage_args("simulate", params, config)]
-    for key in stage.run_control:
-        flag = stage.flags[key]
-        assert argv[argv.index(flag) + 1] == str(config["simulate"][key])
-    with pytest.raises(ValueError, match="checkpoint_minutes changes no output"):
-        _common.stage_args("simulate", {**params, "checkpoint_minutes": 3}, config)
-    with pytest.raises(ValueError, match="run control is read from the config"):
-        _common.stage_args("simulate", params)
-    with pytest.raises(ValueError, match="lack kn_per_sigma"):
-        _common.stage_args("simulate", {k: v for k, v in params.items() if k != "kn_per_sigma"}, config)
-    # a run-control flag dropped from the table is caught like any other
-    stages = dict(_common.STAGES)
-    flags = {k: v for k, v in stage.flags.items() if k != "checkpoint_minutes"}
-    with pytest.raises(ValueError, match="not among its flags"):
-        _common.Stage("simulate", "simulate", flags, stage.run_control)
-    control = stage.run_control - {"checkpoint_minutes"}
-    stages["simulate"] = _common.Stage("simulate", "simulate", flags, control)
-    monkeypatch.setattr(_common, "STAGES", stages)
-    assert any("--checkpoint-minutes" in f for f in left_out("simulate"))
+def test_the_copy_check_catches_a_written_out_default():
+    names = key_names(("rheology", "potential"))
+    clean = (
+        "from forcespace.schema import default\n"
+        "MIN_BLOCKS = default('rheology.min_blocks')\n"
+        "class Averages:\n    min_blocks: int = default('rheology.min_blocks')\n"
+        "def averages(ds, min_blocks=None, weighting=default('rheology.weighting')):\n    pass\n"
+    )
+    assert schema_copies(clean, names) == []
+    blocks, weighting = schema.default("rheology.min_blocks"), schema.default("rheology.weighting")
+    samples = schema.default("potential.bootstrap_samples")
+    planted = [  # (source, what is found)
+        (f"MIN_BLOCKS = {blocks}\n", f"MIN_BLOCKS = {blocks} (rheology.min_blocks)"),
+        (f"class A:\n    min_blocks: int = {blocks}\n", f"A.min_blocks = {blocks} (rheology.min_blocks)"),
+        (
+            f"class A:\n    min_blocks: int = field(default={blocks})\n",
+            f"A.min_blocks = {blocks} (rheology.min_blocks)",
+        ),
+        (
+            f"def f(ds, *, weighting={weighting!r}):\n    pass\n",
+            f"f(weighting) = {weighting!r} (rheology.weighting)",
+        ),
+        # under the option's name (--bootstrap of potential.bootstrap_samples)
+        (
+            f"def g(bootstrap={samples}):\n    pass\n",
+            f"g(bootstrap) = {samples} (potential.bootstrap_samples)",
+        ),
+    ]
+    for source, found in planted:
+        assert schema_copies(clean + source, names) == [found], source
+    # another value under the name is another parameter, not a copy
+    assert schema_copies(f"def f(min_blocks={blocks + 1}):\n    pass\n", names) == []
+
+
+# --------------------------------------------------------------------------- ranges
+
+
+def _option_bounds(module) -> dict:
+    """{dest: (config key, [its bounds])} of the table's options of the commands in `module`."""
+    out = {}
+    for stage in _common.STAGES.values():
+        if COMMANDS[stage.command] != module:
+            continue
+        parser, _ = command_parser(stage.command)
+        for key, spec in stage.flags.items():
+            entry = schema.spec(f"{stage.section}.{key}")
+            entry = entry.get("items", entry) if entry.get("type") == "array" else entry
+            bounds = [
+                entry[b] for b in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum") if b in entry
+            ]
+            out[action(parser, flag_of(spec)).dest] = (f"{stage.section}.{key}", bounds)
+    return out
+
+
+def range_copies(source: str, bounds: dict) -> list[str]:
+    """The tests in a command line's `source` of an option's value (`args.<dest>`) against a literal
+    that is a bound the schema gives its key (`bounds`, `_option_bounds`)."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if not isinstance(node, ast.Compare):
+            continue
+        operands = [node.left, *node.comparators]
+        literals = {
+            o.value for o in operands if isinstance(o, ast.Constant) and type(o.value) in (int, float)
+        }
+        for o in operands:
+            if isinstance(o, ast.Attribute) and getattr(o.value, "id", None) == "args" and o.attr in bounds:
+                key, limits = bounds[o.attr]
+                if literals & set(limits):
+                    found.append(f"{ast.unparse(node)} ({key})")
+    return found
+
+
+#: tests of an option against the schema's bound in a command line that another change is reshaping
+#: (the rheology stages'), to become `schema.check`: one struck off there must be struck off here
+PENDING_RANGES = {
+    "forcespace.rheology.cli": {
+        "args.min_blocks < 2 (rheology.min_blocks)",
+        "args.block_tau_factor >= 2 (rheology.block_tau_factor)",
+        "args.transient_strain >= 0 (rheology.transient_strain)",
+        "0 < args.thickening_sigma_min < args.thickening_sigma_max (rheology.thickening_sigma_min)",
+        "0 < args.thickening_sigma_min < args.thickening_sigma_max (rheology.thickening_sigma_max)",
+        "args.dst_sigmas >= 0 (rheology.dst_sigmas)",
+        "args.range > 0 (rheology.pdf_range)",
+    },
+}
+
+
+@pytest.mark.parametrize("module", sorted({COMMANDS[s.command] for s in _common.STAGES.values()}))
+def test_no_command_line_repeats_a_schema_range(module):
+    """A bound is the schema's: a stage tests an option with `schema.check` (which names the key and
+    its range), not against a literal of its own."""
+    source = inspect.getsource(importlib.import_module(module))
+    found = set(range_copies(source, _option_bounds(module)))
+    pending = PENDING_RANGES.get(module, set())
+    assert not found - pending, f"{module}: bounds of its own {sorted(found - pending)}; use schema.check"
+    assert not pending - found, f"{module}: no longer tested by hand (strike off): {sorted(pending - found)}"
+
+
+def test_the_range_check_catches_a_written_out_bound():
+    bounds = _option_bounds("forcespace.rheology.cli")
+    low = schema.spec("rheology.min_blocks")["minimum"]
+    assert range_copies(f"if args.min_blocks < {low}:\n    fail()\n", bounds) == [
+        f"args.min_blocks < {low} (rheology.min_blocks)"
+    ]
+    assert range_copies(f"if args.min_blocks < {low + 1}:\n    fail()\n", bounds) == []
+    assert range_copies("schema.check('rheology.min_blocks', args.min_blocks)\n", bounds) == []
+
+
+# --------------------------------------------------------------------------- the workflow
+
+#: a config value read with a fallback of its own: `.get("key", 3)`, `.get('key', "time")`
+FALLBACK = re.compile(
+    r"""\.get\(\s*["'][\w.]+["']\s*,\s*(-?[\d.]+(e-?\d+)?|["'][^"']*["']|True|False)\s*\)"""
+)
+
+
+def workflow_fallbacks(text: str) -> list[str]:
+    return [m.group(0) for m in FALLBACK.finditer(text)]
+
+
+def test_no_rule_or_rule_script_falls_back_to_a_value_of_its_own():
+    """The Snakefile validates the config against the schema, which fills every key it leaves out:
+    a rule or a rule script that reads a key with a fallback holds a second default."""
+    files = [ROOT / "Snakefile", *sorted((ROOT / "workflow").rglob("*.smk"))]
+    files += sorted((ROOT / "workflow" / "scripts").glob("*.py"))
+    assert len(files) > 20
+    found = [f"{p.relative_to(ROOT)}: {g}" for p in files for g in workflow_fallbacks(p.read_text())]
+    assert not found, found
+    assert workflow_fallbacks('n = config["simulate"].get("n_particles", 500)') == [
+        '.get("n_particles", 500)'
+    ]
+    assert workflow_fallbacks("w = RHEO.get('weighting', 'time')") == [".get('weighting', 'time')"]
+    assert workflow_fallbacks('md = config.get("md", {})') == []
 
 
 # --------------------------------------------------------------------------- simulate parameters
@@ -411,7 +487,7 @@ def test_simulate_parameters_take_the_schema_default_and_range():
     run = params.RunParameters()
     for name, key in params.CONFIG_KEYS.items():
         obj = next(o for o in (run, run.model, run.integrator) if hasattr(o, name))
-        assert _same(getattr(obj, name), schema.default(key)), f"params.{name} != schema {key}"
+        assert same(getattr(obj, name), schema.default(key)), f"params.{name} != schema {key}"
     run.validate()
     for obj, name, bad in (
         (run.model, "kn_per_sigma", 0.0),

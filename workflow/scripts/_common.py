@@ -8,7 +8,7 @@ A rule passes as `params` only the config values of its own stage that change it
 existing job's params; the rule script turns them into flags with `stage_args`. A flag that changes
 no output (a stage's `run_control`: the wall-time safety net, the checkpoint spacing) is not in the
 params, so that changing it reruns nothing: the script reads it from the config at run time.
-`tests/test_parameter_drift.py` reads this table.
+`tests/test_flag_table.py` checks this table and the scripts against the config schema.
 """
 
 from __future__ import annotations
