@@ -175,7 +175,7 @@ def _setting_keys():
     ]
 
 
-@pytest.mark.parametrize("cls, keys", _setting_keys(), ids=lambda x: getattr(x, "__name__", ""))
+@pytest.mark.parametrize("cls, keys", _setting_keys(), ids=lambda x: getattr(x, "__name__", "fields"))
 def test_a_settings_object_takes_the_schema_default(cls, keys):
     """Built with no argument, each field of a config key holds the schema's default (a list key's
     as a tuple, a per-parameter mapping in `MODEL.names` order)."""
@@ -256,7 +256,7 @@ def _literal_value(node):
     """The value a default written out in the source holds (None is no default), else _NOT_LITERAL."""
     try:
         value = ast.literal_eval(node)
-    except ValueError:
+    except (ValueError, TypeError, SyntaxError):  # a name, a call, arithmetic: not written out
         return _NOT_LITERAL
     return _NOT_LITERAL if value is None else value
 
