@@ -12,7 +12,7 @@ it. The Snakemake script preamble (snakemake's own imports, about 0.2 s a job) i
     python benchmarks/startup_cpu.py --src /path/to/src --l-bin 1.1 0.2 --out /tmp/startup \
         --repeat 3 SEG0.nc,SEG1.nc,... [another run's segments ...]
 
-`--src` chooses the checkout measured (its src/), so that two checkouts are measured in one session;
+`--src` chooses the checkout measured (its src/), so that two checkouts are measured in one invocation;
 the median of `--repeat` runs of each job is printed.
 """
 

@@ -1,6 +1,7 @@
-"""The product tells what it does and why, not when or in which ticket it was built: no "issue NN" and
-no machine's absolute folder in the README, docs/, the code, the workflow, the configs, the tests,
-the sweeps, the studies and the benchmarks (history goes to the CHANGELOG, the one file left out)."""
+"""The product tells what it does and why, not when or in which ticket it was built: no "issue NN", no
+machine's absolute folder, no date of work and no work slot in the README, docs/, the code, the
+workflow, the configs, the tests, the sweeps, the studies and the benchmarks (history goes to the
+CHANGELOG, the one file left out)."""
 
 import re
 from pathlib import Path
@@ -18,6 +19,11 @@ TICKET = re.compile(r"\bissues? ?#?\d+", re.IGNORECASE)
 #: a date of work (the day a run started or a record was made: history, the CHANGELOG's)
 WORK_DATE = re.compile(r"\b20\d\d-[01]\d-[0-3]\d\b")
 MACHINE_PATH = re.compile(r"(?<![\w.])/(?:work|home|Users|root|scratch)/\w")
+#: the work slot a thing was done in (a cost is said in CPU-hours and a machine note by its load)
+WORK_SLOT = re.compile(
+    r"\bwork(?:ing)? slots?\b|\bthis session\b|\b(?:\d+|one|two|three)-hour session|\bcommit day\b",
+    re.IGNORECASE,
+)
 
 
 def checked_files():
@@ -52,10 +58,18 @@ def findings(pattern, paths) -> list[str]:
         ("results/work/x", False),
         ("Started on 2026-12-22 (groups at", True),
         ("phi 0.76-0.80 at sigma 2-10", False),
+        ("sized by a 3-hour working slot of one machine", True),
+        ("cut to what one 3-hour session carries", True),
+        ("runs that outlived this session", True),
+        ("load 2 to 12 (23:00-23:20 of the commit day)", True),
+        ("over the last jam_window slots", False),
+        ("imported once per session-scoped fixture", False),
+        ("about 3 CPU-hours on a 2-core machine", False),
     ],
 )
 def test_the_patterns_find_what_they_mean(line, found):
-    assert bool(TICKET.search(line) or MACHINE_PATH.search(line) or WORK_DATE.search(line)) is found
+    patterns = (TICKET, MACHINE_PATH, WORK_DATE, WORK_SLOT)
+    assert any(p.search(line) for p in patterns) is found
 
 
 def test_every_part_of_the_product_is_read():
@@ -78,3 +92,7 @@ def test_no_machine_folders_in_the_code():
 
 def test_no_dates_of_work():
     assert findings(WORK_DATE, checked_files()) == []
+
+
+def test_no_work_slots():
+    assert findings(WORK_SLOT, checked_files()) == []
