@@ -3,7 +3,7 @@ default, a range or a guard of a config key. A second copy is looked for whereve
 stage option's `default=` (a literal rather than `schema.default`); a settings dataclass's field
 (simulate's parameters, the claims' Settings, PotentialSettings, the LAMMPS input's MDParameters); a
 module constant, dataclass field or keyword default that holds the schema's default under the
-key's name; a command line's own test of an option against the schema's bound of its key; a rule's
+key's name; a command line's own bound on an option of a config key; a rule's
 or rule script's fallback for a config value. One edit of the schema file moves every stage.
 
 The flag table's completeness and the rule scripts' forwarding: tests/test_flag_table.py."""
@@ -377,76 +377,52 @@ def test_the_copy_check_catches_a_written_out_default():
 # --------------------------------------------------------------------------- ranges
 
 
-def _option_bounds(module) -> dict:
-    """{dest: (config key, [its bounds])} of the table's options of the commands in `module`."""
+def _option_keys(module) -> dict:
+    """{dest: config key} of the table's options of the commands in `module`."""
     out = {}
     for stage in _common.STAGES.values():
-        if COMMANDS[stage.command] != module:
-            continue
-        parser, _ = command_parser(stage.command)
-        for key, spec in stage.flags.items():
-            entry = schema.spec(f"{stage.section}.{key}")
-            entry = entry.get("items", entry) if entry.get("type") == "array" else entry
-            bounds = [
-                entry[b] for b in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum") if b in entry
-            ]
-            out[action(parser, flag_of(spec)).dest] = (f"{stage.section}.{key}", bounds)
+        if COMMANDS[stage.command] == module:
+            parser, _ = command_parser(stage.command)
+            for key, spec in stage.flags.items():
+                out[action(parser, flag_of(spec)).dest] = f"{stage.section}.{key}"
     return out
 
 
-def range_copies(source: str, bounds: dict) -> list[str]:
-    """The tests in a command line's `source` of an option's value (`args.<dest>`) against a literal
-    that is a bound the schema gives its key (`bounds`, `_option_bounds`)."""
+def own_bounds(source: str, keys: dict) -> list[str]:
+    """The tests in a command line's `source` of an option of a config key (`args.<dest>`, `keys`
+    from `_option_keys`) against a number written out: a bound of its own, whether it repeats the
+    schema's or has drifted from it."""
     found = []
     for node in ast.walk(ast.parse(source)):
         if not isinstance(node, ast.Compare):
             continue
         operands = [node.left, *node.comparators]
-        literals = {
-            o.value for o in operands if isinstance(o, ast.Constant) and type(o.value) in (int, float)
-        }
+        if not any(isinstance(o, ast.Constant) and type(o.value) in (int, float) for o in operands):
+            continue
         for o in operands:
-            if isinstance(o, ast.Attribute) and getattr(o.value, "id", None) == "args" and o.attr in bounds:
-                key, limits = bounds[o.attr]
-                if literals & set(limits):
-                    found.append(f"{ast.unparse(node)} ({key})")
+            if isinstance(o, ast.Attribute) and getattr(o.value, "id", None) == "args" and o.attr in keys:
+                found.append(f"{ast.unparse(node)} ({keys[o.attr]})")
     return found
 
 
-#: tests of an option against the schema's bound in a command line that another change is reshaping
-#: (the rheology stages'), to become `schema.check`: one struck off there must be struck off here
-PENDING_RANGES = {
-    "forcespace.rheology.cli": {
-        "args.min_blocks < 2 (rheology.min_blocks)",
-        "args.block_tau_factor >= 2 (rheology.block_tau_factor)",
-        "args.transient_strain >= 0 (rheology.transient_strain)",
-        "0 < args.thickening_sigma_min < args.thickening_sigma_max (rheology.thickening_sigma_min)",
-        "0 < args.thickening_sigma_min < args.thickening_sigma_max (rheology.thickening_sigma_max)",
-        "args.dst_sigmas >= 0 (rheology.dst_sigmas)",
-        "args.range > 0 (rheology.pdf_range)",
-    },
-}
-
-
 @pytest.mark.parametrize("module", sorted({COMMANDS[s.command] for s in _common.STAGES.values()}))
-def test_no_command_line_repeats_a_schema_range(module):
+def test_no_command_line_holds_a_bound_of_its_own(module):
     """A bound is the schema's: a stage tests an option with `schema.check` (which names the key and
-    its range), not against a literal of its own."""
+    its range), not against a number of its own."""
     source = inspect.getsource(importlib.import_module(module))
-    found = set(range_copies(source, _option_bounds(module)))
-    pending = PENDING_RANGES.get(module, set())
-    assert not found - pending, f"{module}: bounds of its own {sorted(found - pending)}; use schema.check"
-    assert not pending - found, f"{module}: no longer tested by hand (strike off): {sorted(pending - found)}"
+    found = own_bounds(source, _option_keys(module))
+    assert not found, f"{module}: bounds of its own {found}; use schema.check"
 
 
-def test_the_range_check_catches_a_written_out_bound():
-    bounds = _option_bounds("forcespace.rheology.cli")
+def test_the_bound_check_catches_a_written_out_bound():
+    keys = _option_keys("forcespace.rheology.cli")
     low = schema.spec("rheology.min_blocks")["minimum"]
-    assert range_copies(f"if args.min_blocks < {low}:\n    fail()\n", bounds) == [
-        f"args.min_blocks < {low} (rheology.min_blocks)"
-    ]
-    assert range_copies(f"if args.min_blocks < {low + 1}:\n    fail()\n", bounds) == []
-    assert range_copies("schema.check('rheology.min_blocks', args.min_blocks)\n", bounds) == []
+    for bound in (low, low - 1):  # the schema's bound repeated, or drifted from it
+        assert own_bounds(f"if args.min_blocks < {bound}:\n    fail()\n", keys) == [
+            f"args.min_blocks < {bound} (rheology.min_blocks)"
+        ]
+    assert own_bounds("schema.check('rheology.min_blocks', args.min_blocks)\n", keys) == []
+    assert own_bounds("if args.sims < 2:\n    fail()\n", keys) == []  # not a config key's option
 
 
 # --------------------------------------------------------------------------- the workflow

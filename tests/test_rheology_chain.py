@@ -177,7 +177,10 @@ def test_bad_input_on_the_command_line(chain, sims, tmp_path, capsys):
     assert "state point phi=0.74, sigma=0.5 also in" in capsys.readouterr().err
     for bad, text in (
         (["flowcurve", one, "--min-blocks", "1"], "--min-blocks must be >= 2"),
-        (["flowcurve", one, "--transient-strain", "-1"], "--transient-strain must be >= 0, got -1.0"),
+        (
+            ["flowcurve", one, "--transient-strain", "-1"],
+            "--transient-strain must be >= 0 (config rheology.transient_strain: >= 0), got -1.0",
+        ),
         (["meanfield", str(fc), "--thickening-sigma-min", "20"], "need 0 < --thickening-sigma-min"),
     ):
         assert main([*bad, "--out", str(tmp_path / "bad.nc")]) == 2

@@ -8,7 +8,7 @@ from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
 from forcespace.rheology.pdf import build_pdf_dataset
-from forcespace.schema import default
+from forcespace.schema import check, default
 
 
 def add_flowcurve_arguments(parser) -> None:
@@ -40,6 +40,12 @@ def add_flowcurve_arguments(parser) -> None:
     parser.add_argument("--out", required=True, help="output flowcurve.nc")
 
 
+def _check_ranges(args, *names) -> None:
+    """Each option `--name` within the schema's range of rheology.<name> (an error naming both)."""
+    for name in names:
+        check(f"rheology.{name}", getattr(args, name), "--" + name.replace("_", "-"))
+
+
 def run_flowcurve(args) -> int:
     """Collect sim.nc runs into flowcurve.nc: time-averaged eta_r, N1, frictional fraction with block errors.
 
@@ -48,12 +54,7 @@ def run_flowcurve(args) -> int:
     runs with fewer than --min-blocks blocks and runs with non-finite samples are kept but flagged.
     Units: stresses in sigma0, shear rates in gammadot0, viscosities in eta0.
     """
-    if args.min_blocks < 2:
-        raise UserError(f"--min-blocks must be >= 2 (an error needs two blocks), got {args.min_blocks}")
-    if not args.block_tau_factor >= 2:
-        raise UserError(f"--block-tau-factor must be >= 2, got {args.block_tau_factor}")
-    if not args.transient_strain >= 0:
-        raise UserError(f"--transient-strain must be >= 0, got {args.transient_strain}")
+    _check_ranges(args, "min_blocks", "block_tau_factor", "transient_strain")
     check_writable(args.out)
     command = "forcespace flowcurve " + " ".join(map(str, args.sims))
     ds = build_flowcurve_dataset(
@@ -120,16 +121,15 @@ def run_meanfield(args) -> int:
     # the mean-field fit's scipy.optimize here only: flowcurve and shear-rate-pdf fit nothing
     from forcespace.rheology.statediagram import build_meanfield_dataset
 
-    if not 0 < args.thickening_sigma_min < args.thickening_sigma_max:
+    _check_ranges(
+        args, "thickening_sigma_min", "thickening_sigma_max", "dst_sigmas", "paper_sigma_star",
+        "paper_alpha_0", "paper_alpha_mu",
+    )  # fmt: skip
+    if not args.thickening_sigma_min < args.thickening_sigma_max:
         raise UserError(
             f"need 0 < --thickening-sigma-min < --thickening-sigma-max, got "
             f"{args.thickening_sigma_min} and {args.thickening_sigma_max}"
         )
-    if not args.dst_sigmas >= 0:
-        raise UserError(f"--dst-sigmas must be >= 0, got {args.dst_sigmas}")
-    for name in ("paper_sigma_star", "paper_alpha_0", "paper_alpha_mu"):
-        if not getattr(args, name) > 0:
-            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
     check_writable(args.out)
     fc = read_flowcurve(args.flowcurve)
     paper = {
@@ -225,10 +225,8 @@ def run_shear_rate_pdf(args) -> int:
     with counting errors (effective sample count n / (2 tau_int)), and skewness and excess kurtosis with
     moving-block bootstrap errors (--bootstrap replicates, seeded). Writes shear_rate_pdf.nc.
     """
-    if args.bins < 1 or not args.range > 0:
-        raise UserError(f"--bins must be >= 1 and --range > 0, got {args.bins} and {args.range}")
-    if args.bootstrap < 2:
-        raise UserError(f"--bootstrap must be >= 2, got {args.bootstrap}")
+    for flag, key in (("bins", "pdf_bins"), ("range", "pdf_range"), ("bootstrap", "bootstrap_samples")):
+        check(f"rheology.{key}", getattr(args, flag), f"--{flag}")
     check_writable(args.out)
     edges = np.linspace(-args.range, args.range, args.bins + 1)
     ds = build_pdf_dataset(
