@@ -388,20 +388,42 @@ def _option_keys(module) -> dict:
     return out
 
 
+def _options_named(node, loops) -> list[str]:
+    """The options an expression reads: `args.name`, `getattr(args, "name")`, or `getattr(args, v)`
+    in a loop of v over names (`loops`: loop variable -> its names)."""
+    if isinstance(node, ast.Attribute) and getattr(node.value, "id", None) == "args":
+        return [node.attr]
+    if isinstance(node, ast.Call) and getattr(node.func, "id", None) == "getattr" and len(node.args) >= 2:
+        obj, name = node.args[:2]
+        if getattr(obj, "id", None) == "args":
+            if isinstance(name, ast.Constant) and isinstance(name.value, str):
+                return [name.value]
+            if isinstance(name, ast.Name):
+                return loops.get(name.id, [])
+    return []
+
+
 def own_bounds(source: str, keys: dict) -> list[str]:
-    """The tests in a command line's `source` of an option of a config key (`args.<dest>`, `keys`
-    from `_option_keys`) against a number written out: a bound of its own, whether it repeats the
+    """The tests in a command line's `source` of an option of a config key (`keys` from
+    `_option_keys`) against a number written out: a bound of its own, whether it repeats the
     schema's or has drifted from it."""
     found = []
-    for node in ast.walk(ast.parse(source)):
-        if not isinstance(node, ast.Compare):
-            continue
-        operands = [node.left, *node.comparators]
-        if not any(isinstance(o, ast.Constant) and type(o.value) in (int, float) for o in operands):
-            continue
-        for o in operands:
-            if isinstance(o, ast.Attribute) and getattr(o.value, "id", None) == "args" and o.attr in keys:
-                found.append(f"{ast.unparse(node)} ({keys[o.attr]})")
+
+    def visit(node, loops):
+        if isinstance(node, ast.For) and isinstance(node.target, ast.Name):
+            items = getattr(node.iter, "elts", [])
+            names = [e.value for e in items if isinstance(e, ast.Constant) and isinstance(e.value, str)]
+            loops = {**loops, node.target.id: names}
+        if isinstance(node, ast.Compare):
+            operands = [node.left, *node.comparators]
+            if any(isinstance(o, ast.Constant) and type(o.value) in (int, float) for o in operands):
+                for dest in (d for o in operands for d in _options_named(o, loops)):
+                    if dest in keys:
+                        found.append(f"{ast.unparse(node)} ({keys[dest]})")
+        for child in ast.iter_child_nodes(node):
+            visit(child, loops)
+
+    visit(ast.parse(source), {})
     return found
 
 
@@ -422,6 +444,11 @@ def test_the_bound_check_catches_a_written_out_bound():
             f"args.min_blocks < {bound} (rheology.min_blocks)"
         ]
     assert own_bounds("schema.check('rheology.min_blocks', args.min_blocks)\n", keys) == []
+    looped = "for name in ('min_blocks', 'sims'):\n    if not getattr(args, name) >= 2:\n        fail()\n"
+    assert own_bounds(looped, keys) == ["getattr(args, name) >= 2 (rheology.min_blocks)"]
+    assert own_bounds("if getattr(args, 'min_blocks') < 2:\n    fail()\n", keys) == [
+        "getattr(args, 'min_blocks') < 2 (rheology.min_blocks)"
+    ]
     assert own_bounds("if args.sims < 2:\n    fail()\n", keys) == []  # not a config key's option
 
 

@@ -9,7 +9,7 @@ import numpy as np
 from forcespace.clusters.dataset import build_clusters_dataset
 from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
-from forcespace.schema import default, default_grid
+from forcespace.schema import check, default, default_grid
 from forcespace.simulate.dataset import read_sim
 from forcespace.store.segments import segment_attrs
 from forcespace.tiling.dataset import read_tiles
@@ -49,12 +49,14 @@ def add_clusters_arguments(parser):
     )
 
 
-def _grid(values, name):
+def _grid(values, key):
+    """The grid of option `--key` (MIN MAX COUNT), each within the schema's range of clusters.<key>."""
+    flag = "--" + key.replace("_", "-")
+    for part, value in zip(("min", "max", "count"), values, strict=True):
+        check(f"clusters.{key}.{part}", value, f"{flag} {part.upper()}")
     lo, hi, count = values
-    if not (
-        np.isfinite(lo) and np.isfinite(hi) and lo >= 0 and hi > lo and count >= 2 and count == int(count)
-    ):
-        raise UserError(f"--{name}: need 0 <= MIN < MAX and an integer COUNT >= 2, got {values}")
+    if not (np.isfinite(lo) and np.isfinite(hi) and hi > lo and count == int(count)):
+        raise UserError(f"{flag}: need finite MIN < MAX and an integer COUNT, got {values}")
     return np.linspace(lo, hi, int(count))
 
 
@@ -66,10 +68,9 @@ def run_clusters(args) -> int:
     s_real (a) and s_force (h*), with dN_c/ds: the derivative of N_c convolved with a Gaussian of the
     stated standard deviation. Writes clusters.nc (docs/contracts.md "clusters.nc").
     """
-    s_real, s_force = _grid(args.s_real, "s-real"), _grid(args.s_force, "s-force")
+    s_real, s_force = _grid(args.s_real, "s_real"), _grid(args.s_force, "s_force")
     for name in ("smoothing_real", "smoothing_force"):
-        if not getattr(args, name) > 0:
-            raise UserError(f"--{name.replace('_', '-')} must be > 0, got {getattr(args, name)}")
+        check(f"clusters.{name}", getattr(args, name), "--" + name.replace("_", "-"))
     check_writable(args.out)
     sim, tiles = read_sim(args.sim), read_tiles(args.tiles)
     params = {
