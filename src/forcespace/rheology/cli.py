@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from forcespace import schema
 from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
 from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
 from forcespace.rheology.pdf import build_pdf_dataset
-from forcespace.schema import check, default
+from forcespace.schema import default
 
 
 def add_flowcurve_arguments(parser) -> None:
@@ -43,7 +44,7 @@ def add_flowcurve_arguments(parser) -> None:
 def _check_ranges(args, *names) -> None:
     """Each option `--name` within the schema's range of rheology.<name> (an error naming both)."""
     for name in names:
-        check(f"rheology.{name}", getattr(args, name), "--" + name.replace("_", "-"))
+        schema.check(f"rheology.{name}", getattr(args, name), "--" + name.replace("_", "-"))
 
 
 def run_flowcurve(args) -> int:
@@ -226,7 +227,7 @@ def run_shear_rate_pdf(args) -> int:
     moving-block bootstrap errors (--bootstrap replicates, seeded). Writes shear_rate_pdf.nc.
     """
     for flag, key in (("bins", "pdf_bins"), ("range", "pdf_range"), ("bootstrap", "bootstrap_samples")):
-        check(f"rheology.{key}", getattr(args, flag), f"--{flag}")
+        schema.check(f"rheology.{key}", getattr(args, flag), f"--{flag}")
     check_writable(args.out)
     edges = np.linspace(-args.range, args.range, args.bins + 1)
     ds = build_pdf_dataset(
