@@ -209,7 +209,7 @@ def _state(paths, boundaries=()) -> tuple:
     settings = dict(DEFAULTS)
     runs, slow = list(paths), []
     if boundaries:
-        from forcespace.md.adaptive import bisect_runs
+        from forcespace.md.dataset import bisect_runs
 
         for b in boundaries:
             r, _ = bisect_runs(b)
@@ -371,7 +371,7 @@ def table(work: Path) -> str:
     agree = sum(la == lb for *_, la, lb in labels)
     out += [f"### Labels point by point ({agree} of {len(labels)} agree)", "",
             "| potential | rho | seed | T | fixed | bisect |", "|---|---|---|---|---|---|"]  # fmt: skip
-    from forcespace.md.state import LABELS
+    from forcespace.md.dataset import LABELS
 
     out += [f"| {k} | {r:g} | {s} | {t:g} | {LABELS[a]} | {LABELS[b]} |" for k, r, s, t, a, b in labels]
     # cost per job and per run of the new scheme at every N, measured: LAMMPS (every process) and

@@ -35,7 +35,7 @@ import yaml
 
 from forcespace.cost import job_cpu
 from forcespace.rheology.averages import sample_weights
-from forcespace.rheology.flowcurve import build_flowcurve_dataset
+from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.rheology.pdf import weighted_moments
 
 ROOT = Path(__file__).resolve().parent.parent

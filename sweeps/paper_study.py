@@ -37,7 +37,7 @@ import yaml
 from forcespace import schema
 from forcespace.claims.verdict import strain_factor
 from forcespace.cost import job_cpu, rule_costs
-from forcespace.rheology.flowcurve import build_flowcurve_dataset
+from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.simulate.dataset import read_timeseries
 
 ROOT = Path(__file__).resolve().parent.parent

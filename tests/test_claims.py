@@ -598,7 +598,8 @@ def _replica_state(phi, t_cl, seed, densities=(0.1, 0.2, 0.4)):
     """state.nc of one seed replica of the (phi, 2) potential as md-state writes it (build_state over
     run records, md.state.DEFAULTS): per density the S(q) pre-peak falls linearly through the
     threshold 1.4 at t_cl[density], peak = 1.4 + 2 (t_cl - T)."""
-    from forcespace.md.state import DEFAULTS, SCALARS, build_state
+    from forcespace.md.dataset import SCALARS, build_state
+    from forcespace.md.state import DEFAULTS
 
     q = 0.125 + 0.25 * np.arange(12)
     runs = []

@@ -13,7 +13,8 @@ from forcespace.claims.claim_md import clustering_temperatures
 from forcespace.claims.verdict import ERROR_TOO_LARGE, NOT_REPRODUCED, NOT_RESOLVED, REPRODUCED
 from forcespace.cli import main
 from forcespace.io import write_dataset
-from forcespace.md.state import DEFAULTS, SCALARS, build_state, classify
+from forcespace.md.dataset import SCALARS, build_state
+from forcespace.md.state import DEFAULTS, classify
 
 THRESHOLD = DEFAULTS["s_q_threshold"]
 TEMPS = (0.05, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 2.5, 3.0)

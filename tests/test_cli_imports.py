@@ -17,8 +17,8 @@ from forcespace.cli import STAGES
 SHARED = ("dataset", "store.segments")
 #: known cross-stage imports, each with its reason
 KNOWN = {
-    # the LAMMPS tables are made from potential.nc's fit (read_potential) and its model
-    "md": {"forcespace.potential.fit", "forcespace.potential.model"},
+    # the LAMMPS tables are made from potential.nc's fit (its reader, in potential.dataset) and model
+    "md": {"forcespace.potential.model"},
 }
 
 

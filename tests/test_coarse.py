@@ -11,8 +11,9 @@ import xarray as xr
 from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.potential.coarse import coarse_grain, read_coarse, read_points, snapshot_rng
+from forcespace.potential.coarse import coarse_grain, snapshot_rng
 from forcespace.potential.correlation import cell_widths
+from forcespace.potential.dataset import read_coarse, read_points
 from tests.support.tiles import OBLIQUE, clustered_points, make_tiles, periodic_distances
 
 

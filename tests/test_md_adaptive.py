@@ -13,8 +13,8 @@ import xarray as xr
 from forcespace.claims.claim_md import clustering_temperatures
 from forcespace.errors import ContractError, UserError
 from forcespace.md.adaptive import bisect, bracket, interpolate_crossing, ladder, run_bisect, settle_test
+from forcespace.md.dataset import NOT_LABELLED, build_state
 from forcespace.md.inputs import MDParameters, build_inputs
-from forcespace.md.state import NOT_LABELLED, build_state
 from tests.support.potentials import KNOWN, write_potential
 
 RNG_SEED = 11

@@ -15,9 +15,10 @@ import xarray as xr
 
 from forcespace.cli import main
 from forcespace.errors import ContractError
+from forcespace.md.dataset import LABELS
 from forcespace.md.inputs import MDParameters, build_inputs, read_input_parameters
 from forcespace.md.runner import LammpsError, find_lmp, run_lammps
-from forcespace.md.state import LABELS, analyse_run
+from forcespace.md.state import analyse_run
 from forcespace.md.trajectory import convert
 from tests.support.potentials import write_potential
 

@@ -205,7 +205,7 @@ def _run(frames, density, temperature, rate, seed=1):
 
 
 def test_state_grid_and_slow_anneal_check():
-    from forcespace.md.state import build_state
+    from forcespace.md.dataset import build_state
 
     rng = np.random.default_rng(10)
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
@@ -225,7 +225,7 @@ def test_state_grid_and_slow_anneal_check():
 
 def test_state_is_one_seed_replica():
     """A state.nc holds one seed replica (attribute seed); runs or reruns of two seeds are refused."""
-    from forcespace.md.state import build_state
+    from forcespace.md.dataset import build_state
 
     rng = np.random.default_rng(11)
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
@@ -247,8 +247,8 @@ def test_fig10_combines_seed_replicas(tmp_path):
     import matplotlib.pyplot as plt
 
     from forcespace.io import write_dataset
+    from forcespace.md.dataset import build_state
     from forcespace.md.plot import draw_md_state_diagram, plot_md_state
-    from forcespace.md.state import build_state
 
     rng = np.random.default_rng(12)
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
@@ -289,8 +289,8 @@ def test_fig10_snapshots_show_what_their_label_rests_on():
     import matplotlib.pyplot as plt
     import xarray as xr
 
+    from forcespace.md.dataset import build_state
     from forcespace.md.plot import label_evidence, plot_snapshot
-    from forcespace.md.state import build_state
 
     rng = np.random.default_rng(13)
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])

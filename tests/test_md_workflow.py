@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from forcespace.md.state import LABELS
+from forcespace.md.dataset import LABELS
 from tests.support.potentials import write_potential
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -76,7 +76,7 @@ def test_progress_of_a_run_held_in_segments_is_its_joined_time_series(tmp_path):
     """A run still in strain segments (results/sim/seg{k}/, not joined) is growing: its strain is
     the last segment's, its eta_r the flow curve of the segments end to end, equal to that of the
     run written as one file; a segment missing in between ends what counts."""
-    from forcespace.rheology.flowcurve import build_flowcurve_dataset
+    from forcespace.rheology.dataset import build_flowcurve_dataset
     from forcespace.rheology.synthetic import synthetic_sim
 
     ps = _driver()
@@ -199,7 +199,8 @@ def test_progress_flags_an_error_from_fewer_than_min_blocks_blocks(tmp_path):
     cell = ps._cell(few)
     assert f"({few['n_blocks']} block" in cell and f"< min_blocks {few['min_blocks']}" in cell
     # the flag is flowcurve.nc's own: its too-few-samples bit on the same runs, with that min_blocks
-    from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES, build_flowcurve_dataset
+    from forcespace.rheology.dataset import build_flowcurve_dataset
+    from forcespace.rheology.flowcurve import STATUS_FEW_SAMPLES
 
     sims = [tree / "results" / "sim" / f"phi0.76_sigma{s:g}.nc" for s in (0.5, 1)]
     transient = yaml.safe_load((ROOT / "sweeps" / "paper.yaml").read_text())["simulate"]["transient_strain"]

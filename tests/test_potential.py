@@ -8,7 +8,8 @@ from scipy import stats
 from forcespace.cli import main
 from forcespace.errors import ContractError
 from forcespace.io import write_dataset
-from forcespace.potential.fit import PARAMETERS, FitError, fit_lj_gauss, read_potential, v_from_g
+from forcespace.potential.dataset import read_potential, v_from_g
+from forcespace.potential.fit import PARAMETERS, FitError, fit_lj_gauss
 from forcespace.potential.model import MODEL
 from tests.support.tiles import make_tiles
 
@@ -205,7 +206,7 @@ def test_stage_rejects_bad_options_and_files(stage_files, capsys):
 
 def test_figures_are_written_from_the_files(stage_files):
     """Figs. 8, 9 and 11 from the stage's files, each as PNG and PDF."""
-    from forcespace.potential.coarse import read_coarse, read_points
+    from forcespace.potential.dataset import read_coarse, read_points
     from forcespace.potential.plot import plot_coarse_graining, plot_fourier, plot_potential
 
     pot = read_potential(stage_files / "potential.nc")
@@ -290,7 +291,7 @@ def lfdem_chain(lfdem_sim, lfdem_tiles):
 
 
 def test_lfdem_coarse_graining_invariants(lfdem_chain):
-    from forcespace.potential.coarse import read_coarse, read_points
+    from forcespace.potential.dataset import read_coarse, read_points
     from tests.support.tiles import periodic_distances
 
     _, raw, lattices = read_points(lfdem_chain / "tiles.nc")
@@ -310,8 +311,8 @@ def test_lfdem_raw_vertices_cluster_and_coarse_graining_removes_it(lfdem_chain):
     the pairs closer than 0.05 h* exceed the ideal-gas count by over 5 Poisson standard
     deviations; the coarse-grained g* has no pair below l_bin; both tend to 1 at large h (the
     snapshot-to-snapshot scatter of the peak is large, so the pooled g_raw(0) has a large error)."""
-    from forcespace.potential.coarse import read_points
     from forcespace.potential.correlation import cell_area, ideal_pairs, pair_histogram
+    from forcespace.potential.dataset import read_points
 
     _, raw, lattices = read_points(lfdem_chain / "tiles.nc")
     for pts, lat in zip(raw, lattices, strict=True):

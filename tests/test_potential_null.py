@@ -10,7 +10,7 @@ from forcespace.potential.coarse import (
     matched_null,
     random_sequential_addition,
 )
-from forcespace.potential.fit import read_potential
+from forcespace.potential.dataset import read_potential
 from tests.support.tiles import OBLIQUE, clustered_points, make_tiles, periodic_distances
 
 #: a cell of the size of the default run's tilings (area 28.5 h*^2; 15 points kept at l_bin 1.1)

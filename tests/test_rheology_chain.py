@@ -16,7 +16,7 @@ from forcespace import schema
 from forcespace.cli import main
 from forcespace.io import open_dataset, write_dataset
 from forcespace.rheology import meanfield as mf
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve
 from forcespace.rheology.pdf import resolve_phi
 from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram, plot_shear_rate_pdf
 from forcespace.rheology.synthetic import synthetic_sim

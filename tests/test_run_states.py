@@ -17,7 +17,8 @@ from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, selec
 from forcespace.potential.model import MODEL
 from forcespace.potential.plot import plot_potential
 from forcespace.rheology import meanfield as mf
-from forcespace.rheology.flowcurve import RUN_STATES, build_flowcurve_dataset
+from forcespace.rheology.dataset import build_flowcurve_dataset
+from forcespace.rheology.flowcurve import RUN_STATES
 from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram
 from forcespace.rheology.statediagram import beta_status, build_meanfield_dataset
 from forcespace.rheology.synthetic import synthetic_sim

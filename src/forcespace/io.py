@@ -186,6 +186,17 @@ def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequ
     return ds
 
 
+def require_dims(ds: xr.Dataset, path, variables: dict) -> xr.Dataset:
+    """Each of `variables` ({name: dims}) present with its dims; NaN allowed (a flagged state point
+    carries NaN). A ContractError names the file and the variable."""
+    for name, dims in variables.items():
+        if name not in ds.variables:
+            raise ContractError(path, name, "is missing")
+        if tuple(ds[name].dims) != tuple(dims):
+            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
+    return ds
+
+
 def check_ragged(ds: xr.Dataset, path, count_var: str, sample_dim: str) -> None:
     counts = ds[count_var].values
     if np.any(counts < 0):

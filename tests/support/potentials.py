@@ -26,7 +26,7 @@ def write_potential(path, phi=0.76, sigma=2.0, **params):
             "fit_parameters": ("parameter", values, {"units": "mixed"}),
             "fit_parameters_err": ("parameter", 0.01 * np.abs(values), {"units": "mixed"}),
             "fit_covariance": (("parameter", "parameter_b"), np.diag((0.01 * values) ** 2), {"units": "1"}),
-            # the rest of the potential stage's contract (forcespace.potential.fit.read_potential)
+            # the rest of the potential stage's contract (forcespace.potential.dataset.read_potential)
             "V_q": ("q", np.zeros(8), {"units": "1"}),
             "lowq_coefficients": ("power", np.zeros(3), {"units": "1"}),
         },

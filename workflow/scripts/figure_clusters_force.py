@@ -4,7 +4,7 @@ from _common import logged
 
 from forcespace.clusters.plot import plot_clusters_force
 from forcespace.potential.plot import jammed_states
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
     jammed = jammed_states(read_flowcurve(snakemake.input.flowcurve))

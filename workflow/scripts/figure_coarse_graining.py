@@ -3,10 +3,9 @@ both runs flow, before and after coarse-graining, g*(h) and V* - V*_null of both
 
 from _common import logged
 
-from forcespace.potential.coarse import read_coarse, read_points
-from forcespace.potential.fit import read_potential
+from forcespace.potential.dataset import read_coarse, read_points, read_potential
 from forcespace.potential.plot import fig08_states, jammed_states, plot_coarse_graining
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
     k = int(snakemake.params.snapshot)

@@ -2,9 +2,8 @@
 
 from _common import logged
 
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve, read_meanfield
 from forcespace.rheology.plot import plot_flow_curve
-from forcespace.rheology.statediagram import read_meanfield
 
 with logged(snakemake):
     flowcurve = read_flowcurve(snakemake.input.flowcurve)

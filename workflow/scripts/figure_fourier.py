@@ -2,9 +2,9 @@
 
 from _common import logged
 
-from forcespace.potential.fit import read_potential
+from forcespace.potential.dataset import read_potential
 from forcespace.potential.plot import jammed_states, plot_fourier
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
     plot_fourier(

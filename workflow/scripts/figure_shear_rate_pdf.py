@@ -2,7 +2,8 @@
 
 from _common import logged
 
-from forcespace.rheology.pdf import read_pdf, resolve_phi
+from forcespace.rheology.dataset import read_pdf
+from forcespace.rheology.pdf import resolve_phi
 from forcespace.rheology.plot import plot_shear_rate_pdf
 
 p = snakemake.params

@@ -2,8 +2,8 @@
 
 from _common import logged
 
+from forcespace.rheology.dataset import read_meanfield
 from forcespace.rheology.plot import plot_flow_state_diagram
-from forcespace.rheology.statediagram import read_meanfield
 
 with logged(snakemake):
     plot_flow_state_diagram(read_meanfield(snakemake.input.meanfield), snakemake.output)

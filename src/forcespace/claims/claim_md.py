@@ -18,7 +18,7 @@ from forcespace.claims.verdict import (
     tested,
     unresolved,
 )
-from forcespace.md.state import LABELS
+from forcespace.md.dataset import LABELS
 from forcespace.potential.model import MODEL
 
 #: state.nc label of a run that its statistics do not decide

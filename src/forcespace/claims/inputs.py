@@ -15,24 +15,10 @@ import xarray as xr
 
 from forcespace.clusters.dataset import read_clusters
 from forcespace.errors import ContractError
-from forcespace.io import open_dataset
-from forcespace.potential.fit import read_potential
-from forcespace.rheology.flowcurve import read_flowcurve, require_dims
-from forcespace.rheology.pdf import read_pdf
-from forcespace.rheology.statediagram import read_meanfield
+from forcespace.md.dataset import read_md_state
+from forcespace.potential.dataset import read_potential
+from forcespace.rheology.dataset import read_flowcurve, read_meanfield, read_pdf
 from forcespace.statepoint import DECIMALS, state_key
-
-
-def read_md_state(path) -> xr.Dataset:
-    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T).
-
-    The one reader still beside its user: it belongs with md/state.py, which writes the file."""
-    grid = ("density", "temperature")
-    names = ("label", "label_slow_anneal", "s_q_peak", "s_q_peak_err")
-    variables = {"density": ("density",), "temperature": ("temperature",), **{name: grid for name in names}}
-    return require_dims(
-        open_dataset(path, attrs=("phi", "sigma", "classifier_s_q_threshold")), path, variables
-    )
 
 
 def _key_of(ds, path):

@@ -39,7 +39,8 @@ import numpy as np
 import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import check_writable, global_attrs, open_dataset, write_dataset
+from forcespace.io import check_writable, global_attrs, write_dataset
+from forcespace.md.dataset import read_run
 from forcespace.md.inputs import check_state, preamble, read_input_parameters
 from forcespace.md.runner import run_lammps
 from forcespace.md.state import DEFAULTS, choose_cutoff, clusters, poisson_null, structure_factor
@@ -341,8 +342,7 @@ class Job:
             anneal["log"], logs, t, rate, float(self.meta["t_start"]), float(self.meta["timestep"]), log
         )
         convert(dump, log, self.input_file, out)
-        with open_dataset(out) as ds:
-            ds = ds.load()
+        ds = read_run(out)
         ds.attrs.update(
             settled=record["settled"], production_steps_run=steps, settle_max_steps=cfg["max_steps"],
             settle_block_steps=cfg["block_steps"], settle_n_sigmas=cfg["settle_n_sigmas"],
@@ -407,14 +407,6 @@ def _thermo(log, stage: str, keep) -> list[str]:
             if words and words[0].isdigit() and keep(int(words[0])):
                 out.append(line)
     return out
-
-
-def bisect_runs(boundary) -> tuple[list[Path], list[Path]]:
-    """The run files and slow-anneal run files of a boundary file (beside it)."""
-    with open_dataset(boundary, attrs=("runs", "slow_anneal_runs", "t_cl")) as ds:
-        runs, slow = json.loads(ds.attrs["runs"]), json.loads(ds.attrs["slow_anneal_runs"])
-    here = Path(boundary).parent
-    return [here / r for r in runs], [here / r for r in slow]
 
 
 def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: dict, cfg: dict,

@@ -5,7 +5,8 @@ from __future__ import annotations
 import sys
 
 from forcespace.io import write_dataset
-from forcespace.md.adaptive import BISECT, bisect_runs, run_bisect
+from forcespace.md.adaptive import BISECT, run_bisect
+from forcespace.md.dataset import bisect_runs
 from forcespace.md.inputs import MDParameters, build_inputs
 from forcespace.md.runner import LammpsError, run_md
 from forcespace.md.state import _is_number, classify_runs

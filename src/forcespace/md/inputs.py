@@ -24,7 +24,7 @@ from forcespace import fitstatus
 from forcespace.errors import ContractError, UserError
 from forcespace.io import check_writable
 from forcespace.md.table import linear_interpolation_bound, tabulate, write_table
-from forcespace.potential import fit
+from forcespace.potential.dataset import read_potential
 from forcespace.potential.model import MODEL
 
 TABLE_KEYWORD = "FORCESPACE"
@@ -67,11 +67,10 @@ class MDParameters:
     fit_statuses: tuple = FIT_STATUSES
 
 
-def read_potential(path, statuses=FIT_STATUSES) -> dict:
-    """The fit parameters (eps, s, A, h0, w) and attributes of a potential.nc, read by the potential
-    stage's reader (`forcespace.potential.fit.read_potential`, its contract); a fit whose status is
-    not one of `statuses` is refused by name (a failed fit has no values to simulate)."""
-    ds = fit.read_potential(path)
+def simulated_fit(ds, path, statuses=FIT_STATUSES) -> dict:
+    """The fit parameters (eps, s, A, h0, w) and attributes of potential.nc `ds` (read by
+    `forcespace.potential.dataset.read_potential`, its contract) that md simulates; a fit whose
+    status is not one of `statuses` is refused by name (a failed fit has no values to simulate)."""
     status = str(ds.attrs.get("fit_status", fitstatus.OK))
     if status not in statuses:
         reason = str(ds.attrs.get("fit_status_reason", ""))
@@ -169,7 +168,7 @@ def check_parameters(p: MDParameters, s: float) -> None:
 def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     """Write `in.lmp` and `pair.table` into out_dir; returns both paths. Everything is checked
     (fit status, well, cutoff, box) before a file is written."""
-    pot = read_potential(potential_path, p.fit_statuses)
+    pot = simulated_fit(read_potential(potential_path), potential_path, p.fit_statuses)
     params = pot["params"]
     s = params["s"]
     r_min = p.table_r_min * s

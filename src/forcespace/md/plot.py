@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from forcespace.io import open_dataset
+from forcespace.md.dataset import read_md_state, read_run
 from forcespace.md.state import DEFAULTS
 from forcespace.plotstyle import COLORS, apply_style, save
 
@@ -202,9 +202,8 @@ def plot_md_state(state_paths, snapshot_paths, paths):
     import matplotlib.pyplot as plt
 
     apply_style()
-    required = {"label": ("density", "temperature")}
     groups = [[p] if isinstance(p, (str, Path)) else list(p) for p in state_paths]
-    replicas = [[open_dataset(p, required=required) for p in group] for group in groups]
+    replicas = [[read_md_state(p) for p in group] for group in groups]
     states = [group[0] for group in replicas]
     n_snap = max((len(g) for g in snapshot_paths), default=0)
     fig, axes = plt.subplots(
@@ -215,7 +214,7 @@ def plot_md_state(state_paths, snapshot_paths, paths):
     for row, (state, group) in enumerate(zip(states, snapshot_paths, strict=True)):
         draw_md_state_diagram(axes[row, 0], state, replicas[row][1:])
         for col, path in enumerate(group):
-            run = open_dataset(path, required={"position": ("frame", "particle", "xy")})
+            run = read_run(path)
             plot_snapshot(axes[row, 1 + col], run, state)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     several = max(len(group) for group in replicas) > 1

@@ -11,12 +11,11 @@ import re
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from forcespace.errors import ContractError
-from forcespace.io import global_attrs, open_dataset, write_dataset
+from forcespace.io import write_dataset
+from forcespace.md.dataset import build_run_dataset
 from forcespace.md.inputs import read_input_parameters
-from forcespace.units import HEIGHT_UNIT
 
 STAGES = {"minimize": -1, "anneal": 0, "production": 1}
 #: LAMMPS thermo column -> (variable, scale by eps_well?, units)
@@ -163,47 +162,10 @@ def convert(dump_path, log_path, input_path, out_path) -> Path:
             err,
             {"units": units, "long_name": "block-average standard error"},
         )
-    area = float(np.prod(dump["box"]))
     step0 = int(series["Step"][prod][0])
     frame_time = (dump["step"] - step0) * float(meta["timestep"])
-    ds = xr.Dataset(
-        {
-            "position": (("frame", "particle", "xy"), dump["position"], {"units": HEIGHT_UNIT}),
-            "frame_step": ("frame", dump["step"], {"units": "1"}),
-            "frame_time": ("frame", frame_time, {"units": "tau", "long_name": "time since production start"}),
-            "box": ("xy", dump["box"], {"units": HEIGHT_UNIT}),
-            "stage": ("sample", series["stage"], {"units": "1", "flag_values": np.array([-1, 0, 1]),
-                                                   "flag_meanings": "minimize anneal production"}),
-            **thermo,
-            **averages,
-        },
-        attrs=global_attrs(
-            "force-space NVT MD run (LAMMPS)",
-            {**meta, "n": n, "temperature": t_star, "seed": seed, "variables": log["run"]},
-            seed,
-            f"md-trajectory {dump_path} {log_path} {input_path}",
-        ),
-    )  # fmt: skip
-    ds.attrs.update(
-        {"phi": meta["phi"] if meta["phi"] is not None else np.nan,
-         "sigma": meta["sigma"] if meta["sigma"] is not None else np.nan,
-         "N": n, "density": n / area, "temperature": t_star, "eps_well": eps, "tau": tau,
-         "anneal_rate": meta["anneal_rate"],
-         "r_well": meta["r_well"], "cutoff": meta["cutoff"], "h0": meta["fit_parameters"]["h0"],
-         "A": meta["fit_parameters"]["A"], "s": meta["fit_parameters"]["s"],
-         "potential_fit_status": meta.get("potential_fit_status", "ok"),
-         "potential_fit_model": meta.get("potential_fit_model", "lj_gauss")}
-    )  # fmt: skip
-    return write_dataset(ds, out_path)
-
-
-def read_run(path) -> xr.Dataset:
-    """Open a run's netCDF file, checking positions, box and the attributes the classifier needs."""
-    ds = open_dataset(
-        path,
-        required={"position": ("frame", "particle", "xy"), "box": ("xy",)},
-        attrs=("N", "density", "temperature", "cutoff", "s", "h0", "A", "r_well"),
+    history = f"md-trajectory {dump_path} {log_path} {input_path}"
+    ds = build_run_dataset(
+        dump, series["stage"], thermo, averages, frame_time, meta, log["run"], n, t_star, seed, history
     )
-    if ds.sizes["frame"] < 1:
-        raise ContractError(path, "position", "has no frames")
-    return ds
+    return write_dataset(ds, out_path)

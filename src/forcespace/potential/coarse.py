@@ -3,7 +3,7 @@
 Per snapshot (paper Sec. V): visit the vertices in a seeded random order and keep one when its
 periodic distance (all images of the tiling's lattice cell) to every vertex already kept is at
 least l_bin (h* units); everything else is dropped. A cell list with cells at least l_bin wide
-makes it O(n). Reads tiles.nc (contract of `forcespace.tiling.tiles`), writes coarse.nc.
+makes it O(n). Reads tiles.nc, writes coarse.nc (both through `forcespace.potential.dataset`).
 """
 
 from __future__ import annotations
@@ -15,15 +15,8 @@ import numba
 import numpy as np
 import xarray as xr
 
-from forcespace.io import (
-    ContractError,
-    check_ragged,
-    global_attrs,
-    open_dataset,
-    ragged_offsets,
-)
 from forcespace.potential.correlation import cell_grid, fractional
-from forcespace.units import HEIGHT_UNIT
+from forcespace.potential.dataset import build_coarse_dataset, read_points
 
 
 @numba.njit(cache=True)
@@ -159,84 +152,6 @@ def matched_null(
         streams = (np.random.default_rng([int(seed), first + k, NULL_STREAM, r]) for r in range(realizations))
         out.append([random_sequential_addition(m, lattice, l_bin, rng) for rng in streams])
     return out
-
-
-# --------------------------------------------------------------------------- files
-
-
-def read_points(path, count_var: str = "vertex_count", sample_dim: str = "vertex"):
-    """(dataset, list of (n_k, 2) heights, (S, 2, 2) lattices) from tiles.nc or coarse.nc."""
-    ds = open_dataset(
-        path,
-        {
-            count_var: ("snapshot",),
-            "height": (sample_dim, "xy"),
-            "lattice": ("snapshot", "lattice_vector", "xy"),
-            "snapshot_strain": ("snapshot",),
-        },
-        attrs=("phi", "sigma"),
-    )
-    check_ragged(ds, path, count_var, sample_dim)
-    lattices = ds["lattice"].values.astype(float)
-    areas = np.abs(np.linalg.det(lattices)) if len(lattices) else np.zeros(0)
-    bad = np.flatnonzero(~(areas > 0))
-    if bad.size:
-        k = int(bad[0])
-        raise ContractError(path, "lattice", f"snapshot {k} has a degenerate cell {lattices[k].tolist()}")
-    offsets = ragged_offsets(ds[count_var].values)
-    height = ds["height"].values.astype(float)
-    points = [height[offsets[k] : offsets[k + 1]] for k in range(len(offsets) - 1)]
-    return ds, points, lattices
-
-
-def read_coarse(path):
-    ds, points, lattices = read_points(path, "point_count", "point")
-    if "l_bin" not in ds.attrs:
-        raise ContractError(path, None, "global attribute 'l_bin' is missing")
-    return ds, points, lattices
-
-
-def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, parameters, seed, history):
-    """coarse.nc: the kept heights per snapshot (ragged `point`) and their source indices."""
-    counts = np.array([len(k) for k in kept], dtype=np.int64)
-    height = (
-        np.concatenate([p[k] for p, k in zip(points, kept, strict=True)]) if len(kept) else np.zeros((0, 2))
-    )
-    source = np.concatenate(kept) if len(kept) else np.zeros(0, np.int64)
-    ds = xr.Dataset(
-        {
-            "point_count": (
-                "snapshot",
-                counts,
-                {
-                    "units": "1",
-                    "sample_dimension": "point",
-                    "long_name": "coarse-grained vertices per snapshot",
-                },
-            ),
-            "height": (
-                ("point", "xy"),
-                height.reshape(-1, 2),
-                {"units": HEIGHT_UNIT, "long_name": "height h* of the kept vertices (as in tiles.nc)"},
-            ),
-            "source_vertex": (
-                "point",
-                source.astype(np.int64),
-                {"units": "1", "long_name": "index of the kept vertex within its snapshot of tiles.nc"},
-            ),
-            "lattice": (
-                ("snapshot", "lattice_vector", "xy"),
-                np.asarray(lattices, float).reshape(-1, 2, 2),
-                {"units": HEIGHT_UNIT, "long_name": "periodic cell vectors of the tiling (rows)"},
-            ),
-            "snapshot_strain": ("snapshot", np.asarray(strains, float), {"units": "1"}),
-        }
-    )
-    ds.attrs.update(global_attrs("forcespace coarse-grained height vertices", parameters, seed, history))
-    ds.attrs.update({k: v for k, v in attrs.items()})
-    ds.attrs["l_bin"] = float(l_bin)
-    ds.attrs["l_bin_units"] = HEIGHT_UNIT
-    return ds
 
 
 @dataclass

@@ -3,8 +3,8 @@
 The model (its formula, parameters, units and default bounds) is `forcespace.potential.model.MODEL`;
 heights are in h* = h / (F0 sigma_xy/sigma0), V in the units of V* = -ln g* (dimensionless). The
 fit is a weighted least-squares fit (weights 1/V_err^2, errors taken as absolute), with parameter
-standard errors, covariance and reduced chi^2. `potential.nc` (the contract another stage reads for
-LAMMPS) holds g, V with errors on `h`, the raw-vertex g, the fit, and the Fourier transform.
+standard errors, covariance and reduced chi^2. `potential.nc`, which holds g, V with errors on `h`,
+the raw-vertex g, the fit and the Fourier transform, is `forcespace.potential.dataset`'s.
 """
 
 from __future__ import annotations
@@ -14,13 +14,9 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-import xarray as xr
 
 from forcespace import fitstatus
-from forcespace.errors import ContractError
-from forcespace.io import global_attrs, open_dataset, write_dataset
 from forcespace.potential.model import MODEL
-from forcespace.units import HEIGHT_UNIT
 
 #: fit parameters in the order of `fit_parameters[parameter]`
 PARAMETERS = MODEL.names
@@ -30,18 +26,6 @@ MODEL_FULL, MODEL_WELL = MODEL.full, MODEL.well
 
 class FitError(ValueError):
     """The model fit of one state point failed (message names the state point)."""
-
-
-def v_from_g(g, g_err):
-    """V* = -ln g* and its error g_err / g (first order); NaN where g <= 0."""
-    g = np.asarray(g, dtype=float)
-    g_err = np.asarray(g_err, dtype=float)
-    ok = g > 0
-    V = np.full(g.shape, np.nan)
-    V_err = np.full(g.shape, np.nan)
-    V[ok] = -np.log(g[ok])
-    V_err[ok] = g_err[ok] / g[ok]
-    return V, V_err
 
 
 # --------------------------------------------------------------------------- fit
@@ -248,151 +232,3 @@ def failed_fit(h_min: float, h_max: float) -> FitResult:
         n_points=0,
         extra={"active_bounds": [], "bump_delta_chi2": float("nan")},
     )
-
-
-# --------------------------------------------------------------------------- potential.nc
-
-#: long_name of fit_parameters
-FORMULA = f"V = {MODEL.formula}"
-
-
-def _var(dims, values, units, long_name, **attrs):
-    return (dims, np.asarray(values, dtype=float), {"units": units, "long_name": long_name, **attrs})
-
-
-def build_potential_dataset(
-    h,
-    g,
-    g_err,
-    g_raw,
-    g_raw_err,
-    fit: FitResult,
-    fourier: dict,
-    attrs: dict,
-    parameters: dict,
-    seed,
-    history: str,
-    pair_counts=None,
-    pair_counts_raw=None,
-    x_scaled=None,
-    full_fit: FitResult | None = None,
-) -> xr.Dataset:
-    """Assemble potential.nc. `fourier` is the dict of `forcespace.potential.fourier.analyse`; the scaled fit
-    V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
-    V, V_err = v_from_g(g, g_err)
-    x_scaled = np.linspace(0.85, 4.0, 316) if x_scaled is None else np.asarray(x_scaled, dtype=float)
-    hv = {"units": HEIGHT_UNIT, "long_name": "height-vertex separation h*"}
-    inv, area = f"1/({HEIGHT_UNIT})", f"({HEIGHT_UNIT})^2"
-    coef = f"({HEIGHT_UNIT})^(2+power)"
-    f = fourier
-    data = {
-        "g": _var("h", g, "1", "g*(h) of the coarse-grained vertices"),
-        "g_err": _var("h", g_err, "1", "bootstrap (over snapshots) standard error of g"),
-        "V": _var("h", V, "1", "V*(h) = -ln g*(h)", comment="NaN where g = 0"),
-        "V_err": _var("h", V_err, "1", "standard error of V (g_err / g)", comment="NaN where g = 0"),
-        "g_raw": _var("h", g_raw, "1", "g*(h) of all height vertices (not coarse-grained)"),
-        "g_raw_err": _var("h", g_raw_err, "1", "bootstrap standard error of g_raw"),
-        "V_fit": _var("h", MODEL.V(h, *fit.params), "1", "fitted V(h), the model of attribute fit_model"),
-        "fit_parameters": _var(
-            "parameter", fit.params, "mixed", FORMULA, parameter_units=str(MODEL.unit_map)
-        ),
-        "fit_parameters_err": _var("parameter", fit.errors, "mixed", "standard errors of fit_parameters"),
-        "fit_covariance": _var(("parameter", "parameter_b"), fit.covariance, "mixed", "fit covariance"),
-        "V_q": _var("q", f["V_q"], area, "2D radial transform 2 pi int h V(h) J0(q h) dh of the fit"),
-        "V_q_err": _var("q", f["V_q_err"], area, "error of V_q propagated from the fit covariance"),
-        "lowq_coefficients": _var("power", f["lowq"], coef, "c0 + c2 q^2 + c4 q^4 fitted at low q"),
-        "lowq_coefficients_err": _var("power", f["lowq_err"], coef, "propagated from the fit covariance"),
-        "lowq_moments": _var("power", f["moments"], coef, "moment values 2 pi M1, -(pi/2) M3, (pi/32) M5"),
-        "lowq_stability": _var(("lowq_range", "power"), f["stability"], coef, "low-q fit, other q ranges"),
-        "lowq_range_q_max": _var("lowq_range", f["stability_q_max"], inv, "upper q of each low-q fit range"),
-        "q_min": _var((), f["q_min"], inv, "q at the minimum of V_q"),
-        "q_min_err": _var((), f["q_min_err"], inv, "error of q_min propagated from the fit covariance"),
-        "V_scaled": _var("x", MODEL.scaled(x_scaled, fit.params), "1", "scaled fit V(x s) / eps"),
-    }
-    if full_fit is not None:  # the LJ + Gaussian fit beside the chosen model: the bump's amplitude
-        data["full_fit_parameters"] = _var("parameter", full_fit.params, "mixed", FORMULA)
-        data["full_fit_parameters_err"] = _var("parameter", full_fit.errors, "mixed", "standard errors")
-    if pair_counts is not None:
-        data["pair_count"] = (
-            "h",
-            np.asarray(pair_counts, np.int64),
-            {"units": "1", "long_name": "unordered pairs per bin, all snapshots"},
-        )
-    if pair_counts_raw is not None:
-        data["pair_count_raw"] = ("h", np.asarray(pair_counts_raw, np.int64), {"units": "1"})
-    ds = xr.Dataset(
-        data,
-        coords={
-            "h": ("h", np.asarray(h, float), hv),
-            "parameter": ("parameter", list(PARAMETERS), {"units": "1"}),
-            "parameter_b": ("parameter_b", list(PARAMETERS), {"units": "1"}),
-            "power": ("power", np.array([0, 2, 4]), {"units": "1"}),
-            "q": ("q", np.asarray(f["q"], float), {"units": inv, "long_name": "wave number q_h"}),
-            "x": ("x", x_scaled, {"units": "1", "long_name": "scaled separation h / s"}),
-        },
-    )
-    ds.attrs.update(global_attrs("forcespace effective force-space potential", parameters, seed, history))
-    ds.attrs.update(
-        fit_chi2_reduced=float(fit.chi2_reduced),
-        fit_dof=int(fit.dof),
-        fit_h_min=float(fit.h_min),
-        fit_h_max=float(fit.h_max),
-        fit_active_bounds=",".join(fit.extra.get("active_bounds", [])) or "none",
-        fit_bump_delta_chi2=float((full_fit or fit).extra.get("bump_delta_chi2", np.nan)),
-        fit_bump_delta_chi2_comment="chi^2(LJ alone) - chi^2(LJ + Gaussian) on the fit points; without a "
-        "bump it is of order chi^2_3 (larger, as h0 and w are free: look-elsewhere)",
-        q_fit_max=float(fourier["q_fit_max"]),
-        q_min_found=int(fourier["q_min_found"]),
-        q_min_comment="q_min_found = 1: V_q has its minimum inside (0, q_max); 0: at q = 0 (q_min = 0, "
-        "V_q rises from q = 0) or at q_max",
-        fourier_core=fourier["core"],
-        fourier_cut=float(fourier["cut"]),
-    )
-    for key, value in attrs.items():
-        ds.attrs[key] = value
-    return ds
-
-
-def write_potential(ds: xr.Dataset, path):
-    return write_dataset(ds, path)
-
-
-def read_potential(path) -> xr.Dataset:
-    """Open potential.nc and check its contract: V may hold NaN where g = 0, the fit values are NaN
-    only when attribute fit_status is 'failed' (`--on-fit-failure note`), h0 and w in the well-only model."""
-    ds = open_dataset(
-        path,
-        {
-            "h": ("h",),
-            "g": ("h",),
-            "g_err": ("h",),
-            "parameter": ("parameter",),
-            "q": ("q",),
-        },
-        attrs=("phi", "sigma", "l_bin", "fit_chi2_reduced", "fit_h_min", "fit_h_max"),
-    )
-    # the fit and what follows from it are finite unless fit_status says the fit failed
-    failed = str(ds.attrs.get("fit_status", "ok")) == fitstatus.FAILED
-    # the well-only model (fit_model = "lj", A = 0) leaves h0 and w undefined (NaN)
-    well_only = str(ds.attrs.get("fit_model", MODEL_FULL)) == MODEL_WELL
-    undefined = {"fit_parameters": [3, 4], "fit_parameters_err": [3, 4]} if well_only else {}
-    fit_vars = {
-        "fit_parameters": ("parameter",),
-        "fit_parameters_err": ("parameter",),
-        "fit_covariance": ("parameter", "parameter_b"),
-        "V_q": ("q",),
-        "lowq_coefficients": ("power",),
-    }
-    for name, dims in fit_vars.items():
-        if name not in ds.variables:
-            raise ContractError(path, name, "is missing")
-        if tuple(ds[name].dims) != dims:
-            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {dims}")
-        values = np.delete(ds[name].values, undefined.get(name, []), axis=0)
-        if not failed and not np.all(np.isfinite(values)):
-            status = ds.attrs.get("fit_status", "ok")
-            raise ContractError(path, name, f"contains non-finite values (and fit_status is {status!r})")
-    names = [str(p) for p in ds["parameter"].values]
-    if names != list(PARAMETERS):
-        raise ContractError(path, "parameter", f"is {names}, expected {list(PARAMETERS)}")
-    return ds

@@ -7,7 +7,7 @@ snapshots; V* = -ln g* is fitted by `forcespace.potential.model.MODEL` weighted 
 propagated from the fit covariance (`forcespace.potential.fourier`). The knobs of all four are one
 `PotentialSettings` (the config's `potential` section, defaults the schema's), which the stage's
 command line builds. `potential_from_coarse` returns the potential.nc dataset
-(`fit.build_potential_dataset`).
+(`dataset.build_potential_dataset`).
 """
 
 from __future__ import annotations
@@ -24,17 +24,10 @@ import xarray as xr
 from forcespace import fitstatus
 from forcespace.errors import UserError
 from forcespace.potential import fourier
-from forcespace.potential.coarse import NULL_MODEL, matched_null, read_coarse, read_points
+from forcespace.potential.coarse import NULL_MODEL, matched_null
 from forcespace.potential.correlation import cell_widths, count_pairs, g_of_counts
-from forcespace.potential.fit import (
-    FitError,
-    build_potential_dataset,
-    failed_fit,
-    fit_lj_gauss,
-    initial_guess,
-    select_model,
-    v_from_g,
-)
+from forcespace.potential.dataset import build_potential_dataset, read_coarse, read_points, v_from_g
+from forcespace.potential.fit import FitError, failed_fit, fit_lj_gauss, initial_guess, select_model
 from forcespace.potential.model import MODEL
 from forcespace.schema import default
 from forcespace.units import HEIGHT_UNIT

@@ -18,8 +18,9 @@ import xarray as xr
 
 from forcespace.errors import ContractError
 from forcespace.io import global_attrs, open_dataset, ragged_offsets
-from forcespace.potential.coarse import build_coarse_dataset, coarse_grain, read_points, snapshot_rng
+from forcespace.potential.coarse import coarse_grain, snapshot_rng
 from forcespace.potential.correlation import count_pairs
+from forcespace.potential.dataset import build_coarse_dataset, read_points
 from forcespace.potential.pipeline import SnapshotCounts, snapshot_counts
 from forcespace.store.segments import join_snapshots, joined_counts, segment_attrs, snapshot_offsets
 from forcespace.units import HEIGHT_UNIT

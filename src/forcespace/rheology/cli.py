@@ -6,8 +6,7 @@ import numpy as np
 
 from forcespace.errors import UserError
 from forcespace.io import check_writable, write_dataset
-from forcespace.rheology.flowcurve import build_flowcurve_dataset, read_flowcurve
-from forcespace.rheology.pdf import build_pdf_dataset
+from forcespace.rheology.dataset import build_flowcurve_dataset, build_pdf_dataset, read_flowcurve
 from forcespace.schema import default
 
 

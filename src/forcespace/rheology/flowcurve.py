@@ -18,21 +18,18 @@ docs/contracts.md).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
 from forcespace.errors import ContractError
-from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology.averages import (
     block_average,
     block_length_for,
     integrated_autocorrelation_time,
     sample_weights,
 )
-from forcespace.simulate.dataset import contact_summary, read_timeseries, run_flags
+from forcespace.simulate.dataset import contact_summary, run_flags
 from forcespace.statepoint import state_key
 
 #: time series averaged per run: name in sim.nc -> (units, long name)
@@ -170,109 +167,3 @@ def state_point_averages(
     out.update(block_length=b, n_blocks=nb, tau_int=tau)
     out["block_strain"] = out["sampled_strain"] * b / n if n else 0.0
     return out
-
-
-def build_flowcurve_dataset(
-    sim_paths: Sequence,
-    transient_strain: float,
-    min_blocks: int = 3,
-    tau_factor: float = 5.0,
-    weighting: str = "time",
-    history: str = "forcespace flowcurve",
-) -> xr.Dataset:
-    """Collect every run of `sim_paths` into the flowcurve dataset (one entry per state point)."""
-    if not sim_paths:
-        raise ContractError("flowcurve.nc", None, "no sim.nc files given")
-    rows, sources = [], []
-    for path in sim_paths:
-        ds = read_timeseries(path)
-        rows.append(state_point_averages(ds, transient_strain, min_blocks, tau_factor, weighting, path))
-        sources.append(str(path))
-    order = sorted(range(len(rows)), key=lambda i: (rows[i]["phi"], rows[i]["sigma"]))
-    rows, sources = [rows[i] for i in order], [sources[i] for i in order]
-    seen = {}
-    for row, src in zip(rows, sources, strict=True):
-        key = (row["phi"], row["sigma"])
-        if key in seen:
-            raise ContractError(src, None, f"state point phi={key[0]}, sigma={key[1]} also in {seen[key]}")
-        seen[key] = src
-    col = {k: np.array([r[k] for r in rows]) for k in rows[0]}
-    dims = ("state",)
-    data = {
-        "phi": (dims, col["phi"], {"units": "1", "long_name": "area fraction"}),
-        "sigma": (dims, col["sigma"], {"units": "sigma0", "long_name": "imposed shear stress"}),
-    }
-    with np.errstate(divide="ignore", invalid="ignore"):
-        eta = col["sigma"] / col["shear_rate"]
-        eta_err = eta * col["shear_rate_err"] / col["shear_rate"]
-    data["viscosity"] = (dims, eta, {"units": "eta0", "long_name": "relative viscosity sigma/<gammadot>"})
-    data["viscosity_err"] = (dims, eta_err, {"units": "eta0", "long_name": "standard error of viscosity"})
-    for name, (units, long_name) in AVERAGED.items():
-        data[name] = (dims, col[name], {"units": units, "long_name": long_name})
-        data[f"{name}_err"] = (
-            dims,
-            col[f"{name}_err"],
-            {"units": units, "long_name": "block standard error"},
-        )
-    for name, (units, long_name) in CONTACT.items():
-        data[name] = (dims, col[name], {"units": units, "long_name": long_name})
-    data["n_samples"] = (dims, col["n_samples"].astype(np.int64), {"units": "1", "long_name": "samples used"})
-    data["sampled_strain"] = (
-        dims,
-        col["sampled_strain"],
-        {"units": "1", "long_name": "strain averaged over"},
-    )
-    data["tau_int"] = (
-        dims,
-        col["tau_int"],
-        {"units": "sample", "long_name": "largest integrated autocorrelation time of the averaged series"},
-    )
-    data["block_length"] = (dims, col["block_length"].astype(np.int64), {"units": "sample"})
-    data["block_strain"] = (dims, col["block_strain"], {"units": "1", "long_name": "strain per block"})
-    data["n_blocks"] = (
-        dims,
-        col["n_blocks"].astype(np.int64),
-        {"units": "1", "long_name": "blocks behind the block errors (below min_blocks: too few samples)"},
-    )
-    data["jammed"] = (dims, (col["status"] & STATUS_JAMMED).astype(np.int8), {"units": "1"})
-    data["status"] = (
-        dims,
-        col["status"].astype(np.int32),
-        {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
-    )
-    data["run_state"] = run_state_variable(col["status"])
-    data["stop_reason"] = (dims, np.array(col["stop_reason"], dtype=object), {"units": "1"})
-    data["source"] = (dims, np.array(sources, dtype=object), {"units": "1", "long_name": "sim.nc file"})
-    data["weighting_rule"] = (dims, np.array(col["weighting_rule"], dtype=object), {"units": "1"})
-    parameters = {
-        "transient_strain": transient_strain,
-        "min_blocks": min_blocks,
-        "block_tau_factor": tau_factor,
-        "weighting": weighting,
-    }
-    out = xr.Dataset(data)
-    out.attrs.update(global_attrs("forcespace flow curves", parameters, None, history))
-    out.attrs["block_length_rule"] = (
-        f"block length = ceil({tau_factor} * tau_int) samples, tau_int from Sokal's window (c = 6), "
-        "error corrected for block-to-block correlation (exponential autocorrelation)"
-    )
-    out.attrs["averaging"] = f"{weighting}-weighted averages after strain {transient_strain}"
-    return out
-
-
-def require_dims(ds: xr.Dataset, path, variables: dict) -> xr.Dataset:
-    """Each of `variables` ({name: dims}) present with its dims; NaN allowed (a flagged state point
-    carries NaN). A ContractError names the file and the variable."""
-    for name, dims in variables.items():
-        if name not in ds.variables:
-            raise ContractError(path, name, "is missing")
-        if tuple(ds[name].dims) != tuple(dims):
-            raise ContractError(path, name, f"has dims {ds[name].dims}, expected {tuple(dims)}")
-    return ds
-
-
-def read_flowcurve(path) -> xr.Dataset:
-    """Open and validate a flowcurve.nc; eta_r may be NaN only where `status` flags the point."""
-    required = {name: ("state",) for name in ("phi", "sigma", "status", "jammed", "n_samples")}
-    ds = open_dataset(Path(path), required)
-    return require_dims(ds, path, {name: ("state",) for name in ("viscosity", "viscosity_err")})

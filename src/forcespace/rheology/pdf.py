@@ -20,29 +20,13 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology.averages import (
     block_average,
     block_length_for,
     integrated_autocorrelation_time,
-    sample_weights,
 )
-from forcespace.rheology.flowcurve import (
-    STATUS_FEW_SAMPLES,
-    STATUS_JAMMED,
-    STATUS_MASKS,
-    STATUS_MEANINGS,
-    STATUS_NONFINITE,
-    STATUS_TRUNCATED,
-    require_dims,
-    run_state_variable,
-    sampled_series,
-    state_point,
-)
-from forcespace.simulate.dataset import read_timeseries, run_flags
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
@@ -164,107 +148,3 @@ def resolve_phi(requested: Sequence[float], available: Sequence[float], fallback
         if available[k] not in out:
             out.append(float(available[k]))
     return out, notes
-
-
-def build_pdf_dataset(
-    sim_paths: Sequence,
-    transient_strain: float,
-    edges,
-    n_boot: int = 1000,
-    seed: int = 0,
-    tau_factor: float = 5.0,
-    weighting: str = "sample",
-    min_samples: int = 20,
-    history: str = "forcespace shear-rate-pdf",
-) -> xr.Dataset:
-    """shear_rate_pdf.nc for every run: one entry per state point (`state`), PDFs on `bin`."""
-    if not sim_paths:
-        raise UserError("shear-rate-pdf: no sim.nc files given")
-    if weighting not in ("time", "sample"):
-        raise UserError(f"weighting must be 'time' or 'sample', got {weighting!r}")
-    edges = np.asarray(edges, float)
-    if edges.ndim != 1 or len(edges) < 2 or np.any(np.diff(edges) <= 0):
-        raise UserError("PDF bin edges must be increasing")
-    runs = sorted(((read_timeseries(p), p) for p in sim_paths), key=lambda r: state_point(r[0].attrs, r[1]))
-    rows = []
-    for k, (ds, path) in enumerate(runs):
-        series = sampled_series(ds, transient_strain, path)
-        gd = series["shear_rate"]
-        jammed, truncated = run_flags(ds.attrs)
-        status = (STATUS_JAMMED if jammed else 0) | (STATUS_TRUNCATED if truncated else 0)
-        phi, sigma = state_point(ds.attrs, path)
-        row = {"phi": phi, "sigma": sigma, "n_samples": len(gd)}
-        if not np.all(np.isfinite(gd)) or not np.all(np.isfinite(series["time"])):
-            status |= STATUS_NONFINITE
-        if len(gd) < min_samples:
-            status |= STATUS_FEW_SAMPLES
-        if status & (STATUS_NONFINITE | STATUS_FEW_SAMPLES) or len(gd) < 3:
-            nan = np.full(len(edges) - 1, np.nan)
-            row |= {"pdf": nan, "pdf_err": nan}
-        else:
-            w = sample_weights(series["strain"], series["time"], gd)[0] if weighting == "time" else None
-            row |= shear_rate_distribution(gd, w, edges, n_boot, seed + k, tau_factor)
-        row["status"] = status
-        row["source"] = str(path)
-        rows.append(row)
-
-    def col(name):
-        return np.array([r.get(name, math.nan) for r in rows])
-
-    centres = 0.5 * (edges[1:] + edges[:-1])
-    state, binned = ("state",), ("state", "bin")
-    data = {
-        "phi": (state, col("phi"), {"units": "1"}),
-        "sigma": (state, col("sigma"), {"units": "sigma0"}),
-        "pdf": (binned, np.stack([r["pdf"] for r in rows]), {"units": "1", "long_name": "PDF of u"}),
-        "pdf_err": (binned, np.stack([r["pdf_err"] for r in rows]), {"units": "1", "long_name": "count err"}),
-        "gaussian_pdf": (("bin",), np.exp(-(centres**2) / 2) / math.sqrt(2 * math.pi), {"units": "1"}),
-        "bin_edges": (("bin_edge",), edges, {"units": "1"}),
-        "shear_rate_mean": (state, col("mean"), {"units": "gammadot0"}),
-        "shear_rate_mean_err": (state, col("mean_err"), {"units": "gammadot0", "long_name": "block error"}),
-        "shear_rate_std": (state, col("std"), {"units": "gammadot0"}),
-        "shear_rate_std_err": (state, col("std_err"), {"units": "gammadot0", "long_name": "bootstrap error"}),
-        "fraction_outside": (state, col("fraction_outside"), {"units": "1", "long_name": "outside bins"}),
-        "tau_int": (state, col("tau_int"), {"units": "sample"}),
-        "block_length": (state, col("block_length"), {"units": "sample", "long_name": "bootstrap block"}),
-        "n_samples": (state, col("n_samples").astype(np.int64), {"units": "1"}),
-        "status": (
-            state,
-            col("status").astype(np.int32),
-            {"units": "1", "flag_masks": STATUS_MASKS, "flag_meanings": STATUS_MEANINGS},
-        ),
-        "run_state": run_state_variable([r["status"] for r in rows]),
-        "source": (state, np.array([r["source"] for r in rows], dtype=object), {"units": "1"}),
-    }
-    for name in ("skewness", "excess_kurtosis"):
-        data[name] = (state, col(name), {"units": "1"})
-        data[f"{name}_err"] = (
-            state,
-            col(f"{name}_err"),
-            {"units": "1", "long_name": "block-bootstrap error"},
-        )
-    coords = {"bin": ("bin", centres, {"units": "1", "long_name": "u = (gammadot - <gammadot>) / std"})}
-    out = xr.Dataset(data, coords=coords)
-    parameters = {
-        "transient_strain": transient_strain,
-        "bin_edges": edges,
-        "bootstrap_samples": n_boot,
-        "bootstrap_seed": seed,
-        "block_tau_factor": tau_factor,
-        "weighting": weighting,
-        "min_samples": min_samples,
-    }
-    out.attrs.update(global_attrs("forcespace strain-rate distributions", parameters, seed, history))
-    out.attrs["errors"] = (
-        "pdf_err: counting errors with n_eff = n / (2 tau_int); skewness/kurtosis: moving-block bootstrap, "
-        "block = ceil(block_tau_factor * tau_int) samples, "
-        "state point j in (phi, sigma) order seeded seed + j"
-    )
-    return out
-
-
-def read_pdf(path) -> xr.Dataset:
-    """shear_rate_pdf.nc: per state skewness and excess kurtosis with bootstrap errors, status (NaN
-    where the status flags the state)."""
-    names = ("phi", "sigma", "status", "skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
-    return require_dims(open_dataset(path), path, {name: ("state",) for name in names})

@@ -13,7 +13,7 @@ full fit, or from the paper fit when the full fit failed (`diagram_source`).
 `build_meanfield_dataset` in the paper's order: the two fits (`meanfield_fit`,
 `paper_constant_fit`), beta and the DST verdict per phi (`thickening_by_phi`), the model curves of
 Fig. 1 (`model_curves`), the flow-state diagram of Fig. 2 with phi_C (`flow_state_diagram`), and the
-file (`meanfield_file`).
+file (`forcespace.rheology.dataset.meanfield_file`).
 """
 
 from __future__ import annotations
@@ -24,14 +24,13 @@ import numpy as np
 import xarray as xr
 
 from forcespace import fitstatus
-from forcespace.io import global_attrs, open_dataset
 from forcespace.rheology import meanfield as mf
+from forcespace.rheology.dataset import meanfield_file
 from forcespace.rheology.flowcurve import (
     STATUS_FEW_SAMPLES,
     STATUS_JAMMED,
     STATUS_NONFINITE,
     STATUS_TRUNCATED,
-    require_dims,
     run_state_variable,
 )
 
@@ -455,23 +454,6 @@ def flow_curve_variables(phi, sigma, eta, eta_err) -> dict:
     }
 
 
-def meanfield_file(variables, levels, s_curve, parameters, history, attrs) -> xr.Dataset:
-    """meanfield.nc's dataset: the variables on their coordinates, the global attributes (the
-    stage's parameters) and then the fits' attributes `attrs`."""
-    coords = {
-        "parameter": list(mf.PARAMETERS),
-        "parameter_b": list(mf.PARAMETERS),
-        "phi_level": ("phi_level", levels, {"units": "1"}),
-        "sigma_curve": ("sigma_curve", s_curve, {"units": "sigma0"}),
-    }
-    out = xr.Dataset(variables, coords=coords)
-    out.attrs.update(
-        global_attrs("forcespace mean-field fit and flow-state diagram", parameters, None, history)
-    )
-    out.attrs.update(attrs)
-    return out
-
-
 # --------------------------------------------------------------------------- global attributes
 
 
@@ -500,12 +482,3 @@ def excluded_points(phi, sigma, reasons) -> str:
         "; ".join(f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r)
         or "none"
     )
-
-
-def read_meanfield(path) -> xr.Dataset:
-    """meanfield.nc: beta per phi level, phi_C and the beta = 1 onset with errors, the fit status
-    (NaN where a fit failed: the fit status says why)."""
-    level = ("phi_level",)
-    scalars = ("phi_C", "phi_C_err", "phi_dst_onset", "phi_dst_onset_err")
-    variables = {"phi_level": level, "beta": level, "beta_err": level, **{name: () for name in scalars}}
-    return require_dims(open_dataset(path, attrs=("fit_status",)), path, variables)
