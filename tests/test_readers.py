@@ -1,9 +1,9 @@
-"""Each file is read through its stage's reader (docs/design.md "Each file's reader beside its
-writer"): outside the stages' `dataset.py`, no module of the package and no figure script opens a
-netCDF file itself (xarray's openers, or `forcespace.io.open_dataset`), but for the modules listed
-in RAW_READERS with the reason each must; and no stage imports another stage's `read_*` from
-anywhere but that stage's `dataset.py`. The source is read with `ast`, lazy imports and calls
-included."""
+"""Each file is read through its stage's reader (each file's reader beside its writer, a rule of
+docs/design.md "Layout decisions"): outside the stages' `dataset.py`, no module of the package and
+no figure script opens a netCDF file itself (xarray's openers, or `forcespace.io.open_dataset`),
+but for the modules listed in RAW_READERS with the reason each must; and no stage imports another
+stage's `read_*` from anywhere but that stage's `dataset.py`. The source is read with `ast`, lazy
+imports and calls included."""
 
 import ast
 from pathlib import Path
@@ -27,7 +27,6 @@ RAW_READERS = {
     "forcespace/simulate/initial_file.py": "an --initial file of any kind, told apart to choose its reader",
     "forcespace/simulate/run.py": "--extend of a stopped run carries its last segment's end state on",
     "forcespace/tiling/cli.py": "join-tiles reads a segment's attributes: a store placeholder has no tiles",
-    "forcespace/potential/segments.py": "coarse_segment.nc: reader beside its writer, segment_reductions",
     "forcespace/claims/seeds.py": "claims.nc, the claims' own output, merged over seeds by claims-seeds",
 }
 

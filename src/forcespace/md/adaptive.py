@@ -36,11 +36,10 @@ import time
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import check_writable, global_attrs, write_dataset
-from forcespace.md.dataset import read_run
+from forcespace.io import check_writable, write_dataset
+from forcespace.md.dataset import build_boundary_dataset, read_run
 from forcespace.md.inputs import check_state, preamble, read_input_parameters
 from forcespace.md.runner import run_lammps
 from forcespace.md.state import DEFAULTS, choose_cutoff, clusters, poisson_null, structure_factor
@@ -464,43 +463,14 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
                 out_dir / f"T{t:g}_slow_anneal.nc",
                 "slow",
             )
-    temps = sorted(runs)
     if found is not None:
         t_cl = interpolate_crossing(found[0], peak(found[0]), found[1], peak(found[1]), threshold)
     else:
         t_cl = math.nan
-    order = [*reversed(coarse), *refined]
-    ds = xr.Dataset(
-        {
-            "s_q_peak": ("temperature", [runs[t][0]["s_q_peak"] for t in temps], {"units": "1"}),
-            "s_q_peak_err": ("temperature", [runs[t][0]["s_q_peak_err"] for t in temps], {"units": "1"}),
-            "settled": ("temperature", np.array([runs[t][1]["settled"] for t in temps], dtype=np.int8),
-                        {"units": "1", "long_name": "production settled by its cap (1) or not (0)"}),
-            "refined": ("temperature", np.array([t not in coarse for t in temps], dtype=np.int8),
-                        {"units": "1"}),
-            "run_order": ("temperature", np.array([order.index(t) for t in temps]), {"units": "1"}),
-            "cpu_seconds": ("lammps_process", [c for _, _, c in job.cpu], {"units": "s"}),
-            "process": ("lammps_process", [w for w, _, _ in job.cpu], {"units": "1"}),
-            "process_temperature": ("lammps_process", [t for _, t, _ in job.cpu], {"units": "eps_well"}),
-        },
-        coords={"temperature": ("temperature", temps, {"units": "eps_well"})},
-        attrs=global_attrs(
-            "force-space MD: T_cl by bisection on a shared anneal", {"coarse": coarse, **cfg}, seed,
-            f"md-bisect {input_file}",
-        ),
-    )  # fmt: skip
-    ds.attrs.update(
-        N=n, density=n / float(np.prod(meta["box"])), seed=seed, t_cl=t_cl,
-        t_lo=found[0] if found else math.nan, t_hi=found[1] if found else math.nan,
-        s_q_threshold=threshold, runs=json.dumps([f"T{t:g}.nc" for t in temps]),
-        slow_anneal_runs=json.dumps([f"T{t:g}_slow_anneal.nc" for t in sorted(slow)]),
-        cpu_seconds_total=float(sum(c for _, _, c in job.cpu)), wall_seconds=time.time() - started,
-        boundary=("bracketed" if found else "no crossing inside the coarse grid"),
-        anneal_check=", ".join(
-            f"T={t:g}: S(q) pre-peak {runs[t][0]['s_q_peak']:.3g} -> {slow[t][0]['s_q_peak']:.3g}"
-            for t in sorted(slow)) or "-",
-        lammps_threads=threads, lammps_cutoff=meta["cutoff"], lammps_timestep=meta["timestep"],
-        lammps_skin=meta["skin"], lammps_table_points=meta["table_points"],
+    ds = build_boundary_dataset(
+        runs, slow, [*reversed(coarse), *refined], job.cpu, found, t_cl, n=n, seed=seed,
+        threshold=threshold, threads=threads, wall_seconds=time.time() - started, meta=meta,
+        parameters={"coarse": coarse, **cfg}, history=f"md-bisect {input_file}",
     )  # fmt: skip
     write_dataset(ds, boundary_path)
     shutil.rmtree(work)

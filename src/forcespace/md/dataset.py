@@ -1,12 +1,14 @@
-"""The md stage's files: a run's netCDF file (`build_run_dataset`, `read_run`), a bisection's
-boundary.nc (`read_boundary`, `bisect_runs`) and state.nc (`build_state`, `read_md_state`),
-contracts in docs/contracts.md "Force-space MD". The labels' meaning is `LABELS`; how a run is
-labelled is `forcespace.md.state`, how a run's file is read from LAMMPS `forcespace.md.trajectory`.
+"""The md stage's files, contracts in docs/contracts.md: a run's netCDF file
+(`build_run_dataset`, `read_run`), a bisection's boundary.nc (`build_boundary_dataset`,
+`read_boundary`, `bisect_runs`) and state.nc (`build_state`, `read_md_state`). The labels' meaning
+is `LABELS`; how a run is labelled is `forcespace.md.state`, how a run's file is made from the
+LAMMPS dump and log `forcespace.md.trajectory`, the bisection `forcespace.md.adaptive`.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +24,7 @@ LABELS = {0: "non_clustered", 1: "clustered", 2: "percolated", 3: "marginal"}
 
 
 def build_run_dataset(dump, stage, thermo, averages, frame_time, meta, variables, n, t_star, seed, history):
-    """A run's netCDF dataset (docs/contracts.md "Force-space MD"): the dump's frames
+    """A run's netCDF dataset (docs/contracts.md "MD runs"): the dump's frames
     (`md.trajectory.read_dump`), the log's stage per sample, the thermo series and production
     averages `md.trajectory.convert` made from the log, the in.lmp parameters `meta` and the log's
     LAMMPS `variables`."""
@@ -72,6 +74,49 @@ def read_run(path) -> xr.Dataset:
 
 
 # --------------------------------------------------------------------------- boundary.nc
+
+
+def build_boundary_dataset(runs, slow, order, cpu, found, t_cl, *, n, seed, threshold, threads, wall_seconds,
+                           meta, parameters, history) -> xr.Dataset:  # fmt: skip
+    """boundary.nc of a bisection (`forcespace.md.adaptive.run_bisect`). `runs` and `slow`:
+    {T: (S(q) pre-peak analysis, settle record)} of the runs and the slow-anneal reruns; `order`:
+    the temperatures in the order they were run; `cpu`: (process, T, CPU s) per LAMMPS process;
+    `found`: the final bracket (t_lo, t_hi) or None, `t_cl` inside it; `meta`: in.lmp's
+    parameters; `parameters`: the coarse temperatures and md.bisect."""
+    coarse = parameters["coarse"]
+    temps = sorted(runs)
+    ds = xr.Dataset(
+        {
+            "s_q_peak": ("temperature", [runs[t][0]["s_q_peak"] for t in temps], {"units": "1"}),
+            "s_q_peak_err": ("temperature", [runs[t][0]["s_q_peak_err"] for t in temps], {"units": "1"}),
+            "settled": ("temperature", np.array([runs[t][1]["settled"] for t in temps], dtype=np.int8),
+                        {"units": "1", "long_name": "production settled by its cap (1) or not (0)"}),
+            "refined": ("temperature", np.array([t not in coarse for t in temps], dtype=np.int8),
+                        {"units": "1"}),
+            "run_order": ("temperature", np.array([order.index(t) for t in temps]), {"units": "1"}),
+            "cpu_seconds": ("lammps_process", [c for _, _, c in cpu], {"units": "s"}),
+            "process": ("lammps_process", [w for w, _, _ in cpu], {"units": "1"}),
+            "process_temperature": ("lammps_process", [t for _, t, _ in cpu], {"units": "eps_well"}),
+        },
+        coords={"temperature": ("temperature", temps, {"units": "eps_well"})},
+        attrs=global_attrs(
+            "force-space MD: T_cl by bisection on a shared anneal", parameters, seed, history,
+        ),
+    )  # fmt: skip
+    ds.attrs.update(
+        N=n, density=n / float(np.prod(meta["box"])), seed=seed, t_cl=t_cl,
+        t_lo=found[0] if found else math.nan, t_hi=found[1] if found else math.nan,
+        s_q_threshold=threshold, runs=json.dumps([f"T{t:g}.nc" for t in temps]),
+        slow_anneal_runs=json.dumps([f"T{t:g}_slow_anneal.nc" for t in sorted(slow)]),
+        cpu_seconds_total=float(sum(c for _, _, c in cpu)), wall_seconds=wall_seconds,
+        boundary=("bracketed" if found else "no crossing inside the coarse grid"),
+        anneal_check=", ".join(
+            f"T={t:g}: S(q) pre-peak {runs[t][0]['s_q_peak']:.3g} -> {slow[t][0]['s_q_peak']:.3g}"
+            for t in sorted(slow)) or "-",
+        lammps_threads=threads, lammps_cutoff=meta["cutoff"], lammps_timestep=meta["timestep"],
+        lammps_skin=meta["skin"], lammps_table_points=meta["table_points"],
+    )  # fmt: skip
+    return ds
 
 
 def read_boundary(path) -> xr.Dataset:

@@ -1,12 +1,15 @@
-"""The potential stage's files: coarse.nc (`build_coarse_dataset`, `read_coarse`) and potential.nc
-(`build_potential_dataset`, `write_potential`, `read_potential`, contracts in docs/contracts.md),
-and the height vertices of a tiles.nc or coarse.nc as the stage reads them (`read_points`). The
-coarse-graining is `forcespace.potential.coarse`, the fit `forcespace.potential.fit`; another stage
-(md, the claims) reads potential.nc through `read_potential` alone.
+"""The potential stage's files, contracts in docs/contracts.md: coarse.nc (`build_coarse_dataset`,
+`read_coarse`), a segment's coarse_segment.nc (`build_segment_dataset`, `read_segment`) and
+potential.nc (`build_potential_dataset`, `write_potential`, `read_potential`), and the height
+vertices of a tiles.nc or coarse.nc as the stage reads them (`read_points`). The coarse-graining
+is `forcespace.potential.coarse`, the segments' reductions `forcespace.potential.segments`, the fit
+`forcespace.potential.fit`; another stage (md, the claims) reads potential.nc through
+`read_potential` alone.
 """
 
 from __future__ import annotations
 
+import time
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -16,6 +19,7 @@ from forcespace import fitstatus
 from forcespace.errors import ContractError
 from forcespace.io import check_ragged, global_attrs, open_dataset, ragged_offsets, write_dataset
 from forcespace.potential.model import MODEL
+from forcespace.store.segments import segment_attrs
 from forcespace.units import HEIGHT_UNIT
 
 if TYPE_CHECKING:
@@ -96,6 +100,116 @@ def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, paramete
     ds.attrs.update({k: v for k, v in attrs.items()})
     ds.attrs["l_bin"] = float(l_bin)
     ds.attrs["l_bin_units"] = HEIGHT_UNIT
+    return ds
+
+
+# --------------------------------------------------------------------------- coarse_segment.nc
+
+CONTRACT = "coarse-segment-1"
+#: the settings a segment's counts were made with: the run's job refuses segments that differ
+SETTINGS = ("seed", "h_max", "n_bins", "null_seed", "null_realizations")
+#: a segment whose kept vertices the study store did not keep (their counts it did): g*, V* and
+#: the fit need the counts only; the run's coarse.nc then holds the other segments' snapshots
+HELD_POINTS = "store_held_points"
+
+
+def build_segment_dataset(ds, points, lattices, l_bins, pairs_raw, per_l, settings, tiles, history, t0):
+    """coarse_segment.nc (`forcespace.potential.segments.segment_reductions`): of the segment's
+    tiles.nc `ds` (read from `tiles`) the heights `points` and cells `lattices` per snapshot,
+    the pair counts `pairs_raw` [snapshot, h] of all vertices, and per l_bin of `l_bins` a pair
+    (kept indices per snapshot, `pipeline.SnapshotCounts`) in `per_l`; `settings` are SETTINGS'
+    values, `t0` the perf_counter when the work began (attribute seconds)."""
+    n_snap, n_l, n_r = len(points), len(l_bins), int(settings["null_realizations"])
+    n_bins = int(settings["n_bins"])
+
+    def stack(name, shape):
+        if not n_snap:
+            return np.zeros((0, n_l, *shape), np.int64)
+        return np.stack([getattr(c, name) for _, c in per_l], axis=1).reshape(n_snap, n_l, *shape)
+
+    # kept vertices ragged by (snapshot, l_bin), snapshot-major, so that a snapshot's rows are one block
+    order = [(k, j) for k in range(n_snap) for j in range(n_l)]
+    source = [per_l[j][0][k] for k, j in order]
+    height = np.concatenate([points[k][per_l[j][0][k]] for k, j in order]) if order else np.zeros((0, 2))
+    out = xr.Dataset(
+        {
+            "snapshot_strain": ("snapshot", ds["snapshot_strain"].values.astype(float), {"units": "1"}),
+            "lattice": (
+                ("snapshot", "lattice_vector", "xy"),
+                np.asarray(lattices, float).reshape(-1, 2, 2),
+                {"units": HEIGHT_UNIT, "long_name": "periodic cell vectors of the tiling (rows)"},
+            ),
+            "vertex_count": ("snapshot", np.array([len(p) for p in points], np.int64), {"units": "1"}),
+            "pairs_raw": (
+                ("snapshot", "h"),
+                pairs_raw.astype(np.int32),
+                {"units": "1", "long_name": "pairs per bin of g*(h) of all vertices"},
+            ),
+            "point_count": (
+                ("snapshot", "l_bin"),
+                np.array([len(i) for i in source], np.int64).reshape(n_snap, n_l),
+                {
+                    "units": "1",
+                    "sample_dimension": "point",
+                    "long_name": "kept vertices per snapshot and l_bin",
+                },
+            ),
+            "height": (("point", "xy"), height.reshape(-1, 2), {"units": HEIGHT_UNIT}),
+            "source_vertex": (
+                "point",
+                np.concatenate(source).astype(np.int32) if source else np.zeros(0, np.int32),
+                {"units": "1", "long_name": "index of the kept vertex within its snapshot of tiles.nc"},
+            ),
+            "pairs": (
+                ("snapshot", "l_bin", "h"),
+                stack("pairs", (n_bins,)).astype(np.int32),
+                {"units": "1", "long_name": "pairs per bin of g*(h) of the kept vertices"},
+            ),
+            "pairs_null": (
+                ("snapshot", "l_bin", "h"),
+                stack("pairs_null", (n_bins,)).astype(np.int32),
+                {"units": "1", "long_name": "pairs per bin of the null model, summed over its realizations"},
+            ),
+            "null_size": (
+                ("snapshot", "l_bin", "realization"),
+                stack("sizes_null", (n_r,)).astype(np.int32),
+                {"units": "1", "long_name": "points of each realization of the null model"},
+            ),
+        },
+        coords={"l_bin": ("l_bin", np.asarray(l_bins, float), {"units": HEIGHT_UNIT})},
+    )
+    parameters = {"tiles": str(tiles), "l_bin": list(map(float, l_bins)), **settings}
+    title = "forcespace per-snapshot reductions of the potential stage"
+    out.attrs.update(global_attrs(title, parameters, settings["seed"], history))
+    out.attrs.update({k: ds.attrs[k] for k in ("phi", "sigma", "N", "height_scale") if k in ds.attrs})
+    out.attrs.update(settings, contract=CONTRACT, source=str(tiles), seconds=time.perf_counter() - t0)
+    out.attrs.update(segment_attrs(ds.attrs))
+    return out
+
+
+def read_segment(path) -> xr.Dataset:
+    """Open and validate a coarse_segment.nc; errors name the file and the variable."""
+    required = {
+        "snapshot_strain": ("snapshot",),
+        "lattice": ("snapshot", "lattice_vector", "xy"),
+        "vertex_count": ("snapshot",),
+        "pairs_raw": ("snapshot", "h"),
+        "point_count": ("snapshot", "l_bin"),
+        "height": ("point", "xy"),
+        "pairs": ("snapshot", "l_bin", "h"),
+        "pairs_null": ("snapshot", "l_bin", "h"),
+        "null_size": ("snapshot", "l_bin", "realization"),
+    }
+    ds = open_dataset(path, required, attrs=("phi", "sigma", "N", "contract", *SETTINGS))
+    if ds.attrs["contract"] != CONTRACT:
+        raise ContractError(path, None, f"attribute contract is {ds.attrs['contract']!r}, not {CONTRACT!r}")
+    held = int(ds.attrs.get(HELD_POINTS, 0))
+    if held and ds.sizes.get("point", 0):
+        raise ContractError(path, "height", f"holds points, but attribute {HELD_POINTS} says the store does")
+    if not held and int(ds["point_count"].values.sum()) != ds.sizes.get("point", 0):
+        raise ContractError(
+            path, "point_count", f"sums to {int(ds['point_count'].values.sum())}, not the points"
+        )
     return ds
 
 

@@ -100,7 +100,7 @@ def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
 
 def counts_of(ds: xr.Dataset) -> xr.Dataset:
     """A segment's coarse_segment.nc as the store keeps it: every count, no kept vertices."""
-    from forcespace.potential.segments import HELD_POINTS
+    from forcespace.potential.dataset import HELD_POINTS
 
     out = ds.isel(point=slice(0, 0)).copy()
     for var in out.variables.values():
