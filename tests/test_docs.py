@@ -2,7 +2,7 @@
 workflow, the tests, the benchmarks or the README exists, and each section quoted after it (as in
 docs/physics.md "Units") is one of that file's headings. And every code name the README and docs/
 cite in backticks exists: a dotted name of the package (`forcespace.io.write_dataset`,
-`potential.coarse.read_coarse`, `coarse.coarse_grain_tiles`, `_common.STAGES`) is an importable
+`potential.dataset.read_coarse`, `coarse.coarse_grain_tiles`, `_common.STAGES`) is an importable
 attribute, a config key (`md.box`, `fit.h_min` of potential) is the schema's, and a function cited
 bare (`read_clusters`, `stage_params(config, rule)`) is defined in the package."""
 

@@ -1,4 +1,5 @@
-"""Classify force-space MD runs as clustered, non-clustered, marginal or percolated (state.nc).
+"""Classify force-space MD runs as clustered, non-clustered, marginal or percolated (state.nc, its
+format `forcespace.md.dataset.build_state`).
 
 Order parameters per run, averaged over its production frames with block-average errors
 (docs/physics.md "Force-space MD"):
