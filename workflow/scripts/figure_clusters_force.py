@@ -6,7 +6,7 @@ from forcespace.clusters.dataset import read_clusters
 from forcespace.clusters.plot import figure_clusters_force
 from forcespace.plotstyle import save
 from forcespace.potential.plot import jammed_states
-from forcespace.rheology.flowcurve import read_flowcurve
+from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
     jammed = jammed_states(read_flowcurve(snakemake.input.flowcurve))
