@@ -203,23 +203,6 @@ SECTIONS = {
     "claims": ("claims",),
 }
 
-#: copies in modules that another change is reshaping (the LAMMPS input's parameters, the rheology
-#: and MD dataset builders), to go when their code moves: one struck off there must be struck off
-#: here (the test says which), a new one fails
-PENDING = {
-    *(f"MDParameters.{name}" for name in (
-        "box", "t_start", "anneal_rate", "production_steps", "timestep", "tdamp", "dump_interval",
-        "thermo_interval", "cutoff", "cutoff_tail", "table_points", "table_r_min", "table_spacing",
-        "skin",
-    )),
-    "Job.__init__(threads)", "run_bisect(threads)", "block_average(n_blocks)",
-    "state_point_averages(min_blocks)", "state_point_averages(weighting)",
-    "build_flowcurve_dataset(min_blocks)", "build_flowcurve_dataset(weighting)",
-    "build_pdf_dataset(weighting)", "build_pdf_dataset(min_samples)",
-    "build_meanfield_dataset(dst_sigmas)", "build_meanfield_dataset(error_scaling)",
-    "build_meanfield_dataset(on_failure)",
-}  # fmt: skip
-
 _NOT_LITERAL = object()
 
 
@@ -332,12 +315,10 @@ def test_no_module_holds_a_copy_of_a_schema_default():
     """A literal equal to the schema's default, under the key's name, is a second copy: changed in the
     schema alone, a run by hand or a call of the library keeps the old one."""
     copies = _module_copies()
-    new = sorted(
-        f"{module}: {copy}" for copy, module in copies.items() if copy.split(" = ")[0] not in PENDING
+    found = sorted(f"{module}: {copy}" for copy, module in copies.items())
+    assert not found, "copies of schema defaults (take them from forcespace.schema.default): " + "; ".join(
+        found
     )
-    assert not new, "copies of schema defaults (take them from forcespace.schema.default): " + "; ".join(new)
-    gone = sorted(PENDING - {copy.split(" = ")[0] for copy in copies})
-    assert not gone, f"no longer copies (strike them off PENDING): {gone}"
 
 
 def test_the_copy_check_catches_a_written_out_default():

@@ -46,6 +46,17 @@ def default(key: str):
     return spec(key)["default"]
 
 
+def knob(key: str, value=None):
+    """A dataclass field whose default is the schema's default of `key` (a list as a tuple), or
+    `value` given (the default in the form the field keeps), the key in its metadata."""
+    import dataclasses
+
+    if value is None:
+        value = default(key)
+        value = tuple(value) if isinstance(value, list) else value
+    return dataclasses.field(default=value, metadata={"key": key})
+
+
 def default_text(key: str, names=None) -> str:
     """The schema's default of a list key as an option's comma-separated text; of a mapping key,
     its values in the order `names`, None as 'auto' (the text the workflow gives the option)."""

@@ -254,7 +254,9 @@ def bisect(coarse, rungs, measure, threshold: float, resolution: float):
 class Job:
     """One (potential, density, seed) job: its folder, LAMMPS calls and CPU accounting."""
 
-    def __init__(self, input_file, table, work: Path, n: int, seed: int, lmp=None, threads: int = 1):
+    def __init__(
+        self, input_file, table, work: Path, n: int, seed: int, lmp=None, threads: int = default("md.threads")
+    ):
         self.meta = read_input_parameters(input_file)
         self.input_file, self.table, self.work = Path(input_file), Path(table), Path(work)
         self.n, self.seed, self.lmp, self.threads = n, seed, lmp, threads
@@ -410,7 +412,7 @@ def _thermo(log, stage: str, keep) -> list[str]:
 
 def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: dict, cfg: dict,
                threshold: float, anneal_check_factor: float | None = None, lmp=None,
-               threads: int = 1) -> Path:  # fmt: skip
+               threads: int = default("md.threads")) -> Path:  # fmt: skip
     """The md-bisect job (module docstring): run files T{T}.nc (and T{T}_slow_anneal.nc) and
     boundary.nc in out_dir; returns the boundary file's path."""
     cfg = {**BISECT, **(cfg or {})}

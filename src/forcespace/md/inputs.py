@@ -26,6 +26,7 @@ from forcespace.io import check_writable
 from forcespace.md.table import linear_interpolation_bound, tabulate, write_table
 from forcespace.potential.dataset import read_potential
 from forcespace.potential.model import MODEL
+from forcespace.schema import knob
 
 TABLE_KEYWORD = "FORCESPACE"
 #: random insertion keeps centres this far apart (in s) before the minimisation
@@ -47,23 +48,23 @@ class MDParameters:
     input's defaults of N and T*; None (the workflow, whose grid is not part of the input) writes
     no default, so every run gives both."""
 
-    box: tuple[float, float] = (100.0, 100.0)
+    box: tuple[float, float] = knob("md.box")
     n_particles: list[int] | None = None
     temperatures: list[float] | None = None
-    t_start: float = 2.0
-    anneal_rate: float = 0.01  # eps_well per tau
-    production_steps: int = 10000
-    timestep: float = 0.005  # tau
-    tdamp: float = 0.5  # tau
-    dump_interval: int = 1000
-    thermo_interval: int = 200
+    t_start: float = knob("md.t_start")
+    anneal_rate: float = knob("md.anneal_rate")
+    production_steps: int = knob("md.production_steps")
+    timestep: float = knob("md.timestep")
+    tdamp: float = knob("md.tdamp")
+    dump_interval: int = knob("md.dump_interval")
+    thermo_interval: int = knob("md.thermo_interval")
     seed: int = 1
-    cutoff: float | str = 4.0  # h*, or "auto": tail_cutoff at cutoff_tail
-    cutoff_tail: float = 0.001  # of the well depth (schema md.cutoff_tail)
-    table_points: int = 4000
-    table_r_min: float = 0.6  # in s
-    table_spacing: str = "r"
-    skin: float = 0.3  # h*
+    cutoff: float | str = knob("md.cutoff")
+    cutoff_tail: float = knob("md.cutoff_tail")
+    table_points: int = knob("md.table_points")
+    table_r_min: float = knob("md.table_r_min")
+    table_spacing: str = knob("md.table_spacing")
+    skin: float = knob("md.skin")
     fit_statuses: tuple = FIT_STATUSES
 
 

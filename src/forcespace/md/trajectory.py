@@ -16,6 +16,7 @@ from forcespace.errors import ContractError
 from forcespace.io import write_dataset
 from forcespace.md.dataset import build_run_dataset
 from forcespace.md.inputs import read_input_parameters
+from forcespace.schema import default
 
 STAGES = {"minimize": -1, "anneal": 0, "production": 1}
 #: LAMMPS thermo column -> (variable, scale by eps_well?, units)
@@ -30,7 +31,7 @@ THERMO = {
 }
 
 
-def block_average(x, n_blocks: int = 5) -> tuple[float, float]:
+def block_average(x, n_blocks: int = default("md.classifier.n_blocks")) -> tuple[float, float]:
     """Mean of a correlated series and its standard error from n_blocks contiguous blocks.
 
     With fewer than 2 samples per block the samples themselves are the blocks; a single sample

@@ -16,7 +16,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
@@ -29,7 +29,7 @@ from forcespace.potential.correlation import cell_widths, count_pairs, g_of_coun
 from forcespace.potential.dataset import build_potential_dataset, read_coarse, read_points, v_from_g
 from forcespace.potential.fit import FitError, failed_fit, fit_lj_gauss, initial_guess, select_model
 from forcespace.potential.model import MODEL
-from forcespace.schema import default
+from forcespace.schema import default, knob
 from forcespace.units import HEIGHT_UNIT
 
 
@@ -45,12 +45,10 @@ class PotentialResult:
 def _knob(key: str, per_parameter: bool = False):
     """A field whose default is the schema's `potential.<key>` (as a tuple: in `MODEL.names` order
     when `per_parameter`), the key kept in its metadata."""
-    value = default(f"potential.{key}")
     if per_parameter:
-        value = tuple(value[name] for name in MODEL.names)
-    elif isinstance(value, list):
-        value = tuple(value)
-    return field(default=value, metadata={"key": f"potential.{key}"})
+        value = default(f"potential.{key}")
+        return knob(f"potential.{key}", tuple(value[name] for name in MODEL.names))
+    return knob(f"potential.{key}")
 
 
 @dataclass(frozen=True)

@@ -33,6 +33,7 @@ from forcespace.rheology.flowcurve import (
     state_point_averages,
 )
 from forcespace.rheology.pdf import shear_rate_distribution
+from forcespace.schema import default
 from forcespace.simulate.dataset import read_timeseries, run_flags
 
 # --------------------------------------------------------------------------- flowcurve.nc
@@ -41,9 +42,9 @@ from forcespace.simulate.dataset import read_timeseries, run_flags
 def build_flowcurve_dataset(
     sim_paths: Sequence,
     transient_strain: float,
-    min_blocks: int = 3,
+    min_blocks: int = default("rheology.min_blocks"),
     tau_factor: float = 5.0,
-    weighting: str = "time",
+    weighting: str = default("rheology.weighting"),
     history: str = "forcespace flowcurve",
 ) -> xr.Dataset:
     """Collect every run of `sim_paths` into the flowcurve dataset (one entry per state point)."""
@@ -143,8 +144,8 @@ def build_pdf_dataset(
     n_boot: int = 1000,
     seed: int = 0,
     tau_factor: float = 5.0,
-    weighting: str = "sample",
-    min_samples: int = 20,
+    weighting: str = default("rheology.pdf_weighting"),
+    min_samples: int = default("rheology.pdf_min_samples"),
     history: str = "forcespace shear-rate-pdf",
 ) -> xr.Dataset:
     """shear_rate_pdf.nc for every run: one entry per state point (`state`), PDFs on `bin`."""

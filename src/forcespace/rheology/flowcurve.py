@@ -29,6 +29,7 @@ from forcespace.rheology.averages import (
     integrated_autocorrelation_time,
     sample_weights,
 )
+from forcespace.schema import default
 from forcespace.simulate.dataset import contact_summary, run_flags
 from forcespace.statepoint import state_key
 
@@ -110,9 +111,9 @@ def state_point(attrs, path="sim.nc") -> tuple[float, float]:
 def state_point_averages(
     ds: xr.Dataset,
     transient_strain: float,
-    min_blocks: int = 3,
+    min_blocks: int = default("rheology.min_blocks"),
     tau_factor: float = 5.0,
-    weighting: str = "time",
+    weighting: str = default("rheology.weighting"),
     path="sim.nc",
 ) -> dict:
     """Averages with errors of one run; `status` flags runs the fit must not use.

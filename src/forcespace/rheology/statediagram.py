@@ -33,6 +33,7 @@ from forcespace.rheology.flowcurve import (
     STATUS_TRUNCATED,
     run_state_variable,
 )
+from forcespace.schema import default
 
 FLOW_STATE_MEANINGS = "CST DST jammed excluded undetermined"
 
@@ -86,9 +87,9 @@ def build_meanfield_dataset(
     paper: dict | None = None,
     sigma_min: float = 0.5,
     sigma_max: float = 10.0,
-    dst_sigmas: float = 2.0,
-    error_scaling: str = "birge",
-    on_failure: str = "note",
+    dst_sigmas: float = default("rheology.dst_sigmas"),
+    error_scaling: str = default("rheology.fit_error_scaling"),
+    on_failure: str = default("rheology.fit_on_failure"),
     history: str = "forcespace meanfield",
     n_curve: int = 200,
 ) -> xr.Dataset:
