@@ -29,6 +29,7 @@ CONFIG_KEYS = {
     "mu": "simulate.mu",
     "method": "simulate.method",
     "disp_max": "simulate.disp_max",
+    "tau_fraction": "simulate.tau_fraction",
     "solver": "simulate.solver",
     "jam_viscosity": "simulate.jam_viscosity",
     "blowup_overlap": "simulate.max_overlap",
@@ -158,7 +159,7 @@ class IntegratorParameters:
     #: the explicit normal springs' bound, dt <= tau_fraction tau_n (tau_n the stiffest contact's
     #: relaxation time); None: the method's, 0.5 for ab2 (half its stability bound), 1 for the
     #: others (benchmarks/README.md "Which bound sets the step")
-    tau_fraction: float | None = None
+    tau_fraction: float | None = _d("tau_fraction")
     #: the normal springs of the implicit methods: "explicit" (dt <= tau_fraction tau_n),
     #: "implicit" (backward Euler over the step, as the tangential ones) or "trapezoidal"; the last
     #: two have no tau_n bound unless tau_fraction is given, and near jamming they are less accurate
@@ -189,8 +190,6 @@ class IntegratorParameters:
         for name in ("gap_fraction", "dt_max", "skin", "jam_time"):
             if not getattr(self, name) > 0:
                 raise UserError(f"{where}: {name} must be > 0, got {getattr(self, name)!r}")
-        if self.tau_fraction is not None and not 0 < self.tau_fraction <= 2:
-            raise UserError(f"{where}: tau_fraction must lie in (0, 2], got {self.tau_fraction!r}")
         if self.normal_spring not in NORMAL_SPRINGS:
             raise UserError(
                 f"{where}: normal_spring must be one of {NORMAL_SPRINGS}, got {self.normal_spring!r}"
