@@ -205,3 +205,35 @@ def test_the_smoke_sweep_runs_in_its_own_directory(tmp_path):
     assert (wd / workdir / ".snakemake").is_dir() and not (wd / ".snakemake").exists()
     assert not (wd / "results").exists()
     assert schema.config(ROOT / "config.yaml")["workdir"] == "."
+
+
+# --------------------------------------------------------------------------- check-config
+
+
+def _check_config(cwd, *files):
+    return subprocess.run(
+        [sys.executable, "-m", "forcespace", "check-config", *files],
+        cwd=cwd, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+
+
+def test_check_config_names_what_snakemake_leaves_unnamed(tmp_path):
+    """A --configfile that is not YAML, or missing, stops Snakemake before the Snakefile without the
+    file's name; check-config names the file and line, then a refused value by its key and file."""
+    shutil.copy(ROOT / "config.yaml", tmp_path / "config.yaml")
+    (tmp_path / "bad.yaml").write_text("simulate:\n  phi: [0.8\n")
+    (tmp_path / "range.yaml").write_text("simulate:\n  near_jamming:\n    tau_fraction: 3\n")
+    (tmp_path / "ok.yaml").write_text("simulate:\n  sigma: [1, 2]\n")
+    bad = _check_config(tmp_path, "ok.yaml", "bad.yaml")
+    assert bad.returncode != 0 and "bad.yaml, line 3" in bad.stderr
+    missing = _check_config(tmp_path, "nowhere.yaml")
+    assert missing.returncode != 0 and "nowhere.yaml: no such config file" in missing.stderr
+    out = _check_config(tmp_path, "ok.yaml", "range.yaml")
+    assert out.returncode != 0
+    assert (
+        "range.yaml: config simulate.near_jamming.tau_fraction: 3 is greater than the maximum of 2"
+        in out.stderr
+    )
+    assert _check_config(tmp_path, "ok.yaml").returncode == 0
+    for sweep in sorted((ROOT / "sweeps").glob("*.yaml")):  # the shipped sweeps pass
+        assert _check_config(ROOT, str(sweep)).returncode == 0, sweep

@@ -40,6 +40,7 @@ STAGES = {
     "claims": "forcespace.claims.cli",
     "claims-seeds": "forcespace.claims.cli",
     "compare": "forcespace.compare",
+    "check-config": "forcespace.configcheck",
     "store-export": "forcespace.store.cli",
     "store-import": "forcespace.store.cli",
     "store-size": "forcespace.store.cli",
