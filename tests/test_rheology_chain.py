@@ -15,10 +15,16 @@ import yaml
 from forcespace import schema
 from forcespace.cli import main
 from forcespace.io import open_dataset, write_dataset
+from forcespace.plotstyle import save
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.dataset import read_flowcurve
 from forcespace.rheology.pdf import resolve_phi
-from forcespace.rheology.plot import plot_flow_curve, plot_flow_state_diagram, plot_shear_rate_pdf
+from forcespace.rheology.plot import (
+    figure_shear_rate_pdf,
+    plot_flow_curve,
+    plot_flow_state_diagram,
+    plot_shear_rate_pdf,
+)
 from forcespace.rheology.synthetic import synthetic_sim
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -138,13 +144,13 @@ def test_figures_from_files(chain):
     fc, mfit, pdf = read_flowcurve(out["flowcurve"]), open_dataset(out["meanfield"]), open_dataset(out["pdf"])
     stems = {}
     for stem, plot in (
-        ("fig01_flow_curve", lambda p: plot_flow_curve(fc, mfit, p)),
-        ("fig02_state_diagram", lambda p: plot_flow_state_diagram(mfit, p)),
+        ("fig01_flow_curve", plot_flow_curve(fc, mfit).figure),
+        ("fig02_state_diagram", plot_flow_state_diagram(mfit).figure),
     ):
-        stems[stem] = plot([root / f"{stem}.png", root / f"{stem}.pdf"])
+        stems[stem] = save(plot, [root / f"{stem}.png", root / f"{stem}.pdf"])
     phis, notes = resolve_phi([0.77, 0.8], pdf["phi"].values)
     assert phis == [0.76, 0.8] and notes
-    stems["fig03"] = plot_shear_rate_pdf(pdf, phis, [root / "fig03.png", root / "fig03.pdf"], notes)
+    stems["fig03"] = save(figure_shear_rate_pdf(pdf, phis, notes), [root / "fig03.png", root / "fig03.pdf"])
     for paths in stems.values():
         assert all(p.stat().st_size > 1000 for p in paths)
         assert paths[0].read_bytes()[:4] == b"\x89PNG" and paths[1].read_bytes()[:4] == b"%PDF"
@@ -165,8 +171,8 @@ def test_bad_input_on_the_command_line(chain, sims, tmp_path, capsys):
     noted = open_dataset(target)
     assert "all 2 state points are excluded" in noted.attrs["fit_note"]
     assert np.all(np.isnan(noted["fit_parameters"].values)) and math.isnan(float(noted["phi_C"]))
-    figs = plot_flow_curve(read_flowcurve(fc), noted, [tmp_path / "f1.png"])
-    figs += plot_flow_state_diagram(noted, [tmp_path / "f2.png"])
+    figs = save(plot_flow_curve(read_flowcurve(fc), noted).figure, [tmp_path / "f1.png"])
+    figs += save(plot_flow_state_diagram(noted).figure, [tmp_path / "f2.png"])
     assert all(p.stat().st_size > 1000 for p in figs)
     for p in [target, *figs]:
         p.unlink()
@@ -241,25 +247,14 @@ def test_a_step_up_runs_round_off_phi_joins_its_packing_fraction(tmp_path):
     assert set(pdf["phi"].values) == {0.79} and list(pdf["sigma"].values) == SIGMA
 
 
-def _drawn(monkeypatch, plot, *args):
-    """The figure a plot function of forcespace.rheology.plot draws, drawn and not written."""
-    import forcespace.rheology.plot as module
-
-    figures = []
-    monkeypatch.setattr(module, "save", lambda fig, paths: figures.append(fig) or [])
-    plot(*args, [])
-    figures[-1].canvas.draw()
-    return figures[-1]
-
-
-def test_fig1_paper_axis_labels_do_not_overlap(chain, monkeypatch):
+def test_fig1_paper_axis_labels_do_not_overlap(chain):
     """Fig. 1's top axis (the slab hypothesis, c = 2.27) labels at least two stresses, each clear
     of the next, and says it is a hypothesis."""
     _, out = chain
-    fig = _drawn(
-        monkeypatch, plot_flow_curve, read_flowcurve(out["flowcurve"]), open_dataset(out["meanfield"])
-    )
-    (top,) = fig.axes[0].child_axes
+    ax = plot_flow_curve(read_flowcurve(out["flowcurve"]), open_dataset(out["meanfield"]))
+    fig = ax.figure
+    fig.canvas.draw()
+    (top,) = ax.child_axes
     labels = [t for t in top.xaxis.get_ticklabels(which="both") if t.get_visible() and t.get_text()]
     lo, hi = fig.axes[0].get_xlim()
     labels = [
@@ -271,13 +266,14 @@ def test_fig1_paper_axis_labels_do_not_overlap(chain, monkeypatch):
     assert "hypothesis" in top.get_xlabel() and "2.27" in top.get_xlabel()
 
 
-def test_fig3_leaves_jammed_runs_out_on_the_datas_own_range(chain, monkeypatch):
+def test_fig3_leaves_jammed_runs_out_on_the_datas_own_range(chain):
     """Fig. 3 at phi 0.8 (jammed at sigma 5 and 10): three curves, the jammed stresses named, the
     log density axis reaching below the smallest plotted density and the x axis spanning every
     occupied bin."""
     _, out = chain
     pdf = open_dataset(out["pdf"])
-    fig = _drawn(monkeypatch, plot_shear_rate_pdf, pdf, [0.76, 0.8])
+    fig = figure_shear_rate_pdf(pdf, [0.76, 0.8])
+    fig.canvas.draw()
     ax = fig.axes[1]
     assert len(ax.containers) == 3
     assert any("jammed, left out" in t.get_text() and "5, 10" in t.get_text() for t in ax.texts)
@@ -286,3 +282,36 @@ def test_fig3_leaves_jammed_runs_out_on_the_datas_own_range(chain, monkeypatch):
     occupied = pdf["bin"].values[np.any(np.isfinite(p) & (p > 0), axis=0)]
     assert ax.get_yscale() == "log" and ax.get_ylim()[0] < np.nanmin(np.where(p > 0, p, np.nan))
     assert ax.get_xlim()[0] < occupied.min() and ax.get_xlim()[1] > occupied.max()
+
+
+def test_figs_1_to_3_draw_into_the_axes_given_and_touch_no_file(chain, tmp_path, monkeypatch):
+    """freud's habit: each plot function draws its datasets into the Axes given and returns it (one
+    marker per fitted state point of a phi in Fig. 1, one curve per flowing stress in Fig. 3); a
+    panel alone spans its own densities, Fig. 3's panels one floor, a third of the smallest density
+    of all; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    _, out = chain
+    fc, mfit, pdf = read_flowcurve(out["flowcurve"]), open_dataset(out["meanfield"]), open_dataset(out["pdf"])
+    monkeypatch.chdir(tmp_path)
+    fig, (one, two, three) = plt.subplots(1, 3)
+    assert plot_flow_curve(fc, mfit, ax=one) is one
+    used = mfit["used_in_fit"].values.astype(bool)
+    first = np.isclose(fc["phi"].values, mfit["phi_level"].values[0]) & used
+    np.testing.assert_array_equal(one.containers[0].lines[0].get_xdata(), fc["sigma"].values[first])
+    assert plot_flow_state_diagram(mfit, ax=two) is two
+    assert plot_shear_rate_pdf(pdf, 0.8, ax=three) is three and len(three.containers) == 3
+    assert plot_flow_curve(fc, mfit).figure is not fig  # no Axes given: a figure of its own
+
+    def smallest(phi):
+        at = np.isclose(pdf["phi"].values, phi) & ~(pdf["status"].values.astype(int) & 1).astype(bool)
+        p = pdf["pdf"].values[at]
+        return np.nanmin(np.where(p > 0, p, np.nan))
+
+    np.testing.assert_allclose(three.get_ylim()[0], smallest(0.8) / 3, rtol=1e-12)
+    stacked = figure_shear_rate_pdf(pdf, [0.76, 0.8])
+    floor = min(smallest(0.76), smallest(0.8)) / 3
+    np.testing.assert_allclose([ax.get_ylim()[0] for ax in stacked.axes], [floor, floor], rtol=1e-12)
+    assert [ax.get_xlabel() != "" for ax in stacked.axes] == [False, True]  # the shared axis, once
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")

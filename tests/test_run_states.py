@@ -13,6 +13,7 @@ import pytest
 
 from forcespace import fitstatus
 from forcespace.io import write_dataset
+from forcespace.plotstyle import save
 from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, select_model
 from forcespace.potential.model import MODEL
 from forcespace.potential.plot import plot_potential
@@ -78,11 +79,13 @@ def test_truncated_is_not_jammed_through_flow_curve_and_state_diagram(grid):
 
 def test_figures_draw_truncated_and_non_ok(grid, tmp_path):
     fc, mfd, _ = grid
-    assert plot_flow_curve(fc, mfd, [tmp_path / "f1.png"])
-    assert plot_flow_state_diagram(mfd, [tmp_path / "f2.png"])
+    assert save(plot_flow_curve(fc, mfd).figure, [tmp_path / "f1.png"])
+    assert save(plot_flow_state_diagram(mfd).figure, [tmp_path / "f2.png"])
     bad = mfd.copy()
     bad.attrs.update(fit_status="at_bound", fit_status_reason="parameters at a bound of the fit: alpha_0")
-    assert plot_flow_curve(fc, bad, [tmp_path / "f1b.png"])
+    ax = plot_flow_curve(fc, bad)
+    assert any(t.get_text().startswith("mean-field fit at_bound: parameters at a bound") for t in ax.texts)
+    assert save(ax.figure, [tmp_path / "f1b.png"])
 
 
 def test_sim1_files_that_called_a_budget_stop_jammed_read_as_truncated():

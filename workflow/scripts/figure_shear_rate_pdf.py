@@ -2,9 +2,10 @@
 
 from _common import logged
 
+from forcespace.plotstyle import save
 from forcespace.rheology.dataset import read_pdf
 from forcespace.rheology.pdf import resolve_phi
-from forcespace.rheology.plot import plot_shear_rate_pdf
+from forcespace.rheology.plot import figure_shear_rate_pdf
 
 p = snakemake.params
 with logged(snakemake):
@@ -12,4 +13,5 @@ with logged(snakemake):
     phis, notes = resolve_phi(p.pdf_phi, pdf["phi"].values, p.pdf_phi_fallback)
     for note in notes:
         print(f"rheology.pdf_phi: {note}")
-    plot_shear_rate_pdf(pdf, phis, snakemake.output, notes)
+    for path in save(figure_shear_rate_pdf(pdf, phis, notes), list(snakemake.output)):
+        print(f"figure_shear_rate_pdf: wrote {path}")

@@ -1,4 +1,11 @@
-"""Figures 1-3 of the paper from flowcurve.nc, meanfield.nc and shear_rate_pdf.nc (nothing recomputed)."""
+"""Figs. 1-3 of the paper from flowcurve.nc, meanfield.nc and shear_rate_pdf.nc datasets (docs/contracts.md;
+nothing recomputed).
+
+freud's habit: `plot_flow_curve(fc, mf, ax=None)`, `plot_flow_state_diagram(mf, ax=None)` and
+`plot_shear_rate_pdf(pdf, phi, ax=None)` draw into the Axes given (a new figure's when None) and
+return it; `figure_shear_rate_pdf` stacks one PDF panel per phi and returns the Figure; the figure
+scripts read the files and save. Nothing here reads or writes a file.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +13,7 @@ import math
 
 import numpy as np
 
-from forcespace.plotstyle import COLORS, figure, save
+from forcespace.plotstyle import COLORS, axes, figure
 from forcespace.rheology.flowcurve import RUN_STATES, STATUS_JAMMED, STATUS_OVERLAP, STATUS_TRUNCATED
 from forcespace.rheology.meanfield import PARAMETERS, slab_thickness, stress_axis_factor
 
@@ -17,13 +24,16 @@ def _color(k):
     return COLORS[k % len(COLORS)]
 
 
-def plot_flow_curve(fc, mf, paths, title: str | None = None):
-    """Fig. 1: eta_r against sigma/sigma0 per phi (log-log) with errors, the fitted mean-field curves
-    (solid), the paper's constants with fitted jamming fractions (dashed), the eta_r ~ sigma line and
-    the jammed state points (crosses, at the top edge when their eta_r is not finite). Truncated runs
-    (stopped by a budget, flowing) are drawn with a grey ring around their marker; a beta or a fit
-    whose status is not ok says so in the legend."""
-    fig, ax = figure(5.2, 3.0)
+def plot_flow_curve(fc, mf, ax=None, title: str | None = None):
+    """Fig. 1 from a flowcurve dataset and a meanfield dataset (docs/contracts.md "flowcurve.nc",
+    "meanfield.nc"): eta_r (eta0) against sigma (sigma0) of each state point (state,) per phi level
+    (phi_level,) on log-log axes with errors, the fitted mean-field curves (solid) and those of the
+    paper's constants with fitted jamming fractions (dashed), both (phi_level, sigma_curve), the
+    eta_r ~ sigma line and the jammed state points (crosses, at the top edge when their eta_r is
+    not finite). Truncated runs (stopped by a budget, flowing) are drawn with a grey ring around
+    their marker; a beta or a fit whose status is not ok says so in the legend; the top axis is the
+    paper's stress under the slab hypothesis. Returns the Axes."""
+    ax = axes(ax, 5.2, 3.0)
     phi, sigma = fc["phi"].values, fc["sigma"].values
     eta, err = fc["viscosity"].values, fc["viscosity_err"].values
     used = mf["used_in_fit"].values.astype(bool)
@@ -90,7 +100,7 @@ def plot_flow_curve(fc, mf, paths, title: str | None = None):
     if title:
         ax.set_title(title, pad=22)  # above the top (paper's stress) axis
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    return save(fig, paths)
+    return ax
 
 
 def _beta_window(mf):
@@ -159,13 +169,15 @@ STATE_STYLE = {
 }
 
 
-def plot_flow_state_diagram(mf, paths):
-    """Fig. 2: flow-state diagram in (phi, sigma/sigma0): DST envelope (dashed), shear-jamming line
-    (solid), both with their standard-error bands (grey), vertical lines at phi_C, phi_J^mu, phi_J^0,
-    each simulated point marked CST / DST by its own local slope d ln eta_r / d ln sigma (printed
-    below it with its error), jammed or excluded; a red ring where the fitted model's own slope
-    there is on the other side of 1 (the point and the envelope disagree)."""
-    fig, ax = figure(5.2, 3.0)
+def plot_flow_state_diagram(mf, ax=None):
+    """Fig. 2 from a meanfield dataset (docs/contracts.md "meanfield.nc"): the flow-state diagram in
+    (phi, sigma/sigma0): the DST envelope (envelope_point,) dashed and the shear-jamming line (jamming_point,)
+    solid, both with their standard-error bands (grey), vertical lines at phi_C, phi_J^mu, phi_J^0,
+    each simulated point (state,) marked CST / DST by its own local slope d ln eta_r / d ln sigma
+    (dimensionless, printed below it with its error), jammed or excluded; a red ring where the
+    fitted model's own slope there is on the other side of 1 (the point and the envelope
+    disagree). Returns the Axes."""
+    ax = axes(ax, 5.2, 3.0)
     phi, sigma, state = mf["phi"].values, mf["sigma"].values, mf["flow_state"].values
     pc, pmu, p0 = (float(mf[n]) for n in ("phi_C", "phi_J_mu", "phi_J_0"))
     lo = np.nanmin([phi.min(), pc if math.isfinite(pc) else phi.min()]) - 0.02
@@ -223,58 +235,95 @@ def plot_flow_state_diagram(mf, paths):
         note = f"lines from: {source}" + (f"; fit_status {status}" if status != "ok" else "")
         ax.text(0.02, 0.02, note, transform=ax.transAxes, fontsize=6)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0)
-    return save(fig, paths)
+    return ax
 
 
-def plot_shear_rate_pdf(pdf, phis, paths, notes=()):
-    """Fig. 3: PDFs of (gammadot - <gammadot>)/std at each phi of `phis`, one curve per flowing
-    stress, on a log density scale over the data's own range (the outermost occupied bins and the
-    smallest density the counts give), with counting errors and the unit Gaussian (dashed);
-    skewness and excess kurtosis in the legend. Jammed runs have no steady state: left out, and
-    named in the panel."""
-    fig, axes = figure(5.6, 2.2 * len(phis), nrows=len(phis), squeeze=False, sharex=True)
-    u, gauss = pdf["bin"].values, pdf["gaussian_pdf"].values
-    edges = pdf["bin_edges"].values if "bin_edges" in pdf else None
+def _flowing_pdfs(pdf, phi):
+    """(position among phi's states, the state's row) of each run at `phi` with a PDF to draw,
+    and the stresses of its jammed runs (no steady state: left out)."""
+    drawn, left_out = [], []
+    for j, k in enumerate(np.flatnonzero(np.isclose(pdf["phi"].values, phi))):
+        r = pdf.isel(state=k)
+        if int(r.status) & STATUS_JAMMED:
+            left_out.append(f"{float(r.sigma):g}")
+            continue
+        p = r["pdf"].values
+        if (np.isfinite(p) & (p > 0)).any():
+            drawn.append((j, r))
+    return drawn, left_out
+
+
+def _pdf_limits(pdf, phis):
+    """The x range of the occupied bins of the runs drawn at `phis`, a bin beyond each side (None
+    when nothing is drawn), and the density floor, a third of the smallest density drawn."""
+    u = pdf["bin"].values
     occupied, smallest = [], []
-    for ax, level in zip(axes[:, 0], phis, strict=True):
-        at = np.flatnonzero(np.isclose(pdf["phi"].values, level))
-        left_out = []
-        for j, k in enumerate(at):
-            r = pdf.isel(state=k)
-            if int(r.status) & STATUS_JAMMED:
-                left_out.append(f"{float(r.sigma):g}")
-                continue
-            p, e = r["pdf"].values, r["pdf_err"].values
+    for phi in phis:
+        for _, r in _flowing_pdfs(pdf, phi)[0]:
+            p = r["pdf"].values
             ok = np.isfinite(p) & (p > 0)
-            if not ok.any():
-                continue
             occupied.extend([u[ok].min(), u[ok].max()])
             smallest.append(p[ok].min())
-            skew = f"{float(r.skewness):.2f}$\\pm${float(r.skewness_err):.2f}"
-            kurt = f"{float(r.excess_kurtosis):.2f}$\\pm${float(r.excess_kurtosis_err):.2f}"
-            label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
-            if "fraction_outside" in r and float(r.fraction_outside) > 0:
-                label += f", {100 * float(r.fraction_outside):.1g} % beyond"
-            if int(r.status) & STATUS_TRUNCATED:
-                label += " (truncated)"
-            yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
-            fmt = MARKERS[j % len(MARKERS)] + "-"
-            ax.errorbar(u[ok], p[ok], yerr=yerr, fmt=fmt, color=_color(j), ms=2.5, lw=0.8, label=label)
-        ax.plot(u, gauss, "k--", lw=1, label="unit Gaussian")
-        if left_out:
-            text = f"jammed, left out: $\\sigma$ = {', '.join(left_out)}"
-            ax.text(0.02, 0.96, text, transform=ax.transAxes, fontsize=5, va="top")
-        ax.set_yscale("log")
-        ax.set_ylabel("PDF")
-        ax.set_title(f"$\\phi$ = {level:g}")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0, fontsize=5)
     floor = min(smallest) / 3 if smallest else 1e-4
-    for ax in axes[:, 0]:
-        ax.set_ylim(floor, 1.5)
-    if occupied:  # the occupied bins' range, a bin beyond each side
-        width = np.diff(edges).max() if edges is not None else np.diff(u).max()
-        axes[-1, 0].set_xlim(min(occupied) - width, max(occupied) + width)
-    axes[-1, 0].set_xlabel("$(\\dot\\gamma - \\langle\\dot\\gamma\\rangle) / \\sigma_{\\dot\\gamma}$")
+    if not occupied:
+        return None, floor
+    width = np.diff(pdf["bin_edges"].values).max() if "bin_edges" in pdf else np.diff(u).max()
+    return (min(occupied) - width, max(occupied) + width), floor
+
+
+def _pdf_axes(ax, xlim, floor):
+    ax.set_ylim(floor, 1.5)
+    if xlim is not None:
+        ax.set_xlim(*xlim)
+
+
+def plot_shear_rate_pdf(pdf, phi, ax=None):
+    """Fig. 3's panel at `phi` from a shear_rate_pdf dataset (docs/contracts.md "shear_rate_pdf.nc"):
+    the PDF (state, bin) of u = (gammadot - <gammadot>)/std (dimensionless) of each flowing stress
+    on a log density scale over the data's own range (the outermost occupied bins and the smallest
+    density the counts give), with counting errors (state, bin) and the unit Gaussian (bin,)
+    dashed; skewness and excess kurtosis in the legend. Jammed runs have no steady state: left out,
+    and named in the panel. Returns the Axes."""
+    ax = axes(ax, 5.6, 2.2)
+    u, gauss = pdf["bin"].values, pdf["gaussian_pdf"].values
+    drawn, left_out = _flowing_pdfs(pdf, phi)
+    for j, r in drawn:
+        p, e = r["pdf"].values, r["pdf_err"].values
+        ok = np.isfinite(p) & (p > 0)
+        skew = f"{float(r.skewness):.2f}$\\pm${float(r.skewness_err):.2f}"
+        kurt = f"{float(r.excess_kurtosis):.2f}$\\pm${float(r.excess_kurtosis_err):.2f}"
+        label = f"$\\sigma$ = {float(r.sigma):g}: S = {skew}, K = {kurt}"
+        if "fraction_outside" in r and float(r.fraction_outside) > 0:
+            label += f", {100 * float(r.fraction_outside):.1g} % beyond"
+        if int(r.status) & STATUS_TRUNCATED:
+            label += " (truncated)"
+        yerr = np.minimum(e[ok], 0.999 * p[ok])  # keep the lower bar on a log axis
+        fmt = MARKERS[j % len(MARKERS)] + "-"
+        ax.errorbar(u[ok], p[ok], yerr=yerr, fmt=fmt, color=_color(j), ms=2.5, lw=0.8, label=label)
+    ax.plot(u, gauss, "k--", lw=1, label="unit Gaussian")
+    if left_out:
+        text = f"jammed, left out: $\\sigma$ = {', '.join(left_out)}"
+        ax.text(0.02, 0.96, text, transform=ax.transAxes, fontsize=5, va="top")
+    ax.set_yscale("log")
+    ax.set_ylabel("PDF")
+    ax.set_title(f"$\\phi$ = {phi:g}")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0, fontsize=5)
+    _pdf_axes(ax, *_pdf_limits(pdf, [phi]))
+    ax.set_xlabel("$(\\dot\\gamma - \\langle\\dot\\gamma\\rangle) / \\sigma_{\\dot\\gamma}$")
+    return ax
+
+
+def figure_shear_rate_pdf(pdf, phis, notes=()):
+    """Fig. 3 from a shear_rate_pdf dataset (docs/contracts.md "shear_rate_pdf.nc"): plot_shear_rate_pdf
+    at each phi of `phis` (one row each, a shared u axis, one density range for all), and the
+    `notes` (how each requested phi was resolved) below. Returns the Figure."""
+    fig, panels = figure(5.6, 2.2 * len(phis), nrows=len(phis), squeeze=False, sharex=True)
+    xlim, floor = _pdf_limits(pdf, phis)
+    for ax, phi in zip(panels[:, 0], phis, strict=True):
+        plot_shear_rate_pdf(pdf, phi, ax=ax)
+        _pdf_axes(ax, xlim, floor)
+    for ax in panels[:-1, 0]:  # the shared u axis is labelled once, at the bottom
+        ax.set_xlabel("")
     if notes:
         fig.text(0.01, 0.002, "; ".join(notes), fontsize=5)
-    return save(fig, paths)
+    return fig
