@@ -206,8 +206,9 @@ def test_stage_rejects_bad_options_and_files(stage_files, capsys):
 
 def test_figures_are_written_from_the_files(stage_files):
     """Figs. 8, 9 and 11 from the stage's files, each as PNG and PDF."""
+    from forcespace.plotstyle import save
     from forcespace.potential.dataset import read_coarse, read_points
-    from forcespace.potential.plot import plot_coarse_graining, plot_fourier, plot_potential
+    from forcespace.potential.plot import figure_coarse_graining, figure_fourier, figure_potential
 
     pot = read_potential(stage_files / "potential.nc")
     _, raw, lattices = read_points(stage_files / "tiles.nc")
@@ -218,17 +219,71 @@ def test_figures_are_written_from_the_files(stage_files):
     other.attrs["phi"] = 0.8
     pair = [(raw[0], coarse[0], lattices[0], pot), (raw[1], coarse[1], lattices[1], other)]
     for stem, call in (
-        ("fig08", lambda p: plot_coarse_graining(pair, p, window=(1.55, 2.1))),
-        ("fig08one", lambda p: plot_coarse_graining(pair[:1], p)),  # a grid of one phi
-        ("fig08none", lambda p: plot_coarse_graining([], p)),  # no stress where both flow
-        ("fig09", lambda p: plot_potential([pot], p, window=(1.55, 2.1))),
-        ("fig11", lambda p: plot_fourier([pot], p)),
-        ("fig09j", lambda p: plot_potential([pot], p, jammed=jammed)),
-        ("fig11j", lambda p: plot_fourier([pot], p, jammed=jammed)),
+        ("fig08", lambda: figure_coarse_graining(pair, window=(1.55, 2.1))),
+        ("fig08one", lambda: figure_coarse_graining(pair[:1])),  # a grid of one phi
+        ("fig08none", lambda: figure_coarse_graining([])),  # no stress where both flow
+        ("fig09", lambda: figure_potential([pot], window=(1.55, 2.1))),
+        ("fig11", lambda: figure_fourier([pot])),
+        ("fig09j", lambda: figure_potential([pot], jammed=jammed)),
+        ("fig11j", lambda: figure_fourier([pot], jammed=jammed)),
     ):
         paths = [out / f"{stem}.png", out / f"{stem}.pdf"]
-        call(paths)
+        assert save(call(), paths) == paths
         assert all(p.stat().st_size > 1000 for p in paths)
+
+
+def test_figs_8_9_11_panels_draw_into_the_axes_given_and_touch_no_file(stage_files, tmp_path, monkeypatch):
+    """freud's habit for the potential figures: a panel draws its datasets into the Axes given and
+    returns it (nine copies of a snapshot's vertices, one g* of the coarse-grained points per state,
+    V*'s points up to h_max, a jammed run's transform grey and dashed); the figure functions lay out
+    2 x 3, 3 per phi and 3 panels; no file is read or written."""
+    import matplotlib.pyplot as plt
+
+    from forcespace.potential.dataset import read_coarse, read_points
+    from forcespace.potential.plot import (
+        JAMMED,
+        figure_coarse_graining,
+        figure_fourier,
+        figure_potential,
+        plot_excess_potential,
+        plot_lowq_coefficient,
+        plot_pair_correlation,
+        plot_potential,
+        plot_potential_excess,
+        plot_scaled_potential,
+        plot_shifted_transforms,
+        plot_transforms,
+        plot_vertices,
+    )
+
+    pot = read_potential(stage_files / "potential.nc")
+    _, raw, lattices = read_points(stage_files / "tiles.nc")
+    _, coarse, _ = read_coarse(stage_files / "coarse.nc")
+    monkeypatch.chdir(tmp_path)
+    fig, panels = plt.subplots(3, 3)
+    ax = panels.ravel()
+    assert plot_vertices(raw[0], lattices[0], ax=ax[0]) is ax[0]
+    assert len(ax[0].lines) == 9 + 1 and all(len(line.get_xdata()) == len(raw[0]) for line in ax[0].lines[:9])
+    assert plot_pair_correlation([pot], ax=ax[1]) is ax[1]
+    np.testing.assert_array_equal(ax[1].lines[1].get_ydata(), np.where(pot["g"] > 0, pot["g"], np.nan))
+    assert plot_excess_potential([pot], ax=ax[2]) is ax[2]
+    h_max = 2.0
+    assert plot_potential([pot], ax=ax[3], h_max=h_max) is ax[3]
+    shown = np.isfinite(pot["V"].values) & (pot["h"].values <= h_max)
+    np.testing.assert_array_equal(ax[3].containers[0].lines[0].get_xdata(), pot["h"].values[shown])
+    assert plot_potential_excess([pot], ax=ax[4], window=(1.55, 2.1)) is ax[4]
+    assert plot_scaled_potential([pot], ax=ax[5]) is ax[5]
+    jammed = {(round(float(pot.attrs["phi"]), 6), round(float(pot.attrs["sigma"]), 6))}
+    assert plot_transforms([pot], ax=ax[6], jammed=jammed) is ax[6]
+    assert (ax[6].lines[0].get_color(), ax[6].lines[0].get_linestyle()) == (JAMMED["color"], "--")
+    assert plot_lowq_coefficient([pot], ax=ax[7]) is ax[7]
+    assert plot_shifted_transforms([pot], ax=ax[8]) is ax[8]
+    assert plot_vertices(raw[0], lattices[0]).figure is not fig  # no Axes given: a figure of its own
+    pair = [(raw[0], coarse[0], lattices[0], pot)]
+    assert len(figure_coarse_graining(pair).axes) == 6
+    assert len(figure_potential([pot]).axes) == 3 and len(figure_fourier([pot]).axes) == 3
+    assert list(tmp_path.iterdir()) == []
+    plt.close("all")
 
 
 def test_fig08_shows_two_flowing_runs_at_one_stress():

@@ -16,7 +16,7 @@ from forcespace.io import write_dataset
 from forcespace.plotstyle import save
 from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, select_model
 from forcespace.potential.model import MODEL
-from forcespace.potential.plot import plot_potential
+from forcespace.potential.plot import figure_potential
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.rheology.flowcurve import RUN_STATES
@@ -213,7 +213,13 @@ def test_potential_figure_draws_well_only_and_non_ok(tmp_path):
             },
         )
         rows.append(ds)
-    assert plot_potential(rows, [tmp_path / "f9.png"])
+    fig = figure_potential(rows)
+    left, _, right = fig.axes
+    fits = [line.get_linestyle() for line in left.lines if line.get_zorder() == 5]  # the fits
+    assert fits == ["-", ":"]  # a fit that is not ok dotted
+    labels = right.get_legend_handles_labels()[1]
+    assert "well only" in labels[0] and labels[1] == "$\\sigma/\\sigma_0$=2: fit at_bound (h0)"
+    assert save(fig, [tmp_path / "f9.png"])
 
 
 def test_fit_status_rules():

@@ -3,8 +3,9 @@ both runs flow, before and after coarse-graining, g*(h) and V* - V*_null of both
 
 from _common import logged
 
+from forcespace.plotstyle import save
 from forcespace.potential.dataset import read_coarse, read_points, read_potential
-from forcespace.potential.plot import fig08_states, jammed_states, plot_coarse_graining
+from forcespace.potential.plot import fig08_states, figure_coarse_graining, jammed_states
 from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
@@ -22,4 +23,6 @@ with logged(snakemake):
             raise SystemExit(f"{tiles}: fig08 snapshot {k} out of range ({len(raw)} snapshots)")
         states.append((raw[k], kept[k], lattices[k], pots[i]))
     snapshot = k % len(raw) if states else k
-    plot_coarse_graining(states, snakemake.output, snapshot=snapshot, window=snakemake.params.window)
+    fig = figure_coarse_graining(states, snapshot=snapshot, window=snakemake.params.window)
+    for path in save(fig, list(snakemake.output)):
+        print(f"figure_coarse_graining: wrote {path}")

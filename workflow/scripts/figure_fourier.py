@@ -2,15 +2,17 @@
 
 from _common import logged
 
+from forcespace.plotstyle import save
 from forcespace.potential.dataset import read_potential
-from forcespace.potential.plot import jammed_states, plot_fourier
+from forcespace.potential.plot import figure_fourier, jammed_states
 from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
-    plot_fourier(
+    fig = figure_fourier(
         [read_potential(p) for p in snakemake.input.potentials],
-        snakemake.output,
         q_show=snakemake.params.q_show,
         q_low=snakemake.params.q_low,
         jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )
+    for path in save(fig, list(snakemake.output)):
+        print(f"figure_fourier: wrote {path}")

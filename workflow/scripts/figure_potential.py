@@ -2,15 +2,17 @@
 
 from _common import logged
 
+from forcespace.plotstyle import save
 from forcespace.potential.dataset import read_potential
-from forcespace.potential.plot import jammed_states, plot_potential
+from forcespace.potential.plot import figure_potential, jammed_states
 from forcespace.rheology.dataset import read_flowcurve
 
 with logged(snakemake):
-    plot_potential(
+    fig = figure_potential(
         [read_potential(p) for p in snakemake.input.potentials],
-        snakemake.output,
         h_max=snakemake.params.h_max,
         window=snakemake.params.window,
         jammed=jammed_states(read_flowcurve(snakemake.input.flowcurve)),
     )
+    for path in save(fig, list(snakemake.output)):
+        print(f"figure_potential: wrote {path}")
