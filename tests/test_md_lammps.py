@@ -125,10 +125,14 @@ def test_tiny_sweep_runs_under_lmp(tmp_path):
             assert np.all(np.isfinite(st[f"{name}_err"].values))
         np.testing.assert_allclose(st["mass_weighted_distribution"].sum("size_bin"), 1.0, rtol=1e-12)
     # Fig. 10 from these files alone: both formats written, nothing partial left behind
-    from forcespace.md.plot import plot_md_state
+    from forcespace.md.dataset import read_md_state, read_run
+    from forcespace.md.plot import figure_md_state
+    from forcespace.plotstyle import save
 
     paths = [tmp_path / "fig" / "fig10_md_state.png", tmp_path / "fig" / "fig10_md_state.pdf"]
-    written = plot_md_state([tmp_path / "state.nc"], [[runs[0]]], paths)
+    fig = figure_md_state([[read_md_state(tmp_path / "state.nc")]], [[read_run(runs[0])]])
+    assert len(fig.axes) == 2  # the state diagram and the snapshot
+    written = save(fig, paths)
     assert written == paths and all(p.stat().st_size > 1000 for p in paths)
     assert sorted(x.name for x in (tmp_path / "fig").iterdir()) == sorted(p.name for p in paths)
 

@@ -247,8 +247,9 @@ def test_fig10_combines_seed_replicas(tmp_path):
     import matplotlib.pyplot as plt
 
     from forcespace.io import write_dataset
-    from forcespace.md.dataset import build_state
-    from forcespace.md.plot import draw_md_state_diagram, plot_md_state
+    from forcespace.md.dataset import build_state, read_md_state
+    from forcespace.md.plot import figure_md_state, plot_md_state_diagram
+    from forcespace.plotstyle import save
 
     rng = np.random.default_rng(12)
     blobs = np.stack([_blobs(rng, 1000) for _ in range(5)])
@@ -262,7 +263,7 @@ def test_fig10_combines_seed_replicas(tmp_path):
     )
     assert a["label"].values.tolist() == [[1, 0]] and b["label"].values.tolist() == [[0, 0]]
     fig, ax = plt.subplots()
-    draw_md_state_diagram(ax, a, [b])
+    assert plot_md_state_diagram(a, [b], ax=ax) is ax
     lines = {line.get_label(): line for line in ax.get_lines()}
     ring = lines["label differs in another seed"]
     assert list(ring.get_xdata()) == [0.1] and list(ring.get_ydata()) == [0.3]
@@ -273,10 +274,11 @@ def test_fig10_combines_seed_replicas(tmp_path):
     plt.close(fig)
     paths = [write_dataset(ds, tmp_path / f"state{k}.nc") for k, ds in enumerate((a, b))]
     figs = [tmp_path / "fig10.png"]
-    assert plot_md_state([paths], [[]], figs) == figs and figs[0].stat().st_size > 1000
+    fig10 = figure_md_state([[read_md_state(p) for p in paths]], [[]])
+    assert save(fig10, figs) == figs and figs[0].stat().st_size > 1000
     other = b.assign_coords(temperature=[0.3, 0.9])
     with pytest.raises(ValueError, match="not replicas"):
-        draw_md_state_diagram(plt.subplots()[1], a, [other])
+        plot_md_state_diagram(a, [other])
 
 
 def test_fig10_snapshots_show_what_their_label_rests_on():
@@ -320,9 +322,12 @@ def test_fig10_snapshots_show_what_their_label_rests_on():
         attrs={"density": 0.1, "temperature": 1.0},
     )
     fig, ax = plt.subplots()
-    plot_snapshot(ax, run, state)
+    assert plot_snapshot(run, state, ax=ax) is ax
     assert [t.get_text() for t in ax.texts] == [fluid] and "non-clustered" in ax.get_title()
-    plt.close(fig)
+    (points,) = ax.collections
+    np.testing.assert_array_equal(points.get_offsets(), poisson[-1])  # the final frame
+    assert plot_snapshot(run, state).figure is not fig  # no Axes given: a figure of its own
+    plt.close("all")
 
 
 def test_at_density_0_2_poisson_points_have_clusters_and_are_non_clustered_by_both_statistics():

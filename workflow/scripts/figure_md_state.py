@@ -1,9 +1,11 @@
 """Rule `figure_md_state`: Fig. 10, MD state diagrams of the chosen potentials with snapshots; each
-potential's seed replicas are combined in its diagram (forcespace.md.plot.plot_md_state)."""
+potential's seed replicas are combined in its diagram (forcespace.md.plot.figure_md_state)."""
 
 from _common import logged
 
-from forcespace.md.plot import plot_md_state
+from forcespace.md.dataset import read_md_state, read_run
+from forcespace.md.plot import figure_md_state
+from forcespace.plotstyle import save
 
 n, n_seeds = snakemake.params.n_snapshots, snakemake.params.n_seeds
 states = list(snakemake.input.states)
@@ -14,7 +16,7 @@ if snakemake.params.snapshot_files:  # bisect: each snapshot's run inside its bi
 with logged(snakemake):
     # states are listed potential by potential, n_seeds per potential (the first seed first);
     # snapshots n per potential, of the first seed
-    replicas = [states[k : k + n_seeds] for k in range(0, len(states), n_seeds)]
-    groups = [snapshots[k * n : (k + 1) * n] for k in range(len(replicas))]
-    for path in plot_md_state(replicas, groups, list(snakemake.output)):
+    replicas = [[read_md_state(p) for p in states[k : k + n_seeds]] for k in range(0, len(states), n_seeds)]
+    runs = [[read_run(p) for p in snapshots[k * n : (k + 1) * n]] for k in range(len(replicas))]
+    for path in save(figure_md_state(replicas, runs), list(snakemake.output)):
         print(f"figure_md_state: wrote {path}")

@@ -1,6 +1,11 @@
 """Fig. 10: force-space MD state diagrams (temperature against density) with run snapshots.
 
-Everything shown is read from state.nc (labels, order parameters) and the runs' netCDF files
+freud's habit: `plot_md_state_diagram(state, replicas, ax=None)` and `plot_snapshot(run, state,
+ax=None)` draw into the Axes given (a new figure's when None) and return it; `figure_md_state` lays
+out a row per potential and returns the Figure; the figure script reads the files and saves.
+Nothing here reads or writes a file.
+
+Everything shown is from state datasets (labels, order parameters) and the runs' datasets
 (final-frame positions); nothing is recomputed. With seed replicas (one state.nc per seed) a
 potential's diagram draws the labels of its first seed, the replica its snapshots come from (a
 label is one realisation's, not an average), rings the points whose label differs in another
@@ -10,14 +15,11 @@ over the replicas and marks a slower anneal as having changed a label when it di
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import xarray as xr
 
-from forcespace.md.dataset import read_md_state, read_run
 from forcespace.md.state import DEFAULTS
-from forcespace.plotstyle import COLORS, apply_style, save
+from forcespace.plotstyle import COLORS, axes, figure
 
 #: label -> (marker, filled, colour, legend text)
 STYLE = {
@@ -55,8 +57,9 @@ def _check_replicas(states) -> None:
 
 
 def clustering_temperature(state: xr.Dataset, a: int) -> float:
-    """T_cl at density index a: where the S(q) pre-peak falls through the classifier's threshold on
-    heating, linear between the runs that bracket it (claim (g)'s rule; NaN outside the runs)."""
+    """T_cl (k_B T / eps_well) of a state dataset (docs/contracts.md "state.nc") at density index
+    a: where the S(q) pre-peak falls through the classifier's threshold on heating, linear between
+    the runs that bracket it (claim (g)'s rule; NaN outside the runs)."""
     thr = _threshold(state, "s_q_threshold")
     t, p = state["temperature"].values, state["s_q_peak"].values[a] - thr
     keep = np.isfinite(p)
@@ -67,13 +70,17 @@ def clustering_temperature(state: xr.Dataset, a: int) -> float:
     return float("nan")
 
 
-def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
-    """Markers per label on the (density, temperature) grid; S(q) pre-peak height printed beside.
+def plot_md_state_diagram(state: xr.Dataset, replicas=(), ax=None):
+    """One potential's MD state diagram from its state dataset (docs/contracts.md "state.nc"): a
+    marker per label (density, temperature) on the grid of density (1/h*^2) and k_B T / eps_well,
+    the S(q) pre-peak height printed beside.
 
-    `replicas`: the state.nc of the potential's other seeds (see the module docstring). A
+    `replicas`: the state datasets of the potential's other seeds (see the module docstring). A
     bisection's diagram (md_scheme bisect) draws the first seed's runs, the coarse temperatures
     large and the refined ones small, with T_cl(rho) as the mean over the seeds and its standard
-    error between them; a run not settled by its cap is a grey '?', a point not run is empty."""
+    error between them; a run not settled by its cap is a grey '?', a point not run is empty.
+    Returns the Axes."""
+    ax = axes(ax, 3.2, 2.8)
     states = [state, *replicas]
     _check_replicas(states)
     bisected = _bisected(state)
@@ -143,6 +150,7 @@ def draw_md_state_diagram(ax, state: xr.Dataset, replicas=()) -> None:
     pad_t = 0.15 * (temp.max() - temp.min() or temp.max())
     ax.set_xlim(rho.min() - pad_x, rho.max() + 2 * pad_x)
     ax.set_ylim(temp.min() - pad_t, temp.max() + pad_t)
+    return ax
 
 
 def _threshold(state: xr.Dataset, name: str) -> float:
@@ -157,7 +165,8 @@ def _against(x: float, err: float, threshold: float, n_sigmas: float) -> str:
 
 
 def label_evidence(state: xr.Dataset, a: int, b: int) -> str:
-    """What the label of grid point (a, b) rests on (md.state.classify), so a reader can check it on
+    """What the label of grid point (a, b) of a state dataset (docs/contracts.md "state.nc") rests
+    on (md.state.classify), so a reader can check it on
     the snapshot: the low-q S(q) pre-peak and the weight-average cluster size over that of uniform
     random points at the same density and cutoff, each with its error against its threshold; a
     statistic within n_sigmas errors of its threshold decides nothing (a run decided by neither is
@@ -174,9 +183,12 @@ def label_evidence(state: xr.Dataset, a: int, b: int) -> str:
     return text
 
 
-def plot_snapshot(ax, run: xr.Dataset, state: xr.Dataset) -> None:
-    """Final-frame positions of one run, titled with its state, its label and what the label rests
-    on (label_evidence)."""
+def plot_snapshot(run: xr.Dataset, state: xr.Dataset, ax=None):
+    """Final-frame positions (frame, particle, xy) in h* of one MD run dataset (docs/contracts.md
+    "MD runs: rho{rho}_T{T}.nc") in its box, coloured by its label in the state dataset `state`,
+    titled with its state, its label and what the label rests on (label_evidence). Returns the
+    Axes."""
+    ax = axes(ax, 2.2, 2.8)
     pos, box = run["position"].values[-1], run["box"].values
     rho, temp = float(run.attrs["density"]), float(run.attrs["temperature"])
     a = int(np.argmin(np.abs(state["density"].values - rho)))
@@ -192,37 +204,33 @@ def plot_snapshot(ax, run: xr.Dataset, state: xr.Dataset) -> None:
     ax.set_yticks([])
     ax.set_title(f"$\\rho$ = {rho:g}, $T^*$ = {temp:g}: {text}", fontsize=7)
     ax.text(0.02, -0.02, label_evidence(state, a, b), transform=ax.transAxes, fontsize=5.5, va="top")
+    return ax
 
 
-def plot_md_state(state_paths, snapshot_paths, paths):
-    """Fig. 10: one row per potential (state diagram, then its snapshots); returns written paths.
+def figure_md_state(replicas, snapshots):
+    """Fig. 10: one row per potential, its state diagram (plot_md_state_diagram) then its snapshots
+    (plot_snapshot), the legend below.
 
-    `state_paths`: per potential its state.nc, or the list of its seed replicas' (the first is the
-    seed drawn, and the snapshots' replica)."""
-    import matplotlib.pyplot as plt
-
-    apply_style()
-    groups = [[p] if isinstance(p, (str, Path)) else list(p) for p in state_paths]
-    replicas = [[read_md_state(p) for p in group] for group in groups]
+    `replicas`: per potential the state datasets of its seeds (docs/contracts.md "state.nc"; the
+    first is the seed drawn, and the snapshots' replica); `snapshots`: per potential its MD run
+    datasets to show (docs/contracts.md "MD runs: rho{rho}_T{T}.nc"). Returns the Figure."""
     states = [group[0] for group in replicas]
-    n_snap = max((len(g) for g in snapshot_paths), default=0)
-    fig, axes = plt.subplots(
-        len(states), 1 + n_snap, figsize=(3.2 + 2.2 * n_snap, 2.8 * len(states)),
-        squeeze=False, constrained_layout=True,
-        gridspec_kw={"width_ratios": [1.4] + [1.0] * n_snap},
+    n_snap = max((len(g) for g in snapshots), default=0)
+    fig, panels = figure(
+        3.2 + 2.2 * n_snap, 2.8 * len(states), nrows=len(states), ncols=1 + n_snap,
+        squeeze=False, gridspec_kw={"width_ratios": [1.4] + [1.0] * n_snap},
     )  # fmt: skip
-    for row, (state, group) in enumerate(zip(states, snapshot_paths, strict=True)):
-        draw_md_state_diagram(axes[row, 0], state, replicas[row][1:])
-        for col, path in enumerate(group):
-            run = read_run(path)
-            plot_snapshot(axes[row, 1 + col], run, state)
-    handles, labels = axes[0, 0].get_legend_handles_labels()
+    for row, (group, runs) in enumerate(zip(replicas, snapshots, strict=True)):
+        plot_md_state_diagram(group[0], group[1:], ax=panels[row, 0])
+        for col, run in enumerate(runs):
+            plot_snapshot(run, group[0], ax=panels[row, 1 + col])
+    handles, labels = panels[0, 0].get_legend_handles_labels()
     several = max(len(group) for group in replicas) > 1
     bisected = any(_bisected(s) for s in states)
     mean = (
         " (mean over seeds)" if several and not bisected else (" (first seed, coarse T)" if bisected else "")
     )
     labels = [*labels, "numbers: low-q S(q) peak" + mean]
-    handles = [*handles, axes[0, 0].plot([], [], " ")[0]]
+    handles = [*handles, panels[0, 0].plot([], [], " ")[0]]
     fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=7)
-    return save(fig, paths)
+    return fig
