@@ -13,9 +13,10 @@ import pytest
 
 from forcespace import fitstatus
 from forcespace.io import write_dataset
+from forcespace.plotstyle import save
 from forcespace.potential.fit import MODEL_FULL, MODEL_WELL, fit_lj_gauss, select_model
 from forcespace.potential.model import MODEL
-from forcespace.potential.plot import plot_potential
+from forcespace.potential.plot import figure_potential
 from forcespace.rheology import meanfield as mf
 from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.rheology.flowcurve import RUN_STATES
@@ -78,11 +79,13 @@ def test_truncated_is_not_jammed_through_flow_curve_and_state_diagram(grid):
 
 def test_figures_draw_truncated_and_non_ok(grid, tmp_path):
     fc, mfd, _ = grid
-    assert plot_flow_curve(fc, mfd, [tmp_path / "f1.png"])
-    assert plot_flow_state_diagram(mfd, [tmp_path / "f2.png"])
+    assert save(plot_flow_curve(fc, mfd).figure, [tmp_path / "f1.png"])
+    assert save(plot_flow_state_diagram(mfd).figure, [tmp_path / "f2.png"])
     bad = mfd.copy()
     bad.attrs.update(fit_status="at_bound", fit_status_reason="parameters at a bound of the fit: alpha_0")
-    assert plot_flow_curve(fc, bad, [tmp_path / "f1b.png"])
+    ax = plot_flow_curve(fc, bad)
+    assert any(t.get_text().startswith("mean-field fit at_bound: parameters at a bound") for t in ax.texts)
+    assert save(ax.figure, [tmp_path / "f1b.png"])
 
 
 def test_sim1_files_that_called_a_budget_stop_jammed_read_as_truncated():
@@ -210,7 +213,13 @@ def test_potential_figure_draws_well_only_and_non_ok(tmp_path):
             },
         )
         rows.append(ds)
-    assert plot_potential(rows, [tmp_path / "f9.png"])
+    fig = figure_potential(rows)
+    left, _, right = fig.axes
+    fits = [line.get_linestyle() for line in left.lines if line.get_zorder() == 5]  # the fits
+    assert fits == ["-", ":"]  # a fit that is not ok dotted
+    labels = right.get_legend_handles_labels()[1]
+    assert "well only" in labels[0] and labels[1] == "$\\sigma/\\sigma_0$=2: fit at_bound (h0)"
+    assert save(fig, [tmp_path / "f9.png"])
 
 
 def test_fit_status_rules():
