@@ -39,6 +39,8 @@ def autocorrelation(x) -> np.ndarray:
     """Normalised autocorrelation rho_k, k = 0..n-1, of a 1D series (FFT, mean removed).
 
     A constant series has no defined correlation: rho = [1, 0, 0, ...] is returned.
+
+    x (n,) in any units; returns rho (n,), dimensionless.
     """
     x = np.asarray(x, dtype=float)
     n = len(x)
@@ -60,6 +62,8 @@ def integrated_autocorrelation_time(x, window_factor: float = 6.0) -> float:
     """tau_int = 1/2 + sum_{k=1..M} rho_k (samples) with Sokal's window: smallest M >= c tau_int(M).
 
     tau_int = 1/2 for uncorrelated samples, so the statistical inefficiency is 2 tau_int.
+
+    x (n,) in any units; returns tau_int in samples (a float, >= 1/2).
     """
     rho = autocorrelation(x)
     tau = 0.5 + np.cumsum(rho[1:])
@@ -71,7 +75,10 @@ def integrated_autocorrelation_time(x, window_factor: float = 6.0) -> float:
 
 
 def block_length_for(tau_int: float, tau_factor: float = 5.0) -> int:
-    """Block length (samples) from the autocorrelation time: ceil(tau_factor * tau_int)."""
+    """Block length (samples) from the autocorrelation time: ceil(tau_factor * tau_int).
+
+    tau_int in samples of a series (n,); returns an int number of samples (units of the sample index).
+    """
     if not tau_factor >= 2:
         raise ValueError(f"tau_factor must be >= 2 (blocks longer than the correlation), got {tau_factor}")
     return max(1, math.ceil(tau_factor * tau_int))
@@ -88,6 +95,9 @@ def block_average(
 
     `block_length` (samples) defaults to ceil(tau_factor * tau_int). The mean uses every sample; the
     oldest samples that do not fill a whole block are left out of the error estimate only.
+
+    x (n,) in any units and weights (n,) >= 0 in any units (default equal); mean and err are in the units
+    of x, block_length and tau_int in samples.
     """
     x = np.asarray(x, dtype=float)
     n = len(x)
@@ -128,13 +138,18 @@ def ar1_mean_standard_error(n: int, rho: float, sigma: float) -> float:
 
     x_t = rho x_{t-1} + e_t with stationary standard deviation `sigma`:
     var = sigma^2/n [(1 + rho)/(1 - rho) - 2 rho (1 - rho^n) / (n (1 - rho)^2)].
+
+    For a series (n,) with rho dimensionless and sigma in the series' units; returns the error in those units.
     """
     var = sigma**2 / n * ((1 + rho) / (1 - rho) - 2 * rho * (1 - rho**n) / (n * (1 - rho) ** 2))
     return math.sqrt(var)
 
 
 def time_weights(time) -> np.ndarray:
-    """Time interval around each sample (trapezoid rule on the sample times): (t_{i+1} - t_{i-1}) / 2."""
+    """Time interval around each sample (trapezoid rule on the sample times): (t_{i+1} - t_{i-1}) / 2.
+
+    time (n,) in 1/gammadot0; returns weights (n,) in 1/gammadot0 (a single sample gets weight 1).
+    """
     t = np.asarray(time, dtype=float)
     if len(t) == 1:
         return np.ones(1)
@@ -159,6 +174,9 @@ def sample_weights(strain, time, shear_rate, rtol: float = 1e-6) -> tuple[np.nda
     - equally spaced in time: equal weights;
     - otherwise: trapezoid weights on the sample times.
     A non-positive shear rate (a jammed stretch) makes 1/gammadot undefined: trapezoid weights then.
+
+    strain (n,) dimensionless, time (n,) in 1/gammadot0 and shear_rate (n,) in gammadot0; returns weights (n,)
+    (1/gammadot0, or dimensionless when equal) and the rule as a string.
     """
     strain, time, gd = (np.asarray(a, dtype=float) for a in (strain, time, shear_rate))
     n = len(strain)

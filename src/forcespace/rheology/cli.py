@@ -53,6 +53,8 @@ def run_flowcurve(args) -> int:
     mean comes from block averaging with blocks of ceil(--block-tau-factor * tau_int) samples. Jammed runs,
     runs with fewer than --min-blocks blocks and runs with non-finite samples are kept but flagged.
     Units: stresses in sigma0, shear rates in gammadot0, viscosities in eta0.
+
+    Writes flowcurve.nc (docs/contracts.md "flowcurve.nc").
     """
     _check_ranges(args, "min_blocks", "block_tau_factor", "transient_strain")
     check_writable(args.out)
@@ -117,6 +119,8 @@ def run_meanfield(args) -> int:
     [--thickening-sigma-min, --thickening-sigma-max] (grid stresses), error Birge-scaled; a level
     that does not cover the window is flagged. Each point is DST where its own local slope d ln eta_r
     / d ln sigma reaches 1 within --dst-sigmas errors. Units: stresses in sigma0 (our axis).
+
+    Writes meanfield.nc (docs/contracts.md "meanfield.nc").
     """
     # the mean-field fit's scipy.optimize here only: flowcurve and shear-rate-pdf fit nothing
     from forcespace.rheology.statediagram import build_meanfield_dataset
@@ -224,6 +228,8 @@ def run_shear_rate_pdf(args) -> int:
     Per run, the samples after --transient-strain give the PDF on --bins equal bins over [-range, range]
     with counting errors (effective sample count n / (2 tau_int)), and skewness and excess kurtosis with
     moving-block bootstrap errors (--bootstrap replicates, seeded). Writes shear_rate_pdf.nc.
+
+    Its variables: docs/contracts.md "shear_rate_pdf.nc".
     """
     for flag, key in (("bins", "pdf_bins"), ("range", "pdf_range"), ("bootstrap", "bootstrap_samples")):
         schema.check(f"rheology.{key}", getattr(args, flag), f"--{flag}")

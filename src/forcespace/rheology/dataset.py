@@ -47,7 +47,10 @@ def build_flowcurve_dataset(
     weighting: str = default("rheology.weighting"),
     history: str = "forcespace flowcurve",
 ) -> xr.Dataset:
-    """Collect every run of `sim_paths` into the flowcurve dataset (one entry per state point)."""
+    """Collect every run of `sim_paths` into the flowcurve dataset (one entry per state point).
+
+    Variables, dimensions and units: docs/contracts.md "flowcurve.nc".
+    """
     if not sim_paths:
         raise ContractError("flowcurve.nc", None, "no sim.nc files given")
     rows, sources = [], []
@@ -128,7 +131,10 @@ def build_flowcurve_dataset(
 
 
 def read_flowcurve(path) -> xr.Dataset:
-    """Open and validate a flowcurve.nc; eta_r may be NaN only where `status` flags the point."""
+    """Open and validate a flowcurve.nc; eta_r may be NaN only where `status` flags the point.
+
+    Variables, dimensions and units: docs/contracts.md "flowcurve.nc".
+    """
     required = {name: ("state",) for name in ("phi", "sigma", "status", "jammed", "n_samples")}
     ds = open_dataset(Path(path), required)
     return require_dims(ds, path, {name: ("state",) for name in ("viscosity", "viscosity_err")})
@@ -148,7 +154,10 @@ def build_pdf_dataset(
     min_samples: int = default("rheology.pdf_min_samples"),
     history: str = "forcespace shear-rate-pdf",
 ) -> xr.Dataset:
-    """shear_rate_pdf.nc for every run: one entry per state point (`state`), PDFs on `bin`."""
+    """shear_rate_pdf.nc for every run: one entry per state point (`state`), PDFs on `bin`.
+
+    Variables, dimensions and units: docs/contracts.md "shear_rate_pdf.nc".
+    """
     if not sim_paths:
         raise UserError("shear-rate-pdf: no sim.nc files given")
     if weighting not in ("time", "sample"):
@@ -236,7 +245,10 @@ def build_pdf_dataset(
 
 def read_pdf(path) -> xr.Dataset:
     """shear_rate_pdf.nc: per state skewness and excess kurtosis with bootstrap errors, status (NaN
-    where the status flags the state)."""
+    where the status flags the state).
+
+    Variables, dimensions and units: docs/contracts.md "shear_rate_pdf.nc".
+    """
     names = ("phi", "sigma", "status", "skewness", "skewness_err", "excess_kurtosis", "excess_kurtosis_err")
     return require_dims(open_dataset(path), path, {name: ("state",) for name in names})
 
@@ -246,7 +258,10 @@ def read_pdf(path) -> xr.Dataset:
 
 def meanfield_file(variables, levels, s_curve, parameters, history, attrs) -> xr.Dataset:
     """meanfield.nc's dataset: the variables on their coordinates, the global attributes (the
-    stage's parameters) and then the fits' attributes `attrs`."""
+    stage's parameters) and then the fits' attributes `attrs`.
+
+    Variables, dimensions and units: docs/contracts.md "meanfield.nc".
+    """
     # the fit's module imports scipy.optimize, which only the meanfield job needs: imported here
     from forcespace.rheology import meanfield as mf
 
@@ -266,7 +281,10 @@ def meanfield_file(variables, levels, s_curve, parameters, history, attrs) -> xr
 
 def read_meanfield(path) -> xr.Dataset:
     """meanfield.nc: beta per phi level, phi_C and the beta = 1 onset with errors, the fit status
-    (NaN where a fit failed: the fit status says why)."""
+    (NaN where a fit failed: the fit status says why).
+
+    Variables, dimensions and units: docs/contracts.md "meanfield.nc".
+    """
     level = ("phi_level",)
     scalars = ("phi_C", "phi_C_err", "phi_dst_onset", "phi_dst_onset_err")
     variables = {"phi_level": level, "beta": level, "beta_err": level, **{name: () for name in scalars}}

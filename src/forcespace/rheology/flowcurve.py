@@ -63,7 +63,10 @@ RUN_STATE_MEANINGS = " ".join(RUN_STATES)
 
 def run_state(status: int) -> int:
     """Index into RUN_STATES of a status bit mask: jammed, then non-finite, too few samples and
-    truncated (a truncated run with enough samples is still fitted, and says it was cut short)."""
+    truncated (a truncated run with enough samples is still fitted, and says it was cut short).
+
+    `status` is one entry of flowcurve.nc's status (state,), dimensionless; returns an int.
+    """
     if status & STATUS_JAMMED:
         return RUN_STATES.index("jammed")
     if status & STATUS_NONFINITE:
@@ -76,7 +79,10 @@ def run_state(status: int) -> int:
 
 
 def run_state_variable(status) -> tuple:
-    """The `run_state[state]` variable (dims, values, attrs) of a sequence of status bit masks."""
+    """The `run_state[state]` variable (dims, values, attrs) of a sequence of status bit masks.
+
+    status (state,) ints; the values are (state,) int8, units "1" (dimensionless).
+    """
     values = np.array([run_state(int(v)) for v in status], dtype=np.int8)
     attrs = {
         "units": "1",
@@ -88,7 +94,12 @@ def run_state_variable(status) -> tuple:
 
 
 def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> dict:
-    """Time series of one run after `transient_strain`, with the time weight of each sample."""
+    """Time series of one run after `transient_strain`, with the time weight of each sample.
+
+    `ds` is a sim.nc (docs/contracts.md "sim.nc"); transient_strain dimensionless. Returns arrays (n,) of the
+    kept samples: the AVERAGED series in their sim.nc units (shear rate gammadot0, stresses sigma0, frictional
+    fraction dimensionless), strain dimensionless and time in 1/gammadot0.
+    """
     if not transient_strain >= 0:
         raise ContractError(path, "strain", f"transient_strain must be >= 0, got {transient_strain}")
     strain = ds["strain"].values
@@ -101,7 +112,10 @@ def sampled_series(ds: xr.Dataset, transient_strain: float, path="sim.nc") -> di
 
 def state_point(attrs, path="sim.nc") -> tuple[float, float]:
     """(phi, sigma) of a run's attributes, checked, as its state key (forcespace.statepoint: a
-    step-up run's phi carries round-off that must not split its phi level)."""
+    step-up run's phi carries round-off that must not split its phi level).
+
+    `attrs` of a sim.nc (docs/contracts.md "sim.nc"): phi dimensionless, sigma in sigma0.
+    """
     phi, sigma = float(attrs["phi"]), float(attrs["sigma"])
     if not (0 < phi < 1 and sigma > 0 and math.isfinite(sigma)):
         raise ContractError(path, None, f"attributes phi = {phi!r}, sigma = {sigma!r} are not a state point")
@@ -120,6 +134,10 @@ def state_point_averages(
 
     `weighting` = "time" weights each sample by the time it stands for (`sample_weights`: true time
     averages), "sample" weights them equally (strain averages when samples are equally spaced in strain).
+
+    `ds` is a sim.nc (docs/contracts.md "sim.nc"); returns one row of flowcurve.nc as a dict, each
+    value in its unit there (docs/contracts.md "flowcurve.nc"): floats, with ints for the status and
+    the counts and a string for the stop reason.
     """
     if weighting not in ("time", "sample"):
         raise ContractError(path, None, f"weighting must be 'time' or 'sample', got {weighting!r}")

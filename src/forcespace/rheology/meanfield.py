@@ -41,7 +41,10 @@ def slab_thickness(size_ratio=SIZE_RATIO):
 
     The hypothesis of docs/physics.md "The paper's stress axis": the paper counts our monolayer as a
     slab this thick, so its sigma/sigma0 is ours / c. Fixed by the geometry, not by a fit, so the
-    fitted sigma* can test it (`stress_axis_factor`)."""
+    fitted sigma* can test it (`stress_axis_factor`).
+
+    size_ratio dimensionless (the radii (N,) are 1 and r, in a); returns c, a float in a.
+    """
     return 2 * size_ratio * (1 + size_ratio) / (1 + size_ratio**2)
 
 
@@ -51,7 +54,11 @@ def stress_axis_factor(sigma_star, sigma_star_err, paper_sigma_star=PAPER["sigma
 
     The model depends on the stress only through sigma*/sigma, so a stress axis rescaled by 1/c
     rescales the fitted sigma* by 1/c and leaves alpha^0, alpha^mu and the jamming fractions
-    unchanged."""
+    unchanged.
+
+    Scalars: sigma_star, sigma_star_err and paper_sigma_star in sigma0; returns (factor, error),
+    dimensionless.
+    """
     if not (math.isfinite(sigma_star) and sigma_star > 0):
         return math.nan, math.nan
     return sigma_star / paper_sigma_star, sigma_star_err / paper_sigma_star
@@ -65,24 +72,39 @@ class MeanFieldError(ValueError):
 
 
 def frictional_fraction(sigma, sigma_star):
-    """f = exp(-sigma*/sigma)."""
+    """f = exp(-sigma*/sigma).
+
+    sigma (any shape, e.g. (state,)) and sigma_star in sigma0; returns f of sigma's shape, dimensionless.
+    """
     return np.exp(-sigma_star / np.asarray(sigma))
 
 
 def jamming_fraction(sigma, p):
-    """phi_m(sigma) = phi_J^mu f + phi_J^0 (1 - f)."""
+    """phi_m(sigma) = phi_J^mu f + phi_J^0 (1 - f).
+
+    sigma (any shape, e.g. (state,)) in sigma0, p (5,) ordered as PARAMETERS (sigma* in sigma0, the rest
+    dimensionless); returns phi_m of sigma's shape, dimensionless.
+    """
     f = frictional_fraction(sigma, p[0])
     return p[4] * f + p[3] * (1 - f)
 
 
 def prefactor(sigma, p):
-    """alpha_m(sigma) = alpha^mu f + alpha^0 (1 - f)."""
+    """alpha_m(sigma) = alpha^mu f + alpha^0 (1 - f).
+
+    sigma (any shape, e.g. (state,)) in sigma0, p (5,) as PARAMETERS; returns alpha_m of sigma's shape,
+    dimensionless.
+    """
     f = frictional_fraction(sigma, p[0])
     return p[2] * f + p[1] * (1 - f)
 
 
 def viscosity(phi, sigma, p):
-    """eta_r = alpha_m (phi_m - phi)^-2 (eta0); +inf where phi >= phi_m (jammed)."""
+    """eta_r = alpha_m (phi_m - phi)^-2 (eta0); +inf where phi >= phi_m (jammed).
+
+    phi dimensionless and sigma in sigma0, broadcast together (e.g. (state,) or (phi_level, sigma_curve)), p
+    (5,) as PARAMETERS; returns eta_r of the broadcast shape, dimensionless (units of eta0).
+    """
     d = jamming_fraction(sigma, p) - np.asarray(phi)
     with np.errstate(divide="ignore"):
         return np.where(np.real(d) > 0, prefactor(sigma, p) / np.where(np.real(d) > 0, d, 1) ** 2, np.inf)
@@ -92,13 +114,20 @@ def shear_rate(phi, sigma, p):
     """gammadot = sigma / eta_r = sigma (phi_m - phi)^2 / alpha_m (gammadot0); 0 where jammed.
 
     Written without branches on complex parts, so a complex `sigma` gives complex-step derivatives.
+
+    phi dimensionless and sigma in sigma0, broadcast together (e.g. (state,)), p (5,) as PARAMETERS; returns
+    gammadot of the broadcast shape in gammadot0.
     """
     d = jamming_fraction(sigma, p) - np.asarray(phi)
     return np.where(np.real(d) > 0, sigma * d**2 / prefactor(sigma, p), 0)
 
 
 def shear_jamming_stress(phi, p):
-    """sigma_SJ(phi) with phi_m(sigma_SJ) = phi; inf for phi <= phi_J^mu, 0 for phi >= phi_J^0."""
+    """sigma_SJ(phi) with phi_m(sigma_SJ) = phi; inf for phi <= phi_J^mu, 0 for phi >= phi_J^0.
+
+    phi (any shape, e.g. (jamming_point,)) dimensionless, p (5,) as PARAMETERS; returns sigma_SJ of phi's
+    shape in sigma0.
+    """
     phi = np.asarray(phi, dtype=float)
     big_d = p[3] - p[4]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -108,7 +137,11 @@ def shear_jamming_stress(phi, p):
 
 
 def dst_envelope(x, p):
-    """Closed-form DST envelope at x = sigma*/sigma: (phi_env, sigma_env); NaN where undefined."""
+    """Closed-form DST envelope at x = sigma*/sigma: (phi_env, sigma_env); NaN where undefined.
+
+    x (any shape, e.g. (envelope_point,)) dimensionless, p (5,) as PARAMETERS; returns phi_env (dimensionless)
+    and sigma_env (sigma0), each of x's shape.
+    """
     x = np.asarray(x, dtype=float)
     f = np.exp(-x)
     big_d, d_alpha = p[3] - p[4], p[2] - p[1]
@@ -125,6 +158,8 @@ def critical_point(p, x_range=(1e-4, 1e3)) -> tuple[float, float, bool]:
 
     Without an interior minimum the envelope rises monotonically from phi_J^mu and there is no DST
     between flowing states: phi_C = phi_J^mu is returned with interior = False.
+
+    p (5,) as PARAMETERS; returns phi_C (dimensionless), its stress in sigma0 and a bool.
     """
     u = np.linspace(math.log(x_range[0]), math.log(x_range[1]), 2001)
     phi, _ = dst_envelope(np.exp(u), p)
@@ -187,6 +222,10 @@ def fit_meanfield(
     Residuals are in ln eta_r with errors eta_err / eta_r. `fixed` holds parameters kept at given values.
     `error_scaling`: "absolute" trusts eta_err as standard errors; "birge" multiplies the parameter errors
     by sqrt(chi2_reduced) when that exceeds 1 (model or error underestimate), never shrinks them.
+
+    phi (n,) dimensionless, sigma (n,) in sigma0, eta and eta_err (n,) dimensionless (eta_r, units of eta0);
+    the fit's parameters, err (5,) and covariance (5, 5) are ordered as PARAMETERS (sigma* in sigma0, the rest
+    dimensionless).
     """
     phi, sigma, eta, eta_err = (np.asarray(a, dtype=float) for a in (phi, sigma, eta, eta_err))
     n = len(phi)
@@ -283,7 +322,11 @@ def _starts(phi, sigma, eta, eta_err, fixed):
 
 
 def propagate(func, fit: MeanFieldFit, rel_step: float = 1e-6):
-    """Value of func(parameters) and its standard error by the delta method (central differences)."""
+    """Value of func(parameters) and its standard error by the delta method (central differences).
+
+    func maps parameters (5,) to an array of any shape, e.g. (phi_level, sigma_curve); returns value and error
+    of that shape, in func's units.
+    """
     p = fit.parameters
     value = np.asarray(func(p), dtype=float)
     grads = []
@@ -318,6 +361,9 @@ def thickening_exponent(sigma, eta, eta_err, flowing, sigma_min, sigma_max) -> d
     ln eta_r on ln sigma. Its error covers the scatter: the formal error times sqrt(max(1,
     chi2_red)) (Birge). A two-point line has no chi2, so its error is the formal one alone and
     `beta_status` marks it failed (not usable as a precise beta).
+
+    sigma (n,) in sigma0, eta and eta_err (n,) dimensionless, flowing (n,) bool, the window ends in sigma0;
+    beta and its errors are dimensionless, `indices` (k,) index the window's points.
     """
     sigma, eta, eta_err = (np.asarray(a, float) for a in (sigma, eta, eta_err))
     flowing = np.asarray(flowing, bool)
@@ -363,7 +409,11 @@ def local_slopes(sigma, eta, eta_err) -> tuple[np.ndarray, np.ndarray]:
     Interior points: the derivative at the point of the parabola through it and its two neighbours
     in (ln sigma, ln eta_r), exact for a parabola on an uneven grid; the ends: the chord to the one
     neighbour. Errors from the eta_r errors of the points the stencil uses (independent runs). NaN
-    for a single point."""
+    for a single point.
+
+    sigma (n,) in sigma0, eta and eta_err (n,) dimensionless; returns slope and error (n,), dimensionless, in
+    the input order.
+    """
     sigma, eta, eta_err = (np.asarray(a, float) for a in (sigma, eta, eta_err))
     n = len(sigma)
     slope, err = np.full(n, np.nan), np.full(n, np.nan)
@@ -386,7 +436,11 @@ def local_slopes(sigma, eta, eta_err) -> tuple[np.ndarray, np.ndarray]:
 
 def model_local_slope(phi, sigma, p, rel_step=1e-5):
     """The model's d ln eta_r / d ln sigma at (phi, sigma) (central difference in ln sigma); NaN
-    where either side is jammed. Slope >= 1 is inside the DST envelope (d gammadot/d sigma <= 0)."""
+    where either side is jammed. Slope >= 1 is inside the DST envelope (d gammadot/d sigma <= 0).
+
+    phi dimensionless and sigma in sigma0, broadcast together (e.g. (state,)), p (5,) as PARAMETERS; returns
+    the slope of that shape, dimensionless.
+    """
     phi, sigma = np.asarray(phi, float), np.asarray(sigma, float)
     up = viscosity(phi, sigma * math.exp(rel_step), p)
     down = viscosity(phi, sigma * math.exp(-rel_step), p)
@@ -397,7 +451,11 @@ def model_local_slope(phi, sigma, p, rel_step=1e-5):
 
 def beta_line(phi, beta, beta_err) -> dict:
     """Weighted straight line beta = a + c phi through the levels with finite beta, its covariance
-    times max(1, chi2_red) when more than two levels (scatter beyond the errors widens it)."""
+    times max(1, chi2_red) when more than two levels (scatter beyond the errors widens it).
+
+    phi, beta and beta_err (phi_level,), dimensionless; coef (2,) is (a, c) with covariance (2, 2),
+    dimensionless.
+    """
     phi, beta, err = (np.asarray(a, float) for a in (phi, beta, beta_err))
     ok = np.isfinite(beta) & np.isfinite(err) & (err > 0)
     if ok.sum() < 2 or np.unique(phi[ok]).size < 2:
@@ -418,6 +476,8 @@ def dst_onset(phi, beta, beta_err) -> tuple[float, float]:
     `beta_line` through the levels with finite beta, solved for beta = 1; the error by the delta
     method from the line's (Birge-scaled) covariance. NaN without two such levels or when beta does
     not rise with phi.
+
+    phi, beta and beta_err (phi_level,), dimensionless; returns (phi, error), dimensionless.
     """
     line = beta_line(phi, beta, beta_err)
     if line["coef"] is None:
@@ -435,7 +495,11 @@ def model_onset(fit, windows, beta_err) -> tuple[np.ndarray, float, float]:
     window points with the same weights as the data (`windows`: per level (phi, sigma, relative
     error) or None), then `dst_onset` with the data's beta errors. Returns the model's beta per
     level and its phi(beta = 1) with the delta-method error over the fit's covariance; the same
-    reading on both sides, so a2 compares like with like (docs/claims.md "(a)")."""
+    reading on both sides, so a2 compares like with like (docs/claims.md "(a)").
+
+    Each window holds phi (dimensionless), sigma (k,) in sigma0 and relative errors (k,); beta_err
+    (phi_level,). Returns beta (phi_level,) and phi with its error, all dimensionless.
+    """
     beta_err = np.asarray(beta_err, float)
 
     def betas(q):
@@ -468,7 +532,11 @@ VERDICT_MEANINGS = "undetermined CST DST DST_to_jammed"
 
 def dst_verdict(beta, beta_err, n_sigmas=2.0, jams_above=False) -> int:
     """-1 undetermined, 0 CST (beta < 1 by more than n_sigmas errors), 1 DST (beta >= 1 within
-    n_sigmas errors), 2 DST between a flowing and a jammed state (a jammed run above the branch)."""
+    n_sigmas errors), 2 DST between a flowing and a jammed state (a jammed run above the branch).
+
+    beta and beta_err of one entry of meanfield.nc's beta (phi_level,), dimensionless; returns an int
+    (VERDICT_MEANINGS).
+    """
     if jams_above:
         return 2
     if not (math.isfinite(beta) and math.isfinite(beta_err)):

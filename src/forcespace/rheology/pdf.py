@@ -30,7 +30,11 @@ from forcespace.rheology.averages import (
 
 
 def weighted_moments(x, w=None) -> tuple[float, float, float, float]:
-    """Weighted mean, standard deviation, skewness and excess kurtosis (moment estimators)."""
+    """Weighted mean, standard deviation, skewness and excess kurtosis (moment estimators).
+
+    x (n,) in any units, w (n,) weights (default equal); mean and std in the units of x, skewness and excess
+    kurtosis dimensionless.
+    """
     x = np.asarray(x, float)
     w = np.ones_like(x) if w is None else np.asarray(w, float)
     total = w.sum()
@@ -58,14 +62,21 @@ def _moments_batch(x, w):
 def block_bootstrap(n: int, block: int, n_boot: int, rng: np.random.Generator) -> np.ndarray:
     """(n_boot, n) indices of moving-block bootstrap replicates of n ordered samples: blocks of
     `block` consecutive indices from uniform starts, concatenated and cut to n (block 1: the plain
-    bootstrap). block is clipped to [1, n]."""
+    bootstrap). block is clipped to [1, n].
+
+    Indices are sample numbers (units of the sample index).
+    """
     block = int(min(max(block, 1), n))
     starts = rng.integers(0, n - block + 1, size=(n_boot, -(-n // block)))
     return (starts[:, :, None] + np.arange(block)).reshape(n_boot, -1)[:, :n]
 
 
 def block_bootstrap_moments(x, w=None, block_length=1, n_boot=1000, seed=0, chunk=64):
-    """Moving-block bootstrap replicates of (std, skewness, excess kurtosis): arrays of length n_boot."""
+    """Moving-block bootstrap replicates of (std, skewness, excess kurtosis): arrays of length n_boot.
+
+    x (n,) in any units, w (n,) weights; std (n_boot,) in the units of x, skewness and kurtosis (n_boot,)
+    dimensionless.
+    """
     x = np.asarray(x, float)
     n = len(x)
     w = np.ones(n) if w is None else np.asarray(w, float)
@@ -83,7 +94,12 @@ def block_bootstrap_moments(x, w=None, block_length=1, n_boot=1000, seed=0, chun
 def shear_rate_distribution(
     shear_rate, weights=None, edges=None, n_boot=1000, seed=0, tau_factor=5.0
 ) -> dict:
-    """PDF of the standardised shear rate with counting errors, moments with block-bootstrap errors."""
+    """PDF of the standardised shear rate with counting errors, moments with block-bootstrap errors.
+
+    shear_rate (n,) in gammadot0, weights (n,), edges (bins + 1,) of u (dimensionless); pdf and pdf_err
+    (bins,) per unit u, mean, std and their errors in gammadot0, moments dimensionless, tau_int and
+    block_length in samples.
+    """
     x = np.asarray(shear_rate, float)
     if len(x) < 3 or not np.all(np.isfinite(x)):
         raise ValueError(f"need at least 3 finite shear-rate samples, got {len(x)}")
@@ -129,6 +145,9 @@ def resolve_phi(requested: Sequence[float], available: Sequence[float], fallback
     Returns (resolved list, notes). `fallback` = "nearest" takes the closest simulated phi (noted; on a
     tie the lower one);
     "error" raises UserError naming the key, the value and the available ones.
+
+    requested (k,) and available (m,) packing fractions, dimensionless; returns a list of floats and a list of
+    notes.
     """
     if fallback not in ("nearest", "error"):
         raise UserError(f"rheology.pdf_phi_fallback must be 'nearest' or 'error', got {fallback!r}")

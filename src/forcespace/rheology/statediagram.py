@@ -39,7 +39,10 @@ FLOW_STATE_MEANINGS = "CST DST jammed excluded undetermined"
 
 
 def exclusions(fc: xr.Dataset) -> list[str]:
-    """Reason each state point is left out of the fit ('' when it is used)."""
+    """Reason each state point is left out of the fit ('' when it is used).
+
+    `fc` is a read flowcurve.nc (docs/contracts.md "flowcurve.nc"); returns one string per state (state,).
+    """
     reasons = []
     for k in range(fc.sizes["state"]):
         status = int(fc["status"].values[k])
@@ -74,7 +77,11 @@ def _try_fit(phi, sigma, eta, err, fixed, error_scaling):
 def beta_status(beta: float, beta_err: float, n_points: int, reason: str = "") -> tuple[str, str]:
     """Status of the thickening exponent of one phi (`forcespace.fitstatus`'s rule): failed when the
     level does not cover the window (`reason`) or the window holds two points (no chi2, so no
-    error that covers the scatter)."""
+    error that covers the scatter).
+
+    Scalars of one entry of meanfield.nc's beta (phi_level,): beta and beta_err dimensionless, n_points a
+    count; returns (status, reason) strings.
+    """
     if reason:
         return fitstatus.FAILED, reason
     if n_points < 3:
@@ -93,7 +100,10 @@ def build_meanfield_dataset(
     history: str = "forcespace meanfield",
     n_curve: int = 200,
 ) -> xr.Dataset:
-    """Fit, verdicts and diagram lines for the flow curve `fc` (a read flowcurve dataset)."""
+    """Fit, verdicts and diagram lines for the flow curve `fc` (a read flowcurve dataset).
+
+    Returns meanfield.nc's dataset (docs/contracts.md "meanfield.nc"); sigma_min and sigma_max in sigma0.
+    """
     if on_failure not in ("note", "error"):
         raise mf.MeanFieldError(f"on_failure must be 'note' or 'error', got {on_failure!r}")
     paper = dict(mf.PAPER if paper is None else paper)
@@ -143,7 +153,11 @@ def build_meanfield_dataset(
 
 def meanfield_fit(phi, sigma, eta, eta_err, used, error_scaling, on_failure):
     """The full five-parameter fit of the points `used` (paper Eqs. 6-8): (fit or None, status,
-    reason); with on_failure="error" a failed fit raises MeanFieldError with the reason."""
+    reason); with on_failure="error" a failed fit raises MeanFieldError with the reason.
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless, used
+    (state,) bool; the fit's parameters (5,) as mf.PARAMETERS.
+    """
     fit, status, reason = _try_fit(phi[used], sigma[used], eta[used], eta_err[used], None, error_scaling)
     if fit is None and not used.any():
         reason = f"all {len(phi)} state points are excluded (jammed, too few samples or non-finite)"
@@ -154,13 +168,21 @@ def meanfield_fit(phi, sigma, eta, eta_err, used, error_scaling, on_failure):
 
 def paper_constant_fit(phi, sigma, eta, eta_err, used, paper, error_scaling):
     """sigma*, alpha^0 and alpha^mu held at the paper's constants (`paper`), the two jamming
-    fractions fitted to the points `used`: (fit or None, status, reason)."""
+    fractions fitted to the points `used`: (fit or None, status, reason).
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless, used
+    (state,) bool; `paper` holds sigma* in sigma0 and the alphas, dimensionless.
+    """
     return _try_fit(phi[used], sigma[used], eta[used], eta_err[used], paper, error_scaling)
 
 
 def parameter_variables(fit, paper_fit, paper) -> dict:
     """The parameters of both fits with their errors (NaN for a failed fit; the paper fit's
-    parameters fall back on the paper's constants)."""
+    parameters fall back on the paper's constants).
+
+    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): (parameter,) and the covariance (parameter,
+    parameter_b), in parameter_units.
+    """
     dims_p = ("parameter",)
     nan5 = np.full(5, np.nan)
     return {
@@ -191,7 +213,11 @@ def parameter_variables(fit, paper_fit, paper) -> dict:
 
 def state_point_variables(fc, phi, sigma, used, reasons, best) -> dict:
     """Per state point: its use in the fit (or why not), its run state and the model value of the
-    best fit (the full one, else the paper fit)."""
+    best fit (the full one, else the paper fit).
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, used (state,) bool, reasons (state,) strings;
+    variables of meanfield.nc (docs/contracts.md "meanfield.nc") on (state,).
+    """
     model = np.full(len(phi), np.nan)
     model_err = np.full(len(phi), np.nan)
     if best is not None:
@@ -216,7 +242,12 @@ def state_point_variables(fc, phi, sigma, used, reasons, best) -> dict:
 def thickening_by_phi(phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_max, dst_sigmas):
     """Thickening exponent beta (`mf.thickening_exponent`: one declared window for every level) and
     DST verdict of each phi level, and the flow state of each point by its own local slope
-    (`flow_states`). Returns (per-level arrays, flow_state)."""
+    (`flow_states`). Returns (per-level arrays, flow_state).
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless, used and
+    jammed (state,) bool; the per-level arrays are (phi_level,) (beta dimensionless), flow_state (state,)
+    int8.
+    """
     levels = np.unique(phi)
     nan = np.full(len(levels), np.nan)
     beta, beta_err, beta_err_formal, beta_chi2, beta_scale = (nan.copy() for _ in range(5))
@@ -247,7 +278,11 @@ def thickening_by_phi(phi, sigma, eta, eta_err, used, jammed, sigma_min, sigma_m
 
 def point_slopes(phi, sigma, eta, eta_err, used):
     """Local slope d ln eta_r / d ln sigma of every flowing point from its own level's flowing
-    neighbours (`mf.local_slopes`), with its error; NaN for the other points."""
+    neighbours (`mf.local_slopes`), with its error; NaN for the other points.
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless, used
+    (state,) bool; returns slope and error (state,), dimensionless.
+    """
     slope, err = np.full(len(phi), np.nan), np.full(len(phi), np.nan)
     for level in np.unique(phi):
         at = np.flatnonzero((phi == level) & used)
@@ -259,7 +294,11 @@ def flow_states(phi, sigma, eta, eta_err, used, jammed, dst_sigmas):
     """Flow state of each point (FLOW_STATE_MEANINGS): DST when its own local slope reaches 1 within
     `dst_sigmas` errors (eta_r ~ sigma or steeper: the shear rate no longer rises with the
     stress), CST when it stays below, undetermined for a flowing point without a flowing
-    neighbour, jammed, or excluded."""
+    neighbour, jammed, or excluded.
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless, used and
+    jammed (state,) bool; returns (state,) int8.
+    """
     slope, err = point_slopes(phi, sigma, eta, eta_err, used)
     state = np.where(used, 4, 3).astype(np.int8)
     known = used & np.isfinite(slope)
@@ -270,7 +309,11 @@ def flow_states(phi, sigma, eta, eta_err, used, jammed, dst_sigmas):
 
 def local_slope_variables(phi, sigma, eta, eta_err, used, best, dst_sigmas) -> dict:
     """Per state point: the local slope and its error (the flow state's evidence), the best fit's
-    own local slope there and whether the two put the point on the same side of 1 (the envelope)."""
+    own local slope there and whether the two put the point on the same side of 1 (the envelope).
+
+    Inputs (state,) as in `flow_states`; variables of meanfield.nc (docs/contracts.md "meanfield.nc") on
+    (state,), dimensionless.
+    """
     slope, err = point_slopes(phi, sigma, eta, eta_err, used)
     model = np.full(len(phi), np.nan)
     if best is not None:
@@ -304,7 +347,11 @@ def local_slope_variables(phi, sigma, eta, eta_err, used, best, dst_sigmas) -> d
 
 def thickening_variables(th: dict, flow_state) -> dict:
     """The variables of `thickening_by_phi`'s results, with the DST onset phi (beta = 1) over the
-    levels whose beta is usable."""
+    levels whose beta is usable.
+
+    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): on (phi_level,), flow_state on (state,), the
+    onset a scalar; all dimensionless.
+    """
     usable = np.array([w is not None for w in th["windows"]])
     onset, onset_err = mf.dst_onset(th["levels"][usable], th["beta"][usable], th["beta_err"][usable])
     window = f"declared window {th['sigma_min']:g} <= sigma/sigma0 <= {th['sigma_max']:g} (our axis)"
@@ -351,7 +398,11 @@ def thickening_variables(th: dict, flow_state) -> dict:
 
 def model_onset_variables(fit, th: dict) -> dict:
     """The full fit read through the same window, points and weights as the data
-    (`mf.model_onset`): its beta per level and its phi(beta = 1), NaN without a usable fit."""
+    (`mf.model_onset`): its beta per level and its phi(beta = 1), NaN without a usable fit.
+
+    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): beta_model (phi_level,) and the onset,
+    dimensionless.
+    """
     beta_model = np.full(len(th["levels"]), np.nan)
     onset = onset_err = math.nan
     if fit is not None and any(w is not None for w in th["windows"]):
@@ -376,7 +427,11 @@ def model_onset_variables(fit, th: dict) -> dict:
 
 def model_curves(levels, sigma, fit, paper_fit, n_curve):
     """eta_r(sigma) of both fits at each phi level over the measured stresses (x 1/2 to x 2) for
-    Fig. 1, NaN beyond the jamming line: (variables, the stresses)."""
+    Fig. 1, NaN beyond the jamming line: (variables, the stresses).
+
+    levels (phi_level,) dimensionless, sigma (state,) in sigma0; the curves are (phi_level, sigma_curve),
+    dimensionless (eta0), the stresses (sigma_curve,) in sigma0.
+    """
     lo, hi = sigma.min(), sigma.max()
     s_curve = np.geomspace(lo / 2, hi * 2, n_curve)
     out = {}
@@ -393,7 +448,12 @@ def model_curves(levels, sigma, fit, paper_fit, n_curve):
 def flow_state_diagram(best, n_curve):
     """The flow-state diagram of Fig. 2 from the best fit: the DST envelope, the shear-jamming line
     and the critical point phi_C (with sigma_C, phi_J^mu, phi_J^0), NaN without a fit.
-    Returns (variables, whether phi_C is interior to the searched range)."""
+    Returns (variables, whether phi_C is interior to the searched range).
+
+    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): the envelope on (envelope_point,) and the
+    jamming line on (jamming_point,) (phi dimensionless, stresses in sigma0), phi_C and the jamming fractions
+    scalars.
+    """
     x = np.geomspace(1e-3, 1e2, n_curve)
     env_phi = env_sig = env_err = np.full(n_curve, np.nan)
     sj_phi = sj_sig = sj_err = np.full(n_curve, np.nan)
@@ -446,7 +506,11 @@ def flow_state_diagram(best, n_curve):
 
 
 def flow_curve_variables(phi, sigma, eta, eta_err) -> dict:
-    """The flow curve the fit is of (the state points' phi, sigma and eta_r with its error)."""
+    """The flow curve the fit is of (the state points' phi, sigma and eta_r with its error).
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, eta and eta_err (state,) dimensionless (eta0);
+    variables of meanfield.nc (docs/contracts.md "meanfield.nc").
+    """
     return {
         "phi": (("state",), phi, {"units": "1"}),
         "sigma": (("state",), sigma, {"units": "sigma0"}),
@@ -459,7 +523,10 @@ def flow_curve_variables(phi, sigma, eta, eta_err) -> dict:
 
 
 def fit_attributes(fit, status, reason, paper_fit, paper_status, paper_reason, used, interior) -> dict:
-    """Status, reason and quality of both fits, and which one the diagram comes from."""
+    """Status, reason and quality of both fits, and which one the diagram comes from.
+
+    Global attributes of meanfield.nc (docs/contracts.md "meanfield.nc"); used (state,) bool.
+    """
     return dict(
         fit_status=status,
         fit_status_reason=reason or "none",
@@ -478,7 +545,10 @@ def fit_attributes(fit, status, reason, paper_fit, paper_status, paper_reason, u
 
 
 def excluded_points(phi, sigma, reasons) -> str:
-    """'phi=.. sigma=..: reason' of every point left out of the fit, or 'none'."""
+    """'phi=.. sigma=..: reason' of every point left out of the fit, or 'none'.
+
+    phi (state,) dimensionless, sigma (state,) in sigma0, reasons (state,) strings.
+    """
     return (
         "; ".join(f"phi={p:g} sigma={s:g}: {r}" for p, s, r in zip(phi, sigma, reasons, strict=True) if r)
         or "none"

@@ -15,7 +15,10 @@ from forcespace.simulate.dataset import BUDGET_STOPS, TIMESERIES, build_sim_data
 
 
 def ar1(n: int, rho: float, rng: np.random.Generator) -> np.ndarray:
-    """Stationary AR(1) series with unit variance (the first value drawn from the stationary law)."""
+    """Stationary AR(1) series with unit variance (the first value drawn from the stationary law).
+
+    Returns (n,), dimensionless.
+    """
     e = rng.normal(size=n) * np.sqrt(1 - rho**2)
     e[0] = rng.normal()
     return lfilter([1.0], [1.0, -rho], e)
@@ -35,7 +38,11 @@ def synthetic_sim(
     stop_reason: str | None = None,
 ):
     """A contract-conforming sim dataset whose mean shear rate is sigma / eta_r; `stop_reason`
-    (default: 'shear rate collapsed' when jammed, else 'strain') sets `truncated` as the simulator does."""
+    (default: 'shear rate collapsed' when jammed, else 'strain') sets `truncated` as the simulator does.
+
+    phi dimensionless, sigma in sigma0, eta_r dimensionless, dt in 1/gammadot0; series (n_samples,) as in
+    docs/contracts.md "sim.nc".
+    """
     rng = np.random.default_rng(seed)
     g0 = sigma / eta_r
     x = ar1(n_samples, rho, rng)
