@@ -12,7 +12,7 @@ import pytest
 #: the packages whose every public function passes (more join as their docstrings are completed)
 DOCUMENTED = ("forcespace.tiling", "forcespace.clusters")
 #: the packages whose every public function passes but those of their plot module (being rewritten)
-DOCUMENTED_BUT_PLOTS = ("forcespace.rheology",)
+DOCUMENTED_BUT_PLOTS = ("forcespace.rheology", "forcespace.potential")
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,

@@ -183,6 +183,8 @@ def run_potential(args) -> int:
     snapshots (pairs / ideal-gas pairs in the periodic lattice cell) with bootstrap errors over
     snapshots; the fit is weighted by the errors of V*; the transform's errors are propagated from
     the fit covariance.
+
+    Variables and dimensions: docs/contracts.md "potential.nc".
     """
     settings = _settings(args)
     check_writable(args.out)
@@ -223,7 +225,11 @@ def add_potential_run_arguments(parser: argparse.ArgumentParser) -> None:
 def run_potential_run(args) -> int:
     """`potential` of one run at every l_bin from its segments' reductions (`coarse-segment`):
     g*, the null, V*, the fit and its transform of all its snapshots, and its coarse.nc files;
-    no snapshot is coarse-grained or counted again (forcespace.potential.segments)."""
+    no snapshot is coarse-grained or counted again (forcespace.potential.segments).
+
+    Writes potential.nc (docs/contracts.md "potential.nc") and coarse.nc (docs/contracts.md "coarse.nc") per
+    l_bin (h*).
+    """
     from forcespace.potential.pipeline import potential_from_counts
     from forcespace.potential.segments import join_segments, run_coarse, run_counts
 
@@ -275,7 +281,10 @@ def add_coarse_segment_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run_coarse_segment(args) -> int:
     """A segment's snapshots coarse-grained at every l_bin and counted for g*(h): kept vertices, pairs
-    of the kept, all and null-model vertices per bin (forcespace.potential.segments)."""
+    of the kept, all and null-model vertices per bin (forcespace.potential.segments).
+
+    Writes coarse_segment.nc (docs/contracts.md "coarse_segment.nc"); l_bin and h_max in h*.
+    """
     from forcespace.io import command_line
     from forcespace.potential.segments import segment_reductions
 
@@ -317,6 +326,8 @@ def run_coarse_grain(args) -> int:
     """Coarse-grain height vertices: random sequential selection at a minimum periodic distance l_bin.
 
     Method, units and outputs: the docstring of `forcespace.potential.coarse`.
+
+    Writes coarse.nc (docs/contracts.md "coarse.nc").
     """
     if not args.l_bin > 0:
         raise UserError(f"--l-bin must be > 0 (h* units), got {args.l_bin}")

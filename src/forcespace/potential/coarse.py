@@ -90,7 +90,10 @@ def coarse_grain(points, lattice, l_bin: float, rng: np.random.Generator) -> np.
 
 
 def snapshot_rng(seed: int, k: int) -> np.random.Generator:
-    """Independent stream per snapshot: the result of snapshot k does not depend on the others."""
+    """Independent stream per snapshot: the result of snapshot k does not depend on the others.
+
+    It draws the selection order of snapshot k's height vertices (n_k, 2) in h*.
+    """
     return np.random.default_rng([int(seed), int(k)])
 
 

@@ -18,12 +18,17 @@ import numpy as np
 
 
 def cell_area(lattice) -> float:
+    """Area of the periodic cell spanned by the rows of `lattice` (2, 2), in the square of its length unit
+    (h*^2 for tilings)."""
     lattice = np.asarray(lattice, dtype=float)
     return float(abs(np.linalg.det(lattice)))
 
 
 def cell_widths(lattice) -> np.ndarray:
-    """Distances between opposite sides: widths[k] = area / |lattice[1 - k]| (along fractional k)."""
+    """Distances between opposite sides: widths[k] = area / |lattice[1 - k]| (along fractional k).
+
+    lattice (2, 2) in one length unit (h* for tilings); returns (2,) in that unit.
+    """
     lattice = np.asarray(lattice, dtype=float)
     area = cell_area(lattice)
     if not area > 0:
@@ -32,12 +37,18 @@ def cell_widths(lattice) -> np.ndarray:
 
 
 def min_width(lattice) -> float:
-    """The shortest width: every non-zero lattice vector is at least this long."""
+    """The shortest width: every non-zero lattice vector is at least this long.
+
+    lattice (2, 2) in one length unit (h* for tilings); returns a float in that unit.
+    """
     return float(cell_widths(lattice).min())
 
 
 def fractional(points, lattice) -> np.ndarray:
-    """Fractional coordinates in [0, 1) of `points` (shape (n, 2)) in the cell `lattice`."""
+    """Fractional coordinates in [0, 1) of `points` (shape (n, 2)) in the cell `lattice`.
+
+    points (n, 2) and lattice (2, 2) in one length unit (h* for tilings); returns (n, 2), dimensionless.
+    """
     lattice = np.asarray(lattice, dtype=float)
     frac = np.asarray(points, dtype=float) @ np.linalg.inv(lattice)
     frac -= np.floor(frac)
@@ -46,7 +57,11 @@ def fractional(points, lattice) -> np.ndarray:
 
 
 def cell_grid(lattice, r: float):
-    """Cells per fractional axis (each at least r wide across) and the stencil half-width."""
+    """Cells per fractional axis (each at least r wide across) and the stencil half-width.
+
+    lattice (2, 2) and r in one length unit (h* for tilings); returns two (2,) int arrays (counts,
+    dimensionless).
+    """
     widths = cell_widths(lattice)
     n = np.maximum(1, np.floor(widths / r)).astype(np.int64)
     reach = np.ceil(r * n / widths - 1e-12).astype(np.int64)
@@ -132,7 +147,10 @@ def pair_histogram(points, lattice, r_max: float, n_bins: int) -> np.ndarray:
 
 
 def pair_histogram_bruteforce(points, lattice, r_max: float, n_bins: int) -> np.ndarray:
-    """Reference O(n^2 * images) count, the definition of `pair_histogram` spelled out."""
+    """Reference O(n^2 * images) count, the definition of `pair_histogram` spelled out.
+
+    points (n, 2), lattice (2, 2) and r_max in one length unit (h* for tilings); returns (n_bins,) int counts.
+    """
     lattice = np.asarray(lattice, dtype=float)
     xy = fractional(points, lattice) @ lattice
     m = np.ceil(r_max / cell_widths(lattice)).astype(int) + 1
@@ -149,7 +167,11 @@ def pair_histogram_bruteforce(points, lattice, r_max: float, n_bins: int) -> np.
 
 
 def ideal_pairs(n_points: int, area: float, edges) -> np.ndarray:
-    """Expected unordered pairs per bin for n uniform points: n (n - 1) / (2 A) * pi (r2^2 - r1^2)."""
+    """Expected unordered pairs per bin for n uniform points: n (n - 1) / (2 A) * pi (r2^2 - r1^2).
+
+    area in the square of the length unit of edges (n_bins + 1,) (h* for tilings); returns (n_bins,) expected
+    counts, dimensionless.
+    """
     edges = np.asarray(edges, dtype=float)
     return n_points * (n_points - 1) / (2.0 * area) * np.pi * np.diff(edges**2)
 
@@ -163,6 +185,8 @@ def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0, replicates: b
     Returns (g, g_err, method), and the (n_bootstrap, n_bins) replicates when `replicates` (None
     without a bootstrap). The resampled snapshots depend only on (seed, n_snapshots, n_bootstrap),
     so two sets of the same snapshots with one seed are resampled together (paired errors).
+
+    g and g_err (n_bins,) are dimensionless.
     """
     counts = np.asarray(counts, dtype=float)
     ideal = np.asarray(ideal, dtype=float)
@@ -184,7 +208,12 @@ def pooled_g(counts, ideal, n_bootstrap: int = 200, seed: int = 0, replicates: b
 
 def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):
     """Radially averaged g(r) over snapshots: dict with edges, r (bin centres), g, g_err, counts,
-    ideal, error_method and the bootstrap replicates of g (`pooled_g`)."""
+    ideal, error_method and the bootstrap replicates of g (`pooled_g`).
+
+    points_list holds S arrays (n_k, 2), lattices (S, 2, 2), r_max: one length unit (h* for heights). edges
+    (n_bins + 1,) and r (n_bins,) in that unit; g, g_err (n_bins,) dimensionless; counts and ideal (S,
+    n_bins); replicates (n_bootstrap, n_bins) or None.
+    """
     return g_of_realizations([[p] for p in points_list], lattices, r_max, n_bins, n_bootstrap, seed)
 
 
@@ -193,14 +222,21 @@ def g_of_realizations(
 ):
     """`g_of_snapshots` of several point sets per snapshot (realizations of a null model in the cell
     lattices[k]): the pairs and ideal pairs of a snapshot's sets are summed, so the bootstrap
-    resamples snapshots, as for the data (paired with them when the seed is the same)."""
+    resamples snapshots, as for the data (paired with them when the seed is the same).
+
+    sets_per_snapshot: S lists of (n, 2) point sets; lattices (S, 2, 2) and r_max in their length unit (h*);
+    returns the dict of `g_of_snapshots` (g (n_bins,) dimensionless).
+    """
     counts = count_pairs(sets_per_snapshot, lattices, r_max, n_bins)
     sizes = [[len(p) for p in sets] for sets in sets_per_snapshot]
     return g_of_counts(counts, sizes, lattices, r_max, n_bins, n_bootstrap, seed)
 
 
 def count_pairs(sets_per_snapshot, lattices, r_max: float, n_bins: int) -> np.ndarray:
-    """(S, n_bins) pairs per bin of each snapshot, summed over its point sets (`pair_histogram`)."""
+    """(S, n_bins) pairs per bin of each snapshot, summed over its point sets (`pair_histogram`).
+
+    Points (n, 2), lattices (S, 2, 2) and r_max in one length unit (h* for heights); counts are dimensionless.
+    """
     return np.array(
         [sum((pair_histogram(p, lat, r_max, n_bins) for p in sets), np.zeros(n_bins, np.int64))
          for sets, lat in zip(sets_per_snapshot, lattices, strict=True)], np.int64,
@@ -210,7 +246,11 @@ def count_pairs(sets_per_snapshot, lattices, r_max: float, n_bins: int) -> np.nd
 def g_of_counts(counts, sizes, lattices, r_max: float, n_bins: int, n_bootstrap: int = 200, seed: int = 0):
     """`g_of_realizations` from each snapshot's pair counts (`pair_histogram` summed over its sets,
     (S, n_bins)) and the sizes of its sets: the ideal pairs follow from the sizes and the cells, so
-    a snapshot's counts are all a run keeps of it (a segment's snapshots are counted once)."""
+    a snapshot's counts are all a run keeps of it (a segment's snapshots are counted once).
+
+    sizes: S lists of set sizes; lattices (S, 2, 2) and r_max in h* (the points' unit); returns the dict of
+    `g_of_snapshots` (g (n_bins,) dimensionless).
+    """
     edges = np.linspace(0.0, r_max, n_bins + 1)
     ideal = np.zeros((len(sizes), n_bins))
     for k, (sets, lat) in enumerate(zip(sizes, lattices, strict=True)):

@@ -29,7 +29,10 @@ if TYPE_CHECKING:
 
 
 def read_points(path, count_var: str = "vertex_count", sample_dim: str = "vertex"):
-    """(dataset, list of (n_k, 2) heights, (S, 2, 2) lattices) from tiles.nc or coarse.nc."""
+    """(dataset, list of (n_k, 2) heights, (S, 2, 2) lattices) from tiles.nc or coarse.nc.
+
+    Heights and lattices in h* (docs/contracts.md "tiles.nc", docs/contracts.md "coarse.nc").
+    """
     ds = open_dataset(
         path,
         {
@@ -54,6 +57,8 @@ def read_points(path, count_var: str = "vertex_count", sample_dim: str = "vertex
 
 
 def read_coarse(path):
+    """(dataset, list of (n_k, 2) kept heights, (S, 2, 2) lattices) of a coarse.nc (docs/contracts.md
+    "coarse.nc"), in h*; the l_bin attribute checked."""
     ds, points, lattices = read_points(path, "point_count", "point")
     if "l_bin" not in ds.attrs:
         raise ContractError(path, None, "global attribute 'l_bin' is missing")
@@ -61,7 +66,10 @@ def read_coarse(path):
 
 
 def build_coarse_dataset(kept, points, lattices, strains, l_bin, attrs, parameters, seed, history):
-    """coarse.nc: the kept heights per snapshot (ragged `point`) and their source indices."""
+    """coarse.nc: the kept heights per snapshot (ragged `point`) and their source indices.
+
+    Variables, dimensions and units: docs/contracts.md "coarse.nc".
+    """
     counts = np.array([len(k) for k in kept], dtype=np.int64)
     height = (
         np.concatenate([p[k] for p, k in zip(points, kept, strict=True)]) if len(kept) else np.zeros((0, 2))
@@ -118,7 +126,10 @@ def build_segment_dataset(ds, points, lattices, l_bins, pairs_raw, per_l, settin
     tiles.nc `ds` (read from `tiles`) the heights `points` and cells `lattices` per snapshot,
     the pair counts `pairs_raw` [snapshot, h] of all vertices, and per l_bin of `l_bins` a pair
     (kept indices per snapshot, `pipeline.SnapshotCounts`) in `per_l`; `settings` are SETTINGS'
-    values, `t0` the perf_counter when the work began (attribute seconds)."""
+    values, `t0` the perf_counter when the work began (attribute seconds).
+
+    Variables, dimensions and units: docs/contracts.md "coarse_segment.nc".
+    """
     n_snap, n_l, n_r = len(points), len(l_bins), int(settings["null_realizations"])
     n_bins = int(settings["n_bins"])
 
@@ -188,7 +199,10 @@ def build_segment_dataset(ds, points, lattices, l_bins, pairs_raw, per_l, settin
 
 
 def read_segment(path) -> xr.Dataset:
-    """Open and validate a coarse_segment.nc; errors name the file and the variable."""
+    """Open and validate a coarse_segment.nc; errors name the file and the variable.
+
+    Variables, dimensions and units: docs/contracts.md "coarse_segment.nc".
+    """
     required = {
         "snapshot_strain": ("snapshot",),
         "lattice": ("snapshot", "lattice_vector", "xy"),
@@ -217,7 +231,10 @@ def read_segment(path) -> xr.Dataset:
 
 
 def v_from_g(g, g_err):
-    """V* = -ln g* and its error g_err / g (first order); NaN where g <= 0."""
+    """V* = -ln g* and its error g_err / g (first order); NaN where g <= 0.
+
+    g and g_err of any shape, e.g. (h,), dimensionless; returns V* and its error of that shape, dimensionless.
+    """
     g = np.asarray(g, dtype=float)
     g_err = np.asarray(g_err, dtype=float)
     ok = g > 0
@@ -254,7 +271,10 @@ def build_potential_dataset(
     full_fit: FitResult | None = None,
 ) -> xr.Dataset:
     """Assemble potential.nc. `fourier` is the dict of `forcespace.potential.fourier.analyse`; the scaled fit
-    V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4)."""
+    V/eps is tabulated on x = h/s (`x_scaled`, default 0.85 to 4).
+
+    Variables, dimensions and units: docs/contracts.md "potential.nc".
+    """
     V, V_err = v_from_g(g, g_err)
     x_scaled = np.linspace(0.85, 4.0, 316) if x_scaled is None else np.asarray(x_scaled, dtype=float)
     hv = {"units": HEIGHT_UNIT, "long_name": "height-vertex separation h*"}
@@ -330,12 +350,16 @@ def build_potential_dataset(
 
 
 def write_potential(ds: xr.Dataset, path):
+    """Write the potential.nc dataset `ds` (docs/contracts.md "potential.nc") to `path`."""
     return write_dataset(ds, path)
 
 
 def read_potential(path) -> xr.Dataset:
     """Open potential.nc and check its contract: V may hold NaN where g = 0, the fit values are NaN
-    only when attribute fit_status is 'failed' (`--on-fit-failure note`), h0 and w in the well-only model."""
+    only when attribute fit_status is 'failed' (`--on-fit-failure note`), h0 and w in the well-only model.
+
+    Variables, dimensions and units: docs/contracts.md "potential.nc".
+    """
     ds = open_dataset(
         path,
         {

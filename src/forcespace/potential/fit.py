@@ -49,7 +49,11 @@ class FitResult:
 
 def initial_guess(h, V, p0, h_min: float, h_max: float) -> np.ndarray:
     """Fill the None entries of p0 from the data: eps from the depth of the well, s from where it
-    is (the LJ minimum is at 2^(1/6) s), A = 0.5, h0 = 2 s (the paper's shoulder), w = 0.3 s."""
+    is (the LJ minimum is at 2^(1/6) s), A = 0.5, h0 = 2 s (the paper's shoulder), w = 0.3 s.
+
+    h (n,) in h*, V (n,) dimensionless (V*), p0 (5,) in PARAMETERS order (None or a value); returns (5,) in
+    MODEL.units (eps and A dimensionless; s, h0 and w in h*).
+    """
     h = np.asarray(h, dtype=float)
     V = np.asarray(V, dtype=float)
     sel = (h >= h_min) & (h <= h_max) & np.isfinite(V)
@@ -83,6 +87,9 @@ def fit_lj_gauss(
     The optimiser starts from p0 and from p0 with h0 replaced by each of `h0_starts` (the bump's
     position makes the problem non-convex); the lowest chi^2 of the converged runs is kept.
     Raises FitError naming `state` when the optimiser converges from none of them.
+
+    h (n,) in h*, V and V_err (n,) dimensionless, h_min and h_max in h*; the result's params and errors are
+    (5,) and covariance (5, 5), in MODEL.units (eps and A dimensionless; s, h0 and w in h*).
     """
     # scipy.optimize (0.4 CPU s to import) only where a fit is made, not in the counting jobs
     from scipy import optimize
@@ -205,6 +212,8 @@ def select_model(full: FitResult, bump_delta_chi2_min: float) -> tuple[FitResult
     divided by the full fit's reduced chi^2 when that exceeds 1 (errors that understate the
     scatter must not make a bump significant), must reach `bump_delta_chi2_min`. Otherwise the
     well-only fit is the result. The status of the chosen model follows `forcespace.fitstatus`.
+
+    The fit's params and errors (5,) in MODEL.units (h* and dimensionless); significance dimensionless.
     """
     significance = full.extra["bump_delta_chi2"] / max(full.chi2_reduced, 1.0)
     if significance >= bump_delta_chi2_min:
@@ -219,7 +228,10 @@ def select_model(full: FitResult, bump_delta_chi2_min: float) -> tuple[FitResult
 
 
 def failed_fit(h_min: float, h_max: float) -> FitResult:
-    """The placeholder of a fit that failed: NaN everywhere (potential.nc says why in fit_status)."""
+    """The placeholder of a fit that failed: NaN everywhere (potential.nc says why in fit_status).
+
+    params and errors (5,), covariance (5, 5), all NaN; h_min and h_max in h*.
+    """
     n = len(PARAMETERS)
     return FitResult(
         params=np.full(n, np.nan),

@@ -45,6 +45,9 @@ def hankel0(func, q, h_end: float, breakpoints=(), order: int = 24, panel: float
 
     `breakpoints` are kinks of func (panel ends there); beyond h_end func must be zero (or
     negligible). The default panel is min(0.5, 1.5 / q_max), a quarter of J0's period.
+
+    q (Q,) in 1/h*, func maps heights (n,) in h* to V of the same shape (dimensionless V*), h_end in h*;
+    returns (Q,) in h*^2 (V's units times an area).
     """
     q = np.atleast_1d(np.asarray(q, dtype=float))
     qmax = float(np.max(np.abs(q))) if q.size else 0.0
@@ -61,7 +64,11 @@ def hankel0(func, q, h_end: float, breakpoints=(), order: int = 24, panel: float
 
 
 def moments(func, powers, h_end: float, breakpoints=(), order: int = 24, panel: float = 0.25):
-    """M_n = int_0^h_end h^n func(h) dh for each n in `powers`."""
+    """M_n = int_0^h_end h^n func(h) dh for each n in `powers`.
+
+    func maps heights (n,) in h* to V (dimensionless V*), h_end in h*; returns (len(powers),), M_n in
+    h*^(n+1).
+    """
     inner = sorted(b for b in breakpoints if 0.0 < b < h_end)
     h, w = _nodes([0.0, *inner, float(h_end)], order, panel)
     f = np.asarray(func(h), dtype=float)
@@ -69,7 +76,10 @@ def moments(func, powers, h_end: float, breakpoints=(), order: int = 24, panel: 
 
 
 def moment_coefficients(M1, M3, M5):
-    """Taylor coefficients (c0, c2, c4) of V(q) from the moments: 2 pi M1, -(pi/2) M3, (pi/32) M5."""
+    """Taylor coefficients (c0, c2, c4) of V(q) from the moments: 2 pi M1, -(pi/2) M3, (pi/32) M5.
+
+    M1, M3, M5 in h*^2, h*^4, h*^6 (V* dimensionless); returns (3,) in h*^2, h*^4, h*^6.
+    """
     return np.array([2.0 * np.pi * M1, -0.5 * np.pi * M3, np.pi / 32.0 * M5])
 
 
@@ -77,7 +87,10 @@ def moment_coefficients(M1, M3, M5):
 
 
 def well_minimum(params, cut: float) -> float:
-    """h_m of the well of `MODEL.V`: the first local minimum of V beyond the repulsive wall."""
+    """h_m of the well of `MODEL.V`: the first local minimum of V beyond the repulsive wall.
+
+    params (5,) in MODEL.units (eps and A dimensionless; s, h0 and w in h*), cut in h*; returns h_m in h*.
+    """
     s = params[1]
     grid = np.linspace(0.9 * s, cut, 4000)
     V = MODEL.V(grid, *params)
@@ -93,7 +106,11 @@ def well_minimum(params, cut: float) -> float:
 
 
 def regularised(params, cut: float):
-    """(callable V_reg(h), h_m): the core-regularised, cut and shifted fitted potential."""
+    """(callable V_reg(h), h_m): the core-regularised, cut and shifted fitted potential.
+
+    params (5,) in MODEL.units, cut in h*; V_reg maps h of any shape, e.g. (n,), in h* to V of that shape
+    (dimensionless); h_m in h*.
+    """
     h_m = well_minimum(params, cut)
     v_m = float(MODEL.V(h_m, *params))
     v_c = float(MODEL.V(cut, *params))
@@ -108,12 +125,17 @@ def regularised(params, cut: float):
 
 
 def transform_fit(params, q, cut: float):
+    """V(q) of the regularised fit (`regularised`): params (5,) in MODEL.units, q (Q,) in 1/h*, cut in h*;
+    returns (Q,) in h*^2."""
     V_reg, h_m = regularised(params, cut)
     return hankel0(V_reg, q, cut, breakpoints=(h_m,))
 
 
 def lowq_fit(q, V_q, q_fit_max: float):
-    """Least-squares c0 + c2 q^2 + c4 q^4 on 0 <= q <= q_fit_max (V_q is noise-free here)."""
+    """Least-squares c0 + c2 q^2 + c4 q^4 on 0 <= q <= q_fit_max (V_q is noise-free here).
+
+    q (Q,) in 1/h*, V_q (Q,) in h*^2, q_fit_max in 1/h*; returns (c0, c2, c4) (3,) in h*^2, h*^4, h*^6.
+    """
     sel = (q >= 0) & (q <= q_fit_max)
     if sel.sum() < 4:
         raise ValueError(f"low-q fit needs at least 4 q values in [0, {q_fit_max}], got {int(sel.sum())}")
@@ -137,7 +159,12 @@ def _q_min(q, V_q):
 
 def analyse(params, covariance, q, cut: float, q_fit_max: float, stability_q_max=()) -> dict:
     """Transform of the fitted potential, low-q coefficients, moments, q_min; errors propagated
-    linearly from the fit covariance (central differences in each parameter)."""
+    linearly from the fit covariance (central differences in each parameter).
+
+    params (5,) and covariance (5, 5) in MODEL.units, q (Q,) in 1/h*, cut in h*, q_fit_max and stability_q_max
+    (K,) in 1/h*. V_q and V_q_err (Q,) in h*^2; lowq, lowq_err and moments (3,), lowq_covariance (3, 3),
+    stability (K, 3) (c0, c2, c4 in h*^2, h*^4, h*^6); q_min in 1/h*, h_m and cut in h*.
+    """
     params = np.asarray(params, dtype=float)
     q = np.asarray(q, dtype=float)
 
@@ -191,7 +218,10 @@ def lowq_status(result: dict, fit_status: str) -> tuple[str, str]:
     """(status, reason) of the low-q quartic of an `analyse` result, by `forcespace.fitstatus`'s rule:
     failed with the potential fit, unresolved where c2 (the coefficient the paper reads) is smaller
     than its error (propagated from the potential fit's covariance). How c2 moves with the fit range
-    is in `stability`, beside it."""
+    is in `stability`, beside it.
+
+    Reads lowq and lowq_err (3,) of `result` (c2 in h*^4); returns (status, reason) strings.
+    """
     if fit_status == fitstatus.FAILED:
         return fitstatus.FAILED, "the potential fit failed"
     c2, c2_err = float(result["lowq"][1]), float(result["lowq_err"][1])
@@ -199,7 +229,10 @@ def lowq_status(result: dict, fit_status: str) -> tuple[str, str]:
 
 
 def failed(q, cut: float, q_fit_max: float, stability_q_max=()) -> dict:
-    """The `analyse` result of a fit that failed: the same keys, NaN values."""
+    """The `analyse` result of a fit that failed: the same keys, NaN values.
+
+    q (Q,) in 1/h*, cut in h*; V_q (Q,), lowq (3,), lowq_covariance (3, 3), stability (K, 3), all NaN.
+    """
     q = np.asarray(q, dtype=float)
     nan3 = np.full(3, np.nan)
     return {

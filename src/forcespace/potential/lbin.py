@@ -92,7 +92,10 @@ def plateau_start_with_error(
     `s_dip_err`, `s_end_err`, the standard deviations over the replicates that have a valley (NaN
     with fewer than two), and `s_dip_boot` (n_boot,), each replicate's s_dip (NaN without a valley)
     for the error of the run's rule (`l_bin_rule`). The window and the bootstrap default to the
-    claims' (claims.hump_s_min, hump_s_max, bootstrap_block, bootstrap_samples, bootstrap_seed)."""
+    claims' (claims.hump_s_min, hump_s_max, bootstrap_block, bootstrap_samples, bootstrap_seed).
+
+    s (G,) in h*, counts and deriv (S, G) (dimensionless and 1/h*); the errors are in h*.
+    """
     s, counts, deriv = np.asarray(s, float), np.asarray(counts, float), np.asarray(deriv, float)
     out = plateau_start(s, counts, deriv, s_min, s_max)
     out.update({f"{p}_err": math.nan for p in PLATEAU_POINTS}, s_dip_boot=np.full(n_boot, math.nan))

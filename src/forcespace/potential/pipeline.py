@@ -181,6 +181,8 @@ def potential_from_coarse(
     with paired bootstrap errors), the fit and the transform. `parameters` and `history` go into the
     global attributes; `log` gets the warnings.
     Raises UserError for unusable inputs, FitError for a failed fit with on_fit_failure 'error'.
+
+    The result's dataset: docs/contracts.md "potential.nc".
     """
     ds, points, lattices, raw_points, _, tiles_path = _read_state(coarse, tiles, settings)
     t0 = time.perf_counter()
@@ -217,7 +219,11 @@ def snapshot_counts(
 ) -> SnapshotCounts:
     """`SnapshotCounts` of snapshots whose kept vertices are `points` and whose vertices are
     `raw_points` (h*), the null model drawn for each (`coarse.matched_null`) from the run's
-    snapshot index (`first` for the first of them)."""
+    snapshot index (`first` for the first of them).
+
+    points: S arrays (k_i, 2), raw_points: S arrays (n_i, 2), lattices (S, 2, 2), l_bin and h_max, all in h*;
+    the counts are (S, n_bins), dimensionless.
+    """
     kept = [len(p) for p in points]
     null = matched_null(kept, lattices, l_bin, null_seed, null_realizations, first=first)
 
@@ -253,7 +259,10 @@ def potential_from_counts(
 ) -> PotentialResult:
     """`potential_from_coarse` from the snapshots' counts (`SnapshotCounts`): g*, the null, V*,
     the fit and its transform; `state_attrs` give phi, sigma and N, `source` and `tiles` name the
-    inputs; the 'auto' (None) lower bounds of `settings` are resolved at the l_bin of the counts."""
+    inputs; the 'auto' (None) lower bounds of `settings` are resolved at the l_bin of the counts.
+
+    The result's dataset: docs/contracts.md "potential.nc".
+    """
     log = log or (lambda message: None)
     l_bin = counts.l_bin
     if len(counts.lattices) == 0:

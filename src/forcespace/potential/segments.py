@@ -35,7 +35,10 @@ def segment_reductions(tiles, l_bins, seed, h_max, n_bins, null_seed, null_reali
     """coarse_segment.nc of one segment's tiles.nc `tiles`: per snapshot and l_bin the kept vertices
     (`coarse.coarse_grain`, stream (seed, run's snapshot index)) and the pair counts of g*(h) on
     n_bins bins up to h_max (h*) of the kept vertices, of all vertices and of the null model
-    (`pipeline.snapshot_counts`)."""
+    (`pipeline.snapshot_counts`).
+
+    Variables, dimensions and units: docs/contracts.md "coarse_segment.nc".
+    """
     ds, points, lattices = read_points(tiles)
     first = snapshot_offsets(ds)
     coarse_grain(np.zeros((1, 2)), np.eye(2), 0.5, np.random.default_rng(0))  # load the compiled code
@@ -59,7 +62,10 @@ def segment_reductions(tiles, l_bins, seed, h_max, n_bins, null_seed, null_reali
 def join_segments(paths, settings: dict) -> xr.Dataset:
     """The run's reductions from its segments' coarse_segment.nc files, in order: the snapshots
     the joined run keeps, end to end. Each segment must have the `settings` (SETTINGS, the run's
-    job's) and the same l_bin values, else a ContractError names the file and the value."""
+    job's) and the same l_bin values, else a ContractError names the file and the value.
+
+    Read and returned in the layout of docs/contracts.md "coarse_segment.nc".
+    """
     segments = [read_segment(p) for p in paths]
     for ds, path in zip(segments, paths, strict=True):
         for key, value in settings.items():
@@ -81,7 +87,11 @@ def join_segments(paths, settings: dict) -> xr.Dataset:
 
 
 def run_counts(run: xr.Dataset, j: int) -> SnapshotCounts:
-    """`SnapshotCounts` of the joined run at its l_bin number j."""
+    """`SnapshotCounts` of the joined run at its l_bin number j.
+
+    `run` in the layout of docs/contracts.md "coarse_segment.nc"; the counts are (S, n_bins), lattices (S, 2,
+    2) in h*.
+    """
     return SnapshotCounts(
         l_bin=float(run["l_bin"].values[j]),
         lattices=run["lattice"].values.astype(float),
@@ -95,7 +105,10 @@ def run_counts(run: xr.Dataset, j: int) -> SnapshotCounts:
 
 
 def run_coarse(run: xr.Dataset, j: int, parameters, history) -> xr.Dataset:
-    """The run's coarse.nc at its l_bin number j (contract as `coarse.coarse_grain_tiles` writes it)."""
+    """The run's coarse.nc at its l_bin number j (contract as `coarse.coarse_grain_tiles` writes it).
+
+    Variables, dimensions and units: docs/contracts.md "coarse.nc".
+    """
     # the snapshots whose points the run holds (all but those of a segment from the store)
     have = (
         np.flatnonzero(run["points_held"].values == 0)
