@@ -16,8 +16,12 @@ DOCUMENTED_BUT_PLOTS = ("forcespace.rheology", "forcespace.potential")
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
-#: heights in h*, times in 1/gammadot0; or a quantity said to have none
-UNIT = re.compile(r"\bF0\b|sigma0|\bh\*|\(a\)|\ba\b[;,.)]|\bin a\b|1/gammadot0|dimensionless|\bunits?\b(?!-)")
+#: heights in h*, times in 1/gammadot0; in force-space MD (docs/physics.md "Force-space MD")
+#: temperatures and energies in eps_well and times in tau; or a quantity said to have none
+UNIT = re.compile(
+    r"\bF0\b|sigma0|\bh\*|\(a\)|\ba\b[;,.)]|\bin a\b|1/gammadot0|\beps_well\b|\btau\b|dimensionless"
+    r"|\bunits?\b(?!-)"
+)
 #: a file's contract, which lists its variables with their dimensions and units
 CONTRACT = re.compile(r'docs/contracts\.md\s+"[\w.-]+"')
 #: argparse builders: they take a parser, hold no array, and their options' help gives the units
@@ -61,6 +65,10 @@ def lacking(package: str, exclude: str | None = None) -> list[str]:
         ("Sum of the pair forces (M, 2), F0, on each particle: (N, 2).", True),
         ("Radii (N,) in a.", True),
         ('Open and validate a tiles.nc (docs/contracts.md "tiles.nc").', True),
+        ("Temperatures (k,) of the ladder in eps_well.", True),  # the MD's units
+        ("Frame times (frame,) in tau.", True),
+        ("Blocks (n,) of ceil(5 tau_int) samples.", False),  # tau_int is a count of samples, not tau
+        ("The run in tau_n steps (frame,).", False),
     ],
 )
 def test_the_rule_tells_a_documented_array_from_an_undocumented_one(doc, passes):

@@ -111,7 +111,11 @@ def settle_test(series, threshold: float, n_blocks: int, n_sigmas: float, at_cap
       when it lies within its errors of the threshold), as it does a grid run of that length.
 
     Returns (settled, |difference| / combined error); a half shorter than n_blocks frames cannot be
-    tested: (False, inf)."""
+    tested: (False, inf).
+
+    series (F,): the statistic per production frame, in its units (both labelling statistics, S(q) and the
+    size ratio, are dimensionless), as is `threshold`.
+    """
     x = np.asarray(series, dtype=float)
     half = len(x) // 2
     if half < n_blocks:
@@ -145,7 +149,11 @@ thermo          {meta["thermo_interval"]}
 def anneal_input(meta: dict) -> str:
     """The common anneal of one seed: random positions, minimisation, velocities at t_start, the
     linear anneal to T_star at anneal_rate (all as in.lmp writes them), a restart every
-    `ladder_steps` steps."""
+    `ladder_steps` steps.
+
+    `meta` as `inputs.build_inputs` records it (box (2,) in h*, t_start in eps_well, anneal_rate in
+    eps_well/tau); returns the input's text.
+    """
     t0, dt = meta["t_start"], meta["timestep"]
     return f"""\
 # forcespace md-bisect: the common anneal of one seed replica (the protocol of {meta["potential"]})
@@ -173,7 +181,11 @@ print           "forcespace: done"
 def production_input(meta: dict) -> str:
     """One chunk of a production at T_star from a restart: the first chunk (first = 1) starts the
     production clock at 0 and a fresh thermostat, as a grid run's production does; later chunks
-    continue the previous chunk's restart (positions, velocities, thermostat state)."""
+    continue the previous chunk's restart (positions, velocities, thermostat state).
+
+    `meta` as `inputs.build_inputs` records it (box (2,) in h*, T_star in eps_well, timestep and tdamp in
+    tau); returns the input's text.
+    """
     return f"""\
 # forcespace md-bisect: a chunk of the production at T_star (the protocol of {meta["potential"]})
 variable        eps_well equal {meta["eps_well"]:.16g}
@@ -198,7 +210,10 @@ print           "forcespace: done"
 
 def ladder(t_start: float, coarse, ladder_step: float) -> np.ndarray:
     """Temperatures of the anneal's restarts, t_start - k ladder_step down to the coldest coarse
-    temperature; every coarse temperature must lie on it (UserError naming the one that does not)."""
+    temperature; every coarse temperature must lie on it (UserError naming the one that does not).
+
+    t_start, coarse (k,) and ladder_step in eps_well; returns (rungs,) in eps_well, hot to cold.
+    """
     k_max = (t_start - min(coarse)) / ladder_step
     for t in coarse:
         k = (t_start - t) / ladder_step
@@ -212,7 +227,10 @@ def ladder(t_start: float, coarse, ladder_step: float) -> np.ndarray:
 
 def bracket(temps, peaks, threshold: float):
     """The first pair of adjacent run temperatures where the pre-peak falls through the threshold on
-    heating, (T_lo, T_hi), or None (no crossing); NaN peaks (not settled) are left out."""
+    heating, (T_lo, T_hi), or None (no crossing); NaN peaks (not settled) are left out.
+
+    temps (k,) in eps_well, peaks (k,) and threshold dimensionless (S(q)); the bracket in eps_well.
+    """
     order = np.argsort(temps)
     t, p = np.asarray(temps, float)[order], np.asarray(peaks, float)[order] - threshold
     keep = np.isfinite(p)
@@ -224,7 +242,11 @@ def bracket(temps, peaks, threshold: float):
 
 
 def interpolate_crossing(t_lo, p_lo, t_hi, p_hi, threshold: float) -> float:
-    """T where the pre-peak, linear between the bracket's ends, equals the threshold."""
+    """T where the pre-peak, linear between the bracket's ends, equals the threshold.
+
+    Scalars: temperatures in eps_well, pre-peaks and threshold dimensionless (one entry each of boundary.nc's
+    (temperature,) variables); returns T in eps_well.
+    """
     a, b = p_lo - threshold, p_hi - threshold
     return float(t_lo + (t_hi - t_lo) * a / (a - b))
 
@@ -233,7 +255,11 @@ def bisect(coarse, rungs, measure, threshold: float, resolution: float):
     """Bracket of T_cl and the refined temperatures: `measure(T)` (the S(q) pre-peak of a run at T,
     NaN when it did not settle) at every coarse temperature, hot to cold; then the bracket of the
     first crossing on heating (`bracket`) halved on the ladder `rungs` while wider than
-    `resolution`. A refined run that does not settle ends the refinement (its bracket stands)."""
+    `resolution`. A refined run that does not settle ends the refinement (its bracket stands).
+
+    coarse (k,) and rungs (m,) temperatures and resolution in eps_well, measure(T) dimensionless; returns the
+    bracket (t_lo, t_hi) in eps_well or None, and the refined temperatures (eps_well).
+    """
     peaks = {t: measure(t) for t in sorted(coarse, reverse=True)}
     found = bracket(list(peaks), list(peaks.values()), threshold)
     refined = []
@@ -414,7 +440,10 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
                threshold: float, anneal_check_factor: float | None = None, lmp=None,
                threads: int = default("md.threads")) -> Path:  # fmt: skip
     """The md-bisect job (module docstring): run files T{T}.nc (and T{T}_slow_anneal.nc) and
-    boundary.nc in out_dir; returns the boundary file's path."""
+    boundary.nc in out_dir; returns the boundary file's path.
+
+    boundary.nc: docs/contracts.md "boundary.nc"; coarse temperatures in eps_well.
+    """
     cfg = {**BISECT, **(cfg or {})}
     meta = read_input_parameters(input_file)
     coarse = sorted(float(t) for t in coarse)

@@ -15,7 +15,10 @@ from forcespace.schema import default
 
 
 def cutoff_value(text: str):
-    """--cutoff: a radius (h*) or "auto"."""
+    """--cutoff: a radius (h*) or "auto".
+
+    Returns the radius in h*, where the pair table's radii (n,) end, or the string "auto".
+    """
     return text if text == "auto" else float(text)
 
 
@@ -91,6 +94,9 @@ def run_lammps_input(args) -> int:
     """Write a LAMMPS input (in.lmp) and pair table (pair.table) from a fitted potential.nc.
 
     Method, units and outputs: the docstring of `forcespace.md.inputs`.
+
+    pair.table's radii (n,) in h*, energies in units of V*; in.lmp's box (2,) in h* (docs/contracts.md "LAMMPS
+    inputs").
     """
     p = MDParameters(
         box=tuple(args.box), n_particles=args.n_particles, temperatures=args.temperatures,
@@ -134,6 +140,9 @@ def run_md_run(args) -> int:
     md-trajectory). Outputs: OUT (positions per frame, thermo series, production averages with
     block-average errors) and LOG (the LAMMPS log). A LAMMPS failure exits with code 1 and the tail
     of its log.
+
+    OUT holds position (frame, particle, xy) in h* and the thermo series on (sample,) in eps_well and tau
+    (docs/contracts.md "MD runs").
     """
     try:
         out = run_md(
@@ -158,6 +167,9 @@ def run_md_trajectory(args) -> int:
     """Turn a LAMMPS dump and log of one NVT run into netCDF: positions per frame, thermo series.
 
     Method, units and outputs: the docstring of `forcespace.md.trajectory`.
+
+    The file: position (frame, particle, xy) in h*, thermo on (sample,) in eps_well and tau (docs/contracts.md
+    "MD runs").
     """
     out = convert(args.dump, args.log, args.input, args.out)
     print(f"md-trajectory: wrote {out}")
@@ -225,6 +237,8 @@ def run_md_state(args) -> int:
     """Classify force-space MD runs as clustered, non-clustered, marginal or percolated (state.nc).
 
     Method, units and outputs: the docstring of `forcespace.md.state`.
+
+    Writes state.nc (docs/contracts.md "state.nc").
     """
     settings = {
         "cutoff": float(args.cutoff) if _is_number(args.cutoff) else args.cutoff,
@@ -280,6 +294,8 @@ def run_md_bisect(args) -> int:
     """T_cl of one potential, density and seed by bisection on a shared anneal (md.adaptive).
 
     Method, units and outputs: the docstring of `forcespace.md.adaptive`.
+
+    Writes boundary.nc (docs/contracts.md "boundary.nc") beside the run files.
     """
     import json
     from pathlib import Path

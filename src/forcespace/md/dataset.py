@@ -27,7 +27,11 @@ def build_run_dataset(dump, stage, thermo, averages, frame_time, meta, variables
     """A run's netCDF dataset (docs/contracts.md "MD runs"): the dump's frames
     (`md.trajectory.read_dump`), the log's stage per sample, the thermo series and production
     averages `md.trajectory.convert` made from the log, the in.lmp parameters `meta` and the log's
-    LAMMPS `variables`."""
+    LAMMPS `variables`.
+
+    Its variables: position (frame, particle, xy) and box (xy,) in h*, frame_time (frame,) in tau, the thermo
+    series (sample,) in eps_well and tau.
+    """
     area = float(np.prod(dump["box"]))
     eps, tau = float(meta["eps_well"]), float(meta["tau"])
     ds = xr.Dataset(
@@ -62,7 +66,11 @@ def build_run_dataset(dump, stage, thermo, averages, frame_time, meta, variables
 
 
 def read_run(path) -> xr.Dataset:
-    """Open a run's netCDF file, checking positions, box and the attributes the classifier needs."""
+    """Open a run's netCDF file, checking positions, box and the attributes the classifier needs.
+
+    position (frame, particle, xy) and box (xy,) in h*, thermo on (sample,) in eps_well and tau
+    (docs/contracts.md "MD runs").
+    """
     ds = open_dataset(
         path,
         required={"position": ("frame", "particle", "xy"), "box": ("xy",)},
@@ -82,7 +90,10 @@ def build_boundary_dataset(runs, slow, order, cpu, found, t_cl, *, n, seed, thre
     {T: (S(q) pre-peak analysis, settle record)} of the runs and the slow-anneal reruns; `order`:
     the temperatures in the order they were run; `cpu`: (process, T, CPU s) per LAMMPS process;
     `found`: the final bracket (t_lo, t_hi) or None, `t_cl` inside it; `meta`: in.lmp's
-    parameters; `parameters`: the coarse temperatures and md.bisect."""
+    parameters; `parameters`: the coarse temperatures and md.bisect.
+
+    Variables, dimensions and units: docs/contracts.md "boundary.nc".
+    """
     coarse = parameters["coarse"]
     temps = sorted(runs)
     ds = xr.Dataset(
@@ -120,12 +131,18 @@ def build_boundary_dataset(runs, slow, order, cpu, found, t_cl, *, n, seed, thre
 
 
 def read_boundary(path) -> xr.Dataset:
-    """A bisection's boundary.nc (`md.adaptive.run_bisect`): T_cl and its bracket, the run files."""
+    """A bisection's boundary.nc (`md.adaptive.run_bisect`): T_cl and its bracket, the run files.
+
+    Variables, dimensions and units: docs/contracts.md "boundary.nc".
+    """
     return open_dataset(path, attrs=("runs", "slow_anneal_runs", "t_cl"))
 
 
 def bisect_runs(boundary) -> tuple[list[Path], list[Path]]:
-    """The run files and slow-anneal run files of a boundary file (beside it)."""
+    """The run files and slow-anneal run files of a boundary file (beside it).
+
+    The runs and slow_anneal_runs attributes of a boundary.nc (docs/contracts.md "boundary.nc").
+    """
     ds = read_boundary(boundary)
     runs, slow = json.loads(ds.attrs["runs"]), json.loads(ds.attrs["slow_anneal_runs"])
     here = Path(boundary).parent
@@ -188,6 +205,8 @@ def build_state(
     A run whose production did not settle by its cap (attribute `settled` 0) is never labelled
     either: its statistics stay (s_q_peak in `s_q_peak_at_cap`), its label and s_q_peak do not
     (claim (g) reads the pre-peaks). `boundaries`: the bisections' brackets and T_cl per density.
+
+    Variables, dimensions and units: docs/contracts.md "state.nc".
     """
     densities = sorted({r["density"] for r in runs})
     temps = sorted({r["temperature"] for r in runs})
@@ -329,7 +348,10 @@ def build_state(
 
 
 def read_md_state(path) -> xr.Dataset:
-    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T)."""
+    """state.nc of one potential: labels, slow-anneal labels and S(q) pre-peaks on (density, T).
+
+    Variables, dimensions and units: docs/contracts.md "state.nc".
+    """
     grid = ("density", "temperature")
     names = ("label", "label_slow_anneal", "s_q_peak", "s_q_peak_err")
     variables = {"density": ("density",), "temperature": ("temperature",), **{name: grid for name in names}}

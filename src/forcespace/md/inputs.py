@@ -71,7 +71,10 @@ class MDParameters:
 def simulated_fit(ds, path, statuses=FIT_STATUSES) -> dict:
     """The fit parameters (eps, s, A, h0, w) and attributes of potential.nc `ds` (read by
     `forcespace.potential.dataset.read_potential`, its contract) that md simulates; a fit whose
-    status is not one of `statuses` is refused by name (a failed fit has no values to simulate)."""
+    status is not one of `statuses` is refused by name (a failed fit has no values to simulate).
+
+    params holds eps and A in units of V* and s, h0 and w in h* (docs/contracts.md "potential.nc").
+    """
     status = str(ds.attrs.get("fit_status", fitstatus.OK))
     if status not in statuses:
         reason = str(ds.attrs.get("fit_status_reason", ""))
@@ -101,7 +104,11 @@ def simulated_fit(ds, path, statuses=FIT_STATUSES) -> dict:
 def tail_cutoff(params: dict, r_well: float, depth: float, tail: float) -> float:
     """The potential's range: the smallest r beyond the well where |V| stays below `tail` times the
     well depth for good (the LJ tail, and the bump beyond it when there is one), on a grid of
-    spacing s / 1000 out to where the LJ tail alone is 1e-3 of that bound."""
+    spacing s / 1000 out to where the LJ tail alone is 1e-3 of that bound.
+
+    params (eps, A in units of V*; s, h0, w in h*), r_well in h*, depth in units of V*, tail dimensionless;
+    returns the range in h* (the grid r (k,) in h*).
+    """
     s = params["s"]
     r_far = s * (4.0 * abs(params["eps"]) / (1e-3 * tail * depth)) ** (1 / 6)
     if params["A"] != 0:
@@ -116,6 +123,9 @@ def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
 
     Grid search, then the root of F = -dV/dr between the neighbouring grid points (a minimum at
     an end of the range is returned as is).
+
+    params (eps, A in units of V*; s, h0, w in h*), r_lo and r_hi in h*; returns the position in h* and the
+    depth eps_well in units of V* (the grid (k,) spans [r_lo, r_hi]).
     """
     r = np.linspace(r_lo, r_hi, 20001)
     v = MODEL.V(r, **params)
@@ -131,7 +141,10 @@ def well(params: dict, r_lo: float, r_hi: float) -> tuple[float, float]:
 
 def check_state(box, t_start: float, s: float, n: int | None = None, t: float | None = None) -> None:
     """Refuse a run's N or T* that breaks the protocol of its input (UserError): T* outside
-    (0, t_start], or more particles than the random insertion at distance OVERLAP s places in the box."""
+    (0, t_start], or more particles than the random insertion at distance OVERLAP s places in the box.
+
+    box (2,) and s in h*, t_start and t in eps_well, n a count.
+    """
     if t is not None and not 0 < t <= t_start:
         raise UserError(f"md temperature {t} must lie in (0, t_start = {t_start}] (units of eps_well)")
     if n is not None:
@@ -144,7 +157,10 @@ def check_state(box, t_start: float, s: float, n: int | None = None, t: float | 
 
 
 def check_parameters(p: MDParameters, s: float) -> None:
-    """Refuse parameter sets LAMMPS would reject or that break the protocol (UserError)."""
+    """Refuse parameter sets LAMMPS would reject or that break the protocol (UserError).
+
+    p's box (2,) and cutoff in h*, temperatures in eps_well, times in tau; s in h*.
+    """
     lx, ly = p.box
     if not (lx > 0 and ly > 0):
         raise UserError(f"md box must be positive, got {p.box}")
@@ -168,7 +184,11 @@ def check_parameters(p: MDParameters, s: float) -> None:
 
 def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
     """Write `in.lmp` and `pair.table` into out_dir; returns both paths. Everything is checked
-    (fit status, well, cutoff, box) before a file is written."""
+    (fit status, well, cutoff, box) before a file is written.
+
+    The files (docs/contracts.md "LAMMPS inputs"): pair.table with radii (n,) in h* and energies in units of
+    V*, in.lmp with box (2,) in h*, T in eps_well, times in tau.
+    """
     pot = simulated_fit(read_potential(potential_path), potential_path, p.fit_statuses)
     params = pot["params"]
     s = params["s"]
@@ -245,7 +265,10 @@ def build_inputs(potential_path, out_dir, p: MDParameters) -> tuple[Path, Path]:
 def preamble(meta: dict, box: bool = True) -> str:
     """The box (unless `box` is False: a restart brings its own) and the pair table with its
     neighbour list, as every LAMMPS input of one potential starts: in.lmp and md-bisect's anneal
-    and productions. `meta` is the input's parameter record (build_inputs)."""
+    and productions. `meta` is the input's parameter record (build_inputs).
+
+    `meta`'s box (2,) and the table cutoff and skin are in h*; returns the input's text.
+    """
     lx, ly = meta["box"]
     cell = f"""\
 units           lj
@@ -266,6 +289,8 @@ neigh_modify    every 1 delay 0 check yes
 
 
 def render_input(meta: dict, p: MDParameters) -> str:
+    """The in.lmp text of the parameter record `meta` (`build_inputs`) and `p` (`MDParameters`): box (2,)
+    in h*, T* and t_start in eps_well, timestep and tdamp in tau."""
     defaults = (
         f"variable        N index {p.n_particles[0]}\n" if p.n_particles else "",
         f"variable        T_star index {p.temperatures[0]:.10g}\n" if p.temperatures else "",
@@ -329,7 +354,11 @@ def _is_float(x) -> bool:
 
 
 def read_input_parameters(path) -> dict:
-    """The `forcespace-parameters` JSON line of an in.lmp written by `build_inputs`."""
+    """The `forcespace-parameters` JSON line of an in.lmp written by `build_inputs`.
+
+    The record of `build_inputs`: box (2,) and lengths in h*, eps_well in units of V*, tau, temperatures in
+    eps_well.
+    """
     path = Path(path)
     if not path.exists():
         raise ContractError(path, None, "LAMMPS input does not exist")

@@ -57,6 +57,8 @@ def lammps_env(threads: int = default("md.threads")) -> dict:
 
 
 def tail(path, lines: int = 30) -> str:
+    """The last `lines` lines of the text file `path` (a LAMMPS log or screen output), or a note that it is
+    missing."""
     path = Path(path)
     if not path.exists():
         return f"(no log at {path})"
@@ -80,6 +82,8 @@ def run_lammps(
     the last lines of the LAMMPS log (and of its screen output) when the executable is missing,
     the run fails, or it does not reach the end of the input. `threads` > 1 runs the OPENMP
     package's styles (`-sf omp -pk omp threads`; the pip wheel's `lmp` is built with it).
+
+    The tables' radii (n,) in h* and energies in units of V* are checked by `table.read_table`.
     """
     from forcespace.md.table import read_table
 
@@ -147,6 +151,9 @@ def run_md(
     seeds the random positions and, plus 1, the velocities: one replica of the run. The table
     defaults to the `pair.table` beside the input. Raises UserError on bad arguments and
     LammpsError when LAMMPS is missing or fails (with the tail of its log); returns the path of `out`.
+
+    OUT holds position (frame, particle, xy) in h* and the thermo series on (sample,) in eps_well and tau
+    (docs/contracts.md "MD runs").
     """
     from forcespace.io import check_writable
     from forcespace.md.inputs import check_state, read_input_parameters

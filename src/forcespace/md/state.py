@@ -72,6 +72,8 @@ def clusters(position, box, cutoff: float):
 
     Returns (labels[n], sizes[n_clusters], wraps[n_clusters]): wraps is True when the cluster
     connects to its own periodic image (it spans the box in x or y).
+
+    position (n, 2), box (2,) and cutoff in h*; labels (n,), sizes and wraps (n_clusters,).
     """
     box = np.asarray(box, dtype=float)
     if not 0 < cutoff < box.min() / 2:
@@ -118,12 +120,18 @@ def clusters(position, box, cutoff: float):
 
 
 def size_bins(n: int) -> np.ndarray:
-    """Lower edges 1, 2, 4, ... of the log2 size bins covering sizes 1..n."""
+    """Lower edges 1, 2, 4, ... of the log2 size bins covering sizes 1..n.
+
+    Sizes are particle counts (dimensionless); returns (K,) ints, K = floor(log2 n) + 1.
+    """
     return 2 ** np.arange(int(np.floor(np.log2(max(n, 1)))) + 1)
 
 
 def mass_weighted_distribution(sizes, n: int) -> np.ndarray:
-    """Fraction of the n particles in clusters of each log2 size bin."""
+    """Fraction of the n particles in clusters of each log2 size bin.
+
+    sizes (n_clusters,) particle counts; returns (K,) fractions on `size_bins(n)`, dimensionless.
+    """
     edges = size_bins(n)
     k = np.floor(np.log2(sizes)).astype(int)
     return np.bincount(k, weights=sizes, minlength=len(edges))[: len(edges)] / n
@@ -155,6 +163,9 @@ def structure_factor(position, box, q_max: float, q_bin: float):
 
     Returns (q_centres, S, n_vectors) for shells [m q_bin, (m + 1) q_bin); shells without a
     lattice vector are NaN. Only half of q space is used (S(q) = S(-q)).
+
+    position (n, 2) and box (2,) in h*, q_max and q_bin in 1/h*; q_centres (shell,) in 1/h*, S (shell,)
+    dimensionless, n_vectors (shell,) ints.
     """
     box = np.asarray(box, dtype=float)
     pos = np.asarray(position, dtype=float)
@@ -173,7 +184,11 @@ def structure_factor(position, box, q_max: float, q_bin: float):
 
 
 def pair_correlation(frames, box, r_max: float, dr: float = 0.05):
-    """g(r) averaged over frames, radii in [0, r_max) with bins of width dr (periodic box)."""
+    """g(r) averaged over frames, radii in [0, r_max) with bins of width dr (periodic box).
+
+    frames (frame, n, 2) and box (2,) in h*, r_max and dr in h*; returns r (bin,) in h* and g (bin,),
+    dimensionless.
+    """
     box = np.asarray(box, dtype=float)
     edges = np.arange(0.0, r_max + dr / 2, dr)
     hist = np.zeros(len(edges) - 1)
@@ -188,7 +203,10 @@ def pair_correlation(frames, box, r_max: float, dr: float = 0.05):
 
 
 def first_minimum(r, g, window: int = 5):
-    """First local minimum of g (running mean over `window` bins) after its global maximum, or None."""
+    """First local minimum of g (running mean over `window` bins) after its global maximum, or None.
+
+    r (bin,) in h*, g (bin,) dimensionless; returns r in h*.
+    """
     gs = np.convolve(g, np.ones(window) / window, mode="same")
     p = int(np.argmax(gs))
     for k in range(p + 1, len(gs) - window):
@@ -198,7 +216,11 @@ def first_minimum(r, g, window: int = 5):
 
 
 def choose_cutoff(spec, frames, box, attrs: dict) -> tuple[float, str]:
-    """Cluster cutoff (h*) and the rule that gave it (see the module docstring)."""
+    """Cluster cutoff (h*) and the rule that gave it (see the module docstring).
+
+    frames (frame, n, 2) and box (2,) in h*; `attrs` of the run: s, h0, r_well and cutoff in h*, A in units of
+    V*.
+    """
     s, h0, a, r_well, r_cut = (float(attrs[k]) for k in ("s", "h0", "A", "r_well", "cutoff"))
     has_bump = a > 0 and h0 > r_well
     if isinstance(spec, (int, float)) or _is_number(spec):
@@ -229,7 +251,11 @@ def _is_number(x) -> bool:
 def poisson_null(n: int, box, cutoff: float, n_frames: int, seed: int) -> dict:
     """Cluster statistics of n uniform random points in the box at the same cutoff (the null model
     of the size condition): mean and standard error over n_frames independent frames. Seeded, so
-    the runs of one N, box and cutoff share it (computed once per process)."""
+    the runs of one N, box and cutoff share it (computed once per process).
+
+    box (2,) and cutoff in h*; the statistics (weight-average size, monomer and spanning fractions) are
+    dimensionless.
+    """
     if n_frames < 2:
         raise ValueError(f"null_frames must be at least 2 for an error of the null, got {n_frames}")
     return dict(_poisson_null(int(n), tuple(float(x) for x in box), float(cutoff), int(n_frames), int(seed)))
@@ -260,7 +286,11 @@ def classify(
 
     `null_spans`: the null model's clusters span the box at this cutoff (uniform random points above
     continuum percolation, rho pi r_c^2 > 4.5); cluster sizes then cannot tell aggregation from
-    randomness, and S(q) decides alone."""
+    randomness, and S(q) decides alone.
+
+    Scalars, dimensionless (one entry each of state.nc's (density, temperature) variables: docs/contracts.md
+    "state.nc"); returns the label (int).
+    """
     cfg = {**DEFAULTS, **(settings or {})}
     k = cfg["n_sigmas"]
     tests = [(s_q_peak, s_q_peak_err, cfg["s_q_threshold"])]
@@ -278,7 +308,11 @@ def classify(
 
 def analyse_frames(frames, box, cutoff: float, settings: dict | None = None) -> dict:
     """Order parameters of a set of frames (positions [frame, particle, xy]), the null model's
-    statistics at the same N, box and cutoff, and the label."""
+    statistics at the same N, box and cutoff, and the label.
+
+    frames (frame, particle, xy) and box (2,) in h*, cutoff in h*; returns q (shell,) in 1/h*, s_q and p_w
+    with errors on (shell,) and (size_bin,), dimensionless, and scalars (docs/contracts.md "state.nc").
+    """
     cfg = {**DEFAULTS, **(settings or {})}
     frames = np.asarray(frames, dtype=float)
     n = frames.shape[1]
@@ -330,7 +364,10 @@ def analyse_frames(frames, box, cutoff: float, settings: dict | None = None) -> 
 
 
 def analyse_run(path, settings: dict | None = None) -> dict:
-    """Order parameters and label of one run's netCDF file (all its production frames)."""
+    """Order parameters and label of one run's netCDF file (all its production frames).
+
+    The statistics of `analyse_frames` (docs/contracts.md "state.nc").
+    """
     cfg = {**DEFAULTS, **(settings or {})}
     ds = read_run(path)
     frames, box = ds["position"].values, ds["box"].values
@@ -347,7 +384,10 @@ def analyse_run(path, settings: dict | None = None) -> dict:
 def classify_runs(runs_paths, slow_paths, settings, parameters, history, log=print, boundaries=()):
     """state.nc of one potential: every run (and slow-anneal check run) analysed and labelled, one
     line per run to `log`. `boundaries`: the md-bisect boundary files whose runs these are (the grid
-    then has holes, build_state)."""
+    then has holes, build_state).
+
+    Variables, dimensions and units: docs/contracts.md "state.nc".
+    """
     runs = [analyse_run(path, settings) for path in runs_paths]
     for r in runs:
         r["settled"] = int(r["attrs"].get("settled", 1))

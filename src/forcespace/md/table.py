@@ -27,7 +27,10 @@ SPACINGS = ("r", "rsq")
 
 
 def grid(r_min: float, cutoff: float, n: int, spacing: str = "r") -> np.ndarray:
-    """The n table radii from r_min to cutoff, evenly spaced in r or in r^2 (as LAMMPS computes them)."""
+    """The n table radii from r_min to cutoff, evenly spaced in r or in r^2 (as LAMMPS computes them).
+
+    r_min and cutoff in h*; returns (n,) radii in h*.
+    """
     if spacing not in SPACINGS:
         raise ValueError(f"table spacing must be one of {SPACINGS}, got {spacing!r}")
     if not 0 < r_min < cutoff:
@@ -44,6 +47,9 @@ def tabulate(energy_force: Callable, r_min: float, cutoff: float, n: int, spacin
     """Radii, shifted energies E = V - V(cutoff) and forces F of `energy_force(r) -> (V, F)`.
 
     Raises ValueError naming the first radius where V or F is not finite.
+
+    r_min and cutoff in h*, energy_force maps r (n,) in h* to V (units of V*) and F (V*/h*); returns r, E, F,
+    each (n,).
     """
     r = grid(r_min, cutoff, n, spacing)
     energy, force = (np.asarray(a, dtype=float) for a in energy_force(r))
@@ -58,7 +64,10 @@ def tabulate(energy_force: Callable, r_min: float, cutoff: float, n: int, spacin
 
 
 def write_table(path, keyword: str, r, energy, force, spacing: str = "r", comments: str = "") -> Path:
-    """Write one LAMMPS table section `keyword` (atomically); refuse non-finite values."""
+    """Write one LAMMPS table section `keyword` (atomically); refuse non-finite values.
+
+    r (n,) in h*, energy (n,) in units of V*, force (n,) in V*/h*.
+    """
     path = check_writable(path)
     r, energy, force = (np.asarray(a, dtype=float) for a in (r, energy, force))
     for name, values in (("r", r), ("energy", energy), ("force", force)):
@@ -84,6 +93,8 @@ def read_table(path, keyword: str):
     """Radii, energies and forces of section `keyword` of a LAMMPS table file, validated.
 
     Raises ContractError naming the file, the quantity and the row of the first bad value.
+
+    Returns r (n,) in h*, energy (n,) in units of V*, force (n,) in V*/h*.
     """
     path = Path(path)
     if not path.exists():
@@ -115,6 +126,9 @@ def linear_interpolation_bound(energy_force: Callable, r, r_min: float, cutoff: 
     LAMMPS interpolates E and F/r linearly in u = r^2 on n_internal points; the error of linear
     interpolation is at most (delta u)^2 / 8 * max |y''(u)| over the enclosing interval. The second
     derivatives are evaluated by finite differences on a fine sub-grid of each interval.
+
+    r (k,), r_min and cutoff in h*, energy_force as for `tabulate`; returns two (k,) bounds, in units of V*
+    and V*/h*.
     """
     r = np.atleast_1d(np.asarray(r, dtype=float))
     du = (cutoff**2 - r_min**2) / (n_internal - 1)

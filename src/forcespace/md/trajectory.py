@@ -36,6 +36,8 @@ def block_average(x, n_blocks: int = default("md.classifier.n_blocks")) -> tuple
 
     With fewer than 2 samples per block the samples themselves are the blocks; a single sample
     has an undefined error (NaN is never returned: the error is then inf).
+
+    x (n,) in any units; mean and error in those units.
     """
     x = np.asarray(x, dtype=float)
     if x.size == 0:
@@ -48,7 +50,11 @@ def block_average(x, n_blocks: int = default("md.classifier.n_blocks")) -> tuple
 
 
 def read_dump(path) -> dict:
-    """Frames of a LAMMPS `custom` text dump with columns `id x y` (sorted by id)."""
+    """Frames of a LAMMPS `custom` text dump with columns `id x y` (sorted by id).
+
+    Returns step (frame,), position (frame, particle, 2) in h*, wrapped into [0, L), and box (2,) lengths in
+    h*.
+    """
     path = Path(path)
     if not path.exists():
         raise ContractError(path, None, "dump file does not exist")
@@ -90,7 +96,11 @@ def read_dump(path) -> dict:
 
 
 def read_log(path) -> dict:
-    """Thermo series of the stages marked `forcespace: stage NAME` and the run line of a LAMMPS log."""
+    """Thermo series of the stages marked `forcespace: stage NAME` and the run line of a LAMMPS log.
+
+    series: stage and each THERMO column (sample,), as LAMMPS writes them (lj units: energies in units of V*,
+    times in lj time units).
+    """
     path = Path(path)
     if not path.exists():
         raise ContractError(path, None, "LAMMPS log does not exist")
@@ -133,7 +143,11 @@ def read_log(path) -> dict:
 
 
 def convert(dump_path, log_path, input_path, out_path) -> Path:
-    """Write the run's netCDF file from its dump, log and in.lmp."""
+    """Write the run's netCDF file from its dump, log and in.lmp.
+
+    The file: position (frame, particle, xy) in h*, thermo on (sample,) in eps_well and tau (docs/contracts.md
+    "MD runs").
+    """
     meta = read_input_parameters(input_path)
     dump = read_dump(dump_path)
     log = read_log(log_path)
