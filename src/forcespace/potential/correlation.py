@@ -211,8 +211,8 @@ def g_of_snapshots(points_list, lattices, r_max: float, n_bins: int, n_bootstrap
     ideal, error_method and the bootstrap replicates of g (`pooled_g`).
 
     points_list holds S arrays (n_k, 2), lattices (S, 2, 2), r_max: one length unit (h* for heights). edges
-    (n_bins + 1,) and r (n_bins,) in that unit; g, g_err (n_bins,) dimensionless; counts and ideal (S,
-    n_bins); replicates (n_bootstrap, n_bins) or None.
+    (n_bins + 1,) and r (n_bins,) in that unit; g, g_err (n_bins,) dimensionless; counts and
+    ideal (S, n_bins); replicates (n_bootstrap, n_bins) or None.
     """
     return g_of_realizations([[p] for p in points_list], lattices, r_max, n_bins, n_bootstrap, seed)
 

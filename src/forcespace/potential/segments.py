@@ -89,8 +89,8 @@ def join_segments(paths, settings: dict) -> xr.Dataset:
 def run_counts(run: xr.Dataset, j: int) -> SnapshotCounts:
     """`SnapshotCounts` of the joined run at its l_bin number j.
 
-    `run` in the layout of docs/contracts.md "coarse_segment.nc"; the counts are (S, n_bins), lattices (S, 2,
-    2) in h*.
+    `run` in the layout of docs/contracts.md "coarse_segment.nc"; the counts are (S, n_bins), lattices
+    (S, 2, 2) in h*.
     """
     return SnapshotCounts(
         l_bin=float(run["l_bin"].values[j]),

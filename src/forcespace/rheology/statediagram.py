@@ -180,8 +180,8 @@ def parameter_variables(fit, paper_fit, paper) -> dict:
     """The parameters of both fits with their errors (NaN for a failed fit; the paper fit's
     parameters fall back on the paper's constants).
 
-    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): (parameter,) and the covariance (parameter,
-    parameter_b), in parameter_units.
+    Variables of meanfield.nc (docs/contracts.md "meanfield.nc"): (parameter,) and the covariance
+    (parameter, parameter_b), in parameter_units.
     """
     dims_p = ("parameter",)
     nan5 = np.full(5, np.nan)
