@@ -72,7 +72,11 @@ class RunState:
 
 
 def save_checkpoint(run: RunState, ds: xr.Dataset, path, wall: float) -> None:
-    """Write `ds` (the run's sim.nc dataset so far) with the dynamic state of `run`, atomically."""
+    """Write `ds` (the run's sim.nc dataset so far) with the dynamic state of `run`, atomically.
+
+    `ds` in the layout of docs/contracts.md "sim.nc", with the dynamic state beside its radius (N,):
+    ckpt_box (2,) and ckpt_position (N, 2) in a, the springs on (ckpt_pair,).
+    """
     st = run.state
     ds["ckpt_position"] = xr.Variable(("particle", "xy"), st["pos"], {"units": "a"})
     ds["ckpt_pair_i"] = xr.Variable(("ckpt_pair",), run.pi, {"units": "1"})
@@ -117,6 +121,9 @@ RESUME_MAY_CHANGE = ("strain", "max_wall_minutes", "checkpoint_minutes")
 
 
 def load_checkpoint(path, params: RunParameters) -> RunState:
+    """The RunState of the checkpoint `path` (a sim.nc, docs/contracts.md "sim.nc", with radius (N,),
+    ckpt_box (2,) and ckpt_position (N, 2) in a) for `params`; ValueError when it was written with other
+    parameters or is not before params.strain."""
     with xr.open_dataset(path) as ds:
         ds.load()
     saved, wanted = from_dict(json.loads(ds.attrs["ckpt_params"])).to_dict(), params.to_dict()
@@ -185,7 +192,10 @@ END_ATTRS = ("jammed", "truncated", "stop_reason", "final_strain", "final_time")
 
 
 def end_state_stop(path) -> dict:
-    """{jammed, truncated, stop_reason, final_strain, final_time} of an end state (segment end)."""
+    """{jammed, truncated, stop_reason, final_strain, final_time} of an end state (segment end).
+
+    Attributes of a sim.nc end state (docs/contracts.md "sim.nc"): strain dimensionless, time in 1/gammadot0.
+    """
     with xr.open_dataset(path) as ds:
         missing = [k for k in END_ATTRS if k not in ds.attrs]
         if missing or "ckpt_strain" not in ds.attrs:

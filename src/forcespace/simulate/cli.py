@@ -224,6 +224,8 @@ def run_simulate(args) -> int:
     Checkpoints every --checkpoint-minutes of wall time and continues from the checkpoint with
     --resume (identical to an uninterrupted run). Exit code 2 on bad input, 3 when
     the dynamics blows up (the message names the step, the strain and the pair).
+
+    Writes sim.nc (docs/contracts.md "sim.nc").
     """
     from forcespace.errors import ContractError
     from forcespace.simulate.initial_file import initial_state
@@ -264,7 +266,10 @@ def add_join_segments_arguments(parser) -> None:
 def run_join_segments(args) -> int:
     """Join the strain segments of one run (simulate --segment-end) into its sim.nc: the time series
     and snapshots end to end, the run's attributes from the last segment; equal, value for value, to
-    one run made to the total strain (docs/design.md "Strain segments")."""
+    one run made to the total strain (docs/design.md "Strain segments").
+
+    Reads and writes sim.nc (docs/contracts.md "sim.nc").
+    """
     import json
 
     from forcespace.errors import ContractError

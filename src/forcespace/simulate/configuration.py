@@ -47,7 +47,10 @@ class Configuration:
 
 def validate(conf: Configuration, path) -> None:
     """Raise ContractError naming `path` and the variable when `conf` breaks the contract; a
-    coordinate equal to its box side (rounding of a wrap) becomes 0."""
+    coordinate equal to its box side (rounding of a wrap) becomes 0.
+
+    The contract: docs/contracts.md "configuration.nc".
+    """
     r, x, box = conf.radius, conf.position, conf.box
     n = r.shape[0] if r.ndim == 1 else -1
     if r.ndim != 1 or n < 1:
@@ -92,7 +95,10 @@ def validate(conf: Configuration, path) -> None:
 def configuration_dataset(
     conf: Configuration, parameters: dict, history: str, title: str, attrs: dict | None = None
 ) -> xr.Dataset:
-    """The configuration-1 dataset of `conf` (validated); `attrs` are extra global attributes."""
+    """The configuration-1 dataset of `conf` (validated); `attrs` are extra global attributes.
+
+    Variables, dimensions and units: docs/contracts.md "configuration.nc".
+    """
     validate(conf, "configuration")
     ds = xr.Dataset(
         {
@@ -113,12 +119,18 @@ def configuration_dataset(
 
 
 def write_configuration(conf: Configuration, path, parameters: dict, history: str, title: str, attrs=None):
-    """Validate and write `conf` atomically (nothing is left at `path` on error)."""
+    """Validate and write `conf` atomically (nothing is left at `path` on error).
+
+    Variables, dimensions and units: docs/contracts.md "configuration.nc".
+    """
     return write_dataset(configuration_dataset(conf, parameters, history, title, attrs), path)
 
 
 def read_configuration(path) -> Configuration:
-    """Open and validate a configuration-1 file; errors name the file and the variable."""
+    """Open and validate a configuration-1 file; errors name the file and the variable.
+
+    Variables, dimensions and units: docs/contracts.md "configuration.nc".
+    """
     required = {
         "radius": ("particle",),
         "position": ("particle", "xy"),
@@ -161,7 +173,11 @@ def read_initial(path, snapshot: int = -1) -> tuple[Configuration, dict | None]:
 
     Returns (configuration, model) with `model` the sim.nc's model parameters (the "model" entry of
     its `parameters` attribute, under simulate.params.ModelParameters names), None for a
-    configuration file. Of a sim.nc only the snapshot variables and `radius` are needed."""
+    configuration file. Of a sim.nc only the snapshot variables and `radius` are needed.
+
+    The files: docs/contracts.md "configuration.nc" and docs/contracts.md "sim.nc"; radius (N,),
+    position (N, 2) and box (2,) in a.
+    """
     path = Path(path)
     if not path.exists():
         raise ContractError(path, None, "file does not exist")

@@ -40,6 +40,8 @@ def run_flags(attrs) -> tuple[bool, bool]:
 
     `jammed` is physics only: the shear rate collapsed. A run stopped by a wall-time or step budget
     is truncated; sim-1 files flagged it jammed too, and their `stop_reason` tells the two apart.
+
+    `attrs` of a sim.nc (docs/contracts.md "sim.nc").
     """
     reason = str(attrs.get("stop_reason", ""))
     truncated = bool(int(attrs.get("truncated", 0))) or reason in BUDGET_STOPS
@@ -73,7 +75,10 @@ LATER_TIMESERIES = ("mean_overlap", "kn")
 def contact_summary(attrs) -> dict:
     """The run's stiffness and production overlaps from its attributes (sim-3; NaN, flag 0, before):
     kn (F0/a; a tuned run's frozen value), production_max_overlap, production_mean_overlap (a) and
-    overlap_above_target."""
+    overlap_above_target.
+
+    `attrs` of a sim.nc (docs/contracts.md "sim.nc").
+    """
     get = lambda key: float(attrs.get(key, np.nan))  # noqa: E731
     return {
         "kn": get("kn"),
@@ -85,7 +90,10 @@ def contact_summary(attrs) -> dict:
 
 def fill_later_timeseries(ds: xr.Dataset) -> xr.Dataset:
     """Add the LATER_TIMESERIES a file lacks, as NaN with a note (in place; returns ds); a file
-    before sim-3 ran with one kn throughout, its attribute `kn`."""
+    before sim-3 ran with one kn throughout, its attribute `kn`.
+
+    The series (sample,) of docs/contracts.md "sim.nc".
+    """
     for name in LATER_TIMESERIES:
         if name not in ds.variables:
             units, long_name = TIMESERIES[name]
@@ -161,7 +169,10 @@ def build_sim_dataset(
     history: str,
     title: str = "forcespace suspension simulation",
 ) -> xr.Dataset:
-    """Assemble a contract-conforming dataset. `attrs` must hold phi, sigma, N and jammed."""
+    """Assemble a contract-conforming dataset. `attrs` must hold phi, sigma, N and jammed.
+
+    radius (N,) in a, each time series (sample,); variables, dimensions and units: docs/contracts.md "sim.nc".
+    """
     for key in ("phi", "sigma", "N", "jammed"):
         if key not in attrs:
             raise ContractError("sim.nc", None, f"attribute {key!r} is missing")
@@ -206,7 +217,10 @@ def build_sim_dataset(
 
 
 def read_sim(path) -> xr.Dataset:
-    """Open and validate a sim.nc; errors name the file and the variable."""
+    """Open and validate a sim.nc; errors name the file and the variable.
+
+    Variables, dimensions and units: docs/contracts.md "sim.nc".
+    """
     required = {name: ("sample",) for name in TIMESERIES}
     required.update({name: ("snapshot",) + dims for name, (dims, _) in SNAPSHOT.items()})
     required.update({name: ("interaction",) + dims for name, (dims, _) in INTERACTION.items()})
@@ -235,6 +249,8 @@ def read_timeseries(path) -> xr.Dataset:
     """The time series and attributes of a sim.nc, without its snapshots (which can be large).
 
     What the rheology reads of a run; errors name the file and the variable, as `read_sim`'s do.
+
+    Variables, dimensions and units: docs/contracts.md "sim.nc".
     """
     path = Path(path)
     if not path.exists():
@@ -261,7 +277,11 @@ def read_timeseries(path) -> xr.Dataset:
 
 
 def snapshot(ds: xr.Dataset, k: int) -> Snapshot:
-    """Snapshot `k` (negative counts from the end) of a sim dataset."""
+    """Snapshot `k` (negative counts from the end) of a sim dataset.
+
+    Its arrays (`Snapshot`): position and body_force (N, 2), the pairs' separation and forces (M, 2), in a and
+    F0 (docs/contracts.md "sim.nc").
+    """
     names = list(INTERACTION)
     block = ragged_block(ds, "interaction_count", k, names)
     kw = {f.name: None for f in fields(Snapshot)}
@@ -274,6 +294,8 @@ def snapshot(ds: xr.Dataset, k: int) -> Snapshot:
 
 
 def n_snapshots(ds: xr.Dataset) -> int:
+    """Number of snapshots of a sim dataset: the length of its dimension `snapshot` (docs/contracts.md
+    "sim.nc")."""
     return int(ds.sizes["snapshot"])
 
 
@@ -293,7 +315,10 @@ def join_segments(segments: list[xr.Dataset], paths=None) -> xr.Dataset:
     snapshots, forcespace.simulate.run): the time series and snapshots end to end, the run's
     attributes from the last segment (they describe the run up to its end). A segment's closing
     snapshot is left out when the next segment computed on: that one takes it again at its first
-    step, as one run to the total strain does. Equals, value for value, that run's sim.nc."""
+    step, as one run to the total strain does. Equals, value for value, that run's sim.nc.
+
+    Each segment and the run: docs/contracts.md "sim.nc".
+    """
     paths = list(paths) if paths is not None else [f"segment {k}" for k in range(len(segments))]
     if not segments:
         raise ContractError("sim.nc", None, "no segments to join")
@@ -338,7 +363,10 @@ def join_segments(segments: list[xr.Dataset], paths=None) -> xr.Dataset:
 
 
 def read_run(paths) -> xr.Dataset:
-    """A run from its segment files (each validated by read_sim), joined (`join_segments`)."""
+    """A run from its segment files (each validated by read_sim), joined (`join_segments`).
+
+    The segments and the run: docs/contracts.md "sim.nc".
+    """
     paths = [str(p) for p in paths]
     segments = [read_sim(p) for p in paths]
     try:
@@ -350,7 +378,10 @@ def read_run(paths) -> xr.Dataset:
 
 def segment_ends(strain: float, segment_strain: float) -> list[float]:
     """The end strain of each segment of a run to `strain` in segments of `segment_strain`: the
-    multiples of it below `strain`, then `strain` (rounded to 1e-12, so that 3 x 0.1 ends at 0.3)."""
+    multiples of it below `strain`, then `strain` (rounded to 1e-12, so that 3 x 0.1 ends at 0.3).
+
+    Strains are dimensionless; returns (segments,) end strains as a list.
+    """
     if not (strain > 0 and segment_strain > 0):
         raise ValueError(f"strain {strain} and segment_strain {segment_strain} must be positive")
     count = max(1, math.ceil(strain / segment_strain - 1e-9))
@@ -367,7 +398,11 @@ def rerun_blocker(results, key: str, ends: list[float]) -> str | None:
     strain below the stored run's, or another segment length), and a missing one runs; either
     continues from the segment before's end state, which must hold the whole state
     (CONTINUATION_STATE). The study store keeps it whole only where a continuation starts (the last
-    full segment): a study imported from the store can grow but cannot be cut. Reads headers only."""
+    full segment): a study imported from the store can grow but cannot be cut. Reads headers only.
+
+    `results` is a results folder whose sim/seg{k}/{key}.nc are the segments (docs/contracts.md
+    "sim.nc"); ends (segments,) are dimensionless strains.
+    """
     import netCDF4
 
     results = Path(results)

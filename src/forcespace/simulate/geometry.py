@@ -116,7 +116,10 @@ def neighbour_pairs(pos, radius, box, shift, xi_max, skin):
     """Pairs (i < j) whose surface gap is below xi_max (a_i + a_j)/2 + skin, sorted by (i, j).
 
     Cell list under Lees-Edwards (rows across the y boundary are searched at x shifted by the
-    image offset); O(N). Falls back to all pairs when the box holds fewer than 3 cells a side."""
+    image offset); O(N). Falls back to all pairs when the box holds fewer than 3 cells a side.
+
+    pos (N, 2), radius (N,) and box (2,) in a, shift, xi_max and skin in a; returns pi and pj (M,) ints.
+    """
     lx, ly = float(box[0]), float(box[1])
     amax = float(np.max(radius))
     rc = 2 * amax * (1 + 0.5 * xi_max) + skin

@@ -22,12 +22,17 @@ from forcespace.simulate.geometry import neighbour_pairs, wrap_positions
 
 
 def bidisperse_radii(n: int, size_ratio: float = 1.4) -> np.ndarray:
-    """Radii (a) of n discs: small first, equal area fractions of both sizes."""
+    """Radii (a) of n discs: small first, equal area fractions of both sizes.
+
+    Returns (n,) in a.
+    """
     n_large = int(round(n / (1 + size_ratio**2)))
     return np.r_[np.ones(n - n_large), np.full(n_large, size_ratio)]
 
 
 def box_side(radius, phi: float) -> float:
+    """Side (a) of the square box holding discs of radii `radius` (N,) in a at area fraction phi
+    (dimensionless)."""
     return math.sqrt(float(np.sum(np.pi * radius**2)) / phi)
 
 
@@ -72,7 +77,10 @@ def _relax(pos, radius, pi, pj, lx, ly, inflate, iterations, tol):
 def random_configuration(
     n: int, phi: float, seed: int, size_ratio: float = 1.4, margin: float = 0.01, max_sweeps: int = 2000
 ):
-    """(radius, box, positions) of a random non-overlapping configuration."""
+    """(radius, box, positions) of a random non-overlapping configuration.
+
+    radius (n,), box (2,) and positions (n, 2), all in a.
+    """
     radius = bidisperse_radii(n, size_ratio)
     side = box_side(radius, phi)
     rng = np.random.default_rng(seed)

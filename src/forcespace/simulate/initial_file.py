@@ -78,7 +78,10 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
     """(initial, attrs) for simulate.run.simulate from `args.initial`: the state (radius, box,
     positions, shift), and the output attributes that say where it came from. Updates `params.model`
     (a sim.nc's model, or a configuration's size ratio); prints every parameter it takes and every
-    mismatch the command line overrides."""
+    mismatch the command line overrides.
+
+    The state: radius (N,), box (2,), positions (N, 2) and shift, in a.
+    """
     progress = progress or sys.stdout
     path = args.initial
     end_state = is_end_state(path)
@@ -129,7 +132,10 @@ def initial_state(args, params: RunParameters, parser=None, progress=None) -> tu
 
 
 def is_end_state(path) -> bool:
-    """Whether `path` is a segment's end state (a checkpoint kept at the segment's end)."""
+    """Whether `path` is a segment's end state (a checkpoint kept at the segment's end).
+
+    An end state is a sim.nc (docs/contracts.md "sim.nc") with ckpt_position (N, 2) in a.
+    """
     try:
         with xr.open_dataset(path) as ds:
             return "ckpt_position" in ds.variables
@@ -140,7 +146,11 @@ def is_end_state(path) -> bool:
 def read_end_state(path, snapshot: int = -1) -> tuple[Configuration, dict]:
     """(configuration, model) of the state at the end of a segment: its positions, radii, box and
     Lees-Edwards shift at the strain it stopped at, and its run's model parameters (as a sim.nc's).
-    `snapshot` is -1 (an end state holds only its end)."""
+    `snapshot` is -1 (an end state holds only its end).
+
+    The end state is a sim.nc (docs/contracts.md "sim.nc"); the configuration's radius (N,), position (N, 2)
+    and box (2,) in a.
+    """
     with xr.open_dataset(path) as ds:
         missing = [k for k in ("radius", "ckpt_position", "ckpt_box") if k not in ds.variables]
         missing += [k for k in ("ckpt_shift", "ckpt_strain", "parameters") if k not in ds.attrs]
@@ -169,7 +179,10 @@ def step_up_source(paths) -> str | None:
     stresses' first segments at the same phi and seed (the workflow's; any sim.nc is read alike),
     the one at the highest stress that did not jam in it (a flowing state; a truncated segment
     still flowed); None when there is none. The first segment's end does not move when the strain
-    is raised, so neither does the start."""
+    is raised, so neither does the start.
+
+    `paths` are sim.nc end states (docs/contracts.md "sim.nc"); returns one of them.
+    """
     from forcespace.simulate.dataset import run_flags
 
     flowing = []
@@ -192,7 +205,10 @@ def step_up_kn_per_sigma(path) -> float:
     frozen kn once the transient is over): a tuned
     step-up run starts adapting from the stiffness that held the lower stress's overlaps, scaled
     with the stress, rather than from kn_per_sigma. At phi 0.80 that 200 sigma is 1.5-3x stiffer than
-    the tuned kn, and a run that jams before the adaptation starts (kn_start_strain) keeps it."""
+    the tuned kn, and a run that jams before the adaptation starts (kn_start_strain) keeps it.
+
+    `path` is a sim.nc end state (docs/contracts.md "sim.nc").
+    """
     with xr.open_dataset(path) as ds:
         kn, sigma = (float(ds.attrs.get(key, "nan")) for key in ("kn", "sigma"))
     if not (kn > 0 and sigma > 0):

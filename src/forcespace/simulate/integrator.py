@@ -128,7 +128,11 @@ def adams_bashforth_rates(shear_rate, velocity, dt, previous: PreviousRates | No
     """Shear rate and non-affine velocities (N, 3) of a variable-step second-order Adams-Bashforth
     step: this step's rates extrapolated to its midpoint with the previous step's,
     f + (dt / (2 dt_prev)) (f - f_prev). Without a previous step (a start or a restart from a
-    snapshot): this step's, an Euler step."""
+    snapshot): this step's, an Euler step.
+
+    shear_rate in gammadot0, velocity (N, 3) (velocities in a gammadot0 and the angular one in gammadot0), dt
+    in 1/gammadot0; returns the shear rate and (N, 3) in those units.
+    """
     if previous is None or not previous.dt > 0:
         return shear_rate, velocity
     w = 0.5 * dt / previous.dt

@@ -25,7 +25,11 @@ from forcespace.simulate.repulsion import repulsive_magnitude
 
 
 def coefficient_table(radius, pi, pj):
-    """Jeffrey-Onishi coefficients c[pair, function, alpha beta] for the pairs of a list."""
+    """Jeffrey-Onishi coefficients c[pair, function, alpha beta] for the pairs of a list.
+
+    radius (N,) in a, pi and pj (M,) ints; returns (M, 9, 4), each function's coefficients in its power of a
+    (6 pi eta0 divided out, docs/physics.md "Units").
+    """
     return _coefficient_table(np.asarray(radius, float), pi, pj)
 
 

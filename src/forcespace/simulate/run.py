@@ -103,6 +103,8 @@ def _interaction_range(params: RunParameters) -> float:
 
 
 def check_box(box, params: RunParameters, n: int) -> None:
+    """Refuse a box (2,) in a whose side is not above twice the interaction range (a) of `params`
+    (UserError naming n and phi)."""
     from forcespace.errors import UserError
 
     need = 2 * _interaction_range(params)
@@ -140,7 +142,11 @@ def _record(ts, strain, tval, ev: Evaluation, kn):
 
 
 def make_snapshot(system: System, ev: Evaluation, pos, shift, strain) -> Snapshot:
-    """A sim.nc snapshot from an evaluation: interacting pairs, forces on i from j, body forces."""
+    """A sim.nc snapshot from an evaluation: interacting pairs, forces on i from j, body forces.
+
+    pos (N, 2) and shift in a, strain dimensionless; the snapshot's arrays in a and F0 (docs/contracts.md
+    "sim.nc").
+    """
     k = np.flatnonzero(ev.interacting)
     lubf = lubrication_pair_forces(
         system.pi,
@@ -237,7 +243,10 @@ def _dataset(run: RunState, attrs, history, timers: Timers, solver_name, wall, f
 
 def initial_from_sim(path, k: int = -1):
     """(radius, box, positions, shift) of snapshot k of a sim.nc (any source, e.g. imported LF_DEM),
-    or of a configuration file (forcespace.simulate.configuration, where k is ignored)."""
+    or of a configuration file (forcespace.simulate.configuration, where k is ignored).
+
+    radius (N,), box (2,), positions (N, 2) and shift in a (docs/contracts.md "sim.nc").
+    """
     from forcespace.simulate.configuration import read_initial
 
     return read_initial(path, k)[0].as_initial()
@@ -267,7 +276,10 @@ def simulate(
     segment_end: stop at this strain (below `params.strain`, the run's total, which a tuned
     stiffness aims at); extend: the end state of the previous segment to continue (a checkpoint of
     this segment, from `resume`, goes further); end_state: where to keep this segment's end state.
-    The output then holds this segment's samples and snapshots only."""
+    The output then holds this segment's samples and snapshots only.
+
+    The dataset: docs/contracts.md "sim.nc"; initial's radius (N,), box (2,), positions (N, 2) and shift in a.
+    """
     params.validate()
     progress = progress or sys.stdout
     for name, path in (("out", out), ("checkpoint", checkpoint), ("end state", end_state)):

@@ -87,7 +87,10 @@ CONFIDENCE_Z = 1.645
 
 def block_maxima(strain, q) -> np.ndarray:
     """The largest q in each block of OVERLAP_STRAIN strain (blocks aligned on its multiples) that
-    holds a sample, in strain order; `strain` increasing."""
+    holds a sample, in strain order; `strain` increasing.
+
+    strain (n,) dimensionless, q (n,) in any units (overlaps: a); returns (blocks,) in q's units.
+    """
     strain, q = np.asarray(strain, float), np.asarray(q, float)
     if len(q) == 0:
         return q
@@ -100,7 +103,10 @@ def gumbel_bound(x, n: int) -> float:
     """The bound on the largest of n values of which `x` are a sample (block maxima): the
     BOUND_QUANTILE quantile of the largest of n Gumbel values fitted to x by moments, plus
     CONFIDENCE_Z standard errors of that quantile (Kite's formula). The largest of x when x has
-    fewer than 2 values or n < 2."""
+    fewer than 2 values or n < 2.
+
+    x (blocks,) in any units (overlaps: a); the bound in those units.
+    """
     x = np.asarray(x, float)
     m = len(x)
     if m < 2 or n < 2:
@@ -133,7 +139,10 @@ def lfdem_average(strain, x, start: float) -> float:
     w_i = dg_i exp(-(g_n - g_i) / LFDEM_AVERAGE_STRAIN), dg_i the strain since the previous
     sample past `start` (for the first, its strain: LF_DEM's previous time starts at 0). The
     samples more than 40 relaxation strains back (weights below e^-40) are left out, which keeps
-    a step's cost bounded in a long run."""
+    a step's cost bounded in a long run.
+
+    strain (n,) dimensionless, x (n,) in any units; the average in those units.
+    """
     strain, x = np.asarray(strain, float), np.asarray(x, float)
     first = bisect.bisect_right(strain.tolist(), start - 1e-9)
     cut = bisect.bisect_left(strain.tolist(), strain[-1] - 40 * LFDEM_AVERAGE_STRAIN)
@@ -152,7 +161,10 @@ def lfdem_adapted_kn(model: ModelParameters, kn: float, ts: dict) -> float:
     dgamma the strain since its previous adjustment (0 before the first, so the first step relaxes
     over ~kn_start_strain / kn_memory_strain = 10 memory strains and overshoots; the bounds catch
     it), clamped to LFDEM_KN_BOUNDS. It aims the exponential average of the instantaneous largest
-    overlap at the target, not the production's extreme (module docstring)."""
+    overlap at the target, not the production's extreme (module docstring).
+
+    kn in F0/a; `ts` holds (n,) series of strain, max_overlap (a) and kn (F0/a).
+    """
     strain = ts["strain"]
     start = model.kn_start_strain
     kn_avg = lfdem_average(strain, ts["kn"], start)
@@ -171,7 +183,10 @@ def adapted_kn(model: ModelParameters, kn: float, ts: dict, production: int) -> 
     """kn after one adaptation step, from the time series `ts` (strain, max_overlap and the kn in
     use at each sample) up to and including the sample just taken, for `production` values
     (production_values); the step relaxes by the strain since the previous sample (LF_DEM's
-    dgamma, the strain since its previous adjustment). LF_DEM's rule: lfdem_adapted_kn."""
+    dgamma, the strain since its previous adjustment). LF_DEM's rule: lfdem_adapted_kn.
+
+    kn in F0/a; `ts` holds (n,) series of strain, max_overlap (a) and kn (F0/a).
+    """
     if model.contact_stiffness == "lfdem":
         return lfdem_adapted_kn(model, kn, ts)
     # the trailing window by bisection of the increasing strains: a step of the rule costs the

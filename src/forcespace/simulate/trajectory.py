@@ -37,7 +37,11 @@ class State:
 
 
 def random_state(n, phi, seed, model: ModelParameters | None = None) -> State:
-    """A seeded random configuration (forcespace.simulate.initial) without springs."""
+    """A seeded random configuration (forcespace.simulate.initial) without springs.
+
+    The state's radius (n,), box (2,) and positions (n, 2) in a; its neighbour pairs pi, pj (M,) with springs
+    (M,) zero.
+    """
     model = model or ModelParameters()
     radius, box, pos = random_configuration(n, phi, seed, model.size_ratio)
     system = System(radius, box, 1.0, model, IntegratorParameters(), Timers())

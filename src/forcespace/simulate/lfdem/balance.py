@@ -17,7 +17,11 @@ from forcespace.simulate.dataset import Snapshot
 
 
 def lfdem_drag(radius, velocity, position_lfdem, shear_rate):
-    """One-body Stokes drag -a_i (U_i - U_inf(r_i)) in F0, U_inf = (gammadot z, 0) in LF_DEM's frame."""
+    """One-body Stokes drag -a_i (U_i - U_inf(r_i)) in F0, U_inf = (gammadot z, 0) in LF_DEM's frame.
+
+    radius (N,) in a, velocity (N, 2) in a gammadot0, position_lfdem (N, 2) in a (LF_DEM's x, z), shear_rate
+    in gammadot0; returns (N, 2) in F0.
+    """
     rel = np.array(velocity, dtype=float)
     rel[:, 0] -= shear_rate * position_lfdem[:, 1]
     return -radius[:, None] * rel
@@ -25,7 +29,10 @@ def lfdem_drag(radius, velocity, position_lfdem, shear_rate):
 
 def drag_check(body_force, drag) -> dict:
     """Regression of the recomputed body force on LF_DEM's drag: slope (with its standard error)
-    and correlation over all components."""
+    and correlation over all components.
+
+    body_force and drag (N, 2) in F0; slope and correlation dimensionless.
+    """
     x, y = np.ravel(drag), np.ravel(body_force)
     slope = float(x @ y / (x @ x))
     resid = y - slope * x

@@ -29,7 +29,10 @@ def read_conf(path) -> tuple:
     Two header lines, `# np1 np2 vf lx ly lz vf1 vf2 disp` and then their values, then one line per
     particle: x y z radius (2D: y = 0, positions in [0, Lx) x [0, Lz)). x and z become our x and y,
     disp (the initial Lees-Edwards shift) our lees_edwards_shift modulo Lx. Returns (configuration,
-    header values); errors name the file and line (file:line)."""
+    header values); errors name the file and line (file:line).
+
+    The configuration's radius (N,), position (N, 2) and box (2,) in a (docs/contracts.md "configuration.nc").
+    """
     from forcespace.simulate.configuration import Configuration, validate
 
     lines = read_lines(path)
@@ -110,7 +113,10 @@ def _conf_particles(lines, at, n: int) -> np.ndarray:
 
 def import_conf(path, out, history: str) -> tuple:
     """Read an LF_DEM initial configuration and write it as a configuration file; returns
-    (configuration, header)."""
+    (configuration, header).
+
+    The file written: docs/contracts.md "configuration.nc".
+    """
     from forcespace.simulate.configuration import write_configuration
 
     conf, header = read_conf(path)

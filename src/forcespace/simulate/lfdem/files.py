@@ -196,7 +196,10 @@ def read_parameter_file(path) -> dict:
 
 
 def halfulp(values):
-    """Half a unit of the 6th significant digit (LF_DEM prints %g): the rounding of printed values."""
+    """Half a unit of the 6th significant digit (LF_DEM prints %g): the rounding of printed values.
+
+    values of any shape, e.g. (N, 2), in any units; returns that shape in those units.
+    """
     v = np.abs(np.asarray(values, dtype=float))
     out = np.zeros_like(v)
     nz = v > 0

@@ -62,7 +62,10 @@ NOTES = {
 
 
 def lees_edwards_wrap(position, box, shift):
-    """Wrap positions into [0, Lx) x [0, Ly); crossing y moves x by the image shift."""
+    """Wrap positions into [0, Lx) x [0, Ly); crossing y moves x by the image shift.
+
+    position (N, 2), box (2,) and shift in a; returns (N, 2) in a.
+    """
     pos = np.array(position, dtype=float)
     k = np.floor(pos[:, 1] / box[1])
     pos[:, 1] -= k * box[1]
@@ -72,7 +75,10 @@ def lees_edwards_wrap(position, box, shift):
 
 
 def minimum_image(position, i, j, box, shift):
-    """Minimum-image vectors from i to j under Lees-Edwards (image above shifted by +shift in x)."""
+    """Minimum-image vectors from i to j under Lees-Edwards (image above shifted by +shift in x).
+
+    position (N, 2), box (2,) and shift in a, i and j (M,) ints; returns (M, 2) in a.
+    """
     d = position[j] - position[i]
     k = np.round(d[:, 1] / box[1])
     d[:, 0] -= k * shift
@@ -94,6 +100,8 @@ def import_lfdem(data, par, int, st=None, parameters=None, infer_missing=False) 
     Lengths in a, forces in F0, stresses in sigma0 (LF_DEM's repulsion units are ours). Raises
     ContractError naming the file, field and line for missing columns, non-numeric values or
     inconsistent particle counts.
+
+    The dataset: docs/contracts.md "sim.nc".
     """
     inter_path = int
     data_f, par_f, int_f = LFDEMFile(data), LFDEMFile(par), LFDEMFile(inter_path)

@@ -141,7 +141,10 @@ def snapshot_lfdem_stress(snap, radius, sigma, model=None, solver=None, kn=None)
     right-hand side holds the whole contact force). Returns {"lfdem": lfdem_stress_parts, "ours":
     {hydro, repulsive, contact}, "shear_rate", "velocity" (N, 3 non-affine)}. `kn`: the run's normal
     stiffness (sim.nc attribute kn) where the model's rule does not give it from sigma (tuned). `solver`
-    None: the integrator's (the schema's simulate.solver)."""
+    None: the integrator's (the schema's simulate.solver).
+
+    The stresses are (xx, xy, yy) triples (3,) in sigma0, the shear rate in gammadot0.
+    """
     model = model or ModelParameters()
     if kn is not None:
         model = dataclasses.replace(model, contact_stiffness="fixed", kn=float(kn))
