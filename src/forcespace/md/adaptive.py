@@ -442,7 +442,8 @@ def run_bisect(input_file, table, out_dir, n: int, seed: int, coarse, settings: 
     """The md-bisect job (module docstring): run files T{T}.nc (and T{T}_slow_anneal.nc) and
     boundary.nc in out_dir; returns the boundary file's path.
 
-    boundary.nc: docs/contracts.md "boundary.nc"; coarse temperatures in eps_well.
+    boundary.nc (docs/contracts.md "MD bisection: boundary.nc"): pre-peaks on (temperature,), temperatures
+    in eps_well, as are `coarse` (k,).
     """
     cfg = {**BISECT, **(cfg or {})}
     meta = read_input_parameters(input_file)

@@ -295,7 +295,8 @@ def run_md_bisect(args) -> int:
 
     Method, units and outputs: the docstring of `forcespace.md.adaptive`.
 
-    Writes boundary.nc (docs/contracts.md "boundary.nc") beside the run files.
+    Writes boundary.nc (docs/contracts.md "MD bisection: boundary.nc") beside the run files: pre-peaks on
+    (temperature,), in eps_well.
     """
     import json
     from pathlib import Path

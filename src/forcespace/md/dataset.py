@@ -92,7 +92,8 @@ def build_boundary_dataset(runs, slow, order, cpu, found, t_cl, *, n, seed, thre
     `found`: the final bracket (t_lo, t_hi) or None, `t_cl` inside it; `meta`: in.lmp's
     parameters; `parameters`: the coarse temperatures and md.bisect.
 
-    Variables, dimensions and units: docs/contracts.md "boundary.nc".
+    Its variables (docs/contracts.md "MD bisection: boundary.nc"): S(q) pre-peaks (temperature,),
+    dimensionless, the temperatures in eps_well; CPU seconds on (lammps_process,).
     """
     coarse = parameters["coarse"]
     temps = sorted(runs)
@@ -133,7 +134,8 @@ def build_boundary_dataset(runs, slow, order, cpu, found, t_cl, *, n, seed, thre
 def read_boundary(path) -> xr.Dataset:
     """A bisection's boundary.nc (`md.adaptive.run_bisect`): T_cl and its bracket, the run files.
 
-    Variables, dimensions and units: docs/contracts.md "boundary.nc".
+    Its variables (docs/contracts.md "MD bisection: boundary.nc"): S(q) pre-peaks (temperature,),
+    dimensionless, the temperatures in eps_well; CPU seconds on (lammps_process,).
     """
     return open_dataset(path, attrs=("runs", "slow_anneal_runs", "t_cl"))
 
@@ -141,7 +143,8 @@ def read_boundary(path) -> xr.Dataset:
 def bisect_runs(boundary) -> tuple[list[Path], list[Path]]:
     """The run files and slow-anneal run files of a boundary file (beside it).
 
-    The runs and slow_anneal_runs attributes of a boundary.nc (docs/contracts.md "boundary.nc").
+    The runs and slow_anneal_runs attributes of a boundary.nc (docs/contracts.md "MD bisection: boundary.nc"),
+    whose variables are on (temperature,) in eps_well.
     """
     ds = read_boundary(boundary)
     runs, slow = json.loads(ds.attrs["runs"]), json.loads(ds.attrs["slow_anneal_runs"])
