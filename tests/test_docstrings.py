@@ -90,7 +90,7 @@ def test_every_public_function_but_the_plots_gives_shapes_and_units(package):
     assert missing == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(missing)
 
 
-@pytest.mark.parametrize("package", ("forcespace.rheology", "forcespace.simulate"))
+@pytest.mark.parametrize("package", ("forcespace.rheology", "forcespace.potential", "forcespace.md"))
 def test_the_plot_exclusion_leaves_out_the_plot_module_only(package):
     everything = lacking(package)
     assert lacking(package, exclude="plot") == [n for n in everything if not n.startswith(f"{package}.plot.")]
