@@ -11,11 +11,17 @@ import pytest
 
 #: the packages whose every public function passes (more join as their docstrings are completed)
 DOCUMENTED = ("forcespace.tiling", "forcespace.clusters")
+#: the packages whose every public function passes but those of their plot module (being rewritten)
+DOCUMENTED_BUT_PLOTS = ("forcespace.rheology", "forcespace.potential")
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
-#: heights in h*, times in 1/gammadot0; or a quantity said to have none
-UNIT = re.compile(r"\bF0\b|sigma0|\bh\*|\(a\)|\ba\b[;,.)]|\bin a\b|1/gammadot0|dimensionless|\bunits?\b(?!-)")
+#: heights in h*, times in 1/gammadot0; in force-space MD (docs/physics.md "Force-space MD")
+#: temperatures and energies in eps_well and times in tau; or a quantity said to have none
+UNIT = re.compile(
+    r"\bF0\b|sigma0|\bh\*|\(a\)|\ba\b[;,.)]|\bin a\b|1/gammadot0|\beps_well\b|\btau\b|dimensionless"
+    r"|\bunits?\b(?!-)"
+)
 #: a file's contract, which lists its variables with their dimensions and units
 CONTRACT = re.compile(r'docs/contracts\.md\s+"[\w.-]+"')
 #: argparse builders: they take a parser, hold no array, and their options' help gives the units
@@ -39,8 +45,14 @@ def public_functions(package: str):
                     yield f"{name}.{attr}", obj
 
 
-def lacking(package: str) -> list[str]:
-    return [name for name, fn in public_functions(package) if not gives_shapes_and_units(inspect.getdoc(fn))]
+def lacking(package: str, exclude: str | None = None) -> list[str]:
+    """Public functions of `package` whose docstring fails the rule, leaving out module `exclude`."""
+    skip = f"{package}.{exclude}." if exclude else None
+    return [
+        name
+        for name, fn in public_functions(package)
+        if not (skip and name.startswith(skip)) and not gives_shapes_and_units(inspect.getdoc(fn))
+    ]
 
 
 @pytest.mark.parametrize(
@@ -53,6 +65,10 @@ def lacking(package: str) -> list[str]:
         ("Sum of the pair forces (M, 2), F0, on each particle: (N, 2).", True),
         ("Radii (N,) in a.", True),
         ('Open and validate a tiles.nc (docs/contracts.md "tiles.nc").', True),
+        ("Temperatures (k,) of the ladder in eps_well.", True),  # the MD's units
+        ("Frame times (frame,) in tau.", True),
+        ("Blocks (n,) of ceil(5 tau_int) samples.", False),  # tau_int is a count of samples, not tau
+        ("The run in tau_n steps (frame,).", False),
     ],
 )
 def test_the_rule_tells_a_documented_array_from_an_undocumented_one(doc, passes):
@@ -65,3 +81,16 @@ def test_every_public_function_gives_shapes_and_units(package):
     assert lacking(package) == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(
         lacking(package)
     )
+
+
+@pytest.mark.parametrize("package", DOCUMENTED_BUT_PLOTS)
+def test_every_public_function_but_the_plots_gives_shapes_and_units(package):
+    assert len([n for n, _ in public_functions(package) if f"{package}.plot." not in n]) >= 5
+    missing = lacking(package, exclude="plot")
+    assert missing == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(missing)
+
+
+@pytest.mark.parametrize("package", ("forcespace.rheology", "forcespace.potential", "forcespace.md"))
+def test_the_plot_exclusion_leaves_out_the_plot_module_only(package):
+    everything = lacking(package)
+    assert lacking(package, exclude="plot") == [n for n in everything if not n.startswith(f"{package}.plot.")]
