@@ -10,9 +10,7 @@ import re
 import pytest
 
 #: the packages whose every public function passes (more join as their docstrings are completed)
-DOCUMENTED = ("forcespace.tiling", "forcespace.clusters")
-#: the packages whose every public function passes but those of their plot module (being rewritten)
-DOCUMENTED_BUT_PLOTS = ("forcespace.rheology", "forcespace.potential")
+DOCUMENTED = ("forcespace.tiling", "forcespace.clusters", "forcespace.rheology", "forcespace.potential")
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
@@ -45,14 +43,9 @@ def public_functions(package: str):
                     yield f"{name}.{attr}", obj
 
 
-def lacking(package: str, exclude: str | None = None) -> list[str]:
-    """Public functions of `package` whose docstring fails the rule, leaving out module `exclude`."""
-    skip = f"{package}.{exclude}." if exclude else None
-    return [
-        name
-        for name, fn in public_functions(package)
-        if not (skip and name.startswith(skip)) and not gives_shapes_and_units(inspect.getdoc(fn))
-    ]
+def lacking(package: str) -> list[str]:
+    """Public functions of `package` whose docstring fails the rule."""
+    return [name for name, fn in public_functions(package) if not gives_shapes_and_units(inspect.getdoc(fn))]
 
 
 @pytest.mark.parametrize(
@@ -81,16 +74,3 @@ def test_every_public_function_gives_shapes_and_units(package):
     assert lacking(package) == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(
         lacking(package)
     )
-
-
-@pytest.mark.parametrize("package", DOCUMENTED_BUT_PLOTS)
-def test_every_public_function_but_the_plots_gives_shapes_and_units(package):
-    assert len([n for n, _ in public_functions(package) if f"{package}.plot." not in n]) >= 5
-    missing = lacking(package, exclude="plot")
-    assert missing == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(missing)
-
-
-@pytest.mark.parametrize("package", ("forcespace.rheology", "forcespace.potential", "forcespace.md"))
-def test_the_plot_exclusion_leaves_out_the_plot_module_only(package):
-    everything = lacking(package)
-    assert lacking(package, exclude="plot") == [n for n in everything if not n.startswith(f"{package}.plot.")]
