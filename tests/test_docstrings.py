@@ -1,6 +1,13 @@
 """Every public function says what its arrays are: its docstring gives their shapes and units, or
 names the file contract (docs/contracts.md) that gives them for a dataset. Checked for the stage
-packages listed in DOCUMENTED; `lacking` lists what is left in the others."""
+packages listed in DOCUMENTED (TOP_LEVEL standing for the modules of forcespace outside its stage
+packages); `lacking` lists what is left in the others.
+
+A function that takes and returns no array (numpy, xarray) has no shape to give: it is listed in
+NO_ARRAYS, each entry reviewed from its code. Of it the rule asks a docstring, and, when it is in
+QUANTITIES (it takes or returns a physical quantity, a scalar), that quantity's unit ("dimensionless"
+included) or a contract; a function that carries none (a path finder, a CLI runner, a verdict of
+labels) needs no unit."""
 
 import importlib
 import inspect
@@ -9,8 +16,57 @@ import re
 
 import pytest
 
+#: the modules of forcespace outside its stage packages (forcespace.io, schema, ...), as one "package"
+TOP_LEVEL = "forcespace"
+#: the stage packages (forcespace.simulate, ..., forcespace.store)
+STAGE_PACKAGES = tuple(
+    f"{TOP_LEVEL}.{m.name}"
+    for m in pkgutil.iter_modules(importlib.import_module(TOP_LEVEL).__path__)
+    if m.ispkg
+)
 #: the packages whose every public function passes (more join as their docstrings are completed)
-DOCUMENTED = ("forcespace.tiling", "forcespace.clusters", "forcespace.rheology", "forcespace.potential")
+DOCUMENTED = (
+    "forcespace.tiling",
+    "forcespace.clusters",
+    "forcespace.rheology",
+    "forcespace.potential",
+    "forcespace.md",
+    "forcespace.simulate",
+)
+#: public functions that take and return no array (read from their code): no shape to give
+NO_ARRAYS = frozenset(
+    {
+        "forcespace.md.runner.find_lmp",
+        "forcespace.md.runner.lammps_env",
+        "forcespace.md.runner.tail",
+        "forcespace.simulate.cli.params_from_args",
+        "forcespace.simulate.initial_file.adopt_model",
+        "forcespace.simulate.initial_file.explicit_options",
+        "forcespace.simulate.lfdem.files.read_lines",
+        "forcespace.simulate.lfdem.files.read_parameter_file",
+        "forcespace.simulate.params.check_overlap_guard",
+        "forcespace.simulate.params.from_dict",
+        "forcespace.simulate.params.kn_of",
+        "forcespace.simulate.solver.cholmod_available",
+        "forcespace.simulate.solver.optimised_blas",
+        "forcespace.simulate.solver.resolve_solver",
+        "forcespace.simulate.stiffness.overlap_above_target",
+        "forcespace.simulate.stiffness.production_values",
+        "forcespace.simulate.stiffness.tuning",
+    }
+)
+#: those of NO_ARRAYS that carry a physical quantity: their docstring gives its unit
+QUANTITIES = frozenset(
+    {
+        "forcespace.simulate.cli.params_from_args",
+        "forcespace.simulate.params.check_overlap_guard",
+        "forcespace.simulate.params.from_dict",
+        "forcespace.simulate.params.kn_of",
+        "forcespace.simulate.stiffness.overlap_above_target",
+        "forcespace.simulate.stiffness.production_values",
+        "forcespace.simulate.stiffness.tuning",
+    }
+)
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
@@ -31,11 +87,31 @@ def gives_shapes_and_units(doc: str | None) -> bool:
     return bool(CONTRACT.search(doc) or (SHAPE.search(doc) and UNIT.search(doc)))
 
 
+def documented(name: str, doc: str | None) -> bool:
+    """The rule for the public function `name`: shapes and units, or for one of NO_ARRAYS a docstring
+    that gives the unit of the quantity it carries (QUANTITIES) or, carrying none, any docstring."""
+    if name not in NO_ARRAYS:
+        return gives_shapes_and_units(doc)
+    doc = doc or ""
+    return bool(doc) and (name not in QUANTITIES or bool(CONTRACT.search(doc) or UNIT.search(doc)))
+
+
+def module_names(package: str) -> list[str]:
+    """The modules of a stage package, or for TOP_LEVEL the top-level modules (not __main__, which
+    runs the command line when imported)."""
+    root = importlib.import_module(package)
+    if package == TOP_LEVEL:
+        return [
+            f"{package}.{m.name}"
+            for m in pkgutil.iter_modules(root.__path__)
+            if not m.ispkg and m.name != "__main__"
+        ]
+    return [package, *(m.name for m in pkgutil.walk_packages(root.__path__, f"{package}."))]
+
+
 def public_functions(package: str):
     """(qualified name, function) of every public function defined in `package`'s modules."""
-    root = importlib.import_module(package)
-    names = [package, *(m.name for m in pkgutil.walk_packages(root.__path__, f"{package}."))]
-    for name in names:
+    for name in module_names(package):
         module = importlib.import_module(name)
         for attr, obj in vars(module).items():
             if inspect.isfunction(obj) and obj.__module__ == name and not attr.startswith("_"):
@@ -45,7 +121,7 @@ def public_functions(package: str):
 
 def lacking(package: str) -> list[str]:
     """Public functions of `package` whose docstring fails the rule."""
-    return [name for name, fn in public_functions(package) if not gives_shapes_and_units(inspect.getdoc(fn))]
+    return [name for name, fn in public_functions(package) if not documented(name, inspect.getdoc(fn))]
 
 
 @pytest.mark.parametrize(
@@ -74,3 +150,27 @@ def test_every_public_function_gives_shapes_and_units(package):
     assert lacking(package) == [], "docstrings without shapes and units (or a contract):\n" + "\n".join(
         lacking(package)
     )
+
+
+def test_no_arrays_lists_only_public_functions_that_exist():
+    everyone = {name for package in (TOP_LEVEL, *STAGE_PACKAGES) for name, _ in public_functions(package)}
+    assert sorted(NO_ARRAYS - everyone) == [], "NO_ARRAYS names no (longer a) public function"
+    assert sorted(QUANTITIES - NO_ARRAYS) == [], "QUANTITIES is a part of NO_ARRAYS"
+
+
+@pytest.mark.parametrize(
+    "name, doc, passes",
+    [
+        ("forcespace.md.runner.find_lmp", "Path of the LAMMPS executable.", True),  # carries no quantity
+        ("forcespace.md.runner.find_lmp", None, False),  # still a docstring
+        ("forcespace.simulate.params.kn_of", "Normal spring constant kn at imposed stress sigma.", False),
+        (
+            "forcespace.simulate.params.kn_of",
+            "Normal spring constant kn (F0/a) at stress sigma (sigma0).",
+            True,
+        ),
+        ("forcespace.io.open_dataset", "Open a netCDF file.", False),  # it returns an array: not of NO_ARRAYS
+    ],
+)
+def test_the_rule_asks_a_function_without_arrays_only_for_its_unit(name, doc, passes):
+    assert documented(name, doc) is passes

@@ -166,6 +166,8 @@ def add_simulate_arguments(parser) -> None:
 
 
 def params_from_args(args) -> RunParameters:
+    """The RunParameters of a `simulate` command line; each field in the unit of its schema key
+    (docs/config.md): phi dimensionless, sigma in sigma0, strains dimensionless."""
     model = ModelParameters(
         lubrication_model=args.lubrication_model,
         lub_max_gap=args.lub_max_gap,

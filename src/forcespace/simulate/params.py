@@ -274,6 +274,8 @@ def kn_of(model: ModelParameters, sigma: float) -> float:
 
 
 def from_dict(d: dict) -> RunParameters:
+    """The RunParameters of a parameters mapping (a sim.nc's `parameters` attribute, docs/contracts.md
+    "sim.nc"), its model and integrator sections included."""
     d = dict(d)
     model = ModelParameters(**d.pop("model", {}))
     integ = IntegratorParameters(**d.pop("integrator", {}))

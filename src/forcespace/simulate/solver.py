@@ -24,6 +24,7 @@ log = logging.getLogger(__name__)
 
 
 def cholmod_available() -> bool:
+    """Whether scikit-sparse's CHOLMOD imports (the 'auto' solver's choice)."""
     try:
         import sksparse.cholmod  # noqa: F401
     except ImportError:

@@ -72,7 +72,8 @@ OVERLAP_STRAIN = 0.01
 
 
 def production_values(strain: float, transient_strain: float) -> int:
-    """n of the estimate: the production strain in units of OVERLAP_STRAIN."""
+    """n of the estimate: the production strain in units of OVERLAP_STRAIN. Strains dimensionless
+    (gammadot0 t)."""
     return max(1, math.floor((strain - transient_strain) / OVERLAP_STRAIN + 1e-9))
 
 
@@ -122,7 +123,8 @@ def gumbel_bound(x, n: int) -> float:
 
 def tuning(model: ModelParameters, strain: float, transient_strain: float) -> bool:
     """Whether kn adapts at a sample taken at `strain`: the tuned rule in the transient, LF_DEM's
-    for the whole run past kn_start_strain (as LF_DEM adjusts past start_adjust)."""
+    for the whole run past kn_start_strain (as LF_DEM adjusts past start_adjust). The strain is
+    dimensionless (gammadot0 t)."""
     if model.contact_stiffness == "lfdem":
         return strain > model.kn_start_strain - 1e-9
     return model.contact_stiffness == "tuned" and model.kn_start_strain <= strain < transient_strain
@@ -218,5 +220,6 @@ def production_overlaps(ts: dict, transient_strain: float) -> tuple[float, float
 
 
 def overlap_above_target(model: ModelParameters, largest: float) -> int:
-    """1 when the production largest overlap exceeds (1 + overlap_tolerance) overlap_target."""
+    """1 when the production largest overlap exceeds (1 + overlap_tolerance) overlap_target. The overlaps
+    in a."""
     return int(bool(largest > (1 + model.overlap_tolerance) * model.overlap_target))
