@@ -32,13 +32,47 @@ DOCUMENTED = (
     "forcespace.potential",
     "forcespace.md",
     "forcespace.simulate",
+    TOP_LEVEL,
 )
 #: public functions that take and return no array (read from their code): no shape to give
 NO_ARRAYS = frozenset(
     {
+        "forcespace.cli.command_parser",
+        "forcespace.cli.main",
+        "forcespace.cli.summary",
+        "forcespace.compare.compare_files",
+        "forcespace.compare.compare_trees",
+        "forcespace.compare.run_compare",
+        "forcespace.configcheck.check_layers",
+        "forcespace.configcheck.run",
+        "forcespace.configdoc.readme_section",
+        "forcespace.configdoc.render",
+        "forcespace.configdoc.update_readme",
+        "forcespace.cost.job_cpu",
+        "forcespace.io.atomic_path",
+        "forcespace.io.check_writable",
+        "forcespace.io.command_line",
+        "forcespace.io.global_attrs",
+        "forcespace.io.write_text",
         "forcespace.md.runner.find_lmp",
         "forcespace.md.runner.lammps_env",
         "forcespace.md.runner.tail",
+        "forcespace.plotstyle.apply_style",
+        "forcespace.plotstyle.axes",
+        "forcespace.plotstyle.figure",
+        "forcespace.plotstyle.figure_paths",
+        "forcespace.plotstyle.save",
+        "forcespace.schema.bounds_text",
+        "forcespace.schema.check",
+        "forcespace.schema.config",
+        "forcespace.schema.default",
+        "forcespace.schema.default_grid",
+        "forcespace.schema.default_text",
+        "forcespace.schema.knob",
+        "forcespace.schema.load_yaml",
+        "forcespace.schema.range_text",
+        "forcespace.schema.spec",
+        "forcespace.schema.spec_sections",
         "forcespace.simulate.cli.params_from_args",
         "forcespace.simulate.initial_file.adopt_model",
         "forcespace.simulate.initial_file.explicit_options",
@@ -53,6 +87,8 @@ NO_ARRAYS = frozenset(
         "forcespace.simulate.stiffness.overlap_above_target",
         "forcespace.simulate.stiffness.production_values",
         "forcespace.simulate.stiffness.tuning",
+        "forcespace.statepoint.state_key",
+        "forcespace.units.height_scale",
     }
 )
 #: those of NO_ARRAYS that carry a physical quantity: their docstring gives its unit
@@ -65,6 +101,8 @@ QUANTITIES = frozenset(
         "forcespace.simulate.stiffness.overlap_above_target",
         "forcespace.simulate.stiffness.production_values",
         "forcespace.simulate.stiffness.tuning",
+        "forcespace.statepoint.state_key",
+        "forcespace.units.height_scale",
     }
 )
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)

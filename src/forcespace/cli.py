@@ -85,6 +85,8 @@ def _stage_list() -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Run `python -m forcespace STAGE ...` with `argv` (default sys.argv[1:]): the stage's exit code, or 2
+    for a bad or missing stage and for a user error (printed without a traceback)."""
     argv = sys.argv[1:] if argv is None else argv
     if not argv or argv[0] in ("-h", "--help", "--version") or argv[0] not in STAGES:
         top = argparse.ArgumentParser(

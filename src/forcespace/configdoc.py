@@ -58,12 +58,14 @@ def _row(key: str, spec: dict) -> str:
 
 
 def readme_section(readme: Path) -> str:
+    """The generated text between the BEGIN and END markers of `readme` (what render() must equal)."""
     text = Path(readme).read_text()
     start, stop = text.index(BEGIN) + len(BEGIN), text.index(END)
     return text[start:stop].strip("\n") + "\n"
 
 
 def update_readme(readme: Path) -> None:
+    """Replace the text between the BEGIN and END markers of `readme` with render()."""
     text = Path(readme).read_text()
     start, stop = text.index(BEGIN) + len(BEGIN), text.index(END)
     Path(readme).write_text(text[:start] + "\n" + render() + text[stop:])

@@ -21,7 +21,8 @@ def job_cpu(tsv: Path) -> float:
 
 def rule_costs(benchmarks: Path) -> pd.DataFrame:
     """Jobs, wall seconds and CPU seconds per rule of the benchmark files below `benchmarks`:
-    columns rule, jobs, wall_s, cpu_s (one row a rule)."""
+    columns rule, jobs, wall_s, cpu_s (one row a rule). A table of shape (rule, 4); wall_s and cpu_s in
+    seconds of the machine, jobs a count (no unit of the physics)."""
     rows = []
     for tsv in sorted(Path(benchmarks).rglob("*.tsv")):
         table = pd.read_csv(tsv, sep="\t")

@@ -45,7 +45,8 @@ class Decorrelation:
 def integrated_time(x, window_factor: float = 6.0) -> Decorrelation:
     """tau_int of a 1D series with Sokal's window (smallest M >= window_factor tau_int(M)) and the
     Madras-Sokal error. When the series is shorter than its own window, the full sum is returned
-    with an infinite error: the series cannot measure its correlation."""
+    with an infinite error: the series cannot measure its correlation. `x` (n,) in any unit; tau_int and
+    its error in samples (dimensionless), the window in lags."""
     x = np.asarray(x, dtype=float)
     if x.ndim != 1 or len(x) < 4 or not np.all(np.isfinite(x)):
         raise ValueError(f"integrated_time needs a finite 1D series of >= 4 values, got shape {x.shape}")
@@ -64,7 +65,8 @@ def integrated_time(x, window_factor: float = 6.0) -> Decorrelation:
 def batch_inefficiency(values, errors) -> tuple[float, float]:
     """Statistical inefficiency s = 2 tau_int of the snapshots, from a statistic fitted on B
     consecutive batches: var(values) / mean(errors^2), errors being the batch errors computed as
-    for independent snapshots. Returns (s, its error s sqrt(2 / (B - 1)))."""
+    for independent snapshots. Returns (s, its error s sqrt(2 / (B - 1))). `values` and `errors` (B,) in
+    the statistic's own unit; s and its error dimensionless (in snapshots)."""
     v = np.asarray(values, dtype=float)
     e = np.asarray(errors, dtype=float)
     good = np.isfinite(v) & np.isfinite(e) & (e > 0)

@@ -30,7 +30,8 @@ def reduce_cell(cell) -> tuple[np.ndarray, np.ndarray]:
 
     The reduced basis has the two shortest independent lattice vectors, so the 3 x 3 images of
     the reduced cell hold the nearest image of every point.
-    """
+    `cell` (2, 2), its rows the lattice vectors in the points' length unit (a for particle centres, F0 or
+    h* for height vertices); reduced (2, 2) in the same unit, U (2, 2) integer."""
     cell = np.asarray(cell, dtype=float)
     if cell.shape != (2, 2) or not np.all(np.isfinite(cell)):
         raise ValueError(f"cell must be a finite (2, 2) array, got {cell!r}")
@@ -59,7 +60,9 @@ def _inverse(cell):
 
 
 def fractional(vectors, cell) -> np.ndarray:
-    """Coordinates of `vectors` in the basis of `cell` rows (elementwise, reproducible)."""
+    """Coordinates of `vectors` in the basis of `cell` rows (elementwise, reproducible). `vectors` (..., 2)
+    in the points' length unit (a for particle centres, F0 or h* for height vertices), `cell` (2, 2) in the
+    same unit; returns (..., 2), dimensionless."""
     inv = _inverse(cell)
     v = np.asarray(vectors, dtype=float)
     return np.stack(
@@ -68,6 +71,9 @@ def fractional(vectors, cell) -> np.ndarray:
 
 
 def cartesian(frac, cell) -> np.ndarray:
+    """Cartesian vectors (..., 2) of fractional coordinates `frac` (..., 2, dimensionless) in the basis of
+    the rows of `cell` (2, 2) in the points' length unit (a for particle centres, F0 or h* for height
+    vertices); the inverse of fractional()."""
     f = np.asarray(frac, dtype=float)
     return np.stack(
         [f[..., 0] * cell[0, 0] + f[..., 1] * cell[1, 0], f[..., 0] * cell[0, 1] + f[..., 1] * cell[1, 1]], -1
@@ -75,7 +81,9 @@ def cartesian(frac, cell) -> np.ndarray:
 
 
 def wrap(points, cell) -> np.ndarray:
-    """Points moved into the cell spanned by the rows of `cell` (fractional coordinates in [0, 1))."""
+    """Points moved into the cell spanned by the rows of `cell` (fractional coordinates in [0, 1)).
+    `points` (..., 2) and `cell` (2, 2) in the points' length unit (a for particle centres, F0 or h* for
+    height vertices); returns (..., 2) in the same unit."""
     frac = fractional(points, cell)
     frac = frac - np.floor(frac)
     frac[frac >= 1.0] = 0.0  # -1e-17 wraps to 1.0 in floating point
@@ -87,7 +95,8 @@ def periodic_distance(p, q, cell) -> np.ndarray:
 
     Elementwise arithmetic only, so that the same pair gives the same bits whatever the array
     shape: the cluster counts and the DBSCAN reference use this one function.
-    """
+    `p`, `q` (..., 2) and `cell` (2, 2) in the points' length unit (a for particle centres, F0 or h* for
+    height vertices); the distances (...) in the same unit."""
     red, _ = reduce_cell(cell)
     d = np.asarray(q, dtype=float) - np.asarray(p, dtype=float)
     frac = fractional(d, red)
@@ -247,7 +256,9 @@ def _check_power_circles(vertices, radii, r_max, centre, red, width):
 
 
 def directed_edges(tri: PeriodicTriangulation):
-    """Directed edges a -> b of every triangle: (start, end, end offset - start offset), (F, 3) each."""
+    """Directed edges a -> b of every triangle: (start, end, end offset - start offset), (F, 3) each.
+    Indices (dimensionless): start and end are particle indices, shift the image offset (F, 3, 2) in the
+    reduced basis tri.cell."""
     start = tri.triangle
     end = np.roll(tri.triangle, -1, axis=1)
     shift = np.roll(tri.offset, -1, axis=1) - tri.offset
@@ -304,7 +315,8 @@ def delaunay_edges(points, cell, margin=None) -> tuple[np.ndarray, np.ndarray, f
     metric) no longer than `margin` is among the pairs. Why: such an edge (p, q') of the infinite
     periodic set is a relative-neighbourhood, hence Delaunay, edge; q' lies among the images when
     |p q'| <= margin; and a Delaunay edge of a set stays one of any subset holding both ends.
-    """
+    `points` (N, 2), `cell` (2, 2) and `margin` in the points' length unit (a for particle centres, F0 or
+    h* for height vertices); i and j (E,) particle indices."""
     points = np.asarray(points, dtype=float)
     n = len(points)
     red, _ = reduce_cell(cell)

@@ -26,7 +26,8 @@ def fit_status(
     """(status, reason) of a fit from its free parameters, their errors and those at a bound.
 
     The reason names every parameter that breaks a rule, with its value and error; it is '' when ok.
-    """
+    `names`, `values`, `errors` (P,) of the P free parameters, each value and error in its parameter's unit
+    (docs/contracts.md "potential.nc" for V*(h)'s, meanfield.nc's for the flow curve)."""
     bound = [n for n in names if n in set(at_bound)]
     if bound:
         return AT_BOUND, "parameters at a bound of the fit: " + ", ".join(bound)

@@ -39,7 +39,8 @@ def command_line(stage: str, argv=None) -> str:
 
 
 def global_attrs(title: str, parameters: Mapping, seed: int | None, history: str) -> dict:
-    """The global attributes every forcespace file carries."""
+    """The global attributes every forcespace file carries. The parameters are stored as JSON, each in its
+    schema key's unit; see the global attributes of docs/contracts.md "sim.nc"."""
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     attrs = {
         "Conventions": "CF-1.10",
@@ -88,7 +89,8 @@ def write_dataset(ds: xr.Dataset, path) -> Path:
     """Write `ds` to netCDF4 at `path` atomically (temporary file in the same folder, rename).
 
     Every data variable must carry a `units` attribute: a missing one is a contract error.
-    """
+    Each variable keeps its dims and units: the contract of each file (docs/contracts.md "sim.nc" and the
+    others) lists them."""
     path = check_writable(path)
     for name, var in ds.variables.items():
         if "units" not in var.attrs and name not in ds.dims:
@@ -142,12 +144,16 @@ def write_text(text: str, path) -> Path:
 
 
 def ragged_offsets(counts) -> np.ndarray:
-    """Start index of each block in the flattened dimension (length len(counts) + 1)."""
+    """Start index of each block in the flattened dimension (length len(counts) + 1). `counts` (B,) of the
+    B blocks; offsets (B + 1,) int, dimensionless indices (the ragged layout of docs/contracts.md
+    "tiles.nc")."""
     return np.concatenate([[0], np.cumsum(np.asarray(counts, dtype=np.int64))])
 
 
 def ragged_block(ds: xr.Dataset, count_var: str, k: int, names: Sequence[str]) -> dict:
-    """Arrays of block `k` of the ragged variables `names` counted by `count_var`."""
+    """Arrays of block `k` of the ragged variables `names` counted by `count_var`. Each array (counts[k],
+    ...) in the unit its variable's `units` attribute gives (the ragged layout of docs/contracts.md
+    "tiles.nc")."""
     counts = ds[count_var].values
     if not -len(counts) <= k < len(counts):
         raise IndexError(f"block {k} out of range for {len(counts)} blocks")
@@ -164,7 +170,8 @@ def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequ
     """Open a netCDF file and check that each `required` variable exists with the given dims.
 
     Returns the loaded dataset (file closed). Raises ContractError naming the file and variable.
-    """
+    Each variable with its dims and units as the file's contract gives them (docs/contracts.md "sim.nc" and
+    the others)."""
     path = Path(path)
     if not path.exists():
         raise ContractError(path, None, "file does not exist")
@@ -188,7 +195,8 @@ def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequ
 
 def require_dims(ds: xr.Dataset, path, variables: dict) -> xr.Dataset:
     """Each of `variables` ({name: dims}) present with its dims; NaN allowed (a flagged state point
-    carries NaN). A ContractError names the file and the variable."""
+    carries NaN). A ContractError names the file and the variable. Dims as the file's contract gives them
+    (docs/contracts.md "sim.nc" and the others); `ds` returned unchanged."""
     for name, dims in variables.items():
         if name not in ds.variables:
             raise ContractError(path, name, "is missing")
@@ -198,6 +206,8 @@ def require_dims(ds: xr.Dataset, path, variables: dict) -> xr.Dataset:
 
 
 def check_ragged(ds: xr.Dataset, path, count_var: str, sample_dim: str) -> None:
+    """ContractError unless the counts `count_var` (B,) of `ds` (at `path`) are >= 0 and sum to the length
+    of `sample_dim` (the ragged layout of docs/contracts.md "tiles.nc")."""
     counts = ds[count_var].values
     if np.any(counts < 0):
         raise ContractError(path, count_var, "has negative counts")

@@ -9,5 +9,6 @@ DECIMALS = 6
 
 
 def state_key(phi, sigma) -> tuple[float, float]:
-    """(phi, sigma) rounded to DECIMALS: equal for the runs of one state point."""
+    """(phi, sigma) rounded to DECIMALS: equal for the runs of one state point. phi dimensionless, sigma in
+    sigma0."""
     return round(float(phi), DECIMALS), round(float(sigma), DECIMALS)
