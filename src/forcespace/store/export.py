@@ -58,7 +58,8 @@ def _sha256(paths: list[Path]) -> str:
 
 def continuation_start(ends: list[float]) -> int:
     """Index of the segment whose end state a continuation starts from, given the segments' end
-    strains: the last one when it ran its full length (or is the only one), else the one before."""
+    strains: the last one when it ran its full length (or is the only one), else the one before. `ends`
+    (segment,) in strain units (dimensionless, gammadot0 t)."""
     n = len(ends)
     if n == 1 or abs(ends[-1] - n * ends[0]) < STRAIN_TOLERANCE:
         return n - 1
@@ -66,7 +67,8 @@ def continuation_start(ends: list[float]) -> int:
 
 
 def runs_of(results: Path) -> dict:
-    """{key: {"segments": [end state paths relative to results/, in order], "ends": [end strains]}}."""
+    """{key: {"segments": [end state paths relative to results/, in order], "ends": [end strains]}}. End
+    strains dimensionless (gammadot0 t), from each segment's sim.nc (docs/contracts.md "sim.nc")."""
     found: dict = {}
     for path in sorted(results.glob("sim/seg*/*.end.nc")):
         match = SEGMENT.fullmatch(path.relative_to(results).as_posix())
@@ -159,7 +161,8 @@ def series_from(end: xr.Dataset, results: Path, rel: str) -> tuple[list[str], li
     """(the segment files, the time series) of an end state whose time series are its run's
     segments' end to end, value for value (the end state of segment k is the run's checkpoint: every
     sample from strain 0), which the store then keeps once, in the segments; None when they differ
-    or a segment is missing."""
+    or a segment is missing. `end` is an end state's dataset (the time series on `sample`,
+    docs/contracts.md "sim.nc"); the kinds as docs/contracts.md "store" lists them."""
     import numpy as np
 
     match = SEGMENT.fullmatch(rel)
@@ -214,7 +217,8 @@ def rebuilt_command(path: Path, results: Path, prefix: str) -> list[str] | None:
 
 
 def export_study(results, store, workdir=None, log=print) -> dict:
-    """Write the store of `results` at `store` (replacing its files); returns the index."""
+    """Write the store of `results` at `store` (replacing its files); returns the index. The index and the
+    layout: docs/contracts.md "store"."""
     results, store = Path(results), Path(store)
     workdir = Path(workdir) if workdir is not None else results.parent
     if not results.is_dir():

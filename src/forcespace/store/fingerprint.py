@@ -31,7 +31,8 @@ METHOD = "traj1"
 
 def reference_parameters(parameters: dict):
     """The reference run's RunParameters: `parameters` (a run's, RunParameters.to_dict) with the
-    state point, size and strains of the reference."""
+    state point, size and strains of the reference. The reference's phi is dimensionless, sigma in sigma0,
+    its strains dimensionless (gammadot0 t)."""
     from forcespace.simulate.params import from_dict
 
     params = from_dict(parameters)

@@ -60,7 +60,8 @@ def placeholder(path: Path, rel: str, store) -> None:
 
 def rejoin(results: Path, rel: str, target: Path) -> None:
     """A run's clusters or coarse file, joined again from its segments' files (imported before it:
-    the stored order is that of the modification times, and a join is newer than its inputs)."""
+    the stored order is that of the modification times, and a join is newer than its inputs). The joined
+    file as docs/contracts.md "clusters.nc" or "coarse.nc" gives it, written at `target`."""
     import re
 
     key, stage = layout.run_key(rel), layout.joined_from(rel)
@@ -103,7 +104,8 @@ def rebuild(command: list[str], stored_prefix: str, prefix: str, workdir: Path, 
 
 
 def import_study(store, results, workdir=None, force=False, log=print) -> dict:
-    """Write the store at `store` into `results` (and its records into `workdir`/.snakemake)."""
+    """Write the store at `store` into `results` (and its records into `workdir`/.snakemake). Returns the
+    store's index (docs/contracts.md "store")."""
     store, results = Path(store), Path(results)
     workdir = Path(workdir) if workdir is not None else results.parent
     index = layout.read_index(store)

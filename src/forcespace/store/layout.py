@@ -95,7 +95,8 @@ def run_key(path: str) -> str | None:
 
 
 def read_index(store) -> dict:
-    """The index of the store at `store`; refuses a missing index or another format by name."""
+    """The index of the store at `store`; refuses a missing index or another format by name. Its fields:
+    docs/contracts.md "store"."""
     path = Path(store) / INDEX
     if not path.is_file():
         raise UserError(f"{path}: no store index (make one with store-export)")
@@ -137,6 +138,7 @@ ENTRY_FIELDS = {
 
 
 def write_index(store, index: dict) -> Path:
+    """Write `index` (docs/contracts.md "store") as the store's JSON index file; returns its path."""
     path = Path(store) / INDEX
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(index, indent=1, sort_keys=True) + "\n")

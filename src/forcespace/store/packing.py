@@ -67,13 +67,16 @@ def _unshuffled(stored: np.ndarray, dtype: str, shape) -> np.ndarray:
 
 
 def read_raw(source) -> xr.Dataset:
-    """The netCDF file `source` as stored: no CF decoding, so that its values come back unchanged."""
+    """The netCDF file `source` as stored: no CF decoding, so that its values come back unchanged. Its
+    variables keep the dims of the file's contract (docs/contracts.md "sim.nc" and the others) and the
+    stored dtype, with no units applied."""
     with xr.open_dataset(source, decode_cf=False, mask_and_scale=False) as ds:
         return ds.load()
 
 
 def pack(ds: xr.Dataset, target: Path) -> None:
-    """Write `ds` (read_raw) as `target`.npz and `target`.json."""
+    """Write `ds` (read_raw) as `target`.npz and `target`.json. Every variable of `ds` with its dims,
+    dtype, attributes (units among them) and encoding, as docs/contracts.md "store" packs a file."""
     arrays, variables = {}, {}
     for k, (name, var) in enumerate(ds.variables.items()):
         arrays[f"v{k}"] = _array(var.values)
@@ -127,7 +130,8 @@ def unpack(target: Path, out: Path, extra: list[Path] = ()) -> None:
 
 
 def unpacked(target: Path) -> tuple[xr.Dataset, dict]:
-    """The dataset packed as `target` and its variables' encodings."""
+    """The dataset packed as `target` and its variables' encodings. The dataset's variables have the dims,
+    dtypes and units attributes they were packed with (docs/contracts.md "store")."""
     with np.load(target.with_name(target.name + ".npz"), allow_pickle=False) as arrays:
         if META in arrays.files:
             meta = json.loads(arrays[META].tobytes().decode())

@@ -26,11 +26,14 @@ def record_path(workdir, path: str) -> Path:
 
 
 def read_record(workdir, path: str) -> bytes | None:
+    """The Snakemake record of `path` (relative to the workflow directory) as stored, or None when it has
+    none."""
     record = record_path(workdir, path)
     return record.read_bytes() if record.is_file() else None
 
 
 def write_record(workdir, path: str, record: bytes) -> None:
+    """Write `record` as the Snakemake record of `path` (relative to the workflow directory), atomically."""
     target = record_path(workdir, path)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(target.name + ".tmp")

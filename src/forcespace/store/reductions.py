@@ -39,7 +39,9 @@ MEAN_CURVES = {space: [f"n_clusters_{space}", f"dn_clusters_{space}_ds"] for spa
 
 
 def curves_of(ds: xr.Dataset) -> xr.Dataset:
-    """A segment's clusters.nc as the store keeps it: its snapshots as curves, no mean curves."""
+    """A segment's clusters.nc as the store keeps it: its snapshots as curves, no mean curves. `ds` as
+    docs/contracts.md "clusters.nc" gives it; N_c(s) of each snapshot on its grid of s (in a, or in h* in
+    force space); the kind `curves` of the store."""
     from forcespace.clusters.dataset import CURVE_DERIVATIVE, as_curves, snapshot_grid_curves
 
     out = as_curves(ds)
@@ -76,7 +78,8 @@ def _plain(value):
 
 def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
     """A stored segment's clusters.nc with its mean curves made again from its snapshots' curves
-    (`clusters.counts.curve_means`, the mean and standard error over snapshots)."""
+    (`clusters.counts.curve_means`, the mean and standard error over snapshots). The mean curves as
+    docs/contracts.md "clusters.nc" gives them (N_c dimensionless, s in a or h*)."""
     from forcespace.clusters.counts import curve_means
     from forcespace.clusters.dataset import snapshot_grid_curves
 
@@ -99,7 +102,8 @@ def with_mean_curves(ds: xr.Dataset) -> xr.Dataset:
 
 
 def counts_of(ds: xr.Dataset) -> xr.Dataset:
-    """A segment's coarse_segment.nc as the store keeps it: every count, no kept vertices."""
+    """A segment's coarse_segment.nc as the store keeps it: every count, no kept vertices. `ds` as
+    docs/contracts.md "coarse_segment.nc" gives it; the dimension `point` emptied."""
     from forcespace.potential.dataset import HELD_POINTS
 
     out = ds.isel(point=slice(0, 0)).copy()
@@ -115,7 +119,8 @@ START_STATE = ("radius", "ckpt_position", "ckpt_box")
 
 def start_state_of(ds: xr.Dataset) -> xr.Dataset:
     """An end state as the store keeps it when it is read only as a step-up start: START_STATE and
-    the attributes."""
+    the attributes. `ds` as docs/contracts.md "sim.nc" gives it; START_STATE: radius (particle,) and
+    ckpt_position (particle, xy) and ckpt_box (xy,) in a."""
     out = ds[list(START_STATE)].copy()
     for var in out.variables.values():
         var.encoding = {}

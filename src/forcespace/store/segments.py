@@ -16,13 +16,15 @@ HELD = "store_held_snapshots"
 
 
 def held_snapshots(ds: xr.Dataset) -> int:
-    """Snapshots of segment `ds` that the file does not hold (0 for a segment as simulated)."""
+    """Snapshots of segment `ds` that the file does not hold (0 for a segment as simulated). `ds` a
+    segment's sim.nc (docs/contracts.md "sim.nc"), as the store keeps it."""
     return int(ds.attrs.get(HELD, 0))
 
 
 def held_in_run(segments) -> int:
     """Snapshots of the joined run that only the store holds: the held ones of every segment, less
-    a held closing snapshot that the next segment (continued, not carried) takes again."""
+    a held closing snapshot that the next segment (continued, not carried) takes again. `segments`: the
+    datasets of one run's segments in order, each as docs/contracts.md "sim.nc" gives it."""
     held = 0
     for k, ds in enumerate(segments):
         following = segments[k + 1] if k + 1 < len(segments) else None
@@ -45,20 +47,22 @@ def _without_snapshots(ds: xr.Dataset) -> xr.Dataset:
 
 def stored_segment(ds: xr.Dataset) -> xr.Dataset:
     """Segment `ds` as the store keeps it: every variable but the snapshots' (none left), its
-    attributes, and the count of the snapshots it held."""
+    attributes, and the count of the snapshots it held. `ds` as docs/contracts.md "sim.nc" gives it."""
     return _without_snapshots(ds)
 
 
 def time_series(ds: xr.Dataset) -> xr.Dataset:
     """A run's sim.nc as the store keeps it: its time series and attributes, no snapshots (the
-    rheology and the shear-rate PDFs read the time series only)."""
+    rheology and the shear-rate PDFs read the time series only). `ds` as docs/contracts.md "sim.nc" gives
+    it."""
     return _without_snapshots(ds)
 
 
 def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     """`ds` (a sim.nc or tiles.nc) with only the snapshots `kept` (indices, negative from the end)
     and their ragged blocks: each `{dim}_count` on `snapshot` counts the rows of dimension `dim`
-    that belong to each snapshot (interaction in a sim.nc, vertex and edge in a tiles.nc)."""
+    that belong to each snapshot (interaction in a sim.nc, vertex and edge in a tiles.nc). The variables as
+    docs/contracts.md "sim.nc" and "tiles.nc" give them."""
     import numpy as np
 
     n = ds.sizes.get("snapshot", 0)
@@ -95,7 +99,8 @@ def joined_counts(segments, paths) -> list[int]:
     next segment computed on (not carried), as join_segments does. `segments`: per-snapshot files
     of one run's segments in order (datasets with a `snapshot` dimension and SEGMENT_KEYS); a
     segment that does not continue the snapshots before it is refused, naming its file (the
-    first may start anywhere: the segments before it may be the store's)."""
+    first may start anywhere: the segments before it may be the store's). The segments as docs/contracts.md
+    "tiles.nc" or "clusters.nc" gives them; the counts are dimensionless, one a segment."""
     kept, total = [], snapshot_offsets(segments[0]) if segments else 0
     for k, (ds, path) in enumerate(zip(segments, paths, strict=True)):
         carried = int(ds.attrs.get("segment_carried", 0))
@@ -118,7 +123,8 @@ def joined_counts(segments, paths) -> list[int]:
 
 def snapshot_offsets(ds) -> int:
     """The run's index of a segment's first snapshot (0 for a run made at once): the seed of every
-    per-snapshot random stream (coarse-graining, the null model) counts snapshots in the run."""
+    per-snapshot random stream (coarse-graining, the null model) counts snapshots in the run. `ds` a
+    segment's file (docs/contracts.md "sim.nc", "tiles.nc") or its attributes."""
     return int(ds.attrs.get("segment_snapshots_before", 0))
 
 
@@ -127,7 +133,8 @@ def join_snapshots(segments, paths) -> xr.Dataset:
     segments' files in order: every variable on `snapshot` or on a ragged dimension (counted per
     snapshot by `{dim}_count`) end to end, each segment's snapshots that the joined run keeps
     (`joined_counts`); every other variable and the attributes from the last, without the
-    segment's own (SEGMENT_KEYS)."""
+    segment's own (SEGMENT_KEYS). The joined file as docs/contracts.md "tiles.nc" or "clusters.nc" gives
+    it."""
     import numpy as np
 
     kept = joined_counts(segments, paths)
