@@ -1,7 +1,8 @@
 """Every public function says what its arrays are: its docstring gives their shapes and units, or
 names the file contract (docs/contracts.md) that gives them for a dataset. Checked for the stage
 packages listed in DOCUMENTED (TOP_LEVEL standing for the modules of forcespace outside its stage
-packages); `lacking` lists what is left in the others.
+packages): every package, which a test holds, so a new package comes with its docstrings;
+`lacking` names the functions that fail.
 
 A function that takes and returns no array (numpy, xarray) has no shape to give: it is listed in
 NO_ARRAYS, each entry reviewed from its code. Of it the rule asks a docstring, and, when it is in
@@ -33,11 +34,41 @@ DOCUMENTED = (
     "forcespace.md",
     "forcespace.simulate",
     "forcespace.store",
+    "forcespace.claims",
     TOP_LEVEL,
 )
 #: public functions that take and return no array (read from their code): no shape to give
 NO_ARRAYS = frozenset(
     {
+        "forcespace.claims.claim_potential.shoulder_window",
+        "forcespace.claims.cli.run_claims",
+        "forcespace.claims.cli.run_claims_seeds",
+        "forcespace.claims.curves.half_run_error",
+        "forcespace.claims.paper.statements",
+        "forcespace.claims.report.claim_verdicts",
+        "forcespace.claims.report.html_table",
+        "forcespace.claims.report.markdown",
+        "forcespace.claims.seeds.combine_part",
+        "forcespace.claims.seeds.markdown",
+        "forcespace.claims.seeds.settings_of",
+        "forcespace.claims.seeds.side_by_side",
+        "forcespace.claims.states.grid_text",
+        "forcespace.claims.states.label",
+        "forcespace.claims.states.near",
+        "forcespace.claims.states.phi_missing",
+        "forcespace.claims.states.sigmas_at",
+        "forcespace.claims.statistics.relative_difference",
+        "forcespace.claims.statistics.relative_slope",
+        "forcespace.claims.verdict.bounded",
+        "forcespace.claims.verdict.combine",
+        "forcespace.claims.verdict.decide",
+        "forcespace.claims.verdict.family_interval",
+        "forcespace.claims.verdict.family_sigmas",
+        "forcespace.claims.verdict.format_value",
+        "forcespace.claims.verdict.interval",
+        "forcespace.claims.verdict.strain_factor",
+        "forcespace.claims.verdict.tested",
+        "forcespace.claims.verdict.unresolved",
         "forcespace.cli.command_parser",
         "forcespace.cli.main",
         "forcespace.cli.summary",
@@ -126,6 +157,23 @@ NO_ARRAYS = frozenset(
 #: those of NO_ARRAYS that carry a physical quantity: their docstring gives its unit
 QUANTITIES = frozenset(
     {
+        "forcespace.claims.claim_potential.shoulder_window",
+        "forcespace.claims.curves.half_run_error",
+        "forcespace.claims.seeds.combine_part",
+        "forcespace.claims.seeds.settings_of",
+        "forcespace.claims.states.label",
+        "forcespace.claims.states.near",
+        "forcespace.claims.states.phi_missing",
+        "forcespace.claims.states.sigmas_at",
+        "forcespace.claims.statistics.relative_difference",
+        "forcespace.claims.statistics.relative_slope",
+        "forcespace.claims.verdict.bounded",
+        "forcespace.claims.verdict.decide",
+        "forcespace.claims.verdict.family_interval",
+        "forcespace.claims.verdict.family_sigmas",
+        "forcespace.claims.verdict.interval",
+        "forcespace.claims.verdict.strain_factor",
+        "forcespace.claims.verdict.tested",
         "forcespace.simulate.cli.params_from_args",
         "forcespace.simulate.params.check_overlap_guard",
         "forcespace.simulate.params.from_dict",
@@ -246,3 +294,7 @@ def test_no_arrays_lists_only_public_functions_that_exist():
 )
 def test_the_rule_asks_a_function_without_arrays_only_for_its_unit(name, doc, passes):
     assert documented(name, doc) is passes
+
+
+def test_every_package_is_documented():
+    assert sorted(DOCUMENTED) == sorted((TOP_LEVEL, *STAGE_PACKAGES))

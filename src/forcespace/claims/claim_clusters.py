@@ -35,7 +35,8 @@ def snapshot_curves(ds, space: str, width=None):
 
     From the ragged `mst_length_{space}` (docs/contracts.md); None when the file predates it.
     Returns (s, fractions, counts, derivatives); n is N (real space) or the snapshot's vertex count.
-    """
+    s (G,) in a (real space) or h* (force space); fractions and counts (S, G) dimensionless; derivatives
+    (S, G) in 1/a or 1/h*, None without a width (docs/contracts.md "clusters.nc")."""
     name = f"mst_length_{space}"
     if f"n_clusters_{space}_snapshot" in ds and name not in ds:  # held as curves (the study store)
         return _held_curves(ds, space, width)
@@ -75,7 +76,8 @@ def _no_snapshot_curves(space):
 def dilation_distance(ds, phi_from: float, phi_to: float) -> float:
     """The real-space D that a uniform dilation from phi_from to phi_to would make (a): every length
     scaled by the mean spacing ratio sqrt(phi_from / phi_to) shifts the MST lengths by
-    (1 - sqrt(phi_from / phi_to)) <L>, times (N - 1)/N as D is (`curves.curve_distance`)."""
+    (1 - sqrt(phi_from / phi_to)) <L>, times (N - 1)/N as D is (`curves.curve_distance`). `ds` a
+    clusters.nc (docs/contracts.md "clusters.nc"); phi_from, phi_to dimensionless."""
     n = int(ds.attrs["N"])
     if "mst_length_real" in ds:
         mean = float(ds["mst_length_real"].values.astype(float).mean())
@@ -85,6 +87,9 @@ def dilation_distance(ds, phi_from: float, phi_to: float) -> float:
 
 
 def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (c)'s rows (docs/contracts.md "claims.nc"): c1 the real-space distance D in units of a uniform
+    dilation's (dimensionless), c2 the force-space excess distance in h*, each at every common stress
+    (sigma in sigma0)."""
     src = (
         "integral over s of |N_c/N (phi_cst) - N_c/N (phi_dst)| (the W1 distance of the MST length "
         "distributions) minus its noise floor, the same distance between the halves of one run "
@@ -175,7 +180,8 @@ def claim_c(inp: Inputs, cfg: Settings) -> list[Row]:
 
 def hump_of(ds, cfg: Settings) -> dict | None:
     """The hump of -d ln N_c/ds* of one clusters.nc (curves.rate_hump), None without per-snapshot
-    lengths."""
+    lengths. `ds` a clusters.nc (docs/contracts.md "clusters.nc"); the dict's depths dimensionless, its
+    positions (s_dip, s_h) in h*."""
     got = snapshot_curves(ds, "force", float(ds.attrs["smoothing_force"]))
     if got is None:
         return None
@@ -240,6 +246,8 @@ def _direction(line, n_sigmas) -> str:
 
 
 def claim_d(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (d)'s rows (docs/contracts.md "claims.nc"): d1 and d3 relative dip depths (dimensionless), d2
+    the slope d s_h / d ln sigma of the hump position in h*."""
     src = (
         f"clusters/*.nc mst_length_force: relative depth of the deepest dip of -d ln N_c/ds* (of the "
         f"mean over snapshots) before the hump, on s* in [{cfg.hump_s_min:g}, {cfg.hump_s_max:g}] up to "

@@ -38,7 +38,8 @@ def clustering_temperatures(ds) -> dict:
 
     The labels do not enter: a marginal point (a statistic within n_sigmas block errors of its
     threshold) enters with its pre-peak like any other, and lies next to the crossing; the error of
-    T_cl is the spread between seed replicas."""
+    T_cl is the spread between seed replicas. `ds` a state.nc (docs/contracts.md "state.nc"); T_cl in
+    eps_well, the densities in 1/h*^2 (docs/physics.md "Force-space MD")."""
     temps = ds["temperature"].values.astype(float)
     thr = float(ds.attrs["classifier_s_q_threshold"])
     return {
@@ -84,6 +85,8 @@ def _marginal_note(key, replicas) -> str:
 
 
 def claim_g(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (g)'s row (docs/contracts.md "claims.nc"): the mean shift T_cl(phi_dst) - T_cl(phi_cst) over
+    common densities, in eps_well, its error between seed replicas."""
     row = Row(
         "g",
         "g1",

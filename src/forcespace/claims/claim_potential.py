@@ -38,7 +38,8 @@ def shoulder_window(l_bin: float, cfg: Settings) -> tuple[float, float]:
 def shoulder_of(ds, cfg: Settings) -> tuple[float, float, str]:
     """(mean of V* - V*_null over the shoulder window, its error, '') of one potential.nc, or NaNs
     and why (statistics.window_mean; no null model in a file that predates it, or one of the
-    unmatched null model of statistics version 2)."""
+    unmatched null model of statistics version 2). `ds` a potential.nc (docs/contracts.md "potential.nc");
+    V* - V*_null is dimensionless (V* = -ln g*)."""
     if "V_excess" not in ds or "V_excess_err" not in ds:
         return math.nan, math.nan, "potential.nc has no null model (V_excess); rerun the potential stage"
     if ds.attrs.get("null_model") != NULL_MODEL:
@@ -60,7 +61,8 @@ def l_bin_of_rule(inp: Inputs, cfg: Settings) -> dict:
     """The l_bin rule (`potential.lbin`) on the clusters files: {"l_bin": the median plateau bottom
     s_dip over the usable states with a plateau, "err": its bootstrap error, "n": states used,
     "start", "end": the median plateau start and end over them (the admissible range), "why": ''
-    or why there is no value}."""
+    or why there is no value}. From the clusters files (docs/contracts.md "clusters.nc"); l_bin, err, start
+    and end in h*."""
     out = {"l_bin": math.nan, "err": math.nan, "n": 0, "start": math.nan, "end": math.nan, "why": ""}
     if not inp.clusters:
         return out | {"why": "no clusters files"}
@@ -96,7 +98,8 @@ def decided_l_bin(inp: Inputs, cfg: Settings) -> tuple[Inputs, str, str]:
     """(inputs whose potentials are the ones claims e and f decide on, a note saying which, '' or
     why none). claims.l_bin a number: the potentials given at it (`read_inputs` chose them).
     'rule': the l_bin table's entry nearest in log to the rule's l_bin (`l_bin_of_rule`); none within
-    a factor L_BIN_FACTOR, no rule value: why, naming the l_bin to add."""
+    a factor L_BIN_FACTOR, no rule value: why, naming the l_bin to add. The potentials as docs/contracts.md
+    "potential.nc" gives them; l_bin in h*."""
     rule = l_bin_of_rule(inp, cfg)
     if math.isfinite(rule["l_bin"]):
         said = (
@@ -153,6 +156,8 @@ def _shoulders(inp, cfg, phi, sigma_min, row):
 
 
 def claim_e(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (e)'s rows (docs/contracts.md "claims.nc"): window means of V* - V*_null (dimensionless, V* =
+    -ln g*), e1 their paired difference at every common stress, e2 their value at every stress of phi_cst."""
     window = f"h*/l_bin in [{cfg.shoulder_x_min:g}, {cfg.shoulder_x_max:g}]"
     src = (
         f"inverse-variance mean over {window} of V* - V*_null, V*_null of the data's kept count of "
@@ -270,6 +275,8 @@ def _c2_series(inp, cfg, phi, row):
 
 
 def claim_f(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (f)'s rows (docs/contracts.md "claims.nc"): relative differences and relative slopes d c2 / d
+    ln sigma / |mean c2| of the q^2 coefficient c2, all dimensionless."""
     src = "potential/*.nc c2_model[lj_gauss] (the LJ + Gaussian fit), error: fit covariance and model spread"
     rows = [
         Row(

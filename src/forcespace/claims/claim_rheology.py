@@ -31,6 +31,9 @@ from forcespace.rheology.flowcurve import (
 
 
 def claim_a(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (a)'s rows (docs/contracts.md "claims.nc"): a1 the slope d beta / d phi (in units of 1/phi),
+    a2 and a3 differences of packing fractions (dimensionless), from meanfield.nc (docs/contracts.md
+    "meanfield.nc")."""
     mf = "meanfield.nc"
     rows = [
         Row(
@@ -153,6 +156,9 @@ def _pdf_state(ds, k):
 
 
 def claim_b(inp: Inputs, cfg: Settings) -> list[Row]:
+    """Claim (b)'s row (docs/contracts.md "claims.nc"): the paired difference of the non-Gaussianity d =
+    sqrt(S^2 + K^2/4) (dimensionless) at every common stress, from shear_rate_pdf.nc (docs/contracts.md
+    "shear_rate_pdf.nc")."""
     src = "shear_rate_pdf.nc skewness, excess_kurtosis and block-bootstrap errors"
     row = Row(
         "b",

@@ -31,7 +31,9 @@ TAIL_CLUSTERS = 2.0
 
 
 def count_curves(lengths_per_snapshot, n_per_snapshot, s, width=None):
-    """Per-snapshot N_c(s) (S, G) and, with a smoothing `width`, dN_c/ds (S, G) (`clusters.mst`)."""
+    """Per-snapshot N_c(s) (S, G) and, with a smoothing `width`, dN_c/ds (S, G) (`clusters.mst`). The
+    lengths (edges,) per snapshot and s (G,) in one unit (a in real space, h* in force space); N_c
+    dimensionless, dN_c/ds in 1/(that unit)."""
     s = np.asarray(s, dtype=float)
     counts = np.array(
         [cluster_counts(w, n, s) for w, n in zip(lengths_per_snapshot, n_per_snapshot, strict=True)],
@@ -48,12 +50,14 @@ def _trapezoid(y, s) -> float:
 
 
 def curve_distance(frac_a, frac_b, s) -> float:
-    """Integral over s of |mean_a - mean_b|; frac_a (S_a, G), frac_b (S_b, G) fractions N_c/N."""
+    """Integral over s of |mean_a - mean_b|; frac_a (S_a, G), frac_b (S_b, G) fractions N_c/N. s (G,) in a
+    (real space) or h* (force space); the distance in the same unit."""
     return _trapezoid(np.abs(frac_a.mean(axis=0) - frac_b.mean(axis=0)), s)
 
 
 def half_distance(frac, s) -> float:
-    """`curve_distance` between the first and second halves (in snapshot order) of one run."""
+    """`curve_distance` between the first and second halves (in snapshot order) of one run. `frac` (S, G)
+    dimensionless, s (G,) in a or h*; the distance in the unit of s."""
     h = frac.shape[0] // 2
     return curve_distance(frac[:h], frac[h : 2 * h], s) if h >= 1 else math.nan
 
@@ -114,7 +118,8 @@ def rate_valley(s, rate) -> dict:
     0.5 means the rate halves in the plateau before recovering), `s_dip` its position and `s_h`
     the position of the highest rate right of it (the hump; parabolic refinement). NaN rates end
     the curve.
-    """
+    `s` (G,) in a or h*, `rate` (G,) in 1/(the unit of s); s_dip and s_h in the unit of s, depth
+    dimensionless."""
     s, r = np.asarray(s, float), np.asarray(rate, float)
     ok = np.isfinite(r)
     if not ok.all():
@@ -205,7 +210,7 @@ def half_run_error(first: float, second: float) -> float:
     the halves four times as much; unlike the block bootstrap it keeps correlations longer than a
     block (one degree of freedom: it widens an error, `rate_hump`, never replaces it). NaN when
     either half has no value.
-    """
+    In the unit of the statistic."""
     if not (math.isfinite(first) and math.isfinite(second)):
         return math.nan
     return abs(first - second) / 2

@@ -42,13 +42,16 @@ def _unique_states(files) -> dict:
 
 
 def by_state(paths, reader) -> dict:
-    """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error."""
+    """{(phi, sigma): (dataset, path)} of per-state files; two files of one state are an error. Keys phi
+    (dimensionless) and sigma (sigma0); each dataset as its file's contract gives it (docs/contracts.md
+    "clusters.nc", "potential.nc")."""
     return _unique_states((reader(path), path) for path in paths)
 
 
 def by_lbin(paths, reader) -> dict:
     """{l_bin: {(phi, sigma): (dataset, path)}} of potential files (attribute l_bin, rounded to
-    DECIMALS), l_bins in the order of the files; two files of one state at one l_bin are an error."""
+    DECIMALS), l_bins in the order of the files; two files of one state at one l_bin are an error. l_bin in
+    h*, phi dimensionless, sigma in sigma0; the datasets as docs/contracts.md "potential.nc" gives them."""
     groups: dict = {}
     for path in paths:
         ds = reader(path)
@@ -60,7 +63,8 @@ def by_lbin(paths, reader) -> dict:
 
 def replicas_by_state(paths, reader) -> dict:
     """{(phi, sigma): [(dataset, path), ...]} of per-state files with seed replicas (attribute seed;
-    two files of one state and one seed are an error)."""
+    two files of one state and one seed are an error). phi dimensionless, sigma in sigma0; the datasets as
+    docs/contracts.md "state.nc" gives them."""
     out: dict = {}
     for path in paths:
         ds = reader(path)
@@ -142,7 +146,9 @@ def read_inputs(
 
     Potentials are grouped by their l_bin; those at `l_bin` (default: the first file's) are the
     primary ones the claims decide on, the others form the l_bin table. MD state files of one
-    state point with different seeds are replicas."""
+    state point with different seeds are replicas. The files as their contracts give them:
+    docs/contracts.md "flowcurve.nc", "meanfield.nc", "shear_rate_pdf.nc", "clusters.nc", "potential.nc"
+    and "state.nc"."""
     sources = {
         "flowcurve": [flowcurve],
         "meanfield": [meanfield],

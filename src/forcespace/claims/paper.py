@@ -43,7 +43,8 @@ L_BIN_CLAIMS = {"e": claim_e, "f": claim_f}
 
 
 def evaluate(inp: Inputs, cfg: Settings) -> list[Row]:
-    """Every claim's rows, in order; the rows of e and f say whether their verdict depends on l_bin."""
+    """Every claim's rows, in order; the rows of e and f say whether their verdict depends on l_bin. The
+    rows of claims.nc (docs/contracts.md "claims.nc"), each value in its value_units."""
     rows = [row for claim in CLAIMS.values() for row in claim(inp, cfg)]
     table = lbin_table(inp, cfg)
     if len(table) > 1:
@@ -60,7 +61,8 @@ def evaluate(inp: Inputs, cfg: Settings) -> list[Row]:
 
 
 def lbin_table(inp: Inputs, cfg: Settings) -> dict:
-    """{l_bin: rows of claims e and f on the potentials at that l_bin}, every l_bin given."""
+    """{l_bin: rows of claims e and f on the potentials at that l_bin}, every l_bin given. l_bin in h*; the
+    rows as docs/contracts.md "claims.nc" gives them."""
     out = {}
     for l_bin, group in inp.potentials_by_lbin.items():
         at = dataclasses.replace(inp, potentials=group)

@@ -27,6 +27,9 @@ def claim_verdicts(rows: list[Row]) -> dict:
 def build_dataset(
     rows: list[Row], cfg: Settings, sources: dict, history: str, summary: str = "", table=None
 ) -> xr.Dataset:
+    """The claims.nc dataset of `rows` (docs/contracts.md "claims.nc"): dimension row, one per part, with
+    each value, error and threshold in its value_units."""
+
     def text(name):
         return ("row", np.array([str(getattr(r, name)) for r in rows], dtype=object), {"units": "1"})
 
@@ -140,6 +143,8 @@ def _lbin_lines(table) -> list[str]:
 
 
 def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "", table=None) -> str:
+    """claims.md: the claims' verdicts, then one line a part (value ± error, test, threshold, verdict,
+    note), then the l_bin table."""
     verdicts = claim_verdicts(rows)
     said = statements(cfg)
     out = [
@@ -186,6 +191,7 @@ def _lbin_html(table) -> str:
 
 
 def html_table(rows: list[Row], cfg: Settings, summary: str = "", table=None) -> str:
+    """claims.html: the tables of claims.md in HTML, each row coloured by its verdict."""
     colour = {0: "#d4edda", 1: "#f8d7da", 2: "#fff3cd"}
     body = "\n".join(
         f'<tr style="background:{colour[r.verdict]}">'
@@ -217,7 +223,8 @@ def write_all(
     rows, cfg, sources, out_nc, out_md, out_html=None, history="forcespace claims", summary="", table=None
 ) -> list[Path]:
     """Write claims.nc, claims.md (and the HTML table), each atomically, all checked writable first;
-    `summary` says what the statistics rest on (`Inputs.summary`)."""
+    `summary` says what the statistics rest on (`Inputs.summary`). claims.nc as docs/contracts.md
+    "claims.nc" gives it."""
     paths = [check_writable(p) for p in (out_nc, out_md, out_html) if p is not None]
     ds = build_dataset(rows, cfg, sources, history, summary, table)
     texts = [markdown(rows, cfg, sources, summary, table)]

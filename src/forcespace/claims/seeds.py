@@ -49,7 +49,8 @@ SAME = ("statistics_version", "n_sigmas")
 
 
 def read_rows(path) -> tuple[list[Row], dict]:
-    """The rows of one claims.nc (components included) and its attributes."""
+    """The rows of one claims.nc (components included) and its attributes. The file as docs/contracts.md
+    "claims.nc" gives it; each value in its row's value_units."""
     path = str(path)
     if not Path(path).exists():
         raise ContractError(path, None, "claims file does not exist")
@@ -86,7 +87,8 @@ def read_rows(path) -> tuple[list[Row], dict]:
 
 def combined_component(values, errors) -> tuple[float, float, float, float, int]:
     """(mean, error, within-run error, between-seed error, seeds) of one component's seed values;
-    non-finite values are left out, and with one seed the between-seed error is NaN."""
+    non-finite values are left out, and with one seed the between-seed error is NaN. `values`, `errors`
+    (seed,) in the component's unit (its row's value_units); the count dimensionless."""
     ok = [(v, e) for v, e in zip(values, errors, strict=True) if math.isfinite(v)]
     k = len(ok)
     if k == 0:
@@ -103,7 +105,8 @@ def combined_component(values, errors) -> tuple[float, float, float, float, int]
 
 def combine_part(seed_rows: list[Row], n_sigmas: float) -> tuple[Row, list[tuple]]:
     """One part combined over its seeds' rows; returns the row and, per component, (label, mean,
-    error, within, between, seeds)."""
+    error, within, between, seeds). Values and errors in the part's value_units (docs/contracts.md
+    "claims.nc")."""
     first = seed_rows[0]
     row = Row(
         first.claim, first.part, first.statement, first.statistic, first.units, first.test, first.threshold
@@ -138,7 +141,8 @@ def combine_part(seed_rows: list[Row], n_sigmas: float) -> tuple[Row, list[tuple
 
 def combine_seeds(paths, labels=None) -> tuple[list[Row], list[list[Row]], dict, list[str]]:
     """(combined rows, rows per seed, the first file's attributes, labels) of the seeds' claims.nc.
-    Files that differ in statistics version, n_sigmas, parts, tests or thresholds are refused."""
+    Files that differ in statistics version, n_sigmas, parts, tests or thresholds are refused. The files
+    and rows as docs/contracts.md "claims.nc" gives them."""
     if len(paths) < 1:
         raise ValueError("claims-seeds needs at least one claims.nc")
     labels = list(labels or [f"seed file {k + 1}" for k in range(len(paths))])
@@ -165,7 +169,8 @@ def combine_seeds(paths, labels=None) -> tuple[list[Row], list[list[Row]], dict,
 
 
 def settings_of(attrs) -> Settings:
-    """The Settings a claims.nc was judged with (its `parameters` attribute)."""
+    """The Settings a claims.nc was judged with (its `parameters` attribute). The thresholds as the
+    `parameters` attribute of docs/contracts.md "claims.nc" holds them."""
     params = json.loads(attrs.get("parameters", "{}"))
     names = {f.name for f in dataclasses.fields(Settings)}
     return Settings(**{k: v for k, v in params.items() if k in names})
@@ -212,7 +217,8 @@ def markdown(combined, per_seed, labels, cfg: Settings, n_sigmas: float) -> str:
 
 def write_seeds(paths, out_nc, out_md, labels=None, history="forcespace claims-seeds") -> list[Path]:
     """Combine the seeds' claims.nc and write the combined claims.nc (its rows, plus each seed's
-    value, error and verdict per row) and the markdown tables, atomically."""
+    value, error and verdict per row) and the markdown tables, atomically. The combined file as
+    docs/contracts.md "claims.nc" gives it (its seed_value, seed_error, seed_verdict on (row, seed_file))."""
     targets = [check_writable(p) for p in (out_nc, out_md)]
     combined, per_seed, attrs, labels = combine_seeds(paths, labels)
     cfg = dataclasses.replace(settings_of(attrs), tier=f"{attrs.get('tier', '')} over {len(labels)} seeds")
@@ -239,7 +245,8 @@ def write_seeds(paths, out_nc, out_md, labels=None, history="forcespace claims-s
 
 def side_by_side(paths, labels=None) -> str:
     """The claims of several studies (N = 500 and 2000, say) in one table, each part's value and
-    verdict per study, without combining them: which conclusions move with the study."""
+    verdict per study, without combining them: which conclusions move with the study. Each study's
+    claims.nc as docs/contracts.md "claims.nc" gives it."""
     _, per_file, attrs, labels = combine_seeds(paths, labels)
     said = statements(settings_of(attrs))
     tiers = [read_rows(p)[1] for p in paths]

@@ -20,7 +20,8 @@ def non_gaussianity(skewness, skewness_err, excess_kurtosis, excess_kurtosis_err
     normal-theory variances 6/n and 24/n): 0 for a Gaussian, sqrt(13) = 3.61 for an exponential
     (S = 2, K = 6). The error is sqrt(S_err^2 + K_err^2 / 4), the bound of the propagated error
     (|dd/dS| <= 1, |dd/dK| <= 1/2), which stays valid at d = 0 where first-order propagation breaks.
-    """
+    The four inputs of one shape, e.g. (state,), all dimensionless; d and its error of that shape,
+    dimensionless."""
     s, se, k, ke = (
         np.asarray(a, dtype=float) for a in (skewness, skewness_err, excess_kurtosis, excess_kurtosis_err)
     )
@@ -28,7 +29,8 @@ def non_gaussianity(skewness, skewness_err, excess_kurtosis, excess_kurtosis_err
 
 
 def mean_with_error(values, errors) -> tuple[float, float]:
-    """Plain mean of independent values and its propagated standard error."""
+    """Plain mean of independent values and its propagated standard error. `values`, `errors` (n,) in one
+    unit; the mean and its error in that unit."""
     v, e = np.asarray(values, dtype=float), np.asarray(errors, dtype=float)
     if v.size == 0:
         return math.nan, math.nan
@@ -44,7 +46,8 @@ def weighted_line(x, y, err) -> dict:
     Centring at x_w makes `mean` the weighted mean of y and uncorrelated with `slope`. Errors from
     `err` (weights 1/err^2), multiplied by sqrt(chi2_reduced) when that exceeds 1 with more than two
     points (scatter beyond the errors widens them, never narrows them). NaN without two distinct x.
-    """
+    `x`, `y`, `err` (n,), y and err in one unit; slope in y's unit per x's unit (x = ln sigma,
+    dimensionless, in the claims), mean in y's."""
     x, y, e = (np.asarray(a, dtype=float) for a in (x, y, err))
     ok = np.isfinite(x) & np.isfinite(y) & np.isfinite(e) & (e > 0)
     x, y, e = x[ok], y[ok], e[ok]
@@ -73,7 +76,8 @@ def weighted_line(x, y, err) -> dict:
 
 
 def relative_slope(line: dict) -> tuple[float, float]:
-    """slope / |mean| of a `weighted_line` and its error (slope and mean are uncorrelated there)."""
+    """slope / |mean| of a `weighted_line` and its error (slope and mean are uncorrelated there). In the
+    unit of 1/x: dimensionless where x = ln sigma, as in the claims."""
     b, be, a, ae = line["slope"], line["slope_err"], line["mean"], line["mean_err"]
     if not (math.isfinite(a) and a != 0):
         return math.nan, math.nan
@@ -81,7 +85,8 @@ def relative_slope(line: dict) -> tuple[float, float]:
 
 
 def relative_difference(a, a_err, b, b_err) -> tuple[float, float]:
-    """(a - b) / |b| and its first-order error (a and b independent); NaN when b is 0."""
+    """(a - b) / |b| and its first-order error (a and b independent); NaN when b is 0. a and b in one unit;
+    the result dimensionless."""
     if not (math.isfinite(b) and b != 0):
         return math.nan, math.nan
     return (a - b) / abs(b), math.hypot(a_err / b, a * b_err / b**2)
@@ -97,7 +102,8 @@ def window_mean(h, y, err, h_lo, h_hi) -> tuple[float, float, int]:
     the error returned is the bound for fully correlated bins, sum(w e) / sum(w) (it is never
     smaller than the error of a weighted mean of correlated values, and reduces to the common error
     when all are equal). NaN with no usable bin.
-    """
+    `h` (bins,) and the window in one unit (h* for V*), `y` and `err` (bins,) in another; the mean and its
+    error in y's unit."""
     h, y, e = (np.asarray(a, dtype=float) for a in (h, y, err))
     ok = np.isfinite(y) & np.isfinite(e) & (e > 0) & (h >= h_lo) & (h <= h_hi)
     if not ok.any():
@@ -112,7 +118,8 @@ def window_mean(h, y, err, h_lo, h_hi) -> tuple[float, float, int]:
 def with_systematic(value: float, stat_err: float, alternatives) -> tuple[float, float]:
     """(systematic, total) error of a value whose alternatives (other model choices) differ from it:
     systematic = the largest |alternative - value| over the finite alternatives (0 without any),
-    total = statistical and systematic in quadrature."""
+    total = statistical and systematic in quadrature. `alternatives` (k,) in the value's unit; both errors
+    in that unit."""
     alt = np.asarray([a for a in alternatives if math.isfinite(a)], dtype=float)
     sys = float(np.max(np.abs(alt - value))) if alt.size else 0.0
     return sys, math.hypot(stat_err, sys)
@@ -128,7 +135,7 @@ def clustering_temperature(temperatures, peak, threshold) -> float:
     threshold). Linear interpolation between the two temperatures bracketing the first crossing
     from above to below; NaN when the peak never crosses (clustered or non-clustered everywhere:
     T_cl lies outside the grid).
-    """
+    Temperatures and T_cl in eps_well; the pre-peak and the threshold dimensionless."""
     t, p = np.asarray(temperatures, float), np.asarray(peak, float) - float(threshold)
     # a temperature without a pre-peak (a bisection's grid point not run at this density, or a run
     # not settled by its cap) brackets nothing: the crossing is between the runs on either side
@@ -143,7 +150,8 @@ def clustering_temperature(temperatures, peak, threshold) -> float:
 
 def replica_mean(values) -> tuple[float, float, int]:
     """Mean of replica values (seeds), its standard error between them, and how many are finite;
-    the error is NaN for fewer than two replicas."""
+    the error is NaN for fewer than two replicas. `values` (seed,) in one unit; the mean and its error in
+    that unit."""
     v = np.asarray([x for x in values if math.isfinite(x)], dtype=float)
     if v.size == 0:
         return math.nan, math.nan, 0

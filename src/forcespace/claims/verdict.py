@@ -56,13 +56,14 @@ class Row:
 
 
 def interval(value: float, error: float, n_sigmas: float) -> tuple[float, float]:
+    """(value - n_sigmas error, value + n_sigmas error), in the unit of the statistic."""
     return value - n_sigmas * error, value + n_sigmas * error
 
 
 def family_sigmas(n_sigmas: float, m: int) -> float:
     """k_m: the half-width at which the worst of m independent one-sided tests fails by chance as
     often as one test at n_sigmas (Sidak: 1 - (1 - alpha_m)^m = alpha, alpha = P(z > n_sigmas));
-    k_1 = n_sigmas, k_6 = 2.67 at n_sigmas = 2."""
+    k_1 = n_sigmas, k_6 = 2.67 at n_sigmas = 2. k_m dimensionless, in standard errors."""
     if m <= 1:
         return float(n_sigmas)
     alpha = norm.sf(n_sigmas)
@@ -71,7 +72,8 @@ def family_sigmas(n_sigmas: float, m: int) -> float:
 
 def family_interval(test: str, value: float, error: float, k: float, k_m: float) -> tuple[float, float]:
     """The interval of one of m state points that must each pass: its side towards "reproduced" at
-    k, its side towards "not reproduced" at k_m >= k (for |x| tests, the whole interval at k_m)."""
+    k, its side towards "not reproduced" at k_m >= k (for |x| tests, the whole interval at k_m). k and k_m
+    in standard errors (dimensionless); the interval in the unit of the statistic."""
     lo, hi = interval(value, error, k)
     lo_m, hi_m = interval(value, error, k_m)
     if test in (">", ">="):
@@ -82,7 +84,8 @@ def family_interval(test: str, value: float, error: float, k: float, k_m: float)
 
 
 def decide(test: str, threshold: float, lower: float, upper: float) -> int:
-    """The verdict of `test` against `threshold` for a statistic known to lie in [lower, upper]."""
+    """The verdict of `test` against `threshold` for a statistic known to lie in [lower, upper]. threshold,
+    lower and upper in the unit of the statistic (its value_units)."""
     if test not in TESTS:
         raise ValueError(f"unknown test {test!r}; known: {TESTS}")
     if not (math.isfinite(lower) and math.isfinite(upper)):
@@ -100,7 +103,8 @@ def decide(test: str, threshold: float, lower: float, upper: float) -> int:
 def strain_factor(value: float, error: float, test: str, threshold: float, n_sigmas: float) -> float:
     """By how much the production strain must grow for value +- n_sigmas * error to clear the
     threshold, the value held and the error falling as strain^-1/2 (block and seed errors are those
-    of a mean over independent blocks): (error / needed error)^2, at least 1; inf at the threshold."""
+    of a mean over independent blocks): (error / needed error)^2, at least 1; inf at the threshold. value,
+    error and threshold in the statistic's unit; the factor dimensionless."""
     v = abs(value) if test.startswith("|x|") else value
     gap = abs(v - threshold)
     if not (math.isfinite(value) and math.isfinite(error)) or gap == 0:
@@ -109,7 +113,8 @@ def strain_factor(value: float, error: float, test: str, threshold: float, n_sig
 
 
 def tested(row: Row, value: float, error: float, n_sigmas: float, note: str = "") -> Row:
-    """Fill `row` with a statistic and its error and decide it."""
+    """Fill `row` with a statistic and its error and decide it. value and error in the row's units
+    (value_units of docs/contracts.md "claims.nc")."""
     row.value, row.error = float(value), float(error)
     row.components = [("", row.value, row.error)]
     if not math.isfinite(row.value):
@@ -121,7 +126,8 @@ def tested(row: Row, value: float, error: float, n_sigmas: float, note: str = ""
 
 
 def bounded(row: Row, value: float, lower: float, upper: float, note: str = "") -> Row:
-    """Fill `row` with a statistic known within [lower, upper] (a count with uncertain members)."""
+    """Fill `row` with a statistic known within [lower, upper] (a count with uncertain members). value,
+    lower and upper in the row's units (value_units of docs/contracts.md "claims.nc")."""
     row.value, row.lower, row.upper = float(value), float(lower), float(upper)
     row.error = (row.upper - row.lower) / 2
     row.components = [("", row.value, row.error)]
@@ -139,7 +145,8 @@ def tested_all(row: Row, labels, values, errors, n_sigmas: float, note: str = ""
     """The test must hold for every (value, error) of m: each is decided, reproduced at n_sigmas
     and not reproduced at k_m = `family_sigmas(n_sigmas, m)` (the module's doc), and the row reports
     the one that decides (the clearest failure; else an unresolved one; else the pass closest to
-    the threshold)."""
+    the threshold). `labels`, `values`, `errors` (m,), one per state point; values and errors in the row's
+    units."""
     if len(values) == 0:
         return unresolved(row, INPUT_MISSING, note or "no state point to test")
     k_m = family_sigmas(n_sigmas, len(values))
