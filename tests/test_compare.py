@@ -27,8 +27,14 @@ def _tree(root, **kw):
 
 
 def test_identical_trees_and_volatile_attributes(tmp_path):
-    a = _tree(tmp_path / "a")
-    b = _tree(tmp_path / "b", history="t1 other run", forcespace_version="0.2.0", wall_seconds=9.0)
+    a = _tree(tmp_path / "a", ckpt_wall_seconds=1.0)
+    b = _tree(
+        tmp_path / "b",
+        history="t1 other run",
+        forcespace_version="0.2.0",
+        wall_seconds=9.0,
+        ckpt_wall_seconds=3.0,
+    )
     assert compare_trees(a, b) == (2, [])  # NaN equals NaN; volatile attributes ignored
     assert main(["compare", str(a), str(b)]) == 0
 

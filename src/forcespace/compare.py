@@ -3,8 +3,8 @@
 Every netCDF file under one tree must exist under the other with the same dimensions, variables,
 dtypes, variable attributes and values (bit for bit; NaN equals NaN) and the same global
 attributes, except those that record when, with which version or how fast a file was made:
-`history`, `forcespace_version`, and the measured wall times (`wall_seconds`, `seconds`,
-`seconds_per_snapshot`, `timing_*`). Files are read raw (no masking or scaling), so a change of
+`history`, `forcespace_version`, and the measured wall times (`wall_seconds`, `ckpt_wall_seconds`,
+`seconds`, `seconds_per_snapshot`, `timing_*`). Files are read raw (no masking or scaling), so a change of
 fill value or encoding is a difference too.
 """
 
@@ -19,7 +19,7 @@ import numpy as np
 
 #: global attributes that may differ between two runs of the same code on the same inputs
 VOLATILE_ATTRS = re.compile(
-    r"^(history|forcespace_version|wall_seconds|seconds|seconds_per_snapshot|timing_.*)$"
+    r"^(history|forcespace_version|wall_seconds|ckpt_wall_seconds|seconds|seconds_per_snapshot|timing_.*)$"
 )
 
 
