@@ -13,7 +13,7 @@ import yaml
 
 from forcespace import schema
 from forcespace.configdoc import SCHEMA
-from forcespace.rheology.flowcurve import build_flowcurve_dataset
+from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.rheology.synthetic import synthetic_sim
 
 ROOT = Path(__file__).resolve().parents[1]
