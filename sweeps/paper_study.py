@@ -237,9 +237,9 @@ def progress(root: Path, out: Path) -> dict:
     lines = [
         "# The paper-size study (sweeps/paper.yaml): what has run so far",
         "",
-        f"Written by `python sweeps/paper_study.py --root {root} --progress {out}`. "
+        f"Written by `python sweeps/paper_study.py --root ROOT --progress {out}`. "
         "eta_r ± its block error over the production strain and the number of blocks it rests on, per "
-        f"seed (the study's worktrees under `{root}`, their commits: "
+        f"seed (the study's worktrees under `ROOT`, their commits: "
         + ", ".join(f"{t.name} {_commit(t)}" for t in trees)
         + "). An error from n blocks is itself uncertain by 1/sqrt(2 (n - 1)) (71 % at 2, 50 % at 3); "
         "one from fewer than `rheology.min_blocks` is flagged, left out of the mean-field fit and drawn "
