@@ -37,22 +37,14 @@ DOCUMENTED = (
     "forcespace.claims",
     TOP_LEVEL,
 )
-#: public functions that take and return no array (read from their code): no shape to give
-NO_ARRAYS = frozenset(
+#: public functions that take and return no array but carry a physical quantity (a scalar):
+#: no shape to give, the quantity's unit
+QUANTITIES = frozenset(
     {
         "forcespace.claims.claim_potential.shoulder_window",
-        "forcespace.claims.cli.run_claims",
-        "forcespace.claims.cli.run_claims_seeds",
         "forcespace.claims.curves.half_run_error",
-        "forcespace.claims.paper.statements",
-        "forcespace.claims.report.claim_verdicts",
-        "forcespace.claims.report.html_table",
-        "forcespace.claims.report.markdown",
         "forcespace.claims.seeds.combine_part",
-        "forcespace.claims.seeds.markdown",
         "forcespace.claims.seeds.settings_of",
-        "forcespace.claims.seeds.side_by_side",
-        "forcespace.claims.states.grid_text",
         "forcespace.claims.states.label",
         "forcespace.claims.states.near",
         "forcespace.claims.states.phi_missing",
@@ -60,14 +52,40 @@ NO_ARRAYS = frozenset(
         "forcespace.claims.statistics.relative_difference",
         "forcespace.claims.statistics.relative_slope",
         "forcespace.claims.verdict.bounded",
-        "forcespace.claims.verdict.combine",
         "forcespace.claims.verdict.decide",
         "forcespace.claims.verdict.family_interval",
         "forcespace.claims.verdict.family_sigmas",
-        "forcespace.claims.verdict.format_value",
         "forcespace.claims.verdict.interval",
         "forcespace.claims.verdict.strain_factor",
         "forcespace.claims.verdict.tested",
+        "forcespace.simulate.cli.params_from_args",
+        "forcespace.simulate.params.check_overlap_guard",
+        "forcespace.simulate.params.from_dict",
+        "forcespace.simulate.params.kn_of",
+        "forcespace.simulate.stiffness.overlap_above_target",
+        "forcespace.simulate.stiffness.production_values",
+        "forcespace.simulate.stiffness.tuning",
+        "forcespace.statepoint.state_key",
+        "forcespace.store.export.runs_of",
+        "forcespace.store.fingerprint.reference_parameters",
+        "forcespace.units.height_scale",
+    }
+)
+#: public functions that take and return no array and carry no physical quantity (read from
+#: their code): a docstring, no shape or unit
+NO_QUANTITY = frozenset(
+    {
+        "forcespace.claims.cli.run_claims",
+        "forcespace.claims.cli.run_claims_seeds",
+        "forcespace.claims.paper.statements",
+        "forcespace.claims.report.claim_verdicts",
+        "forcespace.claims.report.html_table",
+        "forcespace.claims.report.markdown",
+        "forcespace.claims.seeds.markdown",
+        "forcespace.claims.seeds.side_by_side",
+        "forcespace.claims.states.grid_text",
+        "forcespace.claims.verdict.combine",
+        "forcespace.claims.verdict.format_value",
         "forcespace.claims.verdict.unresolved",
         "forcespace.cli.command_parser",
         "forcespace.cli.main",
@@ -105,21 +123,13 @@ NO_ARRAYS = frozenset(
         "forcespace.schema.range_text",
         "forcespace.schema.spec",
         "forcespace.schema.spec_sections",
-        "forcespace.simulate.cli.params_from_args",
         "forcespace.simulate.initial_file.adopt_model",
         "forcespace.simulate.initial_file.explicit_options",
         "forcespace.simulate.lfdem.files.read_lines",
         "forcespace.simulate.lfdem.files.read_parameter_file",
-        "forcespace.simulate.params.check_overlap_guard",
-        "forcespace.simulate.params.from_dict",
-        "forcespace.simulate.params.kn_of",
         "forcespace.simulate.solver.cholmod_available",
         "forcespace.simulate.solver.optimised_blas",
         "forcespace.simulate.solver.resolve_solver",
-        "forcespace.simulate.stiffness.overlap_above_target",
-        "forcespace.simulate.stiffness.production_values",
-        "forcespace.simulate.stiffness.tuning",
-        "forcespace.statepoint.state_key",
         "forcespace.store.cli.run_export",
         "forcespace.store.cli.run_import",
         "forcespace.store.cli.run_size",
@@ -129,10 +139,8 @@ NO_ARRAYS = frozenset(
         "forcespace.store.export.figure_tilings",
         "forcespace.store.export.md_kind",
         "forcespace.store.export.rebuilt_command",
-        "forcespace.store.export.runs_of",
         "forcespace.store.export.step_up_starts",
         "forcespace.store.fingerprint.numerics_parameters",
-        "forcespace.store.fingerprint.reference_parameters",
         "forcespace.store.fingerprint.simulator_fingerprint",
         "forcespace.store.importing.check_fingerprints",
         "forcespace.store.importing.import_study",
@@ -151,42 +159,10 @@ NO_ARRAYS = frozenset(
         "forcespace.store.records.record_path",
         "forcespace.store.records.write_record",
         "forcespace.store.segments.segment_attrs",
-        "forcespace.units.height_scale",
     }
 )
-#: those of NO_ARRAYS that carry a physical quantity: their docstring gives its unit
-QUANTITIES = frozenset(
-    {
-        "forcespace.claims.claim_potential.shoulder_window",
-        "forcespace.claims.curves.half_run_error",
-        "forcespace.claims.seeds.combine_part",
-        "forcespace.claims.seeds.settings_of",
-        "forcespace.claims.states.label",
-        "forcespace.claims.states.near",
-        "forcespace.claims.states.phi_missing",
-        "forcespace.claims.states.sigmas_at",
-        "forcespace.claims.statistics.relative_difference",
-        "forcespace.claims.statistics.relative_slope",
-        "forcespace.claims.verdict.bounded",
-        "forcespace.claims.verdict.decide",
-        "forcespace.claims.verdict.family_interval",
-        "forcespace.claims.verdict.family_sigmas",
-        "forcespace.claims.verdict.interval",
-        "forcespace.claims.verdict.strain_factor",
-        "forcespace.claims.verdict.tested",
-        "forcespace.simulate.cli.params_from_args",
-        "forcespace.simulate.params.check_overlap_guard",
-        "forcespace.simulate.params.from_dict",
-        "forcespace.simulate.params.kn_of",
-        "forcespace.simulate.stiffness.overlap_above_target",
-        "forcespace.simulate.stiffness.production_values",
-        "forcespace.simulate.stiffness.tuning",
-        "forcespace.statepoint.state_key",
-        "forcespace.store.export.runs_of",
-        "forcespace.store.fingerprint.reference_parameters",
-        "forcespace.units.height_scale",
-    }
-)
+#: every public function that takes and returns no array
+NO_ARRAYS = QUANTITIES | NO_QUANTITY
 #: an array shape: (M, 2), (N,), (2, 2), (snapshot, vertex)
 SHAPE = re.compile(r"\(\w+(?:, ?\w+)+\)|\(\w+,\)")
 #: a unit of the house (docs/physics.md "Units"): lengths in a, forces in F0, stresses in sigma0,
@@ -275,7 +251,7 @@ def test_every_public_function_gives_shapes_and_units(package):
 def test_no_arrays_lists_only_public_functions_that_exist():
     everyone = {name for package in (TOP_LEVEL, *STAGE_PACKAGES) for name, _ in public_functions(package)}
     assert sorted(NO_ARRAYS - everyone) == [], "NO_ARRAYS names no (longer a) public function"
-    assert sorted(QUANTITIES - NO_ARRAYS) == [], "QUANTITIES is a part of NO_ARRAYS"
+    assert not QUANTITIES & NO_QUANTITY, "a function carries a quantity or none, not both"
 
 
 @pytest.mark.parametrize(
