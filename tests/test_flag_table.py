@@ -210,6 +210,21 @@ def test_the_forwarding_check_catches_a_hard_coded_or_dropped_flag(monkeypatch):
         _common.check_config(schema.config())
 
 
+def test_a_key_left_out_of_the_params_is_unset_only_where_the_config_leaves_it_unset():
+    """segment_params leaves an unset tau_fraction out (no rerun trigger of the segments made before
+    the key existed): the same flags as with it in. Left out while the config sets it, the job
+    would run without the user's value: an error naming the key."""
+    config = schema.config({})
+    assert config["simulate"]["tau_fraction"] is None
+    params = _common.stage_params(config, "simulate")
+    short = {k: v for k, v in params.items() if k != "tau_fraction"}
+    assert _common.stage_args("simulate", short, config) == _common.stage_args("simulate", params, config)
+    with pytest.raises(ValueError, match="lack tau_fraction"):
+        _common.stage_args("simulate", short, schema.config({"simulate": {"tau_fraction": 0.25}}))
+    with pytest.raises(ValueError, match="lack tau_fraction"):  # no config to tell it is unset
+        _common.stage_args("simulate", short)
+
+
 def test_run_control_is_a_flag_but_no_rerun_trigger(monkeypatch):
     """simulate's checkpoint spacing and wall-time budget reach the command from the config but are
     not in the job's params (changing them reruns nothing); in the params they are refused."""

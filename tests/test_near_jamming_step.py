@@ -40,10 +40,12 @@ def test_listed_states_alone_take_the_near_jamming_step(tmp_path):
 
 
 def test_the_listed_step_is_one_flag():
-    """simulate.tau_fraction unset gives no flag; the merged stage of a listed state (the rule
-    script's {config's tau_fraction, **params}) gives exactly one --tau-fraction, its own."""
+    """simulate.tau_fraction unset gives no flag, in the params or left out of them (as
+    segment_params leaves it); a listed state's params give exactly one --tau-fraction, its own."""
     config = schema.config({})
     stage = _common.stage_params(config, "simulate")
+    assert "--tau-fraction" not in _common.stage_args("simulate", stage, config)
+    del stage["tau_fraction"]
     assert "--tau-fraction" not in _common.stage_args("simulate", stage, config)
     argv = _common.stage_args("simulate", {**stage, "tau_fraction": 0.25}, config)
     assert argv.count("--tau-fraction") == 1

@@ -347,8 +347,10 @@ def _flag(spec, value) -> list:
 def stage_args(rule: str, params: dict, config: dict | None = None) -> list:
     """The flags of the rule's stage, in the table's order: those of its params (from
     `stage_params`) and, for its run control, the values of `config` (the job's `snakemake.config`).
-    A key the stage does not take, a missing one, or a run-control key among the params (it would
-    rerun every job when changed) is an error naming it."""
+    A key the params leave out counts as unset (no flag) when the config leaves it unset too (null):
+    a rule may drop an unset key so that it is no rerun trigger of the jobs made before it existed.
+    A key the stage does not take, a missing one the config sets, or a run-control key among the
+    params (it would rerun every job when changed) is an error naming it."""
     stage = STAGES[rule]
     unknown = sorted(set(params) - set(stage.flags))
     if unknown:
@@ -360,11 +362,17 @@ def stage_args(rule: str, params: dict, config: dict | None = None) -> list:
             "in the job's params (changing it would rerun every job); stage_args reads it from the config"
         )
     missing = sorted(set(stage.triggers) - set(params))
-    if missing:
-        raise ValueError(f"rule {rule}: the params lack {', '.join(missing)} (use stage_params)")
+    unset = [k for k in missing if config is not None and _get(config[stage.section], k) is None]
+    lacking = [k for k in missing if k not in unset]
+    if lacking:
+        raise ValueError(f"rule {rule}: the params lack {', '.join(lacking)} (use stage_params)")
     if stage.run_control and config is None:
         raise ValueError(f"rule {rule}: {stage.command}'s run control is read from the config: pass it")
-    values = {**{k: _get(config[stage.section], k) for k in stage.run_control}, **params}
+    values = {
+        **{k: _get(config[stage.section], k) for k in stage.run_control},
+        **dict.fromkeys(unset),
+        **params,
+    }
     argv = []
     for key, spec in stage.flags.items():
         argv += _flag(spec, values[key])

@@ -26,9 +26,6 @@ with logged(snakemake):
             if snakemake.params.stage["contact_stiffness"] == "tuned":  # the source's kn, the one flag
                 step_up = {"kn_per_sigma": step_up_kn_per_sigma(source)}
     stage = {
-        # segment_params drops them unset
-        "overlap_production_strain": sim["overlap_production_strain"],
-        "tau_fraction": sim["tau_fraction"],
         **snakemake.params.stage,
         "strain": sim["strain"],
         **step_up,
