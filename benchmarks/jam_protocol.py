@@ -2,7 +2,7 @@
 (docs/jam_protocol.md).
 
     python benchmarks/jam_protocol.py run --variant V --n N --seed K --sigma S [--out DIR]
-        [--lfdem PATH] [--strain 3] [--transient 1] [--max-cpu SECONDS]
+        [--lfdem PATH] [--disp-max D] [--strain 3] [--transient 1] [--max-cpu SECONDS]
     python benchmarks/jam_protocol.py table [--out DIR] [--md FILE] [--png FILE]
 
 Variants, all at phi = 0.80, mu = 1, from one start per (N, seed) so that they differ only in
@@ -17,6 +17,8 @@ the protocol:
   first step relaxes over the whole strain since 0 (about 0.2 = 10 memory strains), which
   overshoots far below zero, and only the lower bound catches it (opened to 1 F0/a, kn fell to 1
   at strain 0.2 and the packing was kicked to gammadot ~ 1 before the rule recovered).
+  `--disp-max D` runs it at its own disp_max D instead of the sample's 1e-3 (its explicit step
+  dt = disp_max / largest speed; docs/jam_protocol.md "LF_DEM's creep and its step").
 - `ours-lfdem`: our simulator with LF_DEM's rule (`--contact-stiffness lfdem`,
   forcespace.simulate.stiffness), kt = 0.5 kn.
 - `ours-tuned`: our simulator with ours (`--contact-stiffness tuned`, frozen after the transient).
@@ -76,6 +78,9 @@ LABELS = {
 THROUGH, THROUGH_STEPS = "+through", 60_000
 #: the name suffix of a run of ours with LF_DEM's time stepping (`--euler`: Euler, disp_max 1e-3)
 EULER, EULER_ARGS = "+euler", ["--method", "euler", "--disp-max", "0.001"]
+#: the name suffix of an LF_DEM run at its own disp_max (`--disp-max`; the sample's is 1e-3): its
+#: explicit step, dt = disp_max / (largest non-affine or sliding speed), is the one it converges in
+DISP_MAX = "+dm"
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "OMP_THREAD_LIMIT": "1", "OPENBLAS_NUM_THREADS": "1"}
 LFDEM_LINE = re.compile(r"time:\s*([-+.\deE]+)\s*,\s*strain:\s*([-+.\deE]+)")
 TICK = os.sysconf("SC_CLK_TCK")
@@ -85,9 +90,13 @@ def stem(n: int, seed: int) -> str:
     return f"D2N{n}VF{PHI:g}Bidi1.4_0.5Square_{seed}"
 
 
-def case_name(variant: str, n: int, seed: int, sigma: float, through=False, kt_ratio=0.5, euler=False) -> str:
+def case_name(
+    variant: str, n: int, seed: int, sigma: float, through=False, kt_ratio=0.5, euler=False, disp_max=None
+) -> str:
     kt = f"+kt{kt_ratio:g}" if kt_ratio != 0.5 else ""
-    return f"{variant}{THROUGH if through else ''}{kt}{EULER if euler else ''}_N{n}_seed{seed}_sigma{sigma:g}"
+    dm = f"{DISP_MAX}{disp_max:g}" if disp_max is not None else ""
+    steps = f"{THROUGH if through else ''}{kt}{EULER if euler else ''}{dm}"
+    return f"{variant}{steps}_N{n}_seed{seed}_sigma{sigma:g}"
 
 
 # ---------------------------------------------------------------------------------------- starts
@@ -122,9 +131,12 @@ def prepare_start(out: Path, n: int, seed: int) -> tuple[Path, Path]:
 
 
 # ---------------------------------------------------------------------------------------- LF_DEM
-def lfdem_parameters(strain: float) -> str:
+def lfdem_parameters(strain: float, disp_max: float | None = None) -> str:
     params = (SAMPLE / "parameters.txt").read_text()
     params = re.sub(r"time_end\s*=\s*[^;]+;", f"time_end = {strain:g}h;", params)
+    if disp_max is not None:
+        params, found = re.subn(r"disp_max\s*=\s*[^;]+;", f"disp_max = {disp_max:g};", params)
+        params += "" if found else f"disp_max = {disp_max:g};\n"
     # a time-based configuration clock: progress lines (and snapshots) also while the strain stalls
     params = re.sub(r"time_interval_output_config\s*=\s*[^;]+;", "time_interval_output_config = 10r;", params)
     return params + (
@@ -139,14 +151,16 @@ def cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / TICK
 
 
-def run_lfdem(binary: Path, where: Path, dat: Path, sigma: float, strain: float, max_cpu: float) -> dict:
+def run_lfdem(
+    binary: Path, where: Path, dat: Path, sigma: float, strain: float, max_cpu: float, disp_max=None
+) -> dict:
     """Run LF_DEM to `strain`, stopping it at a persistent jam or at max_cpu; (time, strain, CPU s)
     of every progress line go to progress.jsonl."""
     where.mkdir(parents=True, exist_ok=True)
     for old in where.glob("*_stress*"):
         old.unlink()
     (where / dat.name).write_text(dat.read_text())
-    (where / "parameters.txt").write_text(lfdem_parameters(strain))
+    (where / "parameters.txt").write_text(lfdem_parameters(strain, disp_max))
     cmd = [str(binary), "-s", f"{sigma:g}r", dat.name, "parameters.txt"]
     env = dict(os.environ, **ONE_THREAD)
     records, stop = [], "strain"
@@ -341,7 +355,11 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
 def cmd_run(args) -> int:
     out = args.out
     dat, conf = prepare_start(out, args.n, args.seed)
-    name = case_name(args.variant, args.n, args.seed, args.sigma, args.through, args.kt_ratio, args.euler)
+    if args.disp_max is not None and args.variant != "lfdem":
+        raise SystemExit("--disp-max is LF_DEM's step; ours take --euler")
+    name = case_name(
+        args.variant, args.n, args.seed, args.sigma, args.through, args.kt_ratio, args.euler, args.disp_max
+    )
     where = out / "runs" / name
     if args.summarise_only:
         spent = where / "cpu.json"
@@ -352,7 +370,7 @@ def cmd_run(args) -> int:
         if not args.lfdem or not Path(args.lfdem).exists():
             print("no LF_DEM binary (--lfdem or $FORCESPACE_LFDEM): skipped")
             return 0
-        run = run_lfdem(Path(args.lfdem), where, dat, args.sigma, args.strain, args.max_cpu)
+        run = run_lfdem(Path(args.lfdem), where, dat, args.sigma, args.strain, args.max_cpu, args.disp_max)
         (where / "run.json").write_text(json.dumps(run))
     else:
         run = run_ours(
@@ -373,6 +391,7 @@ def cmd_run(args) -> int:
                 return 1
     row = summarise(args.variant, args.n, args.seed, args.sigma, args.strain, args.transient, where, run,
                     args.through, args.kt_ratio, args.euler)  # fmt: skip
+    row["disp_max"] = args.disp_max
     (out / "rows").mkdir(parents=True, exist_ok=True)
     (out / "rows" / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(table([row]))
@@ -433,7 +452,7 @@ def figure(rows, path: Path, out: Path) -> None:
             if r["sigma"] != sigma or r["n"] != 500 or r["seed"] != 1:
                 continue
             name = case_name(r["variant"], 500, 1, sigma, r.get("through"), r.get("kt_ratio", 0.5),
-                             r.get("euler"))  # fmt: skip
+                             r.get("euler"), r.get("disp_max"))  # fmt: skip
             where = out / "runs" / name
             ts = lfdem_series(where) if r["variant"] == "lfdem" else ours_series(where)
             color, ls = styles[r["variant"]]
@@ -477,11 +496,13 @@ def figure(rows, path: Path, out: Path) -> None:
 def table_label(r) -> str:
     label = LABELS[r["variant"]] + (", no jam stop" if r.get("through") else "")
     label += f", kt = {r['kt_ratio']:g} kn" if r.get("kt_ratio", 0.5) != 0.5 else ""
+    label += f", disp_max {r['disp_max']:g}" if r.get("disp_max") is not None else ""
     return label + (", LF_DEM's stepping" if r.get("euler") else "")
 
 
 NAME = re.compile(
-    r"^(lfdem|ours-lfdem|ours-tuned)(\+through)?(?:\+kt([\d.]+))?(\+euler)?_N(\d+)_seed(\d+)_sigma([\d.]+)$"
+    r"^(lfdem|ours-lfdem|ours-tuned)(\+through)?(?:\+kt([\d.]+))?(\+euler)?(?:\+dm([\d.e+-]+))?"
+    r"_N(\d+)_seed(\d+)_sigma([\d.]+)$"
 )
 
 
@@ -491,7 +512,7 @@ def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
     m = NAME.match(where.name)
     if not m:
         return None
-    variant, through, kt, euler, n, seed, sigma = m.groups()
+    variant, through, kt, euler, dm, n, seed, sigma = m.groups()
     if variant == "lfdem":
         prog = (where / "progress.jsonl").read_text().splitlines()
         run = dict(stop="running", cpu=json.loads(prog[-1])[2] if prog else 0.0)
@@ -505,6 +526,7 @@ def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
                         bool(through), float(kt or 0.5), bool(euler))  # fmt: skip
     except (OSError, ValueError, StopIteration):
         return None
+    row["disp_max"] = float(dm) if dm else None
     if row["outcome"] == "not resolved":
         jams = row["jams_at_strain"]
         through = (
@@ -524,6 +546,7 @@ def refresh(path: Path) -> None:
                     r.get("euler", False))  # fmt: skip
     if "note" in r:
         new.update(outcome=r["outcome"], note=r["note"])
+    new["disp_max"] = r.get("disp_max")
     new["load"] = r.get("load")
     path.write_text(json.dumps(new, indent=1))
 
@@ -562,6 +585,7 @@ def main(argv=None) -> int:
     run.add_argument("--kt-ratio", type=float, default=0.5, help="ours: kt / kn (the paper's 0.5)")
     run.add_argument("--lfdem", default=os.environ.get("FORCESPACE_LFDEM"), help="LF_DEM binary")
     run.add_argument("--max-cpu", type=float, default=3000.0, help="LF_DEM's CPU budget (s)")
+    run.add_argument("--disp-max", type=float, default=None, help="LF_DEM's disp_max (the sample's: 1e-3)")
     tab = sub.add_parser("table", help="the table of the stored rows")
     tab.add_argument("--md", default=None)
     tab.add_argument("--png", default=None)
