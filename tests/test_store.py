@@ -394,3 +394,26 @@ def test_a_step_up_start_state_is_kept_for_the_run_that_reads_it(tmp_path):
     xr.Dataset(attrs={"initial_file": "conf.nc"}).to_netcdf(seg0 / "phi0.8_sigma1.nc")  # a file start
     xr.Dataset().to_netcdf(seg0 / "phi0.78_sigma1.end.nc")
     assert step_up_starts(tmp_path / "results") == {"sim/seg0/phi0.78_sigma1.end.nc"}
+
+
+def test_an_imported_directory_is_as_new_as_its_newest_file(tmp_path):
+    """A directory output (md_bisect's rho directory) comes back as new as its newest file, so it is
+    not older than an input imported after the directory was made (Snakemake compares the
+    directory's own modification time)."""
+    import os
+
+    from forcespace.store.importing import date_directories
+
+    results = tmp_path / "results"
+    out = results / "md" / "p" / "seed1" / "rho0.4"
+    out.mkdir(parents=True)
+    (out / "boundary.nc").write_text("b")
+    table = results / "md" / "p" / "pair.table"
+    table.write_text("t")
+    for k, path in enumerate([table, out / "boundary.nc"]):  # the stored order: input, then output
+        os.utime(path, ns=(10**18 + k * 10**6,) * 2)
+    os.utime(out, ns=(10**17,) * 2)  # made before the input's time was set, as during an import
+    date_directories(results, [table, out / "boundary.nc"])
+    assert out.stat().st_mtime_ns == (out / "boundary.nc").stat().st_mtime_ns > table.stat().st_mtime_ns
+    assert (results / "md").stat().st_mtime_ns == out.stat().st_mtime_ns
+    assert results.stat().st_mtime_ns != out.stat().st_mtime_ns  # results itself is left alone

@@ -103,6 +103,22 @@ def rebuild(command: list[str], stored_prefix: str, prefix: str, workdir: Path, 
         )
 
 
+def date_directories(results, written) -> None:
+    """Give every directory below `results` that holds a file of `written` the modification time of
+    its newest file: a directory output (md_bisect's rho directories) is then as new as its contents,
+    as where the study ran, and not older than the inputs imported after it was created."""
+    results = Path(results).resolve()
+    newest: dict[Path, int] = {}
+    for target in written:
+        stamp = Path(target).stat().st_mtime_ns
+        for parent in Path(target).resolve().parents:
+            if parent == results or results not in parent.parents:
+                break
+            newest[parent] = max(newest.get(parent, stamp), stamp)
+    for directory, stamp in newest.items():
+        os.utime(directory, ns=(stamp, stamp))
+
+
 def import_study(store, results, workdir=None, force=False, log=print) -> dict:
     """Write the store at `store` into `results` (and its records into `workdir`/.snakemake). Returns the
     store's index (docs/contracts.md "store")."""
@@ -162,5 +178,6 @@ def import_study(store, results, workdir=None, force=False, log=print) -> dict:
     for k, target in enumerate(written):
         stamp = now - (len(written) - k) * MTIME_STEP_NS
         os.utime(target, ns=(stamp, stamp))
+    date_directories(results, written)
     log(f"store-import: {len(index['runs'])} runs, {len(written)} files from {store} -> {results}")
     return index
