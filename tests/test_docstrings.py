@@ -143,6 +143,7 @@ NO_QUANTITY = frozenset(
         "forcespace.store.fingerprint.numerics_parameters",
         "forcespace.store.fingerprint.simulator_fingerprint",
         "forcespace.store.importing.check_fingerprints",
+        "forcespace.store.importing.date_directories",
         "forcespace.store.importing.import_study",
         "forcespace.store.importing.placeholder",
         "forcespace.store.importing.rebuild",
