@@ -313,7 +313,7 @@ def production_viscosity(t, s, sigma: float, transient: float, block: float = 0.
 
 
 def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, transient: float, where: Path,
-              run: dict, through=False, kt_ratio=0.5, euler=False) -> dict:  # fmt: skip
+              run: dict, through=False, kt_ratio=0.5, euler=False, disp_max=None) -> dict:  # fmt: skip
     ts = lfdem_series(where) if variant == "lfdem" else ours_series(where)
     reached = float(np.max(ts["track_strain"]))
     jams = jam_windows(ts["track_time"], ts["track_strain"], sigma)
@@ -342,7 +342,8 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
         outcome = "jammed"
     else:
         outcome = "not resolved"
-    return dict(variant=variant, through=through, kt_ratio=kt_ratio, euler=euler, n=n, seed=seed, sigma=sigma,
+    return dict(variant=variant, through=through, kt_ratio=kt_ratio, euler=euler, disp_max=disp_max, n=n,
+                seed=seed, sigma=sigma,
                 strain_target=strain,
                 transient=transient, strain_reached=reached, outcome=outcome, stop=stop, jams_at_strain=jams,
                 eta=eta, eta_err=err, eta_late=eta_late, eta_late_err=eta_late_err,
@@ -390,8 +391,7 @@ def cmd_run(args) -> int:
             if not (where / "sim.nc").exists() and not (where / "checkpoint.nc").exists():
                 return 1
     row = summarise(args.variant, args.n, args.seed, args.sigma, args.strain, args.transient, where, run,
-                    args.through, args.kt_ratio, args.euler)  # fmt: skip
-    row["disp_max"] = args.disp_max
+                    args.through, args.kt_ratio, args.euler, args.disp_max)  # fmt: skip
     (out / "rows").mkdir(parents=True, exist_ok=True)
     (out / "rows" / f"{name}.json").write_text(json.dumps(row, indent=1))
     print(table([row]))
@@ -523,10 +523,9 @@ def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
         run = dict(stop="running", cpu=sum(json.loads(spent.read_text())) if spent.exists() else float("nan"))
     try:
         row = summarise(variant, int(n), int(seed), float(sigma), strain, transient, where, run,
-                        bool(through), float(kt or 0.5), bool(euler))  # fmt: skip
+                        bool(through), float(kt or 0.5), bool(euler), float(dm) if dm else None)  # fmt: skip
     except (OSError, ValueError, StopIteration):
         return None
-    row["disp_max"] = float(dm) if dm else None
     if row["outcome"] == "not resolved":
         jams = row["jams_at_strain"]
         through = (
@@ -543,10 +542,9 @@ def refresh(path: Path) -> None:
     where = path.parent.parent / "runs" / path.stem
     new = summarise(r["variant"], r["n"], r["seed"], r["sigma"], r["strain_target"], r["transient"], where,
                     dict(stop=r["stop"], cpu=r["cpu"]), r.get("through", False), r.get("kt_ratio", 0.5),
-                    r.get("euler", False))  # fmt: skip
+                    r.get("euler", False), r.get("disp_max"))  # fmt: skip
     if "note" in r:
         new.update(outcome=r["outcome"], note=r["note"])
-    new["disp_max"] = r.get("disp_max")
     new["load"] = r.get("load")
     path.write_text(json.dumps(new, indent=1))
 
