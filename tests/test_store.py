@@ -5,6 +5,7 @@ a fresh clone with an imported store schedules nothing the store holds, and a st
 simulator would not reproduce is refused by name. Small: N = 64, strain 0.2 + 0.2."""
 
 import json
+import os
 import re
 import shutil
 
@@ -17,7 +18,7 @@ from forcespace.errors import UserError
 from forcespace.simulate.params import RunParameters
 from forcespace.store import fingerprint, layout, packing, records
 from forcespace.store.export import continuation_start, export_study
-from forcespace.store.importing import import_study
+from forcespace.store.importing import date_directories, import_study
 from tests.support.workflow import copy_workflow, snakemake
 
 KEY = "phi0.78_sigma2"
@@ -400,10 +401,6 @@ def test_an_imported_directory_is_as_new_as_its_newest_file(tmp_path):
     """A directory output (md_bisect's rho directory) comes back as new as its newest file, so it is
     not older than an input imported after the directory was made (Snakemake compares the
     directory's own modification time)."""
-    import os
-
-    from forcespace.store.importing import date_directories
-
     results = tmp_path / "results"
     out = results / "md" / "p" / "seed1" / "rho0.4"
     out.mkdir(parents=True)
