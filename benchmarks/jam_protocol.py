@@ -2,7 +2,7 @@
 (docs/jam_protocol.md).
 
     python benchmarks/jam_protocol.py run --variant V --n N --seed K --sigma S [--out DIR]
-        [--lfdem PATH] [--disp-max D] [--strain 3] [--transient 1] [--max-cpu SECONDS]
+        [--lfdem PATH] [--disp-max D] [--strain 3] [--transient 1] [--max-cpu SECONDS] [--resume]
     python benchmarks/jam_protocol.py table [--out DIR] [--md FILE] [--png FILE]
 
 Variants, all at phi = 0.80, mu = 1, from one start per (N, seed) so that they differ only in
@@ -36,7 +36,8 @@ simulated time from a time-based configuration clock): a window of 100 1/gammado
 strain advanced less than 100 sigma / 1e5. The driver stops LF_DEM (SIGINT: it checkpoints and
 exits) when the strain has advanced less than that over 1000 1/gammadot0 (ten jam windows, a
 persistent jam), or at --max-cpu; LF_DEM's own guard stops it when |gammadot| < 1e-4 at 21 outputs
-in a row.
+in a row. `--resume` continues a stopped LF_DEM run from its checkpoint (`resume_lfdem`, kn and kt
+held where the rule left them), within --max-cpu over all its parts.
 
 Each run's row is DIR/rows/V_N{N}_seed{K}_sigma{S}.json; `table` prints them (markdown) and draws
 eta_r and the largest overlap against sigma (--png).
@@ -131,7 +132,9 @@ def prepare_start(out: Path, n: int, seed: int) -> tuple[Path, Path]:
 
 
 # ---------------------------------------------------------------------------------------- LF_DEM
-def lfdem_parameters(strain: float, disp_max: float | None = None) -> str:
+def lfdem_parameters(strain: float, disp_max: float | None = None, stiffness=None) -> str:
+    """The sample's parameters.txt run to `strain`, at disp_max and with LF_DEM's stiffness rule;
+    `stiffness` = (kn, kt) in F0/a instead holds both fixed (a continuation, `resume_lfdem`)."""
     params = (SAMPLE / "parameters.txt").read_text()
     params = re.sub(r"time_end\s*=\s*[^;]+;", f"time_end = {strain:g}h;", params)
     if disp_max is not None:
@@ -139,6 +142,14 @@ def lfdem_parameters(strain: float, disp_max: float | None = None) -> str:
         params += "" if found else f"disp_max = {disp_max:g};\n"
     # a time-based configuration clock: progress lines (and snapshots) also while the strain stalls
     params = re.sub(r"time_interval_output_config\s*=\s*[^;]+;", "time_interval_output_config = 10r;", params)
+    if stiffness is not None:
+        kn, kt = stiffness
+        params = re.sub(r"^kn\s*=\s*[^;\n]+;", f"kn = {kn!r}r;", params, count=1, flags=re.M)
+        params = re.sub(r"^kt\s*=\s*[^;\n]+;", f"kt = {kt!r}r;", params, count=1, flags=re.M)
+        return (
+            params
+            + "/* a continuation: kn, kt held where the rule left them */\nauto_determine_knkt = false;\n"
+        )
     return params + (
         "/* LF_DEM's own stiffness rule at the paper's 3 % (benchmarks/jam_protocol.py) */\n"
         f"auto_determine_knkt = true;\noverlap_target = {OVERLAP_TARGET:g};\n"
@@ -162,10 +173,53 @@ def run_lfdem(
     (where / dat.name).write_text(dat.read_text())
     (where / "parameters.txt").write_text(lfdem_parameters(strain, disp_max))
     cmd = [str(binary), "-s", f"{sigma:g}r", dat.name, "parameters.txt"]
+    return drive_lfdem(cmd, where, sigma, max_cpu, records=[], cpu_before=0.0)
+
+
+def resume_lfdem(
+    binary: Path, where: Path, sigma: float, strain: float, max_cpu: float, disp_max=None
+) -> dict:
+    """Continue a stopped LF_DEM run from its last checkpoint (chk_ and conf_ files, written at every
+    output) to `strain`, within max_cpu CPU s over all its invocations.
+
+    The checkpoint carries the clock, the positions and the contacts' springs, not the stiffness
+    rule's running averages: restarted, the rule's first step would scale by the whole strain since 0
+    and kick kn several-fold. So the continuation holds kn and kt at the run's last data row. The
+    rule moves them by strain, so in a stall (what a continuation is for) this is the run LF_DEM
+    would have made."""
+    previous = json.loads((where / "run.json").read_text()) if (where / "run.json").exists() else None
+    chk = sorted(where.glob("chk_*_stress*.dat"))
+    if previous is None or len(chk) != 1:
+        raise SystemExit(f"{where}: no stopped LF_DEM run to resume (run.json and one chk_*.dat needed)")
+    name = chk[0].name[len("chk_") : -len(".dat")]
+    data = np.loadtxt(where / f"data_{name}.dat", ndmin=2)
+    kn, kt = float(data[-1, 24]), float(data[-1, 25])
+    # copies: LF_DEM rewrites its chk_ and conf_ files at its first output
+    start = where / "resume"
+    start.mkdir(exist_ok=True)
+    for f in (chk[0], where / f"conf_{name}.dat"):
+        (start / f.name).write_bytes(f.read_bytes())
+    (start / "parameters.txt").write_text(lfdem_parameters(strain, disp_max, stiffness=(kn, kt)))
+    cmd = [str(binary), "-c", f"resume/chk_{name}.dat", "-s", f"{sigma:g}r", "-n",
+           f"resume/conf_{name}.dat", "resume/parameters.txt"]  # fmt: skip
+    records = [tuple(json.loads(x)) for x in (where / "progress.jsonl").read_text().splitlines() if x]
+    t, s = (records[-1][0], records[-1][1]) if records else (float("nan"), float("nan"))
+    run = drive_lfdem(cmd, where, sigma, max_cpu, records, previous["cpu"], append=True)
+    run["resumes"] = previous.get("resumes", []) + [dict(time=t, strain=s, kn=kn, kt=kt, cpu=previous["cpu"])]
+    return run
+
+
+def drive_lfdem(cmd, where: Path, sigma: float, max_cpu: float, records: list, cpu_before: float,
+                append: bool = False) -> dict:  # fmt: skip
+    """Run one LF_DEM invocation in `where`, appending its progress lines (time, strain, CPU s
+    summed over the invocations) to progress.jsonl, and stop it (SIGINT: it checkpoints) at a
+    persistent jam over all the records, or when the CPU summed over the invocations passes
+    max_cpu."""
     env = dict(os.environ, **ONE_THREAD)
-    records, stop = [], "strain"
+    stop = "strain"
     window = PERSISTENT_JAM_WINDOWS * JAM_TIME
-    with open(where / "run.log", "w") as log, open(where / "progress.jsonl", "w") as prog:
+    mode = "a" if append else "w"
+    with open(where / "run.log", mode) as log, open(where / "progress.jsonl", mode) as prog:
         proc = subprocess.Popen(cmd, cwd=where, env=env, text=True, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)  # fmt: skip
         for line in proc.stdout:
@@ -174,7 +228,7 @@ def run_lfdem(
             if not m:
                 continue
             try:
-                cpu = cpu_seconds(proc.pid)
+                cpu = cpu_before + cpu_seconds(proc.pid)
             except OSError:
                 continue
             rec = (float(m.group(1)), float(m.group(2)), cpu)
@@ -200,7 +254,7 @@ def run_lfdem(
             if "updateUnscaled" in tail
             else f"exit {code}"
         )
-    return dict(stop=stop, exit=code, cpu=usage.ru_utime + usage.ru_stime)
+    return dict(stop=stop, exit=code, cpu=cpu_before + usage.ru_utime + usage.ru_stime)
 
 
 def lfdem_series(where: Path) -> dict:
@@ -349,15 +403,15 @@ def summarise(variant: str, n: int, seed: int, sigma: float, strain: float, tran
                 eta=eta, eta_err=err, eta_late=eta_late, eta_late_err=eta_late_err,
                 largest_overlap=prod_max, largest_overlap_whole=whole_max,
                 kn_end=float(ts["kn"][-1]), kt_over_kn_end=float(ts["kt"][-1] / ts["kn"][-1]),
-                kn_over_sigma_end=float(ts["kn"][-1] / sigma), cpu=run["cpu"],
+                kn_over_sigma_end=float(ts["kn"][-1] / sigma), cpu=run["cpu"], resumes=run.get("resumes", []),
                 load=os.getloadavg())  # fmt: skip
 
 
 def cmd_run(args) -> int:
     out = args.out
     dat, conf = prepare_start(out, args.n, args.seed)
-    if args.disp_max is not None and args.variant != "lfdem":
-        raise SystemExit("--disp-max is LF_DEM's step; ours take --euler")
+    if args.variant != "lfdem" and (args.disp_max is not None or args.resume):
+        raise SystemExit("--disp-max and --resume are LF_DEM's; ours take --euler and resume by themselves")
     name = case_name(
         args.variant, args.n, args.seed, args.sigma, args.through, args.kt_ratio, args.euler, args.disp_max
     )
@@ -371,7 +425,9 @@ def cmd_run(args) -> int:
         if not args.lfdem or not Path(args.lfdem).exists():
             print("no LF_DEM binary (--lfdem or $FORCESPACE_LFDEM): skipped")
             return 0
-        run = run_lfdem(Path(args.lfdem), where, dat, args.sigma, args.strain, args.max_cpu, args.disp_max)
+        go = resume_lfdem if args.resume else run_lfdem
+        start = () if args.resume else (dat,)
+        run = go(Path(args.lfdem), where, *start, args.sigma, args.strain, args.max_cpu, args.disp_max)
         (where / "run.json").write_text(json.dumps(run))
     else:
         run = run_ours(
@@ -584,6 +640,9 @@ def main(argv=None) -> int:
     run.add_argument("--lfdem", default=os.environ.get("FORCESPACE_LFDEM"), help="LF_DEM binary")
     run.add_argument("--max-cpu", type=float, default=3000.0, help="LF_DEM's CPU budget (s)")
     run.add_argument("--disp-max", type=float, default=None, help="LF_DEM's disp_max (the sample's: 1e-3)")
+    run.add_argument(
+        "--resume", action="store_true", help="LF_DEM: continue a stopped run from its checkpoint"
+    )
     tab = sub.add_parser("table", help="the table of the stored rows")
     tab.add_argument("--md", default=None)
     tab.add_argument("--png", default=None)

@@ -16,6 +16,7 @@ from forcespace.simulate.stiffness import (
     lfdem_average,
     tuning,
 )
+from tests.support.lfdem import requires_sample
 
 TARGET = 0.03
 
@@ -105,3 +106,44 @@ def test_lfdem_rule_in_a_run_adapts_through_the_production():
     assert np.unique(kn[production]).size > 10, "the rule keeps adapting in the production"
     assert np.all((kn >= LFDEM_KN_BOUNDS[0]) | (strain <= 0.2 + 1e-9))
     assert ds.attrs["kt"] == pytest.approx(0.5 * ds.attrs["kn"])
+
+
+def _jam_protocol():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    sys.path.insert(0, str(root / "benchmarks"))
+    spec = importlib.util.spec_from_file_location("jam_protocol", root / "benchmarks" / "jam_protocol.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _settings(params: str) -> dict:
+    """LF_DEM's parameter file as it reads it: comments out, `key = value;` statements."""
+    import re
+
+    bare = re.sub(r"/\*.*?\*/", "", params, flags=re.S)
+    found = {}
+    for key, value in re.findall(r"(\w+)\s*=\s*([^;]+);", bare):
+        found.setdefault(key, []).append(value.strip())
+    return found
+
+
+@requires_sample
+def test_an_lfdem_continuation_holds_kn_and_kt_and_keeps_the_rest():
+    """The parameters of an LF_DEM continuation (benchmarks/jam_protocol.py --resume): the rule off,
+    kn and kt set once each to the stopped run's values in repulsion units, and every other setting
+    the first part's, its comments intact."""
+    jam = _jam_protocol()
+    first = _settings(jam.lfdem_parameters(3.0, 3e-4))
+    params = jam.lfdem_parameters(3.0, 3e-4, stiffness=(1297.75, 1000.0))
+    assert params.count("/*") == params.count("*/")
+    again = _settings(params)
+    assert again.pop("kn") == ["1297.75r"] and again.pop("kt") == ["1000.0r"]
+    assert again.pop("auto_determine_knkt") == ["false"]
+    assert first.pop("auto_determine_knkt") == ["true"]
+    first.pop("kn"), first.pop("kt"), first.pop("overlap_target")
+    assert again == first and first["disp_max"] == ["0.0003"]
