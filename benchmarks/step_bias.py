@@ -125,13 +125,17 @@ def read_rows(rows: Path) -> list[dict]:
     return [json.loads(p.read_text()) for p in sorted(rows.glob("*.json"))]
 
 
-def paired_bias(rows: list[dict], phi: float, sigma: float) -> dict:
-    """Mean over seeds of eta_r(DEFAULT) / eta_r(SMALL) - 1, with its standard error over seeds;
-    a pair where either run jammed is counted apart (a jam is a bias no ratio shows)."""
+def paired_bias(
+    rows: list[dict], phi: float, sigma: float, coarse: float = DEFAULT, fine: float = SMALL
+) -> dict:
+    """Mean over seeds of eta_r(coarse) / eta_r(fine) - 1 (tau_fractions), with its standard error
+    over seeds; a pair where either run jammed is counted apart (a jam is a bias no ratio shows).
+    In a convergent scheme it is a lower bound on the coarse step's own bias: the fine step's has
+    the same sign and is smaller."""
     by = {(r["seed"], r["tau_fraction"]): r for r in rows if (r["phi"], r["sigma"]) == (phi, sigma)}
     ratios, jams, errs = [], 0, []
     for seed in sorted({s for s, _ in by}):
-        a, b = by.get((seed, DEFAULT)), by.get((seed, SMALL))
+        a, b = by.get((seed, coarse)), by.get((seed, fine))
         if a is None or b is None:
             continue
         if a["jammed"] or b["jammed"]:
@@ -143,7 +147,21 @@ def paired_bias(rows: list[dict], phi: float, sigma: float) -> dict:
     mean = float(np.mean(ratios)) if n else math.nan
     se = float(np.std(ratios, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
     block = float(np.mean(errs)) if errs else math.nan  # a run's relative block error at strain 3
-    return dict(phi=phi, sigma=sigma, pairs=n, jammed_pairs=jams, bias=mean, bias_err=se, block_err=block)
+    return dict(phi=phi, sigma=sigma, coarse=coarse, fine=fine, pairs=n, jammed_pairs=jams, bias=mean,
+                bias_err=se, block_err=block)  # fmt: skip
+
+
+def step_verdict(b: dict) -> str:
+    """The decision rule (benchmarks/README.md "Long-run step bias near jamming"), committed before
+    the pairs it judges: the coarse step is "good enough" where |bias| + 2 x its error over seeds is
+    below a third of a run's block error, "biased" where |bias| - 2 x that error is above it, and
+    otherwise "not resolved" (which the study treats as not good enough)."""
+    if not b["pairs"] > 1 or not math.isfinite(b["bias_err"]):
+        return "not resolved"
+    bound = b["block_err"] / 3
+    if abs(b["bias"]) + 2 * b["bias_err"] < bound:
+        return "good enough"
+    return "biased" if abs(b["bias"]) - 2 * b["bias_err"] > bound else "not resolved"
 
 
 def table(rows: list[dict]) -> str:
@@ -160,17 +178,21 @@ def table(rows: list[dict]) -> str:
         )
     lines += [
         "",
-        "| phi | sigma | pairs | jammed pairs | bias eta(0.5)/eta(0.25) - 1 | error over seeds | "
-        "run's block error | bias / block error |",
-        "|---|---|---|---|---|---|---|---|",
+        "| phi | sigma | steps (tau_fraction) | pairs | jammed pairs | bias eta(coarse)/eta(fine) - 1 "
+        "| error over seeds | run's block error | bias / block error | the coarse step |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for phi, sigma in sorted({(r["phi"], r["sigma"]) for r in rows}):
-        b = paired_bias(rows, phi, sigma)
-        lines.append(
-            f"| {phi:g} | {sigma:g} | {b['pairs']} | {b['jammed_pairs']} | {100 * b['bias']:+.1f} % "
-            f"| {100 * b['bias_err']:.1f} % | {100 * b['block_err']:.1f} % "
-            f"| {b['bias'] / b['block_err']:+.2f} |"
-        )
+        fractions = sorted({r["tau_fraction"] for r in rows if (r["phi"], r["sigma"]) == (phi, sigma)})[::-1]
+        for coarse, fine in zip(fractions, fractions[1:], strict=False):
+            b = paired_bias(rows, phi, sigma, coarse, fine)
+            if not b["pairs"] and not b["jammed_pairs"]:
+                continue
+            lines.append(
+                f"| {phi:g} | {sigma:g} | {coarse:g} / {fine:g} | {b['pairs']} | {b['jammed_pairs']} "
+                f"| {100 * b['bias']:+.1f} % | {100 * b['bias_err']:.1f} % | {100 * b['block_err']:.1f} % "
+                f"| {b['bias'] / b['block_err']:+.2f} | {step_verdict(b)} |"
+            )
     return "\n".join(lines)
 
 
