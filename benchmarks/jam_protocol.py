@@ -417,10 +417,14 @@ def cmd_run(args) -> int:
     )
     where = out / "runs" / name
     if args.summarise_only:
-        spent = where / "cpu.json"
+        spent, prog = where / "cpu.json", where / "progress.jsonl"
         run = json.loads((where / "run.json").read_text()) if (where / "run.json").exists() else {}
-        run.setdefault("cpu", sum(json.loads(spent.read_text())) if spent.exists() else float("nan"))
-        run.setdefault("stop", "")
+        if spent.exists():
+            run.setdefault("cpu", sum(json.loads(spent.read_text())))
+        elif prog.exists() and (lines := prog.read_text().splitlines()):
+            run.setdefault("cpu", json.loads(lines[-1])[2])
+        run.setdefault("cpu", float("nan"))
+        run.setdefault("stop", "stopped from outside (no run.json)")
     elif args.variant == "lfdem":
         if not args.lfdem or not Path(args.lfdem).exists():
             print("no LF_DEM binary (--lfdem or $FORCESPACE_LFDEM): skipped")
