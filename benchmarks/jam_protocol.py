@@ -504,6 +504,8 @@ def figure(rows, path: Path, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    # past the persistent-jam stops of the runs at sigma = 20 (t = 1010-1130)
+    SHOWN_TIME = 12 * JAM_TIME
     fig, axes = plt.subplots(1, 3, figsize=(12, 3.8), constrained_layout=True)
     styles = {"lfdem": ("k", "-"), "ours-lfdem": ("C1", "-"), "ours-tuned": ("C2", "-")}
     for ax, sigma in zip(axes[:2], (20.0, 100.0), strict=True):
@@ -517,23 +519,24 @@ def figure(rows, path: Path, out: Path) -> None:
             ts = lfdem_series(where) if r["variant"] == "lfdem" else ours_series(where)
             color, ls = styles[r["variant"]]
             ls = ":" if r.get("euler") else "--" if r.get("kt_ratio", 0.5) != 0.5 else ls
+            ls = "-." if r.get("disp_max") else ls
             label = table_label(r)
             t, g = ts["track_time"], ts["track_strain"]
             k = t > 0
-            shown = t <= (10 * JAM_TIME if sigma <= 20 else JAM_TIME)
+            shown = t <= (SHOWN_TIME if sigma <= 20 else JAM_TIME)
             top = max(top, float(g[shown].max()) if shown.any() else 0.0)
             ax.plot(t[k], g[k], color=color, ls=ls, lw=1.6 if r["variant"] == "lfdem" else 1.0, label=label)
         # the jam stop's threshold as a slope: a run slower than this over 100 1/gammadot0 is jammed
-        t0 = np.array([0.0, 10 * JAM_TIME if sigma <= 20 else JAM_TIME])
+        t0 = np.array([0.0, SHOWN_TIME if sigma <= 20 else JAM_TIME])
         ax.plot(
             t0, 0.05 + t0 * sigma / JAM_VISCOSITY, color="r", lw=1.5, label="gammadot = sigma / 1e5 (jam)"
         )
         ax.set_xlim(0, t0[-1])
-        ax.set_ylim(0, 1.1 * top)
+        ax.set_ylim(0, 1.8 * top)  # the legend above the tracks
         ax.set_xlabel("time (1/gammadot0)")
         ax.set_ylabel("strain")
         ax.set_title(f"phi = {PHI:g}, sigma/sigma0 = {sigma:g}, N = 500, seed 1", fontsize=9)
-        ax.legend(fontsize=5.5, loc="upper left")
+        ax.legend(fontsize=5, loc="upper left")
     ax = axes[2]
     markers = {"lfdem": "s", "ours-lfdem": "o", "ours-tuned": "^"}
     for r in rows:
@@ -545,11 +548,14 @@ def figure(rows, path: Path, out: Path) -> None:
                 fillstyle="full" if r["n"] == 500 else "none")  # fmt: skip
     for v in VARIANTS:
         ax.plot([], [], marker=markers[v], color=styles[v][0], ls="none", label=LABELS[v])
+    ax.plot([], [], marker="o", color="0.4", ls="none", label="N = 500 (filled), 2000 (open)")
     ax.axhline(OVERLAP_TARGET, color="0.5", lw=0.8, ls=":", label="the paper's 3 % (target)")
     ax.set_xscale("log")
     ax.set_xlabel("sigma / sigma0")
     ax.set_ylabel("largest overlap / a (whole run)")
-    ax.legend(fontsize=6)
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, high + 0.3 * (high - low))  # the legend above the points
+    ax.legend(fontsize=6, loc="upper right")
     fig.savefig(path, dpi=130)
 
 
