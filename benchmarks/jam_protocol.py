@@ -192,8 +192,8 @@ def resume_lfdem(
     if previous is None or len(chk) != 1:
         raise SystemExit(f"{where}: no stopped LF_DEM run to resume (run.json and one chk_*.dat needed)")
     name = chk[0].name[len("chk_") : -len(".dat")]
-    data = np.loadtxt(where / f"data_{name}.dat", ndmin=2)
-    kn, kt = float(data[-1, 24]), float(data[-1, 25])
+    ts = lfdem_series(where)
+    kn, kt = float(ts["kn"][-1]), float(ts["kt"][-1])
     # copies: LF_DEM rewrites its chk_ and conf_ files at its first output
     start = where / "resume"
     start.mkdir(exist_ok=True)
@@ -202,7 +202,7 @@ def resume_lfdem(
     (start / "parameters.txt").write_text(lfdem_parameters(strain, disp_max, stiffness=(kn, kt)))
     cmd = [str(binary), "-c", f"resume/chk_{name}.dat", "-s", f"{sigma:g}r", "-n",
            f"resume/conf_{name}.dat", "resume/parameters.txt"]  # fmt: skip
-    records = [tuple(json.loads(x)) for x in (where / "progress.jsonl").read_text().splitlines() if x]
+    records = progress_records(where)
     t, s = (records[-1][0], records[-1][1]) if records else (float("nan"), float("nan"))
     run = drive_lfdem(cmd, where, sigma, max_cpu, records, previous["cpu"], append=True)
     run["resumes"] = previous.get("resumes", []) + [dict(time=t, strain=s, kn=kn, kt=kt, cpu=previous["cpu"])]
@@ -257,11 +257,17 @@ def drive_lfdem(cmd, where: Path, sigma: float, max_cpu: float, records: list, c
     return dict(stop=stop, exit=code, cpu=cpu_before + usage.ru_utime + usage.ru_stime)
 
 
+def progress_records(where: Path) -> list[tuple]:
+    """The driver's progress lines of an LF_DEM run: (time, strain, CPU s over all its parts)."""
+    path = where / "progress.jsonl"
+    return [tuple(json.loads(x)) for x in path.read_text().splitlines() if x] if path.exists() else []
+
+
 def lfdem_series(where: Path) -> dict:
     """LF_DEM's data rows (time, strain, largest overlap = -min gap, kn, kt) merged with the
     progress lines' (time, strain)."""
     data = np.loadtxt(next(where.glob("data_*.dat")), ndmin=2)
-    prog = [json.loads(x) for x in (where / "progress.jsonl").read_text().splitlines() if x]
+    prog = progress_records(where)
     t = np.r_[data[:, 0], [p[0] for p in prog]]
     s = np.r_[data[:, 1], [p[1] for p in prog]]
     k = np.argsort(t, kind="stable")
@@ -417,13 +423,11 @@ def cmd_run(args) -> int:
     )
     where = out / "runs" / name
     if args.summarise_only:
-        spent, prog = where / "cpu.json", where / "progress.jsonl"
+        spent, prog = where / "cpu.json", progress_records(where)
         run = json.loads((where / "run.json").read_text()) if (where / "run.json").exists() else {}
         if spent.exists():
             run.setdefault("cpu", sum(json.loads(spent.read_text())))
-        elif prog.exists() and (lines := prog.read_text().splitlines()):
-            run.setdefault("cpu", json.loads(lines[-1])[2])
-        run.setdefault("cpu", float("nan"))
+        run.setdefault("cpu", prog[-1][2] if prog else float("nan"))
         run.setdefault("stop", "stopped from outside (no run.json)")
     elif args.variant == "lfdem":
         if not args.lfdem or not Path(args.lfdem).exists():
@@ -580,8 +584,8 @@ def running_row(where: Path, strain=3.0, transient=1.0) -> dict | None:
         return None
     variant, through, kt, euler, dm, n, seed, sigma = m.groups()
     if variant == "lfdem":
-        prog = (where / "progress.jsonl").read_text().splitlines()
-        run = dict(stop="running", cpu=json.loads(prog[-1])[2] if prog else 0.0)
+        prog = progress_records(where)
+        run = dict(stop="running", cpu=prog[-1][2] if prog else 0.0)
     else:
         if not (where / "checkpoint.nc").exists():
             return None
