@@ -80,18 +80,9 @@ def test_bad_input_is_named():
 
 
 def _benchmark():
-    import importlib.util
-    import sys
-    from pathlib import Path
+    from tests.support.scripts import load_script
 
-    root = Path(__file__).resolve().parents[1]
-    sys.path.insert(0, str(root / "benchmarks"))
-    spec = importlib.util.spec_from_file_location(
-        "decorrelation_bench", root / "benchmarks" / "decorrelation.py"
-    )
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/decorrelation.py", "decorrelation_bench")
 
 
 def _coarse_file(path, snapshots, lattice):

@@ -2,7 +2,6 @@
 is a config the workflow takes, the fraction of seeds jammed has its Wilson interval, eta_r its
 error between seeds, and the table reads the groups' finished runs as the flowcurve stage does."""
 
-import importlib.util
 import itertools
 from pathlib import Path
 
@@ -15,15 +14,13 @@ from forcespace import schema
 from forcespace.configdoc import SCHEMA
 from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.rheology.synthetic import synthetic_sim
+from tests.support.scripts import load_script
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def _driver():
-    spec = importlib.util.spec_from_file_location("finite_size", ROOT / "sweeps" / "finite_size.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("sweeps/finite_size.py")
 
 
 @pytest.mark.parametrize("large_start", [None, "random", "step_up"])

@@ -1,21 +1,18 @@
 """sweeps/paper_study.py: the seeds' config layers and the progress of a study's worktree."""
 
-import importlib.util
 from pathlib import Path
 
 import xarray as xr
 import yaml
 
 from forcespace import schema
+from tests.support.scripts import load_script
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
 def _driver():
-    spec = importlib.util.spec_from_file_location("paper_study", ROOT / "sweeps" / "paper_study.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("sweeps/paper_study.py")
 
 
 def test_only_the_first_seed_at_the_papers_n_runs_the_md():

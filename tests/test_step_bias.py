@@ -2,21 +2,13 @@
 planted bias is found and called "biased", equal steps are "good enough", and pairs whose scatter
 hides the difference are "not resolved"."""
 
-import importlib.util
-import sys
-from pathlib import Path
-
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
+from tests.support.scripts import load_script
 
 
 def _step_bias():
-    sys.path.insert(0, str(ROOT / "benchmarks"))
-    spec = importlib.util.spec_from_file_location("step_bias", ROOT / "benchmarks" / "step_bias.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/step_bias.py")
 
 
 def _rows(bias, scatter, block, seeds=8, rng_seed=3, fractions=(0.5, 0.25)):

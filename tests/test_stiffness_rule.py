@@ -17,6 +17,7 @@ from forcespace.simulate.stiffness import (
     tuning,
 )
 from tests.support.lfdem import requires_sample
+from tests.support.scripts import load_script
 
 TARGET = 0.03
 
@@ -109,16 +110,7 @@ def test_lfdem_rule_in_a_run_adapts_through_the_production():
 
 
 def _jam_protocol():
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    sys.path.insert(0, str(root / "benchmarks"))
-    spec = importlib.util.spec_from_file_location("jam_protocol", root / "benchmarks" / "jam_protocol.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("benchmarks/jam_protocol.py")
 
 
 def _settings(params: str) -> dict:
