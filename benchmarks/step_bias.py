@@ -14,9 +14,11 @@ paired ratio eta_r(default) / eta_r(small) - 1, with the standard error of that 
 
 Protocol: the study's (sweeps/paper.yaml) N = 2000, mu = 1, kt = 0.5 kn, with kn fixed at the
 study's own tuned kn of the state (the seed-1 store's segment 0, `kn` / sigma as --kn-per-sigma),
-so that the two steps share one stiffness; strain 4, transient 1, eta_r = sigma / <gammadot>_t
-over strain 1-4 with its error from blocks of 0.5 strain (6 blocks). Random starts (the issue's
-trial), not step-up: the pairing needs one start per seed that both steps share.
+so that the two steps share one stiffness, and every later pair at the state the kn of its first
+rows (a retuned study must not give the seeds different stiffnesses); strain 4, transient 1,
+eta_r = sigma / <gammadot>_t over strain 1-4 with its error from blocks of 0.5 strain (6 blocks).
+Random starts (the issue's trial), not step-up: the pairing needs one start per seed that both
+steps share.
 
 Each run's row is DIR/rows/phi{phi}_sigma{sigma}_seed{K}_tau{F}.json (default DIR
 studies/step_bias, committed: a row is all that is kept of a run); `queue` runs the missing rows
@@ -37,6 +39,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from forcespace.store.packing import packed_files, unpacked
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 ROWS = ROOT / "studies" / "step_bias" / "rows"
@@ -47,11 +51,21 @@ DEFAULT, SMALL = 0.5, 0.25  # ab2's tau_fraction and the smaller step of the iss
 
 def study_kn_per_sigma(phi: float, sigma: float) -> float:
     """The study's tuned kn / sigma at (phi, sigma): its seed-1 segment 0 in the store."""
-    meta = STORE / f"phi{phi:g}_sigma{sigma:g}.nc.json"
-    if not meta.exists():
-        raise SystemExit(f"{meta}: no stored run of the study at phi {phi:g}, sigma {sigma:g}")
-    kn = json.loads(meta.read_text())["attrs"]["kn"]
-    return float(kn["scalar"] if isinstance(kn, dict) else kn) / sigma
+    target = STORE / f"phi{phi:g}_sigma{sigma:g}.nc"
+    if not packed_files(target)[0].is_file():
+        raise SystemExit(f"{target}: no stored run of the study at phi {phi:g}, sigma {sigma:g}")
+    ds, _ = unpacked(target)
+    return float(ds.attrs["kn"]) / sigma
+
+
+def state_kn_per_sigma(rows: Path, phi: float, sigma: float) -> float:
+    """kn / sigma of the state's rows so far (one for all of them), else the study's."""
+    held = {r["kn_per_sigma"] for r in read_rows(rows) if (r["phi"], r["sigma"]) == (phi, sigma)}
+    if len(held) > 1:
+        raise SystemExit(
+            f"{rows}: the rows at phi {phi:g}, sigma {sigma:g} differ in kn_per_sigma: {sorted(held)}"
+        )
+    return held.pop() if held else study_kn_per_sigma(phi, sigma)
 
 
 def row_path(rows: Path, phi, sigma, seed, fraction) -> Path:
@@ -91,7 +105,7 @@ def run(phi: float, sigma: float, seed: int, fraction: float, rows: Path, work: 
         return json.loads(out.read_text())
     work.mkdir(parents=True, exist_ok=True)
     sim = work / out.with_suffix(".nc").name
-    knps = study_kn_per_sigma(phi, sigma)
+    knps = state_kn_per_sigma(rows, phi, sigma)
     cmd = [
         sys.executable, "-m", "forcespace", "simulate", "--phi", f"{phi:g}", "--sigma", f"{sigma:g}",
         "--n", str(n), "--strain", str(STRAIN), "--transient-strain", str(TRANSIENT),

@@ -1,8 +1,12 @@
 """The step-bias statistic (benchmarks/step_bias.py) and its decision rule, on planted pairs: a
 planted bias is found and called "biased", equal steps are "good enough", and pairs whose scatter
-hides the difference are "not resolved"."""
+hides the difference are "not resolved"; the pairs run at the study's stiffness and keep one kn
+per state."""
+
+import json
 
 import numpy as np
+import pytest
 
 from tests.support.scripts import load_script
 
@@ -53,3 +57,28 @@ def test_the_pair_is_chosen_by_its_steps_and_a_jammed_pair_is_counted_apart():
     assert (coarse["pairs"], coarse["jammed_pairs"]) == (2, 1) and abs(coarse["bias"] - 0.10) < 1e-12
     assert (fine["pairs"], fine["jammed_pairs"]) == (3, 0) and abs(fine["bias"]) < 1e-12
     assert "| 0.25 / 0.125 | 3 | 0 |" in sb.table(rows)
+
+
+def test_the_study_kn_is_read_from_the_committed_store():
+    """The pairs' stiffness is the study's: the seed-1 store's segment 0 (packed netCDF), at the
+    two states near jamming the pairs run at; a state the store lacks is refused by name."""
+    sb = _step_bias()
+    for phi, sigma in ((0.79, 10), (0.8, 5)):
+        ds, _ = sb.unpacked(sb.STORE / f"phi{phi:g}_sigma{sigma:g}.nc")
+        assert sb.study_kn_per_sigma(phi, sigma) == float(ds.attrs["kn"]) / sigma
+        assert 50 < sb.study_kn_per_sigma(phi, sigma) < 1000  # a tuned kn / sigma, not kn itself
+    with pytest.raises(SystemExit, match="phi 0.7, sigma 3"):
+        sb.study_kn_per_sigma(0.7, 3)
+
+
+def test_later_pairs_keep_the_stiffness_of_the_states_first_rows(tmp_path):
+    """A seed added after the study retuned its kn runs at the kn the state's rows already have;
+    rows that disagree are refused rather than mixed."""
+    sb = _step_bias()
+    row = dict(phi=0.79, sigma=10, seed=1, tau_fraction=0.5, kn_per_sigma=123.25)
+    (tmp_path / "a.json").write_text(json.dumps(row))
+    assert sb.state_kn_per_sigma(tmp_path, 0.79, 10) == 123.25
+    assert sb.state_kn_per_sigma(tmp_path, 0.8, 5) == sb.study_kn_per_sigma(0.8, 5)
+    (tmp_path / "b.json").write_text(json.dumps(row | dict(seed=2, kn_per_sigma=125.0)))
+    with pytest.raises(SystemExit, match="differ in kn_per_sigma"):
+        sb.state_kn_per_sigma(tmp_path, 0.79, 10)
