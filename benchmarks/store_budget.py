@@ -140,7 +140,7 @@ def measure_md(root: Path) -> tuple[float, float]:
         kept = 0
         for p in job.iterdir():
             rel = f"md/{job.parent.parent.name}/{job.parent.name}/{job.name}/{p.name}"
-            if md_kind(rel, set()) == "whole":
+            if md_kind(rel, set(), {f"md/{job.parent.parent.name}/{job.parent.name}"}) == "whole":
                 kept += packed_bytes(packing.read_raw(p))
         n = round(float(job.name[3:]) * 1e4)  # rho in 1/h*^2 in the 100 x 100 box
         by_n.setdefault(n, []).append((whole, kept))

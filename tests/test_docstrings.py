@@ -138,6 +138,7 @@ NO_QUANTITY = frozenset(
         "forcespace.store.export.figure_md_inputs",
         "forcespace.store.export.figure_tilings",
         "forcespace.store.export.md_kind",
+        "forcespace.store.export.md_replicas_done",
         "forcespace.store.export.rebuilt_command",
         "forcespace.store.export.step_up_starts",
         "forcespace.store.fingerprint.numerics_parameters",

@@ -414,3 +414,35 @@ def test_an_imported_directory_is_as_new_as_its_newest_file(tmp_path):
     assert out.stat().st_mtime_ns == (out / "boundary.nc").stat().st_mtime_ns > table.stat().st_mtime_ns
     assert (results / "md").stat().st_mtime_ns == out.stat().st_mtime_ns
     assert results.stat().st_mtime_ns != out.stat().st_mtime_ns  # results itself is left alone
+
+
+def test_a_replicas_md_runs_are_stored_only_with_its_state(tmp_path):
+    """A replica's state.nc is made from its runs' frames, which the store drops: exported before
+    the state exists, a bisection would come back as a boundary no state.nc can be made from. So
+    the store keeps a replica's runs only once its state.nc is made, and leaves the rest out
+    (an import then runs them again); the potential's LAMMPS inputs are kept either way."""
+    results = tmp_path / "results"
+    nc = xr.Dataset({"x": ("t", np.arange(3.0))}, attrs={"title": "t"})
+    potential = results / "md" / "phi0.8_sigma2"
+    potential.mkdir(parents=True)
+    (potential / "in.lmp").write_text("units lj\n")
+    for seed in (1, 2):
+        run = potential / f"seed{seed}" / "rho0.4"
+        run.mkdir(parents=True)
+        for name in ("boundary.nc", "T0.2.nc"):
+            nc.to_netcdf(run / name)
+        nc.to_netcdf(potential / f"seed{seed}" / "rho0.4_T0.5.nc")
+    nc.to_netcdf(potential / "seed1" / "state.nc")
+    logs = []
+    index = export_study(results, tmp_path / "store", workdir=tmp_path, log=logs.append)
+    kinds = {rel: e["kind"] for rel, e in index["files"].items()}
+    seed1 = "md/phi0.8_sigma2/seed1"
+    assert kinds == {
+        "md/phi0.8_sigma2/in.lmp": "whole",
+        f"{seed1}/state.nc": "whole",
+        f"{seed1}/rho0.4/boundary.nc": "whole",
+        f"{seed1}/rho0.4/T0.2.nc": "dropped",
+        f"{seed1}/rho0.4_T0.5.nc": "dropped",
+    }
+    assert "left out the MD runs of the seed replicas" in logs[-1]
+    assert logs[-1].endswith("md/phi0.8_sigma2/seed2")

@@ -132,11 +132,26 @@ def figure_md_inputs(results: Path, workdir: Path, prefix: str) -> set[str]:
     return kept
 
 
-def md_kind(rel: str, figure_md: set[str]) -> str:
+#: a seed replica's MD run file (a grid run, a slow-anneal run, a bisection's directory): what its
+#: state.nc is made from, frame by frame
+MD_REPLICA_RUN = re.compile(r"(md/[^/]+/seed\d+)/(?!state\.nc$).+")
+
+
+def md_replicas_done(results: Path) -> set[str]:
+    """The seed replicas (md/<potential>/seed<k>, below `results`) whose state.nc is made."""
+    return {p.parent.relative_to(results).as_posix() for p in results.glob("md/*/seed*/state.nc")}
+
+
+def md_kind(rel: str, figure_md: set[str], replicas_done: set[str]) -> str:
     """What an MD file becomes in the store: whole where the claims, Fig. 10 or a rerun of the MD's
     analysis inputs read it (MD_KEPT, `figure_md_inputs`), a placeholder for every other run file
     (the state diagram holds their labels; each is 0.2-1.2 MB, some 370 MB at the paper's size),
-    not kept for the LAMMPS logs and in-flight files."""
+    not kept for the LAMMPS logs and in-flight files. A replica's runs before its state.nc is made
+    are not kept at all: the state diagram reads their frames, which a placeholder lacks, so an
+    import runs them again rather than holding runs no state.nc can be made from."""
+    replica = MD_REPLICA_RUN.fullmatch(rel)
+    if replica and replica.group(1) not in replicas_done:
+        return "skipped"
     if MD_KEPT.fullmatch(rel) or rel in figure_md:
         return "whole"
     return "dropped" if rel.endswith(".nc") and not rel.rsplit("/", 1)[-1].startswith(".") else "skipped"
@@ -232,6 +247,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
     figure_runs = figure_tilings(results, workdir, prefix)
     figure_md = figure_md_inputs(results, workdir, prefix)
+    replicas_done = md_replicas_done(results)
+    left_out = set()
     files, commands = {}, {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
@@ -240,7 +257,9 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         rel = path.relative_to(results).as_posix()
         kind = layout.kind_of(rel)
         if kind == "whole" and rel.startswith("md/"):
-            kind = md_kind(rel, figure_md)
+            kind = md_kind(rel, figure_md, replicas_done)
+            if kind == "skipped" and (replica := MD_REPLICA_RUN.fullmatch(rel)):
+                left_out.add(replica.group(1))
         if kind == "skipped":
             continue
         if kind == "end_state" and rel in step_ups:
@@ -332,4 +351,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         f"{sum(e['kind'] == 'joined' for e in files.values())} joined on import) -> {store}, "
         f"{size['total'] / 1e6:.2f} MB"
     )
+    if left_out:
+        log("store-export: left out the MD runs of the seed replicas without a state.nc yet (an import "
+            f"runs them again): {', '.join(sorted(left_out))}")  # fmt: skip
     return index
