@@ -433,6 +433,7 @@ def test_a_replicas_md_runs_are_stored_only_with_its_state(tmp_path):
             nc.to_netcdf(run / name)
         nc.to_netcdf(potential / f"seed{seed}" / "rho0.4_T0.5.nc")
     nc.to_netcdf(potential / "seed1" / "state.nc")
+    (potential / "seed1" / "rho0.4" / ".snakemake_timestamp").write_text("")  # skipped, not left out
     logs = []
     index = export_study(results, tmp_path / "store", workdir=tmp_path, log=logs.append)
     kinds = {rel: e["kind"] for rel, e in index["files"].items()}

@@ -258,7 +258,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         kind = layout.kind_of(rel)
         if kind == "whole" and rel.startswith("md/"):
             kind = md_kind(rel, figure_md, replicas_done)
-            if kind == "skipped" and (replica := MD_REPLICA_RUN.fullmatch(rel)):
+            replica = MD_REPLICA_RUN.fullmatch(rel)
+            if replica and replica.group(1) not in replicas_done:
                 left_out.add(replica.group(1))
         if kind == "skipped":
             continue
@@ -321,7 +322,9 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         with xr.open_dataset(results / f"sim/seg{start}/{key}.end.nc") as ds:
             parameters = json.loads(ds.attrs["ckpt_params"])
             start_strain = float(ds.attrs["ckpt_strain"])
-        with xr.open_dataset(results / f"sim/seg{len(run['ends']) - 1}/{key}.end.nc") as ds:
+        # the last segment's own file: a finished run's last end state starts nothing, so an
+        # imported study holds it as a placeholder
+        with xr.open_dataset(results / f"sim/seg{len(run['ends']) - 1}/{key}.nc") as ds:
             final = {k: ds.attrs[k] for k in ("final_strain", "stop_reason", "jammed", "truncated")}
         index_runs[key] = {
             "commit": commit,
