@@ -147,11 +147,11 @@ def md_kind(rel: str, figure_md: set[str], replicas_done: set[str]) -> str:
     analysis inputs read it (MD_KEPT, `figure_md_inputs`), a placeholder for every other run file
     (the state diagram holds their labels; each is 0.2-1.2 MB, some 370 MB at the paper's size),
     not kept for the LAMMPS logs and in-flight files. A replica's runs before its state.nc is made
-    are not kept at all: the state diagram reads their frames, which a placeholder lacks, so an
+    are "left_out", not kept at all: the state diagram reads their frames, which a placeholder lacks, so an
     import runs them again rather than holding runs no state.nc can be made from."""
     replica = MD_REPLICA_RUN.fullmatch(rel)
     if replica and replica.group(1) not in replicas_done:
-        return "skipped"
+        return "left_out"
     if MD_KEPT.fullmatch(rel) or rel in figure_md:
         return "whole"
     return "dropped" if rel.endswith(".nc") and not rel.rsplit("/", 1)[-1].startswith(".") else "skipped"
@@ -258,9 +258,9 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         kind = layout.kind_of(rel)
         if kind == "whole" and rel.startswith("md/"):
             kind = md_kind(rel, figure_md, replicas_done)
-            replica = MD_REPLICA_RUN.fullmatch(rel)
-            if replica and replica.group(1) not in replicas_done:
-                left_out.add(replica.group(1))
+        if kind == "left_out":
+            left_out.add(MD_REPLICA_RUN.fullmatch(rel).group(1))
+            continue
         if kind == "skipped":
             continue
         if kind == "end_state" and rel in step_ups:
