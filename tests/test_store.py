@@ -103,6 +103,7 @@ def study(tmp_path_factory):
     import_study(base / "store2", third / "results", log=lambda m: None)
     return dict(
         at_once=at_once, first=first, second=second, third=third, store=base / "store",
+        store2=base / "store2",
         after_import=after_import, continued=continued, after_second_import=scheduled(third),
     )  # fmt: skip
 
@@ -224,6 +225,25 @@ def test_the_store_is_small_relative_and_indexed(study, tmp_path):
     with xr.open_dataset(tmp_path / TARGETS[0]) as ds, xr.open_dataset(study["first"] / TARGETS[0]) as sim:
         assert ds.sizes["snapshot"] == 0 and ds.attrs["store_held_snapshots"] == sim.sizes["snapshot"] > 0
         assert ds.sizes["sample"] == sim.sizes["sample"]
+
+
+def test_a_finished_run_imported_and_exported_again_keeps_its_record(study, tmp_path):
+    """A run whose last segment is short (0.2 + 0.2 + 0.1) has finished: a continuation would
+    rerun that segment from the one before, so the store drops the last end state and the import
+    makes it a placeholder. Exported again from the clone it was imported into, the run keeps its
+    record (final strain, stop reason), read from the last segment's own file."""
+    grown = clone(tmp_path / "grown", 0.5)
+    import_study(study["store2"], grown / "results", log=lambda m: None)
+    run(grown)
+    first = export_study(grown / "results", tmp_path / "store3", log=lambda m: None)
+    assert first["files"][f"sim/seg2/{KEY}.end.nc"]["kind"] == "dropped"
+    moved = clone(tmp_path / "moved", 0.5)
+    import_study(tmp_path / "store3", moved / "results", log=lambda m: None)
+    assert scheduled(moved) == {}
+    again = export_study(moved / "results", tmp_path / "store4", log=lambda m: None)
+    recorded = ("final_strain", "stop_reason", "jammed", "truncated", "segment_ends", "continues_from")
+    assert {k: again["runs"][KEY][k] for k in recorded} == {k: first["runs"][KEY][k] for k in recorded}
+    assert abs(again["runs"][KEY]["final_strain"] - 0.5) < 0.01
 
 
 def test_a_store_this_simulator_would_not_reproduce_is_refused_by_name(study, tmp_path):
