@@ -8,6 +8,10 @@ import json
 import os
 import re
 import shutil
+import signal
+import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -19,7 +23,7 @@ from forcespace.simulate.params import RunParameters
 from forcespace.store import fingerprint, layout, packing, records
 from forcespace.store.export import continuation_start, export_study
 from forcespace.store.importing import date_directories, import_study
-from tests.support.workflow import copy_workflow, snakemake
+from tests.support.workflow import checkpoint_strain, copy_workflow, resumed_strain, snakemake
 
 KEY = "phi0.78_sigma2"
 #: the claims' inputs of one run that the store carries: the run, its rheology, its reductions
@@ -246,6 +250,52 @@ def test_a_finished_run_imported_and_exported_again_keeps_its_record(study, tmp_
     assert abs(again["runs"][KEY]["final_strain"] - 0.5) < 0.01
 
 
+def test_a_segment_stopped_midway_resumes_from_its_stored_checkpoint(study, tmp_path):
+    """The machine goes away while a segment runs: its checkpoint (the run's whole dynamic state,
+    written at the SIGTERM) goes into the store with the finished segments, and in a fresh clone
+    the segment resumes from it and ends equal, value for value, to the segment made without a
+    stop. A finished segment removes its checkpoint, so the fixture's stores hold none."""
+    assert not any(e["kind"] == "checkpoint" for e in layout.read_index(study["store"])["files"].values())
+    paused = clone(tmp_path / "paused", 0.4)
+    import_study(study["store"], paused / "results", log=lambda m: None)
+    # segment 1 as the workflow ran it (the command its file records), checkpointing every step
+    with xr.open_dataset(study["second"] / f"results/sim/seg1/{KEY}.nc") as ds:
+        argv = json.loads(ds.attrs["command"])
+    checkpoint = paused / f"results/checkpoints/{KEY}.ckpt.nc"
+    proc = subprocess.Popen(
+        [sys.executable, *argv[1:], "--checkpoint-minutes", "1e-9"], cwd=paused,
+        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )  # fmt: skip
+    try:
+        t0 = time.time()
+        while proc.poll() is None and checkpoint_strain(checkpoint) <= 0.2 and time.time() - t0 < 600:
+            time.sleep(0.02)
+        if proc.poll() is not None:
+            pytest.fail(f"segment 1 ended (code {proc.returncode}) before its first checkpoint")
+        proc.send_signal(signal.SIGTERM)  # what a slot's end sends: checkpoint at the next step, stop
+        output = proc.communicate(timeout=120)[0]
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 128 + signal.SIGTERM and "checkpoint" in output, output[-2000:]
+    assert not (paused / f"results/sim/seg1/{KEY}.nc").exists()
+    stopped_at = checkpoint_strain(checkpoint)
+    assert 0.2 < stopped_at < 0.4
+    logs = []
+    index = export_study(paused / "results", tmp_path / "paused_store", log=logs.append)
+    assert index["files"][f"checkpoints/{KEY}.ckpt.nc"]["kind"] == "checkpoint"
+    assert f"{KEY} at strain {stopped_at:.4f}" in " ".join(logs)
+    moved = clone(tmp_path / "moved", 0.4)
+    import_study(tmp_path / "paused_store", moved / "results", log=lambda m: None)
+    run(moved)
+    log = (moved / f"results/logs/simulate/seg1/{KEY}.log").read_text()
+    assert resumed_strain(log) == pytest.approx(stopped_at, abs=1e-4)  # printed to 4 decimals
+    once = study["at_once"] / "results"
+    assert_same(once / f"sim/seg1/{KEY}.nc", moved / f"results/sim/seg1/{KEY}.nc")
+    assert_same(once / f"sim/seg1/{KEY}.end.nc", moved / f"results/sim/seg1/{KEY}.end.nc")
+    assert not (moved / f"results/checkpoints/{KEY}.ckpt.nc").exists()
+
+
 def test_a_store_this_simulator_would_not_reproduce_is_refused_by_name(study, tmp_path):
     store = tmp_path / "store"
     shutil.copytree(study["store"], store)
@@ -467,3 +517,24 @@ def test_a_replicas_md_runs_are_stored_only_with_its_state(tmp_path):
     }
     assert "left out the MD runs of the seed replicas" in logs[-1]
     assert logs[-1].endswith("md/phi0.8_sigma2/seed2")
+
+
+def test_a_placeholder_read_as_its_file_says_it_is_one(tmp_path):
+    """A store from before the replica rule, or a run file read after an import, is a placeholder:
+    a reader that needs its data says so and what to do, not only that a variable is missing."""
+    from forcespace.errors import ContractError
+    from forcespace.io import open_dataset
+    from forcespace.md.dataset import read_run
+    from forcespace.store.importing import placeholder
+
+    path = tmp_path / "T0.2.nc"
+    placeholder(path, "md/phi0.8_sigma2/seed1/rho0.4/T0.2.nc", tmp_path / "store")
+    with pytest.raises(
+        ContractError,
+        match=r"T0\.2\.nc: variable 'position': is missing: the file is a placeholder .*rerun its rule",
+    ):
+        read_run(path)
+    nc = tmp_path / "plain.nc"
+    xr.Dataset().to_netcdf(nc)
+    with pytest.raises(ContractError, match=r"variable 'x': is missing$"):
+        open_dataset(nc, required={"x": ("t",)})

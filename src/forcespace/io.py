@@ -181,6 +181,10 @@ def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequ
     except (OSError, ValueError) as err:
         raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
     for name, dims in dict(required).items():
+        if name not in ds.variables and "store_placeholder" in ds.attrs:  # an imported study's stand-in
+            raise ContractError(
+                path, name, f"is missing: the file is a placeholder ({ds.attrs['store_placeholder']})"
+            )
         if name not in ds.variables:
             raise ContractError(path, name, "is missing")
         if dims is not None and tuple(ds[name].dims) != tuple(dims):

@@ -3,7 +3,8 @@
 Every results file becomes what its path's kind says (forcespace.store.layout.KINDS). Per run the
 store keeps the end state a continuation starts from (the last full segment's: a raised strain
 reruns a last segment that stopped short of its length, from the one before), its segments' time
-series with their snapshots counted, its sim.nc's time series, and its stage files whole. Each run's
+series with their snapshots counted, its sim.nc's time series, its stage files whole, and the
+checkpoint of a segment stopped midway (the segment resumes from it after an import). Each run's
 entry records the commit, its parameters and the simulator's fingerprint; each file its
 Snakemake record and its place in the order of modification times.
 """
@@ -197,6 +198,11 @@ def series_from(end: xr.Dataset, results: Path, rel: str) -> tuple[list[str], li
     return segments, names
 
 
+def _checkpoint_strain(path: Path) -> float:
+    with xr.open_dataset(path) as ds:
+        return float(ds.attrs["ckpt_strain"])
+
+
 def _attrs(var) -> str:
     return json.dumps({k: packing._jsonable(v) for k, v in var.attrs.items()}, sort_keys=True)
 
@@ -354,6 +360,15 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         f"{sum(e['kind'] == 'joined' for e in files.values())} joined on import) -> {store}, "
         f"{size['total'] / 1e6:.2f} MB"
     )
+    paused = {
+        layout.run_key(rel): _checkpoint_strain(results / rel)
+        for rel, entry in files.items()
+        if entry["kind"] == "checkpoint"
+    }
+    if paused:
+        where = ", ".join(f"{key} at strain {strain:.4f}" for key, strain in sorted(paused.items()))
+        log(f"store-export: kept the checkpoints of the segments stopped midway (each resumes from it "
+            f"after an import): {where}")  # fmt: skip
     if left_out:
         log("store-export: left out the MD runs of the seed replicas without a state.nc yet (an import "
             f"runs them again): {', '.join(sorted(left_out))}")  # fmt: skip

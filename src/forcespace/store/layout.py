@@ -12,7 +12,9 @@ store-2 differs from store-1 in the per-segment reductions (curves and counts, n
 points), the run's potential-run outputs (made again on import) and the packing (one npz a file);
 store-3 from store-2 in real-space dN_c/ds (a segment's moments, not each snapshot's), the end
 state's time series (kept once, in the segments: `series_from`) and the MD (what the claims and
-Fig. 10 read). Older stores read as they were written.
+Fig. 10 read). Older stores read as they were written. A store-3 store may also hold a run's
+in-flight checkpoint (kind checkpoint), so that a segment stopped midway continues on another
+machine; a reader without that kind refuses the store by name.
 """
 
 from __future__ import annotations
@@ -55,7 +57,10 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:   rebuilt      (store-2, set by the export) a run's potential-run outputs (potential.nc and
 #:                coarse.nc at every l_bin): no stored file, the import runs the stored command on
 #:                the imported counts (deterministic)
-#:   skipped      logs and in-flight checkpoints: no rule's input, not kept
+#:   checkpoint   a run's in-flight checkpoint (the segment being made: its whole dynamic state),
+#:                kept whole, so the segment resumes from it after an import; a finished segment
+#:                removes its checkpoint, so only segments stopped midway have one
+#:   skipped      logs and the rest of checkpoints/: no rule's input, not kept
 #:   whole        everything else (stage outputs, MD states, claims, figures, costs), byte for byte
 KINDS = (
     ("end_state", re.compile(rf"sim/seg\d+/{KEY}\.end\.nc")),
@@ -64,6 +69,7 @@ KINDS = (
     ("dropped", re.compile(rf"tiles/(seg\d+/)?{KEY}\.nc")),
     ("curves", re.compile(rf"clusters/seg\d+/{KEY}\.nc")),
     ("counts", re.compile(rf"coarse/seg\d+/{KEY}\.nc")),
+    ("checkpoint", re.compile(rf"checkpoints/{KEY}\.ckpt\.nc")),
     ("skipped", re.compile(r"(checkpoints|logs)/.*")),
     ("whole", re.compile(r".*")),
 )
@@ -90,7 +96,8 @@ def kind_of(path: str) -> str:
 def run_key(path: str) -> str | None:
     """The run a results file belongs to (its name is the run's key), or None (a study-level file)."""
     name = path.rsplit("/", 1)[-1]
-    stem = name[: -len(".end.nc")] if name.endswith(".end.nc") else name.rsplit(".", 1)[0]
+    suffix = next((s for s in (".end.nc", ".ckpt.nc") if name.endswith(s)), None)
+    stem = name[: -len(suffix)] if suffix else name.rsplit(".", 1)[0]
     return stem if re.fullmatch(KEY, stem) else None
 
 
@@ -129,7 +136,8 @@ _STORED = ("kind", "order", "bytes", "sha256")
 ENTRY_FIELDS = {
     **{
         kind: _STORED
-        for kind in ("end_state", "start_state", "segment", "series", "figure", "curves", "counts", "whole")
+        for kind in ("end_state", "start_state", "segment", "series", "figure", "curves", "counts")
+        + ("checkpoint", "whole")
     },
     "dropped": ("kind", "order"),
     "joined": ("kind", "order"),
