@@ -3,6 +3,7 @@
     python sweeps/paper_study.py --root ROOT --seeds 1 [--commit HEAD] [--cores 2] \
         [--layer sweeps/paper_cut.yaml]
     python sweeps/paper_study.py --root ROOT --progress docs/reproduction/paper/progress.md
+    python sweeps/paper_study.py --root ROOT --stop
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
 sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one commit outside the
@@ -16,7 +17,9 @@ Snakemake builds (default: everything, the claims and figures included). `--prog
 the seeds have so far (finished runs, checkpoints) and writes a table and a flow-curve PNG; it
 runs nothing; `--record DIR` writes the record of the finished study (claims over the seeds, the
 N = 500 comparison, figures). `--n-particles 500` runs the same protocol at N = 500 (worktree
-ROOT/n500_seedK, no MD), the finite-size comparison.
+ROOT/n500_seedK, no MD), the finite-size comparison. `--stop` ends every run below ROOT so
+that an export loses nothing (forcespace.store.stopping): Snakemake first, then each simulation
+with SIGTERM, which checkpoints it (the store carries the checkpoint), then the other jobs.
 """
 
 from __future__ import annotations
@@ -466,9 +469,16 @@ def main(argv=None) -> int:
     )  # fmt: skip
     ap.add_argument("--target", nargs="*", default=[], help="Snakemake targets (default: all)")
     ap.add_argument("--dry-run", action="store_true")
+    ap.add_argument(
+        "--stop", action="store_true", help="stop every run below ROOT, its simulations checkpointed"
+    )
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
     ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
+    if args.stop:
+        from forcespace.store.stopping import stop_study
+
+        stop_study(args.root)
     args.root.mkdir(parents=True, exist_ok=True)
     cut = read_layers(args.layer)
     status = 0

@@ -161,6 +161,10 @@ NO_QUANTITY = frozenset(
         "forcespace.store.records.record_path",
         "forcespace.store.records.write_record",
         "forcespace.store.segments.segment_attrs",
+        "forcespace.store.stopping.is_simulate",
+        "forcespace.store.stopping.is_snakemake",
+        "forcespace.store.stopping.processes_below",
+        "forcespace.store.stopping.stop_study",
     }
 )
 #: every public function that takes and returns no array
