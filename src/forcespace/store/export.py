@@ -198,11 +198,6 @@ def series_from(end: xr.Dataset, results: Path, rel: str) -> tuple[list[str], li
     return segments, names
 
 
-def _checkpoint_strain(path: Path) -> float:
-    with xr.open_dataset(path) as ds:
-        return float(ds.attrs["ckpt_strain"])
-
-
 def _attrs(var) -> str:
     return json.dumps({k: packing._jsonable(v) for k, v in var.attrs.items()}, sort_keys=True)
 
@@ -254,7 +249,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     figure_runs = figure_tilings(results, workdir, prefix)
     figure_md = figure_md_inputs(results, workdir, prefix)
     replicas_done = md_replicas_done(results)
-    left_out = set()
+    left_out, paused = set(), {}
     files, commands = {}, {}
     paths = sorted(p for p in results.rglob("*") if p.is_file())
     order = sorted(paths, key=lambda p: p.stat().st_mtime_ns)
@@ -295,6 +290,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             pass
         elif kind != "dropped" and path.suffix == ".nc":  # netCDF: packed (forcespace.store.packing)
             ds = packing.read_raw(path)
+            if kind == "checkpoint":  # a segment stopped midway, at this strain
+                paused[layout.run_key(rel)] = float(ds.attrs["ckpt_strain"])
             pack = {
                 "segment": stored_segment,
                 "series": time_series,
@@ -360,11 +357,6 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         f"{sum(e['kind'] == 'joined' for e in files.values())} joined on import) -> {store}, "
         f"{size['total'] / 1e6:.2f} MB"
     )
-    paused = {
-        layout.run_key(rel): _checkpoint_strain(results / rel)
-        for rel, entry in files.items()
-        if entry["kind"] == "checkpoint"
-    }
     if paused:
         where = ", ".join(f"{key} at strain {strain:.4f}" for key, strain in sorted(paused.items()))
         log(f"store-export: kept the checkpoints of the segments stopped midway (each resumes from it "

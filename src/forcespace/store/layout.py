@@ -133,12 +133,12 @@ def read_index(store) -> dict:
 #: the index's fields, and each file entry's by kind (a store that lacks one is refused by name)
 INDEX_FIELDS = ("format", "commit", "runs", "files")
 _STORED = ("kind", "order", "bytes", "sha256")
+#: the kinds with a stored file
+STORED_KINDS = (
+    "end_state", "start_state", "segment", "series", "figure", "curves", "counts", "checkpoint", "whole",
+)  # fmt: skip
 ENTRY_FIELDS = {
-    **{
-        kind: _STORED
-        for kind in ("end_state", "start_state", "segment", "series", "figure", "curves", "counts")
-        + ("checkpoint", "whole")
-    },
+    **{kind: _STORED for kind in STORED_KINDS},
     "dropped": ("kind", "order"),
     "joined": ("kind", "order"),
     "rebuilt": ("kind", "order", "command"),
