@@ -3,7 +3,7 @@
     python sweeps/paper_study.py --root ROOT --seeds 1 [--commit HEAD] [--cores 2] \
         [--layer sweeps/paper_cut.yaml]
     python sweeps/paper_study.py --root ROOT --progress docs/reproduction/paper/progress.md
-    python sweeps/paper_study.py --root ROOT --stop
+    python sweeps/paper_study.py --root ROOT --stop [--finish-within MINUTES]
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
 sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one commit outside the
@@ -19,7 +19,9 @@ runs nothing; `--record DIR` writes the record of the finished study (claims ove
 N = 500 comparison, figures). `--n-particles 500` runs the same protocol at N = 500 (worktree
 ROOT/n500_seedK, no MD), the finite-size comparison. `--stop` ends every run below ROOT so
 that an export loses nothing (forcespace.store.stopping): Snakemake first, then each simulation
-with SIGTERM, which checkpoints it (the store carries the checkpoint), then the other jobs.
+with SIGTERM, which checkpoints it (the store carries the checkpoint), then the other jobs;
+`--finish-within M` first lets the running jobs finish, starting none, for up to M minutes (a
+finished segment stores whole, a checkpoint of N = 2000 takes megabytes).
 """
 
 from __future__ import annotations
@@ -472,13 +474,17 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--stop", action="store_true", help="stop every run below ROOT, its simulations checkpointed"
     )
+    ap.add_argument(
+        "--finish-within", type=float, default=0.0, metavar="MINUTES",
+        help="with --stop: first let the running jobs finish, starting none, for up to MINUTES",
+    )  # fmt: skip
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
     ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
     if args.stop:
         from forcespace.store.stopping import stop_study
 
-        stop_study(args.root)
+        stop_study(args.root, finish_within=60 * args.finish_within)
     args.root.mkdir(parents=True, exist_ok=True)
     cut = read_layers(args.layer)
     status = 0

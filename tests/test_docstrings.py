@@ -161,6 +161,7 @@ NO_QUANTITY = frozenset(
         "forcespace.store.records.record_path",
         "forcespace.store.records.write_record",
         "forcespace.store.segments.segment_attrs",
+        "forcespace.store.stopping.drain",
         "forcespace.store.stopping.is_simulate",
         "forcespace.store.stopping.is_snakemake",
         "forcespace.store.stopping.processes_below",

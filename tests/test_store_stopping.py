@@ -6,6 +6,7 @@ The processes are stand-ins named as the real ones are (Snakemake's executable, 
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 from forcespace.store.stopping import is_simulate, is_snakemake, stop_study
 
@@ -62,6 +63,42 @@ def test_stop_study_checkpoints_the_simulations_and_stops_the_rest(tmp_path):
             if p.poll() is None:
                 p.kill()
                 p.wait()
+
+
+#: a job that takes a few seconds, and one after it: a drain lets the first finish, starts not the second
+SNAKEFILE = """
+rule all:
+    input: "b.txt"
+rule a:
+    output: "a.txt"
+    shell: "echo run >> a_runs; touch started; sleep 4; touch {output}"
+rule b:
+    input: "a.txt"
+    output: "b.txt"
+    shell: "touch {output}"
+"""
+
+
+def test_a_drain_lets_the_running_job_finish_recorded_and_starts_no_other(tmp_path):
+    study = tmp_path / "study" / "seed1"
+    study.mkdir(parents=True)
+    (study / "Snakefile").write_text(SNAKEFILE)
+    command = [sys.executable, str(Path(sys.executable).parent / "snakemake"), "--cores", "1", "--keep-going"]
+    run = subprocess.Popen(command, cwd=study, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        t0 = time.time()
+        while not (study / "started").exists() and time.time() - t0 < 120:
+            time.sleep(0.05)
+        stopped = stop_study(tmp_path / "study", finish_within=60, log=lambda m: None)
+        run.wait(timeout=30)
+    finally:
+        if run.poll() is None:
+            run.kill()
+    assert stopped["snakemake"] == []  # it exited by itself: nothing left to kill
+    assert (study / "a.txt").exists() and not (study / "b.txt").exists()
+    subprocess.run(command, cwd=study, check=True, capture_output=True)
+    assert (study / "a_runs").read_text().count("run") == 1  # recorded done: not run again
+    assert (study / "b.txt").exists()
 
 
 def test_the_jobs_are_told_apart_by_their_command():

@@ -1,11 +1,15 @@
 """Stopping a study's Snakemake runs so that the store loses nothing (docs/design.md "The study store").
 
-A working stretch ends before its segments do. Snakemake goes first, and hard (SIGKILL): on a
-SIGTERM it waits for its jobs, and with --keep-going it starts the next job as soon as one stops.
-Then each `simulate` job gets SIGTERM: it writes its checkpoint at the next step and exits, and the
-store carries that checkpoint (kind `checkpoint`). Every other job (an analysis, a bisection and
-its LAMMPS) is stopped too; its outputs are incomplete, and it runs again after the import.
-Processes are found by their working directory (Linux /proc): everything running below `root`.
+A working stretch ends before its segments do. A segment that finishes stores whole (no
+checkpoint to carry, nothing to run again), so a stop may first drain: SIGTERM tells Snakemake to
+start no new job and to exit when its running ones have finished, each recorded as done; what has
+not finished within the drain's time is stopped hard. Snakemake goes first, and hard (SIGKILL):
+once its running jobs are stopped, a Snakemake not draining (--keep-going) would start the next
+job at once. Then each `simulate` job gets SIGTERM: it writes its checkpoint at the next step and
+exits, and the store carries that checkpoint (kind `checkpoint`). Every other job (an analysis, a
+bisection and its LAMMPS) is stopped too; its outputs are incomplete, and it runs again after the
+import. Processes are found by their working directory (Linux /proc): everything running below
+`root`.
 """
 
 from __future__ import annotations
@@ -84,13 +88,32 @@ def _wait(pids, seconds: float) -> list[int]:
     return left
 
 
-def stop_study(root, wait: float = 300.0, log=print) -> dict:
-    """Stop every Snakemake run below `root` and its jobs: Snakemake with SIGKILL, then each simulate
-    job with SIGTERM, allowed `wait` seconds for its checkpoint (an N = 2000 step takes 0.1 s, its
-    checkpoint 1 s), then every other process below `root` (SIGTERM, SIGKILL after 10 s), and
-    Snakemake's locks removed. `wait` in s (wall time). Returns {"snakemake", "simulate", "other",
-    "unfinished"}: lists (k,) of the pids of each kind, the last the simulate jobs that did not exit
-    in `wait` (killed: they lose what they ran since their last timed checkpoint)."""
+def drain(root, within: float, log=print) -> list[int]:
+    """Let the Snakemake runs below `root` finish the jobs they are running, starting none (SIGTERM:
+    Snakemake's own graceful exit), for up to `within` s (wall time). Returns the pids (k,) of the
+    Snakemakes still running then."""
+    snakemakes = [p for p, argv in processes_below(root).items() if is_snakemake(argv)]
+    for pid in snakemakes:
+        _signal(pid, signal.SIGTERM)
+    left = _wait(snakemakes, within)
+    log(
+        f"drained below {root}: {len(snakemakes) - len(left)} of {len(snakemakes)} snakemake runs "
+        "finished their jobs"
+    )
+    return left
+
+
+def stop_study(root, wait: float = 300.0, finish_within: float = 0.0, log=print) -> dict:
+    """Stop every Snakemake run below `root` and its jobs: first, for `finish_within` s, no new job
+    and the running ones left to finish (`drain`); then Snakemake with SIGKILL, each simulate job
+    with SIGTERM, allowed `wait` s for its checkpoint (an N = 2000 step takes 0.1 s, its checkpoint
+    1 s), then every other process below `root` (SIGTERM, SIGKILL after 10 s), and Snakemake's
+    locks removed. Times in s (wall time). Returns {"snakemake", "simulate", "other",
+    "unfinished"}: lists (k,) of the pids of each kind stopped after the drain, the last the
+    simulate jobs that did not exit in `wait` (killed: they lose what they ran since their last
+    timed checkpoint)."""
+    if finish_within > 0:
+        drain(root, finish_within, log)
     procs = processes_below(root)
     snakemakes = [p for p, argv in procs.items() if is_snakemake(argv)]
     for pid in snakemakes:
