@@ -42,7 +42,7 @@ import yaml
 
 from forcespace import schema
 from forcespace.claims.verdict import strain_factor
-from forcespace.cost import job_cpu, rule_costs
+from forcespace.cost import job_cpu, md_runs, rule_costs
 from forcespace.rheology.dataset import build_flowcurve_dataset
 from forcespace.simulate.dataset import read_timeseries
 
@@ -444,6 +444,14 @@ def cost_page(root: Path, out: Path) -> None:
         total += cpu
         lines += [f"## {tree.name} (commit {_commit(tree)}): {cpu / 3600:.2f} CPU hours", ""]
         lines += [table.to_markdown(index=False, floatfmt=".0f"), ""]
+        md = md_runs(tree / "results" / "md")
+        if md["bisections"]:
+            lines += [
+                f"MD: {md['bisections']} md_bisect jobs holding {md['runs']} MD runs (one production per "
+                f"potential, density, replica and temperature visited) in {md['lammps_processes']} LAMMPS "
+                f"processes, {md['cpu_s'] / 3600:.2f} CPU hours of LAMMPS.",
+                "",
+            ]
     lines.append(f"Total: {total / 3600:.2f} CPU hours.")
     out.write_text("\n".join(lines) + "\n")
 

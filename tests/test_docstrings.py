@@ -99,6 +99,7 @@ NO_QUANTITY = frozenset(
         "forcespace.configdoc.render",
         "forcespace.configdoc.update_readme",
         "forcespace.cost.job_cpu",
+        "forcespace.cost.md_runs",
         "forcespace.io.atomic_path",
         "forcespace.io.check_writable",
         "forcespace.io.command_line",

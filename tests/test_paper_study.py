@@ -2,6 +2,7 @@
 
 from pathlib import Path
 
+import numpy as np
 import xarray as xr
 import yaml
 
@@ -143,6 +144,14 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
         row = vd.tested(vd.Row("a", "a1", "s", "stat", "1", ">", 0.1), value, 0.05, cfg.n_sigmas)
         write_all([row], cfg, {}, results / "claims.nc", results / "claims.md")
     (tmp_path / "seed1" / "results" / "figures" / "fig01_flow_curve.png").write_bytes(b"png")
+    for rho, temperatures in (("rho0.1", [0.2, 0.4, 0.8]), ("rho0.2", [0.2, 0.3, 0.4, 0.8])):
+        folder = tmp_path / "seed1" / "results" / "md" / "phi0.8_sigma2" / "seed1" / rho
+        folder.mkdir(parents=True)
+        processes = 1 + 2 * len(temperatures)  # the anneal, two production blocks a temperature
+        xr.Dataset(
+            {"cpu_seconds": ("lammps_process", np.full(processes, 360.0))},
+            coords={"temperature": temperatures},
+        ).to_netcdf(folder / "boundary.nc")
     out = tmp_path / "record"
     out.mkdir()
     (out / "comparisons.yaml").write_text("1: thickening steepens with phi, as in the paper\n")
@@ -171,6 +180,9 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
     assert "| a1 | 0 ± 0.05 | > 0.1 | - | 2 | 0.0361 |" in (tmp_path / "u.md").read_text()
     cost = (out / "cost.md").read_text()
     assert all(f"## {name} " in cost for name in ("seed1", "seed2", "n500_seed1"))
+    assert (
+        "MD: 2 md_bisect jobs holding 7 MD runs" in cost and "in 16 LAMMPS processes, 1.60 CPU hours" in cost
+    )
 
 
 def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_half_decides():

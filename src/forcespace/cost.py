@@ -34,3 +34,21 @@ def rule_costs(benchmarks: Path) -> pd.DataFrame:
     df = pd.DataFrame(rows)
     out = df.groupby("rule").agg(jobs=("wall_s", "size"), wall_s=("wall_s", "sum"), cpu_s=("cpu_s", "sum"))
     return out.reset_index()
+
+
+def md_runs(md: Path) -> dict:
+    """The MD of the bisections below `md` (a results/md folder), from their boundary.nc files: a
+    bisection is one job of rule md_bisect holding an anneal and one production per temperature it
+    visits. Returns {"bisections", "runs", "lammps_processes", "cpu_s"}: counts, runs the
+    productions (one per potential, density, replica and temperature), and the CPU seconds of its
+    LAMMPS processes (anneal and production blocks)."""
+    import xarray as xr
+
+    out = {"bisections": 0, "runs": 0, "lammps_processes": 0, "cpu_s": 0.0}
+    for path in sorted(Path(md).rglob("boundary.nc")):
+        with xr.open_dataset(path) as boundary:
+            out["bisections"] += 1
+            out["runs"] += boundary.sizes["temperature"]
+            out["lammps_processes"] += boundary.sizes["lammps_process"]
+            out["cpu_s"] += float(boundary["cpu_seconds"].sum())
+    return out
