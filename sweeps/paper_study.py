@@ -141,6 +141,10 @@ def runs(tree: Path) -> list[dict]:
                 )  # fmt: skip
                 # a flowing run short of the seed's strain grows by segments (not finished)
                 row["partial"] = not int(a["jammed"]) and row["end"] < float(own["strain"]) - 1e-9
+                # the cost of its last segment (wall s per strain, resumes included), for the time to go
+                made = row["end"] - float(a.get("segment_start_strain", 0.0))
+                if "wall_seconds" in a and made > 0:
+                    row["s_per_strain"] = float(a["wall_seconds"]) / made
                 bench = tree / "results" / "benchmarks" / "simulate"
                 tsvs = (
                     [bench / f"{key}.tsv"]
@@ -156,8 +160,33 @@ def runs(tree: Path) -> list[dict]:
                 row |= dict(state="running", end=_ckpt_strain(ckpt))
             if cut:  # a run made before its seed's grid was cut keeps its numbers, outside the claims
                 row |= dict(state="cut", ran=row["state"])
+            row["to_go"] = _strain_to_go(row, float(own["strain"]))
             out.append(row)
     return out
+
+
+def _strain_to_go(row: dict, strain: float) -> float:
+    """The strain a run has still to make to the seed's `strain` (0 when finished, jammed or cut)."""
+    if row["state"] == "pending":
+        return strain
+    if row["state"] == "running" or row.get("partial"):
+        return max(strain - max(row["end"], row.get("ckpt", -np.inf)), 0.0)
+    return 0.0
+
+
+def hours_to_go(rows: list[dict]) -> float:
+    """Wall hours of one core (at the load the runs had) that a seed's runs still need: each run's
+    strain to go at its last segment's cost per strain; a run without one (pending) at that of the
+    nearest stress of its phi that has one, which near jamming rises with the stress."""
+    costed = [r for r in rows if "s_per_strain" in r]
+    total = 0.0
+    for r in (r for r in rows if r["to_go"] > 0):
+        like = [c for c in costed if c["phi"] == r["phi"]] or costed
+        if not like:
+            return float("nan")
+        nearest = min(like, key=lambda c: (abs(math.log(c["sigma"] / r["sigma"])), -c["sigma"]))
+        total += r["to_go"] * r.get("s_per_strain", nearest["s_per_strain"])
+    return total / 3600
 
 
 def _segments(tree: Path, key: str) -> list[int]:
@@ -258,8 +287,8 @@ def progress(root: Path, out: Path) -> dict:
     lines += [
         "",
         "| seed | finished | jammed | growing (flowing, short of the strain) | running | pending "
-        "| not run (cut) | strain run | CPU h |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| not run (cut) | strain run | CPU h | strain to go | hours to go (est.) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name, rs in seeds.items():
         done = [r for r in rs if r["state"] in ("flowing", "jammed") and not r.get("partial")]
@@ -270,8 +299,16 @@ def progress(root: Path, out: Path) -> dict:
         cpu = sum(r["cpu"] for r in ran if np.isfinite(r.get("cpu", np.nan))) / 3600
         lines.append(
             f"| {name} | {len(done)} | {count['jammed']} | {len(growing)} | {count['running']} "
-            f"| {count['pending']} | {count['cut']} | {strain:.1f} | {cpu:.2f} |"
+            f"| {count['pending']} | {count['cut']} | {strain:.1f} | {cpu:.2f} "
+            f"| {sum(r['to_go'] for r in rs):.1f} | {hours_to_go(rs):.1f} |"
         )
+    lines += [
+        "",
+        "CPU h: Snakemake's benchmark files (a job resumed from a checkpoint counts its last part). "
+        "Hours to go: one core's wall hours, each run's strain to go at its last segment's wall "
+        "seconds per strain (resumes included, at the load it ran at); a pending run at the cost of "
+        "the nearest stress of its phi that ran.",
+    ]
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")
     fig, ax = plt.subplots(figsize=(5, 3.8))

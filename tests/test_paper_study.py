@@ -1,5 +1,6 @@
 """sweeps/paper_study.py: the seeds' config layers and the progress of a study's worktree."""
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -188,7 +189,6 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
 def test_the_strain_to_resolve_is_where_the_error_shrunk_as_strain_to_the_minus_half_decides():
     """strain_factor (of the unresolved page) against the claims' own decide(): with the error
     divided by sqrt(factor) a little more, the part is decided; a little less, it is still open."""
-    import math
 
     from forcespace.claims.verdict import NOT_RESOLVED, decide, interval, strain_factor
 
@@ -288,3 +288,22 @@ def test_a_comparison_says_where_a_part_fails_from_the_claims_themselves(tmp_pat
         SystemExit, match=r"comparisons.yaml: figure 7: \{x9 not reproduced\} names part 'x9'"
     ):
         ps.figures_page(tmp_path, tmp_path / "comparisons.yaml", claims)
+
+
+def test_the_time_to_go_prices_each_run_at_its_own_cost_and_a_pending_one_at_its_nearest_stress():
+    """hours_to_go: a growing run's strain to go at its last segment's seconds per strain; a pending
+    run at that of the nearest stress (in log sigma) of its phi, or of any phi when its own has none."""
+    ps = _driver()
+    rows = [
+        dict(phi=0.8, sigma=2.0, state="flowing", partial=True, end=4.0, s_per_strain=360.0),
+        dict(phi=0.8, sigma=10.0, state="running", partial=True, end=8.0, ckpt=10.0, s_per_strain=720.0),
+        dict(phi=0.8, sigma=5.0, state="pending"),
+        dict(phi=0.77, sigma=1.0, state="pending"),
+        dict(phi=0.8, sigma=20.0, state="jammed", end=0.3, s_per_strain=1e6),
+    ]
+    for row in rows:
+        row["to_go"] = ps._strain_to_go(row, 11.0)
+    assert [r["to_go"] for r in rows] == [7.0, 1.0, 11.0, 11.0, 0.0]
+    # 7 x 360 + 1 x 720 + 11 x 720 (sigma 10 is nearer 5 than 2 is) + 11 x 360 (phi 0.77: sigma 2)
+    assert math.isclose(ps.hours_to_go(rows), (7 * 360 + 720 + 11 * 720 + 11 * 360) / 3600)
+    assert math.isnan(ps.hours_to_go([dict(phi=0.8, sigma=1.0, state="pending", to_go=11.0)]))
