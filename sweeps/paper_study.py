@@ -141,10 +141,10 @@ def runs(tree: Path) -> list[dict]:
                 )  # fmt: skip
                 # a flowing run short of the seed's strain grows by segments (not finished)
                 row["partial"] = not int(a["jammed"]) and row["end"] < float(own["strain"]) - 1e-9
-                # the cost of its last segment (wall s per strain, resumes included), for the time to go
-                made = row["end"] - float(a.get("segment_start_strain", 0.0))
-                if "wall_seconds" in a and made > 0:
-                    row["s_per_strain"] = float(a["wall_seconds"]) / made
+                # its cost so far (wall s per strain: wall_seconds is the run's to its end, resumes
+                # included), for the time to go
+                if "wall_seconds" in a and row["end"] > 0:
+                    row["s_per_strain"] = float(a["wall_seconds"]) / row["end"]
                 bench = tree / "results" / "benchmarks" / "simulate"
                 tsvs = (
                     [bench / f"{key}.tsv"]
@@ -176,7 +176,7 @@ def _strain_to_go(row: dict, strain: float) -> float:
 
 def hours_to_go(rows: list[dict]) -> float:
     """Wall hours of one core (at the load the runs had) that a seed's runs still need: each run's
-    strain to go at its last segment's cost per strain; a run without one (pending) at that of the
+    strain to go at its cost per strain so far; a run without one (pending) at that of the
     nearest stress of its phi that has one, which near jamming rises with the stress."""
     costed = [r for r in rows if "s_per_strain" in r]
     total = 0.0
@@ -305,9 +305,9 @@ def progress(root: Path, out: Path) -> dict:
     lines += [
         "",
         "CPU h: Snakemake's benchmark files (a job resumed from a checkpoint counts its last part). "
-        "Hours to go: one core's wall hours, each run's strain to go at its last segment's wall "
-        "seconds per strain (resumes included, at the load it ran at); a pending run at the cost of "
-        "the nearest stress of its phi that ran.",
+        "Hours to go: one core's wall hours, each run's strain to go at its wall seconds per strain "
+        "so far (resumes included, at the load it ran at); a pending run at the cost of the nearest "
+        "stress of its phi that ran.",
     ]
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text("\n".join(lines) + "\n")

@@ -291,7 +291,7 @@ def test_a_comparison_says_where_a_part_fails_from_the_claims_themselves(tmp_pat
 
 
 def test_the_time_to_go_prices_each_run_at_its_own_cost_and_a_pending_one_at_its_nearest_stress():
-    """hours_to_go: a growing run's strain to go at its last segment's seconds per strain; a pending
+    """hours_to_go: a growing run's strain to go at its seconds per strain so far; a pending
     run at that of the nearest stress (in log sigma) of its phi, or of any phi when its own has none."""
     ps = _driver()
     rows = [
