@@ -34,6 +34,7 @@ import re
 import subprocess
 import sys
 import tempfile
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,7 @@ import xarray as xr
 import yaml
 
 from forcespace import schema
+from forcespace.claims.settings import STATISTICS_COMMIT, STATISTICS_VERSION
 from forcespace.claims.verdict import strain_factor
 from forcespace.cost import job_cpu, md_runs, rule_costs
 from forcespace.rheology.dataset import build_flowcurve_dataset
@@ -398,9 +400,10 @@ def figures_page(out: Path, comparisons: Path, claims_nc: Path | None = None) ->
 def record(root: Path, out: Path) -> None:
     """The record of a finished study in `out`: the claims over the seeds at the paper's N
     (claims_seeds.md), the N = 500 study beside them (claims_n500_n2000.md), each seed's claims.md,
-    the first seed's figures (PNG) with figures.md beside the paper's, and the progress table with
-    the cost. The combined claims.nc
-    stays in `root` (netCDF is not committed)."""
+    the first seed's figures (PNG) with figures.md beside the paper's, the progress table with
+    the cost, and provenance.md (when each worktree's data were written). A data file written
+    before the statistics' freeze (STATISTICS_COMMIT) is refused, before anything is written. The
+    combined claims.nc stays in `root` (netCDF is not committed)."""
     import shutil
 
     from forcespace.claims.seeds import side_by_side, write_seeds
@@ -408,7 +411,15 @@ def record(root: Path, out: Path) -> None:
     seeds = sorted(t for t in root.glob("seed*") if (t / "results" / "claims.nc").exists())
     if not seeds:
         raise SystemExit(f"{root}: no seed*/results/claims.nc yet; the study has not finished")
+    frozen = freeze_time()
+    early = [f"{path} (written {when:%Y-%m-%dT%H:%M:%SZ})" for path, when in made_before(root, frozen)]
+    if early:
+        raise SystemExit(
+            f"{root}: data written before the statistics' freeze (commit {STATISTICS_COMMIT}, "
+            f"{frozen:%Y-%m-%dT%H:%M:%SZ}) cannot be judged by its verdicts: " + "; ".join(early)
+        )
     out.mkdir(parents=True, exist_ok=True)
+    provenance_page(root, out / "provenance.md", frozen)
     labels = [f"seed {t.name.removeprefix('seed')}" for t in seeds]
     combined = root / "claims_seeds.nc"
     write_seeds([t / "results" / "claims.nc" for t in seeds], combined, out / "claims_seeds.md", labels)
@@ -435,6 +446,67 @@ def record(root: Path, out: Path) -> None:
     unresolved_page(combined, out / "unresolved.md", float(own["strain"]) - transient, transient, cost)
     figures_page(out, out / "comparisons.yaml", combined)
     print(f"record of {root} written to {out}")
+
+
+def freeze_time() -> datetime:
+    """When the statistics the claims use were frozen: the commit time of STATISTICS_COMMIT (UTC)."""
+    got = subprocess.run(
+        ["git", "-C", str(ROOT), "log", "-1", "--format=%cI", STATISTICS_COMMIT],
+        capture_output=True,
+        text=True,
+    )
+    if got.returncode:
+        raise SystemExit(
+            f"{ROOT}: the statistics' freeze commit {STATISTICS_COMMIT} is not in this clone's history"
+        )
+    return datetime.fromisoformat(got.stdout.strip()).astimezone(UTC)
+
+
+def data_files(tree: Path) -> list[Path]:
+    """The files a seed's claims rest on that a job computed: its simulations' segments and its MD
+    bisections (joined runs and analyses are made from them)."""
+    results = tree / "results"
+    sims = [p for p in results.glob("sim/seg*/*.nc") if not p.name.endswith(".end.nc")]
+    return sorted(sims) + sorted(results.glob("md/**/boundary.nc"))
+
+
+def written_at(path: Path) -> datetime:
+    """When a job wrote `path`: the time that opens its `history` attribute (UTC)."""
+    with xr.open_dataset(path) as ds:
+        stamp = str(ds.attrs.get("history", "")).split(" ", 1)[0]
+    try:
+        return datetime.fromisoformat(stamp).astimezone(UTC)
+    except ValueError:
+        raise SystemExit(
+            f"{path}: attribute history {stamp!r} does not open with the time it was written"
+        ) from None
+
+
+def made_before(root: Path, frozen: datetime) -> list[tuple[Path, datetime]]:
+    """The data files of every worktree below `root` written before `frozen`, with their times."""
+    trees = sorted(p for p in root.iterdir() if (p / "seed.yaml").exists())
+    found = [(path, written_at(path)) for tree in trees for path in data_files(tree)]
+    return [(path, when) for path, when in found if when < frozen]
+
+
+def provenance_page(root: Path, out: Path, frozen: datetime) -> None:
+    """provenance.md: per worktree, its commit and when its data files were written, against the
+    freeze of the statistics that judge them."""
+    lines = [
+        "# When the study's data were made",
+        "",
+        f"The claims use statistics version {STATISTICS_VERSION}, frozen at commit {STATISTICS_COMMIT} "
+        f"({frozen:%Y-%m-%dT%H:%M:%SZ}). Each data file (a simulation segment, an MD bisection) opens "
+        "its `history` with the time its job wrote it; none was written before the freeze.",
+        "",
+        "| worktree | commit | data files | first written | last written |",
+        "|---|---|---|---|---|",
+    ]
+    for tree in sorted(p for p in root.iterdir() if (p / "seed.yaml").exists()):
+        times = sorted(written_at(path) for path in data_files(tree))
+        span = [f"{t:%Y-%m-%dT%H:%M:%SZ}" for t in (times[0], times[-1])] if times else ["-", "-"]
+        lines.append(f"| {tree.name} | {_commit(tree)} | {len(times)} | {span[0]} | {span[1]} |")
+    out.write_text("\n".join(lines) + "\n")
 
 
 def unresolved_page(claims_nc: Path, out: Path, strain: float, transient: float, cost: tuple[float, float]):

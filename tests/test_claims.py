@@ -884,10 +884,11 @@ def test_full_stage_on_a_planted_results_tree(tmp_path):
         p: str(n) for p, n in zip(parts, ds["note"].values, strict=True)
     }
     assert ds.attrs["tier"] == "planted" and int(ds.attrs["statistics_version"]) == STATISTICS_VERSION == 3
+    assert ds.attrs["statistics_commit"] == "2a512ec"
     assert sorted(set(ds["lbin_l_bin"].values.tolist())) == [0.5, 1.1]
     assert list(ds["lbin_part"].values[:5]) == ["e1", "e2", "f1", "f2", "f3"]
     md = (tmp_path / "out" / "claims.md").read_text()
-    assert "l_bin table" in md and "| e1 |" in md and "statistics version 3" in md
+    assert "l_bin table" in md and "| e1 |" in md and "statistics version 3, frozen at commit 2a512ec" in md
     page = (tmp_path / "out" / "claims.html").read_text()
     assert "l_bin table" in page and "<th>l_bin = 0.5</th>" in page
     notes = dict(zip(parts, (str(n) for n in ds["note"].values), strict=True))

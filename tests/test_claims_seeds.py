@@ -10,7 +10,7 @@ import xarray as xr
 
 from forcespace.claims import verdict as vd
 from forcespace.claims.report import write_all
-from forcespace.claims.seeds import combine_seeds, combined_component
+from forcespace.claims.seeds import combine_seeds, combined_component, side_by_side, write_seeds
 from forcespace.claims.settings import Settings
 from forcespace.claims.verdict import NOT_REPRODUCED, NOT_RESOLVED, REPRODUCED, Row
 from forcespace.cli import main
@@ -146,3 +146,30 @@ def test_compare_puts_studies_side_by_side_without_combining(tmp_path):
     assert "| a1 | > 0.1 | 0 ± 0.02 (not reproduced) | 0.5 ± 0.05 (reproduced) |" in text
     assert "over the seeds" not in text
     assert main(["claims-seeds", "--claims", str(paths[0]), "--markdown", str(md)]) == 2  # no --out
+
+
+def test_the_combined_tables_carry_the_files_own_statistics_not_the_current_ones(tmp_path):
+    """Seeds judged by an earlier version (2, before the freeze commit was recorded) combine into
+    tables and a file that say version 2; a version-2 seed beside a version-3 one is refused by name."""
+    state = {"sigma=2": (0.5, 0.05)}
+    paths = _files(tmp_path, [_rows((0.5, 0.05), state), _rows((0.52, 0.05), state)])
+    with xr.open_dataset(paths[0]) as ds:
+        assert (ds.attrs["statistics_version"], ds.attrs["statistics_commit"]) == (3, "2a512ec")
+    old = []
+    for k, path in enumerate(paths):
+        with xr.open_dataset(path) as ds:
+            ds = ds.load()
+        ds.attrs["statistics_version"] = 2
+        del ds.attrs["statistics_commit"]
+        old.append(tmp_path / f"v2_{k}.nc")
+        ds.to_netcdf(old[-1])
+    out, md = tmp_path / "seeds.nc", tmp_path / "seeds.md"
+    write_seeds(old, out, md, ["seed 1", "seed 2"])
+    assert "tier, version 2, over 2 seeds" in md.read_text()
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["statistics_version"] == 2 and "statistics_commit" not in ds.attrs
+    assert "Statistics version 2, the same thresholds" in side_by_side(old, ["a", "b"])
+    with pytest.raises(ContractError, match="v2_0.nc.*statistics_version"):
+        combine_seeds([paths[1], old[0]])
+    write_seeds(paths, out, md, ["seed 1", "seed 2"])
+    assert "tier, version 3, frozen at commit 2a512ec, over 2 seeds" in md.read_text()

@@ -83,6 +83,7 @@ NO_QUANTITY = frozenset(
         "forcespace.claims.report.markdown",
         "forcespace.claims.seeds.markdown",
         "forcespace.claims.seeds.side_by_side",
+        "forcespace.claims.seeds.statistics_of",
         "forcespace.claims.states.grid_text",
         "forcespace.claims.verdict.combine",
         "forcespace.claims.verdict.format_value",

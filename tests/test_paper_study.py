@@ -1,9 +1,12 @@
 """sweeps/paper_study.py: the seeds' config layers and the progress of a study's worktree."""
 
+import datetime
 import math
+import re
 from pathlib import Path
 
 import numpy as np
+import pytest
 import xarray as xr
 import yaml
 
@@ -145,6 +148,7 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
         row = vd.tested(vd.Row("a", "a1", "s", "stat", "1", ">", 0.1), value, 0.05, cfg.n_sigmas)
         write_all([row], cfg, {}, results / "claims.nc", results / "claims.md")
     (tmp_path / "seed1" / "results" / "figures" / "fig01_flow_curve.png").write_bytes(b"png")
+    after_freeze = (ps.freeze_time() + datetime.timedelta(hours=1)).strftime("%Y-%m-%dT%H:%M:%SZ")
     for rho, temperatures in (("rho0.1", [0.2, 0.4, 0.8]), ("rho0.2", [0.2, 0.3, 0.4, 0.8])):
         folder = tmp_path / "seed1" / "results" / "md" / "phi0.8_sigma2" / "seed1" / rho
         folder.mkdir(parents=True)
@@ -152,11 +156,25 @@ def test_record_combines_the_seeds_and_puts_n500_beside(tmp_path):
         xr.Dataset(
             {"cpu_seconds": ("lammps_process", np.full(processes, 360.0))},
             coords={"temperature": temperatures},
+            attrs={"history": f"{after_freeze} md-bisect", "runs": "", "slow_anneal_runs": "", "t_cl": 0.4},
         ).to_netcdf(folder / "boundary.nc")
     out = tmp_path / "record"
     out.mkdir()
     (out / "comparisons.yaml").write_text("1: thickening steepens with phi, as in the paper\n")
+    # a segment written a minute before the statistics' freeze: the record refuses, naming it
+    segment = tmp_path / "seed2" / "results" / "sim" / "seg0" / "phi0.8_sigma2.nc"
+    segment.parent.mkdir(parents=True)
+    frozen = ps.freeze_time()
+    for minutes in (-1, 1):
+        stamp = (frozen + datetime.timedelta(minutes=minutes)).strftime("%Y-%m-%dT%H:%M:%SZ")
+        xr.Dataset(attrs={"history": f"{stamp} python -m forcespace simulate"}).to_netcdf(segment)
+        if minutes < 0:
+            with pytest.raises(SystemExit, match=f"before the statistics' freeze.*{segment}"):
+                ps.record(tmp_path, out)
+            assert not (out / "provenance.md").exists()  # refused before any page is written
     ps.record(tmp_path, out)
+    provenance = (out / "provenance.md").read_text()
+    assert "frozen at commit 2a512ec" in provenance and re.search(r"\| seed2 \| \w* \| 1 \|", provenance)
     figures = (out / "figures.md").read_text()
     assert (
         "| Fig. 1 | eta_r against" in figures and "thickening steepens with phi, as in the paper |" in figures
@@ -253,7 +271,6 @@ def test_a_comparison_says_where_a_part_fails_from_the_claims_themselves(tmp_pat
     """{d3 not reproduced} in comparisons.yaml becomes the stresses at which the claims decided d3
     not reproduced: the highest ones as 'sigma >= 5', others listed; an unknown part is refused
     naming the file, the figure and the placeholder."""
-    import pytest
 
     from forcespace.claims import verdict as vd
     from forcespace.claims.report import write_all

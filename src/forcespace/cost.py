@@ -42,13 +42,13 @@ def md_runs(md: Path) -> dict:
     visits. Returns {"bisections", "runs", "lammps_processes", "cpu_s"}: counts, runs the
     productions (one per potential, density, replica and temperature), and the CPU seconds of its
     LAMMPS processes (anneal and production blocks)."""
-    import xarray as xr
+    from forcespace.md.dataset import read_boundary
 
     out = {"bisections": 0, "runs": 0, "lammps_processes": 0, "cpu_s": 0.0}
     for path in sorted(Path(md).rglob("boundary.nc")):
-        with xr.open_dataset(path) as boundary:
-            out["bisections"] += 1
-            out["runs"] += boundary.sizes["temperature"]
-            out["lammps_processes"] += boundary.sizes["lammps_process"]
-            out["cpu_s"] += float(boundary["cpu_seconds"].sum())
+        boundary = read_boundary(path)
+        out["bisections"] += 1
+        out["runs"] += boundary.sizes["temperature"]
+        out["lammps_processes"] += boundary.sizes["lammps_process"]
+        out["cpu_s"] += float(boundary["cpu_seconds"].sum())
     return out

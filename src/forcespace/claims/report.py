@@ -11,7 +11,7 @@ import numpy as np
 import xarray as xr
 
 from forcespace.claims.paper import statements
-from forcespace.claims.settings import STATISTICS_VERSION, Settings
+from forcespace.claims.settings import STATISTICS_COMMIT, STATISTICS_VERSION, Settings
 from forcespace.claims.verdict import VERDICTS, Row, combine, format_value
 from forcespace.io import check_writable, global_attrs, write_dataset, write_text
 
@@ -92,7 +92,11 @@ def build_dataset(
     parameters = {**dataclasses.asdict(cfg), "inputs": sources}
     ds.attrs.update(global_attrs("forcespace claims of the paper with verdicts", parameters, None, history))
     ds.attrs.update(
-        tier=cfg.tier, statistics_version=STATISTICS_VERSION, n_sigmas=cfg.n_sigmas, statistics=summary
+        tier=cfg.tier,
+        statistics_version=STATISTICS_VERSION,
+        statistics_commit=STATISTICS_COMMIT,
+        n_sigmas=cfg.n_sigmas,
+        statistics=summary,
     )
     return ds
 
@@ -151,7 +155,8 @@ def markdown(rows: list[Row], cfg: Settings, sources: dict, summary: str = "", t
         "# Claims of the paper, tested on this workflow's files",
         "",
         f"Statistics of the **{cfg.tier}** tier (config `claims.tier`), statistics version "
-        f"{STATISTICS_VERSION} (docs/claims.md). Each part tests its statistic's "
+        f'{STATISTICS_VERSION}, frozen at commit {STATISTICS_COMMIT} (docs/claims.md "Tiers"). Each part '
+        "tests its statistic's "
         f"interval (value ± {cfg.n_sigmas:g} standard errors) against a threshold fixed in the config "
         "before the study ran (docs/claims.md). Not resolved: the interval straddles the threshold "
         "(error too large), or an input is missing, or a fit is not ok; the note says which.",

@@ -28,7 +28,7 @@ import xarray as xr
 
 from forcespace.claims.paper import statements
 from forcespace.claims.report import _cell, build_dataset, claim_verdicts
-from forcespace.claims.settings import STATISTICS_VERSION, Settings
+from forcespace.claims.settings import Settings
 from forcespace.claims.verdict import (
     ERROR_TOO_LARGE,
     INPUT_MISSING,
@@ -45,7 +45,14 @@ from forcespace.errors import ContractError
 from forcespace.io import check_writable, write_dataset, write_text
 
 #: what must agree between the seeds' files (the statistics they were judged by)
-SAME = ("statistics_version", "n_sigmas")
+SAME = ("statistics_version", "statistics_commit", "n_sigmas")
+
+
+def statistics_of(attrs) -> str:
+    """The statistics a claims.nc was judged by, from its attributes: 'version 3, frozen at commit
+    2a512ec' (a file written before the commit was recorded gives the version alone)."""
+    commit = attrs.get("statistics_commit")
+    return f"version {attrs.get('statistics_version')}" + (f", frozen at commit {commit}" if commit else "")
 
 
 def read_rows(path) -> tuple[list[Row], dict]:
@@ -176,14 +183,15 @@ def settings_of(attrs) -> Settings:
     return Settings(**{k: v for k, v in params.items() if k in names})
 
 
-def markdown(combined, per_seed, labels, cfg: Settings, n_sigmas: float) -> str:
-    """The seeds' verdict tables: per claim and per part, each seed beside the combination."""
+def markdown(combined, per_seed, labels, cfg: Settings, n_sigmas: float, statistics: str) -> str:
+    """The seeds' verdict tables: per claim and per part, each seed beside the combination;
+    `statistics` the files' version (statistics_of)."""
     said = statements(cfg)
     seed_claims = [claim_verdicts(rows) for rows in per_seed]
     out = [
         "# Claims of the paper over seeds",
         "",
-        f"Statistics of the **{cfg.tier}** tier, version {STATISTICS_VERSION}, over {len(labels)} "
+        f"Statistics of the **{cfg.tier}** tier, {statistics}, over {len(labels)} "
         f"seeds ({', '.join(labels)}). Each seed's claims.nc is judged on its own; the combined "
         f"value of a part is the mean over the seeds, its error the larger of the within-run error "
         f"of the mean and the standard error between the seeds, and the verdict tests value ± "
@@ -226,6 +234,11 @@ def write_seeds(paths, out_nc, out_md, labels=None, history="forcespace claims-s
     ds = build_dataset(
         combined, cfg, {"claims": [str(p) for p in paths]}, history, attrs.get("statistics", "")
     )
+    for name in ("statistics_version", "statistics_commit"):  # the seeds' own, not this code's
+        if name in attrs:
+            ds.attrs[name] = attrs[name]
+        else:
+            ds.attrs.pop(name, None)
     ds = ds.assign_coords(seed_label=("seed_file", np.array(labels, dtype=object), {"units": "1"}))
     for name in ("value", "error"):
         ds[f"seed_{name}"] = (
@@ -239,7 +252,7 @@ def write_seeds(paths, out_nc, out_md, labels=None, history="forcespace claims-s
         dict(ds["verdict"].attrs),
     )
     write_dataset(ds, targets[0])
-    write_text(markdown(combined, per_seed, labels, cfg, n_sigmas), targets[1])
+    write_text(markdown(combined, per_seed, labels, cfg, n_sigmas, statistics_of(attrs)), targets[1])
     return targets
 
 
@@ -253,7 +266,7 @@ def side_by_side(paths, labels=None) -> str:
     out = [
         "# Claims of the paper, study beside study",
         "",
-        f"Statistics version {STATISTICS_VERSION}, the same thresholds in every study; each column is "
+        f"Statistics {statistics_of(attrs)}, the same thresholds in every study; each column is "
         "one study's claims.nc, judged on its own.",
         "",
         *(

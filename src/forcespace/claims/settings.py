@@ -16,6 +16,9 @@ UNUSABLE = (fitstatus.FAILED, fitstatus.AT_BOUND)
 #: statistics it was made with; 1 is the earlier record (docs/reproduction/claims.md), 2 the
 #: paper-size record's (docs/reproduction/paper), 3 frozen before the paper's full protocol ran
 STATISTICS_VERSION = 3
+#: the commit of the last change of that version's statistics, thresholds and planted tests (its
+#: freeze: data made before it were seen when it was written; docs/claims.md "Tiers")
+STATISTICS_COMMIT = "2a512ec"
 
 #: claims.l_bin that picks the l_bin from the clusters files (`potential.lbin`, claims e and f)
 L_BIN_RULE = "rule"
