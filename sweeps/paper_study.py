@@ -3,7 +3,7 @@
     python sweeps/paper_study.py --root ROOT --seeds 1 [--commit HEAD] [--cores 2] \
         [--layer sweeps/paper_cut.yaml]
     python sweeps/paper_study.py --root ROOT --progress docs/reproduction/paper/progress.md
-    python sweeps/paper_study.py --root ROOT --stop [--finish-within MINUTES]
+    python sweeps/paper_study.py --root ROOT --stop [--finish-within MINUTES] [--export studies/paper]
 
 The workflow runs one simulation seed per config (simulate.seed), so seed K is a Snakemake run of
 sweeps/paper.yaml with the layer ROOT/seedK/seed.yaml, in a git worktree of one commit outside the
@@ -21,7 +21,9 @@ ROOT/n500_seedK, no MD), the finite-size comparison. `--stop` ends every run bel
 that an export loses nothing (forcespace.store.stopping): Snakemake first, then each simulation
 with SIGTERM, which checkpoints it (the store carries the checkpoint), then the other jobs;
 `--finish-within M` first lets the running jobs finish, starting none, for up to M minutes (a
-finished segment stores whole, a checkpoint of N = 2000 takes megabytes).
+finished segment stores whole, a checkpoint of N = 2000 takes megabytes). `--export STORES`
+writes each worktree's store to STORES/<its name> with this checkout's code and replaces the old
+one only when the new keeps every run, strain and file of it.
 """
 
 from __future__ import annotations
@@ -565,6 +567,38 @@ def cost_page(root: Path, out: Path) -> None:
     out.write_text("\n".join(lines) + "\n")
 
 
+def export_trees(trees: list[Path], stores: Path, log=print) -> None:
+    """Export each worktree's results to the store stores/<its name> with this checkout's code,
+    replacing the old store only when the new one keeps all of it (forcespace.store.layout.losses);
+    otherwise the new store is left beside it (stores/<name>.new) and the export stops, naming what
+    was lost. Nothing is committed."""
+    import shutil
+
+    from forcespace.store.export import export_study
+    from forcespace.store.layout import losses, read_index, store_size
+
+    for tree in trees:
+        old, new = stores / tree.name, stores / f"{tree.name}.new"
+        shutil.rmtree(new, ignore_errors=True)
+        index = export_study(tree / "results", new, log=lambda m: None)
+        if (old / "store.json").exists():
+            before = read_index(old)
+            lost = losses(before, index)
+            if lost:
+                raise SystemExit(
+                    f"{new}: the export has lost what {old} holds, so {old} is kept: " + "; ".join(lost)
+                )
+        else:
+            before = {"runs": {}}
+        strain = [sum(r["final_strain"] for r in i["runs"].values()) for i in (before, index)]
+        shutil.rmtree(old, ignore_errors=True)
+        new.rename(old)
+        log(
+            f"{old}: {len(index['runs'])} runs (was {len(before['runs'])}), {strain[1]:.1f} strain (was "
+            f"{strain[0]:.1f}), {store_size(old)['total'] / 1e6:.2f} MB"
+        )
+
+
 def _commit(tree: Path) -> str:
     return subprocess.run(
         ["git", "-C", str(tree), "rev-parse", "--short", "HEAD"], capture_output=True, text=True
@@ -595,6 +629,10 @@ def main(argv=None) -> int:
         "--finish-within", type=float, default=0.0, metavar="MINUTES",
         help="with --stop: first let the running jobs finish, starting none, for up to MINUTES",
     )  # fmt: skip
+    ap.add_argument(
+        "--export", type=Path, metavar="STORES",
+        help="export each worktree to STORES/<its name> (after --stop), refusing one that loses a run",
+    )  # fmt: skip
     ap.add_argument("--progress", type=Path, help="write the progress table (markdown) and PNG here")
     ap.add_argument("--record", type=Path, help="write the finished study's record here (a folder)")
     args = ap.parse_args(argv)
@@ -609,6 +647,8 @@ def main(argv=None) -> int:
         status |= run_seed(
             args.root, args.commit, seed, args.cores, args.target, args.n_particles, args.dry_run, cut
         )
+    if args.export:
+        export_trees(sorted(p for p in args.root.iterdir() if (p / "seed.yaml").exists()), args.export)
     if args.progress:
         progress(args.root, args.progress)
     if args.record:

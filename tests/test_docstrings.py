@@ -153,6 +153,7 @@ NO_QUANTITY = frozenset(
         "forcespace.store.importing.rejoin",
         "forcespace.store.layout.joined_from",
         "forcespace.store.layout.kind_of",
+        "forcespace.store.layout.losses",
         "forcespace.store.layout.read_index",
         "forcespace.store.layout.run_key",
         "forcespace.store.layout.store_size",

@@ -23,6 +23,7 @@ from forcespace.simulate.params import RunParameters
 from forcespace.store import fingerprint, layout, packing, records
 from forcespace.store.export import continuation_start, export_study
 from forcespace.store.importing import date_directories, import_study
+from tests.support.scripts import load_script
 from tests.support.workflow import checkpoint_strain, copy_workflow, resumed_strain, snakemake
 
 KEY = "phi0.78_sigma2"
@@ -308,6 +309,30 @@ def test_a_store_this_simulator_would_not_reproduce_is_refused_by_name(study, tm
     ):
         import_study(store, tmp_path / "results")
     assert not (tmp_path / "results" / "sim").exists()  # refused before a file is written
+
+
+def test_an_export_that_loses_a_run_never_replaces_the_store(study, tmp_path):
+    """losses: the store at 0.4 keeps all of the one at 0.2, not the other way round. The paper
+    study's export (paper_study.py --export) replaces a store by a grown one, and refuses, keeping
+    the old, one that would lose strain."""
+    short, grown = layout.read_index(study["store"]), layout.read_index(study["store2"])
+    assert layout.losses(short, grown) == []
+    lost = layout.losses(grown, short)
+    assert lost and all("final strain" in line or "missing" in line for line in lost)
+    assert any(line.startswith("run phi0.78_sigma2: final strain 0.2") for line in lost)
+    export_trees = load_script("sweeps/paper_study.py").export_trees
+    stores = tmp_path / "stores"
+    shutil.copytree(study["store2"], stores / "first")  # "first" made 0.2: an export would lose 0.2
+    with pytest.raises(SystemExit, match="final strain 0.2.*below 0.4"):
+        export_trees([study["first"]], stores, log=lambda m: None)
+    assert layout.read_index(stores / "first") == grown and (stores / "first.new" / "store.json").exists()
+    shutil.copytree(study["store"], stores / "second")  # "second" grew 0.2 to 0.4: replaced
+    said = []
+    export_trees([study["second"]], stores, log=said.append)
+    runs = layout.read_index(stores / "second")["runs"]
+    assert runs == layout.read_index(study["store2"])["runs"] and not (stores / "second.new").exists()
+    strain = [sum(r["final_strain"] for r in i["runs"].values()) for i in (short, grown)]
+    assert f"{strain[1]:.1f} strain (was {strain[0]:.1f})" in said[0]
 
 
 def test_an_import_over_existing_results_is_refused(study):

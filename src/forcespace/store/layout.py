@@ -184,3 +184,25 @@ def store_size(store) -> dict:
         "records": records,
         "per_kind": per_kind,
     }
+
+
+def losses(old: dict, new: dict) -> list[str]:
+    """What the store index `new` has lost of `old` (both as read_index gives them), one line each:
+    a run missing, a run at a lower final strain, or one whose segments are not old's continued
+    (old's segment_ends a prefix of new's); a stored file missing (a checkpoint excepted: its
+    segment may since have finished). Empty when `new` holds all of `old` and perhaps more."""
+    lost = []
+    for key, run in old["runs"].items():
+        grown = new["runs"].get(key)
+        if grown is None:
+            lost.append(f"run {key}: missing")
+        elif grown["final_strain"] < run["final_strain"] - 1e-9:
+            lost.append(f"run {key}: final strain {grown['final_strain']:g} below {run['final_strain']:g}")
+        elif grown["segment_ends"][: len(run["segment_ends"])] != run["segment_ends"]:
+            lost.append(
+                f"run {key}: segment ends {grown['segment_ends']} do not continue {run['segment_ends']}"
+            )
+    for rel, entry in old["files"].items():
+        if entry["kind"] != "checkpoint" and rel not in new["files"]:
+            lost.append(f"file {rel} ({entry['kind']}): missing")
+    return lost
