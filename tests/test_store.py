@@ -476,20 +476,23 @@ def test_a_figure_run_keeps_its_first_and_last_snapshot_whole(tmp_path):
     np.testing.assert_array_equal(sim["stress_xy"].values, back["stress_xy"].values)
 
 
-def test_a_step_up_start_state_is_kept_for_the_run_that_reads_it(tmp_path):
-    """A step-up run's segments start from the lower stress's segment-0 end state (its
-    `initial_file`); a continuation of the run reads it again, so the store keeps it."""
+def test_every_first_segment_end_is_kept_for_the_step_up_runs_that_read_it(tmp_path):
+    """A step-up run starts from the lower stress's segment-0 end state and a continuation reads it
+    again; a run still pending at the export (here phi 0.78, sigma 5, after sigma 2) reads the lower
+    stresses' segment-0 end states when it starts. The export keeps them all whole (start_state),
+    the end state of a later segment that no run starts from is dropped."""
     from forcespace.store.export import step_up_starts
 
-    seg0 = tmp_path / "results" / "sim" / "seg0"
-    seg0.mkdir(parents=True)
-    xr.Dataset(attrs={"initial_file": "results/sim/seg0/phi0.78_sigma1.end.nc"}).to_netcdf(
-        seg0 / "phi0.78_sigma2.nc"
+    results = tmp_path / "results"
+    for k, key in ((0, "phi0.78_sigma1"), (0, "phi0.78_sigma2"), (1, "phi0.78_sigma2")):
+        folder = results / "sim" / f"seg{k}"
+        folder.mkdir(parents=True, exist_ok=True)
+        xr.Dataset().to_netcdf(folder / f"{key}.end.nc")
+    # an imported study's placeholder of a dropped end state: nothing to keep
+    xr.Dataset(attrs={"store_placeholder": "dropped"}).to_netcdf(
+        results / "sim" / "seg0" / "phi0.8_sigma1.end.nc"
     )
-    xr.Dataset().to_netcdf(seg0 / "phi0.78_sigma1.nc")  # the lowest stress: a random start
-    xr.Dataset(attrs={"initial_file": "conf.nc"}).to_netcdf(seg0 / "phi0.8_sigma1.nc")  # a file start
-    xr.Dataset().to_netcdf(seg0 / "phi0.78_sigma1.end.nc")
-    assert step_up_starts(tmp_path / "results") == {"sim/seg0/phi0.78_sigma1.end.nc"}
+    assert step_up_starts(results) == {"sim/seg0/phi0.78_sigma1.end.nc", "sim/seg0/phi0.78_sigma2.end.nc"}
 
 
 def test_an_imported_directory_is_as_new_as_its_newest_file(tmp_path):

@@ -159,17 +159,17 @@ def md_kind(rel: str, figure_md: set[str], replicas_done: set[str]) -> str:
 
 
 def step_up_starts(results: Path) -> set[str]:
-    """The end states (paths below `results`) that a run's first segment started from: a step-up
-    start is the lower stress's segment-0 end state, which a continuation of the higher stress
-    reads again, so the store keeps it whole."""
+    """The end states (paths below `results`) a step-up start reads: every run's segment-0 end state.
+    A run of the next stresses starts from the highest lower stress of its phi that flowed in its
+    first segment (simulate.initial_file.step_up_source: each lower one's attributes read, the
+    chosen one whole), and a continuation of it reads that start again. A run still pending at the
+    export reads them when it starts, so the store keeps them all whole, not only those read so far
+    (31 kB each at N = 2000). A placeholder (an imported study's dropped file) has nothing to keep."""
     starts = set()
-    for path in sorted(results.glob("sim/seg0/*.nc")):
-        if path.name.endswith(".end.nc"):
-            continue
+    for path in sorted(results.glob("sim/seg0/*.end.nc")):
         with xr.open_dataset(path) as ds:
-            initial = str(ds.attrs.get("initial_file", ""))
-        if initial.endswith(".end.nc") and "sim/seg" in initial:
-            starts.add(initial[initial.index("sim/seg") :])
+            if "store_placeholder" not in ds.attrs:
+                starts.add(path.relative_to(results).as_posix())
     return starts
 
 
