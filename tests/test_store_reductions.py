@@ -283,7 +283,8 @@ def test_store_size_checks_the_budget_per_run_and_names_the_run_over_it(study, t
     assert run_size(parser.parse_args(["--store", str(study["store"])])) == 0
     size = layout.store_size(study["store"])
     assert 0 < size["per_run"][KEY] == sum(size["per_kind"].values()) < RUN_BUDGET_BYTES
-    assert set(size["per_kind"]) == {"curves", "counts", "segment", "end_state"}
+    # segment 0's end state is kept as a step-up start (start_state), the last one as end_state
+    assert set(size["per_kind"]) == {"curves", "counts", "segment", "end_state", "start_state"}
     store = tmp_path / "store"
     shutil.copytree(study["store"], store)
     index = json.loads((store / layout.INDEX).read_text())
