@@ -414,14 +414,15 @@ def record(root: Path, out: Path) -> None:
     if not seeds:
         raise SystemExit(f"{root}: no seed*/results/claims.nc yet; the study has not finished")
     frozen = freeze_time()
-    early = [f"{path} (written {when:%Y-%m-%dT%H:%M:%SZ})" for path, when in made_before(root, frozen)]
+    written = data_times(root)
+    early = [f"{path} (written {when:%Y-%m-%dT%H:%M:%SZ})" for path, when in written if when < frozen]
     if early:
         raise SystemExit(
             f"{root}: data written before the statistics' freeze (commit {STATISTICS_COMMIT}, "
             f"{frozen:%Y-%m-%dT%H:%M:%SZ}) cannot be judged by its verdicts: " + "; ".join(early)
         )
     out.mkdir(parents=True, exist_ok=True)
-    provenance_page(root, out / "provenance.md", frozen)
+    provenance_page(root, out / "provenance.md", frozen, written)
     labels = [f"seed {t.name.removeprefix('seed')}" for t in seeds]
     combined = root / "claims_seeds.nc"
     write_seeds([t / "results" / "claims.nc" for t in seeds], combined, out / "claims_seeds.md", labels)
@@ -484,16 +485,15 @@ def written_at(path: Path) -> datetime:
         ) from None
 
 
-def made_before(root: Path, frozen: datetime) -> list[tuple[Path, datetime]]:
-    """The data files of every worktree below `root` written before `frozen`, with their times."""
+def data_times(root: Path) -> list[tuple[Path, datetime]]:
+    """Every data file of the worktrees below `root` with the time its job wrote it, each read once."""
     trees = sorted(p for p in root.iterdir() if (p / "seed.yaml").exists())
-    found = [(path, written_at(path)) for tree in trees for path in data_files(tree)]
-    return [(path, when) for path, when in found if when < frozen]
+    return [(path, written_at(path)) for tree in trees for path in data_files(tree)]
 
 
-def provenance_page(root: Path, out: Path, frozen: datetime) -> None:
+def provenance_page(root: Path, out: Path, frozen: datetime, written: list) -> None:
     """provenance.md: per worktree, its commit and when its data files were written, against the
-    freeze of the statistics that judge them."""
+    freeze of the statistics that judge them; `written` is data_times(root)."""
     lines = [
         "# When the study's data were made",
         "",
@@ -505,7 +505,7 @@ def provenance_page(root: Path, out: Path, frozen: datetime) -> None:
         "|---|---|---|---|---|",
     ]
     for tree in sorted(p for p in root.iterdir() if (p / "seed.yaml").exists()):
-        times = sorted(written_at(path) for path in data_files(tree))
+        times = sorted(when for path, when in written if tree in path.parents)
         span = [f"{t:%Y-%m-%dT%H:%M:%SZ}" for t in (times[0], times[-1])] if times else ["-", "-"]
         lines.append(f"| {tree.name} | {_commit(tree)} | {len(times)} | {span[0]} | {span[1]} |")
     out.write_text("\n".join(lines) + "\n")
