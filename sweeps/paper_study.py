@@ -48,6 +48,7 @@ from forcespace.claims.settings import STATISTICS_COMMIT, STATISTICS_VERSION
 from forcespace.claims.verdict import strain_factor
 from forcespace.cost import job_cpu, md_runs, rule_costs
 from forcespace.rheology.dataset import build_flowcurve_dataset
+from forcespace.simulate.checkpoint import checkpoint_strain
 from forcespace.simulate.dataset import read_timeseries
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -157,11 +158,11 @@ def runs(tree: Path) -> list[dict]:
                 )
                 row["cpu"] = sum(job_cpu(t) for t in tsvs)
                 if row["partial"] and ckpt.exists():
-                    row |= dict(state="running", ckpt=_ckpt_strain(ckpt))  # a segment after the last one
+                    row |= dict(state="running", ckpt=checkpoint_strain(ckpt))  # a segment after the last one
                 if row["state"] in ("flowing", "running"):
                     row |= _eta_r(sim if sim.exists() else series, transient, fewest)
             elif ckpt.exists():
-                row |= dict(state="running", end=_ckpt_strain(ckpt))
+                row |= dict(state="running", end=checkpoint_strain(ckpt))
             if cut:  # a run made before its seed's grid was cut keeps its numbers, outside the claims
                 row |= dict(state="cut", ran=row["state"])
             row["to_go"] = _strain_to_go(row, float(own["strain"]))
@@ -222,11 +223,6 @@ def _eta_r(run: Path | xr.Dataset, transient: float, fewest: int) -> dict:
         fc = build_flowcurve_dataset([run], transient, fewest)
         return dict(eta_r=float(fc["viscosity"][0]), eta_r_err=float(fc["viscosity_err"][0]),
                     n_blocks=int(fc["n_blocks"][0]), min_blocks=fewest)  # fmt: skip
-
-
-def _ckpt_strain(ckpt: Path) -> float:
-    with xr.open_dataset(ckpt) as ds:
-        return float(ds.attrs.get("ckpt_strain", np.nan))
 
 
 def _cell(row: dict) -> str:

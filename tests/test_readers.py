@@ -26,7 +26,6 @@ RAW_READERS = {
     "forcespace/simulate/configuration.py": "configuration.nc: its writer and reader (configuration-1)",
     "forcespace/simulate/initial_file.py": "an --initial file of any kind, told apart to choose its reader",
     "forcespace/simulate/run.py": "--extend of a stopped run carries its last segment's end state on",
-    "forcespace/tiling/cli.py": "join-tiles reads a segment's attributes: a store placeholder has no tiles",
     "forcespace/claims/seeds.py": "claims.nc, the claims' own output, merged over seeds by claims-seeds",
 }
 

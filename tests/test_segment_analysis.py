@@ -162,3 +162,58 @@ def test_segments_of_other_settings_are_refused_by_name(analysed, tmp_path):
     ]
     assert main([*argv, *map(str, out)]) == 2
     assert not any(tmp_path.iterdir())
+
+
+def test_a_runs_snapshot_is_found_in_the_segment_that_holds_it(analysed):
+    """drawn_in_file: a run's snapshot k >= 0 lies in the segment whose snapshots, counted from its
+    first's index in the run, reach it; -1 only in the run's last segment. Checked against the
+    joined run's strains."""
+    from forcespace.store.segments import drawn_in_file
+
+    segments = [xr.open_dataset(analysed / f"tiles{k}.nc") for k in range(len(ENDS))]
+    with xr.open_dataset(analysed / "tiles.nc") as run:
+        strains = run["snapshot_strain"].values
+    last = len(segments) - 1
+    for k in (0, 2, len(strains) - 1, -1):
+        held = [(s, drawn_in_file(ds, [k], s == last)) for s, ds in enumerate(segments)]
+        found = [(s, j[0]) for s, j in held if j]
+        assert found, k
+        for s, j in found:  # the closing snapshot of a segment is the next's first: both hold it
+            assert segments[s]["snapshot_strain"].values[j] == strains[k], (k, s, j)
+    assert drawn_in_file(segments[0], [-1], last=False) == []
+
+
+def test_a_segment_the_store_thinned_joins_with_the_segments_after_it(analysed, tmp_path):
+    """A store keeps of a figure's run its last segment's last snapshot only (keep_snapshots); the
+    run continued after the import adds whole segments, and the join counts the thinned file as
+    all the snapshots it had: the joined tiling is the run's from that snapshot on."""
+    from forcespace.io import PLACEHOLDER, is_placeholder
+    from forcespace.store.segments import keep_snapshots
+
+    xr.Dataset(attrs={PLACEHOLDER: "dropped"}).to_netcdf(tmp_path / "seg0.nc")
+    with xr.open_dataset(analysed / "tiles1.nc") as seg1:
+        write_dataset(keep_snapshots(seg1.load(), [-1]), tmp_path / "seg1.nc")
+    parts = [tmp_path / "seg0.nc", tmp_path / "seg1.nc", analysed / "tiles2.nc"]
+    _run(["join-tiles", *parts, "--out", tmp_path / "joined.nc"])
+    with xr.open_dataset(tmp_path / "joined.nc") as got, xr.open_dataset(analysed / "tiles.nc") as run:
+        n = got.sizes["snapshot"]
+        assert 1 < n < run.sizes["snapshot"]
+        for name in ("snapshot_strain", "lattice", "vertex_count"):
+            np.testing.assert_array_equal(got[name].values, run[name].values[-n:], err_msg=name)
+        np.testing.assert_array_equal(got["height"].values, run["height"].values[-got.sizes["vertex"] :])
+    # a run of which the store kept no tiling: its join is a placeholder, and reading it says so
+    _run(["join-tiles", tmp_path / "seg0.nc", "--out", tmp_path / "none.nc"])
+    assert is_placeholder(tmp_path / "none.nc")
+    from forcespace.tiling.dataset import read_tiles
+
+    with pytest.raises(ContractError, match="none.nc.*is a placeholder"):
+        read_tiles(tmp_path / "none.nc")
+
+
+def test_a_snapshot_another_file_does_not_hold_is_refused_by_name(analysed):
+    from forcespace.store.segments import matching_snapshot
+
+    with xr.open_dataset(analysed / "tiles.nc") as run, xr.open_dataset(analysed / "tiles2.nc") as seg2:
+        assert matching_snapshot(run, -1, seg2, "tiles2.nc") == seg2.sizes["snapshot"] - 1
+        with pytest.raises(ContractError, match="tiles2.nc.*no snapshot at strain"):
+            matching_snapshot(run, 0, seg2, "tiles2.nc")

@@ -389,3 +389,61 @@ def test_an_end_state_keeps_its_time_series_once_and_comes_back_whole(study):
     for name in a.variables:
         assert a[name].dtype == b[name].dtype, name
         assert np.array_equal(a[name].values, b[name].values, equal_nan=a[name].dtype.kind == "f"), name
+
+
+def test_a_figures_run_keeps_its_drawn_snapshot_through_stores_made_while_it_grows(study, tmp_path):
+    """Figs. 4 and 8 draw a run's last snapshot, and the workflow lists their runs before any figure
+    exists (results/figure_runs.json). A store made after segment 0 keeps that segment's last
+    snapshot (tiling and coarse-grained points); continued on another machine by segment 1 and
+    stored again, the store keeps segment 1's instead, and a third machine joins the run's tiling
+    from it: its last snapshot is the one of the run made on one machine, value for value, and
+    its coarse-grained points are found by the snapshot's strain."""
+    from forcespace.io import ragged_block
+    from forcespace.store.segments import matching_snapshot
+    from forcespace.tiling.dataset import read_tiles
+
+    figures = {
+        "fig04_force_tiling": {"runs": [KEY], "snapshot": -1, "reads": ["sim", "tiles"]},
+        "fig08_coarse_graining": {"runs": [KEY], "snapshot": -1, "reads": ["tiles", "coarse"]},
+    }
+    once = study["once"]
+    tiles = [f"results/tiles/seg{k}/{KEY}.nc" for k in range(len(ENDS))]
+    _run(once, ["join-tiles", *tiles, "--out", f"results/tiles/{KEY}.nc"])
+    first, second, third = (tmp_path / name for name in ("first", "second", "third"))
+    shutil.copytree(once / "results/sim/seg0", first / "results/sim/seg0")
+    analyse_segment(first, 0)
+    analyse_run(first, 0)
+    for workdir, k_last in ((first, 0), (second, 1)):
+        if workdir is second:  # the import of the first store, continued by segment 1
+            import_study(tmp_path / "store0", second / "results", workdir=second, log=lambda m: None)
+            shutil.copytree(once / "results/sim/seg1", second / "results/sim/seg1")
+            analyse_segment(second, 1)
+            analyse_run(second, 1)
+        (workdir / "results/figure_runs.json").write_text(json.dumps(figures))
+        index = export_study(
+            workdir / "results", tmp_path / f"store{k_last}", workdir=workdir, log=lambda m: None
+        )
+        kinds = {rel: e["kind"] for rel, e in index["files"].items()}
+        for k in range(k_last + 1):
+            drawn = k == k_last  # the run's last snapshot is in its last segment
+            assert kinds[f"tiles/seg{k}/{KEY}.nc"] == ("figure" if drawn else "dropped"), (k_last, k)
+            assert kinds[f"coarse/seg{k}/{KEY}.nc"] == ("whole" if drawn else "counts"), (k_last, k)
+    assert kinds[f"sim/{KEY}.nc"] == "figure"  # Fig. 4 draws the joined run's last snapshot
+    import_study(tmp_path / "store1", third / "results", workdir=third, log=lambda m: None)
+    _run(third, ["join-tiles", *tiles, "--out", "tiles.nc"])
+    got, made = read_tiles(third / "tiles.nc"), read_tiles(once / f"results/tiles/{KEY}.nc")
+    assert got.sizes["snapshot"] == 1 < made.sizes["snapshot"]
+    last = made.sizes["snapshot"] - 1
+    assert got["snapshot_strain"].values[0] == made["snapshot_strain"].values[last]
+    np.testing.assert_array_equal(got["lattice"].values[0], made["lattice"].values[last])
+    np.testing.assert_array_equal(
+        ragged_block(got, "vertex_count", 0, ["height"])["height"],
+        ragged_block(made, "vertex_count", last, ["height"])["height"],
+    )
+    coarse, whole = values(third / f"results/coarse/{KEY}.nc"), values(once / f"results/coarse/{KEY}.nc")
+    j = matching_snapshot(got, -1, coarse, "coarse.nc")
+    assert matching_snapshot(got, -1, whole, "coarse.nc") == whole.sizes["snapshot"] - 1
+    np.testing.assert_array_equal(
+        ragged_block(coarse, "point_count", j, ["height"])["height"],
+        ragged_block(whole, "point_count", whole.sizes["snapshot"] - 1, ["height"])["height"],
+    )

@@ -29,6 +29,15 @@ from forcespace.errors import ContractError
 #: file written under it (attribute `command`) so that any output can be rerun on its own
 COMMAND: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar("command", default=None)
 
+# The attribute that marks an imported study's stand-in for a file the store dropped (its value says why).
+PLACEHOLDER = "store_placeholder"
+
+
+def is_placeholder(path) -> bool:
+    """Whether the netCDF file at `path` is a store placeholder (it holds no data, only the reason)."""
+    with xr.open_dataset(path) as ds:
+        return PLACEHOLDER in ds.attrs
+
 
 def command_line(stage: str, argv=None) -> str:
     """The command being run, as text for `history`: the `python -m forcespace` argv set by
@@ -181,9 +190,9 @@ def open_dataset(path, required: Mapping[str, tuple[str, ...]] = (), attrs: Sequ
     except (OSError, ValueError) as err:
         raise ContractError(path, None, f"not a readable netCDF file ({err})") from err
     for name, dims in dict(required).items():
-        if name not in ds.variables and "store_placeholder" in ds.attrs:  # an imported study's stand-in
+        if name not in ds.variables and PLACEHOLDER in ds.attrs:
             raise ContractError(
-                path, name, f"is missing: the file is a placeholder ({ds.attrs['store_placeholder']})"
+                path, name, f"is missing: the file is a placeholder ({ds.attrs[PLACEHOLDER]})"
             )
         if name not in ds.variables:
             raise ContractError(path, name, "is missing")

@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from forcespace.simulate import checkpoint as simulate_checkpoint
+
 ROOT = Path(__file__).resolve().parents[2]
 SNAKEMAKE = str(Path(sys.executable).with_name("snakemake"))
 
@@ -97,10 +99,10 @@ def snakemake_popen(cwd, *args) -> subprocess.Popen:
 def checkpoint_strain(path: Path) -> float:
     """Strain of the checkpoint at `path`, 0 when there is none (yet) or it cannot be read."""
     try:
-        with xr.open_dataset(path) as ds:
-            return float(ds.attrs["ckpt_strain"])
-    except (OSError, KeyError, ValueError):
+        strain = simulate_checkpoint.checkpoint_strain(path)
+    except (OSError, ValueError):
         return 0.0
+    return 0.0 if np.isnan(strain) else strain
 
 
 def resumed_strain(log_text: str) -> float:

@@ -176,8 +176,39 @@ rule figure_fourier:
         "../scripts/figure_fourier.py"
 
 
+# the runs whose snapshot Figs. 4 and 8 draw, the snapshot and the stages' files they read it from:
+# the store keeps those snapshots (forcespace.store.export) before the figures are made
+rule figure_runs:
+    output:
+        "results/figure_runs.json",
+    log:
+        "results/logs/figures/figure_runs.log",
+    conda:
+        "../../envs/forcespace.yaml"
+    threads: 1
+    resources:
+        mem_mb=500,
+        runtime=5,
+    params:
+        figures={
+            "fig04_force_tiling": {
+                "runs": [f"phi{FIG4_PHI}_sigma{FIG4_SIGMA}"],
+                "snapshot": TILING["figure_snapshot"],
+                "reads": ["sim", "tiles"],
+            },
+            "fig08_coarse_graining": {
+                "runs": FIG08_KEYS,
+                "snapshot": POT["figures"]["fig08_snapshot"],
+                "reads": ["tiles", "coarse"],
+            },
+        },
+    script:
+        "../scripts/figure_runs.py"
+
+
 TARGETS.extend(
     [
+        "results/figure_runs.json",
         *(
             os.path.join("results", stage, L_BIN_DIRS[l], f"{key}.nc")
             for stage in ("coarse", "potential")

@@ -933,9 +933,9 @@ properties:
             type: [number, "null"]
             default: null
           fig08_snapshot:
-            description: Index of the Fig. 8 snapshot (negative counts from the end).
+            description: Index of the Fig. 8 snapshot (negative counts from the end); the default, each run's last, is one the study store keeps of a run made in segments on several machines.
             type: integer
-            default: 0
+            default: -1
           fig09_h_max:
             description: Largest h of the V* points in Fig. 9 (h*); null means each fit's h_max.
             type: [number, "null"]

@@ -180,7 +180,7 @@ def plot_excess_potential(pots, ax=None, window=None):
     return ax
 
 
-def figure_coarse_graining(states, snapshot: int = 0, window=None):
+def figure_coarse_graining(states, strains=None, window=None):
     """Fig. 8: the coarse-graining at two packing fractions and one stress, both runs flowing.
 
     states: [(raw points (n, 2), coarse-grained points (m, 2), lattice (2, 2), potential dataset)]
@@ -189,7 +189,9 @@ def figure_coarse_graining(states, snapshot: int = 0, window=None):
     plot_pair_correlation; right, bottom: plot_excess_potential, with claim (e)'s window (`window`
     = (x_min, x_max) in h*/l_bin) shaded. One state (a grid of one packing fraction) leaves the
     second row empty, none says that no stress flows. The caller keeps jammed runs out (a jammed
-    run has no steady state to show). Returns the Figure."""
+    run has no steady state to show). `strains`: the strain of each state's snapshot (in its
+    row's title; the snapshot's index depends on how much of the run a file holds). Returns the
+    Figure."""
     fig, panels = figure(7.0, 4.6, nrows=2, ncols=3, gridspec_kw={"width_ratios": [1, 1, 1.5]})
     g_ax, x_ax = panels[0, 2], panels[1, 2]
     for ax in panels[len(states) :, :2].ravel():
@@ -198,7 +200,8 @@ def figure_coarse_graining(states, snapshot: int = 0, window=None):
         g_ax.text(0.5, 0.5, "no stress at which the runs flow", transform=g_ax.transAxes, ha="center")
         return fig
     for r, (raw, kept, lattice, pot) in enumerate(states):
-        title = f"{_state_label(pot)}: all vertices ({len(raw)})"
+        at = "" if strains is None else f", strain {float(strains[r]):.2f}"
+        title = f"{_state_label(pot)}: all vertices ({len(raw)}){at}"
         plot_vertices(raw, lattice, ax=panels[r, 0], title=title, color="0.3", size=1.5)
         kept_title, color = f"coarse-grained ({len(kept)})", COLORS[r % len(COLORS)]
         plot_vertices(kept, lattice, ax=panels[r, 1], title=kept_title, color=color, size=4)
@@ -208,7 +211,7 @@ def figure_coarse_graining(states, snapshot: int = 0, window=None):
     pots = [pot for *_, pot in states]
     plot_pair_correlation(pots, ax=g_ax, window=window)
     plot_excess_potential(pots, ax=x_ax, window=window)
-    g_ax.set_title(f"$l_{{bin}}$ = {float(pots[0].attrs['l_bin']):g}, snapshot {snapshot}", fontsize=7)
+    g_ax.set_title(f"$l_{{bin}}$ = {float(pots[0].attrs['l_bin']):g}", fontsize=7)
     return fig
 
 

@@ -191,6 +191,12 @@ def load_checkpoint(path, params: RunParameters) -> RunState:
 END_ATTRS = ("jammed", "truncated", "stop_reason", "final_strain", "final_time")
 
 
+def checkpoint_strain(path) -> float:
+    """Strain (dimensionless) of the checkpoint or end state at `path`, NaN when the file records none."""
+    with xr.open_dataset(path) as ds:
+        return float(ds.attrs.get("ckpt_strain", np.nan))
+
+
 def end_state_stop(path) -> dict:
     """{jammed, truncated, stop_reason, final_strain, final_time} of an end state (segment end).
 

@@ -21,10 +21,11 @@ from pathlib import Path
 import xarray as xr
 
 from forcespace.errors import UserError
+from forcespace.io import is_placeholder
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
 from forcespace.store.reductions import counts_of, curves_of, start_state_of
-from forcespace.store.segments import keep_snapshots, stored_segment, time_series
+from forcespace.store.segments import drawn_in_file, keep_snapshots, stored_segment, time_series
 
 SEGMENT = re.compile(rf"sim/seg(\d+)/({layout.KEY})\.end\.nc")
 #: two segment ends are the same strain to this (segment_ends rounds to 1e-12)
@@ -89,20 +90,41 @@ def runs_of(results: Path) -> dict:
     return runs
 
 
-#: the snapshots a figure's run keeps of its sim.nc and tiles.nc: the figures draw one, the first
-#: (Fig. 8's default) or the last (Fig. 4's), counted in the file as it stands
-FIGURE_SNAPSHOTS = [0, -1]
+#: the workflow's list of the runs whose tiling a figure draws, and the snapshot each draws
+#: (rule figure_runs), written whether or not the figures are made yet
+FIGURE_RUNS = "figure_runs.json"
 
 
-def figure_tilings(results: Path, workdir: Path, prefix: str) -> set[str]:
-    """The runs whose tiling a figure reads (Figs. 4 and 8), from the figures' Snakemake records."""
-    runs = set()
-    for path in results.glob("figures/*"):
-        record = records.read_record(workdir, f"{prefix}/{path.relative_to(results).as_posix()}")
-        for name in json.loads(record).get("input", []) if record else []:
-            if name.startswith(f"{prefix}/tiles/"):
-                runs.add(layout.run_key(name))
-    return runs
+def figure_snapshots(results: Path, log=print) -> dict[tuple[str, str], list[int]]:
+    """{(stage, run key): the snapshots a figure draws of the run's files of that stage (sim, tiles,
+    coarse; indices into the joined run, negative from its end)} from `results`/FIGURE_RUNS ({}
+    when the workflow has not written it: the store then keeps no figure's snapshot)."""
+    path = results / FIGURE_RUNS
+    if not path.is_file():
+        log(f"store-export: no {path}: the store keeps no figure's snapshot (Figs. 4 and 8)")
+        return {}
+    drawn: dict[tuple[str, str], set[int]] = {}
+    for figure in json.loads(path.read_text()).values():
+        for stage in figure["reads"]:
+            for key in figure["runs"]:
+                drawn.setdefault((stage, key), set()).add(int(figure["snapshot"]))
+    return {run: sorted(ks) for run, ks in drawn.items()}
+
+
+#: a run's per-snapshot files of which a figure's run keeps the drawn snapshots (kind figure)
+FIGURE_FILES = re.compile(rf"(tiles/(seg\d+/)?|sim/){layout.KEY}\.nc")
+#: a per-segment file's segment
+SEGMENT_OF = re.compile(r"[^/]+/seg(\d+)/")
+
+
+def figure_kept(path: Path, rel: str, drawn: list[int], runs: dict) -> list[int]:
+    """The snapshots of the results file `rel` (a figure's run's sim.nc, tiles.nc or coarse_segment.nc, the
+    run's or a segment's) that hold the run's `drawn` ones ([] for none): `drawn_in_file`, the run's last
+    segment (from `runs`, runs_of) being where its negative indices fall."""
+    segment = SEGMENT_OF.match(rel)
+    last = segment is None or int(segment.group(1)) == len(runs[layout.run_key(rel)]["ends"]) - 1
+    with xr.open_dataset(path) as ds:
+        return drawn_in_file(ds, drawn, last)
 
 
 #: an MD file the store keeps whatever reads it: a potential's LAMMPS inputs, a replica's state
@@ -167,9 +189,8 @@ def step_up_starts(results: Path) -> set[str]:
     (31 kB each at N = 2000). A placeholder (an imported study's dropped file) has nothing to keep."""
     starts = set()
     for path in sorted(results.glob("sim/seg0/*.end.nc")):
-        with xr.open_dataset(path) as ds:
-            if "store_placeholder" not in ds.attrs:
-                starts.add(path.relative_to(results).as_posix())
+        if not is_placeholder(path):
+            starts.add(path.relative_to(results).as_posix())
     return starts
 
 
@@ -246,7 +267,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     runs = runs_of(results)
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
-    figure_runs = figure_tilings(results, workdir, prefix)
+    figure_runs = figure_snapshots(results, log)
     figure_md = figure_md_inputs(results, workdir, prefix)
     replicas_done = md_replicas_done(results)
     left_out, paused = set(), {}
@@ -271,16 +292,16 @@ def export_study(results, store, workdir=None, log=print) -> dict:
         stage = layout.joined_from(rel)
         if stage and (results / stage / "seg0" / f"{layout.run_key(rel)}.nc").is_file():
             kind = "joined"  # the import joins the stored per-segment reductions again
-        figure_run = layout.run_key(rel) in figure_runs
-        rebuildable = kind in ("whole", "joined") or (kind == "series" and not figure_run)
+        drawn = figure_runs.get((rel.split("/", 1)[0], layout.run_key(rel)))
+        kept = figure_kept(path, rel, drawn, runs) if drawn and FIGURE_FILES.fullmatch(rel) else []
+        rebuildable = kind in ("whole", "joined") or (kind == "series" and not kept)
         command = rebuilt_command(path, results, prefix) if rebuildable else None
         if command is not None:
             kind = "rebuilt"  # the import runs its command again on the stored counts
-        tiling = kind == "dropped" and rel.startswith("tiles/")
-        if (tiling or kind == "series") and figure_run:
-            kind = "figure"  # a figure's run: its tiling and sim.nc at FIGURE_SNAPSHOTS
-        if kind == "counts" and figure_run:
-            kind = "whole"  # Fig. 8 draws the coarse-grained points of its run
+        if kind in ("dropped", "series") and kept:
+            kind = "figure"  # a figure's run: its tiling and sim.nc at the snapshots drawn
+        if kind == "counts" and drawn and figure_kept(path, rel, drawn, runs):
+            kind = "whole"  # Fig. 8 draws the coarse-grained points of the segment's snapshot
         target = store / layout.FILES / rel
         entry = {"kind": kind, "order": rank[path]}
         if kind == "rebuilt":
@@ -295,7 +316,7 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             pack = {
                 "segment": stored_segment,
                 "series": time_series,
-                "figure": lambda ds: keep_snapshots(ds, FIGURE_SNAPSHOTS),
+                "figure": lambda ds, kept=kept: keep_snapshots(ds, kept),
                 "curves": curves_of,
                 "counts": counts_of,
                 "start_state": start_state_of,

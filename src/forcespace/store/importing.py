@@ -18,7 +18,7 @@ from pathlib import Path
 import xarray as xr
 
 from forcespace.errors import UserError
-from forcespace.io import global_attrs, write_dataset
+from forcespace.io import PLACEHOLDER, global_attrs, write_dataset
 from forcespace.store import layout, packing, records
 from forcespace.store.fingerprint import simulator_fingerprint
 from forcespace.store.reductions import with_mean_curves
@@ -52,7 +52,7 @@ def placeholder(path: Path, rel: str, store) -> None:
         if rel.startswith("md/")
         else "its snapshots' reductions are the run's clusters, coarse and potential files"
     )
-    ds.attrs["store_placeholder"] = (
+    ds.attrs[PLACEHOLDER] = (
         f"{rel} was dropped by the store ({layout.STORE_VERSION}): {held}; rerun its rule to make it again"
     )
     write_dataset(ds, path)

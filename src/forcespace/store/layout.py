@@ -43,8 +43,9 @@ KEY = r"phi[0-9.]+_sigma[0-9.e+-]+"
 #:   dropped      pair data and tilings of every snapshot, the run's and each segment's (their
 #:                reductions are the clusters and coarse files of each segment, kept whole, and the
 #:                run's clusters, coarse and potential files); written back as a placeholder
-#:   figure       (set by the export, not by the path) a figure's run's tiles.nc and sim.nc: its
-#:                time series and its first and last snapshots, the ones the figures draw
+#:   figure       (set by the export, not by the path) a figure's run's tiles.nc and sim.nc, and
+#:                the segment's tiles.nc that holds the snapshot drawn: its time series and that
+#:                snapshot (results/figure_runs.json names the runs and the snapshot)
 #:   joined       (set by the export) a run's clusters and coarse files, the joins of its segments'
 #:                ones (kept whole): no stored file, the import joins them again, value for value
 #:   start_state  (store-2, set by the export) an end state read only as another run's step-up start:

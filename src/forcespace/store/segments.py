@@ -10,6 +10,7 @@ sim.nc records how many of its snapshots only the store's reductions hold.
 
 from __future__ import annotations
 
+import numpy as np
 import xarray as xr
 
 HELD = "store_held_snapshots"
@@ -63,8 +64,6 @@ def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     and their ragged blocks: each `{dim}_count` on `snapshot` counts the rows of dimension `dim`
     that belong to each snapshot (interaction in a sim.nc, vertex and edge in a tiles.nc). The variables as
     docs/contracts.md "sim.nc" and "tiles.nc" give them."""
-    import numpy as np
-
     n = ds.sizes.get("snapshot", 0)
     kept = sorted({k % n for k in kept}) if n else []
     rows = {}
@@ -81,6 +80,34 @@ def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     # the snapshots of the file that are left, by their index in it
     out.attrs.update(store_kept_snapshots=np.array(kept, dtype=np.int64), store_snapshots_of=n)
     return out
+
+
+def drawn_in_file(ds: xr.Dataset, drawn, last: bool) -> list[int]:
+    """The indices in a run's per-snapshot file `ds` (a segment's sim.nc or tiles.nc, or the run's
+    own) of the run's snapshots `drawn` (indices into the joined run, negative from its end): a
+    non-negative one from the file's first snapshot's index in the run (`snapshot_offsets`), a
+    negative one only in the run's last segment (`last`), where the joined run ends. `ds` as
+    docs/contracts.md "sim.nc" or "tiles.nc" gives it; indices dimensionless."""
+    n, first = ds.sizes.get("snapshot", 0), snapshot_offsets(ds)
+    ahead = {k - first for k in drawn if 0 <= k - first < n}
+    behind = {k % n for k in drawn if k < 0 and last and -k <= n}
+    return sorted(ahead | behind)
+
+
+def matching_snapshot(ds: xr.Dataset, k: int, other: xr.Dataset, path) -> int:
+    """The index in `other` of snapshot `k` of `ds` (negative from the end), found by its strain:
+    two per-snapshot files of one run (docs/contracts.md "sim.nc", "tiles.nc", "coarse.nc") may hold
+    different snapshots of it when the store kept only some. Refuses, naming `path` (other's file),
+    a snapshot `other` does not hold. Strains dimensionless; the index counts from 0."""
+    from forcespace.errors import ContractError
+
+    strain = float(ds["snapshot_strain"].values[k])
+    found = np.flatnonzero(np.isclose(other["snapshot_strain"].values, strain, rtol=0, atol=1e-9))
+    if not len(found):
+        raise ContractError(
+            path, "snapshot_strain", f"holds no snapshot at strain {strain:g} (the store kept others)"
+        )
+    return int(found[0])
 
 
 #: the attributes of a segment that its per-snapshot reductions (tiles, clusters, coarse counts)
@@ -103,6 +130,9 @@ def joined_counts(segments, paths) -> list[int]:
     "tiles.nc" or "clusters.nc" gives them; the counts are dimensionless, one a segment."""
     kept, total = [], snapshot_offsets(segments[0]) if segments else 0
     for k, (ds, path) in enumerate(zip(segments, paths, strict=True)):
+        # a file the store thinned to a figure's snapshots (keep_snapshots) stands for all it had
+        had = int(ds.attrs.get("store_snapshots_of", ds.sizes.get("snapshot", 0)))
+        local = np.atleast_1d(ds.attrs.get("store_kept_snapshots", np.arange(had)))
         carried = int(ds.attrs.get("segment_carried", 0))
         if "segment_snapshots_before" in ds.attrs and not carried:
             before = int(ds.attrs["segment_snapshots_before"])
@@ -115,8 +145,8 @@ def joined_counts(segments, paths) -> list[int]:
                 )  # fmt: skip
         following = segments[k + 1] if k + 1 < len(segments) else None
         continued = following is not None and not int(following.attrs.get("segment_carried", 0))
-        n = ds.sizes.get("snapshot", 0) - int(continued and int(ds.attrs.get("segment_end_snapshot", 0)))
-        kept.append(n)
+        n = had - int(continued and int(ds.attrs.get("segment_end_snapshot", 0)))
+        kept.append(int(np.count_nonzero(local < n)))
         total += n
     return kept
 
@@ -135,8 +165,6 @@ def join_snapshots(segments, paths) -> xr.Dataset:
     (`joined_counts`); every other variable and the attributes from the last, without the
     segment's own (SEGMENT_KEYS). The joined file as docs/contracts.md "tiles.nc" or "clusters.nc" gives
     it."""
-    import numpy as np
-
     kept = joined_counts(segments, paths)
     parts = [_first_snapshots(ds, n) for ds, n in zip(segments, kept, strict=True)]
     last = parts[-1]
@@ -163,8 +191,6 @@ def join_snapshots(segments, paths) -> xr.Dataset:
 
 def _first_snapshots(ds: xr.Dataset, n: int) -> xr.Dataset:
     """`ds` with its first `n` snapshots and their ragged rows (`{dim}_count` per snapshot)."""
-    import numpy as np
-
     rows = {}
     for name, var in ds.variables.items():
         dim = name[: -len("_count")] if name.endswith("_count") else None

@@ -5,7 +5,6 @@ from __future__ import annotations
 import sys
 import time
 
-from forcespace.errors import UserError
 from forcespace.io import check_writable, command_line, write_dataset
 from forcespace.schema import check, default
 
@@ -68,19 +67,26 @@ def run_join_tiles(args) -> int:
     joined sim.nc has, in order).
 
     A segment the store holds only as reductions (an imported placeholder) is left out, as the
-    joined sim.nc leaves out its snapshots (store_held_snapshots)."""
-    from forcespace.io import open_dataset
+    joined sim.nc leaves out its snapshots (store_held_snapshots); of a run whose every segment is
+    one, the run's file is a placeholder too."""
+    import xarray as xr
+
+    from forcespace.io import PLACEHOLDER, global_attrs, is_placeholder
     from forcespace.store.segments import join_snapshots
     from forcespace.tiling.dataset import read_tiles
 
     check_writable(args.out)
-    paths = [p for p in args.segments if "store_placeholder" not in open_dataset(p).attrs]
-    if not paths:
-        raise UserError(f"join-tiles: every segment of {args.segments[0]} is a store placeholder: no tiling")
+    paths = [p for p in args.segments if not is_placeholder(p)]
+    history = command_line("join-tiles", sys.argv[2:])
+    if not paths:  # a stand-in again: a figure that would draw it names the file
+        held = f"every segment's tiling ({', '.join(map(str, args.segments))}) is a store placeholder"
+        stand_in = xr.Dataset(attrs=global_attrs("forcespace store placeholder", {}, None, history))
+        stand_in.attrs[PLACEHOLDER] = f"{held}: the store kept no snapshot of this run"
+        write_dataset(stand_in, args.out)
+        print(f"join-tiles: {held} -> placeholder {args.out}")
+        return 0
     out = join_snapshots([read_tiles(p) for p in paths], paths)
-    from forcespace.io import global_attrs
-
-    stamp = global_attrs("", {"segments": paths}, None, command_line("join-tiles", sys.argv[2:]))
+    stamp = global_attrs("", {"segments": paths}, None, history)
     out.attrs.update({k: stamp[k] for k in ("history", "command") if k in stamp})
     write_dataset(out, args.out)
     print(f"{out.sizes['snapshot']} snapshots of {len(paths)} segments -> {args.out}")

@@ -135,8 +135,13 @@ def figure_force_tiling(sim, tiles, snapshot: int = -1, requested=None):
         ax.text(0.5, 0.5, f"{source}: no snapshot stored (jammed = {sim.attrs.get('jammed')})", ha="center")
         ax.set_axis_off()
         return fig
+    from forcespace.store.segments import matching_snapshot
+
     fig, (ax0, ax1) = figure(7.0, 3.4, ncols=2)
-    plot_force_network(sim, snapshot, ax=ax0)
+    # the same snapshot in both: a store may hold other snapshots of the run in each
+    plot_force_network(
+        sim, matching_snapshot(tiles, snapshot, sim, sim.encoding.get("source", "sim")), ax=ax0
+    )
     plot_force_tiling(tiles, snapshot, ax=ax1)
     if requested is not None:
         phi_r, sigma_r = map(float, requested)
