@@ -188,11 +188,18 @@ def test_a_segment_the_store_thinned_joins_with_the_segments_after_it(analysed, 
     run continued after the import adds whole segments, and the join counts the thinned file as
     all the snapshots it had: the joined tiling is the run's from that snapshot on."""
     from forcespace.io import PLACEHOLDER, is_placeholder
-    from forcespace.store.segments import keep_snapshots
+    from forcespace.store.segments import drawn_in_file, keep_snapshots
 
     xr.Dataset(attrs={PLACEHOLDER: "dropped"}).to_netcdf(tmp_path / "seg0.nc")
     with xr.open_dataset(analysed / "tiles1.nc") as seg1:
-        write_dataset(keep_snapshots(seg1.load(), [-1]), tmp_path / "seg1.nc")
+        n1 = seg1.sizes["snapshot"]
+        write_dataset(keep_snapshots(seg1.load(), [-1]), tmp_path / "once.nc")
+    # stored again by the machine that imported it: still the last of all the segment had
+    with xr.open_dataset(tmp_path / "once.nc") as thinned:
+        assert drawn_in_file(thinned, [-1], last=True) == [0] and drawn_in_file(thinned, [0], last=True) == []
+        again = keep_snapshots(thinned.load(), drawn_in_file(thinned, [-1], last=True))
+    assert again.attrs["store_snapshots_of"] == n1 and list(again.attrs["store_kept_snapshots"]) == [n1 - 1]
+    write_dataset(again, tmp_path / "seg1.nc")
     parts = [tmp_path / "seg0.nc", tmp_path / "seg1.nc", analysed / "tiles2.nc"]
     _run(["join-tiles", *parts, "--out", tmp_path / "joined.nc"])
     with xr.open_dataset(tmp_path / "joined.nc") as got, xr.open_dataset(analysed / "tiles.nc") as run:

@@ -59,6 +59,16 @@ def time_series(ds: xr.Dataset) -> xr.Dataset:
     return _without_snapshots(ds)
 
 
+def file_snapshots(ds: xr.Dataset) -> tuple[int, np.ndarray]:
+    """(how many snapshots the file had, the indices among those of the ones it holds): a file the
+    store thinned (keep_snapshots) stands for all it had. `ds` a per-snapshot file (docs/contracts.md
+    "sim.nc", "tiles.nc"); counts and indices dimensionless, the indices (held,)."""
+    had = int(ds.attrs.get("store_snapshots_of", ds.sizes.get("snapshot", 0)))
+    return had, np.atleast_1d(
+        np.asarray(ds.attrs.get("store_kept_snapshots", np.arange(had)), dtype=np.int64)
+    )
+
+
 def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     """`ds` (a sim.nc or tiles.nc) with only the snapshots `kept` (indices, negative from the end)
     and their ragged blocks: each `{dim}_count` on `snapshot` counts the rows of dimension `dim`
@@ -77,8 +87,10 @@ def keep_snapshots(ds: xr.Dataset, kept: list[int]) -> xr.Dataset:
     out = ds.isel(snapshot=kept, **rows).copy()
     for var in out.variables.values():
         var.encoding = {}
-    # the snapshots of the file that are left, by their index in it
-    out.attrs.update(store_kept_snapshots=np.array(kept, dtype=np.int64), store_snapshots_of=n)
+    # the snapshots that are left, by their index in the file as first written (a file thinned before
+    # is thinned again in those terms)
+    had, held = file_snapshots(ds)
+    out.attrs.update(store_kept_snapshots=held[kept].astype(np.int64), store_snapshots_of=had)
     return out
 
 
@@ -86,12 +98,13 @@ def drawn_in_file(ds: xr.Dataset, drawn, last: bool) -> list[int]:
     """The indices in a run's per-snapshot file `ds` (a segment's sim.nc or tiles.nc, or the run's
     own) of the run's snapshots `drawn` (indices into the joined run, negative from its end): a
     non-negative one from the file's first snapshot's index in the run (`snapshot_offsets`), a
-    negative one only in the run's last segment (`last`), where the joined run ends. `ds` as
-    docs/contracts.md "sim.nc" or "tiles.nc" gives it; indices dimensionless."""
-    n, first = ds.sizes.get("snapshot", 0), snapshot_offsets(ds)
-    ahead = {k - first for k in drawn if 0 <= k - first < n}
-    behind = {k % n for k in drawn if k < 0 and last and -k <= n}
-    return sorted(ahead | behind)
+    negative one only in the run's last segment (`last`), where the joined run ends; a file the
+    store thinned counted as all it had (file_snapshots). `ds` as docs/contracts.md "sim.nc" or
+    "tiles.nc" gives it; indices dimensionless."""
+    (had, held), first = file_snapshots(ds), snapshot_offsets(ds)
+    ahead = {k - first for k in drawn if 0 <= k - first < had}
+    behind = {k % had for k in drawn if k < 0 and last and -k <= had}
+    return [int(i) for i in np.flatnonzero(np.isin(held, list(ahead | behind)))]
 
 
 def matching_snapshot(ds: xr.Dataset, k: int, other: xr.Dataset, path) -> int:
@@ -130,9 +143,7 @@ def joined_counts(segments, paths) -> list[int]:
     "tiles.nc" or "clusters.nc" gives them; the counts are dimensionless, one a segment."""
     kept, total = [], snapshot_offsets(segments[0]) if segments else 0
     for k, (ds, path) in enumerate(zip(segments, paths, strict=True)):
-        # a file the store thinned to a figure's snapshots (keep_snapshots) stands for all it had
-        had = int(ds.attrs.get("store_snapshots_of", ds.sizes.get("snapshot", 0)))
-        local = np.atleast_1d(ds.attrs.get("store_kept_snapshots", np.arange(had)))
+        had, local = file_snapshots(ds)  # a file the store thinned stands for all it had
         carried = int(ds.attrs.get("segment_carried", 0))
         if "segment_snapshots_before" in ds.attrs and not carried:
             before = int(ds.attrs["segment_snapshots_before"])
