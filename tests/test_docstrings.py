@@ -142,6 +142,8 @@ NO_QUANTITY = frozenset(
         "forcespace.store.export.figure_md_inputs",
         "forcespace.store.export.figure_snapshots",
         "forcespace.store.export.figure_kept",
+        "forcespace.store.export.drawable",
+        "forcespace.store.export.run_outcome",
         "forcespace.store.export.md_kind",
         "forcespace.store.export.md_replicas_done",
         "forcespace.store.export.rebuilt_command",

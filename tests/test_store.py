@@ -566,3 +566,22 @@ def test_a_placeholder_read_as_its_file_says_it_is_one(tmp_path):
     xr.Dataset().to_netcdf(nc)
     with pytest.raises(ContractError, match=r"variable 'x': is missing$"):
         open_dataset(nc, required={"x": ("t",)})
+
+
+def test_the_store_keeps_fig8s_snapshots_only_of_the_stresses_it_may_still_draw():
+    """Fig. 8 draws the highest stress at which both packing fractions flow. A stress where one run
+    jammed is never drawn, nor one below the highest where both have flowed their whole strain; a
+    stress whose runs are still growing (or not started) may be. A figure of fixed runs keeps all."""
+    from forcespace.store.export import drawable
+
+    keys = [f"phi{p}_sigma{s}" for p in ("0.76", "0.8") for s in ("0.5", "2", "5", "10")]
+    fig8 = {"runs": keys, "pick": True}
+    flowed = {k: "flowed" for k in keys}
+    at = lambda *sigmas: sorted(k for k in keys if k.split("_sigma")[1] in sigmas)  # noqa: E731
+    seed = flowed | {"phi0.8_sigma5": "growing", "phi0.8_sigma10": "jammed"}
+    assert sorted(drawable(fig8, seed)) == at("2", "5")
+    assert sorted(drawable(fig8, seed | {"phi0.8_sigma5": "flowed"})) == at("5")
+    assert sorted(drawable(fig8, seed | {"phi0.8_sigma5": "jammed"})) == at("2")
+    assert sorted(drawable(fig8, {})) == sorted(keys)  # nothing run yet: any stress may be drawn
+    assert sorted(drawable(fig8, {k: "jammed" for k in keys})) == []
+    assert drawable({"runs": keys[:1]}, {keys[0]: "jammed"}) == keys[:1]  # Fig. 4: its run, whatever

@@ -429,6 +429,13 @@ def test_a_figures_run_keeps_its_drawn_snapshot_through_stores_made_while_it_gro
             assert kinds[f"tiles/seg{k}/{KEY}.nc"] == ("figure" if drawn else "dropped"), (k_last, k)
             assert kinds[f"coarse/seg{k}/{KEY}.nc"] == ("whole" if drawn else "counts"), (k_last, k)
     assert kinds[f"sim/{KEY}.nc"] == "figure"  # Fig. 4 draws the joined run's last snapshot
+    # a figure's snapshot (segment 1's tiling and coarse points, the run's sim.nc) is counted
+    # apart from its run's budget (a few runs of a study keep one)
+    size, drawn = (
+        layout.store_size(tmp_path / "store1"),
+        [e for e in index["files"].values() if e.get("drawn")],
+    )
+    assert len(drawn) == 3 and size["figures"] == sum(e["bytes"] for e in drawn) > 0
     import_study(tmp_path / "store1", third / "results", workdir=third, log=lambda m: None)
     _run(third, ["join-tiles", *tiles, "--out", "tiles.nc"])
     got, made = read_tiles(third / "tiles.nc"), read_tiles(once / f"results/tiles/{KEY}.nc")

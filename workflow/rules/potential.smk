@@ -30,6 +30,9 @@ if any(p not in _grid_phis for p in FIG08_PHIS):
         f"config potential.figures.fig08_phi: {_fig['fig08_phi']} are not packing fractions of the simulate grid"
     )
 FIG08_KEYS = [f"phi{p}_sigma{s}" for p in FIG08_PHIS for q, s in STATES if q == p]
+# the runs Fig. 8 may draw: those at fig08_sigma, or with none every stress (the script picks one)
+_at = None if _fig["fig08_sigma"] is None else f"_sigma{fmt(_fig['fig08_sigma'])}"
+FIG08_DRAWN = [k for k in FIG08_KEYS if _at is None or k.endswith(_at)]
 
 
 # one job per strain segment for every l_bin: its snapshots coarse-grained and counted for g*(h)
@@ -176,8 +179,9 @@ rule figure_fourier:
         "../scripts/figure_fourier.py"
 
 
-# the runs whose snapshot Figs. 4 and 8 draw, the snapshot and the stages' files they read it from:
-# the store keeps those snapshots (forcespace.store.export) before the figures are made
+# the runs whose snapshot Figs. 4 and 8 draw, the snapshot and the stages' files they read it from
+# (`pick`: the figure picks the stress from the runs): the store keeps those snapshots
+# (forcespace.store.export) before the figures are made
 rule figure_runs:
     output:
         "results/figure_runs.json",
@@ -197,7 +201,8 @@ rule figure_runs:
                 "reads": ["sim", "tiles"],
             },
             "fig08_coarse_graining": {
-                "runs": FIG08_KEYS,
+                "runs": FIG08_DRAWN,
+                "pick": _fig["fig08_sigma"] is None,
                 "snapshot": POT["figures"]["fig08_snapshot"],
                 "reads": ["tiles", "coarse"],
             },

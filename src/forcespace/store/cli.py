@@ -72,6 +72,7 @@ def run_size(args) -> int:
             print(f"{key} (N = {n}): {b / 1e6:.3f} MB (budget {RUN_BUDGET_BYTES / 1e6:g} MB)")
         for kind, b in sorted(size["per_kind"].items()):
             print(f"runs' {kind} files: {b / 1e6:.3f} MB")
+        print(f"figures' snapshots (Figs. 4 and 8, apart from their runs): {size['figures'] / 1e6:.3f} MB")
         print(f"study-level files: {size['study'] / 1e6:.3f} MB; records {size['records'] / 1e6:.3f} MB")
         print(f"total: {size['total'] / 1e6:.3f} MB (budget {STUDY_BUDGET_BYTES / 1e6:g} MB)")
     # and the whole store against the paper-size study's budget (runs, MD and study-level files)

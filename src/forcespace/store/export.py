@@ -95,10 +95,40 @@ def runs_of(results: Path) -> dict:
 FIGURE_RUNS = "figure_runs.json"
 
 
-def figure_snapshots(results: Path, log=print) -> dict[tuple[str, str], list[int]]:
+def run_outcome(results: Path, key: str, run: dict) -> str:
+    """A run's outcome so far, from its last segment's attributes (docs/contracts.md "sim.nc"):
+    "jammed", "flowed" (its whole strain, not jammed) or "growing". `run` as runs_of gives it."""
+    with xr.open_dataset(results / f"sim/seg{len(run['ends']) - 1}/{key}.nc") as ds:
+        if int(ds.attrs["jammed"]):
+            return "jammed"
+        strain = float(json.loads(ds.attrs["parameters"])["strain"])
+        done = float(ds.attrs["final_strain"]) >= strain - STRAIN_TOLERANCE and not int(ds.attrs["truncated"])
+        return "flowed" if done else "growing"
+
+
+def drawable(figure: dict, outcomes: dict[str, str]) -> list[str]:
+    """The runs of `figure` (an entry of FIGURE_RUNS) it may still draw. A figure that picks its stress
+    from the runs (`pick`: Fig. 8, the highest stress at which every run of `phis` flows) draws none
+    of a stress where one jammed, nor one below the highest where all have flowed their whole strain;
+    the others draw all their `runs`. `outcomes`: run key -> run_outcome (a run not yet started has
+    none)."""
+    if not figure.get("pick"):
+        return list(figure["runs"])
+    by_sigma: dict[str, list[str]] = {}
+    for key in figure["runs"]:
+        by_sigma.setdefault(key.split("_sigma", 1)[1], []).append(key)
+    stresses = sorted(by_sigma, key=float)
+    open_ = [s for s in stresses if not any(outcomes.get(k) == "jammed" for k in by_sigma[s])]
+    flowed = [s for s in open_ if all(outcomes.get(k) == "flowed" for k in by_sigma[s])]
+    floor = float(flowed[-1]) if flowed else -1.0
+    return [k for s in open_ if float(s) >= floor for k in by_sigma[s]]
+
+
+def figure_snapshots(results: Path, outcomes: dict[str, str], log=print) -> dict[tuple[str, str], list[int]]:
     """{(stage, run key): the snapshots a figure draws of the run's files of that stage (sim, tiles,
-    coarse; indices into the joined run, negative from its end)} from `results`/FIGURE_RUNS ({}
-    when the workflow has not written it: the store then keeps no figure's snapshot)."""
+    coarse; indices into the joined run, negative from its end)} from `results`/FIGURE_RUNS, of the
+    runs each figure may still draw (`drawable`; `outcomes` as it takes them); {} when the workflow
+    has not written it: the store then keeps no figure's snapshot."""
     path = results / FIGURE_RUNS
     if not path.is_file():
         log(f"store-export: no {path}: the store keeps no figure's snapshot (Figs. 4 and 8)")
@@ -106,7 +136,7 @@ def figure_snapshots(results: Path, log=print) -> dict[tuple[str, str], list[int
     drawn: dict[tuple[str, str], set[int]] = {}
     for figure in json.loads(path.read_text()).values():
         for stage in figure["reads"]:
-            for key in figure["runs"]:
+            for key in drawable(figure, outcomes):
                 drawn.setdefault((stage, key), set()).add(int(figure["snapshot"]))
     return {run: sorted(ks) for run, ks in drawn.items()}
 
@@ -267,7 +297,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
     runs = runs_of(results)
     start_states = {f"sim/seg{continuation_start(r['ends'])}/{key}.end.nc" for key, r in runs.items()}
     step_ups = step_up_starts(results) - start_states  # read as a start only (kind start_state)
-    figure_runs = figure_snapshots(results, log)
+    outcomes = {key: run_outcome(results, key, run) for key, run in runs.items()}
+    figure_runs = figure_snapshots(results, outcomes, log)
     figure_md = figure_md_inputs(results, workdir, prefix)
     replicas_done = md_replicas_done(results)
     left_out, paused = set(), {}
@@ -304,6 +335,8 @@ def export_study(results, store, workdir=None, log=print) -> dict:
             kind = "whole"  # Fig. 8 draws the coarse-grained points of the segment's snapshot
         target = store / layout.FILES / rel
         entry = {"kind": kind, "order": rank[path]}
+        if kind == "figure" or (kind == "whole" and drawn and rel.startswith("coarse/seg")):
+            entry["drawn"] = True  # kept for a figure's snapshot (store_size counts it apart)
         if kind == "rebuilt":
             # each command once in the index, named by the first of its outputs
             entry["command"] = commands.setdefault(tuple(command), rel)

@@ -156,12 +156,13 @@ def write_index(store, index: dict) -> Path:
 
 def store_size(store) -> dict:
     """Bytes in the store: {"total", "index", "per_run": {key: bytes}, "study": bytes, "records",
-    "per_kind": {kind: bytes of the runs' files}} (a run's share is its segment, end-state and
-    series files, its segments' reductions and its per-run stage files)."""
+    "figures", "per_kind": {kind: bytes of the runs' files}} (a run's share is its segment, end-state
+    and series files, its segments' reductions and its per-run stage files; "figures" the files kept
+    for the snapshot a figure draws, entry field `drawn`: a few runs' of a study, not every run's)."""
     root = Path(store)
     index = read_index(store)
     per_run = {key: 0 for key in index["runs"]}
-    study, total = 0, (root / INDEX).stat().st_size
+    study, figures, total = 0, 0, (root / INDEX).stat().st_size
     per_kind: dict = {}
     for rel, entry in index["files"].items():
         if "bytes" not in entry:  # dropped, joined, rebuilt: no stored file
@@ -169,7 +170,9 @@ def store_size(store) -> dict:
         size = entry["bytes"]
         total += size
         key = run_key(rel)
-        if key in per_run:
+        if entry.get("drawn"):
+            figures += size
+        elif key in per_run:
             per_run[key] += size
             per_kind[entry["kind"]] = per_kind.get(entry["kind"], 0) + size
         else:
@@ -183,6 +186,7 @@ def store_size(store) -> dict:
         "per_run": per_run,
         "study": study,
         "records": records,
+        "figures": figures,
         "per_kind": per_kind,
     }
 
