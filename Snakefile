@@ -46,9 +46,11 @@ include: "workflow/rules/md.smk"
 include: "workflow/rules/claims.smk"
 
 
-# figures are seconds of plotting: on a cluster they run on the submitting host, not in the queue
+# figures are seconds of plotting (figure_runs a list of them): on a cluster they run on the
+# submitting host, not in the queue
 localrules:
     all,
+    figure_runs,
     figure_flow_curve,
     figure_state_diagram,
     figure_shear_rate_pdf,

@@ -103,7 +103,13 @@ def test_a_figure_choice_or_a_resource_schedules_no_compute_job(tiny):
         "rheology:\n  pdf_phi: [0.8]\n  pdf_phi_fallback: error\n",
     )
     jobs = scheduled(tiny, figures)
-    assert {rule for rule, _ in jobs} == {"figure_force_tiling", "figure_potential", "figure_shear_rate_pdf"}
+    # the figures whose choices changed, and the list of the snapshots they draw (figure_runs)
+    assert {rule for rule, _ in jobs} == {
+        "figure_force_tiling",
+        "figure_potential",
+        "figure_shear_rate_pdf",
+        "figure_runs",
+    }
     resources = _edit(
         tiny,
         "resources.yaml",
